@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(shoal VERSION 0.1.0 DESCRIPTION "Leader-follower formation control of marine vehicles, with proofs and checks" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SHOAL_BUILD_TESTS "Build the tests" ON)
+option(SHOAL_BUILD_BENCH "Build the benchmarks" ON)
+set(SHOAL_SANITIZERS "" CACHE STRING "Sanitizers for every target, e.g. address;undefined")
+
+# Every dependency is a Debian package; nothing is downloaded (see the Makefile's deps).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Warnings in one interface target, applied to the project's own code only.
+add_library(shoal_warnings INTERFACE)
+target_compile_options(shoal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                       -Wold-style-cast -Woverloaded-virtual -Wno-deprecated-copy)
+
+if(SHOAL_SANITIZERS)
+  list(JOIN SHOAL_SANITIZERS "," _shoal_san)
+  add_compile_options(-fsanitize=${_shoal_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${_shoal_san})
+endif()
+
+add_subdirectory(core)
+add_subdirectory(proofs)
+add_subdirectory(checks)
+
+if(SHOAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SHOAL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(CMakePackageConfigHelpers)
+include(GNUInstallDirs)
+install(EXPORT shoalTargets NAMESPACE shoal:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shoal)
+configure_package_config_file(core/shoalConfig.cmake.in ${CMAKE_BINARY_DIR}/shoalConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shoal)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/shoalConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/shoalConfig.cmake ${CMAKE_BINARY_DIR}/shoalConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shoal)

@@ -1,0 +1,49 @@
+# Thin wrapper: `make demo` and `make test` are the whole set-up on a fresh Debian machine.
+# Everything else is CMake (CMakePresets.json).
+
+PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
+            librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev \
+            nlohmann-json3-dev libcli11-dev
+JOBS ?= $(shell nproc)
+
+.PHONY: all deps configure build demo test test-asan clean
+
+all: build
+
+# Installs the Debian packages that are missing: with apt-get as root, otherwise it prints
+# the exact command and stops.
+deps:
+	@missing=$$(for p in $(PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "Installing missing packages:" $$missing; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	  else \
+	    echo "Missing Debian packages. Run:"; \
+	    echo "  sudo apt-get install -y" $$missing; \
+	    exit 1; \
+	  fi; \
+	fi
+
+configure: deps
+	cmake --preset release
+
+build: configure
+	cmake --build --preset release -j $(JOBS)
+
+# The main job: thesis scenario S1, written to out/S1/.
+demo: build
+	./build/bin/shoal simulate S1 --out out/S1
+
+# All unit and property tests, plus a smoke run of every benchmark.
+test: build
+	ctest --preset release -j $(JOBS)
+
+# The same suites under AddressSanitizer and UndefinedBehaviorSanitizer (benchmarks excluded).
+test-asan: deps
+	cmake --preset debug-asan
+	cmake --build --preset debug-asan -j $(JOBS)
+	ctest --preset debug-asan -j $(JOBS)
+
+clean:
+	rm -rf build build-asan out

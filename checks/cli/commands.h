@@ -1,0 +1,20 @@
+#pragma once
+/// @file
+/// Sub-commands of the `shoal` tool. Each registers its options on the app and returns the
+/// action to run when the sub-command is chosen; the action returns the exit code.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace shoal::cli {
+
+using Action = std::function<int()>;
+
+/// `shoal scenarios`: lists the built-in scenarios.
+Action AddScenariosCommand(CLI::App& app);
+
+/// `shoal simulate <scenario|file.yaml> [--out DIR] [--set key=value]... [--print-scenario]`.
+Action AddSimulateCommand(CLI::App& app);
+
+}  // namespace shoal::cli

@@ -1,0 +1,94 @@
+#include "core/io/atomic_file.h"
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <system_error>
+
+namespace shoal::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void ThrowWriteError(const std::string& path, const std::string& reason) {
+  throw std::runtime_error("WriteFileAtomically: cannot write '" + path + "': " + reason);
+}
+
+/// A value that differs between calls, threads and processes (with high probability).
+std::uint64_t UniqueToken() {
+  static std::atomic<std::uint64_t> counter{0};
+  static const std::uint64_t seed = [] {
+    std::random_device device;
+    return (std::uint64_t{device()} << 32) ^ std::uint64_t{device()} ^
+           static_cast<std::uint64_t>(
+               std::chrono::steady_clock::now().time_since_epoch().count());
+  }();
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (counter.fetch_add(1) + 1);
+  // splitmix64 finaliser: spreads consecutive counter values over all bits.
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+/// Creates a new, previously non-existent temporary file next to `target`.
+/// @returns the open file; `temp_path` receives its name.
+std::FILE* CreateTempFile(const fs::path& target, fs::path& temp_path) {
+  constexpr int kAttempts = 16;
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    char suffix[32];
+    std::snprintf(suffix, sizeof suffix, ".tmp-%016llx",
+                  static_cast<unsigned long long>(UniqueToken()));
+    temp_path = target.parent_path() / ("." + target.filename().string() + suffix);
+    // "x" = exclusive creation (C11 / C++17): never reuse someone else's file.
+    if (std::FILE* file = std::fopen(temp_path.string().c_str(), "wbx")) return file;
+    if (errno != EEXIST) return nullptr;
+  }
+  errno = EEXIST;
+  return nullptr;
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  const fs::path target(path);
+  if (!target.has_filename()) ThrowWriteError(path, "path does not name a file");
+
+  std::error_code ec;
+  if (target.has_parent_path()) {
+    fs::create_directories(target.parent_path(), ec);
+    if (ec) ThrowWriteError(path, "cannot create parent folder: " + ec.message());
+  }
+
+  fs::path temp_path;
+  std::FILE* file = CreateTempFile(target, temp_path);
+  if (file == nullptr) {
+    ThrowWriteError(path, "cannot create temporary file: " + std::string(std::strerror(errno)));
+  }
+
+  errno = 0;
+  const bool written = std::fwrite(content.data(), 1, content.size(), file) == content.size() &&
+                       std::fflush(file) == 0;
+  const int write_errno = errno;
+  const bool closed = std::fclose(file) == 0;
+  const int close_errno = errno;
+  if (!written || !closed) {
+    fs::remove(temp_path, ec);
+    const int err = !written ? write_errno : close_errno;
+    ThrowWriteError(path, err != 0 ? std::strerror(err) : "write failed");
+  }
+
+  fs::rename(temp_path, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(temp_path, ignored);
+    ThrowWriteError(path, "cannot rename temporary file into place: " + ec.message());
+  }
+}
+
+}  // namespace shoal::io

@@ -1,0 +1,144 @@
+#include "core/io/outputs.h"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/common/validate.h"
+#include "core/io/atomic_file.h"
+#include "core/io/scenario_yaml.h"
+#include "core/io/svg_plot.h"
+
+namespace shoal::io {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / math::kPi;
+
+// JSON has no NaN: a non-finite number is written as null (and never silently as 0).
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+Series MakeSeries(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
+                  double scale = 1.0) {
+  Series s;
+  s.label = label;
+  s.x = x;
+  s.y = y;
+  if (scale != 1.0) {
+    for (double& value : s.y) value *= scale;
+  }
+  return s;
+}
+
+// The panels of Fig. 7.1 for one vehicle: trajectory, tracking error, speeds, yaw rate.
+std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& name) {
+  const auto col = [&](const std::string& signal) -> const std::vector<double>& {
+    return r.Column(name + "/" + signal);
+  };
+  const std::vector<double>& t = r.time;
+  Panel trajectory{"(a) Trajectories: " + name, "Northing (m)", "Easting (m)", {}, true, true};
+  Series desired = MakeSeries("Desired trajectory", col("pd_x"), col("pd_y"));
+  desired.dashed = true;
+  trajectory.series = {desired, MakeSeries("Trajectory", col("x"), col("y"))};
+  Series start = MakeSeries("Start", {col("x").front()}, {col("y").front()});
+  start.markers = true;
+  trajectory.series.push_back(start);
+
+  Panel error{"(b) Tracking error in {B}", "Time (s)", "Tracking error (m)", {}, false, false};
+  error.series = {MakeSeries("e_x", t, col("e_x")), MakeSeries("e_y", t, col("e_y")),
+                  MakeSeries("|e|", t, col("e"))};
+  Panel speeds{"(c) Surge and sway speeds", "Time (s)", "Speed (m/s)", {}, false, false};
+  Series u_d = MakeSeries("u_d", t, col("u_d"));
+  u_d.dashed = true;
+  speeds.series = {MakeSeries("u", t, col("u")), u_d, MakeSeries("v", t, col("v"))};
+  Panel yaw{"(d) Yaw rate", "Time (s)", "Yaw rate (deg/s)", {}, false, false};
+  Series r_d = MakeSeries("r_d", t, col("r_d"), kRadToDeg);
+  r_d.dashed = true;
+  yaw.series = {MakeSeries("r", t, col("r"), kRadToDeg), r_d};
+  return {trajectory, error, speeds, yaw};
+}
+
+}  // namespace
+
+std::string FormatTimeseriesCsv(const SimulationResult& r) {
+  std::string out = "t";
+  for (const std::string& name : r.column_names) out += "," + name;
+  out += "\n";
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    out += FormatValue(r.time[k]);
+    for (const std::vector<double>& c : r.columns) {
+      out += ',';
+      out += FormatValue(c[k]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& r) {
+  nlohmann::json j;
+  j["scenario"] = scenario.name;
+  j["title"] = scenario.title;
+  j["dt"] = r.dt;
+  j["duration"] = r.duration;
+  j["vehicles"] = nlohmann::json::array();
+  for (const VehicleSummary& v : r.vehicles) {
+    nlohmann::json jv;
+    jv["name"] = v.name;
+    jv["controller"] = v.controller;
+    jv["segments"] = nlohmann::json::array();
+    double max_e = 0.0;
+    for (const SegmentSummary& s : v.segments) {
+      max_e = std::max(max_e, s.max_e);
+      jv["segments"].push_back({{"segment", s.segment},
+                                {"kind", s.kind},
+                                {"t_start", Number(s.t_start)},
+                                {"t_end", Number(s.t_end)},
+                                {"max_e", Number(s.max_e)},
+                                {"rms_e", Number(s.rms_e)},
+                                {"final_e", Number(s.final_e)},
+                                {"max_u_tilde", Number(s.max_u_tilde)},
+                                {"max_r_tilde", Number(s.max_r_tilde)}});
+    }
+    jv["max_e"] = Number(max_e);
+    jv["final_e"] = v.segments.empty() ? nlohmann::json() : Number(v.segments.back().final_e);
+    j["vehicles"].push_back(jv);
+  }
+  return j.dump(2) + "\n";
+}
+
+std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
+                                                const std::string& dir) {
+  const std::filesystem::path base(dir);
+  std::vector<std::string> written;
+  auto write = [&](const std::string& file, const std::string& content) {
+    const std::string path = (base / file).string();
+    WriteFileAtomically(path, content);
+    written.push_back(path);
+  };
+  write("timeseries.csv", FormatTimeseriesCsv(r));
+  write("summary.json", FormatSummaryJson(scenario, r));
+  write("scenario.yaml", EmitScenarioYaml(scenario));
+  for (const VehicleSummary& v : r.vehicles) {
+    const std::vector<Panel> panels = TrackingPanels(r, v.name);
+    const std::string prefix = r.vehicles.size() == 1 ? "" : v.name + "_";
+    static const char* kPanelFiles[] = {"trajectory.svg", "tracking_error.svg", "speeds.svg",
+                                        "yaw_rate.svg"};
+    for (std::size_t i = 0; i < panels.size(); ++i) {
+      const std::string path = (base / (prefix + kPanelFiles[i])).string();
+      WriteSvgFigure(path, {panels[i]});
+      written.push_back(path);
+    }
+    FigureOptions options;
+    options.columns = 2;
+    options.title = scenario.title.empty() ? scenario.name : scenario.title;
+    const std::string path = (base / (prefix + "tracking.svg")).string();
+    WriteSvgFigure(path, panels, options);
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace shoal::io

@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// What `shoal simulate` writes: timeseries.csv, summary.json, the effective scenario.yaml and
+/// SVG figures like the thesis's panels. Every file is written atomically.
+
+#include <string>
+#include <vector>
+
+#include "core/sim/scenario.h"
+#include "core/sim/simulation.h"
+
+namespace shoal::io {
+
+/// "t,<vehicle>/<signal>,..." then one row per sample; numbers round-trip exactly.
+std::string FormatTimeseriesCsv(const SimulationResult& result);
+
+/// Per vehicle and per mission segment: kind, time span, max, RMS and final |e|, max
+/// inner-loop errors; plus the scenario's name and the run's dt and duration.
+std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& result);
+
+/// Writes timeseries.csv, summary.json, scenario.yaml and the figures into `dir` (created if
+/// missing). Returns the paths written. @throws std::runtime_error if a file cannot be written.
+std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario,
+                                                const SimulationResult& result,
+                                                const std::string& dir);
+
+}  // namespace shoal::io

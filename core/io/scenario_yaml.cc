@@ -1,0 +1,543 @@
+#include "core/io/scenario_yaml.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace shoal::io {
+
+namespace {
+
+constexpr double kDeg = math::kPi / 180.0;
+
+std::string Describe(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "(empty)";
+  if (node.IsScalar()) return "\"" + node.Scalar() + "\"";
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  std::string text = out.c_str();
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return text;
+}
+
+// Where each field came from: a file line, or a --set override.
+class Locations {
+ public:
+  explicit Locations(std::string source) : source_(std::move(source)) {}
+  void Record(const std::string& path, const YAML::Mark& mark) {
+    if (!lines_.count(path) && !mark.is_null()) lines_[path] = mark.line + 1;
+  }
+  void RecordOverride(const std::string& path, const std::string& text) { overrides_[path] = text; }
+  // "file:12" or "--set a.b=1", for the field or its nearest recorded parent.
+  std::string Where(std::string path) const {
+    while (true) {
+      if (auto it = overrides_.find(path); it != overrides_.end()) return "--set " + it->second;
+      if (auto it = lines_.find(path); it != lines_.end()) {
+        return source_ + ":" + std::to_string(it->second);
+      }
+      const std::size_t cut = path.find_last_of(".[");
+      if (cut == std::string::npos || cut == 0) return source_;
+      path = path.substr(0, cut);
+    }
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::map<std::string, int> lines_;
+  std::map<std::string, std::string> overrides_;
+};
+
+[[noreturn]] void Fail(const Locations& where, const std::string& path, const std::string& value,
+                       const std::string& allowed) {
+  throw ScenarioFileError(where.Where(path) + ": " + path + " = " + value + ": " + allowed);
+}
+
+// A strict reader of one YAML mapping: every key must be read, or it is an error.
+class MapReader {
+ public:
+  MapReader(const YAML::Node& node, std::string path, Locations* where)
+      : node_(node), path_(std::move(path)), where_(where) {
+    if (!node_.IsMap()) {
+      Fail(*where_, path_.empty() ? "(document)" : path_, Describe(node_), "must be a mapping of keys to values");
+    }
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      where_->Record(Child(key), kv.first.Mark());
+      keys_.insert(key);
+    }
+  }
+
+  std::string Child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  bool Has(const std::string& key) const { return keys_.count(key) > 0; }
+  YAML::Node Get(const std::string& key) {
+    allowed_.insert(key);
+    return node_[key];
+  }
+
+  double Double(const std::string& key, double fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined()) return fallback;
+    return AsDouble(n, Child(key));
+  }
+  std::string String(const std::string& key, const std::string& fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined()) return fallback;
+    if (!n.IsScalar()) Fail(*where_, Child(key), Describe(n), "must be a string");
+    return n.Scalar();
+  }
+  Vector2<double> Pair(const std::string& key, const Vector2<double>& fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined()) return fallback;
+    if (!n.IsSequence() || n.size() != 2) {
+      Fail(*where_, Child(key), Describe(n), "must be a list of two numbers [North, East]");
+    }
+    return {AsDouble(n[0], Child(key) + "[0]"), AsDouble(n[1], Child(key) + "[1]")};
+  }
+  // Ends the reading: any key not read is an error listing the allowed keys.
+  void Finish() const {
+    for (const std::string& key : keys_) {
+      if (!allowed_.count(key)) {
+        std::string list;
+        for (const std::string& a : allowed_) list += (list.empty() ? "" : ", ") + a;
+        Fail(*where_, Child(key), Describe(node_[key]), "unknown key; allowed here: " + list);
+      }
+    }
+  }
+
+  double AsDouble(const YAML::Node& n, const std::string& path) const {
+    where_->Record(path, n.Mark());
+    if (!n.IsScalar()) Fail(*where_, path, Describe(n), "must be a number");
+    const std::string& s = n.Scalar();
+    // YAML's own spellings of the non-finite values; they are read so that range checks name them.
+    if (s == ".nan" || s == ".NaN" || s == ".NAN" || s == "nan" || s == "NaN") return std::nan("");
+    if (s == ".inf" || s == ".Inf" || s == "+.inf" || s == "inf") return INFINITY;
+    if (s == "-.inf" || s == "-.Inf" || s == "-inf") return -INFINITY;
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size()) Fail(*where_, path, Describe(n), "must be a number");
+    return value;
+  }
+
+  Locations* where() const { return where_; }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  Locations* where_;
+  std::set<std::string> keys_;
+  std::set<std::string> allowed_;
+};
+
+YAML::Node RequireSequence(const YAML::Node& n, const std::string& path, const Locations& where) {
+  if (!n.IsSequence()) Fail(where, path, Describe(n), "must be a list");
+  return n;
+}
+
+Matrix2<double> ReadGainMatrix(MapReader& r, const std::string& key, const Matrix2<double>& fallback) {
+  const YAML::Node n = r.Get(key);
+  if (!n.IsDefined()) return fallback;
+  const std::string path = r.Child(key);
+  Matrix2<double> K = Matrix2<double>::Zero();
+  if (n.IsScalar()) {
+    K(0, 0) = K(1, 1) = r.AsDouble(n, path);
+  } else if (n.IsSequence() && n.size() == 2 && n[0].IsScalar() && n[1].IsScalar()) {
+    K(0, 0) = r.AsDouble(n[0], path + "[0]");
+    K(1, 1) = r.AsDouble(n[1], path + "[1]");
+  } else if (n.IsSequence() && n.size() == 2 && n[0].IsSequence() && n[0].size() == 2 &&
+             n[1].IsSequence() && n[1].size() == 2) {
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        K(i, j) = r.AsDouble(n[i][j], path + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+      }
+    }
+  } else {
+    Fail(*r.where(), path, Describe(n),
+         "must be a number k (K = k I), a diagonal [k_x, k_y], or a matrix [[a, b], [c, d]]");
+  }
+  return K;
+}
+
+template <typename Enum>
+Enum ReadEnum(MapReader& r, const std::string& key, Enum fallback,
+              const std::vector<std::pair<std::string_view, Enum>>& options) {
+  const YAML::Node n = r.Get(key);
+  if (!n.IsDefined()) return fallback;
+  std::string list;
+  for (const auto& [name, value] : options) {
+    if (n.IsScalar() && n.Scalar() == name) return value;
+    list += (list.empty() ? "" : ", ") + std::string(name);
+  }
+  Fail(*r.where(), r.Child(key), Describe(n), "must be one of " + list);
+}
+
+MissionSpec ReadMission(const YAML::Node& node, Locations* where) {
+  MapReader r(node, "mission", where);
+  MissionSpec m;
+  m.start_I = r.Pair("start", Vector2<double>(0.0, 0.0));
+  where->Record("mission.course", node["course_deg"].Mark());
+  m.course = r.Double("course_deg", 0.0) * kDeg;
+  m.speed = r.Double("speed", 0.5);
+  const YAML::Node segs = r.Get("segments");
+  if (!segs.IsDefined()) {
+    Fail(*where, "mission.segments", "(missing)", "a mission needs a list of segments");
+  }
+  RequireSequence(segs, "mission.segments", *where);
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const std::string path = "mission.segments[" + std::to_string(i) + "]";
+    where->Record(path, segs[i].Mark());
+    MapReader s(segs[i], path, where);
+    if (s.Has("line") == s.Has("arc")) {
+      Fail(*where, path, Describe(segs[i]),
+           "a segment is either {line: LENGTH} or {arc: {radius: R, angle_deg: A}}");
+    }
+    if (s.Has("line")) {
+      where->Record(path + ".length", segs[i]["line"].Mark());
+      m.segments.push_back(SegmentSpec::Line(s.AsDouble(s.Get("line"), path + ".length")));
+    } else {
+      MapReader a(s.Get("arc"), path, where);
+      where->Record(path + ".angle", segs[i]["arc"]["angle_deg"].Mark());
+      const double radius = a.Double("radius", NAN);
+      const double angle = a.Double("angle_deg", NAN) * kDeg;
+      a.Finish();
+      m.segments.push_back(SegmentSpec::Arc(radius, angle));
+    }
+    s.Finish();
+  }
+  r.Finish();
+  return m;
+}
+
+MedusaParameters<double> ReadModel(const YAML::Node& node, const std::string& path, Locations* where) {
+  MedusaParameters<double> p;
+  if (!node.IsDefined()) return p;
+  MapReader r(node, path, where);
+  p.m = r.Double("m", p.m);
+  p.Iz = r.Double("Iz", p.Iz);
+  p.X_udot = r.Double("X_udot", p.X_udot);
+  p.Y_vdot = r.Double("Y_vdot", p.Y_vdot);
+  p.N_rdot = r.Double("N_rdot", p.N_rdot);
+  p.X_u = r.Double("X_u", p.X_u);
+  p.Y_v = r.Double("Y_v", p.Y_v);
+  p.N_r = r.Double("N_r", p.N_r);
+  p.X_uu = r.Double("X_uu", p.X_uu);
+  p.Y_vv = r.Double("Y_vv", p.Y_vv);
+  p.N_rr = r.Double("N_rr", p.N_rr);
+  r.Finish();
+  return p;
+}
+
+void ReadController(const YAML::Node& node, const std::string& path, VehicleConfig* v,
+                    Locations* where) {
+  if (!node.IsDefined()) return;
+  MapReader r(node, path, where);
+  v->controller = ReadEnum<ControllerKind>(r, "type", v->controller,
+                                           {{"outer-inner", ControllerKind::kOuterInner},
+                                            {"full-information", ControllerKind::kFullInformation},
+                                            {"heading-surge", ControllerKind::kHeadingSurge}});
+  v->disturbance = ReadEnum<DisturbanceSource>(
+      r, "disturbance", v->disturbance,
+      {{"exact", DisturbanceSource::kExact},
+       {"target-velocity", DisturbanceSource::kTargetVelocity},
+       {"zero", DisturbanceSource::kZero}});
+  const bool heading = v->controller == ControllerKind::kHeadingSurge;
+  if (!r.Has("rate") && heading && v->control_rate == 0.0) v->control_rate = 5.0;
+  v->control_rate = r.Double("rate", v->control_rate);
+  if (heading) {
+    v->heading.K = ReadGainMatrix(r, "K", v->heading.K);
+    v->heading.n = r.Double("n", v->heading.n);
+    v->heading.hold_enter = r.Double("hold_enter", v->heading.hold_enter);
+    v->heading.hold_exit = r.Double("hold_exit", v->heading.hold_exit);
+    v->heading.max_heading_rate = r.Double("max_heading_rate", v->heading.max_heading_rate);
+    const YAML::Node pid = r.Get("pid");
+    if (pid.IsDefined()) {
+      MapReader p(pid, path + ".pid", where);
+      HeadingPidGains<double>& g = v->pid;
+      g.kp_psi = p.Double("kp_psi", g.kp_psi);
+      g.ki_psi = p.Double("ki_psi", g.ki_psi);
+      g.kd_psi = p.Double("kd_psi", g.kd_psi);
+      g.kp_u = p.Double("kp_u", g.kp_u);
+      g.ki_u = p.Double("ki_u", g.ki_u);
+      g.integral_limit = p.Double("integral_limit", g.integral_limit);
+      p.Finish();
+    }
+  } else {
+    v->outer.K = ReadGainMatrix(r, "K", v->outer.K);
+    v->outer.n = r.Double("n", v->outer.n);
+    v->outer.delta = r.Double("delta", v->outer.delta);
+    v->inner.k_u = r.Double("k_u", v->inner.k_u);
+    v->inner.k_r = r.Double("k_r", v->inner.k_r);
+  }
+  r.Finish();
+}
+
+VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locations* where) {
+  MapReader r(node, path, where);
+  VehicleConfig v;
+  v.name = r.String("name", v.name);
+  const YAML::Node init = r.Get("initial");
+  if (init.IsDefined()) {
+    MapReader i(init, path + ".initial", where);
+    v.initial(0) = i.Double("x", 0.0);
+    v.initial(1) = i.Double("y", 0.0);
+    where->Record(path + ".initial.psi", init["psi_deg"].Mark());
+    v.initial(2) = i.Double("psi_deg", 0.0) * kDeg;
+    v.initial(3) = i.Double("u", 0.0);
+    v.initial(4) = i.Double("v", 0.0);
+    v.initial(5) = i.Double("r", 0.0);
+    i.Finish();
+  }
+  v.model = ReadModel(r.Get("model"), path + ".model", where);
+  ReadController(r.Get("controller"), path + ".controller", &v, where);
+  r.Finish();
+  return v;
+}
+
+Scenario ReadScenario(const YAML::Node& root, Locations* where) {
+  MapReader r(root, "", where);
+  Scenario s;
+  s.name = r.String("name", s.name);
+  s.title = r.String("title", s.title);
+  s.description = r.String("description", s.description);
+  s.dt = r.Double("dt", s.dt);
+  s.duration = r.Double("duration", s.duration);
+  s.output_rate = r.Double("output_rate", s.output_rate);
+  s.current_I = r.Pair("current", s.current_I);
+  const YAML::Node mission = r.Get("mission");
+  if (!mission.IsDefined()) Fail(*where, "mission", "(missing)", "a scenario needs a mission");
+  s.mission = ReadMission(mission, where);
+  const YAML::Node vehicles = r.Get("vehicles");
+  if (!vehicles.IsDefined()) Fail(*where, "vehicles", "(missing)", "a scenario needs a list of vehicles");
+  RequireSequence(vehicles, "vehicles", *where);
+  constexpr std::size_t kMaxVehicles = 10000;
+  if (vehicles.size() > kMaxVehicles) {
+    Fail(*where, "vehicles", std::to_string(vehicles.size()) + " vehicles",
+         "at most " + std::to_string(kMaxVehicles) + " are allowed");
+  }
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const std::string path = "vehicles[" + std::to_string(i) + "]";
+    where->Record(path, vehicles[i].Mark());
+    s.vehicles.push_back(ReadVehicle(vehicles[i], path, where));
+  }
+  r.Finish();
+  return s;
+}
+
+// Splits "vehicles[0].controller.n" into {"vehicles", "0", "controller", "n"}; numbers are
+// sequence indices. Accepts "vehicles.0.controller.n" too.
+std::vector<std::string> SplitPath(const std::string& path) {
+  std::vector<std::string> parts;
+  std::string current;
+  for (char c : path) {
+    if (c == '.' || c == '[' || c == ']') {
+      if (!current.empty()) parts.push_back(current);
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  if (!current.empty()) parts.push_back(current);
+  return parts;
+}
+
+std::string CanonicalPath(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const std::string& p : parts) {
+    const bool index = !p.empty() && p.find_first_not_of("0123456789") == std::string::npos;
+    out += index ? "[" + p + "]" : (out.empty() ? p : "." + p);
+  }
+  return out;
+}
+
+void ApplyOverride(YAML::Node root, const std::string& text, Locations* where) {
+  const std::size_t eq = text.find('=');
+  const std::vector<std::string> parts = eq == std::string::npos ? std::vector<std::string>{}
+                                                                  : SplitPath(text.substr(0, eq));
+  if (eq == std::string::npos || parts.empty()) {
+    throw ScenarioFileError("--set " + text + ": expected key=value, e.g. vehicles[0].controller.n=4");
+  }
+  const std::string canonical = CanonicalPath(parts);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ScenarioFileError("--set " + text + ": the value is not valid YAML: " + e.msg);
+  }
+  where->RecordOverride(canonical, text);
+  YAML::Node node = root;
+  std::string walked;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    walked = CanonicalPath(std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1));
+    if (node.IsSequence()) {
+      const bool index = p.find_first_not_of("0123456789") == std::string::npos;
+      if (!index || std::stoul(p) >= node.size()) {
+        throw ScenarioFileError("--set " + text + ": " + walked + " does not exist (the list has " +
+                                std::to_string(node.size()) + " entries)");
+      }
+      node.reset(node[std::stoul(p)]);
+    } else {
+      if (!node[p].IsDefined()) node[p] = YAML::Node(YAML::NodeType::Map);
+      node.reset(node[p]);
+    }
+  }
+  const std::string& last = parts.back();
+  if (node.IsSequence()) {
+    const bool index = last.find_first_not_of("0123456789") == std::string::npos;
+    if (!index || std::stoul(last) >= node.size()) {
+      throw ScenarioFileError("--set " + text + ": " + canonical + " does not exist");
+    }
+    node[std::stoul(last)] = value;
+  } else if (node.IsMap() || node.IsNull()) {
+    node[last] = value;
+  } else {
+    throw ScenarioFileError("--set " + text + ": " + walked + " is not a mapping");
+  }
+}
+
+// "vehicles[0].controller.n = -1: must be > 0" -> "vehicles[0].controller.n".
+std::string FieldOf(const std::string& message) {
+  const std::size_t eq = message.find(" = ");
+  return eq == std::string::npos ? std::string() : message.substr(0, eq);
+}
+
+}  // namespace
+
+Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
+                           const std::vector<std::string>& overrides) {
+  Locations where(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  for (const std::string& o : overrides) ApplyOverride(root, o, &where);
+  Scenario scenario;
+  try {
+    scenario = ReadScenario(root, &where);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  try {
+    ValidateScenario(scenario);
+  } catch (const ScenarioFileError&) {
+    throw;
+  } catch (const ParameterError& e) {
+    throw ScenarioFileError(where.Where(FieldOf(e.what())) + ": " + e.what());
+  }
+  return scenario;
+}
+
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioFileError(path + ": cannot read the scenario file (does it exist?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseScenarioYaml(text.str(), path, overrides);
+}
+
+Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides) {
+  if (IsBuiltinScenario(key_or_path)) {
+    const Scenario builtin = MakeBuiltinScenario(key_or_path);
+    if (overrides.empty()) return builtin;
+    return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides);
+  }
+  return LoadScenarioFile(key_or_path, overrides);
+}
+
+namespace {
+
+std::string Num(double v) { return FormatValue(v); }
+std::string Deg(double rad) { return FormatValue(rad / kDeg); }
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+std::string Pair(const Vector2<double>& v) { return "[" + Num(v(0)) + ", " + Num(v(1)) + "]"; }
+std::string Matrix(const Matrix2<double>& K) {
+  return "[[" + Num(K(0, 0)) + ", " + Num(K(0, 1)) + "], [" + Num(K(1, 0)) + ", " + Num(K(1, 1)) + "]]";
+}
+
+}  // namespace
+
+std::string EmitScenarioYaml(const Scenario& s) {
+  std::ostringstream o;
+  o << "# shoal scenario file. Every field is written out; delete any to take its default.\n"
+    << "# Frames: {I} is NED (x North, y East, metres); angles in degrees clockwise from North.\n"
+    << "name: " << Quote(s.name) << "\n"
+    << "title: " << Quote(s.title) << "\n"
+    << "description: " << Quote(s.description) << "\n"
+    << "dt: " << Num(s.dt) << "              # integration step (s), RK4\n"
+    << "duration: " << Num(s.duration) << "          # simulated time (s); 0 = the mission's duration\n"
+    << "output_rate: " << Num(s.output_rate) << "      # rows per second in timeseries.csv (Hz)\n"
+    << "current: " << Pair(s.current_I) << "   # constant current Vc in {I}, [North, East] (m/s)\n"
+    << "mission:\n"
+    << "  start: " << Pair(s.mission.start_I) << "     # first point [North, East] (m)\n"
+    << "  course_deg: " << Deg(s.mission.course) << "       # initial course (deg)\n"
+    << "  speed: " << Num(s.mission.speed) << "          # target speed along the path (m/s)\n"
+    << "  segments:              # {line: LENGTH_m} or {arc: {radius: R_m, angle_deg: A}}, A > 0 turns right\n";
+  for (const SegmentSpec& seg : s.mission.segments) {
+    if (seg.kind == SegmentSpec::Kind::kLine) {
+      o << "    - line: " << Num(seg.length) << "\n";
+    } else {
+      o << "    - arc: {radius: " << Num(seg.radius) << ", angle_deg: " << Deg(seg.angle) << "}\n";
+    }
+  }
+  o << "vehicles:\n";
+  for (const VehicleConfig& v : s.vehicles) {
+    const MedusaParameters<double>& m = v.model;
+    o << "  - name: " << Quote(v.name) << "\n"
+      << "    initial: {x: " << Num(v.initial(0)) << ", y: " << Num(v.initial(1))
+      << ", psi_deg: " << Deg(v.initial(2)) << ", u: " << Num(v.initial(3)) << ", v: " << Num(v.initial(4))
+      << ", r: " << Num(v.initial(5)) << "}   # position (m), heading (deg), u v (m/s), r (rad/s)\n"
+      << "    model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)\n"
+      << "      {m: " << Num(m.m) << ", Iz: " << Num(m.Iz) << ", X_udot: " << Num(m.X_udot)
+      << ", Y_vdot: " << Num(m.Y_vdot) << ", N_rdot: " << Num(m.N_rdot) << ", X_u: " << Num(m.X_u)
+      << ", Y_v: " << Num(m.Y_v) << ", N_r: " << Num(m.N_r) << ", X_uu: " << Num(m.X_uu)
+      << ", Y_vv: " << Num(m.Y_vv) << ", N_rr: " << Num(m.N_rr) << "}\n"
+      << "    controller:\n"
+      << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n"
+      << "      disturbance: " << ToString(v.disturbance) << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"
+      << "      rate: " << Num(v.control_rate) << "   # controller rate (Hz); 0 = continuous time\n";
+    if (v.controller == ControllerKind::kHeadingSurge) {
+      const HeadingSurgeGains<double>& h = v.heading;
+      const HeadingPidGains<double>& p = v.pid;
+      o << "      K: " << Matrix(h.K) << "   # symmetric positive definite (1/s)\n"
+        << "      n: " << Num(h.n) << "   # saturation scale (m)\n"
+        << "      hold_enter: " << Num(h.hold_enter) << "   # hold psi_d once |V_d| < this (m/s)\n"
+        << "      hold_exit: " << Num(h.hold_exit) << "   # release it once |V_d| > this (m/s)\n"
+        << "      max_heading_rate: " << Num(h.max_heading_rate) << "   # psi_d slew limit (rad/s)\n"
+        << "      pid: {kp_psi: " << Num(p.kp_psi) << ", ki_psi: " << Num(p.ki_psi) << ", kd_psi: "
+        << Num(p.kd_psi) << ", kp_u: " << Num(p.kp_u) << ", ki_u: " << Num(p.ki_u)
+        << ", integral_limit: " << Num(p.integral_limit) << "}\n";
+    } else {
+      o << "      K: " << Matrix(v.outer.K) << "   # symmetric positive definite (1/s)\n"
+        << "      n: " << Num(v.outer.n) << "   # saturation scale of tanh(e'/n) (m), > 0\n"
+        << "      delta: " << Num(v.outer.delta) << "   # controlled-point offset (m), < 0\n"
+        << "      k_u: " << Num(v.inner.k_u) << "   # inner-loop surge gain (4.22)\n"
+        << "      k_r: " << Num(v.inner.k_r) << "   # inner-loop yaw-rate gain (4.22)\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace shoal::io

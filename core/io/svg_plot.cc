@@ -1,0 +1,564 @@
+#include "core/io/svg_plot.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#include "core/io/atomic_file.h"
+
+namespace shoal::io {
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Layout and style constants (pixels unless noted).
+
+constexpr double kFigureTitleHeight = 34;
+constexpr double kMarginLeft = 66;  // y label + y tick labels
+constexpr double kMarginRight = 16;
+constexpr double kMarginTop = 30;     // panel title
+constexpr double kMarginBottom = 46;  // x tick labels + x label
+constexpr double kMinPlotSize = 20;   // smallest plot area options may leave
+constexpr double kPixelsPerXTick = 90;
+constexpr double kPixelsPerYTick = 55;
+constexpr double kLineWidth = 1.6;
+constexpr double kMarkerRadius = 3;
+constexpr double kLineTolerance = 0.25;  // thinning moves a line by at most twice this
+constexpr double kLegendInset = 8;
+constexpr double kLegendPadding = 6;
+constexpr double kLegendRowHeight = 16;
+constexpr double kLegendSampleLength = 22;
+constexpr double kApproxCharWidth = 6.2;  // at the 11 px default font size
+constexpr double kTextBaselineShift = 4;  // centres 11 px text vertically on a point
+
+constexpr std::string_view kGridColor = "#e3e3e3";
+constexpr std::string_view kFrameColor = "#444444";
+
+/// Okabe-Ito colour-blind-safe palette; yellow last as it is faint on white.
+constexpr std::array<std::string_view, 8> kPalette = {
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+
+// ---------------------------------------------------------------------------------------
+// Text and number formatting.
+
+std::string ToChars(double value, std::chars_format format, int precision) {
+  char buffer[400];  // enough for any double in fixed format with a few decimals
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, format, precision);
+  if (result.ec != std::errc()) return "0";  // unreachable for the precisions used here
+  return std::string(buffer, result.ptr);
+}
+
+/// Pixel coordinate: at most 2 decimals, trailing zeros dropped, locale independent.
+std::string Num(double value) {
+  std::string text = ToChars(value, std::chars_format::fixed, 2);
+  if (text.find('.') != std::string::npos) {
+    text.erase(text.find_last_not_of('0') + 1);
+    if (text.back() == '.') text.pop_back();
+  }
+  return text == "-0" ? "0" : text;
+}
+
+/// Escapes XML special characters; control characters that XML 1.0 forbids become spaces.
+std::string Escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default:
+        const bool forbidden = static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' &&
+                               c != '\r';
+        out += forbidden ? ' ' : c;
+    }
+  }
+  return out;
+}
+
+/// Number of code points in UTF-8 text (an estimate of its rendered width).
+std::size_t CountChars(std::string_view text) {
+  return static_cast<std::size_t>(std::count_if(
+      text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+}
+
+// ---------------------------------------------------------------------------------------
+// Ticks.
+
+/// 10^exponent; exact (repeated exact products) for |exponent| <= 22.
+double Pow10(int exponent) {
+  if (exponent < 0 || exponent > 22) return std::pow(10.0, exponent);
+  double result = 1;
+  for (int i = 0; i < exponent; ++i) result *= 10;
+  return result;
+}
+
+/// The double nearest to integer * 10^exponent (dividing by an exact power of ten rounds
+/// once, so 3 * 10^-1 gives exactly the literal 0.3).
+double ScaledDecimal(double integer, int exponent) {
+  if (exponent >= 0) return integer * Pow10(exponent);
+  if (exponent >= -300) return integer / Pow10(-exponent);
+  return integer * std::pow(10.0, exponent);
+}
+
+/// Tick values and the decimal exponent of their step (for formatting labels).
+struct TickSet {
+  std::vector<double> values;
+  int exponent = 0;
+};
+
+TickSet ComputeTicks(double lo, double hi, int target_count) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) {
+    throw std::invalid_argument("NiceTicks: range bounds must be finite");
+  }
+  if (lo > hi) std::swap(lo, hi);
+  target_count = std::max(target_count, 2);
+
+  const double magnitude = std::max(std::abs(lo), std::abs(hi));
+  if (hi - lo <= magnitude * 1e-12) {  // degenerate: pad around the middle
+    const double middle = lo / 2 + hi / 2;
+    const double pad = middle != 0 ? std::abs(middle) * 0.1 : 1.0;
+    lo = middle - pad;
+    hi = middle + pad;
+  }
+  const double span = hi - lo;
+  if (!std::isfinite(span)) {  // beyond double range: no round steps to offer
+    return {{lo, hi}, static_cast<int>(std::floor(std::log10(magnitude)))};
+  }
+
+  // step = mantissa * 10^exponent with mantissa in {1, 2, 5}, rounded from the step that
+  // would give exactly target_count ticks (thresholds as in Heckbert, Graphics Gems 1990).
+  const double raw_step = span / (target_count - 1);
+  int exponent = static_cast<int>(std::floor(std::log10(raw_step)));
+  const double fraction = raw_step / ScaledDecimal(1, exponent);
+  double mantissa = fraction < 1.5 ? 1 : fraction < 3 ? 2 : fraction < 7 ? 5 : 10;
+  if (mantissa == 10) {
+    mantissa = 1;
+    ++exponent;
+  }
+  const auto tick = [&](double k) { return ScaledDecimal(k * mantissa, exponent); };
+  const double step = tick(1);
+
+  // Tightest covering ticks; the nudges repair rounding in the divisions.
+  double first = std::floor(lo / step);
+  double last = std::ceil(hi / step);
+  for (int i = 0; i < 4 && tick(first) > lo; ++i) first -= 1;
+  for (int i = 0; i < 4 && tick(first + 1) <= lo; ++i) first += 1;
+  for (int i = 0; i < 4 && tick(last) < hi; ++i) last += 1;
+  for (int i = 0; i < 4 && tick(last - 1) >= hi; ++i) last -= 1;
+
+  TickSet ticks{{}, exponent};
+  for (double k = first; k <= last; k += 1) {
+    const double value = tick(k);
+    ticks.values.push_back(value == 0 ? 0.0 : value);  // no "-0"
+  }
+  return ticks;
+}
+
+/// Tick label with as many decimals as the step needs.
+std::string FormatTick(double value, int step_exponent, double max_abs_tick) {
+  const int decimals = std::max(0, -step_exponent);
+  if (decimals <= 6 && max_abs_tick < 1e9) {
+    return ToChars(value, std::chars_format::fixed, decimals);
+  }
+  const int digits = static_cast<int>(std::floor(std::log10(max_abs_tick))) - step_exponent + 1;
+  return ToChars(value, std::chars_format::general, std::clamp(digits, 1, 17));
+}
+
+// ---------------------------------------------------------------------------------------
+// Geometry.
+
+struct Point {
+  double x = 0, y = 0;
+};
+
+bool IsFinite(Point p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+
+/// Running min/max of finite values.
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void Add(double value) {
+    lo = std::min(lo, value);
+    hi = std::max(hi, value);
+  }
+  bool Empty() const { return lo > hi; }
+};
+
+/// One screen axis: the data interval it shows and the ticks inside it.
+struct Axis {
+  double lo = 0, hi = 1;
+  std::vector<double> ticks;
+  int step_exponent = 0;
+
+  std::string Label(double tick) const {
+    double max_abs = 0;
+    for (const double t : ticks) max_abs = std::max(max_abs, std::abs(t));
+    return FormatTick(tick, step_exponent, max_abs);
+  }
+};
+
+int TargetTickCount(double pixels, double pixels_per_tick) {
+  return std::max(2, static_cast<int>(pixels / pixels_per_tick) + 1);
+}
+
+/// Axis whose ends are the round ticks covering `data` (or [0, 1] if it is empty).
+Axis CoveringAxis(const Range& data, double pixels, double pixels_per_tick) {
+  TickSet ticks = data.Empty() ? ComputeTicks(0, 1, TargetTickCount(pixels, pixels_per_tick))
+                               : ComputeTicks(data.lo, data.hi,
+                                              TargetTickCount(pixels, pixels_per_tick));
+  return {ticks.values.front(), ticks.values.back(), std::move(ticks.values), ticks.exponent};
+}
+
+/// Widens `axis` about its centre to `span`, keeping the round ticks that fall inside.
+void Widen(Axis& axis, double span, double pixels, double pixels_per_tick) {
+  const double middle = axis.lo / 2 + axis.hi / 2;
+  const double lo = middle - span / 2;
+  const double hi = middle + span / 2;
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return;
+  TickSet ticks = ComputeTicks(lo, hi, TargetTickCount(pixels, pixels_per_tick));
+  std::erase_if(ticks.values, [&](double t) { return t < lo || t > hi; });
+  axis = {lo, hi, std::move(ticks.values), ticks.exponent};
+}
+
+/// A series' coordinates in screen orientation (horizontal, vertical).
+struct Oriented {
+  const std::vector<double>& h;
+  const std::vector<double>& v;
+};
+
+Oriented Orient(const Series& series, bool swap_xy) {
+  return swap_xy ? Oriented{series.y, series.x} : Oriented{series.x, series.y};
+}
+
+/// A panel's plot area in pixels and the data window it shows.
+struct Frame {
+  double left = 0, top = 0, width = 0, height = 0;
+  Axis h, v;
+
+  Point Map(double hv, double vv) const {
+    return {left + (hv - h.lo) / (h.hi - h.lo) * width,
+            top + height - (vv - v.lo) / (v.hi - v.lo) * height};
+  }
+};
+
+Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options) {
+  Frame frame;
+  frame.left = origin.x + kMarginLeft;
+  frame.top = origin.y + kMarginTop;
+  frame.width = options.panel_width - kMarginLeft - kMarginRight;
+  frame.height = options.panel_height - kMarginTop - kMarginBottom;
+
+  Range h_data, v_data;
+  for (const Series& series : panel.series) {
+    const Oriented data = Orient(series, panel.swap_xy);
+    for (std::size_t i = 0; i < data.h.size(); ++i) {
+      if (std::isfinite(data.h[i]) && std::isfinite(data.v[i])) {
+        h_data.Add(data.h[i]);
+        v_data.Add(data.v[i]);
+      }
+    }
+  }
+  frame.h = CoveringAxis(h_data, frame.width, kPixelsPerXTick);
+  frame.v = CoveringAxis(v_data, frame.height, kPixelsPerYTick);
+
+  if (panel.equal_aspect) {
+    const double h_scale = frame.width / (frame.h.hi - frame.h.lo);  // pixels per unit
+    const double v_scale = frame.height / (frame.v.hi - frame.v.lo);
+    if (h_scale > v_scale) {
+      Widen(frame.h, frame.width / v_scale, frame.width, kPixelsPerXTick);
+    } else if (v_scale > h_scale) {
+      Widen(frame.v, frame.height / h_scale, frame.height, kPixelsPerYTick);
+    }
+  }
+  return frame;
+}
+
+// ---------------------------------------------------------------------------------------
+// SVG elements.
+
+void AppendLine(std::string& out, Point a, Point b, std::string_view attributes) {
+  out += "<line x1=\"" + Num(a.x) + "\" y1=\"" + Num(a.y) + "\" x2=\"" + Num(b.x) + "\" y2=\"" +
+         Num(b.y) + "\" ";
+  out += attributes;
+  out += "/>\n";
+}
+
+void AppendCircle(std::string& out, Point center, double radius, std::string_view color) {
+  out += "<circle cx=\"" + Num(center.x) + "\" cy=\"" + Num(center.y) + "\" r=\"" + Num(radius) +
+         "\" fill=\"" + Escape(color) + "\"/>\n";
+}
+
+/// Text element with its baseline at `at`; nothing for empty text.
+void AppendText(std::string& out, Point at, std::string_view text, std::string_view attributes) {
+  if (text.empty()) return;
+  out += "<text x=\"" + Num(at.x) + "\" y=\"" + Num(at.y) + "\"";
+  if (!attributes.empty()) {
+    out += ' ';
+    out += attributes;
+  }
+  out += '>' + Escape(text) + "</text>\n";
+}
+
+std::string StrokeAttributes(const Series& series, std::string_view color) {
+  std::string attributes = "fill=\"none\" stroke=\"" + Escape(color) + "\" stroke-width=\"" +
+                           Num(kLineWidth) + "\" stroke-linejoin=\"round\"";
+  if (series.dashed) attributes += " stroke-dasharray=\"6 4\"";
+  return attributes;
+}
+
+/// Distance from `p` to the segment from `a` to `b`.
+double DistanceToSegment(Point p, Point a, Point b) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double length_squared = dx * dx + dy * dy;
+  const double t =
+      length_squared > 0
+          ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / length_squared, 0.0, 1.0)
+          : 0.0;
+  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+}
+
+/// Douglas-Peucker: the subset of `points` (ends included) that stays within
+/// `tolerance` pixels of the original line.
+std::vector<Point> Simplify(const std::vector<Point>& points, double tolerance) {
+  if (points.size() < 3) return points;
+  std::vector<bool> keep(points.size(), false);
+  keep.front() = keep.back() = true;
+  std::vector<std::pair<std::size_t, std::size_t>> spans = {{0, points.size() - 1}};
+  while (!spans.empty()) {
+    const auto [first, last] = spans.back();
+    spans.pop_back();
+    double farthest_distance = tolerance;
+    std::size_t farthest = first;
+    for (std::size_t i = first + 1; i < last; ++i) {
+      const double distance = DistanceToSegment(points[i], points[first], points[last]);
+      if (distance > farthest_distance) {
+        farthest_distance = distance;
+        farthest = i;
+      }
+    }
+    if (farthest != first) {
+      keep[farthest] = true;
+      spans.emplace_back(first, farthest);
+      spans.emplace_back(farthest, last);
+    }
+  }
+  std::vector<Point> kept;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (keep[i]) kept.push_back(points[i]);
+  }
+  return kept;
+}
+
+/// One unbroken piece of a line; a lone point becomes a dot so it stays visible.
+void AppendPiece(std::string& out, const std::vector<Point>& piece, const Series& series,
+                 std::string_view color) {
+  if (piece.size() == 1) AppendCircle(out, piece.front(), kLineWidth, color);
+  if (piece.size() < 2) return;
+  out += "<polyline points=\"";
+  for (std::size_t i = 0; i < piece.size(); ++i) {
+    if (i > 0) out += ' ';
+    out += Num(piece[i].x) + ',' + Num(piece[i].y);
+  }
+  out += "\" " + StrokeAttributes(series, color) + "/>\n";
+}
+
+/// Markers, or line pieces split at non-finite points and thinned to what is visible.
+void AppendSeries(std::string& out, const Series& series, const Frame& frame, bool swap_xy,
+                  std::string_view color) {
+  const Oriented data = Orient(series, swap_xy);
+  std::vector<Point> piece;
+  std::optional<Point> skipped;  // last point dropped as too close; kept if it ends the piece
+  const auto flush = [&] {
+    if (skipped) piece.push_back(*skipped);
+    AppendPiece(out, Simplify(piece, kLineTolerance), series, color);
+    piece.clear();
+    skipped.reset();
+  };
+  for (std::size_t i = 0; i < data.h.size(); ++i) {
+    const Point p = frame.Map(data.h[i], data.v[i]);
+    if (!IsFinite(p)) {
+      flush();
+    } else if (series.markers) {
+      AppendCircle(out, p, kMarkerRadius, color);
+    } else if (!piece.empty() && std::hypot(p.x - piece.back().x, p.y - piece.back().y) <
+                                     kLineTolerance) {
+      skipped = p;  // cheap pre-thinning; bounds the work Simplify has to do
+    } else {
+      piece.push_back(p);
+      skipped.reset();
+    }
+  }
+  flush();
+}
+
+/// Grid lines, tick labels and the frame around the plot area.
+void AppendAxes(std::string& out, const Frame& frame) {
+  const std::string grid = "stroke=\"" + std::string(kGridColor) + "\" stroke-width=\"1\"";
+  const double bottom = frame.top + frame.height;
+  for (const double tick : frame.h.ticks) {
+    const double x = frame.Map(tick, frame.v.lo).x;
+    AppendLine(out, {x, frame.top}, {x, bottom}, grid);
+    AppendText(out, {x, bottom + 15}, frame.h.Label(tick), "text-anchor=\"middle\"");
+  }
+  for (const double tick : frame.v.ticks) {
+    const double y = frame.Map(frame.h.lo, tick).y;
+    AppendLine(out, {frame.left, y}, {frame.left + frame.width, y}, grid);
+    AppendText(out, {frame.left - 6, y + kTextBaselineShift}, frame.v.Label(tick),
+               "text-anchor=\"end\"");
+  }
+  out += "<rect x=\"" + Num(frame.left) + "\" y=\"" + Num(frame.top) + "\" width=\"" +
+         Num(frame.width) + "\" height=\"" + Num(frame.height) + "\" fill=\"none\" stroke=\"" +
+         std::string(kFrameColor) + "\"/>\n";
+}
+
+/// Legend box in the top right corner of the plot area, for labelled series.
+void AppendLegend(std::string& out, const Panel& panel, const std::vector<std::string>& colors,
+                  const Frame& frame) {
+  std::vector<std::size_t> entries;
+  std::size_t max_chars = 0;
+  for (std::size_t i = 0; i < panel.series.size(); ++i) {
+    if (panel.series[i].label.empty()) continue;
+    entries.push_back(i);
+    max_chars = std::max(max_chars, CountChars(panel.series[i].label));
+  }
+  if (entries.empty()) return;
+
+  const double width =
+      3 * kLegendPadding + kLegendSampleLength + static_cast<double>(max_chars) * kApproxCharWidth;
+  const double height = 2 * kLegendPadding + static_cast<double>(entries.size()) * kLegendRowHeight;
+  const double left = frame.left + frame.width - kLegendInset - width;
+  const double top = frame.top + kLegendInset;
+  out += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(width) +
+         "\" height=\"" + Num(height) +
+         "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";
+
+  for (std::size_t row = 0; row < entries.size(); ++row) {
+    const Series& series = panel.series[entries[row]];
+    const std::string& color = colors[entries[row]];
+    const double y = top + kLegendPadding + (static_cast<double>(row) + 0.5) * kLegendRowHeight;
+    const double sample_left = left + kLegendPadding;
+    if (series.markers) {
+      AppendCircle(out, {sample_left + kLegendSampleLength / 2, y}, kMarkerRadius, color);
+    } else {
+      AppendLine(out, {sample_left, y}, {sample_left + kLegendSampleLength, y},
+                 StrokeAttributes(series, color));
+    }
+    AppendText(out, {sample_left + kLegendSampleLength + kLegendPadding, y + kTextBaselineShift},
+               series.label, "");
+  }
+}
+
+/// Each series' colour: its own, or the next palette entry.
+std::vector<std::string> ResolveColors(const Panel& panel) {
+  std::vector<std::string> colors;
+  std::size_t next = 0;
+  for (const Series& series : panel.series) {
+    colors.push_back(!series.color.empty() ? series.color
+                                           : std::string(kPalette[next++ % kPalette.size()]));
+  }
+  return colors;
+}
+
+void AppendPanel(std::string& out, const Panel& panel, Point origin,
+                 const FigureOptions& options) {
+  const Frame frame = MakeFrame(panel, origin, options);
+  AppendAxes(out, frame);
+
+  const std::vector<std::string> colors = ResolveColors(panel);
+  for (std::size_t i = 0; i < panel.series.size(); ++i) {
+    AppendSeries(out, panel.series[i], frame, panel.swap_xy, colors[i]);
+  }
+  AppendLegend(out, panel, colors, frame);
+
+  const double center_x = frame.left + frame.width / 2;
+  const double center_y = frame.top + frame.height / 2;
+  AppendText(out, {center_x, origin.y + 20}, panel.title,
+             "text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\"");
+  AppendText(out, {center_x, origin.y + options.panel_height - 10},
+             panel.swap_xy ? panel.y_label : panel.x_label, "text-anchor=\"middle\"");
+  const Point y_label_at{origin.x + 16, center_y};
+  AppendText(out, y_label_at, panel.swap_xy ? panel.x_label : panel.y_label,
+             "text-anchor=\"middle\" transform=\"rotate(-90 " + Num(y_label_at.x) + ' ' +
+                 Num(y_label_at.y) + ")\"");
+}
+
+/// "'name'" or "#index" for error messages.
+std::string Describe(const std::string& name, std::size_t index) {
+  return name.empty() ? "#" + std::to_string(index) : "'" + name + "'";
+}
+
+void Validate(const std::vector<Panel>& panels, const FigureOptions& options) {
+  if (options.columns < 1) {
+    throw std::invalid_argument("RenderSvgFigure: columns must be >= 1, got " +
+                                std::to_string(options.columns));
+  }
+  const auto check_size = [](double size, double margins, const char* name) {
+    if (!std::isfinite(size) || size < margins + kMinPlotSize) {
+      throw std::invalid_argument(std::string("RenderSvgFigure: ") + name + " must be at least " +
+                                  Num(margins + kMinPlotSize) + " pixels, got " + Num(size));
+    }
+  };
+  check_size(options.panel_width, kMarginLeft + kMarginRight, "panel_width");
+  check_size(options.panel_height, kMarginTop + kMarginBottom, "panel_height");
+
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    for (std::size_t s = 0; s < panels[p].series.size(); ++s) {
+      const Series& series = panels[p].series[s];
+      if (series.x.size() != series.y.size()) {
+        throw std::invalid_argument(
+            "RenderSvgFigure: series " + Describe(series.label, s) + " of panel " +
+            Describe(panels[p].title, p) + " has " + std::to_string(series.x.size()) +
+            " x values but " + std::to_string(series.y.size()) + " y values");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<double> NiceTicks(double lo, double hi, int target_count) {
+  return ComputeTicks(lo, hi, target_count).values;
+}
+
+std::string RenderSvgFigure(const std::vector<Panel>& panels, const FigureOptions& options) {
+  Validate(panels, options);
+
+  const std::size_t columns = std::min(static_cast<std::size_t>(options.columns),
+                                       std::max<std::size_t>(panels.size(), 1));
+  const std::size_t rows = (panels.size() + columns - 1) / columns;
+  const double title_height = options.title.empty() ? 0 : kFigureTitleHeight;
+  const double width = static_cast<double>(columns) * options.panel_width;
+  const double height = title_height + static_cast<double>(rows) * options.panel_height;
+
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + Num(width) + "\" height=\"" +
+         Num(height) + "\" viewBox=\"0 0 " + Num(width) + ' ' + Num(height) +
+         "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+  out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  AppendText(out, {width / 2, 23}, options.title,
+             "text-anchor=\"middle\" font-size=\"16\" font-weight=\"bold\"");
+  for (std::size_t i = 0; i < panels.size(); ++i) {
+    const Point origin{static_cast<double>(i % columns) * options.panel_width,
+                       title_height + static_cast<double>(i / columns) * options.panel_height};
+    AppendPanel(out, panels[i], origin, options);
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+void WriteSvgFigure(const std::string& path, const std::vector<Panel>& panels,
+                    const FigureOptions& options) {
+  WriteFileAtomically(path, RenderSvgFigure(panels, options));
+}
+
+}  // namespace shoal::io

@@ -1,0 +1,180 @@
+#pragma once
+/// @file
+/// The closed set of scalars shoal's core maths is written for, and the scalar-generic
+/// helpers every core formula goes through, so that one source runs with `double`,
+/// Eigen's AutoDiffScalar and (in proofs/) a sound interval type.
+///
+/// Branches on a scalar never use `if (a < b)` on `T` directly: they use `IfLess`, `Max`,
+/// `Min` and `Saturate`, which an interval type overloads to return the hull of both branches.
+
+#include <cmath>
+#include <numbers>
+#include <type_traits>
+
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+namespace shoal {
+
+template <typename T>
+using Vector2 = Eigen::Matrix<T, 2, 1>;
+template <typename T>
+using Vector3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Vector6 = Eigen::Matrix<T, 6, 1>;
+template <typename T>
+using Matrix2 = Eigen::Matrix<T, 2, 2>;
+template <typename T>
+using Matrix3 = Eigen::Matrix<T, 3, 3>;
+
+/// Forward-mode automatic differentiation with a dynamic number of partials.
+using AutoDiffXd = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+
+namespace math {
+
+inline constexpr double kPi = std::numbers::pi;
+
+template <typename T>
+struct IsAutoDiff : std::false_type {};
+template <typename D>
+struct IsAutoDiff<Eigen::AutoDiffScalar<D>> : std::true_type {};
+
+/// The value of a scalar as a double (the value part of an AutoDiff scalar). Used only to
+/// choose discrete modes (a mission segment, a hysteresis state), never inside a formula.
+inline double ToDouble(double x) { return x; }
+template <typename D>
+double ToDouble(const Eigen::AutoDiffScalar<D>& x) {
+  return x.value();
+}
+
+/// Converts between scalars: to double takes the value, otherwise constructs U from x.
+template <typename U, typename T>
+U Cast(const T& x) {
+  if constexpr (std::is_same_v<U, double>) {
+    return ToDouble(x);
+  } else {
+    return U(x);
+  }
+}
+
+/// Scalar-generic branch: `a < b ? if_less : otherwise`. Interval overloads return the hull
+/// of both branches when the comparison is undecided.
+template <typename T>
+T IfLess(const T& a, const T& b, const T& if_less, const T& otherwise) {
+  return a < b ? if_less : otherwise;
+}
+template <typename T>
+T Max(const T& a, const T& b) {
+  return a < b ? b : a;
+}
+template <typename T>
+T Min(const T& a, const T& b) {
+  return b < a ? b : a;
+}
+/// Clamps x to [lo, hi]. @pre lo <= hi.
+template <typename T>
+T Saturate(const T& x, const T& lo, const T& hi) {
+  return Min(Max(x, lo), hi);
+}
+
+/// atan2 for double and AutoDiff (Eigen 3.4 has no AutoDiff atan2).
+inline double Atan2(double y, double x) { return std::atan2(y, x); }
+template <typename D>
+Eigen::AutoDiffScalar<D> Atan2(const Eigen::AutoDiffScalar<D>& y,
+                               const Eigen::AutoDiffScalar<D>& x) {
+  using Scalar = Eigen::AutoDiffScalar<D>;
+  const double r2 = x.value() * x.value() + y.value() * y.value();
+  const double value = std::atan2(y.value(), x.value());
+  if (r2 == 0.0) return Scalar(value, 0.0 * x.derivatives());
+  return Scalar(value, (x.value() * y.derivatives() - y.value() * x.derivatives()) / r2);
+}
+
+/// artanh for double and AutoDiff (Eigen 3.4 has no AutoDiff atanh).
+inline double Atanh(double x) { return std::atanh(x); }
+template <typename D>
+Eigen::AutoDiffScalar<D> Atanh(const Eigen::AutoDiffScalar<D>& x) {
+  using Scalar = Eigen::AutoDiffScalar<D>;
+  return Scalar(std::atanh(x.value()), x.derivatives() / (1.0 - x.value() * x.value()));
+}
+
+/// Wraps an angle to [-pi, pi). The number of turns removed is chosen from the value, so the
+/// derivative passes through unchanged.
+template <typename T>
+T WrapToPi(const T& angle) {
+  const double turns = std::floor((ToDouble(angle) + kPi) / (2.0 * kPi));
+  return angle - T(2.0 * kPi * turns);
+}
+
+/// tanh(s)/s as a function of s^2 = |x|^2, smooth at 0 (a series below 1e-4, where its
+/// truncation error is below 1e-17), so AutoDiff derivatives are exact at x = 0 too.
+template <typename T>
+T TanhOverNorm(const T& s2) {
+  using std::sqrt;
+  using std::tanh;
+  if (ToDouble(s2) < 1e-4) {
+    return T(1.0) + s2 * (T(-1.0 / 3.0) + s2 * (T(2.0 / 15.0) + s2 * T(-17.0 / 315.0)));
+  }
+  const T s = sqrt(s2);
+  return tanh(s) / s;
+}
+
+/// (sech^2 s - tanh(s)/s) / s^2 as a function of s^2, smooth at 0 (series below 1e-4).
+/// The second coefficient of the Jacobian of the vector tanh.
+template <typename T>
+T VectorTanhJacobianCoefficient(const T& s2) {
+  using std::sqrt;
+  using std::tanh;
+  if (ToDouble(s2) < 1e-4) {
+    return T(-2.0 / 3.0) + s2 * (T(8.0 / 15.0) + s2 * T(-34.0 / 105.0));
+  }
+  const T s = sqrt(s2);
+  const T th = tanh(s);
+  return ((T(1.0) - th * th) - th / s) / s2;
+}
+
+}  // namespace math
+
+/// Vector saturation (4.9): tanh(x) := x tanh(|x|)/|x|, and 0 at x = 0. It keeps the
+/// direction of x and maps its norm into [0, 1).
+template <typename T>
+Vector2<T> VectorTanh(const Vector2<T>& x) {
+  const T factor = math::TanhOverNorm<T>(x.squaredNorm());
+  return x * factor;
+}
+
+/// Jacobian B(x) of the vector tanh (4.9), used in (4.26)-(4.27):
+/// B(x) = (tanh s / s) I + (sech^2 s - tanh s / s) x x^T / s^2, s = |x|.
+/// It satisfies |B(x)| <= 1 and |B(x)| |x| <= 1.
+template <typename T>
+Matrix2<T> VectorTanhJacobian(const Vector2<T>& x) {
+  const T s2 = x.squaredNorm();
+  const T a = math::TanhOverNorm<T>(s2);
+  const T b = math::VectorTanhJacobianCoefficient<T>(s2);
+  Matrix2<T> jac = x * x.transpose() * b;
+  jac(0, 0) += a;
+  jac(1, 1) += a;
+  return jac;
+}
+
+/// Planar rotation R(a) = [[cos a, -sin a], [sin a, cos a]] (Sec. 1 of EQUATIONS.md).
+/// In NED with headings clockwise from North, R(psi) maps {B} vectors to {I}.
+template <typename T>
+Matrix2<T> Rotation(const T& a) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(a);
+  const T s = sin(a);
+  Matrix2<T> rot;
+  rot << c, -s, s, c;
+  return rot;
+}
+
+/// Skew matrix S(r) = [[0, -r], [r, 0]], so that d/dt R(psi) = R(psi) S(r).
+template <typename T>
+Matrix2<T> Skew(const T& r) {
+  Matrix2<T> s;
+  s << T(0.0), -r, r, T(0.0);
+  return s;
+}
+
+}  // namespace shoal

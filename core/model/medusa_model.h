@@ -1,0 +1,89 @@
+#pragma once
+/// @file
+/// MEDUSA 3-DOF model: kinematics with a constant current (3.11) and the surge, sway and yaw
+/// dynamics (3.12)-(3.13). Templated on the scalar.
+
+#include "core/math/scalar.h"
+
+namespace shoal {
+
+/// Hydrodynamic and rigid-body coefficients of (3.12)-(3.13); defaults are Table 3.2 (MEDUSA
+/// at the surface). Units: kg, kg m^2, kg/s, kg/m, kg m^2/s, kg m^2.
+template <typename T = double>
+struct MedusaParameters {
+  T m{17.0};
+  T Iz{1.0};
+  T X_udot{-20.0};
+  T Y_vdot{-30.0};
+  T N_rdot{-8.69};
+  T X_u{-0.2};
+  T Y_v{-50.0};
+  T N_r{-4.14};
+  T X_uu{-25.0};  ///< X_|u|u
+  T Y_vv{-0.01};  ///< Y_|v|v
+  T N_rr{-6.23};  ///< N_|r|r
+
+  /// m_u = m - X_udot, m_v = m - Y_vdot, m_r = Iz - N_rdot, m_uv = m_u - m_v (3.13).
+  T m_u() const { return m - X_udot; }
+  T m_v() const { return m - Y_vdot; }
+  T m_r() const { return Iz - N_rdot; }
+  T m_uv() const { return m_u() - m_v(); }
+
+  template <typename U>
+  MedusaParameters<U> cast() const {
+    auto c = [](const T& x) { return math::Cast<U>(x); };
+    return {c(m),   c(Iz),  c(X_udot), c(Y_vdot), c(N_rdot), c(X_u),
+            c(Y_v), c(N_r), c(X_uu),   c(Y_vv),   c(N_rr)};
+  }
+};
+
+/// Checks that every coefficient is finite, that m, Iz and the added-mass terms m_u, m_v, m_r
+/// are positive, and that every drag coefficient is dissipative (X_u, X_|u|u, ... <= 0).
+/// @throws ParameterError naming the field, its value and what is allowed.
+void ValidateMedusaParameters(const MedusaParameters<double>& params);
+
+/// Drag coefficients of D(nu) = diag(d_u, d_v, d_r) (3.13):
+/// d_u = -X_u - X_|u|u |u|, d_v = -Y_v - Y_|v|v |v|, d_r = -N_r - N_|r|r |r|.
+template <typename T>
+Vector3<T> CalcDrag(const MedusaParameters<T>& p, const Vector3<T>& nu) {
+  using std::abs;
+  return Vector3<T>(-p.X_u - p.X_uu * abs(nu(0)), -p.Y_v - p.Y_vv * abs(nu(1)),
+                    -p.N_r - p.N_rr * abs(nu(2)));
+}
+
+/// Body-frame accelerations nu_dot from (3.12)-(3.13), nu = [u, v, r], tau = [tau_u, tau_r]
+/// (sway is not actuated):
+///   m_u u_dot = m_v v r - d_u u + tau_u
+///   m_v v_dot = -m_u u r - d_v v
+///   m_r r_dot = m_uv u v - d_r r + tau_r
+template <typename T>
+Vector3<T> CalcNuDot(const MedusaParameters<T>& p, const Vector3<T>& nu, const Vector2<T>& tau) {
+  const Vector3<T> d = CalcDrag(p, nu);
+  const T& u = nu(0);
+  const T& v = nu(1);
+  const T& r = nu(2);
+  return Vector3<T>((p.m_v() * v * r - d(0) * u + tau(0)) / p.m_u(),
+                    (-p.m_u() * u * r - d(1) * v) / p.m_v(),
+                    (p.m_uv() * u * v - d(2) * r + tau(1)) / p.m_r());
+}
+
+/// Vehicle state x = [x, y, psi, u, v, r]: position in {I} (NED, m), heading (rad, clockwise
+/// from North), and body velocities relative to the water.
+template <typename T>
+using VehicleState = Vector6<T>;
+
+/// Full state derivative: kinematics (3.11) p_dot = R(psi) [u, v] + Vc, psi_dot = r, and the
+/// dynamics (3.12)-(3.13).
+/// @param current_I constant current Vc in {I} (m/s).
+template <typename T>
+VehicleState<T> CalcStateDerivative(const MedusaParameters<T>& p, const VehicleState<T>& x,
+                                    const Vector2<T>& tau, const Vector2<T>& current_I) {
+  const Vector3<T> nu = x.template tail<3>();
+  VehicleState<T> x_dot;
+  x_dot.template head<2>() = Rotation(x(2)) * Vector2<T>(x(3), x(4)) + current_I;
+  x_dot(2) = x(5);
+  x_dot.template tail<3>() = CalcNuDot(p, nu, tau);
+  return x_dot;
+}
+
+}  // namespace shoal

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// Runs a scenario: every vehicle's closed loop integrated with RK4 at the scenario's dt,
+/// sampled into a time series, and summarised per vehicle and mission segment.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/sim/scenario.h"
+
+namespace shoal {
+
+/// Tracking statistics of one vehicle over one mission segment (the segment the vehicle's
+/// target is on), computed at every integration step.
+struct SegmentSummary {
+  int segment{0};
+  std::string kind;          ///< "line" or "arc"
+  double t_start{0.0};       ///< first instant the target is on the segment (s)
+  double t_end{0.0};         ///< last instant (s)
+  double max_e{0.0};         ///< max |e| (m)
+  double rms_e{0.0};         ///< RMS |e| (m)
+  double final_e{0.0};       ///< |e| at t_end (m)
+  double max_u_tilde{0.0};   ///< max |u - u_d| (m/s)
+  double max_r_tilde{0.0};   ///< max |r - r_d| (rad/s)
+};
+
+struct VehicleSummary {
+  std::string name;
+  std::string controller;
+  std::vector<SegmentSummary> segments;
+};
+
+/// Columns are "t" then "<vehicle>/<signal>"; see docs/user-guide.md for the signals.
+struct SimulationResult {
+  std::string scenario;
+  std::vector<std::string> column_names;    ///< without "t"
+  std::vector<double> time;
+  std::vector<std::vector<double>> columns;  ///< columns[i][k] is column i at time[k]
+  std::vector<VehicleSummary> vehicles;
+  double dt{0.0};
+  double duration{0.0};
+
+  /// Index of the column, or -1.
+  int FindColumn(std::string_view name) const;
+  /// @throws std::out_of_range naming the column if it does not exist.
+  const std::vector<double>& Column(std::string_view name) const;
+};
+
+/// The signals logged for every vehicle, in column order.
+const std::vector<std::string>& VehicleSignalNames();
+
+/// Runs the scenario. @throws ParameterError if it fails ValidateScenario.
+SimulationResult Simulate(const Scenario& scenario);
+
+}  // namespace shoal

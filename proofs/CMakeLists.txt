@@ -1,0 +1,1 @@
+# proofs/: the thesis's propositions as certificates (issue 5). Nothing is built here yet.
