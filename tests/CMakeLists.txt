@@ -5,7 +5,7 @@ include(Catch)
 # One executable for every test file under tests/ (tests/<folder>/<unit>_test.cpp mirrors
 # the source tree).
 file(GLOB_RECURSE SHOAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(shoal_tests main.cpp ${SHOAL_TEST_SOURCES})
+add_executable(shoal_tests main.cpp common/allocation_counter.cc ${SHOAL_TEST_SOURCES})
 target_include_directories(shoal_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io Catch2::Catch2 rapidcheck shoal_warnings)
 target_compile_definitions(shoal_tests PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

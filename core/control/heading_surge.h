@@ -86,7 +86,9 @@ class HeadingSurgeController {
     }
     out.psi_d = state->psi_d;
     out.holding = state->holding;
-    const T along = out.V_d(0) * cos(out.psi_d) + out.V_d(1) * sin(out.psi_d);
+    const T along_x = out.V_d(0) * cos(out.psi_d);
+    const T along_y = out.V_d(1) * sin(out.psi_d);
+    const T along = along_x + along_y;
     out.u_d = math::Max<T>(along, T(0.0));
     return out;
   }
@@ -132,7 +134,7 @@ class HeadingPidController {
   /// One step of period dt (s). Returns [tau_u, tau_r]. Allocation-free; updates `state`.
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& psi, const T& u_d, const T& psi_d,
                          const T& dt, HeadingPidState<T>* state) const {
-    const T r_ff = state->initialized ? math::WrapToPi<T>(psi_d - state->psi_d_previous) / dt
+    const T r_ff = state->initialized ? T(math::WrapToPi<T>(psi_d - state->psi_d_previous) / dt)
                                       : T(0.0);
     state->psi_d_previous = psi_d;
     state->initialized = true;
@@ -142,9 +144,15 @@ class HeadingPidController {
     state->integral_psi = math::Saturate<T>(state->integral_psi + e_psi * dt, -limit, limit);
     state->integral_u = math::Saturate<T>(state->integral_u + e_u * dt, -limit, limit);
     const Vector3<T> d = CalcDrag(model_, nu);
-    return Vector2<T>(gains_.kp_u * e_u + gains_.ki_u * state->integral_u + d(0) * u_d,
-                      gains_.kp_psi * e_psi + gains_.ki_psi * state->integral_psi +
-                          gains_.kd_psi * (r_ff - nu(2)) + d(2) * r_ff);
+    // Evaluated temporaries keep AutoDiff derivative sizes coherent (see CalcDrag).
+    const T p_u = gains_.kp_u * e_u;
+    const T i_u = gains_.ki_u * state->integral_u;
+    const T ff_u = d(0) * u_d;
+    const T p_psi = gains_.kp_psi * e_psi;
+    const T i_psi = gains_.ki_psi * state->integral_psi;
+    const T d_psi = gains_.kd_psi * T(r_ff - nu(2));
+    const T ff_r = d(2) * r_ff;
+    return Vector2<T>(T(p_u + i_u) + ff_u, T(p_psi + i_psi) + T(d_psi + ff_r));
   }
 
  private:

@@ -44,8 +44,12 @@ class InnerLoopController {
   /// Sway is unactuated, so only [tau_u, tau_r] is returned.
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& u_d, const T& r_d) const {
     const Vector3<T> d = CalcDrag(model_, nu);
-    return Vector2<T>(-gains_.k_u * (nu(0) - u_d) + d(0) * u_d,
-                      -gains_.k_r * (nu(2) - r_d) + d(2) * r_d);
+    // Evaluated temporaries keep AutoDiff derivative sizes coherent (see CalcDrag).
+    const T u_tilde = nu(0) - u_d;
+    const T r_tilde = nu(2) - r_d;
+    const T tau_u = T(d(0) * u_d) - T(gains_.k_u * u_tilde);
+    const T tau_r = T(d(2) * r_d) - T(gains_.k_r * r_tilde);
+    return Vector2<T>(tau_u, tau_r);
   }
 
   /// Full law (4.21): tau = -Kd nu_tilde + [C(nu) + D(nu)] nu_d + M nu_d_dot, with
@@ -56,10 +60,14 @@ class InnerLoopController {
     const T& u = nu(0);
     const T& v = nu(1);
     // C(nu) nu_d with C = [[0, 0, -m_v v], [0, 0, m_u u], [m_v v, -m_u u, 0]], nu_d(1) = 0.
-    const T c_u = -model_.m_v() * v * r_d;
-    const T c_r = model_.m_v() * v * u_d;
-    return Vector2<T>(-gains_.k_u * (u - u_d) + c_u + d(0) * u_d + model_.m_u() * u_d_dot,
-                      -gains_.k_r * (nu(2) - r_d) + c_r + d(2) * r_d + model_.m_r() * r_d_dot);
+    const T m_v_v = model_.m_v() * v;
+    const T c_u = T(-m_v_v) * r_d;
+    const T c_r = m_v_v * u_d;
+    const T ff_u = T(d(0) * u_d) + T(model_.m_u() * u_d_dot);
+    const T ff_r = T(d(2) * r_d) + T(model_.m_r() * r_d_dot);
+    const T tau_u = T(ff_u + c_u) - T(gains_.k_u * T(u - u_d));
+    const T tau_r = T(ff_r + c_r) - T(gains_.k_r * T(nu(2) - r_d));
+    return Vector2<T>(tau_u, tau_r);
   }
 
  private:

@@ -47,8 +47,16 @@ void ValidateMedusaParameters(const MedusaParameters<double>& params);
 template <typename T>
 Vector3<T> CalcDrag(const MedusaParameters<T>& p, const Vector3<T>& nu) {
   using std::abs;
-  return Vector3<T>(-p.X_u - p.X_uu * abs(nu(0)), -p.Y_v - p.Y_vv * abs(nu(1)),
-                    -p.N_r - p.N_rr * abs(nu(2)));
+  // Named temporaries: Eigen's AutoDiffScalar mis-sizes derivatives when two unevaluated
+  // expressions with differently sized derivatives meet, so every binary operation here has
+  // an evaluated T on at least one side.
+  const T abs_u = abs(nu(0));
+  const T abs_v = abs(nu(1));
+  const T abs_r = abs(nu(2));
+  const T d_u = T(-p.X_u) - p.X_uu * abs_u;
+  const T d_v = T(-p.Y_v) - p.Y_vv * abs_v;
+  const T d_r = T(-p.N_r) - p.N_rr * abs_r;
+  return Vector3<T>(d_u, d_v, d_r);
 }
 
 /// Body-frame accelerations nu_dot from (3.12)-(3.13), nu = [u, v, r], tau = [tau_u, tau_r]
@@ -62,9 +70,17 @@ Vector3<T> CalcNuDot(const MedusaParameters<T>& p, const Vector3<T>& nu, const V
   const T& u = nu(0);
   const T& v = nu(1);
   const T& r = nu(2);
-  return Vector3<T>((p.m_v() * v * r - d(0) * u + tau(0)) / p.m_u(),
-                    (-p.m_u() * u * r - d(1) * v) / p.m_v(),
-                    (p.m_uv() * u * v - d(2) * r + tau(1)) / p.m_r());
+  const T m_u = p.m_u();
+  const T m_v = p.m_v();
+  const T m_r = p.m_r();
+  const T m_uv = p.m_uv();
+  const T vr = v * r;
+  const T ur = u * r;
+  const T uv = u * v;
+  const T surge = T(m_v * vr) - T(d(0) * u) + tau(0);
+  const T sway = T(-m_u * ur) - T(d(1) * v);
+  const T yaw = T(m_uv * uv) - T(d(2) * r) + tau(1);
+  return Vector3<T>(surge / m_u, sway / m_v, yaw / m_r);
 }
 
 /// Vehicle state x = [x, y, psi, u, v, r]: position in {I} (NED, m), heading (rad, clockwise
