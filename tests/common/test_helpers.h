@@ -18,6 +18,11 @@ inline Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> MakeAutoDiffVariables(const 
   return out;
 }
 
+/// d x / d (variable i); an AutoDiff constant carries no derivative vector, which means zero.
+inline double Partial(const AutoDiffXd& x, Eigen::Index i) {
+  return x.derivatives().size() > i ? x.derivatives()(i) : 0.0;
+}
+
 /// Central-difference Jacobian of f at x with step h.
 inline Eigen::MatrixXd CentralDifferenceJacobian(
     const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
