@@ -1,6 +1,7 @@
 #include "core/io/scenario_yaml.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <set>
@@ -12,7 +13,15 @@ namespace shoal::io {
 
 namespace {
 
-constexpr double kDeg = math::kPi / 180.0;
+// Degrees in files, radians inside. (deg / 180) pi is exact for multiples of 90 deg, and
+// DegreesText below picks a decimal that converts back to the very same double, so that an
+// emitted scenario replays bit for bit.
+double DegToRad(double deg) { return deg / 180.0 * math::kPi; }
+
+// The node's position; a null mark for an absent key (YAML::Node::Mark() throws on those).
+YAML::Mark MarkOf(const YAML::Node& node) {
+  return node.IsDefined() ? node.Mark() : YAML::Mark::null_mark();
+}
 
 std::string Describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "(empty)";
@@ -67,6 +76,12 @@ class MapReader {
     }
     for (const auto& kv : node_) {
       const std::string key = kv.first.as<std::string>();
+      if (keys_.count(key)) {
+        // yaml-cpp keeps duplicate keys and node[key] finds the first: the second would be lost.
+        throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) +
+                                ": " + Child(key) + " = " + Describe(kv.second) +
+                                ": duplicate key; it is already given at " + where_->Where(Child(key)));
+      }
       where_->Record(Child(key), kv.first.Mark());
       keys_.insert(key);
     }
@@ -184,8 +199,8 @@ MissionSpec ReadMission(const YAML::Node& node, Locations* where) {
   MapReader r(node, "mission", where);
   MissionSpec m;
   m.start_I = r.Pair("start", Vector2<double>(0.0, 0.0));
-  where->Record("mission.course", node["course_deg"].Mark());
-  m.course = r.Double("course_deg", 0.0) * kDeg;
+  where->Record("mission.course", MarkOf(node["course_deg"]));
+  m.course = DegToRad(r.Double("course_deg", 0.0));
   m.speed = r.Double("speed", 0.5);
   const YAML::Node segs = r.Get("segments");
   if (!segs.IsDefined()) {
@@ -205,9 +220,9 @@ MissionSpec ReadMission(const YAML::Node& node, Locations* where) {
       m.segments.push_back(SegmentSpec::Line(s.AsDouble(s.Get("line"), path + ".length")));
     } else {
       MapReader a(s.Get("arc"), path, where);
-      where->Record(path + ".angle", segs[i]["arc"]["angle_deg"].Mark());
+      where->Record(path + ".angle", MarkOf(segs[i]["arc"]["angle_deg"]));
       const double radius = a.Double("radius", NAN);
-      const double angle = a.Double("angle_deg", NAN) * kDeg;
+      const double angle = DegToRad(a.Double("angle_deg", NAN));
       a.Finish();
       m.segments.push_back(SegmentSpec::Arc(radius, angle));
     }
@@ -289,8 +304,8 @@ VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locat
     MapReader i(init, path + ".initial", where);
     v.initial(0) = i.Double("x", 0.0);
     v.initial(1) = i.Double("y", 0.0);
-    where->Record(path + ".initial.psi", init["psi_deg"].Mark());
-    v.initial(2) = i.Double("psi_deg", 0.0) * kDeg;
+    where->Record(path + ".initial.psi", MarkOf(init["psi_deg"]));
+    v.initial(2) = DegToRad(i.Double("psi_deg", 0.0));
     v.initial(3) = i.Double("u", 0.0);
     v.initial(4) = i.Double("v", 0.0);
     v.initial(5) = i.Double("r", 0.0);
@@ -380,20 +395,28 @@ void ApplyOverride(YAML::Node root, const std::string& text, Locations* where) {
     walked = CanonicalPath(std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1));
     if (node.IsSequence()) {
       const bool index = p.find_first_not_of("0123456789") == std::string::npos;
-      if (!index || std::stoul(p) >= node.size()) {
+      if (!index || p.size() > 9 || std::stoul(p) >= node.size()) {
         throw ScenarioFileError("--set " + text + ": " + walked + " does not exist (the list has " +
                                 std::to_string(node.size()) + " entries)");
       }
       node.reset(node[std::stoul(p)]);
     } else {
-      if (!node[p].IsDefined()) node[p] = YAML::Node(YAML::NodeType::Map);
+      if (!node.IsMap() && !node.IsNull()) {
+        const std::vector<std::string> parent(parts.begin(), parts.begin() + static_cast<long>(i));
+        throw ScenarioFileError("--set " + text + ": " + CanonicalPath(parent) + " is not a mapping");
+      }
+      if (!node[p].IsDefined()) {
+        // A mapping made by this override: errors inside it (an unknown key) blame the override.
+        node[p] = YAML::Node(YAML::NodeType::Map);
+        where->RecordOverride(walked, text);
+      }
       node.reset(node[p]);
     }
   }
   const std::string& last = parts.back();
   if (node.IsSequence()) {
     const bool index = last.find_first_not_of("0123456789") == std::string::npos;
-    if (!index || std::stoul(last) >= node.size()) {
+    if (!index || last.size() > 9 || std::stoul(last) >= node.size()) {
       throw ScenarioFileError("--set " + text + ": " + canonical + " does not exist");
     }
     node[std::stoul(last)] = value;
@@ -459,7 +482,27 @@ Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::str
 namespace {
 
 std::string Num(double v) { return FormatValue(v); }
-std::string Deg(double rad) { return FormatValue(rad / kDeg); }
+// The shortest decimal number of degrees that DegToRad maps back to exactly `rad`: the
+// nearest doubles to rad * 180 / pi are tried at increasing precision.
+std::string Deg(double rad) {
+  const double deg = rad * 180.0 / math::kPi;
+  std::vector<double> candidates = {deg};
+  double up = deg, down = deg;
+  for (int k = 0; k < 8; ++k) {
+    up = std::nextafter(up, INFINITY);
+    down = std::nextafter(down, -INFINITY);
+    candidates.push_back(up);
+    candidates.push_back(down);
+  }
+  char buffer[40];
+  for (int precision = 6; precision <= 17; ++precision) {
+    for (double c : candidates) {
+      std::snprintf(buffer, sizeof(buffer), "%.*g", precision, c);
+      if (DegToRad(std::strtod(buffer, nullptr)) == rad) return buffer;
+    }
+  }
+  return FormatValue(deg);  // not reached for finite angles in practice
+}
 std::string Quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
