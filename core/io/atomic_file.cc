@@ -26,8 +26,7 @@ std::uint64_t UniqueToken() {
   static const std::uint64_t seed = [] {
     std::random_device device;
     return (std::uint64_t{device()} << 32) ^ std::uint64_t{device()} ^
-           static_cast<std::uint64_t>(
-               std::chrono::steady_clock::now().time_since_epoch().count());
+           static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
   }();
   std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (counter.fetch_add(1) + 1);
   // splitmix64 finaliser: spreads consecutive counter values over all bits.

@@ -1,6 +1,6 @@
+#pragma once
 /// @file
 /// Whole-file writes that readers can never observe half-done.
-#pragma once
 
 #include <string>
 

@@ -42,8 +42,8 @@ constexpr std::string_view kGridColor = "#e3e3e3";
 constexpr std::string_view kFrameColor = "#444444";
 
 /// Okabe-Ito colour-blind-safe palette; yellow last as it is faint on white.
-constexpr std::array<std::string_view, 8> kPalette = {
-    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+constexpr std::array<std::string_view, 8> kPalette = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                                                      "#E69F00", "#56B4E9", "#000000", "#F0E442"};
 
 // ---------------------------------------------------------------------------------------
 // Text and number formatting.
@@ -77,8 +77,8 @@ std::string Escape(std::string_view text) {
       case '"': out += "&quot;"; break;
       case '\'': out += "&apos;"; break;
       default:
-        const bool forbidden = static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' &&
-                               c != '\r';
+        const bool forbidden =
+            static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r';
         out += forbidden ? ' ' : c;
     }
   }
@@ -87,8 +87,9 @@ std::string Escape(std::string_view text) {
 
 /// Number of code points in UTF-8 text (an estimate of its rendered width).
 std::size_t CountChars(std::string_view text) {
-  return static_cast<std::size_t>(std::count_if(
-      text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  return static_cast<std::size_t>(std::count_if(text.begin(), text.end(), [](char c) {
+    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  }));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -110,6 +111,9 @@ double ScaledDecimal(double integer, int exponent) {
   return integer * std::pow(10.0, exponent);
 }
 
+constexpr int kMaxTickCount = 1000;
+constexpr double kSmallestSpan = 1e-280;  // narrower ranges count as a single value
+
 /// Tick values and the decimal exponent of their step (for formatting labels).
 struct TickSet {
   std::vector<double> values;
@@ -121,19 +125,19 @@ TickSet ComputeTicks(double lo, double hi, int target_count) {
     throw std::invalid_argument("NiceTicks: range bounds must be finite");
   }
   if (lo > hi) std::swap(lo, hi);
-  target_count = std::max(target_count, 2);
+  target_count = std::clamp(target_count, 2, kMaxTickCount);
 
   const double magnitude = std::max(std::abs(lo), std::abs(hi));
-  if (hi - lo <= magnitude * 1e-12) {  // degenerate: pad around the middle
+  if (hi - lo <= magnitude * 1e-12 || hi - lo < kSmallestSpan) {  // pad around the middle
     const double middle = lo / 2 + hi / 2;
-    const double pad = middle != 0 ? std::abs(middle) * 0.1 : 1.0;
+    const double pad = std::abs(middle) * 0.1 >= kSmallestSpan ? std::abs(middle) * 0.1 : 1.0;
     lo = middle - pad;
     hi = middle + pad;
   }
+  // Fallback when round ticks would overflow: just the ends.
+  TickSet ends{{lo, hi}, static_cast<int>(std::floor(std::log10(magnitude)))};
   const double span = hi - lo;
-  if (!std::isfinite(span)) {  // beyond double range: no round steps to offer
-    return {{lo, hi}, static_cast<int>(std::floor(std::log10(magnitude)))};
-  }
+  if (!std::isfinite(span)) return ends;
 
   // step = mantissa * 10^exponent with mantissa in {1, 2, 5}, rounded from the step that
   // would give exactly target_count ticks (thresholds as in Heckbert, Graphics Gems 1990).
@@ -155,6 +159,7 @@ TickSet ComputeTicks(double lo, double hi, int target_count) {
   for (int i = 0; i < 4 && tick(first + 1) <= lo; ++i) first += 1;
   for (int i = 0; i < 4 && tick(last) < hi; ++i) last += 1;
   for (int i = 0; i < 4 && tick(last - 1) >= hi; ++i) last -= 1;
+  if (!std::isfinite(tick(first)) || !std::isfinite(tick(last))) return ends;
 
   TickSet ticks{{}, exponent};
   for (double k = first; k <= last; k += 1) {
@@ -213,9 +218,9 @@ int TargetTickCount(double pixels, double pixels_per_tick) {
 
 /// Axis whose ends are the round ticks covering `data` (or [0, 1] if it is empty).
 Axis CoveringAxis(const Range& data, double pixels, double pixels_per_tick) {
-  TickSet ticks = data.Empty() ? ComputeTicks(0, 1, TargetTickCount(pixels, pixels_per_tick))
-                               : ComputeTicks(data.lo, data.hi,
-                                              TargetTickCount(pixels, pixels_per_tick));
+  const int target = TargetTickCount(pixels, pixels_per_tick);
+  TickSet ticks =
+      data.Empty() ? ComputeTicks(0, 1, target) : ComputeTicks(data.lo, data.hi, target);
   return {ticks.values.front(), ticks.values.back(), std::move(ticks.values), ticks.exponent};
 }
 
@@ -245,9 +250,10 @@ struct Frame {
   double left = 0, top = 0, width = 0, height = 0;
   Axis h, v;
 
+  /// Pixel position of a data point (halving first so that no difference overflows).
   Point Map(double hv, double vv) const {
-    return {left + (hv - h.lo) / (h.hi - h.lo) * width,
-            top + height - (vv - v.lo) / (v.hi - v.lo) * height};
+    return {left + (hv / 2 - h.lo / 2) / (h.hi / 2 - h.lo / 2) * width,
+            top + height - (vv / 2 - v.lo / 2) / (v.hi / 2 - v.lo / 2) * height};
   }
 };
 
@@ -390,8 +396,8 @@ void AppendSeries(std::string& out, const Series& series, const Frame& frame, bo
       flush();
     } else if (series.markers) {
       AppendCircle(out, p, kMarkerRadius, color);
-    } else if (!piece.empty() && std::hypot(p.x - piece.back().x, p.y - piece.back().y) <
-                                     kLineTolerance) {
+    } else if (!piece.empty() &&
+               std::hypot(p.x - piece.back().x, p.y - piece.back().y) < kLineTolerance) {
       skipped = p;  // cheap pre-thinning; bounds the work Simplify has to do
     } else {
       piece.push_back(p);
@@ -469,8 +475,7 @@ std::vector<std::string> ResolveColors(const Panel& panel) {
   return colors;
 }
 
-void AppendPanel(std::string& out, const Panel& panel, Point origin,
-                 const FigureOptions& options) {
+void AppendPanel(std::string& out, const Panel& panel, Point origin, const FigureOptions& options) {
   const Frame frame = MakeFrame(panel, origin, options);
   AppendAxes(out, frame);
 
@@ -515,10 +520,10 @@ void Validate(const std::vector<Panel>& panels, const FigureOptions& options) {
     for (std::size_t s = 0; s < panels[p].series.size(); ++s) {
       const Series& series = panels[p].series[s];
       if (series.x.size() != series.y.size()) {
-        throw std::invalid_argument(
-            "RenderSvgFigure: series " + Describe(series.label, s) + " of panel " +
-            Describe(panels[p].title, p) + " has " + std::to_string(series.x.size()) +
-            " x values but " + std::to_string(series.y.size()) + " y values");
+        throw std::invalid_argument("RenderSvgFigure: series " + Describe(series.label, s) +
+                                    " of panel " + Describe(panels[p].title, p) + " has " +
+                                    std::to_string(series.x.size()) + " x values but " +
+                                    std::to_string(series.y.size()) + " y values");
       }
     }
   }
@@ -533,8 +538,8 @@ std::vector<double> NiceTicks(double lo, double hi, int target_count) {
 std::string RenderSvgFigure(const std::vector<Panel>& panels, const FigureOptions& options) {
   Validate(panels, options);
 
-  const std::size_t columns = std::min(static_cast<std::size_t>(options.columns),
-                                       std::max<std::size_t>(panels.size(), 1));
+  const std::size_t columns =
+      std::min(static_cast<std::size_t>(options.columns), std::max<std::size_t>(panels.size(), 1));
   const std::size_t rows = (panels.size() + columns - 1) / columns;
   const double title_height = options.title.empty() ? 0 : kFigureTitleHeight;
   const double width = static_cast<double>(columns) * options.panel_width;
@@ -548,8 +553,10 @@ std::string RenderSvgFigure(const std::vector<Panel>& panels, const FigureOption
   AppendText(out, {width / 2, 23}, options.title,
              "text-anchor=\"middle\" font-size=\"16\" font-weight=\"bold\"");
   for (std::size_t i = 0; i < panels.size(); ++i) {
-    const Point origin{static_cast<double>(i % columns) * options.panel_width,
-                       title_height + static_cast<double>(i / columns) * options.panel_height};
+    const std::size_t row = i / columns;
+    const std::size_t column = i % columns;
+    const Point origin{static_cast<double>(column) * options.panel_width,
+                       title_height + static_cast<double>(row) * options.panel_height};
     AppendPanel(out, panels[i], origin, options);
   }
   out += "</svg>\n";

@@ -1,3 +1,4 @@
+#pragma once
 /// @file
 /// Small, dependency-free line plots rendered as standalone SVG documents.
 ///
@@ -16,7 +17,6 @@
 /// @endcode
 /// Output is deterministic: the same input always gives byte-identical SVG. Lines are
 /// thinned to what is visible (within half a pixel), so long series give small files.
-#pragma once
 
 #include <string>
 #include <vector>
@@ -78,9 +78,10 @@ void WriteSvgFigure(const std::string& path, const std::vector<Panel>& panels,
 /// the first tick is <= min(lo, hi), the last >= max(lo, hi), and there are about
 /// `target_count` of them (at least 2, at most 1.5 * (target_count - 1) + 3). Ticks are
 /// the doubles nearest to the round decimal values (e.g. exactly 0.3, not
-/// 0.30000000000000004). A degenerate range (lo == hi) is padded first: by 10% of |lo|,
-/// or by 1 if lo == 0.
-/// @param target_count Desired number of ticks; values below 2 are treated as 2.
+/// 0.30000000000000004). A degenerate range (lo == hi, up to 1e-12 relative) is padded
+/// first: by 10% of |lo|, or by 1 if lo is (nearly) 0. If round ticks would overflow
+/// (ranges near the double limit), the result is just {lo, hi}.
+/// @param target_count Desired number of ticks, clamped to [2, 1000].
 /// @throws std::invalid_argument if lo or hi is not finite.
 std::vector<double> NiceTicks(double lo, double hi, int target_count = 5);
 

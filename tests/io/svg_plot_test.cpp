@@ -143,8 +143,8 @@ TEST_CASE("SvgPlot: axis ticks are round numbers", "[io][svg]") {
 
   SECTION("ticks cover the range with a 1/2/5 x 10^k step") {
     const std::vector<std::pair<double, double>> ranges = {
-        {0, 1}, {-3.7, 12.2}, {0.0013, 0.0071}, {-1e6, 3.3e6}, {99.5, 100.5},
-        {-7, -6.99}, {1e-9, 3e-9}, {123456, 123457}, {-0.5, 0.5}, {0, 437}};
+        {0, 1},      {-3.7, 12.2}, {0.0013, 0.0071}, {-1e6, 3.3e6}, {99.5, 100.5},
+        {-7, -6.99}, {1e-9, 3e-9}, {123456, 123457}, {-0.5, 0.5},   {0, 437}};
     for (const auto& [lo, hi] : ranges) {
       for (const int target : {2, 3, 5, 8, 12}) {
         CAPTURE(lo, hi, target);
@@ -358,8 +358,7 @@ TEST_CASE("WriteFileAtomically: writes content and leaves no temp files", "[io][
   CHECK(dir.Entries(folder) == std::vector<std::string>{"fig.svg", "out.txt"});
 }
 
-TEST_CASE("WriteFileAtomically: throws naming the path when it cannot write",
-          "[io][svg][atomic]") {
+TEST_CASE("WriteFileAtomically: throws naming the path when it cannot write", "[io][svg][atomic]") {
   TempDir dir;
   const fs::path regular_file = dir.path / "file";
   shoal::io::WriteFileAtomically(regular_file.string(), "x");
