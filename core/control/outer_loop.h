@@ -73,6 +73,11 @@ class OuterLoopController {
   OuterLoopCommand<T> CalcControl(const Vector2<T>& p_I, const T& psi, const Vector2<T>& pd_I,
                                   const Vector2<T>& d_hat_I) const;
 
+  /// (4.11) from a tracking error e = R(psi)^T (p - pd) (4.1) that the vehicle measures
+  /// directly, as a formation follower does through its path generator ((5.11) or (5.35)).
+  OuterLoopCommand<T> CalcControlFromError(const Vector2<T>& e, const T& psi,
+                                           const Vector2<T>& d_hat_I) const;
+
   /// Full-information law (4.8): u_bar_d = Gamma^-1 (-[0, v] + R(psi)^T d - K tanh(e'/n)).
   /// @param d_I the true d = pd_dot - Vc in {I}; @param v the true sway speed.
   OuterLoopCommand<T> CalcFullInformationControl(const Vector2<T>& p_I, const T& psi,
@@ -117,7 +122,16 @@ template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const T& psi,
                                                         const Vector2<T>& pd_I,
                                                         const Vector2<T>& d_hat_I) const {
-  const TrackingError<T> error = CalcTrackingError(p_I, psi, pd_I, gains_.delta);
+  const Vector2<T> e = Rotation(psi).transpose() * (p_I - pd_I);  // (4.1)
+  return CalcControlFromError(e, psi, d_hat_I);
+}
+
+template <typename T>
+OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e, const T& psi,
+                                                                 const Vector2<T>& d_hat_I) const {
+  TrackingError<T> error;
+  error.e = e;
+  error.e_prime = e - Vector2<T>(gains_.delta, T(0.0));  // (4.6)
   const Vector2<T> feedforward_B = Rotation(psi).transpose() * d_hat_I;
   return CalcFromFeedforward(error, feedforward_B);
 }

@@ -1,0 +1,69 @@
+// Simulation: one RK4 step of the S1 closed loop (mission, outer loop (4.11), inner loop
+// (4.22) and model evaluated at every stage, as in core/sim/simulation.cc), for double and
+// AutoDiffXd (6 partials: the step's state-transition Jacobian), and a whole S1 run.
+
+#include <benchmark/benchmark.h>
+
+#include "bench/bench_inputs.h"
+#include "bench/bench_targets.h"
+#include "core/sim/rk4.h"
+#include "core/sim/scenario.h"
+#include "core/sim/simulation.h"
+
+namespace shoal::bench {
+namespace {
+
+// Target of the issue: a whole S1 run at 100 Hz in a few milliseconds; asserted at 20 ms.
+constexpr double kS1RunTargetSeconds = 20e-3;
+
+// x_dot = f(t, x) of S1's continuous closed loop (ControllerKind::kOuterInner,
+// DisturbanceSource::kExact): the same composition as VehicleRunner::CalcContinuous.
+template <typename T>
+struct ClosedLoop {
+  const Mission& mission;
+  const S1Controllers<T>& c;
+
+  VehicleState<T> operator()(const T& t, const VehicleState<T>& x) const {
+    const PathSample<T> target = mission.Evaluate(t);
+    const OuterLoopCommand<T> cmd = c.outer.CalcControl(
+        Vector2<T>(x(0), x(1)), x(2), target.pd_I, Vector2<T>(target.pd_dot_I - c.current_I));
+    const Vector2<T> tau = c.inner.CalcControl(Vector3<T>(x(3), x(4), x(5)), cmd.u_d, cmd.r_d);
+    return CalcStateDerivative(c.model, x, tau, c.current_I);
+  }
+};
+
+template <typename T>
+void BM_ClosedLoopRk4Step(benchmark::State& state) {
+  const S1Controllers<T> c;
+  const ClosedLoop<T> f{S1Mission(), c};
+  const T h = Constant<T>(S1().dt);
+  const std::vector<Sample<T>>& samples = S1Samples<T>();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Sample<T>& s = samples[i];
+    VehicleState<T> x_next = Rk4Step(f, s.t, s.x, h);
+    benchmark::DoNotOptimize(x_next);
+    i = Next(i);
+  }
+}
+
+// Everything `shoal simulate S1` computes (validation, 36,600 RK4 steps at 100 Hz, logging
+// at 10 Hz, per-segment statistics), without writing files.
+void BM_SimulateS1(benchmark::State& state) {
+  const Scenario scenario = MakeBuiltinScenario("S1");
+  TargetCheck check(state, kS1RunTargetSeconds, benchmark::kMillisecond);
+  for (auto _ : state) {
+    SimulationResult result = Simulate(scenario);
+    benchmark::DoNotOptimize(result);
+  }
+  check.Finish();
+}
+
+BENCHMARK_TEMPLATE(BM_ClosedLoopRk4Step, double);
+BENCHMARK_TEMPLATE(BM_ClosedLoopRk4Step, shoal::AutoDiffXd);
+BENCHMARK(BM_SimulateS1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace shoal::bench
+
+SHOAL_BENCHMARK_MAIN()
