@@ -31,9 +31,11 @@ configure: deps
 build: configure
 	cmake --build --preset release -j $(JOBS)
 
-# The main job: thesis scenario S1, written to out/S1/.
+# The main job: the five-vehicle MORPH formation S3, with S1 and S2 beside it, in out/.
 demo: build
+	./build/bin/shoal simulate S3 --out out/S3
 	./build/bin/shoal simulate S1 --out out/S1
+	./build/bin/shoal simulate S2 --out out/S2
 
 # All unit and property tests, plus a smoke run of every benchmark.
 test: build

@@ -6,8 +6,12 @@ add_library(shoal_core
   control/inner_loop.cc
   control/heading_surge.cc
   guidance/mission.cc
+  guidance/formation_path.cc
+  guidance/range_only.cc
+  estimation/observer.cc
   sim/scenario.cc
   sim/simulation.cc
+  sim/follower.cc
 )
 add_library(shoal::core ALIAS shoal_core)
 set_target_properties(shoal_core PROPERTIES EXPORT_NAME core OUTPUT_NAME shoal_core)

@@ -60,6 +60,40 @@ std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& 
   return {trajectory, error, speeds, yaw};
 }
 
+// Figs. 7.2 and 7.4: the whole formation: trajectories, |e| per vehicle, the followers'
+// estimates (Vc_hat or d_hat, North and East) and headings.
+std::vector<Panel> FormationPanels(const SimulationResult& r) {
+  const std::vector<double>& t = r.time;
+  Panel trajectories{"(a) Trajectories", "Northing (m)", "Easting (m)", {}, true, true};
+  Panel errors{"(b) Tracking error |e|", "Time (s)", "|e| (m)", {}, false, false};
+  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "(m/s)", {}, false, false};
+  Panel headings{"(d) Headings", "Time (s)", "Heading (deg)", {}, false, false};
+  for (const VehicleSummary& v : r.vehicles) {
+    const std::string& n = v.name;
+    trajectories.series.push_back(MakeSeries(n, r.Column(n + "/x"), r.Column(n + "/y")));
+    errors.series.push_back(MakeSeries(n, t, r.Column(n + "/e")));
+    std::vector<double> heading = r.Column(n + "/psi");
+    for (double& h : heading) h = std::fmod(std::fmod(h * kRadToDeg, 360.0) + 360.0, 360.0);
+    headings.series.push_back(MakeSeries(n, t, heading));
+    const char* estimate = v.role == "relative-position" ? "vc_hat" : v.role == "ranges" ? "d_hat" : nullptr;
+    if (estimate != nullptr) {
+      estimates.series.push_back(MakeSeries(n + " " + estimate + " N", t, r.Column(n + "/" + estimate + "_x")));
+      Series east = MakeSeries(n + " " + estimate + " E", t, r.Column(n + "/" + estimate + "_y"));
+      east.dashed = true;
+      estimates.series.push_back(east);
+    }
+  }
+  // The desired paths last, dashed, in grey: the leader's mission and each follower's target.
+  for (const VehicleSummary& v : r.vehicles) {
+    Series target = MakeSeries(v.name + " target", r.Column(v.name + "/pd_x"), r.Column(v.name + "/pd_y"));
+    target.dashed = true;
+    target.color = "#999999";
+    target.label = v.role == "leader" ? "desired paths" : "";
+    trajectories.series.push_back(target);
+  }
+  return {trajectories, errors, estimates, headings};
+}
+
 }  // namespace
 
 std::string FormatTimeseriesCsv(const SimulationResult& r) {
@@ -84,9 +118,11 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
   j["dt"] = r.dt;
   j["duration"] = r.duration;
   j["vehicles"] = nlohmann::json::array();
+  j["information_flow"] = r.information_flow;
   for (const VehicleSummary& v : r.vehicles) {
     nlohmann::json jv;
     jv["name"] = v.name;
+    jv["role"] = v.role;
     jv["controller"] = v.controller;
     jv["segments"] = nlohmann::json::array();
     double max_e = 0.0;
@@ -101,6 +137,10 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
                                 {"final_e", Number(s.final_e)},
                                 {"max_u_tilde", Number(s.max_u_tilde)},
                                 {"max_r_tilde", Number(s.max_r_tilde)}});
+      if (s.has_estimate) {
+        jv["segments"].back()["max_estimate_error"] = Number(s.max_estimate_error);
+        jv["segments"].back()["final_estimate_error"] = Number(s.final_estimate_error);
+      }
     }
     jv["max_e"] = Number(max_e);
     jv["final_e"] = v.segments.empty() ? nlohmann::json() : Number(v.segments.back().final_e);
@@ -136,6 +176,16 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     options.title = scenario.title.empty() ? scenario.name : scenario.title;
     const std::string path = (base / (prefix + "tracking.svg")).string();
     WriteSvgFigure(path, panels, options);
+    written.push_back(path);
+  }
+  if (r.vehicles.size() > 1) {
+    FigureOptions options;
+    options.columns = 2;
+    options.panel_width = 620;
+    options.panel_height = 380;
+    options.title = scenario.title.empty() ? scenario.name : scenario.title;
+    const std::string path = (base / "formation.svg").string();
+    WriteSvgFigure(path, FormationPanels(r), options);
     written.push_back(path);
   }
   return written;

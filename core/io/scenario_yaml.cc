@@ -105,11 +105,18 @@ class MapReader {
     if (!n.IsScalar()) Fail(*where_, Child(key), Describe(n), "must be a string");
     return n.Scalar();
   }
-  Vector2<double> Pair(const std::string& key, const Vector2<double>& fallback) {
+  bool Bool(const std::string& key, bool fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined()) return fallback;
+    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
+    Fail(*where_, Child(key), Describe(n), "must be true or false");
+  }
+  Vector2<double> Pair(const std::string& key, const Vector2<double>& fallback,
+                       const std::string& form = "[North, East]") {
     const YAML::Node n = Get(key);
     if (!n.IsDefined()) return fallback;
     if (!n.IsSequence() || n.size() != 2) {
-      Fail(*where_, Child(key), Describe(n), "must be a list of two numbers [North, East]");
+      Fail(*where_, Child(key), Describe(n), "must be a list of two numbers " + form);
     }
     return {AsDouble(n[0], Child(key) + "[0]"), AsDouble(n[1], Child(key) + "[1]")};
   }
@@ -259,14 +266,17 @@ void ReadController(const YAML::Node& node, const std::string& path, VehicleConf
                                            {{"outer-inner", ControllerKind::kOuterInner},
                                             {"full-information", ControllerKind::kFullInformation},
                                             {"heading-surge", ControllerKind::kHeadingSurge}});
-  v->disturbance = ReadEnum<DisturbanceSource>(
-      r, "disturbance", v->disturbance,
-      {{"exact", DisturbanceSource::kExact},
-       {"target-velocity", DisturbanceSource::kTargetVelocity},
-       {"zero", DisturbanceSource::kZero}});
   const bool heading = v->controller == ControllerKind::kHeadingSurge;
-  if (!r.Has("rate") && heading && v->control_rate == 0.0) v->control_rate = 5.0;
-  v->control_rate = r.Double("rate", v->control_rate);
+  // Followers take d_hat from their observer and step at dt: no disturbance or rate keys.
+  if (v->role == VehicleRole::kLeader) {
+    v->disturbance = ReadEnum<DisturbanceSource>(
+        r, "disturbance", v->disturbance,
+        {{"exact", DisturbanceSource::kExact},
+         {"target-velocity", DisturbanceSource::kTargetVelocity},
+         {"zero", DisturbanceSource::kZero}});
+    if (!r.Has("rate") && heading && v->control_rate == 0.0) v->control_rate = 5.0;
+    v->control_rate = r.Double("rate", v->control_rate);
+  }
   if (heading) {
     v->heading.K = ReadGainMatrix(r, "K", v->heading.K);
     v->heading.n = r.Double("n", v->heading.n);
@@ -295,6 +305,52 @@ void ReadController(const YAML::Node& node, const std::string& path, VehicleConf
   r.Finish();
 }
 
+// The formation keys of a follower; the ones that belong to the other role stay unread, so
+// Finish() reports them as unknown there.
+void ReadFollower(MapReader& r, const std::string& path, VehicleConfig* v) {
+  FollowerConfig& f = v->follower;
+  const YAML::Node follows = r.Get("follows");
+  if (!follows.IsDefined()) {
+    Fail(*r.where(), path + ".follows", "(missing)",
+         v->role == VehicleRole::kRanges ? "a ranges follower names [leader 1, leader 2]"
+                                         : "a relative-position follower names the vehicle it follows");
+  }
+  if (follows.IsScalar()) {
+    f.follows = {follows.Scalar()};
+  } else if (follows.IsSequence()) {
+    for (std::size_t i = 0; i < follows.size(); ++i) {
+      if (!follows[i].IsScalar()) {
+        Fail(*r.where(), path + ".follows[" + std::to_string(i) + "]", Describe(follows[i]), "must be a vehicle name");
+      }
+      f.follows.push_back(follows[i].Scalar());
+    }
+  } else {
+    Fail(*r.where(), path + ".follows", Describe(follows), "must be a vehicle name or a list of names");
+  }
+  f.relay = r.String("relay", f.relay);
+  const YAML::Node observer = r.Get("observer");
+  if (observer.IsDefined()) {
+    MapReader o(observer, path + ".observer", r.where());
+    f.observer.damping = o.Double("damping", f.observer.damping);
+    f.observer.w1 = o.Double("w1", f.observer.w1);
+    f.observer.w2 = o.Double("w2", f.observer.w2);
+    o.Finish();
+  }
+  if (v->role == VehicleRole::kRelativePosition) {
+    f.strategy = ReadEnum<PathStrategy>(r, "strategy", f.strategy,
+                                        {{"strategy-1", PathStrategy::kStrategy1},
+                                         {"strategy-2", PathStrategy::kStrategy2},
+                                         {"strategy-3", PathStrategy::kStrategy3}});
+    const Vector2<double> offset = r.Pair("offset", Vector2<double>(f.dx, f.dy), "[dx, dy]");
+    f.dx = offset(0);
+    f.dy = offset(1);
+    f.avoid_discontinuities = r.Bool("avoid_discontinuities", f.avoid_discontinuities);
+  } else {
+    f.target_M = r.Pair("target_M", f.target_M, "[x_M, y_M]");
+    f.min_baseline = r.Double("min_baseline", f.min_baseline);
+  }
+}
+
 VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locations* where) {
   MapReader r(node, path, where);
   VehicleConfig v;
@@ -311,6 +367,12 @@ VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locat
     v.initial(5) = i.Double("r", 0.0);
     i.Finish();
   }
+  v.in_current = r.Bool("in_current", v.in_current);
+  v.role = ReadEnum<VehicleRole>(r, "role", v.role,
+                                 {{"leader", VehicleRole::kLeader},
+                                  {"relative-position", VehicleRole::kRelativePosition},
+                                  {"ranges", VehicleRole::kRanges}});
+  if (v.role != VehicleRole::kLeader) ReadFollower(r, path, &v);
   v.model = ReadModel(r.Get("model"), path + ".model", where);
   ReadController(r.Get("controller"), path + ".controller", &v, where);
   r.Finish();
@@ -549,6 +611,26 @@ std::string EmitScenarioYaml(const Scenario& s) {
   for (const VehicleConfig& v : s.vehicles) {
     const MedusaParameters<double>& m = v.model;
     o << "  - name: " << Quote(v.name) << "\n"
+      << "    role: " << ToString(v.role) << "   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)\n"
+      << "    in_current: " << (v.in_current ? "true" : "false") << "   # does the current act on this vehicle\n";
+    if (v.role != VehicleRole::kLeader) {
+      const FollowerConfig& f = v.follower;
+      o << "    follows: [";
+      for (std::size_t i = 0; i < f.follows.size(); ++i) o << (i ? ", " : "") << Quote(f.follows[i]);
+      o << "]   # " << (v.role == VehicleRole::kRanges ? "[leader 1, leader 2]: xM points from leader 2 to leader 1" : "the mission leader") << "\n"
+        << "    relay: " << Quote(f.relay) << "   # the GCV: whose USBL fixes / psi_M and bits reach it (\"\" = own, or leader 1)\n"
+        << "    observer: {damping: " << Num(f.observer.damping) << ", w1: " << Num(f.observer.w1)
+        << ", w2: " << Num(f.observer.w2) << "}   # two pole pairs (rad/s), (5.20)/(5.43)\n";
+      if (v.role == VehicleRole::kRelativePosition) {
+        o << "    strategy: " << ToString(f.strategy) << "   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison\n"
+          << "    offset: [" << Num(f.dx) << ", " << Num(f.dy) << "]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)\n"
+          << "    avoid_discontinuities: " << (f.avoid_discontinuities ? "true" : "false") << "   # Sec. 5.1.2\n";
+      } else {
+        o << "    target_M: " << Pair(f.target_M) << "   # Mpd, the target in {M} (m); yM is to the right of xM\n"
+          << "    min_baseline: " << Num(f.min_baseline) << "   # leaders closer than this are degenerate (m)\n";
+      }
+    }
+    o
       << "    initial: {x: " << Num(v.initial(0)) << ", y: " << Num(v.initial(1))
       << ", psi_deg: " << Deg(v.initial(2)) << ", u: " << Num(v.initial(3)) << ", v: " << Num(v.initial(4))
       << ", r: " << Num(v.initial(5)) << "}   # position (m), heading (deg), u v (m/s), r (rad/s)\n"
@@ -558,9 +640,11 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << ", Y_v: " << Num(m.Y_v) << ", N_r: " << Num(m.N_r) << ", X_uu: " << Num(m.X_uu)
       << ", Y_vv: " << Num(m.Y_vv) << ", N_rr: " << Num(m.N_rr) << "}\n"
       << "    controller:\n"
-      << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n"
-      << "      disturbance: " << ToString(v.disturbance) << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"
-      << "      rate: " << Num(v.control_rate) << "   # controller rate (Hz); 0 = continuous time\n";
+      << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n";
+    if (v.role == VehicleRole::kLeader) {
+      o << "      disturbance: " << ToString(v.disturbance) << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"
+        << "      rate: " << Num(v.control_rate) << "   # controller rate (Hz); 0 = continuous time\n";
+    }
     if (v.controller == ControllerKind::kHeadingSurge) {
       const HeadingSurgeGains<double>& h = v.heading;
       const HeadingPidGains<double>& p = v.pid;

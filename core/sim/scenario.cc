@@ -1,7 +1,9 @@
 #include "core/sim/scenario.h"
 
 #include <cmath>
+#include <functional>
 #include <set>
+#include <tuple>
 
 #include "core/common/validate.h"
 
@@ -21,6 +23,24 @@ std::string_view ToString(DisturbanceSource source) {
     case DisturbanceSource::kExact: return "exact";
     case DisturbanceSource::kTargetVelocity: return "target-velocity";
     case DisturbanceSource::kZero: return "zero";
+  }
+  return "?";
+}
+
+std::string_view ToString(VehicleRole role) {
+  switch (role) {
+    case VehicleRole::kLeader: return "leader";
+    case VehicleRole::kRelativePosition: return "relative-position";
+    case VehicleRole::kRanges: return "ranges";
+  }
+  return "?";
+}
+
+std::string_view ToString(PathStrategy strategy) {
+  switch (strategy) {
+    case PathStrategy::kStrategy1: return "strategy-1";
+    case PathStrategy::kStrategy2: return "strategy-2";
+    case PathStrategy::kStrategy3: return "strategy-3";
   }
   return "?";
 }
@@ -85,6 +105,99 @@ void ValidateScenario(const Scenario& s) {
       }
     }
   }
+  ValidateFormationGraph(s);
+}
+
+int FindVehicle(const Scenario& s, std::string_view name) {
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    if (s.vehicles[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void ValidateFormationGraph(const Scenario& s) {
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const VehicleConfig& v = s.vehicles[i];
+    if (v.role == VehicleRole::kLeader) continue;
+    const std::string prefix = "vehicles[" + std::to_string(i) + "]";
+    const FollowerConfig& f = v.follower;
+    const std::size_t wanted = v.role == VehicleRole::kRanges ? 2 : 1;
+    std::string listed;
+    for (const std::string& n : f.follows) listed += (listed.empty() ? "" : ", ") + n;
+    if (f.follows.size() != wanted) {
+      ThrowParameterError(prefix + ".follows", "[" + listed + "]",
+                          v.role == VehicleRole::kRanges
+                              ? "a ranges follower follows exactly two vehicles: [leader 1, leader 2]"
+                              : "a relative-position follower follows exactly one vehicle");
+    }
+    for (const std::string& n : f.follows) {
+      const int j = FindVehicle(s, n);
+      if (j < 0) {
+        ThrowParameterError(prefix + ".follows", "\"" + n + "\"", "no vehicle has this name");
+      }
+      if (j == static_cast<int>(i)) {
+        ThrowParameterError(prefix + ".follows", "\"" + n + "\"", "a vehicle cannot follow itself");
+      }
+      if (v.role == VehicleRole::kRelativePosition &&
+          s.vehicles[static_cast<std::size_t>(j)].role != VehicleRole::kLeader) {
+        ThrowParameterError(prefix + ".follows", "\"" + n + "\"",
+                            "a relative-position follower follows a mission leader (the vehicle that "
+                            "broadcasts V_L, chi_L, w_L); \"" + n + "\" is a follower");
+      }
+    }
+    if (wanted == 2 && f.follows[0] == f.follows[1]) {
+      ThrowParameterError(prefix + ".follows", "[" + listed + "]", "the two leaders must differ");
+    }
+    if (!f.relay.empty() && FindVehicle(s, f.relay) < 0) {
+      ThrowParameterError(prefix + ".relay", "\"" + f.relay + "\"", "no vehicle has this name");
+    }
+    if (v.controller != ControllerKind::kOuterInner) {
+      ThrowParameterError(prefix + ".controller.type", std::string(ToString(v.controller)),
+                          "followers use outer-inner: (4.11) with the observer's estimate, (4.22)");
+    }
+    RequirePositive(prefix + ".observer.damping", f.observer.damping);
+    RequirePositive(prefix + ".observer.w1", f.observer.w1);
+    RequirePositive(prefix + ".observer.w2", f.observer.w2);
+    if (v.role == VehicleRole::kRelativePosition) {
+      RequirePositive(prefix + ".offset[0]", f.dx);
+      RequireFinite(prefix + ".offset[1]", f.dy);
+    } else {
+      RequireFinite(prefix + ".target_M[0]", f.target_M(0));
+      RequireFinite(prefix + ".target_M[1]", f.target_M(1));
+      RequirePositive(prefix + ".min_baseline", f.min_baseline);
+    }
+  }
+  // Leader-follower graphs must be acyclic (EQUATIONS.md Sec. 7): depth-first search.
+  const std::size_t n = s.vehicles.size();
+  std::vector<int> mark(n, 0);  // 0 new, 1 on the path, 2 done
+  std::vector<std::size_t> path;
+  std::function<void(std::size_t)> visit = [&](std::size_t i) {
+    mark[i] = 1;
+    path.push_back(i);
+    if (s.vehicles[i].role != VehicleRole::kLeader) {
+      for (const std::string& name : s.vehicles[i].follower.follows) {
+        const std::size_t j = static_cast<std::size_t>(FindVehicle(s, name));
+        if (mark[j] == 1) {
+          std::string cycle;
+          bool on = false;
+          for (std::size_t k : path) {
+            on = on || k == j;
+            if (on) cycle += s.vehicles[k].name + " -> ";
+          }
+          cycle += s.vehicles[j].name;
+          ThrowParameterError("vehicles", "a cycle " + cycle,
+                              "leader-follower graphs must be acyclic (a cycle is a feedback "
+                              "interconnection outside the theory)");
+        }
+        if (mark[j] == 0) visit(j);
+      }
+    }
+    path.pop_back();
+    mark[i] = 2;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mark[i] == 0) visit(i);
+  }
 }
 
 namespace {
@@ -106,6 +219,76 @@ Scenario MakeS1() {
   return s;
 }
 
+VehicleConfig MakeVehicle(const std::string& name, double x, double y, double psi, double u) {
+  VehicleConfig v;
+  v.name = name;
+  v.initial << x, y, psi, u, 0.0, 0.0;
+  return v;
+}
+
+VehicleConfig MakeRelativeFollower(const std::string& name, const std::string& leader, double dx,
+                                   double dy, double x, double y) {
+  VehicleConfig v = MakeVehicle(name, x, y, math::kPi / 2.0, 0.5);
+  v.role = VehicleRole::kRelativePosition;
+  v.follower.follows = {leader};
+  v.follower.dx = dx;
+  v.follower.dy = dy;
+  return v;
+}
+
+// S2 (Sec. 7.2, Fig. 7.2): the MORPH upper segment in a 0.5 m/s current towards North.
+Scenario MakeS2() {
+  Scenario s;
+  s.name = "upper-current";
+  s.title = "S2: MORPH upper segment with a current (thesis Sec. 7.2, Fig. 7.2)";
+  s.description =
+      "The leader tracks the lawnmower at 0.5 m/s, unaffected by the current. Two followers use "
+      "the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the "
+      "upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown "
+      "0.5 m/s current towards North. Gains as in S1.";
+  s.current_I = Vector2<double>(0.5, 0.0);
+  VehicleConfig leader = MakeVehicle("leader", 0.0, 0.0, math::kPi / 2.0, 0.5);
+  leader.in_current = false;
+  s.vehicles.push_back(leader);
+  // Targets at t = 0: 10 m behind the leader (West), 2 m right (South) or left (North).
+  s.vehicles.push_back(MakeRelativeFollower("follower1", "leader", 10.0, 2.0, -4.0, -12.0));
+  s.vehicles.push_back(MakeRelativeFollower("follower2", "leader", 10.0, -2.0, 4.0, -12.0));
+  return s;
+}
+
+// S3 (Sec. 7.3, Figs. 7.3-7.4): five vehicles, upper and lower segment.
+Scenario MakeS3() {
+  Scenario s;
+  s.name = "morph-5";
+  s.title = "S3: five-vehicle MORPH formation, upper and lower segment (thesis Sec. 7.3, Fig. 7.4)";
+  s.description =
+      "Vehicle 1 leads on the lawnmower at 0.5 m/s in a 0.5 m/s current towards North. Vehicles 2 "
+      "and 3 follow it by relative position, (dx, dy) = (10, 0) and (20, 0). Vehicles 4 and 5 "
+      "follow vehicles 2 and 3 by ranges only, with targets (0, -2) and (0, 2) in {M}, and "
+      "estimate d = pd_dot - Vc with the lower-segment observer (5.43). Vehicle 2 plays the GCV: "
+      "it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits.";
+  s.current_I = Vector2<double>(0.5, 0.0);
+  VehicleConfig leader = MakeVehicle("v1", 0.0, 0.0, math::kPi / 2.0, 0.5);
+  leader.in_current = false;
+  s.vehicles.push_back(leader);
+  VehicleConfig v2 = MakeRelativeFollower("v2", "v1", 10.0, 0.0, -2.0, -12.0);
+  VehicleConfig v3 = MakeRelativeFollower("v3", "v1", 20.0, 0.0, 2.0, -22.0);
+  v3.follower.relay = "v2";
+  s.vehicles.push_back(v2);
+  s.vehicles.push_back(v3);
+  // {M}: origin midway between v2 and v3, xM from v3 to v2 (forward), yM to its right.
+  for (const auto& [name, side, x] : {std::tuple<const char*, double, double>{"v4", -2.0, 5.0},
+                                      std::tuple<const char*, double, double>{"v5", 2.0, -5.0}}) {
+    VehicleConfig v = MakeVehicle(name, x, -17.0, math::kPi / 2.0, 0.5);
+    v.role = VehicleRole::kRanges;
+    v.follower.follows = {"v2", "v3"};
+    v.follower.target_M = Vector2<double>(0.0, side);
+    v.follower.relay = "v2";
+    s.vehicles.push_back(v);
+  }
+  return s;
+}
+
 struct Builtin {
   BuiltinScenarioInfo info;
   Scenario (*make)();
@@ -115,6 +298,10 @@ const std::vector<Builtin>& Builtins() {
   static const std::vector<Builtin> kBuiltins = {
       {{"S1", "tt-lawnmower", "single-vehicle trajectory tracking on the lawnmower (Sec. 7.1)"},
        &MakeS1},
+      {{"S2", "upper-current", "MORPH upper segment, two followers, unknown current (Sec. 7.2)"},
+       &MakeS2},
+      {{"S3", "morph-5", "five vehicles, relative-position and range-only followers (Sec. 7.3)"},
+       &MakeS3},
   };
   return kBuiltins;
 }

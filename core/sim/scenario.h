@@ -28,11 +28,53 @@ enum class DisturbanceSource {
   kZero,            ///< no feedforward at all
 };
 
+/// A vehicle's place in the formation graph (Sec. 5.1, 5.2).
+enum class VehicleRole {
+  kLeader,            ///< tracks the mission; broadcasts (V_L, chi_L, w_L) (Sec. 5.1.4)
+  kRelativePosition,  ///< follows one vehicle by USBL relative position (Sec. 5.1)
+  kRanges,            ///< follows two vehicles by ranges only (Sec. 5.2)
+};
+
+/// Formation strategy of a relative-position follower (Sec. 5.1.1).
+enum class PathStrategy { kStrategy1, kStrategy2, kStrategy3 };
+
 std::string_view ToString(ControllerKind kind);
 std::string_view ToString(DisturbanceSource source);
+std::string_view ToString(VehicleRole role);
+std::string_view ToString(PathStrategy strategy);
+
+/// Observer design: two pole pairs of the given damping at natural frequencies w1 and w2
+/// (thesis Sec. 7.2: damping 0.7 at 0.7 and 1.4 rad/s).
+struct ObserverConfig {
+  double damping{0.7};
+  double w1{0.7};  ///< rad/s
+  double w2{1.4};  ///< rad/s
+};
+
+/// How a follower follows (ignored for leaders).
+struct FollowerConfig {
+  /// Relative position: the one vehicle followed. Ranges: leader 1 and leader 2, in that order
+  /// ({M} has xM from leader 2 to leader 1).
+  std::vector<std::string> follows;
+  PathStrategy strategy{PathStrategy::kStrategy3};
+  double dx{10.0};  ///< along the leader's path, behind it (m), > 0
+  double dy{0.0};   ///< to the right of the leader's path (m)
+  bool avoid_discontinuities{true};  ///< Sec. 5.1.2 segment-change handling
+  Vector2<double> target_M{0.0, 0.0};  ///< ranges: Mpd, the target in {M} (m)
+  double min_baseline{0.5};  ///< ranges: leaders closer than this are degenerate (m)
+  ObserverConfig observer;
+  /// Vehicle whose USBL measures this follower's relative position, or whose messages give
+  /// psi_M, the baseline and the disambiguation bit (MORPH: the GCV). Empty: the follower's own
+  /// sensors (relative position) or the first leader (ranges).
+  std::string relay;
+};
 
 struct VehicleConfig {
   std::string name{"medusa"};
+  VehicleRole role{VehicleRole::kLeader};
+  FollowerConfig follower;
+  /// Whether the current acts on this vehicle (S2's leader is "unaffected by the current").
+  bool in_current{true};
   MedusaParameters<double> model;
   VehicleState<double> initial{VehicleState<double>::Zero()};  ///< [x, y, psi, u, v, r]
   ControllerKind controller{ControllerKind::kOuterInner};
@@ -61,6 +103,14 @@ struct Scenario {
 /// Checks every field; messages use the scenario-file path, e.g. "vehicles[0].controller.n".
 /// @throws ParameterError.
 void ValidateScenario(const Scenario& scenario);
+
+/// The formation graph alone: every follower's leaders exist, relative-position followers
+/// follow a mission leader, ranges followers two distinct vehicles, and the graph is acyclic
+/// (a cycle is reported with its vehicles, "a -> b -> a"). @throws ParameterError.
+void ValidateFormationGraph(const Scenario& scenario);
+
+/// Index of the vehicle with this name, or -1.
+int FindVehicle(const Scenario& scenario, std::string_view name);
 
 /// The mission duration when `duration` is 0, else `duration`.
 double EffectiveDuration(const Scenario& scenario);

@@ -1,8 +1,10 @@
 #include "core/sim/simulation.h"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
+#include "core/sim/follower.h"
 #include "core/sim/rk4.h"
 
 namespace shoal {
@@ -20,6 +22,11 @@ struct ControlOutput {
   Vector2<double> e{0.0, 0.0};
   Vector2<double> pd{0.0, 0.0};
   int segment{0};
+  // Followers only.
+  Vector2<double> estimate{0.0, 0.0};  // Vc_hat or d_hat
+  Vector2<double> pd_dot{0.0, 0.0};    // relative position: (5.14)
+  Vector2<double> Mp{0.0, 0.0};        // ranges: localisation in {M}
+  LocalisationStatus status{LocalisationStatus::kOk};
 };
 
 // One vehicle's closed loop: model, controllers and controller state.
@@ -29,7 +36,7 @@ class VehicleRunner {
                 double dt)
       : config_(config),
         mission_(mission),
-        current_(current),
+        current_(config.in_current ? current : Vector2<double>::Zero()),
         outer_(config.outer),
         inner_(config.model, config.inner),
         heading_(config.heading),
@@ -41,6 +48,32 @@ class VehicleRunner {
 
   const State& state() const { return state_; }
   const ControlOutput& last_output() const { return last_; }
+  const VehicleConfig& config() const { return config_; }
+  const Vector2<double>& current() const { return current_; }
+  bool is_follower() const { return follower_.has_value(); }
+
+  // Builds the on-board follower loop (followers only).
+  void MakeFollower(double dt) { follower_.emplace(config_, dt); }
+
+  // A follower's commands at t from what reached it; held over the step. `ranges_pd` is a
+  // ranges follower's target in {I} from the true geometry, for logging and statistics only;
+  // a relative-position follower's target is p - R(psi) e, from its own error (5.11).
+  void CalcFollowerCommands(double t, const FollowerInputs& in, const Vector2<double>& ranges_pd) {
+    const FollowerOutput f = follower_->Step(t, in);
+    last_.tau = f.tau;
+    last_.u_d = f.u_d;
+    last_.r_d = f.r_d;
+    last_.psi_d = state_(2);
+    last_.e = f.e;
+    last_.pd = config_.role == VehicleRole::kRanges
+                   ? ranges_pd
+                   : Vector2<double>(state_.head<2>() - Rotation(state_(2)) * f.e);
+    last_.segment = mission_.Evaluate(t).segment;
+    last_.estimate = f.estimate;
+    last_.pd_dot = f.pd_dot_I;
+    last_.Mp = f.Mp;
+    last_.status = f.status;
+  }
 
   // Computes the commands at t from the state at t (for a discrete controller, only at its
   // ticks; it holds them in between). Allocation-free.
@@ -53,9 +86,9 @@ class VehicleRunner {
   }
 
   // Advances the state from t to t + dt: a continuous controller is evaluated at every RK4
-  // stage, a discrete one's torques are held (zero-order hold). Allocation-free.
+  // stage, a discrete one's (and a follower's) torques are held (zero-order hold).
   void Advance(double t, double dt) {
-    if (steps_per_control_ == 0) {
+    if (steps_per_control_ == 0 && !follower_) {
       state_ = Rk4Step([this](double stage_t, const State& x) {
                  return CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x).tau, current_);
                }, t, state_, dt);
@@ -124,6 +157,7 @@ class VehicleRunner {
   State state_;
   long steps_per_control_;
   ControlOutput last_;
+  std::optional<FollowerController> follower_;
 };
 
 // Running statistics of |e| per segment.
@@ -142,6 +176,18 @@ const std::vector<std::string>& VehicleSignalNames() {
   return kNames;
 }
 
+const std::vector<std::string>& FollowerSignalNames(VehicleRole role) {
+  static const std::vector<std::string> kLeader = {};
+  static const std::vector<std::string> kRelative = {"vc_hat_x", "vc_hat_y", "pd_dot_x", "pd_dot_y"};
+  static const std::vector<std::string> kRanges = {"d_hat_x", "d_hat_y", "Mp_x", "Mp_y", "loc_status"};
+  switch (role) {
+    case VehicleRole::kLeader: return kLeader;
+    case VehicleRole::kRelativePosition: return kRelative;
+    case VehicleRole::kRanges: return kRanges;
+  }
+  return kLeader;
+}
+
 int SimulationResult::FindColumn(std::string_view name) const {
   for (std::size_t i = 0; i < column_names.size(); ++i) {
     if (column_names[i] == name) return static_cast<int>(i);
@@ -155,9 +201,98 @@ const std::vector<double>& SimulationResult::Column(std::string_view name) const
   return columns[static_cast<std::size_t>(i)];
 }
 
+namespace {
+
+// The MORPH network of Sec. 5.1.4 and 5.2.4: builds what reaches follower i from the true
+// states, along its links only. The follower's loop never sees these states.
+class Network {
+ public:
+  Network(const Scenario& scenario, const Mission& mission) : scenario_(scenario), mission_(mission) {
+    for (const VehicleConfig& v : scenario.vehicles) {
+      std::vector<int> leaders;
+      for (const std::string& name : v.follower.follows) leaders.push_back(FindVehicle(scenario, name));
+      leaders_.push_back(leaders);
+      relays_.push_back(v.follower.relay.empty() ? -1 : FindVehicle(scenario, v.follower.relay));
+    }
+  }
+
+  // The leader's broadcast (V_L, chi_L, w_L): the nominal values of its mission at t, as in the
+  // trials (Sec. 6.3.1); zero speed and rate once the mission is over.
+  LeaderBroadcast<double> Broadcast(double t) const {
+    const PathSample<double> target = mission_.Evaluate(t);
+    return {target.pd_dot_I.norm(), target.chi, target.chi_dot};
+  }
+
+  // `ranges_pd`: a ranges follower's true target in {I} (for logging only).
+  FollowerInputs Inputs(std::size_t i, double t, const std::vector<VehicleRunner>& runners,
+                        Vector2<double>* ranges_pd) const {
+    const State& own = runners[i].state();
+    const VehicleConfig& v = scenario_.vehicles[i];
+    FollowerInputs in;
+    in.psi = own(2);
+    in.nu = own.tail<3>();
+    const Vector2<double> p = own.head<2>();
+    const std::vector<int>& leaders = leaders_[i];
+    if (v.role == VehicleRole::kRelativePosition) {
+      const Vector2<double> pL = runners[static_cast<std::size_t>(leaders[0])].state().head<2>();
+      in.broadcast = Broadcast(t);  // relayed by the GCV (Sec. 5.1.4)
+      // The USBL fix: the follower's own, or the relay's fixes of leader and follower combined.
+      const int g = relays_[i];
+      const Vector2<double> rel_I =
+          g < 0 ? Vector2<double>(pL - p)
+                : Vector2<double>((pL - runners[static_cast<std::size_t>(g)].state().head<2>()) -
+                                  (p - runners[static_cast<std::size_t>(g)].state().head<2>()));
+      in.usbl_B = Rotation(in.psi).transpose() * rel_I;
+    } else {
+      const Vector2<double> p1 = runners[static_cast<std::size_t>(leaders[0])].state().head<2>();
+      const Vector2<double> p2 = runners[static_cast<std::size_t>(leaders[1])].state().head<2>();
+      in.range1 = (p - p1).norm();
+      in.range2 = (p - p2).norm();
+      const Vector2<double> baseline = p1 - p2;
+      in.baseline = baseline.norm();
+      in.psi_M = std::atan2(baseline(1), baseline(0));
+      in.side = CalcDisambiguationSide(p1, p2, p);
+      *ranges_pd = 0.5 * (p1 + p2) + Rotation(in.psi_M) * v.follower.target_M;
+    }
+    return in;
+  }
+
+  // One line per link, for summary.json.
+  std::vector<std::string> Links() const {
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < scenario_.vehicles.size(); ++i) {
+      const VehicleConfig& v = scenario_.vehicles[i];
+      if (v.role == VehicleRole::kLeader) continue;
+      const std::string relay = v.follower.relay.empty() ? "" : v.follower.relay;
+      if (v.role == VehicleRole::kRelativePosition) {
+        const std::string& leader = v.follower.follows[0];
+        out.push_back(leader + " -> " + (relay.empty() ? v.name : relay + " -> " + v.name) +
+                      ": broadcast (V_L, chi_L, w_L)");
+        out.push_back((relay.empty() ? v.name : relay) + " USBL -> " + v.name +
+                      ": position of " + leader + " relative to " + v.name);
+      } else {
+        const std::string source = relay.empty() ? v.follower.follows[0] : relay;
+        out.push_back(v.follower.follows[0] + ", " + v.follower.follows[1] + " pingers -> " + v.name +
+                      ": ranges d1, d2");
+        out.push_back(source + " -> " + v.name + ": psi_M, baseline d, disambiguation bit");
+      }
+    }
+    return out;
+  }
+
+ private:
+  const Scenario& scenario_;
+  const Mission& mission_;
+  std::vector<std::vector<int>> leaders_;
+  std::vector<int> relays_;
+};
+
+}  // namespace
+
 SimulationResult Simulate(const Scenario& scenario) {
   ValidateScenario(scenario);
   const Mission mission(scenario.mission);
+  const Network network(scenario, mission);
   const double dt = scenario.dt;
   const double duration = EffectiveDuration(scenario);
   const long steps = static_cast<long>(std::ceil(duration / dt - 1e-9));
@@ -166,16 +301,18 @@ SimulationResult Simulate(const Scenario& scenario) {
   SimulationResult result;
   result.scenario = scenario.name;
   result.dt = dt;
-  result.duration = steps * dt;
-  const std::vector<std::string>& signals = VehicleSignalNames();
+  result.duration = static_cast<double>(steps) * dt;
+  result.information_flow = network.Links();
   std::vector<VehicleRunner> runners;
   runners.reserve(scenario.vehicles.size());
   std::vector<std::vector<SegmentAccumulator>> stats(scenario.vehicles.size());
   for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
     const VehicleConfig& v = scenario.vehicles[i];
     runners.emplace_back(v, mission, scenario.current_I, dt);
-    for (const std::string& s : signals) result.column_names.push_back(v.name + "/" + s);
-    result.vehicles.push_back({v.name, std::string(ToString(v.controller)), {}});
+    if (v.role != VehicleRole::kLeader) runners.back().MakeFollower(dt);
+    for (const std::string& s : VehicleSignalNames()) result.column_names.push_back(v.name + "/" + s);
+    for (const std::string& s : FollowerSignalNames(v.role)) result.column_names.push_back(v.name + "/" + s);
+    result.vehicles.push_back({v.name, std::string(ToString(v.role)), std::string(ToString(v.controller)), {}});
   }
   result.columns.assign(result.column_names.size(), {});
   const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1);
@@ -192,10 +329,35 @@ SimulationResult Simulate(const Scenario& scenario) {
                                c.e(0), c.e(1), c.e.norm(), c.pd(0), c.pd(1), x(3) - c.u_d,
                                x(5) - c.r_d, c.tau(0), c.tau(1), static_cast<double>(c.segment)};
       for (double value : values) result.columns[col++].push_back(value);
+      switch (runner.config().role) {
+        case VehicleRole::kLeader: break;
+        case VehicleRole::kRelativePosition:
+          for (double value : {c.estimate(0), c.estimate(1), c.pd_dot(0), c.pd_dot(1)}) {
+            result.columns[col++].push_back(value);
+          }
+          break;
+        case VehicleRole::kRanges:
+          for (double value : {c.estimate(0), c.estimate(1), c.Mp(0), c.Mp(1), static_cast<double>(c.status)}) {
+            result.columns[col++].push_back(value);
+          }
+          break;
+      }
     }
   };
 
-  auto accumulate = [&](std::size_t i, double t) {
+  // The estimate's truth: Vc for the upper segment; d = pd_dot - Vc for the lower one, with
+  // pd_dot from the true target's motion over the last step.
+  std::vector<Vector2<double>> previous_pd(runners.size(), Vector2<double>::Zero());
+  auto estimate_error = [&](std::size_t i, long k) -> double {
+    const VehicleRunner& runner = runners[i];
+    const ControlOutput& c = runner.last_output();
+    if (runner.config().role == VehicleRole::kRelativePosition) return (c.estimate - runner.current()).norm();
+    if (k == 0) return -1.0;
+    const Vector2<double> d_true = (c.pd - previous_pd[i]) / dt - runner.current();
+    return (c.estimate - d_true).norm();
+  };
+
+  auto accumulate = [&](std::size_t i, double t, long k) {
     const ControlOutput& c = runners[i].last_output();
     const State& x = runners[i].state();
     std::vector<SegmentAccumulator>& acc = stats[i];
@@ -216,15 +378,30 @@ SimulationResult Simulate(const Scenario& scenario) {
     a.summary.max_r_tilde = std::max(a.summary.max_r_tilde, std::abs(x(5) - c.r_d));
     a.sum_e2 += e * e;
     ++a.count;
+    if (runners[i].is_follower()) {
+      const double err = estimate_error(i, k);
+      if (err >= 0.0) {
+        a.summary.has_estimate = true;
+        a.summary.max_estimate_error = std::max(a.summary.max_estimate_error, err);
+        a.summary.final_estimate_error = err;
+      }
+      previous_pd[i] = c.pd;
+    }
   };
 
   for (long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     for (std::size_t i = 0; i < runners.size(); ++i) {
-      runners[i].CalcCommands(t, dt, k);
-      accumulate(i, t);
+      if (runners[i].is_follower()) {
+        Vector2<double> ranges_pd = Vector2<double>::Zero();
+        const FollowerInputs in = network.Inputs(i, t, runners, &ranges_pd);
+        runners[i].CalcFollowerCommands(t, in, ranges_pd);
+      } else {
+        runners[i].CalcCommands(t, dt, k);
+      }
+      accumulate(i, t, k);
     }
-    if (k % output_every == 0) record(t);
+    if (k % output_every == 0 || k == steps) record(t);  // the end of the run is always a row
     if (k == steps) break;
     for (VehicleRunner& runner : runners) runner.Advance(t, dt);
   }

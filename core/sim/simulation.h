@@ -23,10 +23,15 @@ struct SegmentSummary {
   double final_e{0.0};       ///< |e| at t_end (m)
   double max_u_tilde{0.0};   ///< max |u - u_d| (m/s)
   double max_r_tilde{0.0};   ///< max |r - r_d| (rad/s)
+  /// Followers: error of the observer's estimate (Vc_hat, or d_hat against d = pd_dot - Vc).
+  bool has_estimate{false};
+  double max_estimate_error{0.0};    ///< (m/s)
+  double final_estimate_error{0.0};  ///< (m/s)
 };
 
 struct VehicleSummary {
   std::string name;
+  std::string role;
   std::string controller;
   std::vector<SegmentSummary> segments;
 };
@@ -38,6 +43,7 @@ struct SimulationResult {
   std::vector<double> time;
   std::vector<std::vector<double>> columns;  ///< columns[i][k] is column i at time[k]
   std::vector<VehicleSummary> vehicles;
+  std::vector<std::string> information_flow;  ///< the links messages and fixes travel along
   double dt{0.0};
   double duration{0.0};
 
@@ -49,6 +55,11 @@ struct SimulationResult {
 
 /// The signals logged for every vehicle, in column order.
 const std::vector<std::string>& VehicleSignalNames();
+
+/// The extra signals of a follower, after VehicleSignalNames(): relative position
+/// vc_hat_x, vc_hat_y, pd_dot_x, pd_dot_y; ranges d_hat_x, d_hat_y, Mp_x, Mp_y, loc_status
+/// (0 ok, 1 projected, 2 degenerate, 3 invalid). None for leaders.
+const std::vector<std::string>& FollowerSignalNames(VehicleRole role);
 
 /// Runs the scenario. @throws ParameterError if it fails ValidateScenario.
 SimulationResult Simulate(const Scenario& scenario);

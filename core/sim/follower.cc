@@ -1,0 +1,108 @@
+#include "core/sim/follower.h"
+
+#include <cmath>
+
+#include "core/common/validate.h"
+
+namespace shoal {
+
+namespace {
+
+ObserverKind KindFor(VehicleRole role) {
+  return role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance : ObserverKind::kUpperCurrent;
+}
+
+Eigen::Matrix<double, 4, 2> DesignGain(const VehicleConfig& config) {
+  if (config.role == VehicleRole::kLeader) {
+    ThrowParameterError("vehicles." + config.name + ".role", "leader",
+                        "a FollowerController needs a relative-position or ranges follower");
+  }
+  const ObserverConfig& o = config.follower.observer;
+  return PlaceObserverPoles(KindFor(config.role), MakeDampedPoles(o.damping, o.w1, o.w2)).Ko;
+}
+
+}  // namespace
+
+FollowerController::FollowerController(const VehicleConfig& config, double dt)
+    : role_(config.role),
+      config_(config.follower),
+      outer_(config.outer),
+      inner_(config.model, config.inner),
+      observer_(KindFor(config.role), DesignGain(config), dt) {
+  if (role_ == VehicleRole::kRelativePosition && config_.strategy == PathStrategy::kStrategy3) {
+    Strategy3Options options;
+    options.avoid_discontinuities = config_.avoid_discontinuities;
+    strategy3_.emplace(config_.dx, config_.dy, options);
+  }
+}
+
+FollowerOutput FollowerController::Step(double t, const FollowerInputs& in) {
+  return role_ == VehicleRole::kRanges ? StepRanges(in) : StepRelativePosition(t, in);
+}
+
+FollowerOutput FollowerController::StepRelativePosition(double t, const FollowerInputs& in) {
+  FormationTarget<double> target;
+  if (strategy3_) {
+    strategy3_->AddBroadcast(t, in.broadcast);
+    target = strategy3_->CalcTarget(in.usbl_B, in.psi);  // (5.11), (5.14)
+  } else if (config_.strategy == PathStrategy::kStrategy2) {
+    target = CalcStrategy2Target(in.broadcast, in.usbl_B, in.psi, config_.dx, config_.dy);
+  } else {
+    target = CalcStrategy1Target(in.broadcast, in.usbl_B, in.psi, in.nu(2), config_.dx, config_.dy);
+  }
+  const Matrix2<double> R = Rotation(in.psi);
+  const Vector2<double> y = -(R * in.usbl_B);  // e_U = p - pL (5.15)
+  if (!initialized_) {
+    Eigen::Matrix<double, 4, 1> x0;
+    x0 << y, 0.0, 0.0;
+    observer_.Reset(x0);
+    initialized_ = true;
+  }
+  FollowerOutput out;
+  out.estimate = observer_.estimate();           // Vc_hat
+  out.pd_dot_I = target.pd_dot_I;
+  out.e = target.e;
+  const Vector2<double> d_hat = target.pd_dot_I - out.estimate;  // d = pd_dot - Vc
+  const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(target.e, in.psi, d_hat);
+  out.u_d = cmd.u_d;
+  out.r_d = cmd.r_d;
+  out.tau = inner_.CalcControl(in.nu, cmd.u_d, cmd.r_d);
+  // z_U = R(psi) [u, 0] - pL_dot, pL_dot = R(chi_L) [V_L, 0] from the broadcast (5.15).
+  const Vector2<double> pL_dot = Rotation(in.broadcast.chi_L) * Vector2<double>(in.broadcast.V_L, 0.0);
+  const Vector2<double> z = R * Vector2<double>(in.nu(0), 0.0) - pL_dot;
+  observer_.Step(z, y);
+  return out;
+}
+
+FollowerOutput FollowerController::StepRanges(const FollowerInputs& in) {
+  FollowerOutput out;
+  const Localisation loc =
+      LocaliseFromRanges(in.baseline, in.range1, in.range2, in.side, config_.min_baseline);  // (5.33)-(5.34)
+  out.Mp = loc.Mp;
+  out.status = loc.status;
+  const bool usable = loc.status == LocalisationStatus::kOk || loc.status == LocalisationStatus::kProjected;
+  const Matrix2<double> R = Rotation(in.psi);
+  Vector2<double> y(std::nan(""), std::nan(""));
+  if (usable) {
+    y = Rotation(in.psi_M) * (loc.Mp - config_.target_M);  // e_L = p - pd
+  }
+  if (!initialized_) {
+    Eigen::Matrix<double, 4, 1> x0;
+    x0 << (usable ? y : Vector2<double>::Zero()), 0.0, 0.0;
+    observer_.Reset(x0);
+    initialized_ = true;
+  }
+  // (5.35) from the fix; without a usable fix, the observer's prediction of p - pd.
+  out.e = usable ? CalcRangeOnlyError<double>(loc.Mp, config_.target_M, in.psi_M, in.psi)
+                 : Vector2<double>(R.transpose() * observer_.state().head<2>());
+  out.estimate = observer_.estimate();  // d_hat = (pd_dot - Vc)_hat (5.43)
+  const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(out.e, in.psi, out.estimate);
+  out.u_d = cmd.u_d;
+  out.r_d = cmd.r_d;
+  out.tau = inner_.CalcControl(in.nu, cmd.u_d, cmd.r_d);
+  const Vector2<double> z = R * Vector2<double>(in.nu(0), 0.0);  // z_L = R(psi) [u, 0]
+  observer_.Step(z, y);
+  return out;
+}
+
+}  // namespace shoal

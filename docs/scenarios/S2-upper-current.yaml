@@ -1,0 +1,73 @@
+# shoal scenario file. Every field is written out; delete any to take its default.
+# Frames: {I} is NED (x North, y East, metres); angles in degrees clockwise from North.
+name: "upper-current"
+title: "S2: MORPH upper segment with a current (thesis Sec. 7.2, Fig. 7.2)"
+description: "The leader tracks the lawnmower at 0.5 m/s, unaffected by the current. Two followers use the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown 0.5 m/s current towards North. Gains as in S1."
+dt: 0.01              # integration step (s), RK4
+duration: 0          # simulated time (s); 0 = the mission's duration
+output_rate: 10      # rows per second in timeseries.csv (Hz)
+current: [0.5, 0]   # constant current Vc in {I}, [North, East] (m/s)
+mission:
+  start: [0, 0]     # first point [North, East] (m)
+  course_deg: 90       # initial course (deg)
+  speed: 0.5          # target speed along the path (m/s)
+  segments:              # {line: LENGTH_m} or {arc: {radius: R_m, angle_deg: A}}, A > 0 turns right
+    - line: 40
+    - arc: {radius: 10, angle_deg: 180}
+    - line: 40
+    - arc: {radius: 10, angle_deg: -180}
+    - line: 40
+vehicles:
+  - name: "leader"
+    role: leader   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)
+    in_current: false   # does the current act on this vehicle
+    initial: {x: 0, y: 0, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
+    model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
+      {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    controller:
+      type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
+      disturbance: exact   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero
+      rate: 0   # controller rate (Hz); 0 = continuous time
+      K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
+      n: 5   # saturation scale of tanh(e'/n) (m), > 0
+      delta: -0.02   # controlled-point offset (m), < 0
+      k_u: 10   # inner-loop surge gain (4.22)
+      k_r: 10   # inner-loop yaw-rate gain (4.22)
+  - name: "follower1"
+    role: relative-position   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)
+    in_current: true   # does the current act on this vehicle
+    follows: ["leader"]   # the mission leader
+    relay: ""   # the GCV: whose USBL fixes / psi_M and bits reach it ("" = own, or leader 1)
+    observer: {damping: 0.7, w1: 0.7, w2: 1.4}   # two pole pairs (rad/s), (5.20)/(5.43)
+    strategy: strategy-3   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison
+    offset: [10, 2]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)
+    avoid_discontinuities: true   # Sec. 5.1.2
+    initial: {x: -4, y: -12, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
+    model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
+      {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    controller:
+      type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
+      K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
+      n: 5   # saturation scale of tanh(e'/n) (m), > 0
+      delta: -0.02   # controlled-point offset (m), < 0
+      k_u: 10   # inner-loop surge gain (4.22)
+      k_r: 10   # inner-loop yaw-rate gain (4.22)
+  - name: "follower2"
+    role: relative-position   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)
+    in_current: true   # does the current act on this vehicle
+    follows: ["leader"]   # the mission leader
+    relay: ""   # the GCV: whose USBL fixes / psi_M and bits reach it ("" = own, or leader 1)
+    observer: {damping: 0.7, w1: 0.7, w2: 1.4}   # two pole pairs (rad/s), (5.20)/(5.43)
+    strategy: strategy-3   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison
+    offset: [10, -2]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)
+    avoid_discontinuities: true   # Sec. 5.1.2
+    initial: {x: 4, y: -12, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
+    model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
+      {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    controller:
+      type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
+      K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
+      n: 5   # saturation scale of tanh(e'/n) (m), > 0
+      delta: -0.02   # controlled-point offset (m), < 0
+      k_u: 10   # inner-loop surge gain (4.22)
+      k_r: 10   # inner-loop yaw-rate gain (4.22)

@@ -1,0 +1,20 @@
+# Rejected: K = diag(1, -1) is indefinite.
+# expect: vehicles[0].controller.K = [[1, 0], [0, -1]]: must be positive definite
+name: corpus
+dt: 0.01
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+    - arc: {radius: 10, angle_deg: 180}
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: [[1, 0], [0, -1]]  # <- error
+      n: 5
+      delta: -0.02

@@ -1,0 +1,20 @@
+# Rejected: K = .nan.
+# expect: vehicles[0].controller.K = [[nan, 0], [0, nan]]: must be finite
+name: corpus
+dt: 0.01
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+    - arc: {radius: 10, angle_deg: 180}
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: .nan  # <- error
+      n: 5
+      delta: -0.02

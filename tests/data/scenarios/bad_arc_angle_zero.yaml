@@ -1,0 +1,20 @@
+# Rejected: an arc that does not turn.
+# expect: mission.segments[1].angle = 0: must be finite and nonzero (> 0 turns right, < 0 left)
+name: corpus
+dt: 0.01
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+    - arc: {radius: 10, angle_deg: 0}  # <- error
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: [[0.5, 0], [0, 0.5]]
+      n: 5
+      delta: -0.02

@@ -1,0 +1,21 @@
+# Rejected: current with three components.
+# expect: current = [0.1, 0, 0]: must be a list of two numbers [North, East]
+name: corpus
+dt: 0.01
+duration: 5
+current: [0.1, 0, 0]  # <- error
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+    - arc: {radius: 10, angle_deg: 180}
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: [[0.5, 0], [0, 0.5]]
+      n: 5
+      delta: -0.02

@@ -1,0 +1,20 @@
+# Rejected: n = -1.
+# expect: vehicles[0].controller.n = -1: must be finite and > 0
+name: corpus
+dt: 0.01
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+    - arc: {radius: 10, angle_deg: 180}
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: [[0.5, 0], [0, 0.5]]
+      n: -1  # <- error
+      delta: -0.02

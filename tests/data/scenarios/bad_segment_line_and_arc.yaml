@@ -1,0 +1,20 @@
+# Rejected: a segment that is both a line and an arc.
+# expect: mission.segments[0] = {line: 40, arc: {radius: 1, angle_deg: 9}}: a segment is either {line: LENGTH} or {arc: {radius: R, angle_deg: A}}
+name: corpus
+dt: 0.01
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - {line: 40, arc: {radius: 1, angle_deg: 9}}  # <- error
+    - arc: {radius: 10, angle_deg: 180}
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: [[0.5, 0], [0, 0.5]]
+      n: 5
+      delta: -0.02

@@ -1,0 +1,22 @@
+# Rejected: a misspelt key in mission.
+# expect: mission.sped = "0.4": unknown key; allowed here:
+# expect-allowed: course_deg, segments, speed, start
+name: corpus
+dt: 0.01
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  sped: 0.4  # <- error
+  segments:
+    - line: 40
+    - arc: {radius: 10, angle_deg: 180}
+vehicles:
+  - name: alpha
+    initial: {x: 0, y: -10, psi_deg: 90}
+    controller:
+      type: outer-inner
+      K: [[0.5, 0], [0, 0.5]]
+      n: 5
+      delta: -0.02
