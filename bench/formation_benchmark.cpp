@@ -376,26 +376,56 @@ void BM_RangeOnlyError(benchmark::State& state) {
 // ------------------------------------------------------------------------------------------
 // Followers.
 
-// A follower's controller, advanced by kWarmupSteps along its inputs from `offset`, and where
-// it continues.
+// A follower's controller on a cyclic stretch of its inputs, advanced by kWarmupSteps from
+// `offset`, and where it continues.
 struct Member {
   FollowerController controller;
-  const std::vector<FollowerInputs>* inputs;
+  const FollowerInputs* inputs;  // inputs[0, size), walked cyclically
+  std::size_t size;
   std::size_t index;
+
+  const FollowerInputs& Next() {
+    const FollowerInputs& in = inputs[index];
+    if (++index == size) index = 0;
+    return in;
+  }
 };
 
-Member MakeWarmMember(const FollowerRun& run, std::size_t offset) {
-  Member m{FollowerController(run.config, run.dt), &run.inputs, offset % run.inputs.size()};
+Member MakeWarmMember(const FollowerRun& run, std::size_t begin, std::size_t size,
+                      std::size_t offset) {
+  Member m{FollowerController(run.config, run.dt), run.inputs.data() + begin, size, offset % size};
   for (std::size_t k = 0; k < kWarmupSteps; ++k) {
-    m.controller.Step(static_cast<double>(k) * run.dt, (*m.inputs)[m.index]);
-    if (++m.index == m.inputs->size()) m.index = 0;
+    m.controller.Step(static_cast<double>(k) * run.dt, m.Next());
   }
   return m;
 }
 
+// One follower's FollowerController::Step (path generator or localisation, observer step, outer
+// and inner loop), in time order at 100 Hz over its whole run, from where the warm-up left it.
+void BM_FollowerStep(benchmark::State& state, VehicleRole role) {
+  const FollowerRun& run = role == VehicleRole::kRelativePosition ? RelativeRun() : RangesRun();
+  Member m = MakeWarmMember(run, 0, run.inputs.size(), 0);
+  std::size_t k = kWarmupSteps;
+  TargetCheck check(state, kFollowerStepTargetSeconds);
+  for (auto _ : state) {
+    FollowerOutput out = m.controller.Step(static_cast<double>(k) * run.dt, m.Next());
+    benchmark::DoNotOptimize(out);
+    ++k;
+  }
+  check.Finish();
+}
+
+// The N followers of BM_FormationStep walk a kWindowSteps stretch of their run (from
+// kWindowBegin: the end of the first leg and the start of the first arc), each from its own
+// point of it. The stretch of both runs (2 x 4096 x 112 B) stays in L2, so the benchmark measures
+// the steps rather than 1024 streams of inputs from memory (in a simulation the inputs are
+// computed from the states just before the step, they are not fetched from far away).
+constexpr std::size_t kWindowBegin = 6000;  // t = 60 s; the first arc starts at 80 s
+constexpr std::size_t kWindowSteps = 4096;  // 41 s
+
 // kMaxFollowers warmed followers: even j relative position (S2 follower1), odd j ranges (S3 v4),
-// follower j starting at its own point of its run (phases spread by the golden ratio, so any
-// first N are spread too). Copied by each benchmark run, so every run starts warm.
+// follower j starting at its own point of the stretch (phases spread by the golden ratio, so
+// any first N are spread too). Copied by each benchmark run, so every run starts warm.
 const std::vector<Member>& WarmMembers() {
   static const std::vector<Member> members = [] {
     std::vector<Member> out;
@@ -403,27 +433,12 @@ const std::vector<Member>& WarmMembers() {
     for (std::size_t j = 0; j < kMaxFollowers; ++j) {
       const FollowerRun& run = j % 2 == 0 ? RelativeRun() : RangesRun();
       const double phase = std::fmod(0.6180339887498949 * static_cast<double>(j / 2), 1.0);
-      out.push_back(MakeWarmMember(run, static_cast<std::size_t>(phase * static_cast<double>(run.inputs.size()))));
+      const auto offset = static_cast<std::size_t>(phase * static_cast<double>(kWindowSteps));
+      out.push_back(MakeWarmMember(run, kWindowBegin, kWindowSteps, offset));
     }
     return out;
   }();
   return members;
-}
-
-// One follower's FollowerController::Step (path generator or localisation, observer step, outer
-// and inner loop), in time order at 100 Hz from where the warm-up left it.
-void BM_FollowerStep(benchmark::State& state, VehicleRole role) {
-  Member m = WarmMembers()[role == VehicleRole::kRelativePosition ? 0 : 1];
-  const double dt = RelativeRun().dt;
-  std::size_t k = kWarmupSteps;
-  TargetCheck check(state, kFollowerStepTargetSeconds);
-  for (auto _ : state) {
-    FollowerOutput out = m.controller.Step(static_cast<double>(k) * dt, (*m.inputs)[m.index]);
-    benchmark::DoNotOptimize(out);
-    ++k;
-    if (++m.index == m.inputs->size()) m.index = 0;
-  }
-  check.Finish();
 }
 
 // One 100 Hz step of N followers (half relative position, half ranges, each on its own inputs),
@@ -437,9 +452,8 @@ void BM_FormationStep(benchmark::State& state) {
   for (auto _ : state) {
     const double t = static_cast<double>(k) * dt;
     for (Member& m : members) {
-      FollowerOutput out = m.controller.Step(t, (*m.inputs)[m.index]);
+      FollowerOutput out = m.controller.Step(t, m.Next());
       benchmark::DoNotOptimize(out);
-      if (++m.index == m.inputs->size()) m.index = 0;
     }
     ++k;
   }

@@ -11,4 +11,6 @@ target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io Catch2::Catch2 r
 target_compile_definitions(shoal_tests PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SHOAL_CLI="$<TARGET_FILE:shoal>")
 add_dependencies(shoal_tests shoal)
-catch_discover_tests(shoal_tests TEST_PREFIX "" PROPERTIES LABELS unit)
+# -w NoTests: an entry that matches no test case fails, so a name ctest cannot carry
+# (one with ';' or '[') shows up instead of silently passing.
+catch_discover_tests(shoal_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS unit)

@@ -57,7 +57,8 @@ struct Strategy3Options {
   double merge_tolerance{1e-6};
 };
 
-/// Checks the formation parameters of strategy 3 (and of its generator).
+/// Checks the formation parameters of strategy 3 (dx, dy of Sec. 5.1.1, Fig. 5.1) and the
+/// options of its generator (Sec. 5.1.2).
 /// @throws ParameterError ("<prefix>.<field> = <value>: <rule>") unless dx is finite and > 0,
 /// dy is finite, and options.min_speed, options.max_curvature and options.merge_tolerance are
 /// finite and > 0.
@@ -210,7 +211,8 @@ FormationTarget<T> CalcStrategy3Target(const LeaderBroadcast<T>& broadcast,
 /// so that the course turns from chi_prev to chi (a = (dchi - kappa L) / (kappa_prev - kappa),
 /// clamped to [0, L]). This is exact when the leader's path has at most one curvature change per
 /// interval. Courses are unwrapped internally; what the curvatures cannot explain (a course jump,
-/// a turn tighter than max_curvature, w_L != 0 while stopped) is kept as a corner. Pieces are
+/// a turn tighter than max_curvature, w_L != 0 while stopped) is kept as a corner at the newest
+/// end, at the leader; the target jumps by 2 dy sin(corner / 2) when it passes it. Pieces are
 /// merged (Strategy3Options::merge_tolerance), so a straight line or an arc is one piece.
 /// A broadcast identical to the previous one (a message held between acoustic updates) carries
 /// a stale course: the course is then dead-reckoned, chi += kappa L. When the next different
@@ -224,8 +226,8 @@ FormationTarget<T> CalcStrategy3Target(const LeaderBroadcast<T>& broadcast,
 ///
 /// Defined behaviour: before the first broadcast the leader is taken as {0, 0, 0}. When the
 /// recorded path is shorter than dx (start-up) it is extended backwards as a straight line with
-/// the oldest piece's start course. A broadcast with a non-finite field or a time not after the
-/// previous one is ignored and counted. A negative L (the leader backs up, V_L < 0) removes L
+/// the oldest piece's start course (kappa_1 = 0 there). A broadcast with a non-finite field, a
+/// time not after the previous one or an overflowing L is ignored and counted. A negative L (the leader backs up, V_L < 0) removes L
 /// metres from the newest end of the history: the leader retraces its path. L = 0 (stopped)
 /// records nothing, so a leader turning on the spot leaves the target where it is. The history
 /// holds kCapacity pieces; when full the oldest is dropped and counted, and
@@ -247,12 +249,14 @@ class Strategy3PathGenerator {
     double chi_end;    ///< course at the newer end (rad)
   };
 
+  /// dx, dy: the formation parameters of strategy 3 (Sec. 5.1.1), along and right of the path (m).
   /// @throws ParameterError if ValidateStrategy3(dx, dy, options, prefix) fails.
   Strategy3PathGenerator(double dx, double dy, const Strategy3Options& options = {},
                          const std::string& prefix = "formation");
 
-  /// Records the leader's broadcast at time t (s). Non-finite or out-of-order broadcasts are
-  /// ignored and counted (ignored_broadcasts()). Never allocates, never throws.
+  /// Records the leader's broadcast (V_L, chi_L, w_L) of Sec. 5.1.2 at time t (s) as pieces of
+  /// its path (see the class comment). Non-finite or out-of-order broadcasts are ignored and
+  /// counted (ignored_broadcasts()). Never allocates, never throws.
   void AddBroadcast(double t, const LeaderBroadcast<double>& broadcast) noexcept;
 
   /// Target of strategy 3: offset_I, e (5.11), pd_dot (5.14), chi_target (5.4) along the

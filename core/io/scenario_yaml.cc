@@ -563,7 +563,7 @@ std::string Deg(double rad) {
       if (DegToRad(std::strtod(buffer, nullptr)) == rad) return buffer;
     }
   }
-  return FormatValue(deg);  // not reached for finite angles in practice
+  return FormatValue(deg);  // an angle with no exact degree text: the nearest one
 }
 std::string Quote(const std::string& s) {
   std::string out = "\"";

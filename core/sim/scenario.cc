@@ -54,9 +54,11 @@ void ValidateScenario(const Scenario& s) {
   if (s.dt > 1.0) ThrowParameterError("dt", FormatValue(s.dt), "must be <= 1 s");
   RequireNonNegative("duration", s.duration);
   RequirePositive("output_rate", s.output_rate);
-  if (s.output_rate * s.dt > 1.0 + 1e-9) {
+  const double steps_per_row = 1.0 / (s.output_rate * s.dt);
+  if (steps_per_row < 1.0 - 1e-9 || std::abs(steps_per_row - std::round(steps_per_row)) > 1e-6) {
     ThrowParameterError("output_rate", FormatValue(s.output_rate),
-                        "must be <= 1/dt = " + FormatValue(1.0 / s.dt) + " Hz");
+                        "its period must be a whole multiple of dt = " + FormatValue(s.dt) +
+                            " s (at most 1/dt = " + FormatValue(1.0 / s.dt) + " Hz)");
   }
   RequireFinite("current[0]", s.current_I(0));
   RequireFinite("current[1]", s.current_I(1));

@@ -119,7 +119,7 @@ TEST_CASE("Observer: random stable requests (pairs, reals, any order) are placed
   });
 }
 
-TEST_CASE("Observer: damping >= 1 gives real poles; a repeated pole reports a ~sqrt(eps) error",
+TEST_CASE("Observer: damping >= 1 gives real poles, and a repeated pole reports a ~sqrt(eps) error",
           "[core][estimation]") {
   const Poles over = MakeDampedPoles(2.0, 1.0, 2.0);
   for (const auto& p : over) REQUIRE(p.imag() == 0.0);

@@ -204,7 +204,7 @@ TEST_CASE("FormationPath: AutoDiff derivative of Sinc is exact, also at 0 and ac
   REQUIRE(Partial(Sinc(AutoDiffXd(0.0, Eigen::VectorXd::Ones(1))), 0) == 0.0);
 }
 
-TEST_CASE("FormationPath: CalcArcChord equals adaptive quadrature of Int_0^T R(chi_L - w_L t)[V_L, 0] dt (5.7)",
+TEST_CASE("FormationPath: CalcArcChord equals adaptive quadrature of the integral of R(chi_L - w_L t) (V_L, 0) (5.7)",
           "[core][guidance][formation]") {
   rc::prop("closed form vs quadrature", [] {
     const double V = *rc::gen::inRange(5, 300) * 0.01;
@@ -297,7 +297,7 @@ TEST_CASE("FormationPath: every strategy's e is R(psi)^T (p - pd) with pd = pL +
   });
 }
 
-TEST_CASE("FormationPath: strategy 1 keeps the leader at [dx, -dy] in {B}; strategy 2 at R(chi_L)[-dx, dy]",
+TEST_CASE("FormationPath: strategy 1 keeps the leader at (dx, -dy) in {B}, strategy 2 at R(chi_L) (-dx, dy)",
           "[core][guidance][formation]") {
   const LeaderBroadcast<double> b{0.5, 0.3, 0.05};
   const double dx = 10.0;

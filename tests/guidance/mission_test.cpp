@@ -49,7 +49,7 @@ TEST_CASE("Mission: the lawnmower has the geometry of SCENARIOS.md", "[core][gui
   REQUIRE(m.EvaluateAtArcLength(80.0 + 15.0 * math::kPi).chi_dot == Approx(-0.05));
 }
 
-TEST_CASE("Mission: position and course are continuous across joins; pd_dot is the derivative of pd",
+TEST_CASE("Mission: position and course are continuous across joins, and pd_dot is the derivative of pd",
           "[core][guidance]") {
   rc::prop("continuity", [] {
     const Mission m(*GenMissionSpec());

@@ -21,7 +21,7 @@ Vector2<double> GenPoint(double half_width) {
   return Vector2<double>(*GenReal(-half_width, half_width), *GenReal(-half_width, half_width));
 }
 
-TEST_CASE("RangeOnly: {M} has leader 1 at [d/2, 0] and yM to the right of xM (NED)",
+TEST_CASE("RangeOnly: {M} has leader 1 at (d/2, 0) and yM to the right of xM (NED)",
           "[core][guidance][ranges]") {
   // Leaders on a North-pointing line: xM = North, so yM = R(0)[0, 1] = East (starboard).
   const Vector2<double> p1(10.0, 0.0), p2(0.0, 0.0), follower(5.0, 3.0);

@@ -20,7 +20,7 @@ rc::Gen<Vector2<double>> GenVector2() {
                       });
 }
 
-TEST_CASE("VectorTanh: keeps direction, maps the norm into [0, 1) (4.9)", "[core][math]") {
+TEST_CASE("VectorTanh: keeps direction, maps the norm below 1 (4.9)", "[core][math]") {
   rc::prop("direction and norm", [] {
     const Vector2<double> x = *GenVector2();
     const Vector2<double> y = VectorTanh(x);
@@ -116,7 +116,7 @@ TEST_CASE("Scalar shims: Atan2 and Atanh match std and have exact derivatives", 
   });
 }
 
-TEST_CASE("Scalar shims: WrapToPi maps to [-pi, pi) and keeps the derivative", "[core][math]") {
+TEST_CASE("Scalar shims: WrapToPi maps into -pi..pi and keeps the derivative", "[core][math]") {
   rc::prop("wrap", [] {
     const double a = *rc::gen::inRange(-100000, 100000) * 1e-3;
     const double w = math::WrapToPi(a);

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/common/validate.h"
+#include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
 
 namespace shoal {
@@ -195,6 +196,46 @@ TEST_CASE("Formation: heterogeneous vehicles keep their own model parameters", "
   const SimulationResult heavier = Simulate(s);
   REQUIRE(same.Column("follower1/x") == heavier.Column("follower1/x"));
   REQUIRE(same.Column("follower2/x") != heavier.Column("follower2/x"));
+}
+
+}  // namespace
+}  // namespace shoal
+
+namespace shoal {
+namespace {
+
+TEST_CASE("Formation: a formation file takes the documented follower defaults", "[sim][formation][io]") {
+  const Scenario s = io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenarios/good_formation.yaml");
+  REQUIRE(s.vehicles.size() == 4);
+  REQUIRE(s.vehicles[0].role == VehicleRole::kLeader);
+  REQUIRE_FALSE(s.vehicles[0].in_current);
+  const FollowerConfig& a = s.vehicles[1].follower;
+  REQUIRE(s.vehicles[1].role == VehicleRole::kRelativePosition);
+  REQUIRE(a.follows == std::vector<std::string>{"lead"});
+  REQUIRE(a.strategy == PathStrategy::kStrategy3);
+  REQUIRE(a.dx == 10.0);
+  REQUIRE(a.dy == 0.0);
+  REQUIRE(a.avoid_discontinuities);
+  REQUIRE(a.observer.damping == 0.7);
+  REQUIRE(s.vehicles[2].follower.relay == "a");
+  REQUIRE(s.vehicles[3].role == VehicleRole::kRanges);
+  REQUIRE(s.vehicles[3].follower.follows == std::vector<std::string>{"a", "b"});
+  REQUIRE(s.vehicles[3].follower.target_M == Vector2<double>(0.0, 2.0));
+  REQUIRE(s.vehicles[3].follower.min_baseline == 0.5);
+  // And it runs, with the follower columns.
+  const SimulationResult r = Simulate(s);
+  REQUIRE(r.FindColumn("a/vc_hat_x") >= 0);
+  REQUIRE(r.FindColumn("c/loc_status") >= 0);
+  REQUIRE(r.FindColumn("lead/vc_hat_x") < 0);
+}
+
+TEST_CASE("Formation: S2 and S3 scenario files in docs/ are the built-ins", "[sim][formation][io]") {
+  for (const auto& [id, file] : {std::pair<const char*, const char*>{"S1", "S1-tt-lawnmower.yaml"},
+                                 {"S2", "S2-upper-current.yaml"}, {"S3", "S3-morph-5.yaml"}}) {
+    const Scenario from_file = io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/docs/scenarios/" + file);
+    INFO(id);
+    REQUIRE(io::EmitScenarioYaml(from_file) == io::EmitScenarioYaml(MakeBuiltinScenario(id)));
+  }
 }
 
 }  // namespace
