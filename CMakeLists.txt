@@ -25,6 +25,10 @@ add_library(shoal_warnings INTERFACE)
 target_compile_options(shoal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                        -Wold-style-cast -Woverloaded-virtual -Wno-deprecated-copy)
 
+# sin, cos, sqrt never set errno in shoal's use, so the compiler may treat them as pure and
+# merge repeated calls (R(psi) in the model and in the laws).
+add_compile_options(-fno-math-errno)
+
 if(SHOAL_SANITIZERS)
   list(JOIN SHOAL_SANITIZERS "," _shoal_san)
   add_compile_options(-fsanitize=${_shoal_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -57,7 +58,11 @@ FollowerRun MakeFollowerRun(std::string_view scenario_id, std::string_view follo
   scenario.output_rate = 1.0 / scenario.dt;
   const SimulationResult result = Simulate(scenario);
   const Mission mission(scenario.mission);
-  const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(FindVehicle(scenario, follower))];
+  const int index = FindVehicle(scenario, follower);
+  if (index < 0) {
+    throw std::runtime_error("formation_benchmark: no vehicle " + std::string(follower));
+  }
+  const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(index)];
   auto column = [&](const std::string& vehicle, const char* signal) -> const std::vector<double>& {
     return result.Column(vehicle + "/" + signal);
   };
@@ -138,7 +143,8 @@ const std::vector<GeneratorInput>& GeneratorInputs() {
     out.reserve(run.inputs.size());
     for (std::size_t k = 0; k < run.inputs.size(); ++k) {
       const PathSample<double> s = mission.Evaluate(static_cast<double>(k) * run.dt);
-      out.push_back({{s.pd_dot_I.norm(), s.chi, s.chi_dot}, run.inputs[k].usbl_B, run.inputs[k].psi});
+      const FollowerInputs& in = run.inputs[k];
+      out.push_back({{s.pd_dot_I.norm(), s.chi, s.chi_dot}, in.usbl_B, in.psi});
     }
     return out;
   }();
@@ -417,9 +423,10 @@ void BM_FollowerStep(benchmark::State& state, VehicleRole role) {
 
 // The N followers of BM_FormationStep walk a kWindowSteps stretch of their run (from
 // kWindowBegin: the end of the first leg and the start of the first arc), each from its own
-// point of it. The stretch of both runs (2 x 4096 x 112 B) stays in L2, so the benchmark measures
-// the steps rather than 1024 streams of inputs from memory (in a simulation the inputs are
-// computed from the states just before the step, they are not fetched from far away).
+// point of it. The stretch of both runs (2 x 4096 x 128 B = 1 MiB) stays in L2, so the
+// benchmark measures the steps, not N streams of inputs fetched from memory (each over 4 MB;
+// beyond ~16 followers the prefetchers lose track and each step waits for its inputs). In a
+// simulation the inputs are computed from the states just before the step.
 constexpr std::size_t kWindowBegin = 6000;  // t = 60 s; the first arc starts at 80 s
 constexpr std::size_t kWindowSteps = 4096;  // 41 s
 
@@ -432,6 +439,9 @@ const std::vector<Member>& WarmMembers() {
     out.reserve(kMaxFollowers);
     for (std::size_t j = 0; j < kMaxFollowers; ++j) {
       const FollowerRun& run = j % 2 == 0 ? RelativeRun() : RangesRun();
+      if (run.inputs.size() < kWindowBegin + kWindowSteps) {
+        throw std::runtime_error("formation_benchmark: run shorter than the inputs' stretch");
+      }
       const double phase = std::fmod(0.6180339887498949 * static_cast<double>(j / 2), 1.0);
       const auto offset = static_cast<std::size_t>(phase * static_cast<double>(kWindowSteps));
       out.push_back(MakeWarmMember(run, kWindowBegin, kWindowSteps, offset));

@@ -87,6 +87,9 @@ class OuterLoopController {
  private:
   OuterLoopCommand<T> CalcFromFeedforward(const TrackingError<T>& error,
                                           const Vector2<T>& feedforward_B) const;
+  // (4.6) and the feedforward R^T d_I + extra_B, with R = R(psi) computed once by the caller.
+  OuterLoopCommand<T> CalcWithRotation(const Vector2<T>& e, const Matrix2<T>& R,
+                                       const Vector2<T>& feedforward_I, const Vector2<T>& extra_B) const;
   OuterLoopGains<T> gains_;
 };
 
@@ -119,30 +122,39 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFromFeedforward(
 }
 
 template <typename T>
+OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e, const Matrix2<T>& R,
+                                                             const Vector2<T>& feedforward_I,
+                                                             const Vector2<T>& extra_B) const {
+  TrackingError<T> error;
+  error.e = e;
+  error.e_prime = e - Vector2<T>(gains_.delta, T(0.0));  // (4.6)
+  const Vector2<T> feedforward_B = R.transpose() * feedforward_I + extra_B;
+  return CalcFromFeedforward(error, feedforward_B);
+}
+
+template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const T& psi,
                                                         const Vector2<T>& pd_I,
                                                         const Vector2<T>& d_hat_I) const {
-  const Vector2<T> e = Rotation(psi).transpose() * (p_I - pd_I);  // (4.1)
-  return CalcControlFromError(e, psi, d_hat_I);
+  const Matrix2<T> R = Rotation(psi);
+  const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
+  return CalcWithRotation(e, R, d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e, const T& psi,
                                                                  const Vector2<T>& d_hat_I) const {
-  TrackingError<T> error;
-  error.e = e;
-  error.e_prime = e - Vector2<T>(gains_.delta, T(0.0));  // (4.6)
-  const Vector2<T> feedforward_B = Rotation(psi).transpose() * d_hat_I;
-  return CalcFromFeedforward(error, feedforward_B);
+  return CalcWithRotation(e, Rotation(psi), d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
     const Vector2<T>& p_I, const T& psi, const Vector2<T>& pd_I, const Vector2<T>& d_I,
     const T& v) const {
-  const TrackingError<T> error = CalcTrackingError(p_I, psi, pd_I, gains_.delta);
-  const Vector2<T> feedforward_B = Rotation(psi).transpose() * d_I - Vector2<T>(T(0.0), v);
-  return CalcFromFeedforward(error, feedforward_B);
+  const Matrix2<T> R = Rotation(psi);
+  const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
+  const T minus_v = -v;
+  return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)
 }
 
 extern template class OuterLoopController<double>;

@@ -21,11 +21,12 @@ Mission::Mission(const MissionSpec& spec, const std::string& prefix) : spec_(spe
   for (std::size_t i = 0; i < spec.segments.size(); ++i) {
     const SegmentSpec& in = spec.segments[i];
     const std::string field = prefix + ".segments[" + std::to_string(i) + "]";
-    Segment seg{in.kind, s, 0.0, p, chi, 0.0};
+    Segment seg{in.kind, s, 0.0, p, chi, 0.0, Vector2<double>::Zero(),
+                Vector2<double>(std::cos(chi), std::sin(chi))};
     if (in.kind == SegmentSpec::Kind::kLine) {
       RequirePositive(field + ".length", in.length);
       seg.length = in.length;
-      p += Vector2<double>(std::cos(chi), std::sin(chi)) * in.length;
+      p += seg.tangent0 * in.length;
     } else {
       if (std::isfinite(in.radius) && in.radius < 0.0) {
         ThrowParameterError(field + ".radius", FormatValue(in.radius),
@@ -39,6 +40,7 @@ Mission::Mission(const MissionSpec& spec, const std::string& prefix) : spec_(spe
       seg.length = in.radius * std::abs(in.angle);
       seg.curvature = (in.angle > 0.0 ? 1.0 : -1.0) / in.radius;
       const Vector2<double> centre = p + Rotation(chi) * Vector2<double>(0.0, 1.0 / seg.curvature);
+      seg.centre_I = centre;
       chi += in.angle;
       p = centre - Rotation(chi) * Vector2<double>(0.0, 1.0 / seg.curvature);
     }

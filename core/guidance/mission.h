@@ -41,6 +41,8 @@ struct Segment {
   Vector2<double> p0_I;  ///< start point (m)
   double chi0;           ///< start course (rad)
   double curvature;      ///< signed curvature (1/m): 0 on lines, +1/radius for right turns
+  Vector2<double> centre_I{0.0, 0.0};  ///< arcs: centre p0 + R(chi0) [0, 1/curvature] (m)
+  Vector2<double> tangent0{1.0, 0.0};  ///< [cos chi0, sin chi0]: a line's direction, kept
 };
 
 /// The target's state at one instant.
@@ -107,20 +109,25 @@ PathSample<T> Mission::EvaluateAtArcLength(const T& s_in) const {
   const T speed = (before || after) ? T(0.0) : T(spec_.speed);
   PathSample<T> out;
   out.segment = index;
-  const Vector2<T> p0 = seg.p0_I.cast<T>();
   if (seg.kind == SegmentSpec::Kind::kLine) {
     out.chi = T(seg.chi0);
-    out.pd_I = p0 + Vector2<T>(cos(out.chi), sin(out.chi)) * s_local;
     out.chi_dot = T(0.0);
   } else {
-    // Centre c = p0 + R(chi0) [0, 1/kappa]; p(s) = c - R(chi) [0, 1/kappa], chi = chi0 + kappa s.
-    const T inv_kappa = T(1.0 / seg.curvature);
-    const Vector2<T> centre = p0 + Rotation(T(seg.chi0)) * Vector2<T>(T(0.0), inv_kappa);
     out.chi = T(seg.chi0) + T(seg.curvature) * s_local;
-    out.pd_I = centre - Rotation(out.chi) * Vector2<T>(T(0.0), inv_kappa);
     out.chi_dot = speed * T(seg.curvature);
   }
-  out.pd_dot_I = Vector2<T>(cos(out.chi), sin(out.chi)) * speed;
+  // On a line the course is constant: its direction is stored, no sin or cos per call.
+  const bool line = seg.kind == SegmentSpec::Kind::kLine;
+  const T c = line ? T(seg.tangent0(0)) : T(cos(out.chi));
+  const T s = line ? T(seg.tangent0(1)) : T(sin(out.chi));
+  if (seg.kind == SegmentSpec::Kind::kLine) {
+    out.pd_I = seg.p0_I.cast<T>() + Vector2<T>(c, s) * s_local;
+  } else {
+    // p(s) = c - R(chi) [0, 1/kappa] = centre + [sin chi, -cos chi] / kappa.
+    const T inv_kappa = T(1.0 / seg.curvature);
+    out.pd_I = seg.centre_I.cast<T>() + Vector2<T>(s, T(-c)) * inv_kappa;
+  }
+  out.pd_dot_I = Vector2<T>(c, s) * speed;
   return out;
 }
 
