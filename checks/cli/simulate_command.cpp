@@ -66,6 +66,11 @@ Action AddSimulateCommand(CLI::App& app) {
       std::cout.unsetf(std::ios::fixed);
     }
     std::cout << "wrote " << files.size() << " files to " << out << "/\n";
+    if (result.diverged) {
+      std::cerr << "shoal: the closed loop diverged: " << result.diverged_vehicle << " left the finite range at t = "
+                << result.diverged_time << " s; the outputs stop at t = " << result.duration << " s\n";
+      return 1;
+    }
     return 0;
   };
 }

@@ -119,6 +119,7 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
   j["duration"] = r.duration;
   j["vehicles"] = nlohmann::json::array();
   j["information_flow"] = r.information_flow;
+  if (r.diverged) j["diverged"] = {{"vehicle", r.diverged_vehicle}, {"t", r.diverged_time}};
   for (const VehicleSummary& v : r.vehicles) {
     nlohmann::json jv;
     jv["name"] = v.name;

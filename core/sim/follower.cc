@@ -48,7 +48,11 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   } else if (config_.strategy == PathStrategy::kStrategy2) {
     target = CalcStrategy2Target(in.broadcast, in.usbl_B, in.psi, config_.dx, config_.dy);
   } else {
-    target = CalcStrategy1Target(in.broadcast, in.usbl_B, in.psi, in.nu(2), config_.dx, config_.dy);
+    // Strategy 1's pd_dot has a term R(psi) S(r) [-dx, dy] in the follower's own yaw rate. Fed
+    // forward through Gamma^-1 it closes an algebraic loop r -> r_d of gain ~dx/|delta| (500 with
+    // the thesis's gains) and the formation diverges, so the follower feeds forward the
+    // leader's velocity only (r = 0 here); the rotating term acts as a disturbance.
+    target = CalcStrategy1Target(in.broadcast, in.usbl_B, in.psi, 0.0, config_.dx, config_.dy);
   }
   const Matrix2<double> R = Rotation(in.psi);
   const Vector2<double> y = -(R * in.usbl_B);  // e_U = p - pL (5.15)

@@ -404,7 +404,22 @@ SimulationResult Simulate(const Scenario& scenario) {
     if (k % output_every == 0 || k == steps) record(t);  // the end of the run is always a row
     if (k == steps) break;
     for (VehicleRunner& runner : runners) runner.Advance(t, dt);
+    for (const VehicleRunner& runner : runners) {
+      const State& x = runner.state();
+      if (!x.allFinite() || x.cwiseAbs().maxCoeff() > kDivergenceLimit) {
+        result.diverged = true;
+        result.diverged_vehicle = runner.config().name;
+        result.diverged_time = t + dt;
+        break;
+      }
+    }
+    if (result.diverged) {
+      // Close every series at the last finite instant, t.
+      if (result.time.empty() || result.time.back() != t) record(t);
+      break;
+    }
   }
+  if (result.diverged) result.duration = result.time.back();
   for (std::size_t i = 0; i < runners.size(); ++i) {
     for (SegmentAccumulator& a : stats[i]) {
       a.summary.rms_e = std::sqrt(a.sum_e2 / static_cast<double>(std::max(1L, a.count)));

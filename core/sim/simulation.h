@@ -44,6 +44,11 @@ struct SimulationResult {
   std::vector<std::vector<double>> columns;  ///< columns[i][k] is column i at time[k]
   std::vector<VehicleSummary> vehicles;
   std::vector<std::string> information_flow;  ///< the links messages and fixes travel along
+  /// The run stopped early because a vehicle's state left the finite, physical range
+  /// (|state| > kDivergenceLimit or non-finite): the numbers up to diverged_time are kept.
+  bool diverged{false};
+  std::string diverged_vehicle;
+  double diverged_time{0.0};
   double dt{0.0};
   double duration{0.0};
 
@@ -61,7 +66,12 @@ const std::vector<std::string>& VehicleSignalNames();
 /// (0 ok, 1 projected, 2 degenerate, 3 invalid). None for leaders.
 const std::vector<std::string>& FollowerSignalNames(VehicleRole role);
 
-/// Runs the scenario. @throws ParameterError if it fails ValidateScenario.
+/// A state component beyond this (m, rad, m/s, rad/s) means the closed loop has diverged.
+inline constexpr double kDivergenceLimit = 1e6;
+
+/// Runs the scenario. A run whose state diverges stops at the last finite step, with
+/// `diverged` set (no NaN or infinity ever reaches the result).
+/// @throws ParameterError if it fails ValidateScenario.
 SimulationResult Simulate(const Scenario& scenario);
 
 }  // namespace shoal

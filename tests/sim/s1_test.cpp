@@ -157,3 +157,31 @@ TEST_CASE("S1: runs are bit-for-bit repeatable", "[sim][S1]") {
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+TEST_CASE("Simulate: a diverging closed loop stops at the last finite step, flagged, with no NaN",
+          "[sim][S1][errors]") {
+  // delta = -1e-6 puts a 1e6 gain on r_d: far too stiff for RK4 at dt = 0.01, so it blows up.
+  Scenario s = MakeBuiltinScenario("S1");
+  s.duration = 20.0;
+  s.vehicles[0].outer.delta = -1e-6;
+  const SimulationResult r = Simulate(s);
+  REQUIRE(r.diverged);
+  REQUIRE(r.diverged_vehicle == "medusa");
+  REQUIRE(r.diverged_time < 20.0);
+  REQUIRE(r.duration == r.time.back());
+  long bad = 0;
+  for (const std::vector<double>& c : r.columns) {
+    REQUIRE(c.size() == r.time.size());
+    for (double v : c) bad += std::isfinite(v) ? 0 : 1;
+  }
+  REQUIRE(bad == 0);
+  for (const SegmentSummary& seg : r.vehicles[0].segments) REQUIRE(std::isfinite(seg.rms_e));
+  // The thesis's S1 does not diverge.
+  REQUIRE_FALSE(S1Result().diverged);
+}
+
+}  // namespace
+}  // namespace shoal

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Regenerates the figures in docs/figures/ from the built tool (run `make` first).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+shoal=build/bin/shoal
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+$shoal simulate S1 --out "$tmp/S1" > /dev/null
+cp "$tmp/S1/tracking.svg" docs/figures/S1-tracking.svg
+for s in S2 S3; do
+  $shoal simulate $s --out "$tmp/$s" > /dev/null
+  cp "$tmp/$s/formation.svg" docs/figures/$s-formation.svg
+done
+# S2 with each formation strategy of Sec. 5.1.1, and strategy 3 without the segment-change
+# handling of Sec. 5.1.2.
+for st in strategy-1 strategy-2 strategy-3; do
+  $shoal simulate S2 --out "$tmp/$st" --set "vehicles[1].strategy=$st" --set "vehicles[2].strategy=$st" \
+    --set "title=S2 with $st" > /dev/null
+  cp "$tmp/$st/formation.svg" docs/figures/S2-$st.svg
+done
+$shoal simulate S2 --out "$tmp/raw" --set "vehicles[1].avoid_discontinuities=false" \
+  --set "vehicles[2].avoid_discontinuities=false" --set "title=S2, strategy 3 without Sec. 5.1.2" > /dev/null
+cp "$tmp/raw/formation.svg" docs/figures/S2-strategy-3-raw.svg
+echo "figures written to docs/figures/"
