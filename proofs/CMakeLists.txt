@@ -1,1 +1,31 @@
-# proofs/: the thesis's propositions as certificates (issue 5). Nothing is built here yet.
+# shoal::proofs: the thesis's propositions as certificates, on a sound interval scalar
+# (proofs/interval). Arb (Debian libflint-arb-dev) is private to this folder: no public
+# header includes arb.h.
+include(GNUInstallDirs)
+find_path(SHOAL_ARB_INCLUDE_DIR arb.h PATH_SUFFIXES flint arb DOC "Directory of Arb's arb.h")
+find_library(SHOAL_ARB_LIBRARY NAMES flint-arb arb DOC "Arb (libflint-arb)")
+find_library(SHOAL_FLINT_LIBRARY NAMES flint DOC "FLINT")
+if(NOT SHOAL_ARB_INCLUDE_DIR OR NOT SHOAL_ARB_LIBRARY OR NOT SHOAL_FLINT_LIBRARY)
+  message(FATAL_ERROR "Arb not found (arb.h: '${SHOAL_ARB_INCLUDE_DIR}', library: "
+                      "'${SHOAL_ARB_LIBRARY}', flint: '${SHOAL_FLINT_LIBRARY}'). "
+                      "Install the Debian package libflint-arb-dev (make deps).")
+endif()
+
+add_library(shoal_proofs
+  interval/interval.cc
+  certificate.cc
+  prop42.cc
+  recheck.cc
+  versions.cc
+)
+add_library(shoal::proofs ALIAS shoal_proofs)
+set_target_properties(shoal_proofs PROPERTIES EXPORT_NAME proofs OUTPUT_NAME shoal_proofs)
+target_compile_features(shoal_proofs PUBLIC cxx_std_20)
+target_include_directories(shoal_proofs PRIVATE ${SHOAL_ARB_INCLUDE_DIR})
+target_link_libraries(shoal_proofs
+  PUBLIC shoal_core
+  PRIVATE $<BUILD_INTERFACE:shoal_warnings> nlohmann_json::nlohmann_json ${SHOAL_ARB_LIBRARY} ${SHOAL_FLINT_LIBRARY})
+
+install(TARGETS shoal_proofs EXPORT shoalTargets)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/proofs
+        FILES_MATCHING PATTERN "*.h")

@@ -7,7 +7,16 @@ include(Catch)
 file(GLOB_RECURSE SHOAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(shoal_tests main.cpp common/allocation_counter.cc ${SHOAL_TEST_SOURCES})
 target_include_directories(shoal_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io Catch2::Catch2 rapidcheck shoal_warnings)
+# MPFR (with GMP) is the independent high-precision reference of tests/proofs/interval_test.cpp.
+find_path(SHOAL_MPFR_INCLUDE_DIR mpfr.h)
+find_library(SHOAL_MPFR_LIBRARY NAMES mpfr)
+find_library(SHOAL_GMP_LIBRARY NAMES gmp)
+if(NOT SHOAL_MPFR_INCLUDE_DIR OR NOT SHOAL_MPFR_LIBRARY OR NOT SHOAL_GMP_LIBRARY)
+  message(FATAL_ERROR "MPFR not found: install the Debian package libmpfr-dev (make deps).")
+endif()
+target_include_directories(shoal_tests PRIVATE ${SHOAL_MPFR_INCLUDE_DIR})
+target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io shoal::proofs Catch2::Catch2 rapidcheck shoal_warnings
+                      ${SHOAL_MPFR_LIBRARY} ${SHOAL_GMP_LIBRARY})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SHOAL_CLI="$<TARGET_FILE:shoal>")
 add_dependencies(shoal_tests shoal)

@@ -17,4 +17,10 @@ Action AddScenariosCommand(CLI::App& app);
 /// `shoal simulate <scenario|file.yaml> [--out DIR] [--set key=value]... [--print-scenario]`.
 Action AddSimulateCommand(CLI::App& app);
 
+/// `shoal certify <scenario|file.yaml> [--out cert.json] ...`: Prop. 4.2 certificate.
+Action AddCertifyCommand(CLI::App& app);
+
+/// `shoal recheck cert.json`: recompute and compare every claim of a certificate.
+Action AddRecheckCommand(CLI::App& app);
+
 }  // namespace shoal::cli

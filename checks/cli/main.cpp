@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   };
   add(&shoal::cli::AddScenariosCommand);
   add(&shoal::cli::AddSimulateCommand);
+  add(&shoal::cli::AddCertifyCommand);
+  add(&shoal::cli::AddRecheckCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

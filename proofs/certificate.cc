@@ -1,0 +1,175 @@
+#include "proofs/certificate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <nlohmann/json.hpp>
+
+namespace shoal::proofs {
+
+namespace {
+
+std::string Hex(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%a", v);
+  return buffer;
+}
+
+// The decimal rendering written beside the exact hex values (informative, and checked).
+std::string Decimal(const Bounds& b) {
+  char lo[32], hi[32];
+  std::snprintf(lo, sizeof(lo), "%.17g", b.lo);
+  std::snprintf(hi, sizeof(hi), "%.17g", b.hi);
+  return std::string("[") + lo + ", " + hi + "]";
+}
+
+nlohmann::json BoundsJson(const Bounds& b) {
+  return {{"lo", Hex(b.lo)}, {"hi", Hex(b.hi)}, {"decimal", Decimal(b)}};
+}
+
+[[noreturn]] void Bad(const std::string& source, const std::string& field, const std::string& what) {
+  throw CertificateError(source + ": " + field + ": " + what);
+}
+
+double ParseHex(const nlohmann::json& j, const std::string& source, const std::string& field) {
+  if (!j.is_string()) Bad(source, field, "must be a hex-float string such as \"0x1p-1\"");
+  const std::string text = j.get<std::string>();
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size()) {
+    Bad(source, field, "\"" + text + "\" is not a number");
+  }
+  return v;
+}
+
+Bounds ParseBounds(const nlohmann::json& j, const std::string& source, const std::string& field) {
+  if (!j.is_object() || !j.contains("lo") || !j.contains("hi")) {
+    Bad(source, field, "must be an object with \"lo\" and \"hi\"");
+  }
+  Bounds b{ParseHex(j["lo"], source, field + ".lo"), ParseHex(j["hi"], source, field + ".hi")};
+  if (!(b.lo <= b.hi)) Bad(source, field, "lo must be <= hi");
+  if (j.contains("decimal") && (!j["decimal"].is_string() || j["decimal"].get<std::string>() != Decimal(b))) {
+    Bad(source, field + ".decimal", "does not match the exact values " + Decimal(b));
+  }
+  return b;
+}
+
+std::string ParseString(const nlohmann::json& j, const char* key, const std::string& source,
+                        const std::string& field) {
+  if (!j.contains(key) || !j[key].is_string()) Bad(source, field + "." + key, "must be a string");
+  return j[key].get<std::string>();
+}
+
+Verdict ParseVerdict(const std::string& text, const std::string& source, const std::string& field) {
+  for (Verdict v : {Verdict::kPassed, Verdict::kFailed, Verdict::kInconclusive}) {
+    if (text == ToString(v)) return v;
+  }
+  Bad(source, field, "\"" + text + "\" is not passed, failed or inconclusive");
+}
+
+std::map<std::string, Bounds> ParseBoundsMap(const nlohmann::json& root, const char* key,
+                                             const std::string& source) {
+  if (!root.contains(key) || !root[key].is_object()) Bad(source, key, "must be an object");
+  std::map<std::string, Bounds> out;
+  for (const auto& [name, value] : root[key].items()) {
+    out[name] = ParseBounds(value, source, std::string(key) + "." + name);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* ToString(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kPassed: return "passed";
+    case Verdict::kFailed: return "failed";
+    case Verdict::kInconclusive: return "inconclusive";
+  }
+  return "?";
+}
+
+Verdict Certificate::verdict() const {
+  bool all_passed = !obligations.empty();
+  for (const Obligation& o : obligations) {
+    if (o.verdict == Verdict::kFailed) return Verdict::kFailed;
+    all_passed = all_passed && o.verdict == Verdict::kPassed;
+  }
+  return all_passed ? Verdict::kPassed : Verdict::kInconclusive;
+}
+
+std::string FormatCertificateJson(const Certificate& c) {
+  nlohmann::ordered_json j;
+  j["shoal_certificate"] = 1;
+  j["proposition"] = c.proposition;
+  j["title"] = c.title;
+  j["verdict"] = ToString(c.verdict());
+  nlohmann::ordered_json inputs = nlohmann::ordered_json::object();
+  for (const auto& [name, b] : c.inputs) inputs[name] = BoundsJson(b);
+  j["inputs"] = inputs;
+  j["provenance"] = c.provenance;
+  j["obligations"] = nlohmann::ordered_json::array();
+  for (const Obligation& o : c.obligations) {
+    j["obligations"].push_back({{"name", o.name},
+                                {"statement", o.statement},
+                                {"enclosure", BoundsJson(o.enclosure)},
+                                {"margin", BoundsJson(o.margin)},
+                                {"verdict", ToString(o.verdict)},
+                                {"detail", o.detail}});
+  }
+  nlohmann::ordered_json conclusions = nlohmann::ordered_json::object();
+  for (const auto& [name, b] : c.conclusions) conclusions[name] = BoundsJson(b);
+  j["conclusions"] = conclusions;
+  j["assumptions"] = c.assumptions;
+  j["tool_version"] = c.tool_version;
+  j["library_versions"] = c.library_versions;
+  j["seconds"] = c.seconds;
+  return j.dump(2) + "\n";
+}
+
+Certificate ParseCertificateJson(const std::string& text, const std::string& source) {
+  constexpr std::size_t kMaxBytes = 16 << 20;
+  if (text.size() > kMaxBytes) Bad(source, "(file)", "larger than 16 MiB; not a shoal certificate");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw CertificateError(source + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object() || !j.contains("shoal_certificate") || j["shoal_certificate"] != 1) {
+    Bad(source, "shoal_certificate", "missing or not 1: not a shoal certificate of this version");
+  }
+  Certificate c;
+  c.proposition = ParseString(j, "proposition", source, "");
+  c.title = j.value("title", "");
+  c.inputs = ParseBoundsMap(j, "inputs", source);
+  c.conclusions = ParseBoundsMap(j, "conclusions", source);
+  if (!j.contains("obligations") || !j["obligations"].is_array()) Bad(source, "obligations", "must be a list");
+  for (std::size_t i = 0; i < j["obligations"].size(); ++i) {
+    const nlohmann::json& o = j["obligations"][i];
+    const std::string field = "obligations[" + std::to_string(i) + "]";
+    if (!o.is_object()) Bad(source, field, "must be an object");
+    Obligation ob;
+    ob.name = ParseString(o, "name", source, field);
+    ob.statement = ParseString(o, "statement", source, field);
+    if (!o.contains("enclosure")) Bad(source, field + ".enclosure", "missing");
+    if (!o.contains("margin")) Bad(source, field + ".margin", "missing");
+    ob.enclosure = ParseBounds(o["enclosure"], source, field + ".enclosure");
+    ob.margin = ParseBounds(o["margin"], source, field + ".margin");
+    ob.verdict = ParseVerdict(ParseString(o, "verdict", source, field), source, field + ".verdict");
+    ob.detail = o.value("detail", "");
+    c.obligations.push_back(ob);
+  }
+  if (j.contains("assumptions") && j["assumptions"].is_array()) {
+    for (const auto& a : j["assumptions"]) c.assumptions.push_back(a.is_string() ? a.get<std::string>() : a.dump());
+  }
+  if (j.contains("provenance") && j["provenance"].is_object()) {
+    for (const auto& [k, v] : j["provenance"].items()) c.provenance[k] = v.is_string() ? v.get<std::string>() : v.dump();
+  }
+  c.tool_version = j.value("tool_version", "");
+  c.library_versions = j.value("library_versions", "");
+  c.seconds = j.value("seconds", 0.0);
+  return c;
+}
+
+}  // namespace shoal::proofs

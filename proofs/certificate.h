@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// Certificates: the inputs a proposition was checked for, every obligation with its
+/// enclosure, margin and verdict, the conclusions with enclosed numbers, and the assumptions.
+/// Written to JSON with every number exact (C99 hex floats), so `shoal recheck` can recompute
+/// each obligation from the stored inputs and compare bit for bit.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/common/validate.h"
+
+namespace shoal::proofs {
+
+/// A malformed or inconsistent certificate file: names the file and the field.
+class CertificateError : public ParameterError {
+ public:
+  using ParameterError::ParameterError;
+};
+
+/// A closed interval of doubles as stored in a certificate.
+struct Bounds {
+  double lo{0.0};
+  double hi{0.0};
+  bool operator==(const Bounds&) const = default;
+};
+
+enum class Verdict { kPassed, kFailed, kInconclusive };
+const char* ToString(Verdict verdict);
+
+/// One named obligation of a proposition.
+struct Obligation {
+  std::string name;       ///< e.g. "input_restriction_4_16"
+  std::string statement;  ///< what is claimed, in words and symbols
+  Bounds enclosure;       ///< the enclosed quantity
+  Bounds margin;          ///< how far from failing (> 0 means it holds); its lower bound decides
+  Verdict verdict{Verdict::kInconclusive};
+  std::string detail;     ///< why it failed or was inconclusive; how it was discharged
+  bool operator==(const Obligation&) const = default;
+};
+
+struct Certificate {
+  std::string proposition;  ///< "4.2"
+  std::string title;
+  std::map<std::string, Bounds> inputs;       ///< every input, an interval (a point is lo = hi)
+  std::vector<Obligation> obligations;
+  std::map<std::string, Bounds> conclusions;  ///< e.g. the ultimate bound on |e'|
+  std::vector<std::string> assumptions;
+  std::map<std::string, std::string> provenance;  ///< where each input bound comes from
+  std::string tool_version;
+  std::string library_versions;
+  double seconds{0.0};
+  /// Passed when every obligation passed; failed when any failed; else inconclusive.
+  Verdict verdict() const;
+};
+
+/// "Arb 2.23.0, FLINT 2.9.0": the libraries behind the interval enclosures.
+std::string IntervalLibraryVersion();
+
+/// The certificate as JSON (numbers as hex floats, with decimal renderings beside them).
+std::string FormatCertificateJson(const Certificate& certificate);
+
+/// Reads a certificate. @throws CertificateError naming the field for malformed files.
+Certificate ParseCertificateJson(const std::string& text, const std::string& source);
+
+}  // namespace shoal::proofs

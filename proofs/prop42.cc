@@ -1,0 +1,248 @@
+#include "proofs/prop42.h"
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+// The interval overloads of shoal::math must be declared before the core templates that call
+// them by qualified name, so interval.h comes first.
+#include "proofs/interval/interval.h"
+// (keep)
+#include "core/control/outer_loop.h"
+
+namespace shoal::proofs {
+
+namespace {
+
+using I = Interval;
+
+I ToInterval(const Bounds& b) { return I(b.lo, b.hi); }
+Bounds ToBounds(const I& x) { return {x.lo(), x.hi()}; }
+
+void CheckBounds(const char* name, const Bounds& b) {
+  if (!std::isfinite(b.lo) || !std::isfinite(b.hi) || !(b.lo <= b.hi)) {
+    ThrowParameterError(std::string("prop42.") + name, "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]",
+                        "must be a finite interval with lo <= hi");
+  }
+}
+
+Verdict Decide(const I& margin) {
+  if (margin.lo() > 0.0) return Verdict::kPassed;
+  if (margin.hi() <= 0.0) return Verdict::kFailed;
+  return Verdict::kInconclusive;
+}
+
+// lambda_min of the symmetric [[a, b], [b, c]]: (a + c)/2 - sqrt(((a - c)/2)^2 + b^2).
+I LambdaMin(const I& a, const I& b, const I& c) {
+  const I half_diff = (a - c) * 0.5;
+  return (a + c) * 0.5 - sqrt(half_diff * half_diff + b * b);
+}
+
+// f(e') = V_dot at the worst admissible w plus (1 - theta) e'^T K e' tanh(|e'|/n)/|e'|, on the
+// polar box r x phi; the obligation is f <= 0. The nominal part e'^T Gamma u_bar_d comes from
+// the core's OuterLoopController<Interval> (4.11) at psi = 0 and d_hat = d = 0 (in {B} psi drops
+// out, and the linear inputs are all in w); e'^T w <= |e'| W analytically.
+I CalcDecreaseSlack(const OuterLoopController<I>& controller, const I& k11, const I& k12, const I& k22,
+                    const I& n, const I& theta, const I& delta, const I& W, const I& r, const I& phi) {
+  using std::cos;
+  using std::sin;
+  using std::tanh;
+  const I c = cos(phi);
+  const I s = sin(phi);
+  const Vector2<I> e_prime(r * c, r * s);
+  const Vector2<I> e(e_prime(0) + delta, e_prime(1));
+  const OuterLoopCommand<I> cmd = controller.CalcControlFromError(e, I(0.0), Vector2<I>(I(0.0), I(0.0)));
+  // Gamma u_bar_d = [u_d, -delta r_d] (4.7).
+  const I nominal = e_prime(0) * cmd.u_d - e_prime(1) * (delta * cmd.r_d);
+  const I quadratic = r * r * (k11 * c * c + k12 * c * s * 2.0 + k22 * s * s);
+  const I required = (I(1.0) - theta) * quadratic * tanh(r / n) / r;
+  return nominal + r * W + required;
+}
+
+// A box of the branch and bound: the polar state (r, phi) and the gains, which are split too
+// when a gain box is given, so that the gains' dependency between terms shrinks.
+struct Box {
+  I r, phi, k11, k12, k22, n;
+};
+
+// Relative widths; the widest is split.
+int WidestDimension(const Box& b) {
+  const auto rel = [](const I& x) { return x.width() / std::max(std::abs(x.mid()), 1e-300); };
+  const double widths[] = {rel(b.r), b.phi.width(), rel(b.k11), b.k12.width() / std::max(std::abs(b.k11.mid()), 1e-300),
+                           rel(b.k22), rel(b.n)};
+  int best = 0;
+  for (int i = 1; i < 6; ++i) {
+    if (widths[i] > widths[best]) best = i;
+  }
+  return best;
+}
+
+std::pair<Box, Box> Split(const Box& b) {
+  Box lo = b, hi = b;
+  I* parts_lo[] = {&lo.r, &lo.phi, &lo.k11, &lo.k12, &lo.k22, &lo.n};
+  I* parts_hi[] = {&hi.r, &hi.phi, &hi.k11, &hi.k12, &hi.k22, &hi.n};
+  const int d = WidestDimension(b);
+  const double mid = parts_lo[d]->mid();
+  *parts_lo[d] = I(parts_lo[d]->lo(), mid);
+  *parts_hi[d] = I(mid, parts_hi[d]->hi());
+  return {lo, hi};
+}
+
+}  // namespace
+
+std::map<std::string, Bounds> ToInputMap(const Prop42Inputs& in) {
+  return {{"K.k11", in.k11}, {"K.k12", in.k12}, {"K.k22", in.k22}, {"n", in.n}, {"theta", in.theta},
+          {"delta", in.delta}, {"bound.u_tilde", {in.u_tilde, in.u_tilde}}, {"bound.v", {in.v, in.v}},
+          {"bound.d_tilde", {in.d_tilde, in.d_tilde}}, {"search.inner_factor", {in.inner_factor, in.inner_factor}},
+          {"search.outer_radius", {in.outer_radius, in.outer_radius}},
+          {"search.max_boxes", {static_cast<double>(in.max_boxes), static_cast<double>(in.max_boxes)}}};
+}
+
+Prop42Inputs Prop42InputsFromCertificate(const Certificate& c, const std::string& source) {
+  auto get = [&](const char* key) -> Bounds {
+    const auto it = c.inputs.find(key);
+    if (it == c.inputs.end()) throw CertificateError(source + ": inputs." + key + ": missing");
+    return it->second;
+  };
+  Prop42Inputs in;
+  in.k11 = get("K.k11");
+  in.k12 = get("K.k12");
+  in.k22 = get("K.k22");
+  in.n = get("n");
+  in.theta = get("theta");
+  in.delta = get("delta");
+  in.u_tilde = get("bound.u_tilde").hi;
+  in.v = get("bound.v").hi;
+  in.d_tilde = get("bound.d_tilde").hi;
+  in.inner_factor = get("search.inner_factor").hi;
+  in.outer_radius = get("search.outer_radius").hi;
+  const double boxes = get("search.max_boxes").hi;
+  if (!(boxes >= 1.0 && boxes <= 1e8)) throw CertificateError(source + ": inputs.search.max_boxes: must be in [1, 1e8]");
+  in.max_boxes = static_cast<int>(boxes);
+  return in;
+}
+
+Certificate CertifyProp42(const Prop42Inputs& in) {
+  const auto start = std::chrono::steady_clock::now();
+  for (const auto& [name, b] : std::initializer_list<std::pair<const char*, Bounds>>{
+           {"k11", in.k11}, {"k12", in.k12}, {"k22", in.k22}, {"n", in.n}, {"theta", in.theta}, {"delta", in.delta}}) {
+    CheckBounds(name, b);
+  }
+  RequireNonNegative("prop42.bound.u_tilde", in.u_tilde);
+  RequireNonNegative("prop42.bound.v", in.v);
+  RequireNonNegative("prop42.bound.d_tilde", in.d_tilde);
+  if (!(in.theta.lo > 0.0 && in.theta.hi < 1.0)) {
+    ThrowParameterError("prop42.theta", "[" + FormatValue(in.theta.lo) + ", " + FormatValue(in.theta.hi) + "]",
+                        "must lie inside (0, 1)");
+  }
+  if (!(in.n.lo > 0.0)) ThrowParameterError("prop42.n", FormatValue(in.n.lo), "must be > 0 (4.11)");
+  if (!(in.delta.hi < 0.0)) ThrowParameterError("prop42.delta", FormatValue(in.delta.hi), "must be < 0 (4.6)");
+  if (!(in.inner_factor >= 1.0 && std::isfinite(in.inner_factor))) {
+    ThrowParameterError("prop42.search.inner_factor", FormatValue(in.inner_factor), "must be finite and >= 1");
+  }
+  RequirePositive("prop42.search.outer_radius", in.outer_radius);
+  if (in.max_boxes < 1) ThrowParameterError("prop42.search.max_boxes", std::to_string(in.max_boxes), "must be >= 1");
+
+  Certificate cert;
+  cert.proposition = "4.2";
+  cert.title = "Outer-loop ISS (Prop. 4.1/4.2): input restriction (4.16), decrease radius (4.17)";
+  cert.inputs = ToInputMap(in);
+  cert.assumptions = {
+      "vehicle model (3.11)-(3.13) with a constant, uniform current",
+      "outer loop (4.11) with K = K^T, n > 0, delta < 0; Gamma = diag(1, -delta)",
+      "input w = Gamma u_tilde + [0, v] - R(psi)^T d_tilde (4.12) with |w| <= W, W from the component bounds",
+      "the component bounds hold along the trajectory (they are inputs: measured or assumed, not proved here)"};
+  const I k11 = ToInterval(in.k11), k12 = ToInterval(in.k12), k22 = ToInterval(in.k22);
+  const I n = ToInterval(in.n), theta = ToInterval(in.theta), delta = ToInterval(in.delta);
+
+  // 1. K symmetric (by construction) and positive definite: enclose lambda_min(K).
+  const I lambda = LambdaMin(k11, k12, k22);
+  Obligation spd{"K_positive_definite", "lambda_min(K) > 0 for every K in the box (K = K^T by construction)",
+                 ToBounds(lambda), ToBounds(lambda), Decide(lambda), ""};
+  cert.obligations.push_back(spd);
+
+  // 2. The input restriction (4.16): W < theta lambda_min(K).
+  const double gamma_norm = std::max(1.0, std::abs(in.delta.lo));
+  const I W = I(gamma_norm) * I(in.u_tilde) + I(in.v) + I(in.d_tilde);  // (4.12)-(4.16)
+  const I restriction_margin = theta * lambda - W;
+  Obligation restriction{"input_restriction_4_16", "W = |Gamma| u_tilde + v + d_tilde < theta lambda_min(K) (4.16)",
+                         ToBounds(W), ToBounds(restriction_margin), Decide(restriction_margin),
+                         "|Gamma| = max(1, |delta|) = " + FormatValue(gamma_norm)};
+  if (spd.verdict != Verdict::kPassed) {
+    restriction.verdict = spd.verdict == Verdict::kFailed ? Verdict::kFailed : Verdict::kInconclusive;
+    restriction.detail = "lambda_min(K) is not certainly positive";
+  }
+  cert.obligations.push_back(restriction);
+
+  // 3. The decrease radius (4.17), which is also the ultimate bound on |e'| (V = |e'|^2 / 2).
+  Obligation radius{"decrease_radius_4_17", "rho = n artanh(W / (theta lambda_min(K))) (4.17)", {0.0, 0.0},
+                    {0.0, 0.0}, Verdict::kInconclusive, "needs the input restriction"};
+  Obligation bnb{"lyapunov_decrease_bnb",
+                 "V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'| for every |w| <= W on inner_factor rho <= |e'| <= outer_radius",
+                 {0.0, 0.0}, {0.0, 0.0}, Verdict::kInconclusive, "needs the decrease radius"};
+  if (restriction.verdict == Verdict::kPassed) {
+    using std::atanh;
+    const I rho = n * atanh(W / (theta * lambda));
+    radius.enclosure = ToBounds(rho);
+    radius.margin = ToBounds(I(in.outer_radius) - rho);
+    radius.verdict = Decide(I(in.outer_radius) - rho);
+    radius.detail = radius.verdict == Verdict::kPassed ? "" : "rho is not below the search's outer radius";
+    if (radius.verdict == Verdict::kPassed) {
+      // 4. Branch and bound over the annulus, in polar coordinates.
+      const double r_in = std::max(rho.hi() * in.inner_factor, 1e-9);
+      std::vector<Box> stack = {{I(r_in, in.outer_radius), I(0.0, 2.0 * math::kPi), k11, k12, k22, n}};
+      long evaluated = 0;
+      double worst = -INFINITY;
+      bool counterexample = false;
+      while (!stack.empty() && evaluated < in.max_boxes) {
+        const Box box = stack.back();
+        stack.pop_back();
+        ++evaluated;
+        OuterLoopGains<I> gains;
+        gains.K << box.k11, box.k12, box.k12, box.k22;
+        gains.n = box.n;
+        gains.delta = delta;
+        const OuterLoopController<I> controller(gains);
+        const I slack = CalcDecreaseSlack(controller, box.k11, box.k12, box.k22, box.n, theta, delta, W, box.r, box.phi);
+        if (slack.hi() < 0.0) {
+          worst = std::max(worst, slack.hi());
+          continue;
+        }
+        if (slack.lo() > 0.0) {
+          counterexample = true;
+          worst = slack.lo();
+          bnb.detail = "V_dot exceeds the bound on r in [" + FormatValue(box.r.lo()) + ", " + FormatValue(box.r.hi()) +
+                       "], phi in [" + FormatValue(box.phi.lo()) + ", " + FormatValue(box.phi.hi()) + "]";
+          break;
+        }
+        const auto [a, b] = Split(box);
+        stack.push_back(a);
+        stack.push_back(b);
+      }
+      bnb.enclosure = {r_in, in.outer_radius};
+      if (counterexample) {
+        bnb.verdict = Verdict::kFailed;
+        bnb.margin = {-worst, -worst};
+      } else if (stack.empty()) {
+        bnb.verdict = Verdict::kPassed;
+        bnb.margin = {-worst, -worst};
+        bnb.detail = std::to_string(evaluated) + " boxes";
+      } else {
+        bnb.verdict = Verdict::kInconclusive;
+        bnb.margin = {0.0, 0.0};
+        bnb.detail = "budget of " + std::to_string(in.max_boxes) + " boxes spent with " +
+                     std::to_string(stack.size()) + " undecided";
+      }
+      cert.conclusions["ultimate_bound_e_prime"] = {0.0, (rho * in.inner_factor).hi()};
+      cert.conclusions["ultimate_bound_e"] = {0.0, (rho * in.inner_factor + I(-in.delta.lo)).hi()};
+      cert.conclusions["decrease_radius"] = ToBounds(rho);
+      cert.conclusions["lambda_min_K"] = ToBounds(lambda);
+    }
+  }
+  cert.obligations.push_back(radius);
+  cert.obligations.push_back(bnb);
+  cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return cert;
+}
+
+}  // namespace shoal::proofs

@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// Prop. 4.1 / 4.2 as a certificate: the outer loop (4.11) is ISS with respect to
+/// w = Gamma u_tilde + [0, v] - R^T d_tilde (4.12), with the input restriction (4.16), the
+/// decrease radius (4.17), and an independent interval branch-and-bound check of
+/// V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'| on an annulus, computed with the core's own
+/// OuterLoopController instantiated on the sound interval scalar.
+
+#include "proofs/certificate.h"
+
+namespace shoal::proofs {
+
+/// Inputs of the Prop. 4.2 certificate. Every gain may be an interval (a box of gains); the
+/// certificate then holds for every gain in the box. K = [[k11, k12], [k12, k22]].
+struct Prop42Inputs {
+  Bounds k11{0.5, 0.5};
+  Bounds k12{0.0, 0.0};
+  Bounds k22{0.5, 0.5};
+  Bounds n{5.0, 5.0};
+  Bounds theta{0.5, 0.5};   ///< 0 < theta < 1
+  Bounds delta{-0.02, -0.02};
+  /// Component bounds of the input, combined as in (4.12)-(4.16):
+  /// |w| <= W = |Gamma| u_tilde + v + d_tilde with |Gamma| = max(1, |delta|).
+  double u_tilde{0.0};  ///< bound on |[u - u_d, r - r_d]|
+  double v{0.0};        ///< bound on |v| (m/s)
+  double d_tilde{0.0};  ///< bound on |d - d_hat| (m/s)
+  /// The branch-and-bound covers inner_factor * rho <= |e'| <= outer_radius.
+  double inner_factor{1.05};
+  double outer_radius{100.0};
+  int max_boxes{400000};
+};
+
+/// @throws ParameterError for malformed inputs (lo > hi, non-finite values, negative bounds,
+/// theta outside (0, 1), a non-positive budget). A hypothesis that fails is not an error: it
+/// is a failed obligation of the returned certificate.
+Certificate CertifyProp42(const Prop42Inputs& inputs);
+
+/// The inputs of a stored Prop. 4.2 certificate. @throws CertificateError naming a missing input.
+Prop42Inputs Prop42InputsFromCertificate(const Certificate& certificate, const std::string& source);
+
+/// Converts to and from a certificate's input map (exact).
+std::map<std::string, Bounds> ToInputMap(const Prop42Inputs& inputs);
+
+}  // namespace shoal::proofs

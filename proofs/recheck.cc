@@ -1,0 +1,62 @@
+#include "proofs/recheck.h"
+
+#include "proofs/prop42.h"
+
+namespace shoal::proofs {
+
+namespace {
+
+std::string Show(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
+
+void Compare(const Bounds& stored, const Bounds& fresh, const std::string& field, std::vector<std::string>* out) {
+  if (!(stored == fresh)) out->push_back(field + ": stored " + Show(stored) + ", recomputed " + Show(fresh));
+}
+
+}  // namespace
+
+RecheckResult RecheckCertificate(const Certificate& stored, const std::string& source) {
+  RecheckResult result;
+  if (stored.proposition == "4.2") {
+    result.recomputed = CertifyProp42(Prop42InputsFromCertificate(stored, source));
+  } else {
+    throw CertificateError(source + ": proposition: \"" + stored.proposition + "\" is not one shoal certifies (4.2)");
+  }
+  const Certificate& fresh = result.recomputed;
+  std::vector<std::string>& m = result.mismatches;
+  // Inputs: the stored map must be exactly the one the inputs round-trip to (no extra keys).
+  for (const auto& [name, b] : stored.inputs) {
+    const auto it = fresh.inputs.find(name);
+    if (it == fresh.inputs.end()) m.push_back("inputs." + name + ": not an input of Prop. " + stored.proposition);
+    else Compare(b, it->second, "inputs." + name, &m);
+  }
+  if (stored.obligations.size() != fresh.obligations.size()) {
+    m.push_back("obligations: stored " + std::to_string(stored.obligations.size()) + ", recomputed " +
+                std::to_string(fresh.obligations.size()));
+  }
+  for (std::size_t i = 0; i < std::min(stored.obligations.size(), fresh.obligations.size()); ++i) {
+    const Obligation& s = stored.obligations[i];
+    const Obligation& f = fresh.obligations[i];
+    const std::string field = "obligations[" + std::to_string(i) + "] (" + f.name + ")";
+    if (s.name != f.name) m.push_back(field + ".name: stored \"" + s.name + "\"");
+    if (s.statement != f.statement) m.push_back(field + ".statement differs");
+    Compare(s.enclosure, f.enclosure, field + ".enclosure", &m);
+    Compare(s.margin, f.margin, field + ".margin", &m);
+    if (s.verdict != f.verdict) {
+      m.push_back(field + ".verdict: stored " + ToString(s.verdict) + ", recomputed " + ToString(f.verdict));
+    }
+    if (s.detail != f.detail) m.push_back(field + ".detail: stored \"" + s.detail + "\", recomputed \"" + f.detail + "\"");
+  }
+  for (const auto& [name, b] : stored.conclusions) {
+    const auto it = fresh.conclusions.find(name);
+    if (it == fresh.conclusions.end()) m.push_back("conclusions." + name + ": not a conclusion the inputs give");
+    else Compare(b, it->second, "conclusions." + name, &m);
+  }
+  for (const auto& [name, b] : fresh.conclusions) {
+    if (!stored.conclusions.count(name)) m.push_back("conclusions." + name + ": missing from the file");
+  }
+  if (stored.assumptions != fresh.assumptions) m.push_back("assumptions differ from the proposition's");
+  result.ok = m.empty();
+  return result;
+}
+
+}  // namespace shoal::proofs

@@ -1,0 +1,213 @@
+#include "proofs/prop42.h"
+
+#include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
+
+#include "core/sim/simulation.h"
+#include "proofs/recheck.h"
+
+namespace shoal::proofs {
+namespace {
+
+Prop42Inputs ThesisGains(double u_tilde, double v, double d_tilde) {
+  Prop42Inputs in;  // K = diag(0.5, 0.5), n = 5, delta = -0.02, theta = 0.5 (Sec. 7.1)
+  in.u_tilde = u_tilde;
+  in.v = v;
+  in.d_tilde = d_tilde;
+  return in;
+}
+
+const Obligation& Find(const Certificate& c, const std::string& name) {
+  for (const Obligation& o : c.obligations) {
+    if (o.name == name) return o;
+  }
+  FAIL("no obligation " << name);
+  throw;
+}
+
+TEST_CASE("Prop42: the S1 gains with modest input bounds pass, with the hand-computed radius",
+          "[proofs][prop42]") {
+  const Certificate c = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
+  INFO(FormatCertificateJson(c));
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  // W = 0.09 < theta lambda_min(K) = 0.25; rho = 5 artanh(0.36) = 1.88457...
+  const double rho = 5.0 * std::atanh(0.09 / 0.25);
+  const Bounds r = c.conclusions.at("decrease_radius");
+  REQUIRE(r.lo <= rho);
+  REQUIRE(rho <= r.hi);
+  REQUIRE(r.hi - r.lo < 1e-12);
+  REQUIRE(rho == Approx(1.8845).margin(1e-4));
+  REQUIRE(c.conclusions.at("ultimate_bound_e").hi == Approx(1.05 * rho + 0.02).epsilon(1e-12));
+  REQUIRE(Find(c, "input_restriction_4_16").margin.lo == Approx(0.25 - 0.09).epsilon(1e-12));
+  REQUIRE(Find(c, "lyapunov_decrease_bnb").verdict == Verdict::kPassed);
+}
+
+TEST_CASE("Prop42: lambda_min of a diagonal K is min(diag), enclosed", "[proofs][prop42]") {
+  Prop42Inputs in = ThesisGains(0.0, 0.01, 0.0);
+  in.k11 = {0.8, 0.8};
+  in.k22 = {0.3, 0.3};
+  const Bounds l = Find(CertifyProp42(in), "K_positive_definite").enclosure;
+  REQUIRE(l.lo <= 0.3);
+  REQUIRE(0.3 <= l.hi);
+  REQUIRE(l.hi - l.lo < 1e-15);
+}
+
+TEST_CASE("Prop42: negative controls fail or stay inconclusive, never pass", "[proofs][prop42]") {
+  SECTION("W just above theta lambda_min(K)") {
+    // theta lambda_min = 0.25; W = v = 0.25 + 1e-9.
+    const Certificate c = CertifyProp42(ThesisGains(0.0, 0.25 + 1e-9, 0.0));
+    REQUIRE(Find(c, "input_restriction_4_16").verdict == Verdict::kFailed);
+    REQUIRE(c.verdict() == Verdict::kFailed);
+    REQUIRE(c.conclusions.empty());
+  }
+  SECTION("W just below passes the restriction (the boundary is where it should be)") {
+    const Certificate c = CertifyProp42(ThesisGains(0.0, 0.25 - 1e-6, 0.0));
+    REQUIRE(Find(c, "input_restriction_4_16").verdict == Verdict::kPassed);
+  }
+  SECTION("an indefinite K") {
+    Prop42Inputs in = ThesisGains(0.0, 0.01, 0.0);
+    in.k12 = {0.6, 0.6};  // eigenvalues 1.1 and -0.1
+    const Certificate c = CertifyProp42(in);
+    REQUIRE(Find(c, "K_positive_definite").verdict == Verdict::kFailed);
+    REQUIRE(c.verdict() == Verdict::kFailed);
+  }
+  SECTION("a gain box straddling the boundary of (4.16)") {
+    Prop42Inputs in = ThesisGains(0.0, 0.09, 0.0);
+    in.k11 = {0.1, 0.5};  // theta lambda_min(K) ranges over [0.05, 0.25], W = 0.09 inside
+    in.k22 = {0.1, 0.5};
+    const Certificate c = CertifyProp42(in);
+    REQUIRE(Find(c, "input_restriction_4_16").verdict == Verdict::kInconclusive);
+    REQUIRE(c.verdict() != Verdict::kPassed);
+  }
+  SECTION("a branch-and-bound budget too small to conclude is inconclusive, not passed") {
+    Prop42Inputs in = ThesisGains(0.05, 0.02, 0.02);
+    in.max_boxes = 3;
+    const Certificate c = CertifyProp42(in);
+    REQUIRE(Find(c, "lyapunov_decrease_bnb").verdict == Verdict::kInconclusive);
+    REQUIRE(c.verdict() == Verdict::kInconclusive);
+  }
+}
+
+TEST_CASE("Prop42: a box of gains inside the conditions is certified for the whole box", "[proofs][prop42]") {
+  // +-1% around the thesis's gains (about 1e5 boxes: the branch and bound splits the gains too).
+  Prop42Inputs in = ThesisGains(0.02, 0.02, 0.0);
+  in.k11 = {0.495, 0.505};
+  in.k22 = {0.495, 0.505};
+  in.n = {4.95, 5.05};
+  const Certificate c = CertifyProp42(in);
+  INFO(FormatCertificateJson(c));
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  // The radius covers the worst corner: lambda = 0.495, n = 5.05.
+  REQUIRE(c.conclusions.at("decrease_radius").hi >= 5.05 * std::atanh(0.04 / (0.5 * 0.495)));
+}
+
+TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42][errors]") {
+  Prop42Inputs in = ThesisGains(0.0, 0.0, 0.0);
+  in.theta = {1.0, 1.0};
+  REQUIRE_THROWS_WITH(CertifyProp42(in), "prop42.theta = [1, 1]: must lie inside (0, 1)");
+  in = ThesisGains(-1.0, 0.0, 0.0);
+  REQUIRE_THROWS_WITH(CertifyProp42(in), "prop42.bound.u_tilde = -1: must be finite and >= 0");
+  in = ThesisGains(0.0, 0.0, 0.0);
+  in.k11 = {0.6, 0.4};
+  REQUIRE_THROWS_WITH(CertifyProp42(in), "prop42.k11 = [0.6, 0.4]: must be a finite interval with lo <= hi");
+  in = ThesisGains(0.0, 0.0, 0.0);
+  in.n = {std::nan(""), 1.0};
+  REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.n = [nan, 1]"));
+}
+
+TEST_CASE("Certificate: a written certificate rechecks; an edited claim does not", "[proofs][certificate]") {
+  const Certificate c = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
+  const std::string text = FormatCertificateJson(c);
+  const RecheckResult good = RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
+  INFO(text);
+  REQUIRE(good.ok);
+  // Claiming that a failed certificate passed is caught.
+  const Certificate bad = CertifyProp42(ThesisGains(0.0, 0.3, 0.0));
+  std::string edited = FormatCertificateJson(bad);
+  const std::size_t at = edited.find("\"verdict\": \"failed\"", edited.find("input_restriction_4_16"));
+  REQUIRE(at != std::string::npos);
+  edited.replace(at, 19, "\"verdict\": \"passed\"");
+  const RecheckResult r = RecheckCertificate(ParseCertificateJson(edited, "edited.json"), "edited.json");
+  REQUIRE_FALSE(r.ok);
+}
+
+TEST_CASE("Certificate: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
+          "[proofs][certificate]") {
+  const std::string text = FormatCertificateJson(CertifyProp42(ThesisGains(0.05, 0.02, 0.02)));
+  // Every digit inside "lo", "hi" and "decimal" strings.
+  std::vector<std::size_t> positions;
+  for (const char* key : {"\"lo\": \"", "\"hi\": \"", "\"decimal\": \""}) {
+    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+      const std::size_t begin = at + std::strlen(key);
+      for (std::size_t k = begin; k < text.size() && text[k] != '"'; ++k) {
+        if (std::isxdigit(static_cast<unsigned char>(text[k]))) positions.push_back(k);
+      }
+    }
+  }
+  REQUIRE(positions.size() > 100);
+  rc::prop("tampering is detected", [&] {
+    const std::size_t k = *rc::gen::elementOf(positions);
+    std::string edited = text;
+    const char c = edited[k];
+    edited[k] = c == '1' ? '2' : '1';
+    bool rejected = false;
+    try {
+      rejected = !RecheckCertificate(ParseCertificateJson(edited, "t.json"), "t.json").ok;
+    } catch (const CertificateError&) {
+      rejected = true;
+    } catch (const ParameterError&) {
+      rejected = true;  // an edited input that is itself invalid (say lo > hi)
+    }
+    RC_ASSERT(rejected);
+  });
+}
+
+TEST_CASE("Certificate: malformed files get a clear error, never a crash", "[proofs][certificate][errors]") {
+  const std::string text = FormatCertificateJson(CertifyProp42(ThesisGains(0.05, 0.02, 0.02)));
+  REQUIRE_THROWS_WITH(ParseCertificateJson(text.substr(0, text.size() / 2), "half.json"),
+                      Catch::StartsWith("half.json: not valid JSON"));
+  REQUIRE_THROWS_WITH(ParseCertificateJson("{}", "empty.json"),
+                      "empty.json: shoal_certificate: missing or not 1: not a shoal certificate of this version");
+  REQUIRE_THROWS_WITH(ParseCertificateJson("[1, 2]", "list.json"), Catch::Contains("not a shoal certificate"));
+  std::string no_inputs = text;
+  no_inputs.replace(no_inputs.find("\"inputs\""), 8, "\"inputz\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(no_inputs, "c.json"), "c.json: inputs: must be an object");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(std::string(17 << 20, ' '), "big.json"),
+                      Catch::Contains("larger than 16 MiB"));
+  std::string missing = text;
+  const std::size_t k = missing.find("\"K.k11\"");
+  missing.replace(k, 7, "\"K.k99\"");
+  REQUIRE_THROWS_WITH(RecheckCertificate(ParseCertificateJson(missing, "m.json"), "m.json"),
+                      "m.json: inputs.K.k11: missing");
+}
+
+TEST_CASE("Prop42: the certified bound holds along the simulated S1 trajectory", "[proofs][prop42][sim]") {
+  Scenario s = MakeBuiltinScenario("S1");
+  s.output_rate = 100.0;
+  const SimulationResult r = Simulate(s);
+  // Input bounds measured after the start-up and before the target stops, as `shoal certify S1` does.
+  double u_tilde = 0.0, v = 0.0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] < 60.0 || r.time[k] > r.duration - 2.0) continue;  // the window `shoal certify` uses
+    u_tilde = std::max(u_tilde, std::hypot(r.Column("medusa/u_tilde")[k], r.Column("medusa/r_tilde")[k]));
+    v = std::max(v, std::abs(r.Column("medusa/v")[k]));
+  }
+  const Certificate c = CertifyProp42(ThesisGains(u_tilde, v, 0.0));
+  INFO("u_tilde " << u_tilde << ", v " << v);
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  const double bound = c.conclusions.at("ultimate_bound_e_prime").hi;
+  // Once inside the certified ball, |e'| stays inside.
+  bool inside = false;
+  double worst_after = 0.0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] < 60.0 || r.time[k] > r.duration - 2.0) continue;
+    const double ep = std::hypot(r.Column("medusa/e_x")[k] + 0.02, r.Column("medusa/e_y")[k]);
+    inside = inside || ep <= bound;
+    if (inside) worst_after = std::max(worst_after, ep);
+  }
+  REQUIRE(inside);
+  REQUIRE(worst_after <= bound);
+}
+
+}  // namespace
+}  // namespace shoal::proofs
