@@ -1,0 +1,82 @@
+// `shoal certify` and `shoal recheck`: exit codes and files.
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs the tool with a shell command line; returns its exit code (stdout/stderr to a log).
+int Shoal(const std::string& args, const fs::path& log) {
+  const std::string command = std::string(SHOAL_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and an edit is rejected",
+          "[cli][proofs]") {
+  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path cert = dir / "cert.json";
+  REQUIRE(Shoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
+  REQUIRE(Read(dir / "a.log").find("verdict: passed") != std::string::npos);
+  REQUIRE(Shoal("recheck '" + cert.string() + "'", dir / "b.log") == 0);
+  // Edit the stored bound on v (a claim of the file) and its decimal rendering consistently:
+  // the file parses, but the recomputed obligations differ.
+  std::string text = Read(cert);
+  const std::size_t block = text.find("\"bound.v\": {");
+  REQUIRE(block != std::string::npos);
+  const std::size_t close = text.find('}', block);
+  std::string edited_block = text.substr(block, close - block);
+  char old_decimal[64], new_decimal[64];
+  const double bumped = std::nextafter(0.02, 1.0);
+  std::snprintf(old_decimal, sizeof(old_decimal), "[%.17g, %.17g]", 0.02, 0.02);
+  std::snprintf(new_decimal, sizeof(new_decimal), "[%.17g, %.17g]", bumped, bumped);
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"0x1.47ae147ae147bp-6", "0x1.47ae147ae147cp-6"},
+                                 {old_decimal, new_decimal}}) {
+    for (std::size_t at = edited_block.find(from); at != std::string::npos; at = edited_block.find(from, at + 1)) {
+      edited_block.replace(at, from.size(), to);
+    }
+  }
+  REQUIRE(edited_block != text.substr(block, close - block));
+  text.replace(block, close - block, edited_block);
+  std::ofstream(dir / "edited.json") << text;
+  REQUIRE(Shoal("recheck '" + (dir / "edited.json").string() + "'", dir / "c.log") == 1);
+  REQUIRE(Read(dir / "c.log").find("REJECTED") != std::string::npos);
+  // Garbage is a clear error (exit 2), not a crash.
+  std::ofstream(dir / "garbage.json") << "{\"shoal_certificate\": 1, \"proposition\": ";
+  REQUIRE(Shoal("recheck '" + (dir / "garbage.json").string() + "'", dir / "d.log") == 2);
+  REQUIRE(Read(dir / "d.log").find("not valid JSON") != std::string::npos);
+  REQUIRE(Shoal("recheck '" + (dir / "missing.json").string() + "'", dir / "e.log") == 2);
+}
+
+TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed obligation", "[cli][proofs]") {
+  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_fail";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  REQUIRE(Shoal("certify S1 --u-tilde 0 --v 0.3 --d-tilde 0 --out '" + (dir / "c.json").string() + "'", dir / "a.log") == 1);
+  const std::string log = Read(dir / "a.log");
+  REQUIRE(log.find("failed       input_restriction_4_16") != std::string::npos);
+  REQUIRE(log.find("verdict: failed") != std::string::npos);
+  REQUIRE(Shoal("certify S1 --theta 1.5 --out '" + (dir / "d.json").string() + "'", dir / "b.log") == 2);
+  REQUIRE(Read(dir / "b.log").find("prop42.theta = [1.5, 1.5]: must lie inside (0, 1)") != std::string::npos);
+}
+
+}  // namespace
