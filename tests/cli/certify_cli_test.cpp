@@ -11,6 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/common/files.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -22,12 +24,7 @@ int Shoal(const std::string& args, const fs::path& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string Read(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using shoal::testing::ReadText;
 
 TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and an edit is rejected",
           "[cli][proofs]") {
@@ -36,11 +33,11 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
   fs::create_directories(dir);
   const fs::path cert = dir / "cert.json";
   REQUIRE(Shoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
-  REQUIRE(Read(dir / "a.log").find("verdict: passed") != std::string::npos);
+  REQUIRE(ReadText(dir / "a.log").find("verdict: passed") != std::string::npos);
   REQUIRE(Shoal("recheck '" + cert.string() + "'", dir / "b.log") == 0);
   // Edit the stored bound on v (a claim of the file) and its decimal rendering consistently:
   // the file parses, but the recomputed obligations differ.
-  std::string text = Read(cert);
+  std::string text = ReadText(cert);
   const std::size_t block = text.find("\"bound.v\": {");
   REQUIRE(block != std::string::npos);
   const std::size_t close = text.find('}', block);
@@ -59,11 +56,11 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
   text.replace(block, close - block, edited_block);
   std::ofstream(dir / "edited.json") << text;
   REQUIRE(Shoal("recheck '" + (dir / "edited.json").string() + "'", dir / "c.log") == 1);
-  REQUIRE(Read(dir / "c.log").find("REJECTED") != std::string::npos);
+  REQUIRE(ReadText(dir / "c.log").find("REJECTED") != std::string::npos);
   // Garbage is a clear error (exit 2), not a crash.
   std::ofstream(dir / "garbage.json") << "{\"shoal_certificate\": 1, \"proposition\": ";
   REQUIRE(Shoal("recheck '" + (dir / "garbage.json").string() + "'", dir / "d.log") == 2);
-  REQUIRE(Read(dir / "d.log").find("not valid JSON") != std::string::npos);
+  REQUIRE(ReadText(dir / "d.log").find("not valid JSON") != std::string::npos);
   REQUIRE(Shoal("recheck '" + (dir / "missing.json").string() + "'", dir / "e.log") == 2);
 }
 
@@ -72,11 +69,11 @@ TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed o
   fs::remove_all(dir);
   fs::create_directories(dir);
   REQUIRE(Shoal("certify S1 --u-tilde 0 --v 0.3 --d-tilde 0 --out '" + (dir / "c.json").string() + "'", dir / "a.log") == 1);
-  const std::string log = Read(dir / "a.log");
+  const std::string log = ReadText(dir / "a.log");
   REQUIRE(log.find("failed       input_restriction_4_16") != std::string::npos);
   REQUIRE(log.find("verdict: failed") != std::string::npos);
   REQUIRE(Shoal("certify S1 --theta 1.5 --out '" + (dir / "d.json").string() + "'", dir / "b.log") == 2);
-  REQUIRE(Read(dir / "b.log").find("prop42.theta = [1.5, 1.5]: must lie inside (0, 1)") != std::string::npos);
+  REQUIRE(ReadText(dir / "b.log").find("prop42.theta = [1.5, 1.5]: must lie inside (0, 1)") != std::string::npos);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <rapidcheck/catch.h>
 
 #include <catch2/catch.hpp>
+
+#include "tests/common/files.h"
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -25,13 +27,7 @@ const std::string kCorpus = std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenari
 // Angles are written in degrees, so they come back within rounding of the conversion.
 constexpr double kAngleTolerance = 1e-12;
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in.good());
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::ReadText;
 
 // The message of the ScenarioFileError thrown by `load`, or "" if it accepted the scenario.
 template <typename Load>

@@ -4,24 +4,14 @@
 #include "core/common/validate.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "tests/common/sim_helpers.h"
 
 namespace shoal {
 namespace {
 
-struct Span {
-  int segment;
-  double t_start, t_end;
-};
+using Span = testing::SegmentSpan;
+using testing::Spans;
 
-std::vector<Span> Spans(const Scenario& s) {
-  const Mission m(s.mission);
-  std::vector<Span> out;
-  for (std::size_t i = 0; i < m.segments().size(); ++i) {
-    const Segment& seg = m.segments()[i];
-    out.push_back({static_cast<int>(i), seg.s_start / m.speed(), (seg.s_start + seg.length) / m.speed()});
-  }
-  return out;
-}
 
 // Max |column - value| over [t0, t1].
 double MaxDeviation(const SimulationResult& r, const std::string& column, double value, double t0, double t1) {

@@ -2,25 +2,14 @@
 #include <catch2/catch.hpp>
 
 #include "core/sim/simulation.h"
+#include "tests/common/sim_helpers.h"
 
 namespace shoal {
 namespace {
 
-struct SegmentSpan {
-  int segment;
-  double t_start, t_end;
-};
+using testing::SegmentSpan;
+using testing::Spans;
 
-// Time spans of the target's segments, from the mission.
-std::vector<SegmentSpan> Spans(const Scenario& s) {
-  const Mission m(s.mission);
-  std::vector<SegmentSpan> out;
-  for (std::size_t i = 0; i < m.segments().size(); ++i) {
-    const Segment& seg = m.segments()[i];
-    out.push_back({static_cast<int>(i), seg.s_start / m.speed(), (seg.s_start + seg.length) / m.speed()});
-  }
-  return out;
-}
 
 // Max of a column over [t0, t1].
 double MaxOver(const SimulationResult& r, const std::string& column, double t0, double t1, bool absolute = true) {
