@@ -104,8 +104,11 @@ struct Bounds {
   double up;
 };
 
-// Rigorous bounds of f at the double x (finite).
+// Rigorous bounds of f at the double x (finite). Below |x| = 2^-60 Arb bounds the series of
+// sin, tan, atan, tanh, ... after its first term (sin x in [x -+ x^3]), which straddles x;
+// 2 log2(1/|x|) more bits keep the second term, so the bounds stay one ulp apart.
 Bounds EvalPoint(ArbFunction f, double x, slong prec = kPrec) {
+  if (x != 0.0 && std::fabs(x) < 0x1p-60) prec = std::max<slong>(prec, kPrec - 2 * std::ilogb(x));
   const Ball in(x);
   Ball out;
   f(out.get(), in.get(), prec);
@@ -247,8 +250,9 @@ Interval sqr(const Interval& x) noexcept {
   using internal::MulDown;
   using internal::MulUp;
   const double lo = x.lo(), hi = x.hi();
-  if (lo >= 0.0) return Interval(MulDown(lo, lo), MulUp(hi, hi), Interval::kUnchecked);
-  if (hi <= 0.0) return Interval(MulDown(hi, hi), MulUp(lo, lo), Interval::kUnchecked);
+  // A square is >= 0 also where a tiny product is widened below 0.
+  if (lo >= 0.0) return Interval(std::max(0.0, MulDown(lo, lo)), MulUp(hi, hi), Interval::kUnchecked);
+  if (hi <= 0.0) return Interval(std::max(0.0, MulDown(hi, hi)), MulUp(lo, lo), Interval::kUnchecked);
   return Interval(0.0, std::max(MulUp(lo, lo), MulUp(hi, hi)), Interval::kUnchecked);
 }
 
@@ -284,25 +288,33 @@ Interval pow(const Interval& x, int n) {
   return Interval(1.0) / PowPositive(x, m);
 }
 
+namespace {
+
+// Bounds of sqrt(v) for v >= 0. IEEE 754 square roots are correctly rounded; the residual
+// v - s^2 (exact by FMA for v >= kExactResidualMin) tells on which side of sqrt(v) the rounded
+// s lies. Tiny v are scaled by 2^1000 first (exact both ways, and the scaled result is normal).
+Bounds SqrtBounds(double v) {
+  if (v == 0.0) return {0.0, 0.0};
+  if (std::isinf(v)) return {kInf, kInf};
+  if (v < internal::kExactResidualMin) {
+    const Bounds scaled = SqrtBounds(std::ldexp(v, 1000));
+    return {std::ldexp(scaled.down, -500), std::ldexp(scaled.up, -500)};
+  }
+  const double s = std::sqrt(v);
+  const double residual = std::fma(-s, s, v);  // v - s^2
+  return {residual >= 0.0 ? s : internal::NextDown(s), residual <= 0.0 ? s : internal::NextUp(s)};
+}
+
+}  // namespace
+
 Interval sqrt(const Interval& x) {
   if (x.hi() < 0.0) ThrowDomain("sqrt", x, "meet [0, inf)");
-  // IEEE 754 square roots are correctly rounded; the residual x - s^2 (exact by FMA above
-  // kExactResidualMin) tells on which side of sqrt(x) the rounded s lies.
-  const auto down = [](double v) {
-    if (v <= 0.0) return 0.0;
-    const double s = std::sqrt(v);
-    if (std::isinf(s)) return s;
-    if (v < internal::kExactResidualMin) return internal::NextDown(s);
-    return std::fma(-s, s, v) >= 0.0 ? s : internal::NextDown(s);
-  };
-  const auto up = [](double v) {
-    if (v == 0.0) return 0.0;
-    const double s = std::sqrt(v);
-    if (std::isinf(s)) return s;
-    if (v < internal::kExactResidualMin) return internal::NextUp(s);
-    return std::fma(-s, s, v) <= 0.0 ? s : internal::NextUp(s);
-  };
-  return Interval(down(std::max(x.lo(), 0.0)), up(x.hi()), Interval::kUnchecked);
+  const double lo = std::max(x.lo(), 0.0);
+  if (lo == x.hi()) {
+    const Bounds b = SqrtBounds(lo);
+    return Interval(b.down, b.up, Interval::kUnchecked);
+  }
+  return Interval(SqrtBounds(lo).down, SqrtBounds(x.hi()).up, Interval::kUnchecked);
 }
 
 Interval exp(const Interval& x) {

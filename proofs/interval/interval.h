@@ -172,7 +172,7 @@ inline double DivDown(double a, double b) noexcept {
   if (std::fabs(a) < kExactResidualMin) return NextDown(q);
   // a = q b + r exactly, so a / b - q = r / b.
   const double r = std::fma(-q, b, a);
-  const bool q_not_above = b > 0.0 ? r <= 0.0 : r >= 0.0;
+  const bool q_not_above = b > 0.0 ? r >= 0.0 : r <= 0.0;
   return q_not_above ? q : NextDown(q);
 }
 inline double DivUp(double a, double b) noexcept {

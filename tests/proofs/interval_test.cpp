@@ -103,6 +103,14 @@ void MpJacobianCoefficient(mpfr_ptr out, double u) {
   mpfr_div_d(out, out, u, MPFR_RNDN);
 }
 
+// Results below 2^-900 in magnitude may be two ulps wide (a product that may underflow is
+// widened both ways; Arb bounds sin x - x by x^3 for tiny x).
+bool AtMostOneUlp(const Interval& y) {
+  const double tiny = 0x1p-900;
+  if (std::fabs(y.lo()) < tiny && std::fabs(y.hi()) < tiny) return true;
+  return y.hi() <= std::nextafter(y.lo(), kInf);
+}
+
 // ---- Generators --------------------------------------------------------------------------------
 
 // +-(1 + m 2^-52) 2^e with e in [min_exp, max_exp] (subnormal if e < -1022), or a small
@@ -206,6 +214,8 @@ void RunUnary(const UnaryCase& c, int samples) {
       if (!c.in_domain(p)) continue;
       RC_ASSERT(EnclosesUnary(y, c.reference, p));
     }
+    // Tight: at a point, the two doubles around the value (one ulp apart) or the value.
+    if (x.IsPoint()) RC_ASSERT(AtMostOneUlp(y));
   });
 }
 
@@ -330,6 +340,7 @@ void RunBattery(int samples) {
       MpTanhOverNorm(ref.get(), u);
       RC_ASSERT(EnclosesValue(y, ref.get()));
     }
+    if (s2.IsPoint()) RC_ASSERT(AtMostOneUlp(y));
   });
   Property("Interval: VectorTanhJacobianCoefficient encloses its value at points of s^2", samples,
            [&] {
@@ -340,6 +351,7 @@ void RunBattery(int samples) {
                MpJacobianCoefficient(ref.get(), u);
                RC_ASSERT(EnclosesValue(y, ref.get()));
              }
+             if (s2.IsPoint()) RC_ASSERT(AtMostOneUlp(y));
            });
 }
 
@@ -355,7 +367,7 @@ TEST_CASE("Interval: every operation and function encloses MPFR's value, 100000 
 
 // ---- Representation and arithmetic ---------------------------------------------------------
 
-TEST_CASE("Interval: construction checks its bounds; accessors", "[proofs][interval]") {
+TEST_CASE("Interval: construction checks its bounds, and the accessors", "[proofs][interval]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   REQUIRE_THROWS_AS(Interval(2.0, 1.0), std::invalid_argument);
   REQUIRE_THROWS_AS(Interval(nan, 1.0), std::invalid_argument);

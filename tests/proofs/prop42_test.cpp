@@ -115,7 +115,7 @@ TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42]
   REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.n = [nan, 1]"));
 }
 
-TEST_CASE("Certificate: a written certificate rechecks; an edited claim does not", "[proofs][certificate]") {
+TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does not", "[proofs][certificate]") {
   const Certificate c = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
   const std::string text = FormatCertificateJson(c);
   const RecheckResult good = RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
