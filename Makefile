@@ -3,7 +3,7 @@
 
 PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
             librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev \
-            nlohmann-json3-dev libcli11-dev
+            nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev
 JOBS ?= $(shell nproc)
 
 .PHONY: all deps configure build demo test test-asan clean
