@@ -12,6 +12,16 @@
 namespace shoal {
 namespace {
 
+// The thesis's loops with their default gains, built once per test (outside any count).
+struct Loops {
+  MedusaParameters<double> model;
+  OuterLoopController<double> outer{OuterLoopGains<double>{}};
+  InnerLoopController<double> inner{model, InnerLoopGains<double>{}};
+  HeadingSurgeController<double> heading{HeadingSurgeGains<double>{}};
+  HeadingPidController<double> pid{model, HeadingPidGains<double>{}};
+  Mission mission{MakeLawnmowerSpec()};
+};
+
 TEST_CASE("NoAllocation: the allocation counter sees allocations (negative control)", "[core][alloc]") {
   if (!testing::AllocationCountingAvailable()) {
     WARN("allocation counting is unavailable in this build (sanitizer); skipped");
@@ -32,12 +42,8 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
     WARN("allocation counting is unavailable in this build (sanitizer); skipped");
     return;
   }
-  const MedusaParameters<double> model;
-  const OuterLoopController<double> outer(OuterLoopGains<double>{});
-  const InnerLoopController<double> inner(model, InnerLoopGains<double>{});
-  const HeadingSurgeController<double> heading(HeadingSurgeGains<double>{});
-  const HeadingPidController<double> pid(model, HeadingPidGains<double>{});
-  const Mission mission(MakeLawnmowerSpec());
+  const Loops loops;
+  const auto& [model, outer, inner, heading, pid, mission] = loops;
   HeadingSurgeState<double> heading_state;
   HeadingPidState<double> pid_state;
   VehicleState<double> x;
@@ -71,12 +77,8 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
 }
 
 TEST_CASE("NoAllocation: steps do not throw on non-finite inputs", "[core][alloc]") {
-  const MedusaParameters<double> model;
-  const OuterLoopController<double> outer(OuterLoopGains<double>{});
-  const InnerLoopController<double> inner(model, InnerLoopGains<double>{});
-  const HeadingSurgeController<double> heading(HeadingSurgeGains<double>{});
-  const HeadingPidController<double> pid(model, HeadingPidGains<double>{});
-  const Mission mission(MakeLawnmowerSpec());
+  const Loops loops;
+  const auto& [model, outer, inner, heading, pid, mission] = loops;
   HeadingSurgeState<double> hs;
   HeadingPidState<double> ps;
   const double nan = std::nan("");
