@@ -70,7 +70,13 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("--from", o->from, "Measure the default bounds from this time on (s), after the transient");
   cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget");
   return [o] {
+    RequireNonNegative("--from", o->from);
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
+    if (!(o->from < EffectiveDuration(scenario) - 2.0)) {
+      ThrowParameterError("--from", FormatValue(o->from),
+                          "must leave a measurement window before the end of the run (" +
+                              FormatValue(EffectiveDuration(scenario)) + " s) minus 2 s");
+    }
     int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
     if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
     const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(index)];

@@ -74,6 +74,10 @@ TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed o
   REQUIRE(log.find("verdict: failed") != std::string::npos);
   REQUIRE(Shoal("certify S1 --theta 1.5 --out '" + (dir / "d.json").string() + "'", dir / "b.log") == 2);
   REQUIRE(ReadText(dir / "b.log").find("prop42.theta = [1.5, 1.5]: must lie inside (0, 1)") != std::string::npos);
+  REQUIRE(Shoal("certify S1 --from nan --out '" + (dir / "e.json").string() + "'", dir / "c.log") == 2);
+  REQUIRE(ReadText(dir / "c.log").find("--from = nan: must be finite and >= 0") != std::string::npos);
+  REQUIRE(Shoal("certify S1 --from 400 --out '" + (dir / "f.json").string() + "'", dir / "d.log") == 2);
+  REQUIRE_FALSE(fs::exists(dir / "f.json"));
 }
 
 }  // namespace
