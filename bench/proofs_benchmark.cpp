@@ -1,0 +1,70 @@
+// Proofs: the Prop. 4.2 certificate ((4.16), (4.17) and the branch and bound of the decrease
+// on an annulus) for one gain set and for a +-1 % box of gains, and its recheck from JSON.
+// The target is milliseconds; today a certificate takes 0.3-1.6 s (proofs/prop42.md),
+// so no target is asserted: these figures track the gap.
+
+#include <benchmark/benchmark.h>
+
+#include "bench/bench_targets.h"
+#include "proofs/prop42.h"
+#include "proofs/recheck.h"
+
+namespace shoal::bench {
+namespace {
+
+proofs::Prop42Inputs ThesisInputs() {
+  proofs::Prop42Inputs in;  // K = diag(0.5, 0.5), n = 5, delta = -0.02, theta = 0.5
+  in.u_tilde = 0.05;
+  in.v = 0.02;
+  in.d_tilde = 0.02;
+  return in;
+}
+
+void BM_CertifyProp42OneGainSet(benchmark::State& state) {
+  const proofs::Prop42Inputs in = ThesisInputs();
+  for (auto _ : state) {
+    proofs::Certificate c = proofs::CertifyProp42(in);
+    benchmark::DoNotOptimize(c);
+  }
+}
+BENCHMARK(BM_CertifyProp42OneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_CertifyProp42GainBox(benchmark::State& state) {
+  proofs::Prop42Inputs in = ThesisInputs();
+  in.u_tilde = 0.02;
+  in.d_tilde = 0.0;
+  in.k11 = {0.495, 0.505};
+  in.k22 = {0.495, 0.505};
+  in.n = {4.95, 5.05};
+  for (auto _ : state) {
+    proofs::Certificate c = proofs::CertifyProp42(in);
+    benchmark::DoNotOptimize(c);
+  }
+}
+BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The obligations without the branch and bound (a budget of one box): what (4.16)-(4.17) cost.
+void BM_CertifyProp42ClosedFormOnly(benchmark::State& state) {
+  proofs::Prop42Inputs in = ThesisInputs();
+  in.max_boxes = 1;
+  for (auto _ : state) {
+    proofs::Certificate c = proofs::CertifyProp42(in);
+    benchmark::DoNotOptimize(c);
+  }
+}
+BENCHMARK(BM_CertifyProp42ClosedFormOnly)->Unit(benchmark::kMicrosecond);
+
+void BM_RecheckProp42(benchmark::State& state) {
+  const std::string text = proofs::FormatCertificateJson(proofs::CertifyProp42(ThesisInputs()));
+  for (auto _ : state) {
+    const proofs::RecheckResult r =
+        proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "bench.json"), "bench.json");
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_RecheckProp42)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace shoal::bench
+
+SHOAL_BENCHMARK_MAIN()
