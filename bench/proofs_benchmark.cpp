@@ -20,13 +20,14 @@ proofs::Prop42Inputs ThesisInputs() {
   return in;
 }
 
-void BM_CertifyProp42OneGainSet(benchmark::State& state) {
-  const proofs::Prop42Inputs in = ThesisInputs();
+void RunCertify(benchmark::State& state, const proofs::Prop42Inputs& in) {
   for (auto _ : state) {
     proofs::Certificate c = proofs::CertifyProp42(in);
     benchmark::DoNotOptimize(c);
   }
 }
+
+void BM_CertifyProp42OneGainSet(benchmark::State& state) { RunCertify(state, ThesisInputs()); }
 BENCHMARK(BM_CertifyProp42OneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_CertifyProp42GainBox(benchmark::State& state) {
@@ -36,10 +37,7 @@ void BM_CertifyProp42GainBox(benchmark::State& state) {
   in.k11 = {0.495, 0.505};
   in.k22 = {0.495, 0.505};
   in.n = {4.95, 5.05};
-  for (auto _ : state) {
-    proofs::Certificate c = proofs::CertifyProp42(in);
-    benchmark::DoNotOptimize(c);
-  }
+  RunCertify(state, in);
 }
 BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
 
@@ -47,10 +45,7 @@ BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1)
 void BM_CertifyProp42ClosedFormOnly(benchmark::State& state) {
   proofs::Prop42Inputs in = ThesisInputs();
   in.max_boxes = 1;
-  for (auto _ : state) {
-    proofs::Certificate c = proofs::CertifyProp42(in);
-    benchmark::DoNotOptimize(c);
-  }
+  RunCertify(state, in);
 }
 BENCHMARK(BM_CertifyProp42ClosedFormOnly)->Unit(benchmark::kMicrosecond);
 

@@ -238,6 +238,15 @@ VehicleConfig MakeRelativeFollower(const std::string& name, const std::string& l
   return v;
 }
 
+// S2 and S3's leader: on the lawnmower at 0.5 m/s from its start, heading East, unaffected by
+// the 0.5 m/s current towards North that acts on every other vehicle.
+void AddLawnmowerLeader(Scenario* s, const std::string& name) {
+  s->current_I = Vector2<double>(0.5, 0.0);
+  VehicleConfig leader = MakeVehicle(name, 0.0, 0.0, math::kPi / 2.0, 0.5);
+  leader.in_current = false;
+  s->vehicles.push_back(leader);
+}
+
 // S2 (Sec. 7.2, Fig. 7.2): the MORPH upper segment in a 0.5 m/s current towards North.
 Scenario MakeS2() {
   Scenario s;
@@ -248,10 +257,7 @@ Scenario MakeS2() {
       "the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the "
       "upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown "
       "0.5 m/s current towards North. Gains as in S1.";
-  s.current_I = Vector2<double>(0.5, 0.0);
-  VehicleConfig leader = MakeVehicle("leader", 0.0, 0.0, math::kPi / 2.0, 0.5);
-  leader.in_current = false;
-  s.vehicles.push_back(leader);
+  AddLawnmowerLeader(&s, "leader");
   // Targets at t = 0: 10 m behind the leader (West), 2 m right (South) or left (North).
   s.vehicles.push_back(MakeRelativeFollower("follower1", "leader", 10.0, 2.0, -4.0, -12.0));
   s.vehicles.push_back(MakeRelativeFollower("follower2", "leader", 10.0, -2.0, 4.0, -12.0));
@@ -269,10 +275,7 @@ Scenario MakeS3() {
       "follow vehicles 2 and 3 by ranges only, with targets (0, -2) and (0, 2) in {M}, and "
       "estimate d = pd_dot - Vc with the lower-segment observer (5.43). Vehicle 2 plays the GCV: "
       "it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits.";
-  s.current_I = Vector2<double>(0.5, 0.0);
-  VehicleConfig leader = MakeVehicle("v1", 0.0, 0.0, math::kPi / 2.0, 0.5);
-  leader.in_current = false;
-  s.vehicles.push_back(leader);
+  AddLawnmowerLeader(&s, "v1");
   VehicleConfig v2 = MakeRelativeFollower("v2", "v1", 10.0, 0.0, -2.0, -12.0);
   VehicleConfig v3 = MakeRelativeFollower("v3", "v1", 20.0, 0.0, 2.0, -22.0);
   v3.follower.relay = "v2";
