@@ -23,4 +23,7 @@ Action AddCertifyCommand(CLI::App& app);
 /// `shoal recheck cert.json`: recompute and compare every claim of a certificate.
 Action AddRecheckCommand(CLI::App& app);
 
+/// `shoal geometry <scenario|file.yaml> [--out DIR] [--min-separation R] ...` (docs/geometry.md).
+Action AddGeometryCommand(CLI::App& app);
+
 }  // namespace shoal::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   add(&shoal::cli::AddSimulateCommand);
   add(&shoal::cli::AddCertifyCommand);
   add(&shoal::cli::AddRecheckCommand);
+  add(&shoal::cli::AddGeometryCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
