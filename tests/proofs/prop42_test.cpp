@@ -5,6 +5,7 @@
 
 #include "core/sim/simulation.h"
 #include "proofs/recheck.h"
+#include "tests/common/tamper.h"
 
 namespace shoal::proofs {
 namespace {
@@ -134,31 +135,10 @@ TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does
 TEST_CASE("Certificate: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
           "[proofs][certificate]") {
   const std::string text = FormatCertificateJson(CertifyProp42(ThesisGains(0.05, 0.02, 0.02)));
-  // Every digit inside "lo", "hi" and "decimal" strings.
-  std::vector<std::size_t> positions;
-  for (const char* key : {"\"lo\": \"", "\"hi\": \"", "\"decimal\": \""}) {
-    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
-      const std::size_t begin = at + std::strlen(key);
-      for (std::size_t k = begin; k < text.size() && text[k] != '"'; ++k) {
-        if (std::isxdigit(static_cast<unsigned char>(text[k]))) positions.push_back(k);
-      }
-    }
-  }
+  const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
   REQUIRE(positions.size() > 100);
   rc::prop("tampering is detected", [&] {
-    const std::size_t k = *rc::gen::elementOf(positions);
-    std::string edited = text;
-    const char c = edited[k];
-    edited[k] = c == '1' ? '2' : '1';
-    bool rejected = false;
-    try {
-      rejected = !RecheckCertificate(ParseCertificateJson(edited, "t.json"), "t.json").ok;
-    } catch (const CertificateError&) {
-      rejected = true;
-    } catch (const ParameterError&) {
-      rejected = true;  // an edited input that is itself invalid (say lo > hi)
-    }
-    RC_ASSERT(rejected);
+    RC_ASSERT(testing::RecheckRejects(testing::FlipDigit(text, *rc::gen::elementOf(positions))));
   });
 }
 

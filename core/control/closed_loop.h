@@ -1,0 +1,122 @@
+#pragma once
+/// @file
+/// The closed-loop error dynamics of Sec. 4.3 with the implementable laws (4.11) and (4.22):
+/// the shifted-error kinematics (4.7), the command rate (4.24)-(4.25), the inner-loop error
+/// dynamics (4.23) and the exact derivative (4.30) of the closed-loop Lyapunov function (4.29).
+///
+/// Everything is in the body frame {B}: with the inputs R(psi)^T d_hat, R(psi)^T d_tilde and
+/// R(psi)^T d_hat_dot the heading drops out. Templated on the scalar: double for monitors along
+/// trajectories, AutoDiff for derivatives, and the sound interval of proofs/ for Prop. 4.6.
+
+#include "core/control/inner_loop.h"
+#include "core/control/outer_loop.h"
+#include "core/math/scalar.h"
+#include "core/model/medusa_model.h"
+
+namespace shoal {
+
+/// (4.7): e'_dot = Gamma [u, r] + [0, v] - R(psi)^T d - S(r) e', Gamma = diag(1, -delta).
+/// @param nu = [u, v, r]; @param d_B = R(psi)^T d, d = pd_dot - Vc (m/s).
+template <typename T>
+Vector2<T> CalcShiftedErrorRate(const Vector2<T>& e_prime, const Vector3<T>& nu, const T& delta,
+                                const Vector2<T>& d_B) {
+  // -S(r) e' = [r e'_y, -r e'_x]. Evaluated temporaries (docs/scalars.md).
+  const T& u = nu(0);
+  const T& v = nu(1);
+  const T& r = nu(2);
+  const T r_ey = r * e_prime(1);
+  const T r_ex = r * e_prime(0);
+  const T delta_r = delta * r;
+  const T x = T(u - d_B(0)) + r_ey;
+  const T y = T(T(v - delta_r) - d_B(1)) - r_ex;
+  return Vector2<T>(x, y);
+}
+
+/// (4.24)-(4.25): the rate of the outer-loop command u_bar_d = [u_d, r_d] of (4.11),
+///   d/dt u_bar_d = Gamma^-1 ( -S(r) R^T d_hat + R^T d_hat_dot - K B(e'/n) e'_dot / n ),
+/// using d/dt R(psi)^T = -S(r) R(psi)^T and the Jacobian B of the vector tanh (4.26).
+/// @param d_hat_B = R(psi)^T d_hat; @param d_hat_dot_B = R(psi)^T d_hat_dot (the inertial rate
+/// of the estimate, expressed in {B}).
+template <typename T>
+Vector2<T> CalcCommandRate(const OuterLoopGains<T>& gains, const Vector2<T>& e_prime,
+                           const Vector2<T>& e_prime_dot, const T& r, const Vector2<T>& d_hat_B,
+                           const Vector2<T>& d_hat_dot_B) {
+  const Vector2<T> scaled = e_prime / gains.n;
+  const Matrix2<T> B = VectorTanhJacobian(scaled);
+  const Vector2<T> scaled_rate = e_prime_dot / gains.n;
+  const Vector2<T> tanh_rate = B * scaled_rate;
+  const Vector2<T> k_rate = gains.K * tanh_rate;
+  const T r_dy = r * d_hat_B(1);
+  const T r_dx = r * d_hat_B(0);
+  const T rhs_x = T(r_dy + d_hat_dot_B(0)) - k_rate(0);
+  const T rhs_y = T(d_hat_dot_B(1) - r_dx) - k_rate(1);
+  return Vector2<T>(rhs_x, T(-rhs_y) / gains.delta);  // Gamma^-1 = diag(1, -1/delta)
+}
+
+/// The closed loop (4.7), (4.23) in the errors x = (e', nu_tilde), nu_tilde = nu - nu_d =
+/// [u - u_d, v, r - r_d] (sway is part of it), and the derivative of
+///   V = 1/2 e'^T e' + 1/2 nu_tilde^T M nu_tilde   (4.29).
+/// V_dot is affine in the inputs R^T d_tilde and R^T d_hat_dot; the two gradients are exact.
+template <typename T>
+struct ClosedLoopRates {
+  Vector2<T> e_prime_dot;   ///< (4.7)
+  Vector3<T> nu_tilde_dot;  ///< (4.23)
+  Vector2<T> command;       ///< [u_d, r_d] (4.11)
+  Vector2<T> command_rate;  ///< [u_d_dot, r_d_dot] (4.24)
+  T lyapunov;               ///< V (4.29)
+  T lyapunov_rate;          ///< V_dot (4.30), exact (no norm bound)
+  Vector2<T> lyapunov_rate_d_tilde;    ///< dV_dot / d(R^T d_tilde)
+  Vector2<T> lyapunov_rate_d_hat_dot;  ///< dV_dot / d(R^T d_hat_dot)
+};
+
+/// Evaluates the closed loop of Prop. 4.6 at the error state (e', nu_tilde) and the body-frame
+/// inputs: the outer loop (4.11) (core OuterLoopController), the inner loop (4.22) (core
+/// InnerLoopController), the model (3.13) (CalcNuDot), (4.7) and (4.24). With d = d_hat + d_tilde.
+/// Allocation-free; never throws for double.
+template <typename T>
+ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                                       const Vector2<T>& e_prime, const Vector3<T>& nu_tilde,
+                                       const Vector2<T>& d_hat_B, const Vector2<T>& d_tilde_B,
+                                       const Vector2<T>& d_hat_dot_B) {
+  const OuterLoopGains<T>& gains = outer.gains();
+  const MedusaParameters<T>& model = inner.model();
+  ClosedLoopRates<T> out;
+  // (4.11) at psi = 0: in {B} the heading drops out (the feedforward is R^T d_hat).
+  const Vector2<T> e(T(e_prime(0) + gains.delta), e_prime(1));
+  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);
+  out.command = Vector2<T>(cmd.u_d, cmd.r_d);
+  const Vector3<T> nu(T(nu_tilde(0) + cmd.u_d), nu_tilde(1), T(nu_tilde(2) + cmd.r_d));
+  const Vector2<T> tau = inner.CalcControl(nu, cmd.u_d, cmd.r_d);  // (4.22)
+  const Vector3<T> nu_dot = CalcNuDot(model, nu, tau);             // (3.13)
+  const Vector2<T> d_B = d_hat_B + d_tilde_B;
+  out.e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, d_B);
+  out.command_rate = CalcCommandRate(gains, e_prime, out.e_prime_dot, nu(2), d_hat_B, d_hat_dot_B);
+  out.nu_tilde_dot = Vector3<T>(T(nu_dot(0) - out.command_rate(0)), nu_dot(1), T(nu_dot(2) - out.command_rate(1)));
+  // M nu_tilde, M = diag(m_u, m_v, m_r).
+  const T m_u = model.m_u();
+  const T m_v = model.m_v();
+  const T m_r = model.m_r();
+  const Vector3<T> M_nu_tilde(T(m_u * nu_tilde(0)), T(m_v * nu_tilde(1)), T(m_r * nu_tilde(2)));
+  const T e_sq = e_prime.squaredNorm();
+  const T nu_sq = nu_tilde.dot(M_nu_tilde);
+  out.lyapunov = T(e_sq + nu_sq) * T(0.5);
+  const T e_rate = e_prime.dot(out.e_prime_dot);
+  const T nu_rate = M_nu_tilde.dot(out.nu_tilde_dot);
+  out.lyapunov_rate = e_rate + nu_rate;
+  // Gradients of the affine dependence. e'_dot contains -R^T d_tilde, and through it the
+  // command rate contains +Gamma^-1 K B(e'/n) R^T d_tilde / n; the command rate contains
+  // +Gamma^-1 R^T d_hat_dot. With m = [m_u u_tilde, m_r r_tilde] (the actuated rows of M nu_tilde):
+  //   dV_dot/d(R^T d_tilde)   = -e' - (Gamma^-1 K B / n)^T m
+  //   dV_dot/d(R^T d_hat_dot) = -Gamma^-1 m
+  const Vector2<T> m(M_nu_tilde(0), T(T(-M_nu_tilde(2)) / gains.delta));  // Gamma^-1 m
+  const Vector2<T> scaled = e_prime / gains.n;
+  const Matrix2<T> B = VectorTanhJacobian(scaled);
+  const Matrix2<T> KB = gains.K * B;
+  const Vector2<T> KB_t_m = KB.transpose() * m;
+  out.lyapunov_rate_d_tilde = Vector2<T>(T(T(-e_prime(0)) - T(KB_t_m(0) / gains.n)),
+                                         T(T(-e_prime(1)) - T(KB_t_m(1) / gains.n)));
+  out.lyapunov_rate_d_hat_dot = Vector2<T>(T(-m(0)), T(-m(1)));
+  return out;
+}
+
+}  // namespace shoal

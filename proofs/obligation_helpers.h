@@ -1,0 +1,38 @@
+#pragma once
+/// @file
+/// Small helpers shared by the certificates (internal to proofs/): conversions between the
+/// stored Bounds and Interval, the verdict of a margin, and 2x2 symmetric eigenvalues.
+/// Include after proofs/interval/interval.h.
+
+#include <string>
+
+#include "core/common/validate.h"
+#include "proofs/certificate.h"
+#include "proofs/interval/interval.h"
+
+namespace shoal::proofs::internal {
+
+inline Interval ToInterval(const Bounds& b) { return Interval(b.lo, b.hi); }
+inline Bounds ToBounds(const Interval& x) { return {x.lo(), x.hi()}; }
+
+/// Passed when the margin is certainly > 0, failed when certainly <= 0, else inconclusive.
+inline Verdict Decide(const Interval& margin) {
+  if (margin.lo() > 0.0) return Verdict::kPassed;
+  if (margin.hi() <= 0.0) return Verdict::kFailed;
+  return Verdict::kInconclusive;
+}
+
+/// Eigenvalues of the symmetric [[a, b], [b, c]]: (a + c)/2 -+ sqrt(((a - c)/2)^2 + b^2).
+inline Interval LambdaMinSymmetric2(const Interval& a, const Interval& b, const Interval& c) {
+  const Interval half_diff = (a - c) * 0.5;
+  return (a + c) * 0.5 - sqrt(sqr(half_diff) + sqr(b));
+}
+inline Interval LambdaMaxSymmetric2(const Interval& a, const Interval& b, const Interval& c) {
+  const Interval half_diff = (a - c) * 0.5;
+  return (a + c) * 0.5 + sqrt(sqr(half_diff) + sqr(b));
+}
+
+/// "[lo, hi]" for messages.
+inline std::string Show(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
+
+}  // namespace shoal::proofs::internal

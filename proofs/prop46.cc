@@ -1,0 +1,420 @@
+#include "proofs/prop46.h"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+// The interval overloads of shoal::math must be declared before the core templates that call
+// them by qualified name, so interval.h comes first.
+#include "proofs/interval/interval.h"
+// (keep)
+#include "core/control/closed_loop.h"
+#include "proofs/obligation_helpers.h"
+
+namespace shoal::proofs {
+
+namespace {
+
+using I = Interval;
+using internal::Decide;
+using internal::ToBounds;
+
+constexpr int kStateDims = 5;
+
+void Validate(const Prop46Inputs& in) {
+  OuterLoopGains<double> outer;
+  outer.K << in.k11, in.k12, in.k12, in.k22;
+  outer.n = in.n;
+  outer.delta = in.delta;
+  ValidateOuterLoopGains(outer, "prop46");
+  ValidateInnerLoopGains({in.k_u, in.k_r}, "prop46");
+  ValidateMedusaParameters(in.model);
+  RequireNonNegative("prop46.bound.d_hat", in.d_hat);
+  RequireNonNegative("prop46.bound.d_hat_lateral", in.d_hat_lateral);
+  RequireNonNegative("prop46.bound.d_tilde", in.d_tilde);
+  RequireNonNegative("prop46.bound.d_hat_dot", in.d_hat_dot);
+  if (!(in.d_hat_lateral <= in.d_hat)) {
+    ThrowParameterError("prop46.bound.d_hat_lateral", FormatValue(in.d_hat_lateral),
+                        "must be <= bound.d_hat = " + FormatValue(in.d_hat) + " (a lateral part of the disk)");
+  }
+  RequirePositive("prop46.level", in.level);
+  if (!(std::isfinite(in.level_outer) && in.level_outer >= in.level)) {
+    ThrowParameterError("prop46.level_outer", FormatValue(in.level_outer),
+                        "must be finite and >= level = " + FormatValue(in.level));
+  }
+  if (!(in.max_boxes >= 1 && in.max_boxes <= 1000000000L)) {
+    ThrowParameterError("prop46.search.max_boxes", std::to_string(in.max_boxes), "must be in [1, 1e9]");
+  }
+}
+
+OuterLoopGains<double> OuterGains(const Prop46Inputs& in) {
+  OuterLoopGains<double> g;
+  g.K << in.k11, in.k12, in.k12, in.k22;
+  g.n = in.n;
+  g.delta = in.delta;
+  return g;
+}
+
+// A box of the branch and bound. The shell c <= V <= c_outer is, in the scaled coordinates
+// z = [e', sqrt(M) nu_tilde] (V = |z|^2 / 2), the spherical shell sqrt(2c) <= |z| <= sqrt(2c_outer).
+// It is covered by the central projection of the 10 faces of the cube [-1, 1]^5:
+// z = rho y / |y| with y on face (axis, sign) (y_axis = sign, the others in [-1, 1]); every point
+// of a box maps to a point of the shell, and the faces cover it. R^T d_hat = (dh_x, dh_y) lies
+// in the box [-D, D] x [-D_lat, D_lat]; boxes entirely outside the disk |dh| <= D are dropped.
+struct Box {
+  std::array<I, kStateDims> y;
+  I rho;
+  I dh_x, dh_y;
+};
+
+constexpr int kDims = kStateDims + 3;
+
+I& Part(Box& b, int d) {
+  if (d < kStateDims) return b.y[static_cast<std::size_t>(d)];
+  if (d == kStateDims) return b.rho;
+  return d == kStateDims + 1 ? b.dh_x : b.dh_y;
+}
+const I& Part(const Box& b, int d) { return Part(const_cast<Box&>(b), d); }
+
+// The closed-loop evaluation shared by the certificate (T = Interval) and the sampler (double).
+template <typename T>
+struct Evaluator {
+  OuterLoopController<T> outer;
+  InnerLoopController<T> inner;
+  T sqrt_m_u, sqrt_m_v, sqrt_m_r;
+  T d_tilde, d_hat_dot;
+
+  // sup over the linear inputs of V_dot at (z, dh): V_dot(0) + |dV/d d_tilde| D_tilde + |dV/d d_hat_dot| D_dot.
+  T WorstRate(const std::array<T, kStateDims>& z, const T& dh_x, const T& dh_y) const {
+    using std::sqrt;
+    const Vector2<T> e_prime(z[0], z[1]);
+    const Vector3<T> nu_tilde(T(z[2] / sqrt_m_u), T(z[3] / sqrt_m_v), T(z[4] / sqrt_m_r));
+    const ClosedLoopRates<T> r = CalcClosedLoopRates(outer, inner, e_prime, nu_tilde, Vector2<T>(dh_x, dh_y),
+                                                     Vector2<T>(T(0.0), T(0.0)), Vector2<T>(T(0.0), T(0.0)));
+    const T g_tilde = sqrt(r.lyapunov_rate_d_tilde.squaredNorm());
+    const T g_dot = sqrt(r.lyapunov_rate_d_hat_dot.squaredNorm());
+    return T(r.lyapunov_rate + T(g_tilde * d_tilde)) + T(g_dot * d_hat_dot);
+  }
+};
+
+template <typename T>
+Evaluator<T> MakeEvaluator(const Prop46Inputs& in) {
+  using std::sqrt;
+  const OuterLoopGains<T> outer = OuterGains(in).template cast<T>();
+  const MedusaParameters<T> model = in.model.template cast<T>();
+  const InnerLoopGains<T> kd{T(in.k_u), T(in.k_r)};
+  return Evaluator<T>{OuterLoopController<T>(outer), InnerLoopController<T>(model, kd), sqrt(model.m_u()),
+                      sqrt(model.m_v()), sqrt(model.m_r()), T(in.d_tilde), T(in.d_hat_dot)};
+}
+
+// z = rho y / |y| for a box.
+std::array<I, kStateDims> ShellPoint(const Box& b) {
+  I norm2(0.0);
+  for (const I& y : b.y) norm2 += sqr(y);
+  const I scale = b.rho / sqrt(norm2);
+  std::array<I, kStateDims> z;
+  for (int i = 0; i < kStateDims; ++i) z[static_cast<std::size_t>(i)] = b.y[static_cast<std::size_t>(i)] * scale;
+  return z;
+}
+
+// The thesis-style constants of (4.34)-(4.36) and (4.43)-(4.47), with the norm bounds the proof
+// uses, in interval arithmetic, for comparison with the branch-and-bound result on the same
+// numbers. E = sqrt(2 c_outer) bounds |e'| on the certified set; epsilon of Young's inequality
+// is chosen so that (4.35) holds on |e'| <= E (with room: up to 2E): epsilon = (theta lambda_min(K) - D_tilde) / E.
+void AddThesisStyleConstants(const Prop46Inputs& in, Certificate* cert) {
+  const I theta(0.5);  // theta_e' of (4.35)
+  const I k11(in.k11), k12(in.k12), k22(in.k22), n(in.n);
+  const I lambda = internal::LambdaMinSymmetric2(k11, k12, k22);
+  const I K_norm = internal::LambdaMaxSymmetric2(k11, k12, k22);
+  const I abs_delta(-in.delta);
+  const I D_hat(in.d_hat), D_tilde(in.d_tilde), D_dot(in.d_hat_dot);
+  const I E = sqrt(I(2.0) * I(in.level_outer));
+  const I margin = theta * lambda - D_tilde;
+  std::map<std::string, Bounds>& out = cert->conclusions;
+  if (!(margin.lo() > 0.0)) {
+    out["thesis_style.applicable"] = {0.0, 0.0};  // (4.35) cannot hold: |d_tilde| >= theta lambda_min(K)
+    return;
+  }
+  const I eps = margin / E;
+  out["thesis_style.epsilon"] = ToBounds(eps);
+  // (4.36): V_e' < 0 for r_e < |e'| < 2E, r_e the fixed point of r = n artanh((D + eps r / 2) / (theta lambda)).
+  // g(r) = r - n artanh(...); an argument that may reach 1 means (4.35) fails at r: g < 0.
+  auto g = [&](double r) {
+    const I arg = (D_tilde + eps * I(r) * 0.5) / (theta * lambda);
+    return arg.hi() < 1.0 ? I(r) - n * atanh(arg) : I(-1.0);
+  };
+  double lo = 0.0, hi = E.hi();
+  if (g(hi).lo() > 0.0) {
+    for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (g(mid).lo() > 0.0 ? hi : lo) = mid;
+    }
+    out["thesis_style.e_prime_radius_4_36"] = {0.0, hi};  // g(hi), g(E) > 0, g concave: V_e' < 0 on (hi, E]
+  }
+  // (4.28), (4.43)-(4.47) for nu_tilde.
+  const I gamma_inv = math::Max(I(1.0), I(1.0) / abs_delta);
+  const I gamma23 = sqrt(I(1.0) + sqr(abs_delta));
+  const I nu_d = gamma_inv * (D_hat + K_norm);  // (4.28)
+  const MedusaParameters<I> m = in.model.cast<I>();
+  const I m_u = m.m_u(), m_v = m.m_v(), m_r = m.m_r();
+  const I MIG = math::Max(m_u, m_r / abs_delta);  // |M I32 Gamma^-1|
+  const I alpha = math::Max(m_u, m_v);            // |C(nu)| <= alpha |[u, v]|
+  const I c1 = MIG * K_norm * gamma23 / n + sqr(gamma23) / (I(2.0) * eps);  // (4.43) without Kd and drag
+  const I lin = math::Min(math::Min(I(-in.model.X_u) + I(in.k_u), I(-in.model.Y_v)), I(-in.model.N_r) + I(in.k_r));
+  const I q_min = math::Min(math::Min(I(-in.model.X_uu), I(-in.model.Y_vv)), I(-in.model.N_rr));
+  const I q_max = math::Max(math::Max(I(-in.model.X_uu), I(-in.model.Y_vv)), I(-in.model.N_rr));
+  const I k_cubic = q_min / sqrt(I(3.0));  // (4.40)-(4.42): |x|_3^3 >= |x|^3 / sqrt(3)
+  // (4.45)-(4.47) with eps1 = eps2 = 1 (4.26)-(4.27): |nu_tilde| |a| <= a1 |nu_tilde| + a2 |nu_tilde|^2.
+  const I a1 = alpha * sqr(nu_d) + MIG * (nu_d * D_hat + D_dot + K_norm * (K_norm + D_tilde) / n + K_norm * nu_d);
+  const I a2 = alpha * nu_d + MIG * (D_hat + K_norm);
+  const I beta = lin - q_max * nu_d - c1 - a2;  // the |nu_tilde|^2 coefficient of -V_nu
+  out["thesis_style.nu_quadratic_coefficient"] = ToBounds(beta);
+  out["thesis_style.a1"] = ToBounds(a1);
+  if (k_cubic.lo() > 0.0) {
+    // V_nu < 0 for |nu_tilde| > R_nu, the positive root of k' s^2 + beta s - a1 = 0.
+    const I R_nu = (sqrt(sqr(beta) + I(4.0) * k_cubic * a1) - beta) / (I(2.0) * k_cubic);
+    out["thesis_style.nu_tilde_radius"] = {0.0, R_nu.hi()};
+  }
+}
+
+}  // namespace
+
+std::map<std::string, Bounds> ToInputMap(const Prop46Inputs& in) {
+  auto point = [](double x) { return Bounds{x, x}; };
+  const MedusaParameters<double>& m = in.model;
+  return {{"K.k11", point(in.k11)},
+          {"K.k12", point(in.k12)},
+          {"K.k22", point(in.k22)},
+          {"n", point(in.n)},
+          {"delta", point(in.delta)},
+          {"Kd.k_u", point(in.k_u)},
+          {"Kd.k_r", point(in.k_r)},
+          {"model.m", point(m.m)},
+          {"model.Iz", point(m.Iz)},
+          {"model.X_udot", point(m.X_udot)},
+          {"model.Y_vdot", point(m.Y_vdot)},
+          {"model.N_rdot", point(m.N_rdot)},
+          {"model.X_u", point(m.X_u)},
+          {"model.Y_v", point(m.Y_v)},
+          {"model.N_r", point(m.N_r)},
+          {"model.X_uu", point(m.X_uu)},
+          {"model.Y_vv", point(m.Y_vv)},
+          {"model.N_rr", point(m.N_rr)},
+          {"bound.d_hat", point(in.d_hat)},
+          {"bound.d_hat_lateral", point(in.d_hat_lateral)},
+          {"bound.d_tilde", point(in.d_tilde)},
+          {"bound.d_hat_dot", point(in.d_hat_dot)},
+          {"level", point(in.level)},
+          {"level_outer", point(in.level_outer)},
+          {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
+}
+
+Prop46Inputs Prop46InputsFromCertificate(const Certificate& c, const std::string& source) {
+  auto get = [&](const char* key) -> double {
+    const auto it = c.inputs.find(key);
+    if (it == c.inputs.end()) throw CertificateError(source + ": inputs." + key + ": missing");
+    if (it->second.lo != it->second.hi) {
+      throw CertificateError(source + ": inputs." + key + ": " + internal::Show(it->second) +
+                             " must be a point (Prop. 4.6 takes point gains)");
+    }
+    return it->second.lo;
+  };
+  Prop46Inputs in;
+  in.k11 = get("K.k11");
+  in.k12 = get("K.k12");
+  in.k22 = get("K.k22");
+  in.n = get("n");
+  in.delta = get("delta");
+  in.k_u = get("Kd.k_u");
+  in.k_r = get("Kd.k_r");
+  MedusaParameters<double>& m = in.model;
+  m.m = get("model.m");
+  m.Iz = get("model.Iz");
+  m.X_udot = get("model.X_udot");
+  m.Y_vdot = get("model.Y_vdot");
+  m.N_rdot = get("model.N_rdot");
+  m.X_u = get("model.X_u");
+  m.Y_v = get("model.Y_v");
+  m.N_r = get("model.N_r");
+  m.X_uu = get("model.X_uu");
+  m.Y_vv = get("model.Y_vv");
+  m.N_rr = get("model.N_rr");
+  in.d_hat = get("bound.d_hat");
+  in.d_hat_lateral = get("bound.d_hat_lateral");
+  in.d_tilde = get("bound.d_tilde");
+  in.d_hat_dot = get("bound.d_hat_dot");
+  in.level = get("level");
+  in.level_outer = get("level_outer");
+  const double boxes = get("search.max_boxes");
+  if (!(boxes >= 1.0 && boxes <= 1e9 && boxes == std::floor(boxes))) {
+    throw CertificateError(source + ": inputs.search.max_boxes: must be an integer in [1, 1e9]");
+  }
+  in.max_boxes = static_cast<long>(boxes);
+  return in;
+}
+
+Certificate CertifyProp46(const Prop46Inputs& in) {
+  const auto start = std::chrono::steady_clock::now();
+  Validate(in);
+  Certificate cert;
+  cert.proposition = "4.6";
+  cert.title = "Closed-loop boundedness (Prop. 4.6): a certified invariant sublevel set of V (4.29)";
+  cert.inputs = ToInputMap(in);
+  cert.assumptions = {
+      "vehicle model (3.11)-(3.13) with the given coefficients and a constant, uniform current",
+      "outer loop (4.11) and inner loop (4.22), in continuous time, without actuator saturation",
+      "errors x = (e', nu_tilde), nu_tilde = [u - u_d, v, r - r_d]; V = 1/2 e'^T e' + 1/2 nu_tilde^T M nu_tilde (4.29)",
+      "inputs, in {B}, for all time: |R^T d_hat| <= bound.d_hat with |(R^T d_hat)_y| <= bound.d_hat_lateral, "
+      "|R^T d_tilde| <= bound.d_tilde, |R^T d_hat_dot| <= bound.d_hat_dot (they are inputs: measured or assumed, "
+      "not proved here)",
+      "conclusions about |e'| and nu_tilde hold for trajectories that start in {V <= level} (or, with "
+      "level_outer > level, in {V <= level_outer}, which then enter {V <= level})"};
+  const Evaluator<I> eval = MakeEvaluator<I>(in);
+  const I rho_in = sqrt(I(2.0) * I(in.level));
+  const I rho_out = sqrt(I(2.0) * I(in.level_outer));
+  const I rho(rho_in.lo(), rho_out.hi());  // covers the shell (outward)
+  const double D = in.d_hat, D_lat = in.d_hat_lateral;
+  const I dh_x(-D, D), dh_y(-D_lat, D_lat);
+  const I D2 = I(D) * I(D);
+
+  std::vector<Box> stack;
+  for (int axis = 0; axis < kStateDims; ++axis) {
+    for (const double sign : {-1.0, 1.0}) {
+      Box b;
+      for (int i = 0; i < kStateDims; ++i) b.y[static_cast<std::size_t>(i)] = i == axis ? I(sign) : I(-1.0, 1.0);
+      b.rho = rho;
+      b.dh_x = dh_x;
+      b.dh_y = dh_y;
+      stack.push_back(b);
+    }
+  }
+  // The split rule bisects the dimension widest relative to its full range; a radius that is a
+  // single level (level_outer = level) is never split.
+  std::array<double, kDims> range{};
+  for (int d = 0; d < kStateDims; ++d) range[static_cast<std::size_t>(d)] = 2.0;
+  range[kStateDims] = in.level_outer > in.level ? rho.width() : INFINITY;
+  range[kStateDims + 1] = std::max(dh_x.width(), 1e-300);
+  range[kStateDims + 2] = std::max(dh_y.width(), 1e-300);
+
+  Obligation bnb{"lyapunov_decrease_on_shell_bnb",
+                 "V_dot < 0 on level <= V <= level_outer for every admissible input (exact V_dot of (4.7), (4.23), "
+                 "(4.24) from the core's CalcClosedLoopRates on Interval)",
+                 {0.0, 0.0}, {0.0, 0.0}, Verdict::kInconclusive, ""};
+  long evaluated = 0;
+  double worst = -INFINITY;  // the largest upper bound of V_dot over the decided boxes
+  bool counterexample = false;
+  while (!stack.empty() && evaluated < in.max_boxes) {
+    Box box = stack.back();
+    stack.pop_back();
+    const I dh2 = sqr(box.dh_x) + sqr(box.dh_y);
+    if (dh2.lo() > D2.hi()) continue;  // the box lies outside the disk |dh| <= D
+    ++evaluated;
+    const I rate = eval.WorstRate(ShellPoint(box), box.dh_x, box.dh_y);
+    if (rate.hi() < 0.0) {
+      worst = std::max(worst, rate.hi());
+      continue;
+    }
+    // A counterexample needs one admissible point with V_dot >= 0: the whole box, or its centre
+    // (a point box, whose enclosure is tight). Either must lie inside the input disk.
+    Box centre = box;
+    for (int d = 0; d < kDims; ++d) Part(centre, d) = I(Part(box, d).mid());
+    const I centre_dh2 = sqr(centre.dh_x) + sqr(centre.dh_y);
+    const I centre_rate = centre_dh2.hi() <= D2.lo() ? eval.WorstRate(ShellPoint(centre), centre.dh_x, centre.dh_y)
+                                                     : I(-1.0);
+    const bool box_positive = rate.lo() >= 0.0 && dh2.hi() <= D2.lo();
+    if (box_positive || centre_rate.lo() >= 0.0) {
+      counterexample = true;
+      const Box& witness = box_positive ? box : centre;
+      worst = box_positive ? rate.lo() : centre_rate.lo();
+      std::string where;
+      for (int d = 0; d < kDims; ++d) where += (d ? ", " : "") + internal::Show(ToBounds(Part(witness, d)));
+      bnb.detail = std::string("V_dot >= ") + FormatValue(worst) + " at (y, rho, dh) = (" + where +
+                   "), x = rho y / |y| mapped to (e', sqrt(M) nu_tilde)";
+      break;
+    }
+    int split = 0;
+    double widest = -1.0;
+    for (int d = 0; d < kDims; ++d) {
+      const double w = Part(box, d).width() / range[static_cast<std::size_t>(d)];
+      if (w > widest) {
+        widest = w;
+        split = d;
+      }
+    }
+    Box hi_half = box;
+    const double mid = Part(box, split).mid();
+    Part(box, split) = I(Part(box, split).lo(), mid);
+    Part(hi_half, split) = I(mid, Part(hi_half, split).hi());
+    stack.push_back(hi_half);
+    stack.push_back(box);
+  }
+  bnb.enclosure = {in.level, in.level_outer};
+  if (counterexample) {
+    bnb.verdict = Verdict::kFailed;
+    bnb.margin = {-worst, -worst};
+  } else if (stack.empty()) {
+    bnb.verdict = Verdict::kPassed;
+    bnb.margin = {-worst, -worst};
+    bnb.detail = std::to_string(evaluated) + " boxes";
+  } else {
+    bnb.detail = "budget of " + std::to_string(in.max_boxes) + " boxes spent with " + std::to_string(stack.size()) +
+                 " undecided";
+  }
+  cert.obligations.push_back(bnb);
+
+  if (bnb.verdict == Verdict::kPassed) {
+    const MedusaParameters<I> m = in.model.cast<I>();
+    const I two_c = I(2.0) * I(in.level);
+    const I e_bound = sqrt(two_c);
+    auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
+    cert.conclusions["bound.e_prime"] = up(e_bound);
+    cert.conclusions["bound.e"] = up(e_bound + I(-in.delta));
+    cert.conclusions["bound.u_tilde"] = up(sqrt(two_c / m.m_u()));
+    cert.conclusions["bound.v"] = up(sqrt(two_c / m.m_v()));
+    cert.conclusions["bound.r_tilde"] = up(sqrt(two_c / m.m_r()));
+    cert.conclusions["bound.nu_tilde"] = up(sqrt(two_c / math::Min(math::Min(m.m_u(), m.m_v()), m.m_r())));
+    cert.conclusions["invariant_level"] = {in.level, in.level};
+  }
+  AddThesisStyleConstants(in, &cert);
+  cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return cert;
+}
+
+double SuggestProp46Level(const Prop46Inputs& in, double c_min, double c_max, int samples) {
+  Validate(in);
+  RequirePositive("prop46.suggest.c_min", c_min);
+  if (!(c_max > c_min && std::isfinite(c_max))) {
+    ThrowParameterError("prop46.suggest.c_max", FormatValue(c_max), "must be finite and > c_min");
+  }
+  if (samples < 1) ThrowParameterError("prop46.suggest.samples", std::to_string(samples), "must be >= 1");
+  const Evaluator<double> eval = MakeEvaluator<double>(in);
+  for (double c = c_min; c <= c_max; c *= 1.25) {
+    std::mt19937_64 rng(20140101);
+    std::normal_distribution<double> normal;
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    bool negative = true;
+    for (int k = 0; k < samples && negative; ++k) {
+      std::array<double, kStateDims> z;
+      double norm = 0.0;
+      for (double& x : z) {
+        x = normal(rng);
+        norm += x * x;
+      }
+      norm = std::sqrt(norm);
+      for (double& x : z) x *= std::sqrt(2.0 * c) / norm;
+      double dh_x = in.d_hat * uniform(rng), dh_y = in.d_hat_lateral * uniform(rng);
+      if (k % 4 == 0) {  // the rim of the input set, where the feedforward is largest
+        const double scale = in.d_hat / std::max(std::hypot(dh_x, dh_y), 1e-300);
+        dh_x *= scale;
+        dh_y = std::clamp(dh_y * scale, -in.d_hat_lateral, in.d_hat_lateral);
+      }
+      negative = eval.WorstRate(z, dh_x, dh_y) < 0.0;
+    }
+    if (negative) return c;
+  }
+  return 0.0;
+}
+
+}  // namespace shoal::proofs

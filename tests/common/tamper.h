@@ -1,0 +1,47 @@
+#pragma once
+// Tampering with certificate files: the positions of every digit of the stored numbers, and
+// whether `recheck` rejects an edited file.
+
+#include <cctype>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "proofs/recheck.h"
+
+namespace shoal::testing {
+
+/// Every hex digit inside the "lo", "hi" and "decimal" strings of a certificate's JSON: the
+/// inputs, enclosures, margins and conclusions.
+inline std::vector<std::size_t> CertificateDigitPositions(const std::string& text) {
+  std::vector<std::size_t> positions;
+  for (const char* key : {"\"lo\": \"", "\"hi\": \"", "\"decimal\": \""}) {
+    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+      const std::size_t begin = at + std::strlen(key);
+      for (std::size_t k = begin; k < text.size() && text[k] != '"'; ++k) {
+        if (std::isxdigit(static_cast<unsigned char>(text[k]))) positions.push_back(k);
+      }
+    }
+  }
+  return positions;
+}
+
+/// text with the digit at k changed (1 -> 2, anything else -> 1).
+inline std::string FlipDigit(std::string text, std::size_t k) {
+  text[k] = text[k] == '1' ? '2' : '1';
+  return text;
+}
+
+/// Whether parsing and rechecking rejects the file: a mismatch, a malformed file, or an input
+/// that is itself invalid (say lo > hi).
+inline bool RecheckRejects(const std::string& text) {
+  try {
+    return !proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "t.json"), "t.json").ok;
+  } catch (const proofs::CertificateError&) {
+    return true;
+  } catch (const ParameterError&) {
+    return true;
+  }
+}
+
+}  // namespace shoal::testing
