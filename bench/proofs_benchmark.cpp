@@ -2,10 +2,13 @@
 // on an annulus) for one gain set and for a +-1 % box of gains, and its recheck from JSON.
 // The target is milliseconds; today a certificate takes 0.3-1.6 s (proofs/prop42.md),
 // so no target is asserted: these figures track the gap.
+// The observer chain ((5.20)/(5.43) pole placement, then the certificate of (5.24)-(5.27)) has
+// a target of 10 ms per run, asserted through TargetCheck.
 
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_targets.h"
+#include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/recheck.h"
 
@@ -58,6 +61,24 @@ void BM_RecheckProp42(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RecheckProp42)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The observer chain: place the thesis's poles (Sec. 7.2) and certify (5.24)-(5.27): eig(L),
+// the exact Lyapunov solution P, lambda(P), lambda_min(Q), the radius and the ultimate bound.
+constexpr double kObserverChainTargetSeconds = 10e-3;
+
+void BM_CertifyObserverChain(benchmark::State& state, ObserverKind kind) {
+  TargetCheck check(state, kObserverChainTargetSeconds, benchmark::kMillisecond);
+  for (auto _ : state) {
+    proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, 0.7, 0.7, 1.4);
+    in.v = 0.2;
+    in.pd_ddot = 0.05;
+    proofs::Certificate c = proofs::CertifyObserver(in);
+    benchmark::DoNotOptimize(c);
+  }
+  check.Finish();
+}
+BENCHMARK_CAPTURE(BM_CertifyObserverChain, upper, ObserverKind::kUpperCurrent)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CertifyObserverChain, lower, ObserverKind::kLowerDisturbance)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace shoal::bench

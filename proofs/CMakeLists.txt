@@ -14,6 +14,7 @@ endif()
 add_library(shoal_proofs
   interval/interval.cc
   certificate.cc
+  observer_cert.cc
   prop42.cc
   recheck.cc
   versions.cc
