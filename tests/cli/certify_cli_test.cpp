@@ -80,4 +80,30 @@ TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed o
   REQUIRE_FALSE(fs::exists(dir / "f.json"));
 }
 
+TEST_CASE("CertifyCli: --prop 4.6 on S1 reports the certified failure of (4.29), and the file rechecks",
+          "[cli][proofs][prop46]") {
+  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_prop46";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path cert = dir / "c46.json";
+  REQUIRE(Shoal("certify S1 --prop 4.6 --out '" + cert.string() + "'", dir / "a.log") == 1);
+  const std::string log = ReadText(dir / "a.log");
+  REQUIRE(log.find("lyapunov_decrease_on_shell_bnb") != std::string::npos);
+  REQUIRE(log.find("V_dot >= ") != std::string::npos);
+  REQUIRE(log.find("thesis_style.nu_tilde_radius") != std::string::npos);
+  REQUIRE(ReadText(cert).find("\"bound.d_hat\"") != std::string::npos);
+  // The stored failure is itself re-checkable: recheck agrees (exit 1: the verdict is failed).
+  REQUIRE(Shoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
+  REQUIRE(ReadText(dir / "b.log").find("every obligation and conclusion rechecks") != std::string::npos);
+  // Station keeping with delta = -0.5 and K = I passes at the level given.
+  REQUIRE(Shoal("certify S1 --prop 4.6 --set 'vehicles[0].controller.delta=-0.5' --set 'vehicles[0].controller.K=[[1,0],[0,1]]' "
+                "--d-hat 0 --d-hat-dot 0 --level 0.05 --out '" + (dir / "sk.json").string() + "'",
+                dir / "c.log") == 0);
+  REQUIRE(ReadText(dir / "c.log").find("conclusion bound.e_prime in [0, 0.316228]") != std::string::npos);
+  // Bad options are exit 2 with the field named.
+  REQUIRE(Shoal("certify S1 --prop 4.7", dir / "d.log") == 2);
+  REQUIRE(Shoal("certify S1 --prop 4.6 --level -1 --out '" + (dir / "e.json").string() + "'", dir / "e.log") == 2);
+  REQUIRE(ReadText(dir / "e.log").find("prop46.level") != std::string::npos);
+}
+
 }  // namespace
