@@ -16,6 +16,7 @@ add_library(shoal_proofs
   certificate.cc
   observer_cert.cc
   prop42.cc
+  prop46.cc
   recheck.cc
   versions.cc
 )

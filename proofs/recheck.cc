@@ -2,6 +2,7 @@
 
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
+#include "proofs/prop46.h"
 
 namespace shoal::proofs {
 
@@ -19,10 +20,12 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
   RecheckResult result;
   if (stored.proposition == "4.2") {
     result.recomputed = CertifyProp42(Prop42InputsFromCertificate(stored, source));
+  } else if (stored.proposition == "4.6") {
+    result.recomputed = CertifyProp46(Prop46InputsFromCertificate(stored, source));
   } else if (stored.proposition == "5.27") {
     result.recomputed = CertifyObserver(ObserverCertInputsFromCertificate(stored, source));
   } else {
-    throw CertificateError(source + ": proposition: \"" + stored.proposition + "\" is not one shoal certifies (4.2, 5.27)");
+    throw CertificateError(source + ": proposition: \"" + stored.proposition + "\" is not one shoal certifies (4.2, 4.6, 5.27)");
   }
   const Certificate& fresh = result.recomputed;
   std::vector<std::string>& m = result.mismatches;
