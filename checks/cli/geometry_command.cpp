@@ -39,7 +39,7 @@ geometry::Footprint ParseFootprint(const std::string& text, const std::string& o
   geometry::Footprint f;
   f.length = ParseNumber(text.substr(0, x), option, text, "LENGTHxWIDTH in metres, e.g. 1.0x0.45");
   f.width = ParseNumber(text.substr(x + 1), option, text, "LENGTHxWIDTH in metres, e.g. 1.0x0.45");
-  geometry::ValidateFootprint(f, option + " " + text);
+  geometry::ValidateFootprint(f, option);
   return f;
 }
 

@@ -175,7 +175,7 @@ Json AcousticJson(const GeometryReport& r) {
 // Paths with the closest approaches (and violations) and the weak-localisation stretches.
 io::Panel MapPanel(const GeometryReport& r) {
   io::Panel map;
-  map.title = "Paths, closest approaches (o) and weak localisation (red)";
+  map.title = "Paths and closest approaches";
   map.x_label = "North [m]";
   map.y_label = "East [m]";
   map.equal_aspect = true;
@@ -228,7 +228,7 @@ io::Panel MapPanel(const GeometryReport& r) {
 
 io::Panel SeparationPanel(const GeometryReport& r) {
   io::Panel panel;
-  panel.title = "Footprint separation per pair (continuous time, per sample interval)";
+  panel.title = "Footprint separation, closest pairs";
   panel.x_label = "t [s]";
   panel.y_label = "distance [m]";
   const SeparationReport& s = r.separation;
@@ -260,7 +260,7 @@ io::Panel SeparationPanel(const GeometryReport& r) {
 
 io::Panel ConditioningPanel(const GeometryReport& r) {
   io::Panel panel;
-  panel.title = "Range-circle intersection angle (90 deg best; 0 and 180 deg tangent)";
+  panel.title = "Range-circle intersection angle (0, 180 deg: tangent)";
   panel.x_label = "t [s]";
   panel.y_label = "angle [deg]";
   for (const RangeFollowerReport& f : r.ranges) {
