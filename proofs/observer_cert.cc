@@ -180,6 +180,15 @@ void CalcSpectrum(const FmpqMat& M, Spectrum* out) {
   fmpz_poly_factor_clear(factors);
   // The degrees times the multiplicities sum to n for a characteristic polynomial.
   if (at != n) throw std::logic_error("observer_cert: the factored characteristic polynomial lost a root");
+  // A canonical order (by the midpoints' real, then imaginary parts), so that nothing
+  // downstream depends on the order in which the factors came out.
+  const auto before = [](acb_srcptr a, acb_srcptr b) {
+    const int re = arf_cmp(arb_midref(acb_realref(a)), arb_midref(acb_realref(b)));
+    return re != 0 ? re < 0 : arf_cmp(arb_midref(acb_imagref(a)), arb_midref(acb_imagref(b))) < 0;
+  };
+  for (slong i = 1; i < n; ++i) {
+    for (slong j = i; j > 0 && before(out->eig[j], out->eig[j - 1]); --j) acb_swap(out->eig[j], out->eig[j - 1]);
+  }
 }
 
 // Enclosures of max_i Re(eig_i) and min_i Re(eig_i).
@@ -519,6 +528,11 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
     acb_clear(sum);
   }
   Bounds separation_bounds = Sharpen(ToBounds(separation.v), true);
+  if (hurwitz_ob.verdict == Verdict::kPassed) {
+    // |lambda_i + lambda_j| >= -Re(lambda_i + lambda_j) >= -2 max Re(eig L): tighter than the
+    // balls when a pole pair has |Re| far below |Im| (the balls' radii scale with |lambda|).
+    separation_bounds.lo = std::max(separation_bounds.lo, 2.0 * hurwitz_margin.lo);
+  }
   if (!solved) separation_bounds = {0.0, 0.0};  // singular exactly: some lambda_i + lambda_j = 0
   Obligation lyap_ob{"lyapunov_solution_5_24",
                      "L^T P + P L + Q = 0 (5.24) has a unique solution P = P^T; enclosure and margin: "

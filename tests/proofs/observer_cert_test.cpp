@@ -3,11 +3,8 @@
 #include <gmp.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <complex>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -15,6 +12,7 @@
 #include <rapidcheck/catch.h>
 
 #include "proofs/recheck.h"
+#include "tests/common/tamper.h"
 
 namespace shoal::proofs {
 namespace {
@@ -189,7 +187,7 @@ TEST_CASE("ObserverCert: the lower segment's |b| combines v and pd_ddot, the upp
   }
 }
 
-TEST_CASE("ObserverCert: the per-axis L = [[-k1, 1], [-k2, 0]] with Q = I has the closed-form P",
+TEST_CASE("ObserverCert: the per-axis L with rows (-k1, 1) and (-k2, 0) and Q = I has the closed-form P",
           "[proofs][observer_cert]") {
   SECTION("k1 = 1.4, k2 = 0.49 (and the thesis's 1.96, 1.96 on the other axis)") {
     const double k1[2] = {1.4, 1.96}, k2[2] = {0.49, 1.96};
@@ -276,7 +274,7 @@ TEST_CASE("ObserverCert: negative controls fail or stay inconclusive, never pass
       REQUIRE(c.conclusions.count("decrease_radius") == 0);
     }
   }
-  SECTION("a pole pair just across the imaginary axis, Re = +1e-6, fails; Re = -1e-6 passes") {
+  SECTION("a pole pair just across the imaginary axis (Re = +1e-6) fails and one just inside (Re = -1e-6) passes") {
     for (const double re : {1e-6, -1e-6}) {
       // x axis: (s - re)^2 + 0.25 = s^2 - 2 re s + re^2 + 0.25.
       ObserverCertInputs in = Thesis(kUpper);
@@ -375,53 +373,27 @@ TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict d
   REQUIRE_FALSE(r.ok);
 }
 
-// Positions of the digits inside "lo", "hi" and "decimal" strings whose change alters the
-// number (the exponent digit of a zero, "0x0p+0", does not: that edit is no edit).
-std::vector<std::size_t> TamperablePositions(const std::string& text) {
-  std::vector<std::size_t> positions;
-  for (const char* key : {"\"lo\": \"", "\"hi\": \"", "\"decimal\": \""}) {
-    const bool hex = std::strcmp(key, "\"decimal\": \"") != 0;
-    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
-      const std::size_t begin = at + std::strlen(key);
-      const std::size_t end = text.find('"', begin);
-      const std::string value = text.substr(begin, end - begin);
-      for (std::size_t k = begin; k < end; ++k) {
-        if (!std::isxdigit(static_cast<unsigned char>(text[k]))) continue;
-        if (hex) {
-          std::string flipped = value;
-          flipped[k - begin] = text[k] == '1' ? '2' : '1';
-          char* stop = nullptr;
-          const double after = std::strtod(flipped.c_str(), &stop);
-          const bool parses = stop == flipped.c_str() + flipped.size();
-          if (parses && after == std::strtod(value.c_str(), nullptr) &&
-              std::signbit(after) == std::signbit(std::strtod(value.c_str(), nullptr))) {
-            continue;
-          }
-        }
-        positions.push_back(k);
-      }
-    }
+// Whether an edit changes what the file says. Changing the exponent digit of a zero
+// ("0x0p+0" -> "0x0p+1") does not: the stored value is still 0, and that edit is no edit.
+bool ChangesTheFile(const std::string& text, const std::string& edited) {
+  try {
+    return FormatCertificateJson(ParseCertificateJson(edited, "e.json")) !=
+           FormatCertificateJson(ParseCertificateJson(text, "t.json"));
+  } catch (const CertificateError&) {
+    return true;
   }
-  return positions;
 }
 
 TEST_CASE("ObserverCert: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
           "[proofs][observer_cert]") {
   for (const ObserverKind kind : {kUpper, kLower}) {
     const std::string text = FormatCertificateJson(CertifyObserver(Thesis(kind)));
-    const std::vector<std::size_t> positions = TamperablePositions(text);
+    const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
     REQUIRE(positions.size() > 1000);
     rc::prop("tampering is detected", [&] {
-      const std::size_t k = *rc::gen::elementOf(positions);
-      std::string edited = text;
-      edited[k] = edited[k] == '1' ? '2' : '1';
-      bool rejected = false;
-      try {
-        rejected = !RecheckCertificate(ParseCertificateJson(edited, "t.json"), "t.json").ok;
-      } catch (const CertificateError&) {
-        rejected = true;
-      }
-      RC_ASSERT(rejected);
+      const std::string edited = testing::FlipDigit(text, *rc::gen::elementOf(positions));
+      RC_PRE(ChangesTheFile(text, edited));
+      RC_ASSERT(testing::RecheckRejects(edited));
     });
   }
 }
