@@ -5,10 +5,12 @@
 #include <sstream>
 
 #include "checks/cli/commands.h"
+#include "core/estimation/observer.h"
 #include "core/guidance/mission.h"
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
 #include "proofs/recheck.h"
@@ -60,34 +62,120 @@ struct CertifyOptions {
   std::string out;
   std::string vehicle;
   std::string prop = "4.2";
+  bool all = false;
   std::vector<std::string> overrides;
   double theta = 0.5;
   double from = 60.0;
   double u_tilde = NAN, v = NAN, d_tilde = NAN;
   double d_hat = NAN, d_hat_lateral = NAN, d_hat_dot = NAN;
   double level = NAN, level_outer = NAN;
+  double pd_ddot = NAN;
   long max_boxes = 0;  // 0: the proposition's default
 };
 
-const std::string kMeasuredNote = ": an observation, not a proof";
+// The simulation behind the measured default bounds, run once and only when a bound is measured.
+class Measurements {
+ public:
+  Measurements(const Scenario& scenario, double from) : scenario_(scenario), from_(from) {}
+  const SimulationResult& sim() {
+    if (!done_) {
+      sim_ = Simulate(scenario_);
+      done_ = true;
+    }
+    return sim_;
+  }
+  std::string Note() const {
+    return "measured from a simulation of " + scenario_.name + " for " + FormatValue(from_) +
+           " s <= t <= the end - 2 s: an observation, not a proof";
+  }
+  double MaxAbs(const std::string& column) { return MaxInWindow(sim(), column, from_); }
+  // max over the window of |(a, b)|.
+  double MaxNorm(const std::string& a, const std::string& b, double a0 = 0.0, double b0 = 0.0) {
+    const SimulationResult& r = sim();
+    const std::vector<double>& x = r.Column(a);
+    const std::vector<double>& y = r.Column(b);
+    double out = 0.0;
+    for (std::size_t k = 0; k < r.time.size(); ++k) {
+      if (InWindow(r, k, from_)) out = std::max(out, std::hypot(x[k] - a0, y[k] - b0));
+    }
+    return out;
+  }
+  // max over the window of |d^2/dt^2 (x, y)|, central differences of the recorded signal, or of
+  // |d/dt (x, y) - (a0, b0)| for order 1.
+  double MaxRate(const std::string& a, const std::string& b, int order, double a0 = 0.0, double b0 = 0.0) {
+    const SimulationResult& r = sim();
+    const std::vector<double>& x = r.Column(a);
+    const std::vector<double>& y = r.Column(b);
+    double out = 0.0;
+    for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
+      if (!InWindow(r, k - 1, from_) || !InWindow(r, k + 1, from_)) continue;
+      const double h = r.time[k + 1] - r.time[k];
+      double dx, dy;
+      if (order == 2) {
+        dx = (x[k + 1] - 2.0 * x[k] + x[k - 1]) / (h * h);
+        dy = (y[k + 1] - 2.0 * y[k] + y[k - 1]) / (h * h);
+      } else {
+        dx = (x[k + 1] - x[k - 1]) / (2.0 * h) - a0;
+        dy = (y[k + 1] - y[k - 1]) / (2.0 * h) - b0;
+      }
+      out = std::max(out, std::hypot(dx, dy));
+    }
+    return out;
+  }
 
-// d_tilde: 0 when the scenario gives the leader the exact d, |Vc| when it ignores the current,
-// else it must be given.
-double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o,
+ private:
+  const Scenario& scenario_;
+  double from_;
+  bool done_ = false;
+  SimulationResult sim_;
+};
+
+// d_tilde = |d - d_hat|: 0 when the scenario gives the vehicle the exact d; |Vc| when it ignores
+// the current; for a relative-position follower the measured current-estimate error
+// |Vc - Vc_hat| (its target rate comes from the path generator, exactly); for a ranges follower
+// the measured |pd_dot - Vc - d_hat|, pd_dot by central differences of the recorded target.
+double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o, Measurements* m,
                      std::map<std::string, std::string>* provenance) {
+  std::string& note = (*provenance)["bound.d_tilde"];
   if (!std::isnan(o.d_tilde)) {
-    (*provenance)["bound.d_tilde"] = "given with --d-tilde (assumed)";
+    note = "given with --d-tilde (assumed)";
     return o.d_tilde;
   }
-  if (v.role != VehicleRole::kLeader) {
-    ThrowParameterError("--d-tilde", "(not given)", "give a bound on the estimate error for a follower");
+  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
+  const std::string p = v.name + "/";
+  switch (v.role) {
+    case VehicleRole::kLeader: {
+      const bool exact = v.disturbance == DisturbanceSource::kExact;
+      note = exact ? "0: the scenario gives the vehicle the exact d" : "|Vc|: the current is ignored";
+      if (v.disturbance == DisturbanceSource::kTargetVelocity || exact) return exact ? 0.0 : current.norm();
+      note = "|d|: d_hat = 0 (measured |pd_dot - Vc|): " + m->Note();
+      return m->MaxRate(p + "pd_x", p + "pd_y", 1, current(0), current(1));
+    }
+    case VehicleRole::kRelativePosition:
+      note = "|Vc - Vc_hat|, " + m->Note();
+      return m->MaxNorm(p + "vc_hat_x", p + "vc_hat_y", current(0), current(1));
+    case VehicleRole::kRanges: {
+      note = "|pd_dot - Vc - d_hat| (pd_dot by central differences of the recorded target), " + m->Note();
+      const SimulationResult& r = m->sim();
+      const std::vector<double>& px = r.Column(p + "pd_x");
+      const std::vector<double>& py = r.Column(p + "pd_y");
+      const std::vector<double>& hx = r.Column(p + "d_hat_x");
+      const std::vector<double>& hy = r.Column(p + "d_hat_y");
+      double out = 0.0;
+      for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
+        if (!InWindow(r, k - 1, o.from) || !InWindow(r, k + 1, o.from)) continue;
+        const double h2 = r.time[k + 1] - r.time[k - 1];
+        out = std::max(out, std::hypot((px[k + 1] - px[k - 1]) / h2 - current(0) - hx[k],
+                                       (py[k + 1] - py[k - 1]) / h2 - current(1) - hy[k]));
+      }
+      return out;
+    }
   }
-  const bool exact = v.disturbance == DisturbanceSource::kExact;
-  (*provenance)["bound.d_tilde"] = exact ? "0: the scenario gives the vehicle the exact d" : "|Vc|: the current is ignored";
-  return exact ? 0.0 : scenario.current_I.norm();
+  return 0.0;
 }
 
-proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o) {
+proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o,
+                                     Measurements* m) {
   proofs::Prop42Inputs in;
   in.k11 = {v.outer.K(0, 0), v.outer.K(0, 0)};
   in.k12 = {v.outer.K(0, 1), v.outer.K(0, 1)};
@@ -97,39 +185,29 @@ proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConf
   in.theta = {o.theta, o.theta};
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
   std::map<std::string, std::string> provenance;
-  const bool measure = std::isnan(o.u_tilde) || std::isnan(o.v);
-  SimulationResult sim;
-  if (measure) sim = Simulate(scenario);
-  const std::string measured = "measured from a simulation of " + scenario.name + " for " + FormatValue(o.from) +
-                               " s <= t <= the end - 2 s" + kMeasuredNote;
   const std::string p = v.name + "/";
   if (std::isnan(o.u_tilde)) {
-    double worst = 0.0;
-    const std::vector<double>& ut = sim.Column(p + "u_tilde");
-    const std::vector<double>& rt = sim.Column(p + "r_tilde");
-    for (std::size_t k = 0; k < sim.time.size(); ++k) {
-      if (InWindow(sim, k, o.from)) worst = std::max(worst, std::hypot(ut[k], rt[k]));
-    }
-    in.u_tilde = worst;
-    provenance["bound.u_tilde"] = measured;
+    in.u_tilde = m->MaxNorm(p + "u_tilde", p + "r_tilde");
+    provenance["bound.u_tilde"] = m->Note();
   } else {
     in.u_tilde = o.u_tilde;
     provenance["bound.u_tilde"] = "given with --u-tilde (assumed)";
   }
   if (std::isnan(o.v)) {
-    in.v = MaxInWindow(sim, p + "v", o.from);
-    provenance["bound.v"] = measured;
+    in.v = m->MaxAbs(p + "v");
+    provenance["bound.v"] = m->Note();
   } else {
     in.v = o.v;
     provenance["bound.v"] = "given with --v (assumed)";
   }
-  in.d_tilde = DefaultDTilde(scenario, v, o, &provenance);
+  in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
   proofs::Certificate cert = proofs::CertifyProp42(in);
   cert.provenance = provenance;
   return cert;
 }
 
-proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o) {
+proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o,
+                                      Measurements* m) {
   proofs::Prop46Inputs in;
   in.k11 = v.outer.K(0, 0);
   in.k12 = v.outer.K(0, 1);
@@ -159,7 +237,7 @@ proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleCon
     in.d_hat_dot = o.d_hat_dot;
     provenance["bound.d_hat_dot"] = "given with --d-hat-dot (assumed)";
   }
-  in.d_tilde = DefaultDTilde(scenario, v, o, &provenance);
+  in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
   if (std::isnan(o.level)) {
     in.level = proofs::SuggestProp46Level(in);
     provenance["level"] = in.level > 0.0 ? "the smallest level of a geometric grid at which sampled V_dot < 0 (a heuristic)"
@@ -179,26 +257,85 @@ proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleCon
   return cert;
 }
 
+// (5.24)-(5.27) for a follower's observer: upper segment (5.20) for a relative-position
+// follower, lower segment (5.43) for a ranges follower.
+proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const CertifyOptions& o, Measurements* m) {
+  if (v.role == VehicleRole::kLeader) {
+    ThrowParameterError("--vehicle", v.name, "is a leader: it has no observer (5.20)/(5.43) to certify");
+  }
+  const ObserverKind kind = v.role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance : ObserverKind::kUpperCurrent;
+  const ObserverConfig& oc = v.follower.observer;
+  proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, oc.damping, oc.w1, oc.w2);
+  in.theta = o.theta;
+  std::map<std::string, std::string> provenance;
+  const std::string p = v.name + "/";
+  if (std::isnan(o.v)) {
+    in.v = m->MaxAbs(p + "v");
+    provenance["bound.v"] = m->Note();
+  } else {
+    in.v = o.v;
+    provenance["bound.v"] = "given with --v (assumed)";
+  }
+  if (kind == ObserverKind::kLowerDisturbance) {
+    if (std::isnan(o.pd_ddot)) {
+      in.pd_ddot = m->MaxRate(p + "pd_x", p + "pd_y", 2);
+      provenance["bound.pd_ddot"] = "second central differences of the recorded target, " + m->Note();
+    } else {
+      in.pd_ddot = o.pd_ddot;
+      provenance["bound.pd_ddot"] = "given with --pd-ddot (assumed)";
+    }
+  } else {
+    provenance["bound.pd_ddot"] = "unused by the upper segment (5.22)";
+  }
+  proofs::Certificate cert = proofs::CertifyObserver(in);
+  cert.provenance = provenance;
+  return cert;
+}
+
+// The propositions that apply to a vehicle: 4.2 and 4.6 to the law (4.11), 5.27 to a follower's
+// observer.
+std::vector<std::string> ApplicablePropositions(const VehicleConfig& v) {
+  std::vector<std::string> out;
+  if (v.controller != ControllerKind::kHeadingSurge) out = {"4.2", "4.6"};
+  if (v.role != VehicleRole::kLeader) out.push_back("5.27");
+  return out;
+}
+
+proofs::Certificate Certify(const std::string& prop, const Scenario& scenario, const VehicleConfig& v,
+                            const CertifyOptions& o, Measurements* m) {
+  if (prop == "5.27") return CertifyFollowerObserver(v, o, m);
+  if (v.controller == ControllerKind::kHeadingSurge) {
+    ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
+  }
+  return prop == "4.6" ? CertifyClosedLoop(scenario, v, o, m) : CertifyOuterLoop(scenario, v, o, m);
+}
+
 }  // namespace
 
 Action AddCertifyCommand(CLI::App& app) {
   auto o = std::make_shared<CertifyOptions>();
-  CLI::App* cmd = app.add_subcommand("certify", "Certify a proposition (4.2, 4.6) for a scenario's gains");
+  CLI::App* cmd = app.add_subcommand("certify", "Certify a proposition (4.2, 4.6, 5.27) for a scenario's gains");
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
-  cmd->add_option("--prop", o->prop, "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set")
-      ->check(CLI::IsMember({"4.2", "4.6"}));
-  cmd->add_option("--out", o->out, "Certificate file (default: out/<scenario>/certificate-<prop>.json)");
+  cmd->add_option("--prop", o->prop,
+                  "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set; 5.27: a follower's observer")
+      ->check(CLI::IsMember({"4.2", "4.6", "5.27"}));
+  cmd->add_flag("--all", o->all,
+                "Every vehicle and every proposition that applies to it (4.2 and 5.27); --out is then a folder");
+  cmd->add_option("--out", o->out,
+                  "Certificate file (default: out/<scenario>/certificate-<prop>.json); with --all a folder "
+                  "(default: out/<scenario>/certificates)");
   cmd->add_option("--vehicle", o->vehicle, "Vehicle whose gains are certified (default: the first)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
-  cmd->add_option("--theta", o->theta, "theta of Prop. 4.2, in (0, 1)");
+  cmd->add_option("--theta", o->theta, "theta of Prop. 4.2 or of (5.25), in (0, 1)");
   cmd->add_option("--u-tilde", o->u_tilde, "4.2: bound on the inner-loop error |[u - u_d, r - r_d]| (default: measured)");
-  cmd->add_option("--v", o->v, "4.2: bound on |v| in m/s (default: measured)");
-  cmd->add_option("--d-tilde", o->d_tilde, "Bound on |d - d_hat| in m/s (default: 0 for exact d; a follower must give it)");
+  cmd->add_option("--v", o->v, "4.2, 5.27: bound on |v| in m/s (default: measured)");
+  cmd->add_option("--d-tilde", o->d_tilde, "Bound on |d - d_hat| in m/s (default: 0 for exact d, else measured)");
   cmd->add_option("--d-hat", o->d_hat, "4.6: bound on |R^T d_hat| in m/s (default: mission speed + |Vc|)");
   cmd->add_option("--d-hat-lateral", o->d_hat_lateral, "4.6: bound on |(R^T d_hat)_y| (default: --d-hat)");
   cmd->add_option("--d-hat-dot", o->d_hat_dot, "4.6: bound on |d_hat_dot| in m/s^2 (default: from the mission)");
   cmd->add_option("--level", o->level, "4.6: the level c of {V <= c} (default: a sampled suggestion)");
   cmd->add_option("--level-outer", o->level_outer, "4.6: prove V_dot < 0 on c <= V <= this (default: c)");
+  cmd->add_option("--pd-ddot", o->pd_ddot, "5.27, lower segment: bound on |pd_ddot| in m/s^2 (default: measured)");
   cmd->add_option("--from", o->from, "Measure the default bounds from this time on (s), after the transient");
   cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
   return [o] {
@@ -210,21 +347,40 @@ Action AddCertifyCommand(CLI::App& app) {
                           "must leave a measurement window before the end of the run (" +
                               FormatValue(EffectiveDuration(scenario)) + " s) minus 2 s");
     }
-    int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
-    if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
-    const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(index)];
-    if (v.controller == ControllerKind::kHeadingSurge) {
-      ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
+    Measurements measurements(scenario, o->from);
+    // (vehicle index, proposition) pairs to certify.
+    std::vector<std::pair<std::size_t, std::string>> jobs;
+    if (o->all) {
+      for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
+        if (!o->vehicle.empty() && scenario.vehicles[i].name != o->vehicle) continue;
+        for (const std::string& prop : ApplicablePropositions(scenario.vehicles[i])) {
+          if (prop != "4.6") jobs.emplace_back(i, prop);  // 4.6 only on request: see proofs/prop46.md
+        }
+      }
+    } else {
+      const int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
+      if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
+      jobs.emplace_back(static_cast<std::size_t>(index), o->prop);
     }
-    proofs::Certificate cert = o->prop == "4.6" ? CertifyClosedLoop(scenario, v, *o) : CertifyOuterLoop(scenario, v, *o);
-    cert.tool_version = "shoal 0.1.0";
-    cert.library_versions = "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
-                            "." + std::to_string(EIGEN_MINOR_VERSION) + ", " + proofs::IntervalLibraryVersion();
-    PrintCertificate(cert);
-    const std::string out = o->out.empty() ? "out/" + scenario.name + "/certificate-" + o->prop + ".json" : o->out;
-    io::WriteFileAtomically(out, proofs::FormatCertificateJson(cert));
-    std::cout << "wrote " << out << "\n";
-    return cert.verdict() == proofs::Verdict::kPassed ? 0 : 1;
+    if (jobs.empty()) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
+    const std::string folder = o->out.empty() ? "out/" + scenario.name + "/certificates" : o->out;
+    bool all_passed = true;
+    for (const auto& [index, prop] : jobs) {
+      const VehicleConfig& v = scenario.vehicles[index];
+      proofs::Certificate cert = Certify(prop, scenario, v, *o, &measurements);
+      cert.tool_version = "shoal 0.1.0";
+      cert.library_versions = "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." +
+                              std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) + ", " +
+                              proofs::IntervalLibraryVersion();
+      std::cout << "[" << v.name << "] ";
+      PrintCertificate(cert);
+      const std::string out = o->all ? folder + "/" + v.name + "-" + prop + ".json"
+                                     : (o->out.empty() ? "out/" + scenario.name + "/certificate-" + prop + ".json" : o->out);
+      io::WriteFileAtomically(out, proofs::FormatCertificateJson(cert));
+      std::cout << "wrote " << out << "\n";
+      all_passed = all_passed && cert.verdict() == proofs::Verdict::kPassed;
+    }
+    return all_passed ? 0 : 1;
   };
 }
 

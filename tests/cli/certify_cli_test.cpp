@@ -106,4 +106,31 @@ TEST_CASE("CertifyCli: --prop 4.6 on S1 reports the certified failure of (4.29),
   REQUIRE(ReadText(dir / "e.log").find("prop46.level") != std::string::npos);
 }
 
+TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' observers (5.27) included",
+          "[cli][proofs][observer_cert]") {
+  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_all";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // The followers' measured inner-loop errors spike at the leader's segment changes, so their
+  // Prop. 4.2 fails the input restriction (4.16): the run exits 1, and says so.
+  REQUIRE(Shoal("certify S2 --all --out '" + (dir / "certs").string() + "'", dir / "a.log") == 1);
+  const std::string log = ReadText(dir / "a.log");
+  for (const char* file : {"leader-4.2.json", "follower1-4.2.json", "follower1-5.27.json", "follower2-5.27.json"}) {
+    INFO(file);
+    REQUIRE(fs::exists(dir / "certs" / file));
+    const int expected = std::string(file).find("follower1-4.2") == std::string::npos ? 0 : 1;
+    REQUIRE(Shoal("recheck '" + (dir / "certs" / file).string() + "'", dir / "r.log") == expected);
+  }
+  REQUIRE(log.find("[follower1] Prop. 5.27") != std::string::npos);
+  REQUIRE(ReadText(dir / "certs" / "follower1-5.27.json").find("|Vc - Vc_hat|") == std::string::npos);
+  REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("|Vc - Vc_hat|") != std::string::npos);
+  // One observer certificate with an assumed bound; a leader has no observer.
+  REQUIRE(Shoal("certify S2 --prop 5.27 --vehicle follower1 --v 0.05 --out '" + (dir / "o.json").string() + "'",
+                dir / "b.log") == 0);
+  REQUIRE(ReadText(dir / "o.json").find("given with --v (assumed)") != std::string::npos);
+  REQUIRE(Shoal("certify S2 --prop 5.27 --vehicle leader --out '" + (dir / "l.json").string() + "'", dir / "c.log") == 2);
+  REQUIRE(ReadText(dir / "c.log").find("has no observer") != std::string::npos);
+  REQUIRE(Shoal("certify S2 --all --vehicle nobody --out '" + (dir / "n").string() + "'", dir / "d.log") == 2);
+}
+
 }  // namespace
