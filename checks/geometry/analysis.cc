@@ -318,6 +318,7 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
   ValidateGeometryOptions(options, scenario);
   GeometryReport report;
   report.scenario = scenario.name;
+  report.title = scenario.title.empty() ? scenario.name : scenario.title;
   report.diverged = result.diverged;
   for (const VehicleConfig& v : scenario.vehicles) report.names.push_back(v.name);
   report.tracks = MakeTracks(scenario, result, options);

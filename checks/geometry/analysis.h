@@ -103,6 +103,7 @@ struct AcousticReport {
 
 struct GeometryReport {
   std::string scenario;
+  std::string title;  ///< the scenario's title, or its name when it has none
   std::vector<std::string> names;
   Tracks tracks;
   SeparationOptions separation_options;

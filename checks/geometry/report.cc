@@ -175,7 +175,7 @@ Json AcousticJson(const GeometryReport& r) {
 // Paths with the closest approaches (and violations) and the weak-localisation stretches.
 io::Panel MapPanel(const GeometryReport& r) {
   io::Panel map;
-  map.title = "Paths and closest approaches";
+  map.title = "Paths, closest approaches and weak localisation";
   map.x_label = "North [m]";
   map.y_label = "East [m]";
   map.equal_aspect = true;
@@ -287,6 +287,7 @@ io::Panel ConditioningPanel(const GeometryReport& r) {
 std::string FormatGeometryJson(const GeometryReport& r) {
   Json out;
   out["scenario"] = r.scenario;
+  out["title"] = r.title;
   out["vehicles"] = Json::array();
   for (std::size_t i = 0; i < r.names.size(); ++i) {
     const Footprint& f = r.tracks.vehicles[i].footprint;
@@ -317,7 +318,6 @@ std::vector<std::string> WriteGeometryOutputs(const GeometryReport& report, cons
   const io::Panel separation = SeparationPanel(report);
   std::vector<io::Panel> all = {map, separation};
   io::FigureOptions options;
-  options.title = report.scenario + ": geometry";
   options.columns = 1;
   options.panel_height = 360;
   auto svg = [&](const std::string& name, const std::vector<io::Panel>& panels, const std::string& title) {
@@ -327,13 +327,13 @@ std::vector<std::string> WriteGeometryOutputs(const GeometryReport& report, cons
     io::WriteSvgFigure(path, panels, o);
     files.push_back(path);
   };
-  svg("closest_approaches.svg", all, report.scenario + ": closest approaches");
+  svg("closest_approaches.svg", all, report.title);
   if (!report.ranges.empty()) {
     const io::Panel conditioning = ConditioningPanel(report);
-    svg("conditioning.svg", {map, conditioning}, report.scenario + ": range-only localisation conditioning");
+    svg("conditioning.svg", {map, conditioning}, report.title);
     all.push_back(conditioning);
   }
-  svg("geometry.svg", all, report.scenario + ": geometry");
+  svg("geometry.svg", all, report.title);
   return files;
 }
 

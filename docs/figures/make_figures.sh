@@ -21,4 +21,12 @@ done
 $shoal simulate S2 --out "$tmp/raw" --set "vehicles[1].avoid_discontinuities=false" \
   --set "vehicles[2].avoid_discontinuities=false" --set "title=S2, strategy 3 without Sec. 5.1.2" > /dev/null
 cp "$tmp/raw/formation.svg" docs/figures/S2-strategy-3-raw.svg
+# Geometry (docs/geometry.md): S3's closest approaches and localisation conditioning, and S3 with
+# the range-only targets 0.8 m off the baseline, where the range circles become nearly tangent.
+$shoal geometry S3 --out "$tmp/geo" > /dev/null
+cp "$tmp/geo/closest_approaches.svg" docs/figures/S3-closest-approaches.svg
+cp "$tmp/geo/conditioning.svg" docs/figures/S3-conditioning.svg
+$shoal geometry S3 --no-certify --set 'vehicles[3].target_M=[0, -0.8]' --set 'vehicles[4].target_M=[0, 0.8]' \
+  --set "title=S3, range-only targets 0.8 m off the baseline" --out "$tmp/geo-weak" > /dev/null
+cp "$tmp/geo-weak/conditioning.svg" docs/figures/S3-conditioning-weak.svg
 echo "figures written to docs/figures/"
