@@ -4,12 +4,16 @@
 // so no target is asserted: these figures track the gap.
 // The observer chain ((5.20)/(5.43) pole placement, then the certificate of (5.24)-(5.27)) has
 // a target of 10 ms per run, asserted through TargetCheck.
+// The closed-loop certificate of Prop. 4.6 (station keeping, delta = -0.5, K = I, level 0.05:
+// about 0.37 M boxes) has the target of one minute on one core; the S1 gains, which fail
+// with a certified point, take well under a millisecond.
 
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_targets.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
+#include "proofs/prop46.h"
 #include "proofs/recheck.h"
 
 namespace shoal::bench {
@@ -79,6 +83,36 @@ void BM_CertifyObserverChain(benchmark::State& state, ObserverKind kind) {
 }
 BENCHMARK_CAPTURE(BM_CertifyObserverChain, upper, ObserverKind::kUpperCurrent)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CertifyObserverChain, lower, ObserverKind::kLowerDisturbance)->Unit(benchmark::kMillisecond);
+
+// Prop. 4.6: what dominates is the interval evaluation of the exact V_dot per box (about 16 us:
+// the closed loop through the core's templates, with Arb's tanh), times the number of boxes.
+constexpr double kClosedLoopTargetSeconds = 60.0;
+
+void BM_CertifyProp46StationKeeping(benchmark::State& state) {
+  TargetCheck check(state, kClosedLoopTargetSeconds, benchmark::kSecond);
+  proofs::Prop46Inputs in;
+  in.k11 = in.k22 = 1.0;
+  in.delta = -0.5;
+  in.d_hat = in.d_hat_lateral = in.d_tilde = in.d_hat_dot = 0.0;
+  in.level = in.level_outer = 0.05;
+  for (auto _ : state) {
+    proofs::Certificate c = proofs::CertifyProp46(in);
+    if (c.verdict() != proofs::Verdict::kPassed) state.SkipWithError("the station-keeping certificate did not pass");
+    benchmark::DoNotOptimize(c);
+  }
+  check.Finish();
+}
+BENCHMARK(BM_CertifyProp46StationKeeping)->Unit(benchmark::kSecond)->Iterations(1);
+
+void BM_CertifyProp46ThesisGainsFail(benchmark::State& state) {
+  proofs::Prop46Inputs in;  // S1: the search stops at its first certified point with V_dot > 0
+  in.d_hat_dot = 0.025;
+  for (auto _ : state) {
+    proofs::Certificate c = proofs::CertifyProp46(in);
+    benchmark::DoNotOptimize(c);
+  }
+}
+BENCHMARK(BM_CertifyProp46ThesisGainsFail)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace shoal::bench
