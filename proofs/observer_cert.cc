@@ -106,15 +106,19 @@ Bounds ToBounds(const fmpq_t q) {
   return ToBounds(x.v);
 }
 
-// An enclosure of a quantity known exactly to be > 0 (positive) or <= 0: intersect with it.
-Bounds Sharpen(Bounds b, bool positive) {
+// Intersects the enclosure of a quantity with what is known exactly of its sign: > 0 when
+// `positive` (also used to clip a nonnegative quantity at 0), <= 0 otherwise. If the two
+// disagreed (sound code cannot produce that) the enclosure is returned unchanged; Agrees tells.
+Bounds Sharpen(const Bounds& b, bool positive) {
+  Bounds out = b;
   if (positive) {
-    b.lo = std::max(b.lo, 0.0);
+    out.lo = std::max(b.lo, 0.0);
   } else {
-    b.hi = std::min(b.hi, 0.0);
+    out.hi = std::min(b.hi, 0.0);
   }
-  return b;
+  return out.lo <= out.hi ? out : b;
 }
+bool Agrees(const Bounds& b, bool positive) { return positive ? b.hi > 0.0 : b.lo <= 0.0; }
 
 Verdict Decide(const Bounds& margin) {
   if (margin.lo > 0.0) return Verdict::kPassed;
@@ -266,6 +270,28 @@ bool SolveLyapunov(const FmpqMat& L, const FmpqMat& Q, FmpqMat* P) {
     for (int b = 0; b < kN; ++b) fmpq_set((*P)(a, b), x(index[a][b], 0));
   }
   return true;
+}
+
+// The obligation M > 0 for a symmetric exact M: enclosure and margin lambda_min(M), decided
+// exactly by Sylvester's criterion too; lambda_min and lambda_max are returned as balls.
+Obligation CertifyPositiveDefinite(const char* name, const char* statement, const FmpqMat& M, const char* which,
+                                   arb_t lambda_min, arb_t lambda_max) {
+  Spectrum spectrum(fmpq_mat_nrows(M.v));
+  CalcSpectrum(M, &spectrum);
+  MinRe(spectrum, lambda_min);
+  MaxRe(spectrum, lambda_max);
+  const bool positive = IsPositiveDefiniteExact(M);
+  const Bounds raw = ToBounds(lambda_min);
+  const Bounds lambda = Sharpen(raw, positive);
+  Obligation out{name, statement, lambda, lambda, Decide(lambda),
+                 std::string("eigenvalues of the exact ") + which +
+                     " isolated by Arb; Sylvester's criterion (exact): " +
+                     (positive ? "positive definite" : "not positive definite")};
+  if (!Agrees(raw, positive)) {
+    out.verdict = Verdict::kInconclusive;  // cannot happen: both are sound
+    out.detail += "; the eigenvalue enclosures disagree with it";
+  }
+  return out;
 }
 
 // ---- Inputs --------------------------------------------------------------------------------
@@ -466,8 +492,8 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
                       (spec_L.max_multiplicity > 1 ? ", an eigenvalue of multiplicity " + std::to_string(spec_L.max_multiplicity)
                                                    : std::string(", all simple")) +
                       "); Routh-Hurwitz on its exact coefficients: " + (hurwitz ? "Hurwitz" : "not Hurwitz");
-  if (hurwitz_margin.lo > hurwitz_margin.hi) {
-    hurwitz_ob.verdict = Verdict::kInconclusive;  // cannot happen: both are exact
+  if (!Agrees({-max_re_raw.hi, -max_re_raw.lo}, hurwitz)) {
+    hurwitz_ob.verdict = Verdict::kInconclusive;  // cannot happen: both are sound
     hurwitz_ob.detail += "; the root enclosures disagree with Routh-Hurwitz";
   }
   cert.obligations.push_back(hurwitz_ob);
@@ -496,18 +522,12 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   }
 
   // 2. Q > 0: lambda_min(Q), with Sylvester's criterion as the exact decision.
-  Spectrum spec_Q(kN);
-  CalcSpectrum(Q, &spec_Q);
-  Arb lambda_min_Q;
-  MinRe(spec_Q, lambda_min_Q.v);
-  const bool q_positive = IsPositiveDefiniteExact(Q);
-  const Bounds lambda_min_Q_bounds = Sharpen(ToBounds(lambda_min_Q.v), q_positive);
-  Obligation q_ob{"Q_positive_definite", "Q = Q^T > 0 (a hypothesis of (5.24)); enclosure: lambda_min(Q)",
-                  lambda_min_Q_bounds, lambda_min_Q_bounds, Decide(lambda_min_Q_bounds),
-                  std::string("eigenvalues of the exact Q isolated by Arb; Sylvester's criterion (exact): ") +
-                      (q_positive ? "positive definite" : "not positive definite")};
+  Arb lambda_min_Q, lambda_max_Q;
+  const Obligation q_ob = CertifyPositiveDefinite("Q_positive_definite",
+                                                  "Q = Q^T > 0 (a hypothesis of (5.24)); enclosure: lambda_min(Q)", Q,
+                                                  "Q", lambda_min_Q.v, lambda_max_Q.v);
   cert.obligations.push_back(q_ob);
-  cert.conclusions["lambda_min_Q"] = lambda_min_Q_bounds;
+  cert.conclusions["lambda_min_Q"] = q_ob.enclosure;
 
   // 3. (5.24), exactly. Its margin is the separation min_{i<=j} |lambda_i + lambda_j| of the
   // Lyapunov operator from singularity.
@@ -553,20 +573,11 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   Obligation p_ob = Pending("P_positive_definite", p_statement, "the solution P of (5.24)");
   Arb lambda_min_P, lambda_max_P;
   if (solved) {
-    Spectrum spec_P(kN);
-    CalcSpectrum(P, &spec_P);
-    MinRe(spec_P, lambda_min_P.v);
-    MaxRe(spec_P, lambda_max_P.v);
-    const bool p_positive = IsPositiveDefiniteExact(P);
-    const Bounds lambda_min_P_bounds = Sharpen(ToBounds(lambda_min_P.v), p_positive);
-    p_ob = {"P_positive_definite", p_statement, lambda_min_P_bounds, lambda_min_P_bounds,
-            Decide(lambda_min_P_bounds),
-            std::string("eigenvalues of the exact P isolated by Arb; Sylvester's criterion (exact): ") +
-                (p_positive ? "positive definite" : "not positive definite")};
+    p_ob = CertifyPositiveDefinite("P_positive_definite", p_statement, P, "P", lambda_min_P.v, lambda_max_P.v);
     for (int a = 0; a < kN; ++a) {
       for (int b = a; b < kN; ++b) cert.conclusions[Entry("P", a, b)] = ToBounds(P(a, b));
     }
-    cert.conclusions["lambda_min_P"] = lambda_min_P_bounds;
+    cert.conclusions["lambda_min_P"] = p_ob.enclosure;
     cert.conclusions["lambda_max_P"] = ToBounds(lambda_max_P.v);
   }
   cert.obligations.push_back(p_ob);
