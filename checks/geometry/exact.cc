@@ -161,7 +161,8 @@ SegmentPolygonApproach CalcSegmentPolygonApproach(const Vector2<double>& r0,
   }
   double best = std::numeric_limits<double>::infinity();
   double best_s = 0.0;
-  const std::size_t edges = hull_points.size() == 1 ? 1 : (hull_points.size() == 2 ? 1 : hull_points.size());
+  // A point or a segment has one "edge" (from vertex 0 to vertex (0 + 1) % size).
+  const std::size_t edges = hull_points.size() <= 2 ? 1 : hull_points.size();
   for (std::size_t i = 0; i < edges; ++i) {
     const Point& e0 = hull_points[i];
     const Point& e1 = hull_points[(i + 1) % hull_points.size()];
