@@ -26,4 +26,8 @@ Action AddRecheckCommand(CLI::App& app);
 /// `shoal geometry <scenario|file.yaml> [--out DIR] [--min-separation R] ...` (docs/geometry.md).
 Action AddGeometryCommand(CLI::App& app);
 
+/// `shoal worst-case <scenario|file.yaml> --out DIR [--budget-s N] [--starts K] [--objective ...]`
+/// (docs/worst-case.md).
+Action AddWorstCaseCommand(CLI::App& app);
+
 }  // namespace shoal::cli

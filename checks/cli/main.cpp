@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add(&shoal::cli::AddCertifyCommand);
   add(&shoal::cli::AddRecheckCommand);
   add(&shoal::cli::AddGeometryCommand);
+  add(&shoal::cli::AddWorstCaseCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -351,6 +351,31 @@ void ReadFollower(MapReader& r, const std::string& path, VehicleConfig* v) {
   }
 }
 
+// vehicles[i].perturbation: {kind, start, interval, values: [[x, y], ...]} (PerturbationSchedule).
+PerturbationSchedule ReadPerturbation(const YAML::Node& node, const std::string& path, Locations* where) {
+  PerturbationSchedule p;
+  if (!node.IsDefined()) return p;
+  MapReader r(node, path, where);
+  p.kind = ReadEnum<PerturbationSchedule::Kind>(r, "kind", p.kind,
+                                                {{"none", PerturbationSchedule::Kind::kNone},
+                                                 {"estimate-error", PerturbationSchedule::Kind::kEstimateError},
+                                                 {"current", PerturbationSchedule::Kind::kCurrent}});
+  p.start = r.Double("start", p.start);
+  p.interval = r.Double("interval", p.interval);
+  const YAML::Node values = r.Get("values");
+  if (values.IsDefined()) {
+    RequireSequence(values, path + ".values", *where);
+    for (std::size_t j = 0; j < values.size(); ++j) {
+      const std::string at = path + ".values[" + std::to_string(j) + "]";
+      const YAML::Node v = values[j];
+      if (!v.IsSequence() || v.size() != 2) Fail(*where, at, Describe(v), "must be a list of two numbers [x, y] (m/s)");
+      p.values.emplace_back(r.AsDouble(v[0], at + "[0]"), r.AsDouble(v[1], at + "[1]"));
+    }
+  }
+  r.Finish();
+  return p;
+}
+
 VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locations* where) {
   MapReader r(node, path, where);
   VehicleConfig v;
@@ -375,6 +400,7 @@ VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locat
   if (v.role != VehicleRole::kLeader) ReadFollower(r, path, &v);
   v.model = ReadModel(r.Get("model"), path + ".model", where);
   ReadController(r.Get("controller"), path + ".controller", &v, where);
+  v.perturbation = ReadPerturbation(r.Get("perturbation"), path + ".perturbation", where);
   r.Finish();
   return v;
 }
@@ -662,6 +688,15 @@ std::string EmitScenarioYaml(const Scenario& s) {
         << "      delta: " << Num(v.outer.delta) << "   # controlled-point offset (m), < 0\n"
         << "      k_u: " << Num(v.inner.k_u) << "   # inner-loop surge gain (4.22)\n"
         << "      k_r: " << Num(v.inner.k_r) << "   # inner-loop yaw-rate gain (4.22)\n";
+    }
+    const PerturbationSchedule& pert = v.perturbation;
+    if (pert.kind != PerturbationSchedule::Kind::kNone) {
+      o << "    perturbation:   # piecewise constant, held per step (docs/worst-case.md)\n"
+        << "      kind: " << ToString(pert.kind) << "   # estimate-error (d_tilde = d - d_hat) or current (Vc + value)\n"
+        << "      start: " << Num(pert.start) << "   # s, a multiple of dt\n"
+        << "      interval: " << Num(pert.interval) << "   # s, a multiple of dt\n"
+        << "      values:   # [x, y] in {I} (m/s), one per interval\n";
+      for (const Vector2<double>& value : pert.values) o << "        - " << Pair(value) << "\n";
     }
   }
   return o.str();

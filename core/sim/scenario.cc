@@ -45,6 +45,48 @@ std::string_view ToString(PathStrategy strategy) {
   return "?";
 }
 
+std::string_view ToString(PerturbationSchedule::Kind kind) {
+  switch (kind) {
+    case PerturbationSchedule::Kind::kNone: return "none";
+    case PerturbationSchedule::Kind::kEstimateError: return "estimate-error";
+    case PerturbationSchedule::Kind::kCurrent: return "current";
+  }
+  return "?";
+}
+
+namespace {
+
+// Whole multiple of dt, to 1e-6 of a step.
+bool IsMultipleOfDt(double value, double dt) {
+  const double steps = value / dt;
+  return std::abs(steps - std::round(steps)) <= 1e-6;
+}
+
+void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& prefix) {
+  const PerturbationSchedule& p = v.perturbation;
+  if (p.kind == PerturbationSchedule::Kind::kNone) return;
+  if (v.role != VehicleRole::kLeader || v.controller != ControllerKind::kOuterInner || v.control_rate != 0.0) {
+    ThrowParameterError(prefix + ".kind", std::string(ToString(p.kind)),
+                        "a perturbation needs a leader with the continuous outer-inner controller");
+  }
+  RequireNonNegative(prefix + ".start", p.start);
+  RequirePositive(prefix + ".interval", p.interval);
+  if (!IsMultipleOfDt(p.start, dt)) {
+    ThrowParameterError(prefix + ".start", FormatValue(p.start), "must be a whole multiple of dt = " + FormatValue(dt) + " s");
+  }
+  if (!IsMultipleOfDt(p.interval, dt) || p.interval < dt * (1.0 - 1e-9)) {
+    ThrowParameterError(prefix + ".interval", FormatValue(p.interval),
+                        "must be a whole multiple of dt = " + FormatValue(dt) + " s");
+  }
+  if (p.values.empty()) ThrowParameterError(prefix + ".values", "[]", "give at least one [x, y] value");
+  for (std::size_t j = 0; j < p.values.size(); ++j) {
+    RequireFinite(prefix + ".values[" + std::to_string(j) + "][0]", p.values[j](0));
+    RequireFinite(prefix + ".values[" + std::to_string(j) + "][1]", p.values[j](1));
+  }
+}
+
+}  // namespace
+
 double EffectiveDuration(const Scenario& s) {
   return s.duration > 0.0 ? s.duration : Mission(s.mission).duration();
 }
@@ -106,6 +148,7 @@ void ValidateScenario(const Scenario& s) {
                             "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
       }
     }
+    ValidatePerturbation(v, s.dt, prefix + ".perturbation");
   }
   ValidateFormationGraph(s);
 }

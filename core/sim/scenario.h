@@ -3,6 +3,7 @@
 /// A simulation scenario as plain data, the built-in thesis scenarios, and their validation.
 /// Scenario files (YAML) map one to one onto these fields (core/io/scenario_yaml.h).
 
+#include <cmath>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,6 +70,32 @@ struct FollowerConfig {
   std::string relay;
 };
 
+/// A piecewise-constant perturbation of one vehicle, outside or inside the thesis's
+/// assumptions: what a worst-case search (checks/worst_case, docs/worst-case.md) varies and what
+/// `shoal simulate` replays. values[j] (in {I}, m/s) is held over every integration step whose
+/// start t_k = k dt lies in [start + j interval, start + (j + 1) interval); zero elsewhere.
+struct PerturbationSchedule {
+  enum class Kind {
+    kNone,
+    kEstimateError,  ///< d_tilde = d - d_hat: the vehicle uses d_hat = d - value in (4.11)
+    kCurrent,        ///< the current is Vc + value (unknown to the vehicle's d_hat)
+  };
+  Kind kind{Kind::kNone};
+  double start{0.0};     ///< s, >= 0, a whole multiple of dt
+  double interval{1.0};  ///< s, > 0, a whole multiple of dt
+  std::vector<Vector2<double>> values;
+
+  /// The value held over the step that starts at t = k dt.
+  Vector2<double> ValueAt(double t) const {
+    if (kind == Kind::kNone || values.empty() || t < start - 1e-9 * interval) return Vector2<double>::Zero();
+    const double j = std::floor((t - start) / interval + 1e-9);
+    if (j < 0.0 || j >= static_cast<double>(values.size())) return Vector2<double>::Zero();
+    return values[static_cast<std::size_t>(j)];
+  }
+};
+
+std::string_view ToString(PerturbationSchedule::Kind kind);
+
 struct VehicleConfig {
   std::string name{"medusa"};
   VehicleRole role{VehicleRole::kLeader};
@@ -86,6 +113,8 @@ struct VehicleConfig {
   /// Controller rate (Hz). 0 evaluates the laws continuously (at every integrator stage);
   /// > 0 runs them at that rate with a zero-order hold. kHeadingSurge needs a rate.
   double control_rate{0.0};
+  /// Leaders with a continuous outer-inner controller only (ValidateScenario).
+  PerturbationSchedule perturbation;
 };
 
 struct Scenario {

@@ -78,6 +78,7 @@ class VehicleRunner {
   // Computes the commands at t from the state at t (for a discrete controller, only at its
   // ticks; it holds them in between). Allocation-free.
   void CalcCommands(double t, double dt, long step_index) {
+    perturbation_ = config_.perturbation.ValueAt(t);
     if (steps_per_control_ == 0) {
       last_ = CalcContinuous(t, state_);
     } else if (step_index % steps_per_control_ == 0) {
@@ -89,8 +90,13 @@ class VehicleRunner {
   // stage, a discrete one's (and a follower's) torques are held (zero-order hold).
   void Advance(double t, double dt) {
     if (steps_per_control_ == 0 && !follower_) {
-      state_ = Rk4Step([this](double stage_t, const State& x) {
-                 return CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x).tau, current_);
+      // A scheduled perturbation is held over the step (PerturbationSchedule).
+      perturbation_ = config_.perturbation.ValueAt(t);
+      const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
+                                          ? Vector2<double>(current_ + perturbation_)
+                                          : current_;
+      state_ = Rk4Step([this, &current](double stage_t, const State& x) {
+                 return CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x).tau, current);
                }, t, state_, dt);
       return;
     }
@@ -102,12 +108,15 @@ class VehicleRunner {
 
  private:
   Vector2<double> DisturbanceEstimate(const PathSample<double>& target) const {
+    Vector2<double> d_hat = Vector2<double>::Zero();
     switch (config_.disturbance) {
-      case DisturbanceSource::kExact: return target.pd_dot_I - current_;
-      case DisturbanceSource::kTargetVelocity: return target.pd_dot_I;
+      case DisturbanceSource::kExact: d_hat = target.pd_dot_I - current_; break;
+      case DisturbanceSource::kTargetVelocity: d_hat = target.pd_dot_I; break;
       case DisturbanceSource::kZero: break;
     }
-    return Vector2<double>::Zero();
+    // A scheduled estimate error d_tilde = d - d_hat (PerturbationSchedule).
+    if (config_.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) d_hat -= perturbation_;
+    return d_hat;
   }
 
   ControlOutput CalcContinuous(double t, const State& x) const {
@@ -148,6 +157,7 @@ class VehicleRunner {
   const VehicleConfig& config_;
   const Mission& mission_;
   Vector2<double> current_;
+  Vector2<double> perturbation_{0.0, 0.0};  // the schedule's value over the current step
   OuterLoopController<double> outer_;
   InnerLoopController<double> inner_;
   HeadingSurgeController<double> heading_;

@@ -1,0 +1,135 @@
+// `shoal worst-case`: Ipopt worst-case disturbance search with a random-search comparison and
+// the sandwich against the Prop. 4.2 certificate (checks/worst_case/report.h, docs/worst-case.md).
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "checks/cli/commands.h"
+#include "checks/worst_case/report.h"
+#include "core/common/validate.h"
+#include "core/io/scenario_yaml.h"
+
+namespace shoal::cli {
+
+namespace {
+
+template <typename Enum>
+Enum ParseChoice(const std::string& option, const std::string& text, const std::map<std::string, Enum>& choices) {
+  const auto it = choices.find(text);
+  if (it != choices.end()) return it->second;
+  std::string list;
+  for (const auto& [name, value] : choices) list += (list.empty() ? "" : ", ") + name;
+  ThrowParameterError(option, text, "must be one of " + list);
+}
+
+}  // namespace
+
+Action AddWorstCaseCommand(CLI::App& app) {
+  struct Options {
+    std::string scenario;
+    std::string out;
+    std::vector<std::string> overrides;
+    std::string vehicle;
+    std::string signal{"estimate-error"};
+    std::string objective{"peak"};
+    std::string bound_kind{"norm"};
+    double bound{0.02};
+    double start{60.0};
+    double horizon{60.0};
+    int intervals{40};
+    double theta{0.5};
+    double budget_s{10.0};
+    int starts{4};
+    int max_iterations{200};
+    std::uint64_t seed{1};
+    std::vector<double> initial_box;
+    bool no_random{false};
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("worst-case", "Search the worst disturbance with Ipopt; compare with random search and the Prop. 4.2 certificate");
+  cmd->add_option("scenario", o->scenario, "Built-in id or name, or a YAML file")->required();
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>-worst-case)");
+  cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable), as for simulate");
+  cmd->add_option("--vehicle", o->vehicle, "The vehicle (a leader; default: the first)");
+  cmd->add_option("--signal", o->signal, "estimate-error (d_tilde = d - d_hat) or current (a time-varying current)");
+  cmd->add_option("--objective", o->objective, "peak (max |e'|), final (|e'| at the end) or lyapunov-margin (min margin)");
+  cmd->add_option("--bound", o->bound, "Bound on the signal per interval (m/s)");
+  cmd->add_option("--bound-kind", o->bound_kind, "norm (|value| <= bound) or box (each component)");
+  cmd->add_option("--start", o->start, "Window start (s)");
+  cmd->add_option("--horizon", o->horizon, "Window length (s)");
+  cmd->add_option("--intervals", o->intervals, "Pieces of the signal (2 parameters each)");
+  cmd->add_option("--initial-box", o->initial_box, "Six half-widths of a box of initial states [x y psi u v r] (needs --start 0)")
+      ->expected(6);
+  cmd->add_option("--theta", o->theta, "theta of (4.16)-(4.17), for the margin and the sandwich");
+  cmd->add_option("--budget-s", o->budget_s, "Wall time of the Ipopt search (s); the random search gets the same");
+  cmd->add_option("--starts", o->starts, "Seeded Ipopt starts");
+  cmd->add_option("--max-iterations", o->max_iterations, "Ipopt iterations per start");
+  cmd->add_option("--seed", o->seed, "Seed of the starts and of the random search");
+  cmd->add_flag("--no-random", o->no_random, "Skip the random-search comparison");
+  return [o] {
+    const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
+    checks::WorstCaseRequest request;
+    checks::WorstCaseConfig& c = request.config;
+    c.vehicle = o->vehicle;
+    c.signal = ParseChoice<PerturbationSchedule::Kind>(
+        "--signal", o->signal,
+        {{"estimate-error", PerturbationSchedule::Kind::kEstimateError}, {"current", PerturbationSchedule::Kind::kCurrent}});
+    c.objective = ParseChoice<checks::WorstCaseObjective>("--objective", o->objective,
+                                                          {{"peak", checks::WorstCaseObjective::kPeak},
+                                                           {"final", checks::WorstCaseObjective::kFinal},
+                                                           {"lyapunov-margin", checks::WorstCaseObjective::kLyapunovMargin}});
+    c.bound_kind = ParseChoice<checks::BoundKind>("--bound-kind", o->bound_kind,
+                                                  {{"norm", checks::BoundKind::kNorm}, {"box", checks::BoundKind::kBox}});
+    c.bound = o->bound;
+    c.start = o->start;
+    c.horizon = o->horizon;
+    c.intervals = o->intervals;
+    c.theta = o->theta;
+    for (std::size_t i = 0; i < o->initial_box.size() && i < 6; ++i) c.initial_box[i] = o->initial_box[i];
+    request.search.budget_s = o->budget_s;
+    request.search.starts = o->starts;
+    request.search.max_iterations = o->max_iterations;
+    request.search.seed = o->seed;
+    request.compare_random = !o->no_random;
+    const auto begin = std::chrono::steady_clock::now();
+    request.search.progress = [begin](const checks::SearchProgress& p) {
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      if (seconds < 1.0) return;
+      std::cerr << std::fixed << std::setprecision(1) << "  [" << seconds << " s] start " << (p.start + 1) << "/"
+                << p.starts << ", iteration " << p.iteration << std::setprecision(5) << ", objective " << p.objective
+                << "\n";
+      std::cerr.unsetf(std::ios::fixed);
+    };
+    checks::ValidateWorstCaseConfig(scenario, c);
+    std::cerr << "worst-case search on " << scenario.name << ": " << 2 * c.intervals << " signal parameters over "
+              << c.horizon << " s, budget " << o->budget_s << " s, " << o->starts << " starts\n";
+    const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
+    const std::string out = o->out.empty() ? "out/" + scenario.name + "-worst-case" : o->out;
+    const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, out);
+    std::cout << std::setprecision(6);
+    std::cout << scenario.name << ": worst " << o->objective << " = " << r.objective << " (nominal "
+              << r.nominal_objective << "), Ipopt " << r.ipopt.seconds << " s, " << r.ipopt.starts.size() << " starts\n";
+    for (const checks::StartResult& s : r.ipopt.starts) {
+      std::cout << "  start: " << s.status << ", " << s.iterations << " iterations, " << s.seconds << " s, objective "
+                << (c.objective == checks::WorstCaseObjective::kLyapunovMargin ? -s.objective : s.objective) << "\n";
+    }
+    if (request.compare_random) {
+      std::cout << "  random search: " << r.random.evaluations << " signals in " << r.random.seconds << " s, worst "
+                << r.random_objective << "\n";
+    }
+    std::cout << "  replay through simulate: objective " << r.replay_objective << "\n";
+    if (r.sandwich.available) {
+      std::cout << "  sandwich: worst found " << r.sandwich.worst << " m / certified " << r.sandwich.certified
+                << " m = ratio " << r.sandwich.ratio << (r.sandwich.counterexample ? "  COUNTEREXAMPLE" : "") << "\n";
+    } else if (request.sandwich) {
+      std::cout << "  sandwich: not available: " << r.sandwich.reason << "\n";
+    }
+    std::cout << "wrote " << files.size() << " files to " << out << "/\n";
+    return r.sandwich.counterexample ? 1 : 0;
+  };
+}
+
+}  // namespace shoal::cli

@@ -1,0 +1,407 @@
+#include "checks/monitors/monitors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+
+#include "core/common/validate.h"
+#include "core/control/closed_loop.h"
+#include "core/estimation/observer.h"
+#include "core/io/svg_plot.h"
+
+namespace shoal::checks {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Collects runs of consecutive violating samples of one check into events.
+class EventRecorder {
+ public:
+  EventRecorder(std::string check, std::size_t max_events, std::vector<MonitorEvent>* out)
+      : check_(std::move(check)), max_events_(max_events), out_(out) {}
+
+  // `excess` > 0 ranks how bad the sample is.
+  void Violation(double t, double value, double limit, double excess, const Vector6<double>& state) {
+    ++count_;
+    if (!open_) {
+      open_ = true;
+      current_ = MonitorEvent{check_, t, t, t, value, limit, state};
+      worst_excess_ = excess;
+    }
+    current_.t_end = t;
+    if (excess > worst_excess_) {
+      worst_excess_ = excess;
+      current_.t_worst = t;
+      current_.value = value;
+      current_.limit = limit;
+      current_.state = state;
+    }
+  }
+  void Ok() { Close(); }
+  long Finish() {
+    Close();
+    return count_;
+  }
+
+ private:
+  void Close() {
+    if (open_ && emitted_ < max_events_) {
+      out_->push_back(current_);
+      ++emitted_;
+    }
+    open_ = false;
+  }
+  std::string check_;
+  std::size_t max_events_;
+  std::vector<MonitorEvent>* out_;
+  MonitorEvent current_;
+  double worst_excess_{0.0};
+  bool open_{false};
+  std::size_t emitted_{0};
+  long count_{0};
+};
+
+double LambdaMin(const Matrix2<double>& K) {
+  return Eigen::SelfAdjointEigenSolver<Matrix2<double>>(K).eigenvalues().minCoeff();
+}
+
+// The observer's ultimate bound of (5.27) ([beyond]: times sqrt(lambda_max(P)/lambda_min(P))).
+double ObserverUltimateBound(const ObserverConfig& o, double theta, double b_norm) {
+  const ObserverDesign design =
+      PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
+  return CalcObserverBound(design.L, Eigen::Matrix4d::Identity(), theta, b_norm).ultimate_radius;
+}
+
+VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& r, std::size_t index,
+                              const MonitorOptions& options) {
+  const VehicleConfig& v = scenario.vehicles[index];
+  VehicleMonitor m;
+  m.vehicle = v.name;
+  const bool leader = v.role == VehicleRole::kLeader;
+  if (v.controller == ControllerKind::kHeadingSurge || (leader && v.control_rate > 0.0)) {
+    m.reason = "the monitors need the continuous outer loop (4.11) or (4.8) with the inner loop (4.22)";
+    return m;
+  }
+  m.applicable = true;
+  const std::string p = v.name + "/";
+  auto col = [&](const char* name) -> const std::vector<double>& { return r.Column(p + name); };
+  const std::vector<double>& x = col("x");
+  const std::vector<double>& y = col("y");
+  const std::vector<double>& psi = col("psi");
+  const std::vector<double>& u = col("u");
+  const std::vector<double>& sway = col("v");
+  const std::vector<double>& yaw = col("r");
+  const std::vector<double>& u_d = col("u_d");
+  const std::vector<double>& r_d = col("r_d");
+  const std::vector<double>& e_x = col("e_x");
+  const std::vector<double>& e_y = col("e_y");
+  const std::vector<double>& pd_x = col("pd_x");
+  const std::vector<double>& pd_y = col("pd_y");
+  const Mission mission(scenario.mission);
+  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
+  const double delta = v.outer.delta;
+  const double n = v.outer.n;
+  const Matrix2<double>& K = v.outer.K;
+  const double theta = options.theta;
+  m.lambda_min_K = LambdaMin(K);
+  const double limit = theta * m.lambda_min_K;
+  const std::size_t samples = r.time.size();
+  const bool full_information = v.controller == ControllerKind::kFullInformation;
+
+  auto state = [&](std::size_t k) {
+    Vector6<double> s;
+    s << x[k], y[k], psi[k], u[k], sway[k], yaw[k];
+    return s;
+  };
+  auto target_position = [&](std::size_t k) { return Vector2<double>(pd_x[k], pd_y[k]); };
+  // The true d = pd_dot - Vc and the vehicle's d_hat at sample k.
+  auto disturbances = [&](std::size_t k, Vector2<double>* d, Vector2<double>* d_hat) {
+    const double t = r.time[k];
+    if (leader) {
+      const PathSample<double> target = mission.Evaluate(t);
+      *d = target.pd_dot_I - current;
+      switch (v.disturbance) {
+        case DisturbanceSource::kExact: *d_hat = *d; break;
+        case DisturbanceSource::kTargetVelocity: *d_hat = target.pd_dot_I; break;
+        case DisturbanceSource::kZero: *d_hat = Vector2<double>::Zero(); break;
+      }
+      if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) *d_hat -= v.perturbation.ValueAt(t);
+      if (full_information) *d_hat = *d;
+    } else if (v.role == VehicleRole::kRelativePosition) {
+      const Vector2<double> pd_dot(col("pd_dot_x")[k], col("pd_dot_y")[k]);
+      *d = pd_dot - current;
+      *d_hat = pd_dot - Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k]);
+    } else {
+      const std::size_t a = k == 0 ? 0 : k - 1;
+      const std::size_t b = std::min(samples - 1, k + 1);
+      const Vector2<double> pd_dot =
+          b > a ? Vector2<double>((target_position(b) - target_position(a)) / (r.time[b] - r.time[a]))
+                : Vector2<double>::Zero();
+      *d = pd_dot - current;
+      *d_hat = Vector2<double>(col("d_hat_x")[k], col("d_hat_y")[k]);
+    }
+  };
+
+  std::vector<double> psi_req(samples, 0.0);  // (1 - theta) e'^T K tanh(e'/n)
+  std::vector<Vector2<double>> e_prime(samples);
+  std::vector<double> u_tilde_norm(samples), d_tilde_norm(samples);
+  long restriction_held = 0;
+  EventRecorder restriction_events("input_restriction_4_16", options.max_events, &m.events);
+  for (std::size_t k = 0; k < samples; ++k) {
+    Vector2<double> d, d_hat;
+    disturbances(k, &d, &d_hat);
+    e_prime[k] = Vector2<double>(e_x[k] - delta, e_y[k]);  // (4.6)
+    const Matrix2<double> R = Rotation(psi[k]);
+    const Vector3<double> nu(u[k], sway[k], yaw[k]);
+    const Vector2<double> e_dot = CalcShiftedErrorRate(e_prime[k], nu, delta, Vector2<double>(R.transpose() * d));
+    const Vector2<double> u_tilde(u[k] - u_d[k], yaw[k] - r_d[k]);
+    const Vector2<double> d_tilde = d - d_hat;
+    // (4.12); with (4.8) the sway is fed forward, so [0, v] is not an input.
+    const Vector2<double> w = Vector2<double>(u_tilde(0), -delta * u_tilde(1)) +
+                              Vector2<double>(0.0, full_information ? 0.0 : sway[k]) - R.transpose() * d_tilde;
+    const double w_norm = w.norm();
+    const bool restriction = w_norm < limit;  // (4.16)
+    const double rho = restriction ? n * std::atanh(w_norm / limit) : kInf;  // (4.17)
+    m.t.push_back(r.time[k]);
+    m.V.push_back(0.5 * e_prime[k].squaredNorm());
+    m.V_dot_analytic.push_back(e_prime[k].dot(e_dot));
+    m.w_norm.push_back(w_norm);
+    m.radius.push_back(rho);
+    m.decrease_required.push_back(restriction && e_prime[k].norm() >= rho);
+    psi_req[k] = (1.0 - theta) * e_prime[k].dot(Vector2<double>(K * VectorTanh(Vector2<double>(e_prime[k] / n))));
+    u_tilde_norm[k] = u_tilde.norm();
+    d_tilde_norm[k] = d_tilde.norm();
+    if (restriction) {
+      ++restriction_held;
+      restriction_events.Ok();
+    } else {
+      restriction_events.Violation(r.time[k], w_norm, limit, w_norm - limit, state(k));
+    }
+  }
+  m.input_restriction_violations = restriction_events.Finish();
+  m.input_restriction_fraction = samples == 0 ? 0.0 : static_cast<double>(restriction_held) / static_cast<double>(samples);
+
+  // V_dot from the trajectory: central differences (one-sided at the ends).
+  for (std::size_t k = 0; k < samples; ++k) {
+    const std::size_t a = k == 0 ? 0 : k - 1;
+    const std::size_t b = std::min(samples - 1, k + 1);
+    m.V_dot_trajectory.push_back(b > a ? (m.V[b] - m.V[a]) / (r.time[b] - r.time[a]) : 0.0);
+  }
+
+  // Over each sample interval: the decrease Prop. 4.2 requires, and the consistency of the
+  // trajectory with the model (the trapezoid of the analytic V_dot). Intervals across a known
+  // discontinuity of the inputs (a segment change, the mission's end, a step of a scheduled
+  // estimate error) are not checked for consistency.
+  EventRecorder decrease_events("decrease", options.max_events, &m.events);
+  EventRecorder model_events("model", options.max_events, &m.events);
+  const double end = mission.duration();
+  for (std::size_t k = 0; k + 1 < samples; ++k) {
+    const double h = r.time[k + 1] - r.time[k];
+    const double dV = m.V[k + 1] - m.V[k];
+    if (m.decrease_required[k] && m.decrease_required[k + 1]) {
+      ++m.decrease_checked;
+      const double required = h * 0.5 * (psi_req[k] + psi_req[k + 1]);
+      const double allowed = -(1.0 - options.decrease_tolerance) * required;
+      if (dV > allowed) {
+        decrease_events.Violation(r.time[k + 1], dV / h, allowed / h, dV - allowed, state(k + 1));
+      } else {
+        decrease_events.Ok();
+      }
+    } else {
+      decrease_events.Ok();
+    }
+    const double t0 = r.time[k];
+    const double t1 = r.time[k + 1];
+    bool jump = (t0 < end) != (t1 < end) || mission.FindSegment(t0 * mission.speed()) != mission.FindSegment(t1 * mission.speed());
+    if (leader && v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) {
+      // ValueAt(t0) is held over [t0, t0 + dt): a change anywhere after t0 within the interval.
+      for (double t = t0 + scenario.dt; t < t1 - 0.5 * scenario.dt && !jump; t += scenario.dt) {
+        jump = v.perturbation.ValueAt(t) != v.perturbation.ValueAt(t0);
+      }
+      jump = jump || v.perturbation.ValueAt(t1) != v.perturbation.ValueAt(t1 - scenario.dt);
+    }
+    if (!leader && k == 0) jump = true;  // the observers start at the first sample
+    const double analytic = 0.5 * (m.V_dot_analytic[k] + m.V_dot_analytic[k + 1]);
+    const double mismatch = std::abs(dV / h - analytic);
+    const double tolerance = options.model_abs_tolerance + options.model_rel_tolerance * std::abs(analytic);
+    if (!jump) m.max_model_mismatch = std::max(m.max_model_mismatch, mismatch);
+    if (!jump && mismatch > tolerance) {
+      model_events.Violation(t1, dV / h, analytic, mismatch - tolerance, state(k + 1));
+    } else {
+      model_events.Ok();
+    }
+  }
+  m.decrease_violations = decrease_events.Finish();
+  m.model_violations = model_events.Finish();
+
+  if (options.has_certificate) {
+    const CertifiedBounds& c = options.certificate;
+    m.certificate_checked = true;
+    EventRecorder hyp_u("certificate_u_tilde", options.max_events, &m.events);
+    EventRecorder hyp_v("certificate_v", options.max_events, &m.events);
+    EventRecorder hyp_d("certificate_d_tilde", options.max_events, &m.events);
+    EventRecorder concl("certificate_e_prime", options.max_events, &m.events);
+    double e0 = -1.0;
+    for (std::size_t k = 0; k < samples; ++k) {
+      if (r.time[k] < c.from_time) continue;
+      if (e0 < 0.0) e0 = e_prime[k].norm();
+      const Vector6<double> s = state(k);
+      auto check = [&](EventRecorder& rec, double value, double bound) {
+        if (value > bound) {
+          rec.Violation(r.time[k], value, bound, value - bound, s);
+        } else {
+          rec.Ok();
+        }
+      };
+      check(hyp_u, u_tilde_norm[k], c.u_tilde);
+      check(hyp_v, std::abs(sway[k]), c.v);
+      check(hyp_d, d_tilde_norm[k], c.d_tilde);
+      check(concl, e_prime[k].norm(), std::max(e0, c.e_prime_bound));
+    }
+    m.certificate_violations = hyp_u.Finish() + hyp_v.Finish() + hyp_d.Finish() + concl.Finish();
+  }
+
+  if (v.role == VehicleRole::kRelativePosition) {
+    m.has_observer = true;
+    double v_max = 0.0;
+    for (double value : sway) v_max = std::max(v_max, std::abs(value));
+    m.observer_ultimate_bound = ObserverUltimateBound(v.follower.observer, theta, v_max);
+    EventRecorder obs("observer_5_27", options.max_events, &m.events);
+    for (std::size_t k = 0; k < samples; ++k) {
+      if (r.time[k] < options.observer_settle_time) continue;
+      const double error = (current - Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k])).norm();
+      m.observer_max_error = std::max(m.observer_max_error, error);
+      if (error > m.observer_ultimate_bound) {
+        obs.Violation(r.time[k], error, m.observer_ultimate_bound, error - m.observer_ultimate_bound, state(k));
+      } else {
+        obs.Ok();
+      }
+    }
+    m.observer_violations = obs.Finish();
+  }
+  std::stable_sort(m.events.begin(), m.events.end(),
+                   [](const MonitorEvent& a, const MonitorEvent& b) { return a.t_start < b.t_start; });
+  return m;
+}
+
+nlohmann::json Number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
+
+}  // namespace
+
+void ValidateMonitorOptions(const MonitorOptions& o) {
+  if (!(o.theta > 0.0 && o.theta < 1.0)) ThrowParameterError("monitors.theta", FormatValue(o.theta), "must be in (0, 1)");
+  RequireNonNegative("monitors.decrease_tolerance", o.decrease_tolerance);
+  if (o.decrease_tolerance >= 1.0) {
+    ThrowParameterError("monitors.decrease_tolerance", FormatValue(o.decrease_tolerance), "must be < 1");
+  }
+  RequireNonNegative("monitors.model_abs_tolerance", o.model_abs_tolerance);
+  RequireNonNegative("monitors.model_rel_tolerance", o.model_rel_tolerance);
+  RequireNonNegative("monitors.observer_settle_time", o.observer_settle_time);
+  if (o.has_certificate) {
+    RequireNonNegative("monitors.certificate.u_tilde", o.certificate.u_tilde);
+    RequireNonNegative("monitors.certificate.v", o.certificate.v);
+    RequireNonNegative("monitors.certificate.d_tilde", o.certificate.d_tilde);
+    RequireNonNegative("monitors.certificate.e_prime_bound", o.certificate.e_prime_bound);
+  }
+}
+
+bool MonitorReport::violated() const {
+  return std::any_of(vehicles.begin(), vehicles.end(), [](const VehicleMonitor& v) { return v.violated(); });
+}
+
+MonitorReport RunMonitors(const Scenario& scenario, const SimulationResult& result, const MonitorOptions& options) {
+  ValidateMonitorOptions(options);
+  MonitorReport report;
+  report.options = options;
+  for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
+    report.vehicles.push_back(MonitorVehicle(scenario, result, i, options));
+  }
+  return report;
+}
+
+std::string FormatMonitorsJson(const MonitorReport& report) {
+  nlohmann::json j;
+  j["theta"] = report.options.theta;
+  j["violated"] = report.violated();
+  j["assumptions"] = {"constant current Vc = scenario.current (a scheduled current change is outside it)",
+                      "V_dot from the trajectory is checked at the logged samples (output_rate)"};
+  j["vehicles"] = nlohmann::json::array();
+  for (const VehicleMonitor& m : report.vehicles) {
+    nlohmann::json v;
+    v["name"] = m.vehicle;
+    v["applicable"] = m.applicable;
+    if (!m.applicable) {
+      v["reason"] = m.reason;
+      j["vehicles"].push_back(v);
+      continue;
+    }
+    v["violated"] = m.violated();
+    v["lambda_min_K"] = m.lambda_min_K;
+    v["input_restriction_4_16_fraction"] = m.input_restriction_fraction;
+    v["input_restriction_4_16_failures"] = m.input_restriction_violations;
+    v["decrease_checked_intervals"] = m.decrease_checked;
+    v["decrease_violations"] = m.decrease_violations;
+    v["model_violations"] = m.model_violations;
+    v["max_model_mismatch"] = m.max_model_mismatch;
+    v["max_w"] = m.w_norm.empty() ? 0.0 : *std::max_element(m.w_norm.begin(), m.w_norm.end());
+    if (m.certificate_checked) v["certificate_violations"] = m.certificate_violations;
+    if (m.has_observer) {
+      v["observer_ultimate_bound_5_27"] = m.observer_ultimate_bound;
+      v["observer_max_error"] = m.observer_max_error;
+      v["observer_violations"] = m.observer_violations;
+    }
+    v["events"] = nlohmann::json::array();
+    for (const MonitorEvent& e : m.events) {
+      v["events"].push_back({{"check", e.check},
+                             {"t_start", e.t_start},
+                             {"t_end", e.t_end},
+                             {"t_worst", e.t_worst},
+                             {"value", Number(e.value)},
+                             {"limit", Number(e.limit)},
+                             {"state", {e.state(0), e.state(1), e.state(2), e.state(3), e.state(4), e.state(5)}}});
+    }
+    j["vehicles"].push_back(v);
+  }
+  return j.dump(2);
+}
+
+std::string WriteMonitorFigure(const MonitorReport& report, const std::string& dir) {
+  std::vector<io::Panel> panels;
+  for (const VehicleMonitor& m : report.vehicles) {
+    if (!m.applicable) continue;
+    io::Panel pv;
+    pv.title = m.vehicle + ": V = |e'|^2 / 2 (4.6); dots: decrease required by Prop. 4.2";
+    pv.x_label = "t [s]";
+    pv.y_label = "V [m^2]";
+    io::Series V{"V", m.t, m.V, "", false, false};
+    io::Series req{"decrease required", {}, {}, "#d55e00", false, true};
+    for (std::size_t k = 0; k < m.t.size(); k += std::max<std::size_t>(1, m.t.size() / 400)) {
+      if (m.decrease_required[k]) {
+        req.x.push_back(m.t[k]);
+        req.y.push_back(m.V[k]);
+      }
+    }
+    pv.series = {V, req};
+    io::Panel pw;
+    pw.title = m.vehicle + ": |w| (4.12) against theta lambda_min(K) (4.16)";
+    pw.x_label = "t [s]";
+    pw.y_label = "|w| [m/s]";
+    const double limit = report.options.theta * m.lambda_min_K;
+    pw.series = {io::Series{"|w|", m.t, m.w_norm, "", false, false},
+                 io::Series{"theta lambda_min(K)", {m.t.front(), m.t.back()}, {limit, limit}, "#000000", true, false}};
+    panels.push_back(pv);
+    panels.push_back(pw);
+  }
+  const std::string path = dir + "/monitors-V.svg";
+  if (panels.empty()) return "";
+  io::FigureOptions options;
+  options.columns = 2;
+  io::WriteSvgFigure(path, panels, options);
+  return path;
+}
+
+}  // namespace shoal::checks

@@ -1,0 +1,186 @@
+#include "checks/worst_case/report.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "core/io/atomic_file.h"
+#include "core/io/scenario_yaml.h"
+#include "core/io/svg_plot.h"
+#include "core/sim/simulation.h"
+
+namespace shoal::checks {
+
+namespace {
+
+nlohmann::json Number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
+
+// The reported objective from a search value: the margin is searched as the peak of its negative.
+double Reported(const WorstCaseConfig& c, double search_value) {
+  return c.objective == WorstCaseObjective::kLyapunovMargin ? -search_value : search_value;
+}
+
+nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
+  nlohmann::json j;
+  j["method"] = s.method;
+  j["objective"] = Number(Reported(c, s.objective));
+  j["seconds"] = s.seconds;
+  j["evaluations"] = s.evaluations;
+  j["gradients"] = s.gradients;
+  j["peak_time"] = c.start + s.peak_time;
+  if (!s.starts.empty()) {
+    j["starts"] = nlohmann::json::array();
+    for (const StartResult& r : s.starts) {
+      j["starts"].push_back({{"status", r.status},
+                             {"iterations", r.iterations},
+                             {"seconds", r.seconds},
+                             {"objective", Number(Reported(c, r.objective))}});
+    }
+  }
+  return j;
+}
+
+}  // namespace
+
+WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& request) {
+  const VehicleWindowProblem problem(scenario, request.config);
+  WorstCaseReport report;
+  report.scenario = scenario.name;
+  report.request = request;
+  report.num_parameters = problem.num_parameters();
+  report.vehicle_index = problem.vehicle_index();
+  SearchOptions search = request.search;
+  search.form = problem.form();
+  report.ipopt = SearchWithIpopt(problem, search);
+  report.nominal_objective =
+      problem.ReportedObjective(EvaluateObjective(problem, search.form, Eigen::VectorXd::Zero(problem.num_parameters())));
+  if (request.compare_random) {
+    report.random = RandomSearch(problem, search.form, report.ipopt.seconds, search.seed + 1, request.random_samples);
+    report.random_objective = problem.ReportedObjective(report.random.objective);
+  }
+  report.objective = problem.ReportedObjective(report.ipopt.objective);
+  report.worst = problem.Trajectory(report.ipopt.worst);
+  report.replay = problem.ReplayScenario(report.ipopt.worst);
+  report.replay_objective = problem.ObjectiveFromSimulation(Simulate(report.replay));
+  if (request.sandwich) report.sandwich = CalcSandwich(problem, report.worst, report.objective);
+  return report;
+}
+
+std::string FormatWorstCaseJson(const WorstCaseReport& r) {
+  const WorstCaseConfig& c = r.request.config;
+  const VehicleConfig& vehicle = r.replay.vehicles[static_cast<std::size_t>(r.vehicle_index)];
+  nlohmann::json j;
+  j["scenario"] = r.scenario;
+  j["kind"] = "lower bound: the worst case found by a search (a proof gives the upper bound)";
+  j["vehicle"] = vehicle.name;
+  j["signal"] = {{"kind", std::string(ToString(c.signal))},
+                 {"start", c.start},
+                 {"horizon", c.horizon},
+                 {"intervals", c.intervals},
+                 {"interval", c.horizon / c.intervals},
+                 {"bound", c.bound},
+                 {"bound_kind", std::string(ToString(c.bound_kind))},
+                 {"initial_box", c.initial_box}};
+  j["objective"] = {{"name", std::string(ToString(c.objective))},
+                    {"value", Number(r.objective)},
+                    {"nominal", Number(r.nominal_objective)},
+                    {"unit", c.objective == WorstCaseObjective::kLyapunovMargin ? "m^2/s" : "m"}};
+  j["parameters"] = r.num_parameters;
+  j["ipopt"] = SearchJson(r.ipopt, c);
+  if (r.request.compare_random) {
+    j["random"] = SearchJson(r.random, c);
+    const bool worse = c.objective == WorstCaseObjective::kLyapunovMargin ? r.objective <= r.random_objective
+                                                                         : r.objective >= r.random_objective;
+    j["ipopt_at_least_as_bad_as_random"] = worse;
+  }
+  nlohmann::json values = nlohmann::json::array();
+  for (const Vector2<double>& v : vehicle.perturbation.values) {
+    values.push_back({v(0), v(1)});
+  }
+  j["worst_signal"] = values;
+  const Vector6<double> x0 = r.worst.x.front();
+  j["worst_initial_state"] = {x0(0), x0(1), x0(2), x0(3), x0(4), x0(5)};
+  j["replay"] = {{"scenario_file", "worst-scenario.yaml"},
+                 {"command", "shoal simulate worst-scenario.yaml"},
+                 {"objective", Number(r.replay_objective)},
+                 {"difference", Number(std::abs(r.replay_objective - r.objective))}};
+  if (r.request.sandwich) {
+    const SandwichResult& s = r.sandwich;
+    j["sandwich"] = {{"available", s.available},
+                     {"reason", s.reason},
+                     {"worst_found", Number(s.worst)},
+                     {"certified_bound", Number(s.certified)},
+                     {"ratio", Number(s.available ? s.ratio : NAN)},
+                     {"counterexample", s.counterexample},
+                     {"certificate",
+                      {{"proposition", "4.2"},
+                       {"verdict", s.certificate_verdict},
+                       {"theta", s.theta},
+                       {"u_tilde", s.u_tilde_bound},
+                       {"v", s.v_bound},
+                       {"d_tilde", s.d_tilde_bound},
+                       {"ultimate_bound_e_prime", s.ultimate_bound},
+                       {"e_prime_at_start", s.e_prime_start},
+                       {"seconds", s.certificate_seconds}}}};
+  }
+  nlohmann::json traj;
+  for (std::size_t k = 0; k < r.worst.t.size(); k += 10) {
+    traj["t"].push_back(r.worst.t[k]);
+    traj["e_prime"].push_back(r.worst.e_prime_norm[k]);
+    traj["lyapunov_margin"].push_back(r.worst.lyapunov_margin[k]);
+    traj["w"].push_back(r.worst.w[k].norm());
+  }
+  j["trajectory_every_10_steps"] = traj;
+  return j.dump(2);
+}
+
+std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> files;
+  auto write = [&](const std::string& name, const std::string& text) {
+    io::WriteFileAtomically(dir + "/" + name, text);
+    files.push_back(dir + "/" + name);
+  };
+  write("worst.json", FormatWorstCaseJson(r) + "\n");
+  write("worst-scenario.yaml", io::EmitScenarioYaml(r.replay));
+  const WindowTrajectory& w = r.worst;
+  io::Series dx{"x (North)", w.t, {}, "", false, false};
+  io::Series dy{"y (East)", w.t, {}, "", false, false};
+  io::Series dn{"|value|", w.t, {}, "#000000", true, false};
+  for (const Vector2<double>& value : w.disturbance) {
+    dx.y.push_back(value(0));
+    dy.y.push_back(value(1));
+    dn.y.push_back(value.norm());
+  }
+  io::Panel pd;
+  pd.title = std::string("worst ") + std::string(ToString(r.request.config.signal)) + " signal";
+  pd.x_label = "t [s]";
+  pd.y_label = "[m/s]";
+  pd.series = {dx, dy, dn};
+  io::WriteSvgFigure(dir + "/worst-disturbance.svg", {pd});
+  files.push_back(dir + "/worst-disturbance.svg");
+  io::Panel pe;
+  pe.title = "|e'| (4.6) under the worst signal";
+  pe.x_label = "t [s]";
+  pe.y_label = "|e'| [m]";
+  pe.series = {io::Series{"|e'|", w.t, w.e_prime_norm, "", false, false}};
+  if (r.sandwich.available) {
+    pe.series.push_back(io::Series{"certified bound (Prop. 4.2)", {w.t.front(), w.t.back()},
+                                   {r.sandwich.certified, r.sandwich.certified}, "#d55e00", true, false});
+  }
+  io::Panel pw;
+  pw.title = "|w| (4.12) and the Lyapunov margin";
+  pw.x_label = "t [s]";
+  pw.y_label = "";
+  io::Series wn{"|w| [m/s]", w.t, {}, "", false, false};
+  for (const Vector2<double>& value : w.w) wn.y.push_back(value.norm());
+  pw.series = {wn, io::Series{"margin [m^2/s]", w.t, w.lyapunov_margin, "", false, false}};
+  io::FigureOptions options;
+  options.columns = 1;
+  io::WriteSvgFigure(dir + "/worst-response.svg", {pe, pw}, options);
+  files.push_back(dir + "/worst-response.svg");
+  return files;
+}
+
+}  // namespace shoal::checks

@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// One worst-case run end to end (`shoal worst-case`): the Ipopt search, the random search on
+/// the same budget, the worst trajectory, its replay through Simulate, the sandwich against the
+/// Prop. 4.2 certificate; and the files: worst.json, worst-scenario.yaml (the replay) and
+/// figures. How to read the report: docs/worst-case.md.
+
+#include <string>
+#include <vector>
+
+#include "checks/worst_case/sandwich.h"
+#include "checks/worst_case/search.h"
+#include "checks/worst_case/vehicle_problem.h"
+
+namespace shoal::checks {
+
+struct WorstCaseRequest {
+  WorstCaseConfig config;
+  SearchOptions search;
+  bool compare_random{true};
+  /// > 0: the random search draws exactly this many signals (repeatable) within the budget
+  /// Ipopt used; 0: it runs for the wall time Ipopt used.
+  long random_samples{0};
+  bool sandwich{true};
+};
+
+struct WorstCaseReport {
+  std::string scenario;
+  WorstCaseRequest request;
+  int num_parameters{0};
+  int vehicle_index{0};
+  SearchResult ipopt;
+  SearchResult random;
+  double objective{0.0};          ///< the reported objective of the worst signal (m, or m^2/s)
+  double random_objective{0.0};
+  double nominal_objective{0.0};  ///< with the zero signal
+  WindowTrajectory worst;
+  Scenario replay;                ///< replays the worst signal through Simulate
+  double replay_objective{0.0};   ///< the objective read back from Simulate(replay); NaN for the margin
+  SandwichResult sandwich;
+};
+
+/// @throws ParameterError for an invalid scenario, configuration or search options.
+WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& request);
+
+std::string FormatWorstCaseJson(const WorstCaseReport& report);
+
+/// Writes worst.json, worst-scenario.yaml, worst-disturbance.svg and worst-response.svg into
+/// `dir` (created if missing). Returns the paths.
+std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& report, const std::string& dir);
+
+}  // namespace shoal::checks

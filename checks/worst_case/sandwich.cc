@@ -1,0 +1,76 @@
+#include "checks/worst_case/sandwich.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "proofs/prop42.h"
+
+namespace shoal::checks {
+
+SandwichResult CompareWithBound(double worst, double certified) {
+  SandwichResult s;
+  s.available = true;
+  s.worst = worst;
+  s.certified = certified;
+  s.ratio = worst / certified;
+  s.counterexample = s.ratio > 1.0;
+  return s;
+}
+
+SandwichResult CalcSandwich(const VehicleWindowProblem& problem, const WindowTrajectory& worst, double worst_value) {
+  const WorstCaseConfig& config = problem.config();
+  if (config.objective == WorstCaseObjective::kLyapunovMargin) {
+    SandwichResult s;
+    s.reason = "the Prop. 4.2 certificate bounds |e'|, not the Lyapunov margin";
+    return s;
+  }
+  const VehicleConfig& vehicle = problem.vehicle();
+  // (4.12) uses u_tilde only through Gamma u_tilde, and the certificate bounds it by
+  // |Gamma| u_tilde with |Gamma| = max(1, |delta|): its input is max |Gamma u_tilde| / |Gamma|.
+  // (|u_tilde| itself is dominated by r - r_d, which 1/|delta| amplifies.)
+  const double delta = vehicle.outer.delta;
+  const double gamma_norm = std::max(1.0, std::abs(delta));
+  double gamma_u = 0.0;
+  double v = 0.0;
+  for (std::size_t k = 0; k < worst.t.size(); ++k) {
+    const Vector2<double> gu(worst.u_tilde[k](0), -delta * worst.u_tilde[k](1));
+    gamma_u = std::max(gamma_u, gu.norm());
+    v = std::max(v, std::abs(worst.x[k](4)));
+  }
+  const double u_tilde = gamma_u / gamma_norm;
+  proofs::Prop42Inputs in;
+  in.k11 = {vehicle.outer.K(0, 0), vehicle.outer.K(0, 0)};
+  in.k12 = {vehicle.outer.K(0, 1), vehicle.outer.K(0, 1)};
+  in.k22 = {vehicle.outer.K(1, 1), vehicle.outer.K(1, 1)};
+  in.n = {vehicle.outer.n, vehicle.outer.n};
+  in.delta = {vehicle.outer.delta, vehicle.outer.delta};
+  in.theta = {config.theta, config.theta};
+  in.u_tilde = u_tilde * kInputMargin;
+  in.v = v * kInputMargin;
+  in.d_tilde = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
+  const proofs::Certificate cert = proofs::CertifyProp42(in);
+  const double e0 = worst.e_prime_norm.front();
+  SandwichResult s;
+  const auto bound = cert.conclusions.find("ultimate_bound_e_prime");
+  if (cert.verdict() == proofs::Verdict::kPassed && bound != cert.conclusions.end()) {
+    s = CompareWithBound(worst_value, std::max(e0, bound->second.hi));
+    s.ultimate_bound = bound->second.hi;
+    s.reason = "Prop. 4.2 certificate for the bounds measured along the worst trajectory";
+  } else {
+    s.reason = "the Prop. 4.2 certificate did not pass for these bounds:";
+    for (const proofs::Obligation& o : cert.obligations) {
+      if (o.verdict != proofs::Verdict::kPassed) s.reason += " " + o.name + " (" + proofs::ToString(o.verdict) + ")";
+    }
+    s.worst = worst_value;
+  }
+  s.theta = config.theta;
+  s.u_tilde_bound = in.u_tilde;
+  s.v_bound = in.v;
+  s.d_tilde_bound = in.d_tilde;
+  s.e_prime_start = e0;
+  s.certificate_verdict = proofs::ToString(cert.verdict());
+  s.certificate_seconds = cert.seconds;
+  return s;
+}
+
+}  // namespace shoal::checks

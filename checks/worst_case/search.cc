@@ -1,0 +1,440 @@
+#include "checks/worst_case/search.h"
+
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "core/common/validate.h"
+
+namespace shoal::checks {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+int ArgMax(const std::vector<double>& g) {
+  return static_cast<int>(std::max_element(g.begin(), g.end()) - g.begin());
+}
+
+std::string StatusName(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    default: return "Ipopt_Error_" + std::to_string(static_cast<int>(status));
+  }
+}
+
+// A seeded point of the space: uniform inside it, or on its boundary.
+Eigen::VectorXd RandomPoint(const ParameterSpace& space, std::mt19937_64* rng, bool boundary) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int n = static_cast<int>(space.lower.size());
+  Eigen::VectorXd p(n);
+  std::vector<bool> paired(static_cast<std::size_t>(n), false);
+  for (int a : space.norm_pairs) {
+    const double angle = 2.0 * std::acos(-1.0) * unit(*rng);
+    const double radius = space.norm_bound * (boundary ? 1.0 : std::sqrt(unit(*rng)));
+    p(a) = radius * std::cos(angle);
+    p(a + 1) = radius * std::sin(angle);
+    paired[static_cast<std::size_t>(a)] = paired[static_cast<std::size_t>(a) + 1] = true;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (paired[static_cast<std::size_t>(i)]) continue;
+    const double s = boundary ? (unit(*rng) < 0.5 ? 0.0 : 1.0) : unit(*rng);
+    p(i) = space.lower(i) + s * (space.upper(i) - space.lower(i));
+  }
+  return ProjectToSpace(space, p);
+}
+
+// The NLP Ipopt sees. Variables z = [p; tau; s] (kPeak) or z = p (kFinal).
+//   kPeak:  min -s   s.t.  G(p, tau) - s >= 0,  |p_pair|^2 <= b^2
+//   kFinal: min -g_S s.t.  |p_pair|^2 <= b^2
+class WorstCaseNlp : public Ipopt::TNLP {
+ public:
+  WorstCaseNlp(const SampledProblem& problem, ObjectiveForm form, Eigen::VectorXd start,
+               std::function<void(int, double)> on_iteration)
+      : problem_(problem), form_(form), start_(std::move(start)), on_iteration_(std::move(on_iteration)) {
+    np_ = problem.num_parameters();
+    std::vector<double> g;
+    problem_.Samples(start_, &g);
+    num_samples_ = static_cast<int>(g.size());
+    start_tau_ = ArgMax(g) * problem_.sample_period();
+    start_s_ = g[static_cast<std::size_t>(ArgMax(g))];
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = num_variables();
+    m = num_constraints();
+    const int pairs = static_cast<int>(problem_.space().norm_pairs.size());
+    nnz_jac_g = 2 * pairs + (peak() ? np_ + 2 : 0);
+    nnz_h_lag = 0;
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
+                       Ipopt::Number* g_l, Ipopt::Number* g_u) override {
+    (void)n;
+    const ParameterSpace& space = problem_.space();
+    for (int i = 0; i < np_; ++i) {
+      x_l[i] = space.lower(i);
+      x_u[i] = space.upper(i);
+    }
+    int c = 0;
+    if (peak()) {
+      x_l[np_] = 0.0;
+      x_u[np_] = (num_samples_ - 1) * problem_.sample_period();
+      x_l[np_ + 1] = -1e19;
+      x_u[np_ + 1] = 1e19;
+      g_l[c] = 0.0;
+      g_u[c] = 1e19;
+      ++c;
+    }
+    for (; c < m; ++c) {
+      g_l[c] = -1e19;
+      g_u[c] = space.norm_bound * space.norm_bound;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
+    (void)n;
+    if (!init_x || init_z || init_lambda) return false;
+    for (int i = 0; i < np_; ++i) x[i] = start_(i);
+    if (peak()) {
+      x[np_] = start_tau_;
+      x[np_ + 1] = start_s_;
+    }
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Number& f) override {
+    if (peak()) {
+      f = -x[np_ + 1];
+      return true;
+    }
+    Update(x, new_x);
+    f = -final_value_;
+    return std::isfinite(f);
+  }
+
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad) override {
+    std::fill(grad, grad + n, 0.0);
+    if (peak()) {
+      grad[np_ + 1] = -1.0;
+      return true;
+    }
+    Update(x, new_x);
+    const Eigen::VectorXd gp = problem_.WeightedGradient(p_, {{num_samples_ - 1, 1.0}});
+    ++gradients_;
+    for (int i = 0; i < np_; ++i) grad[i] = -gp(i);
+    return gp.allFinite();
+  }
+
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override {
+    Update(x, new_x);
+    int c = 0;
+    if (peak()) g[c++] = peak_value_ - x[np_ + 1];
+    for (int a : problem_.space().norm_pairs) {
+      if (c >= m) break;
+      g[c++] = x[a] * x[a] + x[a + 1] * x[a + 1];
+    }
+    return !peak() || std::isfinite(peak_value_);
+  }
+
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
+    int e = 0;
+    int c = 0;
+    if (values == nullptr) {
+      if (peak()) {
+        for (int i = 0; i < np_ + 2; ++i, ++e) {
+          rows[e] = 0;
+          cols[e] = i;
+        }
+        c = 1;
+      }
+      for (int a : problem_.space().norm_pairs) {
+        rows[e] = c;
+        cols[e++] = a;
+        rows[e] = c++;
+        cols[e++] = a + 1;
+      }
+      return true;
+    }
+    Update(x, new_x);
+    if (peak()) {
+      if (!gradient_valid_) {
+        peak_value_ = EvaluatePeakInterpolant(problem_, p_, tau_, &peak_grad_p_, &peak_grad_tau_);
+        ++gradients_;
+        gradient_valid_ = true;
+      }
+      for (int i = 0; i < np_; ++i) values[e++] = peak_grad_p_(i);
+      values[e++] = peak_grad_tau_;
+      values[e++] = -1.0;
+    }
+    for (int a : problem_.space().norm_pairs) {
+      values[e++] = 2.0 * x[a];
+      values[e++] = 2.0 * x[a + 1];
+    }
+    return peak_grad_p_.allFinite() || !peak();
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    solution_ = Eigen::Map<const Eigen::VectorXd>(x, np_);
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number obj_value, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    iterations_ = iter;
+    if (on_iteration_) on_iteration_(iter, -obj_value);
+    return true;
+  }
+
+  const Eigen::VectorXd& solution() const { return solution_; }
+  int iterations() const { return iterations_; }
+  int evaluations() const { return evaluations_; }
+  int gradients() const { return gradients_; }
+
+ private:
+  bool peak() const { return form_ == ObjectiveForm::kPeak; }
+  int num_variables() const { return np_ + (peak() ? 2 : 0); }
+  int num_constraints() const {
+    return static_cast<int>(problem_.space().norm_pairs.size()) + (peak() ? 1 : 0);
+  }
+
+  // Caches the forward pass (and, for kPeak, G) for the current x.
+  void Update(const Ipopt::Number* x, bool new_x) {
+    if (!new_x && have_x_) return;
+    have_x_ = true;
+    gradient_valid_ = false;
+    p_ = Eigen::Map<const Eigen::VectorXd>(x, np_);
+    ++evaluations_;
+    if (peak()) {
+      tau_ = x[np_];
+      peak_value_ = EvaluatePeakInterpolant(problem_, p_, tau_, nullptr, nullptr);
+    } else {
+      std::vector<double> g;
+      problem_.Samples(p_, &g);
+      final_value_ = g.back();
+    }
+  }
+
+  const SampledProblem& problem_;
+  ObjectiveForm form_;
+  Eigen::VectorXd start_;
+  std::function<void(int, double)> on_iteration_;
+  int np_{0};
+  int num_samples_{0};
+  double start_tau_{0.0};
+  double start_s_{0.0};
+  bool have_x_{false};
+  bool gradient_valid_{false};
+  Eigen::VectorXd p_;
+  double tau_{0.0};
+  double peak_value_{0.0};
+  double final_value_{0.0};
+  Eigen::VectorXd peak_grad_p_;
+  double peak_grad_tau_{0.0};
+  Eigen::VectorXd solution_;
+  int iterations_{0};
+  int evaluations_{0};
+  int gradients_{0};
+};
+
+}  // namespace
+
+double EvaluateObjective(const SampledProblem& problem, ObjectiveForm form, const Eigen::VectorXd& p) {
+  std::vector<double> g;
+  problem.Samples(p, &g);
+  return form == ObjectiveForm::kPeak ? *std::max_element(g.begin(), g.end()) : g.back();
+}
+
+void CatmullRomWeights(int num_samples, double u, SampleWeights* c, SampleWeights* dc_du) {
+  const int last = num_samples - 1;
+  u = std::clamp(u, 0.0, static_cast<double>(last));
+  int k = std::min(static_cast<int>(std::floor(u)), std::max(0, last - 1));
+  const double a = u - k;
+  auto at = [&](int i) { return std::clamp(i, 0, last); };
+  // P(a) = 0.5 [2 g1 + (g2 - g0) a + (2 g0 - 5 g1 + 4 g2 - g3) a^2 + (-g0 + 3 g1 - 3 g2 + g3) a^3].
+  const double a2 = a * a;
+  const double a3 = a2 * a;
+  const double w[4] = {0.5 * (-a + 2.0 * a2 - a3), 0.5 * (2.0 - 5.0 * a2 + 3.0 * a3),
+                       0.5 * (a + 4.0 * a2 - 3.0 * a3), 0.5 * (-a2 + a3)};
+  const double dw[4] = {0.5 * (-1.0 + 4.0 * a - 3.0 * a2), 0.5 * (-10.0 * a + 9.0 * a2),
+                        0.5 * (1.0 + 8.0 * a - 9.0 * a2), 0.5 * (-2.0 * a + 3.0 * a2)};
+  c->clear();
+  dc_du->clear();
+  for (int i = 0; i < 4; ++i) {
+    const int index = last == 0 ? 0 : at(k - 1 + i);
+    c->emplace_back(index, last == 0 ? (i == 1 ? 1.0 : 0.0) : w[i]);
+    dc_du->emplace_back(index, last == 0 ? 0.0 : dw[i]);
+  }
+}
+
+double EvaluatePeakInterpolant(const SampledProblem& problem, const Eigen::VectorXd& p, double tau,
+                               Eigen::VectorXd* grad_p, double* grad_tau) {
+  std::vector<double> g;
+  problem.Samples(p, &g);
+  SampleWeights c;
+  SampleWeights dc;
+  const double h = problem.sample_period();
+  CatmullRomWeights(static_cast<int>(g.size()), tau / h, &c, &dc);
+  double value = 0.0;
+  double slope = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    value += c[i].second * g[static_cast<std::size_t>(c[i].first)];
+    slope += dc[i].second * g[static_cast<std::size_t>(dc[i].first)];
+  }
+  if (grad_p != nullptr) *grad_p = problem.WeightedGradient(p, c);
+  if (grad_tau != nullptr) *grad_tau = slope / h;
+  return value;
+}
+
+Eigen::VectorXd ProjectToSpace(const ParameterSpace& space, const Eigen::VectorXd& p) {
+  Eigen::VectorXd out = p.cwiseMax(space.lower).cwiseMin(space.upper);
+  for (int a : space.norm_pairs) {
+    const double norm = std::hypot(out(a), out(a + 1));
+    if (norm > space.norm_bound) {
+      // Scaled strictly inside: the replayed signal must satisfy the bound after rounding.
+      const double scale = space.norm_bound / norm * (1.0 - 1e-15);
+      out(a) *= scale;
+      out(a + 1) *= scale;
+    }
+  }
+  return out;
+}
+
+SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions& options) {
+  if (options.starts < 1) ThrowParameterError("starts", std::to_string(options.starts), "must be >= 1");
+  RequirePositive("budget_s", options.budget_s);
+  if (options.max_iterations < 1) {
+    ThrowParameterError("max_iterations", std::to_string(options.max_iterations), "must be >= 1");
+  }
+  const Clock::time_point begin = Clock::now();
+  const ParameterSpace& space = problem.space();
+  std::mt19937_64 rng(options.seed);
+  SearchResult result;
+  result.method = "ipopt";
+  result.objective = -std::numeric_limits<double>::infinity();
+  Clock::time_point last_report = begin;
+  for (int start = 0; start < options.starts; ++start) {
+    const double remaining = options.budget_s - SecondsSince(begin);
+    if (start > 0 && remaining <= 0.0) break;
+    // Start 0: zero where allowed (the nominal run); then seeded points, alternately on the
+    // boundary (bang-bang) and inside.
+    Eigen::VectorXd p0 = start == 0 ? ProjectToSpace(space, Eigen::VectorXd::Zero(problem.num_parameters()))
+                                    : RandomPoint(space, &rng, start % 2 == 1);
+    if (start == 0) p0 = ProjectToSpace(space, p0 + 0.1 * RandomPoint(space, &rng, true));
+    const Clock::time_point start_begin = Clock::now();
+    auto on_iteration = [&](int iteration, double objective) {
+      if (!options.progress || SecondsSince(last_report) < 1.0) return;
+      last_report = Clock::now();
+      options.progress({start, options.starts, iteration, objective, result.objective, SecondsSince(begin)});
+    };
+    Ipopt::SmartPtr<WorstCaseNlp> nlp = new WorstCaseNlp(problem, options.form, p0, on_iteration);
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+    app->Options()->SetNumericValue("tol", options.tolerance);
+    app->Options()->SetNumericValue("max_cpu_time",
+                                    std::max(1e-3, std::max(remaining, 0.0) / (options.starts - start)));
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    // L-BFGS on the epigraph reaches the worst value long before the dual infeasibility meets
+    // tol: stop once the objective has settled.
+    app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
+    app->Options()->SetIntegerValue("acceptable_iter", 5);
+    app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_objective_change);
+    StartResult sr;
+    if (app->Initialize() != Ipopt::Solve_Succeeded) {
+      sr.status = "Ipopt_Initialize_Failed";
+    } else {
+      sr.status = StatusName(app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
+    }
+    Eigen::VectorXd p = nlp->solution().size() == problem.num_parameters() ? nlp->solution() : p0;
+    p = ProjectToSpace(space, p);
+    sr.iterations = nlp->iterations();
+    sr.objective = EvaluateObjective(problem, options.form, p);
+    ++result.evaluations;
+    // An unsuccessful start can end worse than it began: keep the better of the two.
+    const double initial = EvaluateObjective(problem, options.form, p0);
+    ++result.evaluations;
+    if (!(sr.objective >= initial)) {
+      p = p0;
+      sr.objective = initial;
+    }
+    sr.seconds = SecondsSince(start_begin);
+    result.evaluations += nlp->evaluations();
+    result.gradients += nlp->gradients();
+    if (sr.objective > result.objective) {
+      result.objective = sr.objective;
+      result.worst = p;
+    }
+    result.starts.push_back(sr);
+    if (options.progress) {
+      last_report = Clock::now();
+      options.progress({start, options.starts, sr.iterations, sr.objective, result.objective, SecondsSince(begin)});
+    }
+  }
+  std::vector<double> g;
+  problem.Samples(result.worst, &g);
+  result.peak_time = ArgMax(g) * problem.sample_period();
+  result.seconds = SecondsSince(begin);
+  return result;
+}
+
+SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
+                          long max_samples) {
+  if (max_samples <= 0) RequirePositive("budget_s", budget_s);
+  const Clock::time_point begin = Clock::now();
+  std::mt19937_64 rng(seed);
+  SearchResult result;
+  result.method = "random";
+  result.objective = -std::numeric_limits<double>::infinity();
+  for (long i = 0; max_samples <= 0 || i < max_samples; ++i) {
+    if (budget_s > 0.0 && i > 0 && SecondsSince(begin) >= budget_s) break;
+    const Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
+    const double value = EvaluateObjective(problem, form, p);
+    ++result.evaluations;
+    if (value > result.objective) {
+      result.objective = value;
+      result.worst = p;
+    }
+  }
+  std::vector<double> g;
+  problem.Samples(result.worst, &g);
+  result.peak_time = ArgMax(g) * problem.sample_period();
+  result.seconds = SecondsSince(begin);
+  return result;
+}
+
+}  // namespace shoal::checks

@@ -1,0 +1,117 @@
+#pragma once
+/// @file
+/// Worst-case search over a parametrised disturbance: Ipopt (interior point, limited-memory
+/// Hessian, exact gradients) with seeded multi-start, and a seeded random search with the same
+/// bounds for comparison. Ipopt is private to checks/worst_case/search.cc.
+///
+/// The problem is abstract (SampledProblem): parameters p in a box, optionally with pairs of
+/// them in a Euclidean ball, and the samples g_0..g_S of a scalar signal along the trajectory p
+/// produces. Two objectives:
+/// - kFinal: maximise g_S.
+/// - kPeak: maximise max_k g_k through the epigraph  max s  s.t.  G(p, tau) - s >= 0, where the
+///   peak time tau is a variable and G is the C1 Catmull-Rom interpolant of the samples, so the
+///   problem is smooth although the peak is not. The reported objective is the discrete peak
+///   max_k g_k of the final p (what a replay reproduces).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "checks/worst_case/adjoint.h"
+
+namespace shoal::checks {
+
+/// Box bounds on every parameter, and pairs (norm_pairs[i], norm_pairs[i] + 1) with
+/// |(p_a, p_b)| <= norm_bound.
+struct ParameterSpace {
+  Eigen::VectorXd lower;
+  Eigen::VectorXd upper;
+  std::vector<int> norm_pairs;
+  double norm_bound{0.0};
+};
+
+class SampledProblem {
+ public:
+  virtual ~SampledProblem() = default;
+  virtual const ParameterSpace& space() const = 0;
+  /// Time between samples (s); sample k is at k * sample_period() from the window's start.
+  virtual double sample_period() const = 0;
+  /// g_0..g_S along the trajectory of p (double forward pass).
+  virtual void Samples(const Eigen::VectorXd& p, std::vector<double>* g) const = 0;
+  /// Exact gradient of sum_k c_k g_k with respect to p.
+  virtual Eigen::VectorXd WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const = 0;
+  int num_parameters() const { return static_cast<int>(space().lower.size()); }
+};
+
+enum class ObjectiveForm { kPeak, kFinal };
+
+/// The objective of p: max_k g_k (kPeak) or g_S (kFinal).
+double EvaluateObjective(const SampledProblem& problem, ObjectiveForm form, const Eigen::VectorXd& p);
+
+/// Catmull-Rom interpolant of samples g_0..g_{S} at u = tau / period (clamped to [0, S]):
+/// fills the weights c_i of G = sum c_i g_i and dc_i/du. C1 in u; equal to g_k at u = k.
+void CatmullRomWeights(int num_samples, double u, SampleWeights* c, SampleWeights* dc_du);
+
+/// G(p, tau) and its gradient (dG/dp, dG/dtau): the smooth peak of the epigraph.
+double EvaluatePeakInterpolant(const SampledProblem& problem, const Eigen::VectorXd& p, double tau,
+                               Eigen::VectorXd* grad_p, double* grad_tau);
+
+/// p clipped to the box and each norm pair scaled into its ball.
+Eigen::VectorXd ProjectToSpace(const ParameterSpace& space, const Eigen::VectorXd& p);
+
+struct SearchProgress {
+  int start{0};
+  int starts{0};
+  int iteration{0};
+  double objective{0.0};       ///< best objective of this start so far (Ipopt's, -f)
+  double best_objective{0.0};  ///< best over finished starts
+  double seconds{0.0};
+};
+
+struct SearchOptions {
+  ObjectiveForm form{ObjectiveForm::kPeak};
+  int starts{4};            ///< seeded starts (start 0 is the zero signal when it lies in the box)
+  double budget_s{10.0};    ///< wall time for all starts (Ipopt's max_cpu_time, split evenly)
+  std::uint64_t seed{1};
+  int max_iterations{200};  ///< per start
+  double tolerance{1e-7};   ///< Ipopt's tol
+  /// Ipopt's acceptable_tol and acceptable_obj_change_tol: a start also ends after 5
+  /// iterations in a row within these (the objective has settled).
+  double acceptable_tolerance{1e-4};
+  double acceptable_objective_change{1e-5};
+  /// Called about once a second and after each start.
+  std::function<void(const SearchProgress&)> progress;
+};
+
+struct StartResult {
+  std::string status;  ///< Ipopt's ApplicationReturnStatus, e.g. "Solve_Succeeded"
+  int iterations{0};
+  double seconds{0.0};
+  double objective{0.0};  ///< the objective of the start's final p (after projection)
+};
+
+struct SearchResult {
+  std::string method;  ///< "ipopt" or "random"
+  Eigen::VectorXd worst;  ///< the worst p found (inside the space)
+  double objective{0.0};
+  double peak_time{0.0};  ///< kPeak: time of the discrete peak from the window start (s)
+  std::vector<StartResult> starts;
+  int evaluations{0};     ///< objective evaluations (forward passes)
+  int gradients{0};       ///< gradient evaluations (adjoint passes)
+  double seconds{0.0};
+};
+
+/// @throws ParameterError if the options are invalid (starts < 1, budget <= 0, max_iterations < 1).
+SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions& options);
+
+/// The worst of seeded random signals with the same bounds: half uniform in the space, half on
+/// its boundary (every norm pair on its circle, every other parameter at a bound). Stops after
+/// `budget_s` or `max_samples` (if > 0), whichever comes first; with max_samples only, the result
+/// is bit-for-bit repeatable. @throws ParameterError for a non-positive budget and no sample cap.
+SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
+                          long max_samples = 0);
+
+}  // namespace shoal::checks
