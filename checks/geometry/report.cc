@@ -172,12 +172,28 @@ Json AcousticJson(const GeometryReport& r) {
   return out;
 }
 
+io::Panel MakePanel(const std::string& title, const std::string& x_label, const std::string& y_label) {
+  io::Panel panel;
+  panel.title = title;
+  panel.x_label = x_label;
+  panel.y_label = y_label;
+  return panel;
+}
+
+// A horizontal dashed red line at y over the run (a threshold).
+io::Series Threshold(const GeometryReport& r, double y, const std::string& label) {
+  io::Series line;
+  line.label = label;
+  line.dashed = true;
+  line.color = "#d62728";
+  line.x = {r.tracks.t.front(), r.tracks.t.back()};
+  line.y = {y, y};
+  return line;
+}
+
 // Paths with the closest approaches (and violations) and the weak-localisation stretches.
 io::Panel MapPanel(const GeometryReport& r) {
-  io::Panel map;
-  map.title = "Paths, closest approaches and weak localisation";
-  map.x_label = "North [m]";
-  map.y_label = "East [m]";
+  io::Panel map = MakePanel("Paths, closest approaches and weak localisation", "North [m]", "East [m]");
   map.equal_aspect = true;
   map.swap_xy = true;
   const std::size_t labelled = 8;
@@ -227,10 +243,7 @@ io::Panel MapPanel(const GeometryReport& r) {
 }
 
 io::Panel SeparationPanel(const GeometryReport& r) {
-  io::Panel panel;
-  panel.title = "Footprint separation, closest pairs";
-  panel.x_label = "t [s]";
-  panel.y_label = "distance [m]";
+  io::Panel panel = MakePanel("Footprint separation, closest pairs", "t [s]", "distance [m]");
   const SeparationReport& s = r.separation;
   std::vector<std::size_t> order(s.series.size());
   for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
@@ -246,23 +259,14 @@ io::Panel SeparationPanel(const GeometryReport& r) {
     }
     panel.series.push_back(std::move(line));
   }
-  if (r.separation_options.min_separation && !r.tracks.t.empty()) {
-    io::Series radius;
-    radius.label = "safety radius";
-    radius.dashed = true;
-    radius.color = "#d62728";
-    radius.x = {r.tracks.t.front(), r.tracks.t.back()};
-    radius.y = {*r.separation_options.min_separation, *r.separation_options.min_separation};
-    panel.series.push_back(std::move(radius));
+  if (r.separation_options.min_separation) {
+    panel.series.push_back(Threshold(r, *r.separation_options.min_separation, "safety radius"));
   }
   return panel;
 }
 
 io::Panel ConditioningPanel(const GeometryReport& r) {
-  io::Panel panel;
-  panel.title = "Range-circle intersection angle (0, 180 deg: tangent)";
-  panel.x_label = "t [s]";
-  panel.y_label = "angle [deg]";
+  io::Panel panel = MakePanel("Range-circle intersection angle (0, 180 deg: tangent)", "t [s]", "angle [deg]");
   for (const RangeFollowerReport& f : r.ranges) {
     io::Series s;
     s.label = r.names[static_cast<std::size_t>(f.follower)];
@@ -270,15 +274,8 @@ io::Panel ConditioningPanel(const GeometryReport& r) {
     for (double a : f.geometry.angle) s.y.push_back(a * kDeg);
     panel.series.push_back(std::move(s));
   }
-  for (double level : {r.weak_angle * kDeg, 180.0 - r.weak_angle * kDeg}) {
-    io::Series w;
-    w.label = level < 90.0 ? "weak below / above" : "";
-    w.dashed = true;
-    w.color = "#d62728";
-    w.x = {r.tracks.t.front(), r.tracks.t.back()};
-    w.y = {level, level};
-    panel.series.push_back(std::move(w));
-  }
+  panel.series.push_back(Threshold(r, r.weak_angle * kDeg, "weak below / above"));
+  panel.series.push_back(Threshold(r, 180.0 - r.weak_angle * kDeg, ""));
   return panel;
 }
 
