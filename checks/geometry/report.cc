@@ -21,6 +21,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A number, or null when it is not finite (JSON has no infinity or NaN).
 Json Number(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
 Json Point(const Vector2<double>& p) { return Json::array({Number(p(0)), Number(p(1))}); }
+const std::string& Name(const GeometryReport& r, int i) { return r.names[static_cast<std::size_t>(i)]; }
 
 Json SeparationJson(const GeometryReport& r) {
   const SeparationReport& s = r.separation;
@@ -34,14 +35,14 @@ Json SeparationJson(const GeometryReport& r) {
   out["verdict"] = !r.separation_options.min_separation ? "not checked" : (s.violations.empty() ? "passed" : "failed");
   if (s.minimum >= 0) {
     const ClosestApproach& m = s.pairs[static_cast<std::size_t>(s.minimum)];
-    out["minimum"] = {{"a", r.names[static_cast<std::size_t>(m.i)]}, {"b", r.names[static_cast<std::size_t>(m.j)]},
+    out["minimum"] = {{"a", Name(r, m.i)}, {"b", Name(r, m.j)},
                       {"distance", m.distance}, {"t", m.t}};
   } else {
     out["minimum"] = nullptr;
   }
   Json pairs = Json::array();
   for (const ClosestApproach& c : s.pairs) {
-    pairs.push_back({{"a", r.names[static_cast<std::size_t>(c.i)]}, {"b", r.names[static_cast<std::size_t>(c.j)]},
+    pairs.push_back({{"a", Name(r, c.i)}, {"b", Name(r, c.j)},
                      {"distance", c.distance}, {"t", c.t}, {"contact", c.contact},
                      {"centre_distance", (c.p_i - c.p_j).norm()}, {"p_a", Point(c.p_i)}, {"p_b", Point(c.p_j)}});
   }
@@ -49,7 +50,7 @@ Json SeparationJson(const GeometryReport& r) {
   out["pairs_beyond_search_radius"] = s.pairs_beyond;
   Json violations = Json::array();
   for (const SeparationViolation& v : s.violations) {
-    violations.push_back({{"a", r.names[static_cast<std::size_t>(v.i)]}, {"b", r.names[static_cast<std::size_t>(v.j)]},
+    violations.push_back({{"a", Name(r, v.i)}, {"b", Name(r, v.j)},
                           {"t_start", v.t_start}, {"t_end", v.t_end}, {"t_min", v.t_min}, {"min_distance", v.min_distance}});
   }
   out["violations"] = violations;
@@ -67,7 +68,7 @@ Json DesignJson(const GeometryReport& r) {
   out["samples"] = d.samples;
   Json pairs = Json::array();
   for (const DesignPair& p : d.pairs) {
-    pairs.push_back({{"a", r.names[static_cast<std::size_t>(p.i)]}, {"b", r.names[static_cast<std::size_t>(p.j)]},
+    pairs.push_back({{"a", Name(r, p.i)}, {"b", Name(r, p.j)},
                      {"min_distance", p.min_distance}, {"kappa_at_min", p.kappa_at_min},
                      {"turn_radius_at_min", Number(p.kappa_at_min == 0.0 ? kNaN : 1.0 / p.kappa_at_min)},
                      {"analytic_min", Number(p.analytic_min)}, {"analytic_kappa", Number(p.analytic_kappa)},
@@ -107,15 +108,15 @@ Json CertifiedJson(const GeometryReport& r) {
     out["proof"] = {{"passed", p.passed},
                     {"certified_margin", p.margin},
                     {"horizon", p.horizon},
-                    {"margin_pair", p.margin_i >= 0 ? Json::array({r.names[static_cast<std::size_t>(p.margin_i)],
-                                                                    r.names[static_cast<std::size_t>(p.margin_j)]})
+                    {"margin_pair", p.margin_i >= 0 ? Json::array({Name(r, p.margin_i),
+                                                                    Name(r, p.margin_j)})
                                                     : Json(nullptr)},
                     {"margin_t", p.margin_t},
                     {"intervals", p.intervals},
                     {"exact_predicates", p.predicates}};
     if (!p.passed) {
-      out["proof"]["first_failure"] = {{"a", r.names[static_cast<std::size_t>(p.fail_i)]},
-                                       {"b", r.names[static_cast<std::size_t>(p.fail_j)]},
+      out["proof"]["first_failure"] = {{"a", Name(r, p.fail_i)},
+                                       {"b", Name(r, p.fail_j)},
                                        {"t_start", p.fail_t_start}, {"t_end", p.fail_t_end},
                                        {"margin", p.fail_margin}};
     }
@@ -134,9 +135,9 @@ Json RangesJson(const GeometryReport& r) {
     for (const WeakStretch& w : g.weak) {
       weak.push_back({{"t_start", w.t_start}, {"t_end", w.t_end}, {"min_angle_deg", w.min_angle * kDeg}, {"t_min", w.t_min}});
     }
-    out.push_back({{"follower", r.names[static_cast<std::size_t>(f.follower)]},
-                   {"leader1", r.names[static_cast<std::size_t>(f.leader1)]},
-                   {"leader2", r.names[static_cast<std::size_t>(f.leader2)]},
+    out.push_back({{"follower", Name(r, f.follower)},
+                   {"leader1", Name(r, f.leader1)},
+                   {"leader2", Name(r, f.leader2)},
                    {"min_tangency_angle_deg", g.min_angle * kDeg},
                    {"t_min_tangency_angle", g.t_min_angle},
                    {"max_gdop", Number(g.max_gdop)},
@@ -154,7 +155,7 @@ Json RangesJson(const GeometryReport& r) {
 Json AcousticJson(const GeometryReport& r) {
   const AcousticReport& a = r.acoustic;
   Json out;
-  out["gcv"] = a.gcv >= 0 ? Json(r.names[static_cast<std::size_t>(a.gcv)]) : Json(nullptr);
+  out["gcv"] = a.gcv >= 0 ? Json(Name(r, a.gcv)) : Json(nullptr);
   out["range"] = a.range;
   out["verdict"] = a.gcv < 0 ? "not checked" : (a.violations == 0 ? "passed" : "failed");
   Json served = Json::array();
@@ -163,7 +164,7 @@ Json AcousticJson(const GeometryReport& r) {
     for (const ReachViolation& v : a.reach[s].violations) {
       violations.push_back({{"t_start", v.t_start}, {"t_end", v.t_end}, {"max_distance", v.max_distance}, {"t_max", v.t_max}});
     }
-    served.push_back({{"vehicle", r.names[static_cast<std::size_t>(a.served[s])]},
+    served.push_back({{"vehicle", Name(r, a.served[s])},
                       {"max_distance", a.reach[s].max_distance},
                       {"t_max", a.reach[s].t_max},
                       {"violations", violations}});
@@ -251,7 +252,7 @@ io::Panel SeparationPanel(const GeometryReport& r) {
   if (order.size() > 6) order.resize(6);  // the six closest pairs
   for (std::size_t p : order) {
     io::Series line;
-    line.label = r.names[static_cast<std::size_t>(s.pairs[p].i)] + "-" + r.names[static_cast<std::size_t>(s.pairs[p].j)];
+    line.label = Name(r, s.pairs[p].i) + "-" + Name(r, s.pairs[p].j);
     for (std::size_t k = 0; k < s.series[p].size(); ++k) {
       const double t1 = k + 1 < r.tracks.t.size() ? r.tracks.t[k + 1] : r.tracks.t[k];
       line.x.push_back(0.5 * (r.tracks.t[k] + t1));
@@ -269,7 +270,7 @@ io::Panel ConditioningPanel(const GeometryReport& r) {
   io::Panel panel = MakePanel("Range-circle intersection angle (0, 180 deg: tangent)", "t [s]", "angle [deg]");
   for (const RangeFollowerReport& f : r.ranges) {
     io::Series s;
-    s.label = r.names[static_cast<std::size_t>(f.follower)];
+    s.label = Name(r, f.follower);
     s.x = r.tracks.t;
     for (double a : f.geometry.angle) s.y.push_back(a * kDeg);
     panel.series.push_back(std::move(s));
