@@ -127,6 +127,20 @@ Json CertifiedJson(const GeometryReport& r) {
   return out;
 }
 
+// The conditioning along the mission at about 1 Hz (every sample is in the SVG).
+Json ConditioningSeries(const GeometryReport& r, const RangeFollowerGeometry& g) {
+  Json t = Json::array(), angle = Json::array(), gdop = Json::array();
+  double next = r.tracks.t.front();
+  for (std::size_t k = 0; k < r.tracks.t.size(); ++k) {
+    if (r.tracks.t[k] < next && k + 1 < r.tracks.t.size()) continue;
+    next = r.tracks.t[k] + 1.0;
+    t.push_back(r.tracks.t[k]);
+    angle.push_back(g.angle[k] * kDeg);
+    gdop.push_back(Number(g.gdop[k]));
+  }
+  return {{"t", t}, {"angle_deg", angle}, {"gdop", gdop}};
+}
+
 Json RangesJson(const GeometryReport& r) {
   Json out = Json::array();
   for (const RangeFollowerReport& f : r.ranges) {
@@ -147,7 +161,8 @@ Json RangesJson(const GeometryReport& r) {
                       for (std::size_t k = 1; k < g.side.size(); ++k) changes += g.side[k] != g.side[k - 1];
                       return changes;
                     }()},
-                   {"weak_stretches", weak}});
+                   {"weak_stretches", weak},
+                   {"along_mission", ConditioningSeries(r, g)}});
   }
   return out;
 }
