@@ -37,6 +37,9 @@ TEST_CASE("GeometryCli: S3 writes geometry.json and the figures and exits 0", "[
   REQUIRE(j["certified_separation"]["verdict"] == "passed");
   REQUIRE(j["certified_separation"]["proof"]["certified_margin"].get<double>() > 0.0);
   REQUIRE(j["acoustic_reach"]["gcv"] == "v2");
+  REQUIRE(j["range_only"]["followers"].size() == 2);
+  REQUIRE(j["range_only"]["followers"][0]["along_mission"]["t"].size() > 300);
+  REQUIRE(j["range_only"]["followers"][0]["weak_stretches"].empty());
   REQUIRE(j["exit_code"] == 0);
   const std::string svg = ReadText(fs::path(dir / "out") / "geometry.svg");
   REQUIRE(svg.find("closest approach per pair") != std::string::npos);
