@@ -7,17 +7,19 @@
 // The interval overloads of shoal::math must be declared before the core templates that call
 // them by qualified name, so interval.h comes first.
 #include "proofs/interval/interval.h"
+#include "proofs/interval/jet.h"
 // (keep)
 #include "core/control/outer_loop.h"
+#include "proofs/obligation_helpers.h"
 
 namespace shoal::proofs {
 
 namespace {
 
 using I = Interval;
-
-I ToInterval(const Bounds& b) { return I(b.lo, b.hi); }
-Bounds ToBounds(const I& x) { return {x.lo(), x.hi()}; }
+using internal::Decide;
+using internal::ToBounds;
+using internal::ToInterval;
 
 void CheckBounds(const char* name, const Bounds& b) {
   if (!std::isfinite(b.lo) || !std::isfinite(b.hi) || !(b.lo <= b.hi)) {
@@ -26,36 +28,26 @@ void CheckBounds(const char* name, const Bounds& b) {
   }
 }
 
-Verdict Decide(const I& margin) {
-  if (margin.lo() > 0.0) return Verdict::kPassed;
-  if (margin.hi() <= 0.0) return Verdict::kFailed;
-  return Verdict::kInconclusive;
-}
-
-// lambda_min of the symmetric [[a, b], [b, c]]: (a + c)/2 - sqrt(((a - c)/2)^2 + b^2).
-I LambdaMin(const I& a, const I& b, const I& c) {
-  const I half_diff = (a - c) * 0.5;
-  return (a + c) * 0.5 - sqrt(half_diff * half_diff + b * b);
-}
-
 // f(e') = V_dot at the worst admissible w plus (1 - theta) e'^T K e' tanh(|e'|/n)/|e'|, on the
 // polar box r x phi; the obligation is f <= 0. The nominal part e'^T Gamma u_bar_d comes from
-// the core's OuterLoopController<Interval> (4.11) at psi = 0 and d_hat = d = 0 (in {B} psi drops
-// out, and the linear inputs are all in w); e'^T w <= |e'| W analytically.
-I CalcDecreaseSlack(const OuterLoopController<I>& controller, const I& k11, const I& k12, const I& k22,
-                    const I& n, const I& theta, const I& delta, const I& W, const I& r, const I& phi) {
+// the core's OuterLoopController (4.11) at psi = 0 and d_hat = d = 0 (in {B} psi drops out, and
+// the linear inputs are all in w); e'^T w <= |e'| W analytically. T is Interval (the value at a
+// point) or Jet (value and derivatives over a box, for the centred form).
+template <typename T>
+T CalcDecreaseSlack(const OuterLoopController<T>& controller, const T& k11, const T& k12, const T& k22, const T& n,
+                    const T& theta, const T& delta, const T& W, const T& r, const T& phi) {
   using std::cos;
   using std::sin;
   using std::tanh;
-  const I c = cos(phi);
-  const I s = sin(phi);
-  const Vector2<I> e_prime(r * c, r * s);
-  const Vector2<I> e(e_prime(0) + delta, e_prime(1));
-  const OuterLoopCommand<I> cmd = controller.CalcControlFromError(e, I(0.0), Vector2<I>(I(0.0), I(0.0)));
+  const T c = cos(phi);
+  const T s = sin(phi);
+  const Vector2<T> e_prime(r * c, r * s);
+  const Vector2<T> e(e_prime(0) + delta, e_prime(1));
+  const OuterLoopCommand<T> cmd = controller.CalcControlFromError(e, T(0.0), Vector2<T>(T(0.0), T(0.0)));
   // Gamma u_bar_d = [u_d, -delta r_d] (4.7).
-  const I nominal = e_prime(0) * cmd.u_d - e_prime(1) * (delta * cmd.r_d);
-  const I quadratic = r * r * (k11 * c * c + k12 * c * s * 2.0 + k22 * s * s);
-  const I required = (I(1.0) - theta) * quadratic * tanh(r / n) / r;
+  const T nominal = e_prime(0) * cmd.u_d - e_prime(1) * (delta * cmd.r_d);
+  const T quadratic = r * r * (k11 * c * c + k12 * c * s * 2.0 + k22 * s * s);
+  const T required = (T(1.0) - theta) * quadratic * tanh(r / n) / r;
   return nominal + r * W + required;
 }
 
@@ -65,7 +57,8 @@ struct Box {
   I r, phi, k11, k12, k22, n;
 };
 
-// Relative widths; the widest is split.
+// Relative widths; the widest is split. (Splitting where the centred form's width comes from,
+// |df/dx_i| w_i, was tried: it stalls on the thin margin at the inner radius.)
 int WidestDimension(const Box& b) {
   const auto rel = [](const I& x) { return x.width() / std::max(std::abs(x.mid()), 1e-300); };
   const double widths[] = {rel(b.r), b.phi.width(), rel(b.k11), b.k12.width() / std::max(std::abs(b.k11.mid()), 1e-300),
@@ -77,15 +70,45 @@ int WidestDimension(const Box& b) {
   return best;
 }
 
-std::pair<Box, Box> Split(const Box& b) {
+// Splits dimension d at its midpoint.
+std::pair<Box, Box> Split(const Box& b, int d) {
   Box lo = b, hi = b;
   I* parts_lo[] = {&lo.r, &lo.phi, &lo.k11, &lo.k12, &lo.k22, &lo.n};
   I* parts_hi[] = {&hi.r, &hi.phi, &hi.k11, &hi.k12, &hi.k22, &hi.n};
-  const int d = WidestDimension(b);
   const double mid = parts_lo[d]->mid();
   *parts_lo[d] = I(parts_lo[d]->lo(), mid);
   *parts_hi[d] = I(mid, parts_hi[d]->hi());
   return {lo, hi};
+}
+
+// The slack over a box in the centred form (jet.h): the value at the box's centre plus the
+// derivative enclosures over the box times the offsets, intersected with the naive enclosure.
+// Sound for every point of the box; tighter than the naive enclosure by a factor that grows as
+// the box shrinks, which is what lets the branch and bound stop early.
+I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
+  using J = Jet<6>;
+  const std::array<I, 6> parts = {box.r, box.phi, box.k11, box.k12, box.k22, box.n};
+  std::array<J, 6> x;
+  std::array<I, 6> centre, offsets;
+  for (int i = 0; i < 6; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    x[k] = J::Variable(parts[k], i);
+    centre[k] = I(parts[k].mid());
+    offsets[k] = parts[k] - centre[k];
+  }
+  OuterLoopGains<J> jet_gains;
+  jet_gains.K << x[2], x[3], x[3], x[4];
+  jet_gains.n = x[5];
+  jet_gains.delta = J(delta);
+  const J over_box = CalcDecreaseSlack<J>(OuterLoopController<J>(jet_gains), x[2], x[3], x[4], x[5], J(theta), J(delta),
+                                          J(W), x[0], x[1]);
+  OuterLoopGains<I> gains;
+  gains.K << centre[2], centre[3], centre[3], centre[4];
+  gains.n = centre[5];
+  gains.delta = delta;
+  const I at_centre = CalcDecreaseSlack<I>(OuterLoopController<I>(gains), centre[2], centre[3], centre[4], centre[5],
+                                           theta, delta, W, centre[0], centre[1]);
+  return CentredForm(over_box, at_centre, offsets);
 }
 
 }  // namespace
@@ -156,7 +179,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   const I n = ToInterval(in.n), theta = ToInterval(in.theta), delta = ToInterval(in.delta);
 
   // 1. K symmetric (by construction) and positive definite: enclose lambda_min(K).
-  const I lambda = LambdaMin(k11, k12, k22);
+  const I lambda = internal::LambdaMinSymmetric2(k11, k12, k22);
   Obligation spd{"K_positive_definite", "lambda_min(K) > 0 for every K in the box (K = K^T by construction)",
                  ToBounds(lambda), ToBounds(lambda), Decide(lambda), ""};
   cert.obligations.push_back(spd);
@@ -198,12 +221,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         const Box box = stack.back();
         stack.pop_back();
         ++evaluated;
-        OuterLoopGains<I> gains;
-        gains.K << box.k11, box.k12, box.k12, box.k22;
-        gains.n = box.n;
-        gains.delta = delta;
-        const OuterLoopController<I> controller(gains);
-        const I slack = CalcDecreaseSlack(controller, box.k11, box.k12, box.k22, box.n, theta, delta, W, box.r, box.phi);
+        const I slack = EvaluateSlack(box, theta, delta, W);
         if (slack.hi() < 0.0) {
           worst = std::max(worst, slack.hi());
           continue;
@@ -215,7 +233,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
                        "], phi in [" + FormatValue(box.phi.lo()) + ", " + FormatValue(box.phi.hi()) + "]";
           break;
         }
-        const auto [a, b] = Split(box);
+        const auto [a, b] = Split(box, WidestDimension(box));
         stack.push_back(a);
         stack.push_back(b);
       }

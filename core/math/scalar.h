@@ -138,7 +138,9 @@ T VectorTanhJacobianCoefficient(const T& s2) {
 /// direction of x and maps its norm into [0, 1).
 template <typename T>
 Vector2<T> VectorTanh(const Vector2<T>& x) {
-  const T factor = math::TanhOverNorm<T>(x.squaredNorm());
+  // Deduced (not math::TanhOverNorm<T>), so that a scalar of proofs/ may supply an overload.
+  const T s2 = x.squaredNorm();
+  const T factor = math::TanhOverNorm(s2);
   return x * factor;
 }
 
@@ -148,8 +150,8 @@ Vector2<T> VectorTanh(const Vector2<T>& x) {
 template <typename T>
 Matrix2<T> VectorTanhJacobian(const Vector2<T>& x) {
   const T s2 = x.squaredNorm();
-  const T a = math::TanhOverNorm<T>(s2);
-  const T b = math::VectorTanhJacobianCoefficient<T>(s2);
+  const T a = math::TanhOverNorm(s2);
+  const T b = math::VectorTanhJacobianCoefficient(s2);
   Matrix2<T> jac = x * x.transpose() * b;
   jac(0, 0) += a;
   jac(1, 1) += a;

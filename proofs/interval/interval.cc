@@ -197,6 +197,28 @@ void ArbJacobianCoefficient(arb_ptr out, arb_srcptr u, slong prec) {
   arb_div(out, out, u, prec);
 }
 
+// c'(u) = 2 h''(u) = (3 T - 3 s S - 2 s^2 T S) / (2 s^5), T = tanh s, S = sech^2 s. The
+// numerator cancels to about (8/15) s^5 near 0, so the caller adds about 2.5 log2(1/u) bits.
+void ArbJacobianCoefficientDerivative(arb_ptr out, arb_srcptr u, slong prec) {
+  Ball s, t, sech2, tmp, num;
+  arb_sqrt(s.get(), u, prec);
+  arb_tanh(t.get(), s.get(), prec);
+  arb_sech(sech2.get(), s.get(), prec);
+  arb_sqr(sech2.get(), sech2.get(), prec);
+  arb_mul_ui(num.get(), t.get(), 3, prec);
+  arb_mul(tmp.get(), s.get(), sech2.get(), prec);
+  arb_mul_ui(tmp.get(), tmp.get(), 3, prec);
+  arb_sub(num.get(), num.get(), tmp.get(), prec);
+  arb_mul(tmp.get(), u, t.get(), prec);
+  arb_mul(tmp.get(), tmp.get(), sech2.get(), prec);
+  arb_mul_ui(tmp.get(), tmp.get(), 2, prec);
+  arb_sub(num.get(), num.get(), tmp.get(), prec);
+  arb_sqr(tmp.get(), u, prec);
+  arb_mul(tmp.get(), tmp.get(), s.get(), prec);
+  arb_mul_ui(tmp.get(), tmp.get(), 2, prec);
+  arb_div(out, num.get(), tmp.get(), prec);
+}
+
 slong CancellationPrecision(double u) {
   if (u >= 1.0) return kPrec;
   return kPrec + 8 - std::ilogb(u);  // ilogb(u) >= -1074 for u > 0
@@ -447,3 +469,24 @@ Interval VectorTanhJacobianCoefficient<Interval>(const Interval& s2) {
 }
 
 }  // namespace shoal::math
+
+namespace shoal::proofs {
+
+// c'(u) = 2 h''(u) = sum_k 8 / (u + a_k^2)^3 is positive and decreasing on [0, inf), from
+// c'(0) = 8/15 to 0 (the same Mittag-Leffler series as TanhOverNorm).
+Interval JacobianCoefficientDerivative(const Interval& s2) {
+  CheckSquaredNorm("JacobianCoefficientDerivative", s2);
+  const double a = std::max(s2.lo(), 0.0);
+  const double b = s2.hi();
+  const double eight_fifteenths_down = internal::DivDown(8.0, 15.0);
+  const double eight_fifteenths_up = internal::DivUp(8.0, 15.0);
+  const auto eval = [](double u) {
+    const slong prec = u >= 1.0 ? kPrec : kPrec + 8 - 3 * std::ilogb(u);
+    return EvalPoint(ArbJacobianCoefficientDerivative, u, prec);
+  };
+  const double hi = a == 0.0 ? eight_fifteenths_up : eval(a).up;
+  const double lo = b == kInf ? 0.0 : b == 0.0 ? eight_fifteenths_down : eval(b).down;
+  return Make(lo, hi, 0.0, eight_fifteenths_up);
+}
+
+}  // namespace shoal::proofs

@@ -324,6 +324,11 @@ inline bool isfinite(const Interval& x) noexcept { return x.IsFinite(); }
 /// An enclosure of 2 pi k (k an integer-valued double).
 Interval TwoPiTimes(double k);
 
+/// d/du of VectorTanhJacobianCoefficient at u = s^2, i.e. 2 h''(u) for h(u) = tanh(s)/s:
+/// positive and decreasing on [0, inf), 8/15 at 0; a rigorous enclosure over s2 ∩ [0, inf).
+/// (For the derivatives of Jet.) @throws std::domain_error if s2.hi < 0.
+Interval JacobianCoefficientDerivative(const Interval& s2);
+
 }  // namespace shoal::proofs
 
 // ---- The shoal::math helpers for Interval ---------------------------------------------------

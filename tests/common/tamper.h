@@ -32,6 +32,17 @@ inline std::string FlipDigit(std::string text, std::size_t k) {
   return text;
 }
 
+/// Whether an edit changes what the file says. Changing the exponent digit of a zero
+/// ("0x0p+0" -> "0x0p+1") does not: the stored value is still 0, and that edit is no edit.
+inline bool ChangesTheFile(const std::string& text, const std::string& edited) {
+  try {
+    return proofs::FormatCertificateJson(proofs::ParseCertificateJson(edited, "e.json")) !=
+           proofs::FormatCertificateJson(proofs::ParseCertificateJson(text, "t.json"));
+  } catch (const proofs::CertificateError&) {
+    return true;
+  }
+}
+
 /// Whether parsing and rechecking rejects the file: a mismatch, a malformed file, or an input
 /// that is itself invalid (say lo > hi).
 inline bool RecheckRejects(const std::string& text) {

@@ -373,17 +373,6 @@ TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict d
   REQUIRE_FALSE(r.ok);
 }
 
-// Whether an edit changes what the file says. Changing the exponent digit of a zero
-// ("0x0p+0" -> "0x0p+1") does not: the stored value is still 0, and that edit is no edit.
-bool ChangesTheFile(const std::string& text, const std::string& edited) {
-  try {
-    return FormatCertificateJson(ParseCertificateJson(edited, "e.json")) !=
-           FormatCertificateJson(ParseCertificateJson(text, "t.json"));
-  } catch (const CertificateError&) {
-    return true;
-  }
-}
-
 TEST_CASE("ObserverCert: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
           "[proofs][observer_cert]") {
   for (const ObserverKind kind : {kUpper, kLower}) {
@@ -392,7 +381,7 @@ TEST_CASE("ObserverCert: flipping any digit of an input, enclosure, margin or co
     REQUIRE(positions.size() > 1000);
     rc::prop("tampering is detected", [&] {
       const std::string edited = testing::FlipDigit(text, *rc::gen::elementOf(positions));
-      RC_PRE(ChangesTheFile(text, edited));
+      RC_PRE(testing::ChangesTheFile(text, edited));
       RC_ASSERT(testing::RecheckRejects(edited));
     });
   }

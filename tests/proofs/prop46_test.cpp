@@ -172,7 +172,9 @@ TEST_CASE("Prop46: certificates recheck, and a flipped digit anywhere is rejecte
   const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
   REQUIRE(positions.size() > 100);
   rc::prop("tampering is detected", [&] {
-    RC_ASSERT(testing::RecheckRejects(testing::FlipDigit(text, *rc::gen::elementOf(positions))));
+    const std::string edited = testing::FlipDigit(text, *rc::gen::elementOf(positions));
+    RC_PRE(testing::ChangesTheFile(text, edited));
+    RC_ASSERT(testing::RecheckRejects(edited));
   });
 }
 

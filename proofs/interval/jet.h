@@ -1,0 +1,189 @@
+#pragma once
+/// @file
+/// `Jet<N>`: first-order forward-mode derivatives over the sound interval scalar, for the
+/// centred (mean-value) form of the branch-and-bound certificates.
+///
+/// Evaluated on a box X (variables made with Jet::Variable), a Jet's `v` encloses f(X) and
+/// `d[i]` encloses df/dx_i at every point of X. Then for every x in X and a point c in X,
+///   f(x) in f(c) + sum_i d[i] (X_i - c_i)   (the mean-value theorem, componentwise enclosed),
+/// which shrinks quadratically with the box, where the naive enclosure `v` shrinks linearly.
+/// For |x| at 0 the derivative is enclosed by [-1, 1] (Lebourg's mean-value theorem for
+/// Lipschitz functions), so the form stays sound through CalcDrag's |u|.
+///
+/// Like interval.h, include this header before the core headers that are instantiated with it
+/// (core calls math::ToDouble by qualified name). Every operation is a function of Interval
+/// operations, so soundness is inherited from Interval.
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "proofs/interval/interval.h"
+
+namespace shoal::proofs {
+
+template <int N>
+struct Jet {
+  Interval v;
+  std::array<Interval, N> d{};
+
+  Jet() = default;
+  Jet(double x) : v(x) {}             // NOLINT(google-explicit-constructor): constants
+  Jet(const Interval& x) : v(x) {}    // NOLINT(google-explicit-constructor)
+  /// The i-th variable over the interval x: derivative e_i.
+  static Jet Variable(const Interval& x, int i) {
+    Jet j(x);
+    j.d[static_cast<std::size_t>(i)] = Interval(1.0);
+    return j;
+  }
+  /// A jet with value x and derivative dx times this one's (the chain rule).
+  Jet Chain(const Interval& value, const Interval& derivative) const {
+    Jet out(value);
+    for (int i = 0; i < N; ++i) out.d[static_cast<std::size_t>(i)] = d[static_cast<std::size_t>(i)] * derivative;
+    return out;
+  }
+
+  Jet operator-() const {
+    Jet out(-v);
+    for (int i = 0; i < N; ++i) out.d[static_cast<std::size_t>(i)] = -d[static_cast<std::size_t>(i)];
+    return out;
+  }
+  Jet operator+() const { return *this; }
+  Jet& operator+=(const Jet& b) { return *this = *this + b; }
+  Jet& operator-=(const Jet& b) { return *this = *this - b; }
+  Jet& operator*=(const Jet& b) { return *this = *this * b; }
+  Jet& operator/=(const Jet& b) { return *this = *this / b; }
+
+  friend Jet operator+(const Jet& a, const Jet& b) {
+    Jet out(a.v + b.v);
+    for (std::size_t i = 0; i < N; ++i) out.d[i] = a.d[i] + b.d[i];
+    return out;
+  }
+  friend Jet operator-(const Jet& a, const Jet& b) {
+    Jet out(a.v - b.v);
+    for (std::size_t i = 0; i < N; ++i) out.d[i] = a.d[i] - b.d[i];
+    return out;
+  }
+  friend Jet operator*(const Jet& a, const Jet& b) {
+    Jet out(a.v * b.v);
+    for (std::size_t i = 0; i < N; ++i) out.d[i] = a.d[i] * b.v + a.v * b.d[i];
+    return out;
+  }
+  // (a/b)' = (a' - (a/b) b') / b.
+  friend Jet operator/(const Jet& a, const Jet& b) {
+    Jet out(a.v / b.v);
+    for (std::size_t i = 0; i < N; ++i) out.d[i] = (a.d[i] - out.v * b.d[i]) / b.v;
+    return out;
+  }
+};
+
+template <int N>
+Jet<N> sqrt(const Jet<N>& x) {
+  const Interval s = sqrt(x.v);
+  return x.Chain(s, Interval(1.0) / (s * 2.0));
+}
+template <int N>
+Jet<N> sqr(const Jet<N>& x) {
+  return x.Chain(sqr(x.v), x.v * 2.0);
+}
+template <int N>
+Jet<N> tanh(const Jet<N>& x) {
+  const Interval t = tanh(x.v);
+  return x.Chain(t, Interval(1.0) - sqr(t));
+}
+template <int N>
+Jet<N> sin(const Jet<N>& x) {
+  return x.Chain(sin(x.v), cos(x.v));
+}
+template <int N>
+Jet<N> cos(const Jet<N>& x) {
+  return x.Chain(cos(x.v), -sin(x.v));
+}
+template <int N>
+Jet<N> atanh(const Jet<N>& x) {
+  return x.Chain(atanh(x.v), Interval(1.0) / (Interval(1.0) - sqr(x.v)));
+}
+template <int N>
+Jet<N> abs(const Jet<N>& x) {
+  const Interval slope = x.v.lo() >= 0.0 ? Interval(1.0) : x.v.hi() <= 0.0 ? Interval(-1.0) : Interval(-1.0, 1.0);
+  return x.Chain(abs(x.v), slope);
+}
+template <int N>
+double ToDouble(const Jet<N>& x) noexcept {
+  return x.v.mid();
+}
+template <int N>
+bool isfinite(const Jet<N>& x) noexcept {
+  bool finite = x.v.IsFinite();
+  for (const Interval& d : x.d) finite = finite && d.IsFinite();
+  return finite;
+}
+
+/// The centred form of a jet evaluated on the box X with centre c: f(c) + sum_i d_i (X_i - c_i),
+/// intersected with the naive enclosure. @param at_centre an enclosure of f(c);
+/// @param offsets X_i - c_i (intervals that contain 0).
+template <int N, std::size_t M>
+Interval CentredForm(const Jet<N>& over_box, const Interval& at_centre, const std::array<Interval, M>& offsets) {
+  static_assert(static_cast<std::size_t>(N) == M, "one offset per variable");
+  Interval out = at_centre;
+  for (std::size_t i = 0; i < M; ++i) out += over_box.d[i] * offsets[i];
+  const double lo = std::fmax(out.lo(), over_box.v.lo());
+  const double hi = std::fmin(out.hi(), over_box.v.hi());
+  return lo <= hi ? Interval(lo, hi) : out;  // both are enclosures; they intersect unless rounding
+}
+
+}  // namespace shoal::proofs
+
+namespace shoal::math {
+
+template <int N>
+double ToDouble(const proofs::Jet<N>& x) noexcept {
+  return x.v.mid();
+}
+
+/// tanh(s)/s of (4.9) as a function of s^2: h' = c / 2 with c = VectorTanhJacobianCoefficient,
+/// both enclosed over the whole argument (h and c are monotone, interval.cc).
+template <int N>
+proofs::Jet<N> TanhOverNorm(const proofs::Jet<N>& s2) {
+  return s2.Chain(TanhOverNorm<proofs::Interval>(s2.v), VectorTanhJacobianCoefficient<proofs::Interval>(s2.v) * 0.5);
+}
+/// The Jacobian coefficient c of (4.26) as a function of s^2, with c' enclosed over the argument.
+template <int N>
+proofs::Jet<N> VectorTanhJacobianCoefficient(const proofs::Jet<N>& s2) {
+  return s2.Chain(VectorTanhJacobianCoefficient<proofs::Interval>(s2.v), proofs::JacobianCoefficientDerivative(s2.v));
+}
+
+}  // namespace shoal::math
+
+namespace Eigen {
+
+template <int N>
+struct NumTraits<shoal::proofs::Jet<N>> : NumTraits<shoal::proofs::Interval> {
+  using Real = shoal::proofs::Jet<N>;
+  using NonInteger = shoal::proofs::Jet<N>;
+  using Literal = shoal::proofs::Jet<N>;
+  using Nested = shoal::proofs::Jet<N>;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = 2 * (N + 1),
+    AddCost = 10 * (N + 1),
+    MulCost = 20 * (N + 1),
+  };
+  static inline Real epsilon() { return Real(NumTraits<double>::epsilon()); }
+  static inline Real dummy_precision() { return Real(NumTraits<double>::dummy_precision()); }
+  static inline Real highest() { return Real(NumTraits<double>::highest()); }
+  static inline Real lowest() { return Real(NumTraits<double>::lowest()); }
+};
+
+namespace internal {
+template <int N>
+struct abs2_impl<shoal::proofs::Jet<N>> {
+  static inline shoal::proofs::Jet<N> run(const shoal::proofs::Jet<N>& x) { return shoal::proofs::sqr(x); }
+};
+}  // namespace internal
+
+}  // namespace Eigen
