@@ -1,10 +1,12 @@
 #include <chrono>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/monitors/monitors.h"
 #include "core/io/outputs.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
@@ -29,6 +31,10 @@ Action AddSimulateCommand(CLI::App& app) {
     std::string out;
     std::vector<std::string> overrides;
     bool print_scenario = false;
+    double theta = 0.5;
+    std::string certificate;
+    double certificate_from = 0.0;
+    bool no_monitors = false;
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a built-in scenario or a scenario file");
@@ -39,6 +45,12 @@ Action AddSimulateCommand(CLI::App& app) {
                   "Override a scenario field, e.g. --set vehicles[0].controller.n=4 (repeatable)");
   cmd->add_flag("--print-scenario", options->print_scenario,
                 "Write the complete scenario as YAML to standard output and exit");
+  cmd->add_option("--theta", options->theta, "theta of (4.16)-(4.17) for the monitors (docs/monitors.md)");
+  cmd->add_option("--certificate", options->certificate,
+                  "A Prop. 4.2 certificate (shoal certify): the monitors check the run against its bounds");
+  cmd->add_option("--certificate-from", options->certificate_from,
+                  "Check the certificate's bounds from this time on (s; default 0)");
+  cmd->add_flag("--no-monitors", options->no_monitors, "Skip the Lyapunov and ISS monitors");
   return [options] {
     const Scenario scenario = io::LoadScenario(options->scenario, options->overrides);
     if (options->print_scenario) {
@@ -50,7 +62,23 @@ Action AddSimulateCommand(CLI::App& app) {
     const SimulationResult result = Simulate(scenario);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::vector<std::string> files = io::WriteSimulationOutputs(scenario, result, out);
+    std::map<std::string, std::string> sections;
+    checks::MonitorReport monitors;
+    if (!options->no_monitors) {
+      checks::MonitorOptions m;
+      m.theta = options->theta;
+      if (!options->certificate.empty()) {
+        m.has_certificate = true;
+        m.certificate = checks::LoadCertifiedBounds(options->certificate, options->certificate_from);
+      }
+      monitors = checks::RunMonitors(scenario, result, m);
+      sections["monitors"] = checks::FormatMonitorsJson(monitors);
+    }
+    std::vector<std::string> files = io::WriteSimulationOutputs(scenario, result, out, sections);
+    if (!options->no_monitors) {
+      const std::string figure = checks::WriteMonitorFigure(monitors, out);
+      if (!figure.empty()) files.push_back(figure);
+    }
     std::cout << scenario.name << ": simulated " << result.duration << " s of "
               << scenario.vehicles.size() << " vehicle(s) in " << std::setprecision(3) << seconds
               << " s\n";
@@ -64,6 +92,15 @@ Action AddSimulateCommand(CLI::App& app) {
                   << s.final_e << "\n";
       }
       std::cout.unsetf(std::ios::fixed);
+    }
+    for (const checks::VehicleMonitor& m : monitors.vehicles) {
+      if (!m.applicable) continue;
+      std::cout << "  monitors " << m.vehicle << ": (4.16) held " << std::setprecision(3)
+                << 100.0 * m.input_restriction_fraction << "% of the time; " << m.decrease_violations
+                << " decrease, " << m.model_violations << " model"
+                << (m.certificate_checked ? ", " + std::to_string(m.certificate_violations) + " certificate" : "")
+                << (m.has_observer ? ", " + std::to_string(m.observer_violations) + " observer" : "")
+                << " violation(s)\n";
     }
     std::cout << "wrote " << files.size() << " files to " << out << "/\n";
     if (result.diverged) {

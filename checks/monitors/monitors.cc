@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
@@ -11,12 +13,17 @@
 #include "core/control/closed_loop.h"
 #include "core/estimation/observer.h"
 #include "core/io/svg_plot.h"
+#include "proofs/certificate.h"
+#include "proofs/prop42.h"
 
 namespace shoal::checks {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// m/s between two samples: a jump of d or d_hat, not motion (a 0.5 m/s target in a 10 m turn
+// turns its velocity by 0.0025 m/s in 0.1 s).
+constexpr double kInputJump = 0.02;
 
 // Collects runs of consecutive violating samples of one check into events.
 class EventRecorder {
@@ -131,29 +138,36 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
       }
       if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) *d_hat -= v.perturbation.ValueAt(t);
       if (full_information) *d_hat = *d;
-    } else if (v.role == VehicleRole::kRelativePosition) {
-      const Vector2<double> pd_dot(col("pd_dot_x")[k], col("pd_dot_y")[k]);
-      *d = pd_dot - current;
-      *d_hat = pd_dot - Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k]);
     } else {
+      // A follower's target moves with the leader's true path, not the nominal one its
+      // broadcast describes: its true velocity is the central difference of the logged target.
       const std::size_t a = k == 0 ? 0 : k - 1;
       const std::size_t b = std::min(samples - 1, k + 1);
       const Vector2<double> pd_dot =
           b > a ? Vector2<double>((target_position(b) - target_position(a)) / (r.time[b] - r.time[a]))
                 : Vector2<double>::Zero();
       *d = pd_dot - current;
-      *d_hat = Vector2<double>(col("d_hat_x")[k], col("d_hat_y")[k]);
+      if (v.role == VehicleRole::kRelativePosition) {
+        // (5.14) with the observer's Vc_hat.
+        *d_hat = Vector2<double>(col("pd_dot_x")[k], col("pd_dot_y")[k]) -
+                 Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k]);
+      } else {
+        *d_hat = Vector2<double>(col("d_hat_x")[k], col("d_hat_y")[k]);
+      }
     }
   };
 
   std::vector<double> psi_req(samples, 0.0);  // (1 - theta) e'^T K tanh(e'/n)
   std::vector<Vector2<double>> e_prime(samples);
   std::vector<double> u_tilde_norm(samples), d_tilde_norm(samples);
+  std::vector<Vector2<double>> d_true(samples), d_used(samples);
   long restriction_held = 0;
   EventRecorder restriction_events("input_restriction_4_16", options.max_events, &m.events);
   for (std::size_t k = 0; k < samples; ++k) {
     Vector2<double> d, d_hat;
     disturbances(k, &d, &d_hat);
+    d_true[k] = d;
+    d_used[k] = d_hat;
     e_prime[k] = Vector2<double>(e_x[k] - delta, e_y[k]);  // (4.6)
     const Matrix2<double> R = Rotation(psi[k]);
     const Vector3<double> nu(u[k], sway[k], yaw[k]);
@@ -173,7 +187,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     m.radius.push_back(rho);
     m.decrease_required.push_back(restriction && e_prime[k].norm() >= rho);
     psi_req[k] = (1.0 - theta) * e_prime[k].dot(Vector2<double>(K * VectorTanh(Vector2<double>(e_prime[k] / n))));
-    u_tilde_norm[k] = u_tilde.norm();
+    // The certificate's u_tilde bounds |Gamma u_tilde| / |Gamma|: (4.12) uses only Gamma u_tilde.
+    u_tilde_norm[k] = Vector2<double>(u_tilde(0), -delta * u_tilde(1)).norm() / std::max(1.0, std::abs(delta));
     d_tilde_norm[k] = d_tilde.norm();
     if (restriction) {
       ++restriction_held;
@@ -216,7 +231,7 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     }
     const double t0 = r.time[k];
     const double t1 = r.time[k + 1];
-    bool jump = (t0 < end) != (t1 < end) || mission.FindSegment(t0 * mission.speed()) != mission.FindSegment(t1 * mission.speed());
+    bool jump = (t0 <= end) != (t1 <= end) || mission.FindSegment(t0 * mission.speed()) != mission.FindSegment(t1 * mission.speed());
     if (leader && v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) {
       // ValueAt(t0) is held over [t0, t0 + dt): a change anywhere after t0 within the interval.
       for (double t = t0 + scenario.dt; t < t1 - 0.5 * scenario.dt && !jump; t += scenario.dt) {
@@ -225,6 +240,9 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
       jump = jump || v.perturbation.ValueAt(t1) != v.perturbation.ValueAt(t1 - scenario.dt);
     }
     if (!leader && k == 0) jump = true;  // the observers start at the first sample
+    // A step of the known inputs between the samples (a follower's target changing segment,
+    // Sec. 5.1.2; an observer's correction): faster than any smooth motion of the target.
+    jump = jump || (d_true[k + 1] - d_true[k]).norm() > kInputJump || (d_used[k + 1] - d_used[k]).norm() > kInputJump;
     const double analytic = 0.5 * (m.V_dot_analytic[k] + m.V_dot_analytic[k + 1]);
     const double mismatch = std::abs(dV / h - analytic);
     const double tolerance = options.model_abs_tolerance + options.model_rel_tolerance * std::abs(analytic);
@@ -291,6 +309,30 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
 nlohmann::json Number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
 
 }  // namespace
+
+CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
+  RequireNonNegative("--certificate-from", from_time);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowParameterError("--certificate", path, "cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const proofs::Certificate cert = proofs::ParseCertificateJson(text.str(), path);
+  if (cert.proposition != "4.2") {
+    ThrowParameterError("--certificate", path, "is for proposition " + cert.proposition + "; the monitors need a 4.2 certificate");
+  }
+  const auto bound = cert.conclusions.find("ultimate_bound_e_prime");
+  if (cert.verdict() != proofs::Verdict::kPassed || bound == cert.conclusions.end()) {
+    ThrowParameterError("--certificate", path, "did not pass: it certifies nothing to check against");
+  }
+  const proofs::Prop42Inputs in42 = proofs::Prop42InputsFromCertificate(cert, path);
+  CertifiedBounds b;
+  b.from_time = from_time;
+  b.u_tilde = in42.u_tilde;
+  b.v = in42.v;
+  b.d_tilde = in42.d_tilde;
+  b.e_prime_bound = bound->second.hi;
+  return b;
+}
 
 void ValidateMonitorOptions(const MonitorOptions& o) {
   if (!(o.theta > 0.0 && o.theta < 1.0)) ThrowParameterError("monitors.theta", FormatValue(o.theta), "must be in (0, 1)");

@@ -29,11 +29,19 @@ namespace shoal::checks {
 /// The bounds and conclusion of a Prop. 4.2 certificate, to check a trajectory against.
 struct CertifiedBounds {
   double from_time{0.0};        ///< check from this time on (s)
-  double u_tilde{0.0};          ///< hypothesis: |[u - u_d, r - r_d]| <= u_tilde
+  /// hypothesis: |Gamma [u - u_d, r - r_d]| / |Gamma| <= u_tilde, |Gamma| = max(1, |delta|)
+  /// (what (4.12)-(4.16) use of the inner-loop error)
+  double u_tilde{0.0};
   double v{0.0};                ///< hypothesis: |v| <= v
   double d_tilde{0.0};          ///< hypothesis: |d - d_hat| <= d_tilde
   double e_prime_bound{0.0};    ///< conclusion: |e'(t)| <= max(|e'(from_time)|, e_prime_bound)
 };
+
+/// The bounds of a Prop. 4.2 certificate file (`shoal certify`): the upper ends of its input
+/// bounds and of "ultimate_bound_e_prime", checked from `from_time` on.
+/// @throws ParameterError naming the file if it cannot be read, is not a certificate, is not
+/// for proposition 4.2 or did not pass.
+CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time);
 
 struct MonitorOptions {
   double theta{0.5};  ///< 0 < theta < 1, as in (4.16)-(4.17)

@@ -80,8 +80,8 @@ struct SearchOptions {
   double tolerance{1e-7};   ///< Ipopt's tol
   /// Ipopt's acceptable_tol and acceptable_obj_change_tol: a start also ends after 5
   /// iterations in a row within these (the objective has settled).
-  double acceptable_tolerance{1e-4};
-  double acceptable_objective_change{1e-5};
+  double acceptable_tolerance{1e-2};
+  double acceptable_objective_change{1e-4};
   /// Called about once a second and after each start.
   std::function<void(const SearchProgress&)> progress;
 };

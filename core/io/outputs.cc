@@ -111,7 +111,8 @@ std::string FormatTimeseriesCsv(const SimulationResult& r) {
   return out;
 }
 
-std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& r) {
+std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& r,
+                              const std::map<std::string, std::string>& sections) {
   nlohmann::json j;
   j["scenario"] = scenario.name;
   j["title"] = scenario.title;
@@ -147,11 +148,13 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
     jv["final_e"] = v.segments.empty() ? nlohmann::json() : Number(v.segments.back().final_e);
     j["vehicles"].push_back(jv);
   }
+  for (const auto& [key, text] : sections) j[key] = nlohmann::json::parse(text);
   return j.dump(2) + "\n";
 }
 
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
-                                                const std::string& dir) {
+                                                const std::string& dir,
+                                                const std::map<std::string, std::string>& sections) {
   const std::filesystem::path base(dir);
   std::vector<std::string> written;
   auto write = [&](const std::string& file, const std::string& content) {
@@ -160,7 +163,7 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     written.push_back(path);
   };
   write("timeseries.csv", FormatTimeseriesCsv(r));
-  write("summary.json", FormatSummaryJson(scenario, r));
+  write("summary.json", FormatSummaryJson(scenario, r, sections));
   write("scenario.yaml", EmitScenarioYaml(scenario));
   for (const VehicleSummary& v : r.vehicles) {
     const std::vector<Panel> panels = TrackingPanels(r, v.name);

@@ -1,0 +1,185 @@
+// Monitors (checks/monitors): quiet on runs where no claim can fail, loud on runs built to
+// violate one (a time-varying current, a slow inner loop, a controller that is not (4.11)),
+// and rapidcheck properties over random missions, currents and gains in a certified box.
+#include <cmath>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <rapidcheck.h>
+#include <rapidcheck/catch.h>
+
+#include "checks/monitors/monitors.h"
+#include "core/common/validate.h"
+#include "core/io/outputs.h"
+#include "core/sim/simulation.h"
+
+namespace shoal::checks {
+namespace {
+
+long Count(const VehicleMonitor& m, const std::string& check) {
+  long n = 0;
+  for (const MonitorEvent& e : m.events) n += e.check == check ? 1 : 0;
+  return n;
+}
+
+TEST_CASE("Monitors: the thesis scenarios S1 and S2 violate no claim", "[checks][monitors]") {
+  for (const char* key : {"S1", "S2"}) {
+    const Scenario s = MakeBuiltinScenario(key);
+    const MonitorReport report = RunMonitors(s, Simulate(s));
+    for (const VehicleMonitor& m : report.vehicles) {
+      INFO(key << " " << m.vehicle << ": decrease " << m.decrease_violations << " model " << m.model_violations
+               << " (max mismatch " << m.max_model_mismatch << ") observer " << m.observer_violations);
+      REQUIRE(m.applicable);
+      REQUIRE_FALSE(m.violated());
+      REQUIRE(m.decrease_checked > 0);  // the check was exercised, not vacuous
+      REQUIRE(m.input_restriction_fraction > 0.5);
+      REQUIRE(m.input_restriction_fraction <= 1.0);
+    }
+    // The analytic and the trajectory V_dot agree (the largest gap is in the initial transient,
+    // where V_dot is about -2 m^2/s).
+    REQUIRE(report.vehicles[0].max_model_mismatch < 1e-2);
+  }
+}
+
+TEST_CASE("Monitors: a time-varying current breaks the constant-current assumption and is reported", "[checks][monitors]") {
+  Scenario s = MakeBuiltinScenario("S1");
+  s.duration = 120.0;
+  PerturbationSchedule& p = s.vehicles[0].perturbation;
+  p.kind = PerturbationSchedule::Kind::kCurrent;
+  p.start = 50.0;
+  p.interval = 5.0;
+  for (int j = 0; j < 12; ++j) p.values.emplace_back(j % 2 == 0 ? 0.2 : -0.2, j % 3 == 0 ? 0.15 : -0.1);
+  const MonitorReport report = RunMonitors(s, Simulate(s));
+  const VehicleMonitor& m = report.vehicles[0];
+  REQUIRE(m.violated());
+  REQUIRE(m.model_violations > 0);
+  REQUIRE(Count(m, "model") > 0);
+  // Every event carries a time inside the perturbed window and the state there.
+  for (const MonitorEvent& e : m.events) {
+    if (e.check != "model") continue;
+    REQUIRE(e.t_worst >= 50.0);
+    REQUIRE(e.t_worst <= 110.0 + 1e-9);
+    REQUIRE(e.state.allFinite());
+  }
+  // The same schedule as a known estimate error is inside the theory: no model violation.
+  p.kind = PerturbationSchedule::Kind::kEstimateError;
+  p.values.assign(12, Vector2<double>(0.01, -0.01));
+  const VehicleMonitor known = RunMonitors(s, Simulate(s)).vehicles[0];
+  REQUIRE(known.model_violations == 0);
+  REQUIRE(known.decrease_violations == 0);
+}
+
+TEST_CASE("Monitors: a slow inner loop breaks (4.16) and the certificate's hypotheses", "[checks][monitors]") {
+  Scenario s = MakeBuiltinScenario("S1");
+  s.duration = 200.0;
+  const VehicleMonitor nominal = RunMonitors(s, Simulate(s)).vehicles[0];
+  // A certificate's bounds that the nominal run meets after its transient: 10 % above what it
+  // measures from t = 60 s on (|Gamma u_tilde| / |Gamma| as the monitors check it, and |v|).
+  const SimulationResult run = Simulate(s);
+  double gamma_u = 0.0, v_max = 0.0;
+  for (std::size_t k = 0; k < run.time.size(); ++k) {
+    if (run.time[k] < 60.0) continue;
+    gamma_u = std::max(gamma_u, std::hypot(run.Column("medusa/u_tilde")[k], 0.02 * run.Column("medusa/r_tilde")[k]));
+    v_max = std::max(v_max, std::abs(run.Column("medusa/v")[k]));
+  }
+  MonitorOptions options;
+  options.has_certificate = true;
+  options.certificate = {60.0, 1.1 * gamma_u, 1.1 * v_max, 0.0, 2.0};
+  REQUIRE(RunMonitors(s, run, options).vehicles[0].certificate_violations == 0);
+  s.vehicles[0].inner.k_u = 0.3;
+  s.vehicles[0].inner.k_r = 0.3;
+  const VehicleMonitor slow = RunMonitors(s, Simulate(s), options).vehicles[0];
+  REQUIRE(slow.input_restriction_fraction < nominal.input_restriction_fraction);
+  REQUIRE(slow.input_restriction_violations > 0);
+  REQUIRE(Count(slow, "input_restriction_4_16") > 0);
+  REQUIRE(slow.certificate_violations > 0);
+  REQUIRE(Count(slow, "certificate_u_tilde") > 0);
+  REQUIRE(slow.violated());
+}
+
+// A vehicle whose controller is not the law the monitor is told about: it runs with
+// K_actual = factor * K but the monitor checks K (the deliberately broken controller).
+Scenario BrokenController(double factor, double speed, double radius, int legs) {
+  Scenario s = MakeBuiltinScenario("S1");
+  s.mission = MakeLawnmowerSpec(speed, 30.0, radius);
+  s.mission.segments.resize(static_cast<std::size_t>(std::max(1, 2 * legs - 1)));
+  s.duration = 40.0;
+  s.vehicles[0].outer.K *= factor;
+  return s;
+}
+
+TEST_CASE("Monitors: a broken controller is caught and rapidcheck shrinks it to a readable counterexample",
+          "[checks][monitors]") {
+  // The property "the monitors report no decrease violation" over random controller factors
+  // and missions; for the broken controller it must fail, and shrinking must end at the
+  // simplest failing case.
+  const auto property = [](void) {
+    const double factor = *rc::gen::map(rc::gen::inRange(1, 100), [](int i) { return i / 100.0; });
+    const int legs = *rc::gen::inRange(1, 4);
+    const Scenario broken = BrokenController(factor, 0.5, 10.0, legs);
+    Scenario claimed = broken;
+    claimed.vehicles[0].outer.K = MakeBuiltinScenario("S1").vehicles[0].outer.K;
+    const VehicleMonitor m = RunMonitors(claimed, Simulate(broken)).vehicles[0];
+    RC_ASSERT(m.decrease_violations == 0L);
+  };
+  rc::detail::TestParams params;
+  params.seed = 20140101;
+  params.maxSuccess = 30;
+  const rc::detail::TestResult result = rc::detail::checkTestable(property, rc::detail::TestMetadata{}, params);
+  REQUIRE(result.template is<rc::detail::FailureResult>());
+  const rc::detail::FailureResult& failure = result.template get<rc::detail::FailureResult>();
+  std::string example;
+  for (const auto& [type, value] : failure.counterExample) example += type + " = " + value + "; ";
+  INFO("counterexample: " << example);
+  // Shrunk: one leg, and the factor at the largest value that still fails (no random digits).
+  REQUIRE(failure.counterExample.size() == 2);
+  REQUIRE(failure.counterExample[1].second == "1");
+  // The correct controller passes for the same property.
+  Scenario ok = BrokenController(1.0, 0.5, 10.0, 1);
+  REQUIRE(RunMonitors(ok, Simulate(ok)).vehicles[0].decrease_violations == 0);
+}
+
+TEST_CASE("Monitors: random missions, currents and gains in a certified box violate no certified claim",
+          "[checks][monitors]") {
+  rc::prop("no decrease or model violation", [] {
+    Scenario s = MakeBuiltinScenario("S1");
+    const double speed = *rc::gen::inRange(2, 8) / 10.0;
+    const double radius = *rc::gen::inRange(6, 20);
+    const double leg = *rc::gen::inRange(10, 40);
+    s.mission = MakeLawnmowerSpec(speed, leg, radius);
+    s.mission.segments.resize(static_cast<std::size_t>(*rc::gen::inRange(1, 6)));
+    s.current_I = Vector2<double>(*rc::gen::inRange(-3, 4) / 10.0, *rc::gen::inRange(-3, 4) / 10.0);
+    // The box of gains: K = diag(k, k) with k in [0.3, 0.7], n in [3, 7], k_u = k_r in [5, 15].
+    const double k = *rc::gen::inRange(30, 71) / 100.0;
+    s.vehicles[0].outer.K = Matrix2<double>::Identity() * k;
+    s.vehicles[0].outer.n = *rc::gen::inRange(3, 8);
+    s.vehicles[0].inner.k_u = s.vehicles[0].inner.k_r = *rc::gen::inRange(5, 16);
+    s.duration = 60.0;
+    s.output_rate = 1.0 / s.dt;  // the trajectory's V_dot at every step
+    const VehicleMonitor m = RunMonitors(s, Simulate(s)).vehicles[0];
+    RC_ASSERT(m.decrease_violations == 0L);
+    RC_ASSERT(m.model_violations == 0L);
+  });
+}
+
+TEST_CASE("Monitors: summary.json gets a monitors section", "[checks][monitors][io]") {
+  Scenario s = MakeBuiltinScenario("S1");
+  s.duration = 30.0;
+  const SimulationResult r = Simulate(s);
+  const std::string json = io::FormatSummaryJson(s, r, {{"monitors", FormatMonitorsJson(RunMonitors(s, r))}});
+  REQUIRE_THAT(json, Catch::Contains("\"monitors\"") && Catch::Contains("input_restriction_4_16_fraction") &&
+                         Catch::Contains("decrease_violations"));
+}
+
+TEST_CASE("Monitors: bad options get clear errors", "[checks][monitors]") {
+  MonitorOptions o;
+  o.theta = 1.5;
+  REQUIRE_THROWS_WITH(ValidateMonitorOptions(o), Catch::Contains("monitors.theta = 1.5"));
+  o = {};
+  o.decrease_tolerance = -1.0;
+  REQUIRE_THROWS_WITH(ValidateMonitorOptions(o), Catch::Contains("monitors.decrease_tolerance"));
+  REQUIRE_THROWS_WITH(LoadCertifiedBounds("/nonexistent/cert.json", 0.0), Catch::Contains("cannot be read"));
+}
+
+}  // namespace
+}  // namespace shoal::checks
