@@ -1,0 +1,103 @@
+// `shoal worst-case` end to end: the files, the replay of the worst signal through
+// `shoal simulate` (same objective), and clear errors for bad configurations.
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "tests/common/files.h"
+
+namespace shoal::checks {
+namespace {
+
+using testing::ReadText;
+using testing::TempDir;
+
+struct Run {
+  int code{-1};
+  std::string out;
+  std::string err;
+};
+
+Run Shoal(const std::string& args, const TempDir& scratch) {
+  const std::string command = std::string(SHOAL_CLI) + " " + args + " >" + (scratch / "out.txt") + " 2>" +
+                              (scratch / "err.txt") + " </dev/null";
+  const int status = std::system(command.c_str());
+  REQUIRE(WIFEXITED(status));
+  return {WEXITSTATUS(status), ReadText(scratch / "out.txt"), ReadText(scratch / "err.txt")};
+}
+
+// max |e'| over the rows of timeseries.csv with start <= t <= end.
+double PeakFromCsv(const std::string& csv, double start, double end, double delta) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
+  const auto index = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::size_t ix = index("medusa/e_x"), iy = index("medusa/e_y");
+  REQUIRE(ix < names.size());
+  double peak = 0.0;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+    if (row[0] < start - 1e-9 || row[0] > end + 1e-9) continue;
+    peak = std::max(peak, std::hypot(row[ix] - delta, row[iy]));
+  }
+  return peak;
+}
+
+TEST_CASE("shoal worst-case: a replay of the worst signal through shoal simulate gives the same objective",
+          "[checks][worst_case][cli]") {
+  TempDir dir("shoal_worst_case");
+  const Run run = Shoal("worst-case S1 --out " + (dir / "wc") +
+                            " --start 80 --horizon 10 --intervals 5 --starts 1 --max-iterations 15 --budget-s 30",
+                        dir);
+  INFO(run.out << run.err);
+  REQUIRE(run.code == 0);
+  REQUIRE_THAT(run.out, Catch::Contains("sandwich: worst found") && Catch::Contains("random search"));
+  for (const char* f : {"worst.json", "worst-scenario.yaml", "worst-disturbance.svg", "worst-response.svg"}) {
+    REQUIRE(std::filesystem::exists(dir / (std::string("wc/") + f)));
+  }
+  const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "wc/worst.json"));
+  const double objective = report["objective"]["value"];
+  REQUIRE(report["ipopt"]["starts"][0]["iterations"].get<int>() > 0);
+  REQUIRE(report["parameters"] == 10);
+  REQUIRE(report["sandwich"]["ratio"].get<double>() <= 1.0);
+  const Run replay = Shoal("simulate " + (dir / "wc/worst-scenario.yaml") + " --out " + (dir / "replay"), dir);
+  REQUIRE(replay.code == 0);
+  const double replayed = PeakFromCsv(ReadText(dir / "replay/timeseries.csv"), 80.0, 90.0, -0.02);
+  REQUIRE(replayed == Approx(objective).epsilon(1e-12));
+}
+
+TEST_CASE("shoal worst-case: bad configurations get clear errors", "[checks][worst_case][cli]") {
+  TempDir dir("shoal_worst_case_bad");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--horizon 0", "worst_case.horizon = 0"},
+      {"--bound 0", "worst_case.bound = 0"},
+      {"--bound -1", "worst_case.bound = -1"},
+      {"--vehicle nemo", "worst_case.vehicle = \"nemo\""},
+      {"--objective worst", "--objective = worst: must be one of"},
+      {"--signal wind", "--signal = wind"},
+      {"--starts 0", "starts = 0"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Run run = Shoal("worst-case S1 --out " + (dir / "x") + " " + args, dir);
+    INFO(args << ": " << run.err);
+    REQUIRE(run.code == 2);
+    REQUIRE_THAT(run.err, Catch::Contains(message));
+  }
+}
+
+}  // namespace
+}  // namespace shoal::checks
