@@ -221,7 +221,14 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         const Box box = stack.back();
         stack.pop_back();
         ++evaluated;
-        const I slack = EvaluateSlack(box, theta, delta, W);
+        // The naive enclosure first (cheap); the centred form for the boxes it leaves undecided.
+        OuterLoopGains<I> box_gains;
+        box_gains.K << box.k11, box.k12, box.k12, box.k22;
+        box_gains.n = box.n;
+        box_gains.delta = delta;
+        I slack = CalcDecreaseSlack<I>(OuterLoopController<I>(box_gains), box.k11, box.k12, box.k22, box.n, theta, delta,
+                                       W, box.r, box.phi);
+        if (!(slack.hi() < 0.0)) slack = EvaluateSlack(box, theta, delta, W);
         if (slack.hi() < 0.0) {
           worst = std::max(worst, slack.hi());
           continue;

@@ -85,6 +85,7 @@ struct Evaluator {
   InnerLoopController<T> inner;
   T sqrt_m_u, sqrt_m_v, sqrt_m_r;
   T d_tilde, d_hat_dot;
+  bool has_d_tilde, has_d_hat_dot;
 
   // sup over the linear inputs of V_dot at (z, dh): V_dot(0) + |dV/d d_tilde| D_tilde + |dV/d d_hat_dot| D_dot.
   T WorstRate(const std::array<T, kStateDims>& z, const T& dh_x, const T& dh_y) const {
@@ -93,9 +94,12 @@ struct Evaluator {
     const Vector3<T> nu_tilde(T(z[2] / sqrt_m_u), T(z[3] / sqrt_m_v), T(z[4] / sqrt_m_r));
     const ClosedLoopRates<T> r = CalcClosedLoopRates(outer, inner, e_prime, nu_tilde, Vector2<T>(dh_x, dh_y),
                                                      Vector2<T>(T(0.0), T(0.0)), Vector2<T>(T(0.0), T(0.0)));
-    const T g_tilde = sqrt(r.lyapunov_rate_d_tilde.squaredNorm());
-    const T g_dot = sqrt(r.lyapunov_rate_d_hat_dot.squaredNorm());
-    return T(r.lyapunov_rate + T(g_tilde * d_tilde)) + T(g_dot * d_hat_dot);
+    // A zero bound contributes nothing (and its gradient's norm, whose derivative is unbounded
+    // where the gradient vanishes, is not evaluated).
+    T out = r.lyapunov_rate;
+    if (has_d_tilde) out += T(sqrt(r.lyapunov_rate_d_tilde.squaredNorm()) * d_tilde);
+    if (has_d_hat_dot) out += T(sqrt(r.lyapunov_rate_d_hat_dot.squaredNorm()) * d_hat_dot);
+    return out;
   }
 };
 
@@ -106,16 +110,19 @@ Evaluator<T> MakeEvaluator(const Prop46Inputs& in) {
   const MedusaParameters<T> model = in.model.template cast<T>();
   const InnerLoopGains<T> kd{T(in.k_u), T(in.k_r)};
   return Evaluator<T>{OuterLoopController<T>(outer), InnerLoopController<T>(model, kd), sqrt(model.m_u()),
-                      sqrt(model.m_v()), sqrt(model.m_r()), T(in.d_tilde), T(in.d_hat_dot)};
+                      sqrt(model.m_v()), sqrt(model.m_r()), T(in.d_tilde), T(in.d_hat_dot),
+                      in.d_tilde > 0.0, in.d_hat_dot > 0.0};
 }
 
-// z = rho y / |y| for a box.
-std::array<I, kStateDims> ShellPoint(const Box& b) {
-  I norm2(0.0);
-  for (const I& y : b.y) norm2 += sqr(y);
-  const I scale = b.rho / sqrt(norm2);
-  std::array<I, kStateDims> z;
-  for (int i = 0; i < kStateDims; ++i) z[static_cast<std::size_t>(i)] = b.y[static_cast<std::size_t>(i)] * scale;
+// z = rho y / |y|: the point of the shell that y on a cube face maps to.
+template <typename T>
+std::array<T, kStateDims> ShellPoint(const std::array<T, kStateDims>& y, const T& rho) {
+  using std::sqrt;
+  T norm2(0.0);
+  for (const T& yi : y) norm2 += sqr(yi);
+  const T scale = rho / sqrt(norm2);
+  std::array<T, kStateDims> z;
+  for (std::size_t i = 0; i < kStateDims; ++i) z[i] = y[i] * scale;
   return z;
 }
 
@@ -311,7 +318,9 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
     const I dh2 = sqr(box.dh_x) + sqr(box.dh_y);
     if (dh2.lo() > D2.hi()) continue;  // the box lies outside the disk |dh| <= D
     ++evaluated;
-    const I rate = eval.WorstRate(ShellPoint(box), box.dh_x, box.dh_y);
+    // The naive enclosure. (The centred form, EvaluateBox, needs 1.6x fewer boxes here but costs
+    // about 8x more per box, so the search is cheaper without it; proofs/prop46.md.)
+    const I rate = eval.WorstRate(ShellPoint(box.y, box.rho), box.dh_x, box.dh_y);
     if (rate.hi() < 0.0) {
       worst = std::max(worst, rate.hi());
       continue;
@@ -321,7 +330,7 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
     Box centre = box;
     for (int d = 0; d < kDims; ++d) Part(centre, d) = I(Part(box, d).mid());
     const I centre_dh2 = sqr(centre.dh_x) + sqr(centre.dh_y);
-    const I centre_rate = centre_dh2.hi() <= D2.lo() ? eval.WorstRate(ShellPoint(centre), centre.dh_x, centre.dh_y)
+    const I centre_rate = centre_dh2.hi() <= D2.lo() ? eval.WorstRate(ShellPoint(centre.y, centre.rho), centre.dh_x, centre.dh_y)
                                                      : I(-1.0);
     const bool box_positive = rate.lo() >= 0.0 && dh2.hi() <= D2.lo();
     if (box_positive || centre_rate.lo() >= 0.0) {

@@ -138,9 +138,11 @@ T VectorTanhJacobianCoefficient(const T& s2) {
 /// direction of x and maps its norm into [0, 1).
 template <typename T>
 Vector2<T> VectorTanh(const Vector2<T>& x) {
-  // Deduced (not math::TanhOverNorm<T>), so that a scalar of proofs/ may supply an overload.
+  // Unqualified, so that a scalar type may supply an overload in its own namespace (found by
+  // argument-dependent lookup where the template is instantiated; proofs/interval/jet.h).
+  using math::TanhOverNorm;
   const T s2 = x.squaredNorm();
-  const T factor = math::TanhOverNorm(s2);
+  const T factor = TanhOverNorm(s2);
   return x * factor;
 }
 
@@ -150,8 +152,10 @@ Vector2<T> VectorTanh(const Vector2<T>& x) {
 template <typename T>
 Matrix2<T> VectorTanhJacobian(const Vector2<T>& x) {
   const T s2 = x.squaredNorm();
-  const T a = math::TanhOverNorm(s2);
-  const T b = math::VectorTanhJacobianCoefficient(s2);
+  using math::TanhOverNorm;  // unqualified calls: see VectorTanh
+  using math::VectorTanhJacobianCoefficient;
+  const T a = TanhOverNorm(s2);
+  const T b = VectorTanhJacobianCoefficient(s2);
   Matrix2<T> jac = x * x.transpose() * b;
   jac(0, 0) += a;
   jac(1, 1) += a;

@@ -133,6 +133,20 @@ Interval CentredForm(const Jet<N>& over_box, const Interval& at_centre, const st
   return lo <= hi ? Interval(lo, hi) : out;  // both are enclosures; they intersect unless rounding
 }
 
+/// tanh(s)/s of (4.9) as a function of s^2: h' = c / 2 with c = VectorTanhJacobianCoefficient,
+/// both enclosed over the whole argument (h and c are monotone, interval.cc). Found by
+/// argument-dependent lookup from core's VectorTanh and VectorTanhJacobian, and more
+/// specialised than core's generic template (whose series branch is not an enclosure).
+template <int N>
+Jet<N> TanhOverNorm(const Jet<N>& s2) {
+  return s2.Chain(math::TanhOverNorm<Interval>(s2.v), math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5);
+}
+/// The Jacobian coefficient c of (4.26) as a function of s^2, with c' enclosed over the argument.
+template <int N>
+Jet<N> VectorTanhJacobianCoefficient(const Jet<N>& s2) {
+  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v), JacobianCoefficientDerivative(s2.v));
+}
+
 }  // namespace shoal::proofs
 
 namespace shoal::math {
@@ -140,18 +154,6 @@ namespace shoal::math {
 template <int N>
 double ToDouble(const proofs::Jet<N>& x) noexcept {
   return x.v.mid();
-}
-
-/// tanh(s)/s of (4.9) as a function of s^2: h' = c / 2 with c = VectorTanhJacobianCoefficient,
-/// both enclosed over the whole argument (h and c are monotone, interval.cc).
-template <int N>
-proofs::Jet<N> TanhOverNorm(const proofs::Jet<N>& s2) {
-  return s2.Chain(TanhOverNorm<proofs::Interval>(s2.v), VectorTanhJacobianCoefficient<proofs::Interval>(s2.v) * 0.5);
-}
-/// The Jacobian coefficient c of (4.26) as a function of s^2, with c' enclosed over the argument.
-template <int N>
-proofs::Jet<N> VectorTanhJacobianCoefficient(const proofs::Jet<N>& s2) {
-  return s2.Chain(VectorTanhJacobianCoefficient<proofs::Interval>(s2.v), proofs::JacobianCoefficientDerivative(s2.v));
 }
 
 }  // namespace shoal::math

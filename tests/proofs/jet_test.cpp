@@ -22,8 +22,10 @@ T Expression(const T& x, const T& y) {
   using std::sqrt;
   using std::tanh;
   const T s2 = x * x + y * y;
-  const T a = math::TanhOverNorm(s2);
-  const T b = math::VectorTanhJacobianCoefficient(s2);
+  using math::TanhOverNorm;  // unqualified, as core calls them: Jet's overloads are found by ADL
+  using math::VectorTanhJacobianCoefficient;
+  const T a = TanhOverNorm(s2);
+  const T b = VectorTanhJacobianCoefficient(s2);
   const T c = sin(x) * cos(y) + tanh(x - y) / (T(2.0) + sqrt(T(1.0) + s2));
   return a * T(3.0) - b * y + c * abs(x) - T(T(x) / T(T(1.5) + y * y));
 }
@@ -65,6 +67,22 @@ TEST_CASE("Jet: the centred form is much tighter than the naive enclosure on sma
                                        std::array<Interval, 2>{X - Interval(X.mid()), Y - Interval(Y.mid())});
   INFO("naive " << f.v << ", centred " << centred);
   REQUIRE(centred.width() < 0.2 * f.v.width());
+}
+
+TEST_CASE("Jet: core's vector tanh and its Jacobian use Jet's rigorous overloads, also around 0",
+          "[proofs][interval][jet]") {
+  // core's generic TanhOverNorm would take its truncated series (not an enclosure) near 0, or
+  // divide by an interval containing 0; the Jet overloads must be the ones chosen.
+  const Vector2<Jet<2>> x(Jet<2>::Variable(Interval(-0.04, 0.04), 0), Jet<2>::Variable(Interval(-0.04, 0.04), 1));
+  const Vector2<Jet<2>> t = VectorTanh(x);
+  const Matrix2<Jet<2>> B = VectorTanhJacobian(x);
+  REQUIRE(t(0).v.IsFinite());
+  REQUIRE(t(0).v.width() < 0.1);
+  REQUIRE(t(0).d[0].Contains(1.0));
+  REQUIRE(t(0).d[0].width() < 0.01);
+  REQUIRE(B(0, 0).v.Contains(1.0));
+  REQUIRE(B(0, 0).v.width() < 0.01);
+  REQUIRE(B(0, 0).d[0].IsFinite());
 }
 
 TEST_CASE("Jet: the Jacobian coefficient's derivative is enclosed, 8/15 at 0 and decreasing",
