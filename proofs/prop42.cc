@@ -113,6 +113,18 @@ I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
 
 }  // namespace
 
+Prop42Inputs Prop42InputsFromGains(const OuterLoopGains<double>& gains, double theta) {
+  const auto point = [](double x) { return Bounds{x, x}; };
+  Prop42Inputs in;
+  in.k11 = point(gains.K(0, 0));
+  in.k12 = point(gains.K(0, 1));
+  in.k22 = point(gains.K(1, 1));
+  in.n = point(gains.n);
+  in.delta = point(gains.delta);
+  in.theta = point(theta);
+  return in;
+}
+
 std::map<std::string, Bounds> ToInputMap(const Prop42Inputs& in) {
   return {{"K.k11", in.k11}, {"K.k12", in.k12}, {"K.k22", in.k22}, {"n", in.n}, {"theta", in.theta},
           {"delta", in.delta}, {"bound.u_tilde", {in.u_tilde, in.u_tilde}}, {"bound.v", {in.v, in.v}},

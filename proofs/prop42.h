@@ -8,6 +8,13 @@
 
 #include "proofs/certificate.h"
 
+namespace shoal {
+// Declared, not included: proofs/ sources must include the interval scalar's headers before the
+// core templates (proofs/interval/interval.h).
+template <typename T>
+struct OuterLoopGains;
+}  // namespace shoal
+
 namespace shoal::proofs {
 
 /// Inputs of the Prop. 4.2 certificate. Every gain may be an interval (a box of gains); the
@@ -29,6 +36,10 @@ struct Prop42Inputs {
   double outer_radius{100.0};
   int max_boxes{400000};
 };
+
+/// The inputs for one (point) gain set: K, n and delta from `gains`, theta as given; the input
+/// bounds and the search settings keep their defaults (set them afterwards).
+Prop42Inputs Prop42InputsFromGains(const OuterLoopGains<double>& gains, double theta);
 
 /// @throws ParameterError for malformed inputs (lo > hi, non-finite values, negative bounds,
 /// theta outside (0, 1), a non-positive budget). A hypothesis that fails is not an error: it

@@ -176,13 +176,7 @@ double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const Cer
 
 proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o,
                                      Measurements* m) {
-  proofs::Prop42Inputs in;
-  in.k11 = {v.outer.K(0, 0), v.outer.K(0, 0)};
-  in.k12 = {v.outer.K(0, 1), v.outer.K(0, 1)};
-  in.k22 = {v.outer.K(1, 1), v.outer.K(1, 1)};
-  in.n = {v.outer.n, v.outer.n};
-  in.delta = {v.outer.delta, v.outer.delta};
-  in.theta = {o.theta, o.theta};
+  proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, o.theta);
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
   std::map<std::string, std::string> provenance;
   const std::string p = v.name + "/";

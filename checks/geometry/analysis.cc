@@ -183,13 +183,7 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
       out.balls.push_back(ball);
       continue;
     }
-    proofs::Prop42Inputs in;
-    in.k11 = {v.outer.K(0, 0), v.outer.K(0, 0)};
-    in.k12 = {v.outer.K(0, 1), v.outer.K(0, 1)};
-    in.k22 = {v.outer.K(1, 1), v.outer.K(1, 1)};
-    in.n = {v.outer.n, v.outer.n};
-    in.delta = {v.outer.delta, v.outer.delta};
-    in.theta = {c.theta, c.theta};
+    proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, c.theta);
     in.u_tilde = bounds.u_tilde;
     in.v = bounds.v;
     in.d_tilde = bounds.d_tilde;

@@ -38,13 +38,7 @@ SandwichResult CalcSandwich(const VehicleWindowProblem& problem, const WindowTra
     v = std::max(v, std::abs(worst.x[k](4)));
   }
   const double u_tilde = gamma_u / gamma_norm;
-  proofs::Prop42Inputs in;
-  in.k11 = {vehicle.outer.K(0, 0), vehicle.outer.K(0, 0)};
-  in.k12 = {vehicle.outer.K(0, 1), vehicle.outer.K(0, 1)};
-  in.k22 = {vehicle.outer.K(1, 1), vehicle.outer.K(1, 1)};
-  in.n = {vehicle.outer.n, vehicle.outer.n};
-  in.delta = {vehicle.outer.delta, vehicle.outer.delta};
-  in.theta = {config.theta, config.theta};
+  proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(vehicle.outer, config.theta);
   in.u_tilde = u_tilde * kInputMargin;
   in.v = v * kInputMargin;
   in.d_tilde = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
