@@ -1,5 +1,6 @@
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -130,6 +131,17 @@ class Measurements {
   SimulationResult sim_;
 };
 
+// A bound given as an option (recorded as assumed), or computed by `otherwise` with its note.
+double GivenOr(double given, const std::string& option, const std::string& key, const std::function<double()>& otherwise,
+               const std::string& note, std::map<std::string, std::string>* provenance) {
+  if (!std::isnan(given)) {
+    (*provenance)[key] = "given with " + option + " (assumed)";
+    return given;
+  }
+  (*provenance)[key] = note;
+  return otherwise();
+}
+
 // d_tilde = |d - d_hat|: 0 when the scenario gives the vehicle the exact d; |Vc| when it ignores
 // the current; for a relative-position follower the measured current-estimate error
 // |Vc - Vc_hat| (its target rate comes from the path generator, exactly); for a ranges follower
@@ -180,20 +192,9 @@ proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConf
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
   std::map<std::string, std::string> provenance;
   const std::string p = v.name + "/";
-  if (std::isnan(o.u_tilde)) {
-    in.u_tilde = m->MaxNorm(p + "u_tilde", p + "r_tilde");
-    provenance["bound.u_tilde"] = m->Note();
-  } else {
-    in.u_tilde = o.u_tilde;
-    provenance["bound.u_tilde"] = "given with --u-tilde (assumed)";
-  }
-  if (std::isnan(o.v)) {
-    in.v = m->MaxAbs(p + "v");
-    provenance["bound.v"] = m->Note();
-  } else {
-    in.v = o.v;
-    provenance["bound.v"] = "given with --v (assumed)";
-  }
+  in.u_tilde = GivenOr(o.u_tilde, "--u-tilde", "bound.u_tilde", [&] { return m->MaxNorm(p + "u_tilde", p + "r_tilde"); },
+                       m->Note(), &provenance);
+  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), &provenance);
   in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
   proofs::Certificate cert = proofs::CertifyProp42(in);
   cert.provenance = provenance;
@@ -214,23 +215,16 @@ proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleCon
   if (o.max_boxes > 0) in.max_boxes = o.max_boxes;
   std::map<std::string, std::string> provenance;
   const double current = v.in_current ? scenario.current_I.norm() : 0.0;
-  if (std::isnan(o.d_hat)) {
-    in.d_hat = scenario.mission.speed + current;
-    provenance["bound.d_hat"] = "mission speed + |Vc| = " + FormatValue(in.d_hat) + " m/s: |d| = |pd_dot - Vc| from the scenario";
-  } else {
-    in.d_hat = o.d_hat;
-    provenance["bound.d_hat"] = "given with --d-hat (assumed)";
-  }
+  in.d_hat = GivenOr(o.d_hat, "--d-hat", "bound.d_hat", [&] { return scenario.mission.speed + current; },
+                     "mission speed + |Vc| = " + FormatValue(scenario.mission.speed + current) +
+                         " m/s: |d| = |pd_dot - Vc| from the scenario",
+                     &provenance);
   in.d_hat_lateral = std::isnan(o.d_hat_lateral) ? in.d_hat : o.d_hat_lateral;
   provenance["bound.d_hat_lateral"] =
       std::isnan(o.d_hat_lateral) ? "= bound.d_hat: no restriction of the heading" : "given with --d-hat-lateral (assumed)";
-  if (std::isnan(o.d_hat_dot)) {
-    in.d_hat_dot = MaxMissionAcceleration(scenario.mission);
-    provenance["bound.d_hat_dot"] = "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)";
-  } else {
-    in.d_hat_dot = o.d_hat_dot;
-    provenance["bound.d_hat_dot"] = "given with --d-hat-dot (assumed)";
-  }
+  in.d_hat_dot = GivenOr(o.d_hat_dot, "--d-hat-dot", "bound.d_hat_dot", [&] { return MaxMissionAcceleration(scenario.mission); },
+                         "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)",
+                         &provenance);
   in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
   if (std::isnan(o.level)) {
     in.level = proofs::SuggestProp46Level(in);
@@ -263,21 +257,10 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   in.theta = o.theta;
   std::map<std::string, std::string> provenance;
   const std::string p = v.name + "/";
-  if (std::isnan(o.v)) {
-    in.v = m->MaxAbs(p + "v");
-    provenance["bound.v"] = m->Note();
-  } else {
-    in.v = o.v;
-    provenance["bound.v"] = "given with --v (assumed)";
-  }
+  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), &provenance);
   if (kind == ObserverKind::kLowerDisturbance) {
-    if (std::isnan(o.pd_ddot)) {
-      in.pd_ddot = m->MaxRate(p + "pd_x", p + "pd_y", 2);
-      provenance["bound.pd_ddot"] = "second central differences of the recorded target, " + m->Note();
-    } else {
-      in.pd_ddot = o.pd_ddot;
-      provenance["bound.pd_ddot"] = "given with --pd-ddot (assumed)";
-    }
+    in.pd_ddot = GivenOr(o.pd_ddot, "--pd-ddot", "bound.pd_ddot", [&] { return m->MaxRate(p + "pd_x", p + "pd_y", 2); },
+                         "second central differences of the recorded target, " + m->Note(), &provenance);
   } else {
     provenance["bound.pd_ddot"] = "unused by the upper segment (5.22)";
   }
