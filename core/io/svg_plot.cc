@@ -550,8 +550,11 @@ std::string RenderSvgFigure(const std::vector<Panel>& panels, const FigureOption
          Num(height) + "\" viewBox=\"0 0 " + Num(width) + ' ' + Num(height) +
          "\" font-family=\"sans-serif\" font-size=\"11\">\n";
   out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  // A long title shrinks to fit the figure (bold sans-serif is about 0.62 em a character).
+  const double title_chars = std::max<double>(static_cast<double>(options.title.size()), 1.0);
+  const double title_size = std::clamp((width - 20.0) / (0.62 * title_chars), 8.0, 16.0);
   AppendText(out, {width / 2, 23}, options.title,
-             "text-anchor=\"middle\" font-size=\"16\" font-weight=\"bold\"");
+             "text-anchor=\"middle\" font-size=\"" + Num(title_size) + "\" font-weight=\"bold\"");
   for (std::size_t i = 0; i < panels.size(); ++i) {
     const std::size_t row = i / columns;
     const std::size_t column = i % columns;
