@@ -41,6 +41,19 @@ TEST_CASE("Monitors: the thesis scenarios S1 and S2 violate no claim", "[checks]
   }
 }
 
+TEST_CASE("Monitors: S3 with a row at every step violates no claim", "[checks][monitors]") {
+  // At the default 10 Hz rows a ranges follower's true target velocity (a difference of the
+  // logged target) is too coarse in the first second, while the leaders' transients move the
+  // range target fast: the model check flags it (docs/monitors.md). At 100 Hz it is exact enough.
+  Scenario s = MakeBuiltinScenario("S3");
+  s.output_rate = 1.0 / s.dt;
+  const MonitorReport report = RunMonitors(s, Simulate(s));
+  for (const VehicleMonitor& m : report.vehicles) {
+    INFO(m.vehicle << ": decrease " << m.decrease_violations << " model " << m.model_violations);
+    REQUIRE_FALSE(m.violated());
+  }
+}
+
 TEST_CASE("Monitors: a time-varying current breaks the constant-current assumption and is reported", "[checks][monitors]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.duration = 120.0;

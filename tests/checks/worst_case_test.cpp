@@ -264,6 +264,22 @@ TEST_CASE("SearchWithIpopt: on S1 with a bound on the d-estimate error it beats 
   for (const Vector2<double>& value : r.replay.vehicles[0].perturbation.values) REQUIRE(value.norm() <= 0.02);
 }
 
+// The documented run (docs/worst-case.md): 80 parameters over 60 s, 4 starts. About 20 s.
+// ./shoal_tests "[.slow][worst_case]"
+TEST_CASE("SearchWithIpopt: the full S1 problem, 80 parameters over 60 s", "[.slow][checks][worst_case]") {
+  WorstCaseRequest request;
+  request.search.starts = 4;
+  request.search.budget_s = 120.0;
+  request.search.max_iterations = 100;
+  request.random_samples = 3000;
+  const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S1"), request);
+  REQUIRE(r.num_parameters == 80);
+  REQUIRE(r.objective >= r.random_objective);
+  REQUIRE(r.sandwich.available);
+  REQUIRE(r.sandwich.ratio <= 1.0);
+  REQUIRE(r.replay_objective == Approx(r.objective).epsilon(1e-12));
+}
+
 TEST_CASE("CompareWithBound: a ratio above 1 is a counterexample", "[checks][worst_case]") {
   REQUIRE(CompareWithBound(1.2, 1.0).counterexample);
   REQUIRE(CompareWithBound(1.2, 1.0).ratio == Approx(1.2));
