@@ -99,7 +99,7 @@ Action AddSimulateCommand(CLI::App& app) {
                 << 100.0 * m.input_restriction_fraction << "% of the time; " << m.decrease_violations
                 << " decrease, " << m.model_violations << " model"
                 << (m.certificate_checked ? ", " + std::to_string(m.certificate_violations) + " certificate" : "")
-                << (m.has_observer ? ", " + std::to_string(m.observer_violations) + " observer" : "")
+                << (m.has_observer ? ", " + std::to_string(m.observer_violations + m.observer_decrease_violations) + " observer" : "")
                 << " violation(s)\n";
     }
     std::cout << "wrote " << files.size() << " files to " << out << "/\n";

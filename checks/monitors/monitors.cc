@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
 #include "core/common/validate.h"
@@ -81,6 +82,92 @@ double ObserverUltimateBound(const ObserverConfig& o, double theta, double b_nor
   const ObserverDesign design =
       PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
   return CalcObserverBound(design.L, Eigen::Matrix4d::Identity(), theta, b_norm).ultimate_radius;
+}
+
+// (5.24)-(5.27) along the run: the upper-segment observer (5.20) replayed from the logged rows
+// (it needs a row at every step: the estimate must match the logged Vc_hat), x_tilde =
+// [e_U - e_hat, Vc - Vc_hat] with e_U = p - pL the exact measurement, V = x_tilde^T P x_tilde
+// with L^T P + P L + I = 0, and where |x_tilde| >= 2 lambda_max(P) |v| / theta (|b| = |v|,
+// Q = I) V must fall by (1 - decrease_tolerance) of the trapezoid of (1 - theta) |x_tilde|^2.
+void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r, std::size_t index,
+                             const MonitorOptions& options, VehicleMonitor* m) {
+  const VehicleConfig& v = scenario.vehicles[index];
+  const std::size_t samples = r.time.size();
+  if (std::abs(scenario.output_rate * scenario.dt - 1.0) > 1e-9 || samples < 2) {
+    m->observer_lyapunov_reason = "needs a row at every step (output_rate = 1/dt) to replay the observer";
+    return;
+  }
+  const std::string p = v.name + "/";
+  const std::string lp = v.follower.follows[0] + "/";
+  auto col = [&](const std::string& name) -> const std::vector<double>& { return r.Column(name); };
+  const ObserverConfig& o = v.follower.observer;
+  const ObserverDesign design = PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
+  DiscreteObserver observer(design, scenario.dt);
+  const ObserverBound bound = CalcObserverBound(design.L, Eigen::Matrix4d::Identity(), options.theta, 0.0);
+  const Mission mission(scenario.mission);
+  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
+  std::vector<double> V(samples), x_sq(samples), radius(samples), b_norm(samples);
+  std::vector<Vector2<double>> ys(samples), zs(samples);
+  const double Ko_norm = design.Ko.jacobiSvd().singularValues()(0);
+  double replay_error = 0.0;
+  for (std::size_t k = 0; k < samples; ++k) {
+    const Vector2<double> y(col(p + "x")[k] - col(lp + "x")[k], col(p + "y")[k] - col(lp + "y")[k]);  // e_U (5.15)
+    if (k == 0) {
+      Eigen::Matrix<double, 4, 1> x0;
+      x0 << y, 0.0, 0.0;
+      observer.Reset(x0);
+    }
+    const Eigen::Matrix<double, 4, 1> x_hat = observer.state();
+    replay_error = std::max(replay_error, (x_hat.tail<2>() - Vector2<double>(col(p + "vc_hat_x")[k], col(p + "vc_hat_y")[k])).norm());
+    Eigen::Matrix<double, 4, 1> x_tilde;
+    x_tilde << y - x_hat.head<2>(), current - x_hat.tail<2>();
+    V[k] = x_tilde.dot(bound.P * x_tilde);
+    x_sq[k] = x_tilde.squaredNorm();
+    ys[k] = y;
+    const PathSample<double> target = mission.Evaluate(r.time[k]);  // the broadcast (V_L, chi_L)
+    const double psi = col(p + "psi")[k];
+    const Vector2<double> z = Rotation(psi) * Vector2<double>(col(p + "u")[k], 0.0) -
+                              Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0);
+    zs[k] = z;
+    observer.Step(z, y);
+  }
+  // (5.27) with |b| = |v| plus what the sampled observer adds: z and y are held over each step
+  // (DiscreteObserver), which is the continuous observer (5.20) with the extra input
+  // B (z_k - z(t)) + Ko (y_k - y(t)), bounded by |dz| + |Ko| |dy| over the step.
+  for (std::size_t k = 0; k < samples; ++k) {
+    const std::size_t next = std::min(samples - 1, k + 1);
+    b_norm[k] = std::abs(col(p + "v")[k]) + (zs[next] - zs[k]).norm() + Ko_norm * (ys[next] - ys[k]).norm();
+    radius[k] = 2.0 * bound.lambda_max_P * b_norm[k] / (options.theta * bound.lambda_min_Q);
+  }
+  m->observer_replay_error = replay_error;
+  if (replay_error > 1e-9) {
+    m->observer_lyapunov_reason = "the replayed observer does not match the logged Vc_hat (" + FormatValue(replay_error) + " m/s)";
+    return;
+  }
+  m->observer_lyapunov_checked = true;
+  EventRecorder events("observer_decrease_5_27", options.max_events, &m->events);
+  for (std::size_t k = 0; k + 1 < samples; ++k) {
+    const double floor = options.observer_floor;
+    const bool required = std::sqrt(x_sq[k]) >= std::max(radius[k], floor) &&
+                          std::sqrt(x_sq[k + 1]) >= std::max(radius[k + 1], floor);
+    if (!required) {
+      events.Ok();
+      continue;
+    }
+    ++m->observer_decrease_checked;
+    const double h = r.time[k + 1] - r.time[k];
+    const double allowed = -(1.0 - options.decrease_tolerance) * (1.0 - options.theta) * h * 0.5 * (x_sq[k] + x_sq[k + 1]);
+    const double dV = V[k + 1] - V[k];
+    if (dV > allowed) {
+      Vector6<double> state;
+      state << col(p + "x")[k + 1], col(p + "y")[k + 1], col(p + "psi")[k + 1], col(p + "u")[k + 1],
+          col(p + "v")[k + 1], col(p + "r")[k + 1];
+      events.Violation(r.time[k + 1], dV / h, allowed / h, dV - allowed, state);
+    } else {
+      events.Ok();
+    }
+  }
+  m->observer_decrease_violations = events.Finish();
 }
 
 VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& r, std::size_t index,
@@ -300,6 +387,7 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
       }
     }
     m.observer_violations = obs.Finish();
+    MonitorObserverLyapunov(scenario, r, index, options, &m);
   }
   std::stable_sort(m.events.begin(), m.events.end(),
                    [](const MonitorEvent& a, const MonitorEvent& b) { return a.t_start < b.t_start; });
@@ -343,6 +431,7 @@ void ValidateMonitorOptions(const MonitorOptions& o) {
   RequireNonNegative("monitors.model_abs_tolerance", o.model_abs_tolerance);
   RequireNonNegative("monitors.model_rel_tolerance", o.model_rel_tolerance);
   RequireNonNegative("monitors.observer_settle_time", o.observer_settle_time);
+  RequireNonNegative("monitors.observer_floor", o.observer_floor);
   if (o.has_certificate) {
     RequireNonNegative("monitors.certificate.u_tilde", o.certificate.u_tilde);
     RequireNonNegative("monitors.certificate.v", o.certificate.v);
@@ -395,6 +484,13 @@ std::string FormatMonitorsJson(const MonitorReport& report) {
       v["observer_ultimate_bound_5_27"] = m.observer_ultimate_bound;
       v["observer_max_error"] = m.observer_max_error;
       v["observer_violations"] = m.observer_violations;
+      v["observer_lyapunov_checked"] = m.observer_lyapunov_checked;
+      if (m.observer_lyapunov_checked) {
+        v["observer_decrease_checked_intervals"] = m.observer_decrease_checked;
+        v["observer_decrease_violations"] = m.observer_decrease_violations;
+      } else {
+        v["observer_lyapunov_reason"] = m.observer_lyapunov_reason;
+      }
     }
     v["events"] = nlohmann::json::array();
     for (const MonitorEvent& e : m.events) {

@@ -10,7 +10,8 @@
 /// and they report where V failed to decrease although Prop. 4.2 requires it, the fraction of
 /// time (4.16) held, where the analytic and the trajectory V_dot disagree (the model's
 /// assumptions are broken), and, given a certificate's bounds, where the trajectory left them.
-/// Followers' current observers: the estimate error against the ultimate bound of (5.27).
+/// Followers' current observers: the estimate error against the ultimate bound of (5.27), and
+/// (with a row at every step) V = x_tilde^T P x_tilde of (5.24) against the decrease of (5.27).
 ///
 /// The monitors assume the thesis's constant current, `scenario.current`: a scheduled current
 /// perturbation (PerturbationSchedule::kCurrent) is outside that assumption and is what the
@@ -54,6 +55,9 @@ struct MonitorOptions {
   double model_rel_tolerance{0.1};
   /// Observers: the error must stay within the ultimate bound of (5.27) after this time (s).
   double observer_settle_time{30.0};
+  /// The observer's decrease is checked only where |x_tilde| >= max((5.27) radius, this): below
+  /// it the sampled observer's second-order effects (z, y moving within a step) dominate.
+  double observer_floor{1e-3};
   std::size_t max_events{50};  ///< per vehicle and check; the count is always complete
   bool has_certificate{false};
   CertifiedBounds certificate;
@@ -98,12 +102,19 @@ struct VehicleMonitor {
   double observer_ultimate_bound{0.0};    ///< (5.27) times sqrt(lambda_max(P)/lambda_min(P)), |b| = max |v|
   double observer_max_error{0.0};         ///< max |Vc - Vc_hat| after the settle time
   long observer_violations{0};
+  /// x_tilde^T P x_tilde against (5.27), from the observer replayed on the logged rows.
+  bool observer_lyapunov_checked{false};
+  std::string observer_lyapunov_reason;   ///< why not checked
+  double observer_replay_error{0.0};      ///< max |replayed Vc_hat - logged Vc_hat|
+  long observer_decrease_checked{0};
+  long observer_decrease_violations{0};
   std::vector<MonitorEvent> events;
 
   /// A violation of a claim (decrease, model consistency, certificate, observer); a failed
   /// hypothesis (4.16) alone is reported but is not one.
   bool violated() const {
-    return decrease_violations + model_violations + certificate_violations + observer_violations > 0;
+    return decrease_violations + model_violations + certificate_violations + observer_violations +
+               observer_decrease_violations > 0;
   }
 };
 

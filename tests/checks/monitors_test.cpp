@@ -54,6 +54,29 @@ TEST_CASE("Monitors: S3 with a row at every step violates no claim", "[checks][m
   }
 }
 
+TEST_CASE("Monitors: the observer's x_tilde^T P x_tilde against (5.27), replayed from the rows", "[checks][monitors]") {
+  Scenario s = MakeBuiltinScenario("S2");
+  s.duration = 60.0;
+  s.output_rate = 1.0 / s.dt;
+  const SimulationResult run = Simulate(s);
+  const VehicleMonitor m = RunMonitors(s, run).vehicles[1];
+  REQUIRE(m.observer_lyapunov_checked);
+  REQUIRE(m.observer_replay_error < 1e-12);
+  REQUIRE(m.observer_decrease_checked > 0);
+  REQUIRE(m.observer_decrease_violations == 0);
+  // Told the wrong (constant) current, the monitor sees an estimate error that does not decay.
+  Scenario wrong = s;
+  wrong.current_I = Vector2<double>(0.3, 0.0);
+  const VehicleMonitor bad = RunMonitors(wrong, run).vehicles[1];
+  REQUIRE(bad.observer_decrease_violations > 0);
+  REQUIRE(Count(bad, "observer_decrease_5_27") > 0);
+  // At 10 Hz rows the observer cannot be replayed: said, not guessed.
+  s.output_rate = 10.0;
+  const VehicleMonitor coarse = RunMonitors(s, Simulate(s)).vehicles[1];
+  REQUIRE_FALSE(coarse.observer_lyapunov_checked);
+  REQUIRE_THAT(coarse.observer_lyapunov_reason, Catch::Contains("a row at every step"));
+}
+
 TEST_CASE("Monitors: a time-varying current breaks the constant-current assumption and is reported", "[checks][monitors]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.duration = 120.0;
