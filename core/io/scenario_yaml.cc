@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 namespace shoal::io {
@@ -529,6 +530,11 @@ Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
   YAML::Node root;
   try {
     root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own message for this is "bad file".
+    throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) +
+                            ": not valid YAML: nested deeper than " + std::to_string(e.depth() - 1) +
+                            " levels, the parser's limit");
   } catch (const YAML::Exception& e) {
     throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }

@@ -41,27 +41,31 @@ FollowerOutput FollowerController::Step(double t, const FollowerInputs& in) {
 }
 
 FollowerOutput FollowerController::StepRelativePosition(double t, const FollowerInputs& in) {
+  const Matrix2<double> R = Rotation(in.psi);
+  // A non-finite USBL fix is replaced by the observer's prediction of the leader's position,
+  // R^T (pL - p)_hat, and skipped as a correction (DiscreteObserver::Step), as for ranges.
+  const bool fix = in.usbl_B.allFinite();
+  if (!initialized_ && fix) {
+    Eigen::Matrix<double, 4, 1> x0;
+    x0 << -(R * in.usbl_B), 0.0, 0.0;
+    observer_.Reset(x0);
+    initialized_ = true;
+  }
+  const Vector2<double> usbl_B = fix ? in.usbl_B : Vector2<double>(-(R.transpose() * observer_.state().head<2>()));
   FormationTarget<double> target;
   if (strategy3_) {
     strategy3_->AddBroadcast(t, in.broadcast);
-    target = strategy3_->CalcTarget(in.usbl_B, in.psi);  // (5.11), (5.14)
+    target = strategy3_->CalcTarget(usbl_B, in.psi);  // (5.11), (5.14)
   } else if (config_.strategy == PathStrategy::kStrategy2) {
-    target = CalcStrategy2Target(in.broadcast, in.usbl_B, in.psi, config_.dx, config_.dy);
+    target = CalcStrategy2Target(in.broadcast, usbl_B, in.psi, config_.dx, config_.dy);
   } else {
     // Strategy 1's pd_dot has a term R(psi) S(r) [-dx, dy] in the follower's own yaw rate. Fed
     // forward through Gamma^-1 it closes an algebraic loop r -> r_d of gain ~dx/|delta| (500 with
     // the thesis's gains) and the formation diverges, so the follower feeds forward the
     // leader's velocity only (r = 0 here); the rotating term acts as a disturbance.
-    target = CalcStrategy1Target(in.broadcast, in.usbl_B, in.psi, 0.0, config_.dx, config_.dy);
+    target = CalcStrategy1Target(in.broadcast, usbl_B, in.psi, 0.0, config_.dx, config_.dy);
   }
-  const Matrix2<double> R = Rotation(in.psi);
-  const Vector2<double> y = -(R * in.usbl_B);  // e_U = p - pL (5.15)
-  if (!initialized_) {
-    Eigen::Matrix<double, 4, 1> x0;
-    x0 << y, 0.0, 0.0;
-    observer_.Reset(x0);
-    initialized_ = true;
-  }
+  const Vector2<double> y = -(R * in.usbl_B);  // e_U = p - pL (5.15); NaN without a fix: skipped
   FollowerOutput out;
   out.estimate = observer_.estimate();           // Vc_hat
   out.pd_dot_I = target.pd_dot_I;

@@ -47,7 +47,10 @@ struct FollowerOutput {
   LocalisationStatus status{LocalisationStatus::kOk};
 };
 
-/// One follower's loop. Construct once; Step allocates nothing and never throws.
+/// One follower's loop. Construct once; Step allocates nothing and never throws. A fix that
+/// cannot be used (a non-finite USBL fix; ranges LocaliseFromRanges reports kDegenerate or
+/// kInvalid) is replaced by the observer's prediction and skipped as its correction; a
+/// non-finite broadcast is ignored by strategy 3 (Strategy3PathGenerator::AddBroadcast).
 class FollowerController {
  public:
   /// @param dt the step (s): the observer is discretised exactly for it.

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <functional>
 #include <set>
+#include <string>
+#include <string_view>
+#include <utility>
 #include <tuple>
 
 #include "core/common/validate.h"
@@ -56,6 +59,60 @@ std::string_view ToString(PerturbationSchedule::Kind kind) {
 
 namespace {
 
+// Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF), and with
+// `controls` false no ASCII control characters: names become CSV headers and JSON keys, texts
+// go into summary.json, and a JSON writer refuses invalid UTF-8.
+bool IsUtf8Text(const std::string& text, bool controls) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char b = bytes[i];
+    if (b < 0x80) {
+      if (!controls && (b < 0x20 || b == 0x7f)) return false;
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xbf;  // allowed range of the second byte
+    if (b >= 0xc2 && b <= 0xdf) {
+      length = 2;
+    } else if (b >= 0xe0 && b <= 0xef) {
+      length = 3;
+      if (b == 0xe0) lo = 0xa0;
+      if (b == 0xed) hi = 0x9f;
+    } else if (b >= 0xf0 && b <= 0xf4) {
+      length = 4;
+      if (b == 0xf0) lo = 0x90;
+      if (b == 0xf4) hi = 0x8f;
+    } else {
+      return false;
+    }
+    if (i + length > n || bytes[i + 1] < lo || bytes[i + 1] > hi) return false;
+    for (std::size_t k = 2; k < length; ++k) {
+      if (bytes[i + k] < 0x80 || bytes[i + k] > 0xbf) return false;
+    }
+    i += length;
+  }
+  return true;
+}
+
+// Bytes outside printable ASCII as \xNN, so a message about them is itself readable.
+std::string EscapeBytes(const std::string& text) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  for (const char c : text) {
+    const auto b = static_cast<unsigned char>(c);
+    if (b >= 0x20 && b < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[b >> 4];
+      out += kHex[b & 0xf];
+    }
+  }
+  return out;
+}
+
 // Whole multiple of dt, to 1e-6 of a step.
 bool IsMultipleOfDt(double value, double dt) {
   const double steps = value / dt;
@@ -102,6 +159,14 @@ void ValidateScenario(const Scenario& s) {
                         "its period must be a whole multiple of dt = " + FormatValue(s.dt) +
                             " s (at most 1/dt = " + FormatValue(1.0 / s.dt) + " Hz)");
   }
+  for (const auto& [field, text] : {std::pair<const char*, const std::string*>{"name", &s.name},
+                                     {"title", &s.title}, {"description", &s.description}}) {
+    const bool multiline = std::string_view(field) != "name";
+    if (!IsUtf8Text(*text, multiline)) {
+      ThrowParameterError(field, "\"" + EscapeBytes(*text) + "\"",
+                          multiline ? "must be UTF-8 text" : "must be UTF-8 text without control characters");
+    }
+  }
   RequireFinite("current[0]", s.current_I(0));
   RequireFinite("current[1]", s.current_I(1));
   const Mission mission(s.mission, "mission");
@@ -115,6 +180,11 @@ void ValidateScenario(const Scenario& s) {
     if (v.name.empty() || v.name.find_first_of("/,\"\n ") != std::string::npos) {
       ThrowParameterError(prefix + ".name", "\"" + v.name + "\"",
                           "must be non-empty, without spaces, '/', ',' or quotes");
+    }
+    if (!IsUtf8Text(v.name, false)) {
+      ThrowParameterError(prefix + ".name", "\"" + EscapeBytes(v.name) + "\"",
+                          "must be UTF-8 text without control characters (it names CSV columns and "
+                          "JSON keys)");
     }
     if (!names.insert(v.name).second) {
       ThrowParameterError(prefix + ".name", "\"" + v.name + "\"", "vehicle names must be unique");

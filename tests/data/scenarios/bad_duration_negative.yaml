@@ -1,0 +1,12 @@
+# Rejected: a negative duration.
+# expect: duration = -1: must be finite and >= 0
+name: corpus
+duration: -1  # <- error
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+vehicles:
+  - name: lead

@@ -1,0 +1,14 @@
+# Rejected: a vehicle of zero mass.
+# expect: vehicles[0].model.m = 0: must be finite and > 0
+name: corpus
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+vehicles:
+  - name: lead
+    model:
+      m: 0  # <- error

@@ -1,0 +1,16 @@
+# Rejected: poles given directly are not part of the schema.
+# expect: vehicles[1].observer.poles = [1, 2]: unknown key; allowed here: damping, w1, w2
+name: corpus
+duration: 5
+mission:
+  start: [0, 0]
+  course_deg: 90
+  speed: 0.5
+  segments:
+    - line: 40
+vehicles:
+  - name: lead
+  - name: f
+    role: relative-position
+    follows: lead
+    observer: {damping: 0.7, w1: 0.7, w2: 1.4, poles: [1, 2]}  # <- error
