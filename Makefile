@@ -1,12 +1,12 @@
 # Thin wrapper: `make demo` and `make test` are the whole set-up on a fresh Debian machine.
 # Everything else is CMake (CMakePresets.json).
 
-PACKAGES := cmake g++ make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
+PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
             librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev \
             nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build demo test test-asan clean
+.PHONY: all deps configure build demo test test-asan fuzz fuzz-seeds clean
 
 all: build
 
@@ -47,5 +47,19 @@ test-asan: deps
 	cmake --build --preset debug-asan -j $(JOBS)
 	ctest --preset debug-asan -j $(JOBS)
 
+# libFuzzer harnesses (tests/fuzz, clang only): each fuzzes for FUZZ_SECONDS (default 60 s,
+# so about 3 minutes for the three), growing build-fuzz/corpus/; docs/reliability.md.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	cmake --preset fuzz
+	cmake --build --preset fuzz -j $(JOBS)
+	tests/fuzz/run.sh fuzz $(FUZZ_SECONDS)
+
+# Each harness over its seed corpus only (the bad-input corpus, docs/scenarios, tests/fuzz/seeds).
+fuzz-seeds: deps
+	cmake --preset fuzz
+	cmake --build --preset fuzz -j $(JOBS)
+	tests/fuzz/run.sh seeds
+
 clean:
-	rm -rf build build-asan out
+	rm -rf build build-asan build-fuzz out

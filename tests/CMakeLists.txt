@@ -15,7 +15,7 @@ if(NOT SHOAL_MPFR_INCLUDE_DIR OR NOT SHOAL_MPFR_LIBRARY OR NOT SHOAL_GMP_LIBRARY
   message(FATAL_ERROR "MPFR not found: install the Debian package libmpfr-dev (make deps).")
 endif()
 target_include_directories(shoal_tests PRIVATE ${SHOAL_MPFR_INCLUDE_DIR})
-target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io shoal::proofs shoal::geometry shoal::checks Catch2::Catch2 rapidcheck shoal_warnings
+target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io shoal::proofs shoal::geometry shoal::checks shoal::tune Catch2::Catch2 rapidcheck shoal_warnings
                       ${SHOAL_MPFR_LIBRARY} ${SHOAL_GMP_LIBRARY})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SHOAL_CLI="$<TARGET_FILE:shoal>")
@@ -23,3 +23,9 @@ add_dependencies(shoal_tests shoal)
 # -w NoTests: an entry that matches no test case fails, so a name ctest cannot carry
 # (one with ';' or '[') shows up instead of silently passing.
 catch_discover_tests(shoal_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS unit)
+
+# libFuzzer harnesses: only in the clang `fuzz` preset (make fuzz), docs/reliability.md.
+option(SHOAL_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
+if(SHOAL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
