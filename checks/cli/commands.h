@@ -30,4 +30,7 @@ Action AddGeometryCommand(CLI::App& app);
 /// (docs/worst-case.md).
 Action AddWorstCaseCommand(CLI::App& app);
 
+/// `shoal tune <scenario|file.yaml> [--k LO,HI] [--n LO,HI] [--delta LO,HI] ...`: certified gains.
+Action AddTuneCommand(CLI::App& app);
+
 }  // namespace shoal::cli

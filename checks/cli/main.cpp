@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(&shoal::cli::AddRecheckCommand);
   add(&shoal::cli::AddGeometryCommand);
   add(&shoal::cli::AddWorstCaseCommand);
+  add(&shoal::cli::AddTuneCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

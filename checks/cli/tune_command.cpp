@@ -1,0 +1,209 @@
+// `shoal tune`: certified selection of the outer-loop gains (checks/tune/tune.h).
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "checks/cli/commands.h"
+#include "checks/tune/tune.h"
+#include "core/io/atomic_file.h"
+#include "core/io/scenario_yaml.h"
+#include "core/sim/simulation.h"
+#include "proofs/prop42.h"
+
+namespace shoal::cli {
+
+namespace {
+
+// "lo,hi" -> Range.
+tune::Range ParseRange(const std::string& text, const std::string& option) {
+  const std::size_t comma = text.find(',');
+  auto number = [&](const std::string& part) {
+    std::size_t used = 0;
+    double x = NAN;
+    try {
+      x = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size()) ThrowParameterError(option, text, "must be LO,HI (two numbers)");
+    return x;
+  };
+  if (comma == std::string::npos) ThrowParameterError(option, text, "must be LO,HI (two numbers)");
+  return {number(text.substr(0, comma)), number(text.substr(comma + 1))};
+}
+
+// Simulated performance of a vehicle after `from`: RMS and peak |e|, peak |r_d|, and the largest
+// inner-loop error and sway (the input bounds the certificate assumed).
+struct Performance {
+  double rms_e{0.0}, max_e{0.0}, max_r_d{0.0}, u_tilde{0.0}, v{0.0};
+};
+
+Performance Measure(const Scenario& scenario, const std::string& vehicle, double from) {
+  const SimulationResult r = Simulate(scenario);
+  const std::string p = vehicle + "/";
+  const auto& e = r.Column(p + "e");
+  const auto& r_d = r.Column(p + "r_d");
+  const auto& ut = r.Column(p + "u_tilde");
+  const auto& rt = r.Column(p + "r_tilde");
+  const auto& v = r.Column(p + "v");
+  Performance out;
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] < from || r.time[k] > r.duration - 2.0) continue;  // the window of `shoal certify`
+    sum += e[k] * e[k];
+    ++count;
+    out.max_e = std::max(out.max_e, std::abs(e[k]));
+    out.max_r_d = std::max(out.max_r_d, std::abs(r_d[k]));
+    out.u_tilde = std::max(out.u_tilde, std::hypot(ut[k], rt[k]));
+    out.v = std::max(out.v, std::abs(v[k]));
+  }
+  out.rms_e = count > 0 ? std::sqrt(sum / count) : 0.0;
+  return out;
+}
+
+nlohmann::json ToJson(const tune::Candidate& c) {
+  return {{"k", {c.k.lo, c.k.hi}},
+          {"n", {c.n.lo, c.n.hi}},
+          {"delta", {c.delta.lo, c.delta.hi}},
+          {"verdict", proofs::ToString(c.verdict)},
+          {"bound_e", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.bound_e) : nlohmann::json(nullptr)},
+          {"round", c.round}};
+}
+
+}  // namespace
+
+Action AddTuneCommand(CLI::App& app) {
+  struct Options {
+    std::string scenario, out, vehicle, k = "0.2,1.0", n = "2,10", delta = "-0.5,-0.01";
+    std::vector<std::string> overrides;
+    int divisions = 3, refinements = 3, threads = 1, max_boxes = 20000;
+    double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = 1.2;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
+  cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario>/tune)");
+  cmd->add_option("--vehicle", o->vehicle, "Vehicle whose gains are tuned (default: the first)");
+  cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
+  cmd->add_option("--k", o->k, "Range of k in K = diag(k, k), LO,HI (1/s)");
+  cmd->add_option("--n", o->n, "Range of n, LO,HI (m)");
+  cmd->add_option("--delta", o->delta, "Range of delta, LO,HI (m), < 0");
+  cmd->add_option("--divisions", o->divisions, "Coarse grid: boxes per dimension");
+  cmd->add_option("--refinements", o->refinements, "Rounds of refinement of the best box");
+  cmd->add_option("--threads", o->threads, "Threads (the result does not depend on it)");
+  cmd->add_option("--theta", o->theta, "theta of Prop. 4.2, in (0, 1)");
+  cmd->add_option("--u-tilde", o->u_tilde, "Bound on |[u - u_d, r - r_d]| (default: measured with the scenario's gains)");
+  cmd->add_option("--v", o->v, "Bound on |v| (default: measured with the scenario's gains)");
+  cmd->add_option("--d-tilde", o->d_tilde, "Bound on |d - d_hat| (default: 0 for exact d)");
+  cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1)");
+  cmd->add_option("--from", o->from, "Measure after this time (s)");
+  cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget of each certificate");
+  return [o] {
+    RequireNonNegative("--from", o->from);
+    if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
+      ThrowParameterError("--bound-factor", FormatValue(o->bound_factor), "must be finite and >= 1");
+    }
+    Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
+    const int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
+    if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
+    VehicleConfig& vehicle = scenario.vehicles[static_cast<std::size_t>(index)];
+    if (vehicle.controller == ControllerKind::kHeadingSurge) {
+      ThrowParameterError("--vehicle", vehicle.name, "uses the heading-surge law; tune certifies (4.11)");
+    }
+    if (vehicle.role != VehicleRole::kLeader && std::isnan(o->d_tilde)) {
+      ThrowParameterError("--d-tilde", "(not given)", "give a bound on the estimate error for a follower");
+    }
+    tune::TuneSpec spec;
+    spec.k = ParseRange(o->k, "--k");
+    spec.n = ParseRange(o->n, "--n");
+    spec.delta = ParseRange(o->delta, "--delta");
+    spec.divisions = o->divisions;
+    spec.refinements = o->refinements;
+    spec.threads = o->threads;
+    spec.theta = o->theta;
+    spec.max_boxes = o->max_boxes;
+    // The input bounds: given (assumed), or measured with the scenario's own gains and scaled by
+    // --bound-factor, assumed to hold for the tuned gains too; checked against the tuned run below.
+    const Performance before = Measure(scenario, vehicle.name, o->from);
+    const std::string measured = "measured with the scenario's gains after " + FormatValue(o->from) + " s, x " +
+                                 FormatValue(o->bound_factor) + ": assumed for every candidate, checked for the chosen one";
+    spec.u_tilde = std::isnan(o->u_tilde) ? before.u_tilde * o->bound_factor : o->u_tilde;
+    spec.v = std::isnan(o->v) ? before.v * o->bound_factor : o->v;
+    const bool exact = vehicle.role == VehicleRole::kLeader && vehicle.disturbance == DisturbanceSource::kExact;
+    spec.d_tilde = std::isnan(o->d_tilde) ? (exact ? 0.0 : scenario.current_I.norm()) : o->d_tilde;
+    tune::ValidateTuneSpec(spec);
+
+    const tune::TuneResult result = tune::Tune(spec, [](int done, int total, int round) {
+      std::cerr << "tune: round " << round << ": " << done << " new of " << total << " candidates certified\n";
+    });
+    // The scenario's own gains under the same bounds, for the comparison.
+    proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
+    own.u_tilde = spec.u_tilde;
+    own.v = spec.v;
+    own.d_tilde = spec.d_tilde;
+    own.max_boxes = spec.max_boxes;
+    const proofs::Certificate own_cert = proofs::CertifyProp42(own);
+    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
+
+    nlohmann::json report;
+    report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde}, {"theta", spec.theta},
+                        {"provenance", std::isnan(o->u_tilde) || std::isnan(o->v) ? measured : "given (assumed)"}};
+    report["candidates"] = nlohmann::json::array();
+    for (const tune::Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
+    report["seconds"] = result.seconds;
+    const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
+    report["scenario_gains"] = {
+        {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
+        {"delta", vehicle.outer.delta}, {"verdict", proofs::ToString(own_cert.verdict())},
+        {"bound_e", own_bound != own_cert.conclusions.end() ? nlohmann::json(own_bound->second.hi) : nlohmann::json(nullptr)},
+        {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}};
+    std::cout << "scenario gains: Prop. 4.2 " << proofs::ToString(own_cert.verdict());
+    if (own_bound != own_cert.conclusions.end()) std::cout << ", |e| <= " << own_bound->second.hi << " m";
+    std::cout << "; simulated RMS |e| " << before.rms_e << " m\n";
+    int code = 0;
+    if (!result.found) {
+      std::cout << "tune: no box of the search space is certified for these input bounds\n";
+      report["chosen"] = nullptr;
+      code = 1;
+    } else {
+      const tune::Candidate& b = result.best;
+      vehicle.outer.K << 0.5 * (b.k.lo + b.k.hi), 0.0, 0.0, 0.5 * (b.k.lo + b.k.hi);
+      vehicle.outer.n = 0.5 * (b.n.lo + b.n.hi);
+      vehicle.outer.delta = 0.5 * (b.delta.lo + b.delta.hi);
+      const Performance after = Measure(scenario, vehicle.name, o->from);
+      const bool consistent = after.u_tilde <= spec.u_tilde && after.v <= spec.v;
+      report["chosen"] = {{"box", ToJson(b)}, {"k", vehicle.outer.K(0, 0)}, {"n", vehicle.outer.n},
+                          {"delta", vehicle.outer.delta}, {"rms_e", after.rms_e}, {"max_e", after.max_e},
+                          {"max_r_d", after.max_r_d}, {"measured_u_tilde", after.u_tilde}, {"measured_v", after.v},
+                          {"bounds_hold_in_simulation", consistent}};
+      std::cout << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n << ", delta = " << vehicle.outer.delta
+                << " (certified for the box k in [" << b.k.lo << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi
+                << "], delta in [" << b.delta.lo << ", " << b.delta.hi << "]): |e| <= " << b.bound_e
+                << " m; simulated RMS |e| " << after.rms_e << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
+      if (!consistent) {
+        std::cout << "tune: with the tuned gains the simulated inner-loop error or sway (" << after.u_tilde << ", " << after.v
+                  << ") exceeds the assumed bounds: the certificate's assumption does not hold in simulation\n";
+        code = 1;
+      }
+      proofs::Certificate cert = result.certificate;
+      cert.provenance["bound.u_tilde"] = std::isnan(o->u_tilde) ? measured : "given with --u-tilde (assumed)";
+      cert.provenance["bound.v"] = std::isnan(o->v) ? measured : "given with --v (assumed)";
+      cert.tool_version = "shoal 0.1.0";
+      cert.library_versions = proofs::IntervalLibraryVersion();
+      io::WriteFileAtomically(dir + "/certificate.json", proofs::FormatCertificateJson(cert));
+      scenario.name += "-tuned";
+      io::WriteFileAtomically(dir + "/tuned-scenario.yaml", io::EmitScenarioYaml(scenario));
+      std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir << "/tuned-scenario.yaml\n";
+    }
+    io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+    std::cout << "wrote " << dir << "/tune.json (" << result.candidates.size() << " candidates, " << result.seconds
+              << " s)\n";
+    return code;
+  };
+}
+
+}  // namespace shoal::cli
