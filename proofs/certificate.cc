@@ -61,6 +61,13 @@ std::string ParseString(const nlohmann::json& j, const char* key, const std::str
   return j[key].get<std::string>();
 }
 
+// An optional string field: "" when absent; a value of another type is an error naming the field.
+std::string ParseOptionalString(const nlohmann::json& j, const char* key, const std::string& source) {
+  if (!j.contains(key)) return "";
+  if (!j[key].is_string()) Bad(source, key, "must be a string");
+  return j[key].get<std::string>();
+}
+
 Verdict ParseVerdict(const std::string& text, const std::string& source, const std::string& field) {
   for (Verdict v : {Verdict::kPassed, Verdict::kFailed, Verdict::kInconclusive}) {
     if (text == ToString(v)) return v;
@@ -141,7 +148,7 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   }
   Certificate c;
   c.proposition = ParseString(j, "proposition", source, "");
-  c.title = j.value("title", "");
+  c.title = ParseOptionalString(j, "title", source);
   c.inputs = ParseBoundsMap(j, "inputs", source);
   c.conclusions = ParseBoundsMap(j, "conclusions", source);
   if (!j.contains("obligations") || !j["obligations"].is_array()) Bad(source, "obligations", "must be a list");
@@ -166,8 +173,9 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   if (j.contains("provenance") && j["provenance"].is_object()) {
     for (const auto& [k, v] : j["provenance"].items()) c.provenance[k] = v.is_string() ? v.get<std::string>() : v.dump();
   }
-  c.tool_version = j.value("tool_version", "");
-  c.library_versions = j.value("library_versions", "");
+  c.tool_version = ParseOptionalString(j, "tool_version", source);
+  c.library_versions = ParseOptionalString(j, "library_versions", source);
+  if (j.contains("seconds") && !j["seconds"].is_number()) Bad(source, "seconds", "must be a number");
   c.seconds = j.value("seconds", 0.0);
   return c;
 }

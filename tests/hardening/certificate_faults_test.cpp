@@ -188,13 +188,12 @@ TEST_CASE("CertificateFaults: shoal recheck exits 2 on a malformed file and 1 on
   REQUIRE_THAT(ReadText(dir / "d.log"), Catch::Contains("cannot read the certificate"));
 }
 
-// Known defect (proofs/certificate.cc reads optional strings with json::value, which throws
-// json::type_error for a non-string): `shoal recheck` then says "internal error" (exit 3)
-// instead of naming the field. Kept as a may-fail case until proofs/ fixes it.
-TEST_CASE("CertificateFaults: an optional text field of the wrong type is named", "[hardening][proofs][!mayfail]") {
-  for (const char* field : {"title", "tool_version", "library_versions"}) {
+// Optional text fields (and the time) of the wrong type are named, not an internal error.
+TEST_CASE("CertificateFaults: an optional text field of the wrong type is named", "[hardening][proofs]") {
+  for (const char* field : {"title", "tool_version", "library_versions", "seconds"}) {
     INFO("field " << field);
-    CheckRefused([&](nlohmann::json* j) { (*j)[field] = 5; }, {field});
+    CheckRefused([&](nlohmann::json* j) { (*j)[field] = std::string(field) == "seconds" ? nlohmann::json("x") : nlohmann::json(5); },
+                 {field});
   }
 }
 
