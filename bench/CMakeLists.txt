@@ -3,12 +3,12 @@
 # targets asserted at 10x (SHOAL_BENCH_TARGET_FACTOR) to absorb noise on shared CI machines.
 find_package(benchmark REQUIRED)
 
-foreach(_name IN ITEMS control model sim formation proofs geometry checks)
+foreach(_name IN ITEMS control model sim formation proofs geometry checks tune)
   set(_target ${_name}_benchmark)
   add_executable(${_target} ${_target}.cpp)
   target_include_directories(${_target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_features(${_target} PRIVATE cxx_std_20)
-  target_link_libraries(${_target} PRIVATE shoal::core shoal::proofs shoal::geometry shoal::checks benchmark::benchmark shoal_warnings)
+  target_link_libraries(${_target} PRIVATE shoal::core shoal::proofs shoal::geometry shoal::checks shoal::tune benchmark::benchmark shoal_warnings)
   add_test(NAME bench_${_name} COMMAND ${_target} --benchmark_min_time=0.01)
   set_tests_properties(bench_${_name} PROPERTIES
     LABELS bench
