@@ -13,6 +13,10 @@ void ValidateStrategy3(double dx, double dy, const Strategy3Options& options,
   RequireFinite(prefix + ".dy", dy);
   RequirePositive(prefix + ".min_speed", options.min_speed);
   RequirePositive(prefix + ".max_curvature", options.max_curvature);
+  if (!(std::isfinite(options.max_speed) && options.max_speed > options.min_speed)) {
+    ThrowParameterError(prefix + ".max_speed", FormatValue(options.max_speed),
+                        "must be finite and > min_speed = " + FormatValue(options.min_speed));
+  }
   RequirePositive(prefix + ".merge_tolerance", options.merge_tolerance);
 }
 
@@ -41,7 +45,7 @@ void Strategy3PathGenerator::Reset() noexcept {
 
 void Strategy3PathGenerator::AddBroadcast(double t, const LeaderBroadcast<double>& b) noexcept {
   if (!std::isfinite(t) || !std::isfinite(b.V_L) || !std::isfinite(b.chi_L) ||
-      !std::isfinite(b.w_L) || (has_broadcast_ && !(t > last_time_))) {
+      !std::isfinite(b.w_L) || !(std::abs(b.V_L) <= options_.max_speed) || (has_broadcast_ && !(t > last_time_))) {
     ++ignored_broadcasts_;
     return;
   }

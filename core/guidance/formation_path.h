@@ -49,6 +49,9 @@ struct Strategy3Options {
   /// Bound on |kappa| (1/m), > 0. A leader turning faster (w_L != 0 at V_L ~ 0, a course
   /// reversal) is recorded with this curvature and, in the generator, a corner.
   double max_curvature{1.0};
+  /// Bound on |V_L| (m/s), > min_speed. A broadcast claiming a faster leader is implausible and
+  /// ignored (counted), so that |pd_dot| <= max_speed (1 + max_curvature |dy|) stays finite.
+  double max_speed{100.0};
   /// true: Strategy3PathGenerator::CalcTarget integrates along the recorded path (continuous
   /// across segment changes); false: it returns the raw CalcStrategy3Target (jumps, Fig. 7.6).
   bool avoid_discontinuities{true};

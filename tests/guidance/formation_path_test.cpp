@@ -751,8 +751,10 @@ TEST_CASE("FormationPath: non-finite and out-of-order broadcasts are ignored and
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{0.5, inf, 0.01});
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{0.5, 0.2, -inf});
   generator.AddBroadcast(nan, LeaderBroadcast<double>{0.5, 0.2, 0.01});
-  generator.AddBroadcast(1e308, LeaderBroadcast<double>{1e10, 0.2, 0.01});  // L overflows
-  REQUIRE(generator.ignored_broadcasts() == 7);
+  generator.AddBroadcast(1e308, LeaderBroadcast<double>{50.0, 0.2, 0.01});  // L overflows
+  generator.AddBroadcast(1.01, LeaderBroadcast<double>{-2e307, 0.2, -1e308});  // beyond max_speed
+  generator.AddBroadcast(1.01, LeaderBroadcast<double>{100.5, 0.2, 0.01});     // beyond max_speed
+  REQUIRE(generator.ignored_broadcasts() == 9);
   const FormationTarget<double> after = generator.CalcTarget(usbl_B, 0.1);
   REQUIRE(after.offset_I == before.offset_I);
   REQUIRE(after.e == before.e);
