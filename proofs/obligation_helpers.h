@@ -32,6 +32,26 @@ inline Interval LambdaMaxSymmetric2(const Interval& a, const Interval& b, const 
   return (a + c) * 0.5 + sqrt(sqr(half_diff) + sqr(b));
 }
 
+/// Records a branch and bound's outcome on its obligation: failed at a counterexample (`worst` its
+/// certain lower bound of the violated quantity, kept in `detail` by the caller), passed when no
+/// box is left undecided (`worst` the largest upper bound over the decided boxes), else
+/// inconclusive with the budget named. The margin is -worst (> 0 when it holds).
+inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecided, double worst, long evaluated,
+                         long budget) {
+  if (counterexample) {
+    o->verdict = Verdict::kFailed;
+    o->margin = {-worst, -worst};
+  } else if (undecided == 0) {
+    o->verdict = Verdict::kPassed;
+    o->margin = {-worst, -worst};
+    o->detail = std::to_string(evaluated) + " boxes";
+  } else {
+    o->verdict = Verdict::kInconclusive;
+    o->margin = {0.0, 0.0};
+    o->detail = "budget of " + std::to_string(budget) + " boxes spent with " + std::to_string(undecided) + " undecided";
+  }
+}
+
 /// "[lo, hi]" for messages.
 inline std::string Show(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
 

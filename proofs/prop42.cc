@@ -257,19 +257,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         stack.push_back(b);
       }
       bnb.enclosure = {r_in, in.outer_radius};
-      if (counterexample) {
-        bnb.verdict = Verdict::kFailed;
-        bnb.margin = {-worst, -worst};
-      } else if (stack.empty()) {
-        bnb.verdict = Verdict::kPassed;
-        bnb.margin = {-worst, -worst};
-        bnb.detail = std::to_string(evaluated) + " boxes";
-      } else {
-        bnb.verdict = Verdict::kInconclusive;
-        bnb.margin = {0.0, 0.0};
-        bnb.detail = "budget of " + std::to_string(in.max_boxes) + " boxes spent with " +
-                     std::to_string(stack.size()) + " undecided";
-      }
+      internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
       cert.conclusions["ultimate_bound_e_prime"] = {0.0, (rho * in.inner_factor).hi()};
       cert.conclusions["ultimate_bound_e"] = {0.0, (rho * in.inner_factor + I(-in.delta.lo)).hi()};
       cert.conclusions["decrease_radius"] = ToBounds(rho);

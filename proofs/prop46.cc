@@ -360,17 +360,7 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
     stack.push_back(box);
   }
   bnb.enclosure = {in.level, in.level_outer};
-  if (counterexample) {
-    bnb.verdict = Verdict::kFailed;
-    bnb.margin = {-worst, -worst};
-  } else if (stack.empty()) {
-    bnb.verdict = Verdict::kPassed;
-    bnb.margin = {-worst, -worst};
-    bnb.detail = std::to_string(evaluated) + " boxes";
-  } else {
-    bnb.detail = "budget of " + std::to_string(in.max_boxes) + " boxes spent with " + std::to_string(stack.size()) +
-                 " undecided";
-  }
+  internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
   cert.obligations.push_back(bnb);
 
   if (bnb.verdict == Verdict::kPassed) {
