@@ -128,7 +128,7 @@ Prop42Inputs Prop42InputsFromGains(const OuterLoopGains<double>& gains, double t
 std::map<std::string, Bounds> ToInputMap(const Prop42Inputs& in) {
   return {{"K.k11", in.k11}, {"K.k12", in.k12}, {"K.k22", in.k22}, {"n", in.n}, {"theta", in.theta},
           {"delta", in.delta}, {"bound.u_tilde", {in.u_tilde, in.u_tilde}}, {"bound.v", {in.v, in.v}},
-          {"bound.d_tilde", {in.d_tilde, in.d_tilde}}, {"search.inner_factor", {in.inner_factor, in.inner_factor}},
+          {"bound.d_tilde", {in.d_tilde, in.d_tilde}}, {"bound.w", {in.w, in.w}}, {"search.inner_factor", {in.inner_factor, in.inner_factor}},
           {"search.outer_radius", {in.outer_radius, in.outer_radius}},
           {"search.max_boxes", {static_cast<double>(in.max_boxes), static_cast<double>(in.max_boxes)}}};
 }
@@ -149,6 +149,7 @@ Prop42Inputs Prop42InputsFromCertificate(const Certificate& c, const std::string
   in.u_tilde = get("bound.u_tilde").hi;
   in.v = get("bound.v").hi;
   in.d_tilde = get("bound.d_tilde").hi;
+  in.w = get("bound.w").hi;
   in.inner_factor = get("search.inner_factor").hi;
   in.outer_radius = get("search.outer_radius").hi;
   const double boxes = get("search.max_boxes").hi;
@@ -166,6 +167,9 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   RequireNonNegative("prop42.bound.u_tilde", in.u_tilde);
   RequireNonNegative("prop42.bound.v", in.v);
   RequireNonNegative("prop42.bound.d_tilde", in.d_tilde);
+  if (!(in.w == -1.0 || (in.w >= 0.0 && std::isfinite(in.w)))) {
+    ThrowParameterError("prop42.bound.w", FormatValue(in.w), "must be finite and >= 0, or -1 (not given)");
+  }
   if (!(in.theta.lo > 0.0 && in.theta.hi < 1.0)) {
     ThrowParameterError("prop42.theta", "[" + FormatValue(in.theta.lo) + ", " + FormatValue(in.theta.hi) + "]",
                         "must lie inside (0, 1)");
@@ -185,7 +189,8 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   cert.assumptions = {
       "vehicle model (3.11)-(3.13) with a constant, uniform current",
       "outer loop (4.11) with K = K^T, n > 0, delta < 0; Gamma = diag(1, -delta)",
-      "input w = Gamma u_tilde + [0, v] - R(psi)^T d_tilde (4.12) with |w| <= W, W from the component bounds",
+      "input w = Gamma u_tilde + [0, v] - R(psi)^T d_tilde (4.12) with |w| <= W, W from the component bounds "
+      "or given directly (bound.w >= 0)",
       "the component bounds hold along the trajectory (they are inputs: measured or assumed, not proved here)"};
   const I k11 = ToInterval(in.k11), k12 = ToInterval(in.k12), k22 = ToInterval(in.k22);
   const I n = ToInterval(in.n), theta = ToInterval(in.theta), delta = ToInterval(in.delta);
@@ -198,11 +203,14 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
 
   // 2. The input restriction (4.16): W < theta lambda_min(K).
   const double gamma_norm = std::max(1.0, std::abs(in.delta.lo));
-  const I W = I(gamma_norm) * I(in.u_tilde) + I(in.v) + I(in.d_tilde);  // (4.12)-(4.16)
+  const bool direct = in.w >= 0.0;
+  const I W = direct ? I(in.w) : I(gamma_norm) * I(in.u_tilde) + I(in.v) + I(in.d_tilde);  // (4.12)-(4.16)
   const I restriction_margin = theta * lambda - W;
-  Obligation restriction{"input_restriction_4_16", "W = |Gamma| u_tilde + v + d_tilde < theta lambda_min(K) (4.16)",
+  Obligation restriction{"input_restriction_4_16",
+                         direct ? "W = bound.w (given directly) < theta lambda_min(K) (4.16)"
+                                : "W = |Gamma| u_tilde + v + d_tilde < theta lambda_min(K) (4.16)",
                          ToBounds(W), ToBounds(restriction_margin), Decide(restriction_margin),
-                         "|Gamma| = max(1, |delta|) = " + FormatValue(gamma_norm)};
+                         direct ? "|w| <= bound.w" : "|Gamma| = max(1, |delta|) = " + FormatValue(gamma_norm)};
   if (spd.verdict != Verdict::kPassed) {
     restriction.verdict = spd.verdict == Verdict::kFailed ? Verdict::kFailed : Verdict::kInconclusive;
     restriction.detail = "lambda_min(K) is not certainly positive";

@@ -31,6 +31,11 @@ struct Prop42Inputs {
   double u_tilde{0.0};  ///< bound on |[u - u_d, r - r_d]|
   double v{0.0};        ///< bound on |v| (m/s)
   double d_tilde{0.0};  ///< bound on |d - d_hat| (m/s)
+  /// A bound on |w| given directly (m/s), used instead of the component bounds when >= 0 (the
+  /// issue's "given directly"): for example the largest |w(t)| of (4.12) along a trajectory,
+  /// which is much smaller than |Gamma| u_tilde + v + d_tilde when the yaw-rate error dominates
+  /// u_tilde (it enters w scaled by |delta|). -1: not given.
+  double w{-1.0};
   /// The branch-and-bound covers inner_factor * rho <= |e'| <= outer_radius.
   double inner_factor{1.05};
   double outer_radius{100.0};

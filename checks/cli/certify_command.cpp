@@ -142,10 +142,65 @@ double GivenOr(double given, const std::string& option, const std::string& key, 
   return otherwise();
 }
 
-// d_tilde = |d - d_hat|: 0 when the scenario gives the vehicle the exact d; |Vc| when it ignores
-// the current; for a relative-position follower the measured current-estimate error
-// |Vc - Vc_hat| (its target rate comes from the path generator, exactly); for a ranges follower
-// the measured |pd_dot - Vc - d_hat|, pd_dot by central differences of the recorded target.
+// d_tilde(t) = d - d_hat in {I} at each recorded row (NaN where it cannot be formed: the first
+// and last rows when it needs central differences of the recorded target):
+// - a leader with the exact d: 0; one that ignores the current (d_hat = pd_dot): -Vc; one with
+//   d_hat = 0: d = pd_dot - Vc;
+// - a relative-position follower: Vc_hat - Vc (its target rate comes from the path generator,
+//   exactly);
+// - a ranges follower: pd_dot - Vc - d_hat.
+// `measured` says whether the signal comes from the simulation (rather than from the scenario).
+std::vector<Vector2<double>> DTildeSignal(const Scenario& scenario, const VehicleConfig& v, Measurements* m,
+                                          std::string* what, bool* measured) {
+  const SimulationResult& r = m->sim();
+  const std::size_t rows = r.time.size();
+  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
+  const std::string p = v.name + "/";
+  const Vector2<double> nan(NAN, NAN);
+  std::vector<Vector2<double>> out(rows, Vector2<double>::Zero());
+  // pd_dot - Vc by central differences of the recorded target.
+  auto d_at = [&](std::size_t k) {
+    if (k == 0 || k + 1 >= rows) return nan;
+    const std::vector<double>& px = r.Column(p + "pd_x");
+    const std::vector<double>& py = r.Column(p + "pd_y");
+    const double h2 = r.time[k + 1] - r.time[k - 1];
+    return Vector2<double>((px[k + 1] - px[k - 1]) / h2 - current(0), (py[k + 1] - py[k - 1]) / h2 - current(1));
+  };
+  *measured = true;
+  switch (v.role) {
+    case VehicleRole::kLeader:
+      if (v.disturbance == DisturbanceSource::kExact) {
+        *what = "0: the scenario gives the vehicle the exact d";
+        *measured = false;
+      } else if (v.disturbance == DisturbanceSource::kTargetVelocity) {
+        *what = "|Vc|: the current is ignored";
+        *measured = false;
+        for (Vector2<double>& x : out) x = -current;
+      } else {
+        *what = "|d|: d_hat = 0 (|pd_dot - Vc|, pd_dot by central differences of the recorded target)";
+        for (std::size_t k = 0; k < rows; ++k) out[k] = d_at(k);
+      }
+      break;
+    case VehicleRole::kRelativePosition: {
+      *what = "|Vc - Vc_hat|";
+      const std::vector<double>& hx = r.Column(p + "vc_hat_x");
+      const std::vector<double>& hy = r.Column(p + "vc_hat_y");
+      for (std::size_t k = 0; k < rows; ++k) out[k] = Vector2<double>(hx[k], hy[k]) - current;
+      break;
+    }
+    case VehicleRole::kRanges: {
+      *what = "|pd_dot - Vc - d_hat| (pd_dot by central differences of the recorded target)";
+      const std::vector<double>& hx = r.Column(p + "d_hat_x");
+      const std::vector<double>& hy = r.Column(p + "d_hat_y");
+      for (std::size_t k = 0; k < rows; ++k) out[k] = d_at(k) - Vector2<double>(hx[k], hy[k]);
+      break;
+    }
+  }
+  return out;
+}
+
+// The bound on |d - d_hat|: given with --d-tilde (assumed), or the largest |d_tilde(t)| over the
+// window (DTildeSignal).
 double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o, Measurements* m,
                      std::map<std::string, std::string>* provenance) {
   std::string& note = (*provenance)["bound.d_tilde"];
@@ -153,37 +208,37 @@ double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const Cer
     note = "given with --d-tilde (assumed)";
     return o.d_tilde;
   }
-  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
-  const std::string p = v.name + "/";
-  switch (v.role) {
-    case VehicleRole::kLeader: {
-      const bool exact = v.disturbance == DisturbanceSource::kExact;
-      note = exact ? "0: the scenario gives the vehicle the exact d" : "|Vc|: the current is ignored";
-      if (v.disturbance == DisturbanceSource::kTargetVelocity || exact) return exact ? 0.0 : current.norm();
-      note = "|d|: d_hat = 0 (measured |pd_dot - Vc|): " + m->Note();
-      return m->MaxRate(p + "pd_x", p + "pd_y", 1, current(0), current(1));
-    }
-    case VehicleRole::kRelativePosition:
-      note = "|Vc - Vc_hat|, " + m->Note();
-      return m->MaxNorm(p + "vc_hat_x", p + "vc_hat_y", current(0), current(1));
-    case VehicleRole::kRanges: {
-      note = "|pd_dot - Vc - d_hat| (pd_dot by central differences of the recorded target), " + m->Note();
-      const SimulationResult& r = m->sim();
-      const std::vector<double>& px = r.Column(p + "pd_x");
-      const std::vector<double>& py = r.Column(p + "pd_y");
-      const std::vector<double>& hx = r.Column(p + "d_hat_x");
-      const std::vector<double>& hy = r.Column(p + "d_hat_y");
-      double out = 0.0;
-      for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
-        if (!InWindow(r, k - 1, o.from) || !InWindow(r, k + 1, o.from)) continue;
-        const double h2 = r.time[k + 1] - r.time[k - 1];
-        out = std::max(out, std::hypot((px[k + 1] - px[k - 1]) / h2 - current(0) - hx[k],
-                                       (py[k + 1] - py[k - 1]) / h2 - current(1) - hy[k]));
-      }
-      return out;
-    }
+  bool measured = false;
+  const std::vector<Vector2<double>> d_tilde = DTildeSignal(scenario, v, m, &note, &measured);
+  if (measured) note += ", " + m->Note();
+  double out = 0.0;
+  for (std::size_t k = 0; k < d_tilde.size(); ++k) {
+    if (InWindow(m->sim(), k, o.from) && d_tilde[k].allFinite()) out = std::max(out, d_tilde[k].norm());
   }
-  return 0.0;
+  return out;
+}
+
+// The largest |w(t)| of (4.12) over the window, w = Gamma u_tilde + [0, v] - R(psi)^T d_tilde,
+// Gamma u_tilde = [u - u_d, -delta (r - r_d)]: what Prop. 4.2 needs, without the factor the
+// component bounds lose (the yaw-rate error enters w scaled by |delta|).
+double MaxW(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o, Measurements* m) {
+  std::string what;
+  bool measured = false;
+  const std::vector<Vector2<double>> d_tilde = DTildeSignal(scenario, v, m, &what, &measured);
+  const SimulationResult& r = m->sim();
+  const std::string p = v.name + "/";
+  const std::vector<double>& ut = r.Column(p + "u_tilde");
+  const std::vector<double>& rt = r.Column(p + "r_tilde");
+  const std::vector<double>& sway = r.Column(p + "v");
+  const std::vector<double>& psi = r.Column(p + "psi");
+  double out = 0.0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (!InWindow(r, k, o.from) || !d_tilde[k].allFinite()) continue;
+    const Vector2<double> w = Vector2<double>(ut[k], sway[k] - v.outer.delta * rt[k]) -
+                              Rotation(psi[k]).transpose() * d_tilde[k];  // (4.12)
+    out = std::max(out, w.norm());
+  }
+  return out;
 }
 
 proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o,
@@ -196,6 +251,13 @@ proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConf
                        m->Note(), &provenance);
   in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), &provenance);
   in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
+  // With every bound measured, W is measured directly (bound.w): the component bounds above are
+  // kept for information. A bound given on the command line keeps the component form.
+  if (std::isnan(o.u_tilde) && std::isnan(o.v) && std::isnan(o.d_tilde)) {
+    in.w = MaxW(scenario, v, o, m);
+    provenance["bound.w"] = "max |w(t)| of (4.12) along the simulation (used for W; the component bounds are "
+                            "for information), " + m->Note();
+  }
   proofs::Certificate cert = proofs::CertifyProp42(in);
   cert.provenance = provenance;
   return cert;

@@ -111,16 +111,21 @@ TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' obser
   const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_all";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // The followers' measured inner-loop errors spike at the leader's segment changes, so their
-  // Prop. 4.2 fails the input restriction (4.16): the run exits 1, and says so.
-  REQUIRE(Shoal("certify S2 --all --out '" + (dir / "certs").string() + "'", dir / "a.log") == 1);
+  // Every bound measured: W is the largest |w(t)| of (4.12) along the run (bound.w), and every
+  // vehicle passes. (With the component bounds, |Gamma| u_tilde + v + d_tilde, the followers'
+  // yaw-rate spikes at the leader's segment changes would break (4.16).)
+  REQUIRE(Shoal("certify S2 --all --out '" + (dir / "certs").string() + "'", dir / "a.log") == 0);
   const std::string log = ReadText(dir / "a.log");
   for (const char* file : {"leader-4.2.json", "follower1-4.2.json", "follower1-5.27.json", "follower2-5.27.json"}) {
     INFO(file);
     REQUIRE(fs::exists(dir / "certs" / file));
-    const int expected = std::string(file).find("follower1-4.2") == std::string::npos ? 0 : 1;
-    REQUIRE(Shoal("recheck '" + (dir / "certs" / file).string() + "'", dir / "r.log") == expected);
+    REQUIRE(Shoal("recheck '" + (dir / "certs" / file).string() + "'", dir / "r.log") == 0);
   }
+  REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("max |w(t)| of (4.12)") != std::string::npos);
+  // A bound given on the command line keeps the component form: the yaw-rate spikes then fail (4.16).
+  REQUIRE(Shoal("certify S2 --vehicle follower1 --d-tilde 0.04 --out '" + (dir / "f.json").string() + "'",
+                dir / "f.log") == 1);
+  REQUIRE(ReadText(dir / "f.log").find("failed       input_restriction_4_16") != std::string::npos);
   REQUIRE(log.find("[follower1] Prop. 5.27") != std::string::npos);
   REQUIRE(ReadText(dir / "certs" / "follower1-5.27.json").find("|Vc - Vc_hat|") == std::string::npos);
   REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("|Vc - Vc_hat|") != std::string::npos);
