@@ -102,6 +102,21 @@ TEST_CASE("Prop42: a box of gains inside the conditions is certified for the who
   REQUIRE(c.conclusions.at("decrease_radius").hi >= 5.05 * std::atanh(0.04 / (0.5 * 0.495)));
 }
 
+TEST_CASE("Prop42: a bound on |w| given directly replaces the component bounds", "[proofs][prop42]") {
+  Prop42Inputs in = ThesisGains(1.0, 1.0, 1.0);  // components far outside (4.16): ignored
+  in.w = 0.09;
+  const Certificate c = CertifyProp42(in);
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  REQUIRE(Find(c, "input_restriction_4_16").enclosure == Bounds{0.09, 0.09});
+  REQUIRE(c.conclusions.at("decrease_radius").hi == Approx(5.0 * std::atanh(0.09 / 0.25)).epsilon(1e-12));
+  in.w = 0.25;  // W = theta lambda_min(K): fails
+  REQUIRE(Find(CertifyProp42(in), "input_restriction_4_16").verdict == Verdict::kFailed);
+  in.w = -0.5;
+  REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.bound.w = -0.5"));
+  in.w = INFINITY;
+  REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.bound.w"));
+}
+
 TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42][errors]") {
   Prop42Inputs in = ThesisGains(0.0, 0.0, 0.0);
   in.theta = {1.0, 1.0};
