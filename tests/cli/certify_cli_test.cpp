@@ -11,18 +11,15 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/common/shoal_cli.h"
+
 #include "tests/common/files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-// Runs the tool with a shell command line; returns its exit code (stdout/stderr to a log).
-int Shoal(const std::string& args, const fs::path& log) {
-  const std::string command = std::string(SHOAL_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using shoal::testing::RunShoal;
 
 using shoal::testing::ReadText;
 
@@ -32,9 +29,9 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path cert = dir / "cert.json";
-  REQUIRE(Shoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
+  REQUIRE(RunShoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
   REQUIRE(ReadText(dir / "a.log").find("verdict: passed") != std::string::npos);
-  REQUIRE(Shoal("recheck '" + cert.string() + "'", dir / "b.log") == 0);
+  REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 0);
   // Edit the stored bound on v (a claim of the file) and its decimal rendering consistently:
   // the file parses, but the recomputed obligations differ.
   std::string text = ReadText(cert);
@@ -55,28 +52,28 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
   REQUIRE(edited_block != text.substr(block, close - block));
   text.replace(block, close - block, edited_block);
   std::ofstream(dir / "edited.json") << text;
-  REQUIRE(Shoal("recheck '" + (dir / "edited.json").string() + "'", dir / "c.log") == 1);
+  REQUIRE(RunShoal("recheck '" + (dir / "edited.json").string() + "'", dir / "c.log") == 1);
   REQUIRE(ReadText(dir / "c.log").find("REJECTED") != std::string::npos);
   // Garbage is a clear error (exit 2), not a crash.
   std::ofstream(dir / "garbage.json") << "{\"shoal_certificate\": 1, \"proposition\": ";
-  REQUIRE(Shoal("recheck '" + (dir / "garbage.json").string() + "'", dir / "d.log") == 2);
+  REQUIRE(RunShoal("recheck '" + (dir / "garbage.json").string() + "'", dir / "d.log") == 2);
   REQUIRE(ReadText(dir / "d.log").find("not valid JSON") != std::string::npos);
-  REQUIRE(Shoal("recheck '" + (dir / "missing.json").string() + "'", dir / "e.log") == 2);
+  REQUIRE(RunShoal("recheck '" + (dir / "missing.json").string() + "'", dir / "e.log") == 2);
 }
 
 TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed obligation", "[cli][proofs]") {
   const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_fail";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  REQUIRE(Shoal("certify S1 --u-tilde 0 --v 0.3 --d-tilde 0 --out '" + (dir / "c.json").string() + "'", dir / "a.log") == 1);
+  REQUIRE(RunShoal("certify S1 --u-tilde 0 --v 0.3 --d-tilde 0 --out '" + (dir / "c.json").string() + "'", dir / "a.log") == 1);
   const std::string log = ReadText(dir / "a.log");
   REQUIRE(log.find("failed       input_restriction_4_16") != std::string::npos);
   REQUIRE(log.find("verdict: failed") != std::string::npos);
-  REQUIRE(Shoal("certify S1 --theta 1.5 --out '" + (dir / "d.json").string() + "'", dir / "b.log") == 2);
+  REQUIRE(RunShoal("certify S1 --theta 1.5 --out '" + (dir / "d.json").string() + "'", dir / "b.log") == 2);
   REQUIRE(ReadText(dir / "b.log").find("prop42.theta = [1.5, 1.5]: must lie inside (0, 1)") != std::string::npos);
-  REQUIRE(Shoal("certify S1 --from nan --out '" + (dir / "e.json").string() + "'", dir / "c.log") == 2);
+  REQUIRE(RunShoal("certify S1 --from nan --out '" + (dir / "e.json").string() + "'", dir / "c.log") == 2);
   REQUIRE(ReadText(dir / "c.log").find("--from = nan: must be finite and >= 0") != std::string::npos);
-  REQUIRE(Shoal("certify S1 --from 400 --out '" + (dir / "f.json").string() + "'", dir / "d.log") == 2);
+  REQUIRE(RunShoal("certify S1 --from 400 --out '" + (dir / "f.json").string() + "'", dir / "d.log") == 2);
   REQUIRE_FALSE(fs::exists(dir / "f.json"));
 }
 
@@ -86,23 +83,23 @@ TEST_CASE("CertifyCli: --prop 4.6 on S1 reports the certified failure of (4.29),
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path cert = dir / "c46.json";
-  REQUIRE(Shoal("certify S1 --prop 4.6 --out '" + cert.string() + "'", dir / "a.log") == 1);
+  REQUIRE(RunShoal("certify S1 --prop 4.6 --out '" + cert.string() + "'", dir / "a.log") == 1);
   const std::string log = ReadText(dir / "a.log");
   REQUIRE(log.find("lyapunov_decrease_on_shell_bnb") != std::string::npos);
   REQUIRE(log.find("V_dot >= ") != std::string::npos);
   REQUIRE(log.find("thesis_style.nu_tilde_radius") != std::string::npos);
   REQUIRE(ReadText(cert).find("\"bound.d_hat\"") != std::string::npos);
   // The stored failure is itself re-checkable: recheck agrees (exit 1: the verdict is failed).
-  REQUIRE(Shoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
+  REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
   REQUIRE(ReadText(dir / "b.log").find("every obligation and conclusion rechecks") != std::string::npos);
   // Station keeping with delta = -0.5 and K = I passes at the level given.
-  REQUIRE(Shoal("certify S1 --prop 4.6 --set 'vehicles[0].controller.delta=-0.5' --set 'vehicles[0].controller.K=[[1,0],[0,1]]' "
+  REQUIRE(RunShoal("certify S1 --prop 4.6 --set 'vehicles[0].controller.delta=-0.5' --set 'vehicles[0].controller.K=[[1,0],[0,1]]' "
                 "--d-hat 0 --d-hat-dot 0 --level 0.05 --out '" + (dir / "sk.json").string() + "'",
                 dir / "c.log") == 0);
   REQUIRE(ReadText(dir / "c.log").find("conclusion bound.e_prime in [0, 0.316228]") != std::string::npos);
   // Bad options are exit 2 with the field named.
-  REQUIRE(Shoal("certify S1 --prop 4.7", dir / "d.log") == 2);
-  REQUIRE(Shoal("certify S1 --prop 4.6 --level -1 --out '" + (dir / "e.json").string() + "'", dir / "e.log") == 2);
+  REQUIRE(RunShoal("certify S1 --prop 4.7", dir / "d.log") == 2);
+  REQUIRE(RunShoal("certify S1 --prop 4.6 --level -1 --out '" + (dir / "e.json").string() + "'", dir / "e.log") == 2);
   REQUIRE(ReadText(dir / "e.log").find("prop46.level") != std::string::npos);
 }
 
@@ -114,28 +111,28 @@ TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' obser
   // Every bound measured: W is the largest |w(t)| of (4.12) along the run (bound.w), and every
   // vehicle passes. (With the component bounds, |Gamma| u_tilde + v + d_tilde, the followers'
   // yaw-rate spikes at the leader's segment changes would break (4.16).)
-  REQUIRE(Shoal("certify S2 --all --out '" + (dir / "certs").string() + "'", dir / "a.log") == 0);
+  REQUIRE(RunShoal("certify S2 --all --out '" + (dir / "certs").string() + "'", dir / "a.log") == 0);
   const std::string log = ReadText(dir / "a.log");
   for (const char* file : {"leader-4.2.json", "follower1-4.2.json", "follower1-5.27.json", "follower2-5.27.json"}) {
     INFO(file);
     REQUIRE(fs::exists(dir / "certs" / file));
-    REQUIRE(Shoal("recheck '" + (dir / "certs" / file).string() + "'", dir / "r.log") == 0);
+    REQUIRE(RunShoal("recheck '" + (dir / "certs" / file).string() + "'", dir / "r.log") == 0);
   }
   REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("max |w(t)| of (4.12)") != std::string::npos);
   // A bound given on the command line keeps the component form: the yaw-rate spikes then fail (4.16).
-  REQUIRE(Shoal("certify S2 --vehicle follower1 --d-tilde 0.04 --out '" + (dir / "f.json").string() + "'",
+  REQUIRE(RunShoal("certify S2 --vehicle follower1 --d-tilde 0.04 --out '" + (dir / "f.json").string() + "'",
                 dir / "f.log") == 1);
   REQUIRE(ReadText(dir / "f.log").find("failed       input_restriction_4_16") != std::string::npos);
   REQUIRE(log.find("[follower1] Prop. 5.27") != std::string::npos);
   REQUIRE(ReadText(dir / "certs" / "follower1-5.27.json").find("|Vc - Vc_hat|") == std::string::npos);
   REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("|Vc - Vc_hat|") != std::string::npos);
   // One observer certificate with an assumed bound; a leader has no observer.
-  REQUIRE(Shoal("certify S2 --prop 5.27 --vehicle follower1 --v 0.05 --out '" + (dir / "o.json").string() + "'",
+  REQUIRE(RunShoal("certify S2 --prop 5.27 --vehicle follower1 --v 0.05 --out '" + (dir / "o.json").string() + "'",
                 dir / "b.log") == 0);
   REQUIRE(ReadText(dir / "o.json").find("given with --v (assumed)") != std::string::npos);
-  REQUIRE(Shoal("certify S2 --prop 5.27 --vehicle leader --out '" + (dir / "l.json").string() + "'", dir / "c.log") == 2);
+  REQUIRE(RunShoal("certify S2 --prop 5.27 --vehicle leader --out '" + (dir / "l.json").string() + "'", dir / "c.log") == 2);
   REQUIRE(ReadText(dir / "c.log").find("has no observer") != std::string::npos);
-  REQUIRE(Shoal("certify S2 --all --vehicle nobody --out '" + (dir / "n").string() + "'", dir / "d.log") == 2);
+  REQUIRE(RunShoal("certify S2 --all --vehicle nobody --out '" + (dir / "n").string() + "'", dir / "d.log") == 2);
 }
 
 }  // namespace

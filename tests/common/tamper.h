@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <rapidcheck.h>
+
 #include "proofs/recheck.h"
 
 namespace shoal::testing {
@@ -53,6 +55,14 @@ inline bool RecheckRejects(const std::string& text) {
   } catch (const ParameterError&) {
     return true;
   }
+}
+
+/// The tampering property, inside rc::prop: flipping a digit at a random position of `positions`
+/// (CertificateDigitPositions) that changes a stored value makes recheck (or parsing) fail.
+inline void CheckTamperingIsDetected(const std::string& text, const std::vector<std::size_t>& positions) {
+  const std::string edited = FlipDigit(text, *rc::gen::elementOf(positions));
+  RC_PRE(ChangesTheFile(text, edited));
+  RC_ASSERT(RecheckRejects(edited));
 }
 
 }  // namespace shoal::testing

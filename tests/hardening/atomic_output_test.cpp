@@ -10,7 +10,7 @@
 
 #include "core/io/atomic_file.h"
 #include "tests/common/files.h"
-#include "tests/hardening/shoal_cli.h"
+#include "tests/common/shoal_cli.h"
 
 namespace shoal {
 namespace {

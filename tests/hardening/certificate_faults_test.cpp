@@ -15,7 +15,7 @@
 #include "proofs/certificate.h"
 #include "proofs/recheck.h"
 #include "tests/common/files.h"
-#include "tests/hardening/shoal_cli.h"
+#include "tests/common/shoal_cli.h"
 #include "tests/common/tamper.h"
 
 namespace shoal {

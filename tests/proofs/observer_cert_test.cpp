@@ -379,11 +379,7 @@ TEST_CASE("ObserverCert: flipping any digit of an input, enclosure, margin or co
     const std::string text = FormatCertificateJson(CertifyObserver(Thesis(kind)));
     const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
     REQUIRE(positions.size() > 1000);
-    rc::prop("tampering is detected", [&] {
-      const std::string edited = testing::FlipDigit(text, *rc::gen::elementOf(positions));
-      RC_PRE(testing::ChangesTheFile(text, edited));
-      RC_ASSERT(testing::RecheckRejects(edited));
-    });
+    rc::prop("tampering is detected", [&] { testing::CheckTamperingIsDetected(text, positions); });
   }
 }
 

@@ -152,11 +152,7 @@ TEST_CASE("Certificate: flipping any digit of an input, enclosure, margin or con
   const std::string text = FormatCertificateJson(CertifyProp42(ThesisGains(0.05, 0.02, 0.02)));
   const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
   REQUIRE(positions.size() > 100);
-  rc::prop("tampering is detected", [&] {
-    const std::string edited = testing::FlipDigit(text, *rc::gen::elementOf(positions));
-    RC_PRE(testing::ChangesTheFile(text, edited));
-    RC_ASSERT(testing::RecheckRejects(edited));
-  });
+  rc::prop("tampering is detected", [&] { testing::CheckTamperingIsDetected(text, positions); });
 }
 
 TEST_CASE("Certificate: malformed files get a clear error, never a crash", "[proofs][certificate][errors]") {

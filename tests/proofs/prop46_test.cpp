@@ -171,11 +171,7 @@ TEST_CASE("Prop46: certificates recheck, and a flipped digit anywhere is rejecte
   REQUIRE(RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json").ok);
   const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
   REQUIRE(positions.size() > 100);
-  rc::prop("tampering is detected", [&] {
-    const std::string edited = testing::FlipDigit(text, *rc::gen::elementOf(positions));
-    RC_PRE(testing::ChangesTheFile(text, edited));
-    RC_ASSERT(testing::RecheckRejects(edited));
-  });
+  rc::prop("tampering is detected", [&] { testing::CheckTamperingIsDetected(text, positions); });
 }
 
 TEST_CASE("Prop46: bad inputs are errors that name the field", "[proofs][prop46][errors]") {

@@ -7,40 +7,38 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/common/shoal_cli.h"
+
 #include "tests/common/files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-int Shoal(const std::string& args, const fs::path& log) {
-  const std::string command = std::string(SHOAL_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using shoal::testing::RunShoal;
 
 TEST_CASE("TuneCli: tune writes certified gains whose certificate rechecks and whose scenario replays",
           "[tune][cli]") {
   const shoal::testing::TempDir tmp("shoal_tune_cli");
   const fs::path dir = tmp.path() / "tune";
-  REQUIRE(Shoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
+  REQUIRE(RunShoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
                 "--divisions 1 --refinements 1 --out '" + dir.string() + "'",
                 tmp.path() / "a.log") == 0);
   const std::string log = shoal::testing::ReadText(tmp.path() / "a.log");
   REQUIRE(log.find("tuned: k = 0.603") != std::string::npos);
-  REQUIRE(Shoal("recheck '" + (dir / "certificate.json").string() + "'", tmp.path() / "b.log") == 0);
+  REQUIRE(RunShoal("recheck '" + (dir / "certificate.json").string() + "'", tmp.path() / "b.log") == 0);
   REQUIRE(shoal::testing::ReadText(dir / "tune.json").find("\"bounds_hold_in_simulation\": true") != std::string::npos);
-  REQUIRE(Shoal("simulate '" + (dir / "tuned-scenario.yaml").string() + "' --out '" + (tmp.path() / "sim").string() + "'",
+  REQUIRE(RunShoal("simulate '" + (dir / "tuned-scenario.yaml").string() + "' --out '" + (tmp.path() / "sim").string() + "'",
                 tmp.path() / "c.log") == 0);
   // Assumed bounds that the tuned gains break in simulation: reported, exit 1.
-  REQUIRE(Shoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.05 --v 0.02 "
+  REQUIRE(RunShoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.05 --v 0.02 "
                 "--divisions 1 --refinements 0 --out '" + (tmp.path() / "t2").string() + "'",
                 tmp.path() / "d.log") == 1);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("exceeds the assumed bounds") != std::string::npos);
   // Bad bounds: exit 2, the field named.
-  REQUIRE(Shoal("tune S1 --k 0.6 --out '" + (tmp.path() / "t3").string() + "'", tmp.path() / "e.log") == 2);
+  REQUIRE(RunShoal("tune S1 --k 0.6 --out '" + (tmp.path() / "t3").string() + "'", tmp.path() / "e.log") == 2);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "e.log").find("--k = 0.6: must be LO,HI") != std::string::npos);
-  REQUIRE(Shoal("tune S1 --delta=-0.1,0.1 --out '" + (tmp.path() / "t4").string() + "'", tmp.path() / "f.log") == 2);
+  REQUIRE(RunShoal("tune S1 --delta=-0.1,0.1 --out '" + (tmp.path() / "t4").string() + "'", tmp.path() / "f.log") == 2);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "f.log").find("tune.delta") != std::string::npos);
 }
 
