@@ -25,9 +25,8 @@ using shoal::testing::ReadText;
 
 TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and an edit is rejected",
           "[cli][proofs]") {
-  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const shoal::testing::TempDir tmp("shoal_certify_cli_test");  // per process: concurrent runs do not collide
+  const fs::path& dir = tmp.path();
   const fs::path cert = dir / "cert.json";
   REQUIRE(RunShoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
   REQUIRE(ReadText(dir / "a.log").find("verdict: passed") != std::string::npos);
@@ -62,9 +61,8 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
 }
 
 TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed obligation", "[cli][proofs]") {
-  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_fail";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const shoal::testing::TempDir tmp("shoal_certify_cli_fail");
+  const fs::path& dir = tmp.path();
   REQUIRE(RunShoal("certify S1 --u-tilde 0 --v 0.3 --d-tilde 0 --out '" + (dir / "c.json").string() + "'", dir / "a.log") == 1);
   const std::string log = ReadText(dir / "a.log");
   REQUIRE(log.find("failed       input_restriction_4_16") != std::string::npos);
@@ -79,9 +77,8 @@ TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed o
 
 TEST_CASE("CertifyCli: --prop 4.6 on S1 reports the certified failure of (4.29), and the file rechecks",
           "[cli][proofs][prop46]") {
-  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_prop46";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const shoal::testing::TempDir tmp("shoal_certify_cli_prop46");
+  const fs::path& dir = tmp.path();
   const fs::path cert = dir / "c46.json";
   REQUIRE(RunShoal("certify S1 --prop 4.6 --out '" + cert.string() + "'", dir / "a.log") == 1);
   const std::string log = ReadText(dir / "a.log");
@@ -105,9 +102,8 @@ TEST_CASE("CertifyCli: --prop 4.6 on S1 reports the certified failure of (4.29),
 
 TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' observers (5.27) included",
           "[cli][proofs][observer_cert]") {
-  const fs::path dir = fs::temp_directory_path() / "shoal_certify_cli_all";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const shoal::testing::TempDir tmp("shoal_certify_cli_all");
+  const fs::path& dir = tmp.path();
   // Every bound measured: W is the largest |w(t)| of (4.12) along the run (bound.w), and every
   // vehicle passes. (With the component bounds, |Gamma| u_tilde + v + d_tilde, the followers'
   // yaw-rate spikes at the leader's segment changes would break (4.16).)
