@@ -9,6 +9,7 @@ add_library(shoal_core
   guidance/formation_path.cc
   guidance/range_only.cc
   estimation/observer.cc
+  estimation/kalman.cc
   sim/scenario.cc
   sim/simulation.cc
   sim/follower.cc
