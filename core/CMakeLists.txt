@@ -13,6 +13,10 @@ add_library(shoal_core
   sim/scenario.cc
   sim/simulation.cc
   sim/follower.cc
+  sim/sea_trial.cc
+  sim/trial_vehicle.cc
+  comms/acoustic.cc
+  sensors/sensors.cc
 )
 add_library(shoal::core ALIAS shoal_core)
 set_target_properties(shoal_core PROPERTIES EXPORT_NAME core OUTPUT_NAME shoal_core)

@@ -94,6 +94,39 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
   return {trajectories, errors, estimates, headings};
 }
 
+// Figs. 7.5 and 7.8 under the Ch. 6 realism: true against estimated positions, the tracking
+// errors along xB and yB (true and as the vehicle believes them), and the estimates.
+std::vector<Panel> TrialPanels(const SimulationResult& r) {
+  const std::vector<double>& t = r.time;
+  Panel trajectories{"(a) Trajectories: true and estimated", "Northing (m)", "Easting (m)", {}, true, true};
+  Panel errors{"(b) Tracking errors along xB and yB (true; dashed: believed)", "Time (s)", "(m)", {}, false, false};
+  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "(m/s)", {}, false, false};
+  Panel fixes{"(d) Fixes fused (solid) and rejected by the gate (dashed)", "Time (s)", "count", {}, false, false};
+  for (const VehicleSummary& v : r.vehicles) {
+    const std::string& n = v.name;
+    trajectories.series.push_back(MakeSeries(n, r.Column(n + "/x"), r.Column(n + "/y")));
+    if (v.role == "leader") continue;
+    Series estimated = MakeSeries(n + " (estimated)", r.Column(n + "/p_hat_x"), r.Column(n + "/p_hat_y"));
+    estimated.dashed = true;
+    trajectories.series.push_back(estimated);
+    errors.series.push_back(MakeSeries(n + " along xB", t, r.Column(n + "/e_x")));
+    errors.series.push_back(MakeSeries(n + " along yB", t, r.Column(n + "/e_y")));
+    Series believed = MakeSeries("", t, r.Column(n + "/e_hat_x"));
+    believed.dashed = true;
+    errors.series.push_back(believed);
+    const char* estimate = v.role == "relative-position" ? "vc_hat" : "d_hat";
+    estimates.series.push_back(MakeSeries(n + " N", t, r.Column(n + "/" + estimate + "_x")));
+    Series east = MakeSeries(n + " E", t, r.Column(n + "/" + estimate + "_y"));
+    east.dashed = true;
+    estimates.series.push_back(east);
+    fixes.series.push_back(MakeSeries(n, t, r.Column(n + "/fused")));
+    Series rejected = MakeSeries("", t, r.Column(n + "/rejected"));
+    rejected.dashed = true;
+    fixes.series.push_back(rejected);
+  }
+  return {trajectories, errors, estimates, fixes};
+}
+
 }  // namespace
 
 std::string FormatTimeseriesCsv(const SimulationResult& r) {
@@ -120,6 +153,12 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
   j["duration"] = r.duration;
   j["vehicles"] = nlohmann::json::array();
   j["information_flow"] = r.information_flow;
+  if (scenario.realism.enabled) {
+    j["realism"] = {{"seed", scenario.realism.seed},
+                    {"control_rate", scenario.realism.control_rate},
+                    {"tdma_cycle", scenario.realism.acoustic.cycle},
+                    {"loss_probability", scenario.realism.acoustic.loss_probability}};
+  }
   if (r.diverged) j["diverged"] = {{"vehicle", r.diverged_vehicle}, {"t", r.diverged_time}};
   for (const VehicleSummary& v : r.vehicles) {
     nlohmann::json jv;
@@ -143,6 +182,21 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
         jv["segments"].back()["max_estimate_error"] = Number(s.max_estimate_error);
         jv["segments"].back()["final_estimate_error"] = Number(s.final_estimate_error);
       }
+    }
+    if (v.trial.present) {
+      const TrialSummary& k = v.trial;
+      jv["trial"] = {{"fused", k.fused},
+                     {"rejected_outlier", k.rejected_outlier},
+                     {"too_old", k.too_old},
+                     {"from_future", k.from_future},
+                     {"not_finite", k.not_finite},
+                     {"localisation_skipped", k.localisation_skipped},
+                     {"invalid_commands", k.invalid_commands},
+                     {"reinitialisations", k.reinitialisations},
+                     {"waiting_ticks", k.waiting_ticks},
+                     {"messages_delivered", k.messages_delivered},
+                     {"messages_lost", k.messages_lost},
+                     {"outliers_injected", k.outliers_injected}};
     }
     jv["max_e"] = Number(max_e);
     jv["final_e"] = v.segments.empty() ? nlohmann::json() : Number(v.segments.back().final_e);
@@ -180,6 +234,16 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     options.title = scenario.title.empty() ? scenario.name : scenario.title;
     const std::string path = (base / (prefix + "tracking.svg")).string();
     WriteSvgFigure(path, panels, options);
+    written.push_back(path);
+  }
+  if (scenario.realism.enabled) {
+    FigureOptions options;
+    options.columns = 2;
+    options.panel_width = 620;
+    options.panel_height = 380;
+    options.title = (scenario.title.empty() ? scenario.name : scenario.title) + ": filters and estimates";
+    const std::string path = (base / "trial.svg").string();
+    WriteSvgFigure(path, TrialPanels(r), options);
     written.push_back(path);
   }
   if (r.vehicles.size() > 1) {

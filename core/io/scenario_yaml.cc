@@ -373,8 +373,99 @@ PerturbationSchedule ReadPerturbation(const YAML::Node& node, const std::string&
       p.values.emplace_back(r.AsDouble(v[0], at + "[0]"), r.AsDouble(v[1], at + "[1]"));
     }
   }
+  // A leader's manoeuvre: [[dV, dw], ...] (m/s, rad/s) on the same intervals.
+  const YAML::Node manoeuvre = r.Get("manoeuvre");
+  if (manoeuvre.IsDefined()) {
+    RequireSequence(manoeuvre, path + ".manoeuvre", *where);
+    for (std::size_t j = 0; j < manoeuvre.size(); ++j) {
+      const std::string at = path + ".manoeuvre[" + std::to_string(j) + "]";
+      const YAML::Node v = manoeuvre[j];
+      if (!v.IsSequence() || v.size() != 2) {
+        Fail(*where, at, Describe(v), "must be a list of two numbers [dV, dw] (m/s, rad/s)");
+      }
+      p.manoeuvre.emplace_back(r.AsDouble(v[0], at + "[0]"), r.AsDouble(v[1], at + "[1]"));
+    }
+  }
   r.Finish();
   return p;
+}
+
+// vehicles[i].sensors (SensorConfig; Ch. 6 realism). Angles in degrees.
+void ReadSensors(const YAML::Node& node, const std::string& path, SensorConfig* c, Locations* where) {
+  if (!node.IsDefined()) return;
+  MapReader r(node, path, where);
+  auto deg = [&](const std::string& key, double fallback_rad) {
+    return DegToRad(r.Double(key, fallback_rad * 180.0 / math::kPi));
+  };
+  c->gps_rate = r.Double("gps_rate", c->gps_rate);
+  c->gps_sigma = r.Double("gps_sigma", c->gps_sigma);
+  c->compass_sigma = deg("compass_sigma_deg", c->compass_sigma);
+  c->compass_bias = deg("compass_bias_deg", c->compass_bias);
+  c->compass_bias_step = deg("compass_bias_step_deg", c->compass_bias_step);
+  c->compass_bias_time = r.Double("compass_bias_time", c->compass_bias_time);
+  c->gyro_sigma = r.Double("gyro_sigma", c->gyro_sigma);
+  c->surge = ReadEnum<SurgeSource>(r, "surge", c->surge,
+                                   {{"rpm", SurgeSource::kRpm}, {"measured", SurgeSource::kMeasured}});
+  c->surge_sigma = r.Double("surge_sigma", c->surge_sigma);
+  c->dvl = r.Bool("dvl", c->dvl);
+  c->dvl_sigma = r.Double("dvl_sigma", c->dvl_sigma);
+  c->usbl_sigma = r.Double("usbl_sigma", c->usbl_sigma);
+  c->usbl_sigma_per_m = r.Double("usbl_sigma_per_m", c->usbl_sigma_per_m);
+  c->usbl_bearing_sigma = deg("usbl_bearing_sigma_deg", c->usbl_bearing_sigma);
+  c->usbl_outlier_probability = r.Double("usbl_outlier_probability", c->usbl_outlier_probability);
+  c->usbl_outlier_sigma = r.Double("usbl_outlier_sigma", c->usbl_outlier_sigma);
+  c->range_sigma = r.Double("range_sigma", c->range_sigma);
+  c->range_sigma_per_m = r.Double("range_sigma_per_m", c->range_sigma_per_m);
+  c->range_outlier_probability = r.Double("range_outlier_probability", c->range_outlier_probability);
+  c->range_outlier_sigma = r.Double("range_outlier_sigma", c->range_outlier_sigma);
+  r.Finish();
+}
+
+// realism: (RealismConfig). Angles in degrees.
+void ReadRealism(const YAML::Node& node, RealismConfig* c, Locations* where) {
+  if (!node.IsDefined()) return;
+  MapReader r(node, "realism", where);
+  c->enabled = r.Bool("enabled", c->enabled);
+  const double seed = r.Double("seed", static_cast<double>(c->seed));
+  if (!(seed >= 0.0 && seed <= 9007199254740992.0 && seed == std::floor(seed))) {
+    Fail(*where, "realism.seed", FormatValue(seed), "must be a whole number in [0, 2^53]");
+  }
+  c->seed = static_cast<std::uint64_t>(seed);
+  c->control_rate = r.Double("control_rate", c->control_rate);
+  c->broadcast = ReadEnum<BroadcastSource>(r, "broadcast", c->broadcast,
+                                           {{"nominal", BroadcastSource::kNominal}, {"ekf", BroadcastSource::kEkf}});
+  const YAML::Node acoustic = r.Get("acoustic");
+  if (acoustic.IsDefined()) {
+    MapReader a(acoustic, "realism.acoustic", where);
+    AcousticConfig& k = c->acoustic;
+    k.cycle = a.Double("cycle", k.cycle);
+    k.sound_speed = a.Double("sound_speed", k.sound_speed);
+    k.processing_delay = a.Double("processing_delay", k.processing_delay);
+    k.loss_probability = a.Double("loss_probability", k.loss_probability);
+    k.burst_start = a.Double("burst_start", k.burst_start);
+    k.burst_duration = a.Double("burst_duration", k.burst_duration);
+    k.q_position = a.Double("q_position", k.q_position);
+    k.q_speed = a.Double("q_speed", k.q_speed);
+    k.q_angle = DegToRad(a.Double("q_angle_deg", k.q_angle * 180.0 / math::kPi));
+    k.q_rate = a.Double("q_rate", k.q_rate);
+    k.q_range = a.Double("q_range", k.q_range);
+    a.Finish();
+  }
+  const YAML::Node filters = r.Get("filters");
+  if (filters.IsDefined()) {
+    MapReader f(filters, "realism.filters", where);
+    FilterTuning& k = c->filters;
+    k.q_position = f.Double("q_position", k.q_position);
+    k.q_current = f.Double("q_current", k.q_current);
+    k.q_disturbance = f.Double("q_disturbance", k.q_disturbance);
+    k.q_speed = f.Double("q_speed", k.q_speed);
+    k.q_course = f.Double("q_course", k.q_course);
+    k.q_rate = f.Double("q_rate", k.q_rate);
+    k.gate = f.Bool("gate", k.gate);
+    k.gate_probability = f.Double("gate_probability", k.gate_probability);
+    f.Finish();
+  }
+  r.Finish();
 }
 
 VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locations* where) {
@@ -402,6 +493,7 @@ VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locat
   v.model = ReadModel(r.Get("model"), path + ".model", where);
   ReadController(r.Get("controller"), path + ".controller", &v, where);
   v.perturbation = ReadPerturbation(r.Get("perturbation"), path + ".perturbation", where);
+  ReadSensors(r.Get("sensors"), path + ".sensors", &v.sensors, where);
   r.Finish();
   return v;
 }
@@ -416,6 +508,7 @@ Scenario ReadScenario(const YAML::Node& root, Locations* where) {
   s.duration = r.Double("duration", s.duration);
   s.output_rate = r.Double("output_rate", s.output_rate);
   s.current_I = r.Pair("current", s.current_I);
+  ReadRealism(r.Get("realism"), &s.realism, where);
   const YAML::Node mission = r.Get("mission");
   if (!mission.IsDefined()) Fail(*where, "mission", "(missing)", "a scenario needs a mission");
   s.mission = ReadMission(mission, where);
@@ -639,6 +732,24 @@ std::string EmitScenarioYaml(const Scenario& s) {
       o << "    - arc: {radius: " << Num(seg.radius) << ", angle_deg: " << Deg(seg.angle) << "}\n";
     }
   }
+  if (s.realism.enabled) {
+    const RealismConfig& r = s.realism;
+    const AcousticConfig& a = r.acoustic;
+    const FilterTuning& f = r.filters;
+    o << "realism:                 # the implementation of Ch. 6 (docs/realism.md)\n"
+      << "  enabled: true\n"
+      << "  seed: " << r.seed << "   # every random draw derives from it\n"
+      << "  control_rate: " << Num(r.control_rate) << "   # controllers and filters (Hz)\n"
+      << "  broadcast: " << ToString(r.broadcast) << "   # nominal (as in the trials) or ekf (6.16)-(6.19)\n"
+      << "  acoustic: {cycle: " << Num(a.cycle) << ", sound_speed: " << Num(a.sound_speed)
+      << ", processing_delay: " << Num(a.processing_delay) << ", loss_probability: " << Num(a.loss_probability)
+      << ", burst_start: " << Num(a.burst_start) << ", burst_duration: " << Num(a.burst_duration)
+      << ",\n             q_position: " << Num(a.q_position) << ", q_speed: " << Num(a.q_speed)
+      << ", q_angle_deg: " << Deg(a.q_angle) << ", q_rate: " << Num(a.q_rate) << ", q_range: " << Num(a.q_range) << "}\n"
+      << "  filters: {q_position: " << Num(f.q_position) << ", q_current: " << Num(f.q_current) << ", q_disturbance: " << Num(f.q_disturbance)
+      << ", q_speed: " << Num(f.q_speed) << ", q_course: " << Num(f.q_course) << ", q_rate: " << Num(f.q_rate)
+      << ", gate: " << (f.gate ? "true" : "false") << ", gate_probability: " << Num(f.gate_probability) << "}\n";
+  }
   o << "vehicles:\n";
   for (const VehicleConfig& v : s.vehicles) {
     const MedusaParameters<double>& m = v.model;
@@ -695,14 +806,35 @@ std::string EmitScenarioYaml(const Scenario& s) {
         << "      k_u: " << Num(v.inner.k_u) << "   # inner-loop surge gain (4.22)\n"
         << "      k_r: " << Num(v.inner.k_r) << "   # inner-loop yaw-rate gain (4.22)\n";
     }
+    if (s.realism.enabled) {
+      const SensorConfig& c = v.sensors;
+      o << "    sensors:   # Ch. 6 sensor models (docs/realism.md); angles in degrees\n"
+        << "      {gps_rate: " << Num(c.gps_rate) << ", gps_sigma: " << Num(c.gps_sigma)
+        << ", compass_sigma_deg: " << Deg(c.compass_sigma) << ", compass_bias_deg: " << Deg(c.compass_bias)
+        << ", compass_bias_step_deg: " << Deg(c.compass_bias_step) << ", compass_bias_time: " << Num(c.compass_bias_time)
+        << ",\n       gyro_sigma: " << Num(c.gyro_sigma) << ", surge: " << ToString(c.surge)
+        << ", surge_sigma: " << Num(c.surge_sigma) << ", dvl: " << (c.dvl ? "true" : "false")
+        << ", dvl_sigma: " << Num(c.dvl_sigma)
+        << ",\n       usbl_sigma: " << Num(c.usbl_sigma) << ", usbl_sigma_per_m: " << Num(c.usbl_sigma_per_m)
+        << ", usbl_bearing_sigma_deg: " << Deg(c.usbl_bearing_sigma)
+        << ", usbl_outlier_probability: " << Num(c.usbl_outlier_probability)
+        << ", usbl_outlier_sigma: " << Num(c.usbl_outlier_sigma)
+        << ",\n       range_sigma: " << Num(c.range_sigma) << ", range_sigma_per_m: " << Num(c.range_sigma_per_m)
+        << ", range_outlier_probability: " << Num(c.range_outlier_probability)
+        << ", range_outlier_sigma: " << Num(c.range_outlier_sigma) << "}\n";
+    }
     const PerturbationSchedule& pert = v.perturbation;
-    if (pert.kind != PerturbationSchedule::Kind::kNone) {
+    if (pert.kind != PerturbationSchedule::Kind::kNone || !pert.manoeuvre.empty()) {
       o << "    perturbation:   # piecewise constant, held per step (docs/worst-case.md)\n"
         << "      kind: " << ToString(pert.kind) << "   # estimate-error (d_tilde = d - d_hat) or current (Vc + value)\n"
         << "      start: " << Num(pert.start) << "   # s, a multiple of dt\n"
         << "      interval: " << Num(pert.interval) << "   # s, a multiple of dt\n"
-        << "      values:   # [x, y] in {I} (m/s), one per interval\n";
+        << "      values:" << (pert.values.empty() ? " []" : "") << "   # [x, y] in {I} (m/s), one per interval\n";
       for (const Vector2<double>& value : pert.values) o << "        - " << Pair(value) << "\n";
+      if (!pert.manoeuvre.empty()) {
+        o << "      manoeuvre:   # the virtual target's [dV (m/s), dw (rad/s)], one per interval\n";
+        for (const Vector2<double>& value : pert.manoeuvre) o << "        - " << Pair(value) << "\n";
+      }
     }
   }
   return o.str();

@@ -48,6 +48,14 @@ std::string_view ToString(PathStrategy strategy) {
   return "?";
 }
 
+std::string_view ToString(BroadcastSource source) {
+  switch (source) {
+    case BroadcastSource::kNominal: return "nominal";
+    case BroadcastSource::kEkf: return "ekf";
+  }
+  return "?";
+}
+
 std::string_view ToString(PerturbationSchedule::Kind kind) {
   switch (kind) {
     case PerturbationSchedule::Kind::kNone: return "none";
@@ -121,10 +129,20 @@ bool IsMultipleOfDt(double value, double dt) {
 
 void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& prefix) {
   const PerturbationSchedule& p = v.perturbation;
-  if (p.kind == PerturbationSchedule::Kind::kNone) return;
-  if (v.role != VehicleRole::kLeader || v.controller != ControllerKind::kOuterInner || v.control_rate != 0.0) {
+  if (p.kind == PerturbationSchedule::Kind::kNone && p.manoeuvre.empty()) return;
+  const bool continuous_leader =
+      v.role == VehicleRole::kLeader && v.controller == ControllerKind::kOuterInner && v.control_rate == 0.0;
+  // A time-varying current also acts on a relative-position follower (its loop does not know it).
+  const bool follower_current = v.role == VehicleRole::kRelativePosition &&
+                                p.kind == PerturbationSchedule::Kind::kCurrent && p.manoeuvre.empty();
+  if (!continuous_leader && !follower_current) {
     ThrowParameterError(prefix + ".kind", std::string(ToString(p.kind)),
-                        "a perturbation needs a leader with the continuous outer-inner controller");
+                        "a perturbation needs a leader with the continuous outer-inner controller (a "
+                        "relative-position follower: kind current, no manoeuvre)");
+  }
+  for (std::size_t j = 0; j < p.manoeuvre.size(); ++j) {
+    RequireFinite(prefix + ".manoeuvre[" + std::to_string(j) + "][0]", p.manoeuvre[j](0));
+    RequireFinite(prefix + ".manoeuvre[" + std::to_string(j) + "][1]", p.manoeuvre[j](1));
   }
   RequireNonNegative(prefix + ".start", p.start);
   RequirePositive(prefix + ".interval", p.interval);
@@ -135,10 +153,52 @@ void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& 
     ThrowParameterError(prefix + ".interval", FormatValue(p.interval),
                         "must be a whole multiple of dt = " + FormatValue(dt) + " s");
   }
-  if (p.values.empty()) ThrowParameterError(prefix + ".values", "[]", "give at least one [x, y] value");
+  if (p.values.empty() && p.kind != PerturbationSchedule::Kind::kNone) {
+    ThrowParameterError(prefix + ".values", "[]", "give at least one [x, y] value");
+  }
   for (std::size_t j = 0; j < p.values.size(); ++j) {
     RequireFinite(prefix + ".values[" + std::to_string(j) + "][0]", p.values[j](0));
     RequireFinite(prefix + ".values[" + std::to_string(j) + "][1]", p.values[j](1));
+  }
+}
+
+// The Ch. 6 realism: the control period is a whole number of steps and the TDMA slots fit.
+void ValidateRealism(const Scenario& s) {
+  const RealismConfig& r = s.realism;
+  RequirePositive("realism.control_rate", r.control_rate);
+  const double steps = 1.0 / (r.control_rate * s.dt);
+  if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
+    ThrowParameterError("realism.control_rate", FormatValue(r.control_rate),
+                        "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
+  }
+  ValidateAcousticConfig(r.acoustic, "realism.acoustic");
+  if (r.acoustic.cycle < 1.0 / r.control_rate) {
+    ThrowParameterError("realism.acoustic.cycle", FormatValue(r.acoustic.cycle),
+                        "must be at least one control period (" + FormatValue(1.0 / r.control_rate) + " s)");
+  }
+  const FilterTuning& f = r.filters;
+  RequirePositive("realism.filters.q_position", f.q_position);
+  RequirePositive("realism.filters.q_current", f.q_current);
+  RequirePositive("realism.filters.q_disturbance", f.q_disturbance);
+  RequirePositive("realism.filters.q_speed", f.q_speed);
+  RequirePositive("realism.filters.q_course", f.q_course);
+  RequirePositive("realism.filters.q_rate", f.q_rate);
+  RequireFinite("realism.filters.gate_probability", f.gate_probability);
+  if (!(f.gate_probability > 0.0 && f.gate_probability < 1.0)) {
+    ThrowParameterError("realism.filters.gate_probability", FormatValue(f.gate_probability),
+                        "must be in (0, 1), e.g. 0.9973");
+  }
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const VehicleConfig& v = s.vehicles[i];
+    if (v.perturbation.kind != PerturbationSchedule::Kind::kNone) {
+      ThrowParameterError("vehicles[" + std::to_string(i) + "].perturbation.kind",
+                          std::string(ToString(v.perturbation.kind)),
+                          "perturbation schedules replay the continuous simulation; turn realism off");
+    }
+    if (v.role == VehicleRole::kLeader && v.controller == ControllerKind::kFullInformation) {
+      ThrowParameterError("vehicles[" + std::to_string(i) + "].controller.type", "full-information",
+                          "needs the true sway speed: not available under realism");
+    }
   }
 }
 
@@ -203,7 +263,7 @@ void ValidateScenario(const Scenario& s) {
     if (v.controller == ControllerKind::kHeadingSurge) {
       ValidateHeadingSurgeGains(v.heading, controller);
       ValidateHeadingPidGains(v.pid, controller + ".pid");
-      if (v.control_rate == 0.0) {
+      if (v.control_rate == 0.0 && !s.realism.enabled) {
         ThrowParameterError(controller + ".rate", "0",
                             "the heading-surge controller is discrete: give a rate > 0 Hz");
       }
@@ -219,7 +279,9 @@ void ValidateScenario(const Scenario& s) {
       }
     }
     ValidatePerturbation(v, s.dt, prefix + ".perturbation");
+    if (s.realism.enabled) ValidateSensorConfig(v.sensors, prefix + ".sensors");
   }
+  if (s.realism.enabled) ValidateRealism(s);
   ValidateFormationGraph(s);
 }
 
@@ -266,9 +328,13 @@ void ValidateFormationGraph(const Scenario& s) {
     if (!f.relay.empty() && FindVehicle(s, f.relay) < 0) {
       ThrowParameterError(prefix + ".relay", "\"" + f.relay + "\"", "no vehicle has this name");
     }
-    if (v.controller != ControllerKind::kOuterInner) {
+    const bool discrete_heading = s.realism.enabled && v.controller == ControllerKind::kHeadingSurge;
+    if (v.controller != ControllerKind::kOuterInner && !discrete_heading) {
       ThrowParameterError(prefix + ".controller.type", std::string(ToString(v.controller)),
-                          "followers use outer-inner: (4.11) with the observer's estimate, (4.22)");
+                          s.realism.enabled
+                              ? "followers use outer-inner or heading-surge (6.2)-(6.5)"
+                              : "followers use outer-inner: (4.11) with the observer's estimate, (4.22); "
+                                "heading-surge needs realism.enabled");
     }
     RequirePositive(prefix + ".observer.damping", f.observer.damping);
     RequirePositive(prefix + ".observer.w1", f.observer.w1);
@@ -407,6 +473,168 @@ Scenario MakeS3() {
   return s;
 }
 
+// The sea trials of Ch. 7 (S4-S6) run the implementation of Ch. 6: every vehicle on the
+// heading/surge law (6.2)-(6.5) with the PID inner loop at 5 Hz, the TDMA network and the
+// Kalman filters (RealismConfig). Geometry the thesis gives in words is used as given; the
+// rest is inferred from its figures (../shared/spec/SCENARIOS.md, docs/realism.md).
+VehicleConfig MakeTrialVehicle(const std::string& name, double x, double y, double psi, double u) {
+  VehicleConfig v = MakeVehicle(name, x, y, psi, u);
+  v.controller = ControllerKind::kHeadingSurge;
+  v.control_rate = 0.0;  // the realism's control rate applies
+  return v;
+}
+
+VehicleConfig MakeTrialFollower(const std::string& name, const std::string& leader, double dx, double dy,
+                                double x, double y, double psi, double u) {
+  VehicleConfig v = MakeTrialVehicle(name, x, y, psi, u);
+  v.role = VehicleRole::kRelativePosition;
+  v.follower.follows = {leader};
+  v.follower.dx = dx;
+  v.follower.dy = dy;
+  return v;
+}
+
+// The lower segment of MORPH added to a trial: C1V and C2V follow GCV and LSV by ranges
+// (Sec. 5.2), with psi_M, the baseline and the bits from the GCV, as in S3.
+void AddLowerSegment(Scenario* s, const std::string& gcv, const std::string& lsv, double spacing) {
+  const int g = FindVehicle(*s, gcv);
+  const int l = FindVehicle(*s, lsv);
+  const Vector2<double> pg = s->vehicles[static_cast<std::size_t>(g)].initial.head<2>();
+  const Vector2<double> pl = s->vehicles[static_cast<std::size_t>(l)].initial.head<2>();
+  const Vector2<double> mid = 0.5 * (pg + pl);
+  const Vector2<double> xM = (pg - pl).normalized();
+  const Vector2<double> yM(-xM(1), xM(0));  // to the right of xM in NED
+  const double psi = s->vehicles[static_cast<std::size_t>(g)].initial(2);
+  for (const auto& [name, side] : {std::pair<const char*, double>{"C1V", -spacing},
+                                   std::pair<const char*, double>{"C2V", spacing}}) {
+    const Vector2<double> p0 = mid + yM * (side * 1.5);
+    VehicleConfig v = MakeTrialVehicle(name, p0(0), p0(1), psi, 0.2);
+    v.role = VehicleRole::kRanges;
+    v.follower.follows = {gcv, lsv};
+    v.follower.target_M = Vector2<double>(0.0, side);
+    v.follower.relay = gcv;
+    s->vehicles.push_back(v);
+  }
+}
+
+// S4 (Sec. 7.4, Fig. 7.5): the U mission in Lisbon with three MEDUSAs.
+Scenario MakeS4Scenario(bool morph) {
+  Scenario s;
+  s.name = morph ? "lisbon-medusa-morph" : "lisbon-medusa";
+  s.title = std::string("S4: sea trial with three MEDUSAs in Lisbon (thesis Sec. 7.4, Fig. 7.5)") +
+            (morph ? ", with the lower segment added" : "");
+  s.description =
+      "The SSV leads a U at 0.3 m/s: 75 m West, a 180 deg right turn of radius 20 m, 75 m East "
+      "(inferred from Fig. 7.5). The GCV follows at (dx, dy) = (17, 5) and the LSV at (2, 5), both "
+      "with strategy 3. Implementation of Ch. 6: 5 Hz heading/surge law and PID inner loops, a 5 s "
+      "TDMA cycle with delayed, quantised broadcasts and USBL fixes, the Kalman filters (6.20)-(6.26). "
+      "The GCV carries a DVL and relays the LSV's fixes. No current."
+      + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (the MORPH lower segment)." : "");
+  s.mission.start_I = Vector2<double>(0.0, 0.0);
+  s.mission.course = -math::kPi / 2.0;  // West
+  s.mission.speed = 0.3;
+  s.mission.segments = {SegmentSpec::Line(75.0), SegmentSpec::Arc(20.0, math::kPi), SegmentSpec::Line(75.0)};
+  s.dt = 0.02;
+  s.output_rate = 5.0;
+  s.realism.enabled = true;
+  s.vehicles.push_back(MakeTrialVehicle("SSV", 0.0, 0.0, -math::kPi / 2.0, 0.3));
+  // Targets at t = 0 (heading West, right = North): GCV 17 m East and 5 m North, LSV 2 m East.
+  VehicleConfig gcv = MakeTrialFollower("GCV", "SSV", 17.0, 5.0, 3.0, 19.0, -math::kPi / 2.0, 0.3);
+  gcv.sensors.dvl = true;
+  VehicleConfig lsv = MakeTrialFollower("LSV", "SSV", 2.0, 5.0, 7.0, 3.0, -math::kPi / 2.0, 0.3);
+  lsv.follower.relay = "GCV";
+  s.vehicles.push_back(gcv);
+  s.vehicles.push_back(lsv);
+  if (morph) AddLowerSegment(&s, "GCV", "LSV", 3.0);
+  return s;
+}
+
+// S5 (Sec. 7.5, Fig. 7.6): S4's mission with a SeaCat as the only follower, which ran without
+// the discontinuity-avoidance algorithm (set follower.avoid_discontinuities to turn it on).
+Scenario MakeS5Scenario(bool morph) {
+  Scenario s = MakeS4Scenario(false);
+  s.name = morph ? "lisbon-seacat-morph" : "lisbon-seacat";
+  s.title = std::string("S5: sea trial with a SeaCat follower in Lisbon (thesis Sec. 7.5, Fig. 7.6)") +
+            (morph ? ", in the full five-vehicle formation" : "");
+  s.description =
+      "As S4 with one follower, an Atlas Elektronik SeaCat in the GCV role, without the "
+      "discontinuity-avoidance algorithm (Sec. 5.1.2): the error peaks at the turn's entry and exit. "
+      "The thesis gives no SeaCat model: it is the MEDUSA model with a heading loop half as stiff "
+      "and a 0.15 rad/s heading slew limit, for its lower manoeuvrability (Sec. 7.6)."
+      + std::string(morph ? " LSV, C1V and C2V complete the MORPH formation." : "");
+  s.vehicles.resize(2);
+  VehicleConfig& seacat = s.vehicles[1];
+  seacat.name = "SeaCat";
+  seacat.follower.avoid_discontinuities = false;
+  seacat.heading.max_heading_rate = 0.15;
+  seacat.pid.kp_psi *= 0.5;
+  seacat.pid.kd_psi *= 0.5;
+  if (morph) {
+    VehicleConfig lsv = MakeTrialFollower("LSV", "SSV", 2.0, 5.0, 7.0, 3.0, -math::kPi / 2.0, 0.3);
+    lsv.follower.relay = "SeaCat";
+    s.vehicles.push_back(lsv);
+    AddLowerSegment(&s, "SeaCat", "LSV", 3.0);
+  }
+  return s;
+}
+
+// S6 (Sec. 7.6, Figs. 7.7-7.8): the Azores, loops offset by 2 m, a surface current on the SSV.
+Scenario MakeS6Scenario(bool morph) {
+  Scenario s;
+  s.name = morph ? "azores-morph" : "azores";
+  s.title = std::string("S6: sea trial with three MEDUSAs in the Azores (thesis Sec. 7.6, Figs. 7.7-7.8)") +
+            (morph ? ", with the lower segment added (Fig. 7.9)" : "");
+  s.description =
+      "The SSV runs three loops offset by 2 m (40 m straights, turns of radius 10 m and 11 m; "
+      "inferred from Fig. 7.7) at 0.3 m/s. A 0.1 m/s surface current (with the wind) acts on the SSV "
+      "only; there is no current underwater. GCV at (dx, dy) = (10, 4) and LSV at (10, -4) "
+      "(inferred). The surge speed comes from the thruster RPM (Remark 6), which gives the saw-tooth "
+      "error along xB of Fig. 7.8b."
+      + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (Fig. 7.9)." : "");
+  s.mission.start_I = Vector2<double>(0.0, 0.0);
+  s.mission.course = 0.0;  // North
+  s.mission.speed = 0.3;
+  s.mission.segments.clear();
+  for (int loop = 0; loop < 3; ++loop) {
+    s.mission.segments.push_back(SegmentSpec::Line(40.0));
+    s.mission.segments.push_back(SegmentSpec::Arc(10.0, -math::kPi));
+    s.mission.segments.push_back(SegmentSpec::Line(40.0));
+    s.mission.segments.push_back(SegmentSpec::Arc(11.0, -math::kPi));
+  }
+  s.current_I = Vector2<double>(0.0, 0.1);
+  s.dt = 0.02;
+  s.output_rate = 5.0;
+  s.realism.enabled = true;
+  VehicleConfig ssv = MakeTrialVehicle("SSV", 0.0, 0.0, 0.0, 0.3);
+  s.vehicles.push_back(ssv);
+  // Targets at t = 0 (heading North, right = East): 10 m South, 4 m East or West.
+  for (const auto& [name, dy, y] : {std::tuple<const char*, double, double>{"GCV", 4.0, 5.0},
+                                    std::tuple<const char*, double, double>{"LSV", -4.0, -5.0}}) {
+    VehicleConfig v = MakeTrialFollower(name, "SSV", 10.0, dy, -12.0, y, 0.0, 0.3);
+    v.in_current = false;
+    if (std::string(name) == "GCV") {
+      v.sensors.dvl = true;
+    } else {
+      v.follower.relay = "GCV";
+    }
+    s.vehicles.push_back(v);
+  }
+  if (morph) {
+    AddLowerSegment(&s, "GCV", "LSV", 3.0);
+    for (VehicleConfig& v : s.vehicles) {
+      if (v.role == VehicleRole::kRanges) v.in_current = false;
+    }
+  }
+  return s;
+}
+
+Scenario MakeS4() { return MakeS4Scenario(false); }
+Scenario MakeS4Morph() { return MakeS4Scenario(true); }
+Scenario MakeS5() { return MakeS5Scenario(false); }
+Scenario MakeS5Morph() { return MakeS5Scenario(true); }
+Scenario MakeS6() { return MakeS6Scenario(false); }
+Scenario MakeS6Morph() { return MakeS6Scenario(true); }
+
 struct Builtin {
   BuiltinScenarioInfo info;
   Scenario (*make)();
@@ -420,6 +648,13 @@ const std::vector<Builtin>& Builtins() {
        &MakeS2},
       {{"S3", "morph-5", "five vehicles, relative-position and range-only followers (Sec. 7.3)"},
        &MakeS3},
+      {{"S4", "lisbon-medusa", "sea trial, three MEDUSAs, Ch. 6 implementation (Sec. 7.4)"}, &MakeS4},
+      {{"S4-morph", "lisbon-medusa-morph", "S4 with the lower segment: five vehicles"}, &MakeS4Morph},
+      {{"S5", "lisbon-seacat", "sea trial, SeaCat follower without discontinuity avoidance (Sec. 7.5)"},
+       &MakeS5},
+      {{"S5-morph", "lisbon-seacat-morph", "S5 in the full five-vehicle formation"}, &MakeS5Morph},
+      {{"S6", "azores", "sea trial, three MEDUSAs, loops and a surface current (Sec. 7.6)"}, &MakeS6},
+      {{"S6-morph", "azores-morph", "S6 with the lower segment: five vehicles (Fig. 7.9)"}, &MakeS6Morph},
   };
   return kBuiltins;
 }

@@ -4,15 +4,18 @@
 /// Scenario files (YAML) map one to one onto these fields (core/io/scenario_yaml.h).
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/comms/acoustic.h"
 #include "core/control/heading_surge.h"
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
 #include "core/guidance/mission.h"
 #include "core/model/medusa_model.h"
+#include "core/sensors/sensors.h"
 
 namespace shoal {
 
@@ -74,6 +77,8 @@ struct FollowerConfig {
 /// assumptions: what a worst-case search (checks/worst_case, docs/worst-case.md) varies and what
 /// `shoal simulate` replays. values[j] (in {I}, m/s) is held over every integration step whose
 /// start t_k = k dt lies in [start + j interval, start + (j + 1) interval); zero elsewhere.
+/// kCurrent also applies to a relative-position follower (its true current); a leader's
+/// `manoeuvre` (with any kind, or kNone) makes its virtual target, and its broadcast, manoeuvre.
 struct PerturbationSchedule {
   enum class Kind {
     kNone,
@@ -92,7 +97,51 @@ struct PerturbationSchedule {
     if (j < 0.0 || j >= static_cast<double>(values.size())) return Vector2<double>::Zero();
     return values[static_cast<std::size_t>(j)];
   }
+
+  /// A manoeuvre of a leader's virtual target on the same intervals (docs/worst-case.md):
+  /// manoeuvre[j] = [dV, dw] (m/s, rad/s), the target's speed V + dV and course rate w + dw
+  /// instead of the mission's (LeaderManoeuvreRate). Empty: the target follows the mission.
+  std::vector<Vector2<double>> manoeuvre;
+
+  /// The manoeuvre held over the step that starts at t = k dt (the indexing of ValueAt).
+  Vector2<double> ManoeuvreAt(double t) const {
+    if (manoeuvre.empty() || t < start - 1e-9 * interval) return Vector2<double>::Zero();
+    const double j = std::floor((t - start) / interval + 1e-9);
+    if (j < 0.0 || j >= static_cast<double>(manoeuvre.size())) return Vector2<double>::Zero();
+    return manoeuvre[static_cast<std::size_t>(j)];
+  }
 };
+
+/// The manoeuvring target's deviation state m = [o_x, o_y, dchi]: pd = pd_mission + o (m, {I}),
+/// chi = chi_mission + dchi (rad); m = 0 where the manoeuvre starts. The target under m and the
+/// manoeuvre value [dV, dw]: pd_dot = R(dchi) pd_dot_mission + dV [cos chi, sin chi],
+/// chi_dot = chi_dot_mission + dw. With m = 0 and a zero value it is the mission's, exactly.
+template <typename S>
+PathSample<S> ApplyLeaderManoeuvre(const PathSample<double>& nominal, const Vector3<S>& m, const Vector2<S>& value) {
+  using std::cos;
+  using std::sin;
+  const S c = cos(m(2));
+  const S s = sin(m(2));
+  const S chi = S(nominal.chi) + m(2);
+  const Vector2<S> tangent(cos(chi), sin(chi));
+  const Vector2<S> rotated(c * S(nominal.pd_dot_I(0)) - s * S(nominal.pd_dot_I(1)),
+                           s * S(nominal.pd_dot_I(0)) + c * S(nominal.pd_dot_I(1)));
+  PathSample<S> out;
+  out.pd_I = Vector2<S>(S(nominal.pd_I(0)) + m(0), S(nominal.pd_I(1)) + m(1));
+  out.pd_dot_I = Vector2<S>(rotated(0) + value(0) * tangent(0), rotated(1) + value(0) * tangent(1));
+  out.chi = chi;
+  out.chi_dot = S(nominal.chi_dot) + value(1);
+  out.segment = nominal.segment;
+  return out;
+}
+
+/// m_dot of the manoeuvring target: [pd_dot - pd_dot_mission, dw].
+template <typename S>
+Vector3<S> LeaderManoeuvreRate(const PathSample<double>& nominal, const Vector3<S>& m, const Vector2<S>& value) {
+  const PathSample<S> target = ApplyLeaderManoeuvre(nominal, m, value);
+  return Vector3<S>(target.pd_dot_I(0) - S(nominal.pd_dot_I(0)), target.pd_dot_I(1) - S(nominal.pd_dot_I(1)),
+                    value(1));
+}
 
 std::string_view ToString(PerturbationSchedule::Kind kind);
 
@@ -115,6 +164,46 @@ struct VehicleConfig {
   double control_rate{0.0};
   /// Leaders with a continuous outer-inner controller only (ValidateScenario).
   PerturbationSchedule perturbation;
+  /// The vehicle's sensors; used only when the scenario's realism is enabled (Ch. 6).
+  SensorConfig sensors;
+};
+
+/// What the leader broadcasts as (V_L, chi_L, w_L) under the Ch. 6 realism.
+enum class BroadcastSource {
+  kNominal,  ///< its mission's nominal values, as in the trials (Sec. 6.3.1)
+  kEkf,      ///< the estimates of its EKF (6.16)-(6.19) from GPS
+};
+
+std::string_view ToString(BroadcastSource source);
+
+/// Tuning of the Kalman filters of Sec. 6.3 (core/estimation/kalman.h). Process noises are
+/// spectral densities of the random walks (units per sqrt(s)); docs/realism.md gives the
+/// defaults and their source.
+struct FilterTuning {
+  /// Relative position/current KF: position (m/s/sqrt(Hz)). It carries the errors of the
+  /// filter's input z: u from RPM, the unmeasured sway and pL_dot from the broadcast.
+  double q_position{0.2};
+  double q_current{0.002};   ///< its current random walk, upper segment (m/s^2/sqrt(Hz))
+  /// The lower segment's d = pd_dot - Vc random walk (m/s^2/sqrt(Hz)): d turns with the
+  /// formation, at |pd_dot| w_L ~ 0.01 m/s^2 in the trials' turns.
+  double q_disturbance{0.01};
+  double q_speed{0.002};     ///< path-parameter KF and leader EKF: V_L (m/s^2/sqrt(Hz))
+  double q_course{0.01};     ///< chi_L (rad/s/sqrt(Hz))
+  double q_rate{0.002};      ///< w_L (rad/s^2/sqrt(Hz))
+  bool gate{true};           ///< chi-square gate on every fix (USBL, ranges, GPS, DVL; not on broadcasts)
+  double gate_probability{0.9973};  ///< its acceptance probability
+};
+
+/// The implementation of Ch. 6: discrete control at a fixed rate with a zero-order hold on
+/// the plant, an acoustic TDMA network, noisy sensors and the Kalman filters of Sec. 6.3.
+/// Off by default (the continuous, noise-free simulations the thesis analysed).
+struct RealismConfig {
+  bool enabled{false};
+  std::uint64_t seed{1};        ///< every random draw of the run derives from it
+  double control_rate{5.0};     ///< controllers and filters (Hz), thesis Sec. 6
+  AcousticConfig acoustic;
+  FilterTuning filters;
+  BroadcastSource broadcast{BroadcastSource::kNominal};
 };
 
 struct Scenario {
@@ -127,6 +216,7 @@ struct Scenario {
   double duration{0.0};                  ///< simulated time (s); 0 = the mission's duration
   double output_rate{10.0};              ///< rate of timeseries.csv rows (Hz)
   std::vector<VehicleConfig> vehicles;
+  RealismConfig realism;                 ///< Ch. 6 implementation realism (off by default)
 };
 
 /// Checks every field; messages use the scenario-file path, e.g. "vehicles[0].controller.n".

@@ -6,6 +6,8 @@
 
 #include "core/sim/follower.h"
 #include "core/sim/rk4.h"
+#include "core/sim/sea_trial.h"
+#include "core/sim/segment_stats.h"
 
 namespace shoal {
 
@@ -79,8 +81,9 @@ class VehicleRunner {
   // ticks; it holds them in between). Allocation-free.
   void CalcCommands(double t, double dt, long step_index) {
     perturbation_ = config_.perturbation.ValueAt(t);
+    manoeuvre_value_ = config_.perturbation.ManoeuvreAt(t);
     if (steps_per_control_ == 0) {
-      last_ = CalcContinuous(t, state_);
+      last_ = CalcContinuous(t, state_, manoeuvre_);
     } else if (step_index % steps_per_control_ == 0) {
       last_ = CalcDiscrete(t, state_, dt * steps_per_control_);
     }
@@ -95,15 +98,47 @@ class VehicleRunner {
       const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
                                           ? Vector2<double>(current_ + perturbation_)
                                           : current_;
+      if (has_manoeuvre()) {
+        // The manoeuvring target's deviation m is integrated with the vehicle (one RK4 on [x; m]).
+        manoeuvre_value_ = config_.perturbation.ManoeuvreAt(t);
+        using Joint = Eigen::Matrix<double, 9, 1>;
+        Joint z;
+        z << state_, manoeuvre_;
+        z = Rk4Step([this, &current](double stage_t, const Joint& zs) {
+              const State x = zs.head<6>();
+              const Vector3<double> m = zs.tail<3>();
+              Joint dz;
+              dz << CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x, m).tau, current),
+                  LeaderManoeuvreRate<double>(mission_.Evaluate(stage_t), m, manoeuvre_value_);
+              return dz;
+            }, t, z, dt);
+        state_ = z.head<6>();
+        manoeuvre_ = z.tail<3>();
+        return;
+      }
       state_ = Rk4Step([this, &current](double stage_t, const State& x) {
-                 return CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x).tau, current);
+                 return CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x, manoeuvre_).tau, current);
                }, t, state_, dt);
       return;
     }
     const Vector2<double> tau = last_.tau;
-    state_ = Rk4Step([this, &tau](double, const State& x) {
-               return CalcStateDerivative(config_.model, x, tau, current_);
+    // A relative-position follower's scheduled time-varying current (PerturbationSchedule).
+    const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
+                                        ? Vector2<double>(current_ + config_.perturbation.ValueAt(t))
+                                        : current_;
+    state_ = Rk4Step([this, &tau, &current](double, const State& x) {
+               return CalcStateDerivative(config_.model, x, tau, current);
              }, t, state_, dt);
+  }
+
+  bool has_manoeuvre() const { return !config_.perturbation.manoeuvre.empty(); }
+
+  // The broadcast (V_L, chi_L, w_L) of a manoeuvring leader: its virtual target's, as
+  // Network::Broadcast gives the mission's.
+  LeaderBroadcast<double> ManoeuvredBroadcast(double t) const {
+    const PathSample<double> target =
+        ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), manoeuvre_, config_.perturbation.ManoeuvreAt(t));
+    return {target.pd_dot_I.norm(), target.chi, target.chi_dot};
   }
 
  private:
@@ -119,8 +154,10 @@ class VehicleRunner {
     return d_hat;
   }
 
-  ControlOutput CalcContinuous(double t, const State& x) const {
-    const PathSample<double> target = mission_.Evaluate(t);
+  ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m) const {
+    const PathSample<double> target = has_manoeuvre()
+                                          ? ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), m, manoeuvre_value_)
+                                          : mission_.Evaluate(t);
     const Vector2<double> p = x.head<2>();
     const OuterLoopCommand<double> cmd =
         config_.controller == ControllerKind::kFullInformation
@@ -158,6 +195,8 @@ class VehicleRunner {
   const Mission& mission_;
   Vector2<double> current_;
   Vector2<double> perturbation_{0.0, 0.0};  // the schedule's value over the current step
+  Vector3<double> manoeuvre_{0.0, 0.0, 0.0};      // a manoeuvring target's deviation state m
+  Vector2<double> manoeuvre_value_{0.0, 0.0};     // its [dV, dw] over the current step
   OuterLoopController<double> outer_;
   InnerLoopController<double> inner_;
   HeadingSurgeController<double> heading_;
@@ -168,13 +207,6 @@ class VehicleRunner {
   long steps_per_control_;
   ControlOutput last_;
   std::optional<FollowerController> follower_;
-};
-
-// Running statistics of |e| per segment.
-struct SegmentAccumulator {
-  SegmentSummary summary;
-  double sum_e2{0.0};
-  long count{0};
 };
 
 }  // namespace
@@ -245,7 +277,8 @@ class Network {
     const std::vector<int>& leaders = leaders_[i];
     if (v.role == VehicleRole::kRelativePosition) {
       const Vector2<double> pL = runners[static_cast<std::size_t>(leaders[0])].state().head<2>();
-      in.broadcast = Broadcast(t);  // relayed by the GCV (Sec. 5.1.4)
+      const VehicleRunner& leader = runners[static_cast<std::size_t>(leaders[0])];
+      in.broadcast = leader.has_manoeuvre() ? leader.ManoeuvredBroadcast(t) : Broadcast(t);  // via the GCV (5.1.4)
       // The USBL fix: the follower's own, or the relay's fixes of leader and follower combined.
       const int g = relays_[i];
       const Vector2<double> rel_I =
@@ -301,6 +334,7 @@ class Network {
 
 SimulationResult Simulate(const Scenario& scenario) {
   ValidateScenario(scenario);
+  if (scenario.realism.enabled) return SimulateSeaTrial(scenario);
   const Mission mission(scenario.mission);
   const Network network(scenario, mission);
   const double dt = scenario.dt;
@@ -315,14 +349,14 @@ SimulationResult Simulate(const Scenario& scenario) {
   result.information_flow = network.Links();
   std::vector<VehicleRunner> runners;
   runners.reserve(scenario.vehicles.size());
-  std::vector<std::vector<SegmentAccumulator>> stats(scenario.vehicles.size());
+  std::vector<SegmentStats> stats(scenario.vehicles.size());
   for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
     const VehicleConfig& v = scenario.vehicles[i];
     runners.emplace_back(v, mission, scenario.current_I, dt);
     if (v.role != VehicleRole::kLeader) runners.back().MakeFollower(dt);
     for (const std::string& s : VehicleSignalNames()) result.column_names.push_back(v.name + "/" + s);
     for (const std::string& s : FollowerSignalNames(v.role)) result.column_names.push_back(v.name + "/" + s);
-    result.vehicles.push_back({v.name, std::string(ToString(v.role)), std::string(ToString(v.controller)), {}});
+    result.vehicles.push_back({v.name, std::string(ToString(v.role)), std::string(ToString(v.controller)), {}, {}});
   }
   result.columns.assign(result.column_names.size(), {});
   const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1);
@@ -370,33 +404,9 @@ SimulationResult Simulate(const Scenario& scenario) {
   auto accumulate = [&](std::size_t i, double t, long k) {
     const ControlOutput& c = runners[i].last_output();
     const State& x = runners[i].state();
-    std::vector<SegmentAccumulator>& acc = stats[i];
-    if (acc.empty() || acc.back().summary.segment != c.segment) {
-      SegmentAccumulator a;
-      a.summary.segment = c.segment;
-      a.summary.kind = mission.segments()[static_cast<std::size_t>(c.segment)].kind ==
-                               SegmentSpec::Kind::kLine ? "line" : "arc";
-      a.summary.t_start = t;
-      acc.push_back(a);
-    }
-    SegmentAccumulator& a = acc.back();
-    const double e = c.e.norm();
-    a.summary.max_e = std::max(a.summary.max_e, e);
-    a.summary.final_e = e;
-    a.summary.t_end = t;
-    a.summary.max_u_tilde = std::max(a.summary.max_u_tilde, std::abs(x(3) - c.u_d));
-    a.summary.max_r_tilde = std::max(a.summary.max_r_tilde, std::abs(x(5) - c.r_d));
-    a.sum_e2 += e * e;
-    ++a.count;
-    if (runners[i].is_follower()) {
-      const double err = estimate_error(i, k);
-      if (err >= 0.0) {
-        a.summary.has_estimate = true;
-        a.summary.max_estimate_error = std::max(a.summary.max_estimate_error, err);
-        a.summary.final_estimate_error = err;
-      }
-      previous_pd[i] = c.pd;
-    }
+    const double err = runners[i].is_follower() ? estimate_error(i, k) : -1.0;
+    stats[i].Add(mission, c.segment, t, c.e.norm(), x(3) - c.u_d, x(5) - c.r_d, err);
+    if (runners[i].is_follower()) previous_pd[i] = c.pd;
   };
 
   for (long k = 0; k <= steps; ++k) {
@@ -430,12 +440,7 @@ SimulationResult Simulate(const Scenario& scenario) {
     }
   }
   if (result.diverged) result.duration = result.time.back();
-  for (std::size_t i = 0; i < runners.size(); ++i) {
-    for (SegmentAccumulator& a : stats[i]) {
-      a.summary.rms_e = std::sqrt(a.sum_e2 / static_cast<double>(std::max(1L, a.count)));
-      result.vehicles[i].segments.push_back(a.summary);
-    }
-  }
+  for (std::size_t i = 0; i < runners.size(); ++i) result.vehicles[i].segments = stats[i].Finish();
   return result;
 }
 

@@ -29,11 +29,31 @@ struct SegmentSummary {
   double final_estimate_error{0.0};  ///< (m/s)
 };
 
+/// Under the Ch. 6 realism: what one vehicle's filters and the acoustic network did over the
+/// run (docs/realism.md). `fused` etc. add the relative-position/current KF and the
+/// path-parameter KF (followers) or the EKF (leaders).
+struct TrialSummary {
+  bool present{false};
+  long fused{0};
+  long rejected_outlier{0};
+  long too_old{0};
+  long from_future{0};
+  long not_finite{0};
+  long localisation_skipped{0};  ///< ranges: no frame yet, or degenerate/invalid geometry
+  long invalid_commands{0};      ///< non-finite commands replaced by zero thrust (should be 0)
+  long waiting_ticks{0};         ///< ticks before the first usable fix (zero thrust)
+  long reinitialisations{0};     ///< relative KF re-initialised after repeated gated fixes
+  long messages_delivered{0};    ///< acoustic messages that reached the vehicle
+  long messages_lost{0};         ///< lost to the loss draws or the burst
+  long outliers_injected{0};     ///< fixes or ranges the sensors replaced by outliers
+};
+
 struct VehicleSummary {
   std::string name;
   std::string role;
   std::string controller;
   std::vector<SegmentSummary> segments;
+  TrialSummary trial;
 };
 
 /// Columns are "t" then "<vehicle>/<signal>"; see docs/user-guide.md for the signals.

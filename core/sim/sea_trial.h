@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// The simulation of the implementation of Ch. 6 (Fig. 6.2): each vehicle's continuous plant
+/// is integrated with RK4 at the scenario's dt under a zero-order hold of the torques its
+/// on-board loop (core/sim/trial_vehicle.h) computes at the realism's control rate from its
+/// own sensors and the messages of the acoustic TDMA network. Every random draw comes from
+/// streams derived from realism.seed, so a seed gives a bit-for-bit identical run.
+///
+/// The time series has the continuous simulation's columns, where e and pd are the TRUE
+/// tracking error and target (the target a follower with perfect information would have),
+/// then the follower signals, then TrialSignalNames(role): what the vehicle believes.
+
+#include <string>
+#include <vector>
+
+#include "core/sim/simulation.h"
+
+namespace shoal {
+
+/// The extra columns of a vehicle under realism, after FollowerSignalNames(role): leaders
+/// p_hat_x, p_hat_y (navigation), u_meas, mode; followers e_hat_x, e_hat_y (the error the
+/// vehicle believes), p_hat_x, p_hat_y (its estimated position), u_meas, fused, rejected, mode
+/// (0 tracking, 1 waiting, 2 invalid command replaced by zero thrust).
+const std::vector<std::string>& TrialSignalNames(VehicleRole role);
+
+/// Runs a scenario with realism.enabled (Simulate dispatches here).
+/// @throws ParameterError if it fails ValidateScenario or realism is off.
+SimulationResult SimulateSeaTrial(const Scenario& scenario);
+
+}  // namespace shoal
