@@ -4,6 +4,8 @@
 /// action to run when the sub-command is chosen; the action returns the exit code.
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -32,5 +34,13 @@ Action AddWorstCaseCommand(CLI::App& app);
 
 /// `shoal tune <scenario|file.yaml> [--k LO,HI] [--n LO,HI] [--delta LO,HI] ...`: certified gains.
 Action AddTuneCommand(CLI::App& app);
+
+/// `shoal report [--out DIR] [--full] ...`: the main job (simulate, certify, worst case, geometry,
+/// tune, and the thesis's gains against the tuned ones) into DIR/report.md (docs/report.md).
+Action AddReportCommand(CLI::App& app);
+
+/// Runs a whole `shoal` command line (args[0] is the program name) in this process and returns
+/// its exit code; errors are printed to std::cerr as by the tool. Used by `shoal report`.
+int RunCommandLine(const std::vector<std::string>& args);
 
 }  // namespace shoal::cli

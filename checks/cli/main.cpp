@@ -4,28 +4,36 @@
 #include <iostream>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
 
-int main(int argc, char** argv) {
+namespace shoal::cli {
+
+int RunCommandLine(const std::vector<std::string>& args) {
   CLI::App app{"shoal: leader-follower formation control of marine vehicles, with proofs and checks"};
   app.require_subcommand(1);
-  std::map<const CLI::App*, shoal::cli::Action> actions;
-  auto add = [&](shoal::cli::Action (*adder)(CLI::App&)) {
+  std::map<const CLI::App*, Action> actions;
+  auto add = [&](Action (*adder)(CLI::App&)) {
     const std::size_t before = app.get_subcommands({}).size();
-    shoal::cli::Action action = adder(app);
+    Action action = adder(app);
     actions[app.get_subcommands({})[before]] = std::move(action);
   };
-  add(&shoal::cli::AddScenariosCommand);
-  add(&shoal::cli::AddSimulateCommand);
-  add(&shoal::cli::AddCertifyCommand);
-  add(&shoal::cli::AddRecheckCommand);
-  add(&shoal::cli::AddGeometryCommand);
-  add(&shoal::cli::AddWorstCaseCommand);
-  add(&shoal::cli::AddTuneCommand);
+  add(&AddScenariosCommand);
+  add(&AddSimulateCommand);
+  add(&AddCertifyCommand);
+  add(&AddRecheckCommand);
+  add(&AddGeometryCommand);
+  add(&AddWorstCaseCommand);
+  add(&AddTuneCommand);
+  add(&AddReportCommand);
   try {
-    app.parse(argc, argv);
+    // CLI11 parses a reversed vector of the arguments after the program name.
+    std::vector<std::string> reversed(args.rbegin(), args.rend());
+    if (!reversed.empty()) reversed.pop_back();
+    app.parse(reversed);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
@@ -33,7 +41,7 @@ int main(int argc, char** argv) {
     for (const auto& [command, action] : actions) {
       if (command->parsed()) return action();
     }
-  } catch (const shoal::ParameterError& e) {
+  } catch (const ParameterError& e) {
     std::cerr << "shoal: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
@@ -41,4 +49,12 @@ int main(int argc, char** argv) {
     return 3;
   }
   return 2;
+}
+
+}  // namespace shoal::cli
+
+int main(int argc, char** argv) {
+  // MPI is initialised only under an MPI launcher (mpirun, srun); checks/parallel/mpi_shard.h.
+  const shoal::parallel::MpiSession mpi(&argc, &argv);
+  return shoal::cli::RunCommandLine(std::vector<std::string>(argv, argv + argc));
 }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "checks/cli/commands.h"
+#include "checks/parallel/mpi_shard.h"
 #include "checks/tune/tune.h"
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
@@ -137,9 +138,16 @@ Action AddTuneCommand(CLI::App& app) {
     spec.d_tilde = std::isnan(o->d_tilde) ? (exact ? 0.0 : scenario.current_I.norm()) : o->d_tilde;
     tune::ValidateTuneSpec(spec);
 
-    const tune::TuneResult result = tune::Tune(spec, [](int done, int total, int round) {
-      std::cerr << "tune: round " << round << ": " << done << " new of " << total << " candidates certified\n";
+    // Under MPI (mpirun -np N) every rank runs the same search on its share of the candidates
+    // (checks/parallel/mpi_shard.h); rank 0 alone prints and writes.
+    const bool root = parallel::IsRoot();
+    if (root && parallel::Size() > 1) {
+      std::cout << "tune: " << parallel::Size() << " MPI ranks x " << spec.threads << " thread(s)\n";
+    }
+    const tune::TuneResult result = tune::Tune(spec, [root](int done, int total, int round) {
+      if (root) std::cerr << "tune: round " << round << ": " << done << " new of " << total << " candidates certified\n";
     });
+    if (!root) return 0;
     // The scenario's own gains under the same bounds, for the comparison.
     proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
     own.u_tilde = spec.u_tilde;
@@ -154,7 +162,8 @@ Action AddTuneCommand(CLI::App& app) {
                         {"provenance", std::isnan(o->u_tilde) || std::isnan(o->v) ? measured : "given (assumed)"}};
     report["candidates"] = nlohmann::json::array();
     for (const tune::Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
-    report["seconds"] = result.seconds;
+    // No wall times in the files: they are identical for any thread and rank count (the time is
+    // printed below).
     const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
     report["scenario_gains"] = {
         {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
@@ -194,6 +203,7 @@ Action AddTuneCommand(CLI::App& app) {
       cert.provenance["bound.v"] = std::isnan(o->v) ? measured : "given with --v (assumed)";
       cert.tool_version = "shoal 0.1.0";
       cert.library_versions = proofs::IntervalLibraryVersion();
+      cert.seconds = 0.0;  // deterministic files; the search's wall time is printed
       io::WriteFileAtomically(dir + "/certificate.json", proofs::FormatCertificateJson(cert));
       scenario.name += "-tuned";
       io::WriteFileAtomically(dir + "/tuned-scenario.yaml", io::EmitScenarioYaml(scenario));

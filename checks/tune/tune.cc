@@ -1,6 +1,7 @@
 #include "checks/tune/tune.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <thread>
 #include <tuple>
 
+#include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
 #include "proofs/prop42.h"
 
@@ -41,18 +43,43 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
   return in;
 }
 
-// Certifies every candidate of `batch` on `threads` threads; results by index.
-std::vector<proofs::Certificate> CertifyAll(const TuneSpec& spec, const std::vector<Candidate>& batch) {
-  std::vector<proofs::Certificate> out(batch.size());
+// Certifies the candidates `indices` of `batch` on `threads` threads; results in the order of
+// `indices`.
+std::vector<proofs::Certificate> CertifyLocal(const TuneSpec& spec, const std::vector<Candidate>& batch,
+                                              const std::vector<std::size_t>& indices) {
+  std::vector<proofs::Certificate> out(indices.size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
-    for (std::size_t i = next++; i < batch.size(); i = next++) out[i] = proofs::CertifyProp42(InputsFor(spec, batch[i]));
+    for (std::size_t i = next++; i < indices.size(); i = next++) {
+      out[i] = proofs::CertifyProp42(InputsFor(spec, batch[indices[i]]));
+    }
   };
-  const int threads = std::min<int>(spec.threads, static_cast<int>(std::max<std::size_t>(batch.size(), 1)));
+  const int threads = std::min<int>(spec.threads, static_cast<int>(std::max<std::size_t>(indices.size(), 1)));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+  return out;
+}
+
+// Certifies every candidate of `batch`; results by index. On one process: `spec.threads` threads
+// over the batch. Under MPI: rank r certifies the candidates i with i % ranks == r (on its threads)
+// and every rank receives all certificates in candidate order (exact JSON round trip), so every
+// rank, and a single process, takes the same search path.
+std::vector<proofs::Certificate> CertifyAll(const TuneSpec& spec, const std::vector<Candidate>& batch) {
+  if (parallel::Size() == 1) {
+    std::vector<std::size_t> all(batch.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    return CertifyLocal(spec, batch, all);
+  }
+  const std::vector<std::string> texts = parallel::ShardedMap(batch.size(), [&](const std::vector<std::size_t>& mine) {
+    std::vector<std::string> out;
+    for (const proofs::Certificate& c : CertifyLocal(spec, batch, mine)) out.push_back(proofs::FormatCertificateJson(c));
+    return out;
+  });
+  std::vector<proofs::Certificate> out;
+  out.reserve(texts.size());
+  for (const std::string& text : texts) out.push_back(proofs::ParseCertificateJson(text, "tune: a certificate from another MPI rank"));
   return out;
 }
 

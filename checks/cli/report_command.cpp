@@ -1,0 +1,117 @@
+// `shoal report`: the main job (checks/report/report.h, docs/report.md). Each stage is a `shoal`
+// command line run in this process, its output captured in out/logs/<stage>.log.
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <thread>
+
+#include "checks/cli/commands.h"
+#include "checks/report/report.h"
+#include "core/common/validate.h"
+#include "core/sim/scenario.h"
+
+namespace shoal::cli {
+
+namespace {
+
+// Sends std::cout and std::cerr to a file for the lifetime of the object.
+class Redirect {
+ public:
+  explicit Redirect(std::ostream* file) : out_(std::cout.rdbuf(file->rdbuf())), err_(std::cerr.rdbuf(file->rdbuf())) {}
+  ~Redirect() {
+    std::cout.flush();
+    std::cerr.flush();
+    std::cout.rdbuf(out_);
+    std::cerr.rdbuf(err_);
+  }
+  Redirect(const Redirect&) = delete;
+  Redirect& operator=(const Redirect&) = delete;
+
+ private:
+  std::streambuf* out_;
+  std::streambuf* err_;
+};
+
+int RunStage(const report::Stage& stage) {
+  std::ofstream log(stage.log, std::ios::binary | std::ios::trunc);
+  if (!log) throw report::StageError("shoal report: cannot write the log " + stage.log);
+  std::vector<std::string> args = {"shoal"};
+  args.insert(args.end(), stage.args.begin(), stage.args.end());
+  const Redirect redirect(&log);
+  return RunCommandLine(args);
+}
+
+}  // namespace
+
+Action AddReportCommand(CLI::App& app) {
+  struct Options {
+    report::ReportOptions report;
+    bool full = false, no_worst_case = false;
+    int threads = 0;
+  };
+  auto o = std::make_shared<Options>();
+  report::ReportOptions& r = o->report;
+  CLI::App* cmd = app.add_subcommand(
+      "report", "The main job: simulate, certify, worst case, geometry and tune S3, then compare the thesis's gains "
+                "with the tuned gains in OUT/report.md");
+  cmd->add_option("--out", r.out, "Output folder (report.md, report.json and every stage's files)");
+  cmd->add_flag("--full", o->full, "The heavier configuration: a wider tune box, more refinement, 4 Ipopt starts");
+  cmd->add_option("--scenario", r.scenario, "The mission (built-in id or YAML file)");
+  cmd->add_option("--realism", r.realism, "The Ch. 6 scenario, simulated when it is built in");
+  cmd->add_option("--threads", o->threads, "Threads of the tune stage (default: the hardware's; results do not depend on it)");
+  cmd->add_option("--tune-k", r.tune_k, "Tune box: range of k, LO,HI");
+  cmd->add_option("--tune-n", r.tune_n, "Tune box: range of n, LO,HI");
+  cmd->add_option("--tune-delta", r.tune_delta, "Tune box: range of delta, LO,HI");
+  cmd->add_option("--tune-divisions", r.tune_divisions, "Tune: boxes per dimension of the coarse grid");
+  cmd->add_option("--tune-refinements", r.tune_refinements, "Tune: refinement rounds");
+  cmd->add_option("--worst-starts", r.worst_starts, "Worst case: Ipopt starts");
+  cmd->add_option("--worst-iterations", r.worst_iterations, "Worst case: Ipopt iterations per start");
+  cmd->add_option("--worst-intervals", r.worst_intervals, "Worst case: pieces of the signal");
+  cmd->add_flag("--no-worst-case", o->no_worst_case, "Skip the worst-case stages");
+  return [o, cmd] {
+    report::ReportOptions options = o->report;
+    if (o->full) {
+      // --full sets the heavier box and search; options given explicitly still win.
+      report::ReportOptions full = report::ReportOptions::WithFull(options);
+      auto keep = [&](const char* flag, auto member) {
+        if (cmd->count(flag) > 0) full.*member = options.*member;
+      };
+      keep("--tune-k", &report::ReportOptions::tune_k);
+      keep("--tune-n", &report::ReportOptions::tune_n);
+      keep("--tune-delta", &report::ReportOptions::tune_delta);
+      keep("--tune-divisions", &report::ReportOptions::tune_divisions);
+      keep("--tune-refinements", &report::ReportOptions::tune_refinements);
+      keep("--worst-starts", &report::ReportOptions::worst_starts);
+      keep("--worst-iterations", &report::ReportOptions::worst_iterations);
+      options = full;
+    }
+    options.worst_case = !o->no_worst_case;
+    if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
+    options.threads = o->threads > 0 ? o->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (options.out.empty()) ThrowParameterError("--out", "\"\"", "must name a folder");
+    for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) {
+      if (info.id == options.realism || info.name == options.realism) options.realism_available = true;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    std::vector<std::string> files;
+    try {
+      files = report::RunReport(options, RunStage, [&](const report::Stage& s, int i, int n) {
+        std::cerr << std::fixed << std::setprecision(1) << "report: [" << seconds() << " s] " << (i + 1) << "/" << n << " "
+                  << s.title << "\n";
+        std::cerr.unsetf(std::ios::fixed);
+      });
+    } catch (const report::StageError& e) {
+      std::cerr << e.what() << "\n";
+      return 1;
+    }
+    if (!options.realism_available) {
+      std::cout << "report: " << options.realism << " is not a built-in scenario of this build: skipped (said in the report)\n";
+    }
+    std::cout << "report: wrote " << files[0] << " and " << files[1] << " in " << std::setprecision(3) << seconds() << " s\n";
+    return 0;
+  };
+}
+
+}  // namespace shoal::cli

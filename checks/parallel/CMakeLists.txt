@@ -1,0 +1,20 @@
+# shoal::parallel: deterministic sharding of indexed work over MPI ranks (checks/parallel/mpi_shard.h).
+# MPI is optional: SHOAL_MPI is ON when an MPI C++ compiler wrapper is found (Debian libopenmpi-dev);
+# without it the library is a plain loop and `shoal` runs as one process.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SHOAL_MPI "Shard shoal tune over MPI ranks (mpirun -np N shoal tune ...)" ${MPI_CXX_FOUND})
+add_library(shoal_parallel mpi_shard.cc)
+add_library(shoal::parallel ALIAS shoal_parallel)
+target_compile_features(shoal_parallel PUBLIC cxx_std_20)
+target_include_directories(shoal_parallel PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(shoal_parallel PRIVATE $<BUILD_INTERFACE:shoal_warnings>)
+if(SHOAL_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "SHOAL_MPI is ON but no MPI was found: install libopenmpi-dev (make deps) or pass -DSHOAL_MPI=OFF.")
+  endif()
+  target_link_libraries(shoal_parallel PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(shoal_parallel PRIVATE SHOAL_HAVE_MPI)
+  message(STATUS "shoal: MPI ${MPI_CXX_VERSION} found: SHOAL_MPI=ON")
+else()
+  message(STATUS "shoal: SHOAL_MPI=OFF: shoal tune runs as one process")
+endif()
