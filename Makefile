@@ -2,7 +2,7 @@
 # Everything else is CMake (CMakePresets.json).
 
 PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
-            librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev \
+            librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin \
             nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev
 JOBS ?= $(shell nproc)
 
@@ -31,11 +31,15 @@ configure: deps
 build: configure
 	cmake --build --preset release -j $(JOBS)
 
-# The main job: the five-vehicle MORPH formation S3, with S1 and S2 beside it, in out/.
-demo: build
-	./build/bin/shoal simulate S3 --out out/S3
-	./build/bin/shoal simulate S1 --out out/S1
-	./build/bin/shoal simulate S2 --out out/S2
+# The main job (docs/report.md): on the five-vehicle MORPH formation S3, simulate (and S4 with the
+# Ch. 6 realism), certify, search the worst case, check the geometry, tune, and compare the
+# thesis's gains with the tuned gains in out/report.md; S1 and S2 are simulated beside it.
+# Builds only the tool. `make demo FULL=1` runs the heavier configuration (shoal report --full).
+demo: configure
+	cmake --build --preset release -j $(JOBS) --target shoal
+	./build/bin/shoal report --out out --threads $(JOBS) $(if $(FULL),--full)
+	./build/bin/shoal simulate S1 --out out/S1 > /dev/null
+	./build/bin/shoal simulate S2 --out out/S2 > /dev/null
 
 # All unit and property tests, plus a smoke run of every benchmark.
 test: build
