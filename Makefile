@@ -3,10 +3,10 @@
 
 PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
             librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin \
-            nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev
+            nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev clang-tidy
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build demo test test-asan fuzz fuzz-seeds clean
+.PHONY: all deps configure build demo test test-asan test-asan-full tidy fuzz fuzz-seeds clean
 
 all: build
 
@@ -45,11 +45,25 @@ demo: configure
 test: build
 	ctest --preset release -j $(JOBS)
 
-# The same suites under AddressSanitizer and UndefinedBehaviorSanitizer (benchmarks excluded).
+# The unit and property suites under AddressSanitizer and UndefinedBehaviorSanitizer in the
+# optimised `asan` preset (build-san/, -O1 with assertions), without the tests labelled
+# sanitizer-heavy and with 20 cases per property (docs/reliability.md says which and why).
 test-asan: deps
-	cmake --preset debug-asan
-	cmake --build --preset debug-asan -j $(JOBS)
-	ctest --preset debug-asan -j $(JOBS)
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
+
+# Every unit and property test under the sanitizers, sanitizer-heavy ones and 100 cases per
+# property included (slow: tens of minutes on two cores).
+test-asan-full: deps
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan-full -j $(JOBS)
+
+# clang-tidy (.clang-tidy) on the files changed since the merge base with main, committed or
+# not; TIDY_ALL=1 for every file (tools/tidy.sh).
+tidy: configure
+	tools/tidy.sh
 
 # libFuzzer harnesses (tests/fuzz, clang only): each fuzzes for FUZZ_SECONDS (default 60 s,
 # so about 3 minutes for the three), growing build-fuzz/corpus/; docs/reliability.md.
@@ -66,4 +80,4 @@ fuzz-seeds: deps
 	tests/fuzz/run.sh seeds
 
 clean:
-	rm -rf build build-asan build-fuzz out
+	rm -rf build build-asan build-san build-fuzz out

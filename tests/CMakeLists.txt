@@ -24,6 +24,18 @@ add_dependencies(shoal_tests shoal)
 # (one with ';' or '[') shows up instead of silently passing.
 catch_discover_tests(shoal_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS unit)
 
+# The test cases the sanitizer stage of `make test` leaves out (label sanitizer-heavy, set at
+# ctest time by sanitizer_labels.cmake; the `asan` test preset excludes it): a Catch2 test spec,
+# tags or names joined by ','. docs/reliability.md lists them and says why.
+set(SHOAL_SANITIZER_HEAVY "[S2]")
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_labels.cmake CONTENT
+"set(_shoal_tests_exe [==[$<TARGET_FILE:shoal_tests>]==])
+set(_shoal_heavy_spec [==[${SHOAL_SANITIZER_HEAVY}]==])
+include([==[${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_labels.cmake]==])
+")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+             ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_labels.cmake)
+
 # libFuzzer harnesses: only in the clang `fuzz` preset (make fuzz), docs/reliability.md.
 option(SHOAL_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
 if(SHOAL_FUZZ)
