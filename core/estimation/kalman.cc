@@ -192,19 +192,21 @@ void RequireGate(const std::string& prefix, const GateConfig& gate) {
 }
 
 template <int N>
-void RequireFiniteVector(const std::string& field, const Eigen::Matrix<double, N, 1>& x) {
+void RequireFiniteVector(std::string_view field, const Eigen::Matrix<double, N, 1>& x) {
   for (int i = 0; i < N; ++i) {
     if (!std::isfinite(x(i))) {
-      ThrowParameterError(field + "[" + std::to_string(i) + "]", FormatValue(x(i)),
+      ThrowParameterError(std::string(field) + "[" + std::to_string(i) + "]", FormatValue(x(i)),
                           "must be finite");
     }
   }
 }
 
+// (string_view fields: a Reset with valid inputs allocates nothing, as the vehicle loop
+// re-initialises the filter on its hot path, core/sim/trial_vehicle.h.)
 // Finite, symmetric (to 1e-9 relative) and positive semidefinite (eigenvalues >= -1e-12 of the
 // largest); returns the symmetrised matrix.
 template <int N>
-Eigen::Matrix<double, N, N> RequireCovariance(const std::string& field,
+Eigen::Matrix<double, N, N> RequireCovariance(std::string_view field,
                                               const Eigen::Matrix<double, N, N>& P) {
   if (!P.allFinite()) ThrowParameterError(field, "(not finite)", "must be finite");
   const double scale = std::max(1.0, P.cwiseAbs().maxCoeff());

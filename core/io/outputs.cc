@@ -193,6 +193,7 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
                      {"localisation_skipped", k.localisation_skipped},
                      {"invalid_commands", k.invalid_commands},
                      {"reinitialisations", k.reinitialisations},
+                     {"sensor_faults", k.sensor_faults},
                      {"waiting_ticks", k.waiting_ticks},
                      {"messages_delivered", k.messages_delivered},
                      {"messages_lost", k.messages_lost},

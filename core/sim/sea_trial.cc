@@ -484,6 +484,7 @@ SimulationResult SeaTrial::Run() {
     out.invalid_commands = k.invalid_commands;
     out.reinitialisations = k.reinitialisations;
     out.waiting_ticks = k.waiting_ticks;
+    out.sensor_faults = k.sensor_faults;
     result.vehicles[i].trial = out;
     result.vehicles[i].segments = stats[i].Finish();
   }

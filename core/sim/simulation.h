@@ -43,6 +43,7 @@ struct TrialSummary {
   long invalid_commands{0};      ///< non-finite commands replaced by zero thrust (should be 0)
   long waiting_ticks{0};         ///< ticks before the first usable fix (zero thrust)
   long reinitialisations{0};     ///< relative KF re-initialised after repeated gated fixes
+  long sensor_faults{0};         ///< non-finite own-sensor readings held or dropped
   long messages_delivered{0};    ///< acoustic messages that reached the vehicle
   long messages_lost{0};         ///< lost to the loss draws or the burst
   long outliers_injected{0};     ///< fixes or ranges the sensors replaced by outliers

@@ -123,7 +123,29 @@ LeaderBroadcast<double> TrialVehicle::Broadcast(double t) const {
   return {target.pd_dot_I.norm(), target.chi, target.chi_dot};
 }
 
-TrialOutput TrialVehicle::Step(double t, const OwnSensors& own, const Inbox& inbox) {
+TrialOutput TrialVehicle::Step(double t, const OwnSensors& raw, const Inbox& inbox) {
+  // A non-finite compass, speed or gyro reading is replaced by the last finite one (zero
+  // before the first) and counted; a non-finite DVL or GPS reading is dropped.
+  OwnSensors own = raw;
+  auto hold = [this](double value, double* last) {
+    if (std::isfinite(value)) {
+      *last = value;
+      return value;
+    }
+    ++counters_.sensor_faults;
+    return *last;
+  };
+  own.psi = hold(raw.psi, &last_psi_);
+  own.u = hold(raw.u, &last_u_);
+  own.r = hold(raw.r, &last_r_);
+  if (own.has_dvl && !own.dvl_I.allFinite()) {
+    own.has_dvl = false;
+    ++counters_.sensor_faults;
+  }
+  if (own.has_gps && !own.gps.allFinite()) {
+    own.has_gps = false;
+    ++counters_.sensor_faults;
+  }
   TrialOutput out;
   switch (config_.role) {
     case VehicleRole::kLeader: out = StepLeader(t, own); break;
@@ -182,7 +204,7 @@ void TrialVehicle::Guard(TrialOutput* out) {
 TrialOutput TrialVehicle::StepLeader(double t, const OwnSensors& own) {
   TrialOutput out;
   const bool use_ekf = realism_.broadcast == BroadcastSource::kEkf;
-  if (own.has_gps && own.gps.allFinite()) {
+  if (own.has_gps) {
     if (use_ekf) {
       if (!ekf_ready_) {
         Eigen::Matrix<double, 5, 1> x0;
@@ -279,8 +301,13 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
 
 void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>& y, const Matrix2<double>& cov,
                                 const Vector2<double>& z) {
-  if (!y.allFinite() || !cov.allFinite()) {
-    if (relative_ready_) relative_kf_.UpdatePosition(t_valid, y, cov);  // counted as not finite
+  // A 2x2 covariance the filter can start from: finite, symmetric, positive definite (the
+  // Reset below would throw otherwise; a step never does).
+  const bool usable_cov = cov.allFinite() && cov(0, 0) > 0.0 && cov(1, 1) > 0.0 &&
+                          std::abs(cov(0, 1) - cov(1, 0)) <= 1e-9 * (cov(0, 0) + cov(1, 1)) &&
+                          cov(0, 0) * cov(1, 1) - cov(0, 1) * cov(1, 0) > 0.0;
+  if (!y.allFinite() || !usable_cov || !std::isfinite(t_valid)) {
+    if (relative_ready_) relative_kf_.UpdatePosition(t_valid, y, cov);  // counted, not fused
     return;
   }
   if (relative_ready_) {

@@ -9,7 +9,9 @@
 /// Degraded behaviour (docs/realism.md): before the first usable fix a follower commands zero
 /// thrust and reports kWaiting; between fixes the filters predict; a fix that is too old,
 /// from the future, non-finite or gated out is not fused and is counted; a localisation from
-/// ranges that is degenerate or invalid is skipped; after kMaxConsecutiveRejections fixes in a
+/// ranges that is degenerate or invalid is skipped; a non-finite compass, speed or gyro
+/// reading is replaced by the last finite one, a non-finite DVL or GPS reading is dropped
+/// (TrialCounters::sensor_faults); after kMaxConsecutiveRejections fixes in a
 /// row are gated out, the filter is re-initialised on the latest (gate lock-out recovery). No command is ever NaN: a non-finite
 /// result is replaced by zero thrust and reported as kInvalidCommand.
 
@@ -118,6 +120,7 @@ struct TrialCounters {
   long invalid_commands{0};
   long waiting_ticks{0};
   long reinitialisations{0};  ///< relative KF re-initialised after kMaxConsecutiveRejections gated fixes
+  long sensor_faults{0};      ///< non-finite own-sensor readings held (compass, speed, gyro) or dropped (DVL, GPS)
 };
 
 /// Adds the fusion counts of `from` to `to`.
@@ -183,6 +186,9 @@ class TrialVehicle {
   Vector2<double> last_Mp_{0.0, 0.0};
   LocalisationStatus last_status_{LocalisationStatus::kOk};
   int consecutive_rejections_{0};
+  double last_psi_{0.0};
+  double last_u_{0.0};
+  double last_r_{0.0};
   bool has_chi_{false};
   double chi_unwrapped_{0.0};  // chi_L fed to the path generator, continuous across +-pi
   FilterCounters relative_before_reset_;  // the relative KF's counts before its last Reset

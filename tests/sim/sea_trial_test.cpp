@@ -1,0 +1,325 @@
+// The implementation of Ch. 6: S4-S6 under the TDMA network, the sensors and the Kalman
+// filters (core/sim/sea_trial.h, docs/realism.md).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "core/common/validate.h"
+#include "core/io/outputs.h"
+#include "core/io/scenario_yaml.h"
+#include "core/sim/sea_trial.h"
+#include "core/sim/simulation.h"
+#include "core/sim/trial_vehicle.h"
+#include "tests/common/allocation_counter.h"
+
+namespace shoal {
+namespace {
+
+// Largest |e| of `vehicle` over the samples on straight segments with t in [from, to].
+double MaxErrorOnStraights(const Scenario& s, const SimulationResult& r, const std::string& vehicle,
+                           double from = 0.0, double to = 1e300) {
+  const Mission mission(s.mission);
+  const auto& e = r.Column(vehicle + "/e");
+  const auto& segment = r.Column(vehicle + "/segment");
+  double worst = 0.0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] < from || r.time[k] > to) continue;
+    const int j = static_cast<int>(segment[k]);
+    if (mission.segments()[static_cast<std::size_t>(j)].kind != SegmentSpec::Kind::kLine) continue;
+    worst = std::max(worst, e[k]);
+  }
+  return worst;
+}
+
+bool AllFinite(const SimulationResult& r) {
+  for (const auto& c : r.columns) {
+    for (double v : c) {
+      if (!std::isfinite(v)) return false;
+    }
+  }
+  return true;
+}
+
+// RMS of |Vc_hat - Vc| of a relative-position follower from t = from on.
+double CurrentEstimateRms(const Scenario& s, const SimulationResult& r, const std::string& vehicle, double from) {
+  const auto& x = r.Column(vehicle + "/vc_hat_x");
+  const auto& y = r.Column(vehicle + "/vc_hat_y");
+  double sum = 0.0;
+  long n = 0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] < from) continue;
+    sum += std::pow(x[k] - s.current_I(0), 2) + std::pow(y[k] - s.current_I(1), 2);
+    ++n;
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+Scenario Stressed(Scenario s, double burst_start) {
+  s.realism.acoustic.loss_probability = 0.2;
+  s.realism.acoustic.burst_start = burst_start;
+  s.realism.acoustic.burst_duration = 60.0;
+  for (VehicleConfig& v : s.vehicles) v.sensors.usbl_outlier_probability = 0.05;
+  return s;
+}
+
+TEST_CASE("SeaTrial: S4 with the default noise keeps the followers within 1 m on the straights (Sec. 7.4)",
+          "[sim][realism]") {
+  const Scenario s = MakeBuiltinScenario("S4");
+  const SimulationResult r = Simulate(s);
+  REQUIRE_FALSE(r.diverged);
+  REQUIRE(AllFinite(r));
+  for (const char* follower : {"GCV", "LSV"}) {
+    INFO(follower);
+    // After the start-up transient (the followers start 2-3 m off their targets).
+    REQUIRE(MaxErrorOnStraights(s, r, follower, 120.0) < 1.0);
+    const TrialSummary& k = r.vehicles[static_cast<std::size_t>(FindVehicle(s, follower))].trial;
+    REQUIRE(k.present);
+    REQUIRE(k.fused > 100);
+    REQUIRE(k.invalid_commands == 0);
+    REQUIRE(k.messages_delivered > 200);  // about one broadcast and one fix per 5 s cycle
+  }
+  // The leader navigates on GPS and dead reckoning: within 0.5 m of its mission.
+  REQUIRE(MaxErrorOnStraights(s, r, "SSV") < 0.5);
+}
+
+TEST_CASE("SeaTrial: the GCV's current estimate is better with its DVL than without (Sec. 7.4)",
+          "[sim][realism]") {
+  // As in the trials the filter's input pL_dot is an estimate of the leader's velocity: here
+  // the leader broadcasts its EKF (6.16)-(6.19), in a 0.1 m/s current. Averaged over seeds.
+  double with_dvl = 0.0;
+  double without = 0.0;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    Scenario s = MakeBuiltinScenario("S4");
+    s.realism.seed = seed;
+    s.realism.broadcast = BroadcastSource::kEkf;
+    s.current_I = Vector2<double>(0.1, 0.0);
+    with_dvl += CurrentEstimateRms(s, Simulate(s), "GCV", 100.0);
+    s.vehicles[static_cast<std::size_t>(FindVehicle(s, "GCV"))].sensors.dvl = false;
+    without += CurrentEstimateRms(s, Simulate(s), "GCV", 100.0);
+  }
+  INFO("RMS |Vc_hat - Vc| with DVL " << with_dvl / 3 << " m/s, without " << without / 3 << " m/s");
+  REQUIRE(with_dvl < 0.9 * without);
+}
+
+TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the formation holds and recovers",
+          "[sim][realism]") {
+  // The dropout covers the middle of the first straight, after the start-up transient.
+  const double burst = 150.0;
+  const Scenario s = Stressed(MakeBuiltinScenario("S4"), burst);
+  const SimulationResult r = Simulate(s);
+  REQUIRE_FALSE(r.diverged);
+  REQUIRE(AllFinite(r));
+  const double cycle = s.realism.acoustic.cycle;
+  for (const char* follower : {"GCV", "LSV"}) {
+    INFO(follower);
+    const std::size_t i = static_cast<std::size_t>(FindVehicle(s, follower));
+    // Bounded on the straights, dropout included.
+    REQUIRE(MaxErrorOnStraights(s, r, follower, 120.0) < 2.0);
+    // Recovery: from two TDMA cycles after the dropout on, back within the 1 m of the
+    // fault-free run until the end of that straight.
+    REQUIRE(MaxErrorOnStraights(s, r, follower, burst + 60.0 + 2.0 * cycle, 249.0) < 1.0);
+    const TrialSummary& k = r.vehicles[i].trial;
+    REQUIRE(k.messages_lost > 0);
+    REQUIRE(k.invalid_commands == 0);
+  }
+  // The gate saw the outliers: some fixes were rejected.
+  const TrialSummary& gcv = r.vehicles[1].trial;
+  REQUIRE(gcv.outliers_injected > 0);
+  REQUIRE(gcv.rejected_outlier > 0);
+}
+
+TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV; another seed does not", "[sim][realism]") {
+  Scenario s = Stressed(MakeBuiltinScenario("S4-morph"), 200.0);
+  s.duration = 120.0;
+  const std::string a = io::FormatTimeseriesCsv(Simulate(s));
+  const std::string b = io::FormatTimeseriesCsv(Simulate(s));
+  REQUIRE(a == b);
+  s.realism.seed = 2;
+  REQUIRE(io::FormatTimeseriesCsv(Simulate(s)) != a);
+}
+
+TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entry and exit (Fig. 7.6)",
+          "[sim][realism]") {
+  Scenario s = MakeBuiltinScenario("S5");
+  REQUIRE_FALSE(s.vehicles[1].follower.avoid_discontinuities);
+  const SimulationResult off = Simulate(s);
+  s.vehicles[1].follower.avoid_discontinuities = true;
+  const SimulationResult on = Simulate(s);
+  // The turn spans about 250 s to 460 s; the peaks sit near its entry and exit.
+  auto peak = [&](const SimulationResult& r, double from, double to) {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < r.time.size(); ++k) {
+      if (r.time[k] >= from && r.time[k] <= to) worst = std::max(worst, r.Column("SeaCat/e")[k]);
+    }
+    return worst;
+  };
+  for (const auto& [from, to] : {std::pair<double, double>{230.0, 330.0}, {440.0, 540.0}}) {
+    INFO("window " << from << "-" << to << " s: off " << peak(off, from, to) << " m, on " << peak(on, from, to) << " m");
+    REQUIRE(peak(off, from, to) > 3.0);
+    REQUIRE(peak(off, from, to) > 4.0 * peak(on, from, to));
+  }
+}
+
+TEST_CASE("SeaTrial: S6 and the five-vehicle variants run; the lower segment tracks within a few metres",
+          "[sim][realism]") {
+  for (const char* key : {"S4-morph", "S5-morph", "S6", "S6-morph"}) {
+    INFO(key);
+    const Scenario s = MakeBuiltinScenario(key);
+    const SimulationResult r = Simulate(s);
+    REQUIRE_FALSE(r.diverged);
+    REQUIRE(AllFinite(r));
+    for (const VehicleConfig& v : s.vehicles) {
+      INFO(v.name);
+      // S5's SeaCat runs without discontinuity avoidance: its peaks are the next test's subject.
+      const double bound = v.role == VehicleRole::kRanges ? 4.0 : v.follower.avoid_discontinuities ? 2.0 : 10.0;
+      REQUIRE(MaxErrorOnStraights(s, r, v.name, 150.0) < bound);
+    }
+  }
+}
+
+TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors", "[sim][realism][io]") {
+  Scenario s = Stressed(MakeBuiltinScenario("S4"), 100.0);
+  s.realism.seed = 77;
+  s.realism.filters.q_current = 0.003;
+  s.vehicles[2].sensors.compass_bias_step = 0.05;
+  s.vehicles[2].sensors.compass_bias_time = 40.0;
+  s.duration = 60.0;
+  const Scenario back = io::ParseScenarioYaml(io::EmitScenarioYaml(s), "roundtrip.yaml");
+  REQUIRE(back.realism.enabled);
+  REQUIRE(back.realism.seed == 77);
+  REQUIRE(back.vehicles[1].sensors.dvl);
+  REQUIRE(io::FormatTimeseriesCsv(Simulate(back)) == io::FormatTimeseriesCsv(Simulate(s)));
+}
+
+TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is allowed", "[sim][realism][errors]") {
+  auto expect = [](Scenario s, const std::string& needle) {
+    INFO(needle);
+    REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains(needle));
+  };
+  const Scenario base = MakeBuiltinScenario("S4");
+  Scenario s = base;
+  s.realism.control_rate = 3.0;  // 1/3 s is not a multiple of dt = 0.02 s
+  expect(s, "realism.control_rate = 3");
+  s = base;
+  s.realism.acoustic.cycle = 0.1;
+  s.realism.acoustic.processing_delay = 0.05;
+  expect(s, "realism.acoustic.cycle = 0.1: must be at least one control period");
+  s = base;
+  s.realism.acoustic.loss_probability = 1.5;
+  expect(s, "realism.acoustic.loss_probability = 1.5: must be in [0, 1]");
+  s = base;
+  s.realism.filters.gate_probability = 1.0;
+  expect(s, "realism.filters.gate_probability = 1");
+  s = base;
+  s.vehicles[1].sensors.usbl_sigma = -0.1;
+  expect(s, "vehicles[1].sensors.usbl_sigma = -0.1");
+  s = base;
+  s.vehicles[1].sensors.usbl_outlier_probability = std::nan("");
+  expect(s, "vehicles[1].sensors.usbl_outlier_probability");
+  s = base;
+  s.vehicles[1].follower.strategy = PathStrategy::kStrategy2;
+  REQUIRE_THROWS_WITH(Simulate(s), Catch::Contains("strategy-3"));
+  // YAML: unknown keys and bad types are reported with the file's path.
+  const std::string text = io::EmitScenarioYaml(base);
+  const std::string bad = text + "\n";
+  REQUIRE_THROWS_WITH(io::ParseScenarioYaml(text.substr(0, text.find("realism:")) + "realism: {enabled: true, sed: 3}\n" +
+                                                text.substr(text.find("vehicles:")),
+                                            "bad.yaml"),
+                      Catch::Contains("realism.sed"));
+  REQUIRE_THROWS_WITH(io::ParseScenarioYaml(text.substr(0, text.find("realism:")) + "realism: {enabled: true, seed: -4}\n" +
+                                                text.substr(text.find("vehicles:")),
+                                            "bad.yaml"),
+                      Catch::Contains("realism.seed = -4"));
+  (void)bad;
+}
+
+TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the step allocates nothing",
+          "[sim][realism][alloc]") {
+  const Scenario s = MakeBuiltinScenario("S4-morph");
+  const Mission mission(s.mission);
+  for (const VehicleConfig& v : s.vehicles) {
+    INFO(v.name);
+    TrialVehicle loop(v, s.realism, mission);
+    Inbox inbox;
+    OwnSensors own;
+    own.u = 0.3;
+    own.psi = 0.1;
+    // A normal start: a broadcast, a fix, a frame and ranges.
+    AcousticMessage b;
+    b.kind = AcousticMessage::Kind::kBroadcast;
+    b.broadcast = Vector3<double>(0.3, -1.5, 0.0);
+    AcousticMessage f;
+    f.kind = AcousticMessage::Kind::kRelativeFix;
+    f.rel_I = Vector2<double>(-5.0, -17.0);
+    f.covariance = Matrix2<double>::Identity() * 0.04;
+    AcousticMessage frame;
+    frame.kind = AcousticMessage::Kind::kFrame;
+    frame.baseline = 15.0;
+    AcousticMessage ranges;
+    ranges.kind = AcousticMessage::Kind::kRanges;
+    ranges.range1 = 8.0;
+    ranges.range2 = 8.5;
+    for (const AcousticMessage& m : {b, f, frame, ranges}) inbox.Push(m);
+    own.has_gps = true;
+    own.gps = Vector2<double>(0.0, 0.0);
+    TrialOutput out = loop.Step(0.0, own, inbox);
+    REQUIRE(out.tau.allFinite());
+    // Then garbage: NaN and infinite fixes, a fix from the future, one far in the past,
+    // ranges that break the triangle inequality, a NaN compass, a 2 pi heading jump.
+    inbox.Clear();
+    AcousticMessage nan_fix = f;
+    nan_fix.rel_I = Vector2<double>(std::nan(""), 1.0);
+    AcousticMessage inf_fix = f;
+    inf_fix.rel_I = Vector2<double>(INFINITY, 1.0);
+    AcousticMessage future = f;
+    future.t_valid = 1e6;
+    AcousticMessage past = f;
+    past.t_valid = -1e6;
+    AcousticMessage nan_broadcast = b;
+    nan_broadcast.broadcast(0) = std::nan("");
+    AcousticMessage triangle = ranges;
+    triangle.range1 = 100.0;
+    triangle.range2 = 1.0;
+    AcousticMessage nan_ranges = ranges;
+    nan_ranges.range1 = std::nan("");
+    for (const AcousticMessage& m : {nan_fix, inf_fix, future, past, nan_broadcast, triangle, nan_ranges}) inbox.Push(m);
+    own.psi = std::nan("");
+    own.u = INFINITY;
+    own.has_dvl = true;
+    own.dvl_I = Vector2<double>(std::nan(""), 0.0);
+    own.gps = Vector2<double>(std::nan(""), 0.0);
+    long allocations = 0;
+    bool finite = true;
+    {
+      testing::AllocationCounter counter;
+      for (int k = 1; k <= 50; ++k) {
+        out = loop.Step(0.2 * k, own, inbox);
+        finite = finite && out.tau.allFinite() && std::isfinite(out.u_d) && std::isfinite(out.psi_d) &&
+                 std::isfinite(out.r_d) && out.e.allFinite() && out.estimate.allFinite();
+        own.psi = k % 2 ? 0.1 + 2.0 * math::kPi : std::nan("");
+      }
+      allocations = counter.count();
+    }
+    REQUIRE(finite);
+    REQUIRE(loop.counters().sensor_faults > 0);
+    if (testing::AllocationCountingAvailable()) REQUIRE(allocations == 0);
+    // Good data again: the loop recovers (the filters were never poisoned by the NaNs).
+    inbox.Clear();
+    for (const AcousticMessage& m : {b, f, frame, ranges}) {
+      AcousticMessage fresh = m;
+      fresh.t_valid = 10.2;
+      inbox.Push(fresh);
+    }
+    own.psi = 0.1;
+    own.u = 0.3;
+    own.has_dvl = false;
+    own.gps = Vector2<double>(0.0, 0.0);
+    out = loop.Step(10.2, own, inbox);
+    REQUIRE(out.tau.allFinite());
+    REQUIRE(out.mode == TrialMode::kTracking);
+  }
+}
+
+}  // namespace
+}  // namespace shoal
