@@ -15,6 +15,10 @@ namespace {
 
 // Target of the issue: a whole S1 run at 100 Hz in a few milliseconds; asserted at 20 ms.
 constexpr double kS1RunTargetSeconds = 20e-3;
+// A whole S4 sea-trial run (Ch. 6): 709 s, three vehicles at 5 Hz on a 50 Hz plant, the TDMA
+// network, the sensors and the filters. Issue 4 asks for the figure; asserted at 200 ms, ten
+// times faster than real time by a factor of 3500.
+constexpr double kS4RunTargetSeconds = 200e-3;
 
 // x_dot = f(t, x) of S1's continuous closed loop (ControllerKind::kOuterInner,
 // DisturbanceSource::kExact): the same composition as VehicleRunner::CalcContinuous.
@@ -59,9 +63,21 @@ void BM_SimulateS1(benchmark::State& state) {
   check.Finish();
 }
 
+// Everything `shoal simulate S4` computes, without writing files.
+void BM_SimulateS4(benchmark::State& state) {
+  const Scenario scenario = MakeBuiltinScenario("S4");
+  TargetCheck check(state, kS4RunTargetSeconds, benchmark::kMillisecond);
+  for (auto _ : state) {
+    SimulationResult result = Simulate(scenario);
+    benchmark::DoNotOptimize(result);
+  }
+  check.Finish();
+}
+
 BENCHMARK_TEMPLATE(BM_ClosedLoopRk4Step, double);
 BENCHMARK_TEMPLATE(BM_ClosedLoopRk4Step, shoal::AutoDiffXd);
 BENCHMARK(BM_SimulateS1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimulateS4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace shoal::bench
