@@ -3,7 +3,7 @@
 # targets asserted at 10x (SHOAL_BENCH_TARGET_FACTOR) to absorb noise on shared CI machines.
 find_package(benchmark REQUIRED)
 
-foreach(_name IN ITEMS control model sim formation proofs geometry checks tune)
+foreach(_name IN ITEMS control model sim formation proofs geometry checks tune filters)
   set(_target ${_name}_benchmark)
   add_executable(${_target} ${_target}.cpp)
   target_include_directories(${_target} PRIVATE ${PROJECT_SOURCE_DIR})
