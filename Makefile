@@ -41,9 +41,13 @@ demo: configure
 	./build/bin/shoal simulate S1 --out out/S1 > /dev/null
 	./build/bin/shoal simulate S2 --out out/S2 > /dev/null
 
-# All unit and property tests, plus a smoke run of every benchmark.
+# All unit and property tests, plus a smoke run of every benchmark; clang-tidy on the files of
+# the last commit; then the unit and property tests under ASan and UBSan (test-asan). Any
+# failure in any stage fails make test (docs/reliability.md).
 test: build
 	ctest --preset release -j $(JOBS)
+	tools/tidy.sh HEAD~1
+	$(MAKE) --no-print-directory test-asan
 
 # The unit and property suites under AddressSanitizer and UndefinedBehaviorSanitizer in the
 # optimised `asan` preset (build-san/, -O1 with assertions), without the tests labelled

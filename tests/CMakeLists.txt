@@ -27,7 +27,11 @@ catch_discover_tests(shoal_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS unit)
 # The test cases the sanitizer stage of `make test` leaves out (label sanitizer-heavy, set at
 # ctest time by sanitizer_labels.cmake; the `asan` test preset excludes it): a Catch2 test spec,
 # tags or names joined by ','. docs/reliability.md lists them and says why.
-set(SHOAL_SANITIZER_HEAVY "[S2]")
+set(SHOAL_SANITIZER_HEAVY
+    "Prop42: negative controls*,Prop46: a station-keeping level set*,Prop46: negative controls*,\
+CertifyCli: --prop 4.6*,CertificateFaults: an input moved far*,CertificateFaults: shoal recheck exits*,\
+Tune: a small box*,Tune: a box that straddles*,Tune: the result does not depend*,TuneCli: tune writes*,\
+SearchWithIpopt: on S1*")
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_labels.cmake CONTENT
 "set(_shoal_tests_exe [==[$<TARGET_FILE:shoal_tests>]==])
 set(_shoal_heavy_spec [==[${SHOAL_SANITIZER_HEAVY}]==])
