@@ -1,6 +1,8 @@
 // `shoal worst-case`: Ipopt worst-case disturbance search with a random-search comparison and
 // the sandwich against the Prop. 4.2 certificate (checks/worst_case/report.h, docs/worst-case.md).
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -25,6 +27,9 @@ Enum ParseChoice(const std::string& option, const std::string& text, const std::
   ThrowParameterError(option, text, "must be one of " + list);
 }
 
+// "not given" for --intervals.
+constexpr int kDefaultIntervals = std::numeric_limits<int>::min();
+
 }  // namespace
 
 Action AddWorstCaseCommand(CLI::App& app) {
@@ -33,13 +38,15 @@ Action AddWorstCaseCommand(CLI::App& app) {
     std::string out;
     std::vector<std::string> overrides;
     std::string vehicle;
-    std::string signal{"estimate-error"};
+    std::string signal;  // default: estimate-error (leaders), current (followers), none (followers with --manoeuvre)
     std::string objective{"peak"};
-    std::string bound_kind{"norm"};
+    std::string bound_kind;  // default: norm
     double bound{0.02};
-    double start{60.0};
-    double horizon{60.0};
-    int intervals{40};
+    double start{NAN};       // default: 60 s (leaders), 70 s (followers)
+    double horizon{NAN};     // default: 60 s (leaders), 30 s (followers)
+    int intervals{kDefaultIntervals};  // default: 40 (leaders), 10 (followers)
+    std::vector<double> manoeuvre;
+    std::string certificate{"measured"};
     double theta{0.5};
     double budget_s{10.0};
     int starts{4};
@@ -53,14 +60,22 @@ Action AddWorstCaseCommand(CLI::App& app) {
   cmd->add_option("scenario", o->scenario, "Built-in id or name, or a YAML file")->required();
   cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>-worst-case)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable), as for simulate");
-  cmd->add_option("--vehicle", o->vehicle, "The vehicle (a leader; default: the first)");
-  cmd->add_option("--signal", o->signal, "estimate-error (d_tilde = d - d_hat) or current (a time-varying current)");
+  cmd->add_option("--vehicle", o->vehicle, "The vehicle: a leader, or a strategy-3 relative-position follower (default: the first)");
+  cmd->add_option("--signal", o->signal,
+                  "estimate-error (d_tilde = d - d_hat; leaders), current (a time-varying current) or none (with --manoeuvre)");
+  cmd->add_option("--manoeuvre", o->manoeuvre,
+                  "Bounds DV DW of a leader manoeuvre: the virtual target's speed (m/s) and course-rate (rad/s) "
+                  "deviations (the vehicle's own target, or its leader's for a follower)")
+      ->expected(2);
+  cmd->add_option("--certificate", o->certificate,
+                  "Inputs of the sandwich's certificate: measured (along the worst trajectory) or nominal (along the "
+                  "zero-signal run, as shoal certify measures them)");
   cmd->add_option("--objective", o->objective, "peak (max |e'|), final (|e'| at the end) or lyapunov-margin (min margin)");
   cmd->add_option("--bound", o->bound, "Bound on the signal per interval (m/s)");
   cmd->add_option("--bound-kind", o->bound_kind, "norm (|value| <= bound) or box (each component)");
-  cmd->add_option("--start", o->start, "Window start (s)");
-  cmd->add_option("--horizon", o->horizon, "Window length (s)");
-  cmd->add_option("--intervals", o->intervals, "Pieces of the signal (2 parameters each)");
+  cmd->add_option("--start", o->start, "Window start (s; default 60, followers 70)");
+  cmd->add_option("--horizon", o->horizon, "Window length (s; default 60, followers 30)");
+  cmd->add_option("--intervals", o->intervals, "Pieces of the signal (2 parameters each; default 40, followers 10)");
   cmd->add_option("--initial-box", o->initial_box, "Six half-widths of a box of initial states [x y psi u v r] (needs --start 0)")
       ->expected(6);
   cmd->add_option("--theta", o->theta, "theta of (4.16)-(4.17), for the margin and the sandwich");
@@ -74,19 +89,41 @@ Action AddWorstCaseCommand(CLI::App& app) {
     checks::WorstCaseRequest request;
     checks::WorstCaseConfig& c = request.config;
     c.vehicle = o->vehicle;
-    c.signal = ParseChoice<PerturbationSchedule::Kind>(
-        "--signal", o->signal,
-        {{"estimate-error", PerturbationSchedule::Kind::kEstimateError}, {"current", PerturbationSchedule::Kind::kCurrent}});
+    // Followers' gradients cost one AutoDiff pass per 16 parameters: a shorter default window.
+    const int vehicle_index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
+    const bool follower = vehicle_index >= 0 &&
+                          scenario.vehicles[static_cast<std::size_t>(vehicle_index)].role == VehicleRole::kRelativePosition;
+    const std::string signal =
+        !o->signal.empty() ? o->signal : !follower ? "estimate-error" : o->manoeuvre.empty() ? "current" : "none";
+    c.signal = ParseChoice<PerturbationSchedule::Kind>("--signal", signal,
+                                                       {{"estimate-error", PerturbationSchedule::Kind::kEstimateError},
+                                                        {"current", PerturbationSchedule::Kind::kCurrent},
+                                                        {"none", PerturbationSchedule::Kind::kNone}});
+    c.certificate = ParseChoice<checks::CertificateInputs>(
+        "--certificate", o->certificate,
+        {{"measured", checks::CertificateInputs::kMeasured}, {"nominal", checks::CertificateInputs::kNominal}});
+    if (!o->manoeuvre.empty()) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        if (!(o->manoeuvre[i] > 0.0) || !std::isfinite(o->manoeuvre[i])) {
+          ThrowParameterError(i == 0 ? "--manoeuvre DV" : "--manoeuvre DW", FormatValue(o->manoeuvre[i]),
+                              i == 0 ? "must be finite and > 0 (m/s), below the mission speed"
+                                     : "must be finite and > 0 (rad/s)");
+        }
+      }
+      c.manoeuvre.speed = o->manoeuvre[0];
+      c.manoeuvre.rate = o->manoeuvre[1];
+    }
+
     c.objective = ParseChoice<checks::WorstCaseObjective>("--objective", o->objective,
                                                           {{"peak", checks::WorstCaseObjective::kPeak},
                                                            {"final", checks::WorstCaseObjective::kFinal},
                                                            {"lyapunov-margin", checks::WorstCaseObjective::kLyapunovMargin}});
-    c.bound_kind = ParseChoice<checks::BoundKind>("--bound-kind", o->bound_kind,
+    c.bound_kind = ParseChoice<checks::BoundKind>("--bound-kind", o->bound_kind.empty() ? "norm" : o->bound_kind,
                                                   {{"norm", checks::BoundKind::kNorm}, {"box", checks::BoundKind::kBox}});
     c.bound = o->bound;
-    c.start = o->start;
-    c.horizon = o->horizon;
-    c.intervals = o->intervals;
+    c.start = !std::isnan(o->start) ? o->start : (follower ? 70.0 : 60.0);
+    c.horizon = !std::isnan(o->horizon) ? o->horizon : (follower ? 30.0 : 60.0);
+    c.intervals = o->intervals != kDefaultIntervals ? o->intervals : (follower ? 10 : 40);
     c.theta = o->theta;
     for (std::size_t i = 0; i < o->initial_box.size() && i < 6; ++i) c.initial_box[i] = o->initial_box[i];
     request.search.budget_s = o->budget_s;
@@ -104,13 +141,15 @@ Action AddWorstCaseCommand(CLI::App& app) {
       std::cerr.unsetf(std::ios::fixed);
     };
     checks::ValidateWorstCaseConfig(scenario, c);
-    std::cerr << "worst-case search on " << scenario.name << ": " << 2 * c.intervals << " signal parameters over "
+    const int parameters = (c.signal != PerturbationSchedule::Kind::kNone ? 2 * c.intervals : 0) +
+                           (c.manoeuvre.enabled() ? 2 * c.intervals : 0);
+    std::cerr << "worst-case search on " << scenario.name << ": " << parameters << " signal parameters over "
               << c.horizon << " s, budget " << o->budget_s << " s, " << o->starts << " starts\n";
     const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
     const std::string out = o->out.empty() ? "out/" + scenario.name + "-worst-case" : o->out;
     const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, out);
     std::cout << std::setprecision(6);
-    std::cout << scenario.name << ": worst " << o->objective << " = " << r.objective << " (nominal "
+    std::cout << scenario.name << " " << r.vehicle << ": worst " << o->objective << " = " << r.objective << " (nominal "
               << r.nominal_objective << "), Ipopt " << r.ipopt.seconds << " s, " << r.ipopt.starts.size() << " starts\n";
     for (const checks::StartResult& s : r.ipopt.starts) {
       std::cout << "  start: " << s.status << ", " << s.iterations << " iterations, " << s.seconds << " s, objective "
@@ -122,8 +161,10 @@ Action AddWorstCaseCommand(CLI::App& app) {
     }
     std::cout << "  replay through simulate: objective " << r.replay_objective << "\n";
     if (r.sandwich.available) {
-      std::cout << "  sandwich: worst found " << r.sandwich.worst << " m / certified " << r.sandwich.certified
-                << " m = ratio " << r.sandwich.ratio << (r.sandwich.counterexample ? "  COUNTEREXAMPLE" : "") << "\n";
+      std::cout << "  sandwich (" << r.sandwich.inputs << " bounds): worst found " << r.sandwich.worst
+                << " m / certified " << r.sandwich.certified << " m = ratio " << r.sandwich.ratio
+                << (r.sandwich.counterexample ? "  COUNTEREXAMPLE: the signal in worst.json breaks the certificate" : "")
+                << "\n";
     } else if (request.sandwich) {
       std::cout << "  sandwich: not available: " << r.sandwich.reason << "\n";
     }

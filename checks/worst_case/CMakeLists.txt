@@ -7,6 +7,7 @@ pkg_check_modules(SHOAL_IPOPT REQUIRED IMPORTED_TARGET ipopt)
 add_library(shoal_checks
   search.cc
   vehicle_problem.cc
+  follower_problem.cc
   sandwich.cc
   report.cc
   ../monitors/monitors.cc

@@ -44,8 +44,11 @@ nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
 }  // namespace
 
 WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& request) {
-  const VehicleWindowProblem problem(scenario, request.config);
+  const std::unique_ptr<WindowProblem> made = MakeWindowProblem(scenario, request.config);
+  const WindowProblem& problem = *made;
   WorstCaseReport report;
+  report.vehicle = problem.vehicle().name;
+  report.manoeuvre_vehicle = scenario.vehicles[static_cast<std::size_t>(problem.manoeuvre_index())].name;
   report.scenario = scenario.name;
   report.request = request;
   report.num_parameters = problem.num_parameters();
@@ -61,6 +64,8 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   }
   report.objective = problem.ReportedObjective(report.ipopt.objective);
   report.worst = problem.Trajectory(report.ipopt.worst);
+  report.worst_signal = problem.SignalValues(report.ipopt.worst);
+  if (request.config.manoeuvre.enabled()) report.worst_manoeuvre = problem.ManoeuvreValues(report.ipopt.worst);
   report.replay = problem.ReplayScenario(report.ipopt.worst);
   report.replay_objective = problem.ObjectiveFromSimulation(Simulate(report.replay));
   if (request.sandwich) report.sandwich = CalcSandwich(problem, report.worst, report.objective);
@@ -69,11 +74,10 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
 
 std::string FormatWorstCaseJson(const WorstCaseReport& r) {
   const WorstCaseConfig& c = r.request.config;
-  const VehicleConfig& vehicle = r.replay.vehicles[static_cast<std::size_t>(r.vehicle_index)];
   nlohmann::json j;
   j["scenario"] = r.scenario;
   j["kind"] = "lower bound: the worst case found by a search (a proof gives the upper bound)";
-  j["vehicle"] = vehicle.name;
+  j["vehicle"] = r.vehicle;
   j["signal"] = {{"kind", std::string(ToString(c.signal))},
                  {"start", c.start},
                  {"horizon", c.horizon},
@@ -82,6 +86,13 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                  {"bound", c.bound},
                  {"bound_kind", std::string(ToString(c.bound_kind))},
                  {"initial_box", c.initial_box}};
+  if (c.manoeuvre.enabled()) {
+    j["manoeuvre"] = {{"of", r.manoeuvre_vehicle},
+                      {"speed_bound", c.manoeuvre.speed},
+                      {"rate_bound", c.manoeuvre.rate},
+                      {"values", "[dV (m/s), dw (rad/s)] per interval: the virtual target's speed and course rate "
+                                 "minus the mission's"}};
+  }
   j["objective"] = {{"name", std::string(ToString(c.objective))},
                     {"value", Number(r.objective)},
                     {"nominal", Number(r.nominal_objective)},
@@ -95,10 +106,13 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
     j["ipopt_at_least_as_bad_as_random"] = worse;
   }
   nlohmann::json values = nlohmann::json::array();
-  for (const Vector2<double>& v : vehicle.perturbation.values) {
-    values.push_back({v(0), v(1)});
-  }
+  for (const Vector2<double>& v : r.worst_signal) values.push_back({v(0), v(1)});
   j["worst_signal"] = values;
+  if (!r.worst_manoeuvre.empty()) {
+    nlohmann::json m = nlohmann::json::array();
+    for (const Vector2<double>& v : r.worst_manoeuvre) m.push_back({v(0), v(1)});
+    j["worst_manoeuvre"] = m;
+  }
   const Vector6<double> x0 = r.worst.x.front();
   j["worst_initial_state"] = {x0(0), x0(1), x0(2), x0(3), x0(4), x0(5)};
   j["replay"] = {{"scenario_file", "worst-scenario.yaml"},
@@ -120,6 +134,9 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                        {"u_tilde", s.u_tilde_bound},
                        {"v", s.v_bound},
                        {"d_tilde", s.d_tilde_bound},
+                       {"w", Number(s.w_bound >= 0.0 ? s.w_bound : NAN)},
+                       {"inputs", s.inputs},
+                       {"observer_error", s.observer_error},
                        {"ultimate_bound_e_prime", s.ultimate_bound},
                        {"e_prime_at_start", s.e_prime_start},
                        {"seconds", s.certificate_seconds}}}};
@@ -128,7 +145,7 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
   for (std::size_t k = 0; k < r.worst.t.size(); k += 10) {
     traj["t"].push_back(r.worst.t[k]);
     traj["e_prime"].push_back(r.worst.e_prime_norm[k]);
-    traj["lyapunov_margin"].push_back(r.worst.lyapunov_margin[k]);
+    traj["lyapunov_margin"].push_back(Number(r.worst.lyapunov_margin[k]));
     traj["w"].push_back(r.worst.w[k].norm());
   }
   j["trajectory_every_10_steps"] = traj;
@@ -158,7 +175,25 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   pd.x_label = "t [s]";
   pd.y_label = "[m/s]";
   pd.series = {dx, dy, dn};
-  io::WriteSvgFigure(dir + "/worst-disturbance.svg", {pd});
+  std::vector<io::Panel> panels;
+  if (r.request.config.signal != PerturbationSchedule::Kind::kNone) panels.push_back(pd);
+  if (!r.worst_manoeuvre.empty()) {
+    io::Series dv{"dV [m/s]", w.t, {}, "", false, false};
+    io::Series dw{"dw [rad/s]", w.t, {}, "", false, false};
+    for (const Vector2<double>& value : w.manoeuvre) {
+      dv.y.push_back(value(0));
+      dw.y.push_back(value(1));
+    }
+    io::Panel pm;
+    pm.title = "worst leader manoeuvre (speed and course-rate deviations)";
+    pm.x_label = "t [s]";
+    pm.y_label = "";
+    pm.series = {dv, dw};
+    panels.push_back(pm);
+  }
+  io::FigureOptions disturbance_options;
+  disturbance_options.columns = 1;
+  io::WriteSvgFigure(dir + "/worst-disturbance.svg", panels, disturbance_options);
   files.push_back(dir + "/worst-disturbance.svg");
   io::Panel pe;
   pe.title = "|e'| (4.6) under the worst signal";
@@ -175,7 +210,10 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   pw.y_label = "";
   io::Series wn{"|w| [m/s]", w.t, {}, "", false, false};
   for (const Vector2<double>& value : w.w) wn.y.push_back(value.norm());
-  pw.series = {wn, io::Series{"margin [m^2/s]", w.t, w.lyapunov_margin, "", false, false}};
+  pw.series = {wn};
+  if (!w.lyapunov_margin.empty() && std::isfinite(w.lyapunov_margin.front())) {
+    pw.series.push_back(io::Series{"margin [m^2/s]", w.t, w.lyapunov_margin, "", false, false});
+  }
   io::FigureOptions options;
   options.columns = 1;
   io::WriteSvgFigure(dir + "/worst-response.svg", {pe, pw}, options);

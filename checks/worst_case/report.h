@@ -35,6 +35,10 @@ struct WorstCaseReport {
   double random_objective{0.0};
   double nominal_objective{0.0};  ///< with the zero signal
   WindowTrajectory worst;
+  std::vector<Vector2<double>> worst_signal;     ///< one value per interval ({I}, m/s; zero without a signal)
+  std::vector<Vector2<double>> worst_manoeuvre;  ///< [dV, dw] per interval (empty without a manoeuvre)
+  std::string vehicle;
+  std::string manoeuvre_vehicle;  ///< whose virtual target manoeuvres
   Scenario replay;                ///< replays the worst signal through Simulate
   double replay_objective{0.0};   ///< the objective read back from Simulate(replay); NaN for the margin
   SandwichResult sandwich;

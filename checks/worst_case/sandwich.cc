@@ -17,13 +17,17 @@ SandwichResult CompareWithBound(double worst, double certified) {
   return s;
 }
 
-SandwichResult CalcSandwich(const VehicleWindowProblem& problem, const WindowTrajectory& worst, double worst_value) {
+SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst, double worst_value) {
   const WorstCaseConfig& config = problem.config();
   if (config.objective == WorstCaseObjective::kLyapunovMargin) {
     SandwichResult s;
     s.reason = "the Prop. 4.2 certificate bounds |e'|, not the Lyapunov margin";
     return s;
   }
+  const bool measured = config.certificate == CertificateInputs::kMeasured;
+  const WindowTrajectory nominal =
+      measured ? WindowTrajectory{} : problem.Trajectory(Eigen::VectorXd::Zero(problem.num_parameters()));
+  const WindowTrajectory& source = measured ? worst : nominal;
   const VehicleConfig& vehicle = problem.vehicle();
   // (4.12) uses u_tilde only through Gamma u_tilde, and the certificate bounds it by
   // |Gamma| u_tilde with |Gamma| = max(1, |delta|): its input is max |Gamma u_tilde| / |Gamma|.
@@ -32,26 +36,39 @@ SandwichResult CalcSandwich(const VehicleWindowProblem& problem, const WindowTra
   const double gamma_norm = std::max(1.0, std::abs(delta));
   double gamma_u = 0.0;
   double v = 0.0;
-  for (std::size_t k = 0; k < worst.t.size(); ++k) {
-    const Vector2<double> gu(worst.u_tilde[k](0), -delta * worst.u_tilde[k](1));
+  double d_tilde = 0.0;
+  double w = 0.0;
+  double observer = 0.0;
+  for (std::size_t k = 0; k < source.t.size(); ++k) {
+    const Vector2<double> gu(source.u_tilde[k](0), -delta * source.u_tilde[k](1));
     gamma_u = std::max(gamma_u, gu.norm());
-    v = std::max(v, std::abs(worst.x[k](4)));
+    v = std::max(v, std::abs(source.x[k](4)));
+    d_tilde = std::max(d_tilde, source.d_tilde[k].norm());
+    w = std::max(w, source.w[k].norm());
+    if (k < source.observer_error.size()) observer = std::max(observer, source.observer_error[k]);
   }
-  const double u_tilde = gamma_u / gamma_norm;
   proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(vehicle.outer, config.theta);
-  in.u_tilde = u_tilde * kInputMargin;
+  in.u_tilde = gamma_u / gamma_norm * kInputMargin;
   in.v = v * kInputMargin;
-  in.d_tilde = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
+  if (problem.is_follower()) {
+    in.d_tilde = d_tilde * kInputMargin;
+    in.w = w * kInputMargin;
+  } else if (measured && config.signal != PerturbationSchedule::Kind::kNone) {
+    in.d_tilde = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
+  } else {
+    in.d_tilde = d_tilde * kInputMargin;
+  }
   const proofs::Certificate cert = proofs::CertifyProp42(in);
   const double e0 = worst.e_prime_norm.front();
   SandwichResult s;
   const auto bound = cert.conclusions.find("ultimate_bound_e_prime");
+  const std::string along = measured ? "measured along the worst trajectory" : "measured along the zero-signal run";
   if (cert.verdict() == proofs::Verdict::kPassed && bound != cert.conclusions.end()) {
     s = CompareWithBound(worst_value, std::max(e0, bound->second.hi));
     s.ultimate_bound = bound->second.hi;
-    s.reason = "Prop. 4.2 certificate for the bounds measured along the worst trajectory";
+    s.reason = "Prop. 4.2 certificate for the bounds " + along;
   } else {
-    s.reason = "the Prop. 4.2 certificate did not pass for these bounds:";
+    s.reason = "the Prop. 4.2 certificate did not pass for the bounds " + along + ":";
     for (const proofs::Obligation& o : cert.obligations) {
       if (o.verdict != proofs::Verdict::kPassed) s.reason += " " + o.name + " (" + proofs::ToString(o.verdict) + ")";
     }
@@ -61,6 +78,9 @@ SandwichResult CalcSandwich(const VehicleWindowProblem& problem, const WindowTra
   s.u_tilde_bound = in.u_tilde;
   s.v_bound = in.v;
   s.d_tilde_bound = in.d_tilde;
+  s.w_bound = in.w;
+  s.observer_error = observer;
+  s.inputs = std::string(ToString(config.certificate));
   s.e_prime_start = e0;
   s.certificate_verdict = proofs::ToString(cert.verdict());
   s.certificate_seconds = cert.seconds;

@@ -23,7 +23,16 @@ struct SandwichResult {
   /// certificate's u_tilde input (only Gamma u_tilde enters (4.12))
   double u_tilde_bound{0.0};
   double v_bound{0.0};        ///< max |v| over the window, times kInputMargin
-  double d_tilde_bound{0.0};  ///< the search's bound on |d_tilde| (norm; box: sqrt(2) times)
+  /// leaders: the search's bound on |d_tilde| (norm; box: sqrt(2) times), or without a signal
+  /// the largest |d - d_hat| measured; followers: the largest true |d - d_hat| measured
+  double d_tilde_bound{0.0};
+  /// followers: max |w(t)| of (4.12) times kInputMargin, the certificate's W (given directly,
+  /// as `shoal certify` does with measured bounds); -1: leaders (the component bounds)
+  double w_bound{-1.0};
+  /// followers: max |Vc_hat - Vc| over the window (the observer's part of d_tilde)
+  double observer_error{0.0};
+  /// "measured" (along the worst trajectory) or "nominal" (along the zero-signal run)
+  std::string inputs;
   double ultimate_bound{0.0}; ///< the certificate's "ultimate_bound_e_prime" (m)
   double e_prime_start{0.0};  ///< |e'| at the window's start (m)
   std::string certificate_verdict;
@@ -37,10 +46,15 @@ inline constexpr double kInputMargin = 1.01;
 /// Ratio and verdict of a worst value against a certified bound.
 SandwichResult CompareWithBound(double worst, double certified);
 
-/// Certifies Prop. 4.2 (proofs::CertifyProp42) for the vehicle's gains and the bounds measured
-/// along `worst` (u_tilde, v) and given by the search (d_tilde), and compares.
+/// Certifies Prop. 4.2 (proofs::CertifyProp42) for the vehicle's gains and input bounds, and
+/// compares. The bounds come from `worst` (CertificateInputs::kMeasured: a valid certificate
+/// for the signal found, so a ratio above 1 would contradict Prop. 4.2) or from the zero-signal
+/// run (kNominal: the bounds `shoal certify` measures; a signal that leaves them can break the
+/// certificate, and the sandwich then reports the counterexample). Leaders: u_tilde and v
+/// measured, d_tilde from the search's bound (ISS components); followers: W = max |w(t)| with
+/// the true d_tilde (observer error and path-generator error).
 /// Not available for the Lyapunov-margin objective, or when the certificate does not pass
 /// (for example when the measured input breaks (4.16)); `reason` says why.
-SandwichResult CalcSandwich(const VehicleWindowProblem& problem, const WindowTrajectory& worst, double worst_value);
+SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst, double worst_value);
 
 }  // namespace shoal::checks

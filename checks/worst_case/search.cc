@@ -346,8 +346,9 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   result.objective = -std::numeric_limits<double>::infinity();
   Clock::time_point last_report = begin;
   for (int start = 0; start < options.starts; ++start) {
-    const double remaining = options.budget_s - SecondsSince(begin);
-    if (start > 0 && remaining <= 0.0) break;
+    // Every start gets its share of the budget as CPU time: on a loaded machine the wall time
+    // runs ahead of it, and a wall-time rule would leave the later (seeded) starts no time.
+    const double share = options.budget_s / options.starts;
     // Start 0: zero where allowed (the nominal run); then seeded points, alternately on the
     // boundary (bang-bang) and inside.
     Eigen::VectorXd p0 = start == 0 ? ProjectToSpace(space, Eigen::VectorXd::Zero(problem.num_parameters()))
@@ -366,8 +367,7 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
     app->Options()->SetNumericValue("tol", options.tolerance);
-    app->Options()->SetNumericValue("max_cpu_time",
-                                    std::max(1e-3, std::max(remaining, 0.0) / (options.starts - start)));
+    app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, share));
     app->Options()->SetStringValue("mu_strategy", "adaptive");
     // L-BFGS on the epigraph reaches the worst value long before the dual infeasibility meets
     // tol: stop once the objective has settled.

@@ -74,7 +74,7 @@ struct SearchProgress {
 struct SearchOptions {
   ObjectiveForm form{ObjectiveForm::kPeak};
   int starts{4};            ///< seeded starts (start 0 is the zero signal when it lies in the box)
-  double budget_s{10.0};    ///< wall time for all starts (Ipopt's max_cpu_time, split evenly)
+  double budget_s{10.0};    ///< CPU time for all starts, split evenly (Ipopt's max_cpu_time per start)
   std::uint64_t seed{1};
   int max_iterations{200};  ///< per start
   double tolerance{1e-7};   ///< Ipopt's tol

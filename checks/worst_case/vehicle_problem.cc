@@ -5,6 +5,8 @@
 #include <string>
 
 #include "checks/worst_case/adjoint.h"
+#include "checks/worst_case/follower_problem.h"
+#include "checks/worst_case/leader_loop.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/sim/rk4.h"
@@ -28,6 +30,10 @@ std::string_view ToString(BoundKind kind) {
   return "?";
 }
 
+std::string_view ToString(CertificateInputs inputs) {
+  return inputs == CertificateInputs::kMeasured ? "measured" : "nominal";
+}
+
 namespace {
 
 bool IsMultiple(double value, double step) {
@@ -37,149 +43,42 @@ bool IsMultiple(double value, double step) {
 
 long Steps(double value, double dt) { return std::lround(value / dt); }
 
-using Ad = AutoDiffN<8>;
-
-// The controllers and the model on one scalar (constants: no derivatives).
+using Ad = AutoDiffN<13>;
+using Loop = internal::LeaderLoop<Ad>;
 template <typename S>
-struct Loop {
-  explicit Loop(const VehicleConfig& v)
-      : outer(v.outer.template cast<S>()),
-        inner(v.model.template cast<S>(), v.inner.template cast<S>()),
-        model(v.model.template cast<S>()),
-        K(v.outer.K.template cast<S>()),
-        delta(v.outer.delta),
-        n(v.outer.n) {}
-  OuterLoopController<S> outer;
-  InnerLoopController<S> inner;
-  MedusaParameters<S> model;
-  Matrix2<S> K;
-  S delta;
-  S n;
-};
+using Z = internal::Vector9<S>;
+template <typename S>
+using W = internal::Vector4<S>;
 
 }  // namespace
 
-// The single-vehicle closed loop over the window, templated on the scalar; a System for
-// AdjointTrajectory<6, 2>.
+// The single-vehicle closed loop over the window: a System for AdjointTrajectory<9, 4>.
 struct VehicleWindowProblem::Impl {
-  Impl(const Scenario& s, const VehicleConfig& v, const WorstCaseConfig& c)
-      : config(c),
-        vehicle(v),
-        mission(s.mission),
-        current(v.in_current ? s.current_I : Vector2<double>::Zero()),
-        dt(s.dt),
-        first_step(Steps(c.start, s.dt)),
-        steps(static_cast<int>(Steps(c.horizon, s.dt))),
-        interval(c.horizon / c.intervals),
-        loop_d(v),
-        loop_ad(v) {}
+  Impl(const WindowProblem& p, const Scenario& s, const VehicleConfig& v, const WorstCaseConfig& c)
+      : problem(p), config(c), loop(s, v, c.signal, c.manoeuvre.enabled()), dt(s.dt) {}
+
+  int num_steps() const { return problem.num_steps(); }
+  int Block(int k) const { return problem.Block(k); }
 
   template <typename S>
-  const Loop<S>& loop() const {
-    if constexpr (std::is_same_v<S, double>) {
-      return loop_d;
-    } else {
-      return loop_ad;
-    }
-  }
-
-  // Absolute time of step k of the window: the expression Simulate uses, t = k dt.
-  double Time(long k) const { return static_cast<double>(first_step + k) * dt; }
-
-  int num_steps() const { return steps; }
-
-  // The interval of step k, as PerturbationSchedule::ValueAt chooses it.
-  int Block(int k) const {
-    const double j = std::floor((Time(k) - config.start) / interval + 1e-9);
-    return j < 0.0 || j >= static_cast<double>(config.intervals) ? -1 : static_cast<int>(j);
-  }
-
-  // What Simulate's VehicleRunner uses as d_hat before the perturbation.
-  Vector2<double> NominalEstimate(const PathSample<double>& target) const {
-    switch (vehicle.disturbance) {
-      case DisturbanceSource::kExact: return target.pd_dot_I - current;
-      case DisturbanceSource::kTargetVelocity: return target.pd_dot_I;
-      case DisturbanceSource::kZero: break;
-    }
-    return Vector2<double>::Zero();
+  Z<S> Step(int k, const Z<S>& z, const W<S>& w) const {
+    return loop.Step<S>(problem.Time(k), dt, z, w);
   }
 
   template <typename S>
-  Vector2<S> TrueCurrent(const Vector2<S>& w) const {
-    const Vector2<S> c = current.cast<S>();
-    return config.signal == PerturbationSchedule::Kind::kCurrent ? Vector2<S>(c + w) : c;
-  }
-
-  template <typename S>
-  OuterLoopCommand<S> Command(double t, const Vector6<S>& x, const Vector2<S>& w) const {
-    const PathSample<double> target = mission.Evaluate(t);
-    const Vector2<double> d_hat0 = NominalEstimate(target);
-    const Vector2<S> d_hat = config.signal == PerturbationSchedule::Kind::kEstimateError
-                                 ? Vector2<S>(d_hat0.cast<S>() - w)
-                                 : Vector2<S>(d_hat0.cast<S>());
-    const Vector2<S> p = x.template head<2>();
-    return loop<S>().outer.CalcControl(p, x(2), target.pd_I.cast<S>(), d_hat);  // (4.11)
-  }
-
-  // (3.11)-(3.13) closed with (4.11) and (4.22), as VehicleRunner::CalcContinuous.
-  template <typename S>
-  Vector6<S> Derivative(double t, const Vector6<S>& x, const Vector2<S>& w, const Vector2<S>& true_current) const {
-    const OuterLoopCommand<S> cmd = Command(t, x, w);
-    const Vector2<S> tau = loop<S>().inner.CalcControl(x.template tail<3>(), cmd.u_d, cmd.r_d);
-    return CalcStateDerivative(loop<S>().model, x, tau, true_current);
-  }
-
-  template <typename S>
-  Vector6<S> Step(int k, const Vector6<S>& x, const Vector2<S>& w) const {
-    const Vector2<S> c = TrueCurrent(w);
-    return Rk4Step([&](double stage_t, const Vector6<S>& xs) { return Derivative<S>(stage_t, xs, w, c); },
-                   Time(k), x, dt);
-  }
-
-  // e' (4.6) at step k.
-  template <typename S>
-  Vector2<S> EPrime(int k, const Vector6<S>& x) const {
-    const PathSample<double> target = mission.Evaluate(Time(k));
-    const Vector2<S> p = x.template head<2>();
-    return CalcTrackingError<S>(p, x(2), target.pd_I.cast<S>(), loop<S>().delta).e_prime;
-  }
-
-  // The margin of the decrease Prop. 4.2 requires: -(V_dot + (1 - theta) e'^T K tanh(e'/n)),
-  // with the exact V_dot = e'^T e'_dot of (4.7) for the true d = pd_dot - Vc.
-  template <typename S>
-  S LyapunovMargin(int k, const Vector6<S>& x, const Vector2<S>& w) const {
-    const PathSample<double> target = mission.Evaluate(Time(k));
-    const Loop<S>& l = loop<S>();
-    const Vector2<S> e_prime = EPrime(k, x);
-    const Vector2<S> d_I = Vector2<S>(target.pd_dot_I.cast<S>() - TrueCurrent(w));
-    const Vector2<S> d_B = Rotation(x(2)).transpose() * d_I;
-    const Vector3<S> nu = x.template tail<3>();
-    const Vector2<S> e_dot = CalcShiftedErrorRate(e_prime, nu, l.delta, d_B);
-    const S v_dot = e_prime.dot(e_dot);
-    const Vector2<S> scaled = e_prime / l.n;
-    const Vector2<S> k_tanh = l.K * VectorTanh(scaled);
-    const S required = e_prime.dot(k_tanh) * S(1.0 - config.theta);
-    return S(-v_dot) - required;
-  }
-
-  template <typename S>
-  S Sample(int k, const Vector6<S>& x, const Vector2<S>& w) const {
+  S Sample(int k, const Z<S>& z, const W<S>& w) const {
     using std::sqrt;
-    if (config.objective == WorstCaseObjective::kLyapunovMargin) return S(-LyapunovMargin(k, x, w));
-    const Vector2<S> e_prime = EPrime(k, x);
+    if (config.objective == WorstCaseObjective::kLyapunovMargin) {
+      return S(-loop.LyapunovMargin<S>(problem.Time(k), z, w, config.theta));
+    }
+    const Vector2<S> e_prime = loop.EPrime<S>(problem.Time(k), z, w);
     return sqrt(e_prime.squaredNorm());
   }
 
+  const WindowProblem& problem;
   WorstCaseConfig config;
-  VehicleConfig vehicle;
-  Mission mission;
-  Vector2<double> current;
+  Loop loop;
   double dt;
-  long first_step;
-  int steps;
-  double interval;
-  Loop<double> loop_d;
-  Loop<Ad> loop_ad;
 };
 
 void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c) {
@@ -192,17 +91,57 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
     ThrowParameterError(p + "vehicle", "\"" + c.vehicle + "\"", "no such vehicle; the scenario has: " + names);
   }
   const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(index)];
-  if (v.role != VehicleRole::kLeader || v.controller != ControllerKind::kOuterInner || v.control_rate != 0.0) {
+  const auto continuous_leader = [](const VehicleConfig& x) {
+    return x.role == VehicleRole::kLeader && x.controller == ControllerKind::kOuterInner && x.control_rate == 0.0;
+  };
+  const bool follower = v.role == VehicleRole::kRelativePosition;
+  if (follower) {
+    if (v.follower.strategy != PathStrategy::kStrategy3 || !v.follower.relay.empty()) {
+      ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
+                          "a follower in the search uses strategy 3 and its own USBL (no relay)");
+    }
+    const int leader = FindVehicle(scenario, v.follower.follows.empty() ? "" : v.follower.follows[0]);
+    if (leader < 0 || !continuous_leader(scenario.vehicles[static_cast<std::size_t>(leader)])) {
+      ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
+                          "its leader must be a mission leader with the continuous outer-inner controller");
+    }
+  } else if (!continuous_leader(v)) {
     ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
-                        "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22)");
+                        "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22) or "
+                        "a strategy-3 relative-position follower");
   }
-  if (c.signal == PerturbationSchedule::Kind::kNone) {
-    ThrowParameterError(p + "signal", "none", "must be estimate-error or current");
+  const bool manoeuvre = c.manoeuvre.enabled();
+  if (c.signal == PerturbationSchedule::Kind::kNone && !manoeuvre) {
+    ThrowParameterError(p + "signal", "none", "must be estimate-error or current, or none with a leader manoeuvre");
+  }
+  if (follower && c.signal == PerturbationSchedule::Kind::kEstimateError) {
+    ThrowParameterError(p + "signal", "estimate-error",
+                        "a follower's d estimate comes from its observer (5.20): use current (a time-varying "
+                        "current drives the observer's error) or none with a leader manoeuvre");
   }
   RequireNonNegative(p + "start", c.start);
   RequirePositive(p + "horizon", c.horizon);
   if (c.intervals < 1) ThrowParameterError(p + "intervals", std::to_string(c.intervals), "must be >= 1");
-  RequirePositive(p + "bound", c.bound);
+  if (c.signal != PerturbationSchedule::Kind::kNone) RequirePositive(p + "bound", c.bound);
+  RequireNonNegative(p + "manoeuvre.speed", c.manoeuvre.speed);
+  RequireNonNegative(p + "manoeuvre.rate", c.manoeuvre.rate);
+  if (manoeuvre) {
+    if (!(c.manoeuvre.speed > 0.0 && c.manoeuvre.rate > 0.0)) {
+      ThrowParameterError(p + "manoeuvre", "[" + FormatValue(c.manoeuvre.speed) + ", " + FormatValue(c.manoeuvre.rate) + "]",
+                          "give both bounds > 0: |dV| (m/s) and |dw| (rad/s)");
+    }
+    if (!(c.manoeuvre.speed < scenario.mission.speed)) {
+      ThrowParameterError(p + "manoeuvre.speed", FormatValue(c.manoeuvre.speed),
+                          "must be below the mission speed " + FormatValue(scenario.mission.speed) +
+                              " m/s (the target keeps moving forward)");
+    }
+    if (c.objective == WorstCaseObjective::kLyapunovMargin && follower) {
+      ThrowParameterError(p + "objective", "lyapunov-margin", "followers: peak or final");
+    }
+  }
+  if (follower && c.objective == WorstCaseObjective::kLyapunovMargin) {
+    ThrowParameterError(p + "objective", "lyapunov-margin", "followers: peak or final");
+  }
   if (!(c.theta > 0.0 && c.theta < 1.0)) ThrowParameterError(p + "theta", FormatValue(c.theta), "must be in (0, 1)");
   const double dt = scenario.dt;
   if (!IsMultiple(c.start, dt)) {
@@ -229,131 +168,129 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
     ThrowParameterError(p + "start", FormatValue(c.start),
                         "an initial-condition box needs start = 0 (the replay sets the initial state)");
   }
+  if (any_box && follower) {
+    ThrowParameterError(p + "initial_box", "nonzero", "leaders only (a follower's observer starts from its first fix)");
+  }
 }
 
-VehicleWindowProblem::VehicleWindowProblem(const Scenario& scenario, const WorstCaseConfig& config)
+WindowProblem::WindowProblem(const Scenario& scenario, const WorstCaseConfig& config)
     : scenario_(scenario), config_(config) {
   ValidateWorstCaseConfig(scenario, config);
   vehicle_index_ = config.vehicle.empty() ? 0 : FindVehicle(scenario, config.vehicle);
-  impl_ = std::make_unique<Impl>(scenario_, vehicle(), config_);
-  const int n_signal = 2 * config.intervals;
+  manoeuvre_index_ = is_follower() ? FindVehicle(scenario, vehicle().follower.follows[0]) : vehicle_index_;
+  first_step_ = Steps(config.start, scenario.dt);
+  steps_ = static_cast<int>(Steps(config.horizon, scenario.dt));
+  const bool signal = config.signal != PerturbationSchedule::Kind::kNone;
+  const int n_signal = signal ? 2 * config.intervals : 0;
+  const int n_manoeuvre = config.manoeuvre.enabled() ? 2 * config.intervals : 0;
   for (int i = 0; i < 6; ++i) {
     if (config.initial_box[static_cast<std::size_t>(i)] > 0.0) initial_components_.push_back(i);
   }
-  const int n = n_signal + static_cast<int>(initial_components_.size());
+  const int n = n_signal + n_manoeuvre + static_cast<int>(initial_components_.size());
   space_.lower = Eigen::VectorXd::Constant(n, -config.bound);
   space_.upper = Eigen::VectorXd::Constant(n, config.bound);
+  // The manoeuvre's parameters are in units of their bounds (|dV| and |dw| differ by an order of
+  // magnitude, and so do their gradients): p in [-1, 1], [dV, dw] = p * [speed, rate].
+  for (int j = 0; j < n_manoeuvre; ++j) {
+    space_.lower(n_signal + j) = -1.0;
+    space_.upper(n_signal + j) = 1.0;
+  }
   for (std::size_t i = 0; i < initial_components_.size(); ++i) {
     const double h = config.initial_box[static_cast<std::size_t>(initial_components_[i])];
-    space_.lower(n_signal + static_cast<int>(i)) = -h;
-    space_.upper(n_signal + static_cast<int>(i)) = h;
+    space_.lower(n_signal + n_manoeuvre + static_cast<int>(i)) = -h;
+    space_.upper(n_signal + n_manoeuvre + static_cast<int>(i)) = h;
   }
-  if (config.bound_kind == BoundKind::kNorm) {
+  if (signal && config.bound_kind == BoundKind::kNorm) {
     for (int j = 0; j < config.intervals; ++j) space_.norm_pairs.push_back(2 * j);
     space_.norm_bound = config.bound;
   }
-  // The nominal run up to the window: the signal is zero there, as in Simulate.
-  Vector6<double> x = vehicle().initial;
-  const Impl& m = *impl_;
-  for (long k = 0; k < m.first_step; ++k) {
-    const Vector2<double> zero = Vector2<double>::Zero();
-    const Vector2<double> c = m.TrueCurrent(zero);
-    x = Rk4Step([&](double stage_t, const Vector6<double>& xs) { return m.Derivative<double>(stage_t, xs, zero, c); },
-                static_cast<double>(k) * m.dt, x, m.dt);
-  }
-  start_state_ = x;
 }
 
-VehicleWindowProblem::~VehicleWindowProblem() = default;
+WindowProblem::~WindowProblem() = default;
 
-const VehicleConfig& VehicleWindowProblem::vehicle() const {
+const VehicleConfig& WindowProblem::vehicle() const {
   return scenario_.vehicles[static_cast<std::size_t>(vehicle_index_)];
 }
 
-int VehicleWindowProblem::num_steps() const { return impl_->steps; }
+bool WindowProblem::is_follower() const { return vehicle().role == VehicleRole::kRelativePosition; }
 
-ObjectiveForm VehicleWindowProblem::form() const {
+int WindowProblem::manoeuvre_offset() const {
+  return config_.signal != PerturbationSchedule::Kind::kNone ? 2 * config_.intervals : 0;
+}
+
+int WindowProblem::Block(int k) const {
+  const double interval = config_.horizon / config_.intervals;
+  const double j = std::floor((Time(k) - config_.start) / interval + 1e-9);
+  return j < 0.0 || j >= static_cast<double>(config_.intervals) ? -1 : static_cast<int>(j);
+}
+
+ObjectiveForm WindowProblem::form() const {
   return config_.objective == WorstCaseObjective::kFinal ? ObjectiveForm::kFinal : ObjectiveForm::kPeak;
 }
 
-double VehicleWindowProblem::ReportedObjective(double search_value) const {
+double WindowProblem::ReportedObjective(double search_value) const {
   return config_.objective == WorstCaseObjective::kLyapunovMargin ? -search_value : search_value;
 }
 
-std::vector<Vector2<double>> VehicleWindowProblem::SignalValues(const Eigen::VectorXd& p) const {
-  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals));
+std::vector<Vector2<double>> WindowProblem::SignalValues(const Eigen::VectorXd& p) const {
+  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals), Vector2<double>::Zero());
+  if (config_.signal == PerturbationSchedule::Kind::kNone) return w;
   for (int j = 0; j < config_.intervals; ++j) w[static_cast<std::size_t>(j)] = Vector2<double>(p(2 * j), p(2 * j + 1));
   return w;
 }
 
-Vector6<double> VehicleWindowProblem::InitialOffset(const Eigen::VectorXd& p) const {
+std::vector<Vector2<double>> WindowProblem::ManoeuvreValues(const Eigen::VectorXd& p) const {
+  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals), Vector2<double>::Zero());
+  if (!config_.manoeuvre.enabled()) return w;
+  const int o = manoeuvre_offset();
+  for (int j = 0; j < config_.intervals; ++j) {
+    w[static_cast<std::size_t>(j)] =
+        Vector2<double>(p(o + 2 * j) * config_.manoeuvre.speed, p(o + 2 * j + 1) * config_.manoeuvre.rate);
+  }
+  return w;
+}
+
+std::vector<Eigen::Matrix<double, 4, 1>> WindowProblem::Inputs(const Eigen::VectorXd& p) const {
+  const std::vector<Vector2<double>> s = SignalValues(p);
+  const std::vector<Vector2<double>> m = ManoeuvreValues(p);
+  std::vector<Eigen::Matrix<double, 4, 1>> out(s.size());
+  for (std::size_t j = 0; j < s.size(); ++j) out[j] << s[j], m[j];
+  return out;
+}
+
+Vector6<double> WindowProblem::InitialOffset(const Eigen::VectorXd& p) const {
   Vector6<double> offset = Vector6<double>::Zero();
+  const int o = manoeuvre_offset() + (config_.manoeuvre.enabled() ? 2 * config_.intervals : 0);
   for (std::size_t i = 0; i < initial_components_.size(); ++i) {
-    offset(initial_components_[i]) = p(2 * config_.intervals + static_cast<int>(i));
+    offset(initial_components_[i]) = p(o + static_cast<int>(i));
   }
   return offset;
 }
 
-void VehicleWindowProblem::Samples(const Eigen::VectorXd& p, std::vector<double>* g) const {
-  std::vector<Vector6<double>> states;
-  AdjointTrajectory<6, 2>::Forward(*impl_, Vector6<double>(start_state_ + InitialOffset(p)), SignalValues(p), &states, g);
-}
-
-Eigen::VectorXd VehicleWindowProblem::WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const {
-  std::vector<Vector2<double>> grad_w;
-  Vector6<double> grad_x0;
-  AdjointTrajectory<6, 2>::Gradient(*impl_, Vector6<double>(start_state_ + InitialOffset(p)), SignalValues(p), c,
-                                    &grad_w, &grad_x0);
-  Eigen::VectorXd out(p.size());
-  for (int j = 0; j < config_.intervals; ++j) out.segment<2>(2 * j) = grad_w[static_cast<std::size_t>(j)];
-  for (std::size_t i = 0; i < initial_components_.size(); ++i) {
-    out(2 * config_.intervals + static_cast<int>(i)) = grad_x0(initial_components_[i]);
-  }
-  return out;
-}
-
-WindowTrajectory VehicleWindowProblem::Trajectory(const Eigen::VectorXd& p) const {
-  const Impl& m = *impl_;
-  const std::vector<Vector2<double>> values = SignalValues(p);
-  WindowTrajectory out;
-  Vector6<double> x = start_state_ + InitialOffset(p);
-  for (int k = 0; k <= m.steps; ++k) {
-    const int j = m.Block(k);
-    const Vector2<double> w = j < 0 ? Vector2<double>::Zero() : values[static_cast<std::size_t>(j)];
-    const OuterLoopCommand<double> cmd = m.Command(m.Time(k), x, w);
-    const Vector2<double> u_tilde(x(3) - cmd.u_d, x(5) - cmd.r_d);
-    // (4.12): w = Gamma u_tilde + [0, v] - R^T d_tilde, d_tilde = w (estimate error) or -w (current).
-    const Vector2<double> d_tilde = config_.signal == PerturbationSchedule::Kind::kEstimateError ? w : Vector2<double>(-w);
-    const Vector2<double> gamma_u(u_tilde(0), -vehicle().outer.delta * u_tilde(1));
-    const Vector2<double> iss = gamma_u + Vector2<double>(0.0, x(4)) - Rotation(x(2)).transpose() * d_tilde;
-    out.t.push_back(m.Time(k));
-    out.x.push_back(x);
-    out.disturbance.push_back(w);
-    out.e_prime.push_back(m.EPrime(k, x));
-    out.e_prime_norm.push_back(out.e_prime.back().norm());
-    out.u_tilde.push_back(u_tilde);
-    out.w.push_back(iss);
-    out.lyapunov_margin.push_back(m.LyapunovMargin(k, x, w));
-    if (k < m.steps) x = m.Step<double>(k, x, w);
-  }
-  return out;
-}
-
-Scenario VehicleWindowProblem::ReplayScenario(const Eigen::VectorXd& p) const {
+Scenario WindowProblem::ReplayScenario(const Eigen::VectorXd& p) const {
   Scenario s = scenario_;
   s.name = scenario_.name + "-worst";
+  const double interval = config_.horizon / config_.intervals;
   VehicleConfig& v = s.vehicles[static_cast<std::size_t>(vehicle_index_)];
-  v.perturbation.kind = config_.signal;
-  v.perturbation.start = config_.start;
-  v.perturbation.interval = config_.horizon / config_.intervals;
-  v.perturbation.values = SignalValues(p);
+  if (config_.signal != PerturbationSchedule::Kind::kNone) {
+    v.perturbation.kind = config_.signal;
+    v.perturbation.start = config_.start;
+    v.perturbation.interval = interval;
+    v.perturbation.values = SignalValues(p);
+  }
+  if (config_.manoeuvre.enabled()) {
+    PerturbationSchedule& m = s.vehicles[static_cast<std::size_t>(manoeuvre_index_)].perturbation;
+    m.start = config_.start;
+    m.interval = interval;
+    m.manoeuvre = ManoeuvreValues(p);
+  }
   v.initial += InitialOffset(p);
   s.duration = config_.start + config_.horizon;
   s.output_rate = 1.0 / s.dt;
   return s;
 }
 
-double VehicleWindowProblem::ObjectiveFromSimulation(const SimulationResult& result) const {
+double WindowProblem::ObjectiveFromSimulation(const SimulationResult& result) const {
   if (config_.objective == WorstCaseObjective::kLyapunovMargin) return std::numeric_limits<double>::quiet_NaN();
   const std::string& name = vehicle().name;
   const std::vector<double>& ex = result.Column(name + "/e_x");
@@ -368,6 +305,85 @@ double VehicleWindowProblem::ObjectiveFromSimulation(const SimulationResult& res
     peak = std::max(peak, last);
   }
   return config_.objective == WorstCaseObjective::kPeak ? peak : last;
+}
+
+VehicleWindowProblem::VehicleWindowProblem(const Scenario& scenario, const WorstCaseConfig& config)
+    : WindowProblem(scenario, config) {
+  if (is_follower()) {
+    ThrowParameterError("worst_case.vehicle", "\"" + vehicle().name + "\"", "a leader (followers: FollowerWindowProblem)");
+  }
+  impl_ = std::make_unique<Impl>(*this, scenario_, vehicle(), config_);
+  // The nominal run up to the window: the signal is zero there, as in Simulate.
+  Z<double> z = Z<double>::Zero();
+  z.head<6>() = vehicle().initial;
+  const Impl& m = *impl_;
+  const W<double> zero = W<double>::Zero();
+  for (long k = 0; k < first_step_; ++k) z = m.loop.Step<double>(static_cast<double>(k) * m.dt, m.dt, z, zero);
+  start_state_ = z.head<6>();
+}
+
+VehicleWindowProblem::~VehicleWindowProblem() = default;
+
+void VehicleWindowProblem::Samples(const Eigen::VectorXd& p, std::vector<double>* g) const {
+  std::vector<Z<double>> states;
+  Z<double> z0 = Z<double>::Zero();
+  z0.head<6>() = start_state_ + InitialOffset(p);
+  AdjointTrajectory<9, 4>::Forward(*impl_, z0, Inputs(p), &states, g);
+}
+
+Eigen::VectorXd VehicleWindowProblem::WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const {
+  std::vector<W<double>> grad_w;
+  Z<double> grad_z0;
+  Z<double> z0 = Z<double>::Zero();
+  z0.head<6>() = start_state_ + InitialOffset(p);
+  AdjointTrajectory<9, 4>::Gradient(*impl_, z0, Inputs(p), c, &grad_w, &grad_z0);
+  Eigen::VectorXd out(p.size());
+  const bool signal = config_.signal != PerturbationSchedule::Kind::kNone;
+  const int mo = manoeuvre_offset();
+  for (int j = 0; j < config_.intervals; ++j) {
+    const W<double>& g = grad_w[static_cast<std::size_t>(j)];
+    if (signal) out.segment<2>(2 * j) = g.head<2>();
+    if (config_.manoeuvre.enabled()) {
+      out(mo + 2 * j) = g(2) * config_.manoeuvre.speed;
+      out(mo + 2 * j + 1) = g(3) * config_.manoeuvre.rate;
+    }
+  }
+  const int io = mo + (config_.manoeuvre.enabled() ? 2 * config_.intervals : 0);
+  for (std::size_t i = 0; i < initial_components_.size(); ++i) {
+    out(io + static_cast<int>(i)) = grad_z0(initial_components_[i]);
+  }
+  return out;
+}
+
+WindowTrajectory VehicleWindowProblem::Trajectory(const Eigen::VectorXd& p) const {
+  const Impl& m = *impl_;
+  const std::vector<W<double>> values = Inputs(p);
+  WindowTrajectory out;
+  Z<double> z = Z<double>::Zero();
+  z.head<6>() = start_state_ + InitialOffset(p);
+  for (int k = 0; k <= steps_; ++k) {
+    const int j = Block(k);
+    const W<double> w = j < 0 ? W<double>(W<double>::Zero()) : values[static_cast<std::size_t>(j)];
+    const double t = Time(k);
+    const OuterLoopCommand<double> cmd = m.loop.Command<double>(t, z, w);
+    const Vector2<double> u_tilde(z(3) - cmd.u_d, z(5) - cmd.r_d);
+    // (4.12): w = Gamma u_tilde + [0, v] - R^T d_tilde.
+    const Vector2<double> d_tilde = m.loop.DTilde<double>(t, z, w);
+    const Vector2<double> gamma_u(u_tilde(0), -vehicle().outer.delta * u_tilde(1));
+    const Vector2<double> iss = gamma_u + Vector2<double>(0.0, z(4)) - Rotation(z(2)).transpose() * d_tilde;
+    out.t.push_back(t);
+    out.x.push_back(z.head<6>());
+    out.disturbance.push_back(w.head<2>());
+    out.manoeuvre.push_back(w.tail<2>());
+    out.e_prime.push_back(m.loop.EPrime<double>(t, z, w));
+    out.e_prime_norm.push_back(out.e_prime.back().norm());
+    out.u_tilde.push_back(u_tilde);
+    out.d_tilde.push_back(d_tilde);
+    out.w.push_back(iss);
+    out.lyapunov_margin.push_back(m.loop.LyapunovMargin<double>(t, z, w, config_.theta));
+    if (k < steps_) z = m.loop.Step<double>(t, m.dt, z, w);
+  }
+  return out;
 }
 
 }  // namespace shoal::checks
