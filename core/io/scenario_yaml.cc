@@ -451,6 +451,16 @@ void ReadRealism(const YAML::Node& node, RealismConfig* c, Locations* where) {
     k.q_range = a.Double("q_range", k.q_range);
     a.Finish();
   }
+  const YAML::Node faults = r.Get("faults");
+  if (faults.IsDefined()) {
+    MapReader f(faults, "realism.faults", where);
+    FaultConfig& k = c->faults;
+    k.current_step_time = f.Double("current_step_time", k.current_step_time);
+    k.current_step = f.Pair("current_step", k.current_step);
+    k.leader_stop_time = f.Double("leader_stop_time", k.leader_stop_time);
+    k.leader_stop_duration = f.Double("leader_stop_duration", k.leader_stop_duration);
+    f.Finish();
+  }
   const YAML::Node filters = r.Get("filters");
   if (filters.IsDefined()) {
     MapReader f(filters, "realism.filters", where);
@@ -749,6 +759,10 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << "  filters: {q_position: " << Num(f.q_position) << ", q_current: " << Num(f.q_current) << ", q_disturbance: " << Num(f.q_disturbance)
       << ", q_speed: " << Num(f.q_speed) << ", q_course: " << Num(f.q_course) << ", q_rate: " << Num(f.q_rate)
       << ", gate: " << (f.gate ? "true" : "false") << ", gate_probability: " << Num(f.gate_probability) << "}\n";
+    const FaultConfig& k = r.faults;
+    o << "  faults: {current_step_time: " << Num(k.current_step_time) << ", current_step: " << Pair(k.current_step)
+      << ", leader_stop_time: " << Num(k.leader_stop_time) << ", leader_stop_duration: " << Num(k.leader_stop_duration)
+      << "}   # fault injection (docs/realism.md)\n";
   }
   o << "vehicles:\n";
   for (const VehicleConfig& v : s.vehicles) {

@@ -188,6 +188,12 @@ void ValidateRealism(const Scenario& s) {
     ThrowParameterError("realism.filters.gate_probability", FormatValue(f.gate_probability),
                         "must be in (0, 1), e.g. 0.9973");
   }
+  const FaultConfig& faults = r.faults;
+  RequireNonNegative("realism.faults.current_step_time", faults.current_step_time);
+  RequireFinite("realism.faults.current_step[0]", faults.current_step(0));
+  RequireFinite("realism.faults.current_step[1]", faults.current_step(1));
+  RequireNonNegative("realism.faults.leader_stop_time", faults.leader_stop_time);
+  RequireNonNegative("realism.faults.leader_stop_duration", faults.leader_stop_duration);
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const VehicleConfig& v = s.vehicles[i];
     if (v.perturbation.kind != PerturbationSchedule::Kind::kNone) {
@@ -205,7 +211,10 @@ void ValidateRealism(const Scenario& s) {
 }  // namespace
 
 double EffectiveDuration(const Scenario& s) {
-  return s.duration > 0.0 ? s.duration : Mission(s.mission).duration();
+  if (s.duration > 0.0) return s.duration;
+  // A leader that stops (fault injection) finishes its mission that much later.
+  const double stop = s.realism.enabled ? std::max(0.0, s.realism.faults.leader_stop_duration) : 0.0;
+  return Mission(s.mission).duration() + stop;
 }
 
 void ValidateScenario(const Scenario& s) {

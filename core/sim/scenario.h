@@ -194,6 +194,15 @@ struct FilterTuning {
   double gate_probability{0.9973};  ///< its acceptance probability
 };
 
+/// Faults injected into a run under the Ch. 6 realism (the soak runs of docs/reliability.md);
+/// the network's losses and bursts are in AcousticConfig, sensor faults in SensorConfig.
+struct FaultConfig {
+  double current_step_time{0.0};                 ///< s: from then on the current is current + current_step
+  Vector2<double> current_step{0.0, 0.0};        ///< m/s in {I}; zero = no step
+  double leader_stop_time{0.0};                  ///< s: the leader's virtual target halts then ...
+  double leader_stop_duration{0.0};              ///< ... for this long, then continues; 0 = no stop
+};
+
 /// The implementation of Ch. 6: discrete control at a fixed rate with a zero-order hold on
 /// the plant, an acoustic TDMA network, noisy sensors and the Kalman filters of Sec. 6.3.
 /// Off by default (the continuous, noise-free simulations the thesis analysed).
@@ -204,6 +213,7 @@ struct RealismConfig {
   AcousticConfig acoustic;
   FilterTuning filters;
   BroadcastSource broadcast{BroadcastSource::kNominal};
+  FaultConfig faults;
 };
 
 struct Scenario {
@@ -231,7 +241,7 @@ void ValidateFormationGraph(const Scenario& scenario);
 /// Index of the vehicle with this name, or -1.
 int FindVehicle(const Scenario& scenario, std::string_view name);
 
-/// The mission duration when `duration` is 0, else `duration`.
+/// The mission duration (plus a leader stop under realism) when `duration` is 0, else `duration`.
 double EffectiveDuration(const Scenario& scenario);
 
 struct BuiltinScenarioInfo {

@@ -73,7 +73,8 @@ Vector2<double> Position(const Vehicle& v) { return v.state.head<2>(); }
 
 class SeaTrial {
  public:
-  explicit SeaTrial(const Scenario& s) : s_(s), mission_(s.mission), channel_(DeriveSeed(s.realism.seed, kChannel)) {
+  explicit SeaTrial(const Scenario& s)
+      : s_(s), mission_(s.mission, s.realism.faults), channel_(DeriveSeed(s.realism.seed, kChannel)) {
     const std::size_t n = s.vehicles.size();
     vehicles_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -115,7 +116,7 @@ class SeaTrial {
   void UpdateTruth(std::size_t i, double t);
 
   const Scenario& s_;
-  Mission mission_;
+  TrialMission mission_;
   Random channel_;
   std::vector<Vehicle> vehicles_;
 };
@@ -445,14 +446,19 @@ SimulationResult SeaTrial::Run() {
         Tick(i, t);
         UpdateTruth(i, t);
         const Vehicle& v = vehicles_[i];
-        stats[i].Add(mission_, v.segment, t, v.true_e.norm(), v.state(3) - v.last.u_d, v.state(5) - v.last.r_d,
+        stats[i].Add(mission_.mission(), v.segment, t, v.true_e.norm(), v.state(3) - v.last.u_d, v.state(5) - v.last.r_d,
                      v.estimate_error);
       }
     }
     if (k % output_every == 0 || k == steps) record(t);
     if (k == steps) break;
     bool diverged = false;
+    const FaultConfig& faults = s_.realism.faults;
     for (Vehicle& v : vehicles_) {
+      // A sudden change of the current (fault injection) acts on every vehicle in the current.
+      if (v.config->in_current) {
+        v.current = s_.current_I + (t + 1e-9 >= faults.current_step_time ? faults.current_step : Vector2<double>::Zero());
+      }
       const Vector2<double> tau = v.tau;
       const Vector2<double> current = v.current;
       const MedusaParameters<double>& model = v.config->model;

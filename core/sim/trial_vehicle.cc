@@ -91,7 +91,7 @@ std::string_view ToString(TrialMode mode) {
   return "?";
 }
 
-TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& realism, const Mission& mission)
+TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& realism, const TrialMission& mission)
     : config_(config),
       realism_(realism),
       mission_(mission),

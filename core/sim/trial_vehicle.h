@@ -28,6 +28,29 @@
 
 namespace shoal {
 
+/// The leader's mission under fault injection (FaultConfig): its virtual target halts for
+/// leader_stop_duration from leader_stop_time (zero velocity and course rate), then continues
+/// where it stopped. Without a stop it is the mission. Allocation-free.
+class TrialMission {
+ public:
+  TrialMission(const MissionSpec& spec, const FaultConfig& faults) : mission_(spec), faults_(faults) {}
+  PathSample<double> Evaluate(double t) const {
+    const double t0 = faults_.leader_stop_time;
+    const double d = faults_.leader_stop_duration;
+    if (d <= 0.0 || t < t0) return mission_.Evaluate(t);
+    if (t >= t0 + d) return mission_.Evaluate(t - d);
+    PathSample<double> halted = mission_.Evaluate(t0);
+    halted.pd_dot_I.setZero();
+    halted.chi_dot = 0.0;
+    return halted;
+  }
+  const Mission& mission() const { return mission_; }
+
+ private:
+  Mission mission_;
+  FaultConfig faults_;
+};
+
 /// One acoustic message as it reaches a vehicle (Sec. 5.1.4, 5.2.4, 6.2).
 struct AcousticMessage {
   enum class Kind {
@@ -131,7 +154,7 @@ class TrialVehicle {
  public:
   /// @param mission the leader's mission (leaders only track it; followers ignore it).
   /// @throws ParameterError for an invalid configuration.
-  TrialVehicle(const VehicleConfig& config, const RealismConfig& realism, const Mission& mission);
+  TrialVehicle(const VehicleConfig& config, const RealismConfig& realism, const TrialMission& mission);
 
   /// One tick at time t: fuses what arrived, computes the commands, predicts to t + period.
   TrialOutput Step(double t, const OwnSensors& own, const Inbox& inbox);
@@ -162,7 +185,7 @@ class TrialVehicle {
 
   VehicleConfig config_;
   RealismConfig realism_;
-  const Mission& mission_;
+  const TrialMission& mission_;
   double period_;
   OuterLoopController<double> outer_;
   InnerLoopController<double> inner_;

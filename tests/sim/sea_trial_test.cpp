@@ -237,7 +237,7 @@ TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is 
 TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the step allocates nothing",
           "[sim][realism][alloc]") {
   const Scenario s = MakeBuiltinScenario("S4-morph");
-  const Mission mission(s.mission);
+  const TrialMission mission(s.mission, s.realism.faults);
   for (const VehicleConfig& v : s.vehicles) {
     INFO(v.name);
     TrialVehicle loop(v, s.realism, mission);
@@ -319,6 +319,48 @@ TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the 
     REQUIRE(out.tau.allFinite());
     REQUIRE(out.mode == TrialMode::kTracking);
   }
+}
+
+}  // namespace
+}  // namespace shoal
+
+namespace shoal {
+namespace {
+
+TEST_CASE("SeaTrial: a leader that stops and restarts, and a sudden current change, are survived",
+          "[sim][realism][faults]") {
+  Scenario s = MakeBuiltinScenario("S4");
+  s.realism.faults.leader_stop_time = 100.0;
+  s.realism.faults.leader_stop_duration = 60.0;
+  s.realism.faults.current_step_time = 400.0;
+  s.realism.faults.current_step = Vector2<double>(0.1, 0.05);
+  const SimulationResult r = Simulate(s);
+  REQUIRE_FALSE(r.diverged);
+  REQUIRE(AllFinite(r));
+  // The leader halts: its speed falls to near zero during the stop.
+  const auto& u = r.Column("SSV/u");
+  const auto& x = r.Column("SSV/x");
+  const auto& y = r.Column("SSV/y");
+  std::size_t k0 = 0, k1 = 0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] <= 130.0) k0 = k;
+    if (r.time[k] <= 160.0) k1 = k;
+  }
+  REQUIRE(std::hypot(x[k1] - x[k0], y[k1] - y[k0]) < 2.0);  // it moved under 2 m in 30 s of the stop
+  REQUIRE(u[k1] < 0.1);
+  // The mission is 60 s longer; after the restart the followers are back within 1 m.
+  REQUIRE(MaxErrorOnStraights(s, r, "GCV", 220.0, 249.0 + 60.0) < 1.0);
+  REQUIRE(MaxErrorOnStraights(s, r, "LSV", 220.0, 249.0 + 60.0) < 1.0);
+  // After the current change the estimates converge towards the new current.
+  const auto& vc_x = r.Column("GCV/vc_hat_x");
+  REQUIRE(vc_x.back() == Approx(0.1).margin(0.03));
+  // The fields round-trip through the scenario file.
+  const Scenario back = io::ParseScenarioYaml(io::EmitScenarioYaml(s), "faults.yaml");
+  REQUIRE(back.realism.faults.leader_stop_duration == 60.0);
+  REQUIRE(back.realism.faults.current_step(1) == 0.05);
+  Scenario bad = s;
+  bad.realism.faults.leader_stop_duration = -1.0;
+  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("realism.faults.leader_stop_duration = -1"));
 }
 
 }  // namespace
