@@ -1,6 +1,10 @@
 // `shoal report`: the main job (checks/report/report.h, docs/report.md). Each stage is a `shoal`
 // command line run in this process, its output captured in out/logs/<stage>.log.
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -15,30 +19,45 @@ namespace shoal::cli {
 
 namespace {
 
-// Sends std::cout and std::cerr to a file for the lifetime of the object.
+// Sends file descriptors 1 and 2 (std::cout, std::cerr, and C stdio such as Ipopt's banner) to
+// a file for the lifetime of the object.
 class Redirect {
  public:
-  explicit Redirect(std::ostream* file) : out_(std::cout.rdbuf(file->rdbuf())), err_(std::cerr.rdbuf(file->rdbuf())) {}
+  explicit Redirect(const std::string& path) {
+    Flush();
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw report::StageError("shoal report: cannot write the log " + path);
+    out_ = ::dup(STDOUT_FILENO);
+    err_ = ::dup(STDERR_FILENO);
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    ::close(fd);
+  }
   ~Redirect() {
-    std::cout.flush();
-    std::cerr.flush();
-    std::cout.rdbuf(out_);
-    std::cerr.rdbuf(err_);
+    Flush();
+    ::dup2(out_, STDOUT_FILENO);
+    ::dup2(err_, STDERR_FILENO);
+    ::close(out_);
+    ::close(err_);
   }
   Redirect(const Redirect&) = delete;
   Redirect& operator=(const Redirect&) = delete;
 
  private:
-  std::streambuf* out_;
-  std::streambuf* err_;
+  static void Flush() {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(stdout);
+    std::fflush(stderr);
+  }
+  int out_{-1};
+  int err_{-1};
 };
 
 int RunStage(const report::Stage& stage) {
-  std::ofstream log(stage.log, std::ios::binary | std::ios::trunc);
-  if (!log) throw report::StageError("shoal report: cannot write the log " + stage.log);
   std::vector<std::string> args = {"shoal"};
   args.insert(args.end(), stage.args.begin(), stage.args.end());
-  const Redirect redirect(&log);
+  const Redirect redirect(stage.log);
   return RunCommandLine(args);
 }
 

@@ -1,4 +1,8 @@
 // `shoal tune`: certified selection of the outer-loop gains (checks/tune/tune.h).
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -65,6 +69,36 @@ Performance Measure(const Scenario& scenario, const std::string& vehicle, double
   out.rms_e = count > 0 ? std::sqrt(sum / count) : 0.0;
   return out;
 }
+
+// Ctrl-C during the search: the first SIGINT asks the search to stop at a candidate boundary (a
+// partial report marked "interrupted" is written); the handler is removed after the search, so a
+// second Ctrl-C while the report is written ends the process as usual.
+std::atomic<bool> g_interrupt{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void OnInterrupt(int /*signal*/) {
+  g_interrupt.store(true);
+  constexpr char kMessage[] = "\ntune: interrupted: finishing the candidates being certified, then writing a partial report\n";
+  [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
+}
+
+class InterruptScope {
+ public:
+  InterruptScope() {
+    g_interrupt.store(false);
+    struct sigaction action {};
+    action.sa_handler = OnInterrupt;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;  // a second Ctrl-C ends the process
+    sigaction(SIGINT, &action, &previous_);
+  }
+  ~InterruptScope() { sigaction(SIGINT, &previous_, nullptr); }
+  InterruptScope(const InterruptScope&) = delete;
+  InterruptScope& operator=(const InterruptScope&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+};
 
 nlohmann::json ToJson(const tune::Candidate& c) {
   return {{"k", {c.k.lo, c.k.hi}},
@@ -144,9 +178,16 @@ Action AddTuneCommand(CLI::App& app) {
     if (root && parallel::Size() > 1) {
       std::cout << "tune: " << parallel::Size() << " MPI ranks x " << spec.threads << " thread(s)\n";
     }
-    const tune::TuneResult result = tune::Tune(spec, [root](int done, int total, int round) {
-      if (root) std::cerr << "tune: round " << round << ": " << done << " new of " << total << " candidates certified\n";
-    });
+    tune::TuneResult result;
+    {
+      const InterruptScope interrupt;
+      result = tune::Tune(
+          spec,
+          [root](int done, int total, int round) {
+            if (root) std::cerr << "tune: round " << round << ": " << done << " new of " << total << " candidates certified\n";
+          },
+          &g_interrupt);
+    }
     if (!root) return 0;
     // The scenario's own gains under the same bounds, for the comparison.
     proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
@@ -160,6 +201,11 @@ Action AddTuneCommand(CLI::App& app) {
     nlohmann::json report;
     report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde}, {"theta", spec.theta},
                         {"provenance", std::isnan(o->u_tilde) || std::isnan(o->v) ? measured : "given (assumed)"}};
+    report["interrupted"] = result.interrupted;
+    if (result.interrupted) {
+      report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
+                         "the chosen box (if any) is the best of them";
+    }
     report["candidates"] = nlohmann::json::array();
     for (const tune::Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
     // No wall times in the files: they are identical for any thread and rank count (the time is
@@ -210,6 +256,11 @@ Action AddTuneCommand(CLI::App& app) {
       std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir << "/tuned-scenario.yaml\n";
     }
     io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+    if (result.interrupted) {
+      std::cout << "tune: interrupted after " << result.candidates.size()
+                << " candidates: tune.json is a partial report (\"interrupted\": true)\n";
+      code = 130;  // 128 + SIGINT, as a shell reports a process ended by Ctrl-C
+    }
     std::cout << "wrote " << dir << "/tune.json (" << result.candidates.size() << " candidates, " << result.seconds
               << " s)\n";
     return code;

@@ -147,6 +147,17 @@ std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<s
 #endif
 }
 
+bool AnyRank(bool value) {
+  if (g_size == 1) return value;
+#ifdef SHOAL_HAVE_MPI
+  int mine = value ? 1 : 0, any = 0;
+  Check(PMPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
+  return any != 0;
+#else
+  return value;
+#endif
+}
+
 std::vector<std::string> ShardedMap(
     std::size_t count, const std::function<std::vector<std::string>(const std::vector<std::size_t>&)>& local_map) {
   std::vector<std::size_t> owned;

@@ -50,6 +50,10 @@ inline bool Owns(std::size_t index, int rank, int size) {
 std::vector<std::string> ShardedMap(
     std::size_t count, const std::function<std::vector<std::string>(const std::vector<std::size_t>&)>& local_map);
 
+/// Logical OR of `value` over the ranks; every rank gets the same answer (a collective call: every
+/// rank must make it). With one rank it returns `value`.
+bool AnyRank(bool value);
+
 /// The exchange alone: `mine` holds this rank's results for its owned indices in increasing
 /// order; returns all `count` results in index order on every rank.
 std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<std::string>& mine);

@@ -45,13 +45,18 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
 
 // Certifies the candidates `indices` of `batch` on `threads` threads; results in the order of
 // `indices`.
+// With `stop` set, no new candidate is started; `done[i]` says which finished.
 std::vector<proofs::Certificate> CertifyLocal(const TuneSpec& spec, const std::vector<Candidate>& batch,
-                                              const std::vector<std::size_t>& indices) {
+                                              const std::vector<std::size_t>& indices, const std::atomic<bool>* stop,
+                                              std::vector<char>* done) {
   std::vector<proofs::Certificate> out(indices.size());
+  done->assign(indices.size(), 0);
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     for (std::size_t i = next++; i < indices.size(); i = next++) {
+      if (stop && stop->load()) return;
       out[i] = proofs::CertifyProp42(InputsFor(spec, batch[indices[i]]));
+      (*done)[i] = 1;
     }
   };
   const int threads = std::min<int>(spec.threads, static_cast<int>(std::max<std::size_t>(indices.size(), 1)));
@@ -66,15 +71,22 @@ std::vector<proofs::Certificate> CertifyLocal(const TuneSpec& spec, const std::v
 // over the batch. Under MPI: rank r certifies the candidates i with i % ranks == r (on its threads)
 // and every rank receives all certificates in candidate order (exact JSON round trip), so every
 // rank, and a single process, takes the same search path.
-std::vector<proofs::Certificate> CertifyAll(const TuneSpec& spec, const std::vector<Candidate>& batch) {
+// On one process `stop` is honoured per candidate (`done` says which finished); under MPI every
+// candidate of the round is certified (the ranks agree on stopping between rounds).
+std::vector<proofs::Certificate> CertifyAll(const TuneSpec& spec, const std::vector<Candidate>& batch,
+                                            const std::atomic<bool>* stop, std::vector<char>* done) {
   if (parallel::Size() == 1) {
     std::vector<std::size_t> all(batch.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    return CertifyLocal(spec, batch, all);
+    return CertifyLocal(spec, batch, all, stop, done);
   }
+  done->assign(batch.size(), 1);
   const std::vector<std::string> texts = parallel::ShardedMap(batch.size(), [&](const std::vector<std::size_t>& mine) {
     std::vector<std::string> out;
-    for (const proofs::Certificate& c : CertifyLocal(spec, batch, mine)) out.push_back(proofs::FormatCertificateJson(c));
+    std::vector<char> finished;
+    for (const proofs::Certificate& c : CertifyLocal(spec, batch, mine, nullptr, &finished)) {
+      out.push_back(proofs::FormatCertificateJson(c));
+    }
     return out;
   });
   std::vector<proofs::Certificate> out;
@@ -128,7 +140,7 @@ void ValidateTuneSpec(const TuneSpec& s) {
   if (s.max_boxes < 1) ThrowParameterError("tune.max_boxes", std::to_string(s.max_boxes), "must be >= 1");
 }
 
-TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress) {
+TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::atomic<bool>* stop) {
   ValidateTuneSpec(spec);
   const auto start = std::chrono::steady_clock::now();
   TuneResult result;
@@ -155,8 +167,13 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress) {
     for (const Candidate& c : batch) {
       if (!cache.count(KeyOf(c))) fresh.push_back(c);
     }
-    const std::vector<proofs::Certificate> certs = CertifyAll(spec, fresh);
+    std::vector<char> done;
+    const std::vector<proofs::Certificate> certs = CertifyAll(spec, fresh, stop, &done);
     for (std::size_t i = 0; i < fresh.size(); ++i) {
+      if (!done[i]) {
+        result.interrupted = true;
+        continue;
+      }
       Candidate c = fresh[i];
       c.verdict = certs[i].verdict();
       if (c.verdict == proofs::Verdict::kPassed) c.bound_e = certs[i].conclusions.at("ultimate_bound_e").hi;
@@ -165,6 +182,7 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress) {
       result.candidates.push_back(c);
     }
     if (progress) progress(static_cast<int>(fresh.size()), static_cast<int>(batch.size()), round);
+    if (stop && parallel::AnyRank(stop->load())) result.interrupted = true;
     // The best certified box so far (ties: the earliest), refined next round.
     const Candidate* best = nullptr;
     for (const Candidate& c : result.candidates) {
@@ -174,6 +192,9 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress) {
     if (best) {
       result.found = true;
       result.best = *best;
+    }
+    if (result.interrupted) break;
+    if (best) {
       batch = Children(*best, round + 1);
     } else {
       // Nothing certified yet: split the undecided boxes (budget spent), the most promising

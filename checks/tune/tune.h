@@ -13,6 +13,7 @@
 /// candidate's verdict is cached by its box. Candidates are certified on a pool of threads and
 /// collected by index, so the result does not depend on the thread count.
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -56,6 +57,9 @@ struct TuneResult {
   Candidate best;                     ///< the passed box with the smallest bound_e
   proofs::Certificate certificate;    ///< the best box's certificate (holds for the whole box)
   double seconds{0.0};
+  /// The search was stopped by `stop` (Ctrl-C): `candidates` holds the boxes certified until then
+  /// (a round stopped part-way keeps the candidates it finished), `best` is the best of them.
+  bool interrupted{false};
 };
 
 /// @throws ParameterError naming the field for empty or reversed ranges, non-finite values,
@@ -67,7 +71,10 @@ void ValidateTuneSpec(const TuneSpec& spec);
 using TuneProgress = std::function<void(int done, int total, int round)>;
 
 /// Runs the search. Never reports a box as certified unless its Prop. 4.2 certificate passed
-/// for the whole box. @throws ParameterError as ValidateTuneSpec.
-TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress = {});
+/// for the whole box. When `stop` becomes true (a SIGINT handler sets it) the search stops at a
+/// candidate boundary: no new candidate is started, the ones being certified finish, and the
+/// result is marked interrupted. Under MPI the ranks agree on stopping at the end of a round.
+/// @throws ParameterError as ValidateTuneSpec.
+TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress = {}, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace shoal::tune
