@@ -14,7 +14,8 @@
 /// - Measurement-update steps return a FusionResult and count it in counters(); they never
 ///   throw and never allocate, and a step whose result would not be finite leaves the filter
 ///   as it was (reported as kNotFinite). Constructors and Reset validate and throw
-///   ParameterError naming the field ("filters.relative.q_c = -1: must be finite and >= 0").
+///   ParameterError naming the field ("filters.relative.q_c = -1: must be finite and >= 0");
+///   Reset with valid arguments allocates nothing (it may be called from a vehicle loop).
 /// - Optional chi-square (Mahalanobis) gate: a measurement with normalised innovation squared
 ///   nu^T S^-1 nu above the chi-square quantile of GateConfig::probability, for the
 ///   measurement's dimension, is rejected (kRejectedOutlier).

@@ -1006,13 +1006,20 @@ TEST_CASE("Kalman: every step of every filter allocates nothing", "[core][estima
     checksum += relative->state().sum() + path->state().sum() + ekf->state().sum() +
                 relative->covariance().trace() + relative->last_nis();
   }
+  const FilterCounters relative_counters = relative->counters();
+  // Reset with valid arguments too (the vehicle loop re-initialises a filter on its hot path).
+  relative->Reset(relative->time(), relative->state(), relative->covariance());
+  path->Reset(path->state(), path->covariance(), path->time());
+  ekf->Reset(ekf->state(), ekf->covariance());
   const long allocations = counter.count();
   REQUIRE(std::isfinite(checksum));
   REQUIRE(results > 0);
   REQUIRE(allocations == 0);
-  REQUIRE(relative->counters().fused > 0);
-  REQUIRE(relative->counters().rejected_outlier > 0);
-  REQUIRE(relative->counters().too_old > 0);
+  REQUIRE(relative_counters.fused > 0);
+  REQUIRE(relative_counters.rejected_outlier > 0);
+  REQUIRE(relative_counters.too_old > 0);
+  REQUIRE(relative_counters.from_future > 0);
+  REQUIRE(relative_counters.not_finite > 0);
 }
 
 }  // namespace
