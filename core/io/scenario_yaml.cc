@@ -669,7 +669,7 @@ Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string
 
 Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides) {
   if (IsBuiltinScenario(key_or_path)) {
-    const Scenario builtin = MakeBuiltinScenario(key_or_path);
+    Scenario builtin = MakeBuiltinScenario(key_or_path);
     if (overrides.empty()) return builtin;
     return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides);
   }
