@@ -96,14 +96,15 @@ printf '%s\n' "${!pick[@]}" | sort | \
   xargs -P "$jobs" -I{} sh -c '
     log="$1/$(echo "$2" | tr / _).log"
     if "$3" -p "$4" --quiet --header-filter="$5" "$2" >"$log" 2>&1; then
-      echo "tidy: ok     $2"; rm -f "$log"
+      echo "tidy: ok     $2"
     else
-      echo "tidy: FAILED $2"
+      echo "tidy: FAILED $2"; touch "$log.failed"
     fi' _ "$out" {} "$tidy" "$build" "$filter"
+# Findings (errors) and compiler warnings (shown, not fatal), without clang-tidy's chatter.
 for log in "$out"/*.log; do
   [ -e "$log" ] || continue
   grep -v -e '^[0-9]* warnings\? generated\.$' -e '^Suppressed [0-9]* warnings' \
           -e '^Use -header-filter' "$log" || true
-  status=1
+  [ -e "$log.failed" ] && status=1
 done
 exit $status
