@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -17,9 +18,16 @@ Action AddScenariosCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("scenarios", "List the built-in scenarios");
   (void)cmd;
   return [] {
-    for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) {
-      std::cout << std::left << std::setw(4) << info.id << std::setw(16) << info.name << info.title
-                << "\n";
+    const std::vector<BuiltinScenarioInfo> list = ListBuiltinScenarios();
+    std::size_t id_width = 0;
+    std::size_t name_width = 0;
+    for (const BuiltinScenarioInfo& info : list) {
+      id_width = std::max(id_width, info.id.size());
+      name_width = std::max(name_width, info.name.size());
+    }
+    for (const BuiltinScenarioInfo& info : list) {
+      std::cout << std::left << std::setw(static_cast<int>(id_width + 2)) << info.id
+                << std::setw(static_cast<int>(name_width + 2)) << info.name << info.title << "\n";
     }
     return 0;
   };

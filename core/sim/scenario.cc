@@ -201,6 +201,10 @@ void ValidateRealism(const Scenario& s) {
                           std::string(ToString(v.perturbation.kind)),
                           "perturbation schedules replay the continuous simulation; turn realism off");
     }
+    if (v.role == VehicleRole::kRelativePosition && v.follower.strategy != PathStrategy::kStrategy3) {
+      ThrowParameterError("vehicles[" + std::to_string(i) + "].strategy", std::string(ToString(v.follower.strategy)),
+                          "under realism relative-position followers use strategy-3, as in the trials");
+    }
     if (v.role == VehicleRole::kLeader && v.controller == ControllerKind::kFullInformation) {
       ThrowParameterError("vehicles[" + std::to_string(i) + "].controller.type", "full-information",
                           "needs the true sway speed: not available under realism");
@@ -272,6 +276,11 @@ void ValidateScenario(const Scenario& s) {
     if (v.controller == ControllerKind::kHeadingSurge) {
       ValidateHeadingSurgeGains(v.heading, controller);
       ValidateHeadingPidGains(v.pid, controller + ".pid");
+      if (v.role != VehicleRole::kLeader && !s.realism.enabled) {
+        ThrowParameterError(controller + ".type", "heading-surge",
+                            "followers in the continuous simulation use outer-inner; heading-surge "
+                            "followers need realism.enabled (the Ch. 6 implementation)");
+      }
       if (v.control_rate == 0.0 && !s.realism.enabled) {
         ThrowParameterError(controller + ".rate", "0",
                             "the heading-surge controller is discrete: give a rate > 0 Hz");

@@ -1,0 +1,24 @@
+# Rejected: a heading-surge follower in the continuous simulation.
+# expect: vehicles[1].controller.type = heading-surge
+# expect: heading-surge followers need realism.enabled
+name: corpus
+dt: 0.02
+duration: 20
+output_rate: 5
+mission:
+  start: [0, 0]
+  course_deg: 270
+  speed: 0.3
+  segments:
+    - line: 75
+    - arc: {radius: 20, angle_deg: 180}
+vehicles:
+  - name: SSV
+    initial: {x: 0, y: 0, psi_deg: 270, u: 0.3}
+    controller: {type: heading-surge, rate: 5}
+  - name: GCV
+    role: relative-position
+    follows: SSV
+    offset: [17, 5]
+    initial: {x: 3, y: 19, psi_deg: 270, u: 0.3}
+    controller: {type: heading-surge}  # <- error
