@@ -65,7 +65,7 @@ TEST_CASE("shoal worst-case: a replay of the worst signal through shoal simulate
                         dir);
   INFO(run.out << run.err);
   REQUIRE(run.code == 0);
-  REQUIRE_THAT(run.out, Catch::Contains("sandwich: worst found") && Catch::Contains("random search"));
+  REQUIRE_THAT(run.out, Catch::Contains("sandwich (measured bounds): worst found") && Catch::Contains("random search"));
   for (const char* f : {"worst.json", "worst-scenario.yaml", "worst-disturbance.svg", "worst-response.svg"}) {
     REQUIRE(std::filesystem::exists(dir / (std::string("wc/") + f)));
   }
@@ -90,9 +90,23 @@ TEST_CASE("shoal worst-case: bad configurations get clear errors", "[checks][wor
       {"--objective worst", "--objective = worst: must be one of"},
       {"--signal wind", "--signal = wind"},
       {"--starts 0", "starts = 0"},
+      {"--manoeuvre 0 0.01", "--manoeuvre DV = 0: must be finite and > 0"},
+      {"--manoeuvre 0.1 -1", "--manoeuvre DW = -1"},
+      {"--manoeuvre 0.6 0.01", "worst_case.manoeuvre.speed = 0.6: must be below the mission speed"},
+      {"--certificate proof", "--certificate = proof: must be one of measured, nominal"},
+      {"--signal none", "worst_case.signal = none"},
   };
   for (const auto& [args, message] : cases) {
     const Run run = Shoal("worst-case S1 --out " + (dir / "x") + " " + args, dir);
+    INFO(args << ": " << run.err);
+    REQUIRE(run.code == 2);
+    REQUIRE_THAT(run.err, Catch::Contains(message));
+  }
+  // Followers: their d estimate is the observer's; a relay is not in the search.
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"S2 --vehicle follower1 --signal estimate-error", "worst_case.signal = estimate-error"},
+           {"S3 --vehicle v3", "worst_case.vehicle = \"v3\""}}) {
+    const Run run = Shoal("worst-case " + args + " --out " + (dir / "x"), dir);
     INFO(args << ": " << run.err);
     REQUIRE(run.code == 2);
     REQUIRE_THAT(run.err, Catch::Contains(message));

@@ -99,5 +99,162 @@ TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central diff
   }
 }
 
+TEST_CASE("VehicleWindowProblem: a leader manoeuvre reproduces Simulate and its adjoint gradient is exact",
+          "[checks][worst_case][follower]") {
+  const Scenario s1 = MakeBuiltinScenario("S1");
+  WorstCaseConfig c;
+  c.start = 70.0;
+  c.horizon = 20.0;
+  c.intervals = 10;
+  c.signal = PerturbationSchedule::Kind::kNone;
+  c.manoeuvre = {0.1, 0.02};
+  const VehicleWindowProblem problem(s1, c);
+  REQUIRE(problem.num_parameters() == 20);
+  const Eigen::VectorXd p = SeededPoint(problem.space(), 21);
+  const WindowTrajectory traj = problem.Trajectory(p);
+  const Scenario replay = problem.ReplayScenario(p);
+  REQUIRE(replay.vehicles[0].perturbation.manoeuvre.size() == 10);
+  REQUIRE(std::abs(replay.vehicles[0].perturbation.manoeuvre[3](0)) <= 0.1);
+  REQUIRE(std::abs(replay.vehicles[0].perturbation.manoeuvre[3](1)) <= 0.02);
+  const SimulationResult sim = Simulate(replay);
+  REQUIRE(MaxStateDifference(sim, "medusa", traj) < 1e-10);
+  std::vector<double> g;
+  problem.Samples(p, &g);
+  REQUIRE(problem.ObjectiveFromSimulation(sim) == Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-12));
+  // The manoeuvre moves the target: the nominal run tracks it to 0.17 m at most.
+  REQUIRE(*std::max_element(g.begin(), g.end()) > 0.2);
+  const double tau = 0.7 * c.horizon + 0.37 * s1.dt;
+  Eigen::VectorXd grad;
+  double grad_tau = 0.0;
+  EvaluatePeakInterpolant(problem, p, tau, &grad, &grad_tau);
+  for (int i = 0; i < p.size(); ++i) {
+    Eigen::VectorXd plus = p, minus = p;
+    plus(i) += 1e-6;
+    minus(i) -= 1e-6;
+    const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
+                       EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) / 2e-6;
+    INFO("parameter " << i);
+    REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + grad.cwiseAbs().maxCoeff())).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("SearchWithIpopt: S2's follower under a time-varying current beats random search and stays under its certificate",
+          "[checks][worst_case][follower]") {
+  WorstCaseRequest request;
+  request.config = FollowerWindow(20.0, 5);
+  request.search.starts = 2;
+  request.search.budget_s = 60.0;  // the iteration cap decides: repeatable
+  request.search.max_iterations = 30;
+  request.random_samples = 200;
+  const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
+  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal " << r.nominal_objective);
+  REQUIRE(r.vehicle == "follower1");
+  REQUIRE(r.objective > r.nominal_objective);
+  REQUIRE(r.objective >= r.random_objective);
+  REQUIRE(r.sandwich.available);
+  REQUIRE(r.sandwich.certificate_verdict == "passed");
+  REQUIRE(r.sandwich.w_bound > 0.0);
+  REQUIRE(r.sandwich.ratio > 0.0);
+  REQUIRE(r.sandwich.ratio <= 1.0);
+  REQUIRE_FALSE(r.sandwich.counterexample);
+  REQUIRE(r.replay_objective == Approx(r.objective).epsilon(1e-12));
+  for (const Vector2<double>& value : r.replay.vehicles[1].perturbation.values) REQUIRE(value.norm() <= 0.05);
+}
+
+TEST_CASE("CalcSandwich: a certificate for the nominal run's bounds is broken by a current beyond them (negative control)",
+          "[checks][worst_case][follower]") {
+  WorstCaseRequest request;
+  request.config = FollowerWindow(20.0, 5);
+  request.config.bound = 0.3;
+  request.config.certificate = CertificateInputs::kNominal;
+  request.search.starts = 1;
+  request.search.budget_s = 60.0;
+  request.search.max_iterations = 15;
+  request.compare_random = false;
+  const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
+  INFO("worst " << r.objective << " certified " << r.sandwich.certified);
+  REQUIRE(r.sandwich.available);
+  REQUIRE(r.sandwich.inputs == "nominal");
+  REQUIRE(r.sandwich.ratio > 1.0);
+  REQUIRE(r.sandwich.counterexample);
+  // The same signal against a certificate for its own bounds: no counterexample.
+  request.config.certificate = CertificateInputs::kMeasured;
+  const FollowerWindowProblem problem(MakeBuiltinScenario("S2"), request.config);
+  const SandwichResult measured = CalcSandwich(problem, r.worst, r.objective);
+  REQUIRE(measured.available);
+  REQUIRE(measured.ratio <= 1.0);
+}
+
+TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors", "[checks][worst_case][follower]") {
+  const Scenario s2 = MakeBuiltinScenario("S2");
+  auto message = [](const Scenario& s, const WorstCaseConfig& c) {
+    try {
+      ValidateWorstCaseConfig(s, c);
+    } catch (const ParameterError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  WorstCaseConfig c = FollowerWindow();
+  REQUIRE(message(s2, c) == "(accepted)");
+  c.signal = PerturbationSchedule::Kind::kEstimateError;
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.signal = estimate-error") && Catch::Contains("observer"));
+  c = FollowerWindow();
+  c.signal = PerturbationSchedule::Kind::kNone;
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.signal = none"));
+  c.manoeuvre = {0.5, 0.02};  // the mission speed
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre.speed = 0.5") && Catch::Contains("mission speed"));
+  c.manoeuvre = {0.1, 0.0};
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre") && Catch::Contains("both bounds > 0"));
+  c.manoeuvre = {0.1, -0.01};
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre.rate = -0.01"));
+  c = FollowerWindow();
+  c.objective = WorstCaseObjective::kLyapunovMargin;
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.objective = lyapunov-margin"));
+  // S3's v3 hears its leader through v2 (a relay): not in the search.
+  const Scenario s3 = MakeBuiltinScenario("S3");
+  c = FollowerWindow();
+  c.vehicle = "v3";
+  REQUIRE_THAT(message(s3, c), Catch::Contains("worst_case.vehicle = \"v3\"") && Catch::Contains("relay"));
+  c.vehicle = "v4";  // ranges
+  REQUIRE_THAT(message(s3, c), Catch::Contains("worst_case.vehicle = \"v4\""));
+}
+
+TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current are validated and written to scenario files",
+          "[checks][worst_case][follower][sim]") {
+  Scenario s = MakeBuiltinScenario("S2");
+  PerturbationSchedule& m = s.vehicles[0].perturbation;
+  m.start = 10.0;
+  m.interval = 2.5;
+  m.manoeuvre = {{0.1, -0.02}, {-0.05, 0.01}};
+  REQUIRE(m.ManoeuvreAt(9.99) == Vector2<double>::Zero());
+  REQUIRE(m.ManoeuvreAt(12.5) == Vector2<double>(-0.05, 0.01));
+  REQUIRE(m.ManoeuvreAt(15.0) == Vector2<double>::Zero());
+  PerturbationSchedule& f = s.vehicles[1].perturbation;
+  f.kind = PerturbationSchedule::Kind::kCurrent;
+  f.start = 10.0;
+  f.interval = 2.5;
+  f.values = {{0.1, 0.0}};
+  ValidateScenario(s);
+  const Scenario round_trip = io::ParseScenarioYaml(io::EmitScenarioYaml(s), "emitted");
+  REQUIRE(round_trip.vehicles[0].perturbation.manoeuvre == m.manoeuvre);
+  REQUIRE(round_trip.vehicles[0].perturbation.kind == PerturbationSchedule::Kind::kNone);
+  REQUIRE(round_trip.vehicles[1].perturbation.values == f.values);
+  Scenario bad = s;
+  bad.vehicles[0].perturbation.manoeuvre[1](1) = NAN;
+  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[0].perturbation.manoeuvre[1][1]"));
+  bad = s;
+  bad.vehicles[1].perturbation.kind = PerturbationSchedule::Kind::kEstimateError;
+  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[1].perturbation.kind"));
+  // A zero manoeuvre is the mission, bit for bit.
+  Scenario none = MakeBuiltinScenario("S2");
+  none.duration = 30.0;
+  Scenario zero = none;
+  zero.vehicles[0].perturbation.start = 0.0;
+  zero.vehicles[0].perturbation.interval = 1.0;
+  zero.vehicles[0].perturbation.manoeuvre.assign(30, Vector2<double>::Zero());
+  REQUIRE(Simulate(none).columns == Simulate(zero).columns);
+}
+
 }  // namespace
 }  // namespace shoal::checks

@@ -320,11 +320,11 @@ TEST_CASE("ValidateWorstCaseConfig: bad configurations get clear errors", "[chec
   c = {};
   c.theta = 1.0;
   REQUIRE_THAT(message(c), Catch::Contains("worst_case.theta"));
-  // A follower is not a single-vehicle loop.
+  // A follower's d estimate is its observer's (worst_case_follower_test.cpp has the follower cases).
   const Scenario s2 = MakeBuiltinScenario("S2");
   WorstCaseConfig f;
   f.vehicle = "follower1";
-  REQUIRE_THROWS_WITH(ValidateWorstCaseConfig(s2, f), Catch::Contains("leader"));
+  REQUIRE_THROWS_WITH(ValidateWorstCaseConfig(s2, f), Catch::Contains("observer"));
 }
 
 TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario files", "[checks][worst_case][sim]") {
