@@ -39,6 +39,10 @@ Action AddTuneCommand(CLI::App& app);
 /// tune, and the thesis's gains against the tuned ones) into DIR/report.md (docs/report.md).
 Action AddReportCommand(CLI::App& app);
 
+/// `shoal soak [--out DIR] [--short] [--seeds N] [--fault KIND=LEVELS]...`: the fault-injection soak
+/// (docs/soak.md); exit 1 if its acceptance fails.
+Action AddSoakCommand(CLI::App& app);
+
 /// Runs a whole `shoal` command line (args[0] is the program name) in this process and returns
 /// its exit code; errors are printed to std::cerr as by the tool. Used by `shoal report`.
 int RunCommandLine(const std::vector<std::string>& args);

@@ -29,6 +29,7 @@ int RunCommandLine(const std::vector<std::string>& args) {
   add(&AddWorstCaseCommand);
   add(&AddTuneCommand);
   add(&AddReportCommand);
+  add(&AddSoakCommand);
   try {
     // CLI11 parses a reversed vector of the arguments after the program name.
     std::vector<std::string> reversed(args.rbegin(), args.rend());
