@@ -35,6 +35,10 @@ Action AddWorstCaseCommand(CLI::App& app);
 /// `shoal tune <scenario|file.yaml> [--k LO,HI] [--n LO,HI] [--delta LO,HI] ...`: certified gains.
 Action AddTuneCommand(CLI::App& app);
 
+/// `shoal montecarlo <scenario|file.yaml> [--runs N] [--seed BASE] [--loss P] [--outliers P] ...`: seeded
+/// Monte Carlo over the Ch. 6 realism (docs/montecarlo.md); exit 1 if a run diverged.
+Action AddMonteCarloCommand(CLI::App& app);
+
 /// `shoal report [--out DIR] [--full] ...`: the main job (simulate, certify, worst case, geometry,
 /// tune, and the thesis's gains against the tuned ones) into DIR/report.md (docs/report.md).
 Action AddReportCommand(CLI::App& app);

@@ -28,6 +28,7 @@ int RunCommandLine(const std::vector<std::string>& args) {
   add(&AddGeometryCommand);
   add(&AddWorstCaseCommand);
   add(&AddTuneCommand);
+  add(&AddMonteCarloCommand);
   add(&AddReportCommand);
   add(&AddSoakCommand);
   try {

@@ -214,7 +214,7 @@ Eigen::Matrix<double, N, N> RequireCovariance(std::string_view field,
   if (asymmetry > 1e-9 * scale) {
     ThrowParameterError(field, "asymmetry " + FormatValue(asymmetry), "must be symmetric");
   }
-  const Eigen::Matrix<double, N, N> S = 0.5 * (P + P.transpose());
+  Eigen::Matrix<double, N, N> S = 0.5 * (P + P.transpose());  // not const: returned by move
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(S,
                                                                       Eigen::EigenvaluesOnly);
   const double lambda_min = eig.eigenvalues()(0);

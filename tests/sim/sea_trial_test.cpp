@@ -129,7 +129,7 @@ TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the for
   REQUIRE(gcv.rejected_outlier > 0);
 }
 
-TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV; another seed does not", "[sim][realism]") {
+TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another seed does not", "[sim][realism]") {
   Scenario s = Stressed(MakeBuiltinScenario("S4-morph"), 200.0);
   s.duration = 120.0;
   const std::string a = io::FormatTimeseriesCsv(Simulate(s));
@@ -161,7 +161,7 @@ TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entr
   }
 }
 
-TEST_CASE("SeaTrial: S6 and the five-vehicle variants run; the lower segment tracks within a few metres",
+TEST_CASE("SeaTrial: S6 and the five-vehicle variants run, the lower segment within a few metres",
           "[sim][realism]") {
   for (const char* key : {"S4-morph", "S5-morph", "S6", "S6-morph"}) {
     INFO(key);

@@ -1,0 +1,103 @@
+// `shoal montecarlo`: seeded Monte Carlo over the Ch. 6 realism (checks/montecarlo/montecarlo.h,
+// docs/montecarlo.md).
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <memory>
+
+#include "checks/cli/commands.h"
+#include "checks/montecarlo/montecarlo.h"
+#include "checks/parallel/mpi_shard.h"
+#include "core/common/validate.h"
+#include "core/io/scenario_yaml.h"
+
+namespace shoal::cli {
+
+namespace {
+
+// A decimal integer in [0, 2^64 - 1], all of the text.
+std::uint64_t ParseSeed(const std::string& text) {
+  const bool digits = !text.empty() && text.size() <= 20 &&
+                      text.find_first_not_of("0123456789") == std::string::npos;
+  std::uint64_t value = 0;
+  bool ok = digits;
+  for (char c : text) {
+    if (!ok) break;
+    const auto d = static_cast<std::uint64_t>(c - '0');
+    if (value > (std::numeric_limits<std::uint64_t>::max() - d) / 10) ok = false;
+    value = value * 10 + d;
+  }
+  if (!ok) ThrowParameterError("--seed", text, "must be a decimal integer in [0, 18446744073709551615]");
+  return value;
+}
+
+}  // namespace
+
+Action AddMonteCarloCommand(CLI::App& app) {
+  struct Options {
+    std::string scenario, out, seed = "1";
+    std::vector<std::string> overrides;
+    int runs = 50, threads = 1;
+    double transient = 120.0, confidence = 0.95, loss = NAN, outliers = NAN;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("montecarlo", "Monte Carlo over the seeded noise and loss draws of a sea-trial scenario (S4-S6)");
+  cmd->add_option("scenario", o->scenario, "Built-in id or name with realism (S4, S5, S6, S4-morph, ...), or a YAML file")
+      ->required();
+  cmd->add_option("--runs", o->runs, "Number of runs (>= 2; default 50)");
+  cmd->add_option("--seed", o->seed, "Base seed: run i uses realism.seed = RunSeed(BASE, i) (default 1)");
+  cmd->add_option("--transient", o->transient, "Metrics from this time on (s; default 120)");
+  cmd->add_option("--confidence", o->confidence, "Confidence level of the intervals of the mean (default 0.95)");
+  cmd->add_option("--loss", o->loss, "Shortcut: realism.acoustic.loss_probability, in [0, 1]");
+  cmd->add_option("--outliers", o->outliers, "Shortcut: every vehicle's USBL and range outlier probability, in [0, 1]");
+  cmd->add_option("--threads", o->threads, "Threads per process (0 = the hardware's; the result does not depend on it)");
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario>/montecarlo)");
+  cmd->add_option("--set", o->overrides, "Override a scenario field, e.g. --set duration=200 (repeatable)");
+  return [o] {
+    montecarlo::MonteCarloOptions options;
+    options.runs = o->runs;
+    options.base_seed = ParseSeed(o->seed);
+    options.transient = o->transient;
+    options.confidence = o->confidence;
+    options.threads = o->threads;
+    if (!std::isnan(o->loss)) options.loss = o->loss;
+    if (!std::isnan(o->outliers)) options.outliers = o->outliers;
+    montecarlo::ValidateOptions(options);
+    const Scenario scenario = montecarlo::PrepareScenario(io::LoadScenario(o->scenario, o->overrides), options);
+
+    const bool root = parallel::IsRoot();
+    if (root && parallel::Size() > 1) {
+      std::cout << "montecarlo: " << parallel::Size() << " MPI ranks x " << options.threads << " thread(s)\n";
+    }
+    const auto start = std::chrono::steady_clock::now();
+    int last_decile = -1;
+    const montecarlo::MonteCarloResult result =
+        montecarlo::RunMonteCarlo(scenario, options, [&](int done, int total) {
+          const int decile = 10 * done / total;
+          if (root && decile != last_decile) {
+            last_decile = decile;
+            std::cerr << "montecarlo: " << done << " of " << total << " runs" << (parallel::Size() > 1 ? " on rank 0" : "")
+                      << "\n";
+          }
+        });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!root) return 0;
+    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/montecarlo" : o->out;
+    const std::vector<std::string> files = montecarlo::WriteOutputs(result, dir);
+    std::cout << scenario.name << ": " << options.runs << " runs of " << result.duration << " s in " << std::setprecision(3)
+              << seconds << " s (" << result.diverged_runs << " diverged)\n";
+    for (const montecarlo::VehicleStatistics& v : result.vehicles) {
+      const montecarlo::Statistics& s = v.rms_e;
+      if (s.count == 0) continue;
+      std::cout << std::fixed << std::setprecision(3) << "  " << v.name << ": RMS |e| on straights " << s.mean << " m ["
+                << s.ci_low << ", " << s.ci_high << "], peak |e| " << v.peak_e.mean << " m (max " << v.peak_e.max << ")\n";
+      std::cout.unsetf(std::ios::fixed);
+    }
+    std::cout << "wrote " << files.size() << " files to " << dir << "/\n";
+    return result.diverged_runs > 0 ? 1 : 0;
+  };
+}
+
+}  // namespace shoal::cli
