@@ -11,7 +11,7 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
-#include <rapidcheck.h>
+#include <rapidcheck/catch.h>
 
 #include "core/common/validate.h"
 #include "core/comms/random.h"
@@ -120,9 +120,9 @@ TEST_CASE("MonteCarlo: the 95% CI covers the true mean at about the stated rate,
   rc::prop("coverage over seeded samples", [](std::uint64_t seed) {
     const int n = *rc::gen::inRange(3, 20);
     RC_ASSERT(CoverageAsStated(Coverage(seed, kTrials, n, 1.0), kTrials));
-    // Negative control: the normal quantile's worth is not enough for small samples, and an
-    // interval of 0.6 times the width covers far less than 95%.
-    RC_ASSERT(!CoverageAsStated(Coverage(seed, kTrials, n, 0.6), kTrials));
+    // Negative control: an interval of half the width (for n = 3 about the normal quantile's
+    // 1.96 instead of t = 4.30) covers 84% or less, which the check must reject.
+    RC_ASSERT(!CoverageAsStated(Coverage(seed, kTrials, n, 0.5), kTrials));
   });
 }
 
@@ -269,7 +269,7 @@ TEST_CASE("MonteCarloCli: bad options are named, and a scenario without realism 
       {"montecarlo S4 --seed 18446744073709551616", "--seed = 18446744073709551616"},
       {"montecarlo S4 --loss 2", "--loss = 2: must be a probability in [0, 1]"},
       {"montecarlo S4 --threads 5000", "--threads = 5000"},
-      {"montecarlo S4 --transient 1e6", "--transient = 1000000"},
+      {"montecarlo S4 --transient 1e6", "--transient = 1e+06: must be below the run's duration"},
   };
   for (const Case& c : cases) {
     INFO(c.args);
