@@ -17,7 +17,7 @@ namespace shoal::cli {
 
 namespace {
 
-// A decimal integer in [0, 2^64 - 1], all of the text.
+// A decimal integer, all of the text.
 std::uint64_t ParseSeed(const std::string& text) {
   const bool digits = !text.empty() && text.size() <= 20 &&
                       text.find_first_not_of("0123456789") == std::string::npos;
@@ -29,7 +29,8 @@ std::uint64_t ParseSeed(const std::string& text) {
     if (value > (std::numeric_limits<std::uint64_t>::max() - d) / 10) ok = false;
     value = value * 10 + d;
   }
-  if (!ok) ThrowParameterError("--seed", text, "must be a decimal integer in [0, 18446744073709551615]");
+  // The range of a scenario file's realism.seed.
+  if (!ok || value > (1ULL << 53)) ThrowParameterError("--seed", text, "must be a decimal integer in [0, 2^53]");
   return value;
 }
 

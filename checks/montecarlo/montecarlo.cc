@@ -142,7 +142,10 @@ std::string Fixed(double x, int digits) {
   if (!std::isfinite(x)) return "-";
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << x;
-  return s.str();
+  std::string text = s.str();
+  // A small negative number rounds to "-0.000": print 0.000.
+  if (text[0] == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
 }
 
 }  // namespace
@@ -223,7 +226,9 @@ Statistics Summarise(const std::vector<double>& samples, double confidence) {
 
 std::uint64_t RunSeed(std::uint64_t base_seed, std::size_t i) {
   std::uint64_t x = base_seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL;
-  return SplitMix64(&x);  // adds the (i + 1)-th increment, then mixes
+  // SplitMix64 adds the (i + 1)-th increment, then mixes; the top 53 bits keep the seed in the
+  // range a scenario file's realism.seed accepts ([0, 2^53]), so every run can be replayed.
+  return SplitMix64(&x) >> 11;
 }
 
 void ValidateOptions(const MonteCarloOptions& o) {

@@ -64,9 +64,10 @@ Statistics Summarise(const std::vector<double>& samples, double confidence = 0.9
 // ---------------------------------------------------------------------------------------------
 // Runs
 
-/// The seed of run i: the (i + 1)-th output of splitmix64 started at `base_seed`
-/// (x_i = base_seed + (i + 1) 0x9e3779b97f4a7c15, mixed), so different runs get unrelated seeds
-/// and `shoal simulate <scenario> --set realism.seed=<RunSeed>` replays one run.
+/// The seed of run i: the top 53 bits of the (i + 1)-th output of splitmix64 started at
+/// `base_seed` (x_i = base_seed + (i + 1) 0x9e3779b97f4a7c15, mixed), so different runs get
+/// unrelated seeds in [0, 2^53), the range of a scenario file's realism.seed, and
+/// `shoal simulate <scenario> --set realism.seed=<RunSeed>` replays one run.
 std::uint64_t RunSeed(std::uint64_t base_seed, std::size_t i);
 
 struct MonteCarloOptions {

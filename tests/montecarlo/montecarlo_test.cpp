@@ -128,7 +128,9 @@ TEST_CASE("MonteCarlo: the 95% CI covers the true mean at about the stated rate,
 
 TEST_CASE("MonteCarlo: run seeds are a fixed function of the base seed and the run index", "[montecarlo]") {
   std::uint64_t x = 7;
-  for (std::size_t i = 0; i < 5; ++i) REQUIRE(mc::RunSeed(7, i) == shoal::SplitMix64(&x));
+  for (std::size_t i = 0; i < 5; ++i) REQUIRE(mc::RunSeed(7, i) == shoal::SplitMix64(&x) >> 11);
+  // Within a scenario file's realism.seed range, [0, 2^53].
+  for (std::size_t i = 0; i < 100; ++i) REQUIRE(mc::RunSeed(0xffffffffffffffffULL, i) < (1ULL << 53));
   REQUIRE(mc::RunSeed(1, 0) != mc::RunSeed(2, 0));
   REQUIRE(mc::RunSeed(1, 1) != mc::RunSeed(2, 0));
 }
@@ -267,6 +269,7 @@ TEST_CASE("MonteCarloCli: bad options are named, and a scenario without realism 
       {"montecarlo S4 --runs 0", "--runs = 0"},
       {"montecarlo S4 --seed -3", "--seed = -3: must be a decimal integer"},
       {"montecarlo S4 --seed 18446744073709551616", "--seed = 18446744073709551616"},
+      {"montecarlo S4 --seed 9007199254740993", "--seed = 9007199254740993: must be a decimal integer in [0, 2^53]"},
       {"montecarlo S4 --loss 2", "--loss = 2: must be a probability in [0, 1]"},
       {"montecarlo S4 --threads 5000", "--threads = 5000"},
       {"montecarlo S4 --transient 1e6", "--transient = 1e+06: must be below the run's duration"},
