@@ -101,6 +101,7 @@ double Coverage(std::uint64_t seed, int trials, int n, double scale) {
   int covered = 0;
   for (int k = 0; k < trials; ++k) {
     std::vector<double> x;
+    x.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) x.push_back(mu + rng.Normal(sigma));
     const mc::Statistics s = mc::Summarise(x);
     const double half = scale * 0.5 * (s.ci_high - s.ci_low);
