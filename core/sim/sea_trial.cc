@@ -248,11 +248,14 @@ void SeaTrial::Transmit(std::size_t i, double t) {
       }
       const HeldFix& fl = me.memory.fixes[leader];
       const HeldFix& ff = me.memory.fixes[j];
-      if (fl.valid && ff.valid) {
-        // pL - p = (pL - pg) - (p - pg), each quantised for transmission; valid at the later fix.
+      // pL - p = (pL - pg)(t1) - (p - pg)(t2), each quantised for transmission. It equals
+      // (pL - p)(t1) + (v_g - v_p)(t2 - t1): valid at t1, the leader's fix, with an error that
+      // vanishes while the relay and the follower move alike. Only fixes of one TDMA cycle are
+      // combined: with stale ones (after losses) the error grows with the age difference.
+      if (fl.valid && ff.valid && std::abs(fl.t_valid - ff.t_valid) <= a.cycle) {
         AcousticMessage m;
         m.kind = AcousticMessage::Kind::kRelativeFix;
-        m.t_valid = std::max(fl.t_valid, ff.t_valid);
+        m.t_valid = fl.t_valid;
         m.t_arrival = t;
         m.rel_I = Vector2<double>(Quantize(fl.fix.rel_I(0) - ff.fix.rel_I(0), a.q_position),
                                   Quantize(fl.fix.rel_I(1) - ff.fix.rel_I(1), a.q_position));

@@ -312,15 +312,27 @@ void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>&
   }
   if (relative_ready_) {
     const FusionResult result = relative_kf_.UpdatePosition(t_valid, y, cov);  // (6.23)-(6.26)
-    consecutive_rejections_ = result == FusionResult::kRejectedOutlier ? consecutive_rejections_ + 1 : 0;
-    if (consecutive_rejections_ < kMaxConsecutiveRejections) return;
-    // Gate lock-out: the filter has rejected fix after fix, so it is its estimate that is wrong.
+    if (result != FusionResult::kRejectedOutlier) {
+      consecutive_rejections_ = 0;
+      return;
+    }
+    // Gate lock-out: the filter rejects fix after fix, so it may be its estimate that is wrong.
+    // It restarts after kMaxConsecutiveRejections gated fixes in a row of which the last two
+    // agree (within their 3-sigma plus kAgreementSlack for the motion in between): a single
+    // outlier cannot restart it, nor be the fix it restarts on.
+    const bool agrees = consecutive_rejections_ > 0 &&
+                        (y - rejected_y_).norm() <= 3.0 * std::sqrt((cov + rejected_cov_).trace()) + kAgreementSlack;
+    ++consecutive_rejections_;
+    rejected_y_ = y;
+    rejected_cov_ = cov;
+    if (consecutive_rejections_ < kMaxConsecutiveRejections || !agrees) return;
     ++counters_.reinitialisations;
   }
   // (Re)initialise on this fix: at its time of validity, then predicted to now; the current
   // (or d) keeps its estimate with an uncertainty of kInitialRateSigma.
   Eigen::Matrix4d P0 = Eigen::Matrix4d::Zero();
-  P0.topLeftCorner<2, 2>() = cov;
+  // Not the fix's own covariance: if the fix is an outlier, the next ones must still pass.
+  P0.topLeftCorner<2, 2>() = cov + Matrix2<double>::Identity() * (kInitialPositionSigma * kInitialPositionSigma);
   P0.bottomRightCorner<2, 2>() = Matrix2<double>::Identity() * (kInitialRateSigma * kInitialRateSigma);
   Eigen::Vector4d x0;
   x0 << y, (relative_ready_ ? relative_kf_.c() : Vector2<double>::Zero());

@@ -11,8 +11,9 @@
 /// from the future, non-finite or gated out is not fused and is counted; a localisation from
 /// ranges that is degenerate or invalid is skipped; a non-finite compass, speed or gyro
 /// reading is replaced by the last finite one, a non-finite DVL or GPS reading is dropped
-/// (TrialCounters::sensor_faults); after kMaxConsecutiveRejections fixes in a
-/// row are gated out, the filter is re-initialised on the latest (gate lock-out recovery). No command is ever NaN: a non-finite
+/// (TrialCounters::sensor_faults); after kMaxConsecutiveRejections fixes in a row are gated
+/// out, the last two agreeing, the filter is re-initialised on the latest (gate lock-out
+/// recovery). No command is ever NaN: a non-finite
 /// result is replaced by zero thrust and reported as kInvalidCommand.
 
 #include <array>
@@ -179,7 +180,9 @@ class TrialVehicle {
                     const Vector2<double>& z);
 
   static constexpr int kMaxConsecutiveRejections = 3;
-  static constexpr double kInitialRateSigma = 0.5;  ///< m/s: the current (or d) at (re)initialisation
+  static constexpr double kInitialRateSigma = 0.25;  ///< m/s: the current (or d) at (re)initialisation
+  static constexpr double kInitialPositionSigma = 1.0;  ///< m, added to the fix's own at (re)initialisation
+  static constexpr double kAgreementSlack = 3.0;  ///< m: two gated fixes a cycle apart "agree" within this
   static constexpr double kSurgeModelSigma = 0.05;  ///< m/s: error of u from RPM (Remark 6), in the DVL's y'
   static constexpr double kSwaySigma = 0.02;        ///< m/s: the unmeasured sway, in the DVL's y'
 
@@ -208,7 +211,9 @@ class TrialVehicle {
   AcousticMessage frame_;
   Vector2<double> last_Mp_{0.0, 0.0};
   LocalisationStatus last_status_{LocalisationStatus::kOk};
-  int consecutive_rejections_{0};
+  int consecutive_rejections_{0};   // gated fixes in a row
+  Vector2<double> rejected_y_{0.0, 0.0};    // the last gated fix
+  Matrix2<double> rejected_cov_{Matrix2<double>::Zero()};
   double last_psi_{0.0};
   double last_u_{0.0};
   double last_r_{0.0};
