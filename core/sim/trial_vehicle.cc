@@ -335,7 +335,7 @@ void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>&
   P0.topLeftCorner<2, 2>() = cov + Matrix2<double>::Identity() * (kInitialPositionSigma * kInitialPositionSigma);
   P0.bottomRightCorner<2, 2>() = Matrix2<double>::Identity() * (kInitialRateSigma * kInitialRateSigma);
   Eigen::Vector4d x0;
-  x0 << y, (relative_ready_ ? relative_kf_.c() : Vector2<double>::Zero());
+  x0 << y, Vector2<double>::Zero();  // a lock-out is most often a wrong current: start it afresh
   const double t0 = std::min(t_valid, t);
   if (relative_ready_) AddCounters(relative_kf_.counters(), &relative_before_reset_);
   relative_kf_.Reset(t0, x0, P0);
