@@ -245,11 +245,10 @@ TEST_CASE("Soak: the full soak (build/bin/shoal soak --out out/soak, docs/soak.m
     REQUIRE_FALSE(l.nan);
     REQUIRE_FALSE(l.diverged);
   }
-  // The 60 s dropout alone: every seed back within two TDMA cycles.
   REQUIRE(Find(r, "S4", FaultKind::kDropout, 60.0).recovered);
-  REQUIRE(Find(r, "S4", FaultKind::kDropout, 60.0).recovery_time <= 10.0);
-  // Issue 9's acceptance on S4 over all ten seeds. It FAILS on main (docs/soak.md): runaways of
-  // the LSV's relayed-fix filter after gate lock-outs under 5% outliers and in the combined case.
+  // Issue 9's acceptance on S4 over all ten seeds. It FAILS on main (docs/soak.md, commit
+  // 00e4b7b): the 60 s dropout's worst seed recovers in 10.4 s, and two seeds of the combined
+  // case exceed 2 m after relative-KF re-initialisations.
   std::string failures;
   for (const std::string& f : r.acceptance.failures) failures += f + "\n";
   INFO(failures);
