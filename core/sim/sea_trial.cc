@@ -26,6 +26,7 @@ struct HeldFix {
   bool valid{false};
   RelativeFix fix;
   double t_valid{0.0};
+  bool forwarded{false};  // already part of a relayed fix: never sent twice
 };
 
 // A broadcast a relay holds for forwarding.
@@ -173,7 +174,7 @@ void SeaTrial::Transmit(std::size_t i, double t) {
       }
       if (serves) {
         f.memory.broadcasts[i] = {true, q, t};
-        f.memory.fixes[i] = {true, fix, t_received};
+        f.memory.fixes[i] = {true, fix, t_received, false};
       }
       if (direct) {
         AcousticMessage m;
@@ -199,7 +200,7 @@ void SeaTrial::Transmit(std::size_t i, double t) {
       const double t_received = t + range / a.sound_speed;
       const bool delivered = Delivered(a, t_received, &channel_);
       const RelativeFix fix = Fix(static_cast<std::size_t>(me.relay), i);
-      if (delivered) g.memory.fixes[i] = {true, fix, t_received};
+      if (delivered) g.memory.fixes[i] = {true, fix, t_received, false};
     }
   } else {
     // Ranges: one interrogation of both leaders (two-way travel times).
@@ -246,13 +247,17 @@ void SeaTrial::Transmit(std::size_t i, double t) {
         m.broadcast = b.value;
         Send(j, m, range);
       }
-      const HeldFix& fl = me.memory.fixes[leader];
-      const HeldFix& ff = me.memory.fixes[j];
+      HeldFix& fl = me.memory.fixes[leader];
+      HeldFix& ff = me.memory.fixes[j];
       // pL - p = (pL - pg)(t1) - (p - pg)(t2), each quantised for transmission. It equals
       // (pL - p)(t1) + (v_g - v_p)(t2 - t1): valid at t1, the leader's fix, with an error that
       // vanishes while the relay and the follower move alike. Only fixes of one TDMA cycle are
       // combined: with stale ones (after losses) the error grows with the age difference.
-      if (fl.valid && ff.valid && std::abs(fl.t_valid - ff.t_valid) <= a.cycle) {
+      // Each raw fix goes into one relayed fix at most: a held fix reused after a loss would
+      // repeat its error (an outlier twice looks like two agreeing fixes).
+      if (fl.valid && ff.valid && !fl.forwarded && !ff.forwarded && std::abs(fl.t_valid - ff.t_valid) <= a.cycle) {
+        fl.forwarded = true;
+        ff.forwarded = true;
         AcousticMessage m;
         m.kind = AcousticMessage::Kind::kRelativeFix;
         m.t_valid = fl.t_valid;

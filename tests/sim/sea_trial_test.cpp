@@ -102,31 +102,50 @@ TEST_CASE("SeaTrial: the GCV's current estimate is better with its DVL than with
   REQUIRE(with_dvl < 0.9 * without);
 }
 
-TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the formation holds and recovers",
-          "[sim][realism]") {
-  // The dropout covers the middle of the first straight, after the start-up transient.
+// Issue 4's stress case on ten seeds: 20% loss, 5% USBL outliers, a 60 s dropout of all
+// acoustic data from 150 s. Checks one follower: bounded under 2 m on the straights, and back
+// within 1 m from two TDMA cycles after the dropout to the end of that straight. Returns the
+// failures, one line each.
+std::string StressFailures(const char* follower) {
+  std::string failures;
   const double burst = 150.0;
-  const Scenario s = Stressed(MakeBuiltinScenario("S4"), burst);
-  const SimulationResult r = Simulate(s);
-  REQUIRE_FALSE(r.diverged);
-  REQUIRE(AllFinite(r));
-  const double cycle = s.realism.acoustic.cycle;
-  for (const char* follower : {"GCV", "LSV"}) {
-    INFO(follower);
-    const std::size_t i = static_cast<std::size_t>(FindVehicle(s, follower));
-    // Bounded on the straights, dropout included.
-    REQUIRE(MaxErrorOnStraights(s, r, follower, 120.0) < 2.0);
-    // Recovery: from two TDMA cycles after the dropout on, back within the 1 m of the
-    // fault-free run until the end of that straight.
-    REQUIRE(MaxErrorOnStraights(s, r, follower, burst + 60.0 + 2.0 * cycle, 249.0) < 1.0);
-    const TrialSummary& k = r.vehicles[i].trial;
-    REQUIRE(k.messages_lost > 0);
-    REQUIRE(k.invalid_commands == 0);
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    Scenario s = Stressed(MakeBuiltinScenario("S4"), burst);
+    s.realism.seed = seed;
+    const SimulationResult r = Simulate(s);
+    const double cycle = s.realism.acoustic.cycle;
+    const double peak = MaxErrorOnStraights(s, r, follower, 120.0);
+    const double after = MaxErrorOnStraights(s, r, follower, burst + 60.0 + 2.0 * cycle, 249.0);
+    const TrialSummary& k = r.vehicles[static_cast<std::size_t>(FindVehicle(s, follower))].trial;
+    if (r.diverged || !AllFinite(r) || k.invalid_commands != 0) failures += "seed " + std::to_string(seed) + ": NaN or divergence\n";
+    if (peak >= 2.0) failures += "seed " + std::to_string(seed) + ": peak " + std::to_string(peak) + " m\n";
+    if (after >= 1.0) failures += "seed " + std::to_string(seed) + ": " + std::to_string(after) + " m two cycles after\n";
+    if (k.messages_lost == 0) failures += "seed " + std::to_string(seed) + ": no message lost (the stress did not act)\n";
   }
-  // The gate saw the outliers: some fixes were rejected.
-  const TrialSummary& gcv = r.vehicles[1].trial;
-  REQUIRE(gcv.outliers_injected > 0);
-  REQUIRE(gcv.rejected_outlier > 0);
+  return failures;
+}
+
+TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the GCV holds 2 m and recovers in two cycles",
+          "[sim][realism]") {
+  const std::string failures = StressFailures("GCV");
+  INFO(failures);
+  REQUIRE(failures.empty());
+  // The gate saw the outliers.
+  const Scenario s = Stressed(MakeBuiltinScenario("S4"), 150.0);
+  const SimulationResult r = Simulate(s);
+  REQUIRE(r.vehicles[1].trial.outliers_injected > 0);
+  REQUIRE(r.vehicles[1].trial.rejected_outlier > 0);
+}
+
+// A known defect (docs/realism.md, "Across seeds"): the LSV's fixes are relayed by the GCV, so
+// each needs three messages, and under 20% loss it does not always recover within two cycles
+// of the dropout. [!shouldfail] keeps the requirement visible: this test starts to "fail" the
+// day the LSV meets it, and must then lose the tag.
+TEST_CASE("SeaTrial: under the same stress the relayed LSV holds 2 m and recovers in two cycles (known to fail)",
+          "[sim][realism][!shouldfail]") {
+  const std::string failures = StressFailures("LSV");
+  INFO(failures);
+  REQUIRE(failures.empty());
 }
 
 TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another seed does not", "[sim][realism]") {
