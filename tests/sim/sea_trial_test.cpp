@@ -212,7 +212,7 @@ TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors",
 }
 
 TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is allowed", "[sim][realism][errors]") {
-  auto expect = [](Scenario s, const std::string& needle) {
+  auto expect = [](const Scenario& s, const std::string& needle) {
     INFO(needle);
     REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains(needle));
   };
