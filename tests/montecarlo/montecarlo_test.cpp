@@ -290,22 +290,16 @@ TEST_CASE("MonteCarloMpi: mpirun -np 2 shoal montecarlo writes the single-proces
   REQUIRE(shoal::testing::RunShoal(kArgs + " --threads 2 --out '" + one.string() + "'", tmp.path() / "one.log") == 0);
   INFO(shoal::testing::ReadText(tmp.path() / "one.log"));
   REQUIRE_THAT(shoal::testing::ReadText(tmp.path() / "one.log"), Contains("wrote"));
-  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) {
-    WARN("mpirun not found: the MPI test is skipped (install openmpi-bin and libopenmpi-dev, then rebuild)");
+  std::string skipped;
+  const auto run = shoal::testing::RunShoalUnderMpirun(kArgs + " --out '" + two.string() + "'", tmp.path() / "two.log", 2,
+                                                      &skipped);
+  if (!run) {
+    WARN(skipped);
     return;
   }
-  const fs::path log = tmp.path() / "two.log";
-  const std::string command = "mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(SHOAL_CLI) + " " + kArgs +
-                              " --out '" + two.string() + "' > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string text = shoal::testing::ReadText(log);
+  const std::string& text = run->output;
   INFO(text);
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && text.find("MPI ranks") == std::string::npos) {
-    WARN("shoal was built without MPI (SHOAL_MPI=OFF): the MPI test is skipped");
-    return;
-  }
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 0);
+  REQUIRE(run->code == 0);
   REQUIRE(text.find("montecarlo: 2 MPI ranks") != std::string::npos);
   std::size_t files = 0;
   for (const fs::directory_entry& entry : fs::directory_iterator(one)) {

@@ -38,28 +38,22 @@ TEST_CASE("MpiShard: rank r of N owns the indices i = r mod N, and one process o
 }
 
 TEST_CASE("TuneMpi: mpirun -np 2 shoal tune writes the single-process files byte for byte", "[tune][mpi][cli]") {
-  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) {
-    WARN("mpirun not found: the MPI test is skipped (install openmpi-bin and libopenmpi-dev, then rebuild)");
-    return;
-  }
   const shoal::testing::TempDir tmp("shoal_tune_mpi");
   // 1 coarse box and its 8 children: the refinement round is split 4 + 4 over the two ranks.
   const std::string args = "tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
                            "--divisions 1 --refinements 1 --threads 1";
   const fs::path one = tmp.path() / "one", two = tmp.path() / "two";
   REQUIRE(shoal::testing::RunShoal(args + " --out '" + one.string() + "'", tmp.path() / "one.log") == 0);
-  const fs::path log = tmp.path() / "two.log";
-  const std::string command = "mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(SHOAL_CLI) + " " + args +
-                              " --out '" + two.string() + "' > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string text = shoal::testing::ReadText(log);
-  INFO(text);
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && text.find("MPI ranks") == std::string::npos) {
-    WARN("shoal was built without MPI (SHOAL_MPI=OFF): the MPI test is skipped");
+  std::string skipped;
+  const auto run = shoal::testing::RunShoalUnderMpirun(args + " --out '" + two.string() + "'", tmp.path() / "two.log", 2,
+                                                      &skipped);
+  if (!run) {
+    WARN(skipped);
     return;
   }
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 0);
+  const std::string& text = run->output;
+  INFO(text);
+  REQUIRE(run->code == 0);
   REQUIRE(text.find("tune: 2 MPI ranks") != std::string::npos);
   for (const char* file : {"tune.json", "certificate.json", "tuned-scenario.yaml"}) {
     INFO(file);
