@@ -30,6 +30,7 @@ TEST_CASE("MpiShard: rank r of N owns the indices i = r mod N, and one process o
   REQUIRE(shoal::parallel::Size() == 1);
   const std::vector<std::string> out = shoal::parallel::ShardedMap(5, [](const std::vector<std::size_t>& mine) {
     std::vector<std::string> r;
+    r.reserve(mine.size());
     for (std::size_t i : mine) r.push_back(std::string(i, 'x'));
     return r;
   });
