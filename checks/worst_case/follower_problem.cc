@@ -5,7 +5,6 @@
 #include <limits>
 
 #include "checks/worst_case/leader_loop.h"
-#include "checks/worst_case/strategy3_mirror.h"
 #include "core/common/validate.h"
 #include "core/estimation/observer.h"
 #include "core/sim/follower.h"
@@ -30,7 +29,7 @@ struct FollowerState {
   Vector6<S> x;
   Vector4<S> x_hat;
   bool initialized{false};
-  internal::Strategy3Mirror<S> generator;
+  BasicStrategy3PathGenerator<S> generator;
 };
 
 template <typename S>
@@ -184,7 +183,7 @@ FollowerWindowProblem::FollowerWindowProblem(const Scenario& scenario, const Wor
   Vector6<double> x = vehicle().initial;
   FollowerController controller(vehicle(), m.dt);
   FollowerState<double> mirror{x, Vector4<double>::Zero(), false,
-                               internal::Strategy3Mirror<double>(vehicle().follower.dx, vehicle().follower.dy, m.options)};
+                               Strategy3PathGenerator(vehicle().follower.dx, vehicle().follower.dy, m.options)};
   const W<double> zero = W<double>::Zero();
   for (long k = 0; k < first_step_; ++k) {
     const double t = static_cast<double>(k) * m.dt;
@@ -349,7 +348,7 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
     Z<Ad> z;
     for (int i = 0; i < 9; ++i) z(i) = Ad(m.leader_start(i));
     FollowerState<Ad> f{m.follower_start.cast<Ad>(), m.mirror_start->x_hat.cast<Ad>(), m.mirror_start->initialized,
-                        internal::Strategy3Mirror<Ad>::From(m.mirror_start->generator)};
+                        BasicStrategy3PathGenerator<Ad>::CastFrom(m.mirror_start->generator)};
     for (int i = 0; i < 6; ++i) f.x(i) = Ad(m.follower_start(i));
     for (int i = 0; i < 4; ++i) f.x_hat(i) = Ad(m.mirror_start->x_hat(i));
     const W<Ad> zero_w = W<Ad>::Constant(Ad(0.0));

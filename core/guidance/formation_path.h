@@ -14,9 +14,12 @@
 /// max_curvature) (CalcLeaderCurvature), so no output is ever NaN or infinite for finite input.
 /// See docs/formation-strategies.md for the full behaviour and its tests.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <string>
+#include <type_traits>
 
 #include "core/math/scalar.h"
 
@@ -237,30 +240,46 @@ FormationTarget<T> CalcStrategy3Target(const LeaderBroadcast<T>& broadcast,
 /// history_truncated() reports when that has made the recorded path shorter than dx.
 ///
 /// The last broadcast is taken to describe the leader at the instant of the USBL fix; a caller
-/// with older broadcasts predicts them first (the KF of (6.20)-(6.21)). Double only. AddBroadcast
-/// and CalcTarget never allocate and never throw.
-class Strategy3PathGenerator {
+/// with older broadcasts predicts them first (the KF of (6.20)-(6.21)).
+///
+/// Scalars: the generator is templated on the scalar T of its broadcasts and outputs, so that the
+/// worst-case search (checks/worst_case/follower_problem.cc) carries forward-mode AutoDiff
+/// derivatives of the recorded path and the target with respect to the broadcasts through this
+/// very code. Every discrete choice (held or fresh, which piece, merge, clamp, corner) is made on
+/// values (math::ToDouble), so for AutoDiff the derivatives are those of the branch taken, and
+/// the generator is not instantiated with the interval scalar (its branches would not be
+/// enclosures). Strategy3PathGenerator is the double instantiation. For T = double (and any
+/// fixed-size AutoDiff) AddBroadcast and CalcTarget never allocate; for double they never throw.
+template <typename T>
+class BasicStrategy3PathGenerator {
  public:
   /// Pieces in the ring buffer.
   static constexpr std::size_t kCapacity = 64;
 
   /// One constant-curvature piece of the leader's recorded path. Courses are unwrapped.
   struct Piece {
-    double length;     ///< arc length (m), > 0
-    double kappa;      ///< curvature (1/m), > 0 turning right
-    double chi_start;  ///< course at the older end (rad)
-    double chi_end;    ///< course at the newer end (rad)
+    T length;     ///< arc length (m), > 0
+    T kappa;      ///< curvature (1/m), > 0 turning right
+    T chi_start;  ///< course at the older end (rad)
+    T chi_end;    ///< course at the newer end (rad)
   };
 
   /// dx, dy: the formation parameters of strategy 3 (Sec. 5.1.1), along and right of the path (m).
   /// @throws ParameterError if ValidateStrategy3(dx, dy, options, prefix) fails.
-  Strategy3PathGenerator(double dx, double dy, const Strategy3Options& options = {},
-                         const std::string& prefix = "formation");
+  BasicStrategy3PathGenerator(double dx, double dy, const Strategy3Options& options = {},
+                              const std::string& prefix = "formation")
+      : dx_(dx), dy_(dy), options_(options) {
+    ValidateStrategy3(dx, dy, options, prefix);
+  }
+
+  /// The same state on another scalar, values only (AutoDiff derivatives start at zero).
+  template <typename U>
+  static BasicStrategy3PathGenerator CastFrom(const BasicStrategy3PathGenerator<U>& other);
 
   /// Records the leader's broadcast (V_L, chi_L, w_L) of Sec. 5.1.2 at time t (s) as pieces of
   /// its path (see the class comment). Non-finite or out-of-order broadcasts are ignored and
-  /// counted (ignored_broadcasts()). Never allocates, never throws.
-  void AddBroadcast(double t, const LeaderBroadcast<double>& broadcast) noexcept;
+  /// counted (ignored_broadcasts()). Never allocates; never throws for double.
+  void AddBroadcast(double t, const LeaderBroadcast<T>& broadcast) noexcept(kNoexcept);
 
   /// Target of strategy 3: offset_I, e (5.11), pd_dot (5.14), chi_target (5.4) along the
   /// recorded path. pd_dot = R(chi_1) [V_L (1 - kappa_1 dy), 0], V_L the latest speed, kappa_1 the
@@ -268,37 +287,42 @@ class Strategy3PathGenerator {
   /// curvature is constant. chi_target is on the branch of the latest broadcast's chi_L. With
   /// options.avoid_discontinuities = false, returns CalcStrategy3Target on the latest broadcast.
   /// @param usbl_B leader position in {B}, R(psi)^T (pL - p) (m); @param psi heading (rad).
-  FormationTarget<double> CalcTarget(const Vector2<double>& usbl_B, double psi) const noexcept;
+  FormationTarget<T> CalcTarget(const Vector2<T>& usbl_B, const T& psi) const noexcept(kNoexcept);
 
   /// Forgets all broadcasts and counters.
-  void Reset() noexcept;
+  void Reset() noexcept(kNoexcept);
 
   double dx() const { return dx_; }
   double dy() const { return dy_; }
   const Strategy3Options& options() const { return options_; }
   bool has_broadcast() const { return has_broadcast_; }
   /// The latest accepted broadcast ({0, 0, 0} before the first) and its time.
-  const LeaderBroadcast<double>& last_broadcast() const { return last_; }
+  const LeaderBroadcast<T>& last_broadcast() const { return last_; }
   double last_time() const { return last_time_; }
   /// Number of recorded pieces, <= kCapacity.
   std::size_t piece_count() const { return count_; }
   /// Piece i, counted from the newest (i = 0, ending at the leader). @pre i < piece_count().
   const Piece& piece(std::size_t i) const { return pieces_[Index(count_ - 1 - i)]; }
   /// Total arc length of the recorded pieces (m).
-  double history_length() const { return history_length_; }
+  const T& history_length() const { return history_length_; }
   long ignored_broadcasts() const { return ignored_broadcasts_; }
   long dropped_pieces() const { return dropped_pieces_; }
   /// True when pieces have been dropped (full buffer) and the rest is shorter than dx, so
   /// the target lies on the straight extension although the leader's path there was recorded.
-  bool history_truncated() const { return dropped_pieces_ > 0 && history_length_ < dx_; }
+  bool history_truncated() const { return dropped_pieces_ > 0 && math::ToDouble(history_length_) < dx_; }
 
  private:
+  template <typename U>
+  friend class BasicStrategy3PathGenerator;
+
+  static constexpr bool kNoexcept = std::is_same_v<T, double>;
+
   std::size_t Index(std::size_t i) const { return (begin_ + i) % kCapacity; }
-  void RecordInterval(double length, double chi_prev, double kappa_prev, double chi,
-                      double kappa) noexcept;
-  void PushPiece(const Piece& piece) noexcept;
-  void Retrace(double length) noexcept;
-  void UpdateHistoryLength() noexcept;
+  void RecordInterval(const T& length, const T& chi_prev, const T& kappa_prev, const T& chi,
+                      const T& kappa) noexcept(kNoexcept);
+  void PushPiece(const Piece& piece) noexcept(kNoexcept);
+  void Retrace(T length) noexcept(kNoexcept);
+  void UpdateHistoryLength() noexcept(kNoexcept);
 
   double dx_;
   double dy_;
@@ -306,18 +330,249 @@ class Strategy3PathGenerator {
   std::array<Piece, kCapacity> pieces_{};
   std::size_t begin_{0};
   std::size_t count_{0};
-  double history_length_{0.0};
+  T history_length_{0.0};
   bool has_broadcast_{false};
-  LeaderBroadcast<double> last_{0.0, 0.0, 0.0};
+  LeaderBroadcast<T> last_{T(0.0), T(0.0), T(0.0)};
   double last_time_{0.0};
-  double last_kappa_{0.0};
-  double chi_unwrapped_{0.0};  // latest course on the internal (unwrapped) branch
-  double fresh_chi_{0.0};      // course and curvature at the latest non-held broadcast
-  double fresh_kappa_{0.0};
-  double held_length_{0.0};    // arc length dead-reckoned since then (m)
+  T last_kappa_{0.0};
+  T chi_unwrapped_{0.0};  // latest course on the internal (unwrapped) branch
+  T fresh_chi_{0.0};      // course and curvature at the latest non-held broadcast
+  T fresh_kappa_{0.0};
+  T held_length_{0.0};    // arc length dead-reckoned since then (m)
   long ignored_broadcasts_{0};
   long dropped_pieces_{0};
 };
+
+/// The path generator of Sec. 5.1.2 in double: what the simulator and the vehicle loop run.
+using Strategy3PathGenerator = BasicStrategy3PathGenerator<double>;
+
+template <typename T>
+template <typename U>
+BasicStrategy3PathGenerator<T> BasicStrategy3PathGenerator<T>::CastFrom(
+    const BasicStrategy3PathGenerator<U>& o) {
+  const auto value = [](const U& x) { return T(math::ToDouble(x)); };
+  BasicStrategy3PathGenerator out(o.dx_, o.dy_, o.options_);
+  for (std::size_t i = 0; i < kCapacity; ++i) {
+    const auto& p = o.pieces_[i];
+    out.pieces_[i] = Piece{value(p.length), value(p.kappa), value(p.chi_start), value(p.chi_end)};
+  }
+  out.begin_ = o.begin_;
+  out.count_ = o.count_;
+  out.history_length_ = value(o.history_length_);
+  out.has_broadcast_ = o.has_broadcast_;
+  out.last_ = LeaderBroadcast<T>{value(o.last_.V_L), value(o.last_.chi_L), value(o.last_.w_L)};
+  out.last_time_ = o.last_time_;
+  out.last_kappa_ = value(o.last_kappa_);
+  out.chi_unwrapped_ = value(o.chi_unwrapped_);
+  out.fresh_chi_ = value(o.fresh_chi_);
+  out.fresh_kappa_ = value(o.fresh_kappa_);
+  out.held_length_ = value(o.held_length_);
+  out.ignored_broadcasts_ = o.ignored_broadcasts_;
+  out.dropped_pieces_ = o.dropped_pieces_;
+  return out;
+}
+
+template <typename T>
+void BasicStrategy3PathGenerator<T>::Reset() noexcept(kNoexcept) {
+  begin_ = 0;
+  count_ = 0;
+  history_length_ = T(0.0);
+  has_broadcast_ = false;
+  last_ = LeaderBroadcast<T>{T(0.0), T(0.0), T(0.0)};
+  last_time_ = 0.0;
+  last_kappa_ = T(0.0);
+  chi_unwrapped_ = T(0.0);
+  fresh_chi_ = T(0.0);
+  fresh_kappa_ = T(0.0);
+  held_length_ = T(0.0);
+  ignored_broadcasts_ = 0;
+  dropped_pieces_ = 0;
+}
+
+template <typename T>
+void BasicStrategy3PathGenerator<T>::AddBroadcast(double t, const LeaderBroadcast<T>& b) noexcept(kNoexcept) {
+  using math::ToDouble;
+  if (!std::isfinite(t) || !std::isfinite(ToDouble(b.V_L)) || !std::isfinite(ToDouble(b.chi_L)) ||
+      !std::isfinite(ToDouble(b.w_L)) || !(std::abs(ToDouble(b.V_L)) <= options_.max_speed) ||
+      (has_broadcast_ && !(t > last_time_))) {
+    ++ignored_broadcasts_;
+    return;
+  }
+  const T kappa = CalcLeaderCurvature(b.V_L, b.w_L, options_);
+  if (!has_broadcast_) {
+    has_broadcast_ = true;
+    last_ = b;
+    last_time_ = t;
+    last_kappa_ = kappa;
+    chi_unwrapped_ = b.chi_L;
+    fresh_chi_ = b.chi_L;
+    fresh_kappa_ = kappa;
+    held_length_ = T(0.0);
+    return;
+  }
+  // Arc length travelled since the previous broadcast (trapezoid in the speed).
+  const T length = T(0.5) * (last_.V_L + b.V_L) * T(t - last_time_);
+  if (!std::isfinite(ToDouble(length))) {
+    ++ignored_broadcasts_;
+    return;
+  }
+  // A broadcast equal to the previous one is a held message (no new acoustic packet): its
+  // course is stale, so the course is dead-reckoned with the curvature. Otherwise the course
+  // is the broadcast's, unwrapped next to the previous one.
+  const bool held = ToDouble(b.V_L) == ToDouble(last_.V_L) && ToDouble(b.chi_L) == ToDouble(last_.chi_L) &&
+                    ToDouble(b.w_L) == ToDouble(last_.w_L);
+  T chi;
+  if (held) {
+    chi = chi_unwrapped_ + kappa * length;
+    if (ToDouble(length) > 0.0) {
+      RecordInterval(length, chi_unwrapped_, last_kappa_, chi, kappa);
+    } else if (ToDouble(length) < 0.0) {
+      Retrace(T(-length));
+    }
+    held_length_ += length;
+  } else {
+    chi = chi_unwrapped_ + math::WrapToPi(T(b.chi_L - chi_unwrapped_));
+    // A fresh broadcast after held ones: replace the dead-reckoned stretch by one interval from
+    // the previous fresh broadcast, split where the curvature changed. (Held intervals share
+    // the sign of the held speed; backing ones were already retraced and are not refitted.)
+    const bool refit = ToDouble(held_length_) > 0.0;
+    const T total = refit ? T(held_length_ + length) : length;
+    const T chi_from = refit ? fresh_chi_ : chi_unwrapped_;
+    const T kappa_from = refit ? fresh_kappa_ : last_kappa_;
+    if (refit) Retrace(held_length_);
+    if (ToDouble(total) > 0.0) {
+      RecordInterval(total, chi_from, kappa_from, chi, kappa);
+    } else if (ToDouble(total) < 0.0) {
+      Retrace(T(-total));
+    }
+    fresh_chi_ = chi;
+    fresh_kappa_ = kappa;
+    held_length_ = T(0.0);
+  }
+  last_ = b;
+  last_time_ = t;
+  last_kappa_ = kappa;
+  chi_unwrapped_ = chi;
+}
+
+template <typename T>
+void BasicStrategy3PathGenerator<T>::RecordInterval(const T& length, const T& chi_prev, const T& kappa_prev,
+                                                    const T& chi, const T& kappa) noexcept(kNoexcept) {
+  using math::ToDouble;
+  // The pieces start at chi_prev and follow the curvatures; a turn they cannot explain (a
+  // course jump, a clamped curvature) is left as a corner at the newest end, at the leader.
+  T a = T(0.0);
+  if (std::abs(ToDouble(kappa_prev) - ToDouble(kappa)) > options_.merge_tolerance) {
+    // One curvature change inside the interval (a segment change): kappa_prev over a, then
+    // kappa over length - a, turning by chi - chi_prev in total.
+    const T ratio = (chi - chi_prev - kappa * length) / (kappa_prev - kappa);
+    a = math::Saturate(ratio, T(0.0), length);
+  }
+  const T chi_split = chi_prev + kappa_prev * a;
+  PushPiece(Piece{a, kappa_prev, chi_prev, chi_split});
+  const T b = length - a;
+  const T chi_end = chi_split + kappa * b;
+  // Without a corner, end exactly on the broadcast course (the difference is rounding).
+  const bool corner = std::abs(ToDouble(chi_end) - ToDouble(chi)) > options_.merge_tolerance;
+  PushPiece(Piece{b, kappa, chi_split, corner ? chi_end : chi});
+  UpdateHistoryLength();
+}
+
+template <typename T>
+void BasicStrategy3PathGenerator<T>::PushPiece(const Piece& piece) noexcept(kNoexcept) {
+  using math::ToDouble;
+  if (!(ToDouble(piece.length) > 0.0)) return;
+  if (count_ > 0) {
+    Piece& newest = pieces_[Index(count_ - 1)];
+    if (std::abs(ToDouble(newest.kappa) - ToDouble(piece.kappa)) <= options_.merge_tolerance &&
+        std::abs(ToDouble(newest.chi_end) - ToDouble(piece.chi_start)) <= options_.merge_tolerance) {
+      // Keep both end courses exact; the curvature becomes the mean turn rate per metre.
+      newest.length += piece.length;
+      newest.chi_end = piece.chi_end;
+      newest.kappa = (newest.chi_end - newest.chi_start) / newest.length;
+      return;
+    }
+  }
+  if (count_ == kCapacity) {
+    begin_ = Index(1);
+    --count_;
+    ++dropped_pieces_;
+  }
+  pieces_[Index(count_)] = piece;
+  ++count_;
+}
+
+template <typename T>
+void BasicStrategy3PathGenerator<T>::Retrace(T length) noexcept(kNoexcept) {
+  using math::ToDouble;
+  while (ToDouble(length) > 0.0 && count_ > 0) {
+    Piece& newest = pieces_[Index(count_ - 1)];
+    if (ToDouble(newest.length) <= ToDouble(length)) {
+      length -= newest.length;
+      --count_;
+    } else {
+      newest.length -= length;
+      newest.chi_end -= newest.kappa * length;
+      length = T(0.0);
+    }
+  }
+  UpdateHistoryLength();
+}
+
+template <typename T>
+void BasicStrategy3PathGenerator<T>::UpdateHistoryLength() noexcept(kNoexcept) {
+  T sum = T(0.0);
+  for (std::size_t i = 0; i < count_; ++i) sum += pieces_[Index(i)].length;
+  history_length_ = sum;
+}
+
+template <typename T>
+FormationTarget<T> BasicStrategy3PathGenerator<T>::CalcTarget(const Vector2<T>& usbl_B,
+                                                              const T& psi) const noexcept(kNoexcept) {
+  using math::ToDouble;
+  using std::cos;
+  using std::sin;
+  if (!options_.avoid_discontinuities) {
+    return CalcStrategy3Target(last_, usbl_B, psi, T(dx_), T(dy_), options_);
+  }
+  // Walk back from the leader over arc length dx (5.7), newest piece first.
+  Vector2<T> chord_I(T(0.0), T(0.0));
+  T remaining = T(dx_);
+  T chi_1 = chi_unwrapped_;
+  T kappa_1 = T(0.0);
+  bool inside = false;
+  for (std::size_t i = 0; i < count_ && !inside; ++i) {
+    const Piece& p = piece(i);
+    if (ToDouble(remaining) <= ToDouble(p.length)) {
+      chord_I += CalcArcChord(remaining, p.chi_end, T(p.kappa * remaining));
+      chi_1 = p.chi_end - p.kappa * remaining;
+      kappa_1 = p.kappa;
+      inside = true;
+    } else {
+      chord_I += CalcArcChord(p.length, p.chi_end, T(p.chi_end - p.chi_start));
+      remaining -= p.length;
+      chi_1 = p.chi_start;
+    }
+  }
+  if (!inside) {
+    // Start-up (or truncated) history: a straight line with the oldest recorded course.
+    chord_I += Vector2<T>(cos(chi_1), sin(chi_1)) * remaining;
+  }
+  const T c1 = cos(chi_1);
+  const T s1 = sin(chi_1);
+  const T minus_s1 = -s1;
+  FormationTarget<T> out;
+  out.offset_I = Vector2<T>(minus_s1, c1) * T(dy_) - chord_I;
+  out.e = -usbl_B - Rotation(psi).transpose() * out.offset_I;
+  const T scale = T(1.0) - kappa_1 * T(dy_);
+  out.pd_dot_I = Vector2<T>(c1, s1) * T(last_.V_L * scale);
+  // Back on the branch of the latest broadcast's course.
+  const double turns = std::round((ToDouble(last_.chi_L) - ToDouble(chi_unwrapped_)) / (2.0 * math::kPi));
+  out.chi_target = chi_1 + T(2.0 * math::kPi * turns);
+  return out;
+}
+
+extern template class BasicStrategy3PathGenerator<double>;
 
 extern template double Sinc<double>(const double&);
 extern template AutoDiffXd Sinc<AutoDiffXd>(const AutoDiffXd&);

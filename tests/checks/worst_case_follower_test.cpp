@@ -1,6 +1,6 @@
 // Worst-case search for S2's followers and for leader manoeuvres (checks/worst_case/follower_problem.h,
-// leader_loop.h): the windows against Simulate, the AutoDiff mirror of the path generator against
-// the core's, exact gradients against central differences, Ipopt against the random search and
+// leader_loop.h): the windows against Simulate, the scalar-generic loop (the core's path generator on
+// AutoDiff) against FollowerController, exact gradients against central differences, Ipopt against the random search and
 // the certificate, a known-bad certificate that the search must break, and bad configurations.
 #include <cmath>
 #include <random>

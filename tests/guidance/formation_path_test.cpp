@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -198,7 +199,7 @@ TEST_CASE("FormationPath: AutoDiff derivative of Sinc is exact, also at 0 and ac
     const AutoDiffXd y = Sinc(AutoDiffXd(x, Eigen::VectorXd::Ones(1)));
     // Closed-form side: the AutoDiff quotient rule loses ~2 eps / |x| (4e-15 at the switch).
     REQUIRE(std::abs(Partial(y, 0) - SincDerivative(x)) <= 1e-14);
-    const double h = 1e-5;
+    const double h = 1e-6;
     REQUIRE(std::abs(Partial(y, 0) - (Sinc(x + h) - Sinc(x - h)) / (2.0 * h)) <= 1e-10);
   }
   REQUIRE(Partial(Sinc(AutoDiffXd(0.0, Eigen::VectorXd::Ones(1))), 0) == 0.0);
@@ -706,6 +707,74 @@ TEST_CASE("FormationPath: broadcasts held between 5 s acoustic updates are dead-
   REQUIRE(max_error <= 0.35);
   REQUIRE(generator.piece_count() <= 6);
   REQUIRE_FALSE(generator.history_truncated());
+}
+
+TEST_CASE("FormationPath: the generator on AutoDiff gives the double values and exact derivatives",
+          "[core][guidance][formation][autodiff]") {
+  // One source for two scalars: BasicStrategy3PathGenerator<AutoDiffXd> fed the lawnmower
+  // leader's broadcasts (fresh every 5 s, held in between, with its segment changes) carries
+  // the derivative of the target with respect to a perturbation a of the broadcasts,
+  // (V_L, chi_L, w_L) -> (V_L (1 + a), chi_L + a, w_L (1 - a)). Its values must equal the double
+  // generator's bit for bit, its derivatives central differences of the double generator.
+  const Mission mission(MakeLawnmowerSpec());
+  const double dx = 10.0;
+  const double dy = 5.0;
+  const double step = 0.1;
+  const int steps = static_cast<int>(std::floor(mission.duration() / step));
+  const auto broadcast = [&](int k, const auto& a) {
+    using S = std::decay_t<decltype(a)>;
+    const PathSample<double> leader = mission.Evaluate((k - k % 50) * step);  // fresh every 5 s
+    return LeaderBroadcast<S>{S(mission.speed() * (1.0 + a)), S(leader.chi + a), S(leader.chi_dot * (1.0 - a))};
+  };
+  const Vector2<double> usbl_B(3.0, -2.0);
+  const double psi = 0.3;
+  // e of the double generator at every 200th step (offset by 37 steps: at the multiples of 5 s
+  // the target sits exactly on the join of an arc and a line of the lawnmower, where e is only
+  // one-sidedly differentiable), for a perturbation a.
+  const auto run_double = [&](double a) {
+    Strategy3PathGenerator g(dx, dy);
+    std::vector<Vector2<double>> out;
+    for (int k = 0; k <= steps; ++k) {
+      g.AddBroadcast(k * step, broadcast(k, a));
+      if (k % 200 == 37) out.push_back(g.CalcTarget(usbl_B, psi).e);
+    }
+    return out;
+  };
+  const std::vector<Vector2<double>> nominal = run_double(0.0);
+  const double h = 1e-6;
+  const std::vector<Vector2<double>> plus = run_double(h);
+  const std::vector<Vector2<double>> minus = run_double(-h);
+
+  BasicStrategy3PathGenerator<AutoDiffXd> g(dx, dy);
+  const AutoDiffXd a(0.0, Eigen::VectorXd::Ones(1));
+  const Vector2<AutoDiffXd> usbl_ad = usbl_B.cast<AutoDiffXd>();
+  const AutoDiffXd psi_ad(psi);
+  std::size_t sample = 0;
+  double max_value_difference = 0.0;
+  double max_derivative_error = 0.0;
+  for (int k = 0; k <= steps; ++k) {
+    g.AddBroadcast(k * step, broadcast(k, a));
+    if (k % 200 != 37) continue;
+    const FormationTarget<AutoDiffXd> target = g.CalcTarget(usbl_ad, psi_ad);
+    for (int i = 0; i < 2; ++i) {
+      max_value_difference = std::max(max_value_difference, std::abs(target.e(i).value() - nominal[sample](i)));
+      const double derivative = target.e(i).derivatives().size() > 0 ? target.e(i).derivatives()(0) : 0.0;
+      const double central = (plus[sample](i) - minus[sample](i)) / (2.0 * h);
+      max_derivative_error = std::max(max_derivative_error, std::abs(derivative - central) / (1.0 + std::abs(central)));
+    }
+    ++sample;
+  }
+  REQUIRE(sample == nominal.size());
+  REQUIRE(max_value_difference == 0.0);
+  REQUIRE(max_derivative_error <= 1e-5);
+  // The derivative is not trivially zero: a speed and course perturbation moves the target.
+  const FormationTarget<AutoDiffXd> last = g.CalcTarget(usbl_ad, psi_ad);
+  REQUIRE(last.e(0).derivatives().norm() + last.e(1).derivatives().norm() > 1.0);
+  // CastFrom carries the state over, values only.
+  const Strategy3PathGenerator back = Strategy3PathGenerator::CastFrom(g);
+  REQUIRE(back.piece_count() == g.piece_count());
+  REQUIRE(back.CalcTarget(usbl_B, psi).e(0) == last.e(0).value());
+  REQUIRE(back.CalcTarget(usbl_B, psi).e(1) == last.e(1).value());
 }
 
 TEST_CASE("FormationPath: a full history drops its oldest piece and reports truncation within dx",
