@@ -77,6 +77,79 @@ double LambdaMin(const Matrix2<double>& K) {
   return Eigen::SelfAdjointEigenSolver<Matrix2<double>>(K).eigenvalues().minCoeff();
 }
 
+// The virtual target of leader `index` at the rows of r, as Simulate moved it: the mission's,
+// or under a scheduled manoeuvre (PerturbationSchedule::manoeuvre) ApplyLeaderManoeuvre with
+// the deviation state m = [logged pd - the mission's pd, the integral of dw] (dw is held over
+// each step, so its integral is a sum) and the step's [dV, dw].
+std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index, const SimulationResult& r) {
+  const VehicleConfig& v = scenario.vehicles[index];
+  const PerturbationSchedule& schedule = v.perturbation;
+  const Mission mission(scenario.mission);
+  std::vector<PathSample<double>> out;
+  out.reserve(r.time.size());
+  if (schedule.manoeuvre.empty()) {
+    for (double t : r.time) out.push_back(mission.Evaluate(t));
+    return out;
+  }
+  const std::vector<double>& pd_x = r.Column(v.name + "/pd_x");
+  const std::vector<double>& pd_y = r.Column(v.name + "/pd_y");
+  double course = 0.0;  // m(2)
+  long step = 0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    const double t = r.time[k];
+    for (const long row_step = std::lround(t / scenario.dt); step < row_step; ++step) {
+      course += schedule.ManoeuvreAt(static_cast<double>(step) * scenario.dt)(1) * scenario.dt;
+    }
+    const PathSample<double> nominal = mission.Evaluate(t);
+    const Vector3<double> m(pd_x[k] - nominal.pd_I(0), pd_y[k] - nominal.pd_I(1), course);
+    out.push_back(ApplyLeaderManoeuvre<double>(nominal, m, schedule.ManoeuvreAt(t)));
+  }
+  return out;
+}
+
+std::size_t VehicleIndex(const Scenario& scenario, const std::string& name) {
+  for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
+    if (scenario.vehicles[i].name == name) return i;
+  }
+  return 0;  // ValidateScenario guarantees the name exists
+}
+
+// |b| of the upper-segment observer (5.20) of relative-position follower `index` at the rows:
+// with e_U = p - pL, e_U_dot = z + Vc + b, z = R(psi) [u, 0] - R(chi_L) [V_L, 0] from the
+// broadcast, so b = R(psi) [0, v] + R(chi_L) [V_L, 0] - pL_dot. The thesis's b is the sway
+// alone (the leader moving exactly as it broadcasts); here the leader's true velocity (its
+// logged surge and sway, plus the current if it is in it) enters too, so a leader lagging its
+// manoeuvring target is an input the bound accounts for, not a violation.
+std::vector<double> ObserverInputNorms(const Scenario& scenario, const SimulationResult& r, std::size_t index,
+                                       const std::vector<PathSample<double>>& leader_targets) {
+  const VehicleConfig& v = scenario.vehicles[index];
+  const VehicleConfig& leader = scenario.vehicles[VehicleIndex(scenario, v.follower.follows[0])];
+  const std::string p = v.name + "/";
+  const std::string lp = leader.name + "/";
+  auto col = [&](const std::string& name) -> const std::vector<double>& { return r.Column(name); };
+  const Vector2<double> leader_current = leader.in_current ? scenario.current_I : Vector2<double>::Zero();
+  std::vector<double> out(r.time.size());
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    const PathSample<double>& target = leader_targets[k];
+    const Vector2<double> leader_velocity =
+        Rotation(col(lp + "psi")[k]) * Vector2<double>(col(lp + "u")[k], col(lp + "v")[k]) + leader_current;
+    const Vector2<double> b = Rotation(col(p + "psi")[k]) * Vector2<double>(0.0, col(p + "v")[k]) +
+                              Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0) - leader_velocity;
+    out[k] = b.norm();
+  }
+  return out;
+}
+
+// Whether a piecewise-constant schedule f (held over [t, t + dt)) changes within the sample
+// interval [t0, t1] (a step at t1 included).
+template <typename F>
+bool StepsWithin(F f, double t0, double t1, double dt) {
+  for (double t = t0 + dt; t < t1 - 0.5 * dt; t += dt) {
+    if (f(t) != f(t0)) return true;
+  }
+  return f(t1) != f(t1 - dt);
+}
+
 // The observer's ultimate bound of (5.27) ([beyond]: times sqrt(lambda_max(P)/lambda_min(P))).
 double ObserverUltimateBound(const ObserverConfig& o, double theta, double b_norm) {
   const ObserverDesign design =
@@ -104,7 +177,10 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   const ObserverDesign design = PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
   DiscreteObserver observer(design, scenario.dt);
   const ObserverBound bound = CalcObserverBound(design.L, Eigen::Matrix4d::Identity(), options.theta, 0.0);
-  const Mission mission(scenario.mission);
+  // The leader's broadcast (V_L, chi_L): its virtual target's, manoeuvre included.
+  const std::vector<PathSample<double>> leader_targets =
+      LeaderTargets(scenario, VehicleIndex(scenario, v.follower.follows[0]), r);
+  const std::vector<double> input = ObserverInputNorms(scenario, r, index, leader_targets);
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   std::vector<double> V(samples), x_sq(samples), radius(samples), b_norm(samples);
   std::vector<Vector2<double>> ys(samples), zs(samples);
@@ -124,19 +200,19 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
     V[k] = x_tilde.dot(bound.P * x_tilde);
     x_sq[k] = x_tilde.squaredNorm();
     ys[k] = y;
-    const PathSample<double> target = mission.Evaluate(r.time[k]);  // the broadcast (V_L, chi_L)
+    const PathSample<double>& target = leader_targets[k];  // the broadcast (V_L, chi_L)
     const double psi = col(p + "psi")[k];
     const Vector2<double> z = Rotation(psi) * Vector2<double>(col(p + "u")[k], 0.0) -
                               Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0);
     zs[k] = z;
     observer.Step(z, y);
   }
-  // (5.27) with |b| = |v| plus what the sampled observer adds: z and y are held over each step
-  // (DiscreteObserver), which is the continuous observer (5.20) with the extra input
-  // B (z_k - z(t)) + Ko (y_k - y(t)), bounded by |dz| + |Ko| |dy| over the step.
+  // (5.27) with |b| (ObserverInputNorms) plus what the sampled observer adds: z and y are held
+  // over each step (DiscreteObserver), which is the continuous observer (5.20) with the extra
+  // input B (z_k - z(t)) + Ko (y_k - y(t)), bounded by |dz| + |Ko| |dy| over the step.
   for (std::size_t k = 0; k < samples; ++k) {
     const std::size_t next = std::min(samples - 1, k + 1);
-    b_norm[k] = std::abs(col(p + "v")[k]) + (zs[next] - zs[k]).norm() + Ko_norm * (ys[next] - ys[k]).norm();
+    b_norm[k] = input[k] + (zs[next] - zs[k]).norm() + Ko_norm * (ys[next] - ys[k]).norm();
     radius[k] = 2.0 * bound.lambda_max_P * b_norm[k] / (options.theta * bound.lambda_min_Q);
   }
   m->observer_replay_error = replay_error;
@@ -196,6 +272,9 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   const std::vector<double>& pd_x = col("pd_x");
   const std::vector<double>& pd_y = col("pd_y");
   const Mission mission(scenario.mission);
+  // A leader's target as Simulate moved it (a scheduled manoeuvre included).
+  const std::vector<PathSample<double>> targets =
+      leader ? LeaderTargets(scenario, index, r) : std::vector<PathSample<double>>{};
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const double delta = v.outer.delta;
   const double n = v.outer.n;
@@ -216,7 +295,7 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   auto disturbances = [&](std::size_t k, Vector2<double>* d, Vector2<double>* d_hat) {
     const double t = r.time[k];
     if (leader) {
-      const PathSample<double> target = mission.Evaluate(t);
+      const PathSample<double>& target = targets[k];
       *d = target.pd_dot_I - current;
       switch (v.disturbance) {
         case DisturbanceSource::kExact: *d_hat = *d; break;
@@ -319,12 +398,13 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     const double t0 = r.time[k];
     const double t1 = r.time[k + 1];
     bool jump = (t0 <= end) != (t1 <= end) || mission.FindSegment(t0 * mission.speed()) != mission.FindSegment(t1 * mission.speed());
+    // ValueAt(t0) and ManoeuvreAt(t0) are held over [t0, t0 + dt): a change anywhere after t0
+    // within the interval.
     if (leader && v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) {
-      // ValueAt(t0) is held over [t0, t0 + dt): a change anywhere after t0 within the interval.
-      for (double t = t0 + scenario.dt; t < t1 - 0.5 * scenario.dt && !jump; t += scenario.dt) {
-        jump = v.perturbation.ValueAt(t) != v.perturbation.ValueAt(t0);
-      }
-      jump = jump || v.perturbation.ValueAt(t1) != v.perturbation.ValueAt(t1 - scenario.dt);
+      jump = jump || StepsWithin([&](double t) { return v.perturbation.ValueAt(t); }, t0, t1, scenario.dt);
+    }
+    if (leader && !v.perturbation.manoeuvre.empty()) {
+      jump = jump || StepsWithin([&](double t) { return v.perturbation.ManoeuvreAt(t); }, t0, t1, scenario.dt);
     }
     if (!leader && k == 0) jump = true;  // the observers start at the first sample
     // A step of the known inputs between the samples (a follower's target changing segment,
@@ -372,12 +452,20 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
 
   if (v.role == VehicleRole::kRelativePosition) {
     m.has_observer = true;
-    double v_max = 0.0;
-    for (double value : sway) v_max = std::max(v_max, std::abs(value));
-    m.observer_ultimate_bound = ObserverUltimateBound(v.follower.observer, theta, v_max);
+    const std::vector<double> input = ObserverInputNorms(
+        scenario, r, index, LeaderTargets(scenario, VehicleIndex(scenario, v.follower.follows[0]), r));
+    // The checked window: from the settle time (which lets the start-up transients of both
+    // vehicles decay) to the mission's end (after it the leader's broadcast says it stopped
+    // while it still moves). The bound is for the largest |b| in that window.
+    const auto checked = [&](std::size_t k) { return r.time[k] >= options.observer_settle_time && r.time[k] <= end; };
+    double b_max = 0.0;
+    for (std::size_t k = 0; k < samples; ++k) {
+      if (checked(k)) b_max = std::max(b_max, input[k]);
+    }
+    m.observer_ultimate_bound = ObserverUltimateBound(v.follower.observer, theta, b_max);
     EventRecorder obs("observer_5_27", options.max_events, &m.events);
     for (std::size_t k = 0; k < samples; ++k) {
-      if (r.time[k] < options.observer_settle_time) continue;
+      if (!checked(k)) continue;
       const double error = (current - Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k])).norm();
       m.observer_max_error = std::max(m.observer_max_error, error);
       if (error > m.observer_ultimate_bound) {

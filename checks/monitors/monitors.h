@@ -15,7 +15,10 @@
 ///
 /// The monitors assume the thesis's constant current, `scenario.current`: a scheduled current
 /// perturbation (PerturbationSchedule::kCurrent) is outside that assumption and is what the
-/// consistency check must catch. A scheduled estimate error is known and enters d_tilde.
+/// consistency check must catch. A scheduled estimate error is known and enters d_tilde. A
+/// scheduled leader manoeuvre (PerturbationSchedule::manoeuvre) is known too: the leader's d and
+/// its followers' broadcasts are those of the manoeuvring virtual target (ApplyLeaderManoeuvre),
+/// and its steps in [dV, dw] are input jumps, as a step of the estimate error is.
 
 #include <cstddef>
 #include <limits>

@@ -70,6 +70,15 @@ TEST_CASE("Monitors: the observer's x_tilde^T P x_tilde against (5.27), replayed
   const VehicleMonitor bad = RunMonitors(wrong, run).vehicles[1];
   REQUIRE(bad.observer_decrease_violations > 0);
   REQUIRE(Count(bad, "observer_decrease_5_27") > 0);
+  REQUIRE(m.observer_violations == 0);
+  REQUIRE(m.observer_max_error < m.observer_ultimate_bound);
+  // The ultimate bound of (5.27) is loose (docs/monitors.md): only an error larger than it, a
+  // current told 4 m/s wrong, breaks it.
+  Scenario far = s;
+  far.current_I = s.current_I + Vector2<double>(4.0, 0.0);
+  const VehicleMonitor beyond = RunMonitors(far, run).vehicles[1];
+  REQUIRE(beyond.observer_violations > 0);
+  REQUIRE(Count(beyond, "observer_5_27") > 0);
   // At 10 Hz rows the observer cannot be replayed: said, not guessed.
   s.output_rate = 10.0;
   const VehicleMonitor coarse = RunMonitors(s, Simulate(s)).vehicles[1];
@@ -103,6 +112,43 @@ TEST_CASE("Monitors: a time-varying current breaks the constant-current assumpti
   const VehicleMonitor known = RunMonitors(s, Simulate(s)).vehicles[0];
   REQUIRE(known.model_violations == 0);
   REQUIRE(known.decrease_violations == 0);
+}
+
+TEST_CASE("Monitors: a leader manoeuvre is a known input, for the leader and its followers' observers",
+          "[checks][monitors]") {
+  // S2's leader's virtual target manoeuvres (speed and course-rate steps every 5 s from 50 s,
+  // what the worst-case search varies): its velocity is known to the leader (d_hat = d) and is
+  // what the followers receive, so no claim can fail and the monitors must stay quiet; told
+  // the nominal mission instead, they must see the mismatch.
+  Scenario s = MakeBuiltinScenario("S2");
+  s.duration = 110.0;
+  s.output_rate = 1.0 / s.dt;
+  PerturbationSchedule& p = s.vehicles[0].perturbation;
+  p.start = 50.0;
+  p.interval = 5.0;
+  for (int j = 0; j < 10; ++j) p.manoeuvre.emplace_back(j % 2 == 0 ? 0.1 : -0.08, j % 3 == 0 ? 0.02 : -0.015);
+  const SimulationResult run = Simulate(s);
+  const MonitorReport report = RunMonitors(s, run);
+  for (const VehicleMonitor& m : report.vehicles) {
+    INFO(m.vehicle << ": decrease " << m.decrease_violations << " model " << m.model_violations << " (max mismatch "
+                   << m.max_model_mismatch << ") observer " << m.observer_violations << " replay "
+                   << m.observer_replay_error << " observer decrease " << m.observer_decrease_violations << " of "
+                   << m.observer_decrease_checked);
+    REQUIRE(m.applicable);
+    REQUIRE_FALSE(m.violated());
+  }
+  REQUIRE(report.vehicles[0].max_model_mismatch < 1e-2);
+  const VehicleMonitor& follower = report.vehicles[1];
+  REQUIRE(follower.observer_lyapunov_checked);
+  REQUIRE(follower.observer_replay_error < 1e-12);  // the broadcasts it replays are the manoeuvred ones
+  REQUIRE(follower.observer_decrease_checked > 0);
+  // Negative control: the same run judged against the unmanoeuvred mission.
+  Scenario nominal = s;
+  nominal.vehicles[0].perturbation.manoeuvre.clear();
+  const MonitorReport blind = RunMonitors(nominal, run);
+  REQUIRE(blind.vehicles[0].model_violations > 0);
+  REQUIRE(Count(blind.vehicles[0], "model") > 0);
+  REQUIRE(blind.vehicles[1].observer_replay_error > 1e-6);
 }
 
 TEST_CASE("Monitors: a slow inner loop breaks (4.16) and the certificate's hypotheses", "[checks][monitors]") {
