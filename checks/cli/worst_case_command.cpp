@@ -51,6 +51,9 @@ Action AddWorstCaseCommand(CLI::App& app) {
     double budget_s{10.0};
     int starts{4};
     int max_iterations{200};
+    double screen_fraction{0.25};
+    long screen_samples{0};
+    int vertex_steps{2};
     std::uint64_t seed{1};
     std::vector<double> initial_box;
     bool no_random{false};
@@ -82,6 +85,13 @@ Action AddWorstCaseCommand(CLI::App& app) {
   cmd->add_option("--budget-s", o->budget_s, "Wall time of the Ipopt search (s); the random search gets the same");
   cmd->add_option("--starts", o->starts, "Seeded Ipopt starts");
   cmd->add_option("--max-iterations", o->max_iterations, "Ipopt iterations per start");
+  cmd->add_option("--screen-fraction", o->screen_fraction,
+                  "Share of the budget for a seeded random screening whose best points start the seeded starts "
+                  "(0 to 0.9; 0: single random starts)");
+  cmd->add_option("--screen-samples", o->screen_samples,
+                  "Screen exactly this many points instead (repeatable across machines; 0: by --screen-fraction)");
+  cmd->add_option("--vertex-steps", o->vertex_steps,
+                  "Conditional-gradient vertex steps after each start (kept only when worse; 0: none)");
   cmd->add_option("--seed", o->seed, "Seed of the starts and of the random search");
   cmd->add_flag("--no-random", o->no_random, "Skip the random-search comparison");
   return [o] {
@@ -130,6 +140,9 @@ Action AddWorstCaseCommand(CLI::App& app) {
     request.search.starts = o->starts;
     request.search.max_iterations = o->max_iterations;
     request.search.seed = o->seed;
+    request.search.screening_fraction = o->screen_fraction;
+    request.search.screening_samples = o->screen_samples;
+    request.search.vertex_steps = o->vertex_steps;
     request.compare_random = !o->no_random;
     const auto begin = std::chrono::steady_clock::now();
     request.search.progress = [begin](const checks::SearchProgress& p) {
@@ -151,9 +164,17 @@ Action AddWorstCaseCommand(CLI::App& app) {
     std::cout << std::setprecision(6);
     std::cout << scenario.name << " " << r.vehicle << ": worst " << o->objective << " = " << r.objective << " (nominal "
               << r.nominal_objective << "), Ipopt " << r.ipopt.seconds << " s, " << r.ipopt.starts.size() << " starts\n";
+    if (r.ipopt.screened > 0) {
+      std::cout << "  screening: " << r.ipopt.screened << " signals, best "
+                << (c.objective == checks::WorstCaseObjective::kLyapunovMargin ? -r.ipopt.screened_best
+                                                                               : r.ipopt.screened_best)
+                << "\n";
+    }
     for (const checks::StartResult& s : r.ipopt.starts) {
       std::cout << "  start: " << s.status << ", " << s.iterations << " iterations, " << s.seconds << " s, objective "
-                << (c.objective == checks::WorstCaseObjective::kLyapunovMargin ? -s.objective : s.objective) << "\n";
+                << (c.objective == checks::WorstCaseObjective::kLyapunovMargin ? -s.objective : s.objective);
+      if (s.vertex_steps > 0) std::cout << " (" << s.vertex_steps << " vertex steps)";
+      std::cout << "\n";
     }
     if (request.compare_random) {
       std::cout << "  random search: " << r.random.evaluations << " signals in " << r.random.seconds << " s, worst "

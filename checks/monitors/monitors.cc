@@ -317,6 +317,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
         // (5.14) with the observer's Vc_hat.
         *d_hat = Vector2<double>(col("pd_dot_x")[k], col("pd_dot_y")[k]) -
                  Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k]);
+        // Less a scheduled estimate error (FollowerInputs::estimate_error).
+        if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) *d_hat -= v.perturbation.ValueAt(t);
       } else {
         *d_hat = Vector2<double>(col("d_hat_x")[k], col("d_hat_y")[k]);
       }
@@ -400,7 +402,7 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     bool jump = (t0 <= end) != (t1 <= end) || mission.FindSegment(t0 * mission.speed()) != mission.FindSegment(t1 * mission.speed());
     // ValueAt(t0) and ManoeuvreAt(t0) are held over [t0, t0 + dt): a change anywhere after t0
     // within the interval.
-    if (leader && v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) {
+    if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) {
       jump = jump || StepsWithin([&](double t) { return v.perturbation.ValueAt(t); }, t0, t1, scenario.dt);
     }
     if (leader && !v.perturbation.manoeuvre.empty()) {

@@ -297,7 +297,8 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
   };
   const std::vector<std::string> worst = {"--no-random", "--starts", std::to_string(o.worst_starts), "--max-iterations",
                                           std::to_string(o.worst_iterations), "--intervals", std::to_string(o.worst_intervals),
-                                          "--bound", Num(o.worst_bound, 12), "--budget-s", "100000"};
+                                          "--bound", Num(o.worst_bound, 12), "--budget-s", "100000",
+                                          "--screen-samples", std::to_string(8 * o.worst_starts)};
   auto worst_case = [&](const std::string& scenario, const std::string& folder) {
     std::vector<std::string> args = {"worst-case", scenario, "--out", folder};
     args.insert(args.end(), worst.begin(), worst.end());

@@ -94,10 +94,17 @@ struct FollowerWindowProblem::Impl {
     const Vector2<S> c = current.cast<S>();
     return config.signal == PerturbationSchedule::Kind::kCurrent ? Vector2<S>(c + w.template head<2>()) : c;
   }
+  // The scheduled error of the follower's d estimate (FollowerInputs::estimate_error).
+  template <typename S>
+  Vector2<S> EstimateError(const W<S>& w) const {
+    return config.signal == PerturbationSchedule::Kind::kEstimateError ? Vector2<S>(w.template head<2>())
+                                                                       : Vector2<S>(S(0.0), S(0.0));
+  }
 
   // FollowerController::StepRelativePosition on a scalar (every fix is finite here).
   template <typename S>
-  FollowerStepOutput<S> Step(double t, FollowerState<S>* f, const LeaderBroadcast<S>& b, const Vector2<S>& usbl_B) const {
+  FollowerStepOutput<S> Step(double t, FollowerState<S>* f, const LeaderBroadcast<S>& b, const Vector2<S>& usbl_B,
+                             const Vector2<S>& estimate_error) const {
     const S psi = f->x(2);
     const Matrix2<S> R = Rotation(psi);
     if (!f->initialized) {
@@ -109,7 +116,7 @@ struct FollowerWindowProblem::Impl {
     const FormationTarget<S> target = f->generator.CalcTarget(usbl_B, psi);  // (5.11), (5.14)
     const Vector2<S> y = -(R * usbl_B);
     const Vector2<S> estimate = f->x_hat.template tail<2>();
-    const Vector2<S> d_hat = target.pd_dot_I - estimate;
+    const Vector2<S> d_hat = target.pd_dot_I - estimate - estimate_error;
     const OuterLoopCommand<S> cmd = outer<S>().CalcControlFromError(target.e, psi, d_hat);
     FollowerStepOutput<S> out;
     out.e = target.e;
@@ -194,7 +201,7 @@ FollowerWindowProblem::FollowerWindowProblem(const Scenario& scenario, const Wor
     in.usbl_B = Impl::Usbl<double>(z, x);
     const FollowerOutput out = controller.Step(t, in);
     mirror.x = x;
-    m.Step<double>(t, &mirror, in.broadcast, in.usbl_B);
+    m.Step<double>(t, &mirror, in.broadcast, in.usbl_B, Vector2<double>::Zero());
     z = m.leader.Step<double>(t, m.dt, z, zero);
     x = m.Advance<double>(t, x, out.tau, m.TrueCurrent<double>(zero));
   }
@@ -268,13 +275,14 @@ void RunDouble(const FollowerWindowProblem& problem, const FollowerWindowProblem
     in.nu = x.tail<3>();
     in.broadcast = m.leader.Broadcast<double>(t, z, w);
     in.usbl_B = FollowerWindowProblem::Impl::Usbl<double>(z, x);
+    in.estimate_error = m.EstimateError<double>(w);
     const FollowerOutput f = controller.Step(t, in);
     const Vector2<double> e_prime = f.e - Vector2<double>(delta, 0.0);
     run->samples[static_cast<std::size_t>(k)] = e_prime.norm();
     const Vector2<double> current = m.TrueCurrent<double>(w);
     if (mirror) {
       twin.x = x;
-      run->mirror_e.push_back(m.Step<double>(t, &twin, in.broadcast, in.usbl_B).e);
+      run->mirror_e.push_back(m.Step<double>(t, &twin, in.broadcast, in.usbl_B, in.estimate_error).e);
     }
     if (trajectory) {
       const Vector2<double> u_tilde(x(3) - f.u_d, x(5) - f.r_d);
@@ -288,8 +296,9 @@ void RunDouble(const FollowerWindowProblem& problem, const FollowerWindowProblem
       out.lyapunov_margin.push_back(std::numeric_limits<double>::quiet_NaN());
       out.observer_error.push_back((f.estimate - current).norm());
       pd.push_back(x.head<2>() - Rotation(x(2)) * f.e);
-      // d_hat = pd_dot (5.14) - Vc_hat; the true d uses the target's motion (below).
-      out.d_tilde.push_back(-(f.pd_dot_I - f.estimate) - current);
+      // d_hat = pd_dot (5.14) - Vc_hat - the scheduled estimate error; the true d uses the
+      // target's motion (below).
+      out.d_tilde.push_back(-(f.pd_dot_I - f.estimate - in.estimate_error) - current);
     }
     if (k == steps) break;
     if (manoeuvre) z = m.leader.Step<double>(t, m.dt, z, w);
@@ -361,7 +370,7 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
       }
       const LeaderBroadcast<Ad> b = m.leader.Broadcast<Ad>(t, z, w);
       const Vector2<Ad> usbl = Impl::Usbl<Ad>(z, f.x);
-      const FollowerStepOutput<Ad> out = m.Step<Ad>(t, &f, b, usbl);
+      const FollowerStepOutput<Ad> out = m.Step<Ad>(t, &f, b, usbl, m.EstimateError<Ad>(w));
       if (weight[static_cast<std::size_t>(k)] != 0.0) {
         using std::sqrt;
         const Vector2<Ad> e_prime(out.e(0) - Ad(delta), out.e(1));

@@ -35,8 +35,15 @@ nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
       j["starts"].push_back({{"status", r.status},
                              {"iterations", r.iterations},
                              {"seconds", r.seconds},
+                             {"initial", Number(Reported(c, r.initial))},
+                             {"vertex_steps", r.vertex_steps},
                              {"objective", Number(Reported(c, r.objective))}});
     }
+  }
+  if (s.screened > 0) {
+    j["screening"] = {{"samples", s.screened},
+                      {"best", Number(Reported(c, s.screened_best))},
+                      {"cpu_seconds", s.screening_seconds}};
   }
   return j;
 }

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
+
+#include <time.h>
 
 #include "core/common/validate.h"
 
@@ -19,6 +22,14 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// CPU time of the calling thread (s): the screening's budget, like Ipopt's max_cpu_time, is
+// CPU time, so a loaded machine does not starve it.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 int ArgMax(const std::vector<double>& g) {
@@ -65,6 +76,56 @@ Eigen::VectorXd RandomPoint(const ParameterSpace& space, std::mt19937_64* rng, b
     p(i) = space.lower(i) + s * (space.upper(i) - space.lower(i));
   }
   return ProjectToSpace(space, p);
+}
+
+// The vertex of the space that maximises grad^T p: each free parameter at the bound the gradient
+// points to (kept where the gradient is zero), each norm pair on its circle along its gradient.
+Eigen::VectorXd LinearisationMaximiser(const ParameterSpace& space, const Eigen::VectorXd& grad, const Eigen::VectorXd& p) {
+  Eigen::VectorXd v = p;
+  std::vector<bool> paired(static_cast<std::size_t>(p.size()), false);
+  for (int a : space.norm_pairs) {
+    paired[static_cast<std::size_t>(a)] = paired[static_cast<std::size_t>(a) + 1] = true;
+    const double norm = std::hypot(grad(a), grad(a + 1));
+    if (norm > 0.0) {
+      v(a) = space.norm_bound * grad(a) / norm;
+      v(a + 1) = space.norm_bound * grad(a + 1) / norm;
+    }
+  }
+  for (int i = 0; i < p.size(); ++i) {
+    if (paired[static_cast<std::size_t>(i)]) continue;
+    if (grad(i) > 0.0) v(i) = space.upper(i);
+    if (grad(i) < 0.0) v(i) = space.lower(i);
+  }
+  return ProjectToSpace(space, v);
+}
+
+// The screening of SearchOptions: the best `keep` of seeded random points, best first.
+struct Screening {
+  std::vector<std::pair<double, Eigen::VectorXd>> best;
+  long samples{0};
+  double seconds{0.0};
+};
+
+Screening Screen(const SampledProblem& problem, const SearchOptions& options, std::size_t keep) {
+  Screening out;
+  const bool by_count = options.screening_samples > 0;
+  if (keep == 0 || (!by_count && options.screening_fraction <= 0.0)) return out;
+  const double budget = options.budget_s * options.screening_fraction;
+  const double cpu0 = ThreadCpuSeconds();
+  // Its own stream: the starts' jitter and the random search do not shift with it.
+  std::mt19937_64 rng(options.seed ^ 0x5C4EE9A1D3B7F02BULL);
+  for (long i = 0; by_count ? i < options.screening_samples : (i == 0 || ThreadCpuSeconds() - cpu0 < budget); ++i) {
+    Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
+    const double value = EvaluateObjective(problem, options.form, p);
+    ++out.samples;
+    if (!std::isfinite(value)) continue;
+    if (out.best.size() == keep && !(value > out.best.back().first)) continue;
+    if (out.best.size() == keep) out.best.pop_back();
+    const auto at = std::find_if(out.best.begin(), out.best.end(), [&](const auto& e) { return value > e.first; });
+    out.best.insert(at, {value, std::move(p)});
+  }
+  out.seconds = ThreadCpuSeconds() - cpu0;
+  return out;
 }
 
 // The NLP Ipopt sees. Variables z = [p; tau; s] (kPeak) or z = p (kFinal).
@@ -338,21 +399,37 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   if (options.max_iterations < 1) {
     ThrowParameterError("max_iterations", std::to_string(options.max_iterations), "must be >= 1");
   }
+  if (options.screening_samples < 0) {
+    ThrowParameterError("screening_samples", std::to_string(options.screening_samples), "must be >= 0");
+  }
+  if (options.vertex_steps < 0) ThrowParameterError("vertex_steps", std::to_string(options.vertex_steps), "must be >= 0");
+  if (!(options.screening_fraction >= 0.0 && options.screening_fraction <= 0.9)) {
+    ThrowParameterError("screening_fraction", FormatValue(options.screening_fraction), "must be in [0, 0.9]");
+  }
   const Clock::time_point begin = Clock::now();
   const ParameterSpace& space = problem.space();
   std::mt19937_64 rng(options.seed);
   SearchResult result;
   result.method = "ipopt";
   result.objective = -std::numeric_limits<double>::infinity();
+  const Screening screening = Screen(problem, options, static_cast<std::size_t>(options.starts - 1));
+  result.screened = screening.samples;
+  result.screened_best =
+      screening.best.empty() ? -std::numeric_limits<double>::infinity() : screening.best.front().first;
+  result.screening_seconds = screening.seconds;
+  result.evaluations += static_cast<int>(screening.samples);
   Clock::time_point last_report = begin;
+  // Every start gets its share of the budget as CPU time: on a loaded machine the wall time
+  // runs ahead of it, and a wall-time rule would leave the later (seeded) starts no time.
+  const double share = std::max(0.0, options.budget_s - screening.seconds) / options.starts;
   for (int start = 0; start < options.starts; ++start) {
-    // Every start gets its share of the budget as CPU time: on a loaded machine the wall time
-    // runs ahead of it, and a wall-time rule would leave the later (seeded) starts no time.
-    const double share = options.budget_s / options.starts;
-    // Start 0: zero where allowed (the nominal run); then seeded points, alternately on the
-    // boundary (bang-bang) and inside.
+    // Start 0: zero where allowed (the nominal run); then the screening's best points, best
+    // first, or (without screening) seeded points, alternately on the boundary (bang-bang) and
+    // inside.
+    const auto screened = static_cast<std::size_t>(start - 1);
     Eigen::VectorXd p0 = start == 0 ? ProjectToSpace(space, Eigen::VectorXd::Zero(problem.num_parameters()))
-                                    : RandomPoint(space, &rng, start % 2 == 1);
+                         : screened < screening.best.size() ? screening.best[screened].second
+                                                            : RandomPoint(space, &rng, start % 2 == 1);
     if (start == 0) p0 = ProjectToSpace(space, p0 + 0.1 * RandomPoint(space, &rng, true));
     const Clock::time_point start_begin = Clock::now();
     auto on_iteration = [&](int iteration, double objective) {
@@ -388,9 +465,25 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
     // An unsuccessful start can end worse than it began: keep the better of the two.
     const double initial = EvaluateObjective(problem, options.form, p0);
     ++result.evaluations;
+    sr.initial = initial;
     if (!(sr.objective >= initial)) {
       p = p0;
       sr.objective = initial;
+    }
+    // Conditional-gradient vertex steps from there, kept while they are worse for the vehicle.
+    for (int step = 0; step < options.vertex_steps; ++step) {
+      std::vector<double> g;
+      problem.Samples(p, &g);
+      const int at = options.form == ObjectiveForm::kPeak ? ArgMax(g) : static_cast<int>(g.size()) - 1;
+      const Eigen::VectorXd grad = problem.WeightedGradient(p, {{at, 1.0}});
+      ++result.gradients;
+      const Eigen::VectorXd vertex = LinearisationMaximiser(space, grad, p);
+      const double value = EvaluateObjective(problem, options.form, vertex);
+      ++result.evaluations;
+      if (!(value > sr.objective)) break;
+      p = vertex;
+      sr.objective = value;
+      ++sr.vertex_steps;
     }
     sr.seconds = SecondsSince(start_begin);
     result.evaluations += nlp->evaluations();

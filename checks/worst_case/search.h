@@ -82,6 +82,22 @@ struct SearchOptions {
   /// iterations in a row within these (the objective has settled).
   double acceptable_tolerance{1e-2};
   double acceptable_objective_change{1e-4};
+  /// Seeded random screening before the starts: points of the space (half on its boundary, half
+  /// inside, as RandomSearch draws them) are evaluated, and starts 1..K-1 begin at the best
+  /// starts - 1 of them instead of at single seeded points (multimodal problems: the worst signals
+  /// are often bang-bang, at corners a local ascent from one random point does not reach).
+  /// screening_samples > 0: exactly that many points (bit-for-bit repeatable); 0: as many as fit
+  /// in screening_fraction of budget_s (thread CPU time, at least one); the rest of the budget is
+  /// split over the starts. screening_fraction = 0 and screening_samples = 0 (the default): no
+  /// screening (`shoal worst-case` screens a quarter of its budget by default).
+  long screening_samples{0};
+  double screening_fraction{0.0};
+  /// After each start, up to this many conditional-gradient (Frank-Wolfe) vertex steps: the
+  /// maximiser over the space of the objective's linearisation at the start's result (each
+  /// free parameter at the bound its gradient points to, each norm pair on its circle along its
+  /// gradient), kept only when it is worse for the vehicle. Bang-bang worst cases sit there and
+  /// the interior point method's barrier keeps its iterates off them. 0: none.
+  int vertex_steps{2};
   /// Called about once a second and after each start.
   std::function<void(const SearchProgress&)> progress;
 };
@@ -91,6 +107,8 @@ struct StartResult {
   int iterations{0};
   double seconds{0.0};
   double objective{0.0};  ///< the objective of the start's final p (after projection)
+  double initial{0.0};    ///< the objective of its starting point
+  int vertex_steps{0};    ///< accepted vertex steps (SearchOptions::vertex_steps)
 };
 
 struct SearchResult {
@@ -102,9 +120,13 @@ struct SearchResult {
   int evaluations{0};     ///< objective evaluations (forward passes)
   int gradients{0};       ///< gradient evaluations (adjoint passes)
   double seconds{0.0};
+  long screened{0};                ///< Ipopt: points evaluated by the screening (SearchOptions)
+  double screened_best{0.0};       ///< the best of them (-inf without screening)
+  double screening_seconds{0.0};   ///< its thread CPU time
 };
 
-/// @throws ParameterError if the options are invalid (starts < 1, budget <= 0, max_iterations < 1).
+/// @throws ParameterError if the options are invalid (starts < 1, budget <= 0, max_iterations < 1,
+/// screening_samples < 0, screening_fraction outside [0, 0.9], vertex_steps < 0).
 SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions& options);
 
 /// The worst of seeded random signals with the same bounds: half uniform in the space, half on

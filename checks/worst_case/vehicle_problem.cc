@@ -114,11 +114,6 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   if (c.signal == PerturbationSchedule::Kind::kNone && !manoeuvre) {
     ThrowParameterError(p + "signal", "none", "must be estimate-error or current, or none with a leader manoeuvre");
   }
-  if (follower && c.signal == PerturbationSchedule::Kind::kEstimateError) {
-    ThrowParameterError(p + "signal", "estimate-error",
-                        "a follower's d estimate comes from its observer (5.20): use current (a time-varying "
-                        "current drives the observer's error) or none with a leader manoeuvre");
-  }
   RequireNonNegative(p + "start", c.start);
   RequirePositive(p + "horizon", c.horizon);
   if (c.intervals < 1) ThrowParameterError(p + "intervals", std::to_string(c.intervals), "must be >= 1");

@@ -70,7 +70,8 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   out.estimate = observer_.estimate();           // Vc_hat
   out.pd_dot_I = target.pd_dot_I;
   out.e = target.e;
-  const Vector2<double> d_hat = target.pd_dot_I - out.estimate;  // d = pd_dot - Vc
+  // d = pd_dot - Vc, less a scheduled estimate error (FollowerInputs::estimate_error).
+  const Vector2<double> d_hat = target.pd_dot_I - out.estimate - in.estimate_error;
   const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(target.e, in.psi, d_hat);
   out.u_d = cmd.u_d;
   out.r_d = cmd.r_d;

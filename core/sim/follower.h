@@ -26,6 +26,11 @@ struct FollowerInputs {
   // GCV, and the leader's position in the follower's {B}, from a USBL.
   LeaderBroadcast<double> broadcast{0.0, 0.0, 0.0};
   Vector2<double> usbl_B{0.0, 0.0};
+  // Relative-position followers: a scheduled error of the d estimate (PerturbationSchedule::
+  // kEstimateError, what a worst-case search varies and `shoal simulate` replays; {I}, m/s):
+  // the outer loop uses d_hat = (5.14) pd_dot - Vc_hat - estimate_error, so d_tilde grows by it
+  // (as a leader's d_hat = d - value). The observer is untouched. Zero in normal operation.
+  Vector2<double> estimate_error{0.0, 0.0};
   // Ranges followers: own pinger ranges to leader 1 and 2; the baseline between the leaders,
   // psi_M and the disambiguation bit, from the GCV (Sec. 5.2.4).
   double range1{0.0};

@@ -132,13 +132,14 @@ void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& 
   if (p.kind == PerturbationSchedule::Kind::kNone && p.manoeuvre.empty()) return;
   const bool continuous_leader =
       v.role == VehicleRole::kLeader && v.controller == ControllerKind::kOuterInner && v.control_rate == 0.0;
-  // A time-varying current also acts on a relative-position follower (its loop does not know it).
-  const bool follower_current = v.role == VehicleRole::kRelativePosition &&
-                                p.kind == PerturbationSchedule::Kind::kCurrent && p.manoeuvre.empty();
-  if (!continuous_leader && !follower_current) {
+  // A time-varying current also acts on a relative-position follower (its loop does not know
+  // it), and an estimate error on its d_hat (FollowerInputs::estimate_error).
+  const bool follower_signal = v.role == VehicleRole::kRelativePosition && p.kind != PerturbationSchedule::Kind::kNone &&
+                               p.manoeuvre.empty();
+  if (!continuous_leader && !follower_signal) {
     ThrowParameterError(prefix + ".kind", std::string(ToString(p.kind)),
                         "a perturbation needs a leader with the continuous outer-inner controller (a "
-                        "relative-position follower: kind current, no manoeuvre)");
+                        "relative-position follower: kind current or estimate_error, no manoeuvre)");
   }
   for (std::size_t j = 0; j < p.manoeuvre.size(); ++j) {
     RequireFinite(prefix + ".manoeuvre[" + std::to_string(j) + "][0]", p.manoeuvre[j](0));

@@ -286,6 +286,7 @@ class Network {
                 : Vector2<double>((pL - runners[static_cast<std::size_t>(g)].state().head<2>()) -
                                   (p - runners[static_cast<std::size_t>(g)].state().head<2>()));
       in.usbl_B = Rotation(in.psi).transpose() * rel_I;
+      if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) in.estimate_error = v.perturbation.ValueAt(t);
     } else {
       const Vector2<double> p1 = runners[static_cast<std::size_t>(leaders[0])].state().head<2>();
       const Vector2<double> p2 = runners[static_cast<std::size_t>(leaders[1])].state().head<2>();

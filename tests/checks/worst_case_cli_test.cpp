@@ -102,10 +102,12 @@ TEST_CASE("shoal worst-case: bad configurations get clear errors", "[checks][wor
     REQUIRE(run.code == 2);
     REQUIRE_THAT(run.err, Catch::Contains(message));
   }
-  // Followers: their d estimate is the observer's; a relay is not in the search.
+  // A relayed follower is not in the search; screening and vertex steps out of range.
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
-           {"S2 --vehicle follower1 --signal estimate-error", "worst_case.signal = estimate-error"},
-           {"S3 --vehicle v3", "worst_case.vehicle = \"v3\""}}) {
+           {"S3 --vehicle v3", "worst_case.vehicle = \"v3\""},
+           {"S1 --horizon 10 --intervals 2 --screen-fraction 0.95", "screening_fraction = 0.95"},
+           {"S1 --horizon 10 --intervals 2 --screen-samples -3", "screening_samples = -3"},
+           {"S1 --horizon 10 --intervals 2 --vertex-steps -1", "vertex_steps = -1"}}) {
     const Run run = Shoal("worst-case " + args + " --out " + (dir / "x"), dir);
     INFO(args << ": " << run.err);
     REQUIRE(run.code == 2);

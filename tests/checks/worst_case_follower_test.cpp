@@ -52,13 +52,14 @@ double MaxStateDifference(const SimulationResult& sim, const std::string& name, 
   return worst;
 }
 
-TEST_CASE("FollowerWindowProblem: the window reproduces Simulate on S2 (current, manoeuvre, both)",
+TEST_CASE("FollowerWindowProblem: the window reproduces Simulate on S2 (current, manoeuvre, both, estimate error)",
           "[checks][worst_case][follower]") {
   const Scenario s2 = MakeBuiltinScenario("S2");
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 5; ++variant) {
     WorstCaseConfig c = FollowerWindow();
-    if (variant >= 1) c.manoeuvre = {0.1, 0.02};
+    if (variant == 1 || variant == 2 || variant == 4) c.manoeuvre = {0.1, 0.02};
     if (variant == 1) c.signal = PerturbationSchedule::Kind::kNone;
+    if (variant >= 3) c.signal = PerturbationSchedule::Kind::kEstimateError;
     const FollowerWindowProblem problem(s2, c);
     const Eigen::VectorXd p = SeededPoint(problem.space(), 5 + static_cast<unsigned>(variant));
     const WindowTrajectory traj = problem.Trajectory(p);
@@ -78,6 +79,8 @@ TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central diff
   const Scenario s2 = MakeBuiltinScenario("S2");
   WorstCaseConfig c = FollowerWindow(10.0, 5);
   c.manoeuvre = {0.1, 0.02};
+  c.signal = GENERATE(PerturbationSchedule::Kind::kCurrent, PerturbationSchedule::Kind::kEstimateError);
+  if (c.signal == PerturbationSchedule::Kind::kEstimateError) c.bound = 0.02;
   const FollowerWindowProblem problem(s2, c);
   REQUIRE(problem.num_parameters() == 20);
   const Eigen::VectorXd p = SeededPoint(problem.space(), 13);
@@ -162,6 +165,61 @@ TEST_CASE("SearchWithIpopt: S2's follower under a time-varying current beats ran
   for (const Vector2<double>& value : r.replay.vehicles[1].perturbation.values) REQUIRE(value.norm() <= 0.05);
 }
 
+TEST_CASE("SearchWithIpopt: S2's follower under its leader's manoeuvre, with a screening, beats random search",
+          "[checks][worst_case][follower]") {
+  // The worst manoeuvres are bang-bang, at corners of the box that a local ascent from one
+  // random point rarely reaches (docs/worst-case.md, "Where Ipopt loses"): the seeded starts
+  // begin at the best of a seeded screening instead.
+  WorstCaseRequest request;
+  request.config = FollowerWindow(20.0, 5);
+  request.config.signal = PerturbationSchedule::Kind::kNone;
+  request.config.manoeuvre = {0.1, 0.02};
+  request.search.starts = 3;
+  request.search.budget_s = 600.0;  // the iteration cap decides: repeatable
+  request.search.max_iterations = 15;
+  request.search.screening_samples = 60;
+  request.random_samples = 240;
+  const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
+  INFO("ipopt " << r.objective << " screened " << r.ipopt.screened_best << " random " << r.random_objective
+                << " nominal " << r.nominal_objective);
+  REQUIRE(r.ipopt.screened == 60);
+  REQUIRE(r.objective > r.nominal_objective);
+  REQUIRE(r.objective >= r.ipopt.screened_best);
+  REQUIRE(r.objective >= r.random_objective);
+  REQUIRE(r.replay_objective == Approx(r.objective).epsilon(1e-12));
+  for (const Vector2<double>& value : r.replay.vehicles[0].perturbation.manoeuvre) {
+    REQUIRE(std::abs(value(0)) <= 0.1);
+    REQUIRE(std::abs(value(1)) <= 0.02);
+  }
+}
+
+TEST_CASE("SearchWithIpopt: S2's follower with a bounded error of its d estimate beats random search and stays under its certificate",
+          "[checks][worst_case][follower]") {
+  // The signal the thesis's Prop. 4.2 is stated for, on a follower: d_hat = (5.14) pd_dot -
+  // Vc_hat - value, |value| <= 0.02 m/s (FollowerInputs::estimate_error).
+  WorstCaseRequest request;
+  request.config = FollowerWindow(20.0, 5);
+  request.config.signal = PerturbationSchedule::Kind::kEstimateError;
+  request.config.bound = 0.02;
+  request.search.starts = 2;
+  request.search.budget_s = 600.0;  // the iteration cap decides: repeatable
+  request.search.max_iterations = 30;
+  request.random_samples = 200;
+  const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
+  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal " << r.nominal_objective << " ratio "
+                << r.sandwich.ratio << " " << r.sandwich.reason);
+  REQUIRE(r.objective > r.nominal_objective);
+  REQUIRE(r.objective >= r.random_objective);
+  REQUIRE(r.sandwich.available);
+  REQUIRE(r.sandwich.ratio > 0.0);
+  REQUIRE(r.sandwich.ratio <= 1.0);
+  REQUIRE_FALSE(r.sandwich.counterexample);
+  REQUIRE(r.replay_objective == Approx(r.objective).epsilon(1e-12));
+  const PerturbationSchedule& replayed = r.replay.vehicles[1].perturbation;
+  REQUIRE(replayed.kind == PerturbationSchedule::Kind::kEstimateError);
+  for (const Vector2<double>& value : replayed.values) REQUIRE(value.norm() <= 0.02);
+}
+
 TEST_CASE("CalcSandwich: a certificate for the nominal run's bounds is broken by a current beyond them (negative control)",
           "[checks][worst_case][follower]") {
   WorstCaseRequest request;
@@ -200,8 +258,8 @@ TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors", 
   };
   WorstCaseConfig c = FollowerWindow();
   REQUIRE(message(s2, c) == "(accepted)");
-  c.signal = PerturbationSchedule::Kind::kEstimateError;
-  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.signal = estimate-error") && Catch::Contains("observer"));
+  c.signal = PerturbationSchedule::Kind::kEstimateError;  // an error of the follower's d_hat
+  REQUIRE(message(s2, c) == "(accepted)");
   c = FollowerWindow();
   c.signal = PerturbationSchedule::Kind::kNone;
   REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.signal = none"));
@@ -223,7 +281,7 @@ TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors", 
   REQUIRE_THAT(message(s3, c), Catch::Contains("worst_case.vehicle = \"v4\""));
 }
 
-TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current are validated and written to scenario files",
+TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current and estimate error are validated and written to scenario files",
           "[checks][worst_case][follower][sim]") {
   Scenario s = MakeBuiltinScenario("S2");
   PerturbationSchedule& m = s.vehicles[0].perturbation;
@@ -246,8 +304,14 @@ TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current are
   Scenario bad = s;
   bad.vehicles[0].perturbation.manoeuvre[1](1) = NAN;
   REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[0].perturbation.manoeuvre[1][1]"));
+  // A follower's estimate error (its d_hat) is accepted and written too; a manoeuvre is a leader's.
+  Scenario estimate = s;
+  estimate.vehicles[1].perturbation.kind = PerturbationSchedule::Kind::kEstimateError;
+  ValidateScenario(estimate);
+  REQUIRE(io::ParseScenarioYaml(io::EmitScenarioYaml(estimate), "emitted").vehicles[1].perturbation.kind ==
+          PerturbationSchedule::Kind::kEstimateError);
   bad = s;
-  bad.vehicles[1].perturbation.kind = PerturbationSchedule::Kind::kEstimateError;
+  bad.vehicles[1].perturbation.manoeuvre = {{0.1, 0.0}};
   REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[1].perturbation.kind"));
   // A zero manoeuvre is the mission, bit for bit.
   Scenario none = MakeBuiltinScenario("S2");

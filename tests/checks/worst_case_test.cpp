@@ -238,6 +238,43 @@ TEST_CASE("SearchWithIpopt: finds the closed-form worst case of a linear problem
   REQUIRE(random.objective < result.objective);
 }
 
+TEST_CASE("SearchWithIpopt: a seeded screening starts the seeded starts at its best points", "[checks][worst_case]") {
+  const LinearProblem problem(4, 1.0);
+  SearchOptions options;
+  options.form = ObjectiveForm::kFinal;
+  options.starts = 3;
+  options.budget_s = 60.0;
+  options.max_iterations = 3;  // short starts: they must still begin where the screening left off
+  options.screening_samples = 40;
+  const SearchResult result = SearchWithIpopt(problem, options);
+  REQUIRE(result.screened == 40);
+  REQUIRE(result.starts.size() == 3);
+  // Starts 1 and 2 begin at the best and second-best screened points; start 0 near zero.
+  REQUIRE(result.starts[1].initial == result.screened_best);
+  REQUIRE(result.starts[2].initial <= result.starts[1].initial);
+  REQUIRE(result.starts[0].initial < result.starts[2].initial);
+  // No start ends worse than it began, so the search is never worse than its screening.
+  for (const StartResult& start : result.starts) REQUIRE(start.objective >= start.initial);
+  REQUIRE(result.objective >= result.screened_best);
+  // The screening alone, as RandomSearch would draw it, is what the ascent improves on.
+  REQUIRE(result.objective > result.screened_best);
+  // A fixed screening count is bit-for-bit repeatable.
+  const SearchResult again = SearchWithIpopt(problem, options);
+  REQUIRE(again.screened_best == result.screened_best);
+  REQUIRE(again.worst == result.worst);
+  // Without screening the seeded starts are single random points.
+  options.screening_samples = 0;
+  REQUIRE(SearchWithIpopt(problem, options).screened == 0);
+  // Bad screening options name the field.
+  options.screening_samples = -1;
+  REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options), Catch::Contains("screening_samples"));
+  options.screening_samples = 0;
+  options.screening_fraction = 0.95;
+  REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options), Catch::Contains("screening_fraction = 0.95"));
+  options.screening_fraction = std::nan("");
+  REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options), Catch::Contains("screening_fraction"));
+}
+
 TEST_CASE("SearchWithIpopt: on S1 with a bound on the d-estimate error it beats random search and stays under the certificate",
           "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
@@ -320,11 +357,7 @@ TEST_CASE("ValidateWorstCaseConfig: bad configurations get clear errors", "[chec
   c = {};
   c.theta = 1.0;
   REQUIRE_THAT(message(c), Catch::Contains("worst_case.theta"));
-  // A follower's d estimate is its observer's (worst_case_follower_test.cpp has the follower cases).
-  const Scenario s2 = MakeBuiltinScenario("S2");
-  WorstCaseConfig f;
-  f.vehicle = "follower1";
-  REQUIRE_THROWS_WITH(ValidateWorstCaseConfig(s2, f), Catch::Contains("observer"));
+  // (worst_case_follower_test.cpp has the follower cases.)
 }
 
 TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario files", "[checks][worst_case][sim]") {
