@@ -168,7 +168,7 @@ TEST_CASE("SearchWithIpopt: S2's follower under a time-varying current beats ran
 TEST_CASE("SearchWithIpopt: S2's follower under its leader's manoeuvre, with a screening, beats random search",
           "[checks][worst_case][follower]") {
   // The worst manoeuvres are bang-bang, at corners of the box that a local ascent from one
-  // random point rarely reaches (docs/worst-case.md, "Where Ipopt loses"): the seeded starts
+  // random point rarely reaches (docs/worst-case.md, "Ipopt against the random search"): the seeded starts
   // begin at the best of a seeded screening instead.
   WorstCaseRequest request;
   request.config = FollowerWindow(20.0, 5);
