@@ -40,17 +40,16 @@ tune::Range ParseRange(const std::string& text, const std::string& option) {
   return {number(text.substr(0, comma)), number(text.substr(comma + 1))};
 }
 
-// Simulated performance of a vehicle after `from`: RMS and peak |e|, peak |r_d|, and the largest
-// inner-loop error and sway (the input bounds the certificate assumed).
-struct Performance {
-  double rms_e{0.0}, max_e{0.0}, max_r_d{0.0}, u_tilde{0.0}, v{0.0};
-};
+// Simulated performance of a vehicle after `from`: RMS and peak |e|, peak |r_d| and |u_d|, and
+// the largest inner-loop error and sway (the input bounds the certificate assumed).
+using tune::Performance;
 
 Performance Measure(const Scenario& scenario, const std::string& vehicle, double from) {
   const SimulationResult r = Simulate(scenario);
   const std::string p = vehicle + "/";
   const auto& e = r.Column(p + "e");
   const auto& r_d = r.Column(p + "r_d");
+  const auto& u_d = r.Column(p + "u_d");
   const auto& ut = r.Column(p + "u_tilde");
   const auto& rt = r.Column(p + "r_tilde");
   const auto& v = r.Column(p + "v");
@@ -63,6 +62,7 @@ Performance Measure(const Scenario& scenario, const std::string& vehicle, double
     ++count;
     out.max_e = std::max(out.max_e, std::abs(e[k]));
     out.max_r_d = std::max(out.max_r_d, std::abs(r_d[k]));
+    out.max_u_d = std::max(out.max_u_d, std::abs(u_d[k]));
     out.u_tilde = std::max(out.u_tilde, std::hypot(ut[k], rt[k]));
     out.v = std::max(out.v, std::abs(v[k]));
   }
@@ -106,8 +106,50 @@ nlohmann::json ToJson(const tune::Candidate& c) {
           {"delta", {c.delta.lo, c.delta.hi}},
           {"verdict", proofs::ToString(c.verdict)},
           {"bound_e", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.bound_e) : nlohmann::json(nullptr)},
-          {"round", c.round}};
+          {"round", c.round},
+          {"simulated", c.evaluated ? nlohmann::json{{"rms_e", c.performance.rms_e},
+                                                      {"max_e", c.performance.max_e},
+                                                      {"max_r_d", c.performance.max_r_d},
+                                                      {"max_u_d", c.performance.max_u_d}}
+                                    : nlohmann::json(nullptr)},
+          {"within_limits", c.within_limits},
+          {"score", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.score) : nlohmann::json(nullptr)}};
 }
+
+tune::Objective ParseObjective(const std::string& text) {
+  for (tune::Objective o : {tune::Objective::kCertifiedBound, tune::Objective::kTracking, tune::Objective::kEffort,
+                            tune::Objective::kMix}) {
+    if (text == tune::ToString(o)) return o;
+  }
+  ThrowParameterError("--objective", text, "must be bound, tracking, effort or mix");
+}
+
+// Progress on stderr: a bar with the estimate of the time left, redrawn in place on a terminal
+// and printed about once a second (and at each round's end) otherwise.
+class ProgressBar {
+ public:
+  void operator()(int done, int total, int round, double elapsed, double remaining) {
+    const bool end = done == total;
+    if (!tty_ && !end && elapsed - last_ < 1.0) return;
+    last_ = elapsed;
+    constexpr int kWidth = 24;
+    const int filled = total > 0 ? kWidth * done / total : kWidth;
+    std::ostringstream line;
+    line << "tune: round " << round << " [" << std::string(static_cast<std::size_t>(filled), '#')
+         << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/" << total << ", "
+         << std::fixed << std::setprecision(1) << elapsed << " s";
+    if (std::isfinite(remaining)) line << ", about " << remaining << " s left";
+    if (tty_) {
+      std::cerr << "\r" << line.str() << "   " << (end ? "\n" : "") << std::flush;
+    } else {
+      std::cerr << line.str() << "\n";
+    }
+  }
+
+ private:
+  bool tty_{::isatty(STDERR_FILENO) != 0};
+  double last_{-1.0};
+};
 
 }  // namespace
 
@@ -117,6 +159,9 @@ Action AddTuneCommand(CLI::App& app) {
     std::vector<std::string> overrides;
     int divisions = 3, refinements = 3, threads = 1, max_boxes = 20000;
     double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = 1.2;
+    std::string objective = "bound";
+    std::vector<double> weights;
+    double max_r_d = INFINITY, max_u_d = INFINITY;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
@@ -137,6 +182,12 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1)");
   cmd->add_option("--from", o->from, "Measure after this time (s)");
   cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget of each certificate");
+  cmd->add_option("--objective", o->objective,
+                  "bound (certified |e| bound), tracking (simulated RMS |e|), effort (peak |r_d|, |u_d|) or mix");
+  cmd->add_option("--weights", o->weights, "mix: weights of bound, tracking, effort (each relative to the scenario's gains)")
+      ->expected(3);
+  cmd->add_option("--max-r-d", o->max_r_d, "Actuator limit on the simulated |r_d| (rad/s)");
+  cmd->add_option("--max-u-d", o->max_u_d, "Actuator limit on the simulated |u_d| (m/s)");
   return [o] {
     RequireNonNegative("--from", o->from);
     if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
@@ -170,6 +221,32 @@ Action AddTuneCommand(CLI::App& app) {
     spec.v = std::isnan(o->v) ? before.v * o->bound_factor : o->v;
     const bool exact = vehicle.role == VehicleRole::kLeader && vehicle.disturbance == DisturbanceSource::kExact;
     spec.d_tilde = std::isnan(o->d_tilde) ? (exact ? 0.0 : scenario.current_I.norm()) : o->d_tilde;
+    spec.objective = ParseObjective(o->objective);
+    if (!o->weights.empty()) spec.weights = {o->weights[0], o->weights[1], o->weights[2]};
+    spec.max_r_d = o->max_r_d;
+    spec.max_u_d = o->max_u_d;
+    // The scenario's own gains under the same bounds: the comparison, and the references of the
+    // simulated objectives.
+    proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
+    own.u_tilde = spec.u_tilde;
+    own.v = spec.v;
+    own.d_tilde = spec.d_tilde;
+    own.max_boxes = spec.max_boxes;
+    const proofs::Certificate own_cert = proofs::CertifyProp42(own);
+    const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
+    spec.reference = before;
+    if (own_cert.verdict() == proofs::Verdict::kPassed && own_bound != own_cert.conclusions.end()) {
+      spec.reference_bound_e = own_bound->second.hi;
+    }
+    // A box's centre simulated with the scenario (Simulate is pure: safe on the search's threads).
+    spec.evaluate = [scenario, index, from = o->from](double k, double n, double delta) {
+      Scenario s = scenario;
+      OuterLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].outer;
+      g.K << k, 0.0, 0.0, k;
+      g.n = n;
+      g.delta = delta;
+      return Measure(s, s.vehicles[static_cast<std::size_t>(index)].name, from);
+    };
     tune::ValidateTuneSpec(spec);
 
     // Under MPI (mpirun -np N) every rank runs the same search on its share of the candidates
@@ -181,26 +258,25 @@ Action AddTuneCommand(CLI::App& app) {
     tune::TuneResult result;
     {
       const InterruptScope interrupt;
+      ProgressBar bar;
       result = tune::Tune(
           spec,
-          [root](int done, int total, int round) {
-            if (root) std::cerr << "tune: round " << round << ": " << done << " new of " << total << " candidates certified\n";
+          [root, &bar](int done, int total, int round, double elapsed, double remaining) {
+            if (root) bar(done, total, round, elapsed, remaining);
           },
           &g_interrupt);
     }
     if (!root) return 0;
-    // The scenario's own gains under the same bounds, for the comparison.
-    proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
-    own.u_tilde = spec.u_tilde;
-    own.v = spec.v;
-    own.d_tilde = spec.d_tilde;
-    own.max_boxes = spec.max_boxes;
-    const proofs::Certificate own_cert = proofs::CertifyProp42(own);
     const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
 
     nlohmann::json report;
     report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde}, {"theta", spec.theta},
                         {"provenance", std::isnan(o->u_tilde) || std::isnan(o->v) ? measured : "given (assumed)"}};
+    report["objective"] = {{"name", std::string(tune::ToString(spec.objective))},
+                           {"weights", {spec.weights.bound, spec.weights.tracking, spec.weights.effort}},
+                           {"reference_bound_e", spec.reference_bound_e}};
+    report["limits"] = {{"max_r_d", std::isfinite(spec.max_r_d) ? nlohmann::json(spec.max_r_d) : nlohmann::json(nullptr)},
+                        {"max_u_d", std::isfinite(spec.max_u_d) ? nlohmann::json(spec.max_u_d) : nlohmann::json(nullptr)}};
     report["interrupted"] = result.interrupted;
     if (result.interrupted) {
       report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
@@ -210,18 +286,18 @@ Action AddTuneCommand(CLI::App& app) {
     for (const tune::Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
     // No wall times in the files: they are identical for any thread and rank count (the time is
     // printed below).
-    const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
     report["scenario_gains"] = {
         {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
         {"delta", vehicle.outer.delta}, {"verdict", proofs::ToString(own_cert.verdict())},
         {"bound_e", own_bound != own_cert.conclusions.end() ? nlohmann::json(own_bound->second.hi) : nlohmann::json(nullptr)},
-        {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}};
+        {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}, {"max_u_d", before.max_u_d}};
     std::cout << "scenario gains: Prop. 4.2 " << proofs::ToString(own_cert.verdict());
     if (own_bound != own_cert.conclusions.end()) std::cout << ", |e| <= " << own_bound->second.hi << " m";
     std::cout << "; simulated RMS |e| " << before.rms_e << " m\n";
     int code = 0;
     if (!result.found) {
-      std::cout << "tune: no box of the search space is certified for these input bounds\n";
+      std::cout << "tune: no box of the search space is certified for these input bounds"
+                << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) ? " within the actuator limits" : "") << "\n";
       report["chosen"] = nullptr;
       code = 1;
     } else {
@@ -233,7 +309,8 @@ Action AddTuneCommand(CLI::App& app) {
       const bool consistent = after.u_tilde <= spec.u_tilde && after.v <= spec.v;
       report["chosen"] = {{"box", ToJson(b)}, {"k", vehicle.outer.K(0, 0)}, {"n", vehicle.outer.n},
                           {"delta", vehicle.outer.delta}, {"rms_e", after.rms_e}, {"max_e", after.max_e},
-                          {"max_r_d", after.max_r_d}, {"measured_u_tilde", after.u_tilde}, {"measured_v", after.v},
+                          {"max_r_d", after.max_r_d}, {"max_u_d", after.max_u_d}, {"score", b.score},
+                          {"measured_u_tilde", after.u_tilde}, {"measured_v", after.v},
                           {"bounds_hold_in_simulation", consistent}};
       std::cout << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n << ", delta = " << vehicle.outer.delta
                 << " (certified for the box k in [" << b.k.lo << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi

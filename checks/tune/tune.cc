@@ -5,7 +5,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <limits>
 #include <map>
+#include <mutex>
+#include <sstream>
 #include <thread>
 #include <tuple>
 
@@ -43,20 +47,75 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
   return in;
 }
 
+// Whether the search simulates passed boxes: for a simulated objective or a finite limit.
+bool NeedsEvaluation(const TuneSpec& spec) {
+  return spec.objective != Objective::kCertifiedBound || std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d);
+}
+
+// A candidate's certificate and, for a passed box when the search needs it, the simulation of
+// its centre.
+struct Verified {
+  proofs::Certificate certificate;
+  bool evaluated{false};
+  Performance performance;
+};
+
+Verified Verify(const TuneSpec& spec, const Candidate& c) {
+  Verified out;
+  out.certificate = proofs::CertifyProp42(InputsFor(spec, c));
+  if (out.certificate.verdict() == proofs::Verdict::kPassed && NeedsEvaluation(spec)) {
+    out.performance = spec.evaluate(0.5 * (c.k.lo + c.k.hi), 0.5 * (c.n.lo + c.n.hi), 0.5 * (c.delta.lo + c.delta.hi));
+    out.evaluated = true;
+  }
+  return out;
+}
+
+// Exact text of a Verified, for MPI: the certificate's JSON (exact), then a line of hex floats.
+std::string Encode(const Verified& v) {
+  std::ostringstream os;
+  os << proofs::FormatCertificateJson(v.certificate) << "\n#performance " << (v.evaluated ? 1 : 0) << std::hexfloat;
+  const Performance& p = v.performance;
+  for (double x : {p.rms_e, p.max_e, p.max_r_d, p.max_u_d, p.u_tilde, p.v}) os << ' ' << x;
+  return os.str();
+}
+
+Verified Decode(const std::string& text) {
+  const std::size_t mark = text.rfind("\n#performance ");
+  if (mark == std::string::npos) ThrowParameterError("tune: a result from another MPI rank", "(truncated)", "must end with #performance");
+  Verified out;
+  out.certificate = proofs::ParseCertificateJson(text.substr(0, mark), "tune: a certificate from another MPI rank");
+  std::istringstream is(text.substr(mark + 14));
+  int evaluated = 0;
+  is >> evaluated;
+  out.evaluated = evaluated != 0;
+  Performance& p = out.performance;
+  for (double* x : {&p.rms_e, &p.max_e, &p.max_r_d, &p.max_u_d, &p.u_tilde, &p.v}) {
+    std::string word;
+    is >> word;
+    *x = std::strtod(word.c_str(), nullptr);  // hex floats: exact
+  }
+  return out;
+}
+
 // Certifies the candidates `indices` of `batch` on `threads` threads; results in the order of
-// `indices`.
-// With `stop` set, no new candidate is started; `done[i]` says which finished.
-std::vector<proofs::Certificate> CertifyLocal(const TuneSpec& spec, const std::vector<Candidate>& batch,
-                                              const std::vector<std::size_t>& indices, const std::atomic<bool>* stop,
-                                              std::vector<char>* done) {
-  std::vector<proofs::Certificate> out(indices.size());
+// `indices`. With `stop` set, no new candidate is started; `done[i]` says which finished.
+// `on_done` is called after each candidate, under a lock.
+std::vector<Verified> CertifyLocal(const TuneSpec& spec, const std::vector<Candidate>& batch,
+                                   const std::vector<std::size_t>& indices, const std::atomic<bool>* stop,
+                                   std::vector<char>* done, const std::function<void()>& on_done) {
+  std::vector<Verified> out(indices.size());
   done->assign(indices.size(), 0);
   std::atomic<std::size_t> next{0};
+  std::mutex lock;
   auto work = [&] {
     for (std::size_t i = next++; i < indices.size(); i = next++) {
       if (stop && stop->load()) return;
-      out[i] = proofs::CertifyProp42(InputsFor(spec, batch[indices[i]]));
+      out[i] = Verify(spec, batch[indices[i]]);
       (*done)[i] = 1;
+      if (on_done) {
+        const std::lock_guard<std::mutex> guard(lock);
+        on_done();
+      }
     }
   };
   const int threads = std::min<int>(spec.threads, static_cast<int>(std::max<std::size_t>(indices.size(), 1)));
@@ -73,26 +132,41 @@ std::vector<proofs::Certificate> CertifyLocal(const TuneSpec& spec, const std::v
 // rank, and a single process, takes the same search path.
 // On one process `stop` is honoured per candidate (`done` says which finished); under MPI every
 // candidate of the round is certified (the ranks agree on stopping between rounds).
-std::vector<proofs::Certificate> CertifyAll(const TuneSpec& spec, const std::vector<Candidate>& batch,
-                                            const std::atomic<bool>* stop, std::vector<char>* done) {
+std::vector<Verified> CertifyAll(const TuneSpec& spec, const std::vector<Candidate>& batch,
+                                 const std::atomic<bool>* stop, std::vector<char>* done,
+                                 const std::function<void()>& on_done) {
   if (parallel::Size() == 1) {
     std::vector<std::size_t> all(batch.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    return CertifyLocal(spec, batch, all, stop, done);
+    return CertifyLocal(spec, batch, all, stop, done, on_done);
   }
   done->assign(batch.size(), 1);
   const std::vector<std::string> texts = parallel::ShardedMap(batch.size(), [&](const std::vector<std::size_t>& mine) {
     std::vector<std::string> out;
     std::vector<char> finished;
-    for (const proofs::Certificate& c : CertifyLocal(spec, batch, mine, nullptr, &finished)) {
-      out.push_back(proofs::FormatCertificateJson(c));
-    }
+    for (const Verified& v : CertifyLocal(spec, batch, mine, nullptr, &finished, {})) out.push_back(Encode(v));
     return out;
   });
-  std::vector<proofs::Certificate> out;
+  std::vector<Verified> out;
   out.reserve(texts.size());
-  for (const std::string& text : texts) out.push_back(proofs::ParseCertificateJson(text, "tune: a certificate from another MPI rank"));
+  for (const std::string& text : texts) out.push_back(Decode(text));
   return out;
+}
+
+// The objective of a passed box (lower is better), relative to the scenario's own gains.
+double Score(const TuneSpec& spec, const Candidate& c) {
+  const Performance& p = c.performance;
+  const Performance& r = spec.reference;
+  const double bound = c.bound_e / spec.reference_bound_e;
+  const double tracking = p.rms_e / r.rms_e;
+  const double effort = 0.5 * (p.max_r_d / r.max_r_d + p.max_u_d / r.max_u_d);
+  switch (spec.objective) {
+    case Objective::kCertifiedBound: return c.bound_e;
+    case Objective::kTracking: return p.rms_e;
+    case Objective::kEffort: return effort;
+    case Objective::kMix: return spec.weights.bound * bound + spec.weights.tracking * tracking + spec.weights.effort * effort;
+  }
+  return c.bound_e;
 }
 
 // The 2^3 children of a box (halved along k, n and delta).
@@ -138,6 +212,41 @@ void ValidateTuneSpec(const TuneSpec& s) {
   RequireNonNegative("tune.bound.v", s.v);
   RequireNonNegative("tune.bound.d_tilde", s.d_tilde);
   if (s.max_boxes < 1) ThrowParameterError("tune.max_boxes", std::to_string(s.max_boxes), "must be >= 1");
+  const MixWeights& w = s.weights;
+  for (const auto& [name, value] : {std::pair<const char*, double>{"tune.weights.bound", w.bound},
+                                    {"tune.weights.tracking", w.tracking}, {"tune.weights.effort", w.effort}}) {
+    RequireNonNegative(name, value);
+  }
+  if (s.objective == Objective::kMix && !(w.bound + w.tracking + w.effort > 0.0)) {
+    ThrowParameterError("tune.weights", "[0, 0, 0]", "need at least one positive weight");
+  }
+  for (const auto& [name, value] : {std::pair<const char*, double>{"tune.max_r_d", s.max_r_d}, {"tune.max_u_d", s.max_u_d}}) {
+    if (!(value > 0.0)) ThrowParameterError(name, FormatValue(value), "must be > 0 (+inf: no limit)");
+  }
+  if (NeedsEvaluation(s)) {
+    if (!s.evaluate) {
+      ThrowParameterError("tune.objective", std::string(ToString(s.objective)),
+                          "a simulated objective or an actuator limit needs an evaluator (the simulation)");
+    }
+    const Performance& r = s.reference;
+    for (const auto& [name, value] : {std::pair<const char*, double>{"tune.reference.rms_e", r.rms_e},
+                                      {"tune.reference.max_r_d", r.max_r_d}, {"tune.reference.max_u_d", r.max_u_d}}) {
+      if (!(value > 0.0 && std::isfinite(value))) ThrowParameterError(name, FormatValue(value), "must be finite and > 0");
+    }
+  }
+  if (!(s.reference_bound_e > 0.0 && std::isfinite(s.reference_bound_e))) {
+    ThrowParameterError("tune.reference_bound_e", FormatValue(s.reference_bound_e), "must be finite and > 0");
+  }
+}
+
+std::string_view ToString(Objective objective) {
+  switch (objective) {
+    case Objective::kCertifiedBound: return "bound";
+    case Objective::kTracking: return "tracking";
+    case Objective::kEffort: return "effort";
+    case Objective::kMix: return "mix";
+  }
+  return "bound";
 }
 
 TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::atomic<bool>* stop) {
@@ -162,31 +271,59 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
       }
     }
   }
+  int finished = 0;  // candidates certified so far, all rounds
   for (int round = 0; round <= spec.refinements && !batch.empty(); ++round) {
     std::vector<Candidate> fresh;
     for (const Candidate& c : batch) {
       if (!cache.count(KeyOf(c))) fresh.push_back(c);
     }
+    int done_in_round = 0;
+    const int total = static_cast<int>(fresh.size());
+    // The estimate: the mean time per candidate so far, times what is left of this round and the
+    // children of each refinement round to come (8, or 32 while no box is certified: then up to
+    // four undecided boxes are split).
+    const int per_round = result.found ? 8 : 32;
+    auto report = [&] {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const int left = (total - done_in_round) + per_round * (spec.refinements - round);
+      const double remaining = finished > 0 ? elapsed / finished * left : std::numeric_limits<double>::quiet_NaN();
+      progress(done_in_round, total, round, elapsed, remaining);
+    };
+    const std::function<void()> on_done = progress ? std::function<void()>([&] {
+      ++done_in_round;
+      ++finished;
+      report();
+    })
+                                                   : std::function<void()>();
     std::vector<char> done;
-    const std::vector<proofs::Certificate> certs = CertifyAll(spec, fresh, stop, &done);
+    const std::vector<Verified> verified = CertifyAll(spec, fresh, stop, &done, on_done);
+    if (parallel::Size() > 1) {
+      finished += total;
+      done_in_round = total;
+      if (progress) report();
+    }
     for (std::size_t i = 0; i < fresh.size(); ++i) {
       if (!done[i]) {
         result.interrupted = true;
         continue;
       }
       Candidate c = fresh[i];
-      c.verdict = certs[i].verdict();
-      if (c.verdict == proofs::Verdict::kPassed) c.bound_e = certs[i].conclusions.at("ultimate_bound_e").hi;
+      const proofs::Certificate& cert = verified[i].certificate;
+      c.verdict = cert.verdict();
+      if (c.verdict == proofs::Verdict::kPassed) c.bound_e = cert.conclusions.at("ultimate_bound_e").hi;
+      c.evaluated = verified[i].evaluated;
+      c.performance = verified[i].performance;
+      c.within_limits = !c.evaluated || (c.performance.max_r_d <= spec.max_r_d && c.performance.max_u_d <= spec.max_u_d);
+      if (c.verdict == proofs::Verdict::kPassed) c.score = Score(spec, c);
       cache[KeyOf(c)] = result.candidates.size();
-      certificates[KeyOf(c)] = certs[i];
+      certificates[KeyOf(c)] = cert;
       result.candidates.push_back(c);
     }
-    if (progress) progress(static_cast<int>(fresh.size()), static_cast<int>(batch.size()), round);
     if (stop && parallel::AnyRank(stop->load())) result.interrupted = true;
-    // The best certified box so far (ties: the earliest), refined next round.
+    // The best certified box within the limits so far (ties: the earliest), refined next round.
     const Candidate* best = nullptr;
     for (const Candidate& c : result.candidates) {
-      if (c.verdict == proofs::Verdict::kPassed && (!best || c.bound_e < best->bound_e)) best = &c;
+      if (c.verdict == proofs::Verdict::kPassed && c.within_limits && (!best || c.score < best->score)) best = &c;
     }
     batch.clear();
     if (best) {

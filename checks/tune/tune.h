@@ -1,10 +1,16 @@
 #pragma once
 /// @file
-/// Certified gain selection (`shoal tune`), first slice: a search over boxes of the outer-loop
-/// gains (K = diag(k, k), n, delta) in which every box is accepted or rejected as a whole by the
-/// interval certificate of Prop. 4.2 (proofs/prop42.h), for stated input bounds. The objective is
-/// the certified ultimate bound on |e| (4.17) over the box (its supremum), so the chosen gains come
-/// with a certificate that holds for every gain in their box.
+/// Certified gain selection (`shoal tune`): a search over boxes of the outer-loop gains
+/// (K = diag(k, k), n, delta) in which every box is accepted or rejected as a whole by the
+/// interval certificate of Prop. 4.2 (proofs/prop42.h), for stated input bounds, so the chosen
+/// gains come with a certificate that holds for every gain in their box. The default objective is
+/// the certified ultimate bound on |e| (4.17) over the box (its supremum).
+///
+/// The objective is selectable (Objective): the certified bound, or, through a caller-supplied
+/// evaluator that simulates a box's centre (`shoal tune` runs the scenario), the simulated
+/// tracking error, the control effort, or a weighted mix, each relative to the scenario's own
+/// gains. Actuator limits on the simulated commands are constraints: a certified box whose centre
+/// exceeds them is kept in the report but never chosen.
 ///
 /// Strategy: a coarse grid of boxes, then local refinement: the best certified box is split in
 /// two along every dimension and its 8 children are certified, for a number of rounds. While no
@@ -15,7 +21,9 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "proofs/certificate.h"
@@ -26,6 +34,29 @@ namespace shoal::tune {
 struct Range {
   double lo{0.0};
   double hi{0.0};
+};
+
+/// What a candidate is chosen by. Every objective is minimised over the certified boxes within
+/// the actuator limits; the simulated ones use the box's centre.
+enum class Objective {
+  kCertifiedBound,  ///< the certified sup of the ultimate bound on |e| (4.17) over the box
+  kTracking,        ///< simulated RMS |e| after the measuring time
+  kEffort,          ///< simulated peak |r_d| / reference + peak |u_d| / reference, halved
+  kMix,             ///< weights . (bound / reference, tracking / reference, effort)
+};
+
+/// A simulation of a box's centre: RMS and peak |e| (m), peak |r_d| (rad/s), peak |u_d| (m/s),
+/// the largest inner-loop error |[u - u_d, r - r_d]| and sway (the certificate's assumed inputs).
+struct Performance {
+  double rms_e{0.0}, max_e{0.0}, max_r_d{0.0}, max_u_d{0.0}, u_tilde{0.0}, v{0.0};
+};
+
+/// Simulates gains (k, n, delta); called from the search's threads, so it must be thread-safe
+/// and deterministic.
+using Evaluator = std::function<Performance(double k, double n, double delta)>;
+
+struct MixWeights {
+  double bound{1.0}, tracking{1.0}, effort{1.0};
 };
 
 struct TuneSpec {
@@ -41,6 +72,17 @@ struct TuneSpec {
   double d_tilde{0.0};
   int max_boxes{20000};  ///< branch-and-bound budget of each certificate (small: wide boxes are split)
   int threads{1};         ///< >= 1; the result does not depend on it
+  Objective objective{Objective::kCertifiedBound};
+  MixWeights weights;     ///< kMix: >= 0, not all 0
+  /// Actuator limits on the simulated commands of a box's centre (+inf: none).
+  double max_r_d{std::numeric_limits<double>::infinity()};  ///< rad/s
+  double max_u_d{std::numeric_limits<double>::infinity()};  ///< m/s
+  /// The scenario's own gains' numbers: the references the simulated objectives are relative to
+  /// (reference_bound_e: their certified bound, or 1 m when they are not certified).
+  Performance reference;
+  double reference_bound_e{1.0};
+  /// Needed by every objective but kCertifiedBound and by finite limits; unused otherwise.
+  Evaluator evaluate;
 };
 
 /// One certified (or rejected) box of gains.
@@ -49,12 +91,16 @@ struct Candidate {
   proofs::Verdict verdict{proofs::Verdict::kInconclusive};
   double bound_e{0.0};  ///< certified sup of the ultimate bound on |e| over the box (passed only)
   int round{0};         ///< 0: coarse grid; r > 0: refinement round r
+  bool evaluated{false};    ///< simulated (passed boxes, when the objective or a limit needs it)
+  Performance performance;  ///< of the box's centre, when evaluated
+  bool within_limits{true}; ///< the simulated commands respect max_r_d and max_u_d
+  double score{0.0};        ///< the objective (passed boxes within the limits; lower is better)
 };
 
 struct TuneResult {
   std::vector<Candidate> candidates;  ///< every box certified, in evaluation order
-  bool found{false};                  ///< some box passed
-  Candidate best;                     ///< the passed box with the smallest bound_e
+  bool found{false};                  ///< some box passed within the actuator limits
+  Candidate best;                     ///< that box with the smallest score
   proofs::Certificate certificate;    ///< the best box's certificate (holds for the whole box)
   double seconds{0.0};
   /// The search was stopped by `stop` (Ctrl-C): `candidates` holds the boxes certified until then
@@ -64,11 +110,21 @@ struct TuneResult {
 
 /// @throws ParameterError naming the field for empty or reversed ranges, non-finite values,
 /// delta ranges that reach 0, non-positive k or n, divisions < 1, refinements < 0, threads < 1,
-/// theta outside (0, 1), negative input bounds or a non-positive budget.
+/// theta outside (0, 1), negative input bounds or a non-positive budget, negative or all-zero mix
+/// weights, non-positive limits or references, a simulated objective or a limit without an
+/// evaluator.
 void ValidateTuneSpec(const TuneSpec& spec);
 
-/// Called after each round with (candidates done, candidates in the round, round).
-using TuneProgress = std::function<void(int done, int total, int round)>;
+/// "bound", "tracking", "effort", "mix".
+std::string_view ToString(Objective objective);
+
+/// Progress: after each candidate of a round (on one process; under MPI after each round) with
+/// the candidates finished and the total of the round, the round, the seconds since the search
+/// began and an estimate of the seconds left in the whole search (from the mean time per
+/// candidate so far and the rounds still to come, each taken as 8 boxes, or 32 while no box is
+/// certified; an estimate, since the search decides each round from the last). Called from one
+/// thread at a time.
+using TuneProgress = std::function<void(int done, int total, int round, double elapsed_s, double remaining_s)>;
 
 /// Runs the search. Never reports a box as certified unless its Prop. 4.2 certificate passed
 /// for the whole box. When `stop` becomes true (a SIGINT handler sets it) the search stops at a

@@ -40,6 +40,26 @@ TEST_CASE("TuneCli: tune writes certified gains whose certificate rechecks and w
   REQUIRE(shoal::testing::ReadText(tmp.path() / "e.log").find("--k = 0.6: must be LO,HI") != std::string::npos);
   REQUIRE(RunShoal("tune S1 --delta=-0.1,0.1 --out '" + (tmp.path() / "t4").string() + "'", tmp.path() / "f.log") == 2);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "f.log").find("tune.delta") != std::string::npos);
+  REQUIRE(RunShoal("tune S1 --objective fastest --out '" + (tmp.path() / "t5").string() + "'", tmp.path() / "g.log") == 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "g.log").find("--objective = fastest: must be bound, tracking") !=
+          std::string::npos);
+}
+
+TEST_CASE("TuneCli: the effort objective and an actuator limit choose among the certified boxes", "[tune][cli]") {
+  const shoal::testing::TempDir tmp("shoal_tune_objective");
+  const std::string box = "tune S1 --k 0.56,0.6 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
+                          "--divisions 2 --refinements 0 --threads 2 ";
+  REQUIRE(RunShoal(box + "--objective effort --out '" + (tmp.path() / "effort").string() + "'", tmp.path() / "a.log") == 0);
+  const std::string effort = shoal::testing::ReadText(tmp.path() / "effort" / "tune.json");
+  REQUIRE(effort.find("\"name\": \"effort\"") != std::string::npos);
+  REQUIRE(effort.find("\"simulated\": {") != std::string::npos);  // every certified box was simulated
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "a.log").find("tuned: k = 0.57,") != std::string::npos);  // the softer half
+  // A limit on |r_d| below what every box's centre commands: certified boxes, none chosen, exit 1.
+  REQUIRE(RunShoal(box + "--max-r-d 0.01 --out '" + (tmp.path() / "limited").string() + "'", tmp.path() / "b.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "b.log").find("within the actuator limits") != std::string::npos);
+  const std::string limited = shoal::testing::ReadText(tmp.path() / "limited" / "tune.json");
+  REQUIRE(limited.find("\"within_limits\": false") != std::string::npos);
+  REQUIRE(limited.find("\"chosen\": null") != std::string::npos);
 }
 
 }  // namespace

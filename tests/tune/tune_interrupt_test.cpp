@@ -45,13 +45,13 @@ TEST_CASE("TuneCli: SIGINT stops the search at a candidate boundary and leaves a
             out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Wait until the first round is done (the handler is installed and the search is running).
+  // Wait until the first round (one box) is done (the handler is installed and the search is running).
   const auto start = std::chrono::steady_clock::now();
-  while (ReadIfAny(log).find("tune: round 0:") == std::string::npos &&
+  while (ReadIfAny(log).find("tune: round 0 [########################] 1/1") == std::string::npos &&
          std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  REQUIRE(ReadIfAny(log).find("tune: round 0:") != std::string::npos);
+  REQUIRE(ReadIfAny(log).find("tune: round 0 [########################] 1/1") != std::string::npos);
   REQUIRE(::kill(pid, SIGINT) == 0);
   int status = 0;
   REQUIRE(::waitpid(pid, &status, 0) == pid);

@@ -1,5 +1,9 @@
 #include "checks/tune/tune.h"
 
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include <catch2/catch.hpp>
 
 #include "core/common/validate.h"
@@ -112,6 +116,106 @@ TEST_CASE("Tune: bad bounds are errors that name the field", "[tune][errors]") {
   fails([](TuneSpec& s) { s.threads = 0; }, "tune.threads = 0");
   fails([](TuneSpec& s) { s.theta = 1.0; }, "tune.theta");
   fails([](TuneSpec& s) { s.v = -1.0; }, "tune.bound.v");
+  fails([](TuneSpec& s) { s.objective = Objective::kTracking; }, "tune.objective = tracking: a simulated objective");
+  fails([](TuneSpec& s) { s.max_r_d = 0.0; }, "tune.max_r_d = 0");
+  fails([](TuneSpec& s) { s.weights.effort = -1.0; }, "tune.weights.effort");
+  fails([](TuneSpec& s) {
+    s.objective = Objective::kMix;
+    s.weights = {0.0, 0.0, 0.0};
+  }, "tune.weights = [0, 0, 0]");
+  fails([](TuneSpec& s) {
+    s.objective = Objective::kEffort;
+    s.evaluate = [](double, double, double) { return Performance{}; };
+    s.reference.rms_e = 0.1;
+    s.reference.max_u_d = 0.5;
+  }, "tune.reference.max_r_d = 0");
+}
+
+// A synthetic evaluator, fast and exact: tracking improves with k, effort grows with k.
+Performance Synthetic(double k, double n, double delta) {
+  Performance p;
+  p.rms_e = 0.05 / k + 0.001 * n;
+  p.max_e = 2.0 * p.rms_e;
+  p.max_r_d = 0.4 * k - delta;
+  p.max_u_d = 0.5 + 0.1 * k;
+  return p;
+}
+
+TuneSpec SyntheticBox(Objective objective) {
+  TuneSpec s = SmallBox();
+  s.k = {0.48, 0.52};
+  s.divisions = 2;
+  s.refinements = 1;
+  s.objective = objective;
+  s.evaluate = Synthetic;
+  s.reference = Synthetic(0.5, 5.0, -0.02);
+  return s;
+}
+
+TEST_CASE("Tune: the objective chooses among the certified boxes, and a limit excludes boxes", "[tune]") {
+  const TuneResult tracking = Tune(SyntheticBox(Objective::kTracking));
+  const TuneResult effort = Tune(SyntheticBox(Objective::kEffort));
+  REQUIRE(tracking.found);
+  REQUIRE(effort.found);
+  // Every certified box was simulated once, and scored by the objective; the best is the minimum.
+  for (const TuneResult* r : {&tracking, &effort}) {
+    for (const Candidate& c : r->candidates) {
+      REQUIRE(c.evaluated == (c.verdict == proofs::Verdict::kPassed));
+      if (c.verdict == proofs::Verdict::kPassed) REQUIRE(r->best.score <= c.score);
+    }
+  }
+  // Tracking wants the stiffest k of the box, effort the softest.
+  REQUIRE(tracking.best.k.hi == 0.52);
+  REQUIRE(effort.best.k.lo == 0.48);
+  REQUIRE(tracking.best.score == Approx(Synthetic(0.5 * (tracking.best.k.lo + 0.52), 0, 0).rms_e +
+                                        0.0005 * (tracking.best.n.lo + tracking.best.n.hi)));
+  // The certified-bound objective needs no simulation.
+  const TuneResult bound = Tune(SmallBox());
+  for (const Candidate& c : bound.candidates) REQUIRE_FALSE(c.evaluated);
+  // An actuator limit on |r_d| that the stiff half breaks: tracking must choose from the soft half.
+  TuneSpec limited = SyntheticBox(Objective::kTracking);
+  limited.max_r_d = 0.4 * 0.5 + 0.02;  // max_r_d = 0.4 k - delta > this for k > ~0.5
+  const TuneResult within = Tune(limited);
+  REQUIRE(within.found);
+  REQUIRE(within.best.within_limits);
+  REQUIRE(within.best.performance.max_r_d <= limited.max_r_d);
+  bool excluded = false;
+  for (const Candidate& c : within.candidates) excluded = excluded || !c.within_limits;
+  REQUIRE(excluded);
+  REQUIRE(within.best.k.hi <= 0.5 + 1e-12);
+  // A limit nothing meets: nothing is chosen, though boxes are certified.
+  limited.max_r_d = 1e-3;
+  const TuneResult none = Tune(limited);
+  REQUIRE_FALSE(none.found);
+  bool certified = false;
+  for (const Candidate& c : none.candidates) certified = certified || c.verdict == proofs::Verdict::kPassed;
+  REQUIRE(certified);
+  // The mix of bound, tracking and effort is their weighted sum, each relative to the reference.
+  TuneSpec mix = SyntheticBox(Objective::kMix);
+  mix.weights = {0.0, 1.0, 0.0};
+  const TuneResult tracking_only = Tune(mix);
+  REQUIRE(tracking_only.best.k == tracking.best.k);
+  REQUIRE(tracking_only.best.score == Approx(tracking.best.score / mix.reference.rms_e));
+}
+
+TEST_CASE("Tune: progress reports every candidate with an estimate of the time left", "[tune]") {
+  TuneSpec spec = SyntheticBox(Objective::kTracking);
+  spec.threads = 2;
+  std::vector<int> done_seen;
+  std::vector<double> remaining_seen;
+  int rounds = -1;
+  const TuneResult r = Tune(spec, [&](int done, int total, int round, double elapsed, double remaining) {
+    REQUIRE(done >= 1);
+    REQUIRE(done <= total);
+    REQUIRE(elapsed >= 0.0);
+    rounds = std::max(rounds, round);
+    done_seen.push_back(done);
+    remaining_seen.push_back(remaining);
+  });
+  REQUIRE(done_seen.size() == r.candidates.size());
+  REQUIRE(rounds == spec.refinements);
+  for (double remaining : remaining_seen) REQUIRE(std::isfinite(remaining));
+  REQUIRE(remaining_seen.back() == 0.0);  // the last candidate of the last round
 }
 
 }  // namespace
