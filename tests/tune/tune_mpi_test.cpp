@@ -40,9 +40,10 @@ TEST_CASE("MpiShard: rank r of N owns the indices i = r mod N, and one process o
 
 TEST_CASE("TuneMpi: mpirun -np 2 shoal tune writes the single-process files byte for byte", "[tune][mpi][cli]") {
   const shoal::testing::TempDir tmp("shoal_tune_mpi");
-  // 1 coarse box and its 8 children: the refinement round is split 4 + 4 over the two ranks.
+  // 1 coarse box and its 8 children: the refinement round is split 4 + 4 over the two ranks. The
+  // mix objective simulates every certified box, so the simulated numbers cross the ranks too.
   const std::string args = "tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
-                           "--divisions 1 --refinements 1 --threads 1";
+                           "--divisions 1 --refinements 1 --threads 1 --objective mix";
   const fs::path one = tmp.path() / "one", two = tmp.path() / "two";
   REQUIRE(shoal::testing::RunShoal(args + " --out '" + one.string() + "'", tmp.path() / "one.log") == 0);
   std::string skipped;
