@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "checks/cli/commands.h"
+#include "checks/geometry/analysis.h"
 #include "checks/parallel/mpi_shard.h"
 #include "checks/tune/tune.h"
 #include "core/io/atomic_file.h"
@@ -44,8 +45,7 @@ tune::Range ParseRange(const std::string& text, const std::string& option) {
 // the largest inner-loop error and sway (the input bounds the certificate assumed).
 using tune::Performance;
 
-Performance Measure(const Scenario& scenario, const std::string& vehicle, double from) {
-  const SimulationResult r = Simulate(scenario);
+Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, double from) {
   const std::string p = vehicle + "/";
   const auto& e = r.Column(p + "e");
   const auto& r_d = r.Column(p + "r_d");
@@ -68,6 +68,10 @@ Performance Measure(const Scenario& scenario, const std::string& vehicle, double
   }
   out.rms_e = count > 0 ? std::sqrt(sum / count) : 0.0;
   return out;
+}
+
+Performance Measure(const Scenario& scenario, const std::string& vehicle, double from) {
+  return MeasureRun(Simulate(scenario), vehicle, from);
 }
 
 // Ctrl-C during the search: the first SIGINT asks the search to stop at a candidate boundary (a
@@ -110,7 +114,11 @@ nlohmann::json ToJson(const tune::Candidate& c) {
           {"simulated", c.evaluated ? nlohmann::json{{"rms_e", c.performance.rms_e},
                                                       {"max_e", c.performance.max_e},
                                                       {"max_r_d", c.performance.max_r_d},
-                                                      {"max_u_d", c.performance.max_u_d}}
+                                                      {"max_u_d", c.performance.max_u_d},
+                                                      {"separation_margin", std::isfinite(c.performance.separation_margin)
+                                                                                ? nlohmann::json(c.performance.separation_margin)
+                                                                                : nlohmann::json(nullptr)},
+                                                      {"acoustic_violations", c.performance.acoustic_violations}}
                                     : nlohmann::json(nullptr)},
           {"within_limits", c.within_limits},
           {"score", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.score) : nlohmann::json(nullptr)}};
@@ -161,7 +169,7 @@ Action AddTuneCommand(CLI::App& app) {
     double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = 1.2;
     std::string objective = "bound";
     std::vector<double> weights;
-    double max_r_d = INFINITY, max_u_d = INFINITY;
+    double max_r_d = INFINITY, max_u_d = INFINITY, safety_radius = NAN, acoustic_range = NAN;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
@@ -188,6 +196,10 @@ Action AddTuneCommand(CLI::App& app) {
       ->expected(3);
   cmd->add_option("--max-r-d", o->max_r_d, "Actuator limit on the simulated |r_d| (rad/s)");
   cmd->add_option("--max-u-d", o->max_u_d, "Actuator limit on the simulated |u_d| (m/s)");
+  cmd->add_option("--safety-radius", o->safety_radius,
+                  "Constraint: the formation's certified separation margin (shoal geometry) is at least this (m)");
+  cmd->add_option("--acoustic-range", o->acoustic_range,
+                  "Constraint: every vehicle the GCV serves stays within this range of it (m)");
   return [o] {
     RequireNonNegative("--from", o->from);
     if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
@@ -225,6 +237,25 @@ Action AddTuneCommand(CLI::App& app) {
     if (!o->weights.empty()) spec.weights = {o->weights[0], o->weights[1], o->weights[2]};
     spec.max_r_d = o->max_r_d;
     spec.max_u_d = o->max_u_d;
+    spec.safety_radius = o->safety_radius;
+    spec.acoustic_reach = !std::isnan(o->acoustic_range);
+    // The geometry constraints run shoal geometry's checks on each candidate's simulation: the
+    // certified separation over [--from, end] (balls from the run's measured bounds) and the
+    // acoustic reach.
+    if (!std::isnan(o->safety_radius) && !(o->safety_radius >= 0.0 && std::isfinite(o->safety_radius))) {
+      ThrowParameterError("--safety-radius", FormatValue(o->safety_radius), "must be finite and >= 0");
+    }
+    if (!std::isnan(o->acoustic_range) && !(o->acoustic_range > 0.0 && std::isfinite(o->acoustic_range))) {
+      ThrowParameterError("--acoustic-range", FormatValue(o->acoustic_range), "must be finite and > 0");
+    }
+    geometry::GeometryOptions geometry;
+    const bool with_geometry = !std::isnan(spec.safety_radius) || spec.acoustic_reach;
+    if (with_geometry) {
+      if (!std::isnan(spec.safety_radius)) geometry.min_separation = spec.safety_radius;
+      if (spec.acoustic_reach) geometry.acoustic_range = o->acoustic_range;
+      geometry.certify.from = o->from;
+      geometry::ValidateGeometryOptions(geometry, scenario);
+    }
     // The scenario's own gains under the same bounds: the comparison, and the references of the
     // simulated objectives.
     proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
@@ -239,13 +270,20 @@ Action AddTuneCommand(CLI::App& app) {
       spec.reference_bound_e = own_bound->second.hi;
     }
     // A box's centre simulated with the scenario (Simulate is pure: safe on the search's threads).
-    spec.evaluate = [scenario, index, from = o->from](double k, double n, double delta) {
+    spec.evaluate = [scenario, index, from = o->from, with_geometry, geometry](double k, double n, double delta) {
       Scenario s = scenario;
       OuterLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].outer;
       g.K << k, 0.0, 0.0, k;
       g.n = n;
       g.delta = delta;
-      return Measure(s, s.vehicles[static_cast<std::size_t>(index)].name, from);
+      const SimulationResult run = Simulate(s);
+      Performance p = MeasureRun(run, s.vehicles[static_cast<std::size_t>(index)].name, from);
+      if (with_geometry) {
+        const geometry::GeometryReport report = geometry::AnalyseGeometry(s, run, geometry);
+        if (report.certified && report.certified->verdict == "passed") p.separation_margin = report.certified->proof.margin;
+        p.acoustic_violations = report.acoustic.violations;
+      }
+      return p;
     };
     tune::ValidateTuneSpec(spec);
 
@@ -275,8 +313,11 @@ Action AddTuneCommand(CLI::App& app) {
     report["objective"] = {{"name", std::string(tune::ToString(spec.objective))},
                            {"weights", {spec.weights.bound, spec.weights.tracking, spec.weights.effort}},
                            {"reference_bound_e", spec.reference_bound_e}};
-    report["limits"] = {{"max_r_d", std::isfinite(spec.max_r_d) ? nlohmann::json(spec.max_r_d) : nlohmann::json(nullptr)},
-                        {"max_u_d", std::isfinite(spec.max_u_d) ? nlohmann::json(spec.max_u_d) : nlohmann::json(nullptr)}};
+    auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+    report["limits"] = {{"max_r_d", finite_or_null(spec.max_r_d)},
+                        {"max_u_d", finite_or_null(spec.max_u_d)},
+                        {"safety_radius", finite_or_null(spec.safety_radius)},
+                        {"acoustic_range", finite_or_null(o->acoustic_range)}};
     report["interrupted"] = result.interrupted;
     if (result.interrupted) {
       report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
@@ -297,7 +338,10 @@ Action AddTuneCommand(CLI::App& app) {
     int code = 0;
     if (!result.found) {
       std::cout << "tune: no box of the search space is certified for these input bounds"
-                << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) ? " within the actuator limits" : "") << "\n";
+                << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) || with_geometry
+                        ? " within the actuator limits and geometry constraints"
+                        : "")
+                << "\n";
       report["chosen"] = nullptr;
       code = 1;
     } else {

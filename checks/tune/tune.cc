@@ -49,7 +49,15 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
 
 // Whether the search simulates passed boxes: for a simulated objective or a finite limit.
 bool NeedsEvaluation(const TuneSpec& spec) {
-  return spec.objective != Objective::kCertifiedBound || std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d);
+  return spec.objective != Objective::kCertifiedBound || std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) ||
+         !std::isnan(spec.safety_radius) || spec.acoustic_reach;
+}
+
+// The actuator limits and geometry constraints on an evaluated candidate.
+bool WithinLimits(const TuneSpec& spec, const Performance& p) {
+  const bool separated = std::isnan(spec.safety_radius) || p.separation_margin >= spec.safety_radius;  // NaN fails
+  return p.max_r_d <= spec.max_r_d && p.max_u_d <= spec.max_u_d && separated &&
+         (!spec.acoustic_reach || p.acoustic_violations == 0);
 }
 
 // A candidate's certificate and, for a passed box when the search needs it, the simulation of
@@ -75,7 +83,8 @@ std::string Encode(const Verified& v) {
   std::ostringstream os;
   os << proofs::FormatCertificateJson(v.certificate) << "\n#performance " << (v.evaluated ? 1 : 0) << std::hexfloat;
   const Performance& p = v.performance;
-  for (double x : {p.rms_e, p.max_e, p.max_r_d, p.max_u_d, p.u_tilde, p.v}) os << ' ' << x;
+  for (double x : {p.rms_e, p.max_e, p.max_r_d, p.max_u_d, p.u_tilde, p.v, p.separation_margin}) os << ' ' << x;
+  os << ' ' << p.acoustic_violations;
   return os.str();
 }
 
@@ -89,11 +98,12 @@ Verified Decode(const std::string& text) {
   is >> evaluated;
   out.evaluated = evaluated != 0;
   Performance& p = out.performance;
-  for (double* x : {&p.rms_e, &p.max_e, &p.max_r_d, &p.max_u_d, &p.u_tilde, &p.v}) {
+  for (double* x : {&p.rms_e, &p.max_e, &p.max_r_d, &p.max_u_d, &p.u_tilde, &p.v, &p.separation_margin}) {
     std::string word;
     is >> word;
-    *x = std::strtod(word.c_str(), nullptr);  // hex floats: exact
+    *x = std::strtod(word.c_str(), nullptr);  // hex floats (and nan, inf): exact
   }
+  is >> p.acoustic_violations;
   return out;
 }
 
@@ -223,6 +233,9 @@ void ValidateTuneSpec(const TuneSpec& s) {
   for (const auto& [name, value] : {std::pair<const char*, double>{"tune.max_r_d", s.max_r_d}, {"tune.max_u_d", s.max_u_d}}) {
     if (!(value > 0.0)) ThrowParameterError(name, FormatValue(value), "must be > 0 (+inf: no limit)");
   }
+  if (!std::isnan(s.safety_radius) && !(s.safety_radius >= 0.0 && std::isfinite(s.safety_radius))) {
+    ThrowParameterError("tune.safety_radius", FormatValue(s.safety_radius), "must be finite and >= 0 (NaN: none)");
+  }
   if (NeedsEvaluation(s)) {
     if (!s.evaluate) {
       ThrowParameterError("tune.objective", std::string(ToString(s.objective)),
@@ -313,7 +326,7 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
       if (c.verdict == proofs::Verdict::kPassed) c.bound_e = cert.conclusions.at("ultimate_bound_e").hi;
       c.evaluated = verified[i].evaluated;
       c.performance = verified[i].performance;
-      c.within_limits = !c.evaluated || (c.performance.max_r_d <= spec.max_r_d && c.performance.max_u_d <= spec.max_u_d);
+      c.within_limits = !c.evaluated || WithinLimits(spec, c.performance);
       if (c.verdict == proofs::Verdict::kPassed) c.score = Score(spec, c);
       cache[KeyOf(c)] = result.candidates.size();
       certificates[KeyOf(c)] = cert;

@@ -47,8 +47,13 @@ enum class Objective {
 
 /// A simulation of a box's centre: RMS and peak |e| (m), peak |r_d| (rad/s), peak |u_d| (m/s),
 /// the largest inner-loop error |[u - u_d, r - r_d]| and sway (the certificate's assumed inputs).
+/// With the geometry constraints (TuneSpec::safety_radius, acoustic_reach): the certified
+/// separation margin of the whole formation (checks/geometry, its balls from the run's measured
+/// bounds; NaN when the proof did not pass) and the times a served vehicle left the GCV's reach.
 struct Performance {
   double rms_e{0.0}, max_e{0.0}, max_r_d{0.0}, max_u_d{0.0}, u_tilde{0.0}, v{0.0};
+  double separation_margin{std::numeric_limits<double>::quiet_NaN()};
+  long acoustic_violations{0};
 };
 
 /// Simulates gains (k, n, delta); called from the search's threads, so it must be thread-safe
@@ -77,6 +82,12 @@ struct TuneSpec {
   /// Actuator limits on the simulated commands of a box's centre (+inf: none).
   double max_r_d{std::numeric_limits<double>::infinity()};  ///< rad/s
   double max_u_d{std::numeric_limits<double>::infinity()};  ///< m/s
+  /// Geometry constraints, checked on the simulation of a box's centre (the evaluator fills
+  /// Performance::separation_margin and acoustic_violations): the certified separation margin
+  /// must be at least this (m; NaN: no constraint), and with acoustic_reach no served vehicle may
+  /// leave the GCV's acoustic range.
+  double safety_radius{std::numeric_limits<double>::quiet_NaN()};
+  bool acoustic_reach{false};
   /// The scenario's own gains' numbers: the references the simulated objectives are relative to
   /// (reference_bound_e: their certified bound, or 1 m when they are not certified).
   Performance reference;
@@ -93,7 +104,7 @@ struct Candidate {
   int round{0};         ///< 0: coarse grid; r > 0: refinement round r
   bool evaluated{false};    ///< simulated (passed boxes, when the objective or a limit needs it)
   Performance performance;  ///< of the box's centre, when evaluated
-  bool within_limits{true}; ///< the simulated commands respect max_r_d and max_u_d
+  bool within_limits{true}; ///< the simulated commands respect max_r_d and max_u_d, and the geometry constraints hold
   double score{0.0};        ///< the objective (passed boxes within the limits; lower is better)
 };
 

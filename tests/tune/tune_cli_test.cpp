@@ -62,4 +62,25 @@ TEST_CASE("TuneCli: the effort objective and an actuator limit choose among the 
   REQUIRE(limited.find("\"chosen\": null") != std::string::npos);
 }
 
+TEST_CASE("TuneCli: the geometry constraints (certified separation margin, acoustic reach) on S3", "[tune][cli]") {
+  // S3's leader: its box's centre gives a certified separation margin of about 0.25 m for the
+  // formation (docs/geometry.md) and v1 at 12 m from the GCV at the start.
+  const shoal::testing::TempDir tmp("shoal_tune_geometry");
+  const std::string box = "tune S3 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --divisions 1 --refinements 0 ";
+  REQUIRE(RunShoal(box + "--safety-radius 0.1 --acoustic-range 50 --out '" + (tmp.path() / "ok").string() + "'",
+                   tmp.path() / "a.log") == 0);
+  const std::string ok = shoal::testing::ReadText(tmp.path() / "ok" / "tune.json");
+  REQUIRE(ok.find("\"separation_margin\": 0.2") != std::string::npos);
+  REQUIRE(ok.find("\"acoustic_violations\": 0") != std::string::npos);
+  // A safety radius above the certified margin: nothing chosen.
+  REQUIRE(RunShoal(box + "--safety-radius 0.3 --out '" + (tmp.path() / "close").string() + "'", tmp.path() / "b.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "b.log").find("geometry constraints") != std::string::npos);
+  // An acoustic range the formation leaves.
+  REQUIRE(RunShoal(box + "--acoustic-range 9 --out '" + (tmp.path() / "far").string() + "'", tmp.path() / "c.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "far" / "tune.json").find("\"within_limits\": false") != std::string::npos);
+  // Bad constraints name the field.
+  REQUIRE(RunShoal(box + "--safety-radius -1 --out '" + (tmp.path() / "bad").string() + "'", tmp.path() / "d.log") == 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("--safety-radius = -1: must be finite and >= 0") != std::string::npos);
+}
+
 }  // namespace
