@@ -17,6 +17,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 
 namespace shoal::cli {
@@ -72,6 +73,58 @@ Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, do
 
 Performance Measure(const Scenario& scenario, const std::string& vehicle, double from) {
   return MeasureRun(Simulate(scenario), vehicle, from);
+}
+
+// The largest |column| of a vehicle in the window of Measure.
+double PeakAfter(const SimulationResult& r, const std::string& column, double from) {
+  const auto& x = r.Column(column);
+  double out = 0.0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] >= from && r.time[k] <= r.duration - 2.0) out = std::max(out, std::abs(x[k]));
+  }
+  return out;
+}
+
+// A grid stage of tune.json: the axes, every point, the chosen one.
+nlohmann::json GridJson(const std::vector<tune::GridAxis>& axes, const tune::GridResult& grid) {
+  nlohmann::json j;
+  for (const tune::GridAxis& a : axes) j["axes"].push_back({{"name", a.name}, {"range", {a.range.lo, a.range.hi}}});
+  j["points"] = nlohmann::json::array();
+  for (const tune::GridPoint& p : grid.points) {
+    nlohmann::json measured = nlohmann::json::object();
+    for (const auto& [name, value] : p.measured) measured[name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+    j["points"].push_back({{"values", p.values},
+                           {"feasible", p.feasible},
+                           {"score", p.feasible ? nlohmann::json(p.score) : nlohmann::json(nullptr)},
+                           {"reason", p.reason},
+                           {"measured", measured}});
+  }
+  j["chosen"] = grid.found ? nlohmann::json(grid.points[grid.best].values) : nlohmann::json(nullptr);
+  return j;
+}
+
+// Runs one grid stage: evaluates every point (an exception makes the point infeasible, with its
+// message), prints the choice, and returns the grid.
+tune::GridResult RunStage(const std::string& title, const std::vector<tune::GridAxis>& axes, int divisions, int threads,
+                          const std::function<tune::GridPoint(const std::vector<double>&)>& evaluate) {
+  const tune::GridResult grid = tune::SearchGrid(axes, divisions, threads, [&](const std::vector<double>& x) {
+    try {
+      return evaluate(x);
+    } catch (const std::exception& e) {
+      tune::GridPoint p;
+      p.reason = e.what();
+      return p;
+    }
+  });
+  std::cout << title << ": " << grid.points.size() << " points";
+  if (grid.found) {
+    std::cout << ", chosen";
+    for (std::size_t a = 0; a < axes.size(); ++a) std::cout << " " << axes[a].name << " = " << grid.points[grid.best].values[a];
+    std::cout << " (score " << grid.points[grid.best].score << ")\n";
+  } else {
+    std::cout << ", none feasible\n";
+  }
+  return grid;
 }
 
 // Ctrl-C during the search: the first SIGINT asks the search to stop at a candidate boundary (a
@@ -170,6 +223,9 @@ Action AddTuneCommand(CLI::App& app) {
     std::string objective = "bound";
     std::vector<double> weights;
     double max_r_d = INFINITY, max_u_d = INFINITY, safety_radius = NAN, acoustic_range = NAN;
+    std::string k_u, k_r, damping, w1, w2;
+    int inner_divisions = 3, observer_divisions = 3;
+    double max_tau_u = INFINITY, max_tau_r = INFINITY;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
@@ -200,6 +256,15 @@ Action AddTuneCommand(CLI::App& app) {
                   "Constraint: the formation's certified separation margin (shoal geometry) is at least this (m)");
   cmd->add_option("--acoustic-range", o->acoustic_range,
                   "Constraint: every vehicle the GCV serves stays within this range of it (m)");
+  cmd->add_option("--k-u", o->k_u, "Inner-loop stage: range of k_u, LO,HI (kg/s)");
+  cmd->add_option("--k-r", o->k_r, "Inner-loop stage: range of k_r, LO,HI (kg m^2/s)");
+  cmd->add_option("--inner-divisions", o->inner_divisions, "Inner-loop stage: grid points per gain");
+  cmd->add_option("--max-tau-u", o->max_tau_u, "Inner-loop stage: limit on the simulated |tau_u| (N)");
+  cmd->add_option("--max-tau-r", o->max_tau_r, "Inner-loop stage: limit on the simulated |tau_r| (N m)");
+  cmd->add_option("--observer-damping", o->damping, "Observer stage (relative-position followers): range of the damping");
+  cmd->add_option("--observer-w1", o->w1, "Observer stage: range of w1 (rad/s)");
+  cmd->add_option("--observer-w2", o->w2, "Observer stage: range of w2 (rad/s)");
+  cmd->add_option("--observer-divisions", o->observer_divisions, "Observer stage: grid points per parameter");
   return [o] {
     RequireNonNegative("--from", o->from);
     if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
@@ -212,8 +277,14 @@ Action AddTuneCommand(CLI::App& app) {
     if (vehicle.controller == ControllerKind::kHeadingSurge) {
       ThrowParameterError("--vehicle", vehicle.name, "uses the heading-surge law; tune certifies (4.11)");
     }
-    if (vehicle.role != VehicleRole::kLeader && std::isnan(o->d_tilde)) {
-      ThrowParameterError("--d-tilde", "(not given)", "give a bound on the estimate error for a follower");
+    const bool observer_stage = !o->damping.empty() || !o->w1.empty() || !o->w2.empty();
+    if (observer_stage && vehicle.role != VehicleRole::kRelativePosition) {
+      ThrowParameterError("--observer-damping", vehicle.name,
+                          "the observer stage needs a relative-position follower (its upper-segment observer (5.20))");
+    }
+    if (vehicle.role != VehicleRole::kLeader && std::isnan(o->d_tilde) && !observer_stage) {
+      ThrowParameterError("--d-tilde", "(not given)",
+                          "give a bound on the estimate error for a follower, or tune its observer (--observer-*)");
     }
     tune::TuneSpec spec;
     spec.k = ParseRange(o->k, "--k");
@@ -227,12 +298,106 @@ Action AddTuneCommand(CLI::App& app) {
     // The input bounds: given (assumed), or measured with the scenario's own gains and scaled by
     // --bound-factor, assumed to hold for the tuned gains too; checked against the tuned run below.
     const Performance before = Measure(scenario, vehicle.name, o->from);
-    const std::string measured = "measured with the scenario's gains after " + FormatValue(o->from) + " s, x " +
-                                 FormatValue(o->bound_factor) + ": assumed for every candidate, checked for the chosen one";
-    spec.u_tilde = std::isnan(o->u_tilde) ? before.u_tilde * o->bound_factor : o->u_tilde;
-    spec.v = std::isnan(o->v) ? before.v * o->bound_factor : o->v;
+    // The stages before the certified search (tune::SearchGrid), on the scenario's outer gains:
+    // the inner-loop gains, chosen by the inner-loop error they leave (the u_tilde the certificate
+    // assumes) within the torque limits; then a follower's observer poles, chosen by its estimate
+    // error (the d_tilde) among those whose observer certificate (5.27) passes.
+    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
+    nlohmann::json stages = nlohmann::json::object();
+    const std::string name = vehicle.name;
+    const Vector2<double> current = vehicle.in_current ? scenario.current_I : Vector2<double>::Zero();
+    double measured_d_tilde = NAN;
+    if (!o->k_u.empty() || !o->k_r.empty()) {
+      std::vector<tune::GridAxis> axes;
+      if (!o->k_u.empty()) axes.push_back({"k_u", ParseRange(o->k_u, "--k-u")});
+      if (!o->k_r.empty()) axes.push_back({"k_r", ParseRange(o->k_r, "--k-r")});
+      for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o->max_tau_u}, {"--max-tau-r", o->max_tau_r}}) {
+        if (!(value > 0.0)) ThrowParameterError(option, FormatValue(value), "must be > 0");
+      }
+      const tune::GridResult grid = RunStage(
+          "inner-loop stage", axes, o->inner_divisions, o->threads, [&](const std::vector<double>& x) {
+            Scenario s = scenario;
+            InnerLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].inner;
+            for (std::size_t a = 0; a < axes.size(); ++a) (axes[a].name == "k_u" ? g.k_u : g.k_r) = x[a];
+            const SimulationResult run = Simulate(s);
+            const Performance p = MeasureRun(run, name, o->from);
+            tune::GridPoint out;
+            const double tau_u = PeakAfter(run, name + "/tau_u", o->from);
+            const double tau_r = PeakAfter(run, name + "/tau_r", o->from);
+            out.measured = {{"u_tilde", p.u_tilde}, {"v", p.v}, {"rms_e", p.rms_e}, {"max_tau_u", tau_u}, {"max_tau_r", tau_r}};
+            out.feasible = std::isfinite(p.u_tilde) && tau_u <= o->max_tau_u && tau_r <= o->max_tau_r;
+            out.reason = out.feasible ? "" : "the simulated |tau_u| or |tau_r| exceeds its limit";
+            out.score = p.u_tilde;
+            return out;
+          });
+      stages["inner"] = GridJson(axes, grid);
+      if (!grid.found) {
+        nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
+        io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+        std::cout << "tune: no inner-loop gains of the grid are within the torque limits\n";
+        return 1;
+      }
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        (axes[a].name == "k_u" ? vehicle.inner.k_u : vehicle.inner.k_r) = grid.points[grid.best].values[a];
+      }
+    }
+    if (observer_stage) {
+      std::vector<tune::GridAxis> axes;
+      const ObserverConfig& poles = vehicle.follower.observer;
+      axes.push_back({"damping", o->damping.empty() ? tune::Range{poles.damping, poles.damping} : ParseRange(o->damping, "--observer-damping")});
+      axes.push_back({"w1", o->w1.empty() ? tune::Range{poles.w1, poles.w1} : ParseRange(o->w1, "--observer-w1")});
+      axes.push_back({"w2", o->w2.empty() ? tune::Range{poles.w2, poles.w2} : ParseRange(o->w2, "--observer-w2")});
+      const tune::GridResult grid = RunStage(
+          "observer stage", axes, o->observer_divisions, o->threads, [&](const std::vector<double>& x) {
+            tune::GridPoint out;
+            const proofs::Certificate cert =
+                proofs::CertifyObserver(proofs::MakeObserverCertInputs(ObserverKind::kUpperCurrent, x[0], x[1], x[2]));
+            out.measured["observer_certificate_passed"] = cert.verdict() == proofs::Verdict::kPassed ? 1.0 : 0.0;
+            if (cert.verdict() != proofs::Verdict::kPassed) {
+              out.reason = "the observer certificate (5.24)-(5.27) does not pass";
+              return out;
+            }
+            Scenario s = scenario;
+            s.vehicles[static_cast<std::size_t>(index)].follower.observer = {x[0], x[1], x[2]};
+            const SimulationResult run = Simulate(s);
+            const auto& vx = run.Column(name + "/vc_hat_x");
+            const auto& vy = run.Column(name + "/vc_hat_y");
+            double d_tilde = 0.0;
+            for (std::size_t k = 0; k < run.time.size(); ++k) {
+              if (run.time[k] >= o->from && run.time[k] <= run.duration - 2.0) {
+                d_tilde = std::max(d_tilde, std::hypot(vx[k] - current(0), vy[k] - current(1)));
+              }
+            }
+            const Performance p = MeasureRun(run, name, o->from);
+            out.measured["d_tilde"] = d_tilde;
+            out.measured["rms_e"] = p.rms_e;
+            out.feasible = std::isfinite(d_tilde);
+            out.score = d_tilde;
+            return out;
+          });
+      stages["observer"] = GridJson(axes, grid);
+      if (!grid.found) {
+        nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
+        io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+        std::cout << "tune: no observer poles of the grid pass the observer certificate\n";
+        return 1;
+      }
+      const std::vector<double>& x = grid.points[grid.best].values;
+      vehicle.follower.observer = {x[0], x[1], x[2]};
+      measured_d_tilde = grid.points[grid.best].measured.at("d_tilde");
+    }
+    const bool staged = !stages.empty();
+    const Performance working = staged ? Measure(scenario, vehicle.name, o->from) : before;
+    const std::string measured = "measured with the scenario's gains" + std::string(staged ? " (and the stages' choices)" : "") +
+                                 " after " + FormatValue(o->from) + " s, x " + FormatValue(o->bound_factor) +
+                                 ": assumed for every candidate, checked for the chosen one";
+    spec.u_tilde = std::isnan(o->u_tilde) ? working.u_tilde * o->bound_factor : o->u_tilde;
+    spec.v = std::isnan(o->v) ? working.v * o->bound_factor : o->v;
     const bool exact = vehicle.role == VehicleRole::kLeader && vehicle.disturbance == DisturbanceSource::kExact;
-    spec.d_tilde = std::isnan(o->d_tilde) ? (exact ? 0.0 : scenario.current_I.norm()) : o->d_tilde;
+    spec.d_tilde = !std::isnan(o->d_tilde)           ? o->d_tilde
+                   : !std::isnan(measured_d_tilde) ? measured_d_tilde * o->bound_factor
+                   : exact                          ? 0.0
+                                                    : scenario.current_I.norm();
     spec.objective = ParseObjective(o->objective);
     if (!o->weights.empty()) spec.weights = {o->weights[0], o->weights[1], o->weights[2]};
     spec.max_r_d = o->max_r_d;
@@ -305,7 +470,6 @@ Action AddTuneCommand(CLI::App& app) {
           &g_interrupt);
     }
     if (!root) return 0;
-    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
 
     nlohmann::json report;
     report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde}, {"theta", spec.theta},
@@ -318,6 +482,7 @@ Action AddTuneCommand(CLI::App& app) {
                         {"max_u_d", finite_or_null(spec.max_u_d)},
                         {"safety_radius", finite_or_null(spec.safety_radius)},
                         {"acoustic_range", finite_or_null(o->acoustic_range)}};
+    if (!stages.empty()) report["stages"] = stages;
     report["interrupted"] = result.interrupted;
     if (result.interrupted) {
       report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
@@ -368,6 +533,10 @@ Action AddTuneCommand(CLI::App& app) {
       proofs::Certificate cert = result.certificate;
       cert.provenance["bound.u_tilde"] = std::isnan(o->u_tilde) ? measured : "given with --u-tilde (assumed)";
       cert.provenance["bound.v"] = std::isnan(o->v) ? measured : "given with --v (assumed)";
+      if (std::isnan(o->d_tilde) && !std::isnan(measured_d_tilde)) {
+        cert.provenance["bound.d_tilde"] = "the observer stage's max |Vc_hat - Vc| after " + FormatValue(o->from) + " s, x " +
+                                           FormatValue(o->bound_factor) + " (measured, assumed)";
+      }
       cert.tool_version = "shoal 0.1.0";
       cert.library_versions = proofs::IntervalLibraryVersion();
       cert.seconds = 0.0;  // deterministic files; the search's wall time is printed

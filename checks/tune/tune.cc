@@ -262,6 +262,55 @@ std::string_view ToString(Objective objective) {
   return "bound";
 }
 
+GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int threads, const GridEvaluator& evaluate) {
+  if (axes.empty()) ThrowParameterError("tune.grid", "(no axes)", "give at least one parameter range");
+  for (const GridAxis& a : axes) {
+    CheckRange(a.name.c_str(), a.range);
+    if (!(a.range.lo > 0.0)) ThrowParameterError("tune." + a.name, FormatValue(a.range.lo), "must be > 0");
+  }
+  if (divisions < 1 || divisions > 16) {
+    ThrowParameterError("tune.grid.divisions", std::to_string(divisions), "must be in [1, 16]");
+  }
+  if (threads < 1 || threads > 256) ThrowParameterError("tune.threads", std::to_string(threads), "must be in [1, 256]");
+  // An axis with lo == hi is one point; the others have `divisions`.
+  std::vector<std::size_t> per_axis;
+  for (const GridAxis& a : axes) per_axis.push_back(a.range.lo == a.range.hi ? 1 : static_cast<std::size_t>(divisions));
+  auto at = [&](const Range& r, std::size_t points, std::size_t i) {
+    return points == 1 ? 0.5 * (r.lo + r.hi)
+                       : r.lo + (r.hi - r.lo) * static_cast<double>(i) / static_cast<double>(points - 1);
+  };
+  std::size_t count = 1;
+  for (std::size_t n : per_axis) count *= n;
+  GridResult out;
+  out.points.resize(count);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < count; i = next++) {
+      std::vector<double> values(axes.size());
+      std::size_t rest = i;
+      for (std::size_t a = axes.size(); a-- > 0;) {
+        values[a] = at(axes[a].range, per_axis[a], rest % per_axis[a]);
+        rest /= per_axis[a];
+      }
+      GridPoint p = evaluate(values);
+      p.values = values;
+      out.points[i] = std::move(p);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(threads, static_cast<int>(count)); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (std::size_t i = 0; i < count; ++i) {
+    const GridPoint& p = out.points[i];
+    if (p.feasible && (!out.found || p.score < out.points[out.best].score)) {
+      out.found = true;
+      out.best = i;
+    }
+  }
+  return out;
+}
+
 TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::atomic<bool>* stop) {
   ValidateTuneSpec(spec);
   const auto start = std::chrono::steady_clock::now();

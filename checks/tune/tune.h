@@ -22,6 +22,7 @@
 #include <atomic>
 #include <functional>
 #include <limits>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -143,5 +144,41 @@ using TuneProgress = std::function<void(int done, int total, int round, double e
 /// result is marked interrupted. Under MPI the ranks agree on stopping at the end of a round.
 /// @throws ParameterError as ValidateTuneSpec.
 TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress = {}, const std::atomic<bool>* stop = nullptr);
+
+/// The stage before the certified search, over parameters the Prop. 4.2 certificate sees only
+/// through its input bounds: the inner-loop gains (k_u, k_r), which set the inner-loop error
+/// u_tilde, and a follower's observer poles (damping, w1, w2), which set its estimate error
+/// d_tilde. Each point of a grid is simulated by the caller's evaluator, which says whether it is
+/// feasible (actuator limits, the observer's own certificate) and scores it by the bound the
+/// certificate will have to assume; the best feasible point's parameters go into the scenario
+/// the certified search then runs on.
+struct GridAxis {
+  std::string name;  ///< e.g. "k_u"; errors name it as "tune.<name>"
+  Range range;
+};
+
+struct GridPoint {
+  std::vector<double> values;  ///< one per axis, in the axes' order
+  bool feasible{false};
+  double score{0.0};           ///< lower is better (feasible points)
+  std::string reason;          ///< why it is infeasible
+  std::map<std::string, double> measured;  ///< what the evaluator measured, for the report
+};
+
+struct GridResult {
+  std::vector<GridPoint> points;  ///< in grid order (the first axis slowest)
+  bool found{false};              ///< some point is feasible
+  std::size_t best{0};            ///< index of the feasible point with the smallest score (ties: the first)
+};
+
+/// Fills feasible, score, reason and measured for the point `values`; thread-safe, deterministic.
+using GridEvaluator = std::function<GridPoint(const std::vector<double>& values)>;
+
+/// `divisions` points per axis, evenly spaced from lo to hi inclusive (one: the midpoint; an axis
+/// with lo == hi is that one point),
+/// evaluated on `threads` threads and collected by index (the result does not depend on threads).
+/// @throws ParameterError for no axes, a range that is empty, reversed, non-finite or not > 0
+/// (named "tune.<axis>"), divisions outside [1, 16] or threads outside [1, 256].
+GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int threads, const GridEvaluator& evaluate);
 
 }  // namespace shoal::tune

@@ -83,4 +83,34 @@ TEST_CASE("TuneCli: the geometry constraints (certified separation margin, acous
   REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("--safety-radius = -1: must be finite and >= 0") != std::string::npos);
 }
 
+TEST_CASE("TuneCli: the inner-loop and observer stages choose gains and poles before the certified search",
+          "[tune][cli]") {
+  const shoal::testing::TempDir tmp("shoal_tune_stages");
+  const std::string box = "--k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --divisions 1 --refinements 0 --threads 2 ";
+  // Inner loop on S1: a stiffer k_r leaves a smaller inner-loop error (the certificate's u_tilde).
+  REQUIRE(RunShoal("tune S1 " + box + "--k-r 5,20 --inner-divisions 2 --out '" + (tmp.path() / "inner").string() + "'",
+                   tmp.path() / "a.log") == 0);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "a.log").find("inner-loop stage: 2 points, chosen k_r = 20") != std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "inner" / "tuned-scenario.yaml").find("k_r: 20") != std::string::npos);
+  // A torque limit the stiff gain breaks (its peak |tau_r| is about 3.3 N m, the soft one's 2.3);
+  // the soft gain's larger inner-loop error then leaves this box uncertified (exit 1).
+  REQUIRE(RunShoal("tune S1 " + box + "--k-r 5,20 --inner-divisions 2 --max-tau-r 3 --out '" +
+                       (tmp.path() / "limited").string() + "'",
+                   tmp.path() / "b.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "b.log").find("chosen k_r = 5") != std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "limited" / "tune.json").find("exceeds its limit") != std::string::npos);
+  // Observer poles of S2's follower: chosen by its measured estimate error among those whose
+  // observer certificate passes; that error (x 1.2) is the certificate's d_tilde.
+  REQUIRE(RunShoal("tune S2 --vehicle follower1 " + box + "--observer-w1 0.4,1.0 --observer-divisions 2 --u-tilde 0.1 "
+                   "--v 0.03 --out '" + (tmp.path() / "observer").string() + "'",
+                   tmp.path() / "c.log") != 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "c.log").find("observer stage: 2 points, chosen damping = 0.7 w1 = 0.4") !=
+          std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "certificate.json").find("the observer stage") != std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "tuned-scenario.yaml").find("w1: 0.4") != std::string::npos);
+  // A leader has no observer to tune.
+  REQUIRE(RunShoal("tune S1 --observer-w1 0.4,1.0 --out '" + (tmp.path() / "bad").string() + "'", tmp.path() / "d.log") == 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("needs a relative-position follower") != std::string::npos);
+}
+
 }  // namespace

@@ -218,5 +218,41 @@ TEST_CASE("Tune: progress reports every candidate with an estimate of the time l
   REQUIRE(remaining_seen.back() == 0.0);  // the last candidate of the last round
 }
 
+TEST_CASE("SearchGrid: every point of the grid, the best feasible one, independent of threads", "[tune]") {
+  const std::vector<GridAxis> axes = {{"k_u", {5.0, 20.0}}, {"k_r", {2.0, 2.0}}, {"w1", {0.5, 1.5}}};
+  // Feasible below k_u = 15; the score prefers w1 near 1 and large k_u.
+  const GridEvaluator evaluate = [](const std::vector<double>& x) {
+    GridPoint p;
+    p.feasible = x[0] < 15.0;
+    p.reason = p.feasible ? "" : "k_u too large";
+    p.score = std::abs(x[2] - 1.0) - 0.01 * x[0];
+    p.measured["k_r"] = x[1];
+    return p;
+  };
+  const GridResult one = SearchGrid(axes, 3, 1, evaluate);
+  REQUIRE(one.points.size() == 9);  // 3 x 1 (a fixed axis is one point) x 3
+  REQUIRE(one.points[0].values == std::vector<double>{5.0, 2.0, 0.5});
+  REQUIRE(one.points[1].values == std::vector<double>{5.0, 2.0, 1.0});
+  REQUIRE(one.points[8].values == std::vector<double>{20.0, 2.0, 1.5});
+  REQUIRE(one.found);
+  REQUIRE(one.points[one.best].values == std::vector<double>{12.5, 2.0, 1.0});
+  for (const GridPoint& p : one.points) {
+    if (p.feasible) REQUIRE(one.points[one.best].score <= p.score);
+  }
+  const GridResult two = SearchGrid(axes, 3, 2, evaluate);
+  REQUIRE(two.best == one.best);
+  for (std::size_t i = 0; i < one.points.size(); ++i) REQUIRE(two.points[i].values == one.points[i].values);
+  // One division: the midpoints. Nothing feasible: not found.
+  const GridResult mid = SearchGrid(axes, 1, 1, [](const std::vector<double>&) { return GridPoint{}; });
+  REQUIRE(mid.points.size() == 1);
+  REQUIRE(mid.points[0].values == std::vector<double>{12.5, 2.0, 1.0});
+  REQUIRE_FALSE(mid.found);
+  // Bad grids name the field.
+  REQUIRE_THROWS_WITH(SearchGrid({}, 3, 1, evaluate), Catch::Contains("tune.grid"));
+  REQUIRE_THROWS_WITH(SearchGrid({{"k_u", {20.0, 5.0}}}, 3, 1, evaluate), Catch::Contains("tune.k_u = [20, 5]"));
+  REQUIRE_THROWS_WITH(SearchGrid({{"w1", {0.0, 1.0}}}, 3, 1, evaluate), Catch::Contains("tune.w1 = 0: must be > 0"));
+  REQUIRE_THROWS_WITH(SearchGrid(axes, 17, 1, evaluate), Catch::Contains("tune.grid.divisions = 17"));
+}
+
 }  // namespace
 }  // namespace shoal::tune
