@@ -107,7 +107,7 @@ nlohmann::json GridJson(const std::vector<tune::GridAxis>& axes, const tune::Gri
 // message), prints the choice, and returns the grid.
 tune::GridResult RunStage(const std::string& title, const std::vector<tune::GridAxis>& axes, int divisions, int threads,
                           const std::function<tune::GridPoint(const std::vector<double>&)>& evaluate) {
-  const tune::GridResult grid = tune::SearchGrid(axes, divisions, threads, [&](const std::vector<double>& x) {
+  tune::GridResult grid = tune::SearchGrid(axes, divisions, threads, [&](const std::vector<double>& x) {
     try {
       return evaluate(x);
     } catch (const std::exception& e) {

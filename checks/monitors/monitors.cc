@@ -624,7 +624,7 @@ std::string WriteMonitorFigure(const MonitorReport& report, const std::string& d
     panels.push_back(pv);
     panels.push_back(pw);
   }
-  const std::string path = dir + "/monitors-V.svg";
+  std::string path = dir + "/monitors-V.svg";
   if (panels.empty()) return "";
   io::FigureOptions options;
   options.columns = 2;

@@ -274,6 +274,7 @@ GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int thre
   if (threads < 1 || threads > 256) ThrowParameterError("tune.threads", std::to_string(threads), "must be in [1, 256]");
   // An axis with lo == hi is one point; the others have `divisions`.
   std::vector<std::size_t> per_axis;
+  per_axis.reserve(axes.size());
   for (const GridAxis& a : axes) per_axis.push_back(a.range.lo == a.range.hi ? 1 : static_cast<std::size_t>(divisions));
   auto at = [&](const Range& r, std::size_t points, std::size_t i) {
     return points == 1 ? 0.5 * (r.lo + r.hi)

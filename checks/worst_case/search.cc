@@ -6,11 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <random>
 #include <utility>
-
-#include <time.h>
 
 #include "core/common/validate.h"
 

@@ -195,7 +195,7 @@ TEST_CASE("Monitors: a broken controller is caught and rapidcheck shrinks it to 
   // The property "the monitors report no decrease violation" over random controller factors
   // and missions; for the broken controller it must fail, and shrinking must end at the
   // simplest failing case.
-  const auto property = [](void) {
+  const auto property = []() {
     const double factor = *rc::gen::map(rc::gen::inRange(1, 100), [](int i) { return i / 100.0; });
     const int legs = *rc::gen::inRange(1, 4);
     const Scenario broken = BrokenController(factor, 0.5, 10.0, legs);

@@ -113,6 +113,7 @@ class LinearProblem : public SampledProblem {
  private:
   std::vector<Eigen::Vector2d> Blocks(const Eigen::VectorXd& p) const {
     std::vector<Eigen::Vector2d> w;
+    w.reserve(static_cast<std::size_t>(p.size() / 2));
     for (int j = 0; j < p.size() / 2; ++j) w.emplace_back(p(2 * j), p(2 * j + 1));
     return w;
   }

@@ -1,11 +1,11 @@
 // Ctrl-C during `shoal tune`: the search stops at a candidate boundary and writes a partial,
 // consistent report marked "interrupted" (docs/tune.md).
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
