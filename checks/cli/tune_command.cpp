@@ -307,6 +307,13 @@ Action AddTuneCommand(CLI::App& app) {
     const std::string name = vehicle.name;
     const Vector2<double> current = vehicle.in_current ? scenario.current_I : Vector2<double>::Zero();
     double measured_d_tilde = NAN;
+    // A stage with no feasible point ends the command: tune.json holds the stages, nothing is chosen.
+    auto no_feasible_point = [&](const std::string& message) {
+      const nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
+      io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+      std::cout << "tune: " << message << "\n";
+      return 1;
+    };
     if (!o->k_u.empty() || !o->k_r.empty()) {
       std::vector<tune::GridAxis> axes;
       if (!o->k_u.empty()) axes.push_back({"k_u", ParseRange(o->k_u, "--k-u")});
@@ -331,12 +338,7 @@ Action AddTuneCommand(CLI::App& app) {
             return out;
           });
       stages["inner"] = GridJson(axes, grid);
-      if (!grid.found) {
-        nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
-        io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
-        std::cout << "tune: no inner-loop gains of the grid are within the torque limits\n";
-        return 1;
-      }
+      if (!grid.found) return no_feasible_point("no inner-loop gains of the grid are within the torque limits");
       for (std::size_t a = 0; a < axes.size(); ++a) {
         (axes[a].name == "k_u" ? vehicle.inner.k_u : vehicle.inner.k_r) = grid.points[grid.best].values[a];
       }
@@ -376,12 +378,7 @@ Action AddTuneCommand(CLI::App& app) {
             return out;
           });
       stages["observer"] = GridJson(axes, grid);
-      if (!grid.found) {
-        nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
-        io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
-        std::cout << "tune: no observer poles of the grid pass the observer certificate\n";
-        return 1;
-      }
+      if (!grid.found) return no_feasible_point("no observer poles of the grid pass the observer certificate");
       const std::vector<double>& x = grid.points[grid.best].values;
       vehicle.follower.observer = {x[0], x[1], x[2]};
       measured_d_tilde = grid.points[grid.best].measured.at("d_tilde");

@@ -108,6 +108,12 @@ TEST_CASE("TuneCli: the inner-loop and observer stages choose gains and poles be
           std::string::npos);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "certificate.json").find("the observer stage") != std::string::npos);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "tuned-scenario.yaml").find("w1: 0.4") != std::string::npos);
+  // Limits no grid point meets: nothing chosen, the stages written, exit 1.
+  REQUIRE(RunShoal("tune S1 " + box + "--k-r 5,20 --inner-divisions 2 --max-tau-r 1 --out '" + (tmp.path() / "none").string() +
+                       "'",
+                   tmp.path() / "e.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "e.log").find("no inner-loop gains of the grid") != std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "none" / "tune.json").find("\"chosen\": null") != std::string::npos);
   // A leader has no observer to tune.
   REQUIRE(RunShoal("tune S1 --observer-w1 0.4,1.0 --out '" + (tmp.path() / "bad").string() + "'", tmp.path() / "d.log") == 2);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("needs a relative-position follower") != std::string::npos);
