@@ -21,13 +21,12 @@
 // has taken at least kMinJudgedSeconds or kMinJudgedIterations iterations. The reported run
 // of any --benchmark_min_time >= 0.001 always qualifies.
 
-#include <time.h>
-
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #include <benchmark/benchmark.h>
@@ -50,7 +49,7 @@ inline double ThreadCpuSeconds() {
 // True when SHOAL_BENCH_ASSERT is set to anything but "" or "0".
 inline bool AssertEnabled() {
   const char* value = std::getenv("SHOAL_BENCH_ASSERT");
-  return value != nullptr && std::string(value) != "" && std::string(value) != "0";
+  return value != nullptr && !std::string(value).empty() && std::string(value) != "0";
 }
 
 // SHOAL_BENCH_TARGET_FACTOR, or 1 if unset. Returns false (and leaves *factor alone) if it is

@@ -34,7 +34,7 @@ tune::TuneSpec SmallBox(int threads) {
 void BM_TuneSmallBox(benchmark::State& state) {
   const tune::TuneSpec spec = SmallBox(static_cast<int>(state.range(0)));
   std::size_t candidates = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
     const tune::TuneResult r = tune::Tune(spec);
     if (!r.found) state.SkipWithError("the small box around the thesis's gains was not certified");
     candidates += r.candidates.size();
@@ -72,7 +72,7 @@ void BM_TuneSmallBoxTracking(benchmark::State& state) {
   spec.reference.max_r_d = 1.0;
   spec.reference.max_u_d = 1.0;
   std::size_t candidates = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
     const tune::TuneResult r = tune::Tune(spec);
     if (!r.found) state.SkipWithError("the small box around the thesis's gains was not certified");
     candidates += r.candidates.size();
