@@ -13,6 +13,7 @@
 #include "checks/cli/commands.h"
 #include "checks/geometry/analysis.h"
 #include "checks/parallel/mpi_shard.h"
+#include "checks/worst_case/report.h"
 #include "checks/tune/tune.h"
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
@@ -226,6 +227,7 @@ Action AddTuneCommand(CLI::App& app) {
     std::string k_u, k_r, damping, w1, w2;
     int inner_divisions = 3, observer_divisions = 3;
     double max_tau_u = INFINITY, max_tau_r = INFINITY;
+    double worst_case_budget = 0.0, worst_case_bound = 0.02;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
@@ -265,6 +267,11 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--observer-w1", o->w1, "Observer stage: range of w1 (rad/s)");
   cmd->add_option("--observer-w2", o->w2, "Observer stage: range of w2 (rad/s)");
   cmd->add_option("--observer-divisions", o->observer_divisions, "Observer stage: grid points per parameter");
+  cmd->add_option("--worst-case-budget", o->worst_case_budget,
+                  "Constraint: a worst-case search of this CPU budget (s) on the chosen gains must stay under its "
+                  "certified bound (0: off)");
+  cmd->add_option("--worst-case-bound", o->worst_case_bound,
+                  "The worst-case search's bound on the d-estimate error (m/s)");
   return [o] {
     RequireNonNegative("--from", o->from);
     if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
@@ -404,6 +411,24 @@ Action AddTuneCommand(CLI::App& app) {
     // The geometry constraints run shoal geometry's checks on each candidate's simulation: the
     // certified separation over [--from, end] (balls from the run's measured bounds) and the
     // acoustic reach.
+    RequireNonNegative("--worst-case-budget", o->worst_case_budget);
+    if (o->worst_case_budget > 0.0) RequirePositive("--worst-case-bound", o->worst_case_bound);
+    // The worst-case constraint's search (docs/worst-case.md): the error of the d estimate within
+    // --worst-case-bound over the window `shoal worst-case` takes by default for this vehicle.
+    const auto worst_case_config = [&](const Scenario& s) {
+      checks::WorstCaseConfig c;
+      const VehicleConfig& v = s.vehicles[static_cast<std::size_t>(index)];
+      const bool follower = v.role == VehicleRole::kRelativePosition;
+      c.vehicle = v.name;
+      c.signal = PerturbationSchedule::Kind::kEstimateError;
+      c.bound = o->worst_case_bound;
+      c.start = follower ? 70.0 : 60.0;
+      c.horizon = follower ? 30.0 : 60.0;
+      c.intervals = follower ? 10 : 40;
+      c.theta = o->theta;
+      return c;
+    };
+    if (o->worst_case_budget > 0.0) checks::ValidateWorstCaseConfig(scenario, worst_case_config(scenario));
     if (!std::isnan(o->safety_radius) && !(o->safety_radius >= 0.0 && std::isfinite(o->safety_radius))) {
       ThrowParameterError("--safety-radius", FormatValue(o->safety_radius), "must be finite and >= 0");
     }
@@ -526,6 +551,56 @@ Action AddTuneCommand(CLI::App& app) {
         std::cout << "tune: with the tuned gains the simulated inner-loop error or sway (" << after.u_tilde << ", " << after.v
                   << ") exceeds the assumed bounds: the certificate's assumption does not hold in simulation\n";
         code = 1;
+      }
+      if (o->worst_case_budget > 0.0) {
+        // The worst-case constraint, on the chosen gains: Ipopt's worst signal must stay under the
+        // tuned certificate's bound, |e'(t)| <= max(|e'(T0)|, ultimate_bound_e_prime), which holds
+        // only while the assumed input bounds do: a worst case past them (a larger estimate error
+        // than --d-tilde) fails the constraint, exit 1. Beside it, the sandwich: the certificate
+        // for the bounds measured along the worst trajectory; above 1 a certificate's claim would
+        // be broken (a counterexample).
+        checks::WorstCaseRequest request;
+        request.config = worst_case_config(scenario);
+        request.search.budget_s = o->worst_case_budget;
+        request.search.starts = 2;
+        request.search.screening_fraction = 0.25;
+        request.compare_random = false;
+        const checks::WorstCaseReport w = checks::RunWorstCase(scenario, request);
+        const checks::SandwichResult& sw = w.sandwich;
+        const double tuned_bound = result.certificate.conclusions.at("ultimate_bound_e_prime").hi;
+        const double start_e = w.worst.e_prime_norm.empty() ? 0.0 : w.worst.e_prime_norm.front();
+        const bool under = w.objective <= std::max(start_e, tuned_bound);
+        report["worst_case"] = {{"signal", "estimate-error"},
+                                {"tuned_bound_e_prime", tuned_bound},
+                                {"stays_under_tuned_bound", under},
+                                {"bound", o->worst_case_bound},
+                                {"window", {request.config.start, request.config.start + request.config.horizon}},
+                                {"worst_e_prime", w.objective},
+                                {"nominal_e_prime", w.nominal_objective},
+                                {"sandwich_available", sw.available},
+                                {"certified", sw.available ? nlohmann::json(sw.certified) : nlohmann::json(nullptr)},
+                                {"ratio", sw.available ? nlohmann::json(sw.ratio) : nlohmann::json(nullptr)},
+                                {"counterexample", sw.counterexample},
+                                {"reason", sw.reason}};
+        std::cout << "worst case (d-estimate error <= " << o->worst_case_bound << " m/s): |e'| = " << w.objective
+                  << (under ? " within" : " ABOVE") << " the tuned certificate's " << std::max(start_e, tuned_bound)
+                  << " m";
+        if (sw.available) {
+          std::cout << "; sandwich: certified " << sw.certified << " m for its measured bounds (ratio " << sw.ratio << ")";
+        } else {
+          std::cout << "; no certificate for the bounds measured along it: " << sw.reason;
+        }
+        std::cout << "\n";
+        if (!under) {
+          std::cout << "tune: the worst case leaves the tuned certificate's bound (its assumed input bounds do not cover "
+                       "a d-estimate error of "
+                    << o->worst_case_bound << " m/s)\n";
+          code = 1;
+        }
+        if (sw.counterexample) {
+          std::cout << "tune: COUNTEREXAMPLE: the worst case breaks the certificate for its own measured bounds\n";
+          code = 1;
+        }
       }
       proofs::Certificate cert = result.certificate;
       cert.provenance["bound.u_tilde"] = std::isnan(o->u_tilde) ? measured : "given with --u-tilde (assumed)";

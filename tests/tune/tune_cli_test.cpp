@@ -119,4 +119,31 @@ TEST_CASE("TuneCli: the inner-loop and observer stages choose gains and poles be
   REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("needs a relative-position follower") != std::string::npos);
 }
 
+TEST_CASE("TuneCli: the worst-case constraint holds for covered estimate errors and fails past the assumed bounds",
+          "[tune][cli]") {
+  const shoal::testing::TempDir tmp("shoal_tune_worst");
+  const std::string box = "tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --divisions 1 --refinements 0 "
+                          "--worst-case-budget 1 ";
+  // Assumed d_tilde = 0.02 m/s and a search within it: the worst |e'| (about 0.31 m) stays far
+  // under the tuned certificate's bound (about 6.4 m), and the sandwich has no counterexample.
+  REQUIRE(RunShoal(box + "--u-tilde 0.2 --v 0.03 --d-tilde 0.02 --out '" + (tmp.path() / "ok").string() + "'",
+                   tmp.path() / "a.log") == 0);
+  const std::string ok = shoal::testing::ReadText(tmp.path() / "ok" / "tune.json");
+  REQUIRE(ok.find("\"stays_under_tuned_bound\": true") != std::string::npos);
+  REQUIRE(ok.find("\"counterexample\": false") != std::string::npos);
+  // Bounds assumed for an exact d estimate, searched with an error of 0.2 m/s: the worst |e'|
+  // (about 1.9 m) leaves the tuned bound (about 1.3 m): the constraint fails, exit 1.
+  REQUIRE(RunShoal(box + "--u-tilde 0.05 --v 0.02 --d-tilde 0 --worst-case-bound 0.2 --out '" +
+                       (tmp.path() / "past").string() + "'",
+                   tmp.path() / "b.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "b.log").find("the worst case leaves the tuned certificate's bound") !=
+          std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "past" / "tune.json").find("\"stays_under_tuned_bound\": false") !=
+          std::string::npos);
+  // A ranges follower is not in the worst-case search: said before the search.
+  REQUIRE(RunShoal("tune S3 --vehicle v4 --d-tilde 0.05 --worst-case-budget 1 --out '" + (tmp.path() / "bad").string() + "'",
+                   tmp.path() / "c.log") == 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "c.log").find("worst_case.vehicle") != std::string::npos);
+}
+
 }  // namespace
