@@ -227,7 +227,8 @@ Action AddTuneCommand(CLI::App& app) {
     std::string k_u, k_r, damping, w1, w2;
     int inner_divisions = 3, observer_divisions = 3;
     double max_tau_u = INFINITY, max_tau_r = INFINITY;
-    double worst_case_budget = 0.0, worst_case_bound = 0.02;
+    int worst_case_iterations = 0;
+    double worst_case_bound = 0.02;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
@@ -267,9 +268,9 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--observer-w1", o->w1, "Observer stage: range of w1 (rad/s)");
   cmd->add_option("--observer-w2", o->w2, "Observer stage: range of w2 (rad/s)");
   cmd->add_option("--observer-divisions", o->observer_divisions, "Observer stage: grid points per parameter");
-  cmd->add_option("--worst-case-budget", o->worst_case_budget,
-                  "Constraint: a worst-case search of this CPU budget (s) on the chosen gains must stay under its "
-                  "certified bound (0: off)");
+  cmd->add_option("--worst-case-iterations", o->worst_case_iterations,
+                  "Constraint: a worst-case search of this many Ipopt iterations per start on the chosen gains must "
+                  "stay under their certified bound (0: off)");
   cmd->add_option("--worst-case-bound", o->worst_case_bound,
                   "The worst-case search's bound on the d-estimate error (m/s)");
   return [o] {
@@ -411,8 +412,11 @@ Action AddTuneCommand(CLI::App& app) {
     // The geometry constraints run shoal geometry's checks on each candidate's simulation: the
     // certified separation over [--from, end] (balls from the run's measured bounds) and the
     // acoustic reach.
-    RequireNonNegative("--worst-case-budget", o->worst_case_budget);
-    if (o->worst_case_budget > 0.0) RequirePositive("--worst-case-bound", o->worst_case_bound);
+    if (o->worst_case_iterations < 0) {
+      ThrowParameterError("--worst-case-iterations", std::to_string(o->worst_case_iterations), "must be >= 0 (0: off)");
+    }
+    const bool worst_case = o->worst_case_iterations > 0;
+    if (worst_case) RequirePositive("--worst-case-bound", o->worst_case_bound);
     // The worst-case constraint's search (docs/worst-case.md): the error of the d estimate within
     // --worst-case-bound over the window `shoal worst-case` takes by default for this vehicle.
     const auto worst_case_config = [&](const Scenario& s) {
@@ -428,7 +432,7 @@ Action AddTuneCommand(CLI::App& app) {
       c.theta = o->theta;
       return c;
     };
-    if (o->worst_case_budget > 0.0) checks::ValidateWorstCaseConfig(scenario, worst_case_config(scenario));
+    if (worst_case) checks::ValidateWorstCaseConfig(scenario, worst_case_config(scenario));
     if (!std::isnan(o->safety_radius) && !(o->safety_radius >= 0.0 && std::isfinite(o->safety_radius))) {
       ThrowParameterError("--safety-radius", FormatValue(o->safety_radius), "must be finite and >= 0");
     }
@@ -552,18 +556,21 @@ Action AddTuneCommand(CLI::App& app) {
                   << ") exceeds the assumed bounds: the certificate's assumption does not hold in simulation\n";
         code = 1;
       }
-      if (o->worst_case_budget > 0.0) {
+      if (worst_case) {
         // The worst-case constraint, on the chosen gains: Ipopt's worst signal must stay under the
         // tuned certificate's bound, |e'(t)| <= max(|e'(T0)|, ultimate_bound_e_prime), which holds
         // only while the assumed input bounds do: a worst case past them (a larger estimate error
         // than --d-tilde) fails the constraint, exit 1. Beside it, the sandwich: the certificate
         // for the bounds measured along the worst trajectory; above 1 a certificate's claim would
         // be broken (a counterexample).
+        // Repeatable, so tune.json stays the same bytes on any machine and thread count: the
+        // iteration cap and a fixed screening decide, not a time budget.
         checks::WorstCaseRequest request;
         request.config = worst_case_config(scenario);
-        request.search.budget_s = o->worst_case_budget;
+        request.search.budget_s = 1e6;
+        request.search.max_iterations = o->worst_case_iterations;
         request.search.starts = 2;
-        request.search.screening_fraction = 0.25;
+        request.search.screening_samples = 16;
         request.compare_random = false;
         const checks::WorstCaseReport w = checks::RunWorstCase(scenario, request);
         const checks::SandwichResult& sw = w.sandwich;
@@ -571,6 +578,7 @@ Action AddTuneCommand(CLI::App& app) {
         const double start_e = w.worst.e_prime_norm.empty() ? 0.0 : w.worst.e_prime_norm.front();
         const bool under = w.objective <= std::max(start_e, tuned_bound);
         report["worst_case"] = {{"signal", "estimate-error"},
+                                {"iterations_per_start", o->worst_case_iterations},
                                 {"tuned_bound_e_prime", tuned_bound},
                                 {"stays_under_tuned_bound", under},
                                 {"bound", o->worst_case_bound},

@@ -123,7 +123,7 @@ TEST_CASE("TuneCli: the worst-case constraint holds for covered estimate errors 
           "[tune][cli]") {
   const shoal::testing::TempDir tmp("shoal_tune_worst");
   const std::string box = "tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --divisions 1 --refinements 0 "
-                          "--worst-case-budget 1 ";
+                          "--worst-case-iterations 15 ";
   // Assumed d_tilde = 0.02 m/s and a search within it: the worst |e'| (about 0.31 m) stays far
   // under the tuned certificate's bound (about 6.4 m), and the sandwich has no counterexample.
   REQUIRE(RunShoal(box + "--u-tilde 0.2 --v 0.03 --d-tilde 0.02 --out '" + (tmp.path() / "ok").string() + "'",
@@ -140,8 +140,12 @@ TEST_CASE("TuneCli: the worst-case constraint holds for covered estimate errors 
           std::string::npos);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "past" / "tune.json").find("\"stays_under_tuned_bound\": false") !=
           std::string::npos);
+  // Repeatable: the same command writes the same tune.json.
+  REQUIRE(RunShoal(box + "--u-tilde 0.2 --v 0.03 --d-tilde 0.02 --threads 2 --out '" + (tmp.path() / "again").string() + "'",
+                   tmp.path() / "d.log") == 0);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "again" / "tune.json") == ok);
   // A ranges follower is not in the worst-case search: said before the search.
-  REQUIRE(RunShoal("tune S3 --vehicle v4 --d-tilde 0.05 --worst-case-budget 1 --out '" + (tmp.path() / "bad").string() + "'",
+  REQUIRE(RunShoal("tune S3 --vehicle v4 --d-tilde 0.05 --worst-case-iterations 5 --out '" + (tmp.path() / "bad").string() + "'",
                    tmp.path() / "c.log") == 2);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "c.log").find("worst_case.vehicle") != std::string::npos);
 }
