@@ -31,8 +31,8 @@ tune::TuneSpec SmallBox(int threads) {
   return s;
 }
 
-void BM_TuneSmallBox(benchmark::State& state) {
-  const tune::TuneSpec spec = SmallBox(static_cast<int>(state.range(0)));
+// Runs the search once per iteration and reports candidates per second.
+void RunTune(benchmark::State& state, const tune::TuneSpec& spec) {
   std::size_t candidates = 0;
   for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
     const tune::TuneResult r = tune::Tune(spec);
@@ -42,6 +42,11 @@ void BM_TuneSmallBox(benchmark::State& state) {
   }
   state.counters["candidates_per_s"] =
       benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
+}
+
+void BM_TuneSmallBox(benchmark::State& state) {
+  const tune::TuneSpec spec = SmallBox(static_cast<int>(state.range(0)));
+  RunTune(state, spec);
 }
 BENCHMARK(BM_TuneSmallBox)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
@@ -71,15 +76,7 @@ void BM_TuneSmallBoxTracking(benchmark::State& state) {
   spec.reference.rms_e = 0.1;
   spec.reference.max_r_d = 1.0;
   spec.reference.max_u_d = 1.0;
-  std::size_t candidates = 0;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
-    const tune::TuneResult r = tune::Tune(spec);
-    if (!r.found) state.SkipWithError("the small box around the thesis's gains was not certified");
-    candidates += r.candidates.size();
-    benchmark::DoNotOptimize(r);
-  }
-  state.counters["candidates_per_s"] =
-      benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
+  RunTune(state, spec);
 }
 BENCHMARK(BM_TuneSmallBoxTracking)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
