@@ -5,7 +5,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <iomanip>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -72,8 +71,14 @@ Verified Verify(const TuneSpec& spec, const Candidate& c) {
   Verified out;
   out.certificate = proofs::CertifyProp42(InputsFor(spec, c));
   if (out.certificate.verdict() == proofs::Verdict::kPassed && NeedsEvaluation(spec)) {
-    out.performance = spec.evaluate(0.5 * (c.k.lo + c.k.hi), 0.5 * (c.n.lo + c.n.hi), 0.5 * (c.delta.lo + c.delta.hi));
     out.evaluated = true;
+    try {
+      out.performance = spec.evaluate(0.5 * (c.k.lo + c.k.hi), 0.5 * (c.n.lo + c.n.hi), 0.5 * (c.delta.lo + c.delta.hi));
+    } catch (const std::exception&) {
+      // A simulation that fails leaves the box unscored (NaN): it is never chosen.
+      constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+      out.performance = Performance{kNan, kNan, kNan, kNan, kNan, kNan, kNan, 0};
+    }
   }
   return out;
 }
@@ -304,7 +309,7 @@ GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int thre
   for (std::thread& t : pool) t.join();
   for (std::size_t i = 0; i < count; ++i) {
     const GridPoint& p = out.points[i];
-    if (p.feasible && (!out.found || p.score < out.points[out.best].score)) {
+    if (p.feasible && std::isfinite(p.score) && (!out.found || p.score < out.points[out.best].score)) {
       out.found = true;
       out.best = i;
     }
@@ -386,7 +391,11 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     // The best certified box within the limits so far (ties: the earliest), refined next round.
     const Candidate* best = nullptr;
     for (const Candidate& c : result.candidates) {
-      if (c.verdict == proofs::Verdict::kPassed && c.within_limits && (!best || c.score < best->score)) best = &c;
+      // A non-finite score (a failed or diverged simulation) is never chosen.
+      if (c.verdict == proofs::Verdict::kPassed && c.within_limits && std::isfinite(c.score) &&
+          (!best || c.score < best->score)) {
+        best = &c;
+      }
     }
     batch.clear();
     if (best) {

@@ -58,7 +58,7 @@ struct Performance {
 };
 
 /// Simulates gains (k, n, delta); called from the search's threads, so it must be thread-safe
-/// and deterministic.
+/// and deterministic. A box whose evaluation throws or gives a non-finite score is never chosen.
 using Evaluator = std::function<Performance(double k, double n, double delta)>;
 
 struct MixWeights {
@@ -168,7 +168,7 @@ struct GridPoint {
 struct GridResult {
   std::vector<GridPoint> points;  ///< in grid order (the first axis slowest)
   bool found{false};              ///< some point is feasible
-  std::size_t best{0};            ///< index of the feasible point with the smallest score (ties: the first)
+  std::size_t best{0};            ///< index of the feasible point with the smallest finite score (ties: the first)
 };
 
 /// Fills feasible, score, reason and measured for the point `values`; thread-safe, deterministic.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -196,6 +197,35 @@ TEST_CASE("Tune: the objective chooses among the certified boxes, and a limit ex
   const TuneResult tracking_only = Tune(mix);
   REQUIRE(tracking_only.best.k == tracking.best.k);
   REQUIRE(tracking_only.best.score == Approx(tracking.best.score / mix.reference.rms_e));
+}
+
+TEST_CASE("Tune: a box whose simulation fails or is not finite is never chosen", "[tune]") {
+  // The stiff half (k > 0.5) would track best, but its simulations give NaN; those of the upper
+  // half in n throw.
+  TuneSpec spec = SyntheticBox(Objective::kTracking);
+  spec.threads = 2;
+  spec.evaluate = [](double k, double n, double delta) {
+    if (n > 5.0) throw std::runtime_error("diverged");
+    Performance p = Synthetic(k, n, delta);
+    if (k > 0.5) p.rms_e = std::nan("");
+    return p;
+  };
+  const TuneResult r = Tune(spec);
+  REQUIRE(r.found);
+  REQUIRE(r.best.k.hi <= 0.5 + 1e-12);
+  REQUIRE(r.best.n.hi <= 5.0 + 1e-12);
+  REQUIRE(std::isfinite(r.best.score));
+  bool unscored = false;
+  for (const Candidate& c : r.candidates) unscored = unscored || (c.evaluated && !std::isfinite(c.score));
+  REQUIRE(unscored);
+  // The same for a grid point with a NaN score.
+  const GridResult grid = SearchGrid({{"k_r", {5.0, 20.0}}}, 3, 1, [](const std::vector<double>& x) {
+    GridPoint p;
+    p.feasible = true;
+    p.score = x[0] > 15.0 ? std::nan("") : 1.0 / x[0];
+    return p;
+  });
+  REQUIRE(grid.points[grid.best].values[0] == 12.5);
 }
 
 TEST_CASE("Tune: progress reports every candidate with an estimate of the time left", "[tune]") {
