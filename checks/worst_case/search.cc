@@ -111,9 +111,14 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
   if (keep == 0 || (!by_count && options.screening_fraction <= 0.0)) return out;
   const double budget = options.budget_s * options.screening_fraction;
   const double cpu0 = ThreadCpuSeconds();
-  // Its own stream: the starts' jitter and the random search do not shift with it.
+  // Its own stream: the starts' jitter and the random search do not shift with it. By time, at
+  // most kMaxTimedScreening points: a budget far above what the iterations need (for a
+  // repeatable, iteration-capped search) must not turn into hours of screening.
+  constexpr long kMaxTimedScreening = 4096;
   std::mt19937_64 rng(options.seed ^ 0x5C4EE9A1D3B7F02BULL);
-  for (long i = 0; by_count ? i < options.screening_samples : (i == 0 || ThreadCpuSeconds() - cpu0 < budget); ++i) {
+  for (long i = 0; by_count ? i < options.screening_samples
+                            : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));
+       ++i) {
     Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
     const double value = EvaluateObjective(problem, options.form, p);
     ++out.samples;

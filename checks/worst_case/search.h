@@ -87,8 +87,8 @@ struct SearchOptions {
   /// starts - 1 of them instead of at single seeded points (multimodal problems: the worst signals
   /// are often bang-bang, at corners a local ascent from one random point does not reach).
   /// screening_samples > 0: exactly that many points (bit-for-bit repeatable); 0: as many as fit
-  /// in screening_fraction of budget_s (thread CPU time, at least one); the rest of the budget is
-  /// split over the starts. screening_fraction = 0 and screening_samples = 0 (the default): no
+  /// in screening_fraction of budget_s (thread CPU time, at least one, at most 4096); the rest of
+  /// the budget is split over the starts. screening_fraction = 0 and screening_samples = 0 (the default): no
   /// screening (`shoal worst-case` screens a quarter of its budget by default).
   long screening_samples{0};
   double screening_fraction{0.0};
