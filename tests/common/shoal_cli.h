@@ -36,7 +36,12 @@ inline std::optional<MpirunResult> RunShoalUnderMpirun(const std::string& args, 
     *skipped = "mpirun not found: the MPI test is skipped (install openmpi-bin and libopenmpi-dev, then rebuild)";
     return std::nullopt;
   }
-  const std::string command = "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " " +
+  // Under the sanitizer stage the ranks run without LeakSanitizer: Debian's OpenMPI unloads its
+  // plugins before exit and leaves their allocations behind, which LSan can then attribute to no
+  // library (so tools/lsan.supp cannot name them). Memory errors are still caught, and the same
+  // commands run leak-checked in the single-process half of each MPI test.
+  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+                              "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " " +
                               std::string(SHOAL_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(command.c_str());
   MpirunResult result;
