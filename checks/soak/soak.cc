@@ -292,7 +292,7 @@ SoakOptions ShortSoakOptions() {
   o.duration = 300.0;
   o.faults = {{FaultKind::kLoss, 0.2},       {FaultKind::kLoss, 0.5},        {FaultKind::kOutliers, 0.05},
               {FaultKind::kOutliers, 0.1},   {FaultKind::kDropout, 60.0},    {FaultKind::kDropout, 120.0},
-              {FaultKind::kCompassBias, 5.0}, {FaultKind::kCurrentStep, 0.1}, {FaultKind::kLeaderStop, 30.0},
+              {FaultKind::kCompassBias, 5.0}, {FaultKind::kCurrentStep, 0.2}, {FaultKind::kLeaderStop, 30.0},
               {FaultKind::kCombined, 60.0}};
   return o;
 }

@@ -690,7 +690,7 @@ FusionResult RelativeKf::UpdatePosition(double t_valid, const Vector2<double>& y
   return r;
 }
 
-FusionResult RelativeKf::UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R) {
+FusionResult RelativeKf::UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R, bool gated) {
   LoggedFix<2> fix;
   FusionResult r = FusionResult::kNotFinite;
   if (config_.sign != 1) {
@@ -700,7 +700,7 @@ FusionResult RelativeKf::UpdateVelocity(const Vector2<double>& y, const Matrix2<
     fix.kind = RelativeModel::kVelocity;
     fix.y = y;
     const RelativeModel model{1.0, config_.q_e, config_.q_c};
-    r = FuseAtTime(model, &history_, time_, &x_, &P_, fix, config_.gate.enabled,
+    r = FuseAtTime(model, &history_, time_, &x_, &P_, fix, gated && config_.gate.enabled,
                    gate_threshold_2_, &last_nis_);
   }
   counters_.Count(r);

@@ -385,9 +385,12 @@ class RelativeKf {
   /// noise covariance R (m^2, symmetric positive definite), fused at t_valid.
   FusionResult UpdatePosition(double t_valid, const Vector2<double>& y, const Matrix2<double>& R);
 
-  /// The DVL measurement y' = y_DVL - R(psi)[u, 0] = Vc (6.26) (m/s, {I}), fused now.
-  /// kNotApplicable on a lower-segment filter (sign = -1).
-  FusionResult UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R);
+  /// The DVL measurement y' = y_DVL - R(psi)[u, 0] = Vc (6.26) (m/s, {I}), fused now, or any
+  /// other measurement of Vc (a relay's current estimate). `gated` false skips the chi-square
+  /// gate for this one measurement (an estimate from another filter, not a raw sensor: a real
+  /// change of the current must get through). kNotApplicable on a lower-segment filter
+  /// (sign = -1).
+  FusionResult UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R, bool gated = true);
 
   Vector2<double> e() const { return x_.head<2>(); }
   Vector2<double> c() const { return x_.tail<2>(); }

@@ -473,6 +473,8 @@ void ReadRealism(const YAML::Node& node, RealismConfig* c, Locations* where) {
     k.q_rate = f.Double("q_rate", k.q_rate);
     k.gate = f.Bool("gate", k.gate);
     k.gate_probability = f.Double("gate_probability", k.gate_probability);
+    k.relay_current = f.Bool("relay_current", k.relay_current);
+    k.relay_current_sigma = f.Double("relay_current_sigma", k.relay_current_sigma);
     f.Finish();
   }
   r.Finish();
@@ -758,7 +760,9 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << ", q_angle_deg: " << Deg(a.q_angle) << ", q_rate: " << Num(a.q_rate) << ", q_range: " << Num(a.q_range) << "}\n"
       << "  filters: {q_position: " << Num(f.q_position) << ", q_current: " << Num(f.q_current) << ", q_disturbance: " << Num(f.q_disturbance)
       << ", q_speed: " << Num(f.q_speed) << ", q_course: " << Num(f.q_course) << ", q_rate: " << Num(f.q_rate)
-      << ", gate: " << (f.gate ? "true" : "false") << ", gate_probability: " << Num(f.gate_probability) << "}\n";
+      << ", gate: " << (f.gate ? "true" : "false") << ", gate_probability: " << Num(f.gate_probability)
+      << ",\n            relay_current: " << (f.relay_current ? "true" : "false")
+      << ", relay_current_sigma: " << Num(f.relay_current_sigma) << "}\n";
     const FaultConfig& k = r.faults;
     o << "  faults: {current_step_time: " << Num(k.current_step_time) << ", current_step: " << Pair(k.current_step)
       << ", leader_stop_time: " << Num(k.leader_stop_time) << ", leader_stop_duration: " << Num(k.leader_stop_duration)

@@ -184,6 +184,7 @@ void ValidateRealism(const Scenario& s) {
   RequirePositive("realism.filters.q_speed", f.q_speed);
   RequirePositive("realism.filters.q_course", f.q_course);
   RequirePositive("realism.filters.q_rate", f.q_rate);
+  RequirePositive("realism.filters.relay_current_sigma", f.relay_current_sigma);
   RequireFinite("realism.filters.gate_probability", f.gate_probability);
   if (!(f.gate_probability > 0.0 && f.gate_probability < 1.0)) {
     ThrowParameterError("realism.filters.gate_probability", FormatValue(f.gate_probability),

@@ -245,6 +245,16 @@ void SeaTrial::Transmit(std::size_t i, double t) {
         m.t_valid = b.t_valid;
         m.t_arrival = t;
         m.broadcast = b.value;
+        // Its own current estimate rides along (FilterTuning::relay_current): only an
+        // upper-segment relay's estimate is a current (a ranges follower's is d).
+        if (s_.realism.filters.relay_current && me.config->role == VehicleRole::kRelativePosition &&
+            me.last.mode == TrialMode::kTracking) {
+          const double sigma = s_.realism.filters.relay_current_sigma;
+          m.has_current = true;
+          m.current = Vector2<double>(Quantize(me.last.estimate(0), a.q_speed), Quantize(me.last.estimate(1), a.q_speed));
+          m.current_covariance = me.last.estimate_covariance +
+                                 Matrix2<double>::Identity() * (sigma * sigma + a.q_speed * a.q_speed / 12.0);
+        }
         Send(j, m, range);
       }
       HeldFix& fl = me.memory.fixes[leader];

@@ -268,6 +268,17 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
     if (m.kind != AcousticMessage::Kind::kRelativeFix) continue;
     FusePosition(t, m.t_valid, -m.rel_I, m.covariance, z);  // e_U = p - pL
   }
+  // The relay's current estimate (FilterTuning::relay_current), a measurement of c = Vc now: with
+  // no DVL of its own, the follower's current is otherwise only what its sparse relayed fixes
+  // tell, and a wrong one turns into a drift of its dead reckoning in a dropout. A non-finite
+  // value or covariance is counted, not fused.
+  for (int i = 0; i < inbox.size(); ++i) {
+    const AcousticMessage& m = inbox[i];
+    if (m.kind == AcousticMessage::Kind::kBroadcast && m.has_current && relative_ready_) {
+      // Not gated: a step of the current reaches the relay's DVL first, and must get through.
+      relative_kf_.UpdateVelocity(m.current, m.current_covariance, /*gated=*/false);  // (6.26)'s form, y' = Vc
+    }
+  }
   if (relative_ready_ && own.has_dvl) {
     // y'_DVL = y_DVL - R(psi) [u, 0] = Vc (+ the unmeasured sway R(psi) [0, v], + the error of
     // u, which from RPM ignores the acceleration: kSurgeModelSigma).
@@ -291,6 +302,7 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
   const Vector2<double> e_U = relative_kf_.e();
   const FormationTarget<double> target = strategy3_->CalcTarget(R.transpose() * (-e_U), own.psi);  // (5.11), (5.14)
   out.estimate = relative_kf_.c();  // Vc_hat
+  out.estimate_covariance = relative_kf_.covariance().bottomRightCorner<2, 2>();
   out.pd_dot_I = target.pd_dot_I;
   out.rel_hat = e_U;
   Command(target.e, target.pd_dot_I - out.estimate, own, &out);  // d = pd_dot - Vc
@@ -386,6 +398,7 @@ TrialOutput TrialVehicle::StepRanges(double t, const OwnSensors& own, const Inbo
   }
   out.rel_hat = relative_kf_.e();
   out.estimate = relative_kf_.c();  // d_hat = (pd_dot - Vc)_hat
+  out.estimate_covariance = relative_kf_.covariance().bottomRightCorner<2, 2>();
   Command(R.transpose() * out.rel_hat, out.estimate, own, &out);  // (5.35) on the filtered e_L
   relative_kf_.Predict(t, z, period_);
   return out;

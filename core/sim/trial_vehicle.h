@@ -73,6 +73,11 @@ struct AcousticMessage {
   double baseline{0.0};   ///< kFrame (m)
   double psi_M{0.0};      ///< kFrame (rad)
   int side{1};            ///< kFrame
+  /// kBroadcast from a relay (FilterTuning::relay_current): the relay's current estimate Vc_hat
+  /// in {I} (m/s, quantised) and the covariance to fuse it with ((m/s)^2).
+  bool has_current{false};
+  Vector2<double> current{0.0, 0.0};
+  Matrix2<double> current_covariance{Matrix2<double>::Identity()};
 };
 
 /// The messages that arrived since the last tick, at most kCapacity (the rest are dropped
@@ -128,6 +133,7 @@ struct TrialOutput {
   double psi_d{0.0};
   Vector2<double> e{0.0, 0.0};         ///< estimated tracking error in {B} (m)
   Vector2<double> estimate{0.0, 0.0};  ///< Vc_hat (relative position) or d_hat (ranges), {I}
+  Matrix2<double> estimate_covariance{Matrix2<double>::Zero()};  ///< its KF covariance ((m/s)^2)
   Vector2<double> pd_dot_I{0.0, 0.0};
   Vector2<double> p_hat{0.0, 0.0};     ///< leaders: navigation position estimate (m)
   Vector2<double> rel_hat{0.0, 0.0};   ///< followers: estimated p - pL (upper) or p - pd (lower), {I}

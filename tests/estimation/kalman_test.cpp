@@ -287,6 +287,30 @@ TEST_CASE("Kalman: the path-parameter KF wraps chi and its innovation across +-p
   REQUIRE(kf.chi() < math::kPi);
 }
 
+TEST_CASE("Kalman: an ungated velocity measurement gets through where the gate rejects it",
+          "[core][estimation][kalman]") {
+  // A confident current estimate (sigma 5 mm/s) and a measurement 0.2 m/s away (a current
+  // step, seen by another vehicle's DVL): 28 sigma, far outside the 0.9973 gate.
+  RelativeKfConfig config;
+  RelativeKf kf(config);
+  Matrix4d P0 = Matrix4d::Identity() * 0.01;
+  P0.bottomRightCorner<2, 2>() = Matrix2<double>::Identity() * 2.5e-5;
+  kf.Reset(0.0, Vector4d::Zero(), P0);
+  const Vector2<double> y(0.2, 0.0);
+  const Matrix2<double> R = Matrix2<double>::Identity() * 2.5e-5;
+  REQUIRE(kf.UpdateVelocity(y, R) == FusionResult::kRejectedOutlier);
+  REQUIRE(kf.c() == Vector2<double>::Zero());
+  REQUIRE(kf.UpdateVelocity(y, R, /*gated=*/false) == FusionResult::kFused);
+  // Equal variances: the estimate moves half way, and its variance halves.
+  REQUIRE(std::abs(kf.c()(0) - 0.1) < 1e-12);
+  REQUIRE(std::abs(kf.covariance()(2, 2) - 1.25e-5) < 1e-12);
+  REQUIRE(kf.counters().rejected_outlier == 1);
+  REQUIRE(kf.counters().fused == 1);
+  // Still validated: a non-finite value is not fused, ungated or not.
+  REQUIRE(kf.UpdateVelocity(Vector2<double>(std::nan(""), 0.0), R, false) == FusionResult::kNotFinite);
+  REQUIRE(std::abs(kf.c()(0) - 0.1) < 1e-12);
+}
+
 TEST_CASE("Kalman: a lower-segment filter does not take DVL measurements",
           "[core][estimation][kalman]") {
   RelativeKfConfig config;

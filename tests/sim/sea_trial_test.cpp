@@ -106,12 +106,13 @@ TEST_CASE("SeaTrial: the GCV's current estimate is better with its DVL than with
 // acoustic data from 150 s. Checks one follower: bounded under 2 m on the straights, and back
 // within 1 m from two TDMA cycles after the dropout to the end of that straight. Returns the
 // failures, one line each.
-std::string StressFailures(const char* follower) {
+std::string StressFailures(const char* follower, bool relay_current = true) {
   std::string failures;
   const double burst = 150.0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     Scenario s = Stressed(MakeBuiltinScenario("S4"), burst);
     s.realism.seed = seed;
+    s.realism.filters.relay_current = relay_current;
     const SimulationResult r = Simulate(s);
     const double cycle = s.realism.acoustic.cycle;
     const double peak = MaxErrorOnStraights(s, r, follower, 120.0);
@@ -137,15 +138,77 @@ TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the GCV
   REQUIRE(r.vehicles[1].trial.rejected_outlier > 0);
 }
 
-// A known defect (docs/realism.md, "Across seeds"): the LSV's fixes are relayed by the GCV, so
-// each needs three messages, and under 20% loss it does not always recover within two cycles
-// of the dropout. [!shouldfail] keeps the requirement visible: this test starts to "fail" the
-// day the LSV meets it, and must then lose the tag.
-TEST_CASE("SeaTrial: under the same stress the relayed LSV holds 2 m and recovers in two cycles (known to fail)",
-          "[sim][realism][!shouldfail]") {
+// The LSV's fixes are relayed by the GCV, so each needs three messages (about one cycle in two
+// gives it one under 20% loss). What carries it through the dropout is the GCV's current
+// estimate, relayed with the broadcast (FilterTuning::relay_current): its dead reckoning no
+// longer drifts with a current it had to guess from sparse fixes (docs/realism.md).
+TEST_CASE("SeaTrial: under the same stress the relayed LSV holds 2 m and recovers in two cycles",
+          "[sim][realism]") {
   const std::string failures = StressFailures("LSV");
   INFO(failures);
   REQUIRE(failures.empty());
+}
+
+// The negative control of the test above: without the relayed current the LSV's dead reckoning
+// drifts in the dropout with the current it estimated from its sparse fixes, and some seed
+// misses the recovery (the known failure of the thesis's message set, docs/realism.md).
+TEST_CASE("SeaTrial: without the relayed current the LSV misses the recovery under the same stress",
+          "[sim][realism]") {
+  const std::string failures = StressFailures("LSV", /*relay_current=*/false);
+  INFO(failures);
+  REQUIRE_FALSE(failures.empty());
+}
+
+TEST_CASE("SeaTrial: with the thesis's messages the GCV's current estimate beats the LSV's, the relayed current improves the LSV's",
+          "[sim][realism]") {
+  // Sec. 7.4: the GCV has the DVL, the LSV only the relayed fixes. The setting of the DVL test
+  // above (EKF broadcasts, 0.1 m/s current), averaged over three seeds.
+  double gcv = 0.0;
+  double lsv_thesis = 0.0;
+  double lsv_relayed = 0.0;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    Scenario s = MakeBuiltinScenario("S4");
+    REQUIRE(s.realism.filters.relay_current);  // the default
+    s.realism.seed = seed;
+    s.realism.broadcast = BroadcastSource::kEkf;
+    s.current_I = Vector2<double>(0.1, 0.0);
+    const SimulationResult relayed = Simulate(s);
+    lsv_relayed += CurrentEstimateRms(s, relayed, "LSV", 100.0);
+    s.realism.filters.relay_current = false;  // the messages of Sec. 5.1.4 and 6.2
+    const SimulationResult thesis = Simulate(s);
+    gcv += CurrentEstimateRms(s, thesis, "GCV", 100.0);
+    lsv_thesis += CurrentEstimateRms(s, thesis, "LSV", 100.0);
+    // The relay's own estimate does not depend on what it forwards.
+    REQUIRE(thesis.Column("GCV/vc_hat_x") == relayed.Column("GCV/vc_hat_x"));
+  }
+  INFO("RMS |Vc_hat - Vc|: GCV " << gcv / 3 << " m/s, LSV " << lsv_thesis / 3 << " m/s (thesis messages), "
+                                 << lsv_relayed / 3 << " m/s (relayed current)");
+  REQUIRE(gcv < 0.9 * lsv_thesis);
+  REQUIRE(lsv_relayed < 0.75 * lsv_thesis);
+}
+
+TEST_CASE("SeaTrial: the relayed current lets the LSV follow a current step that its gate would reject",
+          "[sim][realism]") {
+  // A 0.2 m/s step of the current at 130 s: the GCV's DVL sees it at once; the LSV learns it
+  // from the relay's estimate (not gated: the step is real), or slowly from its sparse fixes.
+  Scenario s = MakeBuiltinScenario("S4");
+  s.realism.faults.current_step_time = 130.0;
+  s.realism.faults.current_step = Vector2<double>(0.2, 0.0);
+  auto peak = [&s](bool relay_current) {
+    s.realism.filters.relay_current = relay_current;
+    const SimulationResult r = Simulate(s);
+    REQUIRE(AllFinite(r));
+    std::size_t k = 0;  // the first sample 60 s after the step
+    while (k + 1 < r.time.size() && r.time[k] < 190.0) ++k;
+    INFO("relay_current " << relay_current << ": LSV Vc_hat_x " << r.Column("LSV/vc_hat_x")[k] << " m/s at 190 s");
+    if (relay_current) REQUIRE(std::abs(r.Column("LSV/vc_hat_x")[k] - 0.2) < 0.03);
+    return MaxErrorOnStraights(s, r, "LSV", 130.0, 249.0);
+  };
+  const double with_relay = peak(true);
+  const double without = peak(false);
+  INFO("LSV peak |e| after the step: " << with_relay << " m with the relayed current, " << without << " m without");
+  REQUIRE(with_relay < 2.0);
+  REQUIRE(with_relay < 0.6 * without);
 }
 
 TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another seed does not", "[sim][realism]") {
@@ -201,6 +264,8 @@ TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors",
   Scenario s = Stressed(MakeBuiltinScenario("S4"), 100.0);
   s.realism.seed = 77;
   s.realism.filters.q_current = 0.003;
+  s.realism.filters.relay_current = false;
+  s.realism.filters.relay_current_sigma = 0.02;
   s.vehicles[2].sensors.compass_bias_step = 0.05;
   s.vehicles[2].sensors.compass_bias_time = 40.0;
   s.duration = 60.0;
@@ -208,6 +273,8 @@ TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors",
   REQUIRE(back.realism.enabled);
   REQUIRE(back.realism.seed == 77);
   REQUIRE(back.vehicles[1].sensors.dvl);
+  REQUIRE_FALSE(back.realism.filters.relay_current);
+  REQUIRE(back.realism.filters.relay_current_sigma == 0.02);
   REQUIRE(io::FormatTimeseriesCsv(Simulate(back)) == io::FormatTimeseriesCsv(Simulate(s)));
 }
 
@@ -230,6 +297,9 @@ TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is 
   s = base;
   s.realism.filters.gate_probability = 1.0;
   expect(s, "realism.filters.gate_probability = 1");
+  s = base;
+  s.realism.filters.relay_current_sigma = 0.0;
+  expect(s, "realism.filters.relay_current_sigma = 0");
   s = base;
   s.vehicles[1].sensors.usbl_sigma = -0.1;
   expect(s, "vehicles[1].sensors.usbl_sigma = -0.1");
@@ -302,7 +372,20 @@ TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the 
     triangle.range2 = 1.0;
     AcousticMessage nan_ranges = ranges;
     nan_ranges.range1 = std::nan("");
-    for (const AcousticMessage& m : {nan_fix, inf_fix, future, past, nan_broadcast, triangle, nan_ranges}) inbox.Push(m);
+    // A relayed current that is NaN, one with an infinite covariance, one with a covariance that
+    // is not positive definite.
+    AcousticMessage nan_current = b;
+    nan_current.has_current = true;
+    nan_current.current = Vector2<double>(std::nan(""), 0.0);
+    AcousticMessage inf_current_cov = nan_current;
+    inf_current_cov.current = Vector2<double>(0.1, 0.0);
+    inf_current_cov.current_covariance(0, 0) = INFINITY;
+    AcousticMessage indefinite_current_cov = inf_current_cov;
+    indefinite_current_cov.current_covariance << 1e-4, 0.0, 0.0, -1e-4;
+    for (const AcousticMessage& m : {nan_fix, inf_fix, future, past, nan_broadcast, triangle, nan_ranges, nan_current,
+                                     inf_current_cov, indefinite_current_cov}) {
+      inbox.Push(m);
+    }
     own.psi = std::nan("");
     own.u = INFINITY;
     own.has_dvl = true;

@@ -61,24 +61,21 @@ TEST_CASE("Soak: the short soak on S4 meets the 2 m bound under 20% loss and 5% 
   REQUIRE(Find(r, "S4", FaultKind::kOutliers, 0.05).runs[0].outliers_injected > 0);
   REQUIRE(Find(r, "S4", FaultKind::kOutliers, 0.05).rejected_outlier >
           Find(r, "S4", FaultKind::kBaseline, 0.0).rejected_outlier);
-  // A current step is a real disturbance: the LSV leaves its 1 m band and comes back.
-  const LevelResult& current = Find(r, "S4", FaultKind::kCurrentStep, 0.1);
+  // A current step is a real disturbance: the LSV leaves its 1 m band and comes back (0.2 m/s:
+  // with the relay's current estimate a 0.1 m/s step keeps the LSV within 1 m on this seed).
+  const LevelResult& current = Find(r, "S4", FaultKind::kCurrentStep, 0.2);
   REQUIRE(current.peak_e > 1.0);
   REQUIRE(current.recovered);
   REQUIRE(current.recovery_time > 0.0);
-  // The combined case (20% loss and 5% outliers throughout, a 60 s dropout): recovered, but with
-  // the core of docs/soak.md's table the error at the dropout's end (1.5 m with this seed) took
-  // 14 s, more than two TDMA cycles, to close. So its recovery is the one acceptance condition
-  // allowed to fail here; every other one must hold.
+  // The combined case (20% loss and 5% outliers throughout, a 60 s dropout) recovers within two
+  // TDMA cycles too, and the whole acceptance holds.
   const LevelResult& combined = Find(r, "S4", FaultKind::kCombined, 60.0);
   INFO("combined: recovered " << combined.recovered << " in " << combined.recovery_time << " s");
   REQUIRE(combined.recovered);
-  REQUIRE(combined.recovery_time < 6.0 * cycle);
+  REQUIRE(combined.recovery_time <= 2.0 * cycle);
   REQUIRE(r.acceptance.checked.size() == 7);
-  for (const std::string& failure : r.acceptance.failures) {
-    INFO(failure);
-    REQUIRE_THAT(failure, Catch::Contains("S4 combined 60 s: recovered in"));
-  }
+  for (const std::string& failure : r.acceptance.failures) FAIL(failure);
+  REQUIRE(r.acceptance.passed);
 }
 
 TEST_CASE("Soak: negative controls: total loss, a dropout to the end and a tight threshold make the checks fail",
