@@ -1,7 +1,7 @@
 // Proofs: the Prop. 4.2 certificate ((4.16), (4.17) and the branch and bound of the decrease
 // on an annulus) for one gain set and for a +-1 % box of gains, and its recheck from JSON.
-// The target is milliseconds; today a certificate takes 0.3-1.6 s (proofs/prop42.md),
-// so no target is asserted: these figures track the gap.
+// The target is milliseconds: asserted at 50 ms per certificate, one gain set or a +-1 %
+// box (about 25-35 ms here, the first run in a process included: proofs/prop42.md).
 // The observer chain ((5.20)/(5.43) pole placement, then the certificate of (5.24)-(5.27)) has
 // a target of 10 ms per run, asserted through TargetCheck.
 // The closed-loop certificate of Prop. 4.6 (station keeping, delta = -0.5, K = I, level 0.05:
@@ -27,14 +27,24 @@ proofs::Prop42Inputs ThesisInputs() {
   return in;
 }
 
+constexpr double kProp42TargetSeconds = 50e-3;
+
 void RunCertify(benchmark::State& state, const proofs::Prop42Inputs& in) {
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::Certificate c = proofs::CertifyProp42(in);
     benchmark::DoNotOptimize(c);
   }
 }
 
-void BM_CertifyProp42OneGainSet(benchmark::State& state) { RunCertify(state, ThesisInputs()); }
+void RunCertifyWithTarget(benchmark::State& state, const proofs::Prop42Inputs& in) {
+  TargetCheck check(state, kProp42TargetSeconds, benchmark::kMillisecond);
+  RunCertify(state, in);
+  check.Finish();
+}
+
+// One run each: the first certificate of a process, before Arb's point evaluations are cached
+// (interval.cc), is the one a `shoal certify` call pays.
+void BM_CertifyProp42OneGainSet(benchmark::State& state) { RunCertifyWithTarget(state, ThesisInputs()); }
 BENCHMARK(BM_CertifyProp42OneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_CertifyProp42GainBox(benchmark::State& state) {
@@ -44,7 +54,7 @@ void BM_CertifyProp42GainBox(benchmark::State& state) {
   in.k11 = {0.495, 0.505};
   in.k22 = {0.495, 0.505};
   in.n = {4.95, 5.05};
-  RunCertify(state, in);
+  RunCertifyWithTarget(state, in);
 }
 BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
 

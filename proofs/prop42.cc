@@ -82,19 +82,28 @@ std::pair<Box, Box> Split(const Box& b, int d) {
 }
 
 // The slack over a box in the centred form (jet.h): the value at the box's centre plus the
-// derivative enclosures over the box times the offsets, intersected with the naive enclosure.
-// Sound for every point of the box; tighter than the naive enclosure by a factor that grows as
-// the box shrinks, which is what lets the branch and bound stop early.
+// derivative enclosures over the box times the offsets, intersected with the naive enclosure
+// (the jet's value, so no separate naive evaluation is needed). Sound for every point of the
+// box; tighter than the naive enclosure by a factor that grows as the box shrinks, which is
+// what lets the branch and bound stop early. N = 6 differentiates in (r, phi) and the four
+// gains; N = 2, for a point gain set, in (r, phi) only (the gains are constants), at a third of
+// the derivative arithmetic.
+template <int N>
 I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
-  using J = Jet<6>;
+  using J = Jet<N>;
   const std::array<I, 6> parts = {box.r, box.phi, box.k11, box.k12, box.k22, box.n};
   std::array<J, 6> x;
-  std::array<I, 6> centre, offsets;
-  for (int i = 0; i < 6; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    x[k] = J::Variable(parts[k], i);
-    centre[k] = I(parts[k].mid());
-    offsets[k] = parts[k] - centre[k];
+  std::array<I, 6> centre;
+  std::array<I, N> offsets;
+  for (std::size_t k = 0; k < 6; ++k) {
+    if (k < static_cast<std::size_t>(N)) {
+      x[k] = J::Variable(parts[k], static_cast<int>(k));
+      centre[k] = I(parts[k].mid());
+      offsets[k] = parts[k] - centre[k];
+    } else {
+      x[k] = J(parts[k]);  // a point (N = 2 is used only for point gains)
+      centre[k] = parts[k];
+    }
   }
   OuterLoopGains<J> jet_gains;
   jet_gains.K << x[2], x[3], x[3], x[4];
@@ -109,6 +118,36 @@ I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
   const I at_centre = CalcDecreaseSlack<I>(OuterLoopController<I>(gains), centre[2], centre[3], centre[4], centre[5],
                                            theta, delta, W, centre[0], centre[1]);
   return CentredForm(over_box, at_centre, offsets);
+}
+
+// The initial cover of the annulus: kInitialPhiBoxes equal sectors times shells whose radii grow
+// by kInitialRadiusRatio. The slack's enclosure widens with |e'| (every term grows with r) and
+// with the sector's angle, so a bisection from the whole annulus spent about half its boxes on
+// parents that could not be decided; this cover is decided at once outside a few metres and
+// leaves the thin margin near the inner radius to the bisection (3100 to about 1000 boxes for
+// the thesis's gains).
+constexpr int kInitialPhiBoxes = 48;
+constexpr double kInitialRadiusRatio = 1.2;
+
+std::vector<Box> InitialCover(double r_in, double r_out, const I& k11, const I& k12, const I& k22, const I& n) {
+  int shells = 0;
+  for (double r = r_in; r < r_out; r *= kInitialRadiusRatio) ++shells;
+  std::vector<Box> boxes;
+  boxes.reserve(static_cast<std::size_t>(shells) * kInitialPhiBoxes);
+  double lo = r_in;
+  while (lo < r_out) {
+    const double hi = lo * kInitialRadiusRatio < r_out ? lo * kInitialRadiusRatio : r_out;
+    for (int j = 0; j < kInitialPhiBoxes; ++j) {
+      // Sector bounds as fractions of [0, 2 pi] in doubles: any cover of the circle will do, so
+      // they need not be exact multiples of pi; the first starts at 0 and the last ends at the
+      // same double 2 pi as the whole-circle box did.
+      const double a = j == 0 ? 0.0 : 2.0 * math::kPi * j / kInitialPhiBoxes;
+      const double b = j + 1 == kInitialPhiBoxes ? 2.0 * math::kPi : 2.0 * math::kPi * (j + 1) / kInitialPhiBoxes;
+      boxes.push_back({I(lo, hi), I(a, b), k11, k12, k22, n});
+    }
+    lo = hi;
+  }
+  return boxes;
 }
 
 }  // namespace
@@ -233,7 +272,8 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
     if (radius.verdict == Verdict::kPassed) {
       // 4. Branch and bound over the annulus, in polar coordinates.
       const double r_in = std::max(rho.hi() * in.inner_factor, 1e-9);
-      std::vector<Box> stack = {{I(r_in, in.outer_radius), I(0.0, 2.0 * math::kPi), k11, k12, k22, n}};
+      std::vector<Box> stack = InitialCover(r_in, in.outer_radius, k11, k12, k22, n);
+      const bool point_gains = k11.IsPoint() && k12.IsPoint() && k22.IsPoint() && n.IsPoint();
       long evaluated = 0;
       double worst = -INFINITY;
       bool counterexample = false;
@@ -241,14 +281,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         const Box box = stack.back();
         stack.pop_back();
         ++evaluated;
-        // The naive enclosure first (cheap); the centred form for the boxes it leaves undecided.
-        OuterLoopGains<I> box_gains;
-        box_gains.K << box.k11, box.k12, box.k12, box.k22;
-        box_gains.n = box.n;
-        box_gains.delta = delta;
-        I slack = CalcDecreaseSlack<I>(OuterLoopController<I>(box_gains), box.k11, box.k12, box.k22, box.n, theta, delta,
-                                       W, box.r, box.phi);
-        if (!(slack.hi() < 0.0)) slack = EvaluateSlack(box, theta, delta, W);
+        const I slack = point_gains ? EvaluateSlack<2>(box, theta, delta, W) : EvaluateSlack<6>(box, theta, delta, W);
         if (slack.hi() < 0.0) {
           worst = std::max(worst, slack.hi());
           continue;

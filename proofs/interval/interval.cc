@@ -3,6 +3,9 @@
 #include <arb.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
 #include <climits>
 #include <cmath>
 #include <ostream>
@@ -107,12 +110,42 @@ struct Bounds {
 // Rigorous bounds of f at the double x (finite). Below |x| = 2^-60 Arb bounds the series of
 // sin, tan, atan, tanh, ... after its first term (sin x in [x -+ x^3]), which straddles x;
 // 2 log2(1/|x|) more bits keep the second term, so the bounds stay one ulp apart.
-Bounds EvalPoint(ArbFunction f, double x, slong prec = kPrec) {
-  if (x != 0.0 && std::fabs(x) < 0x1p-60) prec = std::max<slong>(prec, kPrec - 2 * std::ilogb(x));
+//
+// Memoised per thread: a branch and bound evaluates the same points over and over (a box's
+// endpoints are its parent's and its neighbours'), and an Arb evaluation costs about a
+// microsecond. The cache holds exactly what the evaluation returns (the key is the function,
+// the bits of x and the precision), so results, soundness and bit-for-bit repeatability are
+// unchanged; it is direct-mapped, fixed-size and allocation-free (a collision evicts).
+struct PointCacheEntry {
+  ArbFunction f{nullptr};  // nullptr: empty
+  std::uint64_t x_bits{0};
+  slong prec{0};
+  Bounds bounds{0.0, 0.0};
+};
+constexpr std::size_t kPointCacheSize = 4096;  // a power of two; 160 KiB per thread
+thread_local std::array<PointCacheEntry, kPointCacheSize> point_cache{};
+
+Bounds EvalPointUncached(ArbFunction f, double x, slong prec) {
   const Ball in(x);
   Ball out;
   f(out.get(), in.get(), prec);
   return {Down(out.get()), Up(out.get())};
+}
+
+Bounds EvalPoint(ArbFunction f, double x, slong prec = kPrec) {
+  if (x != 0.0 && std::fabs(x) < 0x1p-60) prec = std::max<slong>(prec, kPrec - 2 * std::ilogb(x));
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  // splitmix64's finaliser over the key: neighbouring doubles spread over the table.
+  std::uint64_t h = bits ^ (reinterpret_cast<std::uintptr_t>(f) * 0x9e3779b97f4a7c15ULL) ^ static_cast<std::uint64_t>(prec);
+  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+  h ^= h >> 31;
+  PointCacheEntry& entry = point_cache[h & (kPointCacheSize - 1)];
+  if (entry.f == f && entry.x_bits == bits && entry.prec == prec) return entry.bounds;
+  const Bounds b = EvalPointUncached(f, x, prec);
+  entry = {f, bits, prec, b};
+  return b;
 }
 
 Interval Make(double lo, double hi, double range_lo, double range_hi) {
