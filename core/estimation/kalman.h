@@ -41,6 +41,8 @@
 ///   UpdateBroadcastAt(t_valid, z[, R]) next to UpdateBroadcast(age, z[, R]).
 /// - last_nis() (the last normalised innovation squared, for tuning the gate) and
 ///   history_start() (the oldest time of validity that can still be fused).
+/// - RelativeKf::UpdateVelocity(y, R, gated): `gated = false` fuses one measurement of Vc without
+///   the chi-square gate (a relay's current estimate, docs/realism.md).
 
 #include <array>
 #include <string_view>

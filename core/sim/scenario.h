@@ -190,11 +190,11 @@ struct FilterTuning {
   double q_speed{0.002};     ///< path-parameter KF and leader EKF: V_L (m/s^2/sqrt(Hz))
   double q_course{0.01};     ///< chi_L (rad/s/sqrt(Hz))
   double q_rate{0.002};      ///< w_L (rad/s^2/sqrt(Hz))
-  bool gate{true};           ///< chi-square gate on every fix (USBL, ranges, GPS, DVL; not on broadcasts)
+  bool gate{true};           ///< chi-square gate on every fix (USBL, ranges, GPS, DVL; not on broadcasts nor relayed currents)
   double gate_probability{0.9973};  ///< its acceptance probability
   /// A relay (the GCV) forwards its own current estimate Vc_hat with the leader's broadcast, and
   /// a relayed relative-position follower (the LSV) fuses it as a measurement of its current
-  /// (beyond Sec. 6.2, whose messages carry no current; docs/realism.md "Shared current").
+  /// (beyond Sec. 6.2, whose messages carry no current; docs/realism.md "The relayed current").
   bool relay_current{true};
   /// The noise of that measurement on top of the relay's own covariance (m/s, per axis): the
   /// current's difference between the two vehicles and their different surge-model errors.

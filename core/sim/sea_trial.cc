@@ -398,6 +398,11 @@ SimulationResult SeaTrial::Run() {
                                         ": broadcast (V_L, chi_L, w_L), every TDMA cycle");
       result.information_flow.push_back((c.follower.relay.empty() ? c.name : c.follower.relay) + " USBL -> " +
                                         c.name + ": position of " + c.follower.follows[0] + " relative to " + c.name);
+      if (!c.follower.relay.empty() && s_.realism.filters.relay_current &&
+          s_.vehicles[static_cast<std::size_t>(FindVehicle(s_, c.follower.relay))].role == VehicleRole::kRelativePosition) {
+        result.information_flow.push_back(c.follower.relay + " -> " + c.name + ": " + c.follower.relay +
+                                          "'s current estimate Vc_hat and its covariance (relay_current), every TDMA cycle");
+      }
     } else if (c.role == VehicleRole::kRanges) {
       result.information_flow.push_back(c.name + " interrogates " + c.follower.follows[0] + ", " +
                                         c.follower.follows[1] + ": ranges d1, d2, every TDMA cycle");

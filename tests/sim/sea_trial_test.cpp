@@ -211,6 +211,49 @@ TEST_CASE("SeaTrial: the relayed current lets the LSV follow a current step that
   REQUIRE(with_relay < 0.6 * without);
 }
 
+// A known limitation (docs/realism.md, "What it assumes, and where it hurts"): the relayed
+// current assumes the GCV's and the LSV's velocity offsets differ only by noise. A compass bias
+// on the LSV alone breaks that, and the relayed current then pulls the LSV's estimate the wrong
+// way (10 deg: mean peak about 1.4 m with it, 1.2 m without, on these five seeds). [!shouldfail]
+// keeps the requirement visible: it starts to "fail" the day a bias state for the difference
+// lands, and must then lose the tag.
+TEST_CASE("SeaTrial: an LSV-only compass bias does not make the relayed current worse than none (known to fail)",
+          "[sim][realism][!shouldfail]") {
+  double with_relay = 0.0;
+  double without = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Scenario s = MakeBuiltinScenario("S4");
+    s.realism.seed = seed;
+    s.current_I = Vector2<double>(0.1, 0.0);
+    SensorConfig& lsv = s.vehicles[static_cast<std::size_t>(FindVehicle(s, "LSV"))].sensors;
+    lsv.compass_bias_step = 10.0 * math::kPi / 180.0;
+    lsv.compass_bias_time = 100.0;
+    with_relay += MaxErrorOnStraights(s, Simulate(s), "LSV", 120.0);
+    s.realism.filters.relay_current = false;
+    without += MaxErrorOnStraights(s, Simulate(s), "LSV", 120.0);
+  }
+  INFO("LSV mean peak |e|: " << with_relay / 5 << " m with the relayed current, " << without / 5 << " m without");
+  REQUIRE(with_relay <= without);
+}
+
+TEST_CASE("SeaTrial: only a relative-position relay forwards a current, and the flow lists it", "[sim][realism]") {
+  Scenario s = MakeBuiltinScenario("S4");
+  s.duration = 120.0;
+  const SimulationResult relayed = Simulate(s);
+  bool listed = false;
+  for (const std::string& link : relayed.information_flow) listed = listed || link.find("relay_current") != std::string::npos;
+  REQUIRE(listed);
+  // The LSV relayed by the leader itself: the leader has no current estimate to forward, so the
+  // run is the same with and without relay_current.
+  s.vehicles[static_cast<std::size_t>(FindVehicle(s, "LSV"))].follower.relay = "SSV";
+  const SimulationResult by_leader = Simulate(s);
+  s.realism.filters.relay_current = false;
+  const SimulationResult by_leader_off = Simulate(s);
+  REQUIRE(by_leader.Column("LSV/vc_hat_x") == by_leader_off.Column("LSV/vc_hat_x"));
+  REQUIRE(by_leader.Column("LSV/e") == by_leader_off.Column("LSV/e"));
+  for (const std::string& link : by_leader.information_flow) REQUIRE(link.find("relay_current") == std::string::npos);
+}
+
 TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another seed does not", "[sim][realism]") {
   Scenario s = Stressed(MakeBuiltinScenario("S4-morph"), 200.0);
   s.duration = 120.0;
@@ -382,10 +425,13 @@ TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the 
     inf_current_cov.current_covariance(0, 0) = INFINITY;
     AcousticMessage indefinite_current_cov = inf_current_cov;
     indefinite_current_cov.current_covariance << 1e-4, 0.0, 0.0, -1e-4;
+    AcousticMessage good_current = inf_current_cov;  // and one that is fused, under the counter
+    good_current.current_covariance = Matrix2<double>::Identity() * 1e-4;
     for (const AcousticMessage& m : {nan_fix, inf_fix, future, past, nan_broadcast, triangle, nan_ranges, nan_current,
-                                     inf_current_cov, indefinite_current_cov}) {
+                                     inf_current_cov, indefinite_current_cov, good_current}) {
       inbox.Push(m);
     }
+    const FilterCounters relative_before = loop.counters().relative;
     own.psi = std::nan("");
     own.u = INFINITY;
     own.has_dvl = true;
@@ -405,6 +451,13 @@ TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the 
     }
     REQUIRE(finite);
     REQUIRE(loop.counters().sensor_faults > 0);
+    if (v.role == VehicleRole::kRelativePosition) {
+      // Every step: the NaN, infinite and future fixes and the three bad relayed currents are
+      // counted as not finite (or from the future), the good relayed current is fused.
+      const FilterCounters& after = loop.counters().relative;
+      REQUIRE(after.not_finite - relative_before.not_finite >= 50 * 5);
+      REQUIRE(after.fused - relative_before.fused >= 50);
+    }
     if (testing::AllocationCountingAvailable()) REQUIRE(allocations == 0);
     // Good data again: the loop recovers (the filters were never poisoned by the NaNs).
     inbox.Clear();

@@ -67,8 +67,10 @@ TEST_CASE("Soak: the short soak on S4 meets the 2 m bound under 20% loss and 5% 
   REQUIRE(current.peak_e > 1.0);
   REQUIRE(current.recovered);
   REQUIRE(current.recovery_time > 0.0);
-  // The combined case (20% loss and 5% outliers throughout, a 60 s dropout) recovers within two
-  // TDMA cycles too, and the whole acceptance holds.
+  // The combined case (20% loss and 5% outliers throughout, a 60 s dropout): on this seed the
+  // LSV stays within its threshold (max(1 m, 1.5 x its baseline peak)) through the dropout, so its
+  // recovery is 0 s; the bound checked is the acceptance's two TDMA cycles. The whole acceptance
+  // holds.
   const LevelResult& combined = Find(r, "S4", FaultKind::kCombined, 60.0);
   INFO("combined: recovered " << combined.recovered << " in " << combined.recovery_time << " s");
   REQUIRE(combined.recovered);
@@ -243,9 +245,9 @@ TEST_CASE("Soak: the full soak (build/bin/shoal soak --out out/soak, docs/soak.m
     REQUIRE_FALSE(l.diverged);
   }
   REQUIRE(Find(r, "S4", FaultKind::kDropout, 60.0).recovered);
-  // Issue 9's acceptance on S4 over all ten seeds. It FAILS on main (docs/soak.md, commit
-  // 00e4b7b): the 60 s dropout's worst seed recovers in 10.4 s, and two seeds of the combined
-  // case exceed 2 m after relative-KF re-initialisations.
+  // Issue 9's acceptance on S4 over all ten seeds (docs/soak.md). It passes since the relay
+  // forwards its current estimate (9911c55); before, the 60 s dropout's worst seed recovered in
+  // 10.4 s and one seed of the combined case reached 8.8 m, always the relayed LSV.
   std::string failures;
   for (const std::string& f : r.acceptance.failures) failures += f + "\n";
   INFO(failures);
