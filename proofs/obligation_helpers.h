@@ -41,14 +41,17 @@ inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecid
   if (counterexample) {
     o->verdict = Verdict::kFailed;
     o->margin = {-worst, -worst};
-  } else if (undecided == 0) {
+  } else if (undecided == 0 && evaluated > 0) {
     o->verdict = Verdict::kPassed;
     o->margin = {-worst, -worst};
     o->detail = std::to_string(evaluated) + " boxes";
   } else {
+    // A search that evaluated nothing proves nothing, even with nothing left undecided.
     o->verdict = Verdict::kInconclusive;
     o->margin = {0.0, 0.0};
-    o->detail = "budget of " + std::to_string(budget) + " boxes spent with " + std::to_string(undecided) + " undecided";
+    o->detail = evaluated == 0 ? std::string("no box was searched")
+                               : "budget of " + std::to_string(budget) + " boxes spent with " + std::to_string(undecided) +
+                                     " undecided";
   }
 }
 

@@ -124,8 +124,9 @@ I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
 // by kInitialRadiusRatio. The slack's enclosure widens with |e'| (every term grows with r) and
 // with the sector's angle, so a bisection from the whole annulus spent about half its boxes on
 // parents that could not be decided; this cover is decided at once outside a few metres and
-// leaves the thin margin near the inner radius to the bisection (3100 to about 1000 boxes for
-// the thesis's gains).
+// leaves the thin margin near the inner radius to the bisection (3100 to about 1800 boxes for
+// the thesis's gains; not fewer in every case: theta = 0.9 takes 1376 against 1135, since the
+// cover alone is 48 boxes a shell).
 constexpr int kInitialPhiBoxes = 48;
 constexpr double kInitialRadiusRatio = 1.2;
 
@@ -139,10 +140,11 @@ std::vector<Box> InitialCover(double r_in, double r_out, const I& k11, const I& 
     const double hi = lo * kInitialRadiusRatio < r_out ? lo * kInitialRadiusRatio : r_out;
     for (int j = 0; j < kInitialPhiBoxes; ++j) {
       // Sector bounds as fractions of [0, 2 pi] in doubles: any cover of the circle will do, so
-      // they need not be exact multiples of pi; the first starts at 0 and the last ends at the
-      // same double 2 pi as the whole-circle box did.
+      // they need not be exact multiples of pi, only consecutive (b of one sector is the same
+      // expression, so the same double, as a of the next). The first starts at 0, the last ends
+      // at 2 Pi().hi() (exact doubling), above the real 2 pi: the circle is covered.
       const double a = j == 0 ? 0.0 : 2.0 * math::kPi * j / kInitialPhiBoxes;
-      const double b = j + 1 == kInitialPhiBoxes ? 2.0 * math::kPi : 2.0 * math::kPi * (j + 1) / kInitialPhiBoxes;
+      const double b = j + 1 == kInitialPhiBoxes ? 2.0 * I::Pi().hi() : 2.0 * math::kPi * (j + 1) / kInitialPhiBoxes;
       boxes.push_back({I(lo, hi), I(a, b), k11, k12, k22, n});
     }
     lo = hi;
@@ -272,6 +274,15 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
     if (radius.verdict == Verdict::kPassed) {
       // 4. Branch and bound over the annulus, in polar coordinates.
       const double r_in = std::max(rho.hi() * in.inner_factor, 1e-9);
+      if (!(r_in < in.outer_radius)) {
+        // Nothing to search (and nothing would be checked): inconclusive, no conclusions.
+        bnb.detail = "empty annulus: inner_factor rho = " + FormatValue(r_in) + " >= outer_radius = " +
+                     FormatValue(in.outer_radius) + "; raise search.outer_radius";
+        cert.obligations.push_back(radius);
+        cert.obligations.push_back(bnb);
+        cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return cert;
+      }
       std::vector<Box> stack = InitialCover(r_in, in.outer_radius, k11, k12, k22, n);
       const bool point_gains = k11.IsPoint() && k12.IsPoint() && k22.IsPoint() && n.IsPoint();
       long evaluated = 0;

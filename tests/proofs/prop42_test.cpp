@@ -80,6 +80,27 @@ TEST_CASE("Prop42: negative controls fail or stay inconclusive, never pass", "[p
     REQUIRE(Find(c, "input_restriction_4_16").verdict == Verdict::kInconclusive);
     REQUIRE(c.verdict() != Verdict::kPassed);
   }
+  SECTION("an empty annulus (inner_factor rho >= outer_radius) is inconclusive, not passed") {
+    Prop42Inputs in = ThesisGains(0.05, 0.02, 0.02);  // rho about 1.9 m
+    for (const double outer : {1.9, 1.95}) {  // above rho, below 1.05 rho
+      in.outer_radius = outer;
+      in.inner_factor = 1.05;
+      const Certificate c = CertifyProp42(in);
+      INFO("outer_radius " << outer << ": " << Find(c, "lyapunov_decrease_bnb").detail);
+      REQUIRE(Find(c, "decrease_radius_4_17").verdict == Verdict::kPassed);  // rho < outer_radius
+      REQUIRE(Find(c, "lyapunov_decrease_bnb").verdict == Verdict::kInconclusive);
+      REQUIRE(c.verdict() != Verdict::kPassed);
+      // The file it writes reads back and rechecks (no inverted enclosure).
+      const std::string text = FormatCertificateJson(c);
+      REQUIRE(RecheckCertificate(ParseCertificateJson(text, "empty.json"), "empty.json").ok);
+    }
+    in.outer_radius = 100.0;
+    in.inner_factor = 100.0;  // inner_factor rho = 190 m > 100 m
+    const Certificate c = CertifyProp42(in);
+    REQUIRE(Find(c, "lyapunov_decrease_bnb").verdict == Verdict::kInconclusive);
+    REQUIRE_THAT(Find(c, "lyapunov_decrease_bnb").detail, Catch::Contains("empty annulus"));
+    REQUIRE(c.conclusions.empty());
+  }
   SECTION("a branch-and-bound budget too small to conclude is inconclusive, not passed") {
     Prop42Inputs in = ThesisGains(0.05, 0.02, 0.02);
     in.max_boxes = 3;
