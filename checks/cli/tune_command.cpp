@@ -275,6 +275,19 @@ Action AddTuneCommand(CLI::App& app) {
                   "The worst-case search's bound on the d-estimate error (m/s)");
   return [o] {
     RequireNonNegative("--from", o->from);
+    // Options that only a mode reads are refused outside it, rather than silently ignored.
+    if (!o->weights.empty() && o->objective != "mix") {
+      ThrowParameterError("--weights",
+                          FormatValue(o->weights[0]) + "," + FormatValue(o->weights[1]) + "," + FormatValue(o->weights[2]),
+                          "only with --objective mix (the objective is " + o->objective + ")");
+    }
+    if (o->k_u.empty() && o->k_r.empty()) {
+      for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o->max_tau_u}, {"--max-tau-r", o->max_tau_r}}) {
+        if (value != INFINITY) {
+          ThrowParameterError(option, FormatValue(value), "limits the inner-loop stage: give --k-u or --k-r with it");
+        }
+      }
+    }
     if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
       ThrowParameterError("--bound-factor", FormatValue(o->bound_factor), "must be finite and >= 1");
     }

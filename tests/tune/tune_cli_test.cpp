@@ -43,6 +43,13 @@ TEST_CASE("TuneCli: tune writes certified gains whose certificate rechecks and w
   REQUIRE(RunShoal("tune S1 --objective fastest --out '" + (tmp.path() / "t5").string() + "'", tmp.path() / "g.log") == 2);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "g.log").find("--objective = fastest: must be bound, tracking") !=
           std::string::npos);
+  // Options of a mode that is not on are refused, not silently ignored.
+  REQUIRE(RunShoal("tune S1 --weights 1 0 0 --out '" + (tmp.path() / "t6").string() + "'", tmp.path() / "h.log") == 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "h.log").find("--weights = 1,0,0: only with --objective mix") !=
+          std::string::npos);
+  REQUIRE(RunShoal("tune S1 --max-tau-u 50 --out '" + (tmp.path() / "t7").string() + "'", tmp.path() / "i.log") == 2);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "i.log").find("--max-tau-u = 50: limits the inner-loop stage") !=
+          std::string::npos);
 }
 
 TEST_CASE("TuneCli: the effort objective and an actuator limit choose among the certified boxes", "[tune][cli]") {
