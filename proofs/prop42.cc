@@ -278,42 +278,39 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         // Nothing to search (and nothing would be checked): inconclusive, no conclusions.
         bnb.detail = "empty annulus: inner_factor rho = " + FormatValue(r_in) + " >= outer_radius = " +
                      FormatValue(in.outer_radius) + "; raise search.outer_radius";
-        cert.obligations.push_back(radius);
-        cert.obligations.push_back(bnb);
-        cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return cert;
-      }
-      std::vector<Box> stack = InitialCover(r_in, in.outer_radius, k11, k12, k22, n);
-      const bool point_gains = k11.IsPoint() && k12.IsPoint() && k22.IsPoint() && n.IsPoint();
-      long evaluated = 0;
-      double worst = -INFINITY;
-      bool counterexample = false;
-      while (!stack.empty() && evaluated < in.max_boxes) {
-        const Box box = stack.back();
-        stack.pop_back();
-        ++evaluated;
-        const I slack = point_gains ? EvaluateSlack<2>(box, theta, delta, W) : EvaluateSlack<6>(box, theta, delta, W);
-        if (slack.hi() < 0.0) {
-          worst = std::max(worst, slack.hi());
-          continue;
+      } else {
+        std::vector<Box> stack = InitialCover(r_in, in.outer_radius, k11, k12, k22, n);
+        const bool point_gains = k11.IsPoint() && k12.IsPoint() && k22.IsPoint() && n.IsPoint();
+        long evaluated = 0;
+        double worst = -INFINITY;
+        bool counterexample = false;
+        while (!stack.empty() && evaluated < in.max_boxes) {
+          const Box box = stack.back();
+          stack.pop_back();
+          ++evaluated;
+          const I slack = point_gains ? EvaluateSlack<2>(box, theta, delta, W) : EvaluateSlack<6>(box, theta, delta, W);
+          if (slack.hi() < 0.0) {
+            worst = std::max(worst, slack.hi());
+            continue;
+          }
+          if (slack.lo() > 0.0) {
+            counterexample = true;
+            worst = slack.lo();
+            bnb.detail = "V_dot exceeds the bound on r in [" + FormatValue(box.r.lo()) + ", " + FormatValue(box.r.hi()) +
+                         "], phi in [" + FormatValue(box.phi.lo()) + ", " + FormatValue(box.phi.hi()) + "]";
+            break;
+          }
+          const auto [a, b] = Split(box, WidestDimension(box));
+          stack.push_back(a);
+          stack.push_back(b);
         }
-        if (slack.lo() > 0.0) {
-          counterexample = true;
-          worst = slack.lo();
-          bnb.detail = "V_dot exceeds the bound on r in [" + FormatValue(box.r.lo()) + ", " + FormatValue(box.r.hi()) +
-                       "], phi in [" + FormatValue(box.phi.lo()) + ", " + FormatValue(box.phi.hi()) + "]";
-          break;
-        }
-        const auto [a, b] = Split(box, WidestDimension(box));
-        stack.push_back(a);
-        stack.push_back(b);
+        bnb.enclosure = {r_in, in.outer_radius};
+        internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
+        cert.conclusions["ultimate_bound_e_prime"] = {0.0, (rho * in.inner_factor).hi()};
+        cert.conclusions["ultimate_bound_e"] = {0.0, (rho * in.inner_factor + I(-in.delta.lo)).hi()};
+        cert.conclusions["decrease_radius"] = ToBounds(rho);
+        cert.conclusions["lambda_min_K"] = ToBounds(lambda);
       }
-      bnb.enclosure = {r_in, in.outer_radius};
-      internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
-      cert.conclusions["ultimate_bound_e_prime"] = {0.0, (rho * in.inner_factor).hi()};
-      cert.conclusions["ultimate_bound_e"] = {0.0, (rho * in.inner_factor + I(-in.delta.lo)).hi()};
-      cert.conclusions["decrease_radius"] = ToBounds(rho);
-      cert.conclusions["lambda_min_K"] = ToBounds(lambda);
     }
   }
   cert.obligations.push_back(radius);
