@@ -91,7 +91,7 @@ Action AddSimulateCommand(CLI::App& app) {
               << scenario.vehicles.size() << " vehicle(s) in " << std::setprecision(3) << seconds
               << " s\n";
     for (const VehicleSummary& v : result.vehicles) {
-      std::cout << "  " << v.name << " (" << v.controller << ")\n";
+      std::cout << "  " << v.name << " (" << v.controller << ": " << v.outer_loop << "; " << v.inner_loop << ")\n";
       std::cout << "    segment kind  t_start   t_end   max|e|   rms|e| final|e|\n";
       for (const SegmentSummary& s : v.segments) {
         std::cout << std::fixed << std::setprecision(3) << "    " << std::setw(7) << s.segment << " "

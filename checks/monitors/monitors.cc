@@ -252,11 +252,15 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   VehicleMonitor m;
   m.vehicle = v.name;
   const bool leader = v.role == VehicleRole::kLeader;
-  if (v.controller == ControllerKind::kHeadingSurge || (leader && v.control_rate > 0.0)) {
-    m.reason = "the monitors need the continuous outer loop (4.11) or (4.8) with the inner loop (4.22)";
+  if (v.controller == ControllerKind::kHeadingSurge) {
+    m.reason = "the monitors need the outer loop (4.11) or (4.8) with the inner loop (4.22)";
     return m;
   }
   m.applicable = true;
+  // A sampled outer law (leaders, controller.rate > 0): u_tilde of (4.12) is taken against the
+  // law at the sample's own state, so the hold's error u_bar_d(held) - u_bar_d(now) is part of w.
+  const bool sampled = leader && v.control_rate > 0.0;
+  m.sampled_outer_rate = sampled ? v.control_rate : 0.0;
   const std::string p = v.name + "/";
   auto col = [&](const char* name) -> const std::vector<double>& { return r.Column(p + name); };
   const std::vector<double>& x = col("x");
@@ -267,6 +271,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   const std::vector<double>& yaw = col("r");
   const std::vector<double>& u_d = col("u_d");
   const std::vector<double>& r_d = col("r_d");
+  const std::vector<double>& u_tilde_col = col("u_tilde");
+  const std::vector<double>& r_tilde_col = col("r_tilde");
   const std::vector<double>& e_x = col("e_x");
   const std::vector<double>& e_y = col("e_y");
   const std::vector<double>& pd_x = col("pd_x");
@@ -340,7 +346,13 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     const Matrix2<double> R = Rotation(psi[k]);
     const Vector3<double> nu(u[k], sway[k], yaw[k]);
     const Vector2<double> e_dot = CalcShiftedErrorRate(e_prime[k], nu, delta, Vector2<double>(R.transpose() * d));
-    const Vector2<double> u_tilde(u[k] - u_d[k], yaw[k] - r_d[k]);
+    // The logged u_tilde is against the law at this sample's state (Simulate); u - u_d is against
+    // the command the inner loop tracks: they differ by a sampled law's hold.
+    const Vector2<double> u_tilde(u_tilde_col[k], r_tilde_col[k]);
+    if (sampled) {
+      const Vector2<double> hold(u[k] - u_d[k] - u_tilde(0), yaw[k] - r_d[k] - u_tilde(1));
+      m.max_hold_error = std::max(m.max_hold_error, Vector2<double>(hold(0), -delta * hold(1)).norm());
+    }
     const Vector2<double> d_tilde = d - d_hat;
     // (4.12); with (4.8) the sway is fed forward, so [0, v] is not an input.
     const Vector2<double> w = Vector2<double>(u_tilde(0), -delta * u_tilde(1)) +
@@ -569,6 +581,10 @@ std::string FormatMonitorsJson(const MonitorReport& report) {
     v["model_violations"] = m.model_violations;
     v["max_model_mismatch"] = m.max_model_mismatch;
     v["max_w"] = m.w_norm.empty() ? 0.0 : *std::max_element(m.w_norm.begin(), m.w_norm.end());
+    if (m.sampled_outer_rate > 0.0) {
+      v["sampled_outer_rate"] = m.sampled_outer_rate;
+      v["max_hold_error"] = m.max_hold_error;
+    }
     if (m.certificate_checked) v["certificate_violations"] = m.certificate_violations;
     if (m.has_observer) {
       v["observer_ultimate_bound_5_27"] = m.observer_ultimate_bound;

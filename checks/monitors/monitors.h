@@ -98,6 +98,12 @@ struct VehicleMonitor {
   long decrease_violations{0};
   long model_violations{0};
   double max_model_mismatch{0.0};         ///< max |V_dot trajectory - V_dot analytic|
+  /// A sampled outer law's rate (Hz; 0 = continuous). Its w (4.12) takes u_tilde against the law
+  /// at each logged sample's state, so the zero-order hold's error is part of the input.
+  double sampled_outer_rate{0.0};
+  /// max |Gamma (u_bar_d held - u_bar_d of the law now)| over the logged samples (m/s); a sample
+  /// that falls on a tick sees none, so log faster than the law (output_rate > rate) to see it.
+  double max_hold_error{0.0};
   long input_restriction_violations{0};   ///< samples where (4.16) failed
   bool certificate_checked{false};
   long certificate_violations{0};

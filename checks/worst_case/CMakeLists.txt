@@ -1,4 +1,5 @@
-# shoal::checks: trajectory monitors (checks/monitors) and the Ipopt worst-case search with its
+# shoal::checks: trajectory monitors (checks/monitors), the sampled law's linearised period map
+# (checks/sampled) and the Ipopt worst-case search with its
 # falsify-versus-certify sandwich (checks/worst_case). Ipopt (Debian coinor-libipopt-dev) is
 # private to search.cc: no public header includes it.
 find_package(PkgConfig REQUIRED)
@@ -11,6 +12,7 @@ add_library(shoal_checks
   sandwich.cc
   report.cc
   ../monitors/monitors.cc
+  ../sampled/period_map.cc
 )
 add_library(shoal::checks ALIAS shoal_checks)
 set_target_properties(shoal_checks PROPERTIES EXPORT_NAME checks OUTPUT_NAME shoal_checks)

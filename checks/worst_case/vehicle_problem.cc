@@ -107,8 +107,9 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
     }
   } else if (!continuous_leader(v)) {
     ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
-                        "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22) or "
-                        "a strategy-3 relative-position follower");
+                        "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22) "
+                        "(controller.rate = 0; its model has no sample-and-hold) or a strategy-3 "
+                        "relative-position follower");
   }
   const bool manoeuvre = c.manoeuvre.enabled();
   if (c.signal == PerturbationSchedule::Kind::kNone && !manoeuvre) {

@@ -165,6 +165,8 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
     jv["name"] = v.name;
     jv["role"] = v.role;
     jv["controller"] = v.controller;
+    jv["outer_loop"] = v.outer_loop;
+    jv["inner_loop"] = v.inner_loop;
     jv["segments"] = nlohmann::json::array();
     double max_e = 0.0;
     for (const SegmentSummary& s : v.segments) {

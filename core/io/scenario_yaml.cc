@@ -277,6 +277,7 @@ void ReadController(const YAML::Node& node, const std::string& path, VehicleConf
          {"zero", DisturbanceSource::kZero}});
     if (!r.Has("rate") && heading && v->control_rate == 0.0) v->control_rate = 5.0;
     v->control_rate = r.Double("rate", v->control_rate);
+    if (!heading) v->inner_rate = r.Double("inner_rate", v->inner_rate);
   }
   if (heading) {
     v->heading.K = ReadGainMatrix(r, "K", v->heading.K);
@@ -804,7 +805,10 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n";
     if (v.role == VehicleRole::kLeader) {
       o << "      disturbance: " << ToString(v.disturbance) << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"
-        << "      rate: " << Num(v.control_rate) << "   # controller rate (Hz); 0 = continuous time\n";
+        << "      rate: " << Num(v.control_rate) << "   # outer-loop rate (Hz), zero-order hold; 0 = continuous time\n";
+      if (v.controller != ControllerKind::kHeadingSurge) {
+        o << "      inner_rate: " << Num(v.inner_rate) << "   # inner-loop (4.22) rate (Hz); 0 = continuous\n";
+      }
     }
     if (v.controller == ControllerKind::kHeadingSurge) {
       const HeadingSurgeGains<double>& h = v.heading;

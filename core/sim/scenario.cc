@@ -130,15 +130,15 @@ bool IsMultipleOfDt(double value, double dt) {
 void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& prefix) {
   const PerturbationSchedule& p = v.perturbation;
   if (p.kind == PerturbationSchedule::Kind::kNone && p.manoeuvre.empty()) return;
-  const bool continuous_leader =
-      v.role == VehicleRole::kLeader && v.controller == ControllerKind::kOuterInner && v.control_rate == 0.0;
+  // Continuous or sampled (4.11): the schedule is held over integration steps either way.
+  const bool outer_inner_leader = v.role == VehicleRole::kLeader && v.controller == ControllerKind::kOuterInner;
   // A time-varying current also acts on a relative-position follower (its loop does not know
   // it), and an estimate error on its d_hat (FollowerInputs::estimate_error).
   const bool follower_signal = v.role == VehicleRole::kRelativePosition && p.kind != PerturbationSchedule::Kind::kNone &&
                                p.manoeuvre.empty();
-  if (!continuous_leader && !follower_signal) {
+  if (!outer_inner_leader && !follower_signal) {
     ThrowParameterError(prefix + ".kind", std::string(ToString(p.kind)),
-                        "a perturbation needs a leader with the continuous outer-inner controller (a "
+                        "a perturbation needs a leader with the outer-inner controller (a "
                         "relative-position follower: kind current or estimate_error, no manoeuvre)");
   }
   for (std::size_t j = 0; j < p.manoeuvre.size(); ++j) {
@@ -298,11 +298,54 @@ void ValidateScenario(const Scenario& s) {
                             "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
       }
     }
+    RequireNonNegative(controller + ".inner_rate", v.inner_rate);
+    if (v.inner_rate > 0.0) {
+      if (v.controller == ControllerKind::kHeadingSurge) {
+        ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
+                            "the heading-surge PID runs at the controller's rate: omit inner_rate");
+      }
+      if (v.control_rate == 0.0) {
+        ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
+                            "a sampled inner loop needs a sampled outer loop: give rate > 0 Hz too");
+      }
+      const double steps = 1.0 / (v.inner_rate * s.dt);
+      if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
+        ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
+                            "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
+      }
+      // The outer samples fall on inner ticks: the inner period divides the outer one.
+      const double ratio = v.inner_rate / v.control_rate;
+      if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6) {
+        ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
+                            "must be a whole multiple of rate = " + FormatValue(v.control_rate) +
+                                " Hz (the inner period divides the outer one)");
+      }
+    }
     ValidatePerturbation(v, s.dt, prefix + ".perturbation");
     if (s.realism.enabled) ValidateSensorConfig(v.sensors, prefix + ".sensors");
   }
   if (s.realism.enabled) ValidateRealism(s);
   ValidateFormationGraph(s);
+}
+
+ControllerTiming DescribeControllerTiming(const Scenario& scenario, const VehicleConfig& v) {
+  const bool heading = v.controller == ControllerKind::kHeadingSurge;
+  const std::string outer_law = heading ? "(6.2)-(6.5)" : v.controller == ControllerKind::kFullInformation ? "(4.8)" : "(4.11)";
+  const std::string inner_law = heading ? "PID heading and surge" : "(4.22)";
+  auto at = [](double rate) { return " at " + FormatValue(rate) + " Hz, zero-order hold"; };
+  if (scenario.realism.enabled) {
+    const std::string r = at(scenario.realism.control_rate);
+    return {outer_law + r + " (realism.control_rate)", inner_law + r};
+  }
+  if (v.role != VehicleRole::kLeader) {
+    const std::string r = " once per integration step (dt = " + FormatValue(scenario.dt) + " s), held";
+    return {outer_law + r, inner_law + r};
+  }
+  if (v.control_rate == 0.0) return {outer_law + " continuous", inner_law + " continuous"};
+  if (heading) return {outer_law + at(v.control_rate), inner_law + at(v.control_rate)};
+  return {outer_law + " sampled" + at(v.control_rate),
+          v.inner_rate > 0.0 ? inner_law + " sampled" + at(v.inner_rate)
+                             : inner_law + " continuous, on the held u_d, r_d"};
 }
 
 int FindVehicle(const Scenario& s, std::string_view name) {

@@ -159,10 +159,17 @@ struct VehicleConfig {
   InnerLoopGains<double> inner;
   HeadingSurgeGains<double> heading;
   HeadingPidGains<double> pid;
-  /// Controller rate (Hz). 0 evaluates the laws continuously (at every integrator stage);
-  /// > 0 runs them at that rate with a zero-order hold. kHeadingSurge needs a rate.
+  /// Leaders: the outer law's rate (Hz). 0 evaluates the laws continuously (at every
+  /// integrator stage). > 0: kOuterInner / kFullInformation sample (4.11) / (4.8) at that rate
+  /// and hold u_d, r_d (zero-order hold), the inner loop (4.22) runs at `inner_rate`;
+  /// kHeadingSurge runs (6.2)-(6.5) and its PID at that rate and needs one.
   double control_rate{0.0};
-  /// Leaders with a continuous outer-inner controller only (ValidateScenario).
+  /// Leaders with a sampled outer-inner or full-information law: the inner loop (4.22)'s rate
+  /// (Hz), its torques held in between. 0 = continuous (evaluated at every integrator stage on
+  /// the held u_d, r_d). > 0 needs control_rate > 0 and a period that divides the outer one.
+  double inner_rate{0.0};
+  /// Leaders with an outer-inner controller (continuous or sampled) and relative-position
+  /// followers (a current or an estimate error) only (ValidateScenario).
   PerturbationSchedule perturbation;
   /// The vehicle's sensors; used only when the scenario's realism is enabled (Ch. 6).
   SensorConfig sensors;
@@ -239,6 +246,17 @@ struct Scenario {
 /// Checks every field; messages use the scenario-file path, e.g. "vehicles[0].controller.n".
 /// @throws ParameterError.
 void ValidateScenario(const Scenario& scenario);
+
+/// How a vehicle's laws are timed, for summary.json and the printed tables: e.g.
+/// {"(4.11) sampled at 10 Hz, zero-order hold", "(4.22) continuous"}.
+struct ControllerTiming {
+  std::string outer;
+  std::string inner;
+};
+
+/// The timing of vehicle `v`'s laws in `scenario` (a follower steps once per dt; under the
+/// Ch. 6 realism every loop runs at realism.control_rate).
+ControllerTiming DescribeControllerTiming(const Scenario& scenario, const VehicleConfig& v);
 
 /// The formation graph alone: every follower's leaders exist, relative-position followers
 /// follow a mission leader, ranges followers two distinct vehicles, and the graph is acyclic

@@ -391,7 +391,9 @@ SimulationResult SeaTrial::Run() {
     for (const std::string& n : VehicleSignalNames()) result.column_names.push_back(c.name + "/" + n);
     for (const std::string& n : FollowerSignalNames(c.role)) result.column_names.push_back(c.name + "/" + n);
     for (const std::string& n : TrialSignalNames(c.role)) result.column_names.push_back(c.name + "/" + n);
-    result.vehicles.push_back({c.name, std::string(ToString(c.role)), std::string(ToString(c.controller)), {}, {}});
+    ControllerTiming timing = DescribeControllerTiming(s_, c);
+    result.vehicles.push_back({c.name, std::string(ToString(c.role)), std::string(ToString(c.controller)),
+                               std::move(timing.outer), std::move(timing.inner), {}, {}});
     if (c.role == VehicleRole::kRelativePosition) {
       const std::string relay = c.follower.relay.empty() ? "" : c.follower.relay + " -> ";
       result.information_flow.push_back(c.follower.follows[0] + " -> " + relay + c.name +

@@ -20,6 +20,9 @@ struct ControlOutput {
   Vector2<double> tau{0.0, 0.0};
   double u_d{0.0};
   double r_d{0.0};
+  // The outer law's [u_d, r_d] at this instant's own state, against which u_tilde (4.12) is
+  // taken: [u_d, r_d] itself except under a sampled outer law, whose u_d, r_d are held.
+  Vector2<double> law{0.0, 0.0};
   double psi_d{0.0};
   Vector2<double> e{0.0, 0.0};
   Vector2<double> pd{0.0, 0.0};
@@ -46,7 +49,8 @@ class VehicleRunner {
         state_(config.initial),
         steps_per_control_(config.control_rate > 0.0
                                ? std::lround(1.0 / (config.control_rate * dt))
-                               : 0) {}
+                               : 0),
+        steps_per_inner_(config.inner_rate > 0.0 ? std::lround(1.0 / (config.inner_rate * dt)) : 0) {}
 
   const State& state() const { return state_; }
   const ControlOutput& last_output() const { return last_; }
@@ -65,6 +69,7 @@ class VehicleRunner {
     last_.tau = f.tau;
     last_.u_d = f.u_d;
     last_.r_d = f.r_d;
+    last_.law = Vector2<double>(f.u_d, f.r_d);
     last_.psi_d = state_(2);
     last_.e = f.e;
     last_.pd = config_.role == VehicleRole::kRanges
@@ -84,15 +89,18 @@ class VehicleRunner {
     manoeuvre_value_ = config_.perturbation.ManoeuvreAt(t);
     if (steps_per_control_ == 0) {
       last_ = CalcContinuous(t, state_, manoeuvre_);
-    } else if (step_index % steps_per_control_ == 0) {
-      last_ = CalcDiscrete(t, state_, dt * steps_per_control_);
+    } else if (config_.controller == ControllerKind::kHeadingSurge) {
+      if (step_index % steps_per_control_ == 0) last_ = CalcDiscrete(t, state_, dt * steps_per_control_);
+    } else {
+      CalcSampled(t, step_index);
     }
   }
 
-  // Advances the state from t to t + dt: a continuous controller is evaluated at every RK4
-  // stage, a discrete one's (and a follower's) torques are held (zero-order hold).
+  // Advances the state from t to t + dt: a continuous law is evaluated at every RK4 stage
+  // (for a sampled outer law, the continuous inner loop on the held u_d, r_d); a discrete
+  // law's (and a follower's) torques are held (zero-order hold).
   void Advance(double t, double dt) {
-    if (steps_per_control_ == 0 && !follower_) {
+    if (!follower_ && (steps_per_control_ == 0 || samples_inner_continuously())) {
       // A scheduled perturbation is held over the step (PerturbationSchedule).
       perturbation_ = config_.perturbation.ValueAt(t);
       const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
@@ -108,7 +116,7 @@ class VehicleRunner {
               const State x = zs.head<6>();
               const Vector3<double> m = zs.tail<3>();
               Joint dz;
-              dz << CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x, m).tau, current),
+              dz << CalcStateDerivative(config_.model, x, StageTorque(stage_t, x, m), current),
                   LeaderManoeuvreRate<double>(mission_.Evaluate(stage_t), m, manoeuvre_value_);
               return dz;
             }, t, z, dt);
@@ -117,7 +125,7 @@ class VehicleRunner {
         return;
       }
       state_ = Rk4Step([this, &current](double stage_t, const State& x) {
-                 return CalcStateDerivative(config_.model, x, CalcContinuous(stage_t, x, manoeuvre_).tau, current);
+                 return CalcStateDerivative(config_.model, x, StageTorque(stage_t, x, manoeuvre_), current);
                }, t, state_, dt);
       return;
     }
@@ -154,24 +162,64 @@ class VehicleRunner {
     return d_hat;
   }
 
-  ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m) const {
-    const PathSample<double> target = has_manoeuvre()
-                                          ? ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), m, manoeuvre_value_)
-                                          : mission_.Evaluate(t);
+  bool samples_inner_continuously() const {
+    return steps_per_control_ > 0 && steps_per_inner_ == 0 && config_.controller != ControllerKind::kHeadingSurge;
+  }
+
+  // The target at t under the manoeuvre state m (the mission's without a manoeuvre).
+  PathSample<double> TargetAt(double t, const Vector3<double>& m) const {
+    return has_manoeuvre() ? ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), m, manoeuvre_value_)
+                           : mission_.Evaluate(t);
+  }
+
+  // The outer law (4.11), or (4.8) for full information, at (t, x).
+  OuterLoopCommand<double> CalcOuter(const PathSample<double>& target, const State& x) const {
     const Vector2<double> p = x.head<2>();
-    const OuterLoopCommand<double> cmd =
-        config_.controller == ControllerKind::kFullInformation
-            ? outer_.CalcFullInformationControl(p, x(2), target.pd_I, target.pd_dot_I - current_, x(4))
-            : outer_.CalcControl(p, x(2), target.pd_I, DisturbanceEstimate(target));
+    return config_.controller == ControllerKind::kFullInformation
+               ? outer_.CalcFullInformationControl(p, x(2), target.pd_I, target.pd_dot_I - current_, x(4))
+               : outer_.CalcControl(p, x(2), target.pd_I, DisturbanceEstimate(target));
+  }
+
+  ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m) const {
+    const PathSample<double> target = TargetAt(t, m);
+    const OuterLoopCommand<double> cmd = CalcOuter(target, x);
     ControlOutput out;
     out.tau = inner_.CalcControl(x.tail<3>(), cmd.u_d, cmd.r_d);
     out.u_d = cmd.u_d;
     out.r_d = cmd.r_d;
+    out.law = Vector2<double>(cmd.u_d, cmd.r_d);
     out.psi_d = x(2);
     out.e = cmd.error.e;
     out.pd = target.pd_I;
     out.segment = target.segment;
     return out;
+  }
+
+  // The torque at an RK4 stage: the continuous law's, or the continuous inner loop (4.22) on
+  // the sampled outer law's held u_d, r_d.
+  Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m) const {
+    if (steps_per_control_ == 0) return CalcContinuous(t, x, m).tau;
+    return inner_.CalcControl(x.tail<3>(), last_.u_d, last_.r_d);
+  }
+
+  // A sampled outer law: (4.11) (or (4.8)) at its ticks, u_d and r_d held in between; the inner
+  // loop (4.22) at its own ticks (torques held), or continuously (StageTorque). The logged error
+  // and target are the true ones at t, between the samples too.
+  void CalcSampled(double t, long step_index) {
+    const PathSample<double> target = TargetAt(t, manoeuvre_);
+    const OuterLoopCommand<double> now = CalcOuter(target, state_);
+    if (step_index % steps_per_control_ == 0) {
+      last_.u_d = now.u_d;
+      last_.r_d = now.r_d;
+    }
+    if (steps_per_inner_ == 0 || step_index % steps_per_inner_ == 0) {
+      last_.tau = inner_.CalcControl(state_.tail<3>(), last_.u_d, last_.r_d);
+    }
+    last_.law = Vector2<double>(now.u_d, now.r_d);
+    last_.psi_d = state_(2);
+    last_.e = now.error.e;
+    last_.pd = target.pd_I;
+    last_.segment = target.segment;
   }
 
   ControlOutput CalcDiscrete(double t, const State& x, double period) {
@@ -184,6 +232,7 @@ class VehicleRunner {
     out.tau = pid_.CalcControl(x.tail<3>(), x(2), cmd.u_d, cmd.psi_d, period, &pid_state_);
     out.u_d = cmd.u_d;
     out.r_d = had_reference ? math::WrapToPi(cmd.psi_d - psi_d_before) / period : 0.0;
+    out.law = Vector2<double>(out.u_d, out.r_d);
     out.psi_d = cmd.psi_d;
     out.e = cmd.e;
     out.pd = target.pd_I;
@@ -205,6 +254,7 @@ class VehicleRunner {
   HeadingPidState<double> pid_state_;
   State state_;
   long steps_per_control_;
+  long steps_per_inner_;  // 0: the inner loop is continuous
   ControlOutput last_;
   std::optional<FollowerController> follower_;
 };
@@ -357,7 +407,9 @@ SimulationResult Simulate(const Scenario& scenario) {
     if (v.role != VehicleRole::kLeader) runners.back().MakeFollower(dt);
     for (const std::string& s : VehicleSignalNames()) result.column_names.push_back(v.name + "/" + s);
     for (const std::string& s : FollowerSignalNames(v.role)) result.column_names.push_back(v.name + "/" + s);
-    result.vehicles.push_back({v.name, std::string(ToString(v.role)), std::string(ToString(v.controller)), {}, {}});
+    ControllerTiming timing = DescribeControllerTiming(scenario, v);
+    result.vehicles.push_back({v.name, std::string(ToString(v.role)), std::string(ToString(v.controller)),
+                               std::move(timing.outer), std::move(timing.inner), {}, {}});
   }
   result.columns.assign(result.column_names.size(), {});
   const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1);
@@ -371,8 +423,8 @@ SimulationResult Simulate(const Scenario& scenario) {
       const State& x = runner.state();
       const ControlOutput& c = runner.last_output();
       const double values[] = {x(0), x(1), x(2), x(3), x(4), x(5), c.u_d, c.r_d, c.psi_d,
-                               c.e(0), c.e(1), c.e.norm(), c.pd(0), c.pd(1), x(3) - c.u_d,
-                               x(5) - c.r_d, c.tau(0), c.tau(1), static_cast<double>(c.segment)};
+                               c.e(0), c.e(1), c.e.norm(), c.pd(0), c.pd(1), x(3) - c.law(0),
+                               x(5) - c.law(1), c.tau(0), c.tau(1), static_cast<double>(c.segment)};
       for (double value : values) result.columns[col++].push_back(value);
       switch (runner.config().role) {
         case VehicleRole::kLeader: break;
@@ -406,7 +458,7 @@ SimulationResult Simulate(const Scenario& scenario) {
     const ControlOutput& c = runners[i].last_output();
     const State& x = runners[i].state();
     const double err = runners[i].is_follower() ? estimate_error(i, k) : -1.0;
-    stats[i].Add(mission, c.segment, t, c.e.norm(), x(3) - c.u_d, x(5) - c.r_d, err);
+    stats[i].Add(mission, c.segment, t, c.e.norm(), x(3) - c.law(0), x(5) - c.law(1), err);
     if (runners[i].is_follower()) previous_pd[i] = c.pd;
   };
 

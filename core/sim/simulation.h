@@ -53,6 +53,8 @@ struct VehicleSummary {
   std::string name;
   std::string role;
   std::string controller;
+  std::string outer_loop;  ///< how the outer law is timed (DescribeControllerTiming)
+  std::string inner_loop;  ///< how the inner loop is timed
   std::vector<SegmentSummary> segments;
   TrialSummary trial;
 };

@@ -220,6 +220,7 @@ std::string Compare(const Scenario& a, const Scenario& b) {
     d.Text(p + ".controller.disturbance", std::string(ToString(va.disturbance)),
            std::string(ToString(vb.disturbance)));
     d.Number(p + ".controller.rate", va.control_rate, vb.control_rate);
+    d.Number(p + ".controller.inner_rate", va.inner_rate, vb.inner_rate);
     d.Matrix(p + ".outer.K", va.outer.K, vb.outer.K);
     d.Number(p + ".outer.n", va.outer.n, vb.outer.n);
     d.Number(p + ".outer.delta", va.outer.delta, vb.outer.delta);
@@ -629,7 +630,14 @@ Scenario RandomScenario() {
     v.disturbance = *rc::gen::element(DisturbanceSource::kExact, DisturbanceSource::kTargetVelocity,
                                       DisturbanceSource::kZero);
     const bool discrete = v.controller == ControllerKind::kHeadingSurge || *rc::gen::arbitrary<bool>();
-    v.control_rate = discrete ? 1.0 / (s.dt * *rc::gen::inRange(1, 20)) : 0.0;
+    const int outer_steps = *rc::gen::inRange(1, 20);
+    v.control_rate = discrete ? 1.0 / (s.dt * outer_steps) : 0.0;
+    // A sampled inner loop at a whole multiple of the outer rate (outer_steps / divisor steps).
+    if (discrete && v.controller != ControllerKind::kHeadingSurge && *rc::gen::arbitrary<bool>()) {
+      int divisor = *rc::gen::inRange(1, outer_steps + 1);
+      while (outer_steps % divisor != 0) --divisor;
+      v.inner_rate = 1.0 / (s.dt * (outer_steps / divisor));
+    }
     if (v.controller == ControllerKind::kHeadingSurge) {
       v.heading.K = SymmetricPositiveDefinite();
       v.heading.n = InRange(0.1, 20.0);

@@ -1,6 +1,6 @@
 # Rejected: a key of another controller: hold_enter belongs to heading-surge only.
 # expect: vehicles[0].controller.hold_enter = "0.1": unknown key; allowed here:
-# expect-allowed: K, delta, disturbance, k_r, k_u, n, rate, type
+# expect-allowed: K, delta, disturbance, inner_rate, k_r, k_u, n, rate, type
 name: corpus
 dt: 0.01
 duration: 5
