@@ -489,8 +489,8 @@ TEST_CASE("ScenarioYaml: --set overrides apply to built-in scenarios", "[io][sce
   expected.current_I << 0.5, 0.0;
   expected.duration = 20.0;
   expected.mission.segments[1].radius = 5.0;
-  REQUIRE(Compare(s, expected) == "");
-  REQUIRE(Compare(s, MakeBuiltinScenario("S1")) != "");
+  REQUIRE(Compare(s, expected).empty());
+  REQUIRE_FALSE(Compare(s, MakeBuiltinScenario("S1")).empty());
 }
 
 TEST_CASE("ScenarioYaml: a bad --set is named in the error, not a line of the file",
@@ -550,7 +550,7 @@ TEST_CASE("ScenarioYaml: a bad --set is named in the error, not a line of the fi
 TEST_CASE("ScenarioYaml: the emitted S1 parses back to S1 field by field", "[io][scenario][roundtrip]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   const Scenario back = RoundTrip(s1);
-  REQUIRE(Compare(back, s1) == "");
+  REQUIRE(Compare(back, s1).empty());
   // The comparison can fail: one changed field is found.
   Scenario changed = s1;
   changed.vehicles[0].model.N_rdot = std::nextafter(changed.vehicles[0].model.N_rdot, 0.0);
@@ -564,12 +564,13 @@ TEST_CASE("ScenarioYaml: an emitted heading-surge scenario parses back field by 
   const Scenario hs = MakeHeadingSurgeVariant();
   REQUIRE_NOTHROW(ValidateScenario(hs));
   const Scenario back = RoundTrip(hs);
-  REQUIRE(Compare(back, hs) == "");
+  REQUIRE(Compare(back, hs).empty());
   REQUIRE(back.title == "a \"quoted\" title: with # and \\ in it");
   REQUIRE(back.description == "two lines\nof text, the second with 'single' quotes");
   REQUIRE(back.vehicles[0].heading.K(0, 1) == 0.1);
   REQUIRE(Compare(RoundTrip(LoadScenarioFile(kCorpus + "good_heading_surge.yaml")),
-                  LoadScenarioFile(kCorpus + "good_heading_surge.yaml")) == "");
+                  LoadScenarioFile(kCorpus + "good_heading_surge.yaml"))
+              .empty());
 }
 
 // A double in [lo, hi] using all 52 bits of the mantissa, so most need 17 digits.
@@ -636,7 +637,7 @@ Scenario RandomScenario() {
     if (discrete && v.controller != ControllerKind::kHeadingSurge && *rc::gen::arbitrary<bool>()) {
       int divisor = *rc::gen::inRange(1, outer_steps + 1);
       while (outer_steps % divisor != 0) --divisor;
-      v.inner_rate = 1.0 / (s.dt * (outer_steps / divisor));
+      v.inner_rate = 1.0 / (s.dt * static_cast<double>(outer_steps / divisor));
     }
     if (v.controller == ControllerKind::kHeadingSurge) {
       v.heading.K = SymmetricPositiveDefinite();
