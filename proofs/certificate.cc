@@ -96,6 +96,44 @@ const char* ToString(Verdict verdict) {
   return "?";
 }
 
+const char* ToString(Source source) {
+  switch (source) {
+    case Source::kExogenous: return "exogenous";
+    case Source::kProved: return "proved";
+    case Source::kAssumed: return "assumed";
+    case Source::kMeasured: return "measured";
+    case Source::kChoice: return "choice";
+  }
+  return "?";
+}
+
+const char* ToString(Standing standing) {
+  switch (standing) {
+    case Standing::kNone: return "none";
+    case Standing::kProved: return "proved";
+    case Standing::kConditional: return "conditional";
+  }
+  return "?";
+}
+
+std::vector<std::string> Certificate::RestsOn() const {
+  std::vector<std::string> out;
+  for (const auto& [name, p] : provenance) {
+    if (p.source == Source::kAssumed || p.source == Source::kMeasured) out.push_back(name + " (" + ToString(p.source) + ")");
+  }
+  // A hypothesis bound that says nowhere where it comes from is not proved either (a negative
+  // bound is a proposition's "not given", e.g. Prop. 4.2's bound.w = -1).
+  for (const auto& [name, b] : inputs) {
+    if (name.rfind("bound.", 0) == 0 && b.hi >= 0.0 && !provenance.count(name)) out.push_back(name + " (no provenance)");
+  }
+  return out;
+}
+
+Standing Certificate::standing() const {
+  if (verdict() != Verdict::kPassed) return Standing::kNone;
+  return RestsOn().empty() ? Standing::kProved : Standing::kConditional;
+}
+
 Verdict Certificate::verdict() const {
   bool all_passed = !obligations.empty();
   for (const Obligation& o : obligations) {
@@ -111,10 +149,14 @@ std::string FormatCertificateJson(const Certificate& c) {
   j["proposition"] = c.proposition;
   j["title"] = c.title;
   j["verdict"] = ToString(c.verdict());
+  j["standing"] = ToString(c.standing());
+  j["rests_on"] = c.RestsOn();
   nlohmann::ordered_json inputs = nlohmann::ordered_json::object();
   for (const auto& [name, b] : c.inputs) inputs[name] = BoundsJson(b);
   j["inputs"] = inputs;
-  j["provenance"] = c.provenance;
+  nlohmann::ordered_json provenance = nlohmann::ordered_json::object();
+  for (const auto& [name, p] : c.provenance) provenance[name] = {{"source", ToString(p.source)}, {"detail", p.detail}};
+  j["provenance"] = provenance;
   j["obligations"] = nlohmann::ordered_json::array();
   for (const Obligation& o : c.obligations) {
     j["obligations"].push_back({{"name", o.name},
@@ -170,8 +212,37 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   if (j.contains("assumptions") && j["assumptions"].is_array()) {
     for (const auto& a : j["assumptions"]) c.assumptions.push_back(a.is_string() ? a.get<std::string>() : a.dump());
   }
-  if (j.contains("provenance") && j["provenance"].is_object()) {
-    for (const auto& [k, v] : j["provenance"].items()) c.provenance[k] = v.is_string() ? v.get<std::string>() : v.dump();
+  if (j.contains("provenance")) {
+    if (!j["provenance"].is_object()) Bad(source, "provenance", "must be an object");
+    for (const auto& [k, v] : j["provenance"].items()) {
+      const std::string field = "provenance." + k;
+      if (!v.is_object()) Bad(source, field, "must be an object with \"source\" and \"detail\"");
+      const std::string kind = ParseString(v, "source", source, field);
+      Provenance p;
+      bool known = false;
+      for (Source s : {Source::kExogenous, Source::kProved, Source::kAssumed, Source::kMeasured, Source::kChoice}) {
+        if (kind == ToString(s)) {
+          p.source = s;
+          known = true;
+        }
+      }
+      if (!known) Bad(source, field + ".source", "\"" + kind + "\": allowed: exogenous, proved, assumed, measured, choice");
+      p.detail = ParseString(v, "detail", source, field);
+      c.provenance[k] = p;
+    }
+  }
+  // The claims the file makes of itself must be the ones its obligations and provenance give.
+  if (j.contains("verdict")) {
+    const std::string stored = ParseString(j, "verdict", source, "");
+    if (stored != ToString(c.verdict())) {
+      Bad(source, "verdict", "\"" + stored + "\" but the obligations give \"" + ToString(c.verdict()) + "\"");
+    }
+  }
+  if (j.contains("standing")) {
+    const std::string stored = ParseString(j, "standing", source, "");
+    if (stored != ToString(c.standing())) {
+      Bad(source, "standing", "\"" + stored + "\" but the verdict and provenance give \"" + ToString(c.standing()) + "\"");
+    }
   }
   c.tool_version = ParseOptionalString(j, "tool_version", source);
   c.library_versions = ParseOptionalString(j, "library_versions", source);

@@ -40,6 +40,29 @@ struct Obligation {
   bool operator==(const Obligation&) const = default;
 };
 
+/// Where a certificate's hypothesis comes from (docs/what-is-proved.md).
+enum class Source {
+  kExogenous,  ///< a bound on an input from outside the loop (the scenario, the mission, a given d~), or a fact by construction
+  kProved,     ///< proved by another certificate (the detail names it)
+  kAssumed,    ///< a bound on a state of the loop given by the user (which option)
+  kMeasured,   ///< measured on a simulation (which run and window): an observation
+  kChoice,     ///< a parameter of the claim itself (a level set's level), not a hypothesis
+};
+const char* ToString(Source source);
+
+struct Provenance {
+  Source source{Source::kExogenous};
+  std::string detail;
+  bool operator==(const Provenance&) const = default;
+};
+
+/// What a passed certificate's claim stands on: proved when every hypothesis is exogenous,
+/// proved or a choice; conditional when some is assumed or measured, or is an input "bound.*"
+/// with no provenance (a library caller's bound says nothing of where it comes from). kNone
+/// unless passed.
+enum class Standing { kNone, kProved, kConditional };
+const char* ToString(Standing standing);
+
 struct Certificate {
   std::string proposition;  ///< "4.2"
   std::string title;
@@ -47,12 +70,16 @@ struct Certificate {
   std::vector<Obligation> obligations;
   std::map<std::string, Bounds> conclusions;  ///< e.g. the ultimate bound on |e'|
   std::vector<std::string> assumptions;
-  std::map<std::string, std::string> provenance;  ///< where each input bound comes from
+  std::map<std::string, Provenance> provenance;  ///< where each input bound comes from
   std::string tool_version;
   std::string library_versions;
   double seconds{0.0};
   /// Passed when every obligation passed; failed when any failed; else inconclusive.
   Verdict verdict() const;
+  /// From verdict() and the provenance (Standing).
+  Standing standing() const;
+  /// The hypotheses a passed claim rests on that are not proved: "bound.v (measured)", ...
+  std::vector<std::string> RestsOn() const;
 };
 
 /// "Arb 2.23.0, FLINT 2.9.0": the libraries behind the interval enclosures.

@@ -30,7 +30,15 @@ void PrintCertificate(const proofs::Certificate& c) {
   for (const auto& [name, b] : c.conclusions) {
     std::cout << "  conclusion " << name << " in [" << b.lo << ", " << b.hi << "]\n";
   }
-  std::cout << "  verdict: " << proofs::ToString(c.verdict()) << " (" << c.seconds << " s)\n";
+  std::cout << "  verdict: " << proofs::ToString(c.verdict());
+  if (c.standing() == proofs::Standing::kConditional) {
+    std::string rests;
+    for (const std::string& r : c.RestsOn()) rests += (rests.empty() ? "" : ", ") + r;
+    std::cout << ", conditional: rests on " << rests;
+  } else if (c.standing() == proofs::Standing::kProved) {
+    std::cout << ", proved: every hypothesis exogenous";
+  }
+  std::cout << " (" << c.seconds << " s)\n";
 }
 
 // The measurement window: from the end of the start-up to 2 s before the end of the run
@@ -131,14 +139,18 @@ class Measurements {
   SimulationResult sim_;
 };
 
-// A bound given as an option (recorded as assumed), or computed by `otherwise` with its note.
+using Provenances = std::map<std::string, proofs::Provenance>;
+
+// A bound given as an option, or computed by `otherwise` with its note. A given bound on a state
+// of the loop (u_tilde, v) is assumed; on an exogenous input (the current, d's motion) exogenous.
 double GivenOr(double given, const std::string& option, const std::string& key, const std::function<double()>& otherwise,
-               const std::string& note, std::map<std::string, std::string>* provenance) {
+               const std::string& note, proofs::Source computed, Provenances* provenance,
+               proofs::Source when_given = proofs::Source::kAssumed) {
   if (!std::isnan(given)) {
-    (*provenance)[key] = "given with " + option + " (assumed)";
+    (*provenance)[key] = {when_given, "given with " + option};
     return given;
   }
-  (*provenance)[key] = note;
+  (*provenance)[key] = {computed, note};
   return otherwise();
 }
 
@@ -202,14 +214,18 @@ std::vector<Vector2<double>> DTildeSignal(const Scenario& scenario, const Vehicl
 // The bound on |d - d_hat|: given with --d-tilde (assumed), or the largest |d_tilde(t)| over the
 // window (DTildeSignal).
 double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o, Measurements* m,
-                     std::map<std::string, std::string>* provenance) {
-  std::string& note = (*provenance)["bound.d_tilde"];
+                     Provenances* provenance) {
+  proofs::Provenance& entry = (*provenance)["bound.d_tilde"];
+  std::string& note = entry.detail;
   if (!std::isnan(o.d_tilde)) {
-    note = "given with --d-tilde (assumed)";
+    // The estimate error of d is an exogenous input of the loop (issue 15).
+    entry.source = proofs::Source::kExogenous;
+    note = "given with --d-tilde";
     return o.d_tilde;
   }
   bool measured = false;
   const std::vector<Vector2<double>> d_tilde = DTildeSignal(scenario, v, m, &note, &measured);
+  entry.source = measured ? proofs::Source::kMeasured : proofs::Source::kExogenous;
   if (measured) note += ", " + m->Note();
   double out = 0.0;
   for (std::size_t k = 0; k < d_tilde.size(); ++k) {
@@ -245,18 +261,20 @@ proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConf
                                      Measurements* m) {
   proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, o.theta);
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
-  std::map<std::string, std::string> provenance;
+  Provenances provenance;
   const std::string p = v.name + "/";
   in.u_tilde = GivenOr(o.u_tilde, "--u-tilde", "bound.u_tilde", [&] { return m->MaxNorm(p + "u_tilde", p + "r_tilde"); },
-                       m->Note(), &provenance);
-  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), &provenance);
+                       m->Note(), proofs::Source::kMeasured, &provenance);
+  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), proofs::Source::kMeasured,
+                 &provenance);
   in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
   // With every bound measured, W is measured directly (bound.w): the component bounds above are
   // kept for information. A bound given on the command line keeps the component form.
   if (std::isnan(o.u_tilde) && std::isnan(o.v) && std::isnan(o.d_tilde)) {
     in.w = MaxW(scenario, v, o, m);
-    provenance["bound.w"] = "max |w(t)| of (4.12) along the simulation (used for W; the component bounds are "
-                            "for information), " + m->Note();
+    provenance["bound.w"] = {proofs::Source::kMeasured,
+                             "max |w(t)| of (4.12) along the simulation (used for W; the component bounds are "
+                             "for information), " + m->Note()};
   }
   proofs::Certificate cert = proofs::CertifyProp42(in);
   cert.provenance = provenance;
@@ -275,23 +293,27 @@ proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleCon
   in.k_r = v.inner.k_r;
   in.model = v.model;
   if (o.max_boxes > 0) in.max_boxes = o.max_boxes;
-  std::map<std::string, std::string> provenance;
+  Provenances provenance;
   const double current = v.in_current ? scenario.current_I.norm() : 0.0;
+  // |d_hat| and |d_hat_dot| are the mission's and the current's (exogenous); a bound on the lateral
+  // part R(psi)^T d_hat restricts the heading, a state of the loop (assumed).
   in.d_hat = GivenOr(o.d_hat, "--d-hat", "bound.d_hat", [&] { return scenario.mission.speed + current; },
                      "mission speed + |Vc| = " + FormatValue(scenario.mission.speed + current) +
                          " m/s: |d| = |pd_dot - Vc| from the scenario",
-                     &provenance);
+                     proofs::Source::kExogenous, &provenance, proofs::Source::kExogenous);
   in.d_hat_lateral = std::isnan(o.d_hat_lateral) ? in.d_hat : o.d_hat_lateral;
   provenance["bound.d_hat_lateral"] =
-      std::isnan(o.d_hat_lateral) ? "= bound.d_hat: no restriction of the heading" : "given with --d-hat-lateral (assumed)";
+      std::isnan(o.d_hat_lateral) ? proofs::Provenance{proofs::Source::kExogenous, "= bound.d_hat: no restriction of the heading"}
+                                  : proofs::Provenance{proofs::Source::kAssumed, "given with --d-hat-lateral"};
   in.d_hat_dot = GivenOr(o.d_hat_dot, "--d-hat-dot", "bound.d_hat_dot", [&] { return MaxMissionAcceleration(scenario.mission); },
                          "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)",
-                         &provenance);
+                         proofs::Source::kExogenous, &provenance, proofs::Source::kExogenous);
   in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
   if (std::isnan(o.level)) {
     in.level = proofs::SuggestProp46Level(in);
-    provenance["level"] = in.level > 0.0 ? "the smallest level of a geometric grid at which sampled V_dot < 0 (a heuristic)"
-                                         : "no level of the grid has sampled V_dot < 0";
+    provenance["level"] = {proofs::Source::kChoice,
+                           in.level > 0.0 ? "the smallest level of a geometric grid at which sampled V_dot < 0 (a heuristic)"
+                                          : "no level of the grid has sampled V_dot < 0"};
     if (!(in.level > 0.0)) {
       std::cout << "Prop. 4.6: no level c in [1e-3, 1e4] has V_dot < 0 at every sample: (4.29) does not decrease "
                    "on any sampled level set for these gains and inputs; certifying c = 1 to show where it fails\n";
@@ -299,7 +321,7 @@ proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleCon
     }
   } else {
     in.level = o.level;
-    provenance["level"] = "given with --level";
+    provenance["level"] = {proofs::Source::kChoice, "given with --level"};
   }
   in.level_outer = std::isnan(o.level_outer) ? in.level : o.level_outer;
   proofs::Certificate cert = proofs::CertifyProp46(in);
@@ -317,14 +339,16 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   const ObserverConfig& oc = v.follower.observer;
   proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, oc.damping, oc.w1, oc.w2);
   in.theta = o.theta;
-  std::map<std::string, std::string> provenance;
+  Provenances provenance;
   const std::string p = v.name + "/";
-  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), &provenance);
+  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), proofs::Source::kMeasured,
+                 &provenance);
   if (kind == ObserverKind::kLowerDisturbance) {
     in.pd_ddot = GivenOr(o.pd_ddot, "--pd-ddot", "bound.pd_ddot", [&] { return m->MaxRate(p + "pd_x", p + "pd_y", 2); },
-                         "second central differences of the recorded target, " + m->Note(), &provenance);
+                         "second central differences of the recorded target, " + m->Note(), proofs::Source::kMeasured,
+                         &provenance);
   } else {
-    provenance["bound.pd_ddot"] = "unused by the upper segment (5.22)";
+    provenance["bound.pd_ddot"] = {proofs::Source::kChoice, "unused by the upper segment (5.22)"};
   }
   proofs::Certificate cert = proofs::CertifyObserver(in);
   cert.provenance = provenance;

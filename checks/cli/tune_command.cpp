@@ -624,11 +624,17 @@ Action AddTuneCommand(CLI::App& app) {
         }
       }
       proofs::Certificate cert = result.certificate;
-      cert.provenance["bound.u_tilde"] = std::isnan(o->u_tilde) ? measured : "given with --u-tilde (assumed)";
-      cert.provenance["bound.v"] = std::isnan(o->v) ? measured : "given with --v (assumed)";
-      if (std::isnan(o->d_tilde) && !std::isnan(measured_d_tilde)) {
-        cert.provenance["bound.d_tilde"] = "the observer stage's max |Vc_hat - Vc| after " + FormatValue(o->from) + " s, x " +
-                                           FormatValue(o->bound_factor) + " (measured, assumed)";
+      using proofs::Source;
+      cert.provenance["bound.u_tilde"] = std::isnan(o->u_tilde) ? proofs::Provenance{Source::kMeasured, measured}
+                                                                : proofs::Provenance{Source::kAssumed, "given with --u-tilde"};
+      cert.provenance["bound.v"] = std::isnan(o->v) ? proofs::Provenance{Source::kMeasured, measured}
+                                                    : proofs::Provenance{Source::kAssumed, "given with --v"};
+      if (!std::isnan(o->d_tilde)) {
+        cert.provenance["bound.d_tilde"] = {Source::kExogenous, "given with --d-tilde"};
+      } else if (!std::isnan(measured_d_tilde)) {
+        cert.provenance["bound.d_tilde"] = {Source::kMeasured, "the observer stage's max |Vc_hat - Vc| after " +
+                                                                   FormatValue(o->from) + " s, x " +
+                                                                   FormatValue(o->bound_factor)};
       }
       cert.tool_version = "shoal 0.1.0";
       cert.library_versions = proofs::IntervalLibraryVersion();

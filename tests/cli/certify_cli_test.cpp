@@ -125,7 +125,10 @@ TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' obser
   // One observer certificate with an assumed bound; a leader has no observer.
   REQUIRE(RunShoal("certify S2 --prop 5.27 --vehicle follower1 --v 0.05 --out '" + (dir / "o.json").string() + "'",
                 dir / "b.log") == 0);
-  REQUIRE(ReadText(dir / "o.json").find("given with --v (assumed)") != std::string::npos);
+  const std::string observer = ReadText(dir / "o.json");
+  REQUIRE(observer.find("\"source\": \"assumed\",\n      \"detail\": \"given with --v\"") != std::string::npos);
+  REQUIRE(observer.find("\"standing\": \"conditional\"") != std::string::npos);
+  REQUIRE(ReadText(dir / "b.log").find("conditional: rests on bound.v (assumed)") != std::string::npos);
   REQUIRE(RunShoal("certify S2 --prop 5.27 --vehicle leader --out '" + (dir / "l.json").string() + "'", dir / "c.log") == 2);
   REQUIRE(ReadText(dir / "c.log").find("has no observer") != std::string::npos);
   REQUIRE(RunShoal("certify S2 --all --vehicle nobody --out '" + (dir / "n").string() + "'", dir / "d.log") == 2);

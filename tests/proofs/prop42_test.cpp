@@ -164,7 +164,16 @@ TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does
   const std::size_t at = edited.find("\"verdict\": \"failed\"", edited.find("input_restriction_4_16"));
   REQUIRE(at != std::string::npos);
   edited.replace(at, 19, "\"verdict\": \"passed\"");
-  const RecheckResult r = RecheckCertificate(ParseCertificateJson(edited, "edited.json"), "edited.json");
+  // The file's own top-level verdict no longer matches its obligations: refused as it is read.
+  REQUIRE_THROWS_WITH(ParseCertificateJson(edited, "edited.json"),
+                      Catch::Contains("edited.json: verdict: \"failed\" but the obligations give"));
+  // Forged where the file cannot see it (an obligation's verdict in memory), the recomputation
+  // catches it.
+  Certificate forged = bad;
+  for (Obligation& o : forged.obligations) {
+    if (o.name == "input_restriction_4_16") o.verdict = Verdict::kPassed;
+  }
+  const RecheckResult r = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
   REQUIRE_FALSE(r.ok);
 }
 

@@ -1,0 +1,92 @@
+// Proved versus conditional (docs/what-is-proved.md): a passed certificate is proved only when
+// every hypothesis is exogenous, proved or a choice of the claim; otherwise conditional, listing
+// what it rests on. The file's own verdict and standing must be what its contents give.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "proofs/certificate.h"
+#include "proofs/prop42.h"
+#include "proofs/recheck.h"
+
+namespace shoal::proofs {
+namespace {
+
+Certificate PassedProp42() {
+  Prop42Inputs in;  // the thesis's S1 gains (Sec. 7.1)
+  in.u_tilde = 0.05;
+  in.v = 0.02;
+  in.d_tilde = 0.02;
+  return CertifyProp42(in);
+}
+
+TEST_CASE("Standing: measured or assumed hypotheses make a passed certificate conditional", "[proofs][certificate][standing]") {
+  Certificate c = PassedProp42();
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  // No provenance at all: every bound is unaccounted for.
+  REQUIRE(c.standing() == Standing::kConditional);
+  REQUIRE(c.RestsOn().size() == 3);
+  REQUIRE(c.RestsOn()[0] == "bound.d_tilde (no provenance)");
+  c.provenance["bound.d_tilde"] = {Source::kExogenous, "0: the scenario gives the vehicle the exact d"};
+  c.provenance["bound.u_tilde"] = {Source::kMeasured, "measured from a simulation"};
+  c.provenance["bound.v"] = {Source::kAssumed, "given with --v"};
+  REQUIRE(c.standing() == Standing::kConditional);
+  REQUIRE(c.RestsOn() == std::vector<std::string>{"bound.u_tilde (measured)", "bound.v (assumed)"});
+  // Proved once the loop's states are bounded by a proof.
+  c.provenance["bound.u_tilde"] = {Source::kProved, "closed-loop certificate cl.json"};
+  c.provenance["bound.v"] = {Source::kProved, "closed-loop certificate cl.json"};
+  REQUIRE(c.standing() == Standing::kProved);
+  REQUIRE(c.RestsOn().empty());
+  // A choice (a level) is not a hypothesis.
+  c.provenance["level"] = {Source::kChoice, "given with --level"};
+  REQUIRE(c.standing() == Standing::kProved);
+}
+
+TEST_CASE("Standing: a certificate that did not pass has no standing", "[proofs][certificate][standing]") {
+  Prop42Inputs in;
+  in.v = 0.3;  // |w| >= theta lambda_min(K): (4.16) fails
+  const Certificate c = CertifyProp42(in);
+  REQUIRE(c.verdict() == Verdict::kFailed);
+  REQUIRE(c.standing() == Standing::kNone);
+  const std::string text = FormatCertificateJson(c);
+  REQUIRE(text.find("\"standing\": \"none\"") != std::string::npos);
+}
+
+TEST_CASE("Standing: the written standing and provenance round-trip and are checked as read", "[proofs][certificate][standing]") {
+  Certificate c = PassedProp42();
+  c.provenance["bound.d_tilde"] = {Source::kExogenous, "given with --d-tilde"};
+  c.provenance["bound.u_tilde"] = {Source::kMeasured, "measured"};
+  c.provenance["bound.v"] = {Source::kMeasured, "measured"};
+  const std::string text = FormatCertificateJson(c);
+  REQUIRE(text.find("\"standing\": \"conditional\"") != std::string::npos);
+  REQUIRE(text.find("\"rests_on\": [\n    \"bound.u_tilde (measured)\",\n    \"bound.v (measured)\"\n  ]") != std::string::npos);
+  const Certificate back = ParseCertificateJson(text, "c.json");
+  REQUIRE(back.provenance == c.provenance);
+  REQUIRE(RecheckCertificate(back, "c.json").ok);
+  // A file that claims to be proved while it rests on a measurement is refused.
+  std::string forged = text;
+  forged.replace(forged.find("\"standing\": \"conditional\""), 25, "\"standing\": \"proved\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(forged, "f.json"),
+                      Catch::Contains("f.json: standing: \"proved\" but the verdict and provenance give \"conditional\""));
+  // Relabelling a measurement as proved changes the standing, and the file must say so.
+  std::string relabelled = text;
+  for (std::size_t at = relabelled.find("\"source\": \"measured\""); at != std::string::npos;
+       at = relabelled.find("\"source\": \"measured\"")) {
+    relabelled.replace(at, 20, "\"source\": \"proved\"");
+  }
+  REQUIRE_THROWS_WITH(ParseCertificateJson(relabelled, "r.json"), Catch::Contains("r.json: standing"));
+  // An unknown source is named.
+  std::string unknown = text;
+  unknown.replace(unknown.find("\"source\": \"exogenous\""), 21, "\"source\": \"trust me\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(unknown, "u.json"),
+                      Catch::Contains("u.json: provenance.bound.d_tilde.source: \"trust me\": allowed: exogenous"));
+  // A provenance that is not an object is named.
+  std::string flat = text;
+  const std::size_t at = flat.find("\"bound.d_tilde\": {\n      \"source\"");
+  REQUIRE(at != std::string::npos);
+  flat.replace(at, flat.find('}', at) - at + 1, "\"bound.d_tilde\": \"exact\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(flat, "x.json"), Catch::Contains("x.json: provenance.bound.d_tilde: must be an object"));
+}
+
+}  // namespace
+}  // namespace shoal::proofs
