@@ -225,8 +225,25 @@ struct Certificates {
   std::string table;
   std::map<std::string, double> bound_4_2;  // vehicle -> (4.17) bound on |e|
   bool all_passed{true};
+  int conditional{0};  // passed, resting on measured or assumed hypotheses
   int count{0};
 };
+
+// "passed, conditional" / "passed, proved" / "failed" / "inconclusive".
+std::string VerdictAndStanding(const proofs::Certificate& c) {
+  const std::string v = proofs::ToString(c.verdict());
+  return c.standing() == proofs::Standing::kNone ? v : v + ", " + proofs::ToString(c.standing());
+}
+
+// "9 certificates, all passed (9 conditional: they rest on measured or assumed bounds)".
+std::string CertificatesSummary(const Certificates& c) {
+  std::string out = std::to_string(c.count) + " certificates, " + (c.all_passed ? "all passed" : "**not all passed**");
+  if (c.conditional > 0) {
+    out += " (" + std::to_string(c.conditional) +
+           " conditional: they rest on measured or assumed bounds, listed in each file's `rests_on`)";
+  }
+  return out;
+}
 
 Certificates ReadCertificates(const Layout& l, const std::string& folder, const std::string& stage) {
   Certificates out;
@@ -237,10 +254,11 @@ Certificates ReadCertificates(const Layout& l, const std::string& folder, const 
     const proofs::Certificate c = ReadCertificate(folder + "/" + f, stage);
     const std::string vehicle = f.substr(0, f.rfind('-'));
     const auto [name, bound] = Headline(c);
-    t.Row({vehicle, c.proposition, proofs::ToString(c.verdict()), (name.empty() ? "" : name + " <= ") + Num(bound),
+    t.Row({vehicle, c.proposition, VerdictAndStanding(c), (name.empty() ? "" : name + " <= ") + Num(bound),
            CertificateInputs(c), "[" + f + "](" + Rel(l, folder + "/" + f) + ")"});
     if (c.proposition == "4.2") out.bound_4_2[vehicle] = bound;
     out.all_passed = out.all_passed && c.verdict() == proofs::Verdict::kPassed;
+    out.conditional += c.standing() == proofs::Standing::kConditional ? 1 : 0;
     ++out.count;
   }
   out.table = t.str();
@@ -429,11 +447,9 @@ ReportText FormatReport(const ReportOptions& o) {
     numbers["realism"] = {{"scenario", o.realism}, {"skipped", true}};
   }
 
-  md << "## 3. Certificates\n\n`" << Join({"certify", o.scenario, "--all"}) << "`: " << certs.count
-     << " certificates, " << (certs.all_passed ? "all passed" : "**not all passed**")
+  md << "## 3. Certificates\n\n`" << Join({"certify", o.scenario, "--all"}) << "`: " << CertificatesSummary(certs)
      << ". Each rechecks with `shoal recheck <file>`.\n\n" << certs.table;
-  md << "The tuned scenario: " << tuned_certs.count << " certificates, " << (tuned_certs.all_passed ? "all passed" : "**not all passed**")
-     << ".\n\n" << tuned_certs.table;
+  md << "The tuned scenario: " << CertificatesSummary(tuned_certs) << ".\n\n" << tuned_certs.table;
 
   md << "## 4. Worst case\n\n";
   if (o.worst_case) {
