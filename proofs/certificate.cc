@@ -1,5 +1,6 @@
 #include "proofs/certificate.h"
 
+#include <cfenv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -94,6 +95,15 @@ const char* ToString(Verdict verdict) {
     case Verdict::kInconclusive: return "inconclusive";
   }
   return "?";
+}
+
+void RequireRoundToNearest(const std::string& who) {
+  const int mode = std::fegetround();
+  if (mode == FE_TONEAREST) return;
+  const char* name = mode == FE_UPWARD ? "upward" : mode == FE_DOWNWARD ? "downward" : mode == FE_TOWARDZERO ? "toward zero" : "unknown";
+  ThrowParameterError(who + ".rounding", name,
+                      "the certifier needs the FPU to round to nearest (fesetround(FE_TONEAREST)): its outward "
+                      "rounding is built on that mode");
 }
 
 const char* ToString(Source source) {
@@ -206,7 +216,12 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
     ob.enclosure = ParseBounds(o["enclosure"], source, field + ".enclosure");
     ob.margin = ParseBounds(o["margin"], source, field + ".margin");
     ob.verdict = ParseVerdict(ParseString(o, "verdict", source, field), source, field + ".verdict");
+    if (o.contains("detail") && !o["detail"].is_string()) Bad(source, field + ".detail", "must be a string");
     ob.detail = o.value("detail", "");
+    // A passed obligation holds with room to spare: its margin's lower bound is > 0.
+    if (ob.verdict == Verdict::kPassed && !(ob.margin.lo > 0.0)) {
+      Bad(source, field + ".margin", "a passed obligation needs a margin whose lower bound is > 0, not " + FormatValue(ob.margin.lo));
+    }
     c.obligations.push_back(ob);
   }
   if (j.contains("assumptions") && j["assumptions"].is_array()) {

@@ -82,6 +82,11 @@ struct Certificate {
   std::vector<std::string> RestsOn() const;
 };
 
+/// The certifiers' outward rounding takes the FPU's default mode as its base: they refuse to run
+/// under any other. @throws ParameterError naming `who` and the mode unless fegetround() is
+/// FE_TONEAREST.
+void RequireRoundToNearest(const std::string& who);
+
 /// "Arb 2.23.0, FLINT 2.9.0": the libraries behind the interval enclosures.
 std::string IntervalLibraryVersion();
 

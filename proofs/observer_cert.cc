@@ -445,6 +445,7 @@ ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& c, const
 }
 
 Certificate CertifyObserver(const ObserverCertInputs& in) {
+  RequireRoundToNearest("observer");
   const auto start = std::chrono::steady_clock::now();
   Validate(in);
 

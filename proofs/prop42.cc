@@ -200,6 +200,7 @@ Prop42Inputs Prop42InputsFromCertificate(const Certificate& c, const std::string
 }
 
 Certificate CertifyProp42(const Prop42Inputs& in) {
+  RequireRoundToNearest("prop42");
   const auto start = std::chrono::steady_clock::now();
   for (const auto& [name, b] : std::initializer_list<std::pair<const char*, Bounds>>{
            {"k11", in.k11}, {"k12", in.k12}, {"k22", in.k22}, {"n", in.n}, {"theta", in.theta}, {"delta", in.delta}}) {
@@ -315,6 +316,9 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   }
   cert.obligations.push_back(radius);
   cert.obligations.push_back(bnb);
+  // A bound is concluded only from a proof: an inconclusive or failed search concludes nothing
+  // (issue 15: `--max-boxes 1` listed an ultimate bound beside an inconclusive verdict).
+  if (cert.verdict() != Verdict::kPassed) cert.conclusions.clear();
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
 }

@@ -263,6 +263,7 @@ Prop46Inputs Prop46InputsFromCertificate(const Certificate& c, const std::string
 }
 
 Certificate CertifyProp46(const Prop46Inputs& in) {
+  RequireRoundToNearest("prop46");
   const auto start = std::chrono::steady_clock::now();
   Validate(in);
   Certificate cert;

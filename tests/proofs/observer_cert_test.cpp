@@ -369,7 +369,18 @@ TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict d
   const std::size_t at = edited.find("\"verdict\": \"failed\"", edited.find("\"L_hurwitz\""));
   REQUIRE(at != std::string::npos);
   edited.replace(at, 19, "\"verdict\": \"passed\"");
-  const RecheckResult r = RecheckCertificate(ParseCertificateJson(edited, "edited.json"), "edited.json");
+  // Its margin is negative: refused as it is read.
+  REQUIRE_THROWS_WITH(ParseCertificateJson(edited, "edited.json"),
+                      Catch::Contains("a passed obligation needs a margin whose lower bound is > 0"));
+  // Forged with a positive margin and a consistent file, the recomputation catches it.
+  Certificate forged = CertifyObserver(unstable);
+  for (Obligation& o : forged.obligations) {
+    if (o.name == "L_hurwitz") {
+      o.verdict = Verdict::kPassed;
+      o.margin = {1.0, 1.0};
+    }
+  }
+  const RecheckResult r = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
   REQUIRE_FALSE(r.ok);
 }
 

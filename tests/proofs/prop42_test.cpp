@@ -164,15 +164,23 @@ TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does
   const std::size_t at = edited.find("\"verdict\": \"failed\"", edited.find("input_restriction_4_16"));
   REQUIRE(at != std::string::npos);
   edited.replace(at, 19, "\"verdict\": \"passed\"");
-  // The file's own top-level verdict no longer matches its obligations: refused as it is read.
+  // A passed obligation with a negative margin is refused as the file is read.
   REQUIRE_THROWS_WITH(ParseCertificateJson(edited, "edited.json"),
-                      Catch::Contains("edited.json: verdict: \"failed\" but the obligations give"));
-  // Forged where the file cannot see it (an obligation's verdict in memory), the recomputation
-  // catches it.
+                      Catch::Contains("a passed obligation needs a margin whose lower bound is > 0"));
+  // With the margin edited too, the file's top-level verdict no longer matches its obligations.
   Certificate forged = bad;
   for (Obligation& o : forged.obligations) {
-    if (o.name == "input_restriction_4_16") o.verdict = Verdict::kPassed;
+    if (o.name == "input_restriction_4_16") {
+      o.verdict = Verdict::kPassed;
+      o.margin = {1.0, 1.0};
+    }
   }
+  std::string stale = FormatCertificateJson(forged);
+  const std::size_t top = stale.find("\"verdict\": \"");
+  stale.replace(top, stale.find('"', top + 12) - top + 1, "\"verdict\": \"failed\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(stale, "stale.json"),
+                      Catch::Contains("stale.json: verdict: \"failed\" but the obligations give"));
+  // Forged consistently throughout, the recomputation catches it.
   const RecheckResult r = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
   REQUIRE_FALSE(r.ok);
 }

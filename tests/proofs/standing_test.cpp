@@ -3,6 +3,7 @@
 // what it rests on. The file's own verdict and standing must be what its contents give.
 #include <catch2/catch.hpp>
 
+#include <cfenv>
 #include <string>
 
 #include "proofs/certificate.h"
@@ -86,6 +87,58 @@ TEST_CASE("Standing: the written standing and provenance round-trip and are chec
   REQUIRE(at != std::string::npos);
   flat.replace(at, flat.find('}', at) - at + 1, "\"bound.d_tilde\": \"exact\"");
   REQUIRE_THROWS_WITH(ParseCertificateJson(flat, "x.json"), Catch::Contains("x.json: provenance.bound.d_tilde: must be an object"));
+}
+
+}  // namespace
+}  // namespace shoal::proofs
+
+namespace shoal::proofs {
+namespace {
+
+TEST_CASE("Certificate: the certifiers refuse to run unless the FPU rounds to nearest", "[proofs][certificate]") {
+  Prop42Inputs in;
+  in.u_tilde = 0.05;
+  REQUIRE(std::fesetround(FE_UPWARD) == 0);
+  std::string message;
+  try {
+    CertifyProp42(in);
+  } catch (const ParameterError& e) {
+    message = e.what();
+  }
+  REQUIRE(std::fesetround(FE_TONEAREST) == 0);
+  REQUIRE(message == "prop42.rounding = upward: the certifier needs the FPU to round to nearest "
+                     "(fesetround(FE_TONEAREST)): its outward rounding is built on that mode");
+  REQUIRE(CertifyProp42(in).verdict() == Verdict::kPassed);
+}
+
+TEST_CASE("Certificate: a passed obligation without a positive margin, or a detail that is not text, is refused",
+          "[proofs][certificate]") {
+  Certificate c = PassedProp42();
+  Certificate zero = c;
+  zero.obligations[0].margin = {0.0, 0.0};
+  REQUIRE_THROWS_WITH(ParseCertificateJson(FormatCertificateJson(zero), "z.json"),
+                      Catch::Contains("z.json: obligations[0].margin: a passed obligation needs a margin whose lower bound is > 0, not 0"));
+  std::string text = FormatCertificateJson(c);
+  const std::size_t at = text.find("\"detail\": \"");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, text.find('"', at + 11) - at + 1, "\"detail\": 7");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(text, "d.json"), Catch::Contains("d.json: obligations[0].detail: must be a string"));
+}
+
+TEST_CASE("Certificate: an inconclusive Prop. 4.2 search concludes nothing", "[proofs][certificate][prop42]") {
+  Prop42Inputs in = [] {
+    Prop42Inputs x;
+    x.u_tilde = 0.05;
+    x.v = 0.02;
+    x.d_tilde = 0.02;
+    return x;
+  }();
+  REQUIRE_FALSE(CertifyProp42(in).conclusions.empty());
+  in.max_boxes = 1;
+  const Certificate c = CertifyProp42(in);
+  REQUIRE(c.verdict() == Verdict::kInconclusive);
+  REQUIRE(c.conclusions.empty());
+  REQUIRE(RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "c.json"), "c.json").ok);
 }
 
 }  // namespace
