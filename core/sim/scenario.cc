@@ -127,6 +127,14 @@ bool IsMultipleOfDt(double value, double dt) {
   return std::abs(steps - std::round(steps)) <= 1e-6;
 }
 
+// A rate (Hz) whose period is at least one step and a whole multiple of dt.
+void RequirePeriodMultipleOfDt(const std::string& field, double rate, double dt) {
+  const double steps = 1.0 / (rate * dt);
+  if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
+    ThrowParameterError(field, FormatValue(rate), "its period must be a whole multiple of dt = " + FormatValue(dt) + " s");
+  }
+}
+
 void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& prefix) {
   const PerturbationSchedule& p = v.perturbation;
   if (p.kind == PerturbationSchedule::Kind::kNone && p.manoeuvre.empty()) return;
@@ -167,11 +175,7 @@ void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& 
 void ValidateRealism(const Scenario& s) {
   const RealismConfig& r = s.realism;
   RequirePositive("realism.control_rate", r.control_rate);
-  const double steps = 1.0 / (r.control_rate * s.dt);
-  if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
-    ThrowParameterError("realism.control_rate", FormatValue(r.control_rate),
-                        "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
-  }
+  RequirePeriodMultipleOfDt("realism.control_rate", r.control_rate, s.dt);
   ValidateAcousticConfig(r.acoustic, "realism.acoustic");
   if (r.acoustic.cycle < 1.0 / r.control_rate) {
     ThrowParameterError("realism.acoustic.cycle", FormatValue(r.acoustic.cycle),
@@ -292,11 +296,7 @@ void ValidateScenario(const Scenario& s) {
       ValidateInnerLoopGains(v.inner, controller);
     }
     if (v.control_rate > 0.0) {
-      const double steps = 1.0 / (v.control_rate * s.dt);
-      if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
-        ThrowParameterError(controller + ".rate", FormatValue(v.control_rate),
-                            "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
-      }
+      RequirePeriodMultipleOfDt(controller + ".rate", v.control_rate, s.dt);
     }
     RequireNonNegative(controller + ".inner_rate", v.inner_rate);
     if (v.inner_rate > 0.0) {
@@ -308,11 +308,7 @@ void ValidateScenario(const Scenario& s) {
         ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
                             "a sampled inner loop needs a sampled outer loop: give rate > 0 Hz too");
       }
-      const double steps = 1.0 / (v.inner_rate * s.dt);
-      if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
-        ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
-                            "its period must be a whole multiple of dt = " + FormatValue(s.dt) + " s");
-      }
+      RequirePeriodMultipleOfDt(controller + ".inner_rate", v.inner_rate, s.dt);
       // The outer samples fall on inner ticks: the inner period divides the outer one.
       const double ratio = v.inner_rate / v.control_rate;
       if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6) {
