@@ -97,10 +97,10 @@ class VehicleRunner {
   }
 
   // Advances the state from t to t + dt: a continuous law is evaluated at every RK4 stage
-  // (for a sampled outer law, the continuous inner loop on the held u_d, r_d); a discrete
-  // law's (and a follower's) torques are held (zero-order hold).
+  // (for a sampled outer law, StageTorque); a heading-surge law's and a follower's torques are
+  // held (zero-order hold). A leader's manoeuvre state is integrated with it either way.
   void Advance(double t, double dt) {
-    if (!follower_ && (steps_per_control_ == 0 || samples_inner_continuously())) {
+    if (!follower_ && config_.controller != ControllerKind::kHeadingSurge) {
       // A scheduled perturbation is held over the step (PerturbationSchedule).
       perturbation_ = config_.perturbation.ValueAt(t);
       const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
@@ -162,10 +162,6 @@ class VehicleRunner {
     return d_hat;
   }
 
-  bool samples_inner_continuously() const {
-    return steps_per_control_ > 0 && steps_per_inner_ == 0 && config_.controller != ControllerKind::kHeadingSurge;
-  }
-
   // The target at t under the manoeuvre state m (the mission's without a manoeuvre).
   PathSample<double> TargetAt(double t, const Vector3<double>& m) const {
     return has_manoeuvre() ? ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), m, manoeuvre_value_)
@@ -195,10 +191,11 @@ class VehicleRunner {
     return out;
   }
 
-  // The torque at an RK4 stage: the continuous law's, or the continuous inner loop (4.22) on
-  // the sampled outer law's held u_d, r_d.
+  // The torque at an RK4 stage: the continuous law's; under a sampled outer law the continuous
+  // inner loop (4.22) on the held u_d, r_d, or a sampled inner loop's held torque.
   Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m) const {
     if (steps_per_control_ == 0) return CalcContinuous(t, x, m).tau;
+    if (steps_per_inner_ > 0) return last_.tau;
     return inner_.CalcControl(x.tail<3>(), last_.u_d, last_.r_d);
   }
 

@@ -243,3 +243,28 @@ TEST_CASE("Sampled: LinearisePeriodMap refuses what it cannot linearise", "[chec
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+TEST_CASE("Sampled: a sampled leader's scheduled manoeuvre moves its target, whatever the inner rate",
+          "[core][sim][sampled]") {
+  auto final_target = [](double inner_rate) {
+    Scenario s = S1At(20.0, inner_rate, 30.0);
+    s.vehicles[0].perturbation.start = 10.0;
+    s.vehicles[0].perturbation.interval = 5.0;
+    s.vehicles[0].perturbation.manoeuvre = {Vector2<double>(0.1, 0.0), Vector2<double>(0.1, 0.0)};
+    const SimulationResult r = Simulate(s);
+    return Vector2<double>(r.Column("medusa/pd_x").back(), r.Column("medusa/pd_y").back());
+  };
+  const SimulationResult nominal = Simulate(S1At(20.0, 0.0, 30.0));
+  const Vector2<double> p0(nominal.Column("medusa/pd_x").back(), nominal.Column("medusa/pd_y").back());
+  // 10 s at +0.1 m/s along a straight: the target is 1 m further on, for both inner loops.
+  for (double inner : {0.0, 100.0}) {
+    INFO("inner_rate " << inner);
+    REQUIRE((final_target(inner) - p0).norm() == Approx(1.0).margin(1e-6));
+  }
+}
+
+}  // namespace
+}  // namespace shoal
