@@ -144,6 +144,21 @@ Standing Certificate::standing() const {
   return RestsOn().empty() ? Standing::kProved : Standing::kConditional;
 }
 
+std::string DescribeVerdict(const Certificate& c) {
+  std::string out = ToString(c.verdict());
+  switch (c.standing()) {
+    case Standing::kNone: break;
+    case Standing::kProved: out += ", proved: every hypothesis exogenous or proved"; break;
+    case Standing::kConditional: {
+      std::string rests;
+      for (const std::string& r : c.RestsOn()) rests += (rests.empty() ? "" : ", ") + r;
+      out += ", conditional: rests on " + rests;
+      break;
+    }
+  }
+  return out;
+}
+
 Verdict Certificate::verdict() const {
   bool all_passed = !obligations.empty();
   for (const Obligation& o : obligations) {

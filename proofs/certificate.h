@@ -87,6 +87,10 @@ struct Certificate {
 /// FE_TONEAREST.
 void RequireRoundToNearest(const std::string& who);
 
+/// The verdict with its standing, as the CLI prints it: "passed, conditional: rests on bound.v
+/// (measured)", "passed, proved: every hypothesis exogenous or proved", "failed", "inconclusive".
+std::string DescribeVerdict(const Certificate& certificate);
+
 /// "Arb 2.23.0, FLINT 2.9.0": the libraries behind the interval enclosures.
 std::string IntervalLibraryVersion();
 

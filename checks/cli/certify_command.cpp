@@ -30,15 +30,7 @@ void PrintCertificate(const proofs::Certificate& c) {
   for (const auto& [name, b] : c.conclusions) {
     std::cout << "  conclusion " << name << " in [" << b.lo << ", " << b.hi << "]\n";
   }
-  std::cout << "  verdict: " << proofs::ToString(c.verdict());
-  if (c.standing() == proofs::Standing::kConditional) {
-    std::string rests;
-    for (const std::string& r : c.RestsOn()) rests += (rests.empty() ? "" : ", ") + r;
-    std::cout << ", conditional: rests on " << rests;
-  } else if (c.standing() == proofs::Standing::kProved) {
-    std::cout << ", proved: every hypothesis exogenous";
-  }
-  std::cout << " (" << c.seconds << " s)\n";
+  std::cout << "  verdict: " << proofs::DescribeVerdict(c) << " (" << c.seconds << " s)\n";
 }
 
 // The measurement window: from the end of the start-up to 2 s before the end of the run
@@ -463,8 +455,9 @@ Action AddRecheckCommand(CLI::App& app) {
       for (const std::string& m : r.mismatches) std::cout << "  " << m << "\n";
       return 1;
     }
-    std::cout << *file << ": every obligation and conclusion rechecks; verdict "
-              << proofs::ToString(r.recomputed.verdict()) << "\n";
+    // The recomputation has no provenance: the standing is the stored file's (checked as read).
+    std::cout << *file << ": every obligation and conclusion rechecks; verdict " << proofs::DescribeVerdict(stored)
+              << "\n";
     return r.recomputed.verdict() == proofs::Verdict::kPassed ? 0 : 1;
   };
 }

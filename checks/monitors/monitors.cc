@@ -303,11 +303,7 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     if (leader) {
       const PathSample<double>& target = targets[k];
       *d = target.pd_dot_I - current;
-      switch (v.disturbance) {
-        case DisturbanceSource::kExact: *d_hat = *d; break;
-        case DisturbanceSource::kTargetVelocity: *d_hat = target.pd_dot_I; break;
-        case DisturbanceSource::kZero: *d_hat = Vector2<double>::Zero(); break;
-      }
+      *d_hat = CalcDisturbanceEstimate(v.disturbance, target.pd_dot_I, current);
       if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) *d_hat -= v.perturbation.ValueAt(t);
       if (full_information) *d_hat = *d;
     } else {

@@ -46,12 +46,7 @@ class PeriodMap {
   Z operator()(const Z& z) const {
     const PathSample<double> start = mission_.Evaluate(t0_);
     State x = Absolute(start, z);
-    Vector2<double> d_hat = Vector2<double>::Zero();
-    switch (v_.disturbance) {
-      case DisturbanceSource::kExact: d_hat = start.pd_dot_I - current_; break;
-      case DisturbanceSource::kTargetVelocity: d_hat = start.pd_dot_I; break;
-      case DisturbanceSource::kZero: break;
-    }
+    const Vector2<double> d_hat = CalcDisturbanceEstimate(v_.disturbance, start.pd_dot_I, current_);
     const OuterLoopCommand<double> cmd =
         v_.controller == ControllerKind::kFullInformation
             ? outer_.CalcFullInformationControl(x.head<2>(), x(2), start.pd_I, Vector2<double>(start.pd_dot_I - current_), x(4))
@@ -79,8 +74,10 @@ class PeriodMap {
 
 PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I,
                                           double t_eq, const VehicleState<double>& x_eq, double h, int substeps) {
-  if (!(h > 0.0) || !std::isfinite(h)) ThrowParameterError("period", FormatValue(h), "must be > 0 s");
+  if (!(h > 0.0) || !std::isfinite(h)) ThrowParameterError("period", FormatValue(h), "must be finite and > 0 s");
   if (substeps < 1) ThrowParameterError("substeps", std::to_string(substeps), "must be at least 1");
+  RequireFinite("t_eq", t_eq);
+  for (int i = 0; i < 6; ++i) RequireFinite("x_eq[" + std::to_string(i) + "]", x_eq(i));
   if (v.role != VehicleRole::kLeader || v.controller == ControllerKind::kHeadingSurge) {
     ThrowParameterError("vehicle", "\"" + v.name + "\"",
                         "needs a leader with the outer-inner or full-information law");
@@ -112,6 +109,15 @@ PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission&
 
 double FindCriticalPeriod(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I, double t_eq,
                           const VehicleState<double>& x_eq, double h_min, double h_max, double step, double tolerance) {
+  const auto positive = [](const char* field, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) ThrowParameterError(field, FormatValue(value), "must be finite and > 0 s");
+  };
+  positive("h_min", h_min);
+  positive("step", step);
+  positive("tolerance", tolerance);
+  if (!(h_max >= h_min) || !std::isfinite(h_max)) {
+    ThrowParameterError("h_max", FormatValue(h_max), "must be finite and >= h_min = " + FormatValue(h_min) + " s");
+  }
   auto stable = [&](double h) { return LinearisePeriodMap(v, mission, current_I, t_eq, x_eq, h).spectral_radius < 1.0; };
   if (!stable(h_min)) return 0.0;
   double lo = h_min;

@@ -30,13 +30,16 @@ struct PeriodMapLinearisation {
 /// steps. On a straight or an arc with no current the map does not depend on t_eq, and at a
 /// relative equilibrium of the continuous loop the held command is the continuous one, so
 /// x_eq from a settled continuous run is the sampled loop's fixed point too.
-/// @throws ParameterError if h <= 0, substeps < 1 or the vehicle is not such a leader.
+/// @throws ParameterError if h is not finite and > 0, substeps < 1, t_eq or x_eq is not finite,
+/// or the vehicle is not such a leader.
 PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I,
                                           double t_eq, const VehicleState<double>& x_eq, double h, int substeps = 20);
 
 /// The largest period of a grid h = h_min, h_min + step, ... at which the spectral radius is
 /// still below 1, refined by bisection to `tolerance` (s); 0 if it is unstable at h_min.
 /// Linearised: a period just below the result is locally stable at that equilibrium, not proved.
+/// @throws ParameterError unless h_min, step and tolerance are finite and > 0 and h_max >= h_min
+/// is finite, or as LinearisePeriodMap.
 double FindCriticalPeriod(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I, double t_eq,
                           const VehicleState<double>& x_eq, double h_min, double h_max, double step,
                           double tolerance = 1e-4);

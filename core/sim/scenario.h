@@ -32,6 +32,18 @@ enum class DisturbanceSource {
   kZero,            ///< no feedforward at all
 };
 
+/// d_hat of (4.11) for a leader that uses `source`, from its target's velocity pd_dot and the
+/// current Vc (both in {I}, m/s): pd_dot - Vc, pd_dot or 0.
+inline Vector2<double> CalcDisturbanceEstimate(DisturbanceSource source, const Vector2<double>& pd_dot_I,
+                                               const Vector2<double>& current_I) {
+  switch (source) {
+    case DisturbanceSource::kExact: return pd_dot_I - current_I;
+    case DisturbanceSource::kTargetVelocity: return pd_dot_I;
+    case DisturbanceSource::kZero: break;
+  }
+  return Vector2<double>::Zero();
+}
+
 /// A vehicle's place in the formation graph (Sec. 5.1, 5.2).
 enum class VehicleRole {
   kLeader,            ///< tracks the mission; broadcasts (V_L, chi_L, w_L) (Sec. 5.1.4)

@@ -151,12 +151,7 @@ class VehicleRunner {
 
  private:
   Vector2<double> DisturbanceEstimate(const PathSample<double>& target) const {
-    Vector2<double> d_hat = Vector2<double>::Zero();
-    switch (config_.disturbance) {
-      case DisturbanceSource::kExact: d_hat = target.pd_dot_I - current_; break;
-      case DisturbanceSource::kTargetVelocity: d_hat = target.pd_dot_I; break;
-      case DisturbanceSource::kZero: break;
-    }
+    Vector2<double> d_hat = CalcDisturbanceEstimate(config_.disturbance, target.pd_dot_I, current_);
     // A scheduled estimate error d_tilde = d - d_hat (PerturbationSchedule).
     if (config_.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) d_hat -= perturbation_;
     return d_hat;

@@ -232,9 +232,23 @@ TEST_CASE("Sampled: LinearisePeriodMap refuses what it cannot linearise", "[chec
   const Mission mission(s.mission);
   const VehicleState<double> x = s.vehicles[0].initial;
   REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, x, 0.0),
-                      Catch::Contains("period = 0: must be > 0 s"));
+                      Catch::Contains("period = 0: must be finite and > 0 s"));
   REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, x, 0.1, 0),
                       Catch::Contains("substeps = 0"));
+  REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, NAN, x, 0.1),
+                      Catch::Contains("t_eq = nan"));
+  VehicleState<double> bad = x;
+  bad(2) = INFINITY;
+  REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, bad, 0.1),
+                      Catch::Contains("x_eq[2] = inf"));
+  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.3, 0.0),
+                      Catch::Contains("step = 0: must be finite and > 0 s"));
+  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.005, 0.01),
+                      Catch::Contains("h_max = 0.005: must be finite and >= h_min = 0.01 s"));
+  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, -1.0, 0.3, 0.01),
+                      Catch::Contains("h_min = -1"));
+  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.3, 0.01, NAN),
+                      Catch::Contains("tolerance = nan"));
   VehicleConfig h = s.vehicles[0];
   h.controller = ControllerKind::kHeadingSurge;
   REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(h, mission, s.current_I, 0.0, x, 0.1),
