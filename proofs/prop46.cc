@@ -18,7 +18,6 @@ namespace shoal::proofs {
 namespace {
 
 using I = Interval;
-using internal::Decide;
 using internal::ToBounds;
 
 constexpr int kStateDims = 5;
@@ -274,6 +273,7 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
       "vehicle model (3.11)-(3.13) with the given coefficients and a constant, uniform current",
       "outer loop (4.11) and inner loop (4.22), in continuous time, without actuator saturation",
       "errors x = (e', nu_tilde), nu_tilde = [u - u_d, v, r - r_d]; V = 1/2 e'^T e' + 1/2 nu_tilde^T M nu_tilde (4.29)",
+      // NOLINTNEXTLINE(bugprone-suspicious-missing-comma): one assumption, split over three lines
       "inputs, in {B}, for all time: |R^T d_hat| <= bound.d_hat with |(R^T d_hat)_y| <= bound.d_hat_lateral, "
       "|R^T d_tilde| <= bound.d_tilde, |R^T d_hat_dot| <= bound.d_hat_dot (they are inputs: measured or assumed, "
       "not proved here)",

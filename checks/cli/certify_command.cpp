@@ -160,11 +160,11 @@ std::vector<Vector2<double>> DTildeSignal(const Scenario& scenario, const Vehicl
   const std::size_t rows = r.time.size();
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const std::string p = v.name + "/";
-  const Vector2<double> nan(NAN, NAN);
+  const auto nan = [] { return Vector2<double>(NAN, NAN); };
   std::vector<Vector2<double>> out(rows, Vector2<double>::Zero());
   // pd_dot - Vc by central differences of the recorded target.
   auto d_at = [&](std::size_t k) {
-    if (k == 0 || k + 1 >= rows) return nan;
+    if (k == 0 || k + 1 >= rows) return nan();
     const std::vector<double>& px = r.Column(p + "pd_x");
     const std::vector<double>& py = r.Column(p + "pd_y");
     const double h2 = r.time[k + 1] - r.time[k - 1];

@@ -637,7 +637,8 @@ Scenario RandomScenario() {
     if (discrete && v.controller != ControllerKind::kHeadingSurge && *rc::gen::arbitrary<bool>()) {
       int divisor = *rc::gen::inRange(1, outer_steps + 1);
       while (outer_steps % divisor != 0) --divisor;
-      v.inner_rate = 1.0 / (s.dt * static_cast<double>(outer_steps / divisor));
+      const int inner_steps = outer_steps / divisor;
+      v.inner_rate = 1.0 / (s.dt * inner_steps);
     }
     if (v.controller == ControllerKind::kHeadingSurge) {
       v.heading.K = SymmetricPositiveDefinite();
