@@ -5,6 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <set>
+#include <string>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 namespace shoal::proofs {
@@ -40,6 +44,11 @@ double ParseHex(const nlohmann::json& j, const std::string& source, const std::s
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size()) {
     Bad(source, field, "\"" + text + "\" is not a number");
+  }
+  // Exactly the double it names, written as shoal writes it: a literal with more than 53
+  // significant bits (or a decimal) would round silently.
+  if (Hex(v) != text) {
+    Bad(source, field, "\"" + text + "\" is not the exact hex form of a double (it reads as " + Hex(v) + ")");
   }
   return v;
 }
@@ -205,11 +214,24 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   constexpr std::size_t kMaxBytes = 16 << 20;
   if (text.size() > kMaxBytes) Bad(source, "(file)", "larger than 16 MiB; not a shoal certificate");
   nlohmann::json j;
+  // A key twice in one object would be read as its last value: refused, like the scenario parser.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const nlohmann::json::parser_callback_t check_keys = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys.emplace_back();
+    if (event == nlohmann::json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == nlohmann::json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second) {
+      duplicate = parsed.get<std::string>();
+    }
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(text);
+    j = nlohmann::json::parse(text, check_keys);
   } catch (const nlohmann::json::exception& e) {
     throw CertificateError(source + ": not valid JSON: " + e.what());
   }
+  if (!duplicate.empty()) Bad(source, "\"" + duplicate + "\"", "appears twice in one object; each key once");
   if (!j.is_object() || !j.contains("shoal_certificate") || j["shoal_certificate"] != 1) {
     Bad(source, "shoal_certificate", "missing or not 1: not a shoal certificate of this version");
   }

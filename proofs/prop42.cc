@@ -307,8 +307,11 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         }
         bnb.enclosure = {r_in, in.outer_radius};
         internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
-        cert.conclusions["ultimate_bound_e_prime"] = {0.0, (rho * in.inner_factor).hi()};
-        cert.conclusions["ultimate_bound_e"] = {0.0, (rho * in.inner_factor + I(-in.delta.lo)).hi()};
+        // The decrease is proved on r_in <= |e'| only: the bound is the radius the search left out
+        // (with W = 0, rho = 0 but r_in = 1e-9).
+        const I covered(std::max(r_in, (rho * in.inner_factor).hi()));
+        cert.conclusions["ultimate_bound_e_prime"] = {0.0, covered.hi()};
+        cert.conclusions["ultimate_bound_e"] = {0.0, (covered + I(-in.delta.lo)).hi()};
         cert.conclusions["decrease_radius"] = ToBounds(rho);
         cert.conclusions["lambda_min_K"] = ToBounds(lambda);
       }

@@ -65,4 +65,16 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
   return result;
 }
 
+Certificate ReadRecheckedCertificate(const std::string& text, const std::string& source) {
+  Certificate stored = ParseCertificateJson(text, source);
+  const RecheckResult r = RecheckCertificate(stored, source);
+  if (!r.ok) {
+    std::string claims;
+    for (const std::string& m : r.mismatches) claims += (claims.empty() ? "" : "; ") + m;
+    throw CertificateError(source + ": rejected by recheck, " + std::to_string(r.mismatches.size()) +
+                           " claim(s) do not hold: " + claims);
+  }
+  return stored;
+}
+
 }  // namespace shoal::proofs

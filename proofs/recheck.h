@@ -19,4 +19,10 @@ struct RecheckResult {
 /// @throws CertificateError for an unknown proposition or missing inputs.
 RecheckResult RecheckCertificate(const Certificate& stored, const std::string& source);
 
+/// Reads a certificate file's text and rechecks it: what every command that uses a certificate
+/// (`simulate --certificate`, `report`) reads it with, so a forged file is refused before use.
+/// @throws CertificateError for a malformed file (ParseCertificateJson) or one whose claims do
+/// not recheck, naming the file and every claim that does not hold.
+Certificate ReadRecheckedCertificate(const std::string& text, const std::string& source);
+
 }  // namespace shoal::proofs

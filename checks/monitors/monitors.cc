@@ -16,6 +16,7 @@
 #include "core/io/svg_plot.h"
 #include "proofs/certificate.h"
 #include "proofs/prop42.h"
+#include "proofs/recheck.h"
 
 namespace shoal::checks {
 
@@ -502,7 +503,7 @@ CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
   if (!in) ThrowParameterError("--certificate", path, "cannot be read");
   std::ostringstream text;
   text << in.rdbuf();
-  const proofs::Certificate cert = proofs::ParseCertificateJson(text.str(), path);
+  const proofs::Certificate cert = proofs::ReadRecheckedCertificate(text.str(), path);
   if (cert.proposition != "4.2") {
     ThrowParameterError("--certificate", path, "is for proposition " + cert.proposition + "; the monitors need a 4.2 certificate");
   }

@@ -11,6 +11,7 @@
 
 #include "core/io/atomic_file.h"
 #include "proofs/certificate.h"
+#include "proofs/recheck.h"
 
 namespace shoal::report {
 
@@ -94,7 +95,7 @@ proofs::Certificate ReadCertificate(const std::string& path, const std::string& 
   std::ostringstream text;
   text << in.rdbuf();
   try {
-    return proofs::ParseCertificateJson(text.str(), path);
+    return proofs::ReadRecheckedCertificate(text.str(), path);
   } catch (const std::exception& e) {
     throw StageError("shoal report: stage '" + stage + "': " + e.what());
   }

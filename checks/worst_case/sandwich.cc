@@ -54,7 +54,11 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
     in.d_tilde = d_tilde * kInputMargin;
     in.w = w * kInputMargin;
   } else if (measured && config.signal != PerturbationSchedule::Kind::kNone) {
-    in.d_tilde = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
+    // The signal's bound; and where the vehicle's own d_hat is not exact (it ignores the current,
+    // or has none), what d - d_hat reached along the worst trajectory (issue 15: a target-velocity
+    // d_hat in a 0.1 m/s current against a 0.01 m/s signal bound was a spurious counterexample).
+    const double signal = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
+    in.d_tilde = std::max(signal, d_tilde);
   } else {
     in.d_tilde = d_tilde * kInputMargin;
   }

@@ -12,6 +12,10 @@
 #include "core/common/validate.h"
 #include "core/io/outputs.h"
 #include "core/sim/simulation.h"
+#include "core/io/atomic_file.h"
+#include "proofs/certificate.h"
+#include "proofs/prop42.h"
+#include "tests/common/files.h"
 
 namespace shoal::checks {
 namespace {
@@ -261,6 +265,28 @@ TEST_CASE("Monitors: bad options get clear errors", "[checks][monitors]") {
   o.decrease_tolerance = -1.0;
   REQUIRE_THROWS_WITH(ValidateMonitorOptions(o), Catch::Contains("monitors.decrease_tolerance"));
   REQUIRE_THROWS_WITH(LoadCertifiedBounds("/nonexistent/cert.json", 0.0), Catch::Contains("cannot be read"));
+}
+
+TEST_CASE("Monitors: a certificate is rechecked before its bounds are used, a forged one is refused",
+          "[checks][monitors][certificate]") {
+  proofs::Prop42Inputs in;  // the thesis's S1 gains
+  in.u_tilde = 0.05;
+  in.v = 0.02;
+  in.d_tilde = 0.02;
+  const proofs::Certificate good = proofs::CertifyProp42(in);
+  REQUIRE(good.verdict() == proofs::Verdict::kPassed);
+  const testing::TempDir dir("monitors_certificate");
+  const std::string good_path = dir / "good.json";
+  io::WriteFileAtomically(good_path, proofs::FormatCertificateJson(good));
+  const CertifiedBounds b = LoadCertifiedBounds(good_path, 0.0);
+  REQUIRE(b.e_prime_bound == good.conclusions.at("ultimate_bound_e_prime").hi);
+  // The bound claimed as 100 m: the file is self-consistent, only the recomputation sees it.
+  proofs::Certificate forged = good;
+  forged.conclusions["ultimate_bound_e_prime"] = {0.0, 100.0};
+  const std::string forged_path = dir / "forged.json";
+  io::WriteFileAtomically(forged_path, proofs::FormatCertificateJson(forged));
+  REQUIRE_THROWS_WITH(LoadCertifiedBounds(forged_path, 0.0),
+                      Catch::Contains("forged.json: rejected by recheck, 1 claim(s) do not hold: conclusions.ultimate_bound_e_prime"));
 }
 
 }  // namespace

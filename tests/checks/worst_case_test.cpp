@@ -1,6 +1,7 @@
 // Worst-case search (checks/worst_case): the integrator against Simulate, exact gradients against
 // central differences, Ipopt on a linear problem with a closed-form worst case, S1 against the
 // random search and the Prop. 4.2 certificate, the replay, and bad configurations.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -395,6 +396,31 @@ TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario fil
   Scenario zero = none;
   zero.vehicles[0].perturbation = {PerturbationSchedule::Kind::kEstimateError, 0.0, 1.0, std::vector<Vector2<double>>(20, Vector2<double>::Zero())};
   REQUIRE(Simulate(none).columns == Simulate(zero).columns);
+}
+
+TEST_CASE("CalcSandwich: a leader whose d_hat ignores the current is certified for the d - d_hat it has",
+          "[checks][worst_case]") {
+  // Issue 15's reproduction: target-velocity d_hat in a 0.1 m/s current, an estimate-error signal
+  // bounded by 0.01 m/s. The certificate's d_tilde must cover the 0.1 m/s the vehicle ignores.
+  Scenario s1 = MakeBuiltinScenario("S1");
+  s1.vehicles[0].disturbance = DisturbanceSource::kTargetVelocity;
+  s1.current_I = Vector2<double>(0.1, 0.0);
+  WorstCaseConfig c = ShortWindow();
+  c.signal = PerturbationSchedule::Kind::kEstimateError;
+  c.bound = 0.01;
+  const VehicleWindowProblem problem(s1, c);
+  const WindowTrajectory zero = problem.Trajectory(Eigen::VectorXd::Zero(problem.num_parameters()));
+  double worst = 0.0;
+  for (double e : zero.e_prime_norm) worst = std::max(worst, e);
+  const SandwichResult s = CalcSandwich(problem, zero, worst);
+  INFO(s.reason << ", d_tilde bound " << s.d_tilde_bound);
+  REQUIRE(s.d_tilde_bound >= 0.1);
+  REQUIRE_FALSE(s.counterexample);
+  // An exact d_hat keeps the signal's bound.
+  Scenario exact = MakeBuiltinScenario("S1");
+  const VehicleWindowProblem exact_problem(exact, c);
+  const WindowTrajectory exact_zero = exact_problem.Trajectory(Eigen::VectorXd::Zero(exact_problem.num_parameters()));
+  REQUIRE(CalcSandwich(exact_problem, exact_zero, exact_zero.e_prime_norm.back()).d_tilde_bound == 0.01);
 }
 
 }  // namespace

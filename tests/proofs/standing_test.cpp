@@ -2,8 +2,12 @@
 // every hypothesis is exogenous, proved or a choice of the claim; otherwise conditional, listing
 // what it rests on. The file's own verdict and standing must be what its contents give.
 #include <catch2/catch.hpp>
+#include <rapidcheck.h>
+#include <rapidcheck/catch.h>
 
+#include <algorithm>
 #include <cfenv>
+#include <cmath>
 #include <string>
 
 #include "proofs/certificate.h"
@@ -139,6 +143,79 @@ TEST_CASE("Certificate: an inconclusive Prop. 4.2 search concludes nothing", "[p
   REQUIRE(c.verdict() == Verdict::kInconclusive);
   REQUIRE(c.conclusions.empty());
   REQUIRE(RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "c.json"), "c.json").ok);
+}
+
+TEST_CASE("Prop42: with W = 0 the ultimate bound is the radius the search left out, not 0", "[proofs][prop42]") {
+  Prop42Inputs in;  // u_tilde = v = d_tilde = 0: rho = 0, the search starts at r_in = 1e-9
+  const Certificate c = CertifyProp42(in);
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  REQUIRE(c.conclusions.at("decrease_radius").hi == 0.0);
+  REQUIRE(c.conclusions.at("ultimate_bound_e_prime").hi == 1e-9);
+  REQUIRE(c.conclusions.at("ultimate_bound_e").hi >= 0.02 + 1e-9);
+}
+
+// Issue 15's mutation survivor: replacing |Gamma| = max(1, |delta|) by 1 in W passed every test.
+TEST_CASE("Prop42: |Gamma| = max(1, |delta|) enters W, a long lever fails where |Gamma| = 1 would pass",
+          "[proofs][prop42]") {
+  Prop42Inputs in;
+  in.delta = {-2.0, -2.0};
+  in.u_tilde = 0.12;
+  in.v = 0.02;
+  in.d_tilde = 0.02;
+  const Certificate c = CertifyProp42(in);
+  // W = 2 x 0.12 + 0.02 + 0.02 = 0.28 >= theta lambda_min(K) = 0.25 (with |Gamma| = 1: 0.16).
+  REQUIRE(c.verdict() == Verdict::kFailed);
+  for (const Obligation& o : c.obligations) {
+    if (o.name == "input_restriction_4_16") {
+      REQUIRE(o.verdict == Verdict::kFailed);
+      REQUIRE(o.enclosure.lo <= 0.28);
+      REQUIRE(o.enclosure.hi >= 0.28);
+    }
+  }
+}
+
+TEST_CASE("Prop42: W encloses |Gamma| u_tilde + v + d_tilde for every delta", "[proofs][prop42]") {
+  rc::prop("W's enclosure contains the formula", [] {
+    Prop42Inputs in;
+    const double delta = -*rc::gen::inRange(1, 300) / 100.0;  // [-3, -0.01]
+    in.delta = {delta, delta};
+    in.u_tilde = *rc::gen::inRange(0, 100) / 1000.0;
+    in.v = *rc::gen::inRange(0, 100) / 1000.0;
+    in.d_tilde = *rc::gen::inRange(0, 100) / 1000.0;
+    in.max_boxes = 1;  // only the enclosure of W matters here
+    const Certificate c = CertifyProp42(in);
+    const double expected = std::max(1.0, std::abs(delta)) * in.u_tilde + in.v + in.d_tilde;
+    bool found = false;
+    for (const Obligation& o : c.obligations) {
+      if (o.name != "input_restriction_4_16") continue;
+      found = true;
+      RC_ASSERT(o.enclosure.lo <= expected * (1.0 + 1e-15));
+      RC_ASSERT(o.enclosure.hi >= expected * (1.0 - 1e-15));
+      RC_ASSERT(o.enclosure.hi - o.enclosure.lo <= 1e-15 * (1.0 + expected));
+    }
+    RC_ASSERT(found);
+  });
+}
+
+TEST_CASE("Certificate: a duplicate key or an inexact hex literal is refused", "[proofs][certificate][errors]") {
+  const std::string text = FormatCertificateJson(PassedProp42());
+  // "theta" twice in the inputs: the last would win.
+  std::string twice = text;
+  const std::size_t at = twice.find("\"theta\": {");
+  REQUIRE(at != std::string::npos);
+  const std::string entry = twice.substr(at, twice.find('}', at) - at + 1);
+  twice.insert(at, entry + ",\n    ");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(twice, "t.json"), "t.json: \"theta\": appears twice in one object; each key once");
+  // 0.5 written with 56 significant bits reads as 0x1p-1 after rounding: refused.
+  std::string long_hex = text;
+  const std::size_t lo = long_hex.find("\"lo\": \"0x1p-1\"");
+  REQUIRE(lo != std::string::npos);
+  long_hex.replace(lo, 16, "\"lo\": \"0x1.00000000000001p-1\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(long_hex, "h.json"),
+                      Catch::Contains("\"0x1.00000000000001p-1\" is not the exact hex form of a double (it reads as 0x1p-1)"));
+  std::string decimal = text;
+  decimal.replace(lo, 16, "\"lo\": \"0.5\"");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(decimal, "d.json"), Catch::Contains("\"0.5\" is not the exact hex form"));
 }
 
 }  // namespace
