@@ -18,6 +18,7 @@ add_library(shoal_proofs
   prop42.cc
   prop46.cc
   recheck.cc
+  sha256.cc
   versions.cc
 )
 add_library(shoal::proofs ALIAS shoal_proofs)

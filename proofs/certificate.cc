@@ -191,6 +191,7 @@ std::string FormatCertificateJson(const Certificate& c) {
   nlohmann::ordered_json provenance = nlohmann::ordered_json::object();
   for (const auto& [name, p] : c.provenance) provenance[name] = {{"source", ToString(p.source)}, {"detail", p.detail}};
   j["provenance"] = provenance;
+  j["evidence"] = c.evidence;
   j["obligations"] = nlohmann::ordered_json::array();
   for (const Obligation& o : c.obligations) {
     j["obligations"].push_back({{"name", o.name},
@@ -281,6 +282,13 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
       if (!known) Bad(source, field + ".source", "\"" + kind + "\": allowed: exogenous, proved, assumed, measured, choice");
       p.detail = ParseString(v, "detail", source, field);
       c.provenance[k] = p;
+    }
+  }
+  if (j.contains("evidence")) {
+    if (!j["evidence"].is_object()) Bad(source, "evidence", "must be an object of strings");
+    for (const auto& [k, v] : j["evidence"].items()) {
+      if (!v.is_string()) Bad(source, "evidence." + k, "must be a string");
+      c.evidence[k] = v.get<std::string>();
     }
   }
   // The claims the file makes of itself must be the ones its obligations and provenance give.

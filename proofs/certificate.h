@@ -71,6 +71,10 @@ struct Certificate {
   std::map<std::string, Bounds> conclusions;  ///< e.g. the ultimate bound on |e'|
   std::vector<std::string> assumptions;
   std::map<std::string, Provenance> provenance;  ///< where each input bound comes from
+  /// What the certificate was made from, for `shoal recheck --scenario`: "scenario" (its name),
+  /// "scenario_sha256" (SHA-256 of the canonical YAML, io::EmitScenarioYaml), "vehicle". Empty
+  /// for a certificate made from inputs alone.
+  std::map<std::string, std::string> evidence;
   std::string tool_version;
   std::string library_versions;
   double seconds{0.0};

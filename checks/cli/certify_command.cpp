@@ -15,6 +15,7 @@
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
 #include "proofs/recheck.h"
+#include "proofs/sha256.h"
 
 namespace shoal::cli {
 
@@ -427,6 +428,10 @@ Action AddCertifyCommand(CLI::App& app) {
       cert.library_versions = "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." +
                               std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) + ", " +
                               proofs::IntervalLibraryVersion();
+      // The scenario it was made from (its measured bounds came from a run of it).
+      cert.evidence = {{"scenario", scenario.name},
+                       {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
+                       {"vehicle", v.name}};
       std::cout << "[" << v.name << "] ";
       PrintCertificate(cert);
       const std::string out = o->all ? folder + "/" + v.name + "-" + prop + ".json"
@@ -441,9 +446,18 @@ Action AddCertifyCommand(CLI::App& app) {
 
 Action AddRecheckCommand(CLI::App& app) {
   auto file = std::make_shared<std::string>();
+  auto scenario_key = std::make_shared<std::string>();
+  auto overrides = std::make_shared<std::vector<std::string>>();
   CLI::App* cmd = app.add_subcommand("recheck", "Recompute a certificate from its inputs and compare every claim");
   cmd->add_option("certificate", *file, "Certificate JSON written by `shoal certify`")->required();
-  return [file] {
+  cmd->add_option("--scenario", *scenario_key,
+                  "Also check that the certificate was made from this scenario (built-in id or YAML file): "
+                  "the SHA-256 of its canonical YAML against the file's evidence");
+  cmd->add_option("--set", *overrides, "Override a field of --scenario (repeatable), as for certify");
+  return [file, scenario_key, overrides] {
+    if (!overrides->empty() && scenario_key->empty()) {
+      ThrowParameterError("--set", (*overrides)[0], "needs --scenario: it overrides a field of that scenario");
+    }
     std::ifstream in(*file, std::ios::binary);
     if (!in) throw proofs::CertificateError(*file + ": cannot read the certificate");
     std::ostringstream text;
@@ -454,6 +468,21 @@ Action AddRecheckCommand(CLI::App& app) {
       std::cout << *file << ": REJECTED, " << r.mismatches.size() << " claim(s) do not hold:\n";
       for (const std::string& m : r.mismatches) std::cout << "  " << m << "\n";
       return 1;
+    }
+    if (!scenario_key->empty()) {
+      const Scenario scenario = io::LoadScenario(*scenario_key, *overrides);
+      const std::string digest = proofs::Sha256Hex(io::EmitScenarioYaml(scenario));
+      const auto it = stored.evidence.find("scenario_sha256");
+      if (it == stored.evidence.end()) {
+        std::cout << *file << ": REJECTED, it names no scenario (no evidence.scenario_sha256): made from inputs alone\n";
+        return 1;
+      }
+      if (it->second != digest) {
+        std::cout << *file << ": REJECTED, made from another scenario: evidence.scenario_sha256 " << it->second
+                  << ", " << scenario.name << " " << digest << "\n";
+        return 1;
+      }
+      std::cout << *file << ": made from " << scenario.name << " (SHA-256 " << digest << ")\n";
     }
     // The recomputation has no provenance: the standing is the stored file's (checked as read).
     std::cout << *file << ": every obligation and conclusion rechecks; verdict " << proofs::DescribeVerdict(stored)

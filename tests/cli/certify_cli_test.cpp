@@ -60,6 +60,24 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
   REQUIRE(RunShoal("recheck '" + (dir / "missing.json").string() + "'", dir / "e.log") == 2);
 }
 
+TEST_CASE("CertifyCli: a certificate names the scenario it was made from, and recheck --scenario checks it",
+          "[cli][proofs]") {
+  const shoal::testing::TempDir tmp("shoal_certify_binding");
+  const fs::path& dir = tmp.path();
+  const fs::path cert = dir / "cert.json";
+  REQUIRE(RunShoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
+  REQUIRE(ReadText(cert).find("\"scenario_sha256\": \"") != std::string::npos);
+  REQUIRE(RunShoal("recheck '" + cert.string() + "' --scenario S1", dir / "b.log") == 0);
+  REQUIRE(ReadText(dir / "b.log").find("made from tt-lawnmower (SHA-256 ") != std::string::npos);
+  // One field of the scenario changed: not the scenario the certificate was made from.
+  REQUIRE(RunShoal("recheck '" + cert.string() + "' --scenario S1 --set 'vehicles[0].controller.n=4'", dir / "c.log") == 1);
+  REQUIRE(ReadText(dir / "c.log").find("REJECTED, made from another scenario") != std::string::npos);
+  REQUIRE(RunShoal("recheck '" + cert.string() + "' --scenario S2", dir / "d.log") == 1);
+  // --set without --scenario is bad input.
+  REQUIRE(RunShoal("recheck '" + cert.string() + "' --set 'dt=0.02'", dir / "e.log") == 2);
+  REQUIRE(ReadText(dir / "e.log").find("--set") != std::string::npos);
+}
+
 TEST_CASE("CertifyCli: bounds outside (4.16) make certify exit 1 with a failed obligation", "[cli][proofs]") {
   const shoal::testing::TempDir tmp("shoal_certify_cli_fail");
   const fs::path& dir = tmp.path();
