@@ -240,6 +240,33 @@ TEST_CASE("SearchWithIpopt: finds the closed-form worst case of a linear problem
   REQUIRE(random.objective < result.objective);
 }
 
+// Issue 15's mutation survivor: with the objective's gradient negated, Ipopt minimised and the
+// vertex steps or the screening hid it. Without either, every start must climb.
+TEST_CASE("SearchWithIpopt: every start climbs from its initial value without vertex steps", "[checks][worst_case]") {
+  SearchOptions options;
+  options.form = ObjectiveForm::kFinal;
+  options.starts = 3;
+  options.budget_s = 60.0;
+  options.vertex_steps = 0;
+  options.max_iterations = 30;
+  const LinearProblem linear(8, 1.0);
+  const SearchResult a = SearchWithIpopt(linear, options);
+  REQUIRE(a.starts.size() == 3);
+  for (const StartResult& start : a.starts) {
+    INFO("initial " << start.initial << ", final " << start.objective);
+    REQUIRE(start.objective > start.initial + 0.1 * linear.ClosedFormWorst());
+  }
+  WorstCaseConfig c = ShortWindow();
+  c.signal = PerturbationSchedule::Kind::kEstimateError;
+  c.objective = WorstCaseObjective::kFinal;
+  const VehicleWindowProblem s1(MakeBuiltinScenario("S1"), c);
+  const SearchResult b = SearchWithIpopt(s1, options);
+  for (const StartResult& start : b.starts) {
+    INFO("S1: initial " << start.initial << ", final " << start.objective);
+    REQUIRE(start.objective > start.initial);
+  }
+}
+
 TEST_CASE("SearchWithIpopt: a seeded screening starts the seeded starts at its best points", "[checks][worst_case]") {
   const LinearProblem problem(4, 1.0);
   SearchOptions options;
