@@ -6,7 +6,7 @@ PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coi
             nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev clang-tidy
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build demo test test-asan test-asan-full tidy fuzz fuzz-seeds clean
+.PHONY: all deps configure build demo test test-asan test-asan-full tidy mutate fuzz fuzz-seeds clean
 
 all: build
 
@@ -63,6 +63,11 @@ test-asan-full: deps
 	cmake --preset asan
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan-full -j $(JOBS)
+
+# Single-point mutants of the equation, certificate and search code (tools/mutate.py), each with
+# the test that must kill it; run before a change to proofs/ lands (docs/reliability.md).
+mutate: build
+	python3 tools/mutate.py
 
 # clang-tidy (.clang-tidy) on the files changed since the merge base with main, committed or
 # not; TIDY_ALL=1 for every file (tools/tidy.sh).

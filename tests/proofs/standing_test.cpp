@@ -220,3 +220,31 @@ TEST_CASE("Certificate: a duplicate key or an inexact hex literal is refused", "
 
 }  // namespace
 }  // namespace shoal::proofs
+
+namespace shoal::proofs {
+namespace {
+
+// Issue 15's mutation survivor: dropping the outer-radius check turned this failed certificate
+// into an inconclusive one with decrease_radius_4_17 "passed" at margin -325.85.
+TEST_CASE("Prop42: a decrease radius past the search's outer radius fails, and passed means a positive margin",
+          "[proofs][prop42]") {
+  Prop42Inputs in;
+  in.n = {100.0, 100.0};
+  in.v = 0.2499;  // rho = 100 artanh(0.2499 / 0.25) = 425.85 > outer_radius = 100
+  const Certificate c = CertifyProp42(in);
+  REQUIRE(c.verdict() == Verdict::kFailed);
+  bool radius_checked = false;
+  for (const Obligation& o : c.obligations) {
+    if (o.name == "decrease_radius_4_17") {
+      radius_checked = true;
+      REQUIRE(o.verdict == Verdict::kFailed);
+      REQUIRE(o.margin.hi < 0.0);
+    }
+    if (o.verdict == Verdict::kPassed) REQUIRE(o.margin.lo > 0.0);
+  }
+  REQUIRE(radius_checked);
+  for (const Obligation& o : PassedProp42().obligations) REQUIRE(o.margin.lo > 0.0);
+}
+
+}  // namespace
+}  // namespace shoal::proofs
