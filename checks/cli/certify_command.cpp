@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/mission.h"
@@ -34,22 +35,6 @@ void PrintCertificate(const proofs::Certificate& c) {
   std::cout << "  verdict: " << proofs::DescribeVerdict(c) << " (" << c.seconds << " s)\n";
 }
 
-// The measurement window: from the end of the start-up to 2 s before the end of the run
-// (when the mission ends the target stops and u_d jumps, which is not part of the mission).
-bool InWindow(const SimulationResult& r, std::size_t k, double from) {
-  return r.time[k] >= from && r.time[k] <= r.duration - 2.0;
-}
-
-// max over the window of a column's absolute value.
-double MaxInWindow(const SimulationResult& r, const std::string& column, double from) {
-  double out = 0.0;
-  const std::vector<double>& c = r.Column(column);
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (InWindow(r, k, from)) out = std::max(out, std::abs(c[k]));
-  }
-  return out;
-}
-
 // The largest |pd_ddot| of the mission: speed^2 times the largest curvature (exact for the
 // lawnmower of lines and arcs).
 double MaxMissionAcceleration(const MissionSpec& spec) {
@@ -68,6 +53,7 @@ struct CertifyOptions {
   std::vector<std::string> overrides;
   double theta = 0.5;
   double from = 60.0;
+  double bound_factor = checks::kDefaultBoundFactor;
   double u_tilde = NAN, v = NAN, d_tilde = NAN;
   double d_hat = NAN, d_hat_lateral = NAN, d_hat_dot = NAN;
   double level = NAN, level_outer = NAN;
@@ -75,10 +61,22 @@ struct CertifyOptions {
   long max_boxes = 0;  // 0: the proposition's default
 };
 
+// The options of the one input-bound policy (checks/bounds/input_bounds.h) for these options.
+checks::InputBoundOptions Policy(const CertifyOptions& o, const std::string& scenario) {
+  checks::InputBoundOptions b;
+  b.window.from = o.from;
+  b.factor = o.bound_factor;
+  b.u_tilde.value = o.u_tilde;
+  b.v.value = o.v;
+  b.d_tilde.value = o.d_tilde;
+  b.run = "a simulation of " + scenario;
+  return b;
+}
+
 // The simulation behind the measured default bounds, run once and only when a bound is measured.
 class Measurements {
  public:
-  Measurements(const Scenario& scenario, double from) : scenario_(scenario), from_(from) {}
+  Measurements(const Scenario& scenario, const CertifyOptions& o) : scenario_(scenario), o_(o) {}
   const SimulationResult& sim() {
     if (!done_) {
       sim_ = Simulate(scenario_);
@@ -86,189 +84,57 @@ class Measurements {
     }
     return sim_;
   }
-  std::string Note() const {
-    return "measured from a simulation of " + scenario_.name + " for " + FormatValue(from_) +
-           " s <= t <= the end - 2 s: an observation, not a proof";
+  checks::InputBoundOptions Policy() const { return cli::Policy(o_, scenario_.name); }
+  // The policy's bounds for vehicle v (measured on this scenario's run where they are measured).
+  checks::InputBounds Bounds(const VehicleConfig& v) {
+    return checks::MeasureInputBounds(scenario_, sim(), static_cast<std::size_t>(FindVehicle(scenario_, v.name)), Policy());
   }
-  double MaxAbs(const std::string& column) { return MaxInWindow(sim(), column, from_); }
-  // max over the window of |(a, b)|.
-  double MaxNorm(const std::string& a, const std::string& b, double a0 = 0.0, double b0 = 0.0) {
+  // max over the window of |d^2/dt^2 (x, y)|, second central differences of the recorded
+  // signal, times the policy's factor.
+  double MaxSecondDifference(const std::string& a, const std::string& b) {
     const SimulationResult& r = sim();
     const std::vector<double>& x = r.Column(a);
     const std::vector<double>& y = r.Column(b);
-    double out = 0.0;
-    for (std::size_t k = 0; k < r.time.size(); ++k) {
-      if (InWindow(r, k, from_)) out = std::max(out, std::hypot(x[k] - a0, y[k] - b0));
-    }
-    return out;
-  }
-  // max over the window of |d^2/dt^2 (x, y)|, central differences of the recorded signal, or of
-  // |d/dt (x, y) - (a0, b0)| for order 1.
-  double MaxRate(const std::string& a, const std::string& b, int order, double a0 = 0.0, double b0 = 0.0) {
-    const SimulationResult& r = sim();
-    const std::vector<double>& x = r.Column(a);
-    const std::vector<double>& y = r.Column(b);
+    const checks::MeasuringWindow window = Policy().window;
     double out = 0.0;
     for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
-      if (!InWindow(r, k - 1, from_) || !InWindow(r, k + 1, from_)) continue;
+      if (!window.Contains(r.time[k - 1], r.duration) || !window.Contains(r.time[k + 1], r.duration)) continue;
       const double h = r.time[k + 1] - r.time[k];
-      double dx, dy;
-      if (order == 2) {
-        dx = (x[k + 1] - 2.0 * x[k] + x[k - 1]) / (h * h);
-        dy = (y[k + 1] - 2.0 * y[k] + y[k - 1]) / (h * h);
-      } else {
-        dx = (x[k + 1] - x[k - 1]) / (2.0 * h) - a0;
-        dy = (y[k + 1] - y[k - 1]) / (2.0 * h) - b0;
-      }
-      out = std::max(out, std::hypot(dx, dy));
+      out = std::max(out, std::hypot((x[k + 1] - 2.0 * x[k] + x[k - 1]) / (h * h), (y[k + 1] - 2.0 * y[k] + y[k - 1]) / (h * h)));
     }
-    return out;
+    return out * o_.bound_factor;
+  }
+  std::string Note() const {
+    return "measured from a simulation of " + scenario_.name + " for " + Policy().window.Describe() + " x " +
+           FormatValue(o_.bound_factor) + ": an observation, not a proof";
   }
 
  private:
   const Scenario& scenario_;
-  double from_;
+  const CertifyOptions& o_;
   bool done_ = false;
   SimulationResult sim_;
 };
 
 using Provenances = std::map<std::string, proofs::Provenance>;
 
-// A bound given as an option, or computed by `otherwise` with its note. A given bound on a state
-// of the loop (u_tilde, v) is assumed; on an exogenous input (the current, d's motion) exogenous.
+// A bound given as an option, or computed by `otherwise` with its note (on an exogenous input:
+// the mission, the current, d's motion).
 double GivenOr(double given, const std::string& option, const std::string& key, const std::function<double()>& otherwise,
-               const std::string& note, proofs::Source computed, Provenances* provenance,
-               proofs::Source when_given = proofs::Source::kAssumed) {
+               const std::string& note, Provenances* provenance, proofs::Source when_given) {
   if (!std::isnan(given)) {
     (*provenance)[key] = {when_given, "given with " + option};
     return given;
   }
-  (*provenance)[key] = {computed, note};
+  (*provenance)[key] = {proofs::Source::kExogenous, note};
   return otherwise();
 }
 
-// d_tilde(t) = d - d_hat in {I} at each recorded row (NaN where it cannot be formed: the first
-// and last rows when it needs central differences of the recorded target):
-// - a leader with the exact d: 0; one that ignores the current (d_hat = pd_dot): -Vc; one with
-//   d_hat = 0: d = pd_dot - Vc;
-// - a relative-position follower: Vc_hat - Vc (its target rate comes from the path generator,
-//   exactly);
-// - a ranges follower: pd_dot - Vc - d_hat.
-// `measured` says whether the signal comes from the simulation (rather than from the scenario).
-std::vector<Vector2<double>> DTildeSignal(const Scenario& scenario, const VehicleConfig& v, Measurements* m,
-                                          std::string* what, bool* measured) {
-  const SimulationResult& r = m->sim();
-  const std::size_t rows = r.time.size();
-  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
-  const std::string p = v.name + "/";
-  const auto nan = [] { return Vector2<double>(NAN, NAN); };
-  std::vector<Vector2<double>> out(rows, Vector2<double>::Zero());
-  // pd_dot - Vc by central differences of the recorded target.
-  auto d_at = [&](std::size_t k) {
-    if (k == 0 || k + 1 >= rows) return nan();
-    const std::vector<double>& px = r.Column(p + "pd_x");
-    const std::vector<double>& py = r.Column(p + "pd_y");
-    const double h2 = r.time[k + 1] - r.time[k - 1];
-    return Vector2<double>((px[k + 1] - px[k - 1]) / h2 - current(0), (py[k + 1] - py[k - 1]) / h2 - current(1));
-  };
-  *measured = true;
-  switch (v.role) {
-    case VehicleRole::kLeader:
-      if (v.disturbance == DisturbanceSource::kExact) {
-        *what = "0: the scenario gives the vehicle the exact d";
-        *measured = false;
-      } else if (v.disturbance == DisturbanceSource::kTargetVelocity) {
-        *what = "|Vc|: the current is ignored";
-        *measured = false;
-        for (Vector2<double>& x : out) x = -current;
-      } else {
-        *what = "|d|: d_hat = 0 (|pd_dot - Vc|, pd_dot by central differences of the recorded target)";
-        for (std::size_t k = 0; k < rows; ++k) out[k] = d_at(k);
-      }
-      break;
-    case VehicleRole::kRelativePosition: {
-      *what = "|Vc - Vc_hat|";
-      const std::vector<double>& hx = r.Column(p + "vc_hat_x");
-      const std::vector<double>& hy = r.Column(p + "vc_hat_y");
-      for (std::size_t k = 0; k < rows; ++k) out[k] = Vector2<double>(hx[k], hy[k]) - current;
-      break;
-    }
-    case VehicleRole::kRanges: {
-      *what = "|pd_dot - Vc - d_hat| (pd_dot by central differences of the recorded target)";
-      const std::vector<double>& hx = r.Column(p + "d_hat_x");
-      const std::vector<double>& hy = r.Column(p + "d_hat_y");
-      for (std::size_t k = 0; k < rows; ++k) out[k] = d_at(k) - Vector2<double>(hx[k], hy[k]);
-      break;
-    }
-  }
-  return out;
-}
-
-// The bound on |d - d_hat|: given with --d-tilde (assumed), or the largest |d_tilde(t)| over the
-// window (DTildeSignal).
-double DefaultDTilde(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o, Measurements* m,
-                     Provenances* provenance) {
-  proofs::Provenance& entry = (*provenance)["bound.d_tilde"];
-  std::string& note = entry.detail;
-  if (!std::isnan(o.d_tilde)) {
-    // The estimate error of d is an exogenous input of the loop (issue 15).
-    entry.source = proofs::Source::kExogenous;
-    note = "given with --d-tilde";
-    return o.d_tilde;
-  }
-  bool measured = false;
-  const std::vector<Vector2<double>> d_tilde = DTildeSignal(scenario, v, m, &note, &measured);
-  entry.source = measured ? proofs::Source::kMeasured : proofs::Source::kExogenous;
-  if (measured) note += ", " + m->Note();
-  double out = 0.0;
-  for (std::size_t k = 0; k < d_tilde.size(); ++k) {
-    if (InWindow(m->sim(), k, o.from) && d_tilde[k].allFinite()) out = std::max(out, d_tilde[k].norm());
-  }
-  return out;
-}
-
-// The largest |w(t)| of (4.12) over the window, w = Gamma u_tilde + [0, v] - R(psi)^T d_tilde,
-// Gamma u_tilde = [u - u_d, -delta (r - r_d)]: what Prop. 4.2 needs, without the factor the
-// component bounds lose (the yaw-rate error enters w scaled by |delta|).
-double MaxW(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o, Measurements* m) {
-  std::string what;
-  bool measured = false;
-  const std::vector<Vector2<double>> d_tilde = DTildeSignal(scenario, v, m, &what, &measured);
-  const SimulationResult& r = m->sim();
-  const std::string p = v.name + "/";
-  const std::vector<double>& ut = r.Column(p + "u_tilde");
-  const std::vector<double>& rt = r.Column(p + "r_tilde");
-  const std::vector<double>& sway = r.Column(p + "v");
-  const std::vector<double>& psi = r.Column(p + "psi");
-  double out = 0.0;
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (!InWindow(r, k, o.from) || !d_tilde[k].allFinite()) continue;
-    const Vector2<double> w = Vector2<double>(ut[k], sway[k] - v.outer.delta * rt[k]) -
-                              Rotation(psi[k]).transpose() * d_tilde[k];  // (4.12)
-    out = std::max(out, w.norm());
-  }
-  return out;
-}
-
-proofs::Certificate CertifyOuterLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyOptions& o,
-                                     Measurements* m) {
+proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyOptions& o, Measurements* m) {
   proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, o.theta);
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
   Provenances provenance;
-  const std::string p = v.name + "/";
-  in.u_tilde = GivenOr(o.u_tilde, "--u-tilde", "bound.u_tilde", [&] { return m->MaxNorm(p + "u_tilde", p + "r_tilde"); },
-                       m->Note(), proofs::Source::kMeasured, &provenance);
-  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), proofs::Source::kMeasured,
-                 &provenance);
-  in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
-  // With every bound measured, W is measured directly (bound.w): the component bounds above are
-  // kept for information. A bound given on the command line keeps the component form.
-  if (std::isnan(o.u_tilde) && std::isnan(o.v) && std::isnan(o.d_tilde)) {
-    in.w = MaxW(scenario, v, o, m);
-    provenance["bound.w"] = {proofs::Source::kMeasured,
-                             "max |w(t)| of (4.12) along the simulation (used for W; the component bounds are "
-                             "for information), " + m->Note()};
-  }
+  m->Bounds(v).ApplyTo(&in, &provenance);
   proofs::Certificate cert = proofs::CertifyProp42(in);
   cert.provenance = provenance;
   return cert;
@@ -293,15 +159,17 @@ proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleCon
   in.d_hat = GivenOr(o.d_hat, "--d-hat", "bound.d_hat", [&] { return scenario.mission.speed + current; },
                      "mission speed + |Vc| = " + FormatValue(scenario.mission.speed + current) +
                          " m/s: |d| = |pd_dot - Vc| from the scenario",
-                     proofs::Source::kExogenous, &provenance, proofs::Source::kExogenous);
+                     &provenance, proofs::Source::kExogenous);
   in.d_hat_lateral = std::isnan(o.d_hat_lateral) ? in.d_hat : o.d_hat_lateral;
   provenance["bound.d_hat_lateral"] =
       std::isnan(o.d_hat_lateral) ? proofs::Provenance{proofs::Source::kExogenous, "= bound.d_hat: no restriction of the heading"}
                                   : proofs::Provenance{proofs::Source::kAssumed, "given with --d-hat-lateral"};
   in.d_hat_dot = GivenOr(o.d_hat_dot, "--d-hat-dot", "bound.d_hat_dot", [&] { return MaxMissionAcceleration(scenario.mission); },
                          "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)",
-                         proofs::Source::kExogenous, &provenance, proofs::Source::kExogenous);
-  in.d_tilde = DefaultDTilde(scenario, v, o, m, &provenance);
+                         &provenance, proofs::Source::kExogenous);
+  const checks::InputBound d_tilde = m->Bounds(v).d_tilde;
+  in.d_tilde = d_tilde.value;
+  provenance["bound.d_tilde"] = d_tilde.provenance;
   if (std::isnan(o.level)) {
     in.level = proofs::SuggestProp46Level(in);
     provenance["level"] = {proofs::Source::kChoice,
@@ -334,12 +202,17 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   in.theta = o.theta;
   Provenances provenance;
   const std::string p = v.name + "/";
-  in.v = GivenOr(o.v, "--v", "bound.v", [&] { return m->MaxAbs(p + "v"); }, m->Note(), proofs::Source::kMeasured,
-                 &provenance);
+  const checks::InputBound v_bound = m->Bounds(v).v;
+  in.v = v_bound.value;
+  provenance["bound.v"] = v_bound.provenance;
   if (kind == ObserverKind::kLowerDisturbance) {
-    in.pd_ddot = GivenOr(o.pd_ddot, "--pd-ddot", "bound.pd_ddot", [&] { return m->MaxRate(p + "pd_x", p + "pd_y", 2); },
-                         "second central differences of the recorded target, " + m->Note(), proofs::Source::kMeasured,
-                         &provenance);
+    if (std::isnan(o.pd_ddot)) {
+      in.pd_ddot = m->MaxSecondDifference(p + "pd_x", p + "pd_y");
+      provenance["bound.pd_ddot"] = {proofs::Source::kMeasured, "second central differences of the recorded target, " + m->Note()};
+    } else {
+      in.pd_ddot = o.pd_ddot;
+      provenance["bound.pd_ddot"] = {proofs::Source::kAssumed, "given with --pd-ddot"};
+    }
   } else {
     provenance["bound.pd_ddot"] = {proofs::Source::kChoice, "unused by the upper segment (5.22)"};
   }
@@ -363,7 +236,7 @@ proofs::Certificate Certify(const std::string& prop, const Scenario& scenario, c
   if (v.controller == ControllerKind::kHeadingSurge) {
     ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
   }
-  return prop == "4.6" ? CertifyClosedLoop(scenario, v, o, m) : CertifyOuterLoop(scenario, v, o, m);
+  return prop == "4.6" ? CertifyClosedLoop(scenario, v, o, m) : CertifyOuterLoop(v, o, m);
 }
 
 }  // namespace
@@ -393,9 +266,10 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("--level-outer", o->level_outer, "4.6: prove V_dot < 0 on c <= V <= this (default: c)");
   cmd->add_option("--pd-ddot", o->pd_ddot, "5.27, lower segment: bound on |pd_ddot| in m/s^2 (default: measured)");
   cmd->add_option("--from", o->from, "Measure the default bounds from this time on (s), after the transient");
+  cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1; default 1.2)");
   cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
   return [o] {
-    RequireNonNegative("--from", o->from);
+    checks::ValidateInputBoundOptions(Policy(*o, o->scenario));
     if (o->max_boxes < 0) ThrowParameterError("--max-boxes", std::to_string(o->max_boxes), "must be >= 1");
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     if (!(o->from < EffectiveDuration(scenario) - 2.0)) {
@@ -403,7 +277,7 @@ Action AddCertifyCommand(CLI::App& app) {
                           "must leave a measurement window before the end of the run (" +
                               FormatValue(EffectiveDuration(scenario)) + " s) minus 2 s");
     }
-    Measurements measurements(scenario, o->from);
+    Measurements measurements(scenario, *o);
     // (vehicle index, proposition) pairs to certify.
     std::vector<std::pair<std::size_t, std::string>> jobs;
     if (o->all) {
@@ -431,7 +305,9 @@ Action AddCertifyCommand(CLI::App& app) {
       // The scenario it was made from (its measured bounds came from a run of it).
       cert.evidence = {{"scenario", scenario.name},
                        {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
-                       {"vehicle", v.name}};
+                       {"vehicle", v.name},
+                       {"measuring_window", measurements.Policy().window.Describe()},
+                       {"bound_factor", FormatValue(o->bound_factor)}};
       std::cout << "[" << v.name << "] ";
       PrintCertificate(cert);
       const std::string out = o->all ? folder + "/" + v.name + "-" + prop + ".json"

@@ -85,10 +85,17 @@ void PrintReport(const geometry::GeometryReport& r) {
     std::cout << "certified separation from t = " << c.from << " s:\n";
     for (const geometry::VehicleBall& b : c.balls) {
       std::cout << "  " << std::left << std::setw(8) << b.name << std::right << " bounds u~ " << b.bounds.u_tilde
-                << " v " << b.bounds.v << " d~ " << b.bounds.d_tilde << "  Prop. 4.2 " << b.prop42_verdict
+                << " v " << b.bounds.v << " d~ " << b.bounds.d_tilde;
+      if (b.bounds.w >= 0.0) std::cout << " |w| " << b.bounds.w;
+      std::cout << "  Prop. 4.2 " << b.prop42_verdict
                 << "  |e| <= " << b.ultimate_bound_e << " m, ball + footprint " << b.radius << " m\n";
     }
-    std::cout << "  verdict: " << c.verdict << ": " << c.detail << "\n";
+    std::cout << "  verdict: " << c.verdict << (c.standing == "conditional" ? ", conditional" : "") << ": " << c.detail
+              << "\n";
+    if (!c.rests_on.empty()) {
+      std::cout << "  conditional: it rests on " << c.rests_on.size()
+                << " measured or assumed input bounds (geometry.json certified_separation.rests_on)\n";
+    }
   }
   for (const geometry::RangeFollowerReport& f : r.ranges) {
     const geometry::RangeFollowerGeometry& g = f.geometry;

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
 #include "checks/geometry/analysis.h"
 #include "checks/parallel/mpi_shard.h"
@@ -43,8 +44,7 @@ tune::Range ParseRange(const std::string& text, const std::string& option) {
   return {number(text.substr(0, comma)), number(text.substr(comma + 1))};
 }
 
-// Simulated performance of a vehicle after `from`: RMS and peak |e|, peak |r_d| and |u_d|, and
-// the largest inner-loop error and sway (the input bounds the certificate assumed).
+// Simulated performance of a vehicle in the measuring window: RMS and peak |e|, peak |r_d| and |u_d|.
 using tune::Performance;
 
 Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, double from) {
@@ -52,36 +52,27 @@ Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, do
   const auto& e = r.Column(p + "e");
   const auto& r_d = r.Column(p + "r_d");
   const auto& u_d = r.Column(p + "u_d");
-  const auto& ut = r.Column(p + "u_tilde");
-  const auto& rt = r.Column(p + "r_tilde");
-  const auto& v = r.Column(p + "v");
   Performance out;
   double sum = 0.0;
   int count = 0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (r.time[k] < from || r.time[k] > r.duration - 2.0) continue;  // the window of `shoal certify`
+    if (!checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration)) continue;
     sum += e[k] * e[k];
     ++count;
     out.max_e = std::max(out.max_e, std::abs(e[k]));
     out.max_r_d = std::max(out.max_r_d, std::abs(r_d[k]));
     out.max_u_d = std::max(out.max_u_d, std::abs(u_d[k]));
-    out.u_tilde = std::max(out.u_tilde, std::hypot(ut[k], rt[k]));
-    out.v = std::max(out.v, std::abs(v[k]));
   }
   out.rms_e = count > 0 ? std::sqrt(sum / count) : 0.0;
   return out;
 }
 
-Performance Measure(const Scenario& scenario, const std::string& vehicle, double from) {
-  return MeasureRun(Simulate(scenario), vehicle, from);
-}
-
-// The largest |column| of a vehicle in the window of Measure.
+// The largest |column| of a vehicle in the measuring window.
 double PeakAfter(const SimulationResult& r, const std::string& column, double from) {
   const auto& x = r.Column(column);
   double out = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (r.time[k] >= from && r.time[k] <= r.duration - 2.0) out = std::max(out, std::abs(x[k]));
+    if (checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration)) out = std::max(out, std::abs(x[k]));
   }
   return out;
 }
@@ -220,7 +211,7 @@ Action AddTuneCommand(CLI::App& app) {
     std::string scenario, out, vehicle, k = "0.2,1.0", n = "2,10", delta = "-0.5,-0.01";
     std::vector<std::string> overrides;
     int divisions = 3, refinements = 3, threads = 1, max_boxes = 20000;
-    double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = 1.2;
+    double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = checks::kDefaultBoundFactor;
     std::string objective = "bound";
     std::vector<double> weights;
     double max_r_d = INFINITY, max_u_d = INFINITY, safety_radius = NAN, acoustic_range = NAN;
@@ -245,7 +236,7 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--theta", o->theta, "theta of Prop. 4.2, in (0, 1)");
   cmd->add_option("--u-tilde", o->u_tilde, "Bound on |[u - u_d, r - r_d]| (default: measured with the scenario's gains)");
   cmd->add_option("--v", o->v, "Bound on |v| (default: measured with the scenario's gains)");
-  cmd->add_option("--d-tilde", o->d_tilde, "Bound on |d - d_hat| (default: 0 for exact d)");
+  cmd->add_option("--d-tilde", o->d_tilde, "Bound on |d - d_hat| (default: by construction for a leader, else measured)");
   cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1)");
   cmd->add_option("--from", o->from, "Measure after this time (s)");
   cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget of each certificate");
@@ -288,9 +279,16 @@ Action AddTuneCommand(CLI::App& app) {
         }
       }
     }
-    if (!(o->bound_factor >= 1.0 && std::isfinite(o->bound_factor))) {
-      ThrowParameterError("--bound-factor", FormatValue(o->bound_factor), "must be finite and >= 1");
-    }
+    // The one input-bound policy (checks/bounds/input_bounds.h): given bounds, else exogenous or
+    // measured with the scenario's gains (and the stages' choices), assumed for every candidate
+    // and checked for the chosen one.
+    checks::InputBoundOptions policy;
+    policy.window.from = o->from;
+    policy.factor = o->bound_factor;
+    policy.u_tilde.value = o->u_tilde;
+    policy.v.value = o->v;
+    policy.d_tilde.value = o->d_tilde;
+    checks::ValidateInputBoundOptions(policy);
     Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     const int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
     if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
@@ -303,10 +301,6 @@ Action AddTuneCommand(CLI::App& app) {
       ThrowParameterError("--observer-damping", vehicle.name,
                           "the observer stage needs a relative-position follower (its upper-segment observer (5.20))");
     }
-    if (vehicle.role != VehicleRole::kLeader && std::isnan(o->d_tilde) && !observer_stage) {
-      ThrowParameterError("--d-tilde", "(not given)",
-                          "give a bound on the estimate error for a follower, or tune its observer (--observer-*)");
-    }
     tune::TuneSpec spec;
     spec.k = ParseRange(o->k, "--k");
     spec.n = ParseRange(o->n, "--n");
@@ -316,9 +310,10 @@ Action AddTuneCommand(CLI::App& app) {
     spec.threads = o->threads;
     spec.theta = o->theta;
     spec.max_boxes = o->max_boxes;
-    // The input bounds: given (assumed), or measured with the scenario's own gains and scaled by
-    // --bound-factor, assumed to hold for the tuned gains too; checked against the tuned run below.
-    const Performance before = Measure(scenario, vehicle.name, o->from);
+    // The scenario's own gains: the reference of the simulated objectives.
+    const SimulationResult base_run = Simulate(scenario);
+    const Performance before = MeasureRun(base_run, vehicle.name, o->from);
+    std::map<std::string, proofs::Provenance> bounds_provenance;
     // The stages before the certified search (tune::SearchGrid), on the scenario's outer gains:
     // the inner-loop gains, chosen by the inner-loop error they leave (the u_tilde the certificate
     // assumes) within the torque limits; then a follower's observer poles, chosen by its estimate
@@ -327,7 +322,6 @@ Action AddTuneCommand(CLI::App& app) {
     nlohmann::json stages = nlohmann::json::object();
     const std::string name = vehicle.name;
     const Vector2<double> current = vehicle.in_current ? scenario.current_I : Vector2<double>::Zero();
-    double measured_d_tilde = NAN;
     // A stage with no feasible point ends the command: tune.json holds the stages, nothing is chosen.
     auto no_feasible_point = [&](const std::string& message) {
       const nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
@@ -349,13 +343,17 @@ Action AddTuneCommand(CLI::App& app) {
             for (std::size_t a = 0; a < axes.size(); ++a) (axes[a].name == "k_u" ? g.k_u : g.k_r) = x[a];
             const SimulationResult run = Simulate(s);
             const Performance p = MeasureRun(run, name, o->from);
+            // The policy's measured u~ and v (checks/bounds/input_bounds.h), unscaled: the score.
+            checks::InputBoundOptions unscaled = policy;
+            unscaled.factor = 1.0;
+            const checks::InputBounds b = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), unscaled);
             tune::GridPoint out;
             const double tau_u = PeakAfter(run, name + "/tau_u", o->from);
             const double tau_r = PeakAfter(run, name + "/tau_r", o->from);
-            out.measured = {{"u_tilde", p.u_tilde}, {"v", p.v}, {"rms_e", p.rms_e}, {"max_tau_u", tau_u}, {"max_tau_r", tau_r}};
-            out.feasible = std::isfinite(p.u_tilde) && tau_u <= o->max_tau_u && tau_r <= o->max_tau_r;
+            out.measured = {{"u_tilde", b.u_tilde.value}, {"v", b.v.value}, {"rms_e", p.rms_e}, {"max_tau_u", tau_u}, {"max_tau_r", tau_r}};
+            out.feasible = std::isfinite(b.u_tilde.value) && tau_u <= o->max_tau_u && tau_r <= o->max_tau_r;
             out.reason = out.feasible ? "" : "the simulated |tau_u| or |tau_r| exceeds its limit";
-            out.score = p.u_tilde;
+            out.score = b.u_tilde.value;
             return out;
           });
       stages["inner"] = GridJson(axes, grid);
@@ -383,14 +381,10 @@ Action AddTuneCommand(CLI::App& app) {
             Scenario s = scenario;
             s.vehicles[static_cast<std::size_t>(index)].follower.observer = {x[0], x[1], x[2]};
             const SimulationResult run = Simulate(s);
-            const auto& vx = run.Column(name + "/vc_hat_x");
-            const auto& vy = run.Column(name + "/vc_hat_y");
-            double d_tilde = 0.0;
-            for (std::size_t k = 0; k < run.time.size(); ++k) {
-              if (run.time[k] >= o->from && run.time[k] <= run.duration - 2.0) {
-                d_tilde = std::max(d_tilde, std::hypot(vx[k] - current(0), vy[k] - current(1)));
-              }
-            }
+            // The policy's measured d~ (checks/bounds/input_bounds.h), unscaled: the score.
+            checks::InputBoundOptions unscaled = policy;
+            unscaled.factor = 1.0;
+            const double d_tilde = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), unscaled).d_tilde.value;
             const Performance p = MeasureRun(run, name, o->from);
             out.measured["d_tilde"] = d_tilde;
             out.measured["rms_e"] = p.rms_e;
@@ -402,20 +396,20 @@ Action AddTuneCommand(CLI::App& app) {
       if (!grid.found) return no_feasible_point("no observer poles of the grid pass the observer certificate");
       const std::vector<double>& x = grid.points[grid.best].values;
       vehicle.follower.observer = {x[0], x[1], x[2]};
-      measured_d_tilde = grid.points[grid.best].measured.at("d_tilde");
     }
     const bool staged = !stages.empty();
-    const Performance working = staged ? Measure(scenario, vehicle.name, o->from) : before;
-    const std::string measured = "measured with the scenario's gains" + std::string(staged ? " (and the stages' choices)" : "") +
-                                 " after " + FormatValue(o->from) + " s, x " + FormatValue(o->bound_factor) +
-                                 ": assumed for every candidate, checked for the chosen one";
-    spec.u_tilde = std::isnan(o->u_tilde) ? working.u_tilde * o->bound_factor : o->u_tilde;
-    spec.v = std::isnan(o->v) ? working.v * o->bound_factor : o->v;
-    const bool exact = vehicle.role == VehicleRole::kLeader && vehicle.disturbance == DisturbanceSource::kExact;
-    spec.d_tilde = !std::isnan(o->d_tilde)           ? o->d_tilde
-                   : !std::isnan(measured_d_tilde) ? measured_d_tilde * o->bound_factor
-                   : exact                          ? 0.0
-                                                    : scenario.current_I.norm();
+    const SimulationResult working_run = staged ? Simulate(scenario) : base_run;
+    policy.run = "a simulation of " + scenario.name + " with its own gains" + (staged ? " and the stages' choices" : "") +
+                 " (assumed for every candidate, checked for the chosen one)";
+    const checks::InputBounds bounds = checks::MeasureInputBounds(scenario, working_run, static_cast<std::size_t>(index), policy);
+    {
+      proofs::Prop42Inputs applied;
+      bounds.ApplyTo(&applied, &bounds_provenance);
+      spec.u_tilde = applied.u_tilde;
+      spec.v = applied.v;
+      spec.d_tilde = applied.d_tilde;
+      spec.w = applied.w;
+    }
     spec.objective = ParseObjective(o->objective);
     if (!o->weights.empty()) spec.weights = {o->weights[0], o->weights[1], o->weights[2]};
     spec.max_r_d = o->max_r_d;
@@ -466,6 +460,7 @@ Action AddTuneCommand(CLI::App& app) {
     own.u_tilde = spec.u_tilde;
     own.v = spec.v;
     own.d_tilde = spec.d_tilde;
+    own.w = spec.w;
     own.max_boxes = spec.max_boxes;
     const proofs::Certificate own_cert = proofs::CertifyProp42(own);
     const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
@@ -511,8 +506,11 @@ Action AddTuneCommand(CLI::App& app) {
     if (!root) return 0;
 
     nlohmann::json report;
-    report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde}, {"theta", spec.theta},
-                        {"provenance", std::isnan(o->u_tilde) || std::isnan(o->v) ? measured : "given (assumed)"}};
+    report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde},
+                        {"w", spec.w >= 0.0 ? nlohmann::json(spec.w) : nlohmann::json(nullptr)}, {"theta", spec.theta}};
+    for (const auto& [key, p] : bounds_provenance) {
+      report["bounds"]["provenance"][key] = {{"source", proofs::ToString(p.source)}, {"detail", p.detail}};
+    }
     report["objective"] = {{"name", std::string(tune::ToString(spec.objective))},
                            {"weights", {spec.weights.bound, spec.weights.tracking, spec.weights.effort}},
                            {"reference_bound_e", spec.reference_bound_e}};
@@ -553,19 +551,33 @@ Action AddTuneCommand(CLI::App& app) {
       vehicle.outer.K << 0.5 * (b.k.lo + b.k.hi), 0.0, 0.0, 0.5 * (b.k.lo + b.k.hi);
       vehicle.outer.n = 0.5 * (b.n.lo + b.n.hi);
       vehicle.outer.delta = 0.5 * (b.delta.lo + b.delta.hi);
-      const Performance after = Measure(scenario, vehicle.name, o->from);
-      const bool consistent = after.u_tilde <= spec.u_tilde && after.v <= spec.v;
+      const SimulationResult tuned_run = Simulate(scenario);
+      const Performance after = MeasureRun(tuned_run, vehicle.name, o->from);
+      // The bounds the certificate assumed (measured, given or by construction), against the
+      // unscaled maxima along the tuned run: each must hold.
+      checks::InputBoundOptions unscaled;
+      unscaled.window = policy.window;
+      unscaled.factor = 1.0;
+      const checks::InputBounds tuned = checks::MeasureInputBounds(scenario, tuned_run, static_cast<std::size_t>(index), unscaled);
+      const auto holds = [](const checks::InputBound& measured, const checks::InputBound& assumed) {
+        return measured.value <= assumed.value;
+      };
+      const bool consistent = holds(tuned.u_tilde, bounds.u_tilde) && holds(tuned.v, bounds.v) &&
+                              holds(tuned.d_tilde, bounds.d_tilde) && (!bounds.UsesW() || holds(tuned.w, bounds.w));
       report["chosen"] = {{"box", ToJson(b)}, {"k", vehicle.outer.K(0, 0)}, {"n", vehicle.outer.n},
                           {"delta", vehicle.outer.delta}, {"rms_e", after.rms_e}, {"max_e", after.max_e},
                           {"max_r_d", after.max_r_d}, {"max_u_d", after.max_u_d}, {"score", b.score},
-                          {"measured_u_tilde", after.u_tilde}, {"measured_v", after.v},
+                          {"measured_u_tilde", tuned.u_tilde.value}, {"measured_v", tuned.v.value},
+                          {"measured_d_tilde", tuned.d_tilde.value},
+                          {"measured_w", tuned.w.value},
                           {"bounds_hold_in_simulation", consistent}};
       std::cout << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n << ", delta = " << vehicle.outer.delta
                 << " (certified for the box k in [" << b.k.lo << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi
                 << "], delta in [" << b.delta.lo << ", " << b.delta.hi << "]): |e| <= " << b.bound_e
                 << " m; simulated RMS |e| " << after.rms_e << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
       if (!consistent) {
-        std::cout << "tune: with the tuned gains the simulated inner-loop error or sway (" << after.u_tilde << ", " << after.v
+        std::cout << "tune: with the tuned gains a simulated input (u~ " << tuned.u_tilde.value << ", v " << tuned.v.value
+                  << ", d~ " << tuned.d_tilde.value << ", |w| " << tuned.w.value
                   << ") exceeds the assumed bounds: the certificate's assumption does not hold in simulation\n";
         code = 1;
       }
@@ -624,18 +636,7 @@ Action AddTuneCommand(CLI::App& app) {
         }
       }
       proofs::Certificate cert = result.certificate;
-      using proofs::Source;
-      cert.provenance["bound.u_tilde"] = std::isnan(o->u_tilde) ? proofs::Provenance{Source::kMeasured, measured}
-                                                                : proofs::Provenance{Source::kAssumed, "given with --u-tilde"};
-      cert.provenance["bound.v"] = std::isnan(o->v) ? proofs::Provenance{Source::kMeasured, measured}
-                                                    : proofs::Provenance{Source::kAssumed, "given with --v"};
-      if (!std::isnan(o->d_tilde)) {
-        cert.provenance["bound.d_tilde"] = {Source::kExogenous, "given with --d-tilde"};
-      } else if (!std::isnan(measured_d_tilde)) {
-        cert.provenance["bound.d_tilde"] = {Source::kMeasured, "the observer stage's max |Vc_hat - Vc| after " +
-                                                                   FormatValue(o->from) + " s, x " +
-                                                                   FormatValue(o->bound_factor)};
-      }
+      for (const auto& [key, p] : bounds_provenance) cert.provenance[key] = p;
       cert.tool_version = "shoal 0.1.0";
       cert.library_versions = proofs::IntervalLibraryVersion();
       cert.seconds = 0.0;  // deterministic files; the search's wall time is printed

@@ -17,5 +17,5 @@ add_library(shoal::geometry ALIAS shoal_geometry)
 set_target_properties(shoal_geometry PROPERTIES EXPORT_NAME geometry OUTPUT_NAME shoal_geometry)
 target_compile_features(shoal_geometry PUBLIC cxx_std_20)
 target_link_libraries(shoal_geometry
-  PUBLIC shoal_core
-  PRIVATE shoal_io shoal_proofs CGAL::CGAL nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)
+  PUBLIC shoal_core shoal_proofs shoal_checks
+  PRIVATE shoal_io CGAL::CGAL nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)

@@ -23,12 +23,6 @@ std::vector<Vector2<double>> Positions(const SimulationResult& r, const std::str
   return out;
 }
 
-// The window of the measured bounds, as in `shoal certify`: from `from` to 2 s before the end
-// (when the mission ends the target stops and u_d jumps).
-bool InWindow(const SimulationResult& r, std::size_t k, double from) {
-  return r.time[k] >= from && r.time[k] <= r.duration - 2.0;
-}
-
 // The default GCV: the vehicle most often named as a relay (ties: the first such vehicle).
 int DefaultGcv(const Scenario& s) {
   std::vector<int> count(s.vehicles.size(), 0);
@@ -43,76 +37,11 @@ int DefaultGcv(const Scenario& s) {
   return best;
 }
 
-// Bounds measured over the window (x bound_factor), or by construction for d_tilde of a
-// vehicle that is not an estimating follower.
-InputBounds MeasureBounds(const Scenario& s, const SimulationResult& r, std::size_t index, double from,
-                          double factor, std::map<std::string, std::string>* provenance) {
-  const VehicleConfig& v = s.vehicles[index];
-  const std::string p = v.name + "/";
-  const std::vector<double>& ut = r.Column(p + "u_tilde");
-  const std::vector<double>& rt = r.Column(p + "r_tilde");
-  const std::vector<double>& sway = r.Column(p + "v");
-  const Vector2<double> current = v.in_current ? s.current_I : Vector2<double>::Zero();
-  InputBounds out;
-  double d_tilde = 0.0;
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (!InWindow(r, k, from)) continue;
-    out.u_tilde = std::max(out.u_tilde, std::hypot(ut[k], rt[k]));
-    out.v = std::max(out.v, std::abs(sway[k]));
-  }
-  std::ostringstream measured;
-  measured << "measured from this run for " << FormatValue(from) << " s <= t <= the end - 2 s, x "
-           << FormatValue(factor) << ": an observation, not a proof";
-  (*provenance)["u_tilde"] = measured.str();
-  (*provenance)["v"] = measured.str();
-  out.u_tilde *= factor;
-  out.v *= factor;
-  if (v.role == VehicleRole::kLeader) {
-    switch (v.disturbance) {
-      case DisturbanceSource::kExact:
-        out.d_tilde = 0.0;
-        (*provenance)["d_tilde"] = "0: the vehicle is given the exact d = pd_dot - Vc (by construction)";
-        break;
-      case DisturbanceSource::kTargetVelocity:
-        out.d_tilde = current.norm();
-        (*provenance)["d_tilde"] = "|Vc|: the current is ignored (by construction)";
-        break;
-      case DisturbanceSource::kZero:
-        out.d_tilde = s.mission.speed + current.norm();
-        (*provenance)["d_tilde"] = "mission speed + |Vc|: no feedforward (by construction)";
-        break;
-    }
-    return out;
-  }
-  if (v.role == VehicleRole::kRelativePosition) {
-    // d - d_hat = Vc_hat - Vc when the generator's pd_dot (5.14) is the target's velocity.
-    const std::vector<double>& cx = r.Column(p + "vc_hat_x");
-    const std::vector<double>& cy = r.Column(p + "vc_hat_y");
-    for (std::size_t k = 0; k < r.time.size(); ++k) {
-      if (InWindow(r, k, from)) d_tilde = std::max(d_tilde, std::hypot(cx[k] - current(0), cy[k] - current(1)));
-    }
-  } else {
-    // d = pd_dot - Vc with pd_dot by central differences of the logged target.
-    const std::vector<double>& hx = r.Column(p + "d_hat_x");
-    const std::vector<double>& hy = r.Column(p + "d_hat_y");
-    const std::vector<Vector2<double>> pd = Positions(r, v.name, "pd_x", "pd_y");
-    for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
-      if (!InWindow(r, k, from)) continue;
-      const Vector2<double> pd_dot = (pd[k + 1] - pd[k - 1]) / (r.time[k + 1] - r.time[k - 1]);
-      const Vector2<double> d = pd_dot - current;
-      d_tilde = std::max(d_tilde, std::hypot(d(0) - hx[k], d(1) - hy[k]));
-    }
-  }
-  out.d_tilde = d_tilde * factor;
-  (*provenance)["d_tilde"] = measured.str() + " (estimate error of the follower's observer)";
-  return out;
-}
-
 std::string Key(const proofs::Prop42Inputs& in) {
   std::ostringstream key;
   key.precision(17);
   for (double x : {in.k11.lo, in.k12.lo, in.k22.lo, in.n.lo, in.delta.lo, in.theta.lo, in.u_tilde, in.v, in.d_tilde,
-                   in.inner_factor, static_cast<double>(in.max_boxes)}) {
+                   in.w, in.inner_factor, static_cast<double>(in.max_boxes)}) {
     key << x << ",";
   }
   return key.str();
@@ -148,23 +77,26 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     VehicleBall ball;
     ball.name = v.name;
     ball.circumradius = Circumradius(tracks.vehicles[i].footprint);
-    std::map<std::string, std::string> provenance;
-    InputBounds bounds = MeasureBounds(s, r, i, c.from, c.bound_factor, &provenance);
-    auto given = [&](double InputBounds::*field, const char* name, const char* flag) {
-      const auto it = c.per_vehicle.find(v.name);
-      if (it != c.per_vehicle.end() && !std::isnan(it->second.*field)) {
-        bounds.*field = it->second.*field;
-        provenance[name] = std::string("given with --vehicle-bounds (assumed)");
+    // The one input-bound policy (checks/bounds/input_bounds.h), with the bounds given per
+    // vehicle (--vehicle-bounds) or for all (--u-tilde, --v, --d-tilde).
+    checks::InputBoundOptions policy;
+    policy.window.from = c.from;
+    policy.factor = c.bound_factor;
+    policy.run = "this run of " + s.name;
+    const auto own = c.per_vehicle.find(v.name);
+    auto given = [&](double InputBounds::*field, checks::GivenBound* g) {
+      if (own != c.per_vehicle.end() && !std::isnan(own->second.*field)) {
+        *g = {own->second.*field, "--vehicle-bounds " + v.name};
       } else if (!std::isnan(c.all.*field)) {
-        bounds.*field = c.all.*field;
-        provenance[name] = std::string("given with ") + flag + " (assumed)";
+        g->value = c.all.*field;
       }
     };
-    given(&InputBounds::u_tilde, "u_tilde", "--u-tilde");
-    given(&InputBounds::v, "v", "--v");
-    given(&InputBounds::d_tilde, "d_tilde", "--d-tilde");
-    ball.bounds = bounds;
-    ball.provenance = provenance;
+    given(&InputBounds::u_tilde, &policy.u_tilde);
+    given(&InputBounds::v, &policy.v);
+    given(&InputBounds::d_tilde, &policy.d_tilde);
+    proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, c.theta);
+    checks::MeasureInputBounds(s, r, i, policy).ApplyTo(&in, &ball.provenance);
+    ball.bounds = {in.u_tilde, in.v, in.d_tilde, in.w};
     // Measured |e| on [from, end] against the ball, and the chord allowance of the target path.
     const std::vector<double>& e = r.Column(v.name + "/e");
     const std::vector<Vector2<double>> pd = Positions(r, v.name, "pd_x", "pd_y");
@@ -183,10 +115,6 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
       out.balls.push_back(ball);
       continue;
     }
-    proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, c.theta);
-    in.u_tilde = bounds.u_tilde;
-    in.v = bounds.v;
-    in.d_tilde = bounds.d_tilde;
     in.inner_factor = c.inner_factor;
     in.max_boxes = c.max_boxes;
     const std::string key = Key(in);
@@ -231,6 +159,15 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
   out.proof_ran = true;
   if (out.proof.passed) {
     out.verdict = "passed";
+    // Proved only if no ball rests on a measured or assumed bound.
+    for (const VehicleBall& b : out.balls) {
+      for (const auto& [name, p] : b.provenance) {
+        if (p.source == proofs::Source::kMeasured || p.source == proofs::Source::kAssumed) {
+          out.rests_on.push_back(b.name + " " + name + " (" + proofs::ToString(p.source) + ")");
+        }
+      }
+    }
+    out.standing = out.rests_on.empty() ? "proved" : "conditional";
     out.detail = "the balls grown by the footprints never meet on [" + FormatValue(r.time[k_from]) + ", " +
                  FormatValue(r.time.back()) + "] s: certified margin >= " + FormatValue(out.proof.margin) + " m";
   } else {

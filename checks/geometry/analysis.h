@@ -18,19 +18,23 @@
 #include <string>
 #include <vector>
 
+#include "checks/bounds/input_bounds.h"
 #include "checks/geometry/formation_design.h"
 #include "checks/geometry/range_geometry.h"
 #include "checks/geometry/separation.h"
 #include "core/sim/scenario.h"
 #include "core/sim/simulation.h"
+#include "proofs/certificate.h"
 
 namespace shoal::geometry {
 
-/// Bounds on the Prop. 4.2 input components of one vehicle (see proofs/prop42.h).
+/// Bounds on the Prop. 4.2 input components of one vehicle (see proofs/prop42.h): given ones
+/// (options), or the values of the one input-bound policy (checks/bounds/input_bounds.h).
 struct InputBounds {
-  double u_tilde{0.0};  ///< |[u - u_d, r - r_d]|
+  double u_tilde{0.0};  ///< |Gamma [u - u_d, r - r_d]| / |Gamma|
   double v{0.0};        ///< |v| (m/s)
   double d_tilde{0.0};  ///< |d - d_hat| (m/s)
+  double w{-1.0};       ///< |w| of (4.12) used directly when >= 0 (every component measured)
 };
 
 struct CertifyOptions {
@@ -41,9 +45,9 @@ struct CertifyOptions {
   /// The proof covers [from, end]: after the start-up transient (s), >= 0.
   double from{60.0};
   /// Measured bounds are multiplied by this (>= 1) before they are used.
-  double bound_factor{1.2};
+  double bound_factor{checks::kDefaultBoundFactor};
   /// Bounds given for every vehicle (each component NaN = measured or by construction).
-  InputBounds all{NAN, NAN, NAN};
+  InputBounds all{NAN, NAN, NAN, -1.0};
   /// Bounds given per vehicle name (override `all`; NaN components fall back).
   std::map<std::string, InputBounds> per_vehicle;
 };
@@ -67,7 +71,8 @@ void ValidateGeometryOptions(const GeometryOptions& options, const Scenario& sce
 struct VehicleBall {
   std::string name;
   InputBounds bounds;
-  std::map<std::string, std::string> provenance;  ///< "u_tilde", "v", "d_tilde" -> where from
+  /// "bound.u_tilde", "bound.v", "bound.d_tilde" (and "bound.w" when used) -> where from
+  std::map<std::string, proofs::Provenance> provenance;
   std::string prop42_verdict;   ///< "passed", "failed", "inconclusive", or "not applicable"
   std::string prop42_detail;
   double ultimate_bound_e{NAN}; ///< certified |e| bound (m), Prop. 4.2 conclusion
@@ -80,6 +85,9 @@ struct VehicleBall {
 
 struct CertifiedSeparation {
   std::string verdict;  ///< "passed", "failed", "inconclusive"
+  /// When passed: "proved" (every ball's inputs exogenous) or "conditional"; else "".
+  std::string standing;
+  std::vector<std::string> rests_on;  ///< "<vehicle> bound.<name> (<source>)" of a conditional one
   std::string detail;
   double from{0.0};
   std::vector<VehicleBall> balls;

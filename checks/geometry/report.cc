@@ -84,14 +84,18 @@ Json CertifiedJson(const GeometryReport& r) {
   const CertifiedSeparation& c = *r.certified;
   Json out;
   out["verdict"] = c.verdict;
+  out["standing"] = c.standing.empty() ? Json(nullptr) : Json(c.standing);
+  out["rests_on"] = c.rests_on;
   out["detail"] = c.detail;
   out["from"] = c.from;
   Json balls = Json::array();
   for (const VehicleBall& b : c.balls) {
     Json provenance;
-    for (const auto& [k, v] : b.provenance) provenance[k] = v;
+    for (const auto& [k, v] : b.provenance) provenance[k] = {{"source", proofs::ToString(v.source)}, {"detail", v.detail}};
+    Json bounds = {{"u_tilde", b.bounds.u_tilde}, {"v", b.bounds.v}, {"d_tilde", b.bounds.d_tilde}};
+    if (b.bounds.w >= 0.0) bounds["w"] = b.bounds.w;
     balls.push_back({{"vehicle", b.name},
-                     {"bounds", {{"u_tilde", b.bounds.u_tilde}, {"v", b.bounds.v}, {"d_tilde", b.bounds.d_tilde}}},
+                     {"bounds", bounds},
                      {"provenance", provenance},
                      {"prop42_verdict", b.prop42_verdict},
                      {"prop42_detail", b.prop42_detail},

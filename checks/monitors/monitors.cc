@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
+#include "checks/bounds/input_bounds.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/estimation/observer.h"
@@ -76,36 +77,6 @@ class EventRecorder {
 
 double LambdaMin(const Matrix2<double>& K) {
   return Eigen::SelfAdjointEigenSolver<Matrix2<double>>(K).eigenvalues().minCoeff();
-}
-
-// The virtual target of leader `index` at the rows of r, as Simulate moved it: the mission's,
-// or under a scheduled manoeuvre (PerturbationSchedule::manoeuvre) ApplyLeaderManoeuvre with
-// the deviation state m = [logged pd - the mission's pd, the integral of dw] (dw is held over
-// each step, so its integral is a sum) and the step's [dV, dw].
-std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index, const SimulationResult& r) {
-  const VehicleConfig& v = scenario.vehicles[index];
-  const PerturbationSchedule& schedule = v.perturbation;
-  const Mission mission(scenario.mission);
-  std::vector<PathSample<double>> out;
-  out.reserve(r.time.size());
-  if (schedule.manoeuvre.empty()) {
-    for (double t : r.time) out.push_back(mission.Evaluate(t));
-    return out;
-  }
-  const std::vector<double>& pd_x = r.Column(v.name + "/pd_x");
-  const std::vector<double>& pd_y = r.Column(v.name + "/pd_y");
-  double course = 0.0;  // m(2)
-  long step = 0;
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    const double t = r.time[k];
-    for (const long row_step = std::lround(t / scenario.dt); step < row_step; ++step) {
-      course += schedule.ManoeuvreAt(static_cast<double>(step) * scenario.dt)(1) * scenario.dt;
-    }
-    const PathSample<double> nominal = mission.Evaluate(t);
-    const Vector3<double> m(pd_x[k] - nominal.pd_I(0), pd_y[k] - nominal.pd_I(1), course);
-    out.push_back(ApplyLeaderManoeuvre<double>(nominal, m, schedule.ManoeuvreAt(t)));
-  }
-  return out;
 }
 
 std::size_t VehicleIndex(const Scenario& scenario, const std::string& name) {
@@ -272,16 +243,9 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   const std::vector<double>& yaw = col("r");
   const std::vector<double>& u_d = col("u_d");
   const std::vector<double>& r_d = col("r_d");
-  const std::vector<double>& u_tilde_col = col("u_tilde");
-  const std::vector<double>& r_tilde_col = col("r_tilde");
   const std::vector<double>& e_x = col("e_x");
   const std::vector<double>& e_y = col("e_y");
-  const std::vector<double>& pd_x = col("pd_x");
-  const std::vector<double>& pd_y = col("pd_y");
   const Mission mission(scenario.mission);
-  // A leader's target as Simulate moved it (a scheduled manoeuvre included).
-  const std::vector<PathSample<double>> targets =
-      leader ? LeaderTargets(scenario, index, r) : std::vector<PathSample<double>>{};
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const double delta = v.outer.delta;
   const double n = v.outer.n;
@@ -290,43 +254,15 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   m.lambda_min_K = LambdaMin(K);
   const double limit = theta * m.lambda_min_K;
   const std::size_t samples = r.time.size();
-  const bool full_information = v.controller == ControllerKind::kFullInformation;
 
   auto state = [&](std::size_t k) {
     Vector6<double> s;
     s << x[k], y[k], psi[k], u[k], sway[k], yaw[k];
     return s;
   };
-  auto target_position = [&](std::size_t k) { return Vector2<double>(pd_x[k], pd_y[k]); };
-  // The true d = pd_dot - Vc and the vehicle's d_hat at sample k.
-  auto disturbances = [&](std::size_t k, Vector2<double>* d, Vector2<double>* d_hat) {
-    const double t = r.time[k];
-    if (leader) {
-      const PathSample<double>& target = targets[k];
-      *d = target.pd_dot_I - current;
-      *d_hat = CalcDisturbanceEstimate(v.disturbance, target.pd_dot_I, current);
-      if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) *d_hat -= v.perturbation.ValueAt(t);
-      if (full_information) *d_hat = *d;
-    } else {
-      // A follower's target moves with the leader's true path, not the nominal one its
-      // broadcast describes: its true velocity is the central difference of the logged target.
-      const std::size_t a = k == 0 ? 0 : k - 1;
-      const std::size_t b = std::min(samples - 1, k + 1);
-      const Vector2<double> pd_dot =
-          b > a ? Vector2<double>((target_position(b) - target_position(a)) / (r.time[b] - r.time[a]))
-                : Vector2<double>::Zero();
-      *d = pd_dot - current;
-      if (v.role == VehicleRole::kRelativePosition) {
-        // (5.14) with the observer's Vc_hat.
-        *d_hat = Vector2<double>(col("pd_dot_x")[k], col("pd_dot_y")[k]) -
-                 Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k]);
-        // Less a scheduled estimate error (FollowerInputs::estimate_error).
-        if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) *d_hat -= v.perturbation.ValueAt(t);
-      } else {
-        *d_hat = Vector2<double>(col("d_hat_x")[k], col("d_hat_y")[k]);
-      }
-    }
-  };
+  // The true d = pd_dot - Vc, the vehicle's d_hat, u_tilde and w (4.12) at each sample: the
+  // signals of the one input-bound policy (checks/bounds/input_bounds.h).
+  const LoopSignals signals = CalcLoopSignals(scenario, r, index);
 
   std::vector<double> psi_req(samples, 0.0);  // (1 - theta) e'^T K tanh(e'/n)
   std::vector<Vector2<double>> e_prime(samples);
@@ -335,26 +271,21 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   long restriction_held = 0;
   EventRecorder restriction_events("input_restriction_4_16", options.max_events, &m.events);
   for (std::size_t k = 0; k < samples; ++k) {
-    Vector2<double> d, d_hat;
-    disturbances(k, &d, &d_hat);
+    const Vector2<double>& d = signals.d[k];
     d_true[k] = d;
-    d_used[k] = d_hat;
+    d_used[k] = signals.d_hat[k];
     e_prime[k] = Vector2<double>(e_x[k] - delta, e_y[k]);  // (4.6)
     const Matrix2<double> R = Rotation(psi[k]);
     const Vector3<double> nu(u[k], sway[k], yaw[k]);
     const Vector2<double> e_dot = CalcShiftedErrorRate(e_prime[k], nu, delta, Vector2<double>(R.transpose() * d));
     // The logged u_tilde is against the law at this sample's state (Simulate); u - u_d is against
     // the command the inner loop tracks: they differ by a sampled law's hold.
-    const Vector2<double> u_tilde(u_tilde_col[k], r_tilde_col[k]);
+    const Vector2<double>& u_tilde = signals.u_tilde[k];
     if (sampled) {
       const Vector2<double> hold(u[k] - u_d[k] - u_tilde(0), yaw[k] - r_d[k] - u_tilde(1));
       m.max_hold_error = std::max(m.max_hold_error, Vector2<double>(hold(0), -delta * hold(1)).norm());
     }
-    const Vector2<double> d_tilde = d - d_hat;
-    // (4.12); with (4.8) the sway is fed forward, so [0, v] is not an input.
-    const Vector2<double> w = Vector2<double>(u_tilde(0), -delta * u_tilde(1)) +
-                              Vector2<double>(0.0, full_information ? 0.0 : sway[k]) - R.transpose() * d_tilde;
-    const double w_norm = w.norm();
+    const double w_norm = signals.w[k].norm();
     const bool restriction = w_norm < limit;  // (4.16)
     const double rho = restriction ? n * std::atanh(w_norm / limit) : kInf;  // (4.17)
     m.t.push_back(r.time[k]);
@@ -365,8 +296,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     m.decrease_required.push_back(restriction && e_prime[k].norm() >= rho);
     psi_req[k] = (1.0 - theta) * e_prime[k].dot(Vector2<double>(K * VectorTanh(Vector2<double>(e_prime[k] / n))));
     // The certificate's u_tilde bounds |Gamma u_tilde| / |Gamma|: (4.12) uses only Gamma u_tilde.
-    u_tilde_norm[k] = Vector2<double>(u_tilde(0), -delta * u_tilde(1)).norm() / std::max(1.0, std::abs(delta));
-    d_tilde_norm[k] = d_tilde.norm();
+    u_tilde_norm[k] = signals.GammaUTildeNorm(k);
+    d_tilde_norm[k] = (d - signals.d_hat[k]).norm();
     if (restriction) {
       ++restriction_held;
       restriction_events.Ok();

@@ -340,6 +340,20 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
   return s;
 }
 
+// "u~ <= 0.1 (measured), v <= 0.02 (measured), d~ <= 0 (exogenous), |w| <= 0.05 (measured)":
+// tune.json's bounds, each with its source (checks/bounds/input_bounds.h).
+std::string BoundsSummary(const json& bounds) {
+  std::string out;
+  for (const auto& [key, label] : {std::pair<const char*, const char*>{"u_tilde", "u~"}, {"v", "v"}, {"d_tilde", "d~"}, {"w", "\\|w\\|"}}) {
+    if (!bounds.contains(key) || bounds[key].is_null()) continue;
+    const std::string name = std::string("bound.") + key;
+    const json source = At(bounds, {"provenance", name.c_str(), "source"});
+    out += (out.empty() ? "" : ", ") + std::string(label) + " <= " + Num(bounds[key]) +
+           (source.is_string() ? " (" + source.get<std::string>() + ")" : "");
+  }
+  return out;
+}
+
 ReportText FormatReport(const ReportOptions& o) {
   const Layout l{o.out, Label(o.scenario)};
   const std::vector<Stage> stages = PlanStages(o);
@@ -420,9 +434,7 @@ ReportText FormatReport(const ReportOptions& o) {
 
   md << "## The thesis's gains against the tuned gains (" << vehicle << ", the leader)\n\n" << cmp.table.str();
   const double before = own.value("bound_e", NAN), after = box.value("bound_e", NAN);
-  md << "Under the same assumed input bounds (" << tune["bounds"].value("provenance", "") << ": u~ <= "
-     << Num(tune["bounds"]["u_tilde"]) << ", v <= " << Num(tune["bounds"]["v"]) << ", d~ <= " << Num(tune["bounds"]["d_tilde"])
-     << ") the certified ultimate bound on |e| (4.17) goes from " << Num(before) << " m with the thesis's gains to "
+  md << "Under the same input bounds (" << BoundsSummary(tune["bounds"]) << ") the certified ultimate bound on |e| (4.17) goes from " << Num(before) << " m with the thesis's gains to "
      << Num(after) << " m for every gain in the tuned box (k in " << Range(box["k"]) << ", n in " << Range(box["n"])
      << ", delta in " << Range(box["delta"]) << "). The tuned run "
      << (chosen.value("bounds_hold_in_simulation", false) ? "stays within" : "**exceeds**")
@@ -524,9 +536,7 @@ ReportText FormatReport(const ReportOptions& o) {
     t.Row({"search box", "k " + std::string("[") + o.tune_k + "], n [" + o.tune_n + "], delta [" + o.tune_delta + "]"});
     t.Row({"coarse grid, refinement rounds", std::to_string(o.tune_divisions) + "^3 boxes, " + std::to_string(o.tune_refinements)});
     t.Row({"candidate boxes certified", std::to_string(candidates.size()) + " (" + Verdicts(candidates) + ")"});
-    t.Row({"assumed input bounds", "u~ " + Num(tune["bounds"]["u_tilde"]) + ", v " + Num(tune["bounds"]["v"]) + ", d~ " +
-                                       Num(tune["bounds"]["d_tilde"]) + ", theta " + Num(tune["bounds"]["theta"])});
-    t.Row({"their provenance", tune["bounds"].value("provenance", "")});
+    t.Row({"input bounds (where from)", BoundsSummary(tune["bounds"]) + ", theta " + Num(tune["bounds"]["theta"])});
     t.Row({"chosen box", "k " + Range(box["k"]) + ", n " + Range(box["n"]) + ", delta " + Range(box["delta"])});
     t.Row({"its certified \\|e\\| bound (m)", Num(box["bound_e"])});
     t.Row({"bounds hold in the tuned simulation", chosen.value("bounds_hold_in_simulation", false) ? "yes" : "**no**"});

@@ -42,6 +42,7 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
   in.u_tilde = spec.u_tilde;
   in.v = spec.v;
   in.d_tilde = spec.d_tilde;
+  in.w = spec.w;
   in.max_boxes = spec.max_boxes;
   return in;
 }
@@ -77,7 +78,7 @@ Verified Verify(const TuneSpec& spec, const Candidate& c) {
     } catch (const std::exception&) {
       // A simulation that fails leaves the box unscored (NaN): it is never chosen.
       constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-      out.performance = Performance{kNan, kNan, kNan, kNan, kNan, kNan, kNan, 0};
+      out.performance = Performance{kNan, kNan, kNan, kNan, kNan, 0};
     }
   }
   return out;
@@ -88,7 +89,7 @@ std::string Encode(const Verified& v) {
   std::ostringstream os;
   os << proofs::FormatCertificateJson(v.certificate) << "\n#performance " << (v.evaluated ? 1 : 0) << std::hexfloat;
   const Performance& p = v.performance;
-  for (double x : {p.rms_e, p.max_e, p.max_r_d, p.max_u_d, p.u_tilde, p.v, p.separation_margin}) os << ' ' << x;
+  for (double x : {p.rms_e, p.max_e, p.max_r_d, p.max_u_d, p.separation_margin}) os << ' ' << x;
   os << ' ' << p.acoustic_violations;
   return os.str();
 }
@@ -103,7 +104,7 @@ Verified Decode(const std::string& text) {
   is >> evaluated;
   out.evaluated = evaluated != 0;
   Performance& p = out.performance;
-  for (double* x : {&p.rms_e, &p.max_e, &p.max_r_d, &p.max_u_d, &p.u_tilde, &p.v, &p.separation_margin}) {
+  for (double* x : {&p.rms_e, &p.max_e, &p.max_r_d, &p.max_u_d, &p.separation_margin}) {
     std::string word;
     is >> word;
     *x = std::strtod(word.c_str(), nullptr);  // hex floats (and nan, inf): exact

@@ -46,13 +46,13 @@ enum class Objective {
   kMix,             ///< weights . (bound / reference, tracking / reference, effort)
 };
 
-/// A simulation of a box's centre: RMS and peak |e| (m), peak |r_d| (rad/s), peak |u_d| (m/s),
-/// the largest inner-loop error |[u - u_d, r - r_d]| and sway (the certificate's assumed inputs).
+/// A simulation of a box's centre: RMS and peak |e| (m), peak |r_d| (rad/s), peak |u_d| (m/s).
+/// (The certificate's input bounds are the one input-bound policy's, checks/bounds/input_bounds.h.)
 /// With the geometry constraints (TuneSpec::safety_radius, acoustic_reach): the certified
 /// separation margin of the whole formation (checks/geometry, its balls from the run's measured
 /// bounds; NaN when the proof did not pass) and the times a served vehicle left the GCV's reach.
 struct Performance {
-  double rms_e{0.0}, max_e{0.0}, max_r_d{0.0}, max_u_d{0.0}, u_tilde{0.0}, v{0.0};
+  double rms_e{0.0}, max_e{0.0}, max_r_d{0.0}, max_u_d{0.0};
   double separation_margin{std::numeric_limits<double>::quiet_NaN()};
   long acoustic_violations{0};
 };
@@ -76,6 +76,8 @@ struct TuneSpec {
   double u_tilde{0.0};
   double v{0.0};
   double d_tilde{0.0};
+  /// |w| of (4.12) used directly instead of the components when >= 0 (Prop42Inputs::w).
+  double w{-1.0};
   int max_boxes{20000};  ///< branch-and-bound budget of each certificate (small: wide boxes are split)
   int threads{1};         ///< >= 1; the result does not depend on it
   Objective objective{Objective::kCertifiedBound};

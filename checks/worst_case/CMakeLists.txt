@@ -12,6 +12,7 @@ add_library(shoal_checks
   sandwich.cc
   report.cc
   ../monitors/monitors.cc
+  ../bounds/input_bounds.cc
   ../sampled/period_map.cc
 )
 add_library(shoal::checks ALIAS shoal_checks)
@@ -19,5 +20,5 @@ set_target_properties(shoal_checks PROPERTIES EXPORT_NAME checks OUTPUT_NAME sho
 target_compile_features(shoal_checks PUBLIC cxx_std_20)
 target_include_directories(shoal_checks PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shoal_checks
-  PUBLIC shoal_core
-  PRIVATE shoal_io shoal_proofs PkgConfig::SHOAL_IPOPT nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)
+  PUBLIC shoal_core shoal_proofs
+  PRIVATE shoal_io PkgConfig::SHOAL_IPOPT nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
+#include "checks/bounds/input_bounds.h"
 #include "proofs/prop42.h"
 
 namespace shoal::checks {
@@ -29,38 +31,35 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
       measured ? WindowTrajectory{} : problem.Trajectory(Eigen::VectorXd::Zero(problem.num_parameters()));
   const WindowTrajectory& source = measured ? worst : nominal;
   const VehicleConfig& vehicle = problem.vehicle();
-  // (4.12) uses u_tilde only through Gamma u_tilde, and the certificate bounds it by
-  // |Gamma| u_tilde with |Gamma| = max(1, |delta|): its input is max |Gamma u_tilde| / |Gamma|.
-  // (|u_tilde| itself is dominated by r - r_d, which 1/|delta| amplifies.)
-  const double delta = vehicle.outer.delta;
-  const double gamma_norm = std::max(1.0, std::abs(delta));
-  double gamma_u = 0.0;
-  double v = 0.0;
-  double d_tilde = 0.0;
-  double w = 0.0;
+  // The one input-bound policy's reduction (checks/bounds/input_bounds.h) on the trajectory's
+  // signals: max |Gamma u_tilde| / |Gamma|, |v|, |d_tilde| and |w| over its rows, x kInputMargin.
+  LoopSignals signals;
+  signals.t = source.t;
+  signals.delta = vehicle.outer.delta;
+  signals.u_tilde = source.u_tilde;
+  signals.d = source.d_tilde;
+  signals.d_hat.assign(source.t.size(), Vector2<double>::Zero());
+  signals.w = source.w;
   double observer = 0.0;
   for (std::size_t k = 0; k < source.t.size(); ++k) {
-    const Vector2<double> gu(source.u_tilde[k](0), -delta * source.u_tilde[k](1));
-    gamma_u = std::max(gamma_u, gu.norm());
-    v = std::max(v, std::abs(source.x[k](4)));
-    d_tilde = std::max(d_tilde, source.d_tilde[k].norm());
-    w = std::max(w, source.w[k].norm());
+    signals.v.push_back(source.x[k](4));
     if (k < source.observer_error.size()) observer = std::max(observer, source.observer_error[k]);
   }
+  const InputBounds bounds = ReduceLoopSignals(
+      signals, [](std::size_t) { return true; }, kInputMargin,
+      measured ? "along the worst trajectory" : "along the zero-signal run");
   proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(vehicle.outer, config.theta);
-  in.u_tilde = gamma_u / gamma_norm * kInputMargin;
-  in.v = v * kInputMargin;
-  if (problem.is_follower()) {
-    in.d_tilde = d_tilde * kInputMargin;
-    in.w = w * kInputMargin;
-  } else if (measured && config.signal != PerturbationSchedule::Kind::kNone) {
+  std::map<std::string, proofs::Provenance> provenance;
+  bounds.ApplyTo(&in, &provenance);
+  // Prop. 4.2 for a leader takes the components: w along one trajectory is not a bound for the
+  // signal's other values.
+  if (!problem.is_follower()) in.w = -1.0;
+  if (!problem.is_follower() && measured && config.signal != PerturbationSchedule::Kind::kNone) {
     // The signal's bound; and where the vehicle's own d_hat is not exact (it ignores the current,
     // or has none), what d - d_hat reached along the worst trajectory (issue 15: a target-velocity
     // d_hat in a 0.1 m/s current against a 0.01 m/s signal bound was a spurious counterexample).
     const double signal = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
-    in.d_tilde = std::max(signal, d_tilde);
-  } else {
-    in.d_tilde = d_tilde * kInputMargin;
+    in.d_tilde = std::max(signal, bounds.d_tilde.value / kInputMargin);
   }
   const proofs::Certificate cert = proofs::CertifyProp42(in);
   const double e0 = worst.e_prime_norm.front();

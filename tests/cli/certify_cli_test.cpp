@@ -138,8 +138,8 @@ TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' obser
                 dir / "f.log") == 1);
   REQUIRE(ReadText(dir / "f.log").find("failed       input_restriction_4_16") != std::string::npos);
   REQUIRE(log.find("[follower1] Prop. 5.27") != std::string::npos);
-  REQUIRE(ReadText(dir / "certs" / "follower1-5.27.json").find("|Vc - Vc_hat|") == std::string::npos);
-  REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("|Vc - Vc_hat|") != std::string::npos);
+  REQUIRE(ReadText(dir / "certs" / "follower1-5.27.json").find("max |d - d_hat|") == std::string::npos);
+  REQUIRE(ReadText(dir / "certs" / "follower1-4.2.json").find("max |d - d_hat|") != std::string::npos);
   // One observer certificate with an assumed bound; a leader has no observer.
   REQUIRE(RunShoal("certify S2 --prop 5.27 --vehicle follower1 --v 0.05 --out '" + (dir / "o.json").string() + "'",
                 dir / "b.log") == 0);

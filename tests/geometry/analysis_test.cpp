@@ -42,11 +42,15 @@ TEST_CASE("Geometry: S3 with its offsets passes the certified separation, with a
     REQUIRE(b.radius >= b.ultimate_bound_e + b.circumradius);
     REQUIRE(b.max_e_after_from <= b.ultimate_bound_e);
     // Measured bounds are labelled as observations; the leader's d_tilde is 0 by construction.
-    REQUIRE(b.provenance.at("u_tilde").find("an observation, not a proof") != std::string::npos);
+    REQUIRE(b.provenance.at("bound.u_tilde").source == proofs::Source::kMeasured);
+    REQUIRE(b.provenance.at("bound.u_tilde").detail.find("an observation, not a proof") != std::string::npos);
   }
+  // Every ball rests on measured bounds: the separation is proved only conditionally.
+  REQUIRE(c.standing == "conditional");
+  REQUIRE_FALSE(c.rests_on.empty());
   REQUIRE(c.balls[0].bounds.d_tilde == 0.0);
   // The certified margin is a lower bound on the actual target separation minus the balls.
-  REQUIRE(c.proof.margin <= 4.0 - 2.0 * c.balls[3].radius);
+  REQUIRE(c.proof.margin <= 4.0 - c.balls[3].radius - c.balls[4].radius);
   REQUIRE(r.ExitCode() == 0);
   // The rest of the report: 10 pairs, the closest v4-v5 (targets 4 m apart, hulls about 3 m).
   REQUIRE(r.separation.pairs.size() == 10);
@@ -95,7 +99,7 @@ TEST_CASE("Geometry: input bounds the run does not respect fail the certified se
   REQUIRE(r.certified->verdict == "failed");
   REQUIRE(r.certified->detail.find("is outside its certified ball in this run") != std::string::npos);
   REQUIRE_FALSE(r.certified->proof_ran);
-  REQUIRE(r.certified->balls[0].provenance.at("v") == "given with --v (assumed)");
+  REQUIRE(r.certified->balls[0].provenance.at("bound.v") == proofs::Provenance{proofs::Source::kAssumed, "given with --v"});
   // Bounds outside (4.16) leave no ball at all.
   o.certify.all = {0.5, 0.0, 0.0};
   const GeometryReport big = AnalyseGeometry(run.scenario, run.result, o);

@@ -31,7 +31,8 @@ TEST_CASE("TuneCli: tune writes certified gains whose certificate rechecks and w
   REQUIRE(RunShoal("simulate '" + (dir / "tuned-scenario.yaml").string() + "' --out '" + (tmp.path() / "sim").string() + "'",
                 tmp.path() / "c.log") == 0);
   // Assumed bounds that the tuned gains break in simulation: reported, exit 1.
-  REQUIRE(RunShoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.05 --v 0.02 "
+  // (The measured |Gamma u~| / |Gamma| of S1 is about 0.004.)
+  REQUIRE(RunShoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.001 --v 0.02 "
                 "--divisions 1 --refinements 0 --out '" + (tmp.path() / "t2").string() + "'",
                 tmp.path() / "d.log") == 1);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "d.log").find("exceeds the assumed bounds") != std::string::npos);
@@ -70,17 +71,18 @@ TEST_CASE("TuneCli: the effort objective and an actuator limit choose among the 
 }
 
 TEST_CASE("TuneCli: the geometry constraints (certified separation margin, acoustic reach) on S3", "[tune][cli]") {
-  // S3's leader: its box's centre gives a certified separation margin of about 0.25 m for the
-  // formation (docs/geometry.md) and v1 at 12 m from the GCV at the start.
+  // S3's leader: its box's centre gives a certified separation margin of about 1.19 m for the
+  // formation (the balls from the input-bound policy's measured |w|, docs/input-bounds.md) and
+  // v1 at 12 m from the GCV at the start.
   const shoal::testing::TempDir tmp("shoal_tune_geometry");
   const std::string box = "tune S3 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --divisions 1 --refinements 0 ";
   REQUIRE(RunShoal(box + "--safety-radius 0.1 --acoustic-range 50 --out '" + (tmp.path() / "ok").string() + "'",
                    tmp.path() / "a.log") == 0);
   const std::string ok = shoal::testing::ReadText(tmp.path() / "ok" / "tune.json");
-  REQUIRE(ok.find("\"separation_margin\": 0.2") != std::string::npos);
+  REQUIRE(ok.find("\"separation_margin\": 1.19") != std::string::npos);
   REQUIRE(ok.find("\"acoustic_violations\": 0") != std::string::npos);
   // A safety radius above the certified margin: nothing chosen.
-  REQUIRE(RunShoal(box + "--safety-radius 0.3 --out '" + (tmp.path() / "close").string() + "'", tmp.path() / "b.log") == 1);
+  REQUIRE(RunShoal(box + "--safety-radius 1.2 --out '" + (tmp.path() / "close").string() + "'", tmp.path() / "b.log") == 1);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "b.log").find("geometry constraints") != std::string::npos);
   // An acoustic range the formation leaves.
   REQUIRE(RunShoal(box + "--acoustic-range 9 --out '" + (tmp.path() / "far").string() + "'", tmp.path() / "c.log") == 1);
@@ -99,22 +101,24 @@ TEST_CASE("TuneCli: the inner-loop and observer stages choose gains and poles be
                    tmp.path() / "a.log") == 0);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "a.log").find("inner-loop stage: 2 points, chosen k_r = 20") != std::string::npos);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "inner" / "tuned-scenario.yaml").find("k_r: 20") != std::string::npos);
-  // A torque limit the stiff gain breaks (its peak |tau_r| is about 3.3 N m, the soft one's 2.3);
-  // the soft gain's larger inner-loop error then leaves this box uncertified (exit 1).
+  // A torque limit the stiff gain breaks (its peak |tau_r| is about 3.3 N m, the soft one's 2.3):
+  // the soft gain is chosen, and its larger inner-loop error still leaves the box certified (the
+  // measured |w| of (4.12) weighs the yaw-rate error by |delta|).
   REQUIRE(RunShoal("tune S1 " + box + "--k-r 5,20 --inner-divisions 2 --max-tau-r 3 --out '" +
                        (tmp.path() / "limited").string() + "'",
-                   tmp.path() / "b.log") == 1);
+                   tmp.path() / "b.log") == 0);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "b.log").find("chosen k_r = 5") != std::string::npos);
   REQUIRE(shoal::testing::ReadText(tmp.path() / "limited" / "tune.json").find("exceeds its limit") != std::string::npos);
-  // Observer poles of S2's follower: chosen by its measured estimate error among those whose
-  // observer certificate passes; that error (x 1.2) is the certificate's d_tilde.
+  // Observer poles of S2's follower: chosen by its measured estimate error |d - d_hat| (the
+  // input-bound policy's d~: the observer's current error and the generator's pd_dot error) among
+  // those whose observer certificate passes; that error (x 1.2) is the certificate's d_tilde.
   REQUIRE(RunShoal("tune S2 --vehicle follower1 " + box + "--observer-w1 0.4,1.0 --observer-divisions 2 --u-tilde 0.1 "
                    "--v 0.03 --out '" + (tmp.path() / "observer").string() + "'",
                    tmp.path() / "c.log") != 2);
-  REQUIRE(shoal::testing::ReadText(tmp.path() / "c.log").find("observer stage: 2 points, chosen damping = 0.7 w1 = 0.4") !=
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "c.log").find("observer stage: 2 points, chosen damping = 0.7 w1 = 1 ") !=
           std::string::npos);
-  REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "certificate.json").find("the observer stage") != std::string::npos);
-  REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "tuned-scenario.yaml").find("w1: 0.4") != std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "certificate.json").find("the stages' choices") != std::string::npos);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "observer" / "tuned-scenario.yaml").find("w1: 1,") != std::string::npos);
   // Limits no grid point meets: nothing chosen, the stages written, exit 1.
   REQUIRE(RunShoal("tune S1 " + box + "--k-r 5,20 --inner-divisions 2 --max-tau-r 1 --out '" + (tmp.path() / "none").string() +
                        "'",
