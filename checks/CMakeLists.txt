@@ -14,5 +14,5 @@ target_link_libraries(shoal_tune PUBLIC shoal_core shoal_proofs Threads::Threads
 add_executable(shoal cli/main.cpp cli/simulate_command.cpp cli/certify_command.cpp cli/geometry_command.cpp cli/worst_case_command.cpp cli/tune_command.cpp cli/montecarlo_command.cpp cli/soak_command.cpp
                cli/report_command.cpp report/report.cc)
 target_include_directories(shoal PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(shoal PRIVATE shoal::io shoal::proofs shoal::geometry shoal::checks shoal::tune shoal::montecarlo shoal::soak shoal::parallel nlohmann_json::nlohmann_json CLI11::CLI11 shoal_warnings)
+target_link_libraries(shoal PRIVATE shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune shoal::montecarlo shoal::soak shoal::parallel nlohmann_json::nlohmann_json CLI11::CLI11 shoal_warnings)
 install(TARGETS shoal)

@@ -32,3 +32,23 @@ target_link_libraries(shoal_proofs
 install(TARGETS shoal_proofs EXPORT shoalTargets)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/proofs
         FILES_MATCHING PATTERN "*.h")
+
+# shoal::checker: the independent checker of Prop. 4.2 certificates (proofs/checker/checker.h).
+# It shares no code with shoal_proofs: its own JSON reading, MPFI (Debian libmpfi-dev) on MPFR
+# for the intervals, the obligation written from the thesis's statement.
+find_path(SHOAL_MPFI_INCLUDE_DIR mpfi.h)
+find_library(SHOAL_MPFI_LIBRARY NAMES mpfi)
+find_library(SHOAL_CHECKER_MPFR_LIBRARY NAMES mpfr)
+find_library(SHOAL_CHECKER_GMP_LIBRARY NAMES gmp)
+if(NOT SHOAL_MPFI_INCLUDE_DIR OR NOT SHOAL_MPFI_LIBRARY OR NOT SHOAL_CHECKER_MPFR_LIBRARY OR NOT SHOAL_CHECKER_GMP_LIBRARY)
+  message(FATAL_ERROR "MPFI or MPFR not found: install the Debian packages libmpfi-dev and libmpfr-dev (make deps).")
+endif()
+add_library(shoal_checker checker/checker.cc)
+add_library(shoal::checker ALIAS shoal_checker)
+set_target_properties(shoal_checker PROPERTIES EXPORT_NAME checker OUTPUT_NAME shoal_checker)
+target_compile_features(shoal_checker PUBLIC cxx_std_20)
+target_include_directories(shoal_checker PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> PRIVATE ${SHOAL_MPFI_INCLUDE_DIR})
+target_link_libraries(shoal_checker
+  PRIVATE $<BUILD_INTERFACE:shoal_warnings> nlohmann_json::nlohmann_json ${SHOAL_MPFI_LIBRARY}
+          ${SHOAL_CHECKER_MPFR_LIBRARY} ${SHOAL_CHECKER_GMP_LIBRARY})
+install(TARGETS shoal_checker EXPORT shoalTargets)

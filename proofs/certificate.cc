@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,25 @@ Bounds ParseBounds(const nlohmann::json& j, const std::string& source, const std
   return b;
 }
 
+// "lo hi lo hi ...": `count` intervals of exact hex floats, each lo <= hi.
+std::vector<Bounds> ParseHexIntervals(const nlohmann::json& j, std::size_t count, const std::string& source,
+                                      const std::string& field) {
+  if (!j.is_string()) Bad(source, field, "must be a string of hex floats \"lo hi ...\"");
+  std::istringstream in(j.get<std::string>());
+  std::vector<Bounds> out;
+  std::string lo, hi;
+  while (in >> lo) {
+    if (!(in >> hi)) Bad(source, field, "has an odd number of values");
+    Bounds b{ParseHex(nlohmann::json(lo), source, field), ParseHex(nlohmann::json(hi), source, field)};
+    if (!(b.lo <= b.hi)) Bad(source, field, "lo must be <= hi");
+    out.push_back(b);
+  }
+  if (out.size() != count) {
+    Bad(source, field, "holds " + std::to_string(out.size()) + " intervals, not " + std::to_string(count));
+  }
+  return out;
+}
+
 std::string ParseString(const nlohmann::json& j, const char* key, const std::string& source,
                         const std::string& field) {
   if (!j.contains(key) || !j[key].is_string()) Bad(source, field + "." + key, "must be a string");
@@ -93,6 +113,33 @@ std::map<std::string, Bounds> ParseBoundsMap(const nlohmann::json& root, const c
     out[name] = ParseBounds(value, source, std::string(key) + "." + name);
   }
   return out;
+}
+
+Cover ParseCover(const nlohmann::json& j, const std::string& source) {
+  Cover c;
+  if (!j.is_object()) Bad(source, "cover", "must be an object");
+  c.obligation = ParseString(j, "obligation", source, "cover");
+  if (!j.contains("dims") || !j["dims"].is_array() || j["dims"].empty()) Bad(source, "cover.dims", "must be a list of names");
+  for (const auto& d : j["dims"]) {
+    if (!d.is_string()) Bad(source, "cover.dims", "must be a list of names");
+    c.dims.push_back(d.get<std::string>());
+  }
+  const std::size_t n = c.dims.size();
+  if (!j.contains("region") || !j["region"].is_array() || j["region"].size() != n) {
+    Bad(source, "cover.region", "must hold one \"lo hi\" per dim");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    c.region.push_back(ParseHexIntervals(j["region"][k], 1, source, "cover.region[" + std::to_string(k) + "]")[0]);
+  }
+  if (!j.contains("leaves") || !j["leaves"].is_array() || j["leaves"].empty()) Bad(source, "cover.leaves", "must be a non-empty list");
+  for (std::size_t i = 0; i < j["leaves"].size(); ++i) {
+    const std::string field = "cover.leaves[" + std::to_string(i) + "]";
+    std::vector<Bounds> all = ParseHexIntervals(j["leaves"][i], n + 1, source, field);
+    Cover::Leaf leaf{{all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n)}, all.back()};
+    if (!(leaf.enclosure.hi < 0.0)) Bad(source, field, "a leaf's enclosure must lie below 0 (its upper end is " + FormatValue(leaf.enclosure.hi) + ")");
+    c.leaves.push_back(std::move(leaf));
+  }
+  return c;
 }
 
 }  // namespace
@@ -204,6 +251,21 @@ std::string FormatCertificateJson(const Certificate& c) {
   nlohmann::ordered_json conclusions = nlohmann::ordered_json::object();
   for (const auto& [name, b] : c.conclusions) conclusions[name] = BoundsJson(b);
   j["conclusions"] = conclusions;
+  if (!c.cover.empty()) {
+    // One line per leaf: its box's lo hi per dim, then the enclosure's lo hi (hex floats).
+    nlohmann::ordered_json cover;
+    cover["obligation"] = c.cover.obligation;
+    cover["dims"] = c.cover.dims;
+    cover["region"] = nlohmann::ordered_json::array();
+    for (const Bounds& b : c.cover.region) cover["region"].push_back(Hex(b.lo) + " " + Hex(b.hi));
+    cover["leaves"] = nlohmann::ordered_json::array();
+    for (const Cover::Leaf& leaf : c.cover.leaves) {
+      std::string line;
+      for (const Bounds& b : leaf.box) line += Hex(b.lo) + " " + Hex(b.hi) + " ";
+      cover["leaves"].push_back(line + Hex(leaf.enclosure.lo) + " " + Hex(leaf.enclosure.hi));
+    }
+    j["cover"] = cover;
+  }
   j["assumptions"] = c.assumptions;
   j["tool_version"] = c.tool_version;
   j["library_versions"] = c.library_versions;
@@ -304,6 +366,7 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
       Bad(source, "standing", "\"" + stored + "\" but the verdict and provenance give \"" + ToString(c.standing()) + "\"");
     }
   }
+  if (j.contains("cover")) c.cover = ParseCover(j["cover"], source);
   c.tool_version = ParseOptionalString(j, "tool_version", source);
   c.library_versions = ParseOptionalString(j, "library_versions", source);
   if (j.contains("seconds") && !j["seconds"].is_number()) Bad(source, "seconds", "must be a number");

@@ -63,6 +63,23 @@ struct Provenance {
 enum class Standing { kNone, kProved, kConditional };
 const char* ToString(Standing standing);
 
+/// The leaves of a branch and bound that passed: boxes over `dims` whose union covers `region`,
+/// each with the certifier's enclosure of the obligation's function on it (hi < 0). What the
+/// independent checker (proofs/checker/checker.h) re-evaluates with another interval library.
+struct Cover {
+  struct Leaf {
+    std::vector<Bounds> box;  ///< one interval per dim
+    Bounds enclosure;         ///< the certifier's enclosure of the function on the box
+    bool operator==(const Leaf&) const = default;
+  };
+  std::string obligation;         ///< the obligation it discharges ("lyapunov_decrease_bnb")
+  std::vector<std::string> dims;  ///< "r", "phi" (polar e'), then for gain boxes "k11", "k12", "k22", "n"
+  std::vector<Bounds> region;     ///< the box the leaves must cover, one interval per dim
+  std::vector<Leaf> leaves;
+  [[nodiscard]] bool empty() const { return leaves.empty(); }
+  bool operator==(const Cover&) const = default;
+};
+
 struct Certificate {
   std::string proposition;  ///< "4.2"
   std::string title;
@@ -75,6 +92,9 @@ struct Certificate {
   /// "scenario_sha256" (SHA-256 of the canonical YAML, io::EmitScenarioYaml), "vehicle". Empty
   /// for a certificate made from inputs alone.
   std::map<std::string, std::string> evidence;
+  /// The passed branch and bound's leaves (Prop. 4.2), for the independent checker; empty
+  /// otherwise.
+  Cover cover;
   std::string tool_version;
   std::string library_versions;
   double seconds{0.0};

@@ -128,6 +128,8 @@ I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
 // the thesis's gains; not fewer in every case: theta = 0.9 takes 1376 against 1135, since the
 // cover alone is 48 boxes a shell).
 constexpr int kInitialPhiBoxes = 48;
+// The most leaves a certificate keeps for the independent checker (at most about 12 MB of JSON).
+constexpr std::size_t kMaxCoverLeaves = 40000;
 constexpr double kInitialRadiusRatio = 1.2;
 
 std::vector<Box> InitialCover(double r_in, double r_out, const I& k11, const I& k12, const I& k22, const I& n) {
@@ -282,6 +284,15 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
       } else {
         std::vector<Box> stack = InitialCover(r_in, in.outer_radius, k11, k12, k22, n);
         const bool point_gains = k11.IsPoint() && k12.IsPoint() && k22.IsPoint() && n.IsPoint();
+        // The leaves, for the independent checker (proofs/checker): kept if the search passes.
+        Cover cover;
+        cover.obligation = bnb.name;
+        cover.dims = {"r", "phi"};
+        cover.region = {{r_in, in.outer_radius}, {0.0, 2.0 * I::Pi().hi()}};
+        if (!point_gains) {
+          cover.dims.insert(cover.dims.end(), {"k11", "k12", "k22", "n"});
+          cover.region.insert(cover.region.end(), {ToBounds(k11), ToBounds(k12), ToBounds(k22), ToBounds(n)});
+        }
         long evaluated = 0;
         double worst = -INFINITY;
         bool counterexample = false;
@@ -292,6 +303,11 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
           const I slack = point_gains ? EvaluateSlack<2>(box, theta, delta, W) : EvaluateSlack<6>(box, theta, delta, W);
           if (slack.hi() < 0.0) {
             worst = std::max(worst, slack.hi());
+            Cover::Leaf leaf{{ToBounds(box.r), ToBounds(box.phi)}, ToBounds(slack)};
+            if (!point_gains) {
+              leaf.box.insert(leaf.box.end(), {ToBounds(box.k11), ToBounds(box.k12), ToBounds(box.k22), ToBounds(box.n)});
+            }
+            cover.leaves.push_back(std::move(leaf));
             continue;
           }
           if (slack.lo() > 0.0) {
@@ -307,6 +323,9 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         }
         bnb.enclosure = {r_in, in.outer_radius};
         internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
+        // A cover too large for a certificate file (16 MiB) is not kept: recheck then says the
+        // independent check cannot run.
+        if (bnb.verdict == Verdict::kPassed && cover.leaves.size() <= kMaxCoverLeaves) cert.cover = std::move(cover);
         // The decrease is proved on r_in <= |e'| only: the bound is the radius the search left out
         // (with W = 0, rho = 0 but r_in = 1e-9).
         const I covered(std::max(r_in, (rho * in.inner_factor).hi()));
@@ -321,7 +340,10 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   cert.obligations.push_back(bnb);
   // A bound is concluded only from a proof: an inconclusive or failed search concludes nothing
   // (issue 15: `--max-boxes 1` listed an ultimate bound beside an inconclusive verdict).
-  if (cert.verdict() != Verdict::kPassed) cert.conclusions.clear();
+  if (cert.verdict() != Verdict::kPassed) {
+    cert.conclusions.clear();
+    cert.cover = {};
+  }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
 }

@@ -61,6 +61,16 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
     if (!stored.conclusions.count(name)) m.push_back("conclusions." + name + ": missing from the file");
   }
   if (stored.assumptions != fresh.assumptions) m.push_back("assumptions differ from the proposition's");
+  // The leaf cover is deterministic: it must be exactly the recomputed one.
+  if (stored.cover.leaves.size() != fresh.cover.leaves.size()) {
+    m.push_back("cover: stored " + std::to_string(stored.cover.leaves.size()) + " leaves, recomputed " +
+                std::to_string(fresh.cover.leaves.size()));
+  } else if (!(stored.cover == fresh.cover)) {
+    std::size_t k = 0;
+    while (k < stored.cover.leaves.size() && stored.cover.leaves[k] == fresh.cover.leaves[k]) ++k;
+    m.push_back("cover differs from the recomputed one" +
+                (k < stored.cover.leaves.size() ? " (first at leaves[" + std::to_string(k) + "])" : std::string(" (its header)")));
+  }
   result.ok = m.empty();
   return result;
 }

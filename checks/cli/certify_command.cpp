@@ -7,6 +7,7 @@
 
 #include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
+#include "proofs/checker/checker.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/mission.h"
 #include "core/io/atomic_file.h"
@@ -363,6 +364,22 @@ Action AddRecheckCommand(CLI::App& app) {
     // The recomputation has no provenance: the standing is the stored file's (checked as read).
     std::cout << *file << ": every obligation and conclusion rechecks; verdict " << proofs::DescribeVerdict(stored)
               << "\n";
+    // A Prop. 4.2 search's leaves, re-evaluated by the independent checker (proofs/checker).
+    if (stored.proposition == "4.2" && stored.verdict() == proofs::Verdict::kPassed && stored.cover.empty()) {
+      std::cout << *file << ": no leaf cover stored (the search kept more leaves than a file holds): the independent "
+                           "checker did not run\n";
+    }
+    if (!stored.cover.empty()) {
+      const checker::CheckResult c = checker::CheckProp42Certificate(text.str());
+      if (!c.ok) {
+        std::cout << *file << ": REJECTED by the independent checker, " << c.failures.size() << " finding(s):\n";
+        for (std::size_t i = 0; i < std::min<std::size_t>(c.failures.size(), 10); ++i) std::cout << "  " << c.failures[i] << "\n";
+        return 1;
+      }
+      std::cout << *file << ": independent check (" << c.method << "): the " << c.leaves
+                << " leaves cover the claimed region and the decrease holds on each (" << c.evaluations
+                << " enclosures, " << c.subdivided << " leaves bisected, " << c.seconds << " s)\n";
+    }
     return r.recomputed.verdict() == proofs::Verdict::kPassed ? 0 : 1;
   };
 }

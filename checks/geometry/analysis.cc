@@ -54,12 +54,12 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
   out.from = c.from;
   out.assumptions = {
       "the model (3.11)-(3.13) with a constant current and the outer loop (4.11) (assumptions of Prop. 4.2)",
-      "each vehicle's input bounds hold on [from, end]; where the provenance says measured, that is an "
-      "observation of this run, not a proof",
-      "each vehicle is inside its ball at t = from, so it stays inside (the ball is forward invariant: V "
-      "decreases outside it); checked against this run",
-      "between samples the targets move along straight chords; the deviation of the sampled target path from "
-      "its chords is bounded by chord_allowance = max |c[k+1] - 2 c[k] + c[k-1]| / 8, measured",
+      std::string("each vehicle's input bounds hold on [from, end]; where the provenance says measured or ") +
+          "assumed, that is an observation of this run or an assumption, not a proof (standing: conditional)",
+      std::string("each vehicle is inside its ball at t = from, so it stays inside (the ball is forward invariant: ") +
+          "V decreases outside it); checked against this run",
+      std::string("between samples the targets move along straight chords; the deviation of the sampled target ") +
+          "path from its chords is bounded by chord_allowance = max |c[k+1] - 2 c[k] + c[k-1]| / 8, measured",
       "footprints lie within their circumradius of the vehicle's centre"};
   const std::size_t n = s.vehicles.size();
   std::size_t k_from = 0;

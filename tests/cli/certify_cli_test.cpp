@@ -31,6 +31,9 @@ TEST_CASE("CertifyCli: certify passes, writes a file that recheck accepts, and a
   REQUIRE(RunShoal("certify S1 --u-tilde 0.05 --v 0.02 --d-tilde 0.02 --out '" + cert.string() + "'", dir / "a.log") == 0);
   REQUIRE(ReadText(dir / "a.log").find("verdict: passed") != std::string::npos);
   REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 0);
+  // recheck also runs the independent checker on the search's leaves (proofs/checker).
+  REQUIRE(ReadText(dir / "b.log").find("independent check (MPFI") != std::string::npos);
+  REQUIRE(ReadText(dir / "b.log").find("leaves cover the claimed region") != std::string::npos);
   // Edit the stored bound on v (a claim of the file) and its decimal rendering consistently:
   // the file parses, but the recomputed obligations differ.
   std::string text = ReadText(cert);

@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// An independent checker of Prop. 4.2 certificates (issue 15, part 4; proofs/checker.md).
+///
+/// It shares nothing with the certifier (proofs/prop42.cc, proofs/interval/) but the file: it
+/// reads the certificate's JSON with its own code, evaluates with another interval library
+/// (MPFI, on MPFR with directed rounding), and writes the obligations from the thesis's
+/// statements (EQUATIONS.md, Prop. 4.2) rather than calling the core's control law:
+/// - K positive definite: lambda_min(K) = (k11 + k22)/2 - sqrt(((k11 - k22)/2)^2 + k12^2) > 0
+///   over the gain box;
+/// - the input restriction (4.16): W < theta lambda_min(K), W = bound.w if given, else
+///   max(1, |delta|) u_tilde + v + d_tilde;
+/// - the decrease radius (4.17) rho = n artanh(W / (theta lambda_min(K))) against the file's;
+/// - the branch and bound's leaf cover: the leaves cover the claimed region (the annulus
+///   r_in <= |e'| <= outer_radius, every angle phi of e' in [0, 2 pi], the gain box), and on
+///   every leaf f < 0 with
+///     f(e') = -e'^T K tanh(e'/n) + |e'| W + (1 - theta) e'^T K e' tanh(|e'|/n) / |e'|,
+///   the slack of V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'| for every |w| <= W under
+///   (4.11) (V_dot = e'^T (Gamma u_bar_d + w), Gamma u_bar_d = -K tanh(e'/n) in {B} with the
+///   feedforward in w). With the vector saturation (4.9) and e' = r [cos phi, sin phi] it is
+///   f = r (W - theta q(phi) tanh(r/n)), q = k11 cos^2 + 2 k12 cos sin + k22 sin^2. Each leaf's
+///   enclosure in the file must meet the checker's own;
+/// - the conclusions follow: ultimate_bound_e_prime >= r_in (the cover's inner radius) and
+///   ultimate_bound_e >= r_in + max |delta|.
+/// A leaf that the checker's enclosure (naive and mean-value form, intersected) cannot decide is
+/// bisected, up to a budget; past it the leaf fails.
+
+#include <string>
+#include <vector>
+
+namespace shoal::checker {
+
+struct CheckResult {
+  bool ok{false};
+  std::vector<std::string> failures;  ///< each names the field, the leaf or the uncovered box
+  long leaves{0};                      ///< leaves of the file's cover
+  long evaluations{0};                 ///< enclosures of f computed (sub-boxes included)
+  long subdivided{0};                  ///< leaves that needed bisection
+  double seconds{0.0};
+  std::string method;                  ///< "MPFI 1.5.3 (MPFR 4.2.0), 80-bit endpoints, ..."
+};
+
+/// Checks the text of a Prop. 4.2 certificate file independently, as described above. A file
+/// that is not a passed Prop. 4.2 certificate with a cover is a failure that says so (not an
+/// exception); so is any malformed field.
+CheckResult CheckProp42Certificate(const std::string& json_text);
+
+/// "MPFI x.y.z (MPFR a.b.c)".
+std::string CheckerLibraryVersion();
+
+}  // namespace shoal::checker
