@@ -440,6 +440,7 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
   }
   out.leaves = static_cast<long>(leaves.size());
   std::vector<const std::vector<Interval>*> pointers;
+  pointers.reserve(leaves.size());
   for (const auto& leaf : leaves) pointers.push_back(&leaf);
   std::vector<Interval> hole;
   if (!Covered(region, pointers, &hole)) fail.push_back("cover: the leaves leave a hole at " + Describe(dims, hole));
