@@ -14,6 +14,7 @@ add_library(shoal_checks
   ../monitors/monitors.cc
   ../bounds/input_bounds.cc
   ../sampled/period_map.cc
+  ../closed_loop/linearisation.cc
 )
 add_library(shoal::checks ALIAS shoal_checks)
 set_target_properties(shoal_checks PROPERTIES EXPORT_NAME checks OUTPUT_NAME shoal_checks)

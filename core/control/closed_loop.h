@@ -119,4 +119,40 @@ ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer, cons
   return out;
 }
 
+/// The heading-augmented closed loop of one vehicle on its moving target (issue 15): the
+/// closed loop of CalcClosedLoopRates with the heading relative to the target's course,
+/// phi = psi - chi, as a sixth state, x = [e'_x, e'_y, u_tilde, v, r_tilde, phi]. The target
+/// moves at speed V along a path of curvature kappa (chi_dot = kappa V; kappa > 0 turns right)
+/// in a constant current whose components in the path frame are c = R(chi)^T Vc. With
+/// R(psi)^T = R(phi)^T R(chi)^T:
+///   R(psi)^T d = R(phi)^T ([V, 0] - c),  d = pd_dot - Vc,
+///   R(psi)^T d_dot = R(phi)^T [0, kappa V^2]  (the current is constant, pd_ddot = chi_dot V n),
+///   phi_dot = r - kappa V.
+/// The vehicle's estimate is d_hat = d - d_tilde with `d_tilde_B` = R(psi)^T d_tilde at this
+/// instant; d_tilde is taken constant in {I}, so d_hat_dot = d_dot. Unlike (4.29) with R^T d_hat free in a disk, the heading feedback of (4.11)
+/// through R(psi)^T d_hat is kept, which is what stabilises the loop on a moving target.
+template <typename T>
+Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                              const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
+                              const Vector2<T>& d_tilde_B) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(x(5));
+  const T s = sin(x(5));
+  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
+  const T qx = T(speed - current_P(0));
+  const T qy = T(-current_P(1));
+  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
+  const T lateral = T(curvature * speed) * speed;
+  const Vector2<T> d_dot_B(T(s * lateral), T(c * lateral));
+  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  const ClosedLoopRates<T> rates = CalcClosedLoopRates(outer, inner, Vector2<T>(x(0), x(1)), Vector3<T>(x(2), x(3), x(4)),
+                                                       d_hat_B, d_tilde_B, d_dot_B);
+  const T r = T(x(4) + rates.command(1));
+  Vector6<T> out;
+  out << rates.e_prime_dot(0), rates.e_prime_dot(1), rates.nu_tilde_dot(0), rates.nu_tilde_dot(1),
+      rates.nu_tilde_dot(2), T(r - T(curvature * speed));
+  return out;
+}
+
 }  // namespace shoal

@@ -1,0 +1,140 @@
+#include "checks/closed_loop/linearisation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <random>
+
+#include "core/common/validate.h"
+#include "core/control/closed_loop.h"
+
+namespace shoal::checks {
+
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// df/dx by central differences, step h_j = 1e-6 (1 + |x_j|).
+template <typename F>
+Matrix6 Jacobian(const F& f, const Vector6<double>& x) {
+  Matrix6 J;
+  for (int j = 0; j < 6; ++j) {
+    const double h = 1e-6 * (1.0 + std::abs(x(j)));
+    Vector6<double> a = x, b = x;
+    a(j) += h;
+    b(j) -= h;
+    J.col(j) = (f(a) - f(b)) / (2.0 * h);
+  }
+  return J;
+}
+
+// The solution X of A X + X A^T + Q = 0 (vectorised, column-major).
+Matrix6 SolveLyapunov(const Matrix6& A, const Matrix6& Q) {
+  Eigen::Matrix<double, 36, 36> L = Eigen::Matrix<double, 36, 36>::Zero();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      for (int k = 0; k < 6; ++k) {
+        L(i + 6 * j, k + 6 * j) += A(i, k);  // (A X)_ij
+        L(i + 6 * j, i + 6 * k) += A(j, k);  // (X A^T)_ij
+      }
+    }
+  }
+  Eigen::Matrix<double, 36, 1> rhs;
+  for (int i = 0; i < 36; ++i) rhs(i) = -Q(i % 6, i / 6);
+  const Eigen::Matrix<double, 36, 1> x = L.fullPivLu().solve(rhs);
+  Matrix6 X;
+  for (int i = 0; i < 36; ++i) X(i % 6, i / 6) = x(i);
+  return 0.5 * (X + X.transpose());
+}
+
+}  // namespace
+
+PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double speed, double curvature,
+                                              const Vector2<double>& current_P) {
+  RequirePositive("speed", speed);
+  RequireFinite("curvature", curvature);
+  RequireFinite("current_P.x", current_P(0));
+  RequireFinite("current_P.y", current_P(1));
+  const OuterLoopController<double> outer(v.outer);
+  const InnerLoopController<double> inner(v.model, v.inner);
+  const auto f = [&](const Vector6<double>& x) {
+    return CalcPathFrameRates<double>(outer, inner, x, speed, curvature, current_P, Vector2<double>::Zero());
+  };
+  PathFrameEquilibrium out;
+  // Newton from the origin (e' = 0, heading along the path), with a step limited to 0.5 in the
+  // state's norm so that it stays in the basin of the tanh.
+  Vector6<double> x = Vector6<double>::Zero();
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    const Vector6<double> fx = f(x);
+    out.residual = fx.norm();
+    if (out.residual < 1e-12) {
+      out.converged = true;
+      break;
+    }
+    Vector6<double> step = Jacobian(f, x).fullPivLu().solve(-fx);
+    if (!step.allFinite()) break;
+    if (step.norm() > 0.5) step *= 0.5 / step.norm();
+    x += step;
+  }
+  out.state = x;
+  out.jacobian = Jacobian(f, x);
+  const Eigen::EigenSolver<Matrix6> solver(out.jacobian);
+  for (int i = 0; i < 6; ++i) out.eigenvalues.push_back(solver.eigenvalues()(i));
+  std::sort(out.eigenvalues.begin(), out.eigenvalues.end(), [](const std::complex<double>& a, const std::complex<double>& b) {
+    return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
+  });
+  return out;
+}
+
+EllipsoidStudy StudyInvariantEllipsoid(const VehicleConfig& v, double speed, double kappa_max, double alpha, long samples,
+                                       unsigned seed) {
+  RequirePositive("kappa_max", kappa_max);
+  RequirePositive("alpha", alpha);
+  if (samples < 1) ThrowParameterError("samples", std::to_string(samples), "must be >= 1");
+  const PathFrameEquilibrium eq = FindPathFrameEquilibrium(v, speed, 0.0, Vector2<double>::Zero());
+  if (!eq.stable()) ThrowParameterError("vehicle", v.name, "its loop on a straight is not stable: no invariant set");
+  const OuterLoopController<double> outer(v.outer);
+  const InnerLoopController<double> inner(v.model, v.inner);
+  const auto f = [&](const Vector6<double>& x, double kappa) {
+    return CalcPathFrameRates<double>(outer, inner, x, speed, kappa, Vector2<double>::Zero(), Vector2<double>::Zero());
+  };
+  const Matrix6& A = eq.jacobian;
+  const double h = 1e-6;
+  const Vector6<double> B = (f(eq.state, h) - f(eq.state, -h)) / (2.0 * h);
+  constexpr double kEpsilon = 1e-4;
+  const Matrix6 X = SolveLyapunov(A + 0.5 * alpha * Matrix6::Identity(),
+                                  kappa_max * kappa_max * (B * B.transpose() / alpha + kEpsilon * Matrix6::Identity()));
+  EllipsoidStudy out;
+  out.alpha = alpha;
+  for (int i = 0; i < 6; ++i) out.extents[static_cast<std::size_t>(i)] = std::sqrt(std::max(0.0, X(i, i)));
+  const Matrix6 P = X.inverse();
+  const Eigen::LLT<Matrix6> llt(P);
+  if (llt.info() != Eigen::Success) ThrowParameterError("alpha", FormatValue(alpha), "gives no positive definite ellipsoid");
+  const Matrix6 U = llt.matrixU();  // P = U^T U: x = U^-1 z with |z| = 1 is on the boundary
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  long linear_positive = 0, nonlinear_positive = 0;
+  out.max_nonlinear_rate = -INFINITY;
+  for (long t = 0; t < samples; ++t) {
+    Vector6<double> z;
+    for (int i = 0; i < 6; ++i) z(i) = normal(rng);
+    z /= z.norm();
+    const Vector6<double> dx = U.triangularView<Eigen::Upper>().solve(z);
+    for (const double kappa : {-kappa_max, kappa_max}) {
+      const double linear = 2.0 * dx.dot(P * (A * dx + B * kappa));
+      const double nonlinear = 2.0 * dx.dot(P * f(eq.state + dx, kappa));
+      linear_positive += linear >= 0.0 ? 1 : 0;
+      nonlinear_positive += nonlinear >= 0.0 ? 1 : 0;
+      out.max_nonlinear_rate = std::max(out.max_nonlinear_rate, nonlinear);  // V = 1 on the boundary
+    }
+  }
+  out.samples = samples;
+  out.linear_positive = static_cast<double>(linear_positive) / static_cast<double>(2 * samples);
+  out.nonlinear_positive = static_cast<double>(nonlinear_positive) / static_cast<double>(2 * samples);
+  return out;
+}
+
+}  // namespace shoal::checks
