@@ -251,6 +251,7 @@ std::string FormatCertificateJson(const Certificate& c) {
   nlohmann::ordered_json conclusions = nlohmann::ordered_json::object();
   for (const auto& [name, b] : c.conclusions) conclusions[name] = BoundsJson(b);
   j["conclusions"] = conclusions;
+  j["scope"] = c.scope;
   if (!c.cover.empty()) {
     // One line per leaf: its box's lo hi per dim, then the enclosure's lo hi (hex floats).
     nlohmann::ordered_json cover;
@@ -367,6 +368,8 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
     }
   }
   if (j.contains("cover")) c.cover = ParseCover(j["cover"], source);
+  c.scope = ParseOptionalString(j, "scope", source);
+  if (!c.conclusions.empty() && c.scope.empty()) Bad(source, "scope", "missing: a certificate with conclusions says for which trajectories they hold");
   c.tool_version = ParseOptionalString(j, "tool_version", source);
   c.library_versions = ParseOptionalString(j, "library_versions", source);
   if (j.contains("seconds") && !j["seconds"].is_number()) Bad(source, "seconds", "must be a number");

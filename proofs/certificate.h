@@ -86,6 +86,9 @@ struct Certificate {
   std::map<std::string, Bounds> inputs;       ///< every input, an interval (a point is lo = hi)
   std::vector<Obligation> obligations;
   std::map<std::string, Bounds> conclusions;  ///< e.g. the ultimate bound on |e'|
+  /// For which trajectories and times the conclusions hold ("for |e'(t0)| <= 100 m while the
+  /// input bounds hold: ..."); set by the certifier whenever it concludes something.
+  std::string scope;
   std::vector<std::string> assumptions;
   std::map<std::string, Provenance> provenance;  ///< where each input bound comes from
   /// What the certificate was made from, for `shoal recheck --scenario`: "scenario" (its name),

@@ -631,6 +631,13 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   }
   cert.obligations.push_back(radius_ob);
   cert.obligations.push_back(ultimate_ob);
+  cert.scope = cert.verdict() == Verdict::kPassed
+                   ? "for the observer's error from any initial value while the input bounds hold: V of (5.24) "
+                     "decreases outside decrease_radius and the error is ultimately within ultimate_bound; eig_L, P "
+                     "and the radii are enclosures"
+                   : "enclosures of the quantities computed before the obligation that did not pass; no claim about "
+                     "the observer's error";
+  if (cert.conclusions.empty()) cert.scope.clear();
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;
 }

@@ -333,6 +333,10 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         cert.conclusions["ultimate_bound_e"] = {0.0, (covered + I(-in.delta.lo)).hi()};
         cert.conclusions["decrease_radius"] = ToBounds(rho);
         cert.conclusions["lambda_min_K"] = ToBounds(lambda);
+        cert.scope = "for a trajectory with |e'(t0)| <= search.outer_radius = " + FormatValue(in.outer_radius) +
+                     " m along which the input bounds hold (|w| <= W): |e'(t)| <= max(|e'(t0)|, ultimate_bound_e_prime) "
+                     "for every t >= t0 and |e'(t)| <= ultimate_bound_e_prime after a finite time; |e| <= |e'| + |delta| "
+                     "gives ultimate_bound_e";
       }
     }
   }
@@ -342,6 +346,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   // (issue 15: `--max-boxes 1` listed an ultimate bound beside an inconclusive verdict).
   if (cert.verdict() != Verdict::kPassed) {
     cert.conclusions.clear();
+    cert.scope.clear();
     cert.cover = {};
   }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

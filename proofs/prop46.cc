@@ -376,6 +376,14 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
     cert.conclusions["bound.r_tilde"] = up(sqrt(two_c / m.m_r()));
     cert.conclusions["bound.nu_tilde"] = up(sqrt(two_c / math::Min(math::Min(m.m_u(), m.m_v()), m.m_r())));
     cert.conclusions["invariant_level"] = {in.level, in.level};
+    cert.scope = "for a trajectory that starts in {V <= invariant_level} of (4.29) and along which the input bounds "
+                 "hold: it stays there for every t >= t0, so |e'|, |e|, |u_tilde|, |v|, |r_tilde| and |nu_tilde| stay "
+                 "within bound.*" +
+                 std::string(in.level_outer > in.level ? "; one from {V <= level_outer} enters it" : "") +
+                 "; thesis.* are enclosures of the constants of (4.34)-(4.36), for comparison";
+  } else {
+    cert.scope = "thesis.* only: enclosures of the constants of (4.34)-(4.36) for these numbers; no claim about "
+                 "trajectories (the search did not pass)";
   }
   AddThesisStyleConstants(in, &cert);
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -61,6 +61,7 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
     if (!stored.conclusions.count(name)) m.push_back("conclusions." + name + ": missing from the file");
   }
   if (stored.assumptions != fresh.assumptions) m.push_back("assumptions differ from the proposition's");
+  if (stored.scope != fresh.scope) m.push_back("scope: stored \"" + stored.scope + "\", recomputed \"" + fresh.scope + "\"");
   // The leaf cover is deterministic: it must be exactly the recomputed one.
   if (stored.cover.leaves.size() != fresh.cover.leaves.size()) {
     m.push_back("cover: stored " + std::to_string(stored.cover.leaves.size()) + " leaves, recomputed " +

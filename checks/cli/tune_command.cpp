@@ -21,6 +21,7 @@
 #include "core/sim/simulation.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
+#include "proofs/sha256.h"
 
 namespace shoal::cli {
 
@@ -290,6 +291,9 @@ Action AddTuneCommand(CLI::App& app) {
     policy.d_tilde.value = o->d_tilde;
     checks::ValidateInputBoundOptions(policy);
     Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
+    // The scenario as given: the tuned certificate binds it (shoal recheck --scenario).
+    const std::string given_name = scenario.name;
+    const std::string given_sha256 = proofs::Sha256Hex(io::EmitScenarioYaml(scenario));
     const int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
     if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
     VehicleConfig& vehicle = scenario.vehicles[static_cast<std::size_t>(index)];
@@ -637,6 +641,13 @@ Action AddTuneCommand(CLI::App& app) {
       }
       proofs::Certificate cert = result.certificate;
       for (const auto& [key, p] : bounds_provenance) cert.provenance[key] = p;
+      cert.evidence = {{"scenario", given_name},
+                       {"scenario_sha256", given_sha256},
+                       {"vehicle", vehicle.name},
+                       {"measuring_window", policy.window.Describe()},
+                       {"bound_factor", FormatValue(policy.factor)},
+                       {"tuned", "a box of outer-loop gains chosen by shoal tune; the bounds were measured with the "
+                                 "scenario's own gains"}};
       cert.tool_version = "shoal 0.1.0";
       cert.library_versions = proofs::IntervalLibraryVersion();
       cert.seconds = 0.0;  // deterministic files; the search's wall time is printed

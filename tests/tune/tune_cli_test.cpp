@@ -27,6 +27,10 @@ TEST_CASE("TuneCli: tune writes certified gains whose certificate rechecks and w
   const std::string log = shoal::testing::ReadText(tmp.path() / "a.log");
   REQUIRE(log.find("tuned: k = 0.603") != std::string::npos);
   REQUIRE(RunShoal("recheck '" + (dir / "certificate.json").string() + "'", tmp.path() / "b.log") == 0);
+  // The tuned certificate binds the scenario it was tuned on.
+  REQUIRE(RunShoal("recheck '" + (dir / "certificate.json").string() + "' --scenario S1", tmp.path() / "b1.log") == 0);
+  REQUIRE(RunShoal("recheck '" + (dir / "certificate.json").string() + "' --scenario S2", tmp.path() / "b2.log") == 1);
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "b2.log").find("made from another scenario") != std::string::npos);
   REQUIRE(shoal::testing::ReadText(dir / "tune.json").find("\"bounds_hold_in_simulation\": true") != std::string::npos);
   REQUIRE(RunShoal("simulate '" + (dir / "tuned-scenario.yaml").string() + "' --out '" + (tmp.path() / "sim").string() + "'",
                 tmp.path() / "c.log") == 0);
