@@ -268,10 +268,14 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("--pd-ddot", o->pd_ddot, "5.27, lower segment: bound on |pd_ddot| in m/s^2 (default: measured)");
   cmd->add_option("--from", o->from, "Measure the default bounds from this time on (s), after the transient");
   cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1; default 1.2)");
-  cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
-  return [o] {
+  CLI::Option* max_boxes =
+      cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
+  return [o, max_boxes] {
     checks::ValidateInputBoundOptions(Policy(*o, o->scenario));
-    if (o->max_boxes < 0) ThrowParameterError("--max-boxes", std::to_string(o->max_boxes), "must be >= 1");
+    // Given, it is a budget: 0 would silently mean the default.
+    if ((max_boxes->count() > 0 && o->max_boxes < 1) || o->max_boxes < 0) {
+      ThrowParameterError("--max-boxes", std::to_string(o->max_boxes), "must be >= 1");
+    }
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     if (!(o->from < EffectiveDuration(scenario) - 2.0)) {
       ThrowParameterError("--from", FormatValue(o->from),
@@ -335,10 +339,8 @@ Action AddRecheckCommand(CLI::App& app) {
     if (!overrides->empty() && scenario_key->empty()) {
       ThrowParameterError("--set", (*overrides)[0], "needs --scenario: it overrides a field of that scenario");
     }
-    std::ifstream in(*file, std::ios::binary);
-    if (!in) throw proofs::CertificateError(*file + ": cannot read the certificate");
     std::ostringstream text;
-    text << in.rdbuf();
+    text << io::ReadFileLimited(*file, "certificate");
     const proofs::Certificate stored = proofs::ParseCertificateJson(text.str(), *file);
     const proofs::RecheckResult r = proofs::RecheckCertificate(stored, *file);
     if (!r.ok) {

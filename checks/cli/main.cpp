@@ -40,6 +40,18 @@ int RunCommandLine(const std::vector<std::string>& args) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    // An option given with an empty value never silently means its default (issue 21).
+    for (const auto& [command, action] : actions) {
+      if (!command->parsed()) continue;
+      for (const CLI::Option* option : command->get_options()) {
+        if (option->count() == 0 || option->get_expected_min() == 0) continue;
+        for (const std::string& value : option->results()) {
+          if (value.empty()) {
+            ThrowParameterError(option->get_name(), "''", "must not be empty (leave the option out for its default)");
+          }
+        }
+      }
+    }
     for (const auto& [command, action] : actions) {
       if (command->parsed()) return action();
     }

@@ -43,6 +43,7 @@ Action AddSimulateCommand(CLI::App& app) {
     std::string certificate;
     double certificate_from = 0.0;
     bool no_monitors = false;
+    long max_steps = Scenario{}.max_steps;
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a built-in scenario or a scenario file");
@@ -59,8 +60,12 @@ Action AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--certificate-from", options->certificate_from,
                   "Check the certificate's bounds from this time on (s; default 0)");
   cmd->add_flag("--no-monitors", options->no_monitors, "Skip the Lyapunov and ISS monitors");
+  cmd->add_option("--max-steps", options->max_steps,
+                  "The most integration steps (duration / dt) the run may take (default 1e8, about a minute of work "
+                  "per vehicle)");
   return [options] {
-    const Scenario scenario = io::LoadScenario(options->scenario, options->overrides);
+    if (options->max_steps < 1) ThrowParameterError("--max-steps", std::to_string(options->max_steps), "must be >= 1");
+    const Scenario scenario = io::LoadScenario(options->scenario, options->overrides, options->max_steps);
     if (options->print_scenario) {
       std::cout << io::EmitScenarioYaml(scenario);
       return 0;

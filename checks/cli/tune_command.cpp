@@ -323,6 +323,7 @@ Action AddTuneCommand(CLI::App& app) {
     // assumes) within the torque limits; then a follower's observer poles, chosen by its estimate
     // error (the d_tilde) among those whose observer certificate (5.27) passes.
     const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
+    io::RequireWritableFolder(dir, "--out");  // before the search, not after it
     nlohmann::json stages = nlohmann::json::object();
     const std::string name = vehicle.name;
     const Vector2<double> current = vehicle.in_current ? scenario.current_I : Vector2<double>::Zero();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "core/io/atomic_file.h"
 #include "checks/worst_case/report.h"
 #include "core/common/validate.h"
 #include "core/io/scenario_yaml.h"
@@ -160,6 +161,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
               << c.horizon << " s, budget " << o->budget_s << " s, " << o->starts << " starts\n";
     const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
     const std::string out = o->out.empty() ? "out/" + scenario.name + "-worst-case" : o->out;
+    io::RequireWritableFolder(out, "--out");  // before the search, not after it
     const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, out);
     std::cout << std::setprecision(6);
     std::cout << scenario.name << " " << r.vehicle << ": worst " << o->objective << " = " << r.objective << " (nominal "

@@ -14,6 +14,7 @@
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/estimation/observer.h"
+#include "core/io/atomic_file.h"
 #include "core/io/svg_plot.h"
 #include "proofs/certificate.h"
 #include "proofs/prop42.h"
@@ -430,11 +431,7 @@ nlohmann::json Number(double value) { return std::isfinite(value) ? nlohmann::js
 
 CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
   RequireNonNegative("--certificate-from", from_time);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowParameterError("--certificate", path, "cannot be read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const proofs::Certificate cert = proofs::ReadRecheckedCertificate(text.str(), path);
+  const proofs::Certificate cert = proofs::ReadRecheckedCertificate(io::ReadFileLimited(path, "certificate of --certificate"), path);
   if (cert.proposition != "4.2") {
     ThrowParameterError("--certificate", path, "is for proposition " + cert.proposition + "; the monitors need a 4.2 certificate");
   }

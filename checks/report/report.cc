@@ -78,24 +78,24 @@ class Table {
 };
 
 json ReadJson(const std::string& path, const std::string& stage) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw StageError("shoal report: " + path + " is missing: the stage '" + stage + "' did not write it");
-  std::ostringstream text;
-  text << in.rdbuf();
+  if (!std::ifstream(path, std::ios::binary)) {
+    throw StageError("shoal report: " + path + " is missing: the stage '" + stage + "' did not write it");
+  }
+  const std::string text = io::ReadFileLimited(path, "stage file");
   try {
-    return json::parse(text.str());
+    return json::parse(text);
   } catch (const json::exception& e) {
     throw StageError("shoal report: " + path + " (stage '" + stage + "') is not valid JSON: " + e.what());
   }
 }
 
 proofs::Certificate ReadCertificate(const std::string& path, const std::string& stage) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw StageError("shoal report: " + path + " is missing: the stage '" + stage + "' did not write it");
-  std::ostringstream text;
-  text << in.rdbuf();
+  if (!std::ifstream(path, std::ios::binary)) {
+    throw StageError("shoal report: " + path + " is missing: the stage '" + stage + "' did not write it");
+  }
+  const std::string text = io::ReadFileLimited(path, "certificate");
   try {
-    return proofs::ReadRecheckedCertificate(text.str(), path);
+    return proofs::ReadRecheckedCertificate(text, path);
   } catch (const std::exception& e) {
     throw StageError("shoal report: stage '" + stage + "': " + e.what());
   }

@@ -17,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 [[noreturn]] void ThrowWriteError(const std::string& path, const std::string& reason) {
-  throw std::runtime_error("WriteFileAtomically: cannot write '" + path + "': " + reason);
+  throw FileError("cannot write '" + path + "': " + reason);
 }
 
 /// A value that differs between calls, threads and processes (with high probability).
@@ -88,6 +88,45 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
     fs::remove(temp_path, ignored);
     ThrowWriteError(path, "cannot rename temporary file into place: " + ec.message());
   }
+}
+
+std::string ReadFileLimited(const std::string& path, const std::string& what, std::size_t max_bytes) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw FileError(path + ": cannot read the " + what + ": it is a directory, not a file");
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
+  std::string out;
+  char buffer[1 << 16];
+  for (;;) {
+    const std::size_t n = std::fread(buffer, 1, sizeof buffer, f);
+    if (n > 0) {
+      if (out.size() + n > max_bytes) {
+        std::fclose(f);
+        throw FileError(path + ": cannot read the " + what + ": larger than " + std::to_string(max_bytes >> 20) +
+                        " MiB (counted as it was read)");
+      }
+      out.append(buffer, n);
+    }
+    if (n < sizeof buffer) {
+      const bool failed = std::ferror(f) != 0;
+      std::fclose(f);
+      if (failed) throw FileError(path + ": cannot read the " + what + ": read error");
+      return out;
+    }
+  }
+}
+
+void RequireWritableFolder(const std::string& folder, const std::string& option) {
+  if (folder.empty()) throw FileError(option + " = '': must name a folder (leave the option out for the default)");
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw FileError(option + " = " + folder + ": cannot create the folder (" + ec.message() + ")");
+  if (!fs::is_directory(folder, ec)) throw FileError(option + " = " + folder + ": is not a folder");
+  const fs::path probe = fs::path(folder) / (".write-probe-" + std::to_string(UniqueToken()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (f == nullptr) throw FileError(option + " = " + folder + ": cannot write there (" + std::strerror(errno) + ")");
+  std::fclose(f);
+  fs::remove(probe, ec);
 }
 
 }  // namespace shoal::io

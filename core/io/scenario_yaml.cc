@@ -1,6 +1,9 @@
 #include "core/io/scenario_yaml.h"
 
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -9,6 +12,8 @@
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
+
+#include "core/io/atomic_file.h"
 
 namespace shoal::io {
 
@@ -140,14 +145,15 @@ class MapReader {
     if (s == ".nan" || s == ".NaN" || s == ".NAN" || s == "nan" || s == "NaN") return std::nan("");
     if (s == ".inf" || s == ".Inf" || s == "+.inf" || s == "inf") return INFINITY;
     if (s == "-.inf" || s == "-.Inf" || s == "-inf") return -INFINITY;
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    // strtod, not stod: a subnormal or an overflowing literal is still a number (stod throws on
+    // ERANGE), so that the range check names what is wrong with it.
+    // An overflowing literal (1e400) is refused as before: it names no double.
+    char* end = nullptr;
+    errno = 0;
+    const double value = s.empty() || std::isspace(static_cast<unsigned char>(s[0])) ? 0.0 : std::strtod(s.c_str(), &end);
+    if (end == nullptr || end == s.c_str() || end != s.c_str() + s.size() || (errno == ERANGE && std::isinf(value))) {
+      Fail(*where_, path, Describe(n), "must be a number");
     }
-    if (used == 0 || used != s.size()) Fail(*where_, path, Describe(n), "must be a number");
     return value;
   }
 
@@ -631,11 +637,17 @@ std::string FieldOf(const std::string& message) {
 }  // namespace
 
 Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
-                           const std::vector<std::string>& overrides) {
+                           const std::vector<std::string>& overrides, long max_steps) {
   Locations where(source);
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // One document: a second one ('---') would otherwise be ignored.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      throw ScenarioFileError(source + ": holds " + std::to_string(documents.size()) +
+                              " YAML documents (separated by '---'); a scenario file holds one");
+    }
+    root = documents.empty() ? YAML::Node() : documents[0];
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp's own message for this is "bad file".
     throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) +
@@ -652,6 +664,7 @@ Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
   } catch (const YAML::Exception& e) {
     throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  scenario.max_steps = max_steps;
   try {
     ValidateScenario(scenario);
   } catch (const ScenarioFileError&) {
@@ -662,21 +675,24 @@ Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
   return scenario;
 }
 
-Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioFileError(path + ": cannot read the scenario file (does it exist?)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseScenarioYaml(text.str(), path, overrides);
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides, long max_steps) {
+  std::string text;
+  try {
+    text = ReadFileLimited(path, "scenario file");
+  } catch (const FileError& e) {
+    throw ScenarioFileError(e.what());
+  }
+  return ParseScenarioYaml(text, path, overrides, max_steps);
 }
 
-Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides) {
+Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides, long max_steps) {
   if (IsBuiltinScenario(key_or_path)) {
     Scenario builtin = MakeBuiltinScenario(key_or_path);
+    builtin.max_steps = max_steps;
     if (overrides.empty()) return builtin;
-    return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides);
+    return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides, max_steps);
   }
-  return LoadScenarioFile(key_or_path, overrides);
+  return LoadScenarioFile(key_or_path, overrides, max_steps);
 }
 
 namespace {

@@ -228,15 +228,30 @@ double EffectiveDuration(const Scenario& s) {
 }
 
 void ValidateScenario(const Scenario& s) {
+  // Physical ranges (issue 21): an integration step between 10 us and 1 s, a run of at most
+  // 10^6 s (11.6 days), and no more steps than max_steps (a cap on the work, raised with
+  // `shoal simulate --max-steps`).
   RequirePositive("dt", s.dt);
-  if (s.dt > 1.0) ThrowParameterError("dt", FormatValue(s.dt), "must be <= 1 s");
   RequireNonNegative("duration", s.duration);
+  if (!(s.dt >= kMinDt && s.dt <= 1.0)) {
+    ThrowParameterError("dt", FormatValue(s.dt), "must be a number of seconds in [1e-05, 1]");
+  }
+  if (!(s.duration >= 0.0 && s.duration <= kMaxDuration)) {
+    ThrowParameterError("duration", FormatValue(s.duration), "must be in [0, 1e+06] s (0: the mission's duration)");
+  }
   RequirePositive("output_rate", s.output_rate);
   const double steps_per_row = 1.0 / (s.output_rate * s.dt);
   if (steps_per_row < 1.0 - 1e-9 || std::abs(steps_per_row - std::round(steps_per_row)) > 1e-6) {
     ThrowParameterError("output_rate", FormatValue(s.output_rate),
                         "its period must be a whole multiple of dt = " + FormatValue(s.dt) +
                             " s (at most 1/dt = " + FormatValue(1.0 / s.dt) + " Hz)");
+  }
+  // The name is a folder under out/ by default: it must not leave it.
+  if (s.name.empty() || s.name.size() > 100 || s.name.front() == '.' ||
+      s.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._+-") != std::string::npos) {
+    ThrowParameterError("name", "\"" + EscapeBytes(s.name) + "\"",
+                        "must be 1 to 100 letters, digits, '.', '_', '+' or '-', not starting with '.' (it names the "
+                        "default output folder out/<name>)");
   }
   for (const auto& [field, text] : {std::pair<const char*, const std::string*>{"name", &s.name},
                                      {"title", &s.title}, {"description", &s.description}}) {
@@ -249,6 +264,19 @@ void ValidateScenario(const Scenario& s) {
   RequireFinite("current[0]", s.current_I(0));
   RequireFinite("current[1]", s.current_I(1));
   const Mission mission(s.mission, "mission");
+  const double effective = EffectiveDuration(s);
+  if (!(effective <= kMaxDuration)) {
+    ThrowParameterError("duration", FormatValue(effective), "the run (the mission's duration when duration is 0) must be at most 1e+06 s");
+  }
+  if (!(s.dt <= effective)) {
+    ThrowParameterError("dt", FormatValue(s.dt), "must not exceed the run's duration (" + FormatValue(effective) + " s)");
+  }
+  if (!(effective / s.dt <= static_cast<double>(s.max_steps))) {
+    ThrowParameterError("dt", FormatValue(s.dt),
+                        "gives " + FormatValue(std::ceil(effective / s.dt)) + " steps for " + FormatValue(effective) +
+                            " s, more than max_steps = " + std::to_string(s.max_steps) +
+                            " (raise it with shoal simulate --max-steps)");
+  }
   if (s.vehicles.empty()) {
     ThrowParameterError("vehicles", "[]", "a scenario needs at least one vehicle");
   }

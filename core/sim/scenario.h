@@ -251,6 +251,9 @@ struct Scenario {
   double dt{0.01};                       ///< integration step (s)
   double duration{0.0};                  ///< simulated time (s); 0 = the mission's duration
   double output_rate{10.0};              ///< rate of timeseries.csv rows (Hz)
+  /// The most integration steps a run may take (duration / dt): a cap on the work, not part of
+  /// the scenario file; `shoal simulate --max-steps` raises it.
+  long max_steps{100000000};
   std::vector<VehicleConfig> vehicles;
   RealismConfig realism;                 ///< Ch. 6 implementation realism (off by default)
 };
@@ -265,6 +268,10 @@ struct ControllerTiming {
   std::string outer;
   std::string inner;
 };
+
+/// The smallest integration step and the longest run a scenario may ask for (s).
+inline constexpr double kMinDt = 1e-5;
+inline constexpr double kMaxDuration = 1e6;
 
 /// The timing of vehicle `v`'s laws in `scenario` (a follower steps once per dt; under the
 /// Ch. 6 realism every loop runs at realism.control_rate).

@@ -264,7 +264,7 @@ TEST_CASE("Monitors: bad options get clear errors", "[checks][monitors]") {
   o = {};
   o.decrease_tolerance = -1.0;
   REQUIRE_THROWS_WITH(ValidateMonitorOptions(o), Catch::Contains("monitors.decrease_tolerance"));
-  REQUIRE_THROWS_WITH(LoadCertifiedBounds("/nonexistent/cert.json", 0.0), Catch::Contains("cannot be read"));
+  REQUIRE_THROWS_WITH(LoadCertifiedBounds("/nonexistent/cert.json", 0.0), Catch::Contains("cannot read the certificate of --certificate"));
 }
 
 TEST_CASE("Monitors: a certificate is rechecked before its bounds are used, a forged one is refused",

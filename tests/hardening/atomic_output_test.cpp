@@ -38,7 +38,7 @@ TEST_CASE("AtomicOutput: a write that cannot finish leaves the old file and no t
   REQUIRE(fs::is_directory(dir.path() / "taken" / "inside"));
   // The parent is a file: nothing can be created under it.
   std::ofstream(dir / "plain") << "old";
-  REQUIRE_THROWS_AS(io::WriteFileAtomically(dir / "plain/child.csv", "new"), std::runtime_error);
+  REQUIRE_THROWS_AS(io::WriteFileAtomically(dir / "plain/child.csv", "new"), io::FileError);
   REQUIRE(ReadText(dir / "plain") == "old");
   REQUIRE(Temporaries(dir.path()) == 0);
   // And a write that works replaces the whole file.

@@ -680,12 +680,13 @@ TEST_CASE("ScenarioYaml: angles read from a file are emitted so that they read b
     const std::string angle = FormatValue(InRange(0.01, 720.0));
     const std::string psi = FormatValue(InRange(-720.0, 720.0));
     const Scenario s = ParseScenarioYaml(
-        "mission:\n  course_deg: " + course + "\n  segments:\n    - arc: {radius: 5, angle_deg: " + angle +
+        // A line first: an arc of 0.01 deg alone would be shorter than one step (refused).
+        "mission:\n  course_deg: " + course + "\n  segments:\n    - line: 10\n    - arc: {radius: 5, angle_deg: " + angle +
             "}\nvehicles:\n  - name: a\n    initial: {psi_deg: " + psi + "}\n",
         "generated.yaml");
     const Scenario back = RoundTrip(s);
     RC_ASSERT(back.mission.course == s.mission.course);
-    RC_ASSERT(back.mission.segments[0].angle == s.mission.segments[0].angle);
+    RC_ASSERT(back.mission.segments[1].angle == s.mission.segments[1].angle);
     RC_ASSERT(back.vehicles[0].initial(2) == s.vehicles[0].initial(2));
   });
 }

@@ -365,7 +365,7 @@ TEST_CASE("WriteFileAtomically: throws naming the path when it cannot write", "[
 
   SECTION("parent is a regular file") {
     const std::string path = (regular_file / "sub" / "out.svg").string();
-    CHECK_THROWS_AS(shoal::io::WriteFileAtomically(path, "data"), std::runtime_error);
+    CHECK_THROWS_AS(shoal::io::WriteFileAtomically(path, "data"), shoal::io::FileError);
     CHECK_THROWS_WITH(shoal::io::WriteFileAtomically(path, "data"), Catch::Contains(path));
   }
 
