@@ -70,5 +70,13 @@ int RunCommandLine(const std::vector<std::string>& args) {
 int main(int argc, char** argv) {
   // MPI is initialised only under an MPI launcher (mpirun, srun); checks/parallel/mpi_shard.h.
   const shoal::parallel::MpiSession mpi(&argc, &argv);
-  return shoal::cli::RunCommandLine(std::vector<std::string>(argv, argv + argc));
+  try {
+    return shoal::cli::RunCommandLine(std::vector<std::string>(argv, argv + argc));
+  } catch (const std::exception& e) {
+    // Building the command line itself failed (RunCommandLine catches what the commands throw).
+    std::cerr << "shoal: internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "shoal: internal error: an unknown exception\n";
+  }
+  return 3;
 }

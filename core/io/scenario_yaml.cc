@@ -81,7 +81,13 @@ class MapReader {
       Fail(*where_, path_.empty() ? "(document)" : path_, Describe(node_), "must be a mapping of keys to values");
     }
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      // A key is a plain name: a list or a mapping as a key ("? [a, b]") is refused by name.
+      if (!kv.first.IsScalar()) {
+        throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) + ": " +
+                                (path_.empty() ? std::string("(document)") : path_) +
+                                ": a key must be a plain name, not a list or a mapping");
+      }
+      const std::string key = kv.first.Scalar();
       if (keys_.count(key)) {
         // yaml-cpp keeps duplicate keys and node[key] finds the first: the second would be lost.
         throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) +

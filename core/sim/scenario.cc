@@ -264,6 +264,10 @@ void ValidateScenario(const Scenario& s) {
   RequireFinite("current[0]", s.current_I(0));
   RequireFinite("current[1]", s.current_I(1));
   const Mission mission(s.mission, "mission");
+  // A marine vehicle's target: at most 5 m/s (the MEDUSA's top surge is about 1.5 m/s).
+  if (!(s.mission.speed <= kMaxMissionSpeed)) {
+    ThrowParameterError("mission.speed", FormatValue(s.mission.speed), "must be at most 5 m/s");
+  }
   const double effective = EffectiveDuration(s);
   if (!(effective <= kMaxDuration)) {
     ThrowParameterError("duration", FormatValue(effective), "the run (the mission's duration when duration is 0) must be at most 1e+06 s");
@@ -426,12 +430,22 @@ void ValidateFormationGraph(const Scenario& s) {
     RequirePositive(prefix + ".observer.damping", f.observer.damping);
     RequirePositive(prefix + ".observer.w1", f.observer.w1);
     RequirePositive(prefix + ".observer.w2", f.observer.w2);
+    // Formation offsets of vehicles that talk by acoustic modem: within 1 km (issue 21).
+    const auto within_km = [](const std::string& field, double x) {
+      if (!(std::abs(x) <= kMaxFormationOffset)) {
+        ThrowParameterError(field, FormatValue(x), "must be a finite distance within 1000 m");
+      }
+    };
     if (v.role == VehicleRole::kRelativePosition) {
       RequirePositive(prefix + ".offset[0]", f.dx);
       RequireFinite(prefix + ".offset[1]", f.dy);
+      within_km(prefix + ".offset[0]", f.dx);
+      within_km(prefix + ".offset[1]", f.dy);
     } else {
       RequireFinite(prefix + ".target_M[0]", f.target_M(0));
       RequireFinite(prefix + ".target_M[1]", f.target_M(1));
+      within_km(prefix + ".target_M[0]", f.target_M(0));
+      within_km(prefix + ".target_M[1]", f.target_M(1));
       RequirePositive(prefix + ".min_baseline", f.min_baseline);
     }
   }

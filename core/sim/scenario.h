@@ -272,6 +272,9 @@ struct ControllerTiming {
 /// The smallest integration step and the longest run a scenario may ask for (s).
 inline constexpr double kMinDt = 1e-5;
 inline constexpr double kMaxDuration = 1e6;
+/// The fastest mission (m/s) and the farthest formation offset (m) a scenario may ask for.
+inline constexpr double kMaxMissionSpeed = 5.0;
+inline constexpr double kMaxFormationOffset = 1000.0;
 
 /// The timing of vehicle `v`'s laws in `scenario` (a follower steps once per dt; under the
 /// Ch. 6 realism every loop runs at realism.control_rate).

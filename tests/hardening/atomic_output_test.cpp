@@ -24,7 +24,7 @@ const auto& Shoal = testing::RunShoal;
 int Temporaries(const fs::path& dir) {
   int count = 0;
   for (const fs::directory_entry& e : fs::recursive_directory_iterator(dir)) {
-    if (e.path().filename().string().rfind(".", 0) == 0) ++count;
+    if (e.path().filename().string().rfind('.', 0) == 0) ++count;
   }
   return count;
 }

@@ -19,7 +19,6 @@
 namespace shoal {
 namespace {
 
-namespace fs = std::filesystem;
 using testing::ReadText;
 using testing::RunShoal;
 using testing::TempDir;
@@ -51,6 +50,12 @@ TEST_CASE("Round2: extreme durations, steps and names are refused with the allow
     REQUIRE_THAT(Refusal(std::string("name: \"") + name + "\"\n" + kBody), Catch::Contains("it names the default output folder"));
   }
   REQUIRE_NOTHROW(io::ParseScenarioYaml(std::string("name: my-run_2.b+c\n") + kBody, "t.yaml"));
+  // A target faster than any marine vehicle, an offset beyond acoustic range, a list as a key.
+  REQUIRE_THAT(Refusal("mission: {speed: 1e300, segments: [{line: 40}]}\nvehicles:\n  - name: a\n"),
+               Catch::Contains("mission.speed = 1e+300: must be at most 5 m/s"));
+  REQUIRE_THAT(Refusal(std::string(kBody) + "  - name: b\n    role: relative-position\n    follows: a\n    offset: [1e308, 0]\n"),
+               Catch::Contains("offset[0] = 1e+308: must be a finite distance within 1000 m"));
+  REQUIRE_THAT(Refusal(std::string(kBody) + "? [a, b]\n: 3\n"), Catch::Contains("a key must be a plain name"));
   // A second YAML document is not ignored.
   REQUIRE_THAT(Refusal(std::string(kBody) + "---\nduration: 5\n"), Catch::Contains("holds 2 YAML documents"));
 }
