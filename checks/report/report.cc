@@ -407,9 +407,9 @@ ReportText FormatReport(const ReportOptions& o) {
   cmp.Row("k", "k in K = diag(k, k) (1/s)", own["k11"], chosen["k"], "tune.json", 6);
   cmp.Row("n", "n (m)", own["n"], chosen["n"], "tune.json", 6);
   cmp.Row("delta", "delta (m)", own["delta"], chosen["delta"], "tune.json", 6);
-  cmp.Row("tune_bound_e", "certified \\|e\\| bound, common assumed input bounds (m)", own["bound_e"], box["bound_e"],
+  cmp.Row("tune_bound_e", "certified \\|e\\| bound, input bounds measured with the thesis's gains (m)", own["bound_e"], box["bound_e"],
           "tune.json (the tuned bound holds for the whole box)");
-  cmp.Row("certify_bound_e", "certified \\|e\\| bound, W measured on its own run (m)",
+  cmp.Row("certify_bound_e", "certified \\|e\\| bound, input bounds measured on its own run (m)",
           certs.bound_4_2.count(vehicle) ? json(certs.bound_4_2.at(vehicle)) : json(nullptr),
           tuned_certs.bound_4_2.count(vehicle) ? json(tuned_certs.bound_4_2.at(vehicle)) : json(nullptr),
           "certificates/" + vehicle + "-4.2.json");
