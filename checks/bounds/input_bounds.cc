@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "core/common/validate.h"
 #include "core/math/scalar.h"
@@ -56,11 +57,13 @@ std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::siz
   return out;
 }
 
-LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r, std::size_t index) {
+LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r, std::size_t index,
+                            bool scheduled_current) {
   const VehicleConfig& v = scenario.vehicles[index];
   const bool leader = v.role == VehicleRole::kLeader;
   const bool full_information = v.controller == ControllerKind::kFullInformation;
   const bool estimate_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError;
+  const bool current_step = scheduled_current && v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent;
   const std::string p = v.name + "/";
   auto col = [&](const char* name) -> const std::vector<double>& { return r.Column(p + name); };
   const std::vector<double>& psi = col("psi");
@@ -86,11 +89,13 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
     const double t = r.time[k];
     Vector2<double>& d = s.d[k];
     Vector2<double>& d_hat = s.d_hat[k];
+    // The current that acts (with a scheduled step); the vehicle knows only the constant one.
+    const Vector2<double> acting = current_step ? Vector2<double>(current + v.perturbation.ValueAt(t)) : current;
     if (leader) {
-      d = targets[k].pd_dot_I - current;
+      d = targets[k].pd_dot_I - acting;
       d_hat = CalcDisturbanceEstimate(v.disturbance, targets[k].pd_dot_I, current);
       if (estimate_error) d_hat -= v.perturbation.ValueAt(t);
-      if (full_information) d_hat = d;
+      if (full_information) d_hat = targets[k].pd_dot_I - current;
     } else {
       // A follower's target moves with the leader's true path, not the nominal one its
       // broadcast describes: its true velocity is the central difference of the logged target
@@ -100,7 +105,7 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
       const Vector2<double> pd_dot =
           b > a ? Vector2<double>(Vector2<double>(pd_x[b] - pd_x[a], pd_y[b] - pd_y[a]) / (r.time[b] - r.time[a]))
                 : Vector2<double>::Zero();
-      d = pd_dot - current;
+      d = pd_dot - acting;
       if (v.role == VehicleRole::kRelativePosition) {
         // (5.14) with the observer's Vc_hat, less a scheduled estimate error.
         d_hat = Vector2<double>(col("pd_dot_x")[k], col("pd_dot_y")[k]) -
@@ -140,31 +145,48 @@ void ValidateInputBoundOptions(const InputBoundOptions& o) {
   if (!(o.factor >= 1.0 && std::isfinite(o.factor))) {
     ThrowParameterError("--bound-factor", FormatValue(o.factor), "must be finite and >= 1");
   }
-  RequireNonNegative("--from", o.window.from);
+  RequireNonNegative(o.window_option, o.window.from);
   RequireNonNegative("measuring window end margin", o.window.end_margin);
+  const bool lo_given = o.delta_lo == o.delta_lo, hi_given = o.delta_hi == o.delta_hi;
+  if (lo_given != hi_given || (lo_given && !(std::isfinite(o.delta_lo) && o.delta_lo <= o.delta_hi && o.delta_hi < 0.0))) {
+    ThrowParameterError("input bounds: delta range", "[" + FormatValue(o.delta_lo) + ", " + FormatValue(o.delta_hi) + "]",
+                        "must be both given, finite, lo <= hi < 0 (4.6)");
+  }
   for (const GivenBound* g : {&o.u_tilde, &o.v, &o.d_tilde}) {
     if (g->given()) RequireNonNegative(g->option, g->value);
   }
 }
 
 InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std::size_t)>& in_window, double factor,
-                              const std::string& note) {
+                              const std::string& note, double delta_lo, double delta_hi) {
+  // The deltas the bounds must hold for: the vehicle's own, or both ends of a range (|w| is
+  // convex in delta), and for u~ also |delta| = 1 inside it (|Gamma u~| / |Gamma| peaks there).
+  std::vector<double> deltas = {s.delta};
+  if (delta_lo == delta_lo && delta_hi == delta_hi) {
+    deltas = {delta_lo, delta_hi};
+    if (delta_lo < -1.0 && delta_hi > -1.0) deltas.push_back(-1.0);
+  }
   double u = 0.0, sway = 0.0, d_tilde = 0.0, w = 0.0;
   for (std::size_t k = 0; k < s.t.size(); ++k) {
     if (!in_window(k)) continue;
-    const double gu = s.GammaUTildeNorm(k);
-    if (std::isfinite(gu)) u = std::max(u, gu);
+    for (const double delta : deltas) {
+      const double gu = Vector2<double>(s.u_tilde[k](0), -delta * s.u_tilde[k](1)).norm() / std::max(1.0, std::abs(delta));
+      if (std::isfinite(gu)) u = std::max(u, gu);
+      // w (4.12) at this delta: its second component has -delta (r - r_d).
+      const Vector2<double> w_delta = s.w[k] - Vector2<double>(0.0, (delta - s.delta) * s.u_tilde[k](1));
+      const double wn = w_delta.norm();
+      if (std::isfinite(wn)) w = std::max(w, wn);
+    }
     if (std::isfinite(s.v[k])) sway = std::max(sway, std::abs(s.v[k]));
     const double dt = (s.d[k] - s.d_hat[k]).norm();
     if (std::isfinite(dt)) d_tilde = std::max(d_tilde, dt);
-    const double wn = s.w[k].norm();
-    if (std::isfinite(wn)) w = std::max(w, wn);
   }
+  const std::string over = deltas.size() > 1 ? " over delta in [" + FormatValue(delta_lo) + ", " + FormatValue(delta_hi) + "]" : "";
   InputBounds out;
-  out.u_tilde = Measured(u * factor, "max |Gamma [u - u_d, r - r_d]| / |Gamma|", note);
+  out.u_tilde = Measured(u * factor, "max |Gamma [u - u_d, r - r_d]| / |Gamma|" + over, note);
   out.v = Measured(sway * factor, "max |v|", note);
   out.d_tilde = Measured(d_tilde * factor, "max |d - d_hat|", note);
-  out.w = Measured(w * factor, "max |w(t)| of (4.12)", note);
+  out.w = Measured(w * factor, "max |w(t)| of (4.12)" + over, note);
   return out;
 }
 
@@ -172,12 +194,17 @@ InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult&
                                const InputBoundOptions& o) {
   ValidateInputBoundOptions(o);
   const VehicleConfig& v = scenario.vehicles[index];
-  const LoopSignals signals = CalcLoopSignals(scenario, r, index);
+  if (scenario.realism.enabled) {
+    ThrowParameterError("realism.enabled", "true",
+                        "the input-bound policy reads the continuous loop, and under the Ch. 6 realism a vehicle's d_hat, "
+                        "current and rates are not those: certify a scenario without it");
+  }
+  const LoopSignals signals = CalcLoopSignals(scenario, r, index, true);
   const auto in_window = [&](std::size_t k) { return o.window.Contains(signals.t[k], signals.duration); };
   std::size_t rows = 0;
   for (std::size_t k = 0; k < signals.t.size(); ++k) rows += in_window(k) ? 1 : 0;
   if (rows == 0) {
-    ThrowParameterError("--from", FormatValue(o.window.from),
+    ThrowParameterError(o.window_option, FormatValue(o.window.from),
                         "the measuring window " + o.window.Describe() + " holds no row of the run (duration " +
                             FormatValue(r.duration) + " s): start it earlier");
   }
@@ -186,7 +213,7 @@ InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult&
                            o.window.Describe() + ", the largest of " + std::to_string(rows) + " rows " +
                            FormatValue(spacing) + " s apart x " + FormatValue(o.factor) +
                            ", not inflated by a proved bound on the motion between rows: an observation, not a proof";
-  InputBounds out = ReduceLoopSignals(signals, in_window, o.factor, note);
+  InputBounds out = ReduceLoopSignals(signals, in_window, o.factor, note, o.delta_lo, o.delta_hi);
   const auto given = [](const GivenBound& g, proofs::Source source) {
     return InputBound{g.value, {source, "given with " + g.option}};
   };
@@ -196,10 +223,12 @@ InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult&
   // d~ is an input from outside the loop: given, or fixed by the scenario where it can be.
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const bool leader = v.role == VehicleRole::kLeader;
-  const bool scheduled_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError;
+  // A scheduled estimate error or current makes d~ a signal of the run, not a fact of the scenario.
+  const bool scheduled_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError ||
+                               (v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent);
   if (o.d_tilde.given()) {
     out.d_tilde = given(o.d_tilde, proofs::Source::kExogenous);
-  } else if (leader && v.controller == ControllerKind::kFullInformation) {
+  } else if (leader && !scheduled_error && v.controller == ControllerKind::kFullInformation) {
     out.d_tilde = {0.0, {proofs::Source::kExogenous, "0: (4.8) is given the exact d (by construction)"}};
   } else if (leader && !scheduled_error && v.disturbance == DisturbanceSource::kExact) {
     out.d_tilde = {0.0, {proofs::Source::kExogenous, "0: the vehicle is given the exact d = pd_dot - Vc (by construction)"}};

@@ -67,8 +67,12 @@ struct LoopSignals {
 std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index, const SimulationResult& r);
 
 /// The signals of vehicle `index` of `scenario` along `r` (a run of that scenario). A
-/// full-information vehicle (4.8) feeds its sway forward: [0, v] is not part of its w.
-LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r, std::size_t index);
+/// full-information vehicle (4.8) feeds its sway forward: [0, v] is not part of its w. With
+/// `scheduled_current`, a scheduled current perturbation (PerturbationSchedule::kCurrent) is part
+/// of the true d (as Simulate applies it) but not of the vehicle's d_hat; without it the current
+/// is the scenario's constant one (what the monitors assume, and test).
+LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r, std::size_t index,
+                            bool scheduled_current = false);
 
 /// One bound with where it comes from.
 struct InputBound {
@@ -81,9 +85,8 @@ struct InputBounds {
   InputBound u_tilde;  ///< |Gamma u~| / |Gamma|
   InputBound v;        ///< |v| (m/s)
   InputBound d_tilde;  ///< |d - d_hat| (m/s)
-  /// |w| of (4.12) directly (m/s), used instead of the components when every component is
-  /// measured (value < 0 or NaN: not used). Smaller than |Gamma| u~ + v + d~ when the yaw-rate
-  /// error dominates u~.
+  /// |w| of (4.12) directly (m/s), used instead of the components when no bound is given
+  /// (value < 0: not used). Smaller than |Gamma| u~ + v + d~ when the yaw-rate error dominates u~.
   InputBound w;
   [[nodiscard]] bool UsesW() const { return w.value >= 0.0; }
   /// Sets Prop42Inputs::u_tilde, v, d_tilde and w, and the provenance keys "bound.u_tilde",
@@ -106,6 +109,13 @@ struct InputBoundOptions {
   GivenBound d_tilde{.option = "--d-tilde"};
   /// Which run the measurements come from, for the provenance ("a simulation of S1").
   std::string run;
+  /// The option that sets window.from, named when the window holds no row.
+  std::string window_option{"--from"};
+  /// The delta (4.6) the measured u~ and |w| must hold for, as an interval (NaN: the vehicle's
+  /// own): tune's candidates have other deltas, and (4.12) weighs the yaw-rate error by delta.
+  /// u~ is taken at its worst delta of the interval, |w| at its worst end (it is convex in delta).
+  double delta_lo{std::numeric_limits<double>::quiet_NaN()};
+  double delta_hi{std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// @throws ParameterError for a factor < 1 or not finite, a negative or non-finite window or
@@ -114,7 +124,10 @@ void ValidateInputBoundOptions(const InputBoundOptions& options);
 
 /// The policy: vehicle `index` of `scenario`, measured along `r` where a bound is neither
 /// given nor exogenous. Deterministic: the same vehicle, run, window, factor and given bounds
-/// give the same bounds in every command.
+/// give the same bounds in every command. A scheduled current perturbation or estimate error, or
+/// a manoeuvre (for a leader without feedforward), leaves d~ measured, never "by construction".
+/// @throws ParameterError for a scenario with the Ch. 6 realism (its vehicles' d_hat and current
+/// are not those of the continuous loop the policy reads), or a window with no row.
 InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r, std::size_t index,
                                const InputBoundOptions& options);
 
@@ -122,6 +135,8 @@ InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult&
 /// worst-case search's trajectories): the maxima over the rows `in_window` accepts, times
 /// `factor`, each measured with the note `note`.
 InputBounds ReduceLoopSignals(const LoopSignals& signals, const std::function<bool(std::size_t)>& in_window,
-                              double factor, const std::string& note);
+                              double factor, const std::string& note,
+                              double delta_lo = std::numeric_limits<double>::quiet_NaN(),
+                              double delta_hi = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace shoal::checks

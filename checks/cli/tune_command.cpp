@@ -290,6 +290,10 @@ Action AddTuneCommand(CLI::App& app) {
     policy.v.value = o->v;
     policy.d_tilde.value = o->d_tilde;
     checks::ValidateInputBoundOptions(policy);
+    // The stages score by what their grid points measure: given bounds play no part there.
+    checks::InputBoundOptions scoring = policy;
+    scoring.factor = 1.0;
+    scoring.u_tilde.value = scoring.v.value = scoring.d_tilde.value = NAN;
     Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     // The scenario as given: the tuned certificate binds it (shoal recheck --scenario).
     const std::string given_name = scenario.name;
@@ -349,9 +353,7 @@ Action AddTuneCommand(CLI::App& app) {
             const SimulationResult run = Simulate(s);
             const Performance p = MeasureRun(run, name, o->from);
             // The policy's measured u~ and v (checks/bounds/input_bounds.h), unscaled: the score.
-            checks::InputBoundOptions unscaled = policy;
-            unscaled.factor = 1.0;
-            const checks::InputBounds b = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), unscaled);
+            const checks::InputBounds b = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring);
             tune::GridPoint out;
             const double tau_u = PeakAfter(run, name + "/tau_u", o->from);
             const double tau_r = PeakAfter(run, name + "/tau_r", o->from);
@@ -387,9 +389,7 @@ Action AddTuneCommand(CLI::App& app) {
             s.vehicles[static_cast<std::size_t>(index)].follower.observer = {x[0], x[1], x[2]};
             const SimulationResult run = Simulate(s);
             // The policy's measured d~ (checks/bounds/input_bounds.h), unscaled: the score.
-            checks::InputBoundOptions unscaled = policy;
-            unscaled.factor = 1.0;
-            const double d_tilde = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), unscaled).d_tilde.value;
+            const double d_tilde = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring).d_tilde.value;
             const Performance p = MeasureRun(run, name, o->from);
             out.measured["d_tilde"] = d_tilde;
             out.measured["rms_e"] = p.rms_e;
@@ -406,6 +406,12 @@ Action AddTuneCommand(CLI::App& app) {
     const SimulationResult working_run = staged ? Simulate(scenario) : base_run;
     policy.run = "a simulation of " + scenario.name + " with its own gains" + (staged ? " and the stages' choices" : "") +
                  " (assumed for every candidate, checked for the chosen one)";
+    // Every candidate's delta: (4.12) weighs the yaw-rate error by delta. (A malformed range is
+    // left to ValidateTuneSpec, which names it.)
+    if (spec.delta.lo <= spec.delta.hi && spec.delta.hi < 0.0 && std::isfinite(spec.delta.lo)) {
+      policy.delta_lo = spec.delta.lo;
+      policy.delta_hi = spec.delta.hi;
+    }
     const checks::InputBounds bounds = checks::MeasureInputBounds(scenario, working_run, static_cast<std::size_t>(index), policy);
     {
       proofs::Prop42Inputs applied;

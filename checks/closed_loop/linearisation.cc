@@ -58,6 +58,10 @@ PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double spe
   RequireFinite("curvature", curvature);
   RequireFinite("current_P.x", current_P(0));
   RequireFinite("current_P.y", current_P(1));
+  if (curvature != 0.0 && current_P.norm() > 0.0) {
+    ThrowParameterError("current_P", "[" + FormatValue(current_P(0)) + ", " + FormatValue(current_P(1)) + "]",
+                        "must be 0 on an arc: the path-frame current turns with the path, so there is no equilibrium");
+  }
   const OuterLoopController<double> outer(v.outer);
   const InnerLoopController<double> inner(v.model, v.inner);
   const auto f = [&](const Vector6<double>& x) {

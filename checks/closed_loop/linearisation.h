@@ -29,7 +29,8 @@ struct PathFrameEquilibrium {
 /// The relative equilibrium of vehicle `v`'s closed loop (its gains, inner gains and model) for a
 /// target at `speed` (m/s) on a path of `curvature` (1/m, > 0 right) in a current whose
 /// components in the path frame are `current_P`, with the exact d (d_tilde = 0).
-/// @throws ParameterError unless speed is finite and > 0 and curvature and current are finite.
+/// @throws ParameterError unless speed is finite and > 0 and curvature and current are finite,
+/// or for a current on an arc (it turns with the path in the path frame: no equilibrium).
 PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double speed, double curvature,
                                               const Vector2<double>& current_P);
 

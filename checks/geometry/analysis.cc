@@ -83,6 +83,7 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     policy.window.from = c.from;
     policy.factor = c.bound_factor;
     policy.run = "this run of " + s.name;
+    policy.window_option = "--certify-from";
     const auto own = c.per_vehicle.find(v.name);
     auto given = [&](double InputBounds::*field, checks::GivenBound* g) {
       if (own != c.per_vehicle.end() && !std::isnan(own->second.*field)) {
@@ -95,7 +96,14 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     given(&InputBounds::v, &policy.v);
     given(&InputBounds::d_tilde, &policy.d_tilde);
     proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, c.theta);
-    checks::MeasureInputBounds(s, r, i, policy).ApplyTo(&in, &ball.provenance);
+    try {
+      checks::MeasureInputBounds(s, r, i, policy).ApplyTo(&in, &ball.provenance);
+    } catch (const ParameterError& e) {
+      // No bounds (the Ch. 6 realism, or a window with no row): no ball, and no proof.
+      out.verdict = "inconclusive";
+      out.detail = v.name + ": no input bounds: " + e.what();
+      return out;
+    }
     ball.bounds = {in.u_tilde, in.v, in.d_tilde, in.w};
     // Measured |e| on [from, end] against the ball, and the chord allowance of the target path.
     const std::vector<double>& e = r.Column(v.name + "/e");
@@ -167,7 +175,9 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
         }
       }
     }
-    out.standing = out.rests_on.empty() ? "proved" : "conditional";
+    // The chord allowance between samples is measured too.
+    out.rests_on.emplace_back("chord_allowance (measured)");
+    out.standing = "conditional";
     out.detail = "the balls grown by the footprints never meet on [" + FormatValue(r.time[k_from]) + ", " +
                  FormatValue(r.time.back()) + "] s: certified margin >= " + FormatValue(out.proof.margin) + " m";
   } else {

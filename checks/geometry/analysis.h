@@ -85,7 +85,8 @@ struct VehicleBall {
 
 struct CertifiedSeparation {
   std::string verdict;  ///< "passed", "failed", "inconclusive"
-  /// When passed: "proved" (every ball's inputs exogenous) or "conditional"; else "".
+  /// When passed: "conditional" (the balls' input bounds and the chord allowance are measured or
+  /// assumed; no ball is proved yet, docs/closed-loop.md); else "".
   std::string standing;
   std::vector<std::string> rests_on;  ///< "<vehicle> bound.<name> (<source>)" of a conditional one
   std::string detail;

@@ -1,5 +1,9 @@
 #include "core/io/atomic_file.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -93,8 +97,22 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
 std::string ReadFileLimited(const std::string& path, const std::string& what, std::size_t max_bytes) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw FileError(path + ": cannot read the " + what + ": it is a directory, not a file");
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
+  // Opened without blocking (a FIFO with no writer would block forever), then only a regular
+  // file or a character device (/dev/zero, a terminal) is read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !(S_ISREG(info.st_mode) || S_ISCHR(info.st_mode))) {
+    ::close(fd);
+    throw FileError(path + ": cannot read the " + what + ": not a regular file");
+  }
+  // Blocking reads from here on (a character device that has no data yet waits, as cat does).
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  std::FILE* f = ::fdopen(fd, "rb");
+  if (f == nullptr) {
+    ::close(fd);
+    throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
+  }
   std::string out;
   char buffer[1 << 16];
   for (;;) {

@@ -85,7 +85,7 @@ class MapReader {
       if (!kv.first.IsScalar()) {
         throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) + ": " +
                                 (path_.empty() ? std::string("(document)") : path_) +
-                                ": a key must be a plain name, not a list or a mapping");
+                                ": a key must be a plain name (not empty, a list or a mapping)");
       }
       const std::string key = kv.first.Scalar();
       if (keys_.count(key)) {
@@ -151,13 +151,13 @@ class MapReader {
     if (s == ".nan" || s == ".NaN" || s == ".NAN" || s == "nan" || s == "NaN") return std::nan("");
     if (s == ".inf" || s == ".Inf" || s == "+.inf" || s == "inf") return INFINITY;
     if (s == "-.inf" || s == "-.Inf" || s == "-inf") return -INFINITY;
-    // strtod, not stod: a subnormal or an overflowing literal is still a number (stod throws on
-    // ERANGE), so that the range check names what is wrong with it.
-    // An overflowing literal (1e400) is refused as before: it names no double.
+    // strtod, not stod (which throws on ERANGE): a subnormal literal is still a number, so that
+    // the range check names what is wrong with it. A literal that overflows (1e400) or underflows
+    // to 0 (1e-400) names no double and is refused.
     char* end = nullptr;
     errno = 0;
     const double value = s.empty() || std::isspace(static_cast<unsigned char>(s[0])) ? 0.0 : std::strtod(s.c_str(), &end);
-    if (end == nullptr || end == s.c_str() || end != s.c_str() + s.size() || (errno == ERANGE && std::isinf(value))) {
+    if (end == nullptr || end == s.c_str() || end != s.c_str() + s.size() || (errno == ERANGE && (std::isinf(value) || value == 0.0))) {
       Fail(*where_, path, Describe(n), "must be a number");
     }
     return value;
@@ -695,7 +695,10 @@ Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::str
   if (IsBuiltinScenario(key_or_path)) {
     Scenario builtin = MakeBuiltinScenario(key_or_path);
     builtin.max_steps = max_steps;
-    if (overrides.empty()) return builtin;
+    if (overrides.empty()) {
+      ValidateScenario(builtin);  // a lowered max_steps applies to a built-in scenario too
+      return builtin;
+    }
     return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides, max_steps);
   }
   return LoadScenarioFile(key_or_path, overrides, max_steps);

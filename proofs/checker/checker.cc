@@ -333,6 +333,12 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
   const Interval ub_e = read.Bounds(j, "conclusions", "ultimate_bound_e");
   const Interval rho_file = read.Bounds(j, "conclusions", "decrease_radius");
   if (!fail.empty()) return out;
+  if (j.value("verdict", "") != "passed") fail.push_back("verdict: the file does not claim a passed certificate");
+  if (!(outer.lo == outer.hi)) fail.push_back("inputs.search.outer_radius: not a single radius");
+  if (w.lo < 0.0 && !(u_tilde.lo >= 0.0 && v.lo >= 0.0 && d_tilde.lo >= 0.0)) {
+    fail.push_back("inputs.bound.*: a component bound is negative");
+  }
+  if (w.lo < 0.0 && w.hi != -1.0) fail.push_back("inputs.bound.w: negative but not -1 (not given)");
   if (!(theta.lo > 0.0 && theta.hi < 1.0)) fail.push_back("inputs.theta: not inside (0, 1)");
   if (!(n.lo > 0.0)) fail.push_back("inputs.n: not > 0");
   if (!(delta.hi < 0.0)) fail.push_back("inputs.delta: not < 0");
@@ -386,7 +392,7 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
   // outer radius, every heading, the whole gain box.
   const Interval r_region = region[0];
   if (!(r_region.lo > 0.0)) fail.push_back("cover.region: the inner radius must be > 0");
-  if (r_region.hi != outer.lo) fail.push_back("cover.region: the outer radius is not inputs.search.outer_radius");
+  if (r_region.hi != outer.hi) fail.push_back("cover.region: the outer radius is not inputs.search.outer_radius");
   if (!(region[1].lo <= 0.0 && region[1].hi >= (2.0 * Pi()).hi())) fail.push_back("cover.region: phi does not span [0, 2 pi]");
   if (!point_gains) {
     const std::array<Interval, 4> gains = {k11, k12, k22, n};

@@ -114,6 +114,41 @@ TEST_CASE("InputBounds: a leader's d~ by construction covers what the run measur
   REQUIRE(b.d_tilde.value == Approx(0.03 * kDefaultBoundFactor).epsilon(1e-9));
 }
 
+TEST_CASE("InputBounds: a scheduled current is part of d, so d~ is measured, not by construction", "[checks][bounds]") {
+  Scenario s = MakeBuiltinScenario("S1");
+  s.vehicles[0].perturbation.kind = PerturbationSchedule::Kind::kCurrent;
+  s.vehicles[0].perturbation.start = 60.0;
+  s.vehicles[0].perturbation.interval = 10.0;
+  s.vehicles[0].perturbation.values = {Vector2<double>(0.0, 0.04)};
+  const InputBounds b = MeasureInputBounds(s, Simulate(s), 0, InputBoundOptions{});
+  REQUIRE(b.d_tilde.provenance.source == Source::kMeasured);
+  REQUIRE(b.d_tilde.value == Approx(0.04 * kDefaultBoundFactor).epsilon(1e-9));
+  // The monitors' signals keep the constant current (what they assume and test).
+  const LoopSignals constant = CalcLoopSignals(s, Simulate(s), 0);
+  double reached = 0.0;
+  for (std::size_t k = 0; k < constant.t.size(); ++k) reached = std::max(reached, (constant.d[k] - constant.d_hat[k]).norm());
+  REQUIRE(reached == 0.0);
+}
+
+TEST_CASE("InputBounds: a delta range widens u~ and |w| to every delta of it, and the realism is refused", "[checks][bounds]") {
+  const Scenario s = MakeBuiltinScenario("S1");
+  const SimulationResult r = Simulate(s);
+  const InputBounds point = MeasureInputBounds(s, r, 0, InputBoundOptions{});
+  InputBoundOptions o;
+  o.delta_lo = -0.2;
+  o.delta_hi = -0.01;
+  const InputBounds range = MeasureInputBounds(s, r, 0, o);
+  // The yaw-rate error weighs ten times more at delta = -0.2 than at -0.02.
+  REQUIRE(range.u_tilde.value > 2.0 * point.u_tilde.value);
+  REQUIRE(range.w.value > point.w.value);
+  REQUIRE(range.v.value == point.v.value);
+  REQUIRE(range.u_tilde.provenance.detail.find("over delta in [-0.2, -0.01]") != std::string::npos);
+  o.delta_hi = 0.01;
+  REQUIRE_THROWS_WITH(MeasureInputBounds(s, r, 0, o), Catch::Contains("delta range"));
+  const Scenario trial = MakeBuiltinScenario("S4");
+  REQUIRE_THROWS_WITH(MeasureInputBounds(trial, Simulate(trial), 0, InputBoundOptions{}), Catch::Contains("realism.enabled"));
+}
+
 TEST_CASE("InputBounds: a follower's d~ is its measured estimate error", "[checks][bounds]") {
   const Scenario s = MakeBuiltinScenario("S3");
   const SimulationResult r = Simulate(s);
@@ -163,7 +198,9 @@ TEST_CASE("InputBounds: certify, geometry and tune give one vehicle the same bou
     if (b.at("vehicle") == "v1") ball = b;
   }
   REQUIRE_FALSE(ball.is_null());
-  REQUIRE(RunShoal("tune S3 --vehicle v1 --divisions 1 --refinements 0 --out '" + (dir / "tune").string() + "'",
+  // tune at the scenario's own delta (its bounds hold for every delta of the box).
+  REQUIRE(RunShoal("tune S3 --vehicle v1 --delta=-0.02,-0.02 --divisions 1 --refinements 0 --out '" +
+                       (dir / "tune").string() + "'",
                    dir / "t.log") <= 1);
   const nlohmann::json tune = nlohmann::json::parse(ReadText(dir / "tune" / "tune.json"));
 

@@ -63,8 +63,10 @@ TEST_CASE("ReportCli: the report has a table per stage, every figure, and the nu
   REQUIRE(cmp["tune_bound_e"]["tuned"] == tune["chosen"]["box"]["bound_e"]);
   REQUIRE(cmp["k"]["tuned"] == tune["chosen"]["k"]);
   const std::string bound_row = Row(md, "certified \\|e\\| bound, input bounds measured with the thesis's gains");
-  // One input-bound policy: tune's bound for the thesis's gains is certify's.
-  REQUIRE(cmp["tune_bound_e"]["thesis"] == cmp["certify_bound_e"]["thesis"]);
+  // One input-bound policy: tune's bound for the thesis's gains is certify's, widened only by the
+  // tuned box's deltas (-0.0201 to -0.0199 against -0.02).
+  REQUIRE(cmp["tune_bound_e"]["thesis"].get<double>() >= cmp["certify_bound_e"]["thesis"].get<double>());
+  REQUIRE(cmp["tune_bound_e"]["thesis"].get<double>() <= 1.01 * cmp["certify_bound_e"]["thesis"].get<double>());
   REQUIRE(bound_row.find("| " + Num(tune["scenario_gains"]["bound_e"].get<double>()) + " | " +
                          Num(tune["chosen"]["box"]["bound_e"].get<double>()) + " |") != std::string::npos);
   const json geometry = ReadJson(out / "S3/geometry/geometry.json");

@@ -56,6 +56,7 @@ TEST_CASE("Round2: extreme durations, steps and names are refused with the allow
   REQUIRE_THAT(Refusal(std::string(kBody) + "  - name: b\n    role: relative-position\n    follows: a\n    offset: [1e308, 0]\n"),
                Catch::Contains("offset[0] = 1e+308: must be a finite distance within 1000 m"));
   REQUIRE_THAT(Refusal(std::string(kBody) + "? [a, b]\n: 3\n"), Catch::Contains("a key must be a plain name"));
+  REQUIRE_THAT(Refusal(std::string("dt: 1e-400\n") + kBody), Catch::Contains("must be a number"));
   // A second YAML document is not ignored.
   REQUIRE_THAT(Refusal(std::string(kBody) + "---\nduration: 5\n"), Catch::Contains("holds 2 YAML documents"));
 }
@@ -72,6 +73,10 @@ TEST_CASE("Round2: reads are capped as the bytes come, and directories are named
   REQUIRE_THROWS_WITH(io::ReadFileLimited(tmp.path().string(), "scenario file"), Catch::Contains("it is a directory"));
   // /dev/zero has no size to stat: the cap counts bytes as they are read.
   REQUIRE_THROWS_AS(io::ReadFileLimited("/dev/zero", "scenario file", 1 << 20), io::FileError);
+  // A FIFO with no writer is refused at once, not waited on.
+  const std::string fifo = tmp / "fifo";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  REQUIRE_THROWS_WITH(io::ReadFileLimited(fifo, "scenario file"), Catch::Contains("not a regular file"));
   REQUIRE(RunShoal("simulate /dev/zero --out '" + (tmp / "z") + "'", tmp / "z.log") == 2);
   REQUIRE_THAT(ReadText(tmp / "z.log"), Catch::Contains("larger than 16 MiB"));
   REQUIRE(RunShoal("recheck /dev/zero", tmp / "r.log") == 2);

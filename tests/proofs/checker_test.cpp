@@ -144,6 +144,15 @@ TEST_CASE("Checker: inputs past what the leaves prove, and a conclusion below th
   const double r_in = cert.cover.region[0].lo;
   small["conclusions"]["ultimate_bound_e_prime"]["hi"] = Hex(0.9 * r_in);
   REQUIRE(Mentions(CheckProp42Certificate(small.dump()), "conclusions.ultimate_bound_e_prime"));
+  // A negative component bound, or another outer radius than the cover's.
+  nlohmann::json negative = j;
+  negative["inputs"]["bound.v"]["lo"] = Hex(-1.0);
+  negative["inputs"]["bound.v"]["hi"] = Hex(-1.0);
+  REQUIRE(Mentions(CheckProp42Certificate(negative.dump()), "a component bound is negative"));
+  nlohmann::json wider = j;
+  wider["inputs"]["search.outer_radius"]["lo"] = Hex(200.0);
+  wider["inputs"]["search.outer_radius"]["hi"] = Hex(200.0);
+  REQUIRE(Mentions(CheckProp42Certificate(wider.dump()), "the outer radius is not inputs.search.outer_radius"));
   // Not a covered Prop. 4.2 file: said, not thrown.
   nlohmann::json bare = j;
   bare.erase("cover");
