@@ -8,11 +8,18 @@
 
 #include "checks/cli/commands.h"
 #include "checks/monitors/monitors.h"
+#include "core/guidance/range_only.h"
 #include "core/io/outputs.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
 
 namespace shoal::cli {
+
+namespace {
+// The share of rows a range-only follower's localisation may be degenerate or invalid in before
+// a run is reported as failed (docs/reliability.md).
+constexpr double kMaxDegenerateFraction = 0.05;
+}  // namespace
 
 Action AddScenariosCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("scenarios", "List the built-in scenarios");
@@ -121,7 +128,27 @@ Action AddSimulateCommand(CLI::App& app) {
                 << result.diverged_time << " s; the outputs stop at t = " << result.duration << " s\n";
       return 1;
     }
-    return 0;
+    // A range-only follower whose localisation (5.33)-(5.34) is degenerate or invalid in more than
+    // kMaxDegenerateFraction of the rows holds a stale fix most of the time: its errors say
+    // nothing of the formation (issue 21: coincident leaders ran with exit 0).
+    int code = 0;
+    for (const VehicleConfig& v : scenario.vehicles) {
+      if (v.role != VehicleRole::kRanges) continue;
+      const std::vector<double>& status = result.Column(v.name + "/loc_status");
+      long bad = 0;
+      for (const double s : status) {
+        bad += (s == static_cast<double>(LocalisationStatus::kDegenerate) || s == static_cast<double>(LocalisationStatus::kInvalid)) ? 1 : 0;
+      }
+      const double fraction = status.empty() ? 0.0 : static_cast<double>(bad) / static_cast<double>(status.size());
+      if (fraction > kMaxDegenerateFraction) {
+        std::cerr << "shoal: " << v.name << "'s localisation from ranges was degenerate or invalid in "
+                  << std::setprecision(3) << 100.0 * fraction << "% of the rows (more than "
+                  << 100.0 * kMaxDegenerateFraction << "%): its leaders are closer than min_baseline, so its errors "
+                  << "are not meaningful\n";
+        code = 1;
+      }
+    }
+    return code;
   };
 }
 

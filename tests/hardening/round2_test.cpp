@@ -104,5 +104,14 @@ TEST_CASE("Round2: empty or zero options are refused, output problems are exit 2
   REQUIRE_THAT(ReadText(tmp / "f.log"), Catch::Contains("--max-steps = 0: must be >= 1"));
 }
 
+TEST_CASE("Round2: a range-only follower with a degenerate localisation fails the run", "[hardening][cli]") {
+  const TempDir tmp("shoal_round2_loc");
+  // v3 on v2's offset: v4 and v5 range from two leaders at the same point.
+  REQUIRE(RunShoal("simulate S3 --set 'vehicles[2].offset=[10, 0]' --no-monitors --out '" + (tmp / "run") + "'",
+                   tmp / "a.log") == 1);
+  REQUIRE_THAT(ReadText(tmp / "a.log"), Catch::Contains("v4's localisation from ranges was degenerate or invalid in"));
+  REQUIRE(RunShoal("simulate S3 --no-monitors --out '" + (tmp / "good") + "'", tmp / "b.log") == 0);
+}
+
 }  // namespace
 }  // namespace shoal
