@@ -1,6 +1,7 @@
 # shoal::core: the library users link. Depends on Eigen only.
 add_library(shoal_core
   common/validate.cc
+  common/version.cc
   model/medusa_model.cc
   control/outer_loop.cc
   control/inner_loop.cc
@@ -25,6 +26,7 @@ target_include_directories(shoal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal>)
 target_link_libraries(shoal_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:shoal_warnings>)
+set_source_files_properties(common/version.cc PROPERTIES COMPILE_DEFINITIONS "SHOAL_VERSION=\"${PROJECT_VERSION}\"")
 
 # shoal::io: scenario files (YAML), CSV/JSON outputs and SVG figures. Kept out of shoal::core
 # so that the core stays Eigen-only.

@@ -10,6 +10,7 @@
 #include "proofs/checker/checker.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/mission.h"
+#include "core/common/version.h"
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
@@ -303,7 +304,7 @@ Action AddCertifyCommand(CLI::App& app) {
     for (const auto& [index, prop] : jobs) {
       const VehicleConfig& v = scenario.vehicles[index];
       proofs::Certificate cert = Certify(prop, scenario, v, *o, &measurements);
-      cert.tool_version = "shoal 0.1.0";
+      cert.tool_version = ToolVersion();
       cert.library_versions = "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." +
                               std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) + ", " +
                               proofs::IntervalLibraryVersion();

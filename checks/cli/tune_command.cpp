@@ -16,6 +16,7 @@
 #include "checks/parallel/mpi_shard.h"
 #include "checks/worst_case/report.h"
 #include "checks/tune/tune.h"
+#include "core/common/version.h"
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
@@ -655,7 +656,7 @@ Action AddTuneCommand(CLI::App& app) {
                        {"bound_factor", FormatValue(policy.factor)},
                        {"tuned", "a box of outer-loop gains chosen by shoal tune; the bounds were measured with the "
                                  "scenario's own gains"}};
-      cert.tool_version = "shoal 0.1.0";
+      cert.tool_version = ToolVersion();
       cert.library_versions = proofs::IntervalLibraryVersion();
       cert.seconds = 0.0;  // deterministic files; the search's wall time is printed
       io::WriteFileAtomically(dir + "/certificate.json", proofs::FormatCertificateJson(cert));

@@ -9,6 +9,7 @@
 #include "checks/geometry/analysis.h"
 #include "core/io/atomic_file.h"
 #include "core/io/svg_plot.h"
+#include "core/io/json_number.h"
 
 namespace shoal::geometry {
 
@@ -19,8 +20,7 @@ constexpr double kDeg = 180.0 / 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // A number, or null when it is not finite (JSON has no infinity or NaN).
-Json Number(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
-Json Point(const Vector2<double>& p) { return Json::array({Number(p(0)), Number(p(1))}); }
+Json Point(const Vector2<double>& p) { return Json::array({io::JsonNumber<Json>(p(0)), io::JsonNumber<Json>(p(1))}); }
 const std::string& Name(const GeometryReport& r, int i) { return r.names[static_cast<std::size_t>(i)]; }
 
 Json SeparationJson(const GeometryReport& r) {
@@ -64,15 +64,15 @@ Json DesignJson(const GeometryReport& r) {
       "steady state: the leader on a path of constant curvature kappa, |kappa| <= 1/min_turn_radius, for "
       "longer than every dx; closed form for leader/strategy-3 pairs, confirmed by constructing the targets "
       "with (5.7)/(5.35) and CGAL's exact kernel";
-  out["min_turn_radius"] = Number(d.min_turn_radius);
+  out["min_turn_radius"] = io::JsonNumber<Json>(d.min_turn_radius);
   out["samples"] = d.samples;
   Json pairs = Json::array();
   for (const DesignPair& p : d.pairs) {
     pairs.push_back({{"a", Name(r, p.i)}, {"b", Name(r, p.j)},
                      {"min_distance", p.min_distance}, {"kappa_at_min", p.kappa_at_min},
-                     {"turn_radius_at_min", Number(p.kappa_at_min == 0.0 ? kNaN : 1.0 / p.kappa_at_min)},
-                     {"analytic_min", Number(p.analytic_min)}, {"analytic_kappa", Number(p.analytic_kappa)},
-                     {"max_discrepancy", Number(p.max_discrepancy)}});
+                     {"turn_radius_at_min", io::JsonNumber<Json>(p.kappa_at_min == 0.0 ? kNaN : 1.0 / p.kappa_at_min)},
+                     {"analytic_min", io::JsonNumber<Json>(p.analytic_min)}, {"analytic_kappa", io::JsonNumber<Json>(p.analytic_kappa)},
+                     {"max_discrepancy", io::JsonNumber<Json>(p.max_discrepancy)}});
   }
   out["pairs"] = pairs;
   out["skipped"] = d.skipped;
@@ -99,10 +99,10 @@ Json CertifiedJson(const GeometryReport& r) {
                      {"provenance", provenance},
                      {"prop42_verdict", b.prop42_verdict},
                      {"prop42_detail", b.prop42_detail},
-                     {"ultimate_bound_e", Number(b.ultimate_bound_e)},
+                     {"ultimate_bound_e", io::JsonNumber<Json>(b.ultimate_bound_e)},
                      {"footprint_circumradius", b.circumradius},
                      {"chord_allowance", b.chord_allowance},
-                     {"radius", Number(b.radius)},
+                     {"radius", io::JsonNumber<Json>(b.radius)},
                      {"measured_max_e_after_from", b.max_e_after_from},
                      {"t_measured_max_e", b.t_max_e}});
   }
@@ -140,7 +140,7 @@ Json ConditioningSeries(const GeometryReport& r, const RangeFollowerGeometry& g)
     next = r.tracks.t[k] + 1.0;
     t.push_back(r.tracks.t[k]);
     angle.push_back(g.angle[k] * kDeg);
-    gdop.push_back(Number(g.gdop[k]));
+    gdop.push_back(io::JsonNumber<Json>(g.gdop[k]));
   }
   return {{"t", t}, {"angle_deg", angle}, {"gdop", gdop}};
 }
@@ -158,7 +158,7 @@ Json RangesJson(const GeometryReport& r) {
                    {"leader2", Name(r, f.leader2)},
                    {"min_tangency_angle_deg", g.min_angle * kDeg},
                    {"t_min_tangency_angle", g.t_min_angle},
-                   {"max_gdop", Number(g.max_gdop)},
+                   {"max_gdop", io::JsonNumber<Json>(g.max_gdop)},
                    {"side_disagreements_double_vs_exact", g.side_disagreements},
                    {"side_changes", [&] {
                       long changes = 0;

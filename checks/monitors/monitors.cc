@@ -19,6 +19,7 @@
 #include "proofs/certificate.h"
 #include "proofs/prop42.h"
 #include "proofs/recheck.h"
+#include "core/io/json_number.h"
 
 namespace shoal::checks {
 
@@ -425,7 +426,6 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   return m;
 }
 
-nlohmann::json Number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
 
 }  // namespace
 
@@ -529,8 +529,8 @@ std::string FormatMonitorsJson(const MonitorReport& report) {
                              {"t_start", e.t_start},
                              {"t_end", e.t_end},
                              {"t_worst", e.t_worst},
-                             {"value", Number(e.value)},
-                             {"limit", Number(e.limit)},
+                             {"value", io::JsonNumber(e.value)},
+                             {"limit", io::JsonNumber(e.limit)},
                              {"state", {e.state(0), e.state(1), e.state(2), e.state(3), e.state(4), e.state(5)}}});
     }
     j["vehicles"].push_back(v);

@@ -23,6 +23,7 @@
 #include "core/guidance/mission.h"
 #include "core/io/atomic_file.h"
 #include "core/io/svg_plot.h"
+#include "core/io/json_number.h"
 
 namespace shoal::montecarlo {
 
@@ -100,15 +101,14 @@ int ThreadCount(int threads) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-nlohmann::json Number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 nlohmann::json ToJson(const Statistics& s) {
   if (s.count == 0) return {{"count", 0}};
   return {{"count", s.count},
           {"mean", s.mean},
           {"stddev", s.stddev},
-          {"ci_low", s.has_interval ? Number(s.ci_low) : nlohmann::json(nullptr)},
-          {"ci_high", s.has_interval ? Number(s.ci_high) : nlohmann::json(nullptr)},
+          {"ci_low", s.has_interval ? io::JsonNumber(s.ci_low) : nlohmann::json(nullptr)},
+          {"ci_high", s.has_interval ? io::JsonNumber(s.ci_high) : nlohmann::json(nullptr)},
           {"median", s.median},
           {"q05", s.q05},
           {"q95", s.q95},
@@ -492,10 +492,10 @@ std::string FormatJson(const MonteCarloResult& r) {
     nlohmann::json vehicles = nlohmann::json::object();
     for (std::size_t i = 0; i < run.vehicles.size(); ++i) {
       const VehicleRun& v = run.vehicles[i];
-      vehicles[r.vehicles[i].name] = {{"rms_e", Number(v.rms_e)},
-                                      {"peak_e", Number(v.peak_e)},
-                                      {"estimate", Number(v.estimate_rms)},
-                                      {"lost_fraction", Number(v.lost_fraction)},
+      vehicles[r.vehicles[i].name] = {{"rms_e", io::JsonNumber(v.rms_e)},
+                                      {"peak_e", io::JsonNumber(v.peak_e)},
+                                      {"estimate", io::JsonNumber(v.estimate_rms)},
+                                      {"lost_fraction", io::JsonNumber(v.lost_fraction)},
                                       {"rejected", v.rejected},
                                       {"messages_lost", v.messages_lost},
                                       {"messages_delivered", v.messages_delivered},

@@ -20,6 +20,7 @@
 #include "core/io/svg_plot.h"
 #include "core/math/scalar.h"
 #include "core/sim/simulation.h"
+#include "core/io/json_number.h"
 
 namespace shoal::soak {
 
@@ -42,7 +43,6 @@ constexpr FaultKind kAllKinds[] = {FaultKind::kBaseline,    FaultKind::kLoss,   
                                    FaultKind::kLeaderStop,  FaultKind::kCombined};
 
 // JSON has no NaN: a non-finite number is written as null.
-Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(); }
 
 std::string Fixed(double v, int digits) {
   if (!std::isfinite(v)) return "-";
@@ -593,9 +593,9 @@ std::string FormatSoakJson(const SoakReport& report) {
     for (const FollowerMetrics& f : list) {
       out.push_back({{"name", f.name},
                      {"role", f.role},
-                     {"peak_e", Number(f.peak_e)},
-                     {"rms_e", Number(f.rms_e)},
-                     {"threshold", Number(f.threshold)}});
+                     {"peak_e", io::JsonNumber<Json>(f.peak_e)},
+                     {"rms_e", io::JsonNumber<Json>(f.rms_e)},
+                     {"threshold", io::JsonNumber<Json>(f.threshold)}});
     }
     return out;
   };
@@ -606,14 +606,14 @@ std::string FormatSoakJson(const SoakReport& report) {
     level["fault"] = std::string(ToString(l.fault.kind));
     level["level"] = l.fault.level;
     level["unit"] = std::string(LevelUnit(l.fault.kind));
-    level["peak_e"] = Number(l.peak_e);
-    level["median_peak_e"] = Number(l.median_peak_e);
+    level["peak_e"] = io::JsonNumber<Json>(l.peak_e);
+    level["median_peak_e"] = io::JsonNumber<Json>(l.median_peak_e);
     level["runs_over_limit"] = l.runs_over_limit;
-    level["rms_e"] = Number(l.rms_e);
+    level["rms_e"] = io::JsonNumber<Json>(l.rms_e);
     level["followers"] = followers(l.followers);
     if (l.has_recovery) {
       level["recovered"] = l.recovered;
-      level["recovery_time"] = l.recovered ? Number(l.recovery_time) : Json();
+      level["recovery_time"] = l.recovered ? io::JsonNumber<Json>(l.recovery_time) : Json();
     }
     level["nan"] = l.nan;
     level["diverged"] = l.diverged;
@@ -624,13 +624,13 @@ std::string FormatSoakJson(const SoakReport& report) {
     for (const RunMetrics& r : l.runs) {
       Json run;
       run["seed"] = r.seed;
-      run["peak_e"] = Number(r.peak_e);
-      run["rms_e"] = Number(r.rms_e);
+      run["peak_e"] = io::JsonNumber<Json>(r.peak_e);
+      run["rms_e"] = io::JsonNumber<Json>(r.rms_e);
       run["followers"] = followers(r.followers);
       if (r.has_recovery) {
         run["t_ref"] = r.t_ref;
         run["recovered"] = r.recovered;
-        run["recovery_time"] = r.recovered ? Number(r.recovery_time) : Json();
+        run["recovery_time"] = r.recovered ? io::JsonNumber<Json>(r.recovery_time) : Json();
       }
       run["nan"] = r.nan;
       run["diverged"] = r.diverged;

@@ -9,12 +9,12 @@
 #include "core/io/scenario_yaml.h"
 #include "core/io/svg_plot.h"
 #include "core/sim/simulation.h"
+#include "core/io/json_number.h"
 
 namespace shoal::checks {
 
 namespace {
 
-nlohmann::json Number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
 
 // The reported objective from a search value: the margin is searched as the peak of its negative.
 double Reported(const WorstCaseConfig& c, double search_value) {
@@ -24,7 +24,7 @@ double Reported(const WorstCaseConfig& c, double search_value) {
 nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
   nlohmann::json j;
   j["method"] = s.method;
-  j["objective"] = Number(Reported(c, s.objective));
+  j["objective"] = io::JsonNumber(Reported(c, s.objective));
   j["seconds"] = s.seconds;
   j["evaluations"] = s.evaluations;
   j["gradients"] = s.gradients;
@@ -35,14 +35,14 @@ nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
       j["starts"].push_back({{"status", r.status},
                              {"iterations", r.iterations},
                              {"seconds", r.seconds},
-                             {"initial", Number(Reported(c, r.initial))},
+                             {"initial", io::JsonNumber(Reported(c, r.initial))},
                              {"vertex_steps", r.vertex_steps},
-                             {"objective", Number(Reported(c, r.objective))}});
+                             {"objective", io::JsonNumber(Reported(c, r.objective))}});
     }
   }
   if (s.screened > 0) {
     j["screening"] = {{"samples", s.screened},
-                      {"best", Number(Reported(c, s.screened_best))},
+                      {"best", io::JsonNumber(Reported(c, s.screened_best))},
                       {"cpu_seconds", s.screening_seconds}};
   }
   return j;
@@ -101,8 +101,8 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                                  "minus the mission's"}};
   }
   j["objective"] = {{"name", std::string(ToString(c.objective))},
-                    {"value", Number(r.objective)},
-                    {"nominal", Number(r.nominal_objective)},
+                    {"value", io::JsonNumber(r.objective)},
+                    {"nominal", io::JsonNumber(r.nominal_objective)},
                     {"unit", c.objective == WorstCaseObjective::kLyapunovMargin ? "m^2/s" : "m"}};
   j["parameters"] = r.num_parameters;
   j["ipopt"] = SearchJson(r.ipopt, c);
@@ -124,15 +124,15 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
   j["worst_initial_state"] = {x0(0), x0(1), x0(2), x0(3), x0(4), x0(5)};
   j["replay"] = {{"scenario_file", "worst-scenario.yaml"},
                  {"command", "shoal simulate worst-scenario.yaml"},
-                 {"objective", Number(r.replay_objective)},
-                 {"difference", Number(std::abs(r.replay_objective - r.objective))}};
+                 {"objective", io::JsonNumber(r.replay_objective)},
+                 {"difference", io::JsonNumber(std::abs(r.replay_objective - r.objective))}};
   if (r.request.sandwich) {
     const SandwichResult& s = r.sandwich;
     j["sandwich"] = {{"available", s.available},
                      {"reason", s.reason},
-                     {"worst_found", Number(s.worst)},
-                     {"certified_bound", Number(s.certified)},
-                     {"ratio", Number(s.available ? s.ratio : NAN)},
+                     {"worst_found", io::JsonNumber(s.worst)},
+                     {"certified_bound", io::JsonNumber(s.certified)},
+                     {"ratio", io::JsonNumber(s.available ? s.ratio : NAN)},
                      {"counterexample", s.counterexample},
                      {"certificate",
                       {{"proposition", "4.2"},
@@ -141,7 +141,7 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                        {"u_tilde", s.u_tilde_bound},
                        {"v", s.v_bound},
                        {"d_tilde", s.d_tilde_bound},
-                       {"w", Number(s.w_bound >= 0.0 ? s.w_bound : NAN)},
+                       {"w", io::JsonNumber(s.w_bound >= 0.0 ? s.w_bound : NAN)},
                        {"inputs", s.inputs},
                        {"observer_error", s.observer_error},
                        {"ultimate_bound_e_prime", s.ultimate_bound},
@@ -152,7 +152,7 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
   for (std::size_t k = 0; k < r.worst.t.size(); k += 10) {
     traj["t"].push_back(r.worst.t[k]);
     traj["e_prime"].push_back(r.worst.e_prime_norm[k]);
-    traj["lyapunov_margin"].push_back(Number(r.worst.lyapunov_margin[k]));
+    traj["lyapunov_margin"].push_back(io::JsonNumber(r.worst.lyapunov_margin[k]));
     traj["w"].push_back(r.worst.w[k].norm());
   }
   j["trajectory_every_10_steps"] = traj;

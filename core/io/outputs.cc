@@ -10,6 +10,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
 #include "core/io/svg_plot.h"
+#include "core/io/json_number.h"
 
 namespace shoal::io {
 
@@ -18,7 +19,6 @@ namespace {
 constexpr double kRadToDeg = 180.0 / math::kPi;
 
 // JSON has no NaN: a non-finite number is written as null (and never silently as 0).
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 Series MakeSeries(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
                   double scale = 1.0) {
@@ -173,16 +173,16 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
       max_e = std::max(max_e, s.max_e);
       jv["segments"].push_back({{"segment", s.segment},
                                 {"kind", s.kind},
-                                {"t_start", Number(s.t_start)},
-                                {"t_end", Number(s.t_end)},
-                                {"max_e", Number(s.max_e)},
-                                {"rms_e", Number(s.rms_e)},
-                                {"final_e", Number(s.final_e)},
-                                {"max_u_tilde", Number(s.max_u_tilde)},
-                                {"max_r_tilde", Number(s.max_r_tilde)}});
+                                {"t_start", io::JsonNumber(s.t_start)},
+                                {"t_end", io::JsonNumber(s.t_end)},
+                                {"max_e", io::JsonNumber(s.max_e)},
+                                {"rms_e", io::JsonNumber(s.rms_e)},
+                                {"final_e", io::JsonNumber(s.final_e)},
+                                {"max_u_tilde", io::JsonNumber(s.max_u_tilde)},
+                                {"max_r_tilde", io::JsonNumber(s.max_r_tilde)}});
       if (s.has_estimate) {
-        jv["segments"].back()["max_estimate_error"] = Number(s.max_estimate_error);
-        jv["segments"].back()["final_estimate_error"] = Number(s.final_estimate_error);
+        jv["segments"].back()["max_estimate_error"] = io::JsonNumber(s.max_estimate_error);
+        jv["segments"].back()["final_estimate_error"] = io::JsonNumber(s.final_estimate_error);
       }
     }
     if (v.trial.present) {
@@ -201,8 +201,8 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
                      {"messages_lost", k.messages_lost},
                      {"outliers_injected", k.outliers_injected}};
     }
-    jv["max_e"] = Number(max_e);
-    jv["final_e"] = v.segments.empty() ? nlohmann::json() : Number(v.segments.back().final_e);
+    jv["max_e"] = io::JsonNumber(max_e);
+    jv["final_e"] = v.segments.empty() ? nlohmann::json() : io::JsonNumber(v.segments.back().final_e);
     j["vehicles"].push_back(jv);
   }
   for (const auto& [key, text] : sections) j[key] = nlohmann::json::parse(text);
