@@ -144,6 +144,14 @@ Cover ParseCover(const nlohmann::json& j, const std::string& source) {
 
 }  // namespace
 
+std::string ToString(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
+
+Verdict DecideMargin(const Bounds& margin) {
+  if (margin.lo > 0.0) return Verdict::kPassed;
+  if (margin.hi <= 0.0) return Verdict::kFailed;
+  return Verdict::kInconclusive;
+}
+
 const char* ToString(Verdict verdict) {
   switch (verdict) {
     case Verdict::kPassed: return "passed";

@@ -109,6 +109,13 @@ struct Certificate {
   std::vector<std::string> RestsOn() const;
 };
 
+/// "[lo, hi]", each end as FormatValue writes it.
+std::string ToString(const Bounds& b);
+
+/// The verdict of an obligation from its margin: passed when the margin is certainly > 0
+/// (margin.lo > 0), failed when certainly <= 0 (margin.hi <= 0), else inconclusive.
+Verdict DecideMargin(const Bounds& margin);
+
 /// The certifiers' outward rounding takes the FPU's default mode as its base: they refuse to run
 /// under any other. @throws ParameterError naming `who` and the mode unless fegetround() is
 /// FE_TONEAREST.

@@ -16,11 +16,7 @@ inline Interval ToInterval(const Bounds& b) { return Interval(b.lo, b.hi); }
 inline Bounds ToBounds(const Interval& x) { return {x.lo(), x.hi()}; }
 
 /// Passed when the margin is certainly > 0, failed when certainly <= 0, else inconclusive.
-inline Verdict Decide(const Interval& margin) {
-  if (margin.lo() > 0.0) return Verdict::kPassed;
-  if (margin.hi() <= 0.0) return Verdict::kFailed;
-  return Verdict::kInconclusive;
-}
+inline Verdict Decide(const Interval& margin) { return DecideMargin(ToBounds(margin)); }
 
 /// Eigenvalues of the symmetric [[a, b], [b, c]]: (a + c)/2 -+ sqrt(((a - c)/2)^2 + b^2).
 inline Interval LambdaMinSymmetric2(const Interval& a, const Interval& b, const Interval& c) {
@@ -56,6 +52,6 @@ inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecid
 }
 
 /// "[lo, hi]" for messages.
-inline std::string Show(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
+inline std::string Show(const Bounds& b) { return ToString(b); }
 
 }  // namespace shoal::proofs::internal

@@ -120,11 +120,7 @@ Bounds Sharpen(const Bounds& b, bool positive) {
 }
 bool Agrees(const Bounds& b, bool positive) { return positive ? b.hi > 0.0 : b.lo <= 0.0; }
 
-Verdict Decide(const Bounds& margin) {
-  if (margin.lo > 0.0) return Verdict::kPassed;
-  if (margin.hi <= 0.0) return Verdict::kFailed;
-  return Verdict::kInconclusive;
-}
+Verdict Decide(const Bounds& margin) { return DecideMargin(margin); }
 
 // ---- Spectra -----------------------------------------------------------------------------
 

@@ -8,10 +8,8 @@ namespace shoal::proofs {
 
 namespace {
 
-std::string Show(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
-
 void Compare(const Bounds& stored, const Bounds& fresh, const std::string& field, std::vector<std::string>* out) {
-  if (!(stored == fresh)) out->push_back(field + ": stored " + Show(stored) + ", recomputed " + Show(fresh));
+  if (!(stored == fresh)) out->push_back(field + ": stored " + ToString(stored) + ", recomputed " + ToString(fresh));
 }
 
 }  // namespace
