@@ -278,10 +278,11 @@ Action AddCertifyCommand(CLI::App& app) {
       ThrowParameterError("--max-boxes", std::to_string(o->max_boxes), "must be >= 1");
     }
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
-    if (!(o->from < EffectiveDuration(scenario) - 2.0)) {
+    const checks::MeasuringWindow window = Policy(*o, scenario.name).window;
+    if (!(o->from < EffectiveDuration(scenario) - window.end_margin)) {
       ThrowParameterError("--from", FormatValue(o->from),
                           "must leave a measurement window before the end of the run (" +
-                              FormatValue(EffectiveDuration(scenario)) + " s) minus 2 s");
+                              FormatValue(EffectiveDuration(scenario)) + " s) minus " + FormatValue(window.end_margin) + " s");
     }
     Measurements measurements(scenario, *o);
     // (vehicle index, proposition) pairs to certify.
