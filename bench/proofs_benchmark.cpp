@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_targets.h"
+#include "proofs/checker/checker.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
@@ -75,6 +76,21 @@ void BM_RecheckProp42(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RecheckProp42)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The independent checker (proofs/checker, MPFI) on the same certificate: its own reading of
+// the file, every leaf of the cover re-enclosed and the cover of the annulus checked. A target
+// of 0.5 s (about 0.05 s here for S1's 1744 leaves: proofs/prop42.md).
+void BM_CheckProp42Independently(benchmark::State& state) {
+  const std::string text = proofs::FormatCertificateJson(proofs::CertifyProp42(ThesisInputs()));
+  TargetCheck check(state, 0.5, benchmark::kMillisecond);
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+    const checker::CheckResult r = checker::CheckProp42Certificate(text);
+    if (!r.ok) state.SkipWithError("the independent checker rejected the certificate");
+    benchmark::DoNotOptimize(r);
+  }
+  check.Finish();
+}
+BENCHMARK(BM_CheckProp42Independently)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The observer chain: place the thesis's poles (Sec. 7.2) and certify (5.24)-(5.27): eig(L),
 // the exact Lyapunov solution P, lambda(P), lambda_min(Q), the radius and the ultimate bound.
