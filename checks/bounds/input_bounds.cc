@@ -12,8 +12,6 @@ namespace shoal::checks {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 InputBound Measured(double value, const std::string& what, const std::string& note) {
   return {value, {proofs::Source::kMeasured, what + ", " + note}};
 }
@@ -59,6 +57,10 @@ std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::siz
 
 LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r, std::size_t index,
                             bool scheduled_current) {
+  if (index >= scenario.vehicles.size()) {
+    ThrowParameterError("vehicle index", std::to_string(index),
+                        "must be below the scenario's " + std::to_string(scenario.vehicles.size()) + " vehicles");
+  }
   const VehicleConfig& v = scenario.vehicles[index];
   const bool leader = v.role == VehicleRole::kLeader;
   const bool full_information = v.controller == ControllerKind::kFullInformation;
@@ -193,13 +195,13 @@ InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std
 InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r, std::size_t index,
                                const InputBoundOptions& o) {
   ValidateInputBoundOptions(o);
-  const VehicleConfig& v = scenario.vehicles[index];
   if (scenario.realism.enabled) {
     ThrowParameterError("realism.enabled", "true",
                         "the input-bound policy reads the continuous loop, and under the Ch. 6 realism a vehicle's d_hat, "
                         "current and rates are not those: certify a scenario without it");
   }
   const LoopSignals signals = CalcLoopSignals(scenario, r, index, true);
+  const VehicleConfig& v = scenario.vehicles[index];  // the index is checked by CalcLoopSignals
   const auto in_window = [&](std::size_t k) { return o.window.Contains(signals.t[k], signals.duration); };
   std::size_t rows = 0;
   for (std::size_t k = 0; k < signals.t.size(); ++k) rows += in_window(k) ? 1 : 0;

@@ -474,7 +474,8 @@ Action AddTuneCommand(CLI::App& app) {
     own.d_tilde = spec.d_tilde;
     own.w = spec.w;
     own.max_boxes = spec.max_boxes;
-    const proofs::Certificate own_cert = proofs::CertifyProp42(own);
+    proofs::Certificate own_cert = proofs::CertifyProp42(own);
+    own_cert.provenance = bounds_provenance;  // its standing: proved or conditional
     const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
     spec.reference = before;
     if (own_cert.verdict() == proofs::Verdict::kPassed && own_bound != own_cert.conclusions.end()) {
@@ -544,9 +545,10 @@ Action AddTuneCommand(CLI::App& app) {
     report["scenario_gains"] = {
         {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
         {"delta", vehicle.outer.delta}, {"verdict", proofs::ToString(own_cert.verdict())},
+        {"standing", proofs::ToString(own_cert.standing())},
         {"bound_e", own_bound != own_cert.conclusions.end() ? nlohmann::json(own_bound->second.hi) : nlohmann::json(nullptr)},
         {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}, {"max_u_d", before.max_u_d}};
-    std::cout << "scenario gains: Prop. 4.2 " << proofs::ToString(own_cert.verdict());
+    std::cout << "scenario gains: Prop. 4.2 " << proofs::DescribeVerdict(own_cert);
     if (own_bound != own_cert.conclusions.end()) std::cout << ", |e| <= " << own_bound->second.hi << " m";
     std::cout << "; simulated RMS |e| " << before.rms_e << " m\n";
     int code = 0;
@@ -585,7 +587,9 @@ Action AddTuneCommand(CLI::App& app) {
                           {"bounds_hold_in_simulation", consistent}};
       std::cout << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n << ", delta = " << vehicle.outer.delta
                 << " (certified for the box k in [" << b.k.lo << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi
-                << "], delta in [" << b.delta.lo << ", " << b.delta.hi << "]): |e| <= " << b.bound_e
+                << "], delta in [" << b.delta.lo << ", " << b.delta.hi << "]"
+                << (own_cert.standing() == proofs::Standing::kConditional ? ", conditional on its input bounds" : "")
+                << "): |e| <= " << b.bound_e
                 << " m; simulated RMS |e| " << after.rms_e << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
       if (!consistent) {
         std::cout << "tune: with the tuned gains a simulated input (u~ " << tuned.u_tilde.value << ", v " << tuned.v.value

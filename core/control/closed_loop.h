@@ -119,8 +119,9 @@ ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer, cons
   return out;
 }
 
-/// The heading-augmented closed loop of one vehicle on its moving target (issue 15): the
-/// closed loop of CalcClosedLoopRates with the heading relative to the target's course,
+/// The heading-augmented closed loop of one vehicle on its moving target (issue 15): (4.7),
+/// (4.11), (4.22)-(4.25) on the model (3.13), that is the closed loop of CalcClosedLoopRates,
+/// with the heading relative to the target's course,
 /// phi = psi - chi, as a sixth state, x = [e'_x, e'_y, u_tilde, v, r_tilde, phi]. The target
 /// moves at speed V along a path of curvature kappa (chi_dot = kappa V; kappa > 0 turns right)
 /// in a constant current whose components in the path frame are c = R(chi)^T Vc. With

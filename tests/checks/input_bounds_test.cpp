@@ -170,6 +170,7 @@ TEST_CASE("InputBounds: bad options name the option", "[checks][bounds]") {
   REQUIRE_THROWS_AS(MeasureInputBounds(s, r, 0, o), ParameterError);
   REQUIRE_THROWS_WITH(MeasureInputBounds(s, r, 0, o), Catch::Contains("holds no row of the run"));
   o.window.from = 60.0;
+  REQUIRE_THROWS_WITH(MeasureInputBounds(s, r, 5, o), Catch::Contains("vehicle index = 5"));
   o.v.value = -0.1;
   REQUIRE_THROWS_WITH(MeasureInputBounds(s, r, 0, o), Catch::Contains("--v"));
 }
