@@ -10,6 +10,7 @@
 #include "proofs/interval/jet.h"
 // (keep)
 #include "core/control/outer_loop.h"
+#include "proofs/branch_and_bound.h"
 #include "proofs/obligation_helpers.h"
 
 namespace shoal::proofs {
@@ -53,32 +54,21 @@ T CalcDecreaseSlack(const OuterLoopController<T>& controller, const T& k11, cons
 
 // A box of the branch and bound: the polar state (r, phi) and the gains, which are split too
 // when a gain box is given, so that the gains' dependency between terms shrinks.
-struct Box {
-  I r, phi, k11, k12, k22, n;
-};
+// A box of the search: r, phi (polar e'), then k11, k12, k22, n.
+using Box = IntervalBox<6>;
+enum Dim : std::size_t { kR, kPhi, kK11, kK12, kK22, kN };
 
 // Relative widths; the widest is split. (Splitting where the centred form's width comes from,
 // |df/dx_i| w_i, was tried: it stalls on the thin margin at the inner radius.)
-int WidestDimension(const Box& b) {
+std::size_t WidestDimension(const Box& b) {
   const auto rel = [](const I& x) { return x.width() / std::max(std::abs(x.mid()), 1e-300); };
-  const double widths[] = {rel(b.r), b.phi.width(), rel(b.k11), b.k12.width() / std::max(std::abs(b.k11.mid()), 1e-300),
-                           rel(b.k22), rel(b.n)};
-  int best = 0;
-  for (int i = 1; i < 6; ++i) {
+  const double widths[] = {rel(b[kR]), b[kPhi].width(), rel(b[kK11]), b[kK12].width() / std::max(std::abs(b[kK11].mid()), 1e-300),
+                           rel(b[kK22]), rel(b[kN])};
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < 6; ++i) {
     if (widths[i] > widths[best]) best = i;
   }
   return best;
-}
-
-// Splits dimension d at its midpoint.
-std::pair<Box, Box> Split(const Box& b, int d) {
-  Box lo = b, hi = b;
-  I* parts_lo[] = {&lo.r, &lo.phi, &lo.k11, &lo.k12, &lo.k22, &lo.n};
-  I* parts_hi[] = {&hi.r, &hi.phi, &hi.k11, &hi.k12, &hi.k22, &hi.n};
-  const double mid = parts_lo[d]->mid();
-  *parts_lo[d] = I(parts_lo[d]->lo(), mid);
-  *parts_hi[d] = I(mid, parts_hi[d]->hi());
-  return {lo, hi};
 }
 
 // The slack over a box in the centred form (jet.h): the value at the box's centre plus the
@@ -91,7 +81,7 @@ std::pair<Box, Box> Split(const Box& b, int d) {
 template <int N>
 I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
   using J = Jet<N>;
-  const std::array<I, 6> parts = {box.r, box.phi, box.k11, box.k12, box.k22, box.n};
+  const Box& parts = box;
   std::array<J, 6> x;
   std::array<I, 6> centre;
   std::array<I, N> offsets;
@@ -147,7 +137,7 @@ std::vector<Box> InitialCover(double r_in, double r_out, const I& k11, const I& 
       // at 2 Pi().hi() (exact doubling), above the real 2 pi: the circle is covered.
       const double a = j == 0 ? 0.0 : 2.0 * math::kPi * j / kInitialPhiBoxes;
       const double b = j + 1 == kInitialPhiBoxes ? 2.0 * I::Pi().hi() : 2.0 * math::kPi * (j + 1) / kInitialPhiBoxes;
-      boxes.push_back({I(lo, hi), I(a, b), k11, k12, k22, n});
+      boxes.push_back({I(lo, hi), I(a, b), k11, k12, k22, n});  // in Dim order
     }
     lo = hi;
   }
@@ -283,6 +273,8 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
                      FormatValue(in.outer_radius) + "; raise search.outer_radius";
       } else {
         std::vector<Box> stack = InitialCover(r_in, in.outer_radius, k11, k12, k22, n);
+        // The engine's range is unused: WidestDimension judges relative widths itself.
+        const std::array<double, 6> range{1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
         const bool point_gains = k11.IsPoint() && k12.IsPoint() && k22.IsPoint() && n.IsPoint();
         // The leaves, for the independent checker (proofs/checker): kept if the search passes.
         Cover cover;
@@ -293,36 +285,29 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
           cover.dims.insert(cover.dims.end(), {"k11", "k12", "k22", "n"});
           cover.region.insert(cover.region.end(), {ToBounds(k11), ToBounds(k12), ToBounds(k22), ToBounds(n)});
         }
-        long evaluated = 0;
-        double worst = -INFINITY;
-        bool counterexample = false;
-        while (!stack.empty() && evaluated < in.max_boxes) {
-          const Box box = stack.back();
-          stack.pop_back();
-          ++evaluated;
-          const I slack = point_gains ? EvaluateSlack<2>(box, theta, delta, W) : EvaluateSlack<6>(box, theta, delta, W);
-          if (slack.hi() < 0.0) {
-            worst = std::max(worst, slack.hi());
-            Cover::Leaf leaf{{ToBounds(box.r), ToBounds(box.phi)}, ToBounds(slack)};
-            if (!point_gains) {
-              leaf.box.insert(leaf.box.end(), {ToBounds(box.k11), ToBounds(box.k12), ToBounds(box.k22), ToBounds(box.n)});
-            }
-            cover.leaves.push_back(std::move(leaf));
-            continue;
+        const auto enclose = [&](const Box& box) {
+          return point_gains ? EvaluateSlack<2>(box, theta, delta, W) : EvaluateSlack<6>(box, theta, delta, W);
+        };
+        const auto admissible = [](const Box&) { return Admissibility::kInside; };
+        const auto split = [](const Box& box, std::size_t) { return WidestDimension(box); };
+        std::vector<std::pair<Box, I>> leaves;
+        const SearchOutcome<6> result =
+            SearchNegative<6>(std::move(stack), range, in.max_boxes, enclose, admissible, split, &leaves,
+                              {.centre_witness = false, .lower_half_first = false});
+        for (const auto& [box, slack] : leaves) {
+          Cover::Leaf leaf{{ToBounds(box[kR]), ToBounds(box[kPhi])}, ToBounds(slack)};
+          if (!point_gains) {
+            leaf.box.insert(leaf.box.end(), {ToBounds(box[kK11]), ToBounds(box[kK12]), ToBounds(box[kK22]), ToBounds(box[kN])});
           }
-          if (slack.lo() > 0.0) {
-            counterexample = true;
-            worst = slack.lo();
-            bnb.detail = "V_dot exceeds the bound on r in [" + FormatValue(box.r.lo()) + ", " + FormatValue(box.r.hi()) +
-                         "], phi in [" + FormatValue(box.phi.lo()) + ", " + FormatValue(box.phi.hi()) + "]";
-            break;
-          }
-          const auto [a, b] = Split(box, WidestDimension(box));
-          stack.push_back(a);
-          stack.push_back(b);
+          cover.leaves.push_back(std::move(leaf));
+        }
+        if (result.counterexample) {
+          const Box& w = result.witness;
+          bnb.detail = "V_dot exceeds the bound on r in [" + FormatValue(w[kR].lo()) + ", " + FormatValue(w[kR].hi()) +
+                       "], phi in [" + FormatValue(w[kPhi].lo()) + ", " + FormatValue(w[kPhi].hi()) + "]";
         }
         bnb.enclosure = {r_in, in.outer_radius};
-        internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
+        internal::RecordSearch(&bnb, result.counterexample, result.undecided, result.worst, result.evaluated, in.max_boxes);
         // A cover too large for a certificate file (16 MiB) is not kept: recheck then says the
         // independent check cannot run.
         if (bnb.verdict == Verdict::kPassed && cover.leaves.size() <= kMaxCoverLeaves) cert.cover = std::move(cover);

@@ -11,6 +11,7 @@
 #include "proofs/interval/interval.h"
 // (keep)
 #include "core/control/closed_loop.h"
+#include "proofs/branch_and_bound.h"
 #include "proofs/obligation_helpers.h"
 
 namespace shoal::proofs {
@@ -62,20 +63,17 @@ OuterLoopGains<double> OuterGains(const Prop46Inputs& in) {
 // z = rho y / |y| with y on face (axis, sign) (y_axis = sign, the others in [-1, 1]); every point
 // of a box maps to a point of the shell, and the faces cover it. R^T d_hat = (dh_x, dh_y) lies
 // in the box [-D, D] x [-D_lat, D_lat]; boxes entirely outside the disk |dh| <= D are dropped.
-struct Box {
-  std::array<I, kStateDims> y;
-  I rho;
-  I dh_x, dh_y;
-};
-
 constexpr int kDims = kStateDims + 3;
+using Box = IntervalBox<kDims>;
+constexpr std::size_t kRho = kStateDims;
+constexpr std::size_t kDhX = kStateDims + 1;
+constexpr std::size_t kDhY = kStateDims + 2;
 
-I& Part(Box& b, int d) {
-  if (d < kStateDims) return b.y[static_cast<std::size_t>(d)];
-  if (d == kStateDims) return b.rho;
-  return d == kStateDims + 1 ? b.dh_x : b.dh_y;
+std::array<I, kStateDims> FacePoint(const Box& b) {
+  std::array<I, kStateDims> y;
+  for (std::size_t i = 0; i < kStateDims; ++i) y[i] = b[i];
+  return y;
 }
-const I& Part(const Box& b, int d) { return Part(const_cast<Box&>(b), d); }
 
 // The closed-loop evaluation shared by the certificate (T = Interval) and the sampler (double).
 template <typename T>
@@ -287,81 +285,47 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
   const I dh_x(-D, D), dh_y(-D_lat, D_lat);
   const I D2 = I(D) * I(D);
 
-  std::vector<Box> stack;
+  std::vector<Box> roots;
   for (int axis = 0; axis < kStateDims; ++axis) {
     for (const double sign : {-1.0, 1.0}) {
       Box b;
-      for (int i = 0; i < kStateDims; ++i) b.y[static_cast<std::size_t>(i)] = i == axis ? I(sign) : I(-1.0, 1.0);
-      b.rho = rho;
-      b.dh_x = dh_x;
-      b.dh_y = dh_y;
-      stack.push_back(b);
+      for (int i = 0; i < kStateDims; ++i) b[static_cast<std::size_t>(i)] = i == axis ? I(sign) : I(-1.0, 1.0);
+      b[kRho] = rho;
+      b[kDhX] = dh_x;
+      b[kDhY] = dh_y;
+      roots.push_back(b);
     }
   }
   // The split rule bisects the dimension widest relative to its full range; a radius that is a
   // single level (level_outer = level) is never split.
   std::array<double, kDims> range{};
   for (int d = 0; d < kStateDims; ++d) range[static_cast<std::size_t>(d)] = 2.0;
-  range[kStateDims] = in.level_outer > in.level ? rho.width() : INFINITY;
-  range[kStateDims + 1] = std::max(dh_x.width(), 1e-300);
-  range[kStateDims + 2] = std::max(dh_y.width(), 1e-300);
+  range[kRho] = in.level_outer > in.level ? rho.width() : INFINITY;
+  range[kDhX] = std::max(dh_x.width(), 1e-300);
+  range[kDhY] = std::max(dh_y.width(), 1e-300);
 
   Obligation bnb{"lyapunov_decrease_on_shell_bnb",
                  "V_dot < 0 on level <= V <= level_outer for every admissible input (exact V_dot of (4.7), (4.23), "
                  "(4.24) from the core's CalcClosedLoopRates on Interval)",
                  {0.0, 0.0}, {0.0, 0.0}, Verdict::kInconclusive, ""};
-  long evaluated = 0;
-  double worst = -INFINITY;  // the largest upper bound of V_dot over the decided boxes
-  bool counterexample = false;
-  while (!stack.empty() && evaluated < in.max_boxes) {
-    Box box = stack.back();
-    stack.pop_back();
-    const I dh2 = sqr(box.dh_x) + sqr(box.dh_y);
-    if (dh2.lo() > D2.hi()) continue;  // the box lies outside the disk |dh| <= D
-    ++evaluated;
-    // The naive enclosure. (The centred form, EvaluateBox, needs 1.6x fewer boxes here but costs
-    // about 8x more per box, so the search is cheaper without it; proofs/prop46.md.)
-    const I rate = eval.WorstRate(ShellPoint(box.y, box.rho), box.dh_x, box.dh_y);
-    if (rate.hi() < 0.0) {
-      worst = std::max(worst, rate.hi());
-      continue;
-    }
-    // A counterexample needs one admissible point with V_dot >= 0: the whole box, or its centre
-    // (a point box, whose enclosure is tight). Either must lie inside the input disk.
-    Box centre = box;
-    for (int d = 0; d < kDims; ++d) Part(centre, d) = I(Part(box, d).mid());
-    const I centre_dh2 = sqr(centre.dh_x) + sqr(centre.dh_y);
-    const I centre_rate = centre_dh2.hi() <= D2.lo() ? eval.WorstRate(ShellPoint(centre.y, centre.rho), centre.dh_x, centre.dh_y)
-                                                     : I(-1.0);
-    const bool box_positive = rate.lo() >= 0.0 && dh2.hi() <= D2.lo();
-    if (box_positive || centre_rate.lo() >= 0.0) {
-      counterexample = true;
-      const Box& witness = box_positive ? box : centre;
-      worst = box_positive ? rate.lo() : centre_rate.lo();
-      std::string where;
-      for (int d = 0; d < kDims; ++d) where += (d ? ", " : "") + internal::Show(ToBounds(Part(witness, d)));
-      bnb.detail = std::string("V_dot >= ") + FormatValue(worst) + " at (y, rho, dh) = (" + where +
-                   "), x = rho y / |y| mapped to (e', sqrt(M) nu_tilde)";
-      break;
-    }
-    int split = 0;
-    double widest = -1.0;
-    for (int d = 0; d < kDims; ++d) {
-      const double w = Part(box, d).width() / range[static_cast<std::size_t>(d)];
-      if (w > widest) {
-        widest = w;
-        split = d;
-      }
-    }
-    Box hi_half = box;
-    const double mid = Part(box, split).mid();
-    Part(box, split) = I(Part(box, split).lo(), mid);
-    Part(hi_half, split) = I(mid, Part(hi_half, split).hi());
-    stack.push_back(hi_half);
-    stack.push_back(box);
+  // The naive enclosure. (The centred form needs 1.6x fewer boxes here but costs about 8x more
+  // per box, so the search is cheaper without it; proofs/prop46.md.)
+  const auto enclose = [&](const Box& box) { return eval.WorstRate(ShellPoint(FacePoint(box), box[kRho]), box[kDhX], box[kDhY]); };
+  // R^T d_hat lies in the disk |dh| <= D: boxes wholly outside it are dropped.
+  const auto admissible = [&](const Box& box) {
+    const I dh2 = sqr(box[kDhX]) + sqr(box[kDhY]);
+    if (dh2.lo() > D2.hi()) return Admissibility::kOutside;
+    return dh2.hi() <= D2.lo() ? Admissibility::kInside : Admissibility::kPartly;
+  };
+  const SearchOutcome<kDims> result = SearchNegative<kDims>(std::move(roots), range, in.max_boxes, enclose, admissible);
+  if (result.counterexample) {
+    std::string where;
+    for (std::size_t d = 0; d < kDims; ++d) where += (d ? ", " : "") + internal::Show(ToBounds(result.witness[d]));
+    bnb.detail = std::string("V_dot >= ") + FormatValue(result.worst) + " at (y, rho, dh) = (" + where +
+                 "), x = rho y / |y| mapped to (e', sqrt(M) nu_tilde)";
   }
   bnb.enclosure = {in.level, in.level_outer};
-  internal::RecordSearch(&bnb, counterexample, stack.size(), worst, evaluated, in.max_boxes);
+  internal::RecordSearch(&bnb, result.counterexample, result.undecided, result.worst, result.evaluated, in.max_boxes);
   cert.obligations.push_back(bnb);
 
   if (bnb.verdict == Verdict::kPassed) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -192,6 +193,38 @@ InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std
   return out;
 }
 
+std::optional<InputBound> ExogenousDTilde(const Scenario& scenario, std::size_t index) {
+  if (index >= scenario.vehicles.size()) {
+    ThrowParameterError("vehicle", std::to_string(index),
+                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+  }
+  const VehicleConfig& v = scenario.vehicles[index];
+  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
+  const bool leader = v.role == VehicleRole::kLeader;
+  // A scheduled estimate error or current makes d~ a signal of the run, not a fact of the scenario.
+  const bool scheduled_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError ||
+                               (v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent);
+  if (!leader || scheduled_error) return std::nullopt;
+  if (v.controller == ControllerKind::kFullInformation) {
+    return InputBound{0.0, {proofs::Source::kExogenous, "0: (4.8) is given the exact d (by construction)"}};
+  }
+  if (v.disturbance == DisturbanceSource::kExact) {
+    return InputBound{0.0, {proofs::Source::kExogenous, "0: the vehicle is given the exact d = pd_dot - Vc (by construction)"}};
+  }
+  if (v.disturbance == DisturbanceSource::kTargetVelocity) {
+    return InputBound{current.norm(), {proofs::Source::kExogenous, "|Vc| = " + FormatValue(current.norm()) +
+                                                                      " m/s: the current is ignored (by construction)"}};
+  }
+  if (v.disturbance == DisturbanceSource::kZero && v.perturbation.manoeuvre.empty()) {
+    // |d| = |pd_dot - Vc| <= |pd_dot| + |Vc|, and the mission's target moves at its speed (or
+    // stands still after the end).
+    const double bound = scenario.mission.speed + current.norm();
+    return InputBound{bound, {proofs::Source::kExogenous, "mission speed + |Vc| = " + FormatValue(bound) +
+                                                             " m/s: no feedforward, |d| <= |pd_dot| + |Vc| (by construction)"}};
+  }
+  return std::nullopt;
+}
+
 InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r, std::size_t index,
                                const InputBoundOptions& o) {
   ValidateInputBoundOptions(o);
@@ -201,7 +234,6 @@ InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult&
                         "current and rates are not those: certify a scenario without it");
   }
   const LoopSignals signals = CalcLoopSignals(scenario, r, index, true);
-  const VehicleConfig& v = scenario.vehicles[index];  // the index is checked by CalcLoopSignals
   const auto in_window = [&](std::size_t k) { return o.window.Contains(signals.t[k], signals.duration); };
   std::size_t rows = 0;
   for (std::size_t k = 0; k < signals.t.size(); ++k) rows += in_window(k) ? 1 : 0;
@@ -223,26 +255,10 @@ InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult&
   if (o.u_tilde.given()) out.u_tilde = given(o.u_tilde, proofs::Source::kAssumed);
   if (o.v.given()) out.v = given(o.v, proofs::Source::kAssumed);
   // d~ is an input from outside the loop: given, or fixed by the scenario where it can be.
-  const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
-  const bool leader = v.role == VehicleRole::kLeader;
-  // A scheduled estimate error or current makes d~ a signal of the run, not a fact of the scenario.
-  const bool scheduled_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError ||
-                               (v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent);
   if (o.d_tilde.given()) {
     out.d_tilde = given(o.d_tilde, proofs::Source::kExogenous);
-  } else if (leader && !scheduled_error && v.controller == ControllerKind::kFullInformation) {
-    out.d_tilde = {0.0, {proofs::Source::kExogenous, "0: (4.8) is given the exact d (by construction)"}};
-  } else if (leader && !scheduled_error && v.disturbance == DisturbanceSource::kExact) {
-    out.d_tilde = {0.0, {proofs::Source::kExogenous, "0: the vehicle is given the exact d = pd_dot - Vc (by construction)"}};
-  } else if (leader && !scheduled_error && v.disturbance == DisturbanceSource::kTargetVelocity) {
-    out.d_tilde = {current.norm(), {proofs::Source::kExogenous, "|Vc| = " + FormatValue(current.norm()) +
-                                                                    " m/s: the current is ignored (by construction)"}};
-  } else if (leader && !scheduled_error && v.disturbance == DisturbanceSource::kZero && v.perturbation.manoeuvre.empty()) {
-    // |d| = |pd_dot - Vc| <= |pd_dot| + |Vc|, and the mission's target moves at its speed (or
-    // stands still after the end).
-    const double bound = scenario.mission.speed + current.norm();
-    out.d_tilde = {bound, {proofs::Source::kExogenous, "mission speed + |Vc| = " + FormatValue(bound) +
-                                                           " m/s: no feedforward, |d| <= |pd_dot| + |Vc| (by construction)"}};
+  } else if (const std::optional<InputBound> exogenous = ExogenousDTilde(scenario, index)) {
+    out.d_tilde = *exogenous;
   }
   // |w| directly only when nothing is given: a given bound keeps the component form.
   if (o.u_tilde.given() || o.v.given() || o.d_tilde.given()) out.w.value = -1.0;

@@ -22,6 +22,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,12 @@ struct InputBoundOptions {
 /// @throws ParameterError for a factor < 1 or not finite, a negative or non-finite window or
 /// given bound (naming its option).
 void ValidateInputBoundOptions(const InputBoundOptions& options);
+
+/// The policy's d~ where the scenario fixes it by construction (exogenous): a leader's exact d
+/// (0), one that ignores the current (|Vc|), one with no feedforward and no manoeuvre (the
+/// mission's speed + |Vc|); nullopt where it does not (a follower, a scheduled estimate error or
+/// current). @throws ParameterError for an index past the scenario's vehicles.
+std::optional<InputBound> ExogenousDTilde(const Scenario& scenario, std::size_t index);
 
 /// The policy: vehicle `index` of `scenario`, measured along `r` where a bound is neither
 /// given nor exogenous. Deterministic: the same vehicle, run, window, factor and given bounds

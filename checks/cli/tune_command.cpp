@@ -331,7 +331,6 @@ Action AddTuneCommand(CLI::App& app) {
     io::RequireWritableFolder(dir, "--out");  // before the search, not after it
     nlohmann::json stages = nlohmann::json::object();
     const std::string name = vehicle.name;
-    const Vector2<double> current = vehicle.in_current ? scenario.current_I : Vector2<double>::Zero();
     // A stage with no feasible point ends the command: tune.json holds the stages, nothing is chosen.
     auto no_feasible_point = [&](const std::string& message) {
       const nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
