@@ -8,7 +8,7 @@ foreach(_name IN ITEMS control model sim formation proofs geometry checks tune f
   add_executable(${_target} ${_target}.cpp)
   target_include_directories(${_target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_features(${_target} PRIVATE cxx_std_20)
-  target_link_libraries(${_target} PRIVATE shoal::core shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune benchmark::benchmark shoal_warnings)
+  target_link_libraries(${_target} PRIVATE shoal::core shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune benchmark::benchmark shoal_warnings)
   add_test(NAME bench_${_name} COMMAND ${_target} --benchmark_min_time=0.01)
   set_tests_properties(bench_${_name} PROPERTIES
     LABELS bench

@@ -2,12 +2,17 @@
 // (4.22) and model evaluated at every stage, as in core/sim/simulation.cc), for double and
 // AutoDiffXd (6 partials: the step's state-transition Jacobian), and a whole S1 run.
 
+#include <string>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_inputs.h"
 #include "bench/bench_targets.h"
 #include "core/sim/rk4.h"
 #include "core/sim/scenario.h"
+#include "core/common/validate.h"
+#include "core/io/outputs.h"
 #include "core/sim/simulation.h"
 
 namespace shoal::bench {
@@ -19,6 +24,8 @@ constexpr double kS1RunTargetSeconds = 20e-3;
 // network, the sensors and the filters. Issue 4 asks for the figure; asserted at 200 ms, ten
 // times faster than real time by a factor of 3500.
 constexpr double kS4RunTargetSeconds = 200e-3;
+// One number of timeseries.csv: the printf loop took about 900 ns; asserted at 200 ns.
+constexpr double kFormatValueTargetSeconds = 200e-9;
 
 // x_dot = f(t, x) of S1's continuous closed loop (ControllerKind::kOuterInner,
 // DisturbanceSource::kExact): the same composition as VehicleRunner::CalcContinuous.
@@ -74,10 +81,41 @@ void BM_SimulateS4(benchmark::State& state) {
   check.Finish();
 }
 
+// FormatValue on the numbers of an S1 run (timeseries.csv's): the shortest of %.6g .. %.17g
+// that reads back, per number. Issue 20: it was a loop of up to twelve snprintf and strtod
+// pairs; it is one or two std::to_chars.
+void BM_FormatValueS1(benchmark::State& state) {
+  const SimulationResult r = Simulate(MakeBuiltinScenario("S1"));
+  std::vector<double> values;
+  for (const std::vector<double>& c : r.columns) values.insert(values.end(), c.begin(), c.end());
+  TargetCheck check(state, kFormatValueTargetSeconds, benchmark::kNanosecond);
+  std::size_t i = 0;
+  std::string out;
+  out.reserve(64);
+  for (auto _ : state) {
+    out.clear();
+    AppendValue(out, values[i]);
+    benchmark::DoNotOptimize(out.data());
+    i = i + 1 == values.size() ? 0 : i + 1;
+  }
+  check.Finish();
+}
+
+// timeseries.csv of an S1 run (1.4 MB): what `shoal simulate S1 --out` formats.
+void BM_FormatTimeseriesCsvS1(benchmark::State& state) {
+  const SimulationResult r = Simulate(MakeBuiltinScenario("S1"));
+  for (auto _ : state) {
+    std::string csv = io::FormatTimeseriesCsv(r);
+    benchmark::DoNotOptimize(csv.data());
+  }
+}
+
 BENCHMARK_TEMPLATE(BM_ClosedLoopRk4Step, double);
 BENCHMARK_TEMPLATE(BM_ClosedLoopRk4Step, shoal::AutoDiffXd);
 BENCHMARK(BM_SimulateS1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimulateS4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FormatValueS1);
+BENCHMARK(BM_FormatTimeseriesCsvS1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace shoal::bench

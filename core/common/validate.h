@@ -16,8 +16,12 @@ class ParameterError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Formats a double compactly and exactly enough to be recognised ("%.17g" trimmed).
+/// Formats a double compactly and exactly: the shortest of %.6g .. %.17g that reads back as
+/// `value` ("nan", "inf", "-inf" for the non-finite).
 std::string FormatValue(double value);
+
+/// Appends FormatValue(value) to `out` without a temporary string (the CSV writers).
+void AppendValue(std::string& out, double value);
 
 /// Throws ParameterError("<field> = <value>: <allowed>").
 [[noreturn]] void ThrowParameterError(std::string_view field, std::string_view value,

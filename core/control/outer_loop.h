@@ -72,6 +72,11 @@ class OuterLoopController {
   /// @param d_hat_I estimate of d = pd_dot - Vc in {I} (m/s).
   OuterLoopCommand<T> CalcControl(const Vector2<T>& p_I, const T& psi, const Vector2<T>& pd_I,
                                   const Vector2<T>& d_hat_I) const;
+  /// (4.11) with the rotation R = R(psi) given: for a caller that has it already (the
+  /// simulation's RK4 stage, which also needs it for the kinematics (3.12)). The same result, bit
+  /// for bit, as the overload that takes psi.
+  OuterLoopCommand<T> CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R, const Vector2<T>& pd_I,
+                                  const Vector2<T>& d_hat_I) const;
 
   /// (4.11) from a tracking error e = R(psi)^T (p - pd) (4.1) that the vehicle measures
   /// directly, as a formation follower does through its path generator ((5.11) or (5.35)).
@@ -81,6 +86,10 @@ class OuterLoopController {
   /// Full-information law (4.8): u_bar_d = Gamma^-1 (-[0, v] + R(psi)^T d - K tanh(e'/n)).
   /// @param d_I the true d = pd_dot - Vc in {I}; @param v the true sway speed.
   OuterLoopCommand<T> CalcFullInformationControl(const Vector2<T>& p_I, const T& psi,
+                                                 const Vector2<T>& pd_I, const Vector2<T>& d_I,
+                                                 const T& v) const;
+  /// (4.8) with the rotation R = R(psi) given (as CalcControl).
+  OuterLoopCommand<T> CalcFullInformationControl(const Vector2<T>& p_I, const Matrix2<T>& R,
                                                  const Vector2<T>& pd_I, const Vector2<T>& d_I,
                                                  const T& v) const;
 
@@ -136,7 +145,13 @@ template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const T& psi,
                                                         const Vector2<T>& pd_I,
                                                         const Vector2<T>& d_hat_I) const {
-  const Matrix2<T> R = Rotation(psi);
+  return CalcControl(p_I, Rotation(psi), pd_I, d_hat_I);
+}
+
+template <typename T>
+OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R,
+                                                        const Vector2<T>& pd_I,
+                                                        const Vector2<T>& d_hat_I) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
   return CalcWithRotation(e, R, d_hat_I, Vector2<T>::Zero());
 }
@@ -151,7 +166,13 @@ template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
     const Vector2<T>& p_I, const T& psi, const Vector2<T>& pd_I, const Vector2<T>& d_I,
     const T& v) const {
-  const Matrix2<T> R = Rotation(psi);
+  return CalcFullInformationControl(p_I, Rotation(psi), pd_I, d_I, v);
+}
+
+template <typename T>
+OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
+    const Vector2<T>& p_I, const Matrix2<T>& R, const Vector2<T>& pd_I, const Vector2<T>& d_I,
+    const T& v) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
   const T minus_v = -v;
   return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)

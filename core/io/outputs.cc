@@ -131,13 +131,18 @@ std::vector<Panel> TrialPanels(const SimulationResult& r) {
 
 std::string FormatTimeseriesCsv(const SimulationResult& r) {
   std::string out = "t";
-  for (const std::string& name : r.column_names) out += "," + name;
-  out += "\n";
+  for (const std::string& name : r.column_names) {
+    out += ',';
+    out += name;
+  }
+  out += '\n';
+  // About 12 bytes a number: one allocation for most runs.
+  out.reserve(out.size() + r.time.size() * (r.columns.size() + 1) * 12);
   for (std::size_t k = 0; k < r.time.size(); ++k) {
-    out += FormatValue(r.time[k]);
+    AppendValue(out, r.time[k]);
     for (const std::vector<double>& c : r.columns) {
       out += ',';
-      out += FormatValue(c[k]);
+      AppendValue(out, c[k]);
     }
     out += '\n';
   }

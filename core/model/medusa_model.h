@@ -89,17 +89,24 @@ template <typename T>
 using VehicleState = Vector6<T>;
 
 /// Full state derivative: kinematics (3.11) p_dot = R(psi) [u, v] + Vc, psi_dot = r, and the
-/// dynamics (3.12)-(3.13).
+/// dynamics (3.12)-(3.13), with R = R(psi) given (for a caller that has it already).
 /// @param current_I constant current Vc in {I} (m/s).
 template <typename T>
 VehicleState<T> CalcStateDerivative(const MedusaParameters<T>& p, const VehicleState<T>& x,
-                                    const Vector2<T>& tau, const Vector2<T>& current_I) {
+                                    const Vector2<T>& tau, const Vector2<T>& current_I, const Matrix2<T>& R) {
   const Vector3<T> nu = x.template tail<3>();
   VehicleState<T> x_dot;
-  x_dot.template head<2>() = Rotation(x(2)) * Vector2<T>(x(3), x(4)) + current_I;
+  x_dot.template head<2>() = R * Vector2<T>(x(3), x(4)) + current_I;
   x_dot(2) = x(5);
   x_dot.template tail<3>() = CalcNuDot(p, nu, tau);
   return x_dot;
+}
+
+/// The full state derivative with R(psi) computed here (the same result, bit for bit).
+template <typename T>
+VehicleState<T> CalcStateDerivative(const MedusaParameters<T>& p, const VehicleState<T>& x,
+                                    const Vector2<T>& tau, const Vector2<T>& current_I) {
+  return CalcStateDerivative(p, x, tau, current_I, Rotation(x(2)));
 }
 
 }  // namespace shoal

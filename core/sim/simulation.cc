@@ -124,9 +124,19 @@ class VehicleRunner {
         manoeuvre_ = z.tail<3>();
         return;
       }
-      state_ = Rk4Step([this, &current](double stage_t, const State& x) {
-                 return CalcStateDerivative(config_.model, x, StageTorque(stage_t, x, manoeuvre_), current);
-               }, t, state_, dt);
+      // One rotation R(psi) per stage, for the law and the kinematics.
+      const auto field = [this, &current](double stage_t, const State& x) {
+        const Matrix2<double> R = Rotation(x(2));
+        return CalcStateDerivative(config_.model, x, StageTorque(stage_t, x, manoeuvre_, R), current, R);
+      };
+      if (steps_per_control_ == 0) {
+        // The continuous law's torque at (t, state_) is last_.tau: CalcCommands evaluated it at
+        // this t and state (the same inputs, so the same bits), so k1 needs only the model.
+        const State k1 = CalcStateDerivative(config_.model, state_, last_.tau, current);
+        state_ = Rk4StepFrom(field, t, state_, k1, dt);
+      } else {
+        state_ = Rk4Step(field, t, state_, dt);
+      }
       return;
     }
     const Vector2<double> tau = last_.tau;
@@ -163,17 +173,20 @@ class VehicleRunner {
                            : mission_.Evaluate(t);
   }
 
-  // The outer law (4.11), or (4.8) for full information, at (t, x).
-  OuterLoopCommand<double> CalcOuter(const PathSample<double>& target, const State& x) const {
+  // R = R(psi) of x(2), computed once by the caller.
+  OuterLoopCommand<double> CalcOuter(const PathSample<double>& target, const State& x, const Matrix2<double>& R) const {
     const Vector2<double> p = x.head<2>();
     return config_.controller == ControllerKind::kFullInformation
-               ? outer_.CalcFullInformationControl(p, x(2), target.pd_I, target.pd_dot_I - current_, x(4))
-               : outer_.CalcControl(p, x(2), target.pd_I, DisturbanceEstimate(target));
+               ? outer_.CalcFullInformationControl(p, R, target.pd_I, target.pd_dot_I - current_, x(4))
+               : outer_.CalcControl(p, R, target.pd_I, DisturbanceEstimate(target));
   }
 
   ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m) const {
+    return CalcContinuous(t, x, m, Rotation(x(2)));
+  }
+  ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m, const Matrix2<double>& R) const {
     const PathSample<double> target = TargetAt(t, m);
-    const OuterLoopCommand<double> cmd = CalcOuter(target, x);
+    const OuterLoopCommand<double> cmd = CalcOuter(target, x, R);
     ControlOutput out;
     out.tau = inner_.CalcControl(x.tail<3>(), cmd.u_d, cmd.r_d);
     out.u_d = cmd.u_d;
@@ -189,7 +202,10 @@ class VehicleRunner {
   // The torque at an RK4 stage: the continuous law's; under a sampled outer law the continuous
   // inner loop (4.22) on the held u_d, r_d, or a sampled inner loop's held torque.
   Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m) const {
-    if (steps_per_control_ == 0) return CalcContinuous(t, x, m).tau;
+    return StageTorque(t, x, m, Rotation(x(2)));
+  }
+  Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m, const Matrix2<double>& R) const {
+    if (steps_per_control_ == 0) return CalcContinuous(t, x, m, R).tau;
     if (steps_per_inner_ > 0) return last_.tau;
     return inner_.CalcControl(x.tail<3>(), last_.u_d, last_.r_d);
   }
@@ -199,7 +215,7 @@ class VehicleRunner {
   // and target are the true ones at t, between the samples too.
   void CalcSampled(double t, long step_index) {
     const PathSample<double> target = TargetAt(t, manoeuvre_);
-    const OuterLoopCommand<double> now = CalcOuter(target, state_);
+    const OuterLoopCommand<double> now = CalcOuter(target, state_, Rotation(state_(2)));
     if (step_index % steps_per_control_ == 0) {
       last_.u_d = now.u_d;
       last_.r_d = now.r_d;
