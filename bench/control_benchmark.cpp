@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_inputs.h"
+#include "bench/bench_latency.h"
 #include "bench/bench_targets.h"
 #include "core/control/heading_surge.h"
 #include "core/control/inner_loop.h"
@@ -91,6 +92,47 @@ void BM_HeadingSurgePidStep(benchmark::State& state) {
   }
 }
 
+// Latency tails (bench_latency.h): 10^6 steps, each timed, along S1's samples. The p99 is
+// asserted at 10 us (a 5 Hz loop has 200 ms).
+constexpr double kStepP99TargetSeconds = 10e-6;
+
+void BM_OuterInnerStepLatency(benchmark::State& state) {
+  const S1Controllers<double> c;
+  const std::vector<Sample<double>>& samples = S1Samples<double>();
+  std::size_t i = 0;
+  RunLatency(
+      state,
+      [&](long) {
+        const Sample<double>& s = samples[i];
+        const OuterLoopCommand<double> cmd = c.outer.CalcControl(Vector2<double>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
+        Vector2<double> tau = c.inner.CalcControl(Vector3<double>(s.x(3), s.x(4), s.x(5)), cmd.u_d, cmd.r_d);
+        benchmark::DoNotOptimize(tau);
+        i = Next(i);
+      },
+      kStepP99TargetSeconds);
+}
+
+void BM_HeadingSurgePidStepLatency(benchmark::State& state) {
+  const VehicleConfig& v = S1Vehicle();
+  const HeadingSurgeController<double> heading(v.heading);
+  const HeadingPidController<double> pid(v.model, v.pid);
+  HeadingSurgeState<double> heading_state;
+  HeadingPidState<double> pid_state;
+  const std::vector<Sample<double>>& samples = S1Samples<double>();
+  std::size_t i = 0;
+  RunLatency(
+      state,
+      [&](long) {
+        const Sample<double>& s = samples[i];
+        const HeadingSurgeCommand<double> cmd =
+            heading.CalcControl(Vector2<double>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I, 0.2, &heading_state);
+        Vector2<double> tau = pid.CalcControl(Vector3<double>(s.x(3), s.x(4), s.x(5)), s.x(2), cmd.u_d, cmd.psi_d, 0.2, &pid_state);
+        benchmark::DoNotOptimize(tau);
+        i = Next(i);
+      },
+      kStepP99TargetSeconds);
+}
+
 BENCHMARK_TEMPLATE(BM_OuterLoopStep, double);
 BENCHMARK_TEMPLATE(BM_OuterLoopStep, shoal::AutoDiffXd);
 BENCHMARK_TEMPLATE(BM_InnerLoopStep, double);
@@ -99,6 +141,8 @@ BENCHMARK_TEMPLATE(BM_OuterInnerStep, double);
 BENCHMARK_TEMPLATE(BM_OuterInnerStep, shoal::AutoDiffXd);
 BENCHMARK_TEMPLATE(BM_HeadingSurgePidStep, double);
 BENCHMARK_TEMPLATE(BM_HeadingSurgePidStep, shoal::AutoDiffXd);
+BENCHMARK(BM_OuterInnerStepLatency)->Iterations(1);
+BENCHMARK(BM_HeadingSurgePidStepLatency)->Iterations(1);
 
 }  // namespace
 }  // namespace shoal::bench

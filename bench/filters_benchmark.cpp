@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_latency.h"
 #include "bench/bench_targets.h"
 #include "core/estimation/kalman.h"
 
@@ -138,6 +139,21 @@ void BM_RelativeKfDvlUpdate(benchmark::State& state) {
 
 // One TDMA cycle of a follower: 25 predictions (5 s at 5 Hz), then a USBL fix valid 5 s ago:
 // rollback to the checkpoint 25 steps back, the update there, and 25 steps replayed.
+// One sea-trial filter cycle's latency tail (bench_latency.h): the relative-position KF's 5 Hz
+// predict, with the delayed USBL fix every 25th step (a TDMA cycle), 10^6 steps each timed.
+void BM_RelativeKfStepLatency(benchmark::State& state) {
+  RelativeTruth truth;
+  std::unique_ptr<RelativeKf> kf = WarmRelativeKf(300, &truth);
+  const Matrix2<double> R = Matrix2<double>::Identity() * 0.09;
+  RunLatency(
+      state,
+      [&](long k) {
+        truth.Step(kf.get());
+        if (k % 25 == 24) benchmark::DoNotOptimize(kf->UpdatePosition(kf->time() - 5.0, truth.Fix(25), R));
+      },
+      10e-6);
+}
+
 void BM_RelativeKfTdmaCycleWithDelayedFix(benchmark::State& state) {
   RelativeTruth truth;
   std::unique_ptr<RelativeKf> kf = WarmRelativeKf(300, &truth);
@@ -197,6 +213,7 @@ BENCHMARK(BM_RelativeKfPredict);
 BENCHMARK(BM_RelativeKfUpdate);
 BENCHMARK(BM_RelativeKfDvlUpdate);
 BENCHMARK(BM_RelativeKfTdmaCycleWithDelayedFix)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RelativeKfStepLatency)->Iterations(1);
 BENCHMARK(BM_RelativeKfDelayedUpdate5s)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PathParameterKfCycleWithDelayedBroadcast)->Unit(benchmark::kMicrosecond);
 

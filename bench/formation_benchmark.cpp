@@ -19,6 +19,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_inputs.h"
+#include "bench/bench_latency.h"
 #include "bench/bench_targets.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/formation_path.h"
@@ -421,6 +422,19 @@ void BM_FollowerStep(benchmark::State& state, VehicleRole role) {
   check.Finish();
 }
 
+// The same step's latency tail (bench_latency.h): 10^6 steps, each timed, cycling over the run.
+void BM_FollowerStepLatency(benchmark::State& state, VehicleRole role) {
+  const FollowerRun& run = role == VehicleRole::kRelativePosition ? RelativeRun() : RangesRun();
+  Member m = MakeWarmMember(run, 0, run.inputs.size(), 0);
+  RunLatency(
+      state,
+      [&](long k) {
+        FollowerOutput out = m.controller.Step(static_cast<double>(kWarmupSteps + static_cast<std::size_t>(k)) * run.dt, m.Next());
+        benchmark::DoNotOptimize(out);
+      },
+      10e-6);
+}
+
 // The N followers of BM_FormationStep walk a kWindowSteps stretch of their run (from
 // kWindowBegin: the end of the first leg and the start of the first arc), each from its own
 // point of it. The stretch of both runs (2 x 4096 x 128 B = 1 MiB) stays in L2, so the
@@ -505,6 +519,8 @@ BENCHMARK_TEMPLATE(BM_RangeOnlyError, double);
 BENCHMARK_TEMPLATE(BM_RangeOnlyError, shoal::AutoDiffXd);
 BENCHMARK_CAPTURE(BM_FollowerStep, relative_position, VehicleRole::kRelativePosition);
 BENCHMARK_CAPTURE(BM_FollowerStep, ranges, VehicleRole::kRanges);
+BENCHMARK_CAPTURE(BM_FollowerStepLatency, relative_position, VehicleRole::kRelativePosition)->Iterations(1);
+BENCHMARK_CAPTURE(BM_FollowerStepLatency, ranges, VehicleRole::kRanges)->Iterations(1);
 BENCHMARK(BM_FormationStep)->RangeMultiplier(4)->Range(1, 1024)->Complexity(benchmark::oN);
 BENCHMARK(BM_SimulateS2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimulateS3)->Unit(benchmark::kMillisecond);
