@@ -46,6 +46,10 @@ endif()
 if(SHOAL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+option(SHOAL_BUILD_EXAMPLES "Build the examples (examples/) against the in-tree targets" ON)
+if(SHOAL_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
 
 include(CMakePackageConfigHelpers)
 include(GNUInstallDirs)
@@ -55,3 +59,13 @@ configure_package_config_file(core/shoalConfig.cmake.in ${CMAKE_BINARY_DIR}/shoa
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/shoalConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/shoalConfig.cmake ${CMAKE_BINARY_DIR}/shoalConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shoal)
+
+# The package as a user gets it: install into a temporary prefix, build examples/ against it
+# with find_package(shoal), run every example (cmake/test_package.cmake). Not under the
+# sanitizers: the installed targets do not carry the sanitizer flags a consumer would need.
+if(SHOAL_BUILD_TESTS AND NOT SHOAL_SANITIZERS)
+  add_test(NAME package_consumer
+           COMMAND ${CMAKE_COMMAND} -DSHOAL_BUILD=${CMAKE_BINARY_DIR} -DSHOAL_SOURCE=${PROJECT_SOURCE_DIR}
+                   -DWORK=${CMAKE_BINARY_DIR}/package-test -P ${PROJECT_SOURCE_DIR}/cmake/test_package.cmake)
+  set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 900)
+endif()

@@ -38,8 +38,8 @@ add_library(shoal_io
 )
 add_library(shoal::io ALIAS shoal_io)
 set_target_properties(shoal_io PROPERTIES EXPORT_NAME io OUTPUT_NAME shoal_io)
-target_link_libraries(shoal_io PUBLIC shoal_core yaml-cpp PRIVATE nlohmann_json::nlohmann_json shoal_warnings)
+target_link_libraries(shoal_io PUBLIC shoal_core yaml-cpp PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)
 
-install(TARGETS shoal_core EXPORT shoalTargets)
+install(TARGETS shoal_core shoal_io EXPORT shoalTargets)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/core
         FILES_MATCHING PATTERN "*.h")

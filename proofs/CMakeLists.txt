@@ -30,8 +30,9 @@ target_link_libraries(shoal_proofs
   PRIVATE $<BUILD_INTERFACE:shoal_warnings> nlohmann_json::nlohmann_json ${SHOAL_ARB_LIBRARY} ${SHOAL_FLINT_LIBRARY})
 
 install(TARGETS shoal_proofs EXPORT shoalTargets)
+# Public headers only: obligation_helpers.h is internal to proofs/.
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/proofs
-        FILES_MATCHING PATTERN "*.h")
+        FILES_MATCHING PATTERN "*.h" PATTERN "obligation_helpers.h" EXCLUDE)
 
 # shoal::checker: the independent checker of Prop. 4.2 certificates (proofs/checker/checker.h).
 # It shares no code with shoal_proofs: its own JSON reading, MPFI (Debian libmpfi-dev) on MPFR
@@ -47,7 +48,8 @@ add_library(shoal_checker checker/checker.cc)
 add_library(shoal::checker ALIAS shoal_checker)
 set_target_properties(shoal_checker PROPERTIES EXPORT_NAME checker OUTPUT_NAME shoal_checker)
 target_compile_features(shoal_checker PUBLIC cxx_std_20)
-target_include_directories(shoal_checker PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> PRIVATE ${SHOAL_MPFI_INCLUDE_DIR})
+target_include_directories(shoal_checker PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal> PRIVATE ${SHOAL_MPFI_INCLUDE_DIR})
 target_link_libraries(shoal_checker
   PRIVATE $<BUILD_INTERFACE:shoal_warnings> nlohmann_json::nlohmann_json ${SHOAL_MPFI_LIBRARY}
           ${SHOAL_CHECKER_MPFR_LIBRARY} ${SHOAL_CHECKER_GMP_LIBRARY})

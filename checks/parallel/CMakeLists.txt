@@ -6,7 +6,9 @@ option(SHOAL_MPI "Shard shoal tune over MPI ranks (mpirun -np N shoal tune ...)"
 add_library(shoal_parallel mpi_shard.cc)
 add_library(shoal::parallel ALIAS shoal_parallel)
 target_compile_features(shoal_parallel PUBLIC cxx_std_20)
-target_include_directories(shoal_parallel PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+set_target_properties(shoal_parallel PROPERTIES EXPORT_NAME parallel OUTPUT_NAME shoal_parallel)
+target_include_directories(shoal_parallel PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal>)
 target_link_libraries(shoal_parallel PRIVATE $<BUILD_INTERFACE:shoal_warnings>)
 if(SHOAL_MPI)
   if(NOT MPI_CXX_FOUND)
