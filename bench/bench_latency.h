@@ -42,7 +42,7 @@ void RunLatency(benchmark::State& state, Step&& step, double p99_target_seconds,
   using Clock = std::chrono::steady_clock;
   std::vector<std::int64_t> ns(static_cast<std::size_t>(steps));
   std::vector<std::int64_t> empty(static_cast<std::size_t>(std::min(steps, 100000L)));
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (long k = 0; k < steps; ++k) {
       const Clock::time_point a = Clock::now();
       step(k);

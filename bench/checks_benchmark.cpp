@@ -30,7 +30,7 @@ Eigen::VectorXd SomeSignal(const checks::ParameterSpace& space) {
 void BM_WorstCaseObjective(benchmark::State& state) {
   const checks::VehicleWindowProblem& problem = S1Problem();
   const Eigen::VectorXd p = SomeSignal(problem.space());
-  for (auto _ : state) benchmark::DoNotOptimize(checks::EvaluateObjective(problem, checks::ObjectiveForm::kPeak, p));
+  for ([[maybe_unused]] auto _ : state) benchmark::DoNotOptimize(checks::EvaluateObjective(problem, checks::ObjectiveForm::kPeak, p));
 }
 BENCHMARK(BM_WorstCaseObjective)->Unit(benchmark::kMillisecond);
 
@@ -40,7 +40,7 @@ void BM_WorstCaseObjectiveAndGradient(benchmark::State& state) {
   Eigen::VectorXd grad;
   double grad_tau = 0.0;
   TargetCheck check(state, 50e-3, benchmark::kMillisecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     benchmark::DoNotOptimize(checks::EvaluatePeakInterpolant(problem, p, 59.3, &grad, &grad_tau));
   }
   check.Finish();
@@ -54,7 +54,7 @@ void BM_WorstCaseSearchS1(benchmark::State& state) {
   options.budget_s = 20.0;
   checks::SearchResult result;
   TargetCheck check(state, 3.0, benchmark::kSecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     result = checks::SearchWithIpopt(problem, options);
     benchmark::DoNotOptimize(result);
   }
@@ -72,7 +72,7 @@ void BM_RandomSearchS1SameBudget(benchmark::State& state) {
   options.budget_s = 20.0;
   const double budget = checks::SearchWithIpopt(problem, options).seconds;
   checks::SearchResult result;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     result = checks::RandomSearch(problem, checks::ObjectiveForm::kPeak, budget, 2);
     benchmark::DoNotOptimize(result);
   }
@@ -85,7 +85,7 @@ BENCHMARK(BM_RandomSearchS1SameBudget)->Unit(benchmark::kSecond)->Iterations(1);
 void BM_MonitorsS1(benchmark::State& state) {
   const Scenario s1 = MakeBuiltinScenario("S1");
   const SimulationResult result = Simulate(s1);
-  for (auto _ : state) benchmark::DoNotOptimize(checks::RunMonitors(s1, result));
+  for ([[maybe_unused]] auto _ : state) benchmark::DoNotOptimize(checks::RunMonitors(s1, result));
 }
 BENCHMARK(BM_MonitorsS1)->Unit(benchmark::kMillisecond);
 

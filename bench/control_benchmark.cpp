@@ -25,7 +25,7 @@ void BM_OuterLoopStep(benchmark::State& state) {
   const S1Controllers<T> c;
   const std::vector<Sample<T>>& samples = S1Samples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Sample<T>& s = samples[i];
     OuterLoopCommand<T> cmd =
         c.outer.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
@@ -39,7 +39,7 @@ void BM_InnerLoopStep(benchmark::State& state) {
   const S1Controllers<T> c;
   const std::vector<Sample<T>>& samples = S1Samples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Sample<T>& s = samples[i];
     Vector2<T> tau = c.inner.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), s.u_d, s.r_d);
     benchmark::DoNotOptimize(tau);
@@ -54,7 +54,7 @@ void BM_OuterInnerStep(benchmark::State& state) {
   std::optional<TargetCheck> check;
   if constexpr (std::is_same_v<T, double>) check.emplace(state, kOuterInnerTargetSeconds);
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Sample<T>& s = samples[i];
     const OuterLoopCommand<T> cmd =
         c.outer.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
@@ -81,7 +81,7 @@ void BM_HeadingSurgePidStep(benchmark::State& state) {
   const T dt = Constant<T>(0.1);
   const std::vector<Sample<T>>& samples = S1Samples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Sample<T>& s = samples[i];
     const HeadingSurgeCommand<T> cmd = heading.CalcControl(
         Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I, dt, &heading_state);

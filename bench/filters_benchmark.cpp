@@ -70,7 +70,7 @@ void BM_LeaderEkfStep(benchmark::State& state) {
   ekf.Reset(x0, Matrix5d::Identity());
   TargetCheck check(state, kStepTargetSeconds);
   long k = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     ekf.Predict(kStep);
     // A GPS fix on the filter's own track (so the gate passes), changing every step.
     const Vector2<double> xy = ekf.position() + Vector2<double>(0.1 * ((k & 3) - 1.5), 0.05);
@@ -84,7 +84,7 @@ void BM_PathParameterKfPredict(benchmark::State& state) {
   PathParameterKf kf{PathParameterKfConfig{}};
   kf.Reset(Eigen::Vector3d(0.3, 0.0, 0.015), Eigen::Matrix3d::Identity() * 0.01);
   TargetCheck check(state, kStepTargetSeconds);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     kf.Predict(kStep);
     benchmark::DoNotOptimize(kf.state());
   }
@@ -95,7 +95,7 @@ void BM_PathParameterKfUpdate(benchmark::State& state) {
   PathParameterKf kf{PathParameterKfConfig{}};
   kf.Reset(Eigen::Vector3d(0.3, 0.0, 0.015), Eigen::Matrix3d::Identity() * 0.01);
   TargetCheck check(state, kStepTargetSeconds);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     benchmark::DoNotOptimize(kf.UpdateBroadcast(0.0, Eigen::Vector3d(0.3, 0.001, 0.015)));
   }
   check.Finish();
@@ -106,7 +106,7 @@ void BM_RelativeKfPredict(benchmark::State& state) {
   std::unique_ptr<RelativeKf> kf = WarmRelativeKf(300, &truth);
   TargetCheck check(state, kStepTargetSeconds);
   long k = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     kf->Predict(kf->time(), truth.Input(k++), kStep);
     benchmark::DoNotOptimize(kf->state());
   }
@@ -119,7 +119,7 @@ void BM_RelativeKfUpdate(benchmark::State& state) {
   const Matrix2<double> R = Matrix2<double>::Identity() * 0.09;
   TargetCheck check(state, kStepTargetSeconds);
   long k = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Vector2<double> y = kf->e() + Vector2<double>(0.1 * ((k++ & 3) - 1.5), 0.05);
     benchmark::DoNotOptimize(kf->UpdatePosition(kf->time(), y, R));
   }
@@ -131,7 +131,7 @@ void BM_RelativeKfDvlUpdate(benchmark::State& state) {
   std::unique_ptr<RelativeKf> kf = WarmRelativeKf(300, &truth);
   const Matrix2<double> R = Matrix2<double>::Identity() * 4e-4;
   TargetCheck check(state, kStepTargetSeconds);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     benchmark::DoNotOptimize(kf->UpdateVelocity(kf->c() + Vector2<double>(0.001, 0.0), R));
   }
   check.Finish();
@@ -160,7 +160,7 @@ void BM_RelativeKfTdmaCycleWithDelayedFix(benchmark::State& state) {
   const Matrix2<double> R = Matrix2<double>::Identity() * 0.09;
   TargetCheck check(state, kDelayedUpdateTargetSeconds + 25 * kStepTargetSeconds,
                     benchmark::kMicrosecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (int i = 0; i < 25; ++i) truth.Step(kf.get());
     if (kf->UpdatePosition(kf->time() - 5.0, truth.Fix(25), R) != FusionResult::kFused) {
       state.SkipWithError("the delayed fix was not fused");
@@ -178,7 +178,7 @@ void BM_RelativeKfDelayedUpdate5s(benchmark::State& state) {
   std::unique_ptr<RelativeKf> kf = WarmRelativeKf(300, &truth);
   const Matrix2<double> R = Matrix2<double>::Identity() * 0.09;
   TargetCheck check(state, kDelayedUpdateTargetSeconds, benchmark::kMicrosecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     truth.Step(kf.get());
     if (kf->UpdatePosition(kf->time() - 5.0, truth.Fix(25), R) != FusionResult::kFused) {
       state.SkipWithError("the delayed fix was not fused");
@@ -193,7 +193,7 @@ void BM_PathParameterKfCycleWithDelayedBroadcast(benchmark::State& state) {
   kf.Reset(Eigen::Vector3d(0.3, 0.0, 0.015), Eigen::Matrix3d::Identity() * 0.01);
   for (int i = 0; i < 300; ++i) kf.Predict(kStep);
   TargetCheck check(state, kDelayedUpdateTargetSeconds, benchmark::kMicrosecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (int i = 0; i < 25; ++i) kf.Predict(kStep);
     if (kf.UpdateBroadcast(5.0, Eigen::Vector3d(0.3, kf.chi() - 0.075, 0.015)) !=
         FusionResult::kFused) {

@@ -164,7 +164,7 @@ void BM_Strategy3PathGeneratorStep(benchmark::State& state) {
     generator.AddBroadcast(static_cast<double>(k) * dt, inputs[k].broadcast);
   }
   std::size_t i = k;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const GeneratorInput& in = inputs[i];
     generator.AddBroadcast(static_cast<double>(k) * dt, in.broadcast);
     FormationTarget<double> target = generator.CalcTarget(in.usbl_B, in.psi);
@@ -210,7 +210,7 @@ void BM_Strategy3TargetRaw(benchmark::State& state) {
   const Strategy3Options options;
   const std::vector<Strategy3Sample<T>>& samples = Strategy3Samples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Strategy3Sample<T>& s = samples[i];
     FormationTarget<T> target = CalcStrategy3Target(s.broadcast, s.usbl_B, s.psi, dx, dy, options);
     benchmark::DoNotOptimize(target);
@@ -269,7 +269,7 @@ void BM_ObserverStep(benchmark::State& state) {
   DiscreteObserver observer(UpperDesign(), RelativeRun().dt);
   observer.Reset(inputs.front().x_hat);
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     observer.Step(inputs[i].z, inputs[i].y);
     benchmark::DoNotOptimize(observer.state());
     if (++i == inputs.size()) i = 0;
@@ -310,7 +310,7 @@ void BM_ObserverDerivative(benchmark::State& state) {
   const ObserverGain Ko = UpperDesign().Ko;
   const std::vector<ObserverSample<T>>& samples = ObserverSamples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const ObserverSample<T>& s = samples[i];
     Eigen::Matrix<T, 4, 1> x_hat_dot =
         CalcObserverDerivative(ObserverKind::kUpperCurrent, Ko, s.x_hat, s.z, s.y);
@@ -329,7 +329,7 @@ void BM_LocaliseFromRanges(benchmark::State& state) {
   std::vector<FollowerInputs> samples;
   for (std::size_t row : SampleRows(run.inputs.size())) samples.push_back(run.inputs[row]);
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const FollowerInputs& in = samples[i];
     Localisation loc = LocaliseFromRanges(in.baseline, in.range1, in.range2, in.side, min_baseline);
     benchmark::DoNotOptimize(loc);
@@ -372,7 +372,7 @@ template <typename T>
 void BM_RangeOnlyError(benchmark::State& state) {
   const std::vector<RangeErrorSample<T>>& samples = RangeErrorSamples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const RangeErrorSample<T>& s = samples[i];
     Vector2<T> e = CalcRangeOnlyError(s.Mp, s.Mpd, s.psi_M, s.psi);
     benchmark::DoNotOptimize(e);
@@ -414,7 +414,7 @@ void BM_FollowerStep(benchmark::State& state, VehicleRole role) {
   Member m = MakeWarmMember(run, 0, run.inputs.size(), 0);
   std::size_t k = kWarmupSteps;
   TargetCheck check(state, kFollowerStepTargetSeconds);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     FollowerOutput out = m.controller.Step(static_cast<double>(k) * run.dt, m.Next());
     benchmark::DoNotOptimize(out);
     ++k;
@@ -456,7 +456,8 @@ const std::vector<Member>& WarmMembers() {
       if (run.inputs.size() < kWindowBegin + kWindowSteps) {
         throw std::runtime_error("formation_benchmark: run shorter than the inputs' stretch");
       }
-      const double phase = std::fmod(0.6180339887498949 * static_cast<double>(j / 2), 1.0);
+      const std::size_t pair = j / 2;  // the two strategies of one pair share a phase
+      const double phase = std::fmod(0.6180339887498949 * static_cast<double>(pair), 1.0);
       const auto offset = static_cast<std::size_t>(phase * static_cast<double>(kWindowSteps));
       out.push_back(MakeWarmMember(run, kWindowBegin, kWindowSteps, offset));
     }
@@ -473,7 +474,7 @@ void BM_FormationStep(benchmark::State& state) {
   std::vector<Member> members(warm.begin(), warm.begin() + static_cast<std::ptrdiff_t>(n));
   const double dt = RelativeRun().dt;
   std::size_t k = kWarmupSteps;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const double t = static_cast<double>(k) * dt;
     for (Member& m : members) {
       FollowerOutput out = m.controller.Step(t, m.Next());
@@ -492,7 +493,7 @@ void BM_FormationStep(benchmark::State& state) {
 
 void BM_SimulateS2(benchmark::State& state) {
   const Scenario scenario = MakeBuiltinScenario("S2");
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     SimulationResult result = Simulate(scenario);
     benchmark::DoNotOptimize(result);
   }
@@ -501,7 +502,7 @@ void BM_SimulateS2(benchmark::State& state) {
 void BM_SimulateS3(benchmark::State& state) {
   const Scenario scenario = MakeBuiltinScenario("S3");
   TargetCheck check(state, kS3RunTargetSeconds, benchmark::kMillisecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     SimulationResult result = Simulate(scenario);
     benchmark::DoNotOptimize(result);
   }

@@ -55,7 +55,8 @@ Grid MakeGrid(std::size_t n) {
     std::vector<VehiclePose> at(n);
     for (std::size_t i = 0; i < n; ++i) {
       const double wobble = std::sin(0.5 * t + phases[i]);
-      at[i].p = Vector2<double>(4.0 * static_cast<double>(i / side) + 0.5 * t, 4.0 * static_cast<double>(i % side) + 0.2 * wobble);
+      const std::size_t row = i / side;  // a grid of side x side vehicles
+      at[i].p = Vector2<double>(4.0 * static_cast<double>(row) + 0.5 * t, 4.0 * static_cast<double>(i % side) + 0.2 * wobble);
       at[i].psi = 0.05 * wobble;
     }
     g.poses.push_back(std::move(at));
@@ -72,7 +73,7 @@ void BM_SeparationStep(benchmark::State& state) {
   std::size_t pairs = 0;
   std::optional<TargetCheck> check;
   if (n == 1024) check.emplace(state, kStep1024TargetSeconds, benchmark::kMicrosecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     geometry::CalcStepApproaches(g.footprints, g.poses[k], g.poses[k + 1], kSearchRadius, &out);
     pairs = out.size();
     benchmark::DoNotOptimize(out.data());
@@ -98,7 +99,7 @@ void BM_FindNeighbourPairs(benchmark::State& state) {
     radii[i] = 0.5 * (g.poses[1][i].p - g.poses[0][i].p).norm() + geometry::Circumradius(g.footprints[i]);
   }
   std::vector<std::pair<int, int>> pairs;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     geometry::FindNeighbourPairs(centres, radii, kSearchRadius, &pairs);
     benchmark::DoNotOptimize(pairs.data());
   }
@@ -112,7 +113,7 @@ void BM_SeparationStepAllPairs(benchmark::State& state) {
   std::vector<Vector2<double>> centres(n);
   std::vector<double> radii(n);
   std::size_t k = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const std::vector<VehiclePose>& a = g.poses[k];
     const std::vector<VehiclePose>& b = g.poses[k + 1];
     for (std::size_t i = 0; i < n; ++i) {
@@ -146,7 +147,7 @@ const S3Run& S3() {
 void BM_SeparationS3(benchmark::State& state) {
   const geometry::Tracks tracks = geometry::MakeTracks(S3().scenario, S3().result, {});
   TargetCheck check(state, kSeparationS3TargetSeconds, benchmark::kMillisecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     geometry::SeparationReport r = geometry::CalcMissionSeparation(tracks, {});
     benchmark::DoNotOptimize(r.pairs.data());
   }
@@ -170,7 +171,7 @@ void BM_BallSeparationS3(benchmark::State& state) {
   }
   std::size_t k_from = 0;
   while (run.result.time[k_from] < 60.0) ++k_from;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     geometry::BallSeparationResult r = geometry::CheckBallSeparation(run.result.time, balls, k_from, 50.0);
     benchmark::DoNotOptimize(r.margin);
   }
@@ -178,7 +179,7 @@ void BM_BallSeparationS3(benchmark::State& state) {
 
 void BM_FormationDesignS3(benchmark::State& state) {
   const Scenario scenario = MakeBuiltinScenario("S3");
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     geometry::FormationDesignReport r = geometry::CheckFormationDesign(scenario, 10.0);
     benchmark::DoNotOptimize(r.pairs.data());
   }

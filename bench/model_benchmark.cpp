@@ -17,7 +17,7 @@ void BM_MedusaModelStateDerivative(benchmark::State& state) {
   const S1Controllers<T> c;
   const std::vector<Sample<T>>& samples = S1Samples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Sample<T>& s = samples[i];
     VehicleState<T> x_dot = CalcStateDerivative(c.model, s.x, s.tau, c.current_I);
     benchmark::DoNotOptimize(x_dot);
@@ -36,7 +36,7 @@ void BM_MissionEvaluate(benchmark::State& state) {
     times.push_back(Seed<T>(mission.duration() * static_cast<double>(k) / kNumSamples, 0));
   }
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     PathSample<T> target = mission.Evaluate(times[i]);
     benchmark::DoNotOptimize(target);
     i = Next(i);

@@ -31,7 +31,7 @@ proofs::Prop42Inputs ThesisInputs() {
 constexpr double kProp42TargetSeconds = 50e-3;
 
 void RunCertify(benchmark::State& state, const proofs::Prop42Inputs& in) {
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::Certificate c = proofs::CertifyProp42(in);
     benchmark::DoNotOptimize(c);
   }
@@ -69,7 +69,7 @@ BENCHMARK(BM_CertifyProp42ClosedFormOnly)->Unit(benchmark::kMicrosecond);
 
 void BM_RecheckProp42(benchmark::State& state) {
   const std::string text = proofs::FormatCertificateJson(proofs::CertifyProp42(ThesisInputs()));
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     const proofs::RecheckResult r =
         proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "bench.json"), "bench.json");
     benchmark::DoNotOptimize(r);
@@ -83,7 +83,7 @@ BENCHMARK(BM_RecheckProp42)->Unit(benchmark::kMillisecond)->Iterations(1);
 void BM_CheckProp42Independently(benchmark::State& state) {
   const std::string text = proofs::FormatCertificateJson(proofs::CertifyProp42(ThesisInputs()));
   TargetCheck check(state, 0.5, benchmark::kMillisecond);
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     const checker::CheckResult r = checker::CheckProp42Certificate(text);
     if (!r.ok) state.SkipWithError("the independent checker rejected the certificate");
     benchmark::DoNotOptimize(r);
@@ -98,7 +98,7 @@ constexpr double kObserverChainTargetSeconds = 10e-3;
 
 void BM_CertifyObserverChain(benchmark::State& state, ObserverKind kind) {
   TargetCheck check(state, kObserverChainTargetSeconds, benchmark::kMillisecond);
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, 0.7, 0.7, 1.4);
     in.v = 0.2;
     in.pd_ddot = 0.05;
@@ -121,7 +121,7 @@ void BM_CertifyProp46StationKeeping(benchmark::State& state) {
   in.delta = -0.5;
   in.d_hat = in.d_hat_lateral = in.d_tilde = in.d_hat_dot = 0.0;
   in.level = in.level_outer = 0.05;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::Certificate c = proofs::CertifyProp46(in);
     if (c.verdict() != proofs::Verdict::kPassed) state.SkipWithError("the station-keeping certificate did not pass");
     benchmark::DoNotOptimize(c);
@@ -133,7 +133,7 @@ BENCHMARK(BM_CertifyProp46StationKeeping)->Unit(benchmark::kSecond)->Iterations(
 void BM_CertifyProp46ThesisGainsFail(benchmark::State& state) {
   proofs::Prop46Inputs in;  // S1: the search stops at its first certified point with V_dot > 0
   in.d_hat_dot = 0.025;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::Certificate c = proofs::CertifyProp46(in);
     benchmark::DoNotOptimize(c);
   }

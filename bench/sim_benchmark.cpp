@@ -50,7 +50,7 @@ void BM_ClosedLoopRk4Step(benchmark::State& state) {
   const T h = Constant<T>(S1().dt);
   const std::vector<Sample<T>>& samples = S1Samples<T>();
   std::size_t i = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const Sample<T>& s = samples[i];
     VehicleState<T> x_next = Rk4Step(f, s.t, s.x, h);
     benchmark::DoNotOptimize(x_next);
@@ -63,7 +63,7 @@ void BM_ClosedLoopRk4Step(benchmark::State& state) {
 void BM_SimulateS1(benchmark::State& state) {
   const Scenario scenario = MakeBuiltinScenario("S1");
   TargetCheck check(state, kS1RunTargetSeconds, benchmark::kMillisecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     SimulationResult result = Simulate(scenario);
     benchmark::DoNotOptimize(result);
   }
@@ -74,7 +74,7 @@ void BM_SimulateS1(benchmark::State& state) {
 void BM_SimulateS4(benchmark::State& state) {
   const Scenario scenario = MakeBuiltinScenario("S4");
   TargetCheck check(state, kS4RunTargetSeconds, benchmark::kMillisecond);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     SimulationResult result = Simulate(scenario);
     benchmark::DoNotOptimize(result);
   }
@@ -92,7 +92,7 @@ void BM_FormatValueS1(benchmark::State& state) {
   std::size_t i = 0;
   std::string out;
   out.reserve(64);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     out.clear();
     AppendValue(out, values[i]);
     benchmark::DoNotOptimize(out.data());
@@ -104,7 +104,7 @@ void BM_FormatValueS1(benchmark::State& state) {
 // timeseries.csv of an S1 run (1.4 MB): what `shoal simulate S1 --out` formats.
 void BM_FormatTimeseriesCsvS1(benchmark::State& state) {
   const SimulationResult r = Simulate(MakeBuiltinScenario("S1"));
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     std::string csv = io::FormatTimeseriesCsv(r);
     benchmark::DoNotOptimize(csv.data());
   }
