@@ -1,0 +1,174 @@
+// `import shoal`: the simulation, the Prop. 4.2 certificate and its recheck, and the laws
+// (4.11) and (4.22), for Python (pybind11). Arrays come back as numpy arrays; certificates as
+// dicts with their JSON text, which `shoal recheck` and shoal.recheck read.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "core/common/version.h"
+#include "core/control/inner_loop.h"
+#include "core/control/outer_loop.h"
+#include "core/io/scenario_yaml.h"
+#include "core/sim/simulation.h"
+#include "proofs/certificate.h"
+#include "proofs/prop42.h"
+#include "proofs/recheck.h"
+
+namespace py = pybind11;
+
+namespace {
+
+using shoal::Vector2;
+using shoal::Vector3;
+
+py::array_t<double> ToArray(const std::vector<double>& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
+}
+
+py::dict Simulate(const std::string& key, const std::vector<std::string>& overrides) {
+  const shoal::Scenario scenario = shoal::io::LoadScenario(key, overrides);
+  const shoal::SimulationResult r = shoal::Simulate(scenario);
+  py::dict columns;
+  for (std::size_t i = 0; i < r.column_names.size(); ++i) columns[py::str(r.column_names[i])] = ToArray(r.columns[i]);
+  py::list vehicles;
+  for (const shoal::VehicleSummary& v : r.vehicles) {
+    py::list segments;
+    for (const shoal::SegmentSummary& s : v.segments) {
+      py::dict d;
+      d["segment"] = s.segment;
+      d["kind"] = s.kind;
+      d["t_start"] = s.t_start;
+      d["t_end"] = s.t_end;
+      d["max_e"] = s.max_e;
+      d["rms_e"] = s.rms_e;
+      d["final_e"] = s.final_e;
+      segments.append(d);
+    }
+    py::dict vd;
+    vd["name"] = v.name;
+    vd["segments"] = segments;
+    vehicles.append(vd);
+  }
+  py::dict out;
+  out["scenario"] = scenario.name;
+  out["t"] = ToArray(r.time);
+  out["columns"] = columns;
+  out["vehicles"] = vehicles;
+  out["diverged"] = r.diverged;
+  return out;
+}
+
+py::dict Describe(const shoal::proofs::Certificate& c) {
+  py::dict conclusions;
+  for (const auto& [name, b] : c.conclusions) conclusions[py::str(name)] = py::make_tuple(b.lo, b.hi);
+  py::list obligations;
+  for (const shoal::proofs::Obligation& o : c.obligations) {
+    py::dict d;
+    d["name"] = o.name;
+    d["verdict"] = shoal::proofs::ToString(o.verdict);
+    d["margin"] = py::make_tuple(o.margin.lo, o.margin.hi);
+    d["detail"] = o.detail;
+    obligations.append(d);
+  }
+  py::dict out;
+  out["proposition"] = c.proposition;
+  out["verdict"] = shoal::proofs::ToString(c.verdict());
+  out["standing"] = shoal::proofs::ToString(c.standing());
+  out["described"] = shoal::proofs::DescribeVerdict(c);
+  out["conclusions"] = conclusions;
+  out["obligations"] = obligations;
+  out["scope"] = c.scope;
+  out["json"] = shoal::proofs::FormatCertificateJson(c);
+  return out;
+}
+
+// Prop. 4.2 for a point gain set; a bound's provenance is "assumed" (given by the caller) unless
+// it is zero for d_tilde with exact_d.
+py::dict CertifyProp42(double k11, double k12, double k22, double n, double delta, double theta, double u_tilde, double v,
+                       double d_tilde, int max_boxes) {
+  shoal::proofs::Prop42Inputs in;
+  in.k11 = {k11, k11};
+  in.k12 = {k12, k12};
+  in.k22 = {k22, k22};
+  in.n = {n, n};
+  in.delta = {delta, delta};
+  in.theta = {theta, theta};
+  in.u_tilde = u_tilde;
+  in.v = v;
+  in.d_tilde = d_tilde;
+  in.max_boxes = max_boxes;
+  shoal::proofs::Certificate c = shoal::proofs::CertifyProp42(in);
+  for (const char* key : {"bound.u_tilde", "bound.v", "bound.d_tilde"}) {
+    c.provenance[key] = {shoal::proofs::Source::kAssumed, "given to shoal.certify_prop42"};
+  }
+  return Describe(c);
+}
+
+std::pair<bool, std::vector<std::string>> Recheck(const std::string& json) {
+  const shoal::proofs::Certificate stored = shoal::proofs::ParseCertificateJson(json, "<python>");
+  const shoal::proofs::RecheckResult r = shoal::proofs::RecheckCertificate(stored, "<python>");
+  return {r.ok, r.mismatches};
+}
+
+}  // namespace
+
+PYBIND11_MODULE(shoal, m) {
+  m.doc() = "shoal: leader-follower formation control of marine vehicles (Abreu, IST 2014), with proofs and checks";
+  m.attr("__version__") = shoal::Version();
+
+  py::register_exception<shoal::ParameterError>(m, "ParameterError", PyExc_ValueError);
+
+  m.def("simulate", &Simulate, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
+        "Simulates a built-in scenario (S1..S6) or a YAML file, with overrides in the --set syntax "
+        "('vehicles[0].controller.n=3'). Returns a dict: t and every column as numpy arrays, the "
+        "per-segment summary per vehicle, and whether the run diverged.");
+  m.def("certify_prop42", &CertifyProp42, py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0,
+        py::arg("delta") = -0.02, py::arg("theta") = 0.5, py::arg("u_tilde") = 0.0, py::arg("v") = 0.0, py::arg("d_tilde") = 0.0,
+        py::arg("max_boxes") = 400000,
+        "Prop. 4.2 (ISS of the outer loop (4.11)) for K = [[k11, k12], [k12, k22]], n, delta, with the "
+        "bounds on u~, v and d~ (assumed). Returns the verdict, the standing, the conclusions, the "
+        "obligations and the certificate's JSON.");
+  m.def("recheck", &Recheck, py::arg("json"),
+        "Rechecks a certificate's JSON text: (ok, mismatches), every obligation recomputed from the stored inputs.");
+
+  py::class_<shoal::OuterLoopController<double>>(m, "OuterLoop", "The outer-loop law (4.11).")
+      .def(py::init([](double k11, double k12, double k22, double n, double delta) {
+             shoal::OuterLoopGains<double> g;
+             g.K << k11, k12, k12, k22;
+             g.n = n;
+             g.delta = delta;
+             return shoal::OuterLoopController<double>(g);
+           }),
+           py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0, py::arg("delta") = -0.02)
+      .def(
+          "control",
+          [](const shoal::OuterLoopController<double>& c, std::pair<double, double> p, double psi, std::pair<double, double> pd,
+             std::pair<double, double> d_hat) {
+            const shoal::OuterLoopCommand<double> cmd = c.CalcControl(Vector2<double>(p.first, p.second), psi,
+                                                                      Vector2<double>(pd.first, pd.second),
+                                                                      Vector2<double>(d_hat.first, d_hat.second));
+            return py::make_tuple(cmd.u_d, cmd.r_d);
+          },
+          py::arg("p"), py::arg("psi"), py::arg("pd"), py::arg("d_hat"),
+          "(u_d, r_d) of (4.11) for the position p and heading psi (NED, rad), the target pd and d_hat = pd_dot - Vc.");
+
+  py::class_<shoal::InnerLoopController<double>>(m, "InnerLoop", "The inner-loop law (4.22) on the MEDUSA model (Table 3.2).")
+      .def(py::init([](double k_u, double k_r) {
+             return shoal::InnerLoopController<double>(shoal::MedusaParameters<double>{}, shoal::InnerLoopGains<double>{k_u, k_r});
+           }),
+           py::arg("k_u") = 10.0, py::arg("k_r") = 10.0)
+      .def(
+          "control",
+          [](const shoal::InnerLoopController<double>& c, std::tuple<double, double, double> nu, double u_d, double r_d) {
+            const Vector2<double> tau =
+                c.CalcControl(Vector3<double>(std::get<0>(nu), std::get<1>(nu), std::get<2>(nu)), u_d, r_d);
+            return py::make_tuple(tau(0), tau(1));
+          },
+          py::arg("nu"), py::arg("u_d"), py::arg("r_d"), "(tau_u, tau_r) of (4.22) for nu = (u, v, r) and the references.");
+}

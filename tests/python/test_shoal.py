@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""The Python bindings (python/shoal_module.cpp), run by ctest (python_bindings) with the
+module on PYTHONPATH: the simulation's arrays and summary, the certificate and its recheck (a
+forged copy refused), the laws against values computed in C++, and a bad input raising
+shoal.ParameterError with the field named."""
+import json
+import sys
+
+import numpy as np
+
+import shoal
+
+
+def check(condition, message):
+    if not condition:
+        print("FAILED:", message)
+        sys.exit(1)
+
+
+# The simulation: S1 as numpy arrays.
+r = shoal.simulate("S1")
+t = r["t"]
+e = r["columns"]["medusa/e"]
+check(isinstance(t, np.ndarray) and t.shape == e.shape and t.size > 3000, "S1's t and e are arrays of one length")
+check(not r["diverged"], "S1 does not diverge")
+check(abs(t[1] - t[0] - 0.1) < 1e-12, "rows 0.1 s apart (output_rate 10 Hz)")
+arcs = [s for s in r["vehicles"][0]["segments"] if s["kind"] == "arc"]
+check(len(arcs) == 2 and all(0.1 < s["max_e"] < 0.25 for s in arcs), "the arcs' max |e| is the thesis's 0.17-0.18 m")
+# Overrides in the --set syntax.
+short = shoal.simulate("S1", ["duration=20"])
+check(short["t"][-1] == 20.0, "duration=20 ends at 20 s")
+
+# The certificate and its recheck.
+c = shoal.certify_prop42(u_tilde=0.05, v=0.02)
+check(c["verdict"] == "passed" and c["standing"] == "conditional", "S1's gains pass, conditional on assumed bounds")
+lo, hi = c["conclusions"]["ultimate_bound_e_prime"]
+check(lo == 0.0 and 1.0 < hi < 2.0, "the ultimate bound is about 1.5 m")
+ok, mismatches = shoal.recheck(c["json"])
+check(ok and not mismatches, "the certificate rechecks")
+forged = json.loads(c["json"])
+forged["conclusions"]["ultimate_bound_e_prime"]["hi"] = "0x1.0624dd2f1a9fcp-10"  # 1e-3
+# An edit that leaves the decimal rendering behind is malformed: the parser refuses it.
+try:
+    shoal.recheck(json.dumps(forged))
+    check(False, "an inconsistent edit is refused")
+except shoal.ParameterError as error:
+    check("ultimate_bound_e_prime" in str(error), "the parser names the edited field: " + str(error))
+# A consistent forgery parses, and the recheck recomputes the conclusion and refuses it.
+forged["conclusions"]["ultimate_bound_e_prime"]["decimal"] = "[0, 0.001]"
+ok, mismatches = shoal.recheck(json.dumps(forged))
+check(not ok and any("ultimate_bound_e_prime" in m for m in mismatches), "a forged conclusion is refused")
+# Outside (4.16): failed, with no conclusions.
+bad = shoal.certify_prop42(u_tilde=0.5)
+check(bad["verdict"] == "failed" and not bad["conclusions"], "bounds outside (4.16) fail")
+
+# The laws: zero error on a target moving at 0.5 m/s East, heading East: u_d = 0.5, r_d = 0.
+outer = shoal.OuterLoop()
+# e = R(psi)^T (p - pd) = [delta, 0] (e' = 0) for pd = p - R(psi) [delta, 0] = (0, 0.02) heading East.
+u_d, r_d = outer.control((0.0, 0.0), np.pi / 2, (0.0, 0.02), (0.0, 0.5))
+check(abs(u_d - 0.5) < 1e-12 and abs(r_d) < 1e-9, "(4.11) at zero error gives the feedforward")
+inner = shoal.InnerLoop()
+tau_u, tau_r = inner.control((0.5, 0.0, 0.0), 0.5, 0.0)
+check(tau_u > 0.0 and tau_r == 0.0, "(4.22) holds the surge against drag and no yaw torque")
+
+# Bad input: a ValueError naming the field.
+try:
+    shoal.OuterLoop(delta=0.0)
+    check(False, "delta = 0 is refused")
+except shoal.ParameterError as error:
+    check("delta" in str(error), "the error names delta: " + str(error))
+
+check(shoal.__version__.count(".") == 2, "__version__ is x.y.z: " + shoal.__version__)
+print("python bindings: all checks passed (shoal " + shoal.__version__ + ")")
