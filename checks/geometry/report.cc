@@ -213,7 +213,7 @@ io::Series Threshold(const GeometryReport& r, double y, const std::string& label
 
 // Paths with the closest approaches (and violations) and the weak-localisation stretches.
 io::Panel MapPanel(const GeometryReport& r) {
-  io::Panel map = MakePanel("Paths, closest approaches and weak localisation", "North [m]", "East [m]");
+  io::Panel map = MakePanel("Paths, closest approaches and weak localisation", "North (m)", "East (m)");
   map.equal_aspect = true;
   map.swap_xy = true;
   const std::size_t labelled = 8;
@@ -263,7 +263,7 @@ io::Panel MapPanel(const GeometryReport& r) {
 }
 
 io::Panel SeparationPanel(const GeometryReport& r) {
-  io::Panel panel = MakePanel("Footprint separation, closest pairs", "t [s]", "distance [m]");
+  io::Panel panel = MakePanel("Footprint separation, closest pairs", "Time (s)", "Distance (m)");
   const SeparationReport& s = r.separation;
   std::vector<std::size_t> order(s.series.size());
   for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
@@ -286,7 +286,7 @@ io::Panel SeparationPanel(const GeometryReport& r) {
 }
 
 io::Panel ConditioningPanel(const GeometryReport& r) {
-  io::Panel panel = MakePanel("Range-circle intersection angle (0, 180 deg: tangent)", "t [s]", "angle [deg]");
+  io::Panel panel = MakePanel("Range-circle intersection angle (0, 180 deg: tangent)", "Time (s)", "Angle (deg)");
   for (const RangeFollowerReport& f : r.ranges) {
     io::Series s;
     s.label = Name(r, f.follower);

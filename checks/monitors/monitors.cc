@@ -544,8 +544,8 @@ std::string WriteMonitorFigure(const MonitorReport& report, const std::string& d
     if (!m.applicable) continue;
     io::Panel pv;
     pv.title = m.vehicle + ": V = |e'|^2 / 2 (4.6); dots: decrease required by Prop. 4.2";
-    pv.x_label = "t [s]";
-    pv.y_label = "V [m^2]";
+    pv.x_label = "Time (s)";
+    pv.y_label = "V (m^2)";
     io::Series V{"V", m.t, m.V, "", false, false};
     io::Series req{"decrease required", {}, {}, "#d55e00", false, true};
     for (std::size_t k = 0; k < m.t.size(); k += std::max<std::size_t>(1, m.t.size() / 400)) {
@@ -557,8 +557,8 @@ std::string WriteMonitorFigure(const MonitorReport& report, const std::string& d
     pv.series = {V, req};
     io::Panel pw;
     pw.title = m.vehicle + ": |w| (4.12) against theta lambda_min(K) (4.16)";
-    pw.x_label = "t [s]";
-    pw.y_label = "|w| [m/s]";
+    pw.x_label = "Time (s)";
+    pw.y_label = "|w| (m/s)";
     const double limit = report.options.theta * m.lambda_min_K;
     pw.series = {io::Series{"|w|", m.t, m.w_norm, "", false, false},
                  io::Series{"theta lambda_min(K)", {m.t.front(), m.t.back()}, {limit, limit}, "#000000", true, false}};

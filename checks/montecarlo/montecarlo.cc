@@ -606,7 +606,7 @@ std::vector<std::string> WriteOutputs(const MonteCarloResult& r, const std::stri
       io::Panel panel;
       panel.title = v.name + ": " + m.title + " over " + std::to_string(s.count) + " runs";
       panel.x_label = std::string(m.key) + " [" + m.unit + "]";
-      panel.y_label = "runs";
+      panel.y_label = "Runs (count)";
       panel.series.push_back(bars);
       panel.series.push_back(vertical("mean", s.mean, "#d55e00", false));
       if (s.has_interval) {

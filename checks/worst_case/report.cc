@@ -179,22 +179,22 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   }
   io::Panel pd;
   pd.title = std::string("worst ") + std::string(ToString(r.request.config.signal)) + " signal";
-  pd.x_label = "t [s]";
-  pd.y_label = "[m/s]";
+  pd.x_label = "Time (s)";
+  pd.y_label = "Signal (m/s)";
   pd.series = {dx, dy, dn};
   std::vector<io::Panel> panels;
   if (r.request.config.signal != PerturbationSchedule::Kind::kNone) panels.push_back(pd);
   if (!r.worst_manoeuvre.empty()) {
-    io::Series dv{"dV [m/s]", w.t, {}, "", false, false};
-    io::Series dw{"dw [rad/s]", w.t, {}, "", false, false};
+    io::Series dv{"dV (m/s)", w.t, {}, "", false, false};
+    io::Series dw{"dw (rad/s)", w.t, {}, "", false, false};
     for (const Vector2<double>& value : w.manoeuvre) {
       dv.y.push_back(value(0));
       dw.y.push_back(value(1));
     }
     io::Panel pm;
     pm.title = "worst leader manoeuvre (speed and course-rate deviations)";
-    pm.x_label = "t [s]";
-    pm.y_label = "";
+    pm.x_label = "Time (s)";
+    pm.y_label = "Deviation (m/s, rad/s)";
     pm.series = {dv, dw};
     panels.push_back(pm);
   }
@@ -204,8 +204,8 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   files.push_back(dir + "/worst-disturbance.svg");
   io::Panel pe;
   pe.title = "|e'| (4.6) under the worst signal";
-  pe.x_label = "t [s]";
-  pe.y_label = "|e'| [m]";
+  pe.x_label = "Time (s)";
+  pe.y_label = "|e'| (m)";
   pe.series = {io::Series{"|e'|", w.t, w.e_prime_norm, "", false, false}};
   if (r.sandwich.available) {
     pe.series.push_back(io::Series{"certified bound (Prop. 4.2)", {w.t.front(), w.t.back()},
@@ -213,13 +213,13 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   }
   io::Panel pw;
   pw.title = "|w| (4.12) and the Lyapunov margin";
-  pw.x_label = "t [s]";
-  pw.y_label = "";
-  io::Series wn{"|w| [m/s]", w.t, {}, "", false, false};
+  pw.x_label = "Time (s)";
+  pw.y_label = "|w| (m/s), margin";
+  io::Series wn{"|w| (m/s)", w.t, {}, "", false, false};
   for (const Vector2<double>& value : w.w) wn.y.push_back(value.norm());
   pw.series = {wn};
   if (!w.lyapunov_margin.empty() && std::isfinite(w.lyapunov_margin.front())) {
-    pw.series.push_back(io::Series{"margin [m^2/s]", w.t, w.lyapunov_margin, "", false, false});
+    pw.series.push_back(io::Series{"margin (m^2/s)", w.t, w.lyapunov_margin, "", false, false});
   }
   io::FigureOptions options;
   options.columns = 1;

@@ -66,7 +66,7 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
   const std::vector<double>& t = r.time;
   Panel trajectories{"(a) Trajectories", "Northing (m)", "Easting (m)", {}, true, true};
   Panel errors{"(b) Tracking error |e|", "Time (s)", "|e| (m)", {}, false, false};
-  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "(m/s)", {}, false, false};
+  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "Estimate (m/s)", {}, false, false};
   Panel headings{"(d) Headings", "Time (s)", "Heading (deg)", {}, false, false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
@@ -99,9 +99,9 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
 std::vector<Panel> TrialPanels(const SimulationResult& r) {
   const std::vector<double>& t = r.time;
   Panel trajectories{"(a) Trajectories: true and estimated", "Northing (m)", "Easting (m)", {}, true, true};
-  Panel errors{"(b) Tracking errors along xB and yB (true; dashed: believed)", "Time (s)", "(m)", {}, false, false};
-  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "(m/s)", {}, false, false};
-  Panel fixes{"(d) Fixes fused (solid) and rejected by the gate (dashed)", "Time (s)", "count", {}, false, false};
+  Panel errors{"(b) Tracking errors along xB and yB (true; dashed: believed)", "Time (s)", "Error (m)", {}, false, false};
+  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "Estimate (m/s)", {}, false, false};
+  Panel fixes{"(d) Fixes fused (solid) and rejected by the gate (dashed)", "Time (s)", "Fixes (count)", {}, false, false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
     trajectories.series.push_back(MakeSeries(n, r.Column(n + "/x"), r.Column(n + "/y")));

@@ -427,7 +427,39 @@ void AppendAxes(std::string& out, const Frame& frame) {
          std::string(kFrameColor) + "\"/>\n";
 }
 
-/// Legend box in the top right corner of the plot area, for labelled series.
+/// How much of the data a box of the plot area would hide: the points of every series that fall
+/// inside it, with each line segment sampled every few pixels (a sparse line counts as well).
+long CountCovered(const Panel& panel, const Frame& frame, double left, double top, double width, double height) {
+  const auto inside = [&](const Point& p) {
+    return p.x >= left && p.x <= left + width && p.y >= top && p.y <= top + height;
+  };
+  long covered = 0;
+  for (const Series& series : panel.series) {
+    const Oriented data = Orient(series, panel.swap_xy);
+    std::optional<Point> previous;
+    for (std::size_t i = 0; i < data.h.size(); ++i) {
+      const Point p = frame.Map(data.h[i], data.v[i]);
+      if (!IsFinite(p)) {
+        previous.reset();
+        continue;
+      }
+      if (previous && !series.markers) {
+        const double length = std::hypot(p.x - previous->x, p.y - previous->y);
+        const int pieces = std::min(200, static_cast<int>(length / 4.0));
+        for (int k = 1; k < pieces; ++k) {
+          const double f = static_cast<double>(k) / pieces;
+          covered += inside({previous->x + f * (p.x - previous->x), previous->y + f * (p.y - previous->y)}) ? 1 : 0;
+        }
+      }
+      covered += inside(p) ? 1 : 0;
+      previous = p;
+    }
+  }
+  return covered;
+}
+
+/// Legend box for labelled series, in the corner of the plot area where it hides the least data
+/// (top right, top left, bottom right, bottom left: the first of the least).
 void AppendLegend(std::string& out, const Panel& panel, const std::vector<std::string>& colors,
                   const Frame& frame) {
   std::vector<std::size_t> entries;
@@ -442,8 +474,23 @@ void AppendLegend(std::string& out, const Panel& panel, const std::vector<std::s
   const double width =
       3 * kLegendPadding + kLegendSampleLength + static_cast<double>(max_chars) * kApproxCharWidth;
   const double height = 2 * kLegendPadding + static_cast<double>(entries.size()) * kLegendRowHeight;
-  const double left = frame.left + frame.width - kLegendInset - width;
-  const double top = frame.top + kLegendInset;
+  const double right_left = frame.left + frame.width - kLegendInset - width;
+  const double left_left = frame.left + kLegendInset;
+  const double top_top = frame.top + kLegendInset;
+  const double bottom_top = frame.top + frame.height - kLegendInset - height;
+  const std::array<Point, 4> corners{Point{right_left, top_top}, Point{left_left, top_top}, Point{right_left, bottom_top},
+                                     Point{left_left, bottom_top}};
+  double left = corners[0].x;
+  double top = corners[0].y;
+  long least = -1;
+  for (const Point& c : corners) {
+    const long covered = CountCovered(panel, frame, c.x, c.y, width, height);
+    if (least < 0 || covered < least) {
+      least = covered;
+      left = c.x;
+      top = c.y;
+    }
+  }
   out += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(width) +
          "\" height=\"" + Num(height) +
          "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";

@@ -10,8 +10,8 @@
 ///   truth.y = altitude_m;
 ///   shoal::io::Panel panel;
 ///   panel.title = "Altitude";
-///   panel.x_label = "t [s]";
-///   panel.y_label = "h [m]";
+///   panel.x_label = "Time (s)";
+///   panel.y_label = "Height (m)";
 ///   panel.series.push_back(truth);
 ///   shoal::io::WriteSvgFigure("out/altitude.svg", {panel});
 /// @endcode
