@@ -46,9 +46,18 @@ std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& 
   start.markers = true;
   trajectory.series.push_back(start);
 
-  Panel error{"(b) Tracking error in {B}", "Time (s)", "Tracking error (m)", {}, false, false};
-  error.series = {MakeSeries("e_x", t, col("e_x")), MakeSeries("e_y", t, col("e_y")),
-                  MakeSeries("|e|", t, col("e"))};
+  // The tracking error after the initial transient (from the first row with |e| < 0.5 m): at
+  // the scale of a 10 m start the centimetres of the steady state would not show. The
+  // transient is in (a).
+  const std::vector<double>& e_norm = col("e");
+  std::size_t from = 0;
+  while (from < e_norm.size() && !(e_norm[from] < 0.5)) ++from;
+  if (from == e_norm.size()) from = 0;
+  const auto tail = [&](const std::vector<double>& v) { return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(from), v.end()); };
+  const std::string after = from > 0 ? ", from t = " + FormatValue(std::round(t[from])) + " s (after the transient)" : "";
+  Panel error{"(b) Tracking error in {B}" + after, "Time (s)", "Tracking error (m)", {}, false, false};
+  error.series = {MakeSeries("e_x", tail(t), tail(col("e_x"))), MakeSeries("e_y", tail(t), tail(col("e_y"))),
+                  MakeSeries("|e|", tail(t), tail(e_norm))};
   Panel speeds{"(c) Surge and sway speeds", "Time (s)", "Speed (m/s)", {}, false, false};
   Series u_d = MakeSeries("u_d", t, col("u_d"));
   u_d.dashed = true;
