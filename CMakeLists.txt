@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(shoal VERSION 0.1.0 DESCRIPTION "Leader-follower formation control of marine vehicles, with proofs and checks" LANGUAGES CXX)
+# Before any install() rule: CMAKE_INSTALL_INCLUDEDIR and friends are defined here (on a fresh
+# configure they would otherwise be empty in core/, and headers would install to /shoal).
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -50,16 +53,21 @@ if(SHOAL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(SHOAL_BUILD_PYTHON AND NOT SHOAL_SANITIZERS)
-  # Debian's Python: its dist-packages hold python3-numpy, which the tests use.
+  # Debian's Python: its dist-packages hold python3-numpy, which the tests use. Python (with its
+  # headers) is looked for first, so that a pybind11 without python3-dev skips the module
+  # instead of failing the configure.
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python_EXECUTABLE /usr/bin/python3)
   endif()
-  set(PYBIND11_FINDPYTHON ON)
-  find_package(pybind11 CONFIG)
-  if(pybind11_FOUND)
+  find_package(Python 3.6 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
     add_subdirectory(python)
   else()
-    message(STATUS "shoal: pybind11 not found (Debian pybind11-dev): no Python module")
+    message(STATUS "shoal: Python with its headers (python3-dev) or pybind11 (pybind11-dev) not found: no Python module")
   endif()
 endif()
 option(SHOAL_BUILD_EXAMPLES "Build the examples (examples/) against the in-tree targets" ON)

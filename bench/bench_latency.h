@@ -13,6 +13,7 @@
 // the code. Register with ->Iterations(1): one iteration is the whole run of `steps` calls.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -28,8 +29,10 @@ inline constexpr long kLatencySteps = 1000000;
 
 namespace internal {
 
+// The nearest-rank q-quantile: the ceil(q n)-th smallest value.
 inline double Percentile(std::vector<std::int64_t>& ns, double q) {
-  const std::size_t k = std::min(ns.size() - 1, static_cast<std::size_t>(q * static_cast<double>(ns.size())));
+  const double rank = std::ceil(q * static_cast<double>(ns.size()));
+  const std::size_t k = rank < 1.0 ? 0 : std::min(ns.size() - 1, static_cast<std::size_t>(rank) - 1);
   std::nth_element(ns.begin(), ns.begin() + static_cast<std::ptrdiff_t>(k), ns.end());
   return static_cast<double>(ns[k]);
 }

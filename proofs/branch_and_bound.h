@@ -35,6 +35,9 @@ struct SearchRules {
   /// Which half of a split box is searched first (the certificates keep the order they always
   /// had, so that a stored cover or counterexample rechecks byte for byte).
   bool lower_half_first{true};
+  /// Whether a whole box is a counterexample only when g > 0 on it (strict), not g >= 0: a box
+  /// whose enclosure's lower end is exactly 0 is then split. Prop. 4.2's rule.
+  bool strict_box_witness{false};
 };
 
 template <int D>
@@ -79,7 +82,7 @@ SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots, const std::ar
     }
     IntervalBox<D> centre = box;
     for (Interval& x : centre) x = Interval(x.mid());
-    const bool box_positive = g.lo() >= 0.0 && where == Admissibility::kInside;
+    const bool box_positive = (rules.strict_box_witness ? g.lo() > 0.0 : g.lo() >= 0.0) && where == Admissibility::kInside;
     const Interval g_centre = rules.centre_witness && !box_positive && admissible(centre) == Admissibility::kInside
                                   ? enclose(centre)
                                   : Interval(-1.0);

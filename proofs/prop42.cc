@@ -293,7 +293,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         std::vector<std::pair<Box, I>> leaves;
         const SearchOutcome<6> result =
             SearchNegative<6>(std::move(stack), range, in.max_boxes, enclose, admissible, split, &leaves,
-                              {.centre_witness = false, .lower_half_first = false});
+                              {.centre_witness = false, .lower_half_first = false, .strict_box_witness = true});
         for (const auto& [box, slack] : leaves) {
           Cover::Leaf leaf{{ToBounds(box[kR]), ToBounds(box[kPhi])}, ToBounds(slack)};
           if (!point_gains) {

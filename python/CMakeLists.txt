@@ -7,7 +7,13 @@ set_target_properties(shoal_python PROPERTIES OUTPUT_NAME shoal LIBRARY_OUTPUT_D
 target_include_directories(shoal_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shoal_python PRIVATE shoal::core shoal::io shoal::proofs shoal_warnings)
 
+# The test needs numpy in the interpreter the module is built for (python3-numpy).
 if(SHOAL_BUILD_TESTS)
-  add_test(NAME python_bindings COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python/test_shoal.py)
-  set_tests_properties(python_bindings PROPERTIES LABELS "python" ENVIRONMENT "PYTHONPATH=${SHOAL_PYTHON_MODULE_DIR}")
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import numpy" RESULT_VARIABLE _shoal_numpy OUTPUT_QUIET ERROR_QUIET)
+  if(_shoal_numpy EQUAL 0)
+    add_test(NAME python_bindings COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python/test_shoal.py)
+    set_tests_properties(python_bindings PROPERTIES LABELS "python" ENVIRONMENT "PYTHONPATH=${SHOAL_PYTHON_MODULE_DIR}")
+  else()
+    message(STATUS "shoal: ${Python_EXECUTABLE} has no numpy (python3-numpy): the Python test is not registered")
+  endif()
 endif()

@@ -88,8 +88,8 @@ py::dict Describe(const shoal::proofs::Certificate& c) {
   return out;
 }
 
-// Prop. 4.2 for a point gain set; a bound's provenance is "assumed" (given by the caller) unless
-// it is zero for d_tilde with exact_d.
+// Prop. 4.2 for a point gain set. Every input bound is marked "assumed" (given by the caller), so
+// a passed certificate says "conditional".
 py::dict CertifyProp42(double k11, double k12, double k22, double n, double delta, double theta, double u_tilde, double v,
                        double d_tilde, int max_boxes) {
   shoal::proofs::Prop42Inputs in;

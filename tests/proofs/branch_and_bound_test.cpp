@@ -73,6 +73,22 @@ TEST_CASE("SearchNegative without the centre test reports only whole boxes", "[p
   REQUIRE(r.evaluated == 2);  // the root, then its upper half
 }
 
+TEST_CASE("SearchNegative's strict box rule splits a box whose enclosure only touches 0", "[proofs][bnb]") {
+  // g = x - 0.5 on [0.5, 1] x [0, 0.25]: the root's enclosure is [0, 0.5]; x is the widest.
+  const auto g = [](const Box2& b) { return b[0] - Interval(0.5); };
+  const Box2 root{Interval(0.5, 1.0), Interval(0.0, 0.25)};
+  const auto widest = [](const Box2&, std::size_t w) { return w; };
+  const SearchOutcome<2> loose = SearchNegative<2>({root}, kUnitRange, 100, g, kEverywhere, widest, nullptr,
+                                                   {.centre_witness = false, .lower_half_first = false});
+  REQUIRE(loose.counterexample);
+  REQUIRE(loose.evaluated == 1);  // g >= 0 on the root itself
+  const SearchOutcome<2> strict = SearchNegative<2>({root}, kUnitRange, 100, g, kEverywhere, widest, nullptr,
+                                                    {.centre_witness = false, .lower_half_first = false, .strict_box_witness = true});
+  REQUIRE(strict.counterexample);
+  REQUIRE(strict.evaluated == 2);  // the root is split; its upper half has g >= 0.25 > 0
+  REQUIRE(g(strict.witness).lo() > 0.0);
+}
+
 TEST_CASE("SearchNegative stops at its budget with boxes undecided", "[proofs][bnb]") {
   // The maximum is -1e-9: deciding it takes boxes far smaller than 5 evaluations reach.
   const SearchOutcome<2> r = SearchNegative<2>({kUnitSquare}, kUnitRange, 5, Bowl(0.5 + 1e-9), kEverywhere);

@@ -1,6 +1,7 @@
 // The simulation's speed-ups that must not change a bit (issue 20): the outer law and the state
 // derivative with a precomputed rotation, and an RK4 step from a given k1, against the plain
-// forms on random inputs; and a whole run against itself with the same scenario.
+// forms on random inputs. (That whole runs are unchanged was checked once, by diff -r of every
+// built-in scenario's outputs against the build before; bench/README.md.)
 #include <cmath>
 
 #include <catch2/catch.hpp>
