@@ -47,90 +47,78 @@ void BM_InnerLoopStep(benchmark::State& state) {
   }
 }
 
+// One outer (4.11) plus inner (4.22) tick along S1's samples: what BM_OuterInnerStep and its
+// latency run call.
 template <typename T>
-void BM_OuterInnerStep(benchmark::State& state) {
-  const S1Controllers<T> c;
+struct OuterInnerTick {
+  const S1Controllers<T> c{};
   const std::vector<Sample<T>>& samples = S1Samples<T>();
-  std::optional<TargetCheck> check;
-  if constexpr (std::is_same_v<T, double>) check.emplace(state, kOuterInnerTargetSeconds);
   std::size_t i = 0;
-  for ([[maybe_unused]] auto _ : state) {
+
+  void operator()() {
     const Sample<T>& s = samples[i];
-    const OuterLoopCommand<T> cmd =
-        c.outer.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
+    const OuterLoopCommand<T> cmd = c.outer.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
     Vector2<T> tau = c.inner.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), cmd.u_d, cmd.r_d);
     benchmark::DoNotOptimize(tau);
     i = Next(i);
   }
+};
+
+template <typename T>
+void BM_OuterInnerStep(benchmark::State& state) {
+  OuterInnerTick<T> tick;
+  std::optional<TargetCheck> check;
+  if constexpr (std::is_same_v<T, double>) check.emplace(state, kOuterInnerTargetSeconds);
+  for ([[maybe_unused]] auto _ : state) tick();
   if (check) check->Finish();
 }
 
 // One tick of the discrete heading/surge controller at 10 Hz: (6.2)-(6.5) with the psi_d hold
 // and slew, then the PID heading and surge loop. Both carry state from tick to tick.
 template <typename T>
-void BM_HeadingSurgePidStep(benchmark::State& state) {
-  const VehicleConfig& v = S1Vehicle();
-  const HeadingSurgeController<T> heading(ToScalar<T>(v.heading));
-  const HeadingPidController<T> pid(ToScalar<T>(v.model), ToScalar<T>(v.pid));
+struct HeadingSurgePidTick {
+  const HeadingSurgeController<T> heading{ToScalar<T>(S1Vehicle().heading)};
+  const HeadingPidController<T> pid{ToScalar<T>(S1Vehicle().model), ToScalar<T>(S1Vehicle().pid)};
   HeadingSurgeState<T> heading_state;
-  heading_state.psi_d = Constant<T>(0.0);
   HeadingPidState<T> pid_state;
-  pid_state.psi_d_previous = Constant<T>(0.0);
-  pid_state.integral_psi = Constant<T>(0.0);
-  pid_state.integral_u = Constant<T>(0.0);
   const T dt = Constant<T>(0.1);
   const std::vector<Sample<T>>& samples = S1Samples<T>();
   std::size_t i = 0;
-  for ([[maybe_unused]] auto _ : state) {
+
+  HeadingSurgePidTick() {
+    heading_state.psi_d = Constant<T>(0.0);
+    pid_state.psi_d_previous = Constant<T>(0.0);
+    pid_state.integral_psi = Constant<T>(0.0);
+    pid_state.integral_u = Constant<T>(0.0);
+  }
+  void operator()() {
     const Sample<T>& s = samples[i];
-    const HeadingSurgeCommand<T> cmd = heading.CalcControl(
-        Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I, dt, &heading_state);
-    Vector2<T> tau = pid.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), s.x(2), cmd.u_d,
-                                     cmd.psi_d, dt, &pid_state);
+    const HeadingSurgeCommand<T> cmd =
+        heading.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I, dt, &heading_state);
+    Vector2<T> tau = pid.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), s.x(2), cmd.u_d, cmd.psi_d, dt, &pid_state);
     benchmark::DoNotOptimize(tau);
     i = Next(i);
   }
+};
+
+template <typename T>
+void BM_HeadingSurgePidStep(benchmark::State& state) {
+  HeadingSurgePidTick<T> tick;
+  for ([[maybe_unused]] auto _ : state) tick();
 }
 
-// Latency tails (bench_latency.h): 10^6 steps, each timed, along S1's samples. The p99 is
+// Latency tails (bench_latency.h): 10^6 ticks, each timed, along S1's samples. The p99 is
 // asserted at 10 us (a 5 Hz loop has 200 ms).
 constexpr double kStepP99TargetSeconds = 10e-6;
 
 void BM_OuterInnerStepLatency(benchmark::State& state) {
-  const S1Controllers<double> c;
-  const std::vector<Sample<double>>& samples = S1Samples<double>();
-  std::size_t i = 0;
-  RunLatency(
-      state,
-      [&](long) {
-        const Sample<double>& s = samples[i];
-        const OuterLoopCommand<double> cmd = c.outer.CalcControl(Vector2<double>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
-        Vector2<double> tau = c.inner.CalcControl(Vector3<double>(s.x(3), s.x(4), s.x(5)), cmd.u_d, cmd.r_d);
-        benchmark::DoNotOptimize(tau);
-        i = Next(i);
-      },
-      kStepP99TargetSeconds);
+  OuterInnerTick<double> tick;
+  RunLatency(state, [&](long) { tick(); }, kStepP99TargetSeconds);
 }
 
 void BM_HeadingSurgePidStepLatency(benchmark::State& state) {
-  const VehicleConfig& v = S1Vehicle();
-  const HeadingSurgeController<double> heading(v.heading);
-  const HeadingPidController<double> pid(v.model, v.pid);
-  HeadingSurgeState<double> heading_state;
-  HeadingPidState<double> pid_state;
-  const std::vector<Sample<double>>& samples = S1Samples<double>();
-  std::size_t i = 0;
-  RunLatency(
-      state,
-      [&](long) {
-        const Sample<double>& s = samples[i];
-        const HeadingSurgeCommand<double> cmd =
-            heading.CalcControl(Vector2<double>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I, 0.2, &heading_state);
-        Vector2<double> tau = pid.CalcControl(Vector3<double>(s.x(3), s.x(4), s.x(5)), s.x(2), cmd.u_d, cmd.psi_d, 0.2, &pid_state);
-        benchmark::DoNotOptimize(tau);
-        i = Next(i);
-      },
-      kStepP99TargetSeconds);
+  HeadingSurgePidTick<double> tick;
+  RunLatency(state, [&](long) { tick(); }, kStepP99TargetSeconds);
 }
 
 BENCHMARK_TEMPLATE(BM_OuterLoopStep, double);
