@@ -32,6 +32,7 @@ set_source_files_properties(common/version.cc PROPERTIES COMPILE_DEFINITIONS "SH
 # so that the core stays Eigen-only.
 add_library(shoal_io
   io/atomic_file.cc
+  io/output_folder.cc
   io/svg_plot.cc
   io/scenario_yaml.cc
   io/outputs.cc

@@ -278,7 +278,8 @@ std::string FormatCertificateJson(const Certificate& c) {
   j["assumptions"] = c.assumptions;
   j["tool_version"] = c.tool_version;
   j["library_versions"] = c.library_versions;
-  j["seconds"] = c.seconds;
+  // No wall time: a certificate is the same bytes run to run (issue 21); `seconds` stays in
+  // memory for the printed summary, and files of earlier versions that carry it still read.
   return j.dump(2) + "\n";
 }
 

@@ -100,6 +100,8 @@ struct Certificate {
   Cover cover;
   std::string tool_version;
   std::string library_versions;
+  /// Wall time of the search that made it; printed, not written (files are the same bytes run
+  /// to run), read back as 0 unless an older file carries it.
   double seconds{0.0};
   /// Passed when every obligation passed; failed when any failed; else inconclusive.
   Verdict verdict() const;

@@ -44,4 +44,42 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
 option(SHOAL_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
 if(SHOAL_FUZZ)
   add_subdirectory(fuzz)
+else()
+  # Without libFuzzer the same harnesses replay their seed corpora once (tests/fuzz/replay_main.cpp):
+  # ctest fuzz_seeds.<harness>, in the release and the sanitizer stage of make test.
+  set(_shoal_harnesses scenario certificate measurements set recheck)
+  # The measurement harness reads its bytes with LLVM's header-only FuzzedDataProvider (clang's
+  # resource folder, Debian package libclang-common-14-dev, installed with clang by make deps).
+  file(GLOB _shoal_clang_includes /usr/lib/llvm-*/lib/clang/*/include)
+  find_path(SHOAL_FUZZED_DATA_PROVIDER_DIR fuzzer/FuzzedDataProvider.h HINTS ${_shoal_clang_includes})
+  if(NOT SHOAL_FUZZED_DATA_PROVIDER_DIR)
+    message(STATUS "fuzzer/FuzzedDataProvider.h not found: fuzz_seeds.measurements is not built")
+    list(REMOVE_ITEM _shoal_harnesses measurements)
+  endif()
+  set(_shoal_harness_sources "")
+  foreach(h IN LISTS _shoal_harnesses)
+    list(APPEND _shoal_harness_sources fuzz/${h}_fuzz.cpp)
+    set_source_files_properties(fuzz/${h}_fuzz.cpp PROPERTIES COMPILE_DEFINITIONS "LLVMFuzzerTestOneInput=ShoalFuzz_${h}")
+  endforeach()
+  add_executable(fuzz_replay fuzz/replay_main.cpp ${_shoal_harness_sources})
+  target_include_directories(fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(fuzz_replay PRIVATE shoal::core shoal::io shoal::proofs shoal_warnings)
+  target_compile_definitions(fuzz_replay PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(SHOAL_FUZZED_DATA_PROVIDER_DIR)
+    # Only that one header is needed from there; -idirafter keeps clang's other headers (its
+    # stddef.h and intrinsics) behind g++'s own.
+    set_property(SOURCE fuzz/measurements_fuzz.cpp APPEND PROPERTY COMPILE_OPTIONS
+                 "-idirafter${SHOAL_FUZZED_DATA_PROVIDER_DIR}")
+  else()
+    target_compile_definitions(fuzz_replay PRIVATE SHOAL_NO_MEASUREMENTS_HARNESS)
+  endif()
+  set(_seeds_scenario ${PROJECT_SOURCE_DIR}/tests/data/scenarios ${PROJECT_SOURCE_DIR}/docs/scenarios)
+  set(_seeds_certificate ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/certificate)
+  set(_seeds_measurements ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/measurements)
+  set(_seeds_set ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/set)
+  set(_seeds_recheck ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/recheck)
+  foreach(h IN LISTS _shoal_harnesses)
+    add_test(NAME fuzz_seeds.${h} COMMAND fuzz_replay ${h} ${_seeds_${h}})
+    set_tests_properties(fuzz_seeds.${h} PROPERTIES LABELS fuzz-seeds)
+  endforeach()
 endif()

@@ -3,6 +3,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "checks/bounds/input_bounds.h"
@@ -12,6 +13,7 @@
 #include "core/guidance/mission.h"
 #include "core/common/version.h"
 #include "core/io/atomic_file.h"
+#include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
 #include "proofs/observer_cert.h"
@@ -301,6 +303,9 @@ Action AddCertifyCommand(CLI::App& app) {
     }
     if (jobs.empty()) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
     const std::string folder = o->out.empty() ? "out/" + scenario.name + "/certificates" : o->out;
+    // --all writes a folder: locked and staged before the searches, replaced as a whole.
+    std::optional<io::OutputFolder> staged;
+    if (o->all) staged.emplace(folder);
     bool all_passed = true;
     for (const auto& [index, prop] : jobs) {
       const VehicleConfig& v = scenario.vehicles[index];
@@ -317,12 +322,13 @@ Action AddCertifyCommand(CLI::App& app) {
                        {"bound_factor", FormatValue(o->bound_factor)}};
       std::cout << "[" << v.name << "] ";
       PrintCertificate(cert);
-      const std::string out = o->all ? folder + "/" + v.name + "-" + prop + ".json"
+      const std::string out = o->all ? staged->staging() + "/" + v.name + "-" + prop + ".json"
                                      : (o->out.empty() ? "out/" + scenario.name + "/certificate-" + prop + ".json" : o->out);
       io::WriteFileAtomically(out, proofs::FormatCertificateJson(cert));
-      std::cout << "wrote " << out << "\n";
+      std::cout << "wrote " << (o->all ? staged->Final(out) : out) << "\n";
       all_passed = all_passed && cert.verdict() == proofs::Verdict::kPassed;
     }
+    if (staged) staged->Commit();
     return all_passed ? 0 : 1;
   };
 }

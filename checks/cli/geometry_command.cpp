@@ -11,6 +11,7 @@
 #include "checks/cli/commands.h"
 #include "checks/geometry/analysis.h"
 #include "core/common/validate.h"
+#include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
 
@@ -197,10 +198,12 @@ Action AddGeometryCommand(CLI::App& app) {
                              ParseNumber(list.substr(b + 1), "--vehicle-bounds", text, form)};
     }
     geometry::ValidateGeometryOptions(options, scenario);
+    const std::string out = o->out.empty() ? "out/" + scenario.name : o->out;
+    io::OutputFolder folder(out);  // locked and staged before the run; replaced as a whole below
     const SimulationResult result = Simulate(scenario);
     const geometry::GeometryReport report = geometry::AnalyseGeometry(scenario, result, options);
-    const std::string out = o->out.empty() ? "out/" + scenario.name : o->out;
-    const std::vector<std::string> files = geometry::WriteGeometryOutputs(report, out);
+    const std::vector<std::string> files = geometry::WriteGeometryOutputs(report, folder.staging());
+    folder.Commit();
     std::cout << scenario.name << ": geometry of " << scenario.vehicles.size() << " vehicle(s) over "
               << result.time.size() << " samples\n";
     PrintReport(report);

@@ -6,11 +6,13 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "checks/cli/commands.h"
 #include "checks/montecarlo/montecarlo.h"
 #include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
+#include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
 
 namespace shoal::cli {
@@ -69,6 +71,9 @@ Action AddMonteCarloCommand(CLI::App& app) {
     const Scenario scenario = montecarlo::PrepareScenario(io::LoadScenario(o->scenario, o->overrides), options);
 
     const bool root = parallel::IsRoot();
+    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/montecarlo" : o->out;
+    std::optional<io::OutputFolder> folder;  // rank 0 writes: locked and staged before the runs
+    if (root) folder.emplace(dir);
     if (root && parallel::Size() > 1) {
       std::cout << "montecarlo: " << parallel::Size() << " MPI ranks x " << options.threads << " thread(s)\n";
     }
@@ -85,8 +90,8 @@ Action AddMonteCarloCommand(CLI::App& app) {
         });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!root) return 0;
-    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/montecarlo" : o->out;
-    const std::vector<std::string> files = montecarlo::WriteOutputs(result, dir);
+    const std::vector<std::string> files = montecarlo::WriteOutputs(result, folder->staging());
+    folder->Commit();
     std::cout << scenario.name << ": " << options.runs << " runs of " << result.duration << " s in " << std::setprecision(3)
               << seconds << " s (" << result.diverged_runs << " diverged)\n";
     for (const montecarlo::VehicleStatistics& v : result.vehicles) {

@@ -13,6 +13,7 @@
 #include "checks/cli/commands.h"
 #include "checks/report/report.h"
 #include "core/common/validate.h"
+#include "core/io/output_folder.h"
 #include "core/sim/scenario.h"
 
 namespace shoal::cli {
@@ -109,6 +110,10 @@ Action AddReportCommand(CLI::App& app) {
     if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
     options.threads = o->threads > 0 ? o->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (options.out.empty()) ThrowParameterError("--out", "\"\"", "must name a folder");
+    // One report at a time per folder. Each stage is a command whose folder is replaced as a
+    // whole; report.md and report.json are removed first and written last, so they always
+    // describe the stage folders beside them.
+    const io::FolderLock lock(options.out, "--out");
     for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) {
       if (info.id == options.realism || info.name == options.realism) options.realism_available = true;
     }

@@ -9,6 +9,7 @@
 #include "checks/cli/commands.h"
 #include "checks/monitors/monitors.h"
 #include "core/guidance/range_only.h"
+#include "core/io/output_folder.h"
 #include "core/io/outputs.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
@@ -78,6 +79,7 @@ Action AddSimulateCommand(CLI::App& app) {
       return 0;
     }
     const std::string out = options->out.empty() ? "out/" + scenario.name : options->out;
+    io::OutputFolder folder(out);  // locked and staged before the run; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     const SimulationResult result = Simulate(scenario);
     const double seconds =
@@ -94,11 +96,12 @@ Action AddSimulateCommand(CLI::App& app) {
       monitors = checks::RunMonitors(scenario, result, m);
       sections["monitors"] = checks::FormatMonitorsJson(monitors);
     }
-    std::vector<std::string> files = io::WriteSimulationOutputs(scenario, result, out, sections);
+    std::vector<std::string> files = io::WriteSimulationOutputs(scenario, result, folder.staging(), sections);
     if (!options->no_monitors) {
-      const std::string figure = checks::WriteMonitorFigure(monitors, out);
+      const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
       if (!figure.empty()) files.push_back(figure);
     }
+    folder.Commit();
     std::cout << scenario.name << ": simulated " << result.duration << " s of "
               << scenario.vehicles.size() << " vehicle(s) in " << std::setprecision(3) << seconds
               << " s\n";

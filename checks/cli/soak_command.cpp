@@ -11,6 +11,7 @@
 #include "checks/cli/commands.h"
 #include "checks/soak/soak.h"
 #include "core/common/validate.h"
+#include "core/io/output_folder.h"
 
 namespace shoal::cli {
 
@@ -106,10 +107,13 @@ Action AddSoakCommand(CLI::App& app) {
       }
     }
     soak::ValidateSoakOptions(options);
+    io::OutputFolder folder(o->out);  // locked and staged before the runs; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     const soak::SoakReport report = soak::RunSoak(options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::vector<std::string> files = soak::WriteSoakOutputs(report, o->out);
+    std::vector<std::string> files = soak::WriteSoakOutputs(report, folder.staging());
+    folder.Commit();
+    for (std::string& f : files) f = folder.Final(f);
     std::cout << soak::FormatSoakMarkdown(report) << "\n"
               << report.runs << " runs in " << seconds << " s\n";
     for (const std::string& f : files) std::cout << "wrote " << f << "\n";

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include "checks/tune/tune.h"
 #include "core/common/version.h"
 #include "core/io/atomic_file.h"
+#include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
 #include "proofs/observer_cert.h"
@@ -127,8 +129,12 @@ tune::GridResult RunStage(const std::string& title, const std::vector<tune::Grid
 std::atomic<bool> g_interrupt{false};
 static_assert(std::atomic<bool>::is_always_lock_free);
 
+// The handler before the scope's (the output folder's clean-up): the second Ctrl-C goes there.
+struct sigaction g_previous_interrupt {};
+
 extern "C" void OnInterrupt(int /*signal*/) {
   g_interrupt.store(true);
+  ::sigaction(SIGINT, &g_previous_interrupt, nullptr);  // a second Ctrl-C ends the process
   constexpr char kMessage[] = "\ntune: interrupted: finishing the candidates being certified, then writing a partial report\n";
   [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
 }
@@ -140,15 +146,11 @@ class InterruptScope {
     struct sigaction action {};
     action.sa_handler = OnInterrupt;
     sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;  // a second Ctrl-C ends the process
-    sigaction(SIGINT, &action, &previous_);
+    sigaction(SIGINT, &action, &g_previous_interrupt);
   }
-  ~InterruptScope() { sigaction(SIGINT, &previous_, nullptr); }
+  ~InterruptScope() { sigaction(SIGINT, &g_previous_interrupt, nullptr); }
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
-
- private:
-  struct sigaction previous_ {};
 };
 
 nlohmann::json ToJson(const tune::Candidate& c) {
@@ -328,13 +330,19 @@ Action AddTuneCommand(CLI::App& app) {
     // assumes) within the torque limits; then a follower's observer poles, chosen by its estimate
     // error (the d_tilde) among those whose observer certificate (5.27) passes.
     const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
-    io::RequireWritableFolder(dir, "--out");  // before the search, not after it
+    // Locked and staged before the search, replaced as a whole at the end; under MPI rank 0 alone
+    // writes (the other ranks would find the folder locked).
+    std::optional<io::OutputFolder> folder;
+    if (parallel::IsRoot()) folder.emplace(dir);
+    const std::string staging = folder ? folder->staging() : std::string();
     nlohmann::json stages = nlohmann::json::object();
     const std::string name = vehicle.name;
     // A stage with no feasible point ends the command: tune.json holds the stages, nothing is chosen.
     auto no_feasible_point = [&](const std::string& message) {
       const nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
-      io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+      if (!folder) return 1;
+      io::WriteFileAtomically(staging + "/tune.json", report.dump(2) + "\n");
+      folder->Commit();
       std::cout << "tune: " << message << "\n";
       return 1;
     };
@@ -661,13 +669,13 @@ Action AddTuneCommand(CLI::App& app) {
                                  "scenario's own gains"}};
       cert.tool_version = ToolVersion();
       cert.library_versions = proofs::IntervalLibraryVersion();
-      cert.seconds = 0.0;  // deterministic files; the search's wall time is printed
-      io::WriteFileAtomically(dir + "/certificate.json", proofs::FormatCertificateJson(cert));
+      io::WriteFileAtomically(staging + "/certificate.json", proofs::FormatCertificateJson(cert));
       scenario.name += "-tuned";
-      io::WriteFileAtomically(dir + "/tuned-scenario.yaml", io::EmitScenarioYaml(scenario));
+      io::WriteFileAtomically(staging + "/tuned-scenario.yaml", io::EmitScenarioYaml(scenario));
       std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir << "/tuned-scenario.yaml\n";
     }
-    io::WriteFileAtomically(dir + "/tune.json", report.dump(2) + "\n");
+    io::WriteFileAtomically(staging + "/tune.json", report.dump(2) + "\n");
+    folder->Commit();
     if (result.interrupted) {
       std::cout << "tune: interrupted after " << result.candidates.size()
                 << " candidates: tune.json is a partial report (\"interrupted\": true)\n";

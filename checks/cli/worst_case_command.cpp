@@ -13,6 +13,7 @@
 #include "core/io/atomic_file.h"
 #include "checks/worst_case/report.h"
 #include "core/common/validate.h"
+#include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
 
 namespace shoal::cli {
@@ -30,6 +31,8 @@ Enum ParseChoice(const std::string& option, const std::string& text, const std::
 
 // "not given" for --intervals.
 constexpr int kDefaultIntervals = std::numeric_limits<int>::min();
+// The default screening: a count, so that the default run repeats bit for bit (issue 21).
+constexpr long kDefaultScreenSamples = 256;
 
 }  // namespace
 
@@ -49,11 +52,11 @@ Action AddWorstCaseCommand(CLI::App& app) {
     std::vector<double> manoeuvre;
     std::string certificate{"measured"};
     double theta{0.5};
-    double budget_s{10.0};
+    double budget_s{0.0};  // no time limit: the iteration cap and the counted screening bound the work
     int starts{4};
     int max_iterations{200};
-    double screen_fraction{0.25};
-    long screen_samples{0};
+    double screen_fraction{0.0};
+    long screen_samples{kDefaultScreenSamples};
     int vertex_steps{2};
     std::uint64_t seed{1};
     std::vector<double> initial_box;
@@ -83,19 +86,25 @@ Action AddWorstCaseCommand(CLI::App& app) {
   cmd->add_option("--initial-box", o->initial_box, "Six half-widths of a box of initial states [x y psi u v r] (needs --start 0)")
       ->expected(6);
   cmd->add_option("--theta", o->theta, "theta of (4.16)-(4.17), for the margin and the sandwich");
-  cmd->add_option("--budget-s", o->budget_s, "Wall time of the Ipopt search (s); the random search gets the same");
+  cmd->add_option("--budget-s", o->budget_s,
+                  "CPU time of the Ipopt search (s), the random search gets the same wall time; 0 (the default): no "
+                  "time limit, the work is bounded by --max-iterations and --screen-samples, the random search gets "
+                  "as many evaluations as Ipopt used, and worst.json is the same bytes on every run")
+      ->capture_default_str();
   cmd->add_option("--starts", o->starts, "Seeded Ipopt starts");
   cmd->add_option("--max-iterations", o->max_iterations, "Ipopt iterations per start");
   cmd->add_option("--screen-fraction", o->screen_fraction,
-                  "Share of the budget for a seeded random screening whose best points start the seeded starts "
-                  "(0 to 0.9; 0: single random starts)");
+                  "With --budget-s: the share of it for the seeded random screening instead of --screen-samples "
+                  "(0 to 0.9)");
   cmd->add_option("--screen-samples", o->screen_samples,
-                  "Screen exactly this many points instead (repeatable across machines; 0: by --screen-fraction)");
+                  "Seeded random points screened before the starts; the best start the seeded starts (0: single "
+                  "random starts, or by --screen-fraction with --budget-s)")
+      ->capture_default_str();
   cmd->add_option("--vertex-steps", o->vertex_steps,
                   "Conditional-gradient vertex steps after each start (kept only when worse; 0: none)");
   cmd->add_option("--seed", o->seed, "Seed of the starts and of the random search");
   cmd->add_flag("--no-random", o->no_random, "Skip the random-search comparison");
-  return [o] {
+  return [o, cmd] {
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     checks::WorstCaseRequest request;
     checks::WorstCaseConfig& c = request.config;
@@ -142,7 +151,9 @@ Action AddWorstCaseCommand(CLI::App& app) {
     request.search.max_iterations = o->max_iterations;
     request.search.seed = o->seed;
     request.search.screening_fraction = o->screen_fraction;
-    request.search.screening_samples = o->screen_samples;
+    // --screen-fraction (with --budget-s) replaces the default count unless a count is given too.
+    request.search.screening_samples =
+        o->screen_fraction > 0.0 && cmd->count("--screen-samples") == 0 ? 0 : o->screen_samples;
     request.search.vertex_steps = o->vertex_steps;
     request.compare_random = !o->no_random;
     const auto begin = std::chrono::steady_clock::now();
@@ -158,11 +169,14 @@ Action AddWorstCaseCommand(CLI::App& app) {
     const int parameters = (c.signal != PerturbationSchedule::Kind::kNone ? 2 * c.intervals : 0) +
                            (c.manoeuvre.enabled() ? 2 * c.intervals : 0);
     std::cerr << "worst-case search on " << scenario.name << ": " << parameters << " signal parameters over "
-              << c.horizon << " s, budget " << o->budget_s << " s, " << o->starts << " starts\n";
-    const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
+              << c.horizon << " s, " << o->starts << " starts of at most " << o->max_iterations << " iterations"
+              << (o->budget_s > 0.0 ? ", budget " + FormatValue(o->budget_s) + " s" : std::string(", no time limit"))
+              << "\n";
     const std::string out = o->out.empty() ? "out/" + scenario.name + "-worst-case" : o->out;
-    io::RequireWritableFolder(out, "--out");  // before the search, not after it
-    const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, out);
+    io::OutputFolder folder(out);  // locked and staged before the search; replaced as a whole below
+    const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
+    const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, folder.staging());
+    folder.Commit();
     std::cout << std::setprecision(6);
     std::cout << scenario.name << " " << r.vehicle << ": worst " << o->objective << " = " << r.objective << " (nominal "
               << r.nominal_objective << "), Ipopt " << r.ipopt.seconds << " s, " << r.ipopt.starts.size() << " starts\n";

@@ -25,7 +25,6 @@ nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
   nlohmann::json j;
   j["method"] = s.method;
   j["objective"] = io::JsonNumber(Reported(c, s.objective));
-  j["seconds"] = s.seconds;
   j["evaluations"] = s.evaluations;
   j["gradients"] = s.gradients;
   j["peak_time"] = c.start + s.peak_time;
@@ -34,7 +33,6 @@ nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
     for (const StartResult& r : s.starts) {
       j["starts"].push_back({{"status", r.status},
                              {"iterations", r.iterations},
-                             {"seconds", r.seconds},
                              {"initial", io::JsonNumber(Reported(c, r.initial))},
                              {"vertex_steps", r.vertex_steps},
                              {"objective", io::JsonNumber(Reported(c, r.objective))}});
@@ -42,9 +40,20 @@ nlohmann::json SearchJson(const SearchResult& s, const WorstCaseConfig& c) {
   }
   if (s.screened > 0) {
     j["screening"] = {{"samples", s.screened},
-                      {"best", io::JsonNumber(Reported(c, s.screened_best))},
-                      {"cpu_seconds", s.screening_seconds}};
+                      {"best", io::JsonNumber(Reported(c, s.screened_best))}};
   }
+  return j;
+}
+
+// The wall and CPU times of a search: timing.json, apart from worst.json so that worst.json is
+// the same bytes run to run.
+nlohmann::json SearchTiming(const SearchResult& s) {
+  nlohmann::json j = {{"seconds", s.seconds}};
+  if (!s.starts.empty()) {
+    j["starts_seconds"] = nlohmann::json::array();
+    for (const StartResult& r : s.starts) j["starts_seconds"].push_back(r.seconds);
+  }
+  if (s.screened > 0) j["screening_cpu_seconds"] = s.screening_seconds;
   return j;
 }
 
@@ -66,7 +75,14 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   report.nominal_objective =
       problem.ReportedObjective(EvaluateObjective(problem, search.form, Eigen::VectorXd::Zero(problem.num_parameters())));
   if (request.compare_random) {
-    report.random = RandomSearch(problem, search.form, report.ipopt.seconds, search.seed + 1, request.random_samples);
+    // As much work as the Ipopt search did: its time, or without a time budget (repeatable) as
+    // many simulations as its forward and adjoint passes together.
+    const long samples = request.random_samples > 0 ? request.random_samples
+                         : search.budget_s > 0.0
+                             ? 0
+                             : std::max(1L, static_cast<long>(report.ipopt.evaluations) + report.ipopt.gradients);
+    report.random = RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
+                                 search.seed + 1, samples);
     report.random_objective = problem.ReportedObjective(report.random.objective);
   }
   report.objective = problem.ReportedObjective(report.ipopt.objective);
@@ -145,8 +161,7 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                        {"inputs", s.inputs},
                        {"observer_error", s.observer_error},
                        {"ultimate_bound_e_prime", s.ultimate_bound},
-                       {"e_prime_at_start", s.e_prime_start},
-                       {"seconds", s.certificate_seconds}}}};
+                       {"e_prime_at_start", s.e_prime_start}}}};
   }
   nlohmann::json traj;
   for (std::size_t k = 0; k < r.worst.t.size(); k += 10) {
@@ -159,6 +174,16 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
   return j.dump(2);
 }
 
+std::string FormatWorstCaseTimingJson(const WorstCaseReport& r) {
+  nlohmann::json j;
+  j["note"] = "wall and CPU times of the run that wrote worst.json (they differ run to run; worst.json does not)";
+  j["budget_s"] = r.request.search.budget_s;
+  j["ipopt"] = SearchTiming(r.ipopt);
+  if (r.request.compare_random) j["random"] = SearchTiming(r.random);
+  if (r.request.sandwich) j["sandwich_certificate_seconds"] = r.sandwich.certificate_seconds;
+  return j.dump(2);
+}
+
 std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const std::string& dir) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> files;
@@ -167,6 +192,7 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
     files.push_back(dir + "/" + name);
   };
   write("worst.json", FormatWorstCaseJson(r) + "\n");
+  write("timing.json", FormatWorstCaseTimingJson(r) + "\n");
   write("worst-scenario.yaml", io::EmitScenarioYaml(r.replay));
   const WindowTrajectory& w = r.worst;
   io::Series dx{"x (North)", w.t, {}, "", false, false};

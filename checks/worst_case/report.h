@@ -49,7 +49,11 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
 
 std::string FormatWorstCaseJson(const WorstCaseReport& report);
 
-/// Writes worst.json, worst-scenario.yaml, worst-disturbance.svg and worst-response.svg into
+/// timing.json: the run's wall and CPU times (the search, each start, the screening, the random
+/// search, the sandwich's certificate), kept out of worst.json so that worst.json repeats.
+std::string FormatWorstCaseTimingJson(const WorstCaseReport& report);
+
+/// Writes worst.json, timing.json, worst-scenario.yaml, worst-disturbance.svg and worst-response.svg into
 /// `dir` (created if missing). Returns the paths.
 std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& report, const std::string& dir);
 

@@ -399,7 +399,15 @@ Eigen::VectorXd ProjectToSpace(const ParameterSpace& space, const Eigen::VectorX
 
 SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions& options) {
   if (options.starts < 1) ThrowParameterError("starts", std::to_string(options.starts), "must be >= 1");
-  RequirePositive("budget_s", options.budget_s);
+  if (!(options.budget_s >= 0.0 && std::isfinite(options.budget_s))) {
+    ThrowParameterError("budget_s", FormatValue(options.budget_s),
+                        "must be finite and >= 0 (s of CPU time; 0: no time limit, the iteration cap and a counted "
+                        "screening bound the work)");
+  }
+  if (options.budget_s == 0.0 && options.screening_fraction > 0.0 && options.screening_samples == 0) {
+    ThrowParameterError("screening_fraction", FormatValue(options.screening_fraction),
+                        "is a share of budget_s, which is 0 (no time limit): give screening_samples instead");
+  }
   if (options.max_iterations < 1) {
     ThrowParameterError("max_iterations", std::to_string(options.max_iterations), "must be >= 1");
   }
@@ -448,7 +456,7 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
     app->Options()->SetNumericValue("tol", options.tolerance);
-    app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, share));
+    if (options.budget_s > 0.0) app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, share));
     app->Options()->SetStringValue("mu_strategy", "adaptive");
     // L-BFGS on the epigraph reaches the worst value long before the dual infeasibility meets
     // tol: stop once the objective has settled.

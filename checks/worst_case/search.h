@@ -74,7 +74,10 @@ struct SearchProgress {
 struct SearchOptions {
   ObjectiveForm form{ObjectiveForm::kPeak};
   int starts{4};            ///< seeded starts (start 0 is the zero signal when it lies in the box)
-  double budget_s{10.0};    ///< CPU time for all starts, split evenly (Ipopt's max_cpu_time per start)
+  /// CPU time for all starts, split evenly (Ipopt's max_cpu_time per start). 0: no time limit,
+  /// so max_iterations and screening_samples bound the work and the result is the same bit for
+  /// bit on any machine (`shoal worst-case`'s default).
+  double budget_s{10.0};
   std::uint64_t seed{1};
   int max_iterations{200};  ///< per start
   double tolerance{1e-7};   ///< Ipopt's tol
@@ -125,8 +128,9 @@ struct SearchResult {
   double screening_seconds{0.0};   ///< its thread CPU time
 };
 
-/// @throws ParameterError if the options are invalid (starts < 1, budget <= 0, max_iterations < 1,
-/// screening_samples < 0, screening_fraction outside [0, 0.9], vertex_steps < 0).
+/// @throws ParameterError if the options are invalid (starts < 1, budget < 0 or not finite,
+/// max_iterations < 1, screening_samples < 0, screening_fraction outside [0, 0.9] or given with
+/// no budget, vertex_steps < 0).
 SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions& options);
 
 /// The worst of seeded random signals with the same bounds: half uniform in the space, half on

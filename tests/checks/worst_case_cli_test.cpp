@@ -80,6 +80,38 @@ TEST_CASE("shoal worst-case: a replay of the worst signal through shoal simulate
   REQUIRE(replayed == Approx(objective).epsilon(1e-12));
 }
 
+TEST_CASE("shoal worst-case: the default budget counts work, so worst.json is the same bytes run to run",
+          "[checks][worst_case][cli]") {
+  TempDir dir("shoal_worst_case_repeat");
+  const std::string args = " --start 80 --horizon 10 --intervals 5 --starts 2 --max-iterations 10 --screen-samples 8";
+  const Run first = Shoal("worst-case S1 --out " + (dir / "a") + args, dir);
+  const Run second = Shoal("worst-case S1 --out " + (dir / "b") + args, dir);
+  INFO(first.out << first.err);
+  REQUIRE(first.code == 0);
+  REQUIRE(second.code == 0);
+  REQUIRE_THAT(first.err, Catch::Contains("no time limit"));
+  REQUIRE(ReadText(dir / "a/worst.json") == ReadText(dir / "b/worst.json"));
+  REQUIRE(ReadText(dir / "a/worst.json").find("seconds") == std::string::npos);
+  // The wall times are in timing.json; the random search had as many simulations as Ipopt's
+  // forward and adjoint passes.
+  const nlohmann::json timing = nlohmann::json::parse(ReadText(dir / "a/timing.json"));
+  REQUIRE(timing["budget_s"] == 0.0);
+  REQUIRE(timing["ipopt"]["starts_seconds"].size() == 2);
+  const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "a/worst.json"));
+  REQUIRE(report["random"]["evaluations"].get<int>() ==
+          report["ipopt"]["evaluations"].get<int>() + report["ipopt"]["gradients"].get<int>());
+  REQUIRE(report["ipopt"]["screening"]["samples"] == 8);
+  // A time budget stays available, and a share of no budget is refused.
+  for (const auto& [option, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--budget-s -1", "budget_s = -1: must be finite and >= 0"},
+           {"--screen-fraction 0.25", "screening_fraction = 0.25: is a share of budget_s, which is 0"}}) {
+    const Run run = Shoal("worst-case S1 --out " + (dir / "x") + " --horizon 10 --intervals 2 " + option, dir);
+    INFO(option << ": " << run.err);
+    REQUIRE(run.code == 2);
+    REQUIRE_THAT(run.err, Catch::Contains(message));
+  }
+}
+
 TEST_CASE("shoal worst-case: bad configurations get clear errors", "[checks][worst_case][cli]") {
   TempDir dir("shoal_worst_case_bad");
   const std::vector<std::pair<std::string, std::string>> cases = {

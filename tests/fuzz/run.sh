@@ -11,8 +11,10 @@ declare -A seeds=(
   [scenario]="tests/data/scenarios docs/scenarios"
   [certificate]="tests/fuzz/seeds/certificate"
   [measurements]="tests/fuzz/seeds/measurements"
+  [set]="tests/fuzz/seeds/set"
+  [recheck]="tests/fuzz/seeds/recheck"
 )
-for h in scenario certificate measurements; do
+for h in scenario certificate measurements set recheck; do
   log="build-fuzz/fuzz_$h.log"
   if [ "$mode" = seeds ]; then
     # Files as arguments: libFuzzer runs each once and exits non-zero on any finding.

@@ -93,7 +93,8 @@ TEST_CASE("Round2: empty or zero options are refused, output problems are exit 2
   // An output path under a regular file: exit 2 naming it (was an internal error, exit 3).
   std::ofstream(tmp / "plain") << "x";
   REQUIRE(RunShoal("simulate S1 --out '" + (tmp / "plain") + "/run'", tmp / "c.log") == 2);
-  REQUIRE_THAT(ReadText(tmp / "c.log"), Catch::Contains("cannot write"));
+  REQUIRE_THAT(ReadText(tmp / "c.log"), Catch::Contains("/plain/run: cannot create the folder") &&
+                                          Catch::Contains("(Not a directory)"));
   // tune and worst-case find out before their search.
   REQUIRE(RunShoal("tune S1 --out '" + (tmp / "plain") + "/tune'", tmp / "d.log") == 2);
   REQUIRE_THAT(ReadText(tmp / "d.log"), Catch::Contains("--out = "));
@@ -111,6 +112,27 @@ TEST_CASE("Round2: a range-only follower with a degenerate localisation fails th
                    tmp / "a.log") == 1);
   REQUIRE_THAT(ReadText(tmp / "a.log"), Catch::Contains("v4's localisation from ranges was degenerate or invalid in"));
   REQUIRE(RunShoal("simulate S3 --no-monitors --out '" + (tmp / "good") + "'", tmp / "b.log") == 0);
+}
+
+TEST_CASE("Round2: certify and certify --all write the same bytes run to run", "[hardening][cli]") {
+  TempDir tmp("shoal_round2_repeat");
+  for (const char* name : {"a", "b"}) {
+    REQUIRE(RunShoal("certify S1 --out '" + (tmp / name) + ".json'", tmp / "log") == 0);
+    REQUIRE(RunShoal("certify S2 --all --out '" + (tmp / name) + "'", tmp / "log") <= 1);
+  }
+  const std::string one = ReadText(tmp / "a.json");
+  REQUIRE(one == ReadText(tmp / "b.json"));
+  REQUIRE(one.find("\"seconds\"") == std::string::npos);  // the wall time is printed, not written
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tmp / "a")) {
+    const std::string name = e.path().filename().string();
+    if (name == ".shoal-files") continue;
+    ++files;
+    INFO(name);
+    REQUIRE(ReadText(e.path()) == ReadText(tmp.path() / "b" / name));
+  }
+  REQUIRE(files >= 2);
+  REQUIRE(RunShoal("recheck '" + (tmp / "a.json") + "'", tmp / "log") == 0);
 }
 
 }  // namespace
