@@ -316,8 +316,7 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
   };
   const std::vector<std::string> worst = {"--no-random", "--starts", std::to_string(o.worst_starts), "--max-iterations",
                                           std::to_string(o.worst_iterations), "--intervals", std::to_string(o.worst_intervals),
-                                          "--bound", Num(o.worst_bound, 12), "--budget-s", "100000",
-                                          "--screen-samples", std::to_string(8 * o.worst_starts)};
+                                          "--bound", Num(o.worst_bound, 12), "--screen-samples", std::to_string(8 * o.worst_starts)};
   auto worst_case = [&](const std::string& scenario, const std::string& folder) {
     std::vector<std::string> args = {"worst-case", scenario, "--out", folder};
     args.insert(args.end(), worst.begin(), worst.end());
@@ -481,7 +480,7 @@ ReportText FormatReport(const ReportOptions& o) {
        << Num(At(worst, {"signal", "horizon"})) << " s), |d~| <= " << Num(o.worst_bound) << " m/s, that makes the leader's "
        << "|e'| worst; " << o.worst_starts << " starts of at most " << o.worst_iterations
        << " iterations (iteration-limited so that it is repeatable; the random-search comparison of `shoal worst-case` "
-          "is time-budgeted and left out).\n\n"
+          "is left out).\n\n"
        << t.str();
     md << "Thesis's gains: " << Figures(l, l.Sim() + "/worst-case", {"worst-response.svg"});
     md << "Tuned gains: " << Figures(l, l.Tuned() + "/worst-case", {});

@@ -76,11 +76,14 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
       problem.ReportedObjective(EvaluateObjective(problem, search.form, Eigen::VectorXd::Zero(problem.num_parameters())));
   if (request.compare_random) {
     // As much work as the Ipopt search did: its time, or without a time budget (repeatable) as
-    // many simulations as its forward and adjoint passes together.
+    // many simulations as it ran: its objective evaluations, and per gradient ceil(P / 16)
+    // forward passes (AutoDiff with 16 directions per pass, docs/worst-case.md).
+    const long passes_per_gradient = (report.num_parameters + 15) / 16;
     const long samples = request.random_samples > 0 ? request.random_samples
                          : search.budget_s > 0.0
                              ? 0
-                             : std::max(1L, static_cast<long>(report.ipopt.evaluations) + report.ipopt.gradients);
+                             : std::max(1L, static_cast<long>(report.ipopt.evaluations) +
+                                                passes_per_gradient * report.ipopt.gradients);
     report.random = RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
                                  search.seed + 1, samples);
     report.random_objective = problem.ReportedObjective(report.random.objective);

@@ -93,11 +93,13 @@ TEST_CASE("shoal worst-case: the default budget counts work, so worst.json is th
   REQUIRE(ReadText(dir / "a/worst.json") == ReadText(dir / "b/worst.json"));
   REQUIRE(ReadText(dir / "a/worst.json").find("seconds") == std::string::npos);
   // The wall times are in timing.json; the random search had as many simulations as Ipopt's
-  // forward and adjoint passes.
+  // evaluations and gradients took.
   const nlohmann::json timing = nlohmann::json::parse(ReadText(dir / "a/timing.json"));
   REQUIRE(timing["budget_s"] == 0.0);
   REQUIRE(timing["ipopt"]["starts_seconds"].size() == 2);
   const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "a/worst.json"));
+  // 10 parameters: one AutoDiff pass (16 directions) per gradient.
+  REQUIRE(report["parameters"] == 10);
   REQUIRE(report["random"]["evaluations"].get<int>() ==
           report["ipopt"]["evaluations"].get<int>() + report["ipopt"]["gradients"].get<int>());
   REQUIRE(report["ipopt"]["screening"]["samples"] == 8);
