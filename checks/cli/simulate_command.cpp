@@ -81,7 +81,19 @@ Action AddSimulateCommand(CLI::App& app) {
     const std::string out = options->out.empty() ? "out/" + scenario.name : options->out;
     io::OutputFolder folder(out);  // locked and staged before the run; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
-    const SimulationResult result = Simulate(scenario);
+    // Long runs say where they are on stderr, once a second after the first second.
+    auto last = start;
+    const SimulationProgress progress = [&start, &last](double t, double duration) {
+      const auto now = std::chrono::steady_clock::now();
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      if (elapsed < 1.0 || std::chrono::duration<double>(now - last).count() < 1.0 || !(t > 0.0)) return;
+      last = now;
+      std::cerr << std::fixed << std::setprecision(1) << "simulate: t = " << t << " of " << duration << " s ("
+                << 100.0 * t / duration << " %), " << elapsed << " s elapsed, about " << elapsed * (duration - t) / t
+                << " s left\n";
+      std::cerr.unsetf(std::ios::fixed);
+    };
+    const SimulationResult result = Simulate(scenario, progress);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::map<std::string, std::string> sections;

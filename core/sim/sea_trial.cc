@@ -105,7 +105,7 @@ class SeaTrial {
     }
   }
 
-  SimulationResult Run();
+  SimulationResult Run(const SimulationProgress& progress);
 
  private:
   // Slot of vehicle i: it broadcasts (leader), pings for the relay's USBL (relative follower),
@@ -373,7 +373,7 @@ void SeaTrial::Tick(std::size_t i, double t) {
   v.tau = v.last.tau;
 }
 
-SimulationResult SeaTrial::Run() {
+SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
   const double dt = s_.dt;
   const double duration = EffectiveDuration(s_);
   const long steps = static_cast<long>(std::ceil(duration / dt - 1e-9));
@@ -460,6 +460,7 @@ SimulationResult SeaTrial::Run() {
   for (int i = 0; i < slots; ++i) next_slot[static_cast<std::size_t>(i)] = SlotTime(a, 0, i, slots);
   for (long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
+    if (progress && k % kProgressSteps == 0 && k > 0) progress(t, duration);
     for (std::size_t i = 0; i < vehicles_.size(); ++i) {
       while (t + 1e-9 >= next_slot[i]) {
         Transmit(i, t);
@@ -531,14 +532,14 @@ const std::vector<std::string>& TrialSignalNames(VehicleRole role) {
   return role == VehicleRole::kLeader ? kLeader : kFollower;
 }
 
-SimulationResult SimulateSeaTrial(const Scenario& scenario) {
+SimulationResult SimulateSeaTrial(const Scenario& scenario, const SimulationProgress& progress) {
   ValidateScenario(scenario);
   if (!scenario.realism.enabled) {
     ThrowParameterError("realism.enabled", "false", "SimulateSeaTrial runs scenarios with realism enabled");
   }
   // The RK4 stage lambda of a vehicle holds its torques: a zero-order hold.
   SeaTrial trial(scenario);
-  return trial.Run();
+  return trial.Run(progress);
 }
 
 }  // namespace shoal

@@ -391,9 +391,9 @@ class Network {
 
 }  // namespace
 
-SimulationResult Simulate(const Scenario& scenario) {
+SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& progress) {
   ValidateScenario(scenario);
-  if (scenario.realism.enabled) return SimulateSeaTrial(scenario);
+  if (scenario.realism.enabled) return SimulateSeaTrial(scenario, progress);
   const Mission mission(scenario.mission);
   const Network network(scenario, mission);
   const double dt = scenario.dt;
@@ -472,6 +472,7 @@ SimulationResult Simulate(const Scenario& scenario) {
 
   for (long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
+    if (progress && k % kProgressSteps == 0 && k > 0) progress(t, duration);
     for (std::size_t i = 0; i < runners.size(); ++i) {
       if (runners[i].is_follower()) {
         Vector2<double> ranges_pd = Vector2<double>::Zero();

@@ -3,6 +3,7 @@
 /// Runs a scenario: every vehicle's closed loop integrated with RK4 at the scenario's dt,
 /// sampled into a time series, and summarised per vehicle and mission segment.
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -92,9 +93,16 @@ const std::vector<std::string>& FollowerSignalNames(VehicleRole role);
 /// A state component beyond this (m, rad, m/s, rad/s) means the closed loop has diverged.
 inline constexpr double kDivergenceLimit = 1e6;
 
+/// Called now and then during a run with the simulated time reached and the run's duration
+/// (s): every kProgressSteps integration steps, from the integration loop's thread. It must
+/// not throw; it cannot change the run.
+using SimulationProgress = std::function<void(double t, double duration)>;
+inline constexpr long kProgressSteps = 1L << 16;
+
 /// Runs the scenario. A run whose state diverges stops at the last finite step, with
-/// `diverged` set (no NaN or infinity ever reaches the result).
+/// `diverged` set (no NaN or infinity ever reaches the result). `progress`, when given, is
+/// called every kProgressSteps steps (`shoal simulate` prints from it on long runs).
 /// @throws ParameterError if it fails ValidateScenario.
-SimulationResult Simulate(const Scenario& scenario);
+SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& progress = {});
 
 }  // namespace shoal

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <thread>
@@ -202,12 +203,21 @@ TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a con
   const std::string before = ReadText(out / "timeseries.csv");
   const std::set<std::string> files = Names(out);
   REQUIRE(files.count("timeseries.csv") == 1);
-  // A slow run (dt = 0.1 ms: 3.7 million steps) to interrupt.
-  const std::string slow = "simulate S1 --set dt=0.0001 --set output_rate=10 --out '" + out.string() + "'";
+  // A slow run to interrupt (dt = 20 us: 18 million steps, about 7 s here).
+  const std::string slow = "simulate S1 --set dt=0.00002 --set output_rate=10 --out '" + out.string() + "'";
 
   SECTION("SIGTERM: the staging folder is removed and the earlier run's files are untouched") {
     const pid_t pid = Spawn(slow, dir.path() / "slow.log");
     REQUIRE(WaitForStaging(dir.path()));
+    // A long run says where it is (issue 21: progress on long simulations), after its first second.
+    bool progress = false;
+    for (int i = 0; i < 6000 && !progress; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      std::ifstream in(dir.path() / "slow.log");
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      progress = text.find("simulate: t = ") != std::string::npos && text.find(" s left") != std::string::npos;
+    }
+    REQUIRE(progress);
     // A second run into the same folder meanwhile: refused, exit 2, nothing written.
     REQUIRE(RunShoal("simulate S1 --out '" + out.string() + "'", dir / "second.log") == 2);
     REQUIRE_THAT(ReadText(dir / "second.log"), Catch::Contains("another shoal run is writing this folder"));
