@@ -3,13 +3,13 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <random>
 #include <vector>
 
 // The interval overloads of shoal::math must be declared before the core templates that call
 // them by qualified name, so interval.h comes first.
 #include "proofs/interval/interval.h"
 // (keep)
+#include "core/comms/random.h"
 #include "core/control/closed_loop.h"
 #include "proofs/branch_and_bound.h"
 #include "proofs/obligation_helpers.h"
@@ -363,9 +363,11 @@ double SuggestProp46Level(const Prop46Inputs& in, double c_min, double c_max, in
   if (samples < 1) ThrowParameterError("prop46.suggest.samples", std::to_string(samples), "must be >= 1");
   const Evaluator<double> eval = MakeEvaluator<double>(in);
   for (double c = c_min; c <= c_max; c *= 1.25) {
-    std::mt19937_64 rng(20140101);
-    std::normal_distribution<double> normal;
-    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    // The project's generator: the same suggestion on any platform (<random>'s distributions
+    // are the standard library's choice).
+    Random rng(20140101);
+    const auto normal = [](Random& r) { return r.Normal(); };
+    const auto uniform = [](Random& r) { return 2.0 * r.Uniform() - 1.0; };
     bool negative = true;
     for (int k = 0; k < samples && negative; ++k) {
       std::array<double, kStateDims> z;

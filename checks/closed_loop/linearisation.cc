@@ -6,8 +6,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
-#include <random>
 
+#include "core/comms/random.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 
@@ -118,8 +118,8 @@ EllipsoidStudy StudyInvariantEllipsoid(const VehicleConfig& v, double speed, dou
   const Eigen::LLT<Matrix6> llt(P);
   if (llt.info() != Eigen::Success) ThrowParameterError("alpha", FormatValue(alpha), "gives no positive definite ellipsoid");
   const Matrix6 U = llt.matrixU();  // P = U^T U: x = U^-1 z with |z| = 1 is on the boundary
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> normal;
+  Random rng(seed);  // the project's generator: the same samples on any platform
+  const auto normal = [](Random& r) { return r.Normal(); };
   long linear_positive = 0, nonlinear_positive = 0;
   out.max_nonlinear_rate = -INFINITY;
   for (long t = 0; t < samples; ++t) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cfloat>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +14,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include <boost/math/distributions/students_t.hpp>
 #include <nlohmann/json.hpp>
 
 #include "checks/parallel/mpi_shard.h"
@@ -31,50 +31,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Continued fraction of the incomplete beta function (modified Lentz), Numerical Recipes 6.4.
-double BetaContinuedFraction(double a, double b, double x) {
-  constexpr double kTiny = 1e-300;
-  constexpr double kEps = 4.0 * DBL_EPSILON;
-  const double qab = a + b, qap = a + 1.0, qam = a - 1.0;
-  double c = 1.0;
-  double d = 1.0 - qab * x / qap;
-  if (std::abs(d) < kTiny) d = kTiny;
-  d = 1.0 / d;
-  double h = d;
-  for (int m = 1; m <= 100000; ++m) {
-    const double m2 = 2.0 * m;
-    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1.0 + aa * d;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    h *= d * c;
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1.0 + aa * d;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double step = d * c;
-    h *= step;
-    if (std::abs(step - 1.0) < kEps) break;
-  }
-  return h;
-}
-
-// Regularised incomplete beta I_x(a, b).
-double IncompleteBeta(double a, double b, double x) {
-  if (x <= 0.0) return 0.0;
-  if (x >= 1.0) return 1.0;
-  const double front =
-      std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x));
-  if (x < (a + 1.0) / (a + b + 2.0)) return front * BetaContinuedFraction(a, b, x) / a;
-  return 1.0 - front * BetaContinuedFraction(b, a, 1.0 - x) / b;
-}
-
-// P(T > t) for t >= 0: I_{dof / (dof + t^2)}(dof / 2, 1 / 2) / 2, accurate in the far tail.
-double UpperTail(double t, double dof) { return 0.5 * IncompleteBeta(0.5 * dof, 0.5, dof / (dof + t * t)); }
+// Student's t in double precision (Boost.Math, header-only; an overflow gives inf, not a throw).
+using StudentT = boost::math::students_t_distribution<
+    double, boost::math::policies::policy<boost::math::policies::promote_double<false>,
+                                          boost::math::policies::overflow_error<boost::math::policies::ignore_error>>>;
 
 void RequireDof(double dof) {
   if (!(dof >= 1.0) || !std::isfinite(dof)) {
@@ -155,29 +115,17 @@ std::string Fixed(double x, int digits) {
 double StudentTCdf(double t, double dof) {
   RequireDof(dof);
   if (std::isnan(t)) return kNaN;
-  const double tail = UpperTail(std::abs(t), dof);
-  return t >= 0.0 ? 1.0 - tail : tail;
+  if (std::isinf(t)) return t > 0.0 ? 1.0 : 0.0;
+  return boost::math::cdf(StudentT(dof), t);
 }
 
 double StudentTQuantile(double p, double dof) {
   RequireDof(dof);
   if (!(p > 0.0 && p < 1.0)) ThrowParameterError("p", FormatValue(p), "must be in (0, 1)");
   if (p == 0.5) return 0.0;
-  if (p < 0.5) return -StudentTQuantile(1.0 - p, dof);
-  // Solve UpperTail(t) = 1 - p for t > 0 (UpperTail decreases from 1/2 to 0).
-  const double target = 1.0 - p;
-  double lo = 0.0, hi = 1.0;
-  while (UpperTail(hi, dof) > target) {
-    lo = hi;
-    hi *= 2.0;
-    if (!std::isfinite(hi)) return std::numeric_limits<double>::infinity();
-  }
-  for (int i = 0; i < 2000; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
-    (UpperTail(mid, dof) > target ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  // Exactly antisymmetric, as the table of a textbook is.
+  if (p < 0.5) return -boost::math::quantile(boost::math::complement(StudentT(dof), p));
+  return boost::math::quantile(StudentT(dof), p);
 }
 
 double Quantile(const std::vector<double>& sorted, double p) {

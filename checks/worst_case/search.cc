@@ -8,9 +8,9 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
-#include <random>
 #include <utility>
 
+#include "core/comms/random.h"
 #include "core/common/validate.h"
 
 namespace shoal::checks {
@@ -57,8 +57,10 @@ std::string StatusName(Ipopt::ApplicationReturnStatus status) {
 }
 
 // A seeded point of the space: uniform inside it, or on its boundary.
-Eigen::VectorXd RandomPoint(const ParameterSpace& space, std::mt19937_64* rng, bool boundary) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+// The project's generator (core/comms/random.h), not <random>'s distributions, whose output is
+// the standard library's choice: the same seed gives the same points on any platform.
+Eigen::VectorXd RandomPoint(const ParameterSpace& space, Random* rng, bool boundary) {
+  const auto unit = [](Random& r) { return r.Uniform(); };
   const int n = static_cast<int>(space.lower.size());
   Eigen::VectorXd p(n);
   std::vector<bool> paired(static_cast<std::size_t>(n), false);
@@ -115,7 +117,7 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
   // most kMaxTimedScreening points: a budget far above what the iterations need (for a
   // repeatable, iteration-capped search) must not turn into hours of screening.
   constexpr long kMaxTimedScreening = 4096;
-  std::mt19937_64 rng(options.seed ^ 0x5C4EE9A1D3B7F02BULL);
+  Random rng(options.seed ^ 0x5C4EE9A1D3B7F02BULL);
   for (long i = 0; by_count ? i < options.screening_samples
                             : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));
        ++i) {
@@ -420,7 +422,7 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   }
   const Clock::time_point begin = Clock::now();
   const ParameterSpace& space = problem.space();
-  std::mt19937_64 rng(options.seed);
+  Random rng(options.seed);
   SearchResult result;
   result.method = "ipopt";
   result.objective = -std::numeric_limits<double>::infinity();
@@ -521,7 +523,7 @@ SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, dou
                           long max_samples) {
   if (max_samples <= 0) RequirePositive("budget_s", budget_s);
   const Clock::time_point begin = Clock::now();
-  std::mt19937_64 rng(seed);
+  Random rng(seed);
   SearchResult result;
   result.method = "random";
   result.objective = -std::numeric_limits<double>::infinity();

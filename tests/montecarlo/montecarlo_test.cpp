@@ -54,6 +54,16 @@ TEST_CASE("MonteCarlo: Student-t quantiles match the tables", "[montecarlo]") {
     const double t2 = (2 * p - 1) * std::sqrt(2.0 / (4 * p * (1 - p)));
     REQUIRE(std::abs(mc::StudentTQuantile(p, 2) - t2) < 1e-10 * t2);
   }
+  // A high-precision table (mpmath, 40 digits: the root of 1 - I_{n/(n+t^2)}(n/2, 1/2)/2 = p).
+  const Row exact[] = {{0.975, 19, 2.0930240544083097692}, {0.975, 1, 12.706204736174704646},
+                       {0.975, 4, 2.7764451051977943578},  {0.95, 9, 1.8331129326562371687},
+                       {0.995, 29, 2.7563859036706054886}, {0.9995, 2, 31.599054576443620733},
+                       {0.975, 49, 2.0095752371292396723}, {0.9, 100, 1.2900747613465159692}};
+  for (const Row& r : exact) {
+    INFO("p = " << r.p << ", dof = " << r.dof);
+    REQUIRE(std::abs(mc::StudentTQuantile(r.p, r.dof) - r.t) <= 1e-13 * r.t);
+    REQUIRE(std::abs(mc::StudentTCdf(r.t, r.dof) - r.p) <= 1e-14);
+  }
   // Symmetry, the median, and the normal limit (z_0.975 = 1.959963984540054).
   REQUIRE(mc::StudentTQuantile(0.025, 7) == -mc::StudentTQuantile(0.975, 7));
   REQUIRE(mc::StudentTQuantile(0.5, 7) == 0.0);
