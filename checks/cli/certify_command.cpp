@@ -305,7 +305,8 @@ Action AddCertifyCommand(CLI::App& app) {
     const std::string folder = o->out.empty() ? "out/" + scenario.name + "/certificates" : o->out;
     // --all writes a folder: locked and staged before the searches, replaced as a whole.
     std::optional<io::OutputFolder> staged;
-    if (o->all) staged.emplace(folder);
+    if (o->all) staged.emplace(folder, "certify");
+    std::vector<std::string> written;
     bool all_passed = true;
     for (const auto& [index, prop] : jobs) {
       const VehicleConfig& v = scenario.vehicles[index];
@@ -325,10 +326,17 @@ Action AddCertifyCommand(CLI::App& app) {
       const std::string out = o->all ? staged->staging() + "/" + v.name + "-" + prop + ".json"
                                      : (o->out.empty() ? "out/" + scenario.name + "/certificate-" + prop + ".json" : o->out);
       io::WriteFileAtomically(out, proofs::FormatCertificateJson(cert));
-      std::cout << "wrote " << (o->all ? staged->Final(out) : out) << "\n";
+      if (o->all) {
+        written.push_back(staged->Final(out));
+      } else {
+        std::cout << "wrote " << out << "\n";
+      }
       all_passed = all_passed && cert.verdict() == proofs::Verdict::kPassed;
     }
-    if (staged) staged->Commit();
+    if (staged) {
+      staged->Commit();  // then say so: the files exist from here on
+      for (const std::string& f : written) std::cout << "wrote " << f << "\n";
+    }
     return all_passed ? 0 : 1;
   };
 }

@@ -199,7 +199,7 @@ Action AddGeometryCommand(CLI::App& app) {
     }
     geometry::ValidateGeometryOptions(options, scenario);
     const std::string out = o->out.empty() ? "out/" + scenario.name : o->out;
-    io::OutputFolder folder(out);  // locked and staged before the run; replaced as a whole below
+    io::OutputFolder folder(out, "geometry");  // locked and staged before the run; replaced as a whole below
     const SimulationResult result = Simulate(scenario);
     const geometry::GeometryReport report = geometry::AnalyseGeometry(scenario, result, options);
     const std::vector<std::string> files = geometry::WriteGeometryOutputs(report, folder.staging());

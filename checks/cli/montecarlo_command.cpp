@@ -12,6 +12,7 @@
 #include "checks/montecarlo/montecarlo.h"
 #include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
+#include "core/io/atomic_file.h"
 #include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
 
@@ -73,7 +74,19 @@ Action AddMonteCarloCommand(CLI::App& app) {
     const bool root = parallel::IsRoot();
     const std::string dir = o->out.empty() ? "out/" + scenario.name + "/montecarlo" : o->out;
     std::optional<io::OutputFolder> folder;  // rank 0 writes: locked and staged before the runs
-    if (root) folder.emplace(dir);
+    std::string folder_error;
+    if (root) {
+      try {
+        folder.emplace(dir, "montecarlo");
+      } catch (const io::FileError& e) {
+        folder_error = e.what();
+      }
+    }
+    // Every rank stops when rank 0 cannot write (a collective call: no rank waits for the others).
+    if (parallel::AnyRank(!folder_error.empty())) {
+      if (root) throw io::FileError(folder_error);
+      return 2;
+    }
     if (root && parallel::Size() > 1) {
       std::cout << "montecarlo: " << parallel::Size() << " MPI ranks x " << options.threads << " thread(s)\n";
     }

@@ -79,7 +79,7 @@ Action AddSimulateCommand(CLI::App& app) {
       return 0;
     }
     const std::string out = options->out.empty() ? "out/" + scenario.name : options->out;
-    io::OutputFolder folder(out);  // locked and staged before the run; replaced as a whole below
+    io::OutputFolder folder(out, "simulate");  // locked and staged before the run; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     // Long runs say where they are on stderr, once a second after the first second.
     auto last = start;
@@ -88,10 +88,12 @@ Action AddSimulateCommand(CLI::App& app) {
       const double elapsed = std::chrono::duration<double>(now - start).count();
       if (elapsed < 1.0 || std::chrono::duration<double>(now - last).count() < 1.0 || !(t > 0.0)) return;
       last = now;
+      const std::streamsize precision = std::cerr.precision();
       std::cerr << std::fixed << std::setprecision(1) << "simulate: t = " << t << " of " << duration << " s ("
                 << 100.0 * t / duration << " %), " << elapsed << " s elapsed, about " << elapsed * (duration - t) / t
                 << " s left\n";
       std::cerr.unsetf(std::ios::fixed);
+      std::cerr.precision(precision);
     };
     const SimulationResult result = Simulate(scenario, progress);
     const double seconds =

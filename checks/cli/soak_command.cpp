@@ -107,7 +107,7 @@ Action AddSoakCommand(CLI::App& app) {
       }
     }
     soak::ValidateSoakOptions(options);
-    io::OutputFolder folder(o->out);  // locked and staged before the runs; replaced as a whole below
+    io::OutputFolder folder(o->out, "soak");  // locked and staged before the runs; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     const soak::SoakReport report = soak::RunSoak(options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -333,7 +333,19 @@ Action AddTuneCommand(CLI::App& app) {
     // Locked and staged before the search, replaced as a whole at the end; under MPI rank 0 alone
     // writes (the other ranks would find the folder locked).
     std::optional<io::OutputFolder> folder;
-    if (parallel::IsRoot()) folder.emplace(dir);
+    std::string folder_error;
+    if (parallel::IsRoot()) {
+      try {
+        folder.emplace(dir, "tune");
+      } catch (const io::FileError& e) {
+        folder_error = e.what();
+      }
+    }
+    // Every rank stops when rank 0 cannot write (a collective call: no rank waits for the others).
+    if (parallel::AnyRank(!folder_error.empty())) {
+      if (parallel::IsRoot()) throw io::FileError(folder_error);
+      return 2;
+    }
     const std::string staging = folder ? folder->staging() : std::string();
     nlohmann::json stages = nlohmann::json::object();
     const std::string name = vehicle.name;
@@ -672,10 +684,12 @@ Action AddTuneCommand(CLI::App& app) {
       io::WriteFileAtomically(staging + "/certificate.json", proofs::FormatCertificateJson(cert));
       scenario.name += "-tuned";
       io::WriteFileAtomically(staging + "/tuned-scenario.yaml", io::EmitScenarioYaml(scenario));
-      std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir << "/tuned-scenario.yaml\n";
     }
     io::WriteFileAtomically(staging + "/tune.json", report.dump(2) + "\n");
     folder->Commit();
+    if (result.found) {
+      std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir << "/tuned-scenario.yaml\n";
+    }
     if (result.interrupted) {
       std::cout << "tune: interrupted after " << result.candidates.size()
                 << " candidates: tune.json is a partial report (\"interrupted\": true)\n";

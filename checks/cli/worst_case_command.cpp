@@ -89,7 +89,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
   cmd->add_option("--budget-s", o->budget_s,
                   "CPU time of the Ipopt search (s), the random search gets the same wall time; 0 (the default): no "
                   "time limit, the work is bounded by --max-iterations and --screen-samples, the random search gets "
-                  "as many evaluations as Ipopt used, and worst.json is the same bytes on every run")
+                  "as many simulations as Ipopt ran, and worst.json is the same bytes on every run")
       ->capture_default_str();
   cmd->add_option("--starts", o->starts, "Seeded Ipopt starts");
   cmd->add_option("--max-iterations", o->max_iterations, "Ipopt iterations per start");
@@ -173,7 +173,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
               << (o->budget_s > 0.0 ? ", budget " + FormatValue(o->budget_s) + " s" : std::string(", no time limit"))
               << "\n";
     const std::string out = o->out.empty() ? "out/" + scenario.name + "-worst-case" : o->out;
-    io::OutputFolder folder(out);  // locked and staged before the search; replaced as a whole below
+    io::OutputFolder folder(out, "worst-case");  // locked and staged before the search; replaced as a whole below
     const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
     const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, folder.staging());
     folder.Commit();

@@ -123,8 +123,8 @@ double StudentTQuantile(double p, double dof) {
   RequireDof(dof);
   if (!(p > 0.0 && p < 1.0)) ThrowParameterError("p", FormatValue(p), "must be in (0, 1)");
   if (p == 0.5) return 0.0;
-  // Exactly antisymmetric, as the table of a textbook is.
-  if (p < 0.5) return -boost::math::quantile(boost::math::complement(StudentT(dof), p));
+  // Exactly antisymmetric by construction, as a textbook's table is.
+  if (p < 0.5) return -StudentTQuantile(1.0 - p, dof);
   return boost::math::quantile(StudentT(dof), p);
 }
 

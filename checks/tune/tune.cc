@@ -173,14 +173,16 @@ std::vector<Verified> CertifyAll(const TuneSpec& spec, const std::vector<Candida
 double Score(const TuneSpec& spec, const Candidate& c) {
   const Performance& p = c.performance;
   const Performance& r = spec.reference;
-  const double bound = c.bound_e / spec.reference_bound_e;
-  const double tracking = p.rms_e / r.rms_e;
-  const double effort = 0.5 * (p.max_r_d / r.max_r_d + p.max_u_d / r.max_u_d);
+  // The ratios only where the objective uses them: the references are validated (> 0) only for
+  // the simulated objectives (ValidateTuneSpec).
+  const auto effort = [&] { return 0.5 * (p.max_r_d / r.max_r_d + p.max_u_d / r.max_u_d); };
   switch (spec.objective) {
     case Objective::kCertifiedBound: return c.bound_e;
     case Objective::kTracking: return p.rms_e;
-    case Objective::kEffort: return effort;
-    case Objective::kMix: return spec.weights.bound * bound + spec.weights.tracking * tracking + spec.weights.effort * effort;
+    case Objective::kEffort: return effort();
+    case Objective::kMix:
+      return spec.weights.bound * (c.bound_e / spec.reference_bound_e) + spec.weights.tracking * (p.rms_e / r.rms_e) +
+             spec.weights.effort * effort();
   }
   return c.bound_e;
 }

@@ -76,7 +76,7 @@ struct SearchOptions {
   int starts{4};            ///< seeded starts (start 0 is the zero signal when it lies in the box)
   /// CPU time for all starts, split evenly (Ipopt's max_cpu_time per start). 0: no time limit,
   /// so max_iterations and screening_samples bound the work and the result is the same bit for
-  /// bit on any machine (`shoal worst-case`'s default).
+  /// bit run to run (`shoal worst-case`'s default).
   double budget_s{10.0};
   std::uint64_t seed{1};
   int max_iterations{200};  ///< per start

@@ -4,11 +4,13 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
@@ -17,7 +19,6 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <set>
 #include <sstream>
 #include <system_error>
 #include <vector>
@@ -143,51 +144,113 @@ std::string Sibling(const std::string& name, const std::string& suffix) {
   return s;
 }
 
-// Temporaries of shoal runs (this rule's and earlier versions'): never carried over.
+// `name` is ".<x><marker><16 hex digits>" (a shoal temporary of this rule or earlier versions).
+bool EndsWithToken(const std::string& name, const std::string& marker) {
+  const std::size_t at = name.rfind(marker);
+  if (at == std::string::npos || at < 2 || name.size() != at + marker.size() + 16) return false;
+  return std::all_of(name.begin() + static_cast<std::ptrdiff_t>(at + marker.size()), name.end(),
+                     [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; });
+}
+
+// Temporaries of shoal runs: never carried over. Exactly shoal's patterns, so a user's
+// ".notes.old-2023" is kept.
 bool IsTemporary(const std::string& name) {
-  return !name.empty() && name[0] == '.' &&
-         (name.find(".tmp-") != std::string::npos || name.find(".staging-") != std::string::npos ||
-          name.find(".old-") != std::string::npos || StartsWith(name, ".write-probe-"));
+  if (name.empty() || name[0] != '.') return false;
+  if (EndsWithToken(name, ".tmp-") || EndsWithToken(name, ".staging-") || EndsWithToken(name, ".old-")) return true;
+  return StartsWith(name, ".write-probe-") &&
+         std::all_of(name.begin() + 13, name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
 }
 
 [[noreturn]] void Fail(const std::string& option, const std::string& folder, const std::string& what) {
   throw FileError(option + " = " + folder + ": " + what);
 }
 
-// Hard links of `from` (a file, a symbolic link or a folder, recursively) at `to`.
-void LinkTree(const fs::path& from, const fs::path& to) {
+// The target as one absolute path: symbolic links followed (the final one included, so the
+// folder a link points to is replaced and the link stays), ".." resolved as the kernel would.
+fs::path Resolve(const std::string& target, const std::string& option) {
   std::error_code ec;
-  const fs::file_status status = fs::symlink_status(from, ec);
-  if (ec) throw std::system_error(ec);
+  fs::path path = fs::weakly_canonical(fs::absolute(target, ec), ec);
+  if (!ec && !path.has_filename()) path = path.parent_path();  // "out/S1/"
+  if (ec || path.filename().empty() || path == path.root_path()) Fail(option, target, "must name a folder below /");
+  return path;
+}
+
+// Hard links of `from` (a file, a symbolic link or a folder, recursively) at `to`; a folder's
+// permissions are set after it is filled (a read-only folder can then be carried over).
+void LinkTree(const fs::path& from, const fs::path& to) {
+  const fs::file_status status = fs::symlink_status(from);
   if (fs::is_symlink(status)) {
     fs::copy_symlink(from, to);
   } else if (fs::is_directory(status)) {
     fs::create_directory(to);
-    fs::permissions(to, status.permissions());
     for (const fs::directory_entry& e : fs::directory_iterator(from)) LinkTree(e.path(), to / e.path().filename());
+    fs::permissions(to, status.permissions());
   } else {
     fs::create_hard_link(from, to);
   }
 }
 
-std::set<std::string> ReadManifest(const fs::path& folder, bool* found) {
-  std::set<std::string> names;
+// `.shoal-files`: one "<writer>\t<name>" line per top-level entry a shoal command wrote.
+using Manifest = std::vector<std::pair<std::string, std::string>>;
+
+Manifest ReadManifest(const fs::path& folder) {
+  Manifest entries;
   std::ifstream in(folder / kManifest);
-  *found = static_cast<bool>(in);
   for (std::string line; std::getline(in, line);) {
-    if (!line.empty()) names.insert(line);
+    const std::size_t tab = line.find('\t');
+    if (line.empty()) continue;
+    if (tab == std::string::npos) {
+      entries.emplace_back("", line);
+    } else {
+      entries.emplace_back(line.substr(0, tab), line.substr(tab + 1));
+    }
   }
-  return names;
+  return entries;
+}
+
+// SIGINT, SIGTERM and SIGHUP held back while a folder is renamed: the handler would otherwise
+// remove a staging folder that is the only copy of the new output, between two renames.
+class SignalsHeld {
+ public:
+  SignalsHeld() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&set, signal);
+    ::pthread_sigmask(SIG_BLOCK, &set, &previous_);
+  }
+  ~SignalsHeld() { ::pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  SignalsHeld(const SignalsHeld&) = delete;
+  SignalsHeld& operator=(const SignalsHeld&) = delete;
+
+ private:
+  sigset_t previous_{};
+};
+
+// Locks of the output folders nested in `folder` (out/S1/tune in out/S1): held while `folder` is
+// replaced, so a run writing one of them is not swapped away under it.
+std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, const std::string& option,
+                                                    const std::string& shown) {
+  std::vector<std::unique_ptr<FolderLock>> locks;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() < 7 || n[0] != '.' || n.compare(n.size() - 5, 5, ".lock") != 0) continue;
+    const std::string nested = n.substr(1, n.size() - 6);
+    try {
+      locks.push_back(std::make_unique<FolderLock>((folder / nested).string(), option, shown + "/" + nested));
+    } catch (const FileError& error) {
+      Fail(option, shown, std::string("holds a folder another run is writing: ") + error.what());
+    }
+  }
+  return locks;
 }
 
 }  // namespace
 
 FolderLock::FolderLock(const std::string& folder, const std::string& option, const std::string& shown) {
   const std::string& named = shown.empty() ? folder : shown;
+  const fs::path path = Resolve(folder, option);
   std::error_code ec;
-  fs::path path = fs::absolute(folder, ec).lexically_normal();
-  if (!path.has_filename()) path = path.parent_path();
-  if (ec || path.filename().empty()) Fail(option, named, "must name a folder below /");
   const fs::path parent = path.parent_path();
   fs::create_directories(parent, ec);
   if (ec) Fail(option, named, "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
@@ -218,47 +281,62 @@ void FolderLock::Release() {
   fd_ = -1;
 }
 
-OutputFolder::OutputFolder(std::string target, std::string option) : target_(std::move(target)), option_(std::move(option)) {
+OutputFolder::OutputFolder(std::string target, std::string writer, std::string option)
+    : target_(std::move(target)), writer_(std::move(writer)), option_(std::move(option)) {
   if (target_.empty()) Fail(option_, "''", "must name a folder (leave the option out for the default)");
+  const fs::path path = Resolve(target_, option_);
   std::error_code ec;
-  fs::path path = fs::absolute(target_, ec).lexically_normal();
-  if (!path.has_filename()) path = path.parent_path();  // "out/S1/"
-  const bool followed = fs::is_symlink(fs::symlink_status(path, ec));  // ec: set when missing
-  ec.clear();
-  if (followed) path = fs::canonical(path, ec);
-  if (ec || path.filename().empty() || path == path.root_path()) Fail(option_, target_, "must name a folder below /");
   const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec);
-  const fs::path canonical = fs::weakly_canonical(path, ec);
   if (!ec) {
-    const auto [end, rest] = std::mismatch(canonical.begin(), canonical.end(), cwd.begin(), cwd.end());
-    if (end == canonical.end()) Fail(option_, target_, "is the working folder or contains it: name a folder below it");
+    const auto [end, rest] = std::mismatch(path.begin(), path.end(), cwd.begin(), cwd.end());
+    if (end == path.end()) Fail(option_, target_, "is the working folder or contains it: name a folder below it");
   }
-  if (fs::exists(path, ec) && !fs::is_directory(path, ec)) Fail(option_, target_, "is not a folder");
   const fs::path parent = path.parent_path();
+  const bool exists = fs::exists(path, ec);
+  if (exists && !fs::is_directory(path, ec)) Fail(option_, target_, "is not a folder");
   fs::create_directories(parent, ec);
   if (ec) Fail(option_, target_, "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
+  if (exists) {
+    // A mount point cannot be renamed: say so now, not after the run.
+    struct stat own {}, above {};
+    if (::stat(path.c_str(), &own) == 0 && ::stat(parent.c_str(), &above) == 0 && own.st_dev != above.st_dev) {
+      Fail(option_, target_, "is a mount point, which cannot be replaced as a whole: name a folder inside it");
+    }
+  }
   const std::string name = path.filename().string();
   resolved_ = path.string();
 
   lock_ = std::make_unique<FolderLock>(path.string(), option_, target_);
+  if (exists) LockNested(path, option_, target_);  // a nested run in progress: refused now (and at the commit)
 
-  // Holding the lock, every staging or old folder of this target is a killed run's.
+  // Holding the lock, every staging or old folder of this target is a killed run's. An old
+  // folder with no target is a replacement cut short between its two renames: it goes back.
+  std::vector<fs::path> leftovers;
   for (const fs::directory_entry& e : fs::directory_iterator(parent, ec)) {
     const std::string entry = e.path().filename().string();
-    if (StartsWith(entry, Sibling(name, ".staging-")) || StartsWith(entry, Sibling(name, ".old-"))) {
-      std::error_code ignored;
-      fs::remove_all(e.path(), ignored);
+    if (entry.size() == name.size() + 1 + 9 + 16 && StartsWith(entry, Sibling(name, ".staging-")) && IsTemporary(entry)) {
+      leftovers.push_back(e.path());
+    } else if (entry.size() == name.size() + 1 + 5 + 16 && StartsWith(entry, Sibling(name, ".old-")) && IsTemporary(entry)) {
+      if (!fs::exists(path) && ::rename(e.path().c_str(), path.c_str()) == 0) continue;
+      if (fs::exists(path)) leftovers.push_back(e.path());  // never the only copy
     }
+  }
+  for (const fs::path& leftover : leftovers) {
+    std::error_code ignored;
+    fs::remove_all(leftover, ignored);
   }
 
   InstallHandlersOnce();
-  const fs::path given_parent = fs::path(target_).lexically_normal().has_filename()
-                                    ? fs::path(target_).lexically_normal().parent_path()
-                                    : fs::path(target_).lexically_normal().parent_path().parent_path();
+  // The staging folder as the user would name it when that is the same folder (messages and
+  // files then show user paths), else absolute.
+  fs::path given_parent = fs::path(target_).lexically_normal();
+  given_parent = given_parent.has_filename() ? given_parent.parent_path() : given_parent.parent_path().parent_path();
+  std::error_code same_ec;
+  const bool same = fs::equivalent(given_parent.empty() ? fs::path(".") : given_parent, parent, same_ec) && !same_ec;
   for (int attempt = 0; attempt < 8; ++attempt) {
     const std::string staged = Sibling(name, ".staging-" + Hex(Token() + static_cast<std::uint64_t>(attempt)));
     if (fs::create_directory(parent / staged, ec) && !ec) {
-      staging_ = (followed ? parent / staged : given_parent / staged).string();
+      staging_ = (same ? given_parent / staged : parent / staged).string();
       slot_ = Register((parent / staged).string());
       return;
     }
@@ -285,54 +363,81 @@ std::string OutputFolder::Final(const std::string& path) const {
 
 void OutputFolder::Commit() {
   if (committed_) return;
+  try {
+    CommitOrThrow();
+  } catch (const FileError&) {
+    throw;
+  } catch (const std::exception& error) {  // std::filesystem errors and the like: a user's problem
+    Fail(option_, target_, std::string("cannot replace the folder (") + error.what() + ")");
+  }
+}
+
+void OutputFolder::CommitOrThrow() {
   const fs::path staged(staging_);
   const fs::path path(resolved_);
-
-  std::vector<std::string> names;
+  std::vector<std::string> written;
   for (const fs::directory_entry& e : fs::directory_iterator(staged)) {
     const std::string n = e.path().filename().string();
-    if (n != kManifest) names.push_back(n);
+    if (n != kManifest) written.push_back(n);
   }
-  std::sort(names.begin(), names.end());
-  std::ostringstream manifest;
-  for (const std::string& n : names) manifest << n << "\n";
-  WriteFileAtomically((staged / kManifest).string(), manifest.str());
+  const auto wrote = [&](const std::string& n) { return std::find(written.begin(), written.end(), n) != written.end(); };
+  Manifest manifest;
+  for (const std::string& n : written) manifest.emplace_back(writer_, n);
 
   std::error_code ec;
-  if (!fs::is_directory(path, ec)) {
-    if (fs::exists(path, ec)) Fail(option_, target_, "is not a folder");
-    if (::rename(staged.c_str(), path.c_str()) != 0) {
-      Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(errno) + ")");
-    }
-  } else {
-    bool has_manifest = false;
-    const std::set<std::string> written_before = ReadManifest(path, &has_manifest);
+  const bool exists = fs::is_directory(path, ec);
+  if (!exists && fs::exists(path, ec)) Fail(option_, target_, "is not a folder");
+  std::vector<std::unique_ptr<FolderLock>> nested;
+  if (exists) {
+    nested = LockNested(path, option_, target_);
+    // This command's earlier files go; everything else stays: other commands' files (simulate and
+    // geometry share out/<scenario>), the user's, and folders nested in it.
+    const Manifest before = ReadManifest(path);
+    const auto mine_before = [&](const std::string& n) {
+      return std::any_of(before.begin(), before.end(), [&](const auto& e) { return e.first == writer_ && e.second == n; });
+    };
     for (const fs::directory_entry& e : fs::directory_iterator(path)) {
       const std::string n = e.path().filename().string();
-      if (n == kManifest || IsTemporary(n) || written_before.count(n) != 0) continue;
-      if (fs::exists(fs::symlink_status(staged / n))) continue;  // replaced by this run
+      if (n == kManifest || IsTemporary(n) || wrote(n) || mine_before(n)) continue;
       try {
         LinkTree(e.path(), staged / n);
       } catch (const std::exception& error) {
         Fail(option_, target_, "cannot keep " + e.path().string() + " in the new folder (" + error.what() + ")");
       }
-    }
-    if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) != 0) {
-      // A file system without RENAME_EXCHANGE: two renames, the target missing in between.
-      const fs::path old = path.parent_path() / Sibling(path.filename().string(), ".old-" + Hex(Token()));
-      if (::rename(path.c_str(), old.c_str()) != 0) {
-        Fail(option_, target_, std::string("cannot move the old folder aside (") + std::strerror(errno) + ")");
+      for (const auto& entry : before) {
+        if (entry.second == n) manifest.push_back(entry);  // still another command's
       }
-      if (::rename(staged.c_str(), path.c_str()) != 0) {
-        const int err = errno;
-        ::rename(old.c_str(), path.c_str());
-        Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(err) + ")");
-      }
-      fs::remove_all(old, ec);
     }
-    // After the exchange the staging name holds the old tree; the signal handler may still
-    // remove it, which is what is wanted.
   }
+  std::sort(manifest.begin(), manifest.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  std::ostringstream text;
+  for (const auto& [writer, n] : manifest) text << writer << '\t' << n << '\n';
+  WriteFileAtomically((staged / kManifest).string(), text.str());
+  if (exists) fs::permissions(staged, fs::status(path).permissions());  // the folder keeps its mode
+
+  const SignalsHeld held;
+  if (!exists) {
+    if (::rename(staged.c_str(), path.c_str()) != 0) {
+      Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(errno) + ")");
+    }
+  } else if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) != 0) {
+    // A file system without RENAME_EXCHANGE: two renames, the target missing in between (signals
+    // held; after a SIGKILL there the next run puts the old folder back).
+    const fs::path old = path.parent_path() / Sibling(path.filename().string(), ".old-" + Hex(Token()));
+    if (::rename(path.c_str(), old.c_str()) != 0) {
+      Fail(option_, target_, std::string("cannot move the old folder aside (") + std::strerror(errno) + ")");
+    }
+    if (::rename(staged.c_str(), path.c_str()) != 0) {
+      const int err = errno;
+      if (::rename(old.c_str(), path.c_str()) != 0) {
+        Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(err) +
+                                   "), and the old folder is now " + old.string());
+      }
+      Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(err) + ")");
+    }
+    fs::remove_all(old, ec);
+  }
+  // After an exchange the staging name holds the old tree.
   committed_ = true;
   std::error_code ignored;
   fs::remove_all(staged, ignored);

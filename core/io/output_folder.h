@@ -32,21 +32,25 @@ class FolderLock {
 /// The output folder of one run, written as a whole or not at all.
 ///
 /// Construction (before any long work, so an unusable folder is a user error up front):
-/// - takes an exclusive lock on `<parent>/.<name>.lock` (flock; released when the process ends,
-///   however it ends), and refuses with FileError if another run holds it;
-/// - removes what killed runs left beside the target (`.<name>.staging-*`, `.<name>.old-*`);
-/// - creates an empty staging folder `<parent>/.<name>.staging-<random hex>`, where the run
-///   writes every file (`staging()`).
+/// - resolves the target (symbolic links followed, so the folder a link names is replaced and the
+///   link stays; ".." as the kernel resolves it) and refuses a target that is a file, a mount
+///   point (it cannot be renamed), or the working folder or one containing it;
+/// - takes the lock of the target (FolderLock), and refuses while a run holds the lock of a
+///   folder nested in it (out/S1/tune in out/S1);
+/// - removes what killed runs left beside the target (`.<name>.staging-<hex>`), and puts back an
+///   old folder (`.<name>.old-<hex>`) that a replacement cut short left without a target;
+/// - creates an empty staging folder `<parent>/.<name>.staging-<hex>`, where the run writes
+///   every file (`staging()`).
 ///
 /// `Commit()` puts the staging folder in the target's place in one rename (Linux
 /// `renameat2(RENAME_EXCHANGE)` when the target exists, so readers see the old folder or the new
-/// one, never a mix), then removes the old tree. It first writes `.shoal-files` (the names of the
-/// run's top-level entries) into the staging folder. Entries of the old target that no shoal run
-/// wrote (not named in the old `.shoal-files`, not replaced by this run, not a temporary of an
-/// earlier version) are carried over as hard links, so a user's own files and the output folders
-/// of other commands nested in it (`out/S1/tune`, `out/S1/montecarlo`) survive. A folder without
-/// `.shoal-files` (written before this rule, or the user's own) keeps everything this run does
-/// not replace.
+/// one, never a mix), then removes the old tree. The old folder's entries that this command did
+/// not write the last time and does not write now are carried over as hard links: other
+/// commands' files (simulate and geometry share out/<scenario>), a user's own files, and the
+/// output folders nested in it. `.shoal-files` records, for each entry, the command that wrote
+/// it. The folder keeps its permissions. The locks of nested folders are held during the
+/// replacement. On a file system without RENAME_EXCHANGE it is two renames with SIGINT, SIGTERM
+/// and SIGHUP held back between them.
 ///
 /// A run that is not committed (an exception, an early return) removes its staging folder in the
 /// destructor, leaving the target as it was. SIGINT, SIGTERM and SIGHUP remove every open
@@ -55,16 +59,18 @@ class FolderLock {
 /// installed. A run killed with SIGKILL leaves its staging folder, removed by the next run into
 /// the same target.
 ///
-/// Not movable or copyable; one object per target. Not for a folder that contains the current
-/// working directory (refused), nor for concurrent writers that bypass the lock.
+/// The parent folder must be writable (the lock and the staging folder live there). Not movable
+/// or copyable; one object per target.
 class OutputFolder {
  public:
   /// @param target The folder the run's files end up in; created when committed.
+  /// @param writer The command writing it ("simulate"): its earlier files in the folder are
+  ///   replaced, other commands' files are kept (simulate and geometry share out/<scenario>).
   /// @param option The command-line option that named it, for messages ("--out").
   /// @throws FileError naming the option, the folder and the OS error when the parent cannot be
-  ///   created or written, the target is not a folder, contains the working directory, or is
-  ///   locked by another run.
-  explicit OutputFolder(std::string target, std::string option = "--out");
+  ///   created or written, the target is not a folder, is a mount point, contains the working
+  ///   directory, or it or a folder nested in it is locked by another run.
+  OutputFolder(std::string target, std::string writer, std::string option = "--out");
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;
@@ -79,11 +85,15 @@ class OutputFolder {
   std::string Final(const std::string& path) const;
 
   /// Moves the staging folder into the target's place (see the class comment).
-  /// @throws FileError if a rename or a carried-over link fails; the target is then unchanged.
+  /// @throws FileError if a carried-over link, a nested lock or a rename fails; the target is
+  ///   then unchanged (or, if even the way back failed, the message names where the old folder is).
   void Commit();
 
  private:
+  void CommitOrThrow();
+
   std::string target_;
+  std::string writer_;
   std::string option_;
   std::string staging_;
   std::string resolved_;  // the target as an absolute, normalised path (a symbolic link followed)

@@ -135,7 +135,8 @@ TickSet ComputeTicks(double lo, double hi, int target_count) {
     hi = middle + pad;
   }
   // Fallback when round ticks would overflow: just the ends.
-  TickSet ends{{lo, hi}, static_cast<int>(std::floor(std::log10(magnitude)))};
+  // (magnitude 0, a range [0, 0]: exponent 0, never the int cast of log10(0) = -inf.)
+  TickSet ends{{lo, hi}, magnitude > 0.0 ? static_cast<int>(std::floor(std::log10(magnitude))) : 0};
   const double span = hi - lo;
   if (!std::isfinite(span)) return ends;
 
@@ -436,23 +437,25 @@ long CountCovered(const Panel& panel, const Frame& frame, double left, double to
   long covered = 0;
   for (const Series& series : panel.series) {
     const Oriented data = Orient(series, panel.swap_xy);
-    std::optional<Point> previous;
+    bool has_previous = false;  // (a plain flag: GCC 12 warns falsely on std::optional<Point> here)
+    Point previous{};
     for (std::size_t i = 0; i < data.h.size(); ++i) {
       const Point p = frame.Map(data.h[i], data.v[i]);
       if (!IsFinite(p)) {
-        previous.reset();
+        has_previous = false;
         continue;
       }
-      if (previous && !series.markers) {
-        const double length = std::hypot(p.x - previous->x, p.y - previous->y);
-        const int pieces = std::min(200, static_cast<int>(length / 4.0));
+      if (has_previous && !series.markers) {
+        const double length = std::hypot(p.x - previous.x, p.y - previous.y);
+        const int pieces = length < 800.0 ? static_cast<int>(length / 4.0) : 200;  // no int cast of a huge length
         for (int k = 1; k < pieces; ++k) {
           const double f = static_cast<double>(k) / pieces;
-          covered += inside({previous->x + f * (p.x - previous->x), previous->y + f * (p.y - previous->y)}) ? 1 : 0;
+          covered += inside({previous.x + f * (p.x - previous.x), previous.y + f * (p.y - previous.y)}) ? 1 : 0;
         }
       }
       covered += inside(p) ? 1 : 0;
       previous = p;
+      has_previous = true;
     }
   }
   return covered;

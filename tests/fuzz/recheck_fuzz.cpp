@@ -63,8 +63,6 @@ Bounds* Nth(Map* map, std::size_t n) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Certificate c = Base();
-  bool claim_edited = false;
-  bool input_edited = false;
   constexpr std::size_t kRecord = 10;
   for (std::size_t at = 0; at + kRecord <= size && at < 16 * kRecord; at += kRecord) {
     const std::uint8_t what = data[at] % 7;
@@ -83,17 +81,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       case 3: {
         shoal::proofs::Obligation& o = c.obligations[which % c.obligations.size()];
-        const auto verdict = static_cast<shoal::proofs::Verdict>(value[0] % 3);
-        claim_edited = claim_edited || verdict != o.verdict;
-        o.verdict = verdict;
+        o.verdict = static_cast<shoal::proofs::Verdict>(value[0] % 3);
         break;
       }
       case 4:
       case 5:
-        if (Bounds* b = Nth(&c.inputs, which)) {
-          target = what == 4 ? &b->lo : &b->hi;
-          input_edited = true;
-        }
+        if (Bounds* b = Nth(&c.inputs, which)) target = what == 4 ? &b->lo : &b->hi;
         break;
       default:
         if (!c.cover.leaves.empty()) {
@@ -103,10 +96,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
     }
     if (target == nullptr) continue;
-    const double v = NewValue(*target, value);
-    if (!(v == *target) && what != 4 && what != 5) claim_edited = true;  // -0 for 0 is no edit
-    *target = v;
+    *target = NewValue(*target, value);
   }
+  // Decided on the result, not on the edits (two edits can cancel); -0 for 0 is no edit.
+  const Certificate& base = Base();
+  const bool claim_edited = c.conclusions != base.conclusions || c.obligations != base.obligations ||
+                            !(c.cover == base.cover);
+  const bool input_edited = c.inputs != base.inputs;
   std::string text;
   Certificate read;
   try {

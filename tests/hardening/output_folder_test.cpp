@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <set>
 #include <string>
 #include <thread>
@@ -50,7 +51,7 @@ TEST_CASE("OutputFolder: a new folder appears whole, with its list of files", "[
   TempDir dir("shoal_of_new");
   const std::string target = dir / "run";
   {
-    io::OutputFolder folder(target);
+    io::OutputFolder folder(target, "test");
     REQUIRE(fs::is_directory(folder.staging()));
     REQUIRE(folder.staging() != target);
     REQUIRE(fs::path(folder.staging()).parent_path() == dir.path());
@@ -63,7 +64,7 @@ TEST_CASE("OutputFolder: a new folder appears whole, with its list of files", "[
     REQUIRE(!fs::exists(folder.staging()));
   }
   REQUIRE(Names(target) == std::set<std::string>{".shoal-files", "a.csv", "b.svg"});
-  REQUIRE(ReadText(target + "/.shoal-files") == "a.csv\nb.svg\n");
+  REQUIRE(ReadText(target + "/.shoal-files") == "test\ta.csv\ntest\tb.svg\n");
   REQUIRE(Leftovers(dir.path()) == 0);
 }
 
@@ -71,7 +72,7 @@ TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps e
   TempDir dir("shoal_of_replace");
   const std::string target = dir / "run";
   {
-    io::OutputFolder folder(target);
+    io::OutputFolder folder(target, "test");
     Write(folder.staging() + "/timeseries.csv", "old");
     Write(folder.staging() + "/monitors.svg", "old figure");
     folder.Commit();
@@ -83,7 +84,7 @@ TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps e
   // A temporary an earlier version left behind.
   Write(target + "/.timeseries.csv.tmp-0123456789abcdef", "half");
   {
-    io::OutputFolder folder(target);
+    io::OutputFolder folder(target, "test");
     Write(folder.staging() + "/timeseries.csv", "new");
     folder.Commit();
   }
@@ -92,7 +93,7 @@ TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps e
   REQUIRE(ReadText(target + "/notes.txt") == "mine");
   REQUIRE(ReadText(target + "/tune/tune.json") == "{}");
   // Carried over, not listed: the next run keeps them again.
-  REQUIRE(ReadText(target + "/.shoal-files") == "timeseries.csv\n");
+  REQUIRE(ReadText(target + "/.shoal-files") == "test\ttimeseries.csv\n");
   REQUIRE(Leftovers(dir.path()) == 0);
 
   // A folder no shoal run wrote keeps everything the run does not replace.
@@ -101,7 +102,7 @@ TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps e
   Write(plain + "/summary.json", "theirs");
   Write(plain + "/data.bin", "theirs");
   {
-    io::OutputFolder folder(plain);
+    io::OutputFolder folder(plain, "test");
     Write(folder.staging() + "/summary.json", "ours");
     folder.Commit();
   }
@@ -116,7 +117,7 @@ TEST_CASE("OutputFolder: a run that does not commit leaves the target as it was"
   Write(target + "/summary.json", "earlier");
   std::string staging;
   try {
-    io::OutputFolder folder(target);
+    io::OutputFolder folder(target, "test");
     staging = folder.staging();
     Write(staging + "/summary.json", "half of a new run");
     throw std::runtime_error("the run failed");
@@ -132,13 +133,13 @@ TEST_CASE("OutputFolder: one run at a time, and a killed run's leftovers go with
   TempDir dir("shoal_of_lock");
   const std::string target = dir / "run";
   {
-    io::OutputFolder first(target);
+    io::OutputFolder first(target, "test");
     // flock locks belong to the open file, so a second open in the same process conflicts too.
-    REQUIRE_THROWS_WITH(io::OutputFolder(target, "--out"),
+    REQUIRE_THROWS_WITH(io::OutputFolder(target, "test", "--out"),
                         Catch::Contains("--out = " + target + ": another shoal run is writing this folder (process " +
                                         std::to_string(::getpid()) + ")"));
     REQUIRE_THROWS_AS(io::FolderLock(target, "--out"), io::FileError);
-    REQUIRE_NOTHROW(io::OutputFolder(dir / "other"));  // another target is another lock
+    REQUIRE_NOTHROW(io::OutputFolder(dir / "other", "test"));  // another target is another lock
   }
   REQUIRE_NOTHROW(io::FolderLock(target, "--out"));  // released with the first
   // What a SIGKILL leaves: a staging folder (and an old tree) beside the target.
@@ -147,7 +148,7 @@ TEST_CASE("OutputFolder: one run at a time, and a killed run's leftovers go with
   fs::create_directories(dir.path() / ".run.old-00000000deadbeef");
   fs::create_directories(dir.path() / ".runner.staging-00000000deadbeef");  // another target's: kept
   {
-    io::OutputFolder folder(target);
+    io::OutputFolder folder(target, "test");
     REQUIRE(Leftovers(dir.path()) == 2);  // this run's staging and the other target's
     folder.Commit();
   }
@@ -156,24 +157,114 @@ TEST_CASE("OutputFolder: one run at a time, and a killed run's leftovers go with
 
 TEST_CASE("OutputFolder: refused targets name the option and the reason", "[hardening][io]") {
   TempDir dir("shoal_of_refused");
-  REQUIRE_THROWS_WITH(io::OutputFolder(""), Catch::Contains("--out = '': must name a folder"));
+  REQUIRE_THROWS_WITH(io::OutputFolder("", "test"), Catch::Contains("--out = '': must name a folder"));
   Write(dir / "file", "x");
-  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file"), Catch::Contains("is not a folder"));
-  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file/below"), Catch::Contains("cannot create the folder"));
+  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file", "test"), Catch::Contains("is not a folder"));
+  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file/below", "test"), Catch::Contains("cannot create the folder"));
   // The working folder or one that contains it would be swapped away under the shell.
-  REQUIRE_THROWS_WITH(io::OutputFolder("."), Catch::Contains("is the working folder or contains it"));
-  REQUIRE_THROWS_WITH(io::OutputFolder(fs::current_path().parent_path().string()),
+  REQUIRE_THROWS_WITH(io::OutputFolder(".", "test"), Catch::Contains("is the working folder or contains it"));
+  REQUIRE_THROWS_WITH(io::OutputFolder(fs::current_path().parent_path().string(), "test"),
                       Catch::Contains("is the working folder or contains it"));
   // A symbolic link to a folder: the folder it points to is replaced, the link stays.
   fs::create_directories(dir.path() / "real");
   fs::create_directory_symlink(dir.path() / "real", dir.path() / "link");
   {
-    io::OutputFolder folder(dir / "link");
+    io::OutputFolder folder(dir / "link", "test");
     Write(folder.staging() + "/a", "a");
     folder.Commit();
   }
   REQUIRE(fs::is_symlink(dir.path() / "link"));
   REQUIRE(ReadText(dir / "real/a") == "a");
+}
+
+TEST_CASE("OutputFolder: two commands share a folder, each replacing only its own files", "[hardening][io]") {
+  TempDir dir("shoal_of_share");
+  const std::string target = dir / "S1";  // simulate and geometry both default to out/<scenario>
+  {
+    io::OutputFolder folder(target, "simulate");
+    Write(folder.staging() + "/timeseries.csv", "run 1");
+    Write(folder.staging() + "/monitors.svg", "run 1");
+    folder.Commit();
+  }
+  {
+    io::OutputFolder folder(target, "geometry");
+    Write(folder.staging() + "/geometry.json", "geometry 1");
+    folder.Commit();
+  }
+  REQUIRE(Names(target) == std::set<std::string>{".shoal-files", "geometry.json", "monitors.svg", "timeseries.csv"});
+  REQUIRE(ReadText(target + "/.shoal-files") ==
+          "geometry\tgeometry.json\nsimulate\tmonitors.svg\nsimulate\ttimeseries.csv\n");
+  {
+    io::OutputFolder folder(target, "simulate");  // this time without monitors
+    Write(folder.staging() + "/timeseries.csv", "run 2");
+    folder.Commit();
+  }
+  REQUIRE(Names(target) == std::set<std::string>{".shoal-files", "geometry.json", "timeseries.csv"});
+  REQUIRE(ReadText(target + "/timeseries.csv") == "run 2");
+  REQUIRE(ReadText(target + "/geometry.json") == "geometry 1");
+  REQUIRE(ReadText(target + "/.shoal-files") == "geometry\tgeometry.json\nsimulate\ttimeseries.csv\n");
+}
+
+TEST_CASE("OutputFolder: a user's dotfiles and the folder's mode survive, temporaries do not", "[hardening][io]") {
+  TempDir dir("shoal_of_keep");
+  const std::string target = dir / "run";
+  fs::create_directories(target);
+  Write(target + "/.notes.old-2023", "mine");          // looks like a temporary, is not one
+  Write(target + "/.env.tmp-backup", "mine");
+  Write(target + "/.a.csv.tmp-0123456789abcdef", "x");  // an earlier version's temporary
+  Write(target + "/.b.staging-0123456789abcdef", "x");
+  fs::permissions(target, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);  // 0750
+  {
+    io::OutputFolder folder(target, "test");
+    Write(folder.staging() + "/a.csv", "new");
+    folder.Commit();
+  }
+  REQUIRE(Names(target) == std::set<std::string>{".env.tmp-backup", ".notes.old-2023", ".shoal-files", "a.csv"});
+  REQUIRE((fs::status(target).permissions() & fs::perms::all) ==
+          (fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec));
+}
+
+TEST_CASE("OutputFolder: a replacement cut short between its two renames is put back", "[hardening][io]") {
+  TempDir dir("shoal_of_restore");
+  // What a SIGKILL between the fallback's renames leaves: the old folder aside, no target.
+  fs::create_directories(dir.path() / ".run.old-00000000deadbeef");
+  Write((dir.path() / ".run.old-00000000deadbeef" / "notes.txt").string(), "mine");
+  {
+    io::OutputFolder folder(dir / "run", "test");
+    REQUIRE(ReadText(dir / "run/notes.txt") == "mine");  // back before the run starts
+    Write(folder.staging() + "/a.csv", "new");
+    folder.Commit();
+  }
+  REQUIRE(Names(dir.path() / "run") == std::set<std::string>{".shoal-files", "a.csv", "notes.txt"});
+  REQUIRE(Leftovers(dir.path()) == 0);
+}
+
+TEST_CASE("OutputFolder: a folder with a nested run in progress is not replaced", "[hardening][io]") {
+  TempDir dir("shoal_of_nested");
+  const std::string target = dir / "S1";
+  {
+    io::OutputFolder folder(target, "simulate");
+    Write(folder.staging() + "/timeseries.csv", "run 1");
+    folder.Commit();
+  }
+  {
+    io::OutputFolder tune(target + "/tune", "tune");  // tune S1 running, into out/S1/tune
+    REQUIRE_THROWS_WITH(io::OutputFolder(target, "simulate"),
+                        Catch::Contains("holds a folder another run is writing") && Catch::Contains("/tune"));
+    Write(tune.staging() + "/tune.json", "{}");
+    tune.Commit();
+  }
+  {
+    io::OutputFolder folder(target, "simulate");
+    // The nested run starts after this one did: the commit takes the nested locks, and refuses.
+    auto nested = std::make_unique<io::OutputFolder>(target + "/tune", "tune");
+    Write(folder.staging() + "/timeseries.csv", "run 2");
+    REQUIRE_THROWS_WITH(folder.Commit(), Catch::Contains("holds a folder another run is writing"));
+    nested.reset();
+  }
+  REQUIRE(ReadText(target + "/timeseries.csv") == "run 1");  // unchanged by the refused commit
+  REQUIRE(ReadText(target + "/tune/tune.json") == "{}");
+  REQUIRE(Leftovers(dir.path()) == 0);
 }
 
 // Starts `shoal <args>` in the background; returns its process id.
@@ -203,8 +294,9 @@ TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a con
   const std::string before = ReadText(out / "timeseries.csv");
   const std::set<std::string> files = Names(out);
   REQUIRE(files.count("timeseries.csv") == 1);
-  // A slow run to interrupt (dt = 20 us: 18 million steps, about 7 s here).
-  const std::string slow = "simulate S1 --set dt=0.00002 --set output_rate=10 --out '" + out.string() + "'";
+  // A slow run to interrupt (dt = 10 us, the smallest allowed: 37 million steps, about 15 s
+  // here and far longer under the sanitizers); it is killed within about 2 s.
+  const std::string slow = "simulate S1 --set dt=0.00001 --set output_rate=10 --out '" + out.string() + "'";
 
   SECTION("SIGTERM: the staging folder is removed and the earlier run's files are untouched") {
     const pid_t pid = Spawn(slow, dir.path() / "slow.log");
