@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iomanip>
@@ -307,6 +308,12 @@ Action AddCertifyCommand(CLI::App& app) {
     std::optional<io::OutputFolder> staged;
     if (o->all) staged.emplace(folder, "certify");
     std::vector<std::string> written;
+    // One file: its folder must be writable before the search (Prop. 4.6's takes seconds).
+    const std::string single = o->out.empty() ? "out/" + scenario.name + "/certificate-" + o->prop + ".json" : o->out;
+    if (!o->all) {
+      const std::string parent = std::filesystem::path(single).parent_path().string();
+      io::RequireWritableFolder(parent.empty() ? "." : parent, "--out");
+    }
     bool all_passed = true;
     for (const auto& [index, prop] : jobs) {
       const VehicleConfig& v = scenario.vehicles[index];
@@ -323,8 +330,7 @@ Action AddCertifyCommand(CLI::App& app) {
                        {"bound_factor", FormatValue(o->bound_factor)}};
       std::cout << "[" << v.name << "] ";
       PrintCertificate(cert);
-      const std::string out = o->all ? staged->staging() + "/" + v.name + "-" + prop + ".json"
-                                     : (o->out.empty() ? "out/" + scenario.name + "/certificate-" + prop + ".json" : o->out);
+      const std::string out = o->all ? staged->staging() + "/" + v.name + "-" + prop + ".json" : single;
       io::WriteFileAtomically(out, proofs::FormatCertificateJson(cert));
       if (o->all) {
         written.push_back(staged->Final(out));

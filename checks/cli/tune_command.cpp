@@ -212,7 +212,7 @@ class ProgressBar {
 
 Action AddTuneCommand(CLI::App& app) {
   struct Options {
-    std::string scenario, out, vehicle, k = "0.2,1.0", n = "2,10", delta = "-0.5,-0.01";
+    std::string scenario, out, vehicle, k, n, delta;  // default: around the scenario's gains
     std::vector<std::string> overrides;
     int divisions = 3, refinements = 3, threads = 1, max_boxes = 20000;
     double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = checks::kDefaultBoundFactor;
@@ -231,9 +231,13 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder (default: out/<scenario>/tune)");
   cmd->add_option("--vehicle", o->vehicle, "Vehicle whose gains are tuned (default: the first)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
-  cmd->add_option("--k", o->k, "Range of k in K = diag(k, k), LO,HI (1/s)");
-  cmd->add_option("--n", o->n, "Range of n, LO,HI (m)");
-  cmd->add_option("--delta", o->delta, "Range of delta, LO,HI (m), < 0");
+  cmd->add_option("--k", o->k,
+                  "Range of k in K = diag(k, k), LO,HI (1/s) (default: k0/2,2k0 around the scenario's k0; 0.2,1 when "
+                  "its K is not diag(k, k))");
+  cmd->add_option("--n", o->n, "Range of n, LO,HI (m) (default: n0/2,2n0 around the scenario's n0)");
+  cmd->add_option("--delta", o->delta,
+                  "Range of delta, LO,HI (m), < 0 (default: 2delta0,delta0/2 around the scenario's delta0); the "
+                  "+-0.5 % box around the scenario's gains is always a candidate");
   cmd->add_option("--divisions", o->divisions, "Coarse grid: boxes per dimension");
   cmd->add_option("--refinements", o->refinements, "Rounds of refinement of the best box");
   cmd->add_option("--threads", o->threads, "Threads (the result does not depend on it)");
@@ -313,9 +317,20 @@ Action AddTuneCommand(CLI::App& app) {
                           "the observer stage needs a relative-position follower (its upper-segment observer (5.20))");
     }
     tune::TuneSpec spec;
-    spec.k = ParseRange(o->k, "--k");
-    spec.n = ParseRange(o->n, "--n");
-    spec.delta = ParseRange(o->delta, "--delta");
+    // The default box is built around the scenario's own gains (k0/2..2k0, n0/2..2n0,
+    // 2delta0..delta0/2), and the +-0.5 % box around them is the first candidate, so the search
+    // certifies whenever their neighbourhood does (and says why when it does not).
+    const OuterLoopGains<double>& own_gains = vehicle.outer;
+    const bool diagonal = own_gains.K(0, 1) == 0.0 && own_gains.K(1, 0) == 0.0 && own_gains.K(0, 0) == own_gains.K(1, 1);
+    const auto range = [](double lo, double hi) { return FormatValue(lo) + "," + FormatValue(hi); };
+    const double k0 = own_gains.K(0, 0), n0 = own_gains.n, delta0 = own_gains.delta;
+    spec.k = ParseRange(!o->k.empty() ? o->k : diagonal ? range(0.5 * k0, 2.0 * k0) : "0.2,1.0", "--k");
+    spec.n = ParseRange(!o->n.empty() ? o->n : range(0.5 * n0, 2.0 * n0), "--n");
+    spec.delta = ParseRange(!o->delta.empty() ? o->delta : range(2.0 * delta0, 0.5 * delta0), "--delta");
+    spec.has_seed = diagonal;
+    spec.seed_k = k0;
+    spec.seed_n = n0;
+    spec.seed_delta = delta0;
     spec.divisions = o->divisions;
     spec.refinements = o->refinements;
     spec.threads = o->threads;
@@ -571,12 +586,37 @@ Action AddTuneCommand(CLI::App& app) {
     if (own_bound != own_cert.conclusions.end()) std::cout << ", |e| <= " << own_bound->second.hi << " m";
     std::cout << "; simulated RMS |e| " << before.rms_e << " m\n";
     int code = 0;
+    if (result.seed_tried) {
+      // The neighbourhood of the scenario's own gains: what it certified, or why not.
+      const tune::Candidate& s = result.seed;
+      nlohmann::json unmet = nlohmann::json::array();
+      for (const proofs::Obligation& ob : result.seed_certificate.obligations) {
+        if (ob.verdict == proofs::Verdict::kPassed) continue;
+        unmet.push_back({{"obligation", ob.name}, {"verdict", proofs::ToString(ob.verdict)}, {"margin_lo", ob.margin.lo},
+                         {"detail", ob.detail}});
+      }
+      report["seed"] = {{"box", ToJson(s)}, {"unmet", unmet}, {"best_is_seed", result.best_is_seed}};
+      if (result.best_is_seed) {
+        std::cout << "tune: no certified box of the search beats the scenario's own gains: the choice is the +-"
+                  << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
+      } else if (s.verdict != proofs::Verdict::kPassed) {
+        std::cout << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains is "
+                  << proofs::ToString(s.verdict) << ":\n";
+        for (const nlohmann::json& u : unmet) {
+          std::cout << "  " << u["obligation"].get<std::string>() << ": " << u["verdict"].get<std::string>()
+                    << ", margin >= " << u["margin_lo"].get<double>()
+                    << (u["detail"].get<std::string>().empty() ? "" : " (" + u["detail"].get<std::string>() + ")") << "\n";
+        }
+      }
+    }
     if (!result.found) {
       std::cout << "tune: no box of the search space is certified for these input bounds"
                 << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) || with_geometry
                         ? " within the actuator limits and geometry constraints"
                         : "")
                 << "\n";
+      std::cout << "tune: to find one, lower the input bounds (--u-tilde, --v, --d-tilde, or a smaller --bound-factor), "
+                   "or widen --k, --n, --delta towards gains whose certificate passes (shoal certify --set ...)\n";
       report["chosen"] = nullptr;
       code = 1;
     } else {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -212,6 +213,15 @@ std::vector<Candidate> Children(const Candidate& c, int round) {
 }  // namespace
 
 void ValidateTuneSpec(const TuneSpec& s) {
+  if (s.has_seed) {
+    for (const auto& [name, value] : {std::pair<const char*, double>{"tune.seed_k", s.seed_k}, {"tune.seed_n", s.seed_n},
+                                      {"tune.seed_delta", s.seed_delta}}) {
+      RequireFinite(name, value);
+    }
+    if (!(s.seed_fraction > 0.0 && s.seed_fraction < 0.5)) {
+      ThrowParameterError("tune.seed_fraction", FormatValue(s.seed_fraction), "must be in (0, 0.5)");
+    }
+  }
   CheckRange("k", s.k);
   CheckRange("n", s.n);
   CheckRange("delta", s.delta);
@@ -342,6 +352,28 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
       }
     }
   }
+  // The scenario's own gains first: a small box around them, clipped to the ranges.
+  std::optional<Box> seed_key;
+  const auto inside = [](const Range& r, double x) { return x >= r.lo && x <= r.hi; };
+  if (spec.has_seed && inside(spec.k, spec.seed_k) && inside(spec.n, spec.seed_n) && inside(spec.delta, spec.seed_delta)) {
+    const auto around = [&](const Range& r, double x) {
+      const double half = spec.seed_fraction * std::abs(x);
+      return proofs::Bounds{std::max(r.lo, x - half), std::min(r.hi, x + half)};
+    };
+    Candidate c;
+    c.k = around(spec.k, spec.seed_k);
+    c.n = around(spec.n, spec.seed_n);
+    c.delta = around(spec.delta, spec.seed_delta);
+    seed_key = KeyOf(c);
+    batch.insert(batch.begin(), c);
+  }
+  // Whether a box lies within the seed box (a refinement of it).
+  const auto within_seed = [&](const Candidate& c) {
+    if (!seed_key) return false;
+    const Candidate& s = result.seed;
+    return c.k.lo >= s.k.lo && c.k.hi <= s.k.hi && c.n.lo >= s.n.lo && c.n.hi <= s.n.hi && c.delta.lo >= s.delta.lo &&
+           c.delta.hi <= s.delta.hi;
+  };
   int finished = 0;  // candidates certified so far, all rounds
   for (int round = 0; round <= spec.refinements && !batch.empty(); ++round) {
     std::vector<Candidate> fresh;
@@ -388,6 +420,11 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
       if (c.verdict == proofs::Verdict::kPassed) c.score = Score(spec, c);
       cache[KeyOf(c)] = result.candidates.size();
       certificates[KeyOf(c)] = cert;
+      if (seed_key && KeyOf(c) == *seed_key) {
+        result.seed_tried = true;
+        result.seed = c;
+        result.seed_certificate = cert;
+      }
       result.candidates.push_back(c);
     }
     if (stop && parallel::AnyRank(stop->load())) result.interrupted = true;
@@ -425,6 +462,7 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     }
   }
   if (result.found) result.certificate = certificates.at(KeyOf(result.best));
+  if (result.seed_tried) result.best_is_seed = result.found && within_seed(result.best);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -97,6 +97,13 @@ struct TuneSpec {
   double reference_bound_e{1.0};
   /// Needed by every objective but kCertifiedBound and by finite limits; unused otherwise.
   Evaluator evaluate;
+  /// The scenario's own gains (k, n, delta): when given, the box of +-seed_fraction around them
+  /// (within the ranges) is the first candidate of round 0, so the search certifies a box
+  /// whenever the neighbourhood of those gains certifies, and says why when it does not
+  /// (TuneResult::seed). Ignored when the point is outside the ranges.
+  bool has_seed{false};
+  double seed_k{0.0}, seed_n{0.0}, seed_delta{0.0};
+  double seed_fraction{0.005};  ///< in (0, 0.5)
 };
 
 /// One certified (or rejected) box of gains.
@@ -120,6 +127,14 @@ struct TuneResult {
   /// The search was stopped by `stop` (Ctrl-C): `candidates` holds the boxes certified until then
   /// (a round stopped part-way keeps the candidates it finished), `best` is the best of them.
   bool interrupted{false};
+  /// The box around TuneSpec's seed, when it was a candidate: its verdict, and its certificate
+  /// (whose failed or inconclusive obligations say why the scenario's gains did not certify).
+  bool seed_tried{false};
+  Candidate seed;
+  proofs::Certificate seed_certificate;
+  /// The chosen box is the seed box or one of its refinements: no box of the search beat the
+  /// neighbourhood of the scenario's own gains.
+  bool best_is_seed{false};
 };
 
 /// @throws ParameterError naming the field for empty or reversed ranges, non-finite values,

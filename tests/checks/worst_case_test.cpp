@@ -421,7 +421,7 @@ TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario fil
   Scenario none = MakeBuiltinScenario("S1");
   none.duration = 20.0;
   Scenario zero = none;
-  zero.vehicles[0].perturbation = {PerturbationSchedule::Kind::kEstimateError, 0.0, 1.0, std::vector<Vector2<double>>(20, Vector2<double>::Zero())};
+  zero.vehicles[0].perturbation = {PerturbationSchedule::Kind::kEstimateError, 0.0, 1.0, std::vector<Vector2<double>>(20, Vector2<double>::Zero()), {}};
   REQUIRE(Simulate(none).columns == Simulate(zero).columns);
 }
 

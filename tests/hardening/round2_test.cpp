@@ -99,6 +99,9 @@ TEST_CASE("Round2: empty or zero options are refused, output problems are exit 2
   REQUIRE(RunShoal("tune S1 --out '" + (tmp / "plain") + "/tune'", tmp / "d.log") == 2);
   REQUIRE_THAT(ReadText(tmp / "d.log"), Catch::Contains("--out = "));
   REQUIRE(ReadText(tmp / "d.log").find("round 0") == std::string::npos);
+  REQUIRE(RunShoal("certify S1 --prop 4.6 --out '" + (tmp / "plain") + "/c.json'", tmp / "g.log") == 2);
+  REQUIRE_THAT(ReadText(tmp / "g.log"), Catch::Contains("/plain: cannot create the folder"));
+  REQUIRE(ReadText(tmp / "g.log").find("verdict") == std::string::npos);  // before the search
   REQUIRE(RunShoal("worst-case S1 --out '" + (tmp / "plain") + "/w'", tmp / "e.log") == 2);
   REQUIRE_THAT(ReadText(tmp / "e.log"), Catch::Contains("cannot create the folder"));
   REQUIRE(RunShoal("simulate S1 --max-steps 0", tmp / "f.log") == 2);

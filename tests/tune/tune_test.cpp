@@ -58,6 +58,56 @@ TEST_CASE("Tune: a small box around the thesis's gains gives certified gains no 
   REQUIRE(r.best.k.hi - r.best.k.lo < spec.k.hi - spec.k.lo);
 }
 
+TEST_CASE("Tune: the box around the scenario's own gains certifies when a wide search does not, and says why when it fails",
+          "[tune]") {
+  // A wide box in one piece and one refinement: too wide to certify by itself.
+  TuneSpec wide = SmallBox();
+  wide.k = {0.2, 1.0};
+  wide.n = {2.0, 10.0};
+  wide.delta = {-0.5, -0.01};
+  wide.refinements = 1;
+  const TuneResult without = Tune(wide);
+  REQUIRE(!without.found);
+  REQUIRE(!without.seed_tried);
+  // With the thesis's gains as the seed: their +-0.5 % box is the first candidate and passes.
+  TuneSpec seeded = wide;
+  seeded.has_seed = true;
+  seeded.seed_k = 0.5;
+  seeded.seed_n = 5.0;
+  seeded.seed_delta = -0.02;
+  const TuneResult with = Tune(seeded);
+  REQUIRE(with.seed_tried);
+  REQUIRE(with.seed.verdict == proofs::Verdict::kPassed);
+  REQUIRE(with.seed.k.lo == Approx(0.4975));
+  REQUIRE(with.seed.delta.hi == Approx(-0.0199));
+  REQUIRE(with.found);
+  REQUIRE(with.best_is_seed);
+  REQUIRE(with.best.k.lo >= with.seed.k.lo);
+  REQUIRE(with.best.k.hi <= with.seed.k.hi);
+  REQUIRE(with.certificate.verdict() == proofs::Verdict::kPassed);
+  // Input bounds past (4.16) for those gains: the seed fails, and its certificate says which
+  // obligation and by how much.
+  TuneSpec too_large = seeded;
+  too_large.u_tilde = 0.5;
+  too_large.v = 0.2;
+  const TuneResult failed = Tune(too_large);
+  REQUIRE(failed.seed_tried);
+  REQUIRE(failed.seed.verdict == proofs::Verdict::kFailed);
+  REQUIRE(!failed.found);
+  bool named = false;
+  for (const proofs::Obligation& o : failed.seed_certificate.obligations) {
+    if (o.verdict == proofs::Verdict::kFailed) named = named || o.margin.lo < 0.0;
+  }
+  REQUIRE(named);
+  // A seed outside the ranges is not a candidate; a bad fraction is an error naming the field.
+  TuneSpec outside = seeded;
+  outside.seed_k = 2.0;
+  REQUIRE(!Tune(outside).seed_tried);
+  TuneSpec bad = seeded;
+  bad.seed_fraction = 0.0;
+  REQUIRE_THROWS_WITH(ValidateTuneSpec(bad), Catch::Contains("tune.seed_fraction = 0"));
+}
+
 TEST_CASE("Tune: a box that straddles the input restriction (4.16) is never reported as certified", "[tune]") {
   TuneSpec s;
   // W = v = 0.2, theta = 0.5: (4.16) holds only for k > 0.4.
