@@ -45,7 +45,7 @@ double NewValue(double old, const std::uint8_t* bytes) {
   double raw = 0.0;
   std::memcpy(&raw, bytes, sizeof raw);
   if ((bytes[7] & 1U) == 0) return raw;
-  const int ulps = static_cast<std::int8_t>(bytes[0]);
+  const int ulps = bytes[0] < 128 ? static_cast<int>(bytes[0]) : static_cast<int>(bytes[0]) - 256;  // signed
   double v = old;
   for (int i = 0; i < std::abs(ulps); ++i) v = std::nextafter(v, ulps > 0 ? INFINITY : -INFINITY);
   return v;

@@ -1,11 +1,11 @@
 // Whole-run atomicity (issue 21): a command's output folder is staged beside its target and
 // replaced in one rename, one run at a time (a lock), with nothing left by a killed run after
 // the next one (core/io/output_folder.h).
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
