@@ -31,9 +31,28 @@ py::array_t<double> ToArray(const std::vector<double>& v) {
   return out;
 }
 
-py::dict Simulate(const std::string& key, const std::vector<std::string>& overrides) {
-  const shoal::Scenario scenario = shoal::io::LoadScenario(key, overrides);
-  const shoal::SimulationResult r = shoal::Simulate(scenario);
+// A scenario from Python: a built-in id or name or a YAML file path (a str without a newline), a
+// YAML document (a str with one), or a dict of the scenario's fields (as JSON, which YAML reads).
+shoal::Scenario LoadFromPython(const py::object& scenario, const std::vector<std::string>& overrides) {
+  if (py::isinstance<py::dict>(scenario)) {
+    const std::string text = py::module_::import("json").attr("dumps")(scenario).cast<std::string>();
+    return shoal::io::ParseScenarioYaml(text, "<dict>", overrides);
+  }
+  if (!py::isinstance<py::str>(scenario)) {
+    throw shoal::ParameterError("scenario: must be a built-in id or name, a YAML file, YAML text or a dict");
+  }
+  const std::string text = scenario.cast<std::string>();
+  if (text.find('\n') != std::string::npos) return shoal::io::ParseScenarioYaml(text, "<yaml>", overrides);
+  return shoal::io::LoadScenario(text, overrides);
+}
+
+py::dict Simulate(const py::object& key, const std::vector<std::string>& overrides) {
+  const shoal::Scenario scenario = LoadFromPython(key, overrides);
+  shoal::SimulationResult r;
+  {
+    const py::gil_scoped_release released;  // other Python threads run meanwhile
+    r = shoal::Simulate(scenario);
+  }
   py::dict columns;
   for (std::size_t i = 0; i < r.column_names.size(); ++i) columns[py::str(r.column_names[i])] = ToArray(r.columns[i]);
   py::list vehicles;
@@ -125,7 +144,8 @@ PYBIND11_MODULE(shoal, m) {
   py::register_exception<shoal::ParameterError>(m, "ParameterError", PyExc_ValueError);
 
   m.def("simulate", &Simulate, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
-        "Simulates a built-in scenario (S1..S6) or a YAML file, with overrides in the --set syntax "
+        "Simulates a built-in scenario (S1..S6), a YAML file, YAML text (a str with a newline) or a dict "
+        "of the scenario's fields, with overrides in the --set syntax "
         "('vehicles[0].controller.n=3'). Returns a dict: t and every column as numpy arrays, the "
         "per-segment summary per vehicle, and whether the run diverged.");
   m.def("certify_prop42", &CertifyProp42, py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0,

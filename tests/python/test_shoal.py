@@ -29,6 +29,30 @@ check(len(arcs) == 2 and all(0.1 < s["max_e"] < 0.25 for s in arcs), "the arcs' 
 # Overrides in the --set syntax.
 short = shoal.simulate("S1", ["duration=20"])
 check(short["t"][-1] == 20.0, "duration=20 ends at 20 s")
+# A scenario as YAML text or as a dict of its fields: the same run.
+text = "name: line\nmission: {speed: 0.5, segments: [{line: 40}]}\nvehicles:\n  - name: a\n"
+from_text = shoal.simulate(text)
+from_dict = shoal.simulate({"name": "line", "mission": {"speed": 0.5, "segments": [{"line": 40}]}, "vehicles": [{"name": "a"}]})
+check(from_text["scenario"] == "line" and from_text["t"][-1] > 0, "a YAML text scenario runs")
+check(np.array_equal(from_text["columns"]["a/e"], from_dict["columns"]["a/e"]), "a dict gives the same run as its YAML")
+for bad_scenario, field in (({"duration": 1e9, "mission": {"segments": [{"line": 40}]}, "vehicles": [{"name": "a"}]}, "duration"),
+                            (3, "scenario")):
+    try:
+        shoal.simulate(bad_scenario)
+        check(False, "a bad scenario is refused")
+    except shoal.ParameterError as error:
+        check(field in str(error), "the error names " + field + ": " + str(error))
+# The GIL is released while a run integrates: two threads, the same results.
+import threading
+results = [None, None]
+def run(i):
+    results[i] = shoal.simulate("S1")["columns"]["medusa/e"]
+threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+for th in threads:
+    th.start()
+for th in threads:
+    th.join()
+check(np.array_equal(results[0], results[1]) and np.array_equal(results[0], e), "concurrent runs agree")
 
 # The certificate and its recheck.
 c = shoal.certify_prop42(u_tilde=0.05, v=0.02)
