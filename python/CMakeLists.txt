@@ -5,7 +5,7 @@ set(SHOAL_PYTHON_MODULE_DIR ${CMAKE_BINARY_DIR}/python)
 pybind11_add_module(shoal_python shoal_module.cpp)
 set_target_properties(shoal_python PROPERTIES OUTPUT_NAME shoal LIBRARY_OUTPUT_DIRECTORY ${SHOAL_PYTHON_MODULE_DIR})
 target_include_directories(shoal_python PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(shoal_python PRIVATE shoal::core shoal::io shoal::proofs shoal_warnings)
+target_link_libraries(shoal_python PRIVATE shoal::core shoal::io shoal::proofs shoal::checks shoal::geometry shoal_warnings)
 
 # The test needs numpy in the interpreter the module is built for (python3-numpy).
 if(SHOAL_BUILD_TESTS)

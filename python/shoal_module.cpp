@@ -9,6 +9,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "checks/geometry/analysis.h"
+#include "checks/worst_case/report.h"
 #include "core/common/version.h"
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
@@ -129,6 +131,56 @@ py::dict CertifyProp42(double k11, double k12, double k22, double n, double delt
   return Describe(c);
 }
 
+// JSON text (what the CLI writes) as Python objects.
+py::object FromJson(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+// `shoal worst-case` as a call: the Ipopt search of the estimate-error signal of one vehicle over
+// a window, its replay and the sandwich against the Prop. 4.2 certificate; returns worst.json's
+// content. The work is counted (no time limit), so the result repeats.
+py::object WorstCase(const py::object& scenario, const std::vector<std::string>& overrides, const std::string& vehicle,
+                     double bound, double start, double horizon, int intervals, int starts, int max_iterations,
+                     long screen_samples, int vertex_steps, std::uint64_t seed, bool random) {
+  const shoal::Scenario s = LoadFromPython(scenario, overrides);
+  shoal::checks::WorstCaseRequest request;
+  request.config.vehicle = vehicle;
+  request.config.bound = bound;
+  request.config.start = start;
+  request.config.horizon = horizon;
+  request.config.intervals = intervals;
+  request.search.budget_s = 0.0;
+  request.search.starts = starts;
+  request.search.max_iterations = max_iterations;
+  request.search.screening_samples = screen_samples;
+  request.search.vertex_steps = vertex_steps;
+  request.search.seed = seed;
+  request.compare_random = random;
+  shoal::checks::ValidateWorstCaseConfig(s, request.config);
+  std::string json;
+  {
+    const py::gil_scoped_release released;
+    json = shoal::checks::FormatWorstCaseJson(shoal::checks::RunWorstCase(s, request));
+  }
+  return FromJson(json);
+}
+
+// `shoal geometry` as a call: separation, formation design, certified separation, ranges and
+// acoustic reach of a run; returns geometry.json's content.
+py::object Geometry(const py::object& scenario, const std::vector<std::string>& overrides, double min_separation,
+                    bool certify) {
+  const shoal::Scenario s = LoadFromPython(scenario, overrides);
+  shoal::geometry::GeometryOptions options;
+  if (min_separation > 0.0) options.min_separation = min_separation;
+  options.certify.enabled = certify;
+  shoal::geometry::ValidateGeometryOptions(options, s);
+  std::string json;
+  {
+    const py::gil_scoped_release released;
+    const shoal::SimulationResult r = shoal::Simulate(s);
+    json = shoal::geometry::FormatGeometryJson(shoal::geometry::AnalyseGeometry(s, r, options));
+  }
+  return FromJson(json);
+}
+
 std::pair<bool, std::vector<std::string>> Recheck(const std::string& json) {
   const shoal::proofs::Certificate stored = shoal::proofs::ParseCertificateJson(json, "<python>");
   const shoal::proofs::RecheckResult r = shoal::proofs::RecheckCertificate(stored, "<python>");
@@ -154,6 +206,18 @@ PYBIND11_MODULE(shoal, m) {
         "Prop. 4.2 (ISS of the outer loop (4.11)) for K = [[k11, k12], [k12, k22]], n, delta, with the "
         "bounds on u~, v and d~ (assumed). Returns the verdict, the standing, the conclusions, the "
         "obligations and the certificate's JSON.");
+  m.def("worst_case", &WorstCase, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
+        py::arg("vehicle") = "", py::arg("bound") = 0.02, py::arg("start") = 60.0, py::arg("horizon") = 60.0,
+        py::arg("intervals") = 40, py::arg("starts") = 4, py::arg("max_iterations") = 200, py::arg("screen_samples") = 256,
+        py::arg("vertex_steps") = 2, py::arg("seed") = 1, py::arg("random") = true,
+        "The worst error of a vehicle's d estimate (|d_tilde| <= bound per interval) over [start, start + horizon], "
+        "searched with Ipopt as `shoal worst-case` does (work counted, so it repeats); returns worst.json's content "
+        "(objective, signal, replay, sandwich against the Prop. 4.2 certificate).");
+  m.def("geometry", &Geometry, py::arg("scenario") = "S3", py::arg("overrides") = std::vector<std::string>{},
+        py::arg("min_separation") = 0.0, py::arg("certify") = true,
+        "The geometry of a run as `shoal geometry` computes it (closest approaches between footprints, formation "
+        "design, certified separation, range-only conditioning, acoustic reach); returns geometry.json's content. "
+        "min_separation > 0 sets the safety radius.");
   m.def("recheck", &Recheck, py::arg("json"),
         "Rechecks a certificate's JSON text: (ok, mismatches), every obligation recomputed from the stored inputs.");
 

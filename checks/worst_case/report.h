@@ -18,8 +18,8 @@ struct WorstCaseRequest {
   WorstCaseConfig config;
   SearchOptions search;
   bool compare_random{true};
-  /// > 0: the random search draws exactly this many signals (repeatable) within the budget
-  /// Ipopt used; 0: it runs for the wall time Ipopt used.
+  /// > 0: the random search draws exactly this many signals; 0: as many simulations as Ipopt
+  /// ran (search.budget_s = 0, repeatable), or for the wall time Ipopt used (a time budget).
   long random_samples{0};
   bool sandwich{true};
 };

@@ -54,6 +54,22 @@ for th in threads:
     th.join()
 check(np.array_equal(results[0], results[1]) and np.array_equal(results[0], e), "concurrent runs agree")
 
+# The worst case and the geometry, as `shoal worst-case` and `shoal geometry` compute them (their
+# JSON files' content): a short window, repeatable.
+w = shoal.worst_case("S1", start=80, horizon=10, intervals=5, starts=1, max_iterations=10, screen_samples=8)
+check(w["kind"].startswith("lower bound") and w["parameters"] == 10, "worst_case returns worst.json")
+check(w["objective"]["value"] >= w["objective"]["nominal"], "the worst case is no better than the nominal run")
+check(0.0 < w["sandwich"]["ratio"] <= 1.0, "the worst found stays under the certified bound")
+again = shoal.worst_case("S1", start=80, horizon=10, intervals=5, starts=1, max_iterations=10, screen_samples=8)
+check(json.dumps(w, sort_keys=True) == json.dumps(again, sort_keys=True), "the worst case repeats")
+g = shoal.geometry("S2", min_separation=1.0)
+check(g["scenario"] and g["separation"] and "certified_separation" in g, "geometry returns geometry.json")
+try:
+    shoal.worst_case("S1", bound=0.0)
+    check(False, "a zero bound is refused")
+except shoal.ParameterError as error:
+    check("worst_case.bound = 0" in str(error), "the worst-case error names the field: " + str(error))
+
 # The certificate and its recheck.
 c = shoal.certify_prop42(u_tilde=0.05, v=0.02)
 check(c["verdict"] == "passed" and c["standing"] == "conditional", "S1's gains pass, conditional on assumed bounds")
