@@ -1,6 +1,7 @@
 // `import shoal`: the simulation, the Prop. 4.2 certificate and its recheck, and the laws
 // (4.11) and (4.22), for Python (pybind11). Arrays come back as numpy arrays; certificates as
 // dicts with their JSON text, which `shoal recheck` and shoal.recheck read.
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,7 +38,13 @@ py::array_t<double> ToArray(const std::vector<double>& v) {
 // YAML document (a str with one), or a dict of the scenario's fields (as JSON, which YAML reads).
 shoal::Scenario LoadFromPython(const py::object& scenario, const std::vector<std::string>& overrides) {
   if (py::isinstance<py::dict>(scenario)) {
-    const std::string text = py::module_::import("json").attr("dumps")(scenario).cast<std::string>();
+    std::string text;
+    try {
+      text = py::module_::import("json").attr("dumps")(scenario, py::arg("allow_nan") = false).cast<std::string>();
+    } catch (const py::error_already_set& error) {
+      throw shoal::ParameterError(std::string("scenario: the dict cannot be read as a scenario file (") + error.what() +
+                                  "): NaN and infinity are not allowed values");
+    }
     return shoal::io::ParseScenarioYaml(text, "<dict>", overrides);
   }
   if (!py::isinstance<py::str>(scenario)) {
@@ -158,6 +165,9 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
   std::string json;
   {
     const py::gil_scoped_release released;
+    // One search at a time: Debian's Ipopt 3.11 with sequential MUMPS is not thread-safe.
+    static std::mutex ipopt;
+    const std::lock_guard<std::mutex> one(ipopt);
     json = shoal::checks::FormatWorstCaseJson(shoal::checks::RunWorstCase(s, request));
   }
   return FromJson(json);

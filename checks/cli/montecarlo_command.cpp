@@ -78,7 +78,7 @@ Action AddMonteCarloCommand(CLI::App& app) {
     if (root) {
       try {
         folder.emplace(dir, "montecarlo");
-      } catch (const io::FileError& e) {
+      } catch (const std::exception& e) {  // any error: every rank must hear of it
         folder_error = e.what();
       }
     }

@@ -237,7 +237,8 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--n", o->n, "Range of n, LO,HI (m) (default: n0/2,2n0 around the scenario's n0)");
   cmd->add_option("--delta", o->delta,
                   "Range of delta, LO,HI (m), < 0 (default: 2delta0,delta0/2 around the scenario's delta0); the "
-                  "+-0.5 % box around the scenario's gains is always a candidate");
+                  "+-0.5 % box around the scenario's gains is the first candidate when they lie in the ranges and "
+                  "K = diag(k, k)");
   cmd->add_option("--divisions", o->divisions, "Coarse grid: boxes per dimension");
   cmd->add_option("--refinements", o->refinements, "Rounds of refinement of the best box");
   cmd->add_option("--threads", o->threads, "Threads (the result does not depend on it)");
@@ -319,7 +320,7 @@ Action AddTuneCommand(CLI::App& app) {
     tune::TuneSpec spec;
     // The default box is built around the scenario's own gains (k0/2..2k0, n0/2..2n0,
     // 2delta0..delta0/2), and the +-0.5 % box around them is the first candidate, so the search
-    // certifies whenever their neighbourhood does (and says why when it does not).
+    // finds a box whenever their neighbourhood certifies within the limits (and says why not).
     const OuterLoopGains<double>& own_gains = vehicle.outer;
     const bool diagonal = own_gains.K(0, 1) == 0.0 && own_gains.K(1, 0) == 0.0 && own_gains.K(0, 0) == own_gains.K(1, 1);
     const auto range = [](double lo, double hi) { return FormatValue(lo) + "," + FormatValue(hi); };
@@ -352,7 +353,7 @@ Action AddTuneCommand(CLI::App& app) {
     if (parallel::IsRoot()) {
       try {
         folder.emplace(dir, "tune");
-      } catch (const io::FileError& e) {
+      } catch (const std::exception& e) {  // any error: every rank must hear of it
         folder_error = e.what();
       }
     }
@@ -599,6 +600,9 @@ Action AddTuneCommand(CLI::App& app) {
       if (result.best_is_seed) {
         std::cout << "tune: no certified box of the search beats the scenario's own gains: the choice is the +-"
                   << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
+      } else if (s.verdict == proofs::Verdict::kPassed && !result.found) {
+        std::cout << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains certifies, "
+                  << "but its simulation misses the limits or the geometry constraints (see its entry in tune.json)\n";
       } else if (s.verdict != proofs::Verdict::kPassed) {
         std::cout << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains is "
                   << proofs::ToString(s.verdict) << ":\n";

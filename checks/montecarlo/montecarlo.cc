@@ -123,9 +123,10 @@ double StudentTQuantile(double p, double dof) {
   RequireDof(dof);
   if (!(p > 0.0 && p < 1.0)) ThrowParameterError("p", FormatValue(p), "must be in (0, 1)");
   if (p == 0.5) return 0.0;
-  // Exactly antisymmetric by construction, as a textbook's table is.
-  if (p < 0.5) return -StudentTQuantile(1.0 - p, dof);
-  return boost::math::quantile(StudentT(dof), p);
+  // The lower tail directly (1 - p would round for small p); the upper one through 1 - p, which is
+  // exact for p >= 1/2: so t(1 - p) = -t(p) whenever 1 - p is exact, and small p keep full precision.
+  if (p < 0.5) return boost::math::quantile(StudentT(dof), p);
+  return -boost::math::quantile(StudentT(dof), 1.0 - p);
 }
 
 double Quantile(const std::vector<double>& sorted, double p) {

@@ -25,8 +25,9 @@ namespace shoal::montecarlo {
 // Statistics
 
 /// The quantile of Student's t distribution with `dof` degrees of freedom: t such that
-/// P(T <= t) = p, in double precision (Boost.Math's students_t_distribution; p < 1/2 as
-/// -t(1 - p), so the quantile is exactly antisymmetric). Tested against a 40-digit table.
+/// P(T <= t) = p, in double precision (Boost.Math's students_t_distribution; p >= 1/2 as
+/// -t(1 - p), which is exact there, so t(1 - p) = -t(p) and small p keep full precision).
+/// Tested against a 40-digit table.
 /// @throws ParameterError unless 0 < p < 1 and dof >= 1.
 double StudentTQuantile(double p, double dof);
 

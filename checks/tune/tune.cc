@@ -203,6 +203,7 @@ std::vector<Candidate> Children(const Candidate& c, int round) {
         child.n = n;
         child.delta = d;
         child.round = round;
+        child.from_seed = c.from_seed;
         out.push_back(child);
       }
     }
@@ -364,16 +365,10 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     c.k = around(spec.k, spec.seed_k);
     c.n = around(spec.n, spec.seed_n);
     c.delta = around(spec.delta, spec.seed_delta);
+    c.from_seed = true;
     seed_key = KeyOf(c);
     batch.insert(batch.begin(), c);
   }
-  // Whether a box lies within the seed box (a refinement of it).
-  const auto within_seed = [&](const Candidate& c) {
-    if (!seed_key) return false;
-    const Candidate& s = result.seed;
-    return c.k.lo >= s.k.lo && c.k.hi <= s.k.hi && c.n.lo >= s.n.lo && c.n.hi <= s.n.hi && c.delta.lo >= s.delta.lo &&
-           c.delta.hi <= s.delta.hi;
-  };
   int finished = 0;  // candidates certified so far, all rounds
   for (int round = 0; round <= spec.refinements && !batch.empty(); ++round) {
     std::vector<Candidate> fresh;
@@ -462,7 +457,7 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     }
   }
   if (result.found) result.certificate = certificates.at(KeyOf(result.best));
-  if (result.seed_tried) result.best_is_seed = result.found && within_seed(result.best);
+  result.best_is_seed = result.found && result.best.from_seed;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -112,6 +112,7 @@ struct Candidate {
   proofs::Verdict verdict{proofs::Verdict::kInconclusive};
   double bound_e{0.0};  ///< certified sup of the ultimate bound on |e| over the box (passed only)
   int round{0};         ///< 0: coarse grid; r > 0: refinement round r
+  bool from_seed{false};  ///< the seed box (TuneSpec::has_seed) or a refinement of it
   bool evaluated{false};    ///< simulated (passed boxes, when the objective or a limit needs it)
   Performance performance;  ///< of the box's centre, when evaluated
   bool within_limits{true}; ///< the simulated commands respect max_r_d and max_u_d, and the geometry constraints hold
@@ -132,8 +133,8 @@ struct TuneResult {
   bool seed_tried{false};
   Candidate seed;
   proofs::Certificate seed_certificate;
-  /// The chosen box is the seed box or one of its refinements: no box of the search beat the
-  /// neighbourhood of the scenario's own gains.
+  /// The chosen box is the seed box or one of its refinements (Candidate::from_seed): no box of
+  /// the search beat the neighbourhood of the scenario's own gains.
   bool best_is_seed{false};
 };
 

@@ -76,6 +76,8 @@ void RemoveTreeAt(int dirfd, const char* name, int depth) {
 extern "C" void OnTerminatingSignal(int signal) {
   const int saved = errno;
   for (int i = 0; i < kSlots; ++i) {
+    // 2: a run's staging folder; 3: being renamed into place (another thread may take the
+    // signal while the committing thread holds it back), left alone.
     if (g_slot_state[i].load(std::memory_order_acquire) == 2) RemoveTreeAt(AT_FDCWD, g_slot_path[i].data(), 0);
   }
   errno = saved;
@@ -110,6 +112,10 @@ int Register(const std::string& absolute) {
     return i;
   }
   return -1;  // more than kSlots open folders: this one is cleaned by the next run only
+}
+
+void MarkCommitting(int slot) {
+  if (slot >= 0) g_slot_state[slot].store(3, std::memory_order_release);
 }
 
 void Unregister(int slot) {
@@ -152,6 +158,10 @@ bool EndsWithToken(const std::string& name, const std::string& marker) {
                      [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; });
 }
 
+// A `.<x>.old-<hex>` whose `<x>` is missing: what a kill between a nested run's two renames
+// left, the only copy of `<x>` (the nested run's next start puts it back).
+bool IsOrphanedOld(const fs::path& folder, const std::string& name);
+
 // Temporaries of shoal runs: never carried over. Exactly shoal's patterns, so a user's
 // ".notes.old-2023" is kept.
 bool IsTemporary(const std::string& name) {
@@ -159,6 +169,13 @@ bool IsTemporary(const std::string& name) {
   if (EndsWithToken(name, ".tmp-") || EndsWithToken(name, ".staging-") || EndsWithToken(name, ".old-")) return true;
   return StartsWith(name, ".write-probe-") &&
          std::all_of(name.begin() + 13, name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+}
+
+bool IsOrphanedOld(const fs::path& folder, const std::string& name) {
+  const std::size_t at = name.rfind(".old-");
+  if (at == std::string::npos || at < 2 || !EndsWithToken(name, ".old-")) return false;
+  std::error_code ec;
+  return !fs::exists(fs::symlink_status(folder / name.substr(1, at - 1), ec));
 }
 
 [[noreturn]] void Fail(const std::string& option, const std::string& folder, const std::string& what) {
@@ -172,6 +189,10 @@ fs::path Resolve(const std::string& target, const std::string& option) {
   fs::path path = fs::weakly_canonical(fs::absolute(target, ec), ec);
   if (!ec && !path.has_filename()) path = path.parent_path();  // "out/S1/"
   if (ec || path.filename().empty() || path == path.root_path()) Fail(option, target, "must name a folder below /");
+  std::error_code link_ec;
+  if (fs::is_symlink(fs::symlink_status(path, link_ec)) && !fs::exists(path, link_ec)) {
+    Fail(option, target, "is a symbolic link to nothing: make the folder it names, or name another");
+  }
   return path;
 }
 
@@ -183,7 +204,11 @@ void LinkTree(const fs::path& from, const fs::path& to) {
     fs::copy_symlink(from, to);
   } else if (fs::is_directory(status)) {
     fs::create_directory(to);
-    for (const fs::directory_entry& e : fs::directory_iterator(from)) LinkTree(e.path(), to / e.path().filename());
+    for (const fs::directory_entry& e : fs::directory_iterator(from)) {
+      const std::string n = e.path().filename().string();
+      if (IsTemporary(n) && !IsOrphanedOld(from, n)) continue;  // a nested run's, or a killed one's
+      LinkTree(e.path(), to / n);
+    }
     fs::permissions(to, status.permissions());
   } else {
     fs::create_hard_link(from, to);
@@ -236,8 +261,17 @@ std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, cons
     const std::string n = e.path().filename().string();
     if (n.size() < 7 || n[0] != '.' || n.compare(n.size() - 5, 5, ".lock") != 0) continue;
     const std::string nested = n.substr(1, n.size() - 6);
+    if (nested.empty() || nested == "." || nested == ".." || nested.find('/') != std::string::npos) continue;
+    // A shoal lock: of a folder that is there, or of one a run is staging for the first time.
+    std::error_code is_dir;
+    bool staging = false;
+    for (const fs::directory_entry& other : fs::directory_iterator(folder, is_dir)) {
+      const std::string o = other.path().filename().string();
+      staging = staging || (StartsWith(o, Sibling(nested, ".staging-")) && IsTemporary(o));
+    }
+    if (!staging && !fs::is_directory(fs::symlink_status(folder / nested, is_dir))) continue;  // a user's *.lock
     try {
-      locks.push_back(std::make_unique<FolderLock>((folder / nested).string(), option, shown + "/" + nested));
+      locks.push_back(std::make_unique<FolderLock>((folder / nested).string(), option, shown + "/" + nested, true));
     } catch (const FileError& error) {
       Fail(option, shown, std::string("holds a folder another run is writing: ") + error.what());
     }
@@ -247,7 +281,7 @@ std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, cons
 
 }  // namespace
 
-FolderLock::FolderLock(const std::string& folder, const std::string& option, const std::string& shown) {
+FolderLock::FolderLock(const std::string& folder, const std::string& option, const std::string& shown, bool probe) {
   const std::string& named = shown.empty() ? folder : shown;
   const fs::path path = Resolve(folder, option);
   std::error_code ec;
@@ -255,7 +289,7 @@ FolderLock::FolderLock(const std::string& folder, const std::string& option, con
   fs::create_directories(parent, ec);
   if (ec) Fail(option, named, "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
   const fs::path lock = parent / Sibling(path.filename().string(), ".lock");
-  fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  fd_ = ::open(lock.c_str(), probe ? (O_RDONLY | O_CLOEXEC) : (O_RDWR | O_CREAT | O_CLOEXEC), 0644);
   if (fd_ < 0) Fail(option, named, "cannot write in " + parent.string() + " (" + std::strerror(errno) + ")");
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
@@ -268,6 +302,7 @@ FolderLock::FolderLock(const std::string& folder, const std::string& option, con
     }
     Fail(option, named, "cannot lock " + lock.string() + " (" + std::strerror(err) + ")");
   }
+  if (probe) return;  // another run's lock file: held, not rewritten
   const std::string pid = std::to_string(::getpid());
   if (::ftruncate(fd_, 0) == 0) {
     [[maybe_unused]] const ssize_t written = ::pwrite(fd_, pid.data(), pid.size(), 0);
@@ -318,7 +353,15 @@ OutputFolder::OutputFolder(std::string target, std::string writer, std::string o
       leftovers.push_back(e.path());
     } else if (entry.size() == name.size() + 1 + 5 + 16 && StartsWith(entry, Sibling(name, ".old-")) && IsTemporary(entry)) {
       if (!fs::exists(path) && ::rename(e.path().c_str(), path.c_str()) == 0) continue;
-      if (fs::exists(path)) leftovers.push_back(e.path());  // never the only copy
+      // The target exists again (a run made it since): the old folder's entries that it lacks
+      // move into it; the old folder goes only once it is empty (never a copy lost).
+      std::error_code move_ec;
+      for (const fs::directory_entry& old : fs::directory_iterator(e.path(), move_ec)) {
+        const fs::path into = path / old.path().filename();
+        if (!fs::exists(fs::symlink_status(into))) ::rename(old.path().c_str(), into.c_str());
+      }
+      std::error_code ignored;
+      fs::remove(e.path(), ignored);  // fails, and keeps it, unless empty
     }
   }
   for (const fs::path& leftover : leftovers) {
@@ -394,11 +437,14 @@ void OutputFolder::CommitOrThrow() {
     // geometry share out/<scenario>), the user's, and folders nested in it.
     const Manifest before = ReadManifest(path);
     const auto mine_before = [&](const std::string& n) {
-      return std::any_of(before.begin(), before.end(), [&](const auto& e) { return e.first == writer_ && e.second == n; });
+      // (An entry without a writer is from this rule's first version: taken as this command's.)
+      return std::any_of(before.begin(), before.end(),
+                         [&](const auto& e) { return (e.first == writer_ || e.first.empty()) && e.second == n; });
     };
     for (const fs::directory_entry& e : fs::directory_iterator(path)) {
       const std::string n = e.path().filename().string();
-      if (n == kManifest || IsTemporary(n) || wrote(n) || mine_before(n)) continue;
+      if (n == kManifest || wrote(n) || mine_before(n)) continue;
+      if (IsTemporary(n) && !IsOrphanedOld(path, n)) continue;
       try {
         LinkTree(e.path(), staged / n);
       } catch (const std::exception& error) {
@@ -416,11 +462,15 @@ void OutputFolder::CommitOrThrow() {
   if (exists) fs::permissions(staged, fs::status(path).permissions());  // the folder keeps its mode
 
   const SignalsHeld held;
+  MarkCommitting(slot_);
   if (!exists) {
     if (::rename(staged.c_str(), path.c_str()) != 0) {
       Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(errno) + ")");
     }
   } else if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) != 0) {
+    if (errno != EINVAL && errno != ENOSYS && errno != EOPNOTSUPP) {
+      Fail(option_, target_, std::string("cannot replace the folder (") + std::strerror(errno) + ")");
+    }
     // A file system without RENAME_EXCHANGE: two renames, the target missing in between (signals
     // held; after a SIGKILL there the next run puts the old folder back).
     const fs::path old = path.parent_path() / Sibling(path.filename().string(), ".old-" + Hex(Token()));

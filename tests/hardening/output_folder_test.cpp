@@ -239,6 +239,47 @@ TEST_CASE("OutputFolder: a replacement cut short between its two renames is put 
   REQUIRE(Leftovers(dir.path()) == 0);
 }
 
+TEST_CASE("OutputFolder: what a cut-short replacement leaves is never the copy that goes", "[hardening][io]") {
+  TempDir dir("shoal_of_orphans");
+  const std::string target = dir / "S1";
+  {
+    io::OutputFolder folder(target, "simulate");
+    Write(folder.staging() + "/timeseries.csv", "run 1");
+    folder.Commit();
+  }
+  // tune killed between its two renames: out/S1/tune is missing, out/S1/.tune.old-* holds it.
+  fs::create_directories(target + "/.tune.old-00000000deadbeef");
+  Write(target + "/.tune.old-00000000deadbeef/tune.json", "tuned");
+  // A user's own lock file, not a folder's: neither locked nor rewritten.
+  Write(target + "/.notes.lock", "mine");
+  {
+    io::OutputFolder folder(target, "simulate");  // the parent is replaced meanwhile
+    Write(folder.staging() + "/timeseries.csv", "run 2");
+    folder.Commit();
+  }
+  REQUIRE(ReadText(target + "/.tune.old-00000000deadbeef/tune.json") == "tuned");  // carried, not dropped
+  REQUIRE(ReadText(target + "/.notes.lock") == "mine");
+  {
+    io::OutputFolder tune(target + "/tune", "tune");  // tune's next start puts its folder back
+    REQUIRE(ReadText(target + "/tune/tune.json") == "tuned");
+  }
+  // An old folder beside a target that exists again: its missing entries move in.
+  const std::string run = dir / "run";
+  fs::create_directories(run);
+  Write(run + "/new.csv", "new");
+  fs::create_directories(dir.path() / ".run.old-00000000feedface");
+  Write((dir.path() / ".run.old-00000000feedface" / "notes.txt").string(), "mine");
+  Write((dir.path() / ".run.old-00000000feedface" / "new.csv").string(), "old");
+  {
+    io::OutputFolder folder(run, "test");
+    REQUIRE(ReadText(run + "/notes.txt") == "mine");
+    REQUIRE(ReadText(run + "/new.csv") == "new");
+  }
+  // A symbolic link to nothing is refused (renaming would replace the link).
+  fs::create_directory_symlink(dir.path() / "nowhere", dir.path() / "dangling");
+  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "dangling", "test"), Catch::Contains("is a symbolic link to nothing"));
+}
+
 TEST_CASE("OutputFolder: a folder with a nested run in progress is not replaced", "[hardening][io]") {
   TempDir dir("shoal_of_nested");
   const std::string target = dir / "S1";

@@ -58,11 +58,13 @@ TEST_CASE("MonteCarlo: Student-t quantiles match the tables", "[montecarlo]") {
   const Row exact[] = {{0.975, 19, 2.0930240544083097692}, {0.975, 1, 12.706204736174704646},
                        {0.975, 4, 2.7764451051977943578},  {0.95, 9, 1.8331129326562371687},
                        {0.995, 29, 2.7563859036706054886}, {0.9995, 2, 31.599054576443620733},
-                       {0.975, 49, 2.0095752371292396723}, {0.9, 100, 1.2900747613465159692}};
+                       {0.975, 49, 2.0095752371292396723}, {0.9, 100, 1.2900747613465159692},
+                       // The lower tail, where 1 - p rounds: full precision there too.
+                       {0.025, 19, -2.0930240544083097692}, {1e-12, 10, -40.532096178662596601}};
   for (const Row& r : exact) {
     INFO("p = " << r.p << ", dof = " << r.dof);
-    REQUIRE(std::abs(mc::StudentTQuantile(r.p, r.dof) - r.t) <= 1e-13 * r.t);
-    REQUIRE(std::abs(mc::StudentTCdf(r.t, r.dof) - r.p) <= 1e-14);
+    REQUIRE(std::abs(mc::StudentTQuantile(r.p, r.dof) - r.t) <= 1e-13 * std::abs(r.t));
+    REQUIRE(std::abs(mc::StudentTCdf(r.t, r.dof) - r.p) <= (r.p < 0.5 ? 1e-13 * r.p : 1e-14));
   }
   // Symmetry, the median, and the normal limit (z_0.975 = 1.959963984540054).
   REQUIRE(mc::StudentTQuantile(0.025, 7) == -mc::StudentTQuantile(0.975, 7));
