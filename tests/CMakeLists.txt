@@ -49,7 +49,7 @@ else()
   # ctest fuzz_seeds.<harness>, in the release and the sanitizer stage of make test.
   set(_shoal_harnesses scenario certificate measurements set recheck)
   # The measurement harness reads its bytes with LLVM's header-only FuzzedDataProvider (clang's
-  # resource folder, Debian package libclang-common-14-dev, installed with clang by make deps).
+  # resource folder, Debian package libclang-rt-14-dev, which make deps installs).
   file(GLOB _shoal_clang_includes /usr/lib/llvm-*/lib/clang/*/include)
   find_path(SHOAL_FUZZED_DATA_PROVIDER_DIR fuzzer/FuzzedDataProvider.h HINTS ${_shoal_clang_includes})
   if(NOT SHOAL_FUZZED_DATA_PROVIDER_DIR)
