@@ -76,7 +76,7 @@ tidy: configure
 	tools/tidy.sh
 
 # libFuzzer harnesses (tests/fuzz, clang only): each fuzzes for FUZZ_SECONDS (default 60 s,
-# so about 3 minutes for the three), growing build-fuzz/corpus/; docs/reliability.md.
+# so 5 minutes for the five), growing build-fuzz/corpus/; docs/reliability.md.
 FUZZ_SECONDS ?= 60
 fuzz: deps
 	cmake --preset fuzz
