@@ -352,13 +352,15 @@ OutputFolder::OutputFolder(std::string target, std::string writer, std::string o
     if (entry.size() == name.size() + 1 + 9 + 16 && StartsWith(entry, Sibling(name, ".staging-")) && IsTemporary(entry)) {
       leftovers.push_back(e.path());
     } else if (entry.size() == name.size() + 1 + 5 + 16 && StartsWith(entry, Sibling(name, ".old-")) && IsTemporary(entry)) {
-      if (!fs::exists(path) && ::rename(e.path().c_str(), path.c_str()) == 0) continue;
+      std::error_code there_ec;
+      if (!fs::exists(path, there_ec) && ::rename(e.path().c_str(), path.c_str()) == 0) continue;
       // The target exists again (a run made it since): the old folder's entries that it lacks
       // move into it; the old folder goes only once it is empty (never a copy lost).
       std::error_code move_ec;
       for (const fs::directory_entry& old : fs::directory_iterator(e.path(), move_ec)) {
         const fs::path into = path / old.path().filename();
-        if (!fs::exists(fs::symlink_status(into))) ::rename(old.path().c_str(), into.c_str());
+        std::error_code into_ec;
+        if (!fs::exists(fs::symlink_status(into, into_ec))) ::rename(old.path().c_str(), into.c_str());
       }
       std::error_code ignored;
       fs::remove(e.path(), ignored);  // fails, and keeps it, unless empty
