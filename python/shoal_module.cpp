@@ -1,6 +1,7 @@
 // `import shoal`: the simulation, the Prop. 4.2 certificate and its recheck, and the laws
 // (4.11) and (4.22), for Python (pybind11). Arrays come back as numpy arrays; certificates as
 // dicts with their JSON text, which `shoal recheck` and shoal.recheck read.
+#include <cmath>
 #include <mutex>
 #include <string>
 #include <utility>
@@ -178,6 +179,10 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
 py::object Geometry(const py::object& scenario, const std::vector<std::string>& overrides, double min_separation,
                     bool certify) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
+  if (!(min_separation >= 0.0 && std::isfinite(min_separation))) {
+    throw shoal::ParameterError("min_separation = " + shoal::FormatValue(min_separation) +
+                                ": must be finite and >= 0 (m; 0: no safety radius)");
+  }
   shoal::geometry::GeometryOptions options;
   if (min_separation > 0.0) options.min_separation = min_separation;
   options.certify.enabled = certify;

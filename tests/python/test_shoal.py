@@ -64,6 +64,12 @@ again = shoal.worst_case("S1", start=80, horizon=10, intervals=5, starts=1, max_
 check(json.dumps(w, sort_keys=True) == json.dumps(again, sort_keys=True), "the worst case repeats")
 g = shoal.geometry("S2", min_separation=1.0)
 check(g["scenario"] and g["separation"] and "certified_separation" in g, "geometry returns geometry.json")
+for bad_radius in (float("nan"), -1.0):
+    try:
+        shoal.geometry("S2", min_separation=bad_radius)
+        check(False, "a bad safety radius is refused")
+    except shoal.ParameterError as error:
+        check("min_separation" in str(error), "the geometry error names the field: " + str(error))
 try:
     shoal.worst_case("S1", bound=0.0)
     check(False, "a zero bound is refused")
