@@ -4,10 +4,10 @@
 PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
             librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin \
             nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev libmpfi-dev clang-tidy \
-            pybind11-dev python3-dev python3-numpy libboost-dev
+            pybind11-dev python3-dev python3-numpy libboost-dev coq libcoq-interval
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build demo test test-asan test-asan-full tidy mutate fuzz fuzz-seeds clean
+.PHONY: all deps configure build demo test test-asan test-asan-full tidy mutate prove fuzz fuzz-seeds clean
 
 all: build
 
@@ -69,6 +69,13 @@ test-asan-full: deps
 # the test that must kill it; run before a change to proofs/ lands (docs/reliability.md).
 mutate: build
 	python3 tools/mutate.py
+
+# S1's Prop. 4.2 certificate with its whole leaf cover (1744 leaves) proved in Coq with
+# CoqInterval: shoal export-coq writes the lemmas, coqc checks them (about 2.5 min and 2 GB on
+# two cores; proofs/prop42.md). make test proves a small certificate's cover the same way.
+prove: build
+	./build/bin/shoal certify S1 --out out/prove/certificate-4.2.json
+	./build/bin/shoal export-coq out/prove/certificate-4.2.json out/prove/coq --check
 
 # clang-tidy (.clang-tidy) on the files changed since the merge base with main, committed or
 # not; TIDY_ALL=1 for every file (tools/tidy.sh).

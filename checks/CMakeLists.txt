@@ -12,7 +12,7 @@ target_compile_features(shoal_tune PUBLIC cxx_std_20)
 set_target_properties(shoal_tune PROPERTIES EXPORT_NAME tune OUTPUT_NAME shoal_tune)
 target_include_directories(shoal_tune PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shoal_tune PUBLIC shoal_core shoal_proofs Threads::Threads PRIVATE shoal_parallel $<BUILD_INTERFACE:shoal_warnings>)
-add_executable(shoal cli/main.cpp cli/simulate_command.cpp cli/certify_command.cpp cli/geometry_command.cpp cli/worst_case_command.cpp cli/tune_command.cpp cli/montecarlo_command.cpp cli/soak_command.cpp
+add_executable(shoal cli/main.cpp cli/simulate_command.cpp cli/certify_command.cpp cli/export_coq_command.cpp cli/geometry_command.cpp cli/worst_case_command.cpp cli/tune_command.cpp cli/montecarlo_command.cpp cli/soak_command.cpp
                cli/report_command.cpp report/report.cc)
 target_include_directories(shoal PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shoal PRIVATE shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune shoal::montecarlo shoal::soak shoal::parallel nlohmann_json::nlohmann_json CLI11::CLI11 shoal_warnings)

@@ -32,7 +32,7 @@ target_link_libraries(shoal_proofs
 install(TARGETS shoal_proofs EXPORT shoalTargets)
 # Public headers only: obligation_helpers.h is internal to proofs/.
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/proofs
-        FILES_MATCHING PATTERN "*.h" PATTERN "obligation_helpers.h" EXCLUDE)
+        FILES_MATCHING PATTERN "*.h" PATTERN "obligation_helpers.h" EXCLUDE PATTERN "cover.h" EXCLUDE)
 
 # shoal::checker: the independent checker of Prop. 4.2 certificates (proofs/checker/checker.h).
 # It shares no code with shoal_proofs: its own JSON reading, MPFI (Debian libmpfi-dev) on MPFR
@@ -44,7 +44,7 @@ find_library(SHOAL_CHECKER_GMP_LIBRARY NAMES gmp)
 if(NOT SHOAL_MPFI_INCLUDE_DIR OR NOT SHOAL_MPFI_LIBRARY OR NOT SHOAL_CHECKER_MPFR_LIBRARY OR NOT SHOAL_CHECKER_GMP_LIBRARY)
   message(FATAL_ERROR "MPFI or MPFR not found: install the Debian packages libmpfi-dev and libmpfr-dev (make deps).")
 endif()
-add_library(shoal_checker checker/checker.cc)
+add_library(shoal_checker checker/checker.cc checker/cover.cc checker/coq_export.cc)
 add_library(shoal::checker ALIAS shoal_checker)
 set_target_properties(shoal_checker PROPERTIES EXPORT_NAME checker OUTPUT_NAME shoal_checker)
 target_compile_features(shoal_checker PUBLIC cxx_std_20)

@@ -25,6 +25,10 @@ Action AddCertifyCommand(CLI::App& app);
 /// `shoal recheck cert.json`: recompute and compare every claim of a certificate.
 Action AddRecheckCommand(CLI::App& app);
 
+/// `shoal export-coq cert.json DIR [--check]`: a Prop. 4.2 certificate's leaf cover as a Coq proof
+/// (proofs/prop42.md); with --check, coqc checks it.
+Action AddExportCoqCommand(CLI::App& app);
+
 /// `shoal geometry <scenario|file.yaml> [--out DIR] [--min-separation R] ...` (docs/geometry.md).
 Action AddGeometryCommand(CLI::App& app);
 

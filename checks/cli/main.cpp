@@ -25,6 +25,7 @@ int RunCommandLine(const std::vector<std::string>& args) {
   add(&AddSimulateCommand);
   add(&AddCertifyCommand);
   add(&AddRecheckCommand);
+  add(&AddExportCoqCommand);
   add(&AddGeometryCommand);
   add(&AddWorstCaseCommand);
   add(&AddTuneCommand);

@@ -1,5 +1,7 @@
 #include "proofs/checker/checker.h"
 
+#include "proofs/checker/cover.h"
+
 #include <mpfi.h>
 #include <mpfr.h>
 
@@ -87,64 +89,8 @@ MI Pi() {
   return r;
 }
 
-struct Interval {
-  double lo{0.0}, hi{0.0};
-};
-
-// The file's own reading: hex floats as strtod reads them, exactly.
-class Reader {
- public:
-  explicit Reader(std::vector<std::string>* failures) : failures_(failures) {}
-  double Number(const nlohmann::json& j, const std::string& field) {
-    if (!j.is_string()) return Fail(field, "is not a hex-float string");
-    const std::string text = j.get<std::string>();
-    char* end = nullptr;
-    const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) return Fail(field, "\"" + text + "\" is not a finite number");
-    return v;
-  }
-  Interval Bounds(const nlohmann::json& root, const std::string& group, const std::string& key) {
-    const std::string field = group + "." + key;
-    if (!root.contains(group) || !root[group].is_object() || !root[group].contains(key) || !root[group][key].is_object()) {
-      Fail(field, "is missing");
-      return {NAN, NAN};
-    }
-    const nlohmann::json& b = root[group][key];
-    if (!b.contains("lo") || !b.contains("hi")) {
-      Fail(field, "needs lo and hi");
-      return {NAN, NAN};
-    }
-    Interval out{Number(b["lo"], field + ".lo"), Number(b["hi"], field + ".hi")};
-    if (!(out.lo <= out.hi)) Fail(field, "lo > hi");
-    return out;
-  }
-  // "lo hi lo hi ...".
-  std::vector<Interval> Intervals(const nlohmann::json& j, const std::string& field) {
-    std::vector<Interval> out;
-    if (!j.is_string()) {
-      Fail(field, "is not a string of hex floats");
-      return out;
-    }
-    std::istringstream in(j.get<std::string>());
-    std::string a, b;
-    while (in >> a) {
-      if (!(in >> b)) {
-        Fail(field, "has an odd number of values");
-        return {};
-      }
-      out.push_back({Number(nlohmann::json(a), field), Number(nlohmann::json(b), field)});
-      if (!(out.back().lo <= out.back().hi)) Fail(field, "lo > hi");
-    }
-    return out;
-  }
-  double Fail(const std::string& field, const std::string& what) {
-    failures_->push_back(field + ": " + what);
-    return NAN;
-  }
-
- private:
-  std::vector<std::string>* failures_;
-};
+using detail::Interval;
+using detail::Reader;
 
 // The constants of f: theta and W as intervals.
 struct Constants {
@@ -227,73 +173,6 @@ bool DecideNegative(const Box& box, const Constants& c, int depth, long* evaluat
   return DecideNegative(a, c, depth + 1, evaluations) && DecideNegative(b, c, depth + 1, evaluations);
 }
 
-bool Contains(const std::vector<Interval>& outer, const std::vector<Interval>& inner) {
-  for (std::size_t k = 0; k < outer.size(); ++k) {
-    if (!(outer[k].lo <= inner[k].lo && inner[k].hi <= outer[k].hi)) return false;
-  }
-  return true;
-}
-
-// Whether a leaf meets the region in a set that can matter: with positive width in every
-// dimension where the region has width, and containing the region's value where it is a point.
-bool Overlaps(const std::vector<Interval>& leaf, const std::vector<Interval>& region) {
-  for (std::size_t k = 0; k < leaf.size(); ++k) {
-    const bool point = region[k].lo == region[k].hi;
-    if (point ? !(leaf[k].lo <= region[k].lo && region[k].hi <= leaf[k].hi)
-              : !(leaf[k].lo < region[k].hi && region[k].lo < leaf[k].hi)) {
-      return false;
-    }
-  }
-  return true;
-}
-
-std::string Describe(const std::vector<std::string>& dims, const std::vector<Interval>& box) {
-  std::ostringstream os;
-  os.precision(17);
-  for (std::size_t k = 0; k < box.size(); ++k) os << (k ? ", " : "") << dims[k] << " in [" << box[k].lo << ", " << box[k].hi << "]";
-  return os.str();
-}
-
-// Whether the union of the leaves (closed boxes) contains `region`: split the region at a leaf
-// edge inside it until each piece lies in one leaf; a piece that meets no leaf is a hole.
-bool Covered(const std::vector<Interval>& region, const std::vector<const std::vector<Interval>*>& leaves,
-             std::vector<Interval>* hole) {
-  std::vector<const std::vector<Interval>*> near;
-  for (const auto* leaf : leaves) {
-    if (Contains(*leaf, region)) return true;
-    if (Overlaps(*leaf, region)) near.push_back(leaf);
-  }
-  if (near.empty()) {
-    *hole = region;
-    return false;
-  }
-  // The leaf edge strictly inside the region nearest to the middle of its widest dimension.
-  std::size_t dim = 0;
-  double cut = NAN, best = INFINITY;
-  for (std::size_t k = 0; k < region.size(); ++k) {
-    const double mid = 0.5 * region[k].lo + 0.5 * region[k].hi;
-    const double width = region[k].hi - region[k].lo;
-    for (const auto* leaf : near) {
-      for (const double edge : {(*leaf)[k].lo, (*leaf)[k].hi}) {
-        if (edge > region[k].lo && edge < region[k].hi) {
-          const double score = std::abs(edge - mid) / width;
-          if (score < best) best = score, dim = k, cut = edge;
-        }
-      }
-    }
-  }
-  if (std::isnan(cut)) {
-    // Every near leaf spans the region in each dimension it overlaps, yet none contains it:
-    // impossible for closed boxes that overlap; treat as a hole to be safe.
-    *hole = region;
-    return false;
-  }
-  std::vector<Interval> a = region, b = region;
-  a[dim].hi = cut;
-  b[dim].lo = cut;
-  return Covered(a, near, hole) && Covered(b, near, hole);
-}
-
 }  // namespace
 
 std::string CheckerLibraryVersion() {
@@ -307,42 +186,15 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
                "-bit endpoints; f from Prop. 4.2's statement, naive and mean-value enclosures, up to 2^" +
                std::to_string(kMaxDepth) + " sub-boxes per leaf";
   std::vector<std::string>& fail = out.failures;
-  Reader read(&fail);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::exception& e) {
-    fail.push_back(std::string("(file): not valid JSON: ") + e.what());
-    return out;
-  }
-  if (!j.is_object() || j.value("proposition", "") != "4.2") {
-    fail.push_back("proposition: not a Prop. 4.2 certificate");
-    return out;
-  }
-  if (!j.contains("cover") || !j["cover"].is_object()) {
-    fail.push_back("cover: missing (only a passed search writes one)");
-    return out;
-  }
-  const Interval k11 = read.Bounds(j, "inputs", "K.k11"), k12 = read.Bounds(j, "inputs", "K.k12");
-  const Interval k22 = read.Bounds(j, "inputs", "K.k22"), n = read.Bounds(j, "inputs", "n");
-  const Interval theta = read.Bounds(j, "inputs", "theta"), delta = read.Bounds(j, "inputs", "delta");
-  const Interval u_tilde = read.Bounds(j, "inputs", "bound.u_tilde"), v = read.Bounds(j, "inputs", "bound.v");
-  const Interval d_tilde = read.Bounds(j, "inputs", "bound.d_tilde"), w = read.Bounds(j, "inputs", "bound.w");
-  const Interval outer = read.Bounds(j, "inputs", "search.outer_radius");
-  const Interval ub_e_prime = read.Bounds(j, "conclusions", "ultimate_bound_e_prime");
-  const Interval ub_e = read.Bounds(j, "conclusions", "ultimate_bound_e");
-  const Interval rho_file = read.Bounds(j, "conclusions", "decrease_radius");
-  if (!fail.empty()) return out;
-  if (j.value("verdict", "") != "passed") fail.push_back("verdict: the file does not claim a passed certificate");
-  if (!(outer.lo == outer.hi)) fail.push_back("inputs.search.outer_radius: not a single radius");
-  if (w.lo < 0.0 && !(u_tilde.lo >= 0.0 && v.lo >= 0.0 && d_tilde.lo >= 0.0)) {
-    fail.push_back("inputs.bound.*: a component bound is negative");
-  }
-  if (w.lo < 0.0 && w.hi != -1.0) fail.push_back("inputs.bound.w: negative but not -1 (not given)");
-  if (!(theta.lo > 0.0 && theta.hi < 1.0)) fail.push_back("inputs.theta: not inside (0, 1)");
-  if (!(n.lo > 0.0)) fail.push_back("inputs.n: not > 0");
-  if (!(delta.hi < 0.0)) fail.push_back("inputs.delta: not < 0");
-  if (!fail.empty()) return out;
+  detail::Prop42File file;
+  if (!detail::ReadProp42File(json_text, &file, &fail)) return out;
+  const Interval k11 = file.k11, k12 = file.k12, k22 = file.k22, n = file.n, theta = file.theta, delta = file.delta;
+  const Interval u_tilde = file.u_tilde, v = file.v, d_tilde = file.d_tilde, w = file.w;
+  const std::vector<std::string>& dims = file.dims;
+  const std::vector<Interval>& region = file.region;
+  const bool point_gains = file.point_gains;
+  // Findings of the reading (the region's form, a leaf's size) are reported with the rest.
+  const std::size_t read_findings = fail.size();
 
   // lambda_min(K) over the box, and the input restriction (4.16).
   const MI K11(k11.lo, k11.hi), K12(k12.lo, k12.hi), K22(k22.lo, k22.hi);
@@ -353,82 +205,33 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
   const MI Theta(theta.lo, theta.hi);
   const MI restriction = Theta * lambda - W;
   if (!(restriction.lo() > 0.0)) fail.push_back("input_restriction_4_16: W < theta lambda_min(K) does not hold");
-  if (!fail.empty()) return out;
+  if (fail.size() != read_findings) return out;
   // (4.17), against the file's enclosure.
   const MI rho = MI(n.lo, n.hi) * Atanh(W / (Theta * lambda));
-  if (rho.hi() < rho_file.lo || rho_file.hi < rho.lo()) {
+  if (rho.hi() < file.rho.lo || file.rho.hi < rho.lo()) {
     fail.push_back("conclusions.decrease_radius: the file's enclosure is disjoint from the checker's");
   }
 
-  // The cover and its region.
-  const nlohmann::json& cover = j["cover"];
-  if (cover.value("obligation", "") != "lyapunov_decrease_bnb") fail.push_back("cover.obligation: not lyapunov_decrease_bnb");
-  std::vector<std::string> dims;
-  if (cover.contains("dims") && cover["dims"].is_array()) {
-    for (const auto& d : cover["dims"]) dims.push_back(d.is_string() ? d.get<std::string>() : "?");
-  }
-  const bool point_gains = dims == std::vector<std::string>{"r", "phi"};
-  if (!point_gains && dims != std::vector<std::string>{"r", "phi", "k11", "k12", "k22", "n"}) {
-    fail.push_back("cover.dims: expected [r, phi] or [r, phi, k11, k12, k22, n]");
-    return out;
-  }
-  if (point_gains && !(k11.lo == k11.hi && k12.lo == k12.hi && k22.lo == k22.hi && n.lo == n.hi)) {
-    fail.push_back("cover.dims: [r, phi] but the gains are a box");
-    return out;
-  }
-  const std::size_t nd = dims.size();
-  std::vector<Interval> region;
-  if (cover.contains("region") && cover["region"].is_array() && cover["region"].size() == nd) {
-    for (std::size_t k = 0; k < nd; ++k) {
-      const std::vector<Interval> r = read.Intervals(cover["region"][k], "cover.region[" + std::to_string(k) + "]");
-      if (r.size() == 1) region.push_back(r[0]);
-    }
-  }
-  if (region.size() != nd) {
-    fail.push_back("cover.region: one \"lo hi\" per dim expected");
-    return out;
-  }
-  // The region is what the claim needs: the annulus from an inner radius > 0 out to the search's
-  // outer radius, every heading, the whole gain box.
+  // Every heading: the reader checked the region's other sides.
   const Interval r_region = region[0];
-  if (!(r_region.lo > 0.0)) fail.push_back("cover.region: the inner radius must be > 0");
-  if (r_region.hi != outer.hi) fail.push_back("cover.region: the outer radius is not inputs.search.outer_radius");
-  if (!(region[1].lo <= 0.0 && region[1].hi >= (2.0 * Pi()).hi())) fail.push_back("cover.region: phi does not span [0, 2 pi]");
-  if (!point_gains) {
-    const std::array<Interval, 4> gains = {k11, k12, k22, n};
-    for (std::size_t k = 0; k < 4; ++k) {
-      if (!(region[2 + k].lo <= gains[k].lo && gains[k].hi <= region[2 + k].hi)) {
-        fail.push_back("cover.region: does not contain the input box of " + dims[2 + k]);
-      }
-    }
-  }
+  if (!(region[1].hi >= (2.0 * Pi()).hi())) fail.push_back("cover.region: phi does not span [0, 2 pi]");
   // The conclusions follow from the decrease on the annulus.
-  if (!(ub_e_prime.hi >= r_region.lo)) fail.push_back("conclusions.ultimate_bound_e_prime: below the cover's inner radius");
-  if (!(ub_e.hi >= (MI(r_region.lo) + MI(-delta.lo)).hi())) {
+  if (!(file.ub_e_prime.hi >= r_region.lo)) fail.push_back("conclusions.ultimate_bound_e_prime: below the cover's inner radius");
+  if (!(file.ub_e.hi >= (MI(r_region.lo) + MI(-delta.lo)).hi())) {
     fail.push_back("conclusions.ultimate_bound_e: below the cover's inner radius + max |delta|");
   }
 
   // Every leaf: f < 0, and the file's enclosure meets the checker's.
-  std::vector<std::vector<Interval>> leaves;
-  if (!cover.contains("leaves") || !cover["leaves"].is_array() || cover["leaves"].empty()) {
-    fail.push_back("cover.leaves: missing or empty");
-    return out;
-  }
   const Constants constants{Theta, W};
-  for (std::size_t i = 0; i < cover["leaves"].size(); ++i) {
+  const std::array<Interval, 4> gains = {k11, k12, k22, n};
+  for (std::size_t i = 0; i < file.leaves.size(); ++i) {
     const std::string field = "cover.leaves[" + std::to_string(i) + "]";
-    std::vector<Interval> all = read.Intervals(cover["leaves"][i], field);
-    if (all.size() != nd + 1) {
-      fail.push_back(field + ": expected " + std::to_string(nd + 1) + " intervals");
-      continue;
-    }
-    const Interval stored = all.back();
-    all.pop_back();
+    const std::vector<Interval>& leaf = file.leaves[i];
+    const Interval stored = file.stored[i];
     Box box;
-    box[0] = all[0];
-    box[1] = all[1];
-    const std::array<Interval, 4> gains = {k11, k12, k22, n};
-    for (std::size_t k = 0; k < 4; ++k) box[2 + k] = point_gains ? gains[k] : all[2 + k];
+    box[0] = leaf[0];
+    box[1] = leaf[1];
+    for (std::size_t k = 0; k < 4; ++k) box[2 + k] = point_gains ? gains[k] : leaf[2 + k];
     ++out.evaluations;
     const MI f = Enclose(box, constants);
     if (f.hi() < stored.lo || stored.hi < f.lo()) {
@@ -439,17 +242,16 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
       ++out.subdivided;
       --out.evaluations;
       if (!DecideNegative(box, constants, 0, &out.evaluations)) {
-        fail.push_back(field + ": f < 0 is not established on " + Describe(dims, all));
+        fail.push_back(field + ": f < 0 is not established on " + detail::Describe(dims, leaf));
       }
     }
-    leaves.push_back(std::move(all));
   }
+  const std::vector<std::vector<Interval>>& leaves = file.leaves;
   out.leaves = static_cast<long>(leaves.size());
-  std::vector<const std::vector<Interval>*> pointers;
-  pointers.reserve(leaves.size());
-  for (const auto& leaf : leaves) pointers.push_back(&leaf);
   std::vector<Interval> hole;
-  if (!Covered(region, pointers, &hole)) fail.push_back("cover: the leaves leave a hole at " + Describe(dims, hole));
+  if (!detail::BuildCover(region, leaves, nullptr, &hole)) {
+    fail.push_back("cover: the leaves leave a hole at " + detail::Describe(dims, hole));
+  }
   out.ok = fail.empty();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// An independent checker of Prop. 4.2 certificates (issue 15, part 4; proofs/checker.md).
+/// An independent checker of Prop. 4.2 certificates (issue 15, part 4; proofs/prop42.md).
 ///
 /// It shares nothing with the certifier (proofs/prop42.cc, proofs/interval/) but the file: it
 /// reads the certificate's JSON with its own code, evaluates with another interval library
