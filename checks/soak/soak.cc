@@ -197,8 +197,10 @@ SoakFormation MakeSoakFormation(std::string_view key) {
   SoakFormation f;
   f.key = std::string(key);
   if (key == "S4" || key == "S4-morph") {
-    // The first straight runs from 0 to 250 s; the start-up transient is over by 120 s.
-    f.scenario = MakeBuiltinScenario(key);
+    // The first straight runs from 0 to 250 s; the start-up transient is over by 120 s. The soak
+    // tries shoal's implementation, improvements included: S4-improved (the relayed current is what
+    // lets the LSV recover from a dropout, docs/realism.md).
+    f.scenario = MakeBuiltinScenario(std::string(key) + "-improved");
     f.transient = 120.0;
     f.fault_time = 130.0;
     return f;

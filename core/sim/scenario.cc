@@ -618,6 +618,30 @@ void AddLowerSegment(Scenario* s, const std::string& gcv, const std::string& lsv
   }
 }
 
+// The trials as flown (Secs. 7.4-7.6): the strategy of Sec. 5.1.2 "had not yet been implemented"
+// (Sec. 7.4; Sec. 7.6 reports the deviations at the turns "as happened in the previous missions"),
+// and the messages are those of Sec. 6.2, which carry no current: no relayed current.
+void FlyAsFlown(Scenario* s) {
+  s->realism.filters.relay_current = false;
+  for (VehicleConfig& v : s->vehicles) v.follower.avoid_discontinuities = false;
+}
+
+// shoal's improvements over the trials, one word away (S4-improved, ...): the recorded-path
+// discontinuity avoidance for every relative-position follower and the relayed current
+// (docs/realism.md).
+Scenario Improved(Scenario s, const char* name_suffix) {
+  s.name += name_suffix;
+  s.title += ", with shoal's improvements (discontinuity avoidance, relayed current)";
+  s.description +=
+      " This variant runs shoal's improvements instead: the recorded-path discontinuity avoidance for "
+      "every follower and the relay's current estimate forwarded with the broadcast.";
+  s.realism.filters.relay_current = true;
+  for (VehicleConfig& v : s.vehicles) {
+    if (v.role == VehicleRole::kRelativePosition) v.follower.avoid_discontinuities = true;
+  }
+  return s;
+}
+
 // S4 (Sec. 7.4, Fig. 7.5): the U mission in Lisbon with three MEDUSAs.
 Scenario MakeS4Scenario(bool morph) {
   Scenario s;
@@ -629,7 +653,9 @@ Scenario MakeS4Scenario(bool morph) {
       "(inferred from Fig. 7.5). The GCV follows at (dx, dy) = (17, 5) and the LSV at (2, 5), both "
       "with strategy 3. Implementation of Ch. 6: 5 Hz heading/surge law and PID inner loops, a 5 s "
       "TDMA cycle with delayed, quantised broadcasts and USBL fixes, the Kalman filters (6.20)-(6.26). "
-      "The GCV carries a DVL and relays the LSV's fixes. No current."
+      "The GCV carries a DVL and relays the LSV's fixes. No current. As flown (Sec. 7.4): without the "
+      "discontinuity avoidance of Sec. 5.1.2 (not yet implemented at the trial), nominal broadcasts, "
+      "the messages of Sec. 6.2 (no relayed current); S4-improved runs shoal's improvements."
       + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (the MORPH lower segment)." : "");
   s.mission.start_I = Vector2<double>(0.0, 0.0);
   s.mission.course = -math::kPi / 2.0;  // West
@@ -647,11 +673,12 @@ Scenario MakeS4Scenario(bool morph) {
   s.vehicles.push_back(gcv);
   s.vehicles.push_back(lsv);
   if (morph) AddLowerSegment(&s, "GCV", "LSV", 3.0);
+  FlyAsFlown(&s);
   return s;
 }
 
 // S5 (Sec. 7.5, Fig. 7.6): S4's mission with a SeaCat as the only follower, which ran without
-// the discontinuity-avoidance algorithm (set follower.avoid_discontinuities to turn it on).
+// the discontinuity-avoidance algorithm (S5-improved turns it on).
 Scenario MakeS5Scenario(bool morph) {
   Scenario s = MakeS4Scenario(false);
   s.name = morph ? "lisbon-seacat-morph" : "lisbon-seacat";
@@ -676,6 +703,7 @@ Scenario MakeS5Scenario(bool morph) {
     s.vehicles.push_back(lsv);
     AddLowerSegment(&s, "SeaCat", "LSV", 3.0);
   }
+  FlyAsFlown(&s);
   return s;
 }
 
@@ -726,6 +754,7 @@ Scenario MakeS6Scenario(bool morph) {
       if (v.role == VehicleRole::kRanges) v.in_current = false;
     }
   }
+  FlyAsFlown(&s);
   return s;
 }
 
@@ -735,6 +764,11 @@ Scenario MakeS5() { return MakeS5Scenario(false); }
 Scenario MakeS5Morph() { return MakeS5Scenario(true); }
 Scenario MakeS6() { return MakeS6Scenario(false); }
 Scenario MakeS6Morph() { return MakeS6Scenario(true); }
+Scenario MakeS4Improved() { return Improved(MakeS4Scenario(false), "-improved"); }
+Scenario MakeS4MorphImproved() { return Improved(MakeS4Scenario(true), "-improved"); }
+Scenario MakeS5Improved() { return Improved(MakeS5Scenario(false), "-improved"); }
+Scenario MakeS6Improved() { return Improved(MakeS6Scenario(false), "-improved"); }
+Scenario MakeS6MorphImproved() { return Improved(MakeS6Scenario(true), "-improved"); }
 
 struct Builtin {
   BuiltinScenarioInfo info;
@@ -749,13 +783,21 @@ const std::vector<Builtin>& Builtins() {
        &MakeS2},
       {{"S3", "morph-5", "five vehicles, relative-position and range-only followers (Sec. 7.3)"},
        &MakeS3},
-      {{"S4", "lisbon-medusa", "sea trial, three MEDUSAs, Ch. 6 implementation (Sec. 7.4)"}, &MakeS4},
+      {{"S4", "lisbon-medusa", "sea trial, three MEDUSAs, Ch. 6 implementation, as flown (Sec. 7.4)"}, &MakeS4},
       {{"S4-morph", "lisbon-medusa-morph", "S4 with the lower segment: five vehicles"}, &MakeS4Morph},
       {{"S5", "lisbon-seacat", "sea trial, SeaCat follower without discontinuity avoidance (Sec. 7.5)"},
        &MakeS5},
       {{"S5-morph", "lisbon-seacat-morph", "S5 in the full five-vehicle formation"}, &MakeS5Morph},
-      {{"S6", "azores", "sea trial, three MEDUSAs, loops and a surface current (Sec. 7.6)"}, &MakeS6},
+      {{"S6", "azores", "sea trial, three MEDUSAs, loops and a surface current, as flown (Sec. 7.6)"}, &MakeS6},
       {{"S6-morph", "azores-morph", "S6 with the lower segment: five vehicles (Fig. 7.9)"}, &MakeS6Morph},
+      {{"S4-improved", "lisbon-medusa-improved", "S4 with shoal's discontinuity avoidance and relayed current"},
+       &MakeS4Improved},
+      {{"S4-morph-improved", "lisbon-medusa-morph-improved", "S4-morph with shoal's improvements"},
+       &MakeS4MorphImproved},
+      {{"S5-improved", "lisbon-seacat-improved", "S5 with shoal's discontinuity avoidance"}, &MakeS5Improved},
+      {{"S6-improved", "azores-improved", "S6 with shoal's discontinuity avoidance and relayed current"},
+       &MakeS6Improved},
+      {{"S6-morph-improved", "azores-morph-improved", "S6-morph with shoal's improvements"}, &MakeS6MorphImproved},
   };
   return kBuiltins;
 }

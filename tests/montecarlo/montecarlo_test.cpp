@@ -329,12 +329,12 @@ TEST_CASE("MonteCarloMpi: mpirun -np 2 shoal montecarlo writes the single-proces
   REQUIRE(lines == 1);
 }
 
-TEST_CASE("MonteCarlo: the documented 50-run S4 Monte Carlo (shoal montecarlo S4 --runs 50 --seed 1)",
+TEST_CASE("MonteCarlo: the documented 50-run S4-improved Monte Carlo (shoal montecarlo S4-improved --runs 50 --seed 1)",
           "[montecarlo][.slow]") {
   mc::MonteCarloOptions o;
   o.runs = 50;
   o.threads = 2;
-  const mc::MonteCarloResult r = mc::RunMonteCarlo(shoal::MakeBuiltinScenario("S4"), o);
+  const mc::MonteCarloResult r = mc::RunMonteCarlo(shoal::MakeBuiltinScenario("S4-improved"), o);
   REQUIRE(r.diverged_runs == 0);
   for (const mc::VehicleStatistics& v : r.vehicles) {
     INFO(v.name);

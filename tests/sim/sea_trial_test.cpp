@@ -63,9 +63,45 @@ Scenario Stressed(Scenario s, double burst_start) {
   return s;
 }
 
-TEST_CASE("SeaTrial: S4 with the default noise keeps the followers within 1 m on the straights (Sec. 7.4)",
+// The largest |e| of `vehicle` with t in [from, to], and when.
+std::pair<double, double> PeakError(const SimulationResult& r, const std::string& vehicle, double from, double to) {
+  const auto& e = r.Column(vehicle + "/e");
+  std::pair<double, double> peak{0.0, 0.0};
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] >= from && r.time[k] <= to && e[k] > peak.first) peak = {e[k], r.time[k]};
+  }
+  return peak;
+}
+
+TEST_CASE("SeaTrial: S4 as flown: within 1 m on the first straight, and the GCV deviates before the turn (Sec. 7.4)",
           "[sim][realism]") {
+  // Sec. 7.4: "the strategy proposed in Section 5.1.2 to avoid discontinuities in the generated path had
+  // not yet been implemented, a deviation is visible in the trajectory of the GCV, before the turn".
   const Scenario s = MakeBuiltinScenario("S4");
+  REQUIRE_FALSE(s.vehicles[1].follower.avoid_discontinuities);
+  REQUIRE_FALSE(s.realism.filters.relay_current);
+  const SimulationResult r = Simulate(s);
+  REQUIRE_FALSE(r.diverged);
+  REQUIRE(AllFinite(r));
+  // The leader reaches the turn at 75 m / 0.3 m/s = 250 s; the GCV, 17 m behind, 57 s later.
+  const double turn = 250.0;
+  const double gcv_at_turn = turn + 17.0 / 0.3;
+  for (const char* follower : {"GCV", "LSV"}) {
+    INFO(follower);
+    REQUIRE(PeakError(r, follower, 120.0, turn - 5.0).first < 1.0);
+  }
+  const auto [peak, when] = PeakError(r, "GCV", turn - 5.0, gcv_at_turn);
+  INFO("GCV peak " << peak << " m at " << when << " s");
+  REQUIRE(peak > 3.0);                   // the jump of the generated target: a visible deviation ...
+  REQUIRE(when < gcv_at_turn - 30.0);    // ... while the GCV is still on the straight, before the turn
+  // The LSV, 2 m behind the leader, is only 2 m from the turn: its jump is small.
+  REQUIRE(PeakError(r, "LSV", 120.0, 1e300).first < 1.0);
+}
+
+TEST_CASE("SeaTrial: S4-improved keeps the followers within 1 m on the straights", "[sim][realism]") {
+  const Scenario s = MakeBuiltinScenario("S4-improved");
+  REQUIRE(s.vehicles[1].follower.avoid_discontinuities);
+  REQUIRE(s.realism.filters.relay_current);
   const SimulationResult r = Simulate(s);
   REQUIRE_FALSE(r.diverged);
   REQUIRE(AllFinite(r));
@@ -110,7 +146,7 @@ std::string StressFailures(const char* follower, bool relay_current = true) {
   std::string failures;
   const double burst = 150.0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    Scenario s = Stressed(MakeBuiltinScenario("S4"), burst);
+    Scenario s = Stressed(MakeBuiltinScenario("S4-improved"), burst);
     s.realism.seed = seed;
     s.realism.filters.relay_current = relay_current;
     const SimulationResult r = Simulate(s);
@@ -132,7 +168,7 @@ TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the GCV
   INFO(failures);
   REQUIRE(failures.empty());
   // The gate saw the outliers.
-  const Scenario s = Stressed(MakeBuiltinScenario("S4"), 150.0);
+  const Scenario s = Stressed(MakeBuiltinScenario("S4-improved"), 150.0);
   const SimulationResult r = Simulate(s);
   REQUIRE(r.vehicles[1].trial.outliers_injected > 0);
   REQUIRE(r.vehicles[1].trial.rejected_outlier > 0);
@@ -167,8 +203,8 @@ TEST_CASE("SeaTrial: with the thesis's messages the GCV's current estimate beats
   double lsv_thesis = 0.0;
   double lsv_relayed = 0.0;
   for (std::uint64_t seed : {1, 2, 3}) {
-    Scenario s = MakeBuiltinScenario("S4");
-    REQUIRE(s.realism.filters.relay_current);  // the default
+    Scenario s = MakeBuiltinScenario("S4-improved");
+    REQUIRE(s.realism.filters.relay_current);  // S4-improved
     s.realism.seed = seed;
     s.realism.broadcast = BroadcastSource::kEkf;
     s.current_I = Vector2<double>(0.1, 0.0);
@@ -191,7 +227,7 @@ TEST_CASE("SeaTrial: the relayed current lets the LSV follow a current step that
           "[sim][realism]") {
   // A 0.2 m/s step of the current at 130 s: the GCV's DVL sees it at once; the LSV learns it
   // from the relay's estimate (not gated: the step is real), or slowly from its sparse fixes.
-  Scenario s = MakeBuiltinScenario("S4");
+  Scenario s = MakeBuiltinScenario("S4-improved");
   s.realism.faults.current_step_time = 130.0;
   s.realism.faults.current_step = Vector2<double>(0.2, 0.0);
   auto peak = [&s](bool relay_current) {
@@ -222,7 +258,7 @@ TEST_CASE("SeaTrial: an LSV-only compass bias does not make the relayed current 
   double with_relay = 0.0;
   double without = 0.0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    Scenario s = MakeBuiltinScenario("S4");
+    Scenario s = MakeBuiltinScenario("S4-improved");
     s.realism.seed = seed;
     s.current_I = Vector2<double>(0.1, 0.0);
     SensorConfig& lsv = s.vehicles[static_cast<std::size_t>(FindVehicle(s, "LSV"))].sensors;
@@ -237,7 +273,7 @@ TEST_CASE("SeaTrial: an LSV-only compass bias does not make the relayed current 
 }
 
 TEST_CASE("SeaTrial: only a relative-position relay forwards a current, and the flow lists it", "[sim][realism]") {
-  Scenario s = MakeBuiltinScenario("S4");
+  Scenario s = MakeBuiltinScenario("S4-improved");
   s.duration = 120.0;
   const SimulationResult relayed = Simulate(s);
   bool listed = false;
@@ -288,7 +324,8 @@ TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entr
 
 TEST_CASE("SeaTrial: S6 and the five-vehicle variants run, the lower segment within a few metres",
           "[sim][realism]") {
-  for (const char* key : {"S4-morph", "S5-morph", "S6", "S6-morph"}) {
+  for (const char* key : {"S4-morph", "S5-morph", "S6", "S6-morph", "S4-morph-improved", "S5-improved", "S6-improved",
+                          "S6-morph-improved"}) {
     INFO(key);
     const Scenario s = MakeBuiltinScenario(key);
     const SimulationResult r = Simulate(s);
