@@ -3,6 +3,7 @@ add_library(shoal_core
   common/validate.cc
   common/version.cc
   model/medusa_model.cc
+  model/thrusters.cc
   control/outer_loop.cc
   control/inner_loop.cc
   control/heading_surge.cc

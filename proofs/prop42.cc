@@ -321,7 +321,8 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         cert.scope = "for a trajectory with |e'(t0)| <= search.outer_radius = " + FormatValue(in.outer_radius) +
                      " m along which the input bounds hold (|w| <= W): |e'(t)| <= max(|e'(t0)|, ultimate_bound_e_prime) "
                      "for every t >= t0 and |e'(t)| <= ultimate_bound_e_prime after a finite time; |e| <= |e'| + |delta| "
-                     "gives ultimate_bound_e";
+                     "gives ultimate_bound_e; a thruster saturation enters only through |w| (u_tilde), so the input bounds "
+                     "must hold on the thrusters that run";
       }
     }
   }

@@ -344,6 +344,7 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
                  "hold: it stays there for every t >= t0, so |e'|, |e|, |u_tilde|, |v|, |r_tilde| and |nu_tilde| stay "
                  "within bound.*" +
                  std::string(in.level_outer > in.level ? "; one from {V <= level_outer} enters it" : "") +
+                 "; it assumes the inner loop's tau (4.22) delivered as commanded (no thruster saturation)"
                  "; thesis.* are enclosures of the constants of (4.34)-(4.36), for comparison";
   } else {
     cert.scope = "thesis.* only: enclosures of the constants of (4.34)-(4.36) for these numbers; no claim about "

@@ -516,6 +516,15 @@ VehicleConfig ReadVehicle(const YAML::Node& node, const std::string& path, Locat
                                   {"ranges", VehicleRole::kRanges}});
   if (v.role != VehicleRole::kLeader) ReadFollower(r, path, &v);
   v.model = ReadModel(r.Get("model"), path + ".model", where);
+  const YAML::Node thrusters = r.Get("thrusters");
+  if (thrusters.IsDefined()) {
+    MapReader t(thrusters, path + ".thrusters", where);
+    v.thrusters.enabled = t.Bool("enabled", v.thrusters.enabled);
+    v.thrusters.arm = t.Double("arm", v.thrusters.arm);
+    v.thrusters.max_forward = t.Double("max_forward", v.thrusters.max_forward);
+    v.thrusters.max_reverse = t.Double("max_reverse", v.thrusters.max_reverse);
+    t.Finish();
+  }
   ReadController(r.Get("controller"), path + ".controller", &v, where);
   v.perturbation = ReadPerturbation(r.Get("perturbation"), path + ".perturbation", where);
   ReadSensors(r.Get("sensors"), path + ".sensors", &v.sensors, where);
@@ -826,6 +835,9 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << ", Y_vdot: " << Num(m.Y_vdot) << ", N_rdot: " << Num(m.N_rdot) << ", X_u: " << Num(m.X_u)
       << ", Y_v: " << Num(m.Y_v) << ", N_r: " << Num(m.N_r) << ", X_uu: " << Num(m.X_uu)
       << ", Y_vv: " << Num(m.Y_vv) << ", N_rr: " << Num(m.N_rr) << "}\n"
+      << "    thrusters: {enabled: " << (v.thrusters.enabled ? "true" : "false") << ", arm: " << Num(v.thrusters.arm)
+      << ", max_forward: " << Num(v.thrusters.max_forward) << ", max_reverse: " << Num(v.thrusters.max_reverse)
+      << "}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)\n"
       << "    controller:\n"
       << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n";
     if (v.role == VehicleRole::kLeader) {

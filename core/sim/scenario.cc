@@ -305,6 +305,7 @@ void ValidateScenario(const Scenario& s) {
     } catch (const ParameterError& e) {
       throw ParameterError(prefix + "." + e.what());
     }
+    ValidateThrusterConfig(v.thrusters, prefix + ".thrusters");
     for (int k = 0; k < 6; ++k) {
       static const char* kState[] = {"x", "y", "psi", "u", "v", "r"};
       RequireFinite(prefix + ".initial." + kState[k], v.initial(k));
@@ -484,6 +485,14 @@ void ValidateFormationGraph(const Scenario& s) {
 
 namespace {
 
+// The thesis's simulations (Secs. 7.1-7.3) apply the laws' tau to the model (3.12)-(3.13) as it
+// is: its analysis has no saturation, and neither do its simulations as far as the text says
+// (an inference). S1-S3 reproduce them so. With the inferred thruster limits (ThrusterConfig)
+// S2's followers saturate at every segment change: docs/realism.md, "Thrusters".
+void AsSimulatedInTheThesis(Scenario* s) {
+  for (VehicleConfig& v : s->vehicles) v.thrusters.enabled = false;
+}
+
 Scenario MakeS1() {
   Scenario s;
   s.name = "tt-lawnmower";
@@ -498,6 +507,7 @@ Scenario MakeS1() {
   v.name = "medusa";
   v.initial << 0.0, -10.0, math::kPi / 2.0, 0.0, 0.0, 0.0;
   s.vehicles.push_back(v);
+  AsSimulatedInTheThesis(&s);
   return s;
 }
 
@@ -541,6 +551,7 @@ Scenario MakeS2() {
   // Targets at t = 0: 10 m behind the leader (West), 2 m right (South) or left (North).
   s.vehicles.push_back(MakeRelativeFollower("follower1", "leader", 10.0, 2.0, -4.0, -12.0));
   s.vehicles.push_back(MakeRelativeFollower("follower2", "leader", 10.0, -2.0, 4.0, -12.0));
+  AsSimulatedInTheThesis(&s);
   return s;
 }
 
@@ -571,6 +582,7 @@ Scenario MakeS3() {
     v.follower.relay = "v2";
     s.vehicles.push_back(v);
   }
+  AsSimulatedInTheThesis(&s);
   return s;
 }
 
@@ -694,6 +706,8 @@ Scenario MakeS5Scenario(bool morph) {
   VehicleConfig& seacat = s.vehicles[1];
   seacat.name = "SeaCat";
   seacat.follower.avoid_discontinuities = false;
+  // Not a MEDUSA: the thesis gives no model of the SeaCat's actuators, so no thruster limits.
+  seacat.thrusters.enabled = false;
   seacat.heading.max_heading_rate = 0.15;
   seacat.pid.kp_psi *= 0.5;
   seacat.pid.kd_psi *= 0.5;

@@ -15,6 +15,7 @@
 #include "core/control/outer_loop.h"
 #include "core/guidance/mission.h"
 #include "core/model/medusa_model.h"
+#include "core/model/thrusters.h"
 #include "core/sensors/sensors.h"
 
 namespace shoal {
@@ -164,6 +165,9 @@ struct VehicleConfig {
   /// Whether the current acts on this vehicle (S2's leader is "unaffected by the current").
   bool in_current{true};
   MedusaParameters<double> model;
+  /// The two thrusters between the laws' tau and the plant (Sec. 3.5): each saturates at its
+  /// limit. On by default; off gives the unsaturated model of the thesis's analysis.
+  ThrusterConfig thrusters;
   VehicleState<double> initial{VehicleState<double>::Zero()};  ///< [x, y, psi, u, v, r]
   ControllerKind controller{ControllerKind::kOuterInner};
   DisturbanceSource disturbance{DisturbanceSource::kExact};

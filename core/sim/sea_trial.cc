@@ -356,7 +356,8 @@ void SeaTrial::Tick(std::size_t i, double t) {
   // Own sensors.
   OwnSensors& own = v.own;
   own.psi = MeasureCompass(v.state(2), t, sensors, &v.sensor_rng);
-  own.u = MeasureSurge(v.state(3), v.tau(0), v.config->model, sensors, &v.sensor_rng);
+  // The RPM follow the thrust the thrusters deliver (Sec. 3.5), saturated or not.
+  own.u = MeasureSurge(v.state(3), ThrusterTau(v.config->thrusters, v.tau)(0), v.config->model, sensors, &v.sensor_rng);
   own.r = MeasureYawRate(v.state(5), sensors, &v.sensor_rng);
   own.has_dvl = sensors.dvl;
   if (sensors.dvl) {
@@ -424,9 +425,11 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
     for (const Vehicle& v : vehicles_) {
       const State& x = v.state;
       const TrialOutput& c = v.last;
+      const ThrusterOutput thrust = ApplyThrusters(v.config->thrusters, c.tau);
       const double values[] = {x(0), x(1), x(2), x(3), x(4), x(5), c.u_d, c.r_d, c.psi_d,
                                v.true_e(0), v.true_e(1), v.true_e.norm(), v.true_pd(0), v.true_pd(1),
-                               x(3) - c.u_d, x(5) - c.r_d, c.tau(0), c.tau(1), static_cast<double>(v.segment)};
+                               x(3) - c.u_d, x(5) - c.r_d, c.tau(0), c.tau(1), static_cast<double>(v.segment),
+                               thrust.forces(0), thrust.forces(1), thrust.saturated ? 1.0 : 0.0};
       for (double value : values) result.columns[col++].push_back(value);
       const VehicleRole role = v.config->role;
       if (role == VehicleRole::kRelativePosition) {
@@ -485,7 +488,7 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
       if (v.config->in_current) {
         v.current = s_.current_I + (t + 1e-9 >= faults.current_step_time ? faults.current_step : Vector2<double>::Zero());
       }
-      const Vector2<double> tau = v.tau;
+      const Vector2<double> tau = ThrusterTau(v.config->thrusters, v.tau);  // the thrusters' forces (Sec. 3.5)
       const Vector2<double> current = v.current;
       const MedusaParameters<double>& model = v.config->model;
       v.state = Rk4Step([&](double, const State& x) { return CalcStateDerivative(model, x, tau, current); }, t,

@@ -116,7 +116,8 @@ class VehicleRunner {
               const State x = zs.head<6>();
               const Vector3<double> m = zs.tail<3>();
               Joint dz;
-              dz << CalcStateDerivative(config_.model, x, StageTorque(stage_t, x, m), current),
+              dz << CalcStateDerivative(config_.model, x, ThrusterTau(config_.thrusters, StageTorque(stage_t, x, m)),
+                                        current),
                   LeaderManoeuvreRate<double>(mission_.Evaluate(stage_t), m, manoeuvre_value_);
               return dz;
             }, t, z, dt);
@@ -127,19 +128,21 @@ class VehicleRunner {
       // One rotation R(psi) per stage, for the law and the kinematics.
       const auto field = [this, &current](double stage_t, const State& x) {
         const Matrix2<double> R = Rotation(x(2));
-        return CalcStateDerivative(config_.model, x, StageTorque(stage_t, x, manoeuvre_, R), current, R);
+        return CalcStateDerivative(config_.model, x,
+                                   ThrusterTau(config_.thrusters, StageTorque(stage_t, x, manoeuvre_, R)), current, R);
       };
       if (steps_per_control_ == 0) {
         // The continuous law's torque at (t, state_) is last_.tau: CalcCommands evaluated it at
         // this t and state (the same inputs, so the same bits), so k1 needs only the model.
-        const State k1 = CalcStateDerivative(config_.model, state_, last_.tau, current);
+        const State k1 = CalcStateDerivative(config_.model, state_, ThrusterTau(config_.thrusters, last_.tau), current);
         state_ = Rk4StepFrom(field, t, state_, k1, dt);
       } else {
         state_ = Rk4Step(field, t, state_, dt);
       }
       return;
     }
-    const Vector2<double> tau = last_.tau;
+    // The thrusters' forces from the held command (Sec. 3.5).
+    const Vector2<double> tau = ThrusterTau(config_.thrusters, last_.tau);
     // A relative-position follower's scheduled time-varying current (PerturbationSchedule).
     const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
                                         ? Vector2<double>(current_ + config_.perturbation.ValueAt(t))
@@ -272,7 +275,8 @@ class VehicleRunner {
 const std::vector<std::string>& VehicleSignalNames() {
   static const std::vector<std::string> kNames = {
       "x",   "y",   "psi", "u",     "v",     "r",       "u_d",     "r_d",   "psi_d",
-      "e_x", "e_y", "e",   "pd_x",  "pd_y",  "u_tilde", "r_tilde", "tau_u", "tau_r", "segment"};
+      "e_x", "e_y", "e",   "pd_x",  "pd_y",  "u_tilde", "r_tilde", "tau_u", "tau_r", "segment",
+      "F_s", "F_p", "saturated"};
   return kNames;
 }
 
@@ -430,9 +434,11 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
     for (const VehicleRunner& runner : runners) {
       const State& x = runner.state();
       const ControlOutput& c = runner.last_output();
+      const ThrusterOutput thrust = ApplyThrusters(runner.config().thrusters, c.tau);
       const double values[] = {x(0), x(1), x(2), x(3), x(4), x(5), c.u_d, c.r_d, c.psi_d,
                                c.e(0), c.e(1), c.e.norm(), c.pd(0), c.pd(1), x(3) - c.law(0),
-                               x(5) - c.law(1), c.tau(0), c.tau(1), static_cast<double>(c.segment)};
+                               x(5) - c.law(1), c.tau(0), c.tau(1), static_cast<double>(c.segment),
+                               thrust.forces(0), thrust.forces(1), thrust.saturated ? 1.0 : 0.0};
       for (double value : values) result.columns[col++].push_back(value);
       switch (runner.config().role) {
         case VehicleRole::kLeader: break;

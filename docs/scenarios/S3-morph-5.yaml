@@ -24,10 +24,12 @@ vehicles:
     initial: {x: 0, y: 0, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    thrusters: {enabled: false, arm: 0.15, max_forward: 21.6, max_reverse: 21.6}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)
     controller:
       type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
       disturbance: exact   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero
-      rate: 0   # controller rate (Hz); 0 = continuous time
+      rate: 0   # outer-loop rate (Hz), zero-order hold; 0 = continuous time
+      inner_rate: 0   # inner-loop (4.22) rate (Hz); 0 = continuous
       K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
       n: 5   # saturation scale of tanh(e'/n) (m), > 0
       delta: -0.02   # controlled-point offset (m), < 0
@@ -45,6 +47,7 @@ vehicles:
     initial: {x: -2, y: -12, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    thrusters: {enabled: false, arm: 0.15, max_forward: 21.6, max_reverse: 21.6}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)
     controller:
       type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
       K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
@@ -64,6 +67,7 @@ vehicles:
     initial: {x: 2, y: -22, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    thrusters: {enabled: false, arm: 0.15, max_forward: 21.6, max_reverse: 21.6}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)
     controller:
       type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
       K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
@@ -82,6 +86,7 @@ vehicles:
     initial: {x: 5, y: -17, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    thrusters: {enabled: false, arm: 0.15, max_forward: 21.6, max_reverse: 21.6}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)
     controller:
       type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
       K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)
@@ -100,6 +105,7 @@ vehicles:
     initial: {x: -5, y: -17, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
+    thrusters: {enabled: false, arm: 0.15, max_forward: 21.6, max_reverse: 21.6}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)
     controller:
       type: outer-inner   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID
       K: [[0.5, 0], [0, 0.5]]   # symmetric positive definite (1/s)

@@ -118,7 +118,7 @@ TEST_CASE("Outputs: two vehicles get their own columns, in vehicle order", "[io]
   const std::size_t n = VehicleSignalNames().size();
   REQUIRE(csv.header.size() == 1 + 2 * n);
   REQUIRE(csv.header[1] == "hs/x");
-  REQUIRE(csv.header[n] == "hs/segment");
+  REQUIRE(csv.header[n] == "hs/saturated");  // the last signal: the thrusters' flag
   REQUIRE(csv.header[n + 1] == "oi/x");
   for (const std::string& signal : kTrackingSignals) {
     REQUIRE(csv.Column("hs/" + signal) < csv.Column("oi/" + signal));

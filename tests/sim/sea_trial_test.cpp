@@ -115,8 +115,19 @@ TEST_CASE("SeaTrial: S4-improved keeps the followers within 1 m on the straights
     REQUIRE(k.invalid_commands == 0);
     REQUIRE(k.messages_delivered > 200);  // about one broadcast and one fix per 5 s cycle
   }
-  // The leader navigates on GPS and dead reckoning: within 0.5 m of its mission.
-  REQUIRE(MaxErrorOnStraights(s, r, "SSV") < 0.5);
+  // The leader navigates on GPS and dead reckoning. Its heading loop, fed by psi_d that jumps at
+  // each 1 Hz GPS fix (sigma 0.5 m), asks for up to 8.4 N m; the thrusters give 6.5 N m, so it
+  // saturates about a fifth of the time (docs/realism.md, "Thrusters"): within 0.7 m of its
+  // mission (0.63 m), and within 0.5 m (0.34 m) with the thrusters' limits off.
+  REQUIRE(MaxErrorOnStraights(s, r, "SSV") < 0.7);
+  long saturated = 0;
+  for (double x : r.Column("SSV/saturated")) saturated += x > 0.0 ? 1 : 0;
+  REQUIRE(saturated > static_cast<long>(r.time.size() / 10));
+  Scenario unlimited = s;
+  for (VehicleConfig& v : unlimited.vehicles) v.thrusters.enabled = false;
+  const SimulationResult u = Simulate(unlimited);
+  REQUIRE(MaxErrorOnStraights(unlimited, u, "SSV") < 0.5);
+  for (double x : u.Column("SSV/saturated")) REQUIRE(x == 0.0);
 }
 
 TEST_CASE("SeaTrial: the GCV's current estimate is better with its DVL than without (Sec. 7.4)",
@@ -141,12 +152,16 @@ TEST_CASE("SeaTrial: the GCV's current estimate is better with its DVL than with
 // Issue 4's stress case on ten seeds: 20% loss, 5% USBL outliers, a 60 s dropout of all
 // acoustic data from 150 s. Checks one follower: bounded under 2 m on the straights, and back
 // within 1 m from two TDMA cycles after the dropout to the end of that straight. Returns the
-// failures, one line each.
-std::string StressFailures(const char* follower, bool relay_current = true) {
+// failures, one line each. It is the acceptance of the estimators and the network (issue 4), so
+// it runs on the unsaturated plant: with the thrusters' limits the leader weaves more (its
+// heading loop saturates, see "S4-improved keeps ..."), and the followers' recovery with it (the
+// test "with the thrusters' limits the stress case ..." below).
+std::string StressFailures(const char* follower, bool relay_current = true, bool thrusters = false) {
   std::string failures;
   const double burst = 150.0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     Scenario s = Stressed(MakeBuiltinScenario("S4-improved"), burst);
+    for (VehicleConfig& v : s.vehicles) v.thrusters.enabled = thrusters;
     s.realism.seed = seed;
     s.realism.filters.relay_current = relay_current;
     const SimulationResult r = Simulate(s);
@@ -183,6 +198,21 @@ TEST_CASE("SeaTrial: under the same stress the relayed LSV holds 2 m and recover
   const std::string failures = StressFailures("LSV");
   INFO(failures);
   REQUIRE(failures.empty());
+}
+
+// The same stress on the thrusters' limits: bounded under 2 m on ten seeds (peak 1.23 m), but
+// back within 1 m two cycles after the dropout on 8 of 10 (seeds 5 and 9: 1.01 and 1.13 m):
+// the leader, saturating, weaves more.
+TEST_CASE("SeaTrial: with the thrusters' limits the stress case stays within 2 m, 8 of 10 seeds recover in two cycles",
+          "[sim][realism]") {
+  const std::string failures = StressFailures("LSV", true, /*thrusters=*/true);
+  INFO(failures);
+  REQUIRE(failures.find("peak") == std::string::npos);
+  REQUIRE(failures.find("NaN") == std::string::npos);
+  std::size_t late = 0;
+  for (std::size_t p = failures.find("two cycles after"); p != std::string::npos; p = failures.find("two cycles after", p + 1)) ++late;
+  REQUIRE(late <= 2);
+  REQUIRE(StressFailures("GCV", true, /*thrusters=*/true).empty());
 }
 
 // The negative control of the test above: without the relayed current the LSV's dead reckoning
