@@ -358,7 +358,20 @@ void ReadFollower(MapReader& r, const std::string& path, VehicleConfig* v) {
     const Vector2<double> offset = r.Pair("offset", Vector2<double>(f.dx, f.dy), "[dx, dy]");
     f.dx = offset(0);
     f.dy = offset(1);
-    f.avoid_discontinuities = r.Bool("avoid_discontinuities", f.avoid_discontinuities);
+    // off | recorded-path | thesis (Sec. 5.1.2); false and true, the older spelling, are off and
+    // recorded-path.
+    enum class Avoid { kOff, kRecordedPath, kThesis };
+    const Avoid fallback = !f.avoid_discontinuities ? Avoid::kOff
+                           : f.discontinuity_method == DiscontinuityMethod::kThesis ? Avoid::kThesis
+                                                                                    : Avoid::kRecordedPath;
+    const Avoid avoid = ReadEnum<Avoid>(r, "avoid_discontinuities", fallback,
+                                        {{"off", Avoid::kOff}, {"recorded-path", Avoid::kRecordedPath},
+                                         {"thesis", Avoid::kThesis}, {"false", Avoid::kOff},
+                                         {"true", Avoid::kRecordedPath}});
+    f.avoid_discontinuities = avoid != Avoid::kOff;
+    if (avoid != Avoid::kOff) {
+      f.discontinuity_method = avoid == Avoid::kThesis ? DiscontinuityMethod::kThesis : DiscontinuityMethod::kRecordedPath;
+    }
   } else {
     f.target_M = r.Pair("target_M", f.target_M, "[x_M, y_M]");
     f.min_baseline = r.Double("min_baseline", f.min_baseline);
@@ -820,7 +833,11 @@ std::string EmitScenarioYaml(const Scenario& s) {
       if (v.role == VehicleRole::kRelativePosition) {
         o << "    strategy: " << ToString(f.strategy) << "   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison\n"
           << "    offset: [" << Num(f.dx) << ", " << Num(f.dy) << "]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)\n"
-          << "    avoid_discontinuities: " << (f.avoid_discontinuities ? "true" : "false") << "   # Sec. 5.1.2\n";
+          << "    avoid_discontinuities: "
+          << (!f.avoid_discontinuities ? "off"
+              : f.discontinuity_method == DiscontinuityMethod::kThesis ? "thesis"
+                                                                        : "recorded-path")
+          << "   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), thesis (threshold and cases)\n";
       } else {
         o << "    target_M: " << Pair(f.target_M) << "   # Mpd, the target in {M} (m); yM is to the right of xM\n"
           << "    min_baseline: " << Num(f.min_baseline) << "   # leaders closer than this are degenerate (m)\n";

@@ -33,6 +33,9 @@ FollowerController::FollowerController(const VehicleConfig& config, double dt)
     Strategy3Options options;
     options.avoid_discontinuities = config_.avoid_discontinuities;
     strategy3_.emplace(config_.dx, config_.dy, options);
+    if (config_.avoid_discontinuities && config_.discontinuity_method == DiscontinuityMethod::kThesis) {
+      thesis_.emplace(config_.dx, config_.dy, options);
+    }
   }
 }
 
@@ -55,7 +58,8 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   FormationTarget<double> target;
   if (strategy3_) {
     strategy3_->AddBroadcast(t, in.broadcast);
-    target = strategy3_->CalcTarget(usbl_B, in.psi);  // (5.11), (5.14)
+    target = thesis_ ? thesis_->Step(t, in.broadcast, usbl_B, in.psi)  // Sec. 5.1.2, the thesis's algorithm
+                     : strategy3_->CalcTarget(usbl_B, in.psi);        // (5.11), (5.14)
   } else if (config_.strategy == PathStrategy::kStrategy2) {
     target = CalcStrategy2Target(in.broadcast, usbl_B, in.psi, config_.dx, config_.dy);
   } else {

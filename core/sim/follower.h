@@ -11,6 +11,7 @@
 #include "core/control/outer_loop.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/formation_path.h"
+#include "core/guidance/thesis_avoidance.h"
 #include "core/guidance/range_only.h"
 #include "core/sim/scenario.h"
 
@@ -76,6 +77,7 @@ class FollowerController {
   OuterLoopController<double> outer_;
   InnerLoopController<double> inner_;
   std::optional<Strategy3PathGenerator> strategy3_;
+  std::optional<ThesisDiscontinuityAvoidance> thesis_;  // avoid_discontinuities: thesis
   DiscreteObserver observer_;
   bool initialized_{false};
   Vector2<double> last_y_{0.0, 0.0};

@@ -68,6 +68,9 @@ struct ObserverConfig {
   double w2{1.4};  ///< rad/s
 };
 
+/// How a strategy-3 follower handles the leader's segment changes (Sec. 5.1.2).
+enum class DiscontinuityMethod { kRecordedPath, kThesis };
+
 /// How a follower follows (ignored for leaders).
 struct FollowerConfig {
   /// Relative position: the one vehicle followed. Ranges: leader 1 and leader 2, in that order
@@ -76,7 +79,14 @@ struct FollowerConfig {
   PathStrategy strategy{PathStrategy::kStrategy3};
   double dx{10.0};  ///< along the leader's path, behind it (m), > 0
   double dy{0.0};   ///< to the right of the leader's path (m)
-  bool avoid_discontinuities{true};  ///< Sec. 5.1.2 segment-change handling
+  /// Sec. 5.1.2 segment-change handling: off (the raw (5.11)/(5.14), jumps at segment changes, as
+  /// the trials flew), or on with `discontinuity_method`.
+  bool avoid_discontinuities{true};
+  /// kRecordedPath: shoal's generator along the recorded path of the leader
+  /// (Strategy3PathGenerator); kThesis: the thesis's threshold-and-case algorithm
+  /// (ThesisDiscontinuityAvoidance). In a scenario file both are one key:
+  /// `avoid_discontinuities: off | recorded-path | thesis` (false / true also read).
+  DiscontinuityMethod discontinuity_method{DiscontinuityMethod::kRecordedPath};
   Vector2<double> target_M{0.0, 0.0};  ///< ranges: Mpd, the target in {M} (m)
   double min_baseline{0.5};  ///< ranges: leaders closer than this are degenerate (m)
   ObserverConfig observer;

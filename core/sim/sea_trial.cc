@@ -60,6 +60,7 @@ struct Vehicle {
   int relay{-1};              // whose messages reach it (followers)
   std::vector<int> leaders;   // followers: the vehicles it follows
   std::optional<Strategy3PathGenerator> truth;  // perfect-information target (relative followers)
+  std::optional<ThesisDiscontinuityAvoidance> truth_thesis;  // the same with avoid_discontinuities: thesis
   Vector2<double> true_e{0.0, 0.0};
   Vector2<double> true_pd{0.0, 0.0};
   Vector2<double> previous_pd{0.0, 0.0};
@@ -101,6 +102,9 @@ class SeaTrial {
         Strategy3Options options;
         options.avoid_discontinuities = c.follower.avoid_discontinuities;
         v.truth.emplace(c.follower.dx, c.follower.dy, options);
+        if (c.follower.avoid_discontinuities && c.follower.discontinuity_method == DiscontinuityMethod::kThesis) {
+          v.truth_thesis.emplace(c.follower.dx, c.follower.dy, options);
+        }
       }
     }
   }
@@ -317,9 +321,11 @@ void SeaTrial::UpdateTruth(std::size_t i, double t) {
   if (v.config->role == VehicleRole::kRelativePosition) {
     const Vehicle& leader = vehicles_[static_cast<std::size_t>(v.leaders[0])];
     const PathSample<double> nominal = mission_.Evaluate(t);
-    v.truth->AddBroadcast(t, {nominal.pd_dot_I.norm(), nominal.chi, nominal.chi_dot});
+    const LeaderBroadcast<double> perfect{nominal.pd_dot_I.norm(), nominal.chi, nominal.chi_dot};
+    v.truth->AddBroadcast(t, perfect);
+    const Vector2<double> usbl_B = Rotation(psi).transpose() * (Position(leader) - p);
     const FormationTarget<double> target =
-        v.truth->CalcTarget(Rotation(psi).transpose() * (Position(leader) - p), psi);
+        v.truth_thesis ? v.truth_thesis->Step(t, perfect, usbl_B, psi) : v.truth->CalcTarget(usbl_B, psi);
     v.true_e = target.e;
     v.true_pd = p - Rotation(psi) * target.e;
     v.estimate_error = v.last.mode == TrialMode::kTracking ? (v.last.estimate - v.current).norm() : -1.0;

@@ -24,6 +24,7 @@
 #include "core/control/outer_loop.h"
 #include "core/estimation/kalman.h"
 #include "core/guidance/formation_path.h"
+#include "core/guidance/thesis_avoidance.h"
 #include "core/guidance/range_only.h"
 #include "core/sim/scenario.h"
 
@@ -206,6 +207,7 @@ class TrialVehicle {
   PathParameterKf path_kf_;
   LeaderEkf leader_ekf_;
   std::optional<Strategy3PathGenerator> strategy3_;
+  std::optional<ThesisDiscontinuityAvoidance> thesis_;  // avoid_discontinuities: thesis
   bool relative_ready_{false};
   bool path_ready_{false};
   bool ekf_ready_{false};
