@@ -433,6 +433,7 @@ void ReadSensors(const YAML::Node& node, const std::string& path, SensorConfig* 
   c->surge = ReadEnum<SurgeSource>(r, "surge", c->surge,
                                    {{"rpm", SurgeSource::kRpm}, {"measured", SurgeSource::kMeasured}});
   c->surge_sigma = r.Double("surge_sigma", c->surge_sigma);
+  c->rpm_scale = r.Double("rpm_scale", c->rpm_scale);
   c->dvl = r.Bool("dvl", c->dvl);
   c->dvl_sigma = r.Double("dvl_sigma", c->dvl_sigma);
   c->usbl_sigma = r.Double("usbl_sigma", c->usbl_sigma);
@@ -889,7 +890,7 @@ std::string EmitScenarioYaml(const Scenario& s) {
         << ", compass_sigma_deg: " << Deg(c.compass_sigma) << ", compass_bias_deg: " << Deg(c.compass_bias)
         << ", compass_bias_step_deg: " << Deg(c.compass_bias_step) << ", compass_bias_time: " << Num(c.compass_bias_time)
         << ",\n       gyro_sigma: " << Num(c.gyro_sigma) << ", surge: " << ToString(c.surge)
-        << ", surge_sigma: " << Num(c.surge_sigma) << ", dvl: " << (c.dvl ? "true" : "false")
+        << ", surge_sigma: " << Num(c.surge_sigma) << ", rpm_scale: " << Num(c.rpm_scale) << ", dvl: " << (c.dvl ? "true" : "false")
         << ", dvl_sigma: " << Num(c.dvl_sigma)
         << ",\n       usbl_sigma: " << Num(c.usbl_sigma) << ", usbl_sigma_per_m: " << Num(c.usbl_sigma_per_m)
         << ", usbl_bearing_sigma_deg: " << Deg(c.usbl_bearing_sigma)

@@ -32,6 +32,10 @@ void ValidateSensorConfig(const SensorConfig& c, const std::string& prefix) {
   RequireNonNegative(prefix + ".compass_bias_time", c.compass_bias_time);
   RequireNonNegative(prefix + ".gyro_sigma", c.gyro_sigma);
   RequireNonNegative(prefix + ".surge_sigma", c.surge_sigma);
+  RequireFinite(prefix + ".rpm_scale", c.rpm_scale);
+  if (!(c.rpm_scale >= 0.5 && c.rpm_scale <= 2.0)) {
+    ThrowParameterError(prefix + ".rpm_scale", FormatValue(c.rpm_scale), "must be in [0.5, 2] (the RPM map's scale error)");
+  }
   RequireNonNegative(prefix + ".dvl_sigma", c.dvl_sigma);
   RequireNonNegative(prefix + ".usbl_sigma", c.usbl_sigma);
   RequireNonNegative(prefix + ".usbl_sigma_per_m", c.usbl_sigma_per_m);
@@ -70,7 +74,7 @@ double SurgeFromThrust(const MedusaParameters<double>& model, double tau_u) {
 
 double MeasureSurge(double u_true, double tau_u, const MedusaParameters<double>& model,
                     const SensorConfig& c, Random* rng) {
-  const double base = c.surge == SurgeSource::kRpm ? SurgeFromThrust(model, tau_u) : u_true;
+  const double base = c.surge == SurgeSource::kRpm ? c.rpm_scale * SurgeFromThrust(model, tau_u) : u_true;
   return base + rng->Normal(c.surge_sigma);
 }
 

@@ -33,6 +33,10 @@ struct SensorConfig {
   double gyro_sigma{0.002};       ///< yaw-rate noise (rad/s)
   SurgeSource surge{SurgeSource::kRpm};
   double surge_sigma{0.005};      ///< noise on the surge speed either way (m/s)
+  /// The RPM map's error: u_rpm = rpm_scale x the steady surge of the thrust (Remark 6's "static
+  /// equation"). 1: the map is the model's own (exact but for the acceleration it ignores); the
+  /// thesis gives no calibration error. In [0.5, 2].
+  double rpm_scale{1.0};
   bool dvl{false};                ///< carries a DVL (ground velocity at the control rate)
   double dvl_sigma{0.02};         ///< per axis (m/s)
   double usbl_sigma{0.1};         ///< USBL range noise at zero range (m)

@@ -587,3 +587,80 @@ TEST_CASE("SeaTrial: a leader that stops and restarts, and a sudden current chan
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+// Mean of a column over t > 200 s, leaving out the 70 s after each of the leader's segment
+// changes (S6 as flown has no discontinuity avoidance: those are the turn deviations).
+double SteadyMean(const SimulationResult& r, const std::string& column, bool absolute) {
+  const auto& segment = r.Column("SSV/segment");
+  const auto& x = r.Column(column);
+  double last_change = -1e9, sum = 0.0;
+  long n = 0;
+  for (std::size_t k = 1; k < r.time.size(); ++k) {
+    if (segment[k] != segment[k - 1]) last_change = r.time[k];
+    if (r.time[k] <= 200.0 || r.time[k] < last_change + 70.0) continue;
+    sum += absolute ? std::abs(x[k]) : x[k];
+    ++n;
+  }
+  return sum / static_cast<double>(n);
+}
+
+// Sec. 7.6: "the position error is again around 1 m along xB, but generally very close to zero
+// along yB", which the thesis puts down to the filter's u from the thruster RPM. S6 as flown
+// with the RPM map exact (the default: the thesis gives no calibration error) does not show it:
+// the believed error is about 0.15 m on both axes. An RPM map that reads 30% fast
+// (sensors.rpm_scale, u_rpm = 1.3 x the thrust's steady surge) gives the GCV a consistent error
+// of about 0.9 m along xB, more than twice its |e_y| (docs/realism.md, "The trial findings").
+TEST_CASE("SeaTrial: S6 with an RPM map 30% fast: the GCV's error lies along xB (Sec. 7.6)", "[sim][realism]") {
+  Scenario s = MakeBuiltinScenario("S6");
+  const SimulationResult exact = Simulate(s);
+  for (const char* v : {"GCV", "LSV"}) s.vehicles[static_cast<std::size_t>(FindVehicle(s, v))].sensors.rpm_scale = 1.3;
+  const SimulationResult fast = Simulate(s);
+  const double ex_exact = SteadyMean(exact, "GCV/e_hat_x", false), ey_exact = SteadyMean(exact, "GCV/e_hat_y", true);
+  const double ex_fast = SteadyMean(fast, "GCV/e_hat_x", false), ey_fast = SteadyMean(fast, "GCV/e_hat_y", true);
+  INFO("GCV believed error away from the turns: exact map e_x " << ex_exact << " |e_y| " << ey_exact
+                                                                << " m; 30% fast e_x " << ex_fast << " |e_y| " << ey_fast << " m");
+  REQUIRE(std::abs(ex_exact) < 0.2);
+  REQUIRE(ex_fast > 0.6);
+  REQUIRE(ex_fast > 2.0 * ey_fast);
+  // The true error follows the believed one: the vehicle really is ahead. Its filter takes the
+  // RPM's excess (0.3 x 0.3 m/s) as a head current, the law (6.2) commands that much more speed,
+  // and only K/n e_x = 0.09 m/s (K/n = 0.1 1/s) balances it: e_x ~ 0.9 m.
+  REQUIRE(SteadyMean(fast, "GCV/e_x", false) > 0.6);
+}
+
+}  // namespace
+}  // namespace shoal
+
+namespace shoal {
+namespace {
+
+// Two findings of Ch. 7 that S4 and S6 as flown do not reproduce (docs/realism.md, "The trial
+// findings"). [!shouldfail] keeps each visible: it starts to "fail" the day the finding comes out,
+// and must then lose the tag.
+TEST_CASE("SeaTrial: S4 as flown: the GCV's current estimate is significantly better than the LSV's (Sec. 7.4; not reproduced)",
+          "[sim][realism][!shouldfail]") {
+  // "the GCV ... has a significantly better estimate of the current": shoal gives 0.0058 m/s
+  // (GCV) against 0.0048 (LSV), RMS |Vc_hat - Vc| after 100 s, seed 1.
+  const Scenario s = MakeBuiltinScenario("S4");
+  const SimulationResult r = Simulate(s);
+  const double gcv = CurrentEstimateRms(s, r, "GCV", 100.0), lsv = CurrentEstimateRms(s, r, "LSV", 100.0);
+  INFO("GCV " << gcv << " m/s, LSV " << lsv << " m/s");
+  REQUIRE(gcv < 0.8 * lsv);
+}
+
+TEST_CASE("SeaTrial: S6 as flown: the believed error is about 1 m along xB and near zero along yB (Sec. 7.6; not reproduced)",
+          "[sim][realism][!shouldfail]") {
+  // With the exact RPM map the GCV's believed error away from the turns is about 0.02 m along xB
+  // and 0.15 m across; a map 30% fast gives 0.9 m along (the test above).
+  const SimulationResult r = Simulate(MakeBuiltinScenario("S6"));
+  const double ex = SteadyMean(r, "GCV/e_hat_x", true), ey = SteadyMean(r, "GCV/e_hat_y", true);
+  INFO("GCV believed |e_x| " << ex << " m, |e_y| " << ey << " m");
+  REQUIRE(ex > 0.5);
+  REQUIRE(ex > 3.0 * ey);
+}
+
+}  // namespace
+}  // namespace shoal
