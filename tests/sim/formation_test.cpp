@@ -230,3 +230,64 @@ TEST_CASE("Formation: S2 and S3 scenario files in docs/ are the built-ins", "[si
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+// Sec. 7.2: "the tracking error is smaller for the follower vehicles, running the current
+// estimator, than for the leader" in the turns. It holds in RMS for every follower turn and in
+// peak for the follower on the inside; the one on the outside peaks above the leader, along
+// track, because (4.22) has no acceleration feed-forward and its target speeds up through the
+// water (docs/formation-strategies.md, "S2's claim"); a stiffer surge loop removes it.
+TEST_CASE("Formation: S2's turn claim holds in RMS, and the outside follower's peak is the surge lag", "[sim][formation]") {
+  // The leader's turns, from its segment column; a follower's target is dx / V = 20 s behind.
+  const auto turn_stats = [](const SimulationResult& r, const std::string& v, double delay) {
+    const auto& seg = r.Column("leader/segment");
+    const auto& e = r.Column(v + "/e");
+    std::vector<std::pair<double, double>> turns;  // (max, rms) per turn
+    for (std::size_t k = 1; k < r.time.size(); ++k) {
+      if (static_cast<int>(seg[k]) % 2 == 1 && static_cast<int>(seg[k - 1]) % 2 == 0) {
+        std::size_t end = k;
+        while (end < r.time.size() && seg[end] == seg[k]) ++end;
+        const double a = r.time[k] + delay, b = r.time[end - 1] + delay;
+        double worst = 0.0, sum = 0.0;
+        long n = 0;
+        for (std::size_t j = 0; j < r.time.size(); ++j) {
+          if (r.time[j] < a || r.time[j] > b) continue;
+          worst = std::max(worst, e[j]);
+          sum += e[j] * e[j];
+          ++n;
+        }
+        turns.emplace_back(worst, std::sqrt(sum / static_cast<double>(n)));
+      }
+    }
+    return turns;
+  };
+  Scenario s = MakeBuiltinScenario("S2");
+  const SimulationResult r = Simulate(s);
+  const auto leader = turn_stats(r, "leader", 0.0);
+  const auto f1 = turn_stats(r, "follower1", 20.0);
+  const auto f2 = turn_stats(r, "follower2", 20.0);
+  REQUIRE(leader.size() == 2);
+  REQUIRE(f1.size() == 2);
+  REQUIRE(f2.size() == 2);
+  int outside_above = 0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    INFO("turn " << k << ": leader max " << leader[k].first << " rms " << leader[k].second << "; follower1 "
+                 << f1[k].first << " / " << f1[k].second << "; follower2 " << f2[k].first << " / " << f2[k].second);
+    REQUIRE(f1[k].second < leader[k].second);  // RMS: the claim holds for both followers
+    REQUIRE(f2[k].second < leader[k].second);
+    // One follower is inside the turn (below the leader in peak), the other outside (above).
+    REQUIRE(std::min(f1[k].first, f2[k].first) < leader[k].first);
+    if (std::max(f1[k].first, f2[k].first) > leader[k].first) ++outside_above;
+  }
+  REQUIRE(outside_above == 2);
+  // The mechanism: a surge loop ten times stiffer brings the outside follower below the leader.
+  for (const std::size_t i : {1, 2}) s.vehicles[i].inner.k_u = 100.0;
+  const SimulationResult stiff = Simulate(s);
+  const auto g1 = turn_stats(stiff, "follower1", 20.0), g2 = turn_stats(stiff, "follower2", 20.0);
+  for (std::size_t k = 0; k < 2; ++k) REQUIRE(std::max(g1[k].first, g2[k].first) < leader[k].first);
+}
+
+}  // namespace
+}  // namespace shoal
