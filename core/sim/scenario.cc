@@ -501,7 +501,9 @@ Scenario MakeS1() {
       "One MEDUSA (Table 3.2) tracks a virtual target moving along the lawnmower at 0.5 m/s with "
       "10 m turns, no current. Outer loop (4.11) with exact d, inner loop (4.22); delta = -0.02 m, "
       "K = diag(0.5, 0.5), n = 5, k_u = k_r = 10. The vehicle starts 10 m behind the target at the "
-      "top-left corner, at rest.";
+      "top-left corner, at rest (the text: the mission \"starts near the top left corner of the "
+      "trajectory plots\"; the 10 m and the rest state are inferred from Fig. 7.1b, whose error axis "
+      "runs to 15 m).";
   s.mission = MakeLawnmowerSpec(0.5, 40.0, 10.0);
   VehicleConfig v;
   v.name = "medusa";
@@ -546,7 +548,9 @@ Scenario MakeS2() {
       "The leader tracks the lawnmower at 0.5 m/s, unaffected by the current. Two followers use "
       "the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the "
       "upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown "
-      "0.5 m/s current towards North. Gains as in S1.";
+      "0.5 m/s current towards North. Gains as in S1. The followers start about 3 m from their "
+      "targets: inferred (the text gives no initial conditions; Fig. 7.2b's error axis, -2 to 12 m, "
+      "may hint at larger start-up errors, which do not change the turns).";
   AddLawnmowerLeader(&s, "leader");
   // Targets at t = 0: 10 m behind the leader (West), 2 m right (South) or left (North).
   s.vehicles.push_back(MakeRelativeFollower("follower1", "leader", 10.0, 2.0, -4.0, -12.0));
@@ -565,7 +569,9 @@ Scenario MakeS3() {
       "and 3 follow it by relative position, (dx, dy) = (10, 0) and (20, 0). Vehicles 4 and 5 "
       "follow vehicles 2 and 3 by ranges only, with targets (0, -2) and (0, 2) in {M}, and "
       "estimate d = pd_dot - Vc with the lower-segment observer (5.43). Vehicle 2 plays the GCV: "
-      "it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits.";
+      "it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits. The starts "
+      "(3-4 m from the targets) are inferred: the text gives none, and Fig. 7.4c's error axis (to "
+      "18 m) may hint at larger start-up errors than these.";
   AddLawnmowerLeader(&s, "v1");
   VehicleConfig v2 = MakeRelativeFollower("v2", "v1", 10.0, 0.0, -2.0, -12.0);
   VehicleConfig v3 = MakeRelativeFollower("v3", "v1", 20.0, 0.0, 2.0, -22.0);
@@ -665,7 +671,9 @@ Scenario MakeS4Scenario(bool morph) {
       "(inferred from Fig. 7.5). The GCV follows at (dx, dy) = (17, 5) and the LSV at (2, 5), both "
       "with strategy 3. Implementation of Ch. 6: 5 Hz heading/surge law and PID inner loops, a 5 s "
       "TDMA cycle with delayed, quantised broadcasts and USBL fixes, the Kalman filters (6.20)-(6.26). "
-      "The GCV carries a DVL and relays the LSV's fixes. No current. As flown (Sec. 7.4): without the "
+      "The GCV carries a DVL and relays the LSV's fixes. No current. The heading/surge law's K = 0.5 I "
+      "and n = 5 and the PID gains are inferred (the thesis gives none); so are the thrusters' 21.6 N. "
+      "As flown (Sec. 7.4): without the "
       "discontinuity avoidance of Sec. 5.1.2 (not yet implemented at the trial), nominal broadcasts, "
       "the messages of Sec. 6.2 (no relayed current); S4-improved runs shoal's improvements."
       + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (the MORPH lower segment)." : "");
@@ -728,11 +736,16 @@ Scenario MakeS6Scenario(bool morph) {
   s.title = std::string("S6: sea trial with three MEDUSAs in the Azores (thesis Sec. 7.6, Figs. 7.7-7.8)") +
             (morph ? ", with the lower segment added (Fig. 7.9)" : "");
   s.description =
-      "The SSV runs three loops offset by 2 m (40 m straights, turns of radius 10 m and 11 m; "
-      "inferred from Fig. 7.7) at 0.3 m/s. A 0.1 m/s surface current (with the wind) acts on the SSV "
-      "only; there is no current underwater. GCV at (dx, dy) = (10, 4) and LSV at (10, -4) "
-      "(inferred). The surge speed comes from the thruster RPM (Remark 6), which gives the saw-tooth "
-      "error along xB of Fig. 7.8b."
+      "The SSV runs three loops offset by 2 m (the text: \"several loops offset by 2 m\"; the 40 m "
+      "straights and turns of radius 10 m and 11 m are inferred from Fig. 7.7, whose axes span about "
+      "80 m East by 70 m North against the simulated 26 m by 61 m: no dimension is in the text) at "
+      "0.3 m/s (inferred: the text gives no speed). A 0.1 m/s surface current (with the wind) acts on "
+      "the SSV only; there is no current underwater (the text: \"no considerable underwater currents\", "
+      "\"some currents and wind ... at the surface\"; the 0.1 m/s is inferred). GCV at (dx, dy) = "
+      "(10, 4) and LSV at (10, -4) (inferred). Gains and thrusters as in S4. The surge speed comes "
+      "from the thruster RPM (Remark 6). As flown (Sec. 7.6): without the discontinuity avoidance of "
+      "Sec. 5.1.2 (deviations at the turns' entry and exit), nominal broadcasts, no relayed current; "
+      "S6-improved runs shoal's improvements."
       + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (Fig. 7.9)." : "");
   s.mission.start_I = Vector2<double>(0.0, 0.0);
   s.mission.course = 0.0;  // North

@@ -2,7 +2,7 @@
 # Frames: {I} is NED (x North, y East, metres); angles in degrees clockwise from North.
 name: "tt-lawnmower"
 title: "S1: single-vehicle trajectory tracking on the lawnmower (thesis Sec. 7.1, Fig. 7.1)"
-description: "One MEDUSA (Table 3.2) tracks a virtual target moving along the lawnmower at 0.5 m/s with 10 m turns, no current. Outer loop (4.11) with exact d, inner loop (4.22); delta = -0.02 m, K = diag(0.5, 0.5), n = 5, k_u = k_r = 10. The vehicle starts 10 m behind the target at the top-left corner, at rest."
+description: "One MEDUSA (Table 3.2) tracks a virtual target moving along the lawnmower at 0.5 m/s with 10 m turns, no current. Outer loop (4.11) with exact d, inner loop (4.22); delta = -0.02 m, K = diag(0.5, 0.5), n = 5, k_u = k_r = 10. The vehicle starts 10 m behind the target at the top-left corner, at rest (the text: the mission \"starts near the top left corner of the trajectory plots\"; the 10 m and the rest state are inferred from Fig. 7.1b, whose error axis runs to 15 m)."
 dt: 0.01              # integration step (s), RK4
 duration: 0          # simulated time (s); 0 = the mission's duration
 output_rate: 10      # rows per second in timeseries.csv (Hz)

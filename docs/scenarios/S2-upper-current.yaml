@@ -2,7 +2,7 @@
 # Frames: {I} is NED (x North, y East, metres); angles in degrees clockwise from North.
 name: "upper-current"
 title: "S2: MORPH upper segment with a current (thesis Sec. 7.2, Fig. 7.2)"
-description: "The leader tracks the lawnmower at 0.5 m/s, unaffected by the current. Two followers use the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown 0.5 m/s current towards North. Gains as in S1."
+description: "The leader tracks the lawnmower at 0.5 m/s, unaffected by the current. Two followers use the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown 0.5 m/s current towards North. Gains as in S1. The followers start about 3 m from their targets: inferred (the text gives no initial conditions; Fig. 7.2b's error axis, -2 to 12 m, may hint at larger start-up errors, which do not change the turns)."
 dt: 0.01              # integration step (s), RK4
 duration: 0          # simulated time (s); 0 = the mission's duration
 output_rate: 10      # rows per second in timeseries.csv (Hz)
@@ -43,7 +43,7 @@ vehicles:
     observer: {damping: 0.7, w1: 0.7, w2: 1.4}   # two pole pairs (rad/s), (5.20)/(5.43)
     strategy: strategy-3   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison
     offset: [10, 2]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)
-    avoid_discontinuities: true   # Sec. 5.1.2
+    avoid_discontinuities: recorded-path   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), thesis (threshold and cases)
     initial: {x: -4, y: -12, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
@@ -63,7 +63,7 @@ vehicles:
     observer: {damping: 0.7, w1: 0.7, w2: 1.4}   # two pole pairs (rad/s), (5.20)/(5.43)
     strategy: strategy-3   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison
     offset: [10, -2]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)
-    avoid_discontinuities: true   # Sec. 5.1.2
+    avoid_discontinuities: recorded-path   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), thesis (threshold and cases)
     initial: {x: 4, y: -12, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}

@@ -2,7 +2,7 @@
 # Frames: {I} is NED (x North, y East, metres); angles in degrees clockwise from North.
 name: "morph-5"
 title: "S3: five-vehicle MORPH formation, upper and lower segment (thesis Sec. 7.3, Fig. 7.4)"
-description: "Vehicle 1 leads on the lawnmower at 0.5 m/s in a 0.5 m/s current towards North. Vehicles 2 and 3 follow it by relative position, (dx, dy) = (10, 0) and (20, 0). Vehicles 4 and 5 follow vehicles 2 and 3 by ranges only, with targets (0, -2) and (0, 2) in {M}, and estimate d = pd_dot - Vc with the lower-segment observer (5.43). Vehicle 2 plays the GCV: it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits."
+description: "Vehicle 1 leads on the lawnmower at 0.5 m/s in a 0.5 m/s current towards North. Vehicles 2 and 3 follow it by relative position, (dx, dy) = (10, 0) and (20, 0). Vehicles 4 and 5 follow vehicles 2 and 3 by ranges only, with targets (0, -2) and (0, 2) in {M}, and estimate d = pd_dot - Vc with the lower-segment observer (5.43). Vehicle 2 plays the GCV: it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits. The starts (3-4 m from the targets) are inferred: the text gives none, and Fig. 7.4c's error axis (to 18 m) may hint at larger start-up errors than these."
 dt: 0.01              # integration step (s), RK4
 duration: 0          # simulated time (s); 0 = the mission's duration
 output_rate: 10      # rows per second in timeseries.csv (Hz)
@@ -43,7 +43,7 @@ vehicles:
     observer: {damping: 0.7, w1: 0.7, w2: 1.4}   # two pole pairs (rad/s), (5.20)/(5.43)
     strategy: strategy-3   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison
     offset: [10, 0]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)
-    avoid_discontinuities: true   # Sec. 5.1.2
+    avoid_discontinuities: recorded-path   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), thesis (threshold and cases)
     initial: {x: -2, y: -12, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}
@@ -63,7 +63,7 @@ vehicles:
     observer: {damping: 0.7, w1: 0.7, w2: 1.4}   # two pole pairs (rad/s), (5.20)/(5.43)
     strategy: strategy-3   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison
     offset: [20, 0]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)
-    avoid_discontinuities: true   # Sec. 5.1.2
+    avoid_discontinuities: recorded-path   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), thesis (threshold and cases)
     initial: {x: 2, y: -22, psi_deg: 90, u: 0.5, v: 0, r: 0}   # position (m), heading (deg), u v (m/s), r (rad/s)
     model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)
       {m: 17, Iz: 1, X_udot: -20, Y_vdot: -30, N_rdot: -8.69, X_u: -0.2, Y_v: -50, N_r: -4.14, X_uu: -25, Y_vv: -0.01, N_rr: -6.23}

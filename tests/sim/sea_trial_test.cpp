@@ -640,7 +640,7 @@ namespace {
 // Two findings of Ch. 7 that S4 and S6 as flown do not reproduce (docs/realism.md, "The trial
 // findings"). [!shouldfail] keeps each visible: it starts to "fail" the day the finding comes out,
 // and must then lose the tag.
-TEST_CASE("SeaTrial: S4 as flown: the GCV's current estimate is significantly better than the LSV's (Sec. 7.4; not reproduced)",
+TEST_CASE("SeaTrial: S4 as flown: the GCV's current estimate is significantly better than the LSV's (Sec. 7.4, not reproduced)",
           "[sim][realism][!shouldfail]") {
   // "the GCV ... has a significantly better estimate of the current": shoal gives 0.0058 m/s
   // (GCV) against 0.0048 (LSV), RMS |Vc_hat - Vc| after 100 s, seed 1.
@@ -651,7 +651,7 @@ TEST_CASE("SeaTrial: S4 as flown: the GCV's current estimate is significantly be
   REQUIRE(gcv < 0.8 * lsv);
 }
 
-TEST_CASE("SeaTrial: S6 as flown: the believed error is about 1 m along xB and near zero along yB (Sec. 7.6; not reproduced)",
+TEST_CASE("SeaTrial: S6 as flown: the believed error is about 1 m along xB and near zero along yB (Sec. 7.6, not reproduced)",
           "[sim][realism][!shouldfail]") {
   // With the exact RPM map the GCV's believed error away from the turns is about 0.02 m along xB
   // and 0.15 m across; a map 30% fast gives 0.9 m along (the test above).
