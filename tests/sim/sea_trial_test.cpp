@@ -350,6 +350,33 @@ TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entr
     REQUIRE(peak(off, from, to) > 3.0);
     REQUIRE(peak(off, from, to) > 4.0 * peak(on, from, to));
   }
+  // Sec. 7.5: "the error peaks at about t = 250 s and 450 s", and elsewhere the position error is
+  // under 1 m: after the start-up (100 s), |e| > 1 m only in the 30 s after each segment change.
+  const auto& e = off.Column("SeaCat/e");
+  for (std::size_t k = 0; k < off.time.size(); ++k) {
+    const double t = off.time[k];
+    const bool after_change = (t >= 250.0 && t < 280.0) || (t >= 459.6 && t < 489.6);
+    if (t >= 100.0 && !after_change) REQUIRE(e[k] < 1.0);
+  }
+}
+
+TEST_CASE("SeaTrial: S6 as flown deviates at every turn entry and exit (Sec. 7.6)", "[sim][realism]") {
+  // "we can observe deviations when entering and exiting turns, as happened in the previous missions".
+  const Scenario s = MakeBuiltinScenario("S6");
+  const SimulationResult r = Simulate(s);
+  const auto& segment = r.Column("SSV/segment");
+  int changes = 0;
+  for (std::size_t k = 1; k < r.time.size(); ++k) {
+    if (segment[k] == segment[k - 1] || r.time[k] < 100.0) continue;
+    ++changes;
+    for (const char* v : {"GCV", "LSV"}) {
+      double worst = 0.0;
+      for (std::size_t j = k; j < r.time.size() && r.time[j] < r.time[k] + 60.0; ++j) worst = std::max(worst, r.Column(std::string(v) + "/e")[j]);
+      INFO(v << " after the change at " << r.time[k] << " s: " << worst << " m");
+      REQUIRE(worst > 2.0);
+    }
+  }
+  REQUIRE(changes >= 10);
 }
 
 TEST_CASE("SeaTrial: S6 and the five-vehicle variants run, the lower segment within a few metres",
