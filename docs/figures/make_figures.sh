@@ -21,6 +21,11 @@ done
 $shoal simulate S2 --out "$tmp/raw" --set "vehicles[1].avoid_discontinuities=false" \
   --set "vehicles[2].avoid_discontinuities=false" --set "title=S2, strategy 3 without Sec. 5.1.2" > /dev/null
 cp "$tmp/raw/formation.svg" docs/figures/S2-strategy-3-raw.svg
+# The sea trial S4 as flown and with shoal's improvements (docs/realism.md).
+for s in S4 S4-improved; do
+  $shoal simulate $s --out "$tmp/$s" > /dev/null
+  cp "$tmp/$s/trial.svg" docs/figures/$s-trial.svg
+done
 # Geometry (docs/geometry.md): S3's closest approaches and localisation conditioning, and S3 with
 # the range-only targets 0.8 m off the baseline, where the range circles become nearly tangent.
 $shoal geometry S3 --out "$tmp/geo" > /dev/null
