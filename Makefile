@@ -71,7 +71,7 @@ mutate: build
 	python3 tools/mutate.py
 
 # S1's Prop. 4.2 certificate with its whole leaf cover (1744 leaves) proved in Coq with
-# CoqInterval: shoal export-coq writes the lemmas, coqc checks them (about 2.5 min and 2 GB on
+# CoqInterval: shoal export-coq writes the lemmas, coqc checks them (about 2.5 min and 1.8 GB on
 # two cores; proofs/prop42.md). make test proves a small certificate's cover the same way.
 prove: build
 	./build/bin/shoal certify S1 --out out/prove/certificate-4.2.json

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -42,6 +43,7 @@ int RunCoqc(const std::string& file, const std::string& log) {
   if (spawned != 0) return -1;
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
   }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
@@ -78,11 +80,13 @@ Action AddExportCoqCommand(CLI::App& app) {
                 << " case splits of the cover lemma prop42_decrease\ncheck it with: coqc " << written << "\n";
       return 0;
     }
-    // coqc runs in the staging folder, so its .vo, .glob and log are part of the folder.
+    // coqc checks the staged file, so its .vo, .glob and log are written beside it, into the folder.
     const auto start = std::chrono::steady_clock::now();
     const int rc = RunCoqc(staged, folder.staging() + "/coqc.log");
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (rc < 0) {
+      folder.Commit();  // the Coq file is written; only the check could not run
+      std::cout << "wrote " << written << "\n";
       std::cerr << "error: --check: coqc cannot be run (install the Debian packages coq and libcoq-interval: make deps)\n";
       return 2;
     }
@@ -92,9 +96,10 @@ Action AddExportCoqCommand(CLI::App& app) {
               << " case splits of the cover lemma prop42_decrease; coqc's output in " << *dir << "/coqc.log\n";
     if (rc != 0) {
       const std::string lemma = checker::CoqFailedLemma(coq.text, log);
-      std::cout << written << ": REJECTED by Coq (coqc exit " << rc << ", " << seconds << " s)"
-                << (lemma.empty() ? std::string() : ": " + lemma + " does not hold as stated") << "\n"
-                << log;
+      // A failed `interval` is a proof not found within its budget, not a disproof.
+      std::cout << written << ": NOT PROVED by Coq (coqc exit " << rc << ", " << seconds << " s)"
+                << (lemma.empty() ? std::string() : ": " + lemma + " could not be proved (its statement may be false, or the tactic's budget too small)")
+                << "\n" << log;
       return 1;
     }
     std::cout << written << ": Coq accepts every lemma and the cover lemma prop42_decrease (" << seconds << " s)\n"

@@ -29,7 +29,9 @@ struct PeriodMapLinearisation {
 /// to z at t_eq + h with (4.11) evaluated once at t_eq (zero-order hold), RK4 with `substeps`
 /// steps. On a straight or an arc with no current the map does not depend on t_eq, and at a
 /// relative equilibrium of the continuous loop the held command is the continuous one, so
-/// x_eq from a settled continuous run is the sampled loop's fixed point too.
+/// x_eq from a settled continuous run is the sampled loop's fixed point too. The map is of the
+/// unsaturated model: v.thrusters is not applied (the linearisation is about a point where the
+/// thrusters are within their limits).
 /// @throws ParameterError if h is not finite and > 0, substeps < 1, t_eq or x_eq is not finite,
 /// or the vehicle is not such a leader.
 PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I,

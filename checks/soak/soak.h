@@ -59,7 +59,7 @@ struct FaultLevel {
 
 /// A formation of the soak: its fault-free scenario and where the faults go.
 struct SoakFormation {
-  std::string key;          ///< "S4", "S4-morph", "S3"
+  std::string key;          ///< "S4", "S4-morph", "S3"; S4 and S4-morph run their -improved variants
   Scenario scenario;        ///< fault-free, realism on
   double transient{120.0};  ///< metrics from this time on (s): after the start-up transient
   double fault_time{0.0};   ///< dropouts, steps and stops start here (s), on a straight

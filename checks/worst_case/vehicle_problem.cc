@@ -111,6 +111,13 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
                         "(controller.rate = 0; its model has no sample-and-hold) or a strategy-3 "
                         "relative-position follower");
   }
+  // The windows integrate the model (3.12)-(3.13) on the laws' tau: no thruster limits.
+  for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
+    if (scenario.vehicles[i].thrusters.enabled) {
+      ThrowParameterError("vehicles[" + std::to_string(i) + "].thrusters.enabled", "true",
+                          "the worst-case windows model the unsaturated plant; set it false");
+    }
+  }
   const bool manoeuvre = c.manoeuvre.enabled();
   if (c.signal == PerturbationSchedule::Kind::kNone && !manoeuvre) {
     ThrowParameterError(p + "signal", "none", "must be estimate-error or current, or none with a leader manoeuvre");

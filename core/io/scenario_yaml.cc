@@ -855,7 +855,7 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << ", Y_vv: " << Num(m.Y_vv) << ", N_rr: " << Num(m.N_rr) << "}\n"
       << "    thrusters: {enabled: " << (v.thrusters.enabled ? "true" : "false") << ", arm: " << Num(v.thrusters.arm)
       << ", max_forward: " << Num(v.thrusters.max_forward) << ", max_reverse: " << Num(v.thrusters.max_reverse)
-      << "}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fs - Fp); each force clipped to [-max_reverse, max_forward] N (limits inferred)\n"
+      << "}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fp - Fs) (the thesis writes Fs - Fp; thrusters.h says why); each force clipped to [-max_reverse, max_forward] N (limits inferred)\n"
       << "    controller:\n"
       << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n";
     if (v.role == VehicleRole::kLeader) {

@@ -485,14 +485,6 @@ void ValidateFormationGraph(const Scenario& s) {
 
 namespace {
 
-// The thesis's simulations (Secs. 7.1-7.3) apply the laws' tau to the model (3.12)-(3.13) as it
-// is: its analysis has no saturation, and neither do its simulations as far as the text says
-// (an inference). S1-S3 reproduce them so. With the inferred thruster limits (ThrusterConfig)
-// S2's followers saturate at every segment change: docs/realism.md, "Thrusters".
-void AsSimulatedInTheThesis(Scenario* s) {
-  for (VehicleConfig& v : s->vehicles) v.thrusters.enabled = false;
-}
-
 Scenario MakeS1() {
   Scenario s;
   s.name = "tt-lawnmower";
@@ -509,7 +501,6 @@ Scenario MakeS1() {
   v.name = "medusa";
   v.initial << 0.0, -10.0, math::kPi / 2.0, 0.0, 0.0, 0.0;
   s.vehicles.push_back(v);
-  AsSimulatedInTheThesis(&s);
   return s;
 }
 
@@ -555,7 +546,6 @@ Scenario MakeS2() {
   // Targets at t = 0: 10 m behind the leader (West), 2 m right (South) or left (North).
   s.vehicles.push_back(MakeRelativeFollower("follower1", "leader", 10.0, 2.0, -4.0, -12.0));
   s.vehicles.push_back(MakeRelativeFollower("follower2", "leader", 10.0, -2.0, 4.0, -12.0));
-  AsSimulatedInTheThesis(&s);
   return s;
 }
 
@@ -588,7 +578,6 @@ Scenario MakeS3() {
     v.follower.relay = "v2";
     s.vehicles.push_back(v);
   }
-  AsSimulatedInTheThesis(&s);
   return s;
 }
 
@@ -600,6 +589,11 @@ VehicleConfig MakeTrialVehicle(const std::string& name, double x, double y, doub
   VehicleConfig v = MakeVehicle(name, x, y, psi, u);
   v.controller = ControllerKind::kHeadingSurge;
   v.control_rate = 0.0;  // the realism's control rate applies
+  // The MEDUSAs at sea run on their two thrusters (Sec. 3.5), limits inferred. S1-S3, the thesis's
+  // simulations, apply tau to the model as it is (ThrusterConfig's default): its analysis has no
+  // saturation, and neither do its simulations as far as the text says (an inference); with the
+  // limits S2's followers would saturate at every segment change (docs/realism.md, "Thrusters").
+  v.thrusters.enabled = true;
   return v;
 }
 

@@ -225,7 +225,7 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
   const Constants constants{Theta, W};
   const std::array<Interval, 4> gains = {k11, k12, k22, n};
   for (std::size_t i = 0; i < file.leaves.size(); ++i) {
-    const std::string field = "cover.leaves[" + std::to_string(i) + "]";
+    const std::string field = "cover.leaves[" + std::to_string(file.index[i]) + "]";
     const std::vector<Interval>& leaf = file.leaves[i];
     const Interval stored = file.stored[i];
     Box box;

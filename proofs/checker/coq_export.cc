@@ -187,7 +187,9 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
 }
 
 std::string CoqFailedLemma(const std::string& text, const std::string& coqc_output) {
-  const std::size_t at = coqc_output.find(", line ");
+  // The location line before coqc's "Error:" (a warning's location may come first).
+  const std::size_t error = coqc_output.find("Error:");
+  const std::size_t at = coqc_output.rfind(", line ", error == std::string::npos ? std::string::npos : error);
   if (at == std::string::npos) return "";
   const long line = std::strtol(coqc_output.c_str() + at + 7, nullptr, 10);
   std::string name;

@@ -41,8 +41,8 @@ struct CoqExport {
 CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& source);
 
 /// The lemma of an exported file that coqc's message points at: the name of the last Lemma or
-/// Theorem that starts at or before the first "line N" of `coqc_output`, e.g. "leaf_12"; empty when
-/// the output names no line of the file.
+/// Theorem that starts at or before the "line N" of the location that precedes coqc's "Error:",
+/// e.g. "leaf_12"; empty when the output names no line of the file.
 std::string CoqFailedLemma(const std::string& text, const std::string& coqc_output);
 
 }  // namespace shoal::checker

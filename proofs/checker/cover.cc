@@ -145,6 +145,7 @@ bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std
   }
   f->leaves.clear();
   f->stored.clear();
+  f->index.clear();
   if (!cover.contains("leaves") || !cover["leaves"].is_array() || cover["leaves"].empty()) {
     fail.push_back("cover.leaves: missing or empty");
     return false;
@@ -159,6 +160,7 @@ bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std
     f->stored.push_back(all.back());
     all.pop_back();
     f->leaves.push_back(std::move(all));
+    f->index.push_back(i);
   }
   return true;
 }

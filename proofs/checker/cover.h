@@ -42,6 +42,7 @@ struct Prop42File {
   /// Each leaf's box, one interval per dim, and the file's enclosure of f on it.
   std::vector<std::vector<Interval>> leaves;
   std::vector<Interval> stored;
+  std::vector<std::size_t> index;  ///< each leaf's index in the file's cover.leaves
 };
 
 /// Reads and checks the form of a Prop. 4.2 certificate with a cover: a passed verdict, theta in

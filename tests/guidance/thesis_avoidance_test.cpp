@@ -69,7 +69,7 @@ TEST_CASE("ThesisAvoidance: bad options are refused with the field named, and th
   ThesisAvoidanceOptions bad;
   bad.jump_threshold = 0.0;
   REQUIRE_THROWS_WITH(ThesisDiscontinuityAvoidance(10.0, 0.0, Strategy3Options{}, bad),
-                      Catch::Contains("avoidance.jump_threshold = 0"));
+                      Catch::Contains("ThesisAvoidanceOptions.jump_threshold = 0"));
   if (!testing::AllocationCountingAvailable()) {
     WARN("allocation counting is unavailable in this build (sanitizer); skipped");
     return;
@@ -135,6 +135,67 @@ TEST_CASE("ThesisAvoidance: avoid_discontinuities reads off, recorded-path, thes
   }
   REQUIRE_THROWS_WITH(io::LoadScenario("S5", {"vehicles[1].avoid_discontinuities=sometimes"}),
                       Catch::Contains("must be one of off, recorded-path, thesis"));
+}
+
+}  // namespace
+}  // namespace shoal
+
+namespace shoal {
+namespace {
+
+// A leader that stops for 10 s just after it leaves its first turn (the target still in the turn:
+// case 4) and again 1 m into its second (the target still on the straight: case 3), then drives
+// on; and the same run with every chi_L wrapped to (-pi, pi]. The target holds still in the
+// stops, never jumps, and equals the recorded path's; the wrapping changes nothing.
+TEST_CASE("ThesisAvoidance: stops in both cases and wrapped courses leave the target continuous and exact",
+          "[guidance][formation]") {
+  const Mission mission(MakeLawnmowerSpec(0.5, 40.0, 10.0));  // 40 m lines, turns of radius 10 m
+  const double V = 0.5, dx = 10.0, dy = 2.0, step = 0.02;
+  const double first_exit = 40.0 + math::kPi * 10.0, second_entry = first_exit + 40.0;  // arc lengths
+  std::vector<Vector2<double>> unwrapped;
+  for (const bool wrap : {false, true}) {
+    INFO("wrapped chi_L: " << wrap);
+    ThesisDiscontinuityAvoidance thesis(dx, dy, Strategy3Options{});
+    Strategy3PathGenerator recorded(dx, dy, Strategy3Options{});
+    double s = 0.0, worst_gap = 0.0, worst_step = 0.0, stop_until = -1.0, worst_wrap = 0.0;
+    Vector2<double> previous;
+    bool stopped_in[3] = {false, false, false};
+    bool stopped_once[2] = {false, false};
+    for (int k = 0; k * step <= 330.0; ++k) {
+      const double t = k * step;
+      for (int j = 0; j < 2; ++j) {
+        if (!stopped_once[j] && s >= (j == 0 ? first_exit : second_entry) + 1.0) {
+          stopped_once[j] = true;
+          stop_until = t + 10.0;
+        }
+      }
+      const double speed = t < stop_until ? 0.0 : V;
+      const PathSample<double> p = mission.EvaluateAtArcLength(s);
+      LeaderBroadcast<double> b{speed, p.chi, p.chi_dot / V * speed};
+      recorded.AddBroadcast(t, b);
+      if (wrap) b.chi_L = math::WrapToPi(b.chi_L);
+      const FormationTarget<double> a = thesis.Step(t, b, Vector2<double>(0.0, 0.0), 0.0);
+      if (speed == 0.0) stopped_in[static_cast<int>(thesis.current_case())] = true;
+      if (t > 25.0) worst_gap = std::max(worst_gap, (a.offset_I - recorded.CalcTarget(Vector2<double>(0.0, 0.0), 0.0).offset_I).norm());
+      if (k > 0) worst_step = std::max(worst_step, (a.offset_I - previous).norm());
+      if (wrap) {
+        worst_wrap = std::max(worst_wrap, (a.offset_I - unwrapped[static_cast<std::size_t>(k)]).norm());
+      } else {
+        unwrapped.push_back(a.offset_I);
+      }
+      previous = a.offset_I;
+      s += speed * step;
+    }
+    INFO("largest step " << worst_step << " m, gap to the recorded path " << worst_gap << " m, to the unwrapped run "
+                         << worst_wrap << " m");
+    REQUIRE(stopped_in[static_cast<int>(ThesisDiscontinuityAvoidance::Case::kLeaderOnStraight)]);
+    REQUIRE(stopped_in[static_cast<int>(ThesisDiscontinuityAvoidance::Case::kLeaderInTurn)]);
+    REQUIRE(worst_step < 0.05);
+    // The two integrate the stop's edges differently (which broadcast's speed covers the step):
+    // within two steps' motion.
+    REQUIRE(worst_gap < 2.0 * V * step);
+    REQUIRE(worst_wrap < 1e-9);
+  }
 }
 
 }  // namespace

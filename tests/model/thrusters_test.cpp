@@ -15,13 +15,14 @@
 namespace shoal {
 namespace {
 
-TEST_CASE("Thrusters: tau_u = Fs + Fp and tau_r = 0.15 (Fs - Fp), and the allocation inverts it", "[core][model]") {
+TEST_CASE("Thrusters: tau_u = Fs + Fp and tau_r = 0.15 (Fp - Fs), and the allocation inverts it", "[core][model]") {
+  // A turn to starboard (tau_r > 0, r > 0 clockwise from above) pushes harder on the port side.
   const Vector2<double> forces = CalcThrusterForces(Vector2<double>(10.0, 1.5), 0.15);
-  REQUIRE(forces(0) == Approx(10.0));  // (10 + 1.5 / 0.15) / 2
-  REQUIRE(forces(1) == Approx(0.0));
+  REQUIRE(forces(0) == Approx(0.0).margin(1e-12));  // Fs = (10 - 1.5 / 0.15) / 2
+  REQUIRE(forces(1) == Approx(10.0));               // Fp = (10 + 1.5 / 0.15) / 2
   const Vector2<double> tau = CalcThrusterTau(Vector2<double>(3.0, 1.0), 0.15);
   REQUIRE(tau(0) == 4.0);
-  REQUIRE(tau(1) == Approx(0.3));
+  REQUIRE(tau(1) == Approx(-0.3));
   rc::prop("CalcThrusterTau(CalcThrusterForces(tau)) = tau", [] {
     const Vector2<double> t(*rc::gen::inRange(-5000, 5000) * 0.01, *rc::gen::inRange(-1000, 1000) * 0.01);
     const Vector2<double> back = CalcThrusterTau(CalcThrusterForces(t, 0.15), 0.15);
@@ -32,6 +33,7 @@ TEST_CASE("Thrusters: tau_u = Fs + Fp and tau_r = 0.15 (Fs - Fp), and the alloca
 
 TEST_CASE("Thrusters: each force is clipped to its limits, and within them the command passes bit for bit", "[core][model]") {
   ThrusterConfig c;
+  c.enabled = true;
   c.max_forward = 20.0;
   c.max_reverse = 10.0;
   rc::prop("the delivered forces are within the limits, and equal the command when it is", [&c] {
@@ -46,11 +48,12 @@ TEST_CASE("Thrusters: each force is clipped to its limits, and within them the c
     if (within) RC_ASSERT(out.tau == t);
     RC_ASSERT(ThrusterTau(c, t) == out.tau);
   });
-  // A pure yaw command past the differential: both thrusters at their limits.
+  // A pure yaw command past the differential: both thrusters at their limits, the starboard one
+  // in reverse.
   const ThrusterOutput yaw = ApplyThrusters(c, Vector2<double>(0.0, 6.0));
   REQUIRE(yaw.saturated);
-  REQUIRE(yaw.forces(0) == 20.0);
-  REQUIRE(yaw.forces(1) == -10.0);
+  REQUIRE(yaw.forces(0) == -10.0);
+  REQUIRE(yaw.forces(1) == 20.0);
   REQUIRE(yaw.tau(0) == 10.0);  // the clipping also changes the surge force
   REQUIRE(yaw.tau(1) == Approx(4.5));
   // Disabled: the command as it is, never saturated.
@@ -59,6 +62,11 @@ TEST_CASE("Thrusters: each force is clipped to its limits, and within them the c
   REQUIRE_FALSE(off.saturated);
   REQUIRE(off.tau == Vector2<double>(0.0, 60.0));
   REQUIRE(ThrusterTau(c, Vector2<double>(0.0, 60.0)) == Vector2<double>(0.0, 60.0));
+  // A non-finite command is not a saturation (it is refused upstream: no NaN reaches a command).
+  c.enabled = true;
+  REQUIRE_FALSE(ApplyThrusters(c, Vector2<double>(std::nan(""), 0.0)).saturated);
+  // The default is the thesis's unsaturated model.
+  REQUIRE_FALSE(ThrusterConfig{}.enabled);
 }
 
 TEST_CASE("Thrusters: bad limits name the field, the value and what is allowed", "[core][model][errors]") {
@@ -104,8 +112,19 @@ TEST_CASE("Thrusters: S1-S3 run as the thesis simulated them, S4-S6 on the thrus
   INFO("follower1 max |e| after 60 s: " << worst_free << " m unlimited, " << worst_limited << " m on the thrusters");
   REQUIRE(worst_free < 0.25);
   REQUIRE(worst_limited > 1.0);
-  // The delivered forces are logged within the limits.
-  for (double f : limited.Column("follower1/F_s")) REQUIRE(std::abs(f) <= 21.6);
+  // The delivered forces are logged within the limits, and on a saturated row they give another
+  // tau than the one commanded.
+  const auto& fs = limited.Column("follower1/F_s");
+  const auto& fp = limited.Column("follower1/F_p");
+  const auto& sat = limited.Column("follower1/saturated");
+  for (std::size_t k = 0; k < fs.size(); ++k) {
+    REQUIRE(std::abs(fs[k]) <= 21.6);
+    REQUIRE(std::abs(fp[k]) <= 21.6);
+    if (sat[k] > 0.0) {
+      const Vector2<double> commanded(limited.Column("follower1/tau_u")[k], limited.Column("follower1/tau_r")[k]);
+      REQUIRE(CalcThrusterTau(Vector2<double>(fs[k], fp[k]), 0.15) != commanded);
+    }
+  }
 }
 
 TEST_CASE("Thrusters: ApplyThrusters allocates nothing", "[core][alloc]") {

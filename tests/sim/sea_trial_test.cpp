@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "core/common/validate.h"
@@ -207,10 +208,14 @@ TEST_CASE("SeaTrial: with the thrusters' limits the stress case stays within 2 m
           "[sim][realism]") {
   const std::string failures = StressFailures("LSV", true, /*thrusters=*/true);
   INFO(failures);
-  REQUIRE(failures.find("peak") == std::string::npos);
-  REQUIRE(failures.find("NaN") == std::string::npos);
+  // Every failure is a late recovery (no peak over 2 m, no NaN, no run where the stress did not
+  // act), and at most two seeds have one.
+  std::istringstream lines(failures);
   std::size_t late = 0;
-  for (std::size_t p = failures.find("two cycles after"); p != std::string::npos; p = failures.find("two cycles after", p + 1)) ++late;
+  for (std::string line; std::getline(lines, line);) {
+    REQUIRE(line.find("two cycles after") != std::string::npos);
+    ++late;
+  }
   REQUIRE(late <= 2);
   REQUIRE(StressFailures("GCV", true, /*thrusters=*/true).empty());
 }
