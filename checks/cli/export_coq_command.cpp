@@ -31,6 +31,7 @@ constexpr const char* kCoqFile = "prop42_cover.v";
 int RunCoqc(const std::string& file, const std::string& log) {
   std::vector<std::string> args = {"coqc", "-q", file};
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;

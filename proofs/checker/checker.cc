@@ -9,15 +9,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <map>
-#include <sstream>
-#include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace shoal::checker {
 
@@ -90,7 +83,6 @@ MI Pi() {
 }
 
 using detail::Interval;
-using detail::Reader;
 
 // The constants of f: theta and W as intervals.
 struct Constants {

@@ -10,11 +10,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "core/control/outer_loop.h"
 #include "proofs/certificate.h"
 #include "proofs/checker/checker.h"
 #include "proofs/prop42.h"
 #include "proofs/recheck.h"
+#include "tests/proofs/thesis_inputs.h"
 
 namespace shoal::proofs {
 namespace {
@@ -22,17 +22,7 @@ namespace {
 using checker::CheckProp42Certificate;
 using checker::CheckResult;
 
-Prop42Inputs ThesisInputs() {
-  OuterLoopGains<double> g;
-  g.K << 0.5, 0.0, 0.0, 0.5;
-  g.n = 5.0;
-  g.delta = -0.02;
-  Prop42Inputs in = Prop42InputsFromGains(g, 0.5);
-  in.u_tilde = 0.005;
-  in.v = 0.02;
-  in.d_tilde = 0.0;
-  return in;
-}
+Prop42Inputs ThesisInputs() { return testing::ThesisProp42Inputs(); }
 
 bool Mentions(const CheckResult& r, const std::string& text) {
   for (const std::string& f : r.failures) {

@@ -15,10 +15,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "core/control/outer_loop.h"
 #include "proofs/certificate.h"
 #include "proofs/checker/coq_export.h"
 #include "proofs/prop42.h"
+#include "tests/proofs/thesis_inputs.h"
 
 namespace shoal::proofs {
 namespace {
@@ -28,14 +28,7 @@ using checker::ExportProp42ToCoq;
 
 // The thesis's S1 gains with a small outer radius, so the cover is small (tens of leaves).
 Prop42Inputs SmallInputs() {
-  OuterLoopGains<double> g;
-  g.K << 0.5, 0.0, 0.0, 0.5;
-  g.n = 5.0;
-  g.delta = -0.02;
-  Prop42Inputs in = Prop42InputsFromGains(g, 0.5);
-  in.u_tilde = 0.005;
-  in.v = 0.02;
-  in.d_tilde = 0.0;
+  Prop42Inputs in = testing::ThesisProp42Inputs();
   in.outer_radius = 0.85;
   in.inner_factor = 1.5;
   return in;
