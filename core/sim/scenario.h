@@ -176,7 +176,8 @@ struct VehicleConfig {
   bool in_current{true};
   MedusaParameters<double> model;
   /// The two thrusters between the laws' tau and the plant (Sec. 3.5): each saturates at its
-  /// limit. On by default; off gives the unsaturated model of the thesis's analysis.
+  /// limit. Off by default (the unsaturated model of the thesis's analysis and simulations); on
+  /// for the sea trials' MEDUSAs (S4-S6).
   ThrusterConfig thrusters;
   VehicleState<double> initial{VehicleState<double>::Zero()};  ///< [x, y, psi, u, v, r]
   ControllerKind controller{ControllerKind::kOuterInner};
