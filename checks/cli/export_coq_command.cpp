@@ -78,7 +78,8 @@ Action AddExportCoqCommand(CLI::App& app) {
     if (!*check) {
       folder.Commit();
       std::cout << "wrote " << written << ": " << coq.leaves << " leaf lemmas, " << coq.cuts
-                << " case splits of the cover lemma prop42_decrease\ncheck it with: coqc " << written << "\n";
+                << " case splits of the cover lemma prop42_decrease, for input bounds that are " << coq.standing
+                << "\ncheck it with: coqc " << written << "\n";
       return 0;
     }
     // coqc checks the staged file, so its .vo, .glob and log are written beside it, into the folder.
@@ -103,7 +104,8 @@ Action AddExportCoqCommand(CLI::App& app) {
                 << "\n" << log;
       return 1;
     }
-    std::cout << written << ": Coq accepts every lemma and the cover lemma prop42_decrease (" << seconds << " s)\n"
+    std::cout << written << ": Coq accepts every lemma and the cover lemma prop42_decrease (" << seconds << " s)"
+              << " for the certificate's input bounds, which are " << coq.standing << "\n"
               << log;
     return 0;
   };

@@ -668,7 +668,7 @@ Scenario MakeS4Scenario(bool morph) {
       "The GCV carries a DVL and relays the LSV's fixes. No current. The heading/surge law's K = 0.5 I "
       "and n = 5 and the PID gains are inferred (the thesis gives none); so are the thrusters' 21.6 N. "
       "As flown (Sec. 7.4): without the "
-      "discontinuity avoidance of Sec. 5.1.2 (not yet implemented at the trial), nominal broadcasts, "
+      "discontinuity avoidance of Sec. 5.1.2 (the trial flew without it), nominal broadcasts, "
       "the messages of Sec. 6.2 (no relayed current); S4-improved runs shoal's improvements."
       + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (the MORPH lower segment)." : "");
   s.mission.start_I = Vector2<double>(0.0, 0.0);

@@ -22,6 +22,14 @@ std::string Real(double x) {
   return std::string("(") + buf + ")";
 }
 
+// Text for inside a Coq comment: no "(*" or "*)" of its own.
+std::string CommentSafe(std::string text) {
+  for (const char* pair : {"(*", "*)"}) {
+    for (std::size_t at = text.find(pair); at != std::string::npos; at = text.find(pair, at)) text.insert(at + 1, " ");
+  }
+  return text;
+}
+
 // The variables of every lemma, in order, and their hypothesis names.
 constexpr std::array<const char*, 8> kVars = {"th", "W", "k11", "k12", "k22", "n", "r", "phi"};
 constexpr std::array<const char*, 8> kHyps = {"Hth", "HW", "H11", "H12", "H22", "Hn", "Hr", "Hp"};
@@ -104,7 +112,9 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
        "   (Debian packages coq and libcoq-interval). Every number is the certificate's exact binary value.\n\n"
        "   The claim: along (4.11) with |w| <= W, V = |e'|^2/2 has V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'|\n"
        "   wherever r = |e'| lies in [r_in, outer_radius]. With the vector saturation (4.9) and\n"
-       "   e' = r (cos phi, sin phi) the slack of that inequality is f below (proofs/checker/checker.h). *)\n\n"
+       "   e' = r (cos phi, sin phi) the slack of that inequality is f below (proofs/checker/checker.h).\n"
+       "   Proved here for the input bounds as the certificate states them; the bounds themselves are " +
+       CommentSafe(file.standing) + ". *)\n\n"
        "From Coq Require Import Reals Lra.\nFrom Interval Require Import Tactic.\nOpen Scope R_scope.\n\n"
        "Definition tanh_ (x : R) := 1 - 2 / (exp (2 * x) + 1).\n"
        "Definition q (k11 k12 k22 phi : R) := k11 * cos phi ^ 2 + 2 * k12 * cos phi * sin phi + k22 * sin phi ^ 2.\n"
@@ -182,6 +192,7 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
        Real(file.region[0].lo) + " + " + Real(-file.delta.lo) + " <= " + Real(file.ub_e.hi) + ".\n"
        "Proof. split; lra. Qed.\n\n"
        "Print Assumptions prop42_decrease.\n";
+  out.standing = file.standing;
   out.ok = true;
   return out;
 }

@@ -32,6 +32,10 @@ struct CoqExport {
   std::string text;                    ///< the Coq file
   long leaves{0};                      ///< leaf lemmas
   long cuts{0};                        ///< case splits of the cover lemma
+  /// What the proved claim rests on: the certificate's standing of its input bounds ("proved", or
+  /// "conditional: rests on bound.u_tilde (measured), ..."). Coq proves the decrease for the
+  /// bounds as stated; it does not prove the bounds.
+  std::string standing;
 };
 
 /// Writes the Coq file of a passed Prop. 4.2 certificate with a cover. `source` names the

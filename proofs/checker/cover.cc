@@ -102,6 +102,12 @@ bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std
   if (!(f->delta.hi < 0.0)) fail.push_back("inputs.delta: not < 0");
   if (fail.size() != before) return false;
 
+  f->standing = j.contains("standing") && j["standing"].is_string() ? j["standing"].get<std::string>() : "unstated";
+  if (j.contains("rests_on") && j["rests_on"].is_array() && !j["rests_on"].empty()) {
+    std::string list;
+    for (const auto& r : j["rests_on"]) list += (list.empty() ? "" : ", ") + (r.is_string() ? r.get<std::string>() : "?");
+    f->standing += ": rests on " + list;
+  }
   const nlohmann::json& cover = j["cover"];
   if (cover.value("obligation", "") != "lyapunov_decrease_bnb") fail.push_back("cover.obligation: not lyapunov_decrease_bnb");
   f->dims.clear();

@@ -43,6 +43,9 @@ struct Prop42File {
   std::vector<std::vector<Interval>> leaves;
   std::vector<Interval> stored;
   std::vector<std::size_t> index;  ///< each leaf's index in the file's cover.leaves
+  /// The file's standing of its input bounds: "proved", or "conditional: rests on a, b" (its
+  /// `standing` and `rests_on`); "unstated" when the file has no standing.
+  std::string standing;
 };
 
 /// Reads and checks the form of a Prop. 4.2 certificate with a cover: a passed verdict, theta in

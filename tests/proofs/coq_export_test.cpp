@@ -86,6 +86,9 @@ TEST_CASE("Coq export: coqc accepts a small certificate's whole cover and the co
   REQUIRE(coq.cuts >= coq.leaves - 1);
   REQUIRE(coq.text.find("Theorem prop42_decrease") != std::string::npos);
   REQUIRE(coq.text.find("Admitted") == std::string::npos);
+  // The claim is for the bounds as stated: assumed here, so conditional, and the file says so.
+  REQUIRE(coq.standing.rfind("conditional", 0) == 0);
+  REQUIRE(coq.text.find("the bounds themselves are conditional") != std::string::npos);
   const CoqRun run = RunCoqc(coq.text, "pass");
   INFO(run.output);
   REQUIRE(run.status == 0);
