@@ -4,14 +4,16 @@ add_subdirectory(worst_case)
 add_subdirectory(parallel)
 add_subdirectory(montecarlo)
 add_subdirectory(soak)
-# shoal::tune: certified gain selection (checks/tune/tune.h).
+# shoal::tune: certified gain selection (checks/tune/tune.h) and `shoal tune` as a call
+# (checks/tune/scenario_tune.h).
 find_package(Threads REQUIRED)
-add_library(shoal_tune tune/tune.cc)
+add_library(shoal_tune tune/tune.cc tune/scenario_tune.cc)
 add_library(shoal::tune ALIAS shoal_tune)
 target_compile_features(shoal_tune PUBLIC cxx_std_20)
 set_target_properties(shoal_tune PROPERTIES EXPORT_NAME tune OUTPUT_NAME shoal_tune)
 target_include_directories(shoal_tune PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(shoal_tune PUBLIC shoal_core shoal_proofs Threads::Threads PRIVATE shoal_parallel $<BUILD_INTERFACE:shoal_warnings>)
+target_link_libraries(shoal_tune PUBLIC shoal_core shoal_proofs shoal_checks Threads::Threads
+                      PRIVATE shoal_io shoal_geometry shoal_parallel nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)
 add_executable(shoal cli/main.cpp cli/simulate_command.cpp cli/certify_command.cpp cli/export_coq_command.cpp cli/geometry_command.cpp cli/worst_case_command.cpp cli/tune_command.cpp cli/montecarlo_command.cpp cli/soak_command.cpp
                cli/report_command.cpp report/report.cc)
 target_include_directories(shoal PRIVATE ${PROJECT_SOURCE_DIR})

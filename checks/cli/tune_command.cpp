@@ -1,4 +1,5 @@
-// `shoal tune`: certified selection of the outer-loop gains (checks/tune/tune.h).
+// `shoal tune`: certified selection of the outer-loop gains (checks/tune/scenario_tune.h does the
+// work; this file parses the options, handles Ctrl-C and the progress bar, and writes the files).
 #include <unistd.h>
 
 #include <atomic>
@@ -9,22 +10,14 @@
 #include <optional>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
-#include "checks/geometry/analysis.h"
 #include "checks/parallel/mpi_shard.h"
-#include "checks/worst_case/report.h"
-#include "checks/tune/tune.h"
-#include "core/common/version.h"
+#include "checks/tune/scenario_tune.h"
 #include "core/io/atomic_file.h"
 #include "core/io/output_folder.h"
 #include "core/io/scenario_yaml.h"
-#include "core/sim/simulation.h"
-#include "proofs/observer_cert.h"
-#include "proofs/prop42.h"
-#include "proofs/sha256.h"
+#include "proofs/certificate.h"
 
 namespace shoal::cli {
 
@@ -46,81 +39,6 @@ tune::Range ParseRange(const std::string& text, const std::string& option) {
   };
   if (comma == std::string::npos) ThrowParameterError(option, text, "must be LO,HI (two numbers)");
   return {number(text.substr(0, comma)), number(text.substr(comma + 1))};
-}
-
-// Simulated performance of a vehicle in the measuring window: RMS and peak |e|, peak |r_d| and |u_d|.
-using tune::Performance;
-
-Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, double from) {
-  const std::string p = vehicle + "/";
-  const auto& e = r.Column(p + "e");
-  const auto& r_d = r.Column(p + "r_d");
-  const auto& u_d = r.Column(p + "u_d");
-  Performance out;
-  double sum = 0.0;
-  int count = 0;
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (!checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration)) continue;
-    sum += e[k] * e[k];
-    ++count;
-    out.max_e = std::max(out.max_e, std::abs(e[k]));
-    out.max_r_d = std::max(out.max_r_d, std::abs(r_d[k]));
-    out.max_u_d = std::max(out.max_u_d, std::abs(u_d[k]));
-  }
-  out.rms_e = count > 0 ? std::sqrt(sum / count) : 0.0;
-  return out;
-}
-
-// The largest |column| of a vehicle in the measuring window.
-double PeakAfter(const SimulationResult& r, const std::string& column, double from) {
-  const auto& x = r.Column(column);
-  double out = 0.0;
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration)) out = std::max(out, std::abs(x[k]));
-  }
-  return out;
-}
-
-// A grid stage of tune.json: the axes, every point, the chosen one.
-nlohmann::json GridJson(const std::vector<tune::GridAxis>& axes, const tune::GridResult& grid) {
-  nlohmann::json j;
-  for (const tune::GridAxis& a : axes) j["axes"].push_back({{"name", a.name}, {"range", {a.range.lo, a.range.hi}}});
-  j["points"] = nlohmann::json::array();
-  for (const tune::GridPoint& p : grid.points) {
-    nlohmann::json measured = nlohmann::json::object();
-    for (const auto& [name, value] : p.measured) measured[name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-    j["points"].push_back({{"values", p.values},
-                           {"feasible", p.feasible},
-                           {"score", p.feasible ? nlohmann::json(p.score) : nlohmann::json(nullptr)},
-                           {"reason", p.reason},
-                           {"measured", measured}});
-  }
-  j["chosen"] = grid.found ? nlohmann::json(grid.points[grid.best].values) : nlohmann::json(nullptr);
-  return j;
-}
-
-// Runs one grid stage: evaluates every point (an exception makes the point infeasible, with its
-// message), prints the choice, and returns the grid.
-tune::GridResult RunStage(const std::string& title, const std::vector<tune::GridAxis>& axes, int divisions, int threads,
-                          const std::function<tune::GridPoint(const std::vector<double>&)>& evaluate) {
-  tune::GridResult grid = tune::SearchGrid(axes, divisions, threads, [&](const std::vector<double>& x) {
-    try {
-      return evaluate(x);
-    } catch (const std::exception& e) {
-      tune::GridPoint p;
-      p.reason = e.what();
-      return p;
-    }
-  });
-  std::cout << title << ": " << grid.points.size() << " points";
-  if (grid.found) {
-    std::cout << ", chosen";
-    for (std::size_t a = 0; a < axes.size(); ++a) std::cout << " " << axes[a].name << " = " << grid.points[grid.best].values[a];
-    std::cout << " (score " << grid.points[grid.best].score << ")\n";
-  } else {
-    std::cout << ", none feasible\n";
-  }
-  return grid;
 }
 
 // Ctrl-C during the search: the first SIGINT asks the search to stop at a candidate boundary (a
@@ -152,34 +70,6 @@ class InterruptScope {
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
 };
-
-nlohmann::json ToJson(const tune::Candidate& c) {
-  return {{"k", {c.k.lo, c.k.hi}},
-          {"n", {c.n.lo, c.n.hi}},
-          {"delta", {c.delta.lo, c.delta.hi}},
-          {"verdict", proofs::ToString(c.verdict)},
-          {"bound_e", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.bound_e) : nlohmann::json(nullptr)},
-          {"round", c.round},
-          {"simulated", c.evaluated ? nlohmann::json{{"rms_e", c.performance.rms_e},
-                                                      {"max_e", c.performance.max_e},
-                                                      {"max_r_d", c.performance.max_r_d},
-                                                      {"max_u_d", c.performance.max_u_d},
-                                                      {"separation_margin", std::isfinite(c.performance.separation_margin)
-                                                                                ? nlohmann::json(c.performance.separation_margin)
-                                                                                : nlohmann::json(nullptr)},
-                                                      {"acoustic_violations", c.performance.acoustic_violations}}
-                                    : nlohmann::json(nullptr)},
-          {"within_limits", c.within_limits},
-          {"score", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.score) : nlohmann::json(nullptr)}};
-}
-
-tune::Objective ParseObjective(const std::string& text) {
-  for (tune::Objective o : {tune::Objective::kCertifiedBound, tune::Objective::kTracking, tune::Objective::kEffort,
-                            tune::Objective::kMix}) {
-    if (text == tune::ToString(o)) return o;
-  }
-  ThrowParameterError("--objective", text, "must be bound, tracking, effort or mix");
-}
 
 // Progress on stderr: a bar with the estimate of the time left, redrawn in place on a terminal
 // and printed about once a second (and at each round's end) otherwise.
@@ -274,77 +164,43 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--worst-case-bound", o->worst_case_bound,
                   "The worst-case search's bound on the d-estimate error (m/s)");
   return [o] {
+    tune::ScenarioTuneOptions t;
+    t.vehicle = o->vehicle;
+    const auto range = [](const std::string& text, const char* option) {
+      return text.empty() ? std::nullopt : std::optional<tune::Range>(ParseRange(text, option));
+    };
+    t.k = range(o->k, "--k");
+    t.n = range(o->n, "--n");
+    t.delta = range(o->delta, "--delta");
+    t.k_u = range(o->k_u, "--k-u");
+    t.k_r = range(o->k_r, "--k-r");
+    t.damping = range(o->damping, "--observer-damping");
+    t.w1 = range(o->w1, "--observer-w1");
+    t.w2 = range(o->w2, "--observer-w2");
+    t.divisions = o->divisions;
+    t.refinements = o->refinements;
+    t.threads = o->threads;
+    t.max_boxes = o->max_boxes;
+    t.theta = o->theta;
+    t.from = o->from;
+    t.u_tilde = o->u_tilde;
+    t.v = o->v;
+    t.d_tilde = o->d_tilde;
+    t.bound_factor = o->bound_factor;
+    t.objective = o->objective;
+    t.weights = o->weights;
+    t.max_r_d = o->max_r_d;
+    t.max_u_d = o->max_u_d;
+    t.safety_radius = o->safety_radius;
+    t.acoustic_range = o->acoustic_range;
+    t.inner_divisions = o->inner_divisions;
+    t.observer_divisions = o->observer_divisions;
+    t.max_tau_u = o->max_tau_u;
+    t.max_tau_r = o->max_tau_r;
+    t.worst_case_iterations = o->worst_case_iterations;
+    t.worst_case_bound = o->worst_case_bound;
     RequireNonNegative("--from", o->from);
-    // Options that only a mode reads are refused outside it, rather than silently ignored.
-    if (!o->weights.empty() && o->objective != "mix") {
-      ThrowParameterError("--weights",
-                          FormatValue(o->weights[0]) + "," + FormatValue(o->weights[1]) + "," + FormatValue(o->weights[2]),
-                          "only with --objective mix (the objective is " + o->objective + ")");
-    }
-    if (o->k_u.empty() && o->k_r.empty()) {
-      for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o->max_tau_u}, {"--max-tau-r", o->max_tau_r}}) {
-        if (value != INFINITY) {
-          ThrowParameterError(option, FormatValue(value), "limits the inner-loop stage: give --k-u or --k-r with it");
-        }
-      }
-    }
-    // The one input-bound policy (checks/bounds/input_bounds.h): given bounds, else exogenous or
-    // measured with the scenario's gains (and the stages' choices), assumed for every candidate
-    // and checked for the chosen one.
-    checks::InputBoundOptions policy;
-    policy.window.from = o->from;
-    policy.factor = o->bound_factor;
-    policy.u_tilde.value = o->u_tilde;
-    policy.v.value = o->v;
-    policy.d_tilde.value = o->d_tilde;
-    checks::ValidateInputBoundOptions(policy);
-    // The stages score by what their grid points measure: given bounds play no part there.
-    checks::InputBoundOptions scoring = policy;
-    scoring.factor = 1.0;
-    scoring.u_tilde.value = scoring.v.value = scoring.d_tilde.value = NAN;
-    Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
-    // The scenario as given: the tuned certificate binds it (shoal recheck --scenario).
-    const std::string given_name = scenario.name;
-    const std::string given_sha256 = proofs::Sha256Hex(io::EmitScenarioYaml(scenario));
-    const int index = o->vehicle.empty() ? 0 : FindVehicle(scenario, o->vehicle);
-    if (index < 0) ThrowParameterError("--vehicle", o->vehicle, "no vehicle has this name");
-    VehicleConfig& vehicle = scenario.vehicles[static_cast<std::size_t>(index)];
-    if (vehicle.controller == ControllerKind::kHeadingSurge) {
-      ThrowParameterError("--vehicle", vehicle.name, "uses the heading-surge law; tune certifies (4.11)");
-    }
-    const bool observer_stage = !o->damping.empty() || !o->w1.empty() || !o->w2.empty();
-    if (observer_stage && vehicle.role != VehicleRole::kRelativePosition) {
-      ThrowParameterError("--observer-damping", vehicle.name,
-                          "the observer stage needs a relative-position follower (its upper-segment observer (5.20))");
-    }
-    tune::TuneSpec spec;
-    // The default box is built around the scenario's own gains (k0/2..2k0, n0/2..2n0,
-    // 2delta0..delta0/2), and the +-0.5 % box around them is the first candidate, so the search
-    // finds a box whenever their neighbourhood certifies within the limits (and says why not).
-    const OuterLoopGains<double>& own_gains = vehicle.outer;
-    const bool diagonal = own_gains.K(0, 1) == 0.0 && own_gains.K(1, 0) == 0.0 && own_gains.K(0, 0) == own_gains.K(1, 1);
-    const auto range = [](double lo, double hi) { return FormatValue(lo) + "," + FormatValue(hi); };
-    const double k0 = own_gains.K(0, 0), n0 = own_gains.n, delta0 = own_gains.delta;
-    spec.k = ParseRange(!o->k.empty() ? o->k : diagonal ? range(0.5 * k0, 2.0 * k0) : "0.2,1.0", "--k");
-    spec.n = ParseRange(!o->n.empty() ? o->n : range(0.5 * n0, 2.0 * n0), "--n");
-    spec.delta = ParseRange(!o->delta.empty() ? o->delta : range(2.0 * delta0, 0.5 * delta0), "--delta");
-    spec.has_seed = diagonal;
-    spec.seed_k = k0;
-    spec.seed_n = n0;
-    spec.seed_delta = delta0;
-    spec.divisions = o->divisions;
-    spec.refinements = o->refinements;
-    spec.threads = o->threads;
-    spec.theta = o->theta;
-    spec.max_boxes = o->max_boxes;
-    // The scenario's own gains: the reference of the simulated objectives.
-    const SimulationResult base_run = Simulate(scenario);
-    const Performance before = MeasureRun(base_run, vehicle.name, o->from);
-    std::map<std::string, proofs::Provenance> bounds_provenance;
-    // The stages before the certified search (tune::SearchGrid), on the scenario's outer gains:
-    // the inner-loop gains, chosen by the inner-loop error they leave (the u_tilde the certificate
-    // assumes) within the torque limits; then a follower's observer poles, chosen by its estimate
-    // error (the d_tilde) among those whose observer certificate (5.27) passes.
+    const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
     // Locked and staged before the search, replaced as a whole at the end; under MPI rank 0 alone
     // writes (the other ranks would find the folder locked).
@@ -362,386 +218,27 @@ Action AddTuneCommand(CLI::App& app) {
       if (parallel::IsRoot()) throw io::FileError(folder_error);
       return 2;
     }
-    const std::string staging = folder ? folder->staging() : std::string();
-    nlohmann::json stages = nlohmann::json::object();
-    const std::string name = vehicle.name;
-    // A stage with no feasible point ends the command: tune.json holds the stages, nothing is chosen.
-    auto no_feasible_point = [&](const std::string& message) {
-      const nlohmann::json report = {{"stages", stages}, {"chosen", nullptr}};
-      if (!folder) return 1;
-      io::WriteFileAtomically(staging + "/tune.json", report.dump(2) + "\n");
-      folder->Commit();
-      std::cout << "tune: " << message << "\n";
-      return 1;
-    };
-    if (!o->k_u.empty() || !o->k_r.empty()) {
-      std::vector<tune::GridAxis> axes;
-      if (!o->k_u.empty()) axes.push_back({"k_u", ParseRange(o->k_u, "--k-u")});
-      if (!o->k_r.empty()) axes.push_back({"k_r", ParseRange(o->k_r, "--k-r")});
-      for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o->max_tau_u}, {"--max-tau-r", o->max_tau_r}}) {
-        if (!(value > 0.0)) ThrowParameterError(option, FormatValue(value), "must be > 0");
-      }
-      const tune::GridResult grid = RunStage(
-          "inner-loop stage", axes, o->inner_divisions, o->threads, [&](const std::vector<double>& x) {
-            Scenario s = scenario;
-            InnerLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].inner;
-            for (std::size_t a = 0; a < axes.size(); ++a) (axes[a].name == "k_u" ? g.k_u : g.k_r) = x[a];
-            const SimulationResult run = Simulate(s);
-            const Performance p = MeasureRun(run, name, o->from);
-            // The policy's measured u~ and v (checks/bounds/input_bounds.h), unscaled: the score.
-            const checks::InputBounds b = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring);
-            tune::GridPoint out;
-            const double tau_u = PeakAfter(run, name + "/tau_u", o->from);
-            const double tau_r = PeakAfter(run, name + "/tau_r", o->from);
-            out.measured = {{"u_tilde", b.u_tilde.value}, {"v", b.v.value}, {"rms_e", p.rms_e}, {"max_tau_u", tau_u}, {"max_tau_r", tau_r}};
-            out.feasible = std::isfinite(b.u_tilde.value) && tau_u <= o->max_tau_u && tau_r <= o->max_tau_r;
-            out.reason = out.feasible ? "" : "the simulated |tau_u| or |tau_r| exceeds its limit";
-            out.score = b.u_tilde.value;
-            return out;
-          });
-      stages["inner"] = GridJson(axes, grid);
-      if (!grid.found) return no_feasible_point("no inner-loop gains of the grid are within the torque limits");
-      for (std::size_t a = 0; a < axes.size(); ++a) {
-        (axes[a].name == "k_u" ? vehicle.inner.k_u : vehicle.inner.k_r) = grid.points[grid.best].values[a];
-      }
-    }
-    if (observer_stage) {
-      std::vector<tune::GridAxis> axes;
-      const ObserverConfig& poles = vehicle.follower.observer;
-      axes.push_back({"damping", o->damping.empty() ? tune::Range{poles.damping, poles.damping} : ParseRange(o->damping, "--observer-damping")});
-      axes.push_back({"w1", o->w1.empty() ? tune::Range{poles.w1, poles.w1} : ParseRange(o->w1, "--observer-w1")});
-      axes.push_back({"w2", o->w2.empty() ? tune::Range{poles.w2, poles.w2} : ParseRange(o->w2, "--observer-w2")});
-      const tune::GridResult grid = RunStage(
-          "observer stage", axes, o->observer_divisions, o->threads, [&](const std::vector<double>& x) {
-            tune::GridPoint out;
-            const proofs::Certificate cert =
-                proofs::CertifyObserver(proofs::MakeObserverCertInputs(ObserverKind::kUpperCurrent, x[0], x[1], x[2]));
-            out.measured["observer_certificate_passed"] = cert.verdict() == proofs::Verdict::kPassed ? 1.0 : 0.0;
-            if (cert.verdict() != proofs::Verdict::kPassed) {
-              out.reason = "the observer certificate (5.24)-(5.27) does not pass";
-              return out;
-            }
-            Scenario s = scenario;
-            s.vehicles[static_cast<std::size_t>(index)].follower.observer = {x[0], x[1], x[2]};
-            const SimulationResult run = Simulate(s);
-            // The policy's measured d~ (checks/bounds/input_bounds.h), unscaled: the score.
-            const double d_tilde = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring).d_tilde.value;
-            const Performance p = MeasureRun(run, name, o->from);
-            out.measured["d_tilde"] = d_tilde;
-            out.measured["rms_e"] = p.rms_e;
-            out.feasible = std::isfinite(d_tilde);
-            out.score = d_tilde;
-            return out;
-          });
-      stages["observer"] = GridJson(axes, grid);
-      if (!grid.found) return no_feasible_point("no observer poles of the grid pass the observer certificate");
-      const std::vector<double>& x = grid.points[grid.best].values;
-      vehicle.follower.observer = {x[0], x[1], x[2]};
-    }
-    const bool staged = !stages.empty();
-    const SimulationResult working_run = staged ? Simulate(scenario) : base_run;
-    policy.run = "a simulation of " + scenario.name + " with its own gains" + (staged ? " and the stages' choices" : "") +
-                 " (assumed for every candidate, checked for the chosen one)";
-    // Every candidate's delta: (4.12) weighs the yaw-rate error by delta. (A malformed range is
-    // left to ValidateTuneSpec, which names it.)
-    if (spec.delta.lo <= spec.delta.hi && spec.delta.hi < 0.0 && std::isfinite(spec.delta.lo)) {
-      policy.delta_lo = spec.delta.lo;
-      policy.delta_hi = spec.delta.hi;
-    }
-    const checks::InputBounds bounds = checks::MeasureInputBounds(scenario, working_run, static_cast<std::size_t>(index), policy);
-    {
-      proofs::Prop42Inputs applied;
-      bounds.ApplyTo(&applied, &bounds_provenance);
-      spec.u_tilde = applied.u_tilde;
-      spec.v = applied.v;
-      spec.d_tilde = applied.d_tilde;
-      spec.w = applied.w;
-    }
-    spec.objective = ParseObjective(o->objective);
-    if (!o->weights.empty()) spec.weights = {o->weights[0], o->weights[1], o->weights[2]};
-    spec.max_r_d = o->max_r_d;
-    spec.max_u_d = o->max_u_d;
-    spec.safety_radius = o->safety_radius;
-    spec.acoustic_reach = !std::isnan(o->acoustic_range);
-    // The geometry constraints run shoal geometry's checks on each candidate's simulation: the
-    // certified separation over [--from, end] (balls from the run's measured bounds) and the
-    // acoustic reach.
-    if (o->worst_case_iterations < 0) {
-      ThrowParameterError("--worst-case-iterations", std::to_string(o->worst_case_iterations), "must be >= 0 (0: off)");
-    }
-    const bool worst_case = o->worst_case_iterations > 0;
-    if (worst_case) RequirePositive("--worst-case-bound", o->worst_case_bound);
-    // The worst-case constraint's search (docs/worst-case.md): the error of the d estimate within
-    // --worst-case-bound over the window `shoal worst-case` takes by default for this vehicle.
-    const auto worst_case_config = [&](const Scenario& s) {
-      checks::WorstCaseConfig c;
-      const VehicleConfig& v = s.vehicles[static_cast<std::size_t>(index)];
-      const bool follower = v.role == VehicleRole::kRelativePosition;
-      c.vehicle = v.name;
-      c.signal = PerturbationSchedule::Kind::kEstimateError;
-      c.bound = o->worst_case_bound;
-      c.start = follower ? 70.0 : 60.0;
-      c.horizon = follower ? 30.0 : 60.0;
-      c.intervals = follower ? 10 : 40;
-      c.theta = o->theta;
-      return c;
-    };
-    if (worst_case) checks::ValidateWorstCaseConfig(scenario, worst_case_config(scenario));
-    if (!std::isnan(o->safety_radius) && !(o->safety_radius >= 0.0 && std::isfinite(o->safety_radius))) {
-      ThrowParameterError("--safety-radius", FormatValue(o->safety_radius), "must be finite and >= 0");
-    }
-    if (!std::isnan(o->acoustic_range) && !(o->acoustic_range > 0.0 && std::isfinite(o->acoustic_range))) {
-      ThrowParameterError("--acoustic-range", FormatValue(o->acoustic_range), "must be finite and > 0");
-    }
-    geometry::GeometryOptions geometry;
-    const bool with_geometry = !std::isnan(spec.safety_radius) || spec.acoustic_reach;
-    if (with_geometry) {
-      if (!std::isnan(spec.safety_radius)) geometry.min_separation = spec.safety_radius;
-      if (spec.acoustic_reach) geometry.acoustic_range = o->acoustic_range;
-      geometry.certify.from = o->from;
-      geometry::ValidateGeometryOptions(geometry, scenario);
-    }
-    // The scenario's own gains under the same bounds: the comparison, and the references of the
-    // simulated objectives.
-    proofs::Prop42Inputs own = proofs::Prop42InputsFromGains(vehicle.outer, spec.theta);
-    own.u_tilde = spec.u_tilde;
-    own.v = spec.v;
-    own.d_tilde = spec.d_tilde;
-    own.w = spec.w;
-    own.max_boxes = spec.max_boxes;
-    proofs::Certificate own_cert = proofs::CertifyProp42(own);
-    own_cert.provenance = bounds_provenance;  // its standing: proved or conditional
-    const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
-    spec.reference = before;
-    if (own_cert.verdict() == proofs::Verdict::kPassed && own_bound != own_cert.conclusions.end()) {
-      spec.reference_bound_e = own_bound->second.hi;
-    }
-    // A box's centre simulated with the scenario (Simulate is pure: safe on the search's threads).
-    spec.evaluate = [scenario, index, from = o->from, with_geometry, geometry](double k, double n, double delta) {
-      Scenario s = scenario;
-      OuterLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].outer;
-      g.K << k, 0.0, 0.0, k;
-      g.n = n;
-      g.delta = delta;
-      const SimulationResult run = Simulate(s);
-      Performance p = MeasureRun(run, s.vehicles[static_cast<std::size_t>(index)].name, from);
-      if (with_geometry) {
-        const geometry::GeometryReport report = geometry::AnalyseGeometry(s, run, geometry);
-        if (report.certified && report.certified->verdict == "passed") p.separation_margin = report.certified->proof.margin;
-        p.acoustic_violations = report.acoustic.violations;
-      }
-      return p;
-    };
-    tune::ValidateTuneSpec(spec);
-
-    // Under MPI (mpirun -np N) every rank runs the same search on its share of the candidates
-    // (checks/parallel/mpi_shard.h); rank 0 alone prints and writes.
-    const bool root = parallel::IsRoot();
-    if (root && parallel::Size() > 1) {
-      std::cout << "tune: " << parallel::Size() << " MPI ranks x " << spec.threads << " thread(s)\n";
-    }
-    tune::TuneResult result;
+    tune::ScenarioTuneResult r;
     {
       const InterruptScope interrupt;
       ProgressBar bar;
-      result = tune::Tune(
-          spec,
-          [root, &bar](int done, int total, int round, double elapsed, double remaining) {
-            if (root) bar(done, total, round, elapsed, remaining);
-          },
-          &g_interrupt);
+      r = tune::TuneScenario(scenario, t, bar, &g_interrupt, [](const std::string& line) { std::cout << line << "\n"; });
     }
-    if (!root) return 0;
-
-    nlohmann::json report;
-    report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde},
-                        {"w", spec.w >= 0.0 ? nlohmann::json(spec.w) : nlohmann::json(nullptr)}, {"theta", spec.theta}};
-    for (const auto& [key, p] : bounds_provenance) {
-      report["bounds"]["provenance"][key] = {{"source", proofs::ToString(p.source)}, {"detail", p.detail}};
+    if (!folder) return 0;  // another MPI rank: rank 0 writes
+    const std::string staging = folder->staging();
+    if (r.found) {
+      io::WriteFileAtomically(staging + "/certificate.json", proofs::FormatCertificateJson(*r.certificate));
+      io::WriteFileAtomically(staging + "/tuned-scenario.yaml", io::EmitScenarioYaml(*r.tuned_scenario));
     }
-    report["objective"] = {{"name", std::string(tune::ToString(spec.objective))},
-                           {"weights", {spec.weights.bound, spec.weights.tracking, spec.weights.effort}},
-                           {"reference_bound_e", spec.reference_bound_e}};
-    auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-    report["limits"] = {{"max_r_d", finite_or_null(spec.max_r_d)},
-                        {"max_u_d", finite_or_null(spec.max_u_d)},
-                        {"safety_radius", finite_or_null(spec.safety_radius)},
-                        {"acoustic_range", finite_or_null(o->acoustic_range)}};
-    if (!stages.empty()) report["stages"] = stages;
-    report["interrupted"] = result.interrupted;
-    if (result.interrupted) {
-      report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
-                         "the chosen box (if any) is the best of them";
-    }
-    report["candidates"] = nlohmann::json::array();
-    for (const tune::Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
-    // No wall times in the files: they are identical for any thread and rank count (the time is
-    // printed below).
-    report["scenario_gains"] = {
-        {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
-        {"delta", vehicle.outer.delta}, {"verdict", proofs::ToString(own_cert.verdict())},
-        {"standing", proofs::ToString(own_cert.standing())},
-        {"bound_e", own_bound != own_cert.conclusions.end() ? nlohmann::json(own_bound->second.hi) : nlohmann::json(nullptr)},
-        {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}, {"max_u_d", before.max_u_d}};
-    std::cout << "scenario gains: Prop. 4.2 " << proofs::DescribeVerdict(own_cert);
-    if (own_bound != own_cert.conclusions.end()) std::cout << ", |e| <= " << own_bound->second.hi << " m";
-    std::cout << "; simulated RMS |e| " << before.rms_e << " m\n";
-    int code = 0;
-    if (result.seed_tried) {
-      // The neighbourhood of the scenario's own gains: what it certified, or why not.
-      const tune::Candidate& s = result.seed;
-      nlohmann::json unmet = nlohmann::json::array();
-      for (const proofs::Obligation& ob : result.seed_certificate.obligations) {
-        if (ob.verdict == proofs::Verdict::kPassed) continue;
-        unmet.push_back({{"obligation", ob.name}, {"verdict", proofs::ToString(ob.verdict)}, {"margin_lo", ob.margin.lo},
-                         {"detail", ob.detail}});
-      }
-      report["seed"] = {{"box", ToJson(s)}, {"unmet", unmet}, {"best_is_seed", result.best_is_seed}};
-      if (result.best_is_seed) {
-        std::cout << "tune: no certified box of the search beats the scenario's own gains: the choice is the +-"
-                  << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
-      } else if (s.verdict == proofs::Verdict::kPassed && !result.found) {
-        std::cout << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains certifies, "
-                  << "but its simulation misses the limits or the geometry constraints (see its entry in tune.json)\n";
-      } else if (s.verdict != proofs::Verdict::kPassed) {
-        std::cout << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains is "
-                  << proofs::ToString(s.verdict) << ":\n";
-        for (const nlohmann::json& u : unmet) {
-          std::cout << "  " << u["obligation"].get<std::string>() << ": " << u["verdict"].get<std::string>()
-                    << ", margin >= " << u["margin_lo"].get<double>()
-                    << (u["detail"].get<std::string>().empty() ? "" : " (" + u["detail"].get<std::string>() + ")") << "\n";
-        }
-      }
-    }
-    if (!result.found) {
-      std::cout << "tune: no box of the search space is certified for these input bounds"
-                << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) || with_geometry
-                        ? " within the actuator limits and geometry constraints"
-                        : "")
-                << "\n";
-      std::cout << "tune: to find one, lower the input bounds (--u-tilde, --v, --d-tilde, or a smaller --bound-factor), "
-                   "or widen --k, --n, --delta towards gains whose certificate passes (shoal certify --set ...)\n";
-      report["chosen"] = nullptr;
-      code = 1;
-    } else {
-      const tune::Candidate& b = result.best;
-      vehicle.outer.K << 0.5 * (b.k.lo + b.k.hi), 0.0, 0.0, 0.5 * (b.k.lo + b.k.hi);
-      vehicle.outer.n = 0.5 * (b.n.lo + b.n.hi);
-      vehicle.outer.delta = 0.5 * (b.delta.lo + b.delta.hi);
-      const SimulationResult tuned_run = Simulate(scenario);
-      const Performance after = MeasureRun(tuned_run, vehicle.name, o->from);
-      // The bounds the certificate assumed (measured, given or by construction), against the
-      // unscaled maxima along the tuned run: each must hold.
-      checks::InputBoundOptions unscaled;
-      unscaled.window = policy.window;
-      unscaled.factor = 1.0;
-      const checks::InputBounds tuned = checks::MeasureInputBounds(scenario, tuned_run, static_cast<std::size_t>(index), unscaled);
-      const auto holds = [](const checks::InputBound& measured, const checks::InputBound& assumed) {
-        return measured.value <= assumed.value;
-      };
-      const bool consistent = holds(tuned.u_tilde, bounds.u_tilde) && holds(tuned.v, bounds.v) &&
-                              holds(tuned.d_tilde, bounds.d_tilde) && (!bounds.UsesW() || holds(tuned.w, bounds.w));
-      report["chosen"] = {{"box", ToJson(b)}, {"k", vehicle.outer.K(0, 0)}, {"n", vehicle.outer.n},
-                          {"delta", vehicle.outer.delta}, {"rms_e", after.rms_e}, {"max_e", after.max_e},
-                          {"max_r_d", after.max_r_d}, {"max_u_d", after.max_u_d}, {"score", b.score},
-                          {"measured_u_tilde", tuned.u_tilde.value}, {"measured_v", tuned.v.value},
-                          {"measured_d_tilde", tuned.d_tilde.value},
-                          {"measured_w", tuned.w.value},
-                          {"bounds_hold_in_simulation", consistent}};
-      std::cout << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n << ", delta = " << vehicle.outer.delta
-                << " (certified for the box k in [" << b.k.lo << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi
-                << "], delta in [" << b.delta.lo << ", " << b.delta.hi << "]"
-                << (own_cert.standing() == proofs::Standing::kConditional ? ", conditional on its input bounds" : "")
-                << "): |e| <= " << b.bound_e
-                << " m; simulated RMS |e| " << after.rms_e << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
-      if (!consistent) {
-        std::cout << "tune: with the tuned gains a simulated input (u~ " << tuned.u_tilde.value << ", v " << tuned.v.value
-                  << ", d~ " << tuned.d_tilde.value << ", |w| " << tuned.w.value
-                  << ") exceeds the assumed bounds: the certificate's assumption does not hold in simulation\n";
-        code = 1;
-      }
-      if (worst_case) {
-        // The worst-case constraint, on the chosen gains: Ipopt's worst signal must stay under the
-        // tuned certificate's bound, |e'(t)| <= max(|e'(T0)|, ultimate_bound_e_prime), which holds
-        // only while the assumed input bounds do: a worst case past them (a larger estimate error
-        // than --d-tilde) fails the constraint, exit 1. Beside it, the sandwich: the certificate
-        // for the bounds measured along the worst trajectory; above 1 a certificate's claim would
-        // be broken (a counterexample).
-        // Repeatable, so tune.json stays the same bytes on any machine and thread count: the
-        // iteration cap and a fixed screening decide, not a time budget.
-        checks::WorstCaseRequest request;
-        request.config = worst_case_config(scenario);
-        request.search.budget_s = 1e6;
-        request.search.max_iterations = o->worst_case_iterations;
-        request.search.starts = 2;
-        request.search.screening_samples = 16;
-        request.compare_random = false;
-        const checks::WorstCaseReport w = checks::RunWorstCase(scenario, request);
-        const checks::SandwichResult& sw = w.sandwich;
-        const double tuned_bound = result.certificate.conclusions.at("ultimate_bound_e_prime").hi;
-        const double start_e = w.worst.e_prime_norm.empty() ? 0.0 : w.worst.e_prime_norm.front();
-        const bool under = w.objective <= std::max(start_e, tuned_bound);
-        report["worst_case"] = {{"signal", "estimate-error"},
-                                {"iterations_per_start", o->worst_case_iterations},
-                                {"tuned_bound_e_prime", tuned_bound},
-                                {"stays_under_tuned_bound", under},
-                                {"bound", o->worst_case_bound},
-                                {"window", {request.config.start, request.config.start + request.config.horizon}},
-                                {"worst_e_prime", w.objective},
-                                {"nominal_e_prime", w.nominal_objective},
-                                {"sandwich_available", sw.available},
-                                {"certified", sw.available ? nlohmann::json(sw.certified) : nlohmann::json(nullptr)},
-                                {"ratio", sw.available ? nlohmann::json(sw.ratio) : nlohmann::json(nullptr)},
-                                {"counterexample", sw.counterexample},
-                                {"reason", sw.reason}};
-        std::cout << "worst case (d-estimate error <= " << o->worst_case_bound << " m/s): |e'| = " << w.objective
-                  << (under ? " within" : " ABOVE") << " the tuned certificate's " << std::max(start_e, tuned_bound)
-                  << " m";
-        if (sw.available) {
-          std::cout << "; sandwich: certified " << sw.certified << " m for its measured bounds (ratio " << sw.ratio << ")";
-        } else {
-          std::cout << "; no certificate for the bounds measured along it: " << sw.reason;
-        }
-        std::cout << "\n";
-        if (!under) {
-          std::cout << "tune: the worst case leaves the tuned certificate's bound (its assumed input bounds do not cover "
-                       "a d-estimate error of "
-                    << o->worst_case_bound << " m/s)\n";
-          code = 1;
-        }
-        if (sw.counterexample) {
-          std::cout << "tune: COUNTEREXAMPLE: the worst case breaks the certificate for its own measured bounds\n";
-          code = 1;
-        }
-      }
-      proofs::Certificate cert = result.certificate;
-      for (const auto& [key, p] : bounds_provenance) cert.provenance[key] = p;
-      cert.evidence = {{"scenario", given_name},
-                       {"scenario_sha256", given_sha256},
-                       {"vehicle", vehicle.name},
-                       {"measuring_window", policy.window.Describe()},
-                       {"bound_factor", FormatValue(policy.factor)},
-                       {"tuned", "a box of outer-loop gains chosen by shoal tune; the bounds were measured with the "
-                                 "scenario's own gains"}};
-      cert.tool_version = ToolVersion();
-      cert.library_versions = proofs::IntervalLibraryVersion();
-      io::WriteFileAtomically(staging + "/certificate.json", proofs::FormatCertificateJson(cert));
-      scenario.name += "-tuned";
-      io::WriteFileAtomically(staging + "/tuned-scenario.yaml", io::EmitScenarioYaml(scenario));
-    }
-    io::WriteFileAtomically(staging + "/tune.json", report.dump(2) + "\n");
+    io::WriteFileAtomically(staging + "/tune.json", r.json);
     folder->Commit();
-    if (result.found) {
+    if (r.found) {
       std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir << "/tuned-scenario.yaml\n";
     }
-    if (result.interrupted) {
-      std::cout << "tune: interrupted after " << result.candidates.size()
-                << " candidates: tune.json is a partial report (\"interrupted\": true)\n";
-      code = 130;  // 128 + SIGINT, as a shell reports a process ended by Ctrl-C
+    if (r.searched) {
+      std::cout << "wrote " << dir << "/tune.json (" << r.candidates << " candidates, " << r.seconds << " s)\n";
     }
-    std::cout << "wrote " << dir << "/tune.json (" << result.candidates.size() << " candidates, " << result.seconds
-              << " s)\n";
-    return code;
+    return r.code;
   };
 }
 

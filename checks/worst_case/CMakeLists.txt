@@ -1,4 +1,4 @@
-# shoal::checks: trajectory monitors (checks/monitors), the sampled law's linearised period map
+# shoal::checks: `shoal certify` as a call (checks/certify), trajectory monitors (checks/monitors), the sampled law's linearised period map
 # (checks/sampled) and the Ipopt worst-case search with its
 # falsify-versus-certify sandwich (checks/worst_case). Ipopt (Debian coinor-libipopt-dev) is
 # private to search.cc: no public header includes it.
@@ -15,6 +15,7 @@ add_library(shoal_checks
   ../bounds/input_bounds.cc
   ../sampled/period_map.cc
   ../closed_loop/linearisation.cc
+  ../certify/certify.cc
 )
 add_library(shoal::checks ALIAS shoal_checks)
 set_target_properties(shoal_checks PROPERTIES EXPORT_NAME checks OUTPUT_NAME shoal_checks)

@@ -1,0 +1,269 @@
+#include "checks/certify/certify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "core/common/version.h"
+#include "core/guidance/mission.h"
+#include "core/io/scenario_yaml.h"
+#include "core/sim/simulation.h"
+#include "proofs/observer_cert.h"
+#include "proofs/prop42.h"
+#include "proofs/prop46.h"
+#include "proofs/sha256.h"
+
+namespace shoal::checks {
+
+namespace {
+
+// The largest |pd_ddot| of the mission: speed^2 times the largest curvature (exact for the
+// lawnmower of lines and arcs).
+double MaxMissionAcceleration(const MissionSpec& spec) {
+  const Mission mission(spec);
+  double curvature = 0.0;
+  for (const Segment& s : mission.segments()) curvature = std::max(curvature, std::abs(s.curvature));
+  return spec.speed * spec.speed * curvature;
+}
+
+// The simulation behind the measured default bounds, run once and only when a bound is measured.
+class Measurements {
+ public:
+  Measurements(const Scenario& scenario, const CertifyRequest& o) : scenario_(scenario), o_(o) {}
+  const SimulationResult& sim() {
+    if (!done_) {
+      sim_ = Simulate(scenario_);
+      done_ = true;
+    }
+    return sim_;
+  }
+  [[nodiscard]] InputBoundOptions Policy() const { return CertifyPolicy(o_, scenario_.name); }
+  // The policy's bounds for vehicle v (measured on this scenario's run where they are measured).
+  InputBounds Bounds(const VehicleConfig& v) {
+    return MeasureInputBounds(scenario_, sim(), static_cast<std::size_t>(FindVehicle(scenario_, v.name)), Policy());
+  }
+  // max over the window of |d^2/dt^2 (x, y)|, second central differences of the recorded
+  // signal, times the policy's factor.
+  double MaxSecondDifference(const std::string& a, const std::string& b) {
+    const SimulationResult& r = sim();
+    const std::vector<double>& x = r.Column(a);
+    const std::vector<double>& y = r.Column(b);
+    const MeasuringWindow window = Policy().window;
+    double out = 0.0;
+    for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
+      if (!window.Contains(r.time[k - 1], r.duration) || !window.Contains(r.time[k + 1], r.duration)) continue;
+      const double h = r.time[k + 1] - r.time[k];
+      out = std::max(out, std::hypot((x[k + 1] - 2.0 * x[k] + x[k - 1]) / (h * h), (y[k + 1] - 2.0 * y[k] + y[k - 1]) / (h * h)));
+    }
+    return out * o_.bound_factor;
+  }
+  [[nodiscard]] std::string Note() const {
+    return "measured from a simulation of " + scenario_.name + " for " + Policy().window.Describe() + " x " +
+           FormatValue(o_.bound_factor) + ": an observation, not a proof";
+  }
+
+ private:
+  const Scenario& scenario_;
+  const CertifyRequest& o_;
+  bool done_ = false;
+  SimulationResult sim_;
+};
+
+using Provenances = std::map<std::string, proofs::Provenance>;
+
+// A bound given as an option, or computed by `otherwise` with its note (on an exogenous input:
+// the mission, the current, d's motion).
+double GivenOr(double given, const std::string& option, const std::string& key, const std::function<double()>& otherwise,
+               const std::string& note, Provenances* provenance, proofs::Source when_given) {
+  if (!std::isnan(given)) {
+    (*provenance)[key] = {when_given, "given with " + option};
+    return given;
+  }
+  (*provenance)[key] = {proofs::Source::kExogenous, note};
+  return otherwise();
+}
+
+proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyRequest& o, Measurements* m) {
+  proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, o.theta);
+  if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
+  Provenances provenance;
+  m->Bounds(v).ApplyTo(&in, &provenance);
+  proofs::Certificate cert = proofs::CertifyProp42(in);
+  cert.provenance = provenance;
+  return cert;
+}
+
+proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyRequest& o,
+                                      Measurements* m, std::vector<std::string>* notes) {
+  proofs::Prop46Inputs in;
+  in.k11 = v.outer.K(0, 0);
+  in.k12 = v.outer.K(0, 1);
+  in.k22 = v.outer.K(1, 1);
+  in.n = v.outer.n;
+  in.delta = v.outer.delta;
+  in.k_u = v.inner.k_u;
+  in.k_r = v.inner.k_r;
+  in.model = v.model;
+  if (o.max_boxes > 0) in.max_boxes = o.max_boxes;
+  Provenances provenance;
+  const double current = v.in_current ? scenario.current_I.norm() : 0.0;
+  // |d_hat| and |d_hat_dot| are the mission's and the current's (exogenous); a bound on the lateral
+  // part R(psi)^T d_hat restricts the heading, a state of the loop (assumed).
+  in.d_hat = GivenOr(o.d_hat, "--d-hat", "bound.d_hat", [&] { return scenario.mission.speed + current; },
+                     "mission speed + |Vc| = " + FormatValue(scenario.mission.speed + current) +
+                         " m/s: |d| = |pd_dot - Vc| from the scenario",
+                     &provenance, proofs::Source::kExogenous);
+  in.d_hat_lateral = std::isnan(o.d_hat_lateral) ? in.d_hat : o.d_hat_lateral;
+  provenance["bound.d_hat_lateral"] =
+      std::isnan(o.d_hat_lateral) ? proofs::Provenance{proofs::Source::kExogenous, "= bound.d_hat: no restriction of the heading"}
+                                  : proofs::Provenance{proofs::Source::kAssumed, "given with --d-hat-lateral"};
+  in.d_hat_dot = GivenOr(o.d_hat_dot, "--d-hat-dot", "bound.d_hat_dot", [&] { return MaxMissionAcceleration(scenario.mission); },
+                         "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)",
+                         &provenance, proofs::Source::kExogenous);
+  const InputBound d_tilde = m->Bounds(v).d_tilde;
+  in.d_tilde = d_tilde.value;
+  provenance["bound.d_tilde"] = d_tilde.provenance;
+  if (std::isnan(o.level)) {
+    in.level = proofs::SuggestProp46Level(in);
+    provenance["level"] = {proofs::Source::kChoice,
+                           in.level > 0.0 ? "the smallest level of a geometric grid at which sampled V_dot < 0 (a heuristic)"
+                                          : "no level of the grid has sampled V_dot < 0"};
+    if (!(in.level > 0.0)) {
+      notes->push_back("Prop. 4.6: no level c in [1e-3, 1e4] has V_dot < 0 at every sample: (4.29) does not decrease "
+                       "on any sampled level set for these gains and inputs; certifying c = 1 to show where it fails");
+      in.level = 1.0;
+    }
+  } else {
+    in.level = o.level;
+    provenance["level"] = {proofs::Source::kChoice, "given with --level"};
+  }
+  in.level_outer = std::isnan(o.level_outer) ? in.level : o.level_outer;
+  proofs::Certificate cert = proofs::CertifyProp46(in);
+  cert.provenance = provenance;
+  return cert;
+}
+
+// (5.24)-(5.27) for a follower's observer: upper segment (5.20) for a relative-position
+// follower, lower segment (5.43) for a ranges follower.
+proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const CertifyRequest& o, Measurements* m) {
+  if (v.role == VehicleRole::kLeader) {
+    ThrowParameterError("--vehicle", v.name, "is a leader: it has no observer (5.20)/(5.43) to certify");
+  }
+  const ObserverKind kind = v.role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance : ObserverKind::kUpperCurrent;
+  const ObserverConfig& oc = v.follower.observer;
+  proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, oc.damping, oc.w1, oc.w2);
+  in.theta = o.theta;
+  Provenances provenance;
+  const std::string p = v.name + "/";
+  const InputBound v_bound = m->Bounds(v).v;
+  in.v = v_bound.value;
+  provenance["bound.v"] = v_bound.provenance;
+  if (kind == ObserverKind::kLowerDisturbance) {
+    if (std::isnan(o.pd_ddot)) {
+      in.pd_ddot = m->MaxSecondDifference(p + "pd_x", p + "pd_y");
+      provenance["bound.pd_ddot"] = {proofs::Source::kMeasured, "second central differences of the recorded target, " + m->Note()};
+    } else {
+      in.pd_ddot = o.pd_ddot;
+      provenance["bound.pd_ddot"] = {proofs::Source::kAssumed, "given with --pd-ddot"};
+    }
+  } else {
+    provenance["bound.pd_ddot"] = {proofs::Source::kChoice, "unused by the upper segment (5.22)"};
+  }
+  proofs::Certificate cert = proofs::CertifyObserver(in);
+  cert.provenance = provenance;
+  return cert;
+}
+
+proofs::Certificate Certify(const std::string& prop, const Scenario& scenario, const VehicleConfig& v,
+                            const CertifyRequest& o, Measurements* m, std::vector<std::string>* notes) {
+  if (prop == "5.27") return CertifyFollowerObserver(v, o, m);
+  if (v.controller == ControllerKind::kHeadingSurge) {
+    ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
+  }
+  return prop == "4.6" ? CertifyClosedLoop(scenario, v, o, m, notes) : CertifyOuterLoop(v, o, m);
+}
+
+// The (vehicle index, proposition) pairs of a request.
+std::vector<std::pair<std::size_t, std::string>> Jobs(const Scenario& scenario, const CertifyRequest& o) {
+  std::vector<std::pair<std::size_t, std::string>> jobs;
+  if (o.all) {
+    for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
+      if (!o.vehicle.empty() && scenario.vehicles[i].name != o.vehicle) continue;
+      for (const std::string& prop : ApplicablePropositions(scenario.vehicles[i])) {
+        if (prop != "4.6") jobs.emplace_back(i, prop);  // 4.6 only on request: see proofs/prop46.md
+      }
+    }
+  } else {
+    const int index = o.vehicle.empty() ? 0 : FindVehicle(scenario, o.vehicle);
+    if (index < 0) ThrowParameterError("--vehicle", o.vehicle, "no vehicle has this name");
+    jobs.emplace_back(static_cast<std::size_t>(index), o.prop);
+  }
+  if (jobs.empty()) ThrowParameterError("--vehicle", o.vehicle, "no vehicle has this name");
+  return jobs;
+}
+
+}  // namespace
+
+std::vector<std::string> ApplicablePropositions(const VehicleConfig& v) {
+  std::vector<std::string> out;
+  if (v.controller != ControllerKind::kHeadingSurge) out = {"4.2", "4.6"};
+  if (v.role != VehicleRole::kLeader) out.push_back("5.27");
+  return out;
+}
+
+InputBoundOptions CertifyPolicy(const CertifyRequest& request, const std::string& scenario_name) {
+  InputBoundOptions b;
+  b.window.from = request.from;
+  b.factor = request.bound_factor;
+  b.u_tilde.value = request.u_tilde;
+  b.v.value = request.v;
+  b.d_tilde.value = request.d_tilde;
+  b.run = "a simulation of " + scenario_name;
+  return b;
+}
+
+void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& request) {
+  if (request.prop != "4.2" && request.prop != "4.6" && request.prop != "5.27") {
+    ThrowParameterError("--prop", request.prop, "must be 4.2, 4.6 or 5.27");
+  }
+  const InputBoundOptions policy = CertifyPolicy(request, scenario.name);
+  ValidateInputBoundOptions(policy);
+  if (request.max_boxes < 0) ThrowParameterError("--max-boxes", std::to_string(request.max_boxes), "must be >= 1");
+  if (!(request.from < EffectiveDuration(scenario) - policy.window.end_margin)) {
+    ThrowParameterError("--from", FormatValue(request.from),
+                        "must leave a measurement window before the end of the run (" +
+                            FormatValue(EffectiveDuration(scenario)) + " s) minus " +
+                            FormatValue(policy.window.end_margin) + " s");
+  }
+  (void)Jobs(scenario, request);  // names an unknown vehicle
+}
+
+std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario, const CertifyRequest& request) {
+  ValidateCertifyRequest(scenario, request);
+  Measurements measurements(scenario, request);
+  const std::string scenario_sha256 = proofs::Sha256Hex(io::EmitScenarioYaml(scenario));
+  std::vector<CertifiedVehicle> out;
+  for (const auto& [index, prop] : Jobs(scenario, request)) {
+    const VehicleConfig& v = scenario.vehicles[index];
+    CertifiedVehicle c;
+    c.index = index;
+    c.vehicle = v.name;
+    c.prop = prop;
+    c.certificate = Certify(prop, scenario, v, request, &measurements, &c.notes);
+    c.certificate.tool_version = ToolVersion();
+    c.certificate.library_versions = "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." +
+                                     std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) +
+                                     ", " + proofs::IntervalLibraryVersion();
+    // The scenario it was made from (its measured bounds came from a run of it).
+    c.certificate.evidence = {{"scenario", scenario.name},
+                              {"scenario_sha256", scenario_sha256},
+                              {"vehicle", v.name},
+                              {"measuring_window", measurements.Policy().window.Describe()},
+                              {"bound_factor", FormatValue(request.bound_factor)}};
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace shoal::checks

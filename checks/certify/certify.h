@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// `shoal certify` as a library call: the certificates of a scenario's vehicles (Props. 4.2,
+/// 4.6 and (5.24)-(5.27)) with their input bounds from the one input-bound policy
+/// (checks/bounds/input_bounds.h), their provenance, and the evidence that binds each to its
+/// scenario. The CLI, the Python module and the examples call this; the certificate JSON they
+/// write is the same bytes.
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "checks/bounds/input_bounds.h"
+#include "core/sim/scenario.h"
+#include "proofs/certificate.h"
+
+namespace shoal::checks {
+
+/// What to certify. The bounds are NaN unless given (then the policy measures or derives them);
+/// errors name the CLI's options (--vehicle, --from, ...).
+struct CertifyRequest {
+  std::string prop{"4.2"};  ///< "4.2" (outer-loop ISS), "4.6" (closed loop), "5.27" (a follower's observer)
+  std::string vehicle;      ///< a vehicle's name; empty: the first (or, with `all`, every one)
+  /// Every vehicle (or only `vehicle`) and every proposition that applies to it (4.2 and 5.27;
+  /// 4.6 only on request).
+  bool all{false};
+  double theta{0.5};   ///< theta of Prop. 4.2 or of (5.25), in (0, 1)
+  double from{60.0};   ///< the measuring window's start (s)
+  double bound_factor{kDefaultBoundFactor};
+  double u_tilde{NAN}, v{NAN}, d_tilde{NAN};             ///< 4.2: given bounds (--u-tilde, --v, --d-tilde)
+  double d_hat{NAN}, d_hat_lateral{NAN}, d_hat_dot{NAN};  ///< 4.6
+  double level{NAN}, level_outer{NAN};                   ///< 4.6
+  double pd_ddot{NAN};                                   ///< 5.27, lower segment
+  long max_boxes{0};                                     ///< 0: the proposition's default
+};
+
+/// One certificate of the request.
+struct CertifiedVehicle {
+  std::size_t index{0};  ///< the vehicle's index in the scenario
+  std::string vehicle;
+  std::string prop;
+  proofs::Certificate certificate;
+  /// What the command says beside the certificate (e.g. that no sampled level of (4.29) decreases).
+  std::vector<std::string> notes;
+};
+
+/// The propositions that apply to a vehicle: 4.2 and 4.6 to the law (4.11), 5.27 to a
+/// follower's observer.
+std::vector<std::string> ApplicablePropositions(const VehicleConfig& v);
+
+/// The policy's options for a request (the run's note names `scenario_name`).
+InputBoundOptions CertifyPolicy(const CertifyRequest& request, const std::string& scenario_name);
+
+/// @throws ParameterError for a request the scenario cannot answer: an unknown proposition or
+/// vehicle, a window past the run's end, a bad factor, theta or budget, a given bound < 0.
+void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& request);
+
+/// Certifies the request (validated first). The run behind the measured bounds is simulated
+/// once, only when a bound is measured. Each certificate carries its provenance, the tool and
+/// interval-library versions and the evidence (scenario name and SHA-256 of its canonical YAML,
+/// vehicle, window, factor). Deterministic.
+std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario, const CertifyRequest& request);
+
+}  // namespace shoal::checks
