@@ -4,7 +4,7 @@
 PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
             librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin \
             nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev libmpfi-dev clang-tidy \
-            pybind11-dev python3-dev python3-numpy libboost-dev coq libcoq-interval
+            pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib libboost-dev coq libcoq-interval
 JOBS ?= $(shell nproc)
 
 .PHONY: all deps configure build demo test test-asan test-asan-full tidy mutate prove fuzz fuzz-seeds clean

@@ -1,21 +1,36 @@
-// `import shoal`: the simulation, the Prop. 4.2 certificate and its recheck, and the laws
-// (4.11) and (4.22), for Python (pybind11). Arrays come back as numpy arrays; certificates as
-// dicts with their JSON text, which `shoal recheck` and shoal.recheck read.
+// `shoal._shoal`, the compiled part of `import shoal` (pybind11): the commands (simulate,
+// certify, recheck, worst_case, geometry, tune, montecarlo) returning what their files hold,
+// and the laws, the strategy-3 target, the observers and the relative-position KF as small
+// callables. Arrays come back as numpy arrays. Long work runs with the GIL released on a worker
+// thread while the calling thread watches for Ctrl-C (RunInterruptible).
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "checks/certify/certify.h"
 #include "checks/geometry/analysis.h"
+#include "checks/montecarlo/montecarlo.h"
+#include "checks/tune/scenario_tune.h"
 #include "checks/worst_case/report.h"
 #include "core/common/version.h"
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
+#include "core/estimation/kalman.h"
+#include "core/estimation/observer.h"
+#include "core/guidance/formation_path.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
 #include "proofs/certificate.h"
@@ -28,6 +43,67 @@ namespace {
 
 using shoal::Vector2;
 using shoal::Vector3;
+
+// Ctrl-C in Python: the interpreter's SIGINT handler only sets a flag, which PyErr_CheckSignals
+// turns into KeyboardInterrupt on the main thread. So the work runs on a worker thread while
+// this thread, the GIL released, waits for it and every 50 ms takes the GIL to check. On Ctrl-C
+// it sets `stop` (work that can end early, the tune and worst-case searches and the Monte Carlo,
+// ends at its next candidate, iteration or run) and waits for the worker; the caller then
+// raises. The work's exceptions are rethrown here, with the GIL held.
+template <typename F>
+auto RunInterruptible(F work, std::atomic<bool>* stop, bool* interrupted) -> decltype(work()) {
+  using Result = decltype(work());
+  std::optional<Result> result;
+  std::exception_ptr error;
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool done = false;
+  *interrupted = false;
+  std::thread worker([&] {
+    try {
+      result.emplace(work());
+    } catch (...) {
+      error = std::current_exception();
+    }
+    const std::lock_guard<std::mutex> lock(mutex);
+    done = true;
+    finished.notify_one();
+  });
+  for (;;) {
+    {
+      const py::gil_scoped_release released;
+      std::unique_lock<std::mutex> lock(mutex);
+      if (finished.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) break;
+    }
+    if (!*interrupted && PyErr_CheckSignals() != 0) {
+      PyErr_Clear();  // raised again by the caller once the work has stopped
+      *interrupted = true;
+      stop->store(true);
+    }
+  }
+  worker.join();
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
+}
+
+// Thrown by a progress callback to end work that has no stop flag of its own (the Monte Carlo:
+// a failed run ends it, after the runs in flight).
+struct StopRequested : std::exception {
+  [[nodiscard]] const char* what() const noexcept override { return "interrupted"; }
+};
+
+[[noreturn]] void RaiseKeyboardInterrupt() {
+  PyErr_SetString(PyExc_KeyboardInterrupt, "interrupted (Ctrl-C): the work stopped early and its result is discarded");
+  throw py::error_already_set();
+}
+
+// NaN for None: the C++ requests mark "not given" with NaN.
+double OrNaN(const std::optional<double>& x) { return x ? *x : NAN; }
+
+std::optional<shoal::tune::Range> OrRange(const std::optional<std::pair<double, double>>& x) {
+  if (!x) return std::nullopt;
+  return shoal::tune::Range{x->first, x->second};
+}
 
 py::array_t<double> ToArray(const std::vector<double>& v) {
   py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
@@ -58,11 +134,11 @@ shoal::Scenario LoadFromPython(const py::object& scenario, const std::vector<std
 
 py::dict Simulate(const py::object& key, const std::vector<std::string>& overrides) {
   const shoal::Scenario scenario = LoadFromPython(key, overrides);
-  shoal::SimulationResult r;
-  {
-    const py::gil_scoped_release released;  // other Python threads run meanwhile
-    r = shoal::Simulate(scenario);
-  }
+  std::atomic<bool> stop{false};
+  bool interrupted = false;
+  // Other Python threads run meanwhile. A run cannot stop early: Ctrl-C raises after it.
+  const shoal::SimulationResult r = RunInterruptible([&] { return shoal::Simulate(scenario); }, &stop, &interrupted);
+  if (interrupted) RaiseKeyboardInterrupt();
   py::dict columns;
   for (std::size_t i = 0; i < r.column_names.size(); ++i) columns[py::str(r.column_names[i])] = ToArray(r.columns[i]);
   py::list vehicles;
@@ -163,14 +239,18 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
   request.search.seed = seed;
   request.compare_random = random;
   shoal::checks::ValidateWorstCaseConfig(s, request.config);
-  std::string json;
-  {
-    const py::gil_scoped_release released;
-    // One search at a time: Debian's Ipopt 3.11 with sequential MUMPS is not thread-safe.
-    static std::mutex ipopt;
-    const std::lock_guard<std::mutex> one(ipopt);
-    json = shoal::checks::FormatWorstCaseJson(shoal::checks::RunWorstCase(s, request));
-  }
+  std::atomic<bool> stop{false};
+  request.search.stop = &stop;
+  bool interrupted = false;
+  const std::string json = RunInterruptible(
+      [&] {
+        // One search at a time: Debian's Ipopt 3.11 with sequential MUMPS is not thread-safe.
+        static std::mutex ipopt;
+        const std::lock_guard<std::mutex> one(ipopt);
+        return shoal::checks::FormatWorstCaseJson(shoal::checks::RunWorstCase(s, request));
+      },
+      &stop, &interrupted);
+  if (interrupted) RaiseKeyboardInterrupt();
   return FromJson(json);
 }
 
@@ -187,12 +267,12 @@ py::object Geometry(const py::object& scenario, const std::vector<std::string>& 
   if (min_separation > 0.0) options.min_separation = min_separation;
   options.certify.enabled = certify;
   shoal::geometry::ValidateGeometryOptions(options, s);
-  std::string json;
-  {
-    const py::gil_scoped_release released;
-    const shoal::SimulationResult r = shoal::Simulate(s);
-    json = shoal::geometry::FormatGeometryJson(shoal::geometry::AnalyseGeometry(s, r, options));
-  }
+  std::atomic<bool> stop{false};
+  bool interrupted = false;
+  const std::string json = RunInterruptible(
+      [&] { return shoal::geometry::FormatGeometryJson(shoal::geometry::AnalyseGeometry(s, shoal::Simulate(s), options)); },
+      &stop, &interrupted);
+  if (interrupted) RaiseKeyboardInterrupt();
   return FromJson(json);
 }
 
@@ -202,13 +282,187 @@ std::pair<bool, std::vector<std::string>> Recheck(const std::string& json) {
   return {r.ok, r.mismatches};
 }
 
+
+// shoal.Interrupted (a KeyboardInterrupt): raised by tune on Ctrl-C with the partial result.
+py::handle g_interrupted;
+
+// `shoal certify` as a call (checks/certify/certify.h): the certificate file's content, or with
+// all=True a dict of them keyed as the CLI names the files (<vehicle>-<prop>). What the command
+// prints beside a certificate comes as a UserWarning.
+py::object Certify(const py::object& scenario, const std::string& prop, const std::string& vehicle, bool all,
+                   const std::vector<std::string>& overrides, double theta, double from, double bound_factor,
+                   const std::optional<double>& u_tilde, const std::optional<double>& v, const std::optional<double>& d_tilde,
+                   const std::optional<double>& d_hat, const std::optional<double>& d_hat_lateral,
+                   const std::optional<double>& d_hat_dot, const std::optional<double>& level,
+                   const std::optional<double>& level_outer, const std::optional<double>& pd_ddot, long max_boxes) {
+  const shoal::Scenario s = LoadFromPython(scenario, overrides);
+  shoal::checks::CertifyRequest request;
+  request.prop = prop;
+  request.vehicle = vehicle;
+  request.all = all;
+  request.theta = theta;
+  request.from = from;
+  request.bound_factor = bound_factor;
+  request.u_tilde = OrNaN(u_tilde);
+  request.v = OrNaN(v);
+  request.d_tilde = OrNaN(d_tilde);
+  request.d_hat = OrNaN(d_hat);
+  request.d_hat_lateral = OrNaN(d_hat_lateral);
+  request.d_hat_dot = OrNaN(d_hat_dot);
+  request.level = OrNaN(level);
+  request.level_outer = OrNaN(level_outer);
+  request.pd_ddot = OrNaN(pd_ddot);
+  request.max_boxes = max_boxes;
+  shoal::checks::ValidateCertifyRequest(s, request);
+  std::atomic<bool> stop{false};
+  bool interrupted = false;
+  // A certificate's search cannot stop early: Ctrl-C raises after it.
+  const std::vector<shoal::checks::CertifiedVehicle> certified =
+      RunInterruptible([&] { return shoal::checks::CertifyScenario(s, request); }, &stop, &interrupted);
+  if (interrupted) RaiseKeyboardInterrupt();
+  py::dict files;
+  for (const shoal::checks::CertifiedVehicle& c : certified) {
+    for (const std::string& note : c.notes) {
+      if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+    }
+    files[py::str(c.vehicle + "-" + c.prop)] = FromJson(shoal::proofs::FormatCertificateJson(c.certificate));
+  }
+  if (all) return files;
+  return files.begin()->second.cast<py::object>();
+}
+
+// `shoal tune` as a call (checks/tune/scenario_tune.h): tune.json's content, the chosen box's
+// certificate (certificate.json) and the tuned scenario (tuned-scenario.yaml's text), or None
+// for each when nothing was chosen; the messages the command prints; its exit code. Ctrl-C
+// stops the search at a candidate boundary and raises shoal.Interrupted with this dict (a
+// partial report) as its `partial`.
+py::dict Tune(const py::object& scenario, const std::vector<std::string>& overrides, const std::string& vehicle,
+              const std::optional<std::pair<double, double>>& k, const std::optional<std::pair<double, double>>& n,
+              const std::optional<std::pair<double, double>>& delta, int divisions, int refinements, int threads,
+              int max_boxes, double theta, double from, const std::optional<double>& u_tilde,
+              const std::optional<double>& v, const std::optional<double>& d_tilde, double bound_factor,
+              const std::string& objective, const std::vector<double>& weights, double max_r_d, double max_u_d,
+              const std::optional<double>& safety_radius, const std::optional<double>& acoustic_range,
+              const std::optional<std::pair<double, double>>& k_u, const std::optional<std::pair<double, double>>& k_r,
+              const std::optional<std::pair<double, double>>& damping, const std::optional<std::pair<double, double>>& w1,
+              const std::optional<std::pair<double, double>>& w2, int inner_divisions, int observer_divisions,
+              double max_tau_u, double max_tau_r, int worst_case_iterations, double worst_case_bound) {
+  const shoal::Scenario s = LoadFromPython(scenario, overrides);
+  shoal::tune::ScenarioTuneOptions o;
+  o.vehicle = vehicle;
+  o.k = OrRange(k);
+  o.n = OrRange(n);
+  o.delta = OrRange(delta);
+  o.divisions = divisions;
+  o.refinements = refinements;
+  o.threads = threads;
+  o.max_boxes = max_boxes;
+  o.theta = theta;
+  o.from = from;
+  o.u_tilde = OrNaN(u_tilde);
+  o.v = OrNaN(v);
+  o.d_tilde = OrNaN(d_tilde);
+  o.bound_factor = bound_factor;
+  o.objective = objective;
+  o.weights = weights;
+  o.max_r_d = max_r_d;
+  o.max_u_d = max_u_d;
+  o.safety_radius = OrNaN(safety_radius);
+  o.acoustic_range = OrNaN(acoustic_range);
+  o.k_u = OrRange(k_u);
+  o.k_r = OrRange(k_r);
+  o.damping = OrRange(damping);
+  o.w1 = OrRange(w1);
+  o.w2 = OrRange(w2);
+  o.inner_divisions = inner_divisions;
+  o.observer_divisions = observer_divisions;
+  o.max_tau_u = max_tau_u;
+  o.max_tau_r = max_tau_r;
+  o.worst_case_iterations = worst_case_iterations;
+  o.worst_case_bound = worst_case_bound;
+  std::atomic<bool> stop{false};
+  bool interrupted = false;
+  const shoal::tune::ScenarioTuneResult r = RunInterruptible(
+      [&] {
+        // The worst-case constraint runs Ipopt: one search at a time (see WorstCase).
+        static std::mutex ipopt;
+        std::unique_lock<std::mutex> one(ipopt, std::defer_lock);
+        if (worst_case_iterations > 0) one.lock();
+        return shoal::tune::TuneScenario(s, o, {}, &stop);
+      },
+      &stop, &interrupted);
+  py::dict out;
+  out["tune"] = FromJson(r.json);
+  out["certificate"] = r.certificate ? FromJson(shoal::proofs::FormatCertificateJson(*r.certificate)) : py::none();
+  out["tuned_scenario"] = r.tuned_scenario ? py::object(py::str(shoal::io::EmitScenarioYaml(*r.tuned_scenario))) : py::none();
+  out["messages"] = r.messages;
+  out["code"] = r.code;
+  out["interrupted"] = r.interrupted;
+  if (interrupted) {
+    py::object error = g_interrupted(std::string("tune: interrupted after ") + std::to_string(r.candidates) +
+                                     " candidates: the partial report is this exception's `partial`");
+    error.attr("partial") = out;
+    PyErr_SetObject(g_interrupted.ptr(), error.ptr());
+    throw py::error_already_set();
+  }
+  return out;
+}
+
+// `shoal montecarlo` as a call: montecarlo.json's content. Ctrl-C ends it after the runs in
+// flight (KeyboardInterrupt).
+py::object MonteCarlo(const py::object& scenario, const std::vector<std::string>& overrides, int runs, std::uint64_t seed,
+                      double transient, double confidence, int threads, const std::optional<double>& loss,
+                      const std::optional<double>& outliers) {
+  const shoal::Scenario s = LoadFromPython(scenario, overrides);
+  shoal::montecarlo::MonteCarloOptions options;
+  options.runs = runs;
+  options.base_seed = seed;
+  options.transient = transient;
+  options.confidence = confidence;
+  options.threads = threads;
+  options.loss = loss;
+  options.outliers = outliers;
+  shoal::montecarlo::ValidateOptions(options);
+  std::atomic<bool> stop{false};
+  bool interrupted = false;
+  try {
+    const std::string json = RunInterruptible(
+        [&] {
+          return shoal::montecarlo::FormatJson(shoal::montecarlo::RunMonteCarlo(s, options, [&stop](int, int) {
+            if (stop.load()) throw StopRequested();
+          }));
+        },
+        &stop, &interrupted);
+    if (interrupted) RaiseKeyboardInterrupt();
+    return FromJson(json);
+  } catch (const StopRequested&) {
+    RaiseKeyboardInterrupt();
+  }
+}
+
+// Eigen vectors from Python pairs.
+Vector2<double> V2(const std::pair<double, double>& p) { return {p.first, p.second}; }
+
+py::tuple T2(const Vector2<double>& v) { return py::make_tuple(v(0), v(1)); }
+
+shoal::ObserverKind ParseObserverKind(const std::string& kind) {
+  if (kind == "upper") return shoal::ObserverKind::kUpperCurrent;
+  if (kind == "lower") return shoal::ObserverKind::kLowerDisturbance;
+  throw shoal::ParameterError("kind = " + kind + ": must be upper (5.20) or lower (5.43)");
+}
+
 }  // namespace
 
-PYBIND11_MODULE(shoal, m) {
+PYBIND11_MODULE(_shoal, m) {
   m.doc() = "shoal: leader-follower formation control of marine vehicles (Abreu, IST 2014), with proofs and checks";
   m.attr("__version__") = shoal::Version();
 
   py::register_exception<shoal::ParameterError>(m, "ParameterError", PyExc_ValueError);
+  // A KeyboardInterrupt with the partial result of the interrupted work as `partial`.
+  g_interrupted = PyErr_NewExceptionWithDoc("shoal.Interrupted",
+                                            "Ctrl-C stopped the work early; `partial` holds what it had finished.",
+                                            PyExc_KeyboardInterrupt, nullptr);
+  m.attr("Interrupted") = py::handle(g_interrupted);
 
   m.def("simulate", &Simulate, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
         "Simulates a built-in scenario (S1..S6), a YAML file, YAML text (a str with a newline) or a dict "
@@ -233,6 +487,36 @@ PYBIND11_MODULE(shoal, m) {
         "The geometry of a run as `shoal geometry` computes it (closest approaches between footprints, formation "
         "design, certified separation, range-only conditioning, acoustic reach); returns geometry.json's content. "
         "min_separation > 0 sets the safety radius.");
+  m.def("certify", &Certify, py::arg("scenario") = "S1", py::arg("prop") = "4.2", py::arg("vehicle") = "",
+        py::arg("all") = false, py::arg("overrides") = std::vector<std::string>{}, py::arg("theta") = 0.5,
+        py::arg("from_") = 60.0, py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor, py::arg("u_tilde") = py::none(),
+        py::arg("v") = py::none(), py::arg("d_tilde") = py::none(), py::arg("d_hat") = py::none(),
+        py::arg("d_hat_lateral") = py::none(), py::arg("d_hat_dot") = py::none(), py::arg("level") = py::none(),
+        py::arg("level_outer") = py::none(), py::arg("pd_ddot") = py::none(), py::arg("max_boxes") = 0,
+        "`shoal certify` as a call: Prop. 4.2 (outer-loop ISS), 4.6 (closed loop) or 5.27 (a follower's observer) "
+        "for a vehicle of the scenario, with the input bounds of the one policy (measured from a run where not "
+        "given: the certificate is then conditional). Returns the certificate file's content (a dict); with "
+        "all=True a dict of them keyed '<vehicle>-<prop>'. The options are the CLI's (from_ is --from).");
+  m.def("tune", &Tune, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
+        py::arg("vehicle") = "", py::arg("k") = py::none(), py::arg("n") = py::none(), py::arg("delta") = py::none(),
+        py::arg("divisions") = 3, py::arg("refinements") = 3, py::arg("threads") = 1, py::arg("max_boxes") = 20000,
+        py::arg("theta") = 0.5, py::arg("from_") = 60.0, py::arg("u_tilde") = py::none(), py::arg("v") = py::none(),
+        py::arg("d_tilde") = py::none(), py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor,
+        py::arg("objective") = "bound", py::arg("weights") = std::vector<double>{},
+        py::arg("max_r_d") = INFINITY, py::arg("max_u_d") = INFINITY, py::arg("safety_radius") = py::none(),
+        py::arg("acoustic_range") = py::none(), py::arg("k_u") = py::none(), py::arg("k_r") = py::none(),
+        py::arg("damping") = py::none(), py::arg("w1") = py::none(), py::arg("w2") = py::none(),
+        py::arg("inner_divisions") = 3, py::arg("observer_divisions") = 3, py::arg("max_tau_u") = INFINITY,
+        py::arg("max_tau_r") = INFINITY, py::arg("worst_case_iterations") = 0, py::arg("worst_case_bound") = 0.02,
+        "`shoal tune` as a call: certified outer-loop gains (Prop. 4.2 over boxes) around the scenario's own, "
+        "ranges as (lo, hi) tuples. Returns {'tune': tune.json's content, 'certificate': certificate.json's or "
+        "None, 'tuned_scenario': the tuned YAML text or None, 'messages': what the CLI prints, 'code': its exit "
+        "code, 'interrupted'}. Ctrl-C raises shoal.Interrupted with that dict (partial) as .partial.");
+  m.def("montecarlo", &MonteCarlo, py::arg("scenario") = "S4", py::arg("overrides") = std::vector<std::string>{},
+        py::arg("runs") = 50, py::arg("seed") = 1, py::arg("transient") = 120.0, py::arg("confidence") = 0.95,
+        py::arg("threads") = 1, py::arg("loss") = py::none(), py::arg("outliers") = py::none(),
+        "`shoal montecarlo` as a call: seeded runs of a scenario with the Ch. 6 realism; returns montecarlo.json's "
+        "content (the seeds, every run's metrics, the statistics). The same bytes for any thread count.");
   m.def("recheck", &Recheck, py::arg("json"),
         "Rechecks a certificate's JSON text: (ok, mismatches), every obligation recomputed from the stored inputs.");
 
@@ -270,4 +554,94 @@ PYBIND11_MODULE(shoal, m) {
             return py::make_tuple(tau(0), tau(1));
           },
           py::arg("nu"), py::arg("u_d"), py::arg("r_d"), "(tau_u, tau_r) of (4.22) for nu = (u, v, r) and the references.");
+
+  m.def(
+      "strategy3_target",
+      [](double V_L, double chi_L, double w_L, std::pair<double, double> usbl_B, double psi, double dx, double dy) {
+        const shoal::Strategy3Options options;
+        shoal::ValidateStrategy3(dx, dy, options);
+        const shoal::FormationTarget<double> t =
+            shoal::CalcStrategy3Target(shoal::LeaderBroadcast<double>{V_L, chi_L, w_L}, V2(usbl_B), psi, dx, dy, options);
+        py::dict out;
+        out["offset_I"] = T2(t.offset_I);
+        out["e"] = T2(t.e);
+        out["pd_dot_I"] = T2(t.pd_dot_I);
+        out["chi_target"] = t.chi_target;
+        return out;
+      },
+      py::arg("V_L"), py::arg("chi_L"), py::arg("w_L"), py::arg("usbl_B"), py::arg("psi"), py::arg("dx"), py::arg("dy"),
+      "The strategy-3 target (5.4)-(5.14) of a follower at (dx, dy) behind the leader's arc, from the leader's "
+      "broadcast (speed V_L, course chi_L, course rate w_L) and the USBL's usbl_B = R(psi)^T (pL - p): a dict of "
+      "offset_I = pd - pL, the error e (5.11) in {B}, pd_dot_I (5.14) and the target's course.");
+
+  py::class_<shoal::DiscreteObserver>(m, "Observer",
+                                      "The observer (5.20) (kind 'upper': e = p - pL and Vc) or (5.43) ('lower': "
+                                      "e = p - pd and d), poles placed at two damped pairs (damping, w1, w2) and "
+                                      "discretised exactly at `step` s (zero-order hold).")
+      .def(py::init([](const std::string& kind, double damping, double w1, double w2, double step) {
+             const shoal::ObserverKind k = ParseObserverKind(kind);
+             return shoal::DiscreteObserver(shoal::PlaceObserverPoles(k, shoal::MakeDampedPoles(damping, w1, w2)), step);
+           }),
+           py::arg("kind") = "upper", py::arg("damping") = 0.7, py::arg("w1") = 0.7, py::arg("w2") = 1.4,
+           py::arg("step") = 0.1)
+      .def("reset", [](shoal::DiscreteObserver& o, const Eigen::Vector4d& x0) { o.Reset(x0); }, py::arg("x_hat0"),
+           "Sets x_hat = [e_hat, w_hat] (4 numbers).")
+      .def("step", [](shoal::DiscreteObserver& o, std::pair<double, double> z, std::pair<double, double> y) { o.Step(V2(z), V2(y)); },
+           py::arg("z"), py::arg("y"),
+           "One step: z = R(psi)[u, 0] - pL_dot (upper) or R(psi)[u, 0] (lower), y the measured e, in {I}. A "
+           "non-finite z or y skips the correction (counted in skipped_updates).")
+      .def_property_readonly("state", [](const shoal::DiscreteObserver& o) { return Eigen::Vector4d(o.state()); })
+      .def_property_readonly("estimate", [](const shoal::DiscreteObserver& o) { return T2(o.estimate()); },
+                             "w_hat: Vc_hat (upper) or d_hat (lower), in {I} (m/s).")
+      .def_property_readonly("skipped_updates", &shoal::DiscreteObserver::skipped_updates)
+      .def_property_readonly("Ko", [](const shoal::DiscreteObserver& o) { return shoal::ObserverGain(o.Ko()); });
+
+  py::class_<shoal::RelativeKf>(m, "RelativeKf",
+                                "The follower's KF of relative position and current (6.22)-(6.26): x = [e, c] in "
+                                "{I}; sign +1 (upper segment, c = Vc) or -1 (lower, c = d). Delayed fixes are "
+                                "fused at their time of validity.")
+      .def(py::init([](int sign, double q_e, double q_c, bool gate, double gate_probability) {
+             shoal::RelativeKfConfig c;
+             c.sign = sign;
+             c.q_e = q_e;
+             c.q_c = q_c;
+             c.gate.enabled = gate;
+             c.gate.probability = gate_probability;
+             return shoal::RelativeKf(c);
+           }),
+           py::arg("sign") = 1, py::arg("q_e") = 1e-2, py::arg("q_c") = 1e-5, py::arg("gate") = true,
+           py::arg("gate_probability") = 0.9973)
+      .def("reset", &shoal::RelativeKf::Reset, py::arg("t0"), py::arg("x0"), py::arg("P0"))
+      .def("predict", [](shoal::RelativeKf& f, double t, std::pair<double, double> z, double dt) { return f.Predict(t, V2(z), dt); },
+           py::arg("t"), py::arg("z"), py::arg("dt"), "Prediction (6.24) from t to t + dt with z held; False if refused.")
+      .def(
+          "update_position",
+          [](shoal::RelativeKf& f, double t_valid, std::pair<double, double> y, const Eigen::Matrix2d& R) {
+            return std::string(shoal::ToString(f.UpdatePosition(t_valid, V2(y), R)));
+          },
+          py::arg("t_valid"), py::arg("y"), py::arg("R"),
+          "A position fix of e valid at t_valid; returns 'fused', 'rejected_outlier', 'too_old', ...")
+      .def(
+          "update_velocity",
+          [](shoal::RelativeKf& f, std::pair<double, double> y, const Eigen::Matrix2d& R, bool gated) {
+            return std::string(shoal::ToString(f.UpdateVelocity(V2(y), R, gated)));
+          },
+          py::arg("y"), py::arg("R"), py::arg("gated") = true, "The DVL's measurement of Vc (6.26), fused now.")
+      .def_property_readonly("e", [](const shoal::RelativeKf& f) { return T2(f.e()); })
+      .def_property_readonly("c", [](const shoal::RelativeKf& f) { return T2(f.c()); })
+      .def_property_readonly("state", [](const shoal::RelativeKf& f) { return Eigen::Vector4d(f.state()); })
+      .def_property_readonly("covariance", [](const shoal::RelativeKf& f) { return Eigen::Matrix4d(f.covariance()); })
+      .def_property_readonly("time", &shoal::RelativeKf::time)
+      .def_property_readonly("counters", [](const shoal::RelativeKf& f) {
+        const shoal::FilterCounters& c = f.counters();
+        py::dict out;
+        out["fused"] = c.fused;
+        out["rejected_outlier"] = c.rejected_outlier;
+        out["too_old"] = c.too_old;
+        out["from_future"] = c.from_future;
+        out["not_finite"] = c.not_finite;
+        out["not_applicable"] = c.not_applicable;
+        out["predict_skipped"] = c.predict_skipped;
+        return out;
+      });
 }

@@ -370,13 +370,15 @@ MonteCarloResult RunMonteCarlo(const Scenario& scenario, const MonteCarloOptions
           Scenario s = prepared;
           s.realism.seed = RunSeed(options.base_seed, mine[j]);
           out[j] = SerialiseRun(MeasureRun(s, Simulate(s), options.transient));
+          // A progress callback that throws (the Python module's Ctrl-C) ends the Monte Carlo
+          // as a failed run does.
+          if (progress) {
+            const std::lock_guard<std::mutex> lock(progress_mutex);
+            progress(++done, static_cast<int>(mine.size()));
+          }
         } catch (...) {
           errors[j] = std::current_exception();
           failed.store(true);
-        }
-        if (progress) {
-          const std::lock_guard<std::mutex> lock(progress_mutex);
-          progress(++done, static_cast<int>(mine.size()));
         }
       }
     };

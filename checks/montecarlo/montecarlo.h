@@ -150,7 +150,8 @@ struct MonteCarloResult {
 };
 
 /// Called after each finished run on this process with the number done and the total of this
-/// process (from the worker threads, one call at a time).
+/// process (from the worker threads, one call at a time). If it throws, no new run starts and
+/// RunMonteCarlo rethrows the exception once the runs in flight have ended.
 using Progress = std::function<void(int done, int total)>;
 
 /// Runs the Monte Carlo. Under MPI every rank must call it with the same arguments; every rank

@@ -85,7 +85,7 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
                              : std::max(1L, static_cast<long>(report.ipopt.evaluations) +
                                                 passes_per_gradient * report.ipopt.gradients);
     report.random = RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
-                                 search.seed + 1, samples);
+                                 search.seed + 1, samples, search.stop);
     report.random_objective = problem.ReportedObjective(report.random.objective);
   }
   report.objective = problem.ReportedObjective(report.ipopt.objective);

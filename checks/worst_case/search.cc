@@ -107,6 +107,8 @@ struct Screening {
   double seconds{0.0};
 };
 
+bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(std::memory_order_relaxed); }
+
 Screening Screen(const SampledProblem& problem, const SearchOptions& options, std::size_t keep) {
   Screening out;
   const bool by_count = options.screening_samples > 0;
@@ -121,6 +123,7 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
   for (long i = 0; by_count ? i < options.screening_samples
                             : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));
        ++i) {
+    if (Stopped(options.stop)) break;
     Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
     const double value = EvaluateObjective(problem, options.form, p);
     ++out.samples;
@@ -140,8 +143,8 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
 class WorstCaseNlp : public Ipopt::TNLP {
  public:
   WorstCaseNlp(const SampledProblem& problem, ObjectiveForm form, Eigen::VectorXd start,
-               std::function<void(int, double)> on_iteration)
-      : problem_(problem), form_(form), start_(std::move(start)), on_iteration_(std::move(on_iteration)) {
+               std::function<void(int, double)> on_iteration, const std::atomic<bool>* stop)
+      : problem_(problem), form_(form), start_(std::move(start)), on_iteration_(std::move(on_iteration)), stop_(stop) {
     np_ = problem.num_parameters();
     std::vector<double> g;
     problem_.Samples(start_, &g);
@@ -282,7 +285,7 @@ class WorstCaseNlp : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
     if (on_iteration_) on_iteration_(iter, -obj_value);
-    return true;
+    return !Stopped(stop_);  // false: Ipopt ends the start (User_Requested_Stop)
   }
 
   const Eigen::VectorXd& solution() const { return solution_; }
@@ -318,6 +321,7 @@ class WorstCaseNlp : public Ipopt::TNLP {
   ObjectiveForm form_;
   Eigen::VectorXd start_;
   std::function<void(int, double)> on_iteration_;
+  const std::atomic<bool>* stop_;
   int np_{0};
   int num_samples_{0};
   double start_tau_{0.0};
@@ -437,6 +441,7 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   // runs ahead of it, and a wall-time rule would leave the later (seeded) starts no time.
   const double share = std::max(0.0, options.budget_s - screening.seconds) / options.starts;
   for (int start = 0; start < options.starts; ++start) {
+    if (Stopped(options.stop)) break;
     // Start 0: zero where allowed (the nominal run); then the screening's best points, best
     // first, or (without screening) seeded points, alternately on the boundary (bang-bang) and
     // inside.
@@ -451,7 +456,7 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
       last_report = Clock::now();
       options.progress({start, options.starts, iteration, objective, result.objective, SecondsSince(begin)});
     };
-    Ipopt::SmartPtr<WorstCaseNlp> nlp = new WorstCaseNlp(problem, options.form, p0, on_iteration);
+    Ipopt::SmartPtr<WorstCaseNlp> nlp = new WorstCaseNlp(problem, options.form, p0, on_iteration, options.stop);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     app->Options()->SetIntegerValue("print_level", 0);
@@ -512,6 +517,11 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
       options.progress({start, options.starts, sr.iterations, sr.objective, result.objective, SecondsSince(begin)});
     }
   }
+  result.stopped = Stopped(options.stop);
+  if (result.worst.size() != problem.num_parameters()) {  // stopped before any start ended
+    result.worst = ProjectToSpace(space, Eigen::VectorXd::Zero(problem.num_parameters()));
+    result.objective = EvaluateObjective(problem, options.form, result.worst);
+  }
   std::vector<double> g;
   problem.Samples(result.worst, &g);
   result.peak_time = ArgMax(g) * problem.sample_period();
@@ -520,7 +530,7 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
 }
 
 SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
-                          long max_samples) {
+                          long max_samples, const std::atomic<bool>* stop) {
   if (max_samples <= 0) RequirePositive("budget_s", budget_s);
   const Clock::time_point begin = Clock::now();
   Random rng(seed);
@@ -529,6 +539,10 @@ SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, dou
   result.objective = -std::numeric_limits<double>::infinity();
   for (long i = 0; max_samples <= 0 || i < max_samples; ++i) {
     if (budget_s > 0.0 && i > 0 && SecondsSince(begin) >= budget_s) break;
+    if (i > 0 && Stopped(stop)) {
+      result.stopped = true;
+      break;
+    }
     const Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
     const double value = EvaluateObjective(problem, form, p);
     ++result.evaluations;

@@ -13,6 +13,7 @@
 ///   problem is smooth although the peak is not. The reported objective is the discrete peak
 ///   max_k g_k of the final p (what a replay reproduces).
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -103,6 +104,10 @@ struct SearchOptions {
   int vertex_steps{2};
   /// Called about once a second and after each start.
   std::function<void(const SearchProgress&)> progress;
+  /// When it becomes true (Ctrl-C in the Python module), the search ends early: the screening
+  /// and the random search stop at their next point, the running Ipopt start at its next
+  /// iteration, no new start begins, and the result says `stopped`. Not owned; nullptr: never.
+  const std::atomic<bool>* stop{nullptr};
 };
 
 struct StartResult {
@@ -126,6 +131,7 @@ struct SearchResult {
   long screened{0};                ///< Ipopt: points evaluated by the screening (SearchOptions)
   double screened_best{0.0};       ///< the best of them (-inf without screening)
   double screening_seconds{0.0};   ///< its thread CPU time
+  bool stopped{false};             ///< ended early by SearchOptions::stop: a partial search
 };
 
 /// @throws ParameterError if the options are invalid (starts < 1, budget < 0 or not finite,
@@ -137,7 +143,8 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
 /// its boundary (every norm pair on its circle, every other parameter at a bound). Stops after
 /// `budget_s` or `max_samples` (if > 0), whichever comes first; with max_samples only, the result
 /// is bit-for-bit repeatable. @throws ParameterError for a non-positive budget and no sample cap.
+/// `stop` as SearchOptions::stop.
 SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
-                          long max_samples = 0);
+                          long max_samples = 0, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace shoal::checks
