@@ -157,6 +157,9 @@ py::dict Simulate(const py::object& key, const std::vector<std::string>& overrid
     }
     py::dict vd;
     vd["name"] = v.name;
+    const shoal::VehicleConfig& config = scenario.vehicles[static_cast<std::size_t>(shoal::FindVehicle(scenario, v.name))];
+    vd["role"] = std::string(shoal::ToString(config.role));
+    vd["follows"] = config.follower.follows;  // the topology (shoal.plot draws it)
     vd["segments"] = segments;
     vehicles.append(vd);
   }
