@@ -88,8 +88,13 @@ install(FILES ${CMAKE_BINARY_DIR}/shoalConfig.cmake ${CMAKE_BINARY_DIR}/shoalCon
 # with find_package(shoal), run every example (cmake/test_package.cmake). Not under the
 # sanitizers: the installed targets do not carry the sanitizer flags a consumer would need.
 if(SHOAL_BUILD_TESTS AND NOT SHOAL_SANITIZERS)
+  set(_shoal_package_python)
+  if(TARGET shoal_python AND _shoal_python_deps EQUAL 0)
+    set(_shoal_package_python -DSHOAL_PYTHON=${Python_EXECUTABLE} -DSHOAL_PYTHON_DIR=${SHOAL_PYTHON_INSTALL_DIR})
+  endif()
   add_test(NAME package_consumer
            COMMAND ${CMAKE_COMMAND} -DSHOAL_BUILD=${CMAKE_BINARY_DIR} -DSHOAL_SOURCE=${PROJECT_SOURCE_DIR}
-                   -DWORK=${CMAKE_BINARY_DIR}/package-test -P ${PROJECT_SOURCE_DIR}/cmake/test_package.cmake)
+                   -DWORK=${CMAKE_BINARY_DIR}/package-test ${_shoal_package_python}
+                   -P ${PROJECT_SOURCE_DIR}/cmake/test_package.cmake)
   set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 900)
 endif()

@@ -1,6 +1,8 @@
 # The package test (ctest package_consumer): shoal installed into a temporary prefix, examples/
 # configured against it with find_package(shoal) alone, built, and every example run. A broken
 # package (a missing target, header or dependency in shoalConfig.cmake) fails here.
+# With the Python package (SHOAL_PYTHON, the interpreter, and SHOAL_PYTHON_DIR, its install
+# folder under the prefix), the installed `import shoal` runs the notebook example.
 # Arguments: SHOAL_BUILD (the build tree), SHOAL_SOURCE, WORK (a scratch folder).
 file(REMOVE_RECURSE ${WORK})
 set(prefix ${WORK}/prefix)
@@ -22,3 +24,13 @@ run(${CMAKE_COMMAND} --build ${WORK}/consumer -j 2)
 foreach(example embed_loop certify_and_recheck simulate_scenario worst_case_and_geometry)
   run(${WORK}/consumer/${example})
 endforeach()
+if(SHOAL_PYTHON)
+  if(NOT EXISTS ${prefix}/${SHOAL_PYTHON_DIR}/shoal/__init__.py)
+    message(FATAL_ERROR "the Python package is not installed in ${prefix}/${SHOAL_PYTHON_DIR}")
+  endif()
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${SHOAL_PYTHON_DIR} MPLBACKEND=Agg
+      ${SHOAL_PYTHON} -c "import shoal, sys; assert shoal.__file__.startswith(sys.argv[1]), shoal.__file__"
+      ${prefix})
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${SHOAL_PYTHON_DIR} MPLBACKEND=Agg
+      ${SHOAL_PYTHON} ${SHOAL_SOURCE}/examples/python/notebook.py ${WORK})
+endif()

@@ -26,6 +26,7 @@ install(FILES ${SHOAL_PYTHON_SOURCES} DESTINATION ${SHOAL_PYTHON_INSTALL_DIR}/sh
 if(SHOAL_BUILD_TESTS)
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import numpy, pytest, matplotlib" RESULT_VARIABLE _shoal_python_deps
                   OUTPUT_QUIET ERROR_QUIET)
+  set(_shoal_python_deps ${_shoal_python_deps} PARENT_SCOPE)  # the package test runs the installed module
   if(_shoal_python_deps EQUAL 0)
     add_test(NAME python_bindings
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)

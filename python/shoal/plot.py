@@ -145,7 +145,7 @@ def _draw_vehicles(ax, run, times, colours, scale=1.0, label=True):
                         xytext=(6, 6), fontsize=7)
 
 
-def _trajectories(ax, run, times=None, believed=False, vehicles=None, scale=1.0):
+def _trajectories(ax, run, times=None, believed=False, vehicles=None, scale=None):
     colours = _colours(run)
     vehicles = vehicles or run.vehicles
     for v in vehicles:
@@ -157,6 +157,10 @@ def _trajectories(ax, run, times=None, believed=False, vehicles=None, scale=1.0)
     if run.has(first, "pd_x"):
         ax.plot(run(first, "pd_y"), run(first, "pd_x"), color="0.5", linewidth=0.8, linestyle=":",
                 label="target of " + first)
+    if scale is None:  # outlines readable at the plot's extent: about 1/40 of it
+        xs = np.concatenate([run(v, "y") for v in vehicles])
+        ys = np.concatenate([run(v, "x") for v in vehicles])
+        scale = max(1.0, max(np.nanmax(xs) - np.nanmin(xs), np.nanmax(ys) - np.nanmin(ys)) / 40.0 / 1.6)
     _draw_vehicles(ax, run, _default_times(run) if times is None else times, colours, scale)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("East (m)")
