@@ -1,5 +1,6 @@
 #include "core/io/outputs.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -32,6 +33,49 @@ Series MakeSeries(const std::string& label, const std::vector<double>& x, const 
   return s;
 }
 
+// The vehicles as outlines (bow, shoulders, stern: the thesis's figures draw the hulls) at four
+// evenly spaced instants, in black, sized to the paths' extent (about 1/40 of it, at least the
+// MEDUSA's 1.6 m); one legend entry names the instants. x = North, y = East (NED, as the panels).
+void AppendOutlines(Panel* panel, const SimulationResult& r, const std::vector<std::string>& names) {
+  if (r.time.size() < 2 || names.empty()) return;
+  double lo_n = INFINITY, hi_n = -INFINITY, lo_e = INFINITY, hi_e = -INFINITY;
+  for (const std::string& n : names) {
+    for (double x : r.Column(n + "/x")) {
+      if (std::isfinite(x)) lo_n = std::min(lo_n, x), hi_n = std::max(hi_n, x);
+    }
+    for (double y : r.Column(n + "/y")) {
+      if (std::isfinite(y)) lo_e = std::min(lo_e, y), hi_e = std::max(hi_e, y);
+    }
+  }
+  const double length = std::max(1.6, std::max(hi_n - lo_n, hi_e - lo_e) / 40.0);
+  const double width = length * 0.5 / 1.6;
+  constexpr int kInstants = 4;
+  std::string label = "vehicles at t =";
+  for (int i = 1; i <= kInstants; ++i) {
+    const std::size_t k = (r.time.size() - 1) * static_cast<std::size_t>(i) / (kInstants + 1);
+    label += (i > 1 ? ", " : " ") + FormatValue(std::round(r.time[k]));
+  }
+  label += " s";
+  // Bow, starboard shoulder, starboard stern, port stern, port shoulder, bow: {B} in (m).
+  constexpr double kHull[6][2] = {{0.5, 0.0}, {0.2, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.2, -0.5}, {0.5, 0.0}};
+  for (int i = 1; i <= kInstants; ++i) {
+    const std::size_t k = (r.time.size() - 1) * static_cast<std::size_t>(i) / (kInstants + 1);
+    for (const std::string& n : names) {
+      const double north = r.Column(n + "/x")[k], east = r.Column(n + "/y")[k], psi = r.Column(n + "/psi")[k];
+      if (!std::isfinite(north) || !std::isfinite(east) || !std::isfinite(psi)) continue;
+      Series hull;
+      hull.color = "#000000";
+      hull.label = panel->series.empty() || panel->series.back().color != "#000000" ? label : "";
+      for (const auto& [bx, by] : kHull) {
+        const double xb = bx * length, yb = by * 2.0 * width;
+        hull.x.push_back(north + xb * std::cos(psi) - yb * std::sin(psi));
+        hull.y.push_back(east + xb * std::sin(psi) + yb * std::cos(psi));
+      }
+      panel->series.push_back(std::move(hull));
+    }
+  }
+}
+
 // The panels of Fig. 7.1 for one vehicle: trajectory, tracking error, speeds, yaw rate.
 std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& name) {
   const auto col = [&](const std::string& signal) -> const std::vector<double>& {
@@ -45,6 +89,7 @@ std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& 
   Series start = MakeSeries("Start", {col("x").front()}, {col("y").front()});
   start.markers = true;
   trajectory.series.push_back(start);
+  AppendOutlines(&trajectory, r, {name});
 
   // The tracking error after the initial transient (from the first row with |e| < 0.5 m): at
   // the scale of a 10 m start the centimetres of the steady state would not show. The
@@ -81,9 +126,7 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
     const std::string& n = v.name;
     trajectories.series.push_back(MakeSeries(n, r.Column(n + "/x"), r.Column(n + "/y")));
     errors.series.push_back(MakeSeries(n, t, r.Column(n + "/e")));
-    std::vector<double> heading = r.Column(n + "/psi");
-    for (double& h : heading) h = std::fmod(std::fmod(h * kRadToDeg, 360.0) + 360.0, 360.0);
-    headings.series.push_back(MakeSeries(n, t, heading));
+    headings.series.push_back(MakeSeries(n, t, UnwrappedDegrees(r.Column(n + "/psi"))));
     const char* estimate = v.role == "relative-position" ? "vc_hat" : v.role == "ranges" ? "d_hat" : nullptr;
     if (estimate != nullptr) {
       estimates.series.push_back(MakeSeries(n + " " + estimate + " N", t, r.Column(n + "/" + estimate + "_x")));
@@ -100,6 +143,9 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
     target.label = v.role == "leader" ? "desired paths" : "";
     trajectories.series.push_back(target);
   }
+  std::vector<std::string> names;
+  for (const VehicleSummary& v : r.vehicles) names.push_back(v.name);
+  AppendOutlines(&trajectories, r, names);
   return {trajectories, errors, estimates, headings};
 }
 
@@ -120,7 +166,7 @@ std::vector<Panel> TrialPanels(const SimulationResult& r) {
     trajectories.series.push_back(estimated);
     errors.series.push_back(MakeSeries(n + " along xB", t, r.Column(n + "/e_x")));
     errors.series.push_back(MakeSeries(n + " along yB", t, r.Column(n + "/e_y")));
-    Series believed = MakeSeries("", t, r.Column(n + "/e_hat_x"));
+    Series believed = MakeSeries(n + " believed along xB", t, r.Column(n + "/e_hat_x"));
     believed.dashed = true;
     errors.series.push_back(believed);
     const char* estimate = v.role == "relative-position" ? "vc_hat" : "d_hat";
@@ -128,15 +174,35 @@ std::vector<Panel> TrialPanels(const SimulationResult& r) {
     Series east = MakeSeries(n + " E", t, r.Column(n + "/" + estimate + "_y"));
     east.dashed = true;
     estimates.series.push_back(east);
-    fixes.series.push_back(MakeSeries(n, t, r.Column(n + "/fused")));
-    Series rejected = MakeSeries("", t, r.Column(n + "/rejected"));
+    fixes.series.push_back(MakeSeries(n + " fused", t, r.Column(n + "/fused")));
+    Series rejected = MakeSeries(n + " rejected", t, r.Column(n + "/rejected"));
     rejected.dashed = true;
     fixes.series.push_back(rejected);
   }
+  std::vector<std::string> names;
+  for (const VehicleSummary& v : r.vehicles) names.push_back(v.name);
+  AppendOutlines(&trajectories, r, names);
   return {trajectories, errors, estimates, fixes};
 }
 
 }  // namespace
+
+std::vector<double> UnwrappedDegrees(const std::vector<double>& psi) {
+  std::vector<double> out(psi.size());
+  double previous = NAN;  // the last finite psi, and its unwrapped degrees
+  double previous_out = NAN;
+  for (std::size_t k = 0; k < psi.size(); ++k) {
+    if (!std::isfinite(psi[k])) {
+      out[k] = NAN;
+      continue;
+    }
+    out[k] = std::isnan(previous) ? std::fmod(std::fmod(psi[k] * kRadToDeg, 360.0) + 360.0, 360.0)
+                                  : previous_out + std::remainder(psi[k] - previous, 2.0 * math::kPi) * kRadToDeg;
+    previous = psi[k];
+    previous_out = out[k];
+  }
+  return out;
+}
 
 std::string FormatTimeseriesCsv(const SimulationResult& r) {
   std::string out = "t";

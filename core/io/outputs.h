@@ -15,6 +15,11 @@ namespace shoal::io {
 /// "t,<vehicle>/<signal>,..." then one row per sample; numbers round-trip exactly.
 std::string FormatTimeseriesCsv(const SimulationResult& result);
 
+/// A heading series (rad) in degrees without the jumps of wrapping, as the figures draw it: the
+/// first finite value in [0, 360), then each step the wrapped difference in (-180, 180]. A
+/// non-finite value gives NaN (a gap) and the next finite one continues from the last.
+std::vector<double> UnwrappedDegrees(const std::vector<double>& psi);
+
 /// Per vehicle and per mission segment: kind, time span, max, RMS and final |e|, max
 /// inner-loop errors; plus the scenario's name and the run's dt and duration.
 /// `sections` are JSON texts added under their keys (e.g. "monitors" from checks/monitors, which

@@ -225,11 +225,12 @@ Axis CoveringAxis(const Range& data, double pixels, double pixels_per_tick) {
   return {ticks.values.front(), ticks.values.back(), std::move(ticks.values), ticks.exponent};
 }
 
-/// Widens `axis` about its centre to `span`, keeping the round ticks that fall inside.
-void Widen(Axis& axis, double span, double pixels, double pixels_per_tick) {
+/// Widens `axis` about its centre (or, with `from_low`, upwards from its low end) to `span`,
+/// keeping the round ticks that fall inside.
+void Widen(Axis& axis, double span, double pixels, double pixels_per_tick, bool from_low = false) {
   const double middle = axis.lo / 2 + axis.hi / 2;
-  const double lo = middle - span / 2;
-  const double hi = middle + span / 2;
+  const double lo = from_low ? axis.lo : middle - span / 2;
+  const double hi = from_low ? axis.lo + span : middle + span / 2;
   if (!std::isfinite(lo) || !std::isfinite(hi)) return;
   TickSet ticks = ComputeTicks(lo, hi, TargetTickCount(pixels, pixels_per_tick));
   std::erase_if(ticks.values, [&](double t) { return t < lo || t > hi; });
@@ -258,7 +259,8 @@ struct Frame {
   }
 };
 
-Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options) {
+/// `headroom` pixels at the top of the plot area are left free of data (for the legend).
+Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options, double headroom = 0.0) {
   Frame frame;
   frame.left = origin.x + kMarginLeft;
   frame.top = origin.y + kMarginTop;
@@ -275,6 +277,9 @@ Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options) 
       }
     }
   }
+  if (headroom > 0.0 && !panel.equal_aspect && v_data.hi > v_data.lo) {
+    v_data.Add(v_data.hi + (v_data.hi - v_data.lo) * headroom / (frame.height - headroom));
+  }
   frame.h = CoveringAxis(h_data, frame.width, kPixelsPerXTick);
   frame.v = CoveringAxis(v_data, frame.height, kPixelsPerYTick);
 
@@ -282,9 +287,11 @@ Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options) 
     const double h_scale = frame.width / (frame.h.hi - frame.h.lo);  // pixels per unit
     const double v_scale = frame.height / (frame.v.hi - frame.v.lo);
     if (h_scale > v_scale) {
-      Widen(frame.h, frame.width / v_scale, frame.width, kPixelsPerXTick);
+      Widen(frame.h, frame.width / v_scale, frame.width, kPixelsPerXTick, headroom > 0.0);
     } else if (v_scale > h_scale) {
-      Widen(frame.v, frame.height / h_scale, frame.height, kPixelsPerYTick);
+      // With headroom asked for, the spare room goes above (here) or right of (above) the data:
+      // the legend's corner.
+      Widen(frame.v, frame.height / h_scale, frame.height, kPixelsPerYTick, headroom > 0.0);
     }
   }
   return frame;
@@ -461,48 +468,53 @@ long CountCovered(const Panel& panel, const Frame& frame, double left, double to
   return covered;
 }
 
-/// Legend box for labelled series, in the corner of the plot area where it hides the least data
-/// (top right, top left, bottom right, bottom left: the first of the least).
-void AppendLegend(std::string& out, const Panel& panel, const std::vector<std::string>& colors,
-                  const Frame& frame) {
-  std::vector<std::size_t> entries;
+/// Where the legend goes: the corner of the plot area where it hides the least data (top right,
+/// top left, bottom right, bottom left: the first of the least), and how much it hides there.
+struct LegendLayout {
+  std::vector<std::size_t> entries;  ///< the labelled series
+  double width{0.0}, height{0.0}, left{0.0}, top{0.0};
+  long covered{0};
+};
+
+LegendLayout PlaceLegend(const Panel& panel, const Frame& frame) {
+  LegendLayout out;
   std::size_t max_chars = 0;
   for (std::size_t i = 0; i < panel.series.size(); ++i) {
     if (panel.series[i].label.empty()) continue;
-    entries.push_back(i);
+    out.entries.push_back(i);
     max_chars = std::max(max_chars, CountChars(panel.series[i].label));
   }
-  if (entries.empty()) return;
-
-  const double width =
-      3 * kLegendPadding + kLegendSampleLength + static_cast<double>(max_chars) * kApproxCharWidth;
-  const double height = 2 * kLegendPadding + static_cast<double>(entries.size()) * kLegendRowHeight;
-  const double right_left = frame.left + frame.width - kLegendInset - width;
+  if (out.entries.empty()) return out;
+  out.width = 3 * kLegendPadding + kLegendSampleLength + static_cast<double>(max_chars) * kApproxCharWidth;
+  out.height = 2 * kLegendPadding + static_cast<double>(out.entries.size()) * kLegendRowHeight;
+  const double right_left = frame.left + frame.width - kLegendInset - out.width;
   const double left_left = frame.left + kLegendInset;
   const double top_top = frame.top + kLegendInset;
-  const double bottom_top = frame.top + frame.height - kLegendInset - height;
+  const double bottom_top = frame.top + frame.height - kLegendInset - out.height;
   const std::array<Point, 4> corners{Point{right_left, top_top}, Point{left_left, top_top}, Point{right_left, bottom_top},
                                      Point{left_left, bottom_top}};
-  double left = corners[0].x;
-  double top = corners[0].y;
-  long least = -1;
+  out.covered = -1;
   for (const Point& c : corners) {
-    const long covered = CountCovered(panel, frame, c.x, c.y, width, height);
-    if (least < 0 || covered < least) {
-      least = covered;
-      left = c.x;
-      top = c.y;
+    const long covered = CountCovered(panel, frame, c.x, c.y, out.width, out.height);
+    if (out.covered < 0 || covered < out.covered) {
+      out.covered = covered;
+      out.left = c.x;
+      out.top = c.y;
     }
   }
-  out += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(width) +
-         "\" height=\"" + Num(height) +
-         "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";
+  return out;
+}
 
-  for (std::size_t row = 0; row < entries.size(); ++row) {
-    const Series& series = panel.series[entries[row]];
-    const std::string& color = colors[entries[row]];
-    const double y = top + kLegendPadding + (static_cast<double>(row) + 0.5) * kLegendRowHeight;
-    const double sample_left = left + kLegendPadding;
+void AppendLegend(std::string& out, const Panel& panel, const std::vector<std::string>& colors,
+                  const LegendLayout& legend) {
+  if (legend.entries.empty()) return;
+  out += "<rect x=\"" + Num(legend.left) + "\" y=\"" + Num(legend.top) + "\" width=\"" + Num(legend.width) +
+         "\" height=\"" + Num(legend.height) + "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";
+  for (std::size_t row = 0; row < legend.entries.size(); ++row) {
+    const Series& series = panel.series[legend.entries[row]];
+    const std::string& color = colors[legend.entries[row]];
+    const double y = legend.top + kLegendPadding + (static_cast<double>(row) + 0.5) * kLegendRowHeight;
+    const double sample_left = legend.left + kLegendPadding;
     if (series.markers) {
       AppendCircle(out, {sample_left + kLegendSampleLength / 2, y}, kMarkerRadius, color);
     } else {
@@ -526,14 +538,22 @@ std::vector<std::string> ResolveColors(const Panel& panel) {
 }
 
 void AppendPanel(std::string& out, const Panel& panel, Point origin, const FigureOptions& options) {
-  const Frame frame = MakeFrame(panel, origin, options);
+  Frame frame = MakeFrame(panel, origin, options);
+  // Where every corner would hide data, the vertical axis gets headroom for the legend (when it
+  // leaves the data at least 40 % of the plot area), so the legend sits above the data.
+  LegendLayout legend = PlaceLegend(panel, frame);
+  const double headroom = legend.height + 2 * kLegendInset;
+  if (legend.covered > 0 && headroom < 0.6 * frame.height) {
+    frame = MakeFrame(panel, origin, options, headroom);
+    legend = PlaceLegend(panel, frame);
+  }
   AppendAxes(out, frame);
 
   const std::vector<std::string> colors = ResolveColors(panel);
   for (std::size_t i = 0; i < panel.series.size(); ++i) {
     AppendSeries(out, panel.series[i], frame, panel.swap_xy, colors[i]);
   }
-  AppendLegend(out, panel, colors, frame);
+  AppendLegend(out, panel, colors, legend);
 
   const double center_x = frame.left + frame.width / 2;
   const double center_y = frame.top + frame.height / 2;

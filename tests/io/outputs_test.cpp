@@ -352,5 +352,42 @@ TEST_CASE("Outputs: WriteSimulationOutputs writes every file, none with a NaN or
   }
 }
 
+TEST_CASE("Outputs: headings are drawn unwrapped, from a start in [0, 360)", "[io][outputs]") {
+  // Through North (0 / 360 deg) and back, twice around, with a gap: no jump of 360.
+  constexpr double kDeg = math::kPi / 180.0;
+  const std::vector<double> psi{350 * kDeg, 10 * kDeg, -20 * kDeg, 170 * kDeg, -170 * kDeg, NAN, -150 * kDeg, 2 * 360 * kDeg};
+  const std::vector<double> d = UnwrappedDegrees(psi);
+  REQUIRE(d.size() == psi.size());
+  const std::vector<double> expected{350, 370, 340, 170, 190, NAN, 210, 360};
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    CAPTURE(k);
+    if (std::isnan(expected[k])) {
+      CHECK(std::isnan(d[k]));
+    } else {
+      CHECK(d[k] == Approx(expected[k]).margin(1e-9));
+    }
+  }
+  CHECK(UnwrappedDegrees({-90 * kDeg}).front() == Approx(270.0));
+  CHECK(UnwrappedDegrees({}).empty());
+}
+
+TEST_CASE("Outputs: the formation figure draws the vehicles' outlines with a legend entry", "[io][outputs]") {
+  const Scenario scenario = LoadScenario("S2");
+  const SimulationResult r = Simulate(scenario);
+  const fs::path dir = fs::temp_directory_path() / "shoal_outlines_test";
+  fs::remove_all(dir);
+  WriteSimulationOutputs(scenario, r, dir.string());
+  std::ifstream in(dir / "formation.svg");
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(svg.find(">vehicles at t = 73, 146, 219, 293 s<") != std::string::npos);
+  // Three vehicles at four instants: 12 closed black outlines.
+  std::size_t outlines = 0;
+  for (std::size_t pos = svg.find("stroke=\"#000000\""); pos != std::string::npos; pos = svg.find("stroke=\"#000000\"", pos + 1)) {
+    ++outlines;
+  }
+  CHECK(outlines == 12 + 1);  // and the legend's sample
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace shoal::io

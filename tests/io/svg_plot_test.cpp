@@ -325,6 +325,37 @@ TEST_CASE("SvgPlot: figure has axes, labels, legend and title", "[io][svg]") {
   CHECK(CountOccurrences(svg, "fill-opacity=\"0.85\"") == 1);
 }
 
+TEST_CASE("SvgPlot: where every corner holds data, the legend gets headroom above it", "[io][svg]") {
+  // A zig-zag over the whole range: each corner of the plot area has data in it.
+  std::vector<double> x, y;
+  for (int i = 0; i <= 40; ++i) {
+    x.push_back(i);
+    y.push_back(i % 2 == 0 ? 0.0 : 10.0);
+  }
+  Panel panel = OneSeriesPanel(x, y);
+  panel.series[0].label = "zig-zag";
+  panel.series.push_back(MakeSeries("second", {0, 40}, {5, 5}));
+  const std::string svg = RenderSvgFigure({panel});
+  const std::size_t rect = svg.find("fill-opacity=\"0.85\"");
+  REQUIRE(rect != std::string::npos);
+  const std::size_t open = svg.rfind("<rect", rect);
+  const auto attribute = [&](const std::string& name) {
+    const std::size_t at = svg.find(name + "=\"", open) + name.size() + 2;
+    return std::stod(svg.substr(at, svg.find('"', at) - at));
+  };
+  const double left = attribute("x"), top = attribute("y"), width = attribute("width"), height = attribute("height");
+  // No point of the data's lines falls inside the legend's box.
+  for (const std::vector<Pixel>& line : Polylines(svg)) {
+    for (const Pixel& p : line) {
+      CAPTURE(p.x, p.y, left, top, width, height);
+      REQUIRE_FALSE((p.x > left && p.x < left + width && p.y > top && p.y < top + height));
+    }
+  }
+  // The axis grew above the data: a tick label above 10.
+  CHECK((svg.find(">12<") != std::string::npos || svg.find(">14<") != std::string::npos ||
+         svg.find(">15<") != std::string::npos || svg.find(">16<") != std::string::npos));
+}
+
 TEST_CASE("SvgPlot: output is deterministic and compact", "[io][svg]") {
   std::vector<double> x, y;
   for (int i = 0; i < 100000; ++i) {
