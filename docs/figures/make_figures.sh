@@ -34,4 +34,13 @@ cp "$tmp/geo/conditioning.svg" docs/figures/S3-conditioning.svg
 $shoal geometry S3 --no-certify --set 'vehicles[3].target_M=[0, -0.8]' --set 'vehicles[4].target_M=[0, 0.8]' \
   --set "title=S3, range-only targets 0.8 m off the baseline" --out "$tmp/geo-weak" > /dev/null
 cp "$tmp/geo-weak/conditioning.svg" docs/figures/S3-conditioning-weak.svg
+# Thesis-style figures with matplotlib (shoal.plot, docs/python.md): Figs. 7.1 and 7.4 and the
+# formation as outlines.
+PYTHONPATH=build/python MPLBACKEND=Agg /usr/bin/python3 - <<'PY'
+import shoal, shoal.plot
+s1, s3 = shoal.simulate("S1"), shoal.simulate("S3")
+shoal.plot.figure(s1).savefig("docs/figures/S1-fig-7.1.png", dpi=90)
+shoal.plot.figure(s3).savefig("docs/figures/S3-fig-7.4.png", dpi=90)
+shoal.plot.formation(s3, times=[60, 150, 250]).savefig("docs/figures/S3-formation-outlines.png", dpi=90)
+PY
 echo "figures written to docs/figures/"
