@@ -35,9 +35,11 @@ build: configure
 # The main job (docs/report.md): on the five-vehicle MORPH formation S3, simulate (and S4 with the
 # Ch. 6 realism), certify, search the worst case, check the geometry, tune, and compare the
 # thesis's gains with the tuned gains in out/report.md; S1 and S2 are simulated beside it.
-# Builds only the tool. `make demo FULL=1` runs the heavier configuration (shoal report --full).
+# Builds the tool and the Python package (build/python: PYTHONPATH=build/python /usr/bin/python3,
+# docs/python.md). `make demo FULL=1` runs the heavier configuration (shoal report --full).
 demo: configure
 	cmake --build --preset release -j $(JOBS) --target shoal
+	if [ -d build/python ]; then cmake --build --preset release -j $(JOBS) --target shoal_python; fi
 	./build/bin/shoal report --out out --threads $(JOBS) $(if $(FULL),--full)
 	./build/bin/shoal simulate S1 --out out/S1 > /dev/null
 	./build/bin/shoal simulate S2 --out out/S2 > /dev/null

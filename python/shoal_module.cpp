@@ -448,6 +448,18 @@ Vector2<double> V2(const std::pair<double, double>& p) { return {p.first, p.seco
 
 py::tuple T2(const Vector2<double>& v) { return py::make_tuple(v(0), v(1)); }
 
+py::dict Counters(const shoal::FilterCounters& c) {
+  py::dict out;
+  out["fused"] = c.fused;
+  out["rejected_outlier"] = c.rejected_outlier;
+  out["too_old"] = c.too_old;
+  out["from_future"] = c.from_future;
+  out["not_finite"] = c.not_finite;
+  out["not_applicable"] = c.not_applicable;
+  out["predict_skipped"] = c.predict_skipped;
+  return out;
+}
+
 shoal::ObserverKind ParseObserverKind(const std::string& kind) {
   if (kind == "upper") return shoal::ObserverKind::kUpperCurrent;
   if (kind == "lower") return shoal::ObserverKind::kLowerDisturbance;
@@ -635,16 +647,57 @@ PYBIND11_MODULE(_shoal, m) {
       .def_property_readonly("state", [](const shoal::RelativeKf& f) { return Eigen::Vector4d(f.state()); })
       .def_property_readonly("covariance", [](const shoal::RelativeKf& f) { return Eigen::Matrix4d(f.covariance()); })
       .def_property_readonly("time", &shoal::RelativeKf::time)
-      .def_property_readonly("counters", [](const shoal::RelativeKf& f) {
-        const shoal::FilterCounters& c = f.counters();
-        py::dict out;
-        out["fused"] = c.fused;
-        out["rejected_outlier"] = c.rejected_outlier;
-        out["too_old"] = c.too_old;
-        out["from_future"] = c.from_future;
-        out["not_finite"] = c.not_finite;
-        out["not_applicable"] = c.not_applicable;
-        out["predict_skipped"] = c.predict_skipped;
-        return out;
-      });
+      .def_property_readonly("counters", [](const shoal::RelativeKf& f) { return Counters(f.counters()); });
+
+  py::class_<shoal::LeaderEkf>(m, "LeaderEkf",
+                               "The EKF on the leader (6.16)-(6.19): x = [V_L, chi_L, w_L, x, y] from GPS fixes "
+                               "(what the leader broadcasts).")
+      .def(py::init([](double q_V, double q_chi, double q_w, double q_xy, double gps_sigma, bool gate) {
+             shoal::LeaderEkfConfig c;
+             c.q_V = q_V;
+             c.q_chi = q_chi;
+             c.q_w = q_w;
+             c.q_xy = q_xy;
+             c.gps_sigma = gps_sigma;
+             c.gate.enabled = gate;
+             return shoal::LeaderEkf(c);
+           }),
+           py::arg("q_V") = 1e-4, py::arg("q_chi") = 1e-6, py::arg("q_w") = 1e-6, py::arg("q_xy") = 1e-2,
+           py::arg("gps_sigma") = 0.5, py::arg("gate") = true)
+      .def("reset", &shoal::LeaderEkf::Reset, py::arg("x0"), py::arg("P0"))
+      .def("predict", &shoal::LeaderEkf::Predict, py::arg("dt"), "Forward-Euler prediction (6.19); False if refused.")
+      .def(
+          "update_gps", [](shoal::LeaderEkf& f, std::pair<double, double> xy) { return std::string(shoal::ToString(f.UpdateGps(V2(xy)))); },
+          py::arg("xy"), "A GPS fix (6.17) of (North, East) in m; returns 'fused', 'rejected_outlier', ...")
+      .def_property_readonly("state", [](const shoal::LeaderEkf& f) { return shoal::Vector5d(f.state()); })
+      .def_property_readonly("covariance", [](const shoal::LeaderEkf& f) { return shoal::Matrix5d(f.covariance()); })
+      .def_property_readonly("counters", [](const shoal::LeaderEkf& f) { return Counters(f.counters()); });
+
+  py::class_<shoal::PathParameterKf>(m, "PathParameterKf",
+                                     "The follower's KF of the leader's broadcast (6.20)-(6.21): x = [V_L, chi_L, "
+                                     "w_L]; delayed broadcasts are fused at their time of validity.")
+      .def(py::init([](double q_V, double q_chi, double q_w, double sigma_V, double sigma_chi, double sigma_w, bool gate) {
+             shoal::PathParameterKfConfig c;
+             c.q_V = q_V;
+             c.q_chi = q_chi;
+             c.q_w = q_w;
+             c.sigma_V = sigma_V;
+             c.sigma_chi = sigma_chi;
+             c.sigma_w = sigma_w;
+             c.gate.enabled = gate;
+             return shoal::PathParameterKf(c);
+           }),
+           py::arg("q_V") = 1e-5, py::arg("q_chi") = 1e-5, py::arg("q_w") = 1e-6, py::arg("sigma_V") = 0.02,
+           py::arg("sigma_chi") = 0.01, py::arg("sigma_w") = 0.001, py::arg("gate") = true)
+      .def("reset", &shoal::PathParameterKf::Reset, py::arg("x0"), py::arg("P0"), py::arg("t0") = 0.0)
+      .def("predict", &shoal::PathParameterKf::Predict, py::arg("dt"))
+      .def(
+          "update_broadcast",
+          [](shoal::PathParameterKf& f, double age, const Eigen::Vector3d& z) {
+            return std::string(shoal::ToString(f.UpdateBroadcast(age, z)));
+          },
+          py::arg("age"), py::arg("z"), "A broadcast z = (V_L, chi_L, w_L) valid `age` s ago, fused at its time of validity.")
+      .def_property_readonly("state", [](const shoal::PathParameterKf& f) { return Eigen::Vector3d(f.state()); })
+      .def_property_readonly("time", &shoal::PathParameterKf::time)
+      .def_property_readonly("counters", [](const shoal::PathParameterKf& f) { return Counters(f.counters()); });
 }

@@ -15,7 +15,8 @@ The commands of the `shoal` tool as calls, each returning what its file holds:
 dict of the scenario's fields. Bad input raises shoal.ParameterError (a ValueError) with the
 CLI's message; Ctrl-C raises KeyboardInterrupt (shoal.Interrupted, with the partial report, from
 tune). The laws and estimators are small callables: OuterLoop (4.11), InnerLoop (4.22),
-strategy3_target (5.4)-(5.14), Observer (5.20)/(5.43), RelativeKf (6.22)-(6.26).
+strategy3_target (5.4)-(5.14), Observer (5.20)/(5.43), LeaderEkf (6.16)-(6.19),
+PathParameterKf (6.20)-(6.21), RelativeKf (6.22)-(6.26).
 
 shoal.plot draws thesis-style figures from a simulate() result or a run's timeseries.csv
 (matplotlib, Debian python3-matplotlib).
@@ -24,9 +25,11 @@ from ._shoal import (  # noqa: F401  (the public API)
     __version__,
     InnerLoop,
     Interrupted,
+    LeaderEkf,
     Observer,
     OuterLoop,
     ParameterError,
+    PathParameterKf,
     RelativeKf,
     certify,
     certify_prop42,
@@ -40,7 +43,8 @@ from ._shoal import (  # noqa: F401  (the public API)
 )
 
 __all__ = [
-    "InnerLoop", "Interrupted", "Observer", "OuterLoop", "ParameterError", "RelativeKf", "certify",
+    "InnerLoop", "Interrupted", "LeaderEkf", "Observer", "OuterLoop", "ParameterError", "PathParameterKf",
+    "RelativeKf", "certify",
     "certify_prop42", "geometry", "montecarlo", "plot", "recheck", "simulate", "strategy3_target", "tune",
     "worst_case",
 ]

@@ -156,3 +156,29 @@ def test_relative_kf_fuses_and_gates():
 
 def test_version():
     assert shoal.__version__.count(".") == 2
+
+
+def test_leader_ekf_tracks_a_straight_line():
+    # The leader at 0.5 m/s heading East (chi = pi/2) with exact fixes at 1 Hz: V and chi converge.
+    ekf = shoal.LeaderEkf(gps_sigma=0.1)
+    ekf.reset(np.array([0.4, 1.4, 0.0, 0.0, 0.0]), np.diag([1.0, 1.0, 0.01, 1.0, 1.0]))
+    for k in range(1, 121):
+        for _ in range(5):
+            assert ekf.predict(0.2)
+        assert ekf.update_gps((0.0, 0.5 * k)) == "fused"
+    V, chi = ekf.state[0], ekf.state[1]
+    assert V == pytest.approx(0.5, abs=0.01) and chi == pytest.approx(np.pi / 2, abs=0.01)
+    assert not ekf.predict(-1.0) and ekf.counters["predict_skipped"] == 1
+    with pytest.raises(shoal.ParameterError, match="gps_sigma"):
+        shoal.LeaderEkf(gps_sigma=0.0)
+
+
+def test_path_parameter_kf_fuses_a_late_broadcast():
+    kf = shoal.PathParameterKf()
+    kf.reset(np.zeros(3), np.eye(3))
+    for _ in range(25):  # 5 s
+        kf.predict(0.2)
+    assert kf.update_broadcast(2.0, np.array([0.5, 0.1, 0.0])) == "fused"  # valid at t = 3 s
+    assert kf.state[0] == pytest.approx(0.5, abs=0.05) and kf.time == pytest.approx(5.0)
+    assert kf.update_broadcast(-1.0, np.array([0.5, 0.1, 0.0])) == "from_future"
+    assert kf.counters["fused"] == 1 and kf.counters["from_future"] == 1
