@@ -1,7 +1,8 @@
 // Proofs: the Prop. 4.2 certificate ((4.16), (4.17) and the branch and bound of the decrease
 // on an annulus) for one gain set and for a +-1 % box of gains, and its recheck from JSON.
 // The target is milliseconds: asserted at 50 ms per certificate, one gain set or a +-1 %
-// box (about 25-35 ms here, the first run in a process included: proofs/prop42.md).
+// box (about 25-35 ms here, the first run in a process included: proofs/prop42.md); with the
+// analytic method at 5 ms and 10 ms.
 // The observer chain ((5.20)/(5.43) pole placement, then the certificate of (5.24)-(5.27)) has
 // a target of 10 ms per run, asserted through TargetCheck.
 // The closed-loop certificate of Prop. 4.6 (station keeping, delta = -0.5, K = I, level 0.05:
@@ -58,6 +59,43 @@ void BM_CertifyProp42GainBox(benchmark::State& state) {
   RunCertifyWithTarget(state, in);
 }
 BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The analytic method (Prop42Method::kAnalytic, tune's candidates): the targets, 5 ms
+// for one gain set and 10 ms for a +-1 % box, asserted; one run each, the first of the process
+// included, as for the branch and bound.
+constexpr double kAnalyticOneTargetSeconds = 5e-3;
+constexpr double kAnalyticBoxTargetSeconds = 10e-3;
+
+void RunAnalytic(benchmark::State& state, proofs::Prop42Inputs in, double target) {
+  in.method = proofs::Prop42Method::kAnalytic;
+  TargetCheck check(state, target, benchmark::kMillisecond);
+  RunCertify(state, in);
+  check.Finish();
+}
+
+void BM_CertifyProp42AnalyticOneGainSet(benchmark::State& state) {
+  RunAnalytic(state, ThesisInputs(), kAnalyticOneTargetSeconds);
+}
+BENCHMARK(BM_CertifyProp42AnalyticOneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_CertifyProp42AnalyticGainBox(benchmark::State& state) {
+  proofs::Prop42Inputs in = ThesisInputs();
+  in.u_tilde = 0.02;
+  in.d_tilde = 0.0;
+  in.k11 = {0.495, 0.505};
+  in.k22 = {0.495, 0.505};
+  in.n = {4.95, 5.05};
+  RunAnalytic(state, in, kAnalyticBoxTargetSeconds);
+}
+BENCHMARK(BM_CertifyProp42AnalyticGainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Steady state (many runs): what a tune candidate costs.
+void BM_CertifyProp42AnalyticRepeated(benchmark::State& state) {
+  proofs::Prop42Inputs in = ThesisInputs();
+  in.method = proofs::Prop42Method::kAnalytic;
+  RunCertify(state, in);
+}
+BENCHMARK(BM_CertifyProp42AnalyticRepeated)->Unit(benchmark::kMicrosecond);
 
 // The obligations without the branch and bound (a budget of one box): what (4.16)-(4.17) cost.
 void BM_CertifyProp42ClosedFormOnly(benchmark::State& state) {

@@ -110,6 +110,21 @@ I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
   return CentredForm(over_box, at_centre, offsets);
 }
 
+// The analytic method's obligation: `worst` encloses r_in g(r_in), the sup of the slack over
+// the annulus [r_in, r_out] (CertifyProp42).
+void AnalyticDecrease(Obligation* o, const I& worst, double r_in, double r_out) {
+  o->name = "lyapunov_decrease_analytic";
+  o->statement =
+      "V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'| for every |w| <= W on inner_factor rho <= |e'| <= outer_radius: "
+      "the slack is at most |e'| (W - theta lambda_min(K) tanh(|e'|/n)), decreasing in |e'|, so at most its value at the "
+      "inner radius";
+  o->enclosure = {r_in, r_out};
+  o->margin = ToBounds(-worst);
+  o->verdict = Decide(-worst);
+  o->detail = "analytic (the algebra of (4.11), not the core's code; no cover): sup of the slack <= " +
+              FormatValue(worst.hi()) + " at |e'| = " + FormatValue(r_in);
+}
+
 // The initial cover of the annulus: kInitialPhiBoxes equal sectors times shells whose radii grow
 // by kInitialRadiusRatio. The slack's enclosure widens with |e'| (every term grows with r) and
 // with the sector's angle, so a bisection from the whole annulus spent about half its boxes on
@@ -159,11 +174,13 @@ Prop42Inputs Prop42InputsFromGains(const OuterLoopGains<double>& gains, double t
 }
 
 std::map<std::string, Bounds> ToInputMap(const Prop42Inputs& in) {
-  return {{"K.k11", in.k11}, {"K.k12", in.k12}, {"K.k22", in.k22}, {"n", in.n}, {"theta", in.theta},
+  std::map<std::string, Bounds> out{{"K.k11", in.k11}, {"K.k12", in.k12}, {"K.k22", in.k22}, {"n", in.n}, {"theta", in.theta},
           {"delta", in.delta}, {"bound.u_tilde", {in.u_tilde, in.u_tilde}}, {"bound.v", {in.v, in.v}},
           {"bound.d_tilde", {in.d_tilde, in.d_tilde}}, {"bound.w", {in.w, in.w}}, {"search.inner_factor", {in.inner_factor, in.inner_factor}},
           {"search.outer_radius", {in.outer_radius, in.outer_radius}},
           {"search.max_boxes", {static_cast<double>(in.max_boxes), static_cast<double>(in.max_boxes)}}};
+  if (in.method == Prop42Method::kAnalytic) out["search.analytic"] = {1.0, 1.0};
+  return out;
 }
 
 Prop42Inputs Prop42InputsFromCertificate(const Certificate& c, const std::string& source) {
@@ -188,6 +205,13 @@ Prop42Inputs Prop42InputsFromCertificate(const Certificate& c, const std::string
   const double boxes = get("search.max_boxes").hi;
   if (!(boxes >= 1.0 && boxes <= 1e8)) throw CertificateError(source + ": inputs.search.max_boxes: must be in [1, 1e8]");
   in.max_boxes = static_cast<int>(boxes);
+  const auto analytic = c.inputs.find("search.analytic");
+  if (analytic != c.inputs.end()) {
+    if (!(analytic->second.lo == 1.0 && analytic->second.hi == 1.0)) {
+      throw CertificateError(source + ": inputs.search.analytic: must be [1, 1] (the analytic method) or absent");
+    }
+    in.method = Prop42Method::kAnalytic;
+  }
   return in;
 }
 
@@ -267,7 +291,16 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
     if (radius.verdict == Verdict::kPassed) {
       // 4. Branch and bound over the annulus, in polar coordinates.
       const double r_in = std::max(rho.hi() * in.inner_factor, 1e-9);
-      if (!(r_in < in.outer_radius)) {
+      if (in.method == Prop42Method::kAnalytic && r_in < in.outer_radius) {
+        // 4'. The analytic slack (docs/prop42.md): for (4.11), f = -theta e'^T K e' tanh(r/n)/r + r W
+        // <= r g(r) with g(r) = W - theta lambda_min(K) tanh(r/n). tanh increases, so g decreases in
+        // r; with g(r_in) < 0, every r >= r_in > 0 has r g(r) <= r g(r_in) <= r_in g(r_in) < 0.
+        // The interval g(r_in) encloses g at r_in for every gain of the box.
+        using std::tanh;
+        const I r(r_in);
+        const I g = W - theta * lambda * tanh(r / n);
+        AnalyticDecrease(&bnb, r * g, r_in, in.outer_radius);
+      } else if (!(r_in < in.outer_radius)) {
         // Nothing to search (and nothing would be checked): inconclusive, no conclusions.
         bnb.detail = "empty annulus: inner_factor rho = " + FormatValue(r_in) + " >= outer_radius = " +
                      FormatValue(in.outer_radius) + "; raise search.outer_radius";
@@ -311,6 +344,8 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         // A cover too large for a certificate file (16 MiB) is not kept: recheck then says the
         // independent check cannot run.
         if (bnb.verdict == Verdict::kPassed && cover.leaves.size() <= kMaxCoverLeaves) cert.cover = std::move(cover);
+      }
+      if (r_in < in.outer_radius) {
         // The decrease is proved on r_in <= |e'| only: the bound is the radius the search left out
         // (with W = 0, rho = 0 but r_in = 1e-9).
         const I covered(std::max(r_in, (rho * in.inner_factor).hi()));

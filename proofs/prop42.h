@@ -17,6 +17,20 @@ struct OuterLoopGains;
 
 namespace shoal::proofs {
 
+/// How the decrease on the annulus is proved.
+enum class Prop42Method {
+  /// An interval branch and bound of the slack computed by the core's own OuterLoopController
+  /// (4.11) on the interval scalar: it checks the code, and its leaves are the cover the
+  /// independent checker and the Coq export re-evaluate. The default.
+  kBranchAndBound,
+  /// The thesis's algebra: for (4.11), V_dot = -e'^T K e' tanh(|e'|/n)/|e'| + e'^T w, so the
+  /// slack is at most |e'| (W - theta lambda_min(K) tanh(|e'|/n)) (exact for K = k I), which
+  /// increases towards 0 from below in |e'| beyond rho: one interval evaluation at the inner
+  /// radius decides the annulus (docs/prop42.md). Sound for every K of the box; it trusts the
+  /// algebra, not the code, and stores no cover. About 1000 times faster (tune's candidates).
+  kAnalytic,
+};
+
 /// Inputs of the Prop. 4.2 certificate. Every gain may be an interval (a box of gains); the
 /// certificate then holds for every gain in the box. K = [[k11, k12], [k12, k22]].
 struct Prop42Inputs {
@@ -40,6 +54,9 @@ struct Prop42Inputs {
   double inner_factor{1.05};
   double outer_radius{100.0};
   int max_boxes{400000};
+  /// The input map stores "search.analytic" = 1 only for kAnalytic, so a branch-and-bound
+  /// certificate is the same bytes as before the method existed.
+  Prop42Method method{Prop42Method::kBranchAndBound};
 };
 
 /// The inputs for one (point) gain set: K, n and delta from `gains`, theta as given; the input

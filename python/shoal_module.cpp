@@ -199,7 +199,7 @@ py::dict Describe(const shoal::proofs::Certificate& c) {
 // Prop. 4.2 for a point gain set. Every input bound is marked "assumed" (given by the caller), so
 // a passed certificate says "conditional".
 py::dict CertifyProp42(double k11, double k12, double k22, double n, double delta, double theta, double u_tilde, double v,
-                       double d_tilde, int max_boxes) {
+                       double d_tilde, int max_boxes, const std::string& method) {
   shoal::proofs::Prop42Inputs in;
   in.k11 = {k11, k11};
   in.k12 = {k12, k12};
@@ -211,6 +211,8 @@ py::dict CertifyProp42(double k11, double k12, double k22, double n, double delt
   in.v = v;
   in.d_tilde = d_tilde;
   in.max_boxes = max_boxes;
+  if (method != "bnb" && method != "analytic") throw shoal::ParameterError("method = " + method + ": must be bnb or analytic");
+  if (method == "analytic") in.method = shoal::proofs::Prop42Method::kAnalytic;
   shoal::proofs::Certificate c = shoal::proofs::CertifyProp42(in);
   for (const char* key : {"bound.u_tilde", "bound.v", "bound.d_tilde"}) {
     c.provenance[key] = {shoal::proofs::Source::kAssumed, "given to shoal.certify_prop42"};
@@ -297,7 +299,8 @@ py::object Certify(const py::object& scenario, const std::string& prop, const st
                    const std::optional<double>& u_tilde, const std::optional<double>& v, const std::optional<double>& d_tilde,
                    const std::optional<double>& d_hat, const std::optional<double>& d_hat_lateral,
                    const std::optional<double>& d_hat_dot, const std::optional<double>& level,
-                   const std::optional<double>& level_outer, const std::optional<double>& pd_ddot, long max_boxes) {
+                   const std::optional<double>& level_outer, const std::optional<double>& pd_ddot, long max_boxes,
+                   const std::string& method) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::CertifyRequest request;
   request.prop = prop;
@@ -316,6 +319,7 @@ py::object Certify(const py::object& scenario, const std::string& prop, const st
   request.level_outer = OrNaN(level_outer);
   request.pd_ddot = OrNaN(pd_ddot);
   request.max_boxes = max_boxes;
+  request.method = method;
   shoal::checks::ValidateCertifyRequest(s, request);
   std::atomic<bool> stop{false};
   bool interrupted = false;
@@ -349,7 +353,8 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
               const std::optional<std::pair<double, double>>& k_u, const std::optional<std::pair<double, double>>& k_r,
               const std::optional<std::pair<double, double>>& damping, const std::optional<std::pair<double, double>>& w1,
               const std::optional<std::pair<double, double>>& w2, int inner_divisions, int observer_divisions,
-              double max_tau_u, double max_tau_r, int worst_case_iterations, double worst_case_bound) {
+              double max_tau_u, double max_tau_r, int worst_case_iterations, double worst_case_bound,
+              const std::string& method) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::tune::ScenarioTuneOptions o;
   o.vehicle = vehicle;
@@ -383,6 +388,7 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   o.max_tau_r = max_tau_r;
   o.worst_case_iterations = worst_case_iterations;
   o.worst_case_bound = worst_case_bound;
+  o.method = method;
   std::atomic<bool> stop{false};
   bool interrupted = false;
   const shoal::tune::ScenarioTuneResult r = RunInterruptible(
@@ -486,7 +492,7 @@ PYBIND11_MODULE(_shoal, m) {
         "per-segment summary per vehicle, and whether the run diverged.");
   m.def("certify_prop42", &CertifyProp42, py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0,
         py::arg("delta") = -0.02, py::arg("theta") = 0.5, py::arg("u_tilde") = 0.0, py::arg("v") = 0.0, py::arg("d_tilde") = 0.0,
-        py::arg("max_boxes") = 400000,
+        py::arg("max_boxes") = 400000, py::arg("method") = "bnb",
         "Prop. 4.2 (ISS of the outer loop (4.11)) for K = [[k11, k12], [k12, k22]], n, delta, with the "
         "bounds on u~, v and d~ (assumed). Returns the verdict, the standing, the conclusions, the "
         "obligations and the certificate's JSON.");
@@ -508,6 +514,7 @@ PYBIND11_MODULE(_shoal, m) {
         py::arg("v") = py::none(), py::arg("d_tilde") = py::none(), py::arg("d_hat") = py::none(),
         py::arg("d_hat_lateral") = py::none(), py::arg("d_hat_dot") = py::none(), py::arg("level") = py::none(),
         py::arg("level_outer") = py::none(), py::arg("pd_ddot") = py::none(), py::arg("max_boxes") = 0,
+        py::arg("method") = "bnb",
         "`shoal certify` as a call: Prop. 4.2 (outer-loop ISS), 4.6 (closed loop) or 5.27 (a follower's observer) "
         "for a vehicle of the scenario, with the input bounds of the one policy (measured from a run where not "
         "given: the certificate is then conditional). Returns the certificate file's content (a dict); with "
@@ -523,6 +530,7 @@ PYBIND11_MODULE(_shoal, m) {
         py::arg("damping") = py::none(), py::arg("w1") = py::none(), py::arg("w2") = py::none(),
         py::arg("inner_divisions") = 3, py::arg("observer_divisions") = 3, py::arg("max_tau_u") = INFINITY,
         py::arg("max_tau_r") = INFINITY, py::arg("worst_case_iterations") = 0, py::arg("worst_case_bound") = 0.02,
+        py::arg("method") = "analytic",
         "`shoal tune` as a call: certified outer-loop gains (Prop. 4.2 over boxes) around the scenario's own, "
         "ranges as (lo, hi) tuples. Returns {'tune': tune.json's content, 'certificate': certificate.json's or "
         "None, 'tuned_scenario': the tuned YAML text or None, 'messages': what the CLI prints, 'code': its exit "

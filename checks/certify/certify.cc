@@ -87,6 +87,7 @@ double GivenOr(double given, const std::string& option, const std::string& key, 
 proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyRequest& o, Measurements* m) {
   proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, o.theta);
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
+  if (o.method == "analytic") in.method = proofs::Prop42Method::kAnalytic;
   Provenances provenance;
   m->Bounds(v).ApplyTo(&in, &provenance);
   proofs::Certificate cert = proofs::CertifyProp42(in);
@@ -226,6 +227,12 @@ InputBoundOptions CertifyPolicy(const CertifyRequest& request, const std::string
 void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& request) {
   if (request.prop != "4.2" && request.prop != "4.6" && request.prop != "5.27") {
     ThrowParameterError("--prop", request.prop, "must be 4.2, 4.6 or 5.27");
+  }
+  if (request.method != "bnb" && request.method != "analytic") {
+    ThrowParameterError("--method", request.method, "must be bnb or analytic");
+  }
+  if (request.method == "analytic" && request.prop != "4.2" && !request.all) {
+    ThrowParameterError("--method", request.method, "applies to Prop. 4.2 only (this is " + request.prop + ")");
   }
   const InputBoundOptions policy = CertifyPolicy(request, scenario.name);
   ValidateInputBoundOptions(policy);

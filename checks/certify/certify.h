@@ -33,6 +33,8 @@ struct CertifyRequest {
   double level{NAN}, level_outer{NAN};                   ///< 4.6
   double pd_ddot{NAN};                                   ///< 5.27, lower segment
   long max_boxes{0};                                     ///< 0: the proposition's default
+  /// 4.2: "bnb" (the branch and bound, with a cover; the default) or "analytic" (Prop42Method).
+  std::string method{"bnb"};
 };
 
 /// One certificate of the request.

@@ -67,6 +67,10 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("--pd-ddot", o->pd_ddot, "5.27, lower segment: bound on |pd_ddot| in m/s^2 (default: measured)");
   cmd->add_option("--from", o->from, "Measure the default bounds from this time on (s), after the transient");
   cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1; default 1.2)");
+  cmd->add_option("--method", o->method,
+                  "4.2: bnb, the branch and bound on the core's code, with a leaf cover for the independent checker "
+                  "(default); analytic, the algebra of (4.11), in microseconds")
+      ->check(CLI::IsMember({"bnb", "analytic"}));
   CLI::Option* max_boxes =
       cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
   return [o, max_boxes] {
@@ -152,7 +156,10 @@ Action AddRecheckCommand(CLI::App& app) {
     std::cout << *file << ": every obligation and conclusion rechecks; verdict " << proofs::DescribeVerdict(stored)
               << "\n";
     // A Prop. 4.2 search's leaves, re-evaluated by the independent checker (proofs/checker).
-    if (stored.proposition == "4.2" && stored.verdict() == proofs::Verdict::kPassed && stored.cover.empty()) {
+    if (stored.proposition == "4.2" && stored.inputs.count("search.analytic") > 0) {
+      std::cout << *file << ": proved by the analytic method (the algebra of (4.11), docs/prop42.md): no leaf cover, "
+                            "so the independent checker did not run; `shoal certify --method bnb` checks the code\n";
+    } else if (stored.proposition == "4.2" && stored.verdict() == proofs::Verdict::kPassed && stored.cover.empty()) {
       std::cout << *file << ": no leaf cover stored (the search kept more leaves than a file holds): the independent "
                            "checker did not run\n";
     }

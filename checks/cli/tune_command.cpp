@@ -106,7 +106,7 @@ Action AddTuneCommand(CLI::App& app) {
     std::vector<std::string> overrides;
     int divisions = 3, refinements = 3, threads = 1, max_boxes = 20000;
     double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = checks::kDefaultBoundFactor;
-    std::string objective = "bound";
+    std::string objective = "bound", method = "analytic";
     std::vector<double> weights;
     double max_r_d = INFINITY, max_u_d = INFINITY, safety_radius = NAN, acoustic_range = NAN;
     std::string k_u, k_r, damping, w1, w2;
@@ -138,7 +138,11 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--d-tilde", o->d_tilde, "Bound on |d - d_hat| (default: by construction for a leader, else measured)");
   cmd->add_option("--bound-factor", o->bound_factor, "Measured bounds are multiplied by this (>= 1)");
   cmd->add_option("--from", o->from, "Measure after this time (s)");
-  cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget of each certificate");
+  cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget of each certificate (--method bnb)");
+  cmd->add_option("--method", o->method,
+                  "analytic: each candidate by the algebra of (4.11), the chosen box then by the branch and bound "
+                  "(default); bnb: every candidate by the branch and bound")
+      ->check(CLI::IsMember({"analytic", "bnb"}));
   cmd->add_option("--objective", o->objective,
                   "bound (certified |e| bound), tracking (simulated RMS |e|), effort (peak |r_d|, |u_d|) or mix");
   cmd->add_option("--weights", o->weights, "mix: weights of bound, tracking, effort (each relative to the scenario's gains)")
@@ -188,6 +192,7 @@ Action AddTuneCommand(CLI::App& app) {
     t.d_tilde = o->d_tilde;
     t.bound_factor = o->bound_factor;
     t.objective = o->objective;
+    t.method = o->method;
     t.weights = o->weights;
     t.max_r_d = o->max_r_d;
     t.max_u_d = o->max_u_d;

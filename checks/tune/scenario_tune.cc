@@ -299,6 +299,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     spec.w = applied.w;
   }
   spec.objective = ParseObjective(o.objective);
+  if (o.method != "analytic" && o.method != "bnb") ThrowParameterError("--method", o.method, "must be analytic or bnb");
+  spec.method = o.method == "bnb" ? proofs::Prop42Method::kBranchAndBound : proofs::Prop42Method::kAnalytic;
   if (!o.weights.empty()) spec.weights = {o.weights[0], o.weights[1], o.weights[2]};
   spec.max_r_d = o.max_r_d;
   spec.max_u_d = o.max_u_d;
@@ -413,6 +415,18 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
                        "the chosen box (if any) is the best of them";
   }
+  report["method"] = o.method;
+  if (result.cross_checked) {
+    const proofs::Certificate& x = result.cross_check;
+    std::string detail;
+    for (const proofs::Obligation& ob : x.obligations) {
+      if (ob.name == "lyapunov_decrease_bnb") detail = ob.detail;
+    }
+    report["cross_check"] = {{"method", "bnb"},
+                             {"on", result.cross_check_at_centre ? "the box's centre (the box exceeded the budget)" : "the box"},
+                             {"verdict", proofs::ToString(x.verdict())},
+                             {"detail", detail}};
+  }
   report["candidates"] = nlohmann::json::array();
   for (const Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
   // No wall times in the files: they are identical for any thread and rank count (the time is
@@ -496,6 +510,22 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
               << (own_cert.standing() == proofs::Standing::kConditional ? ", conditional on its input bounds" : "")
               << "): |e| <= " << b.bound_e
               << " m; simulated RMS |e| " << after.rms_e << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
+    if (result.cross_checked) {
+      const proofs::Verdict x = result.cross_check.verdict();
+      if (x == proofs::Verdict::kPassed && !result.cross_check_at_centre) {
+        said << "tune: the branch and bound on the core's code confirms the chosen box (the candidates were "
+                "certified analytically); certificate.json carries its cover\n";
+      } else if (x == proofs::Verdict::kPassed) {
+        said << "tune: the branch and bound on the core's code confirms the chosen box's centre (the whole box "
+                "exceeded its budget; certificate.json is the analytic certificate of the box)\n";
+      } else {
+        said << "tune: the branch-and-bound cross-check of the chosen box is " << proofs::ToString(x)
+             << " (the analytic certificate is written" << (x == proofs::Verdict::kFailed ? "; the code and the algebra "
+                                                                                          "of (4.11) disagree" : "")
+             << ")\n";
+        if (x == proofs::Verdict::kFailed) code = 1;
+      }
+    }
     if (!consistent) {
       said << "tune: with the tuned gains a simulated input (u~ " << tuned.u_tilde.value << ", v " << tuned.v.value
                 << ", d~ " << tuned.d_tilde.value << ", |w| " << tuned.w.value

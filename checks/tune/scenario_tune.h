@@ -41,6 +41,9 @@ struct ScenarioTuneOptions {
   std::optional<Range> damping, w1, w2;      ///< the observer stage (any starts it)
   int inner_divisions{3}, observer_divisions{3};
   double max_tau_u{std::numeric_limits<double>::infinity()}, max_tau_r{std::numeric_limits<double>::infinity()};
+  /// How the candidates are certified (TuneSpec::method): "analytic" (the default; the chosen box
+  /// is cross-checked by the branch and bound) or "bnb".
+  std::string method{"analytic"};
   int worst_case_iterations{0};  ///< 0: no worst-case constraint
   double worst_case_bound{0.02};
 };

@@ -45,6 +45,7 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
   in.d_tilde = spec.d_tilde;
   in.w = spec.w;
   in.max_boxes = spec.max_boxes;
+  in.method = spec.method;
   return in;
 }
 
@@ -241,6 +242,9 @@ void ValidateTuneSpec(const TuneSpec& s) {
   RequireNonNegative("tune.bound.v", s.v);
   RequireNonNegative("tune.bound.d_tilde", s.d_tilde);
   if (s.max_boxes < 1) ThrowParameterError("tune.max_boxes", std::to_string(s.max_boxes), "must be >= 1");
+  if (s.cross_check_max_boxes < 1) {
+    ThrowParameterError("tune.cross_check_max_boxes", std::to_string(s.cross_check_max_boxes), "must be >= 1");
+  }
   const MixWeights& w = s.weights;
   for (const auto& [name, value] : {std::pair<const char*, double>{"tune.weights.bound", w.bound},
                                     {"tune.weights.tracking", w.tracking}, {"tune.weights.effort", w.effort}}) {
@@ -457,6 +461,30 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     }
   }
   if (result.found) result.certificate = certificates.at(KeyOf(result.best));
+  if (result.found && spec.method == proofs::Prop42Method::kAnalytic) {
+    // The chosen box by the branch and bound on the core's own code: the cross-check of the
+    // analytic candidates, and the certificate with a cover (shoal recheck's independent check).
+    proofs::Prop42Inputs in = InputsFor(spec, result.best);
+    in.method = proofs::Prop42Method::kBranchAndBound;
+    in.max_boxes = spec.cross_check_max_boxes;
+    result.cross_checked = true;
+    result.cross_check = proofs::CertifyProp42(in);
+    if (result.cross_check.verdict() == proofs::Verdict::kPassed) {
+      result.certificate = result.cross_check;
+    } else if (result.cross_check.verdict() == proofs::Verdict::kInconclusive) {
+      // A wide box can exceed the budget (the centred form's dependency over six dimensions): the
+      // code is then checked at the box's centre, and the analytic certificate covers the box.
+      const auto centre = [](const proofs::Bounds& b) {
+        const double m = 0.5 * (b.lo + b.hi);
+        return proofs::Bounds{m, m};
+      };
+      in.k11 = in.k22 = centre(in.k11);
+      in.n = centre(in.n);
+      in.delta = centre(in.delta);
+      result.cross_check_at_centre = true;
+      result.cross_check = proofs::CertifyProp42(in);
+    }
+  }
   result.best_is_seed = result.found && result.best.from_seed;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

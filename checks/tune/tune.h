@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "proofs/certificate.h"
+#include "proofs/prop42.h"
 
 namespace shoal::tune {
 
@@ -104,6 +105,13 @@ struct TuneSpec {
   bool has_seed{false};
   double seed_k{0.0}, seed_n{0.0}, seed_delta{0.0};
   double seed_fraction{0.005};  ///< in (0, 0.5)
+  /// How each candidate's decrease is proved. kAnalytic (the default): the algebra of (4.11),
+  /// microseconds a box; the chosen box is then certified again by the branch and bound
+  /// (TuneResult::cross_check), whose certificate, with its cover for the independent checker,
+  /// is the result's when it passes. kBranchAndBound: every candidate by the branch and bound.
+  proofs::Prop42Method method{proofs::Prop42Method::kAnalytic};
+  /// The branch and bound's budget in the cross-check of the chosen box.
+  int cross_check_max_boxes{100000};
 };
 
 /// One certified (or rejected) box of gains.
@@ -136,6 +144,13 @@ struct TuneResult {
   /// The chosen box is the seed box or one of its refinements (Candidate::from_seed): no box of
   /// the search beat the neighbourhood of the scenario's own gains.
   bool best_is_seed{false};
+  /// With TuneSpec::method kAnalytic and a box found: the branch and bound's verdict on it (the
+  /// core's code against the algebra; anything but passed is reported), and its certificate.
+  bool cross_checked{false};
+  proofs::Certificate cross_check;
+  /// The box's branch and bound was inconclusive (its budget): cross_check is then the branch and
+  /// bound at the box's centre, and `certificate` the analytic one for the box.
+  bool cross_check_at_centre{false};
 };
 
 /// @throws ParameterError naming the field for empty or reversed ranges, non-finite values,

@@ -1,5 +1,9 @@
 #include "proofs/prop42.h"
 
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
 
@@ -136,6 +140,105 @@ TEST_CASE("Prop42: a bound on |w| given directly replaces the component bounds",
   REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.bound.w = -0.5"));
   in.w = INFINITY;
   REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.bound.w"));
+}
+
+// The analytic method (Prop42Method::kAnalytic) against the branch and bound, its cross-check.
+Prop42Inputs Analytic(Prop42Inputs in) {
+  in.method = Prop42Method::kAnalytic;
+  return in;
+}
+
+TEST_CASE("Prop42: the analytic decrease agrees with the branch and bound on the thesis's gains",
+          "[proofs][prop42][analytic]") {
+  for (const auto& [u_tilde, v, d_tilde] : {std::tuple{0.05, 0.02, 0.02}, std::tuple{0.0, 0.0, 0.0},
+                                            std::tuple{0.1, 0.05, 0.05}, std::tuple{0.2, 0.03, 0.0}}) {
+    CAPTURE(u_tilde, v, d_tilde);
+    const Certificate bnb = CertifyProp42(ThesisGains(u_tilde, v, d_tilde));
+    const Certificate analytic = CertifyProp42(Analytic(ThesisGains(u_tilde, v, d_tilde)));
+    REQUIRE(bnb.verdict() == Verdict::kPassed);
+    REQUIRE(analytic.verdict() == Verdict::kPassed);
+    REQUIRE(analytic.conclusions == bnb.conclusions);  // both from rho and the inner radius
+    const Obligation& a = Find(analytic, "lyapunov_decrease_analytic");
+    // K = k I: the sup of the slack over the annulus is exactly r_in (W - theta k tanh(r_in / n)),
+    // so the margin the branch and bound proves (its worst leaf's upper bound) cannot be larger
+    // than the analytic one: a larger one would be unsound.
+    const double W = 1.0 * u_tilde + v + d_tilde;
+    const double r_in = std::max(a.enclosure.lo, 1e-9);
+    const double exact = r_in * (W - 0.5 * 0.5 * std::tanh(r_in / 5.0));
+    REQUIRE(-a.margin.hi <= exact);
+    REQUIRE(exact <= -a.margin.lo);
+    REQUIRE(a.margin.hi - a.margin.lo < 1e-12);
+    REQUIRE(Find(bnb, "lyapunov_decrease_bnb").margin.lo <= a.margin.hi);
+    REQUIRE(Find(bnb, "lyapunov_decrease_bnb").margin.lo > 0.0);
+    REQUIRE(analytic.cover.empty());
+    REQUIRE(!bnb.cover.empty());
+    REQUIRE(analytic.inputs.at("search.analytic").lo == 1.0);
+    REQUIRE(bnb.inputs.count("search.analytic") == 0);  // a branch-and-bound certificate is unchanged
+  }
+}
+
+TEST_CASE("Prop42: the analytic method's negative control fails, and a box passes for every gain",
+          "[proofs][prop42][analytic]") {
+  // theta lambda_min = 0.25: W just above fails (4.16), and the decrease is never claimed.
+  const Certificate outside = CertifyProp42(Analytic(ThesisGains(0.0, 0.25 + 1e-9, 0.0)));
+  REQUIRE(outside.verdict() == Verdict::kFailed);
+  REQUIRE(outside.conclusions.empty());
+  // A +-1 % box of gains, general K (k12 != 0 in the box): passes, with conclusions no smaller
+  // than the branch and bound's.
+  Prop42Inputs box = ThesisGains(0.05, 0.02, 0.02);
+  box.k11 = {0.495, 0.505};
+  box.k22 = {0.495, 0.505};
+  box.k12 = {-0.002, 0.002};
+  box.n = {4.95, 5.05};
+  box.delta = {-0.0202, -0.0198};
+  const Certificate a = CertifyProp42(Analytic(box));
+  const Certificate b = CertifyProp42(box);
+  REQUIRE(a.verdict() == Verdict::kPassed);
+  REQUIRE(b.verdict() == Verdict::kPassed);
+  REQUIRE(a.conclusions == b.conclusions);
+}
+
+TEST_CASE("Prop42: wherever the branch and bound passes, the analytic method passes with the same bound",
+          "[proofs][prop42][analytic][property]") {
+  rc::prop("random gains and input bounds", [] {
+    Prop42Inputs in;
+    const double k11 = *rc::gen::inRange(100, 2000) / 1000.0;
+    const double k22 = *rc::gen::inRange(100, 2000) / 1000.0;
+    const double k12 = *rc::gen::inRange(-50, 50) / 1000.0 * std::min(k11, k22);
+    in.k11 = {k11, k11};
+    in.k22 = {k22, k22};
+    in.k12 = {k12, k12};
+    const double n = *rc::gen::inRange(1, 20) * 0.5;
+    const double delta = -*rc::gen::inRange(1, 100) / 1000.0;
+    in.n = {n, n};
+    in.delta = {delta, delta};
+    in.theta = {0.5, 0.5};
+    in.v = *rc::gen::inRange(0, 100) / 1000.0;
+    in.max_boxes = 20000;
+    const Certificate bnb = CertifyProp42(in);
+    const Certificate analytic = CertifyProp42(Analytic(in));
+    if (bnb.verdict() == Verdict::kPassed) {
+      RC_ASSERT(analytic.verdict() == Verdict::kPassed);
+      RC_ASSERT(analytic.conclusions == bnb.conclusions);
+    }
+    // The analytic decrease is implied by (4.16) and (4.17) with a non-empty annulus: it fails
+    // only with them.
+    const Obligation& radius = Find(analytic, "decrease_radius_4_17");
+    const bool annulus = radius.verdict == Verdict::kPassed && 1.05 * radius.enclosure.hi < in.outer_radius;
+    RC_ASSERT((analytic.verdict() == Verdict::kPassed) ==
+              (Find(analytic, "input_restriction_4_16").verdict == Verdict::kPassed && annulus));
+  });
+}
+
+TEST_CASE("Prop42: an analytic certificate rechecks, and its method flag cannot be forged", "[proofs][prop42][analytic]") {
+  const Certificate c = CertifyProp42(Analytic(ThesisGains(0.05, 0.02, 0.02)));
+  const std::string text = FormatCertificateJson(c);
+  const RecheckResult r = RecheckCertificate(ParseCertificateJson(text, "<analytic>"), "<analytic>");
+  REQUIRE(r.ok);
+  REQUIRE(Find(r.recomputed, "lyapunov_decrease_analytic").verdict == Verdict::kPassed);
+  Certificate forged = c;
+  forged.inputs["search.analytic"] = {2.0, 2.0};
+  REQUIRE_THROWS_WITH(RecheckCertificate(forged, "<forged>"), Catch::Contains("inputs.search.analytic"));
 }
 
 TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42][errors]") {

@@ -109,7 +109,8 @@ def test_ctrl_c_stops_tune_with_its_partial_report():
     began = time.monotonic()
     timer = interrupt_after(0.5)
     with pytest.raises(shoal.Interrupted) as stopped:
-        shoal.tune("S1", divisions=4, refinements=6)  # 113 candidates, about 14 s uninterrupted
+        # The branch and bound for every candidate: 113 candidates, about 14 s uninterrupted.
+        shoal.tune("S1", divisions=4, refinements=6, method="bnb")
     timer.join()
     assert time.monotonic() - began < 10.0
     assert isinstance(stopped.value, KeyboardInterrupt)

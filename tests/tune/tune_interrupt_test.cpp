@@ -41,7 +41,7 @@ TEST_CASE("TuneCli: SIGINT stops the search at a candidate boundary and leaves a
     ::dup2(fd, 1);
     ::dup2(fd, 2);
     ::execl(SHOAL_CLI, SHOAL_CLI, "tune", "S1", "--k", "0.6,0.604", "--n", "4.98,5.02", "--delta=-0.0201,-0.0199",
-            "--u-tilde", "0.2", "--v", "0.03", "--divisions", "1", "--refinements", "20", "--threads", "1", "--out",
+            "--u-tilde", "0.2", "--v", "0.03", "--divisions", "1", "--refinements", "20", "--threads", "1", "--method", "bnb", "--out",
             out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }

@@ -60,15 +60,27 @@ TEST_CASE("Tune: a small box around the thesis's gains gives certified gains no 
 
 TEST_CASE("Tune: the box around the scenario's own gains certifies when a wide search does not, and says why when it fails",
           "[tune]") {
-  // A wide box in one piece and one refinement: too wide to certify by itself.
+  // A wide box in one piece and one refinement: too wide for the branch and bound to certify by
+  // itself (the seed matters there; the analytic method decides wide boxes, below).
   TuneSpec wide = SmallBox();
   wide.k = {0.2, 1.0};
   wide.n = {2.0, 10.0};
   wide.delta = {-0.5, -0.01};
   wide.refinements = 1;
+  wide.method = proofs::Prop42Method::kBranchAndBound;
   const TuneResult without = Tune(wide);
   REQUIRE(!without.found);
   REQUIRE(!without.seed_tried);
+  // The analytic method certifies within the wide box, and the branch and bound on the core's
+  // code confirms the chosen box or, past its budget, the box's centre.
+  TuneSpec analytic = wide;
+  analytic.method = proofs::Prop42Method::kAnalytic;
+  const TuneResult found = Tune(analytic);
+  REQUIRE(found.found);
+  REQUIRE(found.cross_checked);
+  REQUIRE(found.cross_check.verdict() == proofs::Verdict::kPassed);
+  REQUIRE(found.certificate.verdict() == proofs::Verdict::kPassed);
+  REQUIRE(found.certificate.conclusions.at("ultimate_bound_e").hi == Approx(found.best.bound_e));
   // With the thesis's gains as the seed: their +-0.5 % box is the first candidate and passes.
   TuneSpec seeded = wide;
   seeded.has_seed = true;
