@@ -352,7 +352,7 @@ TEST_CASE("Outputs: WriteSimulationOutputs writes every file, none with a NaN or
   }
 }
 
-TEST_CASE("Outputs: headings are drawn unwrapped, from a start in [0, 360)", "[io][outputs]") {
+TEST_CASE("Outputs: headings are drawn unwrapped, from a start between 0 and 360 deg", "[io][outputs]") {
   // Through North (0 / 360 deg) and back, twice around, with a gap: no jump of 360.
   constexpr double kDeg = math::kPi / 180.0;
   const std::vector<double> psi{350 * kDeg, 10 * kDeg, -20 * kDeg, 170 * kDeg, -170 * kDeg, NAN, -150 * kDeg, 2 * 360 * kDeg};
