@@ -1,6 +1,7 @@
 // shoal tune (checks/tune/tune.h): candidates per second of the certified box search, on a small
 // box around the thesis's gains (one coarse box and two rounds of refinement: 17 candidates, each
-// a Prop. 4.2 certificate with box-valued gains), on one and on two threads; and the full
+// a Prop. 4.2 certificate with box-valued gains, analytic by default and by the branch and bound
+// for comparison), on one and on two threads; and the full
 // candidate evaluation of the simulated objectives (the certificate and, for each certified box,
 // a simulation of S1 with the box's centre).
 
@@ -44,11 +45,27 @@ void RunTune(benchmark::State& state, const tune::TuneSpec& spec) {
       benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
 }
 
+// The target for the certified-bound search: at least 100 candidates per second on one
+// thread, so the 17 candidates within 170 ms (the analytic candidates take microseconds; the
+// branch-and-bound cross-check of the chosen box, about 30 ms, dominates).
+constexpr double kSmallBoxTargetSeconds = 17.0 / 100.0;
+
 void BM_TuneSmallBox(benchmark::State& state) {
   const tune::TuneSpec spec = SmallBox(static_cast<int>(state.range(0)));
+  TargetCheck check(state, kSmallBoxTargetSeconds, benchmark::kMillisecond);
   RunTune(state, spec);
+  check.Finish();
 }
 BENCHMARK(BM_TuneSmallBox)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+// Every candidate by the branch and bound (TuneSpec::method kBranchAndBound): the rate before
+// the analytic method.
+void BM_TuneSmallBoxBranchAndBound(benchmark::State& state) {
+  tune::TuneSpec spec = SmallBox(1);
+  spec.method = proofs::Prop42Method::kBranchAndBound;
+  RunTune(state, spec);
+}
+BENCHMARK(BM_TuneSmallBoxBranchAndBound)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 // The tracking objective: every certified box's centre simulated on S1 (RMS |e| after 60 s).
 void BM_TuneSmallBoxTracking(benchmark::State& state) {
