@@ -9,11 +9,14 @@
 #include "checks/cli/commands.h"
 #include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
+#include "core/common/version.h"
 
 namespace shoal::cli {
 
 int RunCommandLine(const std::vector<std::string>& args) {
-  CLI::App app{"shoal: leader-follower formation control of marine vehicles, with proofs and checks"};
+  CLI::App app{"shoal: leader-follower formation control of marine vehicles, with proofs and checks", "shoal"};
+  app.set_version_flag("--version", ToolVersion());
+  app.option_defaults()->always_capture_default();  // every --help shows each option's default
   app.require_subcommand(1);
   std::map<const CLI::App*, Action> actions;
   auto add = [&](Action (*adder)(CLI::App&)) {

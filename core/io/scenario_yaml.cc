@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <cstdio>
 #include <fstream>
@@ -723,6 +724,16 @@ Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::str
       return builtin;
     }
     return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides, max_steps);
+  }
+  std::error_code ignored;
+  if (!std::filesystem::exists(key_or_path, ignored)) {
+    // Neither a built-in nor a file: say both, and list the built-ins (a typo of S3 reads "S9").
+    std::string builtins;
+    for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) {
+      builtins += (builtins.empty() ? "" : ", ") + info.id + (info.name == info.id ? "" : " (" + info.name + ")");
+    }
+    throw ScenarioFileError(key_or_path + ": not a built-in scenario and no such scenario file; the built-ins are " +
+                            builtins + " (`shoal scenarios` lists them with their titles)");
   }
   return LoadScenarioFile(key_or_path, overrides, max_steps);
 }

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <catch2/catch.hpp>
 
+#include "core/common/version.h"
 #include "tests/common/files.h"
 #include <cstdlib>
 #include <filesystem>
@@ -184,8 +185,10 @@ TEST_CASE("Cli: bad input is exit code 2 with a message, never an internal error
       {{"simulate", "S1", "--out", out, "--set", "vehicles[7].name=x"}, "vehicles[7] does not exist"},
       {{"simulate", "S1", "--out", out, "--set", "name.x.y=1"}, "--set name.x.y=1: name is not a mapping"},
       {{"simulate", (scratch.path() / "missing.yaml").string(), "--out", out},
-       "cannot read the scenario file"},
-      {{"simulate", "S9", "--out", out}, "cannot read the scenario file"},
+       "missing.yaml: not a built-in scenario and no such scenario file; the built-ins are S1 (tt-lawnmower)"},
+      {{"simulate", "S9", "--out", out}, "S9: not a built-in scenario and no such scenario file; the built-ins are S1"},
+      // A folder is a file name that exists but cannot be read as a scenario.
+      {{"simulate", scratch.path().string(), "--out", out}, "cannot read the scenario file"},
       {{"simulate"}, "scenario"},
       {{"simulate", "S1", "--no-such-option"}, "no-such-option"},
   };
@@ -197,6 +200,16 @@ TEST_CASE("Cli: bad input is exit code 2 with a message, never an internal error
     REQUIRE_THAT(run.err, !Catch::Contains("internal error"));
     REQUIRE_FALSE(fs::exists(out));
   }
+}
+
+TEST_CASE("Cli: the usage line names shoal and --version prints the version", "[cli]") {
+  TempDir scratch;
+  const Run version = Shoal({"--version"}, scratch);
+  REQUIRE(version.code == 0);
+  REQUIRE_THAT(version.out + version.err, Catch::Contains(std::string("shoal ") + shoal::Version()));
+  const Run help = Shoal({"--help"}, scratch);
+  REQUIRE(help.code == 0);
+  REQUIRE_THAT(help.out, Catch::Contains("Usage: shoal [OPTIONS] SUBCOMMAND"));
 }
 
 TEST_CASE("Cli: replaying the written scenario.yaml reproduces timeseries.csv bit for bit", "[cli]") {
