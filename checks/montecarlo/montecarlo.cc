@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "checks/parallel/mpi_shard.h"
+#include "checks/parallel/thread_pool.h"
 #include "core/common/validate.h"
 #include "core/comms/random.h"
 #include "core/guidance/mission.h"
@@ -55,11 +56,6 @@ std::string Hex(double x) {
   return buffer;
 }
 
-int ThreadCount(int threads) {
-  if (threads > 0) return threads;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
-}
 
 
 nlohmann::json ToJson(const Statistics& s) {
@@ -352,45 +348,25 @@ RunResult ParseRun(const std::string& text, std::size_t vehicles) {
 MonteCarloResult RunMonteCarlo(const Scenario& scenario, const MonteCarloOptions& options, const Progress& progress) {
   const Scenario prepared = PrepareScenario(scenario, options);
   const auto count = static_cast<std::size_t>(options.runs);
-  const int threads = ThreadCount(options.threads);
+  const int threads = parallel::ThreadCount(options.threads);
 
-  // This rank's runs on `threads` threads, each into its slot; the first failure by index is
-  // rethrown after every thread has stopped.
+  // This rank's runs on `threads` threads (checks/parallel/thread_pool.h), each into its slot; the
+  // first failure by index is rethrown after every thread has stopped.
   auto local = [&](const std::vector<std::size_t>& mine) {
-    std::vector<std::string> out(mine.size());
-    std::vector<std::exception_ptr> errors(mine.size());
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> failed{false};
     std::mutex progress_mutex;
     int done = 0;
-    auto work = [&] {
-      for (std::size_t j = next++; j < mine.size(); j = next++) {
-        if (failed.load()) return;
-        try {
-          Scenario s = prepared;
-          s.realism.seed = RunSeed(options.base_seed, mine[j]);
-          out[j] = SerialiseRun(MeasureRun(s, Simulate(s), options.transient));
-          // A progress callback that throws (the Python module's Ctrl-C) ends the Monte Carlo
-          // as a failed run does.
-          if (progress) {
-            const std::lock_guard<std::mutex> lock(progress_mutex);
-            progress(++done, static_cast<int>(mine.size()));
-          }
-        } catch (...) {
-          errors[j] = std::current_exception();
-          failed.store(true);
-        }
+    return parallel::ParallelMap<std::string>(mine.size(), threads, [&](std::size_t j) {
+      Scenario s = prepared;
+      s.realism.seed = RunSeed(options.base_seed, mine[j]);
+      std::string run = SerialiseRun(MeasureRun(s, Simulate(s), options.transient));
+      // A progress callback that throws (the Python module's Ctrl-C) ends the Monte Carlo as a
+      // failed run does.
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, static_cast<int>(mine.size()));
       }
-    };
-    const int n = std::max(1, std::min<int>(threads, static_cast<int>(mine.size())));
-    std::vector<std::thread> pool;
-    for (int k = 1; k < n; ++k) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
-    for (const std::exception_ptr& e : errors) {
-      if (e) std::rethrow_exception(e);
-    }
-    return out;
+      return run;
+    });
   };
   // Every run goes through its text form, with one process too, so a single process and N ranks
   // build the result from the same bytes.

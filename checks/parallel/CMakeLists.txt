@@ -1,15 +1,17 @@
-# shoal::parallel: deterministic sharding of indexed work over MPI ranks (checks/parallel/mpi_shard.h).
+# shoal::parallel: deterministic sharding of indexed work over MPI ranks (checks/parallel/mpi_shard.h)
+# and the one thread pool of the searches (checks/parallel/thread_pool.h).
 # MPI is optional: SHOAL_MPI is ON when an MPI C++ compiler wrapper is found (Debian libopenmpi-dev);
 # without it the library is a plain loop and `shoal` runs as one process.
 find_package(MPI COMPONENTS CXX QUIET)
 option(SHOAL_MPI "Shard shoal tune over MPI ranks (mpirun -np N shoal tune ...)" ${MPI_CXX_FOUND})
-add_library(shoal_parallel mpi_shard.cc)
+add_library(shoal_parallel mpi_shard.cc thread_pool.cc)
 add_library(shoal::parallel ALIAS shoal_parallel)
 target_compile_features(shoal_parallel PUBLIC cxx_std_20)
 set_target_properties(shoal_parallel PROPERTIES EXPORT_NAME parallel OUTPUT_NAME shoal_parallel)
 target_include_directories(shoal_parallel PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal>)
-target_link_libraries(shoal_parallel PRIVATE $<BUILD_INTERFACE:shoal_warnings>)
+find_package(Threads REQUIRED)
+target_link_libraries(shoal_parallel PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:shoal_warnings>)
 if(SHOAL_MPI)
   if(NOT MPI_CXX_FOUND)
     message(FATAL_ERROR "SHOAL_MPI is ON but no MPI was found: install libopenmpi-dev (make deps) or pass -DSHOAL_MPI=OFF.")

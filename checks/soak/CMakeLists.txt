@@ -7,4 +7,4 @@ target_compile_features(shoal_soak PUBLIC cxx_std_20)
 target_include_directories(shoal_soak PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shoal_soak
   PUBLIC shoal_core
-  PRIVATE shoal_io Threads::Threads nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)
+  PRIVATE shoal_io shoal_parallel Threads::Threads nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "checks/parallel/thread_pool.h"
 #include "core/common/validate.h"
 #include "core/guidance/mission.h"
 #include "core/io/atomic_file.h"
@@ -61,40 +62,6 @@ bool OnStraight(const Mission& mission, double segment) {
   if (!std::isfinite(segment) || segment < 0.0) return false;
   const auto j = static_cast<std::size_t>(segment);
   return j < mission.segments().size() && mission.segments()[j].kind == SegmentSpec::Kind::kLine;
-}
-
-// Runs task(i) for i in [0, count) on `threads` threads; each result lands in its slot, so the
-// outcome does not depend on the thread count. The first failure by index is rethrown.
-template <typename Result>
-std::vector<Result> ParallelMap(std::size_t count, int threads, const std::function<Result(std::size_t)>& task) {
-  std::vector<Result> out(count);
-  std::vector<std::exception_ptr> errors(count);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < count; i = next++) {
-      try {
-        out[i] = task(i);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  const int n = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(count, 1))));
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(n - 1));
-  for (int t = 1; t < n; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-  return out;
-}
-
-int ThreadCount(int requested) {
-  if (requested > 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
 // The time the recovery is measured from: the fault's end, or a step's onset.
@@ -480,7 +447,7 @@ AcceptanceResult EvaluateAcceptance(const std::vector<LevelResult>& levels, cons
 
 SoakReport RunSoak(const SoakOptions& options) {
   ValidateSoakOptions(options);
-  const int threads = ThreadCount(options.threads);
+  const int threads = parallel::ThreadCount(options.threads);
   const auto seeds = static_cast<std::size_t>(options.seeds);
   std::vector<SoakFormation> formations;
   formations.reserve(options.formations.size());
@@ -489,7 +456,7 @@ SoakReport RunSoak(const SoakOptions& options) {
   const FaultLevel baseline{FaultKind::kBaseline, 0.0};
 
   // Phase 1: the baselines (their peaks are the thresholds of phase 2).
-  const std::vector<RunMetrics> base = ParallelMap<RunMetrics>(formations.size() * seeds, threads, [&](std::size_t i) {
+  const std::vector<RunMetrics> base = parallel::ParallelMap<RunMetrics>(formations.size() * seeds, threads, [&](std::size_t i) {
     const SoakFormation& f = formations[i / seeds];
     const Scenario s = MakeSoakScenario(f, baseline, seed_of(i % seeds), options.duration);
     return MeasureRun(f, baseline, s, Simulate(s), {}, options);
@@ -497,7 +464,7 @@ SoakReport RunSoak(const SoakOptions& options) {
   // Phase 2: every fault level.
   const std::size_t per_formation = options.faults.size() * seeds;
   const std::vector<RunMetrics> faulty =
-      ParallelMap<RunMetrics>(formations.size() * per_formation, threads, [&](std::size_t i) {
+      parallel::ParallelMap<RunMetrics>(formations.size() * per_formation, threads, [&](std::size_t i) {
         const std::size_t fi = i / per_formation;
         const FaultLevel& fault = options.faults[(i % per_formation) / seeds];
         const std::size_t j = i % seeds;

@@ -14,6 +14,7 @@
 #include <tuple>
 
 #include "checks/parallel/mpi_shard.h"
+#include "checks/parallel/thread_pool.h"
 #include "core/common/validate.h"
 #include "proofs/prop42.h"
 
@@ -123,24 +124,18 @@ std::vector<Verified> CertifyLocal(const TuneSpec& spec, const std::vector<Candi
                                    std::vector<char>* done, const std::function<void()>& on_done) {
   std::vector<Verified> out(indices.size());
   done->assign(indices.size(), 0);
-  std::atomic<std::size_t> next{0};
   std::mutex lock;
-  auto work = [&] {
-    for (std::size_t i = next++; i < indices.size(); i = next++) {
-      if (stop && stop->load()) return;
-      out[i] = Verify(spec, batch[indices[i]]);
-      (*done)[i] = 1;
-      if (on_done) {
-        const std::lock_guard<std::mutex> guard(lock);
-        on_done();
-      }
-    }
-  };
-  const int threads = std::min<int>(spec.threads, static_cast<int>(std::max<std::size_t>(indices.size(), 1)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  parallel::ForEachIndex(
+      indices.size(), spec.threads,
+      [&](std::size_t i) {
+        out[i] = Verify(spec, batch[indices[i]]);
+        (*done)[i] = 1;
+        if (on_done) {
+          const std::lock_guard<std::mutex> guard(lock);
+          on_done();
+        }
+      },
+      stop);
   return out;
 }
 
@@ -307,24 +302,17 @@ GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int thre
   for (std::size_t n : per_axis) count *= n;
   GridResult out;
   out.points.resize(count);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < count; i = next++) {
-      std::vector<double> values(axes.size());
-      std::size_t rest = i;
-      for (std::size_t a = axes.size(); a-- > 0;) {
-        values[a] = at(axes[a].range, per_axis[a], rest % per_axis[a]);
-        rest /= per_axis[a];
-      }
-      GridPoint p = evaluate(values);
-      p.values = values;
-      out.points[i] = std::move(p);
+  parallel::ForEachIndex(count, threads, [&](std::size_t i) {
+    std::vector<double> values(axes.size());
+    std::size_t rest = i;
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      values[a] = at(axes[a].range, per_axis[a], rest % per_axis[a]);
+      rest /= per_axis[a];
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min<int>(threads, static_cast<int>(count)); ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+    GridPoint p = evaluate(values);
+    p.values = values;
+    out.points[i] = std::move(p);
+  });
   for (std::size_t i = 0; i < count; ++i) {
     const GridPoint& p = out.points[i];
     if (p.feasible && std::isfinite(p.score) && (!out.found || p.score < out.points[out.best].score)) {
