@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/progress.h"
 #include "checks/montecarlo/montecarlo.h"
 #include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
@@ -91,15 +92,10 @@ Action AddMonteCarloCommand(CLI::App& app) {
       std::cout << "montecarlo: " << parallel::Size() << " MPI ranks x " << options.threads << " thread(s)\n";
     }
     const auto start = std::chrono::steady_clock::now();
-    int last_decile = -1;
+    ProgressLine bar("montecarlo");
     const montecarlo::MonteCarloResult result =
         montecarlo::RunMonteCarlo(scenario, options, [&](int done, int total) {
-          const int decile = 10 * done / total;
-          if (root && decile != last_decile) {
-            last_decile = decile;
-            std::cerr << "montecarlo: " << done << " of " << total << " runs" << (parallel::Size() > 1 ? " on rank 0" : "")
-                      << "\n";
-          }
+          if (root) bar.Count(done, total, parallel::Size() > 1 ? "runs on rank 0" : "runs");
         });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!root) return 0;

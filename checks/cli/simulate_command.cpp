@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/progress.h"
 #include "checks/monitors/monitors.h"
 #include "core/guidance/range_only.h"
 #include "core/io/output_folder.h"
@@ -82,18 +83,12 @@ Action AddSimulateCommand(CLI::App& app) {
     io::OutputFolder folder(out, "simulate");  // locked and staged before the run; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     // Long runs say where they are on stderr, once a second after the first second.
-    auto last = start;
-    const SimulationProgress progress = [&start, &last](double t, double duration) {
-      const auto now = std::chrono::steady_clock::now();
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      if (elapsed < 1.0 || std::chrono::duration<double>(now - last).count() < 1.0 || !(t > 0.0)) return;
-      last = now;
-      const std::streamsize precision = std::cerr.precision();
-      std::cerr << std::fixed << std::setprecision(1) << "simulate: t = " << t << " of " << duration << " s ("
-                << 100.0 * t / duration << " %), " << elapsed << " s elapsed, about " << elapsed * (duration - t) / t
-                << " s left\n";
-      std::cerr.unsetf(std::ios::fixed);
-      std::cerr.precision(precision);
+    ProgressLine bar("simulate", 1.0);
+    const SimulationProgress progress = [&bar](double t, double duration) {
+      if (!(t > 0.0) || !(t < duration)) return;  // the end is the run's summary
+      std::ostringstream label;
+      label << std::fixed << std::setprecision(1) << "t = " << t << " of " << duration << " s";
+      bar.Fraction(t / duration, label.str());
     };
     const SimulationResult result = Simulate(scenario, progress);
     const double seconds =

@@ -12,6 +12,7 @@
 
 #include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
+#include "checks/cli/progress.h"
 #include "checks/parallel/mpi_shard.h"
 #include "checks/tune/scenario_tune.h"
 #include "core/io/atomic_file.h"
@@ -69,33 +70,6 @@ class InterruptScope {
   ~InterruptScope() { sigaction(SIGINT, &g_previous_interrupt, nullptr); }
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
-};
-
-// Progress on stderr: a bar with the estimate of the time left, redrawn in place on a terminal
-// and printed about once a second (and at each round's end) otherwise.
-class ProgressBar {
- public:
-  void operator()(int done, int total, int round, double elapsed, double remaining) {
-    const bool end = done == total;
-    if (!tty_ && !end && elapsed - last_ < 1.0) return;
-    last_ = elapsed;
-    constexpr int kWidth = 24;
-    const int filled = total > 0 ? kWidth * done / total : kWidth;
-    std::ostringstream line;
-    line << "tune: round " << round << " [" << std::string(static_cast<std::size_t>(filled), '#')
-         << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/" << total << ", "
-         << std::fixed << std::setprecision(1) << elapsed << " s";
-    if (std::isfinite(remaining)) line << ", about " << remaining << " s left";
-    if (tty_) {
-      std::cerr << "\r" << line.str() << "   " << (end ? "\n" : "") << std::flush;
-    } else {
-      std::cerr << line.str() << "\n";
-    }
-  }
-
- private:
-  bool tty_{::isatty(STDERR_FILENO) != 0};
-  double last_{-1.0};
 };
 
 }  // namespace
@@ -226,8 +200,13 @@ Action AddTuneCommand(CLI::App& app) {
     tune::ScenarioTuneResult r;
     {
       const InterruptScope interrupt;
-      ProgressBar bar;
-      r = tune::TuneScenario(scenario, t, bar, &g_interrupt, [](const std::string& line) { std::cout << line << "\n"; });
+      ProgressLine bar("tune");
+      r = tune::TuneScenario(
+          scenario, t,
+          [&bar](int done, int total, int round, double /*elapsed*/, double remaining) {
+            bar.Count(done, total, "round " + std::to_string(round), remaining);
+          },
+          &g_interrupt, [](const std::string& line) { std::cout << line << "\n"; });
     }
     if (!folder) return 0;  // another MPI rank: rank 0 writes
     const std::string staging = folder->staging();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/progress.h"
 #include "core/io/atomic_file.h"
 #include "checks/worst_case/report.h"
 #include "core/common/validate.h"
@@ -156,14 +157,30 @@ Action AddWorstCaseCommand(CLI::App& app) {
         o->screen_fraction > 0.0 && cmd->count("--screen-samples") == 0 ? 0 : o->screen_samples;
     request.search.vertex_steps = o->vertex_steps;
     request.compare_random = !o->no_random;
-    const auto begin = std::chrono::steady_clock::now();
-    request.search.progress = [begin](const checks::SearchProgress& p) {
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-      if (seconds < 1.0) return;
-      std::cerr << std::fixed << std::setprecision(1) << "  [" << seconds << " s] start " << (p.start + 1) << "/"
-                << p.starts << ", iteration " << p.iteration << std::setprecision(5) << ", objective " << p.objective
-                << "\n";
-      std::cerr.unsetf(std::ios::fixed);
+    // The fraction done counts each start as the mean iterations of the finished ones (a start
+    // ends at its acceptable tolerance long before the cap), the cap before the first has ended.
+    struct Tally {
+      ProgressLine bar{"worst-case", 1.0};
+      int start{-1}, iteration{0}, finished{0};
+      long finished_iterations{0};
+    };
+    auto tally = std::make_shared<Tally>();
+    const int max_iterations = o->max_iterations;
+    request.search.progress = [tally, max_iterations](const checks::SearchProgress& p) {
+      Tally& s = *tally;
+      if (p.start != s.start && s.start >= 0) {
+        s.finished_iterations += s.iteration;
+        ++s.finished;
+      }
+      s.start = p.start;
+      s.iteration = p.iteration;
+      const double expected =
+          s.finished > 0 ? std::max(1.0, static_cast<double>(s.finished_iterations) / s.finished) : std::max(1, max_iterations);
+      std::ostringstream label;
+      label << "start " << (p.start + 1) << "/" << p.starts << ", iteration " << p.iteration << ", objective "
+            << std::setprecision(5) << p.objective;
+      const double within = std::min(0.95, static_cast<double>(p.iteration) / expected);
+      s.bar.Fraction((p.start + within) / std::max(1, p.starts), label.str());
     };
     checks::ValidateWorstCaseConfig(scenario, c);
     const int parameters = (c.signal != PerturbationSchedule::Kind::kNone ? 2 * c.intervals : 0) +
