@@ -51,8 +51,8 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_flag("--all", o->all,
                 "Every vehicle and every proposition that applies to it (4.2 and 5.27); --out is then a folder");
   cmd->add_option("--out", o->out,
-                  "Certificate file (default: out/<scenario>/certificate-<prop>.json); with --all a folder "
-                  "(default: out/<scenario>/certificates)");
+                  "Certificate file (default: out/<scenario name>/certificate-<prop>.json); with --all a folder "
+                  "(default: out/<scenario name>/certificates)");
   cmd->add_option("--vehicle", o->vehicle, "Vehicle whose gains are certified (default: the first)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
   cmd->add_option("--theta", o->theta, "theta of Prop. 4.2 or of (5.25), in (0, 1)");

@@ -44,7 +44,7 @@ Action AddMonteCarloCommand(CLI::App& app) {
   struct Options {
     std::string scenario, out, seed = "1";
     std::vector<std::string> overrides;
-    int runs = 50, threads = 1;
+    int runs = 50, threads = 0;
     double transient = 120.0, confidence = 0.95, loss = NAN, outliers = NAN;
   };
   auto o = std::make_shared<Options>();
@@ -57,8 +57,8 @@ Action AddMonteCarloCommand(CLI::App& app) {
   cmd->add_option("--confidence", o->confidence, "Confidence level of the intervals of the mean (default 0.95)");
   cmd->add_option("--loss", o->loss, "Shortcut: realism.acoustic.loss_probability, in [0, 1]");
   cmd->add_option("--outliers", o->outliers, "Shortcut: every vehicle's USBL and range outlier probability, in [0, 1]");
-  cmd->add_option("--threads", o->threads, "Threads per process (0 = the hardware's; the result does not depend on it)");
-  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario>/montecarlo)");
+  cmd->add_option("--threads", o->threads, "Threads per process (0: the hardware's; the result does not depend on it)");
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>/montecarlo)");
   cmd->add_option("--set", o->overrides, "Override a scenario field, e.g. --set duration=200 (repeatable)");
   return [o] {
     montecarlo::MonteCarloOptions options;

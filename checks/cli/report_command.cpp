@@ -79,7 +79,7 @@ Action AddReportCommand(CLI::App& app) {
   cmd->add_flag("--full", o->full, "The heavier configuration: a wider tune box, more refinement, 4 Ipopt starts");
   cmd->add_option("--scenario", r.scenario, "The mission (built-in id or YAML file)");
   cmd->add_option("--realism", r.realism, "The Ch. 6 scenario, simulated when it is built in");
-  cmd->add_option("--threads", o->threads, "Threads of the tune stage (default: the hardware's; results do not depend on it)");
+  cmd->add_option("--threads", o->threads, "Threads of the tune stage (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--tune-k", r.tune_k, "Tune box: range of k, LO,HI");
   cmd->add_option("--tune-n", r.tune_n, "Tune box: range of n, LO,HI");
   cmd->add_option("--tune-delta", r.tune_delta, "Tune box: range of delta, LO,HI");

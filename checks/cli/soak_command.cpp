@@ -73,7 +73,7 @@ Action AddSoakCommand(CLI::App& app) {
   CLI::Option* seeds = cmd->add_option("--seeds", o->seeds, "Runs per fault level (default 10; --short 1)");
   CLI::Option* base_seed =
       cmd->add_option("--seed", o->base_seed, "Base seed: run j uses realism.seed = SEED + j (default 1)");
-  cmd->add_option("--threads", o->threads, "Worker threads (default 0 = the hardware's; results do not depend on it)");
+  cmd->add_option("--threads", o->threads, "Threads (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--formation", o->formations, "S4, S4-morph or S3 (repeatable or comma-separated; default all)");
   cmd->add_option("--fault", o->faults,
                   "KIND=LEVEL[,LEVEL...] replacing the default levels (repeatable); kinds: loss, outliers, dropout, "

@@ -14,6 +14,7 @@
 #include "checks/cli/commands.h"
 #include "checks/cli/progress.h"
 #include "checks/parallel/mpi_shard.h"
+#include "checks/parallel/thread_pool.h"
 #include "checks/tune/scenario_tune.h"
 #include "core/io/atomic_file.h"
 #include "core/io/output_folder.h"
@@ -78,7 +79,7 @@ Action AddTuneCommand(CLI::App& app) {
   struct Options {
     std::string scenario, out, vehicle, k, n, delta;  // default: around the scenario's gains
     std::vector<std::string> overrides;
-    int divisions = 3, refinements = 3, threads = 1, max_boxes = 20000;
+    int divisions = 3, refinements = 3, threads = 0, max_boxes = 20000;
     double theta = 0.5, from = 60.0, u_tilde = NAN, v = NAN, d_tilde = NAN, bound_factor = checks::kDefaultBoundFactor;
     std::string objective = "bound", method = "analytic";
     std::vector<double> weights;
@@ -92,7 +93,7 @@ Action AddTuneCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("tune", "Choose certified outer-loop gains (Prop. 4.2) within bounds");
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
-  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario>/tune)");
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>/tune)");
   cmd->add_option("--vehicle", o->vehicle, "Vehicle whose gains are tuned (default: the first)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
   cmd->add_option("--k", o->k,
@@ -105,7 +106,7 @@ Action AddTuneCommand(CLI::App& app) {
                   "K = diag(k, k)");
   cmd->add_option("--divisions", o->divisions, "Coarse grid: boxes per dimension");
   cmd->add_option("--refinements", o->refinements, "Rounds of refinement of the best box");
-  cmd->add_option("--threads", o->threads, "Threads (the result does not depend on it)");
+  cmd->add_option("--threads", o->threads, "Threads (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--theta", o->theta, "theta of Prop. 4.2, in (0, 1)");
   cmd->add_option("--u-tilde", o->u_tilde, "Bound on |[u - u_d, r - r_d]| (default: measured with the scenario's gains)");
   cmd->add_option("--v", o->v, "Bound on |v| (default: measured with the scenario's gains)");
@@ -157,7 +158,8 @@ Action AddTuneCommand(CLI::App& app) {
     t.w2 = range(o->w2, "--observer-w2");
     t.divisions = o->divisions;
     t.refinements = o->refinements;
-    t.threads = o->threads;
+    if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
+    t.threads = parallel::ThreadCount(o->threads);
     t.max_boxes = o->max_boxes;
     t.theta = o->theta;
     t.from = o->from;

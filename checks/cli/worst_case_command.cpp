@@ -66,7 +66,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("worst-case", "Search the worst disturbance with Ipopt; compare with random search and the Prop. 4.2 certificate");
   cmd->add_option("scenario", o->scenario, "Built-in id or name, or a YAML file")->required();
-  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>-worst-case)");
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>/worst-case)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable), as for simulate");
   cmd->add_option("--vehicle", o->vehicle, "The vehicle: a leader, or a strategy-3 relative-position follower (default: the first)");
   cmd->add_option("--signal", o->signal,
@@ -189,7 +189,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
               << c.horizon << " s, " << o->starts << " starts of at most " << o->max_iterations << " iterations"
               << (o->budget_s > 0.0 ? ", budget " + FormatValue(o->budget_s) + " s" : std::string(", no time limit"))
               << "\n";
-    const std::string out = o->out.empty() ? "out/" + scenario.name + "-worst-case" : o->out;
+    const std::string out = o->out.empty() ? "out/" + scenario.name + "/worst-case" : o->out;
     io::OutputFolder folder(out, "worst-case");  // locked and staged before the search; replaced as a whole below
     const checks::WorstCaseReport r = checks::RunWorstCase(scenario, request);
     const std::vector<std::string> files = checks::WriteWorstCaseOutputs(r, folder.staging());
