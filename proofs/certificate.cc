@@ -161,6 +161,22 @@ const char* ToString(Verdict verdict) {
   return "?";
 }
 
+const char* ToString(Proposition proposition) {
+  switch (proposition) {
+    case Proposition::kProp42: return "4.2";
+    case Proposition::kProp46: return "4.6";
+    case Proposition::kObserver: return "5.27";
+  }
+  return "?";
+}
+
+Proposition ParseProposition(const std::string& text, const std::string& field) {
+  for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver}) {
+    if (text == ToString(p)) return p;
+  }
+  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27)");
+}
+
 void RequireRoundToNearest(const std::string& who) {
   const int mode = std::fegetround();
   if (mode == FE_TONEAREST) return;
@@ -235,7 +251,7 @@ Verdict Certificate::verdict() const {
 std::string FormatCertificateJson(const Certificate& c) {
   nlohmann::ordered_json j;
   j["shoal_certificate"] = 1;
-  j["proposition"] = c.proposition;
+  j["proposition"] = ToString(c.proposition);
   j["title"] = c.title;
   j["verdict"] = ToString(c.verdict());
   j["standing"] = ToString(c.standing());
@@ -309,7 +325,7 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
     Bad(source, "shoal_certificate", "missing or not 1: not a shoal certificate of this version");
   }
   Certificate c;
-  c.proposition = ParseString(j, "proposition", source, "");
+  c.proposition = ParseProposition(ParseString(j, "proposition", source, ""), source + ": proposition");
   c.title = ParseOptionalString(j, "title", source);
   c.inputs = ParseBoundsMap(j, "inputs", source);
   c.conclusions = ParseBoundsMap(j, "conclusions", source);

@@ -29,6 +29,19 @@ struct Bounds {
 enum class Verdict { kPassed, kFailed, kInconclusive };
 const char* ToString(Verdict verdict);
 
+/// The propositions shoal certifies. The strings ("4.2", "4.6", "5.27") are their form in files
+/// and on the command line only.
+enum class Proposition {
+  kProp42,    ///< Props. 4.1/4.2: outer-loop ISS (proofs/prop42.h)
+  kProp46,    ///< Prop. 4.6: closed-loop invariant set (proofs/prop46.h)
+  kObserver,  ///< (5.24)-(5.27): an observer's ISS bound (proofs/observer_cert.h)
+};
+/// "4.2", "4.6", "5.27".
+const char* ToString(Proposition proposition);
+/// The proposition of `text` ("4.2", "4.6", "5.27"). @throws CertificateError naming `field` and
+/// the value otherwise.
+Proposition ParseProposition(const std::string& text, const std::string& field);
+
 /// One named obligation of a proposition.
 struct Obligation {
   std::string name;       ///< e.g. "input_restriction_4_16"
@@ -81,7 +94,7 @@ struct Cover {
 };
 
 struct Certificate {
-  std::string proposition;  ///< "4.2"
+  Proposition proposition{Proposition::kProp42};
   std::string title;
   std::map<std::string, Bounds> inputs;       ///< every input, an interval (a point is lo = hi)
   std::vector<Obligation> obligations;

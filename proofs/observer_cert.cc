@@ -446,7 +446,7 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   Validate(in);
 
   Certificate cert;
-  cert.proposition = "5.27";
+  cert.proposition = Proposition::kObserver;
   cert.title = "Observer bound (5.24)-(5.27) of the " + KindName(in.kind) +
                ": eig(L), Lyapunov P, decrease radius and ultimate bound";
   cert.inputs = ToInputMap(in);

@@ -110,6 +110,20 @@ I EvaluateSlack(const Box& box, const I& theta, const I& delta, const I& W) {
   return CentredForm(over_box, at_centre, offsets);
 }
 
+// The conclusions' names in the file: the one place they are spelled (Prop42ConclusionsOf reads
+// them back).
+constexpr const char* kUltimateBoundEPrime = "ultimate_bound_e_prime";
+constexpr const char* kUltimateBoundE = "ultimate_bound_e";
+constexpr const char* kDecreaseRadius = "decrease_radius";
+constexpr const char* kLambdaMinK = "lambda_min_K";
+
+void SetConclusions(const Prop42Conclusions& c, Certificate* cert) {
+  cert->conclusions[kUltimateBoundEPrime] = c.ultimate_bound_e_prime;
+  cert->conclusions[kUltimateBoundE] = c.ultimate_bound_e;
+  cert->conclusions[kDecreaseRadius] = c.decrease_radius;
+  cert->conclusions[kLambdaMinK] = c.lambda_min_K;
+}
+
 // The analytic method's obligation: `worst` encloses r_in g(r_in), the sup of the slack over
 // the annulus [r_in, r_out] (CertifyProp42).
 void AnalyticDecrease(Obligation* o, const I& worst, double r_in, double r_out) {
@@ -160,6 +174,18 @@ std::vector<Box> InitialCover(double r_in, double r_out, const I& k11, const I& 
 }
 
 }  // namespace
+
+std::optional<Prop42Conclusions> Prop42ConclusionsOf(const Certificate& c) {
+  if (c.proposition != Proposition::kProp42 || c.verdict() != Verdict::kPassed) return std::nullopt;
+  const auto get = [&](const char* key) {
+    const auto it = c.conclusions.find(key);
+    if (it == c.conclusions.end()) {
+      throw CertificateError(std::string("conclusions.") + key + ": missing from a passed Prop. 4.2 certificate");
+    }
+    return it->second;
+  };
+  return Prop42Conclusions{get(kUltimateBoundEPrime), get(kUltimateBoundE), get(kDecreaseRadius), get(kLambdaMinK)};
+}
 
 Prop42Inputs Prop42InputsFromGains(const OuterLoopGains<double>& gains, double theta) {
   const auto point = [](double x) { return Bounds{x, x}; };
@@ -241,7 +267,7 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
   if (in.max_boxes < 1) ThrowParameterError("prop42.search.max_boxes", std::to_string(in.max_boxes), "must be >= 1");
 
   Certificate cert;
-  cert.proposition = "4.2";
+  cert.proposition = Proposition::kProp42;
   cert.title = "Outer-loop ISS (Prop. 4.1/4.2): input restriction (4.16), decrease radius (4.17)";
   cert.inputs = ToInputMap(in);
   cert.assumptions = {
@@ -349,10 +375,11 @@ Certificate CertifyProp42(const Prop42Inputs& in) {
         // The decrease is proved on r_in <= |e'| only: the bound is the radius the search left out
         // (with W = 0, rho = 0 but r_in = 1e-9).
         const I covered(std::max(r_in, (rho * in.inner_factor).hi()));
-        cert.conclusions["ultimate_bound_e_prime"] = {0.0, covered.hi()};
-        cert.conclusions["ultimate_bound_e"] = {0.0, (covered + I(-in.delta.lo)).hi()};
-        cert.conclusions["decrease_radius"] = ToBounds(rho);
-        cert.conclusions["lambda_min_K"] = ToBounds(lambda);
+        SetConclusions({.ultimate_bound_e_prime = {0.0, covered.hi()},
+                        .ultimate_bound_e = {0.0, (covered + I(-in.delta.lo)).hi()},
+                        .decrease_radius = ToBounds(rho),
+                        .lambda_min_K = ToBounds(lambda)},
+                       &cert);
         cert.scope = "for a trajectory with |e'(t0)| <= search.outer_radius = " + FormatValue(in.outer_radius) +
                      " m along which the input bounds hold (|w| <= W): |e'(t)| <= max(|e'(t0)|, ultimate_bound_e_prime) "
                      "for every t >= t0 and |e'(t)| <= ultimate_bound_e_prime after a finite time; |e| <= |e'| + |delta| "

@@ -6,6 +6,8 @@
 /// V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'| on an annulus, computed with the core's own
 /// OuterLoopController instantiated on the sound interval scalar.
 
+#include <optional>
+
 #include "proofs/certificate.h"
 
 namespace shoal {
@@ -58,6 +60,19 @@ struct Prop42Inputs {
   /// certificate is the same bytes as before the method existed.
   Prop42Method method{Prop42Method::kBranchAndBound};
 };
+
+/// The conclusions of a passed Prop. 4.2 certificate, typed (their keys in the file in quotes).
+struct Prop42Conclusions {
+  Bounds ultimate_bound_e_prime;  ///< "ultimate_bound_e_prime": |e'| after a finite time (m), (4.17)
+  Bounds ultimate_bound_e;        ///< "ultimate_bound_e": |e| <= |e'| + |delta| (m)
+  Bounds decrease_radius;         ///< "decrease_radius": rho = n artanh(W / (theta lambda_min)) (m)
+  Bounds lambda_min_K;            ///< "lambda_min_K"
+};
+
+/// The conclusions of `certificate` when it is a passed Prop. 4.2 certificate; nullopt otherwise
+/// (a certificate that did not pass concludes nothing). @throws CertificateError naming a
+/// conclusion that a passed one lacks.
+std::optional<Prop42Conclusions> Prop42ConclusionsOf(const Certificate& certificate);
 
 /// The inputs for one (point) gain set: K, n and delta from `gains`, theta as given; the input
 /// bounds and the search settings keep their defaults (set them afterwards).

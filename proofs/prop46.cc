@@ -16,6 +16,13 @@
 
 namespace shoal::proofs {
 
+// The conclusions' names in the file, the one place they are spelled.
+constexpr std::pair<const char*, Bounds Prop46Conclusions::*> kConclusionKeys[] = {
+    {"bound.e_prime", &Prop46Conclusions::e_prime},   {"bound.e", &Prop46Conclusions::e},
+    {"bound.u_tilde", &Prop46Conclusions::u_tilde},   {"bound.v", &Prop46Conclusions::v},
+    {"bound.r_tilde", &Prop46Conclusions::r_tilde},   {"bound.nu_tilde", &Prop46Conclusions::nu_tilde},
+    {"invariant_level", &Prop46Conclusions::invariant_level}};
+
 namespace {
 
 using I = Interval;
@@ -215,6 +222,19 @@ std::map<std::string, Bounds> ToInputMap(const Prop46Inputs& in) {
           {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
 }
 
+std::optional<Prop46Conclusions> Prop46ConclusionsOf(const Certificate& c) {
+  if (c.proposition != Proposition::kProp46 || c.verdict() != Verdict::kPassed) return std::nullopt;
+  Prop46Conclusions out;
+  for (const auto& [key, member] : kConclusionKeys) {
+    const auto it = c.conclusions.find(key);
+    if (it == c.conclusions.end()) {
+      throw CertificateError(std::string("conclusions.") + key + ": missing from a passed Prop. 4.6 certificate");
+    }
+    out.*member = it->second;
+  }
+  return out;
+}
+
 Prop46Inputs Prop46InputsFromCertificate(const Certificate& c, const std::string& source) {
   auto get = [&](const char* key) -> double {
     const auto it = c.inputs.find(key);
@@ -264,7 +284,7 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
   const auto start = std::chrono::steady_clock::now();
   Validate(in);
   Certificate cert;
-  cert.proposition = "4.6";
+  cert.proposition = Proposition::kProp46;
   cert.title = "Closed-loop boundedness (Prop. 4.6): a certified invariant sublevel set of V (4.29)";
   cert.inputs = ToInputMap(in);
   cert.assumptions = {
@@ -333,13 +353,14 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
     const I two_c = I(2.0) * I(in.level);
     const I e_bound = sqrt(two_c);
     auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
-    cert.conclusions["bound.e_prime"] = up(e_bound);
-    cert.conclusions["bound.e"] = up(e_bound + I(-in.delta));
-    cert.conclusions["bound.u_tilde"] = up(sqrt(two_c / m.m_u()));
-    cert.conclusions["bound.v"] = up(sqrt(two_c / m.m_v()));
-    cert.conclusions["bound.r_tilde"] = up(sqrt(two_c / m.m_r()));
-    cert.conclusions["bound.nu_tilde"] = up(sqrt(two_c / math::Min(math::Min(m.m_u(), m.m_v()), m.m_r())));
-    cert.conclusions["invariant_level"] = {in.level, in.level};
+    const Prop46Conclusions concluded{.e_prime = up(e_bound),
+                                      .e = up(e_bound + I(-in.delta)),
+                                      .u_tilde = up(sqrt(two_c / m.m_u())),
+                                      .v = up(sqrt(two_c / m.m_v())),
+                                      .r_tilde = up(sqrt(two_c / m.m_r())),
+                                      .nu_tilde = up(sqrt(two_c / math::Min(math::Min(m.m_u(), m.m_v()), m.m_r()))),
+                                      .invariant_level = {in.level, in.level}};
+    for (const auto& [key, member] : kConclusionKeys) cert.conclusions[key] = concluded.*member;
     cert.scope = "for a trajectory that starts in {V <= invariant_level} of (4.29) and along which the input bounds "
                  "hold: it stays there for every t >= t0, so |e'|, |e|, |u_tilde|, |v|, |r_tilde| and |nu_tilde| stay "
                  "within bound.*" +

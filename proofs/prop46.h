@@ -18,6 +18,8 @@
 #include <string>
 
 #include "core/model/medusa_model.h"
+#include <optional>
+
 #include "proofs/certificate.h"
 
 namespace shoal::proofs {
@@ -48,6 +50,22 @@ struct Prop46Inputs {
 /// d_hat_lateral > d_hat, level <= 0, level_outer < level, a non-positive budget). A hypothesis
 /// that fails is not an error: it is a failed or inconclusive obligation of the certificate.
 Certificate CertifyProp46(const Prop46Inputs& inputs);
+
+/// The conclusions of a passed Prop. 4.6 certificate, typed (their keys in the file in quotes):
+/// the bounds every state of the invariant set {V <= level} keeps.
+struct Prop46Conclusions {
+  Bounds e_prime;          ///< "bound.e_prime" (m)
+  Bounds e;                ///< "bound.e" (m)
+  Bounds u_tilde;          ///< "bound.u_tilde" (m/s)
+  Bounds v;                ///< "bound.v" (m/s)
+  Bounds r_tilde;          ///< "bound.r_tilde" (rad/s)
+  Bounds nu_tilde;         ///< "bound.nu_tilde"
+  Bounds invariant_level;  ///< "invariant_level"
+};
+
+/// The conclusions of `certificate` when it is a passed Prop. 4.6 certificate; nullopt
+/// otherwise. @throws CertificateError naming a conclusion that a passed one lacks.
+std::optional<Prop46Conclusions> Prop46ConclusionsOf(const Certificate& certificate);
 
 /// Samples V_dot (double, worst admissible linear inputs) on level sets V = c for c on a
 /// geometric grid and returns the smallest c of the grid at which no sample is >= 0, or 0 when

@@ -16,21 +16,19 @@ void Compare(const Bounds& stored, const Bounds& fresh, const std::string& field
 
 RecheckResult RecheckCertificate(const Certificate& stored, const std::string& source) {
   RecheckResult result;
-  if (stored.proposition == "4.2") {
-    result.recomputed = CertifyProp42(Prop42InputsFromCertificate(stored, source));
-  } else if (stored.proposition == "4.6") {
-    result.recomputed = CertifyProp46(Prop46InputsFromCertificate(stored, source));
-  } else if (stored.proposition == "5.27") {
-    result.recomputed = CertifyObserver(ObserverCertInputsFromCertificate(stored, source));
-  } else {
-    throw CertificateError(source + ": proposition: \"" + stored.proposition + "\" is not one shoal certifies (4.2, 4.6, 5.27)");
+  switch (stored.proposition) {
+    case Proposition::kProp42: result.recomputed = CertifyProp42(Prop42InputsFromCertificate(stored, source)); break;
+    case Proposition::kProp46: result.recomputed = CertifyProp46(Prop46InputsFromCertificate(stored, source)); break;
+    case Proposition::kObserver:
+      result.recomputed = CertifyObserver(ObserverCertInputsFromCertificate(stored, source));
+      break;
   }
   const Certificate& fresh = result.recomputed;
   std::vector<std::string>& m = result.mismatches;
   // Inputs: the stored map must be exactly the one the inputs round-trip to (no extra keys).
   for (const auto& [name, b] : stored.inputs) {
     const auto it = fresh.inputs.find(name);
-    if (it == fresh.inputs.end()) m.push_back("inputs." + name + ": not an input of Prop. " + stored.proposition);
+    if (it == fresh.inputs.end()) m.push_back("inputs." + name + ": not an input of Prop. " + ToString(stored.proposition));
     else Compare(b, it->second, "inputs." + name, &m);
   }
   if (stored.obligations.size() != fresh.obligations.size()) {

@@ -185,7 +185,7 @@ py::dict Describe(const shoal::proofs::Certificate& c) {
     obligations.append(d);
   }
   py::dict out;
-  out["proposition"] = c.proposition;
+  out["proposition"] = shoal::proofs::ToString(c.proposition);
   out["verdict"] = shoal::proofs::ToString(c.verdict());
   out["standing"] = shoal::proofs::ToString(c.standing());
   out["described"] = shoal::proofs::DescribeVerdict(c);
@@ -303,7 +303,7 @@ py::object Certify(const py::object& scenario, const std::string& prop, const st
                    const std::string& method) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::CertifyRequest request;
-  request.prop = prop;
+  request.prop = shoal::proofs::ParseProposition(prop, "--prop");
   request.vehicle = vehicle;
   request.all = all;
   request.theta = theta;
@@ -332,7 +332,7 @@ py::object Certify(const py::object& scenario, const std::string& prop, const st
     for (const std::string& note : c.notes) {
       if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
     }
-    files[py::str(c.vehicle + "-" + c.prop)] = FromJson(shoal::proofs::FormatCertificateJson(c.certificate));
+    files[py::str(c.vehicle + "-" + shoal::proofs::ToString(c.prop))] = FromJson(shoal::proofs::FormatCertificateJson(c.certificate));
   }
   if (all) return files;
   return files.begin()->second.cast<py::object>();

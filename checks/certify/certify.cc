@@ -176,23 +176,23 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   return cert;
 }
 
-proofs::Certificate Certify(const std::string& prop, const Scenario& scenario, const VehicleConfig& v,
+proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, const VehicleConfig& v,
                             const CertifyRequest& o, Measurements* m, std::vector<std::string>* notes) {
-  if (prop == "5.27") return CertifyFollowerObserver(v, o, m);
+  if (prop == proofs::Proposition::kObserver) return CertifyFollowerObserver(v, o, m);
   if (v.controller == ControllerKind::kHeadingSurge) {
     ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
   }
-  return prop == "4.6" ? CertifyClosedLoop(scenario, v, o, m, notes) : CertifyOuterLoop(v, o, m);
+  return prop == proofs::Proposition::kProp46 ? CertifyClosedLoop(scenario, v, o, m, notes) : CertifyOuterLoop(v, o, m);
 }
 
 // The (vehicle index, proposition) pairs of a request.
-std::vector<std::pair<std::size_t, std::string>> Jobs(const Scenario& scenario, const CertifyRequest& o) {
-  std::vector<std::pair<std::size_t, std::string>> jobs;
+std::vector<std::pair<std::size_t, proofs::Proposition>> Jobs(const Scenario& scenario, const CertifyRequest& o) {
+  std::vector<std::pair<std::size_t, proofs::Proposition>> jobs;
   if (o.all) {
     for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
       if (!o.vehicle.empty() && scenario.vehicles[i].name != o.vehicle) continue;
-      for (const std::string& prop : ApplicablePropositions(scenario.vehicles[i])) {
-        if (prop != "4.6") jobs.emplace_back(i, prop);  // 4.6 only on request: see proofs/prop46.md
+      for (const proofs::Proposition prop : ApplicablePropositions(scenario.vehicles[i])) {
+        if (prop != proofs::Proposition::kProp46) jobs.emplace_back(i, prop);  // 4.6 only on request: see proofs/prop46.md
       }
     }
   } else {
@@ -206,10 +206,10 @@ std::vector<std::pair<std::size_t, std::string>> Jobs(const Scenario& scenario, 
 
 }  // namespace
 
-std::vector<std::string> ApplicablePropositions(const VehicleConfig& v) {
-  std::vector<std::string> out;
-  if (v.controller != ControllerKind::kHeadingSurge) out = {"4.2", "4.6"};
-  if (v.role != VehicleRole::kLeader) out.push_back("5.27");
+std::vector<proofs::Proposition> ApplicablePropositions(const VehicleConfig& v) {
+  std::vector<proofs::Proposition> out;
+  if (v.controller != ControllerKind::kHeadingSurge) out = {proofs::Proposition::kProp42, proofs::Proposition::kProp46};
+  if (v.role != VehicleRole::kLeader) out.push_back(proofs::Proposition::kObserver);
   return out;
 }
 
@@ -225,14 +225,12 @@ InputBoundOptions CertifyPolicy(const CertifyRequest& request, const std::string
 }
 
 void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& request) {
-  if (request.prop != "4.2" && request.prop != "4.6" && request.prop != "5.27") {
-    ThrowParameterError("--prop", request.prop, "must be 4.2, 4.6 or 5.27");
-  }
   if (request.method != "bnb" && request.method != "analytic") {
     ThrowParameterError("--method", request.method, "must be bnb or analytic");
   }
-  if (request.method == "analytic" && request.prop != "4.2" && !request.all) {
-    ThrowParameterError("--method", request.method, "applies to Prop. 4.2 only (this is " + request.prop + ")");
+  if (request.method == "analytic" && request.prop != proofs::Proposition::kProp42 && !request.all) {
+    ThrowParameterError("--method", request.method,
+                        "applies to Prop. 4.2 only (this is " + std::string(proofs::ToString(request.prop)) + ")");
   }
   const InputBoundOptions policy = CertifyPolicy(request, scenario.name);
   ValidateInputBoundOptions(policy);

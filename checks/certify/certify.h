@@ -20,7 +20,8 @@ namespace shoal::checks {
 /// What to certify. The bounds are NaN unless given (then the policy measures or derives them);
 /// errors name the CLI's options (--vehicle, --from, ...).
 struct CertifyRequest {
-  std::string prop{"4.2"};  ///< "4.2" (outer-loop ISS), "4.6" (closed loop), "5.27" (a follower's observer)
+  /// Prop. 4.2 (outer-loop ISS), 4.6 (closed loop) or (5.27) (a follower's observer).
+  proofs::Proposition prop{proofs::Proposition::kProp42};
   std::string vehicle;      ///< a vehicle's name; empty: the first (or, with `all`, every one)
   /// Every vehicle (or only `vehicle`) and every proposition that applies to it (4.2 and 5.27;
   /// 4.6 only on request).
@@ -41,7 +42,7 @@ struct CertifyRequest {
 struct CertifiedVehicle {
   std::size_t index{0};  ///< the vehicle's index in the scenario
   std::string vehicle;
-  std::string prop;
+  proofs::Proposition prop{proofs::Proposition::kProp42};
   proofs::Certificate certificate;
   /// What the command says beside the certificate (e.g. that no sampled level of (4.29) decreases).
   std::vector<std::string> notes;
@@ -49,7 +50,7 @@ struct CertifiedVehicle {
 
 /// The propositions that apply to a vehicle: 4.2 and 4.6 to the law (4.11), 5.27 to a
 /// follower's observer.
-std::vector<std::string> ApplicablePropositions(const VehicleConfig& v);
+std::vector<proofs::Proposition> ApplicablePropositions(const VehicleConfig& v);
 
 /// The policy's options for a request (the run's note names `scenario_name`).
 InputBoundOptions CertifyPolicy(const CertifyRequest& request, const std::string& scenario_name);

@@ -21,7 +21,7 @@ namespace shoal::cli {
 namespace {
 
 void PrintCertificate(const proofs::Certificate& c) {
-  std::cout << "Prop. " << c.proposition << ": " << c.title << "\n";
+  std::cout << "Prop. " << proofs::ToString(c.proposition) << ": " << c.title << "\n";
   for (const proofs::Obligation& o : c.obligations) {
     std::cout << "  " << std::left << std::setw(13) << proofs::ToString(o.verdict) << std::setw(26) << o.name
               << " enclosure [" << std::setprecision(6) << o.enclosure.lo << ", " << o.enclosure.hi << "]  margin >= "
@@ -36,6 +36,7 @@ void PrintCertificate(const proofs::Certificate& c) {
 }  // namespace
 
 struct CertifyOptions : checks::CertifyRequest {
+  std::string prop_text{"4.2"};  // --prop, parsed into CertifyRequest::prop
   std::string scenario;
   std::string out;
   std::vector<std::string> overrides;
@@ -45,7 +46,7 @@ Action AddCertifyCommand(CLI::App& app) {
   auto o = std::make_shared<CertifyOptions>();
   CLI::App* cmd = app.add_subcommand("certify", "Certify a proposition (4.2, 4.6, 5.27) for a scenario's gains");
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
-  cmd->add_option("--prop", o->prop,
+  cmd->add_option("--prop", o->prop_text,
                   "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set; 5.27: a follower's observer")
       ->check(CLI::IsMember({"4.2", "4.6", "5.27"}));
   cmd->add_flag("--all", o->all,
@@ -74,6 +75,7 @@ Action AddCertifyCommand(CLI::App& app) {
   CLI::Option* max_boxes =
       cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
   return [o, max_boxes] {
+    o->prop = proofs::ParseProposition(o->prop_text, "--prop");
     checks::ValidateInputBoundOptions(checks::CertifyPolicy(*o, o->scenario));
     // Given, it is a budget: 0 would silently mean the default.
     if ((max_boxes->count() > 0 && o->max_boxes < 1) || o->max_boxes < 0) {
@@ -86,7 +88,7 @@ Action AddCertifyCommand(CLI::App& app) {
     std::optional<io::OutputFolder> staged;
     if (o->all) staged.emplace(folder, "certify");
     // One file: its folder must be writable before the search (Prop. 4.6's takes seconds).
-    const std::string single = o->out.empty() ? "out/" + scenario.name + "/certificate-" + o->prop + ".json" : o->out;
+    const std::string single = o->out.empty() ? "out/" + scenario.name + "/certificate-" + o->prop_text + ".json" : o->out;
     if (!o->all) {
       const std::string parent = std::filesystem::path(single).parent_path().string();
       io::RequireWritableFolder(parent.empty() ? "." : parent, "--out");
@@ -97,7 +99,7 @@ Action AddCertifyCommand(CLI::App& app) {
       for (const std::string& note : c.notes) std::cout << note << "\n";
       std::cout << "[" << c.vehicle << "] ";
       PrintCertificate(c.certificate);
-      const std::string out = o->all ? staged->staging() + "/" + c.vehicle + "-" + c.prop + ".json" : single;
+      const std::string out = o->all ? staged->staging() + "/" + c.vehicle + "-" + proofs::ToString(c.prop) + ".json" : single;
       io::WriteFileAtomically(out, proofs::FormatCertificateJson(c.certificate));
       if (o->all) {
         written.push_back(staged->Final(out));
@@ -156,10 +158,10 @@ Action AddRecheckCommand(CLI::App& app) {
     std::cout << *file << ": every obligation and conclusion rechecks; verdict " << proofs::DescribeVerdict(stored)
               << "\n";
     // A Prop. 4.2 search's leaves, re-evaluated by the independent checker (proofs/checker).
-    if (stored.proposition == "4.2" && stored.inputs.count("search.analytic") > 0) {
+    if (stored.proposition == proofs::Proposition::kProp42 && stored.inputs.count("search.analytic") > 0) {
       std::cout << *file << ": proved by the analytic method (the algebra of (4.11), docs/prop42.md): no leaf cover, "
                             "so the independent checker did not run; `shoal certify --method bnb` checks the code\n";
-    } else if (stored.proposition == "4.2" && stored.verdict() == proofs::Verdict::kPassed && stored.cover.empty()) {
+    } else if (stored.proposition == proofs::Proposition::kProp42 && stored.verdict() == proofs::Verdict::kPassed && stored.cover.empty()) {
       std::cout << *file << ": no leaf cover stored (the search kept more leaves than a file holds): the independent "
                            "checker did not run\n";
     }

@@ -136,8 +136,8 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
                               (o.detail.empty() ? "" : " (" + o.detail + ")");
       }
     }
-    if (cert.verdict() == proofs::Verdict::kPassed) {
-      ball.ultimate_bound_e = cert.conclusions.at("ultimate_bound_e").hi;
+    if (const auto concluded = proofs::Prop42ConclusionsOf(cert)) {
+      ball.ultimate_bound_e = concluded->ultimate_bound_e.hi;
       ball.radius = ball.ultimate_bound_e + ball.circumradius + ball.chord_allowance;
       balls[i].radius = ball.radius;
     } else {

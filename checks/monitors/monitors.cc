@@ -432,11 +432,11 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
 CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
   RequireNonNegative("--certificate-from", from_time);
   const proofs::Certificate cert = proofs::ReadRecheckedCertificate(io::ReadFileLimited(path, "certificate of --certificate"), path);
-  if (cert.proposition != "4.2") {
-    ThrowParameterError("--certificate", path, "is for proposition " + cert.proposition + "; the monitors need a 4.2 certificate");
+  if (cert.proposition != proofs::Proposition::kProp42) {
+    ThrowParameterError("--certificate", path, "is for proposition " + std::string(proofs::ToString(cert.proposition)) + "; the monitors need a 4.2 certificate");
   }
-  const auto bound = cert.conclusions.find("ultimate_bound_e_prime");
-  if (cert.verdict() != proofs::Verdict::kPassed || bound == cert.conclusions.end()) {
+  const std::optional<proofs::Prop42Conclusions> bound = proofs::Prop42ConclusionsOf(cert);
+  if (!bound) {
     ThrowParameterError("--certificate", path, "did not pass: it certifies nothing to check against");
   }
   const proofs::Prop42Inputs in42 = proofs::Prop42InputsFromCertificate(cert, path);
@@ -445,7 +445,7 @@ CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
   b.u_tilde = in42.u_tilde;
   b.v = in42.v;
   b.d_tilde = in42.d_tilde;
-  b.e_prime_bound = bound->second.hi;
+  b.e_prime_bound = bound->ultimate_bound_e_prime.hi;
   return b;
 }
 

@@ -210,12 +210,12 @@ std::string CertificateInputs(const proofs::Certificate& c) {
     const auto it = c.inputs.find(key);
     return it == c.inputs.end() ? std::string() : Num(it->second.hi);
   };
-  if (c.proposition == "4.2") {
+  if (c.proposition == proofs::Proposition::kProp42) {
     const std::string w = in("bound.w");
     if (!w.empty() && c.inputs.at("bound.w").hi >= 0.0) return "W = " + w + " m/s (max \\|w(t)\\| of (4.12), measured)";
     return "u~ " + in("bound.u_tilde") + ", v " + in("bound.v") + ", d~ " + in("bound.d_tilde");
   }
-  if (c.proposition == "5.27") {
+  if (c.proposition == proofs::Proposition::kObserver) {
     const auto pd = c.inputs.find("bound.pd_ddot");
     return "\\|v\\| " + in("bound.v") + (pd != c.inputs.end() && pd->second.hi > 0.0 ? ", \\|pd_ddot\\| " + in("bound.pd_ddot") : "");
   }
@@ -255,9 +255,9 @@ Certificates ReadCertificates(const Layout& l, const std::string& folder, const 
     const proofs::Certificate c = ReadCertificate(folder + "/" + f, stage);
     const std::string vehicle = f.substr(0, f.rfind('-'));
     const auto [name, bound] = Headline(c);
-    t.Row({vehicle, c.proposition, VerdictAndStanding(c), (name.empty() ? "" : name + " <= ") + Num(bound),
+    t.Row({vehicle, proofs::ToString(c.proposition), VerdictAndStanding(c), (name.empty() ? "" : name + " <= ") + Num(bound),
            CertificateInputs(c), "[" + f + "](" + Rel(l, folder + "/" + f) + ")"});
-    if (c.proposition == "4.2") out.bound_4_2[vehicle] = bound;
+    if (c.proposition == proofs::Proposition::kProp42) out.bound_4_2[vehicle] = bound;
     out.all_passed = out.all_passed && c.verdict() == proofs::Verdict::kPassed;
     out.conditional += c.standing() == proofs::Standing::kConditional ? 1 : 0;
     ++out.count;

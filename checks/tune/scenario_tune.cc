@@ -354,11 +354,9 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   own.max_boxes = spec.max_boxes;
   proofs::Certificate own_cert = proofs::CertifyProp42(own);
   own_cert.provenance = bounds_provenance;  // its standing: proved or conditional
-  const auto own_bound = own_cert.conclusions.find("ultimate_bound_e");
+  const std::optional<proofs::Prop42Conclusions> own_bound = proofs::Prop42ConclusionsOf(own_cert);
   spec.reference = before;
-  if (own_cert.verdict() == proofs::Verdict::kPassed && own_bound != own_cert.conclusions.end()) {
-    spec.reference_bound_e = own_bound->second.hi;
-  }
+  if (own_bound) spec.reference_bound_e = own_bound->ultimate_bound_e.hi;
   // A box's centre simulated with the scenario (Simulate is pure: safe on the search's threads).
   spec.evaluate = [scenario, index, from = o.from, with_geometry, geometry](double k, double n, double delta) {
     Scenario s = scenario;
@@ -435,12 +433,12 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
       {"delta", vehicle.outer.delta}, {"verdict", proofs::ToString(own_cert.verdict())},
       {"standing", proofs::ToString(own_cert.standing())},
-      {"bound_e", own_bound != own_cert.conclusions.end() ? nlohmann::json(own_bound->second.hi) : nlohmann::json(nullptr)},
+      {"bound_e", own_bound ? nlohmann::json(own_bound->ultimate_bound_e.hi) : nlohmann::json(nullptr)},
       {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}, {"max_u_d", before.max_u_d}};
   // What the command prints after the search, line by line into the messages at the end.
   std::ostringstream said;
   said << "scenario gains: Prop. 4.2 " << proofs::DescribeVerdict(own_cert);
-  if (own_bound != own_cert.conclusions.end()) said << ", |e| <= " << own_bound->second.hi << " m";
+  if (own_bound) said << ", |e| <= " << own_bound->ultimate_bound_e.hi << " m";
   said << "; simulated RMS |e| " << before.rms_e << " m\n";
   int code = 0;
   if (result.seed_tried) {
@@ -550,7 +548,7 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       request.compare_random = false;
       const checks::WorstCaseReport w = checks::RunWorstCase(scenario, request);
       const checks::SandwichResult& sw = w.sandwich;
-      const double tuned_bound = result.certificate.conclusions.at("ultimate_bound_e_prime").hi;
+      const double tuned_bound = proofs::Prop42ConclusionsOf(result.certificate).value().ultimate_bound_e_prime.hi;
       const double start_e = w.worst.e_prime_norm.empty() ? 0.0 : w.worst.e_prime_norm.front();
       const bool under = w.objective <= std::max(start_e, tuned_bound);
       report["worst_case"] = {{"signal", "estimate-error"},

@@ -400,7 +400,7 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
       Candidate c = fresh[i];
       const proofs::Certificate& cert = verified[i].certificate;
       c.verdict = cert.verdict();
-      if (c.verdict == proofs::Verdict::kPassed) c.bound_e = cert.conclusions.at("ultimate_bound_e").hi;
+      if (const auto concluded = proofs::Prop42ConclusionsOf(cert)) c.bound_e = concluded->ultimate_bound_e.hi;
       c.evaluated = verified[i].evaluated;
       c.performance = verified[i].performance;
       c.within_limits = !c.evaluated || WithinLimits(spec, c.performance);

@@ -10,6 +10,7 @@
 #include "core/io/svg_plot.h"
 #include "core/sim/simulation.h"
 #include "core/io/json_number.h"
+#include "proofs/certificate.h"
 
 namespace shoal::checks {
 
@@ -154,7 +155,7 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                      {"ratio", io::JsonNumber(s.available ? s.ratio : NAN)},
                      {"counterexample", s.counterexample},
                      {"certificate",
-                      {{"proposition", "4.2"},
+                      {{"proposition", proofs::ToString(proofs::Proposition::kProp42)},
                        {"verdict", s.certificate_verdict},
                        {"theta", s.theta},
                        {"u_tilde", s.u_tilde_bound},

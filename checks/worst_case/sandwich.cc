@@ -64,11 +64,11 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
   const proofs::Certificate cert = proofs::CertifyProp42(in);
   const double e0 = worst.e_prime_norm.front();
   SandwichResult s;
-  const auto bound = cert.conclusions.find("ultimate_bound_e_prime");
+  const std::optional<proofs::Prop42Conclusions> bound = proofs::Prop42ConclusionsOf(cert);
   const std::string along = measured ? "measured along the worst trajectory" : "measured along the zero-signal run";
-  if (cert.verdict() == proofs::Verdict::kPassed && bound != cert.conclusions.end()) {
-    s = CompareWithBound(worst_value, std::max(e0, bound->second.hi));
-    s.ultimate_bound = bound->second.hi;
+  if (bound) {
+    s = CompareWithBound(worst_value, std::max(e0, bound->ultimate_bound_e_prime.hi));
+    s.ultimate_bound = bound->ultimate_bound_e_prime.hi;
     s.reason = "Prop. 4.2 certificate for the bounds " + along;
   } else {
     s.reason = "the Prop. 4.2 certificate did not pass for the bounds " + along + ":";

@@ -19,7 +19,7 @@ bool CheapToRecheck(const shoal::proofs::Certificate& c) {
   for (const auto& [name, bounds] : c.inputs) {
     if (name.find("max_boxes") != std::string::npos && !(bounds.hi <= kMaxBoxes)) return false;
   }
-  return c.proposition != "4.6";  // its recheck samples a grid: seconds per file
+  return c.proposition != shoal::proofs::Proposition::kProp46;  // its recheck samples a grid: seconds per file
 }
 
 }  // namespace

@@ -120,7 +120,7 @@ TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower se
     const ObserverCertInputs in = Thesis(kind);
     const Certificate c = CertifyObserver(in);
     INFO(FormatCertificateJson(c));
-    REQUIRE(c.proposition == "5.27");
+    REQUIRE(c.proposition == Proposition::kObserver);
     REQUIRE(c.verdict() == Verdict::kPassed);
     REQUIRE(c.obligations.size() == 6);
     // eig(L) is where the poles were requested: each enclosure is within the certified distance
@@ -413,10 +413,13 @@ TEST_CASE("ObserverCert: malformed files get a CertificateError, never a crash",
                       "m.json: inputs: observer_cert.theta = 1.5: must lie inside (0, 1) (5.25)");
   REQUIRE_THROWS_WITH(recheck(with_input("Q[1][0]", {0.5, 0.5})), Catch::Contains("observer_cert.Q[0][1]"));
   REQUIRE_THROWS_WITH(recheck(with_input("bound.v", {-0.1, -0.1})), Catch::Contains("observer_cert.bound.v"));
-  Certificate other = c;
-  other.proposition = "5.99";
-  REQUIRE_THROWS_WITH(recheck(FormatCertificateJson(other)),
-                      Catch::Contains("\"5.99\" is not one shoal certifies") && Catch::Contains("5.27)"));
+  // A proposition shoal does not certify is refused when the file is read.
+  std::string other = FormatCertificateJson(c);
+  const std::size_t at = other.find("\"proposition\": \"5.27\"");
+  REQUIRE(at != std::string::npos);
+  other.replace(at, std::string("\"proposition\": \"5.27\"").size(), "\"proposition\": \"5.99\"");
+  REQUIRE_THROWS_WITH(recheck(other), Catch::Contains("proposition: \"5.99\" is not one shoal certifies") &&
+                                          Catch::Contains("5.27)"));
   // An extra input is a mismatch, not a crash.
   const RecheckResult extra = recheck(with_input("Ko[4][0]", {1.0, 1.0}));
   REQUIRE_FALSE(extra.ok);

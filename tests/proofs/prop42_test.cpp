@@ -241,6 +241,26 @@ TEST_CASE("Prop42: an analytic certificate rechecks, and its method flag cannot 
   REQUIRE_THROWS_WITH(RecheckCertificate(forged, "<forged>"), Catch::Contains("inputs.search.analytic"));
 }
 
+TEST_CASE("Prop42: the typed conclusions are the file's, and only a passed certificate has them", "[proofs][prop42]") {
+  const Certificate passed = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
+  const std::optional<Prop42Conclusions> c = Prop42ConclusionsOf(passed);
+  REQUIRE(c.has_value());
+  REQUIRE(c->ultimate_bound_e_prime == passed.conclusions.at("ultimate_bound_e_prime"));
+  REQUIRE(c->ultimate_bound_e == passed.conclusions.at("ultimate_bound_e"));
+  REQUIRE(c->decrease_radius == passed.conclusions.at("decrease_radius"));
+  REQUIRE(c->lambda_min_K == passed.conclusions.at("lambda_min_K"));
+  REQUIRE_FALSE(Prop42ConclusionsOf(CertifyProp42(ThesisGains(0.5, 0.0, 0.0))).has_value());  // failed
+  Certificate cut = passed;
+  cut.conclusions.erase("decrease_radius");
+  REQUIRE_THROWS_WITH(Prop42ConclusionsOf(cut), Catch::Contains("conclusions.decrease_radius: missing"));
+  Certificate other = passed;
+  other.proposition = Proposition::kProp46;
+  REQUIRE_FALSE(Prop42ConclusionsOf(other).has_value());
+  REQUIRE(ParseProposition("4.2", "p") == Proposition::kProp42);
+  REQUIRE(std::string(ToString(Proposition::kObserver)) == "5.27");
+  REQUIRE_THROWS_WITH(ParseProposition("4.7", "--prop"), "--prop: \"4.7\" is not one shoal certifies (4.2, 4.6, 5.27)");
+}
+
 TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42][errors]") {
   Prop42Inputs in = ThesisGains(0.0, 0.0, 0.0);
   in.theta = {1.0, 1.0};

@@ -52,6 +52,11 @@ TEST_CASE("Prop46: a station-keeping level set is certified invariant, with the 
   REQUIRE(c.conclusions.at("bound.v").hi == Approx(std::sqrt(0.1 / 47.0)).epsilon(1e-14));
   REQUIRE(c.conclusions.at("bound.r_tilde").hi == Approx(std::sqrt(0.1 / 9.69)).epsilon(1e-14));
   REQUIRE(c.conclusions.at("bound.nu_tilde").hi == c.conclusions.at("bound.r_tilde").hi);
+  const std::optional<Prop46Conclusions> typed = Prop46ConclusionsOf(c);
+  REQUIRE(typed.has_value());
+  REQUIRE(typed->e_prime == c.conclusions.at("bound.e_prime"));
+  REQUIRE(typed->nu_tilde == c.conclusions.at("bound.nu_tilde"));
+  REQUIRE(typed->invariant_level == c.conclusions.at("invariant_level"));
   REQUIRE(Bnb(c).margin.lo > 0.0);
 }
 

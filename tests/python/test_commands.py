@@ -36,7 +36,7 @@ def test_certify_given_bounds_and_standing():
 
 @pytest.mark.parametrize("kwargs, message", [
     ({"vehicle": "nobody"}, "--vehicle = nobody"),
-    ({"prop": "9.9"}, "--prop = 9.9"),
+    ({"prop": "9.9"}, '--prop: "9.9" is not one shoal certifies'),
     ({"from_": 1e6}, "--from"),
     ({"bound_factor": 0.5}, "factor"),
 ])
