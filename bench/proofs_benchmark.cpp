@@ -49,15 +49,18 @@ void RunCertifyWithTarget(benchmark::State& state, const proofs::Prop42Inputs& i
 void BM_CertifyProp42OneGainSet(benchmark::State& state) { RunCertifyWithTarget(state, ThesisInputs()); }
 BENCHMARK(BM_CertifyProp42OneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-void BM_CertifyProp42GainBox(benchmark::State& state) {
+// A +-1 % box of gains around the thesis's.
+proofs::Prop42Inputs GainBoxInputs() {
   proofs::Prop42Inputs in = ThesisInputs();
   in.u_tilde = 0.02;
   in.d_tilde = 0.0;
   in.k11 = {0.495, 0.505};
   in.k22 = {0.495, 0.505};
   in.n = {4.95, 5.05};
-  RunCertifyWithTarget(state, in);
+  return in;
 }
+
+void BM_CertifyProp42GainBox(benchmark::State& state) { RunCertifyWithTarget(state, GainBoxInputs()); }
 BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The analytic method (Prop42Method::kAnalytic, tune's candidates): the targets, 5 ms
@@ -79,13 +82,7 @@ void BM_CertifyProp42AnalyticOneGainSet(benchmark::State& state) {
 BENCHMARK(BM_CertifyProp42AnalyticOneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_CertifyProp42AnalyticGainBox(benchmark::State& state) {
-  proofs::Prop42Inputs in = ThesisInputs();
-  in.u_tilde = 0.02;
-  in.d_tilde = 0.0;
-  in.k11 = {0.495, 0.505};
-  in.k22 = {0.495, 0.505};
-  in.n = {4.95, 5.05};
-  RunAnalytic(state, in, kAnalyticBoxTargetSeconds);
+  RunAnalytic(state, GainBoxInputs(), kAnalyticBoxTargetSeconds);
 }
 BENCHMARK(BM_CertifyProp42AnalyticGainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
 

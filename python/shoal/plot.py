@@ -240,15 +240,20 @@ def fig_7_2(run):
     t0 = max(_converged_from(run, v) for v in run.vehicles)
     _series(ax[1], run, [(v, "e", v) for v in run.vehicles], "|e| (m)", after=t0, log=True)
     _panel_title(ax[1], "b", "|e| after the transient (log scale)")
+    _estimates_and_headings(ax, run, run.followers())
+    return fig
+
+
+def _estimates_and_headings(ax, run, followers):
+    """Panels (c), the followers' current estimates North and East, and (d), every heading."""
     pairs = []
-    for i, v in enumerate(f for f in run.followers() if run.has(f, "vc_hat_x")):
+    for i, v in enumerate(f for f in followers if run.has(f, "vc_hat_x")):
         pairs += [(v, "vc_hat_x", v + " North", {"color": "C%d" % (2 * i)}),
                   (v, "vc_hat_y", v + " East", {"color": "C%d" % (2 * i + 1), "linestyle": "--"})]
     _series(ax[2], run, pairs, "Current estimate (m/s)")
     _panel_title(ax[2], "c", "current estimates")
     _series(ax[3], run, [(v, "psi", v) for v in run.vehicles], "Heading (deg)")
     _panel_title(ax[3], "d", "headings (unwrapped)")
-    return fig
 
 
 def formation(run, times=None, scale=1.5, ax=None):
@@ -319,14 +324,7 @@ def _trial(run, number, title):
     followers = run.followers()
     _series(ax[1], run, [(v, "e", v) for v in followers], "|e| (m)")
     _panel_title(ax[1], "b", "position error of the followers")
-    pairs = []
-    for i, v in enumerate(f for f in followers if run.has(f, "vc_hat_x")):
-        pairs += [(v, "vc_hat_x", v + " North", {"color": "C%d" % (2 * i)}),
-                  (v, "vc_hat_y", v + " East", {"color": "C%d" % (2 * i + 1), "linestyle": "--"})]
-    _series(ax[2], run, pairs, "Current estimate (m/s)")
-    _panel_title(ax[2], "c", "current estimates")
-    _series(ax[3], run, [(v, "psi", v) for v in run.vehicles], "Heading (deg)")
-    _panel_title(ax[3], "d", "headings (unwrapped)")
+    _estimates_and_headings(ax, run, followers)
     return fig
 
 
