@@ -27,8 +27,8 @@ enum class Prop42Method {
   kBranchAndBound,
   /// The thesis's algebra: for (4.11), V_dot = -e'^T K e' tanh(|e'|/n)/|e'| + e'^T w, so the
   /// slack is at most |e'| (W - theta lambda_min(K) tanh(|e'|/n)) (exact for K = k I), which
-  /// increases towards 0 from below in |e'| beyond rho: one interval evaluation at the inner
-  /// radius decides the annulus (docs/prop42.md). Sound for every K of the box; it trusts the
+  /// is negative beyond rho and decreases with |e'|: one interval evaluation at the inner radius
+  /// decides the annulus (proofs/prop42.md). Sound for every K of the box; it trusts the
   /// algebra, not the code, and stores no cover. About 1000 times faster (tune's candidates).
   kAnalytic,
 };

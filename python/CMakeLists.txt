@@ -8,7 +8,7 @@ set(SHOAL_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/shoal)
 pybind11_add_module(shoal_python shoal_module.cpp)
 set_target_properties(shoal_python PROPERTIES OUTPUT_NAME _shoal LIBRARY_OUTPUT_DIRECTORY ${SHOAL_PYTHON_PACKAGE_DIR})
 target_include_directories(shoal_python PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(shoal_python PRIVATE shoal::core shoal::io shoal::proofs shoal::checks shoal::geometry shoal::tune
+target_link_libraries(shoal_python PRIVATE shoal::core shoal::io shoal::proofs shoal::checks shoal::geometry shoal::tune shoal::parallel
                       shoal::montecarlo shoal_warnings)
 set(SHOAL_PYTHON_SOURCES shoal/__init__.py shoal/plot.py)
 foreach(file ${SHOAL_PYTHON_SOURCES})

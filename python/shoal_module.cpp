@@ -23,6 +23,7 @@
 #include "checks/certify/certify.h"
 #include "checks/geometry/analysis.h"
 #include "checks/montecarlo/montecarlo.h"
+#include "checks/parallel/thread_pool.h"
 #include "checks/tune/scenario_tune.h"
 #include "checks/worst_case/report.h"
 #include "core/common/version.h"
@@ -248,12 +249,9 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
   request.search.stop = &stop;
   bool interrupted = false;
   const std::string json = RunInterruptible(
-      [&] {
-        // One search at a time: Debian's Ipopt 3.11 with sequential MUMPS is not thread-safe.
-        static std::mutex ipopt;
-        const std::lock_guard<std::mutex> one(ipopt);
-        return shoal::checks::FormatWorstCaseJson(shoal::checks::RunWorstCase(s, request));
-      },
+      // RunWorstCase runs one Ipopt search at a time (Ipopt 3.11 with sequential MUMPS is not
+      // thread-safe); other Python threads wait for it.
+      [&] { return shoal::checks::FormatWorstCaseJson(shoal::checks::RunWorstCase(s, request)); },
       &stop, &interrupted);
   if (interrupted) RaiseKeyboardInterrupt();
   return FromJson(json);
@@ -363,7 +361,8 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   o.delta = OrRange(delta);
   o.divisions = divisions;
   o.refinements = refinements;
-  o.threads = threads;
+  if (threads < 0) throw shoal::ParameterError("threads = " + std::to_string(threads) + ": must be >= 1 (0: the hardware's)");
+  o.threads = std::min(shoal::parallel::ThreadCount(threads), 256);
   o.max_boxes = max_boxes;
   o.theta = theta;
   o.from = from;
@@ -392,13 +391,7 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   std::atomic<bool> stop{false};
   bool interrupted = false;
   const shoal::tune::ScenarioTuneResult r = RunInterruptible(
-      [&] {
-        // The worst-case constraint runs Ipopt: one search at a time (see WorstCase).
-        static std::mutex ipopt;
-        std::unique_lock<std::mutex> one(ipopt, std::defer_lock);
-        if (worst_case_iterations > 0) one.lock();
-        return shoal::tune::TuneScenario(s, o, {}, &stop);
-      },
+      [&] { return shoal::tune::TuneScenario(s, o, {}, &stop); },
       &stop, &interrupted);
   py::dict out;
   out["tune"] = FromJson(r.json);
@@ -521,7 +514,7 @@ PYBIND11_MODULE(_shoal, m) {
         "all=True a dict of them keyed '<vehicle>-<prop>'. The options are the CLI's (from_ is --from).");
   m.def("tune", &Tune, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
         py::arg("vehicle") = "", py::arg("k") = py::none(), py::arg("n") = py::none(), py::arg("delta") = py::none(),
-        py::arg("divisions") = 3, py::arg("refinements") = 3, py::arg("threads") = 1, py::arg("max_boxes") = 20000,
+        py::arg("divisions") = 3, py::arg("refinements") = 3, py::arg("threads") = 0, py::arg("max_boxes") = 20000,
         py::arg("theta") = 0.5, py::arg("from_") = 60.0, py::arg("u_tilde") = py::none(), py::arg("v") = py::none(),
         py::arg("d_tilde") = py::none(), py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor,
         py::arg("objective") = "bound", py::arg("weights") = std::vector<double>{},

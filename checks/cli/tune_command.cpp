@@ -159,7 +159,7 @@ Action AddTuneCommand(CLI::App& app) {
     t.divisions = o->divisions;
     t.refinements = o->refinements;
     if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
-    t.threads = parallel::ThreadCount(o->threads);
+    t.threads = std::min(parallel::ThreadCount(o->threads), 256);  // tune's most
     t.max_boxes = o->max_boxes;
     t.theta = o->theta;
     t.from = o->from;

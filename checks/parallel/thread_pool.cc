@@ -17,15 +17,20 @@ std::size_t ForEachIndex(std::size_t count, int threads, const std::function<voi
   std::vector<std::exception_ptr> errors(count);
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> ran{0};
-  std::atomic<bool> failed{false};
+  // The lowest index that failed so far: indices above it are not started, indices below it
+  // always run (they were handed out before it), so the error rethrown is that of the lowest
+  // failing index whatever the threads' timing.
+  std::atomic<std::size_t> first_failed{count};
   auto work = [&] {
     for (std::size_t i = next++; i < count; i = next++) {
-      if (failed.load() || (stop != nullptr && stop->load())) return;
+      if (i > first_failed.load() || (stop != nullptr && stop->load())) return;
       try {
         task(i);
       } catch (...) {
         errors[i] = std::current_exception();
-        failed.store(true);
+        std::size_t seen = first_failed.load();
+        while (i < seen && !first_failed.compare_exchange_weak(seen, i)) {
+        }
       }
       ++ran;
     }

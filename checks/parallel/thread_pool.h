@@ -16,8 +16,9 @@ namespace shoal::parallel {
 int ThreadCount(int requested);
 
 /// Runs task(i) for every i in [0, count) on min(threads, count) threads (at least 1). Once a
-/// task throws, or `stop` becomes true, no new index starts; the ones running finish. After every
-/// thread has ended, the exception of the lowest failed index is rethrown. Returns the number of
+/// task throws, no index above it starts (every index below it runs); once `stop` becomes true,
+/// no new index starts; the ones running finish. After every thread has ended, the exception of
+/// the lowest failing index is rethrown (the same whatever the timing). Returns the number of
 /// indices run (count unless stopped or failed).
 std::size_t ForEachIndex(std::size_t count, int threads, const std::function<void(std::size_t)>& task,
                          const std::atomic<bool>* stop = nullptr);

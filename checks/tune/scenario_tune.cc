@@ -388,7 +388,13 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       },
       stop);
   out.searched = true;
-  out.interrupted = result.interrupted;
+  // Ctrl-C during the search: the best box so far is chosen and checked as usual (a partial
+  // search). Ctrl-C after it, during the checks of the chosen box: the report is partial and
+  // nothing is chosen.
+  const auto stopped = [stop] { return stop != nullptr && stop->load(); };
+  const bool during_search = result.interrupted;
+  bool after_search = !during_search && stopped();
+  bool cross_check_failed = false;
   out.candidates = result.candidates.size();
   out.seconds = result.seconds;
   if (!root) return out;
@@ -408,11 +414,6 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
                       {"safety_radius", finite_or_null(spec.safety_radius)},
                       {"acoustic_range", finite_or_null(o.acoustic_range)}};
   if (!stages.empty()) report["stages"] = stages;
-  report["interrupted"] = result.interrupted;
-  if (result.interrupted) {
-    report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
-                       "the chosen box (if any) is the best of them";
-  }
   report["method"] = o.method;
   if (result.cross_checked) {
     const proofs::Certificate& x = result.cross_check;
@@ -477,6 +478,9 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
                  "or widen --k, --n, --delta towards gains whose certificate passes (shoal certify --set ...)\n";
     report["chosen"] = nullptr;
     code = 1;
+  } else if (after_search) {
+    said << "tune: interrupted after the search: the chosen box's checks did not run, nothing is chosen\n";
+    report["chosen"] = nullptr;
   } else {
     const Candidate& b = result.best;
     vehicle.outer.K << 0.5 * (b.k.lo + b.k.hi), 0.0, 0.0, 0.5 * (b.k.lo + b.k.hi);
@@ -521,7 +525,11 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
              << " (the analytic certificate is written" << (x == proofs::Verdict::kFailed ? "; the code and the algebra "
                                                                                           "of (4.11) disagree" : "")
              << ")\n";
-        if (x == proofs::Verdict::kFailed) code = 1;
+        if (x == proofs::Verdict::kFailed) {
+          said << "tune: certificate.json and tuned-scenario.yaml are not written\n";
+          cross_check_failed = true;
+          code = 1;
+        }
       }
     }
     if (!consistent) {
@@ -546,6 +554,7 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       request.search.starts = 2;
       request.search.screening_samples = 16;
       request.compare_random = false;
+      request.search.stop = stop;
       const checks::WorstCaseReport w = checks::RunWorstCase(scenario, request);
       const checks::SandwichResult& sw = w.sandwich;
       const double tuned_bound = proofs::Prop42ConclusionsOf(result.certificate).value().ultimate_bound_e_prime.hi;
@@ -599,9 +608,25 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     scenario.name += "-tuned";
     out.tuned_scenario = scenario;
   }
-  out.found = result.found;
+  // Also during the worst-case constraint, whose search then ends early: its result is partial.
+  if (!during_search && stopped()) after_search = true;
+  if (after_search || cross_check_failed) {
+    out.certificate.reset();
+    out.tuned_scenario.reset();
+    if (after_search) report["chosen"] = nullptr;
+  }
+  const bool interrupted = during_search || after_search;
+  out.found = result.found && !after_search && !cross_check_failed;
+  out.interrupted = interrupted;
+  report["interrupted"] = interrupted;
+  if (during_search) {
+    report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
+                       "the chosen box (if any) is the best of them";
+  } else if (after_search) {
+    report["status"] = "interrupted (Ctrl-C) after the search, during the checks of the chosen box: nothing is chosen";
+  }
   out.json = report.dump(2) + "\n";
-  if (result.interrupted) {
+  if (interrupted) {
     said << "tune: interrupted after " << result.candidates.size()
          << " candidates: tune.json is a partial report (\"interrupted\": true)\n";
     code = 130;  // 128 + SIGINT, as a shell reports a process ended by Ctrl-C

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <mutex>
 
 #include <nlohmann/json.hpp>
 
@@ -61,6 +62,10 @@ nlohmann::json SearchTiming(const SearchResult& s) {
 }  // namespace
 
 WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& request) {
+  // One search at a time in the process: Debian's Ipopt 3.11 with sequential MUMPS is not
+  // thread-safe (the Python module's threads, tune's worst-case constraint).
+  static std::mutex ipopt;
+  const std::lock_guard<std::mutex> one(ipopt);
   const std::unique_ptr<WindowProblem> made = MakeWindowProblem(scenario, request.config);
   const WindowProblem& problem = *made;
   WorstCaseReport report;

@@ -186,7 +186,7 @@ def _series(ax, run, pairs, ylabel, after=None, log=False):
             continue
         y = run(v, signal)
         if signal in ("psi", "psi_d"):
-            y = np.degrees(np.unwrap(y))
+            y = _unwrapped_degrees(y)
         ax.plot(run.t[k0:], y[k0:], label=label, linewidth=0.9, **({"color": colours[v]} | style))
     ax.set_xlabel("Time (s)")
     ax.set_ylabel(ylabel)
@@ -194,6 +194,17 @@ def _series(ax, run, pairs, ylabel, after=None, log=False):
         ax.set_yscale("log")
     ax.grid(True, linewidth=0.3)
     _legend(ax)
+
+
+def _unwrapped_degrees(psi):
+    """A heading (rad) in degrees without the jumps of wrapping, across NaN gaps (as the tool's
+    figures draw it, io::UnwrappedDegrees)."""
+    out = np.full(len(psi), np.nan)
+    finite = np.isfinite(psi)
+    if finite.any():
+        out[finite] = np.degrees(np.unwrap(psi[finite]))
+        out[finite] -= 360.0 * np.floor(out[finite][0] / 360.0)  # the first in [0, 360)
+    return out
 
 
 def _panel_title(ax, letter, text):

@@ -236,12 +236,12 @@ TEST_CASE("Cli: replaying the written scenario.yaml reproduces timeseries.csv bi
       REQUIRE(csv_a.size() > 1000);
       for (const char* file : {"timeseries.csv", "summary.json", "scenario.yaml"}) {
         INFO("file " << file);
-        REQUIRE(FirstDifference(ReadText(fs::path(a) / file), ReadText(fs::path(b) / file)) == "");
+        REQUIRE(FirstDifference(ReadText(fs::path(a) / file), ReadText(fs::path(b) / file)).empty());
       }
       // And a second run of the same command writes the same bytes again.
       const Run run_c = Shoal({"simulate", a + "/scenario.yaml", "--out", b}, scratch);
       REQUIRE(run_c.code == 0);
-      REQUIRE(FirstDifference(csv_a, ReadText(fs::path(b) / "timeseries.csv")) == "");
+      REQUIRE(FirstDifference(csv_a, ReadText(fs::path(b) / "timeseries.csv")).empty());
       fs::remove_all(a);
       fs::remove_all(b);
     }

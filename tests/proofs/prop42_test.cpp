@@ -183,6 +183,17 @@ TEST_CASE("Prop42: the analytic method's negative control fails, and a box passe
   const Certificate outside = CertifyProp42(Analytic(ThesisGains(0.0, 0.25 + 1e-9, 0.0)));
   REQUIRE(outside.verdict() == Verdict::kFailed);
   REQUIRE(outside.conclusions.empty());
+  // With (4.16) and (4.17) passed, the analytic obligation itself at its edge: an inner radius of
+  // rho (inner_factor 1) puts the slack's sup at 0 to rounding, so the interval cannot decide it.
+  // (An AnalyticDecrease that always passed would pass here.)
+  Prop42Inputs at_rho = Analytic(ThesisGains(0.05, 0.02, 0.02));
+  at_rho.inner_factor = 1.0;
+  const Certificate edge = CertifyProp42(at_rho);
+  REQUIRE(Find(edge, "input_restriction_4_16").verdict == Verdict::kPassed);
+  REQUIRE(Find(edge, "decrease_radius_4_17").verdict == Verdict::kPassed);
+  REQUIRE(Find(edge, "lyapunov_decrease_analytic").verdict == Verdict::kInconclusive);
+  REQUIRE(edge.verdict() != Verdict::kPassed);
+  REQUIRE(edge.conclusions.empty());
   // A +-1 % box of gains, general K (k12 != 0 in the box): passes, with conclusions no smaller
   // than the branch and bound's.
   Prop42Inputs box = ThesisGains(0.05, 0.02, 0.02);
@@ -221,6 +232,9 @@ TEST_CASE("Prop42: wherever the branch and bound passes, the analytic method pas
       RC_ASSERT(analytic.verdict() == Verdict::kPassed);
       RC_ASSERT(analytic.conclusions == bnb.conclusions);
     }
+    // Soundness the other way: where the analytic method passes, the branch and bound on the
+    // code never finds a counterexample.
+    if (analytic.verdict() == Verdict::kPassed) RC_ASSERT(bnb.verdict() != Verdict::kFailed);
     // The analytic decrease is implied by (4.16) and (4.17) with a non-empty annulus: it fails
     // only with them.
     const Obligation& radius = Find(analytic, "decrease_radius_4_17");
@@ -239,6 +253,14 @@ TEST_CASE("Prop42: an analytic certificate rechecks, and its method flag cannot 
   Certificate forged = c;
   forged.inputs["search.analytic"] = {2.0, 2.0};
   REQUIRE_THROWS_WITH(RecheckCertificate(forged, "<forged>"), Catch::Contains("inputs.search.analytic"));
+  // The flag removed from an analytic certificate, or added to a branch-and-bound one: the
+  // recomputation runs the other method and the obligations differ.
+  Certificate removed = c;
+  removed.inputs.erase("search.analytic");
+  REQUIRE_FALSE(RecheckCertificate(removed, "<removed>").ok);
+  Certificate added = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
+  added.inputs["search.analytic"] = {1.0, 1.0};
+  REQUIRE_FALSE(RecheckCertificate(added, "<added>").ok);
 }
 
 TEST_CASE("Prop42: the typed conclusions are the file's, and only a passed certificate has them", "[proofs][prop42]") {

@@ -116,7 +116,7 @@ def test_ctrl_c_stops_tune_with_its_partial_report():
     assert isinstance(stopped.value, KeyboardInterrupt)
     partial = stopped.value.partial
     assert partial["interrupted"] and partial["tune"]["interrupted"] and partial["code"] == 130
-    assert 0 < len(partial["tune"]["candidates"]) < 113
+    assert len(partial["tune"]["candidates"]) < 113  # 0 when the signal comes before the first
 
 
 def test_ctrl_c_stops_the_monte_carlo_and_the_worst_case():

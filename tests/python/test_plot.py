@@ -57,6 +57,14 @@ def test_thesis_figures(scenario, number, tmp_path):
     matplotlib.pyplot.close(fig)
 
 
+def test_headings_unwrap_across_a_gap():
+    d = shoal.plot._unwrapped_degrees(np.array([3.0, np.nan, -3.0, -np.pi / 2]))
+    assert d[0] == pytest.approx(np.degrees(3.0)) and np.isnan(d[1])
+    assert d[2] == pytest.approx(360.0 - np.degrees(3.0))  # through 180 deg, no jump
+    assert d[3] == pytest.approx(270.0)
+    assert shoal.plot._unwrapped_degrees(np.array([-np.pi / 2]))[0] == pytest.approx(270.0)
+
+
 def test_default_figure_and_outlines():
     run = shoal.plot.load(shoal.simulate("S1"))
     fig = shoal.plot.figure(run)
