@@ -255,13 +255,18 @@ def fig_7_2(run):
     return fig
 
 
+def _north_east(run, vehicles, signal):
+    """An estimate's North (solid) and East (dashed) components, in each vehicle's colour."""
+    pairs = []
+    for v in vehicles:
+        pairs += [(v, signal + "_x", v + " North"), (v, signal + "_y", v + " East", {"linestyle": "--"})]
+    return pairs
+
+
 def _estimates_and_headings(ax, run, followers):
     """Panels (c), the followers' current estimates North and East, and (d), every heading."""
-    pairs = []
-    for i, v in enumerate(f for f in followers if run.has(f, "vc_hat_x")):
-        pairs += [(v, "vc_hat_x", v + " North", {"color": "C%d" % (2 * i)}),
-                  (v, "vc_hat_y", v + " East", {"color": "C%d" % (2 * i + 1), "linestyle": "--"})]
-    _series(ax[2], run, pairs, "Current estimate (m/s)")
+    _series(ax[2], run, _north_east(run, [f for f in followers if run.has(f, "vc_hat_x")], "vc_hat"),
+            "Current estimate (m/s)")
     _panel_title(ax[2], "c", "current estimates")
     _series(ax[3], run, [(v, "psi", v) for v in run.vehicles], "Heading (deg)")
     _panel_title(ax[3], "d", "headings (unwrapped)")
@@ -319,11 +324,7 @@ def fig_7_4(run):
     _panel_title(ax[1], "b", "|e|, upper segment (log scale)")
     _series(ax[2], run, [(v, "e", v) for v in lower], "|e| (m)", log=True)
     _panel_title(ax[2], "c", "|e|, lower segment (log scale)")
-    pairs = []
-    for i, v in enumerate(lower):
-        pairs += [(v, "d_hat_x", v + " North", {"color": "C%d" % (2 * i)}),
-                  (v, "d_hat_y", v + " East", {"color": "C%d" % (2 * i + 1), "linestyle": "--"})]
-    _series(ax[3], run, pairs, "Estimate of d (m/s)")
+    _series(ax[3], run, _north_east(run, lower, "d_hat"), "Estimate of d (m/s)")
     _panel_title(ax[3], "d", "estimates of pd_dot - Vc")
     return fig
 
