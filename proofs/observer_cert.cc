@@ -408,6 +408,26 @@ std::map<std::string, Bounds> ToInputMap(const ObserverCertInputs& in) {
   return out;
 }
 
+std::optional<ObserverConclusions> ObserverConclusionsOf(const Certificate& c) {
+  if (c.proposition != Proposition::kObserver || c.verdict() != Verdict::kPassed) return std::nullopt;
+  static constexpr std::pair<const char*, Bounds ObserverConclusions::*> kKeys[] = {
+      {"max_re_eig_L", &ObserverConclusions::max_re_eig_L}, {"pole_distance", &ObserverConclusions::pole_distance},
+      {"lambda_min_Q", &ObserverConclusions::lambda_min_Q}, {"lambda_min_P", &ObserverConclusions::lambda_min_P},
+      {"lambda_max_P", &ObserverConclusions::lambda_max_P}, {"b_norm", &ObserverConclusions::b_norm},
+      {"decrease_radius", &ObserverConclusions::decrease_radius},
+      {"invariant_level", &ObserverConclusions::invariant_level},
+      {"ultimate_bound", &ObserverConclusions::ultimate_bound}};
+  ObserverConclusions out;
+  for (const auto& [key, member] : kKeys) {
+    const auto it = c.conclusions.find(key);
+    if (it == c.conclusions.end()) {
+      throw CertificateError(std::string("conclusions.") + key + ": missing from a passed (5.27) certificate");
+    }
+    out.*member = it->second;
+  }
+  return out;
+}
+
 ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& c, const std::string& source) {
   const auto get = [&](const std::string& key) -> double {
     const auto it = c.inputs.find(key);

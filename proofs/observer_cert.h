@@ -19,6 +19,7 @@
 #include <array>
 #include <complex>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -65,6 +66,24 @@ ObserverCertInputs MakeObserverCertInputs(ObserverKind kind, double damping, dou
 /// (0, 1), Q not exactly symmetric, negative bounds or an unknown kind. A hypothesis that fails
 /// (L not Hurwitz, Q or P not positive definite) is not an error: it is a failed obligation.
 Certificate CertifyObserver(const ObserverCertInputs& inputs);
+
+/// The main conclusions of a passed (5.24)-(5.27) certificate, typed (their keys in the file in
+/// quotes; the file also holds the eigenvalues "eig_L[i].re/.im" and the entries of P).
+struct ObserverConclusions {
+  Bounds max_re_eig_L;     ///< "max_re_eig_L" (1/s), < 0
+  Bounds pole_distance;    ///< "pole_distance": the achieved poles' distance from the requested ones
+  Bounds lambda_min_Q;     ///< "lambda_min_Q"
+  Bounds lambda_min_P;     ///< "lambda_min_P"
+  Bounds lambda_max_P;     ///< "lambda_max_P"
+  Bounds b_norm;           ///< "b_norm": the bound on |b| (m/s)
+  Bounds decrease_radius;  ///< "decrease_radius": r of (5.27)
+  Bounds invariant_level;  ///< "invariant_level": lambda_max(P) r^2
+  Bounds ultimate_bound;   ///< "ultimate_bound": on |x_tilde|
+};
+
+/// The conclusions of `certificate` when it is a passed (5.24)-(5.27) certificate; nullopt
+/// otherwise. @throws CertificateError naming a conclusion that a passed one lacks.
+std::optional<ObserverConclusions> ObserverConclusionsOf(const Certificate& certificate);
 
 /// The inputs of a stored "5.27" certificate (exact round trip of ToInputMap).
 /// @throws CertificateError naming the input that is missing, not a point (lo != hi) or

@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
 
+#include "proofs/prop42.h"
 #include "proofs/recheck.h"
 #include "tests/common/tamper.h"
 
@@ -123,6 +124,20 @@ TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower se
     REQUIRE(c.proposition == Proposition::kObserver);
     REQUIRE(c.verdict() == Verdict::kPassed);
     REQUIRE(c.obligations.size() == 6);
+    // The typed conclusions are the file's.
+    const std::optional<ObserverConclusions> typed = ObserverConclusionsOf(c);
+    REQUIRE(typed.has_value());
+    REQUIRE(typed->pole_distance == c.conclusions.at("pole_distance"));
+    REQUIRE(typed->decrease_radius == c.conclusions.at("decrease_radius"));
+    REQUIRE(typed->ultimate_bound == c.conclusions.at("ultimate_bound"));
+    REQUIRE(typed->max_re_eig_L.hi < 0.0);
+    REQUIRE_FALSE(Prop42ConclusionsOf(c).has_value());  // another proposition's
+    Certificate failed = c;
+    failed.obligations.front().verdict = Verdict::kFailed;
+    REQUIRE_FALSE(ObserverConclusionsOf(failed).has_value());  // one that did not pass concludes nothing
+    Certificate cut = c;
+    cut.conclusions.erase("invariant_level");
+    REQUIRE_THROWS_WITH(ObserverConclusionsOf(cut), Catch::Contains("conclusions.invariant_level: missing"));
     // eig(L) is where the poles were requested: each enclosure is within the certified distance
     // of its requested pole, and that distance is at the level of the gain's rounding.
     const Bounds distance = c.conclusions.at("pole_distance");
