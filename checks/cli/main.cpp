@@ -35,6 +35,14 @@ int RunCommandLine(const std::vector<std::string>& args) {
   add(&AddMonteCarloCommand);
   add(&AddReportCommand);
   add(&AddSoakCommand);
+  // A NaN or infinite default means "not given" (measured, unlimited: the option's text says
+  // which); --help shows no number for it.
+  for (CLI::App* command : app.get_subcommands({})) {
+    for (CLI::Option* option : command->get_options()) {
+      const std::string shown = option->get_default_str();
+      if (shown == "nan" || shown == "inf" || shown == "-inf") option->default_str("");
+    }
+  }
   try {
     // CLI11 parses a reversed vector of the arguments after the program name.
     std::vector<std::string> reversed(args.rbegin(), args.rend());
