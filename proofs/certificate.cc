@@ -170,6 +170,15 @@ const char* ToString(Proposition proposition) {
   return "?";
 }
 
+const Bounds& RequireConclusion(const Certificate& c, const std::string& key) {
+  const auto it = c.conclusions.find(key);
+  if (it == c.conclusions.end()) {
+    throw CertificateError("conclusions." + key + ": missing from a passed Prop. " + ToString(c.proposition) +
+                           " certificate");
+  }
+  return it->second;
+}
+
 Proposition ParseProposition(const std::string& text, const std::string& field) {
   for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver}) {
     if (text == ToString(p)) return p;

@@ -124,6 +124,10 @@ struct Certificate {
   std::vector<std::string> RestsOn() const;
 };
 
+/// The conclusion `key` of a passed certificate, for the typed readers (Prop42ConclusionsOf, ...).
+/// @throws CertificateError "conclusions.<key>: missing from a passed Prop. <id> certificate".
+const Bounds& RequireConclusion(const Certificate& certificate, const std::string& key);
+
 /// "[lo, hi]", each end as FormatValue writes it.
 std::string ToString(const Bounds& b);
 

@@ -418,13 +418,7 @@ std::optional<ObserverConclusions> ObserverConclusionsOf(const Certificate& c) {
       {"invariant_level", &ObserverConclusions::invariant_level},
       {"ultimate_bound", &ObserverConclusions::ultimate_bound}};
   ObserverConclusions out;
-  for (const auto& [key, member] : kKeys) {
-    const auto it = c.conclusions.find(key);
-    if (it == c.conclusions.end()) {
-      throw CertificateError(std::string("conclusions.") + key + ": missing from a passed (5.27) certificate");
-    }
-    out.*member = it->second;
-  }
+  for (const auto& [key, member] : kKeys) out.*member = RequireConclusion(c, key);
   return out;
 }
 

@@ -177,14 +177,8 @@ std::vector<Box> InitialCover(double r_in, double r_out, const I& k11, const I& 
 
 std::optional<Prop42Conclusions> Prop42ConclusionsOf(const Certificate& c) {
   if (c.proposition != Proposition::kProp42 || c.verdict() != Verdict::kPassed) return std::nullopt;
-  const auto get = [&](const char* key) {
-    const auto it = c.conclusions.find(key);
-    if (it == c.conclusions.end()) {
-      throw CertificateError(std::string("conclusions.") + key + ": missing from a passed Prop. 4.2 certificate");
-    }
-    return it->second;
-  };
-  return Prop42Conclusions{get(kUltimateBoundEPrime), get(kUltimateBoundE), get(kDecreaseRadius), get(kLambdaMinK)};
+  return Prop42Conclusions{RequireConclusion(c, kUltimateBoundEPrime), RequireConclusion(c, kUltimateBoundE),
+                           RequireConclusion(c, kDecreaseRadius), RequireConclusion(c, kLambdaMinK)};
 }
 
 Prop42Inputs Prop42InputsFromGains(const OuterLoopGains<double>& gains, double theta) {

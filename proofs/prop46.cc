@@ -225,13 +225,7 @@ std::map<std::string, Bounds> ToInputMap(const Prop46Inputs& in) {
 std::optional<Prop46Conclusions> Prop46ConclusionsOf(const Certificate& c) {
   if (c.proposition != Proposition::kProp46 || c.verdict() != Verdict::kPassed) return std::nullopt;
   Prop46Conclusions out;
-  for (const auto& [key, member] : kConclusionKeys) {
-    const auto it = c.conclusions.find(key);
-    if (it == c.conclusions.end()) {
-      throw CertificateError(std::string("conclusions.") + key + ": missing from a passed Prop. 4.6 certificate");
-    }
-    out.*member = it->second;
-  }
+  for (const auto& [key, member] : kConclusionKeys) out.*member = RequireConclusion(c, key);
   return out;
 }
 

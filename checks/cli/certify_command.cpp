@@ -160,7 +160,7 @@ Action AddRecheckCommand(CLI::App& app) {
     // A Prop. 4.2 search's leaves, re-evaluated by the independent checker (proofs/checker).
     if (stored.proposition == proofs::Proposition::kProp42 && stored.inputs.count("search.analytic") > 0 &&
         stored.verdict() == proofs::Verdict::kPassed) {
-      std::cout << *file << ": proved by the analytic method (the algebra of (4.11), docs/prop42.md): no leaf cover, "
+      std::cout << *file << ": the decrease was decided by the analytic method (the algebra of (4.11), proofs/prop42.md): no leaf cover, "
                             "so the independent checker did not run; `shoal certify --method bnb` checks the code\n";
     } else if (stored.proposition == proofs::Proposition::kProp42 && stored.verdict() == proofs::Verdict::kPassed && stored.cover.empty()) {
       std::cout << *file << ": no leaf cover stored (the search kept more leaves than a file holds): the independent "
