@@ -229,7 +229,8 @@ py::object FromJson(const std::string& text) { return py::module_::import("json"
 // content. The work is counted (no time limit), so the result repeats.
 py::object WorstCase(const py::object& scenario, const std::vector<std::string>& overrides, const std::string& vehicle,
                      double bound, double start, double horizon, int intervals, int starts, int max_iterations,
-                     long screen_samples, int vertex_steps, std::uint64_t seed, bool random) {
+                     long screen_samples, int vertex_steps, std::uint64_t seed, bool random, long random_samples,
+                     int threads) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::WorstCaseRequest request;
   request.config.vehicle = vehicle;
@@ -244,6 +245,13 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
   request.search.vertex_steps = vertex_steps;
   request.search.seed = seed;
   request.compare_random = random;
+  if (random_samples < 0) {
+    throw shoal::ParameterError("random_samples = " + std::to_string(random_samples) +
+                                ": must be >= 1 (0: as many simulations as the Ipopt search ran)");
+  }
+  request.random_samples = random_samples;
+  if (threads < 0) throw shoal::ParameterError("threads = " + std::to_string(threads) + ": must be >= 1 (0: the hardware's)");
+  request.search.threads = threads;
   shoal::checks::ValidateWorstCaseConfig(s, request.config);
   std::atomic<bool> stop{false};
   request.search.stop = &stop;
@@ -492,10 +500,13 @@ PYBIND11_MODULE(_shoal, m) {
   m.def("worst_case", &WorstCase, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
         py::arg("vehicle") = "", py::arg("bound") = 0.02, py::arg("start") = 60.0, py::arg("horizon") = 60.0,
         py::arg("intervals") = 40, py::arg("starts") = 4, py::arg("max_iterations") = 200, py::arg("screen_samples") = 256,
-        py::arg("vertex_steps") = 2, py::arg("seed") = 1, py::arg("random") = true,
+        py::arg("vertex_steps") = 2, py::arg("seed") = 1, py::arg("random") = true, py::arg("random_samples") = 0,
+        py::arg("threads") = 0,
         "The worst error of a vehicle's d estimate (|d_tilde| <= bound per interval) over [start, start + horizon], "
         "searched with Ipopt as `shoal worst-case` does (work counted, so it repeats); returns worst.json's content "
-        "(objective, signal, replay, sandwich against the Prop. 4.2 certificate).");
+        "(objective, signal, replay, sandwich against the Prop. 4.2 certificate). random_samples: the random "
+        "search's signals (0: as many simulations as Ipopt ran); threads (0: the hardware's) do not change the "
+        "result.");
   m.def("geometry", &Geometry, py::arg("scenario") = "S3", py::arg("overrides") = std::vector<std::string>{},
         py::arg("min_separation") = 0.0, py::arg("certify") = true,
         "The geometry of a run as `shoal geometry` computes it (closest approaches between footprints, formation "

@@ -62,6 +62,8 @@ Action AddWorstCaseCommand(CLI::App& app) {
     std::uint64_t seed{1};
     std::vector<double> initial_box;
     bool no_random{false};
+    int threads{0};
+    long random_samples{0};
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("worst-case", "Search the worst disturbance with Ipopt; compare with random search and the Prop. 4.2 certificate");
@@ -105,6 +107,12 @@ Action AddWorstCaseCommand(CLI::App& app) {
                   "Conditional-gradient vertex steps after each start (kept only when worse; 0: none)");
   cmd->add_option("--seed", o->seed, "Seed of the starts and of the random search");
   cmd->add_flag("--no-random", o->no_random, "Skip the random-search comparison");
+  cmd->add_option("--random-samples", o->random_samples,
+                  "Signals of the random search (default: as many simulations as the Ipopt search ran, or with "
+                  "--budget-s its wall time)");
+  cmd->add_option("--threads", o->threads,
+                  "Threads of the screening, the random search and each gradient (0: the hardware's; without "
+                  "--budget-s the result does not depend on it)");
   return [o, cmd] {
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     checks::WorstCaseRequest request;
@@ -156,7 +164,13 @@ Action AddWorstCaseCommand(CLI::App& app) {
     request.search.screening_samples =
         o->screen_fraction > 0.0 && cmd->count("--screen-samples") == 0 ? 0 : o->screen_samples;
     request.search.vertex_steps = o->vertex_steps;
+    if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
+    request.search.threads = o->threads;
     request.compare_random = !o->no_random;
+    if (cmd->count("--random-samples") > 0 && o->random_samples < 1) {
+      ThrowParameterError("--random-samples", std::to_string(o->random_samples), "must be >= 1");
+    }
+    request.random_samples = o->random_samples;
     // The fraction done counts each start as the mean iterations of the finished ones (a start
     // ends at its acceptable tolerance long before the cap), the cap before the first has ended.
     struct Tally {

@@ -22,5 +22,5 @@ set_target_properties(shoal_checks PROPERTIES EXPORT_NAME checks OUTPUT_NAME sho
 target_compile_features(shoal_checks PUBLIC cxx_std_20)
 target_include_directories(shoal_checks PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shoal_checks
-  PUBLIC shoal_core shoal_proofs
+  PUBLIC shoal_core shoal_proofs shoal_parallel
   PRIVATE shoal_io PkgConfig::SHOAL_IPOPT nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)

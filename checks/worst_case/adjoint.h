@@ -21,11 +21,14 @@
 ///   template <class S> S Sample(int k, const Eigen::Matrix<S, NX, 1>& x,
 ///                               const Eigen::Matrix<S, NW, 1>& w) const;
 
+#include <algorithm>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
+
+#include "checks/parallel/thread_pool.h"
 
 namespace shoal::checks {
 
@@ -61,26 +64,40 @@ class AdjointTrajectory {
     }
   }
 
-  /// Gradient of sum c_k g_k with respect to the blocks' inputs and x_0, along the
-  /// trajectory from x0 (recomputed here with AutoDiff, which also gives the Jacobians).
+  /// Gradient of sum c_k g_k with respect to the blocks' inputs and x_0, along the trajectory
+  /// from x0. The states come from the double forward pass (the trajectory the objective
+  /// evaluates); the step Jacobians A_k, B_k, one AutoDiff evaluation of the step each at the
+  /// stored x_k, are independent of one another and run on `threads` threads (contiguous
+  /// ranges of k). The result does not depend on the thread count.
   template <class System>
   static void Gradient(const System& sys, const X& x0, const std::vector<W>& w, const SampleWeights& weights,
-                       std::vector<W>* grad_w, X* grad_x0) {
+                       std::vector<W>* grad_w, X* grad_x0, int threads = 1) {
     const int n = sys.num_steps();
     std::vector<Eigen::Matrix<double, NX, NX>> A(static_cast<std::size_t>(n));
     std::vector<Eigen::Matrix<double, NX, NW>> B(static_cast<std::size_t>(n));
-    std::vector<X> x(static_cast<std::size_t>(n) + 1);
-    x[0] = x0;
-    for (int k = 0; k < n; ++k) {
-      XA xa;
-      WA wa;
-      Seed(x[static_cast<std::size_t>(k)], Input(sys, w, k), &xa, &wa);
-      const XA next = sys.template Step<AD>(k, xa, wa);
-      for (int i = 0; i < NX; ++i) {
-        x[static_cast<std::size_t>(k) + 1](i) = next(i).value();
-        A[static_cast<std::size_t>(k)].row(i) = next(i).derivatives().template head<NX>().transpose();
-        B[static_cast<std::size_t>(k)].row(i) = next(i).derivatives().template tail<NW>().transpose();
+    std::vector<X> x;
+    std::vector<double> unused;
+    Forward(sys, x0, w, &x, &unused);
+    const auto jacobians = [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        XA xa;
+        WA wa;
+        Seed(x[static_cast<std::size_t>(k)], Input(sys, w, k), &xa, &wa);
+        const XA next = sys.template Step<AD>(k, xa, wa);
+        for (int i = 0; i < NX; ++i) {
+          A[static_cast<std::size_t>(k)].row(i) = next(i).derivatives().template head<NX>().transpose();
+          B[static_cast<std::size_t>(k)].row(i) = next(i).derivatives().template tail<NW>().transpose();
+        }
       }
+    };
+    const int chunks = std::max(1, std::min(threads, n));
+    if (chunks == 1) {
+      jacobians(0, n);
+    } else {
+      parallel::ForEachIndex(static_cast<std::size_t>(chunks), chunks, [&](std::size_t c) {
+        const int i = static_cast<int>(c);
+        jacobians(static_cast<int>(static_cast<long>(n) * i / chunks), static_cast<int>(static_cast<long>(n) * (i + 1) / chunks));
+      });
     }
     // The direct terms c_k dg_k/d(x, w), gathered per sample.
     std::vector<Eigen::Matrix<double, kPartials, 1>> direct(static_cast<std::size_t>(n) + 1,

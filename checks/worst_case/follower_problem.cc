@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "checks/parallel/thread_pool.h"
 #include "checks/worst_case/leader_loop.h"
 #include "core/common/validate.h"
 #include "core/estimation/observer.h"
@@ -340,7 +341,10 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
   for (const auto& [k, value] : c) {
     if (k <= last) weight[static_cast<std::size_t>(k)] += value;
   }
-  for (int first = 0; first < n; first += kChunk) {
+  // One AutoDiff pass per chunk of kChunk parameters; the passes are independent (each writes
+  // its own segment of grad), so they run on the problem's threads.
+  const auto pass = [&](std::size_t chunk) {
+    const int first = static_cast<int>(chunk) * kChunk;
     // The inputs on the AutoDiff scalar with this chunk's parameters seeded.
     std::vector<W<Ad>> w_ad(inputs.size());
     for (std::size_t j = 0; j < inputs.size(); ++j) {
@@ -382,7 +386,9 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
       if (manoeuvre) z = m.leader.Step<Ad>(t, m.dt, z, w);
       f.x = m.Advance<Ad>(t, f.x, out.tau, m.TrueCurrent<Ad>(w));
     }
-  }
+  };
+  const auto chunks = static_cast<std::size_t>((n + kChunk - 1) / kChunk);
+  parallel::ForEachIndex(chunks, threads(), pass);
   return grad;
 }
 

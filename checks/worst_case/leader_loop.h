@@ -47,7 +47,11 @@ struct Controllers {
   S n;
 };
 
-// One leader's loop for two scalars: double and the AutoDiff of the search (A).
+// The AutoDiff of a window without a manoeuvre: the vehicle's 6 states and the signal's 2
+// components, the only partials that are not zero there (VehicleWindowProblem's gradient).
+using ReducedAd = AutoDiffN<8>;
+
+// One leader's loop for three scalars: double, the AutoDiff of the search (A) and ReducedAd.
 template <typename A>
 class LeaderLoop {
  public:
@@ -58,12 +62,15 @@ class LeaderLoop {
         signal_(signal),
         manoeuvre_(manoeuvre),
         loop_d_(v),
-        loop_a_(v) {}
+        loop_a_(v),
+        loop_r_(v) {}
 
   template <typename S>
   const Controllers<S>& loop() const {
     if constexpr (std::is_same_v<S, double>) {
       return loop_d_;
+    } else if constexpr (std::is_same_v<S, ReducedAd>) {
+      return loop_r_;
     } else {
       return loop_a_;
     }
@@ -196,6 +203,7 @@ class LeaderLoop {
   bool manoeuvre_;
   Controllers<double> loop_d_;
   Controllers<A> loop_a_;
+  Controllers<ReducedAd> loop_r_;
 };
 
 }  // namespace shoal::checks::internal

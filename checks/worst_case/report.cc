@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "checks/parallel/thread_pool.h"
 #include "core/io/atomic_file.h"
 #include "core/io/scenario_yaml.h"
 #include "core/io/svg_plot.h"
@@ -67,6 +68,7 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   static std::mutex ipopt;
   const std::lock_guard<std::mutex> one(ipopt);
   const std::unique_ptr<WindowProblem> made = MakeWindowProblem(scenario, request.config);
+  made->set_threads(parallel::ThreadCount(request.search.threads));
   const WindowProblem& problem = *made;
   WorstCaseReport report;
   report.vehicle = problem.vehicle().name;
@@ -91,7 +93,7 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
                              : std::max(1L, static_cast<long>(report.ipopt.evaluations) +
                                                 passes_per_gradient * report.ipopt.gradients);
     report.random = RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
-                                 search.seed + 1, samples, search.stop);
+                                 search.seed + 1, samples, search.stop, search.threads);
     report.random_objective = problem.ReportedObjective(report.random.objective);
   }
   report.objective = problem.ReportedObjective(report.ipopt.objective);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <utility>
 
+#include "checks/parallel/thread_pool.h"
 #include "core/comms/random.h"
 #include "core/common/validate.h"
 
@@ -109,6 +110,20 @@ struct Screening {
 
 bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(std::memory_order_relaxed); }
 
+// The objectives of `points` on `threads` threads, each into its own slot (the same values
+// whatever the count).
+std::vector<double> EvaluateAll(const SampledProblem& problem, ObjectiveForm form,
+                                const std::vector<Eigen::VectorXd>& points, int threads) {
+  std::vector<double> values(points.size());
+  parallel::ForEachIndex(points.size(), threads,
+                         [&](std::size_t i) { values[i] = EvaluateObjective(problem, form, points[i]); });
+  return values;
+}
+
+// Points drawn in batches: enough for every thread a few times over, few enough that a time
+// budget or a stop is checked often.
+std::size_t BatchSize(int threads) { return static_cast<std::size_t>(8 * std::max(1, threads)); }
+
 Screening Screen(const SampledProblem& problem, const SearchOptions& options, std::size_t keep) {
   Screening out;
   const bool by_count = options.screening_samples > 0;
@@ -119,19 +134,28 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
   // most kMaxTimedScreening points: a budget far above what the iterations need (for a
   // repeatable, iteration-capped search) must not turn into hours of screening.
   constexpr long kMaxTimedScreening = 4096;
+  // The points are drawn in order from that stream and evaluated a batch at a time on the
+  // threads, then taken in order, so the best `keep` do not depend on the thread count. By time
+  // the budget is the thread CPU time of the caller between batches (sequential: threads = 1).
   Random rng(options.seed ^ 0x5C4EE9A1D3B7F02BULL);
+  const int threads = by_count ? parallel::ThreadCount(options.threads) : 1;
+  std::vector<Eigen::VectorXd> batch;
   for (long i = 0; by_count ? i < options.screening_samples
-                            : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));
-       ++i) {
+                            : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));) {
     if (Stopped(options.stop)) break;
-    Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
-    const double value = EvaluateObjective(problem, options.form, p);
-    ++out.samples;
-    if (!std::isfinite(value)) continue;
-    if (out.best.size() == keep && !(value > out.best.back().first)) continue;
-    if (out.best.size() == keep) out.best.pop_back();
-    const auto at = std::find_if(out.best.begin(), out.best.end(), [&](const auto& e) { return value > e.first; });
-    out.best.insert(at, {value, std::move(p)});
+    batch.clear();
+    const long end = by_count ? std::min<long>(options.screening_samples, i + static_cast<long>(BatchSize(threads))) : i + 1;
+    for (; i < end; ++i) batch.push_back(RandomPoint(problem.space(), &rng, i % 2 == 1));
+    const std::vector<double> values = EvaluateAll(problem, options.form, batch, threads);
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      const double value = values[b];
+      ++out.samples;
+      if (!std::isfinite(value)) continue;
+      if (out.best.size() == keep && !(value > out.best.back().first)) continue;
+      if (out.best.size() == keep) out.best.pop_back();
+      const auto at = std::find_if(out.best.begin(), out.best.end(), [&](const auto& e) { return value > e.first; });
+      out.best.insert(at, {value, std::move(batch[b])});
+    }
   }
   out.seconds = ThreadCpuSeconds() - cpu0;
   return out;
@@ -530,25 +554,35 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
 }
 
 SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
-                          long max_samples, const std::atomic<bool>* stop) {
+                          long max_samples, const std::atomic<bool>* stop, int threads) {
   if (max_samples <= 0) RequirePositive("budget_s", budget_s);
   const Clock::time_point begin = Clock::now();
   Random rng(seed);
   SearchResult result;
   result.method = "random";
   result.objective = -std::numeric_limits<double>::infinity();
-  for (long i = 0; max_samples <= 0 || i < max_samples; ++i) {
+  // Drawn in order, evaluated a batch at a time on the threads, taken in order: with a count
+  // the result is the same whatever the thread count; the budget and the stop are checked
+  // between batches.
+  threads = parallel::ThreadCount(threads);
+  std::vector<Eigen::VectorXd> batch;
+  for (long i = 0; max_samples <= 0 || i < max_samples;) {
     if (budget_s > 0.0 && i > 0 && SecondsSince(begin) >= budget_s) break;
     if (i > 0 && Stopped(stop)) {
       result.stopped = true;
       break;
     }
-    const Eigen::VectorXd p = RandomPoint(problem.space(), &rng, i % 2 == 1);
-    const double value = EvaluateObjective(problem, form, p);
-    ++result.evaluations;
-    if (value > result.objective) {
-      result.objective = value;
-      result.worst = p;
+    batch.clear();
+    const long size = static_cast<long>(BatchSize(threads));
+    const long end = max_samples > 0 ? std::min(max_samples, i + size) : i + size;
+    for (; i < end; ++i) batch.push_back(RandomPoint(problem.space(), &rng, i % 2 == 1));
+    const std::vector<double> values = EvaluateAll(problem, form, batch, threads);
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      ++result.evaluations;
+      if (values[b] > result.objective) {
+        result.objective = values[b];
+        result.worst = batch[b];
+      }
     }
   }
   std::vector<double> g;

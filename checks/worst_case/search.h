@@ -45,6 +45,13 @@ class SampledProblem {
   /// Exact gradient of sum_k c_k g_k with respect to p.
   virtual Eigen::VectorXd WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const = 0;
   int num_parameters() const { return static_cast<int>(space().lower.size()); }
+  /// Threads a gradient may use (its independent AutoDiff pieces), at least 1. Execution only:
+  /// every result is the same bit for bit whatever the count.
+  int threads() const { return threads_; }
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+
+ private:
+  int threads_{1};
 };
 
 enum class ObjectiveForm { kPeak, kFinal };
@@ -102,6 +109,10 @@ struct SearchOptions {
   /// gradient), kept only when it is worse for the vehicle. Bang-bang worst cases sit there and
   /// the interior point method's barrier keeps its iterates off them. 0: none.
   int vertex_steps{2};
+  /// Threads for the screening, the random search and each gradient (parallel::ThreadCount: 0 =
+  /// the hardware's). Execution only: the result is the same bit for bit whatever the count
+  /// (with budget_s > 0 the number of points that fit in the time does change).
+  int threads{1};
   /// Called about once a second and after each start.
   std::function<void(const SearchProgress&)> progress;
   /// When it becomes true (Ctrl-C in the Python module), the search ends early: the screening
@@ -143,8 +154,9 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
 /// its boundary (every norm pair on its circle, every other parameter at a bound). Stops after
 /// `budget_s` or `max_samples` (if > 0), whichever comes first; with max_samples only, the result
 /// is bit-for-bit repeatable. @throws ParameterError for a non-positive budget and no sample cap.
-/// `stop` as SearchOptions::stop.
+/// `stop` as SearchOptions::stop; `threads` as SearchOptions::threads (with max_samples the
+/// result is the same whatever the count).
 SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
-                          long max_samples = 0, const std::atomic<bool>* stop = nullptr);
+                          long max_samples = 0, const std::atomic<bool>* stop = nullptr, int threads = 1);
 
 }  // namespace shoal::checks

@@ -81,6 +81,45 @@ struct VehicleWindowProblem::Impl {
   double dt;
 };
 
+namespace {
+
+// The window without a manoeuvre as a System for AdjointTrajectory<6, 2>: the manoeuvre's
+// states stay 0 and its inputs are 0 there, so the vehicle's 6 states and the signal's 2
+// components carry every nonzero partial. The same values and partials as the full system's,
+// with 8 AutoDiff directions instead of 13.
+struct ReducedSystem {
+  template <typename S>
+  static Z<S> Full(const Vector6<S>& x) {
+    Z<S> z;
+    z.template head<6>() = x;
+    for (int i = 6; i < 9; ++i) z(i) = S(0.0);
+    return z;
+  }
+  template <typename S>
+  static W<S> Full(const Vector2<S>& w) {
+    W<S> out;
+    out.template head<2>() = w;
+    out(2) = S(0.0);
+    out(3) = S(0.0);
+    return out;
+  }
+
+  int num_steps() const { return impl.num_steps(); }
+  int Block(int k) const { return impl.Block(k); }
+  template <typename S>
+  Vector6<S> Step(int k, const Vector6<S>& x, const Vector2<S>& w) const {
+    return impl.Step<S>(k, Full<S>(x), Full<S>(w)).template head<6>();
+  }
+  template <typename S>
+  S Sample(int k, const Vector6<S>& x, const Vector2<S>& w) const {
+    return impl.Sample<S>(k, Full<S>(x), Full<S>(w));
+  }
+
+  const VehicleWindowProblem::Impl& impl;
+};
+
+}  // namespace
+
 void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c) {
   ValidateScenario(scenario);
   const std::string p = "worst_case.";
@@ -339,7 +378,21 @@ Eigen::VectorXd VehicleWindowProblem::WeightedGradient(const Eigen::VectorXd& p,
   Z<double> grad_z0;
   Z<double> z0 = Z<double>::Zero();
   z0.head<6>() = start_state_ + InitialOffset(p);
-  AdjointTrajectory<9, 4>::Gradient(*impl_, z0, Inputs(p), c, &grad_w, &grad_z0);
+  if (config_.manoeuvre.enabled()) {
+    AdjointTrajectory<9, 4>::Gradient(*impl_, z0, Inputs(p), c, &grad_w, &grad_z0, threads());
+  } else {
+    const std::vector<W<double>> inputs = Inputs(p);
+    std::vector<Vector2<double>> signal(inputs.size());
+    for (std::size_t j = 0; j < inputs.size(); ++j) signal[j] = inputs[j].head<2>();
+    std::vector<Vector2<double>> grad_signal;
+    Vector6<double> grad_x0;
+    AdjointTrajectory<6, 2>::Gradient(ReducedSystem{*impl_}, Vector6<double>(z0.head<6>()), signal, c, &grad_signal,
+                                      &grad_x0, threads());
+    grad_w.assign(inputs.size(), W<double>::Zero());
+    for (std::size_t j = 0; j < inputs.size(); ++j) grad_w[j].head<2>() = grad_signal[j];
+    grad_z0.setZero();
+    grad_z0.head<6>() = grad_x0;
+  }
   Eigen::VectorXd out(p.size());
   const bool signal = config_.signal != PerturbationSchedule::Kind::kNone;
   const int mo = manoeuvre_offset();

@@ -84,8 +84,9 @@ TEST_CASE("shoal worst-case: the default budget counts work, so worst.json is th
           "[checks][worst_case][cli]") {
   TempDir dir("shoal_worst_case_repeat");
   const std::string args = " --start 80 --horizon 10 --intervals 5 --starts 2 --max-iterations 10 --screen-samples 8";
-  const Run first = Shoal("worst-case S1 --out " + (dir / "a") + args, dir);
-  const Run second = Shoal("worst-case S1 --out " + (dir / "b") + args, dir);
+  const Run first = Shoal("worst-case S1 --out " + (dir / "a") + args + " --threads 1", dir);
+  // On two threads (the screening, the random search and each gradient): the same bytes.
+  const Run second = Shoal("worst-case S1 --out " + (dir / "b") + args + " --threads 2", dir);
   INFO(first.out << first.err);
   REQUIRE(first.code == 0);
   REQUIRE(second.code == 0);
@@ -106,6 +107,8 @@ TEST_CASE("shoal worst-case: the default budget counts work, so worst.json is th
   // A time budget stays available, and a share of no budget is refused.
   for (const auto& [option, message] : std::vector<std::pair<std::string, std::string>>{
            {"--budget-s -1", "budget_s = -1: must be finite and >= 0"},
+           {"--threads -1", "--threads = -1: must be >= 1 (0: the hardware's)"},
+           {"--random-samples 0", "--random-samples = 0: must be >= 1"},
            {"--screen-fraction 0.25", "screening_fraction = 0.25: is a share of budget_s, which is 0"}}) {
     const Run run = Shoal("worst-case S1 --out " + (dir / "x") + " --horizon 10 --intervals 2 " + option, dir);
     INFO(option << ": " << run.err);

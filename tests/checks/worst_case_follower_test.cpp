@@ -323,5 +323,22 @@ TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current and
   REQUIRE(Simulate(none).columns == Simulate(zero).columns);
 }
 
+TEST_CASE("FollowerWindowProblem: the gradient on two threads is the gradient on one, bit for bit",
+          "[checks][worst_case][follower]") {
+  const Scenario s2 = MakeBuiltinScenario("S2");
+  WorstCaseConfig c = FollowerWindow(10.0, 10);
+  c.manoeuvre = {0.1, 0.02};
+  // 40 parameters: three AutoDiff passes of 16.
+  FollowerWindowProblem problem(s2, c);
+  REQUIRE(problem.num_parameters() == 40);
+  const Eigen::VectorXd p = SeededPoint(problem.space(), 17);
+  const SampleWeights weights = {{problem.num_steps() / 2, 0.5}, {problem.num_steps(), 1.0}};
+  const Eigen::VectorXd one = problem.WeightedGradient(p, weights);
+  REQUIRE(one.cwiseAbs().maxCoeff() > 0.0);
+  problem.set_threads(2);
+  const Eigen::VectorXd two = problem.WeightedGradient(p, weights);
+  for (int i = 0; i < p.size(); ++i) REQUIRE(two(i) == one(i));
+}
+
 }  // namespace
 }  // namespace shoal::checks

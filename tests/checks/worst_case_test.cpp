@@ -450,5 +450,54 @@ TEST_CASE("CalcSandwich: a leader whose d_hat ignores the current is certified f
   REQUIRE(CalcSandwich(exact_problem, exact_zero, exact_zero.e_prime_norm.back()).d_tilde_bound == 0.01);
 }
 
+// Issue 20, part 5: the gradient's step Jacobians, the screening and the random search run on
+// threads; every result is the same bit for bit whatever the count.
+TEST_CASE("VehicleWindowProblem: the gradient on two threads is the gradient on one, bit for bit", "[checks][worst_case]") {
+  const Scenario s1 = MakeBuiltinScenario("S1");
+  WorstCaseConfig c = ShortWindow();
+  c.signal = GENERATE(PerturbationSchedule::Kind::kEstimateError, PerturbationSchedule::Kind::kCurrent);
+  VehicleWindowProblem problem(s1, c);
+  const Eigen::VectorXd p = SeededPoint(problem.space(), 5);
+  const SampleWeights weights = {{problem.num_steps() / 3, 0.7}, {problem.num_steps(), 1.0}};
+  const Eigen::VectorXd one = problem.WeightedGradient(p, weights);
+  REQUIRE(one.cwiseAbs().maxCoeff() > 0.0);
+  for (const int threads : {2, 3, 7}) {
+    problem.set_threads(threads);
+    REQUIRE(problem.threads() == threads);
+    const Eigen::VectorXd many = problem.WeightedGradient(p, weights);
+    INFO(threads << " threads");
+    for (int i = 0; i < p.size(); ++i) REQUIRE(many(i) == one(i));
+  }
+  problem.set_threads(0);
+  REQUIRE(problem.threads() == 1);
+}
+
+TEST_CASE("RandomSearch and the screening on two threads find what they find on one", "[checks][worst_case]") {
+  const Scenario s1 = MakeBuiltinScenario("S1");
+  const VehicleWindowProblem problem(s1, ShortWindow());
+  // 37 signals: batches of 16 and a partial one.
+  const SearchResult one = RandomSearch(problem, ObjectiveForm::kPeak, 0.0, 9, 37, nullptr, 1);
+  const SearchResult two = RandomSearch(problem, ObjectiveForm::kPeak, 0.0, 9, 37, nullptr, 2);
+  REQUIRE(one.evaluations == 37);
+  REQUIRE(two.evaluations == 37);
+  REQUIRE(two.objective == one.objective);
+  REQUIRE(two.worst == one.worst);
+  SearchOptions options;
+  options.budget_s = 0.0;
+  options.starts = 3;
+  options.max_iterations = 3;
+  options.vertex_steps = 0;
+  options.screening_samples = 21;
+  options.threads = 1;
+  const SearchResult a = SearchWithIpopt(problem, options);
+  options.threads = 2;
+  const SearchResult b = SearchWithIpopt(problem, options);
+  REQUIRE(a.screened == 21);
+  REQUIRE(b.screened == 21);
+  REQUIRE(b.screened_best == a.screened_best);
+  REQUIRE(b.objective == a.objective);
+  REQUIRE(b.worst == a.worst);
+}
+
 }  // namespace
 }  // namespace shoal::checks
