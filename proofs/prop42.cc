@@ -4,13 +4,10 @@
 #include <cmath>
 #include <vector>
 
-// The interval overloads of shoal::math must be declared before the core templates that call
-// them by qualified name, so interval.h comes first.
-#include "proofs/interval/interval.h"
-#include "proofs/interval/jet.h"
-// (keep)
 #include "core/control/outer_loop.h"
 #include "proofs/branch_and_bound.h"
+#include "proofs/interval/interval.h"
+#include "proofs/interval/jet.h"
 #include "proofs/obligation_helpers.h"
 
 namespace shoal::proofs {

@@ -5,13 +5,10 @@
 #include <cmath>
 #include <vector>
 
-// The interval overloads of shoal::math must be declared before the core templates that call
-// them by qualified name, so interval.h comes first.
-#include "proofs/interval/interval.h"
-// (keep)
 #include "core/comms/random.h"
 #include "core/control/closed_loop.h"
 #include "proofs/branch_and_bound.h"
+#include "proofs/interval/interval.h"
 #include "proofs/obligation_helpers.h"
 
 namespace shoal::proofs {

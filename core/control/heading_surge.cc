@@ -29,9 +29,6 @@ void ValidateHeadingPidGains(const HeadingPidGains<double>& g, const std::string
   RequirePositive(prefix + ".integral_limit", g.integral_limit);
 }
 
-template class HeadingSurgeController<double>;
-template class HeadingSurgeController<AutoDiffXd>;
-template class HeadingPidController<double>;
-template class HeadingPidController<AutoDiffXd>;
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_HEADING_SURGE_TEMPLATES)
 
 }  // namespace shoal

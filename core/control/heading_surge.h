@@ -181,9 +181,9 @@ HeadingPidController<T>::HeadingPidController(const MedusaParameters<T>& model,
                            math::ToDouble(g.ki_u), math::ToDouble(g.integral_limit)});
 }
 
-extern template class HeadingSurgeController<double>;
-extern template class HeadingSurgeController<AutoDiffXd>;
-extern template class HeadingPidController<double>;
-extern template class HeadingPidController<AutoDiffXd>;
+#define SHOAL_HEADING_SURGE_TEMPLATES(PREFIX, T) \
+  PREFIX class HeadingSurgeController<T>;         \
+  PREFIX class HeadingPidController<T>;
+SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_HEADING_SURGE_TEMPLATES)
 
 }  // namespace shoal

@@ -9,7 +9,6 @@ void ValidateInnerLoopGains(const InnerLoopGains<double>& g, const std::string& 
   RequirePositive(prefix + ".k_r", g.k_r);
 }
 
-template class InnerLoopController<double>;
-template class InnerLoopController<AutoDiffXd>;
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_INNER_LOOP_TEMPLATES)
 
 }  // namespace shoal

@@ -75,7 +75,7 @@ class InnerLoopController {
   InnerLoopGains<T> gains_;
 };
 
-extern template class InnerLoopController<double>;
-extern template class InnerLoopController<AutoDiffXd>;
+#define SHOAL_INNER_LOOP_TEMPLATES(PREFIX, T) PREFIX class InnerLoopController<T>;
+SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_INNER_LOOP_TEMPLATES)
 
 }  // namespace shoal

@@ -36,7 +36,6 @@ void ValidateOuterLoopGains(const OuterLoopGains<double>& g, const std::string& 
   }
 }
 
-template class OuterLoopController<double>;
-template class OuterLoopController<AutoDiffXd>;
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OUTER_LOOP_TEMPLATES)
 
 }  // namespace shoal

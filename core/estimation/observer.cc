@@ -184,12 +184,7 @@ std::array<std::complex<double>, 4> MakeDampedPoles(double damping, double w1, d
   return poles;
 }
 
-template Eigen::Matrix<double, 4, 1> CalcObserverDerivative<double>(
-    ObserverKind, const ObserverGain&, const Eigen::Matrix<double, 4, 1>&, const Vector2<double>&,
-    const Vector2<double>&);
-template Eigen::Matrix<AutoDiffXd, 4, 1> CalcObserverDerivative<AutoDiffXd>(
-    ObserverKind, const ObserverGain&, const Eigen::Matrix<AutoDiffXd, 4, 1>&,
-    const Vector2<AutoDiffXd>&, const Vector2<AutoDiffXd>&);
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OBSERVER_TEMPLATES)
 
 DiscreteObserver::DiscreteObserver(ObserverKind kind, const ObserverGain& Ko, double step)
     : kind_(kind), Ko_(Ko), step_(step) {

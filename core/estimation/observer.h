@@ -111,12 +111,11 @@ Eigen::Matrix<T, 4, 1> CalcObserverDerivative(ObserverKind kind, const ObserverG
   return out;
 }
 
-extern template Eigen::Matrix<double, 4, 1> CalcObserverDerivative<double>(
-    ObserverKind, const ObserverGain&, const Eigen::Matrix<double, 4, 1>&, const Vector2<double>&,
-    const Vector2<double>&);
-extern template Eigen::Matrix<AutoDiffXd, 4, 1> CalcObserverDerivative<AutoDiffXd>(
-    ObserverKind, const ObserverGain&, const Eigen::Matrix<AutoDiffXd, 4, 1>&,
-    const Vector2<AutoDiffXd>&, const Vector2<AutoDiffXd>&);
+#define SHOAL_OBSERVER_TEMPLATES(PREFIX, T)                                                            \
+  PREFIX Eigen::Matrix<T, 4, 1> CalcObserverDerivative<T>(ObserverKind, const ObserverGain&,           \
+                                                          const Eigen::Matrix<T, 4, 1>&, const Vector2<T>&, \
+                                                          const Vector2<T>&);
+SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OBSERVER_TEMPLATES)
 
 /// The observer (5.20)/(5.43) discretised exactly for z and y held constant over each step
 /// (zero-order hold):

@@ -22,36 +22,6 @@ void ValidateStrategy3(double dx, double dy, const Strategy3Options& options,
 
 template class BasicStrategy3PathGenerator<double>;
 
-template double Sinc<double>(const double&);
-template AutoDiffXd Sinc<AutoDiffXd>(const AutoDiffXd&);
-template Vector2<double> CalcArcChord<double>(const double&, const double&, const double&);
-template Vector2<AutoDiffXd> CalcArcChord<AutoDiffXd>(const AutoDiffXd&, const AutoDiffXd&,
-                                                      const AutoDiffXd&);
-template double CalcLeaderCurvature<double>(const double&, const double&,
-                                            const Strategy3Options&);
-template AutoDiffXd CalcLeaderCurvature<AutoDiffXd>(const AutoDiffXd&, const AutoDiffXd&,
-                                                    const Strategy3Options&);
-template FormationTarget<double> CalcStrategy1Target<double>(const LeaderBroadcast<double>&,
-                                                             const Vector2<double>&,
-                                                             const double&, const double&,
-                                                             const double&, const double&);
-template FormationTarget<AutoDiffXd> CalcStrategy1Target<AutoDiffXd>(
-    const LeaderBroadcast<AutoDiffXd>&, const Vector2<AutoDiffXd>&, const AutoDiffXd&,
-    const AutoDiffXd&, const AutoDiffXd&, const AutoDiffXd&);
-template FormationTarget<double> CalcStrategy2Target<double>(const LeaderBroadcast<double>&,
-                                                             const Vector2<double>&,
-                                                             const double&, const double&,
-                                                             const double&);
-template FormationTarget<AutoDiffXd> CalcStrategy2Target<AutoDiffXd>(
-    const LeaderBroadcast<AutoDiffXd>&, const Vector2<AutoDiffXd>&, const AutoDiffXd&,
-    const AutoDiffXd&, const AutoDiffXd&);
-template FormationTarget<double> CalcStrategy3Target<double>(const LeaderBroadcast<double>&,
-                                                             const Vector2<double>&,
-                                                             const double&, const double&,
-                                                             const double&,
-                                                             const Strategy3Options&);
-template FormationTarget<AutoDiffXd> CalcStrategy3Target<AutoDiffXd>(
-    const LeaderBroadcast<AutoDiffXd>&, const Vector2<AutoDiffXd>&, const AutoDiffXd&,
-    const AutoDiffXd&, const AutoDiffXd&, const Strategy3Options&);
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_FORMATION_PATH_TEMPLATES)
 
 }  // namespace shoal

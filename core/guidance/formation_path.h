@@ -574,32 +574,16 @@ FormationTarget<T> BasicStrategy3PathGenerator<T>::CalcTarget(const Vector2<T>& 
 
 extern template class BasicStrategy3PathGenerator<double>;
 
-extern template double Sinc<double>(const double&);
-extern template AutoDiffXd Sinc<AutoDiffXd>(const AutoDiffXd&);
-extern template Vector2<double> CalcArcChord<double>(const double&, const double&, const double&);
-extern template Vector2<AutoDiffXd> CalcArcChord<AutoDiffXd>(const AutoDiffXd&, const AutoDiffXd&,
-                                                             const AutoDiffXd&);
-extern template double CalcLeaderCurvature<double>(const double&, const double&,
-                                                   const Strategy3Options&);
-extern template AutoDiffXd CalcLeaderCurvature<AutoDiffXd>(const AutoDiffXd&, const AutoDiffXd&,
-                                                           const Strategy3Options&);
-extern template FormationTarget<double> CalcStrategy1Target<double>(
-    const LeaderBroadcast<double>&, const Vector2<double>&, const double&, const double&,
-    const double&, const double&);
-extern template FormationTarget<AutoDiffXd> CalcStrategy1Target<AutoDiffXd>(
-    const LeaderBroadcast<AutoDiffXd>&, const Vector2<AutoDiffXd>&, const AutoDiffXd&,
-    const AutoDiffXd&, const AutoDiffXd&, const AutoDiffXd&);
-extern template FormationTarget<double> CalcStrategy2Target<double>(
-    const LeaderBroadcast<double>&, const Vector2<double>&, const double&, const double&,
-    const double&);
-extern template FormationTarget<AutoDiffXd> CalcStrategy2Target<AutoDiffXd>(
-    const LeaderBroadcast<AutoDiffXd>&, const Vector2<AutoDiffXd>&, const AutoDiffXd&,
-    const AutoDiffXd&, const AutoDiffXd&);
-extern template FormationTarget<double> CalcStrategy3Target<double>(
-    const LeaderBroadcast<double>&, const Vector2<double>&, const double&, const double&,
-    const double&, const Strategy3Options&);
-extern template FormationTarget<AutoDiffXd> CalcStrategy3Target<AutoDiffXd>(
-    const LeaderBroadcast<AutoDiffXd>&, const Vector2<AutoDiffXd>&, const AutoDiffXd&,
-    const AutoDiffXd&, const AutoDiffXd&, const Strategy3Options&);
+#define SHOAL_FORMATION_PATH_TEMPLATES(PREFIX, T)                                                          \
+  PREFIX T Sinc<T>(const T&);                                                                             \
+  PREFIX Vector2<T> CalcArcChord<T>(const T&, const T&, const T&);                                        \
+  PREFIX T CalcLeaderCurvature<T>(const T&, const T&, const Strategy3Options&);                           \
+  PREFIX FormationTarget<T> CalcStrategy1Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
+                                                   const T&, const T&, const T&);                         \
+  PREFIX FormationTarget<T> CalcStrategy2Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
+                                                   const T&, const T&);                                   \
+  PREFIX FormationTarget<T> CalcStrategy3Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
+                                                   const T&, const T&, const Strategy3Options&);
+SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_FORMATION_PATH_TEMPLATES)
 
 }  // namespace shoal

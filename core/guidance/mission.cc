@@ -69,7 +69,6 @@ MissionSpec MakeLawnmowerSpec(double speed, double leg_length, double turn_radiu
   return spec;
 }
 
-template PathSample<double> Mission::EvaluateAtArcLength<double>(const double&) const;
-template PathSample<AutoDiffXd> Mission::EvaluateAtArcLength<AutoDiffXd>(const AutoDiffXd&) const;
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_MISSION_TEMPLATES)
 
 }  // namespace shoal

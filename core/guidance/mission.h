@@ -131,8 +131,7 @@ PathSample<T> Mission::EvaluateAtArcLength(const T& s_in) const {
   return out;
 }
 
-extern template PathSample<double> Mission::EvaluateAtArcLength<double>(const double&) const;
-extern template PathSample<AutoDiffXd> Mission::EvaluateAtArcLength<AutoDiffXd>(
-    const AutoDiffXd&) const;
+#define SHOAL_MISSION_TEMPLATES(PREFIX, T) PREFIX PathSample<T> Mission::EvaluateAtArcLength<T>(const T&) const;
+SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_MISSION_TEMPLATES)
 
 }  // namespace shoal

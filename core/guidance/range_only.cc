@@ -84,20 +84,6 @@ MobileFrame CalcMobileFrame(const Vector2<double>& p1_I, const Vector2<double>& 
   return frame;
 }
 
-template Vector2<double> CalcRangeLocalisation<double>(const double&, const double&, const double&,
-                                                       int);
-template Vector2<AutoDiffXd> CalcRangeLocalisation<AutoDiffXd>(const AutoDiffXd&, const AutoDiffXd&,
-                                                               const AutoDiffXd&, int);
-template Vector2<double> CalcRangeOnlyError<double>(const Vector2<double>&, const Vector2<double>&,
-                                                    const double&, const double&);
-template Vector2<AutoDiffXd> CalcRangeOnlyError<AutoDiffXd>(const Vector2<AutoDiffXd>&,
-                                                            const Vector2<AutoDiffXd>&,
-                                                            const AutoDiffXd&, const AutoDiffXd&);
-template Vector2<double> CalcRangeOnlyTargetVelocity<double>(const Vector2<double>&, const double&,
-                                                             const double&, const Vector2<double>&);
-template Vector2<AutoDiffXd> CalcRangeOnlyTargetVelocity<AutoDiffXd>(const Vector2<AutoDiffXd>&,
-                                                                     const AutoDiffXd&,
-                                                                     const AutoDiffXd&,
-                                                                     const Vector2<AutoDiffXd>&);
+SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_RANGE_ONLY_TEMPLATES)
 
 }  // namespace shoal

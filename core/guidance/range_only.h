@@ -83,12 +83,6 @@ Vector2<T> CalcRangeLocalisation(const T& d, const T& d1, const T& d2, int side)
   return Vector2<T>(x, y);
 }
 
-extern template Vector2<double> CalcRangeLocalisation<double>(const double&, const double&,
-                                                              const double&, int);
-extern template Vector2<AutoDiffXd> CalcRangeLocalisation<AutoDiffXd>(const AutoDiffXd&,
-                                                                      const AutoDiffXd&,
-                                                                      const AutoDiffXd&, int);
-
 /// The disambiguation bit of Sec. 5.2.1 (broadcast by the GCV, which knows all positions):
 /// +1 if p_I lies on the +yM side of the line from leader 2 to leader 1, i.e. to its right
 /// (starboard) looking along xM, else -1. In NED coordinates [North, East] this is the sign of
@@ -136,17 +130,10 @@ Vector2<T> CalcRangeOnlyTargetVelocity(const Vector2<T>& pM_dot, const T& psi_M,
   return pM_dot + rate_I;
 }
 
-extern template Vector2<double> CalcRangeOnlyError<double>(const Vector2<double>&,
-                                                           const Vector2<double>&, const double&,
-                                                           const double&);
-extern template Vector2<AutoDiffXd> CalcRangeOnlyError<AutoDiffXd>(const Vector2<AutoDiffXd>&,
-                                                                   const Vector2<AutoDiffXd>&,
-                                                                   const AutoDiffXd&,
-                                                                   const AutoDiffXd&);
-extern template Vector2<double> CalcRangeOnlyTargetVelocity<double>(const Vector2<double>&,
-                                                                    const double&, const double&,
-                                                                    const Vector2<double>&);
-extern template Vector2<AutoDiffXd> CalcRangeOnlyTargetVelocity<AutoDiffXd>(
-    const Vector2<AutoDiffXd>&, const AutoDiffXd&, const AutoDiffXd&, const Vector2<AutoDiffXd>&);
+#define SHOAL_RANGE_ONLY_TEMPLATES(PREFIX, T)                                                          \
+  PREFIX Vector2<T> CalcRangeLocalisation<T>(const T&, const T&, const T&, int);                      \
+  PREFIX Vector2<T> CalcRangeOnlyError<T>(const Vector2<T>&, const Vector2<T>&, const T&, const T&);  \
+  PREFIX Vector2<T> CalcRangeOnlyTargetVelocity<T>(const Vector2<T>&, const T&, const T&, const Vector2<T>&);
+SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_RANGE_ONLY_TEMPLATES)
 
 }  // namespace shoal

@@ -39,12 +39,42 @@ struct IsAutoDiff : std::false_type {};
 template <typename D>
 struct IsAutoDiff<Eigen::AutoDiffScalar<D>> : std::true_type {};
 
-/// The value of a scalar as a double (the value part of an AutoDiff scalar). Used only to
-/// choose discrete modes (a mission segment, a hysteresis state), never inside a formula.
-inline double ToDouble(double x) { return x; }
+/// The customization point of a scalar type: its value as a double, and the functions Eigen 3.4's
+/// AutoDiff lacks (atan2, atanh). Specialized here for double and AutoDiffScalar, and in
+/// proofs/interval/ for the sound interval and its jets. A class template is looked up where a
+/// core template is instantiated, not where it is defined, so the headers of a scalar type may be
+/// included before or after the core headers (docs/scalars.md).
+template <typename T>
+struct ScalarTraits;
+
+template <>
+struct ScalarTraits<double> {
+  static double ToDouble(double x) { return x; }
+  static double Atan2(double y, double x) { return std::atan2(y, x); }
+  static double Atanh(double x) { return std::atanh(x); }
+};
+
 template <typename D>
-double ToDouble(const Eigen::AutoDiffScalar<D>& x) {
-  return x.value();
+struct ScalarTraits<Eigen::AutoDiffScalar<D>> {
+  using Scalar = Eigen::AutoDiffScalar<D>;
+  static double ToDouble(const Scalar& x) { return x.value(); }
+  static Scalar Atan2(const Scalar& y, const Scalar& x) {
+    const double r2 = x.value() * x.value() + y.value() * y.value();
+    const double value = std::atan2(y.value(), x.value());
+    if (r2 == 0.0) return Scalar(value, 0.0 * x.derivatives());
+    return Scalar(value, (x.value() * y.derivatives() - y.value() * x.derivatives()) / r2);
+  }
+  static Scalar Atanh(const Scalar& x) {
+    return Scalar(std::atanh(x.value()), x.derivatives() / (1.0 - x.value() * x.value()));
+  }
+};
+
+/// The value of a scalar as a double (the value part of an AutoDiff scalar, the midpoint of an
+/// interval). Used only to choose discrete modes (a mission segment, a hysteresis state), never
+/// inside a formula.
+template <typename T>
+double ToDouble(const T& x) {
+  return ScalarTraits<T>::ToDouble(x);
 }
 
 /// Converts between scalars: to double takes the value, otherwise constructs U from x.
@@ -77,24 +107,16 @@ T Saturate(const T& x, const T& lo, const T& hi) {
   return Min(Max(x, lo), hi);
 }
 
-/// atan2 for double and AutoDiff (Eigen 3.4 has no AutoDiff atan2).
-inline double Atan2(double y, double x) { return std::atan2(y, x); }
-template <typename D>
-Eigen::AutoDiffScalar<D> Atan2(const Eigen::AutoDiffScalar<D>& y,
-                               const Eigen::AutoDiffScalar<D>& x) {
-  using Scalar = Eigen::AutoDiffScalar<D>;
-  const double r2 = x.value() * x.value() + y.value() * y.value();
-  const double value = std::atan2(y.value(), x.value());
-  if (r2 == 0.0) return Scalar(value, 0.0 * x.derivatives());
-  return Scalar(value, (x.value() * y.derivatives() - y.value() * x.derivatives()) / r2);
+/// atan2 on any scalar (ScalarTraits; Eigen 3.4 has no AutoDiff atan2).
+template <typename T>
+T Atan2(const T& y, const T& x) {
+  return ScalarTraits<T>::Atan2(y, x);
 }
 
-/// artanh for double and AutoDiff (Eigen 3.4 has no AutoDiff atanh).
-inline double Atanh(double x) { return std::atanh(x); }
-template <typename D>
-Eigen::AutoDiffScalar<D> Atanh(const Eigen::AutoDiffScalar<D>& x) {
-  using Scalar = Eigen::AutoDiffScalar<D>;
-  return Scalar(std::atanh(x.value()), x.derivatives() / (1.0 - x.value() * x.value()));
+/// artanh on any scalar (ScalarTraits; Eigen 3.4 has no AutoDiff atanh).
+template <typename T>
+T Atanh(const T& x) {
+  return ScalarTraits<T>::Atanh(x);
 }
 
 /// Wraps an angle to [-pi, pi). The number of turns removed is chosen from the value, so the
@@ -184,3 +206,23 @@ Matrix2<T> Skew(const T& r) {
 }
 
 }  // namespace shoal
+
+/// The default scalars of the core, listed once: `double` (simulation, vehicles) and
+/// `shoal::AutoDiffXd` (gradients). The core's templates are compiled once for each, in their
+/// `.cc` files; the headers declare them `extern` so other translation units do not compile them
+/// again. proofs/ instantiates the same definitions for its own interval scalars in its own files.
+///
+/// A header lists its templates once, as a macro of (PREFIX, T) that writes one declaration per
+/// template for the scalar T after PREFIX:
+///
+///     #define SHOAL_OUTER_LOOP_TEMPLATES(PREFIX, T) PREFIX class OuterLoopController<T>;
+///     SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OUTER_LOOP_TEMPLATES)   // in the header
+///     SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OUTER_LOOP_TEMPLATES)    // in the .cc
+///
+/// (Drake's DRAKE_DEFINE_CLASS_TEMPLATE_INSTANTIATIONS_ON_DEFAULT_SCALARS is the model.)
+#define SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(TEMPLATES) \
+  TEMPLATES(extern template, double)                          \
+  TEMPLATES(extern template, ::shoal::AutoDiffXd)
+#define SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(TEMPLATES) \
+  TEMPLATES(template, double)                                \
+  TEMPLATES(template, ::shoal::AutoDiffXd)

@@ -4,14 +4,11 @@
 /// doubles [lo, hi] whose every operation returns an enclosure of the exact real result over
 /// all points of its arguments (outward rounding; transcendental functions through Arb).
 ///
-/// Include this header before any other core header in a translation unit that instantiates
-/// core templates with Interval: core templates call `math::ToDouble`, `math::Atan2` and
-/// `math::Atanh` by qualified name, and C++ binds qualified names where the template is
-/// defined, so the Interval overloads below must already be declared there. (Forgetting it is
-/// a compile error, "cannot convert Interval to double", never a silent wrong result.)
-/// The branch helpers (`IfLess`, `Max`, `Min`, `Saturate`, `WrapToPi`, `TanhOverNorm`,
-/// `VectorTanhJacobianCoefficient`) are explicit specializations of core's templates and work
-/// in any include order. See docs/interval-arithmetic.md.
+/// It plugs into the core through `math::ScalarTraits` (ToDouble, Atan2, Atanh) and explicit
+/// specializations of core's branch helpers (`IfLess`, `Max`, `Min`, `Saturate`, `WrapToPi`,
+/// `TanhOverNorm`, `VectorTanhJacobianCoefficient`). Both are found where a core template is
+/// instantiated, so this header may come before or after the core headers. See
+/// docs/interval-arithmetic.md.
 
 #include <cmath>
 #include <iosfwd>
@@ -335,19 +332,21 @@ Interval JacobianCoefficientDerivative(const Interval& s2);
 
 namespace shoal::math {
 
-/// The midpoint of x. Core uses ToDouble only to choose discrete modes (a mission segment, a
-/// hysteresis state, gain validation), so with intervals a mode is chosen from the midpoint:
-/// code that does so is not an enclosure over boxes that straddle a mode boundary.
-inline double ToDouble(const proofs::Interval& x) noexcept { return x.mid(); }
-inline proofs::Interval Atan2(const proofs::Interval& y, const proofs::Interval& x) {
-  return proofs::atan2(y, x);
-}
-/// @throws std::domain_error unless x is inside (-1, 1).
-inline proofs::Interval Atanh(const proofs::Interval& x) { return proofs::atanh(x); }
+/// The interval as a core scalar (core/math/scalar.h). ToDouble is the midpoint: core uses it
+/// only to choose discrete modes (a mission segment, a hysteresis state, gain validation), so
+/// with intervals a mode is chosen from the midpoint, and code that does so is not an enclosure
+/// over boxes that straddle a mode boundary.
+template <>
+struct ScalarTraits<proofs::Interval> {
+  static double ToDouble(const proofs::Interval& x) noexcept { return x.mid(); }
+  static proofs::Interval Atan2(const proofs::Interval& y, const proofs::Interval& x) { return proofs::atan2(y, x); }
+  /// @throws std::domain_error unless x is inside (-1, 1).
+  static proofs::Interval Atanh(const proofs::Interval& x) { return proofs::atanh(x); }
+};
 
 // Explicit specializations of core's branch templates: a qualified call such as
 // math::Max(a, b) finds the template wherever it is defined, and the specialization is then
-// used, so these work in any include order.
+// used, so these work in any include order (as ScalarTraits above).
 
 /// if_less when a < b for all points, otherwise when for none, else the hull of both.
 template <>

@@ -10,9 +10,9 @@
 /// For |x| at 0 the derivative is enclosed by [-1, 1] (Lebourg's mean-value theorem for
 /// Lipschitz functions), so the form stays sound through CalcDrag's |u|.
 ///
-/// Like interval.h, include this header before the core headers that are instantiated with it
-/// (core calls math::ToDouble by qualified name). Every operation is a function of Interval
-/// operations, so soundness is inherited from Interval.
+/// Every operation is a function of Interval operations, so soundness is inherited from
+/// Interval. Its core customization (math::ScalarTraits) is found at instantiation, so this
+/// header may be included in any order with the core headers.
 
 #include <array>
 #include <cmath>
@@ -151,10 +151,12 @@ Jet<N> VectorTanhJacobianCoefficient(const Jet<N>& s2) {
 
 namespace shoal::math {
 
+/// The jet as a core scalar (core/math/scalar.h): its value's midpoint chooses discrete modes.
 template <int N>
-double ToDouble(const proofs::Jet<N>& x) noexcept {
-  return x.v.mid();
-}
+struct ScalarTraits<proofs::Jet<N>> {
+  static double ToDouble(const proofs::Jet<N>& x) noexcept { return x.v.mid(); }
+  static proofs::Jet<N> Atanh(const proofs::Jet<N>& x) { return proofs::atanh(x); }
+};
 
 }  // namespace shoal::math
 

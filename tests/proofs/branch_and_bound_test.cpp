@@ -10,9 +10,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "proofs/interval/interval.h"
-// (keep)
 #include "proofs/branch_and_bound.h"
+#include "proofs/interval/interval.h"
 
 namespace shoal::proofs {
 namespace {

@@ -1,7 +1,7 @@
 // The interval scalar: containment against MPFR (an implementation independent of Arb), edge
 // cases, the hull semantics of the branch helpers, and core templates run with Interval.
-#include "proofs/interval/interval.h"  // first: see the header's note on include order
-
+// The interval header comes after the core headers on purpose: its core customization is found
+// where the templates are instantiated (core/math/scalar.h, ScalarTraits), in any include order.
 #include <mpfr.h>
 
 #include <algorithm>
@@ -22,6 +22,7 @@
 #include "core/control/outer_loop.h"
 #include "core/math/scalar.h"
 #include "core/model/medusa_model.h"
+#include "proofs/interval/interval.h"
 
 namespace shoal::proofs {
 namespace {

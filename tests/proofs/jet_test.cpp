@@ -1,9 +1,8 @@
-#include "proofs/interval/jet.h"
-// (keep: jet.h and interval.h before the core headers)
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
 
 #include "core/control/closed_loop.h"
+#include "proofs/interval/jet.h"
 #include "tests/common/test_helpers.h"
 
 namespace shoal::proofs {

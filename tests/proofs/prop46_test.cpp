@@ -3,9 +3,8 @@
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
 
-#include "proofs/interval/interval.h"
-// (keep: interval.h before core headers)
 #include "core/control/closed_loop.h"
+#include "proofs/interval/interval.h"
 #include "proofs/recheck.h"
 #include "tests/common/tamper.h"
 

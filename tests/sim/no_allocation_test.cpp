@@ -1,4 +1,7 @@
 // The hot path (control, guidance and model steps) allocates nothing and throws nothing.
+#include <cmath>
+#include <limits>
+
 #include <catch2/catch.hpp>
 
 #include "core/control/heading_surge.h"
@@ -88,7 +91,7 @@ TEST_CASE("NoAllocation: steps do not throw on non-finite inputs", "[core][alloc
   REQUIRE_NOTHROW(heading.CalcControl(bad, nan, bad, bad, 0.2, &hs));
   REQUIRE_NOTHROW(pid.CalcControl(Vector3<double>(nan, nan, nan), nan, nan, nan, 0.2, &ps));
   REQUIRE_NOTHROW(mission.Evaluate(nan));
-  REQUIRE_NOTHROW(mission.Evaluate(INFINITY));
+  REQUIRE_NOTHROW(mission.Evaluate(std::numeric_limits<double>::infinity()));  // a double (INFINITY is a float)
 }
 
 }  // namespace
