@@ -17,6 +17,7 @@ add_library(shoal_proofs
   observer_cert.cc
   prop42.cc
   prop46.cc
+  closed_loop.cc
   recheck.cc
   sha256.cc
   versions.cc

@@ -166,6 +166,7 @@ const char* ToString(Proposition proposition) {
     case Proposition::kProp42: return "4.2";
     case Proposition::kProp46: return "4.6";
     case Proposition::kObserver: return "5.27";
+    case Proposition::kClosedLoop: return "closed-loop";
   }
   return "?";
 }
@@ -180,10 +181,10 @@ const Bounds& RequireConclusion(const Certificate& c, const std::string& key) {
 }
 
 Proposition ParseProposition(const std::string& text, const std::string& field) {
-  for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver}) {
+  for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver, Proposition::kClosedLoop}) {
     if (text == ToString(p)) return p;
   }
-  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27)");
+  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop)");
 }
 
 void RequireRoundToNearest(const std::string& who) {

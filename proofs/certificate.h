@@ -35,8 +35,9 @@ enum class Proposition {
   kProp42,    ///< Props. 4.1/4.2: outer-loop ISS (proofs/prop42.h)
   kProp46,    ///< Prop. 4.6: closed-loop invariant set (proofs/prop46.h)
   kObserver,  ///< (5.24)-(5.27): an observer's ISS bound (proofs/observer_cert.h)
+  kClosedLoop,  ///< the closed loop on its mission, end to end (proofs/closed_loop.h, issue 15)
 };
-/// "4.2", "4.6", "5.27".
+/// "4.2", "4.6", "5.27", "closed-loop".
 const char* ToString(Proposition proposition);
 /// The proposition of `text` ("4.2", "4.6", "5.27"). @throws CertificateError naming `field` and
 /// the value otherwise.

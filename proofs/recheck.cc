@@ -1,5 +1,6 @@
 #include "proofs/recheck.h"
 
+#include "proofs/closed_loop.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
@@ -21,6 +22,9 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
     case Proposition::kProp46: result.recomputed = CertifyProp46(Prop46InputsFromCertificate(stored, source)); break;
     case Proposition::kObserver:
       result.recomputed = CertifyObserver(ObserverCertInputsFromCertificate(stored, source));
+      break;
+    case Proposition::kClosedLoop:
+      result.recomputed = CertifyClosedLoop(ClosedLoopInputsFromCertificate(stored, source));
       break;
   }
   const Certificate& fresh = result.recomputed;

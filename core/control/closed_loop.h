@@ -156,4 +156,37 @@ Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLo
   return out;
 }
 
+/// The same closed loop of one vehicle on its moving target as CalcPathFrameRates, in the
+/// vehicle's own velocities: x = [e'_x, e'_y, u, v, phi, r] (the yaw rate last). The field is the
+/// model (3.13) under the inner law (4.22) on the command (u_d, r_d) of (4.11) at the state, with
+/// (4.7) and phi_dot = r - kappa V: no command rate (4.24) is needed, so the 1/delta of r_d is
+/// never differenced against itself. Its equilibria and linearisation are those of
+/// CalcPathFrameRates under the change of variables u = u_tilde + u_d, r = r_tilde + r_d. The
+/// closed-loop certificate (proofs/closed_loop.h) encloses it; inputs as CalcPathFrameRates.
+template <typename T>
+Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                                      const Vector6<T>& x, const T& speed, const T& curvature,
+                                      const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+  using std::cos;
+  using std::sin;
+  const OuterLoopGains<T>& gains = outer.gains();
+  const T c = cos(x(4));
+  const T s = sin(x(4));
+  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
+  const T qx = T(speed - current_P(0));
+  const T qy = T(-current_P(1));
+  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
+  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  const Vector2<T> e_prime(x(0), x(1));
+  const Vector2<T> e(T(e_prime(0) + gains.delta), e_prime(1));
+  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);  // (4.11) in {B}
+  const Vector3<T> nu(x(2), x(3), x(5));
+  const Vector2<T> tau = inner.CalcControl(nu, cmd.u_d, cmd.r_d);  // (4.22)
+  const Vector3<T> nu_dot = CalcNuDot(inner.model(), nu, tau);     // (3.13)
+  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, d_B);  // (4.7)
+  Vector6<T> out;
+  out << e_prime_dot(0), e_prime_dot(1), nu_dot(0), nu_dot(1), T(x(5) - T(curvature * speed)), nu_dot(2);
+  return out;
+}
+
 }  // namespace shoal

@@ -43,12 +43,12 @@ class InnerLoopController {
   /// Implementable law (4.22): tau = -Kd (nu - nu_d) + D(nu) nu_d, nu_d = [u_d, 0, r_d].
   /// Sway is unactuated, so only [tau_u, tau_r] is returned.
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& u_d, const T& r_d) const {
-    const Vector3<T> d = CalcDrag(model_, nu);
+    const Vector2<T> d = CalcSurgeYawDrag(model_, nu(0), nu(2));  // D(nu) nu_d has no sway row: nu_d(1) = 0
     // Evaluated temporaries keep AutoDiff derivative sizes coherent (see CalcDrag).
     const T u_tilde = nu(0) - u_d;
     const T r_tilde = nu(2) - r_d;
     const T tau_u = T(d(0) * u_d) - T(gains_.k_u * u_tilde);
-    const T tau_r = T(d(2) * r_d) - T(gains_.k_r * r_tilde);
+    const T tau_r = T(d(1) * r_d) - T(gains_.k_r * r_tilde);
     return Vector2<T>(tau_u, tau_r);
   }
 

@@ -42,21 +42,30 @@ struct MedusaParameters {
 /// @throws ParameterError naming the field, its value and what is allowed.
 void ValidateMedusaParameters(const MedusaParameters<double>& params);
 
-/// Drag coefficients of D(nu) = diag(d_u, d_v, d_r) (3.13):
-/// d_u = -X_u - X_|u|u |u|, d_v = -Y_v - Y_|v|v |v|, d_r = -N_r - N_|r|r |r|.
+/// One drag coefficient of (3.13), -linear - quadratic |speed| (e.g. d_u = -X_u - X_|u|u |u|).
 template <typename T>
-Vector3<T> CalcDrag(const MedusaParameters<T>& p, const Vector3<T>& nu) {
+T CalcDragCoefficient(const T& linear, const T& quadratic, const T& speed) {
   using std::abs;
   // Named temporaries: Eigen's AutoDiffScalar mis-sizes derivatives when two unevaluated
   // expressions with differently sized derivatives meet, so every binary operation here has
   // an evaluated T on at least one side.
-  const T abs_u = abs(nu(0));
-  const T abs_v = abs(nu(1));
-  const T abs_r = abs(nu(2));
-  const T d_u = T(-p.X_u) - p.X_uu * abs_u;
-  const T d_v = T(-p.Y_v) - p.Y_vv * abs_v;
-  const T d_r = T(-p.N_r) - p.N_rr * abs_r;
-  return Vector3<T>(d_u, d_v, d_r);
+  const T magnitude = abs(speed);
+  return T(-linear) - quadratic * magnitude;
+}
+
+/// The surge and yaw drag coefficients [d_u, d_r] of (3.12)-(3.13) alone (the inner loop's
+/// (4.22) needs no sway drag): the same values as CalcDrag's.
+template <typename T>
+Vector2<T> CalcSurgeYawDrag(const MedusaParameters<T>& p, const T& u, const T& r) {
+  return Vector2<T>(CalcDragCoefficient(p.X_u, p.X_uu, u), CalcDragCoefficient(p.N_r, p.N_rr, r));
+}
+
+/// Drag coefficients of D(nu) = diag(d_u, d_v, d_r) (3.13):
+/// d_u = -X_u - X_|u|u |u|, d_v = -Y_v - Y_|v|v |v|, d_r = -N_r - N_|r|r |r|.
+template <typename T>
+Vector3<T> CalcDrag(const MedusaParameters<T>& p, const Vector3<T>& nu) {
+  const Vector2<T> surge_yaw = CalcSurgeYawDrag(p, nu(0), nu(2));
+  return Vector3<T>(surge_yaw(0), CalcDragCoefficient(p.Y_v, p.Y_vv, nu(1)), surge_yaw(1));
 }
 
 /// Body-frame accelerations nu_dot from (3.12)-(3.13), nu = [u, v, r], tau = [tau_u, tau_r]

@@ -1,0 +1,229 @@
+#include "checks/closed_loop/plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "core/common/validate.h"
+#include "core/control/closed_loop.h"
+#include "core/guidance/mission.h"
+
+namespace shoal::checks {
+
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// The solution P of A^T P + P A + Q = 0 (vectorised, column-major).
+Matrix6 SolveLyapunov(const Matrix6& A, const Matrix6& Q) {
+  Eigen::Matrix<double, 36, 36> L = Eigen::Matrix<double, 36, 36>::Zero();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      for (int k = 0; k < 6; ++k) {
+        L(i + 6 * j, k + 6 * j) += A(k, i);  // (A^T P)_ij
+        L(i + 6 * j, i + 6 * k) += A(k, j);  // (P A)_ij
+      }
+    }
+  }
+  Eigen::Matrix<double, 36, 1> rhs;
+  for (int i = 0; i < 36; ++i) rhs(i) = -Q(i % 6, i / 6);
+  const Eigen::Matrix<double, 36, 1> x = L.fullPivLu().solve(rhs);
+  Matrix6 P;
+  for (int i = 0; i < 36; ++i) P(i % 6, i / 6) = x(i);
+  return 0.5 * (P + P.transpose());
+}
+
+template <typename F>
+Matrix6 Jacobian(const F& f, const Vector6<double>& x) {
+  Matrix6 J;
+  for (int j = 0; j < 6; ++j) {
+    const double h = 1e-6 * (1.0 + std::abs(x(j)));
+    Vector6<double> a = x;
+    Vector6<double> b = x;
+    a(j) += h;
+    b(j) -= h;
+    J.col(j) = (f(a) - f(b)) / (2.0 * h);
+  }
+  return J;
+}
+
+// x = centre + U^-1 z.
+Vector6<double> StateAt(const proofs::ClosedLoopMode& mode, const Vector6<double>& z) {
+  const Matrix6 U = mode.factor.triangularView<Eigen::Upper>();
+  return mode.centre + U.triangularView<Eigen::Upper>().solve(z);
+}
+
+}  // namespace
+
+double MaxRelativeRate(const proofs::ClosedLoopInputs& in, int m, double level, int starts) {
+  const proofs::ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(m));
+  std::mt19937_64 rng(20140101);
+  std::normal_distribution<double> normal;
+  const double radius = std::sqrt(level);
+  const auto rate = [&](const Vector6<double>& z) {
+    return proofs::ClosedLoopLyapunovRate(in, m, StateAt(mode, z)) / level;
+  };
+  double best = -INFINITY;
+  for (int s = 0; s < starts; ++s) {
+    Vector6<double> z;
+    for (int i = 0; i < 6; ++i) z(i) = normal(rng);
+    z *= radius / z.norm();
+    double value = rate(z);
+    double step = 0.2 * radius;
+    // Projected gradient ascent on the sphere, the gradient by central differences.
+    for (int it = 0; it < 80 && step > 1e-6 * radius; ++it) {
+      Vector6<double> g;
+      const double h = 1e-6 * radius;
+      for (int i = 0; i < 6; ++i) {
+        Vector6<double> a = z;
+        Vector6<double> b = z;
+        a(i) += h;
+        b(i) -= h;
+        g(i) = (rate(a) - rate(b)) / (2.0 * h);
+      }
+      g -= g.dot(z) / z.squaredNorm() * z;  // tangent to the sphere
+      if (!(g.norm() > 0.0)) break;
+      Vector6<double> trial = z + step * g / g.norm();
+      trial *= radius / trial.norm();
+      const double next = rate(trial);
+      if (next > value) {
+        z = trial;
+        value = next;
+        step *= 1.2;
+      } else {
+        step *= 0.5;
+      }
+    }
+    best = std::isnan(value) ? INFINITY : std::max(best, value);
+  }
+  return best;
+}
+
+proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t index, const ClosedLoopPlanOptions& o) {
+  RequirePositive("closed_loop.alpha", o.alpha);
+  for (std::size_t i = 0; i < o.scale.size(); ++i) RequirePositive("closed_loop.scale[" + std::to_string(i) + "]", o.scale[i]);
+  if (o.levels.size() < 2) {
+    ThrowParameterError("closed_loop.levels", std::to_string(o.levels.size()) + " levels", "must hold at least two");
+  }
+  for (std::size_t j = 0; j < o.levels.size(); ++j) {
+    RequirePositive("closed_loop.levels[" + std::to_string(j) + "]", o.levels[j]);
+    if (j > 0 && !(o.levels[j] > o.levels[j - 1])) {
+      ThrowParameterError("closed_loop.levels[" + std::to_string(j) + "]", FormatValue(o.levels[j]), "must increase");
+    }
+  }
+  if (!(o.rate_fraction > 0.0 && o.rate_fraction < 1.0)) {
+    ThrowParameterError("closed_loop.rate_fraction", FormatValue(o.rate_fraction), "must be in (0, 1)");
+  }
+  if (o.ascent_starts < 1) ThrowParameterError("closed_loop.ascent_starts", std::to_string(o.ascent_starts), "must be >= 1");
+  if (index >= scenario.vehicles.size()) {
+    ThrowParameterError("--vehicle", std::to_string(index),
+                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+  }
+  const VehicleConfig& v = scenario.vehicles[index];
+  const std::string field = "vehicles[" + std::to_string(index) + "]";
+  if (scenario.realism.enabled) {
+    ThrowParameterError("realism.enabled", "true", "the closed-loop certificate is for the continuous loop of Ch. 4, not the Ch. 6 realism");
+  }
+  if (v.role != VehicleRole::kLeader) {
+    ThrowParameterError(field + ".role", "follower",
+                        "must be a mission leader: a follower's target is another vehicle, not a mission of lines and arcs");
+  }
+  if (v.controller != ControllerKind::kOuterInner) {
+    ThrowParameterError(field + ".controller.type", v.controller == ControllerKind::kHeadingSurge ? "heading-surge" : "full-information",
+                        "must be outer-inner: the certificate is for (4.11) with (4.22)");
+  }
+  if (v.control_rate > 0.0) {
+    ThrowParameterError(field + ".controller.rate", FormatValue(v.control_rate),
+                        "must be 0 (continuous): the sampled law needs the sampled-data certificate (docs/sampled.md)");
+  }
+  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone || !v.perturbation.manoeuvre.empty()) {
+    ThrowParameterError(field + ".perturbation", "(scheduled)",
+                        "must be none: a scheduled current, estimate error or manoeuvre is not covered by the certificate");
+  }
+  if (v.thrusters.enabled) {
+    ThrowParameterError(field + ".thrusters.enabled", "true", "must be false: the certificate models the unsaturated plant");
+  }
+  if (v.in_current && scenario.current_I.norm() > 0.0) {
+    ThrowParameterError("current", "[" + FormatValue(scenario.current_I(0)) + ", " + FormatValue(scenario.current_I(1)) + "]",
+                        "must be 0 for the vehicle: the closed-loop certificate covers no current so far");
+  }
+  if (v.disturbance == DisturbanceSource::kZero) {
+    ThrowParameterError(field + ".controller.disturbance", "zero",
+                        "must be exact or target-velocity (with no current both are the exact d): d_hat = 0 is not covered");
+  }
+  proofs::ClosedLoopInputs in;
+  in.outer = v.outer;
+  in.inner = v.inner;
+  in.model = v.model;
+  in.max_boxes = o.max_boxes;
+  const Mission mission(scenario.mission);
+  in.speed = mission.speed();
+  // One mode per curvature, in order of first use.
+  for (const Segment& s : mission.segments()) {
+    const auto it = std::find_if(in.modes.begin(), in.modes.end(),
+                                 [&](const proofs::ClosedLoopMode& m) { return m.curvature == s.curvature; });
+    const int mode = static_cast<int>(it - in.modes.begin());
+    if (it == in.modes.end()) {
+      proofs::ClosedLoopMode m;
+      m.curvature = s.curvature;
+      in.modes.push_back(m);
+    }
+    in.segments.push_back({mode, s.length / in.speed});
+  }
+  const OuterLoopController<double> outer(v.outer);
+  const InnerLoopController<double> inner(v.model, v.inner);
+  Matrix6 weight = Matrix6::Zero();
+  for (int i = 0; i < 6; ++i) weight(i, i) = 1.0 / (o.scale[static_cast<std::size_t>(i)] * o.scale[static_cast<std::size_t>(i)]);
+  for (std::size_t m = 0; m < in.modes.size(); ++m) {
+    proofs::ClosedLoopMode& mode = in.modes[m];
+    const auto f = [&](const Vector6<double>& x) {
+      return CalcPathFramePhysicalRates<double>(outer, inner, x, in.speed, mode.curvature, Vector2<double>::Zero(),
+                                                Vector2<double>::Zero());
+    };
+    // Newton from the target's own motion (e' = 0, u = V, heading along the path, r = kappa V),
+    // the step limited to 0.5 in norm.
+    Vector6<double> x;
+    x << 0.0, 0.0, in.speed, 0.0, 0.0, mode.curvature * in.speed;
+    double residual = INFINITY;
+    for (int iteration = 0; iteration < 100 && residual > 1e-12; ++iteration) {
+      const Vector6<double> fx = f(x);
+      residual = fx.norm();
+      Vector6<double> step = Jacobian(f, x).fullPivLu().solve(-fx);
+      if (!step.allFinite()) break;
+      if (step.norm() > 0.5) step *= 0.5 / step.norm();
+      x += step;
+    }
+    const Matrix6 A = Jacobian(f, x);
+    const double slowest = A.eigenvalues().real().maxCoeff();
+    if (!(residual <= 1e-9) || !(slowest < 0.0)) {
+      ThrowParameterError(field + ".controller", "(gains)",
+                          "give a loop with no stable equilibrium on curvature " + FormatValue(mode.curvature) +
+                              " (residual " + FormatValue(residual) + ", max Re eig " + FormatValue(slowest) +
+                              "): there is no invariant set to certify");
+    }
+    const Matrix6 P = SolveLyapunov(A + 0.5 * o.alpha * Matrix6::Identity(), weight);
+    const Eigen::LLT<Matrix6> llt(P);
+    if (llt.info() != Eigen::Success) {
+      ThrowParameterError("closed_loop.alpha", FormatValue(o.alpha),
+                          "gives no positive definite V on curvature " + FormatValue(mode.curvature) +
+                              ": it must be below twice the slowest decay of the loop (" + FormatValue(-slowest) + " 1/s)");
+    }
+    mode.centre = x;
+    mode.factor = Matrix6(llt.matrixU());
+    mode.levels = o.levels;
+    mode.rates.clear();
+    for (std::size_t j = 0; j + 1 < o.levels.size(); ++j) {
+      const double decay = -MaxRelativeRate(in, static_cast<int>(m), o.levels[j + 1], o.ascent_starts);
+      // A band that does not decrease gets a small positive rate: the certificate then fails there.
+      mode.rates.push_back(decay > 0.0 ? o.rate_fraction * decay : 1e-6);
+    }
+  }
+  return in;
+}
+
+}  // namespace shoal::checks

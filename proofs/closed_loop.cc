@@ -1,0 +1,716 @@
+#include "proofs/closed_loop.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include "core/common/validate.h"
+#include "core/control/closed_loop.h"
+#include "proofs/branch_and_bound.h"
+#include "proofs/interval/interval.h"
+#include "proofs/interval/jet2.h"
+#include "proofs/obligation_helpers.h"
+
+namespace shoal::proofs {
+
+namespace {
+
+using I = Interval;
+using internal::ToBounds;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using J = Jet2<6>;
+
+constexpr int kDims = 6;
+constexpr long kMaxBudget = 1000000000L;
+
+std::string ModeKey(std::size_t m, const std::string& field) { return "mode[" + std::to_string(m) + "]." + field; }
+std::string SegmentKey(std::size_t k, const std::string& field) {
+  return "segment[" + std::to_string(k) + "]." + field;
+}
+
+void Validate(const ClosedLoopInputs& in) {
+  ValidateOuterLoopGains(in.outer, "closed_loop");
+  ValidateInnerLoopGains(in.inner, "closed_loop");
+  ValidateMedusaParameters(in.model);
+  RequirePositive("closed_loop.speed", in.speed);
+  if (in.modes.empty()) ThrowParameterError("closed_loop.modes", "(none)", "must hold at least one mode");
+  if (in.segments.empty()) ThrowParameterError("closed_loop.segments", "(none)", "must hold at least one segment");
+  for (std::size_t m = 0; m < in.modes.size(); ++m) {
+    const ClosedLoopMode& mode = in.modes[m];
+    RequireFinite("closed_loop." + ModeKey(m, "curvature"), mode.curvature);
+    for (int i = 0; i < kDims; ++i) {
+      RequireFinite("closed_loop." + ModeKey(m, "centre[" + std::to_string(i) + "]"), mode.centre(i));
+      RequirePositive("closed_loop." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]"), mode.factor(i, i));
+      for (int j = i + 1; j < kDims; ++j) {
+        RequireFinite("closed_loop." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"), mode.factor(i, j));
+      }
+    }
+    if (mode.levels.size() < 2) {
+      ThrowParameterError("closed_loop." + ModeKey(m, "levels"), std::to_string(mode.levels.size()) + " levels",
+                          "must hold at least two (the inner and the invariant level)");
+    }
+    for (std::size_t j = 0; j < mode.levels.size(); ++j) {
+      const std::string key = "closed_loop." + ModeKey(m, "level[" + std::to_string(j) + "]");
+      RequirePositive(key, mode.levels[j]);
+      if (j > 0 && !(mode.levels[j] > mode.levels[j - 1])) {
+        ThrowParameterError(key, FormatValue(mode.levels[j]), "must be above level[" + std::to_string(j - 1) + "] = " +
+                                                                  FormatValue(mode.levels[j - 1]) + " (increasing levels)");
+      }
+    }
+    if (mode.rates.size() + 1 != mode.levels.size()) {
+      ThrowParameterError("closed_loop." + ModeKey(m, "rates"), std::to_string(mode.rates.size()) + " rates",
+                          "must be one per band: " + std::to_string(mode.levels.size() - 1));
+    }
+    for (std::size_t j = 0; j < mode.rates.size(); ++j) {
+      RequirePositive("closed_loop." + ModeKey(m, "rate[" + std::to_string(j) + "]"), mode.rates[j]);
+    }
+  }
+  for (std::size_t k = 0; k < in.segments.size(); ++k) {
+    const ClosedLoopSegment& s = in.segments[k];
+    if (s.mode < 0 || static_cast<std::size_t>(s.mode) >= in.modes.size()) {
+      ThrowParameterError("closed_loop." + SegmentKey(k, "mode"), std::to_string(s.mode),
+                          "must name a mode in [0, " + std::to_string(in.modes.size() - 1) + "]");
+    }
+    RequirePositive("closed_loop." + SegmentKey(k, "duration"), s.duration);
+  }
+  if (in.max_boxes < 1 || in.max_boxes > kMaxBudget) {
+    ThrowParameterError("closed_loop.search.max_boxes", std::to_string(in.max_boxes), "must be in [1, 1e9]");
+  }
+}
+
+template <typename T>
+OuterLoopController<T> Outer(const ClosedLoopInputs& in) {
+  return OuterLoopController<T>(in.outer.template cast<T>());
+}
+template <typename T>
+InnerLoopController<T> Inner(const ClosedLoopInputs& in) {
+  return InnerLoopController<T>(in.model.template cast<T>(), in.inner.template cast<T>());
+}
+
+// The one formula of the certificate, g = V_dot + gamma V at z (V = |z|^2, z = U (x - centre)),
+// with the field of CalcPathFramePhysicalRates at x. The branch and bound evaluates it on Jet2
+// (x from its box variables below), the planner and the tests in double.
+template <typename T>
+T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
+           const InnerLoopController<T>& inner, const std::array<T, kDims>& z, const Vector6<T>& x) {
+  const Vector6<T> f = CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed), T(mode.curvature),
+                                                     Vector2<T>(T(0.0), T(0.0)), Vector2<T>(T(0.0), T(0.0)));
+  T rate(0.0);
+  T norm2(0.0);
+  for (int i = 0; i < kDims; ++i) {
+    T uf(0.0);
+    for (int j = i; j < kDims; ++j) uf += T(mode.factor(i, j)) * f(j);
+    rate += z[static_cast<std::size_t>(i)] * uf;
+    norm2 += z[static_cast<std::size_t>(i)] * z[static_cast<std::size_t>(i)];
+  }
+  return T(rate * T(2.0)) + T(gamma) * norm2;
+}
+
+// The branch and bound's variables are y = [z_0 .. z_4, r]: the yaw rate itself is the last, so
+// that the kink of |r| in the drag (3.13) and the inner law (4.22) is the exact plane r = 0 of
+// the boxes. z_5 = U_55 (r - centre_5); x - centre = U^-1 z by back substitution.
+template <typename T>
+T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
+                const InnerLoopController<T>& inner, const std::array<T, kDims>& y) {
+  std::array<T, kDims> z = y;
+  const T xi5 = y[5] - T(mode.centre(5));
+  z[5] = T(mode.factor(5, 5)) * xi5;
+  std::array<T, kDims> xi;
+  xi[5] = xi5;
+  for (int i = kDims - 2; i >= 0; --i) {
+    T s = z[static_cast<std::size_t>(i)];
+    for (int j = i + 1; j < kDims; ++j) s -= T(mode.factor(i, j)) * xi[static_cast<std::size_t>(j)];
+    xi[static_cast<std::size_t>(i)] = s / T(mode.factor(i, i));
+  }
+  Vector6<T> x;
+  for (int i = 0; i < kDims - 1; ++i) x(i) = T(mode.centre(i)) + xi[static_cast<std::size_t>(i)];
+  x(5) = y[5];
+  return Decrease<T>(in, mode, gamma, outer, inner, z, x);
+}
+
+// Is -Q positive definite? An interval Cholesky of the exact matrix: success proves it.
+bool NegativeDefinite(const Matrix6& Q) {
+  std::array<std::array<I, kDims>, kDims> L{};
+  for (int j = 0; j < kDims; ++j) {
+    I s(-Q(j, j));
+    for (int k = 0; k < j; ++k) s -= sqr(L[j][k]);
+    if (!(s.lo() > 0.0)) return false;
+    L[j][j] = sqrt(s);
+    for (int i = j + 1; i < kDims; ++i) {
+      I t(-Q(i, j));
+      for (int k = 0; k < j; ++k) t -= L[i][k] * L[j][k];
+      L[i][j] = t / L[j][j];
+    }
+  }
+  return true;
+}
+
+// An upper bound of a + b.d + 1/2 d^T Q d over |d_i| <= r_i (Q negative definite, b enclosed):
+// the tangent plane of the concave function at an approximate maximiser d0 (coordinate ascent in
+// double) bounds it from above everywhere, and is maximised at the box's corners.
+double ConcaveMax(const I& a, const std::array<I, kDims>& b, const Matrix6& Q, const std::array<double, kDims>& r) {
+  if (!a.IsFinite() || std::any_of(b.begin(), b.end(), [](const I& x) { return !x.IsFinite(); })) return INFINITY;
+  std::array<double, kDims> d0{};
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    for (int i = 0; i < kDims; ++i) {
+      double s = b[static_cast<std::size_t>(i)].mid();
+      for (int j = 0; j < kDims; ++j) {
+        if (j != i) s += Q(i, j) * d0[static_cast<std::size_t>(j)];
+      }
+      d0[static_cast<std::size_t>(i)] = std::clamp(-s / Q(i, i), -r[static_cast<std::size_t>(i)], r[static_cast<std::size_t>(i)]);
+    }
+  }
+  I q = a;
+  std::array<I, kDims> slope;
+  for (int i = 0; i < kDims; ++i) {
+    I qd(0.0);
+    for (int j = 0; j < kDims; ++j) qd += I(Q(i, j)) * I(d0[static_cast<std::size_t>(j)]);
+    const auto ui = static_cast<std::size_t>(i);
+    q += b[ui] * I(d0[ui]) + qd * I(d0[ui]) * 0.5;
+    slope[ui] = b[ui] + qd;
+  }
+  for (std::size_t i = 0; i < kDims; ++i) {
+    const I low = slope[i] * (I(-r[i]) - I(d0[i]));
+    const I high = slope[i] * (I(r[i]) - I(d0[i]));
+    const double most = std::fmax(low.hi(), high.hi());
+    if (!std::isfinite(most)) return INFINITY;
+    q += I(most);
+  }
+  return q.hi();
+}
+
+// An upper bound of 1/2 d^T E d over |d_i| <= r_i, E an interval symmetric matrix (packed).
+double QuadraticMax(const std::array<I, J::kHessian>& E, const std::array<double, kDims>& r) {
+  I s(0.0);
+  for (int i = 0; i < kDims; ++i) {
+    for (int j = i; j < kDims; ++j) {
+      const I& e = E[static_cast<std::size_t>(HessianIndex(kDims, i, j))];
+      const I ri(r[static_cast<std::size_t>(i)]);
+      const I rj(r[static_cast<std::size_t>(j)]);
+      const double size = i == j ? std::fmax(e.hi(), 0.0) : std::fmax(std::abs(e.lo()), std::abs(e.hi()));
+      if (!std::isfinite(size)) return INFINITY;
+      s += i == j ? I(size) * ri * ri * 0.5 : I(size) * ri * rj;
+    }
+  }
+  return s.hi();
+}
+
+// The enclosure of g over a box on which every |.| of the field is smooth or enumerated
+// (EncloseOverAbsBranches): [naive lower bound, the least of three upper bounds]. With c the
+// box's centre and d = y - c, g(y) = g(c) + grad g(c).d + 1/2 d^T H d with H in the Hessian's
+// enclosure over the box (Taylor with the integral remainder; |v| v has a Lipschitz derivative,
+// and its a.e. second derivative is enclosed):
+// - the centred form g(c) + grad g(X).d;
+// - the second-order form g(c) + grad g(c).d + max 1/2 d^T H(X) d;
+// - the concave form: Q = the Hessian at c with its eigenvalues clipped below 0, proved negative
+//   definite, and ConcaveMax(g(c), grad g(c), Q) + max 1/2 d^T (H(X) - Q) d.
+struct BandEnclosure {
+  const ClosedLoopInputs& in;
+  const ClosedLoopMode& mode;
+  double gamma;
+  double level_hi;
+  OuterLoopController<J> outer;
+  InnerLoopController<J> inner;
+  /// Per dimension, r_i (|dg/dy_i(c)| + 1/2 sum_j |H_ij| r_j) of the last box (not a point):
+  /// the split rule bisects the largest term of the second-order form.
+  mutable std::array<double, kDims> contribution{};
+
+  I Smooth(const IntervalBox<kDims>& box) const {
+    std::array<J, kDims> over_box;
+    std::array<J, kDims> at_centre;
+    std::array<double, kDims> r{};
+    for (std::size_t d = 0; d < kDims; ++d) {
+      over_box[d] = J::Variable(box[d], static_cast<int>(d));
+      const double c = box[d].mid();
+      at_centre[d] = J::Variable(I(c), static_cast<int>(d));
+      r[d] = std::fmax((I(box[d].hi()) - I(c)).hi(), (I(c) - I(box[d].lo())).hi());
+    }
+    // The same abs sites, so the same branches, for the box and its centre (jet2.h).
+    CurrentAbsBranches().site = 0;
+    const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box);
+    CurrentAbsBranches().site = 0;
+    const J gc = DecreaseOnBox<J>(in, mode, gamma, outer, inner, at_centre);
+    double upper = gb.v.hi();
+    I centred = gc.v;
+    I taylor = gc.v;
+    for (std::size_t d = 0; d < kDims; ++d) {
+      centred += gb.g[d] * I(-r[d], r[d]);
+      taylor += gc.g[d] * I(-r[d], r[d]);
+    }
+    upper = std::fmin(upper, centred.hi());
+    upper = std::fmin(upper, taylor.hi() + QuadraticMax(gb.h, r));
+    if (std::any_of(r.begin(), r.end(), [](double x) { return x > 0.0; })) {
+      for (int i = 0; i < kDims; ++i) {
+        double curvature = 0.0;
+        for (int j = 0; j < kDims; ++j) {
+          const I& e = gb.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))];
+          curvature += std::fmax(std::abs(e.lo()), std::abs(e.hi())) * r[static_cast<std::size_t>(j)];
+        }
+        const I& gi = gc.g[static_cast<std::size_t>(i)];
+        const double term = r[static_cast<std::size_t>(i)] * (std::fmax(std::abs(gi.lo()), std::abs(gi.hi())) + 0.5 * curvature);
+        contribution[static_cast<std::size_t>(i)] = std::isfinite(term) ? std::fmax(contribution[static_cast<std::size_t>(i)], term) : INFINITY;
+      }
+    }
+    Matrix6 H;
+    for (int i = 0; i < kDims; ++i) {
+      for (int j = i; j < kDims; ++j) H(i, j) = H(j, i) = gc.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))].mid();
+    }
+    if (H.allFinite()) {
+      const Eigen::SelfAdjointEigenSolver<Matrix6> eig(H);
+      Eigen::Matrix<double, kDims, 1> lambda = eig.eigenvalues();
+      const double largest = lambda.cwiseAbs().maxCoeff();
+      for (int i = 0; i < kDims; ++i) lambda(i) = std::fmin(lambda(i), -1e-3 * largest);
+      Matrix6 Q = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+      Q = 0.5 * (Q + Q.transpose());
+      if (largest > 0.0 && NegativeDefinite(Q)) {
+        std::array<I, J::kHessian> E;
+        for (int i = 0; i < kDims; ++i) {
+          for (int j = i; j < kDims; ++j) {
+            const auto k = static_cast<std::size_t>(HessianIndex(kDims, i, j));
+            E[k] = gb.h[k] - I(Q(i, j));
+          }
+        }
+        upper = std::fmin(upper, ConcaveMax(gc.v, gc.g, Q, r) + QuadraticMax(E, r));
+      }
+    }
+    const double lower = gb.v.lo();
+    return I(std::fmin(lower, upper), upper);
+  }
+
+  // The box cut to the ball |z|^2 <= level_hi that holds the band: z_i^2 <= level_hi - sum_(j != i)
+  // min z_j^2 (rounded outward). The points cut away are not admissible. False if nothing is left.
+  bool ShrinkToBall(IntervalBox<kDims>* box) const {
+    std::array<I, kDims> z;
+    for (std::size_t i = 0; i + 1 < kDims; ++i) z[i] = (*box)[i];
+    z[5] = I(mode.factor(5, 5)) * ((*box)[5] - I(mode.centre(5)));
+    std::array<double, kDims> least{};
+    for (std::size_t i = 0; i < kDims; ++i) least[i] = z[i].lo() > 0.0 || z[i].hi() < 0.0 ? sqr(z[i]).lo() : 0.0;
+    for (std::size_t i = 0; i < kDims; ++i) {
+      I others(0.0);
+      for (std::size_t j = 0; j < kDims; ++j) {
+        if (j != i) others += I(least[j]);
+      }
+      const double room = (I(level_hi) - I(others.lo())).hi();
+      if (room < 0.0) return false;
+      const double reach = sqrt(I(room)).hi();
+      if (i + 1 < kDims) {
+        const double lo = std::fmax((*box)[i].lo(), -reach);
+        const double hi = std::fmin((*box)[i].hi(), reach);
+        if (lo > hi) return false;
+        (*box)[i] = I(lo, hi);
+      } else {
+        const I span = I(mode.centre(5)) + I(-reach, reach) / I(mode.factor(5, 5));
+        const double lo = std::fmax((*box)[5].lo(), span.lo());
+        const double hi = std::fmin((*box)[5].hi(), span.hi());
+        if (lo > hi) return false;
+        (*box)[5] = I(lo, hi);
+      }
+    }
+    return true;
+  }
+
+  I Enclose(const IntervalBox<kDims>& whole) const {
+    IntervalBox<kDims> box = whole;
+    if (!ShrinkToBall(&box)) return I(-1.0);  // no admissible point: nothing to prove
+    // A point (the search's centre test) keeps the box's contributions for its split.
+    if (std::any_of(whole.begin(), whole.end(), [](const I& x) { return x.width() > 0.0; })) {
+      for (double& c : contribution) c = 0.0;
+    }
+    const auto once = [&](const IntervalBox<kDims>& b) {
+      return EncloseOverAbsBranches([&] { return Smooth(b); }, [](const I& a, const I& c) { return I::Hull(a, c); });
+    };
+    // Split at the exact plane r = 0 (the kink of |r|): each piece has |r| smooth.
+    if (box[5].lo() < 0.0 && box[5].hi() > 0.0) {
+      IntervalBox<kDims> low = box;
+      IntervalBox<kDims> high = box;
+      low[5] = I(box[5].lo(), 0.0);
+      high[5] = I(0.0, box[5].hi());
+      return I::Hull(once(low), once(high));
+    }
+    return once(box);
+  }
+};
+
+// |z|^2 over a box of y (z_5 = U_55 (r - centre_5)).
+I NormSquared(const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
+  I s(0.0);
+  for (int i = 0; i < kDims - 1; ++i) s += sqr(y[static_cast<std::size_t>(i)]);
+  return s + sqr(I(mode.factor(5, 5)) * (y[5] - I(mode.centre(5))));
+}
+
+Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band) {
+  const ClosedLoopMode& mode = in.modes[m];
+  const double gamma = mode.rates[band];
+  const I lo_level(mode.levels[band]);
+  const I hi_level(mode.levels[band + 1]);
+  const double rho = sqrt(hi_level).hi();
+  IntervalBox<kDims> root;
+  for (int i = 0; i < kDims - 1; ++i) root[static_cast<std::size_t>(i)] = I(-rho, rho);
+  root[5] = I(mode.centre(5)) + I(-rho, rho) / I(mode.factor(5, 5));
+  std::array<double, kDims> range{};
+  for (std::size_t d = 0; d < kDims; ++d) range[d] = root[d].width();
+  const BandEnclosure enclosure{in, mode, gamma, hi_level.hi(), Outer<J>(in), Inner<J>(in)};
+  const auto enclose = [&](const IntervalBox<kDims>& box) { return enclosure.Enclose(box); };
+  const auto split = [&](const IntervalBox<kDims>& box, std::size_t widest) {
+    std::size_t best = widest;
+    double most = 0.0;
+    for (std::size_t d = 0; d < kDims; ++d) {
+      if (box[d].width() > 0.0 && enclosure.contribution[d] > most) {
+        most = enclosure.contribution[d];
+        best = d;
+      }
+    }
+    return best;
+  };
+  const auto admissible = [&](const IntervalBox<kDims>& box) {
+    const I s = NormSquared(mode, box);
+    if (s.lo() > hi_level.hi() || s.hi() < lo_level.lo()) return Admissibility::kOutside;
+    return s.lo() >= lo_level.hi() && s.hi() <= hi_level.lo() ? Admissibility::kInside : Admissibility::kPartly;
+  };
+  const SearchOutcome<kDims> result = SearchNegative<kDims>({root}, range, in.max_boxes, enclose, admissible, split);
+  Obligation o{ModeKey(m, "band[" + std::to_string(band) + "].decrease_bnb"),
+               "V_dot + rate[" + std::to_string(band) + "] V < 0 on level[" + std::to_string(band) + "] <= V <= level[" +
+                   std::to_string(band + 1) + "] of mode " + std::to_string(m) + " (kappa = " + FormatValue(mode.curvature) +
+                   "): V = |U (x - centre)|^2, V_dot from the core's CalcPathFramePhysicalRates ((4.7), (4.11), (4.22), "
+                   "(3.13)) on the second-order interval jet, Taylor forms with a concave quadratic bound",
+               {mode.levels[band], mode.levels[band + 1]},
+               {0.0, 0.0},
+               Verdict::kInconclusive,
+               ""};
+  internal::RecordSearch(&o, result.counterexample, result.undecided, result.worst, result.evaluated, in.max_boxes);
+  if (result.counterexample) {
+    std::string where;
+    for (std::size_t d = 0; d < kDims; ++d) where += (d ? ", " : "") + internal::Show(ToBounds(result.witness[d]));
+    o.detail = "V_dot + gamma V >= " + FormatValue(result.worst) + " at (z_0..z_4, r) = (" + where +
+               "), x = centre + U^-1 z, z_5 = U_55 (r - centre_5)";
+  }
+  return o;
+}
+
+// U^-1 of an upper-triangular U, enclosed (back substitution on the columns of I).
+std::array<std::array<I, kDims>, kDims> InverseFactor(const Matrix6& U) {
+  std::array<std::array<I, kDims>, kDims> inv{};
+  for (int col = 0; col < kDims; ++col) {
+    for (int i = kDims - 1; i >= 0; --i) {
+      I s(i == col ? 1.0 : 0.0);
+      for (int j = i + 1; j < kDims; ++j) s -= I(U(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(col)];
+      inv[static_cast<std::size_t>(i)][static_cast<std::size_t>(col)] = s / I(U(i, i));
+    }
+  }
+  return inv;
+}
+
+// max |x_i - centre_i| over {V <= level}: |row_i(U^-1)| sqrt(level), enclosed.
+std::array<I, kDims> HalfExtents(const ClosedLoopMode& mode, double level) {
+  const auto inv = InverseFactor(mode.factor);
+  const I root = sqrt(I(level));
+  std::array<I, kDims> out;
+  for (std::size_t i = 0; i < kDims; ++i) {
+    I s(0.0);
+    for (const I& x : inv[i]) s += sqr(x);
+    out[i] = sqrt(s) * root;
+  }
+  return out;
+}
+// max |e'| over {V <= level}: |centre_e'| + |rows 0, 1 of U^-1|_F sqrt(level).
+I EPrimeExtent(const ClosedLoopMode& mode, double level) {
+  const auto inv = InverseFactor(mode.factor);
+  I s(0.0);
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (const I& x : inv[i]) s += sqr(x);
+  }
+  return sqrt(sqr(I(mode.centre(0))) + sqr(I(mode.centre(1)))) + sqrt(s) * sqrt(I(level));
+}
+
+// The entry time of mode m: sum_j ln(c_(j+1) / c_j) / gamma_j, enclosed.
+I EntryTime(const ClosedLoopMode& mode) {
+  I out(0.0);
+  for (std::size_t j = 0; j < mode.rates.size(); ++j) out += log(I(mode.levels[j + 1]) / I(mode.levels[j])) / I(mode.rates[j]);
+  return out;
+}
+
+// A proved upper bound of the spectral norm of M (interval entries): s with s^2 I - M^T M
+// positive definite by interval Cholesky, s from the double norm; INFINITY when that fails.
+double SpectralNormBound(const std::array<std::array<I, kDims>, kDims>& M) {
+  Matrix6 mid;
+  for (int i = 0; i < kDims; ++i) {
+    for (int j = 0; j < kDims; ++j) mid(i, j) = M[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].mid();
+  }
+  const double estimate = Eigen::JacobiSVD<Matrix6>(mid).singularValues()(0);
+  for (const double factor : {1.0 + 1e-9, 1.0 + 1e-6, 1.0 + 1e-3}) {
+    const double s = estimate * factor + 1e-12;
+    std::array<std::array<I, kDims>, kDims> G{};
+    for (std::size_t i = 0; i < kDims; ++i) {
+      for (std::size_t j = 0; j < kDims; ++j) {
+        I mtm(0.0);
+        for (std::size_t k = 0; k < kDims; ++k) mtm += M[k][i] * M[k][j];
+        G[i][j] = (i == j ? sqr(I(s)) : I(0.0)) - mtm;
+      }
+    }
+    // Interval Cholesky of G.
+    bool ok = true;
+    std::array<std::array<I, kDims>, kDims> L{};
+    for (std::size_t j = 0; j < kDims && ok; ++j) {
+      I d = G[j][j];
+      for (std::size_t k = 0; k < j; ++k) d -= sqr(L[j][k]);
+      if (!(d.lo() > 0.0)) {
+        ok = false;
+        break;
+      }
+      L[j][j] = sqrt(d);
+      for (std::size_t i = j + 1; i < kDims; ++i) {
+        I t = G[i][j];
+        for (std::size_t k = 0; k < j; ++k) t -= L[i][k] * L[j][k];
+        L[i][j] = t / L[j][j];
+      }
+    }
+    if (ok) return I(s).hi();
+  }
+  return INFINITY;
+}
+
+// Segment k's switch into k+1: the dwell (the entry time of its mode fits in the segment) and the
+// entry ({V_m <= level[0]} inside {V_n <= level[L]}).
+void ProveSwitch(const ClosedLoopInputs& in, std::size_t k, Certificate* cert) {
+  const ClosedLoopMode& from = in.modes[static_cast<std::size_t>(in.segments[k].mode)];
+  const ClosedLoopMode& to = in.modes[static_cast<std::size_t>(in.segments[k + 1].mode)];
+  const I entry_time = EntryTime(from);
+  const I dwell_margin = I(in.segments[k].duration) - entry_time;
+  cert->obligations.push_back({SegmentKey(k, "dwell"),
+                               "the entry time sum_j ln(level[j+1] / level[j]) / rate[j] of segment " + std::to_string(k) +
+                                   "'s mode <= its duration: the state reaches the inner set before the switch",
+                               ToBounds(entry_time), ToBounds(dwell_margin), internal::Decide(dwell_margin), ""});
+  // sqrt(V_n(x)) <= |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - centre_n)| for V_m(x) <= level[0]_m.
+  const auto inv = InverseFactor(from.factor);
+  std::array<std::array<I, kDims>, kDims> M{};
+  I shift2(0.0);
+  for (int i = 0; i < kDims; ++i) {
+    I shift_i(0.0);
+    for (int j = i; j < kDims; ++j) shift_i += I(to.factor(i, j)) * (I(from.centre(j)) - I(to.centre(j)));
+    shift2 += sqr(shift_i);
+    for (int c = 0; c < kDims; ++c) {
+      I entry(0.0);
+      for (int j = i; j < kDims; ++j) entry += I(to.factor(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)];
+      M[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)] = entry;
+    }
+  }
+  const double gain = SpectralNormBound(M);
+  const I reach = I(gain) * sqrt(I(from.level_inner())) + sqrt(shift2);
+  const I entry_margin = sqrt(I(to.level())) - reach;
+  cert->obligations.push_back({SegmentKey(k, "entry"),
+                               "{V <= level[0]} of segment " + std::to_string(k) + "'s mode lies in {V <= level[L]} of segment " +
+                                   std::to_string(k + 1) + "'s mode: |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - "
+                                   "centre_n)| <= sqrt(level[L]_n) (the norm bounded by an interval Cholesky)",
+                               ToBounds(reach), ToBounds(entry_margin), internal::Decide(entry_margin), ""});
+}
+
+}  // namespace
+
+std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
+  auto point = [](double x) { return Bounds{x, x}; };
+  const MedusaParameters<double>& m = in.model;
+  std::map<std::string, Bounds> out = {{"K.k11", point(in.outer.K(0, 0))},
+                                       {"K.k12", point(in.outer.K(0, 1))},
+                                       {"K.k22", point(in.outer.K(1, 1))},
+                                       {"n", point(in.outer.n)},
+                                       {"delta", point(in.outer.delta)},
+                                       {"Kd.k_u", point(in.inner.k_u)},
+                                       {"Kd.k_r", point(in.inner.k_r)},
+                                       {"model.m", point(m.m)},
+                                       {"model.Iz", point(m.Iz)},
+                                       {"model.X_udot", point(m.X_udot)},
+                                       {"model.Y_vdot", point(m.Y_vdot)},
+                                       {"model.N_rdot", point(m.N_rdot)},
+                                       {"model.X_u", point(m.X_u)},
+                                       {"model.Y_v", point(m.Y_v)},
+                                       {"model.N_r", point(m.N_r)},
+                                       {"model.X_uu", point(m.X_uu)},
+                                       {"model.Y_vv", point(m.Y_vv)},
+                                       {"model.N_rr", point(m.N_rr)},
+                                       {"speed", point(in.speed)},
+                                       {"bound.current", point(0.0)},
+                                       {"bound.d_tilde", point(0.0)},
+                                       {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
+  for (std::size_t k = 0; k < in.modes.size(); ++k) {
+    const ClosedLoopMode& mode = in.modes[k];
+    out[ModeKey(k, "curvature")] = point(mode.curvature);
+    for (std::size_t j = 0; j < mode.levels.size(); ++j) out[ModeKey(k, "level[" + std::to_string(j) + "]")] = point(mode.levels[j]);
+    for (std::size_t j = 0; j < mode.rates.size(); ++j) out[ModeKey(k, "rate[" + std::to_string(j) + "]")] = point(mode.rates[j]);
+    for (int i = 0; i < kDims; ++i) {
+      out[ModeKey(k, "centre[" + std::to_string(i) + "]")] = point(mode.centre(i));
+      for (int j = i; j < kDims; ++j) {
+        out[ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]")] = point(mode.factor(i, j));
+      }
+    }
+  }
+  for (std::size_t k = 0; k < in.segments.size(); ++k) {
+    out[SegmentKey(k, "mode")] = point(static_cast<double>(in.segments[k].mode));
+    out[SegmentKey(k, "duration")] = point(in.segments[k].duration);
+  }
+  return out;
+}
+
+ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std::string& source) {
+  auto get = [&](const std::string& key) -> double {
+    const auto it = c.inputs.find(key);
+    if (it == c.inputs.end()) throw CertificateError(source + ": inputs." + key + ": missing");
+    if (it->second.lo != it->second.hi) {
+      throw CertificateError(source + ": inputs." + key + ": " + internal::Show(it->second) + " must be a point");
+    }
+    return it->second.lo;
+  };
+  auto integer = [&](const std::string& key, double lo, double hi) -> long {
+    const double x = get(key);
+    if (!(x >= lo && x <= hi && x == std::floor(x))) {
+      throw CertificateError(source + ": inputs." + key + ": " + FormatValue(x) + " must be an integer in [" + FormatValue(lo) +
+                             ", " + FormatValue(hi) + "]");
+    }
+    return static_cast<long>(x);
+  };
+  ClosedLoopInputs in;
+  in.outer.K << get("K.k11"), get("K.k12"), get("K.k12"), get("K.k22");
+  in.outer.n = get("n");
+  in.outer.delta = get("delta");
+  in.inner.k_u = get("Kd.k_u");
+  in.inner.k_r = get("Kd.k_r");
+  MedusaParameters<double>& m = in.model;
+  m.m = get("model.m");
+  m.Iz = get("model.Iz");
+  m.X_udot = get("model.X_udot");
+  m.Y_vdot = get("model.Y_vdot");
+  m.N_rdot = get("model.N_rdot");
+  m.X_u = get("model.X_u");
+  m.Y_v = get("model.Y_v");
+  m.N_r = get("model.N_r");
+  m.X_uu = get("model.X_uu");
+  m.Y_vv = get("model.Y_vv");
+  m.N_rr = get("model.N_rr");
+  in.speed = get("speed");
+  for (const char* key : {"bound.current", "bound.d_tilde"}) {
+    if (get(key) != 0.0) {
+      throw CertificateError(source + ": inputs." + key + ": " + FormatValue(get(key)) +
+                             " must be 0 (the closed-loop certificate covers no current and an exact d estimate so far)");
+    }
+  }
+  in.max_boxes = integer("search.max_boxes", 1.0, static_cast<double>(kMaxBudget));
+  for (std::size_t k = 0; c.inputs.count(ModeKey(k, "curvature")) != 0; ++k) {
+    ClosedLoopMode mode;
+    mode.curvature = get(ModeKey(k, "curvature"));
+    mode.levels.clear();
+    mode.rates.clear();
+    for (std::size_t j = 0; c.inputs.count(ModeKey(k, "level[" + std::to_string(j) + "]")) != 0; ++j) {
+      mode.levels.push_back(get(ModeKey(k, "level[" + std::to_string(j) + "]")));
+    }
+    for (std::size_t j = 0; c.inputs.count(ModeKey(k, "rate[" + std::to_string(j) + "]")) != 0; ++j) {
+      mode.rates.push_back(get(ModeKey(k, "rate[" + std::to_string(j) + "]")));
+    }
+    mode.factor.setZero();
+    for (int i = 0; i < kDims; ++i) {
+      mode.centre(i) = get(ModeKey(k, "centre[" + std::to_string(i) + "]"));
+      for (int j = i; j < kDims; ++j) mode.factor(i, j) = get(ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+    }
+    in.modes.push_back(mode);
+  }
+  for (std::size_t k = 0; c.inputs.count(SegmentKey(k, "mode")) != 0; ++k) {
+    ClosedLoopSegment s;
+    s.mode = static_cast<int>(integer(SegmentKey(k, "mode"), 0.0, std::fmax(0.0, static_cast<double>(in.modes.size()) - 1.0)));
+    s.duration = get(SegmentKey(k, "duration"));
+    in.segments.push_back(s);
+  }
+  // Every input key must be one the certificate reads (no stray mode or segment).
+  if (ToInputMap(in).size() != c.inputs.size()) {
+    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) + " entries, but its modes and segments "
+                           "account for " + std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
+  }
+  return in;
+}
+
+double ClosedLoopLyapunov(const ClosedLoopInputs& in, int mode_index, const Vector6<double>& x) {
+  const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
+  double out = 0.0;
+  for (int i = 0; i < kDims; ++i) {
+    double z = 0.0;
+    for (int j = i; j < kDims; ++j) z += mode.factor(i, j) * (x(j) - mode.centre(j));
+    out += z * z;
+  }
+  return out;
+}
+
+double ClosedLoopLyapunovRate(const ClosedLoopInputs& in, int mode_index, const Vector6<double>& x) {
+  const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
+  std::array<double, kDims> z{};
+  for (int i = 0; i < kDims; ++i) {
+    for (int j = i; j < kDims; ++j) z[static_cast<std::size_t>(i)] += mode.factor(i, j) * (x(j) - mode.centre(j));
+  }
+  return Decrease<double>(in, mode, 0.0, Outer<double>(in), Inner<double>(in), z, x);
+}
+
+Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
+  RequireRoundToNearest("closed_loop");
+  const auto start = std::chrono::steady_clock::now();
+  Validate(in);
+  Certificate cert;
+  cert.proposition = Proposition::kClosedLoop;
+  cert.title = "The closed loop on its mission ((4.7), (4.11), (4.22), (3.11)-(3.13)): certified invariant sets per "
+               "segment, with dwell and entry at each switch";
+  cert.inputs = ToInputMap(in);
+  cert.assumptions = {
+      "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) and inner loop (4.22) in continuous "
+      "time, without actuator saturation",
+      "the target moves at `speed` along the segments in order, each of constant curvature mode[segment.mode].curvature "
+      "for segment.duration seconds; its course is continuous at the switches",
+      "no current (bound.current = 0) and an exact estimate of d = pd_dot (bound.d_tilde = 0)",
+      "state x = [e'_x, e'_y, u, v, phi, r], phi = psi - chi (CalcPathFramePhysicalRates); V_m(x) = |U_m (x - centre_m)|^2 "
+      "with U_m = mode[m].U (upper triangular)"};
+  cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
+  cert.provenance["bound.d_tilde"] = {Source::kExogenous, "0: an exact estimate of d, by construction"};
+  for (std::size_t m = 0; m < in.modes.size(); ++m) {
+    for (std::size_t j = 0; j < in.modes[m].rates.size(); ++j) cert.obligations.push_back(ProveBand(in, m, j));
+  }
+  for (std::size_t k = 0; k + 1 < in.segments.size(); ++k) ProveSwitch(in, k, &cert);
+
+  if (cert.verdict() == Verdict::kPassed) {
+    std::vector<bool> used(in.modes.size(), false);
+    for (const ClosedLoopSegment& s : in.segments) used[static_cast<std::size_t>(s.mode)] = true;
+    I e_prime(0.0);
+    double u_lo = INFINITY;
+    double u_hi = -INFINITY;
+    I v(0.0);
+    I r(0.0);
+    I phi(0.0);
+    for (std::size_t m = 0; m < in.modes.size(); ++m) {
+      if (!used[m]) continue;
+      const ClosedLoopMode& mode = in.modes[m];
+      const std::array<I, kDims> half = HalfExtents(mode, mode.level());
+      e_prime = I::Hull(e_prime, EPrimeExtent(mode, mode.level()));
+      u_lo = std::fmin(u_lo, (I(mode.centre(2)) - half[2]).lo());
+      u_hi = std::fmax(u_hi, (I(mode.centre(2)) + half[2]).hi());
+      v = I::Hull(v, abs(I(mode.centre(3))) + half[3]);
+      phi = I::Hull(phi, abs(I(mode.centre(4))) + half[4]);
+      r = I::Hull(r, abs(I(mode.centre(5))) + half[5]);
+      cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {0.0, EPrimeExtent(mode, mode.level_inner()).hi()};
+      cert.conclusions[ModeKey(m, "entry_time")] = {0.0, EntryTime(mode).hi()};
+    }
+    auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
+    cert.conclusions["bound.e_prime"] = up(e_prime);
+    cert.conclusions["bound.e"] = up(e_prime + I(-in.outer.delta));
+    cert.conclusions["range.u"] = {u_lo, u_hi};
+    cert.conclusions["bound.v"] = up(v);
+    cert.conclusions["bound.phi"] = up(phi);
+    cert.conclusions["bound.r"] = up(r);
+    cert.scope = "for a trajectory whose state at the start of some segment k lies in {V_m <= mode[m].level[L]}, m = "
+                 "segment[k].mode: for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
+                 "and |r| stay within bound.* and range.u; within mode[m].entry_time of a segment's start it is in "
+                 "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner";
+  }
+  cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return cert;
+}
+
+}  // namespace shoal::proofs

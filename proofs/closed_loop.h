@@ -1,0 +1,89 @@
+#pragma once
+/// @file
+/// The closed loop of one vehicle on its mission, certified end to end (issue 15; statement,
+/// method and obligations in proofs/closed-loop.md).
+///
+/// The loop is CalcPathFramePhysicalRates (core/control/closed_loop.h): the outer law (4.11), the
+/// inner law (4.22) and the model (3.11)-(3.13), in the path-frame state
+/// x = [e'_x, e'_y, u, v, phi, r] with phi = psi - chi, for a target at constant speed on a mission
+/// of segments of constant curvature (lines and arcs). Its hypotheses are exogenous only: the
+/// mission (speed, curvatures, segment durations), no current and an exact estimate of d (the
+/// cases it covers so far). No bound on u~, r~ or v is assumed: they are states here.
+///
+/// For each curvature of the mission (a "mode") the certificate holds a quadratic
+/// V_m(x) = |U_m (x - x*_m)|^2 (U_m upper triangular, x*_m near the mode's equilibrium) and levels
+/// c_0 < c_1 < ... < c_L with a rate gamma_j for each band, and proves by interval branch and
+/// bound, on the core's own field with the second-order interval jet (proofs/interval/jet2.h),
+///   V_m_dot + gamma_j V_m < 0  on the band c_j <= V_m <= c_(j+1).
+/// So {V_m <= c_L} is forward invariant while the mode lasts, and a trajectory in it reaches
+/// {V_m <= c_0} within the entry time sum_j ln(c_(j+1) / c_j) / gamma_j. For each switch from
+/// segment k (mode m) to segment k+1 (mode n) it proves the dwell (the entry time is at most
+/// segment k's duration) and the entry ({V_m <= c_0} lies in {V_n <= c_L}). By induction a
+/// trajectory whose state is in its segment's set at the start of a segment stays in the sets
+/// for the rest of the mission. The conclusions are sound bounds on |e'|, |e|, u, |v|, |phi - ...|
+/// and |r| on those sets.
+///
+/// Everything the search needs (centres, factors, levels, rates) is an input of the certificate,
+/// chosen by a planner in double (checks/closed_loop/plan.h), so `shoal recheck` recomputes every
+/// obligation from the file.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/control/inner_loop.h"
+#include "core/control/outer_loop.h"
+#include "core/math/scalar.h"
+#include "core/model/medusa_model.h"
+#include "proofs/certificate.h"
+
+namespace shoal::proofs {
+
+struct ClosedLoopMode {
+  double curvature{0.0};                            ///< kappa (1/m), > 0 turns right
+  Vector6<double> centre{Vector6<double>::Zero()};  ///< x*_m, [e'_x, e'_y, u, v, phi, r]
+  /// U_m: upper triangular with a positive diagonal (the entries below it are ignored).
+  Eigen::Matrix<double, 6, 6> factor{Eigen::Matrix<double, 6, 6>::Identity()};
+  /// c_0 < ... < c_L (at least two): the inner level c_0, the invariant level c_L, the bands between.
+  std::vector<double> levels{0.1, 1.0};
+  std::vector<double> rates{0.01};  ///< gamma_j of band [c_j, c_(j+1)] (1/s), one per band
+  [[nodiscard]] double level() const { return levels.back(); }
+  [[nodiscard]] double level_inner() const { return levels.front(); }
+};
+
+struct ClosedLoopSegment {
+  int mode{0};
+  double duration{1.0};  ///< s: the segment's length over the speed
+};
+
+struct ClosedLoopInputs {
+  OuterLoopGains<double> outer{};
+  InnerLoopGains<double> inner{};
+  MedusaParameters<double> model{};
+  double speed{0.5};  ///< the target's speed along the path (m/s)
+  std::vector<ClosedLoopMode> modes;
+  std::vector<ClosedLoopSegment> segments;  ///< in mission order
+  long max_boxes{4000000};                  ///< budget of each band's branch and bound
+};
+
+/// @throws ParameterError for malformed inputs (invalid gains or model, a non-positive speed, no
+/// mode or segment, a factor whose diagonal is not positive, levels that are not positive, finite
+/// and increasing, rates that are not one positive rate per band, a segment with an unknown mode
+/// or a non-positive duration, a budget outside [1, 1e9]). A hypothesis that fails is not an
+/// error: it is a failed or inconclusive obligation.
+Certificate CertifyClosedLoop(const ClosedLoopInputs& inputs);
+
+/// The certificate's inputs as its file holds them, and back (recheck).
+std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& inputs);
+/// @throws CertificateError naming the key for a missing, non-point or stray input.
+ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate, const std::string& source);
+
+/// V_m_dot at a physical state x, in double (the planner and the monitors): the formula the
+/// certificate encloses.
+double ClosedLoopLyapunovRate(const ClosedLoopInputs& inputs, int mode, const Vector6<double>& x);
+/// V_m(x) = |U_m (x - x*_m)|^2 in double.
+double ClosedLoopLyapunov(const ClosedLoopInputs& inputs, int mode, const Vector6<double>& x);
+
+}  // namespace shoal::proofs

@@ -1,0 +1,276 @@
+#pragma once
+/// @file
+/// `Jet2<N>`: second-order forward-mode derivatives over the sound interval scalar, for the
+/// second-order Taylor forms of the closed-loop certificate (proofs/closed_loop.h).
+///
+/// Evaluated on a box X (variables made with Jet2::Variable), a Jet2's `v` encloses f(X), `g[i]`
+/// encloses df/dx_i and `h[k]` (the upper triangle, packed: HessianIndex) encloses
+/// d2f/dx_i dx_j at every point of X. Then for every x in X and a point c in X, by Taylor's theorem
+/// with the integral remainder,
+///   f(x) in f(c) + grad f(c) . (x - c) + 1/2 (x - c)^T H(X) (x - c),
+/// whose error shrinks with the cube of the box. Every operation is a function of Interval
+/// operations (outward rounding), so soundness is inherited from Interval.
+///
+/// Non-smooth points. `abs` of an interval that contains 0 has no bounded second derivative.
+/// EncloseOverAbsBranches evaluates f once per choice of branch, +x or -x, at every abs call
+/// ("site") whose argument straddles 0 on the box, the same choice at the same site for the box
+/// and for its centre, and takes the hull: pointwise |x| is one of its branches, and each branch
+/// is smooth, so each choice's Taylor form is sound for it. Outside it, a straddling abs is
+/// flagged (AbsBranches::unexpected).
+///
+/// The core's templates run with it unchanged (core/math/scalar.h's ScalarTraits, the vector
+/// tanh's TanhOverNorm found by argument-dependent lookup). Include in any order.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "core/math/scalar.h"
+#include "proofs/interval/interval.h"
+
+namespace shoal::proofs {
+
+/// The packed index of the Hessian entry (i, j) of an N-variable Jet2 (upper triangle by rows).
+constexpr int HessianIndex(int n, int i, int j) { return i <= j ? i * n - i * (i - 1) / 2 + (j - i) : HessianIndex(n, j, i); }
+
+/// The branch choice for abs where the sign is not known (see the file comment). Every abs call
+/// of an evaluation is a "site", numbered in the order of evaluation (the same code path gives
+/// the same numbering for a box and for its centre).
+struct AbsBranches {
+  enum class Mode { kNatural, kRecord, kForce };
+  Mode mode{Mode::kNatural};
+  int site{0};                  ///< the next call's site number
+  std::uint32_t straddling{0};  ///< kRecord: the sites whose argument contained 0
+  std::uint32_t negative{0};    ///< kForce: at the straddling sites, 1 = the branch -x
+  bool unexpected{false};       ///< kForce or kNatural met a straddle not recorded (or past site 31)
+};
+/// The thread's current branch choice.
+inline AbsBranches& CurrentAbsBranches() {
+  thread_local AbsBranches branches;
+  return branches;
+}
+
+template <int N>
+struct Jet2 {
+  static constexpr int kHessian = N * (N + 1) / 2;
+  Interval v;
+  std::array<Interval, N> g{};
+  std::array<Interval, kHessian> h{};
+
+  Jet2() = default;
+  Jet2(double x) : v(x) {}           // NOLINT(google-explicit-constructor): constants
+  Jet2(const Interval& x) : v(x) {}  // NOLINT(google-explicit-constructor)
+  /// The i-th variable over the interval x: gradient e_i, Hessian 0.
+  static Jet2 Variable(const Interval& x, int i) {
+    Jet2 j(x);
+    j.g[static_cast<std::size_t>(i)] = Interval(1.0);
+    return j;
+  }
+  /// phi(this) for a scalar function phi with phi = f0, phi' = f1, phi'' = f2 enclosed over the
+  /// argument: the chain rule to second order.
+  Jet2 Chain(const Interval& f0, const Interval& f1, const Interval& f2) const {
+    Jet2 out(f0);
+    for (std::size_t i = 0; i < N; ++i) out.g[i] = f1 * g[i];
+    for (int i = 0; i < N; ++i) {
+      for (int j = i; j < N; ++j) {
+        const auto k = static_cast<std::size_t>(HessianIndex(N, i, j));
+        out.h[k] = f1 * h[k] + f2 * (g[static_cast<std::size_t>(i)] * g[static_cast<std::size_t>(j)]);
+      }
+    }
+    return out;
+  }
+
+  Jet2 operator-() const {
+    Jet2 out(-v);
+    for (std::size_t i = 0; i < N; ++i) out.g[i] = -g[i];
+    for (std::size_t k = 0; k < kHessian; ++k) out.h[k] = -h[k];
+    return out;
+  }
+  Jet2 operator+() const { return *this; }
+  Jet2& operator+=(const Jet2& b) { return *this = *this + b; }
+  Jet2& operator-=(const Jet2& b) { return *this = *this - b; }
+  Jet2& operator*=(const Jet2& b) { return *this = *this * b; }
+  Jet2& operator/=(const Jet2& b) { return *this = *this / b; }
+
+  friend Jet2 operator+(const Jet2& a, const Jet2& b) {
+    Jet2 out(a.v + b.v);
+    for (std::size_t i = 0; i < N; ++i) out.g[i] = a.g[i] + b.g[i];
+    for (std::size_t k = 0; k < kHessian; ++k) out.h[k] = a.h[k] + b.h[k];
+    return out;
+  }
+  friend Jet2 operator-(const Jet2& a, const Jet2& b) {
+    Jet2 out(a.v - b.v);
+    for (std::size_t i = 0; i < N; ++i) out.g[i] = a.g[i] - b.g[i];
+    for (std::size_t k = 0; k < kHessian; ++k) out.h[k] = a.h[k] - b.h[k];
+    return out;
+  }
+  friend Jet2 operator*(const Jet2& a, const Jet2& b) {
+    Jet2 out(a.v * b.v);
+    for (std::size_t i = 0; i < N; ++i) out.g[i] = a.g[i] * b.v + a.v * b.g[i];
+    for (int i = 0; i < N; ++i) {
+      for (int j = i; j < N; ++j) {
+        const auto k = static_cast<std::size_t>(HessianIndex(N, i, j));
+        const auto ui = static_cast<std::size_t>(i);
+        const auto uj = static_cast<std::size_t>(j);
+        out.h[k] = a.h[k] * b.v + a.v * b.h[k] + (a.g[ui] * b.g[uj] + a.g[uj] * b.g[ui]);
+      }
+    }
+    return out;
+  }
+  /// a / b = a * (1 / b), 1/y with derivatives -1/y^2 and 2/y^3 (b must not contain 0).
+  friend Jet2 operator/(const Jet2& a, const Jet2& b) {
+    const Interval inv = Interval(1.0) / b.v;
+    const Interval inv2 = sqr(inv);
+    return a * b.Chain(inv, -inv2, inv2 * inv * 2.0);
+  }
+};
+
+template <int N>
+Jet2<N> sqr(const Jet2<N>& x) {
+  return x.Chain(sqr(x.v), x.v * 2.0, Interval(2.0));
+}
+template <int N>
+Jet2<N> sqrt(const Jet2<N>& x) {
+  const Interval s = sqrt(x.v);
+  const Interval d1 = Interval(1.0) / (s * 2.0);
+  return x.Chain(s, d1, -(d1 / (x.v * 2.0)));  // (sqrt)'' = -1 / (4 x^(3/2))
+}
+template <int N>
+Jet2<N> sin(const Jet2<N>& x) {
+  const Interval s = sin(x.v);
+  return x.Chain(s, cos(x.v), -s);
+}
+template <int N>
+Jet2<N> cos(const Jet2<N>& x) {
+  const Interval c = cos(x.v);
+  return x.Chain(c, -sin(x.v), -c);
+}
+template <int N>
+Jet2<N> tanh(const Jet2<N>& x) {
+  const Interval t = tanh(x.v);
+  const Interval d1 = Interval(1.0) - sqr(t);
+  return x.Chain(t, d1, -(d1 * t * 2.0));
+}
+/// |x|: x or -x where the sign is known on the argument; at a site recorded as straddling, the
+/// forced branch; an unrecorded straddle is flagged (CurrentAbsBranches().unexpected) and gets +x.
+template <int N>
+Jet2<N> abs(const Jet2<N>& x) {
+  AbsBranches& b = CurrentAbsBranches();
+  const int site = b.site++;
+  const bool known = site < 32;
+  if (b.mode == AbsBranches::Mode::kForce && known && ((b.straddling >> site) & 1U) != 0U) {
+    return ((b.negative >> site) & 1U) != 0U ? -x : x;
+  }
+  if (x.v.lo() >= 0.0) return x;
+  if (x.v.hi() <= 0.0) return -x;
+  if (b.mode == AbsBranches::Mode::kRecord && known) {
+    b.straddling |= 1U << site;
+  } else {
+    b.unexpected = true;
+  }
+  return x;
+}
+template <int N>
+double ToDouble(const Jet2<N>& x) noexcept {
+  return x.v.mid();
+}
+
+/// tanh(s)/s of (4.9) as a function of u = s^2 (found by argument-dependent lookup from core's
+/// VectorTanh): h = TanhOverNorm, h' = c / 2 with c = VectorTanhJacobianCoefficient, and
+/// h'' = c' / 2 (JacobianCoefficientDerivative), each enclosed over the whole argument.
+template <int N>
+Jet2<N> TanhOverNorm(const Jet2<N>& s2) {
+  return s2.Chain(math::TanhOverNorm<Interval>(s2.v), math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5,
+                  JacobianCoefficientDerivative(s2.v) * 0.5);
+}
+
+/// The hull over every branch choice of f's enclosure, for f built from Jet2 operations: pointwise
+/// every |x| equals one of its branches, so the hull encloses f. `evaluate(branches)` must reset
+/// `branches.site` to 0 before each evaluation of the field whose sites are to match (say, once for
+/// a box and once for its centre): a site's branch is then the same in both. It is run once to
+/// record the straddling sites, then once per choice (2^sites, at most 2^8). @throws
+/// std::domain_error for more than 8 straddling sites or a straddle the recording did not see.
+template <typename Evaluate, typename Merge>
+auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> decltype(evaluate()) {
+  AbsBranches& b = CurrentAbsBranches();
+  const AbsBranches saved = b;
+  b = AbsBranches{AbsBranches::Mode::kRecord};
+  auto out = evaluate();
+  const std::uint32_t straddling = b.straddling;
+  const bool unexpected = b.unexpected;
+  if (straddling != 0U || unexpected) {
+    std::array<int, 32> sites{};
+    int count = 0;
+    for (int s = 0; s < 32; ++s) {
+      if (((straddling >> s) & 1U) != 0U) sites[static_cast<std::size_t>(count++)] = s;
+    }
+    if (count > 8 || unexpected) {
+      b = saved;
+      throw std::domain_error("EncloseOverAbsBranches: " + std::to_string(count) +
+                              " abs sites straddle 0 (at most 8), or one past site 31");
+    }
+    for (std::uint32_t choice = 0; choice < (1U << count); ++choice) {
+      std::uint32_t negative = 0;
+      for (int k = 0; k < count; ++k) {
+        if (((choice >> k) & 1U) != 0U) negative |= 1U << sites[static_cast<std::size_t>(k)];
+      }
+      b = AbsBranches{AbsBranches::Mode::kForce, 0, straddling, negative, false};
+      auto branch = evaluate();
+      if (b.unexpected) {
+        b = saved;
+        throw std::domain_error("EncloseOverAbsBranches: a straddle appeared that the recording did not see");
+      }
+      out = choice == 0 ? branch : merge(out, branch);
+    }
+  }
+  b = saved;
+  return out;
+}
+
+}  // namespace shoal::proofs
+
+namespace shoal::math {
+
+/// The jet as a core scalar (core/math/scalar.h): its value's midpoint chooses discrete modes.
+template <int N>
+struct ScalarTraits<proofs::Jet2<N>> {
+  static double ToDouble(const proofs::Jet2<N>& x) noexcept { return x.v.mid(); }
+};
+
+}  // namespace shoal::math
+
+namespace Eigen {
+
+template <int N>
+struct NumTraits<shoal::proofs::Jet2<N>> : NumTraits<shoal::proofs::Interval> {
+  using Real = shoal::proofs::Jet2<N>;
+  using NonInteger = shoal::proofs::Jet2<N>;
+  using Literal = shoal::proofs::Jet2<N>;
+  using Nested = shoal::proofs::Jet2<N>;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = 2 * (1 + N + N * (N + 1) / 2),
+    AddCost = 10 * (1 + N + N * (N + 1) / 2),
+    MulCost = 20 * (1 + N + N * (N + 1) / 2),
+  };
+  static inline Real epsilon() { return Real(NumTraits<double>::epsilon()); }
+  static inline Real dummy_precision() { return Real(NumTraits<double>::dummy_precision()); }
+  static inline Real highest() { return Real(NumTraits<double>::highest()); }
+  static inline Real lowest() { return Real(NumTraits<double>::lowest()); }
+};
+
+namespace internal {
+template <int N>
+struct abs2_impl<shoal::proofs::Jet2<N>> {
+  static inline shoal::proofs::Jet2<N> run(const shoal::proofs::Jet2<N>& x) { return shoal::proofs::sqr(x); }
+};
+}  // namespace internal
+
+}  // namespace Eigen
