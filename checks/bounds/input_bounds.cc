@@ -78,6 +78,21 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const std::vector<PathSample<double>> targets =
       leader ? LeaderTargets(scenario, index, r) : std::vector<PathSample<double>>{};
+  // A follower's estimate columns, looked up once (FindColumn scans the names): relative position
+  // pd_dot_x, pd_dot_y, vc_hat_x, vc_hat_y; ranges d_hat_x, d_hat_y.
+  const std::vector<double>* follower_a = nullptr;
+  const std::vector<double>* follower_b = nullptr;
+  const std::vector<double>* follower_c = nullptr;
+  const std::vector<double>* follower_d = nullptr;
+  if (v.role == VehicleRole::kRelativePosition) {
+    follower_a = &col("pd_dot_x");
+    follower_b = &col("pd_dot_y");
+    follower_c = &col("vc_hat_x");
+    follower_d = &col("vc_hat_y");
+  } else if (v.role == VehicleRole::kRanges) {
+    follower_a = &col("d_hat_x");
+    follower_b = &col("d_hat_y");
+  }
   const std::size_t rows = r.time.size();
   LoopSignals s;
   s.t = r.time;
@@ -111,11 +126,11 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
       d = pd_dot - acting;
       if (v.role == VehicleRole::kRelativePosition) {
         // (5.14) with the observer's Vc_hat, less a scheduled estimate error.
-        d_hat = Vector2<double>(col("pd_dot_x")[k], col("pd_dot_y")[k]) -
-                Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k]);
+        d_hat = Vector2<double>((*follower_a)[k], (*follower_b)[k]) -
+                Vector2<double>((*follower_c)[k], (*follower_d)[k]);
         if (estimate_error) d_hat -= v.perturbation.ValueAt(t);
       } else {
-        d_hat = Vector2<double>(col("d_hat_x")[k], col("d_hat_y")[k]);
+        d_hat = Vector2<double>((*follower_a)[k], (*follower_b)[k]);
       }
     }
     s.u_tilde[k] = Vector2<double>(u_tilde[k], r_tilde[k]);

@@ -100,14 +100,19 @@ std::vector<double> ObserverInputNorms(const Scenario& scenario, const Simulatio
   const VehicleConfig& leader = scenario.vehicles[VehicleIndex(scenario, v.follower.follows[0])];
   const std::string p = v.name + "/";
   const std::string lp = leader.name + "/";
-  auto col = [&](const std::string& name) -> const std::vector<double>& { return r.Column(name); };
+  // Looked up once: FindColumn scans the names (25,600 of them for 1000 vehicles).
+  const std::vector<double>& leader_psi = r.Column(lp + "psi");
+  const std::vector<double>& leader_u = r.Column(lp + "u");
+  const std::vector<double>& leader_v = r.Column(lp + "v");
+  const std::vector<double>& psi = r.Column(p + "psi");
+  const std::vector<double>& sway = r.Column(p + "v");
   const Vector2<double> leader_current = leader.in_current ? scenario.current_I : Vector2<double>::Zero();
   std::vector<double> out(r.time.size());
   for (std::size_t k = 0; k < r.time.size(); ++k) {
     const PathSample<double>& target = leader_targets[k];
     const Vector2<double> leader_velocity =
-        Rotation(col(lp + "psi")[k]) * Vector2<double>(col(lp + "u")[k], col(lp + "v")[k]) + leader_current;
-    const Vector2<double> b = Rotation(col(p + "psi")[k]) * Vector2<double>(0.0, col(p + "v")[k]) +
+        Rotation(leader_psi[k]) * Vector2<double>(leader_u[k], leader_v[k]) + leader_current;
+    const Vector2<double> b = Rotation(psi[k]) * Vector2<double>(0.0, sway[k]) +
                               Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0) - leader_velocity;
     out[k] = b.norm();
   }
@@ -146,7 +151,17 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   }
   const std::string p = v.name + "/";
   const std::string lp = v.follower.follows[0] + "/";
-  auto col = [&](const std::string& name) -> const std::vector<double>& { return r.Column(name); };
+  // Looked up once: FindColumn scans the names (25,600 of them for 1000 vehicles).
+  const std::vector<double>& x = r.Column(p + "x");
+  const std::vector<double>& y_col = r.Column(p + "y");
+  const std::vector<double>& psi_col = r.Column(p + "psi");
+  const std::vector<double>& u = r.Column(p + "u");
+  const std::vector<double>& sway = r.Column(p + "v");
+  const std::vector<double>& yaw = r.Column(p + "r");
+  const std::vector<double>& vc_hat_x = r.Column(p + "vc_hat_x");
+  const std::vector<double>& vc_hat_y = r.Column(p + "vc_hat_y");
+  const std::vector<double>& leader_x = r.Column(lp + "x");
+  const std::vector<double>& leader_y = r.Column(lp + "y");
   const ObserverConfig& o = v.follower.observer;
   const ObserverDesign design = PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
   DiscreteObserver observer(design, scenario.dt);
@@ -161,22 +176,22 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   const double Ko_norm = design.Ko.jacobiSvd().singularValues()(0);
   double replay_error = 0.0;
   for (std::size_t k = 0; k < samples; ++k) {
-    const Vector2<double> y(col(p + "x")[k] - col(lp + "x")[k], col(p + "y")[k] - col(lp + "y")[k]);  // e_U (5.15)
+    const Vector2<double> y(x[k] - leader_x[k], y_col[k] - leader_y[k]);  // e_U (5.15)
     if (k == 0) {
       Eigen::Matrix<double, 4, 1> x0;
       x0 << y, 0.0, 0.0;
       observer.Reset(x0);
     }
     const Eigen::Matrix<double, 4, 1> x_hat = observer.state();
-    replay_error = std::max(replay_error, (x_hat.tail<2>() - Vector2<double>(col(p + "vc_hat_x")[k], col(p + "vc_hat_y")[k])).norm());
+    replay_error = std::max(replay_error, (x_hat.tail<2>() - Vector2<double>(vc_hat_x[k], vc_hat_y[k])).norm());
     Eigen::Matrix<double, 4, 1> x_tilde;
     x_tilde << y - x_hat.head<2>(), current - x_hat.tail<2>();
     V[k] = x_tilde.dot(bound.P * x_tilde);
     x_sq[k] = x_tilde.squaredNorm();
     ys[k] = y;
     const PathSample<double>& target = leader_targets[k];  // the broadcast (V_L, chi_L)
-    const double psi = col(p + "psi")[k];
-    const Vector2<double> z = Rotation(psi) * Vector2<double>(col(p + "u")[k], 0.0) -
+    const double psi = psi_col[k];
+    const Vector2<double> z = Rotation(psi) * Vector2<double>(u[k], 0.0) -
                               Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0);
     zs[k] = z;
     observer.Step(z, y);
@@ -210,8 +225,7 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
     const double dV = V[k + 1] - V[k];
     if (dV > allowed) {
       Vector6<double> state;
-      state << col(p + "x")[k + 1], col(p + "y")[k + 1], col(p + "psi")[k + 1], col(p + "u")[k + 1],
-          col(p + "v")[k + 1], col(p + "r")[k + 1];
+      state << x[k + 1], y_col[k + 1], psi_col[k + 1], u[k + 1], sway[k + 1], yaw[k + 1];
       events.Violation(r.time[k + 1], dV / h, allowed / h, dV - allowed, state);
     } else {
       events.Ok();
@@ -408,9 +422,11 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     }
     m.observer_ultimate_bound = ObserverUltimateBound(v.follower.observer, theta, b_max);
     EventRecorder obs("observer_5_27", options.max_events, &m.events);
+    const std::vector<double>& vc_hat_x = col("vc_hat_x");
+    const std::vector<double>& vc_hat_y = col("vc_hat_y");
     for (std::size_t k = 0; k < samples; ++k) {
       if (!checked(k)) continue;
-      const double error = (current - Vector2<double>(col("vc_hat_x")[k], col("vc_hat_y")[k])).norm();
+      const double error = (current - Vector2<double>(vc_hat_x[k], vc_hat_y[k])).norm();
       m.observer_max_error = std::max(m.observer_max_error, error);
       if (error > m.observer_ultimate_bound) {
         obs.Violation(r.time[k], error, m.observer_ultimate_bound, error - m.observer_ultimate_bound, state(k));
@@ -546,7 +562,8 @@ std::string WriteMonitorFigure(const MonitorReport& report, const std::string& d
     pv.title = m.vehicle + ": V = |e'|^2 / 2 (4.6); dots: decrease required by Prop. 4.2";
     pv.x_label = "Time (s)";
     pv.y_label = "V (m^2)";
-    io::Series V{"V", m.t, m.V, "", false, false};
+    // The vectors are the report's, which outlives the rendering: drawn in place, not copied.
+    io::Series V{"V", {}, {}, "", false, false, &m.t, &m.V};
     io::Series req{"decrease required", {}, {}, "#d55e00", false, true};
     for (std::size_t k = 0; k < m.t.size(); k += std::max<std::size_t>(1, m.t.size() / 400)) {
       if (m.decrease_required[k]) {
@@ -560,7 +577,7 @@ std::string WriteMonitorFigure(const MonitorReport& report, const std::string& d
     pw.x_label = "Time (s)";
     pw.y_label = "|w| (m/s)";
     const double limit = report.options.theta * m.lambda_min_K;
-    pw.series = {io::Series{"|w|", m.t, m.w_norm, "", false, false},
+    pw.series = {io::Series{"|w|", {}, {}, "", false, false, &m.t, &m.w_norm},
                  io::Series{"theta lambda_min(K)", {m.t.front(), m.t.back()}, {limit, limit}, "#000000", true, false}};
     panels.push_back(pv);
     panels.push_back(pw);

@@ -14,6 +14,7 @@
 #include <random>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
 
 namespace shoal::io {
 namespace {
@@ -58,40 +59,70 @@ std::FILE* CreateTempFile(const fs::path& target, fs::path& temp_path) {
 
 }  // namespace
 
-void WriteFileAtomically(const std::string& path, const std::string& content) {
-  const fs::path target(path);
-  if (!target.has_filename()) ThrowWriteError(path, "path does not name a file");
+AtomicFileWriter::AtomicFileWriter(std::string path) : path_(std::move(path)) {
+  const fs::path target(path_);
+  if (!target.has_filename()) ThrowWriteError(path_, "path does not name a file");
 
   std::error_code ec;
   if (target.has_parent_path()) {
     fs::create_directories(target.parent_path(), ec);
-    if (ec) ThrowWriteError(path, "cannot create parent folder: " + ec.message());
+    if (ec) ThrowWriteError(path_, "cannot create parent folder: " + ec.message());
   }
 
   fs::path temp_path;
-  std::FILE* file = CreateTempFile(target, temp_path);
-  if (file == nullptr) {
-    ThrowWriteError(path, "cannot create temporary file: " + std::string(std::strerror(errno)));
+  file_ = CreateTempFile(target, temp_path);
+  if (file_ == nullptr) {
+    ThrowWriteError(path_, "cannot create temporary file: " + std::string(std::strerror(errno)));
   }
+  temp_path_ = temp_path.string();
+}
 
+AtomicFileWriter::~AtomicFileWriter() {
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  std::error_code ignored;
+  fs::remove(temp_path_, ignored);
+}
+
+void AtomicFileWriter::Fail(int err, const std::string& what) {
+  if (file_ != nullptr) std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ignored;
+  fs::remove(temp_path_, ignored);
+  ThrowWriteError(path_, err != 0 ? std::strerror(err) : what);
+}
+
+void AtomicFileWriter::Append(std::string_view bytes) {
+  if (file_ == nullptr) ThrowWriteError(path_, "the file was already committed");
   errno = 0;
-  const bool written = std::fwrite(content.data(), 1, content.size(), file) == content.size() &&
-                       std::fflush(file) == 0;
-  const int write_errno = errno;
-  const bool closed = std::fclose(file) == 0;
-  const int close_errno = errno;
-  if (!written || !closed) {
-    fs::remove(temp_path, ec);
-    const int err = !written ? write_errno : close_errno;
-    ThrowWriteError(path, err != 0 ? std::strerror(err) : "write failed");
-  }
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) Fail(errno, "write failed");
+}
 
-  fs::rename(temp_path, target, ec);
+void AtomicFileWriter::Commit() {
+  if (file_ == nullptr) ThrowWriteError(path_, "the file was already committed");
+  errno = 0;
+  if (std::fflush(file_) != 0) Fail(errno, "write failed");
+  errno = 0;
+  const bool closed = std::fclose(file_) == 0;
+  const int close_errno = errno;
+  file_ = nullptr;
+  std::error_code ec;
+  if (!closed) {
+    fs::remove(temp_path_, ec);
+    ThrowWriteError(path_, close_errno != 0 ? std::strerror(close_errno) : "write failed");
+  }
+  fs::rename(temp_path_, path_, ec);
   if (ec) {
     std::error_code ignored;
-    fs::remove(temp_path, ignored);
-    ThrowWriteError(path, "cannot rename temporary file into place: " + ec.message());
+    fs::remove(temp_path_, ignored);
+    ThrowWriteError(path_, "cannot rename temporary file into place: " + ec.message());
   }
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  AtomicFileWriter file(path);
+  file.Append(content);
+  file.Commit();
 }
 
 std::string ReadFileLimited(const std::string& path, const std::string& what, std::size_t max_bytes) {

@@ -3,7 +3,9 @@
 /// Whole-file writes that readers can never observe half-done.
 
 #include <cstddef>
+#include <cstdio>
 #include <string>
+#include <string_view>
 
 #include "core/common/validate.h"
 
@@ -41,5 +43,34 @@ void RequireWritableFolder(const std::string& folder, const std::string& option)
 /// @param content Bytes to write (written verbatim, no newline translation).
 /// @throws FileError naming the path and the OS error if writing fails.
 void WriteFileAtomically(const std::string& path, const std::string& content);
+
+/// WriteFileAtomically in pieces, for files too large to hold in memory (a big formation's
+/// timeseries.csv): the temporary file is created at construction, Append adds bytes, Commit
+/// flushes, closes and renames it into place. Until Commit a reader sees the old file (or none);
+/// a writer destroyed before Commit removes its temporary file. Not copyable or movable.
+class AtomicFileWriter {
+ public:
+  /// Creates missing parent folders and the temporary file `.<file name>.tmp-<random hex>`.
+  /// @throws FileError naming the path and the OS error.
+  explicit AtomicFileWriter(std::string path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  AtomicFileWriter(AtomicFileWriter&&) = delete;
+  AtomicFileWriter& operator=(AtomicFileWriter&&) = delete;
+
+  /// @pre Commit has not been called. @throws FileError naming the path and the OS error.
+  void Append(std::string_view bytes);
+  /// @pre Commit has not been called. @throws FileError naming the path and the OS error (the
+  ///   temporary file is then removed and the target left as it was).
+  void Commit();
+
+ private:
+  [[noreturn]] void Fail(int err, const std::string& what);
+
+  std::string path_;
+  std::string temp_path_;
+  std::FILE* file_{nullptr};
+};
 
 }  // namespace shoal::io

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <string_view>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -21,6 +23,38 @@ constexpr double kRadToDeg = 180.0 / math::kPi;
 
 // JSON has no NaN: a non-finite number is written as null (and never silently as 0).
 
+// Columns by name with one hash lookup each: SimulationResult::FindColumn scans the names, which
+// for the figures of 1000 vehicles (25,600 columns) is quadratic.
+class ColumnIndex {
+ public:
+  explicit ColumnIndex(const SimulationResult& r) : r_(r) {
+    index_.reserve(r.column_names.size());
+    for (std::size_t i = 0; i < r.column_names.size(); ++i) index_.emplace(r.column_names[i], i);  // the first wins, as FindColumn
+  }
+  // @throws std::out_of_range naming the column (SimulationResult::Column's message).
+  const std::vector<double>& operator()(const std::string& name) const {
+    const auto it = index_.find(name);
+    return it == index_.end() ? r_.Column(name) : r_.columns[it->second];
+  }
+  const SimulationResult& result() const { return r_; }
+
+ private:
+  const SimulationResult& r_;
+  std::unordered_map<std::string_view, std::size_t> index_;
+};
+
+// A series drawing `x` and `y` where they are (columns of the result, which outlive the
+// rendering): no copy. Temporaries are refused at compile time.
+Series ViewSeries(const std::string& label, const std::vector<double>& x, const std::vector<double>& y) {
+  Series s;
+  s.label = label;
+  s.x_view = &x;
+  s.y_view = &y;
+  return s;
+}
+Series ViewSeries(const std::string&, const std::vector<double>&&, const std::vector<double>&) = delete;
+Series ViewSeries(const std::string&, const std::vector<double>&, const std::vector<double>&&) = delete;
+
 Series MakeSeries(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
                   double scale = 1.0) {
   Series s;
@@ -36,14 +70,15 @@ Series MakeSeries(const std::string& label, const std::vector<double>& x, const 
 // The vehicles as outlines (bow, shoulders, stern: the thesis's figures draw the hulls) at four
 // evenly spaced instants, in black, sized to the paths' extent (about 1/40 of it, at least the
 // MEDUSA's 1.6 m); one legend entry names the instants. x = North, y = East (NED, as the panels).
-void AppendOutlines(Panel* panel, const SimulationResult& r, const std::vector<std::string>& names) {
+void AppendOutlines(Panel* panel, const ColumnIndex& columns, const std::vector<std::string>& names) {
+  const SimulationResult& r = columns.result();
   if (r.time.size() < 2 || names.empty()) return;
   double lo_n = INFINITY, hi_n = -INFINITY, lo_e = INFINITY, hi_e = -INFINITY;
   for (const std::string& n : names) {
-    for (double x : r.Column(n + "/x")) {
+    for (double x : columns(n + "/x")) {
       if (std::isfinite(x)) lo_n = std::min(lo_n, x), hi_n = std::max(hi_n, x);
     }
-    for (double y : r.Column(n + "/y")) {
+    for (double y : columns(n + "/y")) {
       if (std::isfinite(y)) lo_e = std::min(lo_e, y), hi_e = std::max(hi_e, y);
     }
   }
@@ -61,7 +96,7 @@ void AppendOutlines(Panel* panel, const SimulationResult& r, const std::vector<s
   for (int i = 1; i <= kInstants; ++i) {
     const std::size_t k = (r.time.size() - 1) * static_cast<std::size_t>(i) / (kInstants + 1);
     for (const std::string& n : names) {
-      const double north = r.Column(n + "/x")[k], east = r.Column(n + "/y")[k], psi = r.Column(n + "/psi")[k];
+      const double north = columns(n + "/x")[k], east = columns(n + "/y")[k], psi = columns(n + "/psi")[k];
       if (!std::isfinite(north) || !std::isfinite(east) || !std::isfinite(psi)) continue;
       Series hull;
       hull.color = "#000000";
@@ -77,19 +112,19 @@ void AppendOutlines(Panel* panel, const SimulationResult& r, const std::vector<s
 }
 
 // The panels of Fig. 7.1 for one vehicle: trajectory, tracking error, speeds, yaw rate.
-std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& name) {
+std::vector<Panel> TrackingPanels(const ColumnIndex& columns, const std::string& name) {
   const auto col = [&](const std::string& signal) -> const std::vector<double>& {
-    return r.Column(name + "/" + signal);
+    return columns(name + "/" + signal);
   };
-  const std::vector<double>& t = r.time;
+  const std::vector<double>& t = columns.result().time;
   Panel trajectory{"(a) Trajectories: " + name, "Northing (m)", "Easting (m)", {}, true, true};
-  Series desired = MakeSeries("Desired trajectory", col("pd_x"), col("pd_y"));
+  Series desired = ViewSeries("Desired trajectory", col("pd_x"), col("pd_y"));
   desired.dashed = true;
-  trajectory.series = {desired, MakeSeries("Trajectory", col("x"), col("y"))};
+  trajectory.series = {desired, ViewSeries("Trajectory", col("x"), col("y"))};
   Series start = MakeSeries("Start", {col("x").front()}, {col("y").front()});
   start.markers = true;
   trajectory.series.push_back(start);
-  AppendOutlines(&trajectory, r, {name});
+  AppendOutlines(&trajectory, columns, {name});
 
   // The tracking error after the initial transient (from the first row with |e| < 0.5 m): at
   // the scale of a 10 m start the centimetres of the steady state would not show. The
@@ -104,9 +139,9 @@ std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& 
   error.series = {MakeSeries("e_x", tail(t), tail(col("e_x"))), MakeSeries("e_y", tail(t), tail(col("e_y"))),
                   MakeSeries("|e|", tail(t), tail(e_norm))};
   Panel speeds{"(c) Surge and sway speeds", "Time (s)", "Speed (m/s)", {}, false, false};
-  Series u_d = MakeSeries("u_d", t, col("u_d"));
+  Series u_d = ViewSeries("u_d", t, col("u_d"));
   u_d.dashed = true;
-  speeds.series = {MakeSeries("u", t, col("u")), u_d, MakeSeries("v", t, col("v"))};
+  speeds.series = {ViewSeries("u", t, col("u")), u_d, ViewSeries("v", t, col("v"))};
   Panel yaw{"(d) Yaw rate", "Time (s)", "Yaw rate (deg/s)", {}, false, false};
   Series r_d = MakeSeries("r_d", t, col("r_d"), kRadToDeg);
   r_d.dashed = true;
@@ -116,7 +151,8 @@ std::vector<Panel> TrackingPanels(const SimulationResult& r, const std::string& 
 
 // Figs. 7.2 and 7.4: the whole formation: trajectories, |e| per vehicle, the followers'
 // estimates (Vc_hat or d_hat, North and East) and headings.
-std::vector<Panel> FormationPanels(const SimulationResult& r) {
+std::vector<Panel> FormationPanels(const ColumnIndex& columns) {
+  const SimulationResult& r = columns.result();
   const std::vector<double>& t = r.time;
   Panel trajectories{"(a) Trajectories", "Northing (m)", "Easting (m)", {}, true, true};
   Panel errors{"(b) Tracking error |e|", "Time (s)", "|e| (m)", {}, false, false};
@@ -124,20 +160,24 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
   Panel headings{"(d) Headings", "Time (s)", "Heading (deg)", {}, false, false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
-    trajectories.series.push_back(MakeSeries(n, r.Column(n + "/x"), r.Column(n + "/y")));
-    errors.series.push_back(MakeSeries(n, t, r.Column(n + "/e")));
-    headings.series.push_back(MakeSeries(n, t, UnwrappedDegrees(r.Column(n + "/psi"))));
+    trajectories.series.push_back(ViewSeries(n, columns(n + "/x"), columns(n + "/y")));
+    errors.series.push_back(ViewSeries(n, t, columns(n + "/e")));
+    Series heading;
+    heading.label = n;
+    heading.x_view = &t;
+    heading.y = UnwrappedDegrees(columns(n + "/psi"));
+    headings.series.push_back(std::move(heading));
     const char* estimate = v.role == "relative-position" ? "vc_hat" : v.role == "ranges" ? "d_hat" : nullptr;
     if (estimate != nullptr) {
-      estimates.series.push_back(MakeSeries(n + " " + estimate + " N", t, r.Column(n + "/" + estimate + "_x")));
-      Series east = MakeSeries(n + " " + estimate + " E", t, r.Column(n + "/" + estimate + "_y"));
+      estimates.series.push_back(ViewSeries(n + " " + estimate + " N", t, columns(n + "/" + estimate + "_x")));
+      Series east = ViewSeries(n + " " + estimate + " E", t, columns(n + "/" + estimate + "_y"));
       east.dashed = true;
       estimates.series.push_back(east);
     }
   }
   // The desired paths last, dashed, in grey: the leader's mission and each follower's target.
   for (const VehicleSummary& v : r.vehicles) {
-    Series target = MakeSeries(v.name + " target", r.Column(v.name + "/pd_x"), r.Column(v.name + "/pd_y"));
+    Series target = ViewSeries(v.name + " target", columns(v.name + "/pd_x"), columns(v.name + "/pd_y"));
     target.dashed = true;
     target.color = "#999999";
     target.label = v.role == "leader" ? "desired paths" : "";
@@ -145,13 +185,14 @@ std::vector<Panel> FormationPanels(const SimulationResult& r) {
   }
   std::vector<std::string> names;
   for (const VehicleSummary& v : r.vehicles) names.push_back(v.name);
-  AppendOutlines(&trajectories, r, names);
+  AppendOutlines(&trajectories, columns, names);
   return {trajectories, errors, estimates, headings};
 }
 
 // Figs. 7.5 and 7.8 under the Ch. 6 realism: true against estimated positions, the tracking
 // errors along xB and yB (true and as the vehicle believes them), and the estimates.
-std::vector<Panel> TrialPanels(const SimulationResult& r) {
+std::vector<Panel> TrialPanels(const ColumnIndex& columns) {
+  const SimulationResult& r = columns.result();
   const std::vector<double>& t = r.time;
   Panel trajectories{"(a) Trajectories: true and estimated", "Northing (m)", "Easting (m)", {}, true, true};
   Panel errors{"(b) Tracking errors along xB and yB (true; dashed: believed)", "Time (s)", "Error (m)", {}, false, false};
@@ -159,29 +200,29 @@ std::vector<Panel> TrialPanels(const SimulationResult& r) {
   Panel fixes{"(d) Fixes fused (solid) and rejected by the gate (dashed)", "Time (s)", "Fixes (count)", {}, false, false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
-    trajectories.series.push_back(MakeSeries(n, r.Column(n + "/x"), r.Column(n + "/y")));
+    trajectories.series.push_back(ViewSeries(n, columns(n + "/x"), columns(n + "/y")));
     if (v.role == "leader") continue;
-    Series estimated = MakeSeries(n + " (estimated)", r.Column(n + "/p_hat_x"), r.Column(n + "/p_hat_y"));
+    Series estimated = ViewSeries(n + " (estimated)", columns(n + "/p_hat_x"), columns(n + "/p_hat_y"));
     estimated.dashed = true;
     trajectories.series.push_back(estimated);
-    errors.series.push_back(MakeSeries(n + " along xB", t, r.Column(n + "/e_x")));
-    errors.series.push_back(MakeSeries(n + " along yB", t, r.Column(n + "/e_y")));
-    Series believed = MakeSeries(n + " believed along xB", t, r.Column(n + "/e_hat_x"));
+    errors.series.push_back(ViewSeries(n + " along xB", t, columns(n + "/e_x")));
+    errors.series.push_back(ViewSeries(n + " along yB", t, columns(n + "/e_y")));
+    Series believed = ViewSeries(n + " believed along xB", t, columns(n + "/e_hat_x"));
     believed.dashed = true;
     errors.series.push_back(believed);
     const char* estimate = v.role == "relative-position" ? "vc_hat" : "d_hat";
-    estimates.series.push_back(MakeSeries(n + " N", t, r.Column(n + "/" + estimate + "_x")));
-    Series east = MakeSeries(n + " E", t, r.Column(n + "/" + estimate + "_y"));
+    estimates.series.push_back(ViewSeries(n + " N", t, columns(n + "/" + estimate + "_x")));
+    Series east = ViewSeries(n + " E", t, columns(n + "/" + estimate + "_y"));
     east.dashed = true;
     estimates.series.push_back(east);
-    fixes.series.push_back(MakeSeries(n + " fused", t, r.Column(n + "/fused")));
-    Series rejected = MakeSeries(n + " rejected", t, r.Column(n + "/rejected"));
+    fixes.series.push_back(ViewSeries(n + " fused", t, columns(n + "/fused")));
+    Series rejected = ViewSeries(n + " rejected", t, columns(n + "/rejected"));
     rejected.dashed = true;
     fixes.series.push_back(rejected);
   }
   std::vector<std::string> names;
   for (const VehicleSummary& v : r.vehicles) names.push_back(v.name);
-  AppendOutlines(&trajectories, r, names);
+  AppendOutlines(&trajectories, columns, names);
   return {trajectories, errors, estimates, fixes};
 }
 
@@ -204,24 +245,71 @@ std::vector<double> UnwrappedDegrees(const std::vector<double>& psi) {
   return out;
 }
 
-std::string FormatTimeseriesCsv(const SimulationResult& r) {
+namespace {
+
+std::string CsvHeader(const SimulationResult& r) {
   std::string out = "t";
   for (const std::string& name : r.column_names) {
     out += ',';
     out += name;
   }
   out += '\n';
+  return out;
+}
+
+void AppendCsvRow(std::string& out, const SimulationResult& r, std::size_t k) {
+  AppendValue(out, r.time[k]);
+  for (const std::vector<double>& c : r.columns) {
+    out += ',';
+    AppendValue(out, c[k]);
+  }
+  out += '\n';
+}
+
+}  // namespace
+
+std::string FormatTimeseriesCsv(const SimulationResult& r) {
+  std::string out = CsvHeader(r);
   // About 12 bytes a number: one allocation for most runs.
   out.reserve(out.size() + r.time.size() * (r.columns.size() + 1) * 12);
-  for (std::size_t k = 0; k < r.time.size(); ++k) {
-    AppendValue(out, r.time[k]);
-    for (const std::vector<double>& c : r.columns) {
-      out += ',';
-      AppendValue(out, c[k]);
-    }
-    out += '\n';
-  }
+  for (std::size_t k = 0; k < r.time.size(); ++k) AppendCsvRow(out, r, k);
   return out;
+}
+
+void WriteTimeseriesCsv(const SimulationResult& r, const std::string& path) {
+  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  AtomicFileWriter file(path);
+  std::string buffer = CsvHeader(r);
+  buffer.reserve(kChunk + (r.columns.size() + 1) * 24);  // a chunk and one more row, without reallocation
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    AppendCsvRow(buffer, r, k);
+    if (buffer.size() >= kChunk) {
+      file.Append(buffer);
+      buffer.clear();
+    }
+  }
+  file.Append(buffer);
+  file.Commit();
+}
+
+FigureSet DefaultFigureSet(std::size_t vehicles) {
+  return vehicles <= kPerVehicleFiguresUpTo ? FigureSet::kAll : FigureSet::kFormation;
+}
+
+std::string_view ToString(FigureSet figures) {
+  switch (figures) {
+    case FigureSet::kNone: return "none";
+    case FigureSet::kFormation: return "formation";
+    case FigureSet::kAll: return "all";
+  }
+  return "all";
+}
+
+FigureSet ParseFigureSet(const std::string& value, const std::string& option) {
+  for (const FigureSet f : {FigureSet::kNone, FigureSet::kFormation, FigureSet::kAll}) {
+    if (value == ToString(f)) return f;
+  }
+  ThrowParameterError(option, value, "must be one of none, formation, all");
 }
 
 std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& r,
@@ -291,7 +379,9 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
 
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
                                                 const std::string& dir,
-                                                const std::map<std::string, std::string>& sections) {
+                                                const std::map<std::string, std::string>& sections,
+                                                std::optional<FigureSet> figures) {
+  const FigureSet drawn = figures.value_or(DefaultFigureSet(r.vehicles.size()));
   const std::filesystem::path base(dir);
   std::vector<std::string> written;
   auto write = [&](const std::string& file, const std::string& content) {
@@ -299,11 +389,18 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     WriteFileAtomically(path, content);
     written.push_back(path);
   };
-  write("timeseries.csv", FormatTimeseriesCsv(r));
+  const std::string csv = (base / "timeseries.csv").string();
+  WriteTimeseriesCsv(r, csv);
+  written.push_back(csv);
   write("summary.json", FormatSummaryJson(scenario, r, sections));
   write("scenario.yaml", EmitScenarioYaml(scenario));
+  if (drawn == FigureSet::kNone) return written;
+  const ColumnIndex columns(r);
+  // One vehicle is the whole run: its figures are the formation-level ones.
+  const bool per_vehicle = drawn == FigureSet::kAll || r.vehicles.size() == 1;
   for (const VehicleSummary& v : r.vehicles) {
-    const std::vector<Panel> panels = TrackingPanels(r, v.name);
+    if (!per_vehicle) break;
+    const std::vector<Panel> panels = TrackingPanels(columns, v.name);
     const std::string prefix = r.vehicles.size() == 1 ? "" : v.name + "_";
     static const char* kPanelFiles[] = {"trajectory.svg", "tracking_error.svg", "speeds.svg",
                                         "yaw_rate.svg"};
@@ -326,7 +423,7 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     options.panel_height = 380;
     options.title = (scenario.title.empty() ? scenario.name : scenario.title) + ": filters and estimates";
     const std::string path = (base / "trial.svg").string();
-    WriteSvgFigure(path, TrialPanels(r), options);
+    WriteSvgFigure(path, TrialPanels(columns), options);
     written.push_back(path);
   }
   if (r.vehicles.size() > 1) {
@@ -336,7 +433,7 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     options.panel_height = 380;
     options.title = scenario.title.empty() ? scenario.name : scenario.title;
     const std::string path = (base / "formation.svg").string();
-    WriteSvgFigure(path, FormationPanels(r), options);
+    WriteSvgFigure(path, FormationPanels(columns), options);
     written.push_back(path);
   }
   return written;

@@ -3,8 +3,11 @@
 /// What `shoal simulate` writes: timeseries.csv, summary.json, the effective scenario.yaml and
 /// SVG figures like the thesis's panels. Every file is written atomically.
 
+#include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/sim/scenario.h"
@@ -14,6 +17,35 @@ namespace shoal::io {
 
 /// "t,<vehicle>/<signal>,..." then one row per sample; numbers round-trip exactly.
 std::string FormatTimeseriesCsv(const SimulationResult& result);
+
+/// Writes FormatTimeseriesCsv(result)'s bytes to `path` (atomically) in pieces of about 1 MiB,
+/// never holding the whole text (1.1 GB for 1000 vehicles over S3's 366 s).
+/// @throws FileError naming the path if it cannot be written.
+void WriteTimeseriesCsv(const SimulationResult& result, const std::string& path);
+
+/// Which SVG figures WriteSimulationOutputs draws (`shoal simulate --figures`).
+enum class FigureSet {
+  kNone,       ///< no SVG at all
+  /// The run as a whole: formation.svg (more than one vehicle), trial.svg (under the realism)
+  /// and, in `shoal simulate`, the monitors' figure; a single vehicle's own figures, since it is
+  /// the whole run.
+  kFormation,
+  kAll,        ///< kFormation plus every vehicle's five figures (`<vehicle>_tracking.svg`, ...)
+};
+
+/// The most vehicles a run draws every vehicle's figures for by default (every built-in
+/// scenario has at most 5): above it the default is FigureSet::kFormation.
+inline constexpr std::size_t kPerVehicleFiguresUpTo = 10;
+
+/// kAll for at most kPerVehicleFiguresUpTo vehicles, kFormation above.
+FigureSet DefaultFigureSet(std::size_t vehicles);
+
+/// "none", "formation", "all".
+std::string_view ToString(FigureSet figures);
+
+/// The inverse of ToString. @throws ParameterError "<option> = <value>: must be one of none,
+/// formation, all".
+FigureSet ParseFigureSet(const std::string& value, const std::string& option = "--figures");
 
 /// A heading series (rad) in degrees without the jumps of wrapping, as the figures draw it: the
 /// first finite value in [0, 360), then each step the wrapped difference in (-180, 180]. A
@@ -27,11 +59,14 @@ std::vector<double> UnwrappedDegrees(const std::vector<double>& psi);
 std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& result,
                               const std::map<std::string, std::string>& sections = {});
 
-/// Writes timeseries.csv, summary.json, scenario.yaml and the figures into `dir` (created if
-/// missing). Returns the paths written. @throws std::runtime_error if a file cannot be written.
+/// Writes timeseries.csv (streamed, WriteTimeseriesCsv), summary.json, scenario.yaml and the
+/// figures `figures` selects (not given: DefaultFigureSet of the run's vehicles) into `dir`
+/// (created if missing). Returns the paths written.
+/// @throws std::runtime_error if a file cannot be written.
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario,
                                                 const SimulationResult& result,
                                                 const std::string& dir,
-                                                const std::map<std::string, std::string>& sections = {});
+                                                const std::map<std::string, std::string>& sections = {},
+                                                std::optional<FigureSet> figures = std::nullopt);
 
 }  // namespace shoal::io

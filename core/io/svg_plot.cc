@@ -244,7 +244,7 @@ struct Oriented {
 };
 
 Oriented Orient(const Series& series, bool swap_xy) {
-  return swap_xy ? Oriented{series.y, series.x} : Oriented{series.x, series.y};
+  return swap_xy ? Oriented{series.ys(), series.xs()} : Oriented{series.xs(), series.ys()};
 }
 
 /// A panel's plot area in pixels and the data window it shows.
@@ -589,11 +589,11 @@ void Validate(const std::vector<Panel>& panels, const FigureOptions& options) {
   for (std::size_t p = 0; p < panels.size(); ++p) {
     for (std::size_t s = 0; s < panels[p].series.size(); ++s) {
       const Series& series = panels[p].series[s];
-      if (series.x.size() != series.y.size()) {
+      if (series.xs().size() != series.ys().size()) {
         throw std::invalid_argument("RenderSvgFigure: series " + Describe(series.label, s) +
                                     " of panel " + Describe(panels[p].title, p) + " has " +
-                                    std::to_string(series.x.size()) + " x values but " +
-                                    std::to_string(series.y.size()) + " y values");
+                                    std::to_string(series.xs().size()) + " x values but " +
+                                    std::to_string(series.ys().size()) + " y values");
       }
     }
   }

@@ -37,6 +37,15 @@ struct Series {
   bool dashed = false;
   /// Small circles at points instead of a line (for e.g. start points).
   bool markers = false;
+  /// Instead of `x` / `y` when set (last, so that aggregate initialisers keep their meaning):
+  /// coordinates owned elsewhere that outlive the rendering (a column of a simulation result),
+  /// so a figure of a big formation does not copy every column.
+  const std::vector<double>* x_view = nullptr;
+  const std::vector<double>* y_view = nullptr;
+
+  /// The coordinates drawn: `*x_view` if set, else `x` (likewise y).
+  const std::vector<double>& xs() const { return x_view != nullptr ? *x_view : x; }
+  const std::vector<double>& ys() const { return y_view != nullptr ? *y_view : y; }
 };
 
 /// One set of axes with its series.
