@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "checks/cli/commands.h"
@@ -22,6 +23,14 @@ namespace {
 // The share of rows a range-only follower's localisation may be degenerate or invalid in before
 // a run is reported as failed (docs/reliability.md).
 constexpr double kMaxDegenerateFraction = 0.05;
+
+// The signals only timeseries.csv shows: neither the monitors (checks/monitors, checks/bounds),
+// the figures and summary (core/io/outputs.cc) nor the exit code below read them.
+const std::vector<std::string>& WrittenOnlySignals() {
+  static const std::vector<std::string> kSignals = {"psi_d", "tau_u", "tau_r",  "segment", "F_s", "F_p",
+                                                    "saturated", "Mp_x", "Mp_y", "u_meas", "mode"};
+  return kSignals;
+}
 }  // namespace
 
 Action AddScenariosCommand(CLI::App& app) {
@@ -98,10 +107,16 @@ Action AddSimulateCommand(CLI::App& app) {
       label << std::fixed << std::setprecision(1) << "t = " << t << " of " << duration << " s";
       bar.Fraction(t / duration, label.str());
     };
-    const SimulationResult result = Simulate(scenario, progress);
+    SimulationResult result = Simulate(scenario, progress);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::map<std::string, std::string> sections;
+    // timeseries.csv first (streamed), then the columns nothing after it reads are freed: for
+    // 1000 vehicles they are 30 % of the run's memory.
+    std::vector<std::string> files;
+    files.push_back(folder.staging() + "/timeseries.csv");
+    io::WriteTimeseriesCsv(result, files.back());
+    DropSignals(&result, WrittenOnlySignals());
+    io::OutputOptions output;
     checks::MonitorReport monitors;
     if (!options->no_monitors) {
       checks::MonitorOptions m;
@@ -111,10 +126,13 @@ Action AddSimulateCommand(CLI::App& app) {
         m.certificate = checks::LoadCertifiedBounds(options->certificate, options->certificate_from);
       }
       monitors = checks::RunMonitors(scenario, result, m);
-      sections["monitors"] = checks::FormatMonitorsJson(monitors);
+      output.sections["monitors"] = checks::FormatMonitorsJson(monitors);
     }
-    std::vector<std::string> files =
-        io::WriteSimulationOutputs(scenario, result, folder.staging(), sections, figures);
+    output.figures = figures;
+    output.timeseries = false;
+    for (std::string& file : io::WriteSimulationOutputs(scenario, result, folder.staging(), output)) {
+      files.push_back(std::move(file));
+    }
     if (!options->no_monitors && figures.value_or(io::DefaultFigureSet(result.vehicles.size())) != io::FigureSet::kNone) {
       const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
       if (!figure.empty()) files.push_back(figure);

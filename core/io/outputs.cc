@@ -379,9 +379,15 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
 
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
                                                 const std::string& dir,
-                                                const std::map<std::string, std::string>& sections,
-                                                std::optional<FigureSet> figures) {
-  const FigureSet drawn = figures.value_or(DefaultFigureSet(r.vehicles.size()));
+                                                const std::map<std::string, std::string>& sections) {
+  OutputOptions options;
+  options.sections = sections;
+  return WriteSimulationOutputs(scenario, r, dir, options);
+}
+
+std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
+                                                const std::string& dir, const OutputOptions& output) {
+  const FigureSet drawn = output.figures.value_or(DefaultFigureSet(r.vehicles.size()));
   const std::filesystem::path base(dir);
   std::vector<std::string> written;
   auto write = [&](const std::string& file, const std::string& content) {
@@ -389,10 +395,12 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     WriteFileAtomically(path, content);
     written.push_back(path);
   };
-  const std::string csv = (base / "timeseries.csv").string();
-  WriteTimeseriesCsv(r, csv);
-  written.push_back(csv);
-  write("summary.json", FormatSummaryJson(scenario, r, sections));
+  if (output.timeseries) {
+    const std::string csv = (base / "timeseries.csv").string();
+    WriteTimeseriesCsv(r, csv);
+    written.push_back(csv);
+  }
+  write("summary.json", FormatSummaryJson(scenario, r, output.sections));
   write("scenario.yaml", EmitScenarioYaml(scenario));
   if (drawn == FigureSet::kNone) return written;
   const ColumnIndex columns(r);

@@ -59,14 +59,27 @@ std::vector<double> UnwrappedDegrees(const std::vector<double>& psi);
 std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& result,
                               const std::map<std::string, std::string>& sections = {});
 
+/// What WriteSimulationOutputs writes besides summary.json and scenario.yaml.
+struct OutputOptions {
+  /// JSON texts added to summary.json under their keys (FormatSummaryJson).
+  std::map<std::string, std::string> sections;
+  /// The SVG figures; not given: DefaultFigureSet of the run's vehicles.
+  std::optional<FigureSet> figures;
+  /// Write timeseries.csv (WriteTimeseriesCsv); false when the caller has written it already
+  /// (`shoal simulate` writes it first and then drops the columns nothing else reads).
+  bool timeseries = true;
+};
+
 /// Writes timeseries.csv (streamed, WriteTimeseriesCsv), summary.json, scenario.yaml and the
-/// figures `figures` selects (not given: DefaultFigureSet of the run's vehicles) into `dir`
-/// (created if missing). Returns the paths written.
+/// figures `options` selects into `dir` (created if missing). Returns the paths written.
 /// @throws std::runtime_error if a file cannot be written.
+std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& result,
+                                                const std::string& dir, const OutputOptions& options);
+
+/// The same with `sections` and the default figures.
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario,
                                                 const SimulationResult& result,
                                                 const std::string& dir,
-                                                const std::map<std::string, std::string>& sections = {},
-                                                std::optional<FigureSet> figures = std::nullopt);
+                                                const std::map<std::string, std::string>& sections = {});
 
 }  // namespace shoal::io

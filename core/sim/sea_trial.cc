@@ -420,7 +420,10 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
     }
   }
   result.columns.assign(result.column_names.size(), {});
-  const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1);
+  // Every output_every-th step and the last one: a run whose steps are not a whole number of
+  // rows has one more (S3: 36,567 steps, 3,658 rows). Reserving one row short made every column
+  // reallocate to twice its size at the last row (1.5 GB for 1000 vehicles).
+  const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1 + (steps % output_every != 0 ? 1 : 0));
   result.time.reserve(rows);
   for (auto& c : result.columns) c.reserve(rows);
   std::vector<SegmentStats> stats(vehicles_.size());

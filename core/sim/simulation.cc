@@ -1,8 +1,11 @@
 #include "core/sim/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
+#include <utility>
 
 #include "core/sim/follower.h"
 #include "core/sim/rk4.h"
@@ -305,6 +308,23 @@ const std::vector<double>& SimulationResult::Column(std::string_view name) const
   return columns[static_cast<std::size_t>(i)];
 }
 
+void DropSignals(SimulationResult* result, const std::vector<std::string>& signals) {
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < result->column_names.size(); ++i) {
+    const std::string& name = result->column_names[i];
+    const std::size_t slash = name.rfind('/');
+    const std::string_view signal = slash == std::string::npos ? std::string_view(name) : std::string_view(name).substr(slash + 1);
+    if (std::find(signals.begin(), signals.end(), signal) != signals.end()) continue;
+    if (kept != i) {
+      result->column_names[kept] = std::move(result->column_names[i]);
+      result->columns[kept] = std::move(result->columns[i]);
+    }
+    ++kept;
+  }
+  result->column_names.resize(kept);
+  result->columns.resize(kept);  // the moved-from and dropped vectors are destroyed here
+}
+
 namespace {
 
 // The MORPH network of Sec. 5.1.4 and 5.2.4: builds what reaches follower i from the true
@@ -424,7 +444,10 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
                                std::move(timing.outer), std::move(timing.inner), {}, {}});
   }
   result.columns.assign(result.column_names.size(), {});
-  const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1);
+  // Every output_every-th step and the last one: a run whose steps are not a whole number of
+  // rows has one more (S3: 36,567 steps, 3,658 rows). Reserving one row short made every column
+  // reallocate to twice its size at the last row (1.5 GB for 1000 vehicles).
+  const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1 + (steps % output_every != 0 ? 1 : 0));
   result.time.reserve(rows);
   for (auto& c : result.columns) c.reserve(rows);
 

@@ -82,6 +82,12 @@ struct SimulationResult {
   const std::vector<double>& Column(std::string_view name) const;
 };
 
+/// Removes every column "<vehicle>/<signal>" whose signal is in `signals` (names and data), and
+/// frees its memory: for a caller that has written timeseries.csv and keeps only what it reads
+/// afterwards (`shoal simulate` on a 1000-vehicle formation). Reading a removed column then
+/// throws (Column) instead of finding an empty one.
+void DropSignals(SimulationResult* result, const std::vector<std::string>& signals);
+
 /// The signals logged for every vehicle, in column order.
 const std::vector<std::string>& VehicleSignalNames();
 
