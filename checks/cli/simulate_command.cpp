@@ -63,7 +63,7 @@ Action AddSimulateCommand(CLI::App& app) {
     double certificate_from = 0.0;
     bool no_monitors = false;
     long max_steps = Scenario{}.max_steps;
-    std::string figures;  // empty: io::DefaultFigureSet
+    std::string figures;  // not given: io::DefaultFigureSet
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a built-in scenario or a scenario file");
@@ -83,14 +83,14 @@ Action AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--max-steps", options->max_steps,
                   "The most integration steps (duration / dt) the run may take (default 1e8, about a minute of work "
                   "per vehicle)");
-  cmd->add_option("--figures", options->figures,
+  CLI::Option* figures_option = cmd->add_option("--figures", options->figures,
                   "SVG figures: none, formation (the run as a whole: formation.svg, trial.svg, monitors-V.svg), "
                   "all (also five per vehicle). Default: all up to " +
                       std::to_string(io::kPerVehicleFiguresUpTo) + " vehicles, formation above");
-  return [options] {
+  return [options, figures_option] {
     if (options->max_steps < 1) ThrowParameterError("--max-steps", std::to_string(options->max_steps), "must be >= 1");
     const std::optional<io::FigureSet> figures =
-        options->figures.empty() ? std::nullopt : std::optional<io::FigureSet>(io::ParseFigureSet(options->figures));
+        figures_option->count() == 0 ? std::nullopt : std::optional<io::FigureSet>(io::ParseFigureSet(options->figures));
     const Scenario scenario = io::LoadScenario(options->scenario, options->overrides, options->max_steps);
     if (options->print_scenario) {
       std::cout << io::EmitScenarioYaml(scenario);
