@@ -3,7 +3,9 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "checks/cli/commands.h"
@@ -21,6 +23,14 @@ namespace {
 // The share of rows a range-only follower's localisation may be degenerate or invalid in before
 // a run is reported as failed (docs/reliability.md).
 constexpr double kMaxDegenerateFraction = 0.05;
+
+// The signals only timeseries.csv shows: neither the monitors (checks/monitors, checks/bounds),
+// the figures and summary (core/io/outputs.cc) nor the exit code below read them.
+const std::vector<std::string>& WrittenOnlySignals() {
+  static const std::vector<std::string> kSignals = {"psi_d", "tau_u", "tau_r",  "segment", "F_s", "F_p",
+                                                    "saturated", "Mp_x", "Mp_y", "u_meas", "mode"};
+  return kSignals;
+}
 }  // namespace
 
 Action AddScenariosCommand(CLI::App& app) {
@@ -53,6 +63,7 @@ Action AddSimulateCommand(CLI::App& app) {
     double certificate_from = 0.0;
     bool no_monitors = false;
     long max_steps = Scenario{}.max_steps;
+    std::string figures;  // not given: io::DefaultFigureSet
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a built-in scenario or a scenario file");
@@ -72,8 +83,14 @@ Action AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--max-steps", options->max_steps,
                   "The most integration steps (duration / dt) the run may take (default 1e8, about a minute of work "
                   "per vehicle)");
-  return [options] {
+  CLI::Option* figures_option = cmd->add_option("--figures", options->figures,
+                  "SVG figures: none, formation (the run as a whole: formation.svg, trial.svg, monitors-V.svg), "
+                  "all (also five per vehicle). Default: all up to " +
+                      std::to_string(io::kPerVehicleFiguresUpTo) + " vehicles, formation above");
+  return [options, figures_option] {
     if (options->max_steps < 1) ThrowParameterError("--max-steps", std::to_string(options->max_steps), "must be >= 1");
+    const std::optional<io::FigureSet> figures =
+        figures_option->count() == 0 ? std::nullopt : std::optional<io::FigureSet>(io::ParseFigureSet(options->figures));
     const Scenario scenario = io::LoadScenario(options->scenario, options->overrides, options->max_steps);
     if (options->print_scenario) {
       std::cout << io::EmitScenarioYaml(scenario);
@@ -90,10 +107,16 @@ Action AddSimulateCommand(CLI::App& app) {
       label << std::fixed << std::setprecision(1) << "t = " << t << " of " << duration << " s";
       bar.Fraction(t / duration, label.str());
     };
-    const SimulationResult result = Simulate(scenario, progress);
+    SimulationResult result = Simulate(scenario, progress);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::map<std::string, std::string> sections;
+    // timeseries.csv first (streamed), then the columns nothing after it reads are freed: for
+    // 1000 vehicles they are 30 % of the run's memory.
+    std::vector<std::string> files;
+    files.push_back(folder.staging() + "/timeseries.csv");
+    io::WriteTimeseriesCsv(result, files.back());
+    DropSignals(&result, WrittenOnlySignals());
+    io::OutputOptions output;
     checks::MonitorReport monitors;
     if (!options->no_monitors) {
       checks::MonitorOptions m;
@@ -103,10 +126,14 @@ Action AddSimulateCommand(CLI::App& app) {
         m.certificate = checks::LoadCertifiedBounds(options->certificate, options->certificate_from);
       }
       monitors = checks::RunMonitors(scenario, result, m);
-      sections["monitors"] = checks::FormatMonitorsJson(monitors);
+      output.sections["monitors"] = checks::FormatMonitorsJson(monitors);
     }
-    std::vector<std::string> files = io::WriteSimulationOutputs(scenario, result, folder.staging(), sections);
-    if (!options->no_monitors) {
+    output.figures = figures;
+    output.timeseries = false;
+    for (std::string& file : io::WriteSimulationOutputs(scenario, result, folder.staging(), output)) {
+      files.push_back(std::move(file));
+    }
+    if (!options->no_monitors && figures.value_or(io::DefaultFigureSet(result.vehicles.size())) != io::FigureSet::kNone) {
       const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
       if (!figure.empty()) files.push_back(figure);
     }
