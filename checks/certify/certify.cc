@@ -5,10 +5,12 @@
 #include <functional>
 #include <map>
 
+#include "checks/closed_loop/plan.h"
 #include "core/common/version.h"
 #include "core/guidance/mission.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "proofs/closed_loop.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
@@ -95,7 +97,7 @@ proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyReques
   return cert;
 }
 
-proofs::Certificate CertifyClosedLoop(const Scenario& scenario, const VehicleConfig& v, const CertifyRequest& o,
+proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleConfig& v, const CertifyRequest& o,
                                       Measurements* m, std::vector<std::string>* notes) {
   proofs::Prop46Inputs in;
   in.k11 = v.outer.K(0, 0);
@@ -182,7 +184,20 @@ proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, 
   if (v.controller == ControllerKind::kHeadingSurge) {
     ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
   }
-  return prop == proofs::Proposition::kProp46 ? CertifyClosedLoop(scenario, v, o, m, notes) : CertifyOuterLoop(v, o, m);
+  if (prop == proofs::Proposition::kClosedLoop) {
+    // The loop on its mission, end to end (proofs/closed_loop.h): its hypotheses are exogenous, so
+    // nothing is measured.
+    ClosedLoopPlanOptions plan;
+    if (o.max_boxes > 0) plan.max_boxes = o.max_boxes;
+    const auto index = static_cast<std::size_t>(&v - scenario.vehicles.data());
+    proofs::Certificate cert = proofs::CertifyClosedLoop(PlanClosedLoop(scenario, index, plan));
+    if (cert.verdict() == proofs::Verdict::kPassed) {
+      notes->push_back("the conclusions hold from the first segment start at which the state is in its mode's set "
+                       "(the run's start is usually outside it: tests/proofs/closed_loop_test.cpp measures when S1 enters)");
+    }
+    return cert;
+  }
+  return prop == proofs::Proposition::kProp46 ? CertifyProp46Loop(scenario, v, o, m, notes) : CertifyOuterLoop(v, o, m);
 }
 
 // The (vehicle index, proposition) pairs of a request.

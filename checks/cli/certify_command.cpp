@@ -47,8 +47,9 @@ Action AddCertifyCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("certify", "Certify a proposition (4.2, 4.6, 5.27) for a scenario's gains");
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
   cmd->add_option("--prop", o->prop_text,
-                  "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set; 5.27: a follower's observer")
-      ->check(CLI::IsMember({"4.2", "4.6", "5.27"}));
+                  "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set; 5.27: a follower's observer; "
+                  "closed-loop: a mission leader's whole loop on its mission, on exogenous bounds only (minutes)")
+      ->check(CLI::IsMember({"4.2", "4.6", "5.27", "closed-loop"}));
   cmd->add_flag("--all", o->all,
                 "Every vehicle and every proposition that applies to it (4.2 and 5.27); --out is then a folder");
   cmd->add_option("--out", o->out,

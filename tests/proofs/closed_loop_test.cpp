@@ -1,0 +1,278 @@
+// The closed-loop certificate (issue 15, part 2; proofs/closed-loop.md): the second-order interval
+// jet it rests on, the physical-coordinates field against the error-coordinates one, a band that
+// passes, negative controls that must fail, recheck and tampering, the S1 run against the
+// planned sets, and (tagged [.slow]) the whole S1 certificate.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
+
+#include "checks/closed_loop/plan.h"
+#include "core/control/closed_loop.h"
+#include "core/guidance/mission.h"
+#include "core/sim/simulation.h"
+#include "proofs/closed_loop.h"
+#include "proofs/interval/jet2.h"
+#include "proofs/recheck.h"
+#include "tests/common/tamper.h"
+
+namespace shoal::proofs {
+namespace {
+
+using J = Jet2<2>;
+
+// One expression through every Jet2 operation, for any scalar.
+template <typename T>
+T Expression(const T& x, const T& y) {
+  using std::abs;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  using std::tanh;
+  const T a = sin(x) * cos(y) + x * y / (T(2.0) + y * y);
+  const T b = sqrt(T(1.5) + x * x) - tanh(y) * abs(x - T(0.3));
+  return a * b - math::TanhOverNorm(x * x + y * y);
+}
+
+TEST_CASE("Jet2: box enclosures contain the value, gradient and Hessian at every point of the box",
+          "[proofs][closed_loop][jet2]") {
+  rc::prop("containment and agreement with central differences", [] {
+    const double cx = *rc::gen::inRange(-200, 200) / 100.0;
+    const double cy = *rc::gen::inRange(-200, 200) / 100.0;
+    const double w = *rc::gen::inRange(1, 100) / 1000.0;
+    // Away from the kink of |x - 0.3| so that one branch holds on the box.
+    RC_PRE(std::abs(cx - 0.3) > 2.0 * w);
+    const Interval bx(cx - w, cx + w);
+    const Interval by(cy - w, cy + w);
+    const J over = Expression(J::Variable(bx, 0), J::Variable(by, 1));
+    for (int k = 0; k < 5; ++k) {
+      const double px = cx - w + 2.0 * w * (*rc::gen::inRange(0, 1000) / 1000.0);
+      const double py = cy - w + 2.0 * w * (*rc::gen::inRange(0, 1000) / 1000.0);
+      const J at = Expression(J::Variable(Interval(px), 0), J::Variable(Interval(py), 1));
+      RC_ASSERT(over.v.Contains(at.v));
+      for (std::size_t i = 0; i < 2; ++i) RC_ASSERT(over.g[i].Contains(at.g[i]));
+      for (std::size_t i = 0; i < 3; ++i) RC_ASSERT(over.h[i].Contains(at.h[i]));
+      // The point derivatives are the derivatives: central differences of the double expression.
+      const double h = 1e-5;
+      const double fx = (Expression(px + h, py) - Expression(px - h, py)) / (2.0 * h);
+      const double fy = (Expression(px, py + h) - Expression(px, py - h)) / (2.0 * h);
+      const double fxx = (Expression(px + h, py) - 2.0 * Expression(px, py) + Expression(px - h, py)) / (h * h);
+      const double fxy = (Expression(px + h, py + h) - Expression(px + h, py - h) - Expression(px - h, py + h) +
+                          Expression(px - h, py - h)) / (4.0 * h * h);
+      RC_ASSERT(std::abs(at.g[0].mid() - fx) < 1e-6);
+      RC_ASSERT(std::abs(at.g[1].mid() - fy) < 1e-6);
+      RC_ASSERT(std::abs(at.h[static_cast<std::size_t>(HessianIndex(2, 0, 0))].mid() - fxx) < 1e-3);
+      RC_ASSERT(std::abs(at.h[static_cast<std::size_t>(HessianIndex(2, 0, 1))].mid() - fxy) < 1e-3);
+    }
+  });
+}
+
+TEST_CASE("Jet2: abs across 0 is enclosed over both branches, the same branch for the box and its centre",
+          "[proofs][closed_loop][jet2]") {
+  const Interval box(-0.5, 0.25);
+  const auto evaluate = [&] {
+    CurrentAbsBranches().site = 0;
+    const J over = abs(J::Variable(box, 0)) * J::Variable(box, 0);  // |x| x on the box
+    CurrentAbsBranches().site = 0;
+    const J centre = abs(J::Variable(Interval(box.mid()), 0)) * J::Variable(Interval(box.mid()), 0);
+    // The branch's own value at the centre: -x^2 on the -x branch, +x^2 on the +x branch.
+    return Interval::Hull(over.v, centre.v);
+  };
+  const Interval hull = EncloseOverAbsBranches(evaluate, [](const Interval& a, const Interval& b) { return Interval::Hull(a, b); });
+  // |x| x over [-0.5, 0.25] is [-0.25, 0.0625]; the hull of the branches +-x^2 is [-0.25, 0.25].
+  REQUIRE(hull.Contains(Interval(-0.25, 0.0625)));
+  REQUIRE(hull.hi() >= 0.25);
+  // Outside EncloseOverAbsBranches a straddling abs is flagged, never silently smooth.
+  CurrentAbsBranches() = AbsBranches{};
+  (void)abs(J::Variable(box, 0));
+  REQUIRE(CurrentAbsBranches().unexpected);
+  CurrentAbsBranches() = AbsBranches{};
+}
+
+TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own velocities", "[proofs][closed_loop]") {
+  const Scenario s = MakeBuiltinScenario("S1");
+  const VehicleConfig& v = s.vehicles[0];
+  const OuterLoopController<double> outer(v.outer);
+  const InnerLoopController<double> inner(v.model, v.inner);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    // x~ = [e'_x, e'_y, u~, v, r~, phi]
+    Vector6<double> tilde;
+    tilde << 2.0 * unit(rng), 2.0 * unit(rng), 0.3 * unit(rng), 0.2 * unit(rng), 0.5 * unit(rng), 0.8 * unit(rng);
+    const double kappa = k % 3 == 0 ? 0.0 : 0.1 * unit(rng);
+    const Vector2<double> zero = Vector2<double>::Zero();
+    const Vector6<double> f_tilde = CalcPathFrameRates<double>(outer, inner, tilde, s.mission.speed, kappa, zero, zero);
+    // The command at the state, from CalcClosedLoopRates's d_hat_B = R(phi)^T [V, 0].
+    const double c = std::cos(tilde(5));
+    const double sn = std::sin(tilde(5));
+    const Vector2<double> d_B(c * s.mission.speed, -sn * s.mission.speed);
+    const double lateral = kappa * s.mission.speed * s.mission.speed;  // R(psi)^T d_dot = R(phi)^T [0, kappa V^2]
+    const ClosedLoopRates<double> rates =
+        CalcClosedLoopRates<double>(outer, inner, tilde.head<2>(), tilde.segment<3>(2), d_B, zero, Vector2<double>(sn * lateral, c * lateral));
+    Vector6<double> x;
+    x << tilde(0), tilde(1), tilde(2) + rates.command(0), tilde(3), tilde(5), tilde(4) + rates.command(1);
+    const Vector6<double> f = CalcPathFramePhysicalRates<double>(outer, inner, x, s.mission.speed, kappa, zero, zero);
+    INFO("state " << k);
+    REQUIRE(f(0) == Approx(f_tilde(0)).margin(1e-12));
+    REQUIRE(f(1) == Approx(f_tilde(1)).margin(1e-12));
+    REQUIRE(f(3) == Approx(f_tilde(3)).margin(1e-12));
+    REQUIRE(f(4) == Approx(f_tilde(5)).margin(1e-12));
+    // u = u~ + u_d, so u_dot = u~_dot + u_d_dot (4.24); likewise r.
+    REQUIRE(f(2) == Approx(f_tilde(2) + rates.command_rate(0)).margin(1e-9));
+    REQUIRE(f(5) == Approx(f_tilde(4) + rates.command_rate(1)).margin(1e-9));
+  }
+}
+
+// S1's plan with one mode (the straight), one band and one segment: a certificate of seconds.
+ClosedLoopInputs OneBand(double lo, double hi, double rate, long boxes) {
+  const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  ClosedLoopInputs one = plan;
+  one.modes = {plan.modes[0]};
+  one.modes[0].levels = {lo, hi};
+  one.modes[0].rates = {rate};
+  one.segments = {{0, 80.0}};
+  one.max_boxes = boxes;
+  return one;
+}
+
+TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate rechecks and rejects tampering",
+          "[proofs][closed_loop]") {
+  const Certificate c = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.0388, 100000));
+  INFO(c.obligations[0].detail);
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  REQUIRE(c.obligations.size() == 1);
+  REQUIRE(c.obligations[0].margin.lo > 0.0);
+  REQUIRE(c.proposition == Proposition::kClosedLoop);
+  // Its only hypotheses are exogenous: a proved standing, not a conditional one.
+  REQUIRE(c.standing() == Standing::kProved);
+  REQUIRE(RequireConclusion(c, "bound.e_prime").hi > 0.0);
+  REQUIRE(RequireConclusion(c, "bound.e_prime").hi < 0.2);
+  REQUIRE(RequireConclusion(c, "range.u").lo > 0.0);
+  const std::string text = FormatCertificateJson(c);
+  const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
+  INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
+  REQUIRE(again.ok);
+  std::string forged = text;
+  const std::string margin = "\"verdict\": \"passed\"";
+  REQUIRE(forged.find(margin) != std::string::npos);
+  // A flipped digit anywhere in the numbers is caught.
+  const std::vector<std::size_t> digits = testing::CertificateDigitPositions(text);
+  REQUIRE(!digits.empty());
+  int changed = 0;
+  for (std::size_t k = 0; k < digits.size(); k += std::max<std::size_t>(1, digits.size() / 25)) {
+    const std::string edited = testing::FlipDigit(text, digits[k]);
+    if (!testing::ChangesTheFile(text, edited)) continue;
+    ++changed;
+    REQUIRE(testing::RecheckRejects(edited));
+  }
+  REQUIRE(changed > 5);
+}
+
+TEST_CASE("ClosedLoop: negative controls fail or stay inconclusive, never pass", "[proofs][closed_loop]") {
+  // A level past the largest invariant one (about 0.13 for S1's straight): V increases somewhere
+  // on {V = 0.2} (the planner's ascent finds V_dot / V = +0.1 there), so the band cannot pass.
+  const ClosedLoopInputs past = OneBand(0.15, 0.2, 0.001, 20000);
+  REQUIRE(checks::MaxRelativeRate(past, 0, 0.2, 48) > 0.0);
+  const Certificate big = CertifyClosedLoop(past);
+  REQUIRE(big.verdict() != Verdict::kPassed);
+  REQUIRE(big.conclusions.empty());
+  // A rate far above the loop's decay (0.078 1/s at small levels) on a band that passes at 0.0388.
+  const Certificate fast = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.3, 20000));
+  REQUIRE(fast.verdict() != Verdict::kPassed);
+  REQUIRE(fast.conclusions.empty());
+  // A segment too short for the entry time fails its dwell.
+  ClosedLoopInputs two = OneBand(0.0003, 0.001, 0.0388, 100000);
+  two.modes[0].levels = {0.0001, 0.0003, 0.001};
+  two.modes[0].rates = {0.0388, 0.0388};
+  two.segments = {{0, 20.0}, {0, 80.0}};
+  const Certificate dwell = CertifyClosedLoop(two);
+  const auto it = std::find_if(dwell.obligations.begin(), dwell.obligations.end(),
+                               [](const Obligation& o) { return o.name == "segment[0].dwell"; });
+  REQUIRE(it != dwell.obligations.end());
+  REQUIRE(it->verdict == Verdict::kFailed);  // ln(10) / 0.0388 = 59 s > 20 s
+  REQUIRE(dwell.verdict() == Verdict::kFailed);
+}
+
+TEST_CASE("ClosedLoop: bad inputs and unsupported vehicles are refused with the field named", "[proofs][closed_loop]") {
+  ClosedLoopInputs bad = OneBand(0.0003, 0.001, 0.0388, 10);
+  bad.modes[0].levels = {0.001, 0.0003};
+  REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.mode[0].level[1]"));
+  bad = OneBand(0.0003, 0.001, 0.0388, 10);
+  bad.segments = {{3, 10.0}};
+  REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.segment[0].mode"));
+  Scenario s = MakeBuiltinScenario("S1");
+  s.current_I = Vector2<double>(0.1, 0.0);
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(s, 0), Catch::Contains("current"));
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(MakeBuiltinScenario("S2"), 1), Catch::Contains("role"));
+  Scenario sampled = MakeBuiltinScenario("S1");
+  sampled.vehicles[0].control_rate = 10.0;
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(sampled, 0), Catch::Contains("controller.rate"));
+}
+
+// The run against the planned sets (double): once S1's state is in its segment's set at a segment
+// start, it stays in the sets for the rest of the mission and is in the inner set at every switch,
+// as the certificate claims. A check that can fail: it reads the simulation, not the proof.
+TEST_CASE("ClosedLoop: S1's run stays in the planned sets from the first segment start inside them", "[proofs][closed_loop]") {
+  const Scenario s = MakeBuiltinScenario("S1");
+  const ClosedLoopInputs plan = checks::PlanClosedLoop(s, 0);
+  const SimulationResult r = Simulate(s);
+  const Mission mission(s.mission);
+  const std::string v = s.vehicles[0].name + "/";
+  const double delta = s.vehicles[0].outer.delta;
+  const auto& t = r.time;
+  const auto& ex = r.Column(v + "e_x");
+  const auto& ey = r.Column(v + "e_y");
+  const auto& psi = r.Column(v + "psi");
+  const auto& u = r.Column(v + "u");
+  const auto& vv = r.Column(v + "v");
+  const auto& rr = r.Column(v + "r");
+  const auto& segment = r.Column(v + "segment");
+  const double end = mission.segments().back().s_start / mission.speed() + plan.segments.back().duration;
+  int entered = -1;
+  int checked_switches = 0;
+  int previous = -1;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < t.size() && t[k] < end - 1e-9; ++k) {
+    const int seg = static_cast<int>(segment[k]);
+    const bool first_row = seg != previous;
+    previous = seg;
+    const int mode = plan.segments[static_cast<std::size_t>(seg)].mode;
+    Vector6<double> x;
+    x << ex[k] - delta, ey[k], u[k], vv[k], math::WrapToPi(psi[k] - mission.Evaluate(t[k]).chi), rr[k];
+    const double V = ClosedLoopLyapunov(plan, mode, x);
+    const double start = mission.segments()[static_cast<std::size_t>(seg)].s_start / mission.speed();
+    if (entered < 0 && first_row && V <= plan.modes[static_cast<std::size_t>(mode)].level()) entered = seg;
+    if (entered >= 0 && seg >= entered) {
+      worst = std::max(worst, V / plan.modes[static_cast<std::size_t>(mode)].level());
+      // Just before the next switch: in the inner set.
+      const double next = start + plan.segments[static_cast<std::size_t>(seg)].duration;
+      if (seg + 1 < static_cast<int>(plan.segments.size()) && next - t[k] < 0.15 && next - t[k] > 0.0) {
+        REQUIRE(V <= plan.modes[static_cast<std::size_t>(mode)].level_inner());
+        ++checked_switches;
+      }
+    }
+  }
+  INFO("entered at segment " << entered << ", max V / level " << worst);
+  REQUIRE(entered == 1);  // S1 starts 10 m off (outside) and is inside by the first switch (80 s)
+  REQUIRE(worst <= 1.0);
+  REQUIRE(checked_switches >= 3);
+}
+
+TEST_CASE("ClosedLoop: S1's whole loop on its mission is certified (minutes)", "[proofs][closed_loop][.slow]") {
+  const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  const Certificate c = CertifyClosedLoop(plan);
+  for (const Obligation& o : c.obligations) {
+    INFO(o.name << ": " << ToString(o.verdict) << " " << o.detail);
+    REQUIRE(o.verdict == Verdict::kPassed);
+  }
+  REQUIRE(c.standing() == Standing::kProved);
+  REQUIRE(RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "s1.json"), "s1.json").ok);
+}
+
+}  // namespace
+}  // namespace shoal::proofs
