@@ -12,7 +12,9 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_targets.h"
+#include "checks/closed_loop/plan.h"
 #include "proofs/checker/checker.h"
+#include "proofs/closed_loop.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
@@ -164,6 +166,26 @@ void BM_CertifyProp46StationKeeping(benchmark::State& state) {
   check.Finish();
 }
 BENCHMARK(BM_CertifyProp46StationKeeping)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The closed-loop certificate (proofs/closed_loop.h): one band of S1's straight, 0.0003 <= V <=
+// 0.001 (about 3 400 boxes of the second-order form). The whole S1 certificate (12 bands, about
+// 390 000 boxes) takes minutes: `build/bin/shoal_tests "ClosedLoop: S1's whole loop*"` and
+// bench/README.md. Target per band 10 s (the 60 s for the whole certificate is not met).
+void BM_CertifyClosedLoopBandS1(benchmark::State& state) {
+  proofs::ClosedLoopInputs in = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  in.modes = {in.modes[0]};
+  in.modes[0].levels = {0.0003, 0.001};
+  in.modes[0].rates = {0.0388};
+  in.segments = {{0, 80.0}};
+  TargetCheck check(state, 10.0, benchmark::kSecond);
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+    proofs::Certificate c = proofs::CertifyClosedLoop(in);
+    if (c.verdict() != proofs::Verdict::kPassed) state.SkipWithError("the band did not pass");
+    benchmark::DoNotOptimize(c);
+  }
+  check.Finish();
+}
+BENCHMARK(BM_CertifyClosedLoopBandS1)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_CertifyProp46ThesisGainsFail(benchmark::State& state) {
   proofs::Prop46Inputs in;  // S1: the search stops at its first certified point with V_dot > 0

@@ -121,6 +121,29 @@ TEST_CASE("CertifyCli: --prop 4.6 on S1 reports the certified failure of (4.29),
   REQUIRE(ReadText(dir / "e.log").find("prop46.level") != std::string::npos);
 }
 
+TEST_CASE("CertifyCli: --prop closed-loop on a small budget is inconclusive, concludes nothing, and the file rechecks",
+          "[cli][proofs][closed_loop]") {
+  const shoal::testing::TempDir tmp("shoal_certify_cli_closed_loop");
+  const fs::path& dir = tmp.path();
+  const fs::path cert = dir / "cl.json";
+  // 30 boxes a band: every band inconclusive (the whole S1 certificate takes minutes, proofs/closed-loop.md).
+  REQUIRE(RunShoal("certify S1 --prop closed-loop --max-boxes 30 --out '" + cert.string() + "'", dir / "a.log") == 1);
+  const std::string log = ReadText(dir / "a.log");
+  INFO(log);
+  REQUIRE(log.find("mode[0].band[0].decrease_bnb") != std::string::npos);
+  REQUIRE(log.find("segment[0].entry") != std::string::npos);
+  const std::string file = ReadText(cert);
+  REQUIRE(file.find("\"proposition\": \"closed-loop\"") != std::string::npos);
+  REQUIRE(file.find("\"bound.e_prime\"") == std::string::npos);  // nothing concluded
+  REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
+  REQUIRE(ReadText(dir / "b.log").find("every obligation and conclusion rechecks") != std::string::npos);
+  // A follower, a current or a sampled law is refused with the field named, exit 2.
+  REQUIRE(RunShoal("certify S2 --prop closed-loop --vehicle follower1", dir / "c.log") == 2);
+  REQUIRE(ReadText(dir / "c.log").find("role") != std::string::npos);
+  REQUIRE(RunShoal("certify S1 --prop closed-loop --set 'current=[0.1, 0]'", dir / "d.log") == 2);
+  REQUIRE(ReadText(dir / "d.log").find("current") != std::string::npos);
+}
+
 TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' observers (5.27) included",
           "[cli][proofs][observer_cert]") {
   const shoal::testing::TempDir tmp("shoal_certify_cli_all");
