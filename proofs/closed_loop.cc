@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <thread>
+#include <utility>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -79,6 +83,7 @@ void Validate(const ClosedLoopInputs& in) {
     }
     RequirePositive("closed_loop." + SegmentKey(k, "duration"), s.duration);
   }
+  if (in.threads < 1 || in.threads > 256) ThrowParameterError("closed_loop.threads", std::to_string(in.threads), "must be in [1, 256]");
   if (in.max_boxes < 1 || in.max_boxes > kMaxBudget) {
     ThrowParameterError("closed_loop.search.max_boxes", std::to_string(in.max_boxes), "must be in [1, 1e9]");
   }
@@ -599,6 +604,8 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
     }
   }
   in.max_boxes = integer("search.max_boxes", 1.0, static_cast<double>(kMaxBudget));
+  // Execution only (the certificate is the same for any count): a recheck uses the hardware's.
+  in.threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
   for (std::size_t k = 0; c.inputs.count(ModeKey(k, "curvature")) != 0; ++k) {
     ClosedLoopMode mode;
     mode.curvature = get(ModeKey(k, "curvature"));
@@ -670,9 +677,31 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       "with U_m = mode[m].U (upper triangular)"};
   cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
   cert.provenance["bound.d_tilde"] = {Source::kExogenous, "0: an exact estimate of d, by construction"};
+  // The bands, each its own search, on `threads` threads; the obligations in band order.
+  std::vector<std::pair<std::size_t, std::size_t>> bands;
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
-    for (std::size_t j = 0; j < in.modes[m].rates.size(); ++j) cert.obligations.push_back(ProveBand(in, m, j));
+    for (std::size_t j = 0; j < in.modes[m].rates.size(); ++j) bands.emplace_back(m, j);
   }
+  std::vector<Obligation> proved(bands.size());
+  std::vector<std::exception_ptr> errors(bands.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < bands.size(); i = next++) {
+      try {
+        proved[i] = ProveBand(in, bands[i].first, bands[i].second);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(in.threads, static_cast<int>(bands.size())); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);  // the lowest band's, whatever the timing
+  }
+  for (Obligation& o : proved) cert.obligations.push_back(std::move(o));
   for (std::size_t k = 0; k + 1 < in.segments.size(); ++k) ProveSwitch(in, k, &cert);
 
   if (cert.verdict() == Verdict::kPassed) {

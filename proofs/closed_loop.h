@@ -66,6 +66,9 @@ struct ClosedLoopInputs {
   std::vector<ClosedLoopMode> modes;
   std::vector<ClosedLoopSegment> segments;  ///< in mission order
   long max_boxes{4000000};                  ///< budget of each band's branch and bound
+  /// Threads for the bands (each band's search is independent). Execution only: not written to the
+  /// file, and the certificate is the same bytes for any count.
+  int threads{1};
 };
 
 /// @throws ParameterError for malformed inputs (invalid gains or model, a non-positive speed, no
@@ -77,7 +80,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& inputs);
 
 /// The certificate's inputs as its file holds them, and back (recheck).
 std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& inputs);
-/// @throws CertificateError naming the key for a missing, non-point or stray input.
+/// @throws CertificateError naming the key for a missing, non-point or stray input. `threads` is
+/// the hardware's (execution only).
 ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate, const std::string& source);
 
 /// V_m_dot at a physical state x, in double (the planner and the monitors): the formula the

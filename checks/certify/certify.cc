@@ -190,7 +190,9 @@ proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, 
     ClosedLoopPlanOptions plan;
     if (o.max_boxes > 0) plan.max_boxes = o.max_boxes;
     const auto index = static_cast<std::size_t>(&v - scenario.vehicles.data());
-    proofs::Certificate cert = proofs::CertifyClosedLoop(PlanClosedLoop(scenario, index, plan));
+    proofs::ClosedLoopInputs inputs = PlanClosedLoop(scenario, index, plan);
+    inputs.threads = std::max(1, o.threads);
+    proofs::Certificate cert = proofs::CertifyClosedLoop(inputs);
     if (cert.verdict() == proofs::Verdict::kPassed) {
       notes->push_back("the conclusions hold from the first segment start at which the state is in its mode's set "
                        "(the run's start is usually outside it: tests/proofs/closed_loop_test.cpp measures when S1 enters)");

@@ -34,6 +34,7 @@ struct CertifyRequest {
   double level{NAN}, level_outer{NAN};                   ///< 4.6
   double pd_ddot{NAN};                                   ///< 5.27, lower segment
   long max_boxes{0};                                     ///< 0: the proposition's default
+  int threads{1};  ///< closed-loop: threads for its bands (execution only; the same certificate)
   /// 4.2: "bnb" (the branch and bound, with a cover; the default) or "analytic" (Prop42Method).
   std::string method{"bnb"};
 };

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "checks/bounds/input_bounds.h"
 #include "checks/certify/certify.h"
@@ -36,6 +37,7 @@ void PrintCertificate(const proofs::Certificate& c) {
 }  // namespace
 
 struct CertifyOptions : checks::CertifyRequest {
+  CertifyOptions() { threads = 0; }  // --threads: the hardware's by default
   std::string prop_text{"4.2"};  // --prop, parsed into CertifyRequest::prop
   std::string scenario;
   std::string out;
@@ -74,7 +76,10 @@ Action AddCertifyCommand(CLI::App& app) {
                   "(default); analytic, the algebra of (4.11), in microseconds")
       ->check(CLI::IsMember({"bnb", "analytic"}));
   CLI::Option* max_boxes =
-      cmd->add_option("--max-boxes", o->max_boxes, "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6)");
+      cmd->add_option("--max-boxes", o->max_boxes,
+                      "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6, 4000000 per band for closed-loop)");
+  cmd->add_option("--threads", o->threads,
+                  "closed-loop: threads for its bands (0: the hardware's; the certificate does not depend on it)");
   return [o, max_boxes] {
     o->prop = proofs::ParseProposition(o->prop_text, "--prop");
     checks::ValidateInputBoundOptions(checks::CertifyPolicy(*o, o->scenario));
@@ -82,6 +87,8 @@ Action AddCertifyCommand(CLI::App& app) {
     if ((max_boxes->count() > 0 && o->max_boxes < 1) || o->max_boxes < 0) {
       ThrowParameterError("--max-boxes", std::to_string(o->max_boxes), "must be >= 1");
     }
+    if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
+    if (o->threads == 0) o->threads = std::min(256, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     checks::ValidateCertifyRequest(scenario, *o);
     const std::string folder = o->out.empty() ? "out/" + scenario.name + "/certificates" : o->out;

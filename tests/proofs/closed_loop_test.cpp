@@ -173,6 +173,20 @@ TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate reche
   REQUIRE(changed > 5);
 }
 
+TEST_CASE("ClosedLoop: the bands on two threads give the same certificate as on one", "[proofs][closed_loop]") {
+  ClosedLoopInputs in = OneBand(0.0003, 0.001, 0.0388, 100000);
+  in.modes[0].levels = {0.0003, 0.0006, 0.001};
+  in.modes[0].rates = {0.0388, 0.0388};
+  in.threads = 1;
+  const std::string one = FormatCertificateJson(CertifyClosedLoop(in));
+  in.threads = 2;
+  const std::string two = FormatCertificateJson(CertifyClosedLoop(in));
+  REQUIRE(one == two);
+  REQUIRE(one.find("\"verdict\": \"passed\"") != std::string::npos);
+  in.threads = 0;
+  REQUIRE_THROWS_WITH(CertifyClosedLoop(in), Catch::Contains("closed_loop.threads"));
+}
+
 TEST_CASE("ClosedLoop: negative controls fail or stay inconclusive, never pass", "[proofs][closed_loop]") {
   // A level past the largest invariant one (about 0.13 for S1's straight): V increases somewhere
   // on {V = 0.2} (the planner's ascent finds V_dot / V = +0.1 there), so the band cannot pass.
