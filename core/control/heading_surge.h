@@ -181,9 +181,11 @@ HeadingPidController<T>::HeadingPidController(const MedusaParameters<T>& model,
                            math::ToDouble(g.ki_u), math::ToDouble(g.integral_limit)});
 }
 
+// NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
 #define SHOAL_HEADING_SURGE_TEMPLATES(PREFIX, T) \
   PREFIX class HeadingSurgeController<T>;         \
   PREFIX class HeadingPidController<T>;
+// NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_HEADING_SURGE_TEMPLATES)
 
 }  // namespace shoal

@@ -75,7 +75,9 @@ class InnerLoopController {
   InnerLoopGains<T> gains_;
 };
 
+// NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
 #define SHOAL_INNER_LOOP_TEMPLATES(PREFIX, T) PREFIX class InnerLoopController<T>;
+// NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_INNER_LOOP_TEMPLATES)
 
 }  // namespace shoal

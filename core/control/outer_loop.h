@@ -178,7 +178,9 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
   return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)
 }
 
+// NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
 #define SHOAL_OUTER_LOOP_TEMPLATES(PREFIX, T) PREFIX class OuterLoopController<T>;
+// NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OUTER_LOOP_TEMPLATES)
 
 }  // namespace shoal

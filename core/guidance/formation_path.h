@@ -574,6 +574,7 @@ FormationTarget<T> BasicStrategy3PathGenerator<T>::CalcTarget(const Vector2<T>& 
 
 extern template class BasicStrategy3PathGenerator<double>;
 
+// NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
 #define SHOAL_FORMATION_PATH_TEMPLATES(PREFIX, T)                                                          \
   PREFIX T Sinc<T>(const T&);                                                                             \
   PREFIX Vector2<T> CalcArcChord<T>(const T&, const T&, const T&);                                        \
@@ -584,6 +585,7 @@ extern template class BasicStrategy3PathGenerator<double>;
                                                    const T&, const T&);                                   \
   PREFIX FormationTarget<T> CalcStrategy3Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
                                                    const T&, const T&, const Strategy3Options&);
+// NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_FORMATION_PATH_TEMPLATES)
 
 }  // namespace shoal

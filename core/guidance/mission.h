@@ -131,7 +131,9 @@ PathSample<T> Mission::EvaluateAtArcLength(const T& s_in) const {
   return out;
 }
 
+// NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
 #define SHOAL_MISSION_TEMPLATES(PREFIX, T) PREFIX PathSample<T> Mission::EvaluateAtArcLength<T>(const T&) const;
+// NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_MISSION_TEMPLATES)
 
 }  // namespace shoal

@@ -220,9 +220,11 @@ Matrix2<T> Skew(const T& r) {
 ///     SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OUTER_LOOP_TEMPLATES)    // in the .cc
 ///
 /// (Drake's DRAKE_DEFINE_CLASS_TEMPLATE_INSTANTIATIONS_ON_DEFAULT_SCALARS is the model.)
+// NOLINTBEGIN(bugprone-macro-parentheses): TEMPLATES is a macro, PREFIX a keyword
 #define SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(TEMPLATES) \
   TEMPLATES(extern template, double)                          \
   TEMPLATES(extern template, ::shoal::AutoDiffXd)
 #define SHOAL_DEFINE_TEMPLATES_ON_DEFAULT_SCALARS(TEMPLATES) \
   TEMPLATES(template, double)                                \
   TEMPLATES(template, ::shoal::AutoDiffXd)
+// NOLINTEND(bugprone-macro-parentheses)

@@ -157,9 +157,7 @@ TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate reche
   const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
   INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
   REQUIRE(again.ok);
-  std::string forged = text;
-  const std::string margin = "\"verdict\": \"passed\"";
-  REQUIRE(forged.find(margin) != std::string::npos);
+  REQUIRE(text.find("\"verdict\": \"passed\"") != std::string::npos);
   // A flipped digit anywhere in the numbers is caught.
   const std::vector<std::size_t> digits = testing::CertificateDigitPositions(text);
   REQUIRE(!digits.empty());

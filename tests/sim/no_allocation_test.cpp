@@ -66,10 +66,11 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
         heading.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I, 0.2, &heading_state);
     const Vector2<double> tau_pid = pid.CalcControl(x.tail<3>(), x(2), h.u_d, h.psi_d, 0.2, &pid_state);
     const VehicleState<double> x_dot = CalcStateDerivative(model, x, tau, Vector2<double>(0.1, 0.0));
-    x = Rk4Step([&](double stage_t, const VehicleState<double>& s) {
-          const PathSample<double> p = mission.Evaluate(stage_t);
-          const OuterLoopCommand<double> cmd = outer.CalcControl(s.head<2>(), s(2), p.pd_I, p.pd_dot_I);
-          return CalcStateDerivative(model, s, inner.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d),
+    // The loops by name, not the structured bindings (clang 14 cannot capture those).
+    x = Rk4Step([&loops](double stage_t, const VehicleState<double>& s) {
+          const PathSample<double> p = loops.mission.Evaluate(stage_t);
+          const OuterLoopCommand<double> cmd = loops.outer.CalcControl(s.head<2>(), s(2), p.pd_I, p.pd_dot_I);
+          return CalcStateDerivative(loops.model, s, loops.inner.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d),
                                      Vector2<double>(0.0, 0.0));
         }, t, x, 0.01);
     checksum += tau.sum() + tau_full.sum() + tau_pid.sum() + x_dot.sum() + x.sum();
