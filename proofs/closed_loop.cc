@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <limits>
 #include <thread>
 #include <utility>
 #include <cmath>
@@ -209,8 +210,8 @@ double QuadraticMax(const std::array<I, J::kHessian>& E, const std::array<double
 // The enclosure of g over a box on which every |.| of the field is smooth or enumerated
 // (EncloseOverAbsBranches): [naive lower bound, the least of three upper bounds]. With c the
 // box's centre and d = y - c, g(y) = g(c) + grad g(c).d + 1/2 d^T H d with H in the Hessian's
-// enclosure over the box (Taylor with the integral remainder; |v| v has a Lipschitz derivative,
-// and its a.e. second derivative is enclosed):
+// enclosure over the box (Taylor with the integral remainder, for each choice of branch at the
+// abs sites that straddle 0 on the box: EncloseOverAbsBranches, jet2.h):
 // - the centred form g(c) + grad g(X).d;
 // - the second-order form g(c) + grad g(c).d + max 1/2 d^T H(X) d;
 // - the concave form: Q = the Hessian at c with its eigenvalues clipped below 0, proved negative
@@ -249,7 +250,7 @@ struct BandEnclosure {
       taylor += gc.g[d] * I(-r[d], r[d]);
     }
     upper = std::fmin(upper, centred.hi());
-    upper = std::fmin(upper, taylor.hi() + QuadraticMax(gb.h, r));
+    upper = std::fmin(upper, (I(taylor.hi()) + I(QuadraticMax(gb.h, r))).hi());
     if (std::any_of(r.begin(), r.end(), [](double x) { return x > 0.0; })) {
       for (int i = 0; i < kDims; ++i) {
         double curvature = 0.0;
@@ -281,7 +282,9 @@ struct BandEnclosure {
             E[k] = gb.h[k] - I(Q(i, j));
           }
         }
-        upper = std::fmin(upper, ConcaveMax(gc.v, gc.g, Q, r) + QuadraticMax(E, r));
+        const double concave = ConcaveMax(gc.v, gc.g, Q, r);
+        const double rest = QuadraticMax(E, r);
+        if (std::isfinite(concave) && std::isfinite(rest)) upper = std::fmin(upper, (I(concave) + I(rest)).hi());
       }
     }
     const double lower = gb.v.lo();
@@ -506,8 +509,10 @@ void ProveSwitch(const ClosedLoopInputs& in, std::size_t k, Certificate* cert) {
     }
   }
   const double gain = SpectralNormBound(M);
-  const I reach = I(gain) * sqrt(I(from.level_inner())) + sqrt(shift2);
-  const I entry_margin = sqrt(I(to.level())) - reach;
+  // Without a proved norm bound the entry is undecided (an inconclusive obligation, not an error).
+  const I unknown(-std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+  const I reach = std::isfinite(gain) ? I(gain) * sqrt(I(from.level_inner())) + sqrt(shift2) : unknown;
+  const I entry_margin = std::isfinite(gain) ? sqrt(I(to.level())) - reach : unknown;
   cert->obligations.push_back({SegmentKey(k, "entry"),
                                "{V <= level[0]} of segment " + std::to_string(k) + "'s mode lies in {V <= level[L]} of segment " +
                                    std::to_string(k + 1) + "'s mode: |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - "
@@ -658,6 +663,20 @@ double ClosedLoopLyapunovRate(const ClosedLoopInputs& in, int mode_index, const 
   return Decrease<double>(in, mode, 0.0, Outer<double>(in), Inner<double>(in), z, x);
 }
 
+double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double gamma, const std::array<double, 6>& y) {
+  const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
+  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y);
+}
+
+Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& in, int mode_index, double gamma, double level_hi,
+                               const std::array<Bounds, 6>& box) {
+  const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
+  const BandEnclosure enclosure{in, mode, gamma, level_hi, Outer<J>(in), Inner<J>(in)};
+  IntervalBox<kDims> b;
+  for (std::size_t d = 0; d < kDims; ++d) b[d] = internal::ToInterval(box[d]);
+  return ToBounds(enclosure.Enclose(b));
+}
+
 Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
   RequireRoundToNearest("closed_loop");
   const auto start = std::chrono::steady_clock::now();
@@ -736,7 +755,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     cert.scope = "for a trajectory whose state at the start of some segment k lies in {V_m <= mode[m].level[L]}, m = "
                  "segment[k].mode: for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
                  "and |r| stay within bound.* and range.u; within mode[m].entry_time of a segment's start it is in "
-                 "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner";
+                 "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner, when the segment lasts that "
+                 "long (proved for every segment but the last by its dwell)";
   }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;

@@ -20,13 +20,14 @@
 /// segment k (mode m) to segment k+1 (mode n) it proves the dwell (the entry time is at most
 /// segment k's duration) and the entry ({V_m <= c_0} lies in {V_n <= c_L}). By induction a
 /// trajectory whose state is in its segment's set at the start of a segment stays in the sets
-/// for the rest of the mission. The conclusions are sound bounds on |e'|, |e|, u, |v|, |phi - ...|
-/// and |r| on those sets.
+/// for the rest of the mission. The conclusions are sound bounds on |e'|, |e|, u, |v|, |phi| and
+/// |r| on those sets.
 ///
 /// Everything the search needs (centres, factors, levels, rates) is an input of the certificate,
 /// chosen by a planner in double (checks/closed_loop/plan.h), so `shoal recheck` recomputes every
 /// obligation from the file.
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -89,5 +90,12 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate,
 double ClosedLoopLyapunovRate(const ClosedLoopInputs& inputs, int mode, const Vector6<double>& x);
 /// V_m(x) = |U_m (x - x*_m)|^2 in double.
 double ClosedLoopLyapunov(const ClosedLoopInputs& inputs, int mode, const Vector6<double>& x);
+
+/// The band search's function g = V_m_dot + gamma V_m at a point y = [z_0 .. z_4, r] (double), and
+/// the enclosure of g over a box of y that the search decides on (the box first cut to
+/// |z|^2 <= level_hi): for the tests that hold the enclosure to the function.
+double ClosedLoopBandFunction(const ClosedLoopInputs& inputs, int mode, double gamma, const std::array<double, 6>& y);
+Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& inputs, int mode, double gamma, double level_hi,
+                               const std::array<Bounds, 6>& box);
 
 }  // namespace shoal::proofs

@@ -197,7 +197,12 @@ Jet2<N> TanhOverNorm(const Jet2<N>& s2) {
 template <typename Evaluate, typename Merge>
 auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> decltype(evaluate()) {
   AbsBranches& b = CurrentAbsBranches();
-  const AbsBranches saved = b;
+  // The thread's previous choice comes back however this ends (an exception included).
+  struct Restore {
+    AbsBranches& branches;
+    AbsBranches saved;
+    ~Restore() { branches = saved; }
+  } restore{b, b};
   b = AbsBranches{AbsBranches::Mode::kRecord};
   auto out = evaluate();
   const std::uint32_t straddling = b.straddling;
@@ -209,7 +214,6 @@ auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> dec
       if (((straddling >> s) & 1U) != 0U) sites[static_cast<std::size_t>(count++)] = s;
     }
     if (count > 8 || unexpected) {
-      b = saved;
       throw std::domain_error("EncloseOverAbsBranches: " + std::to_string(count) +
                               " abs sites straddle 0 (at most 8), or one past site 31");
     }
@@ -220,14 +224,10 @@ auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> dec
       }
       b = AbsBranches{AbsBranches::Mode::kForce, 0, straddling, negative, false};
       auto branch = evaluate();
-      if (b.unexpected) {
-        b = saved;
-        throw std::domain_error("EncloseOverAbsBranches: a straddle appeared that the recording did not see");
-      }
+      if (b.unexpected) throw std::domain_error("EncloseOverAbsBranches: a straddle appeared that the recording did not see");
       out = choice == 0 ? branch : merge(out, branch);
     }
   }
-  b = saved;
   return out;
 }
 

@@ -35,7 +35,9 @@ T Expression(const T& x, const T& y) {
   using std::tanh;
   const T a = sin(x) * cos(y) + x * y / (T(2.0) + y * y);
   const T b = sqrt(T(1.5) + x * x) - tanh(y) * abs(x - T(0.3));
-  return a * b - math::TanhOverNorm(x * x + y * y);
+  // Unqualified, as the core's VectorTanh calls it: Jet2's own chain rule for a Jet2.
+  using math::TanhOverNorm;
+  return a * b - TanhOverNorm(x * x + y * y);
 }
 
 TEST_CASE("Jet2: box enclosures contain the value, gradient and Hessian at every point of the box",
@@ -126,6 +128,45 @@ TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own
     REQUIRE(f(2) == Approx(f_tilde(2) + rates.command_rate(0)).margin(1e-9));
     REQUIRE(f(5) == Approx(f_tilde(4) + rates.command_rate(1)).margin(1e-9));
   }
+}
+
+// The enclosure the band search decides on holds the function it claims: random boxes around S1's
+// straight equilibrium (some across v = 0, u = 0 or r = 0), the double function at random points
+// of each box inside the ball must lie in the enclosure. A check that can fail, unlike "a band
+// passes".
+TEST_CASE("ClosedLoop: the band enclosure contains the function at every sampled point of its box", "[proofs][closed_loop]") {
+  const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  const ClosedLoopMode& mode = plan.modes[0];
+  const double level_hi = 0.1;
+  const double gamma = 0.03;
+  rc::prop("containment", [&] {
+    std::array<Bounds, 6> box;
+    std::array<double, 6> lo{};
+    std::array<double, 6> hi{};
+    for (std::size_t d = 0; d < 6; ++d) {
+      const double reach = d < 5 ? 0.3 : 0.3 / mode.factor(5, 5);
+      const double centre = (d < 5 ? 0.0 : mode.centre(5)) + reach * (*rc::gen::inRange(-1000, 1000) / 1000.0);
+      const double half = reach * (*rc::gen::inRange(1, 200) / 1000.0);
+      lo[d] = centre - half;
+      hi[d] = centre + half;
+      box[d] = {lo[d], hi[d]};
+    }
+    const Bounds g = ClosedLoopBandEnclosure(plan, 0, gamma, level_hi, box);
+    for (int k = 0; k < 12; ++k) {
+      std::array<double, 6> y{};
+      double z2 = 0.0;
+      for (std::size_t d = 0; d < 6; ++d) {
+        y[d] = lo[d] + (hi[d] - lo[d]) * (*rc::gen::inRange(0, 1000) / 1000.0);
+        const double z = d < 5 ? y[d] : mode.factor(5, 5) * (y[d] - mode.centre(5));
+        z2 += z * z;
+      }
+      if (z2 > level_hi) continue;  // cut away by the search: not claimed
+      const double value = ClosedLoopBandFunction(plan, 0, gamma, y);
+      const double slack = 1e-12 * (1.0 + std::abs(value));
+      RC_ASSERT(value >= g.lo - slack);
+      RC_ASSERT(value <= g.hi + slack);
+    }
+  });
 }
 
 // S1's plan with one mode (the straight), one band and one segment: a certificate of seconds.
