@@ -524,7 +524,6 @@ void ProveSwitch(const ClosedLoopInputs& in, std::size_t k, Certificate* cert) {
 
 std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
   auto point = [](double x) { return Bounds{x, x}; };
-  const MedusaParameters<double>& m = in.model;
   std::map<std::string, Bounds> out = {{"K.k11", point(in.outer.K(0, 0))},
                                        {"K.k12", point(in.outer.K(0, 1))},
                                        {"K.k22", point(in.outer.K(1, 1))},
@@ -532,21 +531,11 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
                                        {"delta", point(in.outer.delta)},
                                        {"Kd.k_u", point(in.inner.k_u)},
                                        {"Kd.k_r", point(in.inner.k_r)},
-                                       {"model.m", point(m.m)},
-                                       {"model.Iz", point(m.Iz)},
-                                       {"model.X_udot", point(m.X_udot)},
-                                       {"model.Y_vdot", point(m.Y_vdot)},
-                                       {"model.N_rdot", point(m.N_rdot)},
-                                       {"model.X_u", point(m.X_u)},
-                                       {"model.Y_v", point(m.Y_v)},
-                                       {"model.N_r", point(m.N_r)},
-                                       {"model.X_uu", point(m.X_uu)},
-                                       {"model.Y_vv", point(m.Y_vv)},
-                                       {"model.N_rr", point(m.N_rr)},
                                        {"speed", point(in.speed)},
                                        {"bound.current", point(0.0)},
                                        {"bound.d_tilde", point(0.0)},
                                        {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
+  internal::AddModelInputs(in.model, &out);
   for (std::size_t k = 0; k < in.modes.size(); ++k) {
     const ClosedLoopMode& mode = in.modes[k];
     out[ModeKey(k, "curvature")] = point(mode.curvature);
@@ -589,18 +578,7 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
   in.outer.delta = get("delta");
   in.inner.k_u = get("Kd.k_u");
   in.inner.k_r = get("Kd.k_r");
-  MedusaParameters<double>& m = in.model;
-  m.m = get("model.m");
-  m.Iz = get("model.Iz");
-  m.X_udot = get("model.X_udot");
-  m.Y_vdot = get("model.Y_vdot");
-  m.N_rdot = get("model.N_rdot");
-  m.X_u = get("model.X_u");
-  m.Y_v = get("model.Y_v");
-  m.N_r = get("model.N_r");
-  m.X_uu = get("model.X_uu");
-  m.Y_vv = get("model.Y_vv");
-  m.N_rr = get("model.N_rr");
+  in.model = internal::ReadModelInputs(get);
   in.speed = get("speed");
   for (const char* key : {"bound.current", "bound.d_tilde"}) {
     if (get(key) != 0.0) {

@@ -4,9 +4,12 @@
 /// stored Bounds and Interval, the verdict of a margin, and 2x2 symmetric eigenvalues.
 /// Include after proofs/interval/interval.h.
 
+#include <map>
 #include <string>
+#include <utility>
 
 #include "core/common/validate.h"
+#include "core/model/medusa_model.h"
 #include "proofs/certificate.h"
 #include "proofs/interval/interval.h"
 
@@ -53,5 +56,28 @@ inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecid
 
 /// "[lo, hi]" for messages.
 inline std::string Show(const Bounds& b) { return ToString(b); }
+
+/// The MEDUSA model's coefficients as a certificate's inputs, keyed "model.m", "model.Iz", ...:
+/// the one list that the certificates of the closed loop (Prop. 4.6, the mission loop) write and read.
+inline constexpr std::pair<const char*, double MedusaParameters<double>::*> kModelInputKeys[] = {
+    {"model.m", &MedusaParameters<double>::m},         {"model.Iz", &MedusaParameters<double>::Iz},
+    {"model.X_udot", &MedusaParameters<double>::X_udot}, {"model.Y_vdot", &MedusaParameters<double>::Y_vdot},
+    {"model.N_rdot", &MedusaParameters<double>::N_rdot}, {"model.X_u", &MedusaParameters<double>::X_u},
+    {"model.Y_v", &MedusaParameters<double>::Y_v},     {"model.N_r", &MedusaParameters<double>::N_r},
+    {"model.X_uu", &MedusaParameters<double>::X_uu},   {"model.Y_vv", &MedusaParameters<double>::Y_vv},
+    {"model.N_rr", &MedusaParameters<double>::N_rr}};
+
+/// Adds the model's coefficients to a certificate's inputs (points).
+inline void AddModelInputs(const MedusaParameters<double>& m, std::map<std::string, Bounds>* inputs) {
+  for (const auto& [key, member] : kModelInputKeys) (*inputs)[key] = Bounds{m.*member, m.*member};
+}
+
+/// The model's coefficients from a certificate's inputs; `get(key)` returns a point input or throws.
+template <typename Get>
+MedusaParameters<double> ReadModelInputs(const Get& get) {
+  MedusaParameters<double> m;
+  for (const auto& [key, member] : kModelInputKeys) m.*member = get(key);
+  return m;
+}
 
 }  // namespace shoal::proofs::internal

@@ -191,32 +191,22 @@ void AddThesisStyleConstants(const Prop46Inputs& in, Certificate* cert) {
 
 std::map<std::string, Bounds> ToInputMap(const Prop46Inputs& in) {
   auto point = [](double x) { return Bounds{x, x}; };
-  const MedusaParameters<double>& m = in.model;
-  return {{"K.k11", point(in.k11)},
-          {"K.k12", point(in.k12)},
-          {"K.k22", point(in.k22)},
-          {"n", point(in.n)},
-          {"delta", point(in.delta)},
-          {"Kd.k_u", point(in.k_u)},
-          {"Kd.k_r", point(in.k_r)},
-          {"model.m", point(m.m)},
-          {"model.Iz", point(m.Iz)},
-          {"model.X_udot", point(m.X_udot)},
-          {"model.Y_vdot", point(m.Y_vdot)},
-          {"model.N_rdot", point(m.N_rdot)},
-          {"model.X_u", point(m.X_u)},
-          {"model.Y_v", point(m.Y_v)},
-          {"model.N_r", point(m.N_r)},
-          {"model.X_uu", point(m.X_uu)},
-          {"model.Y_vv", point(m.Y_vv)},
-          {"model.N_rr", point(m.N_rr)},
-          {"bound.d_hat", point(in.d_hat)},
-          {"bound.d_hat_lateral", point(in.d_hat_lateral)},
-          {"bound.d_tilde", point(in.d_tilde)},
-          {"bound.d_hat_dot", point(in.d_hat_dot)},
-          {"level", point(in.level)},
-          {"level_outer", point(in.level_outer)},
-          {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
+  std::map<std::string, Bounds> out = {{"K.k11", point(in.k11)},
+                                       {"K.k12", point(in.k12)},
+                                       {"K.k22", point(in.k22)},
+                                       {"n", point(in.n)},
+                                       {"delta", point(in.delta)},
+                                       {"Kd.k_u", point(in.k_u)},
+                                       {"Kd.k_r", point(in.k_r)},
+                                       {"bound.d_hat", point(in.d_hat)},
+                                       {"bound.d_hat_lateral", point(in.d_hat_lateral)},
+                                       {"bound.d_tilde", point(in.d_tilde)},
+                                       {"bound.d_hat_dot", point(in.d_hat_dot)},
+                                       {"level", point(in.level)},
+                                       {"level_outer", point(in.level_outer)},
+                                       {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
+  internal::AddModelInputs(in.model, &out);
+  return out;
 }
 
 std::optional<Prop46Conclusions> Prop46ConclusionsOf(const Certificate& c) {
@@ -244,18 +234,7 @@ Prop46Inputs Prop46InputsFromCertificate(const Certificate& c, const std::string
   in.delta = get("delta");
   in.k_u = get("Kd.k_u");
   in.k_r = get("Kd.k_r");
-  MedusaParameters<double>& m = in.model;
-  m.m = get("model.m");
-  m.Iz = get("model.Iz");
-  m.X_udot = get("model.X_udot");
-  m.Y_vdot = get("model.Y_vdot");
-  m.N_rdot = get("model.N_rdot");
-  m.X_u = get("model.X_u");
-  m.Y_v = get("model.Y_v");
-  m.N_r = get("model.N_r");
-  m.X_uu = get("model.X_uu");
-  m.Y_vv = get("model.Y_vv");
-  m.N_rr = get("model.N_rr");
+  in.model = internal::ReadModelInputs(get);
   in.d_hat = get("bound.d_hat");
   in.d_hat_lateral = get("bound.d_hat_lateral");
   in.d_tilde = get("bound.d_tilde");
