@@ -167,6 +167,7 @@ const char* ToString(Proposition proposition) {
     case Proposition::kProp46: return "4.6";
     case Proposition::kObserver: return "5.27";
     case Proposition::kClosedLoop: return "closed-loop";
+    case Proposition::kSampled: return "sampled";
   }
   return "?";
 }
@@ -181,10 +182,11 @@ const Bounds& RequireConclusion(const Certificate& c, const std::string& key) {
 }
 
 Proposition ParseProposition(const std::string& text, const std::string& field) {
-  for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver, Proposition::kClosedLoop}) {
+  for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver, Proposition::kClosedLoop,
+                        Proposition::kSampled}) {
     if (text == ToString(p)) return p;
   }
-  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop)");
+  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled)");
 }
 
 void RequireRoundToNearest(const std::string& who) {

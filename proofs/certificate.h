@@ -36,8 +36,9 @@ enum class Proposition {
   kProp46,    ///< Prop. 4.6: closed-loop invariant set (proofs/prop46.h)
   kObserver,  ///< (5.24)-(5.27): an observer's ISS bound (proofs/observer_cert.h)
   kClosedLoop,  ///< the closed loop on its mission, end to end (proofs/closed_loop.h, issue 15)
+  kSampled,     ///< the same with (4.11) sampled and held (proofs/closed_loop.h, period > 0; issue 16)
 };
-/// "4.2", "4.6", "5.27", "closed-loop".
+/// "4.2", "4.6", "5.27", "closed-loop", "sampled".
 const char* ToString(Proposition proposition);
 /// The proposition of `text` ("4.2", "4.6", "5.27"). @throws CertificateError naming `field` and
 /// the value otherwise.

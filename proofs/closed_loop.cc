@@ -33,6 +33,9 @@ using J = Jet2<6>;
 
 constexpr int kDims = 6;
 constexpr long kMaxBudget = 1000000000L;
+constexpr double kMaxPeriod = 10.0;
+// The hold bounds' box cover of a mode's set: bisections per path (at most 2^depth leaves).
+constexpr int kHoldCoverDepth = 14;
 
 std::string ModeKey(std::size_t m, const std::string& field) { return "mode[" + std::to_string(m) + "]." + field; }
 std::string SegmentKey(std::size_t k, const std::string& field) {
@@ -84,6 +87,18 @@ void Validate(const ClosedLoopInputs& in) {
     }
     RequirePositive("closed_loop." + SegmentKey(k, "duration"), s.duration);
   }
+  if (!(std::isfinite(in.period) && in.period >= 0.0 && in.period <= kMaxPeriod)) {
+    ThrowParameterError("closed_loop.period", FormatValue(in.period),
+                        "must be in [0, 10] s (0: the continuous loop; > 0: (4.11) sampled and held)");
+  }
+  if (in.period > 0.0) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      RequirePositive("closed_loop.hold.command_rate_bound[" + std::to_string(i) + "]", in.command_rate_bound[i]);
+    }
+    for (std::size_t i = 0; i < kDims; ++i) {
+      RequirePositive("closed_loop.hold.state_rate_bound[" + std::to_string(i) + "]", in.state_rate_bound[i]);
+    }
+  }
   if (in.threads < 1 || in.threads > 256) ThrowParameterError("closed_loop.threads", std::to_string(in.threads), "must be in [1, 256]");
   if (in.max_boxes < 1 || in.max_boxes > kMaxBudget) {
     ThrowParameterError("closed_loop.search.max_boxes", std::to_string(in.max_boxes), "must be in [1, 1e9]");
@@ -102,11 +117,15 @@ InnerLoopController<T> Inner(const ClosedLoopInputs& in) {
 // The one formula of the certificate, g = V_dot + gamma V at z (V = |z|^2, z = U (x - centre)),
 // with the field of CalcPathFramePhysicalRates at x. The branch and bound evaluates it on Jet2
 // (x from its box variables below), the planner and the tests in double.
+// With `hold` the inner law tracks the held command (CalcPathFrameHeldRates, the sampled loop).
 template <typename T>
 T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
-           const InnerLoopController<T>& inner, const std::array<T, kDims>& z, const Vector6<T>& x) {
-  const Vector6<T> f = CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed), T(mode.curvature),
-                                                     Vector2<T>(T(0.0), T(0.0)), Vector2<T>(T(0.0), T(0.0)));
+           const InnerLoopController<T>& inner, const std::array<T, kDims>& z, const Vector6<T>& x,
+           const Vector2<T>* hold = nullptr) {
+  const Vector2<T> zero(T(0.0), T(0.0));
+  const Vector6<T> f = hold == nullptr
+                           ? CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), zero, zero)
+                           : CalcPathFrameHeldRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), zero, zero, *hold);
   T rate(0.0);
   T norm2(0.0);
   for (int i = 0; i < kDims; ++i) {
@@ -122,9 +141,9 @@ T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma,
 // that the kink of |r| in the drag (3.13) and the inner law (4.22) is the exact plane r = 0 of
 // the boxes. z_5 = U_55 (r - centre_5); x - centre = U^-1 z by back substitution.
 template <typename T>
-T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
-                const InnerLoopController<T>& inner, const std::array<T, kDims>& y) {
-  std::array<T, kDims> z = y;
+Vector6<T> StateFromY(const ClosedLoopMode& mode, const std::array<T, kDims>& y, std::array<T, kDims>* z_out) {
+  std::array<T, kDims>& z = *z_out;
+  z = y;
   const T xi5 = y[5] - T(mode.centre(5));
   z[5] = T(mode.factor(5, 5)) * xi5;
   std::array<T, kDims> xi;
@@ -137,7 +156,176 @@ T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double g
   Vector6<T> x;
   for (int i = 0; i < kDims - 1; ++i) x(i) = T(mode.centre(i)) + xi[static_cast<std::size_t>(i)];
   x(5) = y[5];
-  return Decrease<T>(in, mode, gamma, outer, inner, z, x);
+  return x;
+}
+
+template <typename T>
+T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
+                const InnerLoopController<T>& inner, const std::array<T, kDims>& y, const Vector2<T>* hold = nullptr) {
+  std::array<T, kDims> z;
+  const Vector6<T> x = StateFromY<T>(mode, y, &z);
+  return Decrease<T>(in, mode, gamma, outer, inner, z, x, hold);
+}
+
+// The box cut to the ball |z|^2 <= level that holds the band: z_i^2 <= level - sum_(j != i)
+// min z_j^2 (rounded outward). The points cut away are not admissible. False if nothing is left.
+bool ShrinkToBall(const ClosedLoopMode& mode, double level, IntervalBox<kDims>* box) {
+  std::array<I, kDims> z;
+  for (std::size_t i = 0; i + 1 < kDims; ++i) z[i] = (*box)[i];
+  z[5] = I(mode.factor(5, 5)) * ((*box)[5] - I(mode.centre(5)));
+  std::array<double, kDims> least{};
+  for (std::size_t i = 0; i < kDims; ++i) least[i] = z[i].lo() > 0.0 || z[i].hi() < 0.0 ? sqr(z[i]).lo() : 0.0;
+  for (std::size_t i = 0; i < kDims; ++i) {
+    I others(0.0);
+    for (std::size_t j = 0; j < kDims; ++j) {
+      if (j != i) others += I(least[j]);
+    }
+    const double room = (I(level) - I(others.lo())).hi();
+    if (room < 0.0) return false;
+    const double reach = sqrt(I(room)).hi();
+    if (i + 1 < kDims) {
+      const double lo = std::fmax((*box)[i].lo(), -reach);
+      const double hi = std::fmin((*box)[i].hi(), reach);
+      if (lo > hi) return false;
+      (*box)[i] = I(lo, hi);
+    } else {
+      const I span = I(mode.centre(5)) + I(-reach, reach) / I(mode.factor(5, 5));
+      const double lo = std::fmax((*box)[5].lo(), span.lo());
+      const double hi = std::fmin((*box)[5].hi(), span.hi());
+      if (lo > hi) return false;
+      (*box)[5] = I(lo, hi);
+    }
+  }
+  return true;
+}
+
+// The x-box of a y-box (back substitution on the interval scalar).
+Vector6<I> StateBox(const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
+  std::array<I, kDims> z;
+  return StateFromY<I>(mode, y, &z);
+}
+
+// The curvatures of the modes the segments use, as one interval (a hold can straddle a switch).
+I CurvatureHull(const ClosedLoopInputs& in) {
+  I out(in.modes[static_cast<std::size_t>(in.segments.front().mode)].curvature);
+  for (const ClosedLoopSegment& s : in.segments) out = I::Hull(out, I(in.modes[static_cast<std::size_t>(s.mode)].curvature));
+  return out;
+}
+
+// (4.24) along the loop, d/dt [u_d, r_d] (CalcPathFrameCommandRate), over an x-box and a range of
+// curvatures.
+Vector2<I> CommandRate(const ClosedLoopInputs& in, const Vector6<I>& x, const I& curvature) {
+  const Vector2<I> zero(I(0.0), I(0.0));
+  return CalcPathFrameCommandRate<I>(Outer<I>(in), x, I(in.speed), curvature, zero, zero);
+}
+
+// The hold offset o(t) = [u_d, r_d](x_k) - [u_d, r_d](x(t)) = -int_(t_k)^t c(x(s)) ds, c = d/dt
+// [u_d, r_d] (4.24), tau = t - t_k in [0, period]. With c(x(s)) = c(x(t)) + Dc(xi) (x(s) - x(t)) and
+// |x_j(s) - x_j(t)| <= (t - s) state_rate_bound_j (obligation hold.state_rate):
+//   o(t) = -tau c(x(t)) + R,  |R_i| <= period^2 / 2 sum_j max |dc_i/dx_j| state_rate_bound_j,
+// the maximum over the x-box widened by period * state_rate_bound (any used curvature: a hold can
+// straddle a switch). The search keeps c(x(t)) a function of the box's variables, so that the
+// offset moves with the state; the remainder and tau are intervals.
+struct HoldModel {
+  I tau;                       // [0, period]
+  std::array<I, 2> remainder;  // [-rho_i, rho_i]
+};
+
+template <typename T>
+Vector2<T> CommandRateOf(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const OuterLoopController<T>& outer,
+                         const std::array<T, kDims>& y, const T& curvature) {
+  std::array<T, kDims> z;
+  const Vector6<T> x = StateFromY<T>(mode, y, &z);
+  const Vector2<T> zero(T(0.0), T(0.0));
+  return CalcPathFrameCommandRate<T>(outer, x, T(in.speed), curvature, zero, zero);
+}
+
+HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
+  const Vector6<I> x = StateBox(mode, y);
+  const I h(in.period);
+  Vector6<J> wide;
+  for (int j = 0; j < kDims; ++j) {
+    const double reach = (h * I(in.state_rate_bound[static_cast<std::size_t>(j)])).hi();
+    wide(j) = J::Variable(x(j) + I(-reach, reach), j);
+  }
+  const Vector2<J> zero(J(0.0), J(0.0));
+  const Vector2<J> c = CalcPathFrameCommandRate<J>(Outer<J>(in), wide, J(in.speed), J(CurvatureHull(in)), zero, zero);
+  HoldModel out{I(0.0, in.period), {}};
+  for (int i = 0; i < 2; ++i) {
+    I s(0.0);
+    for (std::size_t j = 0; j < kDims; ++j) {
+      s += abs(c(i).g[j]) * I(in.state_rate_bound[j]);  // [0, inf] where the jet is unbounded
+    }
+    const double rho = (h * h * s * 0.5).hi();
+    out.remainder[static_cast<std::size_t>(i)] = I(-rho, rho);
+  }
+  return out;
+}
+
+// The offset's enclosure over a box (naive in the box: for the tests and the point checks).
+Vector2<I> HoldOffset(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
+  const HoldModel model = MakeHoldModel(in, mode, y);
+  std::array<I, kDims> yy;
+  for (std::size_t d = 0; d < kDims; ++d) yy[d] = y[d];
+  const Vector2<I> c = CommandRateOf<I>(in, mode, Outer<I>(in), yy, CurvatureHull(in));
+  return Vector2<I>(-(model.tau * c(0)) + model.remainder[0], -(model.tau * c(1)) + model.remainder[1]);
+}
+
+// The hull of f over a box cover of {V_m <= level} (each leaf cut to the ball, in x).
+template <typename F>
+void CoverSet(const ClosedLoopMode& mode, double level, const F& visit) {
+  const double rho = sqrt(I(level)).hi();
+  IntervalBox<kDims> root;
+  for (int i = 0; i < kDims - 1; ++i) root[static_cast<std::size_t>(i)] = I(-rho, rho);
+  root[5] = I(mode.centre(5)) + I(-rho, rho) / I(mode.factor(5, 5));
+  std::array<double, kDims> range{};
+  for (std::size_t d = 0; d < kDims; ++d) range[d] = root[d].width();
+  std::vector<std::pair<IntervalBox<kDims>, int>> stack{{root, 0}};
+  while (!stack.empty()) {
+    auto [box, depth] = stack.back();
+    stack.pop_back();
+    if (!ShrinkToBall(mode, level, &box)) continue;
+    if (depth == kHoldCoverDepth) {
+      visit(StateBox(mode, box));
+      continue;
+    }
+    std::size_t widest = 0;
+    for (std::size_t d = 1; d < kDims; ++d) {
+      if (box[d].width() / range[d] > box[widest].width() / range[widest]) widest = d;
+    }
+    const double mid = box[widest].mid();
+    IntervalBox<kDims> low = box;
+    IntervalBox<kDims> high = box;
+    low[widest] = I(box[widest].lo(), mid);
+    high[widest] = I(mid, box[widest].hi());
+    stack.push_back({low, depth + 1});
+    stack.push_back({high, depth + 1});
+  }
+}
+
+ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
+  std::vector<bool> used(in.modes.size(), false);
+  for (const ClosedLoopSegment& s : in.segments) used[static_cast<std::size_t>(s.mode)] = true;
+  const I curvature = CurvatureHull(in);
+  const OuterLoopController<I> outer = Outer<I>(in);
+  const InnerLoopController<I> inner = Inner<I>(in);
+  const I h(in.period);
+  const Vector2<I> offset(h * I(-in.command_rate_bound[0], in.command_rate_bound[0]),
+                          h * I(-in.command_rate_bound[1], in.command_rate_bound[1]));
+  const Vector2<I> zero(I(0.0), I(0.0));
+  ClosedLoopHoldRates out;
+  const auto most = [](double* m, const I& x) { *m = std::fmax(*m, std::fmax(std::abs(x.lo()), std::abs(x.hi()))); };
+  for (std::size_t m = 0; m < in.modes.size(); ++m) {
+    if (!used[m]) continue;
+    const ClosedLoopMode& mode = in.modes[m];
+    CoverSet(mode, mode.level(), [&](const Vector6<I>& x) {
+      const Vector2<I> rate = CommandRate(in, x, curvature);
+      for (std::size_t i = 0; i < 2; ++i) most(&out.command[i], rate(static_cast<int>(i)));
+      const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed), I(mode.curvature), zero, zero, offset);
+      for (std::size_t i = 0; i < kDims; ++i) most(&out.state[i], f(static_cast<int>(i)));
+    });
+  }
+  return out;
 }
 
 // Is -Q positive definite? An interval Cholesky of the exact matrix: success proves it.
@@ -227,21 +415,50 @@ struct BandEnclosure {
   /// the split rule bisects the largest term of the second-order form.
   mutable std::array<double, kDims> contribution{};
 
-  I Smooth(const IntervalBox<kDims>& box) const {
+  // The box's variables, and those of its centre.
+  static void Variables(const IntervalBox<kDims>& box, std::array<J, kDims>* over_box, std::array<J, kDims>* at_centre,
+                        std::array<double, kDims>* r) {
+    for (std::size_t d = 0; d < kDims; ++d) {
+      (*over_box)[d] = J::Variable(box[d], static_cast<int>(d));
+      const double c = box[d].mid();
+      (*at_centre)[d] = J::Variable(I(c), static_cast<int>(d));
+      (*r)[d] = std::fmax((I(box[d].hi()) - I(c)).hi(), (I(c) - I(box[d].lo())).hi());
+    }
+  }
+
+  // The sampled loop: the held command's offset -tau c(y) + R over the box and at its centre, c
+  // (4.24) on the same variables as the field (no abs site: computed once for every branch).
+  struct Offsets {
+    Vector2<J> over_box;
+    Vector2<J> at_centre;
+  };
+  Offsets HeldOffsets(const IntervalBox<kDims>& box, const HoldModel& hold) const {
     std::array<J, kDims> over_box;
     std::array<J, kDims> at_centre;
     std::array<double, kDims> r{};
-    for (std::size_t d = 0; d < kDims; ++d) {
-      over_box[d] = J::Variable(box[d], static_cast<int>(d));
-      const double c = box[d].mid();
-      at_centre[d] = J::Variable(I(c), static_cast<int>(d));
-      r[d] = std::fmax((I(box[d].hi()) - I(c)).hi(), (I(c) - I(box[d].lo())).hi());
+    Variables(box, &over_box, &at_centre, &r);
+    const J curvature(CurvatureHull(in));
+    const Vector2<J> cb = CommandRateOf<J>(in, mode, outer, over_box, curvature);
+    const Vector2<J> cc = CommandRateOf<J>(in, mode, outer, at_centre, curvature);
+    const J minus_tau(-hold.tau);
+    Offsets out;
+    for (int i = 0; i < 2; ++i) {
+      out.over_box(i) = minus_tau * cb(i) + J(hold.remainder[static_cast<std::size_t>(i)]);
+      out.at_centre(i) = minus_tau * cc(i) + J(hold.remainder[static_cast<std::size_t>(i)]);
     }
+    return out;
+  }
+
+  I Smooth(const IntervalBox<kDims>& box, const Offsets* offsets) const {
+    std::array<J, kDims> over_box;
+    std::array<J, kDims> at_centre;
+    std::array<double, kDims> r{};
+    Variables(box, &over_box, &at_centre, &r);
     // The same abs sites, so the same branches, for the box and its centre (jet2.h).
     CurrentAbsBranches().site = 0;
-    const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box);
+    const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box, offsets != nullptr ? &offsets->over_box : nullptr);
     CurrentAbsBranches().site = 0;
-    const J gc = DecreaseOnBox<J>(in, mode, gamma, outer, inner, at_centre);
+    const J gc = DecreaseOnBox<J>(in, mode, gamma, outer, inner, at_centre, offsets != nullptr ? &offsets->at_centre : nullptr);
     double upper = gb.v.hi();
     I centred = gc.v;
     I taylor = gc.v;
@@ -250,7 +467,8 @@ struct BandEnclosure {
       taylor += gc.g[d] * I(-r[d], r[d]);
     }
     upper = std::fmin(upper, centred.hi());
-    upper = std::fmin(upper, (I(taylor.hi()) + I(QuadraticMax(gb.h, r))).hi());
+    const double quadratic = QuadraticMax(gb.h, r);
+    if (std::isfinite(taylor.hi()) && std::isfinite(quadratic)) upper = std::fmin(upper, (I(taylor.hi()) + I(quadratic)).hi());
     if (std::any_of(r.begin(), r.end(), [](double x) { return x > 0.0; })) {
       for (int i = 0; i < kDims; ++i) {
         double curvature = 0.0;
@@ -291,47 +509,25 @@ struct BandEnclosure {
     return I(std::fmin(lower, upper), upper);
   }
 
-  // The box cut to the ball |z|^2 <= level_hi that holds the band: z_i^2 <= level_hi - sum_(j != i)
-  // min z_j^2 (rounded outward). The points cut away are not admissible. False if nothing is left.
-  bool ShrinkToBall(IntervalBox<kDims>* box) const {
-    std::array<I, kDims> z;
-    for (std::size_t i = 0; i + 1 < kDims; ++i) z[i] = (*box)[i];
-    z[5] = I(mode.factor(5, 5)) * ((*box)[5] - I(mode.centre(5)));
-    std::array<double, kDims> least{};
-    for (std::size_t i = 0; i < kDims; ++i) least[i] = z[i].lo() > 0.0 || z[i].hi() < 0.0 ? sqr(z[i]).lo() : 0.0;
-    for (std::size_t i = 0; i < kDims; ++i) {
-      I others(0.0);
-      for (std::size_t j = 0; j < kDims; ++j) {
-        if (j != i) others += I(least[j]);
-      }
-      const double room = (I(level_hi) - I(others.lo())).hi();
-      if (room < 0.0) return false;
-      const double reach = sqrt(I(room)).hi();
-      if (i + 1 < kDims) {
-        const double lo = std::fmax((*box)[i].lo(), -reach);
-        const double hi = std::fmin((*box)[i].hi(), reach);
-        if (lo > hi) return false;
-        (*box)[i] = I(lo, hi);
-      } else {
-        const I span = I(mode.centre(5)) + I(-reach, reach) / I(mode.factor(5, 5));
-        const double lo = std::fmax((*box)[5].lo(), span.lo());
-        const double hi = std::fmin((*box)[5].hi(), span.hi());
-        if (lo > hi) return false;
-        (*box)[5] = I(lo, hi);
-      }
-    }
-    return true;
-  }
-
   I Enclose(const IntervalBox<kDims>& whole) const {
     IntervalBox<kDims> box = whole;
-    if (!ShrinkToBall(&box)) return I(-1.0);  // no admissible point: nothing to prove
+    if (!ShrinkToBall(mode, level_hi, &box)) return I(-1.0);  // no admissible point: nothing to prove
+    // The sampled loop: the hold's remainder over the whole box (before the r = 0 split).
+    HoldModel model;
+    const HoldModel* hold = nullptr;
+    if (in.period > 0.0) {
+      model = MakeHoldModel(in, mode, box);
+      hold = &model;
+    }
     // A point (the search's centre test) keeps the box's contributions for its split.
     if (std::any_of(whole.begin(), whole.end(), [](const I& x) { return x.width() > 0.0; })) {
       for (double& c : contribution) c = 0.0;
     }
     const auto once = [&](const IntervalBox<kDims>& b) {
-      return EncloseOverAbsBranches([&] { return Smooth(b); }, [](const I& a, const I& c) { return I::Hull(a, c); });
+      Offsets offsets;
+      if (hold != nullptr) offsets = HeldOffsets(b, *hold);
+      const Offsets* held = hold != nullptr ? &offsets : nullptr;
+      return EncloseOverAbsBranches([&] { return Smooth(b, held); }, [](const I& a, const I& c) { return I::Hull(a, c); });
     };
     // Split at the exact plane r = 0 (the kink of |r|): each piece has |r| smooth.
     if (box[5].lo() < 0.0 && box[5].hi() > 0.0) {
@@ -386,7 +582,12 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
                "V_dot + rate[" + std::to_string(band) + "] V < 0 on level[" + std::to_string(band) + "] <= V <= level[" +
                    std::to_string(band + 1) + "] of mode " + std::to_string(m) + " (kappa = " + FormatValue(mode.curvature) +
                    "): V = |U (x - centre)|^2, V_dot from the core's CalcPathFramePhysicalRates ((4.7), (4.11), (4.22), "
-                   "(3.13)) on the second-order interval jet, Taylor forms with a concave quadratic bound",
+                   "(3.13)) on the second-order interval jet, Taylor forms with a concave quadratic bound" +
+                   std::string(in.period > 0.0 ? "; (4.11) held since the last sample: the inner law tracks the command at "
+                                                 "the state plus the offset -tau (4.24) + R, tau in [0, period], |R_i| <= "
+                                                 "period^2 / 2 sum_j max |d(4.24)_i/dx_j| hold.state_rate_bound[j] on the "
+                                                 "x-box widened by period * hold.state_rate_bound"
+                                               : ""),
                {mode.levels[band], mode.levels[band + 1]},
                {0.0, 0.0},
                Verdict::kInconclusive,
@@ -536,6 +737,11 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
                                        {"bound.d_tilde", point(0.0)},
                                        {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
   internal::AddModelInputs(in.model, &out);
+  if (in.period > 0.0) {
+    out["period"] = point(in.period);
+    for (std::size_t i = 0; i < 2; ++i) out["hold.command_rate_bound[" + std::to_string(i) + "]"] = point(in.command_rate_bound[i]);
+    for (std::size_t i = 0; i < kDims; ++i) out["hold.state_rate_bound[" + std::to_string(i) + "]"] = point(in.state_rate_bound[i]);
+  }
   for (std::size_t k = 0; k < in.modes.size(); ++k) {
     const ClosedLoopMode& mode = in.modes[k];
     out[ModeKey(k, "curvature")] = point(mode.curvature);
@@ -587,6 +793,14 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
     }
   }
   in.max_boxes = integer("search.max_boxes", 1.0, static_cast<double>(kMaxBudget));
+  if (c.proposition == Proposition::kSampled) {
+    in.period = get("period");
+    if (!(in.period > 0.0 && in.period <= kMaxPeriod)) {
+      throw CertificateError(source + ": inputs.period: " + FormatValue(in.period) + " must be in (0, 10] s for a sampled certificate");
+    }
+    for (std::size_t i = 0; i < 2; ++i) in.command_rate_bound[i] = get("hold.command_rate_bound[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < kDims; ++i) in.state_rate_bound[i] = get("hold.state_rate_bound[" + std::to_string(i) + "]");
+  }
   // Execution only (the certificate is the same for any count): a recheck uses the hardware's.
   in.threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
   for (std::size_t k = 0; c.inputs.count(ModeKey(k, "curvature")) != 0; ++k) {
@@ -641,9 +855,24 @@ double ClosedLoopLyapunovRate(const ClosedLoopInputs& in, int mode_index, const 
   return Decrease<double>(in, mode, 0.0, Outer<double>(in), Inner<double>(in), z, x);
 }
 
-double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double gamma, const std::array<double, 6>& y) {
+ClosedLoopHoldRates EncloseClosedLoopHoldRates(const ClosedLoopInputs& in) {
+  Validate(in);
+  return HoldRates(in);
+}
+
+std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& in, int mode_index, const std::array<Bounds, 6>& box) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
-  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y);
+  IntervalBox<kDims> b;
+  for (std::size_t d = 0; d < kDims; ++d) b[d] = internal::ToInterval(box[d]);
+  const Vector2<I> o = HoldOffset(in, mode, b);
+  return {ToBounds(o(0)), ToBounds(o(1))};
+}
+
+double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double gamma, const std::array<double, 6>& y,
+                              const std::array<double, 2>& hold_offset) {
+  const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
+  const Vector2<double> hold(hold_offset[0], hold_offset[1]);
+  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y, in.period > 0.0 ? &hold : nullptr);
 }
 
 Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& in, int mode_index, double gamma, double level_hi,
@@ -660,13 +889,20 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
   const auto start = std::chrono::steady_clock::now();
   Validate(in);
   Certificate cert;
-  cert.proposition = Proposition::kClosedLoop;
-  cert.title = "The closed loop on its mission ((4.7), (4.11), (4.22), (3.11)-(3.13)): certified invariant sets per "
-               "segment, with dwell and entry at each switch";
+  const bool sampled = in.period > 0.0;
+  cert.proposition = sampled ? Proposition::kSampled : Proposition::kClosedLoop;
+  cert.title = sampled ? "The sampled-data closed loop on its mission ((4.11) sampled and held every `period` s, (4.22) "
+                         "continuous, (4.7), (3.11)-(3.13)): certified invariant sets per segment, with dwell and entry "
+                         "at each switch"
+                       : "The closed loop on its mission ((4.7), (4.11), (4.22), (3.11)-(3.13)): certified invariant sets "
+                         "per segment, with dwell and entry at each switch";
   cert.inputs = ToInputMap(in);
   cert.assumptions = {
-      "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) and inner loop (4.22) in continuous "
-      "time, without actuator saturation",
+      sampled ? "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) evaluated at the sample instants "
+                "t_k = k period from the state there and held (zero-order hold), inner loop (4.22) in continuous time on "
+                "the held command, without actuator saturation"
+              : "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) and inner loop (4.22) in continuous "
+                "time, without actuator saturation",
       "the target moves at `speed` along the segments in order, each of constant curvature mode[segment.mode].curvature "
       "for segment.duration seconds; its course is continuous at the switches",
       "no current (bound.current = 0) and an exact estimate of d = pd_dot (bound.d_tilde = 0)",
@@ -674,6 +910,34 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       "with U_m = mode[m].U (upper triangular)"};
   cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
   cert.provenance["bound.d_tilde"] = {Source::kExogenous, "0: an exact estimate of d, by construction"};
+  if (sampled) {
+    // The hold's two bounds, proved on the sets before the bands use them.
+    const ClosedLoopHoldRates rates = HoldRates(in);
+    I command_margin(std::numeric_limits<double>::max());
+    double command_most = 0.0;
+    for (std::size_t i = 0; i < 2; ++i) {
+      command_margin = math::Min(command_margin, I(in.command_rate_bound[i]) - I(rates.command[i]));
+      command_most = std::fmax(command_most, rates.command[i] / in.command_rate_bound[i]);
+    }
+    cert.obligations.push_back(
+        {"hold.command_rate",
+         "|d/dt u_d| <= hold.command_rate_bound[0] and |d/dt r_d| <= hold.command_rate_bound[1] on every used mode's "
+         "{V_m <= level[L]}: (4.24) along the loop (CalcPathFrameCommandRate, any used curvature) on a box cover of the "
+         "set; enclosure: the largest |rate| / bound",
+         {command_most, command_most}, ToBounds(command_margin), internal::Decide(command_margin), ""});
+    I state_margin(std::numeric_limits<double>::max());
+    double state_most = 0.0;
+    for (std::size_t i = 0; i < kDims; ++i) {
+      state_margin = math::Min(state_margin, I(in.state_rate_bound[i]) - I(rates.state[i]));
+      state_most = std::fmax(state_most, rates.state[i] / in.state_rate_bound[i]);
+    }
+    cert.obligations.push_back(
+        {"hold.state_rate",
+         "|x_dot_i| <= hold.state_rate_bound[i] on every used mode's {V_m <= level[L]} for every held command within "
+         "period * hold.command_rate_bound of the command at the state (CalcPathFrameHeldRates on a box cover of the "
+         "set); enclosure: the largest |x_dot_i| / bound",
+         {state_most, state_most}, ToBounds(state_margin), internal::Decide(state_margin), ""});
+  }
   // The bands, each its own search, on `threads` threads; the obligations in band order.
   std::vector<std::pair<std::size_t, std::size_t>> bands;
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
@@ -730,8 +994,13 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     cert.conclusions["bound.v"] = up(v);
     cert.conclusions["bound.phi"] = up(phi);
     cert.conclusions["bound.r"] = up(r);
-    cert.scope = "for a trajectory whose state at the start of some segment k lies in {V_m <= mode[m].level[L]}, m = "
-                 "segment[k].mode: for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
+    if (sampled) cert.conclusions["period"] = {in.period, in.period};
+    cert.scope = std::string(sampled ? "for the loop with (4.11) sampled and held every `period` s, and " : "") +
+                 "for a trajectory whose state at the start of some segment k lies in {V_m <= mode[m].level[L]}, m = "
+                 "segment[k].mode" +
+                 (sampled ? " (and has lain in the set of its segment's mode since the last sample instant before that start)"
+                          : "") +
+                 ": for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
                  "and |r| stay within bound.* and range.u; within mode[m].entry_time of a segment's start it is in "
                  "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner, when the segment lasts that "
                  "long (proved for every segment but the last by its dwell)";

@@ -70,6 +70,18 @@ struct ClosedLoopInputs {
   /// Threads for the bands (each band's search is independent). Execution only: not written to the
   /// file, and the certificate is the same bytes for any count.
   int threads{1};
+  /// The sampled-data loop (issue 16, docs/sampled.md, proofs/sampled.md): (4.11) evaluated every
+  /// `period` seconds and held (zero-order hold), (4.22) continuous on the held command. 0: the
+  /// continuous loop (the closed-loop certificate); > 0: the sampled certificate, which also
+  /// proves the two bounds below.
+  double period{0.0};
+  /// |d/dt u_d|, |d/dt r_d| (4.24) <= these on every used mode's set {V_m <= level[L]}
+  /// (obligation hold.command_rate). Read only when period > 0.
+  std::array<double, 2> command_rate_bound{};
+  /// |x_dot_i| <= these on every used mode's set, for every held command within period *
+  /// command_rate_bound of the command at the state (obligation hold.state_rate). Read only when
+  /// period > 0.
+  std::array<double, 6> state_rate_bound{};
 };
 
 /// @throws ParameterError for malformed inputs (invalid gains or model, a non-positive speed, no
@@ -85,6 +97,21 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& inputs);
 /// the hardware's (execution only).
 ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate, const std::string& source);
 
+/// The enclosures the sampled certificate's obligations hold.command_rate and hold.state_rate
+/// compare with their bounds: max |d/dt [u_d, r_d]| and max |x_dot_i| over a box cover of every used
+/// mode's set (the second with held offsets within period * command_rate_bound). The planner sets
+/// the bounds from these.
+struct ClosedLoopHoldRates {
+  std::array<double, 2> command{};
+  std::array<double, 6> state{};
+};
+ClosedLoopHoldRates EncloseClosedLoopHoldRates(const ClosedLoopInputs& inputs);
+
+/// The sampled certificate's enclosure of the hold offset [u_d, r_d](x_k) - [u_d, r_d](x(t)),
+/// t_k <= t <= t_k + period, for every trajectory with x(t) in the box of y = [z_0 .. z_4, r] (mode
+/// `mode`'s coordinates) that has stayed in the sets since t_k: for the tests.
+std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& inputs, int mode, const std::array<Bounds, 6>& box);
+
 /// V_m_dot at a physical state x, in double (the planner and the monitors): the formula the
 /// certificate encloses.
 double ClosedLoopLyapunovRate(const ClosedLoopInputs& inputs, int mode, const Vector6<double>& x);
@@ -94,7 +121,9 @@ double ClosedLoopLyapunov(const ClosedLoopInputs& inputs, int mode, const Vector
 /// The band search's function g = V_m_dot + gamma V_m at a point y = [z_0 .. z_4, r] (double), and
 /// the enclosure of g over a box of y that the search decides on (the box first cut to
 /// |z|^2 <= level_hi): for the tests that hold the enclosure to the function.
-double ClosedLoopBandFunction(const ClosedLoopInputs& inputs, int mode, double gamma, const std::array<double, 6>& y);
+/// With period > 0 the inner law tracks the command at the state plus `hold_offset` (the sampled loop).
+double ClosedLoopBandFunction(const ClosedLoopInputs& inputs, int mode, double gamma, const std::array<double, 6>& y,
+                              const std::array<double, 2>& hold_offset = {});
 Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& inputs, int mode, double gamma, double level_hi,
                                const std::array<Bounds, 6>& box);
 

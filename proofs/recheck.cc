@@ -24,6 +24,7 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
       result.recomputed = CertifyObserver(ObserverCertInputsFromCertificate(stored, source));
       break;
     case Proposition::kClosedLoop:
+    case Proposition::kSampled:
       result.recomputed = CertifyClosedLoop(ClosedLoopInputsFromCertificate(stored, source));
       break;
   }

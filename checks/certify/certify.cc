@@ -6,6 +6,7 @@
 #include <map>
 
 #include "checks/closed_loop/plan.h"
+#include "checks/sampled/period_search.h"
 #include "core/common/version.h"
 #include "core/guidance/mission.h"
 #include "core/io/scenario_yaml.h"
@@ -178,18 +179,60 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   return cert;
 }
 
+// --prop sampled --max-period: the sandwich on the period (checks/sampled/period_search.h).
+proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index, const CertifyRequest& o,
+                                     std::vector<std::string>* notes) {
+  PeriodSearchOptions search;
+  search.tolerance = o.period_tolerance;
+  if (o.max_boxes > 0) search.max_boxes = o.max_boxes;
+  search.threads = std::max(1, o.threads);
+  const PeriodSandwich s = SearchSampledPeriod(scenario, index, search);
+  for (const PeriodTrial& t : s.trials) {
+    notes->push_back("period search: h = " + FormatValue(t.period) + " s (" + FormatValue(1.0 / t.period) + " Hz): " +
+                     proofs::ToString(t.verdict) + " in " + FormatValue(std::round(t.seconds * 10.0) / 10.0) + " s");
+  }
+  const std::string lower = s.certified > 0.0 ? FormatValue(s.certified) + " s (" + FormatValue(1.0 / s.certified) + " Hz)" : "none";
+  const std::string upper = std::isfinite(s.diverging)
+                                ? FormatValue(s.diverging) + " s (" + FormatValue(1.0 / s.diverging) + " Hz, max |e| " +
+                                      FormatValue(s.diverging_max_error) + " m after the first switch against " +
+                                      FormatValue(s.continuous_max_error) + " m continuous)"
+                                : "none up to " + FormatValue(search.max_simulated_period) + " s";
+  notes->push_back("sandwich: certified period " + lower + " (every sampling with intervals at most it); the simulation "
+                   "diverges at " + upper + (s.witness.empty() ? std::string() : "; witness: " + s.witness));
+  proofs::Certificate cert = s.certificate;
+  cert.evidence["period_search.certified"] = FormatValue(s.certified);
+  cert.evidence["period_search.diverging"] = FormatValue(s.diverging);
+  cert.evidence["period_search.stable_simulated"] = FormatValue(s.stable);
+  cert.evidence["period_search.witness"] = s.witness;
+  std::string trials;
+  for (const PeriodTrial& t : s.trials) trials += (trials.empty() ? "" : ", ") + FormatValue(t.period) + ": " + proofs::ToString(t.verdict);
+  cert.evidence["period_search.trials"] = trials;
+  return cert;
+}
+
 proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, const VehicleConfig& v,
                             const CertifyRequest& o, Measurements* m, std::vector<std::string>* notes) {
   if (prop == proofs::Proposition::kObserver) return CertifyFollowerObserver(v, o, m);
   if (v.controller == ControllerKind::kHeadingSurge) {
     ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
   }
-  if (prop == proofs::Proposition::kClosedLoop) {
+  if (prop == proofs::Proposition::kClosedLoop || prop == proofs::Proposition::kSampled) {
     // The loop on its mission, end to end (proofs/closed_loop.h): its hypotheses are exogenous, so
-    // nothing is measured.
+    // nothing is measured. Sampled: the same loop with (4.11) sampled and held (issue 16).
     ClosedLoopPlanOptions plan;
     if (o.max_boxes > 0) plan.max_boxes = o.max_boxes;
     const auto index = static_cast<std::size_t>(&v - scenario.vehicles.data());
+    if (prop == proofs::Proposition::kSampled && o.max_period) {
+      return CertifyMaxPeriod(scenario, index, o, notes);
+    }
+    if (prop == proofs::Proposition::kSampled) {
+      const double rate = std::isnan(o.rate) ? v.control_rate : o.rate;
+      if (!(rate > 0.0 && std::isfinite(rate))) {
+        ThrowParameterError(std::isnan(o.rate) ? "vehicles." + v.name + ".controller.rate" : std::string("--rate"),
+                            FormatValue(rate), "must be > 0 (Hz) for the sampled certificate: give --rate");
+      }
+      plan.period = 1.0 / rate;
+    }
     proofs::ClosedLoopInputs inputs = PlanClosedLoop(scenario, index, plan);
     inputs.threads = std::max(1, o.threads);
     proofs::Certificate cert = proofs::CertifyClosedLoop(inputs);
@@ -278,11 +321,12 @@ std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario, const Ce
                                      std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) +
                                      ", " + proofs::IntervalLibraryVersion();
     // The scenario it was made from (its measured bounds came from a run of it).
-    c.certificate.evidence = {{"scenario", scenario.name},
-                              {"scenario_sha256", scenario_sha256},
-                              {"vehicle", v.name},
-                              {"measuring_window", measurements.Policy().window.Describe()},
-                              {"bound_factor", FormatValue(request.bound_factor)}};
+    // (Merged: the period search's sandwich is already there.)
+    c.certificate.evidence.insert({{"scenario", scenario.name},
+                                   {"scenario_sha256", scenario_sha256},
+                                   {"vehicle", v.name},
+                                   {"measuring_window", measurements.Policy().window.Describe()},
+                                   {"bound_factor", FormatValue(request.bound_factor)}});
     out.push_back(std::move(c));
   }
   return out;

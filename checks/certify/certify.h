@@ -35,6 +35,13 @@ struct CertifyRequest {
   double pd_ddot{NAN};                                   ///< 5.27, lower segment
   long max_boxes{0};                                     ///< 0: the proposition's default
   int threads{1};  ///< closed-loop: threads for its bands (execution only; the same certificate)
+  /// sampled: the rate (Hz) of (4.11) sampled and held; NaN: the vehicle's controller.rate (which
+  /// must then be > 0).
+  double rate{NAN};
+  /// sampled: search the largest certified period instead (checks/sampled/period_search.h): the
+  /// certificate is the one at that period, and the sandwich is in its evidence and the notes.
+  bool max_period{false};
+  double period_tolerance{0.1};  ///< the search's relative stopping width
   /// 4.2: "bnb" (the branch and bound, with a cover; the default) or "analytic" (Prop42Method).
   std::string method{"bnb"};
 };

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -50,8 +51,9 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
   cmd->add_option("--prop", o->prop_text,
                   "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set; 5.27: a follower's observer; "
-                  "closed-loop: a mission leader's whole loop on its mission, on exogenous bounds only (minutes)")
-      ->check(CLI::IsMember({"4.2", "4.6", "5.27", "closed-loop"}));
+                  "closed-loop: a mission leader's whole loop on its mission, on exogenous bounds only (minutes); "
+                  "sampled: the same with (4.11) sampled and held at --rate")
+      ->check(CLI::IsMember({"4.2", "4.6", "5.27", "closed-loop", "sampled"}));
   cmd->add_flag("--all", o->all,
                 "Every vehicle and every proposition that applies to it (4.2 and 5.27); --out is then a folder");
   cmd->add_option("--out", o->out,
@@ -79,9 +81,25 @@ Action AddCertifyCommand(CLI::App& app) {
       cmd->add_option("--max-boxes", o->max_boxes,
                       "Branch-and-bound budget (default: 400000 for 4.2, 3000000 for 4.6, 4000000 per band for closed-loop)");
   cmd->add_option("--threads", o->threads,
-                  "closed-loop: threads for its bands (0: the hardware's; the certificate does not depend on it)");
+                  "closed-loop, sampled: threads for its bands (0: the hardware's; the certificate does not depend on it)");
+  cmd->add_option("--rate", o->rate,
+                  "sampled: the rate of (4.11) in Hz (default: the vehicle's controller.rate)");
+  cmd->add_flag("--max-period", o->max_period,
+                "sampled: bisect for the largest certified period (each step a full certificate, minutes each) "
+                "against the smallest simulated period that diverges; writes the certificate at that period");
+  cmd->add_option("--period-tolerance", o->period_tolerance,
+                  "sampled --max-period: stop when the untested gap is within this relative width (default 0.1)");
   return [o, max_boxes] {
     o->prop = proofs::ParseProposition(o->prop_text, "--prop");
+    if (o->max_period && o->prop != proofs::Proposition::kSampled) {
+      ThrowParameterError("--max-period", "true", "applies to --prop sampled only (this is " + o->prop_text + ")");
+    }
+    if (o->max_period && !std::isnan(o->rate)) {
+      ThrowParameterError("--rate", FormatValue(o->rate), "cannot be given with --max-period (the search chooses the period)");
+    }
+    if (!(o->period_tolerance > 0.0 && o->period_tolerance <= 10.0)) {
+      ThrowParameterError("--period-tolerance", FormatValue(o->period_tolerance), "must be in (0, 10]");
+    }
     checks::ValidateInputBoundOptions(checks::CertifyPolicy(*o, o->scenario));
     // Given, it is a budget: 0 would silently mean the default.
     if ((max_boxes->count() > 0 && o->max_boxes < 1) || o->max_boxes < 0) {

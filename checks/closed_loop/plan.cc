@@ -119,6 +119,12 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
   if (!(o.rate_fraction > 0.0 && o.rate_fraction < 1.0)) {
     ThrowParameterError("closed_loop.rate_fraction", FormatValue(o.rate_fraction), "must be in (0, 1)");
   }
+  if (!(std::isfinite(o.period) && o.period >= 0.0 && o.period <= 10.0)) {
+    ThrowParameterError("closed_loop.period", FormatValue(o.period), "must be in [0, 10] s");
+  }
+  if (!(o.hold_margin > 0.0 && o.hold_margin <= 1.0)) {
+    ThrowParameterError("closed_loop.hold_margin", FormatValue(o.hold_margin), "must be in (0, 1]");
+  }
   if (o.ascent_starts < 1) ThrowParameterError("closed_loop.ascent_starts", std::to_string(o.ascent_starts), "must be >= 1");
   if (index >= scenario.vehicles.size()) {
     ThrowParameterError("--vehicle", std::to_string(index),
@@ -137,9 +143,13 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
     ThrowParameterError(field + ".controller.type", v.controller == ControllerKind::kHeadingSurge ? "heading-surge" : "full-information",
                         "must be outer-inner: the certificate is for (4.11) with (4.22)");
   }
-  if (v.control_rate > 0.0) {
+  if (v.control_rate > 0.0 && !(o.period > 0.0)) {
     ThrowParameterError(field + ".controller.rate", FormatValue(v.control_rate),
-                        "must be 0 (continuous): the sampled law needs the sampled-data certificate (docs/sampled.md)");
+                        "must be 0 (continuous): the sampled law needs the sampled certificate (--prop sampled, docs/sampled.md)");
+  }
+  if (v.inner_rate > 0.0) {
+    ThrowParameterError(field + ".controller.inner_rate", FormatValue(v.inner_rate),
+                        "must be 0: the certificates take (4.22) continuous (a sampled inner loop is not covered)");
   }
   if (v.perturbation.kind != PerturbationSchedule::Kind::kNone || !v.perturbation.manoeuvre.empty()) {
     ThrowParameterError(field + ".perturbation", "(scheduled)",
@@ -222,6 +232,17 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
       // A band that does not decrease gets a small positive rate: the certificate then fails there.
       mode.rates.push_back(decay > 0.0 ? o.rate_fraction * decay : 1e-6);
     }
+  }
+  if (o.period > 0.0) {
+    // The hold's bounds: the command rate's enclosure first (it does not depend on the hold), then
+    // the state rate's, which does (through period * command_rate_bound).
+    in.period = o.period;
+    in.command_rate_bound = {1.0, 1.0};
+    in.state_rate_bound = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+    const proofs::ClosedLoopHoldRates command = proofs::EncloseClosedLoopHoldRates(in);
+    for (std::size_t i = 0; i < 2; ++i) in.command_rate_bound[i] = (1.0 + o.hold_margin) * command.command[i] + 1e-9;
+    const proofs::ClosedLoopHoldRates state = proofs::EncloseClosedLoopHoldRates(in);
+    for (std::size_t i = 0; i < 6; ++i) in.state_rate_bound[i] = (1.0 + o.hold_margin) * state.state[i] + 1e-9;
   }
   return in;
 }

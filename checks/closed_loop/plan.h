@@ -31,6 +31,12 @@ struct ClosedLoopPlanOptions {
   double rate_fraction{0.5};
   int ascent_starts{48};  ///< seeded starts of the local ascent per level set
   long max_boxes{4000000};  ///< the certificate's budget per band
+  /// > 0: plan the sampled certificate (issue 16) for (4.11) sampled and held every `period`
+  /// seconds, whatever the scenario's controller.rate; the same V, levels and rates as the
+  /// continuous plan, and the hold's bounds from their enclosures (EncloseClosedLoopHoldRates)
+  /// with a relative margin `hold_margin`. 0: the continuous loop.
+  double period{0.0};
+  double hold_margin{0.05};
 };
 
 /// The largest V_dot / V the seeded local ascent finds on {V_m = level} (double; < 0: decreasing
@@ -38,8 +44,8 @@ struct ClosedLoopPlanOptions {
 double MaxRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double level, int starts);
 
 /// @throws ParameterError, naming the field, for a vehicle this certificate does not cover: an
-/// index past the scenario's, a follower, a heading-surge, sampled (`rate` > 0) or
-/// full-information controller, a scheduled perturbation or manoeuvre, the Ch. 6 realism,
+/// index past the scenario's, a follower, a heading-surge or full-information controller, a
+/// sampled (`rate` > 0) one unless options.period > 0, an `inner_rate` > 0, a scheduled perturbation or manoeuvre, the Ch. 6 realism,
 /// thrusters, a current on the vehicle, a d estimate that is not exact, a loop with no stable
 /// equilibrium on a curvature of the mission, or options out of range.
 proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t vehicle, const ClosedLoopPlanOptions& options = {});

@@ -14,6 +14,7 @@ add_library(shoal_checks
   ../monitors/monitors.cc
   ../bounds/input_bounds.cc
   ../sampled/period_map.cc
+  ../sampled/period_search.cc
   ../closed_loop/linearisation.cc
   ../closed_loop/plan.cc
   ../certify/certify.cc

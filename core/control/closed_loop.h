@@ -156,17 +156,33 @@ Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLo
   return out;
 }
 
-/// The same closed loop of one vehicle on its moving target as CalcPathFrameRates, in the
-/// vehicle's own velocities: x = [e'_x, e'_y, u, v, phi, r] (the yaw rate last). The field is the
-/// model (3.13) under the inner law (4.22) on the command (u_d, r_d) of (4.11) at the state, with
-/// (4.7) and phi_dot = r - kappa V: no command rate (4.24) is needed, so the 1/delta of r_d is
-/// never differenced against itself. Its equilibria and linearisation are those of
-/// CalcPathFrameRates under the change of variables u = u_tilde + u_d, r = r_tilde + r_d. The
-/// closed-loop certificate (proofs/closed_loop.h) encloses it; inputs as CalcPathFrameRates.
+/// The command [u_d, r_d] of (4.11) at the path-frame state x = [e'_x, e'_y, u, v, phi, r] on a
+/// target at speed V in a current with path-frame components c = R(chi)^T Vc, with the estimate
+/// R(psi)^T d_hat = R(phi)^T ([V, 0] - c) - d_tilde_B (as CalcPathFrameRates). What a sampled
+/// vehicle holds between samples (CalcPathFrameHeldRates).
 template <typename T>
-Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
-                                      const Vector6<T>& x, const T& speed, const T& curvature,
-                                      const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+Vector2<T> CalcPathFrameCommand(const OuterLoopController<T>& outer, const Vector6<T>& x, const T& speed,
+                                const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(x(4));
+  const T s = sin(x(4));
+  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
+  const T qx = T(speed - current_P(0));
+  const T qy = T(-current_P(1));
+  const Vector2<T> d_hat_B(T(T(c * qx + s * qy) - d_tilde_B(0)), T(T(T(-s * qx) + c * qy) - d_tilde_B(1)));
+  const Vector2<T> e(T(x(0) + outer.gains().delta), x(1));
+  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);  // (4.11) in {B}
+  return Vector2<T>(cmd.u_d, cmd.r_d);
+}
+
+namespace internal {
+// CalcPathFramePhysicalRates and CalcPathFrameHeldRates: the inner law tracks the command of (4.11)
+// at x plus `hold_offset` when it is given (the sampled-data loop), the command itself when not.
+template <typename T>
+Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                                  const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
+                                  const Vector2<T>& d_tilde_B, const Vector2<T>* hold_offset) {
   using std::cos;
   using std::sin;
   const OuterLoopGains<T>& gains = outer.gains();
@@ -179,7 +195,11 @@ Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const
   const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
   const Vector2<T> e_prime(x(0), x(1));
   const Vector2<T> e(T(e_prime(0) + gains.delta), e_prime(1));
-  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);  // (4.11) in {B}
+  OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);  // (4.11) in {B}
+  if (hold_offset != nullptr) {
+    cmd.u_d = T(cmd.u_d + (*hold_offset)(0));
+    cmd.r_d = T(cmd.r_d + (*hold_offset)(1));
+  }
   const Vector3<T> nu(x(2), x(3), x(5));
   const Vector2<T> tau = inner.CalcControl(nu, cmd.u_d, cmd.r_d);  // (4.22)
   const Vector3<T> nu_dot = CalcNuDot(inner.model(), nu, tau);     // (3.13)
@@ -187,6 +207,58 @@ Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const
   Vector6<T> out;
   out << e_prime_dot(0), e_prime_dot(1), nu_dot(0), nu_dot(1), T(x(5) - T(curvature * speed)), nu_dot(2);
   return out;
+}
+}  // namespace internal
+
+/// The same closed loop of one vehicle on its moving target as CalcPathFrameRates, in the
+/// vehicle's own velocities: x = [e'_x, e'_y, u, v, phi, r] (the yaw rate last). The field is the
+/// model (3.13) under the inner law (4.22) on the command (u_d, r_d) of (4.11) at the state, with
+/// (4.7) and phi_dot = r - kappa V: no command rate (4.24) is needed, so the 1/delta of r_d is
+/// never differenced against itself. Its equilibria and linearisation are those of
+/// CalcPathFrameRates under the change of variables u = u_tilde + u_d, r = r_tilde + r_d. The
+/// closed-loop certificate (proofs/closed_loop.h) encloses it; inputs as CalcPathFrameRates.
+template <typename T>
+Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                                      const Vector6<T>& x, const T& speed, const T& curvature,
+                                      const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+  return internal::PathFramePhysicalRates<T>(outer, inner, x, speed, curvature, current_P, d_tilde_B, nullptr);
+}
+
+/// The sampled-data loop of issue 16 (docs/sampled.md): (4.11) evaluated at the sample instants
+/// t_k and held (zero-order hold), (4.22) continuous on the held command. Between samples the
+/// field is CalcPathFramePhysicalRates's with the inner law tracking the held command
+/// [u_d, r_d](x_k) = [u_d, r_d](x) + hold_offset, hold_offset = [u_d, r_d](x_k) - [u_d, r_d](x):
+/// the certificate (proofs/closed_loop.h, period > 0) encloses hold_offset over each box.
+template <typename T>
+Vector6<T> CalcPathFrameHeldRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                                  const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
+                                  const Vector2<T>& d_tilde_B, const Vector2<T>& hold_offset) {
+  return internal::PathFramePhysicalRates<T>(outer, inner, x, speed, curvature, current_P, d_tilde_B, &hold_offset);
+}
+
+/// (4.24) along the path-frame loop: d/dt [u_d, r_d] of (4.11) at x = [e'_x, e'_y, u, v, phi, r],
+/// with e'_dot from (4.7) in the vehicle's own velocities, R(psi)^T d_hat = R(phi)^T ([V, 0] - c) - d_tilde_B
+/// and R(psi)^T d_hat_dot = R(phi)^T [0, kappa V^2] (the current and d_tilde constant in {I}, as
+/// CalcPathFrameRates). It depends on the state only, not on the command the inner loop tracks:
+/// under a zero-order hold the command's drift since the last sample is minus its integral.
+template <typename T>
+Vector2<T> CalcPathFrameCommandRate(const OuterLoopController<T>& outer, const Vector6<T>& x, const T& speed,
+                                    const T& curvature, const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+  using std::cos;
+  using std::sin;
+  const OuterLoopGains<T>& gains = outer.gains();
+  const T c = cos(x(4));
+  const T s = sin(x(4));
+  const T qx = T(speed - current_P(0));
+  const T qy = T(-current_P(1));
+  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
+  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  const T lateral = T(curvature * speed) * speed;
+  const Vector2<T> d_dot_B(T(s * lateral), T(c * lateral));
+  const Vector2<T> e_prime(x(0), x(1));
+  const Vector3<T> nu(x(2), x(3), x(5));
+  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, d_B);  // (4.7)
+  return CalcCommandRate(gains, e_prime, e_prime_dot, x(5), d_hat_B, d_dot_B);        // (4.24)
 }
 
 }  // namespace shoal

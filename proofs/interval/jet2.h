@@ -188,6 +188,28 @@ Jet2<N> TanhOverNorm(const Jet2<N>& s2) {
                   JacobianCoefficientDerivative(s2.v) * 0.5);
 }
 
+/// c''(u) of c = VectorTanhJacobianCoefficient, enclosed over u (u >= 0 a squared norm): with the
+/// Mittag-Leffler series h(u) = tanh(s)/s = sum_k 2 / (u + a_k^2), a_k = (k - 1/2) pi, c = 2 h',
+/// c'' = 2 h''' = -sum_k 24 / (u + a_k^2)^4 is negative and increasing from c''(0) = -68/105, and
+/// c''' = sum_k 96 / (u + a_k^2)^5 is positive and decreasing from c'''(0) = 2976/2835 (the Taylor
+/// coefficients of tanh(s)/s). So -68/105 <= c''(u) <= min(0, -68/105 + 2976/2835 u).
+inline Interval JacobianCoefficientSecondDerivative(const Interval& s2) {
+  const Interval at_zero = Interval(-68.0) / Interval(105.0);
+  const double u = std::fmax(s2.hi(), 0.0);
+  const double hi = u == INFINITY ? 0.0 : std::fmin(0.0, (at_zero + Interval(2976.0) / Interval(2835.0) * Interval(u)).hi());
+  return Interval(at_zero.lo(), std::fmax(hi, at_zero.lo()));
+}
+
+/// The vector tanh's Jacobian coefficient c(u) of (4.26) as a function of u = s^2 (found by
+/// argument-dependent lookup from core's VectorTanhJacobian): c, c' = JacobianCoefficientDerivative
+/// and c'' (JacobianCoefficientSecondDerivative), each enclosed over the whole argument, so that
+/// a box with e' near 0 has a bounded jet (the double formula divides by s^2).
+template <int N>
+Jet2<N> VectorTanhJacobianCoefficient(const Jet2<N>& s2) {
+  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v), JacobianCoefficientDerivative(s2.v),
+                  JacobianCoefficientSecondDerivative(s2.v));
+}
+
 /// The hull over every branch choice of f's enclosure, for f built from Jet2 operations: pointwise
 /// every |x| equals one of its branches, so the hull encloses f. `evaluate(branches)` must reset
 /// `branches.site` to 0 before each evaluation of the field whose sites are to match (say, once for

@@ -1,0 +1,157 @@
+#include "checks/sampled/period_search.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "checks/closed_loop/plan.h"
+#include "core/common/validate.h"
+#include "core/guidance/mission.h"
+#include "core/sim/simulation.h"
+#include "proofs/closed_loop.h"
+
+namespace shoal::checks {
+
+namespace {
+
+void Validate(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
+  if (vehicle >= scenario.vehicles.size()) {
+    ThrowParameterError("--vehicle", std::to_string(vehicle),
+                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+  }
+  RequirePositive("period_search.tolerance", o.tolerance);
+  RequirePositive("period_search.min_period", o.min_period);
+  RequirePositive("period_search.max_simulated_period", o.max_simulated_period);
+  RequirePositive("period_search.divergence_factor", o.divergence_factor);
+  if (o.max_boxes < 1) ThrowParameterError("period_search.max_boxes", std::to_string(o.max_boxes), "must be >= 1");
+  if (o.threads < 1) ThrowParameterError("period_search.threads", std::to_string(o.threads), "must be >= 1");
+}
+
+// max |e| of the vehicle after the mission's first switch (the whole run for one segment).
+double MaxErrorAfterFirstSwitch(const Scenario& scenario, std::size_t vehicle) {
+  const SimulationResult r = Simulate(scenario);
+  const Mission mission(scenario.mission);
+  const double from = mission.segments().size() > 1 ? mission.segments()[1].s_start / mission.speed() : 0.0;
+  const std::string v = scenario.vehicles[vehicle].name + "/";
+  const std::vector<double>& ex = r.Column(v + "e_x");
+  const std::vector<double>& ey = r.Column(v + "e_y");
+  double most = 0.0;
+  for (std::size_t k = 0; k < r.time.size(); ++k) {
+    if (r.time[k] < from) continue;
+    const double e = std::hypot(ex[k], ey[k]);
+    most = std::isfinite(e) ? std::max(most, e) : INFINITY;
+  }
+  return most;
+}
+
+SimulatedPeriod SimulateAt(Scenario scenario, std::size_t vehicle, double period, double dt, double threshold) {
+  scenario.dt = dt;
+  scenario.vehicles[vehicle].control_rate = 1.0 / period;
+  scenario.vehicles[vehicle].inner_rate = 0.0;
+  SimulatedPeriod out{period, dt, MaxErrorAfterFirstSwitch(scenario, vehicle), false};
+  out.diverged = !(out.max_error <= threshold);
+  return out;
+}
+
+}  // namespace
+
+PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
+  Validate(scenario, vehicle, o);
+  PeriodSandwich out;
+  Scenario continuous = scenario;
+  continuous.vehicles[vehicle].control_rate = 0.0;
+  continuous.vehicles[vehicle].inner_rate = 0.0;
+  out.continuous_max_error = MaxErrorAfterFirstSwitch(continuous, vehicle);
+  const double threshold = std::max(1.0, o.divergence_factor * out.continuous_max_error);
+  out.diverging = NAN;
+  out.stable = 0.0;
+  const double dt = scenario.dt;
+  const auto steps = static_cast<int>(std::floor(o.max_simulated_period / dt + 1e-9));
+  int first = -1;
+  for (int j = 1; j <= steps; ++j) {
+    const SimulatedPeriod s = SimulateAt(scenario, vehicle, j * dt, dt, threshold);
+    out.simulated.push_back(s);
+    if (s.diverged) {
+      first = j;
+      out.diverging = s.period;
+      out.diverging_max_error = s.max_error;
+      break;
+    }
+    out.stable = s.period;
+  }
+  if (first > 1) {
+    // Refine between (first - 1) dt and first dt on dt / 10.
+    const double fine = dt / 10.0;
+    for (int k = 10 * (first - 1) + 1; k < 10 * first; ++k) {
+      const SimulatedPeriod s = SimulateAt(scenario, vehicle, k * fine, fine, threshold);
+      out.simulated.push_back(s);
+      if (s.diverged) {
+        out.diverging = s.period;
+        out.diverging_max_error = s.max_error;
+        break;
+      }
+      out.stable = s.period;
+    }
+  }
+  if (std::isfinite(out.diverging)) {
+    const SimulatedPeriod& w = out.simulated.back();
+    out.witness = "shoal simulate " + scenario.name + " --set dt=" + FormatValue(w.dt) + " --set 'vehicles[" +
+                  std::to_string(vehicle) + "].controller.rate=" + FormatValue(1.0 / w.period) + "'";
+  }
+  return out;
+}
+
+double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double upper, const PeriodSearchOptions& o,
+                    std::vector<PeriodTrial>* trials) {
+  const auto test = [&](double h) {
+    const auto start = std::chrono::steady_clock::now();
+    const proofs::Verdict v = passes(h);
+    trials->push_back({h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+    return v == proofs::Verdict::kPassed;
+  };
+  double hi = upper;
+  double lo = upper / 64.0;
+  while (!test(lo)) {
+    hi = lo;
+    lo /= 2.0;
+    if (lo < o.min_period) return 0.0;
+  }
+  while (hi / lo > 1.0 + o.tolerance) {
+    const double mid = std::sqrt(lo * hi);
+    if (test(mid)) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
+PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
+  PeriodSandwich out = FindDivergingPeriod(scenario, vehicle, o);
+  const double upper = std::isfinite(out.diverging) ? out.diverging : o.max_simulated_period;
+  ClosedLoopPlanOptions plan;
+  plan.max_boxes = o.max_boxes;
+  double lowest = 0.0;
+  const auto certify = [&](double h) {
+    plan.period = h;
+    proofs::ClosedLoopInputs in = PlanClosedLoop(scenario, vehicle, plan);
+    in.threads = o.threads;
+    proofs::Certificate c = proofs::CertifyClosedLoop(in);
+    const proofs::Verdict v = c.verdict();
+    // The certificate kept: the largest that passed, else the one at the smallest period tried.
+    if (v == proofs::Verdict::kPassed && h > out.certified) {
+      out.certified = h;
+      out.certificate = std::move(c);
+    } else if (out.certified == 0.0 && (lowest == 0.0 || h < lowest)) {
+      lowest = h;
+      out.certificate = std::move(c);
+    }
+    return v;
+  };
+  BisectPeriod(certify, upper, o, &out.trials);
+  return out;
+}
+
+}  // namespace shoal::checks

@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// The certified sampling period of a leader's outer law (issue 16, part 3; proofs/sampled.md):
+/// a sandwich on the period of (4.11) sampled and held. Below: the largest period whose sampled
+/// certificate (proofs/closed_loop.h with period > 0) passes, found by bisection, each test a
+/// full certificate; a certificate at h covers every sampling whose intervals are at most h.
+/// Above: the smallest period at which the scenario's own simulation with `controller.rate =
+/// 1/h` loses the track, a divergence witness that replays in `shoal simulate`.
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/sim/scenario.h"
+#include "proofs/certificate.h"
+
+namespace shoal::checks {
+
+struct PeriodSearchOptions {
+  /// Bisection stops when the untested gap is within this relative width: upper / lower <= 1 + it.
+  double tolerance{0.1};
+  double min_period{1e-4};      ///< s: no certificate is tried below it
+  long max_boxes{400000};       ///< each tested certificate's budget per band
+  int threads{1};               ///< each certificate's bands on threads (the same bytes for any count)
+  /// The run diverges when max |e| after the first switch exceeds max(1 m, this * the continuous
+  /// run's).
+  double divergence_factor{10.0};
+  double max_simulated_period{1.0};  ///< s: the simulated grid stops here
+};
+
+/// One simulated period: its max |e| after the first switch (m).
+struct SimulatedPeriod {
+  double period{0.0};
+  double dt{0.0};
+  double max_error{0.0};
+  bool diverged{false};
+};
+
+struct PeriodTrial {
+  double period{0.0};
+  proofs::Verdict verdict{proofs::Verdict::kInconclusive};
+  double seconds{0.0};
+};
+
+struct PeriodSandwich {
+  /// The largest tested period whose certificate passed (0: none passed); `certificate` is it (or,
+  /// when none passed, the one at the smallest period tried).
+  double certified{0.0};
+  proofs::Certificate certificate;
+  std::vector<PeriodTrial> trials;  ///< in the order tested
+  double continuous_max_error{0.0};  ///< the continuous run's max |e| after the first switch (m)
+  /// The smallest simulated period at which the run diverged (NaN: none up to
+  /// max_simulated_period), with its max |e|, and the largest simulated one below it that did not.
+  double diverging{0.0};
+  double diverging_max_error{0.0};
+  double stable{0.0};
+  std::vector<SimulatedPeriod> simulated;
+  std::string witness;  ///< the `shoal simulate` command that replays the divergence ("" if none)
+};
+
+/// The simulated upper bound alone: periods j dt (the scenario's dt) for j = 1, 2, ... until the
+/// run diverges, then refined on a grid ten times finer between the last stable and the first
+/// diverging one. @throws ParameterError for a vehicle index past the scenario's or options out
+/// of range.
+PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
+
+/// Geometric bisection of a monotone predicate on (0, upper): the largest tested period at which
+/// `passes` holds, starting from upper / 64 and halving down to min_period if it fails there.
+/// Each call is recorded in `trials` (verdict passed or not). 0 if none passed.
+double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double upper, const PeriodSearchOptions& options,
+                    std::vector<PeriodTrial>* trials);
+
+/// The sandwich: FindDivergingPeriod, then BisectPeriod below it with a full sampled certificate
+/// (checks::PlanClosedLoop with options.period, proofs::CertifyClosedLoop) at each step. With no
+/// diverging period the bisection starts from max_simulated_period. Deterministic.
+PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
+
+}  // namespace shoal::checks
