@@ -187,6 +187,26 @@ void BM_CertifyClosedLoopBandS1(benchmark::State& state) {
 }
 BENCHMARK(BM_CertifyClosedLoopBandS1)->Unit(benchmark::kSecond)->Iterations(1);
 
+// The same band for (4.11) sampled and held at 500 Hz (proofs/sampled.md): the hold's offset on
+// every box, the command- and state-rate bounds on the set.
+void BM_CertifySampledBandS1(benchmark::State& state) {
+  checks::ClosedLoopPlanOptions plan;
+  plan.period = 0.002;
+  proofs::ClosedLoopInputs in = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0, plan);
+  in.modes = {in.modes[0]};
+  in.modes[0].levels = {0.0003, 0.001};
+  in.modes[0].rates = {0.0388};
+  in.segments = {{0, 80.0}};
+  TargetCheck check(state, 20.0, benchmark::kSecond);
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+    proofs::Certificate c = proofs::CertifyClosedLoop(in);
+    if (c.verdict() != proofs::Verdict::kPassed) state.SkipWithError("the band did not pass");
+    benchmark::DoNotOptimize(c);
+  }
+  check.Finish();
+}
+BENCHMARK(BM_CertifySampledBandS1)->Unit(benchmark::kSecond)->Iterations(1);
+
 void BM_CertifyProp46ThesisGainsFail(benchmark::State& state) {
   proofs::Prop46Inputs in;  // S1: the search stops at its first certified point with V_dot > 0
   in.d_hat_dot = 0.025;

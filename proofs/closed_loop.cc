@@ -7,6 +7,7 @@
 #include <exception>
 #include <limits>
 #include <thread>
+#include <span>
 #include <utility>
 #include <cmath>
 #include <string>
@@ -913,30 +914,28 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
   if (sampled) {
     // The hold's two bounds, proved on the sets before the bands use them.
     const ClosedLoopHoldRates rates = HoldRates(in);
-    I command_margin(std::numeric_limits<double>::max());
-    double command_most = 0.0;
-    for (std::size_t i = 0; i < 2; ++i) {
-      command_margin = math::Min(command_margin, I(in.command_rate_bound[i]) - I(rates.command[i]));
-      command_most = std::fmax(command_most, rates.command[i] / in.command_rate_bound[i]);
-    }
-    cert.obligations.push_back(
-        {"hold.command_rate",
+    // Each bound against its enclosure: the margin is the least bound - enclosure, the enclosure
+    // field the largest enclosure / bound.
+    const auto push = [&](const std::string& name, const std::string& statement, std::span<const double> bound,
+                          std::span<const double> enclosed) {
+      I margin(std::numeric_limits<double>::max());
+      double most = 0.0;
+      for (std::size_t i = 0; i < bound.size(); ++i) {
+        margin = math::Min(margin, I(bound[i]) - I(enclosed[i]));
+        most = std::fmax(most, enclosed[i] / bound[i]);
+      }
+      cert.obligations.push_back({name, statement, {most, most}, ToBounds(margin), internal::Decide(margin), ""});
+    };
+    push("hold.command_rate",
          "|d/dt u_d| <= hold.command_rate_bound[0] and |d/dt r_d| <= hold.command_rate_bound[1] on every used mode's "
          "{V_m <= level[L]}: (4.24) along the loop (CalcPathFrameCommandRate, any used curvature) on a box cover of the "
          "set; enclosure: the largest |rate| / bound",
-         {command_most, command_most}, ToBounds(command_margin), internal::Decide(command_margin), ""});
-    I state_margin(std::numeric_limits<double>::max());
-    double state_most = 0.0;
-    for (std::size_t i = 0; i < kDims; ++i) {
-      state_margin = math::Min(state_margin, I(in.state_rate_bound[i]) - I(rates.state[i]));
-      state_most = std::fmax(state_most, rates.state[i] / in.state_rate_bound[i]);
-    }
-    cert.obligations.push_back(
-        {"hold.state_rate",
+         in.command_rate_bound, rates.command);
+    push("hold.state_rate",
          "|x_dot_i| <= hold.state_rate_bound[i] on every used mode's {V_m <= level[L]} for every held command within "
          "period * hold.command_rate_bound of the command at the state (CalcPathFrameHeldRates on a box cover of the "
          "set); enclosure: the largest |x_dot_i| / bound",
-         {state_most, state_most}, ToBounds(state_margin), internal::Decide(state_margin), ""});
+         in.state_rate_bound, rates.state);
   }
   // The bands, each its own search, on `threads` threads; the obligations in band order.
   std::vector<std::pair<std::size_t, std::size_t>> bands;

@@ -187,6 +187,11 @@ proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index
   if (o.max_boxes > 0) search.max_boxes = o.max_boxes;
   search.threads = std::max(1, o.threads);
   const PeriodSandwich s = SearchSampledPeriod(scenario, index, search);
+  for (const PeriodScreen& p : s.screens) {
+    notes->push_back("period screen: h = " + FormatValue(p.period) + " s: max (V_dot + rate V) / V = " + FormatValue(p.worst) +
+                     " at sampled points (mode " + std::to_string(p.mode) + ", band " + std::to_string(p.band) + "): " +
+                     (p.passes() ? "a certificate may pass" : "no certificate of this plan can pass"));
+  }
   for (const PeriodTrial& t : s.trials) {
     notes->push_back("period search: h = " + FormatValue(t.period) + " s (" + FormatValue(1.0 / t.period) + " Hz): " +
                      proofs::ToString(t.verdict) + " in " + FormatValue(std::round(t.seconds * 10.0) / 10.0) + " s");
@@ -204,6 +209,7 @@ proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index
   cert.evidence["period_search.diverging"] = FormatValue(s.diverging);
   cert.evidence["period_search.stable_simulated"] = FormatValue(s.stable);
   cert.evidence["period_search.witness"] = s.witness;
+  cert.evidence["period_search.screen"] = "passes at " + FormatValue(s.screen_passed) + " s, fails at " + FormatValue(s.screen_failed) + " s";
   std::string trials;
   for (const PeriodTrial& t : s.trials) trials += (trials.empty() ? "" : ", ") + FormatValue(t.period) + ": " + proofs::ToString(t.verdict);
   cert.evidence["period_search.trials"] = trials;

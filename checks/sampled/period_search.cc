@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <array>
 #include <cmath>
+#include <random>
 #include <string>
 
 #include "checks/closed_loop/plan.h"
@@ -102,8 +104,45 @@ PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle
   return out;
 }
 
-double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double upper, const PeriodSearchOptions& o,
-                    std::vector<PeriodTrial>* trials) {
+PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, double period, const PeriodSearchOptions& o) {
+  Validate(scenario, vehicle, o);
+  ClosedLoopPlanOptions plan;
+  plan.period = period;
+  const proofs::ClosedLoopInputs in = PlanClosedLoop(scenario, vehicle, plan);
+  std::mt19937_64 rng(20140101);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  PeriodScreen out{period, -INFINITY, 0, 0};
+  for (std::size_t m = 0; m < in.modes.size(); ++m) {
+    const proofs::ClosedLoopMode& mode = in.modes[m];
+    for (std::size_t b = 0; b < mode.rates.size(); ++b) {
+      for (int k = 0; k < o.screen_points; ++k) {
+        std::array<double, 6> y{};
+        double norm2 = 0.0;
+        for (double& yi : y) {
+          yi = normal(rng);
+          norm2 += yi * yi;
+        }
+        const double level = mode.levels[b] + uniform(rng) * (mode.levels[b + 1] - mode.levels[b]);
+        for (double& yi : y) yi *= std::sqrt(level / norm2);
+        y[5] = mode.centre(5) + y[5] / mode.factor(5, 5);  // z_5 = U_55 (r - centre_5)
+        std::array<proofs::Bounds, 6> point;
+        for (std::size_t d = 0; d < 6; ++d) point[d] = {y[d], y[d]};
+        const std::array<proofs::Bounds, 2> offset = proofs::ClosedLoopHoldOffsetEnclosure(in, static_cast<int>(m), point);
+        for (const double o0 : {offset[0].lo, offset[0].hi}) {
+          for (const double o1 : {offset[1].lo, offset[1].hi}) {
+            const double g = proofs::ClosedLoopBandFunction(in, static_cast<int>(m), mode.rates[b], y, {o0, o1}) / level;
+            if (g > out.worst) out = {period, g, static_cast<int>(m), static_cast<int>(b)};
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
+                    const PeriodSearchOptions& o, std::vector<PeriodTrial>* trials) {
   const auto test = [&](double h) {
     const auto start = std::chrono::steady_clock::now();
     const proofs::Verdict v = passes(h);
@@ -111,7 +150,7 @@ double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double
     return v == proofs::Verdict::kPassed;
   };
   double hi = upper;
-  double lo = upper / 64.0;
+  double lo = std::min(start, upper);
   while (!test(lo)) {
     hi = lo;
     lo /= 2.0;
@@ -131,6 +170,16 @@ double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double
 PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
   PeriodSandwich out = FindDivergingPeriod(scenario, vehicle, o);
   const double upper = std::isfinite(out.diverging) ? out.diverging : o.max_simulated_period;
+  // The screen first (seconds a period), then certificates only where the screen allows them.
+  std::vector<PeriodTrial> screened;
+  const auto screen = [&](double h) {
+    out.screens.push_back(ScreenSampledPeriod(scenario, vehicle, h, o));
+    if (!out.screens.back().passes() && (out.screen_failed == 0.0 || h < out.screen_failed)) out.screen_failed = h;
+    return out.screens.back().passes() ? proofs::Verdict::kPassed : proofs::Verdict::kInconclusive;
+  };
+  out.screen_passed = BisectPeriod(screen, upper / 64.0, upper, o, &screened);
+  if (out.screen_failed == 0.0) out.screen_failed = upper;
+  if (out.screen_passed == 0.0) return out;
   ClosedLoopPlanOptions plan;
   plan.max_boxes = o.max_boxes;
   double lowest = 0.0;
@@ -150,7 +199,7 @@ PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle
     }
     return v;
   };
-  BisectPeriod(certify, upper, o, &out.trials);
+  BisectPeriod(certify, out.screen_passed, out.screen_failed, o, &out.trials);
   return out;
 }
 

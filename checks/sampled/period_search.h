@@ -27,6 +27,7 @@ struct PeriodSearchOptions {
   /// run's).
   double divergence_factor{10.0};
   double max_simulated_period{1.0};  ///< s: the simulated grid stops here
+  int screen_points{2000};  ///< seeded points per band of the screen (ScreenSampledPeriod)
 };
 
 /// One simulated period: its max |e| after the first switch (m).
@@ -43,12 +44,32 @@ struct PeriodTrial {
   double seconds{0.0};
 };
 
+/// The screen of one period: the largest g / V = (V_dot + gamma V) / V found at seeded points of
+/// every band of the planned certificate, with the hold's offset at each corner of its enclosure
+/// there (double). Positive: a point where the certificate's band function is positive for an
+/// offset its enclosure holds, so no enclosure of it can prove the band: the certificate at this
+/// period cannot pass. Not a proof of anything; it saves the minutes of a certificate that cannot
+/// pass (a sampled band has no certified counterexample: the hold's tau = 0 is the continuous
+/// loop, which decreases).
+struct PeriodScreen {
+  double period{0.0};
+  double worst{0.0};  ///< max g / V found
+  int mode{0};
+  int band{0};
+  [[nodiscard]] bool passes() const { return worst < 0.0; }
+};
+PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, double period, const PeriodSearchOptions& options);
+
 struct PeriodSandwich {
   /// The largest tested period whose certificate passed (0: none passed); `certificate` is it (or,
   /// when none passed, the one at the smallest period tried).
   double certified{0.0};
   proofs::Certificate certificate;
-  std::vector<PeriodTrial> trials;  ///< in the order tested
+  std::vector<PeriodTrial> trials;  ///< the certificates, in the order tested
+  /// The screen's bisection: its largest passing period and smallest failing one (0 / NaN if none).
+  std::vector<PeriodScreen> screens;
+  double screen_passed{0.0};
+  double screen_failed{0.0};
   double continuous_max_error{0.0};  ///< the continuous run's max |e| after the first switch (m)
   /// The smallest simulated period at which the run diverged (NaN: none up to
   /// max_simulated_period), with its max |e|, and the largest simulated one below it that did not.
@@ -65,15 +86,18 @@ struct PeriodSandwich {
 /// of range.
 PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
 
-/// Geometric bisection of a monotone predicate on (0, upper): the largest tested period at which
-/// `passes` holds, starting from upper / 64 and halving down to min_period if it fails there.
-/// Each call is recorded in `trials` (verdict passed or not). 0 if none passed.
-double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double upper, const PeriodSearchOptions& options,
-                    std::vector<PeriodTrial>* trials);
+/// Geometric bisection of a monotone predicate below `upper` (where it is taken to fail): the
+/// largest tested period at which `passes` holds, starting from `start` (< upper) and halving
+/// down to min_period while it fails, then bisecting until upper / lower <= 1 + tolerance. Each
+/// call is recorded in `trials` (verdict passed or not). 0 if none passed.
+double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
+                    const PeriodSearchOptions& options, std::vector<PeriodTrial>* trials);
 
-/// The sandwich: FindDivergingPeriod, then BisectPeriod below it with a full sampled certificate
-/// (checks::PlanClosedLoop with options.period, proofs::CertifyClosedLoop) at each step. With no
-/// diverging period the bisection starts from max_simulated_period. Deterministic.
+/// The sandwich: FindDivergingPeriod; the screen's bisection below it (seconds); then the
+/// certificates (checks::PlanClosedLoop with options.period, proofs::CertifyClosedLoop), each a
+/// full certificate, from the screen's largest passing period down (BisectPeriod with upper =
+/// the screen's smallest failing period). With no diverging period the screen starts from
+/// max_simulated_period. Deterministic.
 PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
 
 }  // namespace shoal::checks

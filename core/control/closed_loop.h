@@ -119,6 +119,32 @@ ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer, cons
   return out;
 }
 
+namespace internal {
+// The target's velocity in {B} on the path-frame loops: R(psi)^T d = R(phi)^T ([V, 0] - c) with
+// d = pd_dot - Vc, the estimate R(psi)^T d_hat = R(psi)^T d - d_tilde_B, and cos, sin of phi (for
+// the rate of d).
+template <typename T>
+struct PathFrameTarget {
+  T c;
+  T s;
+  Vector2<T> d_B;
+  Vector2<T> d_hat_B;
+};
+template <typename T>
+PathFrameTarget<T> CalcPathFrameTarget(const T& phi, const T& speed, const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(phi);
+  const T s = sin(phi);
+  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
+  const T qx = T(speed - current_P(0));
+  const T qy = T(-current_P(1));
+  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
+  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  return {c, s, d_B, d_hat_B};
+}
+}  // namespace internal
+
 /// The heading-augmented closed loop of one vehicle on its moving target (issue 15): (4.7),
 /// (4.11), (4.22)-(4.25) on the model (3.13), that is the closed loop of CalcClosedLoopRates,
 /// with the heading relative to the target's course,
@@ -136,19 +162,11 @@ template <typename T>
 Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
                               const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
                               const Vector2<T>& d_tilde_B) {
-  using std::cos;
-  using std::sin;
-  const T c = cos(x(5));
-  const T s = sin(x(5));
-  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
-  const T qx = T(speed - current_P(0));
-  const T qy = T(-current_P(1));
-  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
+  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(5), speed, current_P, d_tilde_B);
   const T lateral = T(curvature * speed) * speed;
-  const Vector2<T> d_dot_B(T(s * lateral), T(c * lateral));
-  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  const Vector2<T> d_dot_B(T(target.s * lateral), T(target.c * lateral));
   const ClosedLoopRates<T> rates = CalcClosedLoopRates(outer, inner, Vector2<T>(x(0), x(1)), Vector3<T>(x(2), x(3), x(4)),
-                                                       d_hat_B, d_tilde_B, d_dot_B);
+                                                       target.d_hat_B, d_tilde_B, d_dot_B);
   const T r = T(x(4) + rates.command(1));
   Vector6<T> out;
   out << rates.e_prime_dot(0), rates.e_prime_dot(1), rates.nu_tilde_dot(0), rates.nu_tilde_dot(1),
@@ -163,16 +181,9 @@ Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLo
 template <typename T>
 Vector2<T> CalcPathFrameCommand(const OuterLoopController<T>& outer, const Vector6<T>& x, const T& speed,
                                 const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
-  using std::cos;
-  using std::sin;
-  const T c = cos(x(4));
-  const T s = sin(x(4));
-  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
-  const T qx = T(speed - current_P(0));
-  const T qy = T(-current_P(1));
-  const Vector2<T> d_hat_B(T(T(c * qx + s * qy) - d_tilde_B(0)), T(T(T(-s * qx) + c * qy) - d_tilde_B(1)));
+  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
   const Vector2<T> e(T(x(0) + outer.gains().delta), x(1));
-  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);  // (4.11) in {B}
+  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), target.d_hat_B);  // (4.11) in {B}
   return Vector2<T>(cmd.u_d, cmd.r_d);
 }
 
@@ -183,19 +194,11 @@ template <typename T>
 Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
                                   const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
                                   const Vector2<T>& d_tilde_B, const Vector2<T>* hold_offset) {
-  using std::cos;
-  using std::sin;
   const OuterLoopGains<T>& gains = outer.gains();
-  const T c = cos(x(4));
-  const T s = sin(x(4));
-  // R(phi)^T [a, b] = [c a + s b, -s a + c b].
-  const T qx = T(speed - current_P(0));
-  const T qy = T(-current_P(1));
-  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
-  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
   const Vector2<T> e_prime(x(0), x(1));
   const Vector2<T> e(T(e_prime(0) + gains.delta), e_prime(1));
-  OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), d_hat_B);  // (4.11) in {B}
+  OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), target.d_hat_B);  // (4.11) in {B}
   if (hold_offset != nullptr) {
     cmd.u_d = T(cmd.u_d + (*hold_offset)(0));
     cmd.r_d = T(cmd.r_d + (*hold_offset)(1));
@@ -203,7 +206,7 @@ Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer, const Inn
   const Vector3<T> nu(x(2), x(3), x(5));
   const Vector2<T> tau = inner.CalcControl(nu, cmd.u_d, cmd.r_d);  // (4.22)
   const Vector3<T> nu_dot = CalcNuDot(inner.model(), nu, tau);     // (3.13)
-  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, d_B);  // (4.7)
+  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, target.d_B);  // (4.7)
   Vector6<T> out;
   out << e_prime_dot(0), e_prime_dot(1), nu_dot(0), nu_dot(1), T(x(5) - T(curvature * speed)), nu_dot(2);
   return out;
@@ -244,21 +247,14 @@ Vector6<T> CalcPathFrameHeldRates(const OuterLoopController<T>& outer, const Inn
 template <typename T>
 Vector2<T> CalcPathFrameCommandRate(const OuterLoopController<T>& outer, const Vector6<T>& x, const T& speed,
                                     const T& curvature, const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
-  using std::cos;
-  using std::sin;
   const OuterLoopGains<T>& gains = outer.gains();
-  const T c = cos(x(4));
-  const T s = sin(x(4));
-  const T qx = T(speed - current_P(0));
-  const T qy = T(-current_P(1));
-  const Vector2<T> d_B(T(c * qx + s * qy), T(T(-s * qx) + c * qy));
-  const Vector2<T> d_hat_B(T(d_B(0) - d_tilde_B(0)), T(d_B(1) - d_tilde_B(1)));
+  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
   const T lateral = T(curvature * speed) * speed;
-  const Vector2<T> d_dot_B(T(s * lateral), T(c * lateral));
+  const Vector2<T> d_dot_B(T(target.s * lateral), T(target.c * lateral));
   const Vector2<T> e_prime(x(0), x(1));
   const Vector3<T> nu(x(2), x(3), x(5));
-  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, d_B);  // (4.7)
-  return CalcCommandRate(gains, e_prime, e_prime_dot, x(5), d_hat_B, d_dot_B);        // (4.24)
+  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, target.d_B);  // (4.7)
+  return CalcCommandRate(gains, e_prime, e_prime_dot, x(5), target.d_hat_B, d_dot_B);        // (4.24)
 }
 
 }  // namespace shoal

@@ -23,7 +23,7 @@ TEST_CASE("PeriodSearch: the bisection brackets a known threshold from below wit
   for (const double threshold : {0.0031, 0.02, 0.079}) {
     std::vector<PeriodTrial> trials;
     const auto passes = [&](double h) { return h <= threshold ? proofs::Verdict::kPassed : proofs::Verdict::kInconclusive; };
-    const double found = BisectPeriod(passes, 0.09, o, &trials);
+    const double found = BisectPeriod(passes, 0.09 / 64.0, 0.09, o, &trials);
     INFO("threshold " << threshold << " found " << found << " after " << trials.size() << " certificates");
     REQUIRE(found <= threshold);
     REQUIRE(found > threshold / (1.0 + o.tolerance) / (1.0 + o.tolerance));
@@ -31,7 +31,7 @@ TEST_CASE("PeriodSearch: the bisection brackets a known threshold from below wit
   }
   // Nothing passes: 0, after halving down to min_period.
   std::vector<PeriodTrial> none;
-  REQUIRE(BisectPeriod([](double) { return proofs::Verdict::kFailed; }, 0.09, o, &none) == 0.0);
+  REQUIRE(BisectPeriod([](double) { return proofs::Verdict::kFailed; }, 0.09 / 64.0, 0.09, o, &none) == 0.0);
   REQUIRE(none.back().period < 2.0 * o.min_period);
 }
 
@@ -51,6 +51,18 @@ TEST_CASE("PeriodSearch: S1's simulation diverges just above the linearised crit
   REQUIRE(shoal::testing::RunShoal(args, tmp.path() / "run.log") == 0);
   const nlohmann::json summary = nlohmann::json::parse(shoal::testing::ReadText(tmp.path() / "run" / "summary.json"));
   REQUIRE(summary["vehicles"][0]["max_e"].get<double>() > 10.0);
+}
+
+TEST_CASE("PeriodSearch: the screen allows S1's certified 500 Hz and rules out 100 Hz", "[checks][sampled]") {
+  const Scenario s1 = MakeBuiltinScenario("S1");
+  PeriodSearchOptions o;
+  o.screen_points = 2000;
+  const PeriodScreen fast = ScreenSampledPeriod(s1, 0, 0.002, o);
+  INFO("500 Hz: worst g/V " << fast.worst << " (mode " << fast.mode << ", band " << fast.band << ")");
+  REQUIRE(fast.passes());
+  const PeriodScreen slow = ScreenSampledPeriod(s1, 0, 0.01, o);
+  INFO("100 Hz: worst g/V " << slow.worst);
+  REQUIRE(!slow.passes());
 }
 
 TEST_CASE("PeriodSearch: the CLI refuses --max-period off sampled and --rate with it", "[checks][sampled][cli]") {

@@ -20,6 +20,7 @@
 #include "proofs/closed_loop.h"
 #include "proofs/interval/jet2.h"
 #include "proofs/recheck.h"
+#include "tests/common/band_boxes.h"
 #include "tests/common/tamper.h"
 
 namespace shoal::proofs {
@@ -187,27 +188,12 @@ TEST_CASE("Sampled: the band enclosure with the hold contains the function at ev
   const double level_hi = 0.1;
   const double gamma = 0.03;
   rc::prop("containment", [&] {
-    std::array<Bounds, 6> box;
-    std::array<double, 6> lo{};
-    std::array<double, 6> hi{};
-    for (std::size_t d = 0; d < 6; ++d) {
-      const double reach = d < 5 ? 0.3 : 0.3 / mode.factor(5, 5);
-      const double centre = (d < 5 ? 0.0 : mode.centre(5)) + reach * (*rc::gen::inRange(-1000, 1000) / 1000.0);
-      const double half = reach * (*rc::gen::inRange(1, 200) / 1000.0);
-      lo[d] = centre - half;
-      hi[d] = centre + half;
-      box[d] = {lo[d], hi[d]};
-    }
-    const Bounds g = ClosedLoopBandEnclosure(plan, 1, gamma, level_hi, box);
-    const std::array<Bounds, 2> o = ClosedLoopHoldOffsetEnclosure(plan, 1, box);
+    const testing::BandBox b = testing::RandomBandBox(mode);
+    const Bounds g = ClosedLoopBandEnclosure(plan, 1, gamma, level_hi, b.box);
+    const std::array<Bounds, 2> o = ClosedLoopHoldOffsetEnclosure(plan, 1, b.box);
     for (int k = 0; k < 12; ++k) {
-      std::array<double, 6> y{};
       double z2 = 0.0;
-      for (std::size_t d = 0; d < 6; ++d) {
-        y[d] = lo[d] + (hi[d] - lo[d]) * (*rc::gen::inRange(0, 1001) / 1000.0);
-        const double z = d < 5 ? y[d] : mode.factor(5, 5) * (y[d] - mode.centre(5));
-        z2 += z * z;
-      }
+      const std::array<double, 6> y = testing::RandomPointIn(b, mode, &z2);
       if (z2 > level_hi) continue;  // cut away by the search: not claimed
       const std::array<double, 2> offset{o[0].lo + (o[0].hi - o[0].lo) * (*rc::gen::inRange(0, 1001) / 1000.0),
                                          o[1].lo + (o[1].hi - o[1].lo) * (*rc::gen::inRange(0, 1001) / 1000.0)};
