@@ -144,6 +144,30 @@ TEST_CASE("CertifyCli: --prop closed-loop on a small budget is inconclusive, con
   REQUIRE(ReadText(dir / "d.log").find("current") != std::string::npos);
 }
 
+TEST_CASE("CertifyCli: --prop sampled at --rate on a small budget is inconclusive, and the file rechecks with its period",
+          "[cli][proofs][sampled]") {
+  const shoal::testing::TempDir tmp("shoal_certify_cli_sampled");
+  const fs::path& dir = tmp.path();
+  const fs::path cert = dir / "s.json";
+  REQUIRE(RunShoal("certify S1 --prop sampled --rate 500 --max-boxes 30 --out '" + cert.string() + "'", dir / "a.log") == 1);
+  const std::string log = ReadText(dir / "a.log");
+  INFO(log);
+  REQUIRE(log.find("passed       hold.command_rate") != std::string::npos);
+  REQUIRE(log.find("passed       hold.state_rate") != std::string::npos);
+  const std::string file = ReadText(cert);
+  REQUIRE(file.find("\"proposition\": \"sampled\"") != std::string::npos);
+  REQUIRE(file.find("\"period\"") != std::string::npos);
+  REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
+  REQUIRE(ReadText(dir / "b.log").find("every obligation and conclusion rechecks") != std::string::npos);
+  // The rate is the vehicle's unless given; S1's is 0 (continuous): refused by name.
+  REQUIRE(RunShoal("certify S1 --prop sampled --out '" + (dir / "c.json").string() + "'", dir / "c.log") == 2);
+  REQUIRE(ReadText(dir / "c.log").find("controller.rate") != std::string::npos);
+  REQUIRE(RunShoal("certify S1 --prop sampled --set 'vehicles[0].controller.rate=10' --set "
+                   "'vehicles[0].controller.inner_rate=100' --out '" + (dir / "d.json").string() + "'",
+                   dir / "d.log") == 2);
+  REQUIRE(ReadText(dir / "d.log").find("inner_rate") != std::string::npos);
+}
+
 TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' observers (5.27) included",
           "[cli][proofs][observer_cert]") {
   const shoal::testing::TempDir tmp("shoal_certify_cli_all");
