@@ -179,7 +179,6 @@ PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle
   };
   out.screen_passed = BisectPeriod(screen, upper / 64.0, upper, o, &screened);
   if (out.screen_failed == 0.0) out.screen_failed = upper;
-  if (out.screen_passed == 0.0) return out;
   ClosedLoopPlanOptions plan;
   plan.max_boxes = o.max_boxes;
   double lowest = 0.0;
@@ -199,7 +198,16 @@ PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle
     }
     return v;
   };
-  BisectPeriod(certify, out.screen_passed, out.screen_failed, o, &out.trials);
+  if (out.screen_passed > 0.0) {
+    BisectPeriod(certify, out.screen_passed, out.screen_failed, o, &out.trials);
+  } else {
+    // The screen passed nowhere: one certificate at the smallest period it tried, so that the
+    // result is a certificate with its own verdict (not passed, most likely) and not an empty one.
+    const double h = out.screens.back().period;
+    const auto start = std::chrono::steady_clock::now();
+    const proofs::Verdict v = certify(h);
+    out.trials.push_back({h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+  }
   return out;
 }
 

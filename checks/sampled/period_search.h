@@ -96,7 +96,8 @@ double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double
 /// The sandwich: FindDivergingPeriod; the screen's bisection below it (seconds); then the
 /// certificates (checks::PlanClosedLoop with options.period, proofs::CertifyClosedLoop), each a
 /// full certificate, from the screen's largest passing period down (BisectPeriod with upper =
-/// the screen's smallest failing period). With no diverging period the screen starts from
+/// the screen's smallest failing period); if the screen passes nowhere, one certificate at the
+/// smallest period it tried. With no diverging period the screen starts from
 /// max_simulated_period. Deterministic.
 PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
 

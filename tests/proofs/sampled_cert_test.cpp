@@ -217,7 +217,7 @@ ClosedLoopInputs OneSampledBand(double period, double lo, double hi, double rate
   return one;
 }
 
-TEST_CASE("Sampled: a band of S1's straight passes at 500 Hz, rechecks and rejects tampering; at 10 Hz it does not pass",
+TEST_CASE("Sampled: a band of S1's straight passes at 500 Hz, rechecks and rejects tampering, and does not pass at 10 Hz",
           "[proofs][sampled]") {
   const Certificate c = CertifyClosedLoop(OneSampledBand(0.002, 0.0003, 0.001, 0.0388, 200000));
   for (const Obligation& o : c.obligations) {
