@@ -234,7 +234,7 @@ proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, 
     if (prop == proofs::Proposition::kSampled) {
       const double rate = std::isnan(o.rate) ? v.control_rate : o.rate;
       if (!(rate > 0.0 && std::isfinite(rate))) {
-        ThrowParameterError(std::isnan(o.rate) ? "vehicles." + v.name + ".controller.rate" : std::string("--rate"),
+        ThrowParameterError(std::isnan(o.rate) ? "vehicles[" + std::to_string(index) + "].controller.rate" : std::string("--rate"),
                             FormatValue(rate), "must be > 0 (Hz) for the sampled certificate: give --rate");
       }
       plan.period = 1.0 / rate;

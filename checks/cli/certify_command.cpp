@@ -94,6 +94,9 @@ Action AddCertifyCommand(CLI::App& app) {
     if (o->max_period && o->prop != proofs::Proposition::kSampled) {
       ThrowParameterError("--max-period", "true", "applies to --prop sampled only (this is " + o->prop_text + ")");
     }
+    if (!std::isnan(o->rate) && o->prop != proofs::Proposition::kSampled) {
+      ThrowParameterError("--rate", FormatValue(o->rate), "applies to --prop sampled only (this is " + o->prop_text + ")");
+    }
     if (o->max_period && !std::isnan(o->rate)) {
       ThrowParameterError("--rate", FormatValue(o->rate), "cannot be given with --max-period (the search chooses the period)");
     }

@@ -144,9 +144,9 @@ PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, 
 double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
                     const PeriodSearchOptions& o, std::vector<PeriodTrial>* trials) {
   const auto test = [&](double h) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto began = std::chrono::steady_clock::now();
     const proofs::Verdict v = passes(h);
-    trials->push_back({h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+    trials->push_back({h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count()});
     return v == proofs::Verdict::kPassed;
   };
   double hi = upper;

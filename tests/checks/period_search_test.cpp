@@ -75,7 +75,9 @@ TEST_CASE("PeriodSearch: the CLI refuses --max-period off sampled and --rate wit
   REQUIRE(RunShoal("certify S1 --prop sampled --max-period --rate 100", dir / "b.log") == 2);
   REQUIRE(ReadText(dir / "b.log").find("--rate") != std::string::npos);
   REQUIRE(RunShoal("certify S1 --prop sampled", dir / "c.log") == 2);
-  REQUIRE(ReadText(dir / "c.log").find("controller.rate") != std::string::npos);
+  REQUIRE(ReadText(dir / "c.log").find("vehicles[0].controller.rate") != std::string::npos);
+  REQUIRE(RunShoal("certify S1 --prop closed-loop --rate 100", dir / "d.log") == 2);
+  REQUIRE(ReadText(dir / "d.log").find("--rate") != std::string::npos);
 }
 
 }  // namespace
