@@ -143,6 +143,11 @@ PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, 
 
 double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
                     const PeriodSearchOptions& o, std::vector<PeriodTrial>* trials) {
+  // A NaN or a zero here would never end the halving or the bisection.
+  RequirePositive("period_search.start", start);
+  RequirePositive("period_search.upper", upper);
+  RequirePositive("period_search.tolerance", o.tolerance);
+  RequirePositive("period_search.min_period", o.min_period);
   const auto test = [&](double h) {
     const auto began = std::chrono::steady_clock::now();
     const proofs::Verdict v = passes(h);

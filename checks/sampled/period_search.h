@@ -89,7 +89,8 @@ PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle
 /// Geometric bisection of a monotone predicate below `upper` (where it is taken to fail): the
 /// largest tested period at which `passes` holds, starting from `start` (< upper) and halving
 /// down to min_period while it fails, then bisecting until upper / lower <= 1 + tolerance. Each
-/// call is recorded in `trials` (verdict passed or not). 0 if none passed.
+/// call is recorded in `trials` (verdict passed or not). 0 if none passed. @throws ParameterError
+/// unless start, upper, options.tolerance and options.min_period are finite and > 0.
 double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
                     const PeriodSearchOptions& options, std::vector<PeriodTrial>* trials);
 

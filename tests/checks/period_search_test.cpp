@@ -33,6 +33,11 @@ TEST_CASE("PeriodSearch: the bisection brackets a known threshold from below wit
   std::vector<PeriodTrial> none;
   REQUIRE(BisectPeriod([](double) { return proofs::Verdict::kFailed; }, 0.09 / 64.0, 0.09, o, &none) == 0.0);
   REQUIRE(none.back().period < 2.0 * o.min_period);
+  // Values that would never end the search are refused by name.
+  const auto never = [](double) { return proofs::Verdict::kFailed; };
+  REQUIRE_THROWS_WITH(BisectPeriod(never, NAN, 0.09, o, &none), Catch::Contains("period_search.start"));
+  o.tolerance = 0.0;
+  REQUIRE_THROWS_WITH(BisectPeriod(never, 0.001, 0.09, o, &none), Catch::Contains("period_search.tolerance"));
 }
 
 TEST_CASE("PeriodSearch: S1's simulation diverges just above the linearised critical period", "[checks][sampled]") {
