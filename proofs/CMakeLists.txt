@@ -18,6 +18,7 @@ add_library(shoal_proofs
   prop42.cc
   prop46.cc
   closed_loop.cc
+  sampled_heading.cc
   recheck.cc
   sha256.cc
   versions.cc

@@ -168,6 +168,7 @@ const char* ToString(Proposition proposition) {
     case Proposition::kObserver: return "5.27";
     case Proposition::kClosedLoop: return "closed-loop";
     case Proposition::kSampled: return "sampled";
+    case Proposition::kSampledHeading: return "sampled-heading-surge";
   }
   return "?";
 }
@@ -183,10 +184,10 @@ const Bounds& RequireConclusion(const Certificate& c, const std::string& key) {
 
 Proposition ParseProposition(const std::string& text, const std::string& field) {
   for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver, Proposition::kClosedLoop,
-                        Proposition::kSampled}) {
+                        Proposition::kSampled, Proposition::kSampledHeading}) {
     if (text == ToString(p)) return p;
   }
-  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled)");
+  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled, sampled-heading-surge)");
 }
 
 void RequireRoundToNearest(const std::string& who) {

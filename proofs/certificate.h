@@ -37,8 +37,9 @@ enum class Proposition {
   kObserver,  ///< (5.24)-(5.27): an observer's ISS bound (proofs/observer_cert.h)
   kClosedLoop,  ///< the closed loop on its mission, end to end (proofs/closed_loop.h, issue 15)
   kSampled,     ///< the same with (4.11) sampled and held (proofs/closed_loop.h, period > 0; issue 16)
+  kSampledHeading,  ///< the heading/surge law (6.2)-(6.5) with its PID, sampled and held (proofs/sampled_heading.h)
 };
-/// "4.2", "4.6", "5.27", "closed-loop", "sampled".
+/// "4.2", "4.6", "5.27", "closed-loop", "sampled", "sampled-heading-surge".
 const char* ToString(Proposition proposition);
 /// The proposition of `text` ("4.2", "4.6", "5.27"). @throws CertificateError naming `field` and
 /// the value otherwise.

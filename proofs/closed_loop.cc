@@ -21,6 +21,7 @@
 #include "proofs/branch_and_bound.h"
 #include "proofs/interval/interval.h"
 #include "proofs/interval/jet2.h"
+#include "proofs/interval/matrix_bounds.h"
 #include "proofs/obligation_helpers.h"
 
 namespace shoal::proofs {
@@ -604,17 +605,7 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
 }
 
 // U^-1 of an upper-triangular U, enclosed (back substitution on the columns of I).
-std::array<std::array<I, kDims>, kDims> InverseFactor(const Matrix6& U) {
-  std::array<std::array<I, kDims>, kDims> inv{};
-  for (int col = 0; col < kDims; ++col) {
-    for (int i = kDims - 1; i >= 0; --i) {
-      I s(i == col ? 1.0 : 0.0);
-      for (int j = i + 1; j < kDims; ++j) s -= I(U(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(col)];
-      inv[static_cast<std::size_t>(i)][static_cast<std::size_t>(col)] = s / I(U(i, i));
-    }
-  }
-  return inv;
-}
+std::array<std::array<I, kDims>, kDims> InverseFactor(const Matrix6& U) { return InverseUpperTriangular<kDims>(U); }
 
 // max |x_i - centre_i| over {V <= level}: |row_i(U^-1)| sqrt(level), enclosed.
 std::array<I, kDims> HalfExtents(const ClosedLoopMode& mode, double level) {
@@ -643,46 +634,6 @@ I EntryTime(const ClosedLoopMode& mode) {
   I out(0.0);
   for (std::size_t j = 0; j < mode.rates.size(); ++j) out += log(I(mode.levels[j + 1]) / I(mode.levels[j])) / I(mode.rates[j]);
   return out;
-}
-
-// A proved upper bound of the spectral norm of M (interval entries): s with s^2 I - M^T M
-// positive definite by interval Cholesky, s from the double norm; INFINITY when that fails.
-double SpectralNormBound(const std::array<std::array<I, kDims>, kDims>& M) {
-  Matrix6 mid;
-  for (int i = 0; i < kDims; ++i) {
-    for (int j = 0; j < kDims; ++j) mid(i, j) = M[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].mid();
-  }
-  const double estimate = Eigen::JacobiSVD<Matrix6>(mid).singularValues()(0);
-  for (const double factor : {1.0 + 1e-9, 1.0 + 1e-6, 1.0 + 1e-3}) {
-    const double s = estimate * factor + 1e-12;
-    std::array<std::array<I, kDims>, kDims> G{};
-    for (std::size_t i = 0; i < kDims; ++i) {
-      for (std::size_t j = 0; j < kDims; ++j) {
-        I mtm(0.0);
-        for (std::size_t k = 0; k < kDims; ++k) mtm += M[k][i] * M[k][j];
-        G[i][j] = (i == j ? sqr(I(s)) : I(0.0)) - mtm;
-      }
-    }
-    // Interval Cholesky of G.
-    bool ok = true;
-    std::array<std::array<I, kDims>, kDims> L{};
-    for (std::size_t j = 0; j < kDims && ok; ++j) {
-      I d = G[j][j];
-      for (std::size_t k = 0; k < j; ++k) d -= sqr(L[j][k]);
-      if (!(d.lo() > 0.0)) {
-        ok = false;
-        break;
-      }
-      L[j][j] = sqrt(d);
-      for (std::size_t i = j + 1; i < kDims; ++i) {
-        I t = G[i][j];
-        for (std::size_t k = 0; k < j; ++k) t -= L[i][k] * L[j][k];
-        L[i][j] = t / L[j][j];
-      }
-    }
-    if (ok) return I(s).hi();
-  }
-  return INFINITY;
 }
 
 // Segment k's switch into k+1: the dwell (the entry time of its mode fits in the segment) and the

@@ -4,6 +4,7 @@
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
+#include "proofs/sampled_heading.h"
 
 namespace shoal::proofs {
 
@@ -26,6 +27,9 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
     case Proposition::kClosedLoop:
     case Proposition::kSampled:
       result.recomputed = CertifyClosedLoop(ClosedLoopInputsFromCertificate(stored, source));
+      break;
+    case Proposition::kSampledHeading:
+      result.recomputed = CertifySampledHeadingSurge(HeadingSampledInputsFromCertificate(stored, source));
       break;
   }
   const Certificate& fresh = result.recomputed;

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "checks/closed_loop/plan.h"
+#include "checks/sampled/heading_plan.h"
 #include "checks/sampled/period_search.h"
 #include "core/common/version.h"
 #include "core/guidance/mission.h"
@@ -15,6 +16,7 @@
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/prop46.h"
+#include "proofs/sampled_heading.h"
 #include "proofs/sha256.h"
 
 namespace shoal::checks {
@@ -219,8 +221,27 @@ proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index
 proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, const VehicleConfig& v,
                             const CertifyRequest& o, Measurements* m, std::vector<std::string>* notes) {
   if (prop == proofs::Proposition::kObserver) return CertifyFollowerObserver(v, o, m);
+  if (v.controller == ControllerKind::kHeadingSurge && prop == proofs::Proposition::kSampled) {
+    // The law flown at sea (issue 16, part 4): (6.2)-(6.5) and the PID sampled and held.
+    const auto index = static_cast<std::size_t>(&v - scenario.vehicles.data());
+    if (o.max_period) {
+      ThrowParameterError("--max-period", "(set)", "searches the period of (4.11) only; vehicle " + v.name +
+                                                       " flies the heading-surge law");
+    }
+    HeadingSampledPlanOptions plan;
+    if (!std::isnan(o.rate)) {
+      if (!(o.rate > 0.0 && std::isfinite(o.rate))) ThrowParameterError("--rate", FormatValue(o.rate), "must be > 0 (Hz)");
+      plan.period = 1.0 / o.rate;
+    }
+    proofs::Certificate cert = proofs::CertifySampledHeadingSurge(PlanSampledHeadingSurge(scenario, index, plan));
+    notes->push_back("the heading/surge law's sample map, with the exact state at each sample (no navigation filter): "
+                     "per segment a set proved invariant, and each switch's entry into the next set (proofs/sampled.md)");
+    return cert;
+  }
   if (v.controller == ControllerKind::kHeadingSurge) {
-    ThrowParameterError("--vehicle", v.name, "uses the heading-surge law; Props. 4.2 and 4.6 are about (4.11)");
+    ThrowParameterError("--vehicle", v.name,
+                        "uses the heading-surge law; Props. 4.2, 4.6 and the closed loop are about (4.11) (its sampled "
+                        "certificate: --prop sampled)");
   }
   if (prop == proofs::Proposition::kClosedLoop || prop == proofs::Proposition::kSampled) {
     // The loop on its mission, end to end (proofs/closed_loop.h): its hypotheses are exogenous, so

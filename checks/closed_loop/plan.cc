@@ -12,45 +12,13 @@
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/guidance/mission.h"
+#include "checks/closed_loop/linear_algebra.h"
 
 namespace shoal::checks {
 
 namespace {
 
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
-
-// The solution P of A^T P + P A + Q = 0 (vectorised, column-major).
-Matrix6 SolveLyapunov(const Matrix6& A, const Matrix6& Q) {
-  Eigen::Matrix<double, 36, 36> L = Eigen::Matrix<double, 36, 36>::Zero();
-  for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) {
-      for (int k = 0; k < 6; ++k) {
-        L(i + 6 * j, k + 6 * j) += A(k, i);  // (A^T P)_ij
-        L(i + 6 * j, i + 6 * k) += A(k, j);  // (P A)_ij
-      }
-    }
-  }
-  Eigen::Matrix<double, 36, 1> rhs;
-  for (int i = 0; i < 36; ++i) rhs(i) = -Q(i % 6, i / 6);
-  const Eigen::Matrix<double, 36, 1> x = L.fullPivLu().solve(rhs);
-  Matrix6 P;
-  for (int i = 0; i < 36; ++i) P(i % 6, i / 6) = x(i);
-  return 0.5 * (P + P.transpose());
-}
-
-template <typename F>
-Matrix6 Jacobian(const F& f, const Vector6<double>& x) {
-  Matrix6 J;
-  for (int j = 0; j < 6; ++j) {
-    const double h = 1e-6 * (1.0 + std::abs(x(j)));
-    Vector6<double> a = x;
-    Vector6<double> b = x;
-    a(j) += h;
-    b(j) -= h;
-    J.col(j) = (f(a) - f(b)) / (2.0 * h);
-  }
-  return J;
-}
 
 // x = centre + U^-1 z.
 Vector6<double> StateAt(const proofs::ClosedLoopMode& mode, const Vector6<double>& z) {
@@ -203,12 +171,12 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
     for (int iteration = 0; iteration < 100 && residual > 1e-12; ++iteration) {
       const Vector6<double> fx = f(x);
       residual = fx.norm();
-      Vector6<double> step = Jacobian(f, x).fullPivLu().solve(-fx);
+      Vector6<double> step = CentralDifferenceJacobian<6>(f, x).fullPivLu().solve(-fx);
       if (!step.allFinite()) break;
       if (step.norm() > 0.5) step *= 0.5 / step.norm();
       x += step;
     }
-    const Matrix6 A = Jacobian(f, x);
+    const Matrix6 A = CentralDifferenceJacobian<6>(f, x);
     const double slowest = A.eigenvalues().real().maxCoeff();
     if (!(residual <= 1e-9) || !(slowest < 0.0)) {
       ThrowParameterError(field + ".controller", "(gains)",
@@ -216,7 +184,7 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
                               " (residual " + FormatValue(residual) + ", max Re eig " + FormatValue(slowest) +
                               "): there is no invariant set to certify");
     }
-    const Matrix6 P = SolveLyapunov(A + 0.5 * o.alpha * Matrix6::Identity(), weight);
+    const Matrix6 P = SolveLyapunov<6>(A + 0.5 * o.alpha * Matrix6::Identity(), weight);
     const Eigen::LLT<Matrix6> llt(P);
     if (llt.info() != Eigen::Success) {
       ThrowParameterError("closed_loop.alpha", FormatValue(o.alpha),

@@ -15,6 +15,7 @@ add_library(shoal_checks
   ../bounds/input_bounds.cc
   ../sampled/period_map.cc
   ../sampled/period_search.cc
+  ../sampled/heading_plan.cc
   ../closed_loop/linearisation.cc
   ../closed_loop/plan.cc
   ../certify/certify.cc

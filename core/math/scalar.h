@@ -89,17 +89,28 @@ U Cast(const T& x) {
 
 /// Scalar-generic branch: `a < b ? if_less : otherwise`. Interval overloads return the hull
 /// of both branches when the comparison is undecided.
+/// A scalar type whose ScalarTraits supplies Max, Min and WrapToPi (the jets of proofs/, a
+/// family of types that a function template cannot be specialized for one at a time) has them
+/// used by the helpers below; other types take the plain branch.
 template <typename T>
 T IfLess(const T& a, const T& b, const T& if_less, const T& otherwise) {
   return a < b ? if_less : otherwise;
 }
 template <typename T>
 T Max(const T& a, const T& b) {
-  return a < b ? b : a;
+  if constexpr (requires { ScalarTraits<T>::Max(a, b); }) {
+    return ScalarTraits<T>::Max(a, b);
+  } else {
+    return a < b ? b : a;
+  }
 }
 template <typename T>
 T Min(const T& a, const T& b) {
-  return b < a ? b : a;
+  if constexpr (requires { ScalarTraits<T>::Min(a, b); }) {
+    return ScalarTraits<T>::Min(a, b);
+  } else {
+    return b < a ? b : a;
+  }
 }
 /// Clamps x to [lo, hi]. @pre lo <= hi.
 template <typename T>
@@ -123,8 +134,12 @@ T Atanh(const T& x) {
 /// derivative passes through unchanged.
 template <typename T>
 T WrapToPi(const T& angle) {
-  const double turns = std::floor((ToDouble(angle) + kPi) / (2.0 * kPi));
-  return angle - T(2.0 * kPi * turns);
+  if constexpr (requires { ScalarTraits<T>::WrapToPi(angle); }) {
+    return ScalarTraits<T>::WrapToPi(angle);
+  } else {
+    const double turns = std::floor((ToDouble(angle) + kPi) / (2.0 * kPi));
+    return angle - T(2.0 * kPi * turns);
+  }
 }
 
 /// tanh(s)/s as a function of s^2 = |x|^2, smooth at 0 (a series below 1e-4, where its

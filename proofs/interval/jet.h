@@ -154,8 +154,50 @@ namespace shoal::math {
 /// The jet as a core scalar (core/math/scalar.h): its value's midpoint chooses discrete modes.
 template <int N>
 struct ScalarTraits<proofs::Jet<N>> {
-  static double ToDouble(const proofs::Jet<N>& x) noexcept { return x.v.mid(); }
-  static proofs::Jet<N> Atanh(const proofs::Jet<N>& x) { return proofs::atanh(x); }
+  using J = proofs::Jet<N>;
+  static double ToDouble(const J& x) noexcept { return x.v.mid(); }
+  static J Atanh(const J& x) { return proofs::atanh(x); }
+  /// atan2 with d/dy = x / (x^2 + y^2) and d/dx = -y / (x^2 + y^2), both enclosed over the box
+  /// (the entire line where the box holds the origin, as the value there).
+  static J Atan2(const J& y, const J& x) {
+    J out(proofs::atan2(y.v, x.v));
+    const proofs::Interval r2 = proofs::sqr(x.v) + proofs::sqr(y.v);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
+      out.d[i] = (x.v * y.d[i] - y.v * x.d[i]) / r2;
+    }
+    return out;
+  }
+  /// max(a, b): the branch that holds on the whole box, else the range of the max with each
+  /// derivative the hull of both (Clarke's generalized gradient, so the mean-value form stays
+  /// sound across the kink, as for |x| in Jet's abs).
+  static J Max(const J& a, const J& b) { return Branch(a, b, true); }
+  static J Min(const J& a, const J& b) { return Branch(a, b, false); }
+  /// The angle less the whole turns chosen from the midpoint (as core does; the derivative
+  /// passes through). If the box holds a point where the wrap jumps (an odd multiple of pi
+  /// after the shift, so the function is not continuous there), the value is [-pi, pi] and
+  /// every derivative the entire line: whatever uses it cannot be proved.
+  static J WrapToPi(const J& angle) {
+    J out = angle;
+    out.v = math::WrapToPi<proofs::Interval>(angle.v);
+    const double pi_hi = proofs::Interval::Pi().hi();
+    const double pi_lo = proofs::Interval::Pi().lo();
+    if (!(out.v.lo() > -pi_lo && out.v.hi() < pi_lo)) {
+      out.v = proofs::Interval(-pi_hi, pi_hi);
+      for (proofs::Interval& d : out.d) d = proofs::Interval::Entire();
+    }
+    return out;
+  }
+
+ private:
+  static J Branch(const J& a, const J& b, bool max) {
+    const bool a_below = a.v.hi() <= b.v.lo();
+    const bool b_below = b.v.hi() <= a.v.lo();
+    if (a_below) return max ? b : a;
+    if (b_below) return max ? a : b;
+    J out(max ? math::Max<proofs::Interval>(a.v, b.v) : math::Min<proofs::Interval>(a.v, b.v));
+    for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) out.d[i] = proofs::Interval::Hull(a.d[i], b.d[i]);
+    return out;
+  }
 };
 
 }  // namespace shoal::math

@@ -434,7 +434,7 @@ TEST_CASE("ObserverCert: malformed files get a CertificateError, never a crash",
   REQUIRE(at != std::string::npos);
   other.replace(at, std::string("\"proposition\": \"5.27\"").size(), "\"proposition\": \"5.99\"");
   REQUIRE_THROWS_WITH(recheck(other), Catch::Contains("proposition: \"5.99\" is not one shoal certifies") &&
-                                          Catch::Contains("5.27, closed-loop, sampled)"));
+                                          Catch::Contains("5.27, closed-loop, sampled, sampled-heading-surge)"));
   // An extra input is a mismatch, not a crash.
   const RecheckResult extra = recheck(with_input("Ko[4][0]", {1.0, 1.0}));
   REQUIRE_FALSE(extra.ok);

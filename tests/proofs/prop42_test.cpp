@@ -280,7 +280,7 @@ TEST_CASE("Prop42: the typed conclusions are the file's, and only a passed certi
   REQUIRE_FALSE(Prop42ConclusionsOf(other).has_value());
   REQUIRE(ParseProposition("4.2", "p") == Proposition::kProp42);
   REQUIRE(std::string(ToString(Proposition::kObserver)) == "5.27");
-  REQUIRE_THROWS_WITH(ParseProposition("4.7", "--prop"), "--prop: \"4.7\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled)");
+  REQUIRE_THROWS_WITH(ParseProposition("4.7", "--prop"), "--prop: \"4.7\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled, sampled-heading-surge)");
 }
 
 TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42][errors]") {
