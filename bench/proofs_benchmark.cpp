@@ -13,6 +13,7 @@
 
 #include "bench/bench_targets.h"
 #include "checks/closed_loop/plan.h"
+#include "checks/sampled/heading_plan.h"
 #include "proofs/checker/checker.h"
 #include "proofs/closed_loop.h"
 #include "proofs/observer_cert.h"
@@ -206,6 +207,22 @@ void BM_CertifySampledBandS1(benchmark::State& state) {
   check.Finish();
 }
 BENCHMARK(BM_CertifySampledBandS1)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The MEDUSAs' 5 Hz heading/surge law on S4's SSV (proofs/sampled.md, "The heading/surge law
+// flown at sea"): the planned sets' obligations and both switches' entries, each a validated flow
+// on Jet<9> through the core's law, PID and model. The plan (fixed points, Lyapunov, the radius
+// bisection) is outside the timing.
+void BM_CertifySampledHeadingS4(benchmark::State& state) {
+  const proofs::HeadingSampledInputs in = checks::PlanSampledHeadingSurge(MakeBuiltinScenario("S4"), 0);
+  TargetCheck check(state, 0.2, benchmark::kMillisecond);
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+    proofs::Certificate c = proofs::CertifySampledHeadingSurge(in);
+    if (c.verdict() != proofs::Verdict::kFailed) state.SkipWithError("S4's switches should fail at certified points");
+    benchmark::DoNotOptimize(c);
+  }
+  check.Finish();
+}
+BENCHMARK(BM_CertifySampledHeadingS4)->Unit(benchmark::kMillisecond);
 
 void BM_CertifyProp46ThesisGainsFail(benchmark::State& state) {
   proofs::Prop46Inputs in;  // S1: the search stops at its first certified point with V_dot > 0

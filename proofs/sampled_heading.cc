@@ -210,23 +210,27 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
     const Vector2<J> forces = CalcThrusterForces(cmd.tau, in.thrusters.arm);
     const I period_force = I::Hull(forces(0).v, forces(1).v);
     force = j == 0 ? period_force : I::Hull(force, period_force);
+    // |e(t)| = |p(t) - pd(t)| between samples, substep by substep: pd over the substep's times
+    // from the target's motion; across a switch, from the old curvature's, widened by the most a
+    // change of curvature dk can move the target in a period, |dk| V^2 h^2 / 2.
+    const bool switching = across_switch && j == periods - 1;
+    const double dk = switching ? std::fabs(a.curvature - b.curvature) : 0.0;
+    const I drift = I(dk) * sqr(I(in.speed)) * sqr(I(in.period)) * 0.5;
+    I period_e(0.0);
+    const auto observe = [&](int k, const I& times, const Eigen::Matrix<J, 6, 1>& c) {
+      const Vector2<I> pd = CalcTargetStep<I>(I(in.speed), a.curvature, times).displacement;
+      const I dx = c(0).v - pd(0) + I(-drift.hi(), drift.hi());
+      const I dy = c(1).v - pd(1) + I(-drift.hi(), drift.hi());
+      const I substep_e = sqrt(sqr(dx) + sqr(dy));
+      period_e = k == 0 ? substep_e : I::Hull(period_e, substep_e);
+    };
     const FlowEnclosure<J, 6> flow =
-        EnclosePicardFlow<6>(HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps);
+        EnclosePicardFlow<6>(HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps, observe);
     if (!flow.ok) return out;
     for (std::size_t i = 0; i < 6; ++i) {
       const I t = flow.tube(static_cast<int>(i)).v;
       tube[i] = j == 0 ? t : I::Hull(tube[i], t);
     }
-    // |e(t)| = |p(t) - pd(t)| between samples; pd(t) over [0, h] from the target's motion (across
-    // a switch, the disk |pd| <= V h holds it whatever the curvatures).
-    Vector2<I> pd;
-    if (across_switch && j == periods - 1) {
-      const double reach = (I(in.speed) * I(in.period)).hi();
-      pd = Vector2<I>(I(-reach, reach), I(-reach, reach));
-    } else {
-      pd = CalcTargetStep<I>(I(in.speed), a.curvature, I(0.0, in.period)).displacement;
-    }
-    const I period_e = sqrt(sqr(flow.tube(0).v - pd(0)) + sqr(flow.tube(1).v - pd(1)));
     e_norm = j == 0 ? period_e : I::Hull(e_norm, period_e);
     xi = HeadingSampleFromVehicle(flow.end, cmd, step(J(0.0), j));
   }

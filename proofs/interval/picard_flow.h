@@ -81,11 +81,20 @@ struct FlowEnclosure {
   bool ok{false};               ///< false: some substep found no a priori box; do not use
 };
 
+/// The default substep observer: none.
+struct NoSubstepObserver {
+  template <typename V>
+  void operator()(int /*substep*/, const Interval& /*times*/, const V& /*enclosure*/) const {}
+};
+
 /// The flow of x_dot = f(x) over [0, h] from every x(0) in `x0`, in `substeps` equal substeps.
 /// `f` is callable on Eigen::Matrix<S, D, 1> (and, for the second-order step on the interval
-/// scalar, on Eigen::Matrix<Jet<D>, D, 1>). @pre h > 0, substeps >= 1.
-template <int D, typename S, typename F>
-FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& x0, double h, int substeps) {
+/// scalar, on Eigen::Matrix<Jet<D>, D, 1>). `observe(k, times, c)` is called for each substep k
+/// with an enclosure of its times and the box c that holds x(t) for every t in them.
+/// @pre h > 0, substeps >= 1.
+template <int D, typename S, typename F, typename Observer = NoSubstepObserver>
+FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& x0, double h, int substeps,
+                                      const Observer& observe = {}) {
   using Vec = Eigen::Matrix<S, D, 1>;
   FlowEnclosure<S, D> out;
   // s = h / substeps enclosed (each substep holds every length in s, so the exact h / substeps
@@ -115,6 +124,7 @@ FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& 
       }
     }
     if (!found) return out;
+    observe(k, Interval::Hull(s * Interval(static_cast<double>(k)), s * Interval(static_cast<double>(k + 1))), c);
     const Vec fc = f(c);
     Vec next;
     for (int i = 0; i < D; ++i) next(i) = x(i) + fc(i) * s;
