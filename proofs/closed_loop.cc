@@ -48,6 +48,7 @@ void Validate(const ClosedLoopInputs& in) {
   ValidateOuterLoopGains(in.outer, "closed_loop");
   ValidateInnerLoopGains(in.inner, "closed_loop");
   ValidateMedusaParameters(in.model);
+  if (in.thrusters.enabled) ValidateThrusterConfig(in.thrusters, "closed_loop.thrusters");
   RequirePositive("closed_loop.speed", in.speed);
   if (in.modes.empty()) ThrowParameterError("closed_loop.modes", "(none)", "must hold at least one mode");
   if (in.segments.empty()) ThrowParameterError("closed_loop.segments", "(none)", "must hold at least one segment");
@@ -306,6 +307,7 @@ void CoverSet(const ClosedLoopMode& mode, double level, const F& visit) {
 }
 
 ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
+  const bool sampled = in.period > 0.0;
   std::vector<bool> used(in.modes.size(), false);
   for (const ClosedLoopSegment& s : in.segments) used[static_cast<std::size_t>(s.mode)] = true;
   const I curvature = CurvatureHull(in);
@@ -317,16 +319,30 @@ ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
   const Vector2<I> zero(I(0.0), I(0.0));
   ClosedLoopHoldRates out;
   const auto most = [](double* m, const I& x) { *m = std::fmax(*m, std::fmax(std::abs(x.lo()), std::abs(x.hi()))); };
+  double force_lo = INFINITY;
+  double force_hi = -INFINITY;
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
     if (!used[m]) continue;
     const ClosedLoopMode& mode = in.modes[m];
     CoverSet(mode, mode.level(), [&](const Vector6<I>& x) {
-      const Vector2<I> rate = CommandRate(in, x, curvature);
-      for (std::size_t i = 0; i < 2; ++i) most(&out.command[i], rate(static_cast<int>(i)));
-      const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed), I(mode.curvature), zero, zero, offset);
-      for (std::size_t i = 0; i < kDims; ++i) most(&out.state[i], f(static_cast<int>(i)));
+      if (sampled) {
+        const Vector2<I> rate = CommandRate(in, x, curvature);
+        for (std::size_t i = 0; i < 2; ++i) most(&out.command[i], rate(static_cast<int>(i)));
+        const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed), I(mode.curvature), zero, zero, offset);
+        for (std::size_t i = 0; i < kDims; ++i) most(&out.state[i], f(static_cast<int>(i)));
+      }
+      // (4.22)'s tau on the command the inner law tracks (the held one when sampled), and the
+      // thrusters' forces for it (Sec. 3.5).
+      const Vector2<I> command = CalcPathFrameCommand<I>(outer, x, I(in.speed), zero, zero) + (sampled ? offset : zero);
+      const Vector2<I> tau = inner.CalcControl(Vector3<I>(x(2), x(3), x(5)), command(0), command(1));
+      const Vector2<I> forces = CalcThrusterForces(tau, in.thrusters.arm);
+      for (int i = 0; i < 2; ++i) {
+        force_lo = std::fmin(force_lo, forces(i).lo());
+        force_hi = std::fmax(force_hi, forces(i).hi());
+      }
     });
   }
+  out.force = {force_lo, force_hi};
   return out;
 }
 
@@ -689,6 +705,11 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
                                        {"bound.d_tilde", point(0.0)},
                                        {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
   internal::AddModelInputs(in.model, &out);
+  if (in.thrusters.enabled) {
+    out["thrusters.arm"] = point(in.thrusters.arm);
+    out["thrusters.max_forward"] = point(in.thrusters.max_forward);
+    out["thrusters.max_reverse"] = point(in.thrusters.max_reverse);
+  }
   if (in.period > 0.0) {
     out["period"] = point(in.period);
     for (std::size_t i = 0; i < 2; ++i) out["hold.command_rate_bound[" + std::to_string(i) + "]"] = point(in.command_rate_bound[i]);
@@ -745,6 +766,12 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
     }
   }
   in.max_boxes = integer("search.max_boxes", 1.0, static_cast<double>(kMaxBudget));
+  if (c.inputs.count("thrusters.arm") != 0) {
+    in.thrusters.enabled = true;
+    in.thrusters.arm = get("thrusters.arm");
+    in.thrusters.max_forward = get("thrusters.max_forward");
+    in.thrusters.max_reverse = get("thrusters.max_reverse");
+  }
   if (c.proposition == Proposition::kSampled) {
     in.period = get("period");
     if (!(in.period > 0.0 && in.period <= kMaxPeriod)) {
@@ -852,9 +879,15 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
   cert.assumptions = {
       sampled ? "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) evaluated at the sample instants "
                 "t_k = k period from the state there and held (zero-order hold), inner loop (4.22) in continuous time on "
-                "the held command, without actuator saturation"
+                "the held command, " +
+                    std::string(in.thrusters.enabled ? "through the thrusters (Sec. 3.5), proved unsaturated on the sets "
+                                                       "(obligation thrusters)"
+                                                     : "without actuator saturation")
               : "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) and inner loop (4.22) in continuous "
-                "time, without actuator saturation",
+                "time, " +
+                    std::string(in.thrusters.enabled ? "through the thrusters (Sec. 3.5), proved unsaturated on the sets "
+                                                       "(obligation thrusters)"
+                                                     : "without actuator saturation"),
       "the target moves at `speed` along the segments in order, each of constant curvature mode[segment.mode].curvature "
       "for segment.duration seconds; its course is continuous at the switches",
       "no current (bound.current = 0) and an exact estimate of d = pd_dot (bound.d_tilde = 0)",
@@ -862,9 +895,10 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       "with U_m = mode[m].U (upper triangular)"};
   cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
   cert.provenance["bound.d_tilde"] = {Source::kExogenous, "0: an exact estimate of d, by construction"};
+  // One cover of the sets for the hold's rates and the thrusters' forces.
+  const ClosedLoopHoldRates rates = sampled || in.thrusters.enabled ? HoldRates(in) : ClosedLoopHoldRates{};
   if (sampled) {
     // The hold's two bounds, proved on the sets before the bands use them.
-    const ClosedLoopHoldRates rates = HoldRates(in);
     // Each bound against its enclosure: the margin is the least bound - enclosure, the enclosure
     // field the largest enclosure / bound.
     const auto push = [&](const std::string& name, const std::string& statement, std::span<const double> bound,
@@ -887,6 +921,18 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
          "period * hold.command_rate_bound of the command at the state (CalcPathFrameHeldRates on a box cover of the "
          "set); enclosure: the largest |x_dot_i| / bound",
          in.state_rate_bound, rates.state);
+  }
+  if (in.thrusters.enabled) {
+    // Both commanded forces inside their limits on the sets: the unsaturated field is the plant's.
+    const I force(rates.force.lo, rates.force.hi);
+    const I margin = math::Min(I(in.thrusters.max_forward) - I(force.hi()), I(force.lo()) + I(in.thrusters.max_reverse));
+    const I lower(margin.lo(), INFINITY);  // a lower bound of the true margin: the cover over-encloses
+    cert.obligations.push_back({"thrusters",
+                                "both commanded thruster forces Fs, Fp of (4.22)'s tau (CalcThrusterForces) in "
+                                "(-thrusters.max_reverse, thrusters.max_forward) on every used mode's {V_m <= level[L]}" +
+                                    std::string(sampled ? ", for every held command the hold allows" : "") +
+                                    " (a box cover of the set): the plant receives the commanded tau; enclosure: the forces (N)",
+                                ToBounds(force), ToBounds(lower), internal::Decide(lower), ""});
   }
   // The bands, each its own search, on `threads` threads; the obligations in band order.
   std::vector<std::pair<std::size_t, std::size_t>> bands;
@@ -945,6 +991,10 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     cert.conclusions["bound.phi"] = up(phi);
     cert.conclusions["bound.r"] = up(r);
     if (sampled) cert.conclusions["period"] = {in.period, in.period};
+    if (in.thrusters.enabled) {
+      const Bounds& force = cert.obligations[sampled ? 2 : 0].enclosure;
+      cert.conclusions["bound.thruster_force"] = {0.0, std::fmax(std::fabs(force.lo), std::fabs(force.hi))};
+    }
     cert.scope = std::string(sampled ? "for the loop with (4.11) sampled and held every `period` s, and " : "") +
                  "for a trajectory whose state at the start of some segment k lies in {V_m <= mode[m].level[L]}, m = "
                  "segment[k].mode" +

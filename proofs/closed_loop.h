@@ -38,6 +38,7 @@
 #include "core/control/outer_loop.h"
 #include "core/math/scalar.h"
 #include "core/model/medusa_model.h"
+#include "core/model/thrusters.h"
 #include "proofs/certificate.h"
 
 namespace shoal::proofs {
@@ -82,6 +83,11 @@ struct ClosedLoopInputs {
   /// command_rate_bound of the command at the state (obligation hold.state_rate). Read only when
   /// period > 0.
   std::array<double, 6> state_rate_bound{};
+  /// The thrusters between (4.22)'s tau and the plant (Sec. 3.5). Disabled (the default): the
+  /// certificate models the unsaturated plant and says so. Enabled: obligation `thrusters` proves
+  /// that both commanded forces stay inside their limits on every used mode's set (with the held
+  /// offset when sampled), so the plant receives the commanded tau there.
+  ThrusterConfig thrusters{};
 };
 
 /// @throws ParameterError for malformed inputs (invalid gains or model, a non-positive speed, no
@@ -104,6 +110,9 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate,
 struct ClosedLoopHoldRates {
   std::array<double, 2> command{};
   std::array<double, 6> state{};
+  /// The commanded thruster forces [Fs, Fp] of (4.22)'s tau over the same cover (N), enclosed
+  /// (lo, hi over both): computed whatever `thrusters.enabled` says.
+  Bounds force{};
 };
 ClosedLoopHoldRates EncloseClosedLoopHoldRates(const ClosedLoopInputs& inputs);
 

@@ -6,7 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
-
+#include "checks/closed_loop/linear_algebra.h"
 #include "core/comms/random.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
@@ -17,38 +17,9 @@ namespace {
 
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
-// df/dx by central differences, step h_j = 1e-6 (1 + |x_j|).
-template <typename F>
-Matrix6 Jacobian(const F& f, const Vector6<double>& x) {
-  Matrix6 J;
-  for (int j = 0; j < 6; ++j) {
-    const double h = 1e-6 * (1.0 + std::abs(x(j)));
-    Vector6<double> a = x, b = x;
-    a(j) += h;
-    b(j) -= h;
-    J.col(j) = (f(a) - f(b)) / (2.0 * h);
-  }
-  return J;
-}
-
-// The solution X of A X + X A^T + Q = 0 (vectorised, column-major).
-Matrix6 SolveLyapunov(const Matrix6& A, const Matrix6& Q) {
-  Eigen::Matrix<double, 36, 36> L = Eigen::Matrix<double, 36, 36>::Zero();
-  for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) {
-      for (int k = 0; k < 6; ++k) {
-        L(i + 6 * j, k + 6 * j) += A(i, k);  // (A X)_ij
-        L(i + 6 * j, i + 6 * k) += A(j, k);  // (X A^T)_ij
-      }
-    }
-  }
-  Eigen::Matrix<double, 36, 1> rhs;
-  for (int i = 0; i < 36; ++i) rhs(i) = -Q(i % 6, i / 6);
-  const Eigen::Matrix<double, 36, 1> x = L.fullPivLu().solve(rhs);
-  Matrix6 X;
-  for (int i = 0; i < 36; ++i) X(i % 6, i / 6) = x(i);
-  return 0.5 * (X + X.transpose());
-}
+// The solution X of A X + X A^T + Q = 0: the shared solver's A^T P + P A + Q = 0 for A^T (the
+// same linear system, entry for entry).
+Matrix6 SolveLyapunov(const Matrix6& A, const Matrix6& Q) { return checks::SolveLyapunov<6>(Matrix6(A.transpose()), Q); }
 
 }  // namespace
 
@@ -78,13 +49,13 @@ PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double spe
       out.converged = true;
       break;
     }
-    Vector6<double> step = Jacobian(f, x).fullPivLu().solve(-fx);
+    Vector6<double> step = CentralDifferenceJacobian<6>(f, x).fullPivLu().solve(-fx);
     if (!step.allFinite()) break;
     if (step.norm() > 0.5) step *= 0.5 / step.norm();
     x += step;
   }
   out.state = x;
-  out.jacobian = Jacobian(f, x);
+  out.jacobian = CentralDifferenceJacobian<6>(f, x);
   const Eigen::EigenSolver<Matrix6> solver(out.jacobian);
   for (int i = 0; i < 6; ++i) out.eigenvalues.push_back(solver.eigenvalues()(i));
   std::sort(out.eigenvalues.begin(), out.eigenvalues.end(), [](const std::complex<double>& a, const std::complex<double>& b) {

@@ -9,10 +9,10 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "checks/closed_loop/linear_algebra.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/guidance/mission.h"
-#include "checks/closed_loop/linear_algebra.h"
 
 namespace shoal::checks {
 
@@ -123,9 +123,6 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
     ThrowParameterError(field + ".perturbation", "(scheduled)",
                         "must be none: a scheduled current, estimate error or manoeuvre is not covered by the certificate");
   }
-  if (v.thrusters.enabled) {
-    ThrowParameterError(field + ".thrusters.enabled", "true", "must be false: the certificate models the unsaturated plant");
-  }
   if (v.in_current && scenario.current_I.norm() > 0.0) {
     ThrowParameterError("current", "[" + FormatValue(scenario.current_I(0)) + ", " + FormatValue(scenario.current_I(1)) + "]",
                         "must be 0 for the vehicle: the closed-loop certificate covers no current so far");
@@ -138,6 +135,7 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
   in.outer = v.outer;
   in.inner = v.inner;
   in.model = v.model;
+  in.thrusters = v.thrusters;  // enabled: the certificate proves them unsaturated on its sets
   in.max_boxes = o.max_boxes;
   const Mission mission(scenario.mission);
   in.speed = mission.speed();

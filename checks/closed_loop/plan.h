@@ -46,7 +46,7 @@ double MaxRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double 
 /// @throws ParameterError, naming the field, for a vehicle this certificate does not cover: an
 /// index past the scenario's, a follower, a heading-surge or full-information controller, a
 /// sampled (`rate` > 0) one unless options.period > 0, an `inner_rate` > 0, a scheduled perturbation or manoeuvre, the Ch. 6 realism,
-/// thrusters, a current on the vehicle, a d estimate that is not exact, a loop with no stable
+/// a current on the vehicle, a d estimate that is not exact, a loop with no stable
 /// equilibrium on a curvature of the mission, or options out of range.
 proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t vehicle, const ClosedLoopPlanOptions& options = {});
 

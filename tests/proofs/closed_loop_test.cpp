@@ -167,6 +167,37 @@ ClosedLoopInputs OneBand(double lo, double hi, double rate, long boxes) {
   return one;
 }
 
+TEST_CASE("ClosedLoop: with thrusters the forces on the set are proved inside their limits, and a limit below them is not",
+          "[proofs][closed_loop]") {
+  ClosedLoopInputs in = OneBand(0.0003, 0.001, 0.0388, 100000);
+  in.thrusters.enabled = true;  // the MEDUSA's 21.6 N a thruster (core/model/thrusters.h)
+  const Certificate c = CertifyClosedLoop(in);
+  REQUIRE(c.obligations.front().name == "thrusters");
+  INFO("forces " << ToString(c.obligations.front().enclosure));
+  REQUIRE(c.obligations.front().verdict == Verdict::kPassed);
+  REQUIRE(c.obligations.front().margin.lo > 0.0);
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  const Bounds& bound = RequireConclusion(c, "bound.thruster_force");
+  REQUIRE(bound.hi < in.thrusters.max_forward);
+  // S1's straight at 0.5 m/s needs about 3.2 N a thruster (the drag of Table 3.2): the forces'
+  // enclosure holds it.
+  REQUIRE(c.obligations.front().enclosure.hi > 3.0);
+  REQUIRE(c.assumptions[0].find("proved unsaturated") != std::string::npos);
+  const RecheckResult again = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "t.json"), "t.json");
+  INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
+  REQUIRE(again.ok);
+  // Negative control: a 2 N limit is below what the straight needs; never passed.
+  in.thrusters.max_forward = 2.0;
+  const Certificate weak = CertifyClosedLoop(in);
+  REQUIRE(weak.obligations.front().verdict != Verdict::kPassed);
+  REQUIRE(weak.verdict() != Verdict::kPassed);
+  REQUIRE(weak.conclusions.empty());
+  // Without thrusters nothing changes: no obligation, no input, the unsaturated plant assumed.
+  const Certificate plain = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.0388, 100000));
+  REQUIRE(plain.inputs.count("thrusters.arm") == 0);
+  REQUIRE(plain.assumptions[0].find("without actuator saturation") != std::string::npos);
+}
+
 TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate rechecks and rejects tampering",
           "[proofs][closed_loop]") {
   const Certificate c = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.0388, 100000));
