@@ -735,22 +735,9 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
 }
 
 ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std::string& source) {
-  auto get = [&](const std::string& key) -> double {
-    const auto it = c.inputs.find(key);
-    if (it == c.inputs.end()) throw CertificateError(source + ": inputs." + key + ": missing");
-    if (it->second.lo != it->second.hi) {
-      throw CertificateError(source + ": inputs." + key + ": " + internal::Show(it->second) + " must be a point");
-    }
-    return it->second.lo;
-  };
-  auto integer = [&](const std::string& key, double lo, double hi) -> long {
-    const double x = get(key);
-    if (!(x >= lo && x <= hi && x == std::floor(x))) {
-      throw CertificateError(source + ": inputs." + key + ": " + FormatValue(x) + " must be an integer in [" + FormatValue(lo) +
-                             ", " + FormatValue(hi) + "]");
-    }
-    return static_cast<long>(x);
-  };
+  const internal::InputReader reader(c, source);
+  const auto get = [&](const std::string& key) { return reader.Point(key); };
+  const auto integer = [&](const std::string& key, double lo, double hi) { return reader.Integer(key, lo, hi); };
   ClosedLoopInputs in;
   in.outer.K << get("K.k11"), get("K.k12"), get("K.k12"), get("K.k22");
   in.outer.n = get("n");

@@ -4,6 +4,7 @@
 /// stored Bounds and Interval, the verdict of a margin, and 2x2 symmetric eigenvalues.
 /// Include after proofs/interval/interval.h.
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <utility>
@@ -53,6 +54,34 @@ inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecid
                                      " undecided";
   }
 }
+
+/// A certificate's point inputs as its reader (recheck) needs them: each error names the file and
+/// the key ("f.json: inputs.n: missing", "... must be a point", "... must be an integer in [lo, hi]").
+class InputReader {
+ public:
+  InputReader(const Certificate& certificate, const std::string& source) : c_(certificate), source_(source) {}
+  [[nodiscard]] bool Has(const std::string& key) const { return c_.inputs.count(key) != 0; }
+  double Point(const std::string& key) const {
+    const auto it = c_.inputs.find(key);
+    if (it == c_.inputs.end()) throw CertificateError(source_ + ": inputs." + key + ": missing");
+    if (it->second.lo != it->second.hi) {
+      throw CertificateError(source_ + ": inputs." + key + ": " + ToString(it->second) + " must be a point");
+    }
+    return it->second.lo;
+  }
+  long Integer(const std::string& key, double lo, double hi) const {
+    const double x = Point(key);
+    if (!(x >= lo && x <= hi && x == std::floor(x))) {
+      throw CertificateError(source_ + ": inputs." + key + ": " + FormatValue(x) + " must be an integer in [" + FormatValue(lo) +
+                             ", " + FormatValue(hi) + "]");
+    }
+    return static_cast<long>(x);
+  }
+
+ private:
+  const Certificate& c_;
+  std::string source_;
+};
 
 /// "[lo, hi]" for messages.
 inline std::string Show(const Bounds& b) { return ToString(b); }

@@ -11,6 +11,22 @@
 
 namespace shoal::checks {
 
+namespace internal {
+
+// The symmetric P with L vec(P) = -vec(Q) (column-major), symmetrised.
+template <int N>
+Eigen::Matrix<double, N, N> SolveVectorised(const Eigen::Matrix<double, N * N, N * N>& L, const Eigen::Matrix<double, N, N>& Q) {
+  constexpr int kN2 = N * N;
+  Eigen::Matrix<double, kN2, 1> rhs;
+  for (int i = 0; i < kN2; ++i) rhs(i) = -Q(i % N, i / N);
+  const Eigen::Matrix<double, kN2, 1> x = L.fullPivLu().solve(rhs);
+  Eigen::Matrix<double, N, N> P;
+  for (int i = 0; i < kN2; ++i) P(i % N, i / N) = x(i);
+  return 0.5 * (P + P.transpose());
+}
+
+}  // namespace internal
+
 /// df/dx at x by central differences, the step 1e-6 (1 + |x_j|).
 template <int N, typename F>
 Eigen::Matrix<double, N, N> CentralDifferenceJacobian(const F& f, const Eigen::Matrix<double, N, 1>& x) {
@@ -39,12 +55,7 @@ Eigen::Matrix<double, N, N> SolveLyapunov(const Eigen::Matrix<double, N, N>& A, 
       }
     }
   }
-  Eigen::Matrix<double, kN2, 1> rhs;
-  for (int i = 0; i < kN2; ++i) rhs(i) = -Q(i % N, i / N);
-  const Eigen::Matrix<double, kN2, 1> x = L.fullPivLu().solve(rhs);
-  Eigen::Matrix<double, N, N> P;
-  for (int i = 0; i < kN2; ++i) P(i % N, i / N) = x(i);
-  return 0.5 * (P + P.transpose());
+  return internal::SolveVectorised<N>(L, Q);
 }
 
 /// P with A^T P A - P = -Q (discrete time), symmetrised, by a Kronecker solve.
@@ -60,12 +71,7 @@ Eigen::Matrix<double, N, N> SolveDiscreteLyapunov(const Eigen::Matrix<double, N,
       }
     }
   }
-  Eigen::Matrix<double, kN2, 1> rhs;
-  for (int i = 0; i < kN2; ++i) rhs(i) = -Q(i % N, i / N);
-  const Eigen::Matrix<double, kN2, 1> x = L.fullPivLu().solve(rhs);
-  Eigen::Matrix<double, N, N> P;
-  for (int i = 0; i < kN2; ++i) P(i % N, i / N) = x(i);
-  return 0.5 * (P + P.transpose());
+  return internal::SolveVectorised<N>(L, Q);
 }
 
 }  // namespace shoal::checks

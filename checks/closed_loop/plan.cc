@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "checks/closed_loop/linear_algebra.h"
+#include "checks/closed_loop/mission_modes.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/guidance/mission.h"
@@ -140,17 +141,7 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
   const Mission mission(scenario.mission);
   in.speed = mission.speed();
   // One mode per curvature, in order of first use.
-  for (const Segment& s : mission.segments()) {
-    const auto it = std::find_if(in.modes.begin(), in.modes.end(),
-                                 [&](const proofs::ClosedLoopMode& m) { return m.curvature == s.curvature; });
-    const int mode = static_cast<int>(it - in.modes.begin());
-    if (it == in.modes.end()) {
-      proofs::ClosedLoopMode m;
-      m.curvature = s.curvature;
-      in.modes.push_back(m);
-    }
-    in.segments.push_back({mode, s.length / in.speed});
-  }
+  SplitByCurvature(mission, &in.modes, &in.segments);
   const OuterLoopController<double> outer(v.outer);
   const InnerLoopController<double> inner(v.model, v.inner);
   Matrix6 weight = Matrix6::Zero();

@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "checks/closed_loop/linear_algebra.h"
+#include "checks/closed_loop/mission_modes.h"
 #include "core/common/validate.h"
 #include "core/guidance/mission.h"
 
@@ -101,17 +102,7 @@ proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, s
   in.steps = o.steps;
   const Mission mission(scenario.mission);
   in.speed = mission.speed();
-  for (const Segment& s : mission.segments()) {
-    const auto it = std::find_if(in.modes.begin(), in.modes.end(),
-                                 [&](const proofs::HeadingSampledMode& m) { return m.curvature == s.curvature; });
-    const int mode = static_cast<int>(it - in.modes.begin());
-    if (it == in.modes.end()) {
-      proofs::HeadingSampledMode m;
-      m.curvature = s.curvature;
-      in.modes.push_back(m);
-    }
-    in.segments.push_back({mode, s.length / in.speed});
-  }
+  SplitByCurvature(mission, &in.modes, &in.segments);
   const int rk4 = std::max(1, static_cast<int>(std::lround(period / scenario.dt)));
   Matrix9 weight = Matrix9::Zero();
   for (int i = 0; i < 9; ++i) weight(i, i) = 1.0 / (o.scale[static_cast<std::size_t>(i)] * o.scale[static_cast<std::size_t>(i)]);

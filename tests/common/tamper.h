@@ -2,6 +2,7 @@
 // Tampering with certificate files: the positions of every digit of the stored numbers, and
 // whether `recheck` rejects an edited file.
 
+#include <algorithm>
 #include <cctype>
 #include <cstring>
 #include <string>
@@ -63,6 +64,25 @@ inline void CheckTamperingIsDetected(const std::string& text, const std::vector<
   const std::string edited = FlipDigit(text, *rc::gen::elementOf(positions));
   RC_PRE(ChangesTheFile(text, edited));
   RC_ASSERT(RecheckRejects(edited));
+}
+
+/// About `samples` digits spread evenly over the file's numbers, each flipped in turn: how many
+/// of the edits changed the file, and how many of those recheck accepted (it must accept none).
+struct TamperOutcome {
+  int changed{0};
+  int accepted{0};
+};
+inline TamperOutcome TamperSpreadDigits(const std::string& text, std::size_t samples = 25) {
+  TamperOutcome out;
+  const std::vector<std::size_t> digits = CertificateDigitPositions(text);
+  const std::size_t stride = std::max<std::size_t>(1, digits.size() / samples);
+  for (std::size_t k = 0; k < digits.size(); k += stride) {
+    const std::string edited = FlipDigit(text, digits[k]);
+    if (!ChangesTheFile(text, edited)) continue;
+    ++out.changed;
+    if (!RecheckRejects(edited)) ++out.accepted;
+  }
+  return out;
 }
 
 }  // namespace shoal::testing

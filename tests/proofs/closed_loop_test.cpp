@@ -217,16 +217,9 @@ TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate reche
   REQUIRE(again.ok);
   REQUIRE(text.find("\"verdict\": \"passed\"") != std::string::npos);
   // A flipped digit anywhere in the numbers is caught.
-  const std::vector<std::size_t> digits = testing::CertificateDigitPositions(text);
-  REQUIRE(!digits.empty());
-  int changed = 0;
-  for (std::size_t k = 0; k < digits.size(); k += std::max<std::size_t>(1, digits.size() / 25)) {
-    const std::string edited = testing::FlipDigit(text, digits[k]);
-    if (!testing::ChangesTheFile(text, edited)) continue;
-    ++changed;
-    REQUIRE(testing::RecheckRejects(edited));
-  }
-  REQUIRE(changed > 5);
+  const testing::TamperOutcome tampered = testing::TamperSpreadDigits(text);
+  REQUIRE(tampered.accepted == 0);
+  REQUIRE(tampered.changed > 5);
 }
 
 TEST_CASE("ClosedLoop: the bands on two threads give the same certificate as on one", "[proofs][closed_loop]") {

@@ -234,15 +234,10 @@ TEST_CASE("Sampled: a band of S1's straight passes at 500 Hz, rechecks and rejec
   const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
   INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
   REQUIRE(again.ok);
-  const std::vector<std::size_t> digits = testing::CertificateDigitPositions(text);
-  int changed = 0;
-  for (std::size_t k = 0; k < digits.size(); k += std::max<std::size_t>(1, digits.size() / 25)) {
-    const std::string edited = testing::FlipDigit(text, digits[k]);
-    if (!testing::ChangesTheFile(text, edited)) continue;
-    ++changed;
-    REQUIRE(testing::RecheckRejects(edited));
-  }
-  REQUIRE(changed > 5);
+  // A flipped digit anywhere in the numbers is caught.
+  const testing::TamperOutcome tampered = testing::TamperSpreadDigits(text);
+  REQUIRE(tampered.accepted == 0);
+  REQUIRE(tampered.changed > 5);
   // Negative control: at 10 Hz S1 loses the track in simulation (docs/sampled.md); the same band
   // must not pass.
   const Certificate slow = CertifyClosedLoop(OneSampledBand(0.1, 0.0003, 0.001, 0.0388, 20000));

@@ -300,15 +300,10 @@ TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejec
   const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
   INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
   REQUIRE(again.ok);
-  const std::vector<std::size_t> digits = testing::CertificateDigitPositions(text);
-  int changed = 0;
-  for (std::size_t k = 0; k < digits.size(); k += std::max<std::size_t>(1, digits.size() / 25)) {
-    const std::string edited = testing::FlipDigit(text, digits[k]);
-    if (!testing::ChangesTheFile(text, edited)) continue;
-    ++changed;
-    REQUIRE(testing::RecheckRejects(edited));
-  }
-  REQUIRE(changed > 5);
+  // A flipped digit anywhere in the numbers is caught.
+  const testing::TamperOutcome tampered = testing::TamperSpreadDigits(text);
+  REQUIRE(tampered.accepted == 0);
+  REQUIRE(tampered.changed > 5);
 }
 
 TEST_CASE("SampledHeading: at a period where the loop does not settle the certificate does not pass", "[proofs][sampled_heading]") {
