@@ -50,6 +50,12 @@ void Validate(const ClosedLoopInputs& in) {
   ValidateMedusaParameters(in.model);
   if (in.thrusters.enabled) ValidateThrusterConfig(in.thrusters, "closed_loop.thrusters");
   RequirePositive("closed_loop.speed", in.speed);
+  for (const auto& [name, bound] : {std::pair<const char*, double>{"closed_loop.bound.current", in.current},
+                                    std::pair<const char*, double>{"closed_loop.bound.d_tilde", in.d_tilde}}) {
+    if (!(std::isfinite(bound) && bound >= 0.0 && bound < in.speed)) {
+      ThrowParameterError(name, FormatValue(bound), "must be finite, >= 0 and below the speed (m/s)");
+    }
+  }
   if (in.modes.empty()) ThrowParameterError("closed_loop.modes", "(none)", "must hold at least one mode");
   if (in.segments.empty()) ThrowParameterError("closed_loop.segments", "(none)", "must hold at least one segment");
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
@@ -117,6 +123,19 @@ InnerLoopController<T> Inner(const ClosedLoopInputs& in) {
   return InnerLoopController<T>(in.model.template cast<T>(), in.inner.template cast<T>());
 }
 
+// The exogenous inputs of the field: the current's path-frame components c = R(chi)^T Vc and the
+// estimate error d_tilde_B = R(psi)^T (d - d_hat), each anywhere in the box |.|_inf <= its bound
+// (the box holds the disk of every direction, so c may rotate on an arc). In double (the planner,
+// the tests' point functions) the nominal 0.
+template <typename T>
+Vector2<T> InputBox(double bound) {
+  if constexpr (std::is_same_v<T, double>) {
+    return Vector2<T>(0.0, 0.0);
+  } else {
+    return Vector2<T>(T(I(-bound, bound)), T(I(-bound, bound)));
+  }
+}
+
 // The one formula of the certificate, g = V_dot + gamma V at z (V = |z|^2, z = U (x - centre)),
 // with the field of CalcPathFramePhysicalRates at x. The branch and bound evaluates it on Jet2
 // (x from its box variables below), the planner and the tests in double.
@@ -124,11 +143,13 @@ InnerLoopController<T> Inner(const ClosedLoopInputs& in) {
 template <typename T>
 T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
            const InnerLoopController<T>& inner, const std::array<T, kDims>& z, const Vector6<T>& x,
-           const Vector2<T>* hold = nullptr) {
-  const Vector2<T> zero(T(0.0), T(0.0));
+           const Vector2<T>* hold = nullptr, const std::array<double, 4>* inputs = nullptr) {
+  // The inputs' boxes, or (the tests' point function) given values in them.
+  const Vector2<T> current = inputs == nullptr ? InputBox<T>(in.current) : Vector2<T>(T((*inputs)[0]), T((*inputs)[1]));
+  const Vector2<T> d_tilde = inputs == nullptr ? InputBox<T>(in.d_tilde) : Vector2<T>(T((*inputs)[2]), T((*inputs)[3]));
   const Vector6<T> f = hold == nullptr
-                           ? CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), zero, zero)
-                           : CalcPathFrameHeldRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), zero, zero, *hold);
+                           ? CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), current, d_tilde)
+                           : CalcPathFrameHeldRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), current, d_tilde, *hold);
   T rate(0.0);
   T norm2(0.0);
   for (int i = 0; i < kDims; ++i) {
@@ -164,10 +185,11 @@ Vector6<T> StateFromY(const ClosedLoopMode& mode, const std::array<T, kDims>& y,
 
 template <typename T>
 T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
-                const InnerLoopController<T>& inner, const std::array<T, kDims>& y, const Vector2<T>* hold = nullptr) {
+                const InnerLoopController<T>& inner, const std::array<T, kDims>& y, const Vector2<T>* hold = nullptr,
+                const std::array<double, 4>* inputs = nullptr) {
   std::array<T, kDims> z;
   const Vector6<T> x = StateFromY<T>(mode, y, &z);
-  return Decrease<T>(in, mode, gamma, outer, inner, z, x, hold);
+  return Decrease<T>(in, mode, gamma, outer, inner, z, x, hold, inputs);
 }
 
 // The box cut to the ball |z|^2 <= level that holds the band: z_i^2 <= level - sum_(j != i)
@@ -218,8 +240,7 @@ I CurvatureHull(const ClosedLoopInputs& in) {
 // (4.24) along the loop, d/dt [u_d, r_d] (CalcPathFrameCommandRate), over an x-box and a range of
 // curvatures.
 Vector2<I> CommandRate(const ClosedLoopInputs& in, const Vector6<I>& x, const I& curvature) {
-  const Vector2<I> zero(I(0.0), I(0.0));
-  return CalcPathFrameCommandRate<I>(Outer<I>(in), x, I(in.speed), curvature, zero, zero);
+  return CalcPathFrameCommandRate<I>(Outer<I>(in), x, I(in.speed), curvature, InputBox<I>(in.current), InputBox<I>(in.d_tilde));
 }
 
 // The hold offset o(t) = [u_d, r_d](x_k) - [u_d, r_d](x(t)) = -int_(t_k)^t c(x(s)) ds, c = d/dt
@@ -239,8 +260,7 @@ Vector2<T> CommandRateOf(const ClosedLoopInputs& in, const ClosedLoopMode& mode,
                          const std::array<T, kDims>& y, const T& curvature) {
   std::array<T, kDims> z;
   const Vector6<T> x = StateFromY<T>(mode, y, &z);
-  const Vector2<T> zero(T(0.0), T(0.0));
-  return CalcPathFrameCommandRate<T>(outer, x, T(in.speed), curvature, zero, zero);
+  return CalcPathFrameCommandRate<T>(outer, x, T(in.speed), curvature, InputBox<T>(in.current), InputBox<T>(in.d_tilde));
 }
 
 HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
@@ -251,8 +271,8 @@ HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode, 
     const double reach = (h * I(in.state_rate_bound[static_cast<std::size_t>(j)])).hi();
     wide(j) = J::Variable(x(j) + I(-reach, reach), j);
   }
-  const Vector2<J> zero(J(0.0), J(0.0));
-  const Vector2<J> c = CalcPathFrameCommandRate<J>(Outer<J>(in), wide, J(in.speed), J(CurvatureHull(in)), zero, zero);
+  const Vector2<J> c = CalcPathFrameCommandRate<J>(Outer<J>(in), wide, J(in.speed), J(CurvatureHull(in)),
+                                                   InputBox<J>(in.current), InputBox<J>(in.d_tilde));
   HoldModel out{I(0.0, in.period), {}};
   for (int i = 0; i < 2; ++i) {
     I s(0.0);
@@ -317,6 +337,8 @@ ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
   const Vector2<I> offset(h * I(-in.command_rate_bound[0], in.command_rate_bound[0]),
                           h * I(-in.command_rate_bound[1], in.command_rate_bound[1]));
   const Vector2<I> zero(I(0.0), I(0.0));
+  const Vector2<I> current = InputBox<I>(in.current);
+  const Vector2<I> d_tilde = InputBox<I>(in.d_tilde);
   ClosedLoopHoldRates out;
   const auto most = [](double* m, const I& x) { *m = std::fmax(*m, std::fmax(std::abs(x.lo()), std::abs(x.hi()))); };
   double force_lo = INFINITY;
@@ -328,12 +350,12 @@ ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
       if (sampled) {
         const Vector2<I> rate = CommandRate(in, x, curvature);
         for (std::size_t i = 0; i < 2; ++i) most(&out.command[i], rate(static_cast<int>(i)));
-        const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed), I(mode.curvature), zero, zero, offset);
+        const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed), I(mode.curvature), current, d_tilde, offset);
         for (std::size_t i = 0; i < kDims; ++i) most(&out.state[i], f(static_cast<int>(i)));
       }
       // (4.22)'s tau on the command the inner law tracks (the held one when sampled), and the
       // thrusters' forces for it (Sec. 3.5).
-      const Vector2<I> command = CalcPathFrameCommand<I>(outer, x, I(in.speed), zero, zero) + (sampled ? offset : zero);
+      const Vector2<I> command = CalcPathFrameCommand<I>(outer, x, I(in.speed), current, d_tilde) + (sampled ? offset : zero);
       const Vector2<I> tau = inner.CalcControl(Vector3<I>(x(2), x(3), x(5)), command(0), command(1));
       const Vector2<I> forces = CalcThrusterForces(tau, in.thrusters.arm);
       for (int i = 0; i < 2; ++i) {
@@ -701,8 +723,8 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
                                        {"Kd.k_u", point(in.inner.k_u)},
                                        {"Kd.k_r", point(in.inner.k_r)},
                                        {"speed", point(in.speed)},
-                                       {"bound.current", point(0.0)},
-                                       {"bound.d_tilde", point(0.0)},
+                                       {"bound.current", point(in.current)},
+                                       {"bound.d_tilde", point(in.d_tilde)},
                                        {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
   internal::AddModelInputs(in.model, &out);
   if (in.thrusters.enabled) {
@@ -746,12 +768,8 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
   in.inner.k_r = get("Kd.k_r");
   in.model = internal::ReadModelInputs(get);
   in.speed = get("speed");
-  for (const char* key : {"bound.current", "bound.d_tilde"}) {
-    if (get(key) != 0.0) {
-      throw CertificateError(source + ": inputs." + key + ": " + FormatValue(get(key)) +
-                             " must be 0 (the closed-loop certificate covers no current and an exact d estimate so far)");
-    }
-  }
+  in.current = get("bound.current");
+  in.d_tilde = get("bound.d_tilde");
   in.max_boxes = integer("search.max_boxes", 1.0, static_cast<double>(kMaxBudget));
   if (c.inputs.count("thrusters.arm") != 0) {
     in.thrusters.enabled = true;
@@ -835,10 +853,11 @@ std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& in, 
 }
 
 double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double gamma, const std::array<double, 6>& y,
-                              const std::array<double, 2>& hold_offset) {
+                              const std::array<double, 2>& hold_offset, const std::array<double, 4>& inputs) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
   const Vector2<double> hold(hold_offset[0], hold_offset[1]);
-  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y, in.period > 0.0 ? &hold : nullptr);
+  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y, in.period > 0.0 ? &hold : nullptr,
+                               &inputs);
 }
 
 Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& in, int mode_index, double gamma, double level_hi,
@@ -877,11 +896,16 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
                                                      : "without actuator saturation"),
       "the target moves at `speed` along the segments in order, each of constant curvature mode[segment.mode].curvature "
       "for segment.duration seconds; its course is continuous at the switches",
-      "no current (bound.current = 0) and an exact estimate of d = pd_dot (bound.d_tilde = 0)",
+      "a constant current |Vc| <= bound.current (any direction: its path-frame components anywhere in the box "
+      "|c|_inf <= bound.current, so they may turn with the path) and an estimate error d - d_hat constant in {I} with "
+      "|.| <= bound.d_tilde (its body-frame components anywhere in the box |.|_inf <= bound.d_tilde)",
       "state x = [e'_x, e'_y, u, v, phi, r], phi = psi - chi (CalcPathFramePhysicalRates); V_m(x) = |U_m (x - centre_m)|^2 "
       "with U_m = mode[m].U (upper triangular)"};
-  cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
-  cert.provenance["bound.d_tilde"] = {Source::kExogenous, "0: an exact estimate of d, by construction"};
+  cert.provenance["bound.current"] = {Source::kExogenous, in.current == 0.0 ? "0: no current, an input of the certificate"
+                                                                            : "the current's magnitude, an input of the certificate"};
+  cert.provenance["bound.d_tilde"] = {Source::kExogenous, in.d_tilde == 0.0 ? "0: an exact estimate of d, by construction"
+                                                                            : "|d - d_hat| by construction of the vehicle's d "
+                                                                              "source (target-velocity: |Vc|), an input"};
   // One cover of the sets for the hold's rates and the thrusters' forces.
   const ClosedLoopHoldRates rates = sampled || in.thrusters.enabled ? HoldRates(in) : ClosedLoopHoldRates{};
   if (sampled) {

@@ -7,8 +7,8 @@
 /// inner law (4.22) and the model (3.11)-(3.13), in the path-frame state
 /// x = [e'_x, e'_y, u, v, phi, r] with phi = psi - chi, for a target at constant speed on a mission
 /// of segments of constant curvature (lines and arcs). Its hypotheses are exogenous only: the
-/// mission (speed, curvatures, segment durations), no current and an exact estimate of d (the
-/// cases it covers so far). No bound on u~, r~ or v is assumed: they are states here.
+/// mission (speed, curvatures, segment durations), a bound on a constant current and on the
+/// estimate error of d. No bound on u~, r~ or v is assumed: they are states here.
 ///
 /// For each curvature of the mission (a "mode") the certificate holds a quadratic
 /// V_m(x) = |U_m (x - x*_m)|^2 (U_m upper triangular, x*_m near the mode's equilibrium) and levels
@@ -65,6 +65,11 @@ struct ClosedLoopInputs {
   InnerLoopGains<double> inner{};
   MedusaParameters<double> model{};
   double speed{0.5};  ///< the target's speed along the path (m/s)
+  /// Exogenous inputs (issue 15): |Vc| <= current (m/s), constant in {I}, any direction; and the
+  /// estimate error |d - d_hat| <= d_tilde (m/s), constant in {I} (a leader's d source: exact
+  /// gives 0, target-velocity |Vc|). Both enter the field as interval boxes.
+  double current{0.0};
+  double d_tilde{0.0};
   std::vector<ClosedLoopMode> modes;
   std::vector<ClosedLoopSegment> segments;  ///< in mission order
   long max_boxes{4000000};                  ///< budget of each band's branch and bound
@@ -131,8 +136,10 @@ double ClosedLoopLyapunov(const ClosedLoopInputs& inputs, int mode, const Vector
 /// the enclosure of g over a box of y that the search decides on (the box first cut to
 /// |z|^2 <= level_hi): for the tests that hold the enclosure to the function.
 /// With period > 0 the inner law tracks the command at the state plus `hold_offset` (the sampled loop).
+/// `exogenous` = [c_x, c_y, d~_x, d~_y]: the current's path-frame components and the estimate
+/// error's body-frame components, each within its bound (the enclosure holds every such value).
 double ClosedLoopBandFunction(const ClosedLoopInputs& inputs, int mode, double gamma, const std::array<double, 6>& y,
-                              const std::array<double, 2>& hold_offset = {});
+                              const std::array<double, 2>& hold_offset = {}, const std::array<double, 4>& exogenous = {});
 Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& inputs, int mode, double gamma, double level_hi,
                                const std::array<Bounds, 6>& box);
 

@@ -124,18 +124,20 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
     ThrowParameterError(field + ".perturbation", "(scheduled)",
                         "must be none: a scheduled current, estimate error or manoeuvre is not covered by the certificate");
   }
-  if (v.in_current && scenario.current_I.norm() > 0.0) {
-    ThrowParameterError("current", "[" + FormatValue(scenario.current_I(0)) + ", " + FormatValue(scenario.current_I(1)) + "]",
-                        "must be 0 for the vehicle: the closed-loop certificate covers no current so far");
-  }
+  // The exogenous inputs: the current's magnitude and the estimate error the vehicle's d source
+  // leaves (exact: none; target-velocity ignores the current, so d - d_hat = -Vc).
+  const double current = v.in_current ? scenario.current_I.norm() : 0.0;
   if (v.disturbance == DisturbanceSource::kZero) {
     ThrowParameterError(field + ".controller.disturbance", "zero",
-                        "must be exact or target-velocity (with no current both are the exact d): d_hat = 0 is not covered");
+                        "must be exact or target-velocity: d_hat = 0 leaves |d - d_hat| = |pd_dot - Vc|, about the speed, "
+                        "which no set of this certificate holds");
   }
   proofs::ClosedLoopInputs in;
   in.outer = v.outer;
   in.inner = v.inner;
   in.model = v.model;
+  in.current = current;
+  in.d_tilde = v.disturbance == DisturbanceSource::kExact ? 0.0 : current;
   in.thrusters = v.thrusters;  // enabled: the certificate proves them unsaturated on its sets
   in.max_boxes = o.max_boxes;
   const Mission mission(scenario.mission);

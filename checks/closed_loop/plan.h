@@ -46,8 +46,9 @@ double MaxRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double 
 /// @throws ParameterError, naming the field, for a vehicle this certificate does not cover: an
 /// index past the scenario's, a follower, a heading-surge or full-information controller, a
 /// sampled (`rate` > 0) one unless options.period > 0, an `inner_rate` > 0, a scheduled perturbation or manoeuvre, the Ch. 6 realism,
-/// a current on the vehicle, a d estimate that is not exact, a loop with no stable
-/// equilibrium on a curvature of the mission, or options out of range.
+/// a d estimate of zero (`disturbance: zero`), a loop with no stable equilibrium on a curvature of
+/// the mission, or options out of range. A current on the vehicle becomes the input bound.current
+/// (its magnitude), and with `disturbance: target-velocity` also bound.d_tilde (the same).
 proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t vehicle, const ClosedLoopPlanOptions& options = {});
 
 }  // namespace shoal::checks

@@ -137,11 +137,11 @@ TEST_CASE("CertifyCli: --prop closed-loop on a small budget is inconclusive, con
   REQUIRE(file.find("\"bound.e_prime\"") == std::string::npos);  // nothing concluded
   REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
   REQUIRE(ReadText(dir / "b.log").find("every obligation and conclusion rechecks") != std::string::npos);
-  // A follower, a current or a sampled law is refused with the field named, exit 2.
+  // A follower or a d estimate of zero is refused with the field named, exit 2.
   REQUIRE(RunShoal("certify S2 --prop closed-loop --vehicle follower1", dir / "c.log") == 2);
   REQUIRE(ReadText(dir / "c.log").find("role") != std::string::npos);
-  REQUIRE(RunShoal("certify S1 --prop closed-loop --set 'current=[0.1, 0]'", dir / "d.log") == 2);
-  REQUIRE(ReadText(dir / "d.log").find("current") != std::string::npos);
+  REQUIRE(RunShoal("certify S1 --prop closed-loop --set 'vehicles[0].controller.disturbance=zero'", dir / "d.log") == 2);
+  REQUIRE(ReadText(dir / "d.log").find("vehicles[0].controller.disturbance") != std::string::npos);
 }
 
 TEST_CASE("CertifyCli: --prop sampled at --rate on a small budget is inconclusive, and the file rechecks with its period",

@@ -155,6 +155,34 @@ TEST_CASE("ClosedLoop: the band enclosure contains the function at every sampled
   });
 }
 
+TEST_CASE("ClosedLoop: with a current and an estimate error the band enclosure holds every input value in their bounds",
+          "[proofs][closed_loop]") {
+  ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  plan.current = 0.05;
+  plan.d_tilde = 0.02;
+  const ClosedLoopMode& mode = plan.modes[1];  // an arc: the current's path-frame components turn there
+  const double level_hi = 0.1;
+  const double gamma = 0.03;
+  rc::prop("containment", [&] {
+    const testing::BandBox b = testing::RandomBandBox(mode);
+    const Bounds g = ClosedLoopBandEnclosure(plan, 1, gamma, level_hi, b.box);
+    for (int k = 0; k < 12; ++k) {
+      double z2 = 0.0;
+      const std::array<double, 6> y = testing::RandomPointIn(b, mode, &z2);
+      if (z2 > level_hi) continue;
+      const double a = *rc::gen::inRange(-1000, 1001) / 1000.0;
+      const double c = *rc::gen::inRange(-1000, 1001) / 1000.0;
+      const double angle = *rc::gen::inRange(0, 6284) / 1000.0;
+      const std::array<double, 4> inputs{plan.current * a * std::cos(angle), plan.current * a * std::sin(angle),
+                                         plan.d_tilde * c * std::sin(angle), plan.d_tilde * c * std::cos(angle)};
+      const double value = ClosedLoopBandFunction(plan, 1, gamma, y, {}, inputs);
+      const double slack = 1e-12 * (1.0 + std::abs(value));
+      RC_ASSERT(value >= g.lo - slack);
+      RC_ASSERT(value <= g.hi + slack);
+    }
+  });
+}
+
 // S1's plan with one mode (the straight), one band and one segment: a certificate of seconds.
 ClosedLoopInputs OneBand(double lo, double hi, double rate, long boxes) {
   const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
@@ -196,6 +224,36 @@ TEST_CASE("ClosedLoop: with thrusters the forces on the set are proved inside th
   const Certificate plain = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.0388, 100000));
   REQUIRE(plain.inputs.count("thrusters.arm") == 0);
   REQUIRE(plain.assumptions[0].find("without actuator saturation") != std::string::npos);
+}
+
+TEST_CASE("ClosedLoop: a current is an input: 0.1 mm/s passes a band of S1's straight, 10 mm/s does not", "[proofs][closed_loop]") {
+  // The plan's rates leave little slack: the band [0.012, 0.03] at rate 0.03 decreases by about
+  // 5e-4 at its inner level, and a current of 0.01 m/s moves V_dot by more (proofs/closed-loop.md).
+  ClosedLoopInputs in = OneBand(0.012, 0.03, 0.03, 200000);
+  in.current = 1e-4;
+  const Certificate small = CertifyClosedLoop(in);
+  INFO(small.obligations.back().detail);
+  REQUIRE(small.verdict() == Verdict::kPassed);
+  REQUIRE(small.standing() == Standing::kProved);
+  REQUIRE(small.inputs.at("bound.current").hi == 1e-4);
+  REQUIRE(small.provenance.at("bound.current").source == Source::kExogenous);
+  const RecheckResult again = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(small), "c.json"), "c.json");
+  REQUIRE(again.ok);
+  in.current = 0.01;
+  in.max_boxes = 20000;
+  const Certificate large = CertifyClosedLoop(in);
+  REQUIRE(large.verdict() != Verdict::kPassed);
+  REQUIRE(large.conclusions.empty());
+  // The planner takes the scenario's current as the bound, and a target-velocity d source's error.
+  Scenario s = MakeBuiltinScenario("S1");
+  s.current_I = Vector2<double>(0.03, -0.04);
+  s.vehicles[0].in_current = true;
+  s.vehicles[0].disturbance = DisturbanceSource::kTargetVelocity;
+  const ClosedLoopInputs planned = checks::PlanClosedLoop(s, 0);
+  REQUIRE(std::abs(planned.current - 0.05) < 1e-15);
+  REQUIRE(std::abs(planned.d_tilde - 0.05) < 1e-15);
+  s.vehicles[0].disturbance = DisturbanceSource::kExact;
+  REQUIRE(checks::PlanClosedLoop(s, 0).d_tilde == 0.0);
 }
 
 TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate rechecks and rejects tampering",
@@ -269,8 +327,14 @@ TEST_CASE("ClosedLoop: bad inputs and unsupported vehicles are refused with the 
   bad.segments = {{3, 10.0}};
   REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.segment[0].mode"));
   Scenario s = MakeBuiltinScenario("S1");
-  s.current_I = Vector2<double>(0.1, 0.0);
-  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(s, 0), Catch::Contains("current"));
+  s.vehicles[0].disturbance = DisturbanceSource::kZero;
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(s, 0), Catch::Contains("vehicles[0].controller.disturbance"));
+  bad = OneBand(0.0003, 0.001, 0.0388, 10);
+  bad.current = 0.6;  // above the speed
+  REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.bound.current"));
+  bad = OneBand(0.0003, 0.001, 0.0388, 10);
+  bad.d_tilde = -0.1;
+  REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.bound.d_tilde"));
   REQUIRE_THROWS_WITH(checks::PlanClosedLoop(MakeBuiltinScenario("S2"), 1), Catch::Contains("role"));
   Scenario sampled = MakeBuiltinScenario("S1");
   sampled.vehicles[0].control_rate = 10.0;
