@@ -168,6 +168,28 @@ TEST_CASE("CertifyCli: --prop sampled at --rate on a small budget is inconclusiv
   REQUIRE(ReadText(dir / "d.log").find("inner_rate") != std::string::npos);
 }
 
+TEST_CASE("CertifyCli: --prop sampled on S4's heading/surge leader fails at the switches with a certified point, and rechecks",
+          "[cli][proofs][sampled_heading]") {
+  const shoal::testing::TempDir tmp("shoal_certify_cli_heading");
+  const fs::path& dir = tmp.path();
+  const fs::path cert = dir / "h.json";
+  REQUIRE(RunShoal("certify S4 --prop sampled --out '" + cert.string() + "'", dir / "a.log") == 1);
+  const std::string log = ReadText(dir / "a.log");
+  INFO(log);
+  REQUIRE(log.find("Prop. sampled-heading-surge") != std::string::npos);
+  REQUIRE(log.find("passed       mode[0].contraction") != std::string::npos);
+  REQUIRE(log.find("failed       segment[0].entry") != std::string::npos);
+  REQUIRE(log.find("certified point") != std::string::npos);
+  REQUIRE(ReadText(cert).find("\"proposition\": \"sampled-heading-surge\"") != std::string::npos);
+  REQUIRE(RunShoal("recheck '" + cert.string() + "'", dir / "b.log") == 1);
+  REQUIRE(ReadText(dir / "b.log").find("every obligation and conclusion rechecks") != std::string::npos);
+  // One straight: no switch, passed (exit 0); --max-period is for (4.11) only (exit 2).
+  REQUIRE(RunShoal("certify S4 --prop sampled --set 'mission.segments=[{line: 75}]'", dir / "c.log") == 0);
+  REQUIRE(ReadText(dir / "c.log").find("verdict: passed, proved") != std::string::npos);
+  REQUIRE(RunShoal("certify S4 --prop sampled --max-period", dir / "d.log") == 2);
+  REQUIRE(ReadText(dir / "d.log").find("--max-period") != std::string::npos);
+}
+
 TEST_CASE("CertifyCli: --all certifies every vehicle of S2, the followers' observers (5.27) included",
           "[cli][proofs][observer_cert]") {
   const shoal::testing::TempDir tmp("shoal_certify_cli_all");
