@@ -373,15 +373,17 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
                "((3.11)-(3.13)): certified invariant sets of the sample map per segment, with the entry at each switch";
   cert.inputs = ToInputMap(in);
   cert.assumptions = {
-      "vehicle model (3.11)-(3.13) with the given coefficients; the heading/surge law (6.2)-(6.5) and the PID "
-      "(HeadingPidController) evaluated at the sample instants t_k = k period from the exact state there (no navigation "
-      "filter or sensor noise), their torques held (zero-order hold) through the thrusters",
-      "the target moves at `speed` along the segments in order, each of constant curvature mode[segment.mode].curvature "
-      "for segment.duration seconds; its course is continuous at the switches",
-      "no current (bound.current = 0), so the law's feedforward d_hat is the target's velocity",
-      "the sample state xi = [e_x, e_y, phi, u, v, r, phi_d, I_psi, I_u] (core/control/heading_surge_sample.h); "
-      "S_m(r) = {|U_m (xi - centre_m)| <= r} with U_m = mode[m].U (upper triangular)",
-      "the plant's flow over each period is enclosed by validated Picard steps (flow.substeps per period)"};
+      std::string("vehicle model (3.11)-(3.13) with the given coefficients; the heading/surge law (6.2)-(6.5) and the "
+                  "PID (HeadingPidController) evaluated at the sample instants t_k = k period from the exact state "
+                  "there (no navigation filter or sensor noise), their torques held (zero-order hold) ") +
+          (in.thrusters.enabled ? "through the thrusters, proved unsaturated on the sets (obligations mode[m].thrusters)"
+                                : "without actuator saturation"),
+      std::string("the target moves at `speed` along the segments in order, each of constant curvature "
+                  "mode[segment.mode].curvature for segment.duration seconds; its course is continuous at the switches"),
+      std::string("no current (bound.current = 0), so the law's feedforward d_hat is the target's velocity"),
+      std::string("the sample state xi = [e_x, e_y, phi, u, v, r, phi_d, I_psi, I_u] (core/control/heading_surge_sample.h); "
+                  "S_m(r) = {|U_m (xi - centre_m)| <= r} with U_m = mode[m].U (upper triangular)"),
+      std::string("the plant's flow over each period is enclosed by validated Picard steps (flow.substeps per period)")};
   cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
 
   std::vector<bool> used(in.modes.size(), false);

@@ -52,7 +52,8 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("--prop", o->prop_text,
                   "4.2: outer-loop ISS (default); 4.6: closed-loop invariant set; 5.27: a follower's observer; "
                   "closed-loop: a mission leader's whole loop on its mission, on exogenous bounds only (minutes); "
-                  "sampled: the same with (4.11) sampled and held at --rate")
+                  "sampled: the same with (4.11) sampled and held at --rate (on a heading-surge leader: its law "
+                  "(6.2)-(6.5) with the PID, sampled and held, seconds)")
       ->check(CLI::IsMember({"4.2", "4.6", "5.27", "closed-loop", "sampled"}));
   cmd->add_flag("--all", o->all,
                 "Every vehicle and every proposition that applies to it (4.2 and 5.27); --out is then a folder");
@@ -83,7 +84,8 @@ Action AddCertifyCommand(CLI::App& app) {
   cmd->add_option("--threads", o->threads,
                   "closed-loop, sampled: threads for its bands (0: the hardware's; the certificate does not depend on it)");
   cmd->add_option("--rate", o->rate,
-                  "sampled: the rate of (4.11) in Hz (default: the vehicle's controller.rate)");
+                  "sampled: the sampling rate in Hz (default: the vehicle's controller.rate; heading-surge: or the "
+                  "realism's control_rate)");
   cmd->add_flag("--max-period", o->max_period,
                 "sampled: bisect for the largest certified period (each step a full certificate, minutes each) "
                 "against the smallest simulated period that diverges; writes the certificate at that period");

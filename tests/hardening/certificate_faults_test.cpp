@@ -21,7 +21,6 @@
 namespace shoal {
 namespace {
 
-namespace fs = std::filesystem;
 using testing::ReadText;
 using testing::TempDir;
 const auto& Shoal = testing::RunShoal;
