@@ -39,10 +39,8 @@ constexpr double kMaxPeriod = 10.0;
 // The hold bounds' box cover of a mode's set: bisections per path (at most 2^depth leaves).
 constexpr int kHoldCoverDepth = 14;
 
-std::string ModeKey(std::size_t m, const std::string& field) { return "mode[" + std::to_string(m) + "]." + field; }
-std::string SegmentKey(std::size_t k, const std::string& field) {
-  return "segment[" + std::to_string(k) + "]." + field;
-}
+using internal::ModeKey;
+using internal::SegmentKey;
 
 void Validate(const ClosedLoopInputs& in) {
   ValidateOuterLoopGains(in.outer, "closed_loop");
@@ -742,17 +740,9 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
     out[ModeKey(k, "curvature")] = point(mode.curvature);
     for (std::size_t j = 0; j < mode.levels.size(); ++j) out[ModeKey(k, "level[" + std::to_string(j) + "]")] = point(mode.levels[j]);
     for (std::size_t j = 0; j < mode.rates.size(); ++j) out[ModeKey(k, "rate[" + std::to_string(j) + "]")] = point(mode.rates[j]);
-    for (int i = 0; i < kDims; ++i) {
-      out[ModeKey(k, "centre[" + std::to_string(i) + "]")] = point(mode.centre(i));
-      for (int j = i; j < kDims; ++j) {
-        out[ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]")] = point(mode.factor(i, j));
-      }
-    }
+    internal::AddModeShape(k, mode.centre, mode.factor, &out);
   }
-  for (std::size_t k = 0; k < in.segments.size(); ++k) {
-    out[SegmentKey(k, "mode")] = point(static_cast<double>(in.segments[k].mode));
-    out[SegmentKey(k, "duration")] = point(in.segments[k].duration);
-  }
+  internal::AddSegments(in.segments, &out);
   return out;
 }
 
@@ -798,19 +788,10 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
     for (std::size_t j = 0; c.inputs.count(ModeKey(k, "rate[" + std::to_string(j) + "]")) != 0; ++j) {
       mode.rates.push_back(get(ModeKey(k, "rate[" + std::to_string(j) + "]")));
     }
-    mode.factor.setZero();
-    for (int i = 0; i < kDims; ++i) {
-      mode.centre(i) = get(ModeKey(k, "centre[" + std::to_string(i) + "]"));
-      for (int j = i; j < kDims; ++j) mode.factor(i, j) = get(ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
-    }
+    internal::ReadModeShape(reader, k, &mode.centre, &mode.factor);
     in.modes.push_back(mode);
   }
-  for (std::size_t k = 0; c.inputs.count(SegmentKey(k, "mode")) != 0; ++k) {
-    ClosedLoopSegment s;
-    s.mode = static_cast<int>(integer(SegmentKey(k, "mode"), 0.0, std::fmax(0.0, static_cast<double>(in.modes.size()) - 1.0)));
-    s.duration = get(SegmentKey(k, "duration"));
-    in.segments.push_back(s);
-  }
+  in.segments = internal::ReadSegments<ClosedLoopSegment>(reader, in.modes.size());
   // Every input key must be one the certificate reads (no stray mode or segment).
   if (ToInputMap(in).size() != c.inputs.size()) {
     throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) + " entries, but its modes and segments "

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/common/validate.h"
 #include "core/model/medusa_model.h"
@@ -82,6 +83,56 @@ class InputReader {
   const Certificate& c_;
   std::string source_;
 };
+
+/// The keys of a mission certificate's modes and segments: "mode[m].field", "segment[k].field".
+inline std::string ModeKey(std::size_t m, const std::string& field) { return "mode[" + std::to_string(m) + "]." + field; }
+inline std::string SegmentKey(std::size_t k, const std::string& field) {
+  return "segment[" + std::to_string(k) + "]." + field;
+}
+
+/// A mode's centre and upper-triangular factor as inputs "mode[k].centre[i]", "mode[k].U[i][j]"
+/// (j >= i), and back (the entries below the diagonal read as 0).
+template <int N>
+void AddModeShape(std::size_t k, const Eigen::Matrix<double, N, 1>& centre, const Eigen::Matrix<double, N, N>& factor,
+                  std::map<std::string, Bounds>* out) {
+  for (int i = 0; i < N; ++i) {
+    (*out)[ModeKey(k, "centre[" + std::to_string(i) + "]")] = Bounds{centre(i), centre(i)};
+    for (int j = i; j < N; ++j) {
+      (*out)[ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]")] = Bounds{factor(i, j), factor(i, j)};
+    }
+  }
+}
+template <int N>
+void ReadModeShape(const InputReader& reader, std::size_t k, Eigen::Matrix<double, N, 1>* centre,
+                   Eigen::Matrix<double, N, N>* factor) {
+  factor->setZero();
+  for (int i = 0; i < N; ++i) {
+    (*centre)(i) = reader.Point(ModeKey(k, "centre[" + std::to_string(i) + "]"));
+    for (int j = i; j < N; ++j) (*factor)(i, j) = reader.Point(ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+  }
+}
+
+/// Segments {mode, duration} as inputs "segment[k].mode", "segment[k].duration", and back (each
+/// mode an integer naming one of `modes`).
+template <typename Segment>
+void AddSegments(const std::vector<Segment>& segments, std::map<std::string, Bounds>* out) {
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const double mode = static_cast<double>(segments[k].mode);
+    (*out)[SegmentKey(k, "mode")] = Bounds{mode, mode};
+    (*out)[SegmentKey(k, "duration")] = Bounds{segments[k].duration, segments[k].duration};
+  }
+}
+template <typename Segment>
+std::vector<Segment> ReadSegments(const InputReader& reader, std::size_t modes) {
+  std::vector<Segment> out;
+  for (std::size_t k = 0; reader.Has(SegmentKey(k, "mode")); ++k) {
+    Segment s;
+    s.mode = static_cast<int>(reader.Integer(SegmentKey(k, "mode"), 0.0, std::fmax(0.0, static_cast<double>(modes) - 1.0)));
+    s.duration = reader.Point(SegmentKey(k, "duration"));
+    out.push_back(s);
+  }
+  return out;
+}
 
 /// "[lo, hi]" for messages.
 inline std::string Show(const Bounds& b) { return ToString(b); }

@@ -26,10 +26,8 @@ using Matrix9 = Eigen::Matrix<double, 9, 9>;
 constexpr int kMaxSubsteps = 100000;
 constexpr int kMaxSteps = 1000;
 
-std::string ModeKey(std::size_t m, const std::string& field) { return "mode[" + std::to_string(m) + "]." + field; }
-std::string SegmentKey(std::size_t k, const std::string& field) {
-  return "segment[" + std::to_string(k) + "]." + field;
-}
+using internal::ModeKey;
+using internal::SegmentKey;
 
 void Validate(const HeadingSampledInputs& in) {
   ValidateHeadingSurgeGains(in.law, "heading");
@@ -296,17 +294,9 @@ std::map<std::string, Bounds> ToInputMap(const HeadingSampledInputs& in) {
     const HeadingSampledMode& mode = in.modes[k];
     out[ModeKey(k, "curvature")] = point(mode.curvature);
     out[ModeKey(k, "radius")] = point(mode.radius);
-    for (int i = 0; i < 9; ++i) {
-      out[ModeKey(k, "centre[" + std::to_string(i) + "]")] = point(mode.centre(i));
-      for (int j = i; j < 9; ++j) {
-        out[ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]")] = point(mode.factor(i, j));
-      }
-    }
+    internal::AddModeShape(k, mode.centre, mode.factor, &out);
   }
-  for (std::size_t k = 0; k < in.segments.size(); ++k) {
-    out[SegmentKey(k, "mode")] = point(static_cast<double>(in.segments[k].mode));
-    out[SegmentKey(k, "duration")] = point(in.segments[k].duration);
-  }
+  internal::AddSegments(in.segments, &out);
   return out;
 }
 
@@ -343,19 +333,10 @@ HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& c, c
     HeadingSampledMode mode;
     mode.curvature = get(ModeKey(k, "curvature"));
     mode.radius = get(ModeKey(k, "radius"));
-    mode.factor.setZero();
-    for (int i = 0; i < 9; ++i) {
-      mode.centre(i) = get(ModeKey(k, "centre[" + std::to_string(i) + "]"));
-      for (int j = i; j < 9; ++j) mode.factor(i, j) = get(ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
-    }
+    internal::ReadModeShape(reader, k, &mode.centre, &mode.factor);
     in.modes.push_back(mode);
   }
-  for (std::size_t k = 0; c.inputs.count(SegmentKey(k, "mode")) != 0; ++k) {
-    HeadingSampledSegment s;
-    s.mode = static_cast<int>(integer(SegmentKey(k, "mode"), 0.0, std::fmax(0.0, static_cast<double>(in.modes.size()) - 1.0)));
-    s.duration = get(SegmentKey(k, "duration"));
-    in.segments.push_back(s);
-  }
+  in.segments = internal::ReadSegments<HeadingSampledSegment>(reader, in.modes.size());
   if (ToInputMap(in).size() != c.inputs.size()) {
     throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) + " entries, but its modes and segments "
                            "account for " + std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
