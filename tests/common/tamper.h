@@ -66,6 +66,13 @@ inline void CheckTamperingIsDetected(const std::string& text, const std::vector<
   RC_ASSERT(RecheckRejects(edited));
 }
 
+/// Recheck of a certificate's text: empty when every claim rechecks, else the first mismatch.
+inline std::string RecheckText(const std::string& text) {
+  const proofs::RecheckResult r = proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "c.json"), "c.json");
+  if (r.ok) return "";
+  return r.mismatches.empty() ? std::string("recheck failed") : r.mismatches.front();
+}
+
 /// About `samples` digits spread evenly over the file's numbers, each flipped in turn: how many
 /// of the edits changed the file, and how many of those recheck accepted (it must accept none).
 struct TamperOutcome {

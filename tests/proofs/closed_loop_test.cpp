@@ -270,9 +270,7 @@ TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate reche
   REQUIRE(RequireConclusion(c, "bound.e_prime").hi < 0.2);
   REQUIRE(RequireConclusion(c, "range.u").lo > 0.0);
   const std::string text = FormatCertificateJson(c);
-  const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
-  INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
-  REQUIRE(again.ok);
+  REQUIRE(testing::RecheckText(text).empty());
   REQUIRE(text.find("\"verdict\": \"passed\"") != std::string::npos);
   // A flipped digit anywhere in the numbers is caught.
   const testing::TamperOutcome tampered = testing::TamperSpreadDigits(text);

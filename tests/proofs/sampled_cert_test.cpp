@@ -231,9 +231,7 @@ TEST_CASE("Sampled: a band of S1's straight passes at 500 Hz, rechecks and rejec
   REQUIRE(RequireConclusion(c, "period").hi == 0.002);
   const std::string text = FormatCertificateJson(c);
   REQUIRE(text.find("\"proposition\": \"sampled\"") != std::string::npos);
-  const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
-  INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
-  REQUIRE(again.ok);
+  REQUIRE(testing::RecheckText(text).empty());
   // A flipped digit anywhere in the numbers is caught.
   const testing::TamperOutcome tampered = testing::TamperSpreadDigits(text);
   REQUIRE(tampered.accepted == 0);

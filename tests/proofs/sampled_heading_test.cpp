@@ -297,9 +297,7 @@ TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejec
   // Recheck and tampering.
   const std::string text = FormatCertificateJson(c);
   REQUIRE(text.find("\"proposition\": \"sampled-heading-surge\"") != std::string::npos);
-  const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json");
-  INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
-  REQUIRE(again.ok);
+  REQUIRE(testing::RecheckText(text).empty());
   // A flipped digit anywhere in the numbers is caught.
   const testing::TamperOutcome tampered = testing::TamperSpreadDigits(text);
   REQUIRE(tampered.accepted == 0);
