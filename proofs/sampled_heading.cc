@@ -65,6 +65,11 @@ void Validate(const HeadingSampledInputs& in) {
                           "must name one of the " + std::to_string(in.modes.size()) + " modes");
     }
     RequirePositive("sampled_heading." + SegmentKey(k, "duration"), s.duration);
+    if (!(s.duration >= in.period)) {
+      ThrowParameterError("sampled_heading." + SegmentKey(k, "duration"), FormatValue(s.duration),
+                          "must be at least the period (" + FormatValue(in.period) +
+                              " s): a period may hold at most one switch");
+    }
   }
 }
 
@@ -169,14 +174,29 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
     return z;
   };
 
-  // The offset: the periods from the centre, on the interval scalar (second-order flow).
+  // The offset: the periods from the centre. The law and the PID run on a one-variable jet (its
+  // wrap flags a jump, as over the set), the flow on the interval scalar (second-order); the
+  // centre's own |V_d| joins speed_min, so its hold decision is checked too.
+  double centre_speed = INFINITY;
   {
-    const Laws<I> laws = MakeLaws<I>(in);
-    const Vector2<I> d_hat(I(in.speed), I(0.0));
+    using J1 = Jet<1>;
+    const Laws<J1> laws = MakeLaws<J1>(in);
+    const Vector2<J1> d_hat(J1(in.speed), J1(0.0));
     HeadingSampleState<I> xi;
     for (int i = 0; i < 9; ++i) xi(i) = I(a.centre(i));
     for (int j = 0; j < periods; ++j) {
-      const HeldHeadingCommand<I> cmd = CalcHeldHeadingCommand(laws.law, laws.pid, xi, d_hat, I(in.period));
+      HeadingSampleState<J1> xj;
+      for (int i = 0; i < 9; ++i) xj(i) = J1(xi(i));
+      const HeldHeadingCommand<J1> c1 = CalcHeldHeadingCommand(laws.law, laws.pid, xj, d_hat, J1(in.period));
+      if (!isfinite(c1.tau(0)) || !isfinite(c1.tau(1)) || !isfinite(c1.phi_d)) return out;  // a wrap's jump
+      centre_speed = std::fmin(centre_speed, sqrt(sqr(c1.V_d(0).v) + sqr(c1.V_d(1).v)).lo());
+      HeldHeadingCommand<I> cmd;
+      cmd.tau = Vector2<I>(c1.tau(0).v, c1.tau(1).v);
+      cmd.V_d = Vector2<I>(c1.V_d(0).v, c1.V_d(1).v);
+      cmd.u_d = c1.u_d.v;
+      cmd.phi_d = c1.phi_d.v;
+      cmd.integral_psi = c1.integral_psi.v;
+      cmd.integral_u = c1.integral_u.v;
       const FlowEnclosure<I, 6> flow =
           EnclosePicardFlow<6>(HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps);
       if (!flow.ok) return out;
@@ -198,7 +218,7 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
     for (std::size_t j = 0; j < kDims; ++j) x.d[j] = inv[i][j];
     xi(static_cast<int>(i)) = x;
   }
-  out.speed_min = INFINITY;
+  out.speed_min = centre_speed;
   I force = I::Entire();
   I e_norm = I::Entire();
   std::array<I, 6> tube;
@@ -359,6 +379,8 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
                   "there (no navigation filter or sensor noise), their torques held (zero-order hold) ") +
           (in.thrusters.enabled ? "through the thrusters, proved unsaturated on the sets (obligations mode[m].thrusters)"
                                 : "without actuator saturation"),
+      std::string("the law and the PID are past their first sample (initialized: psi_d and the PID's memory are "
+                  "states of xi); the hold may be in either state (obligations no_hold release it)"),
       std::string("the target moves at `speed` along the segments in order, each of constant curvature "
                   "mode[segment.mode].curvature for segment.duration seconds; its course is continuous at the switches"),
       std::string("no current (bound.current = 0), so the law's feedforward d_hat is the target's velocity"),
@@ -380,10 +402,11 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     bounds[m] = b;
     const std::string flow_detail = b.flow_ok ? "" : "the validated flow found no a priori enclosure, or an enclosure is not finite";
     Push(&cert, ModeKey(m, "no_hold"),
-         "|V_d| (6.2) > heading.hold_enter at every period of G from S_m(radius): the psi_d hold of Sec. 6.1.1 stays released, so the law is "
+         "|V_d| (6.2) > heading.hold_exit at every period of G from S_m(radius): the psi_d hold of Sec. 6.1.1 is "
+         "released at every sample whatever its state before (a held law lets go above hold_exit), so the law is "
          "the slewed atan2 of (6.3); enclosure: the least |V_d|",
          b.flow_ok ? I(b.speed_min, INFINITY) : I::Entire(),
-         b.flow_ok ? I((I(b.speed_min) - I(in.law.hold_enter)).lo(), INFINITY) : I::Entire(), flow_detail);
+         b.flow_ok ? I((I(b.speed_min) - I(in.law.hold_exit)).lo(), INFINITY) : I::Entire(), flow_detail);
     if (in.thrusters.enabled) {
       const I force = internal::ToInterval(b.force);
       // A lower bound of the margin (the forces' enclosure may be wider than their range).
@@ -430,12 +453,16 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     // largest a + sigma rho over j.
     I image(0.0);
     double certified = 0.0;
+    int certified_j = 0;
     bool ok = true;
     for (int j = 0; j < in.steps && ok; ++j) {
       const HeadingStepBound b = BoundHeadingSteps(in, from, rho_hi, to, j, true);
-      ok = b.flow_ok && b.speed_min > in.law.hold_enter &&
+      ok = b.flow_ok && b.speed_min > in.law.hold_exit &&
            (!in.thrusters.enabled || (b.force.hi < in.thrusters.max_forward && b.force.lo > -in.thrusters.max_reverse));
-      certified = std::fmax(certified, b.offset_lo);
+      if (b.offset_lo > certified) {
+        certified = b.offset_lo;
+        certified_j = j;
+      }
       if (ok) {
         image = math::Max(image, I(b.offset) + I(b.gain) * I(rho_hi));
         e_switch.push_back(internal::ToInterval(b.e_norm));
@@ -446,9 +473,9 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     const I margin = I(radius_to) - image;
     std::string detail = ok ? "rho = " + FormatValue(rho_hi) : "a run's flow or side condition failed";
     if (certified > radius_to) {
-      detail += "; certified point: xi = mode[" + std::to_string(from) + "].centre (in S_m(rho)) maps, for every switch time "
-                "theta in [0, period], to |U_n (xi' - centre_n)| >= " + FormatValue(certified) + " > radius_n = " +
-                FormatValue(radius_to);
+      detail += "; certified point: xi = mode[" + std::to_string(from) + "].centre (in S_m(rho)) maps, after " +
+                std::to_string(certified_j) + " further periods and for every switch time theta in [0, period], to "
+                "|U_n (xi' - centre_n)| >= " + FormatValue(certified) + " > radius_n = " + FormatValue(radius_to);
     }
     Push(&cert, SegmentKey(k, "entry"),
          "after the segment's " + FormatValue(maps) + " whole runs of `steps` periods (of at least floor(duration / period) "
@@ -460,6 +487,10 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
   }
 
   if (cert.verdict() == Verdict::kPassed) {
+    double kappa_max = 0.0;
+    for (std::size_t m = 0; m < in.modes.size(); ++m) {
+      if (used[m]) kappa_max = std::fmax(kappa_max, std::fabs(in.modes[m].curvature));
+    }
     I e(0.0);
     double u_lo = INFINITY;
     double u_hi = -INFINITY;
@@ -478,7 +509,8 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
       v = I::Hull(v, abs(internal::ToInterval(b.tube[4])));
       r = I::Hull(r, abs(internal::ToInterval(b.tube[5])));
       // psi - chi(t) over a period: psi in the frame of its start, less the course turned since.
-      phi = I::Hull(phi, abs(internal::ToInterval(b.tube[2])) + I(std::fabs(mode.curvature)) * I(in.speed) * I(in.period));
+      // (the largest used curvature: a period across a switch turns by at most that much)
+      phi = I::Hull(phi, abs(internal::ToInterval(b.tube[2])) + I(kappa_max) * I(in.speed) * I(in.period));
       force = I::Hull(force, abs(internal::ToInterval(b.force)));
       const I e_centre = sqrt(sqr(I(mode.centre(0))) + sqr(I(mode.centre(1))));
       const I e_rows = sqrt(sqr(Norm(inv[0])) + sqr(Norm(inv[1])));

@@ -157,13 +157,15 @@ struct ScalarTraits<proofs::Jet<N>> {
   using J = proofs::Jet<N>;
   static double ToDouble(const J& x) noexcept { return x.v.mid(); }
   static J Atanh(const J& x) { return proofs::atanh(x); }
-  /// atan2 with d/dy = x / (x^2 + y^2) and d/dx = -y / (x^2 + y^2), both enclosed over the box
-  /// (the entire line where the box holds the origin, as the value there).
+  /// atan2 with d/dy = x / (x^2 + y^2) and d/dx = -y / (x^2 + y^2), both enclosed over the box.
   static J Atan2(const J& y, const J& x) {
     J out(proofs::atan2(y.v, x.v));
     const proofs::Interval r2 = proofs::sqr(x.v) + proofs::sqr(y.v);
+    // A box across the cut (x < 0, y straddling 0) or holding the origin gets the full range from
+    // the interval atan2: the function jumps there, so no derivative is enclosed.
+    const bool jumps = out.v.lo() <= -proofs::Interval::Pi().lo() && out.v.hi() >= proofs::Interval::Pi().lo();
     for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
-      out.d[i] = (x.v * y.d[i] - y.v * x.d[i]) / r2;
+      out.d[i] = jumps ? proofs::Interval::Entire() : (x.v * y.d[i] - y.v * x.d[i]) / r2;
     }
     return out;
   }
