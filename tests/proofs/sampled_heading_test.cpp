@@ -356,6 +356,9 @@ TEST_CASE("SampledHeading: the planner and the certificate refuse what they do n
   bad.segments[1].mode = 7;
   REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("segment[1].mode"));
   bad = in;
+  bad.segments[0].duration = 0.1;  // shorter than the 0.2 s period: two switches could share a period
+  REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("segment[0].duration"));
+  bad = in;
   bad.period = 0.0;
   REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("sampled_heading.period"));
   // A stray input in a file is named.
