@@ -25,7 +25,7 @@ using Xi = HeadingSampleState<double>;
 double LargestRadius(const proofs::HeadingSampledInputs& in, int m, double cap) {
   const auto holds = [&](double r) {
     const proofs::HeadingStepBound b = proofs::BoundHeadingSteps(in, m, r, m, in.steps, false);
-    if (!b.flow_ok || !(b.offset + b.gain * r < r) || !(b.speed_min > in.law.hold_enter)) return false;
+    if (!b.flow_ok || !(b.offset + b.gain * r < r) || !(b.speed_min > in.law.hold_exit)) return false;
     return !in.thrusters.enabled || (b.force.hi < in.thrusters.max_forward && b.force.lo > -in.thrusters.max_reverse);
   };
   double lo = 0.0;
