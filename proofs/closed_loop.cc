@@ -648,11 +648,7 @@ std::array<I, kDims> HalfExtents(const ClosedLoopMode& mode, double level) {
   const auto inv = InverseFactor(mode.factor);
   const I root = sqrt(I(level));
   std::array<I, kDims> out;
-  for (std::size_t i = 0; i < kDims; ++i) {
-    I s(0.0);
-    for (const I& x : inv[i]) s += sqr(x);
-    out[i] = sqrt(s) * root;
-  }
+  for (std::size_t i = 0; i < kDims; ++i) out[i] = Norm(inv[i]) * root;
   return out;
 }
 // max |e'| over {V <= level}: |centre_e'| + |rows 0, 1 of U^-1|_F sqrt(level).

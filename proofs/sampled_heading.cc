@@ -123,14 +123,6 @@ TargetStep<T> StepOver(const HeadingSampledInputs& in, int from, int to, bool ac
   return ComposeTargetSteps(CalcTargetStep<T>(speed, k_from, theta), CalcTargetStep<T>(speed, k_to, T(h - theta)));
 }
 
-// |x|_2 of an interval vector, enclosed.
-template <std::size_t N>
-I Norm(const std::array<I, N>& x) {
-  I s(0.0);
-  for (const I& xi : x) s += sqr(xi);
-  return sqrt(s);
-}
-
 // max |xi_i - centre_i| over S(radius): |row_i(U^-1)| radius.
 std::array<I, kDims> HalfExtents(const IntervalMatrix<kDims>& inv, double radius) {
   std::array<I, kDims> out;
@@ -147,6 +139,17 @@ void Push(Certificate* cert, const std::string& name, const std::string& stateme
 
 HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, double radius, int to, int plain,
                                    bool across_switch) {
+  Validate(in);
+  const auto mode_index = [&](const char* name, int m) {
+    if (m < 0 || static_cast<std::size_t>(m) >= in.modes.size()) {
+      ThrowParameterError(std::string("sampled_heading.") + name, std::to_string(m),
+                          "must name one of the " + std::to_string(in.modes.size()) + " modes");
+    }
+  };
+  mode_index("from", from);
+  mode_index("to", to);
+  if (!(std::isfinite(radius) && radius >= 0.0)) ThrowParameterError("sampled_heading.radius", FormatValue(radius), "must be finite and >= 0");
+  if (plain < 0 || plain > kMaxSteps) ThrowParameterError("sampled_heading.plain", std::to_string(plain), "must be in [0, 1000]");
   const HeadingSampledMode& a = in.modes[static_cast<std::size_t>(from)];
   const HeadingSampledMode& b = in.modes[static_cast<std::size_t>(to)];
   HeadingStepBound out;
@@ -267,6 +270,13 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
 
 HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& in, const HeadingSampleState<double>& xi,
                                             double curvature, int rk4_substeps) {
+  // Cheap checks only: the planner iterates this map thousands of times (Validate's messages are
+  // built per field), and a state that is not finite gives a state that is not finite.
+  RequirePositive("sampled_heading.period", in.period);
+  RequireFinite("sampled_heading.curvature", curvature);
+  if (rk4_substeps < 1 || rk4_substeps > kMaxSubsteps) {
+    ThrowParameterError("sampled_heading.rk4_substeps", std::to_string(rk4_substeps), "must be in [1, 100000]");
+  }
   const Laws<double> laws = MakeLaws<double>(in);
   const double h = in.period;
   const double dt = h / rk4_substeps;

@@ -97,12 +97,16 @@ struct HeadingStepBound {
   Bounds e_norm{};          ///< encloses |e(t)| for t in the period, from the set (m)
   std::array<Bounds, 6> tube{};  ///< [p, psi, nu] over each period, in the target's frame at its start
 };
+/// @throws ParameterError for inputs CertifySampledHeadingSurge refuses, a mode index out of range,
+/// a radius that is negative or not finite, or `plain` outside [0, 1000].
 HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& inputs, int from, double radius, int to, int plain,
                                    bool across_switch);
 
 /// The sample map F in double, the plant integrated by RK4 in `rk4_substeps` steps per period,
 /// the target on curvature `curvature`, the thrusters applied (ThrusterTau) as the simulation
-/// does: the planner's and the tests' map.
+/// does: the planner's and the tests' map (a state that is not finite maps to one that is not).
+/// @throws ParameterError for a period that is not positive, a curvature that is not finite, or
+/// rk4_substeps outside [1, 100000].
 HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& inputs, const HeadingSampleState<double>& xi,
                                             double curvature, int rk4_substeps);
 

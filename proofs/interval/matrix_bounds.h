@@ -19,6 +19,14 @@ namespace shoal::proofs {
 template <std::size_t N>
 using IntervalMatrix = std::array<std::array<Interval, N>, N>;
 
+/// |x|_2 of an interval vector, enclosed.
+template <std::size_t N>
+Interval Norm(const std::array<Interval, N>& x) {
+  Interval s(0.0);
+  for (const Interval& xi : x) s += sqr(xi);
+  return sqrt(s);
+}
+
 /// An enclosure of U^-1 for U upper triangular with a nonzero diagonal (the entries below the
 /// diagonal are ignored): back substitution in interval arithmetic.
 template <std::size_t N>

@@ -361,6 +361,11 @@ TEST_CASE("SampledHeading: the planner and the certificate refuse what they do n
   bad = in;
   bad.period = 0.0;
   REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("sampled_heading.period"));
+  // The public helpers the planner uses refuse what they cannot evaluate.
+  REQUIRE_THROWS_WITH(BoundHeadingSteps(in, 5, 0.01, 0, 1, false), Catch::Contains("sampled_heading.from"));
+  REQUIRE_THROWS_WITH(BoundHeadingSteps(in, 0, NAN, 0, 1, false), Catch::Contains("sampled_heading.radius"));
+  REQUIRE_THROWS_WITH(HeadingSampleMap(in, in.modes[0].centre, 0.0, 0), Catch::Contains("sampled_heading.rk4_substeps"));
+  REQUIRE_THROWS_WITH(HeadingSampleMap(in, in.modes[0].centre, NAN, 10), Catch::Contains("sampled_heading.curvature"));
   // A stray input in a file is named.
   Certificate c = CertifySampledHeadingSurge(in);
   c.inputs["mode[5].radius"] = {1.0, 1.0};
