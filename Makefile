@@ -3,11 +3,11 @@
 
 PACKAGES := cmake g++ clang libclang-rt-14-dev make pkg-config libeigen3-dev coinor-libipopt-dev libcgal-dev catch2 \
             librapidcheck-dev libbenchmark-dev libflint-arb-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin \
-            nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev libmpfi-dev clang-tidy \
+            nlohmann-json3-dev libcli11-dev libmpfr-dev libgmp-dev libmpfi-dev clang-tidy clang-format \
             pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib libboost-dev coq libcoq-interval
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build demo test test-asan test-asan-full tidy mutate prove fuzz fuzz-seeds clean
+.PHONY: all deps configure build demo test test-asan test-asan-full tidy format mutate prove fuzz fuzz-seeds clean
 
 all: build
 
@@ -45,11 +45,12 @@ demo: configure
 	./build/bin/shoal simulate S2 --out out/S2 > /dev/null
 
 # All unit and property tests, plus a smoke run of every benchmark; clang-tidy on the files of
-# the last commit; then the unit and property tests under ASan and UBSan (test-asan). Any
-# failure in any stage fails make test (docs/reliability.md).
+# the last commit; every C++ file as .clang-format formats it; then the unit and property tests
+# under ASan and UBSan (test-asan). Any failure in any stage fails make test (docs/reliability.md).
 test: build
 	ctest --preset release -j $(JOBS)
 	tools/tidy.sh HEAD~1
+	tools/format.sh --check
 	$(MAKE) --no-print-directory test-asan
 
 # The unit and property suites under AddressSanitizer and UndefinedBehaviorSanitizer in the
@@ -83,6 +84,10 @@ prove: build
 # not; TIDY_ALL=1 for every file (tools/tidy.sh).
 tidy: configure
 	tools/tidy.sh
+
+# Formats every tracked C++ file with clang-format (.clang-format: Google style, 100 columns).
+format: deps
+	tools/format.sh
 
 # libFuzzer harnesses (tests/fuzz, clang only): each fuzzes for FUZZ_SECONDS (default 60 s,
 # so 5 minutes for the five), growing build-fuzz/corpus/; docs/reliability.md.

@@ -83,8 +83,8 @@ InnerLoopGains<T> ToScalar(const InnerLoopGains<double>& g) {
 }
 template <typename T>
 HeadingSurgeGains<T> ToScalar(const HeadingSurgeGains<double>& g) {
-  return {Constant<T>(g.K), Constant<T>(g.n), Constant<T>(g.hold_enter),
-          Constant<T>(g.hold_exit), Constant<T>(g.max_heading_rate)};
+  return {Constant<T>(g.K), Constant<T>(g.n), Constant<T>(g.hold_enter), Constant<T>(g.hold_exit),
+          Constant<T>(g.max_heading_rate)};
 }
 template <typename T>
 HeadingPidGains<T> ToScalar(const HeadingPidGains<double>& g) {
@@ -140,12 +140,12 @@ struct S1Controllers {
 template <typename T>
 struct Sample {
   T t;
-  VehicleState<T> x;  // seeded: partials with respect to the state itself
-  Vector2<T> pd_I;    // the target
-  Vector2<T> d_hat_I; // d = pd_dot - Vc (exact, as in S1)
-  T u_d;              // outer-loop output (4.11) at this sample
+  VehicleState<T> x;   // seeded: partials with respect to the state itself
+  Vector2<T> pd_I;     // the target
+  Vector2<T> d_hat_I;  // d = pd_dot - Vc (exact, as in S1)
+  T u_d;               // outer-loop output (4.11) at this sample
   T r_d;
-  Vector2<T> tau;     // inner-loop output (4.22) at this sample
+  Vector2<T> tau;  // inner-loop output (4.22) at this sample
 };
 
 template <typename T>

@@ -32,7 +32,8 @@ namespace internal {
 // The nearest-rank q-quantile: the ceil(q n)-th smallest value.
 inline double Percentile(std::vector<std::int64_t>& ns, double q) {
   const double rank = std::ceil(q * static_cast<double>(ns.size()));
-  const std::size_t k = rank < 1.0 ? 0 : std::min(ns.size() - 1, static_cast<std::size_t>(rank) - 1);
+  const std::size_t k =
+      rank < 1.0 ? 0 : std::min(ns.size() - 1, static_cast<std::size_t>(rank) - 1);
   std::nth_element(ns.begin(), ns.begin() + static_cast<std::ptrdiff_t>(k), ns.end());
   return static_cast<double>(ns[k]);
 }
@@ -41,7 +42,8 @@ inline double Percentile(std::vector<std::int64_t>& ns, double q) {
 
 // `step(k)` runs step k (k = 0 .. steps - 1). `p99_target_seconds` is the asserted p99.
 template <typename Step>
-void RunLatency(benchmark::State& state, Step&& step, double p99_target_seconds, long steps = kLatencySteps) {
+void RunLatency(benchmark::State& state, Step&& step, double p99_target_seconds,
+                long steps = kLatencySteps) {
   using Clock = std::chrono::steady_clock;
   std::vector<std::int64_t> ns(static_cast<std::size_t>(steps));
   std::vector<std::int64_t> empty(static_cast<std::size_t>(std::min(steps, 100000L)));
@@ -50,7 +52,8 @@ void RunLatency(benchmark::State& state, Step&& step, double p99_target_seconds,
       const Clock::time_point a = Clock::now();
       step(k);
       const Clock::time_point b = Clock::now();
-      ns[static_cast<std::size_t>(k)] = std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+      ns[static_cast<std::size_t>(k)] =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
     }
     for (std::int64_t& e : empty) {
       const Clock::time_point a = Clock::now();
@@ -60,7 +63,8 @@ void RunLatency(benchmark::State& state, Step&& step, double p99_target_seconds,
     }
   }
   const double max = static_cast<double>(*std::max_element(ns.begin(), ns.end()));
-  const double over = static_cast<double>(std::count_if(ns.begin(), ns.end(), [](std::int64_t x) { return x > 10000; }));
+  const double over = static_cast<double>(
+      std::count_if(ns.begin(), ns.end(), [](std::int64_t x) { return x > 10000; }));
   const double p999 = internal::Percentile(ns, 0.999);
   const double p99 = internal::Percentile(ns, 0.99);
   const double p50 = internal::Percentile(ns, 0.5);
@@ -76,13 +80,15 @@ void RunLatency(benchmark::State& state, Step&& step, double p99_target_seconds,
   std::string raw;
   if (!ReadTargetFactor(&factor, &raw)) {
     ++g_missed_targets;
-    state.SkipWithError(("SHOAL_BENCH_TARGET_FACTOR=\"" + raw + "\" is not a finite number > 0").c_str());
+    state.SkipWithError(
+        ("SHOAL_BENCH_TARGET_FACTOR=\"" + raw + "\" is not a finite number > 0").c_str());
     return;
   }
   if (p99 > p99_target_seconds * 1e9 * factor) {
     char message[160];
-    std::snprintf(message, sizeof message, "missed target: p99 %.4g ns > target %.4g ns x SHOAL_BENCH_TARGET_FACTOR %.4g", p99,
-                  p99_target_seconds * 1e9, factor);
+    std::snprintf(message, sizeof message,
+                  "missed target: p99 %.4g ns > target %.4g ns x SHOAL_BENCH_TARGET_FACTOR %.4g",
+                  p99, p99_target_seconds * 1e9, factor);
     ++g_missed_targets;
     state.SkipWithError(message);
   }

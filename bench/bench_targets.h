@@ -78,10 +78,14 @@ struct UnitScale {
 
 inline UnitScale ScaleOf(benchmark::TimeUnit unit) {
   switch (unit) {
-    case benchmark::kNanosecond: return {"ns", 1e9};
-    case benchmark::kMicrosecond: return {"us", 1e6};
-    case benchmark::kMillisecond: return {"ms", 1e3};
-    case benchmark::kSecond: return {"s", 1.0};
+    case benchmark::kNanosecond:
+      return {"ns", 1e9};
+    case benchmark::kMicrosecond:
+      return {"us", 1e6};
+    case benchmark::kMillisecond:
+      return {"ms", 1e3};
+    case benchmark::kSecond:
+      return {"s", 1.0};
   }
   return {"ns", 1e9};
 }
@@ -93,7 +97,9 @@ class TargetCheck {
   // benchmark is registered with (it names and scales the counter).
   TargetCheck(benchmark::State& state, double target_seconds,
               benchmark::TimeUnit unit = benchmark::kNanosecond)
-      : state_(state), target_seconds_(target_seconds), unit_(unit),
+      : state_(state),
+        target_seconds_(target_seconds),
+        unit_(unit),
         start_cpu_(ThreadCpuSeconds()) {}
 
   // Call once, right after the benchmark loop.
@@ -147,7 +153,8 @@ inline int RunBenchmarksMain(int argc, char** argv) {
   benchmark::Shutdown();
   const int missed = g_missed_targets.load();
   if (missed > 0) {
-    std::fprintf(stderr, "%d benchmark run(s) failed their target check (SHOAL_BENCH_ASSERT is set)\n",
+    std::fprintf(stderr,
+                 "%d benchmark run(s) failed their target check (SHOAL_BENCH_ASSERT is set)\n",
                  missed);
     return 1;
   }

@@ -17,7 +17,8 @@ namespace shoal::bench {
 namespace {
 
 const checks::VehicleWindowProblem& S1Problem() {
-  static const checks::VehicleWindowProblem problem(MakeBuiltinScenario("S1"), checks::WorstCaseConfig{});
+  static const checks::VehicleWindowProblem problem(MakeBuiltinScenario("S1"),
+                                                    checks::WorstCaseConfig{});
   return problem;
 }
 
@@ -30,7 +31,8 @@ Eigen::VectorXd SomeSignal(const checks::ParameterSpace& space) {
 void BM_WorstCaseObjective(benchmark::State& state) {
   const checks::VehicleWindowProblem& problem = S1Problem();
   const Eigen::VectorXd p = SomeSignal(problem.space());
-  for ([[maybe_unused]] auto _ : state) benchmark::DoNotOptimize(checks::EvaluateObjective(problem, checks::ObjectiveForm::kPeak, p));
+  for ([[maybe_unused]] auto _ : state)
+    benchmark::DoNotOptimize(checks::EvaluateObjective(problem, checks::ObjectiveForm::kPeak, p));
 }
 BENCHMARK(BM_WorstCaseObjective)->Unit(benchmark::kMillisecond);
 

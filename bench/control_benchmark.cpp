@@ -57,7 +57,8 @@ struct OuterInnerTick {
 
   void operator()() {
     const Sample<T>& s = samples[i];
-    const OuterLoopCommand<T> cmd = c.outer.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
+    const OuterLoopCommand<T> cmd =
+        c.outer.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I);
     Vector2<T> tau = c.inner.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), cmd.u_d, cmd.r_d);
     benchmark::DoNotOptimize(tau);
     i = Next(i);
@@ -93,9 +94,10 @@ struct HeadingSurgePidTick {
   }
   void operator()() {
     const Sample<T>& s = samples[i];
-    const HeadingSurgeCommand<T> cmd =
-        heading.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2), s.pd_I, s.d_hat_I, dt, &heading_state);
-    Vector2<T> tau = pid.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), s.x(2), cmd.u_d, cmd.psi_d, dt, &pid_state);
+    const HeadingSurgeCommand<T> cmd = heading.CalcControl(Vector2<T>(s.x(0), s.x(1)), s.x(2),
+                                                           s.pd_I, s.d_hat_I, dt, &heading_state);
+    Vector2<T> tau = pid.CalcControl(Vector3<T>(s.x(3), s.x(4), s.x(5)), s.x(2), cmd.u_d, cmd.psi_d,
+                                     dt, &pid_state);
     benchmark::DoNotOptimize(tau);
     i = Next(i);
   }
@@ -113,12 +115,14 @@ constexpr double kStepP99TargetSeconds = 10e-6;
 
 void BM_OuterInnerStepLatency(benchmark::State& state) {
   OuterInnerTick<double> tick;
-  RunLatency(state, [&](long) { tick(); }, kStepP99TargetSeconds);
+  RunLatency(
+      state, [&](long) { tick(); }, kStepP99TargetSeconds);
 }
 
 void BM_HeadingSurgePidStepLatency(benchmark::State& state) {
   HeadingSurgePidTick<double> tick;
-  RunLatency(state, [&](long) { tick(); }, kStepP99TargetSeconds);
+  RunLatency(
+      state, [&](long) { tick(); }, kStepP99TargetSeconds);
 }
 
 BENCHMARK_TEMPLATE(BM_OuterLoopStep, double);

@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kStep = 0.2;  // 5 Hz
 // Targets (generous: the measured figures are ~10x smaller, bench/README.md).
-constexpr double kStepTargetSeconds = 2e-6;          // one predict or update
+constexpr double kStepTargetSeconds = 2e-6;            // one predict or update
 constexpr double kDelayedUpdateTargetSeconds = 20e-6;  // a 5 s delayed fix, 25 steps replayed
 
 // A relative-position KF that has run for `steps` 5 Hz steps with a slowly turning input.
@@ -149,7 +149,8 @@ void BM_RelativeKfStepLatency(benchmark::State& state) {
       state,
       [&](long k) {
         truth.Step(kf.get());
-        if (k % 25 == 24) benchmark::DoNotOptimize(kf->UpdatePosition(kf->time() - 5.0, truth.Fix(25), R));
+        if (k % 25 == 24)
+          benchmark::DoNotOptimize(kf->UpdatePosition(kf->time() - 5.0, truth.Fix(25), R));
       },
       10e-6);
 }

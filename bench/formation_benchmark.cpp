@@ -429,7 +429,8 @@ void BM_FollowerStepLatency(benchmark::State& state, VehicleRole role) {
   RunLatency(
       state,
       [&](long k) {
-        FollowerOutput out = m.controller.Step(static_cast<double>(kWarmupSteps + static_cast<std::size_t>(k)) * run.dt, m.Next());
+        FollowerOutput out = m.controller.Step(
+            static_cast<double>(kWarmupSteps + static_cast<std::size_t>(k)) * run.dt, m.Next());
         benchmark::DoNotOptimize(out);
       },
       10e-6);
@@ -483,9 +484,9 @@ void BM_FormationStep(benchmark::State& state) {
     ++k;
   }
   state.SetComplexityN(state.range(0));
-  state.counters["per_follower"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(n),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_follower"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -520,7 +521,8 @@ BENCHMARK_TEMPLATE(BM_RangeOnlyError, double);
 BENCHMARK_TEMPLATE(BM_RangeOnlyError, shoal::AutoDiffXd);
 BENCHMARK_CAPTURE(BM_FollowerStep, relative_position, VehicleRole::kRelativePosition);
 BENCHMARK_CAPTURE(BM_FollowerStep, ranges, VehicleRole::kRanges);
-BENCHMARK_CAPTURE(BM_FollowerStepLatency, relative_position, VehicleRole::kRelativePosition)->Iterations(1);
+BENCHMARK_CAPTURE(BM_FollowerStepLatency, relative_position, VehicleRole::kRelativePosition)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_FollowerStepLatency, ranges, VehicleRole::kRanges)->Iterations(1);
 BENCHMARK(BM_FormationStep)->RangeMultiplier(4)->Range(1, 1024)->Complexity(benchmark::oN);
 BENCHMARK(BM_SimulateS2)->Unit(benchmark::kMillisecond);

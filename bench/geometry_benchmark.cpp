@@ -56,7 +56,8 @@ Grid MakeGrid(std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
       const double wobble = std::sin(0.5 * t + phases[i]);
       const std::size_t row = i / side;  // a grid of side x side vehicles
-      at[i].p = Vector2<double>(4.0 * static_cast<double>(row) + 0.5 * t, 4.0 * static_cast<double>(i % side) + 0.2 * wobble);
+      at[i].p = Vector2<double>(4.0 * static_cast<double>(row) + 0.5 * t,
+                                4.0 * static_cast<double>(i % side) + 0.2 * wobble);
       at[i].psi = 0.05 * wobble;
     }
     g.poses.push_back(std::move(at));
@@ -82,10 +83,12 @@ void BM_SeparationStep(benchmark::State& state) {
   if (check) check->Finish();
   state.SetComplexityN(state.range(0));
   state.counters["pairs"] = static_cast<double>(pairs);
-  state.counters["per_pair"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pairs),
-                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["per_vehicle"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_pair"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(pairs),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_vehicle"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // The kd-tree neighbour search alone (FindNeighbourPairs on the swept discs of one step).
@@ -96,7 +99,8 @@ void BM_FindNeighbourPairs(benchmark::State& state) {
   std::vector<double> radii(n);
   for (std::size_t i = 0; i < n; ++i) {
     centres[i] = 0.5 * (g.poses[0][i].p + g.poses[1][i].p);
-    radii[i] = 0.5 * (g.poses[1][i].p - g.poses[0][i].p).norm() + geometry::Circumradius(g.footprints[i]);
+    radii[i] =
+        0.5 * (g.poses[1][i].p - g.poses[0][i].p).norm() + geometry::Circumradius(g.footprints[i]);
   }
   std::vector<std::pair<int, int>> pairs;
   for ([[maybe_unused]] auto _ : state) {
@@ -125,7 +129,9 @@ void BM_SeparationStepAllPairs(benchmark::State& state) {
       for (std::size_t j = i + 1; j < n; ++j) {
         const double limit = radii[i] + radii[j] + kSearchRadius;
         if ((centres[i] - centres[j]).squaredNorm() > limit * limit) continue;
-        closest = std::min(closest, geometry::CalcIntervalApproach(g.footprints[i], a[i], b[i], g.footprints[j], a[j], b[j]).distance);
+        closest = std::min(closest, geometry::CalcIntervalApproach(g.footprints[i], a[i], b[i],
+                                                                   g.footprints[j], a[j], b[j])
+                                        .distance);
       }
     }
     benchmark::DoNotOptimize(closest);
@@ -172,7 +178,8 @@ void BM_BallSeparationS3(benchmark::State& state) {
   std::size_t k_from = 0;
   while (run.result.time[k_from] < 60.0) ++k_from;
   for ([[maybe_unused]] auto _ : state) {
-    geometry::BallSeparationResult r = geometry::CheckBallSeparation(run.result.time, balls, k_from, 50.0);
+    geometry::BallSeparationResult r =
+        geometry::CheckBallSeparation(run.result.time, balls, k_from, 50.0);
     benchmark::DoNotOptimize(r.margin);
   }
 }
@@ -185,9 +192,21 @@ void BM_FormationDesignS3(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_SeparationStep)->RangeMultiplier(2)->Range(2, 1024)->Unit(benchmark::kMicrosecond)->Complexity(benchmark::oN);
-BENCHMARK(BM_FindNeighbourPairs)->RangeMultiplier(4)->Range(2, 1024)->Unit(benchmark::kMicrosecond)->Complexity(benchmark::oNLogN);
-BENCHMARK(BM_SeparationStepAllPairs)->RangeMultiplier(4)->Range(2, 1024)->Unit(benchmark::kMicrosecond)->Complexity(benchmark::oNSquared);
+BENCHMARK(BM_SeparationStep)
+    ->RangeMultiplier(2)
+    ->Range(2, 1024)
+    ->Unit(benchmark::kMicrosecond)
+    ->Complexity(benchmark::oN);
+BENCHMARK(BM_FindNeighbourPairs)
+    ->RangeMultiplier(4)
+    ->Range(2, 1024)
+    ->Unit(benchmark::kMicrosecond)
+    ->Complexity(benchmark::oNLogN);
+BENCHMARK(BM_SeparationStepAllPairs)
+    ->RangeMultiplier(4)
+    ->Range(2, 1024)
+    ->Unit(benchmark::kMicrosecond)
+    ->Complexity(benchmark::oNSquared);
 BENCHMARK(BM_SeparationS3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BallSeparationS3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FormationDesignS3)->Unit(benchmark::kMillisecond);

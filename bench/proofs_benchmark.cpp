@@ -49,7 +49,9 @@ void RunCertifyWithTarget(benchmark::State& state, const proofs::Prop42Inputs& i
 
 // One run each: the first certificate of a process, before Arb's point evaluations are cached
 // (interval.cc), is the one a `shoal certify` call pays.
-void BM_CertifyProp42OneGainSet(benchmark::State& state) { RunCertifyWithTarget(state, ThesisInputs()); }
+void BM_CertifyProp42OneGainSet(benchmark::State& state) {
+  RunCertifyWithTarget(state, ThesisInputs());
+}
 BENCHMARK(BM_CertifyProp42OneGainSet)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // A +-1 % box of gains around the thesis's.
@@ -63,7 +65,9 @@ proofs::Prop42Inputs GainBoxInputs() {
   return in;
 }
 
-void BM_CertifyProp42GainBox(benchmark::State& state) { RunCertifyWithTarget(state, GainBoxInputs()); }
+void BM_CertifyProp42GainBox(benchmark::State& state) {
+  RunCertifyWithTarget(state, GainBoxInputs());
+}
 BENCHMARK(BM_CertifyProp42GainBox)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The analytic method (Prop42Method::kAnalytic, tune's candidates): the targets, 5 ms
@@ -145,8 +149,10 @@ void BM_CertifyObserverChain(benchmark::State& state, ObserverKind kind) {
   }
   check.Finish();
 }
-BENCHMARK_CAPTURE(BM_CertifyObserverChain, upper, ObserverKind::kUpperCurrent)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_CertifyObserverChain, lower, ObserverKind::kLowerDisturbance)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CertifyObserverChain, upper, ObserverKind::kUpperCurrent)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CertifyObserverChain, lower, ObserverKind::kLowerDisturbance)
+    ->Unit(benchmark::kMillisecond);
 
 // Prop. 4.6: what dominates is the interval evaluation of the exact V_dot per box (about 16 us:
 // the closed loop through the core's templates, with Arb's tanh), times the number of boxes.
@@ -161,7 +167,8 @@ void BM_CertifyProp46StationKeeping(benchmark::State& state) {
   in.level = in.level_outer = 0.05;
   for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::Certificate c = proofs::CertifyProp46(in);
-    if (c.verdict() != proofs::Verdict::kPassed) state.SkipWithError("the station-keeping certificate did not pass");
+    if (c.verdict() != proofs::Verdict::kPassed)
+      state.SkipWithError("the station-keeping certificate did not pass");
     benchmark::DoNotOptimize(c);
   }
   check.Finish();
@@ -213,11 +220,13 @@ BENCHMARK(BM_CertifySampledBandS1)->Unit(benchmark::kSecond)->Iterations(1);
 // on Jet<9> through the core's law, PID and model. The plan (fixed points, Lyapunov, the radius
 // bisection) is outside the timing.
 void BM_CertifySampledHeadingS4(benchmark::State& state) {
-  const proofs::HeadingSampledInputs in = checks::PlanSampledHeadingSurge(MakeBuiltinScenario("S4"), 0);
+  const proofs::HeadingSampledInputs in =
+      checks::PlanSampledHeadingSurge(MakeBuiltinScenario("S4"), 0);
   TargetCheck check(state, 0.2, benchmark::kMillisecond);
   for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
     proofs::Certificate c = proofs::CertifySampledHeadingSurge(in);
-    if (c.verdict() != proofs::Verdict::kFailed) state.SkipWithError("S4's switches should fail at certified points");
+    if (c.verdict() != proofs::Verdict::kFailed)
+      state.SkipWithError("S4's switches should fail at certified points");
     benchmark::DoNotOptimize(c);
   }
   check.Finish();

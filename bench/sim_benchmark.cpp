@@ -36,8 +36,8 @@ struct ClosedLoop {
 
   VehicleState<T> operator()(const T& t, const VehicleState<T>& x) const {
     const PathSample<T> target = mission.Evaluate(t);
-    const OuterLoopCommand<T> cmd = c.outer.CalcControl(
-        Vector2<T>(x(0), x(1)), x(2), target.pd_I, Vector2<T>(target.pd_dot_I - c.current_I));
+    const OuterLoopCommand<T> cmd = c.outer.CalcControl(Vector2<T>(x(0), x(1)), x(2), target.pd_I,
+                                                        Vector2<T>(target.pd_dot_I - c.current_I));
     const Vector2<T> tau = c.inner.CalcControl(Vector3<T>(x(3), x(4), x(5)), cmd.u_d, cmd.r_d);
     return CalcStateDerivative(c.model, x, tau, c.current_I);
   }

@@ -35,7 +35,8 @@ tune::TuneSpec SmallBox(int threads) {
 // Runs the search once per iteration and reports candidates per second.
 void RunTune(benchmark::State& state, const tune::TuneSpec& spec) {
   std::size_t candidates = 0;
-  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
+  for ([[maybe_unused]] auto _ :
+       state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
     const tune::TuneResult r = tune::Tune(spec);
     if (!r.found) state.SkipWithError("the small box around the thesis's gains was not certified");
     candidates += r.candidates.size();
@@ -56,7 +57,12 @@ void BM_TuneSmallBox(benchmark::State& state) {
   RunTune(state, spec);
   check.Finish();
 }
-BENCHMARK(BM_TuneSmallBox)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_TuneSmallBox)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 // Every candidate by the branch and bound (TuneSpec::method kBranchAndBound): the rate before
 // the analytic method.
@@ -65,7 +71,10 @@ void BM_TuneSmallBoxBranchAndBound(benchmark::State& state) {
   spec.method = proofs::Prop42Method::kBranchAndBound;
   RunTune(state, spec);
 }
-BENCHMARK(BM_TuneSmallBoxBranchAndBound)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_TuneSmallBoxBranchAndBound)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 // The tracking objective: every certified box's centre simulated on S1 (RMS |e| after 60 s).
 void BM_TuneSmallBoxTracking(benchmark::State& state) {
@@ -95,7 +104,12 @@ void BM_TuneSmallBoxTracking(benchmark::State& state) {
   spec.reference.max_u_d = 1.0;
   RunTune(state, spec);
 }
-BENCHMARK(BM_TuneSmallBoxTracking)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_TuneSmallBoxTracking)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace shoal::bench

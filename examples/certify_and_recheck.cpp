@@ -18,11 +18,13 @@ int main() {
   cert.provenance["bound.u_tilde"] = {Source::kAssumed, "the vehicle's design bound"};
   cert.provenance["bound.v"] = {Source::kAssumed, "the vehicle's design bound"};
   cert.provenance["bound.d_tilde"] = {Source::kExogenous, "0: d is known exactly"};
-  std::printf("certified: %s, |e'| ultimately <= %.4f m, %zu leaves\n", DescribeVerdict(cert).c_str(),
-              cert.conclusions.at("ultimate_bound_e_prime").hi, cert.cover.leaves.size());
+  std::printf("certified: %s, |e'| ultimately <= %.4f m, %zu leaves\n",
+              DescribeVerdict(cert).c_str(), cert.conclusions.at("ultimate_bound_e_prime").hi,
+              cert.cover.leaves.size());
   const std::string text = FormatCertificateJson(cert);
 
-  const RecheckResult again = RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
+  const RecheckResult again =
+      RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
   std::printf("recheck of the file: %s\n", again.ok ? "ok" : "MISMATCH");
   if (!again.ok) return 1;
 

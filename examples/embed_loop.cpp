@@ -65,16 +65,21 @@ int main() {
     const double t = static_cast<double>(k) * kPlantDt;
     if (k % kOuterEvery == 0) {  // outer tick: navigation state in, references out
       const PathSample<double> target = mission.Evaluate(t);
-      const OuterLoopCommand<double> cmd = outer.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I);
+      const OuterLoopCommand<double> cmd =
+          outer.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I);
       u_d = cmd.u_d;
       r_d = cmd.r_d;
       if (t > 60.0) worst_after_transient = std::fmax(worst_after_transient, cmd.error.e.norm());
     }
     if (k % kInnerEvery == 0) tau = inner.CalcControl(x.tail<3>(), u_d, r_d);  // torques out
     const Vector2<double> no_current = Vector2<double>::Zero();
-    x = Rk4Step([&](double, const VehicleState<double>& s) { return CalcStateDerivative(model, s, tau, no_current); }, t, x,
-                kPlantDt);
+    x = Rk4Step(
+        [&](double, const VehicleState<double>& s) {
+          return CalcStateDerivative(model, s, tau, no_current);
+        },
+        t, x, kPlantDt);
   }
-  std::printf("5 Hz outer, 50 Hz inner: max |e| after 60 s = %.4f m over %.0f s\n", worst_after_transient, mission.duration());
+  std::printf("5 Hz outer, 50 Hz inner: max |e| after 60 s = %.4f m over %.0f s\n",
+              worst_after_transient, mission.duration());
   return worst_after_transient < 1.0 ? 0 : 1;
 }

@@ -26,8 +26,9 @@ int main() {
   search.budget_s = 2.0;
   search.max_iterations = 30;
   const checks::SearchResult worst = checks::SearchWithIpopt(*problem, search);
-  std::printf("worst case (S1 leader, |d~| <= 0.02 m/s over 60-90 s): peak |e'| %.4f m, %d evaluations\n", worst.objective,
-              worst.evaluations);
+  std::printf(
+      "worst case (S1 leader, |d~| <= 0.02 m/s over 60-90 s): peak |e'| %.4f m, %d evaluations\n",
+      worst.objective, worst.evaluations);
 
   // 2. Geometry.
   const Scenario s3 = MakeBuiltinScenario("S3");
@@ -36,10 +37,12 @@ int main() {
   options.min_separation = 1.0;
   const geometry::GeometryReport report = geometry::AnalyseGeometry(s3, run, options);
   if (report.separation.minimum >= 0) {
-    const geometry::ClosestApproach& c = report.separation.pairs[static_cast<std::size_t>(report.separation.minimum)];
+    const geometry::ClosestApproach& c =
+        report.separation.pairs[static_cast<std::size_t>(report.separation.minimum)];
     std::printf("geometry (S3): closest pair %s-%s at %.3f m, t = %.1f s; safety radius 1 m %s\n",
-                report.names[static_cast<std::size_t>(c.i)].c_str(), report.names[static_cast<std::size_t>(c.j)].c_str(),
-                c.distance, c.t, report.separation_violated() ? "VIOLATED" : "held");
+                report.names[static_cast<std::size_t>(c.i)].c_str(),
+                report.names[static_cast<std::size_t>(c.j)].c_str(), c.distance, c.t,
+                report.separation_violated() ? "VIOLATED" : "held");
   }
   return worst.objective > 0.0 && !report.separation_violated() ? 0 : 1;
 }

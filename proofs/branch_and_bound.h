@@ -8,8 +8,8 @@
 /// The search is sound when `enclose` is: for every box it returns an Interval that contains
 /// g(x) for every admissible x of the box. A counterexample is a box that is wholly admissible
 /// with g certainly >= 0 on it, or (unless turned off) the centre point of a box (a point box,
-/// enclosed again) with g certainly >= 0 there. Deterministic: the order of the search is fixed by the roots.
-/// Include after proofs/interval/interval.h.
+/// enclosed again) with g certainly >= 0 there. Deterministic: the order of the search is fixed by
+/// the roots. Include after proofs/interval/interval.h.
 
 #include <array>
 #include <cmath>
@@ -61,8 +61,10 @@ struct SearchOutcome {
 /// an undecided box along; `widest` is the default rule's choice (widest relative to its range).
 /// @param leaves when not null, every decided box is appended with its enclosure.
 template <int D, typename Enclose, typename Admissible, typename Split>
-SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots, const std::array<double, static_cast<std::size_t>(D)>& range,
-                                long max_boxes, const Enclose& enclose, const Admissible& admissible, const Split& split_rule,
+SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots,
+                                const std::array<double, static_cast<std::size_t>(D)>& range,
+                                long max_boxes, const Enclose& enclose,
+                                const Admissible& admissible, const Split& split_rule,
                                 std::vector<std::pair<IntervalBox<D>, Interval>>* leaves = nullptr,
                                 const SearchRules& rules = {}) {
   SearchOutcome<D> out;
@@ -82,10 +84,12 @@ SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots, const std::ar
     }
     IntervalBox<D> centre = box;
     for (Interval& x : centre) x = Interval(x.mid());
-    const bool box_positive = (rules.strict_box_witness ? g.lo() > 0.0 : g.lo() >= 0.0) && where == Admissibility::kInside;
-    const Interval g_centre = rules.centre_witness && !box_positive && admissible(centre) == Admissibility::kInside
-                                  ? enclose(centre)
-                                  : Interval(-1.0);
+    const bool box_positive = (rules.strict_box_witness ? g.lo() > 0.0 : g.lo() >= 0.0) &&
+                              where == Admissibility::kInside;
+    const Interval g_centre =
+        rules.centre_witness && !box_positive && admissible(centre) == Admissibility::kInside
+            ? enclose(centre)
+            : Interval(-1.0);
     if (box_positive || g_centre.lo() >= 0.0) {
       out.counterexample = true;
       out.witness = box_positive ? box : centre;
@@ -116,8 +120,10 @@ SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots, const std::ar
 
 /// The default split rule: the dimension widest relative to its range.
 template <int D, typename Enclose, typename Admissible>
-SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots, const std::array<double, static_cast<std::size_t>(D)>& range,
-                                long max_boxes, const Enclose& enclose, const Admissible& admissible) {
+SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots,
+                                const std::array<double, static_cast<std::size_t>(D)>& range,
+                                long max_boxes, const Enclose& enclose,
+                                const Admissible& admissible) {
   return SearchNegative<D>(std::move(roots), range, max_boxes, enclose, admissible,
                            [](const IntervalBox<D>&, std::size_t widest) { return widest; });
 }

@@ -34,7 +34,8 @@ nlohmann::json BoundsJson(const Bounds& b) {
   return {{"lo", Hex(b.lo)}, {"hi", Hex(b.hi)}, {"decimal", Decimal(b)}};
 }
 
-[[noreturn]] void Bad(const std::string& source, const std::string& field, const std::string& what) {
+[[noreturn]] void Bad(const std::string& source, const std::string& field,
+                      const std::string& what) {
   throw CertificateError(source + ": " + field + ": " + what);
 }
 
@@ -49,7 +50,8 @@ double ParseHex(const nlohmann::json& j, const std::string& source, const std::s
   // Exactly the double it names, written as shoal writes it: a literal with more than 53
   // significant bits (or a decimal) would round silently.
   if (Hex(v) != text) {
-    Bad(source, field, "\"" + text + "\" is not the exact hex form of a double (it reads as " + Hex(v) + ")");
+    Bad(source, field,
+        "\"" + text + "\" is not the exact hex form of a double (it reads as " + Hex(v) + ")");
   }
   return v;
 }
@@ -60,27 +62,30 @@ Bounds ParseBounds(const nlohmann::json& j, const std::string& source, const std
   }
   Bounds b{ParseHex(j["lo"], source, field + ".lo"), ParseHex(j["hi"], source, field + ".hi")};
   if (!(b.lo <= b.hi)) Bad(source, field, "lo must be <= hi");
-  if (j.contains("decimal") && (!j["decimal"].is_string() || j["decimal"].get<std::string>() != Decimal(b))) {
+  if (j.contains("decimal") &&
+      (!j["decimal"].is_string() || j["decimal"].get<std::string>() != Decimal(b))) {
     Bad(source, field + ".decimal", "does not match the exact values " + Decimal(b));
   }
   return b;
 }
 
 // "lo hi lo hi ...": `count` intervals of exact hex floats, each lo <= hi.
-std::vector<Bounds> ParseHexIntervals(const nlohmann::json& j, std::size_t count, const std::string& source,
-                                      const std::string& field) {
+std::vector<Bounds> ParseHexIntervals(const nlohmann::json& j, std::size_t count,
+                                      const std::string& source, const std::string& field) {
   if (!j.is_string()) Bad(source, field, "must be a string of hex floats \"lo hi ...\"");
   std::istringstream in(j.get<std::string>());
   std::vector<Bounds> out;
   std::string lo, hi;
   while (in >> lo) {
     if (!(in >> hi)) Bad(source, field, "has an odd number of values");
-    Bounds b{ParseHex(nlohmann::json(lo), source, field), ParseHex(nlohmann::json(hi), source, field)};
+    Bounds b{ParseHex(nlohmann::json(lo), source, field),
+             ParseHex(nlohmann::json(hi), source, field)};
     if (!(b.lo <= b.hi)) Bad(source, field, "lo must be <= hi");
     out.push_back(b);
   }
   if (out.size() != count) {
-    Bad(source, field, "holds " + std::to_string(out.size()) + " intervals, not " + std::to_string(count));
+    Bad(source, field,
+        "holds " + std::to_string(out.size()) + " intervals, not " + std::to_string(count));
   }
   return out;
 }
@@ -92,7 +97,8 @@ std::string ParseString(const nlohmann::json& j, const char* key, const std::str
 }
 
 // An optional string field: "" when absent; a value of another type is an error naming the field.
-std::string ParseOptionalString(const nlohmann::json& j, const char* key, const std::string& source) {
+std::string ParseOptionalString(const nlohmann::json& j, const char* key,
+                                const std::string& source) {
   if (!j.contains(key)) return "";
   if (!j[key].is_string()) Bad(source, key, "must be a string");
   return j[key].get<std::string>();
@@ -119,7 +125,8 @@ Cover ParseCover(const nlohmann::json& j, const std::string& source) {
   Cover c;
   if (!j.is_object()) Bad(source, "cover", "must be an object");
   c.obligation = ParseString(j, "obligation", source, "cover");
-  if (!j.contains("dims") || !j["dims"].is_array() || j["dims"].empty()) Bad(source, "cover.dims", "must be a list of names");
+  if (!j.contains("dims") || !j["dims"].is_array() || j["dims"].empty())
+    Bad(source, "cover.dims", "must be a list of names");
   for (const auto& d : j["dims"]) {
     if (!d.is_string()) Bad(source, "cover.dims", "must be a list of names");
     c.dims.push_back(d.get<std::string>());
@@ -129,14 +136,19 @@ Cover ParseCover(const nlohmann::json& j, const std::string& source) {
     Bad(source, "cover.region", "must hold one \"lo hi\" per dim");
   }
   for (std::size_t k = 0; k < n; ++k) {
-    c.region.push_back(ParseHexIntervals(j["region"][k], 1, source, "cover.region[" + std::to_string(k) + "]")[0]);
+    c.region.push_back(
+        ParseHexIntervals(j["region"][k], 1, source, "cover.region[" + std::to_string(k) + "]")[0]);
   }
-  if (!j.contains("leaves") || !j["leaves"].is_array() || j["leaves"].empty()) Bad(source, "cover.leaves", "must be a non-empty list");
+  if (!j.contains("leaves") || !j["leaves"].is_array() || j["leaves"].empty())
+    Bad(source, "cover.leaves", "must be a non-empty list");
   for (std::size_t i = 0; i < j["leaves"].size(); ++i) {
     const std::string field = "cover.leaves[" + std::to_string(i) + "]";
     std::vector<Bounds> all = ParseHexIntervals(j["leaves"][i], n + 1, source, field);
     Cover::Leaf leaf{{all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n)}, all.back()};
-    if (!(leaf.enclosure.hi < 0.0)) Bad(source, field, "a leaf's enclosure must lie below 0 (its upper end is " + FormatValue(leaf.enclosure.hi) + ")");
+    if (!(leaf.enclosure.hi < 0.0))
+      Bad(source, field,
+          "a leaf's enclosure must lie below 0 (its upper end is " +
+              FormatValue(leaf.enclosure.hi) + ")");
     c.leaves.push_back(std::move(leaf));
   }
   return c;
@@ -144,7 +156,9 @@ Cover ParseCover(const nlohmann::json& j, const std::string& source) {
 
 }  // namespace
 
-std::string ToString(const Bounds& b) { return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]"; }
+std::string ToString(const Bounds& b) {
+  return "[" + FormatValue(b.lo) + ", " + FormatValue(b.hi) + "]";
+}
 
 Verdict DecideMargin(const Bounds& margin) {
   if (margin.lo > 0.0) return Verdict::kPassed;
@@ -154,21 +168,30 @@ Verdict DecideMargin(const Bounds& margin) {
 
 const char* ToString(Verdict verdict) {
   switch (verdict) {
-    case Verdict::kPassed: return "passed";
-    case Verdict::kFailed: return "failed";
-    case Verdict::kInconclusive: return "inconclusive";
+    case Verdict::kPassed:
+      return "passed";
+    case Verdict::kFailed:
+      return "failed";
+    case Verdict::kInconclusive:
+      return "inconclusive";
   }
   return "?";
 }
 
 const char* ToString(Proposition proposition) {
   switch (proposition) {
-    case Proposition::kProp42: return "4.2";
-    case Proposition::kProp46: return "4.6";
-    case Proposition::kObserver: return "5.27";
-    case Proposition::kClosedLoop: return "closed-loop";
-    case Proposition::kSampled: return "sampled";
-    case Proposition::kSampledHeading: return "sampled-heading-surge";
+    case Proposition::kProp42:
+      return "4.2";
+    case Proposition::kProp46:
+      return "4.6";
+    case Proposition::kObserver:
+      return "5.27";
+    case Proposition::kClosedLoop:
+      return "closed-loop";
+    case Proposition::kSampled:
+      return "sampled";
+    case Proposition::kSampledHeading:
+      return "sampled-heading-surge";
   }
   return "?";
 }
@@ -176,45 +199,60 @@ const char* ToString(Proposition proposition) {
 const Bounds& RequireConclusion(const Certificate& c, const std::string& key) {
   const auto it = c.conclusions.find(key);
   if (it == c.conclusions.end()) {
-    throw CertificateError("conclusions." + key + ": missing from a passed Prop. " + ToString(c.proposition) +
-                           " certificate");
+    throw CertificateError("conclusions." + key + ": missing from a passed Prop. " +
+                           ToString(c.proposition) + " certificate");
   }
   return it->second;
 }
 
 Proposition ParseProposition(const std::string& text, const std::string& field) {
-  for (Proposition p : {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver, Proposition::kClosedLoop,
-                        Proposition::kSampled, Proposition::kSampledHeading}) {
+  for (Proposition p :
+       {Proposition::kProp42, Proposition::kProp46, Proposition::kObserver,
+        Proposition::kClosedLoop, Proposition::kSampled, Proposition::kSampledHeading}) {
     if (text == ToString(p)) return p;
   }
-  throw CertificateError(field + ": \"" + text + "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled, sampled-heading-surge)");
+  throw CertificateError(field + ": \"" + text +
+                         "\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled, "
+                         "sampled-heading-surge)");
 }
 
 void RequireRoundToNearest(const std::string& who) {
   const int mode = std::fegetround();
   if (mode == FE_TONEAREST) return;
-  const char* name = mode == FE_UPWARD ? "upward" : mode == FE_DOWNWARD ? "downward" : mode == FE_TOWARDZERO ? "toward zero" : "unknown";
-  ThrowParameterError(who + ".rounding", name,
-                      "the certifier needs the FPU to round to nearest (fesetround(FE_TONEAREST)): its outward "
-                      "rounding is built on that mode");
+  const char* name = mode == FE_UPWARD       ? "upward"
+                     : mode == FE_DOWNWARD   ? "downward"
+                     : mode == FE_TOWARDZERO ? "toward zero"
+                                             : "unknown";
+  ThrowParameterError(
+      who + ".rounding", name,
+      "the certifier needs the FPU to round to nearest (fesetround(FE_TONEAREST)): its outward "
+      "rounding is built on that mode");
 }
 
 const char* ToString(Source source) {
   switch (source) {
-    case Source::kExogenous: return "exogenous";
-    case Source::kProved: return "proved";
-    case Source::kAssumed: return "assumed";
-    case Source::kMeasured: return "measured";
-    case Source::kChoice: return "choice";
+    case Source::kExogenous:
+      return "exogenous";
+    case Source::kProved:
+      return "proved";
+    case Source::kAssumed:
+      return "assumed";
+    case Source::kMeasured:
+      return "measured";
+    case Source::kChoice:
+      return "choice";
   }
   return "?";
 }
 
 const char* ToString(Standing standing) {
   switch (standing) {
-    case Standing::kNone: return "none";
-    case Standing::kProved: return "proved";
-    case Standing::kConditional: return "conditional";
+    case Standing::kNone:
+      return "none";
+    case Standing::kProved:
+      return "proved";
+    case Standing::kConditional:
+      return "conditional";
   }
   return "?";
 }
@@ -222,12 +260,14 @@ const char* ToString(Standing standing) {
 std::vector<std::string> Certificate::RestsOn() const {
   std::vector<std::string> out;
   for (const auto& [name, p] : provenance) {
-    if (p.source == Source::kAssumed || p.source == Source::kMeasured) out.push_back(name + " (" + ToString(p.source) + ")");
+    if (p.source == Source::kAssumed || p.source == Source::kMeasured)
+      out.push_back(name + " (" + ToString(p.source) + ")");
   }
   // A hypothesis bound that says nowhere where it comes from is not proved either (a negative
   // bound is a proposition's "not given", e.g. Prop. 4.2's bound.w = -1).
   for (const auto& [name, b] : inputs) {
-    if (name.rfind("bound.", 0) == 0 && b.hi >= 0.0 && !provenance.count(name)) out.push_back(name + " (no provenance)");
+    if (name.rfind("bound.", 0) == 0 && b.hi >= 0.0 && !provenance.count(name))
+      out.push_back(name + " (no provenance)");
   }
   return out;
 }
@@ -240,8 +280,11 @@ Standing Certificate::standing() const {
 std::string DescribeVerdict(const Certificate& c) {
   std::string out = ToString(c.verdict());
   switch (c.standing()) {
-    case Standing::kNone: break;
-    case Standing::kProved: out += ", proved: every hypothesis exogenous or proved"; break;
+    case Standing::kNone:
+      break;
+    case Standing::kProved:
+      out += ", proved: every hypothesis exogenous or proved";
+      break;
     case Standing::kConditional: {
       std::string rests;
       for (const std::string& r : c.RestsOn()) rests += (rests.empty() ? "" : ", ") + r;
@@ -273,7 +316,8 @@ std::string FormatCertificateJson(const Certificate& c) {
   for (const auto& [name, b] : c.inputs) inputs[name] = BoundsJson(b);
   j["inputs"] = inputs;
   nlohmann::ordered_json provenance = nlohmann::ordered_json::object();
-  for (const auto& [name, p] : c.provenance) provenance[name] = {{"source", ToString(p.source)}, {"detail", p.detail}};
+  for (const auto& [name, p] : c.provenance)
+    provenance[name] = {{"source", ToString(p.source)}, {"detail", p.detail}};
   j["provenance"] = provenance;
   j["evidence"] = c.evidence;
   j["obligations"] = nlohmann::ordered_json::array();
@@ -319,7 +363,8 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   // A key twice in one object would be read as its last value: refused, like the scenario parser.
   std::vector<std::set<std::string>> keys;
   std::string duplicate;
-  const nlohmann::json::parser_callback_t check_keys = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+  const nlohmann::json::parser_callback_t check_keys = [&](int, nlohmann::json::parse_event_t event,
+                                                           nlohmann::json& parsed) {
     if (event == nlohmann::json::parse_event_t::object_start) keys.emplace_back();
     if (event == nlohmann::json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
     if (event == nlohmann::json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
@@ -333,16 +378,19 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   } catch (const nlohmann::json::exception& e) {
     throw CertificateError(source + ": not valid JSON: " + e.what());
   }
-  if (!duplicate.empty()) Bad(source, "\"" + duplicate + "\"", "appears twice in one object; each key once");
+  if (!duplicate.empty())
+    Bad(source, "\"" + duplicate + "\"", "appears twice in one object; each key once");
   if (!j.is_object() || !j.contains("shoal_certificate") || j["shoal_certificate"] != 1) {
     Bad(source, "shoal_certificate", "missing or not 1: not a shoal certificate of this version");
   }
   Certificate c;
-  c.proposition = ParseProposition(ParseString(j, "proposition", source, ""), source + ": proposition");
+  c.proposition =
+      ParseProposition(ParseString(j, "proposition", source, ""), source + ": proposition");
   c.title = ParseOptionalString(j, "title", source);
   c.inputs = ParseBoundsMap(j, "inputs", source);
   c.conclusions = ParseBoundsMap(j, "conclusions", source);
-  if (!j.contains("obligations") || !j["obligations"].is_array()) Bad(source, "obligations", "must be a list");
+  if (!j.contains("obligations") || !j["obligations"].is_array())
+    Bad(source, "obligations", "must be a list");
   for (std::size_t i = 0; i < j["obligations"].size(); ++i) {
     const nlohmann::json& o = j["obligations"][i];
     const std::string field = "obligations[" + std::to_string(i) + "]";
@@ -355,16 +403,20 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
     ob.enclosure = ParseBounds(o["enclosure"], source, field + ".enclosure");
     ob.margin = ParseBounds(o["margin"], source, field + ".margin");
     ob.verdict = ParseVerdict(ParseString(o, "verdict", source, field), source, field + ".verdict");
-    if (o.contains("detail") && !o["detail"].is_string()) Bad(source, field + ".detail", "must be a string");
+    if (o.contains("detail") && !o["detail"].is_string())
+      Bad(source, field + ".detail", "must be a string");
     ob.detail = o.value("detail", "");
     // A passed obligation holds with room to spare: its margin's lower bound is > 0.
     if (ob.verdict == Verdict::kPassed && !(ob.margin.lo > 0.0)) {
-      Bad(source, field + ".margin", "a passed obligation needs a margin whose lower bound is > 0, not " + FormatValue(ob.margin.lo));
+      Bad(source, field + ".margin",
+          "a passed obligation needs a margin whose lower bound is > 0, not " +
+              FormatValue(ob.margin.lo));
     }
     c.obligations.push_back(ob);
   }
   if (j.contains("assumptions") && j["assumptions"].is_array()) {
-    for (const auto& a : j["assumptions"]) c.assumptions.push_back(a.is_string() ? a.get<std::string>() : a.dump());
+    for (const auto& a : j["assumptions"])
+      c.assumptions.push_back(a.is_string() ? a.get<std::string>() : a.dump());
   }
   if (j.contains("provenance")) {
     if (!j["provenance"].is_object()) Bad(source, "provenance", "must be an object");
@@ -374,13 +426,16 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
       const std::string kind = ParseString(v, "source", source, field);
       Provenance p;
       bool known = false;
-      for (Source s : {Source::kExogenous, Source::kProved, Source::kAssumed, Source::kMeasured, Source::kChoice}) {
+      for (Source s : {Source::kExogenous, Source::kProved, Source::kAssumed, Source::kMeasured,
+                       Source::kChoice}) {
         if (kind == ToString(s)) {
           p.source = s;
           known = true;
         }
       }
-      if (!known) Bad(source, field + ".source", "\"" + kind + "\": allowed: exogenous, proved, assumed, measured, choice");
+      if (!known)
+        Bad(source, field + ".source",
+            "\"" + kind + "\": allowed: exogenous, proved, assumed, measured, choice");
       p.detail = ParseString(v, "detail", source, field);
       c.provenance[k] = p;
     }
@@ -396,21 +451,27 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
   if (j.contains("verdict")) {
     const std::string stored = ParseString(j, "verdict", source, "");
     if (stored != ToString(c.verdict())) {
-      Bad(source, "verdict", "\"" + stored + "\" but the obligations give \"" + ToString(c.verdict()) + "\"");
+      Bad(source, "verdict",
+          "\"" + stored + "\" but the obligations give \"" + ToString(c.verdict()) + "\"");
     }
   }
   if (j.contains("standing")) {
     const std::string stored = ParseString(j, "standing", source, "");
     if (stored != ToString(c.standing())) {
-      Bad(source, "standing", "\"" + stored + "\" but the verdict and provenance give \"" + ToString(c.standing()) + "\"");
+      Bad(source, "standing",
+          "\"" + stored + "\" but the verdict and provenance give \"" + ToString(c.standing()) +
+              "\"");
     }
   }
   if (j.contains("cover")) c.cover = ParseCover(j["cover"], source);
   c.scope = ParseOptionalString(j, "scope", source);
-  if (!c.conclusions.empty() && c.scope.empty()) Bad(source, "scope", "missing: a certificate with conclusions says for which trajectories they hold");
+  if (!c.conclusions.empty() && c.scope.empty())
+    Bad(source, "scope",
+        "missing: a certificate with conclusions says for which trajectories they hold");
   c.tool_version = ParseOptionalString(j, "tool_version", source);
   c.library_versions = ParseOptionalString(j, "library_versions", source);
-  if (j.contains("seconds") && !j["seconds"].is_number()) Bad(source, "seconds", "must be a number");
+  if (j.contains("seconds") && !j["seconds"].is_number())
+    Bad(source, "seconds", "must be a number");
   c.seconds = j.value("seconds", 0.0);
   return c;
 }

@@ -32,12 +32,13 @@ const char* ToString(Verdict verdict);
 /// The propositions shoal certifies. The strings ("4.2", "4.6", "5.27") are their form in files
 /// and on the command line only.
 enum class Proposition {
-  kProp42,    ///< Props. 4.1/4.2: outer-loop ISS (proofs/prop42.h)
-  kProp46,    ///< Prop. 4.6: closed-loop invariant set (proofs/prop46.h)
-  kObserver,  ///< (5.24)-(5.27): an observer's ISS bound (proofs/observer_cert.h)
+  kProp42,      ///< Props. 4.1/4.2: outer-loop ISS (proofs/prop42.h)
+  kProp46,      ///< Prop. 4.6: closed-loop invariant set (proofs/prop46.h)
+  kObserver,    ///< (5.24)-(5.27): an observer's ISS bound (proofs/observer_cert.h)
   kClosedLoop,  ///< the closed loop on its mission, end to end (proofs/closed_loop.h, issue 15)
-  kSampled,     ///< the same with (4.11) sampled and held (proofs/closed_loop.h, period > 0; issue 16)
-  kSampledHeading,  ///< the heading/surge law (6.2)-(6.5) with its PID, sampled and held (proofs/sampled_heading.h)
+  kSampled,  ///< the same with (4.11) sampled and held (proofs/closed_loop.h, period > 0; issue 16)
+  kSampledHeading,  ///< the heading/surge law (6.2)-(6.5) with its PID, sampled and held
+                    ///< (proofs/sampled_heading.h)
 };
 /// "4.2", "4.6", "5.27", "closed-loop", "sampled", "sampled-heading-surge".
 const char* ToString(Proposition proposition);
@@ -52,13 +53,14 @@ struct Obligation {
   Bounds enclosure;       ///< the enclosed quantity
   Bounds margin;          ///< how far from failing (> 0 means it holds); its lower bound decides
   Verdict verdict{Verdict::kInconclusive};
-  std::string detail;     ///< why it failed or was inconclusive; how it was discharged
+  std::string detail;  ///< why it failed or was inconclusive; how it was discharged
   bool operator==(const Obligation&) const = default;
 };
 
 /// Where a certificate's hypothesis comes from (docs/what-is-proved.md).
 enum class Source {
-  kExogenous,  ///< a bound on an input from outside the loop (the scenario, the mission, a given d~), or a fact by construction
+  kExogenous,  ///< a bound on an input from outside the loop (the scenario, the mission, a given
+               ///< d~), or a fact by construction
   kProved,     ///< proved by another certificate (the detail names it)
   kAssumed,    ///< a bound on a state of the loop given by the user (which option)
   kMeasured,   ///< measured on a simulation (which run and window): an observation
@@ -88,9 +90,10 @@ struct Cover {
     Bounds enclosure;         ///< the certifier's enclosure of the function on the box
     bool operator==(const Leaf&) const = default;
   };
-  std::string obligation;         ///< the obligation it discharges ("lyapunov_decrease_bnb")
-  std::vector<std::string> dims;  ///< "r", "phi" (polar e'), then for gain boxes "k11", "k12", "k22", "n"
-  std::vector<Bounds> region;     ///< the box the leaves must cover, one interval per dim
+  std::string obligation;  ///< the obligation it discharges ("lyapunov_decrease_bnb")
+  std::vector<std::string>
+      dims;  ///< "r", "phi" (polar e'), then for gain boxes "k11", "k12", "k22", "n"
+  std::vector<Bounds> region;  ///< the box the leaves must cover, one interval per dim
   std::vector<Leaf> leaves;
   [[nodiscard]] bool empty() const { return leaves.empty(); }
   bool operator==(const Cover&) const = default;
@@ -99,7 +102,7 @@ struct Cover {
 struct Certificate {
   Proposition proposition{Proposition::kProp42};
   std::string title;
-  std::map<std::string, Bounds> inputs;       ///< every input, an interval (a point is lo = hi)
+  std::map<std::string, Bounds> inputs;  ///< every input, an interval (a point is lo = hi)
   std::vector<Obligation> obligations;
   std::map<std::string, Bounds> conclusions;  ///< e.g. the ultimate bound on |e'|
   /// For which trajectories and times the conclusions hold ("for |e'(t0)| <= 100 m while the

@@ -48,42 +48,55 @@ void Validate(const ClosedLoopInputs& in) {
   ValidateMedusaParameters(in.model);
   if (in.thrusters.enabled) ValidateThrusterConfig(in.thrusters, "closed_loop.thrusters");
   RequirePositive("closed_loop.speed", in.speed);
-  for (const auto& [name, bound] : {std::pair<const char*, double>{"closed_loop.bound.current", in.current},
-                                    std::pair<const char*, double>{"closed_loop.bound.d_tilde", in.d_tilde}}) {
+  for (const auto& [name, bound] :
+       {std::pair<const char*, double>{"closed_loop.bound.current", in.current},
+        std::pair<const char*, double>{"closed_loop.bound.d_tilde", in.d_tilde}}) {
     if (!(std::isfinite(bound) && bound >= 0.0 && bound < in.speed)) {
-      ThrowParameterError(name, FormatValue(bound), "must be finite, >= 0 and below the speed (m/s)");
+      ThrowParameterError(name, FormatValue(bound),
+                          "must be finite, >= 0 and below the speed (m/s)");
     }
   }
-  if (in.modes.empty()) ThrowParameterError("closed_loop.modes", "(none)", "must hold at least one mode");
-  if (in.segments.empty()) ThrowParameterError("closed_loop.segments", "(none)", "must hold at least one segment");
+  if (in.modes.empty())
+    ThrowParameterError("closed_loop.modes", "(none)", "must hold at least one mode");
+  if (in.segments.empty())
+    ThrowParameterError("closed_loop.segments", "(none)", "must hold at least one segment");
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
     const ClosedLoopMode& mode = in.modes[m];
     RequireFinite("closed_loop." + ModeKey(m, "curvature"), mode.curvature);
     for (int i = 0; i < kDims; ++i) {
-      RequireFinite("closed_loop." + ModeKey(m, "centre[" + std::to_string(i) + "]"), mode.centre(i));
-      RequirePositive("closed_loop." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]"), mode.factor(i, i));
+      RequireFinite("closed_loop." + ModeKey(m, "centre[" + std::to_string(i) + "]"),
+                    mode.centre(i));
+      RequirePositive(
+          "closed_loop." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]"),
+          mode.factor(i, i));
       for (int j = i + 1; j < kDims; ++j) {
-        RequireFinite("closed_loop." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"), mode.factor(i, j));
+        RequireFinite(
+            "closed_loop." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"),
+            mode.factor(i, j));
       }
     }
     if (mode.levels.size() < 2) {
-      ThrowParameterError("closed_loop." + ModeKey(m, "levels"), std::to_string(mode.levels.size()) + " levels",
+      ThrowParameterError("closed_loop." + ModeKey(m, "levels"),
+                          std::to_string(mode.levels.size()) + " levels",
                           "must hold at least two (the inner and the invariant level)");
     }
     for (std::size_t j = 0; j < mode.levels.size(); ++j) {
       const std::string key = "closed_loop." + ModeKey(m, "level[" + std::to_string(j) + "]");
       RequirePositive(key, mode.levels[j]);
       if (j > 0 && !(mode.levels[j] > mode.levels[j - 1])) {
-        ThrowParameterError(key, FormatValue(mode.levels[j]), "must be above level[" + std::to_string(j - 1) + "] = " +
-                                                                  FormatValue(mode.levels[j - 1]) + " (increasing levels)");
+        ThrowParameterError(key, FormatValue(mode.levels[j]),
+                            "must be above level[" + std::to_string(j - 1) +
+                                "] = " + FormatValue(mode.levels[j - 1]) + " (increasing levels)");
       }
     }
     if (mode.rates.size() + 1 != mode.levels.size()) {
-      ThrowParameterError("closed_loop." + ModeKey(m, "rates"), std::to_string(mode.rates.size()) + " rates",
+      ThrowParameterError("closed_loop." + ModeKey(m, "rates"),
+                          std::to_string(mode.rates.size()) + " rates",
                           "must be one per band: " + std::to_string(mode.levels.size() - 1));
     }
     for (std::size_t j = 0; j < mode.rates.size(); ++j) {
-      RequirePositive("closed_loop." + ModeKey(m, "rate[" + std::to_string(j) + "]"), mode.rates[j]);
+      RequirePositive("closed_loop." + ModeKey(m, "rate[" + std::to_string(j) + "]"),
+                      mode.rates[j]);
     }
   }
   for (std::size_t k = 0; k < in.segments.size(); ++k) {
@@ -95,20 +108,25 @@ void Validate(const ClosedLoopInputs& in) {
     RequirePositive("closed_loop." + SegmentKey(k, "duration"), s.duration);
   }
   if (!(std::isfinite(in.period) && in.period >= 0.0 && in.period <= kMaxPeriod)) {
-    ThrowParameterError("closed_loop.period", FormatValue(in.period),
-                        "must be in [0, 10] s (0: the continuous loop; > 0: (4.11) sampled and held)");
+    ThrowParameterError(
+        "closed_loop.period", FormatValue(in.period),
+        "must be in [0, 10] s (0: the continuous loop; > 0: (4.11) sampled and held)");
   }
   if (in.period > 0.0) {
     for (std::size_t i = 0; i < 2; ++i) {
-      RequirePositive("closed_loop.hold.command_rate_bound[" + std::to_string(i) + "]", in.command_rate_bound[i]);
+      RequirePositive("closed_loop.hold.command_rate_bound[" + std::to_string(i) + "]",
+                      in.command_rate_bound[i]);
     }
     for (std::size_t i = 0; i < kDims; ++i) {
-      RequirePositive("closed_loop.hold.state_rate_bound[" + std::to_string(i) + "]", in.state_rate_bound[i]);
+      RequirePositive("closed_loop.hold.state_rate_bound[" + std::to_string(i) + "]",
+                      in.state_rate_bound[i]);
     }
   }
-  if (in.threads < 1 || in.threads > 256) ThrowParameterError("closed_loop.threads", std::to_string(in.threads), "must be in [1, 256]");
+  if (in.threads < 1 || in.threads > 256)
+    ThrowParameterError("closed_loop.threads", std::to_string(in.threads), "must be in [1, 256]");
   if (in.max_boxes < 1 || in.max_boxes > kMaxBudget) {
-    ThrowParameterError("closed_loop.search.max_boxes", std::to_string(in.max_boxes), "must be in [1, 1e9]");
+    ThrowParameterError("closed_loop.search.max_boxes", std::to_string(in.max_boxes),
+                        "must be in [1, 1e9]");
   }
 }
 
@@ -139,15 +157,20 @@ Vector2<T> InputBox(double bound) {
 // (x from its box variables below), the planner and the tests in double.
 // With `hold` the inner law tracks the held command (CalcPathFrameHeldRates, the sampled loop).
 template <typename T>
-T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
-           const InnerLoopController<T>& inner, const std::array<T, kDims>& z, const Vector6<T>& x,
-           const Vector2<T>* hold = nullptr, const std::array<double, 4>* inputs = nullptr) {
+T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma,
+           const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+           const std::array<T, kDims>& z, const Vector6<T>& x, const Vector2<T>* hold = nullptr,
+           const std::array<double, 4>* inputs = nullptr) {
   // The inputs' boxes, or (the tests' point function) given values in them.
-  const Vector2<T> current = inputs == nullptr ? InputBox<T>(in.current) : Vector2<T>(T((*inputs)[0]), T((*inputs)[1]));
-  const Vector2<T> d_tilde = inputs == nullptr ? InputBox<T>(in.d_tilde) : Vector2<T>(T((*inputs)[2]), T((*inputs)[3]));
+  const Vector2<T> current =
+      inputs == nullptr ? InputBox<T>(in.current) : Vector2<T>(T((*inputs)[0]), T((*inputs)[1]));
+  const Vector2<T> d_tilde =
+      inputs == nullptr ? InputBox<T>(in.d_tilde) : Vector2<T>(T((*inputs)[2]), T((*inputs)[3]));
   const Vector6<T> f = hold == nullptr
-                           ? CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), current, d_tilde)
-                           : CalcPathFrameHeldRates<T>(outer, inner, x, T(in.speed), T(mode.curvature), current, d_tilde, *hold);
+                           ? CalcPathFramePhysicalRates<T>(outer, inner, x, T(in.speed),
+                                                           T(mode.curvature), current, d_tilde)
+                           : CalcPathFrameHeldRates<T>(outer, inner, x, T(in.speed),
+                                                       T(mode.curvature), current, d_tilde, *hold);
   T rate(0.0);
   T norm2(0.0);
   for (int i = 0; i < kDims; ++i) {
@@ -163,7 +186,8 @@ T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma,
 // that the kink of |r| in the drag (3.13) and the inner law (4.22) is the exact plane r = 0 of
 // the boxes. z_5 = U_55 (r - centre_5); x - centre = U^-1 z by back substitution.
 template <typename T>
-Vector6<T> StateFromY(const ClosedLoopMode& mode, const std::array<T, kDims>& y, std::array<T, kDims>* z_out) {
+Vector6<T> StateFromY(const ClosedLoopMode& mode, const std::array<T, kDims>& y,
+                      std::array<T, kDims>* z_out) {
   std::array<T, kDims>& z = *z_out;
   z = y;
   const T xi5 = y[5] - T(mode.centre(5));
@@ -182,8 +206,9 @@ Vector6<T> StateFromY(const ClosedLoopMode& mode, const std::array<T, kDims>& y,
 }
 
 template <typename T>
-T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma, const OuterLoopController<T>& outer,
-                const InnerLoopController<T>& inner, const std::array<T, kDims>& y, const Vector2<T>* hold = nullptr,
+T DecreaseOnBox(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma,
+                const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+                const std::array<T, kDims>& y, const Vector2<T>* hold = nullptr,
                 const std::array<double, 4>* inputs = nullptr) {
   std::array<T, kDims> z;
   const Vector6<T> x = StateFromY<T>(mode, y, &z);
@@ -197,7 +222,8 @@ bool ShrinkToBall(const ClosedLoopMode& mode, double level, IntervalBox<kDims>* 
   for (std::size_t i = 0; i + 1 < kDims; ++i) z[i] = (*box)[i];
   z[5] = I(mode.factor(5, 5)) * ((*box)[5] - I(mode.centre(5)));
   std::array<double, kDims> least{};
-  for (std::size_t i = 0; i < kDims; ++i) least[i] = z[i].lo() > 0.0 || z[i].hi() < 0.0 ? sqr(z[i]).lo() : 0.0;
+  for (std::size_t i = 0; i < kDims; ++i)
+    least[i] = z[i].lo() > 0.0 || z[i].hi() < 0.0 ? sqr(z[i]).lo() : 0.0;
   for (std::size_t i = 0; i < kDims; ++i) {
     I others(0.0);
     for (std::size_t j = 0; j < kDims; ++j) {
@@ -231,19 +257,21 @@ Vector6<I> StateBox(const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
 // The curvatures of the modes the segments use, as one interval (a hold can straddle a switch).
 I CurvatureHull(const ClosedLoopInputs& in) {
   I out(in.modes[static_cast<std::size_t>(in.segments.front().mode)].curvature);
-  for (const ClosedLoopSegment& s : in.segments) out = I::Hull(out, I(in.modes[static_cast<std::size_t>(s.mode)].curvature));
+  for (const ClosedLoopSegment& s : in.segments)
+    out = I::Hull(out, I(in.modes[static_cast<std::size_t>(s.mode)].curvature));
   return out;
 }
 
 // (4.24) along the loop, d/dt [u_d, r_d] (CalcPathFrameCommandRate), over an x-box and a range of
 // curvatures.
 Vector2<I> CommandRate(const ClosedLoopInputs& in, const Vector6<I>& x, const I& curvature) {
-  return CalcPathFrameCommandRate<I>(Outer<I>(in), x, I(in.speed), curvature, InputBox<I>(in.current), InputBox<I>(in.d_tilde));
+  return CalcPathFrameCommandRate<I>(Outer<I>(in), x, I(in.speed), curvature,
+                                     InputBox<I>(in.current), InputBox<I>(in.d_tilde));
 }
 
 // The hold offset o(t) = [u_d, r_d](x_k) - [u_d, r_d](x(t)) = -int_(t_k)^t c(x(s)) ds, c = d/dt
-// [u_d, r_d] (4.24), tau = t - t_k in [0, period]. With c(x(s)) = c(x(t)) + Dc(xi) (x(s) - x(t)) and
-// |x_j(s) - x_j(t)| <= (t - s) state_rate_bound_j (obligation hold.state_rate):
+// [u_d, r_d] (4.24), tau = t - t_k in [0, period]. With c(x(s)) = c(x(t)) + Dc(xi) (x(s) - x(t))
+// and |x_j(s) - x_j(t)| <= (t - s) state_rate_bound_j (obligation hold.state_rate):
 //   o(t) = -tau c(x(t)) + R,  |R_i| <= period^2 / 2 sum_j max |dc_i/dx_j| state_rate_bound_j,
 // the maximum over the x-box widened by period * state_rate_bound (any used curvature: a hold can
 // straddle a switch). The search keeps c(x(t)) a function of the box's variables, so that the
@@ -254,14 +282,17 @@ struct HoldModel {
 };
 
 template <typename T>
-Vector2<T> CommandRateOf(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const OuterLoopController<T>& outer,
-                         const std::array<T, kDims>& y, const T& curvature) {
+Vector2<T> CommandRateOf(const ClosedLoopInputs& in, const ClosedLoopMode& mode,
+                         const OuterLoopController<T>& outer, const std::array<T, kDims>& y,
+                         const T& curvature) {
   std::array<T, kDims> z;
   const Vector6<T> x = StateFromY<T>(mode, y, &z);
-  return CalcPathFrameCommandRate<T>(outer, x, T(in.speed), curvature, InputBox<T>(in.current), InputBox<T>(in.d_tilde));
+  return CalcPathFrameCommandRate<T>(outer, x, T(in.speed), curvature, InputBox<T>(in.current),
+                                     InputBox<T>(in.d_tilde));
 }
 
-HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
+HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode,
+                        const IntervalBox<kDims>& y) {
   const Vector6<I> x = StateBox(mode, y);
   const I h(in.period);
   Vector6<J> wide;
@@ -269,8 +300,9 @@ HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode, 
     const double reach = (h * I(in.state_rate_bound[static_cast<std::size_t>(j)])).hi();
     wide(j) = J::Variable(x(j) + I(-reach, reach), j);
   }
-  const Vector2<J> c = CalcPathFrameCommandRate<J>(Outer<J>(in), wide, J(in.speed), J(CurvatureHull(in)),
-                                                   InputBox<J>(in.current), InputBox<J>(in.d_tilde));
+  const Vector2<J> c =
+      CalcPathFrameCommandRate<J>(Outer<J>(in), wide, J(in.speed), J(CurvatureHull(in)),
+                                  InputBox<J>(in.current), InputBox<J>(in.d_tilde));
   HoldModel out{I(0.0, in.period), {}};
   for (int i = 0; i < 2; ++i) {
     I s(0.0);
@@ -284,12 +316,14 @@ HoldModel MakeHoldModel(const ClosedLoopInputs& in, const ClosedLoopMode& mode, 
 }
 
 // The offset's enclosure over a box (naive in the box: for the tests and the point checks).
-Vector2<I> HoldOffset(const ClosedLoopInputs& in, const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
+Vector2<I> HoldOffset(const ClosedLoopInputs& in, const ClosedLoopMode& mode,
+                      const IntervalBox<kDims>& y) {
   const HoldModel model = MakeHoldModel(in, mode, y);
   std::array<I, kDims> yy;
   for (std::size_t d = 0; d < kDims; ++d) yy[d] = y[d];
   const Vector2<I> c = CommandRateOf<I>(in, mode, Outer<I>(in), yy, CurvatureHull(in));
-  return Vector2<I>(-(model.tau * c(0)) + model.remainder[0], -(model.tau * c(1)) + model.remainder[1]);
+  return Vector2<I>(-(model.tau * c(0)) + model.remainder[0],
+                    -(model.tau * c(1)) + model.remainder[1]);
 }
 
 // The hull of f over a box cover of {V_m <= level} (each leaf cut to the ball, in x).
@@ -338,7 +372,9 @@ ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
   const Vector2<I> current = InputBox<I>(in.current);
   const Vector2<I> d_tilde = InputBox<I>(in.d_tilde);
   ClosedLoopHoldRates out;
-  const auto most = [](double* m, const I& x) { *m = std::fmax(*m, std::fmax(std::abs(x.lo()), std::abs(x.hi()))); };
+  const auto most = [](double* m, const I& x) {
+    *m = std::fmax(*m, std::fmax(std::abs(x.lo()), std::abs(x.hi())));
+  };
   double force_lo = INFINITY;
   double force_hi = -INFINITY;
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
@@ -348,13 +384,16 @@ ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
       if (sampled) {
         const Vector2<I> rate = CommandRate(in, x, curvature);
         for (std::size_t i = 0; i < 2; ++i) most(&out.command[i], rate(static_cast<int>(i)));
-        const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed), I(mode.curvature), current, d_tilde, offset);
+        const Vector6<I> f = CalcPathFrameHeldRates<I>(outer, inner, x, I(in.speed),
+                                                       I(mode.curvature), current, d_tilde, offset);
         for (std::size_t i = 0; i < kDims; ++i) most(&out.state[i], f(static_cast<int>(i)));
       }
       // (4.22)'s tau on the command the inner law tracks (the held one when sampled), and the
       // thrusters' forces for it (Sec. 3.5).
-      const Vector2<I> command = CalcPathFrameCommand<I>(outer, x, I(in.speed), current, d_tilde) + (sampled ? offset : zero);
-      const Vector2<I> tau = inner.CalcControl(Vector3<I>(x(2), x(3), x(5)), command(0), command(1));
+      const Vector2<I> command = CalcPathFrameCommand<I>(outer, x, I(in.speed), current, d_tilde) +
+                                 (sampled ? offset : zero);
+      const Vector2<I> tau =
+          inner.CalcControl(Vector3<I>(x(2), x(3), x(5)), command(0), command(1));
       const Vector2<I> forces = CalcThrusterForces(tau, in.thrusters.arm);
       for (int i = 0; i < 2; ++i) {
         force_lo = std::fmin(force_lo, forces(i).lo());
@@ -386,8 +425,10 @@ bool NegativeDefinite(const Matrix6& Q) {
 // An upper bound of a + b.d + 1/2 d^T Q d over |d_i| <= r_i (Q negative definite, b enclosed):
 // the tangent plane of the concave function at an approximate maximiser d0 (coordinate ascent in
 // double) bounds it from above everywhere, and is maximised at the box's corners.
-double ConcaveMax(const I& a, const std::array<I, kDims>& b, const Matrix6& Q, const std::array<double, kDims>& r) {
-  if (!a.IsFinite() || std::any_of(b.begin(), b.end(), [](const I& x) { return !x.IsFinite(); })) return INFINITY;
+double ConcaveMax(const I& a, const std::array<I, kDims>& b, const Matrix6& Q,
+                  const std::array<double, kDims>& r) {
+  if (!a.IsFinite() || std::any_of(b.begin(), b.end(), [](const I& x) { return !x.IsFinite(); }))
+    return INFINITY;
   std::array<double, kDims> d0{};
   for (int sweep = 0; sweep < 30; ++sweep) {
     for (int i = 0; i < kDims; ++i) {
@@ -395,7 +436,8 @@ double ConcaveMax(const I& a, const std::array<I, kDims>& b, const Matrix6& Q, c
       for (int j = 0; j < kDims; ++j) {
         if (j != i) s += Q(i, j) * d0[static_cast<std::size_t>(j)];
       }
-      d0[static_cast<std::size_t>(i)] = std::clamp(-s / Q(i, i), -r[static_cast<std::size_t>(i)], r[static_cast<std::size_t>(i)]);
+      d0[static_cast<std::size_t>(i)] =
+          std::clamp(-s / Q(i, i), -r[static_cast<std::size_t>(i)], r[static_cast<std::size_t>(i)]);
     }
   }
   I q = a;
@@ -425,7 +467,8 @@ double QuadraticMax(const std::array<I, J::kHessian>& E, const std::array<double
       const I& e = E[static_cast<std::size_t>(HessianIndex(kDims, i, j))];
       const I ri(r[static_cast<std::size_t>(i)]);
       const I rj(r[static_cast<std::size_t>(j)]);
-      const double size = i == j ? std::fmax(e.hi(), 0.0) : std::fmax(std::abs(e.lo()), std::abs(e.hi()));
+      const double size =
+          i == j ? std::fmax(e.hi(), 0.0) : std::fmax(std::abs(e.lo()), std::abs(e.hi()));
       if (!std::isfinite(size)) return INFINITY;
       s += i == j ? I(size) * ri * ri * 0.5 : I(size) * ri * rj;
     }
@@ -454,8 +497,8 @@ struct BandEnclosure {
   mutable std::array<double, kDims> contribution{};
 
   // The box's variables, and those of its centre.
-  static void Variables(const IntervalBox<kDims>& box, std::array<J, kDims>* over_box, std::array<J, kDims>* at_centre,
-                        std::array<double, kDims>* r) {
+  static void Variables(const IntervalBox<kDims>& box, std::array<J, kDims>* over_box,
+                        std::array<J, kDims>* at_centre, std::array<double, kDims>* r) {
     for (std::size_t d = 0; d < kDims; ++d) {
       (*over_box)[d] = J::Variable(box[d], static_cast<int>(d));
       const double c = box[d].mid();
@@ -494,9 +537,11 @@ struct BandEnclosure {
     Variables(box, &over_box, &at_centre, &r);
     // The same abs sites, so the same branches, for the box and its centre (jet2.h).
     CurrentAbsBranches().site = 0;
-    const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box, offsets != nullptr ? &offsets->over_box : nullptr);
+    const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box,
+                                  offsets != nullptr ? &offsets->over_box : nullptr);
     CurrentAbsBranches().site = 0;
-    const J gc = DecreaseOnBox<J>(in, mode, gamma, outer, inner, at_centre, offsets != nullptr ? &offsets->at_centre : nullptr);
+    const J gc = DecreaseOnBox<J>(in, mode, gamma, outer, inner, at_centre,
+                                  offsets != nullptr ? &offsets->at_centre : nullptr);
     double upper = gb.v.hi();
     I centred = gc.v;
     I taylor = gc.v;
@@ -506,22 +551,28 @@ struct BandEnclosure {
     }
     upper = std::fmin(upper, centred.hi());
     const double quadratic = QuadraticMax(gb.h, r);
-    if (std::isfinite(taylor.hi()) && std::isfinite(quadratic)) upper = std::fmin(upper, (I(taylor.hi()) + I(quadratic)).hi());
+    if (std::isfinite(taylor.hi()) && std::isfinite(quadratic))
+      upper = std::fmin(upper, (I(taylor.hi()) + I(quadratic)).hi());
     if (std::any_of(r.begin(), r.end(), [](double x) { return x > 0.0; })) {
       for (int i = 0; i < kDims; ++i) {
         double curvature = 0.0;
         for (int j = 0; j < kDims; ++j) {
           const I& e = gb.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))];
-          curvature += std::fmax(std::abs(e.lo()), std::abs(e.hi())) * r[static_cast<std::size_t>(j)];
+          curvature +=
+              std::fmax(std::abs(e.lo()), std::abs(e.hi())) * r[static_cast<std::size_t>(j)];
         }
         const I& gi = gc.g[static_cast<std::size_t>(i)];
-        const double term = r[static_cast<std::size_t>(i)] * (std::fmax(std::abs(gi.lo()), std::abs(gi.hi())) + 0.5 * curvature);
-        contribution[static_cast<std::size_t>(i)] = std::isfinite(term) ? std::fmax(contribution[static_cast<std::size_t>(i)], term) : INFINITY;
+        const double term = r[static_cast<std::size_t>(i)] *
+                            (std::fmax(std::abs(gi.lo()), std::abs(gi.hi())) + 0.5 * curvature);
+        contribution[static_cast<std::size_t>(i)] =
+            std::isfinite(term) ? std::fmax(contribution[static_cast<std::size_t>(i)], term)
+                                : INFINITY;
       }
     }
     Matrix6 H;
     for (int i = 0; i < kDims; ++i) {
-      for (int j = i; j < kDims; ++j) H(i, j) = H(j, i) = gc.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))].mid();
+      for (int j = i; j < kDims; ++j)
+        H(i, j) = H(j, i) = gc.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))].mid();
     }
     if (H.allFinite()) {
       const Eigen::SelfAdjointEigenSolver<Matrix6> eig(H);
@@ -540,7 +591,8 @@ struct BandEnclosure {
         }
         const double concave = ConcaveMax(gc.v, gc.g, Q, r);
         const double rest = QuadraticMax(E, r);
-        if (std::isfinite(concave) && std::isfinite(rest)) upper = std::fmin(upper, (I(concave) + I(rest)).hi());
+        if (std::isfinite(concave) && std::isfinite(rest))
+          upper = std::fmin(upper, (I(concave) + I(rest)).hi());
       }
     }
     const double lower = gb.v.lo();
@@ -549,7 +601,8 @@ struct BandEnclosure {
 
   I Enclose(const IntervalBox<kDims>& whole) const {
     IntervalBox<kDims> box = whole;
-    if (!ShrinkToBall(mode, level_hi, &box)) return I(-1.0);  // no admissible point: nothing to prove
+    if (!ShrinkToBall(mode, level_hi, &box))
+      return I(-1.0);  // no admissible point: nothing to prove
     // The sampled loop: the hold's remainder over the whole box (before the r = 0 split).
     HoldModel model;
     const HoldModel* hold = nullptr;
@@ -565,7 +618,8 @@ struct BandEnclosure {
       Offsets offsets;
       if (hold != nullptr) offsets = HeldOffsets(b, *hold);
       const Offsets* held = hold != nullptr ? &offsets : nullptr;
-      return EncloseOverAbsBranches([&] { return Smooth(b, held); }, [](const I& a, const I& c) { return I::Hull(a, c); });
+      return EncloseOverAbsBranches([&] { return Smooth(b, held); },
+                                    [](const I& a, const I& c) { return I::Hull(a, c); });
     };
     // Split at the exact plane r = 0 (the kink of |r|): each piece has |r| smooth.
     if (box[5].lo() < 0.0 && box[5].hi() > 0.0) {
@@ -613,27 +667,36 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
   const auto admissible = [&](const IntervalBox<kDims>& box) {
     const I s = NormSquared(mode, box);
     if (s.lo() > hi_level.hi() || s.hi() < lo_level.lo()) return Admissibility::kOutside;
-    return s.lo() >= lo_level.hi() && s.hi() <= hi_level.lo() ? Admissibility::kInside : Admissibility::kPartly;
+    return s.lo() >= lo_level.hi() && s.hi() <= hi_level.lo() ? Admissibility::kInside
+                                                              : Admissibility::kPartly;
   };
-  const SearchOutcome<kDims> result = SearchNegative<kDims>({root}, range, in.max_boxes, enclose, admissible, split);
-  Obligation o{ModeKey(m, "band[" + std::to_string(band) + "].decrease_bnb"),
-               "V_dot + rate[" + std::to_string(band) + "] V < 0 on level[" + std::to_string(band) + "] <= V <= level[" +
-                   std::to_string(band + 1) + "] of mode " + std::to_string(m) + " (kappa = " + FormatValue(mode.curvature) +
-                   "): V = |U (x - centre)|^2, V_dot from the core's CalcPathFramePhysicalRates ((4.7), (4.11), (4.22), "
-                   "(3.13)) on the second-order interval jet, Taylor forms with a concave quadratic bound" +
-                   std::string(in.period > 0.0 ? "; (4.11) held since the last sample: the inner law tracks the command at "
-                                                 "the state plus the offset -tau (4.24) + R, tau in [0, period], |R_i| <= "
-                                                 "period^2 / 2 sum_j max |d(4.24)_i/dx_j| hold.state_rate_bound[j] on the "
-                                                 "x-box widened by period * hold.state_rate_bound"
-                                               : ""),
-               {mode.levels[band], mode.levels[band + 1]},
-               {0.0, 0.0},
-               Verdict::kInconclusive,
-               ""};
-  internal::RecordSearch(&o, result.counterexample, result.undecided, result.worst, result.evaluated, in.max_boxes);
+  const SearchOutcome<kDims> result =
+      SearchNegative<kDims>({root}, range, in.max_boxes, enclose, admissible, split);
+  Obligation o{
+      ModeKey(m, "band[" + std::to_string(band) + "].decrease_bnb"),
+      "V_dot + rate[" + std::to_string(band) + "] V < 0 on level[" + std::to_string(band) +
+          "] <= V <= level[" + std::to_string(band + 1) + "] of mode " + std::to_string(m) +
+          " (kappa = " + FormatValue(mode.curvature) +
+          "): V = |U (x - centre)|^2, V_dot from the core's CalcPathFramePhysicalRates ((4.7), "
+          "(4.11), (4.22), "
+          "(3.13)) on the second-order interval jet, Taylor forms with a concave quadratic bound" +
+          std::string(
+              in.period > 0.0
+                  ? "; (4.11) held since the last sample: the inner law tracks the command at "
+                    "the state plus the offset -tau (4.24) + R, tau in [0, period], |R_i| <= "
+                    "period^2 / 2 sum_j max |d(4.24)_i/dx_j| hold.state_rate_bound[j] on the "
+                    "x-box widened by period * hold.state_rate_bound"
+                  : ""),
+      {mode.levels[band], mode.levels[band + 1]},
+      {0.0, 0.0},
+      Verdict::kInconclusive,
+      ""};
+  internal::RecordSearch(&o, result.counterexample, result.undecided, result.worst,
+                         result.evaluated, in.max_boxes);
   if (result.counterexample) {
     std::string where;
-    for (std::size_t d = 0; d < kDims; ++d) where += (d ? ", " : "") + internal::Show(ToBounds(result.witness[d]));
+    for (std::size_t d = 0; d < kDims; ++d)
+      where += (d ? ", " : "") + internal::Show(ToBounds(result.witness[d]));
     o.detail = "V_dot + gamma V >= " + FormatValue(result.worst) + " at (z_0..z_4, r) = (" + where +
                "), x = centre + U^-1 z, z_5 = U_55 (r - centre_5)";
   }
@@ -641,7 +704,9 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
 }
 
 // U^-1 of an upper-triangular U, enclosed (back substitution on the columns of I).
-std::array<std::array<I, kDims>, kDims> InverseFactor(const Matrix6& U) { return InverseUpperTriangular<kDims>(U); }
+std::array<std::array<I, kDims>, kDims> InverseFactor(const Matrix6& U) {
+  return InverseUpperTriangular<kDims>(U);
+}
 
 // max |x_i - centre_i| over {V <= level}: |row_i(U^-1)| sqrt(level), enclosed.
 std::array<I, kDims> HalfExtents(const ClosedLoopMode& mode, double level) {
@@ -664,7 +729,8 @@ I EPrimeExtent(const ClosedLoopMode& mode, double level) {
 // The entry time of mode m: sum_j ln(c_(j+1) / c_j) / gamma_j, enclosed.
 I EntryTime(const ClosedLoopMode& mode) {
   I out(0.0);
-  for (std::size_t j = 0; j < mode.rates.size(); ++j) out += log(I(mode.levels[j + 1]) / I(mode.levels[j])) / I(mode.rates[j]);
+  for (std::size_t j = 0; j < mode.rates.size(); ++j)
+    out += log(I(mode.levels[j + 1]) / I(mode.levels[j])) / I(mode.rates[j]);
   return out;
 }
 
@@ -675,51 +741,59 @@ void ProveSwitch(const ClosedLoopInputs& in, std::size_t k, Certificate* cert) {
   const ClosedLoopMode& to = in.modes[static_cast<std::size_t>(in.segments[k + 1].mode)];
   const I entry_time = EntryTime(from);
   const I dwell_margin = I(in.segments[k].duration) - entry_time;
-  cert->obligations.push_back({SegmentKey(k, "dwell"),
-                               "the entry time sum_j ln(level[j+1] / level[j]) / rate[j] of segment " + std::to_string(k) +
-                                   "'s mode <= its duration: the state reaches the inner set before the switch",
-                               ToBounds(entry_time), ToBounds(dwell_margin), internal::Decide(dwell_margin), ""});
-  // sqrt(V_n(x)) <= |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - centre_n)| for V_m(x) <= level[0]_m.
+  cert->obligations.push_back(
+      {SegmentKey(k, "dwell"),
+       "the entry time sum_j ln(level[j+1] / level[j]) / rate[j] of segment " + std::to_string(k) +
+           "'s mode <= its duration: the state reaches the inner set before the switch",
+       ToBounds(entry_time), ToBounds(dwell_margin), internal::Decide(dwell_margin), ""});
+  // sqrt(V_n(x)) <= |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - centre_n)| for V_m(x) <=
+  // level[0]_m.
   const auto inv = InverseFactor(from.factor);
   std::array<std::array<I, kDims>, kDims> M{};
   I shift2(0.0);
   for (int i = 0; i < kDims; ++i) {
     I shift_i(0.0);
-    for (int j = i; j < kDims; ++j) shift_i += I(to.factor(i, j)) * (I(from.centre(j)) - I(to.centre(j)));
+    for (int j = i; j < kDims; ++j)
+      shift_i += I(to.factor(i, j)) * (I(from.centre(j)) - I(to.centre(j)));
     shift2 += sqr(shift_i);
     for (int c = 0; c < kDims; ++c) {
       I entry(0.0);
-      for (int j = i; j < kDims; ++j) entry += I(to.factor(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)];
+      for (int j = i; j < kDims; ++j)
+        entry += I(to.factor(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)];
       M[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)] = entry;
     }
   }
   const double gain = SpectralNormBound(M);
   // Without a proved norm bound the entry is undecided (an inconclusive obligation, not an error).
   const I unknown(-std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
-  const I reach = std::isfinite(gain) ? I(gain) * sqrt(I(from.level_inner())) + sqrt(shift2) : unknown;
+  const I reach =
+      std::isfinite(gain) ? I(gain) * sqrt(I(from.level_inner())) + sqrt(shift2) : unknown;
   const I entry_margin = std::isfinite(gain) ? sqrt(I(to.level())) - reach : unknown;
-  cert->obligations.push_back({SegmentKey(k, "entry"),
-                               "{V <= level[0]} of segment " + std::to_string(k) + "'s mode lies in {V <= level[L]} of segment " +
-                                   std::to_string(k + 1) + "'s mode: |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - "
-                                   "centre_n)| <= sqrt(level[L]_n) (the norm bounded by an interval Cholesky)",
-                               ToBounds(reach), ToBounds(entry_margin), internal::Decide(entry_margin), ""});
+  cert->obligations.push_back(
+      {SegmentKey(k, "entry"),
+       "{V <= level[0]} of segment " + std::to_string(k) +
+           "'s mode lies in {V <= level[L]} of segment " + std::to_string(k + 1) +
+           "'s mode: |U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - "
+           "centre_n)| <= sqrt(level[L]_n) (the norm bounded by an interval Cholesky)",
+       ToBounds(reach), ToBounds(entry_margin), internal::Decide(entry_margin), ""});
 }
 
 }  // namespace
 
 std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
   auto point = [](double x) { return Bounds{x, x}; };
-  std::map<std::string, Bounds> out = {{"K.k11", point(in.outer.K(0, 0))},
-                                       {"K.k12", point(in.outer.K(0, 1))},
-                                       {"K.k22", point(in.outer.K(1, 1))},
-                                       {"n", point(in.outer.n)},
-                                       {"delta", point(in.outer.delta)},
-                                       {"Kd.k_u", point(in.inner.k_u)},
-                                       {"Kd.k_r", point(in.inner.k_r)},
-                                       {"speed", point(in.speed)},
-                                       {"bound.current", point(in.current)},
-                                       {"bound.d_tilde", point(in.d_tilde)},
-                                       {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
+  std::map<std::string, Bounds> out = {
+      {"K.k11", point(in.outer.K(0, 0))},
+      {"K.k12", point(in.outer.K(0, 1))},
+      {"K.k22", point(in.outer.K(1, 1))},
+      {"n", point(in.outer.n)},
+      {"delta", point(in.outer.delta)},
+      {"Kd.k_u", point(in.inner.k_u)},
+      {"Kd.k_r", point(in.inner.k_r)},
+      {"speed", point(in.speed)},
+      {"bound.current", point(in.current)},
+      {"bound.d_tilde", point(in.d_tilde)},
+      {"search.max_boxes", point(static_cast<double>(in.max_boxes))}};
   internal::AddModelInputs(in.model, &out);
   if (in.thrusters.enabled) {
     out["thrusters.arm"] = point(in.thrusters.arm);
@@ -728,14 +802,18 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
   }
   if (in.period > 0.0) {
     out["period"] = point(in.period);
-    for (std::size_t i = 0; i < 2; ++i) out["hold.command_rate_bound[" + std::to_string(i) + "]"] = point(in.command_rate_bound[i]);
-    for (std::size_t i = 0; i < kDims; ++i) out["hold.state_rate_bound[" + std::to_string(i) + "]"] = point(in.state_rate_bound[i]);
+    for (std::size_t i = 0; i < 2; ++i)
+      out["hold.command_rate_bound[" + std::to_string(i) + "]"] = point(in.command_rate_bound[i]);
+    for (std::size_t i = 0; i < kDims; ++i)
+      out["hold.state_rate_bound[" + std::to_string(i) + "]"] = point(in.state_rate_bound[i]);
   }
   for (std::size_t k = 0; k < in.modes.size(); ++k) {
     const ClosedLoopMode& mode = in.modes[k];
     out[ModeKey(k, "curvature")] = point(mode.curvature);
-    for (std::size_t j = 0; j < mode.levels.size(); ++j) out[ModeKey(k, "level[" + std::to_string(j) + "]")] = point(mode.levels[j]);
-    for (std::size_t j = 0; j < mode.rates.size(); ++j) out[ModeKey(k, "rate[" + std::to_string(j) + "]")] = point(mode.rates[j]);
+    for (std::size_t j = 0; j < mode.levels.size(); ++j)
+      out[ModeKey(k, "level[" + std::to_string(j) + "]")] = point(mode.levels[j]);
+    for (std::size_t j = 0; j < mode.rates.size(); ++j)
+      out[ModeKey(k, "rate[" + std::to_string(j) + "]")] = point(mode.rates[j]);
     internal::AddModeShape(k, mode.centre, mode.factor, &out);
   }
   internal::AddSegments(in.segments, &out);
@@ -745,7 +823,9 @@ std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& in) {
 ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std::string& source) {
   const internal::InputReader reader(c, source);
   const auto get = [&](const std::string& key) { return reader.Point(key); };
-  const auto integer = [&](const std::string& key, double lo, double hi) { return reader.Integer(key, lo, hi); };
+  const auto integer = [&](const std::string& key, double lo, double hi) {
+    return reader.Integer(key, lo, hi);
+  };
   ClosedLoopInputs in;
   in.outer.K << get("K.k11"), get("K.k12"), get("K.k12"), get("K.k22");
   in.outer.n = get("n");
@@ -766,10 +846,13 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
   if (c.proposition == Proposition::kSampled) {
     in.period = get("period");
     if (!(in.period > 0.0 && in.period <= kMaxPeriod)) {
-      throw CertificateError(source + ": inputs.period: " + FormatValue(in.period) + " must be in (0, 10] s for a sampled certificate");
+      throw CertificateError(source + ": inputs.period: " + FormatValue(in.period) +
+                             " must be in (0, 10] s for a sampled certificate");
     }
-    for (std::size_t i = 0; i < 2; ++i) in.command_rate_bound[i] = get("hold.command_rate_bound[" + std::to_string(i) + "]");
-    for (std::size_t i = 0; i < kDims; ++i) in.state_rate_bound[i] = get("hold.state_rate_bound[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < 2; ++i)
+      in.command_rate_bound[i] = get("hold.command_rate_bound[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < kDims; ++i)
+      in.state_rate_bound[i] = get("hold.state_rate_bound[" + std::to_string(i) + "]");
   }
   // Execution only (the certificate is the same for any count): a recheck uses the hardware's.
   in.threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
@@ -778,10 +861,12 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
     mode.curvature = get(ModeKey(k, "curvature"));
     mode.levels.clear();
     mode.rates.clear();
-    for (std::size_t j = 0; c.inputs.count(ModeKey(k, "level[" + std::to_string(j) + "]")) != 0; ++j) {
+    for (std::size_t j = 0; c.inputs.count(ModeKey(k, "level[" + std::to_string(j) + "]")) != 0;
+         ++j) {
       mode.levels.push_back(get(ModeKey(k, "level[" + std::to_string(j) + "]")));
     }
-    for (std::size_t j = 0; c.inputs.count(ModeKey(k, "rate[" + std::to_string(j) + "]")) != 0; ++j) {
+    for (std::size_t j = 0; c.inputs.count(ModeKey(k, "rate[" + std::to_string(j) + "]")) != 0;
+         ++j) {
       mode.rates.push_back(get(ModeKey(k, "rate[" + std::to_string(j) + "]")));
     }
     internal::ReadModeShape(reader, k, &mode.centre, &mode.factor);
@@ -790,8 +875,10 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
   in.segments = internal::ReadSegments<ClosedLoopSegment>(reader, in.modes.size());
   // Every input key must be one the certificate reads (no stray mode or segment).
   if (ToInputMap(in).size() != c.inputs.size()) {
-    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) + " entries, but its modes and segments "
-                           "account for " + std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
+    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) +
+                           " entries, but its modes and segments "
+                           "account for " +
+                           std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
   }
   return in;
 }
@@ -807,11 +894,13 @@ double ClosedLoopLyapunov(const ClosedLoopInputs& in, int mode_index, const Vect
   return out;
 }
 
-double ClosedLoopLyapunovRate(const ClosedLoopInputs& in, int mode_index, const Vector6<double>& x) {
+double ClosedLoopLyapunovRate(const ClosedLoopInputs& in, int mode_index,
+                              const Vector6<double>& x) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
   std::array<double, kDims> z{};
   for (int i = 0; i < kDims; ++i) {
-    for (int j = i; j < kDims; ++j) z[static_cast<std::size_t>(i)] += mode.factor(i, j) * (x(j) - mode.centre(j));
+    for (int j = i; j < kDims; ++j)
+      z[static_cast<std::size_t>(i)] += mode.factor(i, j) * (x(j) - mode.centre(j));
   }
   return Decrease<double>(in, mode, 0.0, Outer<double>(in), Inner<double>(in), z, x);
 }
@@ -821,7 +910,8 @@ ClosedLoopHoldRates EncloseClosedLoopHoldRates(const ClosedLoopInputs& in) {
   return HoldRates(in);
 }
 
-std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& in, int mode_index, const std::array<Bounds, 6>& box) {
+std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& in, int mode_index,
+                                                    const std::array<Bounds, 6>& box) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
   IntervalBox<kDims> b;
   for (std::size_t d = 0; d < kDims; ++d) b[d] = internal::ToInterval(box[d]);
@@ -829,16 +919,18 @@ std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& in, 
   return {ToBounds(o(0)), ToBounds(o(1))};
 }
 
-double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double gamma, const std::array<double, 6>& y,
-                              const std::array<double, 2>& hold_offset, const std::array<double, 4>& inputs) {
+double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double gamma,
+                              const std::array<double, 6>& y,
+                              const std::array<double, 2>& hold_offset,
+                              const std::array<double, 4>& inputs) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
   const Vector2<double> hold(hold_offset[0], hold_offset[1]);
-  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y, in.period > 0.0 ? &hold : nullptr,
-                               &inputs);
+  return DecreaseOnBox<double>(in, mode, gamma, Outer<double>(in), Inner<double>(in), y,
+                               in.period > 0.0 ? &hold : nullptr, &inputs);
 }
 
-Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& in, int mode_index, double gamma, double level_hi,
-                               const std::array<Bounds, 6>& box) {
+Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& in, int mode_index, double gamma,
+                               double level_hi, const std::array<Bounds, 6>& box) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
   const BandEnclosure enclosure{in, mode, gamma, level_hi, Outer<J>(in), Inner<J>(in)};
   IntervalBox<kDims> b;
@@ -853,74 +945,102 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
   Certificate cert;
   const bool sampled = in.period > 0.0;
   cert.proposition = sampled ? Proposition::kSampled : Proposition::kClosedLoop;
-  cert.title = sampled ? "The sampled-data closed loop on its mission ((4.11) sampled and held every `period` s, (4.22) "
-                         "continuous, (4.7), (3.11)-(3.13)): certified invariant sets per segment, with dwell and entry "
+  cert.title = sampled ? "The sampled-data closed loop on its mission ((4.11) sampled and held "
+                         "every `period` s, (4.22) "
+                         "continuous, (4.7), (3.11)-(3.13)): certified invariant sets per segment, "
+                         "with dwell and entry "
                          "at each switch"
-                       : "The closed loop on its mission ((4.7), (4.11), (4.22), (3.11)-(3.13)): certified invariant sets "
+                       : "The closed loop on its mission ((4.7), (4.11), (4.22), (3.11)-(3.13)): "
+                         "certified invariant sets "
                          "per segment, with dwell and entry at each switch";
   cert.inputs = ToInputMap(in);
   cert.assumptions = {
-      sampled ? "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) evaluated at the sample instants "
-                "t_k = k period from the state there and held (zero-order hold), inner loop (4.22) in continuous time on "
+      sampled ? "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) "
+                "evaluated at the sample instants "
+                "t_k = k period from the state there and held (zero-order hold), inner loop (4.22) "
+                "in continuous time on "
                 "the held command, " +
-                    std::string(in.thrusters.enabled ? "through the thrusters (Sec. 3.5), proved unsaturated on the sets "
-                                                       "(obligation thrusters)"
-                                                     : "without actuator saturation")
-              : "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) and inner loop (4.22) in continuous "
+                    std::string(
+                        in.thrusters.enabled
+                            ? "through the thrusters (Sec. 3.5), proved unsaturated on the sets "
+                              "(obligation thrusters)"
+                            : "without actuator saturation")
+              : "vehicle model (3.11)-(3.13) with the given coefficients; outer loop (4.11) and "
+                "inner loop (4.22) in continuous "
                 "time, " +
-                    std::string(in.thrusters.enabled ? "through the thrusters (Sec. 3.5), proved unsaturated on the sets "
-                                                       "(obligation thrusters)"
-                                                     : "without actuator saturation"),
-      "the target moves at `speed` along the segments in order, each of constant curvature mode[segment.mode].curvature "
+                    std::string(
+                        in.thrusters.enabled
+                            ? "through the thrusters (Sec. 3.5), proved unsaturated on the sets "
+                              "(obligation thrusters)"
+                            : "without actuator saturation"),
+      "the target moves at `speed` along the segments in order, each of constant curvature "
+      "mode[segment.mode].curvature "
       "for segment.duration seconds; its course is continuous at the switches",
-      "a constant current |Vc| <= bound.current (any direction: its path-frame components anywhere in the box "
-      "|c|_inf <= bound.current, so they may turn with the path) and an estimate error d - d_hat constant in {I} with "
-      "|.| <= bound.d_tilde (its body-frame components anywhere in the box |.|_inf <= bound.d_tilde)",
-      "state x = [e'_x, e'_y, u, v, phi, r], phi = psi - chi (CalcPathFramePhysicalRates); V_m(x) = |U_m (x - centre_m)|^2 "
+      "a constant current |Vc| <= bound.current (any direction: its path-frame components anywhere "
+      "in the box "
+      "|c|_inf <= bound.current, so they may turn with the path) and an estimate error d - d_hat "
+      "constant in {I} with "
+      "|.| <= bound.d_tilde (its body-frame components anywhere in the box |.|_inf <= "
+      "bound.d_tilde)",
+      "state x = [e'_x, e'_y, u, v, phi, r], phi = psi - chi (CalcPathFramePhysicalRates); V_m(x) "
+      "= |U_m (x - centre_m)|^2 "
       "with U_m = mode[m].U (upper triangular)"};
-  cert.provenance["bound.current"] = {Source::kExogenous, in.current == 0.0 ? "0: no current, an input of the certificate"
-                                                                            : "the current's magnitude, an input of the certificate"};
-  cert.provenance["bound.d_tilde"] = {Source::kExogenous, in.d_tilde == 0.0 ? "0: an exact estimate of d, by construction"
-                                                                            : "|d - d_hat| by construction of the vehicle's d "
-                                                                              "source (target-velocity: |Vc|), an input"};
+  cert.provenance["bound.current"] = {Source::kExogenous,
+                                      in.current == 0.0
+                                          ? "0: no current, an input of the certificate"
+                                          : "the current's magnitude, an input of the certificate"};
+  cert.provenance["bound.d_tilde"] = {
+      Source::kExogenous, in.d_tilde == 0.0 ? "0: an exact estimate of d, by construction"
+                                            : "|d - d_hat| by construction of the vehicle's d "
+                                              "source (target-velocity: |Vc|), an input"};
   // One cover of the sets for the hold's rates and the thrusters' forces.
-  const ClosedLoopHoldRates rates = sampled || in.thrusters.enabled ? HoldRates(in) : ClosedLoopHoldRates{};
+  const ClosedLoopHoldRates rates =
+      sampled || in.thrusters.enabled ? HoldRates(in) : ClosedLoopHoldRates{};
   if (sampled) {
     // The hold's two bounds, proved on the sets before the bands use them.
     // Each bound against its enclosure: the margin is the least bound - enclosure, the enclosure
     // field the largest enclosure / bound.
-    const auto push = [&](const std::string& name, const std::string& statement, std::span<const double> bound,
-                          std::span<const double> enclosed) {
+    const auto push = [&](const std::string& name, const std::string& statement,
+                          std::span<const double> bound, std::span<const double> enclosed) {
       I margin(std::numeric_limits<double>::max());
       double most = 0.0;
       for (std::size_t i = 0; i < bound.size(); ++i) {
         margin = math::Min(margin, I(bound[i]) - I(enclosed[i]));
         most = std::fmax(most, enclosed[i] / bound[i]);
       }
-      cert.obligations.push_back({name, statement, {most, most}, ToBounds(margin), internal::Decide(margin), ""});
+      cert.obligations.push_back(
+          {name, statement, {most, most}, ToBounds(margin), internal::Decide(margin), ""});
     };
     push("hold.command_rate",
-         "|d/dt u_d| <= hold.command_rate_bound[0] and |d/dt r_d| <= hold.command_rate_bound[1] on every used mode's "
-         "{V_m <= level[L]}: (4.24) along the loop (CalcPathFrameCommandRate, any used curvature) on a box cover of the "
+         "|d/dt u_d| <= hold.command_rate_bound[0] and |d/dt r_d| <= hold.command_rate_bound[1] on "
+         "every used mode's "
+         "{V_m <= level[L]}: (4.24) along the loop (CalcPathFrameCommandRate, any used curvature) "
+         "on a box cover of the "
          "set; enclosure: the largest |rate| / bound",
          in.command_rate_bound, rates.command);
     push("hold.state_rate",
-         "|x_dot_i| <= hold.state_rate_bound[i] on every used mode's {V_m <= level[L]} for every held command within "
-         "period * hold.command_rate_bound of the command at the state (CalcPathFrameHeldRates on a box cover of the "
+         "|x_dot_i| <= hold.state_rate_bound[i] on every used mode's {V_m <= level[L]} for every "
+         "held command within "
+         "period * hold.command_rate_bound of the command at the state (CalcPathFrameHeldRates on "
+         "a box cover of the "
          "set); enclosure: the largest |x_dot_i| / bound",
          in.state_rate_bound, rates.state);
   }
   if (in.thrusters.enabled) {
     // Both commanded forces inside their limits on the sets: the unsaturated field is the plant's.
     const I force(rates.force.lo, rates.force.hi);
-    const I margin = math::Min(I(in.thrusters.max_forward) - I(force.hi()), I(force.lo()) + I(in.thrusters.max_reverse));
-    const I lower(margin.lo(), INFINITY);  // a lower bound of the true margin: the cover over-encloses
-    cert.obligations.push_back({"thrusters",
-                                "both commanded thruster forces Fs, Fp of (4.22)'s tau (CalcThrusterForces) in "
-                                "(-thrusters.max_reverse, thrusters.max_forward) on every used mode's {V_m <= level[L]}" +
-                                    std::string(sampled ? ", for every held command the hold allows" : "") +
-                                    " (a box cover of the set): the plant receives the commanded tau; enclosure: the forces (N)",
-                                ToBounds(force), ToBounds(lower), internal::Decide(lower), ""});
+    const I margin = math::Min(I(in.thrusters.max_forward) - I(force.hi()),
+                               I(force.lo()) + I(in.thrusters.max_reverse));
+    const I lower(margin.lo(),
+                  INFINITY);  // a lower bound of the true margin: the cover over-encloses
+    cert.obligations.push_back(
+        {"thrusters",
+         "both commanded thruster forces Fs, Fp of (4.22)'s tau (CalcThrusterForces) in "
+         "(-thrusters.max_reverse, thrusters.max_forward) on every used mode's {V_m <= level[L]}" +
+             std::string(sampled ? ", for every held command the hold allows" : "") +
+             " (a box cover of the set): the plant receives the commanded tau; enclosure: the "
+             "forces (N)",
+         ToBounds(force), ToBounds(lower), internal::Decide(lower), ""});
   }
   // The bands, each its own search, on `threads` threads; the obligations in band order.
   std::vector<std::pair<std::size_t, std::size_t>> bands;
@@ -940,7 +1060,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < std::min<int>(in.threads, static_cast<int>(bands.size())); ++t) pool.emplace_back(work);
+  for (int t = 1; t < std::min<int>(in.threads, static_cast<int>(bands.size())); ++t)
+    pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& e : errors) {
@@ -968,7 +1089,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       v = I::Hull(v, abs(I(mode.centre(3))) + half[3]);
       phi = I::Hull(phi, abs(I(mode.centre(4))) + half[4]);
       r = I::Hull(r, abs(I(mode.centre(5))) + half[5]);
-      cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {0.0, EPrimeExtent(mode, mode.level_inner()).hi()};
+      cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {
+          0.0, EPrimeExtent(mode, mode.level_inner()).hi()};
       cert.conclusions[ModeKey(m, "entry_time")] = {0.0, EntryTime(mode).hi()};
     }
     auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
@@ -981,17 +1103,24 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     if (sampled) cert.conclusions["period"] = {in.period, in.period};
     if (in.thrusters.enabled) {
       const Bounds& force = cert.obligations[sampled ? 2 : 0].enclosure;
-      cert.conclusions["bound.thruster_force"] = {0.0, std::fmax(std::fabs(force.lo), std::fabs(force.hi))};
+      cert.conclusions["bound.thruster_force"] = {
+          0.0, std::fmax(std::fabs(force.lo), std::fabs(force.hi))};
     }
-    cert.scope = std::string(sampled ? "for the loop with (4.11) sampled and held every `period` s, and " : "") +
-                 "for a trajectory whose state at the start of some segment k lies in {V_m <= mode[m].level[L]}, m = "
-                 "segment[k].mode" +
-                 (sampled ? " (and has lain in the set of its segment's mode since the last sample instant before that start)"
-                          : "") +
-                 ": for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
-                 "and |r| stay within bound.* and range.u; within mode[m].entry_time of a segment's start it is in "
-                 "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner, when the segment lasts that "
-                 "long (proved for every segment but the last by its dwell)";
+    cert.scope =
+        std::string(sampled ? "for the loop with (4.11) sampled and held every `period` s, and "
+                            : "") +
+        "for a trajectory whose state at the start of some segment k lies in {V_m <= "
+        "mode[m].level[L]}, m = "
+        "segment[k].mode" +
+        (sampled ? " (and has lain in the set of its segment's mode since the last sample instant "
+                   "before that start)"
+                 : "") +
+        ": for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
+        "and |r| stay within bound.* and range.u; within mode[m].entry_time of a segment's start "
+        "it is in "
+        "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner, when the segment "
+        "lasts that "
+        "long (proved for every segment but the last by its dwell)";
   }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return cert;

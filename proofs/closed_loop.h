@@ -48,7 +48,8 @@ struct ClosedLoopMode {
   Vector6<double> centre{Vector6<double>::Zero()};  ///< x*_m, [e'_x, e'_y, u, v, phi, r]
   /// U_m: upper triangular with a positive diagonal (the entries below it are ignored).
   Eigen::Matrix<double, 6, 6> factor{Eigen::Matrix<double, 6, 6>::Identity()};
-  /// c_0 < ... < c_L (at least two): the inner level c_0, the invariant level c_L, the bands between.
+  /// c_0 < ... < c_L (at least two): the inner level c_0, the invariant level c_L, the bands
+  /// between.
   std::vector<double> levels{0.1, 1.0};
   std::vector<double> rates{0.01};  ///< gamma_j of band [c_j, c_(j+1)] (1/s), one per band
   [[nodiscard]] double level() const { return levels.back(); }
@@ -106,12 +107,13 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& inputs);
 std::map<std::string, Bounds> ToInputMap(const ClosedLoopInputs& inputs);
 /// @throws CertificateError naming the key for a missing, non-point or stray input. `threads` is
 /// the hardware's (execution only).
-ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate, const std::string& source);
+ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& certificate,
+                                                 const std::string& source);
 
 /// The enclosures the sampled certificate's obligations hold.command_rate and hold.state_rate
-/// compare with their bounds: max |d/dt [u_d, r_d]| and max |x_dot_i| over a box cover of every used
-/// mode's set (the second with held offsets within period * command_rate_bound). The planner sets
-/// the bounds from these.
+/// compare with their bounds: max |d/dt [u_d, r_d]| and max |x_dot_i| over a box cover of every
+/// used mode's set (the second with held offsets within period * command_rate_bound). The planner
+/// sets the bounds from these.
 struct ClosedLoopHoldRates {
   std::array<double, 2> command{};
   std::array<double, 6> state{};
@@ -124,7 +126,8 @@ ClosedLoopHoldRates EncloseClosedLoopHoldRates(const ClosedLoopInputs& inputs);
 /// The sampled certificate's enclosure of the hold offset [u_d, r_d](x_k) - [u_d, r_d](x(t)),
 /// t_k <= t <= t_k + period, for every trajectory with x(t) in the box of y = [z_0 .. z_4, r] (mode
 /// `mode`'s coordinates) that has stayed in the sets since t_k: for the tests.
-std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& inputs, int mode, const std::array<Bounds, 6>& box);
+std::array<Bounds, 2> ClosedLoopHoldOffsetEnclosure(const ClosedLoopInputs& inputs, int mode,
+                                                    const std::array<Bounds, 6>& box);
 
 /// V_m_dot at a physical state x, in double (the planner and the monitors): the formula the
 /// certificate encloses.
@@ -135,12 +138,15 @@ double ClosedLoopLyapunov(const ClosedLoopInputs& inputs, int mode, const Vector
 /// The band search's function g = V_m_dot + gamma V_m at a point y = [z_0 .. z_4, r] (double), and
 /// the enclosure of g over a box of y that the search decides on (the box first cut to
 /// |z|^2 <= level_hi): for the tests that hold the enclosure to the function.
-/// With period > 0 the inner law tracks the command at the state plus `hold_offset` (the sampled loop).
-/// `exogenous` = [c_x, c_y, d~_x, d~_y]: the current's path-frame components and the estimate
-/// error's body-frame components, each within its bound (the enclosure holds every such value).
-double ClosedLoopBandFunction(const ClosedLoopInputs& inputs, int mode, double gamma, const std::array<double, 6>& y,
-                              const std::array<double, 2>& hold_offset = {}, const std::array<double, 4>& exogenous = {});
-Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& inputs, int mode, double gamma, double level_hi,
-                               const std::array<Bounds, 6>& box);
+/// With period > 0 the inner law tracks the command at the state plus `hold_offset` (the sampled
+/// loop). `exogenous` = [c_x, c_y, d~_x, d~_y]: the current's path-frame components and the
+/// estimate error's body-frame components, each within its bound (the enclosure holds every such
+/// value).
+double ClosedLoopBandFunction(const ClosedLoopInputs& inputs, int mode, double gamma,
+                              const std::array<double, 6>& y,
+                              const std::array<double, 2>& hold_offset = {},
+                              const std::array<double, 4>& exogenous = {});
+Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& inputs, int mode, double gamma,
+                               double level_hi, const std::array<Bounds, 6>& box);
 
 }  // namespace shoal::proofs

@@ -37,8 +37,8 @@ inline Interval LambdaMaxSymmetric2(const Interval& a, const Interval& b, const 
 /// certain lower bound of the violated quantity, kept in `detail` by the caller), passed when no
 /// box is left undecided (`worst` the largest upper bound over the decided boxes), else
 /// inconclusive with the budget named. The margin is -worst (> 0 when it holds).
-inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecided, double worst, long evaluated,
-                         long budget) {
+inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecided, double worst,
+                         long evaluated, long budget) {
   if (counterexample) {
     o->verdict = Verdict::kFailed;
     o->margin = {-worst, -worst};
@@ -51,30 +51,34 @@ inline void RecordSearch(Obligation* o, bool counterexample, std::size_t undecid
     o->verdict = Verdict::kInconclusive;
     o->margin = {0.0, 0.0};
     o->detail = evaluated == 0 ? std::string("no box was searched")
-                               : "budget of " + std::to_string(budget) + " boxes spent with " + std::to_string(undecided) +
-                                     " undecided";
+                               : "budget of " + std::to_string(budget) + " boxes spent with " +
+                                     std::to_string(undecided) + " undecided";
   }
 }
 
 /// A certificate's point inputs as its reader (recheck) needs them: each error names the file and
-/// the key ("f.json: inputs.n: missing", "... must be a point", "... must be an integer in [lo, hi]").
+/// the key ("f.json: inputs.n: missing", "... must be a point", "... must be an integer in [lo,
+/// hi]").
 class InputReader {
  public:
-  InputReader(const Certificate& certificate, const std::string& source) : c_(certificate), source_(source) {}
+  InputReader(const Certificate& certificate, const std::string& source)
+      : c_(certificate), source_(source) {}
   [[nodiscard]] bool Has(const std::string& key) const { return c_.inputs.count(key) != 0; }
   double Point(const std::string& key) const {
     const auto it = c_.inputs.find(key);
     if (it == c_.inputs.end()) throw CertificateError(source_ + ": inputs." + key + ": missing");
     if (it->second.lo != it->second.hi) {
-      throw CertificateError(source_ + ": inputs." + key + ": " + ToString(it->second) + " must be a point");
+      throw CertificateError(source_ + ": inputs." + key + ": " + ToString(it->second) +
+                             " must be a point");
     }
     return it->second.lo;
   }
   long Integer(const std::string& key, double lo, double hi) const {
     const double x = Point(key);
     if (!(x >= lo && x <= hi && x == std::floor(x))) {
-      throw CertificateError(source_ + ": inputs." + key + ": " + FormatValue(x) + " must be an integer in [" + FormatValue(lo) +
-                             ", " + FormatValue(hi) + "]");
+      throw CertificateError(source_ + ": inputs." + key + ": " + FormatValue(x) +
+                             " must be an integer in [" + FormatValue(lo) + ", " + FormatValue(hi) +
+                             "]");
     }
     return static_cast<long>(x);
   }
@@ -85,7 +89,9 @@ class InputReader {
 };
 
 /// The keys of a mission certificate's modes and segments: "mode[m].field", "segment[k].field".
-inline std::string ModeKey(std::size_t m, const std::string& field) { return "mode[" + std::to_string(m) + "]." + field; }
+inline std::string ModeKey(std::size_t m, const std::string& field) {
+  return "mode[" + std::to_string(m) + "]." + field;
+}
 inline std::string SegmentKey(std::size_t k, const std::string& field) {
   return "segment[" + std::to_string(k) + "]." + field;
 }
@@ -93,12 +99,13 @@ inline std::string SegmentKey(std::size_t k, const std::string& field) {
 /// A mode's centre and upper-triangular factor as inputs "mode[k].centre[i]", "mode[k].U[i][j]"
 /// (j >= i), and back (the entries below the diagonal read as 0).
 template <int N>
-void AddModeShape(std::size_t k, const Eigen::Matrix<double, N, 1>& centre, const Eigen::Matrix<double, N, N>& factor,
-                  std::map<std::string, Bounds>* out) {
+void AddModeShape(std::size_t k, const Eigen::Matrix<double, N, 1>& centre,
+                  const Eigen::Matrix<double, N, N>& factor, std::map<std::string, Bounds>* out) {
   for (int i = 0; i < N; ++i) {
     (*out)[ModeKey(k, "centre[" + std::to_string(i) + "]")] = Bounds{centre(i), centre(i)};
     for (int j = i; j < N; ++j) {
-      (*out)[ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]")] = Bounds{factor(i, j), factor(i, j)};
+      (*out)[ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]")] =
+          Bounds{factor(i, j), factor(i, j)};
     }
   }
 }
@@ -108,7 +115,9 @@ void ReadModeShape(const InputReader& reader, std::size_t k, Eigen::Matrix<doubl
   factor->setZero();
   for (int i = 0; i < N; ++i) {
     (*centre)(i) = reader.Point(ModeKey(k, "centre[" + std::to_string(i) + "]"));
-    for (int j = i; j < N; ++j) (*factor)(i, j) = reader.Point(ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+    for (int j = i; j < N; ++j)
+      (*factor)(i, j) =
+          reader.Point(ModeKey(k, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
   }
 }
 
@@ -127,7 +136,8 @@ std::vector<Segment> ReadSegments(const InputReader& reader, std::size_t modes) 
   std::vector<Segment> out;
   for (std::size_t k = 0; reader.Has(SegmentKey(k, "mode")); ++k) {
     Segment s;
-    s.mode = static_cast<int>(reader.Integer(SegmentKey(k, "mode"), 0.0, std::fmax(0.0, static_cast<double>(modes) - 1.0)));
+    s.mode = static_cast<int>(reader.Integer(SegmentKey(k, "mode"), 0.0,
+                                             std::fmax(0.0, static_cast<double>(modes) - 1.0)));
     s.duration = reader.Point(SegmentKey(k, "duration"));
     out.push_back(s);
   }
@@ -138,21 +148,29 @@ std::vector<Segment> ReadSegments(const InputReader& reader, std::size_t modes) 
 inline std::string Show(const Bounds& b) { return ToString(b); }
 
 /// The MEDUSA model's coefficients as a certificate's inputs, keyed "model.m", "model.Iz", ...:
-/// the one list that the certificates of the closed loop (Prop. 4.6, the mission loop) write and read.
+/// the one list that the certificates of the closed loop (Prop. 4.6, the mission loop) write and
+/// read.
 inline constexpr std::pair<const char*, double MedusaParameters<double>::*> kModelInputKeys[] = {
-    {"model.m", &MedusaParameters<double>::m},         {"model.Iz", &MedusaParameters<double>::Iz},
-    {"model.X_udot", &MedusaParameters<double>::X_udot}, {"model.Y_vdot", &MedusaParameters<double>::Y_vdot},
-    {"model.N_rdot", &MedusaParameters<double>::N_rdot}, {"model.X_u", &MedusaParameters<double>::X_u},
-    {"model.Y_v", &MedusaParameters<double>::Y_v},     {"model.N_r", &MedusaParameters<double>::N_r},
-    {"model.X_uu", &MedusaParameters<double>::X_uu},   {"model.Y_vv", &MedusaParameters<double>::Y_vv},
+    {"model.m", &MedusaParameters<double>::m},
+    {"model.Iz", &MedusaParameters<double>::Iz},
+    {"model.X_udot", &MedusaParameters<double>::X_udot},
+    {"model.Y_vdot", &MedusaParameters<double>::Y_vdot},
+    {"model.N_rdot", &MedusaParameters<double>::N_rdot},
+    {"model.X_u", &MedusaParameters<double>::X_u},
+    {"model.Y_v", &MedusaParameters<double>::Y_v},
+    {"model.N_r", &MedusaParameters<double>::N_r},
+    {"model.X_uu", &MedusaParameters<double>::X_uu},
+    {"model.Y_vv", &MedusaParameters<double>::Y_vv},
     {"model.N_rr", &MedusaParameters<double>::N_rr}};
 
 /// Adds the model's coefficients to a certificate's inputs (points).
-inline void AddModelInputs(const MedusaParameters<double>& m, std::map<std::string, Bounds>* inputs) {
+inline void AddModelInputs(const MedusaParameters<double>& m,
+                           std::map<std::string, Bounds>* inputs) {
   for (const auto& [key, member] : kModelInputKeys) (*inputs)[key] = Bounds{m.*member, m.*member};
 }
 
-/// The model's coefficients from a certificate's inputs; `get(key)` returns a point input or throws.
+/// The model's coefficients from a certificate's inputs; `get(key)` returns a point input or
+/// throws.
 template <typename Get>
 MedusaParameters<double> ReadModelInputs(const Get& get) {
   MedusaParameters<double> m;

@@ -149,7 +149,8 @@ void CalcSpectrum(const FmpqMat& M, Spectrum* out) {
   fmpz_mat_clear(N);
   fmpz_poly_factor_t factors;
   fmpz_poly_factor_init(factors);
-  fmpz_poly_factor(factors, out->charpoly.v);  // irreducible factors: squarefree, and exact where linear
+  fmpz_poly_factor(factors,
+                   out->charpoly.v);  // irreducible factors: squarefree, and exact where linear
   slong at = 0;
   for (slong f = 0; f < factors->num; ++f) {
     const slong degree = fmpz_poly_degree(factors->p + f);
@@ -179,7 +180,8 @@ void CalcSpectrum(const FmpqMat& M, Spectrum* out) {
   }
   fmpz_poly_factor_clear(factors);
   // The degrees times the multiplicities sum to n for a characteristic polynomial.
-  if (at != n) throw std::logic_error("observer_cert: the factored characteristic polynomial lost a root");
+  if (at != n)
+    throw std::logic_error("observer_cert: the factored characteristic polynomial lost a root");
   // A canonical order (by the midpoints' real, then imaginary parts), so that nothing
   // downstream depends on the order in which the factors came out.
   const auto before = [](acb_srcptr a, acb_srcptr b) {
@@ -187,7 +189,8 @@ void CalcSpectrum(const FmpqMat& M, Spectrum* out) {
     return re != 0 ? re < 0 : arf_cmp(arb_midref(acb_imagref(a)), arb_midref(acb_imagref(b))) < 0;
   };
   for (slong i = 1; i < n; ++i) {
-    for (slong j = i; j > 0 && before(out->eig[j], out->eig[j - 1]); --j) acb_swap(out->eig[j], out->eig[j - 1]);
+    for (slong j = i; j > 0 && before(out->eig[j], out->eig[j - 1]); --j)
+      acb_swap(out->eig[j], out->eig[j - 1]);
   }
 }
 
@@ -270,8 +273,8 @@ bool SolveLyapunov(const FmpqMat& L, const FmpqMat& Q, FmpqMat* P) {
 
 // The obligation M > 0 for a symmetric exact M: enclosure and margin lambda_min(M), decided
 // exactly by Sylvester's criterion too; lambda_min and lambda_max are returned as balls.
-Obligation CertifyPositiveDefinite(const char* name, const char* statement, const FmpqMat& M, const char* which,
-                                   arb_t lambda_min, arb_t lambda_max) {
+Obligation CertifyPositiveDefinite(const char* name, const char* statement, const FmpqMat& M,
+                                   const char* which, arb_t lambda_min, arb_t lambda_max) {
   Spectrum spectrum(fmpq_mat_nrows(M.v));
   CalcSpectrum(M, &spectrum);
   MinRe(spectrum, lambda_min);
@@ -279,7 +282,11 @@ Obligation CertifyPositiveDefinite(const char* name, const char* statement, cons
   const bool positive = IsPositiveDefiniteExact(M);
   const Bounds raw = ToBounds(lambda_min);
   const Bounds lambda = Sharpen(raw, positive);
-  Obligation out{name, statement, lambda, lambda, Decide(lambda),
+  Obligation out{name,
+                 statement,
+                 lambda,
+                 lambda,
+                 Decide(lambda),
                  std::string("eigenvalues of the exact ") + which +
                      " isolated by Arb; Sylvester's criterion (exact): " +
                      (positive ? "positive definite" : "not positive definite")};
@@ -312,8 +319,8 @@ void Validate(const ObserverCertInputs& in) {
     for (int j = i + 1; j < kN; ++j) {
       if (in.Q(i, j) != in.Q(j, i)) {
         ThrowParameterError("observer_cert." + Entry("Q", i, j), FormatValue(in.Q(i, j)),
-                            "must equal Q[" + std::to_string(j) + "][" + std::to_string(i) + "] = " +
-                                FormatValue(in.Q(j, i)) + " exactly (Q = Q^T in (5.24))");
+                            "must equal Q[" + std::to_string(j) + "][" + std::to_string(i) +
+                                "] = " + FormatValue(in.Q(j, i)) + " exactly (Q = Q^T in (5.24))");
       }
     }
   }
@@ -321,11 +328,13 @@ void Validate(const ObserverCertInputs& in) {
     const std::complex<double>& p = in.requested_poles[static_cast<std::size_t>(i)];
     if (!std::isfinite(p.real()) || !std::isfinite(p.imag())) {
       ThrowParameterError("observer_cert.poles[" + std::to_string(i) + "]",
-                          "(" + FormatValue(p.real()) + ", " + FormatValue(p.imag()) + ")", "must be finite");
+                          "(" + FormatValue(p.real()) + ", " + FormatValue(p.imag()) + ")",
+                          "must be finite");
     }
   }
   if (!(std::isfinite(in.theta) && in.theta > 0.0 && in.theta < 1.0)) {
-    ThrowParameterError("observer_cert.theta", FormatValue(in.theta), "must lie inside (0, 1) (5.25)");
+    ThrowParameterError("observer_cert.theta", FormatValue(in.theta),
+                        "must lie inside (0, 1) (5.25)");
   }
   RequireNonNegative("observer_cert.bound.v", in.v);
   RequireNonNegative("observer_cert.bound.pd_ddot", in.pd_ddot);
@@ -334,7 +343,8 @@ void Validate(const ObserverCertInputs& in) {
 // ---- Obligations ---------------------------------------------------------------------------
 
 // The permutation of eig(L) (by midpoints) that minimises max_i |eig_perm(i) - requested_i|.
-std::array<int, kN> MatchPoles(const Spectrum& s, const std::array<std::complex<double>, 4>& requested) {
+std::array<int, kN> MatchPoles(const Spectrum& s,
+                               const std::array<std::complex<double>, 4>& requested) {
   std::array<std::complex<double>, kN> mid;
   for (int i = 0; i < kN; ++i) {
     mid[static_cast<std::size_t>(i)] = {arf_get_d(arb_midref(acb_realref(s.eig[i])), ARF_RND_NEAR),
@@ -366,20 +376,30 @@ std::vector<std::string> Assumptions(ObserverKind kind) {
   std::vector<std::string> out;
   if (kind == ObserverKind::kUpperCurrent) {
     out = {"upper-segment model (5.15)-(5.19): x_U = [e_U, Vc] with a constant current Vc",
-           "error dynamics x_tilde_dot = L x_tilde + b (5.21), L = A - Ko C, b = [R(psi)[0, v]; 0] (5.22), so |b| = |v|",
+           "error dynamics x_tilde_dot = L x_tilde + b (5.21), L = A - Ko C, b = [R(psi)[0, v]; 0] "
+           "(5.22), so |b| = |v|",
            "|v| <= bound.v along the trajectory (an input: measured or assumed, not proved here)"};
   } else {
     out = {"lower-segment model (5.39)-(5.42): x_L = [e_L, d], d = pd_dot - Vc",
-           "error dynamics x_tilde_dot = L x_tilde + b_L (5.44), L = A - Ko C, b_L = [R(psi)[0, v]; pd_ddot] (5.45), so |b_L| <= sqrt(v^2 + |pd_ddot|^2)",
-           "|v| <= bound.v and |pd_ddot| <= bound.pd_ddot along the trajectory (inputs: measured or assumed, not proved here)"};
+           "error dynamics x_tilde_dot = L x_tilde + b_L (5.44), L = A - Ko C, b_L = [R(psi)[0, "
+           "v]; pd_ddot] (5.45), so |b_L| <= sqrt(v^2 + |pd_ddot|^2)",
+           "|v| <= bound.v and |pd_ddot| <= bound.pd_ddot along the trajectory (inputs: measured "
+           "or assumed, not proved here)"};
   }
-  out.push_back("continuous-time observer with measurements at every instant; the sampling, delay and quantisation of Ch. 6 are not covered");
+  out.push_back(
+      "continuous-time observer with measurements at every instant; the sampling, delay and "
+      "quantisation of Ch. 6 are not covered");
   out.push_back("Ko, Q and theta are exactly the stored doubles");
   return out;
 }
 
 Obligation Pending(const char* name, const char* statement, const char* needs) {
-  return {name, statement, {0.0, 0.0}, {0.0, 0.0}, Verdict::kInconclusive, std::string("needs ") + needs};
+  return {name,
+          statement,
+          {0.0, 0.0},
+          {0.0, 0.0},
+          Verdict::kInconclusive,
+          std::string("needs ") + needs};
 }
 
 }  // namespace
@@ -409,11 +429,15 @@ std::map<std::string, Bounds> ToInputMap(const ObserverCertInputs& in) {
 }
 
 std::optional<ObserverConclusions> ObserverConclusionsOf(const Certificate& c) {
-  if (c.proposition != Proposition::kObserver || c.verdict() != Verdict::kPassed) return std::nullopt;
+  if (c.proposition != Proposition::kObserver || c.verdict() != Verdict::kPassed)
+    return std::nullopt;
   static constexpr std::pair<const char*, Bounds ObserverConclusions::*> kKeys[] = {
-      {"max_re_eig_L", &ObserverConclusions::max_re_eig_L}, {"pole_distance", &ObserverConclusions::pole_distance},
-      {"lambda_min_Q", &ObserverConclusions::lambda_min_Q}, {"lambda_min_P", &ObserverConclusions::lambda_min_P},
-      {"lambda_max_P", &ObserverConclusions::lambda_max_P}, {"b_norm", &ObserverConclusions::b_norm},
+      {"max_re_eig_L", &ObserverConclusions::max_re_eig_L},
+      {"pole_distance", &ObserverConclusions::pole_distance},
+      {"lambda_min_Q", &ObserverConclusions::lambda_min_Q},
+      {"lambda_min_P", &ObserverConclusions::lambda_min_P},
+      {"lambda_max_P", &ObserverConclusions::lambda_max_P},
+      {"b_norm", &ObserverConclusions::b_norm},
       {"decrease_radius", &ObserverConclusions::decrease_radius},
       {"invariant_level", &ObserverConclusions::invariant_level},
       {"ultimate_bound", &ObserverConclusions::ultimate_bound}};
@@ -422,7 +446,8 @@ std::optional<ObserverConclusions> ObserverConclusionsOf(const Certificate& c) {
   return out;
 }
 
-ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& c, const std::string& source) {
+ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& c,
+                                                     const std::string& source) {
   const auto get = [&](const std::string& key) -> double {
     const auto it = c.inputs.find(key);
     if (it == c.inputs.end()) throw CertificateError(source + ": inputs." + key + ": missing");
@@ -435,13 +460,15 @@ ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& c, const
   ObserverCertInputs in;
   const double kind = get("kind");
   if (kind != 0.0 && kind != 1.0) {
-    throw CertificateError(source + ": inputs.kind: must be 0 (upper, (5.20)) or 1 (lower, (5.43))");
+    throw CertificateError(source +
+                           ": inputs.kind: must be 0 (upper, (5.20)) or 1 (lower, (5.43))");
   }
   in.kind = kind == 0.0 ? ObserverKind::kUpperCurrent : ObserverKind::kLowerDisturbance;
   for (int i = 0; i < kN; ++i) {
     for (int j = 0; j < 2; ++j) in.Ko(i, j) = get(Entry("Ko", i, j));
     for (int j = 0; j < kN; ++j) in.Q(i, j) = get(Entry("Q", i, j));
-    in.requested_poles[static_cast<std::size_t>(i)] = {get(PoleKey(i, "re")), get(PoleKey(i, "im"))};
+    in.requested_poles[static_cast<std::size_t>(i)] = {get(PoleKey(i, "re")),
+                                                       get(PoleKey(i, "im"))};
   }
   in.theta = get("theta");
   in.v = get("bound.v");
@@ -497,12 +524,20 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   MaxRe(spec_L, max_re.v);
   const Bounds max_re_raw = ToBounds(max_re.v);
   const Bounds hurwitz_margin = Sharpen({-max_re_raw.hi, -max_re_raw.lo}, hurwitz);
-  Obligation hurwitz_ob{"L_hurwitz", "every eigenvalue of L = A - Ko C (5.21)/(5.44) has Re < 0; enclosure: max Re(eig L)",
-                        {-hurwitz_margin.hi, -hurwitz_margin.lo}, hurwitz_margin, Decide(hurwitz_margin), ""};
-  hurwitz_ob.detail = std::string("eig(L) isolated by Arb from the exact characteristic polynomial (irreducible factors") +
-                      (spec_L.max_multiplicity > 1 ? ", an eigenvalue of multiplicity " + std::to_string(spec_L.max_multiplicity)
-                                                   : std::string(", all simple")) +
-                      "); Routh-Hurwitz on its exact coefficients: " + (hurwitz ? "Hurwitz" : "not Hurwitz");
+  Obligation hurwitz_ob{
+      "L_hurwitz",
+      "every eigenvalue of L = A - Ko C (5.21)/(5.44) has Re < 0; enclosure: max Re(eig L)",
+      {-hurwitz_margin.hi, -hurwitz_margin.lo},
+      hurwitz_margin,
+      Decide(hurwitz_margin),
+      ""};
+  hurwitz_ob.detail =
+      std::string(
+          "eig(L) isolated by Arb from the exact characteristic polynomial (irreducible factors") +
+      (spec_L.max_multiplicity > 1
+           ? ", an eigenvalue of multiplicity " + std::to_string(spec_L.max_multiplicity)
+           : std::string(", all simple")) +
+      "); Routh-Hurwitz on its exact coefficients: " + (hurwitz ? "Hurwitz" : "not Hurwitz");
   if (!Agrees({-max_re_raw.hi, -max_re_raw.lo}, hurwitz)) {
     hurwitz_ob.verdict = Verdict::kInconclusive;  // cannot happen: both are sound
     hurwitz_ob.detail += "; the root enclosures disagree with Routh-Hurwitz";
@@ -534,9 +569,9 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
 
   // 2. Q > 0: lambda_min(Q), with Sylvester's criterion as the exact decision.
   Arb lambda_min_Q, lambda_max_Q;
-  const Obligation q_ob = CertifyPositiveDefinite("Q_positive_definite",
-                                                  "Q = Q^T > 0 (a hypothesis of (5.24)); enclosure: lambda_min(Q)", Q,
-                                                  "Q", lambda_min_Q.v, lambda_max_Q.v);
+  const Obligation q_ob = CertifyPositiveDefinite(
+      "Q_positive_definite", "Q = Q^T > 0 (a hypothesis of (5.24)); enclosure: lambda_min(Q)", Q,
+      "Q", lambda_min_Q.v, lambda_max_Q.v);
   cert.obligations.push_back(q_ob);
   cert.conclusions["lambda_min_Q"] = q_ob.enclosure;
 
@@ -565,14 +600,18 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
     separation_bounds.lo = std::max(separation_bounds.lo, 2.0 * hurwitz_margin.lo);
   }
   if (!solved) separation_bounds = {0.0, 0.0};  // singular exactly: some lambda_i + lambda_j = 0
-  Obligation lyap_ob{"lyapunov_solution_5_24",
-                     "L^T P + P L + Q = 0 (5.24) has a unique solution P = P^T; enclosure and margin: "
-                     "min_{i<=j} |lambda_i(L) + lambda_j(L)|",
-                     separation_bounds, separation_bounds, Verdict::kPassed,
-                     "solved exactly over the rationals (10 unknowns of P = P^T)"};
+  Obligation lyap_ob{
+      "lyapunov_solution_5_24",
+      "L^T P + P L + Q = 0 (5.24) has a unique solution P = P^T; enclosure and margin: "
+      "min_{i<=j} |lambda_i(L) + lambda_j(L)|",
+      separation_bounds,
+      separation_bounds,
+      Verdict::kPassed,
+      "solved exactly over the rationals (10 unknowns of P = P^T)"};
   if (!solved) {
     lyap_ob.verdict = Verdict::kFailed;
-    lyap_ob.detail = "singular: some lambda_i(L) + lambda_j(L) = 0, so (5.24) has no unique solution";
+    lyap_ob.detail =
+        "singular: some lambda_i(L) + lambda_j(L) = 0, so (5.24) has no unique solution";
   } else if (!(separation_bounds.lo > 0.0)) {
     lyap_ob.verdict = Verdict::kInconclusive;
     lyap_ob.detail += ", but the separation is not certified > 0 in double precision";
@@ -584,7 +623,8 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   Obligation p_ob = Pending("P_positive_definite", p_statement, "the solution P of (5.24)");
   Arb lambda_min_P, lambda_max_P;
   if (solved) {
-    p_ob = CertifyPositiveDefinite("P_positive_definite", p_statement, P, "P", lambda_min_P.v, lambda_max_P.v);
+    p_ob = CertifyPositiveDefinite("P_positive_definite", p_statement, P, "P", lambda_min_P.v,
+                                   lambda_max_P.v);
     for (int a = 0; a < kN; ++a) {
       for (int b = a; b < kN; ++b) cert.conclusions[Entry("P", a, b)] = ToBounds(P(a, b));
     }
@@ -595,13 +635,17 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
 
   // 5. The decrease radius (5.27) and 6. the ultimate bound.
   const char* radius_statement =
-      "V = x^T P x decreases, V_dot <= -(1 - theta) x^T Q x, wherever |x_tilde| >= r = 2 lambda_max(P) |b| / "
+      "V = x^T P x decreases, V_dot <= -(1 - theta) x^T Q x, wherever |x_tilde| >= r = 2 "
+      "lambda_max(P) |b| / "
       "(theta lambda_min(Q)) (5.25)-(5.27); enclosure: r; margin: theta lambda_min(Q)";
   const char* ultimate_statement =
-      "[beyond] |x_tilde| is ultimately bounded by r sqrt(lambda_max(P) / lambda_min(P)), the largest |x| in "
+      "[beyond] |x_tilde| is ultimately bounded by r sqrt(lambda_max(P) / lambda_min(P)), the "
+      "largest |x| in "
       "{V <= lambda_max(P) r^2}; enclosure: that bound; margin: lambda_min(P) / lambda_max(P)";
-  Obligation radius_ob = Pending("decrease_radius_5_27", radius_statement, "L Hurwitz, Q > 0 and P > 0");
-  Obligation ultimate_ob = Pending("ultimate_bound", ultimate_statement, "the decrease radius (5.27)");
+  Obligation radius_ob =
+      Pending("decrease_radius_5_27", radius_statement, "L Hurwitz, Q > 0 and P > 0");
+  Obligation ultimate_ob =
+      Pending("ultimate_bound", ultimate_statement, "the decrease radius (5.27)");
   if (hurwitz_ob.verdict == Verdict::kPassed && q_ob.verdict == Verdict::kPassed &&
       lyap_ob.verdict == Verdict::kPassed && p_ob.verdict == Verdict::kPassed) {
     Arb b_norm, theta, denominator, radius, level, ratio, ultimate;
@@ -625,11 +669,20 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
     arb_sqrt(ultimate.v, ultimate.v, kPrec);
     arb_mul(ultimate.v, ultimate.v, radius.v, kPrec);
     const Bounds radius_margin = ToBounds(denominator.v);
-    radius_ob = {"decrease_radius_5_27", radius_statement, Sharpen(ToBounds(radius.v), true), radius_margin,
-                 Decide(radius_margin), in.kind == ObserverKind::kUpperCurrent ? "|b| = v" : "|b| <= sqrt(v^2 + pd_ddot^2)"};
+    radius_ob = {
+        "decrease_radius_5_27",
+        radius_statement,
+        Sharpen(ToBounds(radius.v), true),
+        radius_margin,
+        Decide(radius_margin),
+        in.kind == ObserverKind::kUpperCurrent ? "|b| = v" : "|b| <= sqrt(v^2 + pd_ddot^2)"};
     const Bounds ratio_bounds = ToBounds(ratio.v);
-    ultimate_ob = {"ultimate_bound", ultimate_statement, Sharpen(ToBounds(ultimate.v), true), ratio_bounds,
-                   Decide(ratio_bounds), "not in the thesis, which stops at the decrease radius"};
+    ultimate_ob = {"ultimate_bound",
+                   ultimate_statement,
+                   Sharpen(ToBounds(ultimate.v), true),
+                   ratio_bounds,
+                   Decide(ratio_bounds),
+                   "not in the thesis, which stops at the decrease radius"};
     if (radius_ob.verdict == Verdict::kPassed) {
       cert.conclusions["b_norm"] = Sharpen(ToBounds(b_norm.v), true);
       cert.conclusions["decrease_radius"] = radius_ob.enclosure;
@@ -642,10 +695,13 @@ Certificate CertifyObserver(const ObserverCertInputs& in) {
   cert.obligations.push_back(radius_ob);
   cert.obligations.push_back(ultimate_ob);
   cert.scope = cert.verdict() == Verdict::kPassed
-                   ? "for the observer's error from any initial value while the input bounds hold: V of (5.24) "
-                     "decreases outside decrease_radius and the error is ultimately within ultimate_bound; eig_L, P "
+                   ? "for the observer's error from any initial value while the input bounds hold: "
+                     "V of (5.24) "
+                     "decreases outside decrease_radius and the error is ultimately within "
+                     "ultimate_bound; eig_L, P "
                      "and the radii are enclosures"
-                   : "enclosures of the quantities computed before the obligation that did not pass; no claim about "
+                   : "enclosures of the quantities computed before the obligation that did not "
+                     "pass; no claim about "
                      "the observer's error";
   if (cert.conclusions.empty()) cert.scope.clear();
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -36,7 +36,8 @@ struct ObserverCertInputs {
   /// Upper segment (5.20), |b| = |v|; or lower segment (5.43), |b| <= sqrt(v^2 + |pd_ddot|^2).
   ObserverKind kind{ObserverKind::kUpperCurrent};
   /// Ko (4x2): innovation (m) to state rates; L = A - Ko C with A, C of MakeObserverMatrices.
-  ObserverGain Ko{PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(0.7, 0.7, 1.4)).Ko};
+  ObserverGain Ko{
+      PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(0.7, 0.7, 1.4)).Ko};
   /// The poles Ko was designed for (1/s). Used only to report the distance of eig(L) from them.
   std::array<std::complex<double>, 4> requested_poles{MakeDampedPoles(0.7, 0.7, 1.4)};
   /// Q = Q^T of (5.24); must be positive definite (a failed obligation otherwise).
@@ -70,12 +71,12 @@ Certificate CertifyObserver(const ObserverCertInputs& inputs);
 /// The main conclusions of a passed (5.24)-(5.27) certificate, typed (their keys in the file in
 /// quotes; the file also holds the eigenvalues "eig_L[i].re/.im" and the entries of P).
 struct ObserverConclusions {
-  Bounds max_re_eig_L;     ///< "max_re_eig_L" (1/s), < 0
-  Bounds pole_distance;    ///< "pole_distance": the achieved poles' distance from the requested ones
-  Bounds lambda_min_Q;     ///< "lambda_min_Q"
-  Bounds lambda_min_P;     ///< "lambda_min_P"
-  Bounds lambda_max_P;     ///< "lambda_max_P"
-  Bounds b_norm;           ///< "b_norm": the bound on |b| (m/s)
+  Bounds max_re_eig_L;   ///< "max_re_eig_L" (1/s), < 0
+  Bounds pole_distance;  ///< "pole_distance": the achieved poles' distance from the requested ones
+  Bounds lambda_min_Q;   ///< "lambda_min_Q"
+  Bounds lambda_min_P;   ///< "lambda_min_P"
+  Bounds lambda_max_P;   ///< "lambda_max_P"
+  Bounds b_norm;         ///< "b_norm": the bound on |b| (m/s)
   Bounds decrease_radius;  ///< "decrease_radius": r of (5.27)
   Bounds invariant_level;  ///< "invariant_level": lambda_max(P) r^2
   Bounds ultimate_bound;   ///< "ultimate_bound": on |x_tilde|
@@ -88,7 +89,8 @@ std::optional<ObserverConclusions> ObserverConclusionsOf(const Certificate& cert
 /// The inputs of a stored "5.27" certificate (exact round trip of ToInputMap).
 /// @throws CertificateError naming the input that is missing, not a point (lo != hi) or
 /// invalid (as CertifyObserver would reject it), with `source` (the file name) in front.
-ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& certificate, const std::string& source);
+ObserverCertInputs ObserverCertInputsFromCertificate(const Certificate& certificate,
+                                                     const std::string& source);
 
 /// The certificate's input map: "kind" (0 upper, 1 lower), "Ko[i][j]", "Q[i][j]" (all 16),
 /// "poles[i].re", "poles[i].im", "theta", "bound.v", "bound.pd_ddot", each a point.

@@ -40,7 +40,7 @@ struct Prop42Inputs {
   Bounds k12{0.0, 0.0};
   Bounds k22{0.5, 0.5};
   Bounds n{5.0, 5.0};
-  Bounds theta{0.5, 0.5};   ///< 0 < theta < 1
+  Bounds theta{0.5, 0.5};  ///< 0 < theta < 1
   Bounds delta{-0.02, -0.02};
   /// Component bounds of the input, combined as in (4.12)-(4.16):
   /// |w| <= W = |Gamma| u_tilde + v + d_tilde with |Gamma| = max(1, |delta|).
@@ -63,10 +63,11 @@ struct Prop42Inputs {
 
 /// The conclusions of a passed Prop. 4.2 certificate, typed (their keys in the file in quotes).
 struct Prop42Conclusions {
-  Bounds ultimate_bound_e_prime;  ///< "ultimate_bound_e_prime": |e'| after a finite time (m), (4.17)
-  Bounds ultimate_bound_e;        ///< "ultimate_bound_e": |e| <= |e'| + |delta| (m)
-  Bounds decrease_radius;         ///< "decrease_radius": rho = n artanh(W / (theta lambda_min)) (m)
-  Bounds lambda_min_K;            ///< "lambda_min_K"
+  Bounds
+      ultimate_bound_e_prime;  ///< "ultimate_bound_e_prime": |e'| after a finite time (m), (4.17)
+  Bounds ultimate_bound_e;     ///< "ultimate_bound_e": |e| <= |e'| + |delta| (m)
+  Bounds decrease_radius;      ///< "decrease_radius": rho = n artanh(W / (theta lambda_min)) (m)
+  Bounds lambda_min_K;         ///< "lambda_min_K"
 };
 
 /// The conclusions of `certificate` when it is a passed Prop. 4.2 certificate; nullopt otherwise

@@ -35,10 +35,11 @@ struct Prop46Inputs {
   double k_r{10.0};
   MedusaParameters<double> model{};  ///< Table 3.2 by default
   // Input sets, in {B}:
-  double d_hat{0.5};            ///< |R^T d_hat| <= d_hat (m/s)
-  double d_hat_lateral{0.5};    ///< |(R^T d_hat)_y| <= d_hat_lateral (<= d_hat; = d_hat: the whole disk)
-  double d_tilde{0.0};          ///< |R^T d_tilde| <= d_tilde (m/s)
-  double d_hat_dot{0.0};        ///< |R^T d_hat_dot| <= d_hat_dot (m/s^2)
+  double d_hat{0.5};  ///< |R^T d_hat| <= d_hat (m/s)
+  double d_hat_lateral{
+      0.5};               ///< |(R^T d_hat)_y| <= d_hat_lateral (<= d_hat; = d_hat: the whole disk)
+  double d_tilde{0.0};    ///< |R^T d_tilde| <= d_tilde (m/s)
+  double d_hat_dot{0.0};  ///< |R^T d_hat_dot| <= d_hat_dot (m/s^2)
   // The set and the search.
   double level{1.0};        ///< c: the sublevel set {V <= c} (J)
   double level_outer{1.0};  ///< c_outer >= c: V_dot < 0 is proved on c <= V <= c_outer
@@ -71,7 +72,8 @@ std::optional<Prop46Conclusions> Prop46ConclusionsOf(const Certificate& certific
 /// geometric grid and returns the smallest c of the grid at which no sample is >= 0, or 0 when
 /// there is none. A heuristic starting point for CertifyProp46, not a proof; seeded, so
 /// repeatable.
-double SuggestProp46Level(const Prop46Inputs& inputs, double c_min = 1e-3, double c_max = 1e4, int samples = 4000);
+double SuggestProp46Level(const Prop46Inputs& inputs, double c_min = 1e-3, double c_max = 1e4,
+                          int samples = 4000);
 
 Prop46Inputs Prop46InputsFromCertificate(const Certificate& certificate, const std::string& source);
 std::map<std::string, Bounds> ToInputMap(const Prop46Inputs& inputs);

@@ -10,8 +10,10 @@ namespace shoal::proofs {
 
 namespace {
 
-void Compare(const Bounds& stored, const Bounds& fresh, const std::string& field, std::vector<std::string>* out) {
-  if (!(stored == fresh)) out->push_back(field + ": stored " + ToString(stored) + ", recomputed " + ToString(fresh));
+void Compare(const Bounds& stored, const Bounds& fresh, const std::string& field,
+             std::vector<std::string>* out) {
+  if (!(stored == fresh))
+    out->push_back(field + ": stored " + ToString(stored) + ", recomputed " + ToString(fresh));
 }
 
 }  // namespace
@@ -19,8 +21,12 @@ void Compare(const Bounds& stored, const Bounds& fresh, const std::string& field
 RecheckResult RecheckCertificate(const Certificate& stored, const std::string& source) {
   RecheckResult result;
   switch (stored.proposition) {
-    case Proposition::kProp42: result.recomputed = CertifyProp42(Prop42InputsFromCertificate(stored, source)); break;
-    case Proposition::kProp46: result.recomputed = CertifyProp46(Prop46InputsFromCertificate(stored, source)); break;
+    case Proposition::kProp42:
+      result.recomputed = CertifyProp42(Prop42InputsFromCertificate(stored, source));
+      break;
+    case Proposition::kProp46:
+      result.recomputed = CertifyProp46(Prop46InputsFromCertificate(stored, source));
+      break;
     case Proposition::kObserver:
       result.recomputed = CertifyObserver(ObserverCertInputsFromCertificate(stored, source));
       break;
@@ -29,7 +35,8 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
       result.recomputed = CertifyClosedLoop(ClosedLoopInputsFromCertificate(stored, source));
       break;
     case Proposition::kSampledHeading:
-      result.recomputed = CertifySampledHeadingSurge(HeadingSampledInputsFromCertificate(stored, source));
+      result.recomputed =
+          CertifySampledHeadingSurge(HeadingSampledInputsFromCertificate(stored, source));
       break;
   }
   const Certificate& fresh = result.recomputed;
@@ -37,12 +44,14 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
   // Inputs: the stored map must be exactly the one the inputs round-trip to (no extra keys).
   for (const auto& [name, b] : stored.inputs) {
     const auto it = fresh.inputs.find(name);
-    if (it == fresh.inputs.end()) m.push_back("inputs." + name + ": not an input of Prop. " + ToString(stored.proposition));
-    else Compare(b, it->second, "inputs." + name, &m);
+    if (it == fresh.inputs.end())
+      m.push_back("inputs." + name + ": not an input of Prop. " + ToString(stored.proposition));
+    else
+      Compare(b, it->second, "inputs." + name, &m);
   }
   if (stored.obligations.size() != fresh.obligations.size()) {
-    m.push_back("obligations: stored " + std::to_string(stored.obligations.size()) + ", recomputed " +
-                std::to_string(fresh.obligations.size()));
+    m.push_back("obligations: stored " + std::to_string(stored.obligations.size()) +
+                ", recomputed " + std::to_string(fresh.obligations.size()));
   }
   for (std::size_t i = 0; i < std::min(stored.obligations.size(), fresh.obligations.size()); ++i) {
     const Obligation& s = stored.obligations[i];
@@ -53,29 +62,37 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
     Compare(s.enclosure, f.enclosure, field + ".enclosure", &m);
     Compare(s.margin, f.margin, field + ".margin", &m);
     if (s.verdict != f.verdict) {
-      m.push_back(field + ".verdict: stored " + ToString(s.verdict) + ", recomputed " + ToString(f.verdict));
+      m.push_back(field + ".verdict: stored " + ToString(s.verdict) + ", recomputed " +
+                  ToString(f.verdict));
     }
-    if (s.detail != f.detail) m.push_back(field + ".detail: stored \"" + s.detail + "\", recomputed \"" + f.detail + "\"");
+    if (s.detail != f.detail)
+      m.push_back(field + ".detail: stored \"" + s.detail + "\", recomputed \"" + f.detail + "\"");
   }
   for (const auto& [name, b] : stored.conclusions) {
     const auto it = fresh.conclusions.find(name);
-    if (it == fresh.conclusions.end()) m.push_back("conclusions." + name + ": not a conclusion the inputs give");
-    else Compare(b, it->second, "conclusions." + name, &m);
+    if (it == fresh.conclusions.end())
+      m.push_back("conclusions." + name + ": not a conclusion the inputs give");
+    else
+      Compare(b, it->second, "conclusions." + name, &m);
   }
   for (const auto& [name, b] : fresh.conclusions) {
-    if (!stored.conclusions.count(name)) m.push_back("conclusions." + name + ": missing from the file");
+    if (!stored.conclusions.count(name))
+      m.push_back("conclusions." + name + ": missing from the file");
   }
-  if (stored.assumptions != fresh.assumptions) m.push_back("assumptions differ from the proposition's");
-  if (stored.scope != fresh.scope) m.push_back("scope: stored \"" + stored.scope + "\", recomputed \"" + fresh.scope + "\"");
+  if (stored.assumptions != fresh.assumptions)
+    m.push_back("assumptions differ from the proposition's");
+  if (stored.scope != fresh.scope)
+    m.push_back("scope: stored \"" + stored.scope + "\", recomputed \"" + fresh.scope + "\"");
   // The leaf cover is deterministic: it must be exactly the recomputed one.
   if (stored.cover.leaves.size() != fresh.cover.leaves.size()) {
-    m.push_back("cover: stored " + std::to_string(stored.cover.leaves.size()) + " leaves, recomputed " +
-                std::to_string(fresh.cover.leaves.size()));
+    m.push_back("cover: stored " + std::to_string(stored.cover.leaves.size()) +
+                " leaves, recomputed " + std::to_string(fresh.cover.leaves.size()));
   } else if (!(stored.cover == fresh.cover)) {
     std::size_t k = 0;
     while (k < stored.cover.leaves.size() && stored.cover.leaves[k] == fresh.cover.leaves[k]) ++k;
     m.push_back("cover differs from the recomputed one" +
-                (k < stored.cover.leaves.size() ? " (first at leaves[" + std::to_string(k) + "])" : std::string(" (its header)")));
+                (k < stored.cover.leaves.size() ? " (first at leaves[" + std::to_string(k) + "])"
+                                                : std::string(" (its header)")));
   }
   result.ok = m.empty();
   return result;
@@ -87,7 +104,8 @@ Certificate ReadRecheckedCertificate(const std::string& text, const std::string&
   if (!r.ok) {
     std::string claims;
     for (const std::string& m : r.mismatches) claims += (claims.empty() ? "" : "; ") + m;
-    throw CertificateError(source + ": rejected by recheck, " + std::to_string(r.mismatches.size()) +
+    throw CertificateError(source + ": rejected by recheck, " +
+                           std::to_string(r.mismatches.size()) +
                            " claim(s) do not hold: " + claims);
   }
   return stored;

@@ -37,23 +37,29 @@ void Validate(const HeadingSampledInputs& in) {
   RequirePositive("sampled_heading.speed", in.speed);
   RequirePositive("sampled_heading.period", in.period);
   if (in.substeps < 1 || in.substeps > kMaxSubsteps) {
-    ThrowParameterError("sampled_heading.substeps", std::to_string(in.substeps), "must be in [1, 100000]");
+    ThrowParameterError("sampled_heading.substeps", std::to_string(in.substeps),
+                        "must be in [1, 100000]");
   }
   if (in.steps < 1 || in.steps > kMaxSteps) {
     ThrowParameterError("sampled_heading.steps", std::to_string(in.steps), "must be in [1, 1000]");
   }
-  if (in.modes.empty()) ThrowParameterError("sampled_heading.modes", "none", "must hold at least one mode");
-  if (in.segments.empty()) ThrowParameterError("sampled_heading.segments", "none", "must hold at least one segment");
+  if (in.modes.empty())
+    ThrowParameterError("sampled_heading.modes", "none", "must hold at least one mode");
+  if (in.segments.empty())
+    ThrowParameterError("sampled_heading.segments", "none", "must hold at least one segment");
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
     const HeadingSampledMode& mode = in.modes[m];
     RequireFinite("sampled_heading." + ModeKey(m, "curvature"), mode.curvature);
     RequirePositive("sampled_heading." + ModeKey(m, "radius"), mode.radius);
     for (int i = 0; i < 9; ++i) {
-      RequireFinite("sampled_heading." + ModeKey(m, "centre[" + std::to_string(i) + "]"), mode.centre(i));
-      RequirePositive("sampled_heading." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]"),
+      RequireFinite("sampled_heading." + ModeKey(m, "centre[" + std::to_string(i) + "]"),
+                    mode.centre(i));
+      RequirePositive("sampled_heading." +
+                          ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]"),
                       mode.factor(i, i));
       for (int j = i + 1; j < 9; ++j) {
-        RequireFinite("sampled_heading." + ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"),
+        RequireFinite("sampled_heading." +
+                          ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"),
                       mode.factor(i, j));
       }
     }
@@ -120,7 +126,8 @@ TargetStep<T> StepOver(const HeadingSampledInputs& in, int from, int to, bool ac
   if (!across_switch) return CalcTargetStep<T>(speed, k_from, h);
   const T theta(I(0.0, in.period));
   const double k_to = in.modes[static_cast<std::size_t>(to)].curvature;
-  return ComposeTargetSteps(CalcTargetStep<T>(speed, k_from, theta), CalcTargetStep<T>(speed, k_to, T(h - theta)));
+  return ComposeTargetSteps(CalcTargetStep<T>(speed, k_from, theta),
+                            CalcTargetStep<T>(speed, k_to, T(h - theta)));
 }
 
 // max |xi_i - centre_i| over S(radius): |row_i(U^-1)| radius.
@@ -130,15 +137,16 @@ std::array<I, kDims> HalfExtents(const IntervalMatrix<kDims>& inv, double radius
   return out;
 }
 
-void Push(Certificate* cert, const std::string& name, const std::string& statement, const I& enclosure, const I& margin,
-          const std::string& detail = "") {
-  cert->obligations.push_back({name, statement, ToBounds(enclosure), ToBounds(margin), internal::Decide(margin), detail});
+void Push(Certificate* cert, const std::string& name, const std::string& statement,
+          const I& enclosure, const I& margin, const std::string& detail = "") {
+  cert->obligations.push_back(
+      {name, statement, ToBounds(enclosure), ToBounds(margin), internal::Decide(margin), detail});
 }
 
 }  // namespace
 
-HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, double radius, int to, int plain,
-                                   bool across_switch) {
+HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, double radius, int to,
+                                   int plain, bool across_switch) {
   Validate(in);
   const auto mode_index = [&](const char* name, int m) {
     if (m < 0 || static_cast<std::size_t>(m) >= in.modes.size()) {
@@ -148,8 +156,10 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
   };
   mode_index("from", from);
   mode_index("to", to);
-  if (!(std::isfinite(radius) && radius >= 0.0)) ThrowParameterError("sampled_heading.radius", FormatValue(radius), "must be finite and >= 0");
-  if (plain < 0 || plain > kMaxSteps) ThrowParameterError("sampled_heading.plain", std::to_string(plain), "must be in [0, 1000]");
+  if (!(std::isfinite(radius) && radius >= 0.0))
+    ThrowParameterError("sampled_heading.radius", FormatValue(radius), "must be finite and >= 0");
+  if (plain < 0 || plain > kMaxSteps)
+    ThrowParameterError("sampled_heading.plain", std::to_string(plain), "must be in [0, 1000]");
   const HeadingSampledMode& a = in.modes[static_cast<std::size_t>(from)];
   const HeadingSampledMode& b = in.modes[static_cast<std::size_t>(to)];
   HeadingStepBound out;
@@ -190,8 +200,10 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
     for (int j = 0; j < periods; ++j) {
       HeadingSampleState<J1> xj;
       for (int i = 0; i < 9; ++i) xj(i) = J1(xi(i));
-      const HeldHeadingCommand<J1> c1 = CalcHeldHeadingCommand(laws.law, laws.pid, xj, d_hat, J1(in.period));
-      if (!isfinite(c1.tau(0)) || !isfinite(c1.tau(1)) || !isfinite(c1.phi_d)) return out;  // a wrap's jump
+      const HeldHeadingCommand<J1> c1 =
+          CalcHeldHeadingCommand(laws.law, laws.pid, xj, d_hat, J1(in.period));
+      if (!isfinite(c1.tau(0)) || !isfinite(c1.tau(1)) || !isfinite(c1.phi_d))
+        return out;  // a wrap's jump
       centre_speed = std::fmin(centre_speed, sqrt(sqr(c1.V_d(0).v) + sqr(c1.V_d(1).v)).lo());
       HeldHeadingCommand<I> cmd;
       cmd.tau = Vector2<I>(c1.tau(0).v, c1.tau(1).v);
@@ -200,8 +212,8 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
       cmd.phi_d = c1.phi_d.v;
       cmd.integral_psi = c1.integral_psi.v;
       cmd.integral_u = c1.integral_u.v;
-      const FlowEnclosure<I, 6> flow =
-          EnclosePicardFlow<6>(HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps);
+      const FlowEnclosure<I, 6> flow = EnclosePicardFlow<6>(
+          HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps);
       if (!flow.ok) return out;
       xi = HeadingSampleFromVehicle(flow.end, cmd, step(I(0.0), j));
     }
@@ -226,7 +238,8 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
   I e_norm = I::Entire();
   std::array<I, 6> tube;
   for (int j = 0; j < periods; ++j) {
-    const HeldHeadingCommand<J> cmd = CalcHeldHeadingCommand(laws.law, laws.pid, xi, d_hat, J(in.period));
+    const HeldHeadingCommand<J> cmd =
+        CalcHeldHeadingCommand(laws.law, laws.pid, xi, d_hat, J(in.period));
     out.speed_min = std::fmin(out.speed_min, sqrt(sqr(cmd.V_d(0).v) + sqr(cmd.V_d(1).v)).lo());
     const Vector2<J> forces = CalcThrusterForces(cmd.tau, in.thrusters.arm);
     const I period_force = I::Hull(forces(0).v, forces(1).v);
@@ -245,8 +258,8 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
       const I substep_e = sqrt(sqr(dx) + sqr(dy));
       period_e = k == 0 ? substep_e : I::Hull(period_e, substep_e);
     };
-    const FlowEnclosure<J, 6> flow =
-        EnclosePicardFlow<6>(HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps, observe);
+    const FlowEnclosure<J, 6> flow = EnclosePicardFlow<6>(
+        HeldPlant(in.model, cmd.tau), HeadingSampleToVehicle(xi), in.period, in.substeps, observe);
     if (!flow.ok) return out;
     for (std::size_t i = 0; i < 6; ++i) {
       const I t = flow.tube(static_cast<int>(i)).v;
@@ -268,14 +281,16 @@ HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& in, int from, dou
   return out;
 }
 
-HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& in, const HeadingSampleState<double>& xi,
-                                            double curvature, int rk4_substeps) {
+HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& in,
+                                            const HeadingSampleState<double>& xi, double curvature,
+                                            int rk4_substeps) {
   // Cheap checks only: the planner iterates this map thousands of times (Validate's messages are
   // built per field), and a state that is not finite gives a state that is not finite.
   RequirePositive("sampled_heading.period", in.period);
   RequireFinite("sampled_heading.curvature", curvature);
   if (rk4_substeps < 1 || rk4_substeps > kMaxSubsteps) {
-    ThrowParameterError("sampled_heading.rk4_substeps", std::to_string(rk4_substeps), "must be in [1, 100000]");
+    ThrowParameterError("sampled_heading.rk4_substeps", std::to_string(rk4_substeps),
+                        "must be in [1, 100000]");
   }
   const Laws<double> laws = MakeLaws<double>(in);
   const double h = in.period;
@@ -284,9 +299,11 @@ HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& in, cons
     const Vector2<double> applied = ThrusterTau(in.thrusters, tau);
     VehicleState<double> x = x0;
     for (int k = 0; k < rk4_substeps; ++k) {
-      x = Rk4Step([&](double, const VehicleState<double>& s) {
+      x = Rk4Step(
+          [&](double, const VehicleState<double>& s) {
             return CalcStateDerivative(in.model, s, applied, Vector2<double>(0.0, 0.0));
-          }, k * dt, x, dt);
+          },
+          k * dt, x, dt);
     }
     return x;
   };
@@ -330,12 +347,16 @@ std::map<std::string, Bounds> ToInputMap(const HeadingSampledInputs& in) {
   return out;
 }
 
-HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& c, const std::string& source) {
+HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& c,
+                                                         const std::string& source) {
   const internal::InputReader reader(c, source);
   const auto get = [&](const std::string& key) { return reader.Point(key); };
-  const auto integer = [&](const std::string& key, double lo, double hi) { return reader.Integer(key, lo, hi); };
+  const auto integer = [&](const std::string& key, double lo, double hi) {
+    return reader.Integer(key, lo, hi);
+  };
   HeadingSampledInputs in;
-  in.law.K << get("heading.K.k11"), get("heading.K.k12"), get("heading.K.k12"), get("heading.K.k22");
+  in.law.K << get("heading.K.k11"), get("heading.K.k12"), get("heading.K.k12"),
+      get("heading.K.k22");
   in.law.n = get("heading.n");
   in.law.hold_enter = get("heading.hold_enter");
   in.law.hold_exit = get("heading.hold_exit");
@@ -368,8 +389,10 @@ HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& c, c
   }
   in.segments = internal::ReadSegments<HeadingSampledSegment>(reader, in.modes.size());
   if (ToInputMap(in).size() != c.inputs.size()) {
-    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) + " entries, but its modes and segments "
-                           "account for " + std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
+    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) +
+                           " entries, but its modes and segments "
+                           "account for " +
+                           std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
   }
   return in;
 }
@@ -380,24 +403,39 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
   Validate(in);
   Certificate cert;
   cert.proposition = Proposition::kSampledHeading;
-  cert.title = "The heading/surge law (6.2)-(6.5) with its PID, sampled and held every `period` s, on its mission "
-               "((3.11)-(3.13)): certified invariant sets of the sample map per segment, with the entry at each switch";
+  cert.title =
+      "The heading/surge law (6.2)-(6.5) with its PID, sampled and held every `period` s, on its "
+      "mission "
+      "((3.11)-(3.13)): certified invariant sets of the sample map per segment, with the entry at "
+      "each switch";
   cert.inputs = ToInputMap(in);
   cert.assumptions = {
-      std::string("vehicle model (3.11)-(3.13) with the given coefficients; the heading/surge law (6.2)-(6.5) and the "
-                  "PID (HeadingPidController) evaluated at the sample instants t_k = k period from the exact state "
-                  "there (no navigation filter or sensor noise), their torques held (zero-order hold) ") +
-          (in.thrusters.enabled ? "through the thrusters, proved unsaturated on the sets (obligations mode[m].thrusters)"
+      std::string(
+          "vehicle model (3.11)-(3.13) with the given coefficients; the heading/surge law "
+          "(6.2)-(6.5) and the "
+          "PID (HeadingPidController) evaluated at the sample instants t_k = k period from the "
+          "exact state "
+          "there (no navigation filter or sensor noise), their torques held (zero-order hold) ") +
+          (in.thrusters.enabled ? "through the thrusters, proved unsaturated on the sets "
+                                  "(obligations mode[m].thrusters)"
                                 : "without actuator saturation"),
-      std::string("the law and the PID are past their first sample (initialized: psi_d and the PID's memory are "
-                  "states of xi); the hold may be in either state (obligations no_hold release it)"),
-      std::string("the target moves at `speed` along the segments in order, each of constant curvature "
-                  "mode[segment.mode].curvature for segment.duration seconds; its course is continuous at the switches"),
-      std::string("no current (bound.current = 0), so the law's feedforward d_hat is the target's velocity"),
-      std::string("the sample state xi = [e_x, e_y, phi, u, v, r, phi_d, I_psi, I_u] (core/control/heading_surge_sample.h); "
+      std::string(
+          "the law and the PID are past their first sample (initialized: psi_d and the PID's "
+          "memory are "
+          "states of xi); the hold may be in either state (obligations no_hold release it)"),
+      std::string(
+          "the target moves at `speed` along the segments in order, each of constant curvature "
+          "mode[segment.mode].curvature for segment.duration seconds; its course is continuous at "
+          "the switches"),
+      std::string("no current (bound.current = 0), so the law's feedforward d_hat is the target's "
+                  "velocity"),
+      std::string("the sample state xi = [e_x, e_y, phi, u, v, r, phi_d, I_psi, I_u] "
+                  "(core/control/heading_surge_sample.h); "
                   "S_m(r) = {|U_m (xi - centre_m)| <= r} with U_m = mode[m].U (upper triangular)"),
-      std::string("the plant's flow over each period is enclosed by validated Picard steps (flow.substeps per period)")};
-  cert.provenance["bound.current"] = {Source::kExogenous, "0: no current, an input of the certificate"};
+      std::string("the plant's flow over each period is enclosed by validated Picard steps "
+                  "(flow.substeps per period)")};
+  cert.provenance["bound.current"] = {Source::kExogenous,
+                                      "0: no current, an input of the certificate"};
 
   std::vector<bool> used(in.modes.size(), false);
   for (const HeadingSampledSegment& s : in.segments) used[static_cast<std::size_t>(s.mode)] = true;
@@ -408,24 +446,32 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
     if (!used[m]) continue;
     const HeadingSampledMode& mode = in.modes[m];
-    const HeadingStepBound b = BoundHeadingSteps(in, static_cast<int>(m), mode.radius, static_cast<int>(m), in.steps, false);
+    const HeadingStepBound b = BoundHeadingSteps(in, static_cast<int>(m), mode.radius,
+                                                 static_cast<int>(m), in.steps, false);
     bounds[m] = b;
-    const std::string flow_detail = b.flow_ok ? "" : "the validated flow found no a priori enclosure, or an enclosure is not finite";
+    const std::string flow_detail =
+        b.flow_ok ? ""
+                  : "the validated flow found no a priori enclosure, or an enclosure is not finite";
     Push(&cert, ModeKey(m, "no_hold"),
-         "|V_d| (6.2) > heading.hold_exit at every period of G from S_m(radius): the psi_d hold of Sec. 6.1.1 is "
-         "released at every sample whatever its state before (a held law lets go above hold_exit), so the law is "
+         "|V_d| (6.2) > heading.hold_exit at every period of G from S_m(radius): the psi_d hold of "
+         "Sec. 6.1.1 is "
+         "released at every sample whatever its state before (a held law lets go above hold_exit), "
+         "so the law is "
          "the slewed atan2 of (6.3); enclosure: the least |V_d|",
          b.flow_ok ? I(b.speed_min, INFINITY) : I::Entire(),
-         b.flow_ok ? I((I(b.speed_min) - I(in.law.hold_exit)).lo(), INFINITY) : I::Entire(), flow_detail);
+         b.flow_ok ? I((I(b.speed_min) - I(in.law.hold_exit)).lo(), INFINITY) : I::Entire(),
+         flow_detail);
     if (in.thrusters.enabled) {
       const I force = internal::ToInterval(b.force);
       // A lower bound of the margin (the forces' enclosure may be wider than their range).
-      const I margin =
-          b.flow_ok ? I(math::Min(I(in.thrusters.max_forward) - I(force.hi()), I(force.lo()) + I(in.thrusters.max_reverse)).lo(),
-                        INFINITY)
-                    : I::Entire();
+      const I margin = b.flow_ok ? I(math::Min(I(in.thrusters.max_forward) - I(force.hi()),
+                                               I(force.lo()) + I(in.thrusters.max_reverse))
+                                         .lo(),
+                                     INFINITY)
+                                 : I::Entire();
       Push(&cert, ModeKey(m, "thrusters"),
-           "both commanded thruster forces in (-thrusters.max_reverse, thrusters.max_forward) at every period of G from "
+           "both commanded thruster forces in (-thrusters.max_reverse, thrusters.max_forward) at "
+           "every period of G from "
            "S_m(radius): no "
            "saturation, the plant receives the commanded tau; enclosure: the forces (N)",
            b.flow_ok ? force : I::Entire(), margin, flow_detail);
@@ -436,9 +482,12 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     // The image's largest |z| over the set: at least the centre's, at most a + sigma radius.
     const I image = finite ? I(b.offset_lo, (a + s * I(mode.radius)).hi()) : I::Entire();
     Push(&cert, ModeKey(m, "contraction"),
-         "with G = F^steps (map.steps periods): |U_m (G(xi) - centre_m)| <= a + sigma |U_m (xi - centre_m)| <= a + sigma "
-         "radius < radius on S_m(radius), a >= |U_m (G(centre_m) - centre_m)| and sigma >= |U_m DG U_m^-1|_2 over the set "
-         "(validated flow on first-order jets through every period, the norm by an interval Cholesky); enclosure: a + "
+         "with G = F^steps (map.steps periods): |U_m (G(xi) - centre_m)| <= a + sigma |U_m (xi - "
+         "centre_m)| <= a + sigma "
+         "radius < radius on S_m(radius), a >= |U_m (G(centre_m) - centre_m)| and sigma >= |U_m DG "
+         "U_m^-1|_2 over the set "
+         "(validated flow on first-order jets through every period, the norm by an interval "
+         "Cholesky); enclosure: a + "
          "sigma radius",
          image, I(mode.radius) - image, flow_detail);
     if (finite && b.gain < 1.0) {
@@ -457,7 +506,9 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     const double periods = std::max(0.0, std::floor(in.segments[k].duration / in.period) - 2.0);
     const double maps = std::floor(periods / in.steps);
     I rho = I(a.radius);
-    if (sigma[f].hi() < 1.0) rho = math::Min(rho_inf[f] + exp(log(sigma[f]) * I(maps)) * (I(a.radius) - rho_inf[f]), I(a.radius));
+    if (sigma[f].hi() < 1.0)
+      rho = math::Min(rho_inf[f] + exp(log(sigma[f]) * I(maps)) * (I(a.radius) - rho_inf[f]),
+                      I(a.radius));
     const double rho_hi = rho.hi();
     // The image's largest |z| over the set: at least the largest certified point's, at most the
     // largest a + sigma rho over j.
@@ -468,7 +519,8 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     for (int j = 0; j < in.steps && ok; ++j) {
       const HeadingStepBound b = BoundHeadingSteps(in, from, rho_hi, to, j, true);
       ok = b.flow_ok && b.speed_min > in.law.hold_exit &&
-           (!in.thrusters.enabled || (b.force.hi < in.thrusters.max_forward && b.force.lo > -in.thrusters.max_reverse));
+           (!in.thrusters.enabled ||
+            (b.force.hi < in.thrusters.max_forward && b.force.lo > -in.thrusters.max_reverse));
       if (b.offset_lo > certified) {
         certified = b.offset_lo;
         certified_j = j;
@@ -481,18 +533,25 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     image = ok ? I(std::fmin(certified, image.hi()), image.hi()) : I(certified, INFINITY);
     const double radius_to = in.modes[static_cast<std::size_t>(to)].radius;
     const I margin = I(radius_to) - image;
-    std::string detail = ok ? "rho = " + FormatValue(rho_hi) : "a run's flow or side condition failed";
+    std::string detail =
+        ok ? "rho = " + FormatValue(rho_hi) : "a run's flow or side condition failed";
     if (certified > radius_to) {
-      detail += "; certified point: xi = mode[" + std::to_string(from) + "].centre (in S_m(rho)) maps, after " +
-                std::to_string(certified_j) + " further periods and for every switch time theta in [0, period], to "
-                "|U_n (xi' - centre_n)| >= " + FormatValue(certified) + " > radius_n = " + FormatValue(radius_to);
+      detail += "; certified point: xi = mode[" + std::to_string(from) +
+                "].centre (in S_m(rho)) maps, after " + std::to_string(certified_j) +
+                " further periods and for every switch time theta in [0, period], to "
+                "|U_n (xi' - centre_n)| >= " +
+                FormatValue(certified) + " > radius_n = " + FormatValue(radius_to);
     }
     Push(&cert, SegmentKey(k, "entry"),
-         "after the segment's " + FormatValue(maps) + " whole runs of `steps` periods (of at least floor(duration / period) "
-         "- 2 periods) from S_m(radius), the state is in S_m(rho), rho = rho_inf + sigma^runs (radius - rho_inf); then for "
-         "every j < steps further periods and the period across the switch it lands in S_n(radius_n), n = segment[k+1].mode, "
-         "with the side conditions (hold released, thrusters inside their limits) on every period: |U_n (G(xi) - centre_n)| "
-         "<= a + sigma rho; enclosure: the largest a + sigma rho over j",
+         "after the segment's " + FormatValue(maps) +
+             " whole runs of `steps` periods (of at least floor(duration / period) "
+             "- 2 periods) from S_m(radius), the state is in S_m(rho), rho = rho_inf + sigma^runs "
+             "(radius - rho_inf); then for "
+             "every j < steps further periods and the period across the switch it lands in "
+             "S_n(radius_n), n = segment[k+1].mode, "
+             "with the side conditions (hold released, thrusters inside their limits) on every "
+             "period: |U_n (G(xi) - centre_n)| "
+             "<= a + sigma rho; enclosure: the largest a + sigma rho over j",
          image, margin, detail);
   }
 
@@ -520,13 +579,15 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
       r = I::Hull(r, abs(internal::ToInterval(b.tube[5])));
       // psi - chi(t) over a period: psi in the frame of its start, less the course turned since.
       // (the largest used curvature: a period across a switch turns by at most that much)
-      phi = I::Hull(phi, abs(internal::ToInterval(b.tube[2])) + I(kappa_max) * I(in.speed) * I(in.period));
+      phi = I::Hull(
+          phi, abs(internal::ToInterval(b.tube[2])) + I(kappa_max) * I(in.speed) * I(in.period));
       force = I::Hull(force, abs(internal::ToInterval(b.force)));
       const I e_centre = sqrt(sqr(I(mode.centre(0))) + sqr(I(mode.centre(1))));
       const I e_rows = sqrt(sqr(Norm(inv[0])) + sqr(Norm(inv[1])));
       cert.conclusions[ModeKey(m, "rho_inf")] = {0.0, rho_inf[m].hi()};
       cert.conclusions[ModeKey(m, "sigma")] = {0.0, sigma[m].hi()};
-      cert.conclusions[ModeKey(m, "bound.e_ultimate")] = {0.0, (e_centre + e_rows * rho_inf[m]).hi()};
+      cert.conclusions[ModeKey(m, "bound.e_ultimate")] = {0.0,
+                                                          (e_centre + e_rows * rho_inf[m]).hi()};
     }
     for (const I& x : e_switch) e = I::Hull(e, x);
     auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
@@ -538,13 +599,18 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& in) {
     cert.conclusions["bound.thruster_force"] = up(force);
     cert.conclusions["period"] = {in.period, in.period};
     cert.scope =
-        "for the heading/surge loop sampled and held every `period` s, and for a trajectory whose sample state at the "
-        "first sample instant of some segment k lies in S_m(mode[m].radius), m = segment[k].mode: for the rest of the "
-        "mission, at every time, |e| <= bound.e, u in range.u, |v| <= bound.v, |r| <= bound.r and |psi - chi| <= "
+        "for the heading/surge loop sampled and held every `period` s, and for a trajectory whose "
+        "sample state at the "
+        "first sample instant of some segment k lies in S_m(mode[m].radius), m = segment[k].mode: "
+        "for the rest of the "
+        "mission, at every time, |e| <= bound.e, u in range.u, |v| <= bound.v, |r| <= bound.r and "
+        "|psi - chi| <= "
         "bound.phi, and the commanded thruster forces stay within bound.thruster_force" +
         std::string(in.thrusters.enabled ? " (inside the limits: no saturation)" : "") +
-        "; every `steps` periods from the segment's first sample instant the sample state is in S_m(rho_j), rho_(j+1) = "
-        "rho_inf + sigma (rho_j - rho_inf), so it tends into S_m(mode[m].rho_inf), where |e| <= mode[m].bound.e_ultimate; "
+        "; every `steps` periods from the segment's first sample instant the sample state is in "
+        "S_m(rho_j), rho_(j+1) = "
+        "rho_inf + sigma (rho_j - rho_inf), so it tends into S_m(mode[m].rho_inf), where |e| <= "
+        "mode[m].bound.e_ultimate; "
         "at each switch it is in the next segment's set";
   }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

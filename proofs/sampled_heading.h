@@ -64,7 +64,7 @@ struct HeadingSampledInputs {
   double period{0.2};  ///< h: the law and the PID run every h seconds (s)
   std::vector<HeadingSampledMode> modes;
   std::vector<HeadingSampledSegment> segments;  ///< in mission order
-  int substeps{128};  ///< Picard substeps of the flow over one period
+  int substeps{128};                            ///< Picard substeps of the flow over one period
   /// k: the contraction is proved for G = F^k, k periods at a time. 1 by measurement: F^k for
   /// k > 1 would contract more, but its enclosure over the set loses to the wrapping effect of
   /// boxes through k periods (proofs/sampled.md).
@@ -81,7 +81,8 @@ Certificate CertifySampledHeadingSurge(const HeadingSampledInputs& inputs);
 /// The certificate's inputs as its file holds them, and back (recheck).
 std::map<std::string, Bounds> ToInputMap(const HeadingSampledInputs& inputs);
 /// @throws CertificateError naming the key for a missing, non-point or stray input.
-HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& certificate, const std::string& source);
+HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& certificate,
+                                                         const std::string& source);
 
 /// What the obligations enclose for `plain` periods from S_from(radius) on from's curvature, then,
 /// if `across_switch`, one period across the switch into to's (theta in [0, h] on the old
@@ -95,19 +96,21 @@ struct HeadingStepBound {
   double speed_min{0.0};    ///< <= |V_d| (6.2) over the set
   Bounds force{};           ///< encloses both commanded thruster forces over the set (N)
   Bounds e_norm{};          ///< encloses |e(t)| for t in the period, from the set (m)
-  std::array<Bounds, 6> tube{};  ///< [p, psi, nu] over each period, in the target's frame at its start
+  std::array<Bounds, 6>
+      tube{};  ///< [p, psi, nu] over each period, in the target's frame at its start
 };
 /// @throws ParameterError for inputs CertifySampledHeadingSurge refuses, a mode index out of range,
 /// a radius that is negative or not finite, or `plain` outside [0, 1000].
-HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& inputs, int from, double radius, int to, int plain,
-                                   bool across_switch);
+HeadingStepBound BoundHeadingSteps(const HeadingSampledInputs& inputs, int from, double radius,
+                                   int to, int plain, bool across_switch);
 
 /// The sample map F in double, the plant integrated by RK4 in `rk4_substeps` steps per period,
 /// the target on curvature `curvature`, the thrusters applied (ThrusterTau) as the simulation
 /// does: the planner's and the tests' map (a state that is not finite maps to one that is not).
 /// @throws ParameterError for a period that is not positive, a curvature that is not finite, or
 /// rk4_substeps outside [1, 100000].
-HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& inputs, const HeadingSampleState<double>& xi,
-                                            double curvature, int rk4_substeps);
+HeadingSampleState<double> HeadingSampleMap(const HeadingSampledInputs& inputs,
+                                            const HeadingSampleState<double>& xi, double curvature,
+                                            int rk4_substeps);
 
 }  // namespace shoal::proofs

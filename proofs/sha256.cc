@@ -50,7 +50,8 @@ std::string Sha256Hex(std::string_view data) {
   std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                     0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   std::size_t i = 0;
-  for (; i + 64 <= data.size(); i += 64) Compress(reinterpret_cast<const unsigned char*>(data.data() + i), &h);
+  for (; i + 64 <= data.size(); i += 64)
+    Compress(reinterpret_cast<const unsigned char*>(data.data() + i), &h);
   // The tail, a 1 bit, zeros and the length in bits (big-endian), in one or two blocks.
   std::array<unsigned char, 128> tail{};
   const std::size_t rest = data.size() - i;
@@ -58,7 +59,8 @@ std::string Sha256Hex(std::string_view data) {
   tail[rest] = 0x80;
   const std::size_t blocks = rest + 9 <= 64 ? 1 : 2;
   const std::uint64_t bits = static_cast<std::uint64_t>(data.size()) * 8;
-  for (int k = 0; k < 8; ++k) tail[blocks * 64 - 1 - k] = static_cast<unsigned char>(bits >> (8 * k));
+  for (int k = 0; k < 8; ++k)
+    tail[blocks * 64 - 1 - k] = static_cast<unsigned char>(bits >> (8 * k));
   for (std::size_t b = 0; b < blocks; ++b) Compress(tail.data() + 64 * b, &h);
   std::string out;
   char hex[9];

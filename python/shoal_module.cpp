@@ -94,7 +94,8 @@ struct StopRequested : std::exception {
 };
 
 [[noreturn]] void RaiseKeyboardInterrupt() {
-  PyErr_SetString(PyExc_KeyboardInterrupt, "interrupted (Ctrl-C): the work stopped early and its result is discarded");
+  PyErr_SetString(PyExc_KeyboardInterrupt,
+                  "interrupted (Ctrl-C): the work stopped early and its result is discarded");
   throw py::error_already_set();
 }
 
@@ -114,22 +115,28 @@ py::array_t<double> ToArray(const std::vector<double>& v) {
 
 // A scenario from Python: a built-in id or name or a YAML file path (a str without a newline), a
 // YAML document (a str with one), or a dict of the scenario's fields (as JSON, which YAML reads).
-shoal::Scenario LoadFromPython(const py::object& scenario, const std::vector<std::string>& overrides) {
+shoal::Scenario LoadFromPython(const py::object& scenario,
+                               const std::vector<std::string>& overrides) {
   if (py::isinstance<py::dict>(scenario)) {
     std::string text;
     try {
-      text = py::module_::import("json").attr("dumps")(scenario, py::arg("allow_nan") = false).cast<std::string>();
+      text = py::module_::import("json")
+                 .attr("dumps")(scenario, py::arg("allow_nan") = false)
+                 .cast<std::string>();
     } catch (const py::error_already_set& error) {
-      throw shoal::ParameterError(std::string("scenario: the dict cannot be read as a scenario file (") + error.what() +
-                                  "): NaN and infinity are not allowed values");
+      throw shoal::ParameterError(
+          std::string("scenario: the dict cannot be read as a scenario file (") + error.what() +
+          "): NaN and infinity are not allowed values");
     }
     return shoal::io::ParseScenarioYaml(text, "<dict>", overrides);
   }
   if (!py::isinstance<py::str>(scenario)) {
-    throw shoal::ParameterError("scenario: must be a built-in id or name, a YAML file, YAML text or a dict");
+    throw shoal::ParameterError(
+        "scenario: must be a built-in id or name, a YAML file, YAML text or a dict");
   }
   const std::string text = scenario.cast<std::string>();
-  if (text.find('\n') != std::string::npos) return shoal::io::ParseScenarioYaml(text, "<yaml>", overrides);
+  if (text.find('\n') != std::string::npos)
+    return shoal::io::ParseScenarioYaml(text, "<yaml>", overrides);
   return shoal::io::LoadScenario(text, overrides);
 }
 
@@ -138,10 +145,12 @@ py::dict Simulate(const py::object& key, const std::vector<std::string>& overrid
   std::atomic<bool> stop{false};
   bool interrupted = false;
   // Other Python threads run meanwhile. A run cannot stop early: Ctrl-C raises after it.
-  const shoal::SimulationResult r = RunInterruptible([&] { return shoal::Simulate(scenario); }, &stop, &interrupted);
+  const shoal::SimulationResult r =
+      RunInterruptible([&] { return shoal::Simulate(scenario); }, &stop, &interrupted);
   if (interrupted) RaiseKeyboardInterrupt();
   py::dict columns;
-  for (std::size_t i = 0; i < r.column_names.size(); ++i) columns[py::str(r.column_names[i])] = ToArray(r.columns[i]);
+  for (std::size_t i = 0; i < r.column_names.size(); ++i)
+    columns[py::str(r.column_names[i])] = ToArray(r.columns[i]);
   py::list vehicles;
   for (const shoal::VehicleSummary& v : r.vehicles) {
     py::list segments;
@@ -158,7 +167,8 @@ py::dict Simulate(const py::object& key, const std::vector<std::string>& overrid
     }
     py::dict vd;
     vd["name"] = v.name;
-    const shoal::VehicleConfig& config = scenario.vehicles[static_cast<std::size_t>(shoal::FindVehicle(scenario, v.name))];
+    const shoal::VehicleConfig& config =
+        scenario.vehicles[static_cast<std::size_t>(shoal::FindVehicle(scenario, v.name))];
     vd["role"] = std::string(shoal::ToString(config.role));
     vd["follows"] = config.follower.follows;  // the topology (shoal.plot draws it)
     vd["segments"] = segments;
@@ -175,7 +185,8 @@ py::dict Simulate(const py::object& key, const std::vector<std::string>& overrid
 
 py::dict Describe(const shoal::proofs::Certificate& c) {
   py::dict conclusions;
-  for (const auto& [name, b] : c.conclusions) conclusions[py::str(name)] = py::make_tuple(b.lo, b.hi);
+  for (const auto& [name, b] : c.conclusions)
+    conclusions[py::str(name)] = py::make_tuple(b.lo, b.hi);
   py::list obligations;
   for (const shoal::proofs::Obligation& o : c.obligations) {
     py::dict d;
@@ -199,8 +210,9 @@ py::dict Describe(const shoal::proofs::Certificate& c) {
 
 // Prop. 4.2 for a point gain set. Every input bound is marked "assumed" (given by the caller), so
 // a passed certificate says "conditional".
-py::dict CertifyProp42(double k11, double k12, double k22, double n, double delta, double theta, double u_tilde, double v,
-                       double d_tilde, int max_boxes, const std::string& method) {
+py::dict CertifyProp42(double k11, double k12, double k22, double n, double delta, double theta,
+                       double u_tilde, double v, double d_tilde, int max_boxes,
+                       const std::string& method) {
   shoal::proofs::Prop42Inputs in;
   in.k11 = {k11, k11};
   in.k12 = {k12, k12};
@@ -212,7 +224,8 @@ py::dict CertifyProp42(double k11, double k12, double k22, double n, double delt
   in.v = v;
   in.d_tilde = d_tilde;
   in.max_boxes = max_boxes;
-  if (method != "bnb" && method != "analytic") throw shoal::ParameterError("method = " + method + ": must be bnb or analytic");
+  if (method != "bnb" && method != "analytic")
+    throw shoal::ParameterError("method = " + method + ": must be bnb or analytic");
   if (method == "analytic") in.method = shoal::proofs::Prop42Method::kAnalytic;
   shoal::proofs::Certificate c = shoal::proofs::CertifyProp42(in);
   for (const char* key : {"bound.u_tilde", "bound.v", "bound.d_tilde"}) {
@@ -222,14 +235,17 @@ py::dict CertifyProp42(double k11, double k12, double k22, double n, double delt
 }
 
 // JSON text (what the CLI writes) as Python objects.
-py::object FromJson(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+py::object FromJson(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
 
 // `shoal worst-case` as a call: the Ipopt search of the estimate-error signal of one vehicle over
 // a window, its replay and the sandwich against the Prop. 4.2 certificate; returns worst.json's
 // content. The work is counted (no time limit), so the result repeats.
-py::object WorstCase(const py::object& scenario, const std::vector<std::string>& overrides, const std::string& vehicle,
-                     double bound, double start, double horizon, int intervals, int starts, int max_iterations,
-                     long screen_samples, int vertex_steps, std::uint64_t seed, bool random, long random_samples,
+py::object WorstCase(const py::object& scenario, const std::vector<std::string>& overrides,
+                     const std::string& vehicle, double bound, double start, double horizon,
+                     int intervals, int starts, int max_iterations, long screen_samples,
+                     int vertex_steps, std::uint64_t seed, bool random, long random_samples,
                      int threads) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::WorstCaseRequest request;
@@ -250,7 +266,9 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
                                 ": must be >= 1 (0: as many simulations as the Ipopt search ran)");
   }
   request.random_samples = random_samples;
-  if (threads < 0) throw shoal::ParameterError("threads = " + std::to_string(threads) + ": must be >= 1 (0: the hardware's)");
+  if (threads < 0)
+    throw shoal::ParameterError("threads = " + std::to_string(threads) +
+                                ": must be >= 1 (0: the hardware's)");
   request.search.threads = threads;
   shoal::checks::ValidateWorstCaseConfig(s, request.config);
   std::atomic<bool> stop{false};
@@ -267,8 +285,8 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
 
 // `shoal geometry` as a call: separation, formation design, certified separation, ranges and
 // acoustic reach of a run; returns geometry.json's content.
-py::object Geometry(const py::object& scenario, const std::vector<std::string>& overrides, double min_separation,
-                    bool certify) {
+py::object Geometry(const py::object& scenario, const std::vector<std::string>& overrides,
+                    double min_separation, bool certify) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   if (!(min_separation >= 0.0 && std::isfinite(min_separation))) {
     throw shoal::ParameterError("min_separation = " + shoal::FormatValue(min_separation) +
@@ -281,7 +299,10 @@ py::object Geometry(const py::object& scenario, const std::vector<std::string>& 
   std::atomic<bool> stop{false};
   bool interrupted = false;
   const std::string json = RunInterruptible(
-      [&] { return shoal::geometry::FormatGeometryJson(shoal::geometry::AnalyseGeometry(s, shoal::Simulate(s), options)); },
+      [&] {
+        return shoal::geometry::FormatGeometryJson(
+            shoal::geometry::AnalyseGeometry(s, shoal::Simulate(s), options));
+      },
       &stop, &interrupted);
   if (interrupted) RaiseKeyboardInterrupt();
   return FromJson(json);
@@ -293,20 +314,20 @@ std::pair<bool, std::vector<std::string>> Recheck(const std::string& json) {
   return {r.ok, r.mismatches};
 }
 
-
 // shoal.Interrupted (a KeyboardInterrupt): raised by tune on Ctrl-C with the partial result.
 py::handle g_interrupted;
 
 // `shoal certify` as a call (checks/certify/certify.h): the certificate file's content, or with
 // all=True a dict of them keyed as the CLI names the files (<vehicle>-<prop>). What the command
 // prints beside a certificate comes as a UserWarning.
-py::object Certify(const py::object& scenario, const std::string& prop, const std::string& vehicle, bool all,
-                   const std::vector<std::string>& overrides, double theta, double from, double bound_factor,
-                   const std::optional<double>& u_tilde, const std::optional<double>& v, const std::optional<double>& d_tilde,
+py::object Certify(const py::object& scenario, const std::string& prop, const std::string& vehicle,
+                   bool all, const std::vector<std::string>& overrides, double theta, double from,
+                   double bound_factor, const std::optional<double>& u_tilde,
+                   const std::optional<double>& v, const std::optional<double>& d_tilde,
                    const std::optional<double>& d_hat, const std::optional<double>& d_hat_lateral,
                    const std::optional<double>& d_hat_dot, const std::optional<double>& level,
-                   const std::optional<double>& level_outer, const std::optional<double>& pd_ddot, long max_boxes,
-                   const std::string& method) {
+                   const std::optional<double>& level_outer, const std::optional<double>& pd_ddot,
+                   long max_boxes, const std::string& method) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::CertifyRequest request;
   request.prop = shoal::proofs::ParseProposition(prop, "--prop");
@@ -330,15 +351,16 @@ py::object Certify(const py::object& scenario, const std::string& prop, const st
   std::atomic<bool> stop{false};
   bool interrupted = false;
   // A certificate's search cannot stop early: Ctrl-C raises after it.
-  const std::vector<shoal::checks::CertifiedVehicle> certified =
-      RunInterruptible([&] { return shoal::checks::CertifyScenario(s, request); }, &stop, &interrupted);
+  const std::vector<shoal::checks::CertifiedVehicle> certified = RunInterruptible(
+      [&] { return shoal::checks::CertifyScenario(s, request); }, &stop, &interrupted);
   if (interrupted) RaiseKeyboardInterrupt();
   py::dict files;
   for (const shoal::checks::CertifiedVehicle& c : certified) {
     for (const std::string& note : c.notes) {
       if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
     }
-    files[py::str(c.vehicle + "-" + shoal::proofs::ToString(c.prop))] = FromJson(shoal::proofs::FormatCertificateJson(c.certificate));
+    files[py::str(c.vehicle + "-" + shoal::proofs::ToString(c.prop))] =
+        FromJson(shoal::proofs::FormatCertificateJson(c.certificate));
   }
   if (all) return files;
   return files.begin()->second.cast<py::object>();
@@ -349,18 +371,23 @@ py::object Certify(const py::object& scenario, const std::string& prop, const st
 // for each when nothing was chosen; the messages the command prints; its exit code. Ctrl-C
 // stops the search at a candidate boundary and raises shoal.Interrupted with this dict (a
 // partial report) as its `partial`.
-py::dict Tune(const py::object& scenario, const std::vector<std::string>& overrides, const std::string& vehicle,
-              const std::optional<std::pair<double, double>>& k, const std::optional<std::pair<double, double>>& n,
-              const std::optional<std::pair<double, double>>& delta, int divisions, int refinements, int threads,
-              int max_boxes, double theta, double from, const std::optional<double>& u_tilde,
-              const std::optional<double>& v, const std::optional<double>& d_tilde, double bound_factor,
-              const std::string& objective, const std::vector<double>& weights, double max_r_d, double max_u_d,
-              const std::optional<double>& safety_radius, const std::optional<double>& acoustic_range,
-              const std::optional<std::pair<double, double>>& k_u, const std::optional<std::pair<double, double>>& k_r,
-              const std::optional<std::pair<double, double>>& damping, const std::optional<std::pair<double, double>>& w1,
-              const std::optional<std::pair<double, double>>& w2, int inner_divisions, int observer_divisions,
-              double max_tau_u, double max_tau_r, int worst_case_iterations, double worst_case_bound,
-              const std::string& method) {
+py::dict Tune(const py::object& scenario, const std::vector<std::string>& overrides,
+              const std::string& vehicle, const std::optional<std::pair<double, double>>& k,
+              const std::optional<std::pair<double, double>>& n,
+              const std::optional<std::pair<double, double>>& delta, int divisions, int refinements,
+              int threads, int max_boxes, double theta, double from,
+              const std::optional<double>& u_tilde, const std::optional<double>& v,
+              const std::optional<double>& d_tilde, double bound_factor,
+              const std::string& objective, const std::vector<double>& weights, double max_r_d,
+              double max_u_d, const std::optional<double>& safety_radius,
+              const std::optional<double>& acoustic_range,
+              const std::optional<std::pair<double, double>>& k_u,
+              const std::optional<std::pair<double, double>>& k_r,
+              const std::optional<std::pair<double, double>>& damping,
+              const std::optional<std::pair<double, double>>& w1,
+              const std::optional<std::pair<double, double>>& w2, int inner_divisions,
+              int observer_divisions, double max_tau_u, double max_tau_r, int worst_case_iterations,
+              double worst_case_bound, const std::string& method) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::tune::ScenarioTuneOptions o;
   o.vehicle = vehicle;
@@ -369,7 +396,9 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   o.delta = OrRange(delta);
   o.divisions = divisions;
   o.refinements = refinements;
-  if (threads < 0) throw shoal::ParameterError("threads = " + std::to_string(threads) + ": must be >= 1 (0: the hardware's)");
+  if (threads < 0)
+    throw shoal::ParameterError("threads = " + std::to_string(threads) +
+                                ": must be >= 1 (0: the hardware's)");
   o.threads = std::min(shoal::parallel::ThreadCount(threads), 256);
   o.max_boxes = max_boxes;
   o.theta = theta;
@@ -399,18 +428,21 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   std::atomic<bool> stop{false};
   bool interrupted = false;
   const shoal::tune::ScenarioTuneResult r = RunInterruptible(
-      [&] { return shoal::tune::TuneScenario(s, o, {}, &stop); },
-      &stop, &interrupted);
+      [&] { return shoal::tune::TuneScenario(s, o, {}, &stop); }, &stop, &interrupted);
   py::dict out;
   out["tune"] = FromJson(r.json);
-  out["certificate"] = r.certificate ? FromJson(shoal::proofs::FormatCertificateJson(*r.certificate)) : py::none();
-  out["tuned_scenario"] = r.tuned_scenario ? py::object(py::str(shoal::io::EmitScenarioYaml(*r.tuned_scenario))) : py::none();
+  out["certificate"] =
+      r.certificate ? FromJson(shoal::proofs::FormatCertificateJson(*r.certificate)) : py::none();
+  out["tuned_scenario"] = r.tuned_scenario
+                              ? py::object(py::str(shoal::io::EmitScenarioYaml(*r.tuned_scenario)))
+                              : py::none();
   out["messages"] = r.messages;
   out["code"] = r.code;
   out["interrupted"] = r.interrupted;
   if (interrupted) {
-    py::object error = g_interrupted(std::string("tune: interrupted after ") + std::to_string(r.candidates) +
-                                     " candidates: the partial report is this exception's `partial`");
+    py::object error =
+        g_interrupted(std::string("tune: interrupted after ") + std::to_string(r.candidates) +
+                      " candidates: the partial report is this exception's `partial`");
     error.attr("partial") = out;
     PyErr_SetObject(g_interrupted.ptr(), error.ptr());
     throw py::error_already_set();
@@ -420,8 +452,9 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
 
 // `shoal montecarlo` as a call: montecarlo.json's content. Ctrl-C ends it after the runs in
 // flight (KeyboardInterrupt).
-py::object MonteCarlo(const py::object& scenario, const std::vector<std::string>& overrides, int runs, std::uint64_t seed,
-                      double transient, double confidence, int threads, const std::optional<double>& loss,
+py::object MonteCarlo(const py::object& scenario, const std::vector<std::string>& overrides,
+                      int runs, std::uint64_t seed, double transient, double confidence,
+                      int threads, const std::optional<double>& loss,
                       const std::optional<double>& outliers) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::montecarlo::MonteCarloOptions options;
@@ -438,9 +471,10 @@ py::object MonteCarlo(const py::object& scenario, const std::vector<std::string>
   try {
     const std::string json = RunInterruptible(
         [&] {
-          return shoal::montecarlo::FormatJson(shoal::montecarlo::RunMonteCarlo(s, options, [&stop](int, int) {
-            if (stop.load()) throw StopRequested();
-          }));
+          return shoal::montecarlo::FormatJson(
+              shoal::montecarlo::RunMonteCarlo(s, options, [&stop](int, int) {
+                if (stop.load()) throw StopRequested();
+              }));
         },
         &stop, &interrupted);
     if (interrupted) RaiseKeyboardInterrupt();
@@ -476,76 +510,107 @@ shoal::ObserverKind ParseObserverKind(const std::string& kind) {
 }  // namespace
 
 PYBIND11_MODULE(_shoal, m) {
-  m.doc() = "shoal: leader-follower formation control of marine vehicles (Abreu, IST 2014), with proofs and checks";
+  m.doc() =
+      "shoal: leader-follower formation control of marine vehicles (Abreu, IST 2014), with proofs "
+      "and checks";
   m.attr("__version__") = shoal::Version();
 
   py::register_exception<shoal::ParameterError>(m, "ParameterError", PyExc_ValueError);
   // A KeyboardInterrupt with the partial result of the interrupted work as `partial`.
-  g_interrupted = PyErr_NewExceptionWithDoc("shoal.Interrupted",
-                                            "Ctrl-C stopped the work early; `partial` holds what it had finished.",
-                                            PyExc_KeyboardInterrupt, nullptr);
+  g_interrupted = PyErr_NewExceptionWithDoc(
+      "shoal.Interrupted", "Ctrl-C stopped the work early; `partial` holds what it had finished.",
+      PyExc_KeyboardInterrupt, nullptr);
   m.attr("Interrupted") = py::handle(g_interrupted);
 
-  m.def("simulate", &Simulate, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
-        "Simulates a built-in scenario (S1..S6), a YAML file, YAML text (a str with a newline) or a dict "
+  m.def("simulate", &Simulate, py::arg("scenario") = "S1",
+        py::arg("overrides") = std::vector<std::string>{},
+        "Simulates a built-in scenario (S1..S6), a YAML file, YAML text (a str with a newline) or "
+        "a dict "
         "of the scenario's fields, with overrides in the --set syntax "
         "('vehicles[0].controller.n=3'). Returns a dict: t and every column as numpy arrays, the "
         "per-segment summary per vehicle, and whether the run diverged.");
-  m.def("certify_prop42", &CertifyProp42, py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0,
-        py::arg("delta") = -0.02, py::arg("theta") = 0.5, py::arg("u_tilde") = 0.0, py::arg("v") = 0.0, py::arg("d_tilde") = 0.0,
+  m.def("certify_prop42", &CertifyProp42, py::arg("k11") = 0.5, py::arg("k12") = 0.0,
+        py::arg("k22") = 0.5, py::arg("n") = 5.0, py::arg("delta") = -0.02, py::arg("theta") = 0.5,
+        py::arg("u_tilde") = 0.0, py::arg("v") = 0.0, py::arg("d_tilde") = 0.0,
         py::arg("max_boxes") = 400000, py::arg("method") = "bnb",
-        "Prop. 4.2 (ISS of the outer loop (4.11)) for K = [[k11, k12], [k12, k22]], n, delta, with the "
+        "Prop. 4.2 (ISS of the outer loop (4.11)) for K = [[k11, k12], [k12, k22]], n, delta, with "
+        "the "
         "bounds on u~, v and d~ (assumed). Returns the verdict, the standing, the conclusions, the "
         "obligations and the certificate's JSON.");
-  m.def("worst_case", &WorstCase, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
-        py::arg("vehicle") = "", py::arg("bound") = 0.02, py::arg("start") = 60.0, py::arg("horizon") = 60.0,
-        py::arg("intervals") = 40, py::arg("starts") = 4, py::arg("max_iterations") = 200, py::arg("screen_samples") = 256,
-        py::arg("vertex_steps") = 2, py::arg("seed") = 1, py::arg("random") = true, py::arg("random_samples") = 0,
-        py::arg("threads") = 0,
-        "The worst error of a vehicle's d estimate (|d_tilde| <= bound per interval) over [start, start + horizon], "
-        "searched with Ipopt as `shoal worst-case` does (work counted, so it repeats); returns worst.json's content "
-        "(objective, signal, replay, sandwich against the Prop. 4.2 certificate). random_samples: the random "
-        "search's signals (0: as many simulations as Ipopt ran); threads (0: the hardware's) do not change the "
+  m.def("worst_case", &WorstCase, py::arg("scenario") = "S1",
+        py::arg("overrides") = std::vector<std::string>{}, py::arg("vehicle") = "",
+        py::arg("bound") = 0.02, py::arg("start") = 60.0, py::arg("horizon") = 60.0,
+        py::arg("intervals") = 40, py::arg("starts") = 4, py::arg("max_iterations") = 200,
+        py::arg("screen_samples") = 256, py::arg("vertex_steps") = 2, py::arg("seed") = 1,
+        py::arg("random") = true, py::arg("random_samples") = 0, py::arg("threads") = 0,
+        "The worst error of a vehicle's d estimate (|d_tilde| <= bound per interval) over [start, "
+        "start + horizon], "
+        "searched with Ipopt as `shoal worst-case` does (work counted, so it repeats); returns "
+        "worst.json's content "
+        "(objective, signal, replay, sandwich against the Prop. 4.2 certificate). random_samples: "
+        "the random "
+        "search's signals (0: as many simulations as Ipopt ran); threads (0: the hardware's) do "
+        "not change the "
         "result.");
-  m.def("geometry", &Geometry, py::arg("scenario") = "S3", py::arg("overrides") = std::vector<std::string>{},
-        py::arg("min_separation") = 0.0, py::arg("certify") = true,
-        "The geometry of a run as `shoal geometry` computes it (closest approaches between footprints, formation "
-        "design, certified separation, range-only conditioning, acoustic reach); returns geometry.json's content. "
+  m.def("geometry", &Geometry, py::arg("scenario") = "S3",
+        py::arg("overrides") = std::vector<std::string>{}, py::arg("min_separation") = 0.0,
+        py::arg("certify") = true,
+        "The geometry of a run as `shoal geometry` computes it (closest approaches between "
+        "footprints, formation "
+        "design, certified separation, range-only conditioning, acoustic reach); returns "
+        "geometry.json's content. "
         "min_separation > 0 sets the safety radius.");
-  m.def("certify", &Certify, py::arg("scenario") = "S1", py::arg("prop") = "4.2", py::arg("vehicle") = "",
-        py::arg("all") = false, py::arg("overrides") = std::vector<std::string>{}, py::arg("theta") = 0.5,
-        py::arg("from_") = 60.0, py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor, py::arg("u_tilde") = py::none(),
-        py::arg("v") = py::none(), py::arg("d_tilde") = py::none(), py::arg("d_hat") = py::none(),
-        py::arg("d_hat_lateral") = py::none(), py::arg("d_hat_dot") = py::none(), py::arg("level") = py::none(),
-        py::arg("level_outer") = py::none(), py::arg("pd_ddot") = py::none(), py::arg("max_boxes") = 0,
-        py::arg("method") = "bnb",
-        "`shoal certify` as a call: Prop. 4.2 (outer-loop ISS), 4.6 (closed loop) or 5.27 (a follower's observer) "
-        "for a vehicle of the scenario, with the input bounds of the one policy (measured from a run where not "
-        "given: the certificate is then conditional). Returns the certificate file's content (a dict); with "
-        "all=True a dict of them keyed '<vehicle>-<prop>'. The options are the CLI's (from_ is --from).");
-  m.def("tune", &Tune, py::arg("scenario") = "S1", py::arg("overrides") = std::vector<std::string>{},
-        py::arg("vehicle") = "", py::arg("k") = py::none(), py::arg("n") = py::none(), py::arg("delta") = py::none(),
-        py::arg("divisions") = 3, py::arg("refinements") = 3, py::arg("threads") = 0, py::arg("max_boxes") = 20000,
-        py::arg("theta") = 0.5, py::arg("from_") = 60.0, py::arg("u_tilde") = py::none(), py::arg("v") = py::none(),
-        py::arg("d_tilde") = py::none(), py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor,
+  m.def("certify", &Certify, py::arg("scenario") = "S1", py::arg("prop") = "4.2",
+        py::arg("vehicle") = "", py::arg("all") = false,
+        py::arg("overrides") = std::vector<std::string>{}, py::arg("theta") = 0.5,
+        py::arg("from_") = 60.0, py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor,
+        py::arg("u_tilde") = py::none(), py::arg("v") = py::none(), py::arg("d_tilde") = py::none(),
+        py::arg("d_hat") = py::none(), py::arg("d_hat_lateral") = py::none(),
+        py::arg("d_hat_dot") = py::none(), py::arg("level") = py::none(),
+        py::arg("level_outer") = py::none(), py::arg("pd_ddot") = py::none(),
+        py::arg("max_boxes") = 0, py::arg("method") = "bnb",
+        "`shoal certify` as a call: Prop. 4.2 (outer-loop ISS), 4.6 (closed loop) or 5.27 (a "
+        "follower's observer) "
+        "for a vehicle of the scenario, with the input bounds of the one policy (measured from a "
+        "run where not "
+        "given: the certificate is then conditional). Returns the certificate file's content (a "
+        "dict); with "
+        "all=True a dict of them keyed '<vehicle>-<prop>'. The options are the CLI's (from_ is "
+        "--from).");
+  m.def("tune", &Tune, py::arg("scenario") = "S1",
+        py::arg("overrides") = std::vector<std::string>{}, py::arg("vehicle") = "",
+        py::arg("k") = py::none(), py::arg("n") = py::none(), py::arg("delta") = py::none(),
+        py::arg("divisions") = 3, py::arg("refinements") = 3, py::arg("threads") = 0,
+        py::arg("max_boxes") = 20000, py::arg("theta") = 0.5, py::arg("from_") = 60.0,
+        py::arg("u_tilde") = py::none(), py::arg("v") = py::none(), py::arg("d_tilde") = py::none(),
+        py::arg("bound_factor") = shoal::checks::kDefaultBoundFactor,
         py::arg("objective") = "bound", py::arg("weights") = std::vector<double>{},
-        py::arg("max_r_d") = INFINITY, py::arg("max_u_d") = INFINITY, py::arg("safety_radius") = py::none(),
-        py::arg("acoustic_range") = py::none(), py::arg("k_u") = py::none(), py::arg("k_r") = py::none(),
-        py::arg("damping") = py::none(), py::arg("w1") = py::none(), py::arg("w2") = py::none(),
-        py::arg("inner_divisions") = 3, py::arg("observer_divisions") = 3, py::arg("max_tau_u") = INFINITY,
-        py::arg("max_tau_r") = INFINITY, py::arg("worst_case_iterations") = 0, py::arg("worst_case_bound") = 0.02,
-        py::arg("method") = "analytic",
-        "`shoal tune` as a call: certified outer-loop gains (Prop. 4.2 over boxes) around the scenario's own, "
-        "ranges as (lo, hi) tuples. Returns {'tune': tune.json's content, 'certificate': certificate.json's or "
-        "None, 'tuned_scenario': the tuned YAML text or None, 'messages': what the CLI prints, 'code': its exit "
-        "code, 'interrupted'}. Ctrl-C raises shoal.Interrupted with that dict (partial) as .partial.");
-  m.def("montecarlo", &MonteCarlo, py::arg("scenario") = "S4", py::arg("overrides") = std::vector<std::string>{},
-        py::arg("runs") = 50, py::arg("seed") = 1, py::arg("transient") = 120.0, py::arg("confidence") = 0.95,
+        py::arg("max_r_d") = INFINITY, py::arg("max_u_d") = INFINITY,
+        py::arg("safety_radius") = py::none(), py::arg("acoustic_range") = py::none(),
+        py::arg("k_u") = py::none(), py::arg("k_r") = py::none(), py::arg("damping") = py::none(),
+        py::arg("w1") = py::none(), py::arg("w2") = py::none(), py::arg("inner_divisions") = 3,
+        py::arg("observer_divisions") = 3, py::arg("max_tau_u") = INFINITY,
+        py::arg("max_tau_r") = INFINITY, py::arg("worst_case_iterations") = 0,
+        py::arg("worst_case_bound") = 0.02, py::arg("method") = "analytic",
+        "`shoal tune` as a call: certified outer-loop gains (Prop. 4.2 over boxes) around the "
+        "scenario's own, "
+        "ranges as (lo, hi) tuples. Returns {'tune': tune.json's content, 'certificate': "
+        "certificate.json's or "
+        "None, 'tuned_scenario': the tuned YAML text or None, 'messages': what the CLI prints, "
+        "'code': its exit "
+        "code, 'interrupted'}. Ctrl-C raises shoal.Interrupted with that dict (partial) as "
+        ".partial.");
+  m.def("montecarlo", &MonteCarlo, py::arg("scenario") = "S4",
+        py::arg("overrides") = std::vector<std::string>{}, py::arg("runs") = 50,
+        py::arg("seed") = 1, py::arg("transient") = 120.0, py::arg("confidence") = 0.95,
         py::arg("threads") = 1, py::arg("loss") = py::none(), py::arg("outliers") = py::none(),
-        "`shoal montecarlo` as a call: seeded runs of a scenario with the Ch. 6 realism; returns montecarlo.json's "
-        "content (the seeds, every run's metrics, the statistics). The same bytes for any thread count.");
+        "`shoal montecarlo` as a call: seeded runs of a scenario with the Ch. 6 realism; returns "
+        "montecarlo.json's "
+        "content (the seeds, every run's metrics, the statistics). The same bytes for any thread "
+        "count.");
   m.def("recheck", &Recheck, py::arg("json"),
-        "Rechecks a certificate's JSON text: (ok, mismatches), every obligation recomputed from the stored inputs.");
+        "Rechecks a certificate's JSON text: (ok, mismatches), every obligation recomputed from "
+        "the stored inputs.");
 
   py::class_<shoal::OuterLoopController<double>>(m, "OuterLoop", "The outer-loop law (4.11).")
       .def(py::init([](double k11, double k12, double k22, double n, double delta) {
@@ -555,40 +620,47 @@ PYBIND11_MODULE(_shoal, m) {
              g.delta = delta;
              return shoal::OuterLoopController<double>(g);
            }),
-           py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0, py::arg("delta") = -0.02)
+           py::arg("k11") = 0.5, py::arg("k12") = 0.0, py::arg("k22") = 0.5, py::arg("n") = 5.0,
+           py::arg("delta") = -0.02)
       .def(
           "control",
-          [](const shoal::OuterLoopController<double>& c, std::pair<double, double> p, double psi, std::pair<double, double> pd,
-             std::pair<double, double> d_hat) {
-            const shoal::OuterLoopCommand<double> cmd = c.CalcControl(Vector2<double>(p.first, p.second), psi,
-                                                                      Vector2<double>(pd.first, pd.second),
-                                                                      Vector2<double>(d_hat.first, d_hat.second));
+          [](const shoal::OuterLoopController<double>& c, std::pair<double, double> p, double psi,
+             std::pair<double, double> pd, std::pair<double, double> d_hat) {
+            const shoal::OuterLoopCommand<double> cmd = c.CalcControl(
+                Vector2<double>(p.first, p.second), psi, Vector2<double>(pd.first, pd.second),
+                Vector2<double>(d_hat.first, d_hat.second));
             return py::make_tuple(cmd.u_d, cmd.r_d);
           },
           py::arg("p"), py::arg("psi"), py::arg("pd"), py::arg("d_hat"),
-          "(u_d, r_d) of (4.11) for the position p and heading psi (NED, rad), the target pd and d_hat = pd_dot - Vc.");
+          "(u_d, r_d) of (4.11) for the position p and heading psi (NED, rad), the target pd and "
+          "d_hat = pd_dot - Vc.");
 
-  py::class_<shoal::InnerLoopController<double>>(m, "InnerLoop", "The inner-loop law (4.22) on the MEDUSA model (Table 3.2).")
+  py::class_<shoal::InnerLoopController<double>>(
+      m, "InnerLoop", "The inner-loop law (4.22) on the MEDUSA model (Table 3.2).")
       .def(py::init([](double k_u, double k_r) {
-             return shoal::InnerLoopController<double>(shoal::MedusaParameters<double>{}, shoal::InnerLoopGains<double>{k_u, k_r});
+             return shoal::InnerLoopController<double>(shoal::MedusaParameters<double>{},
+                                                       shoal::InnerLoopGains<double>{k_u, k_r});
            }),
            py::arg("k_u") = 10.0, py::arg("k_r") = 10.0)
       .def(
           "control",
-          [](const shoal::InnerLoopController<double>& c, std::tuple<double, double, double> nu, double u_d, double r_d) {
-            const Vector2<double> tau =
-                c.CalcControl(Vector3<double>(std::get<0>(nu), std::get<1>(nu), std::get<2>(nu)), u_d, r_d);
+          [](const shoal::InnerLoopController<double>& c, std::tuple<double, double, double> nu,
+             double u_d, double r_d) {
+            const Vector2<double> tau = c.CalcControl(
+                Vector3<double>(std::get<0>(nu), std::get<1>(nu), std::get<2>(nu)), u_d, r_d);
             return py::make_tuple(tau(0), tau(1));
           },
-          py::arg("nu"), py::arg("u_d"), py::arg("r_d"), "(tau_u, tau_r) of (4.22) for nu = (u, v, r) and the references.");
+          py::arg("nu"), py::arg("u_d"), py::arg("r_d"),
+          "(tau_u, tau_r) of (4.22) for nu = (u, v, r) and the references.");
 
   m.def(
       "strategy3_target",
-      [](double V_L, double chi_L, double w_L, std::pair<double, double> usbl_B, double psi, double dx, double dy) {
+      [](double V_L, double chi_L, double w_L, std::pair<double, double> usbl_B, double psi,
+         double dx, double dy) {
         const shoal::Strategy3Options options;
         shoal::ValidateStrategy3(dx, dy, options);
-        const shoal::FormationTarget<double> t =
-            shoal::CalcStrategy3Target(shoal::LeaderBroadcast<double>{V_L, chi_L, w_L}, V2(usbl_B), psi, dx, dy, options);
+        const shoal::FormationTarget<double> t = shoal::CalcStrategy3Target(
+            shoal::LeaderBroadcast<double>{V_L, chi_L, w_L}, V2(usbl_B), psi, dx, dy, options);
         py::dict out;
         out["offset_I"] = T2(t.offset_I);
         out["e"] = T2(t.e);
@@ -596,37 +668,52 @@ PYBIND11_MODULE(_shoal, m) {
         out["chi_target"] = t.chi_target;
         return out;
       },
-      py::arg("V_L"), py::arg("chi_L"), py::arg("w_L"), py::arg("usbl_B"), py::arg("psi"), py::arg("dx"), py::arg("dy"),
-      "The strategy-3 target (5.4)-(5.14) of a follower at (dx, dy) behind the leader's arc, from the leader's "
-      "broadcast (speed V_L, course chi_L, course rate w_L) and the USBL's usbl_B = R(psi)^T (pL - p): a dict of "
+      py::arg("V_L"), py::arg("chi_L"), py::arg("w_L"), py::arg("usbl_B"), py::arg("psi"),
+      py::arg("dx"), py::arg("dy"),
+      "The strategy-3 target (5.4)-(5.14) of a follower at (dx, dy) behind the leader's arc, from "
+      "the leader's "
+      "broadcast (speed V_L, course chi_L, course rate w_L) and the USBL's usbl_B = R(psi)^T (pL - "
+      "p): a dict of "
       "offset_I = pd - pL, the error e (5.11) in {B}, pd_dot_I (5.14) and the target's course.");
 
-  py::class_<shoal::DiscreteObserver>(m, "Observer",
-                                      "The observer (5.20) (kind 'upper': e = p - pL and Vc) or (5.43) ('lower': "
-                                      "e = p - pd and d), poles placed at two damped pairs (damping, w1, w2) and "
-                                      "discretised exactly at `step` s (zero-order hold).")
+  py::class_<shoal::DiscreteObserver>(
+      m, "Observer",
+      "The observer (5.20) (kind 'upper': e = p - pL and Vc) or (5.43) ('lower': "
+      "e = p - pd and d), poles placed at two damped pairs (damping, w1, w2) and "
+      "discretised exactly at `step` s (zero-order hold).")
       .def(py::init([](const std::string& kind, double damping, double w1, double w2, double step) {
              const shoal::ObserverKind k = ParseObserverKind(kind);
-             return shoal::DiscreteObserver(shoal::PlaceObserverPoles(k, shoal::MakeDampedPoles(damping, w1, w2)), step);
+             return shoal::DiscreteObserver(
+                 shoal::PlaceObserverPoles(k, shoal::MakeDampedPoles(damping, w1, w2)), step);
            }),
-           py::arg("kind") = "upper", py::arg("damping") = 0.7, py::arg("w1") = 0.7, py::arg("w2") = 1.4,
-           py::arg("step") = 0.1)
-      .def("reset", [](shoal::DiscreteObserver& o, const Eigen::Vector4d& x0) { o.Reset(x0); }, py::arg("x_hat0"),
-           "Sets x_hat = [e_hat, w_hat] (4 numbers).")
-      .def("step", [](shoal::DiscreteObserver& o, std::pair<double, double> z, std::pair<double, double> y) { o.Step(V2(z), V2(y)); },
-           py::arg("z"), py::arg("y"),
-           "One step: z = R(psi)[u, 0] - pL_dot (upper) or R(psi)[u, 0] (lower), y the measured e, in {I}. A "
-           "non-finite z or y skips the correction (counted in skipped_updates).")
-      .def_property_readonly("state", [](const shoal::DiscreteObserver& o) { return Eigen::Vector4d(o.state()); })
-      .def_property_readonly("estimate", [](const shoal::DiscreteObserver& o) { return T2(o.estimate()); },
-                             "w_hat: Vc_hat (upper) or d_hat (lower), in {I} (m/s).")
+           py::arg("kind") = "upper", py::arg("damping") = 0.7, py::arg("w1") = 0.7,
+           py::arg("w2") = 1.4, py::arg("step") = 0.1)
+      .def(
+          "reset", [](shoal::DiscreteObserver& o, const Eigen::Vector4d& x0) { o.Reset(x0); },
+          py::arg("x_hat0"), "Sets x_hat = [e_hat, w_hat] (4 numbers).")
+      .def(
+          "step",
+          [](shoal::DiscreteObserver& o, std::pair<double, double> z, std::pair<double, double> y) {
+            o.Step(V2(z), V2(y));
+          },
+          py::arg("z"), py::arg("y"),
+          "One step: z = R(psi)[u, 0] - pL_dot (upper) or R(psi)[u, 0] (lower), y the measured e, "
+          "in {I}. A "
+          "non-finite z or y skips the correction (counted in skipped_updates).")
+      .def_property_readonly(
+          "state", [](const shoal::DiscreteObserver& o) { return Eigen::Vector4d(o.state()); })
+      .def_property_readonly(
+          "estimate", [](const shoal::DiscreteObserver& o) { return T2(o.estimate()); },
+          "w_hat: Vc_hat (upper) or d_hat (lower), in {I} (m/s).")
       .def_property_readonly("skipped_updates", &shoal::DiscreteObserver::skipped_updates)
-      .def_property_readonly("Ko", [](const shoal::DiscreteObserver& o) { return shoal::ObserverGain(o.Ko()); });
+      .def_property_readonly(
+          "Ko", [](const shoal::DiscreteObserver& o) { return shoal::ObserverGain(o.Ko()); });
 
-  py::class_<shoal::RelativeKf>(m, "RelativeKf",
-                                "The follower's KF of relative position and current (6.22)-(6.26): x = [e, c] in "
-                                "{I}; sign +1 (upper segment, c = Vc) or -1 (lower, c = d). Delayed fixes are "
-                                "fused at their time of validity.")
+  py::class_<shoal::RelativeKf>(
+      m, "RelativeKf",
+      "The follower's KF of relative position and current (6.22)-(6.26): x = [e, c] in "
+      "{I}; sign +1 (upper segment, c = Vc) or -1 (lower, c = d). Delayed fixes are "
+      "fused at their time of validity.")
       .def(py::init([](int sign, double q_e, double q_c, bool gate, double gate_probability) {
              shoal::RelativeKfConfig c;
              c.sign = sign;
@@ -636,59 +723,83 @@ PYBIND11_MODULE(_shoal, m) {
              c.gate.probability = gate_probability;
              return shoal::RelativeKf(c);
            }),
-           py::arg("sign") = 1, py::arg("q_e") = 1e-2, py::arg("q_c") = 1e-5, py::arg("gate") = true,
-           py::arg("gate_probability") = 0.9973)
+           py::arg("sign") = 1, py::arg("q_e") = 1e-2, py::arg("q_c") = 1e-5,
+           py::arg("gate") = true, py::arg("gate_probability") = 0.9973)
       .def("reset", &shoal::RelativeKf::Reset, py::arg("t0"), py::arg("x0"), py::arg("P0"))
-      .def("predict", [](shoal::RelativeKf& f, double t, std::pair<double, double> z, double dt) { return f.Predict(t, V2(z), dt); },
-           py::arg("t"), py::arg("z"), py::arg("dt"), "Prediction (6.24) from t to t + dt with z held; False if refused.")
+      .def(
+          "predict",
+          [](shoal::RelativeKf& f, double t, std::pair<double, double> z, double dt) {
+            return f.Predict(t, V2(z), dt);
+          },
+          py::arg("t"), py::arg("z"), py::arg("dt"),
+          "Prediction (6.24) from t to t + dt with z held; False if refused.")
       .def(
           "update_position",
-          [](shoal::RelativeKf& f, double t_valid, std::pair<double, double> y, const Eigen::Matrix2d& R) {
+          [](shoal::RelativeKf& f, double t_valid, std::pair<double, double> y,
+             const Eigen::Matrix2d& R) {
             return std::string(shoal::ToString(f.UpdatePosition(t_valid, V2(y), R)));
           },
           py::arg("t_valid"), py::arg("y"), py::arg("R"),
-          "A position fix of e valid at t_valid; returns 'fused', 'rejected_outlier', 'too_old', ...")
+          "A position fix of e valid at t_valid; returns 'fused', 'rejected_outlier', 'too_old', "
+          "...")
       .def(
           "update_velocity",
-          [](shoal::RelativeKf& f, std::pair<double, double> y, const Eigen::Matrix2d& R, bool gated) {
+          [](shoal::RelativeKf& f, std::pair<double, double> y, const Eigen::Matrix2d& R,
+             bool gated) {
             return std::string(shoal::ToString(f.UpdateVelocity(V2(y), R, gated)));
           },
-          py::arg("y"), py::arg("R"), py::arg("gated") = true, "The DVL's measurement of Vc (6.26), fused now.")
+          py::arg("y"), py::arg("R"), py::arg("gated") = true,
+          "The DVL's measurement of Vc (6.26), fused now.")
       .def_property_readonly("e", [](const shoal::RelativeKf& f) { return T2(f.e()); })
       .def_property_readonly("c", [](const shoal::RelativeKf& f) { return T2(f.c()); })
-      .def_property_readonly("state", [](const shoal::RelativeKf& f) { return Eigen::Vector4d(f.state()); })
-      .def_property_readonly("covariance", [](const shoal::RelativeKf& f) { return Eigen::Matrix4d(f.covariance()); })
+      .def_property_readonly("state",
+                             [](const shoal::RelativeKf& f) { return Eigen::Vector4d(f.state()); })
+      .def_property_readonly(
+          "covariance", [](const shoal::RelativeKf& f) { return Eigen::Matrix4d(f.covariance()); })
       .def_property_readonly("time", &shoal::RelativeKf::time)
-      .def_property_readonly("counters", [](const shoal::RelativeKf& f) { return Counters(f.counters()); });
+      .def_property_readonly("counters",
+                             [](const shoal::RelativeKf& f) { return Counters(f.counters()); });
 
-  py::class_<shoal::LeaderEkf>(m, "LeaderEkf",
-                               "The EKF on the leader (6.16)-(6.19): x = [V_L, chi_L, w_L, x, y] from GPS fixes "
-                               "(what the leader broadcasts).")
-      .def(py::init([](double q_V, double q_chi, double q_w, double q_xy, double gps_sigma, bool gate) {
-             shoal::LeaderEkfConfig c;
-             c.q_V = q_V;
-             c.q_chi = q_chi;
-             c.q_w = q_w;
-             c.q_xy = q_xy;
-             c.gps_sigma = gps_sigma;
-             c.gate.enabled = gate;
-             return shoal::LeaderEkf(c);
-           }),
-           py::arg("q_V") = 1e-4, py::arg("q_chi") = 1e-6, py::arg("q_w") = 1e-6, py::arg("q_xy") = 1e-2,
-           py::arg("gps_sigma") = 0.5, py::arg("gate") = true)
+  py::class_<shoal::LeaderEkf>(
+      m, "LeaderEkf",
+      "The EKF on the leader (6.16)-(6.19): x = [V_L, chi_L, w_L, x, y] from GPS fixes "
+      "(what the leader broadcasts).")
+      .def(py::init(
+               [](double q_V, double q_chi, double q_w, double q_xy, double gps_sigma, bool gate) {
+                 shoal::LeaderEkfConfig c;
+                 c.q_V = q_V;
+                 c.q_chi = q_chi;
+                 c.q_w = q_w;
+                 c.q_xy = q_xy;
+                 c.gps_sigma = gps_sigma;
+                 c.gate.enabled = gate;
+                 return shoal::LeaderEkf(c);
+               }),
+           py::arg("q_V") = 1e-4, py::arg("q_chi") = 1e-6, py::arg("q_w") = 1e-6,
+           py::arg("q_xy") = 1e-2, py::arg("gps_sigma") = 0.5, py::arg("gate") = true)
       .def("reset", &shoal::LeaderEkf::Reset, py::arg("x0"), py::arg("P0"))
-      .def("predict", &shoal::LeaderEkf::Predict, py::arg("dt"), "Forward-Euler prediction (6.19); False if refused.")
+      .def("predict", &shoal::LeaderEkf::Predict, py::arg("dt"),
+           "Forward-Euler prediction (6.19); False if refused.")
       .def(
-          "update_gps", [](shoal::LeaderEkf& f, std::pair<double, double> xy) { return std::string(shoal::ToString(f.UpdateGps(V2(xy)))); },
-          py::arg("xy"), "A GPS fix (6.17) of (North, East) in m; returns 'fused', 'rejected_outlier', ...")
-      .def_property_readonly("state", [](const shoal::LeaderEkf& f) { return shoal::Vector5d(f.state()); })
-      .def_property_readonly("covariance", [](const shoal::LeaderEkf& f) { return shoal::Matrix5d(f.covariance()); })
-      .def_property_readonly("counters", [](const shoal::LeaderEkf& f) { return Counters(f.counters()); });
+          "update_gps",
+          [](shoal::LeaderEkf& f, std::pair<double, double> xy) {
+            return std::string(shoal::ToString(f.UpdateGps(V2(xy))));
+          },
+          py::arg("xy"),
+          "A GPS fix (6.17) of (North, East) in m; returns 'fused', 'rejected_outlier', ...")
+      .def_property_readonly("state",
+                             [](const shoal::LeaderEkf& f) { return shoal::Vector5d(f.state()); })
+      .def_property_readonly(
+          "covariance", [](const shoal::LeaderEkf& f) { return shoal::Matrix5d(f.covariance()); })
+      .def_property_readonly("counters",
+                             [](const shoal::LeaderEkf& f) { return Counters(f.counters()); });
 
-  py::class_<shoal::PathParameterKf>(m, "PathParameterKf",
-                                     "The follower's KF of the leader's broadcast (6.20)-(6.21): x = [V_L, chi_L, "
-                                     "w_L]; delayed broadcasts are fused at their time of validity.")
-      .def(py::init([](double q_V, double q_chi, double q_w, double sigma_V, double sigma_chi, double sigma_w, bool gate) {
+  py::class_<shoal::PathParameterKf>(
+      m, "PathParameterKf",
+      "The follower's KF of the leader's broadcast (6.20)-(6.21): x = [V_L, chi_L, "
+      "w_L]; delayed broadcasts are fused at their time of validity.")
+      .def(py::init([](double q_V, double q_chi, double q_w, double sigma_V, double sigma_chi,
+                       double sigma_w, bool gate) {
              shoal::PathParameterKfConfig c;
              c.q_V = q_V;
              c.q_chi = q_chi;
@@ -699,17 +810,22 @@ PYBIND11_MODULE(_shoal, m) {
              c.gate.enabled = gate;
              return shoal::PathParameterKf(c);
            }),
-           py::arg("q_V") = 1e-5, py::arg("q_chi") = 1e-5, py::arg("q_w") = 1e-6, py::arg("sigma_V") = 0.02,
-           py::arg("sigma_chi") = 0.01, py::arg("sigma_w") = 0.001, py::arg("gate") = true)
-      .def("reset", &shoal::PathParameterKf::Reset, py::arg("x0"), py::arg("P0"), py::arg("t0") = 0.0)
+           py::arg("q_V") = 1e-5, py::arg("q_chi") = 1e-5, py::arg("q_w") = 1e-6,
+           py::arg("sigma_V") = 0.02, py::arg("sigma_chi") = 0.01, py::arg("sigma_w") = 0.001,
+           py::arg("gate") = true)
+      .def("reset", &shoal::PathParameterKf::Reset, py::arg("x0"), py::arg("P0"),
+           py::arg("t0") = 0.0)
       .def("predict", &shoal::PathParameterKf::Predict, py::arg("dt"))
       .def(
           "update_broadcast",
           [](shoal::PathParameterKf& f, double age, const Eigen::Vector3d& z) {
             return std::string(shoal::ToString(f.UpdateBroadcast(age, z)));
           },
-          py::arg("age"), py::arg("z"), "A broadcast z = (V_L, chi_L, w_L) valid `age` s ago, fused at its time of validity.")
-      .def_property_readonly("state", [](const shoal::PathParameterKf& f) { return Eigen::Vector3d(f.state()); })
+          py::arg("age"), py::arg("z"),
+          "A broadcast z = (V_L, chi_L, w_L) valid `age` s ago, fused at its time of validity.")
+      .def_property_readonly(
+          "state", [](const shoal::PathParameterKf& f) { return Eigen::Vector3d(f.state()); })
       .def_property_readonly("time", &shoal::PathParameterKf::time)
-      .def_property_readonly("counters", [](const shoal::PathParameterKf& f) { return Counters(f.counters()); });
+      .def_property_readonly(
+          "counters", [](const shoal::PathParameterKf& f) { return Counters(f.counters()); });
 }

@@ -24,13 +24,15 @@ std::string MeasuringWindow::Describe() const {
 }
 
 double LoopSignals::GammaUTildeNorm(std::size_t k) const {
-  return Vector2<double>(u_tilde[k](0), -delta * u_tilde[k](1)).norm() / std::max(1.0, std::abs(delta));
+  return Vector2<double>(u_tilde[k](0), -delta * u_tilde[k](1)).norm() /
+         std::max(1.0, std::abs(delta));
 }
 
 // The deviation state m = [logged pd - the mission's pd, the integral of dw] of a manoeuvring
 // target (dw is held over each step, so its integral is a sum) with the step's [dV, dw], as
 // ApplyLeaderManoeuvre takes them.
-std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index, const SimulationResult& r) {
+std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index,
+                                              const SimulationResult& r) {
   const VehicleConfig& v = scenario.vehicles[index];
   const PerturbationSchedule& schedule = v.perturbation;
   const Mission mission(scenario.mission);
@@ -59,14 +61,16 @@ std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::siz
 LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r, std::size_t index,
                             bool scheduled_current) {
   if (index >= scenario.vehicles.size()) {
-    ThrowParameterError("vehicle index", std::to_string(index),
-                        "must be below the scenario's " + std::to_string(scenario.vehicles.size()) + " vehicles");
+    ThrowParameterError(
+        "vehicle index", std::to_string(index),
+        "must be below the scenario's " + std::to_string(scenario.vehicles.size()) + " vehicles");
   }
   const VehicleConfig& v = scenario.vehicles[index];
   const bool leader = v.role == VehicleRole::kLeader;
   const bool full_information = v.controller == ControllerKind::kFullInformation;
   const bool estimate_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError;
-  const bool current_step = scheduled_current && v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent;
+  const bool current_step = scheduled_current && v.in_current &&
+                            v.perturbation.kind == PerturbationSchedule::Kind::kCurrent;
   const std::string p = v.name + "/";
   auto col = [&](const char* name) -> const std::vector<double>& { return r.Column(p + name); };
   const std::vector<double>& psi = col("psi");
@@ -108,7 +112,8 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
     Vector2<double>& d = s.d[k];
     Vector2<double>& d_hat = s.d_hat[k];
     // The current that acts (with a scheduled step); the vehicle knows only the constant one.
-    const Vector2<double> acting = current_step ? Vector2<double>(current + v.perturbation.ValueAt(t)) : current;
+    const Vector2<double> acting =
+        current_step ? Vector2<double>(current + v.perturbation.ValueAt(t)) : current;
     if (leader) {
       d = targets[k].pd_dot_I - acting;
       d_hat = CalcDisturbanceEstimate(v.disturbance, targets[k].pd_dot_I, current);
@@ -121,7 +126,8 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
       const std::size_t a = k == 0 ? 0 : k - 1;
       const std::size_t b = std::min(rows - 1, k + 1);
       const Vector2<double> pd_dot =
-          b > a ? Vector2<double>(Vector2<double>(pd_x[b] - pd_x[a], pd_y[b] - pd_y[a]) / (r.time[b] - r.time[a]))
+          b > a ? Vector2<double>(Vector2<double>(pd_x[b] - pd_x[a], pd_y[b] - pd_y[a]) /
+                                  (r.time[b] - r.time[a]))
                 : Vector2<double>::Zero();
       d = pd_dot - acting;
       if (v.role == VehicleRole::kRelativePosition) {
@@ -136,12 +142,14 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
     s.u_tilde[k] = Vector2<double>(u_tilde[k], r_tilde[k]);
     // (4.12); with (4.8) the sway is fed forward, so [0, v] is not an input.
     s.w[k] = Vector2<double>(u_tilde[k], -v.outer.delta * r_tilde[k]) +
-             Vector2<double>(0.0, full_information ? 0.0 : sway[k]) - Rotation(psi[k]).transpose() * (d - d_hat);
+             Vector2<double>(0.0, full_information ? 0.0 : sway[k]) -
+             Rotation(psi[k]).transpose() * (d - d_hat);
   }
   return s;
 }
 
-void InputBounds::ApplyTo(proofs::Prop42Inputs* in, std::map<std::string, proofs::Provenance>* provenance) const {
+void InputBounds::ApplyTo(proofs::Prop42Inputs* in,
+                          std::map<std::string, proofs::Provenance>* provenance) const {
   in->u_tilde = u_tilde.value;
   in->v = v.value;
   in->d_tilde = d_tilde.value;
@@ -166,8 +174,10 @@ void ValidateInputBoundOptions(const InputBoundOptions& o) {
   RequireNonNegative(o.window_option, o.window.from);
   RequireNonNegative("measuring window end margin", o.window.end_margin);
   const bool lo_given = o.delta_lo == o.delta_lo, hi_given = o.delta_hi == o.delta_hi;
-  if (lo_given != hi_given || (lo_given && !(std::isfinite(o.delta_lo) && o.delta_lo <= o.delta_hi && o.delta_hi < 0.0))) {
-    ThrowParameterError("input bounds: delta range", "[" + FormatValue(o.delta_lo) + ", " + FormatValue(o.delta_hi) + "]",
+  if (lo_given != hi_given ||
+      (lo_given && !(std::isfinite(o.delta_lo) && o.delta_lo <= o.delta_hi && o.delta_hi < 0.0))) {
+    ThrowParameterError("input bounds: delta range",
+                        "[" + FormatValue(o.delta_lo) + ", " + FormatValue(o.delta_hi) + "]",
                         "must be both given, finite, lo <= hi < 0 (4.6)");
   }
   for (const GivenBound* g : {&o.u_tilde, &o.v, &o.d_tilde}) {
@@ -175,7 +185,8 @@ void ValidateInputBoundOptions(const InputBoundOptions& o) {
   }
 }
 
-InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std::size_t)>& in_window, double factor,
+InputBounds ReduceLoopSignals(const LoopSignals& s,
+                              const std::function<bool(std::size_t)>& in_window, double factor,
                               const std::string& note, double delta_lo, double delta_hi) {
   // The deltas the bounds must hold for: the vehicle's own, or both ends of a range (|w| is
   // convex in delta), and for u~ also |delta| = 1 inside it (|Gamma u~| / |Gamma| peaks there).
@@ -188,10 +199,12 @@ InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std
   for (std::size_t k = 0; k < s.t.size(); ++k) {
     if (!in_window(k)) continue;
     for (const double delta : deltas) {
-      const double gu = Vector2<double>(s.u_tilde[k](0), -delta * s.u_tilde[k](1)).norm() / std::max(1.0, std::abs(delta));
+      const double gu = Vector2<double>(s.u_tilde[k](0), -delta * s.u_tilde[k](1)).norm() /
+                        std::max(1.0, std::abs(delta));
       if (std::isfinite(gu)) u = std::max(u, gu);
       // w (4.12) at this delta: its second component has -delta (r - r_d).
-      const Vector2<double> w_delta = s.w[k] - Vector2<double>(0.0, (delta - s.delta) * s.u_tilde[k](1));
+      const Vector2<double> w_delta =
+          s.w[k] - Vector2<double>(0.0, (delta - s.delta) * s.u_tilde[k](1));
       const double wn = w_delta.norm();
       if (std::isfinite(wn)) w = std::max(w, wn);
     }
@@ -199,7 +212,9 @@ InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std
     const double dt = (s.d[k] - s.d_hat[k]).norm();
     if (std::isfinite(dt)) d_tilde = std::max(d_tilde, dt);
   }
-  const std::string over = deltas.size() > 1 ? " over delta in [" + FormatValue(delta_lo) + ", " + FormatValue(delta_hi) + "]" : "";
+  const std::string over = deltas.size() > 1 ? " over delta in [" + FormatValue(delta_lo) + ", " +
+                                                   FormatValue(delta_hi) + "]"
+                                             : "";
   InputBounds out;
   out.u_tilde = Measured(u * factor, "max |Gamma [u - u_d, r - r_d]| / |Gamma|" + over, note);
   out.v = Measured(sway * factor, "max |v|", note);
@@ -210,58 +225,72 @@ InputBounds ReduceLoopSignals(const LoopSignals& s, const std::function<bool(std
 
 std::optional<InputBound> ExogenousDTilde(const Scenario& scenario, std::size_t index) {
   if (index >= scenario.vehicles.size()) {
-    ThrowParameterError("vehicle", std::to_string(index),
-                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+    ThrowParameterError(
+        "vehicle", std::to_string(index),
+        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
   }
   const VehicleConfig& v = scenario.vehicles[index];
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const bool leader = v.role == VehicleRole::kLeader;
   // A scheduled estimate error or current makes d~ a signal of the run, not a fact of the scenario.
-  const bool scheduled_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError ||
-                               (v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent);
+  const bool scheduled_error =
+      v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError ||
+      (v.in_current && v.perturbation.kind == PerturbationSchedule::Kind::kCurrent);
   if (!leader || scheduled_error) return std::nullopt;
   if (v.controller == ControllerKind::kFullInformation) {
-    return InputBound{0.0, {proofs::Source::kExogenous, "0: (4.8) is given the exact d (by construction)"}};
+    return InputBound{
+        0.0, {proofs::Source::kExogenous, "0: (4.8) is given the exact d (by construction)"}};
   }
   if (v.disturbance == DisturbanceSource::kExact) {
-    return InputBound{0.0, {proofs::Source::kExogenous, "0: the vehicle is given the exact d = pd_dot - Vc (by construction)"}};
+    return InputBound{0.0,
+                      {proofs::Source::kExogenous,
+                       "0: the vehicle is given the exact d = pd_dot - Vc (by construction)"}};
   }
   if (v.disturbance == DisturbanceSource::kTargetVelocity) {
-    return InputBound{current.norm(), {proofs::Source::kExogenous, "|Vc| = " + FormatValue(current.norm()) +
-                                                                      " m/s: the current is ignored (by construction)"}};
+    return InputBound{
+        current.norm(),
+        {proofs::Source::kExogenous, "|Vc| = " + FormatValue(current.norm()) +
+                                         " m/s: the current is ignored (by construction)"}};
   }
   if (v.disturbance == DisturbanceSource::kZero && v.perturbation.manoeuvre.empty()) {
     // |d| = |pd_dot - Vc| <= |pd_dot| + |Vc|, and the mission's target moves at its speed (or
     // stands still after the end).
     const double bound = scenario.mission.speed + current.norm();
-    return InputBound{bound, {proofs::Source::kExogenous, "mission speed + |Vc| = " + FormatValue(bound) +
-                                                             " m/s: no feedforward, |d| <= |pd_dot| + |Vc| (by construction)"}};
+    return InputBound{bound,
+                      {proofs::Source::kExogenous,
+                       "mission speed + |Vc| = " + FormatValue(bound) +
+                           " m/s: no feedforward, |d| <= |pd_dot| + |Vc| (by construction)"}};
   }
   return std::nullopt;
 }
 
-InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r, std::size_t index,
-                               const InputBoundOptions& o) {
+InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r,
+                               std::size_t index, const InputBoundOptions& o) {
   ValidateInputBoundOptions(o);
   if (scenario.realism.enabled) {
     ThrowParameterError("realism.enabled", "true",
-                        "the input-bound policy reads the continuous loop, and under the Ch. 6 realism a vehicle's d_hat, "
+                        "the input-bound policy reads the continuous loop, and under the Ch. 6 "
+                        "realism a vehicle's d_hat, "
                         "current and rates are not those: certify a scenario without it");
   }
   const LoopSignals signals = CalcLoopSignals(scenario, r, index, true);
-  const auto in_window = [&](std::size_t k) { return o.window.Contains(signals.t[k], signals.duration); };
+  const auto in_window = [&](std::size_t k) {
+    return o.window.Contains(signals.t[k], signals.duration);
+  };
   std::size_t rows = 0;
   for (std::size_t k = 0; k < signals.t.size(); ++k) rows += in_window(k) ? 1 : 0;
   if (rows == 0) {
     ThrowParameterError(o.window_option, FormatValue(o.window.from),
-                        "the measuring window " + o.window.Describe() + " holds no row of the run (duration " +
-                            FormatValue(r.duration) + " s): start it earlier");
+                        "the measuring window " + o.window.Describe() +
+                            " holds no row of the run (duration " + FormatValue(r.duration) +
+                            " s): start it earlier");
   }
   const double spacing = signals.t.size() > 1 ? signals.t[1] - signals.t[0] : 0.0;
-  const std::string note = "measured from " + (o.run.empty() ? "a simulation of " + scenario.name : o.run) + " for " +
-                           o.window.Describe() + ", the largest of " + std::to_string(rows) + " rows " +
-                           FormatValue(spacing) + " s apart x " + FormatValue(o.factor) +
-                           ", not inflated by a proved bound on the motion between rows: an observation, not a proof";
+  const std::string note =
+      "measured from " + (o.run.empty() ? "a simulation of " + scenario.name : o.run) + " for " +
+      o.window.Describe() + ", the largest of " + std::to_string(rows) + " rows " +
+      FormatValue(spacing) + " s apart x " + FormatValue(o.factor) +
+      ", not inflated by a proved bound on the motion between rows: an observation, not a proof";
   InputBounds out = ReduceLoopSignals(signals, in_window, o.factor, note, o.delta_lo, o.delta_hi);
   const auto given = [](const GivenBound& g, proofs::Source source) {
     return InputBound{g.value, {source, "given with " + g.option}};

@@ -39,7 +39,9 @@ namespace shoal::checks {
 struct MeasuringWindow {
   double from{60.0};       ///< s, >= 0
   double end_margin{2.0};  ///< s, >= 0
-  [[nodiscard]] bool Contains(double t, double duration) const { return t >= from && t <= duration - end_margin; }
+  [[nodiscard]] bool Contains(double t, double duration) const {
+    return t >= from && t <= duration - end_margin;
+  }
   /// "60 s <= t <= the end - 2 s"
   [[nodiscard]] std::string Describe() const;
 };
@@ -51,13 +53,13 @@ inline constexpr double kDefaultBoundFactor = 1.2;
 /// The signals of (4.12) of one vehicle at each row of a run. NaN where a row cannot form them.
 struct LoopSignals {
   std::vector<double> t;
-  double duration{0.0};                         ///< the run's duration (the window's end)
-  double delta{0.0};                            ///< the vehicle's delta (4.6)
-  std::vector<Vector2<double>> u_tilde;         ///< [u - u_d, r - r_d], u_bar_d of the law at this row
-  std::vector<double> v;                        ///< sway (m/s)
-  std::vector<Vector2<double>> d;               ///< d = pd_dot - Vc in {I} (m/s)
-  std::vector<Vector2<double>> d_hat;           ///< the vehicle's estimate of d in {I}
-  std::vector<Vector2<double>> w;               ///< (4.12): Gamma u~ + [0, v] - R(psi)^T (d - d_hat)
+  double duration{0.0};                  ///< the run's duration (the window's end)
+  double delta{0.0};                     ///< the vehicle's delta (4.6)
+  std::vector<Vector2<double>> u_tilde;  ///< [u - u_d, r - r_d], u_bar_d of the law at this row
+  std::vector<double> v;                 ///< sway (m/s)
+  std::vector<Vector2<double>> d;        ///< d = pd_dot - Vc in {I} (m/s)
+  std::vector<Vector2<double>> d_hat;    ///< the vehicle's estimate of d in {I}
+  std::vector<Vector2<double>> w;        ///< (4.12): Gamma u~ + [0, v] - R(psi)^T (d - d_hat)
   /// |Gamma u~| / |Gamma| with |Gamma| = max(1, |delta|): what Prop. 4.2's u~ bounds (its W is
   /// |Gamma| u~ + v + d~, and (4.12) uses only Gamma u~).
   [[nodiscard]] double GammaUTildeNorm(std::size_t k) const;
@@ -65,7 +67,8 @@ struct LoopSignals {
 
 /// A leader's virtual target at the rows of r, as Simulate moved it: the mission's, or under a
 /// scheduled manoeuvre (PerturbationSchedule::manoeuvre) the manoeuvring one.
-std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index, const SimulationResult& r);
+std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::size_t index,
+                                              const SimulationResult& r);
 
 /// The signals of vehicle `index` of `scenario` along `r` (a run of that scenario). A
 /// full-information vehicle (4.8) feeds its sway forward: [0, v] is not part of its w. With
@@ -92,7 +95,8 @@ struct InputBounds {
   [[nodiscard]] bool UsesW() const { return w.value >= 0.0; }
   /// Sets Prop42Inputs::u_tilde, v, d_tilde and w, and the provenance keys "bound.u_tilde",
   /// "bound.v", "bound.d_tilde" and "bound.w" (only when used).
-  void ApplyTo(proofs::Prop42Inputs* in, std::map<std::string, proofs::Provenance>* provenance) const;
+  void ApplyTo(proofs::Prop42Inputs* in,
+               std::map<std::string, proofs::Provenance>* provenance) const;
 };
 
 /// A bound the user gives (NaN: not given), with the option or key that gave it.
@@ -135,14 +139,15 @@ std::optional<InputBound> ExogenousDTilde(const Scenario& scenario, std::size_t 
 /// a manoeuvre (for a leader without feedforward), leaves d~ measured, never "by construction".
 /// @throws ParameterError for a scenario with the Ch. 6 realism (its vehicles' d_hat and current
 /// are not those of the continuous loop the policy reads), or a window with no row.
-InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r, std::size_t index,
-                               const InputBoundOptions& options);
+InputBounds MeasureInputBounds(const Scenario& scenario, const SimulationResult& r,
+                               std::size_t index, const InputBoundOptions& options);
 
 /// The measured part of the policy on signals that do not come from a SimulationResult (the
 /// worst-case search's trajectories): the maxima over the rows `in_window` accepts, times
 /// `factor`, each measured with the note `note`.
-InputBounds ReduceLoopSignals(const LoopSignals& signals, const std::function<bool(std::size_t)>& in_window,
-                              double factor, const std::string& note,
+InputBounds ReduceLoopSignals(const LoopSignals& signals,
+                              const std::function<bool(std::size_t)>& in_window, double factor,
+                              const std::string& note,
                               double delta_lo = std::numeric_limits<double>::quiet_NaN(),
                               double delta_hi = std::numeric_limits<double>::quiet_NaN());
 

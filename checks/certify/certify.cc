@@ -28,7 +28,8 @@ namespace {
 double MaxMissionAcceleration(const MissionSpec& spec) {
   const Mission mission(spec);
   double curvature = 0.0;
-  for (const Segment& s : mission.segments()) curvature = std::max(curvature, std::abs(s.curvature));
+  for (const Segment& s : mission.segments())
+    curvature = std::max(curvature, std::abs(s.curvature));
   return spec.speed * spec.speed * curvature;
 }
 
@@ -46,7 +47,8 @@ class Measurements {
   [[nodiscard]] InputBoundOptions Policy() const { return CertifyPolicy(o_, scenario_.name); }
   // The policy's bounds for vehicle v (measured on this scenario's run where they are measured).
   InputBounds Bounds(const VehicleConfig& v) {
-    return MeasureInputBounds(scenario_, sim(), static_cast<std::size_t>(FindVehicle(scenario_, v.name)), Policy());
+    return MeasureInputBounds(scenario_, sim(),
+                              static_cast<std::size_t>(FindVehicle(scenario_, v.name)), Policy());
   }
   // max over the window of |d^2/dt^2 (x, y)|, second central differences of the recorded
   // signal, times the policy's factor.
@@ -57,15 +59,19 @@ class Measurements {
     const MeasuringWindow window = Policy().window;
     double out = 0.0;
     for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
-      if (!window.Contains(r.time[k - 1], r.duration) || !window.Contains(r.time[k + 1], r.duration)) continue;
+      if (!window.Contains(r.time[k - 1], r.duration) ||
+          !window.Contains(r.time[k + 1], r.duration))
+        continue;
       const double h = r.time[k + 1] - r.time[k];
-      out = std::max(out, std::hypot((x[k + 1] - 2.0 * x[k] + x[k - 1]) / (h * h), (y[k + 1] - 2.0 * y[k] + y[k - 1]) / (h * h)));
+      out = std::max(out, std::hypot((x[k + 1] - 2.0 * x[k] + x[k - 1]) / (h * h),
+                                     (y[k + 1] - 2.0 * y[k] + y[k - 1]) / (h * h)));
     }
     return out * o_.bound_factor;
   }
   [[nodiscard]] std::string Note() const {
-    return "measured from a simulation of " + scenario_.name + " for " + Policy().window.Describe() + " x " +
-           FormatValue(o_.bound_factor) + ": an observation, not a proof";
+    return "measured from a simulation of " + scenario_.name + " for " +
+           Policy().window.Describe() + " x " + FormatValue(o_.bound_factor) +
+           ": an observation, not a proof";
   }
 
  private:
@@ -79,8 +85,9 @@ using Provenances = std::map<std::string, proofs::Provenance>;
 
 // A bound given as an option, or computed by `otherwise` with its note (on an exogenous input:
 // the mission, the current, d's motion).
-double GivenOr(double given, const std::string& option, const std::string& key, const std::function<double()>& otherwise,
-               const std::string& note, Provenances* provenance, proofs::Source when_given) {
+double GivenOr(double given, const std::string& option, const std::string& key,
+               const std::function<double()>& otherwise, const std::string& note,
+               Provenances* provenance, proofs::Source when_given) {
   if (!std::isnan(given)) {
     (*provenance)[key] = {when_given, "given with " + option};
     return given;
@@ -89,7 +96,8 @@ double GivenOr(double given, const std::string& option, const std::string& key, 
   return otherwise();
 }
 
-proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyRequest& o, Measurements* m) {
+proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyRequest& o,
+                                     Measurements* m) {
   proofs::Prop42Inputs in = proofs::Prop42InputsFromGains(v.outer, o.theta);
   if (o.max_boxes > 0) in.max_boxes = static_cast<int>(std::min<long>(o.max_boxes, 100000000));
   if (o.method == "analytic") in.method = proofs::Prop42Method::kAnalytic;
@@ -100,8 +108,9 @@ proofs::Certificate CertifyOuterLoop(const VehicleConfig& v, const CertifyReques
   return cert;
 }
 
-proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleConfig& v, const CertifyRequest& o,
-                                      Measurements* m, std::vector<std::string>* notes) {
+proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleConfig& v,
+                                      const CertifyRequest& o, Measurements* m,
+                                      std::vector<std::string>* notes) {
   proofs::Prop46Inputs in;
   in.k11 = v.outer.K(0, 0);
   in.k12 = v.outer.K(0, 1);
@@ -116,28 +125,38 @@ proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleCon
   const double current = v.in_current ? scenario.current_I.norm() : 0.0;
   // |d_hat| and |d_hat_dot| are the mission's and the current's (exogenous); a bound on the lateral
   // part R(psi)^T d_hat restricts the heading, a state of the loop (assumed).
-  in.d_hat = GivenOr(o.d_hat, "--d-hat", "bound.d_hat", [&] { return scenario.mission.speed + current; },
-                     "mission speed + |Vc| = " + FormatValue(scenario.mission.speed + current) +
-                         " m/s: |d| = |pd_dot - Vc| from the scenario",
-                     &provenance, proofs::Source::kExogenous);
+  in.d_hat = GivenOr(
+      o.d_hat, "--d-hat", "bound.d_hat", [&] { return scenario.mission.speed + current; },
+      "mission speed + |Vc| = " + FormatValue(scenario.mission.speed + current) +
+          " m/s: |d| = |pd_dot - Vc| from the scenario",
+      &provenance, proofs::Source::kExogenous);
   in.d_hat_lateral = std::isnan(o.d_hat_lateral) ? in.d_hat : o.d_hat_lateral;
   provenance["bound.d_hat_lateral"] =
-      std::isnan(o.d_hat_lateral) ? proofs::Provenance{proofs::Source::kExogenous, "= bound.d_hat: no restriction of the heading"}
-                                  : proofs::Provenance{proofs::Source::kAssumed, "given with --d-hat-lateral"};
-  in.d_hat_dot = GivenOr(o.d_hat_dot, "--d-hat-dot", "bound.d_hat_dot", [&] { return MaxMissionAcceleration(scenario.mission); },
-                         "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)",
-                         &provenance, proofs::Source::kExogenous);
+      std::isnan(o.d_hat_lateral)
+          ? proofs::Provenance{proofs::Source::kExogenous,
+                               "= bound.d_hat: no restriction of the heading"}
+          : proofs::Provenance{proofs::Source::kAssumed, "given with --d-hat-lateral"};
+  in.d_hat_dot = GivenOr(
+      o.d_hat_dot, "--d-hat-dot", "bound.d_hat_dot",
+      [&] { return MaxMissionAcceleration(scenario.mission); },
+      "speed^2 x the largest curvature of the mission (|pd_ddot|, the current is constant)",
+      &provenance, proofs::Source::kExogenous);
   const InputBound d_tilde = m->Bounds(v).d_tilde;
   in.d_tilde = d_tilde.value;
   provenance["bound.d_tilde"] = d_tilde.provenance;
   if (std::isnan(o.level)) {
     in.level = proofs::SuggestProp46Level(in);
-    provenance["level"] = {proofs::Source::kChoice,
-                           in.level > 0.0 ? "the smallest level of a geometric grid at which sampled V_dot < 0 (a heuristic)"
-                                          : "no level of the grid has sampled V_dot < 0"};
+    provenance["level"] = {
+        proofs::Source::kChoice,
+        in.level > 0.0
+            ? "the smallest level of a geometric grid at which sampled V_dot < 0 (a heuristic)"
+            : "no level of the grid has sampled V_dot < 0"};
     if (!(in.level > 0.0)) {
-      notes->push_back("Prop. 4.6: no level c in [1e-3, 1e4] has V_dot < 0 at every sample: (4.29) does not decrease "
-                       "on any sampled level set for these gains and inputs; certifying c = 1 to show where it fails");
+      notes->push_back(
+          "Prop. 4.6: no level c in [1e-3, 1e4] has V_dot < 0 at every sample: (4.29) does not "
+          "decrease "
+          "on any sampled level set for these gains and inputs; certifying c = 1 to show where it "
+          "fails");
       in.level = 1.0;
     }
   } else {
@@ -152,11 +171,14 @@ proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleCon
 
 // (5.24)-(5.27) for a follower's observer: upper segment (5.20) for a relative-position
 // follower, lower segment (5.43) for a ranges follower.
-proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const CertifyRequest& o, Measurements* m) {
+proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const CertifyRequest& o,
+                                            Measurements* m) {
   if (v.role == VehicleRole::kLeader) {
-    ThrowParameterError("--vehicle", v.name, "is a leader: it has no observer (5.20)/(5.43) to certify");
+    ThrowParameterError("--vehicle", v.name,
+                        "is a leader: it has no observer (5.20)/(5.43) to certify");
   }
-  const ObserverKind kind = v.role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance : ObserverKind::kUpperCurrent;
+  const ObserverKind kind = v.role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance
+                                                           : ObserverKind::kUpperCurrent;
   const ObserverConfig& oc = v.follower.observer;
   proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, oc.damping, oc.w1, oc.w2);
   in.theta = o.theta;
@@ -168,7 +190,9 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   if (kind == ObserverKind::kLowerDisturbance) {
     if (std::isnan(o.pd_ddot)) {
       in.pd_ddot = m->MaxSecondDifference(p + "pd_x", p + "pd_y");
-      provenance["bound.pd_ddot"] = {proofs::Source::kMeasured, "second central differences of the recorded target, " + m->Note()};
+      provenance["bound.pd_ddot"] = {
+          proofs::Source::kMeasured,
+          "second central differences of the recorded target, " + m->Note()};
     } else {
       in.pd_ddot = o.pd_ddot;
       provenance["bound.pd_ddot"] = {proofs::Source::kAssumed, "given with --pd-ddot"};
@@ -182,65 +206,84 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
 }
 
 // --prop sampled --max-period: the sandwich on the period (checks/sampled/period_search.h).
-proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index, const CertifyRequest& o,
-                                     std::vector<std::string>* notes) {
+proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index,
+                                     const CertifyRequest& o, std::vector<std::string>* notes) {
   PeriodSearchOptions search;
   search.tolerance = o.period_tolerance;
   if (o.max_boxes > 0) search.max_boxes = o.max_boxes;
   search.threads = std::max(1, o.threads);
   const PeriodSandwich s = SearchSampledPeriod(scenario, index, search);
   for (const PeriodScreen& p : s.screens) {
-    notes->push_back("period screen: h = " + FormatValue(p.period) + " s: max (V_dot + rate V) / V = " + FormatValue(p.worst) +
-                     " at sampled points (mode " + std::to_string(p.mode) + ", band " + std::to_string(p.band) + "): " +
-                     (p.passes() ? "a certificate may pass" : "no certificate of this plan can pass"));
+    notes->push_back(
+        "period screen: h = " + FormatValue(p.period) +
+        " s: max (V_dot + rate V) / V = " + FormatValue(p.worst) + " at sampled points (mode " +
+        std::to_string(p.mode) + ", band " + std::to_string(p.band) +
+        "): " + (p.passes() ? "a certificate may pass" : "no certificate of this plan can pass"));
   }
   for (const PeriodTrial& t : s.trials) {
-    notes->push_back("period search: h = " + FormatValue(t.period) + " s (" + FormatValue(1.0 / t.period) + " Hz): " +
-                     proofs::ToString(t.verdict) + " in " + FormatValue(std::round(t.seconds * 10.0) / 10.0) + " s");
+    notes->push_back("period search: h = " + FormatValue(t.period) + " s (" +
+                     FormatValue(1.0 / t.period) + " Hz): " + proofs::ToString(t.verdict) + " in " +
+                     FormatValue(std::round(t.seconds * 10.0) / 10.0) + " s");
   }
-  const std::string lower = s.certified > 0.0 ? FormatValue(s.certified) + " s (" + FormatValue(1.0 / s.certified) + " Hz)" : "none";
-  const std::string upper = std::isfinite(s.diverging)
-                                ? FormatValue(s.diverging) + " s (" + FormatValue(1.0 / s.diverging) + " Hz, max |e| " +
-                                      FormatValue(s.diverging_max_error) + " m after the first switch against " +
-                                      FormatValue(s.continuous_max_error) + " m continuous)"
-                                : "none up to " + FormatValue(search.max_simulated_period) + " s";
-  notes->push_back("sandwich: certified period " + lower + " (every sampling with intervals at most it); the simulation "
-                   "diverges at " + upper + (s.witness.empty() ? std::string() : "; witness: " + s.witness));
+  const std::string lower = s.certified > 0.0 ? FormatValue(s.certified) + " s (" +
+                                                    FormatValue(1.0 / s.certified) + " Hz)"
+                                              : "none";
+  const std::string upper =
+      std::isfinite(s.diverging)
+          ? FormatValue(s.diverging) + " s (" + FormatValue(1.0 / s.diverging) + " Hz, max |e| " +
+                FormatValue(s.diverging_max_error) + " m after the first switch against " +
+                FormatValue(s.continuous_max_error) + " m continuous)"
+          : "none up to " + FormatValue(search.max_simulated_period) + " s";
+  notes->push_back("sandwich: certified period " + lower +
+                   " (every sampling with intervals at most it); the simulation "
+                   "diverges at " +
+                   upper + (s.witness.empty() ? std::string() : "; witness: " + s.witness));
   proofs::Certificate cert = s.certificate;
   cert.evidence["period_search.certified"] = FormatValue(s.certified);
   cert.evidence["period_search.diverging"] = FormatValue(s.diverging);
   cert.evidence["period_search.stable_simulated"] = FormatValue(s.stable);
   cert.evidence["period_search.witness"] = s.witness;
-  cert.evidence["period_search.screen"] = "passes at " + FormatValue(s.screen_passed) + " s, fails at " + FormatValue(s.screen_failed) + " s";
+  cert.evidence["period_search.screen"] = "passes at " + FormatValue(s.screen_passed) +
+                                          " s, fails at " + FormatValue(s.screen_failed) + " s";
   std::string trials;
-  for (const PeriodTrial& t : s.trials) trials += (trials.empty() ? "" : ", ") + FormatValue(t.period) + ": " + proofs::ToString(t.verdict);
+  for (const PeriodTrial& t : s.trials)
+    trials +=
+        (trials.empty() ? "" : ", ") + FormatValue(t.period) + ": " + proofs::ToString(t.verdict);
   cert.evidence["period_search.trials"] = trials;
   return cert;
 }
 
-proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, const VehicleConfig& v,
-                            const CertifyRequest& o, Measurements* m, std::vector<std::string>* notes) {
+proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario,
+                            const VehicleConfig& v, const CertifyRequest& o, Measurements* m,
+                            std::vector<std::string>* notes) {
   if (prop == proofs::Proposition::kObserver) return CertifyFollowerObserver(v, o, m);
   if (v.controller == ControllerKind::kHeadingSurge && prop == proofs::Proposition::kSampled) {
     // The law flown at sea (issue 16, part 4): (6.2)-(6.5) and the PID sampled and held.
     const auto index = static_cast<std::size_t>(&v - scenario.vehicles.data());
     if (o.max_period) {
-      ThrowParameterError("--max-period", "(set)", "searches the period of (4.11) only; vehicle " + v.name +
-                                                       " flies the heading-surge law");
+      ThrowParameterError(
+          "--max-period", "(set)",
+          "searches the period of (4.11) only; vehicle " + v.name + " flies the heading-surge law");
     }
     HeadingSampledPlanOptions plan;
     if (!std::isnan(o.rate)) {
-      if (!(o.rate > 0.0 && std::isfinite(o.rate))) ThrowParameterError("--rate", FormatValue(o.rate), "must be > 0 (Hz)");
+      if (!(o.rate > 0.0 && std::isfinite(o.rate)))
+        ThrowParameterError("--rate", FormatValue(o.rate), "must be > 0 (Hz)");
       plan.period = 1.0 / o.rate;
     }
-    proofs::Certificate cert = proofs::CertifySampledHeadingSurge(PlanSampledHeadingSurge(scenario, index, plan));
-    notes->push_back("the heading/surge law's sample map, with the exact state at each sample (no navigation filter): "
-                     "per segment a set proved invariant, and each switch's entry into the next set (proofs/sampled.md)");
+    proofs::Certificate cert =
+        proofs::CertifySampledHeadingSurge(PlanSampledHeadingSurge(scenario, index, plan));
+    notes->push_back(
+        "the heading/surge law's sample map, with the exact state at each sample (no navigation "
+        "filter): "
+        "per segment a set proved invariant, and each switch's entry into the next set "
+        "(proofs/sampled.md)");
     return cert;
   }
   if (v.controller == ControllerKind::kHeadingSurge) {
     ThrowParameterError("--vehicle", v.name,
-                        "uses the heading-surge law; Props. 4.2, 4.6 and the closed loop are about (4.11) (its sampled "
+                        "uses the heading-surge law; Props. 4.2, 4.6 and the closed loop are about "
+                        "(4.11) (its sampled "
                         "certificate: --prop sampled)");
   }
   if (prop == proofs::Proposition::kClosedLoop || prop == proofs::Proposition::kSampled) {
@@ -255,8 +298,10 @@ proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, 
     if (prop == proofs::Proposition::kSampled) {
       const double rate = std::isnan(o.rate) ? v.control_rate : o.rate;
       if (!(rate > 0.0 && std::isfinite(rate))) {
-        ThrowParameterError(std::isnan(o.rate) ? "vehicles[" + std::to_string(index) + "].controller.rate" : std::string("--rate"),
-                            FormatValue(rate), "must be > 0 (Hz) for the sampled certificate: give --rate");
+        ThrowParameterError(
+            std::isnan(o.rate) ? "vehicles[" + std::to_string(index) + "].controller.rate"
+                               : std::string("--rate"),
+            FormatValue(rate), "must be > 0 (Hz) for the sampled certificate: give --rate");
       }
       plan.period = 1.0 / rate;
     }
@@ -264,22 +309,28 @@ proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario, 
     inputs.threads = std::max(1, o.threads);
     proofs::Certificate cert = proofs::CertifyClosedLoop(inputs);
     if (cert.verdict() == proofs::Verdict::kPassed) {
-      notes->push_back("the conclusions hold from the first segment start at which the state is in its mode's set "
-                       "(the run's start is usually outside it: tests/proofs/closed_loop_test.cpp measures when S1 enters)");
+      notes->push_back(
+          "the conclusions hold from the first segment start at which the state is in its mode's "
+          "set "
+          "(the run's start is usually outside it: tests/proofs/closed_loop_test.cpp measures when "
+          "S1 enters)");
     }
     return cert;
   }
-  return prop == proofs::Proposition::kProp46 ? CertifyProp46Loop(scenario, v, o, m, notes) : CertifyOuterLoop(v, o, m);
+  return prop == proofs::Proposition::kProp46 ? CertifyProp46Loop(scenario, v, o, m, notes)
+                                              : CertifyOuterLoop(v, o, m);
 }
 
 // The (vehicle index, proposition) pairs of a request.
-std::vector<std::pair<std::size_t, proofs::Proposition>> Jobs(const Scenario& scenario, const CertifyRequest& o) {
+std::vector<std::pair<std::size_t, proofs::Proposition>> Jobs(const Scenario& scenario,
+                                                              const CertifyRequest& o) {
   std::vector<std::pair<std::size_t, proofs::Proposition>> jobs;
   if (o.all) {
     for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
       if (!o.vehicle.empty() && scenario.vehicles[i].name != o.vehicle) continue;
       for (const proofs::Proposition prop : ApplicablePropositions(scenario.vehicles[i])) {
-        if (prop != proofs::Proposition::kProp46) jobs.emplace_back(i, prop);  // 4.6 only on request: see proofs/prop46.md
+        if (prop != proofs::Proposition::kProp46)
+          jobs.emplace_back(i, prop);  // 4.6 only on request: see proofs/prop46.md
       }
     }
   } else {
@@ -295,7 +346,8 @@ std::vector<std::pair<std::size_t, proofs::Proposition>> Jobs(const Scenario& sc
 
 std::vector<proofs::Proposition> ApplicablePropositions(const VehicleConfig& v) {
   std::vector<proofs::Proposition> out;
-  if (v.controller != ControllerKind::kHeadingSurge) out = {proofs::Proposition::kProp42, proofs::Proposition::kProp46};
+  if (v.controller != ControllerKind::kHeadingSurge)
+    out = {proofs::Proposition::kProp42, proofs::Proposition::kProp46};
   if (v.role != VehicleRole::kLeader) out.push_back(proofs::Proposition::kObserver);
   return out;
 }
@@ -315,13 +367,16 @@ void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& requ
   if (request.method != "bnb" && request.method != "analytic") {
     ThrowParameterError("--method", request.method, "must be bnb or analytic");
   }
-  if (request.method == "analytic" && request.prop != proofs::Proposition::kProp42 && !request.all) {
-    ThrowParameterError("--method", request.method,
-                        "applies to Prop. 4.2 only (this is " + std::string(proofs::ToString(request.prop)) + ")");
+  if (request.method == "analytic" && request.prop != proofs::Proposition::kProp42 &&
+      !request.all) {
+    ThrowParameterError(
+        "--method", request.method,
+        "applies to Prop. 4.2 only (this is " + std::string(proofs::ToString(request.prop)) + ")");
   }
   const InputBoundOptions policy = CertifyPolicy(request, scenario.name);
   ValidateInputBoundOptions(policy);
-  if (request.max_boxes < 0) ThrowParameterError("--max-boxes", std::to_string(request.max_boxes), "must be >= 1");
+  if (request.max_boxes < 0)
+    ThrowParameterError("--max-boxes", std::to_string(request.max_boxes), "must be >= 1");
   if (!(request.from < EffectiveDuration(scenario) - policy.window.end_margin)) {
     ThrowParameterError("--from", FormatValue(request.from),
                         "must leave a measurement window before the end of the run (" +
@@ -331,7 +386,8 @@ void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& requ
   (void)Jobs(scenario, request);  // names an unknown vehicle
 }
 
-std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario, const CertifyRequest& request) {
+std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario,
+                                              const CertifyRequest& request) {
   ValidateCertifyRequest(scenario, request);
   Measurements measurements(scenario, request);
   const std::string scenario_sha256 = proofs::Sha256Hex(io::EmitScenarioYaml(scenario));
@@ -344,9 +400,9 @@ std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario, const Ce
     c.prop = prop;
     c.certificate = Certify(prop, scenario, v, request, &measurements, &c.notes);
     c.certificate.tool_version = ToolVersion();
-    c.certificate.library_versions = "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." +
-                                     std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION) +
-                                     ", " + proofs::IntervalLibraryVersion();
+    c.certificate.library_versions =
+        "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+        "." + std::to_string(EIGEN_MINOR_VERSION) + ", " + proofs::IntervalLibraryVersion();
     // The scenario it was made from (its measured bounds came from a run of it).
     // (Merged: the period search's sandwich is already there.)
     c.certificate.evidence.insert({{"scenario", scenario.name},

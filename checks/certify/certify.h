@@ -22,18 +22,18 @@ namespace shoal::checks {
 struct CertifyRequest {
   /// Prop. 4.2 (outer-loop ISS), 4.6 (closed loop) or (5.27) (a follower's observer).
   proofs::Proposition prop{proofs::Proposition::kProp42};
-  std::string vehicle;      ///< a vehicle's name; empty: the first (or, with `all`, every one)
+  std::string vehicle;  ///< a vehicle's name; empty: the first (or, with `all`, every one)
   /// Every vehicle (or only `vehicle`) and every proposition that applies to it (4.2 and 5.27;
   /// 4.6 only on request).
   bool all{false};
-  double theta{0.5};   ///< theta of Prop. 4.2 or of (5.25), in (0, 1)
-  double from{60.0};   ///< the measuring window's start (s)
+  double theta{0.5};  ///< theta of Prop. 4.2 or of (5.25), in (0, 1)
+  double from{60.0};  ///< the measuring window's start (s)
   double bound_factor{kDefaultBoundFactor};
-  double u_tilde{NAN}, v{NAN}, d_tilde{NAN};             ///< 4.2: given bounds (--u-tilde, --v, --d-tilde)
+  double u_tilde{NAN}, v{NAN}, d_tilde{NAN};  ///< 4.2: given bounds (--u-tilde, --v, --d-tilde)
   double d_hat{NAN}, d_hat_lateral{NAN}, d_hat_dot{NAN};  ///< 4.6
-  double level{NAN}, level_outer{NAN};                   ///< 4.6
-  double pd_ddot{NAN};                                   ///< 5.27, lower segment
-  long max_boxes{0};                                     ///< 0: the proposition's default
+  double level{NAN}, level_outer{NAN};                    ///< 4.6
+  double pd_ddot{NAN};                                    ///< 5.27, lower segment
+  long max_boxes{0};                                      ///< 0: the proposition's default
   int threads{1};  ///< closed-loop: threads for its bands (execution only; the same certificate)
   /// sampled: the rate (Hz) of (4.11) sampled and held; NaN: the vehicle's controller.rate (which
   /// must then be > 0).
@@ -71,6 +71,7 @@ void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& requ
 /// once, only when a bound is measured. Each certificate carries its provenance, the tool and
 /// interval-library versions and the evidence (scenario name and SHA-256 of its canonical YAML,
 /// vehicle, window, factor). Deterministic.
-std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario, const CertifyRequest& request);
+std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario,
+                                              const CertifyRequest& request);
 
 }  // namespace shoal::checks

@@ -39,16 +39,16 @@ Action AddWorstCaseCommand(CLI::App& app);
 /// `shoal tune <scenario|file.yaml> [--k LO,HI] [--n LO,HI] [--delta LO,HI] ...`: certified gains.
 Action AddTuneCommand(CLI::App& app);
 
-/// `shoal montecarlo <scenario|file.yaml> [--runs N] [--seed BASE] [--loss P] [--outliers P] ...`: seeded
-/// Monte Carlo over the Ch. 6 realism (docs/montecarlo.md); exit 1 if a run diverged.
+/// `shoal montecarlo <scenario|file.yaml> [--runs N] [--seed BASE] [--loss P] [--outliers P] ...`:
+/// seeded Monte Carlo over the Ch. 6 realism (docs/montecarlo.md); exit 1 if a run diverged.
 Action AddMonteCarloCommand(CLI::App& app);
 
 /// `shoal report [--out DIR] [--full] ...`: the main job (simulate, certify, worst case, geometry,
 /// tune, and the thesis's gains against the tuned ones) into DIR/report.md (docs/report.md).
 Action AddReportCommand(CLI::App& app);
 
-/// `shoal soak [--out DIR] [--short] [--seeds N] [--fault KIND=LEVELS]...`: the fault-injection soak
-/// (docs/soak.md); exit 1 if its acceptance fails.
+/// `shoal soak [--out DIR] [--short] [--seeds N] [--fault KIND=LEVELS]...`: the fault-injection
+/// soak (docs/soak.md); exit 1 if its acceptance fails.
 Action AddSoakCommand(CLI::App& app);
 
 /// Runs a whole `shoal` command line (args[0] is the program name) in this process and returns

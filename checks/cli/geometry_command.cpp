@@ -36,7 +36,8 @@ double ParseNumber(const std::string& text, const std::string& option, const std
 // "LxW" (metres) -> footprint, validated.
 geometry::Footprint ParseFootprint(const std::string& text, const std::string& option) {
   const std::size_t x = text.find('x');
-  if (x == std::string::npos) ThrowParameterError(option, text, "expected LENGTHxWIDTH in metres, e.g. 1.0x0.45");
+  if (x == std::string::npos)
+    ThrowParameterError(option, text, "expected LENGTHxWIDTH in metres, e.g. 1.0x0.45");
   geometry::Footprint f;
   f.length = ParseNumber(text.substr(0, x), option, text, "LENGTHxWIDTH in metres, e.g. 1.0x0.45");
   f.width = ParseNumber(text.substr(x + 1), option, text, "LENGTHxWIDTH in metres, e.g. 1.0x0.45");
@@ -45,7 +46,8 @@ geometry::Footprint ParseFootprint(const std::string& text, const std::string& o
 }
 
 // "NAME=REST" -> (NAME, REST).
-std::pair<std::string, std::string> SplitAssignment(const std::string& text, const std::string& option,
+std::pair<std::string, std::string> SplitAssignment(const std::string& text,
+                                                    const std::string& option,
                                                     const std::string& form) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) ThrowParameterError(option, text, "expected " + form);
@@ -58,25 +60,27 @@ void PrintReport(const geometry::GeometryReport& r) {
   const geometry::SeparationReport& s = r.separation;
   std::cout << "separation (footprints, continuous time):\n";
   for (const geometry::ClosestApproach& c : s.pairs) {
-    std::cout << "  " << std::left << std::setw(12) << (name(c.i) + "-" + name(c.j)) << std::right << std::setw(9)
-              << c.distance << " m at t = " << std::setw(8) << c.t << " s" << (c.contact ? "  CONTACT" : "") << "\n";
+    std::cout << "  " << std::left << std::setw(12) << (name(c.i) + "-" + name(c.j)) << std::right
+              << std::setw(9) << c.distance << " m at t = " << std::setw(8) << c.t << " s"
+              << (c.contact ? "  CONTACT" : "") << "\n";
   }
   if (s.pairs_beyond > 0) {
-    std::cout << "  " << s.pairs_beyond << " pair(s) never within " << r.separation_options.search_radius << " m\n";
+    std::cout << "  " << s.pairs_beyond << " pair(s) never within "
+              << r.separation_options.search_radius << " m\n";
   }
   if (r.separation_options.min_separation) {
-    std::cout << "  safety radius " << *r.separation_options.min_separation << " m: "
-              << (s.violations.empty() ? "kept" : "VIOLATED") << "\n";
+    std::cout << "  safety radius " << *r.separation_options.min_separation
+              << " m: " << (s.violations.empty() ? "kept" : "VIOLATED") << "\n";
     for (const geometry::SeparationViolation& v : s.violations) {
-      std::cout << "    " << name(v.i) << "-" << name(v.j) << " from t = " << v.t_start << " to " << v.t_end
-                << " s, min " << v.min_distance << " m at t = " << v.t_min << " s\n";
+      std::cout << "    " << name(v.i) << "-" << name(v.j) << " from t = " << v.t_start << " to "
+                << v.t_end << " s, min " << v.min_distance << " m at t = " << v.t_min << " s\n";
     }
   }
   std::cout << "formation design (targets, turn radius >= " << r.design.min_turn_radius << " m):\n";
   for (const geometry::DesignPair& p : r.design.pairs) {
-    std::cout << "  " << std::left << std::setw(12) << (name(p.i) + "-" + name(p.j)) << std::right << std::setw(9)
-              << p.min_distance << " m at kappa = " << std::setprecision(4) << p.kappa_at_min << " 1/m"
-              << std::setprecision(3);
+    std::cout << "  " << std::left << std::setw(12) << (name(p.i) + "-" + name(p.j)) << std::right
+              << std::setw(9) << p.min_distance << " m at kappa = " << std::setprecision(4)
+              << p.kappa_at_min << " 1/m" << std::setprecision(3);
     if (!std::isnan(p.analytic_min)) std::cout << "  (closed form " << p.analytic_min << " m)";
     std::cout << "\n";
   }
@@ -85,39 +89,42 @@ void PrintReport(const geometry::GeometryReport& r) {
     const geometry::CertifiedSeparation& c = *r.certified;
     std::cout << "certified separation from t = " << c.from << " s:\n";
     for (const geometry::VehicleBall& b : c.balls) {
-      std::cout << "  " << std::left << std::setw(8) << b.name << std::right << " bounds u~ " << b.bounds.u_tilde
-                << " v " << b.bounds.v << " d~ " << b.bounds.d_tilde;
+      std::cout << "  " << std::left << std::setw(8) << b.name << std::right << " bounds u~ "
+                << b.bounds.u_tilde << " v " << b.bounds.v << " d~ " << b.bounds.d_tilde;
       if (b.bounds.w >= 0.0) std::cout << " |w| " << b.bounds.w;
-      std::cout << "  Prop. 4.2 " << b.prop42_verdict
-                << "  |e| <= " << b.ultimate_bound_e << " m, ball + footprint " << b.radius << " m\n";
+      std::cout << "  Prop. 4.2 " << b.prop42_verdict << "  |e| <= " << b.ultimate_bound_e
+                << " m, ball + footprint " << b.radius << " m\n";
     }
-    std::cout << "  verdict: " << c.verdict << (c.standing == "conditional" ? ", conditional" : "") << ": " << c.detail
-              << "\n";
+    std::cout << "  verdict: " << c.verdict << (c.standing == "conditional" ? ", conditional" : "")
+              << ": " << c.detail << "\n";
     if (!c.rests_on.empty()) {
-      std::cout << "  conditional: it rests on " << c.rests_on.size()
-                << " measured or assumed input bounds (geometry.json certified_separation.rests_on)\n";
+      std::cout
+          << "  conditional: it rests on " << c.rests_on.size()
+          << " measured or assumed input bounds (geometry.json certified_separation.rests_on)\n";
     }
   }
   for (const geometry::RangeFollowerReport& f : r.ranges) {
     const geometry::RangeFollowerGeometry& g = f.geometry;
-    std::cout << "range-only " << name(f.follower) << " (leaders " << name(f.leader1) << ", " << name(f.leader2)
-              << "): min angle to tangency " << g.min_angle / kDeg << " deg at t = " << g.t_min_angle
-              << " s, max GDOP " << g.max_gdop << ", " << g.weak.size() << " weak stretch(es)\n";
+    std::cout << "range-only " << name(f.follower) << " (leaders " << name(f.leader1) << ", "
+              << name(f.leader2) << "): min angle to tangency " << g.min_angle / kDeg
+              << " deg at t = " << g.t_min_angle << " s, max GDOP " << g.max_gdop << ", "
+              << g.weak.size() << " weak stretch(es)\n";
     for (const geometry::WeakStretch& w : g.weak) {
-      std::cout << "  warning: nearly tangent range circles from t = " << w.t_start << " to " << w.t_end
-                << " s (min " << w.min_angle / kDeg << " deg)\n";
+      std::cout << "  warning: nearly tangent range circles from t = " << w.t_start << " to "
+                << w.t_end << " s (min " << w.min_angle / kDeg << " deg)\n";
     }
   }
   if (r.acoustic.gcv >= 0) {
-    std::cout << "acoustic reach of " << name(r.acoustic.gcv) << " (" << r.acoustic.range << " m):\n";
+    std::cout << "acoustic reach of " << name(r.acoustic.gcv) << " (" << r.acoustic.range
+              << " m):\n";
     for (std::size_t i = 0; i < r.acoustic.served.size(); ++i) {
       const geometry::ReachResult& reach = r.acoustic.reach[i];
-      std::cout << "  " << std::left << std::setw(8) << name(r.acoustic.served[i]) << std::right << " max "
-                << reach.max_distance << " m at t = " << reach.t_max << " s"
+      std::cout << "  " << std::left << std::setw(8) << name(r.acoustic.served[i]) << std::right
+                << " max " << reach.max_distance << " m at t = " << reach.t_max << " s"
                 << (reach.violations.empty() ? "" : "  OUT OF RANGE") << "\n";
       for (const geometry::ReachViolation& v : reach.violations) {
-        std::cout << "    out of range from t = " << v.t_start << " to " << v.t_end << " s (max " << v.max_distance
-                  << " m)\n";
+        std::cout << "    out of range from t = " << v.t_start << " to " << v.t_end << " s (max "
+                  << v.max_distance << " m)\n";
       }
     }
   }
@@ -139,32 +146,43 @@ Action AddGeometryCommand(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "geometry", "Separation, formation design, certified separation, range-only geometry and acoustic reach");
+      "geometry",
+      "Separation, formation design, certified separation, range-only geometry and acoustic reach");
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
   cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
   cmd->add_option("--min-separation", o->min_separation,
                   "Safety radius between footprints (m): exit 1 if any pair comes closer");
-  cmd->add_option("--footprint", o->footprint, "Every vehicle's footprint LENGTHxWIDTH (m; MEDUSA 1.0x0.45)");
-  cmd->add_option("--vehicle-footprint", o->vehicle_footprints, "NAME=LENGTHxWIDTH for one vehicle (repeatable)");
-  cmd->add_option("--search-radius", o->search_radius, "Pairs are examined while within this distance (m)");
-  cmd->add_option("--min-turn-radius", o->min_turn_radius,
-                  "Design check: the leader's tightest turn (m; default: the mission's tightest arc)");
+  cmd->add_option("--footprint", o->footprint,
+                  "Every vehicle's footprint LENGTHxWIDTH (m; MEDUSA 1.0x0.45)");
+  cmd->add_option("--vehicle-footprint", o->vehicle_footprints,
+                  "NAME=LENGTHxWIDTH for one vehicle (repeatable)");
+  cmd->add_option("--search-radius", o->search_radius,
+                  "Pairs are examined while within this distance (m)");
+  cmd->add_option(
+      "--min-turn-radius", o->min_turn_radius,
+      "Design check: the leader's tightest turn (m; default: the mission's tightest arc)");
   cmd->add_option("--weak-angle", o->weak_angle_deg,
                   "Warn where the range circles meet at less than this angle from tangency (deg)");
   cmd->add_option("--acoustic-range", o->acoustic_range, "The GCV's acoustic range (m)");
   cmd->add_option("--gcv", o->gcv, "The GCV (default: the vehicle most often named as relay)");
   cmd->add_flag("--no-certify", o->no_certify, "Skip the certified separation");
   cmd->add_option("--theta", o->theta, "theta of Prop. 4.2, in (0, 1)");
-  cmd->add_option("--inner-factor", o->inner_factor, "Prop. 4.2 branch and bound from inner_factor * rho (> 1)");
+  cmd->add_option("--inner-factor", o->inner_factor,
+                  "Prop. 4.2 branch and bound from inner_factor * rho (> 1)");
   cmd->add_option("--max-boxes", o->max_boxes, "Prop. 4.2 branch-and-bound budget");
-  cmd->add_option("--certify-from", o->from, "The certified separation covers [this time, end] (s)");
-  cmd->add_option("--bound-factor", o->bound_factor, "Measured input bounds are multiplied by this (>= 1)");
-  cmd->add_option("--u-tilde", o->u_tilde, "Bound on |[u - u_d, r - r_d]| for every vehicle (default: measured)");
+  cmd->add_option("--certify-from", o->from,
+                  "The certified separation covers [this time, end] (s)");
+  cmd->add_option("--bound-factor", o->bound_factor,
+                  "Measured input bounds are multiplied by this (>= 1)");
+  cmd->add_option("--u-tilde", o->u_tilde,
+                  "Bound on |[u - u_d, r - r_d]| for every vehicle (default: measured)");
   cmd->add_option("--v", o->v, "Bound on |v| (m/s) for every vehicle (default: measured)");
-  cmd->add_option("--d-tilde", o->d_tilde,
-                  "Bound on |d - d_hat| (m/s) for every vehicle (default: by construction or measured)");
-  cmd->add_option("--vehicle-bounds", o->vehicle_bounds, "NAME=U_TILDE,V,D_TILDE for one vehicle (repeatable)");
+  cmd->add_option(
+      "--d-tilde", o->d_tilde,
+      "Bound on |d - d_hat| (m/s) for every vehicle (default: by construction or measured)");
+  cmd->add_option("--vehicle-bounds", o->vehicle_bounds,
+                  "NAME=U_TILDE,V,D_TILDE for one vehicle (repeatable)");
   return [o, cmd] {
     const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
     geometry::GeometryOptions options;
@@ -192,20 +210,23 @@ Action AddGeometryCommand(CLI::App& app) {
       const std::string form = "NAME=U_TILDE,V,D_TILDE";
       const auto [name, list] = SplitAssignment(text, "--vehicle-bounds", form);
       const std::size_t a = list.find(','), b = list.find(',', a == std::string::npos ? a : a + 1);
-      if (a == std::string::npos || b == std::string::npos) ThrowParameterError("--vehicle-bounds", text, "expected " + form);
-      c.per_vehicle[name] = {ParseNumber(list.substr(0, a), "--vehicle-bounds", text, form),
-                             ParseNumber(list.substr(a + 1, b - a - 1), "--vehicle-bounds", text, form),
-                             ParseNumber(list.substr(b + 1), "--vehicle-bounds", text, form)};
+      if (a == std::string::npos || b == std::string::npos)
+        ThrowParameterError("--vehicle-bounds", text, "expected " + form);
+      c.per_vehicle[name] = {
+          ParseNumber(list.substr(0, a), "--vehicle-bounds", text, form),
+          ParseNumber(list.substr(a + 1, b - a - 1), "--vehicle-bounds", text, form),
+          ParseNumber(list.substr(b + 1), "--vehicle-bounds", text, form)};
     }
     geometry::ValidateGeometryOptions(options, scenario);
     const std::string out = o->out.empty() ? "out/" + scenario.name : o->out;
-    io::OutputFolder folder(out, "geometry");  // locked and staged before the run; replaced as a whole below
+    io::OutputFolder folder(
+        out, "geometry");  // locked and staged before the run; replaced as a whole below
     const SimulationResult result = Simulate(scenario);
     const geometry::GeometryReport report = geometry::AnalyseGeometry(scenario, result, options);
     const std::vector<std::string> files = geometry::WriteGeometryOutputs(report, folder.staging());
     folder.Commit();
-    std::cout << scenario.name << ": geometry of " << scenario.vehicles.size() << " vehicle(s) over "
-              << result.time.size() << " samples\n";
+    std::cout << scenario.name << ": geometry of " << scenario.vehicles.size()
+              << " vehicle(s) over " << result.time.size() << " samples\n";
     PrintReport(report);
     std::cout << "wrote " << files.size() << " files to " << out << "/\n";
     if (result.diverged) {

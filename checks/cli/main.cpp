@@ -14,7 +14,9 @@
 namespace shoal::cli {
 
 int RunCommandLine(const std::vector<std::string>& args) {
-  CLI::App app{"shoal: leader-follower formation control of marine vehicles, with proofs and checks", "shoal"};
+  CLI::App app{
+      "shoal: leader-follower formation control of marine vehicles, with proofs and checks",
+      "shoal"};
   app.set_version_flag("--version", ToolVersion());
   app.option_defaults()->always_capture_default();  // every --help shows each option's default
   app.require_subcommand(1);
@@ -59,7 +61,8 @@ int RunCommandLine(const std::vector<std::string>& args) {
         if (option->count() == 0 || option->get_expected_min() == 0) continue;
         for (const std::string& value : option->results()) {
           if (value.empty()) {
-            ThrowParameterError(option->get_name(), "''", "must not be empty (leave the option out for its default)");
+            ThrowParameterError(option->get_name(), "''",
+                                "must not be empty (leave the option out for its default)");
           }
         }
       }

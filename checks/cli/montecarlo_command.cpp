@@ -34,7 +34,8 @@ std::uint64_t ParseSeed(const std::string& text) {
     value = value * 10 + d;
   }
   // The range of a scenario file's realism.seed.
-  if (!ok || value > (1ULL << 53)) ThrowParameterError("--seed", text, "must be a decimal integer in [0, 2^53]");
+  if (!ok || value > (1ULL << 53))
+    ThrowParameterError("--seed", text, "must be a decimal integer in [0, 2^53]");
   return value;
 }
 
@@ -48,18 +49,26 @@ Action AddMonteCarloCommand(CLI::App& app) {
     double transient = 120.0, confidence = 0.95, loss = NAN, outliers = NAN;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("montecarlo", "Monte Carlo over the seeded noise and loss draws of a sea-trial scenario (S4-S6)");
-  cmd->add_option("scenario", o->scenario, "Built-in id or name with realism (S4, S5, S6, S4-morph, ...), or a YAML file")
+  CLI::App* cmd = app.add_subcommand(
+      "montecarlo",
+      "Monte Carlo over the seeded noise and loss draws of a sea-trial scenario (S4-S6)");
+  cmd->add_option("scenario", o->scenario,
+                  "Built-in id or name with realism (S4, S5, S6, S4-morph, ...), or a YAML file")
       ->required();
   cmd->add_option("--runs", o->runs, "Number of runs (>= 2; default 50)");
-  cmd->add_option("--seed", o->seed, "Base seed: run i uses realism.seed = RunSeed(BASE, i) (default 1)");
+  cmd->add_option("--seed", o->seed,
+                  "Base seed: run i uses realism.seed = RunSeed(BASE, i) (default 1)");
   cmd->add_option("--transient", o->transient, "Metrics from this time on (s; default 120)");
-  cmd->add_option("--confidence", o->confidence, "Confidence level of the intervals of the mean (default 0.95)");
+  cmd->add_option("--confidence", o->confidence,
+                  "Confidence level of the intervals of the mean (default 0.95)");
   cmd->add_option("--loss", o->loss, "Shortcut: realism.acoustic.loss_probability, in [0, 1]");
-  cmd->add_option("--outliers", o->outliers, "Shortcut: every vehicle's USBL and range outlier probability, in [0, 1]");
-  cmd->add_option("--threads", o->threads, "Threads per process (0: the hardware's; the result does not depend on it)");
+  cmd->add_option("--outliers", o->outliers,
+                  "Shortcut: every vehicle's USBL and range outlier probability, in [0, 1]");
+  cmd->add_option("--threads", o->threads,
+                  "Threads per process (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>/montecarlo)");
-  cmd->add_option("--set", o->overrides, "Override a scenario field, e.g. --set duration=200 (repeatable)");
+  cmd->add_option("--set", o->overrides,
+                  "Override a scenario field, e.g. --set duration=200 (repeatable)");
   return [o] {
     montecarlo::MonteCarloOptions options;
     options.runs = o->runs;
@@ -70,7 +79,8 @@ Action AddMonteCarloCommand(CLI::App& app) {
     if (!std::isnan(o->loss)) options.loss = o->loss;
     if (!std::isnan(o->outliers)) options.outliers = o->outliers;
     montecarlo::ValidateOptions(options);
-    const Scenario scenario = montecarlo::PrepareScenario(io::LoadScenario(o->scenario, o->overrides), options);
+    const Scenario scenario =
+        montecarlo::PrepareScenario(io::LoadScenario(o->scenario, o->overrides), options);
 
     const bool root = parallel::IsRoot();
     const std::string dir = o->out.empty() ? "out/" + scenario.name + "/montecarlo" : o->out;
@@ -89,7 +99,8 @@ Action AddMonteCarloCommand(CLI::App& app) {
       return 2;
     }
     if (root && parallel::Size() > 1) {
-      std::cout << "montecarlo: " << parallel::Size() << " MPI ranks x " << options.threads << " thread(s)\n";
+      std::cout << "montecarlo: " << parallel::Size() << " MPI ranks x " << options.threads
+                << " thread(s)\n";
     }
     const auto start = std::chrono::steady_clock::now();
     ProgressLine bar("montecarlo");
@@ -97,17 +108,20 @@ Action AddMonteCarloCommand(CLI::App& app) {
         montecarlo::RunMonteCarlo(scenario, options, [&](int done, int total) {
           if (root) bar.Count(done, total, parallel::Size() > 1 ? "runs on rank 0" : "runs");
         });
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!root) return 0;
     const std::vector<std::string> files = montecarlo::WriteOutputs(result, folder->staging());
     folder->Commit();
-    std::cout << scenario.name << ": " << options.runs << " runs of " << result.duration << " s in " << std::setprecision(3)
-              << seconds << " s (" << result.diverged_runs << " diverged)\n";
+    std::cout << scenario.name << ": " << options.runs << " runs of " << result.duration << " s in "
+              << std::setprecision(3) << seconds << " s (" << result.diverged_runs
+              << " diverged)\n";
     for (const montecarlo::VehicleStatistics& v : result.vehicles) {
       const montecarlo::Statistics& s = v.rms_e;
       if (s.count == 0) continue;
-      std::cout << std::fixed << std::setprecision(3) << "  " << v.name << ": RMS |e| on straights " << s.mean << " m ["
-                << s.ci_low << ", " << s.ci_high << "], peak |e| " << v.peak_e.mean << " m (max " << v.peak_e.max << ")\n";
+      std::cout << std::fixed << std::setprecision(3) << "  " << v.name << ": RMS |e| on straights "
+                << s.mean << " m [" << s.ci_low << ", " << s.ci_high << "], peak |e| "
+                << v.peak_e.mean << " m (max " << v.peak_e.max << ")\n";
       std::cout.unsetf(std::ios::fixed);
     }
     std::cout << "wrote " << files.size() << " files to " << dir << "/\n";

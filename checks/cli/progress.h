@@ -21,13 +21,14 @@ namespace shoal::cli {
 class ProgressLine {
  public:
   /// `quiet_s`: nothing is printed before this many seconds (short runs stay silent).
-  explicit ProgressLine(std::string command, double quiet_s = 0.0) : command_(std::move(command)), quiet_s_(quiet_s) {}
+  explicit ProgressLine(std::string command, double quiet_s = 0.0)
+      : command_(std::move(command)), quiet_s_(quiet_s) {}
 
   /// `done` of `total` (counted), with an optional label before the bar and an estimate of the
   /// seconds left (NaN: from the fraction done).
   void Count(long done, long total, const std::string& label = "", double remaining = NAN) {
-    Print(total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0,
-          label, std::to_string(done) + "/" + std::to_string(total), remaining);
+    Print(total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0, label,
+          std::to_string(done) + "/" + std::to_string(total), remaining);
   }
 
   /// A fraction in [0, 1] with a label saying what it is ("t = 12.0 of 365.7 s").
@@ -40,7 +41,8 @@ class ProgressLine {
   }
 
  private:
-  void Print(double fraction, const std::string& label, const std::string& counts, double remaining) {
+  void Print(double fraction, const std::string& label, const std::string& counts,
+             double remaining) {
     const double elapsed = Elapsed();
     const bool end = fraction >= 1.0;
     if (elapsed < quiet_s_ && !end) return;
@@ -50,10 +52,14 @@ class ProgressLine {
     const double f = std::isfinite(fraction) ? std::min(1.0, std::max(0.0, fraction)) : 0.0;
     const int filled = static_cast<int>(kWidth * f);
     std::ostringstream line;
-    line << command_ << ": " << (label.empty() ? "" : label + " ") << "[" << std::string(static_cast<std::size_t>(filled), '#')
-         << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "]" << (counts.empty() ? "" : " " + counts) << ", "
-         << std::fixed << std::setprecision(1) << elapsed << " s";
-    const double left = std::isfinite(remaining) ? remaining : f > 0.0 ? elapsed * (1.0 - f) / f : NAN;
+    line << command_ << ": " << (label.empty() ? "" : label + " ") << "["
+         << std::string(static_cast<std::size_t>(filled), '#')
+         << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "]"
+         << (counts.empty() ? "" : " " + counts) << ", " << std::fixed << std::setprecision(1)
+         << elapsed << " s";
+    const double left = std::isfinite(remaining) ? remaining
+                        : f > 0.0                ? elapsed * (1.0 - f) / f
+                                                 : NAN;
     if (!end && std::isfinite(left)) line << ", about " << left << " s left";
     if (tty_) {
       std::cerr << "\r" << line.str() << "   " << (end ? "\n" : "") << std::flush;

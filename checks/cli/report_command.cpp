@@ -72,21 +72,27 @@ Action AddReportCommand(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   report::ReportOptions& r = o->report;
-  CLI::App* cmd = app.add_subcommand(
-      "report", "The main job: simulate, certify, worst case, geometry and tune S3, then compare the thesis's gains "
-                "with the tuned gains in OUT/report.md");
+  CLI::App* cmd = app.add_subcommand("report",
+                                     "The main job: simulate, certify, worst case, geometry and "
+                                     "tune S3, then compare the thesis's gains "
+                                     "with the tuned gains in OUT/report.md");
   cmd->add_option("--out", r.out, "Output folder (report.md, report.json and every stage's files)");
-  cmd->add_flag("--full", o->full, "The heavier configuration: a wider tune box, more refinement, 4 Ipopt starts");
+  cmd->add_flag("--full", o->full,
+                "The heavier configuration: a wider tune box, more refinement, 4 Ipopt starts");
   cmd->add_option("--scenario", r.scenario, "The mission (built-in id or YAML file)");
   cmd->add_option("--realism", r.realism, "The Ch. 6 scenario, simulated when it is built in");
-  cmd->add_option("--threads", o->threads, "Threads of the tune stage (0: the hardware's; the result does not depend on it)");
+  cmd->add_option(
+      "--threads", o->threads,
+      "Threads of the tune stage (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--tune-k", r.tune_k, "Tune box: range of k, LO,HI");
   cmd->add_option("--tune-n", r.tune_n, "Tune box: range of n, LO,HI");
   cmd->add_option("--tune-delta", r.tune_delta, "Tune box: range of delta, LO,HI");
-  cmd->add_option("--tune-divisions", r.tune_divisions, "Tune: boxes per dimension of the coarse grid");
+  cmd->add_option("--tune-divisions", r.tune_divisions,
+                  "Tune: boxes per dimension of the coarse grid");
   cmd->add_option("--tune-refinements", r.tune_refinements, "Tune: refinement rounds");
   cmd->add_option("--worst-starts", r.worst_starts, "Worst case: Ipopt starts");
-  cmd->add_option("--worst-iterations", r.worst_iterations, "Worst case: Ipopt iterations per start");
+  cmd->add_option("--worst-iterations", r.worst_iterations,
+                  "Worst case: Ipopt iterations per start");
   cmd->add_option("--worst-intervals", r.worst_intervals, "Worst case: pieces of the signal");
   cmd->add_flag("--no-worst-case", o->no_worst_case, "Skip the worst-case stages");
   return [o, cmd] {
@@ -107,23 +113,30 @@ Action AddReportCommand(CLI::App& app) {
       options = full;
     }
     options.worst_case = !o->no_worst_case;
-    if (o->threads < 0) ThrowParameterError("--threads", std::to_string(o->threads), "must be >= 1 (0: the hardware's)");
-    options.threads = o->threads > 0 ? o->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (o->threads < 0)
+      ThrowParameterError("--threads", std::to_string(o->threads),
+                          "must be >= 1 (0: the hardware's)");
+    options.threads = o->threads > 0
+                          ? o->threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (options.out.empty()) ThrowParameterError("--out", "\"\"", "must name a folder");
     // One report at a time per folder. Each stage is a command whose folder is replaced as a
     // whole; report.md and report.json are removed first and written last, so they always
     // describe the stage folders beside them.
     const io::FolderLock lock(options.out, "--out");
     for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) {
-      if (info.id == options.realism || info.name == options.realism) options.realism_available = true;
+      if (info.id == options.realism || info.name == options.realism)
+        options.realism_available = true;
     }
     const auto start = std::chrono::steady_clock::now();
-    auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    auto seconds = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     std::vector<std::string> files;
     try {
       files = report::RunReport(options, RunStage, [&](const report::Stage& s, int i, int n) {
-        std::cerr << std::fixed << std::setprecision(1) << "report: [" << seconds() << " s] " << (i + 1) << "/" << n << " "
-                  << s.title << "\n";
+        std::cerr << std::fixed << std::setprecision(1) << "report: [" << seconds() << " s] "
+                  << (i + 1) << "/" << n << " " << s.title << "\n";
         std::cerr.unsetf(std::ios::fixed);
       });
     } catch (const report::StageError& e) {
@@ -131,9 +144,11 @@ Action AddReportCommand(CLI::App& app) {
       return 1;
     }
     if (!options.realism_available) {
-      std::cout << "report: " << options.realism << " is not a built-in scenario of this build: skipped (said in the report)\n";
+      std::cout << "report: " << options.realism
+                << " is not a built-in scenario of this build: skipped (said in the report)\n";
     }
-    std::cout << "report: wrote " << files[0] << " and " << files[1] << " in " << std::setprecision(3) << seconds() << " s\n";
+    std::cout << "report: wrote " << files[0] << " and " << files[1] << " in "
+              << std::setprecision(3) << seconds() << " s\n";
     return 0;
   };
 }

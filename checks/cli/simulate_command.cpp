@@ -27,8 +27,9 @@ constexpr double kMaxDegenerateFraction = 0.05;
 // The signals only timeseries.csv shows: neither the monitors (checks/monitors, checks/bounds),
 // the figures and summary (core/io/outputs.cc) nor the exit code below read them.
 const std::vector<std::string>& WrittenOnlySignals() {
-  static const std::vector<std::string> kSignals = {"psi_d", "tau_u", "tau_r",  "segment", "F_s", "F_p",
-                                                    "saturated", "Mp_x", "Mp_y", "u_meas", "mode"};
+  static const std::vector<std::string> kSignals = {"psi_d", "tau_u",  "tau_r",     "segment",
+                                                    "F_s",   "F_p",    "saturated", "Mp_x",
+                                                    "Mp_y",  "u_meas", "mode"};
   return kSignals;
 }
 }  // namespace
@@ -67,37 +68,48 @@ Action AddSimulateCommand(CLI::App& app) {
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a built-in scenario or a scenario file");
-  cmd->add_option("scenario", options->scenario, "Built-in id or name (see `shoal scenarios`), or a YAML file")
+  cmd->add_option("scenario", options->scenario,
+                  "Built-in id or name (see `shoal scenarios`), or a YAML file")
       ->required();
   cmd->add_option("--out", options->out, "Output folder (default: out/<scenario name>)");
   cmd->add_option("--set", options->overrides,
                   "Override a scenario field, e.g. --set vehicles[0].controller.n=4 (repeatable)");
   cmd->add_flag("--print-scenario", options->print_scenario,
                 "Write the complete scenario as YAML to standard output and exit");
-  cmd->add_option("--theta", options->theta, "theta of (4.16)-(4.17) for the monitors (docs/monitors.md)");
-  cmd->add_option("--certificate", options->certificate,
-                  "A Prop. 4.2 certificate (shoal certify): the monitors check the run against its bounds");
+  cmd->add_option("--theta", options->theta,
+                  "theta of (4.16)-(4.17) for the monitors (docs/monitors.md)");
+  cmd->add_option(
+      "--certificate", options->certificate,
+      "A Prop. 4.2 certificate (shoal certify): the monitors check the run against its bounds");
   cmd->add_option("--certificate-from", options->certificate_from,
                   "Check the certificate's bounds from this time on (s; default 0)");
   cmd->add_flag("--no-monitors", options->no_monitors, "Skip the Lyapunov and ISS monitors");
   cmd->add_option("--max-steps", options->max_steps,
-                  "The most integration steps (duration / dt) the run may take (default 1e8, about a minute of work "
+                  "The most integration steps (duration / dt) the run may take (default 1e8, about "
+                  "a minute of work "
                   "per vehicle)");
   CLI::Option* figures_option = cmd->add_option("--figures", options->figures,
-                  "SVG figures: none, formation (the run as a whole: formation.svg, trial.svg, monitors-V.svg), "
-                  "all (also five per vehicle). Default: all up to " +
-                      std::to_string(io::kPerVehicleFiguresUpTo) + " vehicles, formation above");
+                                                "SVG figures: none, formation (the run as a whole: "
+                                                "formation.svg, trial.svg, monitors-V.svg), "
+                                                "all (also five per vehicle). Default: all up to " +
+                                                    std::to_string(io::kPerVehicleFiguresUpTo) +
+                                                    " vehicles, formation above");
   return [options, figures_option] {
-    if (options->max_steps < 1) ThrowParameterError("--max-steps", std::to_string(options->max_steps), "must be >= 1");
+    if (options->max_steps < 1)
+      ThrowParameterError("--max-steps", std::to_string(options->max_steps), "must be >= 1");
     const std::optional<io::FigureSet> figures =
-        figures_option->count() == 0 ? std::nullopt : std::optional<io::FigureSet>(io::ParseFigureSet(options->figures));
-    const Scenario scenario = io::LoadScenario(options->scenario, options->overrides, options->max_steps);
+        figures_option->count() == 0
+            ? std::nullopt
+            : std::optional<io::FigureSet>(io::ParseFigureSet(options->figures));
+    const Scenario scenario =
+        io::LoadScenario(options->scenario, options->overrides, options->max_steps);
     if (options->print_scenario) {
       std::cout << io::EmitScenarioYaml(scenario);
       return 0;
     }
     const std::string out = options->out.empty() ? "out/" + scenario.name : options->out;
-    io::OutputFolder folder(out, "simulate");  // locked and staged before the run; replaced as a whole below
+    io::OutputFolder folder(
+        out, "simulate");  // locked and staged before the run; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     // Long runs say where they are on stderr, once a second after the first second.
     ProgressLine bar("simulate", 1.0);
@@ -123,17 +135,20 @@ Action AddSimulateCommand(CLI::App& app) {
       m.theta = options->theta;
       if (!options->certificate.empty()) {
         m.has_certificate = true;
-        m.certificate = checks::LoadCertifiedBounds(options->certificate, options->certificate_from);
+        m.certificate =
+            checks::LoadCertifiedBounds(options->certificate, options->certificate_from);
       }
       monitors = checks::RunMonitors(scenario, result, m);
       output.sections["monitors"] = checks::FormatMonitorsJson(monitors);
     }
     output.figures = figures;
     output.timeseries = false;
-    for (std::string& file : io::WriteSimulationOutputs(scenario, result, folder.staging(), output)) {
+    for (std::string& file :
+         io::WriteSimulationOutputs(scenario, result, folder.staging(), output)) {
       files.push_back(std::move(file));
     }
-    if (!options->no_monitors && figures.value_or(io::DefaultFigureSet(result.vehicles.size())) != io::FigureSet::kNone) {
+    if (!options->no_monitors &&
+        figures.value_or(io::DefaultFigureSet(result.vehicles.size())) != io::FigureSet::kNone) {
       const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
       if (!figure.empty()) files.push_back(figure);
     }
@@ -142,29 +157,37 @@ Action AddSimulateCommand(CLI::App& app) {
               << scenario.vehicles.size() << " vehicle(s) in " << std::setprecision(3) << seconds
               << " s\n";
     for (const VehicleSummary& v : result.vehicles) {
-      std::cout << "  " << v.name << " (" << v.controller << ": " << v.outer_loop << "; " << v.inner_loop << ")\n";
+      std::cout << "  " << v.name << " (" << v.controller << ": " << v.outer_loop << "; "
+                << v.inner_loop << ")\n";
       std::cout << "    segment kind  t_start   t_end   max|e|   rms|e| final|e|\n";
       for (const SegmentSummary& s : v.segments) {
-        std::cout << std::fixed << std::setprecision(3) << "    " << std::setw(7) << s.segment << " "
-                  << std::setw(4) << s.kind << " " << std::setw(8) << s.t_start << std::setw(8)
-                  << s.t_end << std::setw(9) << s.max_e << std::setw(9) << s.rms_e << std::setw(9)
-                  << s.final_e << "\n";
+        std::cout << std::fixed << std::setprecision(3) << "    " << std::setw(7) << s.segment
+                  << " " << std::setw(4) << s.kind << " " << std::setw(8) << s.t_start
+                  << std::setw(8) << s.t_end << std::setw(9) << s.max_e << std::setw(9) << s.rms_e
+                  << std::setw(9) << s.final_e << "\n";
       }
       std::cout.unsetf(std::ios::fixed);
     }
     for (const checks::VehicleMonitor& m : monitors.vehicles) {
       if (!m.applicable) continue;
       std::cout << "  monitors " << m.vehicle << ": (4.16) held " << std::setprecision(3)
-                << 100.0 * m.input_restriction_fraction << "% of the time; " << m.decrease_violations
-                << " decrease, " << m.model_violations << " model"
-                << (m.certificate_checked ? ", " + std::to_string(m.certificate_violations) + " certificate" : "")
-                << (m.has_observer ? ", " + std::to_string(m.observer_violations + m.observer_decrease_violations) + " observer" : "")
+                << 100.0 * m.input_restriction_fraction << "% of the time; "
+                << m.decrease_violations << " decrease, " << m.model_violations << " model"
+                << (m.certificate_checked
+                        ? ", " + std::to_string(m.certificate_violations) + " certificate"
+                        : "")
+                << (m.has_observer ? ", " +
+                                         std::to_string(m.observer_violations +
+                                                        m.observer_decrease_violations) +
+                                         " observer"
+                                   : "")
                 << " violation(s)\n";
     }
     std::cout << "wrote " << files.size() << " files to " << out << "/\n";
     if (result.diverged) {
-      std::cerr << "shoal: the closed loop diverged: " << result.diverged_vehicle << " left the finite range at t = "
-                << result.diverged_time << " s; the outputs stop at t = " << result.duration << " s\n";
+      std::cerr << "shoal: the closed loop diverged: " << result.diverged_vehicle
+                << " left the finite range at t = " << result.diverged_time
+                << " s; the outputs stop at t = " << result.duration << " s\n";
       return 1;
     }
     // A range-only follower whose localisation (5.33)-(5.34) is degenerate or invalid in more than
@@ -176,13 +199,19 @@ Action AddSimulateCommand(CLI::App& app) {
       const std::vector<double>& status = result.Column(v.name + "/loc_status");
       long bad = 0;
       for (const double s : status) {
-        bad += (s == static_cast<double>(LocalisationStatus::kDegenerate) || s == static_cast<double>(LocalisationStatus::kInvalid)) ? 1 : 0;
+        bad += (s == static_cast<double>(LocalisationStatus::kDegenerate) ||
+                s == static_cast<double>(LocalisationStatus::kInvalid))
+                   ? 1
+                   : 0;
       }
-      const double fraction = status.empty() ? 0.0 : static_cast<double>(bad) / static_cast<double>(status.size());
+      const double fraction =
+          status.empty() ? 0.0 : static_cast<double>(bad) / static_cast<double>(status.size());
       if (fraction > kMaxDegenerateFraction) {
-        std::cerr << "shoal: " << v.name << "'s localisation from ranges was degenerate or invalid in "
+        std::cerr << "shoal: " << v.name
+                  << "'s localisation from ranges was degenerate or invalid in "
                   << std::setprecision(3) << 100.0 * fraction << "% of the rows (more than "
-                  << 100.0 * kMaxDegenerateFraction << "%): its leaders are closer than min_baseline, so its errors "
+                  << 100.0 * kMaxDegenerateFraction
+                  << "%): its leaders are closer than min_baseline, so its errors "
                   << "are not meaningful\n";
         code = 1;
       }

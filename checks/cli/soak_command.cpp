@@ -34,7 +34,8 @@ std::vector<std::string> SplitList(const std::string& text) {
 std::vector<soak::FaultLevel> ParseFault(const std::string& text) {
   const std::string form = "KIND=LEVEL[,LEVEL...], e.g. loss=0.1,0.2 or dropout=60";
   const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) ThrowParameterError("--fault", text, "expected " + form);
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    ThrowParameterError("--fault", text, "expected " + form);
   const soak::FaultKind kind = soak::ParseFaultKind(text.substr(0, eq), "--fault");
   std::vector<soak::FaultLevel> out;
   for (const std::string& item : SplitList(text.substr(eq + 1))) {
@@ -65,28 +66,40 @@ Action AddSoakCommand(CLI::App& app) {
     std::vector<std::string> formations, faults;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand(
-      "soak", "Fault-injection soak: S4, S4-morph and S3 under loss, outliers, dropouts, bias and current steps and a "
-              "leader stop (docs/soak.md)");
-  cmd->add_option("--out", o->out, "Output folder for soak.json, soak.md, soak.svg (default out/soak)");
-  cmd->add_flag("--short", o->short_run, "S4 only, one seed, 300 s runs, fewer levels: a few seconds");
-  CLI::Option* seeds = cmd->add_option("--seeds", o->seeds, "Runs per fault level (default 10; --short 1)");
-  CLI::Option* base_seed =
-      cmd->add_option("--seed", o->base_seed, "Base seed: run j uses realism.seed = SEED + j (default 1)");
-  cmd->add_option("--threads", o->threads, "Threads (0: the hardware's; the result does not depend on it)");
-  cmd->add_option("--formation", o->formations, "S4, S4-morph or S3 (repeatable or comma-separated; default all)");
+  CLI::App* cmd = app.add_subcommand("soak",
+                                     "Fault-injection soak: S4, S4-morph and S3 under loss, "
+                                     "outliers, dropouts, bias and current steps and a "
+                                     "leader stop (docs/soak.md)");
+  cmd->add_option("--out", o->out,
+                  "Output folder for soak.json, soak.md, soak.svg (default out/soak)");
+  cmd->add_flag("--short", o->short_run,
+                "S4 only, one seed, 300 s runs, fewer levels: a few seconds");
+  CLI::Option* seeds =
+      cmd->add_option("--seeds", o->seeds, "Runs per fault level (default 10; --short 1)");
+  CLI::Option* base_seed = cmd->add_option(
+      "--seed", o->base_seed, "Base seed: run j uses realism.seed = SEED + j (default 1)");
+  cmd->add_option("--threads", o->threads,
+                  "Threads (0: the hardware's; the result does not depend on it)");
+  cmd->add_option("--formation", o->formations,
+                  "S4, S4-morph or S3 (repeatable or comma-separated; default all)");
   cmd->add_option("--fault", o->faults,
-                  "KIND=LEVEL[,LEVEL...] replacing the default levels (repeatable); kinds: loss, outliers, dropout, "
+                  "KIND=LEVEL[,LEVEL...] replacing the default levels (repeatable); kinds: loss, "
+                  "outliers, dropout, "
                   "compass-bias, current-step, leader-stop, combined");
-  cmd->add_option("--duration", o->duration, "Truncate every run to this many seconds (0 = the whole mission)");
-  cmd->add_option("--threshold-floor", o->threshold_floor, "Recovery threshold floor (m; default 1)");
-  cmd->add_option("--threshold-factor", o->threshold_factor, "Recovery threshold: factor on the baseline peak (default 1.5)");
-  cmd->add_option("--hold-cycles", o->hold_cycles, "Recovered once under the threshold this many TDMA cycles (default 1)");
+  cmd->add_option("--duration", o->duration,
+                  "Truncate every run to this many seconds (0 = the whole mission)");
+  cmd->add_option("--threshold-floor", o->threshold_floor,
+                  "Recovery threshold floor (m; default 1)");
+  cmd->add_option("--threshold-factor", o->threshold_factor,
+                  "Recovery threshold: factor on the baseline peak (default 1.5)");
+  cmd->add_option("--hold-cycles", o->hold_cycles,
+                  "Recovered once under the threshold this many TDMA cycles (default 1)");
   return [o, seeds, base_seed] {
     soak::SoakOptions options = o->short_run ? soak::ShortSoakOptions() : soak::FullSoakOptions();
     if (seeds->count() > 0) options.seeds = o->seeds;
     if (base_seed->count() > 0) {
-      if (o->base_seed < 0) ThrowParameterError("--seed", std::to_string(o->base_seed), "must be >= 0");
+      if (o->base_seed < 0)
+        ThrowParameterError("--seed", std::to_string(o->base_seed), "must be >= 0");
       options.base_seed = static_cast<std::uint64_t>(o->base_seed);
     }
     options.threads = o->threads;
@@ -107,10 +120,12 @@ Action AddSoakCommand(CLI::App& app) {
       }
     }
     soak::ValidateSoakOptions(options);
-    io::OutputFolder folder(o->out, "soak");  // locked and staged before the runs; replaced as a whole below
+    io::OutputFolder folder(
+        o->out, "soak");  // locked and staged before the runs; replaced as a whole below
     const auto start = std::chrono::steady_clock::now();
     const soak::SoakReport report = soak::RunSoak(options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::vector<std::string> files = soak::WriteSoakOutputs(report, folder.staging());
     folder.Commit();
     for (std::string& f : files) f = folder.Final(f);

@@ -15,7 +15,8 @@ namespace internal {
 
 // The symmetric P with L vec(P) = -vec(Q) (column-major), symmetrised.
 template <int N>
-Eigen::Matrix<double, N, N> SolveVectorised(const Eigen::Matrix<double, N * N, N * N>& L, const Eigen::Matrix<double, N, N>& Q) {
+Eigen::Matrix<double, N, N> SolveVectorised(const Eigen::Matrix<double, N * N, N * N>& L,
+                                            const Eigen::Matrix<double, N, N>& Q) {
   constexpr int kN2 = N * N;
   Eigen::Matrix<double, kN2, 1> rhs;
   for (int i = 0; i < kN2; ++i) rhs(i) = -Q(i % N, i / N);
@@ -29,7 +30,8 @@ Eigen::Matrix<double, N, N> SolveVectorised(const Eigen::Matrix<double, N * N, N
 
 /// df/dx at x by central differences, the step 1e-6 (1 + |x_j|).
 template <int N, typename F>
-Eigen::Matrix<double, N, N> CentralDifferenceJacobian(const F& f, const Eigen::Matrix<double, N, 1>& x) {
+Eigen::Matrix<double, N, N> CentralDifferenceJacobian(const F& f,
+                                                      const Eigen::Matrix<double, N, 1>& x) {
   Eigen::Matrix<double, N, N> J;
   for (int j = 0; j < N; ++j) {
     const double h = 1e-6 * (1.0 + std::abs(x(j)));
@@ -44,7 +46,8 @@ Eigen::Matrix<double, N, N> CentralDifferenceJacobian(const F& f, const Eigen::M
 
 /// P with A^T P + P A = -Q (continuous time), symmetrised, by a Kronecker solve.
 template <int N>
-Eigen::Matrix<double, N, N> SolveLyapunov(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, N>& Q) {
+Eigen::Matrix<double, N, N> SolveLyapunov(const Eigen::Matrix<double, N, N>& A,
+                                          const Eigen::Matrix<double, N, N>& Q) {
   constexpr int kN2 = N * N;
   Eigen::Matrix<double, kN2, kN2> L = Eigen::Matrix<double, kN2, kN2>::Zero();
   for (int i = 0; i < N; ++i) {

@@ -17,13 +17,15 @@
 namespace shoal::checks {
 
 struct PathFrameEquilibrium {
-  bool converged{false};         ///< Newton's residual |f(x*)| fell below 1e-12
-  Vector6<double> state;         ///< x* = [e'_x, e'_y, u_tilde, v, r_tilde, phi]
-  double residual{0.0};          ///< |f(x*)|
-  Eigen::Matrix<double, 6, 6> jacobian;  ///< df/dx at x* (central differences)
+  bool converged{false};                          ///< Newton's residual |f(x*)| fell below 1e-12
+  Vector6<double> state;                          ///< x* = [e'_x, e'_y, u_tilde, v, r_tilde, phi]
+  double residual{0.0};                           ///< |f(x*)|
+  Eigen::Matrix<double, 6, 6> jacobian;           ///< df/dx at x* (central differences)
   std::vector<std::complex<double>> eigenvalues;  ///< sorted by real part, largest first
   /// max Re(eigenvalue) < 0: locally exponentially stable (linearised)
-  [[nodiscard]] bool stable() const { return !eigenvalues.empty() && eigenvalues.front().real() < 0.0; }
+  [[nodiscard]] bool stable() const {
+    return !eigenvalues.empty() && eigenvalues.front().real() < 0.0;
+  }
 };
 
 /// The relative equilibrium of vehicle `v`'s closed loop (its gains, inner gains and model) for a
@@ -31,8 +33,8 @@ struct PathFrameEquilibrium {
 /// components in the path frame are `current_P`, with the exact d (d_tilde = 0).
 /// @throws ParameterError unless speed is finite and > 0 and curvature and current are finite,
 /// or for a current on an arc (it turns with the path in the path frame: no equilibrium).
-PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double speed, double curvature,
-                                              const Vector2<double>& current_P);
+PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double speed,
+                                              double curvature, const Vector2<double>& current_P);
 
 /// The best quadratic invariant sets of the linearised loop with the curvature as a bounded input
 /// of arbitrary switching, |kappa| <= kappa_max: for alpha in (0, 2 min |Re eig|), the ellipsoid
@@ -42,16 +44,17 @@ PathFrameEquilibrium FindPathFrameEquilibrium(const VehicleConfig& v, double spe
 /// to measure whether the same set could be certified for the real loop (docs/closed-loop.md).
 struct EllipsoidStudy {
   double alpha{0.0};
-  std::array<double, 6> extents{};   ///< max |x_i| on the ellipsoid, sqrt(X_ii)
-  long samples{0};                   ///< boundary points x (each with kappa = +-kappa_max)
-  double linear_positive{0.0};       ///< fraction with V_dot >= 0 for the linearisation (0 by construction)
-  double nonlinear_positive{0.0};    ///< fraction with V_dot >= 0 for CalcPathFrameRates
-  double max_nonlinear_rate{0.0};    ///< max V_dot / V on the boundary, nonlinear field
+  std::array<double, 6> extents{};  ///< max |x_i| on the ellipsoid, sqrt(X_ii)
+  long samples{0};                  ///< boundary points x (each with kappa = +-kappa_max)
+  double linear_positive{
+      0.0};  ///< fraction with V_dot >= 0 for the linearisation (0 by construction)
+  double nonlinear_positive{0.0};  ///< fraction with V_dot >= 0 for CalcPathFrameRates
+  double max_nonlinear_rate{0.0};  ///< max V_dot / V on the boundary, nonlinear field
 };
 
 /// @throws ParameterError unless kappa_max > 0, alpha > 0 and samples >= 1; the loop on a
 /// straight must be stable (else there is no invariant set to study).
-EllipsoidStudy StudyInvariantEllipsoid(const VehicleConfig& v, double speed, double kappa_max, double alpha, long samples,
-                                       unsigned seed = 1);
+EllipsoidStudy StudyInvariantEllipsoid(const VehicleConfig& v, double speed, double kappa_max,
+                                       double alpha, long samples, unsigned seed = 1);
 
 }  // namespace shoal::checks

@@ -13,9 +13,11 @@ namespace shoal::checks {
 
 /// `Mode` has a `curvature`; `Segment` is {int mode; double duration}.
 template <typename Mode, typename Segment>
-void SplitByCurvature(const Mission& mission, std::vector<Mode>* modes, std::vector<Segment>* segments) {
+void SplitByCurvature(const Mission& mission, std::vector<Mode>* modes,
+                      std::vector<Segment>* segments) {
   for (const shoal::Segment& s : mission.segments()) {
-    const auto it = std::find_if(modes->begin(), modes->end(), [&](const Mode& m) { return m.curvature == s.curvature; });
+    const auto it = std::find_if(modes->begin(), modes->end(),
+                                 [&](const Mode& m) { return m.curvature == s.curvature; });
     const int mode = static_cast<int>(it - modes->begin());
     if (it == modes->end()) {
       Mode m;

@@ -73,20 +73,25 @@ double MaxRelativeRate(const proofs::ClosedLoopInputs& in, int m, double level, 
   return best;
 }
 
-proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t index, const ClosedLoopPlanOptions& o) {
+proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t index,
+                                        const ClosedLoopPlanOptions& o) {
   RequirePositive("closed_loop.alpha", o.alpha);
-  for (std::size_t i = 0; i < o.scale.size(); ++i) RequirePositive("closed_loop.scale[" + std::to_string(i) + "]", o.scale[i]);
+  for (std::size_t i = 0; i < o.scale.size(); ++i)
+    RequirePositive("closed_loop.scale[" + std::to_string(i) + "]", o.scale[i]);
   if (o.levels.size() < 2) {
-    ThrowParameterError("closed_loop.levels", std::to_string(o.levels.size()) + " levels", "must hold at least two");
+    ThrowParameterError("closed_loop.levels", std::to_string(o.levels.size()) + " levels",
+                        "must hold at least two");
   }
   for (std::size_t j = 0; j < o.levels.size(); ++j) {
     RequirePositive("closed_loop.levels[" + std::to_string(j) + "]", o.levels[j]);
     if (j > 0 && !(o.levels[j] > o.levels[j - 1])) {
-      ThrowParameterError("closed_loop.levels[" + std::to_string(j) + "]", FormatValue(o.levels[j]), "must increase");
+      ThrowParameterError("closed_loop.levels[" + std::to_string(j) + "]", FormatValue(o.levels[j]),
+                          "must increase");
     }
   }
   if (!(o.rate_fraction > 0.0 && o.rate_fraction < 1.0)) {
-    ThrowParameterError("closed_loop.rate_fraction", FormatValue(o.rate_fraction), "must be in (0, 1)");
+    ThrowParameterError("closed_loop.rate_fraction", FormatValue(o.rate_fraction),
+                        "must be in (0, 1)");
   }
   if (!(std::isfinite(o.period) && o.period >= 0.0 && o.period <= 10.0)) {
     ThrowParameterError("closed_loop.period", FormatValue(o.period), "must be in [0, 10] s");
@@ -94,42 +99,55 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
   if (!(o.hold_margin > 0.0 && o.hold_margin <= 1.0)) {
     ThrowParameterError("closed_loop.hold_margin", FormatValue(o.hold_margin), "must be in (0, 1]");
   }
-  if (o.ascent_starts < 1) ThrowParameterError("closed_loop.ascent_starts", std::to_string(o.ascent_starts), "must be >= 1");
+  if (o.ascent_starts < 1)
+    ThrowParameterError("closed_loop.ascent_starts", std::to_string(o.ascent_starts),
+                        "must be >= 1");
   if (index >= scenario.vehicles.size()) {
-    ThrowParameterError("--vehicle", std::to_string(index),
-                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+    ThrowParameterError(
+        "--vehicle", std::to_string(index),
+        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
   }
   const VehicleConfig& v = scenario.vehicles[index];
   const std::string field = "vehicles[" + std::to_string(index) + "]";
   if (scenario.realism.enabled) {
-    ThrowParameterError("realism.enabled", "true", "the closed-loop certificate is for the continuous loop of Ch. 4, not the Ch. 6 realism");
+    ThrowParameterError(
+        "realism.enabled", "true",
+        "the closed-loop certificate is for the continuous loop of Ch. 4, not the Ch. 6 realism");
   }
   if (v.role != VehicleRole::kLeader) {
     ThrowParameterError(field + ".role", "follower",
-                        "must be a mission leader: a follower's target is another vehicle, not a mission of lines and arcs");
+                        "must be a mission leader: a follower's target is another vehicle, not a "
+                        "mission of lines and arcs");
   }
   if (v.controller != ControllerKind::kOuterInner) {
-    ThrowParameterError(field + ".controller.type", v.controller == ControllerKind::kHeadingSurge ? "heading-surge" : "full-information",
-                        "must be outer-inner: the certificate is for (4.11) with (4.22)");
+    ThrowParameterError(
+        field + ".controller.type",
+        v.controller == ControllerKind::kHeadingSurge ? "heading-surge" : "full-information",
+        "must be outer-inner: the certificate is for (4.11) with (4.22)");
   }
   if (v.control_rate > 0.0 && !(o.period > 0.0)) {
     ThrowParameterError(field + ".controller.rate", FormatValue(v.control_rate),
-                        "must be 0 (continuous): the sampled law needs the sampled certificate (--prop sampled, docs/sampled.md)");
+                        "must be 0 (continuous): the sampled law needs the sampled certificate "
+                        "(--prop sampled, docs/sampled.md)");
   }
   if (v.inner_rate > 0.0) {
-    ThrowParameterError(field + ".controller.inner_rate", FormatValue(v.inner_rate),
-                        "must be 0: the certificates take (4.22) continuous (a sampled inner loop is not covered)");
+    ThrowParameterError(
+        field + ".controller.inner_rate", FormatValue(v.inner_rate),
+        "must be 0: the certificates take (4.22) continuous (a sampled inner loop is not covered)");
   }
-  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone || !v.perturbation.manoeuvre.empty()) {
+  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone ||
+      !v.perturbation.manoeuvre.empty()) {
     ThrowParameterError(field + ".perturbation", "(scheduled)",
-                        "must be none: a scheduled current, estimate error or manoeuvre is not covered by the certificate");
+                        "must be none: a scheduled current, estimate error or manoeuvre is not "
+                        "covered by the certificate");
   }
   // The exogenous inputs: the current's magnitude and the estimate error the vehicle's d source
   // leaves (exact: none; target-velocity ignores the current, so d - d_hat = -Vc).
   const double current = v.in_current ? scenario.current_I.norm() : 0.0;
   if (v.disturbance == DisturbanceSource::kZero) {
     ThrowParameterError(field + ".controller.disturbance", "zero",
-                        "must be exact or target-velocity: d_hat = 0 leaves |d - d_hat| = |pd_dot - Vc|, about the speed, "
+                        "must be exact or target-velocity: d_hat = 0 leaves |d - d_hat| = |pd_dot "
+                        "- Vc|, about the speed, "
                         "which no set of this certificate holds");
   }
   proofs::ClosedLoopInputs in;
@@ -147,12 +165,14 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
   const OuterLoopController<double> outer(v.outer);
   const InnerLoopController<double> inner(v.model, v.inner);
   Matrix6 weight = Matrix6::Zero();
-  for (int i = 0; i < 6; ++i) weight(i, i) = 1.0 / (o.scale[static_cast<std::size_t>(i)] * o.scale[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 6; ++i)
+    weight(i, i) =
+        1.0 / (o.scale[static_cast<std::size_t>(i)] * o.scale[static_cast<std::size_t>(i)]);
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
     proofs::ClosedLoopMode& mode = in.modes[m];
     const auto f = [&](const Vector6<double>& x) {
-      return CalcPathFramePhysicalRates<double>(outer, inner, x, in.speed, mode.curvature, Vector2<double>::Zero(),
-                                                Vector2<double>::Zero());
+      return CalcPathFramePhysicalRates<double>(outer, inner, x, in.speed, mode.curvature,
+                                                Vector2<double>::Zero(), Vector2<double>::Zero());
     };
     // Newton from the target's own motion (e' = 0, u = V, heading along the path, r = kappa V),
     // the step limited to 0.5 in norm.
@@ -171,23 +191,27 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
     const double slowest = A.eigenvalues().real().maxCoeff();
     if (!(residual <= 1e-9) || !(slowest < 0.0)) {
       ThrowParameterError(field + ".controller", "(gains)",
-                          "give a loop with no stable equilibrium on curvature " + FormatValue(mode.curvature) +
-                              " (residual " + FormatValue(residual) + ", max Re eig " + FormatValue(slowest) +
+                          "give a loop with no stable equilibrium on curvature " +
+                              FormatValue(mode.curvature) + " (residual " + FormatValue(residual) +
+                              ", max Re eig " + FormatValue(slowest) +
                               "): there is no invariant set to certify");
     }
     const Matrix6 P = SolveLyapunov<6>(A + 0.5 * o.alpha * Matrix6::Identity(), weight);
     const Eigen::LLT<Matrix6> llt(P);
     if (llt.info() != Eigen::Success) {
       ThrowParameterError("closed_loop.alpha", FormatValue(o.alpha),
-                          "gives no positive definite V on curvature " + FormatValue(mode.curvature) +
-                              ": it must be below twice the slowest decay of the loop (" + FormatValue(-slowest) + " 1/s)");
+                          "gives no positive definite V on curvature " +
+                              FormatValue(mode.curvature) +
+                              ": it must be below twice the slowest decay of the loop (" +
+                              FormatValue(-slowest) + " 1/s)");
     }
     mode.centre = x;
     mode.factor = Matrix6(llt.matrixU());
     mode.levels = o.levels;
     mode.rates.clear();
     for (std::size_t j = 0; j + 1 < o.levels.size(); ++j) {
-      const double decay = -MaxRelativeRate(in, static_cast<int>(m), o.levels[j + 1], o.ascent_starts);
+      const double decay =
+          -MaxRelativeRate(in, static_cast<int>(m), o.levels[j + 1], o.ascent_starts);
       // A band that does not decrease gets a small positive rate: the certificate then fails there.
       mode.rates.push_back(decay > 0.0 ? o.rate_fraction * decay : 1e-6);
     }
@@ -199,9 +223,11 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
     in.command_rate_bound = {1.0, 1.0};
     in.state_rate_bound = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
     const proofs::ClosedLoopHoldRates command = proofs::EncloseClosedLoopHoldRates(in);
-    for (std::size_t i = 0; i < 2; ++i) in.command_rate_bound[i] = (1.0 + o.hold_margin) * command.command[i] + 1e-9;
+    for (std::size_t i = 0; i < 2; ++i)
+      in.command_rate_bound[i] = (1.0 + o.hold_margin) * command.command[i] + 1e-9;
     const proofs::ClosedLoopHoldRates state = proofs::EncloseClosedLoopHoldRates(in);
-    for (std::size_t i = 0; i < 6; ++i) in.state_rate_bound[i] = (1.0 + o.hold_margin) * state.state[i] + 1e-9;
+    for (std::size_t i = 0; i < 6; ++i)
+      in.state_rate_bound[i] = (1.0 + o.hold_margin) * state.state[i] + 1e-9;
   }
   return in;
 }

@@ -29,7 +29,7 @@ struct ClosedLoopPlanOptions {
   /// Each band's rate is this fraction of the smallest decay -V_dot / V the ascent finds on the
   /// band's outer level set.
   double rate_fraction{0.5};
-  int ascent_starts{48};  ///< seeded starts of the local ascent per level set
+  int ascent_starts{48};    ///< seeded starts of the local ascent per level set
   long max_boxes{4000000};  ///< the certificate's budget per band
   /// > 0: plan the sampled certificate (issue 16) for (4.11) sampled and held every `period`
   /// seconds, whatever the scenario's controller.rate; the same V, levels and rates as the
@@ -45,10 +45,12 @@ double MaxRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double 
 
 /// @throws ParameterError, naming the field, for a vehicle this certificate does not cover: an
 /// index past the scenario's, a follower, a heading-surge or full-information controller, a
-/// sampled (`rate` > 0) one unless options.period > 0, an `inner_rate` > 0, a scheduled perturbation or manoeuvre, the Ch. 6 realism,
-/// a d estimate of zero (`disturbance: zero`), a loop with no stable equilibrium on a curvature of
-/// the mission, or options out of range. A current on the vehicle becomes the input bound.current
-/// (its magnitude), and with `disturbance: target-velocity` also bound.d_tilde (the same).
-proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t vehicle, const ClosedLoopPlanOptions& options = {});
+/// sampled (`rate` > 0) one unless options.period > 0, an `inner_rate` > 0, a scheduled
+/// perturbation or manoeuvre, the Ch. 6 realism, a d estimate of zero (`disturbance: zero`), a loop
+/// with no stable equilibrium on a curvature of the mission, or options out of range. A current on
+/// the vehicle becomes the input bound.current (its magnitude), and with `disturbance:
+/// target-velocity` also bound.d_tilde (the same).
+proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t vehicle,
+                                        const ClosedLoopPlanOptions& options = {});
 
 }  // namespace shoal::checks

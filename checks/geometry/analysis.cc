@@ -14,8 +14,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<Vector2<double>> Positions(const SimulationResult& r, const std::string& name, const char* x,
-                                       const char* y) {
+std::vector<Vector2<double>> Positions(const SimulationResult& r, const std::string& name,
+                                       const char* x, const char* y) {
   const std::vector<double>& cx = r.Column(name + "/" + x);
   const std::vector<double>& cy = r.Column(name + "/" + y);
   std::vector<Vector2<double>> out(cx.size());
@@ -32,7 +32,8 @@ int DefaultGcv(const Scenario& s) {
   }
   int best = -1;
   for (std::size_t i = 0; i < count.size(); ++i) {
-    if (count[i] > 0 && (best < 0 || count[i] > count[static_cast<std::size_t>(best)])) best = static_cast<int>(i);
+    if (count[i] > 0 && (best < 0 || count[i] > count[static_cast<std::size_t>(best)]))
+      best = static_cast<int>(i);
   }
   return best;
 }
@@ -40,26 +41,32 @@ int DefaultGcv(const Scenario& s) {
 std::string Key(const proofs::Prop42Inputs& in) {
   std::ostringstream key;
   key.precision(17);
-  for (double x : {in.k11.lo, in.k12.lo, in.k22.lo, in.n.lo, in.delta.lo, in.theta.lo, in.u_tilde, in.v, in.d_tilde,
-                   in.w, in.inner_factor, static_cast<double>(in.max_boxes)}) {
+  for (double x : {in.k11.lo, in.k12.lo, in.k22.lo, in.n.lo, in.delta.lo, in.theta.lo, in.u_tilde,
+                   in.v, in.d_tilde, in.w, in.inner_factor, static_cast<double>(in.max_boxes)}) {
     key << x << ",";
   }
   return key.str();
 }
 
-CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult& r, const Tracks& tracks,
-                                      const GeometryOptions& options) {
+CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult& r,
+                                      const Tracks& tracks, const GeometryOptions& options) {
   const CertifyOptions& c = options.certify;
   CertifiedSeparation out;
   out.from = c.from;
   out.assumptions = {
-      "the model (3.11)-(3.13) with a constant current and the outer loop (4.11) (assumptions of Prop. 4.2)",
-      std::string("each vehicle's input bounds hold on [from, end]; where the provenance says measured or ") +
-          "assumed, that is an observation of this run or an assumption, not a proof (standing: conditional)",
-      std::string("each vehicle is inside its ball at t = from, so it stays inside (the ball is forward invariant: ") +
+      "the model (3.11)-(3.13) with a constant current and the outer loop (4.11) (assumptions of "
+      "Prop. 4.2)",
+      std::string("each vehicle's input bounds hold on [from, end]; where the provenance says "
+                  "measured or ") +
+          "assumed, that is an observation of this run or an assumption, not a proof (standing: "
+          "conditional)",
+      std::string("each vehicle is inside its ball at t = from, so it stays inside (the ball is "
+                  "forward invariant: ") +
           "V decreases outside it); checked against this run",
-      std::string("between samples the targets move along straight chords; the deviation of the sampled target ") +
-          "path from its chords is bounded by chord_allowance = max |c[k+1] - 2 c[k] + c[k-1]| / 8, measured",
+      std::string("between samples the targets move along straight chords; the deviation of the "
+                  "sampled target ") +
+          "path from its chords is bounded by chord_allowance = max |c[k+1] - 2 c[k] + c[k-1]| / "
+          "8, measured",
       "footprints lie within their circumradius of the vehicle's centre"};
   const std::size_t n = s.vehicles.size();
   std::size_t k_from = 0;
@@ -111,14 +118,16 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     for (std::size_t k = k_from; k < r.time.size(); ++k) {
       if (e[k] > ball.max_e_after_from) ball.max_e_after_from = e[k], ball.t_max_e = r.time[k];
       if (k > k_from && k + 1 < r.time.size()) {
-        ball.chord_allowance = std::max(ball.chord_allowance, (pd[k + 1] - 2.0 * pd[k] + pd[k - 1]).norm() / 8.0);
+        ball.chord_allowance =
+            std::max(ball.chord_allowance, (pd[k + 1] - 2.0 * pd[k] + pd[k - 1]).norm() / 8.0);
       }
     }
     balls[i].name = v.name;
     balls[i].centres.assign(pd.begin(), pd.end());
     if (v.controller == ControllerKind::kHeadingSurge) {
       ball.prop42_verdict = "not applicable";
-      ball.prop42_detail = "the heading-surge law (6.2)-(6.5) is not the outer loop (4.11) of Prop. 4.2";
+      ball.prop42_detail =
+          "the heading-surge law (6.2)-(6.5) is not the outer loop (4.11) of Prop. 4.2";
       all_passed = false;
       out.balls.push_back(ball);
       continue;
@@ -132,7 +141,8 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     ball.prop42_verdict = proofs::ToString(cert.verdict());
     for (const proofs::Obligation& o : cert.obligations) {
       if (o.verdict != proofs::Verdict::kPassed) {
-        ball.prop42_detail += (ball.prop42_detail.empty() ? "" : "; ") + o.name + " " + proofs::ToString(o.verdict) +
+        ball.prop42_detail += (ball.prop42_detail.empty() ? "" : "; ") + o.name + " " +
+                              proofs::ToString(o.verdict) +
                               (o.detail.empty() ? "" : " (" + o.detail + ")");
       }
     }
@@ -149,7 +159,8 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
   if (!all_passed) {
     out.verdict = any_failed ? "failed" : "inconclusive";
     for (const VehicleBall& b : out.balls) {
-      if (b.prop42_verdict != "passed") out.detail += b.name + ": Prop. 4.2 " + b.prop42_verdict + "; ";
+      if (b.prop42_verdict != "passed")
+        out.detail += b.name + ": Prop. 4.2 " + b.prop42_verdict + "; ";
     }
     out.detail += "no certified ball for every vehicle, so no separation proof";
     return out;
@@ -157,8 +168,9 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
   for (const VehicleBall& b : out.balls) {
     if (b.max_e_after_from > b.ultimate_bound_e) {
       out.verdict = "failed";
-      out.detail = b.name + " is outside its certified ball in this run: |e| = " + FormatValue(b.max_e_after_from) +
-                   " m > " + FormatValue(b.ultimate_bound_e) + " m at t = " + FormatValue(b.t_max_e) +
+      out.detail = b.name + " is outside its certified ball in this run: |e| = " +
+                   FormatValue(b.max_e_after_from) + " m > " + FormatValue(b.ultimate_bound_e) +
+                   " m at t = " + FormatValue(b.t_max_e) +
                    " s, so the assumed input bounds (or the start inside the ball) do not hold";
       return out;
     }
@@ -178,13 +190,15 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     // The chord allowance between samples is measured too.
     out.rests_on.emplace_back("chord_allowance (measured)");
     out.standing = "conditional";
-    out.detail = "the balls grown by the footprints never meet on [" + FormatValue(r.time[k_from]) + ", " +
-                 FormatValue(r.time.back()) + "] s: certified margin >= " + FormatValue(out.proof.margin) + " m";
+    out.detail = "the balls grown by the footprints never meet on [" + FormatValue(r.time[k_from]) +
+                 ", " + FormatValue(r.time.back()) +
+                 "] s: certified margin >= " + FormatValue(out.proof.margin) + " m";
   } else {
     out.verdict = "failed";
-    out.detail = "the balls of " + s.vehicles[static_cast<std::size_t>(out.proof.fail_i)].name + " and " +
-                 s.vehicles[static_cast<std::size_t>(out.proof.fail_j)].name + " may meet between t = " +
-                 FormatValue(out.proof.fail_t_start) + " and " + FormatValue(out.proof.fail_t_end) +
+    out.detail = "the balls of " + s.vehicles[static_cast<std::size_t>(out.proof.fail_i)].name +
+                 " and " + s.vehicles[static_cast<std::size_t>(out.proof.fail_j)].name +
+                 " may meet between t = " + FormatValue(out.proof.fail_t_start) + " and " +
+                 FormatValue(out.proof.fail_t_end) +
                  " s (margin >= " + FormatValue(out.proof.fail_margin) + " m)";
   }
   return out;
@@ -195,22 +209,27 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
 void ValidateGeometryOptions(const GeometryOptions& o, const Scenario& scenario) {
   ValidateFootprint(o.footprint, "--footprint");
   for (const auto& [name, f] : o.footprints) {
-    if (FindVehicle(scenario, name) < 0) ThrowParameterError("--vehicle-footprint", name, "no vehicle has this name");
+    if (FindVehicle(scenario, name) < 0)
+      ThrowParameterError("--vehicle-footprint", name, "no vehicle has this name");
     ValidateFootprint(f, "--vehicle-footprint " + name);
   }
   if (o.min_separation) RequireNonNegative("--min-separation", *o.min_separation);
   RequireNonNegative("--search-radius", o.search_radius);
   if (!std::isnan(o.min_turn_radius) && !(o.min_turn_radius > 0.0)) {
-    ThrowParameterError("--min-turn-radius", FormatValue(o.min_turn_radius), "must be > 0 (inf: straight paths only)");
+    ThrowParameterError("--min-turn-radius", FormatValue(o.min_turn_radius),
+                        "must be > 0 (inf: straight paths only)");
   }
   if (!(o.weak_angle > 0.0 && o.weak_angle <= 1.5707963267948966)) {
-    ThrowParameterError("--weak-angle", FormatValue(o.weak_angle * 180.0 / 3.14159265358979323846) + " deg",
+    ThrowParameterError("--weak-angle",
+                        FormatValue(o.weak_angle * 180.0 / 3.14159265358979323846) + " deg",
                         "must lie in (0, 90] deg");
   }
   RequirePositive("--acoustic-range", o.acoustic_range);
-  if (!o.gcv.empty() && FindVehicle(scenario, o.gcv) < 0) ThrowParameterError("--gcv", o.gcv, "no vehicle has this name");
+  if (!o.gcv.empty() && FindVehicle(scenario, o.gcv) < 0)
+    ThrowParameterError("--gcv", o.gcv, "no vehicle has this name");
   const CertifyOptions& c = o.certify;
-  if (!(c.theta > 0.0 && c.theta < 1.0)) ThrowParameterError("--theta", FormatValue(c.theta), "must lie inside (0, 1)");
+  if (!(c.theta > 0.0 && c.theta < 1.0))
+    ThrowParameterError("--theta", FormatValue(c.theta), "must lie inside (0, 1)");
   RequireNonNegative("--certify-from", c.from);
   if (!(c.bound_factor >= 1.0) || !std::isfinite(c.bound_factor)) {
     ThrowParameterError("--bound-factor", FormatValue(c.bound_factor), "must be finite and >= 1");
@@ -218,15 +237,18 @@ void ValidateGeometryOptions(const GeometryOptions& o, const Scenario& scenario)
   if (!(c.inner_factor > 1.0) || !std::isfinite(c.inner_factor)) {
     ThrowParameterError("--inner-factor", FormatValue(c.inner_factor), "must be finite and > 1");
   }
-  if (c.max_boxes < 1) ThrowParameterError("--max-boxes", std::to_string(c.max_boxes), "must be >= 1");
+  if (c.max_boxes < 1)
+    ThrowParameterError("--max-boxes", std::to_string(c.max_boxes), "must be >= 1");
   auto check = [](const InputBounds& b, const std::string& where) {
-    for (const auto& [name, value] : {std::pair{"u_tilde", b.u_tilde}, {"v", b.v}, {"d_tilde", b.d_tilde}}) {
+    for (const auto& [name, value] :
+         {std::pair{"u_tilde", b.u_tilde}, {"v", b.v}, {"d_tilde", b.d_tilde}}) {
       if (!std::isnan(value)) RequireNonNegative(where + " " + name, value);
     }
   };
   check(c.all, "bound");
   for (const auto& [name, b] : c.per_vehicle) {
-    if (FindVehicle(scenario, name) < 0) ThrowParameterError("--vehicle-bounds", name, "no vehicle has this name");
+    if (FindVehicle(scenario, name) < 0)
+      ThrowParameterError("--vehicle-bounds", name, "no vehicle has this name");
     check(b, "--vehicle-bounds " + name);
   }
 }
@@ -236,7 +258,8 @@ int GeometryReport::ExitCode() const {
   return (separation_violated() || certified_failed || acoustic.violations > 0 || diverged) ? 1 : 0;
 }
 
-Tracks MakeTracks(const Scenario& scenario, const SimulationResult& result, const GeometryOptions& options) {
+Tracks MakeTracks(const Scenario& scenario, const SimulationResult& result,
+                  const GeometryOptions& options) {
   Tracks tracks;
   tracks.t = result.time;
   for (const VehicleConfig& v : scenario.vehicles) {
@@ -269,7 +292,8 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
   report.separation_options.keep_series = scenario.vehicles.size() <= 16;
   report.separation = CalcMissionSeparation(report.tracks, report.separation_options);
 
-  const double radius = std::isnan(options.min_turn_radius) ? MissionMinTurnRadius(scenario) : options.min_turn_radius;
+  const double radius = std::isnan(options.min_turn_radius) ? MissionMinTurnRadius(scenario)
+                                                            : options.min_turn_radius;
   report.design = CheckFormationDesign(scenario, radius);
 
   report.weak_angle = options.weak_angle;
@@ -298,15 +322,21 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
       if (static_cast<int>(i) == acoustic.gcv) continue;
       // Served: it relays for the vehicle, follows it (USBL fix, broadcasts), or is followed by it.
       const bool relays = !v.follower.relay.empty() && v.follower.relay == g.name;
-      const bool follows = std::find(g.follower.follows.begin(), g.follower.follows.end(), v.name) != g.follower.follows.end();
-      const bool followed = std::find(v.follower.follows.begin(), v.follower.follows.end(), g.name) != v.follower.follows.end();
-      if (!(relays || (g.role != VehicleRole::kLeader && follows) || (v.role != VehicleRole::kLeader && followed))) continue;
+      const bool follows = std::find(g.follower.follows.begin(), g.follower.follows.end(),
+                                     v.name) != g.follower.follows.end();
+      const bool followed = std::find(v.follower.follows.begin(), v.follower.follows.end(),
+                                      g.name) != v.follower.follows.end();
+      if (!(relays || (g.role != VehicleRole::kLeader && follows) ||
+            (v.role != VehicleRole::kLeader && followed)))
+        continue;
       acoustic.served.push_back(static_cast<int>(i));
-      acoustic.reach.push_back(CheckAcousticReach(result.time, pg, Positions(result, v.name, "x", "y"), options.acoustic_range));
+      acoustic.reach.push_back(CheckAcousticReach(
+          result.time, pg, Positions(result, v.name, "x", "y"), options.acoustic_range));
       acoustic.violations += static_cast<long>(acoustic.reach.back().violations.size());
     }
   }
-  if (options.certify.enabled) report.certified = CertifySeparation(scenario, result, report.tracks, options);
+  if (options.certify.enabled)
+    report.certified = CertifySeparation(scenario, result, report.tracks, options);
   return report;
 }
 

@@ -39,8 +39,8 @@ struct InputBounds {
 
 struct CertifyOptions {
   bool enabled{true};
-  double theta{0.9};         ///< theta of Prop. 4.2, in (0, 1)
-  double inner_factor{1.05}; ///< Prop42Inputs::inner_factor
+  double theta{0.9};          ///< theta of Prop. 4.2, in (0, 1)
+  double inner_factor{1.05};  ///< Prop42Inputs::inner_factor
   int max_boxes{400000};
   /// The proof covers [from, end]: after the start-up transient (s), >= 0.
   double from{60.0};
@@ -57,10 +57,10 @@ struct GeometryOptions {
   std::map<std::string, Footprint> footprints;  ///< per vehicle name
   std::optional<double> min_separation;         ///< safety radius (m)
   double search_radius{50.0};                   ///< SeparationOptions::search_radius (m)
-  double min_turn_radius{NAN};                  ///< design check (m); NaN = the mission's tightest arc
-  double weak_angle{0.2617993877991494};        ///< weak localisation below this (rad; 15 deg)
-  double acoustic_range{50.0};                  ///< m
-  std::string gcv;                              ///< "" = the vehicle most often named as relay
+  double min_turn_radius{NAN};            ///< design check (m); NaN = the mission's tightest arc
+  double weak_angle{0.2617993877991494};  ///< weak localisation below this (rad; 15 deg)
+  double acoustic_range{50.0};            ///< m
+  std::string gcv;                        ///< "" = the vehicle most often named as relay
   CertifyOptions certify;
 };
 
@@ -73,13 +73,13 @@ struct VehicleBall {
   InputBounds bounds;
   /// "bound.u_tilde", "bound.v", "bound.d_tilde" (and "bound.w" when used) -> where from
   std::map<std::string, proofs::Provenance> provenance;
-  std::string prop42_verdict;   ///< "passed", "failed", "inconclusive", or "not applicable"
+  std::string prop42_verdict;  ///< "passed", "failed", "inconclusive", or "not applicable"
   std::string prop42_detail;
-  double ultimate_bound_e{NAN}; ///< certified |e| bound (m), Prop. 4.2 conclusion
-  double circumradius{0.0};     ///< footprint (m)
-  double chord_allowance{0.0};  ///< target path vs its chords between samples (m), measured
-  double radius{NAN};           ///< ultimate_bound_e + circumradius + chord_allowance (m)
-  double max_e_after_from{0.0}; ///< measured max |e| on [from, end] (m)
+  double ultimate_bound_e{NAN};  ///< certified |e| bound (m), Prop. 4.2 conclusion
+  double circumradius{0.0};      ///< footprint (m)
+  double chord_allowance{0.0};   ///< target path vs its chords between samples (m), measured
+  double radius{NAN};            ///< ultimate_bound_e + circumradius + chord_allowance (m)
+  double max_e_after_from{0.0};  ///< measured max |e| on [from, end] (m)
   double t_max_e{0.0};
 };
 
@@ -105,8 +105,8 @@ struct RangeFollowerReport {
 struct AcousticReport {
   int gcv{-1};  ///< vehicle index, -1 when the scenario has no relay
   double range{0.0};
-  std::vector<int> served;          ///< vehicle indices
-  std::vector<ReachResult> reach;   ///< per served vehicle
+  std::vector<int> served;         ///< vehicle indices
+  std::vector<ReachResult> reach;  ///< per served vehicle
   long violations{0};
 };
 
@@ -136,7 +136,8 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
                                const GeometryOptions& options);
 
 /// The scenario's tracks with the options' footprints (positions x, y and heading psi).
-Tracks MakeTracks(const Scenario& scenario, const SimulationResult& result, const GeometryOptions& options);
+Tracks MakeTracks(const Scenario& scenario, const SimulationResult& result,
+                  const GeometryOptions& options);
 
 /// geometry.json: every check's result; non-finite numbers are null.
 std::string FormatGeometryJson(const GeometryReport& report);

@@ -34,8 +34,8 @@ int Orientation(const Vector2<double>& a, const Vector2<double>& b, const Vector
 }
 
 template <typename K>
-double SquaredDistance(const Vector2<double>& a0, const Vector2<double>& a1, const Vector2<double>& b0,
-                       const Vector2<double>& b1) {
+double SquaredDistance(const Vector2<double>& a0, const Vector2<double>& a1,
+                       const Vector2<double>& b0, const Vector2<double>& b1) {
   const typename K::Segment_2 a(ToPoint<K>(a0), ToPoint<K>(a1));
   const typename K::Segment_2 b(ToPoint<K>(b0), ToPoint<K>(b1));
   return CGAL::to_double(CGAL::squared_distance(a, b));
@@ -49,8 +49,8 @@ double PointDistance2(const Vector2<double>& a, const Vector2<double>& b) {
 // Parameters (s, u) in [0, 1]^2 of the closest points of [p0, p1] and [q0, q1], in doubles
 // (Ericson, Real-Time Collision Detection, 5.1.9). Used only to place the closest approach in
 // time; the distance itself comes from CGAL.
-double ClosestParameter(const Vector2<double>& p0, const Vector2<double>& p1, const Vector2<double>& q0,
-                        const Vector2<double>& q1) {
+double ClosestParameter(const Vector2<double>& p0, const Vector2<double>& p1,
+                        const Vector2<double>& q0, const Vector2<double>& q1) {
   const Vector2<double> d1 = p1 - p0;
   const Vector2<double> d2 = q1 - q0;
   const Vector2<double> r = p0 - q0;
@@ -97,9 +97,12 @@ double FirstParameterInside(const Vector2<double>& r0, const Vector2<double>& r1
 int OrientationSign(const Vector2<double>& a, const Vector2<double>& b, const Vector2<double>& c,
                     KernelKind kernel) {
   switch (kernel) {
-    case KernelKind::kInexact: return Orientation<Inexact>(a, b, c);
-    case KernelKind::kEpick: return Orientation<Epick>(a, b, c);
-    case KernelKind::kEpeck: return Orientation<Epeck>(a, b, c);
+    case KernelKind::kInexact:
+      return Orientation<Inexact>(a, b, c);
+    case KernelKind::kEpick:
+      return Orientation<Epick>(a, b, c);
+    case KernelKind::kEpeck:
+      return Orientation<Epeck>(a, b, c);
   }
   return 0;
 }
@@ -112,9 +115,12 @@ int CalcDisambiguationSideExact(const Vector2<double>& p1_I, const Vector2<doubl
 
 double PointSquaredDistance(const Vector2<double>& a, const Vector2<double>& b, KernelKind kernel) {
   switch (kernel) {
-    case KernelKind::kInexact: return PointDistance2<Inexact>(a, b);
-    case KernelKind::kEpick: return PointDistance2<Epick>(a, b);
-    case KernelKind::kEpeck: return PointDistance2<Epeck>(a, b);
+    case KernelKind::kInexact:
+      return PointDistance2<Inexact>(a, b);
+    case KernelKind::kEpick:
+      return PointDistance2<Epick>(a, b);
+    case KernelKind::kEpeck:
+      return PointDistance2<Epeck>(a, b);
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -123,9 +129,12 @@ double SegmentSquaredDistance(const Vector2<double>& a0, const Vector2<double>& 
                               const Vector2<double>& b0, const Vector2<double>& b1,
                               KernelKind kernel) {
   switch (kernel) {
-    case KernelKind::kInexact: return SquaredDistance<Inexact>(a0, a1, b0, b1);
-    case KernelKind::kEpick: return SquaredDistance<Epick>(a0, a1, b0, b1);
-    case KernelKind::kEpeck: return SquaredDistance<Epeck>(a0, a1, b0, b1);
+    case KernelKind::kInexact:
+      return SquaredDistance<Inexact>(a0, a1, b0, b1);
+    case KernelKind::kEpick:
+      return SquaredDistance<Epick>(a0, a1, b0, b1);
+    case KernelKind::kEpeck:
+      return SquaredDistance<Epeck>(a0, a1, b0, b1);
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -230,13 +239,15 @@ bool MovingBallsStayApart(const Vector2<double>& a0, const Vector2<double>& a1, 
 }
 
 double MovingBallsMarginLowerBound(const Vector2<double>& a0, const Vector2<double>& a1, double ra,
-                                   const Vector2<double>& b0, const Vector2<double>& b1, double rb) {
+                                   const Vector2<double>& b0, const Vector2<double>& b1,
+                                   double rb) {
   const auto [d2, r2] = RelativeMotion(a0, a1, ra, b0, b1, rb);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   // sqrt is correctly rounded: one step down from the sqrt of the enclosure's lower end is a
   // lower bound on the distance, one step up from the sqrt of the radius' upper end an upper
   // bound on ra + rb, and one step down after the subtraction keeps the difference a lower bound.
-  const double distance_lo = std::nextafter(std::sqrt(std::max(CGAL::to_interval(d2).first, 0.0)), -kInf);
+  const double distance_lo =
+      std::nextafter(std::sqrt(std::max(CGAL::to_interval(d2).first, 0.0)), -kInf);
   const double radius_hi = std::nextafter(std::sqrt(CGAL::to_interval(r2).second), kInf);
   return std::nextafter(distance_lo - radius_hi, -kInf);
 }

@@ -15,16 +15,18 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool HasClosedForm(const VehicleConfig& v) {
-  return v.role == VehicleRole::kLeader ||
-         (v.role == VehicleRole::kRelativePosition && v.follower.strategy == PathStrategy::kStrategy3);
+  return v.role == VehicleRole::kLeader || (v.role == VehicleRole::kRelativePosition &&
+                                            v.follower.strategy == PathStrategy::kStrategy3);
 }
 
 // (dx, dy) of a vehicle with a closed form: the leader's own target is (0, 0).
 std::pair<double, double> Offsets(const VehicleConfig& v) {
-  return v.role == VehicleRole::kLeader ? std::pair(0.0, 0.0) : std::pair(v.follower.dx, v.follower.dy);
+  return v.role == VehicleRole::kLeader ? std::pair(0.0, 0.0)
+                                        : std::pair(v.follower.dx, v.follower.dy);
 }
 
-double ConstructedDistance(const std::vector<Vector2<double>>& targets, std::size_t i, std::size_t j) {
+double ConstructedDistance(const std::vector<Vector2<double>>& targets, std::size_t i,
+                           std::size_t j) {
   return std::sqrt(PointSquaredDistance(targets[i], targets[j], KernelKind::kEpeck));
 }
 
@@ -67,7 +69,8 @@ std::pair<double, double> GridMinimum(F f, const std::vector<double>& grid) {
 
 }  // namespace
 
-double CalcStrategy3TargetDistance(double dx_i, double dy_i, double dx_j, double dy_j, double kappa) {
+double CalcStrategy3TargetDistance(double dx_i, double dy_i, double dx_j, double dy_j,
+                                   double kappa) {
   const double D = dx_i - dx_j;
   const double chord = D * Sinc(0.5 * kappa * D);  // 2 sin(kappa D / 2) / kappa
   const double lateral = dy_i - dy_j;
@@ -79,7 +82,7 @@ std::vector<Vector2<double>> CalcSteadyStateTargets(const Scenario& scenario, do
   const std::size_t n = scenario.vehicles.size();
   std::vector<Vector2<double>> targets(n, Vector2<double>(kNaN, kNaN));
   const LeaderBroadcast<double> broadcast{1.0, 0.0, kappa};  // V_L = 1: w_L = kappa
-  const Vector2<double> usbl_B = Vector2<double>::Zero();  // offset_I does not depend on it
+  const Vector2<double> usbl_B = Vector2<double>::Zero();    // offset_I does not depend on it
   Strategy3Options options;
   options.max_curvature = std::max(options.max_curvature, std::abs(kappa));
   // Leaders and strategy-3 followers first, then range-only followers in graph order (the
@@ -88,8 +91,9 @@ std::vector<Vector2<double>> CalcSteadyStateTargets(const Scenario& scenario, do
     const VehicleConfig& v = scenario.vehicles[i];
     if (v.role == VehicleRole::kLeader) targets[i] = Vector2<double>::Zero();
     if (HasClosedForm(v) && v.role != VehicleRole::kLeader) {
-      targets[i] = CalcStrategy3Target(broadcast, usbl_B, 0.0, v.follower.dx, v.follower.dy, options)
-                       .offset_I;
+      targets[i] =
+          CalcStrategy3Target(broadcast, usbl_B, 0.0, v.follower.dx, v.follower.dy, options)
+              .offset_I;
     }
   }
   for (std::size_t pass = 0; pass < n; ++pass) {
@@ -116,10 +120,12 @@ double MissionMinTurnRadius(const Scenario& scenario) {
   return radius;
 }
 
-FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_turn_radius, int samples) {
+FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_turn_radius,
+                                           int samples) {
   ValidateScenario(scenario);
   if (!(min_turn_radius > 0.0) || std::isnan(min_turn_radius)) {
-    ThrowParameterError("--min-turn-radius", FormatValue(min_turn_radius), "must be > 0 (inf: straight paths only)");
+    ThrowParameterError("--min-turn-radius", FormatValue(min_turn_radius),
+                        "must be > 0 (inf: straight paths only)");
   }
   if (samples < 3) ThrowParameterError("design.samples", std::to_string(samples), "must be >= 3");
   FormationDesignReport report;
@@ -127,8 +133,10 @@ FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_
   report.samples = samples;
   const double kappa_max = 1.0 / min_turn_radius;
   std::vector<double> grid;
-  for (int k = 0; k < samples; ++k) grid.push_back(-kappa_max + 2.0 * kappa_max * k / (samples - 1));
-  if (samples % 2 == 1) grid[static_cast<std::size_t>(samples / 2)] = 0.0;  // the straight line, exactly
+  for (int k = 0; k < samples; ++k)
+    grid.push_back(-kappa_max + 2.0 * kappa_max * k / (samples - 1));
+  if (samples % 2 == 1)
+    grid[static_cast<std::size_t>(samples / 2)] = 0.0;  // the straight line, exactly
 
   const std::size_t n = scenario.vehicles.size();
   std::vector<std::vector<Vector2<double>>> at_grid;
@@ -138,7 +146,8 @@ FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_
   for (std::size_t i = 0; i < n; ++i) {
     covered[i] = std::isfinite(at_grid[0][i](0));
     if (!covered[i]) {
-      report.skipped.push_back(scenario.vehicles[i].name + ": " + std::string(ToString(scenario.vehicles[i].follower.strategy)) +
+      report.skipped.push_back(scenario.vehicles[i].name + ": " +
+                               std::string(ToString(scenario.vehicles[i].follower.strategy)) +
                                " targets depend on more than the leader's path");
     }
   }
@@ -157,18 +166,22 @@ FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_
       if (HasClosedForm(a) && HasClosedForm(b)) {
         const auto [dx_i, dy_i] = Offsets(a);
         const auto [dx_j, dy_j] = Offsets(b);
-        auto closed = [&](double kappa) { return CalcStrategy3TargetDistance(dx_i, dy_i, dx_j, dy_j, kappa); };
+        auto closed = [&](double kappa) {
+          return CalcStrategy3TargetDistance(dx_i, dy_i, dx_j, dy_j, kappa);
+        };
         std::tie(pair.analytic_kappa, pair.analytic_min) = GridMinimum(closed, grid);
         pair.max_discrepancy = 0.0;
         for (std::size_t k = 0; k < grid.size(); ++k) {
           pair.max_discrepancy =
-              std::max(pair.max_discrepancy, std::abs(closed(grid[k]) - ConstructedDistance(at_grid[k], i, j)));
+              std::max(pair.max_discrepancy,
+                       std::abs(closed(grid[k]) - ConstructedDistance(at_grid[k], i, j)));
         }
       } else {
         pair.analytic_min = pair.analytic_kappa = pair.max_discrepancy = kNaN;
       }
       report.pairs.push_back(pair);
-      if (report.minimum < 0 || pair.min_distance < report.pairs[static_cast<std::size_t>(report.minimum)].min_distance) {
+      if (report.minimum < 0 ||
+          pair.min_distance < report.pairs[static_cast<std::size_t>(report.minimum)].min_distance) {
         report.minimum = static_cast<int>(report.pairs.size() - 1);
       }
     }

@@ -24,7 +24,8 @@ namespace shoal::geometry {
 
 /// The closed form of @file: distance (m) between the strategy-3 targets (dx_i, dy_i) and
 /// (dx_j, dy_j) on a path of curvature kappa (1/m, > 0 turning right).
-double CalcStrategy3TargetDistance(double dx_i, double dy_i, double dx_j, double dy_j, double kappa);
+double CalcStrategy3TargetDistance(double dx_i, double dy_i, double dx_j, double dy_j,
+                                   double kappa);
 
 /// Steady-state target of every vehicle the check covers on a path of curvature kappa, with the
 /// leader at the origin heading North (m, {I}). Vehicles not covered (strategy 1 or 2) are NaN.
@@ -35,7 +36,7 @@ struct DesignPair {
   int j{0};
   /// From the construction (core + CGAL), over the kappa grid refined by golden section (m).
   double min_distance{0.0};
-  double kappa_at_min{0.0};   ///< 1/m; 0 is a straight line
+  double kappa_at_min{0.0};  ///< 1/m; 0 is a straight line
   /// The closed form's minimum (leader/strategy-3 pairs; NaN otherwise) and where (1/m).
   double analytic_min{0.0};
   double analytic_kappa{0.0};
@@ -44,17 +45,18 @@ struct DesignPair {
 };
 
 struct FormationDesignReport {
-  double min_turn_radius{0.0};  ///< m; kappa ranges over [-1/R, 1/R] (both turn directions)
-  int samples{0};               ///< grid points in kappa
-  std::vector<DesignPair> pairs;       ///< every pair of covered vehicles
-  std::vector<std::string> skipped;    ///< vehicles not covered, with the reason
-  int minimum{-1};                     ///< index into pairs, -1 if none
+  double min_turn_radius{0.0};       ///< m; kappa ranges over [-1/R, 1/R] (both turn directions)
+  int samples{0};                    ///< grid points in kappa
+  std::vector<DesignPair> pairs;     ///< every pair of covered vehicles
+  std::vector<std::string> skipped;  ///< vehicles not covered, with the reason
+  int minimum{-1};                   ///< index into pairs, -1 if none
 };
 
 /// @param min_turn_radius the leader's tightest turn (m), > 0, or +infinity for straight paths
 /// only; @param samples kappa grid size, >= 3. @throws ParameterError for bad arguments (naming
 /// "--min-turn-radius" style fields) or a scenario that fails ValidateScenario.
-FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_turn_radius, int samples = 2001);
+FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_turn_radius,
+                                           int samples = 2001);
 
 /// The tightest arc radius of the scenario's mission (m), or +infinity when it has no arcs.
 double MissionMinTurnRadius(const Scenario& scenario);

@@ -30,9 +30,10 @@ RangeConditioning CalcRangeConditioning(const Vector2<double>& p1_I, const Vecto
   return out;
 }
 
-RangeFollowerGeometry AnalyseRangeFollower(std::span<const double> t, std::span<const Vector2<double>> p1,
-                                           std::span<const Vector2<double>> p2, std::span<const Vector2<double>> p,
-                                           double weak_angle) {
+RangeFollowerGeometry AnalyseRangeFollower(std::span<const double> t,
+                                           std::span<const Vector2<double>> p1,
+                                           std::span<const Vector2<double>> p2,
+                                           std::span<const Vector2<double>> p, double weak_angle) {
   RangeFollowerGeometry out;
   const std::size_t n = t.size();
   out.angle.reserve(n);

@@ -41,7 +41,7 @@ struct WeakStretch {
 struct RangeFollowerGeometry {
   std::vector<double> angle;  ///< gamma (rad)
   std::vector<double> gdop;
-  std::vector<int> side;      ///< exact disambiguation bit (CalcDisambiguationSideExact)
+  std::vector<int> side;  ///< exact disambiguation bit (CalcDisambiguationSideExact)
   /// Samples where core's double CalcDisambiguationSide disagrees with the exact bit.
   long side_disagreements{0};
   std::vector<WeakStretch> weak;
@@ -53,14 +53,16 @@ struct RangeFollowerGeometry {
 /// @param t sample times (s); p1, p2, p the leaders' and follower's positions at them.
 /// @param weak_angle threshold on min(gamma, pi - gamma) (rad), in (0, pi/2].
 /// @pre equal sizes, not empty.
-RangeFollowerGeometry AnalyseRangeFollower(std::span<const double> t, std::span<const Vector2<double>> p1,
-                                           std::span<const Vector2<double>> p2, std::span<const Vector2<double>> p,
-                                           double weak_angle);
+RangeFollowerGeometry AnalyseRangeFollower(std::span<const double> t,
+                                           std::span<const Vector2<double>> p1,
+                                           std::span<const Vector2<double>> p2,
+                                           std::span<const Vector2<double>> p, double weak_angle);
 
 /// A stretch during which a served vehicle is out of the GCV's acoustic range.
 struct ReachViolation {
-  double t_start{0.0};  ///< when the distance first exceeds the range (s), linear motion between samples
-  double t_end{0.0};    ///< when it is back within range (or the end of the run)
+  double t_start{
+      0.0};  ///< when the distance first exceeds the range (s), linear motion between samples
+  double t_end{0.0};  ///< when it is back within range (or the end of the run)
   double max_distance{0.0};
   double t_max{0.0};
 };

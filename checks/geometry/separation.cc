@@ -17,8 +17,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Minkowski difference A - B of two footprints centred at the origin, as the 16 corner
 // differences (their convex hull is the set).
-std::array<Vector2<double>, 16> MinkowskiDifference(const Footprint& a, double psi_a, const Footprint& b,
-                                                    double psi_b) {
+std::array<Vector2<double>, 16> MinkowskiDifference(const Footprint& a, double psi_a,
+                                                    const Footprint& b, double psi_b) {
   const std::array<Vector2<double>, 4> ca = FootprintCorners(a, Vector2<double>::Zero(), psi_a);
   const std::array<Vector2<double>, 4> cb = FootprintCorners(b, Vector2<double>::Zero(), psi_b);
   std::array<Vector2<double>, 16> out;
@@ -29,7 +29,8 @@ std::array<Vector2<double>, 16> MinkowskiDifference(const Footprint& a, double p
 }
 
 std::uint64_t PairKey(int i, int j) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
+         static_cast<std::uint32_t>(j);
 }
 
 }  // namespace
@@ -43,13 +44,15 @@ double Circumradius(const Footprint& footprint) {
   return 0.5 * std::hypot(footprint.length, footprint.width);
 }
 
-std::array<Vector2<double>, 4> FootprintCorners(const Footprint& footprint, const Vector2<double>& p_I,
-                                                double psi) {
+std::array<Vector2<double>, 4> FootprintCorners(const Footprint& footprint,
+                                                const Vector2<double>& p_I, double psi) {
   const Matrix2<double> R = Rotation(psi);
   const double l = 0.5 * footprint.length;
   const double w = 0.5 * footprint.width;
-  return {Vector2<double>(p_I + R * Vector2<double>(-l, -w)), Vector2<double>(p_I + R * Vector2<double>(l, -w)),
-          Vector2<double>(p_I + R * Vector2<double>(l, w)), Vector2<double>(p_I + R * Vector2<double>(-l, w))};
+  return {Vector2<double>(p_I + R * Vector2<double>(-l, -w)),
+          Vector2<double>(p_I + R * Vector2<double>(l, -w)),
+          Vector2<double>(p_I + R * Vector2<double>(l, w)),
+          Vector2<double>(p_I + R * Vector2<double>(-l, w))};
 }
 
 double CalcFootprintDistance(const Footprint& a, const Vector2<double>& p_a, double psi_a,
@@ -59,8 +62,9 @@ double CalcFootprintDistance(const Footprint& a, const Vector2<double>& p_a, dou
   return CalcIntervalApproach(a, pa, pa, b, pb, pb).distance;
 }
 
-IntervalApproach CalcIntervalApproach(const Footprint& a, const VehiclePose& a0, const VehiclePose& a1,
-                                      const Footprint& b, const VehiclePose& b0, const VehiclePose& b1) {
+IntervalApproach CalcIntervalApproach(const Footprint& a, const VehiclePose& a0,
+                                      const VehiclePose& a1, const Footprint& b,
+                                      const VehiclePose& b0, const VehiclePose& b1) {
   const double turn_a = math::WrapToPi(a1.psi - a0.psi);
   const double turn_b = math::WrapToPi(b1.psi - b0.psi);
   // dist(A + a(t), B + b(t)) = dist(b(t) - a(t), A - B) for the footprints A, B at the origin.
@@ -68,7 +72,8 @@ IntervalApproach CalcIntervalApproach(const Footprint& a, const VehiclePose& a0,
       MinkowskiDifference(a, a0.psi + 0.5 * turn_a, b, b0.psi + 0.5 * turn_b);
   const SegmentPolygonApproach approach =
       CalcSegmentPolygonApproach(b0.p - a0.p, b1.p - a1.p, difference);
-  const double allowance = 0.5 * (Circumradius(a) * std::abs(turn_a) + Circumradius(b) * std::abs(turn_b));
+  const double allowance =
+      0.5 * (Circumradius(a) * std::abs(turn_a) + Circumradius(b) * std::abs(turn_b));
   return {std::max(0.0, approach.distance - allowance), approach.s, approach.contact};
 }
 
@@ -92,8 +97,8 @@ void CalcStepApproaches(std::span<const Footprint> footprints, std::span<const V
   for (const auto& [i, j] : candidates) {
     const auto ui = static_cast<std::size_t>(i);
     const auto uj = static_cast<std::size_t>(j);
-    const IntervalApproach approach =
-        CalcIntervalApproach(footprints[ui], before[ui], after[ui], footprints[uj], before[uj], after[uj]);
+    const IntervalApproach approach = CalcIntervalApproach(footprints[ui], before[ui], after[ui],
+                                                           footprints[uj], before[uj], after[uj]);
     if (approach.distance <= search_radius) out->push_back({i, j, approach});
   }
 }
@@ -102,7 +107,8 @@ void ValidateTracks(const Tracks& tracks) {
   if (tracks.vehicles.empty()) {
     ThrowParameterError("tracks.vehicles", "[] (0 vehicles)", "at least one vehicle is needed");
   }
-  if (tracks.t.empty()) ThrowParameterError("tracks.t", "[] (0 samples)", "at least one sample is needed");
+  if (tracks.t.empty())
+    ThrowParameterError("tracks.t", "[] (0 samples)", "at least one sample is needed");
   for (std::size_t k = 0; k < tracks.t.size(); ++k) {
     RequireFinite("tracks.t[" + std::to_string(k) + "]", tracks.t[k]);
     if (k > 0 && !(tracks.t[k] > tracks.t[k - 1])) {
@@ -122,7 +128,8 @@ void ValidateTracks(const Tracks& tracks) {
       const VehiclePose& p = v.poses[k];
       if (!std::isfinite(p.p(0)) || !std::isfinite(p.p(1)) || !std::isfinite(p.psi)) {
         ThrowParameterError(field + ".poses[" + std::to_string(k) + "]",
-                            "[" + FormatValue(p.p(0)) + ", " + FormatValue(p.p(1)) + ", " + FormatValue(p.psi) + "]",
+                            "[" + FormatValue(p.p(0)) + ", " + FormatValue(p.p(1)) + ", " +
+                                FormatValue(p.psi) + "]",
                             "must be finite");
       }
     }
@@ -132,7 +139,8 @@ void ValidateTracks(const Tracks& tracks) {
 SeparationReport CalcMissionSeparation(const Tracks& tracks, const SeparationOptions& options) {
   ValidateTracks(tracks);
   RequireNonNegative("separation.search_radius", options.search_radius);
-  if (options.min_separation) RequireNonNegative("separation.min_separation", *options.min_separation);
+  if (options.min_separation)
+    RequireNonNegative("separation.min_separation", *options.min_separation);
   const std::size_t n = tracks.vehicles.size();
   const std::size_t samples = tracks.t.size();
   const std::size_t intervals = samples > 1 ? samples - 1 : 1;
@@ -201,7 +209,8 @@ SeparationReport CalcMissionSeparation(const Tracks& tracks, const SeparationOpt
   std::vector<std::size_t> order(report.pairs.size());
   for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
   std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-    return std::pair(report.pairs[x].i, report.pairs[x].j) < std::pair(report.pairs[y].i, report.pairs[y].j);
+    return std::pair(report.pairs[x].i, report.pairs[x].j) <
+           std::pair(report.pairs[y].i, report.pairs[y].j);
   });
   std::vector<ClosestApproach> pairs;
   std::vector<std::vector<double>> series;
@@ -212,17 +221,21 @@ SeparationReport CalcMissionSeparation(const Tracks& tracks, const SeparationOpt
   report.pairs = std::move(pairs);
   report.series = std::move(series);
   for (std::size_t p = 0; p < report.pairs.size(); ++p) {
-    if (report.minimum < 0 || report.pairs[p].distance < report.pairs[static_cast<std::size_t>(report.minimum)].distance) {
+    if (report.minimum < 0 || report.pairs[p].distance <
+                                  report.pairs[static_cast<std::size_t>(report.minimum)].distance) {
       report.minimum = static_cast<int>(p);
     }
   }
   std::stable_sort(report.violations.begin(), report.violations.end(),
-                   [](const SeparationViolation& x, const SeparationViolation& y) { return x.t_start < y.t_start; });
+                   [](const SeparationViolation& x, const SeparationViolation& y) {
+                     return x.t_start < y.t_start;
+                   });
   return report;
 }
 
-BallSeparationResult CheckBallSeparation(std::span<const double> t, std::span<const BallTrack> balls,
-                                         std::size_t k_from, double horizon) {
+BallSeparationResult CheckBallSeparation(std::span<const double> t,
+                                         std::span<const BallTrack> balls, std::size_t k_from,
+                                         double horizon) {
   BallSeparationResult result;
   result.horizon = horizon;
   result.margin = horizon;
@@ -245,10 +258,10 @@ BallSeparationResult CheckBallSeparation(std::span<const double> t, std::span<co
       const BallTrack& a = balls[static_cast<std::size_t>(i)];
       const BallTrack& b = balls[static_cast<std::size_t>(j)];
       ++result.predicates;
-      const bool apart =
-          MovingBallsStayApart(a.centres[k], a.centres[k1], a.radius, b.centres[k], b.centres[k1], b.radius);
-      const double margin =
-          MovingBallsMarginLowerBound(a.centres[k], a.centres[k1], a.radius, b.centres[k], b.centres[k1], b.radius);
+      const bool apart = MovingBallsStayApart(a.centres[k], a.centres[k1], a.radius, b.centres[k],
+                                              b.centres[k1], b.radius);
+      const double margin = MovingBallsMarginLowerBound(a.centres[k], a.centres[k1], a.radius,
+                                                        b.centres[k], b.centres[k1], b.radius);
       if (margin < result.margin) {
         result.margin = margin;
         result.margin_i = i;

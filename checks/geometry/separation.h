@@ -40,8 +40,8 @@ double Circumradius(const Footprint& footprint);
 
 /// Corners in {I} of the footprint at position p_I (m) and heading psi (rad), counter-clockwise in
 /// [North, East] coordinates: p + R(psi) [+-length/2, +-width/2].
-std::array<Vector2<double>, 4> FootprintCorners(const Footprint& footprint, const Vector2<double>& p_I,
-                                                double psi);
+std::array<Vector2<double>, 4> FootprintCorners(const Footprint& footprint,
+                                                const Vector2<double>& p_I, double psi);
 
 /// Distance (m) between two footprints at fixed poses; 0 when they touch or overlap.
 double CalcFootprintDistance(const Footprint& a, const Vector2<double>& p_a, double psi_a,
@@ -61,8 +61,9 @@ struct IntervalApproach {
 
 /// The closest approach over [t_k, t_k+1] of footprint a moving from a0 to a1 and b from b0 to b1
 /// (motion model of @file).
-IntervalApproach CalcIntervalApproach(const Footprint& a, const VehiclePose& a0, const VehiclePose& a1,
-                                      const Footprint& b, const VehiclePose& b0, const VehiclePose& b1);
+IntervalApproach CalcIntervalApproach(const Footprint& a, const VehiclePose& a0,
+                                      const VehiclePose& a1, const Footprint& b,
+                                      const VehiclePose& b0, const VehiclePose& b1);
 
 struct PairApproach {
   int i{0};
@@ -99,8 +100,8 @@ void ValidateTracks(const Tracks& tracks);
 struct ClosestApproach {
   int i{0};
   int j{0};
-  double distance{0.0};         ///< minimum footprint distance (m), lower bound (see @file)
-  double t{0.0};                ///< when (s)
+  double distance{0.0};  ///< minimum footprint distance (m), lower bound (see @file)
+  double t{0.0};         ///< when (s)
   Vector2<double> p_i{Vector2<double>::Zero()};  ///< centres at t (m)
   Vector2<double> p_j{Vector2<double>::Zero()};
   bool contact{false};
@@ -110,9 +111,9 @@ struct ClosestApproach {
 struct SeparationViolation {
   int i{0};
   int j{0};
-  double t_start{0.0};   ///< start of the first sample interval below the radius (s)
-  double t_end{0.0};     ///< end of the last (s)
-  double t_min{0.0};     ///< closest approach within the stretch (s)
+  double t_start{0.0};  ///< start of the first sample interval below the radius (s)
+  double t_end{0.0};    ///< end of the last (s)
+  double t_min{0.0};    ///< closest approach within the stretch (s)
   double min_distance{0.0};
 };
 
@@ -120,15 +121,16 @@ struct SeparationOptions {
   /// Pairs are examined while their footprints may be within this distance (m), >= 0; pairs
   /// that never come this close are counted in pairs_beyond, not listed.
   double search_radius{50.0};
-  /// Safety radius (m): stretches with a footprint distance below it are violations. Unset: no check.
+  /// Safety radius (m): stretches with a footprint distance below it are violations. Unset: no
+  /// check.
   std::optional<double> min_separation;
   /// Keep every examined pair's distance per interval (for figures; N small).
   bool keep_series{false};
 };
 
 struct SeparationReport {
-  std::vector<ClosestApproach> pairs;  ///< pairs that came within search_radius, by (i, j)
-  long pairs_beyond{0};                ///< pairs never within search_radius
+  std::vector<ClosestApproach> pairs;           ///< pairs that came within search_radius, by (i, j)
+  long pairs_beyond{0};                         ///< pairs never within search_radius
   std::vector<SeparationViolation> violations;  ///< by t_start
   /// keep_series: series[p][k] is pairs[p]'s distance over interval k (NaN when not examined).
   std::vector<std::vector<double>> series;
@@ -144,7 +146,7 @@ SeparationReport CalcMissionSeparation(const Tracks& tracks, const SeparationOpt
 /// A ball around each vehicle's target: the certified bound |e| <= radius about centres[k].
 struct BallTrack {
   std::string name;
-  double radius{0.0};                   ///< m, >= 0
+  double radius{0.0};                    ///< m, >= 0
   std::vector<Vector2<double>> centres;  ///< at the tracks' times (m)
 };
 
@@ -162,15 +164,16 @@ struct BallSeparationResult {
   int fail_i{-1}, fail_j{-1};
   double fail_t_start{0.0}, fail_t_end{0.0};
   double fail_margin{0.0};
-  long intervals{0};          ///< sample intervals covered
-  long predicates{0};         ///< exact predicate evaluations
+  long intervals{0};   ///< sample intervals covered
+  long predicates{0};  ///< exact predicate evaluations
 };
 
 /// Proves with exact predicates (MovingBallsStayApart) that no two balls meet on
 /// [t[k_from], t.back()], the centres moving linearly between samples. Candidate pairs per
 /// interval come from FindNeighbourPairs with gap `horizon`. Stops at the first failure.
 /// @pre balls' centres have t.size() entries; k_from < t.size().
-BallSeparationResult CheckBallSeparation(std::span<const double> t, std::span<const BallTrack> balls,
-                                         std::size_t k_from, double horizon);
+BallSeparationResult CheckBallSeparation(std::span<const double> t,
+                                         std::span<const BallTrack> balls, std::size_t k_from,
+                                         double horizon);
 
 }  // namespace shoal::geometry

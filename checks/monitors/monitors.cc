@@ -37,7 +37,8 @@ class EventRecorder {
       : check_(std::move(check)), max_events_(max_events), out_(out) {}
 
   // `excess` > 0 ranks how bad the sample is.
-  void Violation(double t, double value, double limit, double excess, const Vector6<double>& state) {
+  void Violation(double t, double value, double limit, double excess,
+                 const Vector6<double>& state) {
     ++count_;
     if (!open_) {
       open_ = true;
@@ -94,7 +95,8 @@ std::size_t VehicleIndex(const Scenario& scenario, const std::string& name) {
 // alone (the leader moving exactly as it broadcasts); here the leader's true velocity (its
 // logged surge and sway, plus the current if it is in it) enters too, so a leader lagging its
 // manoeuvring target is an input the bound accounts for, not a violation.
-std::vector<double> ObserverInputNorms(const Scenario& scenario, const SimulationResult& r, std::size_t index,
+std::vector<double> ObserverInputNorms(const Scenario& scenario, const SimulationResult& r,
+                                       std::size_t index,
                                        const std::vector<PathSample<double>>& leader_targets) {
   const VehicleConfig& v = scenario.vehicles[index];
   const VehicleConfig& leader = scenario.vehicles[VehicleIndex(scenario, v.follower.follows[0])];
@@ -106,14 +108,16 @@ std::vector<double> ObserverInputNorms(const Scenario& scenario, const Simulatio
   const std::vector<double>& leader_v = r.Column(lp + "v");
   const std::vector<double>& psi = r.Column(p + "psi");
   const std::vector<double>& sway = r.Column(p + "v");
-  const Vector2<double> leader_current = leader.in_current ? scenario.current_I : Vector2<double>::Zero();
+  const Vector2<double> leader_current =
+      leader.in_current ? scenario.current_I : Vector2<double>::Zero();
   std::vector<double> out(r.time.size());
   for (std::size_t k = 0; k < r.time.size(); ++k) {
     const PathSample<double>& target = leader_targets[k];
     const Vector2<double> leader_velocity =
         Rotation(leader_psi[k]) * Vector2<double>(leader_u[k], leader_v[k]) + leader_current;
     const Vector2<double> b = Rotation(psi[k]) * Vector2<double>(0.0, sway[k]) +
-                              Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0) - leader_velocity;
+                              Rotation(target.chi) * Vector2<double>(target.pd_dot_I.norm(), 0.0) -
+                              leader_velocity;
     out[k] = b.norm();
   }
   return out;
@@ -146,7 +150,8 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   const VehicleConfig& v = scenario.vehicles[index];
   const std::size_t samples = r.time.size();
   if (std::abs(scenario.output_rate * scenario.dt - 1.0) > 1e-9 || samples < 2) {
-    m->observer_lyapunov_reason = "needs a row at every step (output_rate = 1/dt) to replay the observer";
+    m->observer_lyapunov_reason =
+        "needs a row at every step (output_rate = 1/dt) to replay the observer";
     return;
   }
   const std::string p = v.name + "/";
@@ -163,9 +168,11 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   const std::vector<double>& leader_x = r.Column(lp + "x");
   const std::vector<double>& leader_y = r.Column(lp + "y");
   const ObserverConfig& o = v.follower.observer;
-  const ObserverDesign design = PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
+  const ObserverDesign design =
+      PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
   DiscreteObserver observer(design, scenario.dt);
-  const ObserverBound bound = CalcObserverBound(design.L, Eigen::Matrix4d::Identity(), options.theta, 0.0);
+  const ObserverBound bound =
+      CalcObserverBound(design.L, Eigen::Matrix4d::Identity(), options.theta, 0.0);
   // The leader's broadcast (V_L, chi_L): its virtual target's, manoeuvre included.
   const std::vector<PathSample<double>> leader_targets =
       LeaderTargets(scenario, VehicleIndex(scenario, v.follower.follows[0]), r);
@@ -183,7 +190,8 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
       observer.Reset(x0);
     }
     const Eigen::Matrix<double, 4, 1> x_hat = observer.state();
-    replay_error = std::max(replay_error, (x_hat.tail<2>() - Vector2<double>(vc_hat_x[k], vc_hat_y[k])).norm());
+    replay_error = std::max(replay_error,
+                            (x_hat.tail<2>() - Vector2<double>(vc_hat_x[k], vc_hat_y[k])).norm());
     Eigen::Matrix<double, 4, 1> x_tilde;
     x_tilde << y - x_hat.head<2>(), current - x_hat.tail<2>();
     V[k] = x_tilde.dot(bound.P * x_tilde);
@@ -206,7 +214,8 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   }
   m->observer_replay_error = replay_error;
   if (replay_error > 1e-9) {
-    m->observer_lyapunov_reason = "the replayed observer does not match the logged Vc_hat (" + FormatValue(replay_error) + " m/s)";
+    m->observer_lyapunov_reason = "the replayed observer does not match the logged Vc_hat (" +
+                                  FormatValue(replay_error) + " m/s)";
     return;
   }
   m->observer_lyapunov_checked = true;
@@ -221,7 +230,8 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
     }
     ++m->observer_decrease_checked;
     const double h = r.time[k + 1] - r.time[k];
-    const double allowed = -(1.0 - options.decrease_tolerance) * (1.0 - options.theta) * h * 0.5 * (x_sq[k] + x_sq[k + 1]);
+    const double allowed = -(1.0 - options.decrease_tolerance) * (1.0 - options.theta) * h * 0.5 *
+                           (x_sq[k] + x_sq[k + 1]);
     const double dV = V[k + 1] - V[k];
     if (dV > allowed) {
       Vector6<double> state;
@@ -234,8 +244,8 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
   m->observer_decrease_violations = events.Finish();
 }
 
-VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& r, std::size_t index,
-                              const MonitorOptions& options) {
+VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& r,
+                              std::size_t index, const MonitorOptions& options) {
   const VehicleConfig& v = scenario.vehicles[index];
   VehicleMonitor m;
   m.vehicle = v.name;
@@ -293,16 +303,18 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     e_prime[k] = Vector2<double>(e_x[k] - delta, e_y[k]);  // (4.6)
     const Matrix2<double> R = Rotation(psi[k]);
     const Vector3<double> nu(u[k], sway[k], yaw[k]);
-    const Vector2<double> e_dot = CalcShiftedErrorRate(e_prime[k], nu, delta, Vector2<double>(R.transpose() * d));
+    const Vector2<double> e_dot =
+        CalcShiftedErrorRate(e_prime[k], nu, delta, Vector2<double>(R.transpose() * d));
     // The logged u_tilde is against the law at this sample's state (Simulate); u - u_d is against
     // the command the inner loop tracks: they differ by a sampled law's hold.
     const Vector2<double>& u_tilde = signals.u_tilde[k];
     if (sampled) {
       const Vector2<double> hold(u[k] - u_d[k] - u_tilde(0), yaw[k] - r_d[k] - u_tilde(1));
-      m.max_hold_error = std::max(m.max_hold_error, Vector2<double>(hold(0), -delta * hold(1)).norm());
+      m.max_hold_error =
+          std::max(m.max_hold_error, Vector2<double>(hold(0), -delta * hold(1)).norm());
     }
     const double w_norm = signals.w[k].norm();
-    const bool restriction = w_norm < limit;  // (4.16)
+    const bool restriction = w_norm < limit;                                 // (4.16)
     const double rho = restriction ? n * std::atanh(w_norm / limit) : kInf;  // (4.17)
     m.t.push_back(r.time[k]);
     m.V.push_back(0.5 * e_prime[k].squaredNorm());
@@ -310,7 +322,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     m.w_norm.push_back(w_norm);
     m.radius.push_back(rho);
     m.decrease_required.push_back(restriction && e_prime[k].norm() >= rho);
-    psi_req[k] = (1.0 - theta) * e_prime[k].dot(Vector2<double>(K * VectorTanh(Vector2<double>(e_prime[k] / n))));
+    psi_req[k] = (1.0 - theta) *
+                 e_prime[k].dot(Vector2<double>(K * VectorTanh(Vector2<double>(e_prime[k] / n))));
     // The certificate's u_tilde bounds |Gamma u_tilde| / |Gamma|: (4.12) uses only Gamma u_tilde.
     u_tilde_norm[k] = signals.GammaUTildeNorm(k);
     d_tilde_norm[k] = (d - signals.d_hat[k]).norm();
@@ -322,7 +335,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     }
   }
   m.input_restriction_violations = restriction_events.Finish();
-  m.input_restriction_fraction = samples == 0 ? 0.0 : static_cast<double>(restriction_held) / static_cast<double>(samples);
+  m.input_restriction_fraction =
+      samples == 0 ? 0.0 : static_cast<double>(restriction_held) / static_cast<double>(samples);
 
   // V_dot from the trajectory: central differences (one-sided at the ends).
   for (std::size_t k = 0; k < samples; ++k) {
@@ -355,22 +369,27 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     }
     const double t0 = r.time[k];
     const double t1 = r.time[k + 1];
-    bool jump = (t0 <= end) != (t1 <= end) || mission.FindSegment(t0 * mission.speed()) != mission.FindSegment(t1 * mission.speed());
+    bool jump = (t0 <= end) != (t1 <= end) || mission.FindSegment(t0 * mission.speed()) !=
+                                                  mission.FindSegment(t1 * mission.speed());
     // ValueAt(t0) and ManoeuvreAt(t0) are held over [t0, t0 + dt): a change anywhere after t0
     // within the interval.
     if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) {
-      jump = jump || StepsWithin([&](double t) { return v.perturbation.ValueAt(t); }, t0, t1, scenario.dt);
+      jump = jump ||
+             StepsWithin([&](double t) { return v.perturbation.ValueAt(t); }, t0, t1, scenario.dt);
     }
     if (leader && !v.perturbation.manoeuvre.empty()) {
-      jump = jump || StepsWithin([&](double t) { return v.perturbation.ManoeuvreAt(t); }, t0, t1, scenario.dt);
+      jump = jump || StepsWithin([&](double t) { return v.perturbation.ManoeuvreAt(t); }, t0, t1,
+                                 scenario.dt);
     }
     if (!leader && k == 0) jump = true;  // the observers start at the first sample
     // A step of the known inputs between the samples (a follower's target changing segment,
     // Sec. 5.1.2; an observer's correction): faster than any smooth motion of the target.
-    jump = jump || (d_true[k + 1] - d_true[k]).norm() > kInputJump || (d_used[k + 1] - d_used[k]).norm() > kInputJump;
+    jump = jump || (d_true[k + 1] - d_true[k]).norm() > kInputJump ||
+           (d_used[k + 1] - d_used[k]).norm() > kInputJump;
     const double analytic = 0.5 * (m.V_dot_analytic[k] + m.V_dot_analytic[k + 1]);
     const double mismatch = std::abs(dV / h - analytic);
-    const double tolerance = options.model_abs_tolerance + options.model_rel_tolerance * std::abs(analytic);
+    const double tolerance =
+        options.model_abs_tolerance + options.model_rel_tolerance * std::abs(analytic);
     if (!jump) m.max_model_mismatch = std::max(m.max_model_mismatch, mismatch);
     if (!jump && mismatch > tolerance) {
       model_events.Violation(t1, dV / h, analytic, mismatch - tolerance, state(k + 1));
@@ -411,11 +430,14 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   if (v.role == VehicleRole::kRelativePosition) {
     m.has_observer = true;
     const std::vector<double> input = ObserverInputNorms(
-        scenario, r, index, LeaderTargets(scenario, VehicleIndex(scenario, v.follower.follows[0]), r));
+        scenario, r, index,
+        LeaderTargets(scenario, VehicleIndex(scenario, v.follower.follows[0]), r));
     // The checked window: from the settle time (which lets the start-up transients of both
     // vehicles decay) to the mission's end (after it the leader's broadcast says it stopped
     // while it still moves). The bound is for the largest |b| in that window.
-    const auto checked = [&](std::size_t k) { return r.time[k] >= options.observer_settle_time && r.time[k] <= end; };
+    const auto checked = [&](std::size_t k) {
+      return r.time[k] >= options.observer_settle_time && r.time[k] <= end;
+    };
     double b_max = 0.0;
     for (std::size_t k = 0; k < samples; ++k) {
       if (checked(k)) b_max = std::max(b_max, input[k]);
@@ -429,7 +451,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
       const double error = (current - Vector2<double>(vc_hat_x[k], vc_hat_y[k])).norm();
       m.observer_max_error = std::max(m.observer_max_error, error);
       if (error > m.observer_ultimate_bound) {
-        obs.Violation(r.time[k], error, m.observer_ultimate_bound, error - m.observer_ultimate_bound, state(k));
+        obs.Violation(r.time[k], error, m.observer_ultimate_bound,
+                      error - m.observer_ultimate_bound, state(k));
       } else {
         obs.Ok();
       }
@@ -437,23 +460,27 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     m.observer_violations = obs.Finish();
     MonitorObserverLyapunov(scenario, r, index, options, &m);
   }
-  std::stable_sort(m.events.begin(), m.events.end(),
-                   [](const MonitorEvent& a, const MonitorEvent& b) { return a.t_start < b.t_start; });
+  std::stable_sort(
+      m.events.begin(), m.events.end(),
+      [](const MonitorEvent& a, const MonitorEvent& b) { return a.t_start < b.t_start; });
   return m;
 }
-
 
 }  // namespace
 
 CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
   RequireNonNegative("--certificate-from", from_time);
-  const proofs::Certificate cert = proofs::ReadRecheckedCertificate(io::ReadFileLimited(path, "certificate of --certificate"), path);
+  const proofs::Certificate cert = proofs::ReadRecheckedCertificate(
+      io::ReadFileLimited(path, "certificate of --certificate"), path);
   if (cert.proposition != proofs::Proposition::kProp42) {
-    ThrowParameterError("--certificate", path, "is for proposition " + std::string(proofs::ToString(cert.proposition)) + "; the monitors need a 4.2 certificate");
+    ThrowParameterError("--certificate", path,
+                        "is for proposition " + std::string(proofs::ToString(cert.proposition)) +
+                            "; the monitors need a 4.2 certificate");
   }
   const std::optional<proofs::Prop42Conclusions> bound = proofs::Prop42ConclusionsOf(cert);
   if (!bound) {
-    ThrowParameterError("--certificate", path, "did not pass: it certifies nothing to check against");
+    ThrowParameterError("--certificate", path,
+                        "did not pass: it certifies nothing to check against");
   }
   const proofs::Prop42Inputs in42 = proofs::Prop42InputsFromCertificate(cert, path);
   CertifiedBounds b;
@@ -466,10 +493,12 @@ CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time) {
 }
 
 void ValidateMonitorOptions(const MonitorOptions& o) {
-  if (!(o.theta > 0.0 && o.theta < 1.0)) ThrowParameterError("monitors.theta", FormatValue(o.theta), "must be in (0, 1)");
+  if (!(o.theta > 0.0 && o.theta < 1.0))
+    ThrowParameterError("monitors.theta", FormatValue(o.theta), "must be in (0, 1)");
   RequireNonNegative("monitors.decrease_tolerance", o.decrease_tolerance);
   if (o.decrease_tolerance >= 1.0) {
-    ThrowParameterError("monitors.decrease_tolerance", FormatValue(o.decrease_tolerance), "must be < 1");
+    ThrowParameterError("monitors.decrease_tolerance", FormatValue(o.decrease_tolerance),
+                        "must be < 1");
   }
   RequireNonNegative("monitors.model_abs_tolerance", o.model_abs_tolerance);
   RequireNonNegative("monitors.model_rel_tolerance", o.model_rel_tolerance);
@@ -484,10 +513,12 @@ void ValidateMonitorOptions(const MonitorOptions& o) {
 }
 
 bool MonitorReport::violated() const {
-  return std::any_of(vehicles.begin(), vehicles.end(), [](const VehicleMonitor& v) { return v.violated(); });
+  return std::any_of(vehicles.begin(), vehicles.end(),
+                     [](const VehicleMonitor& v) { return v.violated(); });
 }
 
-MonitorReport RunMonitors(const Scenario& scenario, const SimulationResult& result, const MonitorOptions& options) {
+MonitorReport RunMonitors(const Scenario& scenario, const SimulationResult& result,
+                          const MonitorOptions& options) {
   ValidateMonitorOptions(options);
   MonitorReport report;
   report.options = options;
@@ -501,8 +532,9 @@ std::string FormatMonitorsJson(const MonitorReport& report) {
   nlohmann::json j;
   j["theta"] = report.options.theta;
   j["violated"] = report.violated();
-  j["assumptions"] = {"constant current Vc = scenario.current (a scheduled current change is outside it)",
-                      "V_dot from the trajectory is checked at the logged samples (output_rate)"};
+  j["assumptions"] = {
+      "constant current Vc = scenario.current (a scheduled current change is outside it)",
+      "V_dot from the trajectory is checked at the logged samples (output_rate)"};
   j["vehicles"] = nlohmann::json::array();
   for (const VehicleMonitor& m : report.vehicles) {
     nlohmann::json v;
@@ -541,13 +573,14 @@ std::string FormatMonitorsJson(const MonitorReport& report) {
     }
     v["events"] = nlohmann::json::array();
     for (const MonitorEvent& e : m.events) {
-      v["events"].push_back({{"check", e.check},
-                             {"t_start", e.t_start},
-                             {"t_end", e.t_end},
-                             {"t_worst", e.t_worst},
-                             {"value", io::JsonNumber(e.value)},
-                             {"limit", io::JsonNumber(e.limit)},
-                             {"state", {e.state(0), e.state(1), e.state(2), e.state(3), e.state(4), e.state(5)}}});
+      v["events"].push_back(
+          {{"check", e.check},
+           {"t_start", e.t_start},
+           {"t_end", e.t_end},
+           {"t_worst", e.t_worst},
+           {"value", io::JsonNumber(e.value)},
+           {"limit", io::JsonNumber(e.limit)},
+           {"state", {e.state(0), e.state(1), e.state(2), e.state(3), e.state(4), e.state(5)}}});
     }
     j["vehicles"].push_back(v);
   }
@@ -578,7 +611,12 @@ std::string WriteMonitorFigure(const MonitorReport& report, const std::string& d
     pw.y_label = "|w| (m/s)";
     const double limit = report.options.theta * m.lambda_min_K;
     pw.series = {io::Series{"|w|", {}, {}, "", false, false, &m.t, &m.w_norm},
-                 io::Series{"theta lambda_min(K)", {m.t.front(), m.t.back()}, {limit, limit}, "#000000", true, false}};
+                 io::Series{"theta lambda_min(K)",
+                            {m.t.front(), m.t.back()},
+                            {limit, limit},
+                            "#000000",
+                            true,
+                            false}};
     panels.push_back(pv);
     panels.push_back(pw);
   }

@@ -32,13 +32,13 @@ namespace shoal::checks {
 
 /// The bounds and conclusion of a Prop. 4.2 certificate, to check a trajectory against.
 struct CertifiedBounds {
-  double from_time{0.0};        ///< check from this time on (s)
+  double from_time{0.0};  ///< check from this time on (s)
   /// hypothesis: |Gamma [u - u_d, r - r_d]| / |Gamma| <= u_tilde, |Gamma| = max(1, |delta|)
   /// (what (4.12)-(4.16) use of the inner-loop error)
   double u_tilde{0.0};
-  double v{0.0};                ///< hypothesis: |v| <= v
-  double d_tilde{0.0};          ///< hypothesis: |d - d_hat| <= d_tilde
-  double e_prime_bound{0.0};    ///< conclusion: |e'(t)| <= max(|e'(from_time)|, e_prime_bound)
+  double v{0.0};              ///< hypothesis: |v| <= v
+  double d_tilde{0.0};        ///< hypothesis: |d - d_hat| <= d_tilde
+  double e_prime_bound{0.0};  ///< conclusion: |e'(t)| <= max(|e'(from_time)|, e_prime_bound)
 };
 
 /// The bounds of a Prop. 4.2 certificate file (`shoal certify`): the upper ends of its input
@@ -50,10 +50,11 @@ CertifiedBounds LoadCertifiedBounds(const std::string& path, double from_time);
 struct MonitorOptions {
   double theta{0.5};  ///< 0 < theta < 1, as in (4.16)-(4.17)
   /// Over a sample interval where decrease is required at both ends, V must fall by at least
-  /// (1 - decrease_tolerance) of the required decrease (trapezoid of (1 - theta) e'^T K tanh(e'/n)).
+  /// (1 - decrease_tolerance) of the required decrease (trapezoid of (1 - theta) e'^T K
+  /// tanh(e'/n)).
   double decrease_tolerance{0.05};
-  /// |V_dot trajectory - V_dot analytic| > model_abs_tolerance + model_rel_tolerance |V_dot analytic|
-  /// is a model violation.
+  /// |V_dot trajectory - V_dot analytic| > model_abs_tolerance + model_rel_tolerance |V_dot
+  /// analytic| is a model violation.
   double model_abs_tolerance{1e-3};
   double model_rel_tolerance{0.1};
   /// Observers: the error must stay within the ultimate bound of (5.27) after this time (s).
@@ -72,12 +73,13 @@ void ValidateMonitorOptions(const MonitorOptions& options);
 
 /// A run of consecutive samples that violate one check.
 struct MonitorEvent {
-  std::string check;    ///< "decrease", "model", "input_restriction_4_16", "certificate_*", "observer_5_27"
+  std::string
+      check;  ///< "decrease", "model", "input_restriction_4_16", "certificate_*", "observer_5_27"
   double t_start{0.0};
   double t_end{0.0};
   double t_worst{0.0};
-  double value{0.0};    ///< the checked quantity at t_worst
-  double limit{0.0};    ///< what it had to stay within
+  double value{0.0};                               ///< the checked quantity at t_worst
+  double limit{0.0};                               ///< what it had to stay within
   Vector6<double> state{Vector6<double>::Zero()};  ///< [x, y, psi, u, v, r] at t_worst
 };
 
@@ -86,35 +88,36 @@ struct VehicleMonitor {
   bool applicable{false};
   std::string reason;  ///< why not applicable
   std::vector<double> t;
-  std::vector<double> V;                  ///< 1/2 |e'|^2
-  std::vector<double> V_dot_analytic;     ///< e'^T e'_dot, (4.7)
-  std::vector<double> V_dot_trajectory;   ///< central differences of V
-  std::vector<double> w_norm;             ///< |w| (4.12)
-  std::vector<double> radius;             ///< (4.17); +inf where (4.16) fails
-  std::vector<bool> decrease_required;    ///< (4.16) holds and |e'| >= rho
+  std::vector<double> V;                 ///< 1/2 |e'|^2
+  std::vector<double> V_dot_analytic;    ///< e'^T e'_dot, (4.7)
+  std::vector<double> V_dot_trajectory;  ///< central differences of V
+  std::vector<double> w_norm;            ///< |w| (4.12)
+  std::vector<double> radius;            ///< (4.17); +inf where (4.16) fails
+  std::vector<bool> decrease_required;   ///< (4.16) holds and |e'| >= rho
   double lambda_min_K{0.0};
-  double input_restriction_fraction{0.0}; ///< of the samples where (4.16) held
-  long decrease_checked{0};               ///< sample intervals where decrease was required
+  double input_restriction_fraction{0.0};  ///< of the samples where (4.16) held
+  long decrease_checked{0};                ///< sample intervals where decrease was required
   long decrease_violations{0};
   long model_violations{0};
-  double max_model_mismatch{0.0};         ///< max |V_dot trajectory - V_dot analytic|
+  double max_model_mismatch{0.0};  ///< max |V_dot trajectory - V_dot analytic|
   /// A sampled outer law's rate (Hz; 0 = continuous). Its w (4.12) takes u_tilde against the law
   /// at each logged sample's state, so the zero-order hold's error is part of the input.
   double sampled_outer_rate{0.0};
   /// max |Gamma (u_bar_d held - u_bar_d of the law now)| over the logged samples (m/s); a sample
   /// that falls on a tick sees none, so log faster than the law (output_rate > rate) to see it.
   double max_hold_error{0.0};
-  long input_restriction_violations{0};   ///< samples where (4.16) failed
+  long input_restriction_violations{0};  ///< samples where (4.16) failed
   bool certificate_checked{false};
   long certificate_violations{0};
   bool has_observer{false};
-  double observer_ultimate_bound{0.0};    ///< (5.27) times sqrt(lambda_max(P)/lambda_min(P)), |b| = max |v|
-  double observer_max_error{0.0};         ///< max |Vc - Vc_hat| after the settle time
+  double observer_ultimate_bound{
+      0.0};  ///< (5.27) times sqrt(lambda_max(P)/lambda_min(P)), |b| = max |v|
+  double observer_max_error{0.0};  ///< max |Vc - Vc_hat| after the settle time
   long observer_violations{0};
   /// x_tilde^T P x_tilde against (5.27), from the observer replayed on the logged rows.
   bool observer_lyapunov_checked{false};
-  std::string observer_lyapunov_reason;   ///< why not checked
-  double observer_replay_error{0.0};      ///< max |replayed Vc_hat - logged Vc_hat|
+  std::string observer_lyapunov_reason;  ///< why not checked
+  double observer_replay_error{0.0};     ///< max |replayed Vc_hat - logged Vc_hat|
   long observer_decrease_checked{0};
   long observer_decrease_violations{0};
   std::vector<MonitorEvent> events;
@@ -123,7 +126,8 @@ struct VehicleMonitor {
   /// hypothesis (4.16) alone is reported but is not one.
   bool violated() const {
     return decrease_violations + model_violations + certificate_violations + observer_violations +
-               observer_decrease_violations > 0;
+               observer_decrease_violations >
+           0;
   }
 };
 
@@ -135,7 +139,8 @@ struct MonitorReport {
 
 /// Runs the monitors on a finished simulation of `scenario`.
 /// @throws ParameterError as ValidateMonitorOptions.
-MonitorReport RunMonitors(const Scenario& scenario, const SimulationResult& result, const MonitorOptions& options = {});
+MonitorReport RunMonitors(const Scenario& scenario, const SimulationResult& result,
+                          const MonitorOptions& options = {});
 
 /// The report as a JSON object (the `monitors` section of summary.json): per vehicle the counts,
 /// fractions and events; no time series.

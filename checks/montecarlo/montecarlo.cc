@@ -34,8 +34,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Student's t in double precision (Boost.Math, header-only; an overflow gives inf, not a throw).
 using StudentT = boost::math::students_t_distribution<
-    double, boost::math::policies::policy<boost::math::policies::promote_double<false>,
-                                          boost::math::policies::overflow_error<boost::math::policies::ignore_error>>>;
+    double, boost::math::policies::policy<
+                boost::math::policies::promote_double<false>,
+                boost::math::policies::overflow_error<boost::math::policies::ignore_error>>>;
 
 void RequireDof(double dof) {
   if (!(dof >= 1.0) || !std::isfinite(dof)) {
@@ -55,8 +56,6 @@ std::string Hex(double x) {
   std::snprintf(buffer, sizeof buffer, "%a", x);
   return buffer;
 }
-
-
 
 nlohmann::json ToJson(const Statistics& s) {
   if (s.count == 0) return {{"count", 0}};
@@ -82,8 +81,10 @@ struct MetricInfo {
 
 const std::vector<MetricInfo>& Metrics() {
   static const std::vector<MetricInfo> kMetrics = {
-      {"rms_e", "RMS |e| on straights", "m", &VehicleStatistics::rms_e, [](const VehicleRun& v) { return v.rms_e; }},
-      {"peak_e", "peak |e| on straights", "m", &VehicleStatistics::peak_e, [](const VehicleRun& v) { return v.peak_e; }},
+      {"rms_e", "RMS |e| on straights", "m", &VehicleStatistics::rms_e,
+       [](const VehicleRun& v) { return v.rms_e; }},
+      {"peak_e", "peak |e| on straights", "m", &VehicleStatistics::peak_e,
+       [](const VehicleRun& v) { return v.peak_e; }},
       {"estimate", "RMS estimate error (Vc or d)", "m/s", &VehicleStatistics::estimate_rms,
        [](const VehicleRun& v) { return v.estimate_rms; }},
       {"lost_fraction", "fraction of messages lost", "-", &VehicleStatistics::lost_fraction,
@@ -120,13 +121,15 @@ double StudentTQuantile(double p, double dof) {
   if (!(p > 0.0 && p < 1.0)) ThrowParameterError("p", FormatValue(p), "must be in (0, 1)");
   if (p == 0.5) return 0.0;
   // The lower tail directly (1 - p would round for small p); the upper one through 1 - p, which is
-  // exact for p >= 1/2: so t(1 - p) = -t(p) whenever 1 - p is exact, and small p keep full precision.
+  // exact for p >= 1/2: so t(1 - p) = -t(p) whenever 1 - p is exact, and small p keep full
+  // precision.
   if (p < 0.5) return boost::math::quantile(StudentT(dof), p);
   return -boost::math::quantile(StudentT(dof), 1.0 - p);
 }
 
 double Quantile(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) ThrowParameterError("samples", "(empty)", "a quantile needs at least one sample");
+  if (sorted.empty())
+    ThrowParameterError("samples", "(empty)", "a quantile needs at least one sample");
   if (!(p >= 0.0 && p <= 1.0)) ThrowParameterError("p", FormatValue(p), "must be in [0, 1]");
   const double h = static_cast<double>(sorted.size() - 1) * p;
   const auto j = static_cast<std::size_t>(std::floor(h));
@@ -141,7 +144,8 @@ Statistics Summarise(const std::vector<double>& samples, double confidence) {
   std::vector<double> x;
   for (double v : samples) {
     if (std::isnan(v)) continue;
-    if (!std::isfinite(v)) ThrowParameterError("sample", FormatValue(v), "must be finite (NaN = not available)");
+    if (!std::isfinite(v))
+      ThrowParameterError("sample", FormatValue(v), "must be finite (NaN = not available)");
     x.push_back(v);
   }
   Statistics s;
@@ -155,7 +159,8 @@ Statistics Summarise(const std::vector<double>& samples, double confidence) {
   for (double v : x) squares += (v - s.mean) * (v - s.mean);
   s.stddev = x.size() > 1 ? std::sqrt(squares / (n - 1.0)) : 0.0;
   if (x.size() > 1) {
-    const double half = StudentTQuantile(0.5 * (1.0 + confidence), n - 1.0) * s.stddev / std::sqrt(n);
+    const double half =
+        StudentTQuantile(0.5 * (1.0 + confidence), n - 1.0) * s.stddev / std::sqrt(n);
     s.has_interval = true;
     s.ci_low = s.mean - half;
     s.ci_high = s.mean + half;
@@ -178,10 +183,13 @@ std::uint64_t RunSeed(std::uint64_t base_seed, std::size_t i) {
 
 void ValidateOptions(const MonteCarloOptions& o) {
   if (o.runs < 2 || o.runs > 1000000) {
-    ThrowParameterError("--runs", std::to_string(o.runs), "must be an integer in [2, 1000000] (a confidence interval needs two runs)");
+    ThrowParameterError(
+        "--runs", std::to_string(o.runs),
+        "must be an integer in [2, 1000000] (a confidence interval needs two runs)");
   }
   if (o.threads < 0 || o.threads > 1024) {
-    ThrowParameterError("--threads", std::to_string(o.threads), "must be in [0, 1024] (0 = the hardware's)");
+    ThrowParameterError("--threads", std::to_string(o.threads),
+                        "must be in [0, 1024] (0 = the hardware's)");
   }
   if (!(o.transient >= 0.0) || !std::isfinite(o.transient)) {
     ThrowParameterError("--transient", FormatValue(o.transient), "must be finite and >= 0 (s)");
@@ -200,9 +208,10 @@ void ValidateOptions(const MonteCarloOptions& o) {
 Scenario PrepareScenario(const Scenario& scenario, const MonteCarloOptions& options) {
   ValidateOptions(options);
   if (!scenario.realism.enabled) {
-    ThrowParameterError("realism.enabled", "false",
-                        "shoal montecarlo needs a scenario with the Ch. 6 realism (realism.enabled: true, as in "
-                        "S4, S5, S6 and their -morph variants): the continuous simulations have no random draws");
+    ThrowParameterError(
+        "realism.enabled", "false",
+        "shoal montecarlo needs a scenario with the Ch. 6 realism (realism.enabled: true, as in "
+        "S4, S5, S6 and their -morph variants): the continuous simulations have no random draws");
   }
   Scenario s = scenario;
   if (options.loss) s.realism.acoustic.loss_probability = *options.loss;
@@ -216,7 +225,8 @@ Scenario PrepareScenario(const Scenario& scenario, const MonteCarloOptions& opti
   const double duration = EffectiveDuration(s);
   if (!(options.transient < duration)) {
     ThrowParameterError("--transient", FormatValue(options.transient),
-                        "must be below the run's duration (" + FormatValue(duration) + " s): the metrics start there");
+                        "must be below the run's duration (" + FormatValue(duration) +
+                            " s): the metrics start there");
   }
   return s;
 }
@@ -235,7 +245,8 @@ RunResult MeasureRun(const Scenario& scenario, const SimulationResult& result, d
     const std::string p = config.name + "/";
     const std::vector<double>& e = result.Column(p + "e");
     const std::vector<double>& segment = result.Column(p + "segment");
-    const std::vector<double>* mode = config.role == VehicleRole::kLeader ? nullptr : &result.Column(p + "mode");
+    const std::vector<double>* mode =
+        config.role == VehicleRole::kLeader ? nullptr : &result.Column(p + "mode");
     const std::vector<double>* est_x = nullptr;
     const std::vector<double>* est_y = nullptr;
     const std::vector<double>* pd_x = nullptr;
@@ -262,14 +273,16 @@ RunResult MeasureRun(const Scenario& scenario, const SimulationResult& result, d
       // The current the vehicle is in (sea_trial.cc: the scenario's, plus the fault step).
       Vector2<double> current = Vector2<double>::Zero();
       if (config.in_current) {
-        current = scenario.current_I + (t[k] + 1e-9 >= faults.current_step_time ? faults.current_step
-                                                                                   : Vector2<double>::Zero());
+        current = scenario.current_I + (t[k] + 1e-9 >= faults.current_step_time
+                                            ? faults.current_step
+                                            : Vector2<double>::Zero());
       }
       Vector2<double> truth = current;
       if (pd_x != nullptr) {
         if (k == 0 || k + 1 >= t.size()) continue;
         const double h = t[k + 1] - t[k - 1];
-        const Vector2<double> pd_dot(((*pd_x)[k + 1] - (*pd_x)[k - 1]) / h, ((*pd_y)[k + 1] - (*pd_y)[k - 1]) / h);
+        const Vector2<double> pd_dot(((*pd_x)[k + 1] - (*pd_x)[k - 1]) / h,
+                                     ((*pd_y)[k + 1] - (*pd_y)[k - 1]) / h);
         truth = pd_dot - current;
       }
       const double error = std::hypot((*est_x)[k] - truth(0), (*est_y)[k] - truth(1));
@@ -278,12 +291,15 @@ RunResult MeasureRun(const Scenario& scenario, const SimulationResult& result, d
     }
     v.rms_e = v.samples > 0 ? std::sqrt(e_squares / static_cast<double>(v.samples)) : kNaN;
     if (v.samples == 0) v.peak_e = kNaN;
-    v.estimate_rms =
-        estimate_samples > 0 ? std::sqrt(estimate_squares / static_cast<double>(estimate_samples)) : kNaN;
+    v.estimate_rms = estimate_samples > 0
+                         ? std::sqrt(estimate_squares / static_cast<double>(estimate_samples))
+                         : kNaN;
     v.messages_lost = trial.messages_lost;
     v.messages_delivered = trial.messages_delivered;
     const long addressed = trial.messages_lost + trial.messages_delivered;
-    v.lost_fraction = addressed > 0 ? static_cast<double>(trial.messages_lost) / static_cast<double>(addressed) : kNaN;
+    v.lost_fraction =
+        addressed > 0 ? static_cast<double>(trial.messages_lost) / static_cast<double>(addressed)
+                      : kNaN;
     v.rejected = trial.rejected_outlier;
     v.outliers_injected = trial.outliers_injected;
     v.reinitialisations = trial.reinitialisations;
@@ -294,18 +310,22 @@ RunResult MeasureRun(const Scenario& scenario, const SimulationResult& result, d
 
 std::string SerialiseRun(const RunResult& run) {
   std::ostringstream s;
-  s << run.seed << ' ' << (run.diverged ? 1 : 0) << ' ' << Hex(run.duration) << ' ' << run.vehicles.size();
+  s << run.seed << ' ' << (run.diverged ? 1 : 0) << ' ' << Hex(run.duration) << ' '
+    << run.vehicles.size();
   for (const VehicleRun& v : run.vehicles) {
-    s << ' ' << Hex(v.rms_e) << ' ' << Hex(v.peak_e) << ' ' << Hex(v.estimate_rms) << ' ' << Hex(v.lost_fraction) << ' '
-      << v.rejected << ' ' << v.messages_lost << ' ' << v.messages_delivered << ' ' << v.outliers_injected << ' '
-      << v.reinitialisations << ' ' << v.samples;
+    s << ' ' << Hex(v.rms_e) << ' ' << Hex(v.peak_e) << ' ' << Hex(v.estimate_rms) << ' '
+      << Hex(v.lost_fraction) << ' ' << v.rejected << ' ' << v.messages_lost << ' '
+      << v.messages_delivered << ' ' << v.outliers_injected << ' ' << v.reinitialisations << ' '
+      << v.samples;
   }
   return s.str();
 }
 
 RunResult ParseRun(const std::string& text, std::size_t vehicles) {
   std::istringstream in(text);
-  auto fail = [&] { throw std::runtime_error("montecarlo: a malformed run from another MPI rank: \"" + text + "\""); };
+  auto fail = [&] {
+    throw std::runtime_error("montecarlo: a malformed run from another MPI rank: \"" + text + "\"");
+  };
   auto real = [&] {
     std::string token;
     if (!(in >> token)) fail();
@@ -345,7 +365,8 @@ RunResult ParseRun(const std::string& text, std::size_t vehicles) {
   return run;
 }
 
-MonteCarloResult RunMonteCarlo(const Scenario& scenario, const MonteCarloOptions& options, const Progress& progress) {
+MonteCarloResult RunMonteCarlo(const Scenario& scenario, const MonteCarloOptions& options,
+                               const Progress& progress) {
   const Scenario prepared = PrepareScenario(scenario, options);
   const auto count = static_cast<std::size_t>(options.runs);
   const int threads = parallel::ThreadCount(options.threads);
@@ -399,13 +420,15 @@ std::string FormatJson(const MonteCarloResult& r) {
   j["scenario"] = r.scenario;
   j["runs"] = r.options.runs;
   j["base_seed"] = r.options.base_seed;
-  j["seed_rule"] = "run i: realism.seed = splitmix64 output i + 1 from base_seed (checks/montecarlo RunSeed)";
+  j["seed_rule"] =
+      "run i: realism.seed = splitmix64 output i + 1 from base_seed (checks/montecarlo RunSeed)";
   j["transient"] = r.options.transient;
   j["window"] = "samples with t >= transient on line segments (straights)";
   j["confidence"] = r.options.confidence;
   j["duration"] = r.duration;
   j["loss"] = r.options.loss ? nlohmann::json(*r.options.loss) : nlohmann::json(nullptr);
-  j["outliers"] = r.options.outliers ? nlohmann::json(*r.options.outliers) : nlohmann::json(nullptr);
+  j["outliers"] =
+      r.options.outliers ? nlohmann::json(*r.options.outliers) : nlohmann::json(nullptr);
   j["diverged_runs"] = r.diverged_runs;
   j["vehicles"] = nlohmann::json::array();
   for (const VehicleStatistics& v : r.vehicles) {
@@ -430,7 +453,8 @@ std::string FormatJson(const MonteCarloResult& r) {
                                       {"reinitialisations", v.reinitialisations},
                                       {"samples", v.samples}};
     }
-    j["per_run"].push_back({{"run", k}, {"seed", run.seed}, {"diverged", run.diverged}, {"vehicles", vehicles}});
+    j["per_run"].push_back(
+        {{"run", k}, {"seed", run.seed}, {"diverged", run.diverged}, {"vehicles", vehicles}});
   }
   return j.dump(2) + "\n";
 }
@@ -439,31 +463,36 @@ std::string FormatMarkdown(const MonteCarloResult& r) {
   std::ostringstream md;
   const int percent = static_cast<int>(std::lround(100.0 * r.options.confidence));
   md << "# Monte Carlo: " << r.scenario << "\n\n"
-     << r.options.runs << " runs of " << Fixed(r.duration, 1) << " s, base seed " << r.options.base_seed
+     << r.options.runs << " runs of " << Fixed(r.duration, 1) << " s, base seed "
+     << r.options.base_seed
      << " (run i: realism.seed = RunSeed(base, i), listed in montecarlo.json)";
   if (r.options.loss) md << ", message loss " << FormatValue(*r.options.loss);
   if (r.options.outliers) md << ", outliers " << FormatValue(*r.options.outliers);
   md << ". Metrics on straights after t = " << FormatValue(r.options.transient) << " s; " << percent
      << "% CI: Student-t confidence interval of the mean over the runs. " << r.diverged_runs
      << " run(s) diverged.\n\n";
-  md << "| Vehicle | Metric | Mean | " << percent << "% CI of the mean | SD | Median | 5% | 95% | Min | Max | Runs |\n"
+  md << "| Vehicle | Metric | Mean | " << percent
+     << "% CI of the mean | SD | Median | 5% | 95% | Min | Max | Runs |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const VehicleStatistics& v : r.vehicles) {
     for (const MetricInfo& m : Metrics()) {
       const Statistics& s = v.*m.stats;
       if (s.count == 0) continue;
-      const int digits = std::string(m.key) == "rejected" ? 1 : (std::string(m.unit) == "m/s" ? 4 : 3);
+      const int digits =
+          std::string(m.key) == "rejected" ? 1 : (std::string(m.unit) == "m/s" ? 4 : 3);
       std::string title;  // '|' would end the table cell
-      for (const char c : std::string(m.title)) title += c == '|' ? std::string("\\|") : std::string(1, c);
-      md << "| " << v.name << " | " << title << " (" << m.unit << ") | " << Fixed(s.mean, digits) << " | ";
+      for (const char c : std::string(m.title))
+        title += c == '|' ? std::string("\\|") : std::string(1, c);
+      md << "| " << v.name << " | " << title << " (" << m.unit << ") | " << Fixed(s.mean, digits)
+         << " | ";
       if (s.has_interval) {
         md << "[" << Fixed(s.ci_low, digits) << ", " << Fixed(s.ci_high, digits) << "]";
       } else {
         md << "-";
       }
-      md << " | " << Fixed(s.stddev, digits) << " | " << Fixed(s.median, digits) << " | " << Fixed(s.q05, digits) << " | "
-         << Fixed(s.q95, digits) << " | " << Fixed(s.min, digits) << " | " << Fixed(s.max, digits) << " | " << s.count
-         << " |\n";
+      md << " | " << Fixed(s.stddev, digits) << " | " << Fixed(s.median, digits) << " | "
+         << Fixed(s.q05, digits) << " | " << Fixed(s.q95, digits) << " | " << Fixed(s.min, digits)
+         << " | " << Fixed(s.max, digits) << " | " << s.count << " |\n";
     }
   }
   return md.str();
@@ -493,7 +522,8 @@ std::vector<std::string> WriteOutputs(const MonteCarloResult& r, const std::stri
         if (std::isfinite(x)) values.push_back(x);
       }
       // Bins: about sqrt(runs), at least 5, at most 30, over [min, max] (padded if constant).
-      const int bins = std::clamp(static_cast<int>(std::ceil(std::sqrt(static_cast<double>(values.size())))), 5, 30);
+      const int bins = std::clamp(
+          static_cast<int>(std::ceil(std::sqrt(static_cast<double>(values.size())))), 5, 30);
       double lo = s.min, hi = s.max;
       if (!(hi > lo)) {
         const double pad = lo != 0.0 ? 0.05 * std::abs(lo) : 1e-3;
@@ -516,12 +546,14 @@ std::vector<std::string> WriteOutputs(const MonteCarloResult& r, const std::stri
         const double left = lo + b * width, right = lo + (b + 1) * width;
         const double c = counts[static_cast<std::size_t>(b)];
         peak = std::max(peak, counts[static_cast<std::size_t>(b)]);
-        for (const auto& [x, y] : {std::pair{left, c}, std::pair{right, c}, std::pair{right, 0.0}}) {
+        for (const auto& [x, y] :
+             {std::pair{left, c}, std::pair{right, c}, std::pair{right, 0.0}}) {
           bars.x.push_back(x);
           bars.y.push_back(y);
         }
       }
-      auto vertical = [&](const std::string& label, double x, const std::string& color, bool dashed) {
+      auto vertical = [&](const std::string& label, double x, const std::string& color,
+                          bool dashed) {
         io::Series line;
         line.label = label;
         line.x = {x, x};
@@ -537,7 +569,8 @@ std::vector<std::string> WriteOutputs(const MonteCarloResult& r, const std::stri
       panel.series.push_back(bars);
       panel.series.push_back(vertical("mean", s.mean, "#d55e00", false));
       if (s.has_interval) {
-        panel.series.push_back(vertical(std::to_string(percent) + "% CI of the mean", s.ci_low, "#009e73", true));
+        panel.series.push_back(
+            vertical(std::to_string(percent) + "% CI of the mean", s.ci_low, "#009e73", true));
         panel.series.push_back(vertical("", s.ci_high, "#009e73", true));
       }
       const std::string path = (folder / (v.name + "_" + key + "_hist.svg")).string();

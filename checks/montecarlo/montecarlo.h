@@ -36,7 +36,8 @@ double StudentTCdf(double t, double dof);
 
 /// The p-quantile of `sorted` (ascending, non-empty) by linear interpolation between order
 /// statistics (Hyndman and Fan type 7, R's default): h = (n - 1) p, x[floor h] + (h - floor h)
-/// (x[floor h + 1] - x[floor h]). @throws ParameterError if `sorted` is empty or p is not in [0, 1].
+/// (x[floor h + 1] - x[floor h]). @throws ParameterError if `sorted` is empty or p is not in [0,
+/// 1].
 double Quantile(const std::vector<double>& sorted, double p);
 
 /// Summary of one metric over the runs. Runs where the metric does not exist (NaN: a leader has
@@ -72,13 +73,13 @@ Statistics Summarise(const std::vector<double>& samples, double confidence = 0.9
 std::uint64_t RunSeed(std::uint64_t base_seed, std::size_t i);
 
 struct MonteCarloOptions {
-  int runs{50};                 ///< >= 2 (a confidence interval needs two runs)
+  int runs{50};  ///< >= 2 (a confidence interval needs two runs)
   std::uint64_t base_seed{1};
   /// Metrics from this time on (s): after the start-up transient (S4's GCV peaks at 2.9 m in its
   /// first 100 s, docs/realism.md). Must be below the run's duration.
   double transient{120.0};
   double confidence{0.95};
-  int threads{1};               ///< 0 = the hardware's; the result does not depend on it
+  int threads{1};  ///< 0 = the hardware's; the result does not depend on it
   /// Shortcuts applied to the scenario: realism.acoustic.loss_probability, and every vehicle's
   /// usbl_outlier_probability and range_outlier_probability. Unset: the scenario's.
   std::optional<double> loss;
@@ -97,8 +98,8 @@ Scenario PrepareScenario(const Scenario& scenario, const MonteCarloOptions& opti
 /// One vehicle in one run. The window of every metric: samples of the time series with
 /// t >= transient whose target is on a line segment (the straights).
 struct VehicleRun {
-  double rms_e{0.0};               ///< RMS of the TRUE |e| (m)
-  double peak_e{0.0};              ///< max of the true |e| (m)
+  double rms_e{0.0};   ///< RMS of the TRUE |e| (m)
+  double peak_e{0.0};  ///< max of the true |e| (m)
   /// RMS error of the follower's estimate in the window while it tracks (mode 0): |Vc_hat - Vc|
   /// (relative position) or |d_hat - d|, d = pd_dot - Vc with pd_dot the central difference of
   /// the true target (ranges) (m/s). NaN for leaders.
@@ -106,12 +107,12 @@ struct VehicleRun {
   /// messages_lost / (messages_lost + messages_delivered) over the whole run; NaN if no message
   /// was addressed to the vehicle.
   double lost_fraction{0.0};
-  long rejected{0};                ///< fixes rejected by the chi-square gate (whole run)
+  long rejected{0};  ///< fixes rejected by the chi-square gate (whole run)
   long messages_lost{0};
   long messages_delivered{0};
   long outliers_injected{0};
   long reinitialisations{0};
-  long samples{0};                 ///< samples in the window
+  long samples{0};  ///< samples in the window
 };
 
 struct RunResult {
@@ -141,9 +142,9 @@ struct VehicleStatistics {
 };
 
 struct MonteCarloResult {
-  std::string scenario;   ///< its name
+  std::string scenario;  ///< its name
   MonteCarloOptions options;
-  double duration{0.0};   ///< of one run (s)
+  double duration{0.0};         ///< of one run (s)
   std::vector<RunResult> runs;  ///< in run order
   std::vector<VehicleStatistics> vehicles;
   int diverged_runs{0};

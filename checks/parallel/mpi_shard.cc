@@ -92,8 +92,8 @@ bool BuiltWithMpi() {
 
 std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<std::string>& mine) {
   if (mine.size() != OwnedCount(count, g_rank, g_size)) {
-    throw std::runtime_error("AllGatherByIndex: this rank holds " + std::to_string(mine.size()) + " results, owns " +
-                             std::to_string(OwnedCount(count, g_rank, g_size)));
+    throw std::runtime_error("AllGatherByIndex: this rank holds " + std::to_string(mine.size()) +
+                             " results, owns " + std::to_string(OwnedCount(count, g_rank, g_size)));
   }
   if (g_size == 1) return mine;
 #ifdef SHOAL_HAVE_MPI
@@ -104,31 +104,35 @@ std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<s
     my_lengths.push_back(s.size());
     my_bytes += s;
   }
-  std::vector<int> item_counts(static_cast<std::size_t>(g_size)), item_offsets(static_cast<std::size_t>(g_size));
+  std::vector<int> item_counts(static_cast<std::size_t>(g_size)),
+      item_offsets(static_cast<std::size_t>(g_size));
   for (int r = 0, offset = 0; r < g_size; ++r) {
     item_counts[static_cast<std::size_t>(r)] = ToInt(OwnedCount(count, r, g_size), "item count");
     item_offsets[static_cast<std::size_t>(r)] = offset;
     offset += item_counts[static_cast<std::size_t>(r)];
   }
   std::vector<std::uint64_t> lengths(count);
-  Check(PMPI_Allgatherv(my_lengths.data(), ToInt(my_lengths.size(), "item count"), MPI_UINT64_T, lengths.data(),
-                       item_counts.data(), item_offsets.data(), MPI_UINT64_T, MPI_COMM_WORLD),
+  Check(PMPI_Allgatherv(my_lengths.data(), ToInt(my_lengths.size(), "item count"), MPI_UINT64_T,
+                        lengths.data(), item_counts.data(), item_offsets.data(), MPI_UINT64_T,
+                        MPI_COMM_WORLD),
         "MPI_Allgatherv of the result lengths");
   // 2. The bytes, rank by rank.
-  std::vector<int> byte_counts(static_cast<std::size_t>(g_size)), byte_offsets(static_cast<std::size_t>(g_size));
+  std::vector<int> byte_counts(static_cast<std::size_t>(g_size)),
+      byte_offsets(static_cast<std::size_t>(g_size));
   std::size_t total = 0;
   for (int r = 0; r < g_size; ++r) {
     std::size_t bytes = 0;
     const auto ur = static_cast<std::size_t>(r);
-    for (int k = 0; k < item_counts[ur]; ++k) bytes += lengths[static_cast<std::size_t>(item_offsets[ur] + k)];
+    for (int k = 0; k < item_counts[ur]; ++k)
+      bytes += lengths[static_cast<std::size_t>(item_offsets[ur] + k)];
     byte_counts[ur] = ToInt(bytes, "results of one rank");
     byte_offsets[ur] = ToInt(total, "results");
     total += bytes;
   }
   ToInt(total, "results");
   std::string all(total, '\0');
-  Check(PMPI_Allgatherv(my_bytes.data(), ToInt(my_bytes.size(), "results"), MPI_CHAR, all.data(), byte_counts.data(),
-                       byte_offsets.data(), MPI_CHAR, MPI_COMM_WORLD),
+  Check(PMPI_Allgatherv(my_bytes.data(), ToInt(my_bytes.size(), "results"), MPI_CHAR, all.data(),
+                        byte_counts.data(), byte_offsets.data(), MPI_CHAR, MPI_COMM_WORLD),
         "MPI_Allgatherv of the results");
   // 3. Rank-major order back to index order: rank r's k-th item is index r + k * size.
   std::vector<std::string> out(count);
@@ -137,7 +141,8 @@ std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<s
     const auto ur = static_cast<std::size_t>(r);
     for (int k = 0; k < item_counts[ur]; ++k) {
       const std::size_t length = lengths[static_cast<std::size_t>(item_offsets[ur] + k)];
-      out[ur + static_cast<std::size_t>(k) * static_cast<std::size_t>(g_size)] = all.substr(position, length);
+      out[ur + static_cast<std::size_t>(k) * static_cast<std::size_t>(g_size)] =
+          all.substr(position, length);
       position += length;
     }
   }
@@ -159,15 +164,16 @@ bool AnyRank(bool value) {
 }
 
 std::vector<std::string> ShardedMap(
-    std::size_t count, const std::function<std::vector<std::string>(const std::vector<std::size_t>&)>& local_map) {
+    std::size_t count,
+    const std::function<std::vector<std::string>(const std::vector<std::size_t>&)>& local_map) {
   std::vector<std::size_t> owned;
   for (std::size_t i = 0; i < count; ++i) {
     if (Owns(i, g_rank, g_size)) owned.push_back(i);
   }
   std::vector<std::string> mine = local_map(owned);
   if (mine.size() != owned.size()) {
-    throw std::runtime_error("ShardedMap: local_map returned " + std::to_string(mine.size()) + " results for " +
-                             std::to_string(owned.size()) + " indices");
+    throw std::runtime_error("ShardedMap: local_map returned " + std::to_string(mine.size()) +
+                             " results for " + std::to_string(owned.size()) + " indices");
   }
   return AllGatherByIndex(count, mine);
 }

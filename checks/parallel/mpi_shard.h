@@ -48,7 +48,8 @@ inline bool Owns(std::size_t index, int rank, int size) {
 /// is `local_map` over all indices.
 /// @throws std::runtime_error if the exchange fails.
 std::vector<std::string> ShardedMap(
-    std::size_t count, const std::function<std::vector<std::string>(const std::vector<std::size_t>&)>& local_map);
+    std::size_t count,
+    const std::function<std::vector<std::string>(const std::vector<std::size_t>&)>& local_map);
 
 /// Logical OR of `value` over the ranks; every rank gets the same answer (a collective call: every
 /// rank must make it). With one rank it returns `value`.

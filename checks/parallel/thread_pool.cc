@@ -12,7 +12,8 @@ int ThreadCount(int requested) {
   return hardware == 0 ? 1 : static_cast<int>(hardware);
 }
 
-std::size_t ForEachIndex(std::size_t count, int threads, const std::function<void(std::size_t)>& task,
+std::size_t ForEachIndex(std::size_t count, int threads,
+                         const std::function<void(std::size_t)>& task,
                          const std::atomic<bool>* stop) {
   std::vector<std::exception_ptr> errors(count);
   std::atomic<std::size_t> next{0};
@@ -29,14 +30,14 @@ std::size_t ForEachIndex(std::size_t count, int threads, const std::function<voi
       } catch (...) {
         errors[i] = std::current_exception();
         std::size_t seen = first_failed.load();
-        while (i < seen && !first_failed.compare_exchange_weak(seen, i)) {
-        }
+        while (i < seen && !first_failed.compare_exchange_weak(seen, i)) {}
       }
       ++ran;
     }
   };
   const std::size_t most = std::max<std::size_t>(count, 1);
-  const int n = threads < 1 ? 1 : static_cast<int>(std::min(static_cast<std::size_t>(threads), most));
+  const int n =
+      threads < 1 ? 1 : static_cast<int>(std::min(static_cast<std::size_t>(threads), most));
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(n - 1));
   for (int t = 1; t < n; ++t) pool.emplace_back(work);

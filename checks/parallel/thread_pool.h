@@ -20,7 +20,8 @@ int ThreadCount(int requested);
 /// no new index starts; the ones running finish. After every thread has ended, the exception of
 /// the lowest failing index is rethrown (the same whatever the timing). Returns the number of
 /// indices run (count unless stopped or failed).
-std::size_t ForEachIndex(std::size_t count, int threads, const std::function<void(std::size_t)>& task,
+std::size_t ForEachIndex(std::size_t count, int threads,
+                         const std::function<void(std::size_t)>& task,
                          const std::atomic<bool>* stop = nullptr);
 
 /// ForEachIndex collecting task(i) into slot i.

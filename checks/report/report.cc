@@ -23,7 +23,8 @@ using nlohmann::json;
 // The label of the mission's folders: the built-in id, or a YAML file's stem.
 std::string Label(const std::string& scenario) {
   const fs::path p(scenario);
-  return p.has_extension() || scenario.find('/') != std::string::npos ? p.stem().string() : scenario;
+  return p.has_extension() || scenario.find('/') != std::string::npos ? p.stem().string()
+                                                                      : scenario;
 }
 
 struct Layout {
@@ -38,7 +39,8 @@ struct Layout {
 
 std::string Join(const std::vector<std::string>& args) {
   std::string s = "shoal";
-  for (const std::string& a : args) s += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
+  for (const std::string& a : args)
+    s += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
   return s;
 }
 
@@ -50,7 +52,9 @@ std::string Num(double x, int digits = 4) {
   s << x;
   return s.str();
 }
-std::string Num(const json& j, int digits = 4) { return j.is_number() ? Num(j.get<double>(), digits) : "n/a"; }
+std::string Num(const json& j, int digits = 4) {
+  return j.is_number() ? Num(j.get<double>(), digits) : "n/a";
+}
 
 std::string Percent(double fraction) { return Num(100.0 * fraction, 4) + " %"; }
 
@@ -79,19 +83,22 @@ class Table {
 
 json ReadJson(const std::string& path, const std::string& stage) {
   if (!std::ifstream(path, std::ios::binary)) {
-    throw StageError("shoal report: " + path + " is missing: the stage '" + stage + "' did not write it");
+    throw StageError("shoal report: " + path + " is missing: the stage '" + stage +
+                     "' did not write it");
   }
   const std::string text = io::ReadFileLimited(path, "stage file");
   try {
     return json::parse(text);
   } catch (const json::exception& e) {
-    throw StageError("shoal report: " + path + " (stage '" + stage + "') is not valid JSON: " + e.what());
+    throw StageError("shoal report: " + path + " (stage '" + stage +
+                     "') is not valid JSON: " + e.what());
   }
 }
 
 proofs::Certificate ReadCertificate(const std::string& path, const std::string& stage) {
   if (!std::ifstream(path, std::ios::binary)) {
-    throw StageError("shoal report: " + path + " is missing: the stage '" + stage + "' did not write it");
+    throw StageError("shoal report: " + path + " is missing: the stage '" + stage +
+                     "' did not write it");
   }
   const std::string text = io::ReadFileLimited(path, "certificate");
   try {
@@ -118,8 +125,8 @@ std::vector<std::string> FilesIn(const std::string& folder, const std::string& e
   if (!fs::is_directory(folder, ec)) return out;
   for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
     const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && name.size() > ext.size() && name.compare(name.size() - ext.size(), ext.size(), ext) == 0 &&
-        name[0] != '.') {
+    if (e.is_regular_file() && name.size() > ext.size() &&
+        name.compare(name.size() - ext.size(), ext.size(), ext) == 0 && name[0] != '.') {
       out.push_back(name);
     }
   }
@@ -128,18 +135,23 @@ std::vector<std::string> FilesIn(const std::string& folder, const std::string& e
 }
 
 // The path of `path` relative to the report's folder.
-std::string Rel(const Layout& l, const std::string& path) { return fs::path(path).lexically_relative(l.out).generic_string(); }
+std::string Rel(const Layout& l, const std::string& path) {
+  return fs::path(path).lexically_relative(l.out).generic_string();
+}
 
 // Every SVG of a folder as links; the `embed` ones also as images.
-std::string Figures(const Layout& l, const std::string& folder, const std::vector<std::string>& embed) {
+std::string Figures(const Layout& l, const std::string& folder,
+                    const std::vector<std::string>& embed) {
   std::string s;
   const std::vector<std::string> svgs = FilesIn(folder, ".svg");
   for (const std::string& e : embed) {
-    if (std::find(svgs.begin(), svgs.end(), e) != svgs.end()) s += "![" + e + "](" + Rel(l, folder + "/" + e) + ")\n\n";
+    if (std::find(svgs.begin(), svgs.end(), e) != svgs.end())
+      s += "![" + e + "](" + Rel(l, folder + "/" + e) + ")\n\n";
   }
   if (!svgs.empty()) {
     s += "Figures:";
-    for (std::size_t i = 0; i < svgs.size(); ++i) s += std::string(i ? "," : "") + " [" + svgs[i] + "](" + Rel(l, folder + "/" + svgs[i]) + ")";
+    for (std::size_t i = 0; i < svgs.size(); ++i)
+      s += std::string(i ? "," : "") + " [" + svgs[i] + "](" + Rel(l, folder + "/" + svgs[i]) + ")";
     s += ".\n\n";
   }
   return s;
@@ -169,10 +181,13 @@ Errors VehicleErrors(const json& v) {
 }
 
 std::string SimulationTable(const json& summary, json* numbers) {
-  Table t({"vehicle", "role", "controller", "max \\|e\\| (m)", "max \\|e\\| after the first leg (m)",
-           "RMS \\|e\\| after the first leg (m)", "final \\|e\\| (m)", "(4.16) held", "monitor violations"});
+  Table t({"vehicle", "role", "controller", "max \\|e\\| (m)",
+           "max \\|e\\| after the first leg (m)", "RMS \\|e\\| after the first leg (m)",
+           "final \\|e\\| (m)", "(4.16) held", "monitor violations"});
   std::map<std::string, json> monitors;
-  for (const json& m : At(summary, {"monitors", "vehicles"}).is_array() ? summary["monitors"]["vehicles"] : json::array()) {
+  for (const json& m : At(summary, {"monitors", "vehicles"}).is_array()
+                           ? summary["monitors"]["vehicles"]
+                           : json::array()) {
     monitors[m.value("name", "")] = m;
   }
   for (const json& v : summary.value("vehicles", json::array())) {
@@ -181,17 +196,24 @@ std::string SimulationTable(const json& summary, json* numbers) {
     const json& m = monitors.count(name) ? monitors[name] : json::object();
     const int violations = m.value("decrease_violations", 0) + m.value("model_violations", 0) +
                            m.value("observer_violations", 0) + m.value("certificate_violations", 0);
-    t.Row({name, v.value("role", "?"), v.value("controller", "?"), Num(e.max_e), Num(e.max_after), Num(e.rms_e),
-           Num(e.final_e), m.contains("input_restriction_4_16_fraction") ? Percent(m["input_restriction_4_16_fraction"]) : "n/a",
+    t.Row({name, v.value("role", "?"), v.value("controller", "?"), Num(e.max_e), Num(e.max_after),
+           Num(e.rms_e), Num(e.final_e),
+           m.contains("input_restriction_4_16_fraction")
+               ? Percent(m["input_restriction_4_16_fraction"])
+               : "n/a",
            m.empty() ? "n/a" : std::to_string(violations)});
-    if (numbers) (*numbers)[name] = {{"max_e", e.max_e}, {"max_e_after_first_leg", e.max_after}, {"rms_e_after_first_leg", e.rms_e}};
+    if (numbers)
+      (*numbers)[name] = {{"max_e", e.max_e},
+                          {"max_e_after_first_leg", e.max_after},
+                          {"rms_e_after_first_leg", e.rms_e}};
   }
   return t.str();
 }
 
 double FormationMaxAfter(const json& summary) {
   double out = 0.0;
-  for (const json& v : summary.value("vehicles", json::array())) out = std::max(out, VehicleErrors(v).max_after);
+  for (const json& v : summary.value("vehicles", json::array()))
+    out = std::max(out, VehicleErrors(v).max_after);
   return out;
 }
 
@@ -212,12 +234,15 @@ std::string CertificateInputs(const proofs::Certificate& c) {
   };
   if (c.proposition == proofs::Proposition::kProp42) {
     const std::string w = in("bound.w");
-    if (!w.empty() && c.inputs.at("bound.w").hi >= 0.0) return "W = " + w + " m/s (max \\|w(t)\\| of (4.12), measured)";
+    if (!w.empty() && c.inputs.at("bound.w").hi >= 0.0)
+      return "W = " + w + " m/s (max \\|w(t)\\| of (4.12), measured)";
     return "u~ " + in("bound.u_tilde") + ", v " + in("bound.v") + ", d~ " + in("bound.d_tilde");
   }
   if (c.proposition == proofs::Proposition::kObserver) {
     const auto pd = c.inputs.find("bound.pd_ddot");
-    return "\\|v\\| " + in("bound.v") + (pd != c.inputs.end() && pd->second.hi > 0.0 ? ", \\|pd_ddot\\| " + in("bound.pd_ddot") : "");
+    return "\\|v\\| " + in("bound.v") +
+           (pd != c.inputs.end() && pd->second.hi > 0.0 ? ", \\|pd_ddot\\| " + in("bound.pd_ddot")
+                                                        : "");
   }
   return "";
 }
@@ -238,25 +263,31 @@ std::string VerdictAndStanding(const proofs::Certificate& c) {
 
 // "9 certificates, all passed (9 conditional: they rest on measured or assumed bounds)".
 std::string CertificatesSummary(const Certificates& c) {
-  std::string out = std::to_string(c.count) + " certificates, " + (c.all_passed ? "all passed" : "**not all passed**");
+  std::string out = std::to_string(c.count) + " certificates, " +
+                    (c.all_passed ? "all passed" : "**not all passed**");
   if (c.conditional > 0) {
-    out += " (" + std::to_string(c.conditional) +
-           " conditional: they rest on measured or assumed bounds, listed in each file's `rests_on`)";
+    out +=
+        " (" + std::to_string(c.conditional) +
+        " conditional: they rest on measured or assumed bounds, listed in each file's `rests_on`)";
   }
   return out;
 }
 
-Certificates ReadCertificates(const Layout& l, const std::string& folder, const std::string& stage) {
+Certificates ReadCertificates(const Layout& l, const std::string& folder,
+                              const std::string& stage) {
   Certificates out;
   Table t({"vehicle", "proposition", "verdict", "certified bound (m)", "input bounds", "file"});
   const std::vector<std::string> files = FilesIn(folder, ".json");
-  if (files.empty()) throw StageError("shoal report: no certificate in " + folder + ": the stage '" + stage + "' wrote none");
+  if (files.empty())
+    throw StageError("shoal report: no certificate in " + folder + ": the stage '" + stage +
+                     "' wrote none");
   for (const std::string& f : files) {
     const proofs::Certificate c = ReadCertificate(folder + "/" + f, stage);
     const std::string vehicle = f.substr(0, f.rfind('-'));
     const auto [name, bound] = Headline(c);
-    t.Row({vehicle, proofs::ToString(c.proposition), VerdictAndStanding(c), (name.empty() ? "" : name + " <= ") + Num(bound),
-           CertificateInputs(c), "[" + f + "](" + Rel(l, folder + "/" + f) + ")"});
+    t.Row({vehicle, proofs::ToString(c.proposition), VerdictAndStanding(c),
+           (name.empty() ? "" : name + " <= ") + Num(bound), CertificateInputs(c),
+           "[" + f + "](" + Rel(l, folder + "/" + f) + ")"});
     if (c.proposition == proofs::Proposition::kProp42) out.bound_4_2[vehicle] = bound;
     out.all_passed = out.all_passed && c.verdict() == proofs::Verdict::kPassed;
     out.conditional += c.standing() == proofs::Standing::kConditional ? 1 : 0;
@@ -269,8 +300,8 @@ Certificates ReadCertificates(const Layout& l, const std::string& folder, const 
 struct Comparison {
   Table table{{"", "thesis's gains", "tuned gains", "from"}};
   json numbers = json::object();
-  void Row(const std::string& key, const std::string& what, const json& thesis, const json& tuned, const std::string& from,
-           int digits = 4) {
+  void Row(const std::string& key, const std::string& what, const json& thesis, const json& tuned,
+           const std::string& from, int digits = 4) {
     table.Row({what, Num(thesis, digits), Num(tuned, digits), from});
     numbers[key] = {{"thesis", thesis}, {"tuned", tuned}};
   }
@@ -284,8 +315,8 @@ std::string Verdicts(const json& candidates) {
     failed += v == "failed";
     inconclusive += v == "inconclusive";
   }
-  return std::to_string(passed) + " passed, " + std::to_string(failed) + " failed, " + std::to_string(inconclusive) +
-         " inconclusive";
+  return std::to_string(passed) + " passed, " + std::to_string(failed) + " failed, " +
+         std::to_string(inconclusive) + " inconclusive";
 }
 
 std::string Range(const json& pair) {
@@ -314,28 +345,48 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
   auto add = [&](const std::string& name, const std::string& title, std::vector<std::string> args) {
     s.push_back({name, title, std::move(args), log + name + ".log"});
   };
-  const std::vector<std::string> worst = {"--no-random", "--starts", std::to_string(o.worst_starts), "--max-iterations",
-                                          std::to_string(o.worst_iterations), "--intervals", std::to_string(o.worst_intervals),
-                                          "--bound", Num(o.worst_bound, 12), "--screen-samples", std::to_string(8 * o.worst_starts)};
+  const std::vector<std::string> worst = {"--no-random",
+                                          "--starts",
+                                          std::to_string(o.worst_starts),
+                                          "--max-iterations",
+                                          std::to_string(o.worst_iterations),
+                                          "--intervals",
+                                          std::to_string(o.worst_intervals),
+                                          "--bound",
+                                          Num(o.worst_bound, 12),
+                                          "--screen-samples",
+                                          std::to_string(8 * o.worst_starts)};
   auto worst_case = [&](const std::string& scenario, const std::string& folder) {
     std::vector<std::string> args = {"worst-case", scenario, "--out", folder};
     args.insert(args.end(), worst.begin(), worst.end());
     return args;
   };
   add("simulate-" + l.label, "simulate " + o.scenario, {"simulate", o.scenario, "--out", l.Sim()});
-  if (o.realism_available) add("simulate-" + Label(o.realism), "simulate " + o.realism, {"simulate", o.realism, "--out", l.Realism(o.realism)});
-  add("certify-" + l.label, "certify every vehicle of " + o.scenario, {"certify", o.scenario, "--all", "--out", l.Sim() + "/certificates"});
-  if (o.worst_case) add("worst-case-" + l.label, "worst case of the leader of " + o.scenario, worst_case(o.scenario, l.Sim() + "/worst-case"));
-  add("geometry-" + l.label, "geometry of " + o.scenario, {"geometry", o.scenario, "--out", l.Sim() + "/geometry"});
+  if (o.realism_available)
+    add("simulate-" + Label(o.realism), "simulate " + o.realism,
+        {"simulate", o.realism, "--out", l.Realism(o.realism)});
+  add("certify-" + l.label, "certify every vehicle of " + o.scenario,
+      {"certify", o.scenario, "--all", "--out", l.Sim() + "/certificates"});
+  if (o.worst_case)
+    add("worst-case-" + l.label, "worst case of the leader of " + o.scenario,
+        worst_case(o.scenario, l.Sim() + "/worst-case"));
+  add("geometry-" + l.label, "geometry of " + o.scenario,
+      {"geometry", o.scenario, "--out", l.Sim() + "/geometry"});
   add("tune-" + l.label, "tune the leader of " + o.scenario,
-      {"tune", o.scenario, "--k", o.tune_k, "--n", o.tune_n, "--delta=" + o.tune_delta, "--divisions",
-       std::to_string(o.tune_divisions), "--refinements", std::to_string(o.tune_refinements), "--threads",
-       std::to_string(o.threads), "--out", l.Tune()});
+      {"tune", o.scenario, "--k", o.tune_k, "--n", o.tune_n, "--delta=" + o.tune_delta,
+       "--divisions", std::to_string(o.tune_divisions), "--refinements",
+       std::to_string(o.tune_refinements), "--threads", std::to_string(o.threads), "--out",
+       l.Tune()});
   const std::string tuned = l.TunedScenario();
-  add("simulate-" + l.label + "-tuned", "simulate the tuned scenario", {"simulate", tuned, "--out", l.Tuned()});
-  add("certify-" + l.label + "-tuned", "certify the tuned scenario", {"certify", tuned, "--all", "--out", l.Tuned() + "/certificates"});
-  if (o.worst_case) add("worst-case-" + l.label + "-tuned", "worst case of the tuned leader", worst_case(tuned, l.Tuned() + "/worst-case"));
-  add("geometry-" + l.label + "-tuned", "geometry of the tuned scenario", {"geometry", tuned, "--out", l.Tuned() + "/geometry"});
+  add("simulate-" + l.label + "-tuned", "simulate the tuned scenario",
+      {"simulate", tuned, "--out", l.Tuned()});
+  add("certify-" + l.label + "-tuned", "certify the tuned scenario",
+      {"certify", tuned, "--all", "--out", l.Tuned() + "/certificates"});
+  if (o.worst_case)
+    add("worst-case-" + l.label + "-tuned", "worst case of the tuned leader",
+        worst_case(tuned, l.Tuned() + "/worst-case"));
+  add("geometry-" + l.label + "-tuned", "geometry of the tuned scenario",
+      {"geometry", tuned, "--out", l.Tuned() + "/geometry"});
   return s;
 }
 
@@ -343,7 +394,10 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
 // tune.json's bounds, each with its source (checks/bounds/input_bounds.h).
 std::string BoundsSummary(const json& bounds) {
   std::string out;
-  for (const auto& [key, label] : {std::pair<const char*, const char*>{"u_tilde", "u~"}, {"v", "v"}, {"d_tilde", "d~"}, {"w", "\\|w\\|"}}) {
+  for (const auto& [key, label] : {std::pair<const char*, const char*>{"u_tilde", "u~"},
+                                   {"v", "v"},
+                                   {"d_tilde", "d~"},
+                                   {"w", "\\|w\\|"}}) {
     if (!bounds.contains(key) || bounds[key].is_null()) continue;
     const std::string name = std::string("bound.") + key;
     const json source = At(bounds, {"provenance", name.c_str(), "source"});
@@ -362,25 +416,32 @@ ReportText FormatReport(const ReportOptions& o) {
     }
     return prefix;
   };
-  const std::string sim_stage = stage_of("simulate-" + l.label), tuned_stage = stage_of("simulate-" + l.label + "-tuned");
+  const std::string sim_stage = stage_of("simulate-" + l.label),
+                    tuned_stage = stage_of("simulate-" + l.label + "-tuned");
   const json summary = ReadJson(l.Sim() + "/summary.json", sim_stage);
   const json tuned_summary = ReadJson(l.Tuned() + "/summary.json", tuned_stage);
   const json tune = ReadJson(l.Tune() + "/tune.json", "tune-" + l.label);
   const json geometry = ReadJson(l.Sim() + "/geometry/geometry.json", "geometry-" + l.label);
-  const json tuned_geometry = ReadJson(l.Tuned() + "/geometry/geometry.json", "geometry-" + l.label + "-tuned");
+  const json tuned_geometry =
+      ReadJson(l.Tuned() + "/geometry/geometry.json", "geometry-" + l.label + "-tuned");
   json worst = nullptr, tuned_worst = nullptr;
   if (o.worst_case) {
     worst = ReadJson(l.Sim() + "/worst-case/worst.json", "worst-case-" + l.label);
-    tuned_worst = ReadJson(l.Tuned() + "/worst-case/worst.json", "worst-case-" + l.label + "-tuned");
+    tuned_worst =
+        ReadJson(l.Tuned() + "/worst-case/worst.json", "worst-case-" + l.label + "-tuned");
   }
   const Certificates certs = ReadCertificates(l, l.Sim() + "/certificates", "certify-" + l.label);
-  const Certificates tuned_certs = ReadCertificates(l, l.Tuned() + "/certificates", "certify-" + l.label + "-tuned");
+  const Certificates tuned_certs =
+      ReadCertificates(l, l.Tuned() + "/certificates", "certify-" + l.label + "-tuned");
   if (!tune.contains("chosen") || !tune["chosen"].is_object()) {
-    throw StageError("shoal report: " + l.Tune() + "/tune.json has no chosen gains: the tune stage certified no box");
+    throw StageError("shoal report: " + l.Tune() +
+                     "/tune.json has no chosen gains: the tune stage certified no box");
   }
   const json& chosen = tune["chosen"];
   const json& own = tune["scenario_gains"];
-  const std::string vehicle = summary.value("vehicles", json::array()).empty() ? "?" : summary["vehicles"][0].value("name", "?");
+  const std::string vehicle = summary.value("vehicles", json::array()).empty()
+                                  ? "?"
+                                  : summary["vehicles"][0].value("name", "?");
 
   json numbers;
   json sim_numbers, tuned_sim_numbers;
@@ -389,15 +450,23 @@ ReportText FormatReport(const ReportOptions& o) {
 
   std::ostringstream md;
   md << "# shoal report: " << summary.value("title", o.scenario) << "\n\n";
-  md << "The main job of shoal on the thesis's five-vehicle MORPH mission: simulate it, certify every vehicle's "
-        "gains (Prop. 4.2 and the observers' (5.27)), search the worst estimate error for the leader (Ipopt), check "
-        "the geometry (separation, certified separation, range-only geometry, acoustic reach) and tune the leader's "
-        "outer-loop gains (K = diag(k, k), n, delta) within a box, every box accepted only by its certificate. The "
-        "same checks then run on the tuned scenario, and the two sets of gains are compared side by side.\n\n";
-  md << "Configuration: **" << (o.full ? "full" : "quick") << "** (`shoal report" << (o.full ? " --full" : "")
-     << "`; `make demo" << (o.full ? " FULL=1" : "") << "`). Every number below is read from a JSON file beside this "
-        "report; the command lines are listed at the end. A certificate is an upper bound under stated input bounds; "
-        "a worst case found is a lower bound. Where an input bound is *measured* from a simulation, it is an "
+  md << "The main job of shoal on the thesis's five-vehicle MORPH mission: simulate it, certify "
+        "every vehicle's "
+        "gains (Prop. 4.2 and the observers' (5.27)), search the worst estimate error for the "
+        "leader (Ipopt), check "
+        "the geometry (separation, certified separation, range-only geometry, acoustic reach) and "
+        "tune the leader's "
+        "outer-loop gains (K = diag(k, k), n, delta) within a box, every box accepted only by its "
+        "certificate. The "
+        "same checks then run on the tuned scenario, and the two sets of gains are compared side "
+        "by side.\n\n";
+  md << "Configuration: **" << (o.full ? "full" : "quick") << "** (`shoal report"
+     << (o.full ? " --full" : "") << "`; `make demo" << (o.full ? " FULL=1" : "")
+     << "`). Every number below is read from a JSON file beside this "
+        "report; the command lines are listed at the end. A certificate is an upper bound under "
+        "stated input bounds; "
+        "a worst case found is a lower bound. Where an input bound is *measured* from a "
+        "simulation, it is an "
         "observation of that run, not a proof (each certificate's `provenance` says which).\n\n";
 
   // The comparison.
@@ -406,43 +475,59 @@ ReportText FormatReport(const ReportOptions& o) {
   cmp.Row("k", "k in K = diag(k, k) (1/s)", own["k11"], chosen["k"], "tune.json", 6);
   cmp.Row("n", "n (m)", own["n"], chosen["n"], "tune.json", 6);
   cmp.Row("delta", "delta (m)", own["delta"], chosen["delta"], "tune.json", 6);
-  cmp.Row("tune_bound_e", "certified \\|e\\| bound, input bounds measured with the thesis's gains (m)", own["bound_e"], box["bound_e"],
-          "tune.json (the tuned bound holds for the whole box)");
+  cmp.Row("tune_bound_e",
+          "certified \\|e\\| bound, input bounds measured with the thesis's gains (m)",
+          own["bound_e"], box["bound_e"], "tune.json (the tuned bound holds for the whole box)");
   cmp.Row("certify_bound_e", "certified \\|e\\| bound, input bounds measured on its own run (m)",
           certs.bound_4_2.count(vehicle) ? json(certs.bound_4_2.at(vehicle)) : json(nullptr),
-          tuned_certs.bound_4_2.count(vehicle) ? json(tuned_certs.bound_4_2.at(vehicle)) : json(nullptr),
+          tuned_certs.bound_4_2.count(vehicle) ? json(tuned_certs.bound_4_2.at(vehicle))
+                                               : json(nullptr),
           "certificates/" + vehicle + "-4.2.json");
   if (o.worst_case) {
-    cmp.Row("worst_peak_e_prime", "worst peak \\|e'\\| found, \\|d~\\| <= " + Num(o.worst_bound) + " m/s (m)",
-            At(worst, {"objective", "value"}), At(tuned_worst, {"objective", "value"}), "worst-case/worst.json");
-    cmp.Row("worst_certified", "certified bound for the worst trajectory's inputs (m)", At(worst, {"sandwich", "certified_bound"}),
-            At(tuned_worst, {"sandwich", "certified_bound"}), "worst-case/worst.json");
-    cmp.Row("worst_ratio", "worst found / certified", At(worst, {"sandwich", "ratio"}), At(tuned_worst, {"sandwich", "ratio"}),
+    cmp.Row("worst_peak_e_prime",
+            "worst peak \\|e'\\| found, \\|d~\\| <= " + Num(o.worst_bound) + " m/s (m)",
+            At(worst, {"objective", "value"}), At(tuned_worst, {"objective", "value"}),
             "worst-case/worst.json");
+    cmp.Row("worst_certified", "certified bound for the worst trajectory's inputs (m)",
+            At(worst, {"sandwich", "certified_bound"}),
+            At(tuned_worst, {"sandwich", "certified_bound"}), "worst-case/worst.json");
+    cmp.Row("worst_ratio", "worst found / certified", At(worst, {"sandwich", "ratio"}),
+            At(tuned_worst, {"sandwich", "ratio"}), "worst-case/worst.json");
   }
-  cmp.Row("min_separation", "minimum separation between footprints (m)", At(geometry, {"separation", "minimum", "distance"}),
+  cmp.Row("min_separation", "minimum separation between footprints (m)",
+          At(geometry, {"separation", "minimum", "distance"}),
           At(tuned_geometry, {"separation", "minimum", "distance"}), "geometry/geometry.json");
   cmp.Row("certified_separation_margin", "certified separation margin (m)",
           At(geometry, {"certified_separation", "proof", "certified_margin"}),
-          At(tuned_geometry, {"certified_separation", "proof", "certified_margin"}), "geometry/geometry.json");
-  cmp.Row("rms_e", "simulated RMS \\|e\\| of " + vehicle + " after 60 s (m)", own["rms_e"], chosen["rms_e"], "tune.json");
-  cmp.Row("max_e", "simulated max \\|e\\| of " + vehicle + " after 60 s (m)", own["max_e"], chosen["max_e"], "tune.json");
-  cmp.Row("max_r_d", "peak \\|r_d\\| of " + vehicle + " after 60 s (rad/s)", own["max_r_d"], chosen["max_r_d"], "tune.json");
-  cmp.Row("formation_max_e", "max \\|e\\| over the formation after the first leg (m)", FormationMaxAfter(summary),
-          FormationMaxAfter(tuned_summary), "summary.json");
+          At(tuned_geometry, {"certified_separation", "proof", "certified_margin"}),
+          "geometry/geometry.json");
+  cmp.Row("rms_e", "simulated RMS \\|e\\| of " + vehicle + " after 60 s (m)", own["rms_e"],
+          chosen["rms_e"], "tune.json");
+  cmp.Row("max_e", "simulated max \\|e\\| of " + vehicle + " after 60 s (m)", own["max_e"],
+          chosen["max_e"], "tune.json");
+  cmp.Row("max_r_d", "peak \\|r_d\\| of " + vehicle + " after 60 s (rad/s)", own["max_r_d"],
+          chosen["max_r_d"], "tune.json");
+  cmp.Row("formation_max_e", "max \\|e\\| over the formation after the first leg (m)",
+          FormationMaxAfter(summary), FormationMaxAfter(tuned_summary), "summary.json");
 
-  md << "## The thesis's gains against the tuned gains (" << vehicle << ", the leader)\n\n" << cmp.table.str();
+  md << "## The thesis's gains against the tuned gains (" << vehicle << ", the leader)\n\n"
+     << cmp.table.str();
   const double before = own.value("bound_e", NAN), after = box.value("bound_e", NAN);
-  md << "Under the same input bounds (" << BoundsSummary(tune["bounds"]) << ") the certified ultimate bound on |e| (4.17) goes from " << Num(before) << " m with the thesis's gains to "
-     << Num(after) << " m for every gain in the tuned box (k in " << Range(box["k"]) << ", n in " << Range(box["n"])
-     << ", delta in " << Range(box["delta"]) << "). The tuned run "
+  md << "Under the same input bounds (" << BoundsSummary(tune["bounds"])
+     << ") the certified ultimate bound on |e| (4.17) goes from " << Num(before)
+     << " m with the thesis's gains to " << Num(after)
+     << " m for every gain in the tuned box (k in " << Range(box["k"]) << ", n in "
+     << Range(box["n"]) << ", delta in " << Range(box["delta"]) << "). The tuned run "
      << (chosen.value("bounds_hold_in_simulation", false) ? "stays within" : "**exceeds**")
-     << " the assumed inner-loop error and sway bounds (measured " << Num(chosen["measured_u_tilde"]) << " and "
-     << Num(chosen["measured_v"]) << "). Only the leader's outer loop is tuned: the followers keep the thesis's gains, "
+     << " the assumed inner-loop error and sway bounds (measured "
+     << Num(chosen["measured_u_tilde"]) << " and " << Num(chosen["measured_v"])
+     << "). Only the leader's outer loop is tuned: the followers keep the thesis's gains, "
         "and their numbers change only through the leader's motion.\n\n";
 
-  md << "## 1. Simulation: " << o.scenario << "\n\n`" << Join({"simulate", o.scenario}) << "`: "
-     << summary.value("duration", 0.0) << " s at dt = " << summary.value("dt", 0.0) << " s.\n\n" << sim_table;
+  md << "## 1. Simulation: " << o.scenario << "\n\n`" << Join({"simulate", o.scenario})
+     << "`: " << summary.value("duration", 0.0) << " s at dt = " << summary.value("dt", 0.0)
+     << " s.\n\n"
+     << sim_table;
   md << Figures(l, l.Sim(), {"formation.svg", "monitors-V.svg"});
 
   md << "## 2. Simulation with the Ch. 6 realism: " << o.realism << "\n\n";
@@ -450,36 +535,50 @@ ReportText FormatReport(const ReportOptions& o) {
     const std::string folder = l.Realism(o.realism);
     const json s4 = ReadJson(folder + "/summary.json", "simulate-" + Label(o.realism));
     json s4_numbers;
-    md << s4.value("title", o.realism) << ".\n\n" << SimulationTable(s4, &s4_numbers)
-       << Figures(l, folder, {"formation.svg"});
+    md << s4.value("title", o.realism) << ".\n\n"
+       << SimulationTable(s4, &s4_numbers) << Figures(l, folder, {"formation.svg"});
     numbers["realism"] = {{"scenario", o.realism}, {"vehicles", s4_numbers}};
   } else {
-    md << "Skipped: " << o.realism << " (the sea-trial scenario with the Ch. 6 realism) is not a built-in scenario of "
+    md << "Skipped: " << o.realism
+       << " (the sea-trial scenario with the Ch. 6 realism) is not a built-in scenario of "
           "this build of shoal (`shoal scenarios` does not list it).\n\n";
     numbers["realism"] = {{"scenario", o.realism}, {"skipped", true}};
   }
 
-  md << "## 3. Certificates\n\n`" << Join({"certify", o.scenario, "--all"}) << "`: " << CertificatesSummary(certs)
-     << ". Each rechecks with `shoal recheck <file>`.\n\n" << certs.table;
+  md << "## 3. Certificates\n\n`" << Join({"certify", o.scenario, "--all"})
+     << "`: " << CertificatesSummary(certs) << ". Each rechecks with `shoal recheck <file>`.\n\n"
+     << certs.table;
   md << "The tuned scenario: " << CertificatesSummary(tuned_certs) << ".\n\n" << tuned_certs.table;
 
   md << "## 4. Worst case\n\n";
   if (o.worst_case) {
     Table t({"", "thesis's gains", "tuned gains"});
-    auto row = [&](const std::string& what, const json& a, const json& b) { t.Row({what, Num(a), Num(b)}); };
-    row("nominal peak \\|e'\\| (zero signal, m)", At(worst, {"objective", "nominal"}), At(tuned_worst, {"objective", "nominal"}));
-    row("worst peak \\|e'\\| found (m)", At(worst, {"objective", "value"}), At(tuned_worst, {"objective", "value"}));
-    row("replayed through simulate (m)", At(worst, {"replay", "objective"}), At(tuned_worst, {"replay", "objective"}));
-    row("certified bound, same inputs (m)", At(worst, {"sandwich", "certified_bound"}), At(tuned_worst, {"sandwich", "certified_bound"}));
-    row("ratio worst / certified", At(worst, {"sandwich", "ratio"}), At(tuned_worst, {"sandwich", "ratio"}));
-    auto flag = [](const json& w) { return At(w, {"sandwich", "counterexample"}) == json(true) ? "**yes**" : "no"; };
+    auto row = [&](const std::string& what, const json& a, const json& b) {
+      t.Row({what, Num(a), Num(b)});
+    };
+    row("nominal peak \\|e'\\| (zero signal, m)", At(worst, {"objective", "nominal"}),
+        At(tuned_worst, {"objective", "nominal"}));
+    row("worst peak \\|e'\\| found (m)", At(worst, {"objective", "value"}),
+        At(tuned_worst, {"objective", "value"}));
+    row("replayed through simulate (m)", At(worst, {"replay", "objective"}),
+        At(tuned_worst, {"replay", "objective"}));
+    row("certified bound, same inputs (m)", At(worst, {"sandwich", "certified_bound"}),
+        At(tuned_worst, {"sandwich", "certified_bound"}));
+    row("ratio worst / certified", At(worst, {"sandwich", "ratio"}),
+        At(tuned_worst, {"sandwich", "ratio"}));
+    auto flag = [](const json& w) {
+      return At(w, {"sandwich", "counterexample"}) == json(true) ? "**yes**" : "no";
+    };
     t.Row({"counterexample to the certificate", flag(worst), flag(tuned_worst)});
-    md << "`shoal worst-case`: Ipopt with exact adjoint gradients searches the error of the d estimate, "
+    md << "`shoal worst-case`: Ipopt with exact adjoint gradients searches the error of the d "
+          "estimate, "
           "piecewise constant over "
-       << o.worst_intervals << " intervals of the window (" << Num(At(worst, {"signal", "start"})) << " s + "
-       << Num(At(worst, {"signal", "horizon"})) << " s), |d~| <= " << Num(o.worst_bound) << " m/s, that makes the leader's "
+       << o.worst_intervals << " intervals of the window (" << Num(At(worst, {"signal", "start"}))
+       << " s + " << Num(At(worst, {"signal", "horizon"})) << " s), |d~| <= " << Num(o.worst_bound)
+       << " m/s, that makes the leader's "
        << "|e'| worst; " << o.worst_starts << " starts of at most " << o.worst_iterations
-       << " iterations (iteration-limited so that it is repeatable; the random-search comparison of `shoal worst-case` "
+       << " iterations (iteration-limited so that it is repeatable; the random-search comparison "
+          "of `shoal worst-case` "
           "is left out).\n\n"
        << t.str();
     md << "Thesis's gains: " << Figures(l, l.Sim() + "/worst-case", {"worst-response.svg"});
@@ -492,37 +591,61 @@ ReportText FormatReport(const ReportOptions& o) {
   {
     Table t({"pair", "closest approach, thesis's gains (m)", "at t (s)", "tuned gains (m)"});
     std::map<std::string, json> tuned_pairs;
-    for (const json& p : At(tuned_geometry, {"separation", "pairs"}).is_array() ? tuned_geometry["separation"]["pairs"] : json::array()) {
+    for (const json& p : At(tuned_geometry, {"separation", "pairs"}).is_array()
+                             ? tuned_geometry["separation"]["pairs"]
+                             : json::array()) {
       tuned_pairs[p.value("a", "") + "-" + p.value("b", "")] = p;
     }
-    for (const json& p : At(geometry, {"separation", "pairs"}).is_array() ? geometry["separation"]["pairs"] : json::array()) {
+    for (const json& p : At(geometry, {"separation", "pairs"}).is_array()
+                             ? geometry["separation"]["pairs"]
+                             : json::array()) {
       const std::string key = p.value("a", "") + "-" + p.value("b", "");
-      t.Row({key, Num(p["distance"]), Num(p["t"]), tuned_pairs.count(key) ? Num(tuned_pairs[key]["distance"]) : "n/a"});
+      t.Row({key, Num(p["distance"]), Num(p["t"]),
+             tuned_pairs.count(key) ? Num(tuned_pairs[key]["distance"]) : "n/a"});
     }
-    md << "`" << Join({"geometry", o.scenario}) << "`: closest approaches between the footprints in continuous time.\n\n"
+    md << "`" << Join({"geometry", o.scenario})
+       << "`: closest approaches between the footprints in continuous time.\n\n"
        << t.str();
     Table c({"", "thesis's gains", "tuned gains"});
     auto cs = [](const json& g, const char* key) { return At(g, {"certified_separation", key}); };
-    c.Row({"certified separation", cs(geometry, "verdict").is_string() ? cs(geometry, "verdict").get<std::string>() : "n/a",
-           cs(tuned_geometry, "verdict").is_string() ? cs(tuned_geometry, "verdict").get<std::string>() : "n/a"});
-    c.Row({"certified margin (m)", Num(At(geometry, {"certified_separation", "proof", "certified_margin"})),
+    c.Row({"certified separation",
+           cs(geometry, "verdict").is_string() ? cs(geometry, "verdict").get<std::string>() : "n/a",
+           cs(tuned_geometry, "verdict").is_string()
+               ? cs(tuned_geometry, "verdict").get<std::string>()
+               : "n/a"});
+    c.Row({"certified margin (m)",
+           Num(At(geometry, {"certified_separation", "proof", "certified_margin"})),
            Num(At(tuned_geometry, {"certified_separation", "proof", "certified_margin"}))});
-    for (const json& b : At(geometry, {"certified_separation", "balls"}).is_array() ? geometry["certified_separation"]["balls"] : json::array()) {
+    for (const json& b : At(geometry, {"certified_separation", "balls"}).is_array()
+                             ? geometry["certified_separation"]["balls"]
+                             : json::array()) {
       std::string tuned_radius = "n/a";
-      for (const json& tb : At(tuned_geometry, {"certified_separation", "balls"}).is_array() ? tuned_geometry["certified_separation"]["balls"] : json::array()) {
+      for (const json& tb : At(tuned_geometry, {"certified_separation", "balls"}).is_array()
+                                ? tuned_geometry["certified_separation"]["balls"]
+                                : json::array()) {
         if (tb.value("vehicle", "") == b.value("vehicle", "")) tuned_radius = Num(tb["radius"]);
       }
-      c.Row({"ball + footprint of " + b.value("vehicle", "?") + " (m)", Num(b["radius"]), tuned_radius});
+      c.Row({"ball + footprint of " + b.value("vehicle", "?") + " (m)", Num(b["radius"]),
+             tuned_radius});
     }
-    c.Row({"acoustic reach of the GCV", At(geometry, {"acoustic_reach", "verdict"}).is_string() ? geometry["acoustic_reach"]["verdict"].get<std::string>() : "n/a",
-           At(tuned_geometry, {"acoustic_reach", "verdict"}).is_string() ? tuned_geometry["acoustic_reach"]["verdict"].get<std::string>() : "n/a"});
-    for (const json& f : At(geometry, {"range_only", "followers"}).is_array() ? geometry["range_only"]["followers"] : json::array()) {
+    c.Row({"acoustic reach of the GCV",
+           At(geometry, {"acoustic_reach", "verdict"}).is_string()
+               ? geometry["acoustic_reach"]["verdict"].get<std::string>()
+               : "n/a",
+           At(tuned_geometry, {"acoustic_reach", "verdict"}).is_string()
+               ? tuned_geometry["acoustic_reach"]["verdict"].get<std::string>()
+               : "n/a"});
+    for (const json& f : At(geometry, {"range_only", "followers"}).is_array()
+                             ? geometry["range_only"]["followers"]
+                             : json::array()) {
       c.Row({"range-only " + f.value("follower", "?") + ": min angle to tangency (deg), max GDOP",
              Num(f["min_tangency_angle_deg"]) + ", " + Num(f["max_gdop"]), ""});
     }
-    md << "Certified separation: each vehicle's Prop. 4.2 ball (for its measured input bounds) grown by its footprint, "
+    md << "Certified separation: each vehicle's Prop. 4.2 ball (for its measured input bounds) "
+          "grown by its footprint, "
           "proven apart with exact predicates from t = "
-       << Num(At(geometry, {"certified_separation", "from"})) << " s on.\n\n" << c.str();
+       << Num(At(geometry, {"certified_separation", "from"})) << " s on.\n\n"
+       << c.str();
     md << Figures(l, l.Sim() + "/geometry", {"geometry.svg"});
     md << "Tuned gains: " << Figures(l, l.Tuned() + "/geometry", {});
   }
@@ -532,26 +655,36 @@ ReportText FormatReport(const ReportOptions& o) {
     const json& candidates = tune.value("candidates", json::array());
     Table t({"", ""});
     t.Row({"tuned vehicle", vehicle});
-    t.Row({"search box", "k " + std::string("[") + o.tune_k + "], n [" + o.tune_n + "], delta [" + o.tune_delta + "]"});
-    t.Row({"coarse grid, refinement rounds", std::to_string(o.tune_divisions) + "^3 boxes, " + std::to_string(o.tune_refinements)});
-    t.Row({"candidate boxes certified", std::to_string(candidates.size()) + " (" + Verdicts(candidates) + ")"});
-    t.Row({"input bounds (where from)", BoundsSummary(tune["bounds"]) + ", theta " + Num(tune["bounds"]["theta"])});
-    t.Row({"chosen box", "k " + Range(box["k"]) + ", n " + Range(box["n"]) + ", delta " + Range(box["delta"])});
+    t.Row({"search box", "k " + std::string("[") + o.tune_k + "], n [" + o.tune_n + "], delta [" +
+                             o.tune_delta + "]"});
+    t.Row({"coarse grid, refinement rounds",
+           std::to_string(o.tune_divisions) + "^3 boxes, " + std::to_string(o.tune_refinements)});
+    t.Row({"candidate boxes certified",
+           std::to_string(candidates.size()) + " (" + Verdicts(candidates) + ")"});
+    t.Row({"input bounds (where from)",
+           BoundsSummary(tune["bounds"]) + ", theta " + Num(tune["bounds"]["theta"])});
+    t.Row({"chosen box",
+           "k " + Range(box["k"]) + ", n " + Range(box["n"]) + ", delta " + Range(box["delta"])});
     t.Row({"its certified \\|e\\| bound (m)", Num(box["bound_e"])});
-    t.Row({"bounds hold in the tuned simulation", chosen.value("bounds_hold_in_simulation", false) ? "yes" : "**no**"});
-    md << "`shoal tune`: a coarse grid of boxes, then refinement of the best certified box (docs/tune.md). Files: "
-       << "[tune.json](" << Rel(l, l.Tune() + "/tune.json") << "), [certificate.json](" << Rel(l, l.Tune() + "/certificate.json")
-       << ") (the box's certificate; `shoal recheck` accepts it), [tuned-scenario.yaml](" << Rel(l, l.TunedScenario()) << ").\n\n"
+    t.Row({"bounds hold in the tuned simulation",
+           chosen.value("bounds_hold_in_simulation", false) ? "yes" : "**no**"});
+    md << "`shoal tune`: a coarse grid of boxes, then refinement of the best certified box "
+          "(docs/tune.md). Files: "
+       << "[tune.json](" << Rel(l, l.Tune() + "/tune.json") << "), [certificate.json]("
+       << Rel(l, l.Tune() + "/certificate.json")
+       << ") (the box's certificate; `shoal recheck` accepts it), [tuned-scenario.yaml]("
+       << Rel(l, l.TunedScenario()) << ").\n\n"
        << t.str();
     Table c({"round", "k", "n", "delta", "verdict", "certified \\|e\\| bound (m)"});
     for (const json& x : candidates) {
-      c.Row({std::to_string(x.value("round", 0)), Range(x["k"]), Range(x["n"]), Range(x["delta"]), x.value("verdict", "?"),
-             Num(x["bound_e"])});
+      c.Row({std::to_string(x.value("round", 0)), Range(x["k"]), Range(x["n"]), Range(x["delta"]),
+             x.value("verdict", "?"), Num(x["bound_e"])});
     }
     md << "Every candidate box, in evaluation order:\n\n" << c.str();
   }
 
-  md << "## 7. The tuned scenario in simulation\n\n`" << Join({"simulate", Rel(l, l.TunedScenario())}) << "`\n\n"
+  md << "## 7. The tuned scenario in simulation\n\n`"
+     << Join({"simulate", Rel(l, l.TunedScenario())}) << "`\n\n"
      << tuned_sim_table << Figures(l, l.Tuned(), {"formation.svg"});
 
   md << "## Reproduce\n\n";
@@ -568,7 +701,8 @@ ReportText FormatReport(const ReportOptions& o) {
     }
     md << "    " << Join(args) << "\n";
   }
-  md << "\n(`shoal tune` also ran with `--threads`; its results do not depend on it.) Each stage's output is in "
+  md << "\n(`shoal tune` also ran with `--threads`; its results do not depend on it.) Each stage's "
+        "output is in "
      << Rel(l, l.Logs()) << "/<stage>.log; see docs/report.md.\n";
 
   numbers["scenario"] = o.scenario;
@@ -577,7 +711,8 @@ ReportText FormatReport(const ReportOptions& o) {
   numbers["comparison"] = cmp.numbers;
   numbers["simulation"] = sim_numbers;
   numbers["tuned_simulation"] = tuned_sim_numbers;
-  numbers["certificates_passed"] = {{"thesis", certs.all_passed}, {"tuned", tuned_certs.all_passed}};
+  numbers["certificates_passed"] = {{"thesis", certs.all_passed},
+                                    {"tuned", tuned_certs.all_passed}};
   return {md.str(), numbers.dump(2) + "\n"};
 }
 
@@ -598,9 +733,11 @@ std::vector<std::string> RunReport(const ReportOptions& o, const StageRunner& ru
       std::vector<std::string> lines;
       for (std::string line; std::getline(in, line);) lines.push_back(line);
       std::string tail;
-      for (std::size_t k = lines.size() > 8 ? lines.size() - 8 : 0; k < lines.size(); ++k) tail += "\n    " + lines[k];
-      throw StageError("shoal report: stage '" + s.name + "' failed with exit code " + std::to_string(code) + ": `" +
-                       Join(s.args) + "`; the report was not written. Last lines of " + s.log + ":" + tail);
+      for (std::size_t k = lines.size() > 8 ? lines.size() - 8 : 0; k < lines.size(); ++k)
+        tail += "\n    " + lines[k];
+      throw StageError("shoal report: stage '" + s.name + "' failed with exit code " +
+                       std::to_string(code) + ": `" + Join(s.args) +
+                       "`; the report was not written. Last lines of " + s.log + ":" + tail);
     }
   }
   const ReportText text = FormatReport(o);

@@ -21,12 +21,12 @@ namespace shoal::report {
 /// What the report runs. The defaults are the quick configuration of `make demo` (well under a
 /// minute on 2 cores); WithFull() is `make demo FULL=1` / `shoal report --full`.
 struct ReportOptions {
-  std::string out{"out"};          ///< output folder; report.md is written here
-  std::string scenario{"S3"};      ///< the mission (built-in id or a YAML file)
-  std::string realism{"S4"};       ///< the Ch. 6 scenario, simulated when built in
-  bool realism_available{false};   ///< whether `realism` is a built-in scenario of this build
-  bool full{false};                ///< the heavier configuration (recorded in the report)
-  int threads{1};                  ///< threads of the tune stage (the result does not depend on it)
+  std::string out{"out"};         ///< output folder; report.md is written here
+  std::string scenario{"S3"};     ///< the mission (built-in id or a YAML file)
+  std::string realism{"S4"};      ///< the Ch. 6 scenario, simulated when built in
+  bool realism_available{false};  ///< whether `realism` is a built-in scenario of this build
+  bool full{false};               ///< the heavier configuration (recorded in the report)
+  int threads{1};                 ///< threads of the tune stage (the result does not depend on it)
   // The tune stage: a box of (k, n, delta) for the first vehicle (the leader of S3).
   std::string tune_k{"0.6,0.604"};
   std::string tune_n{"4.98,5.02"};
@@ -48,10 +48,11 @@ struct ReportOptions {
 
 /// One stage: a `shoal` command line (without the program name) and where its log goes.
 struct Stage {
-  std::string name;               ///< e.g. "certify-S3"
-  std::string title;              ///< one line for the progress output
-  std::vector<std::string> args;  ///< e.g. {"certify", "S3", "--all", "--out", "out/S3/certificates"}
-  std::string log;                ///< the stage's stdout and stderr (written by the runner)
+  std::string name;   ///< e.g. "certify-S3"
+  std::string title;  ///< one line for the progress output
+  std::vector<std::string>
+      args;         ///< e.g. {"certify", "S3", "--all", "--out", "out/S3/certificates"}
+  std::string log;  ///< the stage's stdout and stderr (written by the runner)
 };
 
 /// Runs a stage (its command line, output to stage.log) and returns its exit code.
@@ -80,7 +81,8 @@ ReportText FormatReport(const ReportOptions& options);
 /// out/report.md and out/report.json atomically. A report.md from an earlier run is removed first,
 /// so a failed run never leaves a stale report. Returns the files written.
 /// @throws StageError as above.
-std::vector<std::string> RunReport(const ReportOptions& options, const StageRunner& run,
-                                   const std::function<void(const Stage&, int index, int count)>& before = {});
+std::vector<std::string> RunReport(
+    const ReportOptions& options, const StageRunner& run,
+    const std::function<void(const Stage&, int index, int count)>& before = {});
 
 }  // namespace shoal::report

@@ -25,8 +25,10 @@ using Xi = HeadingSampleState<double>;
 double LargestRadius(const proofs::HeadingSampledInputs& in, int m, double cap) {
   const auto holds = [&](double r) {
     const proofs::HeadingStepBound b = proofs::BoundHeadingSteps(in, m, r, m, in.steps, false);
-    if (!b.flow_ok || !(b.offset + b.gain * r < r) || !(b.speed_min > in.law.hold_exit)) return false;
-    return !in.thrusters.enabled || (b.force.hi < in.thrusters.max_forward && b.force.lo > -in.thrusters.max_reverse);
+    if (!b.flow_ok || !(b.offset + b.gain * r < r) || !(b.speed_min > in.law.hold_exit))
+      return false;
+    return !in.thrusters.enabled ||
+           (b.force.hi < in.thrusters.max_forward && b.force.lo > -in.thrusters.max_reverse);
   };
   double lo = 0.0;
   double hi = 1e-4;
@@ -55,42 +57,58 @@ double LargestRadius(const proofs::HeadingSampledInputs& in, int m, double cap) 
 proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, std::size_t index,
                                                      const HeadingSampledPlanOptions& o) {
   if (!(std::isfinite(o.period) && o.period >= 0.0 && o.period <= 10.0)) {
-    ThrowParameterError("sampled_heading.period", FormatValue(o.period), "must be in [0, 10] s (0: the vehicle's own)");
+    ThrowParameterError("sampled_heading.period", FormatValue(o.period),
+                        "must be in [0, 10] s (0: the vehicle's own)");
   }
   if (!(o.rho_fraction > 0.0 && o.rho_fraction < 1.0)) {
-    ThrowParameterError("sampled_heading.rho_fraction", FormatValue(o.rho_fraction), "must be in (0, 1)");
+    ThrowParameterError("sampled_heading.rho_fraction", FormatValue(o.rho_fraction),
+                        "must be in (0, 1)");
   }
   if (!(o.radius_fraction > 0.0 && o.radius_fraction <= 1.0)) {
-    ThrowParameterError("sampled_heading.radius_fraction", FormatValue(o.radius_fraction), "must be in (0, 1]");
+    ThrowParameterError("sampled_heading.radius_fraction", FormatValue(o.radius_fraction),
+                        "must be in (0, 1]");
   }
-  for (std::size_t i = 0; i < o.scale.size(); ++i) RequirePositive("sampled_heading.scale[" + std::to_string(i) + "]", o.scale[i]);
+  for (std::size_t i = 0; i < o.scale.size(); ++i)
+    RequirePositive("sampled_heading.scale[" + std::to_string(i) + "]", o.scale[i]);
   if (index >= scenario.vehicles.size()) {
-    ThrowParameterError("--vehicle", std::to_string(index),
-                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+    ThrowParameterError(
+        "--vehicle", std::to_string(index),
+        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
   }
   const VehicleConfig& v = scenario.vehicles[index];
   const std::string field = "vehicles[" + std::to_string(index) + "]";
   if (v.role != VehicleRole::kLeader) {
     ThrowParameterError(field + ".role", "follower",
-                        "must be a mission leader: a follower's target is another vehicle, not a mission of lines and arcs");
+                        "must be a mission leader: a follower's target is another vehicle, not a "
+                        "mission of lines and arcs");
   }
   if (v.controller != ControllerKind::kHeadingSurge) {
-    ThrowParameterError(field + ".controller.type", v.controller == ControllerKind::kOuterInner ? "outer-inner" : "full-information",
-                        "must be heading-surge for this certificate (outer-inner: --prop sampled plans the (4.11) one)");
+    ThrowParameterError(
+        field + ".controller.type",
+        v.controller == ControllerKind::kOuterInner ? "outer-inner" : "full-information",
+        "must be heading-surge for this certificate (outer-inner: --prop sampled plans the (4.11) "
+        "one)");
   }
-  const double rate = v.control_rate > 0.0 ? v.control_rate : scenario.realism.enabled ? scenario.realism.control_rate : 0.0;
+  const double rate = v.control_rate > 0.0       ? v.control_rate
+                      : scenario.realism.enabled ? scenario.realism.control_rate
+                                                 : 0.0;
   const double period = o.period > 0.0 ? o.period : rate > 0.0 ? 1.0 / rate : 0.0;
   if (!(period > 0.0)) {
     ThrowParameterError(field + ".controller.rate", FormatValue(v.control_rate),
-                        "must be > 0 (or the realism on, with its control_rate): the heading/surge law runs sampled");
+                        "must be > 0 (or the realism on, with its control_rate): the heading/surge "
+                        "law runs sampled");
   }
-  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone || !v.perturbation.manoeuvre.empty()) {
+  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone ||
+      !v.perturbation.manoeuvre.empty()) {
     ThrowParameterError(field + ".perturbation", "(scheduled)",
-                        "must be none: a scheduled current, estimate error or manoeuvre is not covered by the certificate");
+                        "must be none: a scheduled current, estimate error or manoeuvre is not "
+                        "covered by the certificate");
   }
   if (v.in_current && scenario.current_I.norm() > 0.0) {
-    ThrowParameterError("current", "[" + FormatValue(scenario.current_I(0)) + ", " + FormatValue(scenario.current_I(1)) + "]",
-                        "must be 0 for the vehicle: the heading/surge certificate covers no current so far");
+    ThrowParameterError(
+        "current",
+        "[" + FormatValue(scenario.current_I(0)) + ", " + FormatValue(scenario.current_I(1)) + "]",
+        "must be 0 for the vehicle: the heading/surge certificate covers no current so far");
   }
   proofs::HeadingSampledInputs in;
   in.law = v.heading;
@@ -105,10 +123,14 @@ proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, s
   SplitByCurvature(mission, &in.modes, &in.segments);
   const int rk4 = std::max(1, static_cast<int>(std::lround(period / scenario.dt)));
   Matrix9 weight = Matrix9::Zero();
-  for (int i = 0; i < 9; ++i) weight(i, i) = 1.0 / (o.scale[static_cast<std::size_t>(i)] * o.scale[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 9; ++i)
+    weight(i, i) =
+        1.0 / (o.scale[static_cast<std::size_t>(i)] * o.scale[static_cast<std::size_t>(i)]);
   for (std::size_t m = 0; m < in.modes.size(); ++m) {
     proofs::HeadingSampledMode& mode = in.modes[m];
-    const auto F = [&](const Xi& xi) { return proofs::HeadingSampleMap(in, xi, mode.curvature, rk4); };
+    const auto F = [&](const Xi& xi) {
+      return proofs::HeadingSampleMap(in, xi, mode.curvature, rk4);
+    };
     // The target's own motion, then the loop run to its fixed point, then Newton on F(xi) = xi.
     Xi xi;
     xi << 0.0, 0.0, 0.0, in.speed, 0.0, mode.curvature * in.speed, 0.0, 0.0, 0.0;
@@ -139,7 +161,8 @@ proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, s
     const double rho0 = radius < 1.0 ? radius + o.rho_fraction * (1.0 - radius) : radius * 1.01;
     const Matrix9 P = SolveDiscreteLyapunov<9>(Matrix9(A / rho0), weight);
     const Eigen::LLT<Matrix9> llt(P);
-    mode.factor = llt.info() == Eigen::Success && P.allFinite() ? Matrix9(llt.matrixU()) : Matrix9::Identity();
+    mode.factor = llt.info() == Eigen::Success && P.allFinite() ? Matrix9(llt.matrixU())
+                                                                : Matrix9::Identity();
     const double largest = LargestRadius(in, static_cast<int>(m), 10.0);
     mode.radius = largest > 0.0 ? o.radius_fraction * largest : 1e-3;
   }

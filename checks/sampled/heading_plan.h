@@ -29,7 +29,7 @@ struct HeadingSampledPlanOptions {
   /// contraction obligation holds.
   double radius_fraction{0.8};
   int substeps{128};  ///< the certificate's Picard substeps per period
-  int steps{1};       ///< the certificate's periods per contraction map (HeadingSampledInputs::steps)
+  int steps{1};  ///< the certificate's periods per contraction map (HeadingSampledInputs::steps)
 };
 
 /// The sampled law's torques between samples are integrated like the simulation's steps: RK4 in

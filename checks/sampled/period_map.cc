@@ -37,10 +37,16 @@ State Absolute(const PathSample<double>& target, const Z& z) {
 
 class PeriodMap {
  public:
-  PeriodMap(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current, double t0, double h,
-            int substeps)
-      : v_(v), mission_(mission), current_(v.in_current ? current : Vector2<double>::Zero()), outer_(v.outer),
-        inner_(v.model, v.inner), t0_(t0), h_(h), substeps_(substeps) {}
+  PeriodMap(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current,
+            double t0, double h, int substeps)
+      : v_(v),
+        mission_(mission),
+        current_(v.in_current ? current : Vector2<double>::Zero()),
+        outer_(v.outer),
+        inner_(v.model, v.inner),
+        t0_(t0),
+        h_(h),
+        substeps_(substeps) {}
 
   // Phi_h(z): (4.11) (or (4.8)) at t0 from x(t0), held; (4.22) continuous on it.
   Z operator()(const Z& z) const {
@@ -49,13 +55,17 @@ class PeriodMap {
     const Vector2<double> d_hat = CalcDisturbanceEstimate(v_.disturbance, start.pd_dot_I, current_);
     const OuterLoopCommand<double> cmd =
         v_.controller == ControllerKind::kFullInformation
-            ? outer_.CalcFullInformationControl(x.head<2>(), x(2), start.pd_I, Vector2<double>(start.pd_dot_I - current_), x(4))
+            ? outer_.CalcFullInformationControl(x.head<2>(), x(2), start.pd_I,
+                                                Vector2<double>(start.pd_dot_I - current_), x(4))
             : outer_.CalcControl(x.head<2>(), x(2), start.pd_I, d_hat);
     const double dt = h_ / substeps_;
     for (int k = 0; k < substeps_; ++k) {
-      x = Rk4Step([&](double, const State& s) {
-            return CalcStateDerivative(v_.model, s, inner_.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d), current_);
-          }, t0_ + k * dt, x, dt);
+      x = Rk4Step(
+          [&](double, const State& s) {
+            return CalcStateDerivative(v_.model, s,
+                                       inner_.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d), current_);
+          },
+          t0_ + k * dt, x, dt);
     }
     return Relative(mission_.Evaluate(t0_ + h_), x);
   }
@@ -72,9 +82,12 @@ class PeriodMap {
 
 }  // namespace
 
-PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I,
-                                          double t_eq, const VehicleState<double>& x_eq, double h, int substeps) {
-  if (!(h > 0.0) || !std::isfinite(h)) ThrowParameterError("period", FormatValue(h), "must be finite and > 0 s");
+PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission& mission,
+                                          const Vector2<double>& current_I, double t_eq,
+                                          const VehicleState<double>& x_eq, double h,
+                                          int substeps) {
+  if (!(h > 0.0) || !std::isfinite(h))
+    ThrowParameterError("period", FormatValue(h), "must be finite and > 0 s");
   if (substeps < 1) ThrowParameterError("substeps", std::to_string(substeps), "must be at least 1");
   RequireFinite("t_eq", t_eq);
   for (int i = 0; i < 6; ++i) RequireFinite("x_eq[" + std::to_string(i) + "]", x_eq(i));
@@ -107,18 +120,24 @@ PeriodMapLinearisation LinearisePeriodMap(const VehicleConfig& v, const Mission&
   return out;
 }
 
-double FindCriticalPeriod(const VehicleConfig& v, const Mission& mission, const Vector2<double>& current_I, double t_eq,
-                          const VehicleState<double>& x_eq, double h_min, double h_max, double step, double tolerance) {
+double FindCriticalPeriod(const VehicleConfig& v, const Mission& mission,
+                          const Vector2<double>& current_I, double t_eq,
+                          const VehicleState<double>& x_eq, double h_min, double h_max, double step,
+                          double tolerance) {
   const auto positive = [](const char* field, double value) {
-    if (!(value > 0.0) || !std::isfinite(value)) ThrowParameterError(field, FormatValue(value), "must be finite and > 0 s");
+    if (!(value > 0.0) || !std::isfinite(value))
+      ThrowParameterError(field, FormatValue(value), "must be finite and > 0 s");
   };
   positive("h_min", h_min);
   positive("step", step);
   positive("tolerance", tolerance);
   if (!(h_max >= h_min) || !std::isfinite(h_max)) {
-    ThrowParameterError("h_max", FormatValue(h_max), "must be finite and >= h_min = " + FormatValue(h_min) + " s");
+    ThrowParameterError("h_max", FormatValue(h_max),
+                        "must be finite and >= h_min = " + FormatValue(h_min) + " s");
   }
-  auto stable = [&](double h) { return LinearisePeriodMap(v, mission, current_I, t_eq, x_eq, h).spectral_radius < 1.0; };
+  auto stable = [&](double h) {
+    return LinearisePeriodMap(v, mission, current_I, t_eq, x_eq, h).spectral_radius < 1.0;
+  };
   if (!stable(h_min)) return 0.0;
   double lo = h_min;
   for (double h = h_min + step; h <= h_max + 1e-12; h += step) {

@@ -19,22 +19,26 @@ namespace {
 
 void Validate(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
   if (vehicle >= scenario.vehicles.size()) {
-    ThrowParameterError("--vehicle", std::to_string(vehicle),
-                        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
+    ThrowParameterError(
+        "--vehicle", std::to_string(vehicle),
+        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
   }
   RequirePositive("period_search.tolerance", o.tolerance);
   RequirePositive("period_search.min_period", o.min_period);
   RequirePositive("period_search.max_simulated_period", o.max_simulated_period);
   RequirePositive("period_search.divergence_factor", o.divergence_factor);
-  if (o.max_boxes < 1) ThrowParameterError("period_search.max_boxes", std::to_string(o.max_boxes), "must be >= 1");
-  if (o.threads < 1) ThrowParameterError("period_search.threads", std::to_string(o.threads), "must be >= 1");
+  if (o.max_boxes < 1)
+    ThrowParameterError("period_search.max_boxes", std::to_string(o.max_boxes), "must be >= 1");
+  if (o.threads < 1)
+    ThrowParameterError("period_search.threads", std::to_string(o.threads), "must be >= 1");
 }
 
 // max |e| of the vehicle after the mission's first switch (the whole run for one segment).
 double MaxErrorAfterFirstSwitch(const Scenario& scenario, std::size_t vehicle) {
   const SimulationResult r = Simulate(scenario);
   const Mission mission(scenario.mission);
-  const double from = mission.segments().size() > 1 ? mission.segments()[1].s_start / mission.speed() : 0.0;
+  const double from =
+      mission.segments().size() > 1 ? mission.segments()[1].s_start / mission.speed() : 0.0;
   const std::string v = scenario.vehicles[vehicle].name + "/";
   const std::vector<double>& ex = r.Column(v + "e_x");
   const std::vector<double>& ey = r.Column(v + "e_y");
@@ -47,7 +51,8 @@ double MaxErrorAfterFirstSwitch(const Scenario& scenario, std::size_t vehicle) {
   return most;
 }
 
-SimulatedPeriod SimulateAt(Scenario scenario, std::size_t vehicle, double period, double dt, double threshold) {
+SimulatedPeriod SimulateAt(Scenario scenario, std::size_t vehicle, double period, double dt,
+                           double threshold) {
   scenario.dt = dt;
   scenario.vehicles[vehicle].control_rate = 1.0 / period;
   scenario.vehicles[vehicle].inner_rate = 0.0;
@@ -58,7 +63,8 @@ SimulatedPeriod SimulateAt(Scenario scenario, std::size_t vehicle, double period
 
 }  // namespace
 
-PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
+PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle,
+                                   const PeriodSearchOptions& o) {
   Validate(scenario, vehicle, o);
   PeriodSandwich out;
   Scenario continuous = scenario;
@@ -98,13 +104,15 @@ PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle
   }
   if (std::isfinite(out.diverging)) {
     const SimulatedPeriod& w = out.simulated.back();
-    out.witness = "shoal simulate " + scenario.name + " --set dt=" + FormatValue(w.dt) + " --set 'vehicles[" +
-                  std::to_string(vehicle) + "].controller.rate=" + FormatValue(1.0 / w.period) + "'";
+    out.witness = "shoal simulate " + scenario.name + " --set dt=" + FormatValue(w.dt) +
+                  " --set 'vehicles[" + std::to_string(vehicle) +
+                  "].controller.rate=" + FormatValue(1.0 / w.period) + "'";
   }
   return out;
 }
 
-PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, double period, const PeriodSearchOptions& o) {
+PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, double period,
+                                 const PeriodSearchOptions& o) {
   Validate(scenario, vehicle, o);
   ClosedLoopPlanOptions plan;
   plan.period = period;
@@ -128,10 +136,13 @@ PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, 
         y[5] = mode.centre(5) + y[5] / mode.factor(5, 5);  // z_5 = U_55 (r - centre_5)
         std::array<proofs::Bounds, 6> point;
         for (std::size_t d = 0; d < 6; ++d) point[d] = {y[d], y[d]};
-        const std::array<proofs::Bounds, 2> offset = proofs::ClosedLoopHoldOffsetEnclosure(in, static_cast<int>(m), point);
+        const std::array<proofs::Bounds, 2> offset =
+            proofs::ClosedLoopHoldOffsetEnclosure(in, static_cast<int>(m), point);
         for (const double o0 : {offset[0].lo, offset[0].hi}) {
           for (const double o1 : {offset[1].lo, offset[1].hi}) {
-            const double g = proofs::ClosedLoopBandFunction(in, static_cast<int>(m), mode.rates[b], y, {o0, o1}) / level;
+            const double g = proofs::ClosedLoopBandFunction(in, static_cast<int>(m), mode.rates[b],
+                                                            y, {o0, o1}) /
+                             level;
             if (g > out.worst) out = {period, g, static_cast<int>(m), static_cast<int>(b)};
           }
         }
@@ -141,8 +152,8 @@ PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, 
   return out;
 }
 
-double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
-                    const PeriodSearchOptions& o, std::vector<PeriodTrial>* trials) {
+double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start,
+                    double upper, const PeriodSearchOptions& o, std::vector<PeriodTrial>* trials) {
   // A NaN or a zero here would never end the halving or the bisection.
   RequirePositive("period_search.start", start);
   RequirePositive("period_search.upper", upper);
@@ -151,7 +162,8 @@ double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double
   const auto test = [&](double h) {
     const auto began = std::chrono::steady_clock::now();
     const proofs::Verdict v = passes(h);
-    trials->push_back({h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count()});
+    trials->push_back(
+        {h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count()});
     return v == proofs::Verdict::kPassed;
   };
   double hi = upper;
@@ -172,14 +184,16 @@ double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double
   return lo;
 }
 
-PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& o) {
+PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle,
+                                   const PeriodSearchOptions& o) {
   PeriodSandwich out = FindDivergingPeriod(scenario, vehicle, o);
   const double upper = std::isfinite(out.diverging) ? out.diverging : o.max_simulated_period;
   // The screen first (seconds a period), then certificates only where the screen allows them.
   std::vector<PeriodTrial> screened;
   const auto screen = [&](double h) {
     out.screens.push_back(ScreenSampledPeriod(scenario, vehicle, h, o));
-    if (!out.screens.back().passes() && (out.screen_failed == 0.0 || h < out.screen_failed)) out.screen_failed = h;
+    if (!out.screens.back().passes() && (out.screen_failed == 0.0 || h < out.screen_failed))
+      out.screen_failed = h;
     return out.screens.back().passes() ? proofs::Verdict::kPassed : proofs::Verdict::kInconclusive;
   };
   out.screen_passed = BisectPeriod(screen, upper / 64.0, upper, o, &screened);
@@ -211,7 +225,8 @@ PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle
     const double h = out.screens.back().period;
     const auto start = std::chrono::steady_clock::now();
     const proofs::Verdict v = certify(h);
-    out.trials.push_back({h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+    out.trials.push_back(
+        {h, v, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
   }
   return out;
 }

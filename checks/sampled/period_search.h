@@ -20,14 +20,14 @@ namespace shoal::checks {
 struct PeriodSearchOptions {
   /// Bisection stops when the untested gap is within this relative width: upper / lower <= 1 + it.
   double tolerance{0.1};
-  double min_period{1e-4};      ///< s: no certificate is tried below it
-  long max_boxes{400000};       ///< each tested certificate's budget per band
-  int threads{1};               ///< each certificate's bands on threads (the same bytes for any count)
+  double min_period{1e-4};  ///< s: no certificate is tried below it
+  long max_boxes{400000};   ///< each tested certificate's budget per band
+  int threads{1};           ///< each certificate's bands on threads (the same bytes for any count)
   /// The run diverges when max |e| after the first switch exceeds max(1 m, this * the continuous
   /// run's).
   double divergence_factor{10.0};
   double max_simulated_period{1.0};  ///< s: the simulated grid stops here
-  int screen_points{2000};  ///< seeded points per band of the screen (ScreenSampledPeriod)
+  int screen_points{2000};           ///< seeded points per band of the screen (ScreenSampledPeriod)
 };
 
 /// One simulated period: its max |e| after the first switch (m).
@@ -58,7 +58,8 @@ struct PeriodScreen {
   int band{0};
   [[nodiscard]] bool passes() const { return worst < 0.0; }
 };
-PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, double period, const PeriodSearchOptions& options);
+PeriodScreen ScreenSampledPeriod(const Scenario& scenario, std::size_t vehicle, double period,
+                                 const PeriodSearchOptions& options);
 
 struct PeriodSandwich {
   /// The largest tested period whose certificate passed (0: none passed); `certificate` is it (or,
@@ -84,15 +85,17 @@ struct PeriodSandwich {
 /// run diverges, then refined on a grid ten times finer between the last stable and the first
 /// diverging one. @throws ParameterError for a vehicle index past the scenario's or options out
 /// of range.
-PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
+PeriodSandwich FindDivergingPeriod(const Scenario& scenario, std::size_t vehicle,
+                                   const PeriodSearchOptions& options);
 
 /// Geometric bisection of a monotone predicate below `upper` (where it is taken to fail): the
 /// largest tested period at which `passes` holds, starting from `start` (< upper) and halving
 /// down to min_period while it fails, then bisecting until upper / lower <= 1 + tolerance. Each
 /// call is recorded in `trials` (verdict passed or not). 0 if none passed. @throws ParameterError
 /// unless start, upper, options.tolerance and options.min_period are finite and > 0.
-double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start, double upper,
-                    const PeriodSearchOptions& options, std::vector<PeriodTrial>* trials);
+double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double start,
+                    double upper, const PeriodSearchOptions& options,
+                    std::vector<PeriodTrial>* trials);
 
 /// The sandwich: FindDivergingPeriod; the screen's bisection below it (seconds); then the
 /// certificates (checks::PlanClosedLoop with options.period, proofs::CertifyClosedLoop), each a
@@ -100,6 +103,7 @@ double BisectPeriod(const std::function<proofs::Verdict(double)>& passes, double
 /// the screen's smallest failing period); if the screen passes nowhere, one certificate at the
 /// smallest period it tried. With no diverging period the screen starts from
 /// max_simulated_period. Deterministic.
-PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle, const PeriodSearchOptions& options);
+PeriodSandwich SearchSampledPeriod(const Scenario& scenario, std::size_t vehicle,
+                                   const PeriodSearchOptions& options);
 
 }  // namespace shoal::checks

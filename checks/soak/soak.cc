@@ -39,9 +39,9 @@ constexpr double kCombinedOutliers = 0.05;
 // [onset, onset + kStepWindow].
 constexpr double kStepWindow = 120.0;
 
-constexpr FaultKind kAllKinds[] = {FaultKind::kBaseline,    FaultKind::kLoss,        FaultKind::kOutliers,
-                                   FaultKind::kDropout,     FaultKind::kCompassBias, FaultKind::kCurrentStep,
-                                   FaultKind::kLeaderStop,  FaultKind::kCombined};
+constexpr FaultKind kAllKinds[] = {
+    FaultKind::kBaseline,    FaultKind::kLoss,        FaultKind::kOutliers,   FaultKind::kDropout,
+    FaultKind::kCompassBias, FaultKind::kCurrentStep, FaultKind::kLeaderStop, FaultKind::kCombined};
 
 // JSON has no NaN: a non-finite number is written as null.
 
@@ -76,11 +76,14 @@ double ReferenceTime(const SoakFormation& f, const FaultLevel& fault) {
   }
 }
 
-bool IsStep(FaultKind kind) { return kind == FaultKind::kCompassBias || kind == FaultKind::kCurrentStep; }
+bool IsStep(FaultKind kind) {
+  return kind == FaultKind::kCompassBias || kind == FaultKind::kCurrentStep;
+}
 
 std::string Label(const LevelResult& level) {
   if (level.fault.kind == FaultKind::kBaseline) return level.formation + " baseline";
-  return level.formation + " " + std::string(ToString(level.fault.kind)) + " " + Compact(level.fault.level) +
+  return level.formation + " " + std::string(ToString(level.fault.kind)) + " " +
+         Compact(level.fault.level) +
          (level.fault.kind == FaultKind::kLoss || level.fault.kind == FaultKind::kOutliers
               ? ""
               : " " + std::string(LevelUnit(level.fault.kind)));
@@ -90,28 +93,41 @@ std::string Label(const LevelResult& level) {
 
 std::string_view ToString(FaultKind kind) {
   switch (kind) {
-    case FaultKind::kBaseline: return "baseline";
-    case FaultKind::kLoss: return "loss";
-    case FaultKind::kOutliers: return "outliers";
-    case FaultKind::kDropout: return "dropout";
-    case FaultKind::kCompassBias: return "compass-bias";
-    case FaultKind::kCurrentStep: return "current-step";
-    case FaultKind::kLeaderStop: return "leader-stop";
-    case FaultKind::kCombined: return "combined";
+    case FaultKind::kBaseline:
+      return "baseline";
+    case FaultKind::kLoss:
+      return "loss";
+    case FaultKind::kOutliers:
+      return "outliers";
+    case FaultKind::kDropout:
+      return "dropout";
+    case FaultKind::kCompassBias:
+      return "compass-bias";
+    case FaultKind::kCurrentStep:
+      return "current-step";
+    case FaultKind::kLeaderStop:
+      return "leader-stop";
+    case FaultKind::kCombined:
+      return "combined";
   }
   return "?";
 }
 
 std::string_view LevelUnit(FaultKind kind) {
   switch (kind) {
-    case FaultKind::kBaseline: return "-";
+    case FaultKind::kBaseline:
+      return "-";
     case FaultKind::kLoss:
-    case FaultKind::kOutliers: return "probability";
+    case FaultKind::kOutliers:
+      return "probability";
     case FaultKind::kDropout:
     case FaultKind::kLeaderStop:
-    case FaultKind::kCombined: return "s";
-    case FaultKind::kCompassBias: return "deg";
-    case FaultKind::kCurrentStep: return "m/s";
+    case FaultKind::kCombined:
+      return "s";
+    case FaultKind::kCompassBias:
+      return "deg";
+    case FaultKind::kCurrentStep:
+      return "m/s";
   }
   return "?";
 }
@@ -120,14 +136,15 @@ FaultKind ParseFaultKind(std::string_view text, std::string_view option) {
   std::string allowed;
   for (FaultKind k : kAllKinds) {
     if (ToString(k) == text) return k;
-    if (k != FaultKind::kBaseline) allowed += (allowed.empty() ? "" : ", ") + std::string(ToString(k));
+    if (k != FaultKind::kBaseline)
+      allowed += (allowed.empty() ? "" : ", ") + std::string(ToString(k));
   }
   ThrowParameterError(option, text, "unknown fault kind; allowed: " + allowed);
 }
 
 bool HasRecovery(FaultKind kind) {
-  return kind == FaultKind::kDropout || kind == FaultKind::kCombined || kind == FaultKind::kLeaderStop ||
-         IsStep(kind);
+  return kind == FaultKind::kDropout || kind == FaultKind::kCombined ||
+         kind == FaultKind::kLeaderStop || IsStep(kind);
 }
 
 void ValidateFaultLevel(const FaultLevel& fault, std::string_view option) {
@@ -139,7 +156,8 @@ void ValidateFaultLevel(const FaultLevel& fault, std::string_view option) {
       break;
     case FaultKind::kLoss:
     case FaultKind::kOutliers:
-      if (fault.level < 0.0 || fault.level > 1.0) ThrowParameterError(option, value, "a probability in [0, 1]");
+      if (fault.level < 0.0 || fault.level > 1.0)
+        ThrowParameterError(option, value, "a probability in [0, 1]");
       break;
     case FaultKind::kDropout:
     case FaultKind::kLeaderStop:
@@ -147,10 +165,12 @@ void ValidateFaultLevel(const FaultLevel& fault, std::string_view option) {
       if (fault.level <= 0.0) ThrowParameterError(option, value, "a duration > 0 s");
       break;
     case FaultKind::kCompassBias:
-      if (std::abs(fault.level) > 180.0) ThrowParameterError(option, value, "a bias step in [-180, 180] deg");
+      if (std::abs(fault.level) > 180.0)
+        ThrowParameterError(option, value, "a bias step in [-180, 180] deg");
       break;
     case FaultKind::kCurrentStep:
-      if (std::abs(fault.level) > 2.0) ThrowParameterError(option, value, "a current step with |level| <= 2 m/s");
+      if (std::abs(fault.level) > 2.0)
+        ThrowParameterError(option, value, "a current step with |level| <= 2 m/s");
       break;
   }
 }
@@ -193,8 +213,8 @@ SoakFormation MakeSoakFormation(std::string_view key) {
   ThrowParameterError("formation", key, "unknown soak formation; allowed: " + known);
 }
 
-Scenario MakeSoakScenario(const SoakFormation& formation, const FaultLevel& fault, std::uint64_t seed,
-                          double duration) {
+Scenario MakeSoakScenario(const SoakFormation& formation, const FaultLevel& fault,
+                          std::uint64_t seed, double duration) {
   ValidateFaultLevel(fault, "fault");
   Scenario s = formation.scenario;
   s.realism.seed = seed;
@@ -259,10 +279,11 @@ SoakOptions ShortSoakOptions() {
   o.formations = {"S4"};
   o.seeds = 1;
   o.duration = 300.0;
-  o.faults = {{FaultKind::kLoss, 0.2},       {FaultKind::kLoss, 0.5},        {FaultKind::kOutliers, 0.05},
-              {FaultKind::kOutliers, 0.1},   {FaultKind::kDropout, 60.0},    {FaultKind::kDropout, 120.0},
-              {FaultKind::kCompassBias, 5.0}, {FaultKind::kCurrentStep, 0.2}, {FaultKind::kLeaderStop, 30.0},
-              {FaultKind::kCombined, 60.0}};
+  o.faults = {{FaultKind::kLoss, 0.2},        {FaultKind::kLoss, 0.5},
+              {FaultKind::kOutliers, 0.05},   {FaultKind::kOutliers, 0.1},
+              {FaultKind::kDropout, 60.0},    {FaultKind::kDropout, 120.0},
+              {FaultKind::kCompassBias, 5.0}, {FaultKind::kCurrentStep, 0.2},
+              {FaultKind::kLeaderStop, 30.0}, {FaultKind::kCombined, 60.0}};
   return o;
 }
 
@@ -285,12 +306,15 @@ void ValidateSoakOptions(const SoakOptions& o) {
     }
     ValidateFaultLevel(f, "--fault");
   }
-  if (o.seeds < 1 || o.seeds > 1000) ThrowParameterError("--seeds", std::to_string(o.seeds), "must be in [1, 1000]");
+  if (o.seeds < 1 || o.seeds > 1000)
+    ThrowParameterError("--seeds", std::to_string(o.seeds), "must be in [1, 1000]");
   if (o.threads < 0 || o.threads > 1024) {
-    ThrowParameterError("--threads", std::to_string(o.threads), "must be in [0, 1024] (0 = the hardware's)");
+    ThrowParameterError("--threads", std::to_string(o.threads),
+                        "must be in [0, 1024] (0 = the hardware's)");
   }
   if (!std::isfinite(o.duration) || o.duration < 0.0 || (o.duration > 0.0 && o.duration < 10.0)) {
-    ThrowParameterError("--duration", FormatValue(o.duration), "must be 0 (the whole mission) or >= 10 s");
+    ThrowParameterError("--duration", FormatValue(o.duration),
+                        "must be 0 (the whole mission) or >= 10 s");
   }
   if (!std::isfinite(o.threshold_floor) || o.threshold_floor <= 0.0) {
     ThrowParameterError("--threshold-floor", FormatValue(o.threshold_floor), "must be > 0 m");
@@ -299,7 +323,8 @@ void ValidateSoakOptions(const SoakOptions& o) {
     ThrowParameterError("--threshold-factor", FormatValue(o.threshold_factor), "must be >= 0");
   }
   if (!std::isfinite(o.recovery_hold_cycles) || o.recovery_hold_cycles <= 0.0) {
-    ThrowParameterError("--hold-cycles", FormatValue(o.recovery_hold_cycles), "must be > 0 TDMA cycles");
+    ThrowParameterError("--hold-cycles", FormatValue(o.recovery_hold_cycles),
+                        "must be > 0 TDMA cycles");
   }
   const AcceptanceCriteria& a = o.acceptance;
   RequireFinite("acceptance.max_loss", a.max_loss);
@@ -309,9 +334,9 @@ void ValidateSoakOptions(const SoakOptions& o) {
   RequirePositive("acceptance.recovery_cycles", a.recovery_cycles);
 }
 
-RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault, const Scenario& scenario,
-                      const SimulationResult& result, const std::vector<double>& baseline_peaks,
-                      const SoakOptions& options) {
+RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault,
+                      const Scenario& scenario, const SimulationResult& result,
+                      const std::vector<double>& baseline_peaks, const SoakOptions& options) {
   RunMetrics m;
   m.seed = scenario.realism.seed;
   m.diverged = result.diverged;
@@ -359,7 +384,8 @@ RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault, c
   m.rms_e = samples > 0 ? std::sqrt(sum_squares / static_cast<double>(samples)) : 0.0;
   for (std::size_t i = 0; i < m.followers.size(); ++i) {
     const double reference = baseline_peaks.empty() ? m.followers[i].peak_e : baseline_peaks.at(i);
-    m.followers[i].threshold = std::max(options.threshold_floor, options.threshold_factor * reference);
+    m.followers[i].threshold =
+        std::max(options.threshold_floor, options.threshold_factor * reference);
   }
 
   m.has_recovery = HasRecovery(fault.kind);
@@ -371,7 +397,8 @@ RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault, c
     double worst = 0.0;
     for (std::size_t i = 0; i < errors.size(); ++i) {
       const double e = (*errors[i])[k];
-      worst = std::max(worst, std::isfinite(e) ? e / m.followers[i].threshold : std::numeric_limits<double>::infinity());
+      worst = std::max(worst, std::isfinite(e) ? e / m.followers[i].threshold
+                                               : std::numeric_limits<double>::infinity());
     }
     return worst;
   };
@@ -408,7 +435,8 @@ RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault, c
   return m;
 }
 
-AcceptanceResult EvaluateAcceptance(const std::vector<LevelResult>& levels, const SoakOptions& options) {
+AcceptanceResult EvaluateAcceptance(const std::vector<LevelResult>& levels,
+                                    const SoakOptions& options) {
   AcceptanceResult a;
   const AcceptanceCriteria& c = options.acceptance;
   auto check = [&](bool ok, const std::string& text) {
@@ -417,28 +445,37 @@ AcceptanceResult EvaluateAcceptance(const std::vector<LevelResult>& levels, cons
   };
   for (const LevelResult& level : levels) {
     if (level.nan || level.diverged) {
-      check(false, Label(level) + ": " + (level.nan ? "a NaN in the time series" : "the run diverged"));
+      check(false,
+            Label(level) + ": " + (level.nan ? "a NaN in the time series" : "the run diverged"));
     }
   }
-  if (a.failures.empty()) check(true, "no NaN and no divergence in any of the " + std::to_string(levels.size()) + " levels");
+  if (a.failures.empty())
+    check(true,
+          "no NaN and no divergence in any of the " + std::to_string(levels.size()) + " levels");
   for (const LevelResult& level : levels) {
-    if (std::find(c.formations.begin(), c.formations.end(), level.formation) == c.formations.end()) continue;
+    if (std::find(c.formations.begin(), c.formations.end(), level.formation) == c.formations.end())
+      continue;
     const FaultKind kind = level.fault.kind;
     const double x = level.fault.level;
-    const bool bounded = kind == FaultKind::kBaseline || (kind == FaultKind::kLoss && x <= c.max_loss + 1e-12) ||
+    const bool bounded = kind == FaultKind::kBaseline ||
+                         (kind == FaultKind::kLoss && x <= c.max_loss + 1e-12) ||
                          (kind == FaultKind::kOutliers && x <= c.max_outliers + 1e-12) ||
                          (kind == FaultKind::kCombined && std::abs(x - c.dropout) < 1e-9);
     if (bounded) {
-      check(level.peak_e < c.peak_limit, Label(level) + ": peak |e| on straights " + Fixed(level.peak_e, 2) +
-                                             " m < " + Compact(c.peak_limit) + " m");
+      check(level.peak_e < c.peak_limit, Label(level) + ": peak |e| on straights " +
+                                             Fixed(level.peak_e, 2) + " m < " +
+                                             Compact(c.peak_limit) + " m");
     }
-    if ((kind == FaultKind::kDropout || kind == FaultKind::kCombined) && std::abs(x - c.dropout) < 1e-9) {
+    if ((kind == FaultKind::kDropout || kind == FaultKind::kCombined) &&
+        std::abs(x - c.dropout) < 1e-9) {
       const double cycle = MakeSoakFormation(level.formation).scenario.realism.acoustic.cycle;
       const double limit = c.recovery_cycles * cycle;
       check(level.recovered && level.recovery_time <= limit + 1e-9,
             Label(level) + ": recovered " +
-                (level.recovered ? "in " + Fixed(level.recovery_time, 1) + " s" : std::string("never")) +
-                ", within " + Compact(c.recovery_cycles) + " TDMA cycles = " + Compact(limit) + " s");
+                (level.recovered ? "in " + Fixed(level.recovery_time, 1) + " s"
+                                 : std::string("never")) +
+                ", within " + Compact(c.recovery_cycles) + " TDMA cycles = " + Compact(limit) +
+                " s");
     }
   }
   a.passed = a.failures.empty();
@@ -456,15 +493,16 @@ SoakReport RunSoak(const SoakOptions& options) {
   const FaultLevel baseline{FaultKind::kBaseline, 0.0};
 
   // Phase 1: the baselines (their peaks are the thresholds of phase 2).
-  const std::vector<RunMetrics> base = parallel::ParallelMap<RunMetrics>(formations.size() * seeds, threads, [&](std::size_t i) {
-    const SoakFormation& f = formations[i / seeds];
-    const Scenario s = MakeSoakScenario(f, baseline, seed_of(i % seeds), options.duration);
-    return MeasureRun(f, baseline, s, Simulate(s), {}, options);
-  });
+  const std::vector<RunMetrics> base =
+      parallel::ParallelMap<RunMetrics>(formations.size() * seeds, threads, [&](std::size_t i) {
+        const SoakFormation& f = formations[i / seeds];
+        const Scenario s = MakeSoakScenario(f, baseline, seed_of(i % seeds), options.duration);
+        return MeasureRun(f, baseline, s, Simulate(s), {}, options);
+      });
   // Phase 2: every fault level.
   const std::size_t per_formation = options.faults.size() * seeds;
-  const std::vector<RunMetrics> faulty =
-      parallel::ParallelMap<RunMetrics>(formations.size() * per_formation, threads, [&](std::size_t i) {
+  const std::vector<RunMetrics> faulty = parallel::ParallelMap<RunMetrics>(
+      formations.size() * per_formation, threads, [&](std::size_t i) {
         const std::size_t fi = i / per_formation;
         const FaultLevel& fault = options.faults[(i % per_formation) / seeds];
         const std::size_t j = i % seeds;
@@ -484,7 +522,8 @@ SoakReport RunSoak(const SoakOptions& options) {
       level.formation = formations[fi].key;
       level.fault = li == 0 ? baseline : options.faults[li - 1];
       for (std::size_t j = 0; j < seeds; ++j) {
-        level.runs.push_back(li == 0 ? base[fi * seeds + j] : faulty[fi * per_formation + (li - 1) * seeds + j]);
+        level.runs.push_back(li == 0 ? base[fi * seeds + j]
+                                     : faulty[fi * per_formation + (li - 1) * seeds + j]);
       }
       level.has_recovery = HasRecovery(level.fault.kind);
       level.recovered = level.has_recovery;
@@ -508,13 +547,15 @@ SoakReport RunSoak(const SoakOptions& options) {
       }
       std::sort(peaks.begin(), peaks.end());
       const std::size_t mid = peaks.size() / 2;
-      level.median_peak_e = peaks.size() % 2 == 1 ? peaks[mid] : 0.5 * (peaks[mid - 1] + peaks[mid]);
+      level.median_peak_e =
+          peaks.size() % 2 == 1 ? peaks[mid] : 0.5 * (peaks[mid - 1] + peaks[mid]);
       level.followers = level.runs.front().followers;
       for (std::size_t i = 0; i < level.followers.size(); ++i) {
         double follower_squares = 0.0;
         for (const RunMetrics& r : level.runs) {
           level.followers[i].peak_e = std::max(level.followers[i].peak_e, r.followers[i].peak_e);
-          level.followers[i].threshold = std::min(level.followers[i].threshold, r.followers[i].threshold);
+          level.followers[i].threshold =
+              std::min(level.followers[i].threshold, r.followers[i].threshold);
           follower_squares += r.followers[i].rms_e * r.followers[i].rms_e;
         }
         level.followers[i].rms_e = std::sqrt(follower_squares / static_cast<double>(seeds));
@@ -540,11 +581,15 @@ std::string FormatSoakJson(const SoakReport& report) {
   opts["threshold_factor"] = o.threshold_factor;
   opts["recovery_hold_cycles"] = o.recovery_hold_cycles;
   Json faults = Json::array();
-  for (const FaultLevel& f : o.faults) faults.push_back({{"kind", std::string(ToString(f.kind))}, {"level", f.level}});
+  for (const FaultLevel& f : o.faults)
+    faults.push_back({{"kind", std::string(ToString(f.kind))}, {"level", f.level}});
   opts["faults"] = faults;
-  opts["acceptance"] = {{"formations", o.acceptance.formations},   {"max_loss", o.acceptance.max_loss},
-                        {"max_outliers", o.acceptance.max_outliers}, {"peak_limit", o.acceptance.peak_limit},
-                        {"dropout", o.acceptance.dropout},           {"recovery_cycles", o.acceptance.recovery_cycles}};
+  opts["acceptance"] = {{"formations", o.acceptance.formations},
+                        {"max_loss", o.acceptance.max_loss},
+                        {"max_outliers", o.acceptance.max_outliers},
+                        {"peak_limit", o.acceptance.peak_limit},
+                        {"dropout", o.acceptance.dropout},
+                        {"recovery_cycles", o.acceptance.recovery_cycles}};
   j["options"] = opts;
   j["runs"] = report.runs;
   Json formations = Json::array();
@@ -624,29 +669,40 @@ std::string FormatSoakJson(const SoakReport& report) {
 std::string FormatSoakMarkdown(const SoakReport& report) {
   const SoakOptions& o = report.options;
   std::ostringstream md;
-  md << "| formation | fault | level | peak \\|e\\| (m) | median peak (m) | seeds >= " << Compact(o.acceptance.peak_limit)
-     << " m | RMS \\|e\\| (m) | peak per follower (m) | recovery (s) | NaN | diverged | lost | rejected | re-inits |\n";
+  md << "| formation | fault | level | peak \\|e\\| (m) | median peak (m) | seeds >= "
+     << Compact(o.acceptance.peak_limit)
+     << " m | RMS \\|e\\| (m) | peak per follower (m) | recovery (s) | NaN | diverged | lost | "
+        "rejected | re-inits |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const double n = static_cast<double>(o.seeds);
   for (const LevelResult& l : report.levels) {
     std::string per;
-    for (const FollowerMetrics& f : l.followers) per += (per.empty() ? "" : ", ") + f.name + " " + Fixed(f.peak_e, 2);
+    for (const FollowerMetrics& f : l.followers)
+      per += (per.empty() ? "" : ", ") + f.name + " " + Fixed(f.peak_e, 2);
     std::string level = "-";
     if (l.fault.kind != FaultKind::kBaseline) {
       level = l.fault.kind == FaultKind::kLoss || l.fault.kind == FaultKind::kOutliers
                   ? Compact(100.0 * l.fault.level) + "%"
                   : Compact(l.fault.level) + " " + std::string(LevelUnit(l.fault.kind));
     }
-    const std::string recovery = !l.has_recovery ? "-" : l.recovered ? Fixed(l.recovery_time, 1) : "not recovered";
-    md << "| " << l.formation << " | " << ToString(l.fault.kind) << " | " << level << " | " << Fixed(l.peak_e, 2)
-       << " | " << Fixed(l.median_peak_e, 2) << " | " << l.runs_over_limit << "/" << o.seeds << " | " << Fixed(l.rms_e, 2) << " | " << per << " | " << recovery << " | " << (l.nan ? "**yes**" : "no")
-       << " | " << (l.diverged ? "**yes**" : "no") << " | " << Fixed(static_cast<double>(l.messages_lost) / n, 0)
-       << " | " << Fixed(static_cast<double>(l.rejected_outlier) / n, 0) << " | "
+    const std::string recovery = !l.has_recovery ? "-"
+                                 : l.recovered   ? Fixed(l.recovery_time, 1)
+                                                 : "not recovered";
+    md << "| " << l.formation << " | " << ToString(l.fault.kind) << " | " << level << " | "
+       << Fixed(l.peak_e, 2) << " | " << Fixed(l.median_peak_e, 2) << " | " << l.runs_over_limit
+       << "/" << o.seeds << " | " << Fixed(l.rms_e, 2) << " | " << per << " | " << recovery << " | "
+       << (l.nan ? "**yes**" : "no") << " | " << (l.diverged ? "**yes**" : "no") << " | "
+       << Fixed(static_cast<double>(l.messages_lost) / n, 0) << " | "
+       << Fixed(static_cast<double>(l.rejected_outlier) / n, 0) << " | "
        << Fixed(static_cast<double>(l.reinitialisations) / n, 1) << " |\n";
   }
-  md << "\n" << report.runs << " runs, " << o.seeds << " seed(s) per level (realism.seed = " << o.base_seed << " + j)"
-     << (o.duration > 0.0 ? ", truncated to " + Compact(o.duration) + " s" : std::string(", whole missions"))
-     << "; peak and RMS of the followers' true |e| on straights after the start-up transient, max (peak) and "
+  md << "\n"
+     << report.runs << " runs, " << o.seeds << " seed(s) per level (realism.seed = " << o.base_seed
+     << " + j)"
+     << (o.duration > 0.0 ? ", truncated to " + Compact(o.duration) + " s"
+                          : std::string(", whole missions"))
+     << "; peak and RMS of the followers' true |e| on straights after the start-up transient, max "
+        "(peak) and "
         "RMS over the seeds; recovery: the worst seed's, to max("
      << Compact(o.threshold_floor) << " m, " << Compact(o.threshold_factor)
      << " x the baseline peak) held for " << Compact(o.recovery_hold_cycles)
@@ -658,12 +714,14 @@ std::string FormatSoakMarkdown(const SoakReport& report) {
 
 std::string RenderSoakSvg(const SoakReport& report) {
   static const char* kColors[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9"};
-  const FaultKind kinds[] = {FaultKind::kLoss,        FaultKind::kOutliers,    FaultKind::kDropout,
-                             FaultKind::kCompassBias, FaultKind::kCurrentStep, FaultKind::kLeaderStop};
+  const FaultKind kinds[] = {FaultKind::kLoss,        FaultKind::kOutliers,
+                             FaultKind::kDropout,     FaultKind::kCompassBias,
+                             FaultKind::kCurrentStep, FaultKind::kLeaderStop};
   std::vector<io::Panel> panels;
   for (const char* role : {"relative-position", "ranges"}) {
     const bool upper = std::string(role) == "relative-position";
-    // Runaway seeds reach hundreds of metres: the axes are clipped so the bounded cases stay legible.
+    // Runaway seeds reach hundreds of metres: the axes are clipped so the bounded cases stay
+    // legible.
     const double clip = upper ? 10.0 : 50.0;
     for (FaultKind kind : kinds) {
       io::Panel panel;
@@ -682,7 +740,8 @@ std::string RenderSoakSvg(const SoakReport& report) {
         dots.color = line.color;
         dots.markers = true;
         for (const LevelResult& l : report.levels) {
-          if (l.formation != key || (l.fault.kind != kind && l.fault.kind != FaultKind::kBaseline)) continue;
+          if (l.formation != key || (l.fault.kind != kind && l.fault.kind != FaultKind::kBaseline))
+            continue;
           double worst = -1.0;
           for (const FollowerMetrics& f : l.followers) {
             if (f.role == role) worst = std::max(worst, f.peak_e);
@@ -700,7 +759,8 @@ std::string RenderSoakSvg(const SoakReport& report) {
           std::sort(peaks.begin(), peaks.end());
           const std::size_t mid = peaks.size() / 2;
           line.x.push_back(l.fault.level);
-          line.y.push_back(std::min(clip, peaks.size() % 2 == 1 ? peaks[mid] : 0.5 * (peaks[mid - 1] + peaks[mid])));
+          line.y.push_back(std::min(
+              clip, peaks.size() % 2 == 1 ? peaks[mid] : 0.5 * (peaks[mid - 1] + peaks[mid])));
           dots.x.push_back(l.fault.level);
           dots.y.push_back(std::min(clip, worst));
           x_max = std::max(x_max, l.fault.level);
@@ -726,8 +786,9 @@ std::string RenderSoakSvg(const SoakReport& report) {
   options.columns = 3;
   options.panel_width = 420;
   options.panel_height = 280;
-  options.title = "shoal soak: peak true |e| on straights after the transient, median and worst of " +
-                  std::to_string(report.options.seeds) + " seed(s) (level 0 = the baseline)";
+  options.title =
+      "shoal soak: peak true |e| on straights after the transient, median and worst of " +
+      std::to_string(report.options.seeds) + " seed(s) (level 0 = the baseline)";
   if (panels.empty()) {
     io::Panel empty;
     empty.title = "no fault levels";

@@ -59,8 +59,8 @@ struct FaultLevel {
 
 /// A formation of the soak: its fault-free scenario and where the faults go.
 struct SoakFormation {
-  std::string key;          ///< "S4", "S4-morph", "S3"; S4 and S4-morph run their -improved variants
-  Scenario scenario;        ///< fault-free, realism on
+  std::string key;    ///< "S4", "S4-morph", "S3"; S4 and S4-morph run their -improved variants
+  Scenario scenario;  ///< fault-free, realism on
   double transient{120.0};  ///< metrics from this time on (s): after the start-up transient
   double fault_time{0.0};   ///< dropouts, steps and stops start here (s), on a straight
 };
@@ -77,8 +77,8 @@ const std::vector<std::string>& SoakFormationKeys();
 /// The scenario of one run: the formation's scenario with the fault applied, realism.seed =
 /// `seed`, and `duration` (> 0: truncated to that many seconds; 0: the whole mission).
 /// @throws ParameterError for a level outside the kind's range (ValidateFaultLevel).
-Scenario MakeSoakScenario(const SoakFormation& formation, const FaultLevel& fault, std::uint64_t seed,
-                          double duration);
+Scenario MakeSoakScenario(const SoakFormation& formation, const FaultLevel& fault,
+                          std::uint64_t seed, double duration);
 
 /// @throws ParameterError naming `option` unless the level is finite and in its kind's range:
 /// probabilities in [0, 1], durations > 0 s, bias steps in [-180, 180] deg, current steps with
@@ -94,8 +94,8 @@ struct AcceptanceCriteria {
   std::vector<std::string> formations{"S4"};
   double max_loss{0.2};
   double max_outliers{0.05};
-  double peak_limit{2.0};         ///< m
-  double dropout{60.0};           ///< s
+  double peak_limit{2.0};  ///< m
+  double dropout{60.0};    ///< s
   double recovery_cycles{2.0};
 };
 
@@ -103,15 +103,16 @@ struct SoakOptions {
   std::vector<std::string> formations;  ///< keys of MakeSoakFormation
   /// Faults other than the baseline, which always runs first (it sets the thresholds).
   std::vector<FaultLevel> faults;
-  int seeds{3};              ///< runs per level, seeds base_seed .. base_seed + seeds - 1
+  int seeds{3};  ///< runs per level, seeds base_seed .. base_seed + seeds - 1
   std::uint64_t base_seed{1};
-  double duration{0.0};      ///< > 0 truncates every run to this many seconds; 0 = the whole mission
-  int threads{0};            ///< 0 = the hardware's; the results do not depend on it
+  double duration{0.0};  ///< > 0 truncates every run to this many seconds; 0 = the whole mission
+  int threads{0};        ///< 0 = the hardware's; the results do not depend on it
   /// Recovery threshold of each follower: max(threshold_floor, threshold_factor x its peak |e|
   /// after the transient in the baseline run of the same seed).
-  double threshold_floor{1.0};      ///< m
+  double threshold_floor{1.0};  ///< m
   double threshold_factor{1.5};
-  double recovery_hold_cycles{1.0};  ///< the error must stay under the threshold this long (TDMA cycles)
+  double recovery_hold_cycles{
+      1.0};  ///< the error must stay under the threshold this long (TDMA cycles)
   AcceptanceCriteria acceptance;
 };
 
@@ -145,7 +146,7 @@ struct RunMetrics {
   double rms_e{0.0};   ///< RMS over every follower's samples on straights after the transient (m)
   std::vector<FollowerMetrics> followers;
   bool has_recovery{false};
-  double t_ref{0.0};          ///< the fault's end (dropout, stop) or onset (steps) (s)
+  double t_ref{0.0};  ///< the fault's end (dropout, stop) or onset (steps) (s)
   bool recovered{false};
   double recovery_time{0.0};  ///< s after t_ref (valid when recovered)
   bool nan{false};            ///< a non-finite number in any column (must never happen)
@@ -167,13 +168,14 @@ struct LevelResult {
   double median_peak_e{0.0};     ///< the median of the seeds' peaks
   int runs_over_limit{0};        ///< seeds whose peak reaches acceptance.peak_limit
   double rms_e{0.0};             ///< sqrt of the mean of the runs' mean squares
-  std::vector<FollowerMetrics> followers;  ///< per follower: max peak, RMS, min threshold over seeds
+  std::vector<FollowerMetrics>
+      followers;  ///< per follower: max peak, RMS, min threshold over seeds
   bool has_recovery{false};
-  bool recovered{false};         ///< in every run
-  double recovery_time{0.0};     ///< the worst run's (valid when recovered)
+  bool recovered{false};      ///< in every run
+  double recovery_time{0.0};  ///< the worst run's (valid when recovered)
   bool nan{false};
   bool diverged{false};
-  long messages_lost{0};         ///< summed over the seeds
+  long messages_lost{0};  ///< summed over the seeds
   long rejected_outlier{0};
   long reinitialisations{0};
 };
@@ -196,12 +198,13 @@ SoakReport RunSoak(const SoakOptions& options);
 
 /// The metrics of one run from its result; `baseline_peaks` are the thresholds' reference, one
 /// per follower in vehicle order (empty: this is a baseline run, thresholds from its own peaks).
-RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault, const Scenario& scenario,
-                      const SimulationResult& result, const std::vector<double>& baseline_peaks,
-                      const SoakOptions& options);
+RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault,
+                      const Scenario& scenario, const SimulationResult& result,
+                      const std::vector<double>& baseline_peaks, const SoakOptions& options);
 
 /// Evaluates the acceptance over the report's levels.
-AcceptanceResult EvaluateAcceptance(const std::vector<LevelResult>& levels, const SoakOptions& options);
+AcceptanceResult EvaluateAcceptance(const std::vector<LevelResult>& levels,
+                                    const SoakOptions& options);
 
 /// soak.json: the options, every level with its runs, the acceptance. Deterministic (no times).
 std::string FormatSoakJson(const SoakReport& report);

@@ -21,7 +21,8 @@ namespace shoal::tune {
 
 namespace {
 
-// Simulated performance of a vehicle in the measuring window: RMS and peak |e|, peak |r_d| and |u_d|.
+// Simulated performance of a vehicle in the measuring window: RMS and peak |e|, peak |r_d| and
+// |u_d|.
 
 Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, double from) {
   const std::string p = vehicle + "/";
@@ -48,7 +49,8 @@ double PeakAfter(const SimulationResult& r, const std::string& column, double fr
   const auto& x = r.Column(column);
   double out = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration)) out = std::max(out, std::abs(x[k]));
+    if (checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration))
+      out = std::max(out, std::abs(x[k]));
   }
   return out;
 }
@@ -56,26 +58,30 @@ double PeakAfter(const SimulationResult& r, const std::string& column, double fr
 // A grid stage of tune.json: the axes, every point, the chosen one.
 nlohmann::json GridJson(const std::vector<GridAxis>& axes, const GridResult& grid) {
   nlohmann::json j;
-  for (const GridAxis& a : axes) j["axes"].push_back({{"name", a.name}, {"range", {a.range.lo, a.range.hi}}});
+  for (const GridAxis& a : axes)
+    j["axes"].push_back({{"name", a.name}, {"range", {a.range.lo, a.range.hi}}});
   j["points"] = nlohmann::json::array();
   for (const GridPoint& p : grid.points) {
     nlohmann::json measured = nlohmann::json::object();
-    for (const auto& [name, value] : p.measured) measured[name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-    j["points"].push_back({{"values", p.values},
-                           {"feasible", p.feasible},
-                           {"score", p.feasible ? nlohmann::json(p.score) : nlohmann::json(nullptr)},
-                           {"reason", p.reason},
-                           {"measured", measured}});
+    for (const auto& [name, value] : p.measured)
+      measured[name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+    j["points"].push_back(
+        {{"values", p.values},
+         {"feasible", p.feasible},
+         {"score", p.feasible ? nlohmann::json(p.score) : nlohmann::json(nullptr)},
+         {"reason", p.reason},
+         {"measured", measured}});
   }
-  j["chosen"] = grid.found ? nlohmann::json(grid.points[grid.best].values) : nlohmann::json(nullptr);
+  j["chosen"] =
+      grid.found ? nlohmann::json(grid.points[grid.best].values) : nlohmann::json(nullptr);
   return j;
 }
 
 // Runs one grid stage: evaluates every point (an exception makes the point infeasible, with its
 // message), prints the choice, and returns the grid.
-GridResult RunStage(const std::string& title, const std::vector<GridAxis>& axes, int divisions, int threads,
-                    const std::function<void(const std::string&)>& say,
-                          const std::function<GridPoint(const std::vector<double>&)>& evaluate) {
+GridResult RunStage(const std::string& title, const std::vector<GridAxis>& axes, int divisions,
+                    int threads, const std::function<void(const std::string&)>& say,
+                    const std::function<GridPoint(const std::vector<double>&)>& evaluate) {
   GridResult grid = SearchGrid(axes, divisions, threads, [&](const std::vector<double>& x) {
     try {
       return evaluate(x);
@@ -89,7 +95,8 @@ GridResult RunStage(const std::string& title, const std::vector<GridAxis>& axes,
   line << title << ": " << grid.points.size() << " points";
   if (grid.found) {
     line << ", chosen";
-    for (std::size_t a = 0; a < axes.size(); ++a) line << " " << axes[a].name << " = " << grid.points[grid.best].values[a];
+    for (std::size_t a = 0; a < axes.size(); ++a)
+      line << " " << axes[a].name << " = " << grid.points[grid.best].values[a];
     line << " (score " << grid.points[grid.best].score << ")";
   } else {
     line << ", none feasible";
@@ -103,24 +110,28 @@ nlohmann::json ToJson(const Candidate& c) {
           {"n", {c.n.lo, c.n.hi}},
           {"delta", {c.delta.lo, c.delta.hi}},
           {"verdict", proofs::ToString(c.verdict)},
-          {"bound_e", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.bound_e) : nlohmann::json(nullptr)},
+          {"bound_e", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.bound_e)
+                                                            : nlohmann::json(nullptr)},
           {"round", c.round},
-          {"simulated", c.evaluated ? nlohmann::json{{"rms_e", c.performance.rms_e},
-                                                      {"max_e", c.performance.max_e},
-                                                      {"max_r_d", c.performance.max_r_d},
-                                                      {"max_u_d", c.performance.max_u_d},
-                                                      {"separation_margin", std::isfinite(c.performance.separation_margin)
-                                                                                ? nlohmann::json(c.performance.separation_margin)
-                                                                                : nlohmann::json(nullptr)},
-                                                      {"acoustic_violations", c.performance.acoustic_violations}}
-                                    : nlohmann::json(nullptr)},
+          {"simulated",
+           c.evaluated ? nlohmann::json{{"rms_e", c.performance.rms_e},
+                                        {"max_e", c.performance.max_e},
+                                        {"max_r_d", c.performance.max_r_d},
+                                        {"max_u_d", c.performance.max_u_d},
+                                        {"separation_margin",
+                                         std::isfinite(c.performance.separation_margin)
+                                             ? nlohmann::json(c.performance.separation_margin)
+                                             : nlohmann::json(nullptr)},
+                                        {"acoustic_violations", c.performance.acoustic_violations}}
+                       : nlohmann::json(nullptr)},
           {"within_limits", c.within_limits},
-          {"score", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.score) : nlohmann::json(nullptr)}};
+          {"score", c.verdict == proofs::Verdict::kPassed ? nlohmann::json(c.score)
+                                                          : nlohmann::json(nullptr)}};
 }
 
 Objective ParseObjective(const std::string& text) {
-  for (Objective o : {Objective::kCertifiedBound, Objective::kTracking, Objective::kEffort,
-                            Objective::kMix}) {
+  for (Objective o :
+       {Objective::kCertifiedBound, Objective::kTracking, Objective::kEffort, Objective::kMix}) {
     if (text == ToString(o)) return o;
   }
   ThrowParameterError("--objective", text, "must be bound, tracking, effort or mix");
@@ -128,8 +139,9 @@ Objective ParseObjective(const std::string& text) {
 
 }  // namespace
 
-ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions& o, const TuneProgress& progress,
-                                const std::atomic<bool>* stop, const std::function<void(const std::string&)>& say) {
+ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions& o,
+                                const TuneProgress& progress, const std::atomic<bool>* stop,
+                                const std::function<void(const std::string&)>& say) {
   ScenarioTuneResult out;
   const auto Say = [&](const std::string& line) {
     out.messages.push_back(line);
@@ -139,13 +151,16 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   // Options that only a mode reads are refused outside it, rather than silently ignored.
   if (!o.weights.empty() && o.objective != "mix") {
     ThrowParameterError("--weights",
-                        FormatValue(o.weights[0]) + "," + FormatValue(o.weights[1]) + "," + FormatValue(o.weights[2]),
+                        FormatValue(o.weights[0]) + "," + FormatValue(o.weights[1]) + "," +
+                            FormatValue(o.weights[2]),
                         "only with --objective mix (the objective is " + o.objective + ")");
   }
   if (!o.k_u && !o.k_r) {
-    for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o.max_tau_u}, {"--max-tau-r", o.max_tau_r}}) {
+    for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o.max_tau_u},
+                                        {"--max-tau-r", o.max_tau_r}}) {
       if (value != INFINITY) {
-        ThrowParameterError(option, FormatValue(value), "limits the inner-loop stage: give --k-u or --k-r with it");
+        ThrowParameterError(option, FormatValue(value),
+                            "limits the inner-loop stage: give --k-u or --k-r with it");
       }
     }
   }
@@ -171,19 +186,22 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   if (index < 0) ThrowParameterError("--vehicle", o.vehicle, "no vehicle has this name");
   VehicleConfig& vehicle = scenario.vehicles[static_cast<std::size_t>(index)];
   if (vehicle.controller == ControllerKind::kHeadingSurge) {
-    ThrowParameterError("--vehicle", vehicle.name, "uses the heading-surge law; tune certifies (4.11)");
+    ThrowParameterError("--vehicle", vehicle.name,
+                        "uses the heading-surge law; tune certifies (4.11)");
   }
   const bool observer_stage = o.damping || o.w1 || o.w2;
   if (observer_stage && vehicle.role != VehicleRole::kRelativePosition) {
     ThrowParameterError("--observer-damping", vehicle.name,
-                        "the observer stage needs a relative-position follower (its upper-segment observer (5.20))");
+                        "the observer stage needs a relative-position follower (its upper-segment "
+                        "observer (5.20))");
   }
   TuneSpec spec;
   // The default box is built around the scenario's own gains (k0/2..2k0, n0/2..2n0,
   // 2delta0..delta0/2), and the +-0.5 % box around them is the first candidate, so the search
   // finds a box whenever their neighbourhood certifies within the limits (and says why not).
   const OuterLoopGains<double>& own_gains = vehicle.outer;
-  const bool diagonal = own_gains.K(0, 1) == 0.0 && own_gains.K(1, 0) == 0.0 && own_gains.K(0, 0) == own_gains.K(1, 1);
+  const bool diagonal = own_gains.K(0, 1) == 0.0 && own_gains.K(1, 0) == 0.0 &&
+                        own_gains.K(0, 0) == own_gains.K(1, 1);
   const double k0 = own_gains.K(0, 0), n0 = own_gains.n, delta0 = own_gains.delta;
   spec.k = o.k ? *o.k : diagonal ? Range{0.5 * k0, 2.0 * k0} : Range{0.2, 1.0};
   spec.n = o.n ? *o.n : Range{0.5 * n0, 2.0 * n0};
@@ -219,31 +237,42 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     std::vector<GridAxis> axes;
     if (o.k_u) axes.push_back({"k_u", *o.k_u});
     if (o.k_r) axes.push_back({"k_r", *o.k_r});
-    for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o.max_tau_u}, {"--max-tau-r", o.max_tau_r}}) {
+    for (const auto& [option, value] : {std::pair<const char*, double>{"--max-tau-u", o.max_tau_u},
+                                        {"--max-tau-r", o.max_tau_r}}) {
       if (!(value > 0.0)) ThrowParameterError(option, FormatValue(value), "must be > 0");
     }
     const GridResult grid = RunStage(
-        "inner-loop stage", axes, o.inner_divisions, o.threads, Say, [&](const std::vector<double>& x) {
+        "inner-loop stage", axes, o.inner_divisions, o.threads, Say,
+        [&](const std::vector<double>& x) {
           Scenario s = scenario;
           InnerLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].inner;
-          for (std::size_t a = 0; a < axes.size(); ++a) (axes[a].name == "k_u" ? g.k_u : g.k_r) = x[a];
+          for (std::size_t a = 0; a < axes.size(); ++a)
+            (axes[a].name == "k_u" ? g.k_u : g.k_r) = x[a];
           const SimulationResult run = Simulate(s);
           const Performance p = MeasureRun(run, name, o.from);
           // The policy's measured u~ and v (checks/bounds/input_bounds.h), unscaled: the score.
-          const checks::InputBounds b = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring);
+          const checks::InputBounds b =
+              checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring);
           GridPoint point;
           const double tau_u = PeakAfter(run, name + "/tau_u", o.from);
           const double tau_r = PeakAfter(run, name + "/tau_r", o.from);
-          point.measured = {{"u_tilde", b.u_tilde.value}, {"v", b.v.value}, {"rms_e", p.rms_e}, {"max_tau_u", tau_u}, {"max_tau_r", tau_r}};
-          point.feasible = std::isfinite(b.u_tilde.value) && tau_u <= o.max_tau_u && tau_r <= o.max_tau_r;
+          point.measured = {{"u_tilde", b.u_tilde.value},
+                            {"v", b.v.value},
+                            {"rms_e", p.rms_e},
+                            {"max_tau_u", tau_u},
+                            {"max_tau_r", tau_r}};
+          point.feasible =
+              std::isfinite(b.u_tilde.value) && tau_u <= o.max_tau_u && tau_r <= o.max_tau_r;
           point.reason = point.feasible ? "" : "the simulated |tau_u| or |tau_r| exceeds its limit";
           point.score = b.u_tilde.value;
           return point;
         });
     stages["inner"] = GridJson(axes, grid);
-    if (!grid.found) return no_feasible_point("no inner-loop gains of the grid are within the torque limits");
+    if (!grid.found)
+      return no_feasible_point("no inner-loop gains of the grid are within the torque limits");
     for (std::size_t a = 0; a < axes.size(); ++a) {
-      (axes[a].name == "k_u" ? vehicle.inner.k_u : vehicle.inner.k_r) = grid.points[grid.best].values[a];
+      (axes[a].name == "k_u" ? vehicle.inner.k_u : vehicle.inner.k_r) =
+          grid.points[grid.best].values[a];
     }
   }
   if (observer_stage) {
@@ -253,11 +282,13 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     axes.push_back({"w1", o.w1.value_or(Range{poles.w1, poles.w1})});
     axes.push_back({"w2", o.w2.value_or(Range{poles.w2, poles.w2})});
     const GridResult grid = RunStage(
-        "observer stage", axes, o.observer_divisions, o.threads, Say, [&](const std::vector<double>& x) {
+        "observer stage", axes, o.observer_divisions, o.threads, Say,
+        [&](const std::vector<double>& x) {
           GridPoint point;
-          const proofs::Certificate cert =
-              proofs::CertifyObserver(proofs::MakeObserverCertInputs(ObserverKind::kUpperCurrent, x[0], x[1], x[2]));
-          point.measured["observer_certificate_passed"] = cert.verdict() == proofs::Verdict::kPassed ? 1.0 : 0.0;
+          const proofs::Certificate cert = proofs::CertifyObserver(
+              proofs::MakeObserverCertInputs(ObserverKind::kUpperCurrent, x[0], x[1], x[2]));
+          point.measured["observer_certificate_passed"] =
+              cert.verdict() == proofs::Verdict::kPassed ? 1.0 : 0.0;
           if (cert.verdict() != proofs::Verdict::kPassed) {
             point.reason = "the observer certificate (5.24)-(5.27) does not pass";
             return point;
@@ -266,7 +297,9 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
           s.vehicles[static_cast<std::size_t>(index)].follower.observer = {x[0], x[1], x[2]};
           const SimulationResult run = Simulate(s);
           // The policy's measured d~ (checks/bounds/input_bounds.h), unscaled: the score.
-          const double d_tilde = checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring).d_tilde.value;
+          const double d_tilde =
+              checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring)
+                  .d_tilde.value;
           const Performance p = MeasureRun(run, name, o.from);
           point.measured["d_tilde"] = d_tilde;
           point.measured["rms_e"] = p.rms_e;
@@ -275,13 +308,15 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
           return point;
         });
     stages["observer"] = GridJson(axes, grid);
-    if (!grid.found) return no_feasible_point("no observer poles of the grid pass the observer certificate");
+    if (!grid.found)
+      return no_feasible_point("no observer poles of the grid pass the observer certificate");
     const std::vector<double>& x = grid.points[grid.best].values;
     vehicle.follower.observer = {x[0], x[1], x[2]};
   }
   const bool staged = !stages.empty();
   const SimulationResult working_run = staged ? Simulate(scenario) : base_run;
-  policy.run = "a simulation of " + scenario.name + " with its own gains" + (staged ? " and the stages' choices" : "") +
+  policy.run = "a simulation of " + scenario.name + " with its own gains" +
+               (staged ? " and the stages' choices" : "") +
                " (assumed for every candidate, checked for the chosen one)";
   // Every candidate's delta: (4.12) weighs the yaw-rate error by delta. (A malformed range is
   // left to ValidateTuneSpec, which names it.)
@@ -289,7 +324,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     policy.delta_lo = spec.delta.lo;
     policy.delta_hi = spec.delta.hi;
   }
-  const checks::InputBounds bounds = checks::MeasureInputBounds(scenario, working_run, static_cast<std::size_t>(index), policy);
+  const checks::InputBounds bounds =
+      checks::MeasureInputBounds(scenario, working_run, static_cast<std::size_t>(index), policy);
   {
     proofs::Prop42Inputs applied;
     bounds.ApplyTo(&applied, &bounds_provenance);
@@ -299,8 +335,10 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     spec.w = applied.w;
   }
   spec.objective = ParseObjective(o.objective);
-  if (o.method != "analytic" && o.method != "bnb") ThrowParameterError("--method", o.method, "must be analytic or bnb");
-  spec.method = o.method == "bnb" ? proofs::Prop42Method::kBranchAndBound : proofs::Prop42Method::kAnalytic;
+  if (o.method != "analytic" && o.method != "bnb")
+    ThrowParameterError("--method", o.method, "must be analytic or bnb");
+  spec.method =
+      o.method == "bnb" ? proofs::Prop42Method::kBranchAndBound : proofs::Prop42Method::kAnalytic;
   if (!o.weights.empty()) spec.weights = {o.weights[0], o.weights[1], o.weights[2]};
   spec.max_r_d = o.max_r_d;
   spec.max_u_d = o.max_u_d;
@@ -310,7 +348,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   // certified separation over [--from, end] (balls from the run's measured bounds) and the
   // acoustic reach.
   if (o.worst_case_iterations < 0) {
-    ThrowParameterError("--worst-case-iterations", std::to_string(o.worst_case_iterations), "must be >= 0 (0: off)");
+    ThrowParameterError("--worst-case-iterations", std::to_string(o.worst_case_iterations),
+                        "must be >= 0 (0: off)");
   }
   const bool worst_case = o.worst_case_iterations > 0;
   if (worst_case) RequirePositive("--worst-case-bound", o.worst_case_bound);
@@ -333,8 +372,10 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   if (!std::isnan(o.safety_radius) && !(o.safety_radius >= 0.0 && std::isfinite(o.safety_radius))) {
     ThrowParameterError("--safety-radius", FormatValue(o.safety_radius), "must be finite and >= 0");
   }
-  if (!std::isnan(o.acoustic_range) && !(o.acoustic_range > 0.0 && std::isfinite(o.acoustic_range))) {
-    ThrowParameterError("--acoustic-range", FormatValue(o.acoustic_range), "must be finite and > 0");
+  if (!std::isnan(o.acoustic_range) &&
+      !(o.acoustic_range > 0.0 && std::isfinite(o.acoustic_range))) {
+    ThrowParameterError("--acoustic-range", FormatValue(o.acoustic_range),
+                        "must be finite and > 0");
   }
   geometry::GeometryOptions geometry;
   const bool with_geometry = !std::isnan(spec.safety_radius) || spec.acoustic_reach;
@@ -358,7 +399,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   spec.reference = before;
   if (own_bound) spec.reference_bound_e = own_bound->ultimate_bound_e.hi;
   // A box's centre simulated with the scenario (Simulate is pure: safe on the search's threads).
-  spec.evaluate = [scenario, index, from = o.from, with_geometry, geometry](double k, double n, double delta) {
+  spec.evaluate = [scenario, index, from = o.from, with_geometry, geometry](double k, double n,
+                                                                            double delta) {
     Scenario s = scenario;
     OuterLoopGains<double>& g = s.vehicles[static_cast<std::size_t>(index)].outer;
     g.K << k, 0.0, 0.0, k;
@@ -368,7 +410,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     Performance p = MeasureRun(run, s.vehicles[static_cast<std::size_t>(index)].name, from);
     if (with_geometry) {
       const geometry::GeometryReport report = geometry::AnalyseGeometry(s, run, geometry);
-      if (report.certified && report.certified->verdict == "passed") p.separation_margin = report.certified->proof.margin;
+      if (report.certified && report.certified->verdict == "passed")
+        p.separation_margin = report.certified->proof.margin;
       p.acoustic_violations = report.acoustic.violations;
     }
     return p;
@@ -379,7 +422,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   // (checks/parallel/mpi_shard.h); rank 0 alone prints and writes.
   const bool root = parallel::IsRoot();
   if (root && parallel::Size() > 1) {
-    Say("tune: " + std::to_string(parallel::Size()) + " MPI ranks x " + std::to_string(spec.threads) + " thread(s)");
+    Say("tune: " + std::to_string(parallel::Size()) + " MPI ranks x " +
+        std::to_string(spec.threads) + " thread(s)");
   }
   const TuneResult result = Tune(
       spec,
@@ -400,15 +444,22 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   if (!root) return out;
 
   nlohmann::json report;
-  report["bounds"] = {{"u_tilde", spec.u_tilde}, {"v", spec.v}, {"d_tilde", spec.d_tilde},
-                      {"w", spec.w >= 0.0 ? nlohmann::json(spec.w) : nlohmann::json(nullptr)}, {"theta", spec.theta}};
+  report["bounds"] = {{"u_tilde", spec.u_tilde},
+                      {"v", spec.v},
+                      {"d_tilde", spec.d_tilde},
+                      {"w", spec.w >= 0.0 ? nlohmann::json(spec.w) : nlohmann::json(nullptr)},
+                      {"theta", spec.theta}};
   for (const auto& [key, p] : bounds_provenance) {
-    report["bounds"]["provenance"][key] = {{"source", proofs::ToString(p.source)}, {"detail", p.detail}};
+    report["bounds"]["provenance"][key] = {{"source", proofs::ToString(p.source)},
+                                           {"detail", p.detail}};
   }
-  report["objective"] = {{"name", std::string(ToString(spec.objective))},
-                         {"weights", {spec.weights.bound, spec.weights.tracking, spec.weights.effort}},
-                         {"reference_bound_e", spec.reference_bound_e}};
-  auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  report["objective"] = {
+      {"name", std::string(ToString(spec.objective))},
+      {"weights", {spec.weights.bound, spec.weights.tracking, spec.weights.effort}},
+      {"reference_bound_e", spec.reference_bound_e}};
+  auto finite_or_null = [](double x) {
+    return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+  };
   report["limits"] = {{"max_r_d", finite_or_null(spec.max_r_d)},
                       {"max_u_d", finite_or_null(spec.max_u_d)},
                       {"safety_radius", finite_or_null(spec.safety_radius)},
@@ -421,21 +472,29 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     for (const proofs::Obligation& ob : x.obligations) {
       if (ob.name == "lyapunov_decrease_bnb") detail = ob.detail;
     }
-    report["cross_check"] = {{"method", "bnb"},
-                             {"on", result.cross_check_at_centre ? "the box's centre (the box exceeded the budget)" : "the box"},
-                             {"verdict", proofs::ToString(x.verdict())},
-                             {"detail", detail}};
+    report["cross_check"] = {
+        {"method", "bnb"},
+        {"on", result.cross_check_at_centre ? "the box's centre (the box exceeded the budget)"
+                                            : "the box"},
+        {"verdict", proofs::ToString(x.verdict())},
+        {"detail", detail}};
   }
   report["candidates"] = nlohmann::json::array();
   for (const Candidate& c : result.candidates) report["candidates"].push_back(ToJson(c));
   // No wall times in the files: they are identical for any thread and rank count (the time is
   // printed below).
-  report["scenario_gains"] = {
-      {"k11", vehicle.outer.K(0, 0)}, {"k22", vehicle.outer.K(1, 1)}, {"n", vehicle.outer.n},
-      {"delta", vehicle.outer.delta}, {"verdict", proofs::ToString(own_cert.verdict())},
-      {"standing", proofs::ToString(own_cert.standing())},
-      {"bound_e", own_bound ? nlohmann::json(own_bound->ultimate_bound_e.hi) : nlohmann::json(nullptr)},
-      {"rms_e", before.rms_e}, {"max_e", before.max_e}, {"max_r_d", before.max_r_d}, {"max_u_d", before.max_u_d}};
+  report["scenario_gains"] = {{"k11", vehicle.outer.K(0, 0)},
+                              {"k22", vehicle.outer.K(1, 1)},
+                              {"n", vehicle.outer.n},
+                              {"delta", vehicle.outer.delta},
+                              {"verdict", proofs::ToString(own_cert.verdict())},
+                              {"standing", proofs::ToString(own_cert.standing())},
+                              {"bound_e", own_bound ? nlohmann::json(own_bound->ultimate_bound_e.hi)
+                                                    : nlohmann::json(nullptr)},
+                              {"rms_e", before.rms_e},
+                              {"max_e", before.max_e},
+                              {"max_r_d", before.max_r_d},
+                              {"max_u_d", before.max_u_d}};
   // What the command prints after the search, line by line into the messages at the end.
   std::ostringstream said;
   said << "scenario gains: Prop. 4.2 " << proofs::DescribeVerdict(own_cert);
@@ -448,38 +507,49 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     nlohmann::json unmet = nlohmann::json::array();
     for (const proofs::Obligation& ob : result.seed_certificate.obligations) {
       if (ob.verdict == proofs::Verdict::kPassed) continue;
-      unmet.push_back({{"obligation", ob.name}, {"verdict", proofs::ToString(ob.verdict)}, {"margin_lo", ob.margin.lo},
+      unmet.push_back({{"obligation", ob.name},
+                       {"verdict", proofs::ToString(ob.verdict)},
+                       {"margin_lo", ob.margin.lo},
                        {"detail", ob.detail}});
     }
     report["seed"] = {{"box", ToJson(s)}, {"unmet", unmet}, {"best_is_seed", result.best_is_seed}};
     if (result.best_is_seed) {
-      said << "tune: no certified box of the search beats the scenario's own gains: the choice is the +-"
-                << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
+      said << "tune: no certified box of the search beats the scenario's own gains: the choice is "
+              "the +-"
+           << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
     } else if (s.verdict == proofs::Verdict::kPassed && !result.found) {
-      said << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains certifies, "
-                << "but its simulation misses the limits or the geometry constraints (see its entry in tune.json)\n";
+      said << "tune: the +-" << 100.0 * spec.seed_fraction
+           << " % box around the scenario's own gains certifies, "
+           << "but its simulation misses the limits or the geometry constraints (see its entry in "
+              "tune.json)\n";
     } else if (s.verdict != proofs::Verdict::kPassed) {
-      said << "tune: the +-" << 100.0 * spec.seed_fraction << " % box around the scenario's own gains is "
-                << proofs::ToString(s.verdict) << ":\n";
+      said << "tune: the +-" << 100.0 * spec.seed_fraction
+           << " % box around the scenario's own gains is " << proofs::ToString(s.verdict) << ":\n";
       for (const nlohmann::json& u : unmet) {
-        said << "  " << u["obligation"].get<std::string>() << ": " << u["verdict"].get<std::string>()
-                  << ", margin >= " << u["margin_lo"].get<double>()
-                  << (u["detail"].get<std::string>().empty() ? "" : " (" + u["detail"].get<std::string>() + ")") << "\n";
+        said << "  " << u["obligation"].get<std::string>() << ": "
+             << u["verdict"].get<std::string>() << ", margin >= " << u["margin_lo"].get<double>()
+             << (u["detail"].get<std::string>().empty()
+                     ? ""
+                     : " (" + u["detail"].get<std::string>() + ")")
+             << "\n";
       }
     }
   }
   if (!result.found) {
     said << "tune: no box of the search space is certified for these input bounds"
-              << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) || with_geometry
-                      ? " within the actuator limits and geometry constraints"
-                      : "")
-              << "\n";
-    said << "tune: to find one, lower the input bounds (--u-tilde, --v, --d-tilde, or a smaller --bound-factor), "
-                 "or widen --k, --n, --delta towards gains whose certificate passes (shoal certify --set ...)\n";
+         << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) || with_geometry
+                 ? " within the actuator limits and geometry constraints"
+                 : "")
+         << "\n";
+    said << "tune: to find one, lower the input bounds (--u-tilde, --v, --d-tilde, or a smaller "
+            "--bound-factor), "
+            "or widen --k, --n, --delta towards gains whose certificate passes (shoal certify "
+            "--set ...)\n";
     report["chosen"] = nullptr;
     code = 1;
   } else if (after_search) {
-    said << "tune: interrupted after the search: the chosen box's checks did not run, nothing is chosen\n";
+    said << "tune: interrupted after the search: the chosen box's checks did not run, nothing is "
+            "chosen\n";
     report["chosen"] = nullptr;
   } else {
     const Candidate& b = result.best;
@@ -493,37 +563,53 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     checks::InputBoundOptions unscaled;
     unscaled.window = policy.window;
     unscaled.factor = 1.0;
-    const checks::InputBounds tuned = checks::MeasureInputBounds(scenario, tuned_run, static_cast<std::size_t>(index), unscaled);
+    const checks::InputBounds tuned =
+        checks::MeasureInputBounds(scenario, tuned_run, static_cast<std::size_t>(index), unscaled);
     const auto holds = [](const checks::InputBound& measured, const checks::InputBound& assumed) {
       return measured.value <= assumed.value;
     };
     const bool consistent = holds(tuned.u_tilde, bounds.u_tilde) && holds(tuned.v, bounds.v) &&
-                            holds(tuned.d_tilde, bounds.d_tilde) && (!bounds.UsesW() || holds(tuned.w, bounds.w));
-    report["chosen"] = {{"box", ToJson(b)}, {"k", vehicle.outer.K(0, 0)}, {"n", vehicle.outer.n},
-                        {"delta", vehicle.outer.delta}, {"rms_e", after.rms_e}, {"max_e", after.max_e},
-                        {"max_r_d", after.max_r_d}, {"max_u_d", after.max_u_d}, {"score", b.score},
-                        {"measured_u_tilde", tuned.u_tilde.value}, {"measured_v", tuned.v.value},
+                            holds(tuned.d_tilde, bounds.d_tilde) &&
+                            (!bounds.UsesW() || holds(tuned.w, bounds.w));
+    report["chosen"] = {{"box", ToJson(b)},
+                        {"k", vehicle.outer.K(0, 0)},
+                        {"n", vehicle.outer.n},
+                        {"delta", vehicle.outer.delta},
+                        {"rms_e", after.rms_e},
+                        {"max_e", after.max_e},
+                        {"max_r_d", after.max_r_d},
+                        {"max_u_d", after.max_u_d},
+                        {"score", b.score},
+                        {"measured_u_tilde", tuned.u_tilde.value},
+                        {"measured_v", tuned.v.value},
                         {"measured_d_tilde", tuned.d_tilde.value},
                         {"measured_w", tuned.w.value},
                         {"bounds_hold_in_simulation", consistent}};
-    said << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n << ", delta = " << vehicle.outer.delta
-              << " (certified for the box k in [" << b.k.lo << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi
-              << "], delta in [" << b.delta.lo << ", " << b.delta.hi << "]"
-              << (own_cert.standing() == proofs::Standing::kConditional ? ", conditional on its input bounds" : "")
-              << "): |e| <= " << b.bound_e
-              << " m; simulated RMS |e| " << after.rms_e << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
+    said << "tuned: k = " << vehicle.outer.K(0, 0) << ", n = " << vehicle.outer.n
+         << ", delta = " << vehicle.outer.delta << " (certified for the box k in [" << b.k.lo
+         << ", " << b.k.hi << "], n in [" << b.n.lo << ", " << b.n.hi << "], delta in ["
+         << b.delta.lo << ", " << b.delta.hi << "]"
+         << (own_cert.standing() == proofs::Standing::kConditional
+                 ? ", conditional on its input bounds"
+                 : "")
+         << "): |e| <= " << b.bound_e << " m; simulated RMS |e| " << after.rms_e
+         << " m, peak |r_d| " << after.max_r_d << " rad/s\n";
     if (result.cross_checked) {
       const proofs::Verdict x = result.cross_check.verdict();
       if (x == proofs::Verdict::kPassed && !result.cross_check_at_centre) {
-        said << "tune: the branch and bound on the core's code confirms the chosen box (the candidates were "
+        said << "tune: the branch and bound on the core's code confirms the chosen box (the "
+                "candidates were "
                 "certified analytically); certificate.json carries its cover\n";
       } else if (x == proofs::Verdict::kPassed) {
-        said << "tune: the branch and bound on the core's code confirms the chosen box's centre (the whole box "
+        said << "tune: the branch and bound on the core's code confirms the chosen box's centre "
+                "(the whole box "
                 "exceeded its budget; certificate.json is the analytic certificate of the box)\n";
       } else {
-        said << "tune: the branch-and-bound cross-check of the chosen box is " << proofs::ToString(x)
-             << " (the analytic certificate is written" << (x == proofs::Verdict::kFailed ? "; the code and the algebra "
-                                                                                          "of (4.11) disagree" : "")
+        said << "tune: the branch-and-bound cross-check of the chosen box is "
+             << proofs::ToString(x) << " (the analytic certificate is written"
+             << (x == proofs::Verdict::kFailed ? "; the code and the algebra "
+                                                 "of (4.11) disagree"
+                                               : "")
              << ")\n";
         if (x == proofs::Verdict::kFailed) {
           said << "tune: certificate.json and tuned-scenario.yaml are not written\n";
@@ -533,9 +619,10 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       }
     }
     if (!consistent) {
-      said << "tune: with the tuned gains a simulated input (u~ " << tuned.u_tilde.value << ", v " << tuned.v.value
-                << ", d~ " << tuned.d_tilde.value << ", |w| " << tuned.w.value
-                << ") exceeds the assumed bounds: the certificate's assumption does not hold in simulation\n";
+      said << "tune: with the tuned gains a simulated input (u~ " << tuned.u_tilde.value << ", v "
+           << tuned.v.value << ", d~ " << tuned.d_tilde.value << ", |w| " << tuned.w.value
+           << ") exceeds the assumed bounds: the certificate's assumption does not hold in "
+              "simulation\n";
       code = 1;
     }
     if (worst_case) {
@@ -557,51 +644,58 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       request.search.stop = stop;
       const checks::WorstCaseReport w = checks::RunWorstCase(scenario, request);
       const checks::SandwichResult& sw = w.sandwich;
-      const double tuned_bound = proofs::Prop42ConclusionsOf(result.certificate).value().ultimate_bound_e_prime.hi;
+      const double tuned_bound =
+          proofs::Prop42ConclusionsOf(result.certificate).value().ultimate_bound_e_prime.hi;
       const double start_e = w.worst.e_prime_norm.empty() ? 0.0 : w.worst.e_prime_norm.front();
       const bool under = w.objective <= std::max(start_e, tuned_bound);
-      report["worst_case"] = {{"signal", "estimate-error"},
-                              {"iterations_per_start", o.worst_case_iterations},
-                              {"tuned_bound_e_prime", tuned_bound},
-                              {"stays_under_tuned_bound", under},
-                              {"bound", o.worst_case_bound},
-                              {"window", {request.config.start, request.config.start + request.config.horizon}},
-                              {"worst_e_prime", w.objective},
-                              {"nominal_e_prime", w.nominal_objective},
-                              {"sandwich_available", sw.available},
-                              {"certified", sw.available ? nlohmann::json(sw.certified) : nlohmann::json(nullptr)},
-                              {"ratio", sw.available ? nlohmann::json(sw.ratio) : nlohmann::json(nullptr)},
-                              {"counterexample", sw.counterexample},
-                              {"reason", sw.reason}};
-      said << "worst case (d-estimate error <= " << o.worst_case_bound << " m/s): |e'| = " << w.objective
-                << (under ? " within" : " ABOVE") << " the tuned certificate's " << std::max(start_e, tuned_bound)
-                << " m";
+      report["worst_case"] = {
+          {"signal", "estimate-error"},
+          {"iterations_per_start", o.worst_case_iterations},
+          {"tuned_bound_e_prime", tuned_bound},
+          {"stays_under_tuned_bound", under},
+          {"bound", o.worst_case_bound},
+          {"window", {request.config.start, request.config.start + request.config.horizon}},
+          {"worst_e_prime", w.objective},
+          {"nominal_e_prime", w.nominal_objective},
+          {"sandwich_available", sw.available},
+          {"certified", sw.available ? nlohmann::json(sw.certified) : nlohmann::json(nullptr)},
+          {"ratio", sw.available ? nlohmann::json(sw.ratio) : nlohmann::json(nullptr)},
+          {"counterexample", sw.counterexample},
+          {"reason", sw.reason}};
+      said << "worst case (d-estimate error <= " << o.worst_case_bound
+           << " m/s): |e'| = " << w.objective << (under ? " within" : " ABOVE")
+           << " the tuned certificate's " << std::max(start_e, tuned_bound) << " m";
       if (sw.available) {
-        said << "; sandwich: certified " << sw.certified << " m for its measured bounds (ratio " << sw.ratio << ")";
+        said << "; sandwich: certified " << sw.certified << " m for its measured bounds (ratio "
+             << sw.ratio << ")";
       } else {
         said << "; no certificate for the bounds measured along it: " << sw.reason;
       }
       said << "\n";
       if (!under) {
-        said << "tune: the worst case leaves the tuned certificate's bound (its assumed input bounds do not cover "
-                     "a d-estimate error of "
-                  << o.worst_case_bound << " m/s)\n";
+        said << "tune: the worst case leaves the tuned certificate's bound (its assumed input "
+                "bounds do not cover "
+                "a d-estimate error of "
+             << o.worst_case_bound << " m/s)\n";
         code = 1;
       }
       if (sw.counterexample) {
-        said << "tune: COUNTEREXAMPLE: the worst case breaks the certificate for its own measured bounds\n";
+        said << "tune: COUNTEREXAMPLE: the worst case breaks the certificate for its own measured "
+                "bounds\n";
         code = 1;
       }
     }
     proofs::Certificate cert = result.certificate;
     for (const auto& [key, p] : bounds_provenance) cert.provenance[key] = p;
-    cert.evidence = {{"scenario", given_name},
-                     {"scenario_sha256", given_sha256},
-                     {"vehicle", vehicle.name},
-                     {"measuring_window", policy.window.Describe()},
-                     {"bound_factor", FormatValue(policy.factor)},
-                     {"tuned", "a box of outer-loop gains chosen by shoal tune; the bounds were measured with the "
-                               "scenario's own gains"}};
+    cert.evidence = {
+        {"scenario", given_name},
+        {"scenario_sha256", given_sha256},
+        {"vehicle", vehicle.name},
+        {"measuring_window", policy.window.Describe()},
+        {"bound_factor", FormatValue(policy.factor)},
+        {"tuned",
+         "a box of outer-loop gains chosen by shoal tune; the bounds were measured with the "
+         "scenario's own gains"}};
     cert.tool_version = ToolVersion();
     cert.library_versions = proofs::IntervalLibraryVersion();
     out.certificate = cert;
@@ -620,10 +714,14 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   out.interrupted = interrupted;
   report["interrupted"] = interrupted;
   if (during_search) {
-    report["status"] = "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, and "
-                       "the chosen box (if any) is the best of them";
+    report["status"] =
+        "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, "
+        "and "
+        "the chosen box (if any) is the best of them";
   } else if (after_search) {
-    report["status"] = "interrupted (Ctrl-C) after the search, during the checks of the chosen box: nothing is chosen";
+    report["status"] =
+        "interrupted (Ctrl-C) after the search, during the checks of the chosen box: nothing is "
+        "chosen";
   }
   out.json = report.dump(2) + "\n";
   if (interrupted) {

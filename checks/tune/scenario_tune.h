@@ -35,12 +35,14 @@ struct ScenarioTuneOptions {
   double bound_factor{checks::kDefaultBoundFactor};
   std::string objective{"bound"};  ///< bound, tracking, effort or mix
   std::vector<double> weights;     ///< mix only: three weights
-  double max_r_d{std::numeric_limits<double>::infinity()}, max_u_d{std::numeric_limits<double>::infinity()};
+  double max_r_d{std::numeric_limits<double>::infinity()},
+      max_u_d{std::numeric_limits<double>::infinity()};
   double safety_radius{NAN}, acoustic_range{NAN};
-  std::optional<Range> k_u, k_r;             ///< the inner-loop stage (either starts it)
-  std::optional<Range> damping, w1, w2;      ///< the observer stage (any starts it)
+  std::optional<Range> k_u, k_r;         ///< the inner-loop stage (either starts it)
+  std::optional<Range> damping, w1, w2;  ///< the observer stage (any starts it)
   int inner_divisions{3}, observer_divisions{3};
-  double max_tau_u{std::numeric_limits<double>::infinity()}, max_tau_r{std::numeric_limits<double>::infinity()};
+  double max_tau_u{std::numeric_limits<double>::infinity()},
+      max_tau_r{std::numeric_limits<double>::infinity()};
   /// How the candidates are certified (TuneSpec::method): "analytic" (the default; the chosen box
   /// is cross-checked by the branch and bound) or "bnb".
   std::string method{"analytic"};
@@ -55,8 +57,8 @@ struct ScenarioTuneResult {
   bool found{false};  ///< a box was chosen: certificate and tuned_scenario are set
   std::optional<proofs::Certificate> certificate;
   std::optional<Scenario> tuned_scenario;  ///< named "<scenario>-tuned", the box's centre
-  bool searched{false};                    ///< the certified search ran (no stage ended the command)
-  bool interrupted{false};                 ///< stopped by `stop`: a partial report
+  bool searched{false};     ///< the certified search ran (no stage ended the command)
+  bool interrupted{false};  ///< stopped by `stop`: a partial report
   std::size_t candidates{0};
   double seconds{0.0};
   /// 0: found, every check holds; 1: nothing found, or a check failed; 130: interrupted.
@@ -69,7 +71,8 @@ struct ScenarioTuneResult {
 /// same options give the same bytes on any thread or rank count.
 /// @throws ParameterError naming the option for any bad option or a vehicle it does not apply to.
 ScenarioTuneResult TuneScenario(const Scenario& scenario, const ScenarioTuneOptions& options,
-                                const TuneProgress& progress = {}, const std::atomic<bool>* stop = nullptr,
+                                const TuneProgress& progress = {},
+                                const std::atomic<bool>* stop = nullptr,
                                 const std::function<void(const std::string&)>& say = {});
 
 }  // namespace shoal::tune

@@ -24,7 +24,8 @@ namespace {
 
 void CheckRange(const char* name, const Range& r) {
   if (!std::isfinite(r.lo) || !std::isfinite(r.hi) || !(r.lo <= r.hi)) {
-    ThrowParameterError(std::string("tune.") + name, "[" + FormatValue(r.lo) + ", " + FormatValue(r.hi) + "]",
+    ThrowParameterError(std::string("tune.") + name,
+                        "[" + FormatValue(r.lo) + ", " + FormatValue(r.hi) + "]",
                         "must be a finite range with lo <= hi");
   }
 }
@@ -52,13 +53,14 @@ proofs::Prop42Inputs InputsFor(const TuneSpec& spec, const Candidate& c) {
 
 // Whether the search simulates passed boxes: for a simulated objective or a finite limit.
 bool NeedsEvaluation(const TuneSpec& spec) {
-  return spec.objective != Objective::kCertifiedBound || std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) ||
-         !std::isnan(spec.safety_radius) || spec.acoustic_reach;
+  return spec.objective != Objective::kCertifiedBound || std::isfinite(spec.max_r_d) ||
+         std::isfinite(spec.max_u_d) || !std::isnan(spec.safety_radius) || spec.acoustic_reach;
 }
 
 // The actuator limits and geometry constraints on an evaluated candidate.
 bool WithinLimits(const TuneSpec& spec, const Performance& p) {
-  const bool separated = std::isnan(spec.safety_radius) || p.separation_margin >= spec.safety_radius;  // NaN fails
+  const bool separated =
+      std::isnan(spec.safety_radius) || p.separation_margin >= spec.safety_radius;  // NaN fails
   return p.max_r_d <= spec.max_r_d && p.max_u_d <= spec.max_u_d && separated &&
          (!spec.acoustic_reach || p.acoustic_violations == 0);
 }
@@ -77,7 +79,8 @@ Verified Verify(const TuneSpec& spec, const Candidate& c) {
   if (out.certificate.verdict() == proofs::Verdict::kPassed && NeedsEvaluation(spec)) {
     out.evaluated = true;
     try {
-      out.performance = spec.evaluate(0.5 * (c.k.lo + c.k.hi), 0.5 * (c.n.lo + c.n.hi), 0.5 * (c.delta.lo + c.delta.hi));
+      out.performance = spec.evaluate(0.5 * (c.k.lo + c.k.hi), 0.5 * (c.n.lo + c.n.hi),
+                                      0.5 * (c.delta.lo + c.delta.hi));
     } catch (const std::exception&) {
       // A simulation that fails leaves the box unscored (NaN): it is never chosen.
       constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
@@ -90,7 +93,8 @@ Verified Verify(const TuneSpec& spec, const Candidate& c) {
 // Exact text of a Verified, for MPI: the certificate's JSON (exact), then a line of hex floats.
 std::string Encode(const Verified& v) {
   std::ostringstream os;
-  os << proofs::FormatCertificateJson(v.certificate) << "\n#performance " << (v.evaluated ? 1 : 0) << std::hexfloat;
+  os << proofs::FormatCertificateJson(v.certificate) << "\n#performance " << (v.evaluated ? 1 : 0)
+     << std::hexfloat;
   const Performance& p = v.performance;
   for (double x : {p.rms_e, p.max_e, p.max_r_d, p.max_u_d, p.separation_margin}) os << ' ' << x;
   os << ' ' << p.acoustic_violations;
@@ -99,9 +103,12 @@ std::string Encode(const Verified& v) {
 
 Verified Decode(const std::string& text) {
   const std::size_t mark = text.rfind("\n#performance ");
-  if (mark == std::string::npos) ThrowParameterError("tune: a result from another MPI rank", "(truncated)", "must end with #performance");
+  if (mark == std::string::npos)
+    ThrowParameterError("tune: a result from another MPI rank", "(truncated)",
+                        "must end with #performance");
   Verified out;
-  out.certificate = proofs::ParseCertificateJson(text.substr(0, mark), "tune: a certificate from another MPI rank");
+  out.certificate = proofs::ParseCertificateJson(text.substr(0, mark),
+                                                 "tune: a certificate from another MPI rank");
   std::istringstream is(text.substr(mark + 14));
   int evaluated = 0;
   is >> evaluated;
@@ -120,8 +127,9 @@ Verified Decode(const std::string& text) {
 // `indices`. With `stop` set, no new candidate is started; `done[i]` says which finished.
 // `on_done` is called after each candidate, under a lock.
 std::vector<Verified> CertifyLocal(const TuneSpec& spec, const std::vector<Candidate>& batch,
-                                   const std::vector<std::size_t>& indices, const std::atomic<bool>* stop,
-                                   std::vector<char>* done, const std::function<void()>& on_done) {
+                                   const std::vector<std::size_t>& indices,
+                                   const std::atomic<bool>* stop, std::vector<char>* done,
+                                   const std::function<void()>& on_done) {
   std::vector<Verified> out(indices.size());
   done->assign(indices.size(), 0);
   std::mutex lock;
@@ -154,12 +162,14 @@ std::vector<Verified> CertifyAll(const TuneSpec& spec, const std::vector<Candida
     return CertifyLocal(spec, batch, all, stop, done, on_done);
   }
   done->assign(batch.size(), 1);
-  const std::vector<std::string> texts = parallel::ShardedMap(batch.size(), [&](const std::vector<std::size_t>& mine) {
-    std::vector<std::string> out;
-    std::vector<char> finished;
-    for (const Verified& v : CertifyLocal(spec, batch, mine, nullptr, &finished, {})) out.push_back(Encode(v));
-    return out;
-  });
+  const std::vector<std::string> texts =
+      parallel::ShardedMap(batch.size(), [&](const std::vector<std::size_t>& mine) {
+        std::vector<std::string> out;
+        std::vector<char> finished;
+        for (const Verified& v : CertifyLocal(spec, batch, mine, nullptr, &finished, {}))
+          out.push_back(Encode(v));
+        return out;
+      });
   std::vector<Verified> out;
   out.reserve(texts.size());
   for (const std::string& text : texts) out.push_back(Decode(text));
@@ -174,12 +184,15 @@ double Score(const TuneSpec& spec, const Candidate& c) {
   // the simulated objectives (ValidateTuneSpec).
   const auto effort = [&] { return 0.5 * (p.max_r_d / r.max_r_d + p.max_u_d / r.max_u_d); };
   switch (spec.objective) {
-    case Objective::kCertifiedBound: return c.bound_e;
-    case Objective::kTracking: return p.rms_e;
-    case Objective::kEffort: return effort();
+    case Objective::kCertifiedBound:
+      return c.bound_e;
+    case Objective::kTracking:
+      return p.rms_e;
+    case Objective::kEffort:
+      return effort();
     case Objective::kMix:
-      return spec.weights.bound * (c.bound_e / spec.reference_bound_e) + spec.weights.tracking * (p.rms_e / r.rms_e) +
-             spec.weights.effort * effort();
+      return spec.weights.bound * (c.bound_e / spec.reference_bound_e) +
+             spec.weights.tracking * (p.rms_e / r.rms_e) + spec.weights.effort * effort();
   }
   return c.bound_e;
 }
@@ -211,92 +224,119 @@ std::vector<Candidate> Children(const Candidate& c, int round) {
 
 void ValidateTuneSpec(const TuneSpec& s) {
   if (s.has_seed) {
-    for (const auto& [name, value] : {std::pair<const char*, double>{"tune.seed_k", s.seed_k}, {"tune.seed_n", s.seed_n},
+    for (const auto& [name, value] : {std::pair<const char*, double>{"tune.seed_k", s.seed_k},
+                                      {"tune.seed_n", s.seed_n},
                                       {"tune.seed_delta", s.seed_delta}}) {
       RequireFinite(name, value);
     }
     if (!(s.seed_fraction > 0.0 && s.seed_fraction < 0.5)) {
-      ThrowParameterError("tune.seed_fraction", FormatValue(s.seed_fraction), "must be in (0, 0.5)");
+      ThrowParameterError("tune.seed_fraction", FormatValue(s.seed_fraction),
+                          "must be in (0, 0.5)");
     }
   }
   CheckRange("k", s.k);
   CheckRange("n", s.n);
   CheckRange("delta", s.delta);
-  if (!(s.k.lo > 0.0)) ThrowParameterError("tune.k", FormatValue(s.k.lo), "must be > 0 (K positive definite)");
+  if (!(s.k.lo > 0.0))
+    ThrowParameterError("tune.k", FormatValue(s.k.lo), "must be > 0 (K positive definite)");
   if (!(s.n.lo > 0.0)) ThrowParameterError("tune.n", FormatValue(s.n.lo), "must be > 0 (4.11)");
-  if (!(s.delta.hi < 0.0)) ThrowParameterError("tune.delta", FormatValue(s.delta.hi), "must be < 0 (4.6)");
+  if (!(s.delta.hi < 0.0))
+    ThrowParameterError("tune.delta", FormatValue(s.delta.hi), "must be < 0 (4.6)");
   if (s.divisions < 1 || s.divisions > 64) {
     ThrowParameterError("tune.divisions", std::to_string(s.divisions), "must be in [1, 64]");
   }
   if (s.refinements < 0 || s.refinements > 20) {
     ThrowParameterError("tune.refinements", std::to_string(s.refinements), "must be in [0, 20]");
   }
-  if (s.threads < 1 || s.threads > 256) ThrowParameterError("tune.threads", std::to_string(s.threads), "must be in [1, 256]");
-  if (!(s.theta > 0.0 && s.theta < 1.0)) ThrowParameterError("tune.theta", FormatValue(s.theta), "must lie inside (0, 1)");
+  if (s.threads < 1 || s.threads > 256)
+    ThrowParameterError("tune.threads", std::to_string(s.threads), "must be in [1, 256]");
+  if (!(s.theta > 0.0 && s.theta < 1.0))
+    ThrowParameterError("tune.theta", FormatValue(s.theta), "must lie inside (0, 1)");
   RequireNonNegative("tune.bound.u_tilde", s.u_tilde);
   RequireNonNegative("tune.bound.v", s.v);
   RequireNonNegative("tune.bound.d_tilde", s.d_tilde);
-  if (s.max_boxes < 1) ThrowParameterError("tune.max_boxes", std::to_string(s.max_boxes), "must be >= 1");
+  if (s.max_boxes < 1)
+    ThrowParameterError("tune.max_boxes", std::to_string(s.max_boxes), "must be >= 1");
   if (s.cross_check_max_boxes < 1) {
-    ThrowParameterError("tune.cross_check_max_boxes", std::to_string(s.cross_check_max_boxes), "must be >= 1");
+    ThrowParameterError("tune.cross_check_max_boxes", std::to_string(s.cross_check_max_boxes),
+                        "must be >= 1");
   }
   const MixWeights& w = s.weights;
   for (const auto& [name, value] : {std::pair<const char*, double>{"tune.weights.bound", w.bound},
-                                    {"tune.weights.tracking", w.tracking}, {"tune.weights.effort", w.effort}}) {
+                                    {"tune.weights.tracking", w.tracking},
+                                    {"tune.weights.effort", w.effort}}) {
     RequireNonNegative(name, value);
   }
   if (s.objective == Objective::kMix && !(w.bound + w.tracking + w.effort > 0.0)) {
     ThrowParameterError("tune.weights", "[0, 0, 0]", "need at least one positive weight");
   }
-  for (const auto& [name, value] : {std::pair<const char*, double>{"tune.max_r_d", s.max_r_d}, {"tune.max_u_d", s.max_u_d}}) {
-    if (!(value > 0.0)) ThrowParameterError(name, FormatValue(value), "must be > 0 (+inf: no limit)");
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"tune.max_r_d", s.max_r_d}, {"tune.max_u_d", s.max_u_d}}) {
+    if (!(value > 0.0))
+      ThrowParameterError(name, FormatValue(value), "must be > 0 (+inf: no limit)");
   }
   if (!std::isnan(s.safety_radius) && !(s.safety_radius >= 0.0 && std::isfinite(s.safety_radius))) {
-    ThrowParameterError("tune.safety_radius", FormatValue(s.safety_radius), "must be finite and >= 0 (NaN: none)");
+    ThrowParameterError("tune.safety_radius", FormatValue(s.safety_radius),
+                        "must be finite and >= 0 (NaN: none)");
   }
   if (NeedsEvaluation(s)) {
     if (!s.evaluate) {
-      ThrowParameterError("tune.objective", std::string(ToString(s.objective)),
-                          "a simulated objective or an actuator limit needs an evaluator (the simulation)");
+      ThrowParameterError(
+          "tune.objective", std::string(ToString(s.objective)),
+          "a simulated objective or an actuator limit needs an evaluator (the simulation)");
     }
     const Performance& r = s.reference;
-    for (const auto& [name, value] : {std::pair<const char*, double>{"tune.reference.rms_e", r.rms_e},
-                                      {"tune.reference.max_r_d", r.max_r_d}, {"tune.reference.max_u_d", r.max_u_d}}) {
-      if (!(value > 0.0 && std::isfinite(value))) ThrowParameterError(name, FormatValue(value), "must be finite and > 0");
+    for (const auto& [name, value] :
+         {std::pair<const char*, double>{"tune.reference.rms_e", r.rms_e},
+          {"tune.reference.max_r_d", r.max_r_d},
+          {"tune.reference.max_u_d", r.max_u_d}}) {
+      if (!(value > 0.0 && std::isfinite(value)))
+        ThrowParameterError(name, FormatValue(value), "must be finite and > 0");
     }
   }
   if (!(s.reference_bound_e > 0.0 && std::isfinite(s.reference_bound_e))) {
-    ThrowParameterError("tune.reference_bound_e", FormatValue(s.reference_bound_e), "must be finite and > 0");
+    ThrowParameterError("tune.reference_bound_e", FormatValue(s.reference_bound_e),
+                        "must be finite and > 0");
   }
 }
 
 std::string_view ToString(Objective objective) {
   switch (objective) {
-    case Objective::kCertifiedBound: return "bound";
-    case Objective::kTracking: return "tracking";
-    case Objective::kEffort: return "effort";
-    case Objective::kMix: return "mix";
+    case Objective::kCertifiedBound:
+      return "bound";
+    case Objective::kTracking:
+      return "tracking";
+    case Objective::kEffort:
+      return "effort";
+    case Objective::kMix:
+      return "mix";
   }
   return "bound";
 }
 
-GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int threads, const GridEvaluator& evaluate) {
-  if (axes.empty()) ThrowParameterError("tune.grid", "(no axes)", "give at least one parameter range");
+GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int threads,
+                      const GridEvaluator& evaluate) {
+  if (axes.empty())
+    ThrowParameterError("tune.grid", "(no axes)", "give at least one parameter range");
   for (const GridAxis& a : axes) {
     CheckRange(a.name.c_str(), a.range);
-    if (!(a.range.lo > 0.0)) ThrowParameterError("tune." + a.name, FormatValue(a.range.lo), "must be > 0");
+    if (!(a.range.lo > 0.0))
+      ThrowParameterError("tune." + a.name, FormatValue(a.range.lo), "must be > 0");
   }
   if (divisions < 1 || divisions > 16) {
     ThrowParameterError("tune.grid.divisions", std::to_string(divisions), "must be in [1, 16]");
   }
-  if (threads < 1 || threads > 256) ThrowParameterError("tune.threads", std::to_string(threads), "must be in [1, 256]");
+  if (threads < 1 || threads > 256)
+    ThrowParameterError("tune.threads", std::to_string(threads), "must be in [1, 256]");
   // An axis with lo == hi is one point; the others have `divisions`.
   std::vector<std::size_t> per_axis;
   per_axis.reserve(axes.size());
-  for (const GridAxis& a : axes) per_axis.push_back(a.range.lo == a.range.hi ? 1 : static_cast<std::size_t>(divisions));
+  for (const GridAxis& a : axes)
+    per_axis.push_back(a.range.lo == a.range.hi ? 1 : static_cast<std::size_t>(divisions));
   auto at = [&](const Range& r, std::size_t points, std::size_t i) {
-    return points == 1 ? 0.5 * (r.lo + r.hi)
-                       : r.lo + (r.hi - r.lo) * static_cast<double>(i) / static_cast<double>(points - 1);
+    return points == 1
+               ? 0.5 * (r.lo + r.hi)
+               : r.lo + (r.hi - r.lo) * static_cast<double>(i) / static_cast<double>(points - 1);
   };
   std::size_t count = 1;
   for (std::size_t n : per_axis) count *= n;
@@ -315,7 +355,8 @@ GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int thre
   });
   for (std::size_t i = 0; i < count; ++i) {
     const GridPoint& p = out.points[i];
-    if (p.feasible && std::isfinite(p.score) && (!out.found || p.score < out.points[out.best].score)) {
+    if (p.feasible && std::isfinite(p.score) &&
+        (!out.found || p.score < out.points[out.best].score)) {
       out.found = true;
       out.best = i;
     }
@@ -348,7 +389,8 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
   // The scenario's own gains first: a small box around them, clipped to the ranges.
   std::optional<Box> seed_key;
   const auto inside = [](const Range& r, double x) { return x >= r.lo && x <= r.hi; };
-  if (spec.has_seed && inside(spec.k, spec.seed_k) && inside(spec.n, spec.seed_n) && inside(spec.delta, spec.seed_delta)) {
+  if (spec.has_seed && inside(spec.k, spec.seed_k) && inside(spec.n, spec.seed_n) &&
+      inside(spec.delta, spec.seed_delta)) {
     const auto around = [&](const Range& r, double x) {
       const double half = spec.seed_fraction * std::abs(x);
       return proofs::Bounds{std::max(r.lo, x - half), std::min(r.hi, x + half)};
@@ -374,9 +416,11 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     // four undecided boxes are split).
     const int per_round = result.found ? 8 : 32;
     auto report = [&] {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const int left = (total - done_in_round) + per_round * (spec.refinements - round);
-      const double remaining = finished > 0 ? elapsed / finished * left : std::numeric_limits<double>::quiet_NaN();
+      const double remaining =
+          finished > 0 ? elapsed / finished * left : std::numeric_limits<double>::quiet_NaN();
       progress(done_in_round, total, round, elapsed, remaining);
     };
     const std::function<void()> on_done = progress ? std::function<void()>([&] {
@@ -400,7 +444,8 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
       Candidate c = fresh[i];
       const proofs::Certificate& cert = verified[i].certificate;
       c.verdict = cert.verdict();
-      if (const auto concluded = proofs::Prop42ConclusionsOf(cert)) c.bound_e = concluded->ultimate_bound_e.hi;
+      if (const auto concluded = proofs::Prop42ConclusionsOf(cert))
+        c.bound_e = concluded->ultimate_bound_e.hi;
       c.evaluated = verified[i].evaluated;
       c.performance = verified[i].performance;
       c.within_limits = !c.evaluated || WithinLimits(spec, c.performance);

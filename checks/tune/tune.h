@@ -67,22 +67,23 @@ struct MixWeights {
 };
 
 struct TuneSpec {
-  Range k{0.2, 1.0};        ///< K = diag(k, k) (1/s)
-  Range n{2.0, 10.0};       ///< (m)
-  Range delta{-0.5, -0.01}; ///< (m), < 0
-  int divisions{3};         ///< coarse grid: boxes per dimension (>= 1)
-  int refinements{2};       ///< rounds of refinement of the best box (>= 0)
-  double theta{0.5};        ///< theta of Prop. 4.2
+  Range k{0.2, 1.0};         ///< K = diag(k, k) (1/s)
+  Range n{2.0, 10.0};        ///< (m)
+  Range delta{-0.5, -0.01};  ///< (m), < 0
+  int divisions{3};          ///< coarse grid: boxes per dimension (>= 1)
+  int refinements{2};        ///< rounds of refinement of the best box (>= 0)
+  double theta{0.5};         ///< theta of Prop. 4.2
   // Input bounds of (4.12)-(4.16), assumed to hold for every candidate.
   double u_tilde{0.0};
   double v{0.0};
   double d_tilde{0.0};
   /// |w| of (4.12) used directly instead of the components when >= 0 (Prop42Inputs::w).
   double w{-1.0};
-  int max_boxes{20000};  ///< branch-and-bound budget of each certificate (small: wide boxes are split)
-  int threads{1};         ///< >= 1; the result does not depend on it
+  int max_boxes{
+      20000};      ///< branch-and-bound budget of each certificate (small: wide boxes are split)
+  int threads{1};  ///< >= 1; the result does not depend on it
   Objective objective{Objective::kCertifiedBound};
-  MixWeights weights;     ///< kMix: >= 0, not all 0
+  MixWeights weights;  ///< kMix: >= 0, not all 0
   /// Actuator limits on the simulated commands of a box's centre (+inf: none).
   double max_r_d{std::numeric_limits<double>::infinity()};  ///< rad/s
   double max_u_d{std::numeric_limits<double>::infinity()};  ///< m/s
@@ -118,13 +119,14 @@ struct TuneSpec {
 struct Candidate {
   proofs::Bounds k, n, delta;
   proofs::Verdict verdict{proofs::Verdict::kInconclusive};
-  double bound_e{0.0};  ///< certified sup of the ultimate bound on |e| over the box (passed only)
-  int round{0};         ///< 0: coarse grid; r > 0: refinement round r
+  double bound_e{0.0};    ///< certified sup of the ultimate bound on |e| over the box (passed only)
+  int round{0};           ///< 0: coarse grid; r > 0: refinement round r
   bool from_seed{false};  ///< the seed box (TuneSpec::has_seed) or a refinement of it
-  bool evaluated{false};    ///< simulated (passed boxes, when the objective or a limit needs it)
-  Performance performance;  ///< of the box's centre, when evaluated
-  bool within_limits{true}; ///< the simulated commands respect max_r_d and max_u_d, and the geometry constraints hold
-  double score{0.0};        ///< the objective (passed boxes within the limits; lower is better)
+  bool evaluated{false};  ///< simulated (passed boxes, when the objective or a limit needs it)
+  Performance performance;   ///< of the box's centre, when evaluated
+  bool within_limits{true};  ///< the simulated commands respect max_r_d and max_u_d, and the
+                             ///< geometry constraints hold
+  double score{0.0};         ///< the objective (passed boxes within the limits; lower is better)
 };
 
 struct TuneResult {
@@ -169,14 +171,16 @@ std::string_view ToString(Objective objective);
 /// candidate so far and the rounds still to come, each taken as 8 boxes, or 32 while no box is
 /// certified; an estimate, since the search decides each round from the last). Called from one
 /// thread at a time.
-using TuneProgress = std::function<void(int done, int total, int round, double elapsed_s, double remaining_s)>;
+using TuneProgress =
+    std::function<void(int done, int total, int round, double elapsed_s, double remaining_s)>;
 
 /// Runs the search. Never reports a box as certified unless its Prop. 4.2 certificate passed
 /// for the whole box. When `stop` becomes true (a SIGINT handler sets it) the search stops at a
 /// candidate boundary: no new candidate is started, the ones being certified finish, and the
 /// result is marked interrupted. Under MPI the ranks agree on stopping at the end of a round.
 /// @throws ParameterError as ValidateTuneSpec.
-TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress = {}, const std::atomic<bool>* stop = nullptr);
+TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress = {},
+                const std::atomic<bool>* stop = nullptr);
 
 /// The stage before the certified search, over parameters the Prop. 4.2 certificate sees only
 /// through its input bounds: the inner-loop gains (k_u, k_r), which set the inner-loop error
@@ -193,15 +197,16 @@ struct GridAxis {
 struct GridPoint {
   std::vector<double> values;  ///< one per axis, in the axes' order
   bool feasible{false};
-  double score{0.0};           ///< lower is better (feasible points)
-  std::string reason;          ///< why it is infeasible
+  double score{0.0};                       ///< lower is better (feasible points)
+  std::string reason;                      ///< why it is infeasible
   std::map<std::string, double> measured;  ///< what the evaluator measured, for the report
 };
 
 struct GridResult {
   std::vector<GridPoint> points;  ///< in grid order (the first axis slowest)
   bool found{false};              ///< some point is feasible
-  std::size_t best{0};            ///< index of the feasible point with the smallest finite score (ties: the first)
+  std::size_t best{
+      0};  ///< index of the feasible point with the smallest finite score (ties: the first)
 };
 
 /// Fills feasible, score, reason and measured for the point `values`; thread-safe, deterministic.
@@ -212,6 +217,7 @@ using GridEvaluator = std::function<GridPoint(const std::vector<double>& values)
 /// evaluated on `threads` threads and collected by index (the result does not depend on threads).
 /// @throws ParameterError for no axes, a range that is empty, reversed, non-finite or not > 0
 /// (named "tune.<axis>"), divisions outside [1, 16] or threads outside [1, 256].
-GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int threads, const GridEvaluator& evaluate);
+GridResult SearchGrid(const std::vector<GridAxis>& axes, int divisions, int threads,
+                      const GridEvaluator& evaluate);
 
 }  // namespace shoal::tune

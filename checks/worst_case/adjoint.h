@@ -51,16 +51,19 @@ class AdjointTrajectory {
   /// Forward pass in double: the states x_0..x_N and the samples g_0..g_N.
   /// @param w one input per block (the blocks' values).
   template <class System>
-  static void Forward(const System& sys, const X& x0, const std::vector<W>& w, std::vector<X>* states,
-                      std::vector<double>* samples) {
+  static void Forward(const System& sys, const X& x0, const std::vector<W>& w,
+                      std::vector<X>* states, std::vector<double>* samples) {
     const int n = sys.num_steps();
     states->resize(static_cast<std::size_t>(n) + 1);
     samples->resize(static_cast<std::size_t>(n) + 1);
     (*states)[0] = x0;
     for (int k = 0; k <= n; ++k) {
       const W wk = Input(sys, w, k);
-      (*samples)[static_cast<std::size_t>(k)] = sys.template Sample<double>(k, (*states)[static_cast<std::size_t>(k)], wk);
-      if (k < n) (*states)[static_cast<std::size_t>(k) + 1] = sys.template Step<double>(k, (*states)[static_cast<std::size_t>(k)], wk);
+      (*samples)[static_cast<std::size_t>(k)] =
+          sys.template Sample<double>(k, (*states)[static_cast<std::size_t>(k)], wk);
+      if (k < n)
+        (*states)[static_cast<std::size_t>(k) + 1] =
+            sys.template Step<double>(k, (*states)[static_cast<std::size_t>(k)], wk);
     }
   }
 
@@ -70,8 +73,9 @@ class AdjointTrajectory {
   /// stored x_k, are independent of one another and run on `threads` threads (contiguous
   /// ranges of k). The result does not depend on the thread count.
   template <class System>
-  static void Gradient(const System& sys, const X& x0, const std::vector<W>& w, const SampleWeights& weights,
-                       std::vector<W>* grad_w, X* grad_x0, int threads = 1) {
+  static void Gradient(const System& sys, const X& x0, const std::vector<W>& w,
+                       const SampleWeights& weights, std::vector<W>* grad_w, X* grad_x0,
+                       int threads = 1) {
     const int n = sys.num_steps();
     std::vector<Eigen::Matrix<double, NX, NX>> A(static_cast<std::size_t>(n));
     std::vector<Eigen::Matrix<double, NX, NW>> B(static_cast<std::size_t>(n));
@@ -85,8 +89,10 @@ class AdjointTrajectory {
         Seed(x[static_cast<std::size_t>(k)], Input(sys, w, k), &xa, &wa);
         const XA next = sys.template Step<AD>(k, xa, wa);
         for (int i = 0; i < NX; ++i) {
-          A[static_cast<std::size_t>(k)].row(i) = next(i).derivatives().template head<NX>().transpose();
-          B[static_cast<std::size_t>(k)].row(i) = next(i).derivatives().template tail<NW>().transpose();
+          A[static_cast<std::size_t>(k)].row(i) =
+              next(i).derivatives().template head<NX>().transpose();
+          B[static_cast<std::size_t>(k)].row(i) =
+              next(i).derivatives().template tail<NW>().transpose();
         }
       }
     };
@@ -96,12 +102,13 @@ class AdjointTrajectory {
     } else {
       parallel::ForEachIndex(static_cast<std::size_t>(chunks), chunks, [&](std::size_t c) {
         const int i = static_cast<int>(c);
-        jacobians(static_cast<int>(static_cast<long>(n) * i / chunks), static_cast<int>(static_cast<long>(n) * (i + 1) / chunks));
+        jacobians(static_cast<int>(static_cast<long>(n) * i / chunks),
+                  static_cast<int>(static_cast<long>(n) * (i + 1) / chunks));
       });
     }
     // The direct terms c_k dg_k/d(x, w), gathered per sample.
-    std::vector<Eigen::Matrix<double, kPartials, 1>> direct(static_cast<std::size_t>(n) + 1,
-                                                             Eigen::Matrix<double, kPartials, 1>::Zero());
+    std::vector<Eigen::Matrix<double, kPartials, 1>> direct(
+        static_cast<std::size_t>(n) + 1, Eigen::Matrix<double, kPartials, 1>::Zero());
     for (const auto& [k, c] : weights) {
       if (c == 0.0) continue;
       XA xa;

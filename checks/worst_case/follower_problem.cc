@@ -44,7 +44,8 @@ struct FollowerStepOutput {
 }  // namespace
 
 struct FollowerWindowProblem::Impl {
-  Impl(const Scenario& s, const VehicleConfig& f, const VehicleConfig& leader_config, const WorstCaseConfig& c)
+  Impl(const Scenario& s, const VehicleConfig& f, const VehicleConfig& leader_config,
+       const WorstCaseConfig& c)
       : config(c),
         follower(f),
         leader(s, leader_config, PerturbationSchedule::Kind::kNone, c.manoeuvre.enabled()),
@@ -52,8 +53,8 @@ struct FollowerWindowProblem::Impl {
         dt(s.dt),
         observer(ObserverKind::kUpperCurrent,
                  PlaceObserverPoles(ObserverKind::kUpperCurrent,
-                                    MakeDampedPoles(f.follower.observer.damping, f.follower.observer.w1,
-                                                    f.follower.observer.w2))
+                                    MakeDampedPoles(f.follower.observer.damping,
+                                                    f.follower.observer.w1, f.follower.observer.w2))
                      .Ko,
                  s.dt),
         outer_d(f.outer),
@@ -93,19 +94,22 @@ struct FollowerWindowProblem::Impl {
   template <typename S>
   Vector2<S> TrueCurrent(const W<S>& w) const {
     const Vector2<S> c = current.cast<S>();
-    return config.signal == PerturbationSchedule::Kind::kCurrent ? Vector2<S>(c + w.template head<2>()) : c;
+    return config.signal == PerturbationSchedule::Kind::kCurrent
+               ? Vector2<S>(c + w.template head<2>())
+               : c;
   }
   // The scheduled error of the follower's d estimate (FollowerInputs::estimate_error).
   template <typename S>
   Vector2<S> EstimateError(const W<S>& w) const {
-    return config.signal == PerturbationSchedule::Kind::kEstimateError ? Vector2<S>(w.template head<2>())
-                                                                       : Vector2<S>(S(0.0), S(0.0));
+    return config.signal == PerturbationSchedule::Kind::kEstimateError
+               ? Vector2<S>(w.template head<2>())
+               : Vector2<S>(S(0.0), S(0.0));
   }
 
   // FollowerController::StepRelativePosition on a scalar (every fix is finite here).
   template <typename S>
-  FollowerStepOutput<S> Step(double t, FollowerState<S>* f, const LeaderBroadcast<S>& b, const Vector2<S>& usbl_B,
-                             const Vector2<S>& estimate_error) const {
+  FollowerStepOutput<S> Step(double t, FollowerState<S>* f, const LeaderBroadcast<S>& b,
+                             const Vector2<S>& usbl_B, const Vector2<S>& estimate_error) const {
     const S psi = f->x(2);
     const Matrix2<S> R = Rotation(psi);
     if (!f->initialized) {
@@ -127,15 +131,19 @@ struct FollowerWindowProblem::Impl {
     out.tau = inner<S>().CalcControl(nu, cmd.u_d, cmd.r_d);
     const Vector2<S> pL_dot = Rotation(b.chi_L) * Vector2<S>(b.V_L, S(0.0));
     const Vector2<S> z = R * Vector2<S>(f->x(3), S(0.0)) - pL_dot;
-    const Vector4<S> next = observer.Phi().template cast<S>() * f->x_hat + observer.Gz().template cast<S>() * z +
+    const Vector4<S> next = observer.Phi().template cast<S>() * f->x_hat +
+                            observer.Gz().template cast<S>() * z +
                             observer.Gy().template cast<S>() * y;
     f->x_hat = next;
     return out;
   }
 
   template <typename S>
-  Vector6<S> Advance(double t, const Vector6<S>& x, const Vector2<S>& tau, const Vector2<S>& c) const {
-    return Rk4Step([&](double, const Vector6<S>& xs) { return CalcStateDerivative(model<S>(), xs, tau, c); }, t, x, dt);
+  Vector6<S> Advance(double t, const Vector6<S>& x, const Vector2<S>& tau,
+                     const Vector2<S>& c) const {
+    return Rk4Step(
+        [&](double, const Vector6<S>& xs) { return CalcStateDerivative(model<S>(), xs, tau, c); },
+        t, x, dt);
   }
 
   template <typename S>
@@ -177,12 +185,15 @@ struct DoubleRun {
 
 }  // namespace
 
-FollowerWindowProblem::FollowerWindowProblem(const Scenario& scenario, const WorstCaseConfig& config)
+FollowerWindowProblem::FollowerWindowProblem(const Scenario& scenario,
+                                             const WorstCaseConfig& config)
     : WindowProblem(scenario, config) {
   if (!is_follower()) {
-    ThrowParameterError("worst_case.vehicle", "\"" + vehicle().name + "\"", "a relative-position follower");
+    ThrowParameterError("worst_case.vehicle", "\"" + vehicle().name + "\"",
+                        "a relative-position follower");
   }
-  const VehicleConfig& leader_config = scenario_.vehicles[static_cast<std::size_t>(manoeuvre_index_)];
+  const VehicleConfig& leader_config =
+      scenario_.vehicles[static_cast<std::size_t>(manoeuvre_index_)];
   impl_ = std::make_unique<Impl>(scenario_, vehicle(), leader_config, config_);
   Impl& m = *impl_;
   // The nominal run before the window: the leader, FollowerController and the mirror side by side.
@@ -190,8 +201,9 @@ FollowerWindowProblem::FollowerWindowProblem(const Scenario& scenario, const Wor
   z.head<6>() = leader_config.initial;
   Vector6<double> x = vehicle().initial;
   FollowerController controller(vehicle(), m.dt);
-  FollowerState<double> mirror{x, Vector4<double>::Zero(), false,
-                               Strategy3PathGenerator(vehicle().follower.dx, vehicle().follower.dy, m.options)};
+  FollowerState<double> mirror{
+      x, Vector4<double>::Zero(), false,
+      Strategy3PathGenerator(vehicle().follower.dx, vehicle().follower.dy, m.options)};
   const W<double> zero = W<double>::Zero();
   for (long k = 0; k < first_step_; ++k) {
     const double t = static_cast<double>(k) * m.dt;
@@ -246,7 +258,8 @@ double FollowerWindowProblem::MirrorDifference(const Eigen::VectorXd& p) const {
   RunDouble(*this, *impl_, Inputs(p), true, true, &run);
   double out = 0.0;
   for (std::size_t k = 0; k < run.mirror_e.size(); ++k) {
-    const Vector2<double> e = run.trajectory.e_prime[k] + Vector2<double>(vehicle().outer.delta, 0.0);
+    const Vector2<double> e =
+        run.trajectory.e_prime[k] + Vector2<double>(vehicle().outer.delta, 0.0);
     out = std::max(out, (run.mirror_e[k] - e).cwiseAbs().maxCoeff());
   }
   return out;
@@ -283,7 +296,8 @@ void RunDouble(const FollowerWindowProblem& problem, const FollowerWindowProblem
     const Vector2<double> current = m.TrueCurrent<double>(w);
     if (mirror) {
       twin.x = x;
-      run->mirror_e.push_back(m.Step<double>(t, &twin, in.broadcast, in.usbl_B, in.estimate_error).e);
+      run->mirror_e.push_back(
+          m.Step<double>(t, &twin, in.broadcast, in.usbl_B, in.estimate_error).e);
     }
     if (trajectory) {
       const Vector2<double> u_tilde(x(3) - f.u_d, x(5) - f.r_d);
@@ -317,13 +331,15 @@ void RunDouble(const FollowerWindowProblem& problem, const FollowerWindowProblem
     out.d_tilde[k] += pd_dot;
     const Vector2<double>& u = out.u_tilde[k];
     const Vector2<double> gamma_u(u(0), -delta * u(1));
-    out.w.push_back(gamma_u + Vector2<double>(0.0, out.x[k](4)) - Rotation(out.x[k](2)).transpose() * out.d_tilde[k]);
+    out.w.push_back(gamma_u + Vector2<double>(0.0, out.x[k](4)) -
+                    Rotation(out.x[k](2)).transpose() * out.d_tilde[k]);
   }
 }
 
 }  // namespace
 
-Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const {
+Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p,
+                                                        const SampleWeights& c) const {
   const Impl& m = *impl_;
   const int n = num_parameters();
   Eigen::VectorXd grad = Eigen::VectorXd::Zero(n);
@@ -350,17 +366,19 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
     for (std::size_t j = 0; j < inputs.size(); ++j) {
       for (int i = 0; i < 4; ++i) w_ad[j](i) = Ad(inputs[j](i));
       const int jj = static_cast<int>(j);
-      const int index[4] = {signal ? 2 * jj : -1, signal ? 2 * jj + 1 : -1, manoeuvre ? mo + 2 * jj : -1,
-                            manoeuvre ? mo + 2 * jj + 1 : -1};
+      const int index[4] = {signal ? 2 * jj : -1, signal ? 2 * jj + 1 : -1,
+                            manoeuvre ? mo + 2 * jj : -1, manoeuvre ? mo + 2 * jj + 1 : -1};
       for (int i = 0; i < 4; ++i) {
         // d value / d p: 1 for the signal, the bound for the manoeuvre (in units of its bounds).
         const double unit = i < 2 ? 1.0 : i == 2 ? config_.manoeuvre.speed : config_.manoeuvre.rate;
-        if (index[i] >= first && index[i] < first + kChunk) w_ad[j](i).derivatives()(index[i] - first) = unit;
+        if (index[i] >= first && index[i] < first + kChunk)
+          w_ad[j](i).derivatives()(index[i] - first) = unit;
       }
     }
     Z<Ad> z;
     for (int i = 0; i < 9; ++i) z(i) = Ad(m.leader_start(i));
-    FollowerState<Ad> f{m.follower_start.cast<Ad>(), m.mirror_start->x_hat.cast<Ad>(), m.mirror_start->initialized,
+    FollowerState<Ad> f{m.follower_start.cast<Ad>(), m.mirror_start->x_hat.cast<Ad>(),
+                        m.mirror_start->initialized,
                         BasicStrategy3PathGenerator<Ad>::CastFrom(m.mirror_start->generator)};
     for (int i = 0; i < 6; ++i) f.x(i) = Ad(m.follower_start(i));
     for (int i = 0; i < 4; ++i) f.x_hat(i) = Ad(m.mirror_start->x_hat(i));
@@ -380,7 +398,8 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
         const Vector2<Ad> e_prime(out.e(0) - Ad(delta), out.e(1));
         const Ad g = sqrt(e_prime.squaredNorm());
         const int width = std::min(kChunk, n - first);
-        grad.segment(first, width) += weight[static_cast<std::size_t>(k)] * g.derivatives().head(width);
+        grad.segment(first, width) +=
+            weight[static_cast<std::size_t>(k)] * g.derivatives().head(width);
       }
       if (k == last) break;
       if (manoeuvre) z = m.leader.Step<Ad>(t, m.dt, z, w);
@@ -392,7 +411,8 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
   return grad;
 }
 
-std::unique_ptr<WindowProblem> MakeWindowProblem(const Scenario& scenario, const WorstCaseConfig& config) {
+std::unique_ptr<WindowProblem> MakeWindowProblem(const Scenario& scenario,
+                                                 const WorstCaseConfig& config) {
   ValidateWorstCaseConfig(scenario, config);
   const int index = config.vehicle.empty() ? 0 : FindVehicle(scenario, config.vehicle);
   if (scenario.vehicles[static_cast<std::size_t>(index)].role == VehicleRole::kRelativePosition) {

@@ -12,8 +12,8 @@
 /// forward-mode AutoDiff (16 partials per pass, ceil(P / 16) passes) through the same loop on
 /// the AutoDiff scalar: the core templates for the leader, the outer and inner loops and the
 /// model, the observer's exact discretisation, and the core's path generator itself
-/// (BasicStrategy3PathGenerator<T>, core/guidance/formation_path.h). No finite differences. The cost of a
-/// gradient grows with the number of parameters: short windows (the CLI's default for
+/// (BasicStrategy3PathGenerator<T>, core/guidance/formation_path.h). No finite differences. The
+/// cost of a gradient grows with the number of parameters: short windows (the CLI's default for
 /// followers is 30 s with 10 intervals).
 
 #include <memory>

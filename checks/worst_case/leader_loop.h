@@ -1,7 +1,7 @@
 #pragma once
-// Internal to checks/worst_case: a leader's continuous closed loop ((4.11) + (4.22) + (3.11)-(3.13))
-// on one scalar, with the scheduled perturbations of PerturbationSchedule, in the order of
-// operations Simulate's VehicleRunner uses, so that in double it reproduces Simulate.
+// Internal to checks/worst_case: a leader's continuous closed loop ((4.11) + (4.22) +
+// (3.11)-(3.13)) on one scalar, with the scheduled perturbations of PerturbationSchedule, in the
+// order of operations Simulate's VehicleRunner uses, so that in double it reproduces Simulate.
 //
 // State z = [x (6); m (3)]: the vehicle and the manoeuvring target's deviation m
 // (ApplyLeaderManoeuvre; m stays 0 without a manoeuvre). Input W = [s_x, s_y, dV, dw]: the
@@ -55,7 +55,8 @@ using ReducedAd = AutoDiffN<8>;
 template <typename A>
 class LeaderLoop {
  public:
-  LeaderLoop(const Scenario& s, const VehicleConfig& v, PerturbationSchedule::Kind signal, bool manoeuvre)
+  LeaderLoop(const Scenario& s, const VehicleConfig& v, PerturbationSchedule::Kind signal,
+             bool manoeuvre)
       : vehicle_(v),
         mission_(s.mission),
         current_(v.in_current ? s.current_I : Vector2<double>::Zero()),
@@ -93,9 +94,12 @@ class LeaderLoop {
   template <typename S>
   Vector2<S> NominalEstimate(const PathSample<S>& target) const {
     switch (vehicle_.disturbance) {
-      case DisturbanceSource::kExact: return Vector2<S>(target.pd_dot_I - current_.cast<S>());
-      case DisturbanceSource::kTargetVelocity: return target.pd_dot_I;
-      case DisturbanceSource::kZero: break;
+      case DisturbanceSource::kExact:
+        return Vector2<S>(target.pd_dot_I - current_.cast<S>());
+      case DisturbanceSource::kTargetVelocity:
+        return target.pd_dot_I;
+      case DisturbanceSource::kZero:
+        break;
     }
     return Vector2<S>::Zero();
   }
@@ -103,7 +107,8 @@ class LeaderLoop {
   template <typename S>
   Vector2<S> TrueCurrent(const Vector4<S>& w) const {
     const Vector2<S> c = current_.cast<S>();
-    return signal_ == PerturbationSchedule::Kind::kCurrent ? Vector2<S>(c + w.template head<2>()) : c;
+    return signal_ == PerturbationSchedule::Kind::kCurrent ? Vector2<S>(c + w.template head<2>())
+                                                           : c;
   }
 
   template <typename S>
@@ -119,7 +124,8 @@ class LeaderLoop {
   }
 
   template <typename S>
-  Vector9<S> Derivative(double t, const Vector9<S>& z, const Vector4<S>& w, const Vector2<S>& true_current) const {
+  Vector9<S> Derivative(double t, const Vector9<S>& z, const Vector4<S>& w,
+                        const Vector2<S>& true_current) const {
     const OuterLoopCommand<S> cmd = Command<S>(t, z, w);
     const Vector6<S> x = z.template head<6>();
     const Vector2<S> tau = loop<S>().inner.CalcControl(x.template tail<3>(), cmd.u_d, cmd.r_d);
@@ -138,7 +144,9 @@ class LeaderLoop {
   template <typename S>
   Vector9<S> Step(double t, double dt, const Vector9<S>& z, const Vector4<S>& w) const {
     const Vector2<S> c = TrueCurrent<S>(w);
-    return Rk4Step([&](double stage_t, const Vector9<S>& zs) { return Derivative<S>(stage_t, zs, w, c); }, t, z, dt);
+    return Rk4Step(
+        [&](double stage_t, const Vector9<S>& zs) { return Derivative<S>(stage_t, zs, w, c); }, t,
+        z, dt);
   }
 
   // e' (4.6) at t.

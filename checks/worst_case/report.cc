@@ -18,7 +18,6 @@ namespace shoal::checks {
 
 namespace {
 
-
 // The reported objective from a search value: the margin is searched as the peak of its negative.
 double Reported(const WorstCaseConfig& c, double search_value) {
   return c.objective == WorstCaseObjective::kLyapunovMargin ? -search_value : search_value;
@@ -72,7 +71,8 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   const WindowProblem& problem = *made;
   WorstCaseReport report;
   report.vehicle = problem.vehicle().name;
-  report.manoeuvre_vehicle = scenario.vehicles[static_cast<std::size_t>(problem.manoeuvre_index())].name;
+  report.manoeuvre_vehicle =
+      scenario.vehicles[static_cast<std::size_t>(problem.manoeuvre_index())].name;
   report.scenario = scenario.name;
   report.request = request;
   report.num_parameters = problem.num_parameters();
@@ -80,8 +80,8 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   SearchOptions search = request.search;
   search.form = problem.form();
   report.ipopt = SearchWithIpopt(problem, search);
-  report.nominal_objective =
-      problem.ReportedObjective(EvaluateObjective(problem, search.form, Eigen::VectorXd::Zero(problem.num_parameters())));
+  report.nominal_objective = problem.ReportedObjective(
+      EvaluateObjective(problem, search.form, Eigen::VectorXd::Zero(problem.num_parameters())));
   if (request.compare_random) {
     // As much work as the Ipopt search did: its time, or without a time budget (repeatable) as
     // many simulations as it ran: its objective evaluations, and per gradient ceil(P / 16)
@@ -92,14 +92,16 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
                              ? 0
                              : std::max(1L, static_cast<long>(report.ipopt.evaluations) +
                                                 passes_per_gradient * report.ipopt.gradients);
-    report.random = RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
-                                 search.seed + 1, samples, search.stop, search.threads);
+    report.random =
+        RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
+                     search.seed + 1, samples, search.stop, search.threads);
     report.random_objective = problem.ReportedObjective(report.random.objective);
   }
   report.objective = problem.ReportedObjective(report.ipopt.objective);
   report.worst = problem.Trajectory(report.ipopt.worst);
   report.worst_signal = problem.SignalValues(report.ipopt.worst);
-  if (request.config.manoeuvre.enabled()) report.worst_manoeuvre = problem.ManoeuvreValues(report.ipopt.worst);
+  if (request.config.manoeuvre.enabled())
+    report.worst_manoeuvre = problem.ManoeuvreValues(report.ipopt.worst);
   report.replay = problem.ReplayScenario(report.ipopt.worst);
   report.replay_objective = problem.ObjectiveFromSimulation(Simulate(report.replay));
   if (request.sandwich) report.sandwich = CalcSandwich(problem, report.worst, report.objective);
@@ -121,11 +123,13 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                  {"bound_kind", std::string(ToString(c.bound_kind))},
                  {"initial_box", c.initial_box}};
   if (c.manoeuvre.enabled()) {
-    j["manoeuvre"] = {{"of", r.manoeuvre_vehicle},
-                      {"speed_bound", c.manoeuvre.speed},
-                      {"rate_bound", c.manoeuvre.rate},
-                      {"values", "[dV (m/s), dw (rad/s)] per interval: the virtual target's speed and course rate "
-                                 "minus the mission's"}};
+    j["manoeuvre"] = {
+        {"of", r.manoeuvre_vehicle},
+        {"speed_bound", c.manoeuvre.speed},
+        {"rate_bound", c.manoeuvre.rate},
+        {"values",
+         "[dV (m/s), dw (rad/s)] per interval: the virtual target's speed and course rate "
+         "minus the mission's"}};
   }
   j["objective"] = {{"name", std::string(ToString(c.objective))},
                     {"value", io::JsonNumber(r.objective)},
@@ -135,8 +139,9 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
   j["ipopt"] = SearchJson(r.ipopt, c);
   if (r.request.compare_random) {
     j["random"] = SearchJson(r.random, c);
-    const bool worse = c.objective == WorstCaseObjective::kLyapunovMargin ? r.objective <= r.random_objective
-                                                                         : r.objective >= r.random_objective;
+    const bool worse = c.objective == WorstCaseObjective::kLyapunovMargin
+                           ? r.objective <= r.random_objective
+                           : r.objective >= r.random_objective;
     j["ipopt_at_least_as_bad_as_random"] = worse;
   }
   nlohmann::json values = nlohmann::json::array();
@@ -187,7 +192,9 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
 
 std::string FormatWorstCaseTimingJson(const WorstCaseReport& r) {
   nlohmann::json j;
-  j["note"] = "wall and CPU times of the run that wrote worst.json (they differ run to run; worst.json does not)";
+  j["note"] =
+      "wall and CPU times of the run that wrote worst.json (they differ run to run; worst.json "
+      "does not)";
   j["budget_s"] = r.request.search.budget_s;
   j["ipopt"] = SearchTiming(r.ipopt);
   if (r.request.compare_random) j["random"] = SearchTiming(r.random);
@@ -245,8 +252,12 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   pe.y_label = "|e'| (m)";
   pe.series = {io::Series{"|e'|", w.t, w.e_prime_norm, "", false, false}};
   if (r.sandwich.available) {
-    pe.series.push_back(io::Series{"certified bound (Prop. 4.2)", {w.t.front(), w.t.back()},
-                                   {r.sandwich.certified, r.sandwich.certified}, "#d55e00", true, false});
+    pe.series.push_back(io::Series{"certified bound (Prop. 4.2)",
+                                   {w.t.front(), w.t.back()},
+                                   {r.sandwich.certified, r.sandwich.certified},
+                                   "#d55e00",
+                                   true,
+                                   false});
   }
   io::Panel pw;
   pw.title = "|w| (4.12) and the Lyapunov margin";

@@ -31,16 +31,19 @@ struct WorstCaseReport {
   int vehicle_index{0};
   SearchResult ipopt;
   SearchResult random;
-  double objective{0.0};          ///< the reported objective of the worst signal (m, or m^2/s)
+  double objective{0.0};  ///< the reported objective of the worst signal (m, or m^2/s)
   double random_objective{0.0};
   double nominal_objective{0.0};  ///< with the zero signal
   WindowTrajectory worst;
-  std::vector<Vector2<double>> worst_signal;     ///< one value per interval ({I}, m/s; zero without a signal)
-  std::vector<Vector2<double>> worst_manoeuvre;  ///< [dV, dw] per interval (empty without a manoeuvre)
+  std::vector<Vector2<double>>
+      worst_signal;  ///< one value per interval ({I}, m/s; zero without a signal)
+  std::vector<Vector2<double>>
+      worst_manoeuvre;  ///< [dV, dw] per interval (empty without a manoeuvre)
   std::string vehicle;
   std::string manoeuvre_vehicle;  ///< whose virtual target manoeuvres
   Scenario replay;                ///< replays the worst signal through Simulate
-  double replay_objective{0.0};   ///< the objective read back from Simulate(replay); NaN for the margin
+  double replay_objective{
+      0.0};  ///< the objective read back from Simulate(replay); NaN for the margin
   SandwichResult sandwich;
 };
 
@@ -53,8 +56,9 @@ std::string FormatWorstCaseJson(const WorstCaseReport& report);
 /// search, the sandwich's certificate), kept out of worst.json so that worst.json repeats.
 std::string FormatWorstCaseTimingJson(const WorstCaseReport& report);
 
-/// Writes worst.json, timing.json, worst-scenario.yaml, worst-disturbance.svg and worst-response.svg into
-/// `dir` (created if missing). Returns the paths.
-std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& report, const std::string& dir);
+/// Writes worst.json, timing.json, worst-scenario.yaml, worst-disturbance.svg and
+/// worst-response.svg into `dir` (created if missing). Returns the paths.
+std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& report,
+                                               const std::string& dir);
 
 }  // namespace shoal::checks

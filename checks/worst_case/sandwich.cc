@@ -19,7 +19,8 @@ SandwichResult CompareWithBound(double worst, double certified) {
   return s;
 }
 
-SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst, double worst_value) {
+SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
+                            double worst_value) {
   const WorstCaseConfig& config = problem.config();
   if (config.objective == WorstCaseObjective::kLyapunovMargin) {
     SandwichResult s;
@@ -28,7 +29,8 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
   }
   const bool measured = config.certificate == CertificateInputs::kMeasured;
   const WindowTrajectory nominal =
-      measured ? WindowTrajectory{} : problem.Trajectory(Eigen::VectorXd::Zero(problem.num_parameters()));
+      measured ? WindowTrajectory{}
+               : problem.Trajectory(Eigen::VectorXd::Zero(problem.num_parameters()));
   const WindowTrajectory& source = measured ? worst : nominal;
   const VehicleConfig& vehicle = problem.vehicle();
   // The one input-bound policy's reduction (checks/bounds/input_bounds.h) on the trajectory's
@@ -58,14 +60,16 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
     // The signal's bound; and where the vehicle's own d_hat is not exact (it ignores the current,
     // or has none), what d - d_hat reached along the worst trajectory (issue 15: a target-velocity
     // d_hat in a 0.1 m/s current against a 0.01 m/s signal bound was a spurious counterexample).
-    const double signal = config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
+    const double signal =
+        config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0);
     in.d_tilde = std::max(signal, bounds.d_tilde.value / kInputMargin);
   }
   const proofs::Certificate cert = proofs::CertifyProp42(in);
   const double e0 = worst.e_prime_norm.front();
   SandwichResult s;
   const std::optional<proofs::Prop42Conclusions> bound = proofs::Prop42ConclusionsOf(cert);
-  const std::string along = measured ? "measured along the worst trajectory" : "measured along the zero-signal run";
+  const std::string along =
+      measured ? "measured along the worst trajectory" : "measured along the zero-signal run";
   if (bound) {
     s = CompareWithBound(worst_value, std::max(e0, bound->ultimate_bound_e_prime.hi));
     s.ultimate_bound = bound->ultimate_bound_e_prime.hi;
@@ -73,7 +77,8 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
   } else {
     s.reason = "the Prop. 4.2 certificate did not pass for the bounds " + along + ":";
     for (const proofs::Obligation& o : cert.obligations) {
-      if (o.verdict != proofs::Verdict::kPassed) s.reason += " " + o.name + " (" + proofs::ToString(o.verdict) + ")";
+      if (o.verdict != proofs::Verdict::kPassed)
+        s.reason += " " + o.name + " (" + proofs::ToString(o.verdict) + ")";
     }
     s.worst = worst_value;
   }

@@ -12,17 +12,17 @@ namespace shoal::checks {
 
 struct SandwichResult {
   bool available{false};
-  std::string reason;        ///< why not available, or what was certified
-  double worst{0.0};         ///< the worst |e'| found (m)
-  double certified{0.0};     ///< max(|e'(start)|, certified ultimate bound on |e'|) (m)
-  double ratio{0.0};         ///< worst / certified
+  std::string reason;          ///< why not available, or what was certified
+  double worst{0.0};           ///< the worst |e'| found (m)
+  double certified{0.0};       ///< max(|e'(start)|, certified ultimate bound on |e'|) (m)
+  double ratio{0.0};           ///< worst / certified
   bool counterexample{false};  ///< ratio > 1: the certificate's claim is broken by the signal
   // The certificate's inputs: the bounds of (4.12)-(4.16) along the worst trajectory.
   double theta{0.0};
   /// max |Gamma [u - u_d, r - r_d]| / |Gamma| over the window, times kInputMargin: the
   /// certificate's u_tilde input (only Gamma u_tilde enters (4.12))
   double u_tilde_bound{0.0};
-  double v_bound{0.0};        ///< max |v| over the window, times kInputMargin
+  double v_bound{0.0};  ///< max |v| over the window, times kInputMargin
   /// leaders: the search's bound on |d_tilde| (norm; box: sqrt(2) times), or without a signal
   /// the largest |d - d_hat| measured; followers: the largest true |d - d_hat| measured
   double d_tilde_bound{0.0};
@@ -33,8 +33,8 @@ struct SandwichResult {
   double observer_error{0.0};
   /// "measured" (along the worst trajectory) or "nominal" (along the zero-signal run)
   std::string inputs;
-  double ultimate_bound{0.0}; ///< the certificate's "ultimate_bound_e_prime" (m)
-  double e_prime_start{0.0};  ///< |e'| at the window's start (m)
+  double ultimate_bound{0.0};  ///< the certificate's "ultimate_bound_e_prime" (m)
+  double e_prime_start{0.0};   ///< |e'| at the window's start (m)
   std::string certificate_verdict;
   double certificate_seconds{0.0};
 };
@@ -55,6 +55,7 @@ SandwichResult CompareWithBound(double worst, double certified);
 /// the true d_tilde (observer error and path-generator error).
 /// Not available for the Lyapunov-margin objective, or when the certificate does not pass
 /// (for example when the measured input breaks (4.16)); `reason` says why.
-SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst, double worst_value);
+SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
+                            double worst_value);
 
 }  // namespace shoal::checks

@@ -38,22 +38,38 @@ int ArgMax(const std::vector<double>& g) {
 
 std::string StatusName(Ipopt::ApplicationReturnStatus status) {
   switch (status) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    default: return "Ipopt_Error_" + std::to_string(static_cast<int>(status));
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    default:
+      return "Ipopt_Error_" + std::to_string(static_cast<int>(status));
   }
 }
 
@@ -82,7 +98,8 @@ Eigen::VectorXd RandomPoint(const ParameterSpace& space, Random* rng, bool bound
 
 // The vertex of the space that maximises grad^T p: each free parameter at the bound the gradient
 // points to (kept where the gradient is zero), each norm pair on its circle along its gradient.
-Eigen::VectorXd LinearisationMaximiser(const ParameterSpace& space, const Eigen::VectorXd& grad, const Eigen::VectorXd& p) {
+Eigen::VectorXd LinearisationMaximiser(const ParameterSpace& space, const Eigen::VectorXd& grad,
+                                       const Eigen::VectorXd& p) {
   Eigen::VectorXd v = p;
   std::vector<bool> paired(static_cast<std::size_t>(p.size()), false);
   for (int a : space.norm_pairs) {
@@ -108,15 +125,18 @@ struct Screening {
   double seconds{0.0};
 };
 
-bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(std::memory_order_relaxed); }
+bool Stopped(const std::atomic<bool>* stop) {
+  return stop != nullptr && stop->load(std::memory_order_relaxed);
+}
 
 // The objectives of `points` on `threads` threads, each into its own slot (the same values
 // whatever the count).
 std::vector<double> EvaluateAll(const SampledProblem& problem, ObjectiveForm form,
                                 const std::vector<Eigen::VectorXd>& points, int threads) {
   std::vector<double> values(points.size());
-  parallel::ForEachIndex(points.size(), threads,
-                         [&](std::size_t i) { values[i] = EvaluateObjective(problem, form, points[i]); });
+  parallel::ForEachIndex(points.size(), threads, [&](std::size_t i) {
+    values[i] = EvaluateObjective(problem, form, points[i]);
+  });
   return values;
 }
 
@@ -140,11 +160,14 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
   Random rng(options.seed ^ 0x5C4EE9A1D3B7F02BULL);
   const int threads = by_count ? parallel::ThreadCount(options.threads) : 1;
   std::vector<Eigen::VectorXd> batch;
-  for (long i = 0; by_count ? i < options.screening_samples
-                            : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));) {
+  for (long i = 0;
+       by_count ? i < options.screening_samples
+                : (i == 0 || (i < kMaxTimedScreening && ThreadCpuSeconds() - cpu0 < budget));) {
     if (Stopped(options.stop)) break;
     batch.clear();
-    const long end = by_count ? std::min<long>(options.screening_samples, i + static_cast<long>(BatchSize(threads))) : i + 1;
+    const long end = by_count ? std::min<long>(options.screening_samples,
+                                               i + static_cast<long>(BatchSize(threads)))
+                              : i + 1;
     for (; i < end; ++i) batch.push_back(RandomPoint(problem.space(), &rng, i % 2 == 1));
     const std::vector<double> values = EvaluateAll(problem, options.form, batch, threads);
     for (std::size_t b = 0; b < batch.size(); ++b) {
@@ -153,7 +176,8 @@ Screening Screen(const SampledProblem& problem, const SearchOptions& options, st
       if (!std::isfinite(value)) continue;
       if (out.best.size() == keep && !(value > out.best.back().first)) continue;
       if (out.best.size() == keep) out.best.pop_back();
-      const auto at = std::find_if(out.best.begin(), out.best.end(), [&](const auto& e) { return value > e.first; });
+      const auto at = std::find_if(out.best.begin(), out.best.end(),
+                                   [&](const auto& e) { return value > e.first; });
       out.best.insert(at, {value, std::move(batch[b])});
     }
   }
@@ -168,7 +192,11 @@ class WorstCaseNlp : public Ipopt::TNLP {
  public:
   WorstCaseNlp(const SampledProblem& problem, ObjectiveForm form, Eigen::VectorXd start,
                std::function<void(int, double)> on_iteration, const std::atomic<bool>* stop)
-      : problem_(problem), form_(form), start_(std::move(start)), on_iteration_(std::move(on_iteration)), stop_(stop) {
+      : problem_(problem),
+        form_(form),
+        start_(std::move(start)),
+        on_iteration_(std::move(on_iteration)),
+        stop_(stop) {
     np_ = problem.num_parameters();
     std::vector<double> g;
     problem_.Samples(start_, &g);
@@ -177,8 +205,8 @@ class WorstCaseNlp : public Ipopt::TNLP {
     start_s_ = g[static_cast<std::size_t>(ArgMax(g))];
   }
 
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
+                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = num_variables();
     m = num_constraints();
     const int pairs = static_cast<int>(problem_.space().norm_pairs.size());
@@ -213,8 +241,9 @@ class WorstCaseNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
-                          Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
+                          Ipopt::Number*, Ipopt::Number*, Ipopt::Index, bool init_lambda,
+                          Ipopt::Number*) override {
     (void)n;
     if (!init_x || init_z || init_lambda) return false;
     for (int i = 0; i < np_; ++i) x[i] = start_(i);
@@ -235,7 +264,8 @@ class WorstCaseNlp : public Ipopt::TNLP {
     return std::isfinite(f);
   }
 
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad) override {
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
+                   Ipopt::Number* grad) override {
     std::fill(grad, grad + n, 0.0);
     if (peak()) {
       grad[np_ + 1] = -1.0;
@@ -248,7 +278,8 @@ class WorstCaseNlp : public Ipopt::TNLP {
     return gp.allFinite();
   }
 
-  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override {
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
+              Ipopt::Number* g) override {
     Update(x, new_x);
     int c = 0;
     if (peak()) g[c++] = peak_value_ - x[np_ + 1];
@@ -297,16 +328,17 @@ class WorstCaseNlp : public Ipopt::TNLP {
     return peak_grad_p_.allFinite() || !peak();
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number* x, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
-                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     solution_ = Eigen::Map<const Eigen::VectorXd>(x, np_);
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number obj_value, Ipopt::Number,
-                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
-                             Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
-                             Ipopt::IpoptCalculatedQuantities*) override {
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number obj_value,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
     if (on_iteration_) on_iteration_(iter, -obj_value);
     return !Stopped(stop_);  // false: Ipopt ends the start (User_Requested_Stop)
@@ -366,7 +398,8 @@ class WorstCaseNlp : public Ipopt::TNLP {
 
 }  // namespace
 
-double EvaluateObjective(const SampledProblem& problem, ObjectiveForm form, const Eigen::VectorXd& p) {
+double EvaluateObjective(const SampledProblem& problem, ObjectiveForm form,
+                         const Eigen::VectorXd& p) {
   std::vector<double> g;
   problem.Samples(p, &g);
   return form == ObjectiveForm::kPeak ? *std::max_element(g.begin(), g.end()) : g.back();
@@ -428,25 +461,32 @@ Eigen::VectorXd ProjectToSpace(const ParameterSpace& space, const Eigen::VectorX
 }
 
 SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions& options) {
-  if (options.starts < 1) ThrowParameterError("starts", std::to_string(options.starts), "must be >= 1");
+  if (options.starts < 1)
+    ThrowParameterError("starts", std::to_string(options.starts), "must be >= 1");
   if (!(options.budget_s >= 0.0 && std::isfinite(options.budget_s))) {
-    ThrowParameterError("budget_s", FormatValue(options.budget_s),
-                        "must be finite and >= 0 (s of CPU time; 0: no time limit, the iteration cap and a counted "
-                        "screening bound the work)");
+    ThrowParameterError(
+        "budget_s", FormatValue(options.budget_s),
+        "must be finite and >= 0 (s of CPU time; 0: no time limit, the iteration cap and a counted "
+        "screening bound the work)");
   }
-  if (options.budget_s == 0.0 && options.screening_fraction > 0.0 && options.screening_samples == 0) {
-    ThrowParameterError("screening_fraction", FormatValue(options.screening_fraction),
-                        "is a share of budget_s, which is 0 (no time limit): give screening_samples instead");
+  if (options.budget_s == 0.0 && options.screening_fraction > 0.0 &&
+      options.screening_samples == 0) {
+    ThrowParameterError(
+        "screening_fraction", FormatValue(options.screening_fraction),
+        "is a share of budget_s, which is 0 (no time limit): give screening_samples instead");
   }
   if (options.max_iterations < 1) {
     ThrowParameterError("max_iterations", std::to_string(options.max_iterations), "must be >= 1");
   }
   if (options.screening_samples < 0) {
-    ThrowParameterError("screening_samples", std::to_string(options.screening_samples), "must be >= 0");
+    ThrowParameterError("screening_samples", std::to_string(options.screening_samples),
+                        "must be >= 0");
   }
-  if (options.vertex_steps < 0) ThrowParameterError("vertex_steps", std::to_string(options.vertex_steps), "must be >= 0");
+  if (options.vertex_steps < 0)
+    ThrowParameterError("vertex_steps", std::to_string(options.vertex_steps), "must be >= 0");
   if (!(options.screening_fraction >= 0.0 && options.screening_fraction <= 0.9)) {
-    ThrowParameterError("screening_fraction", FormatValue(options.screening_fraction), "must be in [0, 0.9]");
+    ThrowParameterError("screening_fraction", FormatValue(options.screening_fraction),
+                        "must be in [0, 0.9]");
   }
   const Clock::time_point begin = Clock::now();
   const ParameterSpace& space = problem.space();
@@ -454,10 +494,11 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   SearchResult result;
   result.method = "ipopt";
   result.objective = -std::numeric_limits<double>::infinity();
-  const Screening screening = Screen(problem, options, static_cast<std::size_t>(options.starts - 1));
+  const Screening screening =
+      Screen(problem, options, static_cast<std::size_t>(options.starts - 1));
   result.screened = screening.samples;
-  result.screened_best =
-      screening.best.empty() ? -std::numeric_limits<double>::infinity() : screening.best.front().first;
+  result.screened_best = screening.best.empty() ? -std::numeric_limits<double>::infinity()
+                                                : screening.best.front().first;
   result.screening_seconds = screening.seconds;
   result.evaluations += static_cast<int>(screening.samples);
   Clock::time_point last_report = begin;
@@ -470,30 +511,35 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
     // first, or (without screening) seeded points, alternately on the boundary (bang-bang) and
     // inside.
     const auto screened = static_cast<std::size_t>(start - 1);
-    Eigen::VectorXd p0 = start == 0 ? ProjectToSpace(space, Eigen::VectorXd::Zero(problem.num_parameters()))
-                         : screened < screening.best.size() ? screening.best[screened].second
-                                                            : RandomPoint(space, &rng, start % 2 == 1);
+    Eigen::VectorXd p0 =
+        start == 0 ? ProjectToSpace(space, Eigen::VectorXd::Zero(problem.num_parameters()))
+        : screened < screening.best.size() ? screening.best[screened].second
+                                           : RandomPoint(space, &rng, start % 2 == 1);
     if (start == 0) p0 = ProjectToSpace(space, p0 + 0.1 * RandomPoint(space, &rng, true));
     const Clock::time_point start_begin = Clock::now();
     auto on_iteration = [&](int iteration, double objective) {
       if (!options.progress || SecondsSince(last_report) < 1.0) return;
       last_report = Clock::now();
-      options.progress({start, options.starts, iteration, objective, result.objective, SecondsSince(begin)});
+      options.progress(
+          {start, options.starts, iteration, objective, result.objective, SecondsSince(begin)});
     };
-    Ipopt::SmartPtr<WorstCaseNlp> nlp = new WorstCaseNlp(problem, options.form, p0, on_iteration, options.stop);
+    Ipopt::SmartPtr<WorstCaseNlp> nlp =
+        new WorstCaseNlp(problem, options.form, p0, on_iteration, options.stop);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     app->Options()->SetIntegerValue("print_level", 0);
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
     app->Options()->SetNumericValue("tol", options.tolerance);
-    if (options.budget_s > 0.0) app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, share));
+    if (options.budget_s > 0.0)
+      app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, share));
     app->Options()->SetStringValue("mu_strategy", "adaptive");
     // L-BFGS on the epigraph reaches the worst value long before the dual infeasibility meets
     // tol: stop once the objective has settled.
     app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
     app->Options()->SetIntegerValue("acceptable_iter", 5);
-    app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_objective_change);
+    app->Options()->SetNumericValue("acceptable_obj_change_tol",
+                                    options.acceptable_objective_change);
     StartResult sr;
     if (app->Initialize() != Ipopt::Solve_Succeeded) {
       sr.status = "Ipopt_Initialize_Failed";
@@ -517,7 +563,8 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
     for (int step = 0; step < options.vertex_steps; ++step) {
       std::vector<double> g;
       problem.Samples(p, &g);
-      const int at = options.form == ObjectiveForm::kPeak ? ArgMax(g) : static_cast<int>(g.size()) - 1;
+      const int at =
+          options.form == ObjectiveForm::kPeak ? ArgMax(g) : static_cast<int>(g.size()) - 1;
       const Eigen::VectorXd grad = problem.WeightedGradient(p, {{at, 1.0}});
       ++result.gradients;
       const Eigen::VectorXd vertex = LinearisationMaximiser(space, grad, p);
@@ -538,7 +585,8 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
     result.starts.push_back(sr);
     if (options.progress) {
       last_report = Clock::now();
-      options.progress({start, options.starts, sr.iterations, sr.objective, result.objective, SecondsSince(begin)});
+      options.progress({start, options.starts, sr.iterations, sr.objective, result.objective,
+                        SecondsSince(begin)});
     }
   }
   result.stopped = Stopped(options.stop);
@@ -553,8 +601,9 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   return result;
 }
 
-SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
-                          long max_samples, const std::atomic<bool>* stop, int threads) {
+SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s,
+                          std::uint64_t seed, long max_samples, const std::atomic<bool>* stop,
+                          int threads) {
   if (max_samples <= 0) RequirePositive("budget_s", budget_s);
   const Clock::time_point begin = Clock::now();
   Random rng(seed);

@@ -43,7 +43,8 @@ class SampledProblem {
   /// g_0..g_S along the trajectory of p (double forward pass).
   virtual void Samples(const Eigen::VectorXd& p, std::vector<double>* g) const = 0;
   /// Exact gradient of sum_k c_k g_k with respect to p.
-  virtual Eigen::VectorXd WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const = 0;
+  virtual Eigen::VectorXd WeightedGradient(const Eigen::VectorXd& p,
+                                           const SampleWeights& c) const = 0;
   int num_parameters() const { return static_cast<int>(space().lower.size()); }
   /// Threads a gradient may use (its independent AutoDiff pieces), at least 1. Execution only:
   /// every result is the same bit for bit whatever the count.
@@ -57,7 +58,8 @@ class SampledProblem {
 enum class ObjectiveForm { kPeak, kFinal };
 
 /// The objective of p: max_k g_k (kPeak) or g_S (kFinal).
-double EvaluateObjective(const SampledProblem& problem, ObjectiveForm form, const Eigen::VectorXd& p);
+double EvaluateObjective(const SampledProblem& problem, ObjectiveForm form,
+                         const Eigen::VectorXd& p);
 
 /// Catmull-Rom interpolant of samples g_0..g_{S} at u = tau / period (clamped to [0, S]):
 /// fills the weights c_i of G = sum c_i g_i and dc_i/du. C1 in u; equal to g_k at u = k.
@@ -81,7 +83,7 @@ struct SearchProgress {
 
 struct SearchOptions {
   ObjectiveForm form{ObjectiveForm::kPeak};
-  int starts{4};            ///< seeded starts (start 0 is the zero signal when it lies in the box)
+  int starts{4};  ///< seeded starts (start 0 is the zero signal when it lies in the box)
   /// CPU time for all starts, split evenly (Ipopt's max_cpu_time per start). 0: no time limit,
   /// so max_iterations and screening_samples bound the work and the result is the same bit for
   /// bit run to run (`shoal worst-case`'s default).
@@ -99,8 +101,8 @@ struct SearchOptions {
   /// are often bang-bang, at corners a local ascent from one random point does not reach).
   /// screening_samples > 0: exactly that many points (bit-for-bit repeatable); 0: as many as fit
   /// in screening_fraction of budget_s (thread CPU time, at least one, at most 4096); the rest of
-  /// the budget is split over the starts. screening_fraction = 0 and screening_samples = 0 (the default): no
-  /// screening (`shoal worst-case` screens a quarter of its budget by default).
+  /// the budget is split over the starts. screening_fraction = 0 and screening_samples = 0 (the
+  /// default): no screening (`shoal worst-case` screens a quarter of its budget by default).
   long screening_samples{0};
   double screening_fraction{0.0};
   /// After each start, up to this many conditional-gradient (Frank-Wolfe) vertex steps: the
@@ -131,18 +133,18 @@ struct StartResult {
 };
 
 struct SearchResult {
-  std::string method;  ///< "ipopt" or "random"
+  std::string method;     ///< "ipopt" or "random"
   Eigen::VectorXd worst;  ///< the worst p found (inside the space)
   double objective{0.0};
   double peak_time{0.0};  ///< kPeak: time of the discrete peak from the window start (s)
   std::vector<StartResult> starts;
-  int evaluations{0};     ///< objective evaluations (forward passes)
-  int gradients{0};       ///< gradient evaluations (adjoint passes)
+  int evaluations{0};  ///< objective evaluations (forward passes)
+  int gradients{0};    ///< gradient evaluations (adjoint passes)
   double seconds{0.0};
-  long screened{0};                ///< Ipopt: points evaluated by the screening (SearchOptions)
-  double screened_best{0.0};       ///< the best of them (-inf without screening)
-  double screening_seconds{0.0};   ///< its thread CPU time
-  bool stopped{false};             ///< ended early by SearchOptions::stop: a partial search
+  long screened{0};               ///< Ipopt: points evaluated by the screening (SearchOptions)
+  double screened_best{0.0};      ///< the best of them (-inf without screening)
+  double screening_seconds{0.0};  ///< its thread CPU time
+  bool stopped{false};            ///< ended early by SearchOptions::stop: a partial search
 };
 
 /// @throws ParameterError if the options are invalid (starts < 1, budget < 0 or not finite,
@@ -156,7 +158,8 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
 /// is bit-for-bit repeatable. @throws ParameterError for a non-positive budget and no sample cap.
 /// `stop` as SearchOptions::stop; `threads` as SearchOptions::threads (with max_samples the
 /// result is the same whatever the count).
-SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s, std::uint64_t seed,
-                          long max_samples = 0, const std::atomic<bool>* stop = nullptr, int threads = 1);
+SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s,
+                          std::uint64_t seed, long max_samples = 0,
+                          const std::atomic<bool>* stop = nullptr, int threads = 1);
 
 }  // namespace shoal::checks

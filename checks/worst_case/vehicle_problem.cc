@@ -15,17 +15,22 @@ namespace shoal::checks {
 
 std::string_view ToString(WorstCaseObjective objective) {
   switch (objective) {
-    case WorstCaseObjective::kPeak: return "peak";
-    case WorstCaseObjective::kFinal: return "final";
-    case WorstCaseObjective::kLyapunovMargin: return "lyapunov-margin";
+    case WorstCaseObjective::kPeak:
+      return "peak";
+    case WorstCaseObjective::kFinal:
+      return "final";
+    case WorstCaseObjective::kLyapunovMargin:
+      return "lyapunov-margin";
   }
   return "?";
 }
 
 std::string_view ToString(BoundKind kind) {
   switch (kind) {
-    case BoundKind::kNorm: return "norm";
-    case BoundKind::kBox: return "box";
+    case BoundKind::kNorm:
+      return "norm";
+    case BoundKind::kBox:
+      return "box";
   }
   return "?";
 }
@@ -127,11 +132,13 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   if (index < 0) {
     std::string names;
     for (const VehicleConfig& v : scenario.vehicles) names += (names.empty() ? "" : ", ") + v.name;
-    ThrowParameterError(p + "vehicle", "\"" + c.vehicle + "\"", "no such vehicle; the scenario has: " + names);
+    ThrowParameterError(p + "vehicle", "\"" + c.vehicle + "\"",
+                        "no such vehicle; the scenario has: " + names);
   }
   const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(index)];
   const auto continuous_leader = [](const VehicleConfig& x) {
-    return x.role == VehicleRole::kLeader && x.controller == ControllerKind::kOuterInner && x.control_rate == 0.0;
+    return x.role == VehicleRole::kLeader && x.controller == ControllerKind::kOuterInner &&
+           x.control_rate == 0.0;
   };
   const bool follower = v.role == VehicleRole::kRelativePosition;
   if (follower) {
@@ -139,16 +146,19 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
       ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
                           "a follower in the search uses strategy 3 and its own USBL (no relay)");
     }
-    const int leader = FindVehicle(scenario, v.follower.follows.empty() ? "" : v.follower.follows[0]);
+    const int leader =
+        FindVehicle(scenario, v.follower.follows.empty() ? "" : v.follower.follows[0]);
     if (leader < 0 || !continuous_leader(scenario.vehicles[static_cast<std::size_t>(leader)])) {
-      ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
-                          "its leader must be a mission leader with the continuous outer-inner controller");
+      ThrowParameterError(
+          p + "vehicle", "\"" + v.name + "\"",
+          "its leader must be a mission leader with the continuous outer-inner controller");
     }
   } else if (!continuous_leader(v)) {
-    ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
-                        "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22) "
-                        "(controller.rate = 0; its model has no sample-and-hold) or a strategy-3 "
-                        "relative-position follower");
+    ThrowParameterError(
+        p + "vehicle", "\"" + v.name + "\"",
+        "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22) "
+        "(controller.rate = 0; its model has no sample-and-hold) or a strategy-3 "
+        "relative-position follower");
   }
   // The windows integrate the model (3.12)-(3.13) on the laws' tau: no thruster limits.
   for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
@@ -159,18 +169,22 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   }
   const bool manoeuvre = c.manoeuvre.enabled();
   if (c.signal == PerturbationSchedule::Kind::kNone && !manoeuvre) {
-    ThrowParameterError(p + "signal", "none", "must be estimate-error or current, or none with a leader manoeuvre");
+    ThrowParameterError(p + "signal", "none",
+                        "must be estimate-error or current, or none with a leader manoeuvre");
   }
   RequireNonNegative(p + "start", c.start);
   RequirePositive(p + "horizon", c.horizon);
-  if (c.intervals < 1) ThrowParameterError(p + "intervals", std::to_string(c.intervals), "must be >= 1");
+  if (c.intervals < 1)
+    ThrowParameterError(p + "intervals", std::to_string(c.intervals), "must be >= 1");
   if (c.signal != PerturbationSchedule::Kind::kNone) RequirePositive(p + "bound", c.bound);
   RequireNonNegative(p + "manoeuvre.speed", c.manoeuvre.speed);
   RequireNonNegative(p + "manoeuvre.rate", c.manoeuvre.rate);
   if (manoeuvre) {
     if (!(c.manoeuvre.speed > 0.0 && c.manoeuvre.rate > 0.0)) {
-      ThrowParameterError(p + "manoeuvre", "[" + FormatValue(c.manoeuvre.speed) + ", " + FormatValue(c.manoeuvre.rate) + "]",
-                          "give both bounds > 0: |dV| (m/s) and |dw| (rad/s)");
+      ThrowParameterError(
+          p + "manoeuvre",
+          "[" + FormatValue(c.manoeuvre.speed) + ", " + FormatValue(c.manoeuvre.rate) + "]",
+          "give both bounds > 0: |dV| (m/s) and |dw| (rad/s)");
     }
     if (!(c.manoeuvre.speed < scenario.mission.speed)) {
       ThrowParameterError(p + "manoeuvre.speed", FormatValue(c.manoeuvre.speed),
@@ -184,16 +198,18 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   if (follower && c.objective == WorstCaseObjective::kLyapunovMargin) {
     ThrowParameterError(p + "objective", "lyapunov-margin", "followers: peak or final");
   }
-  if (!(c.theta > 0.0 && c.theta < 1.0)) ThrowParameterError(p + "theta", FormatValue(c.theta), "must be in (0, 1)");
+  if (!(c.theta > 0.0 && c.theta < 1.0))
+    ThrowParameterError(p + "theta", FormatValue(c.theta), "must be in (0, 1)");
   const double dt = scenario.dt;
   if (!IsMultiple(c.start, dt)) {
-    ThrowParameterError(p + "start", FormatValue(c.start), "must be a whole multiple of dt = " + FormatValue(dt) + " s");
+    ThrowParameterError(p + "start", FormatValue(c.start),
+                        "must be a whole multiple of dt = " + FormatValue(dt) + " s");
   }
   const double interval = c.horizon / c.intervals;
   if (!IsMultiple(interval, dt) || interval < dt * (1.0 - 1e-9)) {
     ThrowParameterError(p + "horizon", FormatValue(c.horizon),
-                        "horizon / intervals = " + FormatValue(interval) + " s must be a whole multiple of dt = " +
-                            FormatValue(dt) + " s");
+                        "horizon / intervals = " + FormatValue(interval) +
+                            " s must be a whole multiple of dt = " + FormatValue(dt) + " s");
   }
   const double end = EffectiveDuration(scenario);
   if (c.start + c.horizon > end + 1e-9) {
@@ -203,15 +219,18 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   }
   bool any_box = false;
   for (int i = 0; i < 6; ++i) {
-    RequireNonNegative(p + "initial_box[" + std::to_string(i) + "]", c.initial_box[static_cast<std::size_t>(i)]);
+    RequireNonNegative(p + "initial_box[" + std::to_string(i) + "]",
+                       c.initial_box[static_cast<std::size_t>(i)]);
     any_box = any_box || c.initial_box[static_cast<std::size_t>(i)] > 0.0;
   }
   if (any_box && c.start != 0.0) {
-    ThrowParameterError(p + "start", FormatValue(c.start),
-                        "an initial-condition box needs start = 0 (the replay sets the initial state)");
+    ThrowParameterError(
+        p + "start", FormatValue(c.start),
+        "an initial-condition box needs start = 0 (the replay sets the initial state)");
   }
   if (any_box && follower) {
-    ThrowParameterError(p + "initial_box", "nonzero", "leaders only (a follower's observer starts from its first fix)");
+    ThrowParameterError(p + "initial_box", "nonzero",
+                        "leaders only (a follower's observer starts from its first fix)");
   }
 }
 
@@ -219,7 +238,8 @@ WindowProblem::WindowProblem(const Scenario& scenario, const WorstCaseConfig& co
     : scenario_(scenario), config_(config) {
   ValidateWorstCaseConfig(scenario, config);
   vehicle_index_ = config.vehicle.empty() ? 0 : FindVehicle(scenario, config.vehicle);
-  manoeuvre_index_ = is_follower() ? FindVehicle(scenario, vehicle().follower.follows[0]) : vehicle_index_;
+  manoeuvre_index_ =
+      is_follower() ? FindVehicle(scenario, vehicle().follower.follows[0]) : vehicle_index_;
   first_step_ = Steps(config.start, scenario.dt);
   steps_ = static_cast<int>(Steps(config.horizon, scenario.dt));
   const bool signal = config.signal != PerturbationSchedule::Kind::kNone;
@@ -267,7 +287,8 @@ int WindowProblem::Block(int k) const {
 }
 
 ObjectiveForm WindowProblem::form() const {
-  return config_.objective == WorstCaseObjective::kFinal ? ObjectiveForm::kFinal : ObjectiveForm::kPeak;
+  return config_.objective == WorstCaseObjective::kFinal ? ObjectiveForm::kFinal
+                                                         : ObjectiveForm::kPeak;
 }
 
 double WindowProblem::ReportedObjective(double search_value) const {
@@ -275,19 +296,22 @@ double WindowProblem::ReportedObjective(double search_value) const {
 }
 
 std::vector<Vector2<double>> WindowProblem::SignalValues(const Eigen::VectorXd& p) const {
-  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals), Vector2<double>::Zero());
+  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals),
+                                 Vector2<double>::Zero());
   if (config_.signal == PerturbationSchedule::Kind::kNone) return w;
-  for (int j = 0; j < config_.intervals; ++j) w[static_cast<std::size_t>(j)] = Vector2<double>(p(2 * j), p(2 * j + 1));
+  for (int j = 0; j < config_.intervals; ++j)
+    w[static_cast<std::size_t>(j)] = Vector2<double>(p(2 * j), p(2 * j + 1));
   return w;
 }
 
 std::vector<Vector2<double>> WindowProblem::ManoeuvreValues(const Eigen::VectorXd& p) const {
-  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals), Vector2<double>::Zero());
+  std::vector<Vector2<double>> w(static_cast<std::size_t>(config_.intervals),
+                                 Vector2<double>::Zero());
   if (!config_.manoeuvre.enabled()) return w;
   const int o = manoeuvre_offset();
   for (int j = 0; j < config_.intervals; ++j) {
-    w[static_cast<std::size_t>(j)] =
-        Vector2<double>(p(o + 2 * j) * config_.manoeuvre.speed, p(o + 2 * j + 1) * config_.manoeuvre.rate);
+    w[static_cast<std::size_t>(j)] = Vector2<double>(p(o + 2 * j) * config_.manoeuvre.speed,
+                                                     p(o + 2 * j + 1) * config_.manoeuvre.rate);
   }
   return w;
 }
@@ -333,7 +357,8 @@ Scenario WindowProblem::ReplayScenario(const Eigen::VectorXd& p) const {
 }
 
 double WindowProblem::ObjectiveFromSimulation(const SimulationResult& result) const {
-  if (config_.objective == WorstCaseObjective::kLyapunovMargin) return std::numeric_limits<double>::quiet_NaN();
+  if (config_.objective == WorstCaseObjective::kLyapunovMargin)
+    return std::numeric_limits<double>::quiet_NaN();
   const std::string& name = vehicle().name;
   const std::vector<double>& ex = result.Column(name + "/e_x");
   const std::vector<double>& ey = result.Column(name + "/e_y");
@@ -342,7 +367,9 @@ double WindowProblem::ObjectiveFromSimulation(const SimulationResult& result) co
   double last = std::numeric_limits<double>::quiet_NaN();
   const double half = 0.5 * scenario_.dt;
   for (std::size_t k = 0; k < result.time.size(); ++k) {
-    if (result.time[k] < config_.start - half || result.time[k] > config_.start + config_.horizon + half) continue;
+    if (result.time[k] < config_.start - half ||
+        result.time[k] > config_.start + config_.horizon + half)
+      continue;
     last = std::hypot(ex[k] - delta, ey[k]);
     peak = std::max(peak, last);
   }
@@ -352,7 +379,8 @@ double WindowProblem::ObjectiveFromSimulation(const SimulationResult& result) co
 VehicleWindowProblem::VehicleWindowProblem(const Scenario& scenario, const WorstCaseConfig& config)
     : WindowProblem(scenario, config) {
   if (is_follower()) {
-    ThrowParameterError("worst_case.vehicle", "\"" + vehicle().name + "\"", "a leader (followers: FollowerWindowProblem)");
+    ThrowParameterError("worst_case.vehicle", "\"" + vehicle().name + "\"",
+                        "a leader (followers: FollowerWindowProblem)");
   }
   impl_ = std::make_unique<Impl>(*this, scenario_, vehicle(), config_);
   // The nominal run up to the window: the signal is zero there, as in Simulate.
@@ -360,7 +388,8 @@ VehicleWindowProblem::VehicleWindowProblem(const Scenario& scenario, const Worst
   z.head<6>() = vehicle().initial;
   const Impl& m = *impl_;
   const W<double> zero = W<double>::Zero();
-  for (long k = 0; k < first_step_; ++k) z = m.loop.Step<double>(static_cast<double>(k) * m.dt, m.dt, z, zero);
+  for (long k = 0; k < first_step_; ++k)
+    z = m.loop.Step<double>(static_cast<double>(k) * m.dt, m.dt, z, zero);
   start_state_ = z.head<6>();
 }
 
@@ -373,7 +402,8 @@ void VehicleWindowProblem::Samples(const Eigen::VectorXd& p, std::vector<double>
   AdjointTrajectory<9, 4>::Forward(*impl_, z0, Inputs(p), &states, g);
 }
 
-Eigen::VectorXd VehicleWindowProblem::WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const {
+Eigen::VectorXd VehicleWindowProblem::WeightedGradient(const Eigen::VectorXd& p,
+                                                       const SampleWeights& c) const {
   std::vector<W<double>> grad_w;
   Z<double> grad_z0;
   Z<double> z0 = Z<double>::Zero();
@@ -386,8 +416,8 @@ Eigen::VectorXd VehicleWindowProblem::WeightedGradient(const Eigen::VectorXd& p,
     for (std::size_t j = 0; j < inputs.size(); ++j) signal[j] = inputs[j].head<2>();
     std::vector<Vector2<double>> grad_signal;
     Vector6<double> grad_x0;
-    AdjointTrajectory<6, 2>::Gradient(ReducedSystem{*impl_}, Vector6<double>(z0.head<6>()), signal, c, &grad_signal,
-                                      &grad_x0, threads());
+    AdjointTrajectory<6, 2>::Gradient(ReducedSystem{*impl_}, Vector6<double>(z0.head<6>()), signal,
+                                      c, &grad_signal, &grad_x0, threads());
     grad_w.assign(inputs.size(), W<double>::Zero());
     for (std::size_t j = 0; j < inputs.size(); ++j) grad_w[j].head<2>() = grad_signal[j];
     grad_z0.setZero();
@@ -426,7 +456,8 @@ WindowTrajectory VehicleWindowProblem::Trajectory(const Eigen::VectorXd& p) cons
     // (4.12): w = Gamma u_tilde + [0, v] - R^T d_tilde.
     const Vector2<double> d_tilde = m.loop.DTilde<double>(t, z, w);
     const Vector2<double> gamma_u(u_tilde(0), -vehicle().outer.delta * u_tilde(1));
-    const Vector2<double> iss = gamma_u + Vector2<double>(0.0, z(4)) - Rotation(z(2)).transpose() * d_tilde;
+    const Vector2<double> iss =
+        gamma_u + Vector2<double>(0.0, z(4)) - Rotation(z(2)).transpose() * d_tilde;
     out.t.push_back(t);
     out.x.push_back(z.head<6>());
     out.disturbance.push_back(w.head<2>());

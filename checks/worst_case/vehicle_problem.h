@@ -27,9 +27,9 @@
 namespace shoal::checks {
 
 enum class WorstCaseObjective {
-  kPeak,             ///< max over the window of |e'|
-  kFinal,            ///< |e'| at the end of the window
-  kLyapunovMargin,   ///< min over the window of the decrease margin of Prop. 4.2 (minimised)
+  kPeak,            ///< max over the window of |e'|
+  kFinal,           ///< |e'| at the end of the window
+  kLyapunovMargin,  ///< min over the window of the decrease margin of Prop. 4.2 (minimised)
 };
 enum class BoundKind {
   kNorm,  ///< |value_j| <= bound on every interval
@@ -51,7 +51,8 @@ struct ManoeuvreBounds {
 /// Where the sandwich's certificate takes its input bounds from.
 enum class CertificateInputs {
   kMeasured,  ///< along the worst trajectory: a valid certificate for the signal found
-  kNominal,   ///< along the zero-signal run, as `shoal certify` measures them: the search may break it
+  kNominal,   ///< along the zero-signal run, as `shoal certify` measures them: the search may break
+              ///< it
 };
 
 std::string_view ToString(CertificateInputs inputs);
@@ -66,7 +67,7 @@ struct WorstCaseConfig {
   double horizon{60.0};  ///< window length (s), a multiple of intervals * dt
   int intervals{40};     ///< pieces of the signal; 2 parameters each (and 2 for a manoeuvre)
   BoundKind bound_kind{BoundKind::kNorm};
-  double bound{0.02};    ///< m/s, > 0 (unused when signal = kNone)
+  double bound{0.02};  ///< m/s, > 0 (unused when signal = kNone)
   /// The manoeuvre of the vehicle's own target (a leader) or of its leader's (a follower).
   ManoeuvreBounds manoeuvre;
   /// Half-widths of a box of initial states around the scenario's [x, y, psi, u, v, r] (m, rad,
@@ -74,7 +75,8 @@ struct WorstCaseConfig {
   /// `initial`). Leaders only.
   std::array<double, 6> initial_box{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   WorstCaseObjective objective{WorstCaseObjective::kPeak};
-  double theta{0.5};     ///< 0 < theta < 1: the split of (4.16)-(4.17), for the margin and the sandwich
+  double theta{
+      0.5};  ///< 0 < theta < 1: the split of (4.16)-(4.17), for the margin and the sandwich
   CertificateInputs certificate{CertificateInputs::kMeasured};
 };
 
@@ -86,16 +88,17 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& co
 
 /// The window's trajectory for one parameter vector, at every integration step.
 struct WindowTrajectory {
-  std::vector<double> t;                        ///< absolute time (s)
-  std::vector<Vector6<double>> x;               ///< the searched vehicle's [x, y, psi, u, v, r]
-  std::vector<Vector2<double>> disturbance;     ///< the signal's value held over step k ({I}, m/s)
-  std::vector<Vector2<double>> manoeuvre;       ///< the manoeuvre's [dV, dw] held over step k
-  std::vector<Vector2<double>> e_prime;         ///< (4.6)
-  std::vector<Vector2<double>> u_tilde;         ///< [u - u_d, r - r_d]
-  std::vector<Vector2<double>> d_tilde;         ///< the true d - d_hat ({I}, m/s)
-  std::vector<Vector2<double>> w;               ///< the ISS input (4.12) with the true d_tilde
+  std::vector<double> t;                     ///< absolute time (s)
+  std::vector<Vector6<double>> x;            ///< the searched vehicle's [x, y, psi, u, v, r]
+  std::vector<Vector2<double>> disturbance;  ///< the signal's value held over step k ({I}, m/s)
+  std::vector<Vector2<double>> manoeuvre;    ///< the manoeuvre's [dV, dw] held over step k
+  std::vector<Vector2<double>> e_prime;      ///< (4.6)
+  std::vector<Vector2<double>> u_tilde;      ///< [u - u_d, r - r_d]
+  std::vector<Vector2<double>> d_tilde;      ///< the true d - d_hat ({I}, m/s)
+  std::vector<Vector2<double>> w;            ///< the ISS input (4.12) with the true d_tilde
   std::vector<double> e_prime_norm;
-  std::vector<double> lyapunov_margin;          ///< -(V_dot + (1 - theta) e'^T K tanh(e'/n)); NaN for followers
+  std::vector<double>
+      lyapunov_margin;  ///< -(V_dot + (1 - theta) e'^T K tanh(e'/n)); NaN for followers
   /// Followers: |Vc_hat - Vc| (the observer's error, what `shoal certify` measures as d_tilde).
   std::vector<double> observer_error;
 };
@@ -115,7 +118,8 @@ class WindowProblem : public SampledProblem {
   /// The search's objective form: kFinal for kFinal, else kPeak (the margin is searched as the
   /// peak of its negative).
   ObjectiveForm form() const;
-  /// The reported objective from the search's value: |e'| (m), or the margin (its sign flipped back).
+  /// The reported objective from the search's value: |e'| (m), or the margin (its sign flipped
+  /// back).
   double ReportedObjective(double search_value) const;
 
   virtual WindowTrajectory Trajectory(const Eigen::VectorXd& p) const = 0;
@@ -187,6 +191,7 @@ class VehicleWindowProblem : public WindowProblem {
 /// The problem for the configured vehicle: VehicleWindowProblem for a leader,
 /// FollowerWindowProblem (follower_problem.h) for a relative-position follower.
 /// @throws ParameterError as ValidateWorstCaseConfig.
-std::unique_ptr<WindowProblem> MakeWindowProblem(const Scenario& scenario, const WorstCaseConfig& config);
+std::unique_ptr<WindowProblem> MakeWindowProblem(const Scenario& scenario,
+                                                 const WorstCaseConfig& config);
 
 }  // namespace shoal::checks

@@ -24,16 +24,18 @@ char* FormatInto(double value, char (&buffer)[32]) {
   // falls on its narrow side: the check below then moves on to P + 1. to_chars in general format
   // with a precision writes the bytes of printf's %.pg. Two or three conversions and a
   // from_chars instead of up to twelve snprintf and strtod pairs (issue 20).
-  const std::to_chars_result shortest = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::scientific);
+  const std::to_chars_result shortest =
+      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::scientific);
   int digits = 0;
-  for (const char* p = buffer; p != shortest.ptr && *p != 'e'; ++p) digits += (*p >= '0' && *p <= '9') ? 1 : 0;
+  for (const char* p = buffer; p != shortest.ptr && *p != 'e'; ++p)
+    digits += (*p >= '0' && *p <= '9') ? 1 : 0;
   // Only a power of two (a zero significand field) has a lopsided interval.
   std::uint64_t bits = 0;
   std::memcpy(&bits, &value, sizeof(bits));
   const bool lopsided = (bits & ((std::uint64_t{1} << 52) - 1)) == 0;
   for (int precision = digits > 6 ? digits : 6;; ++precision) {
-    const std::to_chars_result out =
-        std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, precision);
+    const std::to_chars_result out = std::to_chars(buffer, buffer + sizeof(buffer), value,
+                                                   std::chars_format::general, precision);
     if (!lopsided || precision >= 17) return out.ptr;
     double back = 0.0;
     std::from_chars(buffer, out.ptr, back);
@@ -53,8 +55,7 @@ void AppendValue(std::string& out, double value) {
   out.append(buffer, FormatInto(value, buffer));
 }
 
-void ThrowParameterError(std::string_view field, std::string_view value,
-                         std::string_view allowed) {
+void ThrowParameterError(std::string_view field, std::string_view value, std::string_view allowed) {
   std::string message(field);
   message += " = ";
   message += value;

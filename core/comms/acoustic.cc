@@ -14,7 +14,8 @@ void ValidateAcousticConfig(const AcousticConfig& c, const std::string& prefix) 
   }
   RequireFinite(prefix + ".loss_probability", c.loss_probability);
   if (c.loss_probability < 0.0 || c.loss_probability > 1.0) {
-    ThrowParameterError(prefix + ".loss_probability", FormatValue(c.loss_probability), "must be in [0, 1]");
+    ThrowParameterError(prefix + ".loss_probability", FormatValue(c.loss_probability),
+                        "must be in [0, 1]");
   }
   RequireNonNegative(prefix + ".burst_start", c.burst_start);
   RequireNonNegative(prefix + ".burst_duration", c.burst_duration);

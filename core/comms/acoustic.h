@@ -15,22 +15,23 @@ namespace shoal {
 /// quantised "with non-negligible quantisation steps" (Sec. 6.2) without the steps; the steps,
 /// delays and losses below are documented assumptions (docs/realism.md).
 struct AcousticConfig {
-  double cycle{5.0};              ///< TDMA cycle (s), thesis Sec. 6.2
-  double sound_speed{1500.0};     ///< speed of sound (m/s): propagation delay = range / c
-  double processing_delay{0.5};   ///< decoding and hand-over after reception (s)
-  double loss_probability{0.0};   ///< each message is lost independently with this probability
-  double burst_start{0.0};        ///< every message received in [start, start + duration) is lost (s)
-  double burst_duration{0.0};     ///< s; 0 = no burst
-  double q_position{0.1};         ///< quantisation step of relayed positions (m)
-  double q_speed{0.01};           ///< of V_L (m/s)
+  double cycle{5.0};             ///< TDMA cycle (s), thesis Sec. 6.2
+  double sound_speed{1500.0};    ///< speed of sound (m/s): propagation delay = range / c
+  double processing_delay{0.5};  ///< decoding and hand-over after reception (s)
+  double loss_probability{0.0};  ///< each message is lost independently with this probability
+  double burst_start{0.0};     ///< every message received in [start, start + duration) is lost (s)
+  double burst_duration{0.0};  ///< s; 0 = no burst
+  double q_position{0.1};      ///< quantisation step of relayed positions (m)
+  double q_speed{0.01};        ///< of V_L (m/s)
   double q_angle{0.0087266462599716477};  ///< of chi_L and psi_M (rad; 0.5 deg)
-  double q_rate{0.0005};          ///< of w_L (rad/s)
-  double q_range{0.05};           ///< of ranges and the baseline (m)
+  double q_rate{0.0005};                  ///< of w_L (rad/s)
+  double q_range{0.05};                   ///< of ranges and the baseline (m)
 };
 
 /// @throws ParameterError naming "<prefix>.<field>" unless cycle, sound_speed > 0, delays and
 /// steps >= 0, 0 <= loss_probability <= 1, burst fields >= 0 (all finite).
-void ValidateAcousticConfig(const AcousticConfig& config, const std::string& prefix = "realism.acoustic");
+void ValidateAcousticConfig(const AcousticConfig& config,
+                            const std::string& prefix = "realism.acoustic");
 
 /// x rounded to the nearest multiple of `step` (step 0: x unchanged). Non-finite x stays so.
 inline double Quantize(double x, double step) {

@@ -59,12 +59,12 @@ Vector2<T> CalcCommandRate(const OuterLoopGains<T>& gains, const Vector2<T>& e_p
 /// V_dot is affine in the inputs R^T d_tilde and R^T d_hat_dot; the two gradients are exact.
 template <typename T>
 struct ClosedLoopRates {
-  Vector2<T> e_prime_dot;   ///< (4.7)
-  Vector3<T> nu_tilde_dot;  ///< (4.23)
-  Vector2<T> command;       ///< [u_d, r_d] (4.11)
-  Vector2<T> command_rate;  ///< [u_d_dot, r_d_dot] (4.24)
-  T lyapunov;               ///< V (4.29)
-  T lyapunov_rate;          ///< V_dot (4.30), exact (no norm bound)
+  Vector2<T> e_prime_dot;              ///< (4.7)
+  Vector3<T> nu_tilde_dot;             ///< (4.23)
+  Vector2<T> command;                  ///< [u_d, r_d] (4.11)
+  Vector2<T> command_rate;             ///< [u_d_dot, r_d_dot] (4.24)
+  T lyapunov;                          ///< V (4.29)
+  T lyapunov_rate;                     ///< V_dot (4.30), exact (no norm bound)
   Vector2<T> lyapunov_rate_d_tilde;    ///< dV_dot / d(R^T d_tilde)
   Vector2<T> lyapunov_rate_d_hat_dot;  ///< dV_dot / d(R^T d_hat_dot)
 };
@@ -74,7 +74,8 @@ struct ClosedLoopRates {
 /// InnerLoopController), the model (3.13) (CalcNuDot), (4.7) and (4.24). With d = d_hat + d_tilde.
 /// Allocation-free; never throws for double.
 template <typename T>
-ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
+ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer,
+                                       const InnerLoopController<T>& inner,
                                        const Vector2<T>& e_prime, const Vector3<T>& nu_tilde,
                                        const Vector2<T>& d_hat_B, const Vector2<T>& d_tilde_B,
                                        const Vector2<T>& d_hat_dot_B) {
@@ -91,7 +92,8 @@ ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer, cons
   const Vector2<T> d_B = d_hat_B + d_tilde_B;
   out.e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, d_B);
   out.command_rate = CalcCommandRate(gains, e_prime, out.e_prime_dot, nu(2), d_hat_B, d_hat_dot_B);
-  out.nu_tilde_dot = Vector3<T>(T(nu_dot(0) - out.command_rate(0)), nu_dot(1), T(nu_dot(2) - out.command_rate(1)));
+  out.nu_tilde_dot =
+      Vector3<T>(T(nu_dot(0) - out.command_rate(0)), nu_dot(1), T(nu_dot(2) - out.command_rate(1)));
   // M nu_tilde, M = diag(m_u, m_v, m_r).
   const T m_u = model.m_u();
   const T m_v = model.m_v();
@@ -131,7 +133,8 @@ struct PathFrameTarget {
   Vector2<T> d_hat_B;
 };
 template <typename T>
-PathFrameTarget<T> CalcPathFrameTarget(const T& phi, const T& speed, const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+PathFrameTarget<T> CalcPathFrameTarget(const T& phi, const T& speed, const Vector2<T>& current_P,
+                                       const Vector2<T>& d_tilde_B) {
   using std::cos;
   using std::sin;
   const T c = cos(phi);
@@ -156,17 +159,21 @@ PathFrameTarget<T> CalcPathFrameTarget(const T& phi, const T& speed, const Vecto
 ///   R(psi)^T d_dot = R(phi)^T [0, kappa V^2]  (the current is constant, pd_ddot = chi_dot V n),
 ///   phi_dot = r - kappa V.
 /// The vehicle's estimate is d_hat = d - d_tilde with `d_tilde_B` = R(psi)^T d_tilde at this
-/// instant; d_tilde is taken constant in {I}, so d_hat_dot = d_dot. Unlike (4.29) with R^T d_hat free in a disk, the heading feedback of (4.11)
-/// through R(psi)^T d_hat is kept, which is what stabilises the loop on a moving target.
+/// instant; d_tilde is taken constant in {I}, so d_hat_dot = d_dot. Unlike (4.29) with R^T d_hat
+/// free in a disk, the heading feedback of (4.11) through R(psi)^T d_hat is kept, which is what
+/// stabilises the loop on a moving target.
 template <typename T>
-Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
-                              const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
+Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer,
+                              const InnerLoopController<T>& inner, const Vector6<T>& x,
+                              const T& speed, const T& curvature, const Vector2<T>& current_P,
                               const Vector2<T>& d_tilde_B) {
-  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(5), speed, current_P, d_tilde_B);
+  const internal::PathFrameTarget<T> target =
+      internal::CalcPathFrameTarget(x(5), speed, current_P, d_tilde_B);
   const T lateral = T(curvature * speed) * speed;
   const Vector2<T> d_dot_B(T(target.s * lateral), T(target.c * lateral));
-  const ClosedLoopRates<T> rates = CalcClosedLoopRates(outer, inner, Vector2<T>(x(0), x(1)), Vector3<T>(x(2), x(3), x(4)),
-                                                       target.d_hat_B, d_tilde_B, d_dot_B);
+  const ClosedLoopRates<T> rates =
+      CalcClosedLoopRates(outer, inner, Vector2<T>(x(0), x(1)), Vector3<T>(x(2), x(3), x(4)),
+                          target.d_hat_B, d_tilde_B, d_dot_B);
   const T r = T(x(4) + rates.command(1));
   Vector6<T> out;
   out << rates.e_prime_dot(0), rates.e_prime_dot(1), rates.nu_tilde_dot(0), rates.nu_tilde_dot(1),
@@ -179,11 +186,14 @@ Vector6<T> CalcPathFrameRates(const OuterLoopController<T>& outer, const InnerLo
 /// R(psi)^T d_hat = R(phi)^T ([V, 0] - c) - d_tilde_B (as CalcPathFrameRates). What a sampled
 /// vehicle holds between samples (CalcPathFrameHeldRates).
 template <typename T>
-Vector2<T> CalcPathFrameCommand(const OuterLoopController<T>& outer, const Vector6<T>& x, const T& speed,
-                                const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
-  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
+Vector2<T> CalcPathFrameCommand(const OuterLoopController<T>& outer, const Vector6<T>& x,
+                                const T& speed, const Vector2<T>& current_P,
+                                const Vector2<T>& d_tilde_B) {
+  const internal::PathFrameTarget<T> target =
+      internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
   const Vector2<T> e(T(x(0) + outer.gains().delta), x(1));
-  const OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), target.d_hat_B);  // (4.11) in {B}
+  const OuterLoopCommand<T> cmd =
+      outer.CalcControlFromError(e, T(0.0), target.d_hat_B);  // (4.11) in {B}
   return Vector2<T>(cmd.u_d, cmd.r_d);
 }
 
@@ -191,11 +201,13 @@ namespace internal {
 // CalcPathFramePhysicalRates and CalcPathFrameHeldRates: the inner law tracks the command of (4.11)
 // at x plus `hold_offset` when it is given (the sampled-data loop), the command itself when not.
 template <typename T>
-Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
-                                  const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
+Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer,
+                                  const InnerLoopController<T>& inner, const Vector6<T>& x,
+                                  const T& speed, const T& curvature, const Vector2<T>& current_P,
                                   const Vector2<T>& d_tilde_B, const Vector2<T>* hold_offset) {
   const OuterLoopGains<T>& gains = outer.gains();
-  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
+  const internal::PathFrameTarget<T> target =
+      internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
   const Vector2<T> e_prime(x(0), x(1));
   const Vector2<T> e(T(e_prime(0) + gains.delta), e_prime(1));
   OuterLoopCommand<T> cmd = outer.CalcControlFromError(e, T(0.0), target.d_hat_B);  // (4.11) in {B}
@@ -206,9 +218,11 @@ Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer, const Inn
   const Vector3<T> nu(x(2), x(3), x(5));
   const Vector2<T> tau = inner.CalcControl(nu, cmd.u_d, cmd.r_d);  // (4.22)
   const Vector3<T> nu_dot = CalcNuDot(inner.model(), nu, tau);     // (3.13)
-  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, target.d_B);  // (4.7)
+  const Vector2<T> e_prime_dot =
+      CalcShiftedErrorRate(e_prime, nu, gains.delta, target.d_B);  // (4.7)
   Vector6<T> out;
-  out << e_prime_dot(0), e_prime_dot(1), nu_dot(0), nu_dot(1), T(x(5) - T(curvature * speed)), nu_dot(2);
+  out << e_prime_dot(0), e_prime_dot(1), nu_dot(0), nu_dot(1), T(x(5) - T(curvature * speed)),
+      nu_dot(2);
   return out;
 }
 }  // namespace internal
@@ -221,10 +235,12 @@ Vector6<T> PathFramePhysicalRates(const OuterLoopController<T>& outer, const Inn
 /// CalcPathFrameRates under the change of variables u = u_tilde + u_d, r = r_tilde + r_d. The
 /// closed-loop certificate (proofs/closed_loop.h) encloses it; inputs as CalcPathFrameRates.
 template <typename T>
-Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
-                                      const Vector6<T>& x, const T& speed, const T& curvature,
+Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer,
+                                      const InnerLoopController<T>& inner, const Vector6<T>& x,
+                                      const T& speed, const T& curvature,
                                       const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
-  return internal::PathFramePhysicalRates<T>(outer, inner, x, speed, curvature, current_P, d_tilde_B, nullptr);
+  return internal::PathFramePhysicalRates<T>(outer, inner, x, speed, curvature, current_P,
+                                             d_tilde_B, nullptr);
 }
 
 /// The sampled-data loop of issue 16 (docs/sampled.md): (4.11) evaluated at the sample instants
@@ -233,28 +249,33 @@ Vector6<T> CalcPathFramePhysicalRates(const OuterLoopController<T>& outer, const
 /// [u_d, r_d](x_k) = [u_d, r_d](x) + hold_offset, hold_offset = [u_d, r_d](x_k) - [u_d, r_d](x):
 /// the certificate (proofs/closed_loop.h, period > 0) encloses hold_offset over each box.
 template <typename T>
-Vector6<T> CalcPathFrameHeldRates(const OuterLoopController<T>& outer, const InnerLoopController<T>& inner,
-                                  const Vector6<T>& x, const T& speed, const T& curvature, const Vector2<T>& current_P,
+Vector6<T> CalcPathFrameHeldRates(const OuterLoopController<T>& outer,
+                                  const InnerLoopController<T>& inner, const Vector6<T>& x,
+                                  const T& speed, const T& curvature, const Vector2<T>& current_P,
                                   const Vector2<T>& d_tilde_B, const Vector2<T>& hold_offset) {
-  return internal::PathFramePhysicalRates<T>(outer, inner, x, speed, curvature, current_P, d_tilde_B, &hold_offset);
+  return internal::PathFramePhysicalRates<T>(outer, inner, x, speed, curvature, current_P,
+                                             d_tilde_B, &hold_offset);
 }
 
 /// (4.24) along the path-frame loop: d/dt [u_d, r_d] of (4.11) at x = [e'_x, e'_y, u, v, phi, r],
-/// with e'_dot from (4.7) in the vehicle's own velocities, R(psi)^T d_hat = R(phi)^T ([V, 0] - c) - d_tilde_B
-/// and R(psi)^T d_hat_dot = R(phi)^T [0, kappa V^2] (the current and d_tilde constant in {I}, as
-/// CalcPathFrameRates). It depends on the state only, not on the command the inner loop tracks:
-/// under a zero-order hold the command's drift since the last sample is minus its integral.
+/// with e'_dot from (4.7) in the vehicle's own velocities, R(psi)^T d_hat = R(phi)^T ([V, 0] - c) -
+/// d_tilde_B and R(psi)^T d_hat_dot = R(phi)^T [0, kappa V^2] (the current and d_tilde constant in
+/// {I}, as CalcPathFrameRates). It depends on the state only, not on the command the inner loop
+/// tracks: under a zero-order hold the command's drift since the last sample is minus its integral.
 template <typename T>
-Vector2<T> CalcPathFrameCommandRate(const OuterLoopController<T>& outer, const Vector6<T>& x, const T& speed,
-                                    const T& curvature, const Vector2<T>& current_P, const Vector2<T>& d_tilde_B) {
+Vector2<T> CalcPathFrameCommandRate(const OuterLoopController<T>& outer, const Vector6<T>& x,
+                                    const T& speed, const T& curvature, const Vector2<T>& current_P,
+                                    const Vector2<T>& d_tilde_B) {
   const OuterLoopGains<T>& gains = outer.gains();
-  const internal::PathFrameTarget<T> target = internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
+  const internal::PathFrameTarget<T> target =
+      internal::CalcPathFrameTarget(x(4), speed, current_P, d_tilde_B);
   const T lateral = T(curvature * speed) * speed;
   const Vector2<T> d_dot_B(T(target.s * lateral), T(target.c * lateral));
   const Vector2<T> e_prime(x(0), x(1));
   const Vector3<T> nu(x(2), x(3), x(5));
-  const Vector2<T> e_prime_dot = CalcShiftedErrorRate(e_prime, nu, gains.delta, target.d_B);  // (4.7)
-  return CalcCommandRate(gains, e_prime, e_prime_dot, x(5), target.d_hat_B, d_dot_B);        // (4.24)
+  const Vector2<T> e_prime_dot =
+      CalcShiftedErrorRate(e_prime, nu, gains.delta, target.d_B);                      // (4.7)
+  return CalcCommandRate(gains, e_prime, e_prime_dot, x(5), target.d_hat_B, d_dot_B);  // (4.24)
 }
 
 }  // namespace shoal

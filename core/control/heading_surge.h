@@ -15,9 +15,9 @@ namespace shoal {
 template <typename T = double>
 struct HeadingSurgeGains {
   Matrix2<T> K{Matrix2<T>::Identity() * T(0.5)};  ///< K = K^T > 0 (1/s)
-  T n{5.0};               ///< saturation scale (m)
-  T hold_enter{0.02};     ///< lambda: psi_d is held once |V_d| < hold_enter (m/s)
-  T hold_exit{0.05};      ///< and released once |V_d| > hold_exit (hysteresis) (m/s)
+  T n{5.0};                                       ///< saturation scale (m)
+  T hold_enter{0.02};       ///< lambda: psi_d is held once |V_d| < hold_enter (m/s)
+  T hold_exit{0.05};        ///< and released once |V_d| > hold_exit (hysteresis) (m/s)
   T max_heading_rate{0.5};  ///< psi_d slews towards the direction of V_d at most this fast (rad/s)
 };
 
@@ -36,11 +36,11 @@ struct HeadingSurgeState {
 
 template <typename T>
 struct HeadingSurgeCommand {
-  T u_d;            ///< surge reference (m/s), >= 0
-  T psi_d;          ///< heading reference (rad), wrapped to [-pi, pi)
-  Vector2<T> V_d;   ///< desired velocity in {I} (6.2)
-  Vector2<T> e;     ///< tracking error in {B} (4.1)
-  bool holding;     ///< psi_d was held this step
+  T u_d;           ///< surge reference (m/s), >= 0
+  T psi_d;         ///< heading reference (rad), wrapped to [-pi, pi)
+  Vector2<T> V_d;  ///< desired velocity in {I} (6.2)
+  Vector2<T> e;    ///< tracking error in {B} (4.1)
+  bool holding;    ///< psi_d was held this step
 };
 
 /// Heading/surge outer loop (6.2)-(6.5):
@@ -75,13 +75,14 @@ class HeadingSurgeController {
     }
     if (!state->initialized) {
       // First step: point at V_d, or keep the present heading if V_d is too small to say.
-      state->psi_d = speed < math::ToDouble(gains_.hold_enter) ? psi
-                                                               : math::Atan2(out.V_d(1), out.V_d(0));
+      state->psi_d =
+          speed < math::ToDouble(gains_.hold_enter) ? psi : math::Atan2(out.V_d(1), out.V_d(0));
       state->initialized = true;
     } else if (!state->holding) {
       const T target = math::Atan2(out.V_d(1), out.V_d(0));
       const T max_step = gains_.max_heading_rate * dt;
-      const T step = math::Saturate<T>(math::WrapToPi<T>(target - state->psi_d), -max_step, max_step);
+      const T step =
+          math::Saturate<T>(math::WrapToPi<T>(target - state->psi_d), -max_step, max_step);
       state->psi_d = math::WrapToPi<T>(state->psi_d + step);
     }
     out.psi_d = state->psi_d;
@@ -100,11 +101,11 @@ class HeadingSurgeController {
 /// Gains of the PID heading and surge inner loop.
 template <typename T = double>
 struct HeadingPidGains {
-  T kp_psi{8.0};   ///< N m / rad
-  T ki_psi{1.0};   ///< N m / (rad s)
-  T kd_psi{6.0};   ///< N m s / rad, on (psi_d_dot - r)
-  T kp_u{20.0};    ///< N s / m
-  T ki_u{2.0};     ///< N / m
+  T kp_psi{8.0};          ///< N m / rad
+  T ki_psi{1.0};          ///< N m / (rad s)
+  T kd_psi{6.0};          ///< N m s / rad, on (psi_d_dot - r)
+  T kp_u{20.0};           ///< N s / m
+  T ki_u{2.0};            ///< N / m
   T integral_limit{2.0};  ///< anti-windup bound on each integral state (rad s, m)
 };
 
@@ -134,8 +135,8 @@ class HeadingPidController {
   /// One step of period dt (s). Returns [tau_u, tau_r]. Allocation-free; updates `state`.
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& psi, const T& u_d, const T& psi_d,
                          const T& dt, HeadingPidState<T>* state) const {
-    const T r_ff = state->initialized ? T(math::WrapToPi<T>(psi_d - state->psi_d_previous) / dt)
-                                      : T(0.0);
+    const T r_ff =
+        state->initialized ? T(math::WrapToPi<T>(psi_d - state->psi_d_previous) / dt) : T(0.0);
     state->psi_d_previous = psi_d;
     state->initialized = true;
     const T e_psi = math::WrapToPi<T>(psi_d - psi);
@@ -177,13 +178,13 @@ HeadingPidController<T>::HeadingPidController(const MedusaParameters<T>& model,
     : model_(model), gains_(g) {
   ValidateMedusaParameters(model.template cast<double>());
   ValidateHeadingPidGains({math::ToDouble(g.kp_psi), math::ToDouble(g.ki_psi),
-                           math::ToDouble(g.kd_psi), math::ToDouble(g.kp_u),
-                           math::ToDouble(g.ki_u), math::ToDouble(g.integral_limit)});
+                           math::ToDouble(g.kd_psi), math::ToDouble(g.kp_u), math::ToDouble(g.ki_u),
+                           math::ToDouble(g.integral_limit)});
 }
 
 // NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
 #define SHOAL_HEADING_SURGE_TEMPLATES(PREFIX, T) \
-  PREFIX class HeadingSurgeController<T>;         \
+  PREFIX class HeadingSurgeController<T>;        \
   PREFIX class HeadingPidController<T>;
 // NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_HEADING_SURGE_TEMPLATES)

@@ -29,7 +29,8 @@ using HeadingSampleState = Eigen::Matrix<T, 9, 1>;
 
 /// Indices into a HeadingSampleState.
 struct HeadingSampleIndex {
-  static constexpr int kEx = 0, kEy = 1, kPhi = 2, kU = 3, kV = 4, kR = 5, kPhiD = 6, kIntPsi = 7, kIntU = 8;
+  static constexpr int kEx = 0, kEy = 1, kPhi = 2, kU = 3, kV = 4, kR = 5, kPhiD = 6, kIntPsi = 7,
+                       kIntU = 8;
 };
 
 /// The target's motion over one period, in its own frame at the period's start: the position it
@@ -53,7 +54,8 @@ TargetStep<T> CalcTargetStep(const T& speed, double curvature, const T& duration
     return out;
   }
   out.turn = T(speed * duration) * curvature;
-  out.displacement = Vector2<T>(T(sin(out.turn) / curvature), T(T(1.0 - cos(out.turn)) / curvature));
+  out.displacement =
+      Vector2<T>(T(sin(out.turn) / curvature), T(T(1.0 - cos(out.turn)) / curvature));
   return out;
 }
 
@@ -83,8 +85,10 @@ struct HeldHeadingCommand {
 /// (the law's own state machine otherwise), with period h and the feedforward d_hat in the
 /// target's frame (the target's velocity [V, 0] when there is no current).
 template <typename T>
-HeldHeadingCommand<T> CalcHeldHeadingCommand(const HeadingSurgeController<T>& law, const HeadingPidController<T>& pid,
-                                             const HeadingSampleState<T>& xi, const Vector2<T>& d_hat, const T& h) {
+HeldHeadingCommand<T> CalcHeldHeadingCommand(const HeadingSurgeController<T>& law,
+                                             const HeadingPidController<T>& pid,
+                                             const HeadingSampleState<T>& xi,
+                                             const Vector2<T>& d_hat, const T& h) {
   using I = HeadingSampleIndex;
   const T& phi = xi(I::kPhi);
   const Vector2<T> p = Rotation(phi) * Vector2<T>(xi(I::kEx), xi(I::kEy));
@@ -92,7 +96,8 @@ HeldHeadingCommand<T> CalcHeldHeadingCommand(const HeadingSurgeController<T>& la
   law_state.initialized = true;
   law_state.holding = false;
   law_state.psi_d = xi(I::kPhiD);
-  const HeadingSurgeCommand<T> cmd = law.CalcControl(p, phi, Vector2<T>(T(0.0), T(0.0)), d_hat, h, &law_state);
+  const HeadingSurgeCommand<T> cmd =
+      law.CalcControl(p, phi, Vector2<T>(T(0.0), T(0.0)), d_hat, h, &law_state);
   HeadingPidState<T> pid_state;
   pid_state.initialized = true;
   pid_state.psi_d_previous = xi(I::kPhiD);
@@ -123,11 +128,13 @@ VehicleState<T> HeadingSampleToVehicle(const HeadingSampleState<T>& xi) {
 /// Step 3 of the map: the state after the period, re-expressed relative to the target after
 /// `step`, with the command's memory.
 template <typename T>
-HeadingSampleState<T> HeadingSampleFromVehicle(const VehicleState<T>& x, const HeldHeadingCommand<T>& command,
+HeadingSampleState<T> HeadingSampleFromVehicle(const VehicleState<T>& x,
+                                               const HeldHeadingCommand<T>& command,
                                                const TargetStep<T>& step) {
   using I = HeadingSampleIndex;
   HeadingSampleState<T> out;
-  out.template head<2>() = Rotation(x(2)).transpose() * Vector2<T>(x.template head<2>() - step.displacement);
+  out.template head<2>() =
+      Rotation(x(2)).transpose() * Vector2<T>(x.template head<2>() - step.displacement);
   out(I::kPhi) = x(2) - step.turn;
   out.template segment<3>(I::kU) = x.template tail<3>();
   out(I::kPhiD) = command.phi_d - step.turn;
@@ -139,9 +146,11 @@ HeadingSampleState<T> HeadingSampleFromVehicle(const VehicleState<T>& x, const H
 /// The whole map xi_k -> xi_(k+1). `flow(x, tau)` returns the vehicle state after h under the
 /// held tau, from x at the sample instant (both in the target's frame at that instant).
 template <typename T, typename Flow>
-HeadingSampleState<T> CalcHeadingSampleMap(const HeadingSurgeController<T>& law, const HeadingPidController<T>& pid,
-                                           const HeadingSampleState<T>& xi, const Vector2<T>& d_hat, const T& h,
-                                           const TargetStep<T>& step, const Flow& flow) {
+HeadingSampleState<T> CalcHeadingSampleMap(const HeadingSurgeController<T>& law,
+                                           const HeadingPidController<T>& pid,
+                                           const HeadingSampleState<T>& xi, const Vector2<T>& d_hat,
+                                           const T& h, const TargetStep<T>& step,
+                                           const Flow& flow) {
   const HeldHeadingCommand<T> command = CalcHeldHeadingCommand(law, pid, xi, d_hat, h);
   const VehicleState<T> after = flow(HeadingSampleToVehicle(xi), command.tau);
   return HeadingSampleFromVehicle(after, command, step);

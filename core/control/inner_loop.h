@@ -43,7 +43,8 @@ class InnerLoopController {
   /// Implementable law (4.22): tau = -Kd (nu - nu_d) + D(nu) nu_d, nu_d = [u_d, 0, r_d].
   /// Sway is unactuated, so only [tau_u, tau_r] is returned.
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& u_d, const T& r_d) const {
-    const Vector2<T> d = CalcSurgeYawDrag(model_, nu(0), nu(2));  // D(nu) nu_d has no sway row: nu_d(1) = 0
+    const Vector2<T> d =
+        CalcSurgeYawDrag(model_, nu(0), nu(2));  // D(nu) nu_d has no sway row: nu_d(1) = 0
     // Evaluated temporaries keep AutoDiff derivative sizes coherent (see CalcDrag).
     const T u_tilde = nu(0) - u_d;
     const T r_tilde = nu(2) - r_d;

@@ -8,17 +8,17 @@ namespace shoal {
 
 namespace {
 std::string FormatMatrix(const Matrix2<double>& K) {
-  return "[[" + FormatValue(K(0, 0)) + ", " + FormatValue(K(0, 1)) + "], [" +
-         FormatValue(K(1, 0)) + ", " + FormatValue(K(1, 1)) + "]]";
+  return "[[" + FormatValue(K(0, 0)) + ", " + FormatValue(K(0, 1)) + "], [" + FormatValue(K(1, 0)) +
+         ", " + FormatValue(K(1, 1)) + "]]";
 }
 }  // namespace
 
 void ValidateOuterLoopGains(const OuterLoopGains<double>& g, const std::string& prefix) {
   if (!std::isfinite(g.delta) || !(g.delta < 0.0)) {
-    ThrowParameterError(prefix + ".delta", FormatValue(g.delta),
-                        g.delta == 0.0
-                            ? "makes Gamma = diag(1, -delta) singular; delta must be finite and < 0"
-                            : "must be finite and < 0 (the controlled point lies |delta| ahead, (4.6))");
+    ThrowParameterError(
+        prefix + ".delta", FormatValue(g.delta),
+        g.delta == 0.0 ? "makes Gamma = diag(1, -delta) singular; delta must be finite and < 0"
+                       : "must be finite and < 0 (the controlled point lies |delta| ahead, (4.6))");
   }
   RequirePositive(prefix + ".n", g.n);
   const Matrix2<double>& K = g.K;

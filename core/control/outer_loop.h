@@ -13,8 +13,8 @@ namespace shoal {
 template <typename T = double>
 struct OuterLoopGains {
   Matrix2<T> K{Matrix2<T>::Identity() * T(0.5)};  ///< K = K^T > 0 (1/s)
-  T n{5.0};                                        ///< saturation scale of tanh(e'/n) (m)
-  T delta{-0.02};                                  ///< controlled point offset (m), delta < 0
+  T n{5.0};                                       ///< saturation scale of tanh(e'/n) (m)
+  T delta{-0.02};                                 ///< controlled point offset (m), delta < 0
 
   template <typename U>
   OuterLoopGains<U> cast() const {
@@ -75,8 +75,8 @@ class OuterLoopController {
   /// (4.11) with the rotation R = R(psi) given: for a caller that has it already (the
   /// simulation's RK4 stage, which also needs it for the kinematics (3.12)). The same result, bit
   /// for bit, as the overload that takes psi.
-  OuterLoopCommand<T> CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R, const Vector2<T>& pd_I,
-                                  const Vector2<T>& d_hat_I) const;
+  OuterLoopCommand<T> CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R,
+                                  const Vector2<T>& pd_I, const Vector2<T>& d_hat_I) const;
 
   /// (4.11) from a tracking error e = R(psi)^T (p - pd) (4.1) that the vehicle measures
   /// directly, as a formation follower does through its path generator ((5.11) or (5.35)).
@@ -98,7 +98,8 @@ class OuterLoopController {
                                           const Vector2<T>& feedforward_B) const;
   // (4.6) and the feedforward R^T d_I + extra_B, with R = R(psi) computed once by the caller.
   OuterLoopCommand<T> CalcWithRotation(const Vector2<T>& e, const Matrix2<T>& R,
-                                       const Vector2<T>& feedforward_I, const Vector2<T>& extra_B) const;
+                                       const Vector2<T>& feedforward_I,
+                                       const Vector2<T>& extra_B) const;
   OuterLoopGains<T> gains_;
 };
 
@@ -131,7 +132,8 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFromFeedforward(
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e, const Matrix2<T>& R,
+OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e,
+                                                             const Matrix2<T>& R,
                                                              const Vector2<T>& feedforward_I,
                                                              const Vector2<T>& extra_B) const {
   TrackingError<T> error;
@@ -163,16 +165,20 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
-    const Vector2<T>& p_I, const T& psi, const Vector2<T>& pd_I, const Vector2<T>& d_I,
-    const T& v) const {
+OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
+                                                                       const T& psi,
+                                                                       const Vector2<T>& pd_I,
+                                                                       const Vector2<T>& d_I,
+                                                                       const T& v) const {
   return CalcFullInformationControl(p_I, Rotation(psi), pd_I, d_I, v);
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
-    const Vector2<T>& p_I, const Matrix2<T>& R, const Vector2<T>& pd_I, const Vector2<T>& d_I,
-    const T& v) const {
+OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
+                                                                       const Matrix2<T>& R,
+                                                                       const Vector2<T>& pd_I,
+                                                                       const Vector2<T>& d_I,
+                                                                       const T& v) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
   const T minus_v = -v;
   return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)

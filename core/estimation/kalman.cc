@@ -14,24 +14,42 @@ namespace shoal {
 
 std::string_view ToString(FusionResult result) {
   switch (result) {
-    case FusionResult::kFused: return "fused";
-    case FusionResult::kRejectedOutlier: return "rejected_outlier";
-    case FusionResult::kTooOld: return "too_old";
-    case FusionResult::kFromFuture: return "from_future";
-    case FusionResult::kNotFinite: return "not_finite";
-    case FusionResult::kNotApplicable: return "not_applicable";
+    case FusionResult::kFused:
+      return "fused";
+    case FusionResult::kRejectedOutlier:
+      return "rejected_outlier";
+    case FusionResult::kTooOld:
+      return "too_old";
+    case FusionResult::kFromFuture:
+      return "from_future";
+    case FusionResult::kNotFinite:
+      return "not_finite";
+    case FusionResult::kNotApplicable:
+      return "not_applicable";
   }
   return "unknown";
 }
 
 void FilterCounters::Count(FusionResult result) {
   switch (result) {
-    case FusionResult::kFused: ++fused; break;
-    case FusionResult::kRejectedOutlier: ++rejected_outlier; break;
-    case FusionResult::kTooOld: ++too_old; break;
-    case FusionResult::kFromFuture: ++from_future; break;
-    case FusionResult::kNotFinite: ++not_finite; break;
-    case FusionResult::kNotApplicable: ++not_applicable; break;
+    case FusionResult::kFused:
+      ++fused;
+      break;
+    case FusionResult::kRejectedOutlier:
+      ++rejected_outlier;
+      break;
+    case FusionResult::kTooOld:
+      ++too_old;
+      break;
+    case FusionResult::kFromFuture:
+      ++from_future;
+      break;
+    case FusionResult::kNotFinite:
+      ++not_finite;
+      break;
+    case FusionResult::kNotApplicable:
+      ++not_applicable;
+      break;
   }
 }
 
@@ -215,8 +233,7 @@ Eigen::Matrix<double, N, N> RequireCovariance(std::string_view field,
     ThrowParameterError(field, "asymmetry " + FormatValue(asymmetry), "must be symmetric");
   }
   Eigen::Matrix<double, N, N> S = 0.5 * (P + P.transpose());  // not const: returned by move
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(S,
-                                                                      Eigen::EigenvaluesOnly);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(S, Eigen::EigenvaluesOnly);
   const double lambda_min = eig.eigenvalues()(0);
   if (lambda_min < -1e-12 * scale) {
     ThrowParameterError(field, "lambda_min " + FormatValue(lambda_min),
@@ -299,8 +316,8 @@ struct PathModel {
                      double* nis) const {
     Eigen::Vector3d nu = fix.y - *x;
     nu(1) = math::WrapToPi(fix.y(1) - (*x)(1));
-    const FusionResult r = KalmanUpdate<3, 3>(nu, Eigen::Matrix3d::Identity(), fix.R, gate,
-                                              threshold, x, Pm, nis);
+    const FusionResult r =
+        KalmanUpdate<3, 3>(nu, Eigen::Matrix3d::Identity(), fix.R, gate, threshold, x, Pm, nis);
     if (r == FusionResult::kFused) (*x)(1) = math::WrapToPi((*x)(1));
     return r;
   }
@@ -607,8 +624,8 @@ FusionResult PathParameterKf::UpdateBroadcastAt(double t_valid, const Eigen::Vec
     fix.t = t_valid;
     fix.y = z;
     const PathModel model{config_.q_V, config_.q_chi, config_.q_w};
-    r = FuseAtTime(model, &history_, time_, &x_, &P_, fix, config_.gate.enabled,
-                   gate_threshold_3_, &last_nis_);
+    r = FuseAtTime(model, &history_, time_, &x_, &P_, fix, config_.gate.enabled, gate_threshold_3_,
+                   &last_nis_);
   }
   counters_.Count(r);
   return r;
@@ -647,8 +664,7 @@ void RelativeKf::Reset(double t0, const Vector4d& x0, const Matrix4d& P0) {
 
 bool RelativeKf::Predict(double t, const Vector2<double>& z, double dt) {
   const double end = t + dt;
-  if (!std::isfinite(t) || !std::isfinite(dt) || !std::isfinite(end) ||
-      !UsableStep(end - time_)) {
+  if (!std::isfinite(t) || !std::isfinite(dt) || !std::isfinite(end) || !UsableStep(end - time_)) {
     ++counters_.predict_skipped;
     return false;
   }
@@ -683,14 +699,15 @@ FusionResult RelativeKf::UpdatePosition(double t_valid, const Vector2<double>& y
     fix.kind = RelativeModel::kPosition;
     fix.y = y;
     const RelativeModel model{static_cast<double>(config_.sign), config_.q_e, config_.q_c};
-    r = FuseAtTime(model, &history_, time_, &x_, &P_, fix, config_.gate.enabled,
-                   gate_threshold_2_, &last_nis_);
+    r = FuseAtTime(model, &history_, time_, &x_, &P_, fix, config_.gate.enabled, gate_threshold_2_,
+                   &last_nis_);
   }
   counters_.Count(r);
   return r;
 }
 
-FusionResult RelativeKf::UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R, bool gated) {
+FusionResult RelativeKf::UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R,
+                                        bool gated) {
   LoggedFix<2> fix;
   FusionResult r = FusionResult::kNotFinite;
   if (config_.sign != 1) {

@@ -197,10 +197,10 @@ struct History {
 /// docs/filters.md): a nearly constant speed and course rate, position noise absorbing the
 /// forward-Euler error on arcs.
 struct LeaderEkfConfig {
-  double q_V{1e-4};      ///< (m/s)^2/s on V_L
-  double q_chi{1e-6};    ///< rad^2/s on chi_L
-  double q_w{1e-6};      ///< (rad/s)^2/s on w_L = chi_L_dot (segment changes)
-  double q_xy{1e-2};     ///< m^2/s on x and y
+  double q_V{1e-4};       ///< (m/s)^2/s on V_L
+  double q_chi{1e-6};     ///< rad^2/s on chi_L
+  double q_w{1e-6};       ///< (rad/s)^2/s on w_L = chi_L_dot (segment changes)
+  double q_xy{1e-2};      ///< m^2/s on x and y
   double gps_sigma{0.5};  ///< GPS noise per axis (m), as core/sensors' default
   GateConfig gate;
 };
@@ -262,12 +262,12 @@ class LeaderEkf {
 /// broadcast noises are per component (the leader's estimation error plus quantisation);
 /// thesis gives none (documented assumptions, docs/filters.md).
 struct PathParameterKfConfig {
-  double q_V{1e-5};         ///< (m/s)^2/s on V_L
-  double q_chi{1e-5};       ///< rad^2/s on chi_L
-  double q_w{1e-6};         ///< (rad/s)^2/s on w_L (follows a segment change in 1-2 broadcasts)
-  double sigma_V{0.02};     ///< broadcast V_L noise (m/s)
-  double sigma_chi{0.01};   ///< broadcast chi_L noise (rad)
-  double sigma_w{0.001};    ///< broadcast w_L noise (rad/s)
+  double q_V{1e-5};        ///< (m/s)^2/s on V_L
+  double q_chi{1e-5};      ///< rad^2/s on chi_L
+  double q_w{1e-6};        ///< (rad/s)^2/s on w_L (follows a segment change in 1-2 broadcasts)
+  double sigma_V{0.02};    ///< broadcast V_L noise (m/s)
+  double sigma_chi{0.01};  ///< broadcast chi_L noise (rad)
+  double sigma_w{0.001};   ///< broadcast w_L noise (rad/s)
   GateConfig gate;
 };
 
@@ -392,7 +392,8 @@ class RelativeKf {
   /// gate for this one measurement (an estimate from another filter, not a raw sensor: a real
   /// change of the current must get through). kNotApplicable on a lower-segment filter
   /// (sign = -1).
-  FusionResult UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R, bool gated = true);
+  FusionResult UpdateVelocity(const Vector2<double>& y, const Matrix2<double>& R,
+                              bool gated = true);
 
   Vector2<double> e() const { return x_.head<2>(); }
   Vector2<double> c() const { return x_.tail<2>(); }

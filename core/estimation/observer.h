@@ -112,10 +112,10 @@ Eigen::Matrix<T, 4, 1> CalcObserverDerivative(ObserverKind kind, const ObserverG
 }
 
 // NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
-#define SHOAL_OBSERVER_TEMPLATES(PREFIX, T)                                                            \
-  PREFIX Eigen::Matrix<T, 4, 1> CalcObserverDerivative<T>(ObserverKind, const ObserverGain&,           \
-                                                          const Eigen::Matrix<T, 4, 1>&, const Vector2<T>&, \
-                                                          const Vector2<T>&);
+#define SHOAL_OBSERVER_TEMPLATES(PREFIX, T)                                                  \
+  PREFIX Eigen::Matrix<T, 4, 1> CalcObserverDerivative<T>(ObserverKind, const ObserverGain&, \
+                                                          const Eigen::Matrix<T, 4, 1>&,     \
+                                                          const Vector2<T>&, const Vector2<T>&);
 // NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_OBSERVER_TEMPLATES)
 

@@ -81,10 +81,9 @@ T Sinc(const T& x) {
   if (value * value < 1e-2) {
     const T x2 = x * x;
     return T(1.0) +
-           x2 * (T(-1.0 / 6.0) +
-                 x2 * (T(1.0 / 120.0) +
-                       x2 * (T(-1.0 / 5040.0) +
-                             x2 * (T(1.0 / 362880.0) + x2 * T(-1.0 / 39916800.0)))));
+           x2 * (T(-1.0 / 6.0) + x2 * (T(1.0 / 120.0) +
+                                       x2 * (T(-1.0 / 5040.0) + x2 * (T(1.0 / 362880.0) +
+                                                                      x2 * T(-1.0 / 39916800.0)))));
   }
   return sin(x) / x;
 }
@@ -141,7 +140,8 @@ FormationTarget<T> CalcStrategy1Target(const LeaderBroadcast<T>& broadcast,
   FormationTarget<T> out;
   out.offset_I = R_psi * d_B;
   out.e = -usbl_B - d_B;
-  const Vector2<T> pL_dot_I = Vector2<T>(cos(broadcast.chi_L), sin(broadcast.chi_L)) * broadcast.V_L;
+  const Vector2<T> pL_dot_I =
+      Vector2<T>(cos(broadcast.chi_L), sin(broadcast.chi_L)) * broadcast.V_L;
   const Vector2<T> rotating_B = Skew(r) * d_B;
   out.pd_dot_I = pL_dot_I + R_psi * rotating_B;
   out.chi_target = psi;
@@ -233,11 +233,11 @@ FormationTarget<T> CalcStrategy3Target(const LeaderBroadcast<T>& broadcast,
 /// Defined behaviour: before the first broadcast the leader is taken as {0, 0, 0}. When the
 /// recorded path is shorter than dx (start-up) it is extended backwards as a straight line with
 /// the oldest piece's start course (kappa_1 = 0 there). A broadcast with a non-finite field, a
-/// time not after the previous one or an overflowing L is ignored and counted. A negative L (the leader backs up, V_L < 0) removes L
-/// metres from the newest end of the history: the leader retraces its path. L = 0 (stopped)
-/// records nothing, so a leader turning on the spot leaves the target where it is. The history
-/// holds kCapacity pieces; when full the oldest is dropped and counted, and
-/// history_truncated() reports when that has made the recorded path shorter than dx.
+/// time not after the previous one or an overflowing L is ignored and counted. A negative L (the
+/// leader backs up, V_L < 0) removes L metres from the newest end of the history: the leader
+/// retraces its path. L = 0 (stopped) records nothing, so a leader turning on the spot leaves the
+/// target where it is. The history holds kCapacity pieces; when full the oldest is dropped and
+/// counted, and history_truncated() reports when that has made the recorded path shorter than dx.
 ///
 /// The last broadcast is taken to describe the leader at the instant of the USBL fix; a caller
 /// with older broadcasts predicts them first (the KF of (6.20)-(6.21)).
@@ -309,7 +309,9 @@ class BasicStrategy3PathGenerator {
   long dropped_pieces() const { return dropped_pieces_; }
   /// True when pieces have been dropped (full buffer) and the rest is shorter than dx, so
   /// the target lies on the straight extension although the leader's path there was recorded.
-  bool history_truncated() const { return dropped_pieces_ > 0 && math::ToDouble(history_length_) < dx_; }
+  bool history_truncated() const {
+    return dropped_pieces_ > 0 && math::ToDouble(history_length_) < dx_;
+  }
 
  private:
   template <typename U>
@@ -338,7 +340,7 @@ class BasicStrategy3PathGenerator {
   T chi_unwrapped_{0.0};  // latest course on the internal (unwrapped) branch
   T fresh_chi_{0.0};      // course and curvature at the latest non-held broadcast
   T fresh_kappa_{0.0};
-  T held_length_{0.0};    // arc length dead-reckoned since then (m)
+  T held_length_{0.0};  // arc length dead-reckoned since then (m)
   long ignored_broadcasts_{0};
   long dropped_pieces_{0};
 };
@@ -390,7 +392,8 @@ void BasicStrategy3PathGenerator<T>::Reset() noexcept(kNoexcept) {
 }
 
 template <typename T>
-void BasicStrategy3PathGenerator<T>::AddBroadcast(double t, const LeaderBroadcast<T>& b) noexcept(kNoexcept) {
+void BasicStrategy3PathGenerator<T>::AddBroadcast(double t,
+                                                  const LeaderBroadcast<T>& b) noexcept(kNoexcept) {
   using math::ToDouble;
   if (!std::isfinite(t) || !std::isfinite(ToDouble(b.V_L)) || !std::isfinite(ToDouble(b.chi_L)) ||
       !std::isfinite(ToDouble(b.w_L)) || !(std::abs(ToDouble(b.V_L)) <= options_.max_speed) ||
@@ -419,7 +422,8 @@ void BasicStrategy3PathGenerator<T>::AddBroadcast(double t, const LeaderBroadcas
   // A broadcast equal to the previous one is a held message (no new acoustic packet): its
   // course is stale, so the course is dead-reckoned with the curvature. Otherwise the course
   // is the broadcast's, unwrapped next to the previous one.
-  const bool held = ToDouble(b.V_L) == ToDouble(last_.V_L) && ToDouble(b.chi_L) == ToDouble(last_.chi_L) &&
+  const bool held = ToDouble(b.V_L) == ToDouble(last_.V_L) &&
+                    ToDouble(b.chi_L) == ToDouble(last_.chi_L) &&
                     ToDouble(b.w_L) == ToDouble(last_.w_L);
   T chi;
   if (held) {
@@ -456,8 +460,9 @@ void BasicStrategy3PathGenerator<T>::AddBroadcast(double t, const LeaderBroadcas
 }
 
 template <typename T>
-void BasicStrategy3PathGenerator<T>::RecordInterval(const T& length, const T& chi_prev, const T& kappa_prev,
-                                                    const T& chi, const T& kappa) noexcept(kNoexcept) {
+void BasicStrategy3PathGenerator<T>::RecordInterval(const T& length, const T& chi_prev,
+                                                    const T& kappa_prev, const T& chi,
+                                                    const T& kappa) noexcept(kNoexcept) {
   using math::ToDouble;
   // The pieces start at chi_prev and follow the curvatures; a turn they cannot explain (a
   // course jump, a clamped curvature) is left as a corner at the newest end, at the leader.
@@ -485,7 +490,8 @@ void BasicStrategy3PathGenerator<T>::PushPiece(const Piece& piece) noexcept(kNoe
   if (count_ > 0) {
     Piece& newest = pieces_[Index(count_ - 1)];
     if (std::abs(ToDouble(newest.kappa) - ToDouble(piece.kappa)) <= options_.merge_tolerance &&
-        std::abs(ToDouble(newest.chi_end) - ToDouble(piece.chi_start)) <= options_.merge_tolerance) {
+        std::abs(ToDouble(newest.chi_end) - ToDouble(piece.chi_start)) <=
+            options_.merge_tolerance) {
       // Keep both end courses exact; the curvature becomes the mean turn rate per metre.
       newest.length += piece.length;
       newest.chi_end = piece.chi_end;
@@ -528,7 +534,8 @@ void BasicStrategy3PathGenerator<T>::UpdateHistoryLength() noexcept(kNoexcept) {
 
 template <typename T>
 FormationTarget<T> BasicStrategy3PathGenerator<T>::CalcTarget(const Vector2<T>& usbl_B,
-                                                              const T& psi) const noexcept(kNoexcept) {
+                                                              const T& psi) const
+    noexcept(kNoexcept) {
   using math::ToDouble;
   using std::cos;
   using std::sin;
@@ -567,7 +574,8 @@ FormationTarget<T> BasicStrategy3PathGenerator<T>::CalcTarget(const Vector2<T>& 
   const T scale = T(1.0) - kappa_1 * T(dy_);
   out.pd_dot_I = Vector2<T>(c1, s1) * T(last_.V_L * scale);
   // Back on the branch of the latest broadcast's course.
-  const double turns = std::round((ToDouble(last_.chi_L) - ToDouble(chi_unwrapped_)) / (2.0 * math::kPi));
+  const double turns =
+      std::round((ToDouble(last_.chi_L) - ToDouble(chi_unwrapped_)) / (2.0 * math::kPi));
   out.chi_target = chi_1 + T(2.0 * math::kPi * turns);
   return out;
 }
@@ -575,16 +583,17 @@ FormationTarget<T> BasicStrategy3PathGenerator<T>::CalcTarget(const Vector2<T>& 
 extern template class BasicStrategy3PathGenerator<double>;
 
 // NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
-#define SHOAL_FORMATION_PATH_TEMPLATES(PREFIX, T)                                                          \
-  PREFIX T Sinc<T>(const T&);                                                                             \
-  PREFIX Vector2<T> CalcArcChord<T>(const T&, const T&, const T&);                                        \
-  PREFIX T CalcLeaderCurvature<T>(const T&, const T&, const Strategy3Options&);                           \
-  PREFIX FormationTarget<T> CalcStrategy1Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
-                                                   const T&, const T&, const T&);                         \
-  PREFIX FormationTarget<T> CalcStrategy2Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
-                                                   const T&, const T&);                                   \
-  PREFIX FormationTarget<T> CalcStrategy3Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, const T&, \
-                                                   const T&, const T&, const Strategy3Options&);
+#define SHOAL_FORMATION_PATH_TEMPLATES(PREFIX, T)                                                \
+  PREFIX T Sinc<T>(const T&);                                                                    \
+  PREFIX Vector2<T> CalcArcChord<T>(const T&, const T&, const T&);                               \
+  PREFIX T CalcLeaderCurvature<T>(const T&, const T&, const Strategy3Options&);                  \
+  PREFIX FormationTarget<T> CalcStrategy1Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, \
+                                                   const T&, const T&, const T&, const T&);      \
+  PREFIX FormationTarget<T> CalcStrategy2Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, \
+                                                   const T&, const T&, const T&);                \
+  PREFIX FormationTarget<T> CalcStrategy3Target<T>(const LeaderBroadcast<T>&, const Vector2<T>&, \
+                                                   const T&, const T&, const T&,                 \
+                                                   const Strategy3Options&);
 // NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_FORMATION_PATH_TEMPLATES)
 

@@ -21,7 +21,13 @@ Mission::Mission(const MissionSpec& spec, const std::string& prefix) : spec_(spe
   for (std::size_t i = 0; i < spec.segments.size(); ++i) {
     const SegmentSpec& in = spec.segments[i];
     const std::string field = prefix + ".segments[" + std::to_string(i) + "]";
-    Segment seg{in.kind, s, 0.0, p, chi, 0.0, Vector2<double>::Zero(),
+    Segment seg{in.kind,
+                s,
+                0.0,
+                p,
+                chi,
+                0.0,
+                Vector2<double>::Zero(),
                 Vector2<double>(std::cos(chi), std::sin(chi))};
     if (in.kind == SegmentSpec::Kind::kLine) {
       RequirePositive(field + ".length", in.length);
@@ -52,8 +58,9 @@ Mission::Mission(const MissionSpec& spec, const std::string& prefix) : spec_(spe
 
 int Mission::FindSegment(double s) const {
   // The last segment whose start is <= s.
-  const auto it = std::upper_bound(segments_.begin(), segments_.end(), s,
-                                   [](double value, const Segment& seg) { return value < seg.s_start; });
+  const auto it =
+      std::upper_bound(segments_.begin(), segments_.end(), s,
+                       [](double value, const Segment& seg) { return value < seg.s_start; });
   if (it == segments_.begin()) return 0;
   return static_cast<int>(std::distance(segments_.begin(), it)) - 1;
 }

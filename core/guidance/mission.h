@@ -15,9 +15,9 @@ namespace shoal {
 struct SegmentSpec {
   enum class Kind { kLine, kArc };
   Kind kind{Kind::kLine};
-  double length{0.0};     ///< kLine: length (m), > 0
-  double radius{0.0};     ///< kArc: turn radius (m), > 0
-  double angle{0.0};      ///< kArc: turned angle (rad), nonzero; > 0 turns right (clockwise)
+  double length{0.0};  ///< kLine: length (m), > 0
+  double radius{0.0};  ///< kArc: turn radius (m), > 0
+  double angle{0.0};   ///< kArc: turned angle (rad), nonzero; > 0 turns right (clockwise)
 
   static SegmentSpec Line(double length_m) { return {Kind::kLine, length_m, 0.0, 0.0}; }
   static SegmentSpec Arc(double radius_m, double angle_rad) {
@@ -28,8 +28,8 @@ struct SegmentSpec {
 /// A mission as a user writes it: where it starts, its first course, its speed, its pieces.
 struct MissionSpec {
   Vector2<double> start_I{0.0, 0.0};  ///< first point in {I} (NED, m)
-  double course{0.0};                  ///< initial course (rad, clockwise from North)
-  double speed{0.5};                   ///< target speed along the path (m/s), > 0
+  double course{0.0};                 ///< initial course (rad, clockwise from North)
+  double speed{0.5};                  ///< target speed along the path (m/s), > 0
   std::vector<SegmentSpec> segments;
 };
 
@@ -132,7 +132,8 @@ PathSample<T> Mission::EvaluateAtArcLength(const T& s_in) const {
 }
 
 // NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
-#define SHOAL_MISSION_TEMPLATES(PREFIX, T) PREFIX PathSample<T> Mission::EvaluateAtArcLength<T>(const T&) const;
+#define SHOAL_MISSION_TEMPLATES(PREFIX, T) \
+  PREFIX PathSample<T> Mission::EvaluateAtArcLength<T>(const T&) const;
 // NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_MISSION_TEMPLATES)
 

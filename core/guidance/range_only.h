@@ -131,10 +131,12 @@ Vector2<T> CalcRangeOnlyTargetVelocity(const Vector2<T>& pM_dot, const T& psi_M,
 }
 
 // NOLINTBEGIN(bugprone-macro-parentheses): PREFIX is "template" or "extern template"
-#define SHOAL_RANGE_ONLY_TEMPLATES(PREFIX, T)                                                          \
-  PREFIX Vector2<T> CalcRangeLocalisation<T>(const T&, const T&, const T&, int);                      \
-  PREFIX Vector2<T> CalcRangeOnlyError<T>(const Vector2<T>&, const Vector2<T>&, const T&, const T&);  \
-  PREFIX Vector2<T> CalcRangeOnlyTargetVelocity<T>(const Vector2<T>&, const T&, const T&, const Vector2<T>&);
+#define SHOAL_RANGE_ONLY_TEMPLATES(PREFIX, T)                                             \
+  PREFIX Vector2<T> CalcRangeLocalisation<T>(const T&, const T&, const T&, int);          \
+  PREFIX Vector2<T> CalcRangeOnlyError<T>(const Vector2<T>&, const Vector2<T>&, const T&, \
+                                          const T&);                                      \
+  PREFIX Vector2<T> CalcRangeOnlyTargetVelocity<T>(const Vector2<T>&, const T&, const T&, \
+                                                   const Vector2<T>&);
 // NOLINTEND(bugprone-macro-parentheses)
 SHOAL_DECLARE_TEMPLATES_ON_DEFAULT_SCALARS(SHOAL_RANGE_ONLY_TEMPLATES)
 

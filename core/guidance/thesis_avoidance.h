@@ -29,7 +29,8 @@
 namespace shoal {
 
 struct ThesisAvoidanceOptions {
-  double jump_threshold{0.5};    ///< epsilon (m), > 0: a larger change of the target between two calls is a jump
+  double jump_threshold{
+      0.5};  ///< epsilon (m), > 0: a larger change of the target between two calls is a jump
   double turn_curvature{0.005};  ///< |kappa| (1/m) above which the leader is turning, > 0
 };
 
@@ -47,12 +48,14 @@ class ThesisDiscontinuityAvoidance {
 
   /// The target at time t (s) from the present broadcast and the USBL fix R(psi)^T (pL - p) (m).
   /// Calls come in time order, one per control step.
-  FormationTarget<double> Step(double t, const LeaderBroadcast<double>& b, const Vector2<double>& usbl_B,
-                               double psi) noexcept {
-    const FormationTarget<double> raw = CalcStrategy3Target(b, usbl_B, psi, dx_, dy_, options_);  // 1.
+  FormationTarget<double> Step(double t, const LeaderBroadcast<double>& b,
+                               const Vector2<double>& usbl_B, double psi) noexcept {
+    const FormationTarget<double> raw =
+        CalcStrategy3Target(b, usbl_B, psi, dx_, dy_, options_);  // 1.
     const double kappa = CalcLeaderCurvature(b.V_L, b.w_L, options_);
     const bool turning = std::abs(kappa) > thesis_.turn_curvature;
-    if (!has_previous_ || !raw.offset_I.allFinite() || !std::isfinite(b.chi_L)) return Remember(raw, b, t);
+    if (!has_previous_ || !raw.offset_I.allFinite() || !std::isfinite(b.chi_L))
+      return Remember(raw, b, t);
     // The leader's course, unwrapped here (a broadcast's chi_L may be wrapped), so that course
     // differences are never off by 2 pi.
     chi_L_ += math::WrapToPi(b.chi_L - previous_chi_L_);
@@ -71,7 +74,8 @@ class ThesisDiscontinuityAvoidance {
     }
     // The curvature of the leader's present (or last) turn: the largest |kappa| since it began, so
     // that an estimate of w_L that decays over a few fixes does not shrink it.
-    if (turning && (!was_turning_ || std::abs(kappa) > std::abs(turn_kappa_) || kappa * turn_kappa_ < 0.0)) {
+    if (turning &&
+        (!was_turning_ || std::abs(kappa) > std::abs(turn_kappa_) || kappa * turn_kappa_ < 0.0)) {
       turn_kappa_ = kappa;
     }
     was_turning_ = turning;
@@ -80,7 +84,8 @@ class ThesisDiscontinuityAvoidance {
     FormationTarget<double> out;
     if (case_ != Case::kSameSegment) {
       if (CaseTarget(b, kappa, turning, usbl_B, psi, &out)) return Remember(out, b, t);
-      if (case_ == Case::kLeaderOnStraight) turn_kappa_ = 0.0;  // that turn is behind the target now
+      if (case_ == Case::kLeaderOnStraight)
+        turn_kappa_ = 0.0;         // that turn is behind the target now
       case_ = Case::kSameSegment;  // the case ended: step 2's test again, below
     }
     if ((raw.offset_I - previous_offset_).norm() > thesis_.jump_threshold) {  // 2.
@@ -92,7 +97,8 @@ class ThesisDiscontinuityAvoidance {
         kappa_t_ = turn_kappa_;
         chi_t_ = previous_chi_t_ + kappa_t_ * b.V_L * (t - previous_t_);
       }
-      if (case_ != Case::kSameSegment && CaseTarget(b, kappa, turning, usbl_B, psi, &out)) return Remember(out, b, t);
+      if (case_ != Case::kSameSegment && CaseTarget(b, kappa, turning, usbl_B, psi, &out))
+        return Remember(out, b, t);
       case_ = Case::kSameSegment;
     }
     return Remember(raw, b, t);
@@ -112,8 +118,8 @@ class ThesisDiscontinuityAvoidance {
  private:
   // The target of case 3 or 4, or false when the case has ended (the target reached the
   // leader's segment, or the leader is no longer where the case assumes).
-  bool CaseTarget(const LeaderBroadcast<double>& b, double kappa, bool turning, const Vector2<double>& usbl_B,
-                  double psi, FormationTarget<double>* out) {
+  bool CaseTarget(const LeaderBroadcast<double>& b, double kappa, bool turning,
+                  const Vector2<double>& usbl_B, double psi, FormationTarget<double>* out) {
     if (case_ == Case::kLeaderInTurn) {
       // 3.: back along the leader's arc until the course is chi_t, then straight at chi_t.
       const double s_a = (chi_L_ - chi_t_) / kappa;
@@ -136,7 +142,8 @@ class ThesisDiscontinuityAvoidance {
   // (5.11) with the target's course: offset_I = R(chi_t) [0, dy] - chord, pd_dot along chi_t;
   // chi_target back on the branch of the broadcast's chi_L.
   FormationTarget<double> Target(const Vector2<double>& chord, double chi_t, double speed,
-                                 const LeaderBroadcast<double>& b, const Vector2<double>& usbl_B, double psi) {
+                                 const LeaderBroadcast<double>& b, const Vector2<double>& usbl_B,
+                                 double psi) {
     ++corrected_steps_;
     FormationTarget<double> out;
     out.offset_I = Vector2<double>(-std::sin(chi_t), std::cos(chi_t)) * dy_ - chord;
@@ -145,8 +152,8 @@ class ThesisDiscontinuityAvoidance {
     out.chi_target = chi_t + (b.chi_L - chi_L_);
     return out;
   }
-  FormationTarget<double> Remember(const FormationTarget<double>& target, const LeaderBroadcast<double>& b,
-                                   double t) {
+  FormationTarget<double> Remember(const FormationTarget<double>& target,
+                                   const LeaderBroadcast<double>& b, double t) {
     if (target.offset_I.allFinite() && std::isfinite(b.chi_L)) {
       if (!has_previous_) {
         chi_L_ = b.chi_L;
@@ -167,14 +174,14 @@ class ThesisDiscontinuityAvoidance {
   Case case_{Case::kSameSegment};
   bool has_previous_{false};
   Vector2<double> previous_offset_{0.0, 0.0};
-  double previous_chi_t_{0.0};   // the previous target's course, on the unwrapped branch
+  double previous_chi_t_{0.0};  // the previous target's course, on the unwrapped branch
   double previous_t_{0.0};
-  double chi_L_{0.0};            // the leader's course, unwrapped
-  double previous_chi_L_{0.0};   // the previous broadcast's chi_L as broadcast
+  double chi_L_{0.0};           // the leader's course, unwrapped
+  double previous_chi_L_{0.0};  // the previous broadcast's chi_L as broadcast
   bool was_turning_{false};
   double turn_kappa_{0.0};
-  double chi_t_{0.0};            // cases 3 and 4: the target's course (unwrapped branch)
-  double kappa_t_{0.0};          // case 4: the curvature of the turn the target is in
+  double chi_t_{0.0};    // cases 3 and 4: the target's course (unwrapped branch)
+  double kappa_t_{0.0};  // case 4: the curvature of the turn the target is in
   long corrected_steps_{0};
 };
 

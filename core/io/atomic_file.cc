@@ -95,7 +95,8 @@ void AtomicFileWriter::Fail(int err, const std::string& what) {
 void AtomicFileWriter::Append(std::string_view bytes) {
   if (file_ == nullptr) ThrowWriteError(path_, "the file was already committed");
   errno = 0;
-  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) Fail(errno, "write failed");
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+    Fail(errno, "write failed");
 }
 
 void AtomicFileWriter::Commit() {
@@ -125,13 +126,16 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   file.Commit();
 }
 
-std::string ReadFileLimited(const std::string& path, const std::string& what, std::size_t max_bytes) {
+std::string ReadFileLimited(const std::string& path, const std::string& what,
+                            std::size_t max_bytes) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw FileError(path + ": cannot read the " + what + ": it is a directory, not a file");
+  if (fs::is_directory(path, ec))
+    throw FileError(path + ": cannot read the " + what + ": it is a directory, not a file");
   // Opened without blocking (a FIFO with no writer would block forever), then only a regular
   // file or a character device (/dev/zero, a terminal) is read.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
+  if (fd < 0)
+    throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
   struct stat info {};
   if (::fstat(fd, &info) != 0 || !(S_ISREG(info.st_mode) || S_ISCHR(info.st_mode))) {
     ::close(fd);
@@ -151,8 +155,8 @@ std::string ReadFileLimited(const std::string& path, const std::string& what, st
     if (n > 0) {
       if (out.size() + n > max_bytes) {
         std::fclose(f);
-        throw FileError(path + ": cannot read the " + what + ": larger than " + std::to_string(max_bytes >> 20) +
-                        " MiB (counted as it was read)");
+        throw FileError(path + ": cannot read the " + what + ": larger than " +
+                        std::to_string(max_bytes >> 20) + " MiB (counted as it was read)");
       }
       out.append(buffer, n);
     }
@@ -166,14 +170,18 @@ std::string ReadFileLimited(const std::string& path, const std::string& what, st
 }
 
 void RequireWritableFolder(const std::string& folder, const std::string& option) {
-  if (folder.empty()) throw FileError(option + " = '': must name a folder (leave the option out for the default)");
+  if (folder.empty())
+    throw FileError(option + " = '': must name a folder (leave the option out for the default)");
   std::error_code ec;
   fs::create_directories(folder, ec);
-  if (ec) throw FileError(option + " = " + folder + ": cannot create the folder (" + ec.message() + ")");
+  if (ec)
+    throw FileError(option + " = " + folder + ": cannot create the folder (" + ec.message() + ")");
   if (!fs::is_directory(folder, ec)) throw FileError(option + " = " + folder + ": is not a folder");
   const fs::path probe = fs::path(folder) / (".write-probe-" + std::to_string(UniqueToken()));
   std::FILE* f = std::fopen(probe.c_str(), "wb");
-  if (f == nullptr) throw FileError(option + " = " + folder + ": cannot write there (" + std::strerror(errno) + ")");
+  if (f == nullptr)
+    throw FileError(option + " = " + folder + ": cannot write there (" + std::strerror(errno) +
+                    ")");
   std::fclose(f);
   fs::remove(probe, ec);
 }

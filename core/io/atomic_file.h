@@ -25,7 +25,8 @@ inline constexpr std::size_t kMaxInputBytes = std::size_t{16} << 20;
 /// been read (so FIFOs, /dev/zero and /proc files cannot make it grow without bound), or when
 /// the path is a directory or cannot be opened.
 /// @throws FileError "<path>: cannot read the <what> (<reason>)".
-std::string ReadFileLimited(const std::string& path, const std::string& what, std::size_t max_bytes = kMaxInputBytes);
+std::string ReadFileLimited(const std::string& path, const std::string& what,
+                            std::size_t max_bytes = kMaxInputBytes);
 
 /// Checks before a long job that `folder` can be created (if missing) and written: makes it and
 /// writes and removes a probe file there.

@@ -64,7 +64,8 @@ void RemoveTreeAt(int dirfd, const char* name, int depth) {
     const long n = ::syscall(SYS_getdents64, fd, buffer, sizeof buffer);
     if (n <= 0) break;
     for (long at = 0; at < n;) {
-      const auto* record = reinterpret_cast<const DirentRecord*>(buffer + at);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
+      const auto* record = reinterpret_cast<const DirentRecord*>(
+          buffer + at);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
       at += record->reclen;
       if (!IsDotOrDotDot(record->name)) RemoveTreeAt(fd, record->name, depth + 1);
     }
@@ -78,7 +79,8 @@ extern "C" void OnTerminatingSignal(int signal) {
   for (int i = 0; i < kSlots; ++i) {
     // 2: a run's staging folder; 3: being renamed into place (another thread may take the
     // signal while the committing thread holds it back), left alone.
-    if (g_slot_state[i].load(std::memory_order_acquire) == 2) RemoveTreeAt(AT_FDCWD, g_slot_path[i].data(), 0);
+    if (g_slot_state[i].load(std::memory_order_acquire) == 2)
+      RemoveTreeAt(AT_FDCWD, g_slot_path[i].data(), 0);
   }
   errno = saved;
   struct sigaction action {};
@@ -93,7 +95,8 @@ void InstallHandlersOnce() {
   std::call_once(once, [] {
     for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
       struct sigaction current {};
-      if (::sigaction(signal, nullptr, &current) != 0 || current.sa_handler != SIG_DFL) continue;  // SIG_IGN stays
+      if (::sigaction(signal, nullptr, &current) != 0 || current.sa_handler != SIG_DFL)
+        continue;  // SIG_IGN stays
       struct sigaction action {};
       action.sa_handler = OnTerminatingSignal;
       sigemptyset(&action.sa_mask);
@@ -133,7 +136,8 @@ std::string Hex(std::uint64_t v) {
 std::uint64_t Token() {
   std::uint64_t v = 0;
   std::ifstream urandom("/dev/urandom", std::ios::binary);
-  urandom.read(reinterpret_cast<char*>(&v), sizeof v);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
+  urandom.read(reinterpret_cast<char*>(&v),
+               sizeof v);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
   return v ^ (static_cast<std::uint64_t>(::getpid()) << 32);
 }
 
@@ -166,9 +170,12 @@ bool IsOrphanedOld(const fs::path& folder, const std::string& name);
 // ".notes.old-2023" is kept.
 bool IsTemporary(const std::string& name) {
   if (name.empty() || name[0] != '.') return false;
-  if (EndsWithToken(name, ".tmp-") || EndsWithToken(name, ".staging-") || EndsWithToken(name, ".old-")) return true;
+  if (EndsWithToken(name, ".tmp-") || EndsWithToken(name, ".staging-") ||
+      EndsWithToken(name, ".old-"))
+    return true;
   return StartsWith(name, ".write-probe-") &&
-         std::all_of(name.begin() + 13, name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+         std::all_of(name.begin() + 13, name.end(),
+                     [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
 }
 
 bool IsOrphanedOld(const fs::path& folder, const std::string& name) {
@@ -178,7 +185,8 @@ bool IsOrphanedOld(const fs::path& folder, const std::string& name) {
   return !fs::exists(fs::symlink_status(folder / name.substr(1, at - 1), ec));
 }
 
-[[noreturn]] void Fail(const std::string& option, const std::string& folder, const std::string& what) {
+[[noreturn]] void Fail(const std::string& option, const std::string& folder,
+                       const std::string& what) {
   throw FileError(option + " = " + folder + ": " + what);
 }
 
@@ -188,10 +196,12 @@ fs::path Resolve(const std::string& target, const std::string& option) {
   std::error_code ec;
   fs::path path = fs::weakly_canonical(fs::absolute(target, ec), ec);
   if (!ec && !path.has_filename()) path = path.parent_path();  // "out/S1/"
-  if (ec || path.filename().empty() || path == path.root_path()) Fail(option, target, "must name a folder below /");
+  if (ec || path.filename().empty() || path == path.root_path())
+    Fail(option, target, "must name a folder below /");
   std::error_code link_ec;
   if (fs::is_symlink(fs::symlink_status(path, link_ec)) && !fs::exists(path, link_ec)) {
-    Fail(option, target, "is a symbolic link to nothing: make the folder it names, or name another");
+    Fail(option, target,
+         "is a symbolic link to nothing: make the folder it names, or name another");
   }
   return path;
 }
@@ -253,7 +263,8 @@ class SignalsHeld {
 
 // Locks of the output folders nested in `folder` (out/S1/tune in out/S1): held while `folder` is
 // replaced, so a run writing one of them is not swapped away under it.
-std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, const std::string& option,
+std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder,
+                                                    const std::string& option,
                                                     const std::string& shown) {
   std::vector<std::unique_ptr<FolderLock>> locks;
   std::error_code ec;
@@ -261,7 +272,8 @@ std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, cons
     const std::string n = e.path().filename().string();
     if (n.size() < 7 || n[0] != '.' || n.compare(n.size() - 5, 5, ".lock") != 0) continue;
     const std::string nested = n.substr(1, n.size() - 6);
-    if (nested.empty() || nested == "." || nested == ".." || nested.find('/') != std::string::npos) continue;
+    if (nested.empty() || nested == "." || nested == ".." || nested.find('/') != std::string::npos)
+      continue;
     // A shoal lock: of a folder that is there, or of one a run is staging for the first time.
     std::error_code is_dir;
     bool staging = false;
@@ -269,9 +281,11 @@ std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, cons
       const std::string o = other.path().filename().string();
       staging = staging || (StartsWith(o, Sibling(nested, ".staging-")) && IsTemporary(o));
     }
-    if (!staging && !fs::is_directory(fs::symlink_status(folder / nested, is_dir))) continue;  // a user's *.lock
+    if (!staging && !fs::is_directory(fs::symlink_status(folder / nested, is_dir)))
+      continue;  // a user's *.lock
     try {
-      locks.push_back(std::make_unique<FolderLock>((folder / nested).string(), option, shown + "/" + nested, true));
+      locks.push_back(std::make_unique<FolderLock>((folder / nested).string(), option,
+                                                   shown + "/" + nested, true));
     } catch (const FileError& error) {
       Fail(option, shown, std::string("holds a folder another run is writing: ") + error.what());
     }
@@ -281,24 +295,30 @@ std::vector<std::unique_ptr<FolderLock>> LockNested(const fs::path& folder, cons
 
 }  // namespace
 
-FolderLock::FolderLock(const std::string& folder, const std::string& option, const std::string& shown, bool probe) {
+FolderLock::FolderLock(const std::string& folder, const std::string& option,
+                       const std::string& shown, bool probe) {
   const std::string& named = shown.empty() ? folder : shown;
   const fs::path path = Resolve(folder, option);
   std::error_code ec;
   const fs::path parent = path.parent_path();
   fs::create_directories(parent, ec);
-  if (ec) Fail(option, named, "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
+  if (ec)
+    Fail(option, named, "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
   const fs::path lock = parent / Sibling(path.filename().string(), ".lock");
   fd_ = ::open(lock.c_str(), probe ? (O_RDONLY | O_CLOEXEC) : (O_RDWR | O_CREAT | O_CLOEXEC), 0644);
-  if (fd_ < 0) Fail(option, named, "cannot write in " + parent.string() + " (" + std::strerror(errno) + ")");
+  if (fd_ < 0)
+    Fail(option, named, "cannot write in " + parent.string() + " (" + std::strerror(errno) + ")");
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     char pid[32] = {};
     const ssize_t n = ::pread(fd_, pid, sizeof pid - 1, 0);
     Release();
     if (err == EWOULDBLOCK) {
-      const std::string holder = n > 0 ? " (process " + std::string(pid, static_cast<std::size_t>(n)) + ")" : "";
-      Fail(option, named, "another shoal run is writing this folder" + holder + ": wait for it to end or choose another folder");
+      const std::string holder =
+          n > 0 ? " (process " + std::string(pid, static_cast<std::size_t>(n)) + ")" : "";
+      Fail(option, named,
+           "another shoal run is writing this folder" + holder +
+               ": wait for it to end or choose another folder");
     }
     Fail(option, named, "cannot lock " + lock.string() + " (" + std::strerror(err) + ")");
   }
@@ -318,40 +338,51 @@ void FolderLock::Release() {
 
 OutputFolder::OutputFolder(std::string target, std::string writer, std::string option)
     : target_(std::move(target)), writer_(std::move(writer)), option_(std::move(option)) {
-  if (target_.empty()) Fail(option_, "''", "must name a folder (leave the option out for the default)");
+  if (target_.empty())
+    Fail(option_, "''", "must name a folder (leave the option out for the default)");
   const fs::path path = Resolve(target_, option_);
   std::error_code ec;
   const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec);
   if (!ec) {
     const auto [end, rest] = std::mismatch(path.begin(), path.end(), cwd.begin(), cwd.end());
-    if (end == path.end()) Fail(option_, target_, "is the working folder or contains it: name a folder below it");
+    if (end == path.end())
+      Fail(option_, target_, "is the working folder or contains it: name a folder below it");
   }
   const fs::path parent = path.parent_path();
   const bool exists = fs::exists(path, ec);
   if (exists && !fs::is_directory(path, ec)) Fail(option_, target_, "is not a folder");
   fs::create_directories(parent, ec);
-  if (ec) Fail(option_, target_, "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
+  if (ec)
+    Fail(option_, target_,
+         "cannot create the folder " + parent.string() + " (" + ec.message() + ")");
   if (exists) {
     // A mount point cannot be renamed: say so now, not after the run.
-    struct stat own {}, above {};
-    if (::stat(path.c_str(), &own) == 0 && ::stat(parent.c_str(), &above) == 0 && own.st_dev != above.st_dev) {
-      Fail(option_, target_, "is a mount point, which cannot be replaced as a whole: name a folder inside it");
+    struct stat own {
+    }, above{};
+    if (::stat(path.c_str(), &own) == 0 && ::stat(parent.c_str(), &above) == 0 &&
+        own.st_dev != above.st_dev) {
+      Fail(option_, target_,
+           "is a mount point, which cannot be replaced as a whole: name a folder inside it");
     }
   }
   const std::string name = path.filename().string();
   resolved_ = path.string();
 
   lock_ = std::make_unique<FolderLock>(path.string(), option_, target_);
-  if (exists) LockNested(path, option_, target_);  // a nested run in progress: refused now (and at the commit)
+  if (exists)
+    LockNested(path, option_,
+               target_);  // a nested run in progress: refused now (and at the commit)
 
   // Holding the lock, every staging or old folder of this target is a killed run's. An old
   // folder with no target is a replacement cut short between its two renames: it goes back.
   std::vector<fs::path> leftovers;
   for (const fs::directory_entry& e : fs::directory_iterator(parent, ec)) {
     const std::string entry = e.path().filename().string();
-    if (entry.size() == name.size() + 1 + 9 + 16 && StartsWith(entry, Sibling(name, ".staging-")) && IsTemporary(entry)) {
+    if (entry.size() == name.size() + 1 + 9 + 16 && StartsWith(entry, Sibling(name, ".staging-")) &&
+        IsTemporary(entry)) {
       leftovers.push_back(e.path());
-    } else if (entry.size() == name.size() + 1 + 5 + 16 && StartsWith(entry, Sibling(name, ".old-")) && IsTemporary(entry)) {
+    } else if (entry.size() == name.size() + 1 + 5 + 16 &&
+               StartsWith(entry, Sibling(name, ".old-")) && IsTemporary(entry)) {
       std::error_code there_ec;
       if (!fs::exists(path, there_ec) && ::rename(e.path().c_str(), path.c_str()) == 0) continue;
       // The target exists again (a run made it since): the old folder's entries that it lacks
@@ -360,7 +391,8 @@ OutputFolder::OutputFolder(std::string target, std::string writer, std::string o
       for (const fs::directory_entry& old : fs::directory_iterator(e.path(), move_ec)) {
         const fs::path into = path / old.path().filename();
         std::error_code into_ec;
-        if (!fs::exists(fs::symlink_status(into, into_ec))) ::rename(old.path().c_str(), into.c_str());
+        if (!fs::exists(fs::symlink_status(into, into_ec)))
+          ::rename(old.path().c_str(), into.c_str());
       }
       std::error_code ignored;
       fs::remove(e.path(), ignored);  // fails, and keeps it, unless empty
@@ -375,11 +407,15 @@ OutputFolder::OutputFolder(std::string target, std::string writer, std::string o
   // The staging folder as the user would name it when that is the same folder (messages and
   // files then show user paths), else absolute.
   fs::path given_parent = fs::path(target_).lexically_normal();
-  given_parent = given_parent.has_filename() ? given_parent.parent_path() : given_parent.parent_path().parent_path();
+  given_parent = given_parent.has_filename() ? given_parent.parent_path()
+                                             : given_parent.parent_path().parent_path();
   std::error_code same_ec;
-  const bool same = fs::equivalent(given_parent.empty() ? fs::path(".") : given_parent, parent, same_ec) && !same_ec;
+  const bool same =
+      fs::equivalent(given_parent.empty() ? fs::path(".") : given_parent, parent, same_ec) &&
+      !same_ec;
   for (int attempt = 0; attempt < 8; ++attempt) {
-    const std::string staged = Sibling(name, ".staging-" + Hex(Token() + static_cast<std::uint64_t>(attempt)));
+    const std::string staged =
+        Sibling(name, ".staging-" + Hex(Token() + static_cast<std::uint64_t>(attempt)));
     if (fs::create_directory(parent / staged, ec) && !ec) {
       staging_ = (same ? given_parent / staged : parent / staged).string();
       slot_ = Register((parent / staged).string());
@@ -388,7 +424,8 @@ OutputFolder::OutputFolder(std::string target, std::string writer, std::string o
   }
   const std::string reason = ec ? ec.message() : "exists";
   lock_.reset();
-  Fail(option_, target_, "cannot create a staging folder in " + parent.string() + " (" + reason + ")");
+  Fail(option_, target_,
+       "cannot create a staging folder in " + parent.string() + " (" + reason + ")");
 }
 
 OutputFolder::~OutputFolder() {
@@ -425,7 +462,9 @@ void OutputFolder::CommitOrThrow() {
     const std::string n = e.path().filename().string();
     if (n != kManifest) written.push_back(n);
   }
-  const auto wrote = [&](const std::string& n) { return std::find(written.begin(), written.end(), n) != written.end(); };
+  const auto wrote = [&](const std::string& n) {
+    return std::find(written.begin(), written.end(), n) != written.end();
+  };
   Manifest manifest;
   for (const std::string& n : written) manifest.emplace_back(writer_, n);
 
@@ -440,8 +479,9 @@ void OutputFolder::CommitOrThrow() {
     const Manifest before = ReadManifest(path);
     const auto mine_before = [&](const std::string& n) {
       // (An entry without a writer is from this rule's first version: taken as this command's.)
-      return std::any_of(before.begin(), before.end(),
-                         [&](const auto& e) { return (e.first == writer_ || e.first.empty()) && e.second == n; });
+      return std::any_of(before.begin(), before.end(), [&](const auto& e) {
+        return (e.first == writer_ || e.first.empty()) && e.second == n;
+      });
     };
     for (const fs::directory_entry& e : fs::directory_iterator(path)) {
       const std::string n = e.path().filename().string();
@@ -450,14 +490,16 @@ void OutputFolder::CommitOrThrow() {
       try {
         LinkTree(e.path(), staged / n);
       } catch (const std::exception& error) {
-        Fail(option_, target_, "cannot keep " + e.path().string() + " in the new folder (" + error.what() + ")");
+        Fail(option_, target_,
+             "cannot keep " + e.path().string() + " in the new folder (" + error.what() + ")");
       }
       for (const auto& entry : before) {
         if (entry.second == n) manifest.push_back(entry);  // still another command's
       }
     }
   }
-  std::sort(manifest.begin(), manifest.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  std::sort(manifest.begin(), manifest.end(),
+            [](const auto& a, const auto& b) { return a.second < b.second; });
   std::ostringstream text;
   for (const auto& [writer, n] : manifest) text << writer << '\t' << n << '\n';
   WriteFileAtomically((staged / kManifest).string(), text.str());
@@ -467,25 +509,31 @@ void OutputFolder::CommitOrThrow() {
   MarkCommitting(slot_);
   if (!exists) {
     if (::rename(staged.c_str(), path.c_str()) != 0) {
-      Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(errno) + ")");
+      Fail(option_, target_,
+           std::string("cannot move the staging folder into place (") + std::strerror(errno) + ")");
     }
   } else if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) != 0) {
     if (errno != EINVAL && errno != ENOSYS && errno != EOPNOTSUPP) {
-      Fail(option_, target_, std::string("cannot replace the folder (") + std::strerror(errno) + ")");
+      Fail(option_, target_,
+           std::string("cannot replace the folder (") + std::strerror(errno) + ")");
     }
     // A file system without RENAME_EXCHANGE: two renames, the target missing in between (signals
     // held; after a SIGKILL there the next run puts the old folder back).
-    const fs::path old = path.parent_path() / Sibling(path.filename().string(), ".old-" + Hex(Token()));
+    const fs::path old =
+        path.parent_path() / Sibling(path.filename().string(), ".old-" + Hex(Token()));
     if (::rename(path.c_str(), old.c_str()) != 0) {
-      Fail(option_, target_, std::string("cannot move the old folder aside (") + std::strerror(errno) + ")");
+      Fail(option_, target_,
+           std::string("cannot move the old folder aside (") + std::strerror(errno) + ")");
     }
     if (::rename(staged.c_str(), path.c_str()) != 0) {
       const int err = errno;
       if (::rename(old.c_str(), path.c_str()) != 0) {
-        Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(err) +
-                                   "), and the old folder is now " + old.string());
+        Fail(option_, target_,
+             std::string("cannot move the staging folder into place (") + std::strerror(err) +
+                 "), and the old folder is now " + old.string());
       }
-      Fail(option_, target_, std::string("cannot move the staging folder into place (") + std::strerror(err) + ")");
+      Fail(option_, target_,
+           std::string("cannot move the staging folder into place (") + std::strerror(err) + ")");
     }
     fs::remove_all(old, ec);
   }

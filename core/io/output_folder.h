@@ -18,7 +18,8 @@ class FolderLock {
   /// @throws FileError naming the option and the folder when the parent cannot be created or
   ///   written, or another process holds the lock ("another shoal run is writing this folder").
   /// @param probe Lock an existing lock file without creating or rewriting it (another run's).
-  FolderLock(const std::string& folder, const std::string& option, const std::string& shown = "", bool probe = false);
+  FolderLock(const std::string& folder, const std::string& option, const std::string& shown = "",
+             bool probe = false);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;

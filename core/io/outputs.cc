@@ -29,7 +29,8 @@ class ColumnIndex {
  public:
   explicit ColumnIndex(const SimulationResult& r) : r_(r) {
     index_.reserve(r.column_names.size());
-    for (std::size_t i = 0; i < r.column_names.size(); ++i) index_.emplace(r.column_names[i], i);  // the first wins, as FindColumn
+    for (std::size_t i = 0; i < r.column_names.size(); ++i)
+      index_.emplace(r.column_names[i], i);  // the first wins, as FindColumn
   }
   // @throws std::out_of_range naming the column (SimulationResult::Column's message).
   const std::vector<double>& operator()(const std::string& name) const {
@@ -45,18 +46,21 @@ class ColumnIndex {
 
 // A series drawing `x` and `y` where they are (columns of the result, which outlive the
 // rendering): no copy. Temporaries are refused at compile time.
-Series ViewSeries(const std::string& label, const std::vector<double>& x, const std::vector<double>& y) {
+Series ViewSeries(const std::string& label, const std::vector<double>& x,
+                  const std::vector<double>& y) {
   Series s;
   s.label = label;
   s.x_view = &x;
   s.y_view = &y;
   return s;
 }
-Series ViewSeries(const std::string&, const std::vector<double>&&, const std::vector<double>&) = delete;
-Series ViewSeries(const std::string&, const std::vector<double>&, const std::vector<double>&&) = delete;
+Series ViewSeries(const std::string&, const std::vector<double>&&,
+                  const std::vector<double>&) = delete;
+Series ViewSeries(const std::string&, const std::vector<double>&,
+                  const std::vector<double>&&) = delete;
 
-Series MakeSeries(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
-                  double scale = 1.0) {
+Series MakeSeries(const std::string& label, const std::vector<double>& x,
+                  const std::vector<double>& y, double scale = 1.0) {
   Series s;
   s.label = label;
   s.x = x;
@@ -70,7 +74,8 @@ Series MakeSeries(const std::string& label, const std::vector<double>& x, const 
 // The vehicles as outlines (bow, shoulders, stern: the thesis's figures draw the hulls) at four
 // evenly spaced instants, in black, sized to the paths' extent (about 1/40 of it, at least the
 // MEDUSA's 1.6 m); one legend entry names the instants. x = North, y = East (NED, as the panels).
-void AppendOutlines(Panel* panel, const ColumnIndex& columns, const std::vector<std::string>& names) {
+void AppendOutlines(Panel* panel, const ColumnIndex& columns,
+                    const std::vector<std::string>& names) {
   const SimulationResult& r = columns.result();
   if (r.time.size() < 2 || names.empty()) return;
   double lo_n = INFINITY, hi_n = -INFINITY, lo_e = INFINITY, hi_e = -INFINITY;
@@ -92,11 +97,13 @@ void AppendOutlines(Panel* panel, const ColumnIndex& columns, const std::vector<
   }
   label += " s";
   // Bow, starboard shoulder, starboard stern, port stern, port shoulder, bow: {B} in (m).
-  constexpr double kHull[6][2] = {{0.5, 0.0}, {0.2, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.2, -0.5}, {0.5, 0.0}};
+  constexpr double kHull[6][2] = {{0.5, 0.0},   {0.2, 0.5},  {-0.5, 0.5},
+                                  {-0.5, -0.5}, {0.2, -0.5}, {0.5, 0.0}};
   for (int i = 1; i <= kInstants; ++i) {
     const std::size_t k = (r.time.size() - 1) * static_cast<std::size_t>(i) / (kInstants + 1);
     for (const std::string& n : names) {
-      const double north = columns(n + "/x")[k], east = columns(n + "/y")[k], psi = columns(n + "/psi")[k];
+      const double north = columns(n + "/x")[k], east = columns(n + "/y")[k],
+                   psi = columns(n + "/psi")[k];
       if (!std::isfinite(north) || !std::isfinite(east) || !std::isfinite(psi)) continue;
       Series hull;
       hull.color = "#000000";
@@ -133,10 +140,15 @@ std::vector<Panel> TrackingPanels(const ColumnIndex& columns, const std::string&
   std::size_t from = 0;
   while (from < e_norm.size() && !(e_norm[from] < 0.5)) ++from;
   if (from == e_norm.size()) from = 0;
-  const auto tail = [&](const std::vector<double>& v) { return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(from), v.end()); };
-  const std::string after = from > 0 ? ", from t = " + FormatValue(std::round(t[from])) + " s (after the transient)" : "";
-  Panel error{"(b) Tracking error in {B}" + after, "Time (s)", "Tracking error (m)", {}, false, false};
-  error.series = {MakeSeries("e_x", tail(t), tail(col("e_x"))), MakeSeries("e_y", tail(t), tail(col("e_y"))),
+  const auto tail = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(from), v.end());
+  };
+  const std::string after =
+      from > 0 ? ", from t = " + FormatValue(std::round(t[from])) + " s (after the transient)" : "";
+  Panel error{
+      "(b) Tracking error in {B}" + after, "Time (s)", "Tracking error (m)", {}, false, false};
+  error.series = {MakeSeries("e_x", tail(t), tail(col("e_x"))),
+                  MakeSeries("e_y", tail(t), tail(col("e_y"))),
                   MakeSeries("|e|", tail(t), tail(e_norm))};
   Panel speeds{"(c) Surge and sway speeds", "Time (s)", "Speed (m/s)", {}, false, false};
   Series u_d = ViewSeries("u_d", t, col("u_d"));
@@ -156,7 +168,12 @@ std::vector<Panel> FormationPanels(const ColumnIndex& columns) {
   const std::vector<double>& t = r.time;
   Panel trajectories{"(a) Trajectories", "Northing (m)", "Easting (m)", {}, true, true};
   Panel errors{"(b) Tracking error |e|", "Time (s)", "|e| (m)", {}, false, false};
-  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "Estimate (m/s)", {}, false, false};
+  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)",
+                  "Time (s)",
+                  "Estimate (m/s)",
+                  {},
+                  false,
+                  false};
   Panel headings{"(d) Headings", "Time (s)", "Heading (deg)", {}, false, false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
@@ -167,9 +184,12 @@ std::vector<Panel> FormationPanels(const ColumnIndex& columns) {
     heading.x_view = &t;
     heading.y = UnwrappedDegrees(columns(n + "/psi"));
     headings.series.push_back(std::move(heading));
-    const char* estimate = v.role == "relative-position" ? "vc_hat" : v.role == "ranges" ? "d_hat" : nullptr;
+    const char* estimate = v.role == "relative-position" ? "vc_hat"
+                           : v.role == "ranges"          ? "d_hat"
+                                                         : nullptr;
     if (estimate != nullptr) {
-      estimates.series.push_back(ViewSeries(n + " " + estimate + " N", t, columns(n + "/" + estimate + "_x")));
+      estimates.series.push_back(
+          ViewSeries(n + " " + estimate + " N", t, columns(n + "/" + estimate + "_x")));
       Series east = ViewSeries(n + " " + estimate + " E", t, columns(n + "/" + estimate + "_y"));
       east.dashed = true;
       estimates.series.push_back(east);
@@ -177,7 +197,8 @@ std::vector<Panel> FormationPanels(const ColumnIndex& columns) {
   }
   // The desired paths last, dashed, in grey: the leader's mission and each follower's target.
   for (const VehicleSummary& v : r.vehicles) {
-    Series target = ViewSeries(v.name + " target", columns(v.name + "/pd_x"), columns(v.name + "/pd_y"));
+    Series target =
+        ViewSeries(v.name + " target", columns(v.name + "/pd_x"), columns(v.name + "/pd_y"));
     target.dashed = true;
     target.color = "#999999";
     target.label = v.role == "leader" ? "desired paths" : "";
@@ -194,15 +215,32 @@ std::vector<Panel> FormationPanels(const ColumnIndex& columns) {
 std::vector<Panel> TrialPanels(const ColumnIndex& columns) {
   const SimulationResult& r = columns.result();
   const std::vector<double>& t = r.time;
-  Panel trajectories{"(a) Trajectories: true and estimated", "Northing (m)", "Easting (m)", {}, true, true};
-  Panel errors{"(b) Tracking errors along xB and yB (true; dashed: believed)", "Time (s)", "Error (m)", {}, false, false};
-  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)", "Time (s)", "Estimate (m/s)", {}, false, false};
-  Panel fixes{"(d) Fixes fused (solid) and rejected by the gate (dashed)", "Time (s)", "Fixes (count)", {}, false, false};
+  Panel trajectories{
+      "(a) Trajectories: true and estimated", "Northing (m)", "Easting (m)", {}, true, true};
+  Panel errors{"(b) Tracking errors along xB and yB (true; dashed: believed)",
+               "Time (s)",
+               "Error (m)",
+               {},
+               false,
+               false};
+  Panel estimates{"(c) Estimates: Vc_hat (relative position), d_hat (ranges)",
+                  "Time (s)",
+                  "Estimate (m/s)",
+                  {},
+                  false,
+                  false};
+  Panel fixes{"(d) Fixes fused (solid) and rejected by the gate (dashed)",
+              "Time (s)",
+              "Fixes (count)",
+              {},
+              false,
+              false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
     trajectories.series.push_back(ViewSeries(n, columns(n + "/x"), columns(n + "/y")));
     if (v.role == "leader") continue;
-    Series estimated = ViewSeries(n + " (estimated)", columns(n + "/p_hat_x"), columns(n + "/p_hat_y"));
+    Series estimated =
+        ViewSeries(n + " (estimated)", columns(n + "/p_hat_x"), columns(n + "/p_hat_y"));
     estimated.dashed = true;
     trajectories.series.push_back(estimated);
     errors.series.push_back(ViewSeries(n + " along xB", t, columns(n + "/e_x")));
@@ -237,8 +275,9 @@ std::vector<double> UnwrappedDegrees(const std::vector<double>& psi) {
       out[k] = NAN;
       continue;
     }
-    out[k] = std::isnan(previous) ? std::fmod(std::fmod(psi[k] * kRadToDeg, 360.0) + 360.0, 360.0)
-                                  : previous_out + std::remainder(psi[k] - previous, 2.0 * math::kPi) * kRadToDeg;
+    out[k] = std::isnan(previous)
+                 ? std::fmod(std::fmod(psi[k] * kRadToDeg, 360.0) + 360.0, 360.0)
+                 : previous_out + std::remainder(psi[k] - previous, 2.0 * math::kPi) * kRadToDeg;
     previous = psi[k];
     previous_out = out[k];
   }
@@ -280,7 +319,8 @@ void WriteTimeseriesCsv(const SimulationResult& r, const std::string& path) {
   constexpr std::size_t kChunk = std::size_t{1} << 20;
   AtomicFileWriter file(path);
   std::string buffer = CsvHeader(r);
-  buffer.reserve(kChunk + (r.columns.size() + 1) * 24);  // a chunk and one more row, without reallocation
+  buffer.reserve(kChunk +
+                 (r.columns.size() + 1) * 24);  // a chunk and one more row, without reallocation
   for (std::size_t k = 0; k < r.time.size(); ++k) {
     AppendCsvRow(buffer, r, k);
     if (buffer.size() >= kChunk) {
@@ -298,9 +338,12 @@ FigureSet DefaultFigureSet(std::size_t vehicles) {
 
 std::string_view ToString(FigureSet figures) {
   switch (figures) {
-    case FigureSet::kNone: return "none";
-    case FigureSet::kFormation: return "formation";
-    case FigureSet::kAll: return "all";
+    case FigureSet::kNone:
+      return "none";
+    case FigureSet::kFormation:
+      return "formation";
+    case FigureSet::kAll:
+      return "all";
   }
   return "all";
 }
@@ -370,23 +413,25 @@ std::string FormatSummaryJson(const Scenario& scenario, const SimulationResult& 
                      {"outliers_injected", k.outliers_injected}};
     }
     jv["max_e"] = io::JsonNumber(max_e);
-    jv["final_e"] = v.segments.empty() ? nlohmann::json() : io::JsonNumber(v.segments.back().final_e);
+    jv["final_e"] =
+        v.segments.empty() ? nlohmann::json() : io::JsonNumber(v.segments.back().final_e);
     j["vehicles"].push_back(jv);
   }
   for (const auto& [key, text] : sections) j[key] = nlohmann::json::parse(text);
   return j.dump(2) + "\n";
 }
 
-std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
-                                                const std::string& dir,
-                                                const std::map<std::string, std::string>& sections) {
+std::vector<std::string> WriteSimulationOutputs(
+    const Scenario& scenario, const SimulationResult& r, const std::string& dir,
+    const std::map<std::string, std::string>& sections) {
   OutputOptions options;
   options.sections = sections;
   return WriteSimulationOutputs(scenario, r, dir, options);
 }
 
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& r,
-                                                const std::string& dir, const OutputOptions& output) {
+                                                const std::string& dir,
+                                                const OutputOptions& output) {
   const FigureSet drawn = output.figures.value_or(DefaultFigureSet(r.vehicles.size()));
   const std::filesystem::path base(dir);
   std::vector<std::string> written;
@@ -429,7 +474,8 @@ std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const 
     options.columns = 2;
     options.panel_width = 620;
     options.panel_height = 380;
-    options.title = (scenario.title.empty() ? scenario.name : scenario.title) + ": filters and estimates";
+    options.title =
+        (scenario.title.empty() ? scenario.name : scenario.title) + ": filters and estimates";
     const std::string path = (base / "trial.svg").string();
     WriteSvgFigure(path, TrialPanels(columns), options);
     written.push_back(path);

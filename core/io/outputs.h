@@ -25,12 +25,12 @@ void WriteTimeseriesCsv(const SimulationResult& result, const std::string& path)
 
 /// Which SVG figures WriteSimulationOutputs draws (`shoal simulate --figures`).
 enum class FigureSet {
-  kNone,       ///< no SVG at all
+  kNone,  ///< no SVG at all
   /// The run as a whole: formation.svg (more than one vehicle), trial.svg (under the realism)
   /// and, in `shoal simulate`, the monitors' figure; a single vehicle's own figures, since it is
   /// the whole run.
   kFormation,
-  kAll,        ///< kFormation plus every vehicle's five figures (`<vehicle>_tracking.svg`, ...)
+  kAll,  ///< kFormation plus every vehicle's five figures (`<vehicle>_tracking.svg`, ...)
 };
 
 /// The most vehicles a run draws every vehicle's figures for by default (every built-in
@@ -73,13 +73,14 @@ struct OutputOptions {
 /// Writes timeseries.csv (streamed, WriteTimeseriesCsv), summary.json, scenario.yaml and the
 /// figures `options` selects into `dir` (created if missing). Returns the paths written.
 /// @throws std::runtime_error if a file cannot be written.
-std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario, const SimulationResult& result,
-                                                const std::string& dir, const OutputOptions& options);
-
-/// The same with `sections` and the default figures.
 std::vector<std::string> WriteSimulationOutputs(const Scenario& scenario,
                                                 const SimulationResult& result,
                                                 const std::string& dir,
-                                                const std::map<std::string, std::string>& sections = {});
+                                                const OutputOptions& options);
+
+/// The same with `sections` and the default figures.
+std::vector<std::string> WriteSimulationOutputs(
+    const Scenario& scenario, const SimulationResult& result, const std::string& dir,
+    const std::map<std::string, std::string>& sections = {});
 
 }  // namespace shoal::io

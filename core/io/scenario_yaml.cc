@@ -79,13 +79,14 @@ class MapReader {
   MapReader(const YAML::Node& node, std::string path, Locations* where)
       : node_(node), path_(std::move(path)), where_(where) {
     if (!node_.IsMap()) {
-      Fail(*where_, path_.empty() ? "(document)" : path_, Describe(node_), "must be a mapping of keys to values");
+      Fail(*where_, path_.empty() ? "(document)" : path_, Describe(node_),
+           "must be a mapping of keys to values");
     }
     for (const auto& kv : node_) {
       // A key is a plain name: a list or a mapping as a key ("? [a, b]") is refused by name.
       if (!kv.first.IsScalar()) {
-        throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) + ": " +
-                                (path_.empty() ? std::string("(document)") : path_) +
+        throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) +
+                                ": " + (path_.empty() ? std::string("(document)") : path_) +
                                 ": a key must be a plain name (not empty, a list or a mapping)");
       }
       const std::string key = kv.first.Scalar();
@@ -93,14 +94,17 @@ class MapReader {
         // yaml-cpp keeps duplicate keys and node[key] finds the first: the second would be lost.
         throw ScenarioFileError(where_->source() + ":" + std::to_string(kv.first.Mark().line + 1) +
                                 ": " + Child(key) + " = " + Describe(kv.second) +
-                                ": duplicate key; it is already given at " + where_->Where(Child(key)));
+                                ": duplicate key; it is already given at " +
+                                where_->Where(Child(key)));
       }
       where_->Record(Child(key), kv.first.Mark());
       keys_.insert(key);
     }
   }
 
-  std::string Child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string Child(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   bool Has(const std::string& key) const { return keys_.count(key) > 0; }
   YAML::Node Get(const std::string& key) {
     allowed_.insert(key);
@@ -121,7 +125,8 @@ class MapReader {
   bool Bool(const std::string& key, bool fallback) {
     const YAML::Node n = Get(key);
     if (!n.IsDefined()) return fallback;
-    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
+    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false"))
+      return n.Scalar() == "true";
     Fail(*where_, Child(key), Describe(n), "must be true or false");
   }
   Vector2<double> Pair(const std::string& key, const Vector2<double>& fallback,
@@ -157,8 +162,11 @@ class MapReader {
     // to 0 (1e-400) names no double and is refused.
     char* end = nullptr;
     errno = 0;
-    const double value = s.empty() || std::isspace(static_cast<unsigned char>(s[0])) ? 0.0 : std::strtod(s.c_str(), &end);
-    if (end == nullptr || end == s.c_str() || end != s.c_str() + s.size() || (errno == ERANGE && (std::isinf(value) || value == 0.0))) {
+    const double value = s.empty() || std::isspace(static_cast<unsigned char>(s[0]))
+                             ? 0.0
+                             : std::strtod(s.c_str(), &end);
+    if (end == nullptr || end == s.c_str() || end != s.c_str() + s.size() ||
+        (errno == ERANGE && (std::isinf(value) || value == 0.0))) {
       Fail(*where_, path, Describe(n), "must be a number");
     }
     return value;
@@ -179,7 +187,8 @@ YAML::Node RequireSequence(const YAML::Node& n, const std::string& path, const L
   return n;
 }
 
-Matrix2<double> ReadGainMatrix(MapReader& r, const std::string& key, const Matrix2<double>& fallback) {
+Matrix2<double> ReadGainMatrix(MapReader& r, const std::string& key,
+                               const Matrix2<double>& fallback) {
   const YAML::Node n = r.Get(key);
   if (!n.IsDefined()) return fallback;
   const std::string path = r.Child(key);
@@ -193,7 +202,8 @@ Matrix2<double> ReadGainMatrix(MapReader& r, const std::string& key, const Matri
              n[1].IsSequence() && n[1].size() == 2) {
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 2; ++j) {
-        K(i, j) = r.AsDouble(n[i][j], path + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+        K(i, j) =
+            r.AsDouble(n[i][j], path + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
       }
     }
   } else {
@@ -253,7 +263,8 @@ MissionSpec ReadMission(const YAML::Node& node, Locations* where) {
   return m;
 }
 
-MedusaParameters<double> ReadModel(const YAML::Node& node, const std::string& path, Locations* where) {
+MedusaParameters<double> ReadModel(const YAML::Node& node, const std::string& path,
+                                   Locations* where) {
   MedusaParameters<double> p;
   if (!node.IsDefined()) return p;
   MapReader r(node, path, where);
@@ -283,11 +294,11 @@ void ReadController(const YAML::Node& node, const std::string& path, VehicleConf
   const bool heading = v->controller == ControllerKind::kHeadingSurge;
   // Followers take d_hat from their observer and step at dt: no disturbance or rate keys.
   if (v->role == VehicleRole::kLeader) {
-    v->disturbance = ReadEnum<DisturbanceSource>(
-        r, "disturbance", v->disturbance,
-        {{"exact", DisturbanceSource::kExact},
-         {"target-velocity", DisturbanceSource::kTargetVelocity},
-         {"zero", DisturbanceSource::kZero}});
+    v->disturbance =
+        ReadEnum<DisturbanceSource>(r, "disturbance", v->disturbance,
+                                    {{"exact", DisturbanceSource::kExact},
+                                     {"target-velocity", DisturbanceSource::kTargetVelocity},
+                                     {"zero", DisturbanceSource::kZero}});
     if (!r.Has("rate") && heading && v->control_rate == 0.0) v->control_rate = 5.0;
     v->control_rate = r.Double("rate", v->control_rate);
     if (!heading) v->inner_rate = r.Double("inner_rate", v->inner_rate);
@@ -327,20 +338,23 @@ void ReadFollower(MapReader& r, const std::string& path, VehicleConfig* v) {
   const YAML::Node follows = r.Get("follows");
   if (!follows.IsDefined()) {
     Fail(*r.where(), path + ".follows", "(missing)",
-         v->role == VehicleRole::kRanges ? "a ranges follower names [leader 1, leader 2]"
-                                         : "a relative-position follower names the vehicle it follows");
+         v->role == VehicleRole::kRanges
+             ? "a ranges follower names [leader 1, leader 2]"
+             : "a relative-position follower names the vehicle it follows");
   }
   if (follows.IsScalar()) {
     f.follows = {follows.Scalar()};
   } else if (follows.IsSequence()) {
     for (std::size_t i = 0; i < follows.size(); ++i) {
       if (!follows[i].IsScalar()) {
-        Fail(*r.where(), path + ".follows[" + std::to_string(i) + "]", Describe(follows[i]), "must be a vehicle name");
+        Fail(*r.where(), path + ".follows[" + std::to_string(i) + "]", Describe(follows[i]),
+             "must be a vehicle name");
       }
       f.follows.push_back(follows[i].Scalar());
     }
   } else {
-    Fail(*r.where(), path + ".follows", Describe(follows), "must be a vehicle name or a list of names");
+    Fail(*r.where(), path + ".follows", Describe(follows),
+         "must be a vehicle name or a list of names");
   }
   f.relay = r.String("relay", f.relay);
   const YAML::Node observer = r.Get("observer");
@@ -363,15 +377,19 @@ void ReadFollower(MapReader& r, const std::string& path, VehicleConfig* v) {
     // recorded-path.
     enum class Avoid { kOff, kRecordedPath, kThesis };
     const Avoid fallback = !f.avoid_discontinuities ? Avoid::kOff
-                           : f.discontinuity_method == DiscontinuityMethod::kThesis ? Avoid::kThesis
-                                                                                    : Avoid::kRecordedPath;
+                           : f.discontinuity_method == DiscontinuityMethod::kThesis
+                               ? Avoid::kThesis
+                               : Avoid::kRecordedPath;
     const Avoid avoid = ReadEnum<Avoid>(r, "avoid_discontinuities", fallback,
-                                        {{"off", Avoid::kOff}, {"recorded-path", Avoid::kRecordedPath},
-                                         {"thesis", Avoid::kThesis}, {"false", Avoid::kOff},
+                                        {{"off", Avoid::kOff},
+                                         {"recorded-path", Avoid::kRecordedPath},
+                                         {"thesis", Avoid::kThesis},
+                                         {"false", Avoid::kOff},
                                          {"true", Avoid::kRecordedPath}});
     f.avoid_discontinuities = avoid != Avoid::kOff;
     if (avoid != Avoid::kOff) {
-      f.discontinuity_method = avoid == Avoid::kThesis ? DiscontinuityMethod::kThesis : DiscontinuityMethod::kRecordedPath;
+      f.discontinuity_method = avoid == Avoid::kThesis ? DiscontinuityMethod::kThesis
+                                                       : DiscontinuityMethod::kRecordedPath;
     }
   } else {
     f.target_M = r.Pair("target_M", f.target_M, "[x_M, y_M]");
@@ -380,14 +398,16 @@ void ReadFollower(MapReader& r, const std::string& path, VehicleConfig* v) {
 }
 
 // vehicles[i].perturbation: {kind, start, interval, values: [[x, y], ...]} (PerturbationSchedule).
-PerturbationSchedule ReadPerturbation(const YAML::Node& node, const std::string& path, Locations* where) {
+PerturbationSchedule ReadPerturbation(const YAML::Node& node, const std::string& path,
+                                      Locations* where) {
   PerturbationSchedule p;
   if (!node.IsDefined()) return p;
   MapReader r(node, path, where);
-  p.kind = ReadEnum<PerturbationSchedule::Kind>(r, "kind", p.kind,
-                                                {{"none", PerturbationSchedule::Kind::kNone},
-                                                 {"estimate-error", PerturbationSchedule::Kind::kEstimateError},
-                                                 {"current", PerturbationSchedule::Kind::kCurrent}});
+  p.kind = ReadEnum<PerturbationSchedule::Kind>(
+      r, "kind", p.kind,
+      {{"none", PerturbationSchedule::Kind::kNone},
+       {"estimate-error", PerturbationSchedule::Kind::kEstimateError},
+       {"current", PerturbationSchedule::Kind::kCurrent}});
   p.start = r.Double("start", p.start);
   p.interval = r.Double("interval", p.interval);
   const YAML::Node values = r.Get("values");
@@ -396,7 +416,8 @@ PerturbationSchedule ReadPerturbation(const YAML::Node& node, const std::string&
     for (std::size_t j = 0; j < values.size(); ++j) {
       const std::string at = path + ".values[" + std::to_string(j) + "]";
       const YAML::Node v = values[j];
-      if (!v.IsSequence() || v.size() != 2) Fail(*where, at, Describe(v), "must be a list of two numbers [x, y] (m/s)");
+      if (!v.IsSequence() || v.size() != 2)
+        Fail(*where, at, Describe(v), "must be a list of two numbers [x, y] (m/s)");
       p.values.emplace_back(r.AsDouble(v[0], at + "[0]"), r.AsDouble(v[1], at + "[1]"));
     }
   }
@@ -418,7 +439,8 @@ PerturbationSchedule ReadPerturbation(const YAML::Node& node, const std::string&
 }
 
 // vehicles[i].sensors (SensorConfig; Ch. 6 realism). Angles in degrees.
-void ReadSensors(const YAML::Node& node, const std::string& path, SensorConfig* c, Locations* where) {
+void ReadSensors(const YAML::Node& node, const std::string& path, SensorConfig* c,
+                 Locations* where) {
   if (!node.IsDefined()) return;
   MapReader r(node, path, where);
   auto deg = [&](const std::string& key, double fallback_rad) {
@@ -431,8 +453,8 @@ void ReadSensors(const YAML::Node& node, const std::string& path, SensorConfig* 
   c->compass_bias_step = deg("compass_bias_step_deg", c->compass_bias_step);
   c->compass_bias_time = r.Double("compass_bias_time", c->compass_bias_time);
   c->gyro_sigma = r.Double("gyro_sigma", c->gyro_sigma);
-  c->surge = ReadEnum<SurgeSource>(r, "surge", c->surge,
-                                   {{"rpm", SurgeSource::kRpm}, {"measured", SurgeSource::kMeasured}});
+  c->surge = ReadEnum<SurgeSource>(
+      r, "surge", c->surge, {{"rpm", SurgeSource::kRpm}, {"measured", SurgeSource::kMeasured}});
   c->surge_sigma = r.Double("surge_sigma", c->surge_sigma);
   c->rpm_scale = r.Double("rpm_scale", c->rpm_scale);
   c->dvl = r.Bool("dvl", c->dvl);
@@ -444,7 +466,8 @@ void ReadSensors(const YAML::Node& node, const std::string& path, SensorConfig* 
   c->usbl_outlier_sigma = r.Double("usbl_outlier_sigma", c->usbl_outlier_sigma);
   c->range_sigma = r.Double("range_sigma", c->range_sigma);
   c->range_sigma_per_m = r.Double("range_sigma_per_m", c->range_sigma_per_m);
-  c->range_outlier_probability = r.Double("range_outlier_probability", c->range_outlier_probability);
+  c->range_outlier_probability =
+      r.Double("range_outlier_probability", c->range_outlier_probability);
   c->range_outlier_sigma = r.Double("range_outlier_sigma", c->range_outlier_sigma);
   r.Finish();
 }
@@ -460,8 +483,9 @@ void ReadRealism(const YAML::Node& node, RealismConfig* c, Locations* where) {
   }
   c->seed = static_cast<std::uint64_t>(seed);
   c->control_rate = r.Double("control_rate", c->control_rate);
-  c->broadcast = ReadEnum<BroadcastSource>(r, "broadcast", c->broadcast,
-                                           {{"nominal", BroadcastSource::kNominal}, {"ekf", BroadcastSource::kEkf}});
+  c->broadcast = ReadEnum<BroadcastSource>(
+      r, "broadcast", c->broadcast,
+      {{"nominal", BroadcastSource::kNominal}, {"ekf", BroadcastSource::kEkf}});
   const YAML::Node acoustic = r.Get("acoustic");
   if (acoustic.IsDefined()) {
     MapReader a(acoustic, "realism.acoustic", where);
@@ -562,7 +586,8 @@ Scenario ReadScenario(const YAML::Node& root, Locations* where) {
   if (!mission.IsDefined()) Fail(*where, "mission", "(missing)", "a scenario needs a mission");
   s.mission = ReadMission(mission, where);
   const YAML::Node vehicles = r.Get("vehicles");
-  if (!vehicles.IsDefined()) Fail(*where, "vehicles", "(missing)", "a scenario needs a list of vehicles");
+  if (!vehicles.IsDefined())
+    Fail(*where, "vehicles", "(missing)", "a scenario needs a list of vehicles");
   RequireSequence(vehicles, "vehicles", *where);
   constexpr std::size_t kMaxVehicles = 10000;
   if (vehicles.size() > kMaxVehicles) {
@@ -606,10 +631,11 @@ std::string CanonicalPath(const std::vector<std::string>& parts) {
 
 void ApplyOverride(YAML::Node root, const std::string& text, Locations* where) {
   const std::size_t eq = text.find('=');
-  const std::vector<std::string> parts = eq == std::string::npos ? std::vector<std::string>{}
-                                                                  : SplitPath(text.substr(0, eq));
+  const std::vector<std::string> parts =
+      eq == std::string::npos ? std::vector<std::string>{} : SplitPath(text.substr(0, eq));
   if (eq == std::string::npos || parts.empty()) {
-    throw ScenarioFileError("--set " + text + ": expected key=value, e.g. vehicles[0].controller.n=4");
+    throw ScenarioFileError("--set " + text +
+                            ": expected key=value, e.g. vehicles[0].controller.n=4");
   }
   const std::string canonical = CanonicalPath(parts);
   YAML::Node value;
@@ -623,7 +649,8 @@ void ApplyOverride(YAML::Node root, const std::string& text, Locations* where) {
   std::string walked;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     const std::string& p = parts[i];
-    walked = CanonicalPath(std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1));
+    walked = CanonicalPath(
+        std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1));
     if (node.IsSequence()) {
       const bool index = p.find_first_not_of("0123456789") == std::string::npos;
       if (!index || p.size() > 9 || std::stoul(p) >= node.size()) {
@@ -634,7 +661,8 @@ void ApplyOverride(YAML::Node root, const std::string& text, Locations* where) {
     } else {
       if (!node.IsMap() && !node.IsNull()) {
         const std::vector<std::string> parent(parts.begin(), parts.begin() + static_cast<long>(i));
-        throw ScenarioFileError("--set " + text + ": " + CanonicalPath(parent) + " is not a mapping");
+        throw ScenarioFileError("--set " + text + ": " + CanonicalPath(parent) +
+                                " is not a mapping");
       }
       if (!node[p].IsDefined()) {
         // A mapping made by this override: errors inside it (an unknown key) blame the override.
@@ -681,10 +709,11 @@ Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp's own message for this is "bad file".
     throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) +
-                            ": not valid YAML: nested deeper than " + std::to_string(e.depth() - 1) +
-                            " levels, the parser's limit");
+                            ": not valid YAML: nested deeper than " +
+                            std::to_string(e.depth() - 1) + " levels, the parser's limit");
   } catch (const YAML::Exception& e) {
-    throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+    throw ScenarioFileError(source + ":" + std::to_string(e.mark.line + 1) +
+                            ": not valid YAML: " + e.msg);
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   for (const std::string& o : overrides) ApplyOverride(root, o, &where);
@@ -705,7 +734,8 @@ Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
   return scenario;
 }
 
-Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides, long max_steps) {
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides,
+                          long max_steps) {
   std::string text;
   try {
     text = ReadFileLimited(path, "scenario file");
@@ -715,7 +745,8 @@ Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string
   return ParseScenarioYaml(text, path, overrides, max_steps);
 }
 
-Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides, long max_steps) {
+Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides,
+                      long max_steps) {
   if (IsBuiltinScenario(key_or_path)) {
     Scenario builtin = MakeBuiltinScenario(key_or_path);
     builtin.max_steps = max_steps;
@@ -723,17 +754,20 @@ Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::str
       ValidateScenario(builtin);  // a lowered max_steps applies to a built-in scenario too
       return builtin;
     }
-    return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides, max_steps);
+    return ParseScenarioYaml(EmitScenarioYaml(builtin), "built-in " + key_or_path, overrides,
+                             max_steps);
   }
   std::error_code ignored;
   if (!std::filesystem::exists(key_or_path, ignored)) {
     // Neither a built-in nor a file: say both, and list the built-ins (a typo of S3 reads "S9").
     std::string builtins;
     for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) {
-      builtins += (builtins.empty() ? "" : ", ") + info.id + (info.name == info.id ? "" : " (" + info.name + ")");
+      builtins += (builtins.empty() ? "" : ", ") + info.id +
+                  (info.name == info.id ? "" : " (" + info.name + ")");
     }
-    throw ScenarioFileError(key_or_path + ": not a built-in scenario and no such scenario file; the built-ins are " +
-                            builtins + " (`shoal scenarios` lists them with their titles)");
+    throw ScenarioFileError(
+        key_or_path + ": not a built-in scenario and no such scenario file; the built-ins are " +
+        builtins + " (`shoal scenarios` lists them with their titles)");
   }
   return LoadScenarioFile(key_or_path, overrides, max_steps);
 }
@@ -776,7 +810,8 @@ std::string Quote(const std::string& s) {
 }
 std::string Pair(const Vector2<double>& v) { return "[" + Num(v(0)) + ", " + Num(v(1)) + "]"; }
 std::string Matrix(const Matrix2<double>& K) {
-  return "[[" + Num(K(0, 0)) + ", " + Num(K(0, 1)) + "], [" + Num(K(1, 0)) + ", " + Num(K(1, 1)) + "]]";
+  return "[[" + Num(K(0, 0)) + ", " + Num(K(0, 1)) + "], [" + Num(K(1, 0)) + ", " + Num(K(1, 1)) +
+         "]]";
 }
 
 }  // namespace
@@ -789,14 +824,16 @@ std::string EmitScenarioYaml(const Scenario& s) {
     << "title: " << Quote(s.title) << "\n"
     << "description: " << Quote(s.description) << "\n"
     << "dt: " << Num(s.dt) << "              # integration step (s), RK4\n"
-    << "duration: " << Num(s.duration) << "          # simulated time (s); 0 = the mission's duration\n"
+    << "duration: " << Num(s.duration)
+    << "          # simulated time (s); 0 = the mission's duration\n"
     << "output_rate: " << Num(s.output_rate) << "      # rows per second in timeseries.csv (Hz)\n"
     << "current: " << Pair(s.current_I) << "   # constant current Vc in {I}, [North, East] (m/s)\n"
     << "mission:\n"
     << "  start: " << Pair(s.mission.start_I) << "     # first point [North, East] (m)\n"
     << "  course_deg: " << Deg(s.mission.course) << "       # initial course (deg)\n"
     << "  speed: " << Num(s.mission.speed) << "          # target speed along the path (m/s)\n"
-    << "  segments:              # {line: LENGTH_m} or {arc: {radius: R_m, angle_deg: A}}, A > 0 turns right\n";
+    << "  segments:              # {line: LENGTH_m} or {arc: {radius: R_m, angle_deg: A}}, A > 0 "
+       "turns right\n";
   for (const SegmentSpec& seg : s.mission.segments) {
     if (seg.kind == SegmentSpec::Kind::kLine) {
       o << "    - line: " << Num(seg.length) << "\n";
@@ -812,68 +849,96 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << "  enabled: true\n"
       << "  seed: " << r.seed << "   # every random draw derives from it\n"
       << "  control_rate: " << Num(r.control_rate) << "   # controllers and filters (Hz)\n"
-      << "  broadcast: " << ToString(r.broadcast) << "   # nominal (as in the trials) or ekf (6.16)-(6.19)\n"
+      << "  broadcast: " << ToString(r.broadcast)
+      << "   # nominal (as in the trials) or ekf (6.16)-(6.19)\n"
       << "  acoustic: {cycle: " << Num(a.cycle) << ", sound_speed: " << Num(a.sound_speed)
-      << ", processing_delay: " << Num(a.processing_delay) << ", loss_probability: " << Num(a.loss_probability)
+      << ", processing_delay: " << Num(a.processing_delay)
+      << ", loss_probability: " << Num(a.loss_probability)
       << ", burst_start: " << Num(a.burst_start) << ", burst_duration: " << Num(a.burst_duration)
       << ",\n             q_position: " << Num(a.q_position) << ", q_speed: " << Num(a.q_speed)
-      << ", q_angle_deg: " << Deg(a.q_angle) << ", q_rate: " << Num(a.q_rate) << ", q_range: " << Num(a.q_range) << "}\n"
-      << "  filters: {q_position: " << Num(f.q_position) << ", q_current: " << Num(f.q_current) << ", q_disturbance: " << Num(f.q_disturbance)
-      << ", q_speed: " << Num(f.q_speed) << ", q_course: " << Num(f.q_course) << ", q_rate: " << Num(f.q_rate)
-      << ", gate: " << (f.gate ? "true" : "false") << ", gate_probability: " << Num(f.gate_probability)
+      << ", q_angle_deg: " << Deg(a.q_angle) << ", q_rate: " << Num(a.q_rate)
+      << ", q_range: " << Num(a.q_range) << "}\n"
+      << "  filters: {q_position: " << Num(f.q_position) << ", q_current: " << Num(f.q_current)
+      << ", q_disturbance: " << Num(f.q_disturbance) << ", q_speed: " << Num(f.q_speed)
+      << ", q_course: " << Num(f.q_course) << ", q_rate: " << Num(f.q_rate)
+      << ", gate: " << (f.gate ? "true" : "false")
+      << ", gate_probability: " << Num(f.gate_probability)
       << ",\n            relay_current: " << (f.relay_current ? "true" : "false")
       << ", relay_current_sigma: " << Num(f.relay_current_sigma) << "}\n";
     const FaultConfig& k = r.faults;
-    o << "  faults: {current_step_time: " << Num(k.current_step_time) << ", current_step: " << Pair(k.current_step)
-      << ", leader_stop_time: " << Num(k.leader_stop_time) << ", leader_stop_duration: " << Num(k.leader_stop_duration)
+    o << "  faults: {current_step_time: " << Num(k.current_step_time)
+      << ", current_step: " << Pair(k.current_step)
+      << ", leader_stop_time: " << Num(k.leader_stop_time)
+      << ", leader_stop_duration: " << Num(k.leader_stop_duration)
       << "}   # fault injection (docs/realism.md)\n";
   }
   o << "vehicles:\n";
   for (const VehicleConfig& v : s.vehicles) {
     const MedusaParameters<double>& m = v.model;
     o << "  - name: " << Quote(v.name) << "\n"
-      << "    role: " << ToString(v.role) << "   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)\n"
-      << "    in_current: " << (v.in_current ? "true" : "false") << "   # does the current act on this vehicle\n";
+      << "    role: " << ToString(v.role)
+      << "   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)\n"
+      << "    in_current: " << (v.in_current ? "true" : "false")
+      << "   # does the current act on this vehicle\n";
     if (v.role != VehicleRole::kLeader) {
       const FollowerConfig& f = v.follower;
       o << "    follows: [";
-      for (std::size_t i = 0; i < f.follows.size(); ++i) o << (i ? ", " : "") << Quote(f.follows[i]);
-      o << "]   # " << (v.role == VehicleRole::kRanges ? "[leader 1, leader 2]: xM points from leader 2 to leader 1" : "the mission leader") << "\n"
-        << "    relay: " << Quote(f.relay) << "   # the GCV: whose USBL fixes / psi_M and bits reach it (\"\" = own, or leader 1)\n"
+      for (std::size_t i = 0; i < f.follows.size(); ++i)
+        o << (i ? ", " : "") << Quote(f.follows[i]);
+      o << "]   # "
+        << (v.role == VehicleRole::kRanges
+                ? "[leader 1, leader 2]: xM points from leader 2 to leader 1"
+                : "the mission leader")
+        << "\n"
+        << "    relay: " << Quote(f.relay)
+        << "   # the GCV: whose USBL fixes / psi_M and bits reach it (\"\" = own, or leader 1)\n"
         << "    observer: {damping: " << Num(f.observer.damping) << ", w1: " << Num(f.observer.w1)
         << ", w2: " << Num(f.observer.w2) << "}   # two pole pairs (rad/s), (5.20)/(5.43)\n";
       if (v.role == VehicleRole::kRelativePosition) {
-        o << "    strategy: " << ToString(f.strategy) << "   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison\n"
-          << "    offset: [" << Num(f.dx) << ", " << Num(f.dy) << "]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)\n"
+        o << "    strategy: " << ToString(f.strategy)
+          << "   # strategy-3 (5.11)/(5.14); strategy-1, strategy-2 for comparison\n"
+          << "    offset: [" << Num(f.dx) << ", " << Num(f.dy)
+          << "]   # [dx, dy]: dx behind along the leader's path, dy to its right (m)\n"
           << "    avoid_discontinuities: "
-          << (!f.avoid_discontinuities ? "off"
+          << (!f.avoid_discontinuities                                 ? "off"
               : f.discontinuity_method == DiscontinuityMethod::kThesis ? "thesis"
-                                                                        : "recorded-path")
-          << "   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), thesis (threshold and cases)\n";
+                                                                       : "recorded-path")
+          << "   # Sec. 5.1.2: off (jumps at segment changes, as flown), recorded-path (shoal's), "
+             "thesis (threshold and cases)\n";
       } else {
-        o << "    target_M: " << Pair(f.target_M) << "   # Mpd, the target in {M} (m); yM is to the right of xM\n"
-          << "    min_baseline: " << Num(f.min_baseline) << "   # leaders closer than this are degenerate (m)\n";
+        o << "    target_M: " << Pair(f.target_M)
+          << "   # Mpd, the target in {M} (m); yM is to the right of xM\n"
+          << "    min_baseline: " << Num(f.min_baseline)
+          << "   # leaders closer than this are degenerate (m)\n";
       }
     }
-    o
-      << "    initial: {x: " << Num(v.initial(0)) << ", y: " << Num(v.initial(1))
-      << ", psi_deg: " << Deg(v.initial(2)) << ", u: " << Num(v.initial(3)) << ", v: " << Num(v.initial(4))
-      << ", r: " << Num(v.initial(5)) << "}   # position (m), heading (deg), u v (m/s), r (rad/s)\n"
+    o << "    initial: {x: " << Num(v.initial(0)) << ", y: " << Num(v.initial(1))
+      << ", psi_deg: " << Deg(v.initial(2)) << ", u: " << Num(v.initial(3))
+      << ", v: " << Num(v.initial(4)) << ", r: " << Num(v.initial(5))
+      << "}   # position (m), heading (deg), u v (m/s), r (rad/s)\n"
       << "    model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)\n"
       << "      {m: " << Num(m.m) << ", Iz: " << Num(m.Iz) << ", X_udot: " << Num(m.X_udot)
       << ", Y_vdot: " << Num(m.Y_vdot) << ", N_rdot: " << Num(m.N_rdot) << ", X_u: " << Num(m.X_u)
       << ", Y_v: " << Num(m.Y_v) << ", N_r: " << Num(m.N_r) << ", X_uu: " << Num(m.X_uu)
       << ", Y_vv: " << Num(m.Y_vv) << ", N_rr: " << Num(m.N_rr) << "}\n"
-      << "    thrusters: {enabled: " << (v.thrusters.enabled ? "true" : "false") << ", arm: " << Num(v.thrusters.arm)
-      << ", max_forward: " << Num(v.thrusters.max_forward) << ", max_reverse: " << Num(v.thrusters.max_reverse)
-      << "}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fp - Fs) (the thesis writes Fs - Fp; thrusters.h says why); each force clipped to [-max_reverse, max_forward] N (limits inferred)\n"
+      << "    thrusters: {enabled: " << (v.thrusters.enabled ? "true" : "false")
+      << ", arm: " << Num(v.thrusters.arm) << ", max_forward: " << Num(v.thrusters.max_forward)
+      << ", max_reverse: " << Num(v.thrusters.max_reverse)
+      << "}   # Sec. 3.5: tau_u = Fs + Fp, tau_r = arm (Fp - Fs) (the thesis writes Fs - Fp; "
+         "thrusters.h says why); each force clipped to [-max_reverse, max_forward] N (limits "
+         "inferred)\n"
       << "    controller:\n"
-      << "      type: " << ToString(v.controller) << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge (6.2)-(6.5)+PID\n";
+      << "      type: " << ToString(v.controller)
+      << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge "
+         "(6.2)-(6.5)+PID\n";
     if (v.role == VehicleRole::kLeader) {
-      o << "      disturbance: " << ToString(v.disturbance) << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"
-        << "      rate: " << Num(v.control_rate) << "   # outer-loop rate (Hz), zero-order hold; 0 = continuous time\n";
+      o << "      disturbance: " << ToString(v.disturbance)
+        << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"
+        << "      rate: " << Num(v.control_rate)
+        << "   # outer-loop rate (Hz), zero-order hold; 0 = continuous time\n";
       if (v.controller != ControllerKind::kHeadingSurge) {
-        o << "      inner_rate: " << Num(v.inner_rate) << "   # inner-loop (4.22) rate (Hz); 0 = continuous\n";
+        o << "      inner_rate: " << Num(v.inner_rate)
+          << "   # inner-loop (4.22) rate (Hz); 0 = continuous\n";
       }
     }
     if (v.controller == ControllerKind::kHeadingSurge) {
@@ -883,9 +948,10 @@ std::string EmitScenarioYaml(const Scenario& s) {
         << "      n: " << Num(h.n) << "   # saturation scale (m)\n"
         << "      hold_enter: " << Num(h.hold_enter) << "   # hold psi_d once |V_d| < this (m/s)\n"
         << "      hold_exit: " << Num(h.hold_exit) << "   # release it once |V_d| > this (m/s)\n"
-        << "      max_heading_rate: " << Num(h.max_heading_rate) << "   # psi_d slew limit (rad/s)\n"
-        << "      pid: {kp_psi: " << Num(p.kp_psi) << ", ki_psi: " << Num(p.ki_psi) << ", kd_psi: "
-        << Num(p.kd_psi) << ", kp_u: " << Num(p.kp_u) << ", ki_u: " << Num(p.ki_u)
+        << "      max_heading_rate: " << Num(h.max_heading_rate)
+        << "   # psi_d slew limit (rad/s)\n"
+        << "      pid: {kp_psi: " << Num(p.kp_psi) << ", ki_psi: " << Num(p.ki_psi)
+        << ", kd_psi: " << Num(p.kd_psi) << ", kp_u: " << Num(p.kp_u) << ", ki_u: " << Num(p.ki_u)
         << ", integral_limit: " << Num(p.integral_limit) << "}\n";
     } else {
       o << "      K: " << Matrix(v.outer.K) << "   # symmetric positive definite (1/s)\n"
@@ -898,30 +964,37 @@ std::string EmitScenarioYaml(const Scenario& s) {
       const SensorConfig& c = v.sensors;
       o << "    sensors:   # Ch. 6 sensor models (docs/realism.md); angles in degrees\n"
         << "      {gps_rate: " << Num(c.gps_rate) << ", gps_sigma: " << Num(c.gps_sigma)
-        << ", compass_sigma_deg: " << Deg(c.compass_sigma) << ", compass_bias_deg: " << Deg(c.compass_bias)
-        << ", compass_bias_step_deg: " << Deg(c.compass_bias_step) << ", compass_bias_time: " << Num(c.compass_bias_time)
+        << ", compass_sigma_deg: " << Deg(c.compass_sigma)
+        << ", compass_bias_deg: " << Deg(c.compass_bias)
+        << ", compass_bias_step_deg: " << Deg(c.compass_bias_step)
+        << ", compass_bias_time: " << Num(c.compass_bias_time)
         << ",\n       gyro_sigma: " << Num(c.gyro_sigma) << ", surge: " << ToString(c.surge)
-        << ", surge_sigma: " << Num(c.surge_sigma) << ", rpm_scale: " << Num(c.rpm_scale) << ", dvl: " << (c.dvl ? "true" : "false")
-        << ", dvl_sigma: " << Num(c.dvl_sigma)
-        << ",\n       usbl_sigma: " << Num(c.usbl_sigma) << ", usbl_sigma_per_m: " << Num(c.usbl_sigma_per_m)
+        << ", surge_sigma: " << Num(c.surge_sigma) << ", rpm_scale: " << Num(c.rpm_scale)
+        << ", dvl: " << (c.dvl ? "true" : "false") << ", dvl_sigma: " << Num(c.dvl_sigma)
+        << ",\n       usbl_sigma: " << Num(c.usbl_sigma)
+        << ", usbl_sigma_per_m: " << Num(c.usbl_sigma_per_m)
         << ", usbl_bearing_sigma_deg: " << Deg(c.usbl_bearing_sigma)
         << ", usbl_outlier_probability: " << Num(c.usbl_outlier_probability)
         << ", usbl_outlier_sigma: " << Num(c.usbl_outlier_sigma)
-        << ",\n       range_sigma: " << Num(c.range_sigma) << ", range_sigma_per_m: " << Num(c.range_sigma_per_m)
+        << ",\n       range_sigma: " << Num(c.range_sigma)
+        << ", range_sigma_per_m: " << Num(c.range_sigma_per_m)
         << ", range_outlier_probability: " << Num(c.range_outlier_probability)
         << ", range_outlier_sigma: " << Num(c.range_outlier_sigma) << "}\n";
     }
     const PerturbationSchedule& pert = v.perturbation;
     if (pert.kind != PerturbationSchedule::Kind::kNone || !pert.manoeuvre.empty()) {
       o << "    perturbation:   # piecewise constant, held per step (docs/worst-case.md)\n"
-        << "      kind: " << ToString(pert.kind) << "   # estimate-error (d_tilde = d - d_hat) or current (Vc + value)\n"
+        << "      kind: " << ToString(pert.kind)
+        << "   # estimate-error (d_tilde = d - d_hat) or current (Vc + value)\n"
         << "      start: " << Num(pert.start) << "   # s, a multiple of dt\n"
         << "      interval: " << Num(pert.interval) << "   # s, a multiple of dt\n"
-        << "      values:" << (pert.values.empty() ? " []" : "") << "   # [x, y] in {I} (m/s), one per interval\n";
+        << "      values:" << (pert.values.empty() ? " []" : "")
+        << "   # [x, y] in {I} (m/s), one per interval\n";
       for (const Vector2<double>& value : pert.values) o << "        - " << Pair(value) << "\n";
       if (!pert.manoeuvre.empty()) {
         o << "      manoeuvre:   # the virtual target's [dV (m/s), dw (rad/s)], one per interval\n";
-        for (const Vector2<double>& value : pert.manoeuvre) o << "        - " << Pair(value) << "\n";
+        for (const Vector2<double>& value : pert.manoeuvre)
+          o << "        - " << Pair(value) << "\n";
       }
     }
   }

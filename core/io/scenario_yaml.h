@@ -26,7 +26,8 @@ class ScenarioFileError : public ParameterError {
 /// @param max_steps the cap on the run's integration steps it is validated against
 /// (Scenario::max_steps, kept in the result; not a key of the file).
 Scenario ParseScenarioYaml(const std::string& text, const std::string& source,
-                           const std::vector<std::string>& overrides = {}, long max_steps = Scenario{}.max_steps);
+                           const std::vector<std::string>& overrides = {},
+                           long max_steps = Scenario{}.max_steps);
 
 /// Reads and parses a scenario file. @throws ScenarioFileError (also if it cannot be read).
 Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides = {},
@@ -34,7 +35,8 @@ Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string
 
 /// A built-in scenario by id or name, or else a scenario file path, with overrides applied.
 /// @throws ScenarioFileError or ParameterError.
-Scenario LoadScenario(const std::string& key_or_path, const std::vector<std::string>& overrides = {},
+Scenario LoadScenario(const std::string& key_or_path,
+                      const std::vector<std::string>& overrides = {},
                       long max_steps = Scenario{}.max_steps);
 
 /// The complete scenario as YAML, every field written out with a comment, so that

@@ -71,11 +71,21 @@ std::string Escape(std::string_view text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
       default:
         const bool forbidden =
             static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r';
@@ -260,7 +270,8 @@ struct Frame {
 };
 
 /// `headroom` pixels at the top of the plot area are left free of data (for the legend).
-Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options, double headroom = 0.0) {
+Frame MakeFrame(const Panel& panel, Point origin, const FigureOptions& options,
+                double headroom = 0.0) {
   Frame frame;
   frame.left = origin.x + kMarginLeft;
   frame.top = origin.y + kMarginTop;
@@ -437,7 +448,8 @@ void AppendAxes(std::string& out, const Frame& frame) {
 
 /// How much of the data a box of the plot area would hide: the points of every series that fall
 /// inside it, with each line segment sampled every few pixels (a sparse line counts as well).
-long CountCovered(const Panel& panel, const Frame& frame, double left, double top, double width, double height) {
+long CountCovered(const Panel& panel, const Frame& frame, double left, double top, double width,
+                  double height) {
   const auto inside = [&](const Point& p) {
     return p.x >= left && p.x <= left + width && p.y >= top && p.y <= top + height;
   };
@@ -454,10 +466,14 @@ long CountCovered(const Panel& panel, const Frame& frame, double left, double to
       }
       if (has_previous && !series.markers) {
         const double length = std::hypot(p.x - previous.x, p.y - previous.y);
-        const int pieces = length < 800.0 ? static_cast<int>(length / 4.0) : 200;  // no int cast of a huge length
+        const int pieces =
+            length < 800.0 ? static_cast<int>(length / 4.0) : 200;  // no int cast of a huge length
         for (int k = 1; k < pieces; ++k) {
           const double f = static_cast<double>(k) / pieces;
-          covered += inside({previous.x + f * (p.x - previous.x), previous.y + f * (p.y - previous.y)}) ? 1 : 0;
+          covered +=
+              inside({previous.x + f * (p.x - previous.x), previous.y + f * (p.y - previous.y)})
+                  ? 1
+                  : 0;
         }
       }
       covered += inside(p) ? 1 : 0;
@@ -485,14 +501,15 @@ LegendLayout PlaceLegend(const Panel& panel, const Frame& frame) {
     max_chars = std::max(max_chars, CountChars(panel.series[i].label));
   }
   if (out.entries.empty()) return out;
-  out.width = 3 * kLegendPadding + kLegendSampleLength + static_cast<double>(max_chars) * kApproxCharWidth;
+  out.width =
+      3 * kLegendPadding + kLegendSampleLength + static_cast<double>(max_chars) * kApproxCharWidth;
   out.height = 2 * kLegendPadding + static_cast<double>(out.entries.size()) * kLegendRowHeight;
   const double right_left = frame.left + frame.width - kLegendInset - out.width;
   const double left_left = frame.left + kLegendInset;
   const double top_top = frame.top + kLegendInset;
   const double bottom_top = frame.top + frame.height - kLegendInset - out.height;
-  const std::array<Point, 4> corners{Point{right_left, top_top}, Point{left_left, top_top}, Point{right_left, bottom_top},
-                                     Point{left_left, bottom_top}};
+  const std::array<Point, 4> corners{Point{right_left, top_top}, Point{left_left, top_top},
+                                     Point{right_left, bottom_top}, Point{left_left, bottom_top}};
   out.covered = -1;
   for (const Point& c : corners) {
     const long covered = CountCovered(panel, frame, c.x, c.y, out.width, out.height);
@@ -508,12 +525,14 @@ LegendLayout PlaceLegend(const Panel& panel, const Frame& frame) {
 void AppendLegend(std::string& out, const Panel& panel, const std::vector<std::string>& colors,
                   const LegendLayout& legend) {
   if (legend.entries.empty()) return;
-  out += "<rect x=\"" + Num(legend.left) + "\" y=\"" + Num(legend.top) + "\" width=\"" + Num(legend.width) +
-         "\" height=\"" + Num(legend.height) + "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";
+  out += "<rect x=\"" + Num(legend.left) + "\" y=\"" + Num(legend.top) + "\" width=\"" +
+         Num(legend.width) + "\" height=\"" + Num(legend.height) +
+         "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";
   for (std::size_t row = 0; row < legend.entries.size(); ++row) {
     const Series& series = panel.series[legend.entries[row]];
     const std::string& color = colors[legend.entries[row]];
-    const double y = legend.top + kLegendPadding + (static_cast<double>(row) + 0.5) * kLegendRowHeight;
+    const double y =
+        legend.top + kLegendPadding + (static_cast<double>(row) + 0.5) * kLegendRowHeight;
     const double sample_left = legend.left + kLegendPadding;
     if (series.markers) {
       AppendCircle(out, {sample_left + kLegendSampleLength / 2, y}, kMarkerRadius, color);

@@ -6,17 +6,21 @@ namespace shoal {
 
 void ValidateMedusaParameters(const MedusaParameters<double>& p) {
   const std::pair<const char*, double> all[] = {
-      {"m", p.m},       {"Iz", p.Iz},   {"X_udot", p.X_udot}, {"Y_vdot", p.Y_vdot},
-      {"N_rdot", p.N_rdot}, {"X_u", p.X_u}, {"Y_v", p.Y_v},       {"N_r", p.N_r},
-      {"X_uu", p.X_uu}, {"Y_vv", p.Y_vv}, {"N_rr", p.N_rr}};
+      {"m", p.m},           {"Iz", p.Iz},     {"X_udot", p.X_udot}, {"Y_vdot", p.Y_vdot},
+      {"N_rdot", p.N_rdot}, {"X_u", p.X_u},   {"Y_v", p.Y_v},       {"N_r", p.N_r},
+      {"X_uu", p.X_uu},     {"Y_vv", p.Y_vv}, {"N_rr", p.N_rr}};
   for (const auto& [name, value] : all) RequireFinite(std::string("model.") + name, value);
   RequirePositive("model.m", p.m);
   RequirePositive("model.Iz", p.Iz);
-  if (!(p.m_u() > 0)) ThrowParameterError("model.m_u = m - X_udot", FormatValue(p.m_u()), "must be > 0");
-  if (!(p.m_v() > 0)) ThrowParameterError("model.m_v = m - Y_vdot", FormatValue(p.m_v()), "must be > 0");
-  if (!(p.m_r() > 0)) ThrowParameterError("model.m_r = Iz - N_rdot", FormatValue(p.m_r()), "must be > 0");
-  const std::pair<const char*, double> drag[] = {{"X_u", p.X_u},   {"Y_v", p.Y_v},   {"N_r", p.N_r},
-                                                 {"X_uu", p.X_uu}, {"Y_vv", p.Y_vv}, {"N_rr", p.N_rr}};
+  if (!(p.m_u() > 0))
+    ThrowParameterError("model.m_u = m - X_udot", FormatValue(p.m_u()), "must be > 0");
+  if (!(p.m_v() > 0))
+    ThrowParameterError("model.m_v = m - Y_vdot", FormatValue(p.m_v()), "must be > 0");
+  if (!(p.m_r() > 0))
+    ThrowParameterError("model.m_r = Iz - N_rdot", FormatValue(p.m_r()), "must be > 0");
+  const std::pair<const char*, double> drag[] = {{"X_u", p.X_u},   {"Y_v", p.Y_v},
+                                                 {"N_r", p.N_r},   {"X_uu", p.X_uu},
+                                                 {"Y_vv", p.Y_vv}, {"N_rr", p.N_rr}};
   for (const auto& [name, value] : drag) {
     if (value > 0) {
       ThrowParameterError(std::string("model.") + name, FormatValue(value),

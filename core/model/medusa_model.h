@@ -102,7 +102,8 @@ using VehicleState = Vector6<T>;
 /// @param current_I constant current Vc in {I} (m/s).
 template <typename T>
 VehicleState<T> CalcStateDerivative(const MedusaParameters<T>& p, const VehicleState<T>& x,
-                                    const Vector2<T>& tau, const Vector2<T>& current_I, const Matrix2<T>& R) {
+                                    const Vector2<T>& tau, const Vector2<T>& current_I,
+                                    const Matrix2<T>& R) {
   const Vector3<T> nu = x.template tail<3>();
   VehicleState<T> x_dot;
   x_dot.template head<2>() = R * Vector2<T>(x(3), x(4)) + current_I;

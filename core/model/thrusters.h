@@ -5,9 +5,9 @@
 ///   tau_u = Fs + Fp,   tau_r = l (Fp - Fs).
 /// The thesis writes tau_r = 0.15 (Fs - Fp). In its frames ({B}: x forward, y to starboard, z down;
 /// r > 0 turns to starboard) a forward force on the starboard side turns the vehicle to port, so
-/// shoal uses the sign of the physics and F_s, F_p name the physical thrusters. With equal limits on
-/// both thrusters the two conventions give the same dynamics; they differ in which column is which.
-/// The laws of Ch. 4 and 6 command tau = [tau_u, tau_r]; the thrusters deliver it when both
+/// shoal uses the sign of the physics and F_s, F_p name the physical thrusters. With equal limits
+/// on both thrusters the two conventions give the same dynamics; they differ in which column is
+/// which. The laws of Ch. 4 and 6 command tau = [tau_u, tau_r]; the thrusters deliver it when both
 /// forces are within their limits, and each thruster saturates at its own limit otherwise. The
 /// thesis gives no limits: the defaults are an inference (docs/realism.md, "Thrusters").
 
@@ -22,12 +22,13 @@ struct ThrusterConfig {
   /// (false, the default: the unsaturated model of the thesis's analysis and simulations). The
   /// sea trials' MEDUSAs (S4-S6) turn it on.
   bool enabled{false};
-  double arm{0.15};          ///< l: each thruster's distance from the centre (m), thesis Sec. 3.5
+  double arm{0.15};  ///< l: each thruster's distance from the centre (m), thesis Sec. 3.5
   /// Largest forward force of one thruster (N), > 0. Inferred (not in the thesis): a thruster
   /// of about 2.2 kgf, the class of small AUV thrusters; two give 43 N, a steady surge of
   /// 1.3 m/s on the Table 3.2 drag, above every speed the thesis flew or simulated.
   double max_forward{21.6};
-  double max_reverse{21.6};  ///< largest reverse force of one thruster (N), > 0; inferred as forward
+  double max_reverse{
+      21.6};  ///< largest reverse force of one thruster (N), > 0; inferred as forward
 };
 
 /// Checks the thruster fields; `prefix` names them ("vehicles[0].thrusters").
@@ -71,7 +72,8 @@ inline ThrusterOutput ApplyThrusters(const ThrusterConfig& c, const Vector2<doub
     const double f = out.commanded(k);
     out.forces(k) = f > c.max_forward ? c.max_forward : f < -c.max_reverse ? -c.max_reverse : f;
   }
-  out.saturated = out.commanded.allFinite() && out.forces != out.commanded;  // NaN is not a saturation
+  out.saturated =
+      out.commanded.allFinite() && out.forces != out.commanded;  // NaN is not a saturation
   out.tau = out.saturated ? CalcThrusterTau(out.forces, c.arm) : tau;
   return out;
 }

@@ -10,15 +10,18 @@ namespace {
 
 void RequireProbability(const std::string& field, double p) {
   RequireFinite(field, p);
-  if (p < 0.0 || p > 1.0) ThrowParameterError(field, FormatValue(p), "must be a probability in [0, 1]");
+  if (p < 0.0 || p > 1.0)
+    ThrowParameterError(field, FormatValue(p), "must be a probability in [0, 1]");
 }
 
 }  // namespace
 
 std::string_view ToString(SurgeSource source) {
   switch (source) {
-    case SurgeSource::kRpm: return "rpm";
-    case SurgeSource::kMeasured: return "measured";
+    case SurgeSource::kRpm:
+      return "rpm";
+    case SurgeSource::kMeasured:
+      return "measured";
   }
   return "?";
 }
@@ -34,7 +37,8 @@ void ValidateSensorConfig(const SensorConfig& c, const std::string& prefix) {
   RequireNonNegative(prefix + ".surge_sigma", c.surge_sigma);
   RequireFinite(prefix + ".rpm_scale", c.rpm_scale);
   if (!(c.rpm_scale >= 0.5 && c.rpm_scale <= 2.0)) {
-    ThrowParameterError(prefix + ".rpm_scale", FormatValue(c.rpm_scale), "must be in [0.5, 2] (the RPM map's scale error)");
+    ThrowParameterError(prefix + ".rpm_scale", FormatValue(c.rpm_scale),
+                        "must be in [0.5, 2] (the RPM map's scale error)");
   }
   RequireNonNegative(prefix + ".dvl_sigma", c.dvl_sigma);
   RequireNonNegative(prefix + ".usbl_sigma", c.usbl_sigma);
@@ -55,15 +59,18 @@ Vector2<double> MeasureGps(const Vector2<double>& p, const SensorConfig& c, Rand
 }
 
 double MeasureCompass(double psi, double t, const SensorConfig& c, Random* rng) {
-  const double step = c.compass_bias_step != 0.0 && t >= c.compass_bias_time ? c.compass_bias_step : 0.0;
+  const double step =
+      c.compass_bias_step != 0.0 && t >= c.compass_bias_time ? c.compass_bias_step : 0.0;
   return math::WrapToPi(psi + c.compass_bias + step + rng->Normal(c.compass_sigma));
 }
 
-double MeasureYawRate(double r, const SensorConfig& c, Random* rng) { return r + rng->Normal(c.gyro_sigma); }
+double MeasureYawRate(double r, const SensorConfig& c, Random* rng) {
+  return r + rng->Normal(c.gyro_sigma);
+}
 
 double SurgeFromThrust(const MedusaParameters<double>& model, double tau_u) {
-  // (a + b |u|) u = tau, a = -X_u >= 0, b = -X_|u|u >= 0: u = sign(tau) 2|tau| / (a + sqrt(a^2 + 4 b |tau|)),
-  // the stable form of the quadratic root (no cancellation for small tau).
+  // (a + b |u|) u = tau, a = -X_u >= 0, b = -X_|u|u >= 0: u = sign(tau) 2|tau| / (a + sqrt(a^2 + 4
+  // b |tau|)), the stable form of the quadratic root (no cancellation for small tau).
   const double a = -model.X_u;
   const double b = -model.X_uu;
   const double t = std::abs(tau_u);
@@ -74,7 +81,8 @@ double SurgeFromThrust(const MedusaParameters<double>& model, double tau_u) {
 
 double MeasureSurge(double u_true, double tau_u, const MedusaParameters<double>& model,
                     const SensorConfig& c, Random* rng) {
-  const double base = c.surge == SurgeSource::kRpm ? c.rpm_scale * SurgeFromThrust(model, tau_u) : u_true;
+  const double base =
+      c.surge == SurgeSource::kRpm ? c.rpm_scale * SurgeFromThrust(model, tau_u) : u_true;
   return base + rng->Normal(c.surge_sigma);
 }
 
@@ -86,7 +94,8 @@ RelativeFix MeasureUsbl(const Vector2<double>& rel_I, double heading_error, cons
   const double measured_range = std::max(0.0, range + rng->Normal(sigma_r));
   const double measured_bearing = bearing + heading_error + rng->Normal(c.usbl_bearing_sigma);
   RelativeFix fix;
-  fix.rel_I = measured_range * Vector2<double>(std::cos(measured_bearing), std::sin(measured_bearing));
+  fix.rel_I =
+      measured_range * Vector2<double>(std::cos(measured_bearing), std::sin(measured_bearing));
   const bool outlier = rng->Bernoulli(c.usbl_outlier_probability);
   const double ox = rng->Normal(c.usbl_outlier_sigma);
   const double oy = rng->Normal(c.usbl_outlier_sigma);
@@ -95,7 +104,8 @@ RelativeFix MeasureUsbl(const Vector2<double>& rel_I, double heading_error, cons
     fix.outlier = true;
   }
   // Nominal covariance: sigma_r along the bearing, range * sigma_angle across it.
-  const double sigma_angle2 = c.usbl_bearing_sigma * c.usbl_bearing_sigma + c.compass_sigma * c.compass_sigma;
+  const double sigma_angle2 =
+      c.usbl_bearing_sigma * c.usbl_bearing_sigma + c.compass_sigma * c.compass_sigma;
   const Matrix2<double> R = Rotation(bearing);
   Matrix2<double> D = Matrix2<double>::Zero();
   D(0, 0) = sigma_r * sigma_r;
@@ -104,7 +114,9 @@ RelativeFix MeasureUsbl(const Vector2<double>& rel_I, double heading_error, cons
   return fix;
 }
 
-double RangeSigma(double range, const SensorConfig& c) { return c.range_sigma + c.range_sigma_per_m * range; }
+double RangeSigma(double range, const SensorConfig& c) {
+  return c.range_sigma + c.range_sigma_per_m * range;
+}
 
 double MeasureRange(double range, const SensorConfig& c, Random* rng, bool* outlier) {
   double measured = range + rng->Normal(RangeSigma(range, c));

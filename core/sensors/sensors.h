@@ -24,27 +24,27 @@ std::string_view ToString(SurgeSource source);
 
 /// One vehicle's sensors. Angles in rad, positions in m, speeds in m/s.
 struct SensorConfig {
-  double gps_rate{1.0};           ///< GPS fixes per second (leaders at the surface), Hz
-  double gps_sigma{0.5};          ///< per axis (m)
+  double gps_rate{1.0};   ///< GPS fixes per second (leaders at the surface), Hz
+  double gps_sigma{0.5};  ///< per axis (m)
   double compass_sigma{0.0087266462599716477};  ///< white noise (rad; 0.5 deg)
-  double compass_bias{0.0};       ///< constant bias (rad)
+  double compass_bias{0.0};                     ///< constant bias (rad)
   double compass_bias_step{0.0};  ///< extra bias from compass_bias_time on (rad): fault injection
   double compass_bias_time{0.0};  ///< s; the step is off when compass_bias_step is 0
   double gyro_sigma{0.002};       ///< yaw-rate noise (rad/s)
   SurgeSource surge{SurgeSource::kRpm};
-  double surge_sigma{0.005};      ///< noise on the surge speed either way (m/s)
+  double surge_sigma{0.005};  ///< noise on the surge speed either way (m/s)
   /// The RPM map's error: u_rpm = rpm_scale x the steady surge of the thrust (Remark 6's "static
   /// equation"). 1: the map is the model's own (exact but for the acceleration it ignores); the
   /// thesis gives no calibration error. In [0.5, 2].
   double rpm_scale{1.0};
-  bool dvl{false};                ///< carries a DVL (ground velocity at the control rate)
-  double dvl_sigma{0.02};         ///< per axis (m/s)
-  double usbl_sigma{0.1};         ///< USBL range noise at zero range (m)
-  double usbl_sigma_per_m{0.005}; ///< and its growth with range (m per m)
+  bool dvl{false};                 ///< carries a DVL (ground velocity at the control rate)
+  double dvl_sigma{0.02};          ///< per axis (m/s)
+  double usbl_sigma{0.1};          ///< USBL range noise at zero range (m)
+  double usbl_sigma_per_m{0.005};  ///< and its growth with range (m per m)
   double usbl_bearing_sigma{0.017453292519943295};  ///< USBL bearing noise (rad; 1 deg)
-  double usbl_outlier_probability{0.0};  ///< fraction of fixes replaced by an outlier
-  double usbl_outlier_sigma{10.0};       ///< outliers: the fix moves by N(0, sigma^2) per axis (m)
-  double range_sigma{0.1};        ///< range pinger noise at zero range (m)
+  double usbl_outlier_probability{0.0};             ///< fraction of fixes replaced by an outlier
+  double usbl_outlier_sigma{10.0};  ///< outliers: the fix moves by N(0, sigma^2) per axis (m)
+  double range_sigma{0.1};          ///< range pinger noise at zero range (m)
   double range_sigma_per_m{0.002};
   double range_outlier_probability{0.0};
   double range_outlier_sigma{10.0};
@@ -76,17 +76,17 @@ double MeasureSurge(double u_true, double tau_u, const MedusaParameters<double>&
 
 /// A USBL (or relayed) fix of a relative position.
 struct RelativeFix {
-  Vector2<double> rel_I{0.0, 0.0};        ///< measured target - receiver, in {I} (m)
+  Vector2<double> rel_I{0.0, 0.0};  ///< measured target - receiver, in {I} (m)
   Matrix2<double> covariance{Matrix2<double>::Identity()};  ///< its nominal covariance (m^2)
-  bool outlier{false};                   ///< ground truth, for statistics only: the filters never see it
+  bool outlier{false};  ///< ground truth, for statistics only: the filters never see it
 };
 
 /// Fixes rel_I = target - receiver: range and bearing noise in the receiver's frame, rotated
 /// to {I} with the receiver's compass error `heading_error` (rad), plus an outlier with
 /// probability usbl_outlier_probability. The nominal covariance is the range/bearing one
 /// (including compass_sigma), not the outliers'.
-RelativeFix MeasureUsbl(const Vector2<double>& rel_I, double heading_error, const SensorConfig& config,
-                        Random* rng);
+RelativeFix MeasureUsbl(const Vector2<double>& rel_I, double heading_error,
+                        const SensorConfig& config, Random* rng);
 
 /// An acoustic range with range-dependent noise and outliers; never negative.
 double MeasureRange(double range, const SensorConfig& config, Random* rng, bool* outlier = nullptr);
@@ -95,6 +95,7 @@ double MeasureRange(double range, const SensorConfig& config, Random* rng, bool*
 double RangeSigma(double range, const SensorConfig& config);
 
 /// A DVL: the ground velocity in {I} (m/s), from the vehicle's body velocity and the current.
-Vector2<double> MeasureDvl(const Vector2<double>& ground_velocity_I, const SensorConfig& config, Random* rng);
+Vector2<double> MeasureDvl(const Vector2<double>& ground_velocity_I, const SensorConfig& config,
+                           Random* rng);
 
 }  // namespace shoal

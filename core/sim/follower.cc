@@ -9,7 +9,8 @@ namespace shoal {
 namespace {
 
 ObserverKind KindFor(VehicleRole role) {
-  return role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance : ObserverKind::kUpperCurrent;
+  return role == VehicleRole::kRanges ? ObserverKind::kLowerDisturbance
+                                      : ObserverKind::kUpperCurrent;
 }
 
 Eigen::Matrix<double, 4, 2> DesignGain(const VehicleConfig& config) {
@@ -33,7 +34,8 @@ FollowerController::FollowerController(const VehicleConfig& config, double dt)
     Strategy3Options options;
     options.avoid_discontinuities = config_.avoid_discontinuities;
     strategy3_.emplace(config_.dx, config_.dy, options);
-    if (config_.avoid_discontinuities && config_.discontinuity_method == DiscontinuityMethod::kThesis) {
+    if (config_.avoid_discontinuities &&
+        config_.discontinuity_method == DiscontinuityMethod::kThesis) {
       thesis_.emplace(config_.dx, config_.dy, options);
     }
   }
@@ -54,12 +56,14 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
     observer_.Reset(x0);
     initialized_ = true;
   }
-  const Vector2<double> usbl_B = fix ? in.usbl_B : Vector2<double>(-(R.transpose() * observer_.state().head<2>()));
+  const Vector2<double> usbl_B =
+      fix ? in.usbl_B : Vector2<double>(-(R.transpose() * observer_.state().head<2>()));
   FormationTarget<double> target;
   if (strategy3_) {
     strategy3_->AddBroadcast(t, in.broadcast);
-    target = thesis_ ? thesis_->Step(t, in.broadcast, usbl_B, in.psi)  // Sec. 5.1.2, the thesis's algorithm
-                     : strategy3_->CalcTarget(usbl_B, in.psi);        // (5.11), (5.14)
+    target = thesis_ ? thesis_->Step(t, in.broadcast, usbl_B,
+                                     in.psi)  // Sec. 5.1.2, the thesis's algorithm
+                     : strategy3_->CalcTarget(usbl_B, in.psi);  // (5.11), (5.14)
   } else if (config_.strategy == PathStrategy::kStrategy2) {
     target = CalcStrategy2Target(in.broadcast, usbl_B, in.psi, config_.dx, config_.dy);
   } else {
@@ -71,7 +75,7 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   }
   const Vector2<double> y = -(R * in.usbl_B);  // e_U = p - pL (5.15); NaN without a fix: skipped
   FollowerOutput out;
-  out.estimate = observer_.estimate();           // Vc_hat
+  out.estimate = observer_.estimate();  // Vc_hat
   out.pd_dot_I = target.pd_dot_I;
   out.e = target.e;
   // d = pd_dot - Vc, less a scheduled estimate error (FollowerInputs::estimate_error).
@@ -81,7 +85,8 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   out.r_d = cmd.r_d;
   out.tau = inner_.CalcControl(in.nu, cmd.u_d, cmd.r_d);
   // z_U = R(psi) [u, 0] - pL_dot, pL_dot = R(chi_L) [V_L, 0] from the broadcast (5.15).
-  const Vector2<double> pL_dot = Rotation(in.broadcast.chi_L) * Vector2<double>(in.broadcast.V_L, 0.0);
+  const Vector2<double> pL_dot =
+      Rotation(in.broadcast.chi_L) * Vector2<double>(in.broadcast.V_L, 0.0);
   const Vector2<double> z = R * Vector2<double>(in.nu(0), 0.0) - pL_dot;
   observer_.Step(z, y);
   return out;
@@ -89,11 +94,12 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
 
 FollowerOutput FollowerController::StepRanges(const FollowerInputs& in) {
   FollowerOutput out;
-  const Localisation loc =
-      LocaliseFromRanges(in.baseline, in.range1, in.range2, in.side, config_.min_baseline);  // (5.33)-(5.34)
+  const Localisation loc = LocaliseFromRanges(in.baseline, in.range1, in.range2, in.side,
+                                              config_.min_baseline);  // (5.33)-(5.34)
   out.Mp = loc.Mp;
   out.status = loc.status;
-  const bool usable = loc.status == LocalisationStatus::kOk || loc.status == LocalisationStatus::kProjected;
+  const bool usable =
+      loc.status == LocalisationStatus::kOk || loc.status == LocalisationStatus::kProjected;
   const Matrix2<double> R = Rotation(in.psi);
   Vector2<double> y(std::nan(""), std::nan(""));
   if (usable) {

@@ -43,7 +43,7 @@ struct FollowerInputs {
 
 /// What a follower's step produced.
 struct FollowerOutput {
-  Vector2<double> tau{0.0, 0.0};       ///< [tau_u, tau_r]
+  Vector2<double> tau{0.0, 0.0};  ///< [tau_u, tau_r]
   double u_d{0.0};
   double r_d{0.0};
   Vector2<double> e{0.0, 0.0};         ///< tracking error in {B} the follower used (m)

@@ -14,53 +14,70 @@ namespace shoal {
 
 std::string_view ToString(ControllerKind kind) {
   switch (kind) {
-    case ControllerKind::kOuterInner: return "outer-inner";
-    case ControllerKind::kFullInformation: return "full-information";
-    case ControllerKind::kHeadingSurge: return "heading-surge";
+    case ControllerKind::kOuterInner:
+      return "outer-inner";
+    case ControllerKind::kFullInformation:
+      return "full-information";
+    case ControllerKind::kHeadingSurge:
+      return "heading-surge";
   }
   return "?";
 }
 
 std::string_view ToString(DisturbanceSource source) {
   switch (source) {
-    case DisturbanceSource::kExact: return "exact";
-    case DisturbanceSource::kTargetVelocity: return "target-velocity";
-    case DisturbanceSource::kZero: return "zero";
+    case DisturbanceSource::kExact:
+      return "exact";
+    case DisturbanceSource::kTargetVelocity:
+      return "target-velocity";
+    case DisturbanceSource::kZero:
+      return "zero";
   }
   return "?";
 }
 
 std::string_view ToString(VehicleRole role) {
   switch (role) {
-    case VehicleRole::kLeader: return "leader";
-    case VehicleRole::kRelativePosition: return "relative-position";
-    case VehicleRole::kRanges: return "ranges";
+    case VehicleRole::kLeader:
+      return "leader";
+    case VehicleRole::kRelativePosition:
+      return "relative-position";
+    case VehicleRole::kRanges:
+      return "ranges";
   }
   return "?";
 }
 
 std::string_view ToString(PathStrategy strategy) {
   switch (strategy) {
-    case PathStrategy::kStrategy1: return "strategy-1";
-    case PathStrategy::kStrategy2: return "strategy-2";
-    case PathStrategy::kStrategy3: return "strategy-3";
+    case PathStrategy::kStrategy1:
+      return "strategy-1";
+    case PathStrategy::kStrategy2:
+      return "strategy-2";
+    case PathStrategy::kStrategy3:
+      return "strategy-3";
   }
   return "?";
 }
 
 std::string_view ToString(BroadcastSource source) {
   switch (source) {
-    case BroadcastSource::kNominal: return "nominal";
-    case BroadcastSource::kEkf: return "ekf";
+    case BroadcastSource::kNominal:
+      return "nominal";
+    case BroadcastSource::kEkf:
+      return "ekf";
   }
   return "?";
 }
 
 std::string_view ToString(PerturbationSchedule::Kind kind) {
   switch (kind) {
-    case PerturbationSchedule::Kind::kNone: return "none";
-    case PerturbationSchedule::Kind::kEstimateError: return "estimate-error";
-    case PerturbationSchedule::Kind::kCurrent: return "current";
+    case PerturbationSchedule::Kind::kNone:
+      return "none";
+    case PerturbationSchedule::Kind::kEstimateError:
+      return "estimate-error";
+    case PerturbationSchedule::Kind::kCurrent:
+      return "current";
   }
   return "?";
 }
@@ -131,7 +148,8 @@ bool IsMultipleOfDt(double value, double dt) {
 void RequirePeriodMultipleOfDt(const std::string& field, double rate, double dt) {
   const double steps = 1.0 / (rate * dt);
   if (steps < 1.0 - 1e-9 || std::abs(steps - std::round(steps)) > 1e-6) {
-    ThrowParameterError(field, FormatValue(rate), "its period must be a whole multiple of dt = " + FormatValue(dt) + " s");
+    ThrowParameterError(field, FormatValue(rate),
+                        "its period must be a whole multiple of dt = " + FormatValue(dt) + " s");
   }
 }
 
@@ -139,15 +157,17 @@ void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& 
   const PerturbationSchedule& p = v.perturbation;
   if (p.kind == PerturbationSchedule::Kind::kNone && p.manoeuvre.empty()) return;
   // Continuous or sampled (4.11): the schedule is held over integration steps either way.
-  const bool outer_inner_leader = v.role == VehicleRole::kLeader && v.controller == ControllerKind::kOuterInner;
+  const bool outer_inner_leader =
+      v.role == VehicleRole::kLeader && v.controller == ControllerKind::kOuterInner;
   // A time-varying current also acts on a relative-position follower (its loop does not know
   // it), and an estimate error on its d_hat (FollowerInputs::estimate_error).
-  const bool follower_signal = v.role == VehicleRole::kRelativePosition && p.kind != PerturbationSchedule::Kind::kNone &&
-                               p.manoeuvre.empty();
+  const bool follower_signal = v.role == VehicleRole::kRelativePosition &&
+                               p.kind != PerturbationSchedule::Kind::kNone && p.manoeuvre.empty();
   if (!outer_inner_leader && !follower_signal) {
-    ThrowParameterError(prefix + ".kind", std::string(ToString(p.kind)),
-                        "a perturbation needs a leader with the outer-inner controller (a "
-                        "relative-position follower: kind current or estimate_error, no manoeuvre)");
+    ThrowParameterError(
+        prefix + ".kind", std::string(ToString(p.kind)),
+        "a perturbation needs a leader with the outer-inner controller (a "
+        "relative-position follower: kind current or estimate_error, no manoeuvre)");
   }
   for (std::size_t j = 0; j < p.manoeuvre.size(); ++j) {
     RequireFinite(prefix + ".manoeuvre[" + std::to_string(j) + "][0]", p.manoeuvre[j](0));
@@ -156,7 +176,8 @@ void ValidatePerturbation(const VehicleConfig& v, double dt, const std::string& 
   RequireNonNegative(prefix + ".start", p.start);
   RequirePositive(prefix + ".interval", p.interval);
   if (!IsMultipleOfDt(p.start, dt)) {
-    ThrowParameterError(prefix + ".start", FormatValue(p.start), "must be a whole multiple of dt = " + FormatValue(dt) + " s");
+    ThrowParameterError(prefix + ".start", FormatValue(p.start),
+                        "must be a whole multiple of dt = " + FormatValue(dt) + " s");
   }
   if (!IsMultipleOfDt(p.interval, dt) || p.interval < dt * (1.0 - 1e-9)) {
     ThrowParameterError(prefix + ".interval", FormatValue(p.interval),
@@ -178,8 +199,9 @@ void ValidateRealism(const Scenario& s) {
   RequirePeriodMultipleOfDt("realism.control_rate", r.control_rate, s.dt);
   ValidateAcousticConfig(r.acoustic, "realism.acoustic");
   if (r.acoustic.cycle < 1.0 / r.control_rate) {
-    ThrowParameterError("realism.acoustic.cycle", FormatValue(r.acoustic.cycle),
-                        "must be at least one control period (" + FormatValue(1.0 / r.control_rate) + " s)");
+    ThrowParameterError(
+        "realism.acoustic.cycle", FormatValue(r.acoustic.cycle),
+        "must be at least one control period (" + FormatValue(1.0 / r.control_rate) + " s)");
   }
   const FilterTuning& f = r.filters;
   RequirePositive("realism.filters.q_position", f.q_position);
@@ -203,13 +225,17 @@ void ValidateRealism(const Scenario& s) {
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const VehicleConfig& v = s.vehicles[i];
     if (v.perturbation.kind != PerturbationSchedule::Kind::kNone) {
-      ThrowParameterError("vehicles[" + std::to_string(i) + "].perturbation.kind",
-                          std::string(ToString(v.perturbation.kind)),
-                          "perturbation schedules replay the continuous simulation; turn realism off");
+      ThrowParameterError(
+          "vehicles[" + std::to_string(i) + "].perturbation.kind",
+          std::string(ToString(v.perturbation.kind)),
+          "perturbation schedules replay the continuous simulation; turn realism off");
     }
-    if (v.role == VehicleRole::kRelativePosition && v.follower.strategy != PathStrategy::kStrategy3) {
-      ThrowParameterError("vehicles[" + std::to_string(i) + "].strategy", std::string(ToString(v.follower.strategy)),
-                          "under realism relative-position followers use strategy-3, as in the trials");
+    if (v.role == VehicleRole::kRelativePosition &&
+        v.follower.strategy != PathStrategy::kStrategy3) {
+      ThrowParameterError(
+          "vehicles[" + std::to_string(i) + "].strategy",
+          std::string(ToString(v.follower.strategy)),
+          "under realism relative-position followers use strategy-3, as in the trials");
     }
     if (v.role == VehicleRole::kLeader && v.controller == ControllerKind::kFullInformation) {
       ThrowParameterError("vehicles[" + std::to_string(i) + "].controller.type", "full-information",
@@ -223,7 +249,8 @@ void ValidateRealism(const Scenario& s) {
 double EffectiveDuration(const Scenario& s) {
   if (s.duration > 0.0) return s.duration;
   // A leader that stops (fault injection) finishes its mission that much later.
-  const double stop = s.realism.enabled ? std::max(0.0, s.realism.faults.leader_stop_duration) : 0.0;
+  const double stop =
+      s.realism.enabled ? std::max(0.0, s.realism.faults.leader_stop_duration) : 0.0;
   return Mission(s.mission).duration() + stop;
 }
 
@@ -237,7 +264,8 @@ void ValidateScenario(const Scenario& s) {
     ThrowParameterError("dt", FormatValue(s.dt), "must be a number of seconds in [1e-05, 1]");
   }
   if (!(s.duration >= 0.0 && s.duration <= kMaxDuration)) {
-    ThrowParameterError("duration", FormatValue(s.duration), "must be in [0, 1e+06] s (0: the mission's duration)");
+    ThrowParameterError("duration", FormatValue(s.duration),
+                        "must be in [0, 1e+06] s (0: the mission's duration)");
   }
   RequirePositive("output_rate", s.output_rate);
   const double steps_per_row = 1.0 / (s.output_rate * s.dt);
@@ -248,17 +276,22 @@ void ValidateScenario(const Scenario& s) {
   }
   // The name is a folder under out/ by default: it must not leave it.
   if (s.name.empty() || s.name.size() > 100 || s.name.front() == '.' ||
-      s.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._+-") != std::string::npos) {
+      s.name.find_first_not_of(
+          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._+-") !=
+          std::string::npos) {
     ThrowParameterError("name", "\"" + EscapeBytes(s.name) + "\"",
-                        "must be 1 to 100 letters, digits, '.', '_', '+' or '-', not starting with '.' (it names the "
+                        "must be 1 to 100 letters, digits, '.', '_', '+' or '-', not starting with "
+                        "'.' (it names the "
                         "default output folder out/<name>)");
   }
   for (const auto& [field, text] : {std::pair<const char*, const std::string*>{"name", &s.name},
-                                     {"title", &s.title}, {"description", &s.description}}) {
+                                    {"title", &s.title},
+                                    {"description", &s.description}}) {
     const bool multiline = std::string_view(field) != "name";
     if (!IsUtf8Text(*text, multiline)) {
-      ThrowParameterError(field, "\"" + EscapeBytes(*text) + "\"",
-                          multiline ? "must be UTF-8 text" : "must be UTF-8 text without control characters");
+      ThrowParameterError(
+          field, "\"" + EscapeBytes(*text) + "\"",
+          multiline ? "must be UTF-8 text" : "must be UTF-8 text without control characters");
     }
   }
   RequireFinite("current[0]", s.current_I(0));
@@ -270,14 +303,18 @@ void ValidateScenario(const Scenario& s) {
   }
   const double effective = EffectiveDuration(s);
   if (!(effective <= kMaxDuration)) {
-    ThrowParameterError("duration", FormatValue(effective), "the run (the mission's duration when duration is 0) must be at most 1e+06 s");
+    ThrowParameterError(
+        "duration", FormatValue(effective),
+        "the run (the mission's duration when duration is 0) must be at most 1e+06 s");
   }
   if (!(s.dt <= effective)) {
-    ThrowParameterError("dt", FormatValue(s.dt), "must not exceed the run's duration (" + FormatValue(effective) + " s)");
+    ThrowParameterError("dt", FormatValue(s.dt),
+                        "must not exceed the run's duration (" + FormatValue(effective) + " s)");
   }
   if (!(effective / s.dt <= static_cast<double>(s.max_steps))) {
     ThrowParameterError("dt", FormatValue(s.dt),
-                        "gives " + FormatValue(std::ceil(effective / s.dt)) + " steps for " + FormatValue(effective) +
+                        "gives " + FormatValue(std::ceil(effective / s.dt)) + " steps for " +
+                            FormatValue(effective) +
                             " s, more than max_steps = " + std::to_string(s.max_steps) +
                             " (raise it with shoal simulate --max-steps)");
   }
@@ -338,8 +375,9 @@ void ValidateScenario(const Scenario& s) {
                             "the heading-surge PID runs at the controller's rate: omit inner_rate");
       }
       if (v.control_rate == 0.0) {
-        ThrowParameterError(controller + ".inner_rate", FormatValue(v.inner_rate),
-                            "a sampled inner loop needs a sampled outer loop: give rate > 0 Hz too");
+        ThrowParameterError(
+            controller + ".inner_rate", FormatValue(v.inner_rate),
+            "a sampled inner loop needs a sampled outer loop: give rate > 0 Hz too");
       }
       RequirePeriodMultipleOfDt(controller + ".inner_rate", v.inner_rate, s.dt);
       // The outer samples fall on inner ticks: the inner period divides the outer one.
@@ -359,7 +397,9 @@ void ValidateScenario(const Scenario& s) {
 
 ControllerTiming DescribeControllerTiming(const Scenario& scenario, const VehicleConfig& v) {
   const bool heading = v.controller == ControllerKind::kHeadingSurge;
-  const std::string outer_law = heading ? "(6.2)-(6.5)" : v.controller == ControllerKind::kFullInformation ? "(4.8)" : "(4.11)";
+  const std::string outer_law = heading                                            ? "(6.2)-(6.5)"
+                                : v.controller == ControllerKind::kFullInformation ? "(4.8)"
+                                                                                   : "(4.11)";
   const std::string inner_law = heading ? "PID heading and surge" : "(4.22)";
   auto at = [](double rate) { return " at " + FormatValue(rate) + " Hz, zero-order hold"; };
   if (scenario.realism.enabled) {
@@ -367,7 +407,8 @@ ControllerTiming DescribeControllerTiming(const Scenario& scenario, const Vehicl
     return {outer_law + r + " (realism.control_rate)", inner_law + r};
   }
   if (v.role != VehicleRole::kLeader) {
-    const std::string r = " once per integration step (dt = " + FormatValue(scenario.dt) + " s), held";
+    const std::string r =
+        " once per integration step (dt = " + FormatValue(scenario.dt) + " s), held";
     return {outer_law + r, inner_law + r};
   }
   if (v.control_rate == 0.0) return {outer_law + " continuous", inner_law + " continuous"};
@@ -394,10 +435,11 @@ void ValidateFormationGraph(const Scenario& s) {
     std::string listed;
     for (const std::string& n : f.follows) listed += (listed.empty() ? "" : ", ") + n;
     if (f.follows.size() != wanted) {
-      ThrowParameterError(prefix + ".follows", "[" + listed + "]",
-                          v.role == VehicleRole::kRanges
-                              ? "a ranges follower follows exactly two vehicles: [leader 1, leader 2]"
-                              : "a relative-position follower follows exactly one vehicle");
+      ThrowParameterError(
+          prefix + ".follows", "[" + listed + "]",
+          v.role == VehicleRole::kRanges
+              ? "a ranges follower follows exactly two vehicles: [leader 1, leader 2]"
+              : "a relative-position follower follows exactly one vehicle");
     }
     for (const std::string& n : f.follows) {
       const int j = FindVehicle(s, n);
@@ -409,9 +451,11 @@ void ValidateFormationGraph(const Scenario& s) {
       }
       if (v.role == VehicleRole::kRelativePosition &&
           s.vehicles[static_cast<std::size_t>(j)].role != VehicleRole::kLeader) {
-        ThrowParameterError(prefix + ".follows", "\"" + n + "\"",
-                            "a relative-position follower follows a mission leader (the vehicle that "
-                            "broadcasts V_L, chi_L, w_L); \"" + n + "\" is a follower");
+        ThrowParameterError(
+            prefix + ".follows", "\"" + n + "\"",
+            "a relative-position follower follows a mission leader (the vehicle that "
+            "broadcasts V_L, chi_L, w_L); \"" +
+                n + "\" is a follower");
       }
     }
     if (wanted == 2 && f.follows[0] == f.follows[1]) {
@@ -420,13 +464,15 @@ void ValidateFormationGraph(const Scenario& s) {
     if (!f.relay.empty() && FindVehicle(s, f.relay) < 0) {
       ThrowParameterError(prefix + ".relay", "\"" + f.relay + "\"", "no vehicle has this name");
     }
-    const bool discrete_heading = s.realism.enabled && v.controller == ControllerKind::kHeadingSurge;
+    const bool discrete_heading =
+        s.realism.enabled && v.controller == ControllerKind::kHeadingSurge;
     if (v.controller != ControllerKind::kOuterInner && !discrete_heading) {
-      ThrowParameterError(prefix + ".controller.type", std::string(ToString(v.controller)),
-                          s.realism.enabled
-                              ? "followers use outer-inner or heading-surge (6.2)-(6.5)"
-                              : "followers use outer-inner: (4.11) with the observer's estimate, (4.22); "
-                                "heading-surge needs realism.enabled");
+      ThrowParameterError(
+          prefix + ".controller.type", std::string(ToString(v.controller)),
+          s.realism.enabled
+              ? "followers use outer-inner or heading-surge (6.2)-(6.5)"
+              : "followers use outer-inner: (4.11) with the observer's estimate, (4.22); "
+                "heading-surge needs realism.enabled");
     }
     RequirePositive(prefix + ".observer.damping", f.observer.damping);
     RequirePositive(prefix + ".observer.w1", f.observer.w1);
@@ -494,7 +540,8 @@ Scenario MakeS1() {
       "10 m turns, no current. Outer loop (4.11) with exact d, inner loop (4.22); delta = -0.02 m, "
       "K = diag(0.5, 0.5), n = 5, k_u = k_r = 10. The vehicle starts 10 m behind the target at the "
       "top-left corner, at rest (the text: the mission \"starts near the top left corner of the "
-      "trajectory plots\"; the 10 m and the rest state are inferred from Fig. 7.1b, whose error axis "
+      "trajectory plots\"; the 10 m and the rest state are inferred from Fig. 7.1b, whose error "
+      "axis "
       "runs to 15 m).";
   s.mission = MakeLawnmowerSpec(0.5, 40.0, 10.0);
   VehicleConfig v;
@@ -540,7 +587,8 @@ Scenario MakeS2() {
       "the strategy-3 path generator (5.11)/(5.14) with (dx, dy) = (10, 2) and (10, -2) and the "
       "upper-segment observer (5.20) (damping 0.7 at 0.7 and 1.4 rad/s) to estimate the unknown "
       "0.5 m/s current towards North. Gains as in S1. The followers start about 3 m from their "
-      "targets: inferred (the text gives no initial conditions; Fig. 7.2b's error axis, -2 to 12 m, "
+      "targets: inferred (the text gives no initial conditions; Fig. 7.2b's error axis, -2 to 12 "
+      "m, "
       "may hint at larger start-up errors, which do not change the turns).";
   AddLawnmowerLeader(&s, "leader");
   // Targets at t = 0: 10 m behind the leader (West), 2 m right (South) or left (North).
@@ -559,7 +607,8 @@ Scenario MakeS3() {
       "and 3 follow it by relative position, (dx, dy) = (10, 0) and (20, 0). Vehicles 4 and 5 "
       "follow vehicles 2 and 3 by ranges only, with targets (0, -2) and (0, 2) in {M}, and "
       "estimate d = pd_dot - Vc with the lower-segment observer (5.43). Vehicle 2 plays the GCV: "
-      "it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits. The starts "
+      "it relays the broadcasts and gives psi_M, the baseline and the disambiguation bits. The "
+      "starts "
       "(3-4 m from the targets) are inferred: the text gives none, and Fig. 7.4c's error axis (to "
       "18 m) may hint at larger start-up errors than these.";
   AddLawnmowerLeader(&s, "v1");
@@ -597,8 +646,8 @@ VehicleConfig MakeTrialVehicle(const std::string& name, double x, double y, doub
   return v;
 }
 
-VehicleConfig MakeTrialFollower(const std::string& name, const std::string& leader, double dx, double dy,
-                                double x, double y, double psi, double u) {
+VehicleConfig MakeTrialFollower(const std::string& name, const std::string& leader, double dx,
+                                double dy, double x, double y, double psi, double u) {
   VehicleConfig v = MakeTrialVehicle(name, x, y, psi, u);
   v.role = VehicleRole::kRelativePosition;
   v.follower.follows = {leader};
@@ -645,7 +694,8 @@ Scenario Improved(Scenario s, const char* name_suffix) {
   s.name += name_suffix;
   s.title += ", with shoal's improvements (discontinuity avoidance, relayed current)";
   s.description +=
-      " This variant runs shoal's improvements instead: the recorded-path discontinuity avoidance for "
+      " This variant runs shoal's improvements instead: the recorded-path discontinuity avoidance "
+      "for "
       "every follower and the relay's current estimate forwarded with the broadcast.";
   s.realism.filters.relay_current = true;
   for (VehicleConfig& v : s.vehicles) {
@@ -664,17 +714,22 @@ Scenario MakeS4Scenario(bool morph) {
       "The SSV leads a U at 0.3 m/s: 75 m West, a 180 deg right turn of radius 20 m, 75 m East "
       "(inferred from Fig. 7.5). The GCV follows at (dx, dy) = (17, 5) and the LSV at (2, 5), both "
       "with strategy 3. Implementation of Ch. 6: 5 Hz heading/surge law and PID inner loops, a 5 s "
-      "TDMA cycle with delayed, quantised broadcasts and USBL fixes, the Kalman filters (6.20)-(6.26). "
-      "The GCV carries a DVL and relays the LSV's fixes. No current. The heading/surge law's K = 0.5 I "
-      "and n = 5 and the PID gains are inferred (the thesis gives none); so are the thrusters' 21.6 N. "
+      "TDMA cycle with delayed, quantised broadcasts and USBL fixes, the Kalman filters "
+      "(6.20)-(6.26). "
+      "The GCV carries a DVL and relays the LSV's fixes. No current. The heading/surge law's K = "
+      "0.5 I "
+      "and n = 5 and the PID gains are inferred (the thesis gives none); so are the thrusters' "
+      "21.6 N. "
       "As flown (Sec. 7.4): without the "
       "discontinuity avoidance of Sec. 5.1.2 (the trial flew without it), nominal broadcasts, "
-      "the messages of Sec. 6.2 (no relayed current); S4-improved runs shoal's improvements."
-      + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (the MORPH lower segment)." : "");
+      "the messages of Sec. 6.2 (no relayed current); S4-improved runs shoal's improvements." +
+      std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (the MORPH lower segment)."
+                        : "");
   s.mission.start_I = Vector2<double>(0.0, 0.0);
   s.mission.course = -math::kPi / 2.0;  // West
   s.mission.speed = 0.3;
-  s.mission.segments = {SegmentSpec::Line(75.0), SegmentSpec::Arc(20.0, math::kPi), SegmentSpec::Line(75.0)};
+  s.mission.segments = {SegmentSpec::Line(75.0), SegmentSpec::Arc(20.0, math::kPi),
+                        SegmentSpec::Line(75.0)};
   s.dt = 0.02;
   s.output_rate = 5.0;
   s.realism.enabled = true;
@@ -696,14 +751,16 @@ Scenario MakeS4Scenario(bool morph) {
 Scenario MakeS5Scenario(bool morph) {
   Scenario s = MakeS4Scenario(false);
   s.name = morph ? "lisbon-seacat-morph" : "lisbon-seacat";
-  s.title = std::string("S5: sea trial with a SeaCat follower in Lisbon (thesis Sec. 7.5, Fig. 7.6)") +
-            (morph ? ", in the full five-vehicle formation" : "");
+  s.title =
+      std::string("S5: sea trial with a SeaCat follower in Lisbon (thesis Sec. 7.5, Fig. 7.6)") +
+      (morph ? ", in the full five-vehicle formation" : "");
   s.description =
       "As S4 with one follower, an Atlas Elektronik SeaCat in the GCV role, without the "
-      "discontinuity-avoidance algorithm (Sec. 5.1.2): the error peaks at the turn's entry and exit. "
+      "discontinuity-avoidance algorithm (Sec. 5.1.2): the error peaks at the turn's entry and "
+      "exit. "
       "The thesis gives no SeaCat model: it is the MEDUSA model with a heading loop half as stiff "
-      "and a 0.15 rad/s heading slew limit, for its lower manoeuvrability (Sec. 7.6)."
-      + std::string(morph ? " LSV, C1V and C2V complete the MORPH formation." : "");
+      "and a 0.15 rad/s heading slew limit, for its lower manoeuvrability (Sec. 7.6)." +
+      std::string(morph ? " LSV, C1V and C2V complete the MORPH formation." : "");
   s.vehicles.resize(2);
   VehicleConfig& seacat = s.vehicles[1];
   seacat.name = "SeaCat";
@@ -727,20 +784,26 @@ Scenario MakeS5Scenario(bool morph) {
 Scenario MakeS6Scenario(bool morph) {
   Scenario s;
   s.name = morph ? "azores-morph" : "azores";
-  s.title = std::string("S6: sea trial with three MEDUSAs in the Azores (thesis Sec. 7.6, Figs. 7.7-7.8)") +
+  s.title = std::string(
+                "S6: sea trial with three MEDUSAs in the Azores (thesis Sec. 7.6, Figs. 7.7-7.8)") +
             (morph ? ", with the lower segment added (Fig. 7.9)" : "");
   s.description =
       "The SSV runs three loops offset by 2 m (the text: \"several loops offset by 2 m\"; the 40 m "
-      "straights and turns of radius 10 m and 11 m are inferred from Fig. 7.7, whose axes span about "
+      "straights and turns of radius 10 m and 11 m are inferred from Fig. 7.7, whose axes span "
+      "about "
       "80 m East by 70 m North against the simulated 26 m by 61 m: no dimension is in the text) at "
-      "0.3 m/s (inferred: the text gives no speed). A 0.1 m/s surface current (with the wind) acts on "
-      "the SSV only; there is no current underwater (the text: \"no considerable underwater currents\", "
+      "0.3 m/s (inferred: the text gives no speed). A 0.1 m/s surface current (with the wind) acts "
+      "on "
+      "the SSV only; there is no current underwater (the text: \"no considerable underwater "
+      "currents\", "
       "\"some currents and wind ... at the surface\"; the 0.1 m/s is inferred). GCV at (dx, dy) = "
       "(10, 4) and LSV at (10, -4) (inferred). Gains and thrusters as in S4. The surge speed comes "
-      "from the thruster RPM (Remark 6). As flown (Sec. 7.6): without the discontinuity avoidance of "
-      "Sec. 5.1.2 (deviations at the turns' entry and exit), nominal broadcasts, no relayed current; "
-      "S6-improved runs shoal's improvements."
-      + std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (Fig. 7.9)." : "");
+      "from the thruster RPM (Remark 6). As flown (Sec. 7.6): without the discontinuity avoidance "
+      "of "
+      "Sec. 5.1.2 (deviations at the turns' entry and exit), nominal broadcasts, no relayed "
+      "current; "
+      "S6-improved runs shoal's improvements." +
+      std::string(morph ? " C1V and C2V follow GCV and LSV by ranges (Fig. 7.9)." : "");
   s.mission.start_I = Vector2<double>(0.0, 0.0);
   s.mission.course = 0.0;  // North
   s.mission.speed = 0.3;
@@ -804,21 +867,32 @@ const std::vector<Builtin>& Builtins() {
        &MakeS2},
       {{"S3", "morph-5", "five vehicles, relative-position and range-only followers (Sec. 7.3)"},
        &MakeS3},
-      {{"S4", "lisbon-medusa", "sea trial, three MEDUSAs, Ch. 6 implementation, as flown (Sec. 7.4)"}, &MakeS4},
-      {{"S4-morph", "lisbon-medusa-morph", "S4 with the lower segment: five vehicles"}, &MakeS4Morph},
-      {{"S5", "lisbon-seacat", "sea trial, SeaCat follower without discontinuity avoidance (Sec. 7.5)"},
+      {{"S4", "lisbon-medusa",
+        "sea trial, three MEDUSAs, Ch. 6 implementation, as flown (Sec. 7.4)"},
+       &MakeS4},
+      {{"S4-morph", "lisbon-medusa-morph", "S4 with the lower segment: five vehicles"},
+       &MakeS4Morph},
+      {{"S5", "lisbon-seacat",
+        "sea trial, SeaCat follower without discontinuity avoidance (Sec. 7.5)"},
        &MakeS5},
       {{"S5-morph", "lisbon-seacat-morph", "S5 in the full five-vehicle formation"}, &MakeS5Morph},
-      {{"S6", "azores", "sea trial, three MEDUSAs, loops and a surface current, as flown (Sec. 7.6)"}, &MakeS6},
-      {{"S6-morph", "azores-morph", "S6 with the lower segment: five vehicles (Fig. 7.9)"}, &MakeS6Morph},
-      {{"S4-improved", "lisbon-medusa-improved", "S4 with shoal's discontinuity avoidance and relayed current"},
+      {{"S6", "azores",
+        "sea trial, three MEDUSAs, loops and a surface current, as flown (Sec. 7.6)"},
+       &MakeS6},
+      {{"S6-morph", "azores-morph", "S6 with the lower segment: five vehicles (Fig. 7.9)"},
+       &MakeS6Morph},
+      {{"S4-improved", "lisbon-medusa-improved",
+        "S4 with shoal's discontinuity avoidance and relayed current"},
        &MakeS4Improved},
       {{"S4-morph-improved", "lisbon-medusa-morph-improved", "S4-morph with shoal's improvements"},
        &MakeS4MorphImproved},
-      {{"S5-improved", "lisbon-seacat-improved", "S5 with shoal's discontinuity avoidance"}, &MakeS5Improved},
-      {{"S6-improved", "azores-improved", "S6 with shoal's discontinuity avoidance and relayed current"},
+      {{"S5-improved", "lisbon-seacat-improved", "S5 with shoal's discontinuity avoidance"},
+       &MakeS5Improved},
+      {{"S6-improved", "azores-improved",
+        "S6 with shoal's discontinuity avoidance and relayed current"},
        &MakeS6Improved},
-      {{"S6-morph-improved", "azores-morph-improved", "S6-morph with shoal's improvements"}, &MakeS6MorphImproved},
+      {{"S6-morph-improved", "azores-morph-improved", "S6-morph with shoal's improvements"},
+       &MakeS6MorphImproved},
   };
   return kBuiltins;
 }
@@ -844,7 +918,8 @@ Scenario MakeBuiltinScenario(std::string_view key) {
     if (key == b.info.id || key == b.info.name) return b.make();
     known += (known.empty() ? "" : ", ") + b.info.id + " (" + b.info.name + ")";
   }
-  ThrowParameterError("scenario", "\"" + std::string(key) + "\"", "unknown; built-ins are " + known);
+  ThrowParameterError("scenario", "\"" + std::string(key) + "\"",
+                      "unknown; built-ins are " + known);
 }
 
 }  // namespace shoal

@@ -21,9 +21,9 @@
 namespace shoal {
 
 enum class ControllerKind {
-  kOuterInner,        ///< outer loop (4.11) + inner loop (4.22), continuous time
-  kFullInformation,   ///< full-information outer loop (4.8) + inner loop (4.22)
-  kHeadingSurge,      ///< heading/surge law (6.2)-(6.5) + PID heading and surge inner loop
+  kOuterInner,       ///< outer loop (4.11) + inner loop (4.22), continuous time
+  kFullInformation,  ///< full-information outer loop (4.8) + inner loop (4.22)
+  kHeadingSurge,     ///< heading/surge law (6.2)-(6.5) + PID heading and surge inner loop
 };
 
 /// What the vehicle uses as d_hat in (4.11)/(6.2).
@@ -35,12 +35,16 @@ enum class DisturbanceSource {
 
 /// d_hat of (4.11) for a leader that uses `source`, from its target's velocity pd_dot and the
 /// current Vc (both in {I}, m/s): pd_dot - Vc, pd_dot or 0.
-inline Vector2<double> CalcDisturbanceEstimate(DisturbanceSource source, const Vector2<double>& pd_dot_I,
+inline Vector2<double> CalcDisturbanceEstimate(DisturbanceSource source,
+                                               const Vector2<double>& pd_dot_I,
                                                const Vector2<double>& current_I) {
   switch (source) {
-    case DisturbanceSource::kExact: return pd_dot_I - current_I;
-    case DisturbanceSource::kTargetVelocity: return pd_dot_I;
-    case DisturbanceSource::kZero: break;
+    case DisturbanceSource::kExact:
+      return pd_dot_I - current_I;
+    case DisturbanceSource::kTargetVelocity:
+      return pd_dot_I;
+    case DisturbanceSource::kZero:
+      break;
   }
   return Vector2<double>::Zero();
 }
@@ -88,7 +92,7 @@ struct FollowerConfig {
   /// `avoid_discontinuities: off | recorded-path | thesis` (false / true also read).
   DiscontinuityMethod discontinuity_method{DiscontinuityMethod::kRecordedPath};
   Vector2<double> target_M{0.0, 0.0};  ///< ranges: Mpd, the target in {M} (m)
-  double min_baseline{0.5};  ///< ranges: leaders closer than this are degenerate (m)
+  double min_baseline{0.5};            ///< ranges: leaders closer than this are degenerate (m)
   ObserverConfig observer;
   /// Vehicle whose USBL measures this follower's relative position, or whose messages give
   /// psi_M, the baseline and the disambiguation bit (MORPH: the GCV). Empty: the follower's own
@@ -115,7 +119,8 @@ struct PerturbationSchedule {
 
   /// The value held over the step that starts at t = k dt.
   Vector2<double> ValueAt(double t) const {
-    if (kind == Kind::kNone || values.empty() || t < start - 1e-9 * interval) return Vector2<double>::Zero();
+    if (kind == Kind::kNone || values.empty() || t < start - 1e-9 * interval)
+      return Vector2<double>::Zero();
     const double j = std::floor((t - start) / interval + 1e-9);
     if (j < 0.0 || j >= static_cast<double>(values.size())) return Vector2<double>::Zero();
     return values[static_cast<std::size_t>(j)];
@@ -140,7 +145,8 @@ struct PerturbationSchedule {
 /// manoeuvre value [dV, dw]: pd_dot = R(dchi) pd_dot_mission + dV [cos chi, sin chi],
 /// chi_dot = chi_dot_mission + dw. With m = 0 and a zero value it is the mission's, exactly.
 template <typename S>
-PathSample<S> ApplyLeaderManoeuvre(const PathSample<double>& nominal, const Vector3<S>& m, const Vector2<S>& value) {
+PathSample<S> ApplyLeaderManoeuvre(const PathSample<double>& nominal, const Vector3<S>& m,
+                                   const Vector2<S>& value) {
   using std::cos;
   using std::sin;
   const S c = cos(m(2));
@@ -160,10 +166,11 @@ PathSample<S> ApplyLeaderManoeuvre(const PathSample<double>& nominal, const Vect
 
 /// m_dot of the manoeuvring target: [pd_dot - pd_dot_mission, dw].
 template <typename S>
-Vector3<S> LeaderManoeuvreRate(const PathSample<double>& nominal, const Vector3<S>& m, const Vector2<S>& value) {
+Vector3<S> LeaderManoeuvreRate(const PathSample<double>& nominal, const Vector3<S>& m,
+                               const Vector2<S>& value) {
   const PathSample<S> target = ApplyLeaderManoeuvre(nominal, m, value);
-  return Vector3<S>(target.pd_dot_I(0) - S(nominal.pd_dot_I(0)), target.pd_dot_I(1) - S(nominal.pd_dot_I(1)),
-                    value(1));
+  return Vector3<S>(target.pd_dot_I(0) - S(nominal.pd_dot_I(0)),
+                    target.pd_dot_I(1) - S(nominal.pd_dot_I(1)), value(1));
 }
 
 std::string_view ToString(PerturbationSchedule::Kind kind);
@@ -217,14 +224,15 @@ struct FilterTuning {
   /// Relative position/current KF: position (m/s/sqrt(Hz)). It carries the errors of the
   /// filter's input z: u from RPM, the unmeasured sway and pL_dot from the broadcast.
   double q_position{0.2};
-  double q_current{0.002};   ///< its current random walk, upper segment (m/s^2/sqrt(Hz))
+  double q_current{0.002};  ///< its current random walk, upper segment (m/s^2/sqrt(Hz))
   /// The lower segment's d = pd_dot - Vc random walk (m/s^2/sqrt(Hz)): d turns with the
   /// formation, at |pd_dot| w_L ~ 0.01 m/s^2 in the trials' turns.
   double q_disturbance{0.01};
-  double q_speed{0.002};     ///< path-parameter KF and leader EKF: V_L (m/s^2/sqrt(Hz))
-  double q_course{0.01};     ///< chi_L (rad/s/sqrt(Hz))
-  double q_rate{0.002};      ///< w_L (rad/s^2/sqrt(Hz))
-  bool gate{true};           ///< chi-square gate on every fix (USBL, ranges, GPS, DVL; not on broadcasts nor relayed currents)
+  double q_speed{0.002};  ///< path-parameter KF and leader EKF: V_L (m/s^2/sqrt(Hz))
+  double q_course{0.01};  ///< chi_L (rad/s/sqrt(Hz))
+  double q_rate{0.002};   ///< w_L (rad/s^2/sqrt(Hz))
+  bool gate{true};  ///< chi-square gate on every fix (USBL, ranges, GPS, DVL; not on broadcasts nor
+                    ///< relayed currents)
   double gate_probability{0.9973};  ///< its acceptance probability
   /// A relay (the GCV) forwards its own current estimate Vc_hat with the leader's broadcast, and
   /// a relayed relative-position follower (the LSV) fuses it as a measurement of its current
@@ -238,10 +246,10 @@ struct FilterTuning {
 /// Faults injected into a run under the Ch. 6 realism (the soak runs of docs/reliability.md);
 /// the network's losses and bursts are in AcousticConfig, sensor faults in SensorConfig.
 struct FaultConfig {
-  double current_step_time{0.0};                 ///< s: from then on the current is current + current_step
-  Vector2<double> current_step{0.0, 0.0};        ///< m/s in {I}; zero = no step
-  double leader_stop_time{0.0};                  ///< s: the leader's virtual target halts then ...
-  double leader_stop_duration{0.0};              ///< ... for this long, then continues; 0 = no stop
+  double current_step_time{0.0};  ///< s: from then on the current is current + current_step
+  Vector2<double> current_step{0.0, 0.0};  ///< m/s in {I}; zero = no step
+  double leader_stop_time{0.0};            ///< s: the leader's virtual target halts then ...
+  double leader_stop_duration{0.0};        ///< ... for this long, then continues; 0 = no stop
 };
 
 /// The implementation of Ch. 6: discrete control at a fixed rate with a zero-order hold on
@@ -249,8 +257,8 @@ struct FaultConfig {
 /// Off by default (the continuous, noise-free simulations the thesis analysed).
 struct RealismConfig {
   bool enabled{false};
-  std::uint64_t seed{1};        ///< every random draw of the run derives from it
-  double control_rate{5.0};     ///< controllers and filters (Hz), thesis Sec. 6
+  std::uint64_t seed{1};     ///< every random draw of the run derives from it
+  double control_rate{5.0};  ///< controllers and filters (Hz), thesis Sec. 6
   AcousticConfig acoustic;
   FilterTuning filters;
   BroadcastSource broadcast{BroadcastSource::kNominal};
@@ -263,14 +271,14 @@ struct Scenario {
   std::string description;
   MissionSpec mission{MakeLawnmowerSpec()};
   Vector2<double> current_I{0.0, 0.0};  ///< constant current Vc in {I} (m/s)
-  double dt{0.01};                       ///< integration step (s)
-  double duration{0.0};                  ///< simulated time (s); 0 = the mission's duration
-  double output_rate{10.0};              ///< rate of timeseries.csv rows (Hz)
+  double dt{0.01};                      ///< integration step (s)
+  double duration{0.0};                 ///< simulated time (s); 0 = the mission's duration
+  double output_rate{10.0};             ///< rate of timeseries.csv rows (Hz)
   /// The most integration steps a run may take (duration / dt): a cap on the work, not part of
   /// the scenario file; `shoal simulate --max-steps` raises it.
   long max_steps{100000000};
   std::vector<VehicleConfig> vehicles;
-  RealismConfig realism;                 ///< Ch. 6 implementation realism (off by default)
+  RealismConfig realism;  ///< Ch. 6 implementation realism (off by default)
 };
 
 /// Checks every field; messages use the scenario-file path, e.g. "vehicles[0].controller.n".

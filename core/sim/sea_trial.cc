@@ -57,10 +57,11 @@ struct Vehicle {
   std::vector<AcousticMessage> in_flight;  // sent, not yet arrived
   Inbox inbox;
   double next_gps{0.0};
-  int relay{-1};              // whose messages reach it (followers)
-  std::vector<int> leaders;   // followers: the vehicles it follows
+  int relay{-1};                                // whose messages reach it (followers)
+  std::vector<int> leaders;                     // followers: the vehicles it follows
   std::optional<Strategy3PathGenerator> truth;  // perfect-information target (relative followers)
-  std::optional<ThesisDiscontinuityAvoidance> truth_thesis;  // the same with avoid_discontinuities: thesis
+  std::optional<ThesisDiscontinuityAvoidance>
+      truth_thesis;  // the same with avoid_discontinuities: thesis
   Vector2<double> true_e{0.0, 0.0};
   Vector2<double> true_pd{0.0, 0.0};
   Vector2<double> previous_pd{0.0, 0.0};
@@ -76,7 +77,9 @@ Vector2<double> Position(const Vehicle& v) { return v.state.head<2>(); }
 class SeaTrial {
  public:
   explicit SeaTrial(const Scenario& s)
-      : s_(s), mission_(s.mission, s.realism.faults), channel_(DeriveSeed(s.realism.seed, kChannel)) {
+      : s_(s),
+        mission_(s.mission, s.realism.faults),
+        channel_(DeriveSeed(s.realism.seed, kChannel)) {
     const std::size_t n = s.vehicles.size();
     vehicles_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -102,7 +105,8 @@ class SeaTrial {
         Strategy3Options options;
         options.avoid_discontinuities = c.follower.avoid_discontinuities;
         v.truth.emplace(c.follower.dx, c.follower.dy, options);
-        if (c.follower.avoid_discontinuities && c.follower.discontinuity_method == DiscontinuityMethod::kThesis) {
+        if (c.follower.avoid_discontinuities &&
+            c.follower.discontinuity_method == DiscontinuityMethod::kThesis) {
           v.truth_thesis.emplace(c.follower.dx, c.follower.dy, options);
         }
       }
@@ -155,15 +159,18 @@ void SeaTrial::Transmit(std::size_t i, double t) {
   const std::size_t n = vehicles_.size();
   if (me.config->role == VehicleRole::kLeader) {
     const LeaderBroadcast<double> b = me.loop->Broadcast(t);
-    const Vector3<double> q(Quantize(b.V_L, a.q_speed), Quantize(b.chi_L, a.q_angle), Quantize(b.w_L, a.q_rate));
+    const Vector3<double> q(Quantize(b.V_L, a.q_speed), Quantize(b.chi_L, a.q_angle),
+                            Quantize(b.w_L, a.q_rate));
     // Every vehicle that follows it directly hears the broadcast and fixes it with its USBL; a
     // relay that serves such followers keeps both for its slot.
     for (std::size_t j = 0; j < n; ++j) {
       Vehicle& f = vehicles_[j];
-      const bool follows = f.config->role == VehicleRole::kRelativePosition && f.leaders[0] == static_cast<int>(i);
+      const bool follows =
+          f.config->role == VehicleRole::kRelativePosition && f.leaders[0] == static_cast<int>(i);
       bool serves = false;
       for (const Vehicle& g : vehicles_) {
-        serves = serves || (g.relay == static_cast<int>(j) && g.config->role == VehicleRole::kRelativePosition &&
+        serves = serves || (g.relay == static_cast<int>(j) &&
+                            g.config->role == VehicleRole::kRelativePosition &&
                             g.leaders[0] == static_cast<int>(i));
       }
       const bool direct = follows && f.relay < 0;
@@ -255,9 +262,11 @@ void SeaTrial::Transmit(std::size_t i, double t) {
             me.last.mode == TrialMode::kTracking) {
           const double sigma = s_.realism.filters.relay_current_sigma;
           m.has_current = true;
-          m.current = Vector2<double>(Quantize(me.last.estimate(0), a.q_speed), Quantize(me.last.estimate(1), a.q_speed));
-          m.current_covariance = me.last.estimate_covariance +
-                                 Matrix2<double>::Identity() * (sigma * sigma + a.q_speed * a.q_speed / 12.0);
+          m.current = Vector2<double>(Quantize(me.last.estimate(0), a.q_speed),
+                                      Quantize(me.last.estimate(1), a.q_speed));
+          m.current_covariance =
+              me.last.estimate_covariance +
+              Matrix2<double>::Identity() * (sigma * sigma + a.q_speed * a.q_speed / 12.0);
         }
         Send(j, m, range);
       }
@@ -269,7 +278,8 @@ void SeaTrial::Transmit(std::size_t i, double t) {
       // combined: with stale ones (after losses) the error grows with the age difference.
       // Each raw fix goes into one relayed fix at most: a held fix reused after a loss would
       // repeat its error (an outlier twice looks like two agreeing fixes).
-      if (fl.valid && ff.valid && !fl.forwarded && !ff.forwarded && std::abs(fl.t_valid - ff.t_valid) <= a.cycle) {
+      if (fl.valid && ff.valid && !fl.forwarded && !ff.forwarded &&
+          std::abs(fl.t_valid - ff.t_valid) <= a.cycle) {
         fl.forwarded = true;
         ff.forwarded = true;
         AcousticMessage m;
@@ -297,7 +307,8 @@ void SeaTrial::Transmit(std::size_t i, double t) {
       m.t_arrival = t;
       m.baseline = Quantize(baseline.norm(), a.q_range);
       m.psi_M = Quantize(std::atan2(baseline(1), baseline(0)), a.q_angle);
-      m.side = CalcDisambiguationSide(Position(vehicles_[l1]), Position(vehicles_[l2]), Position(f));
+      m.side =
+          CalcDisambiguationSide(Position(vehicles_[l1]), Position(vehicles_[l2]), Position(f));
       Send(j, m, range);
     }
   }
@@ -324,11 +335,13 @@ void SeaTrial::UpdateTruth(std::size_t i, double t) {
     const LeaderBroadcast<double> perfect{nominal.pd_dot_I.norm(), nominal.chi, nominal.chi_dot};
     v.truth->AddBroadcast(t, perfect);
     const Vector2<double> usbl_B = Rotation(psi).transpose() * (Position(leader) - p);
-    const FormationTarget<double> target =
-        v.truth_thesis ? v.truth_thesis->Step(t, perfect, usbl_B, psi) : v.truth->CalcTarget(usbl_B, psi);
+    const FormationTarget<double> target = v.truth_thesis
+                                               ? v.truth_thesis->Step(t, perfect, usbl_B, psi)
+                                               : v.truth->CalcTarget(usbl_B, psi);
     v.true_e = target.e;
     v.true_pd = p - Rotation(psi) * target.e;
-    v.estimate_error = v.last.mode == TrialMode::kTracking ? (v.last.estimate - v.current).norm() : -1.0;
+    v.estimate_error =
+        v.last.mode == TrialMode::kTracking ? (v.last.estimate - v.current).norm() : -1.0;
     return;
   }
   const Vector2<double> p1 = Position(vehicles_[static_cast<std::size_t>(v.leaders[0])]);
@@ -338,9 +351,10 @@ void SeaTrial::UpdateTruth(std::size_t i, double t) {
   v.true_e = Rotation(psi).transpose() * (p - v.true_pd);
   const double period = 1.0 / s_.realism.control_rate;
   // d = pd_dot - Vc, pd_dot from the true target's motion over the last tick.
-  v.estimate_error = v.has_previous_pd && v.last.mode == TrialMode::kTracking
-                         ? (v.last.estimate - ((v.true_pd - v.previous_pd) / period - v.current)).norm()
-                         : -1.0;
+  v.estimate_error =
+      v.has_previous_pd && v.last.mode == TrialMode::kTracking
+          ? (v.last.estimate - ((v.true_pd - v.previous_pd) / period - v.current)).norm()
+          : -1.0;
   v.previous_pd = v.true_pd;
   v.has_previous_pd = true;
 }
@@ -350,8 +364,9 @@ void SeaTrial::Tick(std::size_t i, double t) {
   const SensorConfig& sensors = v.config->sensors;
   v.inbox.Clear();
   // Deliver what has arrived, in order of arrival.
-  std::stable_sort(v.in_flight.begin(), v.in_flight.end(),
-                   [](const AcousticMessage& a, const AcousticMessage& b) { return a.t_arrival < b.t_arrival; });
+  std::stable_sort(
+      v.in_flight.begin(), v.in_flight.end(),
+      [](const AcousticMessage& a, const AcousticMessage& b) { return a.t_arrival < b.t_arrival; });
   std::size_t delivered = 0;
   while (delivered < v.in_flight.size() && v.in_flight[delivered].t_arrival <= t + 1e-9) {
     v.inbox.Push(v.in_flight[delivered]);
@@ -363,11 +378,13 @@ void SeaTrial::Tick(std::size_t i, double t) {
   OwnSensors& own = v.own;
   own.psi = MeasureCompass(v.state(2), t, sensors, &v.sensor_rng);
   // The RPM follow the thrust the thrusters deliver (Sec. 3.5), saturated or not.
-  own.u = MeasureSurge(v.state(3), ThrusterTau(v.config->thrusters, v.tau)(0), v.config->model, sensors, &v.sensor_rng);
+  own.u = MeasureSurge(v.state(3), ThrusterTau(v.config->thrusters, v.tau)(0), v.config->model,
+                       sensors, &v.sensor_rng);
   own.r = MeasureYawRate(v.state(5), sensors, &v.sensor_rng);
   own.has_dvl = sensors.dvl;
   if (sensors.dvl) {
-    const Vector2<double> ground = Rotation(v.state(2)) * Vector2<double>(v.state(3), v.state(4)) + v.current;
+    const Vector2<double> ground =
+        Rotation(v.state(2)) * Vector2<double>(v.state(3), v.state(4)) + v.current;
     own.dvl_I = MeasureDvl(ground, sensors, &v.sensor_rng);
   }
   own.has_gps = false;
@@ -395,35 +412,50 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
   result.duration = static_cast<double>(steps) * dt;
   for (const Vehicle& v : vehicles_) {
     const VehicleConfig& c = *v.config;
-    for (const std::string& n : VehicleSignalNames()) result.column_names.push_back(c.name + "/" + n);
-    for (const std::string& n : FollowerSignalNames(c.role)) result.column_names.push_back(c.name + "/" + n);
-    for (const std::string& n : TrialSignalNames(c.role)) result.column_names.push_back(c.name + "/" + n);
+    for (const std::string& n : VehicleSignalNames())
+      result.column_names.push_back(c.name + "/" + n);
+    for (const std::string& n : FollowerSignalNames(c.role))
+      result.column_names.push_back(c.name + "/" + n);
+    for (const std::string& n : TrialSignalNames(c.role))
+      result.column_names.push_back(c.name + "/" + n);
     ControllerTiming timing = DescribeControllerTiming(s_, c);
-    result.vehicles.push_back({c.name, std::string(ToString(c.role)), std::string(ToString(c.controller)),
-                               std::move(timing.outer), std::move(timing.inner), {}, {}});
+    result.vehicles.push_back({c.name,
+                               std::string(ToString(c.role)),
+                               std::string(ToString(c.controller)),
+                               std::move(timing.outer),
+                               std::move(timing.inner),
+                               {},
+                               {}});
     if (c.role == VehicleRole::kRelativePosition) {
       const std::string relay = c.follower.relay.empty() ? "" : c.follower.relay + " -> ";
       result.information_flow.push_back(c.follower.follows[0] + " -> " + relay + c.name +
                                         ": broadcast (V_L, chi_L, w_L), every TDMA cycle");
-      result.information_flow.push_back((c.follower.relay.empty() ? c.name : c.follower.relay) + " USBL -> " +
-                                        c.name + ": position of " + c.follower.follows[0] + " relative to " + c.name);
+      result.information_flow.push_back((c.follower.relay.empty() ? c.name : c.follower.relay) +
+                                        " USBL -> " + c.name + ": position of " +
+                                        c.follower.follows[0] + " relative to " + c.name);
       if (!c.follower.relay.empty() && s_.realism.filters.relay_current &&
-          s_.vehicles[static_cast<std::size_t>(FindVehicle(s_, c.follower.relay))].role == VehicleRole::kRelativePosition) {
-        result.information_flow.push_back(c.follower.relay + " -> " + c.name + ": " + c.follower.relay +
-                                          "'s current estimate Vc_hat and its covariance (relay_current), every TDMA cycle");
+          s_.vehicles[static_cast<std::size_t>(FindVehicle(s_, c.follower.relay))].role ==
+              VehicleRole::kRelativePosition) {
+        result.information_flow.push_back(
+            c.follower.relay + " -> " + c.name + ": " + c.follower.relay +
+            "'s current estimate Vc_hat and its covariance (relay_current), every TDMA cycle");
       }
     } else if (c.role == VehicleRole::kRanges) {
       result.information_flow.push_back(c.name + " interrogates " + c.follower.follows[0] + ", " +
-                                        c.follower.follows[1] + ": ranges d1, d2, every TDMA cycle");
-      const std::string source = c.follower.relay.empty() ? c.follower.follows[0] : c.follower.relay;
-      result.information_flow.push_back(source + " -> " + c.name + ": psi_M, baseline d, disambiguation bit");
+                                        c.follower.follows[1] +
+                                        ": ranges d1, d2, every TDMA cycle");
+      const std::string source =
+          c.follower.relay.empty() ? c.follower.follows[0] : c.follower.relay;
+      result.information_flow.push_back(source + " -> " + c.name +
+                                        ": psi_M, baseline d, disambiguation bit");
     }
   }
   result.columns.assign(result.column_names.size(), {});
   // Every output_every-th step and the last one: a run whose steps are not a whole number of
   // rows has one more (S3: 36,567 steps, 3,658 rows). Reserving one row short made every column
   // reallocate to twice its size at the last row (1.5 GB for 1000 vehicles).
-  const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1 + (steps % output_every != 0 ? 1 : 0));
+  const std::size_t rows =
+      static_cast<std::size_t>(steps / output_every + 1 + (steps % output_every != 0 ? 1 : 0));
   result.time.reserve(rows);
   for (auto& c : result.columns) c.reserve(rows);
   std::vector<SegmentStats> stats(vehicles_.size());
@@ -435,29 +467,51 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
       const State& x = v.state;
       const TrialOutput& c = v.last;
       const ThrusterOutput thrust = ApplyThrusters(v.config->thrusters, c.tau);
-      const double values[] = {x(0), x(1), x(2), x(3), x(4), x(5), c.u_d, c.r_d, c.psi_d,
-                               v.true_e(0), v.true_e(1), v.true_e.norm(), v.true_pd(0), v.true_pd(1),
-                               x(3) - c.u_d, x(5) - c.r_d, c.tau(0), c.tau(1), static_cast<double>(v.segment),
-                               thrust.forces(0), thrust.forces(1), thrust.saturated ? 1.0 : 0.0};
+      const double values[] = {x(0),
+                               x(1),
+                               x(2),
+                               x(3),
+                               x(4),
+                               x(5),
+                               c.u_d,
+                               c.r_d,
+                               c.psi_d,
+                               v.true_e(0),
+                               v.true_e(1),
+                               v.true_e.norm(),
+                               v.true_pd(0),
+                               v.true_pd(1),
+                               x(3) - c.u_d,
+                               x(5) - c.r_d,
+                               c.tau(0),
+                               c.tau(1),
+                               static_cast<double>(v.segment),
+                               thrust.forces(0),
+                               thrust.forces(1),
+                               thrust.saturated ? 1.0 : 0.0};
       for (double value : values) result.columns[col++].push_back(value);
       const VehicleRole role = v.config->role;
       if (role == VehicleRole::kRelativePosition) {
-        for (double value : {c.estimate(0), c.estimate(1), c.pd_dot_I(0), c.pd_dot_I(1)}) result.columns[col++].push_back(value);
+        for (double value : {c.estimate(0), c.estimate(1), c.pd_dot_I(0), c.pd_dot_I(1)})
+          result.columns[col++].push_back(value);
       } else if (role == VehicleRole::kRanges) {
-        for (double value : {c.estimate(0), c.estimate(1), c.Mp(0), c.Mp(1), static_cast<double>(c.localisation)}) {
+        for (double value : {c.estimate(0), c.estimate(1), c.Mp(0), c.Mp(1),
+                             static_cast<double>(c.localisation)}) {
           result.columns[col++].push_back(value);
         }
       }
       const double mode = static_cast<double>(c.mode);
       if (role == VehicleRole::kLeader) {
-        for (double value : {c.p_hat(0), c.p_hat(1), v.own.u, mode}) result.columns[col++].push_back(value);
+        for (double value : {c.p_hat(0), c.p_hat(1), v.own.u, mode})
+          result.columns[col++].push_back(value);
       } else {
         // The position the follower believes it has: the true leader (or target) plus its estimate.
-        const Vector2<double> reference = role == VehicleRole::kRelativePosition
-                                              ? Position(vehicles_[static_cast<std::size_t>(v.leaders[0])])
-                                              : v.true_pd;
-        const Vector2<double> p_hat = c.mode == TrialMode::kTracking ? Vector2<double>(reference + c.rel_hat)
-                                                                     : Position(v);
+        const Vector2<double> reference =
+            role == VehicleRole::kRelativePosition
+                ? Position(vehicles_[static_cast<std::size_t>(v.leaders[0])])
+                : v.true_pd;
+        const Vector2<double> p_hat =
+            c.mode == TrialMode::kTracking ? Vector2<double>(reference + c.rel_hat) : Position(v);
         const TrialCounters& k = v.loop->counters();
         const double fused = static_cast<double>(k.relative.fused);
         const double rejected = static_cast<double>(k.relative.rejected_outlier);
@@ -484,8 +538,8 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
         Tick(i, t);
         UpdateTruth(i, t);
         const Vehicle& v = vehicles_[i];
-        stats[i].Add(mission_.mission(), v.segment, t, v.true_e.norm(), v.state(3) - v.last.u_d, v.state(5) - v.last.r_d,
-                     v.estimate_error);
+        stats[i].Add(mission_.mission(), v.segment, t, v.true_e.norm(), v.state(3) - v.last.u_d,
+                     v.state(5) - v.last.r_d, v.estimate_error);
       }
     }
     if (k % output_every == 0 || k == steps) record(t);
@@ -495,13 +549,16 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
     for (Vehicle& v : vehicles_) {
       // A sudden change of the current (fault injection) acts on every vehicle in the current.
       if (v.config->in_current) {
-        v.current = s_.current_I + (t + 1e-9 >= faults.current_step_time ? faults.current_step : Vector2<double>::Zero());
+        v.current = s_.current_I + (t + 1e-9 >= faults.current_step_time ? faults.current_step
+                                                                         : Vector2<double>::Zero());
       }
-      const Vector2<double> tau = ThrusterTau(v.config->thrusters, v.tau);  // the thrusters' forces (Sec. 3.5)
+      const Vector2<double> tau =
+          ThrusterTau(v.config->thrusters, v.tau);  // the thrusters' forces (Sec. 3.5)
       const Vector2<double> current = v.current;
       const MedusaParameters<double>& model = v.config->model;
-      v.state = Rk4Step([&](double, const State& x) { return CalcStateDerivative(model, x, tau, current); }, t,
-                        v.state, dt);
+      v.state = Rk4Step(
+          [&](double, const State& x) { return CalcStateDerivative(model, x, tau, current); }, t,
+          v.state, dt);
       if (!diverged && (!v.state.allFinite() || v.state.cwiseAbs().maxCoeff() > kDivergenceLimit)) {
         diverged = true;
         result.diverged = true;
@@ -539,15 +596,16 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
 
 const std::vector<std::string>& TrialSignalNames(VehicleRole role) {
   static const std::vector<std::string> kLeader = {"p_hat_x", "p_hat_y", "u_meas", "mode"};
-  static const std::vector<std::string> kFollower = {"e_hat_x", "e_hat_y", "p_hat_x", "p_hat_y",
-                                                     "u_meas", "fused", "rejected", "mode"};
+  static const std::vector<std::string> kFollower = {"e_hat_x", "e_hat_y", "p_hat_x",  "p_hat_y",
+                                                     "u_meas",  "fused",   "rejected", "mode"};
   return role == VehicleRole::kLeader ? kLeader : kFollower;
 }
 
 SimulationResult SimulateSeaTrial(const Scenario& scenario, const SimulationProgress& progress) {
   ValidateScenario(scenario);
   if (!scenario.realism.enabled) {
-    ThrowParameterError("realism.enabled", "false", "SimulateSeaTrial runs scenarios with realism enabled");
+    ThrowParameterError("realism.enabled", "false",
+                        "SimulateSeaTrial runs scenarios with realism enabled");
   }
   // The RK4 stage lambda of a vehicle holds its torques: a zero-order hold.
   SeaTrial trial(scenario);

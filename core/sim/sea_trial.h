@@ -25,6 +25,7 @@ const std::vector<std::string>& TrialSignalNames(VehicleRole role);
 
 /// Runs a scenario with realism.enabled (Simulate dispatches here).
 /// @throws ParameterError if it fails ValidateScenario or realism is off.
-SimulationResult SimulateSeaTrial(const Scenario& scenario, const SimulationProgress& progress = {});
+SimulationResult SimulateSeaTrial(const Scenario& scenario,
+                                  const SimulationProgress& progress = {});
 
 }  // namespace shoal

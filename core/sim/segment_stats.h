@@ -21,8 +21,10 @@ class SegmentStats {
     if (acc_.empty() || acc_.back().summary.segment != segment) {
       Accumulator a;
       a.summary.segment = segment;
-      a.summary.kind = mission.segments()[static_cast<std::size_t>(segment)].kind == SegmentSpec::Kind::kLine
-                           ? "line" : "arc";
+      a.summary.kind =
+          mission.segments()[static_cast<std::size_t>(segment)].kind == SegmentSpec::Kind::kLine
+              ? "line"
+              : "arc";
       a.summary.t_start = t;
       acc_.push_back(a);
     }

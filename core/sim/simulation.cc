@@ -50,10 +50,10 @@ class VehicleRunner {
         heading_(config.heading),
         pid_(config.model, config.pid),
         state_(config.initial),
-        steps_per_control_(config.control_rate > 0.0
-                               ? std::lround(1.0 / (config.control_rate * dt))
-                               : 0),
-        steps_per_inner_(config.inner_rate > 0.0 ? std::lround(1.0 / (config.inner_rate * dt)) : 0) {}
+        steps_per_control_(config.control_rate > 0.0 ? std::lround(1.0 / (config.control_rate * dt))
+                                                     : 0),
+        steps_per_inner_(config.inner_rate > 0.0 ? std::lround(1.0 / (config.inner_rate * dt))
+                                                 : 0) {}
 
   const State& state() const { return state_; }
   const ControlOutput& last_output() const { return last_; }
@@ -93,7 +93,8 @@ class VehicleRunner {
     if (steps_per_control_ == 0) {
       last_ = CalcContinuous(t, state_, manoeuvre_);
     } else if (config_.controller == ControllerKind::kHeadingSurge) {
-      if (step_index % steps_per_control_ == 0) last_ = CalcDiscrete(t, state_, dt * steps_per_control_);
+      if (step_index % steps_per_control_ == 0)
+        last_ = CalcDiscrete(t, state_, dt * steps_per_control_);
     } else {
       CalcSampled(t, step_index);
     }
@@ -106,24 +107,28 @@ class VehicleRunner {
     if (!follower_ && config_.controller != ControllerKind::kHeadingSurge) {
       // A scheduled perturbation is held over the step (PerturbationSchedule).
       perturbation_ = config_.perturbation.ValueAt(t);
-      const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
-                                          ? Vector2<double>(current_ + perturbation_)
-                                          : current_;
+      const Vector2<double> current =
+          config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
+              ? Vector2<double>(current_ + perturbation_)
+              : current_;
       if (has_manoeuvre()) {
         // The manoeuvring target's deviation m is integrated with the vehicle (one RK4 on [x; m]).
         manoeuvre_value_ = config_.perturbation.ManoeuvreAt(t);
         using Joint = Eigen::Matrix<double, 9, 1>;
         Joint z;
         z << state_, manoeuvre_;
-        z = Rk4Step([this, &current](double stage_t, const Joint& zs) {
+        z = Rk4Step(
+            [this, &current](double stage_t, const Joint& zs) {
               const State x = zs.head<6>();
               const Vector3<double> m = zs.tail<3>();
               Joint dz;
-              dz << CalcStateDerivative(config_.model, x, ThrusterTau(config_.thrusters, StageTorque(stage_t, x, m)),
+              dz << CalcStateDerivative(config_.model, x,
+                                        ThrusterTau(config_.thrusters, StageTorque(stage_t, x, m)),
                                         current),
                   LeaderManoeuvreRate<double>(mission_.Evaluate(stage_t), m, manoeuvre_value_);
               return dz;
-            }, t, z, dt);
+            },
+            t, z, dt);
         state_ = z.head<6>();
         manoeuvre_ = z.tail<3>();
         return;
@@ -131,13 +136,15 @@ class VehicleRunner {
       // One rotation R(psi) per stage, for the law and the kinematics.
       const auto field = [this, &current](double stage_t, const State& x) {
         const Matrix2<double> R = Rotation(x(2));
-        return CalcStateDerivative(config_.model, x,
-                                   ThrusterTau(config_.thrusters, StageTorque(stage_t, x, manoeuvre_, R)), current, R);
+        return CalcStateDerivative(
+            config_.model, x,
+            ThrusterTau(config_.thrusters, StageTorque(stage_t, x, manoeuvre_, R)), current, R);
       };
       if (steps_per_control_ == 0) {
         // The continuous law's torque at (t, state_) is last_.tau: CalcCommands evaluated it at
         // this t and state (the same inputs, so the same bits), so k1 needs only the model.
-        const State k1 = CalcStateDerivative(config_.model, state_, ThrusterTau(config_.thrusters, last_.tau), current);
+        const State k1 = CalcStateDerivative(config_.model, state_,
+                                             ThrusterTau(config_.thrusters, last_.tau), current);
         state_ = Rk4StepFrom(field, t, state_, k1, dt);
       } else {
         state_ = Rk4Step(field, t, state_, dt);
@@ -147,12 +154,15 @@ class VehicleRunner {
     // The thrusters' forces from the held command (Sec. 3.5).
     const Vector2<double> tau = ThrusterTau(config_.thrusters, last_.tau);
     // A relative-position follower's scheduled time-varying current (PerturbationSchedule).
-    const Vector2<double> current = config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
-                                        ? Vector2<double>(current_ + config_.perturbation.ValueAt(t))
-                                        : current_;
-    state_ = Rk4Step([this, &tau, &current](double, const State& x) {
-               return CalcStateDerivative(config_.model, x, tau, current);
-             }, t, state_, dt);
+    const Vector2<double> current =
+        config_.perturbation.kind == PerturbationSchedule::Kind::kCurrent
+            ? Vector2<double>(current_ + config_.perturbation.ValueAt(t))
+            : current_;
+    state_ = Rk4Step(
+        [this, &tau, &current](double, const State& x) {
+          return CalcStateDerivative(config_.model, x, tau, current);
+        },
+        t, state_, dt);
   }
 
   bool has_manoeuvre() const { return !config_.perturbation.manoeuvre.empty(); }
@@ -160,8 +170,8 @@ class VehicleRunner {
   // The broadcast (V_L, chi_L, w_L) of a manoeuvring leader: its virtual target's, as
   // Network::Broadcast gives the mission's.
   LeaderBroadcast<double> ManoeuvredBroadcast(double t) const {
-    const PathSample<double> target =
-        ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), manoeuvre_, config_.perturbation.ManoeuvreAt(t));
+    const PathSample<double> target = ApplyLeaderManoeuvre<double>(
+        mission_.Evaluate(t), manoeuvre_, config_.perturbation.ManoeuvreAt(t));
     return {target.pd_dot_I.norm(), target.chi, target.chi_dot};
   }
 
@@ -169,7 +179,8 @@ class VehicleRunner {
   Vector2<double> DisturbanceEstimate(const PathSample<double>& target) const {
     Vector2<double> d_hat = CalcDisturbanceEstimate(config_.disturbance, target.pd_dot_I, current_);
     // A scheduled estimate error d_tilde = d - d_hat (PerturbationSchedule).
-    if (config_.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) d_hat -= perturbation_;
+    if (config_.perturbation.kind == PerturbationSchedule::Kind::kEstimateError)
+      d_hat -= perturbation_;
     return d_hat;
   }
 
@@ -180,17 +191,20 @@ class VehicleRunner {
   }
 
   // R = R(psi) of x(2), computed once by the caller.
-  OuterLoopCommand<double> CalcOuter(const PathSample<double>& target, const State& x, const Matrix2<double>& R) const {
+  OuterLoopCommand<double> CalcOuter(const PathSample<double>& target, const State& x,
+                                     const Matrix2<double>& R) const {
     const Vector2<double> p = x.head<2>();
     return config_.controller == ControllerKind::kFullInformation
-               ? outer_.CalcFullInformationControl(p, R, target.pd_I, target.pd_dot_I - current_, x(4))
+               ? outer_.CalcFullInformationControl(p, R, target.pd_I, target.pd_dot_I - current_,
+                                                   x(4))
                : outer_.CalcControl(p, R, target.pd_I, DisturbanceEstimate(target));
   }
 
   ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m) const {
     return CalcContinuous(t, x, m, Rotation(x(2)));
   }
-  ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m, const Matrix2<double>& R) const {
+  ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m,
+                               const Matrix2<double>& R) const {
     const PathSample<double> target = TargetAt(t, m);
     const OuterLoopCommand<double> cmd = CalcOuter(target, x, R);
     ControlOutput out;
@@ -210,7 +224,8 @@ class VehicleRunner {
   Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m) const {
     return StageTorque(t, x, m, Rotation(x(2)));
   }
-  Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m, const Matrix2<double>& R) const {
+  Vector2<double> StageTorque(double t, const State& x, const Vector3<double>& m,
+                              const Matrix2<double>& R) const {
     if (steps_per_control_ == 0) return CalcContinuous(t, x, m, R).tau;
     if (steps_per_inner_ > 0) return last_.tau;
     return inner_.CalcControl(x.tail<3>(), last_.u_d, last_.r_d);
@@ -257,9 +272,9 @@ class VehicleRunner {
   const VehicleConfig& config_;
   const Mission& mission_;
   Vector2<double> current_;
-  Vector2<double> perturbation_{0.0, 0.0};  // the schedule's value over the current step
-  Vector3<double> manoeuvre_{0.0, 0.0, 0.0};      // a manoeuvring target's deviation state m
-  Vector2<double> manoeuvre_value_{0.0, 0.0};     // its [dV, dw] over the current step
+  Vector2<double> perturbation_{0.0, 0.0};     // the schedule's value over the current step
+  Vector3<double> manoeuvre_{0.0, 0.0, 0.0};   // a manoeuvring target's deviation state m
+  Vector2<double> manoeuvre_value_{0.0, 0.0};  // its [dV, dw] over the current step
   OuterLoopController<double> outer_;
   InnerLoopController<double> inner_;
   HeadingSurgeController<double> heading_;
@@ -277,20 +292,25 @@ class VehicleRunner {
 
 const std::vector<std::string>& VehicleSignalNames() {
   static const std::vector<std::string> kNames = {
-      "x",   "y",   "psi", "u",     "v",     "r",       "u_d",     "r_d",   "psi_d",
-      "e_x", "e_y", "e",   "pd_x",  "pd_y",  "u_tilde", "r_tilde", "tau_u", "tau_r", "segment",
-      "F_s", "F_p", "saturated"};
+      "x",     "y",     "psi",     "u",   "v",    "r",        "u_d",     "r_d",
+      "psi_d", "e_x",   "e_y",     "e",   "pd_x", "pd_y",     "u_tilde", "r_tilde",
+      "tau_u", "tau_r", "segment", "F_s", "F_p",  "saturated"};
   return kNames;
 }
 
 const std::vector<std::string>& FollowerSignalNames(VehicleRole role) {
   static const std::vector<std::string> kLeader = {};
-  static const std::vector<std::string> kRelative = {"vc_hat_x", "vc_hat_y", "pd_dot_x", "pd_dot_y"};
-  static const std::vector<std::string> kRanges = {"d_hat_x", "d_hat_y", "Mp_x", "Mp_y", "loc_status"};
+  static const std::vector<std::string> kRelative = {"vc_hat_x", "vc_hat_y", "pd_dot_x",
+                                                     "pd_dot_y"};
+  static const std::vector<std::string> kRanges = {"d_hat_x", "d_hat_y", "Mp_x", "Mp_y",
+                                                   "loc_status"};
   switch (role) {
-    case VehicleRole::kLeader: return kLeader;
-    case VehicleRole::kRelativePosition: return kRelative;
-    case VehicleRole::kRanges: return kRanges;
+    case VehicleRole::kLeader:
+      return kLeader;
+    case VehicleRole::kRelativePosition:
+      return kRelative;
+    case VehicleRole::kRanges:
+      return kRanges;
   }
   return kLeader;
 }
@@ -313,7 +333,9 @@ void DropSignals(SimulationResult* result, const std::vector<std::string>& signa
   for (std::size_t i = 0; i < result->column_names.size(); ++i) {
     const std::string& name = result->column_names[i];
     const std::size_t slash = name.rfind('/');
-    const std::string_view signal = slash == std::string::npos ? std::string_view(name) : std::string_view(name).substr(slash + 1);
+    const std::string_view signal = slash == std::string::npos
+                                        ? std::string_view(name)
+                                        : std::string_view(name).substr(slash + 1);
     if (std::find(signals.begin(), signals.end(), signal) != signals.end()) continue;
     if (kept != i) {
       result->column_names[kept] = std::move(result->column_names[i]);
@@ -331,10 +353,12 @@ namespace {
 // states, along its links only. The follower's loop never sees these states.
 class Network {
  public:
-  Network(const Scenario& scenario, const Mission& mission) : scenario_(scenario), mission_(mission) {
+  Network(const Scenario& scenario, const Mission& mission)
+      : scenario_(scenario), mission_(mission) {
     for (const VehicleConfig& v : scenario.vehicles) {
       std::vector<int> leaders;
-      for (const std::string& name : v.follower.follows) leaders.push_back(FindVehicle(scenario, name));
+      for (const std::string& name : v.follower.follows)
+        leaders.push_back(FindVehicle(scenario, name));
       leaders_.push_back(leaders);
       relays_.push_back(v.follower.relay.empty() ? -1 : FindVehicle(scenario, v.follower.relay));
     }
@@ -360,7 +384,8 @@ class Network {
     if (v.role == VehicleRole::kRelativePosition) {
       const Vector2<double> pL = runners[static_cast<std::size_t>(leaders[0])].state().head<2>();
       const VehicleRunner& leader = runners[static_cast<std::size_t>(leaders[0])];
-      in.broadcast = leader.has_manoeuvre() ? leader.ManoeuvredBroadcast(t) : Broadcast(t);  // via the GCV (5.1.4)
+      in.broadcast = leader.has_manoeuvre() ? leader.ManoeuvredBroadcast(t)
+                                            : Broadcast(t);  // via the GCV (5.1.4)
       // The USBL fix: the follower's own, or the relay's fixes of leader and follower combined.
       const int g = relays_[i];
       const Vector2<double> rel_I =
@@ -368,7 +393,8 @@ class Network {
                 : Vector2<double>((pL - runners[static_cast<std::size_t>(g)].state().head<2>()) -
                                   (p - runners[static_cast<std::size_t>(g)].state().head<2>()));
       in.usbl_B = Rotation(in.psi).transpose() * rel_I;
-      if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError) in.estimate_error = v.perturbation.ValueAt(t);
+      if (v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError)
+        in.estimate_error = v.perturbation.ValueAt(t);
     } else {
       const Vector2<double> p1 = runners[static_cast<std::size_t>(leaders[0])].state().head<2>();
       const Vector2<double> p2 = runners[static_cast<std::size_t>(leaders[1])].state().head<2>();
@@ -394,12 +420,12 @@ class Network {
         const std::string& leader = v.follower.follows[0];
         out.push_back(leader + " -> " + (relay.empty() ? v.name : relay + " -> " + v.name) +
                       ": broadcast (V_L, chi_L, w_L)");
-        out.push_back((relay.empty() ? v.name : relay) + " USBL -> " + v.name +
-                      ": position of " + leader + " relative to " + v.name);
+        out.push_back((relay.empty() ? v.name : relay) + " USBL -> " + v.name + ": position of " +
+                      leader + " relative to " + v.name);
       } else {
         const std::string source = relay.empty() ? v.follower.follows[0] : relay;
-        out.push_back(v.follower.follows[0] + ", " + v.follower.follows[1] + " pingers -> " + v.name +
-                      ": ranges d1, d2");
+        out.push_back(v.follower.follows[0] + ", " + v.follower.follows[1] + " pingers -> " +
+                      v.name + ": ranges d1, d2");
         out.push_back(source + " -> " + v.name + ": psi_M, baseline d, disambiguation bit");
       }
     }
@@ -437,17 +463,25 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
     const VehicleConfig& v = scenario.vehicles[i];
     runners.emplace_back(v, mission, scenario.current_I, dt);
     if (v.role != VehicleRole::kLeader) runners.back().MakeFollower(dt);
-    for (const std::string& s : VehicleSignalNames()) result.column_names.push_back(v.name + "/" + s);
-    for (const std::string& s : FollowerSignalNames(v.role)) result.column_names.push_back(v.name + "/" + s);
+    for (const std::string& s : VehicleSignalNames())
+      result.column_names.push_back(v.name + "/" + s);
+    for (const std::string& s : FollowerSignalNames(v.role))
+      result.column_names.push_back(v.name + "/" + s);
     ControllerTiming timing = DescribeControllerTiming(scenario, v);
-    result.vehicles.push_back({v.name, std::string(ToString(v.role)), std::string(ToString(v.controller)),
-                               std::move(timing.outer), std::move(timing.inner), {}, {}});
+    result.vehicles.push_back({v.name,
+                               std::string(ToString(v.role)),
+                               std::string(ToString(v.controller)),
+                               std::move(timing.outer),
+                               std::move(timing.inner),
+                               {},
+                               {}});
   }
   result.columns.assign(result.column_names.size(), {});
   // Every output_every-th step and the last one: a run whose steps are not a whole number of
   // rows has one more (S3: 36,567 steps, 3,658 rows). Reserving one row short made every column
   // reallocate to twice its size at the last row (1.5 GB for 1000 vehicles).
-  const std::size_t rows = static_cast<std::size_t>(steps / output_every + 1 + (steps % output_every != 0 ? 1 : 0));
+  const std::size_t rows =
+      static_cast<std::size_t>(steps / output_every + 1 + (steps % output_every != 0 ? 1 : 0));
   result.time.reserve(rows);
   for (auto& c : result.columns) c.reserve(rows);
 
@@ -458,20 +492,40 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
       const State& x = runner.state();
       const ControlOutput& c = runner.last_output();
       const ThrusterOutput thrust = ApplyThrusters(runner.config().thrusters, c.tau);
-      const double values[] = {x(0), x(1), x(2), x(3), x(4), x(5), c.u_d, c.r_d, c.psi_d,
-                               c.e(0), c.e(1), c.e.norm(), c.pd(0), c.pd(1), x(3) - c.law(0),
-                               x(5) - c.law(1), c.tau(0), c.tau(1), static_cast<double>(c.segment),
-                               thrust.forces(0), thrust.forces(1), thrust.saturated ? 1.0 : 0.0};
+      const double values[] = {x(0),
+                               x(1),
+                               x(2),
+                               x(3),
+                               x(4),
+                               x(5),
+                               c.u_d,
+                               c.r_d,
+                               c.psi_d,
+                               c.e(0),
+                               c.e(1),
+                               c.e.norm(),
+                               c.pd(0),
+                               c.pd(1),
+                               x(3) - c.law(0),
+                               x(5) - c.law(1),
+                               c.tau(0),
+                               c.tau(1),
+                               static_cast<double>(c.segment),
+                               thrust.forces(0),
+                               thrust.forces(1),
+                               thrust.saturated ? 1.0 : 0.0};
       for (double value : values) result.columns[col++].push_back(value);
       switch (runner.config().role) {
-        case VehicleRole::kLeader: break;
+        case VehicleRole::kLeader:
+          break;
         case VehicleRole::kRelativePosition:
           for (double value : {c.estimate(0), c.estimate(1), c.pd_dot(0), c.pd_dot(1)}) {
             result.columns[col++].push_back(value);
           }
           break;
         case VehicleRole::kRanges:
-          for (double value : {c.estimate(0), c.estimate(1), c.Mp(0), c.Mp(1), static_cast<double>(c.status)}) {
+          for (double value :
+               {c.estimate(0), c.estimate(1), c.Mp(0), c.Mp(1), static_cast<double>(c.status)}) {
             result.columns[col++].push_back(value);
           }
           break;
@@ -485,7 +539,8 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
   auto estimate_error = [&](std::size_t i, long k) -> double {
     const VehicleRunner& runner = runners[i];
     const ControlOutput& c = runner.last_output();
-    if (runner.config().role == VehicleRole::kRelativePosition) return (c.estimate - runner.current()).norm();
+    if (runner.config().role == VehicleRole::kRelativePosition)
+      return (c.estimate - runner.current()).norm();
     if (k == 0) return -1.0;
     const Vector2<double> d_true = (c.pd - previous_pd[i]) / dt - runner.current();
     return (c.estimate - d_true).norm();

@@ -16,14 +16,14 @@ namespace shoal {
 /// target is on), computed at every integration step.
 struct SegmentSummary {
   int segment{0};
-  std::string kind;          ///< "line" or "arc"
-  double t_start{0.0};       ///< first instant the target is on the segment (s)
-  double t_end{0.0};         ///< last instant (s)
-  double max_e{0.0};         ///< max |e| (m)
-  double rms_e{0.0};         ///< RMS |e| (m)
-  double final_e{0.0};       ///< |e| at t_end (m)
-  double max_u_tilde{0.0};   ///< max |u - u_d| (m/s)
-  double max_r_tilde{0.0};   ///< max |r - r_d| (rad/s)
+  std::string kind;         ///< "line" or "arc"
+  double t_start{0.0};      ///< first instant the target is on the segment (s)
+  double t_end{0.0};        ///< last instant (s)
+  double max_e{0.0};        ///< max |e| (m)
+  double rms_e{0.0};        ///< RMS |e| (m)
+  double final_e{0.0};      ///< |e| at t_end (m)
+  double max_u_tilde{0.0};  ///< max |u - u_d| (m/s)
+  double max_r_tilde{0.0};  ///< max |r - r_d| (rad/s)
   /// Followers: error of the observer's estimate (Vc_hat, or d_hat against d = pd_dot - Vc).
   bool has_estimate{false};
   double max_estimate_error{0.0};    ///< (m/s)
@@ -63,7 +63,7 @@ struct VehicleSummary {
 /// Columns are "t" then "<vehicle>/<signal>"; see docs/user-guide.md for the signals.
 struct SimulationResult {
   std::string scenario;
-  std::vector<std::string> column_names;    ///< without "t"
+  std::vector<std::string> column_names;  ///< without "t"
   std::vector<double> time;
   std::vector<std::vector<double>> columns;  ///< columns[i][k] is column i at time[k]
   std::vector<VehicleSummary> vehicles;

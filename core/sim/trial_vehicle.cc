@@ -84,14 +84,18 @@ void AddCounters(const FilterCounters& from, FilterCounters* to) {
 
 std::string_view ToString(TrialMode mode) {
   switch (mode) {
-    case TrialMode::kTracking: return "tracking";
-    case TrialMode::kWaiting: return "waiting";
-    case TrialMode::kInvalidCommand: return "invalid-command";
+    case TrialMode::kTracking:
+      return "tracking";
+    case TrialMode::kWaiting:
+      return "waiting";
+    case TrialMode::kInvalidCommand:
+      return "invalid-command";
   }
   return "?";
 }
 
-TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& realism, const TrialMission& mission)
+TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& realism,
+                           const TrialMission& mission)
     : config_(config),
       realism_(realism),
       mission_(mission),
@@ -105,13 +109,15 @@ TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& rea
       leader_ekf_(MakeEkfConfig(config, realism.filters)) {
   if (config.role == VehicleRole::kRelativePosition) {
     if (config.follower.strategy != PathStrategy::kStrategy3) {
-      ThrowParameterError("vehicles." + config.name + ".strategy", std::string(ToString(config.follower.strategy)),
-                          "under realism relative-position followers use strategy-3, as in the trials");
+      ThrowParameterError(
+          "vehicles." + config.name + ".strategy", std::string(ToString(config.follower.strategy)),
+          "under realism relative-position followers use strategy-3, as in the trials");
     }
     Strategy3Options options;
     options.avoid_discontinuities = config.follower.avoid_discontinuities;
     strategy3_.emplace(config.follower.dx, config.follower.dy, options);
-    if (config.follower.avoid_discontinuities && config.follower.discontinuity_method == DiscontinuityMethod::kThesis) {
+    if (config.follower.avoid_discontinuities &&
+        config.follower.discontinuity_method == DiscontinuityMethod::kThesis) {
       thesis_.emplace(config.follower.dx, config.follower.dy, options);
     }
   }
@@ -151,16 +157,22 @@ TrialOutput TrialVehicle::Step(double t, const OwnSensors& raw, const Inbox& inb
   }
   TrialOutput out;
   switch (config_.role) {
-    case VehicleRole::kLeader: out = StepLeader(t, own); break;
-    case VehicleRole::kRelativePosition: out = StepRelative(t, own, inbox); break;
-    case VehicleRole::kRanges: out = StepRanges(t, own, inbox); break;
+    case VehicleRole::kLeader:
+      out = StepLeader(t, own);
+      break;
+    case VehicleRole::kRelativePosition:
+      out = StepRelative(t, own, inbox);
+      break;
+    case VehicleRole::kRanges:
+      out = StepRanges(t, own, inbox);
+      break;
   }
   Guard(&out);
   return out;
 }
 
-void TrialVehicle::Command(const Vector2<double>& e, const Vector2<double>& d_hat, const OwnSensors& own,
-                           TrialOutput* out) {
+void TrialVehicle::Command(const Vector2<double>& e, const Vector2<double>& d_hat,
+                           const OwnSensors& own, TrialOutput* out) {
   // Sway is not measured. With the surge from RPM (Remark 6) the surge loop cannot close on
   // u: its "measurement" is a function of its own output. It is the thrust map of u_d, as on
   // the MEDUSAs: the inner loops get u = u_d, so the surge command is the drag feedforward
@@ -180,7 +192,7 @@ void TrialVehicle::Command(const Vector2<double>& e, const Vector2<double>& d_ha
     out->r_d = had_reference ? math::WrapToPi(cmd.psi_d - psi_d_before) / period_ : 0.0;
   } else {
     const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(e, own.psi, d_hat);  // (4.11)
-    out->tau = inner_.CalcControl(nu_for(cmd.u_d), cmd.u_d, cmd.r_d);                   // (4.22)
+    out->tau = inner_.CalcControl(nu_for(cmd.u_d), cmd.u_d, cmd.r_d);                     // (4.22)
     out->u_d = cmd.u_d;
     out->r_d = cmd.r_d;
     out->psi_d = own.psi;
@@ -195,7 +207,9 @@ FilterCounters TrialVehicle::RelativeCounters() const {
 }
 
 void TrialVehicle::Guard(TrialOutput* out) {
-  if (out->tau.allFinite() && std::isfinite(out->u_d) && std::isfinite(out->r_d) && std::isfinite(out->psi_d)) return;
+  if (out->tau.allFinite() && std::isfinite(out->u_d) && std::isfinite(out->r_d) &&
+      std::isfinite(out->psi_d))
+    return;
   out->tau.setZero();
   out->u_d = 0.0;
   out->r_d = 0.0;
@@ -232,8 +246,8 @@ TrialOutput TrialVehicle::StepLeader(double t, const OwnSensors& own) {
   }
   const PathSample<double> target = mission_.Evaluate(t);
   // The leader does not know the current: d_hat is the target's velocity (or zero).
-  const Vector2<double> d_hat = config_.disturbance == DisturbanceSource::kZero ? Vector2<double>::Zero()
-                                                                                 : target.pd_dot_I;
+  const Vector2<double> d_hat =
+      config_.disturbance == DisturbanceSource::kZero ? Vector2<double>::Zero() : target.pd_dot_I;
   out.p_hat = nav_p_;
   out.pd_dot_I = target.pd_dot_I;
   Command(Rotation(own.psi).transpose() * (nav_p_ - target.pd_I), d_hat, own, &out);
@@ -265,7 +279,8 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
     return Vector2<double>(Rotation(x(1)) * Vector2<double>(x(0), 0.0));
   };
   // z_U = R(psi) [u, 0] - pL_dot (6.22), pL_dot from the path-parameter estimates.
-  const Vector2<double> z = R * Vector2<double>(own.u, 0.0) - (path_ready_ ? leader_velocity() : Vector2<double>::Zero());
+  const Vector2<double> z =
+      R * Vector2<double>(own.u, 0.0) - (path_ready_ ? leader_velocity() : Vector2<double>::Zero());
   for (int i = 0; i < inbox.size(); ++i) {
     const AcousticMessage& m = inbox[i];
     if (m.kind != AcousticMessage::Kind::kRelativeFix) continue;
@@ -279,15 +294,19 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
     const AcousticMessage& m = inbox[i];
     if (m.kind == AcousticMessage::Kind::kBroadcast && m.has_current && relative_ready_) {
       // Not gated: a step of the current reaches the relay's DVL first, and must get through.
-      relative_kf_.UpdateVelocity(m.current, m.current_covariance, /*gated=*/false);  // (6.26)'s form, y' = Vc
+      relative_kf_.UpdateVelocity(m.current, m.current_covariance,
+                                  /*gated=*/false);  // (6.26)'s form, y' = Vc
     }
   }
   if (relative_ready_ && own.has_dvl) {
     // y'_DVL = y_DVL - R(psi) [u, 0] = Vc (+ the unmeasured sway R(psi) [0, v], + the error of
     // u, which from RPM ignores the acceleration: kSurgeModelSigma).
-    const double su = config_.sensors.surge == SurgeSource::kRpm ? kSurgeModelSigma : config_.sensors.surge_sigma;
-    const double s2 = config_.sensors.dvl_sigma * config_.sensors.dvl_sigma + su * su + kSwaySigma * kSwaySigma;
-    relative_kf_.UpdateVelocity(own.dvl_I - R * Vector2<double>(own.u, 0.0), Matrix2<double>::Identity() * s2);
+    const double su =
+        config_.sensors.surge == SurgeSource::kRpm ? kSurgeModelSigma : config_.sensors.surge_sigma;
+    const double s2 =
+        config_.sensors.dvl_sigma * config_.sensors.dvl_sigma + su * su + kSwaySigma * kSwaySigma;
+    relative_kf_.UpdateVelocity(own.dvl_I - R * Vector2<double>(own.u, 0.0),
+                                Matrix2<double>::Identity() * s2);
   }
   counters_.relative = RelativeCounters();
   counters_.path = path_kf_.counters();
@@ -304,9 +323,10 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
   strategy3_->AddBroadcast(t, {b(0), chi_unwrapped_, b(2)});
   const Vector2<double> e_U = relative_kf_.e();
   const FormationTarget<double> target =
-      thesis_ ? thesis_->Step(t, {b(0), chi_unwrapped_, b(2)}, R.transpose() * (-e_U), own.psi)  // Sec. 5.1.2, the thesis's
-              : strategy3_->CalcTarget(R.transpose() * (-e_U), own.psi);                        // (5.11), (5.14)
-  out.estimate = relative_kf_.c();  // Vc_hat
+      thesis_ ? thesis_->Step(t, {b(0), chi_unwrapped_, b(2)}, R.transpose() * (-e_U),
+                              own.psi)  // Sec. 5.1.2, the thesis's
+              : strategy3_->CalcTarget(R.transpose() * (-e_U), own.psi);  // (5.11), (5.14)
+  out.estimate = relative_kf_.c();                                        // Vc_hat
   out.estimate_covariance = relative_kf_.covariance().bottomRightCorner<2, 2>();
   out.pd_dot_I = target.pd_dot_I;
   out.rel_hat = e_U;
@@ -316,8 +336,8 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
   return out;
 }
 
-void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>& y, const Matrix2<double>& cov,
-                                const Vector2<double>& z) {
+void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>& y,
+                                const Matrix2<double>& cov, const Vector2<double>& z) {
   // A 2x2 covariance the filter can start from: finite, symmetric, positive definite (the
   // Reset below would throw otherwise; a step never does).
   const bool usable_cov = cov.allFinite() && cov(0, 0) > 0.0 && cov(1, 1) > 0.0 &&
@@ -338,7 +358,8 @@ void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>&
     // agree (within their 3-sigma plus kAgreementSlack for the motion in between): a single
     // outlier cannot restart it, nor be the fix it restarts on.
     const bool agrees = consecutive_rejections_ > 0 &&
-                        (y - rejected_y_).norm() <= 3.0 * std::sqrt((cov + rejected_cov_).trace()) + kAgreementSlack;
+                        (y - rejected_y_).norm() <=
+                            3.0 * std::sqrt((cov + rejected_cov_).trace()) + kAgreementSlack;
     ++consecutive_rejections_;
     rejected_y_ = y;
     rejected_cov_ = cov;
@@ -349,8 +370,10 @@ void TrialVehicle::FusePosition(double t, double t_valid, const Vector2<double>&
   // (or d) keeps its estimate with an uncertainty of kInitialRateSigma.
   Eigen::Matrix4d P0 = Eigen::Matrix4d::Zero();
   // Not the fix's own covariance: if the fix is an outlier, the next ones must still pass.
-  P0.topLeftCorner<2, 2>() = cov + Matrix2<double>::Identity() * (kInitialPositionSigma * kInitialPositionSigma);
-  P0.bottomRightCorner<2, 2>() = Matrix2<double>::Identity() * (kInitialRateSigma * kInitialRateSigma);
+  P0.topLeftCorner<2, 2>() =
+      cov + Matrix2<double>::Identity() * (kInitialPositionSigma * kInitialPositionSigma);
+  P0.bottomRightCorner<2, 2>() =
+      Matrix2<double>::Identity() * (kInitialRateSigma * kInitialRateSigma);
   Eigen::Vector4d x0;
   x0 << y, Vector2<double>::Zero();  // a lock-out is most often a wrong current: start it afresh
   const double t0 = std::min(t_valid, t);
@@ -367,7 +390,8 @@ TrialOutput TrialVehicle::StepRanges(double t, const OwnSensors& own, const Inbo
   const Vector2<double> z = R * Vector2<double>(own.u, 0.0);  // z_L = R(psi) [u, 0]
   for (int i = 0; i < inbox.size(); ++i) {
     const AcousticMessage& m = inbox[i];
-    if (m.kind == AcousticMessage::Kind::kFrame && std::isfinite(m.baseline) && std::isfinite(m.psi_M)) {
+    if (m.kind == AcousticMessage::Kind::kFrame && std::isfinite(m.baseline) &&
+        std::isfinite(m.psi_M)) {
       frame_ = m;
       has_frame_ = true;
     }

@@ -35,7 +35,8 @@ namespace shoal {
 /// where it stopped. Without a stop it is the mission. Allocation-free.
 class TrialMission {
  public:
-  TrialMission(const MissionSpec& spec, const FaultConfig& faults) : mission_(spec), faults_(faults) {}
+  TrialMission(const MissionSpec& spec, const FaultConfig& faults)
+      : mission_(spec), faults_(faults) {}
   PathSample<double> Evaluate(double t) const {
     const double t0 = faults_.leader_stop_time;
     const double d = faults_.leader_stop_duration;
@@ -57,23 +58,24 @@ class TrialMission {
 struct AcousticMessage {
   enum class Kind {
     kBroadcast,    ///< the leader's (V_L, chi_L, w_L), direct or relayed
-    kRelativeFix,  ///< pL - p in {I}: the follower's own USBL fix, or the relay's two fixes combined
+    kRelativeFix,  ///< pL - p in {I}: the follower's own USBL fix, or the relay's two fixes
+                   ///< combined
     kRanges,       ///< the follower's two ranges to its leaders, from one interrogation
     kFrame,        ///< from the GCV: the baseline d, psi_M and the disambiguation bit
   };
   Kind kind{Kind::kBroadcast};
-  double t_valid{0.0};    ///< when the measurement was taken (s)
-  double t_arrival{0.0};  ///< when it reaches the vehicle (s)
-  Vector3<double> broadcast{0.0, 0.0, 0.0};  ///< kBroadcast: V_L, chi_L, w_L
-  Vector2<double> rel_I{0.0, 0.0};           ///< kRelativeFix: pL - p (m)
+  double t_valid{0.0};                                      ///< when the measurement was taken (s)
+  double t_arrival{0.0};                                    ///< when it reaches the vehicle (s)
+  Vector3<double> broadcast{0.0, 0.0, 0.0};                 ///< kBroadcast: V_L, chi_L, w_L
+  Vector2<double> rel_I{0.0, 0.0};                          ///< kRelativeFix: pL - p (m)
   Matrix2<double> covariance{Matrix2<double>::Identity()};  ///< kRelativeFix (m^2)
-  double range1{0.0};     ///< kRanges (m)
+  double range1{0.0};                                       ///< kRanges (m)
   double range2{0.0};
   double range_sigma1{0.1};
   double range_sigma2{0.1};
-  double baseline{0.0};   ///< kFrame (m)
-  double psi_M{0.0};      ///< kFrame (rad)
-  int side{1};            ///< kFrame
+  double baseline{0.0};  ///< kFrame (m)
+  double psi_M{0.0};     ///< kFrame (rad)
+  int side{1};           ///< kFrame
   /// kBroadcast from a relay (FilterTuning::relay_current): the relay's current estimate Vc_hat
   /// in {I} (m/s, quantised) and the covariance to fuse it with ((m/s)^2).
   bool has_current{false};
@@ -114,7 +116,7 @@ struct OwnSensors {
   bool has_dvl{false};
   Vector2<double> dvl_I{0.0, 0.0};  ///< DVL ground velocity in {I} (m/s)
   bool has_gps{false};
-  Vector2<double> gps{0.0, 0.0};    ///< leaders: a GPS fix (m)
+  Vector2<double> gps{0.0, 0.0};  ///< leaders: a GPS fix (m)
 };
 
 /// What the loop is doing.
@@ -130,28 +132,31 @@ std::string_view ToString(TrialMode mode);
 struct TrialOutput {
   Vector2<double> tau{0.0, 0.0};
   double u_d{0.0};
-  double r_d{0.0};    ///< heading-surge: the heading reference's rate
+  double r_d{0.0};  ///< heading-surge: the heading reference's rate
   double psi_d{0.0};
   Vector2<double> e{0.0, 0.0};         ///< estimated tracking error in {B} (m)
   Vector2<double> estimate{0.0, 0.0};  ///< Vc_hat (relative position) or d_hat (ranges), {I}
   Matrix2<double> estimate_covariance{Matrix2<double>::Zero()};  ///< its KF covariance ((m/s)^2)
   Vector2<double> pd_dot_I{0.0, 0.0};
-  Vector2<double> p_hat{0.0, 0.0};     ///< leaders: navigation position estimate (m)
-  Vector2<double> rel_hat{0.0, 0.0};   ///< followers: estimated p - pL (upper) or p - pd (lower), {I}
-  Vector2<double> Mp{0.0, 0.0};        ///< ranges: the last localisation in {M}
+  Vector2<double> p_hat{0.0, 0.0};  ///< leaders: navigation position estimate (m)
+  Vector2<double> rel_hat{0.0,
+                          0.0};  ///< followers: estimated p - pL (upper) or p - pd (lower), {I}
+  Vector2<double> Mp{0.0, 0.0};  ///< ranges: the last localisation in {M}
   LocalisationStatus localisation{LocalisationStatus::kOk};
   TrialMode mode{TrialMode::kWaiting};
 };
 
 /// Counters of one vehicle's loop over the run.
 struct TrialCounters {
-  FilterCounters relative;   ///< the relative-position/current (or e_L, d) KF
-  FilterCounters path;       ///< the path-parameter KF (followers) or the EKF (leaders)
+  FilterCounters relative;       ///< the relative-position/current (or e_L, d) KF
+  FilterCounters path;           ///< the path-parameter KF (followers) or the EKF (leaders)
   long localisation_skipped{0};  ///< ranges: degenerate or invalid localisations
   long invalid_commands{0};
   long waiting_ticks{0};
-  long reinitialisations{0};  ///< relative KF re-initialised after kMaxConsecutiveRejections gated fixes
-  long sensor_faults{0};      ///< non-finite own-sensor readings held (compass, speed, gyro) or dropped (DVL, GPS)
+  long reinitialisations{
+      0};  ///< relative KF re-initialised after kMaxConsecutiveRejections gated fixes
+  long sensor_faults{
+      0};  ///< non-finite own-sensor readings held (compass, speed, gyro) or dropped (DVL, GPS)
 };
 
 /// Adds the fusion counts of `from` to `to`.
@@ -162,7 +167,8 @@ class TrialVehicle {
  public:
   /// @param mission the leader's mission (leaders only track it; followers ignore it).
   /// @throws ParameterError for an invalid configuration.
-  TrialVehicle(const VehicleConfig& config, const RealismConfig& realism, const TrialMission& mission);
+  TrialVehicle(const VehicleConfig& config, const RealismConfig& realism,
+               const TrialMission& mission);
 
   /// One tick at time t: fuses what arrived, computes the commands, predicts to t + period.
   TrialOutput Step(double t, const OwnSensors& own, const Inbox& inbox);
@@ -178,7 +184,8 @@ class TrialVehicle {
   TrialOutput StepRelative(double t, const OwnSensors& own, const Inbox& inbox);
   TrialOutput StepRanges(double t, const OwnSensors& own, const Inbox& inbox);
   // Commands from the error e in {B} and d_hat in {I}; fills tau, u_d, psi_d, r_d.
-  void Command(const Vector2<double>& e, const Vector2<double>& d_hat, const OwnSensors& own, TrialOutput* out);
+  void Command(const Vector2<double>& e, const Vector2<double>& d_hat, const OwnSensors& own,
+               TrialOutput* out);
   void Guard(TrialOutput* out);
   FilterCounters RelativeCounters() const;
   // Fuses a fix of e (p - pL or p - pd) valid at t_valid; initialises the filter on the first
@@ -187,11 +194,15 @@ class TrialVehicle {
                     const Vector2<double>& z);
 
   static constexpr int kMaxConsecutiveRejections = 3;
-  static constexpr double kInitialRateSigma = 0.25;  ///< m/s: the current (or d) at (re)initialisation
-  static constexpr double kInitialPositionSigma = 1.0;  ///< m, added to the fix's own at (re)initialisation
-  static constexpr double kAgreementSlack = 3.0;  ///< m: two gated fixes a cycle apart "agree" within this
-  static constexpr double kSurgeModelSigma = 0.05;  ///< m/s: error of u from RPM (Remark 6), in the DVL's y'
-  static constexpr double kSwaySigma = 0.02;        ///< m/s: the unmeasured sway, in the DVL's y'
+  static constexpr double kInitialRateSigma =
+      0.25;  ///< m/s: the current (or d) at (re)initialisation
+  static constexpr double kInitialPositionSigma =
+      1.0;  ///< m, added to the fix's own at (re)initialisation
+  static constexpr double kAgreementSlack =
+      3.0;  ///< m: two gated fixes a cycle apart "agree" within this
+  static constexpr double kSurgeModelSigma =
+      0.05;  ///< m/s: error of u from RPM (Remark 6), in the DVL's y'
+  static constexpr double kSwaySigma = 0.02;  ///< m/s: the unmeasured sway, in the DVL's y'
 
   VehicleConfig config_;
   RealismConfig realism_;
@@ -219,14 +230,14 @@ class TrialVehicle {
   AcousticMessage frame_;
   Vector2<double> last_Mp_{0.0, 0.0};
   LocalisationStatus last_status_{LocalisationStatus::kOk};
-  int consecutive_rejections_{0};   // gated fixes in a row
-  Vector2<double> rejected_y_{0.0, 0.0};    // the last gated fix
+  int consecutive_rejections_{0};         // gated fixes in a row
+  Vector2<double> rejected_y_{0.0, 0.0};  // the last gated fix
   Matrix2<double> rejected_cov_{Matrix2<double>::Zero()};
   double last_psi_{0.0};
   double last_u_{0.0};
   double last_r_{0.0};
   bool has_chi_{false};
-  double chi_unwrapped_{0.0};  // chi_L fed to the path generator, continuous across +-pi
+  double chi_unwrapped_{0.0};             // chi_L fed to the path generator, continuous across +-pi
   FilterCounters relative_before_reset_;  // the relative KF's counts before its last Reset
   TrialCounters counters_;
 };

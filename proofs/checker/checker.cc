@@ -42,8 +42,10 @@ class MI {
   [[nodiscard]] double End(bool left) const {
     mpfr_t x;
     mpfr_init2(x, kPrecision);
-    if (left) mpfi_get_left(x, v_);
-    else mpfi_get_right(x, v_);
+    if (left)
+      mpfi_get_left(x, v_);
+    else
+      mpfi_get_right(x, v_);
     const double d = mpfr_get_d(x, left ? MPFR_RNDD : MPFR_RNDU);
     mpfr_clear(x);
     return d;
@@ -162,7 +164,8 @@ bool DecideNegative(const Box& box, const Constants& c, int depth, long* evaluat
   Box a = box, b = box;
   a[widest].hi = mid;
   b[widest].lo = mid;
-  return DecideNegative(a, c, depth + 1, evaluations) && DecideNegative(b, c, depth + 1, evaluations);
+  return DecideNegative(a, c, depth + 1, evaluations) &&
+         DecideNegative(b, c, depth + 1, evaluations);
 }
 
 }  // namespace
@@ -174,13 +177,15 @@ std::string CheckerLibraryVersion() {
 CheckResult CheckProp42Certificate(const std::string& json_text) {
   const auto start = std::chrono::steady_clock::now();
   CheckResult out;
-  out.method = CheckerLibraryVersion() + ", " + std::to_string(kPrecision) +
-               "-bit endpoints; f from Prop. 4.2's statement, naive and mean-value enclosures, up to 2^" +
-               std::to_string(kMaxDepth) + " sub-boxes per leaf";
+  out.method =
+      CheckerLibraryVersion() + ", " + std::to_string(kPrecision) +
+      "-bit endpoints; f from Prop. 4.2's statement, naive and mean-value enclosures, up to 2^" +
+      std::to_string(kMaxDepth) + " sub-boxes per leaf";
   std::vector<std::string>& fail = out.failures;
   detail::Prop42File file;
   if (!detail::ReadProp42File(json_text, &file, &fail)) return out;
-  const Interval k11 = file.k11, k12 = file.k12, k22 = file.k22, n = file.n, theta = file.theta, delta = file.delta;
+  const Interval k11 = file.k11, k12 = file.k12, k22 = file.k22, n = file.n, theta = file.theta,
+                 delta = file.delta;
   const Interval u_tilde = file.u_tilde, v = file.v, d_tilde = file.d_tilde, w = file.w;
   const std::vector<std::string>& dims = file.dims;
   const std::vector<Interval>& region = file.region;
@@ -191,24 +196,31 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
   // lambda_min(K) over the box, and the input restriction (4.16).
   const MI K11(k11.lo, k11.hi), K12(k12.lo, k12.hi), K22(k22.lo, k22.hi);
   const MI lambda = 0.5 * (K11 + K22) - Sqrt(Sqr(0.5 * (K11 - K22)) + Sqr(K12));
-  if (!(lambda.lo() > 0.0)) fail.push_back("K_positive_definite: lambda_min(K) is not certainly > 0");
+  if (!(lambda.lo() > 0.0))
+    fail.push_back("K_positive_definite: lambda_min(K) is not certainly > 0");
   const double gamma = std::max(1.0, -delta.lo);
-  const MI W = w.lo >= 0.0 ? MI(w.lo, w.hi) : MI(gamma) * MI(u_tilde.lo, u_tilde.hi) + MI(v.lo, v.hi) + MI(d_tilde.lo, d_tilde.hi);
+  const MI W = w.lo >= 0.0 ? MI(w.lo, w.hi)
+                           : MI(gamma) * MI(u_tilde.lo, u_tilde.hi) + MI(v.lo, v.hi) +
+                                 MI(d_tilde.lo, d_tilde.hi);
   const MI Theta(theta.lo, theta.hi);
   const MI restriction = Theta * lambda - W;
-  if (!(restriction.lo() > 0.0)) fail.push_back("input_restriction_4_16: W < theta lambda_min(K) does not hold");
+  if (!(restriction.lo() > 0.0))
+    fail.push_back("input_restriction_4_16: W < theta lambda_min(K) does not hold");
   if (fail.size() != read_findings) return out;
   // (4.17), against the file's enclosure.
   const MI rho = MI(n.lo, n.hi) * Atanh(W / (Theta * lambda));
   if (rho.hi() < file.rho.lo || file.rho.hi < rho.lo()) {
-    fail.push_back("conclusions.decrease_radius: the file's enclosure is disjoint from the checker's");
+    fail.push_back(
+        "conclusions.decrease_radius: the file's enclosure is disjoint from the checker's");
   }
 
   // Every heading: the reader checked the region's other sides.
   const Interval r_region = region[0];
-  if (!(region[1].hi >= (2.0 * Pi()).hi())) fail.push_back("cover.region: phi does not span [0, 2 pi]");
+  if (!(region[1].hi >= (2.0 * Pi()).hi()))
+    fail.push_back("cover.region: phi does not span [0, 2 pi]");
   // The conclusions follow from the decrease on the annulus.
-  if (!(file.ub_e_prime.hi >= r_region.lo)) fail.push_back("conclusions.ultimate_bound_e_prime: below the cover's inner radius");
+  if (!(file.ub_e_prime.hi >= r_region.lo))
+    fail.push_back("conclusions.ultimate_bound_e_prime: below the cover's inner radius");
   if (!(file.ub_e.hi >= (MI(r_region.lo) + MI(-delta.lo)).hi())) {
     fail.push_back("conclusions.ultimate_bound_e: below the cover's inner radius + max |delta|");
   }
@@ -227,8 +239,9 @@ CheckResult CheckProp42Certificate(const std::string& json_text) {
     ++out.evaluations;
     const MI f = Enclose(box, constants);
     if (f.hi() < stored.lo || stored.hi < f.lo()) {
-      fail.push_back(field + ": the file's enclosure [" + std::to_string(stored.lo) + ", " + std::to_string(stored.hi) +
-                     "] is disjoint from the checker's [" + std::to_string(f.lo()) + ", " + std::to_string(f.hi()) + "]");
+      fail.push_back(field + ": the file's enclosure [" + std::to_string(stored.lo) + ", " +
+                     std::to_string(stored.hi) + "] is disjoint from the checker's [" +
+                     std::to_string(f.lo()) + ", " + std::to_string(f.hi()) + "]");
     }
     if (!(f.hi() < 0.0)) {
       ++out.subdivided;

@@ -33,11 +33,11 @@ namespace shoal::checker {
 struct CheckResult {
   bool ok{false};
   std::vector<std::string> failures;  ///< each names the field, the leaf or the uncovered box
-  long leaves{0};                      ///< leaves of the file's cover
-  long evaluations{0};                 ///< enclosures of f computed (sub-boxes included)
-  long subdivided{0};                  ///< leaves that needed bisection
+  long leaves{0};                     ///< leaves of the file's cover
+  long evaluations{0};                ///< enclosures of f computed (sub-boxes included)
+  long subdivided{0};                 ///< leaves that needed bisection
   double seconds{0.0};
-  std::string method;                  ///< "MPFI 1.5.3 (MPFR 4.2.0), 80-bit endpoints, ..."
+  std::string method;  ///< "MPFI 1.5.3 (MPFR 4.2.0), 80-bit endpoints, ..."
 };
 
 /// Checks the text of a Prop. 4.2 certificate file independently, as described above. A file

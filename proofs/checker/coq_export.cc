@@ -25,7 +25,8 @@ std::string Real(double x) {
 // Text for inside a Coq comment: no "(*" or "*)" of its own.
 std::string CommentSafe(std::string text) {
   for (const char* pair : {"(*", "*)"}) {
-    for (std::size_t at = text.find(pair); at != std::string::npos; at = text.find(pair, at)) text.insert(at + 1, " ");
+    for (std::size_t at = text.find(pair); at != std::string::npos; at = text.find(pair, at))
+      text.insert(at + 1, " ");
   }
   return text;
 }
@@ -41,7 +42,8 @@ using Bounds = std::array<std::pair<std::string, std::string>, 8>;
 
 std::string Statement(const std::string& name, const Bounds& b, const char* kind = "Lemma") {
   std::string s = std::string(kind) + " " + name + " : forall th W k11 k12 k22 n r phi,\n ";
-  for (std::size_t k = 0; k < 8; ++k) s += " " + b[k].first + " <= " + kVars[k] + " <= " + b[k].second + " ->";
+  for (std::size_t k = 0; k < 8; ++k)
+    s += " " + b[k].first + " <= " + kVars[k] + " <= " + b[k].second + " ->";
   return s + "\n  f th W k11 k12 k22 n r phi < 0.\n";
 }
 
@@ -56,8 +58,8 @@ std::string Intros() {
 // on, one that differs is proved by lra from the variable's own hypothesis (and the case split's
 // hypothesis `extra` when `extra_var` is that variable: the case split's Hc), the rest of the
 // context cleared so that lra stays small.
-std::string ApplyBy(const std::string& lemma, const Bounds& from, const Bounds& to, int extra_var = -1,
-                    const std::string& extra = "") {
+std::string ApplyBy(const std::string& lemma, const Bounds& from, const Bounds& to,
+                    int extra_var = -1, const std::string& extra = "") {
   std::string call = "refine (" + lemma;
   for (const char* v : kVars) call += std::string(" ") + v;
   std::vector<std::string> goals;
@@ -68,7 +70,8 @@ std::string ApplyBy(const std::string& lemma, const Bounds& from, const Bounds& 
       continue;
     }
     call += " _";
-    goals.push_back(std::string("clear - ") + kHyps[k] + (split_here ? " " + extra : std::string()) + "; split; lra");
+    goals.push_back(std::string("clear - ") + kHyps[k] +
+                    (split_here ? " " + extra : std::string()) + "; split; lra");
   }
   call += ")";
   if (goals.empty()) return "exact " + call.substr(7) + ".";
@@ -87,7 +90,8 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
   detail::CoverTree tree;
   std::vector<Interval> hole;
   if (!detail::BuildCover(file.region, file.leaves, &tree, &hole)) {
-    out.failures.push_back("cover: the leaves leave a hole at " + detail::Describe(file.dims, hole) +
+    out.failures.push_back("cover: the leaves leave a hole at " +
+                           detail::Describe(file.dims, hole) +
                            " (no proof of the cover lemma can be written)");
     return out;
   }
@@ -109,35 +113,49 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
        ": the leaf cover of a Prop. 4.2 certificate\n"
        "   (Abreu 2014, Props. 4.1/4.2; shoal proofs/checker/coq_export.h). Check it with\n"
        "     coqc <this file>\n"
-       "   (Debian packages coq and libcoq-interval). Every number is the certificate's exact binary value.\n\n"
-       "   The claim: along (4.11) with |w| <= W, V = |e'|^2/2 has V_dot <= -(1 - theta) e'^T K e' tanh(|e'|/n)/|e'|\n"
+       "   (Debian packages coq and libcoq-interval). Every number is the certificate's exact "
+       "binary value.\n\n"
+       "   The claim: along (4.11) with |w| <= W, V = |e'|^2/2 has V_dot <= -(1 - theta) e'^T K e' "
+       "tanh(|e'|/n)/|e'|\n"
        "   wherever r = |e'| lies in [r_in, outer_radius]. With the vector saturation (4.9) and\n"
-       "   e' = r (cos phi, sin phi) the slack of that inequality is f below (proofs/checker/checker.h).\n"
-       "   Proved here for the input bounds as the certificate states them; the bounds themselves are " +
-       CommentSafe(file.standing) + ". *)\n\n"
-       "From Coq Require Import Reals Lra.\nFrom Interval Require Import Tactic.\nOpen Scope R_scope.\n\n"
+       "   e' = r (cos phi, sin phi) the slack of that inequality is f below "
+       "(proofs/checker/checker.h).\n"
+       "   Proved here for the input bounds as the certificate states them; the bounds themselves "
+       "are " +
+       CommentSafe(file.standing) +
+       ". *)\n\n"
+       "From Coq Require Import Reals Lra.\nFrom Interval Require Import Tactic.\nOpen Scope "
+       "R_scope.\n\n"
        "Definition tanh_ (x : R) := 1 - 2 / (exp (2 * x) + 1).\n"
-       "Definition q (k11 k12 k22 phi : R) := k11 * cos phi ^ 2 + 2 * k12 * cos phi * sin phi + k22 * sin phi ^ 2.\n"
-       "Definition f (th W k11 k12 k22 n r phi : R) := r * (W - th * q k11 k12 k22 phi * tanh_ (r / n)).\n";
+       "Definition q (k11 k12 k22 phi : R) := k11 * cos phi ^ 2 + 2 * k12 * cos phi * sin phi + "
+       "k22 * sin phi ^ 2.\n"
+       "Definition f (th W k11 k12 k22 n r phi : R) := r * (W - th * q k11 k12 k22 phi * tanh_ (r "
+       "/ n)).\n";
   // W: bound.w if the file gives it, else max(1, |delta|) u_tilde + v + d_tilde (Prop. 4.2's W).
   if (file.w.lo >= 0.0) {
-    t += "(* W = inputs.bound.w. *)\nDefinition W_lo := " + Real(file.w.lo) + ".\nDefinition W_hi := " +
-         Real(file.w.hi) + ".\n";
+    t += "(* W = inputs.bound.w. *)\nDefinition W_lo := " + Real(file.w.lo) +
+         ".\nDefinition W_hi := " + Real(file.w.hi) + ".\n";
   } else {
     const double gamma = std::max(1.0, -file.delta.lo);
-    t += "(* W = max(1, |delta|) u_tilde + v + d_tilde, from inputs.bound. *)\nDefinition W_lo := 0.\nDefinition W_hi := " +
-         Real(gamma) + " * " + Real(file.u_tilde.hi) + " + " + Real(file.v.hi) + " + " + Real(file.d_tilde.hi) + ".\n";
+    t += "(* W = max(1, |delta|) u_tilde + v + d_tilde, from inputs.bound. *)\nDefinition W_lo := "
+         "0.\nDefinition W_hi := " +
+         Real(gamma) + " * " + Real(file.u_tilde.hi) + " + " + Real(file.v.hi) + " + " +
+         Real(file.d_tilde.hi) + ".\n";
   }
-  t += "Definition lambda_min (k11 k12 k22 : R) := (k11 + k22) / 2 - sqrt (((k11 - k22) / 2) ^ 2 + k12 ^ 2).\n\n";
+  t += "Definition lambda_min (k11 k12 k22 : R) := (k11 + k22) / 2 - sqrt (((k11 - k22) / 2) ^ 2 + "
+       "k12 ^ 2).\n\n";
 
   // The leaves.
   const std::string unfold = "  unfold f, q, tanh_, W_lo, W_hi in *.\n";
   for (std::size_t i = 0; i < file.leaves.size(); ++i) {
-    t += Statement("leaf_" + std::to_string(i), with_box(file.leaves[i])) + "Proof.\n" + Intros() + unfold +
-         "  first [interval | interval with (i_bisect r, i_autodiff r) |\n"
-         "         interval with (i_bisect r, i_bisect phi, i_autodiff r, i_prec 60, i_depth 20) |\n"
-         "         interval with (i_bisect r, i_bisect phi, i_bisect k11, i_bisect k12, i_bisect k22, i_bisect n,\n"
-         "                        i_autodiff r, i_prec 60, i_depth 30)].\nQed.\n";
+    t +=
+        Statement("leaf_" + std::to_string(i), with_box(file.leaves[i])) + "Proof.\n" + Intros() +
+        unfold +
+        "  first [interval | interval with (i_bisect r, i_autodiff r) |\n"
+        "         interval with (i_bisect r, i_bisect phi, i_autodiff r, i_prec 60, i_depth 20) |\n"
+        "         interval with (i_bisect r, i_bisect phi, i_bisect k11, i_bisect k12, i_bisect "
+        "k22, i_bisect n,\n"
+        "                        i_autodiff r, i_prec 60, i_depth 30)].\nQed.\n";
   }
   out.leaves = static_cast<long>(file.leaves.size());
 
@@ -147,49 +165,63 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
     const Bounds box = with_box(node.box);
     t += "\n" + Statement("node_" + std::to_string(j), box) + "Proof.\n" + Intros();
     if (node.dim < 0) {
-      t += "  " + ApplyBy("leaf_" + std::to_string(node.leaf), box,
-                          with_box(file.leaves[static_cast<std::size_t>(node.leaf)])) + "\nQed.\n";
+      t += "  " +
+           ApplyBy("leaf_" + std::to_string(node.leaf), box,
+                   with_box(file.leaves[static_cast<std::size_t>(node.leaf)])) +
+           "\nQed.\n";
       continue;
     }
     ++out.cuts;
     const std::size_t var = kDimVar[static_cast<std::size_t>(node.dim)];
     const auto child = [&](int c) {
-      return ApplyBy("node_" + std::to_string(c), box, with_box(tree.nodes[static_cast<std::size_t>(c)].box),
-                     static_cast<int>(var), "Hc");
+      return ApplyBy("node_" + std::to_string(c), box,
+                     with_box(tree.nodes[static_cast<std::size_t>(c)].box), static_cast<int>(var),
+                     "Hc");
     };
-    t += std::string("  destruct (Rle_lt_dec ") + kVars[var] + " " + Real(node.cut) + ") as [Hc | Hc].\n  - " +
-         child(node.below) + "\n  - " + child(node.above) + "\nQed.\n";
+    t += std::string("  destruct (Rle_lt_dec ") + kVars[var] + " " + Real(node.cut) +
+         ") as [Hc | Hc].\n  - " + child(node.below) + "\n  - " + child(node.above) + "\nQed.\n";
   }
 
   // The cover lemma: the certificate's claim.
   Bounds claim = inputs;
   claim[6] = {Real(file.region[0].lo), Real(file.outer.hi)};
   claim[7] = {"0", "2 * PI"};
-  t += "\n(* The certificate's claim (lyapunov_decrease_bnb): f < 0 on the whole annulus, every heading. *)\n" +
+  t += "\n(* The certificate's claim (lyapunov_decrease_bnb): f < 0 on the whole annulus, every "
+       "heading. *)\n" +
        Statement("prop42_decrease", claim, "Theorem") + "Proof.\n" + Intros() +
-       "  assert (Hpi : 2 * PI <= " + Real(file.region[1].hi) + ") by interval with (i_prec 80).\n  " +
+       "  assert (Hpi : 2 * PI <= " + Real(file.region[1].hi) +
+       ") by interval with (i_prec 80).\n  " +
        ApplyBy("node_0", claim, with_box(file.region), 7, "Hpi") + "\nQed.\n";
 
   // (4.16) and K > 0 over the inputs.
   const std::string gain_hyps = [&] {
     std::string s;
-    for (std::size_t k = 0; k < 5; ++k) s += " " + inputs[k].first + " <= " + kVars[k] + " <= " + inputs[k].second + " ->";
+    for (std::size_t k = 0; k < 5; ++k)
+      s += " " + inputs[k].first + " <= " + kVars[k] + " <= " + inputs[k].second + " ->";
     return s;
   }();
   t += "\n(* (4.16): the input restriction, over every theta, W and K of the inputs. *)\n"
-       "Lemma input_restriction_4_16 : forall th W k11 k12 k22,\n " + gain_hyps +
-       "\n  0 < th * lambda_min k11 k12 k22 - W.\nProof.\n  intros th W k11 k12 k22 Hth HW H11 H12 H22.\n"
+       "Lemma input_restriction_4_16 : forall th W k11 k12 k22,\n " +
+       gain_hyps +
+       "\n  0 < th * lambda_min k11 k12 k22 - W.\nProof.\n  intros th W k11 k12 k22 Hth HW H11 H12 "
+       "H22.\n"
        "  unfold lambda_min, W_lo, W_hi in *.\n"
-       "  first [interval with (i_prec 80) | interval with (i_prec 80, i_bisect k11, i_bisect k12, i_bisect k22, i_depth 20)].\n"
+       "  first [interval with (i_prec 80) | interval with (i_prec 80, i_bisect k11, i_bisect k12, "
+       "i_bisect k22, i_depth 20)].\n"
        "Qed.\n\n"
-       "Lemma K_positive_definite : forall th W k11 k12 k22,\n " + gain_hyps +
+       "Lemma K_positive_definite : forall th W k11 k12 k22,\n " +
+       gain_hyps +
        "\n  0 < lambda_min k11 k12 k22.\nProof.\n  intros th W k11 k12 k22 Hth HW H11 H12 H22.\n"
        "  unfold lambda_min in *.\n"
-       "  first [interval with (i_prec 80) | interval with (i_prec 80, i_bisect k11, i_bisect k12, i_bisect k22, i_depth 20)].\n"
+       "  first [interval with (i_prec 80) | interval with (i_prec 80, i_bisect k11, i_bisect k12, "
+       "i_bisect k22, i_depth 20)].\n"
        "Qed.\n\n"
-       "(* The conclusions follow from the decrease outside the cover's inner radius: |e'| and |e| = |e' + delta|. *)\n"
-       "Lemma ultimate_bounds_cover :\n  " + Real(file.region[0].lo) + " <= " + Real(file.ub_e_prime.hi) + " /\\ " +
-       Real(file.region[0].lo) + " + " + Real(-file.delta.lo) + " <= " + Real(file.ub_e.hi) + ".\n"
+       "(* The conclusions follow from the decrease outside the cover's inner radius: |e'| and |e| "
+       "= |e' + delta|. *)\n"
+       "Lemma ultimate_bounds_cover :\n  " +
+       Real(file.region[0].lo) + " <= " + Real(file.ub_e_prime.hi) + " /\\ " +
+       Real(file.region[0].lo) + " + " + Real(-file.delta.lo) + " <= " + Real(file.ub_e.hi) +
+       ".\n"
        "Proof. split; lra. Qed.\n\n"
        "Print Assumptions prop42_decrease.\n";
   out.standing = file.standing;
@@ -200,7 +232,8 @@ CoqExport ExportProp42ToCoq(const std::string& json_text, const std::string& sou
 std::string CoqFailedLemma(const std::string& text, const std::string& coqc_output) {
   // The location line before coqc's "Error:" (a warning's location may come first).
   const std::size_t error = coqc_output.find("Error:");
-  const std::size_t at = coqc_output.rfind(", line ", error == std::string::npos ? std::string::npos : error);
+  const std::size_t at =
+      coqc_output.rfind(", line ", error == std::string::npos ? std::string::npos : error);
   if (at == std::string::npos) return "";
   const long line = std::strtol(coqc_output.c_str() + at + 7, nullptr, 10);
   std::string name;
@@ -208,9 +241,12 @@ std::string CoqFailedLemma(const std::string& text, const std::string& coqc_outp
   std::size_t start = 0;
   while (current <= line && start < text.size()) {
     const std::size_t end = text.find('\n', start);
-    const std::string row = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string row =
+        text.substr(start, end == std::string::npos ? std::string::npos : end - start);
     for (const char* kind : {"Lemma ", "Theorem "}) {
-      if (row.rfind(kind, 0) == 0) name = row.substr(std::string(kind).size(), row.find(' ', std::string(kind).size()) - std::string(kind).size());
+      if (row.rfind(kind, 0) == 0)
+        name = row.substr(std::string(kind).size(),
+                          row.find(' ', std::string(kind).size()) - std::string(kind).size());
     }
     if (end == std::string::npos) break;
     start = end + 1;

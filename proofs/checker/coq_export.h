@@ -15,7 +15,8 @@
 ///   or from the leaf it lies in (`lra` for the bounds);
 /// - `prop42_decrease` (the cover lemma): f < 0 for every r_in <= r <= outer_radius and every
 ///   0 <= phi <= 2 pi, which is the certificate's lyapunov_decrease_bnb claim;
-/// - `input_restriction_4_16`: 0 < theta lambda_min(K) - W over the inputs, and `K_positive_definite`;
+/// - `input_restriction_4_16`: 0 < theta lambda_min(K) - W over the inputs, and
+/// `K_positive_definite`;
 /// - `ultimate_bounds_cover`: the stated ultimate bounds are at least the cover's inner radius
 ///   (plus max |delta| for |e|).
 /// `Print Assumptions prop42_decrease` at the end lists what the proof rests on: the axioms of
@@ -27,11 +28,11 @@
 namespace shoal::checker {
 
 struct CoqExport {
-  bool ok{false};                      ///< the text is complete; false: `failures` says why
-  std::vector<std::string> failures;   ///< each names the field, the leaf or the uncovered box
-  std::string text;                    ///< the Coq file
-  long leaves{0};                      ///< leaf lemmas
-  long cuts{0};                        ///< case splits of the cover lemma
+  bool ok{false};                     ///< the text is complete; false: `failures` says why
+  std::vector<std::string> failures;  ///< each names the field, the leaf or the uncovered box
+  std::string text;                   ///< the Coq file
+  long leaves{0};                     ///< leaf lemmas
+  long cuts{0};                       ///< case splits of the cover lemma
   /// What the proved claim rests on: the certificate's standing of its input bounds ("proved", or
   /// "conditional: rests on bound.u_tilde (measured), ..."). Coq proves the decrease for the
   /// bounds as stated; it does not prove the bounds.

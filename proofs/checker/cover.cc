@@ -22,9 +22,11 @@ double Reader::Number(const nlohmann::json& j, const std::string& field) {
   return v;
 }
 
-Interval Reader::Bounds(const nlohmann::json& root, const std::string& group, const std::string& key) {
+Interval Reader::Bounds(const nlohmann::json& root, const std::string& group,
+                        const std::string& key) {
   const std::string field = group + "." + key;
-  if (!root.contains(group) || !root[group].is_object() || !root[group].contains(key) || !root[group][key].is_object()) {
+  if (!root.contains(group) || !root[group].is_object() || !root[group].contains(key) ||
+      !root[group][key].is_object()) {
     Fail(field, "is missing");
     return {NAN, NAN};
   }
@@ -62,7 +64,8 @@ double Reader::Fail(const std::string& field, const std::string& what) {
   return NAN;
 }
 
-bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std::string>* failures) {
+bool ReadProp42File(const std::string& json_text, Prop42File* f,
+                    std::vector<std::string>* failures) {
   std::vector<std::string>& fail = *failures;
   const std::size_t before = fail.size();
   Reader read(failures);
@@ -84,44 +87,55 @@ bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std
   f->k11 = read.Bounds(j, "inputs", "K.k11"), f->k12 = read.Bounds(j, "inputs", "K.k12");
   f->k22 = read.Bounds(j, "inputs", "K.k22"), f->n = read.Bounds(j, "inputs", "n");
   f->theta = read.Bounds(j, "inputs", "theta"), f->delta = read.Bounds(j, "inputs", "delta");
-  f->u_tilde = read.Bounds(j, "inputs", "bound.u_tilde"), f->v = read.Bounds(j, "inputs", "bound.v");
-  f->d_tilde = read.Bounds(j, "inputs", "bound.d_tilde"), f->w = read.Bounds(j, "inputs", "bound.w");
+  f->u_tilde = read.Bounds(j, "inputs", "bound.u_tilde"),
+  f->v = read.Bounds(j, "inputs", "bound.v");
+  f->d_tilde = read.Bounds(j, "inputs", "bound.d_tilde"),
+  f->w = read.Bounds(j, "inputs", "bound.w");
   f->outer = read.Bounds(j, "inputs", "search.outer_radius");
   f->ub_e_prime = read.Bounds(j, "conclusions", "ultimate_bound_e_prime");
   f->ub_e = read.Bounds(j, "conclusions", "ultimate_bound_e");
   f->rho = read.Bounds(j, "conclusions", "decrease_radius");
   if (fail.size() != before) return false;
-  if (j.value("verdict", "") != "passed") fail.push_back("verdict: the file does not claim a passed certificate");
-  if (!(f->outer.lo == f->outer.hi)) fail.push_back("inputs.search.outer_radius: not a single radius");
+  if (j.value("verdict", "") != "passed")
+    fail.push_back("verdict: the file does not claim a passed certificate");
+  if (!(f->outer.lo == f->outer.hi))
+    fail.push_back("inputs.search.outer_radius: not a single radius");
   if (f->w.lo < 0.0 && !(f->u_tilde.lo >= 0.0 && f->v.lo >= 0.0 && f->d_tilde.lo >= 0.0)) {
     fail.push_back("inputs.bound.*: a component bound is negative");
   }
-  if (f->w.lo < 0.0 && f->w.hi != -1.0) fail.push_back("inputs.bound.w: negative but not -1 (not given)");
+  if (f->w.lo < 0.0 && f->w.hi != -1.0)
+    fail.push_back("inputs.bound.w: negative but not -1 (not given)");
   if (!(f->theta.lo > 0.0 && f->theta.hi < 1.0)) fail.push_back("inputs.theta: not inside (0, 1)");
   if (!(f->n.lo > 0.0)) fail.push_back("inputs.n: not > 0");
   if (!(f->delta.hi < 0.0)) fail.push_back("inputs.delta: not < 0");
   if (fail.size() != before) return false;
 
-  f->standing = j.contains("standing") && j["standing"].is_string() ? j["standing"].get<std::string>() : "unstated";
+  f->standing = j.contains("standing") && j["standing"].is_string()
+                    ? j["standing"].get<std::string>()
+                    : "unstated";
   if (j.contains("rests_on") && j["rests_on"].is_array() && !j["rests_on"].empty()) {
     std::string list;
-    for (const auto& r : j["rests_on"]) list += (list.empty() ? "" : ", ") + (r.is_string() ? r.get<std::string>() : "?");
+    for (const auto& r : j["rests_on"])
+      list += (list.empty() ? "" : ", ") + (r.is_string() ? r.get<std::string>() : "?");
     f->standing += ": rests on " + list;
   }
   const nlohmann::json& cover = j["cover"];
-  if (cover.value("obligation", "") != "lyapunov_decrease_bnb") fail.push_back("cover.obligation: not lyapunov_decrease_bnb");
+  if (cover.value("obligation", "") != "lyapunov_decrease_bnb")
+    fail.push_back("cover.obligation: not lyapunov_decrease_bnb");
   f->dims.clear();
   if (cover.contains("dims") && cover["dims"].is_array()) {
-    for (const auto& d : cover["dims"]) f->dims.push_back(d.is_string() ? d.get<std::string>() : "?");
+    for (const auto& d : cover["dims"])
+      f->dims.push_back(d.is_string() ? d.get<std::string>() : "?");
   }
   f->point_gains = f->dims == std::vector<std::string>{"r", "phi"};
-  if (!f->point_gains && f->dims != std::vector<std::string>{"r", "phi", "k11", "k12", "k22", "n"}) {
+  if (!f->point_gains &&
+      f->dims != std::vector<std::string>{"r", "phi", "k11", "k12", "k22", "n"}) {
     fail.push_back("cover.dims: expected [r, phi] or [r, phi, k11, k12, k22, n]");
     return false;
   }
   const std::array<Interval, 4> gains = {f->k11, f->k12, f->k22, f->n};
-  if (f->point_gains && !(gains[0].lo == gains[0].hi && gains[1].lo == gains[1].hi && gains[2].lo == gains[2].hi &&
-                          gains[3].lo == gains[3].hi)) {
+  if (f->point_gains && !(gains[0].lo == gains[0].hi && gains[1].lo == gains[1].hi &&
+                          gains[2].lo == gains[2].hi && gains[3].lo == gains[3].hi)) {
     fail.push_back("cover.dims: [r, phi] but the gains are a box");
     return false;
   }
@@ -129,7 +143,8 @@ bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std
   f->region.clear();
   if (cover.contains("region") && cover["region"].is_array() && cover["region"].size() == nd) {
     for (std::size_t k = 0; k < nd; ++k) {
-      const std::vector<Interval> r = read.Intervals(cover["region"][k], "cover.region[" + std::to_string(k) + "]");
+      const std::vector<Interval> r =
+          read.Intervals(cover["region"][k], "cover.region[" + std::to_string(k) + "]");
       if (r.size() == 1) f->region.push_back(r[0]);
     }
   }
@@ -140,7 +155,8 @@ bool ReadProp42File(const std::string& json_text, Prop42File* f, std::vector<std
   // The region is what the claim needs: the annulus from an inner radius > 0 out to the search's
   // outer radius, every heading (the caller's check), the whole gain box.
   if (!(f->region[0].lo > 0.0)) fail.push_back("cover.region: the inner radius must be > 0");
-  if (f->region[0].hi != f->outer.hi) fail.push_back("cover.region: the outer radius is not inputs.search.outer_radius");
+  if (f->region[0].hi != f->outer.hi)
+    fail.push_back("cover.region: the outer radius is not inputs.search.outer_radius");
   if (!(f->region[1].lo <= 0.0)) fail.push_back("cover.region: phi does not start at or below 0");
   if (!f->point_gains) {
     for (std::size_t k = 0; k < 4; ++k) {
@@ -194,8 +210,8 @@ bool Overlaps(const std::vector<Interval>& leaf, const std::vector<Interval>& re
 }
 
 // Fills node `at` (its box set) from the leaves in `candidates`.
-bool Split(int at, const std::vector<std::vector<Interval>>& leaves, const std::vector<int>& candidates,
-           CoverTree* tree, std::vector<Interval>* hole) {
+bool Split(int at, const std::vector<std::vector<Interval>>& leaves,
+           const std::vector<int>& candidates, CoverTree* tree, std::vector<Interval>* hole) {
   const std::vector<Interval> region = tree->nodes[static_cast<std::size_t>(at)].box;
   std::vector<int> near;
   for (const int i : candidates) {
@@ -272,8 +288,9 @@ bool Split(int at, const std::vector<std::vector<Interval>>& leaves, const std::
 
 }  // namespace
 
-bool BuildCover(const std::vector<Interval>& region, const std::vector<std::vector<Interval>>& leaves,
-                CoverTree* tree, std::vector<Interval>* hole) {
+bool BuildCover(const std::vector<Interval>& region,
+                const std::vector<std::vector<Interval>>& leaves, CoverTree* tree,
+                std::vector<Interval>* hole) {
   CoverTree local;
   CoverTree& t = tree != nullptr ? *tree : local;
   t.nodes.clear();
@@ -286,7 +303,8 @@ bool BuildCover(const std::vector<Interval>& region, const std::vector<std::vect
 std::string Describe(const std::vector<std::string>& dims, const std::vector<Interval>& box) {
   std::ostringstream os;
   os.precision(17);
-  for (std::size_t k = 0; k < box.size(); ++k) os << (k ? ", " : "") << dims[k] << " in [" << box[k].lo << ", " << box[k].hi << "]";
+  for (std::size_t k = 0; k < box.size(); ++k)
+    os << (k ? ", " : "") << dims[k] << " in [" << box[k].lo << ", " << box[k].hi << "]";
   return os.str();
 }
 

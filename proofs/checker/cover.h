@@ -55,7 +55,8 @@ struct Prop42File {
 /// pi. Each problem is appended to `failures`, the field named. Returns whether the file could be
 /// read far enough for its leaves to be checked (findings about the region or a leaf's size do not
 /// stop that; a malformed input, a verdict other than passed or bad dims do).
-bool ReadProp42File(const std::string& json_text, Prop42File* file, std::vector<std::string>* failures);
+bool ReadProp42File(const std::string& json_text, Prop42File* file,
+                    std::vector<std::string>* failures);
 
 /// How the closed boxes of a cover fill a region: a tree of cuts at the leaves' edges whose
 /// every end piece lies inside one leaf. nodes[0] is the region. A node with dim >= 0 is cut at
@@ -76,8 +77,9 @@ struct CoverTree {
 /// `region`. The region is split at a leaf edge inside it, nearest the middle of its widest
 /// dimension, until each piece lies in one leaf; a piece that meets no leaf is a hole, returned in
 /// `hole`. With `tree`, the splits are recorded there.
-bool BuildCover(const std::vector<Interval>& region, const std::vector<std::vector<Interval>>& leaves,
-                CoverTree* tree, std::vector<Interval>* hole);
+bool BuildCover(const std::vector<Interval>& region,
+                const std::vector<std::vector<Interval>>& leaves, CoverTree* tree,
+                std::vector<Interval>* hole);
 
 /// "r in [lo, hi], phi in [lo, hi], ..." with 17 digits.
 std::string Describe(const std::vector<std::string>& dims, const std::vector<Interval>& box);

@@ -137,7 +137,8 @@ Bounds EvalPoint(ArbFunction f, double x, slong prec = kPrec) {
   std::uint64_t bits = 0;
   std::memcpy(&bits, &x, sizeof bits);
   // splitmix64's finaliser over the key: neighbouring doubles spread over the table.
-  std::uint64_t h = bits ^ (reinterpret_cast<std::uintptr_t>(f) * 0x9e3779b97f4a7c15ULL) ^ static_cast<std::uint64_t>(prec);
+  std::uint64_t h = bits ^ (reinterpret_cast<std::uintptr_t>(f) * 0x9e3779b97f4a7c15ULL) ^
+                    static_cast<std::uint64_t>(prec);
   h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
   h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
   h ^= h >> 31;
@@ -190,15 +191,15 @@ bool MayContainLattice(double lo, double hi, int phase_quarters, int period_pis)
 
 // sin or cos over a finite interval narrower than 2 pi: the bounds at the end points, or
 // +-1 where a maximum (minimum) of the function may lie inside.
-Interval Periodic(ArbFunction f, const Interval& x, int max_phase_quarters, int min_phase_quarters) {
+Interval Periodic(ArbFunction f, const Interval& x, int max_phase_quarters,
+                  int min_phase_quarters) {
   if (!x.IsFinite() || x.width() >= 2.0 * Interval::Pi().lo()) return Interval(-1.0, 1.0);
   const slong prec = ReductionPrecision(x.lo(), x.hi());
   const Bounds at_lo = EvalPoint(f, x.lo(), prec);
   if (x.IsPoint()) return Make(at_lo.down, at_lo.up, -1.0, 1.0);
   const Bounds at_hi = EvalPoint(f, x.hi(), prec);
-  const double hi = MayContainLattice(x.lo(), x.hi(), max_phase_quarters, 2)
-                        ? 1.0
-                        : std::max(at_lo.up, at_hi.up);
+  const double hi =
+      MayContainLattice(x.lo(), x.hi(), max_phase_quarters, 2) ? 1.0 : std::max(at_lo.up, at_hi.up);
   const double lo = MayContainLattice(x.lo(), x.hi(), min_phase_quarters, 2)
                         ? -1.0
                         : std::min(at_lo.down, at_hi.down);
@@ -306,8 +307,10 @@ Interval sqr(const Interval& x) noexcept {
   using internal::MulUp;
   const double lo = x.lo(), hi = x.hi();
   // A square is >= 0 also where a tiny product is widened below 0.
-  if (lo >= 0.0) return Interval(std::max(0.0, MulDown(lo, lo)), MulUp(hi, hi), Interval::kUnchecked);
-  if (hi <= 0.0) return Interval(std::max(0.0, MulDown(hi, hi)), MulUp(lo, lo), Interval::kUnchecked);
+  if (lo >= 0.0)
+    return Interval(std::max(0.0, MulDown(lo, lo)), MulUp(hi, hi), Interval::kUnchecked);
+  if (hi <= 0.0)
+    return Interval(std::max(0.0, MulDown(hi, hi)), MulUp(lo, lo), Interval::kUnchecked);
   return Interval(0.0, std::max(MulUp(lo, lo), MulUp(hi, hi)), Interval::kUnchecked);
 }
 
@@ -432,7 +435,7 @@ Interval atan2(const Interval& y, const Interval& x) {
   if (!x.IsFinite() || !y.IsFinite()) return full;
   const bool x_has_zero = x.lo() <= 0.0 && x.hi() >= 0.0;
   const bool y_has_zero = y.lo() <= 0.0 && y.hi() >= 0.0;
-  if (x_has_zero && y_has_zero) return full;      // the origin
+  if (x_has_zero && y_has_zero) return full;                       // the origin
   if (x.lo() < 0.0 && y.lo() < 0.0 && y.hi() >= 0.0) return full;  // across the cut
   // atan2 is continuous on the box and the box, a convex set that misses the origin, spans
   // less than pi of angle: the extremes are at the corners.

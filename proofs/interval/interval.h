@@ -339,7 +339,9 @@ namespace shoal::math {
 template <>
 struct ScalarTraits<proofs::Interval> {
   static double ToDouble(const proofs::Interval& x) noexcept { return x.mid(); }
-  static proofs::Interval Atan2(const proofs::Interval& y, const proofs::Interval& x) { return proofs::atan2(y, x); }
+  static proofs::Interval Atan2(const proofs::Interval& y, const proofs::Interval& x) {
+    return proofs::atan2(y, x);
+  }
   /// @throws std::domain_error unless x is inside (-1, 1).
   static proofs::Interval Atanh(const proofs::Interval& x) { return proofs::atanh(x); }
 };
@@ -350,7 +352,8 @@ struct ScalarTraits<proofs::Interval> {
 
 /// if_less when a < b for all points, otherwise when for none, else the hull of both.
 template <>
-inline proofs::Interval IfLess<proofs::Interval>(const proofs::Interval& a, const proofs::Interval& b,
+inline proofs::Interval IfLess<proofs::Interval>(const proofs::Interval& a,
+                                                 const proofs::Interval& b,
                                                  const proofs::Interval& if_less,
                                                  const proofs::Interval& otherwise) {
   switch (proofs::Less(a, b)) {
@@ -365,13 +368,15 @@ inline proofs::Interval IfLess<proofs::Interval>(const proofs::Interval& a, cons
 }
 /// The exact range {max(x, y)}: [max(a.lo, b.lo), max(a.hi, b.hi)] (within the hull of a, b).
 template <>
-inline proofs::Interval Max<proofs::Interval>(const proofs::Interval& a, const proofs::Interval& b) {
+inline proofs::Interval Max<proofs::Interval>(const proofs::Interval& a,
+                                              const proofs::Interval& b) {
   return proofs::Interval(std::fmax(a.lo(), b.lo()), std::fmax(a.hi(), b.hi()),
                           proofs::Interval::kUnchecked);
 }
 /// The exact range {min(x, y)}: [min(a.lo, b.lo), min(a.hi, b.hi)].
 template <>
-inline proofs::Interval Min<proofs::Interval>(const proofs::Interval& a, const proofs::Interval& b) {
+inline proofs::Interval Min<proofs::Interval>(const proofs::Interval& a,
+                                              const proofs::Interval& b) {
   return proofs::Interval(std::fmin(a.lo(), b.lo()), std::fmin(a.hi(), b.hi()),
                           proofs::Interval::kUnchecked);
 }

@@ -29,8 +29,8 @@ struct Jet {
   std::array<Interval, N> d{};
 
   Jet() = default;
-  Jet(double x) : v(x) {}             // NOLINT(google-explicit-constructor): constants
-  Jet(const Interval& x) : v(x) {}    // NOLINT(google-explicit-constructor)
+  Jet(double x) : v(x) {}           // NOLINT(google-explicit-constructor): constants
+  Jet(const Interval& x) : v(x) {}  // NOLINT(google-explicit-constructor)
   /// The i-th variable over the interval x: derivative e_i.
   static Jet Variable(const Interval& x, int i) {
     Jet j(x);
@@ -40,13 +40,15 @@ struct Jet {
   /// A jet with value x and derivative dx times this one's (the chain rule).
   Jet Chain(const Interval& value, const Interval& derivative) const {
     Jet out(value);
-    for (int i = 0; i < N; ++i) out.d[static_cast<std::size_t>(i)] = d[static_cast<std::size_t>(i)] * derivative;
+    for (int i = 0; i < N; ++i)
+      out.d[static_cast<std::size_t>(i)] = d[static_cast<std::size_t>(i)] * derivative;
     return out;
   }
 
   Jet operator-() const {
     Jet out(-v);
-    for (int i = 0; i < N; ++i) out.d[static_cast<std::size_t>(i)] = -d[static_cast<std::size_t>(i)];
+    for (int i = 0; i < N; ++i)
+      out.d[static_cast<std::size_t>(i)] = -d[static_cast<std::size_t>(i)];
     return out;
   }
   Jet operator+() const { return *this; }
@@ -106,7 +108,9 @@ Jet<N> atanh(const Jet<N>& x) {
 }
 template <int N>
 Jet<N> abs(const Jet<N>& x) {
-  const Interval slope = x.v.lo() >= 0.0 ? Interval(1.0) : x.v.hi() <= 0.0 ? Interval(-1.0) : Interval(-1.0, 1.0);
+  const Interval slope = x.v.lo() >= 0.0   ? Interval(1.0)
+                         : x.v.hi() <= 0.0 ? Interval(-1.0)
+                                           : Interval(-1.0, 1.0);
   return x.Chain(abs(x.v), slope);
 }
 template <int N>
@@ -124,7 +128,8 @@ bool isfinite(const Jet<N>& x) noexcept {
 /// intersected with the naive enclosure. @param at_centre an enclosure of f(c);
 /// @param offsets X_i - c_i (intervals that contain 0).
 template <int N, std::size_t M>
-Interval CentredForm(const Jet<N>& over_box, const Interval& at_centre, const std::array<Interval, M>& offsets) {
+Interval CentredForm(const Jet<N>& over_box, const Interval& at_centre,
+                     const std::array<Interval, M>& offsets) {
   static_assert(static_cast<std::size_t>(N) == M, "one offset per variable");
   Interval out = at_centre;
   for (std::size_t i = 0; i < M; ++i) out += over_box.d[i] * offsets[i];
@@ -139,12 +144,14 @@ Interval CentredForm(const Jet<N>& over_box, const Interval& at_centre, const st
 /// specialised than core's generic template (whose series branch is not an enclosure).
 template <int N>
 Jet<N> TanhOverNorm(const Jet<N>& s2) {
-  return s2.Chain(math::TanhOverNorm<Interval>(s2.v), math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5);
+  return s2.Chain(math::TanhOverNorm<Interval>(s2.v),
+                  math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5);
 }
 /// The Jacobian coefficient c of (4.26) as a function of s^2, with c' enclosed over the argument.
 template <int N>
 Jet<N> VectorTanhJacobianCoefficient(const Jet<N>& s2) {
-  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v), JacobianCoefficientDerivative(s2.v));
+  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v),
+                  JacobianCoefficientDerivative(s2.v));
 }
 
 }  // namespace shoal::proofs
@@ -163,7 +170,8 @@ struct ScalarTraits<proofs::Jet<N>> {
     const proofs::Interval r2 = proofs::sqr(x.v) + proofs::sqr(y.v);
     // A box across the cut (x < 0, y straddling 0) or holding the origin gets the full range from
     // the interval atan2: the function jumps there, so no derivative is enclosed.
-    const bool jumps = out.v.lo() <= -proofs::Interval::Pi().lo() && out.v.hi() >= proofs::Interval::Pi().lo();
+    const bool jumps =
+        out.v.lo() <= -proofs::Interval::Pi().lo() && out.v.hi() >= proofs::Interval::Pi().lo();
     for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
       out.d[i] = jumps ? proofs::Interval::Entire() : (x.v * y.d[i] - y.v * x.d[i]) / r2;
     }
@@ -197,7 +205,8 @@ struct ScalarTraits<proofs::Jet<N>> {
     if (a_below) return max ? b : a;
     if (b_below) return max ? a : b;
     J out(max ? math::Max<proofs::Interval>(a.v, b.v) : math::Min<proofs::Interval>(a.v, b.v));
-    for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) out.d[i] = proofs::Interval::Hull(a.d[i], b.d[i]);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i)
+      out.d[i] = proofs::Interval::Hull(a.d[i], b.d[i]);
     return out;
   }
 };
@@ -230,7 +239,9 @@ struct NumTraits<shoal::proofs::Jet<N>> : NumTraits<shoal::proofs::Interval> {
 namespace internal {
 template <int N>
 struct abs2_impl<shoal::proofs::Jet<N>> {
-  static inline shoal::proofs::Jet<N> run(const shoal::proofs::Jet<N>& x) { return shoal::proofs::sqr(x); }
+  static inline shoal::proofs::Jet<N> run(const shoal::proofs::Jet<N>& x) {
+    return shoal::proofs::sqr(x);
+  }
 };
 }  // namespace internal
 

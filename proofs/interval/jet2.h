@@ -35,7 +35,9 @@
 namespace shoal::proofs {
 
 /// The packed index of the Hessian entry (i, j) of an N-variable Jet2 (upper triangle by rows).
-constexpr int HessianIndex(int n, int i, int j) { return i <= j ? i * n - i * (i - 1) / 2 + (j - i) : HessianIndex(n, j, i); }
+constexpr int HessianIndex(int n, int i, int j) {
+  return i <= j ? i * n - i * (i - 1) / 2 + (j - i) : HessianIndex(n, j, i);
+}
 
 /// The branch choice for abs where the sign is not known (see the file comment). Every abs call
 /// of an evaluation is a "site", numbered in the order of evaluation (the same code path gives
@@ -46,7 +48,7 @@ struct AbsBranches {
   int site{0};                  ///< the next call's site number
   std::uint32_t straddling{0};  ///< kRecord: the sites whose argument contained 0
   std::uint32_t negative{0};    ///< kForce: at the straddling sites, 1 = the branch -x
-  bool unexpected{false};       ///< kForce or kNatural met a straddle not recorded (or past site 31)
+  bool unexpected{false};  ///< kForce or kNatural met a straddle not recorded (or past site 31)
 };
 /// The thread's current branch choice.
 inline AbsBranches& CurrentAbsBranches() {
@@ -78,7 +80,8 @@ struct Jet2 {
     for (int i = 0; i < N; ++i) {
       for (int j = i; j < N; ++j) {
         const auto k = static_cast<std::size_t>(HessianIndex(N, i, j));
-        out.h[k] = f1 * h[k] + f2 * (g[static_cast<std::size_t>(i)] * g[static_cast<std::size_t>(j)]);
+        out.h[k] =
+            f1 * h[k] + f2 * (g[static_cast<std::size_t>(i)] * g[static_cast<std::size_t>(j)]);
       }
     }
     return out;
@@ -184,7 +187,8 @@ double ToDouble(const Jet2<N>& x) noexcept {
 /// h'' = c' / 2 (JacobianCoefficientDerivative), each enclosed over the whole argument.
 template <int N>
 Jet2<N> TanhOverNorm(const Jet2<N>& s2) {
-  return s2.Chain(math::TanhOverNorm<Interval>(s2.v), math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5,
+  return s2.Chain(math::TanhOverNorm<Interval>(s2.v),
+                  math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5,
                   JacobianCoefficientDerivative(s2.v) * 0.5);
 }
 
@@ -196,7 +200,10 @@ Jet2<N> TanhOverNorm(const Jet2<N>& s2) {
 inline Interval JacobianCoefficientSecondDerivative(const Interval& s2) {
   const Interval at_zero = Interval(-68.0) / Interval(105.0);
   const double u = std::fmax(s2.hi(), 0.0);
-  const double hi = u == INFINITY ? 0.0 : std::fmin(0.0, (at_zero + Interval(2976.0) / Interval(2835.0) * Interval(u)).hi());
+  const double hi =
+      u == INFINITY
+          ? 0.0
+          : std::fmin(0.0, (at_zero + Interval(2976.0) / Interval(2835.0) * Interval(u)).hi());
   return Interval(at_zero.lo(), std::fmax(hi, at_zero.lo()));
 }
 
@@ -206,8 +213,8 @@ inline Interval JacobianCoefficientSecondDerivative(const Interval& s2) {
 /// a box with e' near 0 has a bounded jet (the double formula divides by s^2).
 template <int N>
 Jet2<N> VectorTanhJacobianCoefficient(const Jet2<N>& s2) {
-  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v), JacobianCoefficientDerivative(s2.v),
-                  JacobianCoefficientSecondDerivative(s2.v));
+  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v),
+                  JacobianCoefficientDerivative(s2.v), JacobianCoefficientSecondDerivative(s2.v));
 }
 
 /// The hull over every branch choice of f's enclosure, for f built from Jet2 operations: pointwise
@@ -246,7 +253,9 @@ auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> dec
       }
       b = AbsBranches{AbsBranches::Mode::kForce, 0, straddling, negative, false};
       auto branch = evaluate();
-      if (b.unexpected) throw std::domain_error("EncloseOverAbsBranches: a straddle appeared that the recording did not see");
+      if (b.unexpected)
+        throw std::domain_error(
+            "EncloseOverAbsBranches: a straddle appeared that the recording did not see");
       out = choice == 0 ? branch : merge(out, branch);
     }
   }
@@ -291,7 +300,9 @@ struct NumTraits<shoal::proofs::Jet2<N>> : NumTraits<shoal::proofs::Interval> {
 namespace internal {
 template <int N>
 struct abs2_impl<shoal::proofs::Jet2<N>> {
-  static inline shoal::proofs::Jet2<N> run(const shoal::proofs::Jet2<N>& x) { return shoal::proofs::sqr(x); }
+  static inline shoal::proofs::Jet2<N> run(const shoal::proofs::Jet2<N>& x) {
+    return shoal::proofs::sqr(x);
+  }
 };
 }  // namespace internal
 

@@ -30,13 +30,15 @@ Interval Norm(const std::array<Interval, N>& x) {
 /// An enclosure of U^-1 for U upper triangular with a nonzero diagonal (the entries below the
 /// diagonal are ignored): back substitution in interval arithmetic.
 template <std::size_t N>
-IntervalMatrix<N> InverseUpperTriangular(const Eigen::Matrix<double, static_cast<int>(N), static_cast<int>(N)>& U) {
+IntervalMatrix<N> InverseUpperTriangular(
+    const Eigen::Matrix<double, static_cast<int>(N), static_cast<int>(N)>& U) {
   constexpr int n = static_cast<int>(N);
   IntervalMatrix<N> inv{};
   for (int col = 0; col < n; ++col) {
     for (int i = n - 1; i >= 0; --i) {
       Interval s(i == col ? 1.0 : 0.0);
-      for (int j = i + 1; j < n; ++j) s -= Interval(U(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(col)];
+      for (int j = i + 1; j < n; ++j)
+        s -= Interval(U(i, j)) * inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(col)];
       inv[static_cast<std::size_t>(i)][static_cast<std::size_t>(col)] = s / Interval(U(i, i));
     }
   }
@@ -94,8 +96,8 @@ bool GramAndEstimate(const IntervalMatrix<N>& M, IntervalMatrix<N>* mtm, double*
 /// definite by interval Cholesky (M^T M enclosed over every matrix in M), s from the double norm
 /// of the midpoints times each of `factors` in turn; INFINITY when all fail or M is not finite.
 template <std::size_t N>
-double SpectralNormBound(const IntervalMatrix<N>& M,
-                         std::initializer_list<double> factors = {1.0 + 1e-9, 1.0 + 1e-6, 1.0 + 1e-3}) {
+double SpectralNormBound(const IntervalMatrix<N>& M, std::initializer_list<double> factors = {
+                                                         1.0 + 1e-9, 1.0 + 1e-6, 1.0 + 1e-3}) {
   IntervalMatrix<N> mtm{};
   double estimate = 0.0;
   if (!internal::GramAndEstimate(M, &mtm, &estimate)) return INFINITY;

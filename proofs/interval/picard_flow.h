@@ -52,7 +52,8 @@ inline Interval Widen(const Interval& a, const Interval& b, double factor, doubl
 template <int N>
 Jet<N> Widen(const Jet<N>& a, const Jet<N>& b, double factor, double floor) {
   Jet<N> out(Widen(a.v, b.v, factor, floor));
-  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) out.d[i] = Widen(a.d[i], b.d[i], factor, floor);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i)
+    out.d[i] = Widen(a.d[i], b.d[i], factor, floor);
   return out;
 }
 inline Interval Meet(const Interval& a, const Interval& b) {
@@ -93,8 +94,8 @@ struct NoSubstepObserver {
 /// with an enclosure of its times and the box c that holds x(t) for every t in them.
 /// @pre h > 0, substeps >= 1.
 template <int D, typename S, typename F, typename Observer = NoSubstepObserver>
-FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& x0, double h, int substeps,
-                                      const Observer& observe = {}) {
+FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& x0, double h,
+                                      int substeps, const Observer& observe = {}) {
   using Vec = Eigen::Matrix<S, D, 1>;
   FlowEnclosure<S, D> out;
   // s = h / substeps enclosed (each substep holds every length in s, so the exact h / substeps
@@ -106,7 +107,8 @@ FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& 
   for (int k = 0; k < substeps; ++k) {
     const Vec fx = f(x);
     Vec b;
-    for (int i = 0; i < D; ++i) b(i) = internal::Widen(x(i), S(x(i) + fx(i) * zero_to_s), 0.1, 1e-12);
+    for (int i = 0; i < D; ++i)
+      b(i) = internal::Widen(x(i), S(x(i) + fx(i) * zero_to_s), 0.1, 1e-12);
     bool found = false;
     Vec c;
     for (int attempt = 0; attempt < 12 && !found; ++attempt) {
@@ -124,7 +126,10 @@ FlowEnclosure<S, D> EnclosePicardFlow(const F& f, const Eigen::Matrix<S, D, 1>& 
       }
     }
     if (!found) return out;
-    observe(k, Interval::Hull(s * Interval(static_cast<double>(k)), s * Interval(static_cast<double>(k + 1))), c);
+    observe(k,
+            Interval::Hull(s * Interval(static_cast<double>(k)),
+                           s * Interval(static_cast<double>(k + 1))),
+            c);
     const Vec fc = f(c);
     Vec next;
     for (int i = 0; i < D; ++i) next(i) = x(i) + fc(i) * s;

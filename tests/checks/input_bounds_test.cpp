@@ -23,7 +23,8 @@ namespace {
 using proofs::Source;
 
 // max over [from, end - 2 s] of |Gamma [u~, r~]| / |Gamma| and |v| from the logged columns.
-std::pair<double, double> MaxFromColumns(const SimulationResult& r, const std::string& name, double delta, double from) {
+std::pair<double, double> MaxFromColumns(const SimulationResult& r, const std::string& name,
+                                         double delta, double from) {
   const auto& ut = r.Column(name + "/u_tilde");
   const auto& rt = r.Column(name + "/r_tilde");
   const auto& v = r.Column(name + "/v");
@@ -36,7 +37,8 @@ std::pair<double, double> MaxFromColumns(const SimulationResult& r, const std::s
   return {u, s};
 }
 
-TEST_CASE("InputBounds: S1's measured bounds are the window's maxima times the factor", "[checks][bounds]") {
+TEST_CASE("InputBounds: S1's measured bounds are the window's maxima times the factor",
+          "[checks][bounds]") {
   const Scenario s = MakeBuiltinScenario("S1");
   const SimulationResult r = Simulate(s);
   InputBoundOptions o;
@@ -48,14 +50,15 @@ TEST_CASE("InputBounds: S1's measured bounds are the window's maxima times the f
   REQUIRE(b.v.value == Approx(v * kDefaultBoundFactor).epsilon(1e-12));
   REQUIRE(b.u_tilde.provenance.source == Source::kMeasured);
   REQUIRE(b.v.provenance.source == Source::kMeasured);
-  REQUIRE(b.u_tilde.provenance.detail.find("not inflated by a proved bound on the motion between rows") !=
-          std::string::npos);
+  REQUIRE(b.u_tilde.provenance.detail.find(
+              "not inflated by a proved bound on the motion between rows") != std::string::npos);
   // S1's leader is given the exact d: d~ = 0 by construction, an exogenous fact.
   REQUIRE(b.d_tilde.value == 0.0);
   REQUIRE(b.d_tilde.provenance.source == Source::kExogenous);
   // Nothing is given, so |w| is used directly, and it is no larger than the component form.
   REQUIRE(b.UsesW());
-  REQUIRE(b.w.value <= std::max(1.0, std::abs(s.vehicles[0].outer.delta)) * b.u_tilde.value + b.v.value + 1e-12);
+  REQUIRE(b.w.value <=
+          std::max(1.0, std::abs(s.vehicles[0].outer.delta)) * b.u_tilde.value + b.v.value + 1e-12);
   // The factor scales every measured bound.
   o.factor = 2.4;
   const InputBounds twice = MeasureInputBounds(s, r, 0, o);
@@ -64,8 +67,9 @@ TEST_CASE("InputBounds: S1's measured bounds are the window's maxima times the f
   REQUIRE(twice.d_tilde.value == 0.0);
 }
 
-TEST_CASE("InputBounds: given bounds are assumed (states) or exogenous (d~), and keep the component form",
-          "[checks][bounds]") {
+TEST_CASE(
+    "InputBounds: given bounds are assumed (states) or exogenous (d~), and keep the component form",
+    "[checks][bounds]") {
   const Scenario s = MakeBuiltinScenario("S1");
   const SimulationResult r = Simulate(s);
   InputBoundOptions o;
@@ -85,21 +89,26 @@ TEST_CASE("InputBounds: given bounds are assumed (states) or exogenous (d~), and
   REQUIRE(provenance.at("bound.u_tilde").source == Source::kAssumed);
 }
 
-TEST_CASE("InputBounds: a leader's d~ by construction covers what the run measures", "[checks][bounds]") {
+TEST_CASE("InputBounds: a leader's d~ by construction covers what the run measures",
+          "[checks][bounds]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.current_I = Vector2<double>(0.1, -0.05);
-  for (const DisturbanceSource source : {DisturbanceSource::kTargetVelocity, DisturbanceSource::kZero}) {
+  for (const DisturbanceSource source :
+       {DisturbanceSource::kTargetVelocity, DisturbanceSource::kZero}) {
     s.vehicles[0].disturbance = source;
     const SimulationResult r = Simulate(s);
     const InputBounds b = MeasureInputBounds(s, r, 0, InputBoundOptions{});
     INFO(ToString(source));
     REQUIRE(b.d_tilde.provenance.source == Source::kExogenous);
-    const double expected = source == DisturbanceSource::kZero ? s.mission.speed + s.current_I.norm() : s.current_I.norm();
+    const double expected = source == DisturbanceSource::kZero
+                                ? s.mission.speed + s.current_I.norm()
+                                : s.current_I.norm();
     REQUIRE(b.d_tilde.value == Approx(expected).epsilon(1e-15));
     // What the run reached (unscaled, every row) stays within the bound by construction.
     const LoopSignals signals = CalcLoopSignals(s, r, 0);
     double reached = 0.0;
-    for (std::size_t k = 0; k < signals.t.size(); ++k) reached = std::max(reached, (signals.d[k] - signals.d_hat[k]).norm());
+    for (std::size_t k = 0; k < signals.t.size(); ++k)
+      reached = std::max(reached, (signals.d[k] - signals.d_hat[k]).norm());
     REQUIRE(reached > 0.0);
     REQUIRE(reached <= b.d_tilde.value * (1.0 + 1e-12));
   }
@@ -114,7 +123,8 @@ TEST_CASE("InputBounds: a leader's d~ by construction covers what the run measur
   REQUIRE(b.d_tilde.value == Approx(0.03 * kDefaultBoundFactor).epsilon(1e-9));
 }
 
-TEST_CASE("InputBounds: a scheduled current is part of d, so d~ is measured, not by construction", "[checks][bounds]") {
+TEST_CASE("InputBounds: a scheduled current is part of d, so d~ is measured, not by construction",
+          "[checks][bounds]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.vehicles[0].perturbation.kind = PerturbationSchedule::Kind::kCurrent;
   s.vehicles[0].perturbation.start = 60.0;
@@ -126,11 +136,14 @@ TEST_CASE("InputBounds: a scheduled current is part of d, so d~ is measured, not
   // The monitors' signals keep the constant current (what they assume and test).
   const LoopSignals constant = CalcLoopSignals(s, Simulate(s), 0);
   double reached = 0.0;
-  for (std::size_t k = 0; k < constant.t.size(); ++k) reached = std::max(reached, (constant.d[k] - constant.d_hat[k]).norm());
+  for (std::size_t k = 0; k < constant.t.size(); ++k)
+    reached = std::max(reached, (constant.d[k] - constant.d_hat[k]).norm());
   REQUIRE(reached == 0.0);
 }
 
-TEST_CASE("InputBounds: a delta range widens u~ and |w| to every delta of it, and the realism is refused", "[checks][bounds]") {
+TEST_CASE(
+    "InputBounds: a delta range widens u~ and |w| to every delta of it, and the realism is refused",
+    "[checks][bounds]") {
   const Scenario s = MakeBuiltinScenario("S1");
   const SimulationResult r = Simulate(s);
   const InputBounds point = MeasureInputBounds(s, r, 0, InputBoundOptions{});
@@ -146,7 +159,8 @@ TEST_CASE("InputBounds: a delta range widens u~ and |w| to every delta of it, an
   o.delta_hi = 0.01;
   REQUIRE_THROWS_WITH(MeasureInputBounds(s, r, 0, o), Catch::Contains("delta range"));
   const Scenario trial = MakeBuiltinScenario("S4");
-  REQUIRE_THROWS_WITH(MeasureInputBounds(trial, Simulate(trial), 0, InputBoundOptions{}), Catch::Contains("realism.enabled"));
+  REQUIRE_THROWS_WITH(MeasureInputBounds(trial, Simulate(trial), 0, InputBoundOptions{}),
+                      Catch::Contains("realism.enabled"));
 }
 
 TEST_CASE("InputBounds: a follower's d~ is its measured estimate error", "[checks][bounds]") {
@@ -177,8 +191,10 @@ TEST_CASE("InputBounds: bad options name the option", "[checks][bounds]") {
 
 double JsonBound(const nlohmann::json& j) { return j.get<double>(); }
 
-TEST_CASE("InputBounds: certify, geometry and tune give one vehicle the same bounds and the same certified bound",
-          "[checks][bounds][cli]") {
+TEST_CASE(
+    "InputBounds: certify, geometry and tune give one vehicle the same bounds and the same "
+    "certified bound",
+    "[checks][bounds][cli]") {
   namespace fs = std::filesystem;
   using shoal::testing::ReadText;
   using shoal::testing::RunShoal;
@@ -189,31 +205,38 @@ TEST_CASE("InputBounds: certify, geometry and tune give one vehicle the same bou
   const InputBounds expected = MeasureInputBounds(s, Simulate(s), index, InputBoundOptions{});
   REQUIRE(expected.UsesW());
 
-  REQUIRE(RunShoal("certify S3 --vehicle v1 --out '" + (dir / "cert.json").string() + "'", dir / "c.log") == 0);
-  const proofs::Certificate cert = proofs::ParseCertificateJson(ReadText(dir / "cert.json"), "cert.json");
+  REQUIRE(RunShoal("certify S3 --vehicle v1 --out '" + (dir / "cert.json").string() + "'",
+                   dir / "c.log") == 0);
+  const proofs::Certificate cert =
+      proofs::ParseCertificateJson(ReadText(dir / "cert.json"), "cert.json");
   // theta = 0.5 in every command below, as certify's default.
-  REQUIRE(RunShoal("geometry S3 --theta 0.5 --out '" + (dir / "geometry").string() + "'", dir / "g.log") <= 1);
-  const nlohmann::json geometry = nlohmann::json::parse(ReadText(dir / "geometry" / "geometry.json"));
+  REQUIRE(RunShoal("geometry S3 --theta 0.5 --out '" + (dir / "geometry").string() + "'",
+                   dir / "g.log") <= 1);
+  const nlohmann::json geometry =
+      nlohmann::json::parse(ReadText(dir / "geometry" / "geometry.json"));
   nlohmann::json ball;
   for (const nlohmann::json& b : geometry.at("certified_separation").at("balls")) {
     if (b.at("vehicle") == "v1") ball = b;
   }
   REQUIRE_FALSE(ball.is_null());
   // tune at the scenario's own delta (its bounds hold for every delta of the box).
-  REQUIRE(RunShoal("tune S3 --vehicle v1 --delta=-0.02,-0.02 --divisions 1 --refinements 0 --out '" +
-                       (dir / "tune").string() + "'",
-                   dir / "t.log") <= 1);
+  REQUIRE(
+      RunShoal("tune S3 --vehicle v1 --delta=-0.02,-0.02 --divisions 1 --refinements 0 --out '" +
+                   (dir / "tune").string() + "'",
+               dir / "t.log") <= 1);
   const nlohmann::json tune = nlohmann::json::parse(ReadText(dir / "tune" / "tune.json"));
 
-  for (const auto& [key, bound] : {std::pair<std::string, const InputBound*>{"u_tilde", &expected.u_tilde},
-                                   {"v", &expected.v},
-                                   {"d_tilde", &expected.d_tilde},
-                                   {"w", &expected.w}}) {
+  for (const auto& [key, bound] :
+       {std::pair<std::string, const InputBound*>{"u_tilde", &expected.u_tilde},
+        {"v", &expected.v},
+        {"d_tilde", &expected.d_tilde},
+        {"w", &expected.w}}) {
     INFO(key);
     REQUIRE(cert.inputs.at("bound." + key).hi == bound->value);
     REQUIRE(cert.provenance.at("bound." + key).source == bound->provenance.source);
     REQUIRE(JsonBound(ball.at("bounds").at(key)) == bound->value);
-    REQUIRE(ball.at("provenance").at("bound." + key).at("source") == proofs::ToString(bound->provenance.source));
+    REQUIRE(ball.at("provenance").at("bound." + key).at("source") ==
+            proofs::ToString(bound->provenance.source));
     REQUIRE(JsonBound(tune.at("bounds").at(key)) == bound->value);
     REQUIRE(tune.at("bounds").at("provenance").at("bound." + key).at("source") ==
             proofs::ToString(bound->provenance.source));

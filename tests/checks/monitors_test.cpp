@@ -31,8 +31,9 @@ TEST_CASE("Monitors: the thesis scenarios S1 and S2 violate no claim", "[checks]
     const Scenario s = MakeBuiltinScenario(key);
     const MonitorReport report = RunMonitors(s, Simulate(s));
     for (const VehicleMonitor& m : report.vehicles) {
-      INFO(key << " " << m.vehicle << ": decrease " << m.decrease_violations << " model " << m.model_violations
-               << " (max mismatch " << m.max_model_mismatch << ") observer " << m.observer_violations);
+      INFO(key << " " << m.vehicle << ": decrease " << m.decrease_violations << " model "
+               << m.model_violations << " (max mismatch " << m.max_model_mismatch << ") observer "
+               << m.observer_violations);
       REQUIRE(m.applicable);
       REQUIRE_FALSE(m.violated());
       REQUIRE(m.decrease_checked > 0);  // the check was exercised, not vacuous
@@ -58,7 +59,8 @@ TEST_CASE("Monitors: S3 with a row at every step violates no claim", "[checks][m
   }
 }
 
-TEST_CASE("Monitors: the observer's x_tilde^T P x_tilde against (5.27), replayed from the rows", "[checks][monitors]") {
+TEST_CASE("Monitors: the observer's x_tilde^T P x_tilde against (5.27), replayed from the rows",
+          "[checks][monitors]") {
   Scenario s = MakeBuiltinScenario("S2");
   s.duration = 60.0;
   s.output_rate = 1.0 / s.dt;
@@ -90,14 +92,16 @@ TEST_CASE("Monitors: the observer's x_tilde^T P x_tilde against (5.27), replayed
   REQUIRE_THAT(coarse.observer_lyapunov_reason, Catch::Contains("a row at every step"));
 }
 
-TEST_CASE("Monitors: a time-varying current breaks the constant-current assumption and is reported", "[checks][monitors]") {
+TEST_CASE("Monitors: a time-varying current breaks the constant-current assumption and is reported",
+          "[checks][monitors]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.duration = 120.0;
   PerturbationSchedule& p = s.vehicles[0].perturbation;
   p.kind = PerturbationSchedule::Kind::kCurrent;
   p.start = 50.0;
   p.interval = 5.0;
-  for (int j = 0; j < 12; ++j) p.values.emplace_back(j % 2 == 0 ? 0.2 : -0.2, j % 3 == 0 ? 0.15 : -0.1);
+  for (int j = 0; j < 12; ++j)
+    p.values.emplace_back(j % 2 == 0 ? 0.2 : -0.2, j % 3 == 0 ? 0.15 : -0.1);
   const MonitorReport report = RunMonitors(s, Simulate(s));
   const VehicleMonitor& m = report.vehicles[0];
   REQUIRE(m.violated());
@@ -118,8 +122,9 @@ TEST_CASE("Monitors: a time-varying current breaks the constant-current assumpti
   REQUIRE(known.decrease_violations == 0);
 }
 
-TEST_CASE("Monitors: a leader manoeuvre is a known input, for the leader and its followers' observers",
-          "[checks][monitors]") {
+TEST_CASE(
+    "Monitors: a leader manoeuvre is a known input, for the leader and its followers' observers",
+    "[checks][monitors]") {
   // S2's leader's virtual target manoeuvres (speed and course-rate steps every 5 s from 50 s,
   // what the worst-case search varies): its velocity is known to the leader (d_hat = d) and is
   // what the followers receive, so no claim can fail and the monitors must stay quiet; told
@@ -130,13 +135,15 @@ TEST_CASE("Monitors: a leader manoeuvre is a known input, for the leader and its
   PerturbationSchedule& p = s.vehicles[0].perturbation;
   p.start = 50.0;
   p.interval = 5.0;
-  for (int j = 0; j < 10; ++j) p.manoeuvre.emplace_back(j % 2 == 0 ? 0.1 : -0.08, j % 3 == 0 ? 0.02 : -0.015);
+  for (int j = 0; j < 10; ++j)
+    p.manoeuvre.emplace_back(j % 2 == 0 ? 0.1 : -0.08, j % 3 == 0 ? 0.02 : -0.015);
   const SimulationResult run = Simulate(s);
   const MonitorReport report = RunMonitors(s, run);
   for (const VehicleMonitor& m : report.vehicles) {
-    INFO(m.vehicle << ": decrease " << m.decrease_violations << " model " << m.model_violations << " (max mismatch "
-                   << m.max_model_mismatch << ") observer " << m.observer_violations << " replay "
-                   << m.observer_replay_error << " observer decrease " << m.observer_decrease_violations << " of "
+    INFO(m.vehicle << ": decrease " << m.decrease_violations << " model " << m.model_violations
+                   << " (max mismatch " << m.max_model_mismatch << ") observer "
+                   << m.observer_violations << " replay " << m.observer_replay_error
+                   << " observer decrease " << m.observer_decrease_violations << " of "
                    << m.observer_decrease_checked);
     REQUIRE(m.applicable);
     REQUIRE_FALSE(m.violated());
@@ -144,7 +151,8 @@ TEST_CASE("Monitors: a leader manoeuvre is a known input, for the leader and its
   REQUIRE(report.vehicles[0].max_model_mismatch < 1e-2);
   const VehicleMonitor& follower = report.vehicles[1];
   REQUIRE(follower.observer_lyapunov_checked);
-  REQUIRE(follower.observer_replay_error < 1e-12);  // the broadcasts it replays are the manoeuvred ones
+  REQUIRE(follower.observer_replay_error <
+          1e-12);  // the broadcasts it replays are the manoeuvred ones
   REQUIRE(follower.observer_decrease_checked > 0);
   // Negative control: the same run judged against the unmanoeuvred mission.
   Scenario nominal = s;
@@ -155,7 +163,8 @@ TEST_CASE("Monitors: a leader manoeuvre is a known input, for the leader and its
   REQUIRE(blind.vehicles[1].observer_replay_error > 1e-6);
 }
 
-TEST_CASE("Monitors: a slow inner loop breaks (4.16) and the certificate's hypotheses", "[checks][monitors]") {
+TEST_CASE("Monitors: a slow inner loop breaks (4.16) and the certificate's hypotheses",
+          "[checks][monitors]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.duration = 200.0;
   const VehicleMonitor nominal = RunMonitors(s, Simulate(s)).vehicles[0];
@@ -165,7 +174,8 @@ TEST_CASE("Monitors: a slow inner loop breaks (4.16) and the certificate's hypot
   double gamma_u = 0.0, v_max = 0.0;
   for (std::size_t k = 0; k < run.time.size(); ++k) {
     if (run.time[k] < 60.0) continue;
-    gamma_u = std::max(gamma_u, std::hypot(run.Column("medusa/u_tilde")[k], 0.02 * run.Column("medusa/r_tilde")[k]));
+    gamma_u = std::max(gamma_u, std::hypot(run.Column("medusa/u_tilde")[k],
+                                           0.02 * run.Column("medusa/r_tilde")[k]));
     v_max = std::max(v_max, std::abs(run.Column("medusa/v")[k]));
   }
   MonitorOptions options;
@@ -194,8 +204,10 @@ Scenario BrokenController(double factor, double speed, double radius, int legs) 
   return s;
 }
 
-TEST_CASE("Monitors: a broken controller is caught and rapidcheck shrinks it to a readable counterexample",
-          "[checks][monitors]") {
+TEST_CASE(
+    "Monitors: a broken controller is caught and rapidcheck shrinks it to a readable "
+    "counterexample",
+    "[checks][monitors]") {
   // The property "the monitors report no decrease violation" over random controller factors
   // and missions; for the broken controller it must fail, and shrinking must end at the
   // simplest failing case.
@@ -211,7 +223,8 @@ TEST_CASE("Monitors: a broken controller is caught and rapidcheck shrinks it to 
   rc::detail::TestParams params;
   params.seed = 20140101;
   params.maxSuccess = 30;
-  const rc::detail::TestResult result = rc::detail::checkTestable(property, rc::detail::TestMetadata{}, params);
+  const rc::detail::TestResult result =
+      rc::detail::checkTestable(property, rc::detail::TestMetadata{}, params);
   REQUIRE(result.template is<rc::detail::FailureResult>());
   const rc::detail::FailureResult& failure = result.template get<rc::detail::FailureResult>();
   std::string example;
@@ -225,8 +238,9 @@ TEST_CASE("Monitors: a broken controller is caught and rapidcheck shrinks it to 
   REQUIRE(RunMonitors(ok, Simulate(ok)).vehicles[0].decrease_violations == 0);
 }
 
-TEST_CASE("Monitors: random missions, currents and gains in a certified box violate no certified claim",
-          "[checks][monitors]") {
+TEST_CASE(
+    "Monitors: random missions, currents and gains in a certified box violate no certified claim",
+    "[checks][monitors]") {
   rc::prop("no decrease or model violation", [] {
     Scenario s = MakeBuiltinScenario("S1");
     const double speed = *rc::gen::inRange(2, 8) / 10.0;
@@ -252,8 +266,10 @@ TEST_CASE("Monitors: summary.json gets a monitors section", "[checks][monitors][
   Scenario s = MakeBuiltinScenario("S1");
   s.duration = 30.0;
   const SimulationResult r = Simulate(s);
-  const std::string json = io::FormatSummaryJson(s, r, {{"monitors", FormatMonitorsJson(RunMonitors(s, r))}});
-  REQUIRE_THAT(json, Catch::Contains("\"monitors\"") && Catch::Contains("input_restriction_4_16_fraction") &&
+  const std::string json =
+      io::FormatSummaryJson(s, r, {{"monitors", FormatMonitorsJson(RunMonitors(s, r))}});
+  REQUIRE_THAT(json, Catch::Contains("\"monitors\"") &&
+                         Catch::Contains("input_restriction_4_16_fraction") &&
                          Catch::Contains("decrease_violations"));
 }
 
@@ -264,11 +280,13 @@ TEST_CASE("Monitors: bad options get clear errors", "[checks][monitors]") {
   o = {};
   o.decrease_tolerance = -1.0;
   REQUIRE_THROWS_WITH(ValidateMonitorOptions(o), Catch::Contains("monitors.decrease_tolerance"));
-  REQUIRE_THROWS_WITH(LoadCertifiedBounds("/nonexistent/cert.json", 0.0), Catch::Contains("cannot read the certificate of --certificate"));
+  REQUIRE_THROWS_WITH(LoadCertifiedBounds("/nonexistent/cert.json", 0.0),
+                      Catch::Contains("cannot read the certificate of --certificate"));
 }
 
-TEST_CASE("Monitors: a certificate is rechecked before its bounds are used, a forged one is refused",
-          "[checks][monitors][certificate]") {
+TEST_CASE(
+    "Monitors: a certificate is rechecked before its bounds are used, a forged one is refused",
+    "[checks][monitors][certificate]") {
   proofs::Prop42Inputs in;  // the thesis's S1 gains
   in.u_tilde = 0.05;
   in.v = 0.02;
@@ -286,7 +304,8 @@ TEST_CASE("Monitors: a certificate is rechecked before its bounds are used, a fo
   const std::string forged_path = dir / "forged.json";
   io::WriteFileAtomically(forged_path, proofs::FormatCertificateJson(forged));
   REQUIRE_THROWS_WITH(LoadCertifiedBounds(forged_path, 0.0),
-                      Catch::Contains("forged.json: rejected by recheck, 1 claim(s) do not hold: conclusions.ultimate_bound_e_prime"));
+                      Catch::Contains("forged.json: rejected by recheck, 1 claim(s) do not hold: "
+                                      "conclusions.ultimate_bound_e_prime"));
 }
 
 }  // namespace

@@ -26,8 +26,8 @@ struct Run {
 };
 
 Run Shoal(const std::string& args, const TempDir& scratch) {
-  const std::string command = std::string(SHOAL_CLI) + " " + args + " >" + (scratch / "out.txt") + " 2>" +
-                              (scratch / "err.txt") + " </dev/null";
+  const std::string command = std::string(SHOAL_CLI) + " " + args + " >" + (scratch / "out.txt") +
+                              " 2>" + (scratch / "err.txt") + " </dev/null";
   const int status = std::system(command.c_str());
   REQUIRE(WIFEXITED(status));
   return {WEXITSTATUS(status), ReadText(scratch / "out.txt"), ReadText(scratch / "err.txt")};
@@ -57,16 +57,21 @@ double PeakFromCsv(const std::string& csv, double start, double end, double delt
   return peak;
 }
 
-TEST_CASE("shoal worst-case: a replay of the worst signal through shoal simulate gives the same objective",
-          "[checks][worst_case][cli]") {
+TEST_CASE(
+    "shoal worst-case: a replay of the worst signal through shoal simulate gives the same "
+    "objective",
+    "[checks][worst_case][cli]") {
   TempDir dir("shoal_worst_case");
-  const Run run = Shoal("worst-case S1 --out " + (dir / "wc") +
-                            " --start 80 --horizon 10 --intervals 5 --starts 1 --max-iterations 15 --budget-s 30",
-                        dir);
+  const Run run = Shoal(
+      "worst-case S1 --out " + (dir / "wc") +
+          " --start 80 --horizon 10 --intervals 5 --starts 1 --max-iterations 15 --budget-s 30",
+      dir);
   INFO(run.out << run.err);
   REQUIRE(run.code == 0);
-  REQUIRE_THAT(run.out, Catch::Contains("sandwich (measured bounds): worst found") && Catch::Contains("random search"));
-  for (const char* f : {"worst.json", "worst-scenario.yaml", "worst-disturbance.svg", "worst-response.svg"}) {
+  REQUIRE_THAT(run.out, Catch::Contains("sandwich (measured bounds): worst found") &&
+                            Catch::Contains("random search"));
+  for (const char* f :
+       {"worst.json", "worst-scenario.yaml", "worst-disturbance.svg", "worst-response.svg"}) {
     REQUIRE(std::filesystem::exists(dir / (std::string("wc/") + f)));
   }
   const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "wc/worst.json"));
@@ -74,16 +79,19 @@ TEST_CASE("shoal worst-case: a replay of the worst signal through shoal simulate
   REQUIRE(report["ipopt"]["starts"][0]["iterations"].get<int>() > 0);
   REQUIRE(report["parameters"] == 10);
   REQUIRE(report["sandwich"]["ratio"].get<double>() <= 1.0);
-  const Run replay = Shoal("simulate " + (dir / "wc/worst-scenario.yaml") + " --out " + (dir / "replay"), dir);
+  const Run replay =
+      Shoal("simulate " + (dir / "wc/worst-scenario.yaml") + " --out " + (dir / "replay"), dir);
   REQUIRE(replay.code == 0);
   const double replayed = PeakFromCsv(ReadText(dir / "replay/timeseries.csv"), 80.0, 90.0, -0.02);
   REQUIRE(replayed == Approx(objective).epsilon(1e-12));
 }
 
-TEST_CASE("shoal worst-case: the default budget counts work, so worst.json is the same bytes run to run",
-          "[checks][worst_case][cli]") {
+TEST_CASE(
+    "shoal worst-case: the default budget counts work, so worst.json is the same bytes run to run",
+    "[checks][worst_case][cli]") {
   TempDir dir("shoal_worst_case_repeat");
-  const std::string args = " --start 80 --horizon 10 --intervals 5 --starts 2 --max-iterations 10 --screen-samples 8";
+  const std::string args =
+      " --start 80 --horizon 10 --intervals 5 --starts 2 --max-iterations 10 --screen-samples 8";
   const Run first = Shoal("worst-case S1 --out " + (dir / "a") + args + " --threads 1", dir);
   // On two threads (the screening, the random search and each gradient): the same bytes.
   const Run second = Shoal("worst-case S1 --out " + (dir / "b") + args + " --threads 2", dir);
@@ -109,8 +117,10 @@ TEST_CASE("shoal worst-case: the default budget counts work, so worst.json is th
            {"--budget-s -1", "budget_s = -1: must be finite and >= 0"},
            {"--threads -1", "--threads = -1: must be >= 1 (0: the hardware's)"},
            {"--random-samples 0", "--random-samples = 0: must be >= 1"},
-           {"--screen-fraction 0.25", "screening_fraction = 0.25: is a share of budget_s, which is 0"}}) {
-    const Run run = Shoal("worst-case S1 --out " + (dir / "x") + " --horizon 10 --intervals 2 " + option, dir);
+           {"--screen-fraction 0.25",
+            "screening_fraction = 0.25: is a share of budget_s, which is 0"}}) {
+    const Run run =
+        Shoal("worst-case S1 --out " + (dir / "x") + " --horizon 10 --intervals 2 " + option, dir);
     INFO(option << ": " << run.err);
     REQUIRE(run.code == 2);
     REQUIRE_THAT(run.err, Catch::Contains(message));

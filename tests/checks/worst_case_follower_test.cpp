@@ -1,7 +1,8 @@
-// Worst-case search for S2's followers and for leader manoeuvres (checks/worst_case/follower_problem.h,
-// leader_loop.h): the windows against Simulate, the scalar-generic loop (the core's path generator on
-// AutoDiff) against FollowerController, exact gradients against central differences, Ipopt against the random search and
-// the certificate, a known-bad certificate that the search must break, and bad configurations.
+// Worst-case search for S2's followers and for leader manoeuvres
+// (checks/worst_case/follower_problem.h, leader_loop.h): the windows against Simulate, the
+// scalar-generic loop (the core's path generator on AutoDiff) against FollowerController, exact
+// gradients against central differences, Ipopt against the random search and the certificate, a
+// known-bad certificate that the search must break, and bad configurations.
 #include <cmath>
 #include <random>
 #include <string>
@@ -41,19 +42,23 @@ WorstCaseConfig FollowerWindow(double horizon = 20.0, int intervals = 5) {
   return c;
 }
 
-double MaxStateDifference(const SimulationResult& sim, const std::string& name, const WindowTrajectory& traj) {
+double MaxStateDifference(const SimulationResult& sim, const std::string& name,
+                          const WindowTrajectory& traj) {
   const std::size_t first = sim.time.size() - traj.t.size();
   double worst = 0.0;
   static const char* kState[] = {"x", "y", "psi", "u", "v", "r"};
   for (int i = 0; i < 6; ++i) {
     const std::vector<double>& column = sim.Column(name + "/" + kState[i]);
-    for (std::size_t k = 0; k < traj.t.size(); ++k) worst = std::max(worst, std::abs(column[first + k] - traj.x[k](i)));
+    for (std::size_t k = 0; k < traj.t.size(); ++k)
+      worst = std::max(worst, std::abs(column[first + k] - traj.x[k](i)));
   }
   return worst;
 }
 
-TEST_CASE("FollowerWindowProblem: the window reproduces Simulate on S2 (current, manoeuvre, both, estimate error)",
-          "[checks][worst_case][follower]") {
+TEST_CASE(
+    "FollowerWindowProblem: the window reproduces Simulate on S2 (current, manoeuvre, both, "
+    "estimate error)",
+    "[checks][worst_case][follower]") {
   const Scenario s2 = MakeBuiltinScenario("S2");
   for (int variant = 0; variant < 5; ++variant) {
     WorstCaseConfig c = FollowerWindow();
@@ -69,17 +74,20 @@ TEST_CASE("FollowerWindowProblem: the window reproduces Simulate on S2 (current,
     REQUIRE(MaxStateDifference(sim, "follower1", traj) == 0.0);
     std::vector<double> g;
     problem.Samples(p, &g);
-    REQUIRE(problem.ObjectiveFromSimulation(sim) == Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-14));
+    REQUIRE(problem.ObjectiveFromSimulation(sim) ==
+            Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-14));
     // The scalar-generic loop the gradients come from agrees with FollowerController.
     REQUIRE(problem.MirrorDifference(p) < 1e-9);
   }
 }
 
-TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central differences", "[checks][worst_case][follower]") {
+TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central differences",
+          "[checks][worst_case][follower]") {
   const Scenario s2 = MakeBuiltinScenario("S2");
   WorstCaseConfig c = FollowerWindow(10.0, 5);
   c.manoeuvre = {0.1, 0.02};
-  c.signal = GENERATE(PerturbationSchedule::Kind::kCurrent, PerturbationSchedule::Kind::kEstimateError);
+  c.signal =
+      GENERATE(PerturbationSchedule::Kind::kCurrent, PerturbationSchedule::Kind::kEstimateError);
   if (c.signal == PerturbationSchedule::Kind::kEstimateError) c.bound = 0.02;
   const FollowerWindowProblem problem(s2, c);
   REQUIRE(problem.num_parameters() == 20);
@@ -96,14 +104,17 @@ TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central diff
     plus(i) += h;
     minus(i) -= h;
     const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
-                       EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) / (2 * h);
+                       EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
+                      (2 * h);
     INFO("parameter " << i);
     REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + scale)).epsilon(1e-4));
   }
 }
 
-TEST_CASE("VehicleWindowProblem: a leader manoeuvre reproduces Simulate and its adjoint gradient is exact",
-          "[checks][worst_case][follower]") {
+TEST_CASE(
+    "VehicleWindowProblem: a leader manoeuvre reproduces Simulate and its adjoint gradient is "
+    "exact",
+    "[checks][worst_case][follower]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   WorstCaseConfig c;
   c.start = 70.0;
@@ -123,10 +134,12 @@ TEST_CASE("VehicleWindowProblem: a leader manoeuvre reproduces Simulate and its 
   REQUIRE(MaxStateDifference(sim, "medusa", traj) < 1e-10);
   std::vector<double> g;
   problem.Samples(p, &g);
-  REQUIRE(problem.ObjectiveFromSimulation(sim) == Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-12));
+  REQUIRE(problem.ObjectiveFromSimulation(sim) ==
+          Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-12));
   // The manoeuvre moves the target away from where the nominal run tracks it.
   REQUIRE(*std::max_element(g.begin(), g.end()) >
-          EvaluateObjective(problem, ObjectiveForm::kPeak, Eigen::VectorXd::Zero(problem.num_parameters())));
+          EvaluateObjective(problem, ObjectiveForm::kPeak,
+                            Eigen::VectorXd::Zero(problem.num_parameters())));
   const double tau = 0.7 * c.horizon + 0.37 * s1.dt;
   Eigen::VectorXd grad;
   double grad_tau = 0.0;
@@ -136,14 +149,17 @@ TEST_CASE("VehicleWindowProblem: a leader manoeuvre reproduces Simulate and its 
     plus(i) += 1e-6;
     minus(i) -= 1e-6;
     const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
-                       EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) / 2e-6;
+                       EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
+                      2e-6;
     INFO("parameter " << i);
     REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + grad.cwiseAbs().maxCoeff())).epsilon(1e-4));
   }
 }
 
-TEST_CASE("SearchWithIpopt: S2's follower under a time-varying current beats random search and stays under its certificate",
-          "[checks][worst_case][follower]") {
+TEST_CASE(
+    "SearchWithIpopt: S2's follower under a time-varying current beats random search and stays "
+    "under its certificate",
+    "[checks][worst_case][follower]") {
   WorstCaseRequest request;
   request.config = FollowerWindow(20.0, 5);
   request.search.starts = 2;
@@ -151,7 +167,8 @@ TEST_CASE("SearchWithIpopt: S2's follower under a time-varying current beats ran
   request.search.max_iterations = 30;
   request.random_samples = 200;
   const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
-  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal " << r.nominal_objective);
+  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal "
+                << r.nominal_objective);
   REQUIRE(r.vehicle == "follower1");
   REQUIRE(r.objective > r.nominal_objective);
   REQUIRE(r.objective >= r.random_objective);
@@ -162,14 +179,17 @@ TEST_CASE("SearchWithIpopt: S2's follower under a time-varying current beats ran
   REQUIRE(r.sandwich.ratio <= 1.0);
   REQUIRE_FALSE(r.sandwich.counterexample);
   REQUIRE(r.replay_objective == Approx(r.objective).epsilon(1e-12));
-  for (const Vector2<double>& value : r.replay.vehicles[1].perturbation.values) REQUIRE(value.norm() <= 0.05);
+  for (const Vector2<double>& value : r.replay.vehicles[1].perturbation.values)
+    REQUIRE(value.norm() <= 0.05);
 }
 
-TEST_CASE("SearchWithIpopt: S2's follower under its leader's manoeuvre, with a screening, beats random search",
-          "[checks][worst_case][follower]") {
+TEST_CASE(
+    "SearchWithIpopt: S2's follower under its leader's manoeuvre, with a screening, beats random "
+    "search",
+    "[checks][worst_case][follower]") {
   // The worst manoeuvres are bang-bang, at corners of the box that a local ascent from one
-  // random point rarely reaches (docs/worst-case.md, "Ipopt against the random search"): the seeded starts
-  // begin at the best of a seeded screening instead.
+  // random point rarely reaches (docs/worst-case.md, "Ipopt against the random search"): the seeded
+  // starts begin at the best of a seeded screening instead.
   WorstCaseRequest request;
   request.config = FollowerWindow(20.0, 5);
   request.config.signal = PerturbationSchedule::Kind::kNone;
@@ -180,8 +200,8 @@ TEST_CASE("SearchWithIpopt: S2's follower under its leader's manoeuvre, with a s
   request.search.screening_samples = 60;
   request.random_samples = 240;
   const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
-  INFO("ipopt " << r.objective << " screened " << r.ipopt.screened_best << " random " << r.random_objective
-                << " nominal " << r.nominal_objective);
+  INFO("ipopt " << r.objective << " screened " << r.ipopt.screened_best << " random "
+                << r.random_objective << " nominal " << r.nominal_objective);
   REQUIRE(r.ipopt.screened == 60);
   REQUIRE(r.objective > r.nominal_objective);
   REQUIRE(r.objective >= r.ipopt.screened_best);
@@ -193,8 +213,10 @@ TEST_CASE("SearchWithIpopt: S2's follower under its leader's manoeuvre, with a s
   }
 }
 
-TEST_CASE("SearchWithIpopt: S2's follower with a bounded error of its d estimate beats random search and stays under its certificate",
-          "[checks][worst_case][follower]") {
+TEST_CASE(
+    "SearchWithIpopt: S2's follower with a bounded error of its d estimate beats random search and "
+    "stays under its certificate",
+    "[checks][worst_case][follower]") {
   // The signal the thesis's Prop. 4.2 is stated for, on a follower: d_hat = (5.14) pd_dot -
   // Vc_hat - value, |value| <= 0.02 m/s (FollowerInputs::estimate_error).
   WorstCaseRequest request;
@@ -206,8 +228,9 @@ TEST_CASE("SearchWithIpopt: S2's follower with a bounded error of its d estimate
   request.search.max_iterations = 30;
   request.random_samples = 200;
   const WorstCaseReport r = RunWorstCase(MakeBuiltinScenario("S2"), request);
-  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal " << r.nominal_objective << " ratio "
-                << r.sandwich.ratio << " " << r.sandwich.reason);
+  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal "
+                << r.nominal_objective << " ratio " << r.sandwich.ratio << " "
+                << r.sandwich.reason);
   REQUIRE(r.objective > r.nominal_objective);
   REQUIRE(r.objective >= r.random_objective);
   REQUIRE(r.sandwich.available);
@@ -220,8 +243,10 @@ TEST_CASE("SearchWithIpopt: S2's follower with a bounded error of its d estimate
   for (const Vector2<double>& value : replayed.values) REQUIRE(value.norm() <= 0.02);
 }
 
-TEST_CASE("CalcSandwich: a certificate for the nominal run's bounds is broken by a current beyond them (negative control)",
-          "[checks][worst_case][follower]") {
+TEST_CASE(
+    "CalcSandwich: a certificate for the nominal run's bounds is broken by a current beyond them "
+    "(negative control)",
+    "[checks][worst_case][follower]") {
   WorstCaseRequest request;
   request.config = FollowerWindow(20.0, 5);
   request.config.bound = 0.3;
@@ -246,7 +271,8 @@ TEST_CASE("CalcSandwich: a certificate for the nominal run's bounds is broken by
   if (!measured.available) REQUIRE_THAT(measured.reason, Catch::Contains("did not pass"));
 }
 
-TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors", "[checks][worst_case][follower]") {
+TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors",
+          "[checks][worst_case][follower]") {
   const Scenario s2 = MakeBuiltinScenario("S2");
   auto message = [](const Scenario& s, const WorstCaseConfig& c) {
     try {
@@ -264,9 +290,11 @@ TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors", 
   c.signal = PerturbationSchedule::Kind::kNone;
   REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.signal = none"));
   c.manoeuvre = {0.5, 0.02};  // the mission speed
-  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre.speed = 0.5") && Catch::Contains("mission speed"));
+  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre.speed = 0.5") &&
+                                   Catch::Contains("mission speed"));
   c.manoeuvre = {0.1, 0.0};
-  REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre") && Catch::Contains("both bounds > 0"));
+  REQUIRE_THAT(message(s2, c),
+               Catch::Contains("worst_case.manoeuvre") && Catch::Contains("both bounds > 0"));
   c.manoeuvre = {0.1, -0.01};
   REQUIRE_THAT(message(s2, c), Catch::Contains("worst_case.manoeuvre.rate = -0.01"));
   c = FollowerWindow();
@@ -276,13 +304,16 @@ TEST_CASE("ValidateWorstCaseConfig: followers and manoeuvres get clear errors", 
   const Scenario s3 = MakeBuiltinScenario("S3");
   c = FollowerWindow();
   c.vehicle = "v3";
-  REQUIRE_THAT(message(s3, c), Catch::Contains("worst_case.vehicle = \"v3\"") && Catch::Contains("relay"));
+  REQUIRE_THAT(message(s3, c),
+               Catch::Contains("worst_case.vehicle = \"v3\"") && Catch::Contains("relay"));
   c.vehicle = "v4";  // ranges
   REQUIRE_THAT(message(s3, c), Catch::Contains("worst_case.vehicle = \"v4\""));
 }
 
-TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current and estimate error are validated and written to scenario files",
-          "[checks][worst_case][follower][sim]") {
+TEST_CASE(
+    "PerturbationSchedule: a leader manoeuvre and a follower's current and estimate error are "
+    "validated and written to scenario files",
+    "[checks][worst_case][follower][sim]") {
   Scenario s = MakeBuiltinScenario("S2");
   PerturbationSchedule& m = s.vehicles[0].perturbation;
   m.start = 10.0;
@@ -303,13 +334,15 @@ TEST_CASE("PerturbationSchedule: a leader manoeuvre and a follower's current and
   REQUIRE(round_trip.vehicles[1].perturbation.values == f.values);
   Scenario bad = s;
   bad.vehicles[0].perturbation.manoeuvre[1](1) = NAN;
-  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[0].perturbation.manoeuvre[1][1]"));
+  REQUIRE_THROWS_WITH(ValidateScenario(bad),
+                      Catch::Contains("vehicles[0].perturbation.manoeuvre[1][1]"));
   // A follower's estimate error (its d_hat) is accepted and written too; a manoeuvre is a leader's.
   Scenario estimate = s;
   estimate.vehicles[1].perturbation.kind = PerturbationSchedule::Kind::kEstimateError;
   ValidateScenario(estimate);
-  REQUIRE(io::ParseScenarioYaml(io::EmitScenarioYaml(estimate), "emitted").vehicles[1].perturbation.kind ==
-          PerturbationSchedule::Kind::kEstimateError);
+  REQUIRE(io::ParseScenarioYaml(io::EmitScenarioYaml(estimate), "emitted")
+              .vehicles[1]
+              .perturbation.kind == PerturbationSchedule::Kind::kEstimateError);
   bad = s;
   bad.vehicles[1].perturbation.manoeuvre = {{0.1, 0.0}};
   REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[1].perturbation.kind"));

@@ -48,13 +48,15 @@ struct LinearSystem {
   int num_steps() const { return steps; }
   int Block(int k) const { return k < steps ? k / steps_per_interval : -1; }
   template <typename S>
-  Eigen::Matrix<S, 2, 1> Rate(const Eigen::Matrix<S, 2, 1>& x, const Eigen::Matrix<S, 2, 1>& w) const {
+  Eigen::Matrix<S, 2, 1> Rate(const Eigen::Matrix<S, 2, 1>& x,
+                              const Eigen::Matrix<S, 2, 1>& w) const {
     const S a = S(A(0, 0) * x(0)) + S(A(0, 1) * x(1));
     const S b = S(A(1, 0) * x(0)) + S(A(1, 1) * x(1));
     return Eigen::Matrix<S, 2, 1>(S(a + w(0)), S(b + w(1)));
   }
   template <typename S>
-  Eigen::Matrix<S, 2, 1> Step(int, const Eigen::Matrix<S, 2, 1>& x, const Eigen::Matrix<S, 2, 1>& w) const {
+  Eigen::Matrix<S, 2, 1> Step(int, const Eigen::Matrix<S, 2, 1>& x,
+                              const Eigen::Matrix<S, 2, 1>& w) const {
     using X = Eigen::Matrix<S, 2, 1>;
     const X k1 = Rate<S>(x, w);
     const X k2 = Rate<S>(X(x + k1 * (dt / 2)), w);
@@ -87,7 +89,8 @@ class LinearProblem : public SampledProblem {
     std::vector<Eigen::Vector2d> states;
     AdjointTrajectory<2, 2>::Forward(sys_, Eigen::Vector2d::Zero(), Blocks(p), &states, g);
   }
-  Eigen::VectorXd WeightedGradient(const Eigen::VectorXd& p, const SampleWeights& c) const override {
+  Eigen::VectorXd WeightedGradient(const Eigen::VectorXd& p,
+                                   const SampleWeights& c) const override {
     std::vector<Eigen::Vector2d> grad;
     Eigen::Vector2d grad_x0;
     AdjointTrajectory<2, 2>::Gradient(sys_, Eigen::Vector2d::Zero(), Blocks(p), c, &grad, &grad_x0);
@@ -95,8 +98,8 @@ class LinearProblem : public SampledProblem {
     for (std::size_t j = 0; j < grad.size(); ++j) out.segment<2>(2 * static_cast<int>(j)) = grad[j];
     return out;
   }
-  // The continuous-time worst case: w_j = b h_j / |h_j| with h_j = Int_{interval j} e^{A^T (T - s)} c ds
-  // = A^-T (e^{A^T (T - s_j)} - e^{A^T (T - s_{j+1})}) c, and the value b sum_j |h_j|.
+  // The continuous-time worst case: w_j = b h_j / |h_j| with h_j = Int_{interval j} e^{A^T (T - s)}
+  // c ds = A^-T (e^{A^T (T - s_j)} - e^{A^T (T - s_{j+1})}) c, and the value b sum_j |h_j|.
   double ClosedFormWorst() const {
     const double T = sys_.steps * sys_.dt;
     const double len = sys_.steps_per_interval * sys_.dt;
@@ -122,7 +125,8 @@ class LinearProblem : public SampledProblem {
   ParameterSpace space_;
 };
 
-TEST_CASE("VehicleWindowProblem: the integrator reproduces Simulate on S1", "[checks][worst_case]") {
+TEST_CASE("VehicleWindowProblem: the integrator reproduces Simulate on S1",
+          "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   for (const PerturbationSchedule::Kind kind :
        {PerturbationSchedule::Kind::kEstimateError, PerturbationSchedule::Kind::kCurrent}) {
@@ -138,19 +142,22 @@ TEST_CASE("VehicleWindowProblem: the integrator reproduces Simulate on S1", "[ch
     static const char* kState[] = {"x", "y", "psi", "u", "v", "r"};
     for (int i = 0; i < 6; ++i) {
       const std::vector<double>& column = sim.Column(std::string("medusa/") + kState[i]);
-      for (std::size_t k = 0; k < traj.t.size(); ++k) worst = std::max(worst, std::abs(column[first + k] - traj.x[k](i)));
+      for (std::size_t k = 0; k < traj.t.size(); ++k)
+        worst = std::max(worst, std::abs(column[first + k] - traj.x[k](i)));
     }
     REQUIRE(worst < 1e-10);
     std::vector<double> g;
     problem.Samples(p, &g);
-    REQUIRE(problem.ObjectiveFromSimulation(sim) == Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-12));
+    REQUIRE(problem.ObjectiveFromSimulation(sim) ==
+            Approx(*std::max_element(g.begin(), g.end())).epsilon(1e-12));
   }
 }
 
-TEST_CASE("VehicleWindowProblem: the adjoint gradient matches central differences", "[checks][worst_case]") {
+TEST_CASE("VehicleWindowProblem: the adjoint gradient matches central differences",
+          "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
-  for (const WorstCaseObjective objective :
-       {WorstCaseObjective::kPeak, WorstCaseObjective::kFinal, WorstCaseObjective::kLyapunovMargin}) {
+  for (const WorstCaseObjective objective : {WorstCaseObjective::kPeak, WorstCaseObjective::kFinal,
+                                             WorstCaseObjective::kLyapunovMargin}) {
     WorstCaseConfig c = ShortWindow();
     c.objective = objective;
     c.signal = objective == WorstCaseObjective::kFinal ? PerturbationSchedule::Kind::kCurrent
@@ -170,17 +177,21 @@ TEST_CASE("VehicleWindowProblem: the adjoint gradient matches central difference
       plus(i) += h;
       minus(i) -= h;
       const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
-                         EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) / (2 * h);
+                         EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
+                        (2 * h);
       INFO("parameter " << i << " objective " << ToString(objective));
-      REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + grad.cwiseAbs().maxCoeff())).epsilon(1e-4));
+      REQUIRE(grad(i) ==
+              Approx(fd).margin(1e-6 * (1.0 + grad.cwiseAbs().maxCoeff())).epsilon(1e-4));
     }
     const double fd_tau = (EvaluatePeakInterpolant(problem, p, tau + 1e-5, nullptr, nullptr) -
-                           EvaluatePeakInterpolant(problem, p, tau - 1e-5, nullptr, nullptr)) / 2e-5;
+                           EvaluatePeakInterpolant(problem, p, tau - 1e-5, nullptr, nullptr)) /
+                          2e-5;
     REQUIRE(grad_tau == Approx(fd_tau).epsilon(1e-4).margin(1e-8));
   }
 }
 
-TEST_CASE("VehicleWindowProblem: gradients with respect to an initial-condition box", "[checks][worst_case]") {
+TEST_CASE("VehicleWindowProblem: gradients with respect to an initial-condition box",
+          "[checks][worst_case]") {
   Scenario s1 = MakeBuiltinScenario("S1");
   WorstCaseConfig c;
   c.start = 0.0;
@@ -197,7 +208,8 @@ TEST_CASE("VehicleWindowProblem: gradients with respect to an initial-condition 
     plus(i) += 1e-6;
     minus(i) -= 1e-6;
     const double fd = (EvaluateObjective(problem, ObjectiveForm::kFinal, plus) -
-                       EvaluateObjective(problem, ObjectiveForm::kFinal, minus)) / 2e-6;
+                       EvaluateObjective(problem, ObjectiveForm::kFinal, minus)) /
+                      2e-6;
     REQUIRE(grad(i) == Approx(fd).epsilon(1e-5).margin(1e-8));
   }
   // The replay starts from the offset initial state.
@@ -205,7 +217,8 @@ TEST_CASE("VehicleWindowProblem: gradients with respect to an initial-condition 
   REQUIRE(replay.vehicles[0].initial(0) == s1.vehicles[0].initial(0) + p(10));
 }
 
-TEST_CASE("CatmullRomWeights: interpolates at the samples and is C1 between them", "[checks][worst_case]") {
+TEST_CASE("CatmullRomWeights: interpolates at the samples and is C1 between them",
+          "[checks][worst_case]") {
   SampleWeights c, dc;
   CatmullRomWeights(10, 3.0, &c, &dc);
   double at_knot = 0.0;
@@ -222,7 +235,8 @@ TEST_CASE("CatmullRomWeights: interpolates at the samples and is C1 between them
   REQUIRE(value(5.0 - 1e-12, true) == Approx(value(5.0, true)).epsilon(1e-9));
 }
 
-TEST_CASE("SearchWithIpopt: finds the closed-form worst case of a linear problem", "[checks][worst_case]") {
+TEST_CASE("SearchWithIpopt: finds the closed-form worst case of a linear problem",
+          "[checks][worst_case]") {
   const LinearProblem problem(8, 1.0);
   SearchOptions options;
   options.form = ObjectiveForm::kFinal;
@@ -234,7 +248,8 @@ TEST_CASE("SearchWithIpopt: finds the closed-form worst case of a linear problem
   REQUIRE(result.starts.size() == 2);
   REQUIRE(result.objective == Approx(problem.ClosedFormWorst()).epsilon(1e-6));
   // The worst signal is on the boundary of every interval's ball.
-  for (int j = 0; j < 8; ++j) REQUIRE(std::hypot(result.worst(2 * j), result.worst(2 * j + 1)) == Approx(1.0).epsilon(1e-6));
+  for (int j = 0; j < 8; ++j)
+    REQUIRE(std::hypot(result.worst(2 * j), result.worst(2 * j + 1)) == Approx(1.0).epsilon(1e-6));
   // And random search, on many more evaluations, stays below it.
   const SearchResult random = RandomSearch(problem, ObjectiveForm::kFinal, 0.0, 5, 2000);
   REQUIRE(random.objective < result.objective);
@@ -242,7 +257,8 @@ TEST_CASE("SearchWithIpopt: finds the closed-form worst case of a linear problem
 
 // Issue 15's mutation survivor: with the objective's gradient negated, Ipopt minimised and the
 // vertex steps or the screening hid it. Without either, every start must climb.
-TEST_CASE("SearchWithIpopt: every start climbs from its initial value without vertex steps", "[checks][worst_case]") {
+TEST_CASE("SearchWithIpopt: every start climbs from its initial value without vertex steps",
+          "[checks][worst_case]") {
   SearchOptions options;
   options.form = ObjectiveForm::kFinal;
   options.starts = 3;
@@ -267,7 +283,8 @@ TEST_CASE("SearchWithIpopt: every start climbs from its initial value without ve
   }
 }
 
-TEST_CASE("SearchWithIpopt: a seeded screening starts the seeded starts at its best points", "[checks][worst_case]") {
+TEST_CASE("SearchWithIpopt: a seeded screening starts the seeded starts at its best points",
+          "[checks][worst_case]") {
   const LinearProblem problem(4, 1.0);
   SearchOptions options;
   options.form = ObjectiveForm::kFinal;
@@ -299,13 +316,16 @@ TEST_CASE("SearchWithIpopt: a seeded screening starts the seeded starts at its b
   REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options), Catch::Contains("screening_samples"));
   options.screening_samples = 0;
   options.screening_fraction = 0.95;
-  REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options), Catch::Contains("screening_fraction = 0.95"));
+  REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options),
+                      Catch::Contains("screening_fraction = 0.95"));
   options.screening_fraction = std::nan("");
   REQUIRE_THROWS_WITH(SearchWithIpopt(problem, options), Catch::Contains("screening_fraction"));
 }
 
-TEST_CASE("SearchWithIpopt: on S1 with a bound on the d-estimate error it beats random search and stays under the certificate",
-          "[checks][worst_case]") {
+TEST_CASE(
+    "SearchWithIpopt: on S1 with a bound on the d-estimate error it beats random search and stays "
+    "under the certificate",
+    "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   WorstCaseRequest request;
   request.config.start = 60.0;
@@ -317,7 +337,8 @@ TEST_CASE("SearchWithIpopt: on S1 with a bound on the d-estimate error it beats 
   request.search.max_iterations = 40;
   request.random_samples = 400;
   const WorstCaseReport r = RunWorstCase(s1, request);
-  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal " << r.nominal_objective);
+  INFO("ipopt " << r.objective << " random " << r.random_objective << " nominal "
+                << r.nominal_objective);
   REQUIRE(r.objective > r.nominal_objective);
   REQUIRE(r.objective >= r.random_objective);
   REQUIRE(r.sandwich.available);
@@ -327,12 +348,14 @@ TEST_CASE("SearchWithIpopt: on S1 with a bound on the d-estimate error it beats 
   REQUIRE_FALSE(r.sandwich.counterexample);
   REQUIRE(r.replay_objective == Approx(r.objective).epsilon(1e-12));
   // Every value of the worst signal respects the bound.
-  for (const Vector2<double>& value : r.replay.vehicles[0].perturbation.values) REQUIRE(value.norm() <= 0.02);
+  for (const Vector2<double>& value : r.replay.vehicles[0].perturbation.values)
+    REQUIRE(value.norm() <= 0.02);
 }
 
 // The documented run (docs/worst-case.md): 80 parameters over 60 s, 4 starts. About 20 s.
 // ./shoal_tests "[.slow][worst_case]"
-TEST_CASE("SearchWithIpopt: the full S1 problem, 80 parameters over 60 s", "[.slow][checks][worst_case]") {
+TEST_CASE("SearchWithIpopt: the full S1 problem, 80 parameters over 60 s",
+          "[.slow][checks][worst_case]") {
   WorstCaseRequest request;
   request.search.starts = 4;
   request.search.budget_s = 120.0;
@@ -370,7 +393,8 @@ TEST_CASE("ValidateWorstCaseConfig: bad configurations get clear errors", "[chec
   REQUIRE_THAT(message(c), Catch::Contains("worst_case.bound = -0.1") && Catch::Contains("> 0"));
   c = {};
   c.vehicle = "nemo";
-  REQUIRE_THAT(message(c), Catch::Contains("worst_case.vehicle = \"nemo\"") && Catch::Contains("medusa"));
+  REQUIRE_THAT(message(c),
+               Catch::Contains("worst_case.vehicle = \"nemo\"") && Catch::Contains("medusa"));
   c = {};
   c.intervals = 0;
   REQUIRE_THAT(message(c), Catch::Contains("worst_case.intervals = 0"));
@@ -389,7 +413,8 @@ TEST_CASE("ValidateWorstCaseConfig: bad configurations get clear errors", "[chec
   // (worst_case_follower_test.cpp has the follower cases.)
 }
 
-TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario files", "[checks][worst_case][sim]") {
+TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario files",
+          "[checks][worst_case][sim]") {
   Scenario s = MakeBuiltinScenario("S1");
   PerturbationSchedule& p = s.vehicles[0].perturbation;
   p.kind = PerturbationSchedule::Kind::kCurrent;
@@ -406,27 +431,35 @@ TEST_CASE("PerturbationSchedule: validated, replayed and written to scenario fil
   REQUIRE(round_trip.vehicles[0].perturbation.interval == p.interval);
   Scenario bad = s;
   bad.vehicles[0].perturbation.interval = 0.015;
-  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[0].perturbation.interval = 0.015"));
+  REQUIRE_THROWS_WITH(ValidateScenario(bad),
+                      Catch::Contains("vehicles[0].perturbation.interval = 0.015"));
   bad = s;
   bad.vehicles[0].perturbation.values = {};
   REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[0].perturbation.values"));
   bad = s;
   bad.vehicles[0].perturbation.values[1](0) = NAN;
-  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("vehicles[0].perturbation.values[1][0]"));
-  REQUIRE_THROWS_WITH(io::ParseScenarioYaml("name: x\nmission: {segments: [{line: 10}]}\nvehicles:\n  - name: a\n"
-                                            "    perturbation: {kind: wind, values: [[0, 0]]}\n",
-                                            "bad.yaml"),
-                      Catch::Contains("perturbation.kind") && Catch::Contains("estimate-error"));
+  REQUIRE_THROWS_WITH(ValidateScenario(bad),
+                      Catch::Contains("vehicles[0].perturbation.values[1][0]"));
+  REQUIRE_THROWS_WITH(
+      io::ParseScenarioYaml("name: x\nmission: {segments: [{line: 10}]}\nvehicles:\n  - name: a\n"
+                            "    perturbation: {kind: wind, values: [[0, 0]]}\n",
+                            "bad.yaml"),
+      Catch::Contains("perturbation.kind") && Catch::Contains("estimate-error"));
   // No perturbation: the run is bit for bit the nominal one.
   Scenario none = MakeBuiltinScenario("S1");
   none.duration = 20.0;
   Scenario zero = none;
-  zero.vehicles[0].perturbation = {PerturbationSchedule::Kind::kEstimateError, 0.0, 1.0, std::vector<Vector2<double>>(20, Vector2<double>::Zero()), {}};
+  zero.vehicles[0].perturbation = {PerturbationSchedule::Kind::kEstimateError,
+                                   0.0,
+                                   1.0,
+                                   std::vector<Vector2<double>>(20, Vector2<double>::Zero()),
+                                   {}};
   REQUIRE(Simulate(none).columns == Simulate(zero).columns);
 }
 
-TEST_CASE("CalcSandwich: a leader whose d_hat ignores the current is certified for the d - d_hat it has",
-          "[checks][worst_case]") {
+TEST_CASE(
+    "CalcSandwich: a leader whose d_hat ignores the current is certified for the d - d_hat it has",
+    "[checks][worst_case]") {
   // Issue 15's reproduction: target-velocity d_hat in a 0.1 m/s current, an estimate-error signal
   // bounded by 0.01 m/s. The certificate's d_tilde must cover the 0.1 m/s the vehicle ignores.
   Scenario s1 = MakeBuiltinScenario("S1");
@@ -446,16 +479,20 @@ TEST_CASE("CalcSandwich: a leader whose d_hat ignores the current is certified f
   // An exact d_hat keeps the signal's bound.
   Scenario exact = MakeBuiltinScenario("S1");
   const VehicleWindowProblem exact_problem(exact, c);
-  const WindowTrajectory exact_zero = exact_problem.Trajectory(Eigen::VectorXd::Zero(exact_problem.num_parameters()));
-  REQUIRE(CalcSandwich(exact_problem, exact_zero, exact_zero.e_prime_norm.back()).d_tilde_bound == 0.01);
+  const WindowTrajectory exact_zero =
+      exact_problem.Trajectory(Eigen::VectorXd::Zero(exact_problem.num_parameters()));
+  REQUIRE(CalcSandwich(exact_problem, exact_zero, exact_zero.e_prime_norm.back()).d_tilde_bound ==
+          0.01);
 }
 
 // Issue 20, part 5: the gradient's step Jacobians, the screening and the random search run on
 // threads; every result is the same bit for bit whatever the count.
-TEST_CASE("VehicleWindowProblem: the gradient on two threads is the gradient on one, bit for bit", "[checks][worst_case]") {
+TEST_CASE("VehicleWindowProblem: the gradient on two threads is the gradient on one, bit for bit",
+          "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   WorstCaseConfig c = ShortWindow();
-  c.signal = GENERATE(PerturbationSchedule::Kind::kEstimateError, PerturbationSchedule::Kind::kCurrent);
+  c.signal =
+      GENERATE(PerturbationSchedule::Kind::kEstimateError, PerturbationSchedule::Kind::kCurrent);
   VehicleWindowProblem problem(s1, c);
   const Eigen::VectorXd p = SeededPoint(problem.space(), 5);
   const SampleWeights weights = {{problem.num_steps() / 3, 0.7}, {problem.num_steps(), 1.0}};
@@ -472,7 +509,8 @@ TEST_CASE("VehicleWindowProblem: the gradient on two threads is the gradient on 
   REQUIRE(problem.threads() == 1);
 }
 
-TEST_CASE("RandomSearch and the screening on two threads find what they find on one", "[checks][worst_case]") {
+TEST_CASE("RandomSearch and the screening on two threads find what they find on one",
+          "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   const VehicleWindowProblem problem(s1, ShortWindow());
   // 37 signals: batches of 16 and a partial one.

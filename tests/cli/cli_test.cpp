@@ -27,8 +27,6 @@ using testing::TempDir;
 
 const std::string kCorpus = std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenarios/";
 
-
-
 std::string Quote(const std::string& arg) {
   std::string out = "'";
   for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -75,12 +73,13 @@ std::string FirstDifference(const std::string& a, const std::string& b) {
 }
 
 std::size_t CountEntries(const fs::path& dir) {
-  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
 }
 
-const std::vector<std::string> kOutputFiles = {"timeseries.csv", "summary.json",       "scenario.yaml",
-                                               "trajectory.svg", "tracking_error.svg", "speeds.svg",
-                                               "yaw_rate.svg"};
+const std::vector<std::string> kOutputFiles = {
+    "timeseries.csv",     "summary.json", "scenario.yaml", "trajectory.svg",
+    "tracking_error.svg", "speeds.svg",   "yaw_rate.svg"};
 
 TEST_CASE("Cli: `shoal scenarios` lists S1", "[cli]") {
   TempDir scratch;
@@ -93,7 +92,8 @@ TEST_CASE("Cli: `shoal scenarios` lists S1", "[cli]") {
   }
 }
 
-TEST_CASE("Cli: `shoal simulate S1` writes the time series, summary, scenario and figures", "[cli]") {
+TEST_CASE("Cli: `shoal simulate S1` writes the time series, summary, scenario and figures",
+          "[cli]") {
   TempDir scratch;
   const std::string out = scratch / "run";
   const Run run = Shoal({"simulate", "S1", "--out", out, "--set", "duration=10"}, scratch);
@@ -136,13 +136,15 @@ TEST_CASE("Cli: --print-scenario writes a scenario that parses back to the same 
     const Scenario printed = ParseScenarioYaml(run.out, "stdout");
     REQUIRE(printed.vehicles[0].outer.n == 4.0);
     REQUIRE(printed.mission.speed == 0.3);
-    REQUIRE(EmitScenarioYaml(printed) ==
-            EmitScenarioYaml(LoadScenario("S1", {"vehicles[0].controller.n=4", "mission.speed=0.3"})));
+    REQUIRE(
+        EmitScenarioYaml(printed) ==
+        EmitScenarioYaml(LoadScenario("S1", {"vehicles[0].controller.n=4", "mission.speed=0.3"})));
     REQUIRE_FALSE(fs::exists(out));
   }
 }
 
-TEST_CASE("Cli: a bad scenario file exits with code 2, names file:line and writes nothing", "[cli]") {
+TEST_CASE("Cli: a bad scenario file exits with code 2, names file:line and writes nothing",
+          "[cli]") {
   TempDir scratch;
   const std::string bad = scratch / "bad.yaml";
   fs::copy_file(kCorpus + "bad_n_zero.yaml", bad);
@@ -150,7 +152,8 @@ TEST_CASE("Cli: a bad scenario file exits with code 2, names file:line and write
     const std::string out = scratch / "run";
     const Run run = Shoal({"simulate", bad, "--out", out}, scratch);
     REQUIRE(run.code == 2);
-    REQUIRE_THAT(run.err, Catch::Contains(bad + ":19: vehicles[0].controller.n = 0: must be finite and > 0"));
+    REQUIRE_THAT(run.err, Catch::Contains(
+                              bad + ":19: vehicles[0].controller.n = 0: must be finite and > 0"));
     REQUIRE(run.out.empty());
     REQUIRE_FALSE(fs::exists(out));
   }
@@ -182,11 +185,15 @@ TEST_CASE("Cli: bad input is exit code 2 with a message, never an internal error
       {{"simulate", "S1", "--out", out, "--set", "vehicles[0].controller.n=0"},
        "--set vehicles[0].controller.n=0: vehicles[0].controller.n = 0"},
       {{"simulate", "S1", "--out", out, "--set", "duration"}, "--set duration: expected key=value"},
-      {{"simulate", "S1", "--out", out, "--set", "vehicles[7].name=x"}, "vehicles[7] does not exist"},
-      {{"simulate", "S1", "--out", out, "--set", "name.x.y=1"}, "--set name.x.y=1: name is not a mapping"},
+      {{"simulate", "S1", "--out", out, "--set", "vehicles[7].name=x"},
+       "vehicles[7] does not exist"},
+      {{"simulate", "S1", "--out", out, "--set", "name.x.y=1"},
+       "--set name.x.y=1: name is not a mapping"},
       {{"simulate", (scratch.path() / "missing.yaml").string(), "--out", out},
-       "missing.yaml: not a built-in scenario and no such scenario file; the built-ins are S1 (tt-lawnmower)"},
-      {{"simulate", "S9", "--out", out}, "S9: not a built-in scenario and no such scenario file; the built-ins are S1"},
+       "missing.yaml: not a built-in scenario and no such scenario file; the built-ins are S1 "
+       "(tt-lawnmower)"},
+      {{"simulate", "S9", "--out", out},
+       "S9: not a built-in scenario and no such scenario file; the built-ins are S1"},
       // A folder is a file name that exists but cannot be read as a scenario.
       {{"simulate", scratch.path().string(), "--out", out}, "cannot read the scenario file"},
       {{"simulate"}, "scenario"},
@@ -206,19 +213,22 @@ TEST_CASE("Cli: the usage line names shoal and --version prints the version", "[
   TempDir scratch;
   const Run version = Shoal({"--version"}, scratch);
   REQUIRE(version.code == 0);
-  REQUIRE_THAT(version.out + version.err, Catch::Contains(std::string("shoal ") + shoal::Version()));
+  REQUIRE_THAT(version.out + version.err,
+               Catch::Contains(std::string("shoal ") + shoal::Version()));
   const Run help = Shoal({"--help"}, scratch);
   REQUIRE(help.code == 0);
   REQUIRE_THAT(help.out, Catch::Contains("Usage: shoal [OPTIONS] SUBCOMMAND"));
 }
 
-TEST_CASE("Cli: replaying the written scenario.yaml reproduces timeseries.csv bit for bit", "[cli]") {
+TEST_CASE("Cli: replaying the written scenario.yaml reproduces timeseries.csv bit for bit",
+          "[cli]") {
   TempDir scratch;
   for (const std::vector<std::string>& first :
        {std::vector<std::string>{"S1", "--set", "duration=10", "--set", "current=[0.05, -0.1]"},
         // Angles in degrees that are not multiples of 90 must replay exactly too.
-        std::vector<std::string>{kCorpus + "good_heading_surge.yaml", "--set", "mission.course_deg=33.3",
-                                 "--set", "mission.segments[0].arc.angle_deg=-77.7", "--set",
+        std::vector<std::string>{kCorpus + "good_heading_surge.yaml", "--set",
+                                 "mission.course_deg=33.3", "--set",
+                                 "mission.segments[0].arc.angle_deg=-77.7", "--set",
                                  "vehicles[1].initial.psi_deg=-171.7"}}) {
     DYNAMIC_SECTION(first.front()) {
       const std::string a = scratch / "a";
@@ -236,7 +246,8 @@ TEST_CASE("Cli: replaying the written scenario.yaml reproduces timeseries.csv bi
       REQUIRE(csv_a.size() > 1000);
       for (const char* file : {"timeseries.csv", "summary.json", "scenario.yaml"}) {
         INFO("file " << file);
-        REQUIRE(FirstDifference(ReadText(fs::path(a) / file), ReadText(fs::path(b) / file)).empty());
+        REQUIRE(
+            FirstDifference(ReadText(fs::path(a) / file), ReadText(fs::path(b) / file)).empty());
       }
       // And a second run of the same command writes the same bytes again.
       const Run run_c = Shoal({"simulate", a + "/scenario.yaml", "--out", b}, scratch);

@@ -36,22 +36,29 @@ std::string Row(const std::string& md, const std::string& label) {
 }
 
 // A reduced configuration: one tune box without refinement, one short Ipopt start, no S4.
-const char* kReduced = "--realism none --tune-refinements 0 --worst-starts 1 --worst-iterations 3 --worst-intervals 10 --threads 2";
+const char* kReduced =
+    "--realism none --tune-refinements 0 --worst-starts 1 --worst-iterations 3 --worst-intervals "
+    "10 --threads 2";
 
-TEST_CASE("ReportCli: the report has a table per stage, every figure, and the numbers of the stages' files",
-          "[cli][report]") {
+TEST_CASE(
+    "ReportCli: the report has a table per stage, every figure, and the numbers of the stages' "
+    "files",
+    "[cli][report]") {
   const shoal::testing::TempDir tmp("shoal_report");
   const fs::path out = tmp.path() / "out";
-  REQUIRE(RunShoal("report --out '" + out.string() + "' " + kReduced, tmp.path() / "report.log") == 0);
+  REQUIRE(RunShoal("report --out '" + out.string() + "' " + kReduced, tmp.path() / "report.log") ==
+          0);
   const std::string md = ReadText(out / "report.md");
-  for (const char* heading : {"## The thesis's gains against the tuned gains", "## 1. Simulation: S3",
-                              "## 2. Simulation with the Ch. 6 realism: none", "## 3. Certificates", "## 4. Worst case",
-                              "## 5. Geometry", "## 6. Tune", "## 7. The tuned scenario in simulation", "## Reproduce"}) {
+  for (const char* heading :
+       {"## The thesis's gains against the tuned gains", "## 1. Simulation: S3",
+        "## 2. Simulation with the Ch. 6 realism: none", "## 3. Certificates", "## 4. Worst case",
+        "## 5. Geometry", "## 6. Tune", "## 7. The tuned scenario in simulation", "## Reproduce"}) {
     INFO(heading);
     REQUIRE(md.find(heading) != std::string::npos);
   }
   // The Ch. 6 scenario that is not built in is skipped, in words.
-  REQUIRE(md.find("Skipped: none (the sea-trial scenario with the Ch. 6 realism) is not a built-in scenario") != std::string::npos);
+  REQUIRE(md.find("Skipped: none (the sea-trial scenario with the Ch. 6 realism) is not a built-in "
+                  "scenario") != std::string::npos);
   // No wall time in the report (it is the same bytes on every run).
   REQUIRE(md.find("seconds") == std::string::npos);
 
@@ -62,20 +69,26 @@ TEST_CASE("ReportCli: the report has a table per stage, every figure, and the nu
   REQUIRE(cmp["tune_bound_e"]["thesis"] == tune["scenario_gains"]["bound_e"]);
   REQUIRE(cmp["tune_bound_e"]["tuned"] == tune["chosen"]["box"]["bound_e"]);
   REQUIRE(cmp["k"]["tuned"] == tune["chosen"]["k"]);
-  const std::string bound_row = Row(md, "certified \\|e\\| bound, input bounds measured with the thesis's gains");
+  const std::string bound_row =
+      Row(md, "certified \\|e\\| bound, input bounds measured with the thesis's gains");
   // One input-bound policy: tune's bound for the thesis's gains is certify's, widened only by the
   // tuned box's deltas (-0.0201 to -0.0199 against -0.02).
-  REQUIRE(cmp["tune_bound_e"]["thesis"].get<double>() >= cmp["certify_bound_e"]["thesis"].get<double>());
-  REQUIRE(cmp["tune_bound_e"]["thesis"].get<double>() <= 1.01 * cmp["certify_bound_e"]["thesis"].get<double>());
+  REQUIRE(cmp["tune_bound_e"]["thesis"].get<double>() >=
+          cmp["certify_bound_e"]["thesis"].get<double>());
+  REQUIRE(cmp["tune_bound_e"]["thesis"].get<double>() <=
+          1.01 * cmp["certify_bound_e"]["thesis"].get<double>());
   REQUIRE(bound_row.find("| " + Num(tune["scenario_gains"]["bound_e"].get<double>()) + " | " +
-                         Num(tune["chosen"]["box"]["bound_e"].get<double>()) + " |") != std::string::npos);
+                         Num(tune["chosen"]["box"]["bound_e"].get<double>()) + " |") !=
+          std::string::npos);
   const json geometry = ReadJson(out / "S3/geometry/geometry.json");
   const json tuned_geometry = ReadJson(out / "S3-tuned/geometry/geometry.json");
   REQUIRE(cmp["min_separation"]["thesis"] == geometry["separation"]["minimum"]["distance"]);
-  REQUIRE(cmp["certified_separation_margin"]["tuned"] == tuned_geometry["certified_separation"]["proof"]["certified_margin"]);
+  REQUIRE(cmp["certified_separation_margin"]["tuned"] ==
+          tuned_geometry["certified_separation"]["proof"]["certified_margin"]);
   const json worst = ReadJson(out / "S3/worst-case/worst.json");
   REQUIRE(cmp["worst_peak_e_prime"]["thesis"] == worst["objective"]["value"]);
-  REQUIRE(Row(md, "worst peak \\|e'\\| found (m)").find("| " + Num(worst["objective"]["value"].get<double>()) + " |") !=
+  REQUIRE(Row(md, "worst peak \\|e'\\| found (m)")
+              .find("| " + Num(worst["objective"]["value"].get<double>()) + " |") !=
           std::string::npos);
   // The certificate's bound, read back from the certificate file.
   const std::string cert = ReadText(out / "S3/certificates/v1-4.2.json");
@@ -99,16 +112,19 @@ TEST_CASE("ReportCli: the report has a table per stage, every figure, and the nu
   }
   REQUIRE(figures > 20);
   for (const fs::directory_entry& e : fs::directory_iterator(out / "S3")) {
-    if (e.path().extension() == ".svg") REQUIRE(md.find("(S3/" + e.path().filename().string() + ")") != std::string::npos);
+    if (e.path().extension() == ".svg")
+      REQUIRE(md.find("(S3/" + e.path().filename().string() + ")") != std::string::npos);
   }
 }
 
-TEST_CASE("ReportCli: a failing stage stops the report with a message naming the stage and its error",
-          "[cli][report][errors]") {
+TEST_CASE(
+    "ReportCli: a failing stage stops the report with a message naming the stage and its error",
+    "[cli][report][errors]") {
   const shoal::testing::TempDir tmp("shoal_report_fail");
   const fs::path out = tmp.path() / "out";
   // A tune box that reaches delta = 0: the tune stage exits 2.
-  REQUIRE(RunShoal("report --out '" + out.string() + "' --no-worst-case --tune-delta=-0.01,0.01 " + kReduced,
+  REQUIRE(RunShoal("report --out '" + out.string() + "' --no-worst-case --tune-delta=-0.01,0.01 " +
+                       kReduced,
                    tmp.path() / "report.log") == 1);
   const std::string log = ReadText(tmp.path() / "report.log");
   INFO(log);

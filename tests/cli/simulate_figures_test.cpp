@@ -50,7 +50,9 @@ void WriteCopiesOfS3(int copies, const fs::path& path) {
   WriteFileAtomically(path.string(), EmitScenarioYaml(s));
 }
 
-TEST_CASE("SimulateFigures: none writes no SVG, formation only the formation's, all every vehicle's", "[cli]") {
+TEST_CASE(
+    "SimulateFigures: none writes no SVG, formation only the formation's, all every vehicle's",
+    "[cli]") {
   TempDir scratch;
   const fs::path log = scratch.path() / "log.txt";
   const auto run = [&](const std::string& figures, const fs::path& out) {
@@ -65,7 +67,8 @@ TEST_CASE("SimulateFigures: none writes no SVG, formation only the formation's, 
   REQUIRE(fs::is_regular_file(scratch.path() / "none" / "timeseries.csv"));
   REQUIRE(fs::is_regular_file(scratch.path() / "none" / "summary.json"));
   run("formation", scratch.path() / "formation");
-  REQUIRE(Svgs(scratch.path() / "formation") == std::vector<std::string>{"formation.svg", "monitors-V.svg"});
+  REQUIRE(Svgs(scratch.path() / "formation") ==
+          std::vector<std::string>{"formation.svg", "monitors-V.svg"});
   run("all", scratch.path() / "all");
   const std::vector<std::string> all = Svgs(scratch.path() / "all");
   REQUIRE(all.size() == 2 + 5 * 5);
@@ -80,42 +83,51 @@ TEST_CASE("SimulateFigures: none writes no SVG, formation only the formation's, 
   }
 }
 
-TEST_CASE("SimulateFigures: above ten vehicles the default is the formation's figures, all adds every vehicle's",
-          "[cli]") {
+TEST_CASE(
+    "SimulateFigures: above ten vehicles the default is the formation's figures, all adds every "
+    "vehicle's",
+    "[cli]") {
   TempDir scratch;
   const fs::path scenario = scratch.path() / "copies.yaml";
   WriteCopiesOfS3(3, scenario);  // 15 vehicles
   const fs::path log = scratch.path() / "log.txt";
   const fs::path by_default = scratch.path() / "default";
-  int code = RunShoal("simulate '" + scenario.string() + "' --out '" + by_default.string() + "'", log);
+  int code =
+      RunShoal("simulate '" + scenario.string() + "' --out '" + by_default.string() + "'", log);
   INFO(ReadText(log));
   REQUIRE(code == 0);
   REQUIRE(Svgs(by_default) == std::vector<std::string>{"formation.svg", "monitors-V.svg"});
   const fs::path all = scratch.path() / "all";
-  code = RunShoal("simulate '" + scenario.string() + "' --figures all --out '" + all.string() + "'", log);
+  code = RunShoal("simulate '" + scenario.string() + "' --figures all --out '" + all.string() + "'",
+                  log);
   REQUIRE(code == 0);
   REQUIRE(Svgs(all).size() == 2 + 15 * 5);
   REQUIRE(ReadText(all / "formation.svg") == ReadText(by_default / "formation.svg"));
   REQUIRE(ReadText(all / "timeseries.csv") == ReadText(by_default / "timeseries.csv"));
 }
 
-TEST_CASE("SimulateFigures: a bad --figures value is exit code 2 naming the option, the value and the choices",
-          "[cli]") {
+TEST_CASE(
+    "SimulateFigures: a bad --figures value is exit code 2 naming the option, the value and the "
+    "choices",
+    "[cli]") {
   TempDir scratch;
   const fs::path log = scratch.path() / "log.txt";
   const fs::path out = scratch.path() / "run";
   for (const char* value : {"some", "All", "formation,all"}) {
     INFO(value);
-    const int code = RunShoal(std::string("simulate S1 --figures ") + value + " --out '" + out.string() + "'", log);
+    const int code = RunShoal(
+        std::string("simulate S1 --figures ") + value + " --out '" + out.string() + "'", log);
     const std::string text = ReadText(log);
     INFO(text);
     REQUIRE(code == 2);
-    REQUIRE_THAT(text, Catch::Contains("--figures = ") && Catch::Contains("must be one of none, formation, all"));
+    REQUIRE_THAT(text, Catch::Contains("--figures = ") &&
+                           Catch::Contains("must be one of none, formation, all"));
     REQUIRE_THAT(text, !Catch::Contains("internal error"));
     REQUIRE_FALSE(fs::exists(out));
   }
   REQUIRE(RunShoal("simulate S1 --figures some --out '" + out.string() + "'", log) == 2);
-  REQUIRE_THAT(ReadText(log), Catch::Contains("--figures = some: must be one of none, formation, all"));
+  REQUIRE_THAT(ReadText(log),
+               Catch::Contains("--figures = some: must be one of none, formation, all"));
   // Empty is not the default (issue 21: every option).
   REQUIRE(RunShoal("simulate S1 --figures '' --out '" + out.string() + "'", log) == 2);
   REQUIRE_THAT(ReadText(log), Catch::Contains("--figures = '': must not be empty"));

@@ -25,7 +25,8 @@ inline BandBox RandomBandBox(const proofs::ClosedLoopMode& mode) {
   BandBox b;
   for (std::size_t d = 0; d < 6; ++d) {
     const double reach = d < 5 ? 0.3 : 0.3 / mode.factor(5, 5);
-    const double centre = (d < 5 ? 0.0 : mode.centre(5)) + reach * (*rc::gen::inRange(-1000, 1000) / 1000.0);
+    const double centre =
+        (d < 5 ? 0.0 : mode.centre(5)) + reach * (*rc::gen::inRange(-1000, 1000) / 1000.0);
     const double half = reach * (*rc::gen::inRange(1, 200) / 1000.0);
     b.lo[d] = centre - half;
     b.hi[d] = centre + half;
@@ -36,7 +37,8 @@ inline BandBox RandomBandBox(const proofs::ClosedLoopMode& mode) {
 
 /// A point of the box, and its |z|^2 (the search cuts the box to |z|^2 <= level_hi: points beyond
 /// are not claimed).
-inline std::array<double, 6> RandomPointIn(const BandBox& b, const proofs::ClosedLoopMode& mode, double* z2) {
+inline std::array<double, 6> RandomPointIn(const BandBox& b, const proofs::ClosedLoopMode& mode,
+                                           double* z2) {
   std::array<double, 6> y{};
   *z2 = 0.0;
   for (std::size_t d = 0; d < 6; ++d) {

@@ -38,9 +38,37 @@ double FromBits(std::uint64_t bits) {
 
 TEST_CASE("FormatValue writes the bytes of the printf loop on special values", "[common][format]") {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  for (const double x : {0.0, -0.0, 1.0, -1.0, 0.1, 0.5, 1e-4, 1e-5, 0.0001234, 123456.0, 1234567.0, 1e15, 1e16, 1e17, 1e21,
-                         1e22, 1e300, 5e-324, -5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, 0.30000000000000004,
-                         1.0 / 3.0, 2.0 / 3.0, 100.0, 1e6, 999999.5, 9999995.0, 0.02, -0.02, 3.141592653589793}) {
+  for (const double x : {0.0,
+                         -0.0,
+                         1.0,
+                         -1.0,
+                         0.1,
+                         0.5,
+                         1e-4,
+                         1e-5,
+                         0.0001234,
+                         123456.0,
+                         1234567.0,
+                         1e15,
+                         1e16,
+                         1e17,
+                         1e21,
+                         1e22,
+                         1e300,
+                         5e-324,
+                         -5e-324,
+                         2.2250738585072014e-308,
+                         1.7976931348623157e308,
+                         0.30000000000000004,
+                         1.0 / 3.0,
+                         2.0 / 3.0,
+                         100.0,
+                         1e6,
+                         999999.5,
+                         9999995.0,
+                         0.02,
+                         -0.02,
+                         3.141592653589793}) {
     INFO(x);
     REQUIRE(FormatValue(x) == PrintfShortest(x));
   }
@@ -53,7 +81,8 @@ TEST_CASE("FormatValue writes the bytes of the printf loop on every binade", "[c
   // Powers of two and their neighbours, and the decimal-looking values k / 10^j near each.
   for (int e = -1074; e <= 1023; ++e) {
     const double x = std::ldexp(1.0, e);
-    for (const double y : {x, std::nextafter(x, 0.0), std::nextafter(x, INFINITY), -x, 3.0 * x, 0.7 * x}) {
+    for (const double y :
+         {x, std::nextafter(x, 0.0), std::nextafter(x, INFINITY), -x, 3.0 * x, 0.7 * x}) {
       if (!std::isfinite(y)) continue;
       INFO(y);
       REQUIRE(FormatValue(y) == PrintfShortest(y));
@@ -61,7 +90,9 @@ TEST_CASE("FormatValue writes the bytes of the printf loop on every binade", "[c
   }
 }
 
-TEST_CASE("FormatValue writes the bytes of the printf loop and reads back exactly on random doubles", "[common][format]") {
+TEST_CASE(
+    "FormatValue writes the bytes of the printf loop and reads back exactly on random doubles",
+    "[common][format]") {
   rc::prop("random bit patterns", [] {
     const double x = FromBits(*rc::gen::arbitrary<std::uint64_t>());
     const std::string s = FormatValue(x);
@@ -69,7 +100,8 @@ TEST_CASE("FormatValue writes the bytes of the printf loop and reads back exactl
     if (std::isfinite(x)) RC_ASSERT(std::strtod(s.c_str(), nullptr) == x);
   });
   rc::prop("values of the size a simulation writes", [] {
-    const double x = *rc::gen::inRange(-100000000, 100000000) * std::pow(10.0, *rc::gen::inRange(-12, 4));
+    const double x =
+        *rc::gen::inRange(-100000000, 100000000) * std::pow(10.0, *rc::gen::inRange(-12, 4));
     RC_ASSERT(FormatValue(x) == PrintfShortest(x));
   });
 }

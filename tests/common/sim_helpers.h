@@ -19,7 +19,8 @@ inline std::vector<SegmentSpan> Spans(const Scenario& s) {
   std::vector<SegmentSpan> out;
   for (std::size_t i = 0; i < m.segments().size(); ++i) {
     const Segment& seg = m.segments()[i];
-    out.push_back({static_cast<int>(i), seg.s_start / m.speed(), (seg.s_start + seg.length) / m.speed()});
+    out.push_back(
+        {static_cast<int>(i), seg.s_start / m.speed(), (seg.s_start + seg.length) / m.speed()});
   }
   return out;
 }

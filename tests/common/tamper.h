@@ -60,7 +60,8 @@ inline bool RecheckRejects(const std::string& text) {
 
 /// The tampering property, inside rc::prop: flipping a digit at a random position of `positions`
 /// (CertificateDigitPositions) that changes a stored value makes recheck (or parsing) fail.
-inline void CheckTamperingIsDetected(const std::string& text, const std::vector<std::size_t>& positions) {
+inline void CheckTamperingIsDetected(const std::string& text,
+                                     const std::vector<std::size_t>& positions) {
   const std::string edited = FlipDigit(text, *rc::gen::elementOf(positions));
   RC_PRE(ChangesTheFile(text, edited));
   RC_ASSERT(RecheckRejects(edited));
@@ -68,7 +69,8 @@ inline void CheckTamperingIsDetected(const std::string& text, const std::vector<
 
 /// Recheck of a certificate's text: empty when every claim rechecks, else the first mismatch.
 inline std::string RecheckText(const std::string& text) {
-  const proofs::RecheckResult r = proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "c.json"), "c.json");
+  const proofs::RecheckResult r =
+      proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "c.json"), "c.json");
   if (r.ok) return "";
   return r.mismatches.empty() ? std::string("recheck failed") : r.mismatches.front();
 }

@@ -10,7 +10,8 @@
 namespace shoal::testing {
 
 /// x as AutoDiff variables: x[i] has the unit derivative e_i of size x.size().
-inline Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> MakeAutoDiffVariables(const Eigen::VectorXd& x) {
+inline Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> MakeAutoDiffVariables(
+    const Eigen::VectorXd& x) {
   Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> out(x.size());
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     out(i) = AutoDiffXd(x(i), Eigen::VectorXd::Unit(x.size(), i));

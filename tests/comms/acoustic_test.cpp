@@ -14,8 +14,9 @@
 namespace shoal {
 namespace {
 
-TEST_CASE("Random: seeded streams repeat, differ between seeds and streams, and have the right moments",
-          "[comms][random]") {
+TEST_CASE(
+    "Random: seeded streams repeat, differ between seeds and streams, and have the right moments",
+    "[comms][random]") {
   Random a(42), b(42), c(43), d(DeriveSeed(42, 1));
   bool differ_seed = false;
   bool differ_stream = false;
@@ -39,7 +40,7 @@ TEST_CASE("Random: seeded streams repeat, differ between seeds and streams, and 
     REQUIRE(u < 1.0);
     uniform += u;
   }
-  REQUIRE(std::abs(sum / n) < 0.01);            // 4.5 standard errors
+  REQUIRE(std::abs(sum / n) < 0.01);  // 4.5 standard errors
   REQUIRE(std::abs(sum2 / n - 1.0) < 0.015);
   REQUIRE(std::abs(uniform / n - 0.5) < 0.003);
 }
@@ -78,7 +79,8 @@ TEST_CASE("Acoustic: quantisation, loss, bursts and validation", "[comms][acoust
   REQUIRE_THROWS_WITH(ValidateAcousticConfig(bad), Catch::Contains("shorter than the TDMA cycle"));
   bad = AcousticConfig{};
   bad.q_angle = -1.0;
-  REQUIRE_THROWS_WITH(ValidateAcousticConfig(bad), Catch::Contains("realism.acoustic.q_angle = -1"));
+  REQUIRE_THROWS_WITH(ValidateAcousticConfig(bad),
+                      Catch::Contains("realism.acoustic.q_angle = -1"));
 }
 
 TEST_CASE("Sensors: the surge from RPM inverts the drag at steady state (Remark 6)", "[sensors]") {
@@ -92,14 +94,16 @@ TEST_CASE("Sensors: the surge from RPM inverts the drag at steady state (Remark 
   REQUIRE(SurgeFromThrust(m, std::nan("")) == 0.0);
 }
 
-TEST_CASE("Sensors: USBL fixes grow noisier with range, outliers appear at their rate, ranges stay >= 0",
-          "[sensors]") {
+TEST_CASE(
+    "Sensors: USBL fixes grow noisier with range, outliers appear at their rate, ranges stay >= 0",
+    "[sensors]") {
   SensorConfig c;
   Random rng(3);
   auto spread = [&](double range) {
     double sum2 = 0.0;
     for (int i = 0; i < 4000; ++i) {
-      const RelativeFix f = MeasureUsbl(Vector2<double>(range, 0.0), rng.Normal(c.compass_sigma), c, &rng);
+      const RelativeFix f =
+          MeasureUsbl(Vector2<double>(range, 0.0), rng.Normal(c.compass_sigma), c, &rng);
       sum2 += (f.rel_I - Vector2<double>(range, 0.0)).squaredNorm();
     }
     return std::sqrt(sum2 / 4000.0);
@@ -112,15 +116,18 @@ TEST_CASE("Sensors: USBL fixes grow noisier with range, outliers appear at their
   REQUIRE(std::sqrt(f.covariance.trace()) == Approx(far).epsilon(0.1));
   c.usbl_outlier_probability = 0.1;
   int outliers = 0;
-  for (int i = 0; i < 5000; ++i) outliers += MeasureUsbl(Vector2<double>(10.0, 0.0), 0.0, c, &rng).outlier ? 1 : 0;
+  for (int i = 0; i < 5000; ++i)
+    outliers += MeasureUsbl(Vector2<double>(10.0, 0.0), 0.0, c, &rng).outlier ? 1 : 0;
   REQUIRE(std::abs(outliers / 5000.0 - 0.1) < 0.015);
   for (int i = 0; i < 1000; ++i) REQUIRE(MeasureRange(0.01, c, &rng) >= 0.0);
   SensorConfig bad;
   bad.gps_rate = 0.0;
-  REQUIRE_THROWS_WITH(ValidateSensorConfig(bad, "vehicles[0].sensors"), Catch::Contains("vehicles[0].sensors.gps_rate = 0"));
+  REQUIRE_THROWS_WITH(ValidateSensorConfig(bad, "vehicles[0].sensors"),
+                      Catch::Contains("vehicles[0].sensors.gps_rate = 0"));
   bad = SensorConfig{};
   bad.range_outlier_probability = 2.0;
-  REQUIRE_THROWS_WITH(ValidateSensorConfig(bad, "s"), Catch::Contains("s.range_outlier_probability = 2: must be a probability"));
+  REQUIRE_THROWS_WITH(ValidateSensorConfig(bad, "s"),
+                      Catch::Contains("s.range_outlier_probability = 2: must be a probability"));
   // The compass bias step switches on at its time.
   SensorConfig step;
   step.compass_sigma = 0.0;

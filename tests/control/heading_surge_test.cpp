@@ -16,7 +16,8 @@ TEST_CASE("HeadingSurge: (6.2)-(6.5) points psi_d along V_d with u_d = |V_d| onc
   HeadingSurgeState<double> state;
   // On the target (e = 0): V_d = d_hat.
   const Vector2<double> d_hat(0.3, 0.4);
-  const HeadingSurgeCommand<double> c = ctrl.CalcControl({1.0, 2.0}, 0.2, {1.0, 2.0}, d_hat, 0.2, &state);
+  const HeadingSurgeCommand<double> c =
+      ctrl.CalcControl({1.0, 2.0}, 0.2, {1.0, 2.0}, d_hat, 0.2, &state);
   REQUIRE(c.psi_d == Approx(std::atan2(0.4, 0.3)));
   REQUIRE(c.u_d == Approx(0.5));
   REQUIRE_FALSE(c.holding);
@@ -26,12 +27,14 @@ TEST_CASE("HeadingSurge: (6.2)-(6.5) points psi_d along V_d with u_d = |V_d| onc
   const double psi = 0.4;
   const HeadingSurgeCommand<double> c2 = ctrl.CalcControl(p, psi, pd, d_hat, 0.2, &s2);
   const Vector2<double> e = Rotation(psi).transpose() * (p - pd);
-  const Vector2<double> V_d = d_hat - Rotation(psi) * (Matrix2<double>::Identity() * 0.5 * VectorTanh<double>(e / 5.0));
+  const Vector2<double> V_d =
+      d_hat - Rotation(psi) * (Matrix2<double>::Identity() * 0.5 * VectorTanh<double>(e / 5.0));
   REQUIRE((c2.V_d - V_d).norm() < 1e-15);
   REQUIRE(c2.psi_d == Approx(std::atan2(V_d(1), V_d(0))));
 }
 
-TEST_CASE("HeadingSurge: psi_d never jumps when V_d passes through zero", "[core][control][heading]") {
+TEST_CASE("HeadingSurge: psi_d never jumps when V_d passes through zero",
+          "[core][control][heading]") {
   const HeadingSurgeGains<double> gains;
   const HeadingSurgeController<double> ctrl(gains);
   HeadingSurgeState<double> state;
@@ -44,7 +47,8 @@ TEST_CASE("HeadingSurge: psi_d never jumps when V_d passes through zero", "[core
   for (int k = 0; k <= 120; ++k) {
     const double north = 0.3 - 0.0051 * k;  // skips 0 exactly
     const Vector2<double> d_hat(north, 0.0);
-    const HeadingSurgeCommand<double> c = ctrl.CalcControl({0.0, 0.0}, 0.0, {0.0, 0.0}, d_hat, dt, &state);
+    const HeadingSurgeCommand<double> c =
+        ctrl.CalcControl({0.0, 0.0}, 0.0, {0.0, 0.0}, d_hat, dt, &state);
     const double raw = std::atan2(d_hat(1), d_hat(0));
     if (k > 0) {
       INFO("step " << k << ": psi_d " << previous << " -> " << c.psi_d);
@@ -64,14 +68,16 @@ TEST_CASE("HeadingSurge: psi_d never jumps when V_d passes through zero", "[core
   REQUIRE(std::abs(math::WrapToPi(previous - math::kPi)) < 1e-9);
 }
 
-TEST_CASE("HeadingSurge: the hold has hysteresis between hold_enter and hold_exit", "[core][control][heading]") {
+TEST_CASE("HeadingSurge: the hold has hysteresis between hold_enter and hold_exit",
+          "[core][control][heading]") {
   HeadingSurgeGains<double> gains;
   gains.hold_enter = 0.02;
   gains.hold_exit = 0.05;
   const HeadingSurgeController<double> ctrl(gains);
   HeadingSurgeState<double> state;
   auto step = [&](double speed) {
-    return ctrl.CalcControl({0.0, 0.0}, 0.0, {0.0, 0.0}, Vector2<double>(speed, 0.0), 0.2, &state).holding;
+    return ctrl.CalcControl({0.0, 0.0}, 0.0, {0.0, 0.0}, Vector2<double>(speed, 0.0), 0.2, &state)
+        .holding;
   };
   REQUIRE_FALSE(step(0.1));
   REQUIRE_FALSE(step(0.03));  // between the thresholds, not yet holding
@@ -91,11 +97,14 @@ TEST_CASE("HeadingPid: the heading feedforward tracks a ramp with zero steady-st
   double max_late_error = 0.0;
   for (int k = 0; k < 1500; ++k) {  // 300 s at 5 Hz
     const double t = k * dt;
-    const Vector2<double> tau = pid.CalcControl(x.tail<3>(), x(2), 0.5, math::WrapToPi(omega * t), dt, &state);
+    const Vector2<double> tau =
+        pid.CalcControl(x.tail<3>(), x(2), 0.5, math::WrapToPi(omega * t), dt, &state);
     for (int i = 0; i < 20; ++i) {
-      x = Rk4Step([&](double, const VehicleState<double>& s) {
-        return CalcStateDerivative(model, s, tau, Vector2<double>(0.0, 0.0));
-      }, 0.0, x, h);
+      x = Rk4Step(
+          [&](double, const VehicleState<double>& s) {
+            return CalcStateDerivative(model, s, tau, Vector2<double>(0.0, 0.0));
+          },
+          0.0, x, h);
     }
     if (t > 200.0) {
       max_late_error = std::max(max_late_error, std::abs(math::WrapToPi(omega * (t + dt) - x(2))));
@@ -106,7 +115,8 @@ TEST_CASE("HeadingPid: the heading feedforward tracks a ramp with zero steady-st
   REQUIRE(x(3) == Approx(0.5).margin(5e-3));
 }
 
-TEST_CASE("HeadingSurge: the heading-surge variant tracks the S1 mission at 5 Hz", "[core][control][heading][sim]") {
+TEST_CASE("HeadingSurge: the heading-surge variant tracks the S1 mission at 5 Hz",
+          "[core][control][heading][sim]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.vehicles[0].controller = ControllerKind::kHeadingSurge;
   s.vehicles[0].control_rate = 5.0;
@@ -120,8 +130,10 @@ TEST_CASE("HeadingSurge: the heading-surge variant tracks the S1 mission at 5 Hz
     REQUIRE(std::isfinite(e[k]));
     max_psi_step = std::max(max_psi_step, std::abs(math::WrapToPi(psi_d[k] - psi_d[k - 1])));
     if (r.time[k] < 60.0) continue;  // initial transient
-    if (static_cast<int>(seg[k]) % 2 == 0) worst_straight = std::max(worst_straight, e[k]);
-    else worst_turn = std::max(worst_turn, e[k]);
+    if (static_cast<int>(seg[k]) % 2 == 0)
+      worst_straight = std::max(worst_straight, e[k]);
+    else
+      worst_turn = std::max(worst_turn, e[k]);
   }
   INFO("straights " << worst_straight << " m, turns " << worst_turn << " m");
   REQUIRE(worst_straight < 0.5);
@@ -161,7 +173,8 @@ TEST_CASE("HeadingSurge: AutoDiff derivatives of the PID step agree with central
           "[core][control][heading]") {
   const MedusaParameters<double> model;
   const HeadingPidController<double> pid(model, HeadingPidGains<double>{});
-  const HeadingPidController<AutoDiffXd> pid_ad(model.cast<AutoDiffXd>(), HeadingPidGains<AutoDiffXd>{});
+  const HeadingPidController<AutoDiffXd> pid_ad(model.cast<AutoDiffXd>(),
+                                                HeadingPidGains<AutoDiffXd>{});
   Eigen::VectorXd z(6);
   z << 0.4, -0.05, 0.1, 0.3, 0.5, 0.45;  // u, v, r, psi, u_d, psi_d
   const auto f = [&](const Eigen::VectorXd& w) -> Eigen::VectorXd {
@@ -174,26 +187,33 @@ TEST_CASE("HeadingSurge: AutoDiff derivatives of the PID step agree with central
   HeadingPidState<AutoDiffXd> st;
   st.initialized = true;
   st.psi_d_previous = 0.4;
-  const Vector2<AutoDiffXd> tau = pid_ad.CalcControl(x.head<3>(), x(3), x(4), x(5), AutoDiffXd(0.2), &st);
+  const Vector2<AutoDiffXd> tau =
+      pid_ad.CalcControl(x.head<3>(), x(3), x(4), x(5), AutoDiffXd(0.2), &st);
   Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> y(2);
   y << tau(0), tau(1);
-  REQUIRE((testing::AutoDiffJacobian(y, 6) - testing::CentralDifferenceJacobian(f, z)).cwiseAbs().maxCoeff() < 1e-6);
+  REQUIRE((testing::AutoDiffJacobian(y, 6) - testing::CentralDifferenceJacobian(f, z))
+              .cwiseAbs()
+              .maxCoeff() < 1e-6);
 }
 
-TEST_CASE("HeadingSurge: bad gains are rejected with their field", "[core][control][heading][errors]") {
+TEST_CASE("HeadingSurge: bad gains are rejected with their field",
+          "[core][control][heading][errors]") {
   HeadingSurgeGains<double> g;
   g.hold_exit = 0.01;
   REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g),
                       "controller.hold_exit = 0.01: must be > hold_enter = 0.02 (hysteresis)");
   g = {};
   g.max_heading_rate = 0.0;
-  REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g), "controller.max_heading_rate = 0: must be finite and > 0");
+  REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g),
+                      "controller.max_heading_rate = 0: must be finite and > 0");
   g = {};
   g.n = -1.0;
-  REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g), "controller.n = -1: must be finite and > 0");
+  REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g),
+                      "controller.n = -1: must be finite and > 0");
   g = {};
   g.K << -1.0, 0.0, 0.0, 1.0;
-  REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g), Catch::Contains("must be positive definite"));
+  REQUIRE_THROWS_WITH(HeadingSurgeController<double>(g),
+                      Catch::Contains("must be positive definite"));
   HeadingPidGains<double> p;
   p.kp_psi = 0.0;
   REQUIRE_THROWS_WITH(HeadingPidController<double>(MedusaParameters<double>{}, p),

@@ -26,7 +26,8 @@ Vector2<double> EPrimeRateFromKinematics(const Vector2<double>& p, double psi, d
   const Vector2<AutoDiffXd> p_t = p.cast<AutoDiffXd>() + p_dot.cast<AutoDiffXd>() * t;
   const Vector2<AutoDiffXd> pd_t = pd.cast<AutoDiffXd>() + pd_dot.cast<AutoDiffXd>() * t;
   const AutoDiffXd psi_t = AutoDiffXd(psi) + AutoDiffXd(r) * t;
-  const TrackingError<AutoDiffXd> err = CalcTrackingError<AutoDiffXd>(p_t, psi_t, pd_t, AutoDiffXd(delta));
+  const TrackingError<AutoDiffXd> err =
+      CalcTrackingError<AutoDiffXd>(p_t, psi_t, pd_t, AutoDiffXd(delta));
   return Vector2<double>(err.e_prime(0).derivatives()(0), err.e_prime(1).derivatives()(0));
 }
 
@@ -78,26 +79,32 @@ TEST_CASE("OuterLoop: a wrong sign in the law breaks Prop. 4.1 (the property tes
   const Vector2<double> fb = g.K * VectorTanh<double>(ep / g.n);
   const double u_bad = ff(0) + fb(0);
   const double r_bad = -(ff(1) + fb(1)) / g.delta;
-  const Vector2<double> rate = EPrimeRateFromKinematics(p, psi, u_bad, 0.0, r_bad, current, pd, pd_dot, g.delta);
+  const Vector2<double> rate =
+      EPrimeRateFromKinematics(p, psi, u_bad, 0.0, r_bad, current, pd, pd_dot, g.delta);
   REQUIRE(ep.dot(rate) > 0.0);
-  const Vector2<double> good = EPrimeRateFromKinematics(p, psi, cmd.u_d, 0.0, cmd.r_d, current, pd, pd_dot, g.delta);
+  const Vector2<double> good =
+      EPrimeRateFromKinematics(p, psi, cmd.u_d, 0.0, cmd.r_d, current, pd, pd_dot, g.delta);
   REQUIRE(ep.dot(good) < 0.0);
 }
 
-TEST_CASE("OuterLoop: AutoDiff derivatives of (4.11) agree with central differences", "[core][control]") {
+TEST_CASE("OuterLoop: AutoDiff derivatives of (4.11) agree with central differences",
+          "[core][control]") {
   const OuterLoopController<double> ctrl_d(OuterLoopGains<double>{});
   const OuterLoopController<AutoDiffXd> ctrl_ad(OuterLoopGains<double>{}.cast<AutoDiffXd>());
   // Inputs z = [p_x, p_y, psi, pd_x, pd_y, d_x, d_y]; outputs [u_d, r_d].
   const auto f = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
-    const OuterLoopCommand<double> c = ctrl_d.CalcControl(z.segment<2>(0), z(2), z.segment<2>(3), z.segment<2>(5));
+    const OuterLoopCommand<double> c =
+        ctrl_d.CalcControl(z.segment<2>(0), z(2), z.segment<2>(3), z.segment<2>(5));
     return Eigen::Vector2d(c.u_d, c.r_d);
   };
-  for (const Eigen::VectorXd& z : {Eigen::VectorXd((Eigen::VectorXd(7) << 1.0, -2.0, 0.4, 0.5, 0.3, 0.5, 0.1).finished()),
-                                   Eigen::VectorXd((Eigen::VectorXd(7) << 10.0, 4.0, -2.0, 0.0, 0.0, -0.2, 0.4).finished()),
-                                   Eigen::VectorXd((Eigen::VectorXd(7) << 0.02, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0).finished())}) {
+  for (const Eigen::VectorXd& z :
+       {Eigen::VectorXd((Eigen::VectorXd(7) << 1.0, -2.0, 0.4, 0.5, 0.3, 0.5, 0.1).finished()),
+        Eigen::VectorXd((Eigen::VectorXd(7) << 10.0, 4.0, -2.0, 0.0, 0.0, -0.2, 0.4).finished()),
+        Eigen::VectorXd((Eigen::VectorXd(7) << 0.02, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0).finished())}) {
     const auto x = testing::MakeAutoDiffVariables(z);
-    const OuterLoopCommand<AutoDiffXd> c = ctrl_ad.CalcControl(
-        Vector2<AutoDiffXd>(x(0), x(1)), x(2), Vector2<AutoDiffXd>(x(3), x(4)), Vector2<AutoDiffXd>(x(5), x(6)));
+    const OuterLoopCommand<AutoDiffXd> c =
+        ctrl_ad.CalcControl(Vector2<AutoDiffXd>(x(0), x(1)), x(2), Vector2<AutoDiffXd>(x(3), x(4)),
+                            Vector2<AutoDiffXd>(x(5), x(6)));
     Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> y(2);
     y << c.u_d, c.r_d;
     const Eigen::MatrixXd jac_ad = testing::AutoDiffJacobian(y, 7);
@@ -112,10 +119,12 @@ TEST_CASE("OuterLoop: bad gains are rejected with the field, the value and what 
           "[core][control][errors]") {
   OuterLoopGains<double> g;
   g.delta = 0.0;
-  REQUIRE_THROWS_WITH(OuterLoopController<double>(g),
-                      "controller.delta = 0: makes Gamma = diag(1, -delta) singular; delta must be finite and < 0");
+  REQUIRE_THROWS_WITH(
+      OuterLoopController<double>(g),
+      "controller.delta = 0: makes Gamma = diag(1, -delta) singular; delta must be finite and < 0");
   g.delta = 0.1;
-  REQUIRE_THROWS_WITH(OuterLoopController<double>(g), Catch::Contains("controller.delta = 0.1: must be finite and < 0"));
+  REQUIRE_THROWS_WITH(OuterLoopController<double>(g),
+                      Catch::Contains("controller.delta = 0.1: must be finite and < 0"));
   g = {};
   g.n = 0.0;
   REQUIRE_THROWS_WITH(OuterLoopController<double>(g), "controller.n = 0: must be finite and > 0");
@@ -125,13 +134,16 @@ TEST_CASE("OuterLoop: bad gains are rejected with the field, the value and what 
   REQUIRE_THROWS_WITH(OuterLoopController<double>(g), "controller.n = nan: must be finite and > 0");
   g = {};
   g.K << 1.0, 0.0, 0.0, -1.0;
-  REQUIRE_THROWS_WITH(OuterLoopController<double>(g), "controller.K = [[1, 0], [0, -1]]: must be positive definite");
+  REQUIRE_THROWS_WITH(OuterLoopController<double>(g),
+                      "controller.K = [[1, 0], [0, -1]]: must be positive definite");
   g.K << 1.0, 2.0, 2.0, 1.0;  // symmetric, indefinite (eigenvalues 3 and -1)
   REQUIRE_THROWS_WITH(OuterLoopController<double>(g), Catch::Contains("must be positive definite"));
   g.K << 1.0, 0.5, 0.0, 1.0;
-  REQUIRE_THROWS_WITH(OuterLoopController<double>(g), "controller.K = [[1, 0.5], [0, 1]]: must be symmetric (K = K^T)");
+  REQUIRE_THROWS_WITH(OuterLoopController<double>(g),
+                      "controller.K = [[1, 0.5], [0, 1]]: must be symmetric (K = K^T)");
   g.K << 1.0, 0.0, 0.0, INFINITY;
-  REQUIRE_THROWS_WITH(OuterLoopController<double>(g), "controller.K = [[1, 0], [0, inf]]: must be finite");
+  REQUIRE_THROWS_WITH(OuterLoopController<double>(g),
+                      "controller.K = [[1, 0], [0, inf]]: must be finite");
   g = {};
   g.delta = std::nan("");
   REQUIRE_THROWS_AS(OuterLoopController<double>(g), ParameterError);
@@ -143,7 +155,8 @@ TEST_CASE("OuterLoop: bad gains are rejected with the field, the value and what 
   REQUIRE_NOTHROW(OuterLoopController<double>(OuterLoopGains<double>{}));
 }
 
-TEST_CASE("OuterLoop: Gamma = diag(1, -delta) and u_bar_d = Gamma^-1 (...) (4.7), (4.11)", "[core][control]") {
+TEST_CASE("OuterLoop: Gamma = diag(1, -delta) and u_bar_d = Gamma^-1 (...) (4.7), (4.11)",
+          "[core][control]") {
   OuterLoopGains<double> g;
   g.delta = -0.5;
   const OuterLoopController<double> ctrl(g);

@@ -137,8 +137,8 @@ TEST_CASE("Kalman: the chi-square CDF inverts the quantile", "[core][estimation]
     RC_ASSERT(x > 0.0);
     const double cdf = ChiSquareCdf(x, dof);
     // Relative accuracy in the tail that is computed (the complement for p > 0.5).
-    const double err = p > 0.5 ? std::abs((1.0 - cdf) - (1.0 - p)) / (1.0 - p)
-                               : std::abs(cdf - p) / p;
+    const double err =
+        p > 0.5 ? std::abs((1.0 - cdf) - (1.0 - p)) / (1.0 - p) : std::abs(cdf - p) / p;
     RC_ASSERT(err < 1e-6);
   });
   REQUIRE(ChiSquareCdf(0.0, 3) == 0.0);
@@ -190,7 +190,8 @@ TEST_CASE("Kalman: bad configuration is rejected naming the field, the value and
   {
     LeaderEkfConfig c;
     c.gps_sigma = -0.5;
-    REQUIRE_THROWS_WITH(LeaderEkf(c), "filters.leader_ekf.gps_sigma = -0.5: must be finite and > 0");
+    REQUIRE_THROWS_WITH(LeaderEkf(c),
+                        "filters.leader_ekf.gps_sigma = -0.5: must be finite and > 0");
     c = LeaderEkfConfig{};
     c.q_xy = kNaN;
     REQUIRE_THROWS_WITH(LeaderEkf(c), Catch::StartsWith("filters.leader_ekf.q_xy = nan"));
@@ -264,8 +265,8 @@ TEST_CASE("Kalman: Predict is the exact discretisation (F(tau), Van Loan's Q(tau
     REQUIRE(std::abs(kf.chi() - (0.5 + 0.05 * tau)) < 1e-15);
     REQUIRE(kf.V() == 1.2);
     REQUIRE(kf.w() == 0.05);
-    const Eigen::Matrix3d P_expected = F * (0.1 * Eigen::Matrix3d::Identity()) * F.transpose() +
-                                       VanLoanQ<3>(A, Qc, tau);
+    const Eigen::Matrix3d P_expected =
+        F * (0.1 * Eigen::Matrix3d::Identity()) * F.transpose() + VanLoanQ<3>(A, Qc, tau);
     REQUIRE((kf.covariance() - P_expected).cwiseAbs().maxCoeff() < 1e-12);
   }
 }
@@ -307,7 +308,8 @@ TEST_CASE("Kalman: an ungated velocity measurement gets through where the gate r
   REQUIRE(kf.counters().rejected_outlier == 1);
   REQUIRE(kf.counters().fused == 1);
   // Still validated: a non-finite value is not fused, ungated or not.
-  REQUIRE(kf.UpdateVelocity(Vector2<double>(std::nan(""), 0.0), R, false) == FusionResult::kNotFinite);
+  REQUIRE(kf.UpdateVelocity(Vector2<double>(std::nan(""), 0.0), R, false) ==
+          FusionResult::kNotFinite);
   REQUIRE(std::abs(kf.c()(0) - 0.1) < 1e-12);
 }
 
@@ -338,8 +340,10 @@ struct Fix {
   Matrix2<double> R;
 };
 
-TEST_CASE("Kalman: RelativeKf fuses delayed fixes as the undelayed filter fed them at their time "
-          "of validity", "[core][estimation][kalman]") {
+TEST_CASE(
+    "Kalman: RelativeKf fuses delayed fixes as the undelayed filter fed them at their time "
+    "of validity",
+    "[core][estimation][kalman]") {
   rc::prop("delayed == undelayed", [] {
     const int steps = *rc::gen::inRange(10, 220);
     RelativeKfConfig config;
@@ -378,7 +382,8 @@ TEST_CASE("Kalman: RelativeKf fuses delayed fixes as the undelayed filter fed th
     auto delayed = std::make_unique<RelativeKf>(config);
     delayed->Reset(t_of(0), x0, P0);
     for (const Fix& f : fixes) {
-      if (f.deliver_step == 0) RC_ASSERT(delayed->UpdatePosition(f.t_valid, f.y, f.R) == FusionResult::kFused);
+      if (f.deliver_step == 0)
+        RC_ASSERT(delayed->UpdatePosition(f.t_valid, f.y, f.R) == FusionResult::kFused);
     }
     for (int k = 0; k < steps; ++k) {
       RC_ASSERT(delayed->Predict(t_of(k), z[static_cast<std::size_t>(k)], kH));
@@ -438,8 +443,10 @@ TEST_CASE("Kalman: RelativeKf fuses delayed fixes as the undelayed filter fed th
   });
 }
 
-TEST_CASE("Kalman: PathParameterKf fuses delayed broadcasts as the undelayed filter fed them at "
-          "their time of validity", "[core][estimation][kalman]") {
+TEST_CASE(
+    "Kalman: PathParameterKf fuses delayed broadcasts as the undelayed filter fed them at "
+    "their time of validity",
+    "[core][estimation][kalman]") {
   rc::prop("delayed == undelayed", [] {
     const int steps = *rc::gen::inRange(10, 200);
     PathParameterKfConfig config;
@@ -589,8 +596,8 @@ std::vector<double> RunNees(const NeesSetup& setup, int runs, const std::vector<
       kf->Predict(t, z, kH);
       const int now = k + 1;
       if (now % 25 == 0) {  // a USBL fix per 5 s TDMA cycle, delivered 0.2 to 3 s later
-        pending.push_back({now + delay_steps(rng), kH * now,
-                           truth.head<2>() + Draw<2>(&rng, R_usbl)});
+        pending.push_back(
+            {now + delay_steps(rng), kH * now, truth.head<2>() + Draw<2>(&rng, R_usbl)});
       }
       if (setup.dvl && now % 5 == 0) {
         kf->UpdateVelocity(truth.tail<2>() + Draw<2>(&rng, R_dvl), R_dvl / setup.understate_R);
@@ -631,8 +638,10 @@ void RequireNeesConsistent(const NeesSetup& setup, int runs) {
   }
 }
 
-TEST_CASE("Kalman: RelativeKf is NEES-consistent over a seeded Monte Carlo (100 runs), and fails "
-          "with R under-stated 10x", "[core][estimation][kalman]") {
+TEST_CASE(
+    "Kalman: RelativeKf is NEES-consistent over a seeded Monte Carlo (100 runs), and fails "
+    "with R under-stated 10x",
+    "[core][estimation][kalman]") {
   RequireNeesConsistent({1, false, 1.0}, 100);
   RequireNeesConsistent({-1, false, 1.0}, 100);
   RequireNeesConsistent({1, true, 1.0}, 100);
@@ -647,8 +656,10 @@ TEST_CASE("Kalman: RelativeKf NEES over 1000 runs", "[core][estimation][kalman][
 // ------------------------------------------------------------------------------------------
 // The gate.
 
-TEST_CASE("Kalman: the chi-square gate rejects a 20-sigma outlier, fuses a normal fix, and fuses "
-          "everything when disabled", "[core][estimation][kalman]") {
+TEST_CASE(
+    "Kalman: the chi-square gate rejects a 20-sigma outlier, fuses a normal fix, and fuses "
+    "everything when disabled",
+    "[core][estimation][kalman]") {
   const Matrix4d P0 = Vector4d(0.04, 0.04, 0.01, 0.01).asDiagonal();
   const Matrix2<double> R = Matrix2<double>::Identity() * 0.01;
   const double sigma = std::sqrt(0.04 + 0.01);  // of the innovation, per axis
@@ -688,7 +699,8 @@ TEST_CASE("Kalman: the chi-square gate rejects a 20-sigma outlier, fuses a norma
     const double threshold = -2.0 * std::log1p(-0.9973);
     const double r_in = std::sqrt(threshold * 0.999) * sigma;
     const double r_out = std::sqrt(threshold * 1.001) * sigma;
-    REQUIRE(kf.UpdatePosition(0.0, Vector2<double>(r_out, 0.0), R) == FusionResult::kRejectedOutlier);
+    REQUIRE(kf.UpdatePosition(0.0, Vector2<double>(r_out, 0.0), R) ==
+            FusionResult::kRejectedOutlier);
     REQUIRE(kf.UpdatePosition(0.0, Vector2<double>(r_in, 0.0), R) == FusionResult::kFused);
   }
   {
@@ -705,7 +717,8 @@ TEST_CASE("Kalman: the chi-square gate rejects a 20-sigma outlier, fuses a norma
     x0 << 1.0, 0.0, 0.0, 0.0, 0.0;
     ekf.Reset(x0, Matrix5d::Identity() * 0.25);
     const double gps_sigma = std::sqrt(0.25 + 0.25);
-    REQUIRE(ekf.UpdateGps(Vector2<double>(20.0 * gps_sigma, 0.0)) == FusionResult::kRejectedOutlier);
+    REQUIRE(ekf.UpdateGps(Vector2<double>(20.0 * gps_sigma, 0.0)) ==
+            FusionResult::kRejectedOutlier);
     REQUIRE(ekf.UpdateGps(Vector2<double>(0.3, -0.2)) == FusionResult::kFused);
     REQUIRE(ekf.counters().rejected_outlier == 1);
     REQUIRE(ekf.counters().fused == 1);
@@ -768,8 +781,8 @@ TEST_CASE("Kalman: the leader's EKF recovers V, chi and w on an arc from 1 Hz GP
 // Observability, and the DVL.
 
 struct CurrentRun {
-  std::vector<double> error;   // |c_hat - Vc| at each step
-  std::vector<double> var_c;   // trace of the c block of P
+  std::vector<double> error;  // |c_hat - Vc| at each step
+  std::vector<double> var_c;  // trace of the c block of P
 };
 
 // A follower keeping station in a constant current; the truth's e has the filter's stated
@@ -798,7 +811,8 @@ CurrentRun RunCurrent(bool dvl, unsigned seed) {
     e += kH * (z + Vc) + Vector2<double>(process(rng), process(rng));
     kf.Predict(t, z, kH);
     const int now = k + 1;
-    if (now % 25 == 0) pending.push_back({now + 8, kH * now, e + Vector2<double>(usbl(rng), usbl(rng))});
+    if (now % 25 == 0)
+      pending.push_back({now + 8, kH * now, e + Vector2<double>(usbl(rng), usbl(rng))});
     for (const Pending& p : pending) {
       if (p.deliver == now) kf.UpdatePosition(p.t, p.y, Matrix2<double>::Identity() * 0.04);
     }
@@ -812,8 +826,10 @@ CurrentRun RunCurrent(bool dvl, unsigned seed) {
   return out;
 }
 
-TEST_CASE("Kalman: the current is observable from delayed position fixes alone, and the DVL "
-          "improves its estimate", "[core][estimation][kalman]") {
+TEST_CASE(
+    "Kalman: the current is observable from delayed position fixes alone, and the DVL "
+    "improves its estimate",
+    "[core][estimation][kalman]") {
   const int runs = 20;
   const std::size_t checked[] = {49, 149, 299, 1499};  // t = 10, 30, 60, 300 s
   double ms_without[4] = {0, 0, 0, 0};
@@ -907,8 +923,10 @@ TEST_CASE("Kalman: NaN, future and too-old fixes are reported, counted and not f
   REQUIRE(ekf.state().allFinite());
 }
 
-TEST_CASE("Kalman: over long random runs with garbage inputs the state stays finite and P "
-          "symmetric PSD", "[core][estimation][kalman]") {
+TEST_CASE(
+    "Kalman: over long random runs with garbage inputs the state stays finite and P "
+    "symmetric PSD",
+    "[core][estimation][kalman]") {
   rc::prop("RelativeKf", [] {
     RelativeKfConfig config;
     config.sign = *rc::gen::element(1, -1);
@@ -927,11 +945,13 @@ TEST_CASE("Kalman: over long random runs with garbage inputs the state stays fin
       const bool bad = *rc::gen::inRange(0, 8) == 0;
       if (op < 5) {
         const double dt = bad ? garbage() : *rc::gen::element(kH, kH, 0.01, 1.0);
-        kf->Predict(kf->time(), Vector2<double>(bad ? garbage() : *GenReal(-1, 1), *GenReal(-1, 1)), dt);
+        kf->Predict(kf->time(), Vector2<double>(bad ? garbage() : *GenReal(-1, 1), *GenReal(-1, 1)),
+                    dt);
       } else if (op < 9) {
         const double t = bad ? garbage() : kf->time() - *GenReal(-1.0, 60.0);
         const Vector2<double> y(bad ? garbage() : *GenReal(-30, 30), *GenReal(-30, 30));
-        const Matrix2<double> R = bad ? Matrix2<double>::Identity() * garbage() : GenNoise<2>(1e-3, 3.0);
+        const Matrix2<double> R =
+            bad ? Matrix2<double>::Identity() * garbage() : GenNoise<2>(1e-3, 3.0);
         kf->UpdatePosition(t, y, R);
       } else {
         const Vector2<double> y(bad ? garbage() : *GenReal(-1, 1), *GenReal(-1, 1));
@@ -952,7 +972,8 @@ TEST_CASE("Kalman: over long random runs with garbage inputs the state stays fin
         kf->Predict(*rc::gen::element(kH, kH, kNaN, -1.0, 5.0));
       } else {
         const double age = *rc::gen::element(0.0, 1.0, 3.0, -1.0, kNaN, 100.0, *GenReal(0, 40));
-        const Eigen::Vector3d z(*GenReal(0, 2), *rc::gen::element(kNaN, 10.0, -3.0, *GenReal(-4, 4)),
+        const Eigen::Vector3d z(*GenReal(0, 2),
+                                *rc::gen::element(kNaN, 10.0, -3.0, *GenReal(-4, 4)),
                                 *GenReal(-0.1, 0.1));
         kf->UpdateBroadcast(age, z, GenNoise<3>(1e-3, 0.3));
       }
@@ -986,7 +1007,8 @@ TEST_CASE("Kalman: over long random runs with garbage inputs the state stays fin
 // ------------------------------------------------------------------------------------------
 // The hot path allocates nothing.
 
-TEST_CASE("Kalman: every step of every filter allocates nothing", "[core][estimation][kalman][alloc]") {
+TEST_CASE("Kalman: every step of every filter allocates nothing",
+          "[core][estimation][kalman][alloc]") {
   if (!testing::AllocationCountingAvailable()) {
     WARN("allocation counting is unavailable in this build (sanitizer); skipped");
     return;
@@ -1015,12 +1037,15 @@ TEST_CASE("Kalman: every step of every filter allocates nothing", "[core][estima
     }
     if (k % 25 == 0) {
       // Delayed (5 s, 25 steps to replay), fresh, outlier, too old, future, NaN.
-      results += static_cast<long>(relative->UpdatePosition(relative->time() - 5.0, relative->e(), R));
+      results +=
+          static_cast<long>(relative->UpdatePosition(relative->time() - 5.0, relative->e(), R));
       results += static_cast<long>(relative->UpdatePosition(relative->time(), relative->e(), R));
-      results += static_cast<long>(
-          relative->UpdatePosition(relative->time() - 1.0, relative->e() + Vector2<double>(100, 0), R));
-      results += static_cast<long>(relative->UpdatePosition(relative->time() - 1000.0, relative->e(), R));
-      results += static_cast<long>(relative->UpdatePosition(relative->time() + 1.0, relative->e(), R));
+      results += static_cast<long>(relative->UpdatePosition(
+          relative->time() - 1.0, relative->e() + Vector2<double>(100, 0), R));
+      results +=
+          static_cast<long>(relative->UpdatePosition(relative->time() - 1000.0, relative->e(), R));
+      results +=
+          static_cast<long>(relative->UpdatePosition(relative->time() + 1.0, relative->e(), R));
       results += static_cast<long>(relative->UpdatePosition(kNaN, relative->e(), R));
       results += static_cast<long>(path->UpdateBroadcast(3.0, path->state()));
       results += static_cast<long>(path->UpdateBroadcast(0.0, path->state()));

@@ -19,7 +19,8 @@ bool CheapToRecheck(const shoal::proofs::Certificate& c) {
   for (const auto& [name, bounds] : c.inputs) {
     if (name.find("max_boxes") != std::string::npos && !(bounds.hi <= kMaxBoxes)) return false;
   }
-  return c.proposition != shoal::proofs::Proposition::kProp46;  // its recheck samples a grid: seconds per file
+  return c.proposition !=
+         shoal::proofs::Proposition::kProp46;  // its recheck samples a grid: seconds per file
 }
 
 }  // namespace
@@ -30,7 +31,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const shoal::proofs::Certificate c = shoal::proofs::ParseCertificateJson(text, "fuzz.json");
     shoal::proofs::FormatCertificateJson(c);
     if (CheapToRecheck(c)) shoal::proofs::RecheckCertificate(c, "fuzz.json");
-  } catch (const shoal::ParameterError&) {
-  }
+  } catch (const shoal::ParameterError&) {}
   return 0;
 }

@@ -33,7 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FuzzedDataProvider in(data, size);
   static const shoal::ObserverDesign design = shoal::PlaceObserverPoles(
       shoal::ObserverKind::kLowerDisturbance, shoal::MakeDampedPoles(0.7, 0.7, 1.4));
-  shoal::Strategy3PathGenerator generator(10.0, in.ConsumeFloatingPointInRange<double>(-20.0, 20.0));
+  shoal::Strategy3PathGenerator generator(10.0,
+                                          in.ConsumeFloatingPointInRange<double>(-20.0, 20.0));
   shoal::DiscreteObserver observer(design, 0.2);
   double t = 0.0;
   bool bounded = true;  // every observer input so far finite and below 1e6
@@ -50,8 +51,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       case 1: {
         const shoal::Localisation loc = shoal::LocaliseFromRanges(
-            Value(in, 50.0), Value(in, 50.0), Value(in, 50.0), in.ConsumeIntegralInRange<int>(-2, 2),
-            in.ConsumeBool() ? 0.5 : Value(in, 1.0));
+            Value(in, 50.0), Value(in, 50.0), Value(in, 50.0),
+            in.ConsumeIntegralInRange<int>(-2, 2), in.ConsumeBool() ? 0.5 : Value(in, 1.0));
         Require(loc.Mp.allFinite() && std::isfinite(loc.violation));
         break;
       }
@@ -59,7 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const shoal::Vector2<double> z(Value(in, 2.0), Value(in, 2.0));
         const shoal::Vector2<double> y(Value(in, 100.0), Value(in, 100.0));
         const bool finite = z.allFinite() && y.allFinite();
-        if (finite && (z.cwiseAbs().maxCoeff() > 1e6 || y.cwiseAbs().maxCoeff() > 1e6)) bounded = false;
+        if (finite && (z.cwiseAbs().maxCoeff() > 1e6 || y.cwiseAbs().maxCoeff() > 1e6))
+          bounded = false;
         const long skipped = observer.skipped_updates();
         observer.Step(z, y);
         Require(observer.skipped_updates() == skipped + (finite ? 0 : 1));

@@ -45,7 +45,8 @@ double NewValue(double old, const std::uint8_t* bytes) {
   double raw = 0.0;
   std::memcpy(&raw, bytes, sizeof raw);
   if ((bytes[7] & 1U) == 0) return raw;
-  const int ulps = bytes[0] < 128 ? static_cast<int>(bytes[0]) : static_cast<int>(bytes[0]) - 256;  // signed
+  const int ulps =
+      bytes[0] < 128 ? static_cast<int>(bytes[0]) : static_cast<int>(bytes[0]) - 256;  // signed
   double v = old;
   for (int i = 0; i < std::abs(ulps); ++i) v = std::nextafter(v, ulps > 0 ? INFINITY : -INFINITY);
   return v;
@@ -91,7 +92,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       default:
         if (!c.cover.leaves.empty()) {
           auto& leaf = c.cover.leaves[(which * 131 + value[2]) % c.cover.leaves.size()];
-          target = (value[1] & 1U) != 0 ? &leaf.enclosure.hi : &leaf.box[value[3] % leaf.box.size()].lo;
+          target =
+              (value[1] & 1U) != 0 ? &leaf.enclosure.hi : &leaf.box[value[3] % leaf.box.size()].lo;
         }
         break;
     }
@@ -100,8 +102,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // Decided on the result, not on the edits (two edits can cancel); -0 for 0 is no edit.
   const Certificate& base = Base();
-  const bool claim_edited = c.conclusions != base.conclusions || c.obligations != base.obligations ||
-                            !(c.cover == base.cover);
+  const bool claim_edited = c.conclusions != base.conclusions ||
+                            c.obligations != base.obligations || !(c.cover == base.cover);
   const bool input_edited = c.inputs != base.inputs;
   std::string text;
   Certificate read;
@@ -116,7 +118,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const shoal::proofs::RecheckResult r = shoal::proofs::RecheckCertificate(read, "edited.json");
     if (r.ok && claim_edited && !input_edited) __builtin_trap();  // a forged claim accepted
-  } catch (const shoal::ParameterError&) {
-  }
+  } catch (const shoal::ParameterError&) {}
   return 0;
 }

@@ -39,7 +39,8 @@ constexpr Named kHarnesses[] = {{"scenario", ShoalFuzz_scenario},
 
 int Run(Harness harness, const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
   return harness(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
 }
 
@@ -47,7 +48,9 @@ int Run(Harness harness, const std::filesystem::path& file) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: fuzz_replay <scenario|certificate|measurements|set|recheck> <file or folder>...\n");
+    std::fprintf(
+        stderr,
+        "usage: fuzz_replay <scenario|certificate|measurements|set|recheck> <file or folder>...\n");
     return 2;
   }
   Harness harness = nullptr;

@@ -13,7 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const shoal::Scenario s = shoal::io::ParseScenarioYaml(text, "fuzz.yaml");
     // What parses must also write back and parse again (the emitter sees every field).
     shoal::io::ParseScenarioYaml(shoal::io::EmitScenarioYaml(s), "emitted.yaml");
-  } catch (const shoal::io::ScenarioFileError&) {
-  }
+  } catch (const shoal::io::ScenarioFileError&) {}
   return 0;
 }

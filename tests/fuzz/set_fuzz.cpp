@@ -27,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const std::string yaml = shoal::io::EmitScenarioYaml(scenario);
-  const shoal::Scenario again = shoal::io::ParseScenarioYaml(yaml, "emitted.yaml");  // must not throw
+  const shoal::Scenario again =
+      shoal::io::ParseScenarioYaml(yaml, "emitted.yaml");  // must not throw
   if (shoal::io::EmitScenarioYaml(again) != yaml) __builtin_trap();
   return 0;
 }

@@ -43,7 +43,8 @@ TEST_CASE("Geometry: S3 with its offsets passes the certified separation, with a
     REQUIRE(b.max_e_after_from <= b.ultimate_bound_e);
     // Measured bounds are labelled as observations; the leader's d_tilde is 0 by construction.
     REQUIRE(b.provenance.at("bound.u_tilde").source == proofs::Source::kMeasured);
-    REQUIRE(b.provenance.at("bound.u_tilde").detail.find("an observation, not a proof") != std::string::npos);
+    REQUIRE(b.provenance.at("bound.u_tilde").detail.find("an observation, not a proof") !=
+            std::string::npos);
   }
   // Every ball rests on measured bounds: the separation is proved only conditionally.
   REQUIRE(c.standing == "conditional");
@@ -69,9 +70,12 @@ TEST_CASE("Geometry: S3 with its offsets passes the certified separation, with a
   REQUIRE(r.acoustic.violations == 0);
 }
 
-TEST_CASE("Geometry: S3 with the range-only targets shrunk below the balls fails the certified separation",
-          "[geometry][certified]") {
-  // v4 and v5 1 m either side of the baseline: 2 m apart, less than their two balls (about 1.75 m each).
+TEST_CASE(
+    "Geometry: S3 with the range-only targets shrunk below the balls fails the certified "
+    "separation",
+    "[geometry][certified]") {
+  // v4 and v5 1 m either side of the baseline: 2 m apart, less than their two balls (about 1.75 m
+  // each).
   const Run run = SimulateS3({"vehicles[3].target_M=[0, -1]", "vehicles[4].target_M=[0, 1]"});
   const GeometryReport r = AnalyseGeometry(run.scenario, run.result, {});
   const CertifiedSeparation& c = *r.certified;
@@ -89,7 +93,8 @@ TEST_CASE("Geometry: S3 with the range-only targets shrunk below the balls fails
   REQUIRE(r.separation.pairs[static_cast<std::size_t>(r.separation.minimum)].distance > 0.5);
 }
 
-TEST_CASE("Geometry: input bounds the run does not respect fail the certified separation", "[geometry][certified]") {
+TEST_CASE("Geometry: input bounds the run does not respect fail the certified separation",
+          "[geometry][certified]") {
   // Zero bounds give balls of radius |delta| = 2 cm, which the vehicles leave in the turns: the
   // check against the run catches the false assumption before any proof is claimed.
   const Run run = SimulateS3();
@@ -97,9 +102,11 @@ TEST_CASE("Geometry: input bounds the run does not respect fail the certified se
   o.certify.all = {0.0, 0.0, 0.0};
   const GeometryReport r = AnalyseGeometry(run.scenario, run.result, o);
   REQUIRE(r.certified->verdict == "failed");
-  REQUIRE(r.certified->detail.find("is outside its certified ball in this run") != std::string::npos);
+  REQUIRE(r.certified->detail.find("is outside its certified ball in this run") !=
+          std::string::npos);
   REQUIRE_FALSE(r.certified->proof_ran);
-  REQUIRE(r.certified->balls[0].provenance.at("bound.v") == proofs::Provenance{proofs::Source::kAssumed, "given with --v"});
+  REQUIRE(r.certified->balls[0].provenance.at("bound.v") ==
+          proofs::Provenance{proofs::Source::kAssumed, "given with --v"});
   // Bounds outside (4.16) leave no ball at all.
   o.certify.all = {0.5, 0.0, 0.0};
   const GeometryReport big = AnalyseGeometry(run.scenario, run.result, o);
@@ -107,7 +114,8 @@ TEST_CASE("Geometry: input bounds the run does not respect fail the certified se
   REQUIRE(big.certified->balls[0].prop42_verdict == "failed");
 }
 
-TEST_CASE("Geometry: a safety radius and an acoustic range that S3 breaks make the report fail", "[geometry]") {
+TEST_CASE("Geometry: a safety radius and an acoustic range that S3 breaks make the report fail",
+          "[geometry]") {
   const Run run = SimulateS3();
   GeometryOptions o;
   o.certify.enabled = false;
@@ -118,7 +126,8 @@ TEST_CASE("Geometry: a safety radius and an acoustic range that S3 breaks make t
   REQUIRE_FALSE(r.certified);
   bool v4v5 = false;
   for (const SeparationViolation& v : r.separation.violations) {
-    v4v5 = v4v5 || (r.names[static_cast<std::size_t>(v.i)] == "v4" && r.names[static_cast<std::size_t>(v.j)] == "v5");
+    v4v5 = v4v5 || (r.names[static_cast<std::size_t>(v.i)] == "v4" &&
+                    r.names[static_cast<std::size_t>(v.j)] == "v5");
   }
   REQUIRE(v4v5);
   REQUIRE(r.acoustic.violations > 0);
@@ -132,13 +141,16 @@ TEST_CASE("Geometry: bad options are rejected by name", "[geometry]") {
   const Scenario s = MakeBuiltinScenario("S3");
   GeometryOptions o;
   o.footprint.length = -1.0;
-  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s), "--footprint.length = -1: must be finite and >= 0");
+  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s),
+                      "--footprint.length = -1: must be finite and >= 0");
   o = {};
   o.min_separation = std::numeric_limits<double>::infinity();
-  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s), "--min-separation = inf: must be finite and >= 0");
+  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s),
+                      "--min-separation = inf: must be finite and >= 0");
   o = {};
   o.footprints["v9"] = {};
-  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s), "--vehicle-footprint = v9: no vehicle has this name");
+  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s),
+                      "--vehicle-footprint = v9: no vehicle has this name");
   o = {};
   o.certify.theta = 1.0;
   REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s), "--theta = 1: must lie inside (0, 1)");
@@ -147,7 +159,8 @@ TEST_CASE("Geometry: bad options are rejected by name", "[geometry]") {
   REQUIRE_THROWS_AS(ValidateGeometryOptions(o, s), ParameterError);
   o = {};
   o.certify.bound_factor = 0.5;
-  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s), "--bound-factor = 0.5: must be finite and >= 1");
+  REQUIRE_THROWS_WITH(ValidateGeometryOptions(o, s),
+                      "--bound-factor = 0.5: must be finite and >= 1");
 }
 
 }  // namespace

@@ -12,7 +12,8 @@ namespace shoal::geometry {
 namespace {
 
 rc::Gen<double> GenReal(double lo, double hi) {
-  return rc::gen::map(rc::gen::inRange(0, 1000001), [lo, hi](int k) { return lo + (hi - lo) * (k / 1000000.0); });
+  return rc::gen::map(rc::gen::inRange(0, 1000001),
+                      [lo, hi](int k) { return lo + (hi - lo) * (k / 1000000.0); });
 }
 
 // Sign of (b - a) x (c - a) in exact rational arithmetic (GMP), independent of CGAL.
@@ -35,24 +36,30 @@ int ExactOrientation(const Vector2<double>& a, const Vector2<double>& b, const V
   return sign > 0 ? 1 : (sign < 0 ? -1 : 0);
 }
 
-TEST_CASE("Exact: the near-collinear segments of CGAL issue 4189 get their distance from every kernel",
-          "[geometry][exact]") {
+TEST_CASE(
+    "Exact: the near-collinear segments of CGAL issue 4189 get their distance from every kernel",
+    "[geometry][exact]") {
   // The two segments of https://github.com/CGAL/cgal/issues/4189: almost collinear, clearly
   // apart when drawn; Simple_cartesian<double> reported 0 before CGAL PR 4198 (CGAL 5.1). With
   // Debian's CGAL 5.5.1 all three kernels agree: kept as a regression check of the kernels this
   // library relies on. The case where the inexact kernel is still wrong is the next test.
-  const Vector2<double> a0(-4.0380854964382, -1.9947196614192), a1(10.43442091460618, -0.5886833953492263);
-  const Vector2<double> b0(-11.5138934277993, -2.721011070186227), b1(-8.822747585009402, -2.459560251317805);
+  const Vector2<double> a0(-4.0380854964382, -1.9947196614192),
+      a1(10.43442091460618, -0.5886833953492263);
+  const Vector2<double> b0(-11.5138934277993, -2.721011070186227),
+      b1(-8.822747585009402, -2.459560251317805);
   const double exact = SegmentSquaredDistance(a0, a1, b0, b1, KernelKind::kEpeck);
   // The closest points are b1 and a0 (b lies before a along the common direction).
   REQUIRE(exact == Approx((a0 - b1).squaredNorm()).epsilon(1e-12));
   REQUIRE(exact > 23.0);
-  REQUIRE(SegmentSquaredDistance(a0, a1, b0, b1, KernelKind::kEpick) == Approx(exact).epsilon(1e-12));
-  REQUIRE(SegmentSquaredDistance(a0, a1, b0, b1, KernelKind::kInexact) == Approx(exact).epsilon(1e-12));
+  REQUIRE(SegmentSquaredDistance(a0, a1, b0, b1, KernelKind::kEpick) ==
+          Approx(exact).epsilon(1e-12));
+  REQUIRE(SegmentSquaredDistance(a0, a1, b0, b1, KernelKind::kInexact) ==
+          Approx(exact).epsilon(1e-12));
 }
 
-TEST_CASE("Exact: the orientation predicate near a line, where double arithmetic gets the side wrong",
-          "[geometry][exact]") {
+TEST_CASE(
+    "Exact: the orientation predicate near a line, where double arithmetic gets the side wrong",
+    "[geometry][exact]") {
   // Kettner et al., "Classroom examples of robustness problems in geometric computations": points
   // p + (i, j) ulp near the line through q = (12, 12) and r = (24, 24). Epick and Epeck agree with
   // exact rationals everywhere; the plain double determinant (Simple_cartesian) and core's double
@@ -74,35 +81,40 @@ TEST_CASE("Exact: the orientation predicate near a line, where double arithmetic
       ++points;
     }
   }
-  INFO(inexact_wrong << " of " << points << " inexact orientations wrong, " << core_wrong << " double bits wrong");
+  INFO(inexact_wrong << " of " << points << " inexact orientations wrong, " << core_wrong
+                     << " double bits wrong");
   REQUIRE(inexact_wrong > 0);
   REQUIRE(core_wrong > 0);
 }
 
-TEST_CASE("Exact: the disambiguation bit agrees with the sign convention of (5.34) for random geometries",
-          "[geometry][exact][ranges]") {
-  rc::prop("localising with the exact bit recovers the follower; the other bit its mirror image", [] {
-    const Vector2<double> p1(*GenReal(-50, 50), *GenReal(-50, 50));
-    const double psi = *GenReal(-3.14159, 3.14159), d = *GenReal(1, 30);
-    const Vector2<double> p2 = p1 - d * Vector2<double>(std::cos(psi), std::sin(psi));
-    const Vector2<double> p(*GenReal(-60, 60), *GenReal(-60, 60));
-    const int side = CalcDisambiguationSideExact(p1, p2, p);
-    const MobileFrame frame = CalcMobileFrame(p1, p2);
-    const double d1 = (p - p1).norm(), d2 = (p - p2).norm();
-    const Localisation loc = LocaliseFromRanges(frame.d, d1, d2, side);
-    // Near the baseline the ranges can break the triangle inequality by rounding (kProjected).
-    RC_PRE(loc.status == LocalisationStatus::kOk);
-    const Vector2<double> back = frame.pM_I + Rotation(frame.psi_M) * loc.Mp;
-    RC_ASSERT((back - p).norm() <= 1e-6 * (1.0 + d1 + d2));
-    // (5.34): Mp_y has the sign of the bit (+yM is to the right of xM, from leader 2 to leader 1).
-    const Vector2<double> Mp_true = Rotation(frame.psi_M).transpose() * (p - frame.pM_I);
-    if (std::abs(Mp_true(1)) > 1e-6) {
-      RC_ASSERT((Mp_true(1) > 0.0) == (side > 0));
-      const Localisation wrong = LocaliseFromRanges(frame.d, d1, d2, -side);
-      const Vector2<double> mirror = frame.pM_I + Rotation(frame.psi_M) * wrong.Mp;
-      RC_ASSERT((mirror - p).norm() >= 1.9 * std::abs(Mp_true(1)) - 1e-6);
-    }
-  });
+TEST_CASE(
+    "Exact: the disambiguation bit agrees with the sign convention of (5.34) for random geometries",
+    "[geometry][exact][ranges]") {
+  rc::prop("localising with the exact bit recovers the follower; the other bit its mirror image",
+           [] {
+             const Vector2<double> p1(*GenReal(-50, 50), *GenReal(-50, 50));
+             const double psi = *GenReal(-3.14159, 3.14159), d = *GenReal(1, 30);
+             const Vector2<double> p2 = p1 - d * Vector2<double>(std::cos(psi), std::sin(psi));
+             const Vector2<double> p(*GenReal(-60, 60), *GenReal(-60, 60));
+             const int side = CalcDisambiguationSideExact(p1, p2, p);
+             const MobileFrame frame = CalcMobileFrame(p1, p2);
+             const double d1 = (p - p1).norm(), d2 = (p - p2).norm();
+             const Localisation loc = LocaliseFromRanges(frame.d, d1, d2, side);
+             // Near the baseline the ranges can break the triangle inequality by rounding
+             // (kProjected).
+             RC_PRE(loc.status == LocalisationStatus::kOk);
+             const Vector2<double> back = frame.pM_I + Rotation(frame.psi_M) * loc.Mp;
+             RC_ASSERT((back - p).norm() <= 1e-6 * (1.0 + d1 + d2));
+             // (5.34): Mp_y has the sign of the bit (+yM is to the right of xM, from leader 2 to
+             // leader 1).
+             const Vector2<double> Mp_true = Rotation(frame.psi_M).transpose() * (p - frame.pM_I);
+             if (std::abs(Mp_true(1)) > 1e-6) {
+               RC_ASSERT((Mp_true(1) > 0.0) == (side > 0));
+               const Localisation wrong = LocaliseFromRanges(frame.d, d1, d2, -side);
+               const Vector2<double> mirror = frame.pM_I + Rotation(frame.psi_M) * wrong.Mp;
+               RC_ASSERT((mirror - p).norm() >= 1.9 * std::abs(Mp_true(1)) - 1e-6);
+             }
+           });
 }
 
 TEST_CASE("Exact: moving balls are apart exactly when the relative motion clears their radii",
@@ -134,7 +146,7 @@ TEST_CASE("Exact: segment to polygon approach, contact and first contact", "[geo
   a = CalcSegmentPolygonApproach({-5, 0}, {5, 0}, square);
   REQUIRE(a.contact);
   REQUIRE(a.distance == 0.0);
-  REQUIRE(a.s == Approx(0.4));  // enters at x = -1
+  REQUIRE(a.s == Approx(0.4));                                     // enters at x = -1
   a = CalcSegmentPolygonApproach({0.5, 0.5}, {0.5, 0.5}, square);  // resting inside
   REQUIRE(a.contact);
   // A degenerate polygon (one point): the distance from the point to the segment.

@@ -12,7 +12,8 @@ namespace shoal::geometry {
 namespace {
 
 rc::Gen<double> GenReal(double lo, double hi) {
-  return rc::gen::map(rc::gen::inRange(0, 1000001), [lo, hi](int k) { return lo + (hi - lo) * (k / 1000000.0); });
+  return rc::gen::map(rc::gen::inRange(0, 1000001),
+                      [lo, hi](int k) { return lo + (hi - lo) * (k / 1000000.0); });
 }
 
 // A leader and strategy-3 followers with the given offsets.
@@ -43,20 +44,25 @@ TEST_CASE("FormationDesign: the closed form matches hand values", "[geometry][de
           Approx(std::sqrt(100.0 + 25.0 - 2.0 * 10.0 * 5.0 * std::cos(1.0))));
 }
 
-TEST_CASE("FormationDesign: the closed form agrees with the targets built by (5.7) for random offsets",
-          "[geometry][design]") {
+TEST_CASE(
+    "FormationDesign: the closed form agrees with the targets built by (5.7) for random offsets",
+    "[geometry][design]") {
   rc::prop("closed form = |pd_i - pd_j| from CalcStrategy3Target", [] {
-    const std::pair<double, double> a{*GenReal(0.5, 30), *GenReal(-5, 5)}, b{*GenReal(0.5, 30), *GenReal(-5, 5)};
+    const std::pair<double, double> a{*GenReal(0.5, 30), *GenReal(-5, 5)},
+        b{*GenReal(0.5, 30), *GenReal(-5, 5)};
     const double kappa = *GenReal(-0.2, 0.2);
     const Scenario s = Formation({a, b});
     const std::vector<Vector2<double>> targets = CalcSteadyStateTargets(s, kappa);
     const double built = (targets[1] - targets[2]).norm();
-    RC_ASSERT(std::abs(CalcStrategy3TargetDistance(a.first, a.second, b.first, b.second, kappa) - built) <= 1e-9);
-    RC_ASSERT(std::abs(CalcStrategy3TargetDistance(0, 0, a.first, a.second, kappa) - targets[1].norm()) <= 1e-9);
+    RC_ASSERT(std::abs(CalcStrategy3TargetDistance(a.first, a.second, b.first, b.second, kappa) -
+                       built) <= 1e-9);
+    RC_ASSERT(std::abs(CalcStrategy3TargetDistance(0, 0, a.first, a.second, kappa) -
+                       targets[1].norm()) <= 1e-9);
   });
 }
 
-TEST_CASE("FormationDesign: S3's minimum target distances over its 10 m turns", "[geometry][design]") {
+TEST_CASE("FormationDesign: S3's minimum target distances over its 10 m turns",
+          "[geometry][design]") {
   const Scenario s = MakeBuiltinScenario("S3");
   REQUIRE(MissionMinTurnRadius(s) == 10.0);
   const FormationDesignReport r = CheckFormationDesign(s, 10.0);
@@ -82,11 +88,13 @@ TEST_CASE("FormationDesign: S3's minimum target distances over its 10 m turns", 
   REQUIRE(std::isnan(pair(3, 4).analytic_min));
   REQUIRE(r.pairs[static_cast<std::size_t>(r.minimum)].min_distance == Approx(4.0).epsilon(1e-9));
   // Straight paths only: the v1-v2 distance is dx.
-  const FormationDesignReport straight = CheckFormationDesign(s, std::numeric_limits<double>::infinity());
+  const FormationDesignReport straight =
+      CheckFormationDesign(s, std::numeric_limits<double>::infinity());
   REQUIRE(straight.pairs[0].min_distance == Approx(10.0));
 }
 
-TEST_CASE("FormationDesign: a design with crossing targets is found, with its turn radius", "[geometry][design]") {
+TEST_CASE("FormationDesign: a design with crossing targets is found, with its turn radius",
+          "[geometry][design]") {
   // f1 10 m back and 3 m right, f2 14 m back and 3 m left: in a right turn of radius R the
   // targets' circles have radii R - 3 and R + 3; the gap closes in the tightest turns.
   const Scenario s = Formation({{10, 3}, {14, -3}});
@@ -103,8 +111,10 @@ TEST_CASE("FormationDesign: a design with crossing targets is found, with its tu
 
 TEST_CASE("FormationDesign: bad turn radii are rejected", "[geometry][design]") {
   const Scenario s = MakeBuiltinScenario("S3");
-  REQUIRE_THROWS_WITH(CheckFormationDesign(s, 0.0), "--min-turn-radius = 0: must be > 0 (inf: straight paths only)");
-  REQUIRE_THROWS_AS(CheckFormationDesign(s, std::numeric_limits<double>::quiet_NaN()), ParameterError);
+  REQUIRE_THROWS_WITH(CheckFormationDesign(s, 0.0),
+                      "--min-turn-radius = 0: must be > 0 (inf: straight paths only)");
+  REQUIRE_THROWS_AS(CheckFormationDesign(s, std::numeric_limits<double>::quiet_NaN()),
+                    ParameterError);
   REQUIRE_THROWS_AS(CheckFormationDesign(s, -3.0), ParameterError);
 }
 

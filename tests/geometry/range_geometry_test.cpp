@@ -26,8 +26,10 @@ TEST_CASE("RangeGeometry: intersection angle and GDOP of the range circles", "[g
   REQUIRE(std::isinf(CalcRangeConditioning(p1, p2, Vector2<double>(9, 0)).gdop));
 }
 
-TEST_CASE("RangeGeometry: a follower crossing the leaders' line is marked weak there, with the exact bit flipping",
-          "[geometry][ranges]") {
+TEST_CASE(
+    "RangeGeometry: a follower crossing the leaders' line is marked weak there, with the exact bit "
+    "flipping",
+    "[geometry][ranges]") {
   // Leaders fixed on the North axis; the follower moves East through the midpoint at t = 10 s.
   std::vector<double> t;
   std::vector<Vector2<double>> p1, p2, p;
@@ -56,7 +58,8 @@ TEST_CASE("RangeGeometry: a follower crossing the leaders' line is marked weak t
   REQUIRE(AnalyseRangeFollower(t, p1, p2, away, weak).weak.empty());
 }
 
-TEST_CASE("AcousticReach: leaving and re-entering the range are timed between samples", "[geometry][acoustic]") {
+TEST_CASE("AcousticReach: leaving and re-entering the range are timed between samples",
+          "[geometry][acoustic]") {
   // The vehicle moves away at 1 m/s for 20 s, then back: out of a 10 m range for 10 s < t < 30 s,
   // with samples every 0.7 s (neither crossing is a sample).
   std::vector<double> t;

@@ -27,8 +27,8 @@ constexpr double kDt = 0.01;  // 100 Hz broadcasts
 
 // Adaptive Simpson quadrature (Lyness), started on 16 panels so that an oscillating integrand
 // cannot fool the first error estimate.
-double SimpsonStep(const std::function<double(double)>& f, double a, double b, double fa,
-                   double fm, double fb, double whole, double tol, int depth) {
+double SimpsonStep(const std::function<double(double)>& f, double a, double b, double fa, double fm,
+                   double fb, double whole, double tol, int depth) {
   const double m = 0.5 * (a + b);
   const double lm = 0.5 * (a + m);
   const double rm = 0.5 * (m + b);
@@ -110,14 +110,14 @@ Vector2<double> Usbl(const Follower& f, const Vector2<double>& pL_I) {
 // Drives a leader exactly along `mission` at 100 Hz, feeds its broadcasts to a generator and
 // compares the generator's target with the exact one at every broadcast.
 struct MissionRun {
-  double max_position_error{0.0};   // |pL + offset_I - exact|
-  double max_error_from_e{0.0};     // |p - R(psi) e - exact|
-  double max_course_error{0.0};     // |chi_target - exact chi| (mod 2 pi)
-  double max_velocity_error{0.0};   // |pd_dot - R(chi)[V (1 - kappa dy), 0]| away from joins
-  double max_fd_error{0.0};         // |pd_dot - central difference of pd| away from joins
-  double max_step{0.0};             // max |pd_k - pd_{k-1}|
-  int big_steps{0};                 // steps with |pd_k - pd_{k-1}| > 0.1 m
-  int skipped_fd{0};                // central differences skipped next to a join
+  double max_position_error{0.0};  // |pL + offset_I - exact|
+  double max_error_from_e{0.0};    // |p - R(psi) e - exact|
+  double max_course_error{0.0};    // |chi_target - exact chi| (mod 2 pi)
+  double max_velocity_error{0.0};  // |pd_dot - R(chi)[V (1 - kappa dy), 0]| away from joins
+  double max_fd_error{0.0};        // |pd_dot - central difference of pd| away from joins
+  double max_step{0.0};            // max |pd_k - pd_{k-1}|
+  int big_steps{0};                // steps with |pd_k - pd_{k-1}| > 0.1 m
+  int skipped_fd{0};               // central differences skipped next to a join
   std::size_t max_pieces{0};
   bool truncated{false};
   long ignored{0};
@@ -138,7 +138,8 @@ MissionRun RunMission(const Mission& mission, double dx, double dy, const Strate
     const PathSample<double> leader = mission.Evaluate(t);
     generator.AddBroadcast(t, LeaderBroadcast<double>{mission.speed(), leader.chi, leader.chi_dot});
     const Follower follower = RandomFollower(rng, leader.pd_I);
-    const FormationTarget<double> target = generator.CalcTarget(Usbl(follower, leader.pd_I), follower.psi);
+    const FormationTarget<double> target =
+        generator.CalcTarget(Usbl(follower, leader.pd_I), follower.psi);
     run.finite = run.finite && target.offset_I.allFinite() && target.e.allFinite() &&
                  target.pd_dot_I.allFinite() && std::isfinite(target.chi_target);
     const ExactTarget exact = CalcExactTarget(mission, mission.speed() * t - dx, dy);
@@ -181,10 +182,12 @@ bool AllFinite(const FormationTarget<double>& target) {
 // ---------------------------------------------------------------------------------------------
 // Sinc and the closed form of the integral in (5.7)/(5.11)
 
-TEST_CASE("FormationPath: Sinc is sin(x)/x, 1 at 0, and its series meets the closed form at |x| = 0.1",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: Sinc is sin(x)/x, 1 at 0, and its series meets the closed form at |x| = 0.1",
+    "[core][guidance][formation]") {
   REQUIRE(Sinc(0.0) == 1.0);
-  for (double x : {0.0999999, 0.09999999999, 0.1, 0.10000000001, -0.1, 0.05, 1e-5, 1.0, -3.0, 20.0}) {
+  for (double x :
+       {0.0999999, 0.09999999999, 0.1, 0.10000000001, -0.1, 0.05, 1e-5, 1.0, -3.0, 20.0}) {
     INFO("x = " << x);
     const long double xl = x;
     const double reference = static_cast<double>(std::sin(xl) / xl);
@@ -192,8 +195,9 @@ TEST_CASE("FormationPath: Sinc is sin(x)/x, 1 at 0, and its series meets the clo
   }
 }
 
-TEST_CASE("FormationPath: AutoDiff derivative of Sinc is exact, also at 0 and across the series switch",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: AutoDiff derivative of Sinc is exact, also at 0 and across the series switch",
+    "[core][guidance][formation]") {
   for (double x : {0.0, 1e-9, -1e-6, 1e-4, 0.05, 0.0999999, 0.1, 0.1000001, -0.3, 1.0, 2.5, -7.0}) {
     INFO("x = " << x);
     const AutoDiffXd y = Sinc(AutoDiffXd(x, Eigen::VectorXd::Ones(1)));
@@ -205,8 +209,10 @@ TEST_CASE("FormationPath: AutoDiff derivative of Sinc is exact, also at 0 and ac
   REQUIRE(Partial(Sinc(AutoDiffXd(0.0, Eigen::VectorXd::Ones(1))), 0) == 0.0);
 }
 
-TEST_CASE("FormationPath: CalcArcChord equals adaptive quadrature of the integral of R(chi_L - w_L t) (V_L, 0) (5.7)",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: CalcArcChord equals adaptive quadrature of the integral of R(chi_L - w_L t) "
+    "(V_L, 0) (5.7)",
+    "[core][guidance][formation]") {
   rc::prop("closed form vs quadrature", [] {
     const double V = *rc::gen::inRange(5, 300) * 0.01;
     const double chi = *rc::gen::inRange(-3142, 3142) * 1e-3;
@@ -214,14 +220,30 @@ TEST_CASE("FormationPath: CalcArcChord equals adaptive quadrature of the integra
     const double sign = *rc::gen::arbitrary<bool>() ? 1.0 : -1.0;
     double w = 0.0;
     switch (*rc::gen::inRange(0, 8)) {
-      case 0: w = 0.0; break;
-      case 1: w = sign * 1e-9; break;
-      case 2: w = sign * 1e-4; break;
-      case 3: w = sign * 0.2 * (1.0 - 1e-9) * V / dx; break;  // theta / 2 just below 0.1
-      case 4: w = sign * 0.2 * (1.0 + 1e-9) * V / dx; break;  // just above the switch
-      case 5: w = sign * 0.2 * V / dx; break;                 // on it
-      case 6: w = *rc::gen::inRange(-1000, 1000) * 1e-3 * 0.2 * V / dx; break;  // series side
-      default: w = *rc::gen::inRange(-12000, 12000) * 1e-3 * V / dx; break;     // |theta| <= 12
+      case 0:
+        w = 0.0;
+        break;
+      case 1:
+        w = sign * 1e-9;
+        break;
+      case 2:
+        w = sign * 1e-4;
+        break;
+      case 3:
+        w = sign * 0.2 * (1.0 - 1e-9) * V / dx;
+        break;  // theta / 2 just below 0.1
+      case 4:
+        w = sign * 0.2 * (1.0 + 1e-9) * V / dx;
+        break;  // just above the switch
+      case 5:
+        w = sign * 0.2 * V / dx;
+        break;  // on it
+      case 6:
+        w = *rc::gen::inRange(-1000, 1000) * 1e-3 * 0.2 * V / dx;
+        break;  // series side
+      default:
+        w = *rc::gen::inRange(-12000, 12000) * 1e-3 * V / dx;
+        break;  // |theta| <= 12
     }
     const Vector2<double> closed = CalcArcChord(dx, chi, w * dx / V);
     const Vector2<double> quadrature = QuadratureChord(V, chi, w, dx);
@@ -230,8 +252,10 @@ TEST_CASE("FormationPath: CalcArcChord equals adaptive quadrature of the integra
   });
 }
 
-TEST_CASE("FormationPath: AutoDiff Jacobian of CalcArcChord matches central differences, also at theta = 0",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: AutoDiff Jacobian of CalcArcChord matches central differences, also at theta = "
+    "0",
+    "[core][guidance][formation]") {
   const auto check = [](double dx, double chi, double theta) {
     const auto x = testing::MakeAutoDiffVariables(Eigen::Vector3d(dx, chi, theta));
     const Vector2<AutoDiffXd> y = CalcArcChord(x(0), x(1), x(2));
@@ -247,8 +271,10 @@ TEST_CASE("FormationPath: AutoDiff Jacobian of CalcArcChord matches central diff
     const double dx = *rc::gen::inRange(1, 5000) * 0.01;
     const double chi = *rc::gen::inRange(-3142, 3142) * 1e-3;
     const int kind = *rc::gen::inRange(0, 4);
-    const double theta = kind == 0 ? 0.0 : kind == 1 ? 0.2 : kind == 2 ? *rc::gen::inRange(-100, 100) * 1e-4
-                                                                       : *rc::gen::inRange(-600, 600) * 1e-2;
+    const double theta = kind == 0   ? 0.0
+                         : kind == 1 ? 0.2
+                         : kind == 2 ? *rc::gen::inRange(-100, 100) * 1e-4
+                                     : *rc::gen::inRange(-600, 600) * 1e-2;
     const auto [jac, fd] = check(dx, chi, theta);
     RC_ASSERT((jac - fd).cwiseAbs().maxCoeff() <= 1e-7 * std::max(1.0, dx));
   });
@@ -272,25 +298,30 @@ TEST_CASE("FormationPath: CalcLeaderCurvature floors V_L at min_speed and clamps
   REQUIRE(CalcLeaderCurvature(0.5, -0.05, o) == Approx(-0.1).epsilon(1e-15));
   REQUIRE(CalcLeaderCurvature(0.0, 0.01, o) == Approx(0.2).epsilon(1e-15));   // 0.01 / 0.05
   REQUIRE(CalcLeaderCurvature(-0.3, 0.01, o) == Approx(0.2).epsilon(1e-15));  // negative: floor
-  REQUIRE(CalcLeaderCurvature(0.0, 0.1, o) == 1.0);                          // 2 -> clamped
+  REQUIRE(CalcLeaderCurvature(0.0, 0.1, o) == 1.0);                           // 2 -> clamped
   REQUIRE(CalcLeaderCurvature(0.0, -5.0, o) == -1.0);
   REQUIRE(CalcLeaderCurvature(0.0, 0.0, o) == 0.0);
 }
 
-TEST_CASE("FormationPath: every strategy's e is R(psi)^T (p - pd) with pd = pL + offset_I (4.1), (5.11)",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: every strategy's e is R(psi)^T (p - pd) with pd = pL + offset_I (4.1), (5.11)",
+    "[core][guidance][formation]") {
   rc::prop("e consistent", [] {
-    const Vector2<double> p(*rc::gen::inRange(-1000, 1000) * 0.1, *rc::gen::inRange(-1000, 1000) * 0.1);
-    const Vector2<double> pL(*rc::gen::inRange(-1000, 1000) * 0.1, *rc::gen::inRange(-1000, 1000) * 0.1);
+    const Vector2<double> p(*rc::gen::inRange(-1000, 1000) * 0.1,
+                            *rc::gen::inRange(-1000, 1000) * 0.1);
+    const Vector2<double> pL(*rc::gen::inRange(-1000, 1000) * 0.1,
+                             *rc::gen::inRange(-1000, 1000) * 0.1);
     const double psi = *rc::gen::inRange(-3142, 3142) * 1e-3;
-    const LeaderBroadcast<double> b{*rc::gen::inRange(-100, 200) * 0.01, *rc::gen::inRange(-3142, 3142) * 1e-3,
+    const LeaderBroadcast<double> b{*rc::gen::inRange(-100, 200) * 0.01,
+                                    *rc::gen::inRange(-3142, 3142) * 1e-3,
                                     *rc::gen::inRange(-200, 200) * 1e-3};
     const double dx = *rc::gen::inRange(1, 500) * 0.1;
     const double dy = *rc::gen::inRange(-200, 200) * 0.1;
     const double r = *rc::gen::inRange(-100, 100) * 0.01;
     const Vector2<double> usbl_B = Rotation(psi).transpose() * (pL - p);
     for (const FormationTarget<double>& target :
-         {CalcStrategy1Target(b, usbl_B, psi, r, dx, dy), CalcStrategy2Target(b, usbl_B, psi, dx, dy),
+         {CalcStrategy1Target(b, usbl_B, psi, r, dx, dy),
+          CalcStrategy2Target(b, usbl_B, psi, dx, dy),
           CalcStrategy3Target(b, usbl_B, psi, dx, dy, Strategy3Options{})}) {
       const Vector2<double> e = Rotation(psi).transpose() * (p - (pL + target.offset_I));
       RC_ASSERT((target.e - e).norm() <= 1e-11);
@@ -298,8 +329,10 @@ TEST_CASE("FormationPath: every strategy's e is R(psi)^T (p - pd) with pd = pL +
   });
 }
 
-TEST_CASE("FormationPath: strategy 1 keeps the leader at (dx, -dy) in {B}, strategy 2 at R(chi_L) (-dx, dy)",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: strategy 1 keeps the leader at (dx, -dy) in {B}, strategy 2 at R(chi_L) (-dx, "
+    "dy)",
+    "[core][guidance][formation]") {
   const LeaderBroadcast<double> b{0.5, 0.3, 0.05};
   const double dx = 10.0;
   const double dy = 4.0;
@@ -315,7 +348,8 @@ TEST_CASE("FormationPath: strategy 1 keeps the leader at (dx, -dy) in {B}, strat
   const Vector2<double> usbl_B(3.0, -7.0);
   const FormationTarget<double> a = CalcStrategy1Target(straight, usbl_B, psi, 0.0, dx, dy);
   const FormationTarget<double> c = CalcStrategy2Target(straight, usbl_B, psi, dx, dy);
-  const FormationTarget<double> d = CalcStrategy3Target(straight, usbl_B, psi, dx, dy, Strategy3Options{});
+  const FormationTarget<double> d =
+      CalcStrategy3Target(straight, usbl_B, psi, dx, dy, Strategy3Options{});
   REQUIRE((a.offset_I - c.offset_I).norm() <= 1e-14);
   REQUIRE((a.pd_dot_I - c.pd_dot_I).norm() <= 1e-14);
   REQUIRE((d.offset_I - c.offset_I).norm() <= 1e-14);
@@ -326,8 +360,9 @@ TEST_CASE("FormationPath: strategy 1 keeps the leader at (dx, -dy) in {B}, strat
   REQUIRE(turning.pd_dot_I.norm() == Approx(std::hypot(0.5, 0.05 * dx)).epsilon(1e-14));
 }
 
-TEST_CASE("FormationPath: on a constant-curvature path pd_dot (5.14) is the time derivative of pd (5.7)",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: on a constant-curvature path pd_dot (5.14) is the time derivative of pd (5.7)",
+    "[core][guidance][formation]") {
   // AutoDiff in time t, with the formation parameters and the speed as constants (empty
   // derivative vectors), which also checks the evaluated-temporaries rule of docs/scalars.md.
   rc::prop("(5.14) = d/dt (5.7), strategies 1-3", [] {
@@ -356,7 +391,8 @@ TEST_CASE("FormationPath: on a constant-curvature path pd_dot (5.14) is the time
         CalcStrategy3Target(b, usbl_B, psi_ad, AutoDiffXd(dx), AutoDiffXd(dy), Strategy3Options{})};
     for (const FormationTarget<AutoDiffXd>& target : targets) {
       for (int i = 0; i < 2; ++i) {
-        RC_ASSERT(std::abs(Partial(target.offset_I(i), 0) + pL_dot(i) - target.pd_dot_I(i).value()) <= 1e-12);
+        RC_ASSERT(std::abs(Partial(target.offset_I(i), 0) + pL_dot(i) -
+                           target.pd_dot_I(i).value()) <= 1e-12);
       }
     }
     // The target course turns with the leader (5.4).
@@ -376,16 +412,17 @@ TEST_CASE("FormationPath: AutoDiff Jacobian of CalcStrategy3Target matches centr
     const double dx = *rc::gen::inRange(1, 500) * 0.1;
     const double dy = *rc::gen::inRange(-100, 100) * 0.1;
     const auto f = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
-      const FormationTarget<double> target = CalcStrategy3Target(
-          LeaderBroadcast<double>{z(0), z(1), z(2)}, Vector2<double>(z(4), z(5)), z(3), dx, dy, options);
+      const FormationTarget<double> target =
+          CalcStrategy3Target(LeaderBroadcast<double>{z(0), z(1), z(2)},
+                              Vector2<double>(z(4), z(5)), z(3), dx, dy, options);
       Eigen::VectorXd y(7);
       y << target.offset_I, target.e, target.pd_dot_I, target.chi_target;
       return y;
     };
     const auto v = testing::MakeAutoDiffVariables(x);
     const FormationTarget<AutoDiffXd> target = CalcStrategy3Target(
-        LeaderBroadcast<AutoDiffXd>{v(0), v(1), v(2)}, Vector2<AutoDiffXd>(v(4), v(5)), v(3), AutoDiffXd(dx),
-        AutoDiffXd(dy), options);
+        LeaderBroadcast<AutoDiffXd>{v(0), v(1), v(2)}, Vector2<AutoDiffXd>(v(4), v(5)), v(3),
+        AutoDiffXd(dx), AutoDiffXd(dy), options);
     Eigen::Matrix<AutoDiffXd, Eigen::Dynamic, 1> y(7);
     y << target.offset_I(0), target.offset_I(1), target.e(0), target.e(1), target.pd_dot_I(0),
         target.pd_dot_I(1), target.chi_target;
@@ -398,8 +435,10 @@ TEST_CASE("FormationPath: AutoDiff Jacobian of CalcStrategy3Target matches centr
   });
 }
 
-TEST_CASE("FormationPath: the raw strategy 3 stays finite and bounded for any finite broadcast, V_L = 0 and V_L < 0 included",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: the raw strategy 3 stays finite and bounded for any finite broadcast, V_L = 0 "
+    "and V_L < 0 included",
+    "[core][guidance][formation]") {
   const Strategy3Options options;
   rc::prop("finite, bounded", [&] {
     const int kind = *rc::gen::inRange(0, 4);
@@ -412,7 +451,8 @@ TEST_CASE("FormationPath: the raw strategy 3 stays finite and bounded for any fi
         CalcStrategy3Target(b, Vector2<double>(1.0, 2.0), 0.3, dx, dy, options);
     RC_ASSERT(AllFinite(target));
     RC_ASSERT(target.offset_I.norm() <= dx + std::abs(dy) + 1e-12);
-    RC_ASSERT(target.pd_dot_I.norm() <= std::abs(V) * (1.0 + options.max_curvature * std::abs(dy)) + 1e-15);
+    RC_ASSERT(target.pd_dot_I.norm() <=
+              std::abs(V) * (1.0 + options.max_curvature * std::abs(dy)) + 1e-15);
     RC_ASSERT(std::abs(target.chi_target - b.chi_L) <= options.max_curvature * dx * (1.0 + 1e-15));
     if (V == 0.0) RC_ASSERT(target.pd_dot_I.norm() == 0.0);
   });
@@ -421,8 +461,10 @@ TEST_CASE("FormationPath: the raw strategy 3 stays finite and bounded for any fi
 // ---------------------------------------------------------------------------------------------
 // The path generator along the leader's recorded path
 
-TEST_CASE("FormationPath: the generator's target is exactly dx back along the mission and dy to its right",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: the generator's target is exactly dx back along the mission and dy to its "
+    "right",
+    "[core][guidance][formation]") {
   const Mission mission(MakeLawnmowerSpec());
   const double dy = GENERATE(5.0, -3.0, 0.0);
   INFO("dy = " << dy);
@@ -439,8 +481,10 @@ TEST_CASE("FormationPath: the generator's target is exactly dx back along the mi
   REQUIRE(run.ignored == 0);
 }
 
-TEST_CASE("FormationPath: with dx longer than a segment (dx = 50 m on the lawnmower) the target stays exact",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: with dx longer than a segment (dx = 50 m on the lawnmower) the target stays "
+    "exact",
+    "[core][guidance][formation]") {
   // The lawnmower's arcs are 31.4 m and its legs 40 m: the target is up to two segments behind
   // the leader, outside the thesis's assumption (dx shorter than the shortest segment).
   const Mission mission(MakeLawnmowerSpec());
@@ -454,8 +498,9 @@ TEST_CASE("FormationPath: with dx longer than a segment (dx = 50 m on the lawnmo
   REQUIRE_FALSE(run.truncated);
 }
 
-TEST_CASE("FormationPath: segment changes: no jump with the recorded path, the Fig. 7.6 jump without it",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: segment changes: no jump with the recorded path, the Fig. 7.6 jump without it",
+    "[core][guidance][formation]") {
   const Mission mission(MakeLawnmowerSpec());  // shortest segment 31.4 m > dx = 10 m
   const double dx = 10.0;
   const double dy = 5.0;
@@ -496,7 +541,8 @@ TEST_CASE("FormationPath: on a constant-curvature path the generator equals the 
     generator.AddBroadcast(t, b);
     if (circle.speed() * t < dx) continue;  // still on the start-up extension
     const FormationTarget<double> history = generator.CalcTarget(usbl_B, psi);
-    const FormationTarget<double> raw = CalcStrategy3Target(b, usbl_B, psi, dx, dy, Strategy3Options{});
+    const FormationTarget<double> raw =
+        CalcStrategy3Target(b, usbl_B, psi, dx, dy, Strategy3Options{});
     max_difference = std::max({max_difference, (history.offset_I - raw.offset_I).norm(),
                                (history.e - raw.e).norm(), (history.pd_dot_I - raw.pd_dot_I).norm(),
                                std::abs(history.chi_target - raw.chi_target)});
@@ -505,8 +551,10 @@ TEST_CASE("FormationPath: on a constant-curvature path the generator equals the 
   REQUIRE(generator.piece_count() == 1);
 }
 
-TEST_CASE("FormationPath: a leader that slows to a stop, turns on the spot and drives off leaves a corner",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: a leader that slows to a stop, turns on the spot and drives off leaves a "
+    "corner",
+    "[core][guidance][formation]") {
   // East at 0.5 m/s until t = 20 s, V_L ramps to exactly 0 at t = 30 s, stopped until 40 s,
   // turns on the spot at w_L = 0.1 rad/s (V_L = 0) until 50 s, then ramps up to 0.5 m/s in 1 s
   // on the new course and drives on until 80 s.
@@ -531,7 +579,8 @@ TEST_CASE("FormationPath: a leader that slows to a stop, turns on the spot and d
   const Vector2<double> corner = Along(chi0) * 12.5;
   const auto leader_position = [&](double t) {
     const double s = distance(t);
-    return s <= 12.5 ? Vector2<double>(Along(chi0) * s) : Vector2<double>(corner + Along(chi_new) * (s - 12.5));
+    return s <= 12.5 ? Vector2<double>(Along(chi0) * s)
+                     : Vector2<double>(corner + Along(chi_new) * (s - 12.5));
   };
   // The exact target on the polyline start-extension -> corner -> new course.
   const auto exact = [&](double t) {
@@ -575,8 +624,10 @@ TEST_CASE("FormationPath: a leader that slows to a stop, turns on the spot and d
   REQUIRE_FALSE(generator.history_truncated());
 }
 
-TEST_CASE("FormationPath: a course reversal (chi_L jumps by pi) is a cusp the target passes dx / V_L later",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: a course reversal (chi_L jumps by pi) is a cusp the target passes dx / V_L "
+    "later",
+    "[core][guidance][formation]") {
   const double dx = 10.0;
   const double dy = 5.0;
   const double V = 0.5;
@@ -601,11 +652,13 @@ TEST_CASE("FormationPath: a course reversal (chi_L jumps by pi) is a cusp the ta
     const LeaderBroadcast<double> b{V, k <= k_cusp ? chi0 : -math::kPi / 2.0, 0.0};
     generator.AddBroadcast(t, b);
     const double since = k <= k_cusp ? 0.0 : V * (t - t_cusp);
-    const Vector2<double> pL = k <= k_cusp ? Vector2<double>(u * (V * t)) : Vector2<double>(cusp - u * since);
+    const Vector2<double> pL =
+        k <= k_cusp ? Vector2<double>(u * (V * t)) : Vector2<double>(cusp - u * since);
     if (k == k_cusp + 1) REQUIRE((pL - u * 20.0).norm() <= 1e-12);
     const Vector2<double> usbl_B = Rotation(psi).transpose() * (pL - follower);
     const FormationTarget<double> target = generator.CalcTarget(usbl_B, psi);
-    const FormationTarget<double> raw = CalcStrategy3Target(b, usbl_B, psi, dx, dy, Strategy3Options{});
+    const FormationTarget<double> raw =
+        CalcStrategy3Target(b, usbl_B, psi, dx, dy, Strategy3Options{});
     finite = finite && AllFinite(target) && AllFinite(raw);
     const Vector2<double> pd = pL + target.offset_I;
     if (k > 0) max_step = std::max(max_step, (pd - previous).norm());
@@ -624,8 +677,9 @@ TEST_CASE("FormationPath: a course reversal (chi_L jumps by pi) is a cusp the ta
       expected_course = -math::kPi / 2.0;
     }
     if (std::abs(since - dx) < 0.01) continue;
-    max_error = std::max({max_error, (pd - expected).norm(), (target.pd_dot_I - expected_velocity).norm(),
-                          std::abs(math::WrapToPi(target.chi_target - expected_course))});
+    max_error =
+        std::max({max_error, (pd - expected).norm(), (target.pd_dot_I - expected_velocity).norm(),
+                  std::abs(math::WrapToPi(target.chi_target - expected_course))});
   }
   REQUIRE(finite);
   REQUIRE(max_error <= 1e-9);
@@ -661,12 +715,14 @@ TEST_CASE("FormationPath: a leader backing up (V_L < 0) retraces its recorded pa
     const LeaderBroadcast<double> b{speed(t), chi0, 0.0};
     generator.AddBroadcast(t, b);
     const Vector2<double> pL = Along(chi0) * distance(t);
-    const FormationTarget<double> target = generator.CalcTarget(Rotation(psi).transpose() * (pL - follower), psi);
+    const FormationTarget<double> target =
+        generator.CalcTarget(Rotation(psi).transpose() * (pL - follower), psi);
     finite = finite && AllFinite(target);
     const Vector2<double> expected = pL - Along(chi0) * dx + Right(chi0) * dy;
     max_error = std::max({max_error, (pL + target.offset_I - expected).norm(),
                           (target.pd_dot_I - Along(chi0) * speed(t)).norm()});
-    max_length_error = std::max(max_length_error, std::abs(generator.history_length() - distance(t)));
+    max_length_error =
+        std::max(max_length_error, std::abs(generator.history_length() - distance(t)));
   }
   REQUIRE(finite);
   REQUIRE(max_error <= 1e-9);
@@ -675,8 +731,10 @@ TEST_CASE("FormationPath: a leader backing up (V_L < 0) retraces its recorded pa
   REQUIRE_FALSE(generator.history_truncated());
 }
 
-TEST_CASE("FormationPath: broadcasts held between 5 s acoustic updates are dead-reckoned, then refitted exactly",
-          "[core][guidance][formation]") {
+TEST_CASE(
+    "FormationPath: broadcasts held between 5 s acoustic updates are dead-reckoned, then refitted "
+    "exactly",
+    "[core][guidance][formation]") {
   // The lawnmower leader's broadcast reaches the follower every 5 s (the TDMA cycle of Ch. 6)
   // and is held in between. Between updates the newest 2.5 m of path are dead-reckoned with the
   // held curvature (wrong once the leader has changed segment); at each update that stretch is
@@ -696,8 +754,9 @@ TEST_CASE("FormationPath: broadcasts held between 5 s acoustic updates are dead-
     if (update) held = LeaderBroadcast<double>{mission.speed(), leader.chi, leader.chi_dot};
     generator.AddBroadcast(t, held);
     const FormationTarget<double> target = generator.CalcTarget(leader.pd_I, 0.0);  // follower at 0
-    const double error =
-        (leader.pd_I + target.offset_I - CalcExactTarget(mission, mission.speed() * t - dx, dy).pd_I).norm();
+    const double error = (leader.pd_I + target.offset_I -
+                          CalcExactTarget(mission, mission.speed() * t - dx, dy).pd_I)
+                             .norm();
     max_error = std::max(max_error, error);
     if (update) max_error_at_updates = std::max(max_error_at_updates, error);
   }
@@ -724,7 +783,8 @@ TEST_CASE("FormationPath: the generator on AutoDiff gives the double values and 
   const auto broadcast = [&](int k, const auto& a) {
     using S = std::decay_t<decltype(a)>;
     const PathSample<double> leader = mission.Evaluate((k - k % 50) * step);  // fresh every 5 s
-    return LeaderBroadcast<S>{S(mission.speed() * (1.0 + a)), S(leader.chi + a), S(leader.chi_dot * (1.0 - a))};
+    return LeaderBroadcast<S>{S(mission.speed() * (1.0 + a)), S(leader.chi + a),
+                              S(leader.chi_dot * (1.0 - a))};
   };
   const Vector2<double> usbl_B(3.0, -2.0);
   const double psi = 0.3;
@@ -757,10 +817,13 @@ TEST_CASE("FormationPath: the generator on AutoDiff gives the double values and 
     if (k % 200 != 37) continue;
     const FormationTarget<AutoDiffXd> target = g.CalcTarget(usbl_ad, psi_ad);
     for (int i = 0; i < 2; ++i) {
-      max_value_difference = std::max(max_value_difference, std::abs(target.e(i).value() - nominal[sample](i)));
-      const double derivative = target.e(i).derivatives().size() > 0 ? target.e(i).derivatives()(0) : 0.0;
+      max_value_difference =
+          std::max(max_value_difference, std::abs(target.e(i).value() - nominal[sample](i)));
+      const double derivative =
+          target.e(i).derivatives().size() > 0 ? target.e(i).derivatives()(0) : 0.0;
       const double central = (plus[sample](i) - minus[sample](i)) / (2.0 * h);
-      max_derivative_error = std::max(max_derivative_error, std::abs(derivative - central) / (1.0 + std::abs(central)));
+      max_derivative_error = std::max(max_derivative_error,
+                                      std::abs(derivative - central) / (1.0 + std::abs(central)));
     }
     ++sample;
   }
@@ -809,18 +872,19 @@ TEST_CASE("FormationPath: non-finite and out-of-order broadcasts are ignored and
   REQUIRE((initial.offset_I - Vector2<double>(-10.0, 5.0)).norm() <= 1e-15);
   REQUIRE(initial.pd_dot_I.norm() == 0.0);
   REQUIRE_FALSE(generator.has_broadcast());
-  for (int k = 0; k <= 100; ++k) generator.AddBroadcast(k * kDt, LeaderBroadcast<double>{0.5, 0.2, 0.01});
+  for (int k = 0; k <= 100; ++k)
+    generator.AddBroadcast(k * kDt, LeaderBroadcast<double>{0.5, 0.2, 0.01});
   const Vector2<double> usbl_B(3.0, 4.0);
   const FormationTarget<double> before = generator.CalcTarget(usbl_B, 0.1);
   const double nan = std::nan("");
   const double inf = INFINITY;
-  generator.AddBroadcast(0.5, LeaderBroadcast<double>{0.5, 0.2, 0.01});   // earlier
-  generator.AddBroadcast(1.0, LeaderBroadcast<double>{0.5, 0.2, 0.01});   // same time
+  generator.AddBroadcast(0.5, LeaderBroadcast<double>{0.5, 0.2, 0.01});  // earlier
+  generator.AddBroadcast(1.0, LeaderBroadcast<double>{0.5, 0.2, 0.01});  // same time
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{nan, 0.2, 0.01});
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{0.5, inf, 0.01});
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{0.5, 0.2, -inf});
   generator.AddBroadcast(nan, LeaderBroadcast<double>{0.5, 0.2, 0.01});
-  generator.AddBroadcast(1e308, LeaderBroadcast<double>{50.0, 0.2, 0.01});  // L overflows
+  generator.AddBroadcast(1e308, LeaderBroadcast<double>{50.0, 0.2, 0.01});     // L overflows
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{-2e307, 0.2, -1e308});  // beyond max_speed
   generator.AddBroadcast(1.01, LeaderBroadcast<double>{100.5, 0.2, 0.01});     // beyond max_speed
   REQUIRE(generator.ignored_broadcasts() == 9);
@@ -840,15 +904,20 @@ TEST_CASE("FormationPath: bad formation parameters are rejected with the field, 
   const Strategy3Options ok;
   REQUIRE_NOTHROW(ValidateStrategy3(10.0, -5.0, ok));
   REQUIRE_THROWS_WITH(ValidateStrategy3(0.0, 5.0, ok), "formation.dx = 0: must be finite and > 0");
-  REQUIRE_THROWS_WITH(ValidateStrategy3(-1.0, 5.0, ok), "formation.dx = -1: must be finite and > 0");
-  REQUIRE_THROWS_WITH(ValidateStrategy3(INFINITY, 5.0, ok), "formation.dx = inf: must be finite and > 0");
-  REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, std::nan(""), ok), "formation.dy = nan: must be finite");
+  REQUIRE_THROWS_WITH(ValidateStrategy3(-1.0, 5.0, ok),
+                      "formation.dx = -1: must be finite and > 0");
+  REQUIRE_THROWS_WITH(ValidateStrategy3(INFINITY, 5.0, ok),
+                      "formation.dx = inf: must be finite and > 0");
+  REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, std::nan(""), ok),
+                      "formation.dy = nan: must be finite");
   Strategy3Options bad = ok;
   bad.min_speed = 0.0;
-  REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, 5.0, bad), "formation.min_speed = 0: must be finite and > 0");
+  REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, 5.0, bad),
+                      "formation.min_speed = 0: must be finite and > 0");
   bad = ok;
   bad.max_curvature = INFINITY;
-  REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, 5.0, bad), "formation.max_curvature = inf: must be finite and > 0");
+  REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, 5.0, bad),
+                      "formation.max_curvature = inf: must be finite and > 0");
   bad = ok;
   bad.merge_tolerance = -1e-6;
   REQUIRE_THROWS_WITH(ValidateStrategy3(10.0, 5.0, bad),
@@ -887,7 +956,8 @@ TEST_CASE("FormationPath: AddBroadcast, CalcTarget and the strategy functions al
     }
     // The full buffer path too.
     for (int k = 0; k < 200; ++k) {
-      generator.AddBroadcast(200.0 + k * kDt, LeaderBroadcast<double>{0.5, 0.3, k % 2 == 0 ? 0.05 : -0.05});
+      generator.AddBroadcast(200.0 + k * kDt,
+                             LeaderBroadcast<double>{0.5, 0.3, k % 2 == 0 ? 0.05 : -0.05});
       sink += generator.CalcTarget(Vector2<double>(1.0, 1.0), 0.0).e(0);
     }
     allocations = counter.count();

@@ -14,7 +14,8 @@ namespace {
 rc::Gen<MissionSpec> GenMissionSpec() {
   return rc::gen::exec([] {
     MissionSpec spec;
-    spec.start_I = Vector2<double>(*rc::gen::inRange(-1000, 1000) * 0.1, *rc::gen::inRange(-1000, 1000) * 0.1);
+    spec.start_I =
+        Vector2<double>(*rc::gen::inRange(-1000, 1000) * 0.1, *rc::gen::inRange(-1000, 1000) * 0.1);
     spec.course = *rc::gen::inRange(-314, 314) * 0.01;
     spec.speed = *rc::gen::inRange(10, 200) * 0.01;
     const int count = *rc::gen::inRange(1, 9);
@@ -24,7 +25,8 @@ rc::Gen<MissionSpec> GenMissionSpec() {
       } else {
         const double sign = *rc::gen::arbitrary<bool>() ? 1.0 : -1.0;
         spec.segments.push_back(
-            SegmentSpec::Arc(*rc::gen::inRange(20, 500) * 0.1, sign * *rc::gen::inRange(10, 350) * math::kPi / 180.0));
+            SegmentSpec::Arc(*rc::gen::inRange(20, 500) * 0.1,
+                             sign * *rc::gen::inRange(10, 350) * math::kPi / 180.0));
       }
     }
     return spec;
@@ -36,9 +38,11 @@ TEST_CASE("Mission: the lawnmower has the geometry of SCENARIOS.md", "[core][gui
   REQUIRE(m.segments().size() == 5);
   REQUIRE(m.length() == Approx(120.0 + 20.0 * math::kPi));  // 182.8 m
   REQUIRE(m.duration() == Approx(365.66).margin(0.01));
-  const std::pair<double, Vector2<double>> corners[] = {
-      {40.0, {0.0, 40.0}}, {40.0 + 10.0 * math::kPi, {-20.0, 40.0}}, {80.0 + 10.0 * math::kPi, {-20.0, 0.0}},
-      {80.0 + 20.0 * math::kPi, {-40.0, 0.0}}, {m.length(), {-40.0, 40.0}}};
+  const std::pair<double, Vector2<double>> corners[] = {{40.0, {0.0, 40.0}},
+                                                        {40.0 + 10.0 * math::kPi, {-20.0, 40.0}},
+                                                        {80.0 + 10.0 * math::kPi, {-20.0, 0.0}},
+                                                        {80.0 + 20.0 * math::kPi, {-40.0, 0.0}},
+                                                        {m.length(), {-40.0, 40.0}}};
   for (const auto& [s, p] : corners) {
     INFO("s = " << s);
     REQUIRE((m.EvaluateAtArcLength(s).pd_I - p).norm() < 1e-12);
@@ -49,8 +53,9 @@ TEST_CASE("Mission: the lawnmower has the geometry of SCENARIOS.md", "[core][gui
   REQUIRE(m.EvaluateAtArcLength(80.0 + 15.0 * math::kPi).chi_dot == Approx(-0.05));
 }
 
-TEST_CASE("Mission: position and course are continuous across joins, and pd_dot is the derivative of pd",
-          "[core][guidance]") {
+TEST_CASE(
+    "Mission: position and course are continuous across joins, and pd_dot is the derivative of pd",
+    "[core][guidance]") {
   rc::prop("continuity", [] {
     const Mission m(*GenMissionSpec());
     for (const Segment& seg : m.segments()) {
@@ -90,16 +95,19 @@ TEST_CASE("Mission: before the start and after the end the target rests", "[core
   REQUIRE(before.pd_dot_I.norm() == 0.0);
 }
 
-TEST_CASE("Mission: bad missions are rejected with the field, value and rule", "[core][guidance][errors]") {
+TEST_CASE("Mission: bad missions are rejected with the field, value and rule",
+          "[core][guidance][errors]") {
   MissionSpec spec;
   REQUIRE_THROWS_WITH(Mission(spec), "mission.segments = []: a mission needs at least one segment");
   spec.segments = {SegmentSpec::Line(10.0), SegmentSpec::Arc(-5.0, 1.0)};
   REQUIRE_THROWS_WITH(Mission(spec),
-                      "mission.segments[1].radius = -5: a turn radius must be > 0; turn left with a negative angle");
+                      "mission.segments[1].radius = -5: a turn radius must be > 0; turn left with "
+                      "a negative angle");
   spec.segments = {SegmentSpec::Arc(0.0, 1.0)};
   REQUIRE_THROWS_WITH(Mission(spec), "mission.segments[0].radius = 0: must be finite and > 0");
   spec.segments = {SegmentSpec::Arc(5.0, 0.0)};
-  REQUIRE_THROWS_WITH(Mission(spec), Catch::Contains("mission.segments[0].angle = 0: must be finite and nonzero"));
+  REQUIRE_THROWS_WITH(Mission(spec),
+                      Catch::Contains("mission.segments[0].angle = 0: must be finite and nonzero"));
   spec.segments = {SegmentSpec::Line(0.0)};
   REQUIRE_THROWS_WITH(Mission(spec), "mission.segments[0].length = 0: must be finite and > 0");
   spec.segments = {SegmentSpec::Line(std::nan(""))};

@@ -23,8 +23,10 @@ LeaderBroadcast<double> BroadcastAt(const Mission& mission, double t) {
   return {s.pd_dot_I.norm(), s.chi, s.chi_dot};
 }
 
-TEST_CASE("ThesisAvoidance: continuous across the lawnmower's segment changes and equal to the recorded path",
-          "[guidance][formation]") {
+TEST_CASE(
+    "ThesisAvoidance: continuous across the lawnmower's segment changes and equal to the recorded "
+    "path",
+    "[guidance][formation]") {
   const Mission mission(MakeLawnmowerSpec(0.5, 40.0, 10.0));  // 80 m straights, 10 m turns
   for (const double dy : {0.0, 2.0, -2.0}) {
     INFO("dy = " << dy);
@@ -42,10 +44,14 @@ TEST_CASE("ThesisAvoidance: continuous across the lawnmower's segment changes an
       recorded.AddBroadcast(t, b);
       const FormationTarget<double> a = thesis.Step(t, b, Vector2<double>(0.0, 0.0), 0.0);
       saw_turn_case |= thesis.current_case() == ThesisDiscontinuityAvoidance::Case::kLeaderInTurn;
-      saw_straight_case |= thesis.current_case() == ThesisDiscontinuityAvoidance::Case::kLeaderOnStraight;
-      const FormationTarget<double> raw = CalcStrategy3Target(b, Vector2<double>(0.0, 0.0), 0.0, dx, dy, options);
+      saw_straight_case |=
+          thesis.current_case() == ThesisDiscontinuityAvoidance::Case::kLeaderOnStraight;
+      const FormationTarget<double> raw =
+          CalcStrategy3Target(b, Vector2<double>(0.0, 0.0), 0.0, dx, dy, options);
       if (t >= dx / 0.5 + 1.0) {  // once the recorded history is longer than dx
-        worst_gap = std::max(worst_gap, (a.offset_I - recorded.CalcTarget(Vector2<double>(0.0, 0.0), 0.0).offset_I).norm());
+        worst_gap = std::max(
+            worst_gap,
+            (a.offset_I - recorded.CalcTarget(Vector2<double>(0.0, 0.0), 0.0).offset_I).norm());
       }
       if (k > 0) {
         worst_step = std::max(worst_step, (a.offset_I - previous).norm());
@@ -54,7 +60,8 @@ TEST_CASE("ThesisAvoidance: continuous across the lawnmower's segment changes an
       previous = a.offset_I;
       previous_raw = raw.offset_I;
     }
-    INFO("thesis vs recorded " << worst_gap << " m; largest step " << worst_step << " m, raw " << worst_raw_step << " m");
+    INFO("thesis vs recorded " << worst_gap << " m; largest step " << worst_step << " m, raw "
+                               << worst_raw_step << " m");
     REQUIRE(saw_turn_case);
     REQUIRE(saw_straight_case);
     REQUIRE(worst_gap < 1e-6);
@@ -64,8 +71,9 @@ TEST_CASE("ThesisAvoidance: continuous across the lawnmower's segment changes an
   }
 }
 
-TEST_CASE("ThesisAvoidance: bad options are refused with the field named, and the step allocates nothing",
-          "[guidance][formation][alloc]") {
+TEST_CASE(
+    "ThesisAvoidance: bad options are refused with the field named, and the step allocates nothing",
+    "[guidance][formation][alloc]") {
   ThesisAvoidanceOptions bad;
   bad.jump_threshold = 0.0;
   REQUIRE_THROWS_WITH(ThesisDiscontinuityAvoidance(10.0, 0.0, Strategy3Options{}, bad),
@@ -78,12 +86,14 @@ TEST_CASE("ThesisAvoidance: bad options are refused with the field named, and th
   ThesisDiscontinuityAvoidance thesis(10.0, 2.0, Strategy3Options{});
   double sink = 0.0;
   const testing::AllocationCounter counter;
-  for (int k = 0; k < 20000; ++k) sink += thesis.Step(0.02 * k, BroadcastAt(mission, 0.02 * k), {1.0, 0.5}, 0.3).e(0);
+  for (int k = 0; k < 20000; ++k)
+    sink += thesis.Step(0.02 * k, BroadcastAt(mission, 0.02 * k), {1.0, 0.5}, 0.3).e(0);
   REQUIRE(counter.count() == 0);
   REQUIRE(std::isfinite(sink));
 }
 
-TEST_CASE("ThesisAvoidance: S5 and S6 with the thesis's algorithm lose their turn peaks", "[sim][realism]") {
+TEST_CASE("ThesisAvoidance: S5 and S6 with the thesis's algorithm lose their turn peaks",
+          "[sim][realism]") {
   // Sec. 7.5 and 7.6 flew without it: peaks of 6-8 m at each turn entry and exit. With it the
   // SeaCat stays within 1 m after the start-up, as with the recorded path.
   Scenario s5 = MakeBuiltinScenario("S5");
@@ -98,7 +108,8 @@ TEST_CASE("ThesisAvoidance: S5 and S6 with the thesis's algorithm lose their tur
     }
     return worst;
   };
-  INFO("SeaCat after 120 s: off " << peak(off, "SeaCat") << " m, thesis " << peak(thesis, "SeaCat") << " m");
+  INFO("SeaCat after 120 s: off " << peak(off, "SeaCat") << " m, thesis " << peak(thesis, "SeaCat")
+                                  << " m");
   REQUIRE(peak(off, "SeaCat") > 5.0);
   REQUIRE(peak(thesis, "SeaCat") < 1.0);
   Scenario s6 = MakeBuiltinScenario("S6");
@@ -112,8 +123,10 @@ TEST_CASE("ThesisAvoidance: S5 and S6 with the thesis's algorithm lose their tur
   REQUIRE(peak(r6, "LSV") < 2.0);
 }
 
-TEST_CASE("ThesisAvoidance: avoid_discontinuities reads off, recorded-path, thesis, and the older true and false",
-          "[io][formation]") {
+TEST_CASE(
+    "ThesisAvoidance: avoid_discontinuities reads off, recorded-path, thesis, and the older true "
+    "and false",
+    "[io][formation]") {
   Scenario s = MakeBuiltinScenario("S5");
   s.vehicles[1].follower.avoid_discontinuities = true;
   s.vehicles[1].follower.discontinuity_method = DiscontinuityMethod::kThesis;
@@ -123,13 +136,15 @@ TEST_CASE("ThesisAvoidance: avoid_discontinuities reads off, recorded-path, thes
   REQUIRE(back.vehicles[1].follower.avoid_discontinuities);
   REQUIRE(back.vehicles[1].follower.discontinuity_method == DiscontinuityMethod::kThesis);
   for (const auto& [value, avoid, method] :
-       {std::tuple<const char*, bool, DiscontinuityMethod>{"off", false, DiscontinuityMethod::kRecordedPath},
+       {std::tuple<const char*, bool, DiscontinuityMethod>{"off", false,
+                                                           DiscontinuityMethod::kRecordedPath},
         {"false", false, DiscontinuityMethod::kRecordedPath},
         {"true", true, DiscontinuityMethod::kRecordedPath},
         {"recorded-path", true, DiscontinuityMethod::kRecordedPath},
         {"thesis", true, DiscontinuityMethod::kThesis}}) {
     INFO(value);
-    const Scenario r = io::LoadScenario("S5", {std::string("vehicles[1].avoid_discontinuities=") + value});
+    const Scenario r =
+        io::LoadScenario("S5", {std::string("vehicles[1].avoid_discontinuities=") + value});
     REQUIRE(r.vehicles[1].follower.avoid_discontinuities == avoid);
     if (avoid) REQUIRE(r.vehicles[1].follower.discontinuity_method == method);
   }
@@ -147,11 +162,14 @@ namespace {
 // case 4) and again 1 m into its second (the target still on the straight: case 3), then drives
 // on; and the same run with every chi_L wrapped to (-pi, pi]. The target holds still in the
 // stops, never jumps, and equals the recorded path's; the wrapping changes nothing.
-TEST_CASE("ThesisAvoidance: stops in both cases and wrapped courses leave the target continuous and exact",
-          "[guidance][formation]") {
+TEST_CASE(
+    "ThesisAvoidance: stops in both cases and wrapped courses leave the target continuous and "
+    "exact",
+    "[guidance][formation]") {
   const Mission mission(MakeLawnmowerSpec(0.5, 40.0, 10.0));  // 40 m lines, turns of radius 10 m
   const double V = 0.5, dx = 10.0, dy = 2.0, step = 0.02;
-  const double first_exit = 40.0 + math::kPi * 10.0, second_entry = first_exit + 40.0;  // arc lengths
+  const double first_exit = 40.0 + math::kPi * 10.0,
+               second_entry = first_exit + 40.0;  // arc lengths
   std::vector<Vector2<double>> unwrapped;
   for (const bool wrap : {false, true}) {
     INFO("wrapped chi_L: " << wrap);
@@ -176,18 +194,22 @@ TEST_CASE("ThesisAvoidance: stops in both cases and wrapped courses leave the ta
       if (wrap) b.chi_L = math::WrapToPi(b.chi_L);
       const FormationTarget<double> a = thesis.Step(t, b, Vector2<double>(0.0, 0.0), 0.0);
       if (speed == 0.0) stopped_in[static_cast<int>(thesis.current_case())] = true;
-      if (t > 25.0) worst_gap = std::max(worst_gap, (a.offset_I - recorded.CalcTarget(Vector2<double>(0.0, 0.0), 0.0).offset_I).norm());
+      if (t > 25.0)
+        worst_gap = std::max(
+            worst_gap,
+            (a.offset_I - recorded.CalcTarget(Vector2<double>(0.0, 0.0), 0.0).offset_I).norm());
       if (k > 0) worst_step = std::max(worst_step, (a.offset_I - previous).norm());
       if (wrap) {
-        worst_wrap = std::max(worst_wrap, (a.offset_I - unwrapped[static_cast<std::size_t>(k)]).norm());
+        worst_wrap =
+            std::max(worst_wrap, (a.offset_I - unwrapped[static_cast<std::size_t>(k)]).norm());
       } else {
         unwrapped.push_back(a.offset_I);
       }
       previous = a.offset_I;
       s += speed * step;
     }
-    INFO("largest step " << worst_step << " m, gap to the recorded path " << worst_gap << " m, to the unwrapped run "
-                         << worst_wrap << " m");
+    INFO("largest step " << worst_step << " m, gap to the recorded path " << worst_gap
+                         << " m, to the unwrapped run " << worst_wrap << " m");
     REQUIRE(stopped_in[static_cast<int>(ThesisDiscontinuityAvoidance::Case::kLeaderOnStraight)]);
     REQUIRE(stopped_in[static_cast<int>(ThesisDiscontinuityAvoidance::Case::kLeaderInTurn)]);
     REQUIRE(worst_step < 0.05);

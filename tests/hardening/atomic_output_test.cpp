@@ -47,14 +47,17 @@ TEST_CASE("AtomicOutput: a write that cannot finish leaves the old file and no t
   REQUIRE(Temporaries(dir.path()) == 0);
 }
 
-TEST_CASE("AtomicOutput: shoal simulate on a bad scenario exits 2 and writes nothing", "[hardening][cli]") {
+TEST_CASE("AtomicOutput: shoal simulate on a bad scenario exits 2 and writes nothing",
+          "[hardening][cli]") {
   TempDir dir("shoal_atomic_cli");
   const std::string corpus = std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenarios/";
-  for (const char* file : {"bad_truncated.yaml", "bad_non_utf8_name.yaml", "bad_deep_nesting_flow.yaml",
-                           "bad_huge_vehicle_count.yaml", "bad_formation_cycle.yaml"}) {
+  for (const char* file :
+       {"bad_truncated.yaml", "bad_non_utf8_name.yaml", "bad_deep_nesting_flow.yaml",
+        "bad_huge_vehicle_count.yaml", "bad_formation_cycle.yaml"}) {
     INFO(file);
     const fs::path out = dir.path() / file;
-    REQUIRE(Shoal("simulate '" + corpus + file + "' --out '" + out.string() + "'", dir / "log") == 2);
+    REQUIRE(Shoal("simulate '" + corpus + file + "' --out '" + out.string() + "'", dir / "log") ==
+            2);
     REQUIRE_THAT(ReadText(dir / "log"), Catch::Contains(file));
     REQUIRE((!fs::exists(out) || fs::is_empty(out)));
   }
@@ -62,7 +65,8 @@ TEST_CASE("AtomicOutput: shoal simulate on a bad scenario exits 2 and writes not
   const fs::path out = dir.path() / "kept";
   fs::create_directories(out);
   std::ofstream(out / "summary.json") << "{\"earlier\": true}";
-  REQUIRE(Shoal("simulate '" + corpus + "bad_nan_speed.yaml' --out '" + out.string() + "'", dir / "log") == 2);
+  REQUIRE(Shoal("simulate '" + corpus + "bad_nan_speed.yaml' --out '" + out.string() + "'",
+                dir / "log") == 2);
   REQUIRE(ReadText(out / "summary.json") == "{\"earlier\": true}");
   REQUIRE(Temporaries(out) == 0);
 }

@@ -84,40 +84,65 @@ TEST_CASE("CertificateFaults: a truncated certificate is not valid JSON, whereve
   }
 }
 
-TEST_CASE("CertificateFaults: missing, mistyped and out-of-range fields are named", "[hardening][proofs]") {
+TEST_CASE("CertificateFaults: missing, mistyped and out-of-range fields are named",
+          "[hardening][proofs]") {
   const std::vector<CertificateCase> cases = {
-      {"no shoal_certificate", [](nlohmann::json* j) { j->erase("shoal_certificate"); },
+      {"no shoal_certificate",
+       [](nlohmann::json* j) { j->erase("shoal_certificate"); },
        {"shoal_certificate: missing or not 1"}},
-      {"shoal_certificate 2", [](nlohmann::json* j) { (*j)["shoal_certificate"] = 2; },
+      {"shoal_certificate 2",
+       [](nlohmann::json* j) { (*j)["shoal_certificate"] = 2; },
        {"shoal_certificate: missing or not 1"}},
-      {"no proposition", [](nlohmann::json* j) { j->erase("proposition"); }, {"proposition: must be a string"}},
-      {"unknown proposition", [](nlohmann::json* j) { (*j)["proposition"] = "9.9"; },
+      {"no proposition",
+       [](nlohmann::json* j) { j->erase("proposition"); },
+       {"proposition: must be a string"}},
+      {"unknown proposition",
+       [](nlohmann::json* j) { (*j)["proposition"] = "9.9"; },
        {"proposition: \"9.9\" is not one shoal certifies"}},
       {"no inputs", [](nlohmann::json* j) { j->erase("inputs"); }, {"inputs"}},
-      {"input n missing", [](nlohmann::json* j) { (*j)["inputs"].erase("n"); }, {"inputs.n: missing"}},
-      {"no obligations", [](nlohmann::json* j) { j->erase("obligations"); }, {"obligations: must be a list"}},
-      {"obligations an object", [](nlohmann::json* j) { (*j)["obligations"] = nlohmann::json::object(); },
+      {"input n missing",
+       [](nlohmann::json* j) { (*j)["inputs"].erase("n"); },
+       {"inputs.n: missing"}},
+      {"no obligations",
+       [](nlohmann::json* j) { j->erase("obligations"); },
        {"obligations: must be a list"}},
-      {"an obligation without margin", [](nlohmann::json* j) { (*j)["obligations"][0].erase("margin"); },
+      {"obligations an object",
+       [](nlohmann::json* j) { (*j)["obligations"] = nlohmann::json::object(); },
+       {"obligations: must be a list"}},
+      {"an obligation without margin",
+       [](nlohmann::json* j) { (*j)["obligations"][0].erase("margin"); },
        {"obligations[0].margin: missing"}},
-      {"an obligation without a verdict", [](nlohmann::json* j) { (*j)["obligations"][0].erase("verdict"); },
+      {"an obligation without a verdict",
+       [](nlohmann::json* j) { (*j)["obligations"][0].erase("verdict"); },
        {"obligations[0].verdict"}},
-      {"a number instead of a hex string", [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = 5; },
+      {"a number instead of a hex string",
+       [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = 5; },
        {"inputs.n.lo: must be a hex-float string"}},
-      {"a word instead of a number", [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = "five"; },
+      {"a word instead of a number",
+       [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = "five"; },
        {"inputs.n.lo: \"five\" is not a number"}},
       {"lo above hi",
-       [](nlohmann::json* j) { (*j)["inputs"]["n"] = {{"lo", "0x1p+2"}, {"hi", "0x1p+1"}, {"decimal", "[4, 2]"}}; },
+       [](nlohmann::json* j) {
+         (*j)["inputs"]["n"] = {{"lo", "0x1p+2"}, {"hi", "0x1p+1"}, {"decimal", "[4, 2]"}};
+       },
        {"inputs.n: lo must be <= hi"}},
-      {"NaN bounds", [](nlohmann::json* j) { (*j)["inputs"]["n"] = {{"lo", "nan"}, {"hi", "nan"}, {"decimal", "x"}}; },
+      {"NaN bounds",
+       [](nlohmann::json* j) {
+         (*j)["inputs"]["n"] = {{"lo", "nan"}, {"hi", "nan"}, {"decimal", "x"}};
+       },
        {"inputs.n"}},
-      {"a hex value that disagrees with its decimal", [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = "0x1p+1"; },
+      {"a hex value that disagrees with its decimal",
+       [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = "0x1p+1"; },
        {"inputs.n"}},
       {"an absurd number of boxes (2^60)",
-       [](nlohmann::json* j) { (*j)["inputs"]["search.max_boxes"] = Point("0x1p+60", "1.152921504606847e+18"); },
+       [](nlohmann::json* j) {
+         (*j)["inputs"]["search.max_boxes"] = Point("0x1p+60", "1.152921504606847e+18");
+       },
        {"inputs.search.max_boxes: must be in [1, 1e8]"}},
       {"a number of a million digits",
-       [](nlohmann::json* j) { (*j)["inputs"]["n"]["lo"] = "0x1.4p+2" + std::string(1000000, '0'); },
+       [](nlohmann::json* j) {
+         (*j)["inputs"]["n"]["lo"] = "0x1.4p+2" + std::string(1000000, '0');
+       },
        {"inputs.n"}},
   };
   for (const CertificateCase& c : cases) {
@@ -125,12 +150,14 @@ TEST_CASE("CertificateFaults: missing, mistyped and out-of-range fields are name
   }
 }
 
-TEST_CASE("CertificateFaults: absurd files are refused before they are read", "[hardening][proofs]") {
+TEST_CASE("CertificateFaults: absurd files are refused before they are read",
+          "[hardening][proofs]") {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {std::string(17 << 20, ' '), "bad.json: (file): larger than 16 MiB"},
-      {std::string(100000, '[') + std::string(100000, ']'), "bad.json: shoal_certificate: missing or not 1"},
-      {"{\"shoal_certificate\": 1, \"proposition\": \"4.2\", \"inputs\": " + std::string(50000, '[') +
-           std::string(50000, ']') + "}",
+      {std::string(100000, '[') + std::string(100000, ']'),
+       "bad.json: shoal_certificate: missing or not 1"},
+      {"{\"shoal_certificate\": 1, \"proposition\": \"4.2\", \"inputs\": " +
+           std::string(50000, '[') + std::string(50000, ']') + "}",
        "bad.json: inputs"},
       {"\xff\xfe{}", "bad.json: not valid JSON"},
       {"null", "bad.json: shoal_certificate: missing or not 1"},
@@ -141,8 +168,9 @@ TEST_CASE("CertificateFaults: absurd files are refused before they are read", "[
   }
 }
 
-TEST_CASE("CertificateFaults: an input moved far out of range is rejected by the recheck, not accepted",
-          "[hardening][proofs]") {
+TEST_CASE(
+    "CertificateFaults: an input moved far out of range is rejected by the recheck, not accepted",
+    "[hardening][proofs]") {
   nlohmann::json j = nlohmann::json::parse(GoodCertificate());
   j["inputs"]["search.outer_radius"] = Point("0x1p+1000", "1.0715086071862673e+301");
   const proofs::RecheckResult r =
@@ -151,7 +179,8 @@ TEST_CASE("CertificateFaults: an input moved far out of range is rejected by the
   REQUIRE_FALSE(r.mismatches.empty());
 }
 
-TEST_CASE("CertificateFaults: every 97th digit edited is rejected by parse or recheck", "[hardening][proofs]") {
+TEST_CASE("CertificateFaults: every 97th digit edited is rejected by parse or recheck",
+          "[hardening][proofs]") {
   const std::string& text = GoodCertificate();
   const std::vector<std::size_t> digits = testing::CertificateDigitPositions(text);
   REQUIRE(digits.size() > 100);
@@ -177,7 +206,8 @@ TEST_CASE("CertificateFaults: shoal recheck exits 2 on a malformed file and 1 on
   j["inputs"]["search.max_boxes"] = Point("0x1p+60", "1.152921504606847e+18");
   std::ofstream(dir / "absurd.json") << j.dump(2);
   REQUIRE(Shoal("recheck '" + dir / "absurd.json" + "'", dir / "b.log") == 2);
-  REQUIRE_THAT(ReadText(dir / "b.log"), Catch::Contains("inputs.search.max_boxes: must be in [1, 1e8]"));
+  REQUIRE_THAT(ReadText(dir / "b.log"),
+               Catch::Contains("inputs.search.max_boxes: must be in [1, 1e8]"));
   j = nlohmann::json::parse(text);
   j["inputs"]["search.outer_radius"] = Point("0x1p+1000", "1.0715086071862673e+301");
   std::ofstream(dir / "far.json") << j.dump(2);
@@ -188,11 +218,15 @@ TEST_CASE("CertificateFaults: shoal recheck exits 2 on a malformed file and 1 on
 }
 
 // Optional text fields (and the time) of the wrong type are named, not an internal error.
-TEST_CASE("CertificateFaults: an optional text field of the wrong type is named", "[hardening][proofs]") {
+TEST_CASE("CertificateFaults: an optional text field of the wrong type is named",
+          "[hardening][proofs]") {
   for (const char* field : {"title", "tool_version", "library_versions", "seconds"}) {
     INFO("field " << field);
-    CheckRefused([&](nlohmann::json* j) { (*j)[field] = std::string(field) == "seconds" ? nlohmann::json("x") : nlohmann::json(5); },
-                 {field});
+    CheckRefused(
+        [&](nlohmann::json* j) {
+          (*j)[field] = std::string(field) == "seconds" ? nlohmann::json("x") : nlohmann::json(5);
+        },
+        {field});
   }
 }
 

@@ -30,7 +30,8 @@ bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
 }
 
 bool TargetFinite(const FormationTarget<double>& t) {
-  return AllFinite(t.offset_I) && AllFinite(t.e) && AllFinite(t.pd_dot_I) && std::isfinite(t.chi_target);
+  return AllFinite(t.offset_I) && AllFinite(t.e) && AllFinite(t.pd_dot_I) &&
+         std::isfinite(t.chi_target);
 }
 
 // One fault case: its name (the expected outcome in words) and a check that REQUIREs it.
@@ -65,17 +66,38 @@ void CheckIgnored(double t, const LeaderBroadcast<double>& bad) {
   REQUIRE(after.pd_dot_I == before.pd_dot_I);
 }
 
-TEST_CASE("MeasurementFaults: the strategy-3 path generator ignores bad broadcasts and stays finite",
-          "[hardening][guidance]") {
+TEST_CASE(
+    "MeasurementFaults: the strategy-3 path generator ignores bad broadcasts and stays finite",
+    "[hardening][guidance]") {
   RunAll({
-      {"NaN V_L is ignored and counted", [] { CheckIgnored(21.0, {kNaN, 0.0, 0.0}); }},
-      {"Inf chi_L is ignored and counted", [] { CheckIgnored(21.0, {0.5, kInf, 0.0}); }},
-      {"-Inf w_L is ignored and counted", [] { CheckIgnored(21.0, {0.5, 0.0, -kInf}); }},
-      {"NaN time is ignored and counted", [] { CheckIgnored(kNaN, {0.5, 0.0, 0.0}); }},
-      {"a broadcast from the past is ignored and counted", [] { CheckIgnored(3.0, {0.5, 0.0, 0.0}); }},
-      {"a broadcast at the same time is ignored and counted", [] { CheckIgnored(20.0, {0.5, 0.0, 0.0}); }},
+      {"NaN V_L is ignored and counted",
+       [] {
+         CheckIgnored(21.0, {kNaN, 0.0, 0.0});
+       }},
+      {"Inf chi_L is ignored and counted",
+       [] {
+         CheckIgnored(21.0, {0.5, kInf, 0.0});
+       }},
+      {"-Inf w_L is ignored and counted",
+       [] {
+         CheckIgnored(21.0, {0.5, 0.0, -kInf});
+       }},
+      {"NaN time is ignored and counted",
+       [] {
+         CheckIgnored(kNaN, {0.5, 0.0, 0.0});
+       }},
+      {"a broadcast from the past is ignored and counted",
+       [] {
+         CheckIgnored(3.0, {0.5, 0.0, 0.0});
+       }},
+      {"a broadcast at the same time is ignored and counted",
+       [] {
+         CheckIgnored(20.0, {0.5, 0.0, 0.0});
+       }},
       {"a broadcast whose arc length overflows is ignored and counted",
-       [] { CheckIgnored(1e308, {1e308, 0.0, 0.0}); }},
+       [] {
+         CheckIgnored(1e308, {1e308, 0.0, 0.0});
+       }},
       {"a broadcast far in the future extends the path and stays finite",
        [] {
          Strategy3PathGenerator g = StraightHistory();
@@ -97,8 +119,8 @@ TEST_CASE("MeasurementFaults: the strategy-3 path generator ignores bad broadcas
        }},
       {"the raw strategy 3 with V_L = 0 keeps theta bounded by max_curvature dx",
        [] {
-         const FormationTarget<double> t =
-             CalcStrategy3Target<double>({0.0, 1.0, 5.0}, {8.0, 0.0}, 0.0, 10.0, 2.0, Strategy3Options{});
+         const FormationTarget<double> t = CalcStrategy3Target<double>(
+             {0.0, 1.0, 5.0}, {8.0, 0.0}, 0.0, 10.0, 2.0, Strategy3Options{});
          REQUIRE(TargetFinite(t));
          REQUIRE(std::abs(t.chi_target - 1.0) <= Strategy3Options{}.max_curvature * 10.0 + 1e-12);
        }},
@@ -133,8 +155,9 @@ void CheckLocalisation(double d, double d1, double d2, int side, LocalisationSta
   if (expected == LocalisationStatus::kInvalid) REQUIRE(loc.Mp.norm() == 0.0);
 }
 
-TEST_CASE("MeasurementFaults: range localisation reports every bad range with its status, never NaN",
-          "[hardening][guidance][ranges]") {
+TEST_CASE(
+    "MeasurementFaults: range localisation reports every bad range with its status, never NaN",
+    "[hardening][guidance][ranges]") {
   using S = LocalisationStatus;
   RunAll({
       {"consistent ranges are kOk", [] { CheckLocalisation(10.0, 8.0, 7.0, 1, S::kOk); }},
@@ -143,7 +166,8 @@ TEST_CASE("MeasurementFaults: range localisation reports every bad range with it
       {"NaN baseline is kInvalid", [] { CheckLocalisation(kNaN, 8.0, 7.0, 1, S::kInvalid); }},
       {"a negative range is kInvalid", [] { CheckLocalisation(10.0, -1.0, 7.0, 1, S::kInvalid); }},
       {"side 0 is kInvalid", [] { CheckLocalisation(10.0, 8.0, 7.0, 0, S::kInvalid); }},
-      {"NaN min_baseline is kInvalid", [] { CheckLocalisation(10.0, 8.0, 7.0, 1, S::kInvalid, kNaN); }},
+      {"NaN min_baseline is kInvalid",
+       [] { CheckLocalisation(10.0, 8.0, 7.0, 1, S::kInvalid, kNaN); }},
       {"circles apart (d1 + d2 < d) are kProjected",
        [] {
          CheckLocalisation(10.0, 3.0, 4.0, 1, S::kProjected);
@@ -151,7 +175,8 @@ TEST_CASE("MeasurementFaults: range localisation reports every bad range with it
        }},
       {"one circle inside the other (d1 > d + d2) is kProjected",
        [] { CheckLocalisation(10.0, 25.0, 4.0, -1, S::kProjected); }},
-      {"coincident leaders (d = 0) are kDegenerate", [] { CheckLocalisation(0.0, 8.0, 8.0, 1, S::kDegenerate); }},
+      {"coincident leaders (d = 0) are kDegenerate",
+       [] { CheckLocalisation(0.0, 8.0, 8.0, 1, S::kDegenerate); }},
       {"leaders closer than min_baseline are kDegenerate",
        [] { CheckLocalisation(0.1, 8.0, 8.05, -1, S::kDegenerate); }},
       {"ranges near the largest double stay finite",
@@ -165,7 +190,8 @@ TEST_CASE("MeasurementFaults: range localisation reports every bad range with it
 }
 
 DiscreteObserver ThesisObserver() {
-  return DiscreteObserver(PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(0.7, 0.7, 1.4)), 0.2);
+  return DiscreteObserver(
+      PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(0.7, 0.7, 1.4)), 0.2);
 }
 
 // After `steps` good steps, one step with (z, y): skipped and counted, state finite.
@@ -180,9 +206,18 @@ void CheckSkipped(const Vector2<double>& z, const Vector2<double>& y) {
 TEST_CASE("MeasurementFaults: the discrete observer skips non-finite inputs and predicts",
           "[hardening][estimation]") {
   RunAll({
-      {"NaN y is skipped and counted", [] { CheckSkipped({0.1, 0.0}, {kNaN, 0.5}); }},
-      {"Inf y is skipped and counted", [] { CheckSkipped({0.1, 0.0}, {1.0, -kInf}); }},
-      {"NaN z is skipped and counted", [] { CheckSkipped({kNaN, 0.0}, {1.0, 0.5}); }},
+      {"NaN y is skipped and counted",
+       [] {
+         CheckSkipped({0.1, 0.0}, {kNaN, 0.5});
+       }},
+      {"Inf y is skipped and counted",
+       [] {
+         CheckSkipped({0.1, 0.0}, {1.0, -kInf});
+       }},
+      {"NaN z is skipped and counted",
+       [] {
+         CheckSkipped({kNaN, 0.0}, {1.0, 0.5});
+       }},
       {"a 60 s dropout (300 NaN fixes) predicts with the last z and stays finite",
        [] {
          DiscreteObserver o = ThesisObserver();
@@ -229,8 +264,8 @@ VehicleConfig RangesFollower() {
 }
 
 bool CommandsFinite(const FollowerOutput& out) {
-  return AllFinite(out.tau) && std::isfinite(out.u_d) && std::isfinite(out.r_d) && AllFinite(out.e) &&
-         AllFinite(out.estimate);
+  return AllFinite(out.tau) && std::isfinite(out.u_d) && std::isfinite(out.r_d) &&
+         AllFinite(out.e) && AllFinite(out.estimate);
 }
 
 // Runs a follower for 20 s at 0.01 s; `fault` edits the inputs; every output must be finite.
@@ -262,33 +297,46 @@ FollowerInputs GoodRangesInputs(double) {
   return in;
 }
 
-TEST_CASE("MeasurementFaults: a follower step never throws and never commands NaN", "[hardening][sim]") {
+TEST_CASE("MeasurementFaults: a follower step never throws and never commands NaN",
+          "[hardening][sim]") {
   using S = LocalisationStatus;
   RunAll({
       {"NaN USBL fixes from the first step on",
-       [] { CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
-              if (t < 5.0) in->usbl_B = {kNaN, kNaN};
-            }); }},
+       [] {
+         CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
+           if (t < 5.0) in->usbl_B = {kNaN, kNaN};
+         });
+       }},
       {"Inf USBL fixes in the middle of the run",
-       [] { CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
-              if (t > 5.0 && t < 10.0) in->usbl_B(1) = kInf;
-            }); }},
+       [] {
+         CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
+           if (t > 5.0 && t < 10.0) in->usbl_B(1) = kInf;
+         });
+       }},
       {"NaN broadcasts",
-       [] { CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
-              if (t > 5.0) in->broadcast.V_L = kNaN;
-            }); }},
+       [] {
+         CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
+           if (t > 5.0) in->broadcast.V_L = kNaN;
+         });
+       }},
       {"a stopped leader (V_L = 0) turning",
-       [] { CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
-              in->broadcast = {0.0, 0.1 * t, 0.1};
-            }); }},
+       [] {
+         CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
+           in->broadcast = {0.0, 0.1 * t, 0.1};
+         });
+       }},
       {"a course that jumps by 2 pi",
-       [] { CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
-              if (t > 10.0) in->broadcast.chi_L += kTwoPi;
-            }); }},
+       [] {
+         CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
+           if (t > 10.0) in->broadcast.chi_L += kTwoPi;
+         });
+       }},
       {"a compass heading that jumps by 2 pi",
-       [] { CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
-              if (t > 10.0) in->psi += kTwoPi;
-            }); }},
+       [] {
+         CheckFollower(RelativeFollower(), GoodRelativeInputs, [](double t, FollowerInputs* in) {
+           if (t > 10.0) in->psi += kTwoPi;
+         });
+       }},
       {"strategy 1 and strategy 2 with NaN USBL fixes",
        [] {
          for (PathStrategy s : {PathStrategy::kStrategy1, PathStrategy::kStrategy2}) {
@@ -300,17 +348,32 @@ TEST_CASE("MeasurementFaults: a follower step never throws and never commands Na
          }
        }},
       {"NaN ranges from the first step on are kInvalid",
-       [] { CheckFollower(RangesFollower(), GoodRangesInputs, [](double t, FollowerInputs* in) {
-              if (t < 5.0) in->range1 = kNaN;
-            }, S::kInvalid); }},
+       [] {
+         CheckFollower(
+             RangesFollower(), GoodRangesInputs,
+             [](double t, FollowerInputs* in) {
+               if (t < 5.0) in->range1 = kNaN;
+             },
+             S::kInvalid);
+       }},
       {"ranges that break the triangle inequality are kProjected",
-       [] { CheckFollower(RangesFollower(), GoodRangesInputs, [](double t, FollowerInputs* in) {
-              if (t > 5.0) in->range2 = 30.0;
-            }, S::kProjected); }},
+       [] {
+         CheckFollower(
+             RangesFollower(), GoodRangesInputs,
+             [](double t, FollowerInputs* in) {
+               if (t > 5.0) in->range2 = 30.0;
+             },
+             S::kProjected);
+       }},
       {"coincident leaders are kDegenerate",
-       [] { CheckFollower(RangesFollower(), GoodRangesInputs, [](double t, FollowerInputs* in) {
-              if (t > 5.0) in->baseline = 0.0;
-            }, S::kDegenerate); }},
+       [] {
+         CheckFollower(
+             RangesFollower(), GoodRangesInputs,
+             [](double t, FollowerInputs* in) {
+               if (t > 5.0) in->baseline = 0.0;
+             },
+             S::kDegenerate);
+       }},
   });
 }
 

@@ -32,7 +32,8 @@ using testing::TempDir;
 
 std::set<std::string> Names(const fs::path& dir) {
   std::set<std::string> names;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    names.insert(e.path().filename().string());
   return names;
 }
 
@@ -68,7 +69,8 @@ TEST_CASE("OutputFolder: a new folder appears whole, with its list of files", "[
   REQUIRE(Leftovers(dir.path()) == 0);
 }
 
-TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps everyone else's", "[hardening][io]") {
+TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps everyone else's",
+          "[hardening][io]") {
   TempDir dir("shoal_of_replace");
   const std::string target = dir / "run";
   {
@@ -88,7 +90,8 @@ TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps e
     Write(folder.staging() + "/timeseries.csv", "new");
     folder.Commit();
   }
-  REQUIRE(Names(target) == std::set<std::string>{".shoal-files", "notes.txt", "timeseries.csv", "tune"});
+  REQUIRE(Names(target) ==
+          std::set<std::string>{".shoal-files", "notes.txt", "timeseries.csv", "tune"});
   REQUIRE(ReadText(target + "/timeseries.csv") == "new");
   REQUIRE(ReadText(target + "/notes.txt") == "mine");
   REQUIRE(ReadText(target + "/tune/tune.json") == "{}");
@@ -110,7 +113,8 @@ TEST_CASE("OutputFolder: a replaced folder drops the old run's files and keeps e
   REQUIRE(ReadText(plain + "/data.bin") == "theirs");
 }
 
-TEST_CASE("OutputFolder: a run that does not commit leaves the target as it was", "[hardening][io]") {
+TEST_CASE("OutputFolder: a run that does not commit leaves the target as it was",
+          "[hardening][io]") {
   TempDir dir("shoal_of_abort");
   const std::string target = dir / "run";
   fs::create_directories(target);
@@ -121,22 +125,23 @@ TEST_CASE("OutputFolder: a run that does not commit leaves the target as it was"
     staging = folder.staging();
     Write(staging + "/summary.json", "half of a new run");
     throw std::runtime_error("the run failed");
-  } catch (const std::runtime_error&) {
-  }
+  } catch (const std::runtime_error&) {}
   REQUIRE(!staging.empty());
   REQUIRE(!fs::exists(staging));
   REQUIRE(Names(target) == std::set<std::string>{"summary.json"});
   REQUIRE(ReadText(target + "/summary.json") == "earlier");
 }
 
-TEST_CASE("OutputFolder: one run at a time, and a killed run's leftovers go with the next", "[hardening][io]") {
+TEST_CASE("OutputFolder: one run at a time, and a killed run's leftovers go with the next",
+          "[hardening][io]") {
   TempDir dir("shoal_of_lock");
   const std::string target = dir / "run";
   {
     io::OutputFolder first(target, "test");
     // flock locks belong to the open file, so a second open in the same process conflicts too.
     REQUIRE_THROWS_WITH(io::OutputFolder(target, "test", "--out"),
-                        Catch::Contains("--out = " + target + ": another shoal run is writing this folder (process " +
+                        Catch::Contains("--out = " + target +
+                                        ": another shoal run is writing this folder (process " +
                                         std::to_string(::getpid()) + ")"));
     REQUIRE_THROWS_AS(io::FolderLock(target, "--out"), io::FileError);
     REQUIRE_NOTHROW(io::OutputFolder(dir / "other", "test"));  // another target is another lock
@@ -146,23 +151,28 @@ TEST_CASE("OutputFolder: one run at a time, and a killed run's leftovers go with
   fs::create_directories(dir.path() / ".run.staging-00000000deadbeef" / "sub");
   Write((dir.path() / ".run.staging-00000000deadbeef" / "sub" / "x").string(), "x");
   fs::create_directories(dir.path() / ".run.old-00000000deadbeef");
-  fs::create_directories(dir.path() / ".runner.staging-00000000deadbeef");  // another target's: kept
+  fs::create_directories(dir.path() /
+                         ".runner.staging-00000000deadbeef");  // another target's: kept
   {
     io::OutputFolder folder(target, "test");
     REQUIRE(Leftovers(dir.path()) == 2);  // this run's staging and the other target's
     folder.Commit();
   }
-  REQUIRE(Names(dir.path()) == std::set<std::string>{".other.lock", ".run.lock", ".runner.staging-00000000deadbeef", "run"});
+  REQUIRE(Names(dir.path()) == std::set<std::string>{".other.lock", ".run.lock",
+                                                     ".runner.staging-00000000deadbeef", "run"});
 }
 
 TEST_CASE("OutputFolder: refused targets name the option and the reason", "[hardening][io]") {
   TempDir dir("shoal_of_refused");
-  REQUIRE_THROWS_WITH(io::OutputFolder("", "test"), Catch::Contains("--out = '': must name a folder"));
+  REQUIRE_THROWS_WITH(io::OutputFolder("", "test"),
+                      Catch::Contains("--out = '': must name a folder"));
   Write(dir / "file", "x");
   REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file", "test"), Catch::Contains("is not a folder"));
-  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file/below", "test"), Catch::Contains("cannot create the folder"));
+  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "file/below", "test"),
+                      Catch::Contains("cannot create the folder"));
   // The working folder or one that contains it would be swapped away under the shell.
-  REQUIRE_THROWS_WITH(io::OutputFolder(".", "test"), Catch::Contains("is the working folder or contains it"));
+  REQUIRE_THROWS_WITH(io::OutputFolder(".", "test"),
+                      Catch::Contains("is the working folder or contains it"));
   REQUIRE_THROWS_WITH(io::OutputFolder(fs::current_path().parent_path().string(), "test"),
                       Catch::Contains("is the working folder or contains it"));
   // A symbolic link to a folder: the folder it points to is replaced, the link stays.
@@ -177,7 +187,8 @@ TEST_CASE("OutputFolder: refused targets name the option and the reason", "[hard
   REQUIRE(ReadText(dir / "real/a") == "a");
 }
 
-TEST_CASE("OutputFolder: two commands share a folder, each replacing only its own files", "[hardening][io]") {
+TEST_CASE("OutputFolder: two commands share a folder, each replacing only its own files",
+          "[hardening][io]") {
   TempDir dir("shoal_of_share");
   const std::string target = dir / "S1";  // simulate and geometry both default to out/<scenario>
   {
@@ -191,7 +202,8 @@ TEST_CASE("OutputFolder: two commands share a folder, each replacing only its ow
     Write(folder.staging() + "/geometry.json", "geometry 1");
     folder.Commit();
   }
-  REQUIRE(Names(target) == std::set<std::string>{".shoal-files", "geometry.json", "monitors.svg", "timeseries.csv"});
+  REQUIRE(Names(target) ==
+          std::set<std::string>{".shoal-files", "geometry.json", "monitors.svg", "timeseries.csv"});
   REQUIRE(ReadText(target + "/.shoal-files") ==
           "geometry\tgeometry.json\nsimulate\tmonitors.svg\nsimulate\ttimeseries.csv\n");
   {
@@ -199,32 +211,38 @@ TEST_CASE("OutputFolder: two commands share a folder, each replacing only its ow
     Write(folder.staging() + "/timeseries.csv", "run 2");
     folder.Commit();
   }
-  REQUIRE(Names(target) == std::set<std::string>{".shoal-files", "geometry.json", "timeseries.csv"});
+  REQUIRE(Names(target) ==
+          std::set<std::string>{".shoal-files", "geometry.json", "timeseries.csv"});
   REQUIRE(ReadText(target + "/timeseries.csv") == "run 2");
   REQUIRE(ReadText(target + "/geometry.json") == "geometry 1");
-  REQUIRE(ReadText(target + "/.shoal-files") == "geometry\tgeometry.json\nsimulate\ttimeseries.csv\n");
+  REQUIRE(ReadText(target + "/.shoal-files") ==
+          "geometry\tgeometry.json\nsimulate\ttimeseries.csv\n");
 }
 
-TEST_CASE("OutputFolder: a user's dotfiles and the folder's mode survive, temporaries do not", "[hardening][io]") {
+TEST_CASE("OutputFolder: a user's dotfiles and the folder's mode survive, temporaries do not",
+          "[hardening][io]") {
   TempDir dir("shoal_of_keep");
   const std::string target = dir / "run";
   fs::create_directories(target);
-  Write(target + "/.notes.old-2023", "mine");          // looks like a temporary, is not one
+  Write(target + "/.notes.old-2023", "mine");  // looks like a temporary, is not one
   Write(target + "/.env.tmp-backup", "mine");
   Write(target + "/.a.csv.tmp-0123456789abcdef", "x");  // an earlier version's temporary
   Write(target + "/.b.staging-0123456789abcdef", "x");
-  fs::permissions(target, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);  // 0750
+  fs::permissions(target,
+                  fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);  // 0750
   {
     io::OutputFolder folder(target, "test");
     Write(folder.staging() + "/a.csv", "new");
     folder.Commit();
   }
-  REQUIRE(Names(target) == std::set<std::string>{".env.tmp-backup", ".notes.old-2023", ".shoal-files", "a.csv"});
+  REQUIRE(Names(target) ==
+          std::set<std::string>{".env.tmp-backup", ".notes.old-2023", ".shoal-files", "a.csv"});
   REQUIRE((fs::status(target).permissions() & fs::perms::all) ==
           (fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec));
 }
 
-TEST_CASE("OutputFolder: a replacement cut short between its two renames is put back", "[hardening][io]") {
+TEST_CASE("OutputFolder: a replacement cut short between its two renames is put back",
+          "[hardening][io]") {
   TempDir dir("shoal_of_restore");
   // What a SIGKILL between the fallback's renames leaves: the old folder aside, no target.
   fs::create_directories(dir.path() / ".run.old-00000000deadbeef");
@@ -239,7 +257,8 @@ TEST_CASE("OutputFolder: a replacement cut short between its two renames is put 
   REQUIRE(Leftovers(dir.path()) == 0);
 }
 
-TEST_CASE("OutputFolder: what a cut-short replacement leaves is never the copy that goes", "[hardening][io]") {
+TEST_CASE("OutputFolder: what a cut-short replacement leaves is never the copy that goes",
+          "[hardening][io]") {
   TempDir dir("shoal_of_orphans");
   const std::string target = dir / "S1";
   {
@@ -257,7 +276,8 @@ TEST_CASE("OutputFolder: what a cut-short replacement leaves is never the copy t
     Write(folder.staging() + "/timeseries.csv", "run 2");
     folder.Commit();
   }
-  REQUIRE(ReadText(target + "/.tune.old-00000000deadbeef/tune.json") == "tuned");  // carried, not dropped
+  REQUIRE(ReadText(target + "/.tune.old-00000000deadbeef/tune.json") ==
+          "tuned");  // carried, not dropped
   REQUIRE(ReadText(target + "/.notes.lock") == "mine");
   {
     io::OutputFolder tune(target + "/tune", "tune");  // tune's next start puts its folder back
@@ -277,10 +297,12 @@ TEST_CASE("OutputFolder: what a cut-short replacement leaves is never the copy t
   }
   // A symbolic link to nothing is refused (renaming would replace the link).
   fs::create_directory_symlink(dir.path() / "nowhere", dir.path() / "dangling");
-  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "dangling", "test"), Catch::Contains("is a symbolic link to nothing"));
+  REQUIRE_THROWS_WITH(io::OutputFolder(dir / "dangling", "test"),
+                      Catch::Contains("is a symbolic link to nothing"));
 }
 
-TEST_CASE("OutputFolder: a folder with a nested run in progress is not replaced", "[hardening][io]") {
+TEST_CASE("OutputFolder: a folder with a nested run in progress is not replaced",
+          "[hardening][io]") {
   TempDir dir("shoal_of_nested");
   const std::string target = dir / "S1";
   {
@@ -290,8 +312,9 @@ TEST_CASE("OutputFolder: a folder with a nested run in progress is not replaced"
   }
   {
     io::OutputFolder tune(target + "/tune", "tune");  // tune S1 running, into out/S1/tune
-    REQUIRE_THROWS_WITH(io::OutputFolder(target, "simulate"),
-                        Catch::Contains("holds a folder another run is writing") && Catch::Contains("/tune"));
+    REQUIRE_THROWS_WITH(
+        io::OutputFolder(target, "simulate"),
+        Catch::Contains("holds a folder another run is writing") && Catch::Contains("/tune"));
     Write(tune.staging() + "/tune.json", "{}");
     tune.Commit();
   }
@@ -312,7 +335,8 @@ TEST_CASE("OutputFolder: a folder with a nested run in progress is not replaced"
 pid_t Spawn(const std::string& args, const fs::path& log) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string command = "exec " + std::string(SHOAL_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
+    const std::string command =
+        "exec " + std::string(SHOAL_CLI) + " " + args + " > '" + log.string() + "' 2>&1";
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -328,7 +352,8 @@ bool WaitForStaging(const fs::path& parent) {
   return false;
 }
 
-TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a consistent folder", "[hardening][cli]") {
+TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a consistent folder",
+          "[hardening][cli]") {
   TempDir dir("shoal_of_cli");
   const fs::path out = dir.path() / "S1";
   REQUIRE(RunShoal("simulate S1 --no-monitors --out '" + out.string() + "'", dir / "log") == 0);
@@ -337,7 +362,8 @@ TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a con
   REQUIRE(files.count("timeseries.csv") == 1);
   // A slow run to interrupt (dt = 10 us, the smallest allowed: 37 million steps, about 15 s
   // here and far longer under the sanitizers); it is killed within about 2 s.
-  const std::string slow = "simulate S1 --set dt=0.00001 --set output_rate=10 --out '" + out.string() + "'";
+  const std::string slow =
+      "simulate S1 --set dt=0.00001 --set output_rate=10 --out '" + out.string() + "'";
 
   SECTION("SIGTERM: the staging folder is removed and the earlier run's files are untouched") {
     const pid_t pid = Spawn(slow, dir.path() / "slow.log");
@@ -347,13 +373,16 @@ TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a con
     for (int i = 0; i < 6000 && !progress; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       std::ifstream in(dir.path() / "slow.log");
-      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      progress = text.find("simulate: t = ") != std::string::npos && text.find(" s left") != std::string::npos;
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      progress = text.find("simulate: t = ") != std::string::npos &&
+                 text.find(" s left") != std::string::npos;
     }
     REQUIRE(progress);
     // A second run into the same folder meanwhile: refused, exit 2, nothing written.
     REQUIRE(RunShoal("simulate S1 --out '" + out.string() + "'", dir / "second.log") == 2);
-    REQUIRE_THAT(ReadText(dir / "second.log"), Catch::Contains("another shoal run is writing this folder"));
+    REQUIRE_THAT(ReadText(dir / "second.log"),
+                 Catch::Contains("another shoal run is writing this folder"));
     REQUIRE(::kill(pid, SIGTERM) == 0);
     int status = 0;
     REQUIRE(::waitpid(pid, &status, 0) == pid);
@@ -361,7 +390,8 @@ TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a con
     REQUIRE(WTERMSIG(status) == SIGTERM);
     REQUIRE(Leftovers(dir.path()) == 0);
   }
-  SECTION("SIGKILL: the staging folder stays until the next run into the folder, which removes it") {
+  SECTION(
+      "SIGKILL: the staging folder stays until the next run into the folder, which removes it") {
     const pid_t pid = Spawn(slow, dir.path() / "slow.log");
     REQUIRE(WaitForStaging(dir.path()));
     REQUIRE(::kill(pid, SIGKILL) == 0);
@@ -376,14 +406,16 @@ TEST_CASE("OutputFolder: shoal simulate killed or run twice at once leaves a con
   REQUIRE(ReadText(out / "timeseries.csv") == before);
 }
 
-TEST_CASE("OutputFolder: an --out that is the working folder is exit 2 before the run", "[hardening][cli]") {
+TEST_CASE("OutputFolder: an --out that is the working folder is exit 2 before the run",
+          "[hardening][cli]") {
   TempDir dir("shoal_of_cwd");
   const std::string command = "cd '" + dir.path().string() + "' && " + std::string(SHOAL_CLI) +
                               " simulate S1 --out . > log 2>&1";
   const int status = std::system(command.c_str());
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 2);
-  REQUIRE_THAT(ReadText(dir / "log"), Catch::Contains("--out = .: is the working folder or contains it"));
+  REQUIRE_THAT(ReadText(dir / "log"),
+               Catch::Contains("--out = .: is the working folder or contains it"));
   REQUIRE(Names(dir.path()) == std::set<std::string>{"log"});
 }
 

@@ -33,8 +33,6 @@ using nlohmann::json;
 using testing::ReadText;
 using testing::TempDir;
 
-
-
 std::vector<std::string> Split(const std::string& line, char separator) {
   std::vector<std::string> cells;
   std::string cell;
@@ -79,7 +77,8 @@ Csv ParseCsv(const std::string& text) {
 
 // True if the text spells a non-finite number as a word: nan, inf, infinity (any case).
 bool HasNonFiniteToken(const std::string& text) {
-  static const std::regex kToken("(^|[^A-Za-z_])(nan|inf|infinity)([^A-Za-z_]|$)", std::regex::icase);
+  static const std::regex kToken("(^|[^A-Za-z_])(nan|inf|infinity)([^A-Za-z_]|$)",
+                                 std::regex::icase);
   return std::regex_search(text, kToken);
 }
 
@@ -112,8 +111,8 @@ TEST_CASE("Outputs: the CSV header is t, then <vehicle>/<signal> for every track
 }
 
 TEST_CASE("Outputs: two vehicles get their own columns, in vehicle order", "[io][outputs]") {
-  const Scenario s =
-      LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenarios/good_heading_surge.yaml");
+  const Scenario s = LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) +
+                                      "/tests/data/scenarios/good_heading_surge.yaml");
   const Csv csv = ParseCsv(FormatTimeseriesCsv(Simulate(s)));
   const std::size_t n = VehicleSignalNames().size();
   REQUIRE(csv.header.size() == 1 + 2 * n);
@@ -125,7 +124,8 @@ TEST_CASE("Outputs: two vehicles get their own columns, in vehicle order", "[io]
   }
 }
 
-TEST_CASE("Outputs: CSV rows come at output_rate and read back to the same doubles", "[io][outputs]") {
+TEST_CASE("Outputs: CSV rows come at output_rate and read back to the same doubles",
+          "[io][outputs]") {
   // duration 20 s at dt = 0.01 s; rates whose period is a whole number of steps.
   for (const auto& [rate, rows] :
        std::vector<std::pair<double, std::size_t>>{{10.0, 201}, {4.0, 81}, {100.0, 2001}}) {
@@ -153,7 +153,8 @@ TEST_CASE("Outputs: CSV rows come at output_rate and read back to the same doubl
 TEST_CASE("Outputs: CSV signals agree with each other and with the mission", "[io][outputs]") {
   const Scenario s = LoadScenario("S1", {"duration=20"});
   const Csv csv = ParseCsv(FormatTimeseriesCsv(Simulate(s)));
-  const std::size_t x = csv.Column("medusa/x"), y = csv.Column("medusa/y"), psi = csv.Column("medusa/psi");
+  const std::size_t x = csv.Column("medusa/x"), y = csv.Column("medusa/y"),
+                    psi = csv.Column("medusa/psi");
   const std::size_t e_x = csv.Column("medusa/e_x"), e_y = csv.Column("medusa/e_y"),
                     e = csv.Column("medusa/e");
   const std::size_t pd_x = csv.Column("medusa/pd_x"), pd_y = csv.Column("medusa/pd_y");
@@ -166,8 +167,9 @@ TEST_CASE("Outputs: CSV signals agree with each other and with the mission", "[i
   const Mission mission(s.mission);
   for (const std::vector<double>& row : csv.rows) {
     // e = R(psi)^T (p - pd) (4.1), and the target moves along the mission.
-    const Vector2<double> e_B = Rotation(row[psi]).transpose() *
-                                (Vector2<double>(row[x], row[y]) - Vector2<double>(row[pd_x], row[pd_y]));
+    const Vector2<double> e_B =
+        Rotation(row[psi]).transpose() *
+        (Vector2<double>(row[x], row[y]) - Vector2<double>(row[pd_x], row[pd_y]));
     REQUIRE(row[e_x] == Approx(e_B(0)).margin(1e-9));
     REQUIRE(row[e_y] == Approx(e_B(1)).margin(1e-9));
     REQUIRE(row[e] == Approx(std::hypot(row[e_x], row[e_y])).margin(1e-12));
@@ -177,7 +179,8 @@ TEST_CASE("Outputs: CSV signals agree with each other and with the mission", "[i
   }
 }
 
-TEST_CASE("Outputs: the summary has per-segment statistics consistent with the CSV", "[io][outputs]") {
+TEST_CASE("Outputs: the summary has per-segment statistics consistent with the CSV",
+          "[io][outputs]") {
   // 300 s reach the fifth and last segment of the lawnmower (the whole mission is 365.66 s).
   const Scenario s = LoadScenario("S1", {"duration=300"});
   const SimulationResult result = Simulate(s);
@@ -195,18 +198,21 @@ TEST_CASE("Outputs: the summary has per-segment statistics consistent with the C
   const json& segments = v.at("segments");
   REQUIRE(segments.size() == s.mission.segments.size());
 
-  const std::size_t t_col = 0, e_col = csv.Column("medusa/e"), seg_col = csv.Column("medusa/segment");
+  const std::size_t t_col = 0, e_col = csv.Column("medusa/e"),
+                    seg_col = csv.Column("medusa/segment");
   double overall_max = 0.0;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     INFO("segment " << i);
     const json& seg = segments.at(i);
     REQUIRE(seg.at("segment").get<int>() == static_cast<int>(i));
-    REQUIRE(seg.at("kind") == (s.mission.segments[i].kind == SegmentSpec::Kind::kLine ? "line" : "arc"));
+    REQUIRE(seg.at("kind") ==
+            (s.mission.segments[i].kind == SegmentSpec::Kind::kLine ? "line" : "arc"));
     const double t_start = seg.at("t_start"), t_end = seg.at("t_end");
     const double max_e = seg.at("max_e"), rms_e = seg.at("rms_e"), final_e = seg.at("final_e");
     REQUIRE(t_start < t_end);
     if (i == 0) REQUIRE(t_start == 0.0);
-    if (i > 0) REQUIRE(t_start == Approx(segments.at(i - 1).at("t_end").get<double>() + s.dt).margin(1e-9));
+    if (i > 0)
+      REQUIRE(t_start == Approx(segments.at(i - 1).at("t_end").get<double>() + s.dt).margin(1e-9));
     if (i + 1 == segments.size()) REQUIRE(t_end == Approx(csv.rows.back()[0]).margin(1e-9));
     // The rows of this segment (the CSV samples every 10th step of the statistics).
     std::vector<double> e;
@@ -220,7 +226,8 @@ TEST_CASE("Outputs: the summary has per-segment statistics consistent with the C
     // |e| moves at most this much between two rows of the segment, hence also between a row
     // and the integration steps next to it.
     double max_step = 0.0;
-    for (std::size_t k = 1; k < e.size(); ++k) max_step = std::max(max_step, std::abs(e[k] - e[k - 1]));
+    for (std::size_t k = 1; k < e.size(); ++k)
+      max_step = std::max(max_step, std::abs(e[k] - e[k - 1]));
     const double rows_max = *std::max_element(e.begin(), e.end());
     const double rows_min = *std::min_element(e.begin(), e.end());
     double sum2 = 0.0;
@@ -254,12 +261,14 @@ TEST_CASE("Outputs: the last CSV row is the end of the run, whatever the duratio
       const Csv csv = ParseCsv(FormatTimeseriesCsv(result));
       REQUIRE(csv.rows.back()[0] == Approx(result.duration).margin(1e-9));
       REQUIRE(csv.rows.back()[0] == Approx(result.vehicles[0].segments.back().t_end).margin(1e-9));
-      REQUIRE(csv.rows.back()[csv.Column("medusa/e")] == result.vehicles[0].segments.back().final_e);
+      REQUIRE(csv.rows.back()[csv.Column("medusa/e")] ==
+              result.vehicles[0].segments.back().final_e);
     }
   }
 }
 
-TEST_CASE("Outputs: a non-finite statistic is written as JSON null, never as a number", "[io][outputs]") {
+TEST_CASE("Outputs: a non-finite statistic is written as JSON null, never as a number",
+          "[io][outputs]") {
   SimulationResult r;
   r.dt = 0.01;
   r.duration = 1.0;
@@ -294,9 +303,9 @@ TEST_CASE("Outputs: the non-finite check finds nan and inf and nothing else", "[
 
 TEST_CASE("Outputs: WriteSimulationOutputs writes every file, none with a NaN or an infinity",
           "[io][outputs]") {
-  const std::vector<std::string> expected = {"timeseries.csv", "summary.json",       "scenario.yaml",
-                                             "trajectory.svg", "tracking_error.svg", "speeds.svg",
-                                             "yaw_rate.svg",   "tracking.svg"};
+  const std::vector<std::string> expected = {
+      "timeseries.csv",     "summary.json", "scenario.yaml", "trajectory.svg",
+      "tracking_error.svg", "speeds.svg",   "yaw_rate.svg",  "tracking.svg"};
   SECTION("S1, outer-inner, continuous") {
     TempDir dir;
     const Scenario s = LoadScenario("S1", {"duration=20"});
@@ -325,8 +334,8 @@ TEST_CASE("Outputs: WriteSimulationOutputs writes every file, none with a NaN or
   }
   SECTION("two vehicles, heading-surge and full-information, discrete, with a current") {
     TempDir dir;
-    const Scenario s =
-        LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenarios/good_heading_surge.yaml");
+    const Scenario s = LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) +
+                                        "/tests/data/scenarios/good_heading_surge.yaml");
     WriteSimulationOutputs(s, Simulate(s), dir.path().string());
     // Three shared files, then five figures per vehicle, prefixed with its name.
     std::set<std::string> names;
@@ -352,10 +361,12 @@ TEST_CASE("Outputs: WriteSimulationOutputs writes every file, none with a NaN or
   }
 }
 
-TEST_CASE("Outputs: headings are drawn unwrapped, from a start between 0 and 360 deg", "[io][outputs]") {
+TEST_CASE("Outputs: headings are drawn unwrapped, from a start between 0 and 360 deg",
+          "[io][outputs]") {
   // Through North (0 / 360 deg) and back, twice around, with a gap: no jump of 360.
   constexpr double kDeg = math::kPi / 180.0;
-  const std::vector<double> psi{350 * kDeg, 10 * kDeg, -20 * kDeg, 170 * kDeg, -170 * kDeg, NAN, -150 * kDeg, 2 * 360 * kDeg};
+  const std::vector<double> psi{350 * kDeg,  10 * kDeg, -20 * kDeg,  170 * kDeg,
+                                -170 * kDeg, NAN,       -150 * kDeg, 2 * 360 * kDeg};
   const std::vector<double> d = UnwrappedDegrees(psi);
   REQUIRE(d.size() == psi.size());
   const std::vector<double> expected{350, 370, 340, 170, 190, NAN, 210, 360};
@@ -371,7 +382,8 @@ TEST_CASE("Outputs: headings are drawn unwrapped, from a start between 0 and 360
   CHECK(UnwrappedDegrees({}).empty());
 }
 
-TEST_CASE("Outputs: the formation figure draws the vehicles' outlines with a legend entry", "[io][outputs]") {
+TEST_CASE("Outputs: the formation figure draws the vehicles' outlines with a legend entry",
+          "[io][outputs]") {
   const Scenario scenario = LoadScenario("S2");
   const SimulationResult r = Simulate(scenario);
   const fs::path dir = fs::temp_directory_path() / "shoal_outlines_test";
@@ -382,7 +394,8 @@ TEST_CASE("Outputs: the formation figure draws the vehicles' outlines with a leg
   CHECK(svg.find(">vehicles at t = 73, 146, 219, 293 s<") != std::string::npos);
   // Three vehicles at four instants: 12 closed black outlines.
   std::size_t outlines = 0;
-  for (std::size_t pos = svg.find("stroke=\"#000000\""); pos != std::string::npos; pos = svg.find("stroke=\"#000000\"", pos + 1)) {
+  for (std::size_t pos = svg.find("stroke=\"#000000\""); pos != std::string::npos;
+       pos = svg.find("stroke=\"#000000\"", pos + 1)) {
     ++outlines;
   }
   CHECK(outlines == 12 + 1);  // and the legend's sample

@@ -192,7 +192,8 @@ std::string Compare(const Scenario& a, const Scenario& b) {
     d.Number(p + ".radius", sa.radius, sb.radius);
     d.Number(p + ".angle", sa.angle, sb.angle, kAngleTolerance);
   }
-  d.Number("vehicles.size", static_cast<double>(a.vehicles.size()), static_cast<double>(b.vehicles.size()));
+  d.Number("vehicles.size", static_cast<double>(a.vehicles.size()),
+           static_cast<double>(b.vehicles.size()));
   for (std::size_t i = 0; i < std::min(a.vehicles.size(), b.vehicles.size()); ++i) {
     const VehicleConfig& va = a.vehicles[i];
     const VehicleConfig& vb = b.vehicles[i];
@@ -230,7 +231,8 @@ std::string Compare(const Scenario& a, const Scenario& b) {
     d.Number(p + ".heading.n", va.heading.n, vb.heading.n);
     d.Number(p + ".heading.hold_enter", va.heading.hold_enter, vb.heading.hold_enter);
     d.Number(p + ".heading.hold_exit", va.heading.hold_exit, vb.heading.hold_exit);
-    d.Number(p + ".heading.max_heading_rate", va.heading.max_heading_rate, vb.heading.max_heading_rate);
+    d.Number(p + ".heading.max_heading_rate", va.heading.max_heading_rate,
+             vb.heading.max_heading_rate);
     d.Number(p + ".pid.kp_psi", va.pid.kp_psi, vb.pid.kp_psi);
     d.Number(p + ".pid.ki_psi", va.pid.ki_psi, vb.pid.ki_psi);
     d.Number(p + ".pid.kd_psi", va.pid.kd_psi, vb.pid.kd_psi);
@@ -241,7 +243,9 @@ std::string Compare(const Scenario& a, const Scenario& b) {
   return d.found();
 }
 
-Scenario RoundTrip(const Scenario& s) { return ParseScenarioYaml(EmitScenarioYaml(s), "emitted.yaml"); }
+Scenario RoundTrip(const Scenario& s) {
+  return ParseScenarioYaml(EmitScenarioYaml(s), "emitted.yaml");
+}
 
 // S1 with a heading-surge vehicle whose every gain differs from its default, a current, and
 // strings that need quoting.
@@ -285,22 +289,24 @@ const std::string kSmall =
 
 TEST_CASE("ScenarioYaml: an unknown key names file, line, key path, value and the allowed keys",
           "[io][scenario]") {
-  CheckAllRejected(
-      {"bad_unknown_top_level_key.yaml", "bad_unknown_mission_key.yaml", "bad_unknown_segment_key.yaml",
-       "bad_unknown_arc_key.yaml", "bad_segment_line_and_arc.yaml", "bad_unknown_vehicle_key.yaml",
-       "bad_unknown_model_key.yaml", "bad_unknown_controller_key.yaml", "bad_unknown_heading_surge_key.yaml",
-       "bad_unknown_controller_type.yaml", "bad_duplicate_key.yaml"});
+  CheckAllRejected({"bad_unknown_top_level_key.yaml", "bad_unknown_mission_key.yaml",
+                    "bad_unknown_segment_key.yaml", "bad_unknown_arc_key.yaml",
+                    "bad_segment_line_and_arc.yaml", "bad_unknown_vehicle_key.yaml",
+                    "bad_unknown_model_key.yaml", "bad_unknown_controller_key.yaml",
+                    "bad_unknown_heading_surge_key.yaml", "bad_unknown_controller_type.yaml",
+                    "bad_duplicate_key.yaml"});
 }
 
 TEST_CASE("ScenarioYaml: a value of the wrong type names what was expected", "[io][scenario]") {
-  CheckAllRejected({"bad_string_for_number.yaml", "bad_number_with_unit.yaml", "bad_map_for_number.yaml",
-                    "bad_current_three_numbers.yaml", "bad_K_three_by_two.yaml",
-                    "bad_vehicles_not_a_list.yaml"});
+  CheckAllRejected({"bad_string_for_number.yaml", "bad_number_with_unit.yaml",
+                    "bad_map_for_number.yaml", "bad_current_three_numbers.yaml",
+                    "bad_K_three_by_two.yaml", "bad_vehicles_not_a_list.yaml"});
 }
 
-TEST_CASE("ScenarioYaml: out-of-range outer-loop gains are rejected at their line", "[io][scenario]") {
-  CheckAllRejected({"bad_delta_zero.yaml", "bad_n_zero.yaml", "bad_n_negative.yaml", "bad_K_indefinite.yaml",
-                    "bad_K_nonsymmetric.yaml", "bad_K_nan.yaml"});
+TEST_CASE("ScenarioYaml: out-of-range outer-loop gains are rejected at their line",
+          "[io][scenario]") {
+  CheckAllRejected({"bad_delta_zero.yaml", "bad_n_zero.yaml", "bad_n_negative.yaml",
+                    "bad_K_indefinite.yaml", "bad_K_nonsymmetric.yaml", "bad_K_nan.yaml"});
 }
 
 TEST_CASE("ScenarioYaml: delta = 0 is rejected because it makes Gamma singular", "[io][scenario]") {
@@ -310,16 +316,17 @@ TEST_CASE("ScenarioYaml: delta = 0 is rejected because it makes Gamma singular",
   // A negative controlled-point offset is fine; a positive one is not, for another reason.
   REQUIRE(ParseError(kSmall + "      delta: -0.5\n").empty());
   const std::string positive = ParseError(kSmall + "      delta: 0.5\n");
-  REQUIRE_THAT(positive, Catch::StartsWith(
-                             "inline.yaml:10: vehicles[0].controller.delta = 0.5: must be finite and < 0"));
+  REQUIRE_THAT(positive,
+               Catch::StartsWith(
+                   "inline.yaml:10: vehicles[0].controller.delta = 0.5: must be finite and < 0"));
   REQUIRE_THAT(positive, !Catch::Contains("singular"));
 }
 
 TEST_CASE("ScenarioYaml: an out-of-range mission, time step or rate is rejected at its line",
           "[io][scenario]") {
-  CheckAllRejected({"bad_turn_radius_negative.yaml", "bad_arc_angle_zero.yaml", "bad_segments_empty.yaml",
-                    "bad_speed_zero.yaml", "bad_dt_zero.yaml", "bad_heading_surge_rate_zero.yaml",
-                    "bad_rate_not_multiple_of_dt.yaml"});
+  CheckAllRejected({"bad_turn_radius_negative.yaml", "bad_arc_angle_zero.yaml",
+                    "bad_segments_empty.yaml", "bad_speed_zero.yaml", "bad_dt_zero.yaml",
+                    "bad_heading_surge_rate_zero.yaml", "bad_rate_not_multiple_of_dt.yaml"});
 }
 
 TEST_CASE("ScenarioYaml: a controller rate is accepted exactly when its period is a multiple of dt",
@@ -331,27 +338,30 @@ TEST_CASE("ScenarioYaml: a controller rate is accepted exactly when its period i
   }
   for (const char* rate : {"3", "200", "-10"}) {
     INFO("rate " << rate);
-    REQUIRE_THAT(
-        ParseError(kSmall + "      rate: " + rate + "\n"),
-        Catch::StartsWith(std::string("inline.yaml:10: vehicles[0].controller.rate = ") + rate + ": "));
+    REQUIRE_THAT(ParseError(kSmall + "      rate: " + rate + "\n"),
+                 Catch::StartsWith(std::string("inline.yaml:10: vehicles[0].controller.rate = ") +
+                                   rate + ": "));
   }
 }
 
-TEST_CASE("ScenarioYaml: vehicles must exist, have unique names and a physical model", "[io][scenario]") {
+TEST_CASE("ScenarioYaml: vehicles must exist, have unique names and a physical model",
+          "[io][scenario]") {
   CheckAllRejected({"bad_duplicate_vehicle_names.yaml", "bad_no_vehicles.yaml", "bad_mass_m_u.yaml",
                     "bad_drag_positive.yaml"});
 }
 
-TEST_CASE("ScenarioYaml: more than 10000 vehicles are refused before they are read", "[io][scenario]") {
+TEST_CASE("ScenarioYaml: more than 10000 vehicles are refused before they are read",
+          "[io][scenario]") {
   std::string text = "mission: {segments: [{line: 10}]}\nvehicles:\n";
   for (int i = 0; i <= 10000; ++i) text += "  - {name: v" + std::to_string(i) + ", bad_key: 1}\n";
-  REQUIRE(ParseError(text) == "inline.yaml:2: vehicles = 10001 vehicles: at most 10000 are allowed");
+  REQUIRE(ParseError(text) ==
+          "inline.yaml:2: vehicles = 10001 vehicles: at most 10000 are allowed");
 }
 
 TEST_CASE("ScenarioYaml: YAML .nan and .inf are read as numbers and rejected as non-finite",
           "[io][scenario]") {
-  CheckAllRejected(
-      {"bad_nan_speed.yaml", "bad_inf_initial.yaml", "bad_minus_inf_duration.yaml", "bad_K_nan.yaml"});
+  CheckAllRejected({"bad_nan_speed.yaml", "bad_inf_initial.yaml", "bad_minus_inf_duration.yaml",
+                    "bad_K_nan.yaml"});
   for (const char* spelling : {".nan", ".NaN", ".inf", "-.inf", "+.inf", ".Inf"}) {
     INFO("n: " << spelling);
     const std::string message = ParseError(kSmall + "      n: " + spelling + "\n");
@@ -361,23 +371,27 @@ TEST_CASE("ScenarioYaml: YAML .nan and .inf are read as numbers and rejected as 
   }
 }
 
-TEST_CASE("ScenarioYaml: malformed YAML names the file and the line where it breaks", "[io][scenario]") {
+TEST_CASE("ScenarioYaml: malformed YAML names the file and the line where it breaks",
+          "[io][scenario]") {
   CheckAllRejected({"bad_truncated.yaml", "bad_indentation.yaml"});
   // Cutting the corpus's good heading-surge file inside its last flow mapping.
   const std::string text = ReadText(kCorpus + "good_heading_surge.yaml");
   const std::string cut = text.substr(0, text.find("kp_u: 15"));
   const std::string message = ParseError(cut);
-  REQUIRE_THAT(message, Catch::StartsWith("inline.yaml:" + std::to_string(LineOf(text, "kp_u: 15")) +
-                                          ": not valid YAML"));
+  REQUIRE_THAT(message,
+               Catch::StartsWith("inline.yaml:" + std::to_string(LineOf(text, "kp_u: 15")) +
+                                 ": not valid YAML"));
 }
 
-TEST_CASE("ScenarioYaml: an empty document names the file and the missing mission", "[io][scenario]") {
+TEST_CASE("ScenarioYaml: an empty document names the file and the missing mission",
+          "[io][scenario]") {
   CheckRejected("bad_empty_document.yaml");
   for (const char* text : {"", "\n\n", "# nothing\n", "---\n"}) {
     INFO("text \"" << text << "\"");
     REQUIRE(ParseError(text) == "inline.yaml: mission = (missing): a scenario needs a mission");
   }
-  REQUIRE(ParseError("[1, 2]\n") == "inline.yaml: (document) = [1, 2]: must be a mapping of keys to values");
+  REQUIRE(ParseError("[1, 2]\n") ==
+          "inline.yaml: (document) = [1, 2]: must be a mapping of keys to values");
 }
 
 TEST_CASE("ScenarioYaml: a scenario file that cannot be read names the path", "[io][scenario]") {
@@ -385,7 +399,8 @@ TEST_CASE("ScenarioYaml: a scenario file that cannot be read names the path", "[
   REQUIRE_THROWS_WITH(LoadScenarioFile(path), Catch::StartsWith(path + ": cannot read"));
 }
 
-TEST_CASE("ScenarioYaml: every bad file of the corpus is rejected as its comments say", "[io][scenario]") {
+TEST_CASE("ScenarioYaml: every bad file of the corpus is rejected as its comments say",
+          "[io][scenario]") {
   int bad = 0;
   for (const fs::directory_entry& entry : fs::directory_iterator(kCorpus)) {
     const std::string file = entry.path().filename().string();
@@ -403,7 +418,8 @@ TEST_CASE("ScenarioYaml: reported lines move with the text", "[io][scenario]") {
     for (int i = 0; i < k; ++i) padding += i % 3 == 0 ? "\n" : "# filler\n";
     const std::string message = ParseError(padding + kSmall + "      n: -1\n");
     RC_ASSERT(
-        message.rfind("inline.yaml:" + std::to_string(10 + k) + ": vehicles[0].controller.n = -1: ", 0) == 0);
+        message.rfind("inline.yaml:" + std::to_string(10 + k) + ": vehicles[0].controller.n = -1: ",
+                      0) == 0);
   });
 }
 
@@ -459,15 +475,19 @@ TEST_CASE("ScenarioYaml: the good files of the corpus parse, taking defaults for
 
 TEST_CASE("ScenarioYaml: --set overrides change the value they name", "[io][scenario][override]") {
   REQUIRE(ParseScenarioYaml(kSmall, "inline.yaml").vehicles[0].outer.n == 5.0);
-  REQUIRE(ParseScenarioYaml(kSmall, "inline.yaml", {"vehicles[0].controller.n=4"}).vehicles[0].outer.n ==
-          4.0);
-  REQUIRE(ParseScenarioYaml(kSmall, "inline.yaml", {"vehicles.0.controller.n=4"}).vehicles[0].outer.n == 4.0);
+  REQUIRE(ParseScenarioYaml(kSmall, "inline.yaml", {"vehicles[0].controller.n=4"})
+              .vehicles[0]
+              .outer.n == 4.0);
+  REQUIRE(
+      ParseScenarioYaml(kSmall, "inline.yaml", {"vehicles.0.controller.n=4"}).vehicles[0].outer.n ==
+      4.0);
   REQUIRE(ParseScenarioYaml(kSmall, "inline.yaml", {"mission.speed=0.3"}).mission.speed == 0.3);
   REQUIRE(ParseScenarioYaml(kSmall, "inline.yaml", {"current=[0.5, 0]"}).current_I ==
           Vector2<double>(0.5, 0.0));
   // The last of two overrides of one key wins; a key absent from the file is added.
-  const Scenario s = ParseScenarioYaml(
-      kSmall, "inline.yaml", {"mission.speed=0.3", "mission.speed=0.4", "vehicles[0].controller.k_u=3"});
+  const Scenario s =
+      ParseScenarioYaml(kSmall, "inline.yaml",
+                        {"mission.speed=0.3", "mission.speed=0.4", "vehicles[0].controller.k_u=3"});
   REQUIRE(s.mission.speed == 0.4);
   REQUIRE(s.vehicles[0].inner.k_u == 3.0);
   REQUIRE(s.vehicles[0].outer.n == 5.0);
@@ -497,26 +517,32 @@ TEST_CASE("ScenarioYaml: a bad --set is named in the error, not a line of the fi
           "[io][scenario][override]") {
   SECTION("an unknown key, also under a mapping the override creates") {
     const std::string top = ParseError(kSmall, {"newkey=1"});
-    REQUIRE_THAT(top, Catch::StartsWith("--set newkey=1: newkey = \"1\": unknown key; allowed here: "));
+    REQUIRE_THAT(top,
+                 Catch::StartsWith("--set newkey=1: newkey = \"1\": unknown key; allowed here: "));
     CheckAllowed(top, "--set newkey=1: ", {"current", "dt", "mission", "vehicles"});
     const std::string message = LoadErrorOf("S1", {"vehicles[0].controler.n=4"});
-    REQUIRE_THAT(message, Catch::StartsWith("--set vehicles[0].controler.n=4: vehicles[0].controler = {n: 4}: "
-                                            "unknown key; allowed here: "));
-    CheckAllowed(message, "--set vehicles[0].controler.n=4: ", {"controller", "initial", "model", "name"});
+    REQUIRE_THAT(message, Catch::StartsWith(
+                              "--set vehicles[0].controler.n=4: vehicles[0].controler = {n: 4}: "
+                              "unknown key; allowed here: "));
+    CheckAllowed(message,
+                 "--set vehicles[0].controler.n=4: ", {"controller", "initial", "model", "name"});
   }
   SECTION("an out-of-range or mistyped value") {
-    REQUIRE(ParseError(kSmall, {"vehicles[0].controller.n=0"}) ==
-            "--set vehicles[0].controller.n=0: vehicles[0].controller.n = 0: must be finite and > 0");
+    REQUIRE(
+        ParseError(kSmall, {"vehicles[0].controller.n=0"}) ==
+        "--set vehicles[0].controller.n=0: vehicles[0].controller.n = 0: must be finite and > 0");
     REQUIRE(ParseError(kSmall, {"mission.speed=fast"}) ==
             "--set mission.speed=fast: mission.speed = \"fast\": must be a number");
     REQUIRE_THAT(ParseError(kSmall, {"mission.speed=[1"}),
                  Catch::StartsWith("--set mission.speed=[1: the value is not valid YAML"));
   }
   SECTION("an index out of range") {
-    REQUIRE(ParseError(kSmall, {"vehicles[3].controller.n=4"}) ==
-            "--set vehicles[3].controller.n=4: vehicles[3] does not exist (the list has 1 entries)");
-    REQUIRE_THAT(LoadErrorOf("S1", {"mission.segments[5].line=3"}),
-                 Catch::StartsWith("--set mission.segments[5].line=3: mission.segments[5] does not exist"));
+    REQUIRE(
+        ParseError(kSmall, {"vehicles[3].controller.n=4"}) ==
+        "--set vehicles[3].controller.n=4: vehicles[3] does not exist (the list has 1 entries)");
+    REQUIRE_THAT(
+        LoadErrorOf("S1", {"mission.segments[5].line=3"}),
+        Catch::StartsWith("--set mission.segments[5].line=3: mission.segments[5] does not exist"));
     REQUIRE_THAT(LoadErrorOf("S1", {"current[2]=1"}),
                  Catch::StartsWith("--set current[2]=1: current[2] does not exist"));
     // Without a current in the file the override makes a mapping, which is not a current.
@@ -536,18 +562,21 @@ TEST_CASE("ScenarioYaml: a bad --set is named in the error, not a line of the fi
     for (const char* text : {"duration", "=3", ""}) {
       INFO("--set \"" << text << "\"");
       REQUIRE(ParseError(kSmall, {text}) ==
-              std::string("--set ") + text + ": expected key=value, e.g. vehicles[0].controller.n=4");
+              std::string("--set ") + text +
+                  ": expected key=value, e.g. vehicles[0].controller.n=4");
     }
   }
   SECTION("an error in the file still names the file's line when overrides are given") {
-    REQUIRE_THAT(ParseError(kSmall + "      delta: 0\n", {"vehicles[0].controller.n=4", "mission.speed=0.3"}),
+    REQUIRE_THAT(ParseError(kSmall + "      delta: 0\n",
+                            {"vehicles[0].controller.n=4", "mission.speed=0.3"}),
                  Catch::StartsWith("inline.yaml:10: vehicles[0].controller.delta = 0: "));
   }
 }
 
 // --- Round trip: EmitScenarioYaml then ParseScenarioYaml gives the scenario back. ---
 
-TEST_CASE("ScenarioYaml: the emitted S1 parses back to S1 field by field", "[io][scenario][roundtrip]") {
+TEST_CASE("ScenarioYaml: the emitted S1 parses back to S1 field by field",
+          "[io][scenario][roundtrip]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
   const Scenario back = RoundTrip(s1);
   REQUIRE(Compare(back, s1).empty());
@@ -609,7 +638,8 @@ Scenario RandomScenario() {
     if (*rc::gen::arbitrary<bool>()) {
       s.mission.segments.push_back(SegmentSpec::Line(InRange(0.1, 500.0)));
     } else {
-      const double angle = InRange(0.01, 2.0 * math::kPi) * (*rc::gen::arbitrary<bool>() ? 1.0 : -1.0);
+      const double angle =
+          InRange(0.01, 2.0 * math::kPi) * (*rc::gen::arbitrary<bool>() ? 1.0 : -1.0);
       s.mission.segments.push_back(SegmentSpec::Arc(InRange(0.5, 100.0), angle));
     }
   }
@@ -625,12 +655,14 @@ Scenario RandomScenario() {
     m.X_udot = InRange(-50.0, 0.0);
     m.Y_vdot = InRange(-50.0, 0.0);
     m.N_rdot = InRange(-20.0, 0.0);
-    for (double* drag : {&m.X_u, &m.Y_v, &m.N_r, &m.X_uu, &m.Y_vv, &m.N_rr}) *drag = InRange(-60.0, 0.0);
+    for (double* drag : {&m.X_u, &m.Y_v, &m.N_r, &m.X_uu, &m.Y_vv, &m.N_rr})
+      *drag = InRange(-60.0, 0.0);
     v.controller = *rc::gen::element(ControllerKind::kOuterInner, ControllerKind::kFullInformation,
                                      ControllerKind::kHeadingSurge);
     v.disturbance = *rc::gen::element(DisturbanceSource::kExact, DisturbanceSource::kTargetVelocity,
                                       DisturbanceSource::kZero);
-    const bool discrete = v.controller == ControllerKind::kHeadingSurge || *rc::gen::arbitrary<bool>();
+    const bool discrete =
+        v.controller == ControllerKind::kHeadingSurge || *rc::gen::arbitrary<bool>();
     const int outer_steps = *rc::gen::inRange(1, 20);
     v.control_rate = discrete ? 1.0 / (s.dt * outer_steps) : 0.0;
     // A sampled inner loop at a whole multiple of the outer rate (outer_steps / divisor steps).
@@ -681,7 +713,8 @@ TEST_CASE("ScenarioYaml: angles read from a file are emitted so that they read b
     const std::string psi = FormatValue(InRange(-720.0, 720.0));
     const Scenario s = ParseScenarioYaml(
         // A line first: an arc of 0.01 deg alone would be shorter than one step (refused).
-        "mission:\n  course_deg: " + course + "\n  segments:\n    - line: 10\n    - arc: {radius: 5, angle_deg: " + angle +
+        "mission:\n  course_deg: " + course +
+            "\n  segments:\n    - line: 10\n    - arc: {radius: 5, angle_deg: " + angle +
             "}\nvehicles:\n  - name: a\n    initial: {psi_deg: " + psi + "}\n",
         "generated.yaml");
     const Scenario back = RoundTrip(s);

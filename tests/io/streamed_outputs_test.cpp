@@ -78,8 +78,10 @@ TEST_CASE("WriteTimeseriesCsv: a file of many 1 MiB pieces is whole, and no temp
   REQUIRE(entries == 1);
 }
 
-TEST_CASE("AtomicFileWriter: nothing appears before Commit, and a writer dropped uncommitted leaves nothing",
-          "[io][outputs]") {
+TEST_CASE(
+    "AtomicFileWriter: nothing appears before Commit, and a writer dropped uncommitted leaves "
+    "nothing",
+    "[io][outputs]") {
   TempDir dir;
   const fs::path path = dir.path() / "sub" / "file.txt";
   {
@@ -94,25 +96,31 @@ TEST_CASE("AtomicFileWriter: nothing appears before Commit, and a writer dropped
   file.Append("");
   file.Append("def\n");
   file.Commit();
-  REQUIRE(ReadText(path) == "abc" "def\n");
+  REQUIRE(ReadText(path) ==
+          "abc"
+          "def\n");
   REQUIRE_THROWS_AS(file.Append("x"), FileError);
   REQUIRE_THROWS_AS(AtomicFileWriter((dir.path() / "no" / "").string()), FileError);
 }
 
-TEST_CASE("FigureSet: every vehicle's figures up to ten vehicles, the formation's above", "[io][outputs]") {
+TEST_CASE("FigureSet: every vehicle's figures up to ten vehicles, the formation's above",
+          "[io][outputs]") {
   REQUIRE(DefaultFigureSet(1) == FigureSet::kAll);
   REQUIRE(DefaultFigureSet(5) == FigureSet::kAll);
   REQUIRE(DefaultFigureSet(kPerVehicleFiguresUpTo) == FigureSet::kAll);
   REQUIRE(DefaultFigureSet(kPerVehicleFiguresUpTo + 1) == FigureSet::kFormation);
   REQUIRE(DefaultFigureSet(1000) == FigureSet::kFormation);
   std::size_t largest = 0;
-  for (const BuiltinScenarioInfo& info : ListBuiltinScenarios()) largest = std::max(largest, LoadScenario(info.id).vehicles.size());
+  for (const BuiltinScenarioInfo& info : ListBuiltinScenarios())
+    largest = std::max(largest, LoadScenario(info.id).vehicles.size());
   REQUIRE(largest <= kPerVehicleFiguresUpTo);  // every built-in keeps today's figures by default
   for (const FigureSet f : {FigureSet::kNone, FigureSet::kFormation, FigureSet::kAll}) {
     REQUIRE(ParseFigureSet(std::string(ToString(f))) == f);
   }
-  REQUIRE_THROWS_WITH(ParseFigureSet("All"), "--figures = All: must be one of none, formation, all");
-  REQUIRE_THROWS_WITH(ParseFigureSet("", "figures"), "figures = : must be one of none, formation, all");
+  REQUIRE_THROWS_WITH(ParseFigureSet("All"),
+                      "--figures = All: must be one of none, formation, all");
+  REQUIRE_THROWS_WITH(ParseFigureSet("", "figures"),
+                      "figures = : must be one of none, formation, all");
   REQUIRE_THROWS_AS(ParseFigureSet("vehicles"), ParameterError);
 }
 
@@ -152,11 +160,13 @@ TEST_CASE("WriteSimulationOutputs: the figure sets of S3 and S1", "[io][outputs]
   s1.duration = 5.0;
   options.figures = FigureSet::kFormation;
   WriteSimulationOutputs(s1, Simulate(s1), (dir.path() / "s1").string(), options);
-  REQUIRE(svgs(dir.path() / "s1") ==
-          std::vector<std::string>{"speeds.svg", "tracking.svg", "tracking_error.svg", "trajectory.svg", "yaw_rate.svg"});
+  REQUIRE(svgs(dir.path() / "s1") == std::vector<std::string>{"speeds.svg", "tracking.svg",
+                                                              "tracking_error.svg",
+                                                              "trajectory.svg", "yaw_rate.svg"});
 }
 
-TEST_CASE("DropSignals: removes the named signals of every vehicle and keeps the others in order", "[sim][outputs]") {
+TEST_CASE("DropSignals: removes the named signals of every vehicle and keeps the others in order",
+          "[sim][outputs]") {
   Scenario s = LoadScenario("S3");
   s.duration = 2.0;
   const SimulationResult full = Simulate(s);

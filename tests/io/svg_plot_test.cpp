@@ -325,7 +325,8 @@ TEST_CASE("SvgPlot: figure has axes, labels, legend and title", "[io][svg]") {
   CHECK(CountOccurrences(svg, "fill-opacity=\"0.85\"") == 1);
 }
 
-TEST_CASE("SvgPlot: where every corner holds data, the legend gets headroom above it", "[io][svg]") {
+TEST_CASE("SvgPlot: where every corner holds data, the legend gets headroom above it",
+          "[io][svg]") {
   // A zig-zag over the whole range: each corner of the plot area has data in it.
   std::vector<double> x, y;
   for (int i = 0; i <= 40; ++i) {
@@ -343,7 +344,8 @@ TEST_CASE("SvgPlot: where every corner holds data, the legend gets headroom abov
     const std::size_t at = svg.find(name + "=\"", open) + name.size() + 2;
     return std::stod(svg.substr(at, svg.find('"', at) - at));
   };
-  const double left = attribute("x"), top = attribute("y"), width = attribute("width"), height = attribute("height");
+  const double left = attribute("x"), top = attribute("y"), width = attribute("width"),
+               height = attribute("height");
   // No point of the data's lines falls inside the legend's box.
   for (const std::vector<Pixel>& line : Polylines(svg)) {
     for (const Pixel& p : line) {

@@ -12,8 +12,8 @@ namespace {
 
 // Random 2-vectors spanning tiny (series branch), moderate and huge norms.
 rc::Gen<Vector2<double>> GenVector2() {
-  return rc::gen::map(rc::gen::tuple(rc::gen::inRange(-1000000, 1000000), rc::gen::inRange(-1000000, 1000000),
-                                     rc::gen::inRange(-8, 3)),
+  return rc::gen::map(rc::gen::tuple(rc::gen::inRange(-1000000, 1000000),
+                                     rc::gen::inRange(-1000000, 1000000), rc::gen::inRange(-8, 3)),
                       [](const std::tuple<int, int, int>& t) {
                         const double scale = std::pow(10.0, std::get<2>(t)) / 1e6;
                         return Vector2<double>(std::get<0>(t) * scale, std::get<1>(t) * scale);
@@ -35,7 +35,8 @@ TEST_CASE("VectorTanh: keeps direction, maps the norm below 1 (4.9)", "[core][ma
   REQUIRE(VectorTanh(Vector2<double>(0.0, 0.0)).norm() == 0.0);
 }
 
-TEST_CASE("VectorTanh: Jacobian bounds |B(x)| <= 1 and |B(x)| |x| <= 1 (4.26)-(4.27)", "[core][math]") {
+TEST_CASE("VectorTanh: Jacobian bounds |B(x)| <= 1 and |B(x)| |x| <= 1 (4.26)-(4.27)",
+          "[core][math]") {
   rc::prop("Jacobian bounds", [] {
     const Vector2<double> x = *GenVector2();
     const Matrix2<double> B = VectorTanhJacobian(x);
@@ -45,7 +46,8 @@ TEST_CASE("VectorTanh: Jacobian bounds |B(x)| <= 1 and |B(x)| |x| <= 1 (4.26)-(4
   });
 }
 
-TEST_CASE("VectorTanh: the Jacobian formula matches AutoDiff and central differences", "[core][math]") {
+TEST_CASE("VectorTanh: the Jacobian formula matches AutoDiff and central differences",
+          "[core][math]") {
   rc::prop("Jacobian", [] {
     const Vector2<double> x = *GenVector2();
     const auto ad = testing::MakeAutoDiffVariables(Eigen::Vector2d(x));
@@ -57,7 +59,9 @@ TEST_CASE("VectorTanh: the Jacobian formula matches AutoDiff and central differe
     RC_ASSERT((jac_ad - B).cwiseAbs().maxCoeff() <= 1e-12);
     if (x.norm() > 1e-3 && x.norm() < 50.0) {
       const Eigen::MatrixXd fd = testing::CentralDifferenceJacobian(
-          [](const Eigen::VectorXd& z) -> Eigen::VectorXd { return VectorTanh(Vector2<double>(z)); },
+          [](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+            return VectorTanh(Vector2<double>(z));
+          },
           x, 1e-6 * std::max(1.0, x.norm()));
       RC_ASSERT((fd - B).cwiseAbs().maxCoeff() <= 1e-7);
     }
@@ -75,18 +79,21 @@ TEST_CASE("VectorTanh: the series and closed-form branches agree at the switch",
   }
 }
 
-TEST_CASE("Rotation: R(psi) is orthonormal with determinant 1, and R(a)^T R(b) = R(b - a)", "[core][math]") {
+TEST_CASE("Rotation: R(psi) is orthonormal with determinant 1, and R(a)^T R(b) = R(b - a)",
+          "[core][math]") {
   rc::prop("orthonormal", [] {
     const double a = *rc::gen::inRange(-100000, 100000) * 1e-3;
     const double b = *rc::gen::inRange(-100000, 100000) * 1e-3;
     const Matrix2<double> R = Rotation(a);
     RC_ASSERT((R.transpose() * R - Matrix2<double>::Identity()).cwiseAbs().maxCoeff() <= 1e-15);
     RC_ASSERT(std::abs(R.determinant() - 1.0) <= 1e-15);
-    RC_ASSERT((Rotation(a).transpose() * Rotation(b) - Rotation(b - a)).cwiseAbs().maxCoeff() <= 1e-12);
+    RC_ASSERT((Rotation(a).transpose() * Rotation(b) - Rotation(b - a)).cwiseAbs().maxCoeff() <=
+              1e-12);
   });
   // R(chi) [0, dy] points to the right (East) of a North course.
   REQUIRE((Rotation(0.0) * Vector2<double>(0.0, 1.0) - Vector2<double>(0.0, 1.0)).norm() < 1e-15);
-  REQUIRE((Rotation(math::kPi / 2) * Vector2<double>(1.0, 0.0) - Vector2<double>(0.0, 1.0)).norm() < 1e-15);
+  REQUIRE((Rotation(math::kPi / 2) * Vector2<double>(1.0, 0.0) - Vector2<double>(0.0, 1.0)).norm() <
+          1e-15);
 }
 
 TEST_CASE("Rotation: d/dt R(psi) = R(psi) S(r)", "[core][math]") {

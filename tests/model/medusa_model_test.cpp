@@ -9,7 +9,8 @@
 namespace shoal {
 namespace {
 
-TEST_CASE("MedusaModel: Table 3.2 gives m_u = 37, m_v = 47, m_r = 9.69, m_uv = -10", "[core][model]") {
+TEST_CASE("MedusaModel: Table 3.2 gives m_u = 37, m_v = 47, m_r = 9.69, m_uv = -10",
+          "[core][model]") {
   const MedusaParameters<double> p;
   REQUIRE(p.m_u() == 37.0);
   REQUIRE(p.m_v() == 47.0);
@@ -33,11 +34,13 @@ TEST_CASE("MedusaModel: (3.12)-(3.13) term by term at a hand-computed state", "[
   REQUIRE(nu_dot(2) == Approx((-10.0 * 0.5 * -0.1 - 5.386 * 0.2 - 0.4) / 9.69));
 }
 
-TEST_CASE("MedusaModel: kinematics (3.11) rotate body velocity into {I} and add the current", "[core][model]") {
+TEST_CASE("MedusaModel: kinematics (3.11) rotate body velocity into {I} and add the current",
+          "[core][model]") {
   const MedusaParameters<double> p;
   VehicleState<double> x;
   x << 1.0, 2.0, math::kPi / 2.0, 0.5, 0.1, 0.05;  // heading East
-  const VehicleState<double> x_dot = CalcStateDerivative(p, x, Vector2<double>(0.0, 0.0), Vector2<double>(0.3, 0.0));
+  const VehicleState<double> x_dot =
+      CalcStateDerivative(p, x, Vector2<double>(0.0, 0.0), Vector2<double>(0.3, 0.0));
   // Surge East, sway (starboard) South: p_dot = [0.3 - 0.1, 0.5].
   REQUIRE(x_dot(0) == Approx(0.2));
   REQUIRE(x_dot(1) == Approx(0.5));
@@ -48,7 +51,8 @@ TEST_CASE("MedusaModel: drag dissipates energy without thrust", "[core][model]")
   // Kinetic energy 1/2 nu^T M nu decreases at rate -nu^T D nu <= 0 (C is skew-symmetric).
   const MedusaParameters<double> p;
   rc::prop("energy decreases", [&] {
-    const Vector3<double> nu(*rc::gen::inRange(-100, 100) * 0.01, *rc::gen::inRange(-100, 100) * 0.01,
+    const Vector3<double> nu(*rc::gen::inRange(-100, 100) * 0.01,
+                             *rc::gen::inRange(-100, 100) * 0.01,
                              *rc::gen::inRange(-100, 100) * 0.01);
     const Vector3<double> nu_dot = CalcNuDot(p, nu, Vector2<double>(0.0, 0.0));
     const Vector3<double> m(p.m_u(), p.m_v(), p.m_r());
@@ -69,14 +73,15 @@ TEST_CASE("MedusaModel: AutoDiff derivative of the state derivative matches cent
     return CalcStateDerivative<double>(p, w.head<6>(), w.segment<2>(6), w.segment<2>(8));
   };
   const auto x = testing::MakeAutoDiffVariables(z);
-  const VehicleState<AutoDiffXd> y = CalcStateDerivative<AutoDiffXd>(
-      p_ad, x.head<6>(), x.segment<2>(6), x.segment<2>(8));
+  const VehicleState<AutoDiffXd> y =
+      CalcStateDerivative<AutoDiffXd>(p_ad, x.head<6>(), x.segment<2>(6), x.segment<2>(8));
   const Eigen::MatrixXd jac_ad = testing::AutoDiffJacobian(y, 10);
   const Eigen::MatrixXd jac_fd = testing::CentralDifferenceJacobian(f, z, 1e-6);
   REQUIRE((jac_ad - jac_fd).cwiseAbs().maxCoeff() < 1e-8);
 }
 
-TEST_CASE("MedusaModel: invalid parameters name the field, value and rule", "[core][model][errors]") {
+TEST_CASE("MedusaModel: invalid parameters name the field, value and rule",
+          "[core][model][errors]") {
   MedusaParameters<double> p;
   p.m = -1.0;
   REQUIRE_THROWS_WITH(ValidateMedusaParameters(p), "model.m = -1: must be finite and > 0");
@@ -88,7 +93,8 @@ TEST_CASE("MedusaModel: invalid parameters name the field, value and rule", "[co
   REQUIRE_THROWS_WITH(ValidateMedusaParameters(p), "model.m_r = Iz - N_rdot = 0: must be > 0");
   p = {};
   p.Y_v = 5.0;
-  REQUIRE_THROWS_WITH(ValidateMedusaParameters(p), "model.Y_v = 5: must be <= 0 (drag must dissipate energy)");
+  REQUIRE_THROWS_WITH(ValidateMedusaParameters(p),
+                      "model.Y_v = 5: must be <= 0 (drag must dissipate energy)");
   p = {};
   p.Iz = INFINITY;
   REQUIRE_THROWS_WITH(ValidateMedusaParameters(p), "model.Iz = inf: must be finite");

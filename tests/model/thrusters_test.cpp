@@ -15,7 +15,8 @@
 namespace shoal {
 namespace {
 
-TEST_CASE("Thrusters: tau_u = Fs + Fp and tau_r = 0.15 (Fp - Fs), and the allocation inverts it", "[core][model]") {
+TEST_CASE("Thrusters: tau_u = Fs + Fp and tau_r = 0.15 (Fp - Fs), and the allocation inverts it",
+          "[core][model]") {
   // A turn to starboard (tau_r > 0, r > 0 clockwise from above) pushes harder on the port side.
   const Vector2<double> forces = CalcThrusterForces(Vector2<double>(10.0, 1.5), 0.15);
   REQUIRE(forces(0) == Approx(0.0).margin(1e-12));  // Fs = (10 - 1.5 / 0.15) / 2
@@ -24,26 +25,32 @@ TEST_CASE("Thrusters: tau_u = Fs + Fp and tau_r = 0.15 (Fp - Fs), and the alloca
   REQUIRE(tau(0) == 4.0);
   REQUIRE(tau(1) == Approx(-0.3));
   rc::prop("CalcThrusterTau(CalcThrusterForces(tau)) = tau", [] {
-    const Vector2<double> t(*rc::gen::inRange(-5000, 5000) * 0.01, *rc::gen::inRange(-1000, 1000) * 0.01);
+    const Vector2<double> t(*rc::gen::inRange(-5000, 5000) * 0.01,
+                            *rc::gen::inRange(-1000, 1000) * 0.01);
     const Vector2<double> back = CalcThrusterTau(CalcThrusterForces(t, 0.15), 0.15);
     RC_ASSERT(std::abs(back(0) - t(0)) <= 1e-12 * (1.0 + std::abs(t(0))));
     RC_ASSERT(std::abs(back(1) - t(1)) <= 1e-12 * (1.0 + std::abs(t(1))));
   });
 }
 
-TEST_CASE("Thrusters: each force is clipped to its limits, and within them the command passes bit for bit", "[core][model]") {
+TEST_CASE(
+    "Thrusters: each force is clipped to its limits, and within them the command passes bit for "
+    "bit",
+    "[core][model]") {
   ThrusterConfig c;
   c.enabled = true;
   c.max_forward = 20.0;
   c.max_reverse = 10.0;
   rc::prop("the delivered forces are within the limits, and equal the command when it is", [&c] {
-    const Vector2<double> t(*rc::gen::inRange(-8000, 8000) * 0.01, *rc::gen::inRange(-1500, 1500) * 0.01);
+    const Vector2<double> t(*rc::gen::inRange(-8000, 8000) * 0.01,
+                            *rc::gen::inRange(-1500, 1500) * 0.01);
     const ThrusterOutput out = ApplyThrusters(c, t);
     for (int k = 0; k < 2; ++k) {
       RC_ASSERT(out.forces(k) <= c.max_forward);
       RC_ASSERT(out.forces(k) >= -c.max_reverse);
     }
-    const bool within = (out.commanded.array() <= c.max_forward).all() && (out.commanded.array() >= -c.max_reverse).all();
+    const bool within = (out.commanded.array() <= c.max_forward).all() &&
+                        (out.commanded.array() >= -c.max_reverse).all();
     RC_ASSERT(out.saturated == !within);
     if (within) RC_ASSERT(out.tau == t);
     RC_ASSERT(ThrusterTau(c, t) == out.tau);
@@ -69,13 +76,16 @@ TEST_CASE("Thrusters: each force is clipped to its limits, and within them the c
   REQUIRE_FALSE(ThrusterConfig{}.enabled);
 }
 
-TEST_CASE("Thrusters: bad limits name the field, the value and what is allowed", "[core][model][errors]") {
+TEST_CASE("Thrusters: bad limits name the field, the value and what is allowed",
+          "[core][model][errors]") {
   ThrusterConfig c;
   c.max_forward = 0.0;
-  REQUIRE_THROWS_WITH(ValidateThrusterConfig(c, "vehicles[0].thrusters"), Catch::Contains("vehicles[0].thrusters.max_forward = 0"));
+  REQUIRE_THROWS_WITH(ValidateThrusterConfig(c, "vehicles[0].thrusters"),
+                      Catch::Contains("vehicles[0].thrusters.max_forward = 0"));
   c = ThrusterConfig{};
   c.arm = std::nan("");
-  REQUIRE_THROWS_WITH(ValidateThrusterConfig(c, "vehicles[0].thrusters"), Catch::Contains("vehicles[0].thrusters.arm"));
+  REQUIRE_THROWS_WITH(ValidateThrusterConfig(c, "vehicles[0].thrusters"),
+                      Catch::Contains("vehicles[0].thrusters.arm"));
   c = ThrusterConfig{};
   c.max_reverse = -1.0;
   REQUIRE_THROWS_AS(ValidateThrusterConfig(c, "t"), ParameterError);
@@ -84,15 +94,19 @@ TEST_CASE("Thrusters: bad limits name the field, the value and what is allowed",
   REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains("vehicles[1].thrusters.max_reverse"));
 }
 
-TEST_CASE("Thrusters: S1-S3 run as the thesis simulated them, S4-S6 on the thrusters, and S2 followers would saturate",
-          "[sim][model]") {
+TEST_CASE(
+    "Thrusters: S1-S3 run as the thesis simulated them, S4-S6 on the thrusters, and S2 followers "
+    "would saturate",
+    "[sim][model]") {
   for (const char* key : {"S1", "S2", "S3"}) {
-    for (const VehicleConfig& v : MakeBuiltinScenario(key).vehicles) REQUIRE_FALSE(v.thrusters.enabled);
+    for (const VehicleConfig& v : MakeBuiltinScenario(key).vehicles)
+      REQUIRE_FALSE(v.thrusters.enabled);
   }
   for (const char* key : {"S4", "S4-improved", "S6"}) {
     for (const VehicleConfig& v : MakeBuiltinScenario(key).vehicles) REQUIRE(v.thrusters.enabled);
   }
-  REQUIRE_FALSE(MakeBuiltinScenario("S5").vehicles[1].thrusters.enabled);  // the SeaCat: no actuator model
+  REQUIRE_FALSE(
+      MakeBuiltinScenario("S5").vehicles[1].thrusters.enabled);  // the SeaCat: no actuator model
   // S2 on the thrusters: the followers' inner loops (gain 1/|delta| = 50 on the lateral error)
   // ask for hundreds of N m at each segment change; the thrusters give 6.5 N m.
   Scenario s = MakeBuiltinScenario("S2");
@@ -109,7 +123,8 @@ TEST_CASE("Thrusters: S1-S3 run as the thesis simulated them, S4-S6 on the thrus
     worst_free = std::max(worst_free, free.Column("follower1/e")[k]);
     worst_limited = std::max(worst_limited, limited.Column("follower1/e")[k]);
   }
-  INFO("follower1 max |e| after 60 s: " << worst_free << " m unlimited, " << worst_limited << " m on the thrusters");
+  INFO("follower1 max |e| after 60 s: " << worst_free << " m unlimited, " << worst_limited
+                                        << " m on the thrusters");
   REQUIRE(worst_free < 0.25);
   REQUIRE(worst_limited > 1.0);
   // The delivered forces are logged within the limits, and on a saturated row they give another
@@ -121,7 +136,8 @@ TEST_CASE("Thrusters: S1-S3 run as the thesis simulated them, S4-S6 on the thrus
     REQUIRE(std::abs(fs[k]) <= 21.6);
     REQUIRE(std::abs(fp[k]) <= 21.6);
     if (sat[k] > 0.0) {
-      const Vector2<double> commanded(limited.Column("follower1/tau_u")[k], limited.Column("follower1/tau_r")[k]);
+      const Vector2<double> commanded(limited.Column("follower1/tau_u")[k],
+                                      limited.Column("follower1/tau_r")[k]);
       REQUIRE(CalcThrusterTau(Vector2<double>(fs[k], fp[k]), 0.15) != commanded);
     }
   }
@@ -135,7 +151,8 @@ TEST_CASE("Thrusters: ApplyThrusters allocates nothing", "[core][alloc]") {
   const ThrusterConfig c;
   double sink = 0.0;
   const testing::AllocationCounter counter;
-  for (int i = 0; i < 1000; ++i) sink += ApplyThrusters(c, Vector2<double>(0.1 * i, 0.01 * i)).tau(1);
+  for (int i = 0; i < 1000; ++i)
+    sink += ApplyThrusters(c, Vector2<double>(0.1 * i, 0.01 * i)).tau(1);
   REQUIRE(counter.count() == 0);
   REQUIRE(std::isfinite(sink));
 }

@@ -40,27 +40,35 @@ TEST_CASE("MonteCarlo: Student-t quantiles match the tables", "[montecarlo]") {
   struct Row {
     double p, dof, t;
   };
-  const Row rows[] = {{0.975, 1, 12.706}, {0.975, 2, 4.303},  {0.975, 3, 3.182},  {0.975, 5, 2.571},
-                      {0.975, 10, 2.228}, {0.975, 20, 2.086}, {0.975, 30, 2.042}, {0.975, 49, 2.010},
-                      {0.975, 100, 1.984}, {0.95, 1, 6.314},  {0.95, 10, 1.812},  {0.95, 100, 1.660},
+  const Row rows[] = {{0.975, 1, 12.706}, {0.975, 2, 4.303},  {0.975, 3, 3.182},
+                      {0.975, 5, 2.571},  {0.975, 10, 2.228}, {0.975, 20, 2.086},
+                      {0.975, 30, 2.042}, {0.975, 49, 2.010}, {0.975, 100, 1.984},
+                      {0.95, 1, 6.314},   {0.95, 10, 1.812},  {0.95, 100, 1.660},
                       {0.995, 5, 4.032},  {0.995, 30, 2.750}, {0.9995, 1, 636.619}};
   for (const Row& r : rows) {
     INFO("p = " << r.p << ", dof = " << r.dof);
     REQUIRE(std::abs(mc::StudentTQuantile(r.p, r.dof) - r.t) < 6e-4 * std::max(1.0, r.t / 10.0));
   }
-  // Closed forms: dof 1 is Cauchy, t = tan(pi (p - 1/2)); dof 2: t = (2p - 1) sqrt(2 / (4p(1 - p))).
+  // Closed forms: dof 1 is Cauchy, t = tan(pi (p - 1/2)); dof 2: t = (2p - 1) sqrt(2 / (4p(1 -
+  // p))).
   for (double p : {0.6, 0.9, 0.975, 0.999}) {
-    REQUIRE(std::abs(mc::StudentTQuantile(p, 1) - std::tan(M_PI * (p - 0.5))) < 1e-9 * std::tan(M_PI * (p - 0.5)));
+    REQUIRE(std::abs(mc::StudentTQuantile(p, 1) - std::tan(M_PI * (p - 0.5))) <
+            1e-9 * std::tan(M_PI * (p - 0.5)));
     const double t2 = (2 * p - 1) * std::sqrt(2.0 / (4 * p * (1 - p)));
     REQUIRE(std::abs(mc::StudentTQuantile(p, 2) - t2) < 1e-10 * t2);
   }
   // A high-precision table (mpmath, 40 digits: the root of 1 - I_{n/(n+t^2)}(n/2, 1/2)/2 = p).
-  const Row exact[] = {{0.975, 19, 2.0930240544083097692}, {0.975, 1, 12.706204736174704646},
-                       {0.975, 4, 2.7764451051977943578},  {0.95, 9, 1.8331129326562371687},
-                       {0.995, 29, 2.7563859036706054886}, {0.9995, 2, 31.599054576443620733},
-                       {0.975, 49, 2.0095752371292396723}, {0.9, 100, 1.2900747613465159692},
+  const Row exact[] = {{0.975, 19, 2.0930240544083097692},
+                       {0.975, 1, 12.706204736174704646},
+                       {0.975, 4, 2.7764451051977943578},
+                       {0.95, 9, 1.8331129326562371687},
+                       {0.995, 29, 2.7563859036706054886},
+                       {0.9995, 2, 31.599054576443620733},
+                       {0.975, 49, 2.0095752371292396723},
+                       {0.9, 100, 1.2900747613465159692},
                        // The lower tail, where 1 - p rounds: full precision there too.
-                       {0.025, 19, -2.0930240544083097692}, {1e-12, 10, -40.532096178662596601}};
+                       {0.025, 19, -2.0930240544083097692},
+                       {1e-12, 10, -40.532096178662596601}};
   for (const Row& r : exact) {
     INFO("p = " << r.p << ", dof = " << r.dof);
     REQUIRE(std::abs(mc::StudentTQuantile(r.p, r.dof) - r.t) <= 1e-13 * std::abs(r.t));
@@ -71,7 +79,8 @@ TEST_CASE("MonteCarlo: Student-t quantiles match the tables", "[montecarlo]") {
   REQUIRE(mc::StudentTQuantile(0.5, 7) == 0.0);
   REQUIRE(std::abs(mc::StudentTQuantile(0.975, 1e7) - 1.959963984540054) < 1e-6);
   // The CDF inverts the quantile.
-  for (double dof : {1.0, 3.0, 49.0}) REQUIRE(std::abs(mc::StudentTCdf(mc::StudentTQuantile(0.9, dof), dof) - 0.9) < 1e-12);
+  for (double dof : {1.0, 3.0, 49.0})
+    REQUIRE(std::abs(mc::StudentTCdf(mc::StudentTQuantile(0.9, dof), dof) - 0.9) < 1e-12);
   REQUIRE_THROWS_AS(mc::StudentTQuantile(1.0, 5), shoal::ParameterError);
   REQUIRE_THROWS_AS(mc::StudentTQuantile(0.9, 0.5), shoal::ParameterError);
 }
@@ -90,8 +99,8 @@ TEST_CASE("MonteCarlo: statistics of a small sample against hand-computed values
   REQUIRE(std::abs(s.ci_high - (5.0 + half)) < 1e-12);
   // Type 7 quantiles (R's quantile(x, c(0.05, 0.5, 0.95))): h = 7 p.
   REQUIRE(s.median == 4.5);
-  REQUIRE(std::abs(s.q05 - (2.0 + 0.35 * 2.0)) < 1e-14);   // h = 0.35: 2 + 0.35 (4 - 2)
-  REQUIRE(std::abs(s.q95 - (7.0 + 0.65 * 2.0)) < 1e-14);   // h = 6.65: 7 + 0.65 (9 - 7)
+  REQUIRE(std::abs(s.q05 - (2.0 + 0.35 * 2.0)) < 1e-14);  // h = 0.35: 2 + 0.35 (4 - 2)
+  REQUIRE(std::abs(s.q95 - (7.0 + 0.65 * 2.0)) < 1e-14);  // h = 6.65: 7 + 0.65 (9 - 7)
   REQUIRE(s.min == 2.0);
   REQUIRE(s.max == 9.0);
   // One sample: no interval; none: count 0.
@@ -100,7 +109,8 @@ TEST_CASE("MonteCarlo: statistics of a small sample against hand-computed values
   REQUIRE(!one.has_interval);
   REQUIRE(one.median == 3.0);
   REQUIRE(mc::Summarise({kNaN, kNaN}).count == 0);
-  REQUIRE_THROWS_AS(mc::Summarise({1.0, std::numeric_limits<double>::infinity()}), shoal::ParameterError);
+  REQUIRE_THROWS_AS(mc::Summarise({1.0, std::numeric_limits<double>::infinity()}),
+                    shoal::ParameterError);
   REQUIRE_THROWS_AS(mc::Summarise({1.0, 2.0}, 1.0), shoal::ParameterError);
   REQUIRE_THROWS_AS(mc::Quantile({}, 0.5), shoal::ParameterError);
 }
@@ -127,8 +137,10 @@ bool CoverageAsStated(double coverage, int trials) {
   return std::abs(coverage - 0.95) <= 4.5 * std::sqrt(0.95 * 0.05 / trials);
 }
 
-TEST_CASE("MonteCarlo: the 95% CI covers the true mean at about the stated rate, and a too-narrow one does not",
-          "[montecarlo]") {
+TEST_CASE(
+    "MonteCarlo: the 95% CI covers the true mean at about the stated rate, and a too-narrow one "
+    "does not",
+    "[montecarlo]") {
   constexpr int kTrials = 400;
   rc::prop("coverage over seeded samples", [](std::uint64_t seed) {
     const int n = *rc::gen::inRange(3, 20);
@@ -139,16 +151,19 @@ TEST_CASE("MonteCarlo: the 95% CI covers the true mean at about the stated rate,
   });
 }
 
-TEST_CASE("MonteCarlo: run seeds are a fixed function of the base seed and the run index", "[montecarlo]") {
+TEST_CASE("MonteCarlo: run seeds are a fixed function of the base seed and the run index",
+          "[montecarlo]") {
   std::uint64_t x = 7;
   for (std::size_t i = 0; i < 5; ++i) REQUIRE(mc::RunSeed(7, i) == shoal::SplitMix64(&x) >> 11);
   // Within a scenario file's realism.seed range, [0, 2^53].
-  for (std::size_t i = 0; i < 100; ++i) REQUIRE(mc::RunSeed(0xffffffffffffffffULL, i) < (1ULL << 53));
+  for (std::size_t i = 0; i < 100; ++i)
+    REQUIRE(mc::RunSeed(0xffffffffffffffffULL, i) < (1ULL << 53));
   REQUIRE(mc::RunSeed(1, 0) != mc::RunSeed(2, 0));
   REQUIRE(mc::RunSeed(1, 1) != mc::RunSeed(2, 0));
 }
 
-TEST_CASE("MonteCarlo: a run survives the exchange between MPI ranks exactly", "[montecarlo][mpi]") {
+TEST_CASE("MonteCarlo: a run survives the exchange between MPI ranks exactly",
+          "[montecarlo][mpi]") {
   mc::RunResult run;
   run.seed = 18446744073709551615ULL;
   run.duration = 0.1;
@@ -164,7 +179,8 @@ TEST_CASE("MonteCarlo: a run survives the exchange between MPI ranks exactly", "
   REQUIRE_THROWS(mc::ParseRun(mc::SerialiseRun(run) + " 1", 2));
 }
 
-TEST_CASE("MonteCarlo: bad options and scenarios without realism get their messages", "[montecarlo]") {
+TEST_CASE("MonteCarlo: bad options and scenarios without realism get their messages",
+          "[montecarlo]") {
   const shoal::Scenario s4 = ShortS4(200);
   auto message = [&](const mc::MonteCarloOptions& o, const shoal::Scenario& s) {
     try {
@@ -188,22 +204,25 @@ TEST_CASE("MonteCarlo: bad options and scenarios without realism get their messa
   REQUIRE_THAT(message(o, s4), Contains("--outliers"));
   o = {};
   o.transient = 200;
-  REQUIRE_THAT(message(o, s4), Contains("--transient = 200") && Contains("below the run's duration (200 s)"));
+  REQUIRE_THAT(message(o, s4),
+               Contains("--transient = 200") && Contains("below the run's duration (200 s)"));
   o = {};
   o.confidence = 0;
   REQUIRE_THAT(message(o, s4), Contains("--confidence = 0"));
-  REQUIRE_THAT(message({}, shoal::MakeBuiltinScenario("S1")), Contains("realism.enabled = false") &&
-                                                                   Contains("no random draws"));
+  REQUIRE_THAT(message({}, shoal::MakeBuiltinScenario("S1")),
+               Contains("realism.enabled = false") && Contains("no random draws"));
   // The shortcuts reach the scenario.
   o = {};
   o.loss = 0.2;
   o.outliers = 0.05;
   const shoal::Scenario p = mc::PrepareScenario(s4, o);
   REQUIRE(p.realism.acoustic.loss_probability == 0.2);
-  for (const shoal::VehicleConfig& v : p.vehicles) REQUIRE(v.sensors.usbl_outlier_probability == 0.05);
+  for (const shoal::VehicleConfig& v : p.vehicles)
+    REQUIRE(v.sensors.usbl_outlier_probability == 0.05);
 }
 
-TEST_CASE("MonteCarlo: a small S4 Monte Carlo is sane and does not depend on the thread count", "[montecarlo]") {
+TEST_CASE("MonteCarlo: a small S4 Monte Carlo is sane and does not depend on the thread count",
+          "[montecarlo]") {
   mc::MonteCarloOptions o;
   o.runs = 8;
   o.base_seed = 11;
@@ -265,13 +284,15 @@ TEST_CASE("MonteCarlo: a small S4 Monte Carlo is sane and does not depend on the
   REQUIRE(fs::exists(tmp.path() / (one.vehicles[1].name + "_rms_e_hist.svg")));
   REQUIRE(fs::exists(tmp.path() / (one.vehicles[1].name + "_estimate_hist.svg")));
   REQUIRE(!fs::exists(tmp.path() / (one.vehicles[0].name + "_estimate_hist.svg")));
-  REQUIRE_THAT(shoal::testing::ReadText(tmp.path() / "montecarlo.md"), Contains("95% CI of the mean"));
+  REQUIRE_THAT(shoal::testing::ReadText(tmp.path() / "montecarlo.md"),
+               Contains("95% CI of the mean"));
 }
 
 // The CLI, and the CLI under mpirun against one process.
 const std::string kArgs = "montecarlo S4 --runs 4 --seed 5 --set duration=150 --loss 0.1";
 
-TEST_CASE("MonteCarloCli: bad options are named, and a scenario without realism is refused", "[montecarlo][cli]") {
+TEST_CASE("MonteCarloCli: bad options are named, and a scenario without realism is refused",
+          "[montecarlo][cli]") {
   const shoal::testing::TempDir tmp("shoal_montecarlo_cli");
   const fs::path log = tmp.path() / "log";
   struct Case {
@@ -282,29 +303,33 @@ TEST_CASE("MonteCarloCli: bad options are named, and a scenario without realism 
       {"montecarlo S4 --runs 0", "--runs = 0"},
       {"montecarlo S4 --seed -3", "--seed = -3: must be a decimal integer"},
       {"montecarlo S4 --seed 18446744073709551616", "--seed = 18446744073709551616"},
-      {"montecarlo S4 --seed 9007199254740993", "--seed = 9007199254740993: must be a decimal integer in [0, 2^53]"},
+      {"montecarlo S4 --seed 9007199254740993",
+       "--seed = 9007199254740993: must be a decimal integer in [0, 2^53]"},
       {"montecarlo S4 --loss 2", "--loss = 2: must be a probability in [0, 1]"},
       {"montecarlo S4 --threads 5000", "--threads = 5000"},
       {"montecarlo S4 --transient 1e6", "--transient = 1e+06: must be below the run's duration"},
   };
   for (const Case& c : cases) {
     INFO(c.args);
-    REQUIRE(shoal::testing::RunShoal(c.args + " --out '" + (tmp.path() / "out").string() + "'", log) == 2);
+    REQUIRE(shoal::testing::RunShoal(c.args + " --out '" + (tmp.path() / "out").string() + "'",
+                                     log) == 2);
     REQUIRE_THAT(shoal::testing::ReadText(log), Contains(c.expected));
   }
   REQUIRE(!fs::exists(tmp.path() / "out"));
 }
 
-TEST_CASE("MonteCarloMpi: mpirun -np 2 shoal montecarlo writes the single-process files byte for byte",
-          "[montecarlo][mpi][cli]") {
+TEST_CASE(
+    "MonteCarloMpi: mpirun -np 2 shoal montecarlo writes the single-process files byte for byte",
+    "[montecarlo][mpi][cli]") {
   const shoal::testing::TempDir tmp("shoal_montecarlo_mpi");
   const fs::path one = tmp.path() / "one", two = tmp.path() / "two";
-  REQUIRE(shoal::testing::RunShoal(kArgs + " --threads 2 --out '" + one.string() + "'", tmp.path() / "one.log") == 0);
+  REQUIRE(shoal::testing::RunShoal(kArgs + " --threads 2 --out '" + one.string() + "'",
+                                   tmp.path() / "one.log") == 0);
   INFO(shoal::testing::ReadText(tmp.path() / "one.log"));
   REQUIRE_THAT(shoal::testing::ReadText(tmp.path() / "one.log"), Contains("wrote"));
   std::string skipped;
-  const auto run = shoal::testing::RunShoalUnderMpirun(kArgs + " --out '" + two.string() + "'", tmp.path() / "two.log", 2,
-                                                      &skipped);
+  const auto run = shoal::testing::RunShoalUnderMpirun(kArgs + " --out '" + two.string() + "'",
+                                                       tmp.path() / "two.log", 2, &skipped);
   if (!run) {
     WARN(skipped);
     return;
@@ -316,21 +341,26 @@ TEST_CASE("MonteCarloMpi: mpirun -np 2 shoal montecarlo writes the single-proces
   std::size_t files = 0;
   for (const fs::directory_entry& entry : fs::directory_iterator(one)) {
     INFO(entry.path().filename());
-    REQUIRE(shoal::testing::ReadText(two / entry.path().filename()) == shoal::testing::ReadText(entry.path()));
+    REQUIRE(shoal::testing::ReadText(two / entry.path().filename()) ==
+            shoal::testing::ReadText(entry.path()));
     ++files;
   }
   REQUIRE(files >= 2 + 3 * 2);  // json, md, and two or three histograms per vehicle
   std::size_t written = 0;
-  for (const fs::directory_entry& entry : fs::directory_iterator(two)) written += entry.is_regular_file() ? 1 : 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(two))
+    written += entry.is_regular_file() ? 1 : 0;
   REQUIRE(written == files);
   // Only rank 0 prints the result.
   std::size_t lines = 0;
-  for (std::size_t p = text.find("wrote "); p != std::string::npos; p = text.find("wrote ", p + 1)) ++lines;
+  for (std::size_t p = text.find("wrote "); p != std::string::npos; p = text.find("wrote ", p + 1))
+    ++lines;
   REQUIRE(lines == 1);
 }
 
-TEST_CASE("MonteCarlo: the documented 50-run S4-improved Monte Carlo (shoal montecarlo S4-improved --runs 50 --seed 1)",
-          "[montecarlo][.slow]") {
+TEST_CASE(
+    "MonteCarlo: the documented 50-run S4-improved Monte Carlo (shoal montecarlo S4-improved "
+    "--runs 50 --seed 1)",
+    "[montecarlo][.slow]") {
   mc::MonteCarloOptions o;
   o.runs = 50;
   o.threads = 2;

@@ -50,7 +50,8 @@ std::string Join(const std::vector<std::string>& parts) {
   return out;
 }
 
-TEST_CASE("Checker: accepts Prop. 4.2 certificates for a point gain set and a gain box", "[proofs][checker]") {
+TEST_CASE("Checker: accepts Prop. 4.2 certificates for a point gain set and a gain box",
+          "[proofs][checker]") {
   const Certificate point = CertifyProp42(ThesisInputs());
   REQUIRE(point.verdict() == Verdict::kPassed);
   REQUIRE_FALSE(point.cover.empty());
@@ -73,7 +74,8 @@ TEST_CASE("Checker: accepts Prop. 4.2 certificates for a point gain set and a ga
   INFO((b.failures.empty() ? std::string() : b.failures[0]));
   REQUIRE(b.ok);
   // recheck stores and compares the cover too.
-  REQUIRE(RecheckCertificate(ParseCertificateJson(FormatCertificateJson(boxed), "boxed"), "boxed").ok);
+  REQUIRE(
+      RecheckCertificate(ParseCertificateJson(FormatCertificateJson(boxed), "boxed"), "boxed").ok);
 }
 
 TEST_CASE("Checker: a dropped or shrunk leaf leaves a hole", "[proofs][checker]") {
@@ -87,7 +89,8 @@ TEST_CASE("Checker: a dropped or shrunk leaf leaves a hole", "[proofs][checker]"
   // Shrink one leaf's r interval to its lower half.
   nlohmann::json shrunk = j;
   std::vector<std::string> leaf = Split(shrunk["cover"]["leaves"][3].get<std::string>());
-  const double lo = std::strtod(leaf[0].c_str(), nullptr), hi = std::strtod(leaf[1].c_str(), nullptr);
+  const double lo = std::strtod(leaf[0].c_str(), nullptr),
+               hi = std::strtod(leaf[1].c_str(), nullptr);
   leaf[1] = Hex(0.5 * lo + 0.5 * hi);
   shrunk["cover"]["leaves"][3] = Join(leaf);
   const CheckResult b = CheckProp42Certificate(shrunk.dump());
@@ -111,7 +114,8 @@ TEST_CASE("Checker: an edited leaf enclosure is disjoint from the checker's", "[
   REQUIRE(Mentions(r, "is disjoint from the checker's"));
 }
 
-TEST_CASE("Checker: inputs past what the leaves prove, and a conclusion below the cover, fail", "[proofs][checker]") {
+TEST_CASE("Checker: inputs past what the leaves prove, and a conclusion below the cover, fail",
+          "[proofs][checker]") {
   const Certificate cert = CertifyProp42(ThesisInputs());
   const std::string text = FormatCertificateJson(cert);
   nlohmann::json j = nlohmann::json::parse(text);
@@ -142,7 +146,8 @@ TEST_CASE("Checker: inputs past what the leaves prove, and a conclusion below th
   nlohmann::json wider = j;
   wider["inputs"]["search.outer_radius"]["lo"] = Hex(200.0);
   wider["inputs"]["search.outer_radius"]["hi"] = Hex(200.0);
-  REQUIRE(Mentions(CheckProp42Certificate(wider.dump()), "the outer radius is not inputs.search.outer_radius"));
+  REQUIRE(Mentions(CheckProp42Certificate(wider.dump()),
+                   "the outer radius is not inputs.search.outer_radius"));
   // Not a covered Prop. 4.2 file: said, not thrown.
   nlohmann::json bare = j;
   bare.erase("cover");

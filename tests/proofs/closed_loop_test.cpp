@@ -63,9 +63,11 @@ TEST_CASE("Jet2: box enclosures contain the value, gradient and Hessian at every
       const double h = 1e-5;
       const double fx = (Expression(px + h, py) - Expression(px - h, py)) / (2.0 * h);
       const double fy = (Expression(px, py + h) - Expression(px, py - h)) / (2.0 * h);
-      const double fxx = (Expression(px + h, py) - 2.0 * Expression(px, py) + Expression(px - h, py)) / (h * h);
-      const double fxy = (Expression(px + h, py + h) - Expression(px + h, py - h) - Expression(px - h, py + h) +
-                          Expression(px - h, py - h)) / (4.0 * h * h);
+      const double fxx =
+          (Expression(px + h, py) - 2.0 * Expression(px, py) + Expression(px - h, py)) / (h * h);
+      const double fxy = (Expression(px + h, py + h) - Expression(px + h, py - h) -
+                          Expression(px - h, py + h) + Expression(px - h, py - h)) /
+                         (4.0 * h * h);
       RC_ASSERT(std::abs(at.g[0].mid() - fx) < 1e-6);
       RC_ASSERT(std::abs(at.g[1].mid() - fy) < 1e-6);
       RC_ASSERT(std::abs(at.h[static_cast<std::size_t>(HessianIndex(2, 0, 0))].mid() - fxx) < 1e-3);
@@ -74,8 +76,9 @@ TEST_CASE("Jet2: box enclosures contain the value, gradient and Hessian at every
   });
 }
 
-TEST_CASE("Jet2: abs across 0 is enclosed over both branches, the same branch for the box and its centre",
-          "[proofs][closed_loop][jet2]") {
+TEST_CASE(
+    "Jet2: abs across 0 is enclosed over both branches, the same branch for the box and its centre",
+    "[proofs][closed_loop][jet2]") {
   const Interval box(-0.5, 0.25);
   const auto evaluate = [&] {
     CurrentAbsBranches().site = 0;
@@ -85,7 +88,8 @@ TEST_CASE("Jet2: abs across 0 is enclosed over both branches, the same branch fo
     // The branch's own value at the centre: -x^2 on the -x branch, +x^2 on the +x branch.
     return Interval::Hull(over.v, centre.v);
   };
-  const Interval hull = EncloseOverAbsBranches(evaluate, [](const Interval& a, const Interval& b) { return Interval::Hull(a, b); });
+  const Interval hull = EncloseOverAbsBranches(
+      evaluate, [](const Interval& a, const Interval& b) { return Interval::Hull(a, b); });
   // |x| x over [-0.5, 0.25] is [-0.25, 0.0625]; the hull of the branches +-x^2 is [-0.25, 0.25].
   REQUIRE(hull.Contains(Interval(-0.25, 0.0625)));
   REQUIRE(hull.hi() >= 0.25);
@@ -96,7 +100,8 @@ TEST_CASE("Jet2: abs across 0 is enclosed over both branches, the same branch fo
   CurrentAbsBranches() = AbsBranches{};
 }
 
-TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own velocities", "[proofs][closed_loop]") {
+TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own velocities",
+          "[proofs][closed_loop]") {
   const Scenario s = MakeBuiltinScenario("S1");
   const VehicleConfig& v = s.vehicles[0];
   const OuterLoopController<double> outer(v.outer);
@@ -106,20 +111,26 @@ TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own
   for (int k = 0; k < 200; ++k) {
     // x~ = [e'_x, e'_y, u~, v, r~, phi]
     Vector6<double> tilde;
-    tilde << 2.0 * unit(rng), 2.0 * unit(rng), 0.3 * unit(rng), 0.2 * unit(rng), 0.5 * unit(rng), 0.8 * unit(rng);
+    tilde << 2.0 * unit(rng), 2.0 * unit(rng), 0.3 * unit(rng), 0.2 * unit(rng), 0.5 * unit(rng),
+        0.8 * unit(rng);
     const double kappa = k % 3 == 0 ? 0.0 : 0.1 * unit(rng);
     const Vector2<double> zero = Vector2<double>::Zero();
-    const Vector6<double> f_tilde = CalcPathFrameRates<double>(outer, inner, tilde, s.mission.speed, kappa, zero, zero);
+    const Vector6<double> f_tilde =
+        CalcPathFrameRates<double>(outer, inner, tilde, s.mission.speed, kappa, zero, zero);
     // The command at the state, from CalcClosedLoopRates's d_hat_B = R(phi)^T [V, 0].
     const double c = std::cos(tilde(5));
     const double sn = std::sin(tilde(5));
     const Vector2<double> d_B(c * s.mission.speed, -sn * s.mission.speed);
-    const double lateral = kappa * s.mission.speed * s.mission.speed;  // R(psi)^T d_dot = R(phi)^T [0, kappa V^2]
+    const double lateral =
+        kappa * s.mission.speed * s.mission.speed;  // R(psi)^T d_dot = R(phi)^T [0, kappa V^2]
     const ClosedLoopRates<double> rates =
-        CalcClosedLoopRates<double>(outer, inner, tilde.head<2>(), tilde.segment<3>(2), d_B, zero, Vector2<double>(sn * lateral, c * lateral));
+        CalcClosedLoopRates<double>(outer, inner, tilde.head<2>(), tilde.segment<3>(2), d_B, zero,
+                                    Vector2<double>(sn * lateral, c * lateral));
     Vector6<double> x;
-    x << tilde(0), tilde(1), tilde(2) + rates.command(0), tilde(3), tilde(5), tilde(4) + rates.command(1);
-    const Vector6<double> f = CalcPathFramePhysicalRates<double>(outer, inner, x, s.mission.speed, kappa, zero, zero);
+    x << tilde(0), tilde(1), tilde(2) + rates.command(0), tilde(3), tilde(5),
+        tilde(4) + rates.command(1);
+    const Vector6<double> f =
+        CalcPathFramePhysicalRates<double>(outer, inner, x, s.mission.speed, kappa, zero, zero);
     INFO("state " << k);
     REQUIRE(f(0) == Approx(f_tilde(0)).margin(1e-12));
     REQUIRE(f(1) == Approx(f_tilde(1)).margin(1e-12));
@@ -135,7 +146,8 @@ TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own
 // straight equilibrium (some across v = 0, u = 0 or r = 0), the double function at random points
 // of each box inside the ball must lie in the enclosure. A check that can fail, unlike "a band
 // passes".
-TEST_CASE("ClosedLoop: the band enclosure contains the function at every sampled point of its box", "[proofs][closed_loop]") {
+TEST_CASE("ClosedLoop: the band enclosure contains the function at every sampled point of its box",
+          "[proofs][closed_loop]") {
   const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
   const ClosedLoopMode& mode = plan.modes[0];
   const double level_hi = 0.1;
@@ -155,12 +167,15 @@ TEST_CASE("ClosedLoop: the band enclosure contains the function at every sampled
   });
 }
 
-TEST_CASE("ClosedLoop: with a current and an estimate error the band enclosure holds every input value in their bounds",
-          "[proofs][closed_loop]") {
+TEST_CASE(
+    "ClosedLoop: with a current and an estimate error the band enclosure holds every input value "
+    "in their bounds",
+    "[proofs][closed_loop]") {
   ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
   plan.current = 0.05;
   plan.d_tilde = 0.02;
-  const ClosedLoopMode& mode = plan.modes[1];  // an arc: the current's path-frame components turn there
+  const ClosedLoopMode& mode =
+      plan.modes[1];  // an arc: the current's path-frame components turn there
   const double level_hi = 0.1;
   const double gamma = 0.03;
   rc::prop("containment", [&] {
@@ -173,8 +188,9 @@ TEST_CASE("ClosedLoop: with a current and an estimate error the band enclosure h
       const double a = *rc::gen::inRange(-1000, 1001) / 1000.0;
       const double c = *rc::gen::inRange(-1000, 1001) / 1000.0;
       const double angle = *rc::gen::inRange(0, 6284) / 1000.0;
-      const std::array<double, 4> inputs{plan.current * a * std::cos(angle), plan.current * a * std::sin(angle),
-                                         plan.d_tilde * c * std::sin(angle), plan.d_tilde * c * std::cos(angle)};
+      const std::array<double, 4> inputs{
+          plan.current * a * std::cos(angle), plan.current * a * std::sin(angle),
+          plan.d_tilde * c * std::sin(angle), plan.d_tilde * c * std::cos(angle)};
       const double value = ClosedLoopBandFunction(plan, 1, gamma, y, {}, inputs);
       const double slack = 1e-12 * (1.0 + std::abs(value));
       RC_ASSERT(value >= g.lo - slack);
@@ -195,8 +211,10 @@ ClosedLoopInputs OneBand(double lo, double hi, double rate, long boxes) {
   return one;
 }
 
-TEST_CASE("ClosedLoop: with thrusters the forces on the set are proved inside their limits, and a limit below them is not",
-          "[proofs][closed_loop]") {
+TEST_CASE(
+    "ClosedLoop: with thrusters the forces on the set are proved inside their limits, and a limit "
+    "below them is not",
+    "[proofs][closed_loop]") {
   ClosedLoopInputs in = OneBand(0.0003, 0.001, 0.0388, 100000);
   in.thrusters.enabled = true;  // the MEDUSA's 21.6 N a thruster (core/model/thrusters.h)
   const Certificate c = CertifyClosedLoop(in);
@@ -211,7 +229,8 @@ TEST_CASE("ClosedLoop: with thrusters the forces on the set are proved inside th
   // enclosure holds it.
   REQUIRE(c.obligations.front().enclosure.hi > 3.0);
   REQUIRE(c.assumptions[0].find("proved unsaturated") != std::string::npos);
-  const RecheckResult again = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "t.json"), "t.json");
+  const RecheckResult again =
+      RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "t.json"), "t.json");
   INFO((again.mismatches.empty() ? std::string() : again.mismatches.front()));
   REQUIRE(again.ok);
   // Negative control: a 2 N limit is below what the straight needs; never passed.
@@ -226,7 +245,9 @@ TEST_CASE("ClosedLoop: with thrusters the forces on the set are proved inside th
   REQUIRE(plain.assumptions[0].find("without actuator saturation") != std::string::npos);
 }
 
-TEST_CASE("ClosedLoop: a current is an input: 0.1 mm/s passes a band of S1's straight, 10 mm/s does not", "[proofs][closed_loop]") {
+TEST_CASE(
+    "ClosedLoop: a current is an input: 0.1 mm/s passes a band of S1's straight, 10 mm/s does not",
+    "[proofs][closed_loop]") {
   // The plan's rates leave little slack: the band [0.012, 0.03] at rate 0.03 decreases by about
   // 5e-4 at its inner level, and a current of 0.01 m/s moves V_dot by more (proofs/closed-loop.md).
   ClosedLoopInputs in = OneBand(0.012, 0.03, 0.03, 200000);
@@ -237,7 +258,8 @@ TEST_CASE("ClosedLoop: a current is an input: 0.1 mm/s passes a band of S1's str
   REQUIRE(small.standing() == Standing::kProved);
   REQUIRE(small.inputs.at("bound.current").hi == 1e-4);
   REQUIRE(small.provenance.at("bound.current").source == Source::kExogenous);
-  const RecheckResult again = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(small), "c.json"), "c.json");
+  const RecheckResult again =
+      RecheckCertificate(ParseCertificateJson(FormatCertificateJson(small), "c.json"), "c.json");
   REQUIRE(again.ok);
   in.current = 0.01;
   in.max_boxes = 20000;
@@ -256,8 +278,10 @@ TEST_CASE("ClosedLoop: a current is an input: 0.1 mm/s passes a band of S1's str
   REQUIRE(checks::PlanClosedLoop(s, 0).d_tilde == 0.0);
 }
 
-TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate rechecks and rejects tampering",
-          "[proofs][closed_loop]") {
+TEST_CASE(
+    "ClosedLoop: a band of S1's straight passes, and the certificate rechecks and rejects "
+    "tampering",
+    "[proofs][closed_loop]") {
   const Certificate c = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.0388, 100000));
   INFO(c.obligations[0].detail);
   REQUIRE(c.verdict() == Verdict::kPassed);
@@ -278,7 +302,8 @@ TEST_CASE("ClosedLoop: a band of S1's straight passes, and the certificate reche
   REQUIRE(tampered.changed > 5);
 }
 
-TEST_CASE("ClosedLoop: the bands on two threads give the same certificate as on one", "[proofs][closed_loop]") {
+TEST_CASE("ClosedLoop: the bands on two threads give the same certificate as on one",
+          "[proofs][closed_loop]") {
   ClosedLoopInputs in = OneBand(0.0003, 0.001, 0.0388, 100000);
   in.modes[0].levels = {0.0003, 0.0006, 0.001};
   in.modes[0].rates = {0.0388, 0.0388};
@@ -292,7 +317,8 @@ TEST_CASE("ClosedLoop: the bands on two threads give the same certificate as on 
   REQUIRE_THROWS_WITH(CertifyClosedLoop(in), Catch::Contains("closed_loop.threads"));
 }
 
-TEST_CASE("ClosedLoop: negative controls fail or stay inconclusive, never pass", "[proofs][closed_loop]") {
+TEST_CASE("ClosedLoop: negative controls fail or stay inconclusive, never pass",
+          "[proofs][closed_loop]") {
   // A level past the largest invariant one (about 0.13 for S1's straight): V increases somewhere
   // on {V = 0.2} (the planner's ascent finds V_dot / V = +0.1 there), so the band cannot pass.
   const ClosedLoopInputs past = OneBand(0.15, 0.2, 0.001, 20000);
@@ -317,7 +343,8 @@ TEST_CASE("ClosedLoop: negative controls fail or stay inconclusive, never pass",
   REQUIRE(dwell.verdict() == Verdict::kFailed);
 }
 
-TEST_CASE("ClosedLoop: bad inputs and unsupported vehicles are refused with the field named", "[proofs][closed_loop]") {
+TEST_CASE("ClosedLoop: bad inputs and unsupported vehicles are refused with the field named",
+          "[proofs][closed_loop]") {
   ClosedLoopInputs bad = OneBand(0.0003, 0.001, 0.0388, 10);
   bad.modes[0].levels = {0.001, 0.0003};
   REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.mode[0].level[1]"));
@@ -326,14 +353,16 @@ TEST_CASE("ClosedLoop: bad inputs and unsupported vehicles are refused with the 
   REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.segment[0].mode"));
   Scenario s = MakeBuiltinScenario("S1");
   s.vehicles[0].disturbance = DisturbanceSource::kZero;
-  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(s, 0), Catch::Contains("vehicles[0].controller.disturbance"));
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(s, 0),
+                      Catch::Contains("vehicles[0].controller.disturbance"));
   bad = OneBand(0.0003, 0.001, 0.0388, 10);
   bad.current = 0.6;  // above the speed
   REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.bound.current"));
   bad = OneBand(0.0003, 0.001, 0.0388, 10);
   bad.d_tilde = -0.1;
   REQUIRE_THROWS_WITH(CertifyClosedLoop(bad), Catch::Contains("closed_loop.bound.d_tilde"));
-  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(MakeBuiltinScenario("S2"), 1), Catch::Contains("role"));
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(MakeBuiltinScenario("S2"), 1),
+                      Catch::Contains("role"));
   Scenario sampled = MakeBuiltinScenario("S1");
   sampled.vehicles[0].control_rate = 10.0;
   REQUIRE_THROWS_WITH(checks::PlanClosedLoop(sampled, 0), Catch::Contains("controller.rate"));
@@ -342,7 +371,8 @@ TEST_CASE("ClosedLoop: bad inputs and unsupported vehicles are refused with the 
 // The run against the planned sets (double): once S1's state is in its segment's set at a segment
 // start, it stays in the sets for the rest of the mission and is in the inner set at every switch,
 // as the certificate claims. A check that can fail: it reads the simulation, not the proof.
-TEST_CASE("ClosedLoop: S1's run stays in the planned sets from the first segment start inside them", "[proofs][closed_loop]") {
+TEST_CASE("ClosedLoop: S1's run stays in the planned sets from the first segment start inside them",
+          "[proofs][closed_loop]") {
   const Scenario s = MakeBuiltinScenario("S1");
   const ClosedLoopInputs plan = checks::PlanClosedLoop(s, 0);
   const SimulationResult r = Simulate(s);
@@ -357,7 +387,8 @@ TEST_CASE("ClosedLoop: S1's run stays in the planned sets from the first segment
   const auto& vv = r.Column(v + "v");
   const auto& rr = r.Column(v + "r");
   const auto& segment = r.Column(v + "segment");
-  const double end = mission.segments().back().s_start / mission.speed() + plan.segments.back().duration;
+  const double end =
+      mission.segments().back().s_start / mission.speed() + plan.segments.back().duration;
   int entered = -1;
   int checked_switches = 0;
   int previous = -1;
@@ -368,15 +399,19 @@ TEST_CASE("ClosedLoop: S1's run stays in the planned sets from the first segment
     previous = seg;
     const int mode = plan.segments[static_cast<std::size_t>(seg)].mode;
     Vector6<double> x;
-    x << ex[k] - delta, ey[k], u[k], vv[k], math::WrapToPi(psi[k] - mission.Evaluate(t[k]).chi), rr[k];
+    x << ex[k] - delta, ey[k], u[k], vv[k], math::WrapToPi(psi[k] - mission.Evaluate(t[k]).chi),
+        rr[k];
     const double V = ClosedLoopLyapunov(plan, mode, x);
-    const double start = mission.segments()[static_cast<std::size_t>(seg)].s_start / mission.speed();
-    if (entered < 0 && first_row && V <= plan.modes[static_cast<std::size_t>(mode)].level()) entered = seg;
+    const double start =
+        mission.segments()[static_cast<std::size_t>(seg)].s_start / mission.speed();
+    if (entered < 0 && first_row && V <= plan.modes[static_cast<std::size_t>(mode)].level())
+      entered = seg;
     if (entered >= 0 && seg >= entered) {
       worst = std::max(worst, V / plan.modes[static_cast<std::size_t>(mode)].level());
       // Just before the next switch: in the inner set.
       const double next = start + plan.segments[static_cast<std::size_t>(seg)].duration;
-      if (seg + 1 < static_cast<int>(plan.segments.size()) && next - t[k] < 0.15 && next - t[k] > 0.0) {
+      if (seg + 1 < static_cast<int>(plan.segments.size()) && next - t[k] < 0.15 &&
+          next - t[k] > 0.0) {
         REQUIRE(V <= plan.modes[static_cast<std::size_t>(mode)].level_inner());
         ++checked_switches;
       }
@@ -388,7 +423,8 @@ TEST_CASE("ClosedLoop: S1's run stays in the planned sets from the first segment
   REQUIRE(checked_switches >= 3);
 }
 
-TEST_CASE("ClosedLoop: S1's whole loop on its mission is certified (minutes)", "[proofs][closed_loop][.slow]") {
+TEST_CASE("ClosedLoop: S1's whole loop on its mission is certified (minutes)",
+          "[proofs][closed_loop][.slow]") {
   const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
   const Certificate c = CertifyClosedLoop(plan);
   for (const Obligation& o : c.obligations) {
@@ -396,7 +432,8 @@ TEST_CASE("ClosedLoop: S1's whole loop on its mission is certified (minutes)", "
     REQUIRE(o.verdict == Verdict::kPassed);
   }
   REQUIRE(c.standing() == Standing::kProved);
-  REQUIRE(RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "s1.json"), "s1.json").ok);
+  REQUIRE(
+      RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "s1.json"), "s1.json").ok);
 }
 
 }  // namespace

@@ -47,15 +47,16 @@ struct CoqRun {
 
 // Writes the file into a fresh folder and runs coqc on it; its output is captured.
 CoqRun RunCoqc(const std::string& text, const std::string& tag) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("shoal-coq-" + tag + "-" + std::to_string(::getpid()));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("shoal-coq-" + tag + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::filesystem::path file = dir / "prop42_cover.v";
   std::ofstream(file) << text;
   const std::filesystem::path log = dir / "coqc.log";
   CoqRun run;
-  run.status = std::system(("coqc -q '" + file.string() + "' > '" + log.string() + "' 2>&1").c_str());
+  run.status =
+      std::system(("coqc -q '" + file.string() + "' > '" + log.string() + "' 2>&1").c_str());
   std::ostringstream os;
   os << std::ifstream(log).rdbuf();
   run.output = os.str();
@@ -66,7 +67,8 @@ CoqRun RunCoqc(const std::string& text, const std::string& tag) {
 // The file with every leaf lemma admitted: for a negative control whose failure is elsewhere, so
 // coqc does not spend its time on the leaves.
 std::string WithLeavesAdmitted(std::string text) {
-  for (std::size_t at = text.find("Lemma leaf_"); at != std::string::npos; at = text.find("Lemma leaf_", at + 1)) {
+  for (std::size_t at = text.find("Lemma leaf_"); at != std::string::npos;
+       at = text.find("Lemma leaf_", at + 1)) {
     const std::size_t proof = text.find("Proof.", at);
     const std::size_t qed = text.find("Qed.", proof);
     text.replace(proof, qed + 4 - proof, "Admitted.");
@@ -74,7 +76,8 @@ std::string WithLeavesAdmitted(std::string text) {
   return text;
 }
 
-TEST_CASE("Coq export: coqc accepts a small certificate's whole cover and the cover lemma", "[proofs][checker][coq]") {
+TEST_CASE("Coq export: coqc accepts a small certificate's whole cover and the cover lemma",
+          "[proofs][checker][coq]") {
   const Certificate cert = CertifyProp42(SmallInputs());
   REQUIRE(cert.verdict() == Verdict::kPassed);
   REQUIRE(cert.cover.leaves.size() >= 4);
@@ -92,13 +95,15 @@ TEST_CASE("Coq export: coqc accepts a small certificate's whole cover and the co
   const CoqRun run = RunCoqc(coq.text, "pass");
   INFO(run.output);
   REQUIRE(run.status == 0);
-  // Print Assumptions: the proof rests on the axioms of Coq's reals only, none of the file's lemmas.
+  // Print Assumptions: the proof rests on the axioms of Coq's reals only, none of the file's
+  // lemmas.
   REQUIRE(run.output.find("Axioms:") != std::string::npos);
   REQUIRE(run.output.find("leaf_") == std::string::npos);
   REQUIRE(run.output.find("node_") == std::string::npos);
 }
 
-TEST_CASE("Coq export: coqc rejects moved inputs, a cover short of 2 pi and a low conclusion", "[proofs][checker][coq]") {
+TEST_CASE("Coq export: coqc rejects moved inputs, a cover short of 2 pi and a low conclusion",
+          "[proofs][checker][coq]") {
   const Certificate cert = CertifyProp42(SmallInputs());
   REQUIRE(cert.verdict() == Verdict::kPassed);
   const nlohmann::json j = nlohmann::json::parse(FormatCertificateJson(cert));
@@ -151,8 +156,10 @@ TEST_CASE("Coq export: coqc rejects moved inputs, a cover short of 2 pi and a lo
   }
 }
 
-TEST_CASE("Coq export: a dropped leaf, a failed verdict and a bare file are refused", "[proofs][checker][coq]") {
-  const nlohmann::json j = nlohmann::json::parse(FormatCertificateJson(CertifyProp42(SmallInputs())));
+TEST_CASE("Coq export: a dropped leaf, a failed verdict and a bare file are refused",
+          "[proofs][checker][coq]") {
+  const nlohmann::json j =
+      nlohmann::json::parse(FormatCertificateJson(CertifyProp42(SmallInputs())));
   nlohmann::json dropped = j;
   dropped["cover"]["leaves"].erase(dropped["cover"]["leaves"].begin() + 2);
   CoqExport a = ExportProp42ToCoq(dropped.dump(), "dropped.json");

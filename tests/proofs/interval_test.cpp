@@ -121,8 +121,8 @@ rc::Gen<double> GenDouble(int min_exp, int max_exp) {
       {{1, rc::gen::element(0.0, 1.0, -1.0, 2.0, -0.5)},
        {8, rc::gen::apply(
                [](bool negative, std::int64_t mantissa, int exponent) {
-                 const double x = std::ldexp(1.0 + std::ldexp(static_cast<double>(mantissa), -52),
-                                             exponent);
+                 const double x =
+                     std::ldexp(1.0 + std::ldexp(static_cast<double>(mantissa), -52), exponent);
                  return negative ? -x : x;
                },
                rc::gen::arbitrary<bool>(), rc::gen::inRange<std::int64_t>(0, std::int64_t{1} << 52),
@@ -223,9 +223,15 @@ void RunUnary(const UnaryCase& c, int samples) {
 std::vector<UnaryCase> UnaryCases() {
   const auto always = [](double) { return true; };
   const auto never = [](const Interval&) { return false; };
-  const auto sqr_ref = [](mpfr_ptr out, mpfr_srcptr x, mpfr_rnd_t r) { return mpfr_sqr(out, x, r); };
-  const auto abs_ref = [](mpfr_ptr out, mpfr_srcptr x, mpfr_rnd_t r) { return mpfr_abs(out, x, r); };
-  const auto neg_ref = [](mpfr_ptr out, mpfr_srcptr x, mpfr_rnd_t r) { return mpfr_neg(out, x, r); };
+  const auto sqr_ref = [](mpfr_ptr out, mpfr_srcptr x, mpfr_rnd_t r) {
+    return mpfr_sqr(out, x, r);
+  };
+  const auto abs_ref = [](mpfr_ptr out, mpfr_srcptr x, mpfr_rnd_t r) {
+    return mpfr_abs(out, x, r);
+  };
+  const auto neg_ref = [](mpfr_ptr out, mpfr_srcptr x, mpfr_rnd_t r) {
+    return mpfr_neg(out, x, r);
+  };
   const rc::Gen<Interval> atanh_inputs = rc::gen::weightedOneOf<Interval>(
       {{2, GenInterval(-60, -1)},
        {1, rc::gen::apply(
@@ -267,7 +273,8 @@ std::vector<UnaryCase> UnaryCases() {
 
 using MpfrBinary = int (*)(mpfr_ptr, mpfr_srcptr, mpfr_srcptr, mpfr_rnd_t);
 
-void RunBinary(const std::string& name, const std::function<Interval(const Interval&, const Interval&)>& f,
+void RunBinary(const std::string& name,
+               const std::function<Interval(const Interval&, const Interval&)>& f,
                MpfrBinary reference, const rc::Gen<Interval>& gen_a, const rc::Gen<Interval>& gen_b,
                int samples, bool skip_zero_b = false) {
   Property("Interval: " + name + " encloses MPFR at points of its arguments", samples, [&] {
@@ -279,9 +286,8 @@ void RunBinary(const std::string& name, const std::function<Interval(const Inter
       for (const double q : SamplePoints(b)) {
         if (skip_zero_b && q == 0.0) continue;
         const Mp mp(p, 64), mq(q, 64);
-        RC_ASSERT(EnclosesExact(y, [&](mpfr_ptr out, mpfr_rnd_t r) {
-          reference(out, mp.get(), mq.get(), r);
-        }));
+        RC_ASSERT(EnclosesExact(
+            y, [&](mpfr_ptr out, mpfr_rnd_t r) { reference(out, mp.get(), mq.get(), r); }));
       }
     }
   });
@@ -291,32 +297,38 @@ void RunBattery(int samples) {
   for (const UnaryCase& c : UnaryCases()) RunUnary(c, samples);
 
   // Wide exponent ranges reach overflow, subnormals and the exactness thresholds.
-  const rc::Gen<Interval> any = rc::gen::weightedOneOf<Interval>(
-      {{3, GenInterval(-40, 40)}, {1, GenInterval(-1074, 1023)}});
-  RunBinary("a + b", [](const Interval& a, const Interval& b) { return a + b; }, mpfr_add, any, any,
-            samples);
-  RunBinary("a - b", [](const Interval& a, const Interval& b) { return a - b; }, mpfr_sub, any, any,
-            samples);
-  RunBinary("a * b", [](const Interval& a, const Interval& b) { return a * b; }, mpfr_mul, any, any,
-            samples);
-  RunBinary("a / b", [](const Interval& a, const Interval& b) { return a / b; }, mpfr_div, any, any,
-            samples, /*skip_zero_b=*/true);
-  RunBinary("compound assignment",
-            [](const Interval& a, const Interval& b) {
-              Interval y = a;
-              y *= b;
-              y += a;
-              return y;
-            },
-            [](mpfr_ptr out, mpfr_srcptr a, mpfr_srcptr b, mpfr_rnd_t r) {
-              // a b is exact at 512 bits (it needs 106); the sum is then rounded once, in r.
-              Mp product(512);
-              mpfr_mul(product.get(), a, b, MPFR_RNDN);
-              return mpfr_add(out, product.get(), a, r);
-            },
-            GenInterval(-40, 40), GenInterval(-40, 40), samples);
-  RunBinary("atan2(y, x)", [](const Interval& y, const Interval& x) { return atan2(y, x); },
-            mpfr_atan2, any, any, samples);
+  const rc::Gen<Interval> any =
+      rc::gen::weightedOneOf<Interval>({{3, GenInterval(-40, 40)}, {1, GenInterval(-1074, 1023)}});
+  RunBinary(
+      "a + b", [](const Interval& a, const Interval& b) { return a + b; }, mpfr_add, any, any,
+      samples);
+  RunBinary(
+      "a - b", [](const Interval& a, const Interval& b) { return a - b; }, mpfr_sub, any, any,
+      samples);
+  RunBinary(
+      "a * b", [](const Interval& a, const Interval& b) { return a * b; }, mpfr_mul, any, any,
+      samples);
+  RunBinary(
+      "a / b", [](const Interval& a, const Interval& b) { return a / b; }, mpfr_div, any, any,
+      samples, /*skip_zero_b=*/true);
+  RunBinary(
+      "compound assignment",
+      [](const Interval& a, const Interval& b) {
+        Interval y = a;
+        y *= b;
+        y += a;
+        return y;
+      },
+      [](mpfr_ptr out, mpfr_srcptr a, mpfr_srcptr b, mpfr_rnd_t r) {
+        // a b is exact at 512 bits (it needs 106); the sum is then rounded once, in r.
+        Mp product(512);
+        mpfr_mul(product.get(), a, b, MPFR_RNDN);
+        return mpfr_add(out, product.get(), a, r);
+      },
+      GenInterval(-40, 40), GenInterval(-40, 40), samples);
+  RunBinary(
+      "atan2(y, x)", [](const Interval& y, const Interval& x) { return atan2(y, x); }, mpfr_atan2,
+      any, any, samples);
 
   Property("Interval: pow(x, n) encloses MPFR at points of x", samples, [] {
     const Interval x = *GenInterval(-30, 30);
@@ -326,7 +338,8 @@ void RunBattery(int samples) {
     for (const double p : SamplePoints(x)) {
       if (p == 0.0 && n < 0) continue;
       const Mp mp(p, 64);
-      RC_ASSERT(EnclosesExact(y, [&](mpfr_ptr out, mpfr_rnd_t r) { mpfr_pow_si(out, mp.get(), n, r); }));
+      RC_ASSERT(
+          EnclosesExact(y, [&](mpfr_ptr out, mpfr_rnd_t r) { mpfr_pow_si(out, mp.get(), n, r); }));
     }
   });
 
@@ -462,7 +475,8 @@ TEST_CASE("Interval: arithmetic is exact where the result is a double, outward o
   REQUIRE((Interval(-1.0, 2.0) * Interval(-kInf, 3.0)).lo() == -kInf);
 }
 
-TEST_CASE("Interval: division by an interval containing 0 is the entire line", "[proofs][interval]") {
+TEST_CASE("Interval: division by an interval containing 0 is the entire line",
+          "[proofs][interval]") {
   for (const Interval& divisor : {Interval(-1.0, 1.0), Interval(0.0), Interval(0.0, 2.0),
                                   Interval(-3.0, 0.0), Interval::Entire()}) {
     const Interval q = Interval(1.0, 2.0) / divisor;
@@ -599,12 +613,13 @@ TEST_CASE("Interval: tanh, atan and atan2 limits and special boxes", "[proofs][i
   REQUIRE(first.hi() < std::atan2(2.0, 1.0) + 1e-15);
 }
 
-TEST_CASE("Interval: TanhOverNorm and VectorTanhJacobianCoefficient enclose the true values, "
-          "also on intervals containing 0",
-          "[proofs][interval]") {
-  for (const Interval& s2 : {Interval(0.0, 1e-10), Interval(0.0, 1.0), Interval(1e-5, 2e-4),
-                             Interval(100.0, 1e6), Interval(0.0), Interval(1e-300, 1e-290),
-                             Interval(1e300, kInf)}) {
+TEST_CASE(
+    "Interval: TanhOverNorm and VectorTanhJacobianCoefficient enclose the true values, "
+    "also on intervals containing 0",
+    "[proofs][interval]") {
+  for (const Interval& s2 :
+       {Interval(0.0, 1e-10), Interval(0.0, 1.0), Interval(1e-5, 2e-4), Interval(100.0, 1e6),
+        Interval(0.0), Interval(1e-300, 1e-290), Interval(1e300, kInf)}) {
     const Interval a = math::TanhOverNorm(s2);
     const Interval b = math::VectorTanhJacobianCoefficient(s2);
     CAPTURE(s2, a, b);
@@ -635,7 +650,8 @@ TEST_CASE("Interval: TanhOverNorm and VectorTanhJacobianCoefficient enclose the 
   REQUIRE_THROWS_AS(math::VectorTanhJacobianCoefficient(Interval(-2.0, -1.0)), std::domain_error);
 }
 
-// ---- Three-valued comparisons and the branch helpers ---------------------------------------------
+// ---- Three-valued comparisons and the branch helpers
+// ---------------------------------------------
 
 TEST_CASE("Interval: comparisons are three-valued", "[proofs][interval]") {
   const Interval a(0.0, 1.0), b(2.0, 3.0), c(0.5, 2.5);
@@ -822,7 +838,8 @@ TEST_CASE("Interval: VectorTanh and its Jacobian on a box enclose the double val
 TEST_CASE("Interval: OuterLoopController<Interval> on a tiny box encloses the double command",
           "[proofs][interval]") {
   const OuterLoopController<double> controller{OuterLoopGains<double>()};
-  const OuterLoopController<Interval> interval_controller(OuterLoopGains<double>().cast<Interval>());
+  const OuterLoopController<Interval> interval_controller(
+      OuterLoopGains<double>().cast<Interval>());
   Property("CalcControl and CalcControlFromError enclose the double results", kSamples, [&] {
     const Vector2<double> p(*rc::gen::inRange(-100000, 100001) / 1000.0,
                             *rc::gen::inRange(-100000, 100001) / 1000.0);

@@ -9,7 +9,8 @@ namespace shoal::proofs {
 namespace {
 
 rc::Gen<double> GenReal(double lo, double hi) {
-  return rc::gen::map(rc::gen::inRange(0, 1000001), [lo, hi](int k) { return lo + (hi - lo) * (k / 1000000.0); });
+  return rc::gen::map(rc::gen::inRange(0, 1000001),
+                      [lo, hi](int k) { return lo + (hi - lo) * (k / 1000000.0); });
 }
 
 // One expression through every Jet operation and the two math specialisations, for any scalar.
@@ -38,7 +39,8 @@ TEST_CASE("Jet: value and derivatives enclose the double value and AutoDiff deri
     const Jet<2> f = Expression(Jet<2>::Variable(X, 0), Jet<2>::Variable(Y, 1));
     const double cx = X.mid(), cy = Y.mid();
     const Interval at_centre = Expression(Interval(cx), Interval(cy));
-    const Interval centred = CentredForm(f, at_centre, std::array<Interval, 2>{X - Interval(cx), Y - Interval(cy)});
+    const Interval centred =
+        CentredForm(f, at_centre, std::array<Interval, 2>{X - Interval(cx), Y - Interval(cy)});
     for (int k = 0; k < 5; ++k) {
       const double px = x0 + wx * (*GenReal(0, 1)), py = y0 + wy * (*GenReal(0, 1));
       Eigen::VectorXd p(2);
@@ -59,11 +61,13 @@ TEST_CASE("Jet: value and derivatives enclose the double value and AutoDiff deri
   });
 }
 
-TEST_CASE("Jet: the centred form is much tighter than the naive enclosure on small boxes", "[proofs][interval][jet]") {
+TEST_CASE("Jet: the centred form is much tighter than the naive enclosure on small boxes",
+          "[proofs][interval][jet]") {
   const Interval X(0.7, 0.7 + 1e-3), Y(-0.4, -0.4 + 1e-3);
   const Jet<2> f = Expression(Jet<2>::Variable(X, 0), Jet<2>::Variable(Y, 1));
-  const Interval centred = CentredForm(f, Expression(Interval(X.mid()), Interval(Y.mid())),
-                                       std::array<Interval, 2>{X - Interval(X.mid()), Y - Interval(Y.mid())});
+  const Interval centred =
+      CentredForm(f, Expression(Interval(X.mid()), Interval(Y.mid())),
+                  std::array<Interval, 2>{X - Interval(X.mid()), Y - Interval(Y.mid())});
   INFO("naive " << f.v << ", centred " << centred);
   REQUIRE(centred.width() < 0.2 * f.v.width());
 }
@@ -72,7 +76,8 @@ TEST_CASE("Jet: core's vector tanh and its Jacobian use Jet's rigorous overloads
           "[proofs][interval][jet]") {
   // core's generic TanhOverNorm would take its truncated series (not an enclosure) near 0, or
   // divide by an interval containing 0; the Jet overloads must be the ones chosen.
-  const Vector2<Jet<2>> x(Jet<2>::Variable(Interval(-0.04, 0.04), 0), Jet<2>::Variable(Interval(-0.04, 0.04), 1));
+  const Vector2<Jet<2>> x(Jet<2>::Variable(Interval(-0.04, 0.04), 0),
+                          Jet<2>::Variable(Interval(-0.04, 0.04), 1));
   const Vector2<Jet<2>> t = VectorTanh(x);
   const Matrix2<Jet<2>> B = VectorTanhJacobian(x);
   REQUIRE(t(0).v.IsFinite());
@@ -93,7 +98,9 @@ TEST_CASE("Jet: the Jacobian coefficient's derivative is enclosed, 8/15 at 0 and
     // Central differences of the double coefficient, away from its series switch at 1e-4.
     const double h = u * 1e-4;
     if (u - h < 2e-4) continue;
-    const double fd = (math::VectorTanhJacobianCoefficient(u + h) - math::VectorTanhJacobianCoefficient(u - h)) / (2 * h);
+    const double fd =
+        (math::VectorTanhJacobianCoefficient(u + h) - math::VectorTanhJacobianCoefficient(u - h)) /
+        (2 * h);
     const Interval d = JacobianCoefficientDerivative(Interval(u));
     INFO("u " << u << " fd " << fd << " enclosure " << d);
     REQUIRE(d.lo() <= fd * (1 + 1e-5) + 1e-12);
@@ -115,25 +122,29 @@ TEST_CASE("Jet: the Jacobian coefficient's derivative is enclosed, 8/15 at 0 and
 TEST_CASE("Jet: the core's closed loop runs on Jet and its derivatives enclose AutoDiff's",
           "[proofs][interval][jet]") {
   const OuterLoopController<Jet<2>> outer(OuterLoopGains<double>{}.cast<Jet<2>>());
-  const InnerLoopController<Jet<2>> inner(MedusaParameters<double>{}.cast<Jet<2>>(), InnerLoopGains<double>{}.cast<Jet<2>>());
+  const InnerLoopController<Jet<2>> inner(MedusaParameters<double>{}.cast<Jet<2>>(),
+                                          InnerLoopGains<double>{}.cast<Jet<2>>());
   const Interval X(0.3, 0.31), Y(-0.2, -0.19);
   const Jet<2> ex = Jet<2>::Variable(X, 0), ey = Jet<2>::Variable(Y, 1);
   const Jet<2> zero(0.0);
   const ClosedLoopRates<Jet<2>> r = CalcClosedLoopRates<Jet<2>>(
-      outer, inner, Vector2<Jet<2>>(ex, ey), Vector3<Jet<2>>(Jet<2>(0.05), Jet<2>(0.01), Jet<2>(-0.02)),
+      outer, inner, Vector2<Jet<2>>(ex, ey),
+      Vector3<Jet<2>>(Jet<2>(0.05), Jet<2>(0.01), Jet<2>(-0.02)),
       Vector2<Jet<2>>(Jet<2>(0.5), zero), Vector2<Jet<2>>(zero, zero), Vector2<Jet<2>>(zero, zero));
   const OuterLoopController<AutoDiffXd> outer_ad(OuterLoopGains<double>{}.cast<AutoDiffXd>());
   const InnerLoopController<AutoDiffXd> inner_ad(MedusaParameters<double>{}.cast<AutoDiffXd>(),
                                                  InnerLoopGains<double>{}.cast<AutoDiffXd>());
-  for (const auto& [px, py] : {std::pair{0.3, -0.2}, std::pair{0.305, -0.195}, std::pair{0.31, -0.19}}) {
+  for (const auto& [px, py] :
+       {std::pair{0.3, -0.2}, std::pair{0.305, -0.195}, std::pair{0.31, -0.19}}) {
     Eigen::VectorXd p(2);
     p << px, py;
     const auto ad = testing::MakeAutoDiffVariables(p);
     const AutoDiffXd c0(0.0);
     const ClosedLoopRates<AutoDiffXd> a = CalcClosedLoopRates<AutoDiffXd>(
         outer_ad, inner_ad, Vector2<AutoDiffXd>(ad(0), ad(1)),
-        Vector3<AutoDiffXd>(AutoDiffXd(0.05), AutoDiffXd(0.01), AutoDiffXd(-0.02)), Vector2<AutoDiffXd>(AutoDiffXd(0.5), c0),
-        Vector2<AutoDiffXd>(c0, c0), Vector2<AutoDiffXd>(c0, c0));
+        Vector3<AutoDiffXd>(AutoDiffXd(0.05), AutoDiffXd(0.01), AutoDiffXd(-0.02)),
+        Vector2<AutoDiffXd>(AutoDiffXd(0.5), c0), Vector2<AutoDiffXd>(c0, c0),
+        Vector2<AutoDiffXd>(c0, c0));
     REQUIRE(r.lyapunov_rate.v.Contains(a.lyapunov_rate.value()));
     for (int i = 0; i < 2; ++i) {
       const double g = testing::Partial(a.lyapunov_rate, i);

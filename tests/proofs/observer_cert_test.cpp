@@ -58,10 +58,13 @@ class Rational {
   friend Rational operator+(const Rational& a, const Rational& b) { return Op(mpq_add, a, b); }
   friend Rational operator*(const Rational& a, const Rational& b) { return Op(mpq_mul, a, b); }
   friend Rational operator/(const Rational& a, const Rational& b) { return Op(mpq_div, a, b); }
-  bool In(const Bounds& b) const { return mpq_cmp(Rational(b.lo).v_, v_) <= 0 && mpq_cmp(v_, Rational(b.hi).v_) <= 0; }
+  bool In(const Bounds& b) const {
+    return mpq_cmp(Rational(b.lo).v_, v_) <= 0 && mpq_cmp(v_, Rational(b.hi).v_) <= 0;
+  }
 
  private:
-  static Rational Op(void (*f)(mpq_ptr, mpq_srcptr, mpq_srcptr), const Rational& a, const Rational& b) {
+  static Rational Op(void (*f)(mpq_ptr, mpq_srcptr, mpq_srcptr), const Rational& a,
+                     const Rational& b) {
     Rational r;
     f(r.v_, a.v_, b.v_);
     return r;
@@ -80,7 +83,8 @@ ObserverCertInputs PerAxis(ObserverKind kind, const double k1[2], const double k
     in.Ko(axis, axis) = k1[axis];
     in.Ko(axis + 2, axis) = s * k2[axis];
     // Roots of s^2 + k1 s + k2, for the distance report.
-    const std::complex<double> root = std::sqrt(std::complex<double>(k1[axis] * k1[axis] - 4.0 * k2[axis], 0.0));
+    const std::complex<double> root =
+        std::sqrt(std::complex<double>(k1[axis] * k1[axis] - 4.0 * k2[axis], 0.0));
     in.requested_poles[2 * axis] = (-k1[axis] + root) / 2.0;
     in.requested_poles[2 * axis + 1] = (-k1[axis] - root) / 2.0;
   }
@@ -97,7 +101,8 @@ ObserverCertInputs PerAxis(ObserverKind kind, const double k1[2], const double k
 // Lower axis: L' = D L D with D = diag(1, -1) (the gain's sign flips with A's), so P' = D P D:
 // the same a and c, and b' = +1/2.
 // Returns the entries of the certified P that do not contain the closed form ("" if none).
-std::string ClosedFormMismatch(const Certificate& c, ObserverKind kind, const double k1[2], const double k2[2]) {
+std::string ClosedFormMismatch(const Certificate& c, ObserverKind kind, const double k1[2],
+                               const double k2[2]) {
   const Rational one(1.0), two(2.0), half(0.5), minus_half(-0.5);
   std::string out;
   const auto check = [&](const Rational& exact, int i, int j) {
@@ -116,7 +121,8 @@ std::string ClosedFormMismatch(const Certificate& c, ObserverKind kind, const do
   return out;
 }
 
-TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower segment", "[proofs][observer_cert]") {
+TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower segment",
+          "[proofs][observer_cert]") {
   for (const ObserverKind kind : {kUpper, kLower}) {
     const ObserverCertInputs in = Thesis(kind);
     const Certificate c = CertifyObserver(in);
@@ -134,10 +140,12 @@ TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower se
     REQUIRE_FALSE(Prop42ConclusionsOf(c).has_value());  // another proposition's
     Certificate failed = c;
     failed.obligations.front().verdict = Verdict::kFailed;
-    REQUIRE_FALSE(ObserverConclusionsOf(failed).has_value());  // one that did not pass concludes nothing
+    REQUIRE_FALSE(
+        ObserverConclusionsOf(failed).has_value());  // one that did not pass concludes nothing
     Certificate cut = c;
     cut.conclusions.erase("invariant_level");
-    REQUIRE_THROWS_WITH(ObserverConclusionsOf(cut), Catch::Contains("conclusions.invariant_level: missing"));
+    REQUIRE_THROWS_WITH(ObserverConclusionsOf(cut),
+                        Catch::Contains("conclusions.invariant_level: missing"));
     // eig(L) is where the poles were requested: each enclosure is within the certified distance
     // of its requested pole, and that distance is at the level of the gain's rounding.
     const Bounds distance = c.conclusions.at("pole_distance");
@@ -149,7 +157,8 @@ TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower se
       REQUIRE(Width(im) < 1e-15);
       REQUIRE(Contains(re, in.requested_poles[i].real()));
       REQUIRE(Contains(im, in.requested_poles[i].imag()));
-      REQUIRE(std::abs(std::complex<double>(re.lo, im.lo) - in.requested_poles[i]) <= distance.hi + 1e-15);
+      REQUIRE(std::abs(std::complex<double>(re.lo, im.lo) - in.requested_poles[i]) <=
+              distance.hi + 1e-15);
     }
     // max Re = -zeta w1 = -0.49.
     REQUIRE(c.conclusions.at("max_re_eig_L").hi == Approx(-0.49).epsilon(1e-12));
@@ -187,8 +196,9 @@ TEST_CASE("ObserverCert: the thesis design passes for the upper and the lower se
   }
 }
 
-TEST_CASE("ObserverCert: the lower segment's |b| combines v and pd_ddot, the upper's ignores pd_ddot",
-          "[proofs][observer_cert]") {
+TEST_CASE(
+    "ObserverCert: the lower segment's |b| combines v and pd_ddot, the upper's ignores pd_ddot",
+    "[proofs][observer_cert]") {
   const Certificate upper = CertifyObserver(Thesis(kUpper, 0.3, 0.4));
   const Certificate lower = CertifyObserver(Thesis(kLower, 0.3, 0.4));
   REQUIRE(upper.conclusions.at("b_norm") == (Bounds{0.3, 0.3}));
@@ -202,8 +212,9 @@ TEST_CASE("ObserverCert: the lower segment's |b| combines v and pd_ddot, the upp
   }
 }
 
-TEST_CASE("ObserverCert: the per-axis L with rows (-k1, 1) and (-k2, 0) and Q = I has the closed-form P",
-          "[proofs][observer_cert]") {
+TEST_CASE(
+    "ObserverCert: the per-axis L with rows (-k1, 1) and (-k2, 0) and Q = I has the closed-form P",
+    "[proofs][observer_cert]") {
   SECTION("k1 = 1.4, k2 = 0.49 (and the thesis's 1.96, 1.96 on the other axis)") {
     const double k1[2] = {1.4, 1.96}, k2[2] = {0.49, 1.96};
     for (const ObserverKind kind : {kUpper, kLower}) {
@@ -227,7 +238,8 @@ TEST_CASE("ObserverCert: the per-axis L with rows (-k1, 1) and (-k2, 0) and Q = 
   }
 }
 
-TEST_CASE("ObserverCert: repeated poles are enclosed exactly, with their multiplicity", "[proofs][observer_cert]") {
+TEST_CASE("ObserverCert: repeated poles are enclosed exactly, with their multiplicity",
+          "[proofs][observer_cert]") {
   SECTION("damping 1 at 1 and 2 rad/s: two exact double real poles, -1 and -2 (Jordan blocks)") {
     const ObserverCertInputs in = MakeObserverCertInputs(kUpper, 1.0, 1.0, 2.0);
     const Certificate c = CertifyObserver(in);
@@ -236,7 +248,8 @@ TEST_CASE("ObserverCert: repeated poles are enclosed exactly, with their multipl
     REQUIRE_THAT(Find(c, "L_hurwitz").detail, Catch::Contains("multiplicity 2"));
     REQUIRE(c.conclusions.at("max_re_eig_L") == (Bounds{-1.0, -1.0}));
     REQUIRE(c.conclusions.at("pole_distance") == (Bounds{0.0, 0.0}));
-    for (int i = 0; i < 4; ++i) REQUIRE(c.conclusions.at("eig_L[" + std::to_string(i) + "].im") == (Bounds{0.0, 0.0}));
+    for (int i = 0; i < 4; ++i)
+      REQUIRE(c.conclusions.at("eig_L[" + std::to_string(i) + "].im") == (Bounds{0.0, 0.0}));
   }
   SECTION("the same pair on both axes (semisimple double eigenvalues)") {
     const Certificate c = CertifyObserver(MakeObserverCertInputs(kLower, 0.7, 0.7, 0.7));
@@ -246,7 +259,8 @@ TEST_CASE("ObserverCert: repeated poles are enclosed exactly, with their multipl
   }
 }
 
-TEST_CASE("ObserverCert: negative controls fail or stay inconclusive, never pass", "[proofs][observer_cert]") {
+TEST_CASE("ObserverCert: negative controls fail or stay inconclusive, never pass",
+          "[proofs][observer_cert]") {
   SECTION("Ko placing a pole in the right half-plane, so P is indefinite") {
     ObserverCertInputs in = Thesis(kUpper);
     in.Ko(2, 0) = -in.Ko(2, 0);  // x axis: s^2 + 0.98 s - 0.49, a root at +0.36
@@ -289,7 +303,9 @@ TEST_CASE("ObserverCert: negative controls fail or stay inconclusive, never pass
       REQUIRE(c.conclusions.count("decrease_radius") == 0);
     }
   }
-  SECTION("a pole pair just across the imaginary axis (Re = +1e-6) fails and one just inside (Re = -1e-6) passes") {
+  SECTION(
+      "a pole pair just across the imaginary axis (Re = +1e-6) fails and one just inside (Re = "
+      "-1e-6) passes") {
     for (const double re : {1e-6, -1e-6}) {
       // x axis: (s - re)^2 + 0.25 = s^2 - 2 re s + re^2 + 0.25.
       ObserverCertInputs in = Thesis(kUpper);
@@ -324,10 +340,12 @@ TEST_CASE("ObserverCert: negative controls fail or stay inconclusive, never pass
   }
 }
 
-TEST_CASE("ObserverCert: bad inputs are errors that name the field", "[proofs][observer_cert][errors]") {
+TEST_CASE("ObserverCert: bad inputs are errors that name the field",
+          "[proofs][observer_cert][errors]") {
   ObserverCertInputs in = Thesis(kUpper);
   in.theta = 1.0;
-  REQUIRE_THROWS_WITH(CertifyObserver(in), "observer_cert.theta = 1: must lie inside (0, 1) (5.25)");
+  REQUIRE_THROWS_WITH(CertifyObserver(in),
+                      "observer_cert.theta = 1: must lie inside (0, 1) (5.25)");
   in = Thesis(kUpper);
   in.v = -1.0;
   REQUIRE_THROWS_WITH(CertifyObserver(in), "observer_cert.bound.v = -1: must be finite and >= 0");
@@ -339,7 +357,8 @@ TEST_CASE("ObserverCert: bad inputs are errors that name the field", "[proofs][o
   REQUIRE_THROWS_WITH(CertifyObserver(in), Catch::StartsWith("observer_cert.Ko[3][1] = nan"));
   in = Thesis(kUpper);
   in.Q(0, 2) = 0.1;
-  REQUIRE_THROWS_WITH(CertifyObserver(in), Catch::StartsWith("observer_cert.Q[0][2] = 0.1: must equal Q[2][0] = 0"));
+  REQUIRE_THROWS_WITH(CertifyObserver(in),
+                      Catch::StartsWith("observer_cert.Q[0][2] = 0.1: must equal Q[2][0] = 0"));
   in = Thesis(kUpper);
   in.requested_poles[2] = {INFINITY, 0.0};
   REQUIRE_THROWS_WITH(CertifyObserver(in), Catch::StartsWith("observer_cert.poles[2]"));
@@ -349,7 +368,8 @@ TEST_CASE("ObserverCert: bad inputs are errors that name the field", "[proofs][o
   REQUIRE_THROWS_AS(CertifyObserver(in), ParameterError);
 }
 
-TEST_CASE("ObserverCert: inputs round-trip exactly and the certificate is deterministic", "[proofs][observer_cert]") {
+TEST_CASE("ObserverCert: inputs round-trip exactly and the certificate is deterministic",
+          "[proofs][observer_cert]") {
   ObserverCertInputs in = Thesis(kLower, 0.123, 0.0456);
   in.Q(1, 3) = in.Q(3, 1) = 0.25;
   in.theta = 0.3;
@@ -370,10 +390,12 @@ TEST_CASE("ObserverCert: inputs round-trip exactly and the certificate is determ
   REQUIRE(FormatCertificateJson(c) == FormatCertificateJson(again));
 }
 
-TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict does not", "[proofs][observer_cert]") {
+TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict does not",
+          "[proofs][observer_cert]") {
   for (const ObserverKind kind : {kUpper, kLower}) {
     const std::string text = FormatCertificateJson(CertifyObserver(Thesis(kind)));
-    const RecheckResult good = RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
+    const RecheckResult good =
+        RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
     INFO(text);
     REQUIRE(good.ok);
     REQUIRE(good.mismatches.empty());
@@ -385,8 +407,9 @@ TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict d
   REQUIRE(at != std::string::npos);
   edited.replace(at, 19, "\"verdict\": \"passed\"");
   // Its margin is negative: refused as it is read.
-  REQUIRE_THROWS_WITH(ParseCertificateJson(edited, "edited.json"),
-                      Catch::Contains("a passed obligation needs a margin whose lower bound is > 0"));
+  REQUIRE_THROWS_WITH(
+      ParseCertificateJson(edited, "edited.json"),
+      Catch::Contains("a passed obligation needs a margin whose lower bound is > 0"));
   // Forged with a positive margin and a consistent file, the recomputation catches it.
   Certificate forged = CertifyObserver(unstable);
   for (Obligation& o : forged.obligations) {
@@ -395,12 +418,14 @@ TEST_CASE("ObserverCert: a written certificate rechecks, and an edited verdict d
       o.margin = {1.0, 1.0};
     }
   }
-  const RecheckResult r = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
+  const RecheckResult r = RecheckCertificate(
+      ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
   REQUIRE_FALSE(r.ok);
 }
 
-TEST_CASE("ObserverCert: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
-          "[proofs][observer_cert]") {
+TEST_CASE(
+    "ObserverCert: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
+    "[proofs][observer_cert]") {
   for (const ObserverKind kind : {kUpper, kLower}) {
     const std::string text = FormatCertificateJson(CertifyObserver(Thesis(kind)));
     const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
@@ -409,10 +434,13 @@ TEST_CASE("ObserverCert: flipping any digit of an input, enclosure, margin or co
   }
 }
 
-TEST_CASE("ObserverCert: malformed files get a CertificateError, never a crash", "[proofs][observer_cert][errors]") {
+TEST_CASE("ObserverCert: malformed files get a CertificateError, never a crash",
+          "[proofs][observer_cert][errors]") {
   const Certificate c = CertifyObserver(Thesis(kLower));
   const std::string text = FormatCertificateJson(c);
-  const auto recheck = [](const std::string& t) { return RecheckCertificate(ParseCertificateJson(t, "m.json"), "m.json"); };
+  const auto recheck = [](const std::string& t) {
+    return RecheckCertificate(ParseCertificateJson(t, "m.json"), "m.json");
+  };
   REQUIRE_THROWS_AS(recheck(text.substr(0, text.size() / 3)), CertificateError);
   std::string missing = text;
   missing.replace(missing.find("\"Ko[0][0]\""), 10, "\"Ko[9][0]\"");
@@ -422,19 +450,24 @@ TEST_CASE("ObserverCert: malformed files get a CertificateError, never a crash",
     edited.inputs[key] = b;
     return FormatCertificateJson(edited);
   };
-  REQUIRE_THROWS_WITH(recheck(with_input("kind", {2.0, 2.0})), Catch::Contains("inputs.kind: must be 0"));
-  REQUIRE_THROWS_WITH(recheck(with_input("theta", {0.4, 0.5})), Catch::Contains("inputs.theta: must be a point"));
+  REQUIRE_THROWS_WITH(recheck(with_input("kind", {2.0, 2.0})),
+                      Catch::Contains("inputs.kind: must be 0"));
+  REQUIRE_THROWS_WITH(recheck(with_input("theta", {0.4, 0.5})),
+                      Catch::Contains("inputs.theta: must be a point"));
   REQUIRE_THROWS_WITH(recheck(with_input("theta", {1.5, 1.5})),
                       "m.json: inputs: observer_cert.theta = 1.5: must lie inside (0, 1) (5.25)");
-  REQUIRE_THROWS_WITH(recheck(with_input("Q[1][0]", {0.5, 0.5})), Catch::Contains("observer_cert.Q[0][1]"));
-  REQUIRE_THROWS_WITH(recheck(with_input("bound.v", {-0.1, -0.1})), Catch::Contains("observer_cert.bound.v"));
+  REQUIRE_THROWS_WITH(recheck(with_input("Q[1][0]", {0.5, 0.5})),
+                      Catch::Contains("observer_cert.Q[0][1]"));
+  REQUIRE_THROWS_WITH(recheck(with_input("bound.v", {-0.1, -0.1})),
+                      Catch::Contains("observer_cert.bound.v"));
   // A proposition shoal does not certify is refused when the file is read.
   std::string other = FormatCertificateJson(c);
   const std::size_t at = other.find("\"proposition\": \"5.27\"");
   REQUIRE(at != std::string::npos);
   other.replace(at, std::string("\"proposition\": \"5.27\"").size(), "\"proposition\": \"5.99\"");
-  REQUIRE_THROWS_WITH(recheck(other), Catch::Contains("proposition: \"5.99\" is not one shoal certifies") &&
-                                          Catch::Contains("5.27, closed-loop, sampled, sampled-heading-surge)"));
+  REQUIRE_THROWS_WITH(recheck(other),
+                      Catch::Contains("proposition: \"5.99\" is not one shoal certifies") &&
+                          Catch::Contains("5.27, closed-loop, sampled, sampled-heading-surge)"));
   // An extra input is a mismatch, not a crash.
   const RecheckResult extra = recheck(with_input("Ko[4][0]", {1.0, 1.0}));
   REQUIRE_FALSE(extra.ok);

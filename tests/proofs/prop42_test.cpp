@@ -86,7 +86,7 @@ TEST_CASE("Prop42: negative controls fail or stay inconclusive, never pass", "[p
   }
   SECTION("an empty annulus (inner_factor rho >= outer_radius) is inconclusive, not passed") {
     Prop42Inputs in = ThesisGains(0.05, 0.02, 0.02);  // rho about 1.9 m
-    for (const double outer : {1.9, 1.95}) {  // above rho, below 1.05 rho
+    for (const double outer : {1.9, 1.95}) {          // above rho, below 1.05 rho
       in.outer_radius = outer;
       in.inner_factor = 1.05;
       const Certificate c = CertifyProp42(in);
@@ -114,7 +114,8 @@ TEST_CASE("Prop42: negative controls fail or stay inconclusive, never pass", "[p
   }
 }
 
-TEST_CASE("Prop42: a box of gains inside the conditions is certified for the whole box", "[proofs][prop42]") {
+TEST_CASE("Prop42: a box of gains inside the conditions is certified for the whole box",
+          "[proofs][prop42]") {
   // +-1% around the thesis's gains (about 1e5 boxes: the branch and bound splits the gains too).
   Prop42Inputs in = ThesisGains(0.02, 0.02, 0.0);
   in.k11 = {0.495, 0.505};
@@ -127,13 +128,15 @@ TEST_CASE("Prop42: a box of gains inside the conditions is certified for the who
   REQUIRE(c.conclusions.at("decrease_radius").hi >= 5.05 * std::atanh(0.04 / (0.5 * 0.495)));
 }
 
-TEST_CASE("Prop42: a bound on |w| given directly replaces the component bounds", "[proofs][prop42]") {
+TEST_CASE("Prop42: a bound on |w| given directly replaces the component bounds",
+          "[proofs][prop42]") {
   Prop42Inputs in = ThesisGains(1.0, 1.0, 1.0);  // components far outside (4.16): ignored
   in.w = 0.09;
   const Certificate c = CertifyProp42(in);
   REQUIRE(c.verdict() == Verdict::kPassed);
   REQUIRE(Find(c, "input_restriction_4_16").enclosure == Bounds{0.09, 0.09});
-  REQUIRE(c.conclusions.at("decrease_radius").hi == Approx(5.0 * std::atanh(0.09 / 0.25)).epsilon(1e-12));
+  REQUIRE(c.conclusions.at("decrease_radius").hi ==
+          Approx(5.0 * std::atanh(0.09 / 0.25)).epsilon(1e-12));
   in.w = 0.25;  // W = theta lambda_min(K): fails
   REQUIRE(Find(CertifyProp42(in), "input_restriction_4_16").verdict == Verdict::kFailed);
   in.w = -0.5;
@@ -150,8 +153,9 @@ Prop42Inputs Analytic(Prop42Inputs in) {
 
 TEST_CASE("Prop42: the analytic decrease agrees with the branch and bound on the thesis's gains",
           "[proofs][prop42][analytic]") {
-  for (const auto& [u_tilde, v, d_tilde] : {std::tuple{0.05, 0.02, 0.02}, std::tuple{0.0, 0.0, 0.0},
-                                            std::tuple{0.1, 0.05, 0.05}, std::tuple{0.2, 0.03, 0.0}}) {
+  for (const auto& [u_tilde, v, d_tilde] :
+       {std::tuple{0.05, 0.02, 0.02}, std::tuple{0.0, 0.0, 0.0}, std::tuple{0.1, 0.05, 0.05},
+        std::tuple{0.2, 0.03, 0.0}}) {
     CAPTURE(u_tilde, v, d_tilde);
     const Certificate bnb = CertifyProp42(ThesisGains(u_tilde, v, d_tilde));
     const Certificate analytic = CertifyProp42(Analytic(ThesisGains(u_tilde, v, d_tilde)));
@@ -173,7 +177,8 @@ TEST_CASE("Prop42: the analytic decrease agrees with the branch and bound on the
     REQUIRE(analytic.cover.empty());
     REQUIRE(!bnb.cover.empty());
     REQUIRE(analytic.inputs.at("search.analytic").lo == 1.0);
-    REQUIRE(bnb.inputs.count("search.analytic") == 0);  // a branch-and-bound certificate is unchanged
+    REQUIRE(bnb.inputs.count("search.analytic") ==
+            0);  // a branch-and-bound certificate is unchanged
   }
 }
 
@@ -209,8 +214,9 @@ TEST_CASE("Prop42: the analytic method's negative control fails, and a box passe
   REQUIRE(a.conclusions == b.conclusions);
 }
 
-TEST_CASE("Prop42: wherever the branch and bound passes, the analytic method passes with the same bound",
-          "[proofs][prop42][analytic][property]") {
+TEST_CASE(
+    "Prop42: wherever the branch and bound passes, the analytic method passes with the same bound",
+    "[proofs][prop42][analytic][property]") {
   rc::prop("random gains and input bounds", [] {
     Prop42Inputs in;
     const double k11 = *rc::gen::inRange(100, 2000) / 1000.0;
@@ -238,21 +244,25 @@ TEST_CASE("Prop42: wherever the branch and bound passes, the analytic method pas
     // The analytic decrease is implied by (4.16) and (4.17) with a non-empty annulus: it fails
     // only with them.
     const Obligation& radius = Find(analytic, "decrease_radius_4_17");
-    const bool annulus = radius.verdict == Verdict::kPassed && 1.05 * radius.enclosure.hi < in.outer_radius;
+    const bool annulus =
+        radius.verdict == Verdict::kPassed && 1.05 * radius.enclosure.hi < in.outer_radius;
     RC_ASSERT((analytic.verdict() == Verdict::kPassed) ==
               (Find(analytic, "input_restriction_4_16").verdict == Verdict::kPassed && annulus));
   });
 }
 
-TEST_CASE("Prop42: an analytic certificate rechecks, and its method flag cannot be forged", "[proofs][prop42][analytic]") {
+TEST_CASE("Prop42: an analytic certificate rechecks, and its method flag cannot be forged",
+          "[proofs][prop42][analytic]") {
   const Certificate c = CertifyProp42(Analytic(ThesisGains(0.05, 0.02, 0.02)));
   const std::string text = FormatCertificateJson(c);
-  const RecheckResult r = RecheckCertificate(ParseCertificateJson(text, "<analytic>"), "<analytic>");
+  const RecheckResult r =
+      RecheckCertificate(ParseCertificateJson(text, "<analytic>"), "<analytic>");
   REQUIRE(r.ok);
   REQUIRE(Find(r.recomputed, "lyapunov_decrease_analytic").verdict == Verdict::kPassed);
   Certificate forged = c;
   forged.inputs["search.analytic"] = {2.0, 2.0};
-  REQUIRE_THROWS_WITH(RecheckCertificate(forged, "<forged>"), Catch::Contains("inputs.search.analytic"));
+  REQUIRE_THROWS_WITH(RecheckCertificate(forged, "<forged>"),
+                      Catch::Contains("inputs.search.analytic"));
   // The flag removed from an analytic certificate, or added to a branch-and-bound one: the
   // recomputation runs the other method and the obligations differ.
   Certificate removed = c;
@@ -263,7 +273,8 @@ TEST_CASE("Prop42: an analytic certificate rechecks, and its method flag cannot 
   REQUIRE_FALSE(RecheckCertificate(added, "<added>").ok);
 }
 
-TEST_CASE("Prop42: the typed conclusions are the file's, and only a passed certificate has them", "[proofs][prop42]") {
+TEST_CASE("Prop42: the typed conclusions are the file's, and only a passed certificate has them",
+          "[proofs][prop42]") {
   const Certificate passed = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
   const std::optional<Prop42Conclusions> c = Prop42ConclusionsOf(passed);
   REQUIRE(c.has_value());
@@ -271,16 +282,20 @@ TEST_CASE("Prop42: the typed conclusions are the file's, and only a passed certi
   REQUIRE(c->ultimate_bound_e == passed.conclusions.at("ultimate_bound_e"));
   REQUIRE(c->decrease_radius == passed.conclusions.at("decrease_radius"));
   REQUIRE(c->lambda_min_K == passed.conclusions.at("lambda_min_K"));
-  REQUIRE_FALSE(Prop42ConclusionsOf(CertifyProp42(ThesisGains(0.5, 0.0, 0.0))).has_value());  // failed
+  REQUIRE_FALSE(
+      Prop42ConclusionsOf(CertifyProp42(ThesisGains(0.5, 0.0, 0.0))).has_value());  // failed
   Certificate cut = passed;
   cut.conclusions.erase("decrease_radius");
-  REQUIRE_THROWS_WITH(Prop42ConclusionsOf(cut), Catch::Contains("conclusions.decrease_radius: missing"));
+  REQUIRE_THROWS_WITH(Prop42ConclusionsOf(cut),
+                      Catch::Contains("conclusions.decrease_radius: missing"));
   Certificate other = passed;
   other.proposition = Proposition::kProp46;
   REQUIRE_FALSE(Prop42ConclusionsOf(other).has_value());
   REQUIRE(ParseProposition("4.2", "p") == Proposition::kProp42);
   REQUIRE(std::string(ToString(Proposition::kObserver)) == "5.27");
-  REQUIRE_THROWS_WITH(ParseProposition("4.7", "--prop"), "--prop: \"4.7\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, sampled, sampled-heading-surge)");
+  REQUIRE_THROWS_WITH(ParseProposition("4.7", "--prop"),
+                      "--prop: \"4.7\" is not one shoal certifies (4.2, 4.6, 5.27, closed-loop, "
+                      "sampled, sampled-heading-surge)");
 }
 
 TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42][errors]") {
@@ -291,27 +306,32 @@ TEST_CASE("Prop42: bad inputs are errors that name the field", "[proofs][prop42]
   REQUIRE_THROWS_WITH(CertifyProp42(in), "prop42.bound.u_tilde = -1: must be finite and >= 0");
   in = ThesisGains(0.0, 0.0, 0.0);
   in.k11 = {0.6, 0.4};
-  REQUIRE_THROWS_WITH(CertifyProp42(in), "prop42.k11 = [0.6, 0.4]: must be a finite interval with lo <= hi");
+  REQUIRE_THROWS_WITH(CertifyProp42(in),
+                      "prop42.k11 = [0.6, 0.4]: must be a finite interval with lo <= hi");
   in = ThesisGains(0.0, 0.0, 0.0);
   in.n = {std::nan(""), 1.0};
   REQUIRE_THROWS_WITH(CertifyProp42(in), Catch::Contains("prop42.n = [nan, 1]"));
 }
 
-TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does not", "[proofs][certificate]") {
+TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does not",
+          "[proofs][certificate]") {
   const Certificate c = CertifyProp42(ThesisGains(0.05, 0.02, 0.02));
   const std::string text = FormatCertificateJson(c);
-  const RecheckResult good = RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
+  const RecheckResult good =
+      RecheckCertificate(ParseCertificateJson(text, "cert.json"), "cert.json");
   INFO(text);
   REQUIRE(good.ok);
   // Claiming that a failed certificate passed is caught.
   const Certificate bad = CertifyProp42(ThesisGains(0.0, 0.3, 0.0));
   std::string edited = FormatCertificateJson(bad);
-  const std::size_t at = edited.find("\"verdict\": \"failed\"", edited.find("input_restriction_4_16"));
+  const std::size_t at =
+      edited.find("\"verdict\": \"failed\"", edited.find("input_restriction_4_16"));
   REQUIRE(at != std::string::npos);
   edited.replace(at, 19, "\"verdict\": \"passed\"");
   // A passed obligation with a negative margin is refused as the file is read.
-  REQUIRE_THROWS_WITH(ParseCertificateJson(edited, "edited.json"),
-                      Catch::Contains("a passed obligation needs a margin whose lower bound is > 0"));
+  REQUIRE_THROWS_WITH(
+      ParseCertificateJson(edited, "edited.json"),
+      Catch::Contains("a passed obligation needs a margin whose lower bound is > 0"));
   // With the margin edited too, the file's top-level verdict no longer matches its obligations.
   Certificate forged = bad;
   for (Obligation& o : forged.obligations) {
@@ -326,28 +346,34 @@ TEST_CASE("Certificate: a written certificate rechecks, and an edited claim does
   REQUIRE_THROWS_WITH(ParseCertificateJson(stale, "stale.json"),
                       Catch::Contains("stale.json: verdict: \"failed\" but the obligations give"));
   // Forged consistently throughout, the recomputation catches it.
-  const RecheckResult r = RecheckCertificate(ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
+  const RecheckResult r = RecheckCertificate(
+      ParseCertificateJson(FormatCertificateJson(forged), "edited.json"), "edited.json");
   REQUIRE_FALSE(r.ok);
 }
 
-TEST_CASE("Certificate: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
-          "[proofs][certificate]") {
+TEST_CASE(
+    "Certificate: flipping any digit of an input, enclosure, margin or conclusion fails recheck",
+    "[proofs][certificate]") {
   const std::string text = FormatCertificateJson(CertifyProp42(ThesisGains(0.05, 0.02, 0.02)));
   const std::vector<std::size_t> positions = testing::CertificateDigitPositions(text);
   REQUIRE(positions.size() > 100);
   rc::prop("tampering is detected", [&] { testing::CheckTamperingIsDetected(text, positions); });
 }
 
-TEST_CASE("Certificate: malformed files get a clear error, never a crash", "[proofs][certificate][errors]") {
+TEST_CASE("Certificate: malformed files get a clear error, never a crash",
+          "[proofs][certificate][errors]") {
   const std::string text = FormatCertificateJson(CertifyProp42(ThesisGains(0.05, 0.02, 0.02)));
   REQUIRE_THROWS_WITH(ParseCertificateJson(text.substr(0, text.size() / 2), "half.json"),
                       Catch::StartsWith("half.json: not valid JSON"));
-  REQUIRE_THROWS_WITH(ParseCertificateJson("{}", "empty.json"),
-                      "empty.json: shoal_certificate: missing or not 1: not a shoal certificate of this version");
-  REQUIRE_THROWS_WITH(ParseCertificateJson("[1, 2]", "list.json"), Catch::Contains("not a shoal certificate"));
+  REQUIRE_THROWS_WITH(
+      ParseCertificateJson("{}", "empty.json"),
+      "empty.json: shoal_certificate: missing or not 1: not a shoal certificate of this version");
+  REQUIRE_THROWS_WITH(ParseCertificateJson("[1, 2]", "list.json"),
+                      Catch::Contains("not a shoal certificate"));
   std::string no_inputs = text;
   no_inputs.replace(no_inputs.find("\"inputs\""), 8, "\"inputz\"");
-  REQUIRE_THROWS_WITH(ParseCertificateJson(no_inputs, "c.json"), "c.json: inputs: must be an object");
+  REQUIRE_THROWS_WITH(ParseCertificateJson(no_inputs, "c.json"),
+                      "c.json: inputs: must be an object");
   REQUIRE_THROWS_WITH(ParseCertificateJson(std::string(17 << 20, ' '), "big.json"),
                       Catch::Contains("larger than 16 MiB"));
   std::string missing = text;
@@ -357,15 +383,19 @@ TEST_CASE("Certificate: malformed files get a clear error, never a crash", "[pro
                       "m.json: inputs.K.k11: missing");
 }
 
-TEST_CASE("Prop42: the certified bound holds along the simulated S1 trajectory", "[proofs][prop42][sim]") {
+TEST_CASE("Prop42: the certified bound holds along the simulated S1 trajectory",
+          "[proofs][prop42][sim]") {
   Scenario s = MakeBuiltinScenario("S1");
   s.output_rate = 100.0;
   const SimulationResult r = Simulate(s);
-  // Input bounds measured after the start-up and before the target stops, as `shoal certify S1` does.
+  // Input bounds measured after the start-up and before the target stops, as `shoal certify S1`
+  // does.
   double u_tilde = 0.0, v = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
-    if (r.time[k] < 60.0 || r.time[k] > r.duration - 2.0) continue;  // the window `shoal certify` uses
-    u_tilde = std::max(u_tilde, std::hypot(r.Column("medusa/u_tilde")[k], r.Column("medusa/r_tilde")[k]));
+    if (r.time[k] < 60.0 || r.time[k] > r.duration - 2.0)
+      continue;  // the window `shoal certify` uses
+    u_tilde =
+        std::max(u_tilde, std::hypot(r.Column("medusa/u_tilde")[k], r.Column("medusa/r_tilde")[k]));
     v = std::max(v, std::abs(r.Column("medusa/v")[k]));
   }
   const Certificate c = CertifyProp42(ThesisGains(u_tilde, v, 0.0));

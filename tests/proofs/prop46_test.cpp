@@ -38,8 +38,9 @@ const Obligation& Bnb(const Certificate& c) {
   return c.obligations[0];
 }
 
-TEST_CASE("Prop46: a station-keeping level set is certified invariant, with the hand-computed bounds",
-          "[proofs][prop46]") {
+TEST_CASE(
+    "Prop46: a station-keeping level set is certified invariant, with the hand-computed bounds",
+    "[proofs][prop46]") {
   const Certificate c = CertifyProp46(StationKeeping(0.05));
   INFO(Bnb(c).detail);
   REQUIRE(c.verdict() == Verdict::kPassed);
@@ -115,22 +116,24 @@ TEST_CASE("Prop46: the thesis's S1 gains fail with a certified point where V (4.
   REQUIRE(CertifyProp46(none).verdict() == Verdict::kFailed);
 }
 
-TEST_CASE("Prop46: the failure point is a real point where V_dot > 0 (checked in double)", "[proofs][prop46]") {
+TEST_CASE("Prop46: the failure point is a real point where V_dot > 0 (checked in double)",
+          "[proofs][prop46]") {
   // Independent of the interval search: evaluate V_dot in double at the S1 direction the search
   // reports for level 1 (pure r_tilde, d_hat = 0) with the worst admissible d_hat_dot.
   const OuterLoopController<double> outer(OuterLoopGains<double>{});
   const InnerLoopController<double> inner(MedusaParameters<double>{}, InnerLoopGains<double>{});
   const double r_tilde = std::sqrt(2.0 / 9.69);  // V = 1 on the r_tilde axis
   const Vector2<double> zero = Vector2<double>::Zero();
-  const ClosedLoopRates<double> r =
-      CalcClosedLoopRates<double>(outer, inner, zero, Vector3<double>(0.0, 0.0, r_tilde), zero, zero, zero);
+  const ClosedLoopRates<double> r = CalcClosedLoopRates<double>(
+      outer, inner, zero, Vector3<double>(0.0, 0.0, r_tilde), zero, zero, zero);
   const double worst = r.lyapunov_rate + 0.025 * r.lyapunov_rate_d_hat_dot.norm();
   REQUIRE(r.lyapunov == Approx(1.0));
   REQUIRE(worst > 0.0);
 }
 
-TEST_CASE("Prop46: negative controls just outside the conditions fail or stay inconclusive, never pass",
-          "[proofs][prop46]") {
+TEST_CASE(
+    "Prop46: negative controls just outside the conditions fail or stay inconclusive, never pass",
+    "[proofs][prop46]") {
   SECTION("an estimate error the set cannot absorb") {
     Prop46Inputs in = StationKeeping(0.05);
     in.d_tilde = 0.05;
@@ -154,11 +157,13 @@ TEST_CASE("Prop46: the thesis-style constants of (4.34)-(4.36) are reported besi
           "[proofs][prop46]") {
   const Certificate c = CertifyProp46(S1Inputs(1.0));
   // epsilon = (theta lambda_min(K) - D_tilde) / sqrt(2 c) = 0.25 / sqrt(2).
-  REQUIRE(c.conclusions.at("thesis_style.epsilon").lo == Approx(0.25 / std::sqrt(2.0)).epsilon(1e-12));
-  // |nu_d| <= max(1, 1/|delta|) (|d_hat| + |K|) = 50 (0.5 + 0.5) = 50 (4.28): a1 >= alpha |nu_d|^2 = 47 * 2500.
+  REQUIRE(c.conclusions.at("thesis_style.epsilon").lo ==
+          Approx(0.25 / std::sqrt(2.0)).epsilon(1e-12));
+  // |nu_d| <= max(1, 1/|delta|) (|d_hat| + |K|) = 50 (0.5 + 0.5) = 50 (4.28): a1 >= alpha |nu_d|^2
+  // = 47 * 2500.
   REQUIRE(c.conclusions.at("thesis_style.a1").lo > 47.0 * 2500.0);
-  // The norm bounds leave a negative quadratic coefficient: the paper argument needs the cubic drag,
-  // and its radius for nu_tilde is far beyond anything physical.
+  // The norm bounds leave a negative quadratic coefficient: the paper argument needs the cubic
+  // drag, and its radius for nu_tilde is far beyond anything physical.
   REQUIRE(c.conclusions.at("thesis_style.nu_quadratic_coefficient").hi < 0.0);
   REQUIRE(c.conclusions.at("thesis_style.nu_tilde_radius").hi > 1000.0);
   // With epsilon tied to E = sqrt(2c), (4.36) asks E > n artanh(1/2) = 2.75 m for D_tilde = 0:
@@ -169,7 +174,8 @@ TEST_CASE("Prop46: the thesis-style constants of (4.34)-(4.36) are reported besi
   REQUIRE(large.conclusions.at("thesis_style.e_prime_radius_4_36").hi < std::sqrt(200.0));
 }
 
-TEST_CASE("Prop46: certificates recheck, and a flipped digit anywhere is rejected", "[proofs][prop46][certificate]") {
+TEST_CASE("Prop46: certificates recheck, and a flipped digit anywhere is rejected",
+          "[proofs][prop46][certificate]") {
   const Certificate c = CertifyProp46(S1Inputs(1.0));  // fast: the search stops at its first point
   const std::string text = FormatCertificateJson(c);
   REQUIRE(RecheckCertificate(ParseCertificateJson(text, "c.json"), "c.json").ok);

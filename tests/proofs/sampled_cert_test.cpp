@@ -43,7 +43,8 @@ ClosedLoopInputs SampledPlan(double period) {
 std::array<double, 6> YOf(const ClosedLoopMode& mode, const Vector6<double>& x) {
   std::array<double, 6> y{};
   for (int i = 0; i < 5; ++i) {
-    for (int j = i; j < 6; ++j) y[static_cast<std::size_t>(i)] += mode.factor(i, j) * (x(j) - mode.centre(j));
+    for (int j = i; j < 6; ++j)
+      y[static_cast<std::size_t>(i)] += mode.factor(i, j) * (x(j) - mode.centre(j));
   }
   y[5] = x(5);
   return y;
@@ -65,15 +66,17 @@ T Coefficient(const T& x, const T& y) {
   return VectorTanhJacobianCoefficient(T(x * x + y * y));
 }
 
-TEST_CASE("Jet2: the vector tanh's Jacobian coefficient is enclosed with its derivatives across e' = 0",
-          "[proofs][sampled][jet2]") {
+TEST_CASE(
+    "Jet2: the vector tanh's Jacobian coefficient is enclosed with its derivatives across e' = 0",
+    "[proofs][sampled][jet2]") {
   using J2 = Jet2<2>;
   REQUIRE(JacobianCoefficientSecondDerivative(Interval(0.0)).Contains(Interval(-68.0 / 105.0)));
   rc::prop("containment and agreement with central differences", [] {
     const double cx = *rc::gen::inRange(-100, 100) / 100.0;
     const double cy = *rc::gen::inRange(-100, 100) / 100.0;
     const double w = *rc::gen::inRange(1, 300) / 1000.0;
-    const J2 over = Coefficient(J2::Variable(Interval(cx - w, cx + w), 0), J2::Variable(Interval(cy - w, cy + w), 1));
+    const J2 over = Coefficient(J2::Variable(Interval(cx - w, cx + w), 0),
+                                J2::Variable(Interval(cy - w, cy + w), 1));
     RC_ASSERT(over.v.IsFinite());
     for (int k = 0; k < 5; ++k) {
       const double px = cx - w + 2.0 * w * (*rc::gen::inRange(0, 1001) / 1000.0);
@@ -99,15 +102,18 @@ TEST_CASE("Jet2: the vector tanh's Jacobian coefficient is enclosed with its der
   });
 }
 
-TEST_CASE("Sampled: the hold's enclosures contain the offset, the command rate and the state rate along held trajectories",
-          "[proofs][sampled]") {
+TEST_CASE(
+    "Sampled: the hold's enclosures contain the offset, the command rate and the state rate along "
+    "held trajectories",
+    "[proofs][sampled]") {
   const double h = 0.004;
   const ClosedLoopInputs plan = SampledPlan(h);
   const OuterLoopController<double> outer(plan.outer);
   const InnerLoopController<double> inner(plan.model, plan.inner);
   const Vector2<double> zero = Vector2<double>::Zero();
   rc::prop("containment", [&] {
-    const auto m = static_cast<std::size_t>(*rc::gen::inRange(0, static_cast<int>(plan.modes.size())));
+    const auto m =
+        static_cast<std::size_t>(*rc::gen::inRange(0, static_cast<int>(plan.modes.size())));
     const ClosedLoopMode& mode = plan.modes[m];
     std::array<double, 6> w{};
     double norm = 0.0;
@@ -121,8 +127,10 @@ TEST_CASE("Sampled: the hold's enclosures contain the offset, the command rate a
     Vector6<double> x = StateAt(mode, w, mode.level() * fraction);
     const Vector2<double> held = CalcPathFrameCommand<double>(outer, x, plan.speed, zero, zero);
     const auto field = [&](const Vector6<double>& s) {
-      const Vector2<double> offset = held - CalcPathFrameCommand<double>(outer, s, plan.speed, zero, zero);
-      return CalcPathFrameHeldRates<double>(outer, inner, s, plan.speed, mode.curvature, zero, zero, offset);
+      const Vector2<double> offset =
+          held - CalcPathFrameCommand<double>(outer, s, plan.speed, zero, zero);
+      return CalcPathFrameHeldRates<double>(outer, inner, s, plan.speed, mode.curvature, zero, zero,
+                                            offset);
     };
     const int steps = 40;
     const double dt = h / steps;
@@ -138,22 +146,28 @@ TEST_CASE("Sampled: the hold's enclosures contain the offset, the command rate a
       const std::array<double, 6> y = YOf(mode, x);
       std::array<Bounds, 6> point;
       for (std::size_t d = 0; d < 6; ++d) point[d] = {y[d], y[d]};
-      const std::array<Bounds, 2> o = ClosedLoopHoldOffsetEnclosure(plan, static_cast<int>(m), point);
-      const Vector2<double> offset = held - CalcPathFrameCommand<double>(outer, x, plan.speed, zero, zero);
+      const std::array<Bounds, 2> o =
+          ClosedLoopHoldOffsetEnclosure(plan, static_cast<int>(m), point);
+      const Vector2<double> offset =
+          held - CalcPathFrameCommand<double>(outer, x, plan.speed, zero, zero);
       for (std::size_t i = 0; i < 2; ++i) {
         const double slack = 1e-9 * (1.0 + std::abs(offset(static_cast<int>(i))));
         RC_ASSERT(offset(static_cast<int>(i)) >= o[i].lo - slack);
         RC_ASSERT(offset(static_cast<int>(i)) <= o[i].hi + slack);
       }
-      const Vector2<double> rate = CalcPathFrameCommandRate<double>(outer, x, plan.speed, mode.curvature, zero, zero);
-      for (std::size_t i = 0; i < 2; ++i) RC_ASSERT(std::abs(rate(static_cast<int>(i))) <= plan.command_rate_bound[i]);
+      const Vector2<double> rate =
+          CalcPathFrameCommandRate<double>(outer, x, plan.speed, mode.curvature, zero, zero);
+      for (std::size_t i = 0; i < 2; ++i)
+        RC_ASSERT(std::abs(rate(static_cast<int>(i))) <= plan.command_rate_bound[i]);
       const Vector6<double> f = field(x);
-      for (std::size_t i = 0; i < 6; ++i) RC_ASSERT(std::abs(f(static_cast<int>(i))) <= plan.state_rate_bound[i]);
+      for (std::size_t i = 0; i < 6; ++i)
+        RC_ASSERT(std::abs(f(static_cast<int>(i))) <= plan.state_rate_bound[i]);
     }
   });
 }
 
-TEST_CASE("Sampled: (4.24) along the loop is the derivative of the command along the flow", "[proofs][sampled]") {
+TEST_CASE("Sampled: (4.24) along the loop is the derivative of the command along the flow",
+          "[proofs][sampled]") {
   const ClosedLoopInputs plan = SampledPlan(0.004);
   const OuterLoopController<double> outer(plan.outer);
   const InnerLoopController<double> inner(plan.model, plan.inner);
@@ -163,12 +177,15 @@ TEST_CASE("Sampled: (4.24) along the loop is the derivative of the command along
       std::array<double, 6> w{};
       w[static_cast<std::size_t>(k)] = 1.0;
       const Vector6<double> x = StateAt(mode, w, 0.5 * mode.level());
-      const Vector2<double> rate = CalcPathFrameCommandRate<double>(outer, x, plan.speed, mode.curvature, zero, zero);
+      const Vector2<double> rate =
+          CalcPathFrameCommandRate<double>(outer, x, plan.speed, mode.curvature, zero, zero);
       // The flow of the continuous loop (the command rate is a function of the state: any field
       // with the same e', nu and phi rates gives the same derivative).
       const auto flow = [&](double t) {
-        const Vector6<double> f = CalcPathFramePhysicalRates<double>(outer, inner, x, plan.speed, mode.curvature, zero, zero);
-        return CalcPathFrameCommand<double>(outer, Vector6<double>(x + t * f), plan.speed, zero, zero);
+        const Vector6<double> f = CalcPathFramePhysicalRates<double>(outer, inner, x, plan.speed,
+                                                                     mode.curvature, zero, zero);
+        return CalcPathFrameCommand<double>(outer, Vector6<double>(x + t * f), plan.speed, zero,
+                                            zero);
       };
       // The target turns with the path: d/dt of the command in {B} at fixed state includes the
       // rotation of d_hat through phi_dot = r - kappa V, which x + t f carries.
@@ -181,8 +198,10 @@ TEST_CASE("Sampled: (4.24) along the loop is the derivative of the command along
   }
 }
 
-TEST_CASE("Sampled: the band enclosure with the hold contains the function at every offset the hold allows",
-          "[proofs][sampled]") {
+TEST_CASE(
+    "Sampled: the band enclosure with the hold contains the function at every offset the hold "
+    "allows",
+    "[proofs][sampled]") {
   const ClosedLoopInputs plan = SampledPlan(0.004);
   const ClosedLoopMode& mode = plan.modes[1];
   const double level_hi = 0.1;
@@ -195,8 +214,9 @@ TEST_CASE("Sampled: the band enclosure with the hold contains the function at ev
       double z2 = 0.0;
       const std::array<double, 6> y = testing::RandomPointIn(b, mode, &z2);
       if (z2 > level_hi) continue;  // cut away by the search: not claimed
-      const std::array<double, 2> offset{o[0].lo + (o[0].hi - o[0].lo) * (*rc::gen::inRange(0, 1001) / 1000.0),
-                                         o[1].lo + (o[1].hi - o[1].lo) * (*rc::gen::inRange(0, 1001) / 1000.0)};
+      const std::array<double, 2> offset{
+          o[0].lo + (o[0].hi - o[0].lo) * (*rc::gen::inRange(0, 1001) / 1000.0),
+          o[1].lo + (o[1].hi - o[1].lo) * (*rc::gen::inRange(0, 1001) / 1000.0)};
       const double value = ClosedLoopBandFunction(plan, 1, gamma, y, offset);
       const double slack = 1e-12 * (1.0 + std::abs(value));
       RC_ASSERT(value >= g.lo - slack);
@@ -217,8 +237,10 @@ ClosedLoopInputs OneSampledBand(double period, double lo, double hi, double rate
   return one;
 }
 
-TEST_CASE("Sampled: a band of S1's straight passes at 500 Hz, rechecks and rejects tampering, and does not pass at 10 Hz",
-          "[proofs][sampled]") {
+TEST_CASE(
+    "Sampled: a band of S1's straight passes at 500 Hz, rechecks and rejects tampering, and does "
+    "not pass at 10 Hz",
+    "[proofs][sampled]") {
   const Certificate c = CertifyClosedLoop(OneSampledBand(0.002, 0.0003, 0.001, 0.0388, 200000));
   for (const Obligation& o : c.obligations) {
     INFO(o.name << ": " << ToString(o.verdict) << " " << o.detail);
@@ -265,7 +287,8 @@ TEST_CASE("Sampled: bad inputs are refused with the field named", "[proofs][samp
   REQUIRE_THROWS_WITH(CertifyClosedLoop(in), Catch::Contains("closed_loop.period"));
   in.period = 0.002;
   in.command_rate_bound[0] = 0.0;
-  REQUIRE_THROWS_WITH(CertifyClosedLoop(in), Catch::Contains("closed_loop.hold.command_rate_bound[0]"));
+  REQUIRE_THROWS_WITH(CertifyClosedLoop(in),
+                      Catch::Contains("closed_loop.hold.command_rate_bound[0]"));
   Scenario s = MakeBuiltinScenario("S1");
   s.vehicles[0].control_rate = 10.0;
   s.vehicles[0].inner_rate = 100.0;
@@ -273,12 +296,14 @@ TEST_CASE("Sampled: bad inputs are refused with the field named", "[proofs][samp
   o.period = 0.1;
   REQUIRE_THROWS_WITH(checks::PlanClosedLoop(s, 0, o), Catch::Contains("controller.inner_rate"));
   o.period = 11.0;
-  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0, o), Catch::Contains("closed_loop.period"));
+  REQUIRE_THROWS_WITH(checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0, o),
+                      Catch::Contains("closed_loop.period"));
   // A sampled file without its period is refused by name.
   const Certificate c = CertifyClosedLoop(OneSampledBand(0.002, 0.0003, 0.001, 0.0388, 10));
   Certificate edited = c;
   edited.inputs.erase("period");
-  REQUIRE_THROWS_WITH(ClosedLoopInputsFromCertificate(edited, "c.json"), Catch::Contains("inputs.period: missing"));
+  REQUIRE_THROWS_WITH(ClosedLoopInputsFromCertificate(edited, "c.json"),
+                      Catch::Contains("inputs.period: missing"));
 }
 
 }  // namespace

@@ -27,7 +27,8 @@
 namespace shoal::proofs {
 namespace {
 
-using Mp = boost::multiprecision::number<boost::multiprecision::mpfr_float_backend<50>, boost::multiprecision::et_off>;
+using Mp = boost::multiprecision::number<boost::multiprecision::mpfr_float_backend<50>,
+                                         boost::multiprecision::et_off>;
 using J = Jet<2>;
 
 // S4's SSV alone, at 5 Hz, with the exact state (no realism), on `segments`.
@@ -40,7 +41,8 @@ Scenario TrialLeader(std::vector<SegmentSpec> segments = {}) {
   return s;
 }
 
-TEST_CASE("SampledHeading: the jets' atan2, max, min and wrap enclose values and derivatives", "[proofs][sampled_heading]") {
+TEST_CASE("SampledHeading: the jets' atan2, max, min and wrap enclose values and derivatives",
+          "[proofs][sampled_heading]") {
   rc::prop("at random points of random boxes", [] {
     const double cx = *rc::gen::inRange(-1000, 1000) / 500.0;
     const double cy = *rc::gen::inRange(-1000, 1000) / 500.0;
@@ -79,10 +81,13 @@ TEST_CASE("SampledHeading: the jets' atan2, max, min and wrap enclose values and
 }
 
 // The plant under a held tau in MPFR (the core's own field on the 50-digit scalar), RK4 in `steps`.
-Vector6<Mp> MpFlow(const Vector6<double>& x0, const Vector2<double>& tau, double h, int steps, std::vector<Vector6<Mp>>* path) {
+Vector6<Mp> MpFlow(const Vector6<double>& x0, const Vector2<double>& tau, double h, int steps,
+                   std::vector<Vector6<Mp>>* path) {
   const MedusaParameters<Mp> model = MedusaParameters<double>{}.cast<Mp>();
   const Vector2<Mp> t(Mp(tau(0)), Mp(tau(1)));
-  const auto f = [&](const Vector6<Mp>& x) { return CalcStateDerivative<Mp>(model, x, t, Vector2<Mp>(Mp(0), Mp(0))); };
+  const auto f = [&](const Vector6<Mp>& x) {
+    return CalcStateDerivative<Mp>(model, x, t, Vector2<Mp>(Mp(0), Mp(0)));
+  };
   Vector6<Mp> x;
   for (int i = 0; i < 6; ++i) x(i) = Mp(x0(i));
   const Mp dt = Mp(h) / steps;
@@ -99,13 +104,16 @@ Vector6<Mp> MpFlow(const Vector6<double>& x0, const Vector2<double>& tau, double
 
 bool Holds(const Interval& y, const Mp& x) { return Mp(y.lo()) <= x && x <= Mp(y.hi()); }
 
-TEST_CASE("SampledHeading: the validated flow contains a 50-digit MPFR integration at random states", "[proofs][sampled_heading]") {
+TEST_CASE(
+    "SampledHeading: the validated flow contains a 50-digit MPFR integration at random states",
+    "[proofs][sampled_heading]") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const MedusaParameters<double> model;
   for (int trial = 0; trial < 12; ++trial) {
     Vector6<double> x0;
-    x0 << 3.0 * unit(rng), 3.0 * unit(rng), 0.5 * unit(rng), 0.3 + 0.3 * unit(rng), 0.1 * unit(rng), 0.2 * unit(rng);
+    x0 << 3.0 * unit(rng), 3.0 * unit(rng), 0.5 * unit(rng), 0.3 + 0.3 * unit(rng), 0.1 * unit(rng),
+        0.2 * unit(rng);
     const Vector2<double> tau(5.0 * unit(rng), 1.0 * unit(rng));
     const double h = 0.2;
     Vector6<Interval> start;
@@ -121,8 +129,8 @@ TEST_CASE("SampledHeading: the validated flow contains a 50-digit MPFR integrati
     std::vector<Vector6<Mp>> path;
     const Vector6<Mp> end = MpFlow(x0, tau, h, 4000, &path);
     for (int i = 0; i < 6; ++i) {
-      INFO("trial " << trial << " state " << i << " enclosure [" << flow.end(i).lo() << ", " << flow.end(i).hi() << "] MPFR "
-                    << static_cast<double>(end(i)));
+      INFO("trial " << trial << " state " << i << " enclosure [" << flow.end(i).lo() << ", "
+                    << flow.end(i).hi() << "] MPFR " << static_cast<double>(end(i)));
       REQUIRE(Holds(flow.end(i), end(i)));
       REQUIRE(flow.end(i).width() < 1e-6);  // tight: the second-order step
       for (std::size_t k = 0; k < path.size(); k += 400) REQUIRE(Holds(flow.tube(i), path[k](i)));
@@ -130,7 +138,9 @@ TEST_CASE("SampledHeading: the validated flow contains a 50-digit MPFR integrati
   }
 }
 
-TEST_CASE("SampledHeading: the validated flow on jets contains the flow's derivatives (MPFR differences)", "[proofs][sampled_heading]") {
+TEST_CASE(
+    "SampledHeading: the validated flow on jets contains the flow's derivatives (MPFR differences)",
+    "[proofs][sampled_heading]") {
   const MedusaParameters<double> model;
   Vector6<double> x0;
   x0 << 0.5, -0.3, 0.2, 0.35, 0.04, -0.05;
@@ -158,7 +168,9 @@ TEST_CASE("SampledHeading: the validated flow on jets contains the flow's deriva
       {
         const MedusaParameters<Mp> m = model.cast<Mp>();
         const Vector2<Mp> tm(Mp(tau(0)), Mp(tau(1)));
-        const auto f = [&](const Vector6<Mp>& s) { return CalcStateDerivative<Mp>(m, s, tm, Vector2<Mp>(Mp(0), Mp(0))); };
+        const auto f = [&](const Vector6<Mp>& s) {
+          return CalcStateDerivative<Mp>(m, s, tm, Vector2<Mp>(Mp(0), Mp(0)));
+        };
         for (int side = 0; side < 2; ++side) {
           Vector6<Mp> s;
           for (int i = 0; i < 6; ++i) s(i) = Mp(a(i));
@@ -176,29 +188,33 @@ TEST_CASE("SampledHeading: the validated flow on jets contains the flow's deriva
       }
       for (int i = 0; i < 6; ++i) {
         const Mp derivative = (plus(i) - minus(i)) / (eps * 2);
-        INFO("d x_" << i << "(h) / d x0_" << j << " = " << static_cast<double>(derivative) << " in ["
-                    << flow.end(i).d[static_cast<std::size_t>(j)].lo() << ", " << flow.end(i).d[static_cast<std::size_t>(j)].hi() << "]");
+        INFO("d x_" << i << "(h) / d x0_" << j << " = " << static_cast<double>(derivative)
+                    << " in [" << flow.end(i).d[static_cast<std::size_t>(j)].lo() << ", "
+                    << flow.end(i).d[static_cast<std::size_t>(j)].hi() << "]");
         REQUIRE(Holds(flow.end(i).d[static_cast<std::size_t>(j)], derivative));
       }
     }
   }
 }
 
-TEST_CASE("SampledHeading: the sample map is the simulation's 5 Hz heading/surge step", "[proofs][sampled_heading]") {
+TEST_CASE("SampledHeading: the sample map is the simulation's 5 Hz heading/surge step",
+          "[proofs][sampled_heading]") {
   const Scenario s = TrialLeader();
   const SimulationResult r = Simulate(s);
   REQUIRE(!r.diverged);
   const Mission mission(s.mission);
   const HeadingSampledInputs in = checks::PlanSampledHeadingSurge(s, 0);
   const auto col = [&](const char* name) { return r.Column(std::string("SSV/") + name); };
-  const std::vector<double>&x = col("x"), &y = col("y"), &psi = col("psi"), &u = col("u"), &v = col("v"), &rr = col("r"),
-                           &psi_d = col("psi_d"), &u_d = col("u_d"), &ex = col("e_x"), &ey = col("e_y");
+  const std::vector<double>&x = col("x"), &y = col("y"), &psi = col("psi"), &u = col("u"),
+        &v = col("v"), &rr = col("r"), &psi_d = col("psi_d"), &u_d = col("u_d"), &ex = col("e_x"),
+        &ey = col("e_y");
   REQUIRE(std::abs(r.time[1] - r.time[0] - 0.2) < 1e-12);  // one row per sample
   // The PID's integrals, as the PID forms them at each sample (HeadingPidController).
   std::vector<double> int_psi(r.time.size()), int_u(r.time.size());
   double ip = 0.0, iu = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
-    ip = std::clamp(ip + math::WrapToPi(psi_d[k] - psi[k]) * 0.2, -in.pid.integral_limit, in.pid.integral_limit);
+    ip = std::clamp(ip + math::WrapToPi(psi_d[k] - psi[k]) * 0.2, -in.pid.integral_limit,
+                    in.pid.integral_limit);
     iu = std::clamp(iu + (u_d[k] - u[k]) * 0.2, -in.pid.integral_limit, in.pid.integral_limit);
     int_psi[k] = ip;
     int_u[k] = iu;
@@ -206,8 +222,8 @@ TEST_CASE("SampledHeading: the sample map is the simulation's 5 Hz heading/surge
   const auto sample = [&](std::size_t k) {
     const PathSample<double> t = mission.Evaluate(r.time[k]);
     HeadingSampleState<double> xi;
-    xi << ex[k], ey[k], math::WrapToPi(psi[k] - t.chi), u[k], v[k], rr[k], math::WrapToPi(psi_d[k - 1] - t.chi), int_psi[k - 1],
-        int_u[k - 1];
+    xi << ex[k], ey[k], math::WrapToPi(psi[k] - t.chi), u[k], v[k], rr[k],
+        math::WrapToPi(psi_d[k - 1] - t.chi), int_psi[k - 1], int_u[k - 1];
     return xi;
   };
   int compared = 0;
@@ -215,11 +231,13 @@ TEST_CASE("SampledHeading: the sample map is the simulation's 5 Hz heading/surge
   for (std::size_t k = 1; k + 1 < r.time.size(); k += 7) {
     const PathSample<double> a = mission.Evaluate(r.time[k]);
     const PathSample<double> b = mission.Evaluate(r.time[k + 1]);
-    if (a.segment != b.segment || r.time[k + 1] > mission.duration()) continue;  // a switch inside the period
+    if (a.segment != b.segment || r.time[k + 1] > mission.duration())
+      continue;  // a switch inside the period
     const double kappa = mission.segments()[static_cast<std::size_t>(a.segment)].curvature;
     const HeadingSampleState<double> predicted = HeadingSampleMap(in, sample(k), kappa, 10);
     const HeadingSampleState<double> actual = sample(k + 1);
-    for (int i = 0; i < 9; ++i) worst = std::max(worst, std::abs(math::WrapToPi(predicted(i) - actual(i))));
+    for (int i = 0; i < 9; ++i)
+      worst = std::max(worst, std::abs(math::WrapToPi(predicted(i) - actual(i))));
     ++compared;
   }
   INFO("largest difference " << worst << " over " << compared << " periods");
@@ -227,7 +245,10 @@ TEST_CASE("SampledHeading: the sample map is the simulation's 5 Hz heading/surge
   REQUIRE(worst < 1e-9);
 }
 
-TEST_CASE("SampledHeading: S4's law at 5 Hz: each segment's set is proved, each switch fails at a certified point", "[proofs][sampled_heading]") {
+TEST_CASE(
+    "SampledHeading: S4's law at 5 Hz: each segment's set is proved, each switch fails at a "
+    "certified point",
+    "[proofs][sampled_heading]") {
   const HeadingSampledInputs in = checks::PlanSampledHeadingSurge(TrialLeader(), 0);
   REQUIRE(in.period == 0.2);
   REQUIRE(in.modes.size() == 2);  // the lines and the arc
@@ -253,8 +274,10 @@ TEST_CASE("SampledHeading: S4's law at 5 Hz: each segment's set is proved, each 
   REQUIRE(c.standing() == Standing::kNone);
 }
 
-TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejects tampering", "[proofs][sampled_heading]") {
-  const HeadingSampledInputs in = checks::PlanSampledHeadingSurge(TrialLeader({SegmentSpec::Line(75.0)}), 0);
+TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejects tampering",
+          "[proofs][sampled_heading]") {
+  const HeadingSampledInputs in =
+      checks::PlanSampledHeadingSurge(TrialLeader({SegmentSpec::Line(75.0)}), 0);
   const Certificate c = CertifySampledHeadingSurge(in);
   for (const Obligation& o : c.obligations) {
     INFO(o.name << " " << o.detail);
@@ -272,8 +295,8 @@ TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejec
   const HeadingSampledMode& mode = in.modes[0];
   const Eigen::Matrix<double, 9, 9> U = mode.factor.triangularView<Eigen::Upper>();
   const auto col = [&](const char* name) { return r.Column(std::string("SSV/") + name); };
-  const std::vector<double>&psi = col("psi"), &u = col("u"), &v = col("v"), &rr = col("r"), &psi_d = col("psi_d"),
-                           &u_d = col("u_d"), &ex = col("e_x"), &ey = col("e_y");
+  const std::vector<double>&psi = col("psi"), &u = col("u"), &v = col("v"), &rr = col("r"),
+        &psi_d = col("psi_d"), &u_d = col("u_d"), &ex = col("e_x"), &ey = col("e_y");
   const Mission mission(s.mission);
   double ip = 0.0, iu = 0.0, prev_ip = 0.0, prev_iu = 0.0;
   bool inside = false;
@@ -281,12 +304,14 @@ TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejec
   for (std::size_t k = 0; k < r.time.size() && r.time[k] < mission.duration() - 0.2; ++k) {
     prev_ip = ip;
     prev_iu = iu;
-    ip = std::clamp(ip + math::WrapToPi(psi_d[k] - psi[k]) * 0.2, -in.pid.integral_limit, in.pid.integral_limit);
+    ip = std::clamp(ip + math::WrapToPi(psi_d[k] - psi[k]) * 0.2, -in.pid.integral_limit,
+                    in.pid.integral_limit);
     iu = std::clamp(iu + (u_d[k] - u[k]) * 0.2, -in.pid.integral_limit, in.pid.integral_limit);
     if (k == 0) continue;
     const double chi = mission.Evaluate(r.time[k]).chi;
     HeadingSampleState<double> xi;
-    xi << ex[k], ey[k], math::WrapToPi(psi[k] - chi), u[k], v[k], rr[k], math::WrapToPi(psi_d[k - 1] - chi), prev_ip, prev_iu;
+    xi << ex[k], ey[k], math::WrapToPi(psi[k] - chi), u[k], v[k], rr[k],
+        math::WrapToPi(psi_d[k - 1] - chi), prev_ip, prev_iu;
     const bool now = (U * (xi - mode.centre)).norm() <= mode.radius;
     if (now && !inside) entered = k;
     REQUIRE((!inside || now));  // once in, never out
@@ -304,7 +329,9 @@ TEST_CASE("SampledHeading: a straight mission passes, proved, rechecks and rejec
   REQUIRE(tampered.changed > 5);
 }
 
-TEST_CASE("SampledHeading: at a period where the loop does not settle the certificate does not pass", "[proofs][sampled_heading]") {
+TEST_CASE(
+    "SampledHeading: at a period where the loop does not settle the certificate does not pass",
+    "[proofs][sampled_heading]") {
   // At 3 s (1/3 Hz) the sample map's fixed point on the straight is unstable (spectral radius of
   // its Jacobian 2.15): 1 m off, the run falls into an oscillation of about 0.2 m (the slew limit
   // and the thrusters bound it) instead of settling; at 0.2 s the same start settles (below).
@@ -335,19 +362,25 @@ TEST_CASE("SampledHeading: at a period where the loop does not settle the certif
   REQUIRE(c.conclusions.empty());
 }
 
-TEST_CASE("SampledHeading: the planner and the certificate refuse what they do not cover, naming the field", "[proofs][sampled_heading]") {
+TEST_CASE(
+    "SampledHeading: the planner and the certificate refuse what they do not cover, naming the "
+    "field",
+    "[proofs][sampled_heading]") {
   Scenario s = TrialLeader();
   Scenario outer = s;
   outer.vehicles[0].controller = ControllerKind::kOuterInner;
-  REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(outer, 0), Catch::Contains("vehicles[0].controller.type"));
+  REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(outer, 0),
+                      Catch::Contains("vehicles[0].controller.type"));
   Scenario current = s;
   current.current_I = Vector2<double>(0.1, 0.0);
   current.vehicles[0].in_current = true;
   REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(current, 0), Catch::Contains("current"));
-  REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(MakeBuiltinScenario("S4"), 1), Catch::Contains("vehicles[1].role"));
+  REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(MakeBuiltinScenario("S4"), 1),
+                      Catch::Contains("vehicles[1].role"));
   Scenario unsampled = s;
   unsampled.vehicles[0].control_rate = 0.0;
-  REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(unsampled, 0), Catch::Contains("vehicles[0].controller.rate"));
+  REQUIRE_THROWS_WITH(checks::PlanSampledHeadingSurge(unsampled, 0),
+                      Catch::Contains("vehicles[0].controller.rate"));
   HeadingSampledInputs in = checks::PlanSampledHeadingSurge(s, 0);
   HeadingSampledInputs bad = in;
   bad.modes[0].radius = -1.0;
@@ -356,20 +389,26 @@ TEST_CASE("SampledHeading: the planner and the certificate refuse what they do n
   bad.segments[1].mode = 7;
   REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("segment[1].mode"));
   bad = in;
-  bad.segments[0].duration = 0.1;  // shorter than the 0.2 s period: two switches could share a period
+  bad.segments[0].duration =
+      0.1;  // shorter than the 0.2 s period: two switches could share a period
   REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("segment[0].duration"));
   bad = in;
   bad.period = 0.0;
   REQUIRE_THROWS_WITH(CertifySampledHeadingSurge(bad), Catch::Contains("sampled_heading.period"));
   // The public helpers the planner uses refuse what they cannot evaluate.
-  REQUIRE_THROWS_WITH(BoundHeadingSteps(in, 5, 0.01, 0, 1, false), Catch::Contains("sampled_heading.from"));
-  REQUIRE_THROWS_WITH(BoundHeadingSteps(in, 0, NAN, 0, 1, false), Catch::Contains("sampled_heading.radius"));
-  REQUIRE_THROWS_WITH(HeadingSampleMap(in, in.modes[0].centre, 0.0, 0), Catch::Contains("sampled_heading.rk4_substeps"));
-  REQUIRE_THROWS_WITH(HeadingSampleMap(in, in.modes[0].centre, NAN, 10), Catch::Contains("sampled_heading.curvature"));
+  REQUIRE_THROWS_WITH(BoundHeadingSteps(in, 5, 0.01, 0, 1, false),
+                      Catch::Contains("sampled_heading.from"));
+  REQUIRE_THROWS_WITH(BoundHeadingSteps(in, 0, NAN, 0, 1, false),
+                      Catch::Contains("sampled_heading.radius"));
+  REQUIRE_THROWS_WITH(HeadingSampleMap(in, in.modes[0].centre, 0.0, 0),
+                      Catch::Contains("sampled_heading.rk4_substeps"));
+  REQUIRE_THROWS_WITH(HeadingSampleMap(in, in.modes[0].centre, NAN, 10),
+                      Catch::Contains("sampled_heading.curvature"));
   // A stray input in a file is named.
   Certificate c = CertifySampledHeadingSurge(in);
   c.inputs["mode[5].radius"] = {1.0, 1.0};
-  REQUIRE_THROWS_WITH(HeadingSampledInputsFromCertificate(c, "f.json"), Catch::Contains("stray or missing"));
+  REQUIRE_THROWS_WITH(HeadingSampledInputsFromCertificate(c, "f.json"),
+                      Catch::Contains("stray or missing"));
 }
 
 }  // namespace

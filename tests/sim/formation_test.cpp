@@ -12,9 +12,9 @@ namespace {
 using Span = testing::SegmentSpan;
 using testing::Spans;
 
-
 // Max |column - value| over [t0, t1].
-double MaxDeviation(const SimulationResult& r, const std::string& column, double value, double t0, double t1) {
+double MaxDeviation(const SimulationResult& r, const std::string& column, double value, double t0,
+                    double t1) {
   const std::vector<double>& c = r.Column(column);
   double out = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
@@ -37,7 +37,8 @@ const SimulationResult& S3() {
   return r;
 }
 
-TEST_CASE("S2: the followers' current estimates converge to (0.5, 0) m/s on the straights", "[sim][S2]") {
+TEST_CASE("S2: the followers' current estimates converge to (0.5, 0) m/s on the straights",
+          "[sim][S2]") {
   const Scenario s = MakeBuiltinScenario("S2");
   for (const Span& span : Spans(s)) {
     if (span.segment % 2 != 0) continue;
@@ -63,7 +64,8 @@ TEST_CASE("S2: the followers head about 135, 225 and 135 deg on the three straig
       for (std::size_t k = 0; k < S2().time.size(); ++k) {
         const double t = S2().time[k];
         if (t < span.t_start + 40.0 || t > span.t_end) continue;
-        const double deg = std::remainder(psi[k] * 180.0 / math::kPi - expected[span.segment], 360.0);
+        const double deg =
+            std::remainder(psi[k] * 180.0 / math::kPi - expected[span.segment], 360.0);
         worst = std::max(worst, std::abs(deg));
       }
       INFO(f << " on segment " << span.segment);
@@ -106,7 +108,8 @@ TEST_CASE("S2: the followers' targets stay 10 m behind on the leader's path", "[
   REQUIRE(r.Column("follower2/pd_x")[k] == Approx(lx + 2.0).margin(0.1));
 }
 
-TEST_CASE("S3: lower-segment estimates converge and errors go near zero on straights", "[sim][S3]") {
+TEST_CASE("S3: lower-segment estimates converge and errors go near zero on straights",
+          "[sim][S3]") {
   const Scenario s = MakeBuiltinScenario("S3");
   const SimulationResult& r = S3();
   for (const Span& span : Spans(s)) {
@@ -118,8 +121,10 @@ TEST_CASE("S3: lower-segment estimates converge and errors go near zero on strai
         REQUIRE(dev < 0.05);
         // On a straight, d = pd_dot - Vc is constant: the leg's velocity minus the current.
         const double east = span.segment == 2 ? -0.5 : 0.5;
-        REQUIRE(MaxDeviation(r, std::string(v) + "/d_hat_x", -0.5, span.t_end - 10.0, span.t_end) < 0.02);
-        REQUIRE(MaxDeviation(r, std::string(v) + "/d_hat_y", east, span.t_end - 10.0, span.t_end) < 0.02);
+        REQUIRE(MaxDeviation(r, std::string(v) + "/d_hat_x", -0.5, span.t_end - 10.0, span.t_end) <
+                0.02);
+        REQUIRE(MaxDeviation(r, std::string(v) + "/d_hat_y", east, span.t_end - 10.0, span.t_end) <
+                0.02);
       } else {
         const double worst = MaxOver(r, col, span.t_start, span.t_end);
         INFO(v << " turn " << span.segment << ": max |e| = " << worst);
@@ -144,38 +149,50 @@ TEST_CASE("S3: a follower reads only what its links carry", "[sim][S3][formation
   REQUIRE_FALSE(a.information_flow.empty());
 }
 
-TEST_CASE("Formation graph: cycles, dangling and invalid leaders are rejected by name", "[sim][formation][errors]") {
+TEST_CASE("Formation graph: cycles, dangling and invalid leaders are rejected by name",
+          "[sim][formation][errors]") {
   Scenario s = MakeBuiltinScenario("S3");
   const auto v = [&](const char* name) -> VehicleConfig& {
     return s.vehicles[static_cast<std::size_t>(FindVehicle(s, name))];
   };
   v("v4").follower.follows = {"v5", "v2"};
   v("v5").follower.follows = {"v4", "v3"};
-  REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains("vehicles = a cycle v4 -> v5 -> v4: leader-follower graphs must be acyclic"));
+  REQUIRE_THROWS_WITH(
+      ValidateScenario(s),
+      Catch::Contains("vehicles = a cycle v4 -> v5 -> v4: leader-follower graphs must be acyclic"));
   s = MakeBuiltinScenario("S3");
   v("v2").follower.follows = {"ghost"};
-  REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[1].follows = \"ghost\": no vehicle has this name");
+  REQUIRE_THROWS_WITH(ValidateScenario(s),
+                      "vehicles[1].follows = \"ghost\": no vehicle has this name");
   s = MakeBuiltinScenario("S3");
   v("v3").follower.follows = {"v2"};
-  REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains("vehicles[2].follows = \"v2\": a relative-position follower follows a mission leader"));
+  REQUIRE_THROWS_WITH(
+      ValidateScenario(s),
+      Catch::Contains(
+          "vehicles[2].follows = \"v2\": a relative-position follower follows a mission leader"));
   s = MakeBuiltinScenario("S3");
   v("v4").follower.follows = {"v2"};
-  REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[3].follows = [v2]: a ranges follower follows exactly two vehicles: [leader 1, leader 2]");
+  REQUIRE_THROWS_WITH(ValidateScenario(s),
+                      "vehicles[3].follows = [v2]: a ranges follower follows exactly two vehicles: "
+                      "[leader 1, leader 2]");
   s = MakeBuiltinScenario("S3");
   v("v4").follower.follows = {"v2", "v2"};
-  REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[3].follows = [v2, v2]: the two leaders must differ");
+  REQUIRE_THROWS_WITH(ValidateScenario(s),
+                      "vehicles[3].follows = [v2, v2]: the two leaders must differ");
   s = MakeBuiltinScenario("S2");
   v("follower1").follower.dx = 0.0;
   REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[1].offset[0] = 0: must be finite and > 0");
   s = MakeBuiltinScenario("S2");
   v("follower1").follower.relay = "nobody";
-  REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[1].relay = \"nobody\": no vehicle has this name");
+  REQUIRE_THROWS_WITH(ValidateScenario(s),
+                      "vehicles[1].relay = \"nobody\": no vehicle has this name");
   s = MakeBuiltinScenario("S2");
   v("follower1").follower.observer.w1 = -1.0;
   REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[1].observer.w1 = -1: must be finite and > 0");
   s = MakeBuiltinScenario("S2");
   v("follower1").follower.follows = {"follower1"};
-  REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[1].follows = \"follower1\": a vehicle cannot follow itself");
+  REQUIRE_THROWS_WITH(ValidateScenario(s),
+                      "vehicles[1].follows = \"follower1\": a vehicle cannot follow itself");
 }
 
 TEST_CASE("Formation: heterogeneous vehicles keep their own model parameters", "[sim][formation]") {
@@ -194,8 +211,10 @@ TEST_CASE("Formation: heterogeneous vehicles keep their own model parameters", "
 namespace shoal {
 namespace {
 
-TEST_CASE("Formation: a formation file takes the documented follower defaults", "[sim][formation][io]") {
-  const Scenario s = io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/tests/data/scenarios/good_formation.yaml");
+TEST_CASE("Formation: a formation file takes the documented follower defaults",
+          "[sim][formation][io]") {
+  const Scenario s = io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) +
+                                          "/tests/data/scenarios/good_formation.yaml");
   REQUIRE(s.vehicles.size() == 4);
   REQUIRE(s.vehicles[0].role == VehicleRole::kLeader);
   REQUIRE_FALSE(s.vehicles[0].in_current);
@@ -219,10 +238,13 @@ TEST_CASE("Formation: a formation file takes the documented follower defaults", 
   REQUIRE(r.FindColumn("lead/vc_hat_x") < 0);
 }
 
-TEST_CASE("Formation: S2 and S3 scenario files in docs/ are the built-ins", "[sim][formation][io]") {
+TEST_CASE("Formation: S2 and S3 scenario files in docs/ are the built-ins",
+          "[sim][formation][io]") {
   for (const auto& [id, file] : {std::pair<const char*, const char*>{"S1", "S1-tt-lawnmower.yaml"},
-                                 {"S2", "S2-upper-current.yaml"}, {"S3", "S3-morph-5.yaml"}}) {
-    const Scenario from_file = io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/docs/scenarios/" + file);
+                                 {"S2", "S2-upper-current.yaml"},
+                                 {"S3", "S3-morph-5.yaml"}}) {
+    const Scenario from_file =
+        io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/docs/scenarios/" + file);
     INFO(id);
     REQUIRE(io::EmitScenarioYaml(from_file) == io::EmitScenarioYaml(MakeBuiltinScenario(id)));
   }
@@ -239,7 +261,9 @@ namespace {
 // peak for the follower on the inside; the one on the outside peaks above the leader, along
 // track, because (4.22) has no acceleration feed-forward and its target speeds up through the
 // water (docs/formation-strategies.md, "S2's claim"); a stiffer surge loop removes it.
-TEST_CASE("Formation: S2's turn claim holds in RMS, and the outside follower's peak is the surge lag", "[sim][formation]") {
+TEST_CASE(
+    "Formation: S2's turn claim holds in RMS, and the outside follower's peak is the surge lag",
+    "[sim][formation]") {
   // The leader's turns, from its segment column; a follower's target is dx / V = 20 s behind.
   const auto turn_stats = [](const SimulationResult& r, const std::string& v, double delay) {
     const auto& seg = r.Column("leader/segment");
@@ -273,8 +297,9 @@ TEST_CASE("Formation: S2's turn claim holds in RMS, and the outside follower's p
   REQUIRE(f2.size() == 2);
   int outside_above = 0;
   for (std::size_t k = 0; k < 2; ++k) {
-    INFO("turn " << k << ": leader max " << leader[k].first << " rms " << leader[k].second << "; follower1 "
-                 << f1[k].first << " / " << f1[k].second << "; follower2 " << f2[k].first << " / " << f2[k].second);
+    INFO("turn " << k << ": leader max " << leader[k].first << " rms " << leader[k].second
+                 << "; follower1 " << f1[k].first << " / " << f1[k].second << "; follower2 "
+                 << f2[k].first << " / " << f2[k].second);
     REQUIRE(f1[k].second < leader[k].second);  // RMS: the claim holds for both followers
     REQUIRE(f2[k].second < leader[k].second);
     // One follower is inside the turn (below the leader in peak), the other outside (above).

@@ -25,7 +25,8 @@ struct Loops {
   Mission mission{MakeLawnmowerSpec()};
 };
 
-TEST_CASE("NoAllocation: the allocation counter sees allocations (negative control)", "[core][alloc]") {
+TEST_CASE("NoAllocation: the allocation counter sees allocations (negative control)",
+          "[core][alloc]") {
   if (!testing::AllocationCountingAvailable()) {
     WARN("allocation counting is unavailable in this build (sanitizer); skipped");
     return;
@@ -57,22 +58,29 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
   for (int k = 0; k < 1000; ++k) {
     const double t = 0.37 * k;
     const PathSample<double> target = mission.Evaluate(t);
-    const OuterLoopCommand<double> c = outer.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I);
+    const OuterLoopCommand<double> c =
+        outer.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I);
     const OuterLoopCommand<double> f =
         outer.CalcFullInformationControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I, x(4));
     const Vector2<double> tau = inner.CalcControl(x.tail<3>(), c.u_d, c.r_d);
     const Vector2<double> tau_full = inner.CalcFullControl(x.tail<3>(), f.u_d, f.r_d, 0.0, 0.0);
     const HeadingSurgeCommand<double> h =
         heading.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I, 0.2, &heading_state);
-    const Vector2<double> tau_pid = pid.CalcControl(x.tail<3>(), x(2), h.u_d, h.psi_d, 0.2, &pid_state);
-    const VehicleState<double> x_dot = CalcStateDerivative(model, x, tau, Vector2<double>(0.1, 0.0));
+    const Vector2<double> tau_pid =
+        pid.CalcControl(x.tail<3>(), x(2), h.u_d, h.psi_d, 0.2, &pid_state);
+    const VehicleState<double> x_dot =
+        CalcStateDerivative(model, x, tau, Vector2<double>(0.1, 0.0));
     // The loops by name, not the structured bindings (clang 14 cannot capture those).
-    x = Rk4Step([&loops](double stage_t, const VehicleState<double>& s) {
+    x = Rk4Step(
+        [&loops](double stage_t, const VehicleState<double>& s) {
           const PathSample<double> p = loops.mission.Evaluate(stage_t);
-          const OuterLoopCommand<double> cmd = loops.outer.CalcControl(s.head<2>(), s(2), p.pd_I, p.pd_dot_I);
-          return CalcStateDerivative(loops.model, s, loops.inner.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d),
+          const OuterLoopCommand<double> cmd =
+              loops.outer.CalcControl(s.head<2>(), s(2), p.pd_I, p.pd_dot_I);
+          return CalcStateDerivative(loops.model, s,
+                                     loops.inner.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d),
                                      Vector2<double>(0.0, 0.0));
-        }, t, x, 0.01);
+        },
+        t, x, 0.01);
     checksum += tau.sum() + tau_full.sum() + tau_pid.sum() + x_dot.sum() + x.sum();
   }
   const long allocations = counter.count();
@@ -92,7 +100,8 @@ TEST_CASE("NoAllocation: steps do not throw on non-finite inputs", "[core][alloc
   REQUIRE_NOTHROW(heading.CalcControl(bad, nan, bad, bad, 0.2, &hs));
   REQUIRE_NOTHROW(pid.CalcControl(Vector3<double>(nan, nan, nan), nan, nan, nan, 0.2, &ps));
   REQUIRE_NOTHROW(mission.Evaluate(nan));
-  REQUIRE_NOTHROW(mission.Evaluate(std::numeric_limits<double>::infinity()));  // a double (INFINITY is a float)
+  REQUIRE_NOTHROW(
+      mission.Evaluate(std::numeric_limits<double>::infinity()));  // a double (INFINITY is a float)
 }
 
 }  // namespace

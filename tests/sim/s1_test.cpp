@@ -10,9 +10,9 @@ namespace {
 using testing::SegmentSpan;
 using testing::Spans;
 
-
 // Max of a column over [t0, t1].
-double MaxOver(const SimulationResult& r, const std::string& column, double t0, double t1, bool absolute = true) {
+double MaxOver(const SimulationResult& r, const std::string& column, double t0, double t1,
+               bool absolute = true) {
   const std::vector<double>& c = r.Column(column);
   double out = -INFINITY;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
@@ -37,7 +37,8 @@ double EPrimeAt(const SimulationResult& r, double delta, double t) {
   return std::hypot(r.Column("medusa/e_x")[k] - delta, r.Column("medusa/e_y")[k]);
 }
 
-TEST_CASE("S1: |e| converges to |delta| (e' to 0) on each straight after the initial transient", "[sim][S1]") {
+TEST_CASE("S1: |e| converges to |delta| (e' to 0) on each straight after the initial transient",
+          "[sim][S1]") {
   const Scenario s = MakeBuiltinScenario("S1");
   const double delta = s.vehicles[0].outer.delta;
   const SimulationResult& r = S1Result();
@@ -108,7 +109,8 @@ TEST_CASE("S1: the summary's segments match the mission and the time series", "[
   REQUIRE(segs.back().final_e == Approx(r.Column("medusa/e").back()));
 }
 
-TEST_CASE("S1: with delta = -0.5 the full-information law (4.8) beats (4.11) in the turns", "[sim][S1]") {
+TEST_CASE("S1: with delta = -0.5 the full-information law (4.8) beats (4.11) in the turns",
+          "[sim][S1]") {
   // (4.8) feeds the sway forward, so e' in the turns shrinks. With the thesis's
   // delta = -0.02 it does not work with a real inner loop: the sway term enters r_d with gain
   // 1/|delta| = 50 and the yaw-sway loop limit-cycles (docs/theory-to-code.md, "caveats").

@@ -31,7 +31,8 @@ double MaxPositionGap(const SimulationResult& a, const SimulationResult& b) {
   const std::vector<double>& xb = b.Column("medusa/x");
   const std::vector<double>& yb = b.Column("medusa/y");
   double out = 0.0;
-  for (std::size_t k = 0; k < a.time.size(); ++k) out = std::max(out, std::hypot(xa[k] - xb[k], ya[k] - yb[k]));
+  for (std::size_t k = 0; k < a.time.size(); ++k)
+    out = std::max(out, std::hypot(xa[k] - xb[k], ya[k] - yb[k]));
   return out;
 }
 
@@ -55,7 +56,8 @@ TEST_CASE("Sampled: rate on an outer-inner leader runs (4.11) sampled, not the h
   REQUIRE(a.vehicles[0].inner_loop == "(4.22) continuous, on the held u_d, r_d");
   REQUIRE(b.vehicles[0].outer_loop == "(6.2)-(6.5) at 20 Hz, zero-order hold");
   REQUIRE(Simulate(MakeBuiltinScenario("S1")).vehicles[0].outer_loop == "(4.11) continuous");
-  REQUIRE(Simulate(S1At(20.0, 100.0, 10.0)).vehicles[0].inner_loop == "(4.22) sampled at 100 Hz, zero-order hold");
+  REQUIRE(Simulate(S1At(20.0, 100.0, 10.0)).vehicles[0].inner_loop ==
+          "(4.22) sampled at 100 Hz, zero-order hold");
 }
 
 TEST_CASE("Sampled: u_d and r_d are held between the outer ticks, u_tilde is against the law now",
@@ -85,7 +87,8 @@ TEST_CASE("Sampled: u_d and r_d are held between the outer ticks, u_tilde is aga
   REQUIRE(differing_rows > held_rows / 2);
 }
 
-TEST_CASE("Sampled: a sampled inner loop holds its torques between its own ticks", "[core][sim][sampled]") {
+TEST_CASE("Sampled: a sampled inner loop holds its torques between its own ticks",
+          "[core][sim][sampled]") {
   Scenario s = S1At(25.0, 50.0, 20.0);
   s.output_rate = 100.0;
   const SimulationResult r = Simulate(s);
@@ -94,7 +97,11 @@ TEST_CASE("Sampled: a sampled inner loop holds its torques between its own ticks
     if (k % 2 != 0) REQUIRE(tau_r[k] == tau_r[k - 1]);
   }
   // With the inner loop continuous the torque moves at every step.
-  const SimulationResult c = Simulate([&] { Scenario x = s; x.vehicles[0].inner_rate = 0.0; return x; }());
+  const SimulationResult c = Simulate([&] {
+    Scenario x = s;
+    x.vehicles[0].inner_rate = 0.0;
+    return x;
+  }());
   const std::vector<double>& tau_c = c.Column("medusa/tau_r");
   long moved = 0;
   for (std::size_t k = 1; k < c.time.size(); ++k) moved += tau_c[k] != tau_c[k - 1] ? 1 : 0;
@@ -111,14 +118,16 @@ TEST_CASE("Sampled: the sampled law converges to the continuous one at first ord
   for (double f : rates) gaps.push_back(MaxPositionGap(Simulate(S1At(f, 0.0, 100.0)), continuous));
   for (std::size_t i = 0; i + 1 < gaps.size(); ++i) {
     const double order = std::log2(gaps[i] / gaps[i + 1]);
-    INFO("h = " << 1.0 / rates[i] << " s: gap " << gaps[i] << " m, next " << gaps[i + 1] << " m, order " << order);
+    INFO("h = " << 1.0 / rates[i] << " s: gap " << gaps[i] << " m, next " << gaps[i + 1]
+                << " m, order " << order);
     REQUIRE(order > 0.8);
     REQUIRE(order < 1.2);
   }
   REQUIRE(gaps.back() > 0.0);
 }
 
-TEST_CASE("Sampled: the monitors judge the sampled law, the hold's error inside w", "[checks][monitors][sampled]") {
+TEST_CASE("Sampled: the monitors judge the sampled law, the hold's error inside w",
+          "[checks][monitors][sampled]") {
   Scenario s = S1At(20.0, 0.0, 100.0);
   s.output_rate = 100.0;
   const SimulationResult r = Simulate(s);
@@ -136,20 +145,29 @@ TEST_CASE("Sampled: the monitors judge the sampled law, the hold's error inside 
   REQUIRE(mc.max_hold_error == 0.0);
 }
 
-TEST_CASE("Sampled: rate and inner_rate that cannot be run are refused, naming the field", "[core][sim][sampled]") {
+TEST_CASE("Sampled: rate and inner_rate that cannot be run are refused, naming the field",
+          "[core][sim][sampled]") {
   auto refused = [](const Scenario& s, const std::string& text) {
     INFO(text);
     REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains(text));
   };
-  refused(S1At(30.0), "vehicles[0].controller.rate = 30: its period must be a whole multiple of dt");
-  refused(S1At(0.0, 50.0), "vehicles[0].controller.inner_rate = 50: a sampled inner loop needs a sampled outer loop");
-  refused(S1At(10.0, 30.0), "vehicles[0].controller.inner_rate = 30: its period must be a whole multiple of dt");
-  refused(S1At(20.0, 25.0), "vehicles[0].controller.inner_rate = 25: must be a whole multiple of rate = 20 Hz");
-  refused(S1At(20.0, 10.0), "vehicles[0].controller.inner_rate = 10: must be a whole multiple of rate = 20 Hz");
+  refused(S1At(30.0),
+          "vehicles[0].controller.rate = 30: its period must be a whole multiple of dt");
+  refused(
+      S1At(0.0, 50.0),
+      "vehicles[0].controller.inner_rate = 50: a sampled inner loop needs a sampled outer loop");
+  refused(S1At(10.0, 30.0),
+          "vehicles[0].controller.inner_rate = 30: its period must be a whole multiple of dt");
+  refused(S1At(20.0, 25.0),
+          "vehicles[0].controller.inner_rate = 25: must be a whole multiple of rate = 20 Hz");
+  refused(S1At(20.0, 10.0),
+          "vehicles[0].controller.inner_rate = 10: must be a whole multiple of rate = 20 Hz");
   refused(S1At(10.0, -1.0), "vehicles[0].controller.inner_rate");
   Scenario h = S1At(10.0, 50.0);
   h.vehicles[0].controller = ControllerKind::kHeadingSurge;
-  refused(h, "vehicles[0].controller.inner_rate = 50: the heading-surge PID runs at the controller's rate");
+  refused(h,
+          "vehicles[0].controller.inner_rate = 50: the heading-surge PID runs at the controller's "
+          "rate");
   REQUIRE_NOTHROW(ValidateScenario(S1At(10.0, 100.0)));
   REQUIRE_NOTHROW(ValidateScenario(S1At(10.0, 10.0)));
 }
@@ -165,14 +183,16 @@ VehicleState<double> S1StateAt(const SimulationResult& r, double t) {
   const std::size_t k = static_cast<std::size_t>(std::lround(t / r.dt));
   VehicleState<double> x;
   int i = 0;
-  for (const char* s : {"x", "y", "psi", "u", "v", "r"}) x(i++) = r.Column(std::string("medusa/") + s)[k];
+  for (const char* s : {"x", "y", "psi", "u", "v", "r"})
+    x(i++) = r.Column(std::string("medusa/") + s)[k];
   return x;
 }
 
 // The linearised one-period map about S1's settled straight (t = 70 s) and turn (t = 130 s):
 // the heading mode of (4.11) + (4.22) (about -0.72 +- 6i rad/s, damping about 0.12) loses its
 // damping to the hold's delay at h = 2 |delta| / |d| (docs/sampled.md).
-TEST_CASE("Sampled: the linearised period map loses stability at h = 2 |delta| / |d|", "[checks][sampled]") {
+TEST_CASE("Sampled: the linearised period map loses stability at h = 2 |delta| / |d|",
+          "[checks][sampled]") {
   for (double delta : {-0.01, -0.02, -0.05}) {
     Scenario s = MakeBuiltinScenario("S1");
     s.output_rate = 100.0;
@@ -182,9 +202,11 @@ TEST_CASE("Sampled: the linearised period map loses stability at h = 2 |delta| /
     const double predicted = 2.0 * std::abs(delta) / s.mission.speed;
     for (double t : {70.0, 130.0}) {
       const VehicleState<double> x = S1StateAt(r, t);
-      const double h_c = checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, t, x, 0.2 * predicted,
-                                                    3.0 * predicted, 0.1 * predicted);
-      INFO("delta " << delta << ", t " << t << ": critical period " << h_c << " s, 2|delta|/|d| = " << predicted);
+      const double h_c =
+          checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, t, x, 0.2 * predicted,
+                                     3.0 * predicted, 0.1 * predicted);
+      INFO("delta " << delta << ", t " << t << ": critical period " << h_c
+                    << " s, 2|delta|/|d| = " << predicted);
       REQUIRE(std::abs(h_c / predicted - 1.0) < 0.05);
       // Either side of it: a stable and an unstable oscillatory mode near 6 rad/s.
       const checks::PeriodMapLinearisation below =
@@ -233,22 +255,28 @@ TEST_CASE("Sampled: LinearisePeriodMap refuses what it cannot linearise", "[chec
   const VehicleState<double> x = s.vehicles[0].initial;
   REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, x, 0.0),
                       Catch::Contains("period = 0: must be finite and > 0 s"));
-  REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, x, 0.1, 0),
-                      Catch::Contains("substeps = 0"));
+  REQUIRE_THROWS_WITH(
+      checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, x, 0.1, 0),
+      Catch::Contains("substeps = 0"));
   REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, NAN, x, 0.1),
                       Catch::Contains("t_eq = nan"));
   VehicleState<double> bad = x;
   bad(2) = INFINITY;
-  REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, bad, 0.1),
-                      Catch::Contains("x_eq[2] = inf"));
-  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.3, 0.0),
-                      Catch::Contains("step = 0: must be finite and > 0 s"));
-  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.005, 0.01),
-                      Catch::Contains("h_max = 0.005: must be finite and >= h_min = 0.01 s"));
-  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, -1.0, 0.3, 0.01),
-                      Catch::Contains("h_min = -1"));
-  REQUIRE_THROWS_WITH(checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.3, 0.01, NAN),
-                      Catch::Contains("tolerance = nan"));
+  REQUIRE_THROWS_WITH(
+      checks::LinearisePeriodMap(s.vehicles[0], mission, s.current_I, 0.0, bad, 0.1),
+      Catch::Contains("x_eq[2] = inf"));
+  REQUIRE_THROWS_WITH(
+      checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.3, 0.0),
+      Catch::Contains("step = 0: must be finite and > 0 s"));
+  REQUIRE_THROWS_WITH(
+      checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.005, 0.01),
+      Catch::Contains("h_max = 0.005: must be finite and >= h_min = 0.01 s"));
+  REQUIRE_THROWS_WITH(
+      checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, -1.0, 0.3, 0.01),
+      Catch::Contains("h_min = -1"));
+  REQUIRE_THROWS_WITH(
+      checks::FindCriticalPeriod(s.vehicles[0], mission, s.current_I, 0.0, x, 0.01, 0.3, 0.01, NAN),
+      Catch::Contains("tolerance = nan"));
   VehicleConfig h = s.vehicles[0];
   h.controller = ControllerKind::kHeadingSurge;
   REQUIRE_THROWS_WITH(checks::LinearisePeriodMap(h, mission, s.current_I, 0.0, x, 0.1),
@@ -261,8 +289,9 @@ TEST_CASE("Sampled: LinearisePeriodMap refuses what it cannot linearise", "[chec
 namespace shoal {
 namespace {
 
-TEST_CASE("Sampled: a sampled leader's scheduled manoeuvre moves its target, whatever the inner rate",
-          "[core][sim][sampled]") {
+TEST_CASE(
+    "Sampled: a sampled leader's scheduled manoeuvre moves its target, whatever the inner rate",
+    "[core][sim][sampled]") {
   auto final_target = [](double inner_rate) {
     Scenario s = S1At(20.0, inner_rate, 30.0);
     s.vehicles[0].perturbation.start = 10.0;
@@ -272,7 +301,8 @@ TEST_CASE("Sampled: a sampled leader's scheduled manoeuvre moves its target, wha
     return Vector2<double>(r.Column("medusa/pd_x").back(), r.Column("medusa/pd_y").back());
   };
   const SimulationResult nominal = Simulate(S1At(20.0, 0.0, 30.0));
-  const Vector2<double> p0(nominal.Column("medusa/pd_x").back(), nominal.Column("medusa/pd_y").back());
+  const Vector2<double> p0(nominal.Column("medusa/pd_x").back(),
+                           nominal.Column("medusa/pd_y").back());
   // 10 s at +0.1 m/s along a straight: the target is 1 m further on, for both inner loops.
   for (double inner : {0.0, 100.0}) {
     INFO("inner_rate " << inner);

@@ -43,7 +43,8 @@ bool AllFinite(const SimulationResult& r) {
 }
 
 // RMS of |Vc_hat - Vc| of a relative-position follower from t = from on.
-double CurrentEstimateRms(const Scenario& s, const SimulationResult& r, const std::string& vehicle, double from) {
+double CurrentEstimateRms(const Scenario& s, const SimulationResult& r, const std::string& vehicle,
+                          double from) {
   const auto& x = r.Column(vehicle + "/vc_hat_x");
   const auto& y = r.Column(vehicle + "/vc_hat_y");
   double sum = 0.0;
@@ -65,7 +66,8 @@ Scenario Stressed(Scenario s, double burst_start) {
 }
 
 // The largest |e| of `vehicle` with t in [from, to], and when.
-std::pair<double, double> PeakError(const SimulationResult& r, const std::string& vehicle, double from, double to) {
+std::pair<double, double> PeakError(const SimulationResult& r, const std::string& vehicle,
+                                    double from, double to) {
   const auto& e = r.Column(vehicle + "/e");
   std::pair<double, double> peak{0.0, 0.0};
   for (std::size_t k = 0; k < r.time.size(); ++k) {
@@ -74,10 +76,13 @@ std::pair<double, double> PeakError(const SimulationResult& r, const std::string
   return peak;
 }
 
-TEST_CASE("SeaTrial: S4 as flown: within 1 m on the first straight, and the GCV deviates before the turn (Sec. 7.4)",
-          "[sim][realism]") {
-  // Sec. 7.4: "the strategy proposed in Section 5.1.2 to avoid discontinuities in the generated path had
-  // not yet been implemented, a deviation is visible in the trajectory of the GCV, before the turn".
+TEST_CASE(
+    "SeaTrial: S4 as flown: within 1 m on the first straight, and the GCV deviates before the turn "
+    "(Sec. 7.4)",
+    "[sim][realism]") {
+  // Sec. 7.4: "the strategy proposed in Section 5.1.2 to avoid discontinuities in the generated
+  // path had not yet been implemented, a deviation is visible in the trajectory of the GCV, before
+  // the turn".
   const Scenario s = MakeBuiltinScenario("S4");
   REQUIRE_FALSE(s.vehicles[1].follower.avoid_discontinuities);
   REQUIRE_FALSE(s.realism.filters.relay_current);
@@ -93,13 +98,15 @@ TEST_CASE("SeaTrial: S4 as flown: within 1 m on the first straight, and the GCV 
   }
   const auto [peak, when] = PeakError(r, "GCV", turn - 5.0, gcv_at_turn);
   INFO("GCV peak " << peak << " m at " << when << " s");
-  REQUIRE(peak > 3.0);                   // the jump of the generated target: a visible deviation ...
-  REQUIRE(when < gcv_at_turn - 30.0);    // ... while the GCV is still on the straight, before the turn
+  REQUIRE(peak > 3.0);  // the jump of the generated target: a visible deviation ...
+  REQUIRE(when <
+          gcv_at_turn - 30.0);  // ... while the GCV is still on the straight, before the turn
   // The LSV, 2 m behind the leader, is only 2 m from the turn: its jump is small.
   REQUIRE(PeakError(r, "LSV", 120.0, 1e300).first < 1.0);
 }
 
-TEST_CASE("SeaTrial: S4-improved keeps the followers within 1 m on the straights", "[sim][realism]") {
+TEST_CASE("SeaTrial: S4-improved keeps the followers within 1 m on the straights",
+          "[sim][realism]") {
   const Scenario s = MakeBuiltinScenario("S4-improved");
   REQUIRE(s.vehicles[1].follower.avoid_discontinuities);
   REQUIRE(s.realism.filters.relay_current);
@@ -157,7 +164,8 @@ TEST_CASE("SeaTrial: the GCV's current estimate is better with its DVL than with
 // it runs on the unsaturated plant: with the thrusters' limits the leader weaves more (its
 // heading loop saturates, see "S4-improved keeps ..."), and the followers' recovery with it (the
 // test "with the thrusters' limits the stress case ..." below).
-std::string StressFailures(const char* follower, bool relay_current = true, bool thrusters = false) {
+std::string StressFailures(const char* follower, bool relay_current = true,
+                           bool thrusters = false) {
   std::string failures;
   const double burst = 150.0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
@@ -170,16 +178,23 @@ std::string StressFailures(const char* follower, bool relay_current = true, bool
     const double peak = MaxErrorOnStraights(s, r, follower, 120.0);
     const double after = MaxErrorOnStraights(s, r, follower, burst + 60.0 + 2.0 * cycle, 249.0);
     const TrialSummary& k = r.vehicles[static_cast<std::size_t>(FindVehicle(s, follower))].trial;
-    if (r.diverged || !AllFinite(r) || k.invalid_commands != 0) failures += "seed " + std::to_string(seed) + ": NaN or divergence\n";
-    if (peak >= 2.0) failures += "seed " + std::to_string(seed) + ": peak " + std::to_string(peak) + " m\n";
-    if (after >= 1.0) failures += "seed " + std::to_string(seed) + ": " + std::to_string(after) + " m two cycles after\n";
-    if (k.messages_lost == 0) failures += "seed " + std::to_string(seed) + ": no message lost (the stress did not act)\n";
+    if (r.diverged || !AllFinite(r) || k.invalid_commands != 0)
+      failures += "seed " + std::to_string(seed) + ": NaN or divergence\n";
+    if (peak >= 2.0)
+      failures += "seed " + std::to_string(seed) + ": peak " + std::to_string(peak) + " m\n";
+    if (after >= 1.0)
+      failures +=
+          "seed " + std::to_string(seed) + ": " + std::to_string(after) + " m two cycles after\n";
+    if (k.messages_lost == 0)
+      failures += "seed " + std::to_string(seed) + ": no message lost (the stress did not act)\n";
   }
   return failures;
 }
 
-TEST_CASE("SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the GCV holds 2 m and recovers in two cycles",
-          "[sim][realism]") {
+TEST_CASE(
+    "SeaTrial: under 20% loss, 5% USBL outliers and a 60 s dropout the GCV holds 2 m and recovers "
+    "in two cycles",
+    "[sim][realism]") {
   const std::string failures = StressFailures("GCV");
   INFO(failures);
   REQUIRE(failures.empty());
@@ -204,8 +219,10 @@ TEST_CASE("SeaTrial: under the same stress the relayed LSV holds 2 m and recover
 // The same stress on the thrusters' limits: bounded under 2 m on ten seeds (peak 1.23 m), but
 // back within 1 m two cycles after the dropout on 8 of 10 (seeds 5 and 9: 1.01 and 1.13 m):
 // the leader, saturating, weaves more.
-TEST_CASE("SeaTrial: with the thrusters' limits the stress case stays within 2 m, 8 of 10 seeds recover in two cycles",
-          "[sim][realism]") {
+TEST_CASE(
+    "SeaTrial: with the thrusters' limits the stress case stays within 2 m, 8 of 10 seeds recover "
+    "in two cycles",
+    "[sim][realism]") {
   const std::string failures = StressFailures("LSV", true, /*thrusters=*/true);
   INFO(failures);
   // Every failure is a late recovery (no peak over 2 m, no NaN, no run where the stress did not
@@ -230,8 +247,10 @@ TEST_CASE("SeaTrial: without the relayed current the LSV misses the recovery und
   REQUIRE_FALSE(failures.empty());
 }
 
-TEST_CASE("SeaTrial: with the thesis's messages the GCV's current estimate beats the LSV's, the relayed current improves the LSV's",
-          "[sim][realism]") {
+TEST_CASE(
+    "SeaTrial: with the thesis's messages the GCV's current estimate beats the LSV's, the relayed "
+    "current improves the LSV's",
+    "[sim][realism]") {
   // Sec. 7.4: the GCV has the DVL, the LSV only the relayed fixes. The setting of the DVL test
   // above (EKF broadcasts, 0.1 m/s current), averaged over three seeds.
   double gcv = 0.0;
@@ -252,14 +271,16 @@ TEST_CASE("SeaTrial: with the thesis's messages the GCV's current estimate beats
     // The relay's own estimate does not depend on what it forwards.
     REQUIRE(thesis.Column("GCV/vc_hat_x") == relayed.Column("GCV/vc_hat_x"));
   }
-  INFO("RMS |Vc_hat - Vc|: GCV " << gcv / 3 << " m/s, LSV " << lsv_thesis / 3 << " m/s (thesis messages), "
-                                 << lsv_relayed / 3 << " m/s (relayed current)");
+  INFO("RMS |Vc_hat - Vc|: GCV " << gcv / 3 << " m/s, LSV " << lsv_thesis / 3
+                                 << " m/s (thesis messages), " << lsv_relayed / 3
+                                 << " m/s (relayed current)");
   REQUIRE(gcv < 0.9 * lsv_thesis);
   REQUIRE(lsv_relayed < 0.75 * lsv_thesis);
 }
 
-TEST_CASE("SeaTrial: the relayed current lets the LSV follow a current step that its gate would reject",
-          "[sim][realism]") {
+TEST_CASE(
+    "SeaTrial: the relayed current lets the LSV follow a current step that its gate would reject",
+    "[sim][realism]") {
   // A 0.2 m/s step of the current at 130 s: the GCV's DVL sees it at once; the LSV learns it
   // from the relay's estimate (not gated: the step is real), or slowly from its sparse fixes.
   Scenario s = MakeBuiltinScenario("S4-improved");
@@ -271,13 +292,15 @@ TEST_CASE("SeaTrial: the relayed current lets the LSV follow a current step that
     REQUIRE(AllFinite(r));
     std::size_t k = 0;  // the first sample 60 s after the step
     while (k + 1 < r.time.size() && r.time[k] < 190.0) ++k;
-    INFO("relay_current " << relay_current << ": LSV Vc_hat_x " << r.Column("LSV/vc_hat_x")[k] << " m/s at 190 s");
+    INFO("relay_current " << relay_current << ": LSV Vc_hat_x " << r.Column("LSV/vc_hat_x")[k]
+                          << " m/s at 190 s");
     if (relay_current) REQUIRE(std::abs(r.Column("LSV/vc_hat_x")[k] - 0.2) < 0.03);
     return MaxErrorOnStraights(s, r, "LSV", 130.0, 249.0);
   };
   const double with_relay = peak(true);
   const double without = peak(false);
-  INFO("LSV peak |e| after the step: " << with_relay << " m with the relayed current, " << without << " m without");
+  INFO("LSV peak |e| after the step: " << with_relay << " m with the relayed current, " << without
+                                       << " m without");
   REQUIRE(with_relay < 2.0);
   REQUIRE(with_relay < 0.6 * without);
 }
@@ -288,8 +311,10 @@ TEST_CASE("SeaTrial: the relayed current lets the LSV follow a current step that
 // way (10 deg: mean peak about 1.4 m with it, 1.2 m without, on these five seeds). [!shouldfail]
 // keeps the requirement visible: it starts to "fail" the day a bias state for the difference
 // lands, and must then lose the tag.
-TEST_CASE("SeaTrial: an LSV-only compass bias does not make the relayed current worse than none (known to fail)",
-          "[sim][realism][!shouldfail]") {
+TEST_CASE(
+    "SeaTrial: an LSV-only compass bias does not make the relayed current worse than none (known "
+    "to fail)",
+    "[sim][realism][!shouldfail]") {
   double with_relay = 0.0;
   double without = 0.0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
@@ -303,16 +328,19 @@ TEST_CASE("SeaTrial: an LSV-only compass bias does not make the relayed current 
     s.realism.filters.relay_current = false;
     without += MaxErrorOnStraights(s, Simulate(s), "LSV", 120.0);
   }
-  INFO("LSV mean peak |e|: " << with_relay / 5 << " m with the relayed current, " << without / 5 << " m without");
+  INFO("LSV mean peak |e|: " << with_relay / 5 << " m with the relayed current, " << without / 5
+                             << " m without");
   REQUIRE(with_relay <= without);
 }
 
-TEST_CASE("SeaTrial: only a relative-position relay forwards a current, and the flow lists it", "[sim][realism]") {
+TEST_CASE("SeaTrial: only a relative-position relay forwards a current, and the flow lists it",
+          "[sim][realism]") {
   Scenario s = MakeBuiltinScenario("S4-improved");
   s.duration = 120.0;
   const SimulationResult relayed = Simulate(s);
   bool listed = false;
-  for (const std::string& link : relayed.information_flow) listed = listed || link.find("relay_current") != std::string::npos;
+  for (const std::string& link : relayed.information_flow)
+    listed = listed || link.find("relay_current") != std::string::npos;
   REQUIRE(listed);
   // The LSV relayed by the leader itself: the leader has no current estimate to forward, so the
   // run is the same with and without relay_current.
@@ -322,10 +350,12 @@ TEST_CASE("SeaTrial: only a relative-position relay forwards a current, and the 
   const SimulationResult by_leader_off = Simulate(s);
   REQUIRE(by_leader.Column("LSV/vc_hat_x") == by_leader_off.Column("LSV/vc_hat_x"));
   REQUIRE(by_leader.Column("LSV/e") == by_leader_off.Column("LSV/e"));
-  for (const std::string& link : by_leader.information_flow) REQUIRE(link.find("relay_current") == std::string::npos);
+  for (const std::string& link : by_leader.information_flow)
+    REQUIRE(link.find("relay_current") == std::string::npos);
 }
 
-TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another seed does not", "[sim][realism]") {
+TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another seed does not",
+          "[sim][realism]") {
   Scenario s = Stressed(MakeBuiltinScenario("S4-morph"), 200.0);
   s.duration = 120.0;
   const std::string a = io::FormatTimeseriesCsv(Simulate(s));
@@ -335,8 +365,9 @@ TEST_CASE("SeaTrial: the same seed gives a bit-for-bit identical CSV, another se
   REQUIRE(io::FormatTimeseriesCsv(Simulate(s)) != a);
 }
 
-TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entry and exit (Fig. 7.6)",
-          "[sim][realism]") {
+TEST_CASE(
+    "SeaTrial: S5 without discontinuity avoidance peaks at the turn's entry and exit (Fig. 7.6)",
+    "[sim][realism]") {
   Scenario s = MakeBuiltinScenario("S5");
   REQUIRE_FALSE(s.vehicles[1].follower.avoid_discontinuities);
   const SimulationResult off = Simulate(s);
@@ -351,7 +382,8 @@ TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entr
     return worst;
   };
   for (const auto& [from, to] : {std::pair<double, double>{230.0, 330.0}, {440.0, 540.0}}) {
-    INFO("window " << from << "-" << to << " s: off " << peak(off, from, to) << " m, on " << peak(on, from, to) << " m");
+    INFO("window " << from << "-" << to << " s: off " << peak(off, from, to) << " m, on "
+                   << peak(on, from, to) << " m");
     REQUIRE(peak(off, from, to) > 3.0);
     REQUIRE(peak(off, from, to) > 4.0 * peak(on, from, to));
   }
@@ -365,8 +397,10 @@ TEST_CASE("SeaTrial: S5 without discontinuity avoidance peaks at the turn's entr
   }
 }
 
-TEST_CASE("SeaTrial: S6 as flown deviates at every turn entry and exit (Sec. 7.6)", "[sim][realism]") {
-  // "we can observe deviations when entering and exiting turns, as happened in the previous missions".
+TEST_CASE("SeaTrial: S6 as flown deviates at every turn entry and exit (Sec. 7.6)",
+          "[sim][realism]") {
+  // "we can observe deviations when entering and exiting turns, as happened in the previous
+  // missions".
   const Scenario s = MakeBuiltinScenario("S6");
   const SimulationResult r = Simulate(s);
   const auto& segment = r.Column("SSV/segment");
@@ -376,7 +410,8 @@ TEST_CASE("SeaTrial: S6 as flown deviates at every turn entry and exit (Sec. 7.6
     ++changes;
     for (const char* v : {"GCV", "LSV"}) {
       double worst = 0.0;
-      for (std::size_t j = k; j < r.time.size() && r.time[j] < r.time[k] + 60.0; ++j) worst = std::max(worst, r.Column(std::string(v) + "/e")[j]);
+      for (std::size_t j = k; j < r.time.size() && r.time[j] < r.time[k] + 60.0; ++j)
+        worst = std::max(worst, r.Column(std::string(v) + "/e")[j]);
       INFO(v << " after the change at " << r.time[k] << " s: " << worst << " m");
       REQUIRE(worst > 2.0);
     }
@@ -386,8 +421,8 @@ TEST_CASE("SeaTrial: S6 as flown deviates at every turn entry and exit (Sec. 7.6
 
 TEST_CASE("SeaTrial: S6 and the five-vehicle variants run, the lower segment within a few metres",
           "[sim][realism]") {
-  for (const char* key : {"S4-morph", "S5-morph", "S6", "S6-morph", "S4-morph-improved", "S5-improved", "S6-improved",
-                          "S6-morph-improved"}) {
+  for (const char* key : {"S4-morph", "S5-morph", "S6", "S6-morph", "S4-morph-improved",
+                          "S5-improved", "S6-improved", "S6-morph-improved"}) {
     INFO(key);
     const Scenario s = MakeBuiltinScenario(key);
     const SimulationResult r = Simulate(s);
@@ -396,13 +431,16 @@ TEST_CASE("SeaTrial: S6 and the five-vehicle variants run, the lower segment wit
     for (const VehicleConfig& v : s.vehicles) {
       INFO(v.name);
       // S5's SeaCat runs without discontinuity avoidance: its peaks are the next test's subject.
-      const double bound = v.role == VehicleRole::kRanges ? 4.0 : v.follower.avoid_discontinuities ? 2.0 : 10.0;
+      const double bound = v.role == VehicleRole::kRanges     ? 4.0
+                           : v.follower.avoid_discontinuities ? 2.0
+                                                              : 10.0;
       REQUIRE(MaxErrorOnStraights(s, r, v.name, 150.0) < bound);
     }
   }
 }
 
-TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors", "[sim][realism][io]") {
+TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors",
+          "[sim][realism][io]") {
   Scenario s = Stressed(MakeBuiltinScenario("S4"), 100.0);
   s.realism.seed = 77;
   s.realism.filters.q_current = 0.003;
@@ -420,7 +458,8 @@ TEST_CASE("SeaTrial: the scenario file round-trips the realism and the sensors",
   REQUIRE(io::FormatTimeseriesCsv(Simulate(back)) == io::FormatTimeseriesCsv(Simulate(s)));
 }
 
-TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is allowed", "[sim][realism][errors]") {
+TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is allowed",
+          "[sim][realism][errors]") {
   auto expect = [](const Scenario& s, const std::string& needle) {
     INFO(needle);
     REQUIRE_THROWS_WITH(ValidateScenario(s), Catch::Contains(needle));
@@ -454,19 +493,22 @@ TEST_CASE("SeaTrial: bad realism settings name the field, the value and what is 
   // YAML: unknown keys and bad types are reported with the file's path.
   const std::string text = io::EmitScenarioYaml(base);
   const std::string bad = text + "\n";
-  REQUIRE_THROWS_WITH(io::ParseScenarioYaml(text.substr(0, text.find("realism:")) + "realism: {enabled: true, sed: 3}\n" +
+  REQUIRE_THROWS_WITH(io::ParseScenarioYaml(text.substr(0, text.find("realism:")) +
+                                                "realism: {enabled: true, sed: 3}\n" +
                                                 text.substr(text.find("vehicles:")),
                                             "bad.yaml"),
                       Catch::Contains("realism.sed"));
-  REQUIRE_THROWS_WITH(io::ParseScenarioYaml(text.substr(0, text.find("realism:")) + "realism: {enabled: true, seed: -4}\n" +
+  REQUIRE_THROWS_WITH(io::ParseScenarioYaml(text.substr(0, text.find("realism:")) +
+                                                "realism: {enabled: true, seed: -4}\n" +
                                                 text.substr(text.find("vehicles:")),
                                             "bad.yaml"),
                       Catch::Contains("realism.seed = -4"));
   (void)bad;
 }
 
-TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the step allocates nothing",
-          "[sim][realism][alloc]") {
+TEST_CASE(
+    "TrialVehicle: bad measurements never reach a command as NaN, and the step allocates nothing",
+    "[sim][realism][alloc]") {
   const Scenario s = MakeBuiltinScenario("S4-morph");
   const TrialMission mission(s.mission, s.realism.faults);
   for (const VehicleConfig& v : s.vehicles) {
@@ -526,8 +568,9 @@ TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the 
     indefinite_current_cov.current_covariance << 1e-4, 0.0, 0.0, -1e-4;
     AcousticMessage good_current = inf_current_cov;  // and one that is fused, under the counter
     good_current.current_covariance = Matrix2<double>::Identity() * 1e-4;
-    for (const AcousticMessage& m : {nan_fix, inf_fix, future, past, nan_broadcast, triangle, nan_ranges, nan_current,
-                                     inf_current_cov, indefinite_current_cov, good_current}) {
+    for (const AcousticMessage& m :
+         {nan_fix, inf_fix, future, past, nan_broadcast, triangle, nan_ranges, nan_current,
+          inf_current_cov, indefinite_current_cov, good_current}) {
       inbox.Push(m);
     }
     const FilterCounters relative_before = loop.counters().relative;
@@ -542,8 +585,9 @@ TEST_CASE("TrialVehicle: bad measurements never reach a command as NaN, and the 
       testing::AllocationCounter counter;
       for (int k = 1; k <= 50; ++k) {
         out = loop.Step(0.2 * k, own, inbox);
-        finite = finite && out.tau.allFinite() && std::isfinite(out.u_d) && std::isfinite(out.psi_d) &&
-                 std::isfinite(out.r_d) && out.e.allFinite() && out.estimate.allFinite();
+        finite = finite && out.tau.allFinite() && std::isfinite(out.u_d) &&
+                 std::isfinite(out.psi_d) && std::isfinite(out.r_d) && out.e.allFinite() &&
+                 out.estimate.allFinite();
         own.psi = k % 2 ? 0.1 + 2.0 * math::kPi : std::nan("");
       }
       allocations = counter.count();
@@ -600,7 +644,8 @@ TEST_CASE("SeaTrial: a leader that stops and restarts, and a sudden current chan
     if (r.time[k] <= 130.0) k0 = k;
     if (r.time[k] <= 160.0) k1 = k;
   }
-  REQUIRE(std::hypot(x[k1] - x[k0], y[k1] - y[k0]) < 2.0);  // it moved under 2 m in 30 s of the stop
+  REQUIRE(std::hypot(x[k1] - x[k0], y[k1] - y[k0]) <
+          2.0);  // it moved under 2 m in 30 s of the stop
   REQUIRE(u[k1] < 0.1);
   // The mission is 60 s longer; after the restart the followers are back within 1 m.
   REQUIRE(MaxErrorOnStraights(s, r, "GCV", 220.0, 249.0 + 60.0) < 1.0);
@@ -614,7 +659,8 @@ TEST_CASE("SeaTrial: a leader that stops and restarts, and a sudden current chan
   REQUIRE(back.realism.faults.current_step(1) == 0.05);
   Scenario bad = s;
   bad.realism.faults.leader_stop_duration = -1.0;
-  REQUIRE_THROWS_WITH(ValidateScenario(bad), Catch::Contains("realism.faults.leader_stop_duration = -1"));
+  REQUIRE_THROWS_WITH(ValidateScenario(bad),
+                      Catch::Contains("realism.faults.leader_stop_duration = -1"));
 }
 
 }  // namespace
@@ -645,15 +691,20 @@ double SteadyMean(const SimulationResult& r, const std::string& column, bool abs
 // the believed error is about 0.15 m on both axes. An RPM map that reads 30% fast
 // (sensors.rpm_scale, u_rpm = 1.3 x the thrust's steady surge) gives the GCV a consistent error
 // of about 0.9 m along xB, more than twice its |e_y| (docs/realism.md, "The trial findings").
-TEST_CASE("SeaTrial: S6 with an RPM map 30% fast: the GCV's error lies along xB (Sec. 7.6)", "[sim][realism]") {
+TEST_CASE("SeaTrial: S6 with an RPM map 30% fast: the GCV's error lies along xB (Sec. 7.6)",
+          "[sim][realism]") {
   Scenario s = MakeBuiltinScenario("S6");
   const SimulationResult exact = Simulate(s);
-  for (const char* v : {"GCV", "LSV"}) s.vehicles[static_cast<std::size_t>(FindVehicle(s, v))].sensors.rpm_scale = 1.3;
+  for (const char* v : {"GCV", "LSV"})
+    s.vehicles[static_cast<std::size_t>(FindVehicle(s, v))].sensors.rpm_scale = 1.3;
   const SimulationResult fast = Simulate(s);
-  const double ex_exact = SteadyMean(exact, "GCV/e_hat_x", false), ey_exact = SteadyMean(exact, "GCV/e_hat_y", true);
-  const double ex_fast = SteadyMean(fast, "GCV/e_hat_x", false), ey_fast = SteadyMean(fast, "GCV/e_hat_y", true);
-  INFO("GCV believed error away from the turns: exact map e_x " << ex_exact << " |e_y| " << ey_exact
-                                                                << " m; 30% fast e_x " << ex_fast << " |e_y| " << ey_fast << " m");
+  const double ex_exact = SteadyMean(exact, "GCV/e_hat_x", false),
+               ey_exact = SteadyMean(exact, "GCV/e_hat_y", true);
+  const double ex_fast = SteadyMean(fast, "GCV/e_hat_x", false),
+               ey_fast = SteadyMean(fast, "GCV/e_hat_y", true);
+  INFO("GCV believed error away from the turns: exact map e_x "
+       << ex_exact << " |e_y| " << ey_exact << " m; 30% fast e_x " << ex_fast << " |e_y| "
+       << ey_fast << " m");
   REQUIRE(std::abs(ex_exact) < 0.2);
   REQUIRE(ex_fast > 0.6);
   REQUIRE(ex_fast > 2.0 * ey_fast);
@@ -672,19 +723,24 @@ namespace {
 // Two findings of Ch. 7 that S4 and S6 as flown do not reproduce (docs/realism.md, "The trial
 // findings"). [!shouldfail] keeps each visible: it starts to "fail" the day the finding comes out,
 // and must then lose the tag.
-TEST_CASE("SeaTrial: S4 as flown: the GCV's current estimate is significantly better than the LSV's (Sec. 7.4, not reproduced)",
-          "[sim][realism][!shouldfail]") {
+TEST_CASE(
+    "SeaTrial: S4 as flown: the GCV's current estimate is significantly better than the LSV's "
+    "(Sec. 7.4, not reproduced)",
+    "[sim][realism][!shouldfail]") {
   // "the GCV ... has a significantly better estimate of the current": shoal gives 0.0058 m/s
   // (GCV) against 0.0048 (LSV), RMS |Vc_hat - Vc| after 100 s, seed 1.
   const Scenario s = MakeBuiltinScenario("S4");
   const SimulationResult r = Simulate(s);
-  const double gcv = CurrentEstimateRms(s, r, "GCV", 100.0), lsv = CurrentEstimateRms(s, r, "LSV", 100.0);
+  const double gcv = CurrentEstimateRms(s, r, "GCV", 100.0),
+               lsv = CurrentEstimateRms(s, r, "LSV", 100.0);
   INFO("GCV " << gcv << " m/s, LSV " << lsv << " m/s");
   REQUIRE(gcv < 0.8 * lsv);
 }
 
-TEST_CASE("SeaTrial: S6 as flown: the believed error is about 1 m along xB and near zero along yB (Sec. 7.6, not reproduced)",
-          "[sim][realism][!shouldfail]") {
+TEST_CASE(
+    "SeaTrial: S6 as flown: the believed error is about 1 m along xB and near zero along yB (Sec. "
+    "7.6, not reproduced)",
+    "[sim][realism][!shouldfail]") {
   // With the exact RPM map the GCV's believed error away from the turns is about 0.02 m along xB
   // and 0.15 m across; a map 30% fast gives 0.9 m along (the test above).
   const SimulationResult r = Simulate(MakeBuiltinScenario("S6"));

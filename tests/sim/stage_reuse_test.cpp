@@ -16,8 +16,9 @@ namespace {
 
 double Draw(int lo, int hi, double scale) { return *rc::gen::inRange(lo, hi) * scale; }
 
-TEST_CASE("The outer law and the state derivative with a given rotation are bit for bit the plain ones",
-          "[sim][speed]") {
+TEST_CASE(
+    "The outer law and the state derivative with a given rotation are bit for bit the plain ones",
+    "[sim][speed]") {
   const OuterLoopController<double> outer(OuterLoopGains<double>{});
   const MedusaParameters<double> model;
   rc::prop("random states", [&] {
@@ -39,7 +40,8 @@ TEST_CASE("The outer law and the state derivative with a given rotation are bit 
     x << p, psi, Draw(-1000, 1000, 1e-3), Draw(-1000, 1000, 1e-3), Draw(-1000, 1000, 1e-3);
     const Vector2<double> tau(Draw(-1000, 1000, 1e-2), Draw(-1000, 1000, 1e-3));
     const Vector2<double> current(Draw(-100, 100, 1e-3), Draw(-100, 100, 1e-3));
-    RC_ASSERT(CalcStateDerivative(model, x, tau, current) == CalcStateDerivative(model, x, tau, current, R));
+    RC_ASSERT(CalcStateDerivative(model, x, tau, current) ==
+              CalcStateDerivative(model, x, tau, current, R));
   });
 }
 
@@ -47,11 +49,13 @@ TEST_CASE("An RK4 step from a given k1 is bit for bit the plain step", "[sim][sp
   const MedusaParameters<double> model;
   const Vector2<double> tau(20.0, -1.5);
   const Vector2<double> current(0.1, -0.05);
-  const auto f = [&](double, const VehicleState<double>& x) { return CalcStateDerivative(model, x, tau, current); };
+  const auto f = [&](double, const VehicleState<double>& x) {
+    return CalcStateDerivative(model, x, tau, current);
+  };
   rc::prop("random states and steps", [&] {
     VehicleState<double> x;
-    x << Draw(-1000, 1000, 1e-1), Draw(-1000, 1000, 1e-1), Draw(-400000, 400000, 1e-5), Draw(-1000, 1000, 1e-3),
-        Draw(-1000, 1000, 1e-3), Draw(-1000, 1000, 1e-3);
+    x << Draw(-1000, 1000, 1e-1), Draw(-1000, 1000, 1e-1), Draw(-400000, 400000, 1e-5),
+        Draw(-1000, 1000, 1e-3), Draw(-1000, 1000, 1e-3), Draw(-1000, 1000, 1e-3);
     const double t = Draw(0, 100000, 1e-2);
     const double h = Draw(1, 1000, 1e-4);
     RC_ASSERT(Rk4Step(f, t, x, h) == Rk4StepFrom(f, t, x, f(t, x), h));

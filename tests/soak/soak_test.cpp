@@ -17,9 +17,11 @@
 namespace shoal::soak {
 namespace {
 
-const LevelResult& Find(const SoakReport& r, const std::string& formation, FaultKind kind, double level) {
+const LevelResult& Find(const SoakReport& r, const std::string& formation, FaultKind kind,
+                        double level) {
   for (const LevelResult& l : r.levels) {
-    if (l.formation == formation && l.fault.kind == kind && std::abs(l.fault.level - level) < 1e-12) return l;
+    if (l.formation == formation && l.fault.kind == kind && std::abs(l.fault.level - level) < 1e-12)
+      return l;
   }
   FAIL("no level " << formation << " " << ToString(kind) << " " << level);
   throw std::logic_error("unreachable");
@@ -31,9 +33,11 @@ SoakOptions Short() {
   return o;
 }
 
-TEST_CASE("Soak: the short soak on S4 meets the 2 m bound under 20% loss and 5% outliers, and recovers after a "
-          "60 s dropout, never a NaN or a divergence",
-          "[soak]") {
+TEST_CASE(
+    "Soak: the short soak on S4 meets the 2 m bound under 20% loss and 5% outliers, and recovers "
+    "after a "
+    "60 s dropout, never a NaN or a divergence",
+    "[soak]") {
   const SoakReport r = RunSoak(Short());
   REQUIRE(r.levels.size() == 1 + ShortSoakOptions().faults.size());
   for (const LevelResult& l : r.levels) {
@@ -46,8 +50,10 @@ TEST_CASE("Soak: the short soak on S4 meets the 2 m bound under 20% loss and 5% 
     }
   }
   const double cycle = MakeSoakFormation("S4").scenario.realism.acoustic.cycle;
-  for (const auto& [kind, level] : {std::pair{FaultKind::kLoss, 0.2}, {FaultKind::kOutliers, 0.05},
-                                    {FaultKind::kCombined, 60.0}, {FaultKind::kBaseline, 0.0}}) {
+  for (const auto& [kind, level] : {std::pair{FaultKind::kLoss, 0.2},
+                                    {FaultKind::kOutliers, 0.05},
+                                    {FaultKind::kCombined, 60.0},
+                                    {FaultKind::kBaseline, 0.0}}) {
     const LevelResult& l = Find(r, "S4", kind, level);
     INFO(ToString(kind) << " " << level << ": peak " << l.peak_e << " m");
     REQUIRE(l.peak_e < 2.0);
@@ -80,8 +86,10 @@ TEST_CASE("Soak: the short soak on S4 meets the 2 m bound under 20% loss and 5% 
   REQUIRE(r.acceptance.passed);
 }
 
-TEST_CASE("Soak: negative controls: total loss, a dropout to the end and a tight threshold make the checks fail",
-          "[soak]") {
+TEST_CASE(
+    "Soak: negative controls: total loss, a dropout to the end and a tight threshold make the "
+    "checks fail",
+    "[soak]") {
   SoakOptions o = Short();
   o.faults = {{FaultKind::kLoss, 1.0}, {FaultKind::kDropout, 1000.0}};
   o.acceptance.max_loss = 1.0;
@@ -111,12 +119,15 @@ TEST_CASE("Soak: negative controls: total loss, a dropout to the end and a tight
   REQUIRE_FALSE(t.acceptance.passed);
 }
 
-TEST_CASE("Soak: the same base seed gives an identical soak.json whatever the thread count, another seed does not",
-          "[soak]") {
+TEST_CASE(
+    "Soak: the same base seed gives an identical soak.json whatever the thread count, another seed "
+    "does not",
+    "[soak]") {
   SoakOptions o = Short();
   o.formations = {"S4", "S3"};
   o.duration = 160.0;
-  o.faults = {{FaultKind::kLoss, 0.3}, {FaultKind::kCombined, 20.0}, {FaultKind::kCompassBias, 5.0}};
+  o.faults = {
+      {FaultKind::kLoss, 0.3}, {FaultKind::kCombined, 20.0}, {FaultKind::kCompassBias, 5.0}};
   o.threads = 1;
   const std::string one = FormatSoakJson(RunSoak(o));
   o.threads = 3;
@@ -132,7 +143,8 @@ TEST_CASE("Soak: the same base seed gives an identical soak.json whatever the th
   REQUIRE(z.levels[2].rms_e == z.levels[0].rms_e);
 }
 
-TEST_CASE("Soak: the outputs are written atomically: soak.json, soak.md with the table, soak.svg", "[soak][io]") {
+TEST_CASE("Soak: the outputs are written atomically: soak.json, soak.md with the table, soak.svg",
+          "[soak][io]") {
   SoakOptions o = Short();
   o.faults = {{FaultKind::kLoss, 0.2}, {FaultKind::kDropout, 60.0}};
   const SoakReport r = RunSoak(o);
@@ -147,7 +159,8 @@ TEST_CASE("Soak: the outputs are written atomically: soak.json, soak.md with the
   // JSON has no NaN: a non-finite number would be null.
   REQUIRE(testing::ReadText(files[0]).find(": NaN") == std::string::npos);
   for (const auto& entry : std::filesystem::directory_iterator(dir / "soak")) {
-    REQUIRE(entry.path().filename().string().rfind(".soak", 0) == std::string::npos);  // no temporaries left
+    REQUIRE(entry.path().filename().string().rfind(".soak", 0) ==
+            std::string::npos);  // no temporaries left
   }
 }
 
@@ -178,7 +191,8 @@ TEST_CASE("Soak: bad options name the option, the value and what is allowed", "[
   o = Short();
   o.threshold_floor = 0.0;
   expect(o, "--threshold-floor = 0: must be > 0 m");
-  REQUIRE_THROWS_WITH(ParseFaultKind("drop", "--fault"), Catch::Contains("--fault = drop: unknown fault kind"));
+  REQUIRE_THROWS_WITH(ParseFaultKind("drop", "--fault"),
+                      Catch::Contains("--fault = drop: unknown fault kind"));
   REQUIRE_THROWS_AS(MakeSoakFormation("S1"), ParameterError);
 }
 
@@ -190,13 +204,15 @@ struct CliRun {
 CliRun Shoal(const std::string& args, const testing::TempDir& scratch) {
   const std::string out = scratch / "stdout.txt";
   const std::string err = scratch / "stderr.txt";
-  const std::string command = std::string("'") + SHOAL_CLI + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string command =
+      std::string("'") + SHOAL_CLI + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(command.c_str());
   REQUIRE(WIFEXITED(status));
   return {WEXITSTATUS(status), testing::ReadText(out), testing::ReadText(err)};
 }
 
-TEST_CASE("SoakCli: shoal soak --short writes the table, bad options exit 2 naming the option", "[soak][cli]") {
+TEST_CASE("SoakCli: shoal soak --short writes the table, bad options exit 2 naming the option",
+          "[soak][cli]") {
   const testing::TempDir dir;
   const std::string out = dir / "soak";
   // Exit 0 or 1 with the acceptance's verdict (the combined case's recovery, docs/soak.md); the
@@ -209,20 +225,23 @@ TEST_CASE("SoakCli: shoal soak --short writes the table, bad options exit 2 nami
   REQUIRE(std::filesystem::exists(out + "/soak.json"));
   REQUIRE(std::filesystem::exists(out + "/soak.svg"));
   // A soak whose acceptance holds exits 0.
-  const CliRun ok = Shoal("soak --short --fault loss=0.1,0.2 --fault dropout=60 --out '" + out + "'", dir);
+  const CliRun ok =
+      Shoal("soak --short --fault loss=0.1,0.2 --fault dropout=60 --out '" + out + "'", dir);
   INFO(ok.out << ok.err);
   REQUIRE(ok.code == 0);
   // A threshold below the noise: the dropout never recovers, the acceptance fails, exit 1.
   const CliRun tight =
-      Shoal("soak --short --fault dropout=60 --threshold-floor 0.05 --threshold-factor 0 --out '" + out + "'", dir);
+      Shoal("soak --short --fault dropout=60 --threshold-floor 0.05 --threshold-factor 0 --out '" +
+                out + "'",
+            dir);
   INFO(tight.out << tight.err);
   REQUIRE(tight.code == 1);
   REQUIRE_THAT(tight.out, Catch::Contains("FAIL: S4 dropout 60 s: recovered never"));
-  for (const auto& [args, needle] :
-       std::vector<std::pair<std::string, std::string>>{
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
            {"soak --short --seeds 0", "--seeds = 0: must be in [1, 1000]"},
            {"soak --short --fault loss=2", "--fault = loss=2: a probability in [0, 1]"},
-           {"soak --short --fault los=0.1", "--fault = los: unknown fault kind; allowed: loss, outliers"},
+           {"soak --short --fault los=0.1",
+            "--fault = los: unknown fault kind; allowed: loss, outliers"},
            {"soak --short --fault loss=abc", "--fault = loss=abc: expected KIND=LEVEL"},
            {"soak --short --formation S4,S7", "--formation = S7: unknown soak formation"},
            {"soak --short --duration -3", "--duration = -3"},
@@ -235,7 +254,8 @@ TEST_CASE("SoakCli: shoal soak --short writes the table, bad options exit 2 nami
   }
 }
 
-TEST_CASE("Soak: the full soak (build/bin/shoal soak --out out/soak, docs/soak.md)", "[soak][.slow]") {
+TEST_CASE("Soak: the full soak (build/bin/shoal soak --out out/soak, docs/soak.md)",
+          "[soak][.slow]") {
   const SoakReport r = RunSoak(FullSoakOptions());
   REQUIRE(r.runs == static_cast<long>(3 * 10 * (1 + FullSoakOptions().faults.size())));
   // Degradation without NaN or divergence, whatever the fault and the level.

@@ -11,7 +11,8 @@
 namespace shoal::parallel {
 namespace {
 
-TEST_CASE("ThreadPool: every index runs once, into its own slot, whatever the thread count", "[parallel]") {
+TEST_CASE("ThreadPool: every index runs once, into its own slot, whatever the thread count",
+          "[parallel]") {
   for (int threads : {1, 2, 7, 64}) {
     CAPTURE(threads);
     std::vector<std::atomic<int>> runs(1000);
@@ -25,7 +26,9 @@ TEST_CASE("ThreadPool: every index runs once, into its own slot, whatever the th
   REQUIRE(ForEachIndex(3, 0, [](std::size_t) {}) == 3);  // fewer than one thread is one
 }
 
-TEST_CASE("ThreadPool: the lowest failed index is rethrown after the others end, and no new index starts", "[parallel]") {
+TEST_CASE(
+    "ThreadPool: the lowest failed index is rethrown after the others end, and no new index starts",
+    "[parallel]") {
   std::atomic<int> started{0};
   const auto task = [&](std::size_t i) {
     ++started;

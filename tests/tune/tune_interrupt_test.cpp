@@ -29,8 +29,10 @@ std::string ReadIfAny(const fs::path& path) {
   return text.str();
 }
 
-TEST_CASE("TuneCli: SIGINT stops the search at a candidate boundary and leaves a partial report marked interrupted",
-          "[tune][cli]") {
+TEST_CASE(
+    "TuneCli: SIGINT stops the search at a candidate boundary and leaves a partial report marked "
+    "interrupted",
+    "[tune][cli]") {
   const shoal::testing::TempDir tmp("shoal_tune_sigint");
   const fs::path out = tmp.path() / "tune", log = tmp.path() / "tune.log";
   // 1 box, then 20 rounds of 8 children: far longer than the test waits.
@@ -40,12 +42,14 @@ TEST_CASE("TuneCli: SIGINT stops the search at a candidate boundary and leaves a
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, 1);
     ::dup2(fd, 2);
-    ::execl(SHOAL_CLI, SHOAL_CLI, "tune", "S1", "--k", "0.6,0.604", "--n", "4.98,5.02", "--delta=-0.0201,-0.0199",
-            "--u-tilde", "0.2", "--v", "0.03", "--divisions", "1", "--refinements", "20", "--threads", "1", "--method", "bnb", "--out",
-            out.c_str(), static_cast<char*>(nullptr));
+    ::execl(SHOAL_CLI, SHOAL_CLI, "tune", "S1", "--k", "0.6,0.604", "--n", "4.98,5.02",
+            "--delta=-0.0201,-0.0199", "--u-tilde", "0.2", "--v", "0.03", "--divisions", "1",
+            "--refinements", "20", "--threads", "1", "--method", "bnb", "--out", out.c_str(),
+            static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Wait until the first round (one box) is done (the handler is installed and the search is running).
+  // Wait until the first round (one box) is done (the handler is installed and the search is
+  // running).
   const auto start = std::chrono::steady_clock::now();
   while (ReadIfAny(log).find("tune: round 0 [########################] 1/1") == std::string::npos &&
          std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
@@ -69,7 +73,8 @@ TEST_CASE("TuneCli: SIGINT stops the search at a candidate boundary and leaves a
   for (const nlohmann::json& c : report["candidates"]) REQUIRE(c["verdict"] != nullptr);
   // The best box found so far comes with its certificate, which rechecks.
   REQUIRE(report["chosen"].is_object());
-  REQUIRE(shoal::testing::RunShoal("recheck '" + (out / "certificate.json").string() + "'", tmp.path() / "recheck.log") == 0);
+  REQUIRE(shoal::testing::RunShoal("recheck '" + (out / "certificate.json").string() + "'",
+                                   tmp.path() / "recheck.log") == 0);
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST_CASE("MpiShard: rank r of N owns the indices i = r mod N, and one process owns them all", "[tune][mpi]") {
+TEST_CASE("MpiShard: rank r of N owns the indices i = r mod N, and one process owns them all",
+          "[tune][mpi]") {
   std::vector<int> owner(10, -1);
   for (int r = 0; r < 3; ++r) {
     for (std::size_t i = 0; i < owner.size(); ++i) {
@@ -28,27 +29,31 @@ TEST_CASE("MpiShard: rank r of N owns the indices i = r mod N, and one process o
   for (std::size_t i = 0; i < owner.size(); ++i) REQUIRE(owner[i] == static_cast<int>(i % 3));
   // One process (the test is not started by mpirun): ShardedMap is the local map, in order.
   REQUIRE(shoal::parallel::Size() == 1);
-  const std::vector<std::string> out = shoal::parallel::ShardedMap(5, [](const std::vector<std::size_t>& mine) {
-    std::vector<std::string> r;
-    r.reserve(mine.size());
-    for (std::size_t i : mine) r.push_back(std::string(i, 'x'));
-    return r;
-  });
+  const std::vector<std::string> out =
+      shoal::parallel::ShardedMap(5, [](const std::vector<std::size_t>& mine) {
+        std::vector<std::string> r;
+        r.reserve(mine.size());
+        for (std::size_t i : mine) r.push_back(std::string(i, 'x'));
+        return r;
+      });
   REQUIRE(out == std::vector<std::string>{"", "x", "xx", "xxx", "xxxx"});
   REQUIRE_THROWS(shoal::parallel::AllGatherByIndex(3, {"a"}));
 }
 
-TEST_CASE("TuneMpi: mpirun -np 2 shoal tune writes the single-process files byte for byte", "[tune][mpi][cli]") {
+TEST_CASE("TuneMpi: mpirun -np 2 shoal tune writes the single-process files byte for byte",
+          "[tune][mpi][cli]") {
   const shoal::testing::TempDir tmp("shoal_tune_mpi");
   // 1 coarse box and its 8 children: the refinement round is split 4 + 4 over the two ranks. The
   // mix objective simulates every certified box, so the simulated numbers cross the ranks too.
-  const std::string args = "tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
-                           "--divisions 1 --refinements 1 --threads 1 --objective mix";
+  const std::string args =
+      "tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 "
+      "--divisions 1 --refinements 1 --threads 1 --objective mix";
   const fs::path one = tmp.path() / "one", two = tmp.path() / "two";
-  REQUIRE(shoal::testing::RunShoal(args + " --out '" + one.string() + "'", tmp.path() / "one.log") == 0);
+  REQUIRE(shoal::testing::RunShoal(args + " --out '" + one.string() + "'",
+                                   tmp.path() / "one.log") == 0);
   std::string skipped;
-  const auto run = shoal::testing::RunShoalUnderMpirun(args + " --out '" + two.string() + "'", tmp.path() / "two.log", 2,
-                                                      &skipped);
+  const auto run = shoal::testing::RunShoalUnderMpirun(args + " --out '" + two.string() + "'",
+                                                       tmp.path() / "two.log", 2, &skipped);
   if (!run) {
     WARN(skipped);
     return;
@@ -63,7 +68,9 @@ TEST_CASE("TuneMpi: mpirun -np 2 shoal tune writes the single-process files byte
   }
   // Only rank 0 prints the result.
   std::size_t lines = 0;
-  for (std::size_t p = text.find("tuned: k ="); p != std::string::npos; p = text.find("tuned: k =", p + 1)) ++lines;
+  for (std::size_t p = text.find("tuned: k ="); p != std::string::npos;
+       p = text.find("tuned: k =", p + 1))
+    ++lines;
   REQUIRE(lines == 1);
 }
 

@@ -30,15 +30,17 @@ TuneSpec SmallBox() {
   return s;
 }
 
-TEST_CASE("Tune: a small box around the thesis's gains gives certified gains no worse than the thesis's",
-          "[tune]") {
+TEST_CASE(
+    "Tune: a small box around the thesis's gains gives certified gains no worse than the thesis's",
+    "[tune]") {
   const TuneSpec spec = SmallBox();
   const TuneResult r = Tune(spec);
   REQUIRE(r.found);
   REQUIRE(r.best.verdict == proofs::Verdict::kPassed);
   // The certificate holds for the whole chosen box and rechecks from its file.
   const std::string text = proofs::FormatCertificateJson(r.certificate);
-  const proofs::RecheckResult again = proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "t.json"), "t.json");
+  const proofs::RecheckResult again =
+      proofs::RecheckCertificate(proofs::ParseCertificateJson(text, "t.json"), "t.json");
   REQUIRE(again.ok);
   REQUIRE(again.recomputed.verdict() == proofs::Verdict::kPassed);
   REQUIRE(r.certificate.inputs.at("K.k11") == r.best.k);
@@ -58,8 +60,10 @@ TEST_CASE("Tune: a small box around the thesis's gains gives certified gains no 
   REQUIRE(r.best.k.hi - r.best.k.lo < spec.k.hi - spec.k.lo);
 }
 
-TEST_CASE("Tune: the box around the scenario's own gains certifies when a wide search does not, and says why when it fails",
-          "[tune]") {
+TEST_CASE(
+    "Tune: the box around the scenario's own gains certifies when a wide search does not, and says "
+    "why when it fails",
+    "[tune]") {
   // A wide box in one piece and one refinement: too wide for the branch and bound to certify by
   // itself (the seed matters there; the analytic method decides wide boxes, below).
   TuneSpec wide = SmallBox();
@@ -120,7 +124,8 @@ TEST_CASE("Tune: the box around the scenario's own gains certifies when a wide s
   REQUIRE_THROWS_WITH(ValidateTuneSpec(bad), Catch::Contains("tune.seed_fraction = 0"));
 }
 
-TEST_CASE("Tune: a box that straddles the input restriction (4.16) is never reported as certified", "[tune]") {
+TEST_CASE("Tune: a box that straddles the input restriction (4.16) is never reported as certified",
+          "[tune]") {
   TuneSpec s;
   // W = v = 0.2, theta = 0.5: (4.16) holds only for k > 0.4.
   s.k = {0.38, 0.42};
@@ -171,7 +176,11 @@ TEST_CASE("Tune: bad bounds are errors that name the field", "[tune][errors]") {
     edit(s);
     REQUIRE_THROWS_WITH(Tune(s), Catch::Contains(message));
   };
-  fails([](TuneSpec& s) { s.k = {0.6, 0.4}; }, "tune.k = [0.6, 0.4]: must be a finite range with lo <= hi");
+  fails(
+      [](TuneSpec& s) {
+        s.k = {0.6, 0.4};
+      },
+      "tune.k = [0.6, 0.4]: must be a finite range with lo <= hi");
   fails([](TuneSpec& s) { s.n = {1.0, INFINITY}; }, "tune.n");
   fails([](TuneSpec& s) { s.delta = {-0.1, 0.0}; }, "tune.delta = 0: must be < 0");
   fails([](TuneSpec& s) { s.k = {0.0, 0.5}; }, "tune.k = 0: must be > 0");
@@ -179,19 +188,24 @@ TEST_CASE("Tune: bad bounds are errors that name the field", "[tune][errors]") {
   fails([](TuneSpec& s) { s.threads = 0; }, "tune.threads = 0");
   fails([](TuneSpec& s) { s.theta = 1.0; }, "tune.theta");
   fails([](TuneSpec& s) { s.v = -1.0; }, "tune.bound.v");
-  fails([](TuneSpec& s) { s.objective = Objective::kTracking; }, "tune.objective = tracking: a simulated objective");
+  fails([](TuneSpec& s) { s.objective = Objective::kTracking; },
+        "tune.objective = tracking: a simulated objective");
   fails([](TuneSpec& s) { s.max_r_d = 0.0; }, "tune.max_r_d = 0");
   fails([](TuneSpec& s) { s.weights.effort = -1.0; }, "tune.weights.effort");
-  fails([](TuneSpec& s) {
-    s.objective = Objective::kMix;
-    s.weights = {0.0, 0.0, 0.0};
-  }, "tune.weights = [0, 0, 0]");
-  fails([](TuneSpec& s) {
-    s.objective = Objective::kEffort;
-    s.evaluate = [](double, double, double) { return Performance{}; };
-    s.reference.rms_e = 0.1;
-    s.reference.max_u_d = 0.5;
-  }, "tune.reference.max_r_d = 0");
+  fails(
+      [](TuneSpec& s) {
+        s.objective = Objective::kMix;
+        s.weights = {0.0, 0.0, 0.0};
+      },
+      "tune.weights = [0, 0, 0]");
+  fails(
+      [](TuneSpec& s) {
+        s.objective = Objective::kEffort;
+        s.evaluate = [](double, double, double) { return Performance{}; };
+        s.reference.rms_e = 0.1;
+        s.reference.max_u_d = 0.5;
+      },
+      "tune.reference.max_r_d = 0");
 }
 
 // A synthetic evaluator, fast and exact: tracking improves with k, effort grows with k.
@@ -215,7 +229,8 @@ TuneSpec SyntheticBox(Objective objective) {
   return s;
 }
 
-TEST_CASE("Tune: the objective chooses among the certified boxes, and a limit excludes boxes", "[tune]") {
+TEST_CASE("Tune: the objective chooses among the certified boxes, and a limit excludes boxes",
+          "[tune]") {
   const TuneResult tracking = Tune(SyntheticBox(Objective::kTracking));
   const TuneResult effort = Tune(SyntheticBox(Objective::kEffort));
   REQUIRE(tracking.found);
@@ -251,7 +266,8 @@ TEST_CASE("Tune: the objective chooses among the certified boxes, and a limit ex
   const TuneResult none = Tune(limited);
   REQUIRE_FALSE(none.found);
   bool certified = false;
-  for (const Candidate& c : none.candidates) certified = certified || c.verdict == proofs::Verdict::kPassed;
+  for (const Candidate& c : none.candidates)
+    certified = certified || c.verdict == proofs::Verdict::kPassed;
   REQUIRE(certified);
   // The mix of bound, tracking and effort is their weighted sum, each relative to the reference.
   TuneSpec mix = SyntheticBox(Objective::kMix);
@@ -278,15 +294,17 @@ TEST_CASE("Tune: a box whose simulation fails or is not finite is never chosen",
   REQUIRE(r.best.n.hi <= 5.0 + 1e-12);
   REQUIRE(std::isfinite(r.best.score));
   bool unscored = false;
-  for (const Candidate& c : r.candidates) unscored = unscored || (c.evaluated && !std::isfinite(c.score));
+  for (const Candidate& c : r.candidates)
+    unscored = unscored || (c.evaluated && !std::isfinite(c.score));
   REQUIRE(unscored);
   // The same for a grid point with a NaN score.
-  const GridResult grid = SearchGrid({{"k_r", {5.0, 20.0}}}, 3, 1, [](const std::vector<double>& x) {
-    GridPoint p;
-    p.feasible = true;
-    p.score = x[0] > 15.0 ? std::nan("") : 1.0 / x[0];
-    return p;
-  });
+  const GridResult grid =
+      SearchGrid({{"k_r", {5.0, 20.0}}}, 3, 1, [](const std::vector<double>& x) {
+        GridPoint p;
+        p.feasible = true;
+        p.score = x[0] > 15.0 ? std::nan("") : 1.0 / x[0];
+        return p;
+      });
   REQUIRE(grid.points[grid.best].values[0] == 12.5);
 }
 
@@ -296,22 +314,25 @@ TEST_CASE("Tune: progress reports every candidate with an estimate of the time l
   std::vector<int> done_seen;
   std::vector<double> remaining_seen;
   int rounds = -1;
-  const TuneResult r = Tune(spec, [&](int done, int total, int round, double elapsed, double remaining) {
-    REQUIRE(done >= 1);
-    REQUIRE(done <= total);
-    REQUIRE(elapsed >= 0.0);
-    rounds = std::max(rounds, round);
-    done_seen.push_back(done);
-    remaining_seen.push_back(remaining);
-  });
+  const TuneResult r =
+      Tune(spec, [&](int done, int total, int round, double elapsed, double remaining) {
+        REQUIRE(done >= 1);
+        REQUIRE(done <= total);
+        REQUIRE(elapsed >= 0.0);
+        rounds = std::max(rounds, round);
+        done_seen.push_back(done);
+        remaining_seen.push_back(remaining);
+      });
   REQUIRE(done_seen.size() == r.candidates.size());
   REQUIRE(rounds == spec.refinements);
   for (double remaining : remaining_seen) REQUIRE(std::isfinite(remaining));
   REQUIRE(remaining_seen.back() == 0.0);  // the last candidate of the last round
 }
 
-TEST_CASE("SearchGrid: every point of the grid, the best feasible one, independent of threads", "[tune]") {
-  const std::vector<GridAxis> axes = {{"k_u", {5.0, 20.0}}, {"k_r", {2.0, 2.0}}, {"w1", {0.5, 1.5}}};
+TEST_CASE("SearchGrid: every point of the grid, the best feasible one, independent of threads",
+          "[tune]") {
+  const std::vector<GridAxis> axes = {
+      {"k_u", {5.0, 20.0}}, {"k_r", {2.0, 2.0}}, {"w1", {0.5, 1.5}}};
   // Feasible below k_u = 15; the score prefers w1 near 1 and large k_u.
   const GridEvaluator evaluate = [](const std::vector<double>& x) {
     GridPoint p;
@@ -333,17 +354,22 @@ TEST_CASE("SearchGrid: every point of the grid, the best feasible one, independe
   }
   const GridResult two = SearchGrid(axes, 3, 2, evaluate);
   REQUIRE(two.best == one.best);
-  for (std::size_t i = 0; i < one.points.size(); ++i) REQUIRE(two.points[i].values == one.points[i].values);
+  for (std::size_t i = 0; i < one.points.size(); ++i)
+    REQUIRE(two.points[i].values == one.points[i].values);
   // One division: the midpoints. Nothing feasible: not found.
-  const GridResult mid = SearchGrid(axes, 1, 1, [](const std::vector<double>&) { return GridPoint{}; });
+  const GridResult mid =
+      SearchGrid(axes, 1, 1, [](const std::vector<double>&) { return GridPoint{}; });
   REQUIRE(mid.points.size() == 1);
   REQUIRE(mid.points[0].values == std::vector<double>{12.5, 2.0, 1.0});
   REQUIRE_FALSE(mid.found);
   // Bad grids name the field.
   REQUIRE_THROWS_WITH(SearchGrid({}, 3, 1, evaluate), Catch::Contains("tune.grid"));
-  REQUIRE_THROWS_WITH(SearchGrid({{"k_u", {20.0, 5.0}}}, 3, 1, evaluate), Catch::Contains("tune.k_u = [20, 5]"));
-  REQUIRE_THROWS_WITH(SearchGrid({{"w1", {0.0, 1.0}}}, 3, 1, evaluate), Catch::Contains("tune.w1 = 0: must be > 0"));
-  REQUIRE_THROWS_WITH(SearchGrid(axes, 17, 1, evaluate), Catch::Contains("tune.grid.divisions = 17"));
+  REQUIRE_THROWS_WITH(SearchGrid({{"k_u", {20.0, 5.0}}}, 3, 1, evaluate),
+                      Catch::Contains("tune.k_u = [20, 5]"));
+  REQUIRE_THROWS_WITH(SearchGrid({{"w1", {0.0, 1.0}}}, 3, 1, evaluate),
+                      Catch::Contains("tune.w1 = 0: must be > 0"));
+  REQUIRE_THROWS_WITH(SearchGrid(axes, 17, 1, evaluate),
+                      Catch::Contains("tune.grid.divisions = 17"));
 }
 
 }  // namespace
