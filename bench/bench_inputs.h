@@ -112,14 +112,15 @@ inline const std::vector<TrajectoryPoint>& S1Trajectory() {
   static const std::vector<TrajectoryPoint> points = [] {
     const SimulationResult result = Simulate(S1());
     const std::string& name = S1Vehicle().name;
-    const char* signals[] = {"x", "y", "psi", "u", "v", "r"};
+    const Signal signals[] = {Signal::kX, Signal::kY, Signal::kPsi,
+                              Signal::kU, Signal::kV, Signal::kR};
     std::vector<TrajectoryPoint> out;
     out.reserve(kNumSamples);
     const std::size_t rows = result.time.size();
     for (std::size_t k = 0; k < kNumSamples; ++k) {
       const std::size_t row = k * (rows - 1) / (kNumSamples - 1);
       TrajectoryPoint p{result.time[row], VehicleState<double>::Zero()};
-      for (int i = 0; i < 6; ++i) p.x(i) = result.Column(name + "/" + signals[i])[row];
+      for (int i = 0; i < 6; ++i) p.x(i) = result.Series(name, signals[i])[row];
       out.push_back(p);
     }
     return out;

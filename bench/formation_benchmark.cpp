@@ -64,18 +64,18 @@ FollowerRun MakeFollowerRun(std::string_view scenario_id, std::string_view follo
     throw std::runtime_error("formation_benchmark: no vehicle " + std::string(follower));
   }
   const VehicleConfig& v = scenario.vehicles[static_cast<std::size_t>(index)];
-  auto column = [&](const std::string& vehicle, const char* signal) -> const std::vector<double>& {
-    return result.Column(vehicle + "/" + signal);
+  auto column = [&](const std::string& vehicle, Signal signal) -> const std::vector<double>& {
+    return result.Series(vehicle, signal);
   };
   const std::string name(follower);
-  const std::vector<double>& x = column(name, "x");
-  const std::vector<double>& y = column(name, "y");
-  const std::vector<double>& psi = column(name, "psi");
-  const std::vector<double>& u = column(name, "u");
-  const std::vector<double>& vv = column(name, "v");
-  const std::vector<double>& r = column(name, "r");
-  const std::vector<double>& x1 = column(v.follower.follows.at(0), "x");
-  const std::vector<double>& y1 = column(v.follower.follows.at(0), "y");
+  const std::vector<double>& x = column(name, Signal::kX);
+  const std::vector<double>& y = column(name, Signal::kY);
+  const std::vector<double>& psi = column(name, Signal::kPsi);
+  const std::vector<double>& u = column(name, Signal::kU);
+  const std::vector<double>& vv = column(name, Signal::kV);
+  const std::vector<double>& r = column(name, Signal::kR);
+  const std::vector<double>& x1 = column(v.follower.follows.at(0), Signal::kX);
+  const std::vector<double>& y1 = column(v.follower.follows.at(0), Signal::kY);
   FollowerRun run;
   run.config = v;
   run.dt = scenario.dt;
@@ -91,8 +91,8 @@ FollowerRun MakeFollowerRun(std::string_view scenario_id, std::string_view follo
       in.broadcast = {target.pd_dot_I.norm(), target.chi, target.chi_dot};
       in.usbl_B = Rotation(in.psi).transpose() * Vector2<double>(p1 - p);
     } else {
-      const std::vector<double>& x2 = column(v.follower.follows.at(1), "x");
-      const std::vector<double>& y2 = column(v.follower.follows.at(1), "y");
+      const std::vector<double>& x2 = column(v.follower.follows.at(1), Signal::kX);
+      const std::vector<double>& y2 = column(v.follower.follows.at(1), Signal::kY);
       const Vector2<double> p2(x2[k], y2[k]);
       const Vector2<double> baseline = p1 - p2;
       in.range1 = (p - p1).norm();

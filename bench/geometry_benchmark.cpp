@@ -170,8 +170,8 @@ void BM_BallSeparationS3(benchmark::State& state) {
     geometry::BallTrack b;
     b.name = run.scenario.vehicles[i].name;
     b.radius = radii[i];
-    const std::vector<double>& x = run.result.Column(b.name + "/pd_x");
-    const std::vector<double>& y = run.result.Column(b.name + "/pd_y");
+    const std::vector<double>& x = run.result.Series(b.name, Signal::kPdX);
+    const std::vector<double>& y = run.result.Series(b.name, Signal::kPdY);
     for (std::size_t k = 0; k < x.size(); ++k) b.centres.emplace_back(x[k], y[k]);
     balls.push_back(std::move(b));
   }

@@ -87,7 +87,7 @@ void BM_TuneSmallBoxTracking(benchmark::State& state) {
     s.vehicles[0].outer.n = n;
     s.vehicles[0].outer.delta = delta;
     const SimulationResult r = Simulate(s);
-    const std::vector<double>& e = r.Column("medusa/e");
+    const std::vector<double>& e = r.Series("medusa", Signal::kE);
     double sum = 0.0;
     int count = 0;
     for (std::size_t i = 0; i < e.size(); ++i) {

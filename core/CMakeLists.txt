@@ -13,6 +13,7 @@ add_library(shoal_core
   estimation/observer.cc
   estimation/kalman.cc
   sim/scenario.cc
+  sim/signals.cc
   sim/simulation.cc
   sim/follower.cc
   sim/sea_trial.cc

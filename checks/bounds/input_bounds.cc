@@ -42,8 +42,8 @@ std::vector<PathSample<double>> LeaderTargets(const Scenario& scenario, std::siz
     for (double t : r.time) out.push_back(mission.Evaluate(t));
     return out;
   }
-  const std::vector<double>& pd_x = r.Column(v.name + "/pd_x");
-  const std::vector<double>& pd_y = r.Column(v.name + "/pd_y");
+  const std::vector<double>& pd_x = r.Series(v.name, Signal::kPdX);
+  const std::vector<double>& pd_y = r.Series(v.name, Signal::kPdY);
   double course = 0.0;  // m(2)
   long step = 0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
@@ -71,31 +71,30 @@ LoopSignals CalcLoopSignals(const Scenario& scenario, const SimulationResult& r,
   const bool estimate_error = v.perturbation.kind == PerturbationSchedule::Kind::kEstimateError;
   const bool current_step = scheduled_current && v.in_current &&
                             v.perturbation.kind == PerturbationSchedule::Kind::kCurrent;
-  const std::string p = v.name + "/";
-  auto col = [&](const char* name) -> const std::vector<double>& { return r.Column(p + name); };
-  const std::vector<double>& psi = col("psi");
-  const std::vector<double>& sway = col("v");
-  const std::vector<double>& u_tilde = col("u_tilde");
-  const std::vector<double>& r_tilde = col("r_tilde");
-  const std::vector<double>& pd_x = col("pd_x");
-  const std::vector<double>& pd_y = col("pd_y");
+  auto col = [&](Signal s) -> const std::vector<double>& { return r.Series(index, s); };
+  const std::vector<double>& psi = col(Signal::kPsi);
+  const std::vector<double>& sway = col(Signal::kV);
+  const std::vector<double>& u_tilde = col(Signal::kUTilde);
+  const std::vector<double>& r_tilde = col(Signal::kRTilde);
+  const std::vector<double>& pd_x = col(Signal::kPdX);
+  const std::vector<double>& pd_y = col(Signal::kPdY);
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const std::vector<PathSample<double>> targets =
       leader ? LeaderTargets(scenario, index, r) : std::vector<PathSample<double>>{};
-  // A follower's estimate columns, looked up once (FindColumn scans the names): relative position
-  // pd_dot_x, pd_dot_y, vc_hat_x, vc_hat_y; ranges d_hat_x, d_hat_y.
+  // A follower's estimate series: relative position pd_dot_x, pd_dot_y, vc_hat_x, vc_hat_y;
+  // ranges d_hat_x, d_hat_y.
   const std::vector<double>* follower_a = nullptr;
   const std::vector<double>* follower_b = nullptr;
   const std::vector<double>* follower_c = nullptr;
   const std::vector<double>* follower_d = nullptr;
   if (v.role == VehicleRole::kRelativePosition) {
-    follower_a = &col("pd_dot_x");
-    follower_b = &col("pd_dot_y");
-    follower_c = &col("vc_hat_x");
-    follower_d = &col("vc_hat_y");
+    follower_a = &col(Signal::kPdDotX);
+    follower_b = &col(Signal::kPdDotY);
+    follower_c = &col(Signal::kVcHatX);
+    follower_d = &col(Signal::kVcHatY);
   } else if (v.role == VehicleRole::kRanges) {
-    follower_a = &col("d_hat_x");
-    follower_b = &col("d_hat_y");
+    follower_a = &col(Signal::kDHatX);
+    follower_b = &col(Signal::kDHatY);
   }
   const std::size_t rows = r.time.size();
   LoopSignals s;

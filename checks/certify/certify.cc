@@ -52,10 +52,10 @@ class Measurements {
   }
   // max over the window of |d^2/dt^2 (x, y)|, second central differences of the recorded
   // signal, times the policy's factor.
-  double MaxSecondDifference(const std::string& a, const std::string& b) {
+  double MaxSecondDifference(const std::string& vehicle, Signal a, Signal b) {
     const SimulationResult& r = sim();
-    const std::vector<double>& x = r.Column(a);
-    const std::vector<double>& y = r.Column(b);
+    const std::vector<double>& x = r.Series(vehicle, a);
+    const std::vector<double>& y = r.Series(vehicle, b);
     const MeasuringWindow window = Policy().window;
     double out = 0.0;
     for (std::size_t k = 1; k + 1 < r.time.size(); ++k) {
@@ -183,13 +183,12 @@ proofs::Certificate CertifyFollowerObserver(const VehicleConfig& v, const Certif
   proofs::ObserverCertInputs in = proofs::MakeObserverCertInputs(kind, oc.damping, oc.w1, oc.w2);
   in.theta = o.theta;
   Provenances provenance;
-  const std::string p = v.name + "/";
   const InputBound v_bound = m->Bounds(v).v;
   in.v = v_bound.value;
   provenance["bound.v"] = v_bound.provenance;
   if (kind == ObserverKind::kLowerDisturbance) {
     if (std::isnan(o.pd_ddot)) {
-      in.pd_ddot = m->MaxSecondDifference(p + "pd_x", p + "pd_y");
+      in.pd_ddot = m->MaxSecondDifference(v.name, Signal::kPdX, Signal::kPdY);
       provenance["bound.pd_ddot"] = {
           proofs::Source::kMeasured,
           "second central differences of the recorded target, " + m->Note()};

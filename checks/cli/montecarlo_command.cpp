@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/parse.h"
 #include "checks/cli/progress.h"
 #include "checks/montecarlo/montecarlo.h"
 #include "checks/parallel/mpi_shard.h"
@@ -22,22 +23,6 @@ namespace shoal::cli {
 namespace {
 
 // A decimal integer, all of the text.
-std::uint64_t ParseSeed(const std::string& text) {
-  const bool digits = !text.empty() && text.size() <= 20 &&
-                      text.find_first_not_of("0123456789") == std::string::npos;
-  std::uint64_t value = 0;
-  bool ok = digits;
-  for (char c : text) {
-    if (!ok) break;
-    const auto d = static_cast<std::uint64_t>(c - '0');
-    if (value > (std::numeric_limits<std::uint64_t>::max() - d) / 10) ok = false;
-    value = value * 10 + d;
-  }
-  // The range of a scenario file's realism.seed.
-  if (!ok || value > (1ULL << 53))
-    ThrowParameterError("--seed", text, "must be a decimal integer in [0, 2^53]");
-  return value;
-}
 
 }  // namespace
 
@@ -57,7 +42,7 @@ Action AddMonteCarloCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--runs", o->runs, "Number of runs (>= 2; default 50)");
   cmd->add_option("--seed", o->seed,
-                  "Base seed: run i uses realism.seed = RunSeed(BASE, i) (default 1)");
+                  "Base seed, in [0, 2^53]: run i uses realism.seed = RunSeed(BASE, i)");
   cmd->add_option("--transient", o->transient, "Metrics from this time on (s; default 120)");
   cmd->add_option("--confidence", o->confidence,
                   "Confidence level of the intervals of the mean (default 0.95)");
@@ -72,7 +57,7 @@ Action AddMonteCarloCommand(CLI::App& app) {
   return [o] {
     montecarlo::MonteCarloOptions options;
     options.runs = o->runs;
-    options.base_seed = ParseSeed(o->seed);
+    options.base_seed = ParseSeed("--seed", o->seed);
     options.transient = o->transient;
     options.confidence = o->confidence;
     options.threads = o->threads;

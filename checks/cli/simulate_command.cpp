@@ -26,12 +26,9 @@ constexpr double kMaxDegenerateFraction = 0.05;
 
 // The signals only timeseries.csv shows: neither the monitors (checks/monitors, checks/bounds),
 // the figures and summary (core/io/outputs.cc) nor the exit code below read them.
-const std::vector<std::string>& WrittenOnlySignals() {
-  static const std::vector<std::string> kSignals = {"psi_d", "tau_u",  "tau_r",     "segment",
-                                                    "F_s",   "F_p",    "saturated", "Mp_x",
-                                                    "Mp_y",  "u_meas", "mode"};
-  return kSignals;
-}
+constexpr Signal kWrittenOnlySignals[] = {
+    Signal::kPsiD,      Signal::kTauU, Signal::kTauR, Signal::kSegment, Signal::kFs,  Signal::kFp,
+    Signal::kSaturated, Signal::kMpX,  Signal::kMpY,  Signal::kUMeas,   Signal::kMode};
 }  // namespace
 
 Action AddScenariosCommand(CLI::App& app) {
@@ -127,7 +124,7 @@ Action AddSimulateCommand(CLI::App& app) {
     std::vector<std::string> files;
     files.push_back(folder.staging() + "/timeseries.csv");
     io::WriteTimeseriesCsv(result, files.back());
-    DropSignals(&result, WrittenOnlySignals());
+    DropSignals(&result, kWrittenOnlySignals);
     io::OutputOptions output;
     checks::MonitorReport monitors;
     if (!options->no_monitors) {
@@ -196,7 +193,7 @@ Action AddSimulateCommand(CLI::App& app) {
     int code = 0;
     for (const VehicleConfig& v : scenario.vehicles) {
       if (v.role != VehicleRole::kRanges) continue;
-      const std::vector<double>& status = result.Column(v.name + "/loc_status");
+      const std::vector<double>& status = result.Series(v.name, Signal::kLocStatus);
       long bad = 0;
       for (const double s : status) {
         bad += (s == static_cast<double>(LocalisationStatus::kDegenerate) ||

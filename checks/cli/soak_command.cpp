@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/parse.h"
 #include "checks/soak/soak.h"
 #include "core/common/validate.h"
 #include "core/io/output_folder.h"
@@ -59,7 +60,7 @@ Action AddSoakCommand(CLI::App& app) {
     std::string out{"out/soak"};
     bool short_run = false;
     int seeds = 0;
-    long long base_seed = 1;
+    std::string base_seed = "1";
     int threads = 0;
     double duration = NAN;
     double threshold_floor = NAN, threshold_factor = NAN, hold_cycles = NAN;
@@ -77,7 +78,7 @@ Action AddSoakCommand(CLI::App& app) {
   CLI::Option* seeds =
       cmd->add_option("--seeds", o->seeds, "Runs per fault level (default 10; --short 1)");
   CLI::Option* base_seed = cmd->add_option(
-      "--seed", o->base_seed, "Base seed: run j uses realism.seed = SEED + j (default 1)");
+      "--seed", o->base_seed, "Base seed, in [0, 2^53]: run j uses realism.seed = SEED + j");
   cmd->add_option("--threads", o->threads,
                   "Threads (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--formation", o->formations,
@@ -98,9 +99,7 @@ Action AddSoakCommand(CLI::App& app) {
     soak::SoakOptions options = o->short_run ? soak::ShortSoakOptions() : soak::FullSoakOptions();
     if (seeds->count() > 0) options.seeds = o->seeds;
     if (base_seed->count() > 0) {
-      if (o->base_seed < 0)
-        ThrowParameterError("--seed", std::to_string(o->base_seed), "must be >= 0");
-      options.base_seed = static_cast<std::uint64_t>(o->base_seed);
+      options.base_seed = ParseSeed("--seed", o->base_seed);
     }
     options.threads = o->threads;
     if (!std::isnan(o->duration)) options.duration = o->duration;

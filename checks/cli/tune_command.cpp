@@ -12,6 +12,7 @@
 
 #include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
+#include "checks/cli/parse.h"
 #include "checks/cli/progress.h"
 #include "checks/parallel/mpi_shard.h"
 #include "checks/parallel/thread_pool.h"
@@ -27,21 +28,8 @@ namespace {
 
 // "lo,hi" -> Range.
 tune::Range ParseRange(const std::string& text, const std::string& option) {
-  const std::size_t comma = text.find(',');
-  auto number = [&](const std::string& part) {
-    std::size_t used = 0;
-    double x = NAN;
-    try {
-      x = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size())
-      ThrowParameterError(option, text, "must be LO,HI (two numbers)");
-    return x;
-  };
-  if (comma == std::string::npos) ThrowParameterError(option, text, "must be LO,HI (two numbers)");
-  return {number(text.substr(0, comma)), number(text.substr(comma + 1))};
+  const auto [lo, hi] = ParsePair(option, text, "LO,HI");
+  return {lo, hi};
 }
 
 // Ctrl-C during the search: the first SIGINT asks the search to stop at a candidate boundary (a

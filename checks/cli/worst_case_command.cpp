@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/parse.h"
 #include "checks/cli/progress.h"
 #include "core/io/atomic_file.h"
 #include "checks/worst_case/report.h"
@@ -20,16 +21,6 @@
 namespace shoal::cli {
 
 namespace {
-
-template <typename Enum>
-Enum ParseChoice(const std::string& option, const std::string& text,
-                 const std::map<std::string, Enum>& choices) {
-  const auto it = choices.find(text);
-  if (it != choices.end()) return it->second;
-  std::string list;
-  for (const auto& [name, value] : choices) list += (list.empty() ? "" : ", ") + name;
-  ThrowParameterError(option, text, "must be one of " + list);
-}
 
 // "not given" for --intervals.
 constexpr int kDefaultIntervals = std::numeric_limits<int>::min();
@@ -52,7 +43,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
     double start{NAN};                 // default: 60 s (leaders), 70 s (followers)
     double horizon{NAN};               // default: 60 s (leaders), 30 s (followers)
     int intervals{kDefaultIntervals};  // default: 40 (leaders), 10 (followers)
-    std::vector<double> manoeuvre;
+    std::string manoeuvre;
     std::string certificate{"measured"};
     double theta{0.5};
     double budget_s{
@@ -62,7 +53,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
     double screen_fraction{0.0};
     long screen_samples{kDefaultScreenSamples};
     int vertex_steps{2};
-    std::uint64_t seed{1};
+    std::string seed = "1";
     std::vector<double> initial_box;
     bool no_random{false};
     int threads{0};
@@ -82,10 +73,9 @@ Action AddWorstCaseCommand(CLI::App& app) {
                   "estimate-error (d_tilde = d - d_hat; leaders), current (a time-varying current) "
                   "or none (with --manoeuvre)");
   cmd->add_option("--manoeuvre", o->manoeuvre,
-                  "Bounds DV DW of a leader manoeuvre: the virtual target's speed (m/s) and "
+                  "Bounds DV,DW of a leader manoeuvre: the virtual target's speed (m/s) and "
                   "course-rate (rad/s) "
-                  "deviations (the vehicle's own target, or its leader's for a follower)")
-      ->expected(2);
+                  "deviations (the vehicle's own target, or its leader's for a follower)");
   cmd->add_option("--certificate", o->certificate,
                   "Inputs of the sandwich's certificate: measured (along the worst trajectory) or "
                   "nominal (along the "
@@ -123,7 +113,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
   cmd->add_option(
       "--vertex-steps", o->vertex_steps,
       "Conditional-gradient vertex steps after each start (kept only when worse; 0: none)");
-  cmd->add_option("--seed", o->seed, "Seed of the starts and of the random search");
+  cmd->add_option("--seed", o->seed, "Seed of the starts and of the random search, in [0, 2^53]");
   cmd->add_flag("--no-random", o->no_random, "Skip the random-search comparison");
   cmd->add_option(
       "--random-samples", o->random_samples,
@@ -157,16 +147,17 @@ Action AddWorstCaseCommand(CLI::App& app) {
                                                {{"measured", checks::CertificateInputs::kMeasured},
                                                 {"nominal", checks::CertificateInputs::kNominal}});
     if (!o->manoeuvre.empty()) {
+      const auto [dv, dw] = ParsePair("--manoeuvre", o->manoeuvre, "DV,DW");
+      const double bounds[2] = {dv, dw};
       for (std::size_t i = 0; i < 2; ++i) {
-        if (!(o->manoeuvre[i] > 0.0) || !std::isfinite(o->manoeuvre[i])) {
-          ThrowParameterError(i == 0 ? "--manoeuvre DV" : "--manoeuvre DW",
-                              FormatValue(o->manoeuvre[i]),
+        if (!(bounds[i] > 0.0) || !std::isfinite(bounds[i])) {
+          ThrowParameterError(i == 0 ? "--manoeuvre DV" : "--manoeuvre DW", FormatValue(bounds[i]),
                               i == 0 ? "must be finite and > 0 (m/s), below the mission speed"
                                      : "must be finite and > 0 (rad/s)");
         }
       }
-      c.manoeuvre.speed = o->manoeuvre[0];
-      c.manoeuvre.rate = o->manoeuvre[1];
+      c.manoeuvre.speed = dv;
+      c.manoeuvre.rate = dw;
     }
 
     c.objective = ParseChoice<checks::WorstCaseObjective>(
@@ -187,7 +178,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
     request.search.budget_s = o->budget_s;
     request.search.starts = o->starts;
     request.search.max_iterations = o->max_iterations;
-    request.search.seed = o->seed;
+    request.search.seed = ParseSeed("--seed", o->seed);
     request.search.screening_fraction = o->screen_fraction;
     // --screen-fraction (with --budget-s) replaces the default count unless a count is given too.
     request.search.screening_samples =

@@ -14,10 +14,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<Vector2<double>> Positions(const SimulationResult& r, const std::string& name,
-                                       const char* x, const char* y) {
-  const std::vector<double>& cx = r.Column(name + "/" + x);
-  const std::vector<double>& cy = r.Column(name + "/" + y);
+std::vector<Vector2<double>> Positions(const SimulationResult& r, const std::string& name, Signal x,
+                                       Signal y) {
+  const std::vector<double>& cx = r.Series(name, x);
+  const std::vector<double>& cy = r.Series(name, y);
   std::vector<Vector2<double>> out(cx.size());
   for (std::size_t k = 0; k < cx.size(); ++k) out[k] = Vector2<double>(cx[k], cy[k]);
   return out;
@@ -113,8 +113,8 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
     }
     ball.bounds = {in.u_tilde, in.v, in.d_tilde, in.w};
     // Measured |e| on [from, end] against the ball, and the chord allowance of the target path.
-    const std::vector<double>& e = r.Column(v.name + "/e");
-    const std::vector<Vector2<double>> pd = Positions(r, v.name, "pd_x", "pd_y");
+    const std::vector<double>& e = r.Series(v.name, Signal::kE);
+    const std::vector<Vector2<double>> pd = Positions(r, v.name, Signal::kPdX, Signal::kPdY);
     for (std::size_t k = k_from; k < r.time.size(); ++k) {
       if (e[k] > ball.max_e_after_from) ball.max_e_after_from = e[k], ball.t_max_e = r.time[k];
       if (k > k_from && k + 1 < r.time.size()) {
@@ -267,8 +267,8 @@ Tracks MakeTracks(const Scenario& scenario, const SimulationResult& result,
     track.name = v.name;
     const auto f = options.footprints.find(v.name);
     track.footprint = f == options.footprints.end() ? options.footprint : f->second;
-    const std::vector<Vector2<double>> p = Positions(result, v.name, "x", "y");
-    const std::vector<double>& psi = result.Column(v.name + "/psi");
+    const std::vector<Vector2<double>> p = Positions(result, v.name, Signal::kX, Signal::kY);
+    const std::vector<double>& psi = result.Series(v.name, Signal::kPsi);
     track.poses.resize(p.size());
     for (std::size_t k = 0; k < p.size(); ++k) track.poses[k] = {p[k], psi[k]};
     tracks.vehicles.push_back(std::move(track));
@@ -304,9 +304,11 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
     rf.follower = static_cast<int>(i);
     rf.leader1 = FindVehicle(scenario, v.follower.follows[0]);
     rf.leader2 = FindVehicle(scenario, v.follower.follows[1]);
-    const std::vector<Vector2<double>> p1 = Positions(result, v.follower.follows[0], "x", "y");
-    const std::vector<Vector2<double>> p2 = Positions(result, v.follower.follows[1], "x", "y");
-    const std::vector<Vector2<double>> p = Positions(result, v.name, "x", "y");
+    const std::vector<Vector2<double>> p1 =
+        Positions(result, v.follower.follows[0], Signal::kX, Signal::kY);
+    const std::vector<Vector2<double>> p2 =
+        Positions(result, v.follower.follows[1], Signal::kX, Signal::kY);
+    const std::vector<Vector2<double>> p = Positions(result, v.name, Signal::kX, Signal::kY);
     rf.geometry = AnalyseRangeFollower(result.time, p1, p2, p, options.weak_angle);
     report.ranges.push_back(std::move(rf));
   }
@@ -316,7 +318,7 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
   acoustic.gcv = options.gcv.empty() ? DefaultGcv(scenario) : FindVehicle(scenario, options.gcv);
   if (acoustic.gcv >= 0) {
     const VehicleConfig& g = scenario.vehicles[static_cast<std::size_t>(acoustic.gcv)];
-    const std::vector<Vector2<double>> pg = Positions(result, g.name, "x", "y");
+    const std::vector<Vector2<double>> pg = Positions(result, g.name, Signal::kX, Signal::kY);
     for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
       const VehicleConfig& v = scenario.vehicles[i];
       if (static_cast<int>(i) == acoustic.gcv) continue;
@@ -330,8 +332,9 @@ GeometryReport AnalyseGeometry(const Scenario& scenario, const SimulationResult&
             (v.role != VehicleRole::kLeader && followed)))
         continue;
       acoustic.served.push_back(static_cast<int>(i));
-      acoustic.reach.push_back(CheckAcousticReach(
-          result.time, pg, Positions(result, v.name, "x", "y"), options.acoustic_range));
+      acoustic.reach.push_back(CheckAcousticReach(result.time, pg,
+                                                  Positions(result, v.name, Signal::kX, Signal::kY),
+                                                  options.acoustic_range));
       acoustic.violations += static_cast<long>(acoustic.reach.back().violations.size());
     }
   }

@@ -100,14 +100,13 @@ std::vector<double> ObserverInputNorms(const Scenario& scenario, const Simulatio
                                        const std::vector<PathSample<double>>& leader_targets) {
   const VehicleConfig& v = scenario.vehicles[index];
   const VehicleConfig& leader = scenario.vehicles[VehicleIndex(scenario, v.follower.follows[0])];
-  const std::string p = v.name + "/";
-  const std::string lp = leader.name + "/";
-  // Looked up once: FindColumn scans the names (25,600 of them for 1000 vehicles).
-  const std::vector<double>& leader_psi = r.Column(lp + "psi");
-  const std::vector<double>& leader_u = r.Column(lp + "u");
-  const std::vector<double>& leader_v = r.Column(lp + "v");
-  const std::vector<double>& psi = r.Column(p + "psi");
-  const std::vector<double>& sway = r.Column(p + "v");
+  const std::string& p = v.name;
+  const std::string& lp = leader.name;
+  const std::vector<double>& leader_psi = r.Series(lp, Signal::kPsi);
+  const std::vector<double>& leader_u = r.Series(lp, Signal::kU);
+  const std::vector<double>& leader_v = r.Series(lp, Signal::kV);
+  const std::vector<double>& psi = r.Series(p, Signal::kPsi);
+  const std::vector<double>& sway = r.Series(p, Signal::kV);
   const Vector2<double> leader_current =
       leader.in_current ? scenario.current_I : Vector2<double>::Zero();
   std::vector<double> out(r.time.size());
@@ -154,19 +153,18 @@ void MonitorObserverLyapunov(const Scenario& scenario, const SimulationResult& r
         "needs a row at every step (output_rate = 1/dt) to replay the observer";
     return;
   }
-  const std::string p = v.name + "/";
-  const std::string lp = v.follower.follows[0] + "/";
-  // Looked up once: FindColumn scans the names (25,600 of them for 1000 vehicles).
-  const std::vector<double>& x = r.Column(p + "x");
-  const std::vector<double>& y_col = r.Column(p + "y");
-  const std::vector<double>& psi_col = r.Column(p + "psi");
-  const std::vector<double>& u = r.Column(p + "u");
-  const std::vector<double>& sway = r.Column(p + "v");
-  const std::vector<double>& yaw = r.Column(p + "r");
-  const std::vector<double>& vc_hat_x = r.Column(p + "vc_hat_x");
-  const std::vector<double>& vc_hat_y = r.Column(p + "vc_hat_y");
-  const std::vector<double>& leader_x = r.Column(lp + "x");
-  const std::vector<double>& leader_y = r.Column(lp + "y");
+  const std::string& p = v.name;
+  const std::string& lp = v.follower.follows[0];
+  const std::vector<double>& x = r.Series(p, Signal::kX);
+  const std::vector<double>& y_col = r.Series(p, Signal::kY);
+  const std::vector<double>& psi_col = r.Series(p, Signal::kPsi);
+  const std::vector<double>& u = r.Series(p, Signal::kU);
+  const std::vector<double>& sway = r.Series(p, Signal::kV);
+  const std::vector<double>& yaw = r.Series(p, Signal::kR);
+  const std::vector<double>& vc_hat_x = r.Series(p, Signal::kVcHatX);
+  const std::vector<double>& vc_hat_y = r.Series(p, Signal::kVcHatY);
+  const std::vector<double>& leader_x = r.Series(lp, Signal::kX);
+  const std::vector<double>& leader_y = r.Series(lp, Signal::kY);
   const ObserverConfig& o = v.follower.observer;
   const ObserverDesign design =
       PlaceObserverPoles(ObserverKind::kUpperCurrent, MakeDampedPoles(o.damping, o.w1, o.w2));
@@ -259,18 +257,17 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
   // law at the sample's own state, so the hold's error u_bar_d(held) - u_bar_d(now) is part of w.
   const bool sampled = leader && v.control_rate > 0.0;
   m.sampled_outer_rate = sampled ? v.control_rate : 0.0;
-  const std::string p = v.name + "/";
-  auto col = [&](const char* name) -> const std::vector<double>& { return r.Column(p + name); };
-  const std::vector<double>& x = col("x");
-  const std::vector<double>& y = col("y");
-  const std::vector<double>& psi = col("psi");
-  const std::vector<double>& u = col("u");
-  const std::vector<double>& sway = col("v");
-  const std::vector<double>& yaw = col("r");
-  const std::vector<double>& u_d = col("u_d");
-  const std::vector<double>& r_d = col("r_d");
-  const std::vector<double>& e_x = col("e_x");
-  const std::vector<double>& e_y = col("e_y");
+  auto col = [&](Signal s) -> const std::vector<double>& { return r.Series(v.name, s); };
+  const std::vector<double>& x = col(Signal::kX);
+  const std::vector<double>& y = col(Signal::kY);
+  const std::vector<double>& psi = col(Signal::kPsi);
+  const std::vector<double>& u = col(Signal::kU);
+  const std::vector<double>& sway = col(Signal::kV);
+  const std::vector<double>& yaw = col(Signal::kR);
+  const std::vector<double>& u_d = col(Signal::kUD);
+  const std::vector<double>& r_d = col(Signal::kRD);
+  const std::vector<double>& e_x = col(Signal::kEX);
+  const std::vector<double>& e_y = col(Signal::kEY);
   const Mission mission(scenario.mission);
   const Vector2<double> current = v.in_current ? scenario.current_I : Vector2<double>::Zero();
   const double delta = v.outer.delta;
@@ -444,8 +441,8 @@ VehicleMonitor MonitorVehicle(const Scenario& scenario, const SimulationResult& 
     }
     m.observer_ultimate_bound = ObserverUltimateBound(v.follower.observer, theta, b_max);
     EventRecorder obs("observer_5_27", options.max_events, &m.events);
-    const std::vector<double>& vc_hat_x = col("vc_hat_x");
-    const std::vector<double>& vc_hat_y = col("vc_hat_y");
+    const std::vector<double>& vc_hat_x = col(Signal::kVcHatX);
+    const std::vector<double>& vc_hat_y = col(Signal::kVcHatY);
     for (std::size_t k = 0; k < samples; ++k) {
       if (!checked(k)) continue;
       const double error = (current - Vector2<double>(vc_hat_x[k], vc_hat_y[k])).norm();

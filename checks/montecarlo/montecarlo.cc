@@ -243,22 +243,22 @@ RunResult MeasureRun(const Scenario& scenario, const SimulationResult& result, d
     const VehicleConfig& config = scenario.vehicles[i];
     const TrialSummary& trial = result.vehicles.at(i).trial;
     const std::string p = config.name + "/";
-    const std::vector<double>& e = result.Column(p + "e");
-    const std::vector<double>& segment = result.Column(p + "segment");
+    const std::vector<double>& e = result.Series(i, Signal::kE);
+    const std::vector<double>& segment = result.Series(i, Signal::kSegment);
     const std::vector<double>* mode =
-        config.role == VehicleRole::kLeader ? nullptr : &result.Column(p + "mode");
+        config.role == VehicleRole::kLeader ? nullptr : &result.Series(i, Signal::kMode);
     const std::vector<double>* est_x = nullptr;
     const std::vector<double>* est_y = nullptr;
     const std::vector<double>* pd_x = nullptr;
     const std::vector<double>* pd_y = nullptr;
     if (config.role == VehicleRole::kRelativePosition) {
-      est_x = &result.Column(p + "vc_hat_x");
-      est_y = &result.Column(p + "vc_hat_y");
+      est_x = &result.Series(i, Signal::kVcHatX);
+      est_y = &result.Series(i, Signal::kVcHatY);
     } else if (config.role == VehicleRole::kRanges) {
-      est_x = &result.Column(p + "d_hat_x");
-      est_y = &result.Column(p + "d_hat_y");
-      pd_x = &result.Column(p + "pd_x");
-      pd_y = &result.Column(p + "pd_y");
+      est_x = &result.Series(i, Signal::kDHatX);
+      est_y = &result.Series(i, Signal::kDHatY);
+      pd_x = &result.Series(i, Signal::kPdX);
+      pd_y = &result.Series(i, Signal::kPdY);
     }
     VehicleRun v;
     double e_squares = 0.0, estimate_squares = 0.0;

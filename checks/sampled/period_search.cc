@@ -39,9 +39,8 @@ double MaxErrorAfterFirstSwitch(const Scenario& scenario, std::size_t vehicle) {
   const Mission mission(scenario.mission);
   const double from =
       mission.segments().size() > 1 ? mission.segments()[1].s_start / mission.speed() : 0.0;
-  const std::string v = scenario.vehicles[vehicle].name + "/";
-  const std::vector<double>& ex = r.Column(v + "e_x");
-  const std::vector<double>& ey = r.Column(v + "e_y");
+  const std::vector<double>& ex = r.Series(vehicle, Signal::kEX);
+  const std::vector<double>& ey = r.Series(vehicle, Signal::kEY);
   double most = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
     if (r.time[k] < from) continue;

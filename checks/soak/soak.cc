@@ -308,6 +308,15 @@ void ValidateSoakOptions(const SoakOptions& o) {
   }
   if (o.seeds < 1 || o.seeds > 1000)
     ThrowParameterError("--seeds", std::to_string(o.seeds), "must be in [1, 1000]");
+  // Run j's realism.seed is base_seed + j: every one must be a scenario file's seed, in
+  // [0, 2^53], so that each run replays from its scenario.yaml.
+  constexpr std::uint64_t kMaxSeed = 1ULL << 53;
+  if (o.base_seed > kMaxSeed - static_cast<std::uint64_t>(o.seeds - 1)) {
+    ThrowParameterError("--seed", std::to_string(o.base_seed),
+                        "must be at most 2^53 - (seeds - 1) = " +
+                            std::to_string(kMaxSeed - static_cast<std::uint64_t>(o.seeds - 1)) +
+                            " (run j uses seed + j, within [0, 2^53])");
+  }
   if (o.threads < 0 || o.threads > 1024) {
     ThrowParameterError("--threads", std::to_string(o.threads),
                         "must be in [0, 1024] (0 = the hardware's)");
@@ -362,8 +371,8 @@ RunMetrics MeasureRun(const SoakFormation& formation, const FaultLevel& fault,
     FollowerMetrics f;
     f.name = v.name;
     f.role = std::string(ToString(v.role));
-    const std::vector<double>& e = result.Column(v.name + "/e");
-    const std::vector<double>& segment = result.Column(v.name + "/segment");
+    const std::vector<double>& e = result.Series(v.name, Signal::kE);
+    const std::vector<double>& segment = result.Series(v.name, Signal::kSegment);
     double squares = 0.0;
     long n = 0;
     for (std::size_t k = 0; k < result.time.size(); ++k) {

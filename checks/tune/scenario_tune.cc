@@ -25,10 +25,9 @@ namespace {
 // |u_d|.
 
 Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, double from) {
-  const std::string p = vehicle + "/";
-  const auto& e = r.Column(p + "e");
-  const auto& r_d = r.Column(p + "r_d");
-  const auto& u_d = r.Column(p + "u_d");
+  const auto& e = r.Series(vehicle, Signal::kE);
+  const auto& r_d = r.Series(vehicle, Signal::kRD);
+  const auto& u_d = r.Series(vehicle, Signal::kUD);
   Performance out;
   double sum = 0.0;
   int count = 0;
@@ -44,9 +43,10 @@ Performance MeasureRun(const SimulationResult& r, const std::string& vehicle, do
   return out;
 }
 
-// The largest |column| of a vehicle in the measuring window.
-double PeakAfter(const SimulationResult& r, const std::string& column, double from) {
-  const auto& x = r.Column(column);
+// The largest |signal| of a vehicle in the measuring window.
+double PeakAfter(const SimulationResult& r, const std::string& vehicle, Signal signal,
+                 double from) {
+  const auto& x = r.Series(vehicle, signal);
   double out = 0.0;
   for (std::size_t k = 0; k < r.time.size(); ++k) {
     if (checks::MeasuringWindow{.from = from}.Contains(r.time[k], r.duration))
@@ -254,8 +254,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
           const checks::InputBounds b =
               checks::MeasureInputBounds(s, run, static_cast<std::size_t>(index), scoring);
           GridPoint point;
-          const double tau_u = PeakAfter(run, name + "/tau_u", o.from);
-          const double tau_r = PeakAfter(run, name + "/tau_r", o.from);
+          const double tau_u = PeakAfter(run, name, Signal::kTauU, o.from);
+          const double tau_r = PeakAfter(run, name, Signal::kTauR, o.from);
           point.measured = {{"u_tilde", b.u_tilde.value},
                             {"v", b.v.value},
                             {"rms_e", p.rms_e},

@@ -360,8 +360,8 @@ double WindowProblem::ObjectiveFromSimulation(const SimulationResult& result) co
   if (config_.objective == WorstCaseObjective::kLyapunovMargin)
     return std::numeric_limits<double>::quiet_NaN();
   const std::string& name = vehicle().name;
-  const std::vector<double>& ex = result.Column(name + "/e_x");
-  const std::vector<double>& ey = result.Column(name + "/e_y");
+  const std::vector<double>& ex = result.Series(name, Signal::kEX);
+  const std::vector<double>& ey = result.Series(name, Signal::kEY);
   const double delta = vehicle().outer.delta;
   double peak = -std::numeric_limits<double>::infinity();
   double last = std::numeric_limits<double>::quiet_NaN();

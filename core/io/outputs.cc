@@ -23,19 +23,19 @@ constexpr double kRadToDeg = 180.0 / math::kPi;
 
 // JSON has no NaN: a non-finite number is written as null (and never silently as 0).
 
-// Columns by name with one hash lookup each: SimulationResult::FindColumn scans the names, which
-// for the figures of 1000 vehicles (25,600 columns) is quadratic.
+// A vehicle's series by its name with one hash lookup (SimulationResult::Series by name scans
+// the vehicles, which for the figures of 1000 vehicles is quadratic).
 class ColumnIndex {
  public:
   explicit ColumnIndex(const SimulationResult& r) : r_(r) {
-    index_.reserve(r.column_names.size());
-    for (std::size_t i = 0; i < r.column_names.size(); ++i)
-      index_.emplace(r.column_names[i], i);  // the first wins, as FindColumn
+    index_.reserve(r.vehicles.size());
+    for (std::size_t i = 0; i < r.vehicles.size(); ++i)
+      index_.emplace(r.vehicles[i].name, i);  // the first wins, as FindVehicle
   }
-  // @throws std::out_of_range naming the column (SimulationResult::Column's message).
-  const std::vector<double>& operator()(const std::string& name) const {
-    const auto it = index_.find(name);
-    return it == index_.end() ? r_.Column(name) : r_.columns[it->second];
+  // @throws std::out_of_range naming the vehicle and signal (SimulationResult::Series).
+  const std::vector<double>& operator()(const std::string& vehicle, Signal s) const {
+    const auto it = index_.find(vehicle);
+    return it == index_.end() ? r_.Series(vehicle, s) : r_.Series(it->second, s);
   }
   const SimulationResult& result() const { return r_; }
 
@@ -80,10 +80,10 @@ void AppendOutlines(Panel* panel, const ColumnIndex& columns,
   if (r.time.size() < 2 || names.empty()) return;
   double lo_n = INFINITY, hi_n = -INFINITY, lo_e = INFINITY, hi_e = -INFINITY;
   for (const std::string& n : names) {
-    for (double x : columns(n + "/x")) {
+    for (double x : columns(n, Signal::kX)) {
       if (std::isfinite(x)) lo_n = std::min(lo_n, x), hi_n = std::max(hi_n, x);
     }
-    for (double y : columns(n + "/y")) {
+    for (double y : columns(n, Signal::kY)) {
       if (std::isfinite(y)) lo_e = std::min(lo_e, y), hi_e = std::max(hi_e, y);
     }
   }
@@ -102,8 +102,8 @@ void AppendOutlines(Panel* panel, const ColumnIndex& columns,
   for (int i = 1; i <= kInstants; ++i) {
     const std::size_t k = (r.time.size() - 1) * static_cast<std::size_t>(i) / (kInstants + 1);
     for (const std::string& n : names) {
-      const double north = columns(n + "/x")[k], east = columns(n + "/y")[k],
-                   psi = columns(n + "/psi")[k];
+      const double north = columns(n, Signal::kX)[k], east = columns(n, Signal::kY)[k],
+                   psi = columns(n, Signal::kPsi)[k];
       if (!std::isfinite(north) || !std::isfinite(east) || !std::isfinite(psi)) continue;
       Series hull;
       hull.color = "#000000";
@@ -120,15 +120,15 @@ void AppendOutlines(Panel* panel, const ColumnIndex& columns,
 
 // The panels of Fig. 7.1 for one vehicle: trajectory, tracking error, speeds, yaw rate.
 std::vector<Panel> TrackingPanels(const ColumnIndex& columns, const std::string& name) {
-  const auto col = [&](const std::string& signal) -> const std::vector<double>& {
-    return columns(name + "/" + signal);
+  const auto col = [&](Signal signal) -> const std::vector<double>& {
+    return columns(name, signal);
   };
   const std::vector<double>& t = columns.result().time;
   Panel trajectory{"(a) Trajectories: " + name, "Northing (m)", "Easting (m)", {}, true, true};
-  Series desired = ViewSeries("Desired trajectory", col("pd_x"), col("pd_y"));
+  Series desired = ViewSeries("Desired trajectory", col(Signal::kPdX), col(Signal::kPdY));
   desired.dashed = true;
-  trajectory.series = {desired, ViewSeries("Trajectory", col("x"), col("y"))};
-  Series start = MakeSeries("Start", {col("x").front()}, {col("y").front()});
+  trajectory.series = {desired, ViewSeries("Trajectory", col(Signal::kX), col(Signal::kY))};
+  Series start = MakeSeries("Start", {col(Signal::kX).front()}, {col(Signal::kY).front()});
   start.markers = true;
   trajectory.series.push_back(start);
   AppendOutlines(&trajectory, columns, {name});
@@ -136,7 +136,7 @@ std::vector<Panel> TrackingPanels(const ColumnIndex& columns, const std::string&
   // The tracking error after the initial transient (from the first row with |e| < 0.5 m): at
   // the scale of a 10 m start the centimetres of the steady state would not show. The
   // transient is in (a).
-  const std::vector<double>& e_norm = col("e");
+  const std::vector<double>& e_norm = col(Signal::kE);
   std::size_t from = 0;
   while (from < e_norm.size() && !(e_norm[from] < 0.5)) ++from;
   if (from == e_norm.size()) from = 0;
@@ -147,17 +147,17 @@ std::vector<Panel> TrackingPanels(const ColumnIndex& columns, const std::string&
       from > 0 ? ", from t = " + FormatValue(std::round(t[from])) + " s (after the transient)" : "";
   Panel error{
       "(b) Tracking error in {B}" + after, "Time (s)", "Tracking error (m)", {}, false, false};
-  error.series = {MakeSeries("e_x", tail(t), tail(col("e_x"))),
-                  MakeSeries("e_y", tail(t), tail(col("e_y"))),
+  error.series = {MakeSeries("e_x", tail(t), tail(col(Signal::kEX))),
+                  MakeSeries("e_y", tail(t), tail(col(Signal::kEY))),
                   MakeSeries("|e|", tail(t), tail(e_norm))};
   Panel speeds{"(c) Surge and sway speeds", "Time (s)", "Speed (m/s)", {}, false, false};
-  Series u_d = ViewSeries("u_d", t, col("u_d"));
+  Series u_d = ViewSeries("u_d", t, col(Signal::kUD));
   u_d.dashed = true;
-  speeds.series = {ViewSeries("u", t, col("u")), u_d, ViewSeries("v", t, col("v"))};
+  speeds.series = {ViewSeries("u", t, col(Signal::kU)), u_d, ViewSeries("v", t, col(Signal::kV))};
   Panel yaw{"(d) Yaw rate", "Time (s)", "Yaw rate (deg/s)", {}, false, false};
-  Series r_d = MakeSeries("r_d", t, col("r_d"), kRadToDeg);
+  Series r_d = MakeSeries("r_d", t, col(Signal::kRD), kRadToDeg);
   r_d.dashed = true;
-  yaw.series = {MakeSeries("r", t, col("r"), kRadToDeg), r_d};
+  yaw.series = {MakeSeries("r", t, col(Signal::kR), kRadToDeg), r_d};
   return {trajectory, error, speeds, yaw};
 }
 
@@ -177,28 +177,28 @@ std::vector<Panel> FormationPanels(const ColumnIndex& columns) {
   Panel headings{"(d) Headings", "Time (s)", "Heading (deg)", {}, false, false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
-    trajectories.series.push_back(ViewSeries(n, columns(n + "/x"), columns(n + "/y")));
-    errors.series.push_back(ViewSeries(n, t, columns(n + "/e")));
+    trajectories.series.push_back(ViewSeries(n, columns(n, Signal::kX), columns(n, Signal::kY)));
+    errors.series.push_back(ViewSeries(n, t, columns(n, Signal::kE)));
     Series heading;
     heading.label = n;
     heading.x_view = &t;
-    heading.y = UnwrappedDegrees(columns(n + "/psi"));
+    heading.y = UnwrappedDegrees(columns(n, Signal::kPsi));
     headings.series.push_back(std::move(heading));
-    const char* estimate = v.role == "relative-position" ? "vc_hat"
-                           : v.role == "ranges"          ? "d_hat"
-                                                         : nullptr;
+    const bool relative = v.role == "relative-position";
+    const char* estimate = relative ? "vc_hat" : v.role == "ranges" ? "d_hat" : nullptr;
     if (estimate != nullptr) {
-      estimates.series.push_back(
-          ViewSeries(n + " " + estimate + " N", t, columns(n + "/" + estimate + "_x")));
-      Series east = ViewSeries(n + " " + estimate + " E", t, columns(n + "/" + estimate + "_y"));
+      estimates.series.push_back(ViewSeries(
+          n + " " + estimate + " N", t, columns(n, relative ? Signal::kVcHatX : Signal::kDHatX)));
+      Series east = ViewSeries(n + " " + estimate + " E", t,
+                               columns(n, relative ? Signal::kVcHatY : Signal::kDHatY));
       east.dashed = true;
       estimates.series.push_back(east);
     }
   }
   // The desired paths last, dashed, in grey: the leader's mission and each follower's target.
   for (const VehicleSummary& v : r.vehicles) {
-    Series target =
-        ViewSeries(v.name + " target", columns(v.name + "/pd_x"), columns(v.name + "/pd_y"));
+    Series target = ViewSeries(v.name + " target", columns(v.name, Signal::kPdX),
+                               columns(v.name, Signal::kPdY));
     target.dashed = true;
     target.color = "#999999";
     target.label = v.role == "leader" ? "desired paths" : "";
@@ -237,24 +237,25 @@ std::vector<Panel> TrialPanels(const ColumnIndex& columns) {
               false};
   for (const VehicleSummary& v : r.vehicles) {
     const std::string& n = v.name;
-    trajectories.series.push_back(ViewSeries(n, columns(n + "/x"), columns(n + "/y")));
+    trajectories.series.push_back(ViewSeries(n, columns(n, Signal::kX), columns(n, Signal::kY)));
     if (v.role == "leader") continue;
     Series estimated =
-        ViewSeries(n + " (estimated)", columns(n + "/p_hat_x"), columns(n + "/p_hat_y"));
+        ViewSeries(n + " (estimated)", columns(n, Signal::kPHatX), columns(n, Signal::kPHatY));
     estimated.dashed = true;
     trajectories.series.push_back(estimated);
-    errors.series.push_back(ViewSeries(n + " along xB", t, columns(n + "/e_x")));
-    errors.series.push_back(ViewSeries(n + " along yB", t, columns(n + "/e_y")));
-    Series believed = ViewSeries(n + " believed along xB", t, columns(n + "/e_hat_x"));
+    errors.series.push_back(ViewSeries(n + " along xB", t, columns(n, Signal::kEX)));
+    errors.series.push_back(ViewSeries(n + " along yB", t, columns(n, Signal::kEY)));
+    Series believed = ViewSeries(n + " believed along xB", t, columns(n, Signal::kEHatX));
     believed.dashed = true;
     errors.series.push_back(believed);
-    const char* estimate = v.role == "relative-position" ? "vc_hat" : "d_hat";
-    estimates.series.push_back(ViewSeries(n + " N", t, columns(n + "/" + estimate + "_x")));
-    Series east = ViewSeries(n + " E", t, columns(n + "/" + estimate + "_y"));
+    const bool relative = v.role == "relative-position";
+    estimates.series.push_back(
+        ViewSeries(n + " N", t, columns(n, relative ? Signal::kVcHatX : Signal::kDHatX)));
+    Series east = ViewSeries(n + " E", t, columns(n, relative ? Signal::kVcHatY : Signal::kDHatY));
     east.dashed = true;
     estimates.series.push_back(east);
-    fixes.series.push_back(ViewSeries(n + " fused", t, columns(n + "/fused")));
-    Series rejected = ViewSeries(n + " rejected", t, columns(n + "/rejected"));
+    fixes.series.push_back(ViewSeries(n + " fused", t, columns(n, Signal::kFused)));
+    Series rejected = ViewSeries(n + " rejected", t, columns(n, Signal::kRejected));
     rejected.dashed = true;
     fixes.series.push_back(rejected);
   }

@@ -412,12 +412,8 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
   result.duration = static_cast<double>(steps) * dt;
   for (const Vehicle& v : vehicles_) {
     const VehicleConfig& c = *v.config;
-    for (const std::string& n : VehicleSignalNames())
-      result.column_names.push_back(c.name + "/" + n);
-    for (const std::string& n : FollowerSignalNames(c.role))
-      result.column_names.push_back(c.name + "/" + n);
-    for (const std::string& n : TrialSignalNames(c.role))
-      result.column_names.push_back(c.name + "/" + n);
+    result.AddVehicleColumns(c.name,
+                             {VehicleSignals(), FollowerSignals(c.role), TrialSignals(c.role)});
     ControllerTiming timing = DescribeControllerTiming(s_, c);
     result.vehicles.push_back({c.name,
                                std::string(ToString(c.role)),
@@ -593,13 +589,6 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
 }
 
 }  // namespace
-
-const std::vector<std::string>& TrialSignalNames(VehicleRole role) {
-  static const std::vector<std::string> kLeader = {"p_hat_x", "p_hat_y", "u_meas", "mode"};
-  static const std::vector<std::string> kFollower = {"e_hat_x", "e_hat_y", "p_hat_x",  "p_hat_y",
-                                                     "u_meas",  "fused",   "rejected", "mode"};
-  return role == VehicleRole::kLeader ? kLeader : kFollower;
-}
 
 SimulationResult SimulateSeaTrial(const Scenario& scenario, const SimulationProgress& progress) {
   ValidateScenario(scenario);

@@ -8,7 +8,8 @@
 ///
 /// The time series has the continuous simulation's columns, where e and pd are the TRUE
 /// tracking error and target (the target a follower with perfect information would have),
-/// then the follower signals, then TrialSignalNames(role): what the vehicle believes.
+/// then the follower signals, then TrialSignals(role) (core/sim/signals.h): what the vehicle
+/// believes.
 
 #include <string>
 #include <vector>
@@ -16,12 +17,6 @@
 #include "core/sim/simulation.h"
 
 namespace shoal {
-
-/// The extra columns of a vehicle under realism, after FollowerSignalNames(role): leaders
-/// p_hat_x, p_hat_y (navigation), u_meas, mode; followers e_hat_x, e_hat_y (the error the
-/// vehicle believes), p_hat_x, p_hat_y (its estimated position), u_meas, fused, rejected, mode
-/// (0 tracking, 1 waiting, 2 invalid command replaced by zero thrust).
-const std::vector<std::string>& TrialSignalNames(VehicleRole role);
 
 /// Runs a scenario with realism.enabled (Simulate dispatches here).
 /// @throws ParameterError if it fails ValidateScenario or realism is off.

@@ -290,31 +290,6 @@ class VehicleRunner {
 
 }  // namespace
 
-const std::vector<std::string>& VehicleSignalNames() {
-  static const std::vector<std::string> kNames = {
-      "x",     "y",     "psi",     "u",   "v",    "r",        "u_d",     "r_d",
-      "psi_d", "e_x",   "e_y",     "e",   "pd_x", "pd_y",     "u_tilde", "r_tilde",
-      "tau_u", "tau_r", "segment", "F_s", "F_p",  "saturated"};
-  return kNames;
-}
-
-const std::vector<std::string>& FollowerSignalNames(VehicleRole role) {
-  static const std::vector<std::string> kLeader = {};
-  static const std::vector<std::string> kRelative = {"vc_hat_x", "vc_hat_y", "pd_dot_x",
-                                                     "pd_dot_y"};
-  static const std::vector<std::string> kRanges = {"d_hat_x", "d_hat_y", "Mp_x", "Mp_y",
-                                                   "loc_status"};
-  switch (role) {
-    case VehicleRole::kLeader:
-      return kLeader;
-    case VehicleRole::kRelativePosition:
-      return kRelative;
-    case VehicleRole::kRanges:
-      return kRanges;
-  }
-  return kLeader;
-}
-
 int SimulationResult::FindColumn(std::string_view name) const {
   for (std::size_t i = 0; i < column_names.size(); ++i) {
     if (column_names[i] == name) return static_cast<int>(i);
@@ -328,15 +303,64 @@ const std::vector<double>& SimulationResult::Column(std::string_view name) const
   return columns[static_cast<std::size_t>(i)];
 }
 
-void DropSignals(SimulationResult* result, const std::vector<std::string>& signals) {
+void SimulationResult::AddVehicleColumns(std::string_view vehicle,
+                                         std::initializer_list<std::span<const Signal>> groups) {
+  std::array<int, kSignalCount>& index = signal_columns.emplace_back();
+  index.fill(-1);
+  for (const std::span<const Signal> signals : groups) {
+    for (const Signal sig : signals) {
+      index[static_cast<std::size_t>(sig)] = static_cast<int>(column_names.size());
+      std::string name(vehicle);
+      name += '/';
+      name += SignalName(sig);
+      column_names.push_back(std::move(name));
+    }
+  }
+}
+
+int SimulationResult::FindVehicle(std::string_view name) const {
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    if (vehicles[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+bool SimulationResult::HasSeries(std::size_t vehicle, Signal s) const {
+  return vehicle < signal_columns.size() &&
+         signal_columns[vehicle][static_cast<std::size_t>(s)] >= 0;
+}
+
+const std::vector<double>& SimulationResult::Series(std::size_t vehicle, Signal s) const {
+  if (!HasSeries(vehicle, s)) {
+    const std::string who = vehicle < vehicles.size() ? "vehicle \"" + vehicles[vehicle].name + "\""
+                                                      : "vehicle " + std::to_string(vehicle);
+    throw std::out_of_range(who + " has no series \"" + std::string(SignalName(s)) +
+                            "\" in the result");
+  }
+  return columns[static_cast<std::size_t>(signal_columns[vehicle][static_cast<std::size_t>(s)])];
+}
+
+const std::vector<double>& SimulationResult::Series(std::string_view vehicle, Signal s) const {
+  const int i = FindVehicle(vehicle);
+  if (i < 0) throw std::out_of_range("no vehicle \"" + std::string(vehicle) + "\" in the result");
+  return Series(static_cast<std::size_t>(i), s);
+}
+
+void DropSignals(SimulationResult* result, std::span<const Signal> signals) {
+  std::vector<bool> drop(result->column_names.size(), false);
+  for (std::array<int, kSignalCount>& index : result->signal_columns) {
+    for (const Signal sig : signals) {
+      int& column = index[static_cast<std::size_t>(sig)];
+      if (column >= 0) drop[static_cast<std::size_t>(column)] = true;
+      column = -1;
+    }
+  }
+  // The new index of each kept column.
+  std::vector<int> moved_to(result->column_names.size(), -1);
   std::size_t kept = 0;
   for (std::size_t i = 0; i < result->column_names.size(); ++i) {
-    const std::string& name = result->column_names[i];
-    const std::size_t slash = name.rfind('/');
-    const std::string_view signal = slash == std::string::npos
-                                        ? std::string_view(name)
-                                        : std::string_view(name).substr(slash + 1);
-    if (std::find(signals.begin(), signals.end(), signal) != signals.end()) continue;
+    if (drop[i]) continue;
+    moved_to[i] = static_cast<int>(kept);
     if (kept != i) {
       result->column_names[kept] = std::move(result->column_names[i]);
       result->columns[kept] = std::move(result->columns[i]);
@@ -345,6 +369,11 @@ void DropSignals(SimulationResult* result, const std::vector<std::string>& signa
   }
   result->column_names.resize(kept);
   result->columns.resize(kept);  // the moved-from and dropped vectors are destroyed here
+  for (std::array<int, kSignalCount>& index : result->signal_columns) {
+    for (int& column : index) {
+      if (column >= 0) column = moved_to[static_cast<std::size_t>(column)];
+    }
+  }
 }
 
 namespace {
@@ -463,10 +492,7 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
     const VehicleConfig& v = scenario.vehicles[i];
     runners.emplace_back(v, mission, scenario.current_I, dt);
     if (v.role != VehicleRole::kLeader) runners.back().MakeFollower(dt);
-    for (const std::string& s : VehicleSignalNames())
-      result.column_names.push_back(v.name + "/" + s);
-    for (const std::string& s : FollowerSignalNames(v.role))
-      result.column_names.push_back(v.name + "/" + s);
+    result.AddVehicleColumns(v.name, {VehicleSignals(), FollowerSignals(v.role)});
     ControllerTiming timing = DescribeControllerTiming(scenario, v);
     result.vehicles.push_back({v.name,
                                std::string(ToString(v.role)),

@@ -3,12 +3,16 @@
 /// Runs a scenario: every vehicle's closed loop integrated with RK4 at the scenario's dt,
 /// sampled into a time series, and summarised per vehicle and mission segment.
 
+#include <array>
 #include <functional>
+#include <initializer_list>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/sim/scenario.h"
+#include "core/sim/signals.h"
 
 namespace shoal {
 
@@ -60,13 +64,18 @@ struct VehicleSummary {
   TrialSummary trial;
 };
 
-/// Columns are "t" then "<vehicle>/<signal>"; see docs/user-guide.md for the signals.
+/// A run's time series and summary. The columns are "t" then "<vehicle>/<signal>" (the names of
+/// timeseries.csv; docs/user-guide.md lists the signals). Code reads a vehicle's series typed,
+/// `Series(vehicle, Signal::kE)`; the names are for files, Python and a user's own columns.
 struct SimulationResult {
   std::string scenario;
   std::vector<std::string> column_names;  ///< without "t"
   std::vector<double> time;
   std::vector<std::vector<double>> columns;  ///< columns[i][k] is column i at time[k]
   std::vector<VehicleSummary> vehicles;
+  /// signal_columns[i][s]: the column of vehicle i's signal s, or -1 if it does not log it.
+  /// Filled by AddVehicleColumns, kept in step by DropSignals.
+  std::vector<std::array<int, kSignalCount>> signal_columns;
   std::vector<std::string> information_flow;  ///< the links messages and fixes travel along
   /// The run stopped early because a vehicle's state left the finite, physical range
   /// (|state| > kDivergenceLimit or non-finite): the numbers up to diverged_time are kept.
@@ -76,25 +85,33 @@ struct SimulationResult {
   double dt{0.0};
   double duration{0.0};
 
+  /// Appends the columns "<vehicle>/<name>" of each group's signals, in order, as the next
+  /// vehicle's (vehicle i of signal_columns is the i-th call; the simulations call it once per
+  /// vehicle in the scenario's order, as they fill `vehicles`).
+  void AddVehicleColumns(std::string_view vehicle,
+                         std::initializer_list<std::span<const Signal>> groups);
+
   /// Index of the column, or -1.
   int FindColumn(std::string_view name) const;
   /// @throws std::out_of_range naming the column if it does not exist.
   const std::vector<double>& Column(std::string_view name) const;
+
+  /// Index of the vehicle of that name in `vehicles`, or -1.
+  int FindVehicle(std::string_view name) const;
+  /// Whether vehicle i logs signal s (and it was not dropped).
+  bool HasSeries(std::size_t vehicle, Signal s) const;
+  /// Vehicle i's series of signal s, one value per `time`.
+  /// @throws std::out_of_range naming the vehicle and the signal if it does not log it.
+  const std::vector<double>& Series(std::size_t vehicle, Signal s) const;
+  /// The same by the vehicle's name. @throws std::out_of_range if there is no such vehicle.
+  const std::vector<double>& Series(std::string_view vehicle, Signal s) const;
 };
 
-/// Removes every column "<vehicle>/<signal>" whose signal is in `signals` (names and data), and
-/// frees its memory: for a caller that has written timeseries.csv and keeps only what it reads
-/// afterwards (`shoal simulate` on a 1000-vehicle formation). Reading a removed column then
-/// throws (Column) instead of finding an empty one.
-void DropSignals(SimulationResult* result, const std::vector<std::string>& signals);
-
-/// The signals logged for every vehicle, in column order.
-const std::vector<std::string>& VehicleSignalNames();
-
-/// The extra signals of a follower, after VehicleSignalNames(): relative position
-/// vc_hat_x, vc_hat_y, pd_dot_x, pd_dot_y; ranges d_hat_x, d_hat_y, Mp_x, Mp_y, loc_status
-/// (0 ok, 1 projected, 2 degenerate, 3 invalid). None for leaders.
-const std::vector<std::string>& FollowerSignalNames(VehicleRole role);
+/// Removes every vehicle's column of each signal in `signals` (names and data), and frees its
+/// memory: for a caller that has written timeseries.csv and keeps only what it reads
+/// afterwards (`shoal simulate` on a 1000-vehicle formation). Reading a removed series then
+/// throws instead of finding an empty one.
+void DropSignals(SimulationResult* result, std::span<const Signal> signals);
 
 /// A state component beyond this (m, rad, m/s, rad/s) means the closed loop has diverged.
 inline constexpr double kDivergenceLimit = 1e6;

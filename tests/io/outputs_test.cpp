@@ -99,10 +99,10 @@ TEST_CASE("Outputs: the CSV header is t, then <vehicle>/<signal> for every track
   const SimulationResult result = Simulate(s);
   const Csv csv = ParseCsv(FormatTimeseriesCsv(result));
   REQUIRE(csv.header.front() == "t");
-  REQUIRE(csv.header.size() == 1 + VehicleSignalNames().size());
+  REQUIRE(csv.header.size() == 1 + VehicleSignals().size());
   for (std::size_t i = 1; i < csv.header.size(); ++i) {
     REQUIRE_THAT(csv.header[i], Catch::StartsWith("medusa/"));
-    REQUIRE(csv.header[i] == "medusa/" + VehicleSignalNames()[i - 1]);
+    REQUIRE(csv.header[i] == "medusa/" + std::string(SignalName(VehicleSignals()[i - 1])));
   }
   for (const std::string& signal : kTrackingSignals) {
     INFO("signal " << signal);
@@ -114,7 +114,7 @@ TEST_CASE("Outputs: two vehicles get their own columns, in vehicle order", "[io]
   const Scenario s = LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) +
                                       "/tests/data/scenarios/good_heading_surge.yaml");
   const Csv csv = ParseCsv(FormatTimeseriesCsv(Simulate(s)));
-  const std::size_t n = VehicleSignalNames().size();
+  const std::size_t n = VehicleSignals().size();
   REQUIRE(csv.header.size() == 1 + 2 * n);
   REQUIRE(csv.header[1] == "hs/x");
   REQUIRE(csv.header[n] == "hs/saturated");  // the last signal: the thrusters' flag

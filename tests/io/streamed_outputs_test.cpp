@@ -171,7 +171,9 @@ TEST_CASE("DropSignals: removes the named signals of every vehicle and keeps the
   s.duration = 2.0;
   const SimulationResult full = Simulate(s);
   SimulationResult r = full;
-  DropSignals(&r, {"tau_u", "Mp_x", "no_such_signal"});
+  // kEHatX is logged only under realism: dropping a signal no vehicle logs changes nothing.
+  const Signal drop[] = {Signal::kTauU, Signal::kMpX, Signal::kEHatX};
+  DropSignals(&r, drop);
   REQUIRE(r.columns.size() == r.column_names.size());
   REQUIRE(r.column_names.size() == full.column_names.size() - 5 - 2);
   std::size_t j = 0;
@@ -187,6 +189,16 @@ TEST_CASE("DropSignals: removes the named signals of every vehicle and keeps the
   REQUIRE_THROWS_AS(r.Column("v1/tau_u"), std::out_of_range);
   REQUIRE_THROWS_AS(r.Column("v4/Mp_x"), std::out_of_range);
   REQUIRE(r.Column("v4/Mp_y") == full.Column("v4/Mp_y"));
+  // The typed reads follow the moved columns, and a dropped series is refused by name.
+  for (std::size_t v = 0; v < r.vehicles.size(); ++v) {
+    REQUIRE_FALSE(r.HasSeries(v, Signal::kTauU));
+    REQUIRE(r.Series(v, Signal::kE) == full.Series(v, Signal::kE));
+    REQUIRE(r.Series(v, Signal::kSaturated) == full.Series(v, Signal::kSaturated));
+  }
+  REQUIRE(r.Series("v4", Signal::kMpY) == full.Series("v4", Signal::kMpY));
+  REQUIRE_THROWS_WITH(r.Series("v1", Signal::kTauU),
+                      Catch::Contains("\"v1\" has no series \"tau_u\""));
+  REQUIRE_THROWS_WITH(r.Series("v9", Signal::kE), Catch::Contains("no vehicle \"v9\""));
   REQUIRE(r.time == full.time);
 }
 

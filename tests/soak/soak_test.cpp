@@ -172,6 +172,11 @@ TEST_CASE("Soak: bad options name the option, the value and what is allowed", "[
   SoakOptions o = Short();
   o.seeds = 0;
   expect(o, "--seeds = 0: must be in [1, 1000]");
+  // Every run's seed base + j must replay from a scenario file: within [0, 2^53].
+  o = Short();
+  o.seeds = 3;
+  o.base_seed = (1ULL << 53) - 1;
+  expect(o, "--seed = 9007199254740991: must be at most 2^53 - (seeds - 1) = 9007199254740990");
   o = Short();
   o.formations = {"S9"};
   expect(o, "--formation = S9: unknown soak formation; allowed: S4, S4-morph, S3");
@@ -245,7 +250,8 @@ TEST_CASE("SoakCli: shoal soak --short writes the table, bad options exit 2 nami
            {"soak --short --fault loss=abc", "--fault = loss=abc: expected KIND=LEVEL"},
            {"soak --short --formation S4,S7", "--formation = S7: unknown soak formation"},
            {"soak --short --duration -3", "--duration = -3"},
-           {"soak --short --seeds x", "--seeds"}}) {
+           {"soak --short --seeds x", "--seeds"},
+           {"soak --short --seed -1", "--seed = -1: must be a decimal integer in [0, 2^53]"}}) {
     INFO(args);
     const CliRun bad = Shoal(args + " --out '" + out + "-bad'", dir);
     REQUIRE(bad.code == 2);
