@@ -7,6 +7,7 @@ add_library(shoal_core
   control/outer_loop.cc
   control/inner_loop.cc
   control/heading_surge.cc
+  control/vehicle_loop.cc
   guidance/mission.cc
   guidance/formation_path.cc
   guidance/range_only.cc

@@ -280,12 +280,12 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
   cert.title =
       "Closed-loop boundedness (Prop. 4.6): a certified invariant sublevel set of V (4.29)";
   cert.inputs = ToInputMap(in);
+  // NOLINTBEGIN(bugprone-suspicious-missing-comma): long assumptions split over lines
   cert.assumptions = {
       "vehicle model (3.11)-(3.13) with the given coefficients and a constant, uniform current",
       "outer loop (4.11) and inner loop (4.22), in continuous time, without actuator saturation",
       "errors x = (e', nu_tilde), nu_tilde = [u - u_d, v, r - r_d]; V = 1/2 e'^T e' + 1/2 "
       "nu_tilde^T M nu_tilde (4.29)",
-      // NOLINTNEXTLINE(bugprone-suspicious-missing-comma): one assumption, split over three lines
       "inputs, in {B}, for all time: |R^T d_hat| <= bound.d_hat with |(R^T d_hat)_y| <= "
       "bound.d_hat_lateral, "
       "|R^T d_tilde| <= bound.d_tilde, |R^T d_hat_dot| <= bound.d_hat_dot (they are inputs: "
@@ -294,6 +294,7 @@ Certificate CertifyProp46(const Prop46Inputs& in) {
       "conclusions about |e'| and nu_tilde hold for trajectories that start in {V <= level} (or, "
       "with "
       "level_outer > level, in {V <= level_outer}, which then enter {V <= level})"};
+  // NOLINTEND(bugprone-suspicious-missing-comma)
   const Evaluator<I> eval = MakeEvaluator<I>(in);
   const I rho_in = sqrt(I(2.0) * I(in.level));
   const I rho_out = sqrt(I(2.0) * I(in.level_outer));

@@ -54,8 +54,8 @@ CertifiedSeparation CertifySeparation(const Scenario& s, const SimulationResult&
   CertifiedSeparation out;
   out.from = c.from;
   out.assumptions = {
-      "the model (3.11)-(3.13) with a constant current and the outer loop (4.11) (assumptions of "
-      "Prop. 4.2)",
+      std::string("the model (3.11)-(3.13) with a constant current and the outer loop (4.11) ") +
+          "(assumptions of Prop. 4.2)",
       std::string("each vehicle's input bounds hold on [from, end]; where the provenance says "
                   "measured or ") +
           "assumed, that is an observation of this run or an assumption, not a proof (standing: "

@@ -166,7 +166,8 @@ FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_
       if (HasClosedForm(a) && HasClosedForm(b)) {
         const auto [dx_i, dy_i] = Offsets(a);
         const auto [dx_j, dy_j] = Offsets(b);
-        auto closed = [&](double kappa) {
+        // Copies: a lambda cannot capture structured bindings before C++20 in clang 14.
+        auto closed = [dx_i = dx_i, dy_i = dy_i, dx_j = dx_j, dy_j = dy_j](double kappa) {
           return CalcStrategy3TargetDistance(dx_i, dy_i, dx_j, dy_j, kappa);
         };
         std::tie(pair.analytic_kappa, pair.analytic_min) = GridMinimum(closed, grid);

@@ -57,29 +57,20 @@ struct FollowerWindowProblem::Impl {
                                                     f.follower.observer.w1, f.follower.observer.w2))
                      .Ko,
                  s.dt),
-        outer_d(f.outer),
-        inner_d(f.model, f.inner),
+        loop_d(MakeVehicleLoopParameters<double>(f)),
         model_d(f.model),
-        outer_a(f.outer.template cast<Ad>()),
-        inner_a(f.model.template cast<Ad>(), f.inner.template cast<Ad>()),
+        loop_a(MakeVehicleLoopParameters<Ad>(f)),
         model_a(f.model.template cast<Ad>()) {
     options.avoid_discontinuities = f.follower.avoid_discontinuities;
   }
 
+  // The follower's law pair (core/control/vehicle_loop.h), as FollowerController's.
   template <typename S>
-  const OuterLoopController<S>& outer() const {
+  const VehicleLoop<S>& loop() const {
     if constexpr (std::is_same_v<S, double>) {
-      return outer_d;
+      return loop_d;
     } else {
-      return outer_a;
-    }
-  }
-  template <typename S>
-  const InnerLoopController<S>& inner() const {
-    if constexpr (std::is_same_v<S, double>) {
-      return inner_d;
-    } else {
-      return inner_a;
+      return loop_a;
     }
   }
   template <typename S>
@@ -122,13 +113,14 @@ struct FollowerWindowProblem::Impl {
     const Vector2<S> y = -(R * usbl_B);
     const Vector2<S> estimate = f->x_hat.template tail<2>();
     const Vector2<S> d_hat = target.pd_dot_I - estimate - estimate_error;
-    const OuterLoopCommand<S> cmd = outer<S>().CalcControlFromError(target.e, psi, d_hat);
+    const Vector3<S> nu = f->x.template tail<3>();
+    const StepReport<S> step =
+        loop<S>().CalcStep(MakeVehicleLoopInputsFromError<S>(target.e, psi, R, nu, d_hat), nullptr);
     FollowerStepOutput<S> out;
     out.e = target.e;
-    out.u_d = cmd.u_d;
-    out.r_d = cmd.r_d;
-    const Vector3<S> nu = f->x.template tail<3>();
-    out.tau = inner<S>().CalcControl(nu, cmd.u_d, cmd.r_d);
+    out.u_d = step.u_d;
+    out.r_d = step.r_d;
+    out.tau = step.tau;
     const Vector2<S> pL_dot = Rotation(b.chi_L) * Vector2<S>(b.V_L, S(0.0));
     const Vector2<S> z = R * Vector2<S>(f->x(3), S(0.0)) - pL_dot;
     const Vector4<S> next = observer.Phi().template cast<S>() * f->x_hat +
@@ -159,11 +151,9 @@ struct FollowerWindowProblem::Impl {
   double dt;
   DiscreteObserver observer;
   Strategy3Options options;
-  OuterLoopController<double> outer_d;
-  InnerLoopController<double> inner_d;
+  VehicleLoop<double> loop_d;
   MedusaParameters<double> model_d;
-  OuterLoopController<Ad> outer_a;
-  InnerLoopController<Ad> inner_a;
+  VehicleLoop<Ad> loop_a;
   MedusaParameters<Ad> model_a;
   // At the window's start (from the nominal run before it).
   Z<double> leader_start;

@@ -29,18 +29,17 @@ PathSample<S> CastSample(const PathSample<double>& in) {
   return {in.pd_I.cast<S>(), in.pd_dot_I.cast<S>(), S(in.chi), S(in.chi_dot), in.segment};
 }
 
-// The controllers and the model on one scalar (constants: no derivatives).
+// The vehicle's law pair (core/control/vehicle_loop.h) and the model on one scalar (constants:
+// no derivatives).
 template <typename S>
 struct Controllers {
   explicit Controllers(const VehicleConfig& v)
-      : outer(v.outer.template cast<S>()),
-        inner(v.model.template cast<S>(), v.inner.template cast<S>()),
+      : laws(MakeVehicleLoopParameters<S>(v)),
         model(v.model.template cast<S>()),
         K(v.outer.K.template cast<S>()),
         delta(v.outer.delta),
         n(v.outer.n) {}
-  OuterLoopController<S> outer;
-  InnerLoopController<S> inner;
+  VehicleLoop<S> laws;
   MedusaParameters<S> model;
   Matrix2<S> K;
   S delta;
@@ -93,15 +92,7 @@ class LeaderLoop {
   // What VehicleRunner uses as d_hat before the perturbation.
   template <typename S>
   Vector2<S> NominalEstimate(const PathSample<S>& target) const {
-    switch (vehicle_.disturbance) {
-      case DisturbanceSource::kExact:
-        return Vector2<S>(target.pd_dot_I - current_.cast<S>());
-      case DisturbanceSource::kTargetVelocity:
-        return target.pd_dot_I;
-      case DisturbanceSource::kZero:
-        break;
-    }
-    return Vector2<S>::Zero();
+    return CalcDisturbanceEstimate<S>(vehicle_.disturbance, target.pd_dot_I, current_.cast<S>());
   }
 
   template <typename S>
@@ -120,7 +111,9 @@ class LeaderLoop {
                                  ? Vector2<S>(d_hat0 - w.template head<2>())
                                  : d_hat0;
     const Vector2<S> p = z.template head<2>();
-    return loop<S>().outer.CalcControl(p, z(2), target.pd_I, d_hat);  // (4.11)
+    const Vector3<S> nu = z.template segment<3>(3);
+    return loop<S>().laws.CalcOuter(  // (4.11)
+        MakeVehicleLoopInputs<S>(p, z(2), Rotation(z(2)), nu, target.pd_I, d_hat));
   }
 
   template <typename S>
@@ -128,7 +121,7 @@ class LeaderLoop {
                         const Vector2<S>& true_current) const {
     const OuterLoopCommand<S> cmd = Command<S>(t, z, w);
     const Vector6<S> x = z.template head<6>();
-    const Vector2<S> tau = loop<S>().inner.CalcControl(x.template tail<3>(), cmd.u_d, cmd.r_d);
+    const Vector2<S> tau = loop<S>().laws.CalcInner(x.template tail<3>(), cmd.u_d, cmd.r_d);
     Vector9<S> out;
     out.template head<6>() = CalcStateDerivative(loop<S>().model, x, tau, true_current);
     if (manoeuvre_) {

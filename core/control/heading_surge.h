@@ -19,6 +19,14 @@ struct HeadingSurgeGains {
   T hold_enter{0.02};       ///< lambda: psi_d is held once |V_d| < hold_enter (m/s)
   T hold_exit{0.05};        ///< and released once |V_d| > hold_exit (hysteresis) (m/s)
   T max_heading_rate{0.5};  ///< psi_d slews towards the direction of V_d at most this fast (rad/s)
+
+  template <typename U>
+  HeadingSurgeGains<U> cast() const {
+    Matrix2<U> K_u;
+    for (int i = 0; i < 4; ++i) K_u(i) = math::Cast<U>(K(i));
+    auto c = [](const T& x) { return math::Cast<U>(x); };
+    return {K_u, c(n), c(hold_enter), c(hold_exit), c(max_heading_rate)};
+  }
 };
 
 /// @throws ParameterError unless K is symmetric positive definite, n > 0,
@@ -107,6 +115,12 @@ struct HeadingPidGains {
   T kp_u{20.0};           ///< N s / m
   T ki_u{2.0};            ///< N / m
   T integral_limit{2.0};  ///< anti-windup bound on each integral state (rad s, m)
+
+  template <typename U>
+  HeadingPidGains<U> cast() const {
+    auto c = [](const T& x) { return math::Cast<U>(x); };
+    return {c(kp_psi), c(ki_psi), c(kd_psi), c(kp_u), c(ki_u), c(integral_limit)};
+  }
 };
 
 /// @throws ParameterError unless kp_psi, kp_u, integral_limit > 0 and ki_psi, kd_psi, ki_u >= 0.

@@ -82,6 +82,9 @@ class OuterLoopController {
   /// directly, as a formation follower does through its path generator ((5.11) or (5.35)).
   OuterLoopCommand<T> CalcControlFromError(const Vector2<T>& e, const T& psi,
                                            const Vector2<T>& d_hat_I) const;
+  /// The same with R = R(psi) computed once by the caller.
+  OuterLoopCommand<T> CalcControlFromError(const Vector2<T>& e, const Matrix2<T>& R,
+                                           const Vector2<T>& d_hat_I) const;
 
   /// Full-information law (4.8): u_bar_d = Gamma^-1 (-[0, v] + R(psi)^T d - K tanh(e'/n)).
   /// @param d_I the true d = pd_dot - Vc in {I}; @param v the true sway speed.
@@ -92,6 +95,9 @@ class OuterLoopController {
   OuterLoopCommand<T> CalcFullInformationControl(const Vector2<T>& p_I, const Matrix2<T>& R,
                                                  const Vector2<T>& pd_I, const Vector2<T>& d_I,
                                                  const T& v) const;
+  /// (4.8) from the error e in {B} (4.1), with R = R(psi).
+  OuterLoopCommand<T> CalcFullInformationControlFromError(const Vector2<T>& e, const Matrix2<T>& R,
+                                                          const Vector2<T>& d_I, const T& v) const;
 
  private:
   OuterLoopCommand<T> CalcFromFeedforward(const TrackingError<T>& error,
@@ -165,6 +171,13 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T
 }
 
 template <typename T>
+OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e,
+                                                                 const Matrix2<T>& R,
+                                                                 const Vector2<T>& d_hat_I) const {
+  return CalcWithRotation(e, R, d_hat_I, Vector2<T>::Zero());
+}
+
+template <typename T>
 OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
                                                                        const T& psi,
                                                                        const Vector2<T>& pd_I,
@@ -180,6 +193,13 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vec
                                                                        const Vector2<T>& d_I,
                                                                        const T& v) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
+  const T minus_v = -v;
+  return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)
+}
+
+template <typename T>
+OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControlFromError(
+    const Vector2<T>& e, const Matrix2<T>& R, const Vector2<T>& d_I, const T& v) const {
   const T minus_v = -v;
   return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)
 }

@@ -27,8 +27,7 @@ Eigen::Matrix<double, 4, 2> DesignGain(const VehicleConfig& config) {
 FollowerController::FollowerController(const VehicleConfig& config, double dt)
     : role_(config.role),
       config_(config.follower),
-      outer_(config.outer),
-      inner_(config.model, config.inner),
+      loop_(MakeVehicleLoopParameters(config)),
       observer_(KindFor(config.role), DesignGain(config), dt) {
   if (role_ == VehicleRole::kRelativePosition && config_.strategy == PathStrategy::kStrategy3) {
     Strategy3Options options;
@@ -80,10 +79,12 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   out.e = target.e;
   // d = pd_dot - Vc, less a scheduled estimate error (FollowerInputs::estimate_error).
   const Vector2<double> d_hat = target.pd_dot_I - out.estimate - in.estimate_error;
-  const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(target.e, in.psi, d_hat);
-  out.u_d = cmd.u_d;
-  out.r_d = cmd.r_d;
-  out.tau = inner_.CalcControl(in.nu, cmd.u_d, cmd.r_d);
+  const StepReport<double> step =
+      loop_.CalcStep(MakeVehicleLoopInputsFromError(target.e, in.psi, R, in.nu, d_hat), nullptr);
+  out.u_d = step.u_d;
+  out.r_d = step.r_d;
+  out.tau = step.tau;
+  out.status_command = step.status;
   // z_U = R(psi) [u, 0] - pL_dot, pL_dot = R(chi_L) [V_L, 0] from the broadcast (5.15).
   const Vector2<double> pL_dot =
       Rotation(in.broadcast.chi_L) * Vector2<double>(in.broadcast.V_L, 0.0);
@@ -115,10 +116,12 @@ FollowerOutput FollowerController::StepRanges(const FollowerInputs& in) {
   out.e = usable ? CalcRangeOnlyError<double>(loc.Mp, config_.target_M, in.psi_M, in.psi)
                  : Vector2<double>(R.transpose() * observer_.state().head<2>());
   out.estimate = observer_.estimate();  // d_hat = (pd_dot - Vc)_hat (5.43)
-  const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(out.e, in.psi, out.estimate);
-  out.u_d = cmd.u_d;
-  out.r_d = cmd.r_d;
-  out.tau = inner_.CalcControl(in.nu, cmd.u_d, cmd.r_d);
+  const StepReport<double> step = loop_.CalcStep(
+      MakeVehicleLoopInputsFromError(out.e, in.psi, R, in.nu, out.estimate), nullptr);
+  out.u_d = step.u_d;
+  out.r_d = step.r_d;
+  out.tau = step.tau;
+  out.status_command = step.status;
   const Vector2<double> z = R * Vector2<double>(in.nu(0), 0.0);  // z_L = R(psi) [u, 0]
   observer_.Step(z, y);
   return out;

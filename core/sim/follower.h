@@ -7,8 +7,7 @@
 
 #include <optional>
 
-#include "core/control/inner_loop.h"
-#include "core/control/outer_loop.h"
+#include "core/control/vehicle_loop.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/formation_path.h"
 #include "core/guidance/thesis_avoidance.h"
@@ -51,6 +50,9 @@ struct FollowerOutput {
   Vector2<double> pd_dot_I{0.0, 0.0};  ///< (5.14) target velocity (relative position only)
   Vector2<double> Mp{0.0, 0.0};        ///< ranges: localisation in {M} (m)
   LocalisationStatus status{LocalisationStatus::kOk};
+  /// kInvalidCommand: the law's command was not finite and was replaced by zero thrust
+  /// (VehicleLoop).
+  StepStatus status_command{StepStatus::kOk};
 };
 
 /// One follower's loop. Construct once; Step allocates nothing and never throws. A fix that
@@ -74,8 +76,7 @@ class FollowerController {
 
   VehicleRole role_;
   FollowerConfig config_;
-  OuterLoopController<double> outer_;
-  InnerLoopController<double> inner_;
+  VehicleLoop<double> loop_;  // (4.11) + (4.22) on the path generator's error
   std::optional<Strategy3PathGenerator> strategy3_;
   std::optional<ThesisDiscontinuityAvoidance> thesis_;  // avoid_discontinuities: thesis
   DiscreteObserver observer_;

@@ -365,6 +365,14 @@ void ValidateScenario(const Scenario& s) {
       ValidateOuterLoopGains(v.outer, controller);
       ValidateInnerLoopGains(v.inner, controller);
     }
+    if (v.controller == ControllerKind::kFullInformation && v.role != VehicleRole::kLeader) {
+      // A follower's loop runs (4.11) on its path generator's error with its estimate: it has
+      // neither the true d = pd_dot - Vc nor the true sway (4.8) feeds forward.
+      ThrowParameterError(controller + ".type", "full-information",
+                          "followers use outer-inner (4.11) on their estimate (or heading-surge "
+                          "under realism); the full-information law (4.8) needs the true d and "
+                          "sway");
+    }
     if (v.control_rate > 0.0) {
       RequirePeriodMultipleOfDt(controller + ".rate", v.control_rate, s.dt);
     }

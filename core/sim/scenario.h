@@ -13,41 +13,13 @@
 #include "core/control/heading_surge.h"
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
+#include "core/control/vehicle_loop.h"
 #include "core/guidance/mission.h"
 #include "core/model/medusa_model.h"
 #include "core/model/thrusters.h"
 #include "core/sensors/sensors.h"
 
 namespace shoal {
-
-enum class ControllerKind {
-  kOuterInner,       ///< outer loop (4.11) + inner loop (4.22), continuous time
-  kFullInformation,  ///< full-information outer loop (4.8) + inner loop (4.22)
-  kHeadingSurge,     ///< heading/surge law (6.2)-(6.5) + PID heading and surge inner loop
-};
-
-/// What the vehicle uses as d_hat in (4.11)/(6.2).
-enum class DisturbanceSource {
-  kExact,           ///< d = pd_dot - Vc, exactly (S1: the current is known)
-  kTargetVelocity,  ///< pd_dot only: the current is unknown and ignored
-  kZero,            ///< no feedforward at all
-};
-
-/// d_hat of (4.11) for a leader that uses `source`, from its target's velocity pd_dot and the
-/// current Vc (both in {I}, m/s): pd_dot - Vc, pd_dot or 0.
-inline Vector2<double> CalcDisturbanceEstimate(DisturbanceSource source,
-                                               const Vector2<double>& pd_dot_I,
-                                               const Vector2<double>& current_I) {
-  switch (source) {
-    case DisturbanceSource::kExact:
-      return pd_dot_I - current_I;
-    case DisturbanceSource::kTargetVelocity:
-      return pd_dot_I;
-    case DisturbanceSource::kZero:
-      break;
-  }
-  return Vector2<double>::Zero();
-}
 
 /// A vehicle's place in the formation graph (Sec. 5.1, 5.2).
 enum class VehicleRole {
@@ -310,6 +282,20 @@ void ValidateFormationGraph(const Scenario& scenario);
 
 /// Index of the vehicle with this name, or -1.
 int FindVehicle(const Scenario& scenario, std::string_view name);
+
+/// The parameters of the vehicle's control loop (core/control/vehicle_loop.h): its controller
+/// kind, model and gains, on the scalar T.
+template <typename T = double>
+VehicleLoopParameters<T> MakeVehicleLoopParameters(const VehicleConfig& v) {
+  VehicleLoopParameters<T> p;
+  p.kind = v.controller;
+  p.model = v.model.template cast<T>();
+  p.outer = v.outer.template cast<T>();
+  p.inner = v.inner.template cast<T>();
+  p.heading = v.heading.template cast<T>();
+  p.pid = v.pid.template cast<T>();
+  return p;
+}
 
 /// The mission duration (plus a leader stop under realism) when `duration` is 0, else `duration`.
 double EffectiveDuration(const Scenario& scenario);

@@ -7,27 +7,25 @@ namespace {
 
 // Indexed by the enum: one name per signal, in the enum's order.
 constexpr std::array<std::string_view, kSignalCount> kNames = {
-    "x",        "y",        "psi",      "u",        "v",       "r",       "u_d",     "r_d",
-    "psi_d",    "e_x",      "e_y",      "e",        "pd_x",    "pd_y",    "u_tilde", "r_tilde",
-    "tau_u",    "tau_r",    "segment",  "F_s",      "F_p",     "saturated",
-    "vc_hat_x", "vc_hat_y", "pd_dot_x", "pd_dot_y", "d_hat_x", "d_hat_y", "Mp_x",    "Mp_y",
-    "loc_status", "e_hat_x", "e_hat_y", "p_hat_x",  "p_hat_y", "u_meas",  "fused",   "rejected",
-    "mode"};
+    "x",        "y",        "psi",     "u",       "v",     "r",         "u_d",        "r_d",
+    "psi_d",    "e_x",      "e_y",     "e",       "pd_x",  "pd_y",      "u_tilde",    "r_tilde",
+    "tau_u",    "tau_r",    "segment", "F_s",     "F_p",   "saturated", "vc_hat_x",   "vc_hat_y",
+    "pd_dot_x", "pd_dot_y", "d_hat_x", "d_hat_y", "Mp_x",  "Mp_y",      "loc_status", "e_hat_x",
+    "e_hat_y",  "p_hat_x",  "p_hat_y", "u_meas",  "fused", "rejected",  "mode"};
 
 constexpr std::array kVehicle = {
-    Signal::kX,     Signal::kY,       Signal::kPsi,    Signal::kU,      Signal::kV,
-    Signal::kR,     Signal::kUD,      Signal::kRD,     Signal::kPsiD,   Signal::kEX,
-    Signal::kEY,    Signal::kE,       Signal::kPdX,    Signal::kPdY,    Signal::kUTilde,
-    Signal::kRTilde, Signal::kTauU,   Signal::kTauR,   Signal::kSegment, Signal::kFs,
-    Signal::kFp,    Signal::kSaturated};
+    Signal::kX,      Signal::kY,        Signal::kPsi,  Signal::kU,       Signal::kV,
+    Signal::kR,      Signal::kUD,       Signal::kRD,   Signal::kPsiD,    Signal::kEX,
+    Signal::kEY,     Signal::kE,        Signal::kPdX,  Signal::kPdY,     Signal::kUTilde,
+    Signal::kRTilde, Signal::kTauU,     Signal::kTauR, Signal::kSegment, Signal::kFs,
+    Signal::kFp,     Signal::kSaturated};
 constexpr std::array kRelative = {Signal::kVcHatX, Signal::kVcHatY, Signal::kPdDotX,
                                   Signal::kPdDotY};
 constexpr std::array kRanges = {Signal::kDHatX, Signal::kDHatY, Signal::kMpX, Signal::kMpY,
                                 Signal::kLocStatus};
-constexpr std::array kTrialLeader = {Signal::kPHatX, Signal::kPHatY, Signal::kUMeas,
-                                     Signal::kMode};
-constexpr std::array kTrialFollower = {Signal::kEHatX, Signal::kEHatY, Signal::kPHatX,
-                                       Signal::kPHatY, Signal::kUMeas, Signal::kFused,
+constexpr std::array kTrialLeader = {Signal::kPHatX, Signal::kPHatY, Signal::kUMeas, Signal::kMode};
+constexpr std::array kTrialFollower = {Signal::kEHatX,    Signal::kEHatY, Signal::kPHatX,
+                                       Signal::kPHatY,    Signal::kUMeas, Signal::kFused,
                                        Signal::kRejected, Signal::kMode};
 
 }  // namespace

@@ -39,10 +39,10 @@ enum class Signal : std::uint8_t {
   kFp,         ///< F_p (N), port thruster
   kSaturated,  ///< saturated, 1 when a thruster limit bound
   // A relative-position follower (FollowerSignals).
-  kVcHatX,   ///< vc_hat_x (m/s), the current estimate
-  kVcHatY,   ///< vc_hat_y (m/s)
-  kPdDotX,   ///< pd_dot_x (m/s), the target's velocity
-  kPdDotY,   ///< pd_dot_y (m/s)
+  kVcHatX,  ///< vc_hat_x (m/s), the current estimate
+  kVcHatY,  ///< vc_hat_y (m/s)
+  kPdDotX,  ///< pd_dot_x (m/s), the target's velocity
+  kPdDotY,  ///< pd_dot_y (m/s)
   // A ranges follower (FollowerSignals).
   kDHatX,      ///< d_hat_x (m/s), the estimate of d = pd_dot - Vc
   kDHatY,      ///< d_hat_y (m/s)

@@ -45,10 +45,7 @@ class VehicleRunner {
       : config_(config),
         mission_(mission),
         current_(config.in_current ? current : Vector2<double>::Zero()),
-        outer_(config.outer),
-        inner_(config.model, config.inner),
-        heading_(config.heading),
-        pid_(config.model, config.pid),
+        loop_(MakeVehicleLoopParameters(config)),
         state_(config.initial),
         steps_per_control_(config.control_rate > 0.0 ? std::lround(1.0 / (config.control_rate * dt))
                                                      : 0),
@@ -190,14 +187,15 @@ class VehicleRunner {
                            : mission_.Evaluate(t);
   }
 
-  // R = R(psi) of x(2), computed once by the caller.
-  OuterLoopCommand<double> CalcOuter(const PathSample<double>& target, const State& x,
-                                     const Matrix2<double>& R) const {
-    const Vector2<double> p = x.head<2>();
-    return config_.controller == ControllerKind::kFullInformation
-               ? outer_.CalcFullInformationControl(p, R, target.pd_I, target.pd_dot_I - current_,
-                                                   x(4))
-               : outer_.CalcControl(p, R, target.pd_I, DisturbanceEstimate(target));
+  // The loop's inputs at the state x against the target; R = R(psi) of x(2), computed once by
+  // the caller. The feedforward: the true d = pd_dot - Vc for the full-information law (4.8),
+  // else the vehicle's d_hat.
+  VehicleLoopInputs<double> LoopInputs(const PathSample<double>& target, const State& x,
+                                       const Matrix2<double>& R) const {
+    const Vector2<double> d = config_.controller == ControllerKind::kFullInformation
+                                  ? Vector2<double>(target.pd_dot_I - current_)
+                                  : DisturbanceEstimate(target);
+    return MakeVehicleLoopInputs<double>(x.head<2>(), x(2), R, x.tail<3>(), target.pd_I, d);
   }
 
   ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m) const {
@@ -206,14 +204,14 @@ class VehicleRunner {
   ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m,
                                const Matrix2<double>& R) const {
     const PathSample<double> target = TargetAt(t, m);
-    const OuterLoopCommand<double> cmd = CalcOuter(target, x, R);
+    const StepReport<double> step = loop_.CalcStep(LoopInputs(target, x, R), nullptr);
     ControlOutput out;
-    out.tau = inner_.CalcControl(x.tail<3>(), cmd.u_d, cmd.r_d);
-    out.u_d = cmd.u_d;
-    out.r_d = cmd.r_d;
-    out.law = Vector2<double>(cmd.u_d, cmd.r_d);
-    out.psi_d = x(2);
-    out.e = cmd.error.e;
+    out.tau = step.tau;
+    out.u_d = step.u_d;
+    out.r_d = step.r_d;
+    out.law = Vector2<double>(step.u_d, step.r_d);
+    out.psi_d = step.psi_d;
+    out.e = step.e;
     out.pd = target.pd_I;
     out.segment = target.segment;
     return out;
@@ -228,7 +226,7 @@ class VehicleRunner {
                               const Matrix2<double>& R) const {
     if (steps_per_control_ == 0) return CalcContinuous(t, x, m, R).tau;
     if (steps_per_inner_ > 0) return last_.tau;
-    return inner_.CalcControl(x.tail<3>(), last_.u_d, last_.r_d);
+    return loop_.CalcInner(x.tail<3>(), last_.u_d, last_.r_d);
   }
 
   // A sampled outer law: (4.11) (or (4.8)) at its ticks, u_d and r_d held in between; the inner
@@ -236,13 +234,14 @@ class VehicleRunner {
   // and target are the true ones at t, between the samples too.
   void CalcSampled(double t, long step_index) {
     const PathSample<double> target = TargetAt(t, manoeuvre_);
-    const OuterLoopCommand<double> now = CalcOuter(target, state_, Rotation(state_(2)));
+    const OuterLoopCommand<double> now =
+        loop_.CalcOuter(LoopInputs(target, state_, Rotation(state_(2))));
     if (step_index % steps_per_control_ == 0) {
       last_.u_d = now.u_d;
       last_.r_d = now.r_d;
     }
     if (steps_per_inner_ == 0 || step_index % steps_per_inner_ == 0) {
-      last_.tau = inner_.CalcControl(state_.tail<3>(), last_.u_d, last_.r_d);
+      last_.tau = loop_.CalcInner(state_.tail<3>(), last_.u_d, last_.r_d);
     }
     last_.law = Vector2<double>(now.u_d, now.r_d);
     last_.psi_d = state_(2);
@@ -253,17 +252,17 @@ class VehicleRunner {
 
   ControlOutput CalcDiscrete(double t, const State& x, double period) {
     const PathSample<double> target = mission_.Evaluate(t);
-    const double psi_d_before = heading_state_.psi_d;
-    const bool had_reference = heading_state_.initialized;
-    const HeadingSurgeCommand<double> cmd = heading_.CalcControl(
-        x.head<2>(), x(2), target.pd_I, DisturbanceEstimate(target), period, &heading_state_);
+    VehicleLoopInputs<double> in = MakeVehicleLoopInputs<double>(
+        x.head<2>(), x(2), Rotation(x(2)), x.tail<3>(), target.pd_I, DisturbanceEstimate(target));
+    in.period = period;
+    const StepReport<double> step = loop_.CalcStep(in, &loop_state_);  // (6.2)-(6.5) + PID
     ControlOutput out;
-    out.tau = pid_.CalcControl(x.tail<3>(), x(2), cmd.u_d, cmd.psi_d, period, &pid_state_);
-    out.u_d = cmd.u_d;
-    out.r_d = had_reference ? math::WrapToPi(cmd.psi_d - psi_d_before) / period : 0.0;
+    out.tau = step.tau;
+    out.u_d = step.u_d;
+    out.r_d = step.r_d;
     out.law = Vector2<double>(out.u_d, out.r_d);
-    out.psi_d = cmd.psi_d;
-    out.e = cmd.e;
+    out.psi_d = step.psi_d;
+    out.e = step.e;
     out.pd = target.pd_I;
     out.segment = target.segment;
     return out;
@@ -275,12 +274,8 @@ class VehicleRunner {
   Vector2<double> perturbation_{0.0, 0.0};     // the schedule's value over the current step
   Vector3<double> manoeuvre_{0.0, 0.0, 0.0};   // a manoeuvring target's deviation state m
   Vector2<double> manoeuvre_value_{0.0, 0.0};  // its [dV, dw] over the current step
-  OuterLoopController<double> outer_;
-  InnerLoopController<double> inner_;
-  HeadingSurgeController<double> heading_;
-  HeadingPidController<double> pid_;
-  HeadingSurgeState<double> heading_state_;
-  HeadingPidState<double> pid_state_;
+  VehicleLoop<double> loop_;
+  VehicleLoopState<double> loop_state_;
   State state_;
   long steps_per_control_;
   long steps_per_inner_;  // 0: the inner loop is continuous

@@ -100,10 +100,7 @@ TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& rea
       realism_(realism),
       mission_(mission),
       period_(1.0 / realism.control_rate),
-      outer_(config.outer),
-      inner_(config.model, config.inner),
-      heading_(config.heading),
-      pid_(config.model, config.pid),
+      loop_(MakeVehicleLoopParameters(config)),
       relative_kf_(MakeRelativeConfig(config, realism.filters)),
       path_kf_(MakePathConfig(realism)),
       leader_ekf_(MakeEkfConfig(config, realism.filters)) {
@@ -177,27 +174,22 @@ void TrialVehicle::Command(const Vector2<double>& e, const Vector2<double>& d_ha
   // u: its "measurement" is a function of its own output. It is the thrust map of u_d, as on
   // the MEDUSAs: the inner loops get u = u_d, so the surge command is the drag feedforward
   // d_u(u_d) u_d, the thrust that sustains u_d.
-  const bool rpm = config_.sensors.surge == SurgeSource::kRpm;
-  auto nu_for = [&](double u_d) { return Vector3<double>(rpm ? u_d : own.u, 0.0, own.r); };
+  VehicleLoopInputs<double> in = MakeVehicleLoopInputsFromError(
+      e, own.psi, Rotation(own.psi), Vector3<double>(own.u, 0.0, own.r), d_hat);
+  in.surge_from_command = config_.sensors.surge == SurgeSource::kRpm;
+  in.period = period_;
+  // (6.2)-(6.5) + PID from the error (p - pd = R(psi) e), or (4.11) + (4.22).
+  const StepReport<double> step = loop_.CalcStep(in, &loop_state_);
   out->e = e;
-  if (config_.controller == ControllerKind::kHeadingSurge) {
-    const double psi_d_before = heading_state_.psi_d;
-    const bool had_reference = heading_state_.initialized;
-    // (6.2)-(6.5) from the error: p - pd = R(psi) e.
-    const HeadingSurgeCommand<double> cmd = heading_.CalcControl(
-        Rotation(own.psi) * e, own.psi, Vector2<double>::Zero(), d_hat, period_, &heading_state_);
-    out->tau = pid_.CalcControl(nu_for(cmd.u_d), own.psi, cmd.u_d, cmd.psi_d, period_, &pid_state_);
-    out->u_d = cmd.u_d;
-    out->psi_d = cmd.psi_d;
-    out->r_d = had_reference ? math::WrapToPi(cmd.psi_d - psi_d_before) / period_ : 0.0;
-  } else {
-    const OuterLoopCommand<double> cmd = outer_.CalcControlFromError(e, own.psi, d_hat);  // (4.11)
-    out->tau = inner_.CalcControl(nu_for(cmd.u_d), cmd.u_d, cmd.r_d);                     // (4.22)
-    out->u_d = cmd.u_d;
-    out->r_d = cmd.r_d;
-    out->psi_d = own.psi;
-  }
+  out->tau = step.tau;
+  out->u_d = step.u_d;
+  out->r_d = step.r_d;
+  out->psi_d = step.psi_d;
   out->mode = TrialMode::kTracking;
+  if (step.status == StepStatus::kInvalidCommand) {
+    out->mode = TrialMode::kInvalidCommand;
+    ++counters_.invalid_commands;
+  }
 }
 
 FilterCounters TrialVehicle::RelativeCounters() const {

@@ -208,12 +208,8 @@ class TrialVehicle {
   RealismConfig realism_;
   const TrialMission& mission_;
   double period_;
-  OuterLoopController<double> outer_;
-  InnerLoopController<double> inner_;
-  HeadingSurgeController<double> heading_;
-  HeadingPidController<double> pid_;
-  HeadingSurgeState<double> heading_state_;
-  HeadingPidState<double> pid_state_;
+  VehicleLoop<double> loop_;  // (4.11) + (4.22), or (6.2)-(6.5) + PID at the control rate
+  VehicleLoopState<double> loop_state_;
   RelativeKf relative_kf_;
   PathParameterKf path_kf_;
   LeaderEkf leader_ekf_;

@@ -13,9 +13,9 @@ TEST_CASE("CLI parse: a pair is two numbers and one comma", "[cli][parse]") {
   REQUIRE(ParsePair("--k", "-2e-1,3", "LO,HI") == std::pair<double, double>(-0.2, 3.0));
   for (const char* bad : {"", "0.5", "0.5,", ",1", "0.5,1,2", "0.5;1", "a,1", "0.5,1x", "0.5 1"}) {
     INFO(bad);
-    REQUIRE_THROWS_WITH(ParsePair("--manoeuvre", bad, "DV,DW"),
-                        "--manoeuvre = " + std::string(bad) +
-                            ": must be DV,DW (two numbers separated by a comma)");
+    REQUIRE_THROWS_WITH(
+        ParsePair("--manoeuvre", bad, "DV,DW"),
+        "--manoeuvre = " + std::string(bad) + ": must be DV,DW (two numbers separated by a comma)");
   }
 }
 
@@ -26,8 +26,8 @@ TEST_CASE("CLI parse: a seed is a decimal integer in [0, 2^53]", "[cli][parse]")
   for (const char* bad : {"", "-1", "+1", "1e3", "0x10", " 1", "9007199254740993",
                           "18446744073709551616", "99999999999999999999999"}) {
     INFO(bad);
-    REQUIRE_THROWS_WITH(ParseSeed("--seed", bad),
-                        "--seed = " + std::string(bad) + ": must be a decimal integer in [0, 2^53]");
+    REQUIRE_THROWS_WITH(ParseSeed("--seed", bad), "--seed = " + std::string(bad) +
+                                                      ": must be a decimal integer in [0, 2^53]");
   }
 }
 

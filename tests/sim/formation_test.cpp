@@ -179,6 +179,17 @@ TEST_CASE("Formation graph: cycles, dangling and invalid leaders are rejected by
   v("v4").follower.follows = {"v2", "v2"};
   REQUIRE_THROWS_WITH(ValidateScenario(s),
                       "vehicles[3].follows = [v2, v2]: the two leaders must differ");
+  // A follower with the full-information law ran (4.11) silently: it is refused, for both roles.
+  for (const char* name : {"v2", "v4"}) {
+    s = MakeBuiltinScenario("S3");
+    v(name).controller = ControllerKind::kFullInformation;
+    REQUIRE_THROWS_WITH(ValidateScenario(s),
+                        Catch::Contains("controller.type = full-information: followers use "
+                                        "outer-inner (4.11) on their estimate"));
+  }
+  s = MakeBuiltinScenario("S3");
+  v("v1").controller = ControllerKind::kFullInformation;  // a leader may (negative control)
+  REQUIRE_NOTHROW(ValidateScenario(s));
   s = MakeBuiltinScenario("S2");
   v("follower1").follower.dx = 0.0;
   REQUIRE_THROWS_WITH(ValidateScenario(s), "vehicles[1].offset[0] = 0: must be finite and > 0");
