@@ -446,14 +446,24 @@ void AppendAxes(std::string& out, const Frame& frame) {
          std::string(kFrameColor) + "\"/>\n";
 }
 
-/// How much of the data a box of the plot area would hide: the points of every series that fall
-/// inside it, with each line segment sampled every few pixels (a sparse line counts as well).
-long CountCovered(const Panel& panel, const Frame& frame, double left, double top, double width,
-                  double height) {
-  const auto inside = [&](const Point& p) {
-    return p.x >= left && p.x <= left + width && p.y >= top && p.y <= top + height;
+/// How much of the data each candidate box of the plot area would hide: the points of every
+/// series that fall inside it, with each line segment sampled every few pixels (a sparse line
+/// counts as well). One pass over the data for all the boxes; a segment whose bounding box (with
+/// a margin far above rounding) misses every box has no sample inside any and is skipped.
+template <std::size_t N>
+std::array<long, N> CountCovered(const Panel& panel, const Frame& frame,
+                                 const std::array<Point, N>& corners, double width,
+                                 double height) {
+  const auto inside = [&](const Point& p, const Point& c) {
+    return p.x >= c.x && p.x <= c.x + width && p.y >= c.y && p.y <= c.y + height;
   };
-  long covered = 0;
+  constexpr double kMargin = 1.0;  // px
+  double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+  for (const Point& c : corners) {
+    lo_x = std::min(lo_x, c.x), hi_x = std::max(hi_x, c.x + width);
+    lo_y = std::min(lo_y, c.y), hi_y = std::max(hi_y, c.y + height);
+  }
+  std::array<long, N> covered{};
   for (const Series& series : panel.series) {
     const Oriented data = Orient(series, panel.swap_xy);
     bool has_previous = false;  // (a plain flag: GCC 12 warns falsely on std::optional<Point> here)
@@ -464,19 +474,21 @@ long CountCovered(const Panel& panel, const Frame& frame, double left, double to
         has_previous = false;
         continue;
       }
-      if (has_previous && !series.markers) {
+      const bool near = std::min(previous.x, p.x) <= hi_x + kMargin &&
+                        std::max(previous.x, p.x) >= lo_x - kMargin &&
+                        std::min(previous.y, p.y) <= hi_y + kMargin &&
+                        std::max(previous.y, p.y) >= lo_y - kMargin;
+      if (has_previous && !series.markers && near) {
         const double length = std::hypot(p.x - previous.x, p.y - previous.y);
         const int pieces =
             length < 800.0 ? static_cast<int>(length / 4.0) : 200;  // no int cast of a huge length
         for (int k = 1; k < pieces; ++k) {
           const double f = static_cast<double>(k) / pieces;
-          covered +=
-              inside({previous.x + f * (p.x - previous.x), previous.y + f * (p.y - previous.y)})
-                  ? 1
-                  : 0;
+          const Point q{previous.x + f * (p.x - previous.x), previous.y + f * (p.y - previous.y)};
+          for (std::size_t c = 0; c < N; ++c) covered[c] += inside(q, corners[c]) ? 1 : 0;
         }
       }
-      covered += inside(p) ? 1 : 0;
+      for (std::size_t c = 0; c < N; ++c) covered[c] += inside(p, corners[c]) ? 1 : 0;
       previous = p;
       has_previous = true;
     }
@@ -510,13 +522,13 @@ LegendLayout PlaceLegend(const Panel& panel, const Frame& frame) {
   const double bottom_top = frame.top + frame.height - kLegendInset - out.height;
   const std::array<Point, 4> corners{Point{right_left, top_top}, Point{left_left, top_top},
                                      Point{right_left, bottom_top}, Point{left_left, bottom_top}};
+  const std::array<long, 4> covered = CountCovered(panel, frame, corners, out.width, out.height);
   out.covered = -1;
-  for (const Point& c : corners) {
-    const long covered = CountCovered(panel, frame, c.x, c.y, out.width, out.height);
-    if (out.covered < 0 || covered < out.covered) {
-      out.covered = covered;
-      out.left = c.x;
-      out.top = c.y;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    if (out.covered < 0 || covered[i] < out.covered) {
+      out.covered = covered[i];
+      out.left = corners[i].x;
+      out.top = corners[i].y;
     }
   }
   return out;
