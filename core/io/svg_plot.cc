@@ -452,8 +452,7 @@ void AppendAxes(std::string& out, const Frame& frame) {
 /// a margin far above rounding) misses every box has no sample inside any and is skipped.
 template <std::size_t N>
 std::array<long, N> CountCovered(const Panel& panel, const Frame& frame,
-                                 const std::array<Point, N>& corners, double width,
-                                 double height) {
+                                 const std::array<Point, N>& corners, double width, double height) {
   const auto inside = [&](const Point& p, const Point& c) {
     return p.x >= c.x && p.x <= c.x + width && p.y >= c.y && p.y <= c.y + height;
   };
