@@ -59,8 +59,8 @@ template <typename T = double>
 struct VehicleLoopParameters {
   ControllerKind kind{ControllerKind::kOuterInner};
   MedusaParameters<T> model;
-  OuterLoopGains<T> outer;    ///< (4.11)/(4.8)
-  InnerLoopGains<T> inner;    ///< (4.22)
+  OuterLoopGains<T> outer;       ///< (4.11)/(4.8)
+  InnerLoopGains<T> inner;       ///< (4.22)
   HeadingSurgeGains<T> heading;  ///< (6.2)-(6.5)
   HeadingPidGains<T> pid;        ///< the heading/surge law's inner loop
 };
@@ -71,9 +71,9 @@ struct VehicleLoopInputs {
   /// R(psi), computed once by the caller (MakeVehicleLoopInputs) so that the plant's
   /// kinematics can share it.
   Matrix2<T> R{Matrix2<T>::Identity()};
-  T psi{0.0};                                 ///< heading (rad)
-  Vector2<T> p_I{Vector2<T>::Zero()};         ///< own position in {I} (m)
-  Vector2<T> pd_I{Vector2<T>::Zero()};        ///< the target in {I} (m)
+  T psi{0.0};                           ///< heading (rad)
+  Vector2<T> p_I{Vector2<T>::Zero()};   ///< own position in {I} (m)
+  Vector2<T> pd_I{Vector2<T>::Zero()};  ///< the target in {I} (m)
   /// The tracking error in {B} from a path generator (a follower's (5.11) or (5.35), the trial's
   /// believed error), used instead of R^T (p - pd) (4.1) when error_given.
   Vector2<T> e{Vector2<T>::Zero()};
@@ -90,9 +90,9 @@ struct VehicleLoopInputs {
 
 /// The inputs at (p, psi, nu) against the target pd with feedforward d, R = R(psi).
 template <typename T>
-VehicleLoopInputs<T> MakeVehicleLoopInputs(const Vector2<T>& p_I, const T& psi,
-                                           const Matrix2<T>& R, const Vector3<T>& nu,
-                                           const Vector2<T>& pd_I, const Vector2<T>& d_I) {
+VehicleLoopInputs<T> MakeVehicleLoopInputs(const Vector2<T>& p_I, const T& psi, const Matrix2<T>& R,
+                                           const Vector3<T>& nu, const Vector2<T>& pd_I,
+                                           const Vector2<T>& d_I) {
   VehicleLoopInputs<T> in;
   in.R = R;
   in.psi = psi;
@@ -138,13 +138,13 @@ template <typename T = double>
 struct StepReport {
   Vector2<T> tau{Vector2<T>::Zero()};  ///< [tau_u, tau_r] (N, N m)
   T u_d{0.0};                          ///< surge command (m/s)
-  T r_d{0.0};  ///< yaw-rate command (rad/s); heading/surge: the rate of psi_d over the period
-  T psi_d{0.0};                           ///< heading command (rad); the outer-inner laws: psi
-  Vector2<T> e{Vector2<T>::Zero()};       ///< tracking error in {B} (4.1) (m)
-  Vector2<T> e_prime{Vector2<T>::Zero()}; ///< (4.6) e - [delta, 0]; heading/surge: e
-  Vector2<T> d_hat{Vector2<T>::Zero()};   ///< the feedforward used (m/s, {I})
+  T r_d{0.0};    ///< yaw-rate command (rad/s); heading/surge: the rate of psi_d over the period
+  T psi_d{0.0};  ///< heading command (rad); the outer-inner laws: psi
+  Vector2<T> e{Vector2<T>::Zero()};         ///< tracking error in {B} (4.1) (m)
+  Vector2<T> e_prime{Vector2<T>::Zero()};   ///< (4.6) e - [delta, 0]; heading/surge: e
+  Vector2<T> d_hat{Vector2<T>::Zero()};     ///< the feedforward used (m/s, {I})
   Vector3<T> nu_tilde{Vector3<T>::Zero()};  ///< [u - u_d, v, r - r_d] (4.23)
-  bool holding{false};  ///< heading/surge: psi_d held because |V_d| is small
+  bool holding{false};                      ///< heading/surge: psi_d held because |V_d| is small
   StepStatus status{StepStatus::kOk};
 };
 
@@ -193,17 +193,16 @@ class VehicleLoop {
       const bool had_reference = state->heading.initialized;
       // (6.2)-(6.5); from a given error, p - pd = R(psi) e.
       const HeadingSurgeCommand<T> cmd =
-          in.error_given ? heading_.CalcControl(Vector2<T>(in.R * in.e), in.psi,
-                                                Vector2<T>::Zero(), in.d_I, in.period,
-                                                &state->heading)
-                         : heading_.CalcControl(in.p_I, in.psi, in.pd_I, in.d_I, in.period,
-                                                &state->heading);
-      out.tau = pid_.CalcControl(Nu(in, cmd.u_d), in.psi, cmd.u_d, cmd.psi_d, in.period,
-                                 &state->pid);
+          in.error_given
+              ? heading_.CalcControl(Vector2<T>(in.R * in.e), in.psi, Vector2<T>::Zero(), in.d_I,
+                                     in.period, &state->heading)
+              : heading_.CalcControl(in.p_I, in.psi, in.pd_I, in.d_I, in.period, &state->heading);
+      out.tau =
+          pid_.CalcControl(Nu(in, cmd.u_d), in.psi, cmd.u_d, cmd.psi_d, in.period, &state->pid);
       out.u_d = cmd.u_d;
       out.psi_d = cmd.psi_d;
-      out.r_d = had_reference ? T(math::WrapToPi<T>(T(cmd.psi_d - psi_d_before)) / in.period)
-                              : T(0.0);
+      out.r_d =
+          had_reference ? T(math::WrapToPi<T>(T(cmd.psi_d - psi_d_before)) / in.period) : T(0.0);
       out.e = in.error_given ? in.e : cmd.e;
       out.e_prime = out.e;
       out.holding = cmd.holding;
