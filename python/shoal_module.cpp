@@ -26,6 +26,7 @@
 #include "checks/parallel/thread_pool.h"
 #include "checks/tune/scenario_tune.h"
 #include "checks/worst_case/report.h"
+#include "core/common/validate.h"
 #include "core/common/version.h"
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
@@ -41,6 +42,12 @@
 namespace py = pybind11;
 
 namespace {
+
+// A seed as the commands take it: in [0, 2^53], the range of a scenario file's realism.seed.
+void RequireSeed(std::uint64_t seed) {
+  if (seed > (1ULL << 53))
+    shoal::ThrowParameterError("seed", std::to_string(seed), "must be an integer in [0, 2^53]");
+}
 
 using shoal::Vector2;
 using shoal::Vector3;
@@ -259,6 +266,7 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
   request.search.max_iterations = max_iterations;
   request.search.screening_samples = screen_samples;
   request.search.vertex_steps = vertex_steps;
+  RequireSeed(seed);
   request.search.seed = seed;
   request.compare_random = random;
   if (random_samples < 0) {
@@ -459,6 +467,7 @@ py::object MonteCarlo(const py::object& scenario, const std::vector<std::string>
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::montecarlo::MonteCarloOptions options;
   options.runs = runs;
+  RequireSeed(seed);
   options.base_seed = seed;
   options.transient = transient;
   options.confidence = confidence;

@@ -6,7 +6,10 @@
 /// is one of a listed set of words. Each refuses a bad value with a ParameterError naming the
 /// option, the value and what is allowed.
 
+#include <charconv>
+#include <cmath>
 #include <cstdint>
+#include <system_error>
 #include <limits>
 #include <map>
 #include <string>
@@ -16,23 +19,28 @@
 
 namespace shoal::cli {
 
-/// "a,b" -> {a, b}: two numbers (std::stod, the whole part each) separated by one comma.
-/// `form` is how the option's help writes the pair ("LO,HI", "DV,DW").
+/// "a,b" -> {a, b}: two finite decimal numbers (digits, sign, point, exponent: no spaces, no hex,
+/// no inf or nan, none that over- or underflows) separated by one comma. `form` is how the
+/// option's help writes the pair ("LO,HI", "DV,DW").
 inline std::pair<double, double> ParsePair(const std::string& option, const std::string& text,
                                            const std::string& form) {
-  const std::string rule = "must be " + form + " (two numbers separated by a comma)";
+  const std::string rule = "must be " + form + " (two finite numbers separated by a comma)";
   const std::size_t comma = text.find(',');
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
     ThrowParameterError(option, text, rule);
   auto number = [&](const std::string& part) {
-    std::size_t used = 0;
+    if (part.empty() || part.find_first_not_of("0123456789+-.eE") != std::string::npos)
+      ThrowParameterError(option, text, rule);
+    // from_chars takes no leading '+'; one is allowed here, as in a YAML number.
+    const std::size_t skip = part.front() == '+' ? 1 : 0;
+    if (skip == 1 && (part.size() == 1 || part[1] == '+' || part[1] == '-'))
+      ThrowParameterError(option, text, rule);
     double x = 0.0;
-    try {
-      x = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size()) ThrowParameterError(option, text, rule);
+    const char* first = part.data() + skip;
+    const char* last = part.data() + part.size();
+    const auto [end, error] = std::from_chars(first, last, x);
+    if (error != std::errc() || end != last || !std::isfinite(x))
+      ThrowParameterError(option, text, rule);
     return x;
   };
   return {number(text.substr(0, comma)), number(text.substr(comma + 1))};

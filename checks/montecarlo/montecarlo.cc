@@ -242,7 +242,6 @@ RunResult MeasureRun(const Scenario& scenario, const SimulationResult& result, d
   for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
     const VehicleConfig& config = scenario.vehicles[i];
     const TrialSummary& trial = result.vehicles.at(i).trial;
-    const std::string p = config.name + "/";
     const std::vector<double>& e = result.Series(i, Signal::kE);
     const std::vector<double>& segment = result.Series(i, Signal::kSegment);
     const std::vector<double>* mode =

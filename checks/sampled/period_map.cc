@@ -6,8 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/common/validate.h"
-#include "core/control/inner_loop.h"
-#include "core/control/outer_loop.h"
+#include "core/control/vehicle_loop.h"
 #include "core/model/medusa_model.h"
 #include "core/sim/rk4.h"
 
@@ -42,8 +41,7 @@ class PeriodMap {
       : v_(v),
         mission_(mission),
         current_(v.in_current ? current : Vector2<double>::Zero()),
-        outer_(v.outer),
-        inner_(v.model, v.inner),
+        loop_(MakeVehicleLoopParameters(v)),
         t0_(t0),
         h_(h),
         substeps_(substeps) {}
@@ -52,18 +50,19 @@ class PeriodMap {
   Z operator()(const Z& z) const {
     const PathSample<double> start = mission_.Evaluate(t0_);
     State x = Absolute(start, z);
-    const Vector2<double> d_hat = CalcDisturbanceEstimate(v_.disturbance, start.pd_dot_I, current_);
-    const OuterLoopCommand<double> cmd =
+    // The feedforward as Simulate's VehicleRunner: the true d for (4.8), else d_hat.
+    const Vector2<double> d =
         v_.controller == ControllerKind::kFullInformation
-            ? outer_.CalcFullInformationControl(x.head<2>(), x(2), start.pd_I,
-                                                Vector2<double>(start.pd_dot_I - current_), x(4))
-            : outer_.CalcControl(x.head<2>(), x(2), start.pd_I, d_hat);
+            ? Vector2<double>(start.pd_dot_I - current_)
+            : CalcDisturbanceEstimate(v_.disturbance, start.pd_dot_I, current_);
+    const OuterLoopCommand<double> cmd = loop_.CalcOuter(MakeVehicleLoopInputs<double>(
+        x.head<2>(), x(2), Rotation(x(2)), x.tail<3>(), start.pd_I, d));
     const double dt = h_ / substeps_;
     for (int k = 0; k < substeps_; ++k) {
       x = Rk4Step(
           [&](double, const State& s) {
-            return CalcStateDerivative(v_.model, s,
-                                       inner_.CalcControl(s.tail<3>(), cmd.u_d, cmd.r_d), current_);
+            return CalcStateDerivative(v_.model, s, loop_.CalcInner(s.tail<3>(), cmd.u_d, cmd.r_d),
+                                       current_);
           },
           t0_ + k * dt, x, dt);
     }
@@ -74,8 +73,7 @@ class PeriodMap {
   const VehicleConfig& v_;
   const Mission& mission_;
   Vector2<double> current_;
-  OuterLoopController<double> outer_;
-  InnerLoopController<double> inner_;
+  VehicleLoop<double> loop_;  // the vehicle's law pair (core/control/vehicle_loop.h)
   double t0_, h_;
   int substeps_;
 };

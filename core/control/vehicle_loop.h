@@ -4,14 +4,16 @@
 /// Either the outer loop (4.11) (or its full-information form (4.8)) with the inner loop (4.22),
 /// or the heading/surge law (6.2)-(6.5) with its PID (the law of the MEDUSA trials). The
 /// simulation (core/sim/simulation.cc), a follower's loop (core/sim/follower.h), the sea trial's
-/// on-board loop (core/sim/trial_vehicle.h) and the worst-case problems (checks/worst_case) call
-/// it; nothing else puts the laws together.
+/// on-board loop (core/sim/trial_vehicle.h), the worst-case problems (checks/worst_case) and the
+/// sampled law's period map (checks/sampled/period_map.cc) call it. Besides it only the proofs'
+/// closed-loop fields (core/control/closed_loop.h, on the interval scalar), the Python bindings
+/// and the benchmarks use the single laws.
 ///
 /// In the Drake/Pinocchio shape: immutable parameters (VehicleLoop, built once from
 /// VehicleLoopParameters and validated there), an explicit State (the heading/surge law's mode
 /// and the PID's integrators), and CalcStep(inputs, state) const returning a typed StepReport.
 /// Templated on the scalar (double, AutoDiff, the worst-case search's reduced AutoDiff); a step
-/// allocates nothing and never throws.
+/// never throws, and on double allocates nothing (AutoDiffXd's derivative vectors allocate).
 
 #include <cmath>
 #include <string>
@@ -184,11 +186,20 @@ class VehicleLoop {
   }
 
   /// One step of the law pair at the inputs. The outer-inner laws are memoryless (`state` is
-  /// not touched, and may be null); the heading/surge law advances `state` by in.period.
+  /// not touched, and may be null); the heading/surge law advances `state` by in.period, and
+  /// without a state or with a period that is not finite and > 0 reports kInvalidCommand with
+  /// zero thrust.
   StepReport<T> CalcStep(const VehicleLoopInputs<T>& in, VehicleLoopState<T>* state) const {
     StepReport<T> out;
     out.d_hat = in.d_I;
     if (heading()) {
+      // The law needs its state and a sampling period > 0: without them the step is refused as
+      // an invalid command (zero thrust), never undefined.
+      if (state == nullptr || !(math::ToDouble(in.period) > 0.0) ||
+          !std::isfinite(math::ToDouble(in.period))) {
+        out.status = StepStatus::kInvalidCommand;
+        return out;
+      }
       const T psi_d_before = state->heading.psi_d;
       const bool had_reference = state->heading.initialized;
       // (6.2)-(6.5); from a given error, p - pd = R(psi) e.

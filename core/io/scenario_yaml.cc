@@ -929,8 +929,10 @@ std::string EmitScenarioYaml(const Scenario& s) {
          "inferred)\n"
       << "    controller:\n"
       << "      type: " << ToString(v.controller)
-      << "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge "
-         "(6.2)-(6.5)+PID\n";
+      << (v.role == VehicleRole::kLeader
+              ? "   # outer-inner (4.11)+(4.22), full-information (4.8)+(4.22), heading-surge "
+                "(6.2)-(6.5)+PID\n"
+              : "   # outer-inner (4.11)+(4.22); heading-surge (6.2)-(6.5)+PID under realism\n");
     if (v.role == VehicleRole::kLeader) {
       o << "      disturbance: " << ToString(v.disturbance)
         << "   # d_hat: exact (pd_dot - Vc), target-velocity (pd_dot), zero\n"

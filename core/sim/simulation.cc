@@ -57,6 +57,9 @@ class VehicleRunner {
   const VehicleConfig& config() const { return config_; }
   const Vector2<double>& current() const { return current_; }
   bool is_follower() const { return follower_.has_value(); }
+  // A law gave a non-finite command (VehicleLoop replaced it by zero thrust): the run has
+  // diverged, as a non-finite state has.
+  bool invalid_command() const { return invalid_command_; }
 
   // Builds the on-board follower loop (followers only).
   void MakeFollower(double dt) { follower_.emplace(config_, dt); }
@@ -66,6 +69,7 @@ class VehicleRunner {
   // a relative-position follower's target is p - R(psi) e, from its own error (5.11).
   void CalcFollowerCommands(double t, const FollowerInputs& in, const Vector2<double>& ranges_pd) {
     const FollowerOutput f = follower_->Step(t, in);
+    if (f.status_command == StepStatus::kInvalidCommand) invalid_command_ = true;
     last_.tau = f.tau;
     last_.u_d = f.u_d;
     last_.r_d = f.r_d;
@@ -205,6 +209,7 @@ class VehicleRunner {
                                const Matrix2<double>& R) const {
     const PathSample<double> target = TargetAt(t, m);
     const StepReport<double> step = loop_.CalcStep(LoopInputs(target, x, R), nullptr);
+    if (step.status == StepStatus::kInvalidCommand) invalid_command_ = true;
     ControlOutput out;
     out.tau = step.tau;
     out.u_d = step.u_d;
@@ -244,6 +249,16 @@ class VehicleRunner {
       last_.tau = loop_.CalcInner(state_.tail<3>(), last_.u_d, last_.r_d);
     }
     last_.law = Vector2<double>(now.u_d, now.r_d);
+    if (!std::isfinite(last_.u_d) || !std::isfinite(last_.r_d) || !last_.tau.allFinite() ||
+        !last_.law.allFinite()) {
+      // As VehicleLoop::CalcStep: zero thrust for a non-finite command, and the run stops as
+      // diverged after this step (invalid_command).
+      last_.u_d = 0.0;
+      last_.r_d = 0.0;
+      last_.tau.setZero();
+      last_.law.setZero();
+      invalid_command_ = true;
+    }
     last_.psi_d = state_(2);
     last_.e = now.error.e;
     last_.pd = target.pd_I;
@@ -256,6 +271,7 @@ class VehicleRunner {
         x.head<2>(), x(2), Rotation(x(2)), x.tail<3>(), target.pd_I, DisturbanceEstimate(target));
     in.period = period;
     const StepReport<double> step = loop_.CalcStep(in, &loop_state_);  // (6.2)-(6.5) + PID
+    if (step.status == StepStatus::kInvalidCommand) invalid_command_ = true;
     ControlOutput out;
     out.tau = step.tau;
     out.u_d = step.u_d;
@@ -281,6 +297,9 @@ class VehicleRunner {
   long steps_per_inner_;  // 0: the inner loop is continuous
   ControlOutput last_;
   std::optional<FollowerController> follower_;
+  // Set by a step whose command was not finite, RK4 stages included (hence mutable: a stage's
+  // law is evaluated in a const method); read by the divergence check after each step.
+  mutable bool invalid_command_{false};
 };
 
 }  // namespace
@@ -593,7 +612,8 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
     for (VehicleRunner& runner : runners) runner.Advance(t, dt);
     for (const VehicleRunner& runner : runners) {
       const State& x = runner.state();
-      if (!x.allFinite() || x.cwiseAbs().maxCoeff() > kDivergenceLimit) {
+      if (runner.invalid_command() || !x.allFinite() ||
+          x.cwiseAbs().maxCoeff() > kDivergenceLimit) {
         result.diverged = true;
         result.diverged_vehicle = runner.config().name;
         result.diverged_time = t + dt;

@@ -11,11 +11,15 @@ namespace {
 TEST_CASE("CLI parse: a pair is two numbers and one comma", "[cli][parse]") {
   REQUIRE(ParsePair("--k", "0.5,1", "LO,HI") == std::pair<double, double>(0.5, 1.0));
   REQUIRE(ParsePair("--k", "-2e-1,3", "LO,HI") == std::pair<double, double>(-0.2, 3.0));
-  for (const char* bad : {"", "0.5", "0.5,", ",1", "0.5,1,2", "0.5;1", "a,1", "0.5,1x", "0.5 1"}) {
+  REQUIRE(ParsePair("--k", "+1,2E1", "LO,HI") == std::pair<double, double>(1.0, 20.0));
+  for (const char* bad :
+       {"",        "0.5",     "0.5,",     ",1",    "0.5,1,2", "0.5;1",  "a,1",   "0.5,1x",
+        "0.5 1",   " 1,2",    "1, 2",     "1 ,2",  "1,2 ",    "nan,1",  "inf,1", "1,-inf",
+        "0x1p3,1", "1e400,1", "1e-400,1", "++1,2", "1,+-2",   "1..2,3", "+,1"}) {
     INFO(bad);
-    REQUIRE_THROWS_WITH(
-        ParsePair("--manoeuvre", bad, "DV,DW"),
-        "--manoeuvre = " + std::string(bad) + ": must be DV,DW (two numbers separated by a comma)");
+    REQUIRE_THROWS_WITH(ParsePair("--manoeuvre", bad, "DV,DW"),
+                        "--manoeuvre = " + std::string(bad) +
+                            ": must be DV,DW (two finite numbers separated by a comma)");
   }
 }
 

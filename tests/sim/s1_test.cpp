@@ -176,3 +176,36 @@ TEST_CASE("Simulate: a diverging closed loop stops at the last finite step, flag
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+// A law whose command is not finite (gains at the edge of double) is replaced by zero thrust in
+// the VehicleLoop; the simulation must still call the run diverged, for a leader and for a
+// follower, continuous or sampled, never finish it on zero thrust.
+TEST_CASE("S1: a non-finite command stops the run as diverged", "[sim][loop]") {
+  Matrix2<double> huge = Matrix2<double>::Identity() * 1e308;
+  for (const double rate : {0.0, 10.0}) {
+    Scenario s = MakeBuiltinScenario("S1");
+    s.vehicles[0].outer.K = huge;
+    s.vehicles[0].control_rate = rate;
+    const SimulationResult r = Simulate(s);
+    INFO("rate " << rate);
+    REQUIRE(r.diverged);
+    REQUIRE(r.diverged_vehicle == s.vehicles[0].name);
+    REQUIRE(r.diverged_time < 1.0);
+    for (const std::vector<double>& c : r.columns) {
+      for (double x : c) REQUIRE(std::isfinite(x));
+    }
+  }
+  Scenario s = MakeBuiltinScenario("S2");
+  s.vehicles[1].outer.K = huge;
+  const SimulationResult r = Simulate(s);
+  REQUIRE(r.diverged);
+  REQUIRE(r.diverged_vehicle == s.vehicles[1].name);
+  // The thesis's gains: no divergence (negative control).
+  REQUIRE_FALSE(Simulate(MakeBuiltinScenario("S1")).diverged);
+}
+
+}  // namespace
+}  // namespace shoal
