@@ -15,8 +15,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/control/inner_loop.h"
-#include "core/control/outer_loop.h"
+#include "core/control/vehicle_loop.h"
 #include "core/guidance/mission.h"
 #include "core/model/medusa_model.h"
 #include "core/sim/rk4.h"
@@ -48,9 +47,15 @@ int main() {
   std::printf("certified ultimate bound |e| <= %.4f m (continuous law, for the bounds above)\n",
               cert.conclusions.at("ultimate_bound_e").hi);
 
-  // 2. The loop. Everything below allocates nothing.
-  const OuterLoopController<double> outer(gains);
-  const InnerLoopController<double> inner(model, inner_gains);
+  // 2. The loop: the vehicle's law pair, built (and validated) once. Everything below allocates
+  //    nothing. (A continuous or same-rate loop calls loop.CalcStep(inputs, &state), which returns
+  //    the whole StepReport; a sampled outer law holds its command, so it calls the two halves.)
+  VehicleLoopParameters<double> laws;
+  laws.kind = ControllerKind::kOuterInner;
+  laws.model = model;
+  laws.outer = gains;
+  laws.inner = inner_gains;
+  const VehicleLoop<double> loop(laws);
   const Mission mission(MakeLawnmowerSpec(0.5, 40.0, 10.0));
   constexpr double kPlantDt = 0.01;  // the stand-in vehicle
   constexpr int kInnerEvery = 2;     // 50 Hz
@@ -65,13 +70,13 @@ int main() {
     const double t = static_cast<double>(k) * kPlantDt;
     if (k % kOuterEvery == 0) {  // outer tick: navigation state in, references out
       const PathSample<double> target = mission.Evaluate(t);
-      const OuterLoopCommand<double> cmd =
-          outer.CalcControl(x.head<2>(), x(2), target.pd_I, target.pd_dot_I);
+      const OuterLoopCommand<double> cmd = loop.CalcOuter(MakeVehicleLoopInputs<double>(
+          x.head<2>(), x(2), Rotation(x(2)), x.tail<3>(), target.pd_I, target.pd_dot_I));
       u_d = cmd.u_d;
       r_d = cmd.r_d;
       if (t > 60.0) worst_after_transient = std::fmax(worst_after_transient, cmd.error.e.norm());
     }
-    if (k % kInnerEvery == 0) tau = inner.CalcControl(x.tail<3>(), u_d, r_d);  // torques out
+    if (k % kInnerEvery == 0) tau = loop.CalcInner(x.tail<3>(), u_d, r_d);  // torques out
     const Vector2<double> no_current = Vector2<double>::Zero();
     x = Rk4Step(
         [&](double, const VehicleState<double>& s) {

@@ -133,6 +133,7 @@ FormationDesignReport CheckFormationDesign(const Scenario& scenario, double min_
   report.samples = samples;
   const double kappa_max = 1.0 / min_turn_radius;
   std::vector<double> grid;
+  grid.reserve(static_cast<std::size_t>(samples));
   for (int k = 0; k < samples; ++k)
     grid.push_back(-kappa_max + 2.0 * kappa_max * k / (samples - 1));
   if (samples % 2 == 1)
