@@ -29,15 +29,7 @@ FollowerController::FollowerController(const VehicleConfig& config, double dt)
       config_(config.follower),
       loop_(MakeVehicleLoopParameters(config)),
       observer_(KindFor(config.role), DesignGain(config), dt) {
-  if (role_ == VehicleRole::kRelativePosition && config_.strategy == PathStrategy::kStrategy3) {
-    Strategy3Options options;
-    options.avoid_discontinuities = config_.avoid_discontinuities;
-    strategy3_.emplace(config_.dx, config_.dy, options);
-    if (config_.avoid_discontinuities &&
-        config_.discontinuity_method == DiscontinuityMethod::kThesis) {
-      thesis_.emplace(config_.dx, config_.dy, options);
-    }
-  }
+  if (role_ == VehicleRole::kRelativePosition) path_.emplace(MakeFormationStrategyConfig(config_));
 }
 
 FollowerOutput FollowerController::Step(double t, const FollowerInputs& in) {
@@ -57,21 +49,7 @@ FollowerOutput FollowerController::StepRelativePosition(double t, const Follower
   }
   const Vector2<double> usbl_B =
       fix ? in.usbl_B : Vector2<double>(-(R.transpose() * observer_.state().head<2>()));
-  FormationTarget<double> target;
-  if (strategy3_) {
-    strategy3_->AddBroadcast(t, in.broadcast);
-    target = thesis_ ? thesis_->Step(t, in.broadcast, usbl_B,
-                                     in.psi)  // Sec. 5.1.2, the thesis's algorithm
-                     : strategy3_->CalcTarget(usbl_B, in.psi);  // (5.11), (5.14)
-  } else if (config_.strategy == PathStrategy::kStrategy2) {
-    target = CalcStrategy2Target(in.broadcast, usbl_B, in.psi, config_.dx, config_.dy);
-  } else {
-    // Strategy 1's pd_dot has a term R(psi) S(r) [-dx, dy] in the follower's own yaw rate. Fed
-    // forward through Gamma^-1 it closes an algebraic loop r -> r_d of gain ~dx/|delta| (500 with
-    // the thesis's gains) and the formation diverges, so the follower feeds forward the
-    // leader's velocity only (r = 0 here); the rotating term acts as a disturbance.
-    target = CalcStrategy1Target(in.broadcast, usbl_B, in.psi, 0.0, config_.dx, config_.dy);
-  }
+  const FormationTarget<double> target = path_->Step(t, in.broadcast, usbl_B, in.psi);
   const Vector2<double> y = -(R * in.usbl_B);  // e_U = p - pL (5.15); NaN without a fix: skipped
   FollowerOutput out;
   out.estimate = observer_.estimate();  // Vc_hat

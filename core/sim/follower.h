@@ -10,7 +10,7 @@
 #include "core/control/vehicle_loop.h"
 #include "core/estimation/observer.h"
 #include "core/guidance/formation_path.h"
-#include "core/guidance/thesis_avoidance.h"
+#include "core/guidance/formation_strategy.h"
 #include "core/guidance/range_only.h"
 #include "core/sim/scenario.h"
 
@@ -76,9 +76,8 @@ class FollowerController {
 
   VehicleRole role_;
   FollowerConfig config_;
-  VehicleLoop<double> loop_;  // (4.11) + (4.22) on the path generator's error
-  std::optional<Strategy3PathGenerator> strategy3_;
-  std::optional<ThesisDiscontinuityAvoidance> thesis_;  // avoid_discontinuities: thesis
+  VehicleLoop<double> loop_;               // (4.11) + (4.22) on the path generator's error
+  std::optional<FormationStrategy> path_;  // relative-position followers: (5.4)-(5.14)
   DiscreteObserver observer_;
   bool initialized_{false};
   Vector2<double> last_y_{0.0, 0.0};

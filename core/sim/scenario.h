@@ -14,6 +14,7 @@
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
 #include "core/control/vehicle_loop.h"
+#include "core/guidance/formation_strategy.h"
 #include "core/guidance/mission.h"
 #include "core/model/medusa_model.h"
 #include "core/model/thrusters.h"
@@ -28,9 +29,6 @@ enum class VehicleRole {
   kRanges,            ///< follows two vehicles by ranges only (Sec. 5.2)
 };
 
-/// Formation strategy of a relative-position follower (Sec. 5.1.1).
-enum class PathStrategy { kStrategy1, kStrategy2, kStrategy3 };
-
 std::string_view ToString(ControllerKind kind);
 std::string_view ToString(DisturbanceSource source);
 std::string_view ToString(VehicleRole role);
@@ -43,9 +41,6 @@ struct ObserverConfig {
   double w1{0.7};  ///< rad/s
   double w2{1.4};  ///< rad/s
 };
-
-/// How a strategy-3 follower handles the leader's segment changes (Sec. 5.1.2).
-enum class DiscontinuityMethod { kRecordedPath, kThesis };
 
 /// How a follower follows (ignored for leaders).
 struct FollowerConfig {
@@ -282,6 +277,11 @@ void ValidateFormationGraph(const Scenario& scenario);
 
 /// Index of the vehicle with this name, or -1.
 int FindVehicle(const Scenario& scenario, std::string_view name);
+
+/// The path generator of a relative-position follower (core/guidance/formation_strategy.h).
+inline FormationStrategyConfig MakeFormationStrategyConfig(const FollowerConfig& f) {
+  return {f.strategy, f.dx, f.dy, f.avoid_discontinuities, f.discontinuity_method};
+}
 
 /// The parameters of the vehicle's control loop (core/control/vehicle_loop.h): its controller
 /// kind, model and gains, on the scalar T.

@@ -110,13 +110,7 @@ TrialVehicle::TrialVehicle(const VehicleConfig& config, const RealismConfig& rea
           "vehicles." + config.name + ".strategy", std::string(ToString(config.follower.strategy)),
           "under realism relative-position followers use strategy-3, as in the trials");
     }
-    Strategy3Options options;
-    options.avoid_discontinuities = config.follower.avoid_discontinuities;
-    strategy3_.emplace(config.follower.dx, config.follower.dy, options);
-    if (config.follower.avoid_discontinuities &&
-        config.follower.discontinuity_method == DiscontinuityMethod::kThesis) {
-      thesis_.emplace(config.follower.dx, config.follower.dy, options);
-    }
+    path_.emplace(MakeFormationStrategyConfig(config.follower));
   }
 }
 
@@ -312,13 +306,10 @@ TrialOutput TrialVehicle::StepRelative(double t, const OwnSensors& own, const In
   const Eigen::Vector3d& b = path_kf_.state();
   chi_unwrapped_ = has_chi_ ? chi_unwrapped_ + math::WrapToPi(b(1) - chi_unwrapped_) : b(1);
   has_chi_ = true;
-  strategy3_->AddBroadcast(t, {b(0), chi_unwrapped_, b(2)});
   const Vector2<double> e_U = relative_kf_.e();
-  const FormationTarget<double> target =
-      thesis_ ? thesis_->Step(t, {b(0), chi_unwrapped_, b(2)}, R.transpose() * (-e_U),
-                              own.psi)  // Sec. 5.1.2, the thesis's
-              : strategy3_->CalcTarget(R.transpose() * (-e_U), own.psi);  // (5.11), (5.14)
-  out.estimate = relative_kf_.c();                                        // Vc_hat
+  const FormationTarget<double> target =  // (5.11), (5.14), or with Sec. 5.1.2
+      path_->Step(t, {b(0), chi_unwrapped_, b(2)}, R.transpose() * (-e_U), own.psi);
+  out.estimate = relative_kf_.c();  // Vc_hat
   out.estimate_covariance = relative_kf_.covariance().bottomRightCorner<2, 2>();
   out.pd_dot_I = target.pd_dot_I;
   out.rel_hat = e_U;

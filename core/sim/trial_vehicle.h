@@ -19,12 +19,10 @@
 #include <array>
 #include <optional>
 
-#include "core/control/heading_surge.h"
-#include "core/control/inner_loop.h"
-#include "core/control/outer_loop.h"
+#include "core/control/vehicle_loop.h"
 #include "core/estimation/kalman.h"
 #include "core/guidance/formation_path.h"
-#include "core/guidance/thesis_avoidance.h"
+#include "core/guidance/formation_strategy.h"
 #include "core/guidance/range_only.h"
 #include "core/sim/scenario.h"
 
@@ -213,8 +211,7 @@ class TrialVehicle {
   RelativeKf relative_kf_;
   PathParameterKf path_kf_;
   LeaderEkf leader_ekf_;
-  std::optional<Strategy3PathGenerator> strategy3_;
-  std::optional<ThesisDiscontinuityAvoidance> thesis_;  // avoid_discontinuities: thesis
+  std::optional<FormationStrategy> path_;  // strategy 3 (5.11), (5.14), as in the trials
   bool relative_ready_{false};
   bool path_ready_{false};
   bool ekf_ready_{false};
