@@ -28,8 +28,8 @@ enum class DiscontinuityMethod { kRecordedPath, kThesis };
 /// Everything that defines a follower's path generator.
 struct FormationStrategyConfig {
   PathStrategy strategy{PathStrategy::kStrategy3};
-  double dx{5.0};  ///< the offset along the leader's frame (m), > 0
-  double dy{0.0};  ///< the offset across it (m)
+  double dx{5.0};                     ///< the offset along the leader's frame (m), > 0
+  double dy{0.0};                     ///< the offset across it (m)
   bool avoid_discontinuities{false};  ///< strategy 3 only
   DiscontinuityMethod discontinuity_method{DiscontinuityMethod::kRecordedPath};
 };
@@ -48,8 +48,8 @@ class FormationStrategy {
       case PathStrategy::kStrategy3: {
         Strategy3Options options;
         options.avoid_discontinuities = config.avoid_discontinuities;
-        Strategy3& s = impl_.emplace<Strategy3>(Strategy3{
-            Strategy3PathGenerator(config.dx, config.dy, options), std::nullopt});
+        Strategy3& s = impl_.emplace<Strategy3>(
+            Strategy3{Strategy3PathGenerator(config.dx, config.dy, options), std::nullopt});
         if (config.avoid_discontinuities &&
             config.discontinuity_method == DiscontinuityMethod::kThesis)
           s.thesis.emplace(config.dx, config.dy, options);
@@ -71,7 +71,7 @@ class FormationStrategy {
                                const Vector2<double>& usbl_B, double psi) {
     if (Strategy3* s = std::get_if<Strategy3>(&impl_)) {
       s->generator.AddBroadcast(t, b);
-      return s->thesis ? s->thesis->Step(t, b, usbl_B, psi)        // Sec. 5.1.2
+      return s->thesis ? s->thesis->Step(t, b, usbl_B, psi)     // Sec. 5.1.2
                        : s->generator.CalcTarget(usbl_B, psi);  // (5.11), (5.14)
     }
     if (const Strategy2* s = std::get_if<Strategy2>(&impl_))

@@ -463,28 +463,9 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
       const State& x = v.state;
       const TrialOutput& c = v.last;
       const ThrusterOutput thrust = ApplyThrusters(v.config->thrusters, c.tau);
-      const double values[] = {x(0),
-                               x(1),
-                               x(2),
-                               x(3),
-                               x(4),
-                               x(5),
-                               c.u_d,
-                               c.r_d,
-                               c.psi_d,
-                               v.true_e(0),
-                               v.true_e(1),
-                               v.true_e.norm(),
-                               v.true_pd(0),
-                               v.true_pd(1),
-                               x(3) - c.u_d,
-                               x(5) - c.r_d,
-                               c.tau(0),
-                               c.tau(1),
-                               static_cast<double>(v.segment),
-                               thrust.forces(0),
-                               thrust.forces(1),
-                               thrust.saturated ? 1.0 : 0.0};
+      const auto values =
+          VehicleSignalValues(x, c.u_d, c.r_d, c.psi_d, v.true_e, v.true_pd,
+                              Vector2<double>(c.u_d, c.r_d), c.tau, v.segment, thrust);
       for (double value : values) result.columns[col++].push_back(value);
       const VehicleRole role = v.config->role;
       if (role == VehicleRole::kRelativePosition) {

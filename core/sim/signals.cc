@@ -28,7 +28,37 @@ constexpr std::array kTrialFollower = {Signal::kEHatX,    Signal::kEHatY, Signal
                                        Signal::kPHatY,    Signal::kUMeas, Signal::kFused,
                                        Signal::kRejected, Signal::kMode};
 
+static_assert(kVehicle.size() == kVehicleSignalCount);
+
 }  // namespace
+
+std::array<double, kVehicleSignalCount> VehicleSignalValues(
+    const VehicleState<double>& x, double u_d, double r_d, double psi_d, const Vector2<double>& e,
+    const Vector2<double>& pd, const Vector2<double>& law, const Vector2<double>& tau, int segment,
+    const ThrusterOutput& thrust) {
+  return {x(0),
+          x(1),
+          x(2),
+          x(3),
+          x(4),
+          x(5),
+          u_d,
+          r_d,
+          psi_d,
+          e(0),
+          e(1),
+          e.norm(),
+          pd(0),
+          pd(1),
+          x(3) - law(0),
+          x(5) - law(1),
+          tau(0),
+          tau(1),
+          static_cast<double>(segment),
+          thrust.forces(0),
+          thrust.forces(1),
+          thrust.saturated ? 1.0 : 0.0};
+}
 
 std::string_view SignalName(Signal s) { return kNames[static_cast<std::size_t>(s)]; }
 

@@ -4,12 +4,14 @@
 /// `result.Series(vehicle, Signal::kE)`; the signal's name ("e") is used only at the file and
 /// Python boundary, where the column of timeseries.csv is "<vehicle>/<name>".
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string_view>
 
+#include "core/model/thrusters.h"
 #include "core/sim/scenario.h"
 
 namespace shoal {
@@ -70,6 +72,16 @@ std::optional<Signal> SignalFromName(std::string_view name);
 
 /// The signals logged for every vehicle, in column order.
 std::span<const Signal> VehicleSignals();
+inline constexpr std::size_t kVehicleSignalCount = 22;  ///< VehicleSignals().size()
+
+/// One row of VehicleSignals(), in its order: the state x, the commands, the error e and target
+/// pd, the law's command at the row's own state `law` (u_tilde = u - law_u, r_tilde = r - law_r),
+/// the torques, the target's segment and the thrusters' forces. The one writer of these columns
+/// (the continuous simulation and the sea trial both call it).
+std::array<double, kVehicleSignalCount> VehicleSignalValues(
+    const VehicleState<double>& x, double u_d, double r_d, double psi_d, const Vector2<double>& e,
+    const Vector2<double>& pd, const Vector2<double>& law, const Vector2<double>& tau, int segment,
+    const ThrusterOutput& thrust);
 
 /// The extra signals of a follower, after VehicleSignals(): relative position vc_hat_x,
 /// vc_hat_y, pd_dot_x, pd_dot_y; ranges d_hat_x, d_hat_y, Mp_x, Mp_y, loc_status. None for

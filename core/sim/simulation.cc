@@ -191,6 +191,21 @@ class VehicleRunner {
                            : mission_.Evaluate(t);
   }
 
+  // What a step of the loop logs against the target; a non-finite command marks the run.
+  ControlOutput Output(const StepReport<double>& step, const PathSample<double>& target) const {
+    if (step.status == StepStatus::kInvalidCommand) invalid_command_ = true;
+    ControlOutput out;
+    out.tau = step.tau;
+    out.u_d = step.u_d;
+    out.r_d = step.r_d;
+    out.law = Vector2<double>(step.u_d, step.r_d);
+    out.psi_d = step.psi_d;
+    out.e = step.e;
+    out.pd = target.pd_I;
+    out.segment = target.segment;
+    return out;
+  }
+
   // The loop's inputs at the state x against the target; R = R(psi) of x(2), computed once by
   // the caller. The feedforward: the true d = pd_dot - Vc for the full-information law (4.8),
   // else the vehicle's d_hat.
@@ -208,18 +223,7 @@ class VehicleRunner {
   ControlOutput CalcContinuous(double t, const State& x, const Vector3<double>& m,
                                const Matrix2<double>& R) const {
     const PathSample<double> target = TargetAt(t, m);
-    const StepReport<double> step = loop_.CalcStep(LoopInputs(target, x, R), nullptr);
-    if (step.status == StepStatus::kInvalidCommand) invalid_command_ = true;
-    ControlOutput out;
-    out.tau = step.tau;
-    out.u_d = step.u_d;
-    out.r_d = step.r_d;
-    out.law = Vector2<double>(step.u_d, step.r_d);
-    out.psi_d = step.psi_d;
-    out.e = step.e;
-    out.pd = target.pd_I;
-    out.segment = target.segment;
-    return out;
+    return Output(loop_.CalcStep(LoopInputs(target, x, R), nullptr), target);
   }
 
   // The torque at an RK4 stage: the continuous law's; under a sampled outer law the continuous
@@ -270,18 +274,7 @@ class VehicleRunner {
     VehicleLoopInputs<double> in = MakeVehicleLoopInputs<double>(
         x.head<2>(), x(2), Rotation(x(2)), x.tail<3>(), target.pd_I, DisturbanceEstimate(target));
     in.period = period;
-    const StepReport<double> step = loop_.CalcStep(in, &loop_state_);  // (6.2)-(6.5) + PID
-    if (step.status == StepStatus::kInvalidCommand) invalid_command_ = true;
-    ControlOutput out;
-    out.tau = step.tau;
-    out.u_d = step.u_d;
-    out.r_d = step.r_d;
-    out.law = Vector2<double>(out.u_d, out.r_d);
-    out.psi_d = step.psi_d;
-    out.e = step.e;
-    out.pd = target.pd_I;
-    out.segment = target.segment;
-    return out;
+    return Output(loop_.CalcStep(in, &loop_state_), target);  // (6.2)-(6.5) + PID
   }
 
   const VehicleConfig& config_;
@@ -532,28 +525,8 @@ SimulationResult Simulate(const Scenario& scenario, const SimulationProgress& pr
       const State& x = runner.state();
       const ControlOutput& c = runner.last_output();
       const ThrusterOutput thrust = ApplyThrusters(runner.config().thrusters, c.tau);
-      const double values[] = {x(0),
-                               x(1),
-                               x(2),
-                               x(3),
-                               x(4),
-                               x(5),
-                               c.u_d,
-                               c.r_d,
-                               c.psi_d,
-                               c.e(0),
-                               c.e(1),
-                               c.e.norm(),
-                               c.pd(0),
-                               c.pd(1),
-                               x(3) - c.law(0),
-                               x(5) - c.law(1),
-                               c.tau(0),
-                               c.tau(1),
-                               static_cast<double>(c.segment),
-                               thrust.forces(0),
-                               thrust.forces(1),
-                               thrust.saturated ? 1.0 : 0.0};
+      const auto values =
+          VehicleSignalValues(x, c.u_d, c.r_d, c.psi_d, c.e, c.pd, c.law, c.tau, c.segment, thrust);
       for (double value : values) result.columns[col++].push_back(value);
       switch (runner.config().role) {
         case VehicleRole::kLeader:
