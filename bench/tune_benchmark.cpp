@@ -35,8 +35,8 @@ tune::TuneSpec SmallBox(int threads) {
 // Runs the search once per iteration and reports candidates per second.
 void RunTune(benchmark::State& state, const tune::TuneSpec& spec) {
   std::size_t candidates = 0;
-  for ([[maybe_unused]] auto _ :
-       state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
+  // NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): the benchmark loop idiom
+  for ([[maybe_unused]] auto _ : state) {
     const tune::TuneResult r = tune::Tune(spec);
     if (!r.found) state.SkipWithError("the small box around the thesis's gains was not certified");
     candidates += r.candidates.size();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# clang-format (style in .clang-format) over shoal's tracked C++ files.
+# clang-format (style in .clang-format) over shoal's C++ files: tracked, or new and not ignored.
 #
-#   tools/format.sh           formats every tracked .h, .cc and .cpp file in place (make format)
+#   tools/format.sh           formats every such .h, .cc and .cpp file in place (make format)
 #   tools/format.sh --check   changes nothing; lists each file that formatting would change and
 #                             exits 1 if there is one (make test runs this)
 #
@@ -12,7 +12,9 @@ cd "$root"
 format=${CLANG_FORMAT:-clang-format}
 command -v "$format" >/dev/null || { echo "format: $format not found (Debian package clang-format, make deps)" >&2; exit 2; }
 
-mapfile -t files < <(git ls-files '*.h' '*.cc' '*.cpp')
+# Tracked files and new ones not yet added (untracked, not ignored): a new header is checked
+# before its first commit.
+mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.h' '*.cc' '*.cpp')
 case "${1:-}" in
   "")
     printf '%s\0' "${files[@]}" | xargs -0 -n 32 "$format" -i

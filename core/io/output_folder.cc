@@ -64,8 +64,8 @@ void RemoveTreeAt(int dirfd, const char* name, int depth) {
     const long n = ::syscall(SYS_getdents64, fd, buffer, sizeof buffer);
     if (n <= 0) break;
     for (long at = 0; at < n;) {
-      const auto* record = reinterpret_cast<const DirentRecord*>(
-          buffer + at);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
+      // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast)
+      const auto* record = reinterpret_cast<const DirentRecord*>(buffer + at);
       at += record->reclen;
       if (!IsDotOrDotDot(record->name)) RemoveTreeAt(fd, record->name, depth + 1);
     }
@@ -136,8 +136,8 @@ std::string Hex(std::uint64_t v) {
 std::uint64_t Token() {
   std::uint64_t v = 0;
   std::ifstream urandom("/dev/urandom", std::ios::binary);
-  urandom.read(reinterpret_cast<char*>(&v),
-               sizeof v);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast)
+  urandom.read(reinterpret_cast<char*>(&v), sizeof v);
   return v ^ (static_cast<std::uint64_t>(::getpid()) << 32);
 }
 
