@@ -14,6 +14,7 @@
 #include <optional>
 #include <variant>
 
+#include "core/common/validate.h"
 #include "core/guidance/formation_path.h"
 #include "core/guidance/thesis_avoidance.h"
 
@@ -36,8 +37,11 @@ struct FormationStrategyConfig {
 
 class FormationStrategy {
  public:
-  /// @throws ParameterError for offsets the strategy refuses.
+  /// @throws ParameterError unless dx is finite and > 0 and dy finite (every strategy; strategy 3
+  /// also checks its options, ValidateStrategy3).
   explicit FormationStrategy(const FormationStrategyConfig& config) {
+    RequirePositive("formation.dx", config.dx);
+    RequireFinite("formation.dy", config.dy);
     switch (config.strategy) {
       case PathStrategy::kStrategy1:
         impl_.emplace<Strategy1>(Strategy1{config.dx, config.dy});

@@ -66,6 +66,13 @@ TEST_CASE("FormationStrategy: the strategies differ, and bad offsets are refused
   REQUIRE((a.e - b.e).norm() > 1e-6);  // a turning leader: the heading frame is not the path's
   REQUIRE_THROWS_AS(FormationStrategy({PathStrategy::kStrategy3, -1.0, 0.0, false, {}}),
                     ParameterError);
+  // Every strategy refuses a NaN or non-positive offset, naming the field.
+  for (const PathStrategy kind : {PathStrategy::kStrategy1, PathStrategy::kStrategy2}) {
+    REQUIRE_THROWS_WITH(FormationStrategy({kind, 0.0, 0.0, false, {}}),
+                        Catch::Contains("formation.dx = 0"));
+    REQUIRE_THROWS_WITH(FormationStrategy({kind, 10.0, std::nan(""), false, {}}),
+                        Catch::Contains("formation.dy = nan: must be finite"));
+  }
 }
 
 TEST_CASE("FormationStrategy: a step allocates nothing", "[guidance][strategy][alloc]") {
