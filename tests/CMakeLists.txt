@@ -15,7 +15,7 @@ if(NOT SHOAL_MPFR_INCLUDE_DIR OR NOT SHOAL_MPFR_LIBRARY OR NOT SHOAL_GMP_LIBRARY
   message(FATAL_ERROR "MPFR not found: install the Debian package libmpfr-dev (make deps).")
 endif()
 target_include_directories(shoal_tests PRIVATE ${SHOAL_MPFR_INCLUDE_DIR})
-target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune shoal::montecarlo shoal::soak shoal::parallel Catch2::Catch2 rapidcheck shoal_warnings
+target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune shoal::montecarlo shoal::soak shoal::parallel shoal::commands shoal::report Catch2::Catch2 rapidcheck shoal_warnings
                       ${SHOAL_MPFR_LIBRARY} ${SHOAL_GMP_LIBRARY})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SHOAL_CLI="$<TARGET_FILE:shoal>")

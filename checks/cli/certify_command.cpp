@@ -10,6 +10,7 @@
 #include "checks/bounds/input_bounds.h"
 #include "checks/certify/certify.h"
 #include "checks/cli/commands.h"
+#include "checks/commands/commands.h"
 #include "proofs/checker/checker.h"
 #include "core/io/atomic_file.h"
 #include "core/io/output_folder.h"
@@ -19,24 +20,6 @@
 #include "proofs/sha256.h"
 
 namespace shoal::cli {
-
-namespace {
-
-void PrintCertificate(const proofs::Certificate& c) {
-  std::cout << "Prop. " << proofs::ToString(c.proposition) << ": " << c.title << "\n";
-  for (const proofs::Obligation& o : c.obligations) {
-    std::cout << "  " << std::left << std::setw(13) << proofs::ToString(o.verdict) << std::setw(26)
-              << o.name << " enclosure [" << std::setprecision(6) << o.enclosure.lo << ", "
-              << o.enclosure.hi << "]  margin >= " << o.margin.lo
-              << (o.detail.empty() ? "" : "  (" + o.detail + ")") << "\n";
-  }
-  for (const auto& [name, b] : c.conclusions) {
-    std::cout << "  conclusion " << name << " in [" << b.lo << ", " << b.hi << "]\n";
-  }
-  std::cout << "  verdict: " << proofs::DescribeVerdict(c) << " (" << c.seconds << " s)\n";
-}
-
-}  // namespace
 
 struct CertifyOptions : checks::CertifyRequest {
   CertifyOptions() { threads = 0; }  // --threads: the hardware's by default
@@ -117,68 +100,15 @@ Action AddCertifyCommand(CLI::App& app) {
                   "(default 0.1)");
   return [o, max_boxes] {
     o->prop = proofs::ParseProposition(o->prop_text, "--prop");
-    if (o->max_period && o->prop != proofs::Proposition::kSampled) {
-      ThrowParameterError("--max-period", "true",
-                          "applies to --prop sampled only (this is " + o->prop_text + ")");
-    }
-    if (!std::isnan(o->rate) && o->prop != proofs::Proposition::kSampled) {
-      ThrowParameterError("--rate", FormatValue(o->rate),
-                          "applies to --prop sampled only (this is " + o->prop_text + ")");
-    }
-    if (o->max_period && !std::isnan(o->rate)) {
-      ThrowParameterError("--rate", FormatValue(o->rate),
-                          "cannot be given with --max-period (the search chooses the period)");
-    }
-    if (!(o->period_tolerance > 0.0 && o->period_tolerance <= 10.0)) {
-      ThrowParameterError("--period-tolerance", FormatValue(o->period_tolerance),
-                          "must be in (0, 10]");
-    }
-    checks::ValidateInputBoundOptions(checks::CertifyPolicy(*o, o->scenario));
     // Given, it is a budget: 0 would silently mean the default.
-    if ((max_boxes->count() > 0 && o->max_boxes < 1) || o->max_boxes < 0) {
+    if (max_boxes->count() > 0 && o->max_boxes < 1)
       ThrowParameterError("--max-boxes", std::to_string(o->max_boxes), "must be >= 1");
-    }
-    if (o->threads < 0)
-      ThrowParameterError("--threads", std::to_string(o->threads),
-                          "must be >= 1 (0: the hardware's)");
-    if (o->threads == 0)
-      o->threads =
-          std::min(256, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-    const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
-    checks::ValidateCertifyRequest(scenario, *o);
-    const std::string folder = o->out.empty() ? "out/" + scenario.name + "/certificates" : o->out;
-    // --all writes a folder: locked and staged before the searches, replaced as a whole.
-    std::optional<io::OutputFolder> staged;
-    if (o->all) staged.emplace(folder, "certify");
-    // One file: its folder must be writable before the search (Prop. 4.6's takes seconds).
-    const std::string single =
-        o->out.empty() ? "out/" + scenario.name + "/certificate-" + o->prop_text + ".json" : o->out;
-    if (!o->all) {
-      const std::string parent = std::filesystem::path(single).parent_path().string();
-      io::RequireWritableFolder(parent.empty() ? "." : parent, "--out");
-    }
-    std::vector<std::string> written;
-    bool all_passed = true;
-    for (const checks::CertifiedVehicle& c : checks::CertifyScenario(scenario, *o)) {
-      for (const std::string& note : c.notes) std::cout << note << "\n";
-      std::cout << "[" << c.vehicle << "] ";
-      PrintCertificate(c.certificate);
-      const std::string out =
-          o->all ? staged->staging() + "/" + c.vehicle + "-" + proofs::ToString(c.prop) + ".json"
-                 : single;
-      io::WriteFileAtomically(out, proofs::FormatCertificateJson(c.certificate));
-      if (o->all) {
-        written.push_back(staged->Final(out));
-      } else {
-        std::cout << "wrote " << out << "\n";
-      }
-      all_passed = all_passed && c.certificate.verdict() == proofs::Verdict::kPassed;
-    }
-    if (staged) {
-      staged->Commit();  // then say so: the files exist from here on
-      for (const std::string& f : written) std::cout << "wrote " << f << "\n";
-    }
-    return all_passed ? 0 : 1;
+    commands::CertifyCommandRequest request;
+    request.scenario = o->scenario;
+    request.overrides = o->overrides;
+    request.out = o->out;
+    request.certify = static_cast<const checks::CertifyRequest&>(*o);
+    return commands::RunCertify(request, {&std::cout, &std::cerr});
   };
 }
 

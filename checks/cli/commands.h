@@ -52,7 +52,7 @@ Action AddReportCommand(CLI::App& app);
 Action AddSoakCommand(CLI::App& app);
 
 /// Runs a whole `shoal` command line (args[0] is the program name) in this process and returns
-/// its exit code; errors are printed to std::cerr as by the tool. Used by `shoal report`.
+/// its exit code; errors are printed to std::cerr as by the tool (commands::RunGuarded).
 int RunCommandLine(const std::vector<std::string>& args);
 
 }  // namespace shoal::cli

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "checks/cli/commands.h"
+#include "checks/commands/commands.h"
 #include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
 #include "core/common/version.h"
@@ -53,31 +54,27 @@ int RunCommandLine(const std::vector<std::string>& args) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  try {
-    // An option given with an empty value never silently means its default (issue 21).
-    for (const auto& [command, action] : actions) {
-      if (!command->parsed()) continue;
-      for (const CLI::Option* option : command->get_options()) {
-        if (option->count() == 0 || option->get_expected_min() == 0) continue;
-        for (const std::string& value : option->results()) {
-          if (value.empty()) {
-            ThrowParameterError(option->get_name(), "''",
-                                "must not be empty (leave the option out for its default)");
+  return commands::RunGuarded(
+      [&] {
+        // An option given with an empty value never silently means its default (issue 21).
+        for (const auto& [command, action] : actions) {
+          if (!command->parsed()) continue;
+          for (const CLI::Option* option : command->get_options()) {
+            if (option->count() == 0 || option->get_expected_min() == 0) continue;
+            for (const std::string& value : option->results()) {
+              if (value.empty()) {
+                ThrowParameterError(option->get_name(), "''",
+                                    "must not be empty (leave the option out for its default)");
+              }
+            }
           }
         }
-      }
-    }
-    for (const auto& [command, action] : actions) {
-      if (command->parsed()) return action();
-    }
-  } catch (const ParameterError& e) {
-    std::cerr << "shoal: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "shoal: internal error: " << e.what() << "\n";
-    return 3;
-  }
-  return 2;
+        for (const auto& [command, action] : actions) {
+          if (command->parsed()) return action();
+        }
+        return 2;
+      },
+      std::cerr);
 }
 
 }  // namespace shoal::cli

@@ -10,7 +10,7 @@
 
 #include "checks/cli/commands.h"
 #include "checks/cli/parse.h"
-#include "checks/cli/progress.h"
+#include "checks/commands/progress.h"
 #include "checks/montecarlo/montecarlo.h"
 #include "checks/parallel/mpi_shard.h"
 #include "core/common/validate.h"
@@ -88,7 +88,7 @@ Action AddMonteCarloCommand(CLI::App& app) {
                 << " thread(s)\n";
     }
     const auto start = std::chrono::steady_clock::now();
-    ProgressLine bar("montecarlo");
+    commands::ProgressLine bar("montecarlo");
     const montecarlo::MonteCarloResult result =
         montecarlo::RunMonteCarlo(scenario, options, [&](int done, int total) {
           if (root) bar.Count(done, total, parallel::Size() > 1 ? "runs on rank 0" : "runs");

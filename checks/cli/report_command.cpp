@@ -1,16 +1,13 @@
-// `shoal report`: the main job (checks/report/report.h, docs/report.md). Each stage is a `shoal`
-// command line run in this process, its output captured in out/logs/<stage>.log.
-#include <fcntl.h>
-#include <unistd.h>
-
+// `shoal report`: the main job (checks/report/report.h, docs/report.md). Each stage is a call of
+// checks/commands, its output written to out/logs/<stage>.log.
 #include <chrono>
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <thread>
+#include <tuple>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/parse.h"
 #include "checks/report/report.h"
 #include "core/common/validate.h"
 #include "core/io/output_folder.h"
@@ -18,57 +15,12 @@
 
 namespace shoal::cli {
 
-namespace {
-
-// Sends file descriptors 1 and 2 (std::cout, std::cerr, and C stdio such as Ipopt's banner) to
-// a file for the lifetime of the object.
-class Redirect {
- public:
-  explicit Redirect(const std::string& path) {
-    Flush();
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throw report::StageError("shoal report: cannot write the log " + path);
-    out_ = ::dup(STDOUT_FILENO);
-    err_ = ::dup(STDERR_FILENO);
-    ::dup2(fd, STDOUT_FILENO);
-    ::dup2(fd, STDERR_FILENO);
-    ::close(fd);
-  }
-  ~Redirect() {
-    Flush();
-    ::dup2(out_, STDOUT_FILENO);
-    ::dup2(err_, STDERR_FILENO);
-    ::close(out_);
-    ::close(err_);
-  }
-  Redirect(const Redirect&) = delete;
-  Redirect& operator=(const Redirect&) = delete;
-
- private:
-  static void Flush() {
-    std::cout.flush();
-    std::cerr.flush();
-    std::fflush(stdout);
-    std::fflush(stderr);
-  }
-  int out_{-1};
-  int err_{-1};
-};
-
-int RunStage(const report::Stage& stage) {
-  std::vector<std::string> args = {"shoal"};
-  args.insert(args.end(), stage.args.begin(), stage.args.end());
-  const Redirect redirect(stage.log);
-  return RunCommandLine(args);
-}
-
-}  // namespace
-
 Action AddReportCommand(CLI::App& app) {
   struct Options {
     report::ReportOptions report;
     bool full = false, no_worst_case = false;
     int threads = 0;
+    std::string tune_k, tune_n, tune_delta;  // LO,HI; not given: ReportOptions's
   };
   auto o = std::make_shared<Options>();
   report::ReportOptions& r = o->report;
@@ -84,9 +36,13 @@ Action AddReportCommand(CLI::App& app) {
   cmd->add_option(
       "--threads", o->threads,
       "Threads of the tune stage (0: the hardware's; the result does not depend on it)");
-  cmd->add_option("--tune-k", r.tune_k, "Tune box: range of k, LO,HI");
-  cmd->add_option("--tune-n", r.tune_n, "Tune box: range of n, LO,HI");
-  cmd->add_option("--tune-delta", r.tune_delta, "Tune box: range of delta, LO,HI");
+  auto range = [](const tune::Range& x) { return FormatValue(x.lo) + "," + FormatValue(x.hi); };
+  cmd->add_option("--tune-k", o->tune_k, "Tune box: range of k, LO,HI")
+      ->default_str(range(r.tune_k));
+  cmd->add_option("--tune-n", o->tune_n, "Tune box: range of n, LO,HI")
+      ->default_str(range(r.tune_n));
+  cmd->add_option("--tune-delta", o->tune_delta, "Tune box: range of delta, LO,HI")
+      ->default_str(range(r.tune_delta));
   cmd->add_option("--tune-divisions", r.tune_divisions,
                   "Tune: boxes per dimension of the coarse grid");
   cmd->add_option("--tune-refinements", r.tune_refinements, "Tune: refinement rounds");
@@ -97,6 +53,14 @@ Action AddReportCommand(CLI::App& app) {
   cmd->add_flag("--no-worst-case", o->no_worst_case, "Skip the worst-case stages");
   return [o, cmd] {
     report::ReportOptions options = o->report;
+    for (auto [text, option, target] :
+         {std::tuple{&o->tune_k, "--tune-k", &options.tune_k},
+          std::tuple{&o->tune_n, "--tune-n", &options.tune_n},
+          std::tuple{&o->tune_delta, "--tune-delta", &options.tune_delta}}) {
+      if (text->empty()) continue;
+      const auto [lo, hi] = ParsePair(option, *text, "LO,HI");
+      *target = {lo, hi};
+    }
     if (o->full) {
       // --full sets the heavier box and search; options given explicitly still win.
       report::ReportOptions full = report::ReportOptions::WithFull(options);
@@ -134,11 +98,12 @@ Action AddReportCommand(CLI::App& app) {
     };
     std::vector<std::string> files;
     try {
-      files = report::RunReport(options, RunStage, [&](const report::Stage& s, int i, int n) {
-        std::cerr << std::fixed << std::setprecision(1) << "report: [" << seconds() << " s] "
-                  << (i + 1) << "/" << n << " " << s.title << "\n";
-        std::cerr.unsetf(std::ios::fixed);
-      });
+      files = report::RunReport(
+          options, report::RunStageToLog, [&](const report::Stage& s, int i, int n) {
+            std::cerr << std::fixed << std::setprecision(1) << "report: [" << seconds() << " s] "
+                      << (i + 1) << "/" << n << " " << s.title << "\n";
+            std::cerr.unsetf(std::ios::fixed);
+          });
     } catch (const report::StageError& e) {
       std::cerr << e.what() << "\n";
       return 1;

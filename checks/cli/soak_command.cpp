@@ -1,8 +1,6 @@
 // `shoal soak`: the fault-injection soak of issue 9 (checks/soak/soak.h, docs/soak.md).
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -34,18 +32,10 @@ std::vector<std::string> SplitList(const std::string& text) {
 // "KIND=L1,L2,..." -> one fault level per number.
 std::vector<soak::FaultLevel> ParseFault(const std::string& text) {
   const std::string form = "KIND=LEVEL[,LEVEL...], e.g. loss=0.1,0.2 or dropout=60";
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    ThrowParameterError("--fault", text, "expected " + form);
-  const soak::FaultKind kind = soak::ParseFaultKind(text.substr(0, eq), "--fault");
+  const auto [name, list] = ParseAssignment("--fault", text, form);
+  const soak::FaultKind kind = soak::ParseFaultKind(name, "--fault");
   std::vector<soak::FaultLevel> out;
-  for (const std::string& item : SplitList(text.substr(eq + 1))) {
-    char* end = nullptr;
-    errno = 0;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || errno == ERANGE) {
-      ThrowParameterError("--fault", text, "expected " + form);
-    }
+  for (const double x : ParseList("--fault", text, list, form)) {
     const soak::FaultLevel level{kind, x};
     soak::ValidateFaultLevel(level, "--fault");
     out.push_back(level);

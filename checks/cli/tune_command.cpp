@@ -1,5 +1,5 @@
 // `shoal tune`: certified selection of the outer-loop gains (checks/tune/scenario_tune.h does the
-// work; this file parses the options, handles Ctrl-C and the progress bar, and writes the files).
+// work, checks/commands/tune.cc writes the files; this file parses the options and handles Ctrl-C).
 #include <unistd.h>
 
 #include <atomic>
@@ -13,14 +13,9 @@
 #include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
 #include "checks/cli/parse.h"
-#include "checks/cli/progress.h"
-#include "checks/parallel/mpi_shard.h"
+#include "checks/commands/commands.h"
 #include "checks/parallel/thread_pool.h"
 #include "checks/tune/scenario_tune.h"
-#include "core/io/atomic_file.h"
-#include "core/io/output_folder.h"
-#include "core/io/scenario_yaml.h"
-#include "proofs/certificate.h"
 
 namespace shoal::cli {
 
@@ -194,55 +189,13 @@ Action AddTuneCommand(CLI::App& app) {
     t.max_tau_r = o->max_tau_r;
     t.worst_case_iterations = o->worst_case_iterations;
     t.worst_case_bound = o->worst_case_bound;
-    RequireNonNegative("--from", o->from);
-    const Scenario scenario = io::LoadScenario(o->scenario, o->overrides);
-    const std::string dir = o->out.empty() ? "out/" + scenario.name + "/tune" : o->out;
-    // Locked and staged before the search, replaced as a whole at the end; under MPI rank 0 alone
-    // writes (the other ranks would find the folder locked).
-    std::optional<io::OutputFolder> folder;
-    std::string folder_error;
-    if (parallel::IsRoot()) {
-      try {
-        folder.emplace(dir, "tune");
-      } catch (const std::exception& e) {  // any error: every rank must hear of it
-        folder_error = e.what();
-      }
-    }
-    // Every rank stops when rank 0 cannot write (a collective call: no rank waits for the others).
-    if (parallel::AnyRank(!folder_error.empty())) {
-      if (parallel::IsRoot()) throw io::FileError(folder_error);
-      return 2;
-    }
-    tune::ScenarioTuneResult r;
-    {
-      const InterruptScope interrupt;
-      ProgressLine bar("tune");
-      r = tune::TuneScenario(
-          scenario, t,
-          [&bar](int done, int total, int round, double /*elapsed*/, double remaining) {
-            bar.Count(done, total, "round " + std::to_string(round), remaining);
-          },
-          &g_interrupt, [](const std::string& line) { std::cout << line << "\n"; });
-    }
-    if (!folder) return 0;  // another MPI rank: rank 0 writes
-    const std::string staging = folder->staging();
-    if (r.found) {
-      io::WriteFileAtomically(staging + "/certificate.json",
-                              proofs::FormatCertificateJson(*r.certificate));
-      io::WriteFileAtomically(staging + "/tuned-scenario.yaml",
-                              io::EmitScenarioYaml(*r.tuned_scenario));
-    }
-    io::WriteFileAtomically(staging + "/tune.json", r.json);
-    folder->Commit();
-    if (r.found) {
-      std::cout << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir
-                << "/tuned-scenario.yaml\n";
-    }
-    if (r.searched) {
-      std::cout << "wrote " << dir << "/tune.json (" << r.candidates << " candidates, " << r.seconds
-                << " s)\n";
-    }
-    return r.code;
+    commands::TuneCommandRequest request;
+    request.scenario = o->scenario;
+    request.overrides = o->overrides;
+    request.out = o->out;
+    request.options = t;
+    const InterruptScope interrupt;
+    return commands::RunTune(request, {&std::cout, &std::cerr, true, &g_interrupt});
   };
 }
 

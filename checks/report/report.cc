@@ -6,9 +6,11 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
+#include "core/common/validate.h"
 #include "core/io/atomic_file.h"
 #include "proofs/certificate.h"
 #include "proofs/recheck.h"
@@ -55,6 +57,8 @@ std::string Num(double x, int digits = 4) {
 std::string Num(const json& j, int digits = 4) {
   return j.is_number() ? Num(j.get<double>(), digits) : "n/a";
 }
+
+std::string RangeText(const tune::Range& r) { return FormatValue(r.lo) + "," + FormatValue(r.hi); }
 
 std::string Percent(double fraction) { return Num(100.0 * fraction, 4) + " %"; }
 
@@ -328,9 +332,9 @@ std::string Range(const json& pair) {
 
 ReportOptions ReportOptions::WithFull(ReportOptions o) {
   o.full = true;
-  o.tune_k = "0.55,0.65";
-  o.tune_n = "4.9,5.1";
-  o.tune_delta = "-0.021,-0.019";
+  o.tune_k = {0.55, 0.65};
+  o.tune_n = {4.9, 5.1};
+  o.tune_delta = {-0.021, -0.019};
   o.tune_divisions = 2;
   o.tune_refinements = 3;
   o.worst_starts = 4;
@@ -340,54 +344,94 @@ ReportOptions ReportOptions::WithFull(ReportOptions o) {
 
 std::vector<Stage> PlanStages(const ReportOptions& o) {
   const Layout l{o.out, Label(o.scenario)};
-  const std::string log = l.Logs() + "/";
   std::vector<Stage> s;
-  auto add = [&](const std::string& name, const std::string& title, std::vector<std::string> args) {
-    s.push_back({name, title, std::move(args), log + name + ".log"});
+  // Each stage is a request of checks/commands and its call; the command line is the request's.
+  auto add =
+      [&](const std::string& name, const std::string& title, const auto& request,
+          int (*call)(const std::remove_cvref_t<decltype(request)>&, const commands::CommandIo&)) {
+        s.push_back({name, title, request.CommandLine(), l.Logs() + "/" + name + ".log",
+                     [request, call](const commands::CommandIo& io) { return call(request, io); }});
+      };
+  auto simulate = [](const std::string& scenario, const std::string& out) {
+    commands::SimulateRequest r;
+    r.scenario = scenario;
+    r.out = out;
+    return r;
   };
-  const std::vector<std::string> worst = {"--no-random",
-                                          "--starts",
-                                          std::to_string(o.worst_starts),
-                                          "--max-iterations",
-                                          std::to_string(o.worst_iterations),
-                                          "--intervals",
-                                          std::to_string(o.worst_intervals),
-                                          "--bound",
-                                          Num(o.worst_bound, 12),
-                                          "--screen-samples",
-                                          std::to_string(8 * o.worst_starts)};
-  auto worst_case = [&](const std::string& scenario, const std::string& folder) {
-    std::vector<std::string> args = {"worst-case", scenario, "--out", folder};
-    args.insert(args.end(), worst.begin(), worst.end());
-    return args;
+  auto certify = [](const std::string& scenario, const std::string& out) {
+    commands::CertifyCommandRequest r;
+    r.scenario = scenario;
+    r.out = out;
+    r.certify.all = true;
+    r.certify.threads = 0;  // the hardware's, as the tool's default
+    return r;
   };
-  add("simulate-" + l.label, "simulate " + o.scenario, {"simulate", o.scenario, "--out", l.Sim()});
-  if (o.realism_available)
+  // Ipopt on the leader, iteration-limited and counted (no time budget), no random search.
+  auto worst_case = [&](const std::string& scenario, const std::string& out) {
+    commands::WorstCaseCommandRequest r;
+    r.scenario = scenario;
+    r.out = out;
+    r.search.compare_random = false;
+    r.search.search.starts = o.worst_starts;
+    r.search.search.max_iterations = o.worst_iterations;
+    r.intervals = o.worst_intervals;
+    r.search.config.bound = o.worst_bound;
+    r.search.search.screening_samples = 8L * o.worst_starts;
+    return r;
+  };
+  auto geometry = [](const std::string& scenario, const std::string& out) {
+    commands::GeometryCommandRequest r;
+    r.scenario = scenario;
+    r.out = out;
+    return r;
+  };
+  commands::TuneCommandRequest tune;
+  tune.scenario = o.scenario;
+  tune.out = l.Tune();
+  tune.options.k = o.tune_k;
+  tune.options.n = o.tune_n;
+  tune.options.delta = o.tune_delta;
+  tune.options.divisions = o.tune_divisions;
+  tune.options.refinements = o.tune_refinements;
+  tune.options.threads = o.threads;
+
+  add("simulate-" + l.label, "simulate " + o.scenario, simulate(o.scenario, l.Sim()),
+      &commands::RunSimulate);
+  if (o.realism_available) {
     add("simulate-" + Label(o.realism), "simulate " + o.realism,
-        {"simulate", o.realism, "--out", l.Realism(o.realism)});
+        simulate(o.realism, l.Realism(o.realism)), &commands::RunSimulate);
+  }
   add("certify-" + l.label, "certify every vehicle of " + o.scenario,
-      {"certify", o.scenario, "--all", "--out", l.Sim() + "/certificates"});
-  if (o.worst_case)
+      certify(o.scenario, l.Sim() + "/certificates"), &commands::RunCertify);
+  if (o.worst_case) {
     add("worst-case-" + l.label, "worst case of the leader of " + o.scenario,
-        worst_case(o.scenario, l.Sim() + "/worst-case"));
+        worst_case(o.scenario, l.Sim() + "/worst-case"), &commands::RunWorstCase);
+  }
   add("geometry-" + l.label, "geometry of " + o.scenario,
-      {"geometry", o.scenario, "--out", l.Sim() + "/geometry"});
-  add("tune-" + l.label, "tune the leader of " + o.scenario,
-      {"tune", o.scenario, "--k", o.tune_k, "--n", o.tune_n, "--delta=" + o.tune_delta,
-       "--divisions", std::to_string(o.tune_divisions), "--refinements",
-       std::to_string(o.tune_refinements), "--threads", std::to_string(o.threads), "--out",
-       l.Tune()});
+      geometry(o.scenario, l.Sim() + "/geometry"), &commands::RunGeometry);
+  add("tune-" + l.label, "tune the leader of " + o.scenario, tune, &commands::RunTune);
   const std::string tuned = l.TunedScenario();
-  add("simulate-" + l.label + "-tuned", "simulate the tuned scenario",
-      {"simulate", tuned, "--out", l.Tuned()});
+  add("simulate-" + l.label + "-tuned", "simulate the tuned scenario", simulate(tuned, l.Tuned()),
+      &commands::RunSimulate);
   add("certify-" + l.label + "-tuned", "certify the tuned scenario",
-      {"certify", tuned, "--all", "--out", l.Tuned() + "/certificates"});
-  if (o.worst_case)
+      certify(tuned, l.Tuned() + "/certificates"), &commands::RunCertify);
+  if (o.worst_case) {
     add("worst-case-" + l.label + "-tuned", "worst case of the tuned leader",
-        worst_case(tuned, l.Tuned() + "/worst-case"));
+        worst_case(tuned, l.Tuned() + "/worst-case"), &commands::RunWorstCase);
+  }
   add("geometry-" + l.label + "-tuned", "geometry of the tuned scenario",
-      {"geometry", tuned, "--out", l.Tuned() + "/geometry"});
+      geometry(tuned, l.Tuned() + "/geometry"), &commands::RunGeometry);
   return s;
+}
+
+int RunStageToLog(const Stage& stage) {
+  std::ofstream log(stage.log, std::ios::binary | std::ios::trunc);
+  if (!log) throw StageError("shoal report: cannot write the log " + stage.log);
+  const commands::CommandIo io{&log, &log, false, nullptr};
+  const int code = commands::RunGuarded([&] { return stage.run(io); }, log);
+  log.flush();
+  if (!log) throw StageError("shoal report: cannot write the log " + stage.log);
+  return code;
 }
 
 // "u~ <= 0.1 (measured), v <= 0.02 (measured), d~ <= 0 (exogenous), |w| <= 0.05 (measured)":
@@ -655,8 +699,8 @@ ReportText FormatReport(const ReportOptions& o) {
     const json& candidates = tune.value("candidates", json::array());
     Table t({"", ""});
     t.Row({"tuned vehicle", vehicle});
-    t.Row({"search box", "k " + std::string("[") + o.tune_k + "], n [" + o.tune_n + "], delta [" +
-                             o.tune_delta + "]"});
+    t.Row({"search box", "k [" + RangeText(o.tune_k) + "], n [" + RangeText(o.tune_n) +
+                             "], delta [" + RangeText(o.tune_delta) + "]"});
     t.Row({"coarse grid, refinement rounds",
            std::to_string(o.tune_divisions) + "^3 boxes, " + std::to_string(o.tune_refinements)});
     t.Row({"candidate boxes certified",

@@ -5,16 +5,20 @@
 /// same checks on the tuned scenario and writes `report.md` with a table per stage, every figure,
 /// and the thesis's gains against the tuned gains side by side (docs/report.md).
 ///
-/// Each stage is a `shoal` command line (the same a user would type), run by a StageRunner, which
-/// writes the stage's files under the output folder. The report is then read back from those
-/// files only (summary.json, certificates, worst.json, geometry.json, tune.json), so every number
-/// in it can be traced to a file beside it. It contains no wall times and no absolute paths beyond
-/// the ones given: for the same options and build it is the same bytes.
+/// Each stage is a library call of checks/commands (the one a `shoal` command makes: the same
+/// code, the same files), with the command line a user would type for it; a StageRunner runs it
+/// and writes the stage's files under the output folder and its printed output to a log. The report
+/// is then read back from those files only (summary.json, certificates, worst.json, geometry.json,
+/// tune.json), so every number in it can be traced to a file beside it. It contains no wall times
+/// and no absolute paths beyond the ones given: for the same options and build it is the same
+/// bytes.
 
 #include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "checks/commands/commands.h"
 
 namespace shoal::report {
 
@@ -28,9 +32,9 @@ struct ReportOptions {
   bool full{false};               ///< the heavier configuration (recorded in the report)
   int threads{1};                 ///< threads of the tune stage (the result does not depend on it)
   // The tune stage: a box of (k, n, delta) for the first vehicle (the leader of S3).
-  std::string tune_k{"0.6,0.604"};
-  std::string tune_n{"4.98,5.02"};
-  std::string tune_delta{"-0.0201,-0.0199"};
+  tune::Range tune_k{0.6, 0.604};
+  tune::Range tune_n{4.98, 5.02};
+  tune::Range tune_delta{-0.0201, -0.0199};
   int tune_divisions{1};
   int tune_refinements{1};
   // The worst-case stage: Ipopt on the leader, |d_tilde| <= bound, iteration-limited (not
@@ -46,17 +50,28 @@ struct ReportOptions {
   static ReportOptions WithFull(ReportOptions base);
 };
 
-/// One stage: a `shoal` command line (without the program name) and where its log goes.
+/// One stage: a library call, the `shoal` command line that makes the same call, and where its
+/// log goes.
 struct Stage {
   std::string name;   ///< e.g. "certify-S3"
   std::string title;  ///< one line for the progress output
-  std::vector<std::string>
-      args;         ///< e.g. {"certify", "S3", "--all", "--out", "out/S3/certificates"}
-  std::string log;  ///< the stage's stdout and stderr (written by the runner)
+  /// The request's CommandLine() (without the program name), e.g. {"certify", "S3", "--all",
+  /// "--out", "out/S3/certificates"}: listed in the report, for a user to reproduce the stage.
+  std::vector<std::string> args;
+  std::string log;  ///< the stage's printed output (written by the runner)
+  /// The call (commands::RunSimulate, RunCertify, ... on the stage's request); returns its exit
+  /// code and may throw as the commands do.
+  std::function<int(const commands::CommandIo&)> run;
 };
 
-/// Runs a stage (its command line, output to stage.log) and returns its exit code.
+/// Runs a stage and returns its exit code.
 using StageRunner = std::function<int(const Stage& stage)>;
+
+/// The default runner: the stage's call, with what it prints (summary and diagnostics) written to
+/// stage.log and no progress line; what it throws becomes the tool's exit code and message in the
+/// log (commands::RunGuarded).
+/// @throws StageError when the log cannot be written.
+int RunStageToLog(const Stage& stage);
 
 /// A stage exited non-zero or a stage's output is missing or malformed: names the stage, its
 /// command line, the exit code and the last lines of its log.
@@ -82,7 +97,7 @@ ReportText FormatReport(const ReportOptions& options);
 /// so a failed run never leaves a stale report. Returns the files written.
 /// @throws StageError as above.
 std::vector<std::string> RunReport(
-    const ReportOptions& options, const StageRunner& run,
+    const ReportOptions& options, const StageRunner& run = RunStageToLog,
     const std::function<void(const Stage&, int index, int count)>& before = {});
 
 }  // namespace shoal::report

@@ -66,7 +66,7 @@ TEST_CASE("GeometryCli: bad input exits 2 with the field, the value and the rule
               .find("--vehicle-footprint v2.width = -0.2: must be finite and >= 0") !=
           std::string::npos);
   REQUIRE(RunShoal("geometry S3 --footprint 1.0by0.45" + out, dir / "c.log") == 2);
-  REQUIRE(ReadText(dir / "c.log").find("--footprint = 1.0by0.45: expected LENGTHxWIDTH") !=
+  REQUIRE(ReadText(dir / "c.log").find("--footprint = 1.0by0.45: must be LENGTHxWIDTH") !=
           std::string::npos);
   REQUIRE(RunShoal("geometry S3 --min-separation nan" + out, dir / "d.log") == 2);
   REQUIRE(ReadText(dir / "d.log").find("--min-separation = nan: must be finite and >= 0") !=

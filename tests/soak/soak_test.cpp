@@ -247,7 +247,7 @@ TEST_CASE("SoakCli: shoal soak --short writes the table, bad options exit 2 nami
            {"soak --short --fault loss=2", "--fault = loss=2: a probability in [0, 1]"},
            {"soak --short --fault los=0.1",
             "--fault = los: unknown fault kind; allowed: loss, outliers"},
-           {"soak --short --fault loss=abc", "--fault = loss=abc: expected KIND=LEVEL"},
+           {"soak --short --fault loss=abc", "--fault = loss=abc: must be KIND=LEVEL"},
            {"soak --short --formation S4,S7", "--formation = S7: unknown soak formation"},
            {"soak --short --duration -3", "--duration = -3"},
            {"soak --short --seeds x", "--seeds"},

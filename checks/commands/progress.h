@@ -1,11 +1,12 @@
 #pragma once
 // The one progress line of the long commands (tune, simulate, montecarlo, worst-case, soak) on
-// stderr:
+// their error stream (standard error for the tool):
 //   <command>: <label> [########........] <done>/<total>, <elapsed> s, about <left> s left
 // redrawn in place on a terminal, and otherwise printed at most once a second and whenever a
 // count completes (each of tune's rounds).
 // The time left is the elapsed time scaled by the fraction still to do, unless the caller knows
-// better (tune's search, whose rounds are decided one at a time). Internal to the CLI.
+// better (tune's search, whose rounds are decided one at a time). A line on a null stream, or a
+// disabled one, prints nothing. Internal to the commands and the CLI.
 
 #include <unistd.h>
 
@@ -16,13 +17,17 @@
 #include <sstream>
 #include <string>
 
-namespace shoal::cli {
+namespace shoal::commands {
 
 class ProgressLine {
  public:
   /// `quiet_s`: nothing is printed before this many seconds (short runs stay silent).
-  explicit ProgressLine(std::string command, double quiet_s = 0.0)
-      : command_(std::move(command)), quiet_s_(quiet_s) {}
+  /// Writes to `err` (nothing when null); redrawn in place when `err` is std::cerr on a terminal.
+  explicit ProgressLine(std::string command, double quiet_s = 0.0, std::ostream* err = &std::cerr)
+      : command_(std::move(command)),
+        quiet_s_(quiet_s),
+        err_(err),
+        tty_(err == &std::cerr && ::isatty(STDERR_FILENO) != 0) {}
 
   /// `done` of `total` (counted), with an optional label before the bar and an estimate of the
   /// seconds left (NaN: from the fraction done).
@@ -43,6 +48,7 @@ class ProgressLine {
  private:
   void Print(double fraction, const std::string& label, const std::string& counts,
              double remaining) {
+    if (err_ == nullptr) return;
     const double elapsed = Elapsed();
     const bool end = fraction >= 1.0;
     if (elapsed < quiet_s_ && !end) return;
@@ -62,17 +68,18 @@ class ProgressLine {
                                                  : NAN;
     if (!end && std::isfinite(left)) line << ", about " << left << " s left";
     if (tty_) {
-      std::cerr << "\r" << line.str() << "   " << (end ? "\n" : "") << std::flush;
+      *err_ << "\r" << line.str() << "   " << (end ? "\n" : "") << std::flush;
     } else {
-      std::cerr << line.str() << "\n";
+      *err_ << line.str() << "\n";
     }
   }
 
   std::string command_;
   double quiet_s_;
+  std::ostream* err_;
+  bool tty_;
   std::chrono::steady_clock::time_point start_{std::chrono::steady_clock::now()};
-  bool tty_{::isatty(STDERR_FILENO) != 0};
   double last_{-1.0};
 };
 
-}  // namespace shoal::cli
+}  // namespace shoal::commands
