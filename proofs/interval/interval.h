@@ -10,7 +10,9 @@
 /// instantiated, so this header may come before or after the core headers. See
 /// docs/interval-arithmetic.md.
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <iosfwd>
 #include <limits>
 
@@ -117,8 +119,21 @@ inline constexpr double kMax = std::numeric_limits<double>::max();
 // square root) is itself a double, so an FMA computes it exactly (no underflow).
 inline constexpr double kExactResidualMin = 0x1p-960;
 
-inline double NextDown(double x) noexcept { return std::nextafter(x, -kInf); }
-inline double NextUp(double x) noexcept { return std::nextafter(x, kInf); }
+// std::nextafter(x, -inf) and std::nextafter(x, +inf), bit for bit, without the call into libm
+// (5 % of a closed-loop certificate's time): a finite nonzero double's neighbour is the next
+// integer of its bit pattern, towards or away from zero by its sign.
+inline double NextDown(double x) noexcept {
+  if (std::isnan(x) || x == -kInf) return x;
+  if (x == 0.0) return -std::numeric_limits<double>::denorm_min();
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  return std::bit_cast<double>(x > 0.0 ? bits - 1 : bits + 1);
+}
+inline double NextUp(double x) noexcept {
+  if (std::isnan(x) || x == kInf) return x;
+  if (x == 0.0) return std::numeric_limits<double>::denorm_min();
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  return std::bit_cast<double>(x > 0.0 ? bits + 1 : bits - 1);
+}
 
 // Rounded result s of an operation on finite operands that overflowed to +-inf.
 inline double OverflowDown(double s) noexcept { return s > 0 ? kMax : -kInf; }
@@ -126,6 +141,9 @@ inline double OverflowUp(double s) noexcept { return s > 0 ? kInf : -kMax; }
 
 // Lower and upper bounds of a + b. @pre not (a, b) = (+inf, -inf) or (-inf, +inf).
 inline double AddDown(double a, double b) noexcept {
+  // A zero operand makes the sum exact (TwoSum's error is then 0): the same bits, sooner. The
+  // derivative jets add many structural zeros (jet2.h).
+  if (a == 0.0 || b == 0.0) return a + b;
   const double s = a + b;
   if (!std::isfinite(s)) return (std::isinf(a) || std::isinf(b)) ? s : OverflowDown(s);
   // TwoSum (Knuth): a + b = s + err exactly, for all finite a, b under round-to-nearest.
@@ -134,6 +152,7 @@ inline double AddDown(double a, double b) noexcept {
   return err >= 0.0 ? s : NextDown(s);  // NaN (spurious overflow) widens.
 }
 inline double AddUp(double a, double b) noexcept {
+  if (a == 0.0 || b == 0.0) return a + b;
   const double s = a + b;
   if (!std::isfinite(s)) return (std::isinf(a) || std::isinf(b)) ? s : OverflowUp(s);
   const double bb = s - a;

@@ -21,6 +21,7 @@
 /// The core's templates run with it unchanged (core/math/scalar.h's ScalarTraits, the vector
 /// tanh's TanhOverNorm found by argument-dependent lookup). Include in any order.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -59,9 +60,18 @@ inline AbsBranches& CurrentAbsBranches() {
 template <int N>
 struct Jet2 {
   static constexpr int kHessian = N * (N + 1) / 2;
+  static_assert(N >= 1 && kHessian <= 32, "the sparsity masks hold at most 32 Hessian entries");
   Interval v;
   std::array<Interval, N> g{};
   std::array<Interval, kHessian> h{};
+  /// Sparsity: bit i of g_mask clear means g[i] is exactly [0, 0], bit k of h_mask the same for
+  /// h[k]. Arithmetic leaves out the products with such a factor (Interval's product makes them
+  /// exactly [0, 0]) and still forms every sum the general formula forms, with [0, 0] in their
+  /// place, so a result has the general formula's bits (up to the sign of a zero bound, which
+  /// compares and multiplies as zero). The closed-loop certificate's field depends on a few of the
+  /// six variables at each step: most of its products are left out (bench/README.md).
+  std::uint32_t g_mask{0};
+  std::uint32_t h_mask{0};
 
   Jet2() = default;
   Jet2(double x) : v(x) {}           // NOLINT(google-explicit-constructor): constants
@@ -70,18 +80,36 @@ struct Jet2 {
   static Jet2 Variable(const Interval& x, int i) {
     Jet2 j(x);
     j.g[static_cast<std::size_t>(i)] = Interval(1.0);
+    j.g_mask = 1U << static_cast<unsigned>(i);
     return j;
   }
+  /// The same jet with every entry marked as possibly nonzero: arithmetic on it is the general
+  /// formulas' (for the tests of the masks).
+  Jet2 Dense() const {
+    Jet2 out = *this;
+    out.g_mask = Bits(N);
+    out.h_mask = Bits(kHessian);
+    return out;
+  }
   /// phi(this) for a scalar function phi with phi = f0, phi' = f1, phi'' = f2 enclosed over the
-  /// argument: the chain rule to second order.
+  /// argument: the chain rule to second order, g = f1 g, h_ij = f1 h_ij + f2 g_i g_j.
   Jet2 Chain(const Interval& f0, const Interval& f1, const Interval& f2) const {
     Jet2 out(f0);
-    for (std::size_t i = 0; i < N; ++i) out.g[i] = f1 * g[i];
-    for (int i = 0; i < N; ++i) {
-      for (int j = i; j < N; ++j) {
-        const auto k = static_cast<std::size_t>(HessianIndex(N, i, j));
+    if (g_mask == 0 && h_mask == 0) return out;
+    out.g_mask = g_mask;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (Has(g_mask, i)) out.g[i] = f1 * g[i];
+    }
+    for (std::size_t i = 0; i < N; ++i) {
+      for (std::size_t j = i; j < N; ++j) {
+        const auto k =
+            static_cast<std::size_t>(HessianIndex(N, static_cast<int>(i), static_cast<int>(j)));
+        const bool curved = Has(h_mask, k);
+        const bool outer = Has(g_mask, i) && Has(g_mask, j);
+        if (!curved && !outer) continue;
         out.h[k] =
-            f1 * h[k] + f2 * (g[static_cast<std::size_t>(i)] * g[static_cast<std::size_t>(j)]);
+            (curved ? f1 * h[k] : Interval(0.0)) + (outer ? f2 * (g[i] * g[j]) : Interval(0.0));
+        out.h_mask |= 1U << k;
       }
     }
     return out;
@@ -89,8 +117,14 @@ struct Jet2 {
 
   Jet2 operator-() const {
     Jet2 out(-v);
-    for (std::size_t i = 0; i < N; ++i) out.g[i] = -g[i];
-    for (std::size_t k = 0; k < kHessian; ++k) out.h[k] = -h[k];
+    out.g_mask = g_mask;
+    out.h_mask = h_mask;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (Has(g_mask, i)) out.g[i] = -g[i];
+    }
+    for (std::size_t k = 0; k < kHessian; ++k) {
+      if (Has(h_mask, k)) out.h[k] = -h[k];
+    }
     return out;
   }
   Jet2 operator+() const { return *this; }
@@ -101,25 +135,50 @@ struct Jet2 {
 
   friend Jet2 operator+(const Jet2& a, const Jet2& b) {
     Jet2 out(a.v + b.v);
-    for (std::size_t i = 0; i < N; ++i) out.g[i] = a.g[i] + b.g[i];
-    for (std::size_t k = 0; k < kHessian; ++k) out.h[k] = a.h[k] + b.h[k];
+    out.g_mask = a.g_mask | b.g_mask;
+    out.h_mask = a.h_mask | b.h_mask;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (Has(out.g_mask, i)) out.g[i] = a.g[i] + b.g[i];
+    }
+    for (std::size_t k = 0; k < kHessian; ++k) {
+      if (Has(out.h_mask, k)) out.h[k] = a.h[k] + b.h[k];
+    }
     return out;
   }
   friend Jet2 operator-(const Jet2& a, const Jet2& b) {
     Jet2 out(a.v - b.v);
-    for (std::size_t i = 0; i < N; ++i) out.g[i] = a.g[i] - b.g[i];
-    for (std::size_t k = 0; k < kHessian; ++k) out.h[k] = a.h[k] - b.h[k];
+    out.g_mask = a.g_mask | b.g_mask;
+    out.h_mask = a.h_mask | b.h_mask;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (Has(out.g_mask, i)) out.g[i] = a.g[i] - b.g[i];
+    }
+    for (std::size_t k = 0; k < kHessian; ++k) {
+      if (Has(out.h_mask, k)) out.h[k] = a.h[k] - b.h[k];
+    }
     return out;
   }
+  /// The product rule, g_i = a_i' b + a b_i', h_ij = a_ij'' b + a b_ij'' + (a_i' b_j' + a_j' b_i').
   friend Jet2 operator*(const Jet2& a, const Jet2& b) {
+    const Interval zero(0.0);
     Jet2 out(a.v * b.v);
-    for (std::size_t i = 0; i < N; ++i) out.g[i] = a.g[i] * b.v + a.v * b.g[i];
-    for (int i = 0; i < N; ++i) {
-      for (int j = i; j < N; ++j) {
-        const auto k = static_cast<std::size_t>(HessianIndex(N, i, j));
-        const auto ui = static_cast<std::size_t>(i);
-        const auto uj = static_cast<std::size_t>(j);
-        out.h[k] = a.h[k] * b.v + a.v * b.h[k] + (a.g[ui] * b.g[uj] + a.g[uj] * b.g[ui]);
+    out.g_mask = a.g_mask | b.g_mask;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (!Has(out.g_mask, i)) continue;
+      out.g[i] =
+          (Has(a.g_mask, i) ? a.g[i] * b.v : zero) + (Has(b.g_mask, i) ? a.v * b.g[i] : zero);
+    }
+    if (a.h_mask == 0 && b.h_mask == 0 && (a.g_mask == 0 || b.g_mask == 0)) return out;
+    for (std::size_t i = 0; i < N; ++i) {
+      for (std::size_t j = i; j < N; ++j) {
+        const auto k =
+            static_cast<std::size_t>(HessianIndex(N, static_cast<int>(i), static_cast<int>(j)));
+        const bool ah = Has(a.h_mask, k), bh = Has(b.h_mask, k);
+        const bool ij = Has(a.g_mask, i) && Has(b.g_mask, j);
+        const bool ji = Has(a.g_mask, j) && Has(b.g_mask, i);
+        if (!ah && !bh && !ij && !ji) continue;
+        const Interval cross = (ij ? a.g[i] * b.g[j] : zero) + (ji ? a.g[j] * b.g[i] : zero);
+        out.h[k] = ((ah ? a.h[k] * b.v : zero) + (bh ? a.v * b.h[k] : zero)) + cross;
+        out.h_mask |= 1U << k;
       }
     }
     return out;
@@ -129,6 +188,14 @@ struct Jet2 {
     const Interval inv = Interval(1.0) / b.v;
     const Interval inv2 = sqr(inv);
     return a * b.Chain(inv, -inv2, inv2 * inv * 2.0);
+  }
+
+ private:
+  static constexpr bool Has(std::uint32_t mask, std::size_t bit) {
+    return ((mask >> bit) & 1U) != 0U;
+  }
+  static constexpr std::uint32_t Bits(int count) {
+    return count >= 32 ? ~0U : (1U << static_cast<unsigned>(count)) - 1U;
   }
 };
 
