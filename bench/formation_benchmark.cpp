@@ -1,7 +1,8 @@
 // Formation: the strategy-3 path generator (5.4)/(5.7)/(5.11)/(5.14) with its history and raw,
 // the observers (5.20)/(5.43) discretised and continuous, the range localisation
 // (5.33)-(5.34) and range-only error (5.37), one follower's whole on-board step
-// (FollowerController::Step), N followers' steps, and whole S2 and S3 runs.
+// (FollowerController::Step), N followers' steps, and whole S2 and S3 runs, and a whole run of
+// 100 vehicles (20 copies of S3).
 //
 // Inputs come from the built-in scenarios, simulated once with a row at every integration step
 // (100 Hz): the relative-position follower is S2's follower1, the ranges follower S3's v4, and
@@ -510,6 +511,52 @@ void BM_SimulateS3(benchmark::State& state) {
   check.Finish();
 }
 
+// kCopies copies of S3's five vehicles, as bench/big_formation.py writes them (issue 20, part 7;
+// part 8 runs 200 copies through the tool): copy k's names get the prefix "c<k>_", its follows
+// and relay name the vehicles of the same copy, and its starts are S3's shifted on a grid of
+// kColumns columns, 7 m apart North and 9.75 m West, centred on S3's starts. The copies track the
+// one mission and do not interact, so the run is the work of kCopies S3 formations.
+constexpr int kCopies = 20;
+constexpr int kColumns = 5;
+Scenario MakeS3Copies() {
+  const Scenario s3 = MakeBuiltinScenario("S3");
+  Scenario out = s3;
+  out.name = s3.name + "-x" + std::to_string(kCopies);
+  out.vehicles.clear();
+  constexpr int kRows = (kCopies + kColumns - 1) / kColumns;
+  for (int k = 0; k < kCopies; ++k) {
+    const std::string prefix = "c" + std::to_string(100 + k).substr(1) + "_";
+    const double north = 7.0 * (k / kColumns - (kRows - 1) / 2.0);
+    const double east = -9.75 * (k % kColumns);
+    for (VehicleConfig v : s3.vehicles) {
+      v.name = prefix + v.name;
+      for (std::string& f : v.follower.follows) f = prefix + f;
+      if (!v.follower.relay.empty()) v.follower.relay = prefix + v.follower.relay;
+      v.initial(0) += north;
+      v.initial(1) += east;
+      out.vehicles.push_back(std::move(v));
+    }
+  }
+  ValidateScenario(out);
+  return out;
+}
+
+// A whole 100-vehicle run (366 s at 100 Hz: 20 S3 formations), everything `shoal simulate`
+// computes without writing files; per_vehicle_step is the cost of one vehicle's 10 ms step.
+void BM_SimulateS3Copies(benchmark::State& state) {
+  const Scenario scenario = MakeS3Copies();
+  double steps = 0.0;
+  for ([[maybe_unused]] auto _ : state) {
+    SimulationResult result = Simulate(scenario);
+    steps = result.duration / scenario.dt * static_cast<double>(scenario.vehicles.size());
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["vehicles"] = static_cast<double>(scenario.vehicles.size());
+  state.counters["per_vehicle_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * steps,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 BENCHMARK(BM_Strategy3PathGeneratorStep);
 BENCHMARK_TEMPLATE(BM_Strategy3TargetRaw, double);
 BENCHMARK_TEMPLATE(BM_Strategy3TargetRaw, shoal::AutoDiffXd);
@@ -527,6 +574,7 @@ BENCHMARK_CAPTURE(BM_FollowerStepLatency, ranges, VehicleRole::kRanges)->Iterati
 BENCHMARK(BM_FormationStep)->RangeMultiplier(4)->Range(1, 1024)->Complexity(benchmark::oN);
 BENCHMARK(BM_SimulateS2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimulateS3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimulateS3Copies)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace shoal::bench
