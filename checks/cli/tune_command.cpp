@@ -45,19 +45,19 @@ extern "C" void OnInterrupt(int /*signal*/) {
   [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
 }
 
-class InterruptScope {
- public:
-  InterruptScope() {
-    g_interrupt.store(false);
-    struct sigaction action {};
-    action.sa_handler = OnInterrupt;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &g_previous_interrupt);
+// Installed just before the search (after the output folder has installed its clean-up handler,
+// which becomes the previous one) and removed just after it (commands::CommandIo::around_search).
+void InterruptDuringSearch(bool searching) {
+  if (!searching) {
+    sigaction(SIGINT, &g_previous_interrupt, nullptr);
+    return;
   }
-  ~InterruptScope() { sigaction(SIGINT, &g_previous_interrupt, nullptr); }
-  InterruptScope(const InterruptScope&) = delete;
-  InterruptScope& operator=(const InterruptScope&) = delete;
-};
+  g_interrupt.store(false);
+  struct sigaction action {};
+  action.sa_handler = OnInterrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, &g_previous_interrupt);
+}
 
 }  // namespace
 
@@ -194,8 +194,8 @@ Action AddTuneCommand(CLI::App& app) {
     request.overrides = o->overrides;
     request.out = o->out;
     request.options = t;
-    const InterruptScope interrupt;
-    return commands::RunTune(request, {&std::cout, &std::cerr, true, &g_interrupt});
+    return commands::RunTune(request,
+                             {&std::cout, &std::cerr, true, &g_interrupt, InterruptDuringSearch});
   };
 }
 

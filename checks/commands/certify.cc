@@ -86,6 +86,7 @@ std::vector<std::string> CertifyCommandRequest::CommandLine() const {
 }
 
 int RunCertify(const CertifyCommandRequest& request, const CommandIo& io) {
+  const FormatGuard guard(io);
   std::ostream& out = *io.out;
   checks::CertifyRequest r = request.certify;
   ValidateSampledOptions(r);

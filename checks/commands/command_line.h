@@ -5,6 +5,8 @@
 // same request. Internal to checks/commands.
 
 #include <cmath>
+#include <ios>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,6 +15,27 @@
 #include "core/common/validate.h"
 
 namespace shoal::commands {
+
+// Restores the format (precision, flags, fill) of a call's two streams when the call ends.
+class FormatGuard {
+ public:
+  explicit FormatGuard(const CommandIo& io) : out_(io.out), err_(io.err) {
+    out_state_.copyfmt(*out_);
+    err_state_.copyfmt(*err_);
+  }
+  ~FormatGuard() {
+    out_->copyfmt(out_state_);
+    err_->copyfmt(err_state_);
+  }
+  FormatGuard(const FormatGuard&) = delete;
+  FormatGuard& operator=(const FormatGuard&) = delete;
+
+ private:
+  std::ostream* out_;
+  std::ostream* err_;
+  std::ios out_state_{nullptr};
+  std::ios err_state_{nullptr};
+};
 
 class CommandLineBuilder {
  public:

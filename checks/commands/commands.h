@@ -7,8 +7,10 @@
 /// (checks/report) builds the requests itself and calls the same functions, so the report and
 /// a user typing the commands run the same code, and a library user can do what either does.
 ///
-/// Each request holds what the command's options hold, typed; `CommandLine()` gives the `shoal`
-/// command line that makes the same request (the report lists them).
+/// Each request holds what the command's options hold, typed, its defaults the tool's;
+/// `CommandLine()` gives the `shoal` command line that makes the same request (the report lists
+/// them), except for what the options cannot say (a per-vehicle geometry bound left NaN, to fall
+/// back, has no option value). A call leaves the format of `io.out` and `io.err` as it found it.
 ///
 /// Exit codes as the tool's: 0 success, 1 a check or run failed. Bad input throws ParameterError
 /// (the tool's exit 2), a file that cannot be written io::FileError; `RunGuarded` maps both to the
@@ -38,6 +40,10 @@ struct CommandIo {
   bool progress{true};
   /// Set asynchronously (Ctrl-C) to stop a tune search at a candidate boundary; may be null.
   const std::atomic<bool>* interrupt{nullptr};
+  /// Called with true just before a tune search and with false just after it (also when it
+  /// throws), after the output folder exists: the tool installs its Ctrl-C handler there, so that
+  /// the handler it replaces is the folder's clean-up. May be empty.
+  std::function<void(bool searching)> around_search;
 };
 
 /// The scenario a command works on, and where its files go.
@@ -64,7 +70,9 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io);
 
 /// `shoal certify`.
 struct CertifyCommandRequest : ScenarioSource {
-  checks::CertifyRequest certify;  ///< threads 0: the hardware's
+  /// The tool's default threads: 0, the hardware's (CertifyRequest's own default is 1).
+  CertifyCommandRequest() { certify.threads = 0; }
+  checks::CertifyRequest certify;
   [[nodiscard]] std::vector<std::string> CommandLine() const;
 };
 /// Certifies, writes one certificate file (or, with `all`, a folder of them) and prints each.
@@ -104,7 +112,7 @@ int RunGeometry(const GeometryCommandRequest& request, const CommandIo& io);
 
 /// `shoal tune`.
 struct TuneCommandRequest : ScenarioSource {
-  tune::ScenarioTuneOptions options;  ///< threads: >= 1
+  tune::ScenarioTuneOptions options;  ///< threads: in [1, 256]
   [[nodiscard]] std::vector<std::string> CommandLine() const;
 };
 /// Tunes, writes tune.json and, when a box is chosen, certificate.json and tuned-scenario.yaml.

@@ -18,6 +18,15 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
+// The weak angle in degrees, as --weak-angle takes it: the shortest decimal whose product with
+// kDeg (the tool's conversion) is the request's radians, when one is near the quotient.
+std::string Degrees(double radians) {
+  double d = radians / kDeg;
+  for (int step = 0; step < 8 && d * kDeg != radians; ++step)
+    d = std::nextafter(d, d * kDeg < radians ? INFINITY : -INFINITY);
+  return FormatValue(d);
+}
+
 std::string Footprint(const geometry::Footprint& f) {
   return FormatValue(f.length) + "x" + FormatValue(f.width);
 }
@@ -110,7 +119,7 @@ std::vector<std::string> GeometryCommandRequest::CommandLine() const {
     line.Always("--vehicle-footprint", name + "=" + Footprint(f));
   line.Number("--search-radius", g.search_radius, d.search_radius);
   line.Number("--min-turn-radius", g.min_turn_radius, d.min_turn_radius);
-  line.Number("--weak-angle", g.weak_angle / kDeg, d.weak_angle / kDeg);
+  if (g.weak_angle != d.weak_angle) line.Always("--weak-angle", Degrees(g.weak_angle));
   line.Number("--acoustic-range", g.acoustic_range, d.acoustic_range);
   line.Text("--gcv", g.gcv);
   const geometry::CertifyOptions& c = g.certify;
@@ -131,6 +140,7 @@ std::vector<std::string> GeometryCommandRequest::CommandLine() const {
 }
 
 int RunGeometry(const GeometryCommandRequest& request, const CommandIo& io) {
+  const FormatGuard guard(io);
   const Scenario scenario = io::LoadScenario(request.scenario, request.overrides);
   geometry::ValidateGeometryOptions(request.options, scenario);
   const std::string dir = request.out.empty() ? "out/" + scenario.name : request.out;

@@ -108,6 +108,7 @@ std::vector<std::string> SimulateRequest::CommandLine() const {
 }
 
 int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
+  const FormatGuard guard(io);
   std::ostream& out = *io.out;
   std::ostream& err = *io.err;
   if (request.max_steps < 1)

@@ -68,6 +68,7 @@ std::vector<std::string> TuneCommandRequest::CommandLine() const {
 }
 
 int RunTune(const TuneCommandRequest& request, const CommandIo& io) {
+  const FormatGuard guard(io);
   std::ostream& out = *io.out;
   RequireNonNegative("--from", request.options.from);
   const Scenario scenario = io::LoadScenario(request.scenario, request.overrides);
@@ -90,6 +91,18 @@ int RunTune(const TuneCommandRequest& request, const CommandIo& io) {
   }
   tune::ScenarioTuneResult r;
   {
+    // The search's scope for the caller (the tool's Ctrl-C handler), closed however it ends.
+    struct Searching {
+      const CommandIo& io;
+      explicit Searching(const CommandIo& i) : io(i) {
+        if (io.around_search) io.around_search(true);
+      }
+      ~Searching() {
+        if (io.around_search) io.around_search(false);
+      }
+      Searching(const Searching&) = delete;
+      Searching& operator=(const Searching&) = delete;
+    } const searching(io);
     ProgressLine bar("tune", 0.0, io.progress ? io.err : nullptr);
     r = tune::TuneScenario(
         scenario, request.options,

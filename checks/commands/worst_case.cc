@@ -150,7 +150,12 @@ std::vector<std::string> WorstCaseCommandRequest::CommandLine() const {
   line.Integer("--starts", s.starts, ds.starts);
   line.Integer("--max-iterations", s.max_iterations, ds.max_iterations);
   line.Number("--screen-fraction", s.screening_fraction, ds.screening_fraction);
-  line.Integer("--screen-samples", s.screening_samples, ds.screening_samples);
+  // With --screen-fraction the tool screens by the fraction unless a count is given too.
+  if (s.screening_fraction > 0.0 && s.screening_samples > 0) {
+    line.Always("--screen-samples", std::to_string(s.screening_samples));
+  } else {
+    line.Integer("--screen-samples", s.screening_samples, ds.screening_samples);
+  }
   line.Integer("--vertex-steps", s.vertex_steps, ds.vertex_steps);
   if (s.seed != ds.seed) line.Always("--seed", std::to_string(s.seed));
   line.Flag("--no-random", !search.compare_random);
@@ -160,6 +165,7 @@ std::vector<std::string> WorstCaseCommandRequest::CommandLine() const {
 }
 
 int RunWorstCase(const WorstCaseCommandRequest& request, const CommandIo& io) {
+  const FormatGuard guard(io);
   const Scenario scenario = io::LoadScenario(request.scenario, request.overrides);
   checks::WorstCaseRequest search = request.search;
   search.config = ResolveWorstCaseDefaults(scenario, request);

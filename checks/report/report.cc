@@ -393,7 +393,7 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
   tune.options.delta = o.tune_delta;
   tune.options.divisions = o.tune_divisions;
   tune.options.refinements = o.tune_refinements;
-  tune.options.threads = o.threads;
+  tune.options.threads = std::min(o.threads, 256);  // tune's most (ValidateTuneOptions)
 
   add("simulate-" + l.label, "simulate " + o.scenario, simulate(o.scenario, l.Sim()),
       &commands::RunSimulate);

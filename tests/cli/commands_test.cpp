@@ -2,6 +2,8 @@
 // (checks/report/report.h): the call and the `shoal` command line of its request make the same
 // files; the command lines say what differs from the tool's defaults; errors map to the tool's
 // exit codes.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -149,6 +151,53 @@ TEST_CASE("Commands: a request's command line names what differs from the tool's
   c.certify.threads = 2;
   REQUIRE(c.CommandLine() ==
           std::vector<std::string>{"certify", "S1", "--prop", "closed-loop", "--threads", "2"});
+}
+
+TEST_CASE("Commands: command lines the review found short: a screening fraction, a weak angle",
+          "[cli][commands]") {
+  // With --screen-fraction the tool screens by the fraction unless the count is given too.
+  commands::WorstCaseCommandRequest w;
+  w.scenario = "S1";
+  w.search.search.budget_s = 10.0;
+  w.search.search.screening_fraction = 0.5;
+  const std::vector<std::string> line = w.CommandLine();
+  const auto at = std::find(line.begin(), line.end(), "--screen-samples");
+  REQUIRE(at != line.end());
+  REQUIRE(*(at + 1) == "256");
+  // The weak angle in degrees converts back to the request's radians (the tool's kDeg) whenever
+  // some degree value does: every angle typed in degrees, and within an ulp otherwise (d * kDeg
+  // does not reach every double).
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  auto degrees_of = [](double radians) {
+    commands::GeometryCommandRequest g;
+    g.scenario = "S1";
+    g.options.weak_angle = radians;
+    const std::vector<std::string> args = g.CommandLine();
+    const auto it = std::find(args.begin(), args.end(), "--weak-angle");
+    REQUIRE(it != args.end());
+    return std::stod(*(it + 1));
+  };
+  for (const double typed : {0.1, 7.5, 22.5, 45.0, 73.92961488749027, 89.9}) {
+    INFO(typed);
+    REQUIRE(degrees_of(typed * kDeg) * kDeg == typed * kDeg);
+  }
+  const double review = 1.2903151945181224;  // no degree value gives it exactly
+  REQUIRE(std::abs(degrees_of(review) * kDeg - review) <= std::nextafter(review, 2.0) - review);
+}
+
+TEST_CASE("Commands: a call leaves its streams' format as it found it", "[cli][commands]") {
+  const TempDir dir("shoal_commands_format");
+  std::ostringstream out, err;
+  out << std::scientific;
+  out.precision(10);
+  const std::ios::fmtflags flags = out.flags();
+  commands::SimulateRequest r;
+  r.scenario = "S1";
+  r.out = dir / "s";
+  r.figures = shoal::io::FigureSet::kNone;
+  REQUIRE(commands::RunSimulate(r, {&out, &err, false, nullptr}) == 0);
+  REQUIRE(out.precision() == 10);
+  REQUIRE(out.flags() == flags);
 }
 
 TEST_CASE("Commands: a bad request throws as the tool refuses it, and RunGuarded maps the codes",

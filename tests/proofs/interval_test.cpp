@@ -5,6 +5,7 @@
 #include <mpfr.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -923,6 +924,56 @@ TEST_CASE("Interval: the model and the inner loop run with Interval and enclose 
   const TrackingError<double> ed = CalcTrackingError<double>({1.0, 2.0}, 0.3, {0.0, 0.0}, -0.02);
   REQUIRE(Encloses(e.e, ed.e));
   REQUIRE(Encloses(e.e_prime, ed.e_prime));
+}
+
+TEST_CASE("Interval: NextDown and NextUp are std::nextafter towards -inf and +inf, bit for bit",
+          "[proofs][interval]") {
+  const double special[] = {0.0,
+                            -0.0,
+                            1.0,
+                            -1.0,
+                            std::numeric_limits<double>::denorm_min(),
+                            -std::numeric_limits<double>::denorm_min(),
+                            std::numeric_limits<double>::min(),
+                            -std::numeric_limits<double>::min(),
+                            std::numeric_limits<double>::max(),
+                            -std::numeric_limits<double>::max(),
+                            std::numeric_limits<double>::infinity(),
+                            -std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::quiet_NaN()};
+  const auto same = [](double a, double b) {
+    return (std::isnan(a) && std::isnan(b)) ||
+           std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const double x : special) {
+    INFO(x);
+    REQUIRE(same(internal::NextDown(x), std::nextafter(x, -kInf)));
+    REQUIRE(same(internal::NextUp(x), std::nextafter(x, kInf)));
+  }
+  rc::prop("random bit patterns", [&] {
+    const auto bits = *rc::gen::arbitrary<std::uint64_t>();
+    const double x = std::bit_cast<double>(bits);
+    RC_ASSERT(same(internal::NextDown(x), std::nextafter(x, -kInf)));
+    RC_ASSERT(same(internal::NextUp(x), std::nextafter(x, kInf)));
+  });
+}
+
+TEST_CASE("Interval: a sum with a zero operand is the sum TwoSum bounds, with the same bits",
+          "[proofs][interval]") {
+  rc::prop("AddDown and AddUp with a zero operand", [] {
+    const double x = std::bit_cast<double>(*rc::gen::arbitrary<std::uint64_t>());
+    RC_PRE(!std::isnan(x));
+    for (const double zero : {0.0, -0.0}) {
+      const Interval a(std::fmin(x, 0.0), std::fmax(x, 0.0));
+      const Interval z(zero);
+      const Interval s = a + z, t = z + a;
+      RC_ASSERT(std::bit_cast<std::uint64_t>(s.lo()) ==
+                std::bit_cast<std::uint64_t>(a.lo() + zero));
+      RC_ASSERT(std::bit_cast<std::uint64_t>(t.hi()) ==
+                std::bit_cast<std::uint64_t>(zero + a.hi()));
+    }
+  });
 }
 
 }  // namespace
