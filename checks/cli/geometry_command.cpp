@@ -48,7 +48,7 @@ Action AddGeometryCommand(CLI::App& app) {
       "geometry",
       "Separation, formation design, certified separation, range-only geometry and acoustic reach");
   cmd->add_option("scenario", o->scenario, "Built-in scenario or YAML file")->required();
-  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>)");
+  cmd->add_option("--out", o->out, "Output folder (default: out/<scenario name>/geometry)");
   cmd->add_option("--set", o->overrides, "Override a scenario field (repeatable)");
   cmd->add_option("--min-separation", o->min_separation,
                   "Safety radius between footprints (m): exit 1 if any pair comes closer");

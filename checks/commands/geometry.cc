@@ -143,7 +143,7 @@ int RunGeometry(const GeometryCommandRequest& request, const CommandIo& io) {
   const FormatGuard guard(io);
   const Scenario scenario = io::LoadScenario(request.scenario, request.overrides);
   geometry::ValidateGeometryOptions(request.options, scenario);
-  const std::string dir = request.out.empty() ? "out/" + scenario.name : request.out;
+  const std::string dir = request.out.empty() ? "out/" + scenario.name + "/geometry" : request.out;
   io::OutputFolder folder(dir, "geometry");  // locked and staged before the run
   const SimulationResult result = Simulate(scenario);
   const geometry::GeometryReport report =
