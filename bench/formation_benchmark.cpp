@@ -526,7 +526,8 @@ Scenario MakeS3Copies() {
   constexpr int kRows = (kCopies + kColumns - 1) / kColumns;
   for (int k = 0; k < kCopies; ++k) {
     const std::string prefix = "c" + std::to_string(100 + k).substr(1) + "_";
-    const double north = 7.0 * (k / kColumns - (kRows - 1) / 2.0);
+    const int row = k / kColumns;  // the copy's row of the grid
+    const double north = 7.0 * (row - (kRows - 1) / 2.0);
     const double east = -9.75 * (k % kColumns);
     for (VehicleConfig v : s3.vehicles) {
       v.name = prefix + v.name;
