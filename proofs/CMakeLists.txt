@@ -36,7 +36,8 @@ install(TARGETS shoal_proofs EXPORT shoalTargets)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/proofs
         FILES_MATCHING PATTERN "*.h" PATTERN "obligation_helpers.h" EXCLUDE PATTERN "cover.h" EXCLUDE)
 
-# shoal::checker: the independent checker of Prop. 4.2 certificates (proofs/checker/checker.h).
+# shoal::checker: the independent checkers of Prop. 4.2 and observer (5.27) certificates
+# (proofs/checker/checker.h).
 # It shares no code with shoal_proofs: its own JSON reading, MPFI (Debian libmpfi-dev) on MPFR
 # for the intervals, the obligation written from the thesis's statement.
 find_path(SHOAL_MPFI_INCLUDE_DIR mpfi.h)
@@ -46,7 +47,7 @@ find_library(SHOAL_CHECKER_GMP_LIBRARY NAMES gmp)
 if(NOT SHOAL_MPFI_INCLUDE_DIR OR NOT SHOAL_MPFI_LIBRARY OR NOT SHOAL_CHECKER_MPFR_LIBRARY OR NOT SHOAL_CHECKER_GMP_LIBRARY)
   message(FATAL_ERROR "MPFI or MPFR not found: install the Debian packages libmpfi-dev and libmpfr-dev (make deps).")
 endif()
-add_library(shoal_checker checker/checker.cc checker/cover.cc checker/coq_export.cc)
+add_library(shoal_checker checker/checker.cc checker/observer_checker.cc checker/cover.cc checker/coq_export.cc)
 add_library(shoal::checker ALIAS shoal_checker)
 set_target_properties(shoal_checker PROPERTIES EXPORT_NAME checker OUTPUT_NAME shoal_checker)
 target_compile_features(shoal_checker PUBLIC cxx_std_20)

@@ -189,6 +189,23 @@ Action AddRecheckCommand(CLI::App& app) {
                 << c.evaluations << " enclosures, " << c.subdivided << " leaves bisected, "
                 << c.seconds << " s)\n";
     }
+    // An observer certificate, re-derived by the independent checker (proofs/checker).
+    if (stored.proposition == proofs::Proposition::kObserver &&
+        stored.verdict() == proofs::Verdict::kPassed) {
+      const checker::CheckResult c = checker::CheckObserverCertificate(text.str());
+      if (!c.ok) {
+        std::cout << *file << ": REJECTED by the independent checker, " << c.failures.size()
+                  << " finding(s):\n";
+        for (std::size_t i = 0; i < std::min<std::size_t>(c.failures.size(), 10); ++i)
+          std::cout << "  " << c.failures[i] << "\n";
+        return 1;
+      }
+      std::cout << *file << ": independent check (" << c.method
+                << "): (5.24)'s solution is within the file's P, P > 0 and Q > 0 (so L is "
+                   "Hurwitz), and the eigenvalue bounds, the radius (5.27) and the ultimate bound "
+                   "hold ("
+                << c.seconds << " s)\n";
+    }
     return r.recomputed.verdict() == proofs::Verdict::kPassed ? 0 : 1;
   };
 }

@@ -43,7 +43,7 @@ struct CommandIo {
   /// Called with true just before a tune search and with false just after it (also when it
   /// throws), after the output folder exists: the tool installs its Ctrl-C handler there, so that
   /// the handler it replaces is the folder's clean-up. May be empty.
-  std::function<void(bool searching)> around_search;
+  std::function<void(bool searching)> around_search{};
 };
 
 /// The scenario a command works on, and where its files go.

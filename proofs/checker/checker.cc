@@ -1,6 +1,7 @@
 #include "proofs/checker/checker.h"
 
 #include "proofs/checker/cover.h"
+#include "proofs/checker/mpfi_interval.h"
 
 #include <mpfi.h>
 #include <mpfr.h>
@@ -20,69 +21,15 @@ constexpr mpfr_prec_t kPrecision = 80;
 // Bisections of one leaf the checker may make (2^12 sub-boxes at most) before it fails it.
 constexpr int kMaxDepth = 12;
 
-// An MPFI interval with value semantics. Every operation rounds outward (MPFI's contract).
-class MI {
- public:
-  MI() { mpfi_init2(v_, kPrecision); }
-  explicit MI(double x) : MI() { mpfi_set_d(v_, x); }
-  MI(double lo, double hi) : MI() { mpfi_interv_d(v_, lo, hi); }
-  MI(const MI& o) : MI() { mpfi_set(v_, o.v_); }
-  MI& operator=(const MI& o) {
-    if (this != &o) mpfi_set(v_, o.v_);
-    return *this;
-  }
-  ~MI() { mpfi_clear(v_); }
-  [[nodiscard]] double lo() const { return End(true); }
-  [[nodiscard]] double hi() const { return End(false); }
-  mpfi_ptr get() { return v_; }
-  [[nodiscard]] mpfi_srcptr get() const { return v_; }
-
- private:
-  // The endpoint rounded outward to a double.
-  [[nodiscard]] double End(bool left) const {
-    mpfr_t x;
-    mpfr_init2(x, kPrecision);
-    if (left)
-      mpfi_get_left(x, v_);
-    else
-      mpfi_get_right(x, v_);
-    const double d = mpfr_get_d(x, left ? MPFR_RNDD : MPFR_RNDU);
-    mpfr_clear(x);
-    return d;
-  }
-  mpfi_t v_;
-};
-
-template <int (*F)(mpfi_ptr, mpfi_srcptr, mpfi_srcptr)>
-MI Binary(const MI& a, const MI& b) {
-  MI r;
-  F(r.get(), a.get(), b.get());
-  return r;
-}
-template <int (*F)(mpfi_ptr, mpfi_srcptr)>
-MI Unary(const MI& a) {
-  MI r;
-  F(r.get(), a.get());
-  return r;
-}
-MI operator+(const MI& a, const MI& b) { return Binary<mpfi_add>(a, b); }
-MI operator-(const MI& a, const MI& b) { return Binary<mpfi_sub>(a, b); }
-MI operator*(const MI& a, const MI& b) { return Binary<mpfi_mul>(a, b); }
-MI operator/(const MI& a, const MI& b) { return Binary<mpfi_div>(a, b); }
-MI operator-(const MI& a) { return Unary<mpfi_neg>(a); }
-MI operator*(double a, const MI& b) { return MI(a) * b; }
-MI Sin(const MI& a) { return Unary<mpfi_sin>(a); }
-MI Cos(const MI& a) { return Unary<mpfi_cos>(a); }
-MI Tanh(const MI& a) { return Unary<mpfi_tanh>(a); }
-MI Atanh(const MI& a) { return Unary<mpfi_atanh>(a); }
-MI Sqrt(const MI& a) { return Unary<mpfi_sqrt>(a); }
-MI Sqr(const MI& a) { return Unary<mpfi_sqr>(a); }
-MI Intersect(const MI& a, const MI& b) { return Binary<mpfi_intersect>(a, b); }
-MI Pi() {
-  MI r;
-  mpfi_const_pi(r.get());
-  return r;
-}
+using MI = detail::Mpfi<kPrecision>;
+using detail::Atanh;
+using detail::Cos;
+using detail::Intersect;
+using detail::Sin;
+using detail::Sqr;
+using detail::Sqrt;
+using detail::Tanh;
+MI Pi() { return detail::Pi<kPrecision>(); }
 
 using detail::Interval;
 

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// An independent checker of Prop. 4.2 certificates (issue 15, part 4; proofs/prop42.md).
+/// Independent checkers of Prop. 4.2 certificates (issue 15, part 4; proofs/prop42.md) and of
+/// observer certificates (5.27) (CheckObserverCertificate below; proofs/observer.md).
 ///
 /// It shares nothing with the certifier (proofs/prop42.cc, proofs/interval/) but the file: it
 /// reads the certificate's JSON with its own code, evaluates with another interval library
@@ -44,6 +45,22 @@ struct CheckResult {
 /// that is not a passed Prop. 4.2 certificate with a cover is a failure that says so (not an
 /// exception); so is any malformed field.
 CheckResult CheckProp42Certificate(const std::string& json_text);
+
+/// Checks the text of an observer certificate (proposition "5.27", proofs/observer.md)
+/// independently of the certifier (proofs/observer_cert.cc): with MPFI at 128 bits and the
+/// matrices of (5.20) (upper segment) or (5.43) (lower) written from the thesis, it
+/// - solves (5.24), L^T P + P L + Q = 0 with L = A - Ko C, by interval Gaussian elimination (every
+///   pivot excludes 0, so the solution is unique and enclosed) and checks that the file's P
+///   contains it;
+/// - proves Q > 0 and P > 0 by interval LDL^T, so L is Hurwitz (Lyapunov's theorem);
+/// - proves the file's lambda_min(Q), lambda_min(P) and lambda_max(P) bounds (a shifted matrix
+///   semidefinite), sharpened by bisection;
+/// - recomputes |b| (|v|, or sqrt(v^2 + pd_ddot^2) for the lower segment), the decrease radius
+///   (5.27) 2 lambda_max(P) |b| / (theta lambda_min(Q)) and the ultimate bound r sqrt(lambda_max(P)
+///   / lambda_min(P)) from its own bounds, and checks that the file's upper bounds are at least
+///   those.
+/// It checks passed certificates only; a failed or malformed file is a failure that says so.
+CheckResult CheckObserverCertificate(const std::string& json_text);
 
 /// "MPFI x.y.z (MPFR a.b.c)".
 std::string CheckerLibraryVersion();

@@ -945,17 +945,17 @@ TEST_CASE("Interval: NextDown and NextUp are std::nextafter towards -inf and +in
     return (std::isnan(a) && std::isnan(b)) ||
            std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
   };
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
   for (const double x : special) {
     INFO(x);
-    REQUIRE(same(internal::NextDown(x), std::nextafter(x, -kInf)));
-    REQUIRE(same(internal::NextUp(x), std::nextafter(x, kInf)));
+    REQUIRE(same(internal::NextDown(x), std::nextafter(x, -kInfinity)));
+    REQUIRE(same(internal::NextUp(x), std::nextafter(x, kInfinity)));
   }
   rc::prop("random bit patterns", [&] {
     const auto bits = *rc::gen::arbitrary<std::uint64_t>();
     const double x = std::bit_cast<double>(bits);
-    RC_ASSERT(same(internal::NextDown(x), std::nextafter(x, -kInf)));
-    RC_ASSERT(same(internal::NextUp(x), std::nextafter(x, kInf)));
+    RC_ASSERT(same(internal::NextDown(x), std::nextafter(x, -kInfinity)));
+    RC_ASSERT(same(internal::NextUp(x), std::nextafter(x, kInfinity)));
   });
 }
 

@@ -76,7 +76,8 @@ TEST_CASE("Jet2: the sparsity masks give the general formulas' bounds",
 
 TEST_CASE("Jet2: the closed-loop field of S1 with sparse jets has the dense jets' bounds",
           "[proofs][closed_loop][jet2]") {
-  const VehicleConfig& v = MakeBuiltinScenario("S1").vehicles[0];
+  const Scenario s1 = MakeBuiltinScenario("S1");
+  const VehicleConfig& v = s1.vehicles[0];
   using J = Jet2<6>;
   const OuterLoopController<J> outer(v.outer.cast<J>());
   const InnerLoopController<J> inner(v.model.cast<J>(), v.inner.cast<J>());
