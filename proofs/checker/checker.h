@@ -47,19 +47,22 @@ struct CheckResult {
 CheckResult CheckProp42Certificate(const std::string& json_text);
 
 /// Checks the text of an observer certificate (proposition "5.27", proofs/observer.md)
-/// independently of the certifier (proofs/observer_cert.cc): with MPFI at 128 bits and the
+/// independently of the certifier (proofs/observer_cert.cc, FLINT and Arb): with its own exact
+/// linear algebra on GMP's rationals (the inputs are doubles), MPFI for the square roots, and the
 /// matrices of (5.20) (upper segment) or (5.43) (lower) written from the thesis, it
-/// - solves (5.24), L^T P + P L + Q = 0 with L = A - Ko C, by interval Gaussian elimination (every
-///   pivot excludes 0, so the solution is unique and enclosed) and checks that the file's P
-///   contains it;
-/// - proves Q > 0 and P > 0 by interval LDL^T, so L is Hurwitz (Lyapunov's theorem);
-/// - proves the file's lambda_min(Q), lambda_min(P) and lambda_max(P) bounds (a shifted matrix
-///   semidefinite), sharpened by bisection;
-/// - recomputes |b| (|v|, or sqrt(v^2 + pd_ddot^2) for the lower segment), the decrease radius
-///   (5.27) 2 lambda_max(P) |b| / (theta lambda_min(Q)) and the ultimate bound r sqrt(lambda_max(P)
-///   / lambda_min(P)) from its own bounds, and checks that the file's upper bounds are at least
-///   those.
-/// It checks passed certificates only; a failed or malformed file is a failure that says so.
+/// - solves (5.24), L^T P + P L + Q = 0 with L = A - Ko C, exactly and checks that the file's P
+///   contains the solution;
+/// - proves Q > 0 and P > 0 by an exact LDL^T, so L is Hurwitz (Lyapunov's theorem) and the
+///   solution unique;
+/// - proves both sides of the file's lambda_min(Q), lambda_min(P), lambda_max(P) and
+///   max Re eig(L) enclosures (shifted matrices semidefinite or not; L shifted Hurwitz or not),
+///   sharpened by bisection;
+/// - encloses |b| (|v|, or sqrt(v^2 + pd_ddot^2) for the lower segment), the decrease radius
+///   (5.27) 2 lambda_max(P) |b| / (theta lambda_min(Q)), the invariant level lambda_max(P) r^2 and
+///   the ultimate bound r sqrt(lambda_max(P) / lambda_min(P)) from its own bounds and checks that
+///   each lies within the file's enclosure.
+/// The file's eig_L[i] and pole_distance are not checked here (recheck recomputes them). It checks
+/// passed certificates only; a failed or malformed file is a failure that says so.
 CheckResult CheckObserverCertificate(const std::string& json_text);
 
 /// "MPFI x.y.z (MPFR a.b.c)".

@@ -6,6 +6,8 @@
 #include <mpfi.h>
 #include <mpfr.h>
 
+#include <cmath>
+
 namespace shoal::checker::detail {
 
 template <mpfr_prec_t kBits>
@@ -23,31 +25,24 @@ class Mpfi {
   /// The endpoints rounded outward to doubles.
   [[nodiscard]] double lo() const { return End(true); }
   [[nodiscard]] double hi() const { return End(false); }
-  /// Whether every point is > x (or < x), on the exact endpoints (no rounding to double).
-  [[nodiscard]] bool Above(double x) const { return mpfi_is_strictly_pos(Shift(x).v_) > 0; }
-  [[nodiscard]] bool Below(double x) const { return mpfi_is_strictly_neg(Shift(x).v_) > 0; }
-  /// Whether [lo, hi] (doubles) contains this interval, on the exact endpoints.
+  /// Whether [lo, hi] (doubles) contains this interval, on the exact endpoints (an interval with
+  /// a NaN endpoint is contained in nothing).
   [[nodiscard]] bool Within(double lo, double hi) const {
     mpfr_t left, right;
     mpfr_init2(left, kBits);
     mpfr_init2(right, kBits);
     mpfi_get_left(left, v_);
     mpfi_get_right(right, v_);
-    const bool inside = mpfr_cmp_d(left, lo) >= 0 && mpfr_cmp_d(right, hi) <= 0;
+    const bool inside = mpfr_nan_p(left) == 0 && mpfr_nan_p(right) == 0 && !std::isnan(lo) &&
+                        !std::isnan(hi) && mpfr_cmp_d(left, lo) >= 0 && mpfr_cmp_d(right, hi) <= 0;
     mpfr_clear(left);
     mpfr_clear(right);
     return inside;
   }
-  [[nodiscard]] bool IsZero() const { return mpfi_is_zero(v_) > 0; }
   mpfi_ptr get() { return v_; }
   [[nodiscard]] mpfi_srcptr get() const { return v_; }
 
  private:
-  [[nodiscard]] Mpfi Shift(double x) const {
-    Mpfi r;
-    mpfi_sub_d(r.v_, v_, x);
-    return r;
-  }
   [[nodiscard]] double End(bool left) const {
     mpfr_t x;
     mpfr_init2(x, kBits);

@@ -107,28 +107,56 @@ Matrix4 Shifted(const Matrix4& a, const Rational& t, bool flip) {
   return out;
 }
 
-// A bound on an extreme eigenvalue of `a`, proved by exact semidefiniteness and sharpened by 100
-// bisections between the file's double bounds [lo, hi]: with `upper`, the smallest t found with
-// t I - a >= 0 (lambda_max <= t), starting from hi; otherwise the largest t with a - t I >= 0
-// (lambda_min >= t), starting from lo. False when the file's own bound does not hold. (The
-// file's bounds are rounded outward to doubles; the sharpened ones are within about 2^-100 of the
-// eigenvalue, so what the file derives from them is checked against tighter numbers.)
-bool EigenBound(const Matrix4& a, double lo, double hi, bool upper, Rational* bound) {
-  Rational proved(upper ? hi : lo);
-  Rational other(upper ? lo : hi);
-  if (!Semidefinite(Shifted(a, proved, upper), false)) return false;
+// Two-sided bounds [lo, hi] on an extreme eigenvalue of the symmetric `a` (lambda_max with
+// `max`, else lambda_min), each proved exactly and sharpened by 100 bisections inside the file's
+// double enclosure [file_lo, file_hi]:
+//   lambda_min >= t  iff  a - t I >= 0,     lambda_min <= t  iff  a - t I is not > 0;
+//   lambda_max <= t  iff  t I - a >= 0,     lambda_max >= t  iff  t I - a is not > 0.
+// False (with the side in `*side`) when the file's own bound does not hold. The file's bounds are
+// rounded outward to doubles; the sharpened ones are within about 2^-100 of the eigenvalue, so
+// what the file derives from them is checked against tighter numbers.
+struct Bracket {
+  Rational lo, hi;
+};
+bool EncloseEigenvalue(const Matrix4& a, double file_lo, double file_hi, bool max, Bracket* out,
+                       std::string* side) {
+  // at_least(t): the eigenvalue is >= t; at_most(t): it is <= t.
+  auto at_least = [&](const Rational& t) {
+    return max ? !Semidefinite(Shifted(a, t, true), true)
+               : Semidefinite(Shifted(a, t, false), false);
+  };
+  auto at_most = [&](const Rational& t) {
+    return max ? Semidefinite(Shifted(a, t, true), false)
+               : !Semidefinite(Shifted(a, t, false), true);
+  };
   const Rational half(0.5);
-  for (int step = 0; step < 100; ++step) {
-    const Rational mid = (proved + other) * half;
-    if (Semidefinite(Shifted(a, mid, upper), false)) {
-      proved = mid;
-    } else {
-      other = mid;
-    }
+  Rational lo(file_lo), hi(file_hi);
+  if (!at_least(lo)) {
+    *side = ">= " + std::to_string(file_lo);
+    return false;
   }
-  *bound = proved;
+  if (!at_most(hi)) {
+    *side = "<= " + std::to_string(file_hi);
+    return false;
+  }
+  Rational other = hi;
+  for (int step = 0; step < 100; ++step) {
+    const Rational mid = (lo + other) * half;
+    (at_least(mid) ? lo : other) = mid;
+  }
+  other = lo;
+  for (int step = 0; step < 100; ++step) {
+    const Rational mid = (hi + other) * half;
+    (at_most(mid) ? hi : other) = mid;
+  }
+  *out = {lo, hi};
   return true;
 }
+
+// The solution P of the Lyapunov equation L^T P + P L + Q = 0 as ten equations (the upper
+// triangle) in P's ten entries, solved exactly; false when the system is singular (then two
+// eigenvalues of L sum to 0, so L is not Hurwitz).
+bool SolveLyapunov(const Matrix4& l, const Matrix4& q, Matrix4* p);
 
 // The solution of m x = y by exact Gaussian elimination; false when m is singular.
 bool Solve(std::array<std::array<Rational, kUnknowns>, kUnknowns> m,
@@ -154,17 +182,56 @@ bool Solve(std::array<std::array<Rational, kUnknowns>, kUnknowns> m,
   return true;
 }
 
+bool SolveLyapunov(const Matrix4& l, const Matrix4& q, Matrix4* p) {
+  std::array<std::array<Rational, kUnknowns>, kUnknowns> m;
+  std::array<Rational, kUnknowns> rhs;
+  for (int a = 0; a < 4; ++a) {
+    for (int b = a; b < 4; ++b) {
+      const int row = Unknown(a, b);
+      // (L^T P)_ab = sum_k L_ka P_kb, (P L)_ab = sum_k P_ak L_kb.
+      for (int k = 0; k < 4; ++k) {
+        m[row][Unknown(k, b)] = m[row][Unknown(k, b)] + l[k][a];
+        m[row][Unknown(a, k)] = m[row][Unknown(a, k)] + l[k][b];
+      }
+      rhs[row] = Rational(0.0) - q[a][b];
+    }
+  }
+  std::array<Rational, kUnknowns> x;
+  if (!Solve(m, rhs, &x)) return false;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) (*p)[i][j] = x[Unknown(i, j)];
+  }
+  return true;
+}
+
+// Whether l - t I is Hurwitz (every eigenvalue of l has real part < t), by Lyapunov's theorem
+// both ways: it is iff the solution of (l - t I)^T X + X (l - t I) + I = 0 exists and X > 0.
+bool HurwitzShifted(const Matrix4& l, const Rational& t) {
+  Matrix4 shifted = l, identity;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) identity[i][j] = Rational(i == j ? 1.0 : 0.0);
+    shifted[i][i] = l[i][i] - t;
+  }
+  Matrix4 x;
+  return SolveLyapunov(shifted, identity, &x) && Semidefinite(x, true);
+}
+
+// [lo, hi] as an MPFI interval.
+MI Hull(const Rational& lo, const Rational& hi) {
+  MI a = lo.Enclosure(), b = hi.Enclosure(), out;
+  mpfi_union(out.get(), a.get(), b.get());
+  return out;
+}
+
 std::string Text(double x) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.17g", x);
   return buffer;
 }
 
-}  // namespace
-
-CheckResult CheckObserverCertificate(const std::string& json_text) {
-  const auto start = std::chrono::steady_clock::now();
-  CheckResult out;
+// The checks, their findings in out->failures.
+void Check(const std::string& json_text, CheckResult* result) {
+  CheckResult& out = *result;
   out.method = CheckerLibraryVersion() + " and GMP " + gmp_version +
                " rationals; L = A - Ko C and |b| from the thesis's (5.20)/(5.43), (5.24) solved "
                "exactly, definiteness by exact LDL^T, the radius on " +
@@ -175,24 +242,28 @@ CheckResult CheckObserverCertificate(const std::string& json_text) {
     root = nlohmann::json::parse(json_text);
   } catch (const nlohmann::json::exception& e) {
     fail.push_back(std::string("the file is not JSON: ") + e.what());
-    return out;
+    return;
   }
   if (!root.is_object() || root.value("proposition", "") != "5.27") {
     fail.push_back("proposition: not an observer certificate (5.27)");
-    return out;
+    return;
   }
   if (root.value("verdict", "") != "passed") {
     fail.push_back("verdict: the checker checks passed certificates only");
-    return out;
+    return;
   }
   detail::Reader read(&fail);
   auto point = [&](const std::string& group, const std::string& key) {
+    const std::size_t before = fail.size();
     const detail::Interval b = read.Bounds(root, group, key);
-    if (b.lo != b.hi) read.Fail(group + "." + key, "must be a point (an input)");
+    if (fail.size() == before && b.lo != b.hi)
+      read.Fail(group + "." + key, "must be a point (an input)");
     return b.lo;
   };
+  const std::size_t before_kind = fail.size();
   const double kind = point("inputs", "kind");
-  if (kind != 0.0 && kind != 1.0) read.Fail("inputs.kind", "must be 0 (upper) or 1 (lower)");
+  if (fail.size() == before_kind && kind != 0.0 && kind != 1.0)
+    read.Fail("inputs.kind", "must be 0 (upper) or 1 (lower)");
   std::array<std::array<double, 2>, 4> ko{};
   for (int i = 0; i < 4; ++i) {
     for (int j = 0; j < 2; ++j)
@@ -220,15 +291,22 @@ CheckResult CheckObserverCertificate(const std::string& json_text) {
   const detail::Interval b_norm = read.Bounds(root, "conclusions", "b_norm");
   const detail::Interval radius = read.Bounds(root, "conclusions", "decrease_radius");
   const detail::Interval ultimate = read.Bounds(root, "conclusions", "ultimate_bound");
-  if (!fail.empty()) return out;
+  const detail::Interval level_file = read.Bounds(root, "conclusions", "invariant_level");
+  const detail::Interval max_re = read.Bounds(root, "conclusions", "max_re_eig_L");
+  if (!fail.empty()) return;
   if (!(theta > 0.0 && theta < 1.0)) fail.push_back("inputs.theta: must be in (0, 1)");
-  if (!(v >= 0.0) || !(pd_ddot >= 0.0)) fail.push_back("inputs.bound: must be >= 0");
+  if (!(v >= 0.0)) fail.push_back("inputs.bound.v: must be >= 0");
+  if (!(pd_ddot >= 0.0)) fail.push_back("inputs.bound.pd_ddot: must be >= 0");
   for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j < 4; ++j) {
-      if ((q[i][j] - q[j][i]).Sign() != 0) fail.push_back("inputs.Q: not symmetric");
+    for (int j = i + 1; j < 4; ++j) {
+      if ((q[i][j] - q[j][i]).Sign() != 0) {
+        fail.push_back("inputs.Q[" + std::to_string(i) + "][" + std::to_string(j) +
+                       "]: not equal to Q[" + std::to_string(j) + "][" + std::to_string(i) +
+                       "] (Q must be symmetric)");
+      }
     }
   }
-  if (!fail.empty()) return out;
+  if (!fail.empty()) return;
 
   // The error dynamics x_tilde_dot = L x_tilde + b, L = A - Ko C with C = [I2, 0]:
   // A = [[0, I2], [0, 0]] (upper segment, (5.20)) or [[0, -I2], [0, 0]] (lower, (5.43)).
@@ -240,28 +318,11 @@ CheckResult CheckObserverCertificate(const std::string& json_text) {
       l[i][j] = Rational(a) - Rational(j < 2 ? ko[i][j] : 0.0);
     }
   }
-  // (5.24), L^T P + P L = -Q, as ten equations (the upper triangle) in P's ten entries.
-  std::array<std::array<Rational, kUnknowns>, kUnknowns> m;
-  std::array<Rational, kUnknowns> rhs;
-  for (int a = 0; a < 4; ++a) {
-    for (int b = a; b < 4; ++b) {
-      const int row = Unknown(a, b);
-      // (L^T P)_ab = sum_k L_ka P_kb, (P L)_ab = sum_k P_ak L_kb.
-      for (int k = 0; k < 4; ++k) {
-        m[row][Unknown(k, b)] = m[row][Unknown(k, b)] + l[k][a];
-        m[row][Unknown(a, k)] = m[row][Unknown(a, k)] + l[k][b];
-      }
-      rhs[row] = Rational(0.0) - q[a][b];
-    }
-  }
-  std::array<Rational, kUnknowns> p_exact;
-  if (!Solve(m, rhs, &p_exact)) {
-    fail.push_back("lyapunov_solution_5_24: the system of (5.24) is singular");
-    return out;
-  }
+  // (5.24), L^T P + P L + Q = 0.
   Matrix4 p;
-  for (int i = 0; i < 4; ++i) {
-    for (int j = 0; j < 4; ++j) p[i][j] = p_exact[Unknown(i, j)];
+  if (!SolveLyapunov(l, q, &p)) {
+    fail.push_back("lyapunov_solution_5_24: the system of (5.24) is singular");
+    return;
   }
   for (int i = 0; i < 4; ++i) {
     for (int j = i; j < 4; ++j) {
@@ -277,40 +338,66 @@ CheckResult CheckObserverCertificate(const std::string& json_text) {
   // solution is unique (no two eigenvalues of L sum to 0).
   if (!Semidefinite(q, true)) fail.push_back("Q_positive_definite: Q is not certainly > 0");
   if (!Semidefinite(p, true)) fail.push_back("P_positive_definite: P is not certainly > 0");
-  // The file's eigenvalue bounds: lambda_min(Q) >= lo, lambda_min(P) >= lo, lambda_max(P) <= hi,
-  // each proved, then sharpened for the radius below.
-  Rational min_q, min_p, max_p;
-  if (!(lambda_min_q.lo > 0.0) || !EigenBound(q, lambda_min_q.lo, lambda_min_q.hi, false, &min_q))
-    fail.push_back("conclusions.lambda_min_Q: lambda_min(Q) >= " + Text(lambda_min_q.lo) +
-                   " fails");
-  if (!(lambda_min_p.lo > 0.0) || !EigenBound(p, lambda_min_p.lo, lambda_min_p.hi, false, &min_p))
-    fail.push_back("conclusions.lambda_min_P: lambda_min(P) >= " + Text(lambda_min_p.lo) +
-                   " fails");
-  if (!EigenBound(p, lambda_max_p.lo, lambda_max_p.hi, true, &max_p))
-    fail.push_back("conclusions.lambda_max_P: lambda_max(P) <= " + Text(lambda_max_p.hi) +
-                   " fails");
-  if (!fail.empty()) return out;
-  // |b| <= |v| (upper: b = [R(psi) [0, v]; 0]) or sqrt(v^2 + pd_ddot^2) (lower: b_L =
-  // [R(psi) [0, v]; pd_ddot]).
-  const MI b = kind == 0.0 ? MI(v) : Sqrt(Sqr(MI(v)) + Sqr(MI(pd_ddot)));
-  if (!b.Within(-INFINITY, b_norm.hi))
-    fail.push_back("conclusions.b_norm: |b| <= " + Text(b_norm.hi) + " fails");
-  // (5.27): V_dot <= -(1 - theta) x^T Q x wherever |x| >= 2 lambda_max(P) |b| / (theta
-  // lambda_min(Q)); with the bounds just checked, that radius is at most r below.
-  const MI r = MI(2.0) * max_p.Enclosure() * b / (MI(theta) * min_q.Enclosure());
-  if (!r.Within(-INFINITY, radius.hi)) {
-    fail.push_back("conclusions.decrease_radius: the radius of (5.27) is up to " + Text(r.hi()) +
-                   ", above the file's " + Text(radius.hi));
+  // The file's eigenvalue enclosures, each side proved, then sharpened.
+  Bracket min_q, min_p, max_p;
+  std::string side;
+  if (!EncloseEigenvalue(q, lambda_min_q.lo, lambda_min_q.hi, false, &min_q, &side))
+    fail.push_back("conclusions.lambda_min_Q: lambda_min(Q) " + side + " fails");
+  if (!EncloseEigenvalue(p, lambda_min_p.lo, lambda_min_p.hi, false, &min_p, &side))
+    fail.push_back("conclusions.lambda_min_P: lambda_min(P) " + side + " fails");
+  if (!EncloseEigenvalue(p, lambda_max_p.lo, lambda_max_p.hi, true, &max_p, &side))
+    fail.push_back("conclusions.lambda_max_P: lambda_max(P) " + side + " fails");
+  // max Re eig(L) in the file's [lo, hi]: L - lo I is not Hurwitz (max Re >= lo), and L - t I is
+  // for t just above hi (max Re < t). Hurwitz is strict, so an eigenvalue exactly at hi (a double
+  // pole of a critically damped design) needs t > hi: t = hi + 2^-100 (1 + |hi|), so this side
+  // holds to within that.
+  const Rational slack = Rational(std::ldexp(1.0, -100)) * Rational(1.0 + std::abs(max_re.hi));
+  if (!HurwitzShifted(l, Rational(max_re.hi) + slack)) {
+    fail.push_back("conclusions.max_re_eig_L: max Re eig(L) <= " + Text(max_re.hi) +
+                   " (to 2^-100) fails");
   }
-  // [beyond] the ultimate bound r sqrt(lambda_max(P) / lambda_min(P)).
-  const MI u = r * Sqrt(max_p.Enclosure() / min_p.Enclosure());
-  if (!u.Within(-INFINITY, ultimate.hi)) {
-    fail.push_back("conclusions.ultimate_bound: r sqrt(lambda_max(P) / lambda_min(P)) is up to " +
-                   Text(u.hi()) + ", above the file's " + Text(ultimate.hi));
+  if (HurwitzShifted(l, Rational(max_re.lo)))
+    fail.push_back("conclusions.max_re_eig_L: max Re eig(L) >= " + Text(max_re.lo) + " fails");
+  if (!fail.empty()) return;
+  // |b| = |v| (upper: b = [R(psi) [0, v]; 0]) or <= sqrt(v^2 + pd_ddot^2) (lower: b_L =
+  // [R(psi) [0, v]; pd_ddot]); the file's enclosure must contain it.
+  const MI b = kind == 0.0 ? MI(v) : Sqrt(Sqr(MI(v)) + Sqr(MI(pd_ddot)));
+  const MI lambda_max = Hull(max_p.lo, max_p.hi);
+  const MI lambda_min = Hull(min_p.lo, min_p.hi);
+  // (5.27): V_dot <= -(1 - theta) x^T Q x wherever |x| >= 2 lambda_max(P) |b| / (theta
+  // lambda_min(Q)); the invariant level lambda_max(P) r^2 and [beyond] the ultimate bound
+  // r sqrt(lambda_max(P) / lambda_min(P)). Each from the checker's own enclosures, each inside the
+  // file's.
+  const MI r = MI(2.0) * lambda_max * b / (MI(theta) * Hull(min_q.lo, min_q.hi));
+  const MI level = lambda_max * Sqr(r);
+  const MI u = r * Sqrt(lambda_max / lambda_min);
+  const struct {
+    const char* key;
+    const MI* value;
+    detail::Interval file;
+  } derived[] = {{"b_norm", &b, b_norm},
+                 {"decrease_radius", &r, radius},
+                 {"invariant_level", &level, level_file},
+                 {"ultimate_bound", &u, ultimate}};
+  for (const auto& d : derived) {
+    if (!d.value->Within(d.file.lo, d.file.hi)) {
+      fail.push_back(std::string("conclusions.") + d.key + ": the checker's enclosure [" +
+                     Text(d.value->lo()) + ", " + Text(d.value->hi()) +
+                     "] is not within the file's [" + Text(d.file.lo) + ", " + Text(d.file.hi) +
+                     "]");
+    }
   }
   out.leaves = 0;
   out.evaluations = 1;
   out.ok = fail.empty();
+}
+
+}  // namespace
+
+CheckResult CheckObserverCertificate(const std::string& json_text) {
+  const auto start = std::chrono::steady_clock::now();
+  CheckResult out;
+  Check(json_text, &out);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

@@ -63,6 +63,22 @@ TEST_CASE("ObserverChecker: accepts the certificates of both segments", "[proofs
     REQUIRE(r.ok);
     REQUIRE_THAT(r.method, Catch::Contains("MPFI") && Catch::Contains("GMP"));
   }
+  // A full gain and a full Q (every cross-axis coefficient of (5.24) in play).
+  for (const ObserverKind kind : {ObserverKind::kUpperCurrent, ObserverKind::kLowerDisturbance}) {
+    ObserverCertInputs in = MakeObserverCertInputs(kind, 0.7, 0.7, 1.4);
+    in.Ko(0, 1) = 0.05;
+    in.Ko(1, 0) = -0.03;
+    in.Ko(2, 1) = 0.02;
+    in.Ko(3, 0) = -0.01;
+    in.Q << 2.0, 0.3, 0.1, 0.0, 0.3, 1.5, 0.0, 0.2, 0.1, 0.0, 1.0, 0.1, 0.0, 0.2, 0.1, 0.8;
+    in.v = 0.04;
+    in.pd_ddot = 0.01;
+    const proofs::Certificate c = CertifyObserver(in);
+    REQUIRE(c.verdict() == Verdict::kPassed);
+    const CheckResult r = CheckObserverCertificate(FormatCertificateJson(c));
+    INFO((r.failures.empty() ? std::string() : r.failures[0]));
+    REQUIRE(r.ok);
+  }
   // Other designs: two independent computations agree wherever the certifier passes.
   for (const ObserverKind kind : {ObserverKind::kUpperCurrent, ObserverKind::kLowerDisturbance}) {
     for (const double damping : {0.4, 0.7, 1.0}) {
@@ -116,7 +132,33 @@ TEST_CASE("ObserverChecker: rejects conclusions the inputs do not give", "[proof
     REQUIRE(
         Mentions(CheckObserverCertificate(Edit(text, "inputs", "Ko[0][0]", ko * 1.01, ko * 1.01)),
                  "conclusions.P"));
-    REQUIRE_FALSE(CheckObserverCertificate(Edit(text, "inputs", "bound.v", 0.031, 0.031)).ok);
+    REQUIRE(Mentions(CheckObserverCertificate(Edit(text, "inputs", "bound.v", 0.031, 0.031)),
+                     "conclusions.b_norm"));
+    // The other side of each enclosure: a lower bound raised above the true value.
+    for (const char* key :
+         {"lambda_max_P", "b_norm", "decrease_radius", "invariant_level", "ultimate_bound"}) {
+      const auto [lo, hi] = bounds(key);
+      INFO(key);
+      REQUIRE(Mentions(CheckObserverCertificate(
+                           Edit(text, "conclusions", key, hi * (1 + 1e-12), hi * (1 + 2e-12))),
+                       std::string("conclusions.") + key));
+    }
+    // lambda_min(P) and lambda_min(Q) claimed below their true values (an upper bound too low).
+    for (const char* key : {"lambda_min_P", "lambda_min_Q"}) {
+      const auto [lo, hi] = bounds(key);
+      INFO(key);
+      REQUIRE(Mentions(CheckObserverCertificate(
+                           Edit(text, "conclusions", key, lo * (1 - 2e-12), lo * (1 - 1e-12))),
+                       std::string("conclusions.") + key));
+    }
+    // max Re eig(L): claimed more negative than it is, or less.
+    const auto [re_lo, re_hi] = bounds("max_re_eig_L");
+    REQUIRE(Mentions(CheckObserverCertificate(
+                         Edit(text, "conclusions", "max_re_eig_L", 2.0 * re_lo, 1.5 * re_lo)),
+                     "conclusions.max_re_eig_L"));
+    REQUIRE(Mentions(CheckObserverCertificate(
+                         Edit(text, "conclusions", "max_re_eig_L", 0.5 * re_hi, 0.25 * re_hi)),
+                     "conclusions.max_re_eig_L"));
   }
 }
 
@@ -139,6 +181,15 @@ TEST_CASE("ObserverChecker: an indefinite Q, an unstable gain and files it does 
   other["proposition"] = "4.2";
   REQUIRE(Mentions(CheckObserverCertificate(other.dump()), "not an observer certificate"));
   REQUIRE_FALSE(CheckObserverCertificate("{").ok);
+  // Inputs outside what the certificate allows, each named.
+  REQUIRE(
+      Mentions(CheckObserverCertificate(Edit(text, "inputs", "theta", 1.0, 1.0)), "inputs.theta"));
+  REQUIRE(
+      Mentions(CheckObserverCertificate(Edit(text, "inputs", "kind", 2.0, 2.0)), "inputs.kind"));
+  REQUIRE(Mentions(CheckObserverCertificate(Edit(text, "inputs", "bound.v", 0.0, 0.1)),
+                   "inputs.bound.v: must be a point"));
+  REQUIRE(Mentions(CheckObserverCertificate(Edit(text, "inputs", "Q[0][1]", 0.1, 0.1)),
+                   "inputs.Q[0][1]"));
   json missing = json::parse(text);
   missing["conclusions"].erase("P[1][2]");
   REQUIRE(Mentions(CheckObserverCertificate(missing.dump()), "conclusions.P[1][2]"));
