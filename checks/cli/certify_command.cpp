@@ -159,6 +159,14 @@ Action AddRecheckCommand(CLI::App& app) {
     // The recomputation has no provenance: the standing is the stored file's (checked as read).
     std::cout << *file << ": every obligation and conclusion rechecks; verdict "
               << proofs::DescribeVerdict(stored) << "\n";
+    // An independent checker's findings (proofs/checker): the file is rejected, exit 1.
+    const auto rejected = [&](const checker::CheckResult& c) {
+      std::cout << *file << ": REJECTED by the independent checker, " << c.failures.size()
+                << " finding(s):\n";
+      for (std::size_t i = 0; i < std::min<std::size_t>(c.failures.size(), 10); ++i)
+        std::cout << "  " << c.failures[i] << "\n";
+      return 1;
+    };
     // A Prop. 4.2 search's leaves, re-evaluated by the independent checker (proofs/checker).
     if (stored.proposition == proofs::Proposition::kProp42 &&
         stored.inputs.count("search.analytic") > 0 &&
@@ -177,13 +185,7 @@ Action AddRecheckCommand(CLI::App& app) {
     }
     if (!stored.cover.empty()) {
       const checker::CheckResult c = checker::CheckProp42Certificate(text.str());
-      if (!c.ok) {
-        std::cout << *file << ": REJECTED by the independent checker, " << c.failures.size()
-                  << " finding(s):\n";
-        for (std::size_t i = 0; i < std::min<std::size_t>(c.failures.size(), 10); ++i)
-          std::cout << "  " << c.failures[i] << "\n";
-        return 1;
-      }
+      if (!c.ok) return rejected(c);
       std::cout << *file << ": independent check (" << c.method << "): the " << c.leaves
                 << " leaves cover the claimed region and the decrease holds on each ("
                 << c.evaluations << " enclosures, " << c.subdivided << " leaves bisected, "
@@ -193,13 +195,7 @@ Action AddRecheckCommand(CLI::App& app) {
     if (stored.proposition == proofs::Proposition::kObserver &&
         stored.verdict() == proofs::Verdict::kPassed) {
       const checker::CheckResult c = checker::CheckObserverCertificate(text.str());
-      if (!c.ok) {
-        std::cout << *file << ": REJECTED by the independent checker, " << c.failures.size()
-                  << " finding(s):\n";
-        for (std::size_t i = 0; i < std::min<std::size_t>(c.failures.size(), 10); ++i)
-          std::cout << "  " << c.failures[i] << "\n";
-        return 1;
-      }
+      if (!c.ok) return rejected(c);
       std::cout << *file << ": independent check (" << c.method
                 << "): (5.24)'s solution is within the file's P, P > 0 and Q > 0 (so L is "
                    "Hurwitz), and the eigenvalue bounds, the radius (5.27) and the ultimate bound "

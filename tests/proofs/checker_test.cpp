@@ -12,6 +12,7 @@
 
 #include "proofs/certificate.h"
 #include "proofs/checker/checker.h"
+#include "tests/common/check_findings.h"
 #include "proofs/prop42.h"
 #include "proofs/recheck.h"
 #include "tests/proofs/thesis_inputs.h"
@@ -24,18 +25,8 @@ using checker::CheckResult;
 
 Prop42Inputs ThesisInputs() { return testing::ThesisProp42Inputs(); }
 
-bool Mentions(const CheckResult& r, const std::string& text) {
-  for (const std::string& f : r.failures) {
-    if (f.find(text) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string Hex(double v) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%a", v);
-  return buffer;
-}
+using shoal::testing::Hex;
+using shoal::testing::Mentions;
 
 std::vector<std::string> Split(const std::string& line) {
   std::istringstream in(line);

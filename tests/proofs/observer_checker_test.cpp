@@ -12,6 +12,7 @@
 
 #include "proofs/certificate.h"
 #include "proofs/checker/checker.h"
+#include "tests/common/check_findings.h"
 #include "proofs/observer_cert.h"
 
 namespace shoal::proofs {
@@ -21,18 +22,8 @@ using checker::CheckObserverCertificate;
 using checker::CheckResult;
 using nlohmann::json;
 
-bool Mentions(const CheckResult& r, const std::string& text) {
-  for (const std::string& f : r.failures) {
-    if (f.find(text) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string Hex(double v) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%a", v);
-  return buffer;
-}
+using shoal::testing::Hex;
+using shoal::testing::Mentions;
 
 double Read(const json& j, const char* end) {
   return std::strtod(j[end].get<std::string>().c_str(), nullptr);
