@@ -32,7 +32,7 @@ set_target_properties(shoal_report PROPERTIES EXPORT_NAME report OUTPUT_NAME sho
 target_include_directories(shoal_report PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shoal_report PUBLIC shoal_commands
                       PRIVATE shoal_proofs nlohmann_json::nlohmann_json $<BUILD_INTERFACE:shoal_warnings>)
-add_executable(shoal cli/main.cpp cli/simulate_command.cpp cli/certify_command.cpp cli/export_coq_command.cpp cli/geometry_command.cpp cli/worst_case_command.cpp cli/tune_command.cpp cli/montecarlo_command.cpp cli/soak_command.cpp
+add_executable(shoal cli/main.cpp cli/simulate_command.cpp cli/certify_command.cpp cli/export_coq_command.cpp cli/geometry_command.cpp cli/worst_case_command.cpp cli/tune_command.cpp cli/interrupt.cpp cli/montecarlo_command.cpp cli/soak_command.cpp
                cli/report_command.cpp)
 target_include_directories(shoal PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shoal PRIVATE shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune shoal::montecarlo shoal::soak shoal::parallel shoal::commands shoal::report nlohmann_json::nlohmann_json CLI11::CLI11 shoal_warnings)

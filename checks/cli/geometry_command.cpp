@@ -81,7 +81,8 @@ Action AddGeometryCommand(CLI::App& app) {
       "--d-tilde", o->d_tilde,
       "Bound on |d - d_hat| (m/s) for every vehicle (default: by construction or measured)");
   cmd->add_option("--vehicle-bounds", o->vehicle_bounds,
-                  "NAME=U_TILDE,V,D_TILDE for one vehicle (repeatable)");
+                  "NAME=U_TILDE,V,D_TILDE for one vehicle (repeatable; an empty item, as in "
+                  "v1=0.1,,0, falls back to --u-tilde, --v, --d-tilde or the measurement)");
   return [o, cmd] {
     geometry::GeometryOptions options;
     options.footprint = ParseFootprint(o->footprint, "--footprint");
@@ -107,7 +108,7 @@ Action AddGeometryCommand(CLI::App& app) {
     for (const std::string& text : o->vehicle_bounds) {
       const std::string form = "NAME=U_TILDE,V,D_TILDE";
       const auto [name, list] = ParseAssignment("--vehicle-bounds", text, form);
-      const std::vector<double> b = ParseList("--vehicle-bounds", text, list, form, 3);
+      const std::vector<double> b = ParseListWithGaps("--vehicle-bounds", text, list, form, 3);
       c.per_vehicle[name] = {b[0], b[1], b[2]};
     }
     commands::GeometryCommandRequest request;

@@ -2,7 +2,8 @@
 /// @file
 /// The one syntax of the `shoal` commands' option values (issue 17, part 9): a number is a finite
 /// decimal (ParseNumber); a pair is `A,B` (`--k 0.5,1`, `--manoeuvre 0.05,0.01`) and a list
-/// `A,B,...` (`--fault loss=0.1,0.2`, `--vehicle-bounds v1=0.1,0.02,0`) of such numbers; an
+/// `A,B,...` (`--fault loss=0.1,0.2`, `--vehicle-bounds v1=0.1,0.02,0`) of such numbers (where an
+/// item may be left out, `v1=0.1,,0`, an empty item is "not given"); an
 /// assignment is `NAME=VALUE`; a size is `LxW` (`--footprint 1.0x0.45`); a seed is a decimal
 /// integer in [0, 2^53] (the range of a scenario file's realism.seed, so every run can be replayed
 /// from its file), and a choice is one of a listed set of words. Each refuses a bad value with a
@@ -59,6 +60,26 @@ inline std::vector<double> ParseList(const std::string& option, const std::strin
     begin = at + 1;
   }
   if (count > 0 && out.size() != count) ThrowParameterError(option, text, rule);
+  return out;
+}
+
+/// As ParseList, with `count` items of which any may be empty ("0.1,,0"): an empty item is NaN,
+/// "not given" (the option's own fallback applies).
+inline std::vector<double> ParseListWithGaps(const std::string& option, const std::string& text,
+                                             const std::string& part, const std::string& form,
+                                             std::size_t count) {
+  const std::string rule = "must be " + form + " (finite numbers or nothing, separated by commas)";
+  std::vector<double> out;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t at = part.find(',', begin);
+    const std::string item = part.substr(begin, at - begin);
+    out.push_back(item.empty() ? std::numeric_limits<double>::quiet_NaN()
+                               : ParseNumber(option, text, item, rule));
+    if (at == std::string::npos) break;
+    begin = at + 1;
+  }
+  if (out.size() != count) ThrowParameterError(option, text, rule);
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "checks/cli/commands.h"
+#include "checks/cli/interrupt.h"
 #include "checks/cli/parse.h"
 #include "checks/report/report.h"
 #include "core/common/validate.h"
@@ -99,14 +100,15 @@ Action AddReportCommand(CLI::App& app) {
     std::vector<std::string> files;
     try {
       files = report::RunReport(
-          options, report::RunStageToLog, [&](const report::Stage& s, int i, int n) {
+          options, report::StageLogRunner{SearchInterruptFlag(), InterruptDuringSearch},
+          [&](const report::Stage& s, int i, int n) {
             std::cerr << std::fixed << std::setprecision(1) << "report: [" << seconds() << " s] "
                       << (i + 1) << "/" << n << " " << s.title << "\n";
             std::cerr.unsetf(std::ios::fixed);
           });
     } catch (const report::StageError& e) {
       std::cerr << e.what() << "\n";
-      return 1;
+      return e.exit_code();
     }
     if (!options.realism_available) {
       std::cout << "report: " << options.realism

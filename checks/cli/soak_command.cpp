@@ -68,7 +68,8 @@ Action AddSoakCommand(CLI::App& app) {
   CLI::Option* seeds =
       cmd->add_option("--seeds", o->seeds, "Runs per fault level (default 10; --short 1)");
   CLI::Option* base_seed = cmd->add_option(
-      "--seed", o->base_seed, "Base seed, in [0, 2^53]: run j uses realism.seed = SEED + j");
+      "--seed", o->base_seed,
+      "Base seed, in [0, 2^53]: run j uses realism.seed = RunSeed(SEED, j), listed in soak.json");
   cmd->add_option("--threads", o->threads,
                   "Threads (0: the hardware's; the result does not depend on it)");
   cmd->add_option("--formation", o->formations,

@@ -1,9 +1,5 @@
 // `shoal tune`: certified selection of the outer-loop gains (checks/tune/scenario_tune.h does the
 // work, checks/commands/tune.cc writes the files; this file parses the options and handles Ctrl-C).
-#include <unistd.h>
-
-#include <atomic>
-#include <csignal>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -12,6 +8,7 @@
 
 #include "checks/bounds/input_bounds.h"
 #include "checks/cli/commands.h"
+#include "checks/cli/interrupt.h"
 #include "checks/cli/parse.h"
 #include "checks/commands/commands.h"
 #include "checks/parallel/thread_pool.h"
@@ -25,38 +22,6 @@ namespace {
 tune::Range ParseRange(const std::string& text, const std::string& option) {
   const auto [lo, hi] = ParsePair(option, text, "LO,HI");
   return {lo, hi};
-}
-
-// Ctrl-C during the search: the first SIGINT asks the search to stop at a candidate boundary (a
-// partial report marked "interrupted" is written); the handler is removed after the search, so a
-// second Ctrl-C while the report is written ends the process as usual.
-std::atomic<bool> g_interrupt{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-// The handler before the scope's (the output folder's clean-up): the second Ctrl-C goes there.
-struct sigaction g_previous_interrupt {};
-
-extern "C" void OnInterrupt(int /*signal*/) {
-  g_interrupt.store(true);
-  ::sigaction(SIGINT, &g_previous_interrupt, nullptr);  // a second Ctrl-C ends the process
-  constexpr char kMessage[] =
-      "\ntune: interrupted: finishing the candidates being certified, then writing a partial "
-      "report\n";
-  [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
-}
-
-// Installed just before the search (after the output folder has installed its clean-up handler,
-// which becomes the previous one) and removed just after it (commands::CommandIo::around_search).
-void InterruptDuringSearch(bool searching) {
-  if (!searching) {
-    sigaction(SIGINT, &g_previous_interrupt, nullptr);
-    return;
-  }
-  g_interrupt.store(false);
-  struct sigaction action {};
-  action.sa_handler = OnInterrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, &g_previous_interrupt);
 }
 
 }  // namespace
@@ -76,6 +41,9 @@ Action AddTuneCommand(CLI::App& app) {
     double max_tau_u = INFINITY, max_tau_r = INFINITY;
     int worst_case_iterations = 0;
     double worst_case_bound = 0.02;
+    double rate = NAN;
+    long rate_max_boxes = 400000;
+    int rate_tries = 3;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -149,6 +117,16 @@ Action AddTuneCommand(CLI::App& app) {
                   "stay under their certified bound (0: off)");
   cmd->add_option("--worst-case-bound", o->worst_case_bound,
                   "The worst-case search's bound on the d-estimate error (m/s)");
+  cmd->add_option("--rate", o->rate,
+                  "Constraint: the chosen box's centre gains must pass the sampled-data "
+                  "certificate of (4.11) sampled at this rate (Hz; proofs/sampled.md): the "
+                  "certified boxes are tried in score order (a mission leader only)");
+  cmd->add_option("--rate-max-boxes", o->rate_max_boxes,
+                  "--rate: the sampled certificate's branch-and-bound budget per band")
+      ->capture_default_str();
+  cmd->add_option("--rate-tries", o->rate_tries,
+                  "--rate: the most certified boxes whose sampled certificate is tried")
+      ->capture_default_str();
   return [o] {
     tune::ScenarioTuneOptions t;
     t.vehicle = o->vehicle;
@@ -189,13 +167,16 @@ Action AddTuneCommand(CLI::App& app) {
     t.max_tau_r = o->max_tau_r;
     t.worst_case_iterations = o->worst_case_iterations;
     t.worst_case_bound = o->worst_case_bound;
+    t.rate = o->rate;
+    t.rate_max_boxes = o->rate_max_boxes;
+    t.rate_tries = o->rate_tries;
     commands::TuneCommandRequest request;
     request.scenario = o->scenario;
     request.overrides = o->overrides;
     request.out = o->out;
     request.options = t;
-    return commands::RunTune(request,
-                             {&std::cout, &std::cerr, true, &g_interrupt, InterruptDuringSearch});
+    return commands::RunTune(
+        request, {&std::cout, &std::cerr, true, SearchInterruptFlag(), InterruptDuringSearch});
   };
 }
 

@@ -9,8 +9,9 @@
 ///
 /// Each request holds what the command's options hold, typed, its defaults the tool's;
 /// `CommandLine()` gives the `shoal` command line that makes the same request (the report lists
-/// them), except for what the options cannot say (a per-vehicle geometry bound left NaN, to fall
-/// back, has no option value). A call leaves the format of `io.out` and `io.err` as it found it.
+/// them; a per-vehicle geometry bound left NaN, to fall back, is an empty item of
+/// `--vehicle-bounds`, and geometry reads no InputBounds::w). A call leaves the format of `io.out`
+/// and `io.err` as it found it.
 ///
 /// Exit codes as the tool's: 0 success, 1 a check or run failed. Bad input throws ParameterError
 /// (the tool's exit 2), a file that cannot be written io::FileError; `RunGuarded` maps both to the

@@ -133,8 +133,10 @@ std::vector<std::string> GeometryCommandRequest::CommandLine() const {
   line.Number("--v", c.all.v, d.certify.all.v);
   line.Number("--d-tilde", c.all.d_tilde, d.certify.all.d_tilde);
   for (const auto& [name, b] : c.per_vehicle) {
-    line.Always("--vehicle-bounds", name + "=" + FormatValue(b.u_tilde) + "," + FormatValue(b.v) +
-                                        "," + FormatValue(b.d_tilde));
+    // A NaN component falls back: an empty item (checks/cli/parse.h, ParseListWithGaps).
+    const auto item = [](double x) { return std::isnan(x) ? std::string() : FormatValue(x); };
+    line.Always("--vehicle-bounds",
+                name + "=" + item(b.u_tilde) + "," + item(b.v) + "," + item(b.d_tilde));
   }
   return line.Take();
 }

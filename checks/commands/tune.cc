@@ -64,6 +64,9 @@ std::vector<std::string> TuneCommandRequest::CommandLine() const {
   line.Integer("--observer-divisions", t.observer_divisions, d.observer_divisions);
   line.Integer("--worst-case-iterations", t.worst_case_iterations, d.worst_case_iterations);
   line.Number("--worst-case-bound", t.worst_case_bound, d.worst_case_bound);
+  line.Number("--rate", t.rate, d.rate);
+  line.Integer("--rate-max-boxes", t.rate_max_boxes, d.rate_max_boxes);
+  line.Integer("--rate-tries", t.rate_tries, d.rate_tries);
   return line.Take();
 }
 
@@ -118,12 +121,20 @@ int RunTune(const TuneCommandRequest& request, const CommandIo& io) {
                             proofs::FormatCertificateJson(*r.certificate));
     io::WriteFileAtomically(staging + "/tuned-scenario.yaml",
                             io::EmitScenarioYaml(*r.tuned_scenario));
+    if (r.sampled_certificate) {
+      io::WriteFileAtomically(staging + "/sampled-certificate.json",
+                              proofs::FormatCertificateJson(*r.sampled_certificate));
+    }
   }
   io::WriteFileAtomically(staging + "/tune.json", r.json);
   folder->Commit();
   if (r.found) {
     out << "wrote " << dir << "/certificate.json (shoal recheck accepts it) and " << dir
         << "/tuned-scenario.yaml\n";
+    if (r.sampled_certificate) {
+      out << "wrote " << dir << "/sampled-certificate.json (shoal recheck accepts it; --scenario "
+          << dir << "/tuned-scenario.yaml checks its binding)\n";
+    }
   }
   if (r.searched) {
     out << "wrote " << dir << "/tune.json (" << r.candidates << " candidates, " << r.seconds

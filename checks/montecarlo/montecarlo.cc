@@ -174,13 +174,6 @@ Statistics Summarise(const std::vector<double>& samples, double confidence) {
   return s;
 }
 
-std::uint64_t RunSeed(std::uint64_t base_seed, std::size_t i) {
-  std::uint64_t x = base_seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL;
-  // SplitMix64 adds the (i + 1)-th increment, then mixes; the top 53 bits keep the seed in the
-  // range a scenario file's realism.seed accepts ([0, 2^53]), so every run can be replayed.
-  return SplitMix64(&x) >> 11;
-}
-
 void ValidateOptions(const MonteCarloOptions& o) {
   if (o.runs < 2 || o.runs > 1000000) {
     ThrowParameterError(
@@ -420,7 +413,7 @@ std::string FormatJson(const MonteCarloResult& r) {
   j["runs"] = r.options.runs;
   j["base_seed"] = r.options.base_seed;
   j["seed_rule"] =
-      "run i: realism.seed = splitmix64 output i + 1 from base_seed (checks/montecarlo RunSeed)";
+      "run i: realism.seed = splitmix64 output i + 1 from base_seed (RunSeed, core/comms/random.h)";
   j["transient"] = r.options.transient;
   j["window"] = "samples with t >= transient on line segments (straights)";
   j["confidence"] = r.options.confidence;

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/comms/random.h"
 #include "core/sim/scenario.h"
 #include "core/sim/simulation.h"
 
@@ -66,11 +67,8 @@ Statistics Summarise(const std::vector<double>& samples, double confidence = 0.9
 // ---------------------------------------------------------------------------------------------
 // Runs
 
-/// The seed of run i: the top 53 bits of the (i + 1)-th output of splitmix64 started at
-/// `base_seed` (x_i = base_seed + (i + 1) 0x9e3779b97f4a7c15, mixed), so different runs get
-/// unrelated seeds in [0, 2^53), the range of a scenario file's realism.seed, and
-/// `shoal simulate <scenario> --set realism.seed=<RunSeed>` replays one run.
-std::uint64_t RunSeed(std::uint64_t base_seed, std::size_t i);
+/// The seed of run i: shoal::RunSeed (core/comms/random.h), the rule soak shares.
+using shoal::RunSeed;
 
 struct MonteCarloOptions {
   int runs{50};  ///< >= 2 (a confidence interval needs two runs)

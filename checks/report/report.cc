@@ -424,15 +424,17 @@ std::vector<Stage> PlanStages(const ReportOptions& o) {
   return s;
 }
 
-int RunStageToLog(const Stage& stage) {
+int StageLogRunner::operator()(const Stage& stage) const {
   std::ofstream log(stage.log, std::ios::binary | std::ios::trunc);
   if (!log) throw StageError("shoal report: cannot write the log " + stage.log);
-  const commands::CommandIo io{&log, &log, false, nullptr};
+  const commands::CommandIo io{&log, &log, false, interrupt, around_search};
   const int code = commands::RunGuarded([&] { return stage.run(io); }, log);
   log.flush();
   if (!log) throw StageError("shoal report: cannot write the log " + stage.log);
   return code;
 }
+
+int RunStageToLog(const Stage& stage) { return StageLogRunner{}(stage); }
 
 // "u~ <= 0.1 (measured), v <= 0.02 (measured), d~ <= 0 (exogenous), |w| <= 0.05 (measured)":
 // tune.json's bounds, each with its source (checks/bounds/input_bounds.h).
@@ -772,6 +774,12 @@ std::vector<std::string> RunReport(const ReportOptions& o, const StageRunner& ru
     const Stage& s = stages[i];
     if (before) before(s, static_cast<int>(i), static_cast<int>(stages.size()));
     const int code = run(s);
+    if (code == kInterruptedExitCode) {
+      throw StageError("shoal report: interrupted during stage '" + s.name + "' (`" + Join(s.args) +
+                           "`): its partial output is in its folder and " + s.log +
+                           "; the report was not written",
+                       kInterruptedExitCode);
+    }
     if (code != 0) {
       std::ifstream in(s.log);
       std::vector<std::string> lines;

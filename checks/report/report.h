@@ -13,6 +13,7 @@
 /// and no absolute paths beyond the ones given: for the same options and build it is the same
 /// bytes.
 
+#include <atomic>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -69,15 +70,32 @@ using StageRunner = std::function<int(const Stage& stage)>;
 
 /// The default runner: the stage's call, with what it prints (summary and diagnostics) written to
 /// stage.log and no progress line; what it throws becomes the tool's exit code and message in the
-/// log (commands::RunGuarded).
+/// log (commands::RunGuarded). `interrupt` and `around_search` are passed to the call
+/// (commands::CommandIo): the tool's Ctrl-C handling of the tune stage's search.
 /// @throws StageError when the log cannot be written.
+struct StageLogRunner {
+  const std::atomic<bool>* interrupt{nullptr};
+  std::function<void(bool searching)> around_search{};
+  int operator()(const Stage& stage) const;
+};
+/// StageLogRunner{} (no interruption).
 int RunStageToLog(const Stage& stage);
 
+/// The exit code of a stage stopped by Ctrl-C (a tune search interrupted at a candidate boundary:
+/// its folder holds the partial report).
+inline constexpr int kInterruptedExitCode = 130;
+
 /// A stage exited non-zero or a stage's output is missing or malformed: names the stage, its
-/// command line, the exit code and the last lines of its log.
+/// command line, the exit code and the last lines of its log. exit_code() is what the tool
+/// returns: kInterruptedExitCode when a stage was interrupted, else 1.
 class StageError : public std::runtime_error {
  public:
-  explicit StageError(const std::string& what) : std::runtime_error(what) {}
+  explicit StageError(const std::string& what, int exit_code = 1)
+      : std::runtime_error(what), exit_code_(exit_code) {}
+  [[nodiscard]] int exit_code() const { return exit_code_; }
+
+ private:
+  int exit_code_;
 };
 
 /// The stages in order, for these options.
@@ -92,7 +110,8 @@ struct ReportText {
 /// @throws StageError naming the file when an output is missing or malformed.
 ReportText FormatReport(const ReportOptions& options);
 
-/// Runs every stage with `run`, stopping at the first that fails (StageError), then writes
+/// Runs every stage with `run`, stopping at the first that fails (StageError; a stage that exits
+/// with kInterruptedExitCode stops the report with that code and a message saying so), then writes
 /// out/report.md and out/report.json atomically. A report.md from an earlier run is removed first,
 /// so a failed run never leaves a stale report. Returns the files written.
 /// @throws StageError as above.

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "checks/parallel/thread_pool.h"
+#include "core/comms/random.h"
 #include "core/common/validate.h"
 #include "core/guidance/mission.h"
 #include "core/io/atomic_file.h"
@@ -308,14 +309,11 @@ void ValidateSoakOptions(const SoakOptions& o) {
   }
   if (o.seeds < 1 || o.seeds > 1000)
     ThrowParameterError("--seeds", std::to_string(o.seeds), "must be in [1, 1000]");
-  // Run j's realism.seed is base_seed + j: every one must be a scenario file's seed, in
-  // [0, 2^53], so that each run replays from its scenario.yaml.
+  // Run j's realism.seed is RunSeed(base_seed, j) (core/comms/random.h), always a scenario file's
+  // seed; the base itself is one too (the tool's one seed type, [0, 2^53]).
   constexpr std::uint64_t kMaxSeed = 1ULL << 53;
-  if (o.base_seed > kMaxSeed - static_cast<std::uint64_t>(o.seeds - 1)) {
-    ThrowParameterError("--seed", std::to_string(o.base_seed),
-                        "must be at most 2^53 - (seeds - 1) = " +
-                            std::to_string(kMaxSeed - static_cast<std::uint64_t>(o.seeds - 1)) +
-                            " (run j uses seed + j, within [0, 2^53])");
+  if (o.base_seed > kMaxSeed) {
+    ThrowParameterError("--seed", std::to_string(o.base_seed), "must be in [0, 2^53]");
   }
   if (o.threads < 0 || o.threads > 1024) {
     ThrowParameterError("--threads", std::to_string(o.threads),
@@ -498,7 +496,7 @@ SoakReport RunSoak(const SoakOptions& options) {
   std::vector<SoakFormation> formations;
   formations.reserve(options.formations.size());
   for (const std::string& key : options.formations) formations.push_back(MakeSoakFormation(key));
-  auto seed_of = [&](std::size_t j) { return options.base_seed + static_cast<std::uint64_t>(j); };
+  auto seed_of = [&](std::size_t j) { return RunSeed(options.base_seed, j); };
   const FaultLevel baseline{FaultKind::kBaseline, 0.0};
 
   // Phase 1: the baselines (their peaks are the thresholds of phase 2).
@@ -706,8 +704,8 @@ std::string FormatSoakMarkdown(const SoakReport& report) {
        << Fixed(static_cast<double>(l.reinitialisations) / n, 1) << " |\n";
   }
   md << "\n"
-     << report.runs << " runs, " << o.seeds << " seed(s) per level (realism.seed = " << o.base_seed
-     << " + j)"
+     << report.runs << " runs, " << o.seeds << " seed(s) per level (run j: realism.seed = RunSeed("
+     << o.base_seed << ", j), listed in soak.json)"
      << (o.duration > 0.0 ? ", truncated to " + Compact(o.duration) + " s"
                           : std::string(", whole missions"))
      << "; peak and RMS of the followers' true |e| on straights after the start-up transient, max "

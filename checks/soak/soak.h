@@ -11,7 +11,8 @@
 /// fault, NaN and divergence, and the filters' counters (lost, rejected, re-initialised). A
 /// soak is a falsifier: it can show the acceptance failing, never prove it (a lower bound).
 ///
-/// Every run's seed is `base_seed + j` for seed index j, the same for every fault and level of
+/// Every run's seed is RunSeed(base_seed, j) for seed index j (core/comms/random.h, the rule
+/// Monte Carlo uses), the same for every fault and level of
 /// a formation (common random numbers): the differences between levels are the fault's, not the
 /// noise's. The results do not depend on the number of threads: a soak is bit-for-bit
 /// repeatable for a base seed.
@@ -103,7 +104,7 @@ struct SoakOptions {
   std::vector<std::string> formations;  ///< keys of MakeSoakFormation
   /// Faults other than the baseline, which always runs first (it sets the thresholds).
   std::vector<FaultLevel> faults;
-  int seeds{3};  ///< runs per level, seeds base_seed .. base_seed + seeds - 1
+  int seeds{3};  ///< runs per level: seeds RunSeed(base_seed, 0 .. seeds - 1)
   std::uint64_t base_seed{1};
   double duration{0.0};  ///< > 0 truncates every run to this many seconds; 0 = the whole mission
   int threads{0};        ///< 0 = the hardware's; the results do not depend on it

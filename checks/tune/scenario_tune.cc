@@ -7,12 +7,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "checks/closed_loop/plan.h"
 #include "checks/geometry/analysis.h"
 #include "checks/parallel/mpi_shard.h"
 #include "checks/worst_case/report.h"
 #include "core/common/version.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "proofs/closed_loop.h"
 #include "proofs/observer_cert.h"
 #include "proofs/prop42.h"
 #include "proofs/sha256.h"
@@ -103,6 +105,14 @@ GridResult RunStage(const std::string& title, const std::vector<GridAxis>& axes,
   }
   say(line.str());
   return grid;
+}
+
+// The gains of a box's centre: the tuned scenario's.
+void SetCentreGains(const Candidate& b, VehicleConfig* v) {
+  const double k = 0.5 * (b.k.lo + b.k.hi);
+  v->outer.K << k, 0.0, 0.0, k;
+  v->outer.n = 0.5 * (b.n.lo + b.n.hi);
+  v->outer.delta = 0.5 * (b.delta.lo + b.delta.hi);
 }
 
 nlohmann::json ToJson(const Candidate& c) {
@@ -416,6 +426,55 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     }
     return p;
   };
+  // --rate (issue 16, part 5): the chosen box's centre gains must also pass the sampled-data
+  // certificate at the rate (proofs/sampled.md). The scenario's own gains are planned first, so a
+  // vehicle the certificate does not cover is refused before the search.
+  struct SampledTrial {
+    Candidate box;
+    std::optional<proofs::Certificate> certificate;
+    std::string refused;  // the planner's reason when no certificate could be planned
+  };
+  std::vector<SampledTrial> sampled_trials;
+  checks::ClosedLoopPlanOptions sampled_plan;
+  const bool with_rate = !std::isnan(o.rate);
+  if (with_rate) {
+    if (!(o.rate > 0.0 && std::isfinite(o.rate)))
+      ThrowParameterError("--rate", FormatValue(o.rate), "must be finite and > 0 (Hz)");
+    if (o.rate_max_boxes < 1 || o.rate_max_boxes > 1000000000L) {
+      ThrowParameterError("--rate-max-boxes", std::to_string(o.rate_max_boxes),
+                          "must be in [1, 1e9]");
+    }
+    if (o.rate_tries < 1 || o.rate_tries > 100)
+      ThrowParameterError("--rate-tries", std::to_string(o.rate_tries), "must be in [1, 100]");
+    sampled_plan.period = 1.0 / o.rate;
+    sampled_plan.max_boxes = o.rate_max_boxes;
+    try {
+      (void)checks::PlanClosedLoop(scenario, static_cast<std::size_t>(index), sampled_plan);
+    } catch (const ParameterError& e) {
+      ThrowParameterError("--rate", FormatValue(o.rate),
+                          "needs a vehicle the sampled certificate covers (proofs/sampled.md): " +
+                              std::string(e.what()));
+    }
+    spec.accept_tries = o.rate_tries;
+    spec.accept = [&scenario, index, &sampled_plan, &sampled_trials,
+                   threads = spec.threads](const Candidate& box) {
+      Scenario s = scenario;
+      SetCentreGains(box, &s.vehicles[static_cast<std::size_t>(index)]);
+      SampledTrial trial{box, std::nullopt, ""};
+      try {
+        proofs::ClosedLoopInputs in =
+            checks::PlanClosedLoop(s, static_cast<std::size_t>(index), sampled_plan);
+        in.threads = threads;
+        trial.certificate = proofs::CertifyClosedLoop(in);
+      } catch (const ParameterError& e) {
+        trial.refused = e.what();  // e.g. no stable equilibrium with these gains
+      }
+      const bool passed =
+          trial.certificate && trial.certificate->verdict() == proofs::Verdict::kPassed;
+      sampled_trials.push_back(std::move(trial));
+      return passed;
+    };
+  }
   ValidateTuneSpec(spec);
 
   // Under MPI (mpirun -np N) every rank runs the same search on its share of the candidates
@@ -466,6 +525,34 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
                       {"acoustic_range", finite_or_null(o.acoustic_range)}};
   if (!stages.empty()) report["stages"] = stages;
   report["method"] = o.method;
+  if (with_rate) {
+    // Each box asked about, its sampled certificate's verdict and the first obligation it did not
+    // pass (or why none could be planned).
+    nlohmann::json tries = nlohmann::json::array();
+    for (const SampledTrial& t : sampled_trials) {
+      nlohmann::json entry = {{"box", ToJson(t.box)}};
+      if (t.certificate) {
+        entry["verdict"] = proofs::ToString(t.certificate->verdict());
+        entry["standing"] = proofs::ToString(t.certificate->standing());
+        entry["unmet"] = nlohmann::json::array();
+        for (const proofs::Obligation& ob : t.certificate->obligations) {
+          if (ob.verdict != proofs::Verdict::kPassed) {
+            entry["unmet"].push_back({{"obligation", ob.name},
+                                      {"verdict", proofs::ToString(ob.verdict)},
+                                      {"margin_lo", ob.margin.lo},
+                                      {"detail", ob.detail}});
+          }
+        }
+      } else {
+        entry["verdict"] = "not planned";
+        entry["reason"] = t.refused;
+      }
+      tries.push_back(entry);
+    }
+    report["rate"] = {
+        {"rate_hz", o.rate},          {"period_s", 1.0 / o.rate}, {"max_boxes", o.rate_max_boxes},
+        {"most_tries", o.rate_tries}, {"tries", tries},           {"accepted", result.found}};
+  }
   if (result.cross_checked) {
     const proofs::Certificate& x = result.cross_check;
     std::string detail;
@@ -497,6 +584,33 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
                               {"max_u_d", before.max_u_d}};
   // What the command prints after the search, line by line into the messages at the end.
   std::ostringstream said;
+  for (const SampledTrial& t : sampled_trials) {
+    said << "rate " << o.rate << " Hz: box k in [" << t.box.k.lo << ", " << t.box.k.hi
+         << "], n in [" << t.box.n.lo << ", " << t.box.n.hi << "], delta in [" << t.box.delta.lo
+         << ", " << t.box.delta.hi << "]: ";
+    if (!t.certificate) {
+      said << "no sampled certificate could be planned: " << t.refused << "\n";
+      continue;
+    }
+    // The first failed obligation, else the first inconclusive one, and how many did not pass.
+    said << "sampled certificate " << proofs::ToString(t.certificate->verdict());
+    const proofs::Obligation* first = nullptr;
+    int unmet = 0;
+    for (const proofs::Obligation& ob : t.certificate->obligations) {
+      if (ob.verdict == proofs::Verdict::kPassed) continue;
+      ++unmet;
+      if (first == nullptr ||
+          (ob.verdict == proofs::Verdict::kFailed && first->verdict != proofs::Verdict::kFailed)) {
+        first = &ob;
+      }
+    }
+    if (first != nullptr) {
+      said << " (" << first->name << ": " << proofs::ToString(first->verdict)
+           << (first->detail.empty() ? "" : ", " + first->detail) << "; " << unmet
+           << " obligation(s) not passed)";
+    }
+    said << "\n";
+  }
   said << "scenario gains: Prop. 4.2 " << proofs::DescribeVerdict(own_cert);
   if (own_bound) said << ", |e| <= " << own_bound->ultimate_bound_e.hi << " m";
   said << "; simulated RMS |e| " << before.rms_e << " m\n";
@@ -517,7 +631,7 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       said << "tune: no certified box of the search beats the scenario's own gains: the choice is "
               "the +-"
            << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
-    } else if (s.verdict == proofs::Verdict::kPassed && !result.found) {
+    } else if (s.verdict == proofs::Verdict::kPassed && !result.found && !result.refused) {
       said << "tune: the +-" << 100.0 * spec.seed_fraction
            << " % box around the scenario's own gains certifies, "
            << "but its simulation misses the limits or the geometry constraints (see its entry in "
@@ -535,7 +649,18 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       }
     }
   }
-  if (!result.found) {
+  if (!result.found && result.refused && !result.interrupted) {
+    said << "tune: no certified box's centre gains passed the sampled certificate at " << o.rate
+         << " Hz (" << sampled_trials.size() << " tried, in score order; tune.json's \"rate\" says "
+         << "why each did not): try a higher --rate, more --rate-tries or a larger "
+            "--rate-max-boxes\n";
+    report["chosen"] = nullptr;
+    code = 1;
+  } else if (!result.found && result.refused) {
+    said << "tune: interrupted before a certified box passed the sampled certificate at " << o.rate
+         << " Hz: nothing is chosen\n";
+    report["chosen"] = nullptr;
+  } else if (!result.found) {
     said << "tune: no box of the search space is certified for these input bounds"
          << (std::isfinite(spec.max_r_d) || std::isfinite(spec.max_u_d) || with_geometry
                  ? " within the actuator limits and geometry constraints"
@@ -553,9 +678,7 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     report["chosen"] = nullptr;
   } else {
     const Candidate& b = result.best;
-    vehicle.outer.K << 0.5 * (b.k.lo + b.k.hi), 0.0, 0.0, 0.5 * (b.k.lo + b.k.hi);
-    vehicle.outer.n = 0.5 * (b.n.lo + b.n.hi);
-    vehicle.outer.delta = 0.5 * (b.delta.lo + b.delta.hi);
+    SetCentreGains(b, &vehicle);
     const SimulationResult tuned_run = Simulate(scenario);
     const Performance after = MeasureRun(tuned_run, vehicle.name, o.from);
     // The bounds the certificate assumed (measured, given or by construction), against the
@@ -701,12 +824,27 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     out.certificate = cert;
     scenario.name += "-tuned";
     out.tuned_scenario = scenario;
+    if (with_rate && !sampled_trials.empty() && sampled_trials.back().certificate) {
+      // The accepted box's sampled certificate, bound to the tuned scenario.
+      proofs::Certificate sampled = *sampled_trials.back().certificate;
+      sampled.evidence = {{"scenario", scenario.name},
+                          {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
+                          {"vehicle", vehicle.name},
+                          {"tuned", "the sampled-data certificate of the tuned gains at --rate " +
+                                        FormatValue(o.rate) + " Hz, by shoal tune"}};
+      sampled.tool_version = ToolVersion();
+      sampled.library_versions = proofs::IntervalLibraryVersion();
+      out.sampled_certificate = sampled;
+      said << "tune: the tuned gains' sampled certificate at " << o.rate << " Hz passed ("
+           << proofs::ToString(sampled.standing()) << ")\n";
+    }
   }
   // Also during the worst-case constraint, whose search then ends early: its result is partial.
   if (!during_search && stopped()) after_search = true;
   if (after_search || cross_check_failed) {
     out.certificate.reset();
     out.tuned_scenario.reset();
+    out.sampled_certificate.reset();
     if (after_search) report["chosen"] = nullptr;
   }
   const bool interrupted = during_search || after_search;
@@ -715,9 +853,11 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   report["interrupted"] = interrupted;
   if (during_search) {
     report["status"] =
-        "interrupted (Ctrl-C): a partial search; every candidate listed was certified completely, "
-        "and "
-        "the chosen box (if any) is the best of them";
+        with_rate ? "interrupted (Ctrl-C): a partial search; every candidate listed was certified "
+                    "completely, and nothing is chosen (--rate: no box's sampled certificate "
+                    "passed before the interruption)"
+                  : "interrupted (Ctrl-C): a partial search; every candidate listed was certified "
+                    "completely, and the chosen box (if any) is the best of them";
   } else if (after_search) {
     report["status"] =
         "interrupted (Ctrl-C) after the search, during the checks of the chosen box: nothing is "

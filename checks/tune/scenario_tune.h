@@ -48,6 +48,14 @@ struct ScenarioTuneOptions {
   std::string method{"analytic"};
   int worst_case_iterations{0};  ///< 0: no worst-case constraint
   double worst_case_bound{0.02};
+  /// --rate (Hz): the chosen box's centre gains, the tuned scenario's, must also pass the
+  /// sampled-data certificate (proofs/sampled.md) of (4.11) sampled and held at this rate: the
+  /// certified boxes are tried in score order, at most rate_tries of them, and the first whose
+  /// sampled certificate passes is chosen (TuneSpec::accept). NaN: no rate constraint. For a
+  /// mission leader that the closed-loop certificate covers (checked before the search).
+  double rate{NAN};
+  long rate_max_boxes{400000};  ///< --rate-max-boxes: the sampled certificate's budget per band
+  int rate_tries{3};            ///< --rate-tries, in [1, 100]
 };
 
 struct ScenarioTuneResult {
@@ -57,6 +65,9 @@ struct ScenarioTuneResult {
   bool found{false};  ///< a box was chosen: certificate and tuned_scenario are set
   std::optional<proofs::Certificate> certificate;
   std::optional<Scenario> tuned_scenario;  ///< named "<scenario>-tuned", the box's centre
+  /// With --rate and a box found: the sampled certificate of the tuned scenario's gains at the rate
+  /// (passed), bound to tuned_scenario (its evidence's scenario_sha256).
+  std::optional<proofs::Certificate> sampled_certificate;
   bool searched{false};     ///< the certified search ran (no stage ended the command)
   bool interrupted{false};  ///< stopped by `stop`: a partial report
   std::size_t candidates{0};

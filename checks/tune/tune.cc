@@ -257,6 +257,9 @@ void ValidateTuneSpec(const TuneSpec& s) {
   RequireNonNegative("tune.bound.d_tilde", s.d_tilde);
   if (s.max_boxes < 1)
     ThrowParameterError("tune.max_boxes", std::to_string(s.max_boxes), "must be >= 1");
+  if (s.accept_tries < 1) {
+    ThrowParameterError("tune.accept_tries", std::to_string(s.accept_tries), "must be >= 1");
+  }
   if (s.cross_check_max_boxes < 1) {
     ThrowParameterError("tune.cross_check_max_boxes", std::to_string(s.cross_check_max_boxes),
                         "must be >= 1");
@@ -492,6 +495,31 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
         for (const Candidate& child : Children(*open[i], round + 1)) batch.push_back(child);
       }
     }
+  }
+  if (result.found && spec.accept) {
+    // The last test, on the certified boxes in score order (the search's own choice first).
+    std::vector<const Candidate*> ranked;
+    for (const Candidate& c : result.candidates) {
+      if (c.verdict == proofs::Verdict::kPassed && c.within_limits && std::isfinite(c.score))
+        ranked.push_back(&c);
+    }
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const Candidate* a, const Candidate* b) { return a->score < b->score; });
+    result.found = false;
+    for (std::size_t i = 0;
+         !result.interrupted &&
+         i < std::min(ranked.size(), static_cast<std::size_t>(spec.accept_tries));
+         ++i) {
+      const bool accepted = spec.accept(*ranked[i]);
+      result.accept_trials.emplace_back(*ranked[i], accepted);
+      if (accepted) {
+        result.found = true;
+        result.best = *ranked[i];
+        break;
+      }
+      if (stop && parallel::AnyRank(stop->load())) result.interrupted = true;
+    }
+    result.refused = !result.found;
   }
   if (result.found) result.certificate = certificates.at(KeyOf(result.best));
   if (result.found && spec.method == proofs::Prop42Method::kAnalytic) {

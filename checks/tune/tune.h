@@ -66,6 +66,8 @@ struct MixWeights {
   double bound{1.0}, tracking{1.0}, effort{1.0};
 };
 
+struct Candidate;
+
 struct TuneSpec {
   Range k{0.2, 1.0};         ///< K = diag(k, k) (1/s)
   Range n{2.0, 10.0};        ///< (m)
@@ -113,6 +115,14 @@ struct TuneSpec {
   proofs::Prop42Method method{proofs::Prop42Method::kAnalytic};
   /// The branch and bound's budget in the cross-check of the chosen box.
   int cross_check_max_boxes{100000};
+  /// A last test of a box beyond its Prop. 4.2 certificate (shoal tune --rate: the sampled-data
+  /// certificate of the box's centre gains at the rate the vehicle runs, issue 16 part 5). Empty:
+  /// none. When set, the certified boxes within the limits are tried after the search in score
+  /// order (ties: the earliest), at most accept_tries of them, and the first it accepts is the
+  /// chosen box (then cross-checked); when it accepts none, nothing is found. Called on one thread,
+  /// not after an interruption (an interrupted search chooses nothing then).
+  std::function<bool(const Candidate& box)> accept;
+  int accept_tries{3};  ///< >= 1
 };
 
 /// One certified (or rejected) box of gains.
@@ -153,6 +163,11 @@ struct TuneResult {
   /// The box's branch and bound was inconclusive (its budget): cross_check is then the branch and
   /// bound at the box's centre, and `certificate` the analytic one for the box.
   bool cross_check_at_centre{false};
+  /// With TuneSpec::accept: the boxes it was asked about, in order, and its answers.
+  std::vector<std::pair<Candidate, bool>> accept_trials;
+  /// With TuneSpec::accept: certified boxes within the limits existed but none tried was accepted
+  /// (or the search was interrupted before they could be tried).
+  bool refused{false};
 };
 
 /// @throws ParameterError naming the field for empty or reversed ranges, non-finite values,

@@ -3,6 +3,7 @@
 // files; the command lines say what differs from the tool's defaults; errors map to the tool's
 // exit codes.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -90,6 +91,21 @@ TEST_CASE("Commands: certify --all, geometry and worst-case as calls match their
     r.options.certify.enabled = false;
     const auto dirs = RunBothWays(r, &commands::RunGeometry, dir);
     RequireSameFile(dirs, "geometry.json");
+  }
+  SECTION("geometry, a per-vehicle bound left to fall back") {
+    // NaN: the measured v; the command line leaves that item empty.
+    const TempDir dir("shoal_commands_geometry_gap");
+    commands::GeometryCommandRequest r;
+    r.scenario = "S1";
+    r.options.certify.per_vehicle["medusa"] = {0.1, NAN, 0.0};
+    const std::vector<std::string> line = r.CommandLine();
+    const auto at = std::find(line.begin(), line.end(), "--vehicle-bounds");
+    REQUIRE(at != line.end());
+    REQUIRE(*(at + 1) == "medusa=0.1,,0");
+    const auto dirs = RunBothWays(r, &commands::RunGeometry, dir);
+    RequireSameFile(dirs, "geometry.json");
+    const std::string json = shoal::testing::ReadText(dirs.first / "geometry.json");
+    REQUIRE(json.find("--vehicle-bounds medusa") != std::string::npos);  // u~ and d~: given
   }
   SECTION("worst-case") {
     const TempDir dir("shoal_commands_worst");
@@ -214,6 +230,51 @@ TEST_CASE("Commands: a bad request throws as the tool refuses it, and RunGuarded
   REQUIRE(commands::RunGuarded([]() -> int { throw std::runtime_error("boom"); }, err3) == 3);
   REQUIRE(err3.str() == "shoal: internal error: boom\n");
   REQUIRE(commands::RunGuarded([] { return 1; }, err3) == 1);
+}
+
+TEST_CASE(
+    "Commands: a report whose tune search is interrupted (Ctrl-C) stops with exit 130, the tune "
+    "stage's partial report and no report",
+    "[cli][commands][report][tune]") {
+  const TempDir dir("shoal_commands_report_interrupt");
+  shoal::report::ReportOptions o;
+  o.out = (dir.path() / "out").string();
+  o.worst_case = false;
+  // What the tool's SIGINT handler does (checks/cli/interrupt.h), as the search starts: the flag.
+  std::atomic<bool> stop{false};
+  int searches = 0;
+  const shoal::report::StageLogRunner runner{&stop, [&](bool searching) {
+                                               if (searching) {
+                                                 ++searches;
+                                                 stop.store(true);
+                                               }
+                                             }};
+  int code = 0;
+  std::string what;
+  try {
+    (void)shoal::report::RunReport(o, runner);
+  } catch (const shoal::report::StageError& e) {
+    code = e.exit_code();
+    what = e.what();
+  }
+  INFO(what);
+  REQUIRE(code == shoal::report::kInterruptedExitCode);
+  REQUIRE_THAT(what, Catch::Contains("interrupted during stage 'tune-S3'") &&
+                         Catch::Contains("the report was not written"));
+  REQUIRE(searches == 1);
+  REQUIRE_FALSE(fs::exists(dir.path() / "out" / "report.md"));
+  REQUIRE_FALSE(fs::exists(dir.path() / "out" / "report.json"));
+  const std::string tune = ReadText(dir.path() / "out" / "S3" / "tune" / "tune.json");
+  REQUIRE_THAT(tune, Catch::Contains("\"interrupted\": true"));
+  REQUIRE_THAT(ReadText(dir.path() / "out" / "logs" / "tune-S3.log"),
+               Catch::Contains("tune: interrupted after 0 candidates"));
+  // A stage that fails otherwise is exit 1 (the tool's), as before.
+  try {
+    (void)shoal::report::RunReport(o, [](const shoal::report::Stage&) { return 2; });
+    FAIL("no StageError");
+  } catch (const shoal::report::StageError& e) {
+    REQUIRE(e.exit_code() == 1);
+  }
 }
 
 TEST_CASE("Commands: the report's stages are calls whose command lines are the tool's",

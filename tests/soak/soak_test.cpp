@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "checks/soak/soak.h"
+#include "core/comms/random.h"
 #include "core/common/validate.h"
 #include "core/sim/simulation.h"
 #include "tests/common/files.h"
@@ -67,12 +68,20 @@ TEST_CASE(
   REQUIRE(Find(r, "S4", FaultKind::kOutliers, 0.05).runs[0].outliers_injected > 0);
   REQUIRE(Find(r, "S4", FaultKind::kOutliers, 0.05).rejected_outlier >
           Find(r, "S4", FaultKind::kBaseline, 0.0).rejected_outlier);
-  // A current step is a real disturbance: the LSV leaves its 1 m band and comes back (0.2 m/s:
-  // with the relay's current estimate a 0.1 m/s step keeps the LSV within 1 m on this seed).
+  // A current step is a real disturbance. The short soak's 0.2 m/s raises the LSV's peak well
+  // above its baseline (0.93 against 0.56 m on this seed) but keeps it within its 1 m band, so
+  // its recovery is 0 s; 0.3 m/s takes the followers out of their bands (about 6 m), and they
+  // come back within the run.
   const LevelResult& current = Find(r, "S4", FaultKind::kCurrentStep, 0.2);
-  REQUIRE(current.peak_e > 1.0);
-  REQUIRE(current.recovered);
-  REQUIRE(current.recovery_time > 0.0);
+  REQUIRE(current.peak_e > 1.3 * Find(r, "S4", FaultKind::kBaseline, 0.0).peak_e);
+  SoakOptions step = Short();
+  step.faults = {{FaultKind::kCurrentStep, 0.3}};
+  const SoakReport stepped = RunSoak(step);
+  const LevelResult& big = Find(stepped, "S4", FaultKind::kCurrentStep, 0.3);
+  INFO("0.3 m/s: peak " << big.peak_e << " m, recovered in " << big.recovery_time << " s");
+  REQUIRE(big.peak_e > 2.0);
+  REQUIRE(big.recovered);
+  REQUIRE(big.recovery_time > 0.0);
   // The combined case (20% loss and 5% outliers throughout, a 60 s dropout): on this seed the
   // LSV stays within its threshold (max(1 m, 1.5 x its baseline peak)) through the dropout, so its
   // recovery is 0 s; the bound checked is the acceptance's two TDMA cycles. The whole acceptance
@@ -129,7 +138,15 @@ TEST_CASE(
   o.faults = {
       {FaultKind::kLoss, 0.3}, {FaultKind::kCombined, 20.0}, {FaultKind::kCompassBias, 5.0}};
   o.threads = 1;
-  const std::string one = FormatSoakJson(RunSoak(o));
+  o.seeds = 2;
+  const SoakReport report = RunSoak(o);
+  const std::string one = FormatSoakJson(report);
+  // The one seeding rule (core/comms/random.h), as Monte Carlo's: run j of every level uses
+  // RunSeed(base, j), the same for every fault (common random numbers).
+  for (const LevelResult& l : report.levels) {
+    REQUIRE(l.runs.size() == 2);
+    for (std::size_t j = 0; j < l.runs.size(); ++j) REQUIRE(l.runs[j].seed == RunSeed(1, j));
+  }
   o.threads = 3;
   const std::string three = FormatSoakJson(RunSoak(o));
   REQUIRE(one == three);
@@ -172,11 +189,10 @@ TEST_CASE("Soak: bad options name the option, the value and what is allowed", "[
   SoakOptions o = Short();
   o.seeds = 0;
   expect(o, "--seeds = 0: must be in [1, 1000]");
-  // Every run's seed base + j must replay from a scenario file: within [0, 2^53].
+  // The base seed is a scenario file's seed: within [0, 2^53] (each run's RunSeed always is).
   o = Short();
-  o.seeds = 3;
-  o.base_seed = (1ULL << 53) - 1;
-  expect(o, "--seed = 9007199254740991: must be at most 2^53 - (seeds - 1) = 9007199254740990");
+  o.base_seed = (1ULL << 53) + 1;
+  expect(o, "--seed = 9007199254740993: must be in [0, 2^53]");
   o = Short();
   o.formations = {"S9"};
   expect(o, "--formation = S9: unknown soak formation; allowed: S4, S4-morph, S3");

@@ -229,3 +229,73 @@ TEST_CASE(
 }
 
 }  // namespace
+
+namespace {
+
+// --rate (issue 16, part 5): the sampled-data certificate of the chosen box's centre gains.
+TEST_CASE(
+    "TuneCli: --rate refuses every box whose sampled certificate does not pass, and vehicles the "
+    "certificate does not cover",
+    "[tune][cli][sampled]") {
+  const shoal::testing::TempDir tmp("shoal_tune_rate");
+  const fs::path dir = tmp.path() / "tune";
+  // A budget of 20 boxes a band leaves every band inconclusive, and with k near 0.6 the arcs'
+  // entry time is longer than the arcs (segment[1].dwell fails, whatever the budget): no box is
+  // chosen.
+  REQUIRE(RunShoal("tune S1 --k 0.6,0.604 --n 4.98,5.02 --delta=-0.0201,-0.0199 --u-tilde 0.2 "
+                   "--v 0.03 --divisions 1 --refinements 1 --rate 500 --rate-max-boxes 20 "
+                   "--rate-tries 2 --out '" +
+                       dir.string() + "'",
+                   tmp.path() / "a.log") == 1);
+  const std::string log = shoal::testing::ReadText(tmp.path() / "a.log");
+  INFO(log);
+  REQUIRE(log.find("no certified box's centre gains passed the sampled certificate at 500 Hz (2 "
+                   "tried") != std::string::npos);
+  REQUIRE(log.find("sampled certificate failed (segment[1].dwell: failed; 14 obligation(s) not "
+                   "passed)") != std::string::npos);
+  const std::string json = shoal::testing::ReadText(dir / "tune.json");
+  REQUIRE(json.find("\"rate_hz\": 500") != std::string::npos);
+  REQUIRE(json.find("\"accepted\": false") != std::string::npos);
+  REQUIRE(json.find("\"chosen\": null") != std::string::npos);
+  REQUIRE_FALSE(fs::exists(dir / "tuned-scenario.yaml"));
+  REQUIRE_FALSE(fs::exists(dir / "sampled-certificate.json"));
+  // Refused before the search: a rate that is not one, a follower (the closed-loop certificate is a
+  // mission leader's), a budget out of range.
+  for (const auto& [args, needle] :
+       {std::pair<std::string, std::string>{"tune S1 --rate 0",
+                                            "--rate = 0: must be finite and > 0"},
+        {"tune S2 --vehicle follower1 --rate 10",
+         "--rate = 10: needs a vehicle the sampled certificate covers"},
+        {"tune S1 --rate 10 --rate-tries 0", "--rate-tries = 0: must be in [1, 100]"},
+        {"tune S1 --rate 10 --rate-max-boxes 0", "--rate-max-boxes = 0: must be in [1, 1e9]"}}) {
+    INFO(args);
+    REQUIRE(RunShoal(args + " --out '" + (tmp.path() / "bad").string() + "'",
+                     tmp.path() / "bad.log") == 2);
+    REQUIRE(shoal::testing::ReadText(tmp.path() / "bad.log").find(needle) != std::string::npos);
+  }
+}
+
+// A box whose sampled certificate passes (one straight, so one mode: about a minute on 2 threads).
+TEST_CASE(
+    "TuneCli: --rate chooses a box whose centre gains pass the sampled certificate, bound to the "
+    "tuned scenario",
+    "[tune][cli][sampled][.slow]") {
+  const shoal::testing::TempDir tmp("shoal_tune_rate_pass");
+  const fs::path dir = tmp.path() / "tune";
+  REQUIRE(RunShoal("tune S1 --set 'mission.segments=[{line: 75}]' --k 0.6,0.604 --n 4.98,5.02 "
+                   "--delta=-0.0201,-0.0199 --u-tilde 0.2 --v 0.03 --divisions 1 --refinements 0 "
+                   "--rate 1000 --threads 2 --out '" +
+                       dir.string() + "'",
+                   tmp.path() / "a.log") == 0);
+  INFO(shoal::testing::ReadText(tmp.path() / "a.log"));
+  REQUIRE(shoal::testing::ReadText(tmp.path() / "a.log")
+              .find("the tuned gains' sampled certificate at 1000 Hz passed (proved)") !=
+          std::string::npos);
+  REQUIRE(RunShoal("recheck '" + (dir / "sampled-certificate.json").string() + "' --scenario '" +
+                       (dir / "tuned-scenario.yaml").string() + "'",
+                   tmp.path() / "b.log") == 0);
+  REQUIRE(RunShoal("recheck '" + (dir / "sampled-certificate.json").string() + "' --scenario S1",
+                   tmp.path() / "c.log") == 1);
+}
+
+}  // namespace

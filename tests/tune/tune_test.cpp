@@ -277,6 +277,57 @@ TEST_CASE("Tune: the objective chooses among the certified boxes, and a limit ex
   REQUIRE(tracking_only.best.score == Approx(tracking.best.score / mix.reference.rms_e));
 }
 
+TEST_CASE(
+    "Tune: a last acceptance test tries the certified boxes in score order and chooses the first "
+    "it accepts, or nothing",
+    "[tune]") {
+  const TuneResult plain = Tune(SyntheticBox(Objective::kTracking));
+  REQUIRE(plain.found);
+  REQUIRE(plain.accept_trials.empty());
+  std::vector<const Candidate*> ranked;
+  for (const Candidate& c : plain.candidates) {
+    if (c.verdict == proofs::Verdict::kPassed && c.within_limits) ranked.push_back(&c);
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const Candidate* a, const Candidate* b) { return a->score < b->score; });
+  REQUIRE(ranked.size() >= 3);
+  REQUIRE(ranked.front()->k == plain.best.k);
+  // Refuse the search's own choice: the next box in score order is chosen and cross-checked.
+  TuneSpec spec = SyntheticBox(Objective::kTracking);
+  int calls = 0;
+  spec.accept = [&](const Candidate& c) {
+    ++calls;
+    return !(c.k == plain.best.k && c.n == plain.best.n && c.delta == plain.best.delta);
+  };
+  const TuneResult second = Tune(spec);
+  REQUIRE(calls == 2);
+  REQUIRE(second.found);
+  REQUIRE_FALSE(second.refused);
+  REQUIRE(second.accept_trials.size() == 2);
+  REQUIRE_FALSE(second.accept_trials[0].second);
+  REQUIRE(second.accept_trials[1].second);
+  REQUIRE(second.best.k == ranked[1]->k);
+  REQUIRE(second.best.n == ranked[1]->n);
+  REQUIRE(second.best.score == ranked[1]->score);
+  REQUIRE(second.certificate.inputs.at("K.k11") == second.best.k);
+  REQUIRE(second.certificate.verdict() == proofs::Verdict::kPassed);
+  // Refuse everything: at most accept_tries boxes are asked, and nothing is found.
+  spec.accept = [&](const Candidate&) {
+    ++calls;
+    return false;
+  };
+  spec.accept_tries = 2;
+  calls = 0;
+  const TuneResult none = Tune(spec);
+  REQUIRE(calls == 2);
+  REQUIRE_FALSE(none.found);
+  REQUIRE(none.refused);
+  REQUIRE(none.accept_trials.size() == 2);
+  REQUIRE(none.accept_trials[0].first.k == plain.best.k);
+  spec.accept_tries = 0;
+  REQUIRE_THROWS_WITH(Tune(spec), Catch::Contains("tune.accept_tries"));
+}
+
 TEST_CASE("Tune: a box whose simulation fails or is not finite is never chosen", "[tune]") {
   // The stiff half (k > 0.5) would track best, but its simulations give NaN; those of the upper
   // half in n throw.
