@@ -202,6 +202,18 @@ Action AddRecheckCommand(CLI::App& app) {
                    "hold ("
                 << c.seconds << " s)\n";
     }
+    // A Prop. 4.6 file, passed or failed, re-derived by the independent checker: its own V_dot
+    // of (4.29) and its own search (passed), or the certified point (failed).
+    if (stored.proposition == proofs::Proposition::kProp46 &&
+        stored.verdict() != proofs::Verdict::kInconclusive) {
+      const checker::CheckResult c = checker::CheckProp46Certificate(text.str());
+      if (!c.ok) return rejected(c);
+      std::cout << *file << ": independent check (" << c.method << "): "
+                << (stored.verdict() == proofs::Verdict::kPassed
+                        ? "V_dot < 0 on all " + std::to_string(c.leaves) + " boxes of its own cover"
+                        : std::string("V_dot >= 0 at the file's certified point"))
+                << " (" << c.evaluations << " enclosures, " << c.seconds << " s)\n";
+    }
     return r.recomputed.verdict() == proofs::Verdict::kPassed ? 0 : 1;
   };
 }

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Independent checkers of Prop. 4.2 certificates (issue 15, part 4; proofs/prop42.md) and of
-/// observer certificates (5.27) (CheckObserverCertificate below; proofs/observer.md).
+/// Independent checkers of Prop. 4.2 certificates (issue 15, part 4; proofs/prop42.md), of
+/// observer certificates (5.27) (CheckObserverCertificate below; proofs/observer.md) and of
+/// Prop. 4.6 certificates (CheckProp46Certificate below; proofs/prop46.md).
 ///
 /// It shares nothing with the certifier (proofs/prop42.cc, proofs/interval/) but the file: it
 /// reads the certificate's JSON with its own code, evaluates with another interval library
@@ -64,6 +65,22 @@ CheckResult CheckProp42Certificate(const std::string& json_text);
 /// The file's eig_L[i] and pole_distance are not checked here (recheck recomputes them). It checks
 /// passed certificates only; a failed or malformed file is a failure that says so.
 CheckResult CheckObserverCertificate(const std::string& json_text);
+
+/// Checks the text of a Prop. 4.6 certificate (proposition "4.6", proofs/prop46.md) independently
+/// of the certifier (proofs/prop46.cc, which evaluates the core's CalcClosedLoopRates on the
+/// project's interval type): V_dot of (4.29) is written here from the thesis's (3.13), (4.7),
+/// (4.9), (4.11), (4.22) and the command rate d/dt [u_d, r_d] along the flow, on MPFI, with the
+/// worst case over the linear inputs (|R^T d_tilde| <= bound.d_tilde, |R^T d_hat_dot| <=
+/// bound.d_hat_dot) taken exactly through the gradients' norms.
+/// - passed: its own branch and bound over the shell level <= V <= level_outer (the faces of the
+///   cube projected onto the sphere of z = [e', sqrt(M) nu_tilde], times the box of R^T d_hat cut
+///   to its disk) proves V_dot < 0 on every box, within `max_boxes` enclosures; past them, or on a
+///   box where V_dot >= 0, the file is rejected.
+/// - failed: the certified point of the obligation's detail is admissible (y on a face, rho in the
+///   shell, R^T d_hat in its disk) and the worst V_dot there is >= 0, on the exact level set
+///   (rho = sqrt(2 level) enclosed) when the shell is one level.
+/// An inconclusive file claims nothing: a failure that says so; so is any malformed field.
+CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes = 20000000);
 
 /// "MPFI x.y.z (MPFR a.b.c)".
 std::string CheckerLibraryVersion();

@@ -1,7 +1,8 @@
 #pragma once
 // Internal to shoal::checker (not installed): an MPFI interval with value semantics, for the
-// independent checkers (checker.cc, observer_checker.cc). Every operation rounds outward (MPFI's
-// contract). Nothing here is shared with the certifier's interval type (proofs/interval/).
+// independent checkers (checker.cc, observer_checker.cc, prop46_checker.cc). Every operation rounds
+// outward (MPFI's contract). Nothing here is shared with the certifier's interval type
+// (proofs/interval/).
 
 #include <mpfi.h>
 #include <mpfr.h>
@@ -112,6 +113,10 @@ Mpfi<B> Atanh(const Mpfi<B>& a) {
 template <mpfr_prec_t B>
 Mpfi<B> Sqrt(const Mpfi<B>& a) {
   return Unary<B, mpfi_sqrt>(a);
+}
+template <mpfr_prec_t B>
+Mpfi<B> Abs(const Mpfi<B>& a) {
+  return Unary<B, mpfi_abs>(a);
 }
 template <mpfr_prec_t B>
 Mpfi<B> Sqr(const Mpfi<B>& a) {
