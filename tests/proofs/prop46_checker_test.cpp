@@ -14,6 +14,7 @@
 #include "proofs/checker/checker.h"
 #include "proofs/prop46.h"
 #include "tests/common/check_findings.h"
+#include "tests/common/prop46_inputs.h"
 
 namespace shoal::proofs {
 namespace {
@@ -24,26 +25,9 @@ using nlohmann::json;
 using shoal::testing::Hex;
 using shoal::testing::Mentions;
 
-// As the certifier's tests: station keeping with delta = -0.5 m and K = I, no inputs.
-Prop46Inputs StationKeeping(double level) {
-  Prop46Inputs in;
-  in.k11 = in.k22 = 1.0;
-  in.delta = -0.5;
-  in.d_hat = in.d_hat_lateral = in.d_tilde = in.d_hat_dot = 0.0;
-  in.level = in.level_outer = level;
-  in.max_boxes = 1000000;
-  return in;
-}
-
-// The thesis's S1 gains and inputs (|d_hat| = 0.5 m/s, |d_hat_dot| = 0.025 m/s^2).
-Prop46Inputs S1Inputs(double level) {
-  Prop46Inputs in;
-  in.d_hat = in.d_hat_lateral = 0.5;
-  in.d_hat_dot = 0.025;
-  in.level = in.level_outer = level;
-  in.max_boxes = 200000;
-  return in;
-}
+// The shared inputs (tests/common/prop46_inputs.h).
+Prop46Inputs StationKeeping(double level) { return shoal::testing::Prop46StationKeeping(level); }
+Prop46Inputs S1Inputs(double level) { return shoal::testing::Prop46S1Inputs(level); }
 
 std::string File(const Certificate& c) { return FormatCertificateJson(c); }
 

@@ -6,32 +6,15 @@
 #include "core/control/closed_loop.h"
 #include "proofs/interval/interval.h"
 #include "proofs/recheck.h"
+#include "tests/common/prop46_inputs.h"
 #include "tests/common/tamper.h"
 
 namespace shoal::proofs {
 namespace {
 
-// Station keeping with delta = -0.5 m and K = I: no inputs (the target is at rest, no current,
-// exact estimate). Sampling shows V_dot <= -0.1 V or so on small level sets.
-Prop46Inputs StationKeeping(double level) {
-  Prop46Inputs in;
-  in.k11 = in.k22 = 1.0;
-  in.delta = -0.5;
-  in.d_hat = in.d_hat_lateral = in.d_tilde = in.d_hat_dot = 0.0;
-  in.level = in.level_outer = level;
-  in.max_boxes = 1000000;
-  return in;
-}
-
-// The thesis's S1 gains and the S1 inputs: |d_hat| = 0.5 m/s, |pd_ddot| = 0.5^2 / 10 m/s^2.
-Prop46Inputs S1Inputs(double level) {
-  Prop46Inputs in;
-  in.d_hat = in.d_hat_lateral = 0.5;
-  in.d_hat_dot = 0.025;
-  in.level = in.level_outer = level;
-  in.max_boxes = 200000;
-  return in;
-}
+// The shared inputs (tests/common/prop46_inputs.h).
+Prop46Inputs StationKeeping(double level) { return shoal::testing::Prop46StationKeeping(level); }
+Prop46Inputs S1Inputs(double level) { return shoal::testing::Prop46S1Inputs(level); }
 
 const Obligation& Bnb(const Certificate& c) {
   REQUIRE(c.obligations.size() == 1);
