@@ -12,12 +12,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-# The build tree's binaries carry no RUNPATH: shoal's own libraries are static and every other is
-# a Debian one in the loader's default directories. CMake's build RPATH held the OpenMPI
+# The build tree's binaries carry the install RUNPATH: the directories of the libraries they link
+# outside the loader's defaults (OpenMPI's on Debian), unpadded. CMake's build RPATH held the same
 # directory padded with an empty entry ("dir:", room for the install path), and an empty entry is
 # the current directory: a library planted in the folder a user ran build/bin/shoal from was
 # loaded (tests/hardening/library_path_test.cpp).
-set(CMAKE_SKIP_BUILD_RPATH ON)
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
 option(SHOAL_BUILD_TESTS "Build the tests" ON)
 option(SHOAL_BUILD_BENCH "Build the benchmarks" ON)

@@ -19,8 +19,8 @@ extern "C" void OnInterrupt(int /*signal*/) {
   g_interrupt.store(true);
   ::sigaction(SIGINT, &g_previous_interrupt, nullptr);  // a second Ctrl-C ends the process
   constexpr char kMessage[] =
-      "\ntune: interrupted: finishing the candidates being certified, then writing a partial "
-      "report\n";
+      "\ntune: interrupted: finishing the candidates being certified, then writing tune's partial "
+      "report (tune.json)\n";
   [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
 }
 

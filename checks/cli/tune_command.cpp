@@ -127,7 +127,7 @@ Action AddTuneCommand(CLI::App& app) {
   cmd->add_option("--rate-tries", o->rate_tries,
                   "--rate: the most certified boxes whose sampled certificate is tried")
       ->capture_default_str();
-  return [o] {
+  return [o, cmd] {
     tune::ScenarioTuneOptions t;
     t.vehicle = o->vehicle;
     const auto range = [](const std::string& text, const char* option) {
@@ -167,6 +167,8 @@ Action AddTuneCommand(CLI::App& app) {
     t.max_tau_r = o->max_tau_r;
     t.worst_case_iterations = o->worst_case_iterations;
     t.worst_case_bound = o->worst_case_bound;
+    if (cmd->count("--rate") > 0 && !std::isfinite(o->rate))
+      ThrowParameterError("--rate", FormatValue(o->rate), "must be finite and > 0 (Hz)");
     t.rate = o->rate;
     t.rate_max_boxes = o->rate_max_boxes;
     t.rate_tries = o->rate_tries;

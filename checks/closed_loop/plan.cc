@@ -73,8 +73,8 @@ double MaxRelativeRate(const proofs::ClosedLoopInputs& in, int m, double level, 
   return best;
 }
 
-proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t index,
-                                        const ClosedLoopPlanOptions& o) {
+void ValidateClosedLoopVehicle(const Scenario& scenario, std::size_t index,
+                               const ClosedLoopPlanOptions& o) {
   RequirePositive("closed_loop.alpha", o.alpha);
   for (std::size_t i = 0; i < o.scale.size(); ++i)
     RequirePositive("closed_loop.scale[" + std::to_string(i) + "]", o.scale[i]);
@@ -141,15 +141,22 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
                         "must be none: a scheduled current, estimate error or manoeuvre is not "
                         "covered by the certificate");
   }
-  // The exogenous inputs: the current's magnitude and the estimate error the vehicle's d source
-  // leaves (exact: none; target-velocity ignores the current, so d - d_hat = -Vc).
-  const double current = v.in_current ? scenario.current_I.norm() : 0.0;
   if (v.disturbance == DisturbanceSource::kZero) {
     ThrowParameterError(field + ".controller.disturbance", "zero",
                         "must be exact or target-velocity: d_hat = 0 leaves |d - d_hat| = |pd_dot "
                         "- Vc|, about the speed, "
                         "which no set of this certificate holds");
   }
+}
+
+proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t index,
+                                        const ClosedLoopPlanOptions& o) {
+  ValidateClosedLoopVehicle(scenario, index, o);
+  const VehicleConfig& v = scenario.vehicles[index];
+  const std::string field = "vehicles[" + std::to_string(index) + "]";
+  // The exogenous inputs: the current's magnitude and the estimate error the vehicle's d source
+  // leaves (exact: none; target-velocity ignores the current, so d - d_hat = -Vc).
+  const double current = v.in_current ? scenario.current_I.norm() : 0.0;
   proofs::ClosedLoopInputs in;
   in.outer = v.outer;
   in.inner = v.inner;

@@ -53,4 +53,14 @@ double MaxRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double 
 proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t vehicle,
                                         const ClosedLoopPlanOptions& options = {});
 
+/// The refusals of PlanClosedLoop that do not depend on the gains: the options, and a vehicle
+/// the certificate does not cover (an index past the scenario's, a follower, a heading-surge or
+/// full-information controller, a sampled one unless options.period > 0, an `inner_rate` > 0, a
+/// scheduled perturbation or manoeuvre, the Ch. 6 realism, a d estimate of zero). What
+/// PlanClosedLoop adds is the gains' own: a loop with no stable equilibrium, or no positive
+/// definite V.
+/// @throws ParameterError naming the field.
+void ValidateClosedLoopVehicle(const Scenario& scenario, std::size_t vehicle,
+                               const ClosedLoopPlanOptions& options = {});
+
 }  // namespace shoal::checks

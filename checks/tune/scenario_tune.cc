@@ -1,6 +1,7 @@
 // `shoal tune` as a library call (checks/tune/scenario_tune.h).
 #include "checks/tune/scenario_tune.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -448,12 +449,22 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       ThrowParameterError("--rate-tries", std::to_string(o.rate_tries), "must be in [1, 100]");
     sampled_plan.period = 1.0 / o.rate;
     sampled_plan.max_boxes = o.rate_max_boxes;
+    // Only what does not depend on the gains: a vehicle whose own gains have no stable loop is
+    // one tuning may mend.
     try {
-      (void)checks::PlanClosedLoop(scenario, static_cast<std::size_t>(index), sampled_plan);
+      checks::ValidateClosedLoopVehicle(scenario, static_cast<std::size_t>(index), sampled_plan);
     } catch (const ParameterError& e) {
       ThrowParameterError("--rate", FormatValue(o.rate),
                           "needs a vehicle the sampled certificate covers (proofs/sampled.md): " +
                               std::string(e.what()));
+    }
+    // The certificate is for (4.11) sampled at --rate; a scenario that samples it at another rate
+    // would be tuned for a rate it does not run at.
+    const double own_rate = vehicle.control_rate;
+    if (own_rate > 0.0 && own_rate != o.rate) {
+      ThrowParameterError("--rate", FormatValue(o.rate),
+                          "must be the vehicle's own controller.rate (" + FormatValue(own_rate) +
+                              " Hz) when it has one: the scenario runs (4.11) at that rate");
     }
     spec.accept_tries = o.rate_tries;
     spec.accept = [&scenario, index, &sampled_plan, &sampled_trials,
@@ -461,13 +472,17 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
       Scenario s = scenario;
       SetCentreGains(box, &s.vehicles[static_cast<std::size_t>(index)]);
       SampledTrial trial{box, std::nullopt, ""};
+      // The planner refuses gains whose loop has no stable equilibrium or no positive definite V
+      // (ParameterError, an answer about this box); anything else is the command's error.
+      std::optional<proofs::ClosedLoopInputs> in;
       try {
-        proofs::ClosedLoopInputs in =
-            checks::PlanClosedLoop(s, static_cast<std::size_t>(index), sampled_plan);
-        in.threads = threads;
-        trial.certificate = proofs::CertifyClosedLoop(in);
+        in = checks::PlanClosedLoop(s, static_cast<std::size_t>(index), sampled_plan);
       } catch (const ParameterError& e) {
-        trial.refused = e.what();  // e.g. no stable equilibrium with these gains
+        trial.refused = e.what();
+      }
+      if (in) {
+        in->threads = threads;
+        trial.certificate = proofs::CertifyClosedLoop(*in);
       }
       const bool passed =
           trial.certificate && trial.certificate->verdict() == proofs::Verdict::kPassed;
@@ -627,7 +642,7 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
                        {"detail", ob.detail}});
     }
     report["seed"] = {{"box", ToJson(s)}, {"unmet", unmet}, {"best_is_seed", result.best_is_seed}};
-    if (result.best_is_seed) {
+    if (result.best_is_seed && result.accept_trials.size() <= 1) {
       said << "tune: no certified box of the search beats the scenario's own gains: the choice is "
               "the +-"
            << 100.0 * spec.seed_fraction << " % box around them (or a refinement of it)\n";
@@ -652,8 +667,13 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
   if (!result.found && result.refused && !result.interrupted) {
     said << "tune: no certified box's centre gains passed the sampled certificate at " << o.rate
          << " Hz (" << sampled_trials.size() << " tried, in score order; tune.json's \"rate\" says "
-         << "why each did not): try a higher --rate, more --rate-tries or a larger "
-            "--rate-max-boxes\n";
+         << "why each did not): "
+         << (std::all_of(sampled_trials.begin(), sampled_trials.end(),
+                         [](const SampledTrial& t) { return !t.certificate; })
+                 ? "no box's gains could be planned (no stable equilibrium or no positive "
+                   "definite V); widen --k, --n, --delta"
+                 : "try a higher --rate, more --rate-tries or a larger --rate-max-boxes")
+         << "\n";
     report["chosen"] = nullptr;
     code = 1;
   } else if (!result.found && result.refused) {
@@ -735,7 +755,8 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
                                                : "")
              << ")\n";
         if (x == proofs::Verdict::kFailed) {
-          said << "tune: certificate.json and tuned-scenario.yaml are not written\n";
+          said << "tune: certificate.json, tuned-scenario.yaml"
+               << (with_rate ? " and sampled-certificate.json" : "") << " are not written\n";
           cross_check_failed = true;
           code = 1;
         }
@@ -827,16 +848,22 @@ ScenarioTuneResult TuneScenario(const Scenario& given, const ScenarioTuneOptions
     if (with_rate && !sampled_trials.empty() && sampled_trials.back().certificate) {
       // The accepted box's sampled certificate, bound to the tuned scenario.
       proofs::Certificate sampled = *sampled_trials.back().certificate;
-      sampled.evidence = {{"scenario", scenario.name},
-                          {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
-                          {"vehicle", vehicle.name},
-                          {"tuned", "the sampled-data certificate of the tuned gains at --rate " +
-                                        FormatValue(o.rate) + " Hz, by shoal tune"}};
+      sampled.evidence = {
+          {"scenario", scenario.name},
+          {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
+          {"vehicle", vehicle.name},
+          {"rate_hz", FormatValue(o.rate)},
+          {"tuned",
+           "the sampled-data certificate of the tuned gains, (4.11) sampled and "
+           "held at --rate " +
+               FormatValue(o.rate) + " Hz or faster (inputs.period), by shoal tune"}};
       sampled.tool_version = ToolVersion();
       sampled.library_versions = proofs::IntervalLibraryVersion();
       out.sampled_certificate = sampled;
-      said << "tune: the tuned gains' sampled certificate at " << o.rate << " Hz passed ("
-           << proofs::ToString(sampled.standing()) << ")\n";
+      if (!cross_check_failed) {
+        said << "tune: the tuned gains' sampled certificate at " << o.rate << " Hz passed ("
+             << proofs::ToString(sampled.standing()) << ")\n";
+      }
     }
   }
   // Also during the worst-case constraint, whose search then ends early: its result is partial.

@@ -52,7 +52,8 @@ struct ScenarioTuneOptions {
   /// sampled-data certificate (proofs/sampled.md) of (4.11) sampled and held at this rate: the
   /// certified boxes are tried in score order, at most rate_tries of them, and the first whose
   /// sampled certificate passes is chosen (TuneSpec::accept). NaN: no rate constraint. For a
-  /// mission leader that the closed-loop certificate covers (checked before the search).
+  /// mission leader that the closed-loop certificate covers (checked before the search), whose
+  /// controller.rate is 0 (continuous in the scenario) or this rate.
   double rate{NAN};
   long rate_max_boxes{400000};  ///< --rate-max-boxes: the sampled certificate's budget per band
   int rate_tries{3};            ///< --rate-tries, in [1, 100]

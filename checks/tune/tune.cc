@@ -506,18 +506,19 @@ TuneResult Tune(const TuneSpec& spec, const TuneProgress& progress, const std::a
     std::stable_sort(ranked.begin(), ranked.end(),
                      [](const Candidate* a, const Candidate* b) { return a->score < b->score; });
     result.found = false;
-    for (std::size_t i = 0;
-         !result.interrupted &&
-         i < std::min(ranked.size(), static_cast<std::size_t>(spec.accept_tries));
-         ++i) {
-      const bool accepted = spec.accept(*ranked[i]);
+    // Under MPI the root alone asks (a sampled certificate is minutes of work) and every rank
+    // takes its answer.
+    const std::size_t tries = std::min(ranked.size(), static_cast<std::size_t>(spec.accept_tries));
+    for (std::size_t i = 0; !result.interrupted && i < tries; ++i) {
+      const bool accepted = parallel::AnyRank(parallel::IsRoot() && spec.accept(*ranked[i]));
       result.accept_trials.emplace_back(*ranked[i], accepted);
       if (accepted) {
         result.found = true;
         result.best = *ranked[i];
         break;
       }
-      if (stop && parallel::AnyRank(stop->load())) result.interrupted = true;
+      // Ctrl-C between two tries stops them (not after the last: that is a refusal).
+      if (i + 1 < tries && stop && parallel::AnyRank(stop->load())) result.interrupted = true;
     }
     result.refused = !result.found;
   }

@@ -116,7 +116,8 @@ struct TuneSpec {
   /// The branch and bound's budget in the cross-check of the chosen box.
   int cross_check_max_boxes{100000};
   /// A last test of a box beyond its Prop. 4.2 certificate (shoal tune --rate: the sampled-data
-  /// certificate of the box's centre gains at the rate the vehicle runs, issue 16 part 5). Empty:
+  /// certificate of the box's centre gains with (4.11) sampled at a given rate, issue 16 part 5;
+  /// under MPI it is asked on the root rank only and its answer shared). Empty:
   /// none. When set, the certified boxes within the limits are tried after the search in score
   /// order (ties: the earliest), at most accept_tries of them, and the first it accepts is the
   /// chosen box (then cross-checked); when it accepts none, nothing is found. Called on one thread,

@@ -27,9 +27,11 @@ constexpr std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
 
 /// The one seeding rule of shoal's many-run checks (Monte Carlo, soak): run i of a check seeded
 /// with `base_seed` has realism.seed = the top 53 bits of the (i + 1)-th output of splitmix64
-/// started at `base_seed` (x_i = base_seed + (i + 1) 0x9e3779b97f4a7c15, mixed). Different runs,
-/// and runs of different base seeds, get unrelated seeds in [0, 2^53), the range of a scenario
-/// file's realism.seed, so `shoal simulate <scenario> --set realism.seed=<RunSeed>` replays one.
+/// started at `base_seed` (x_i = base_seed + (i + 1) 0x9e3779b97f4a7c15, mixed). The runs of one
+/// base get well-mixed seeds in [0, 2^53), the range of a scenario file's realism.seed, so
+/// `shoal simulate <scenario> --set realism.seed=<RunSeed>` replays one. Two bases share seeds,
+/// shifted, when they differ by a multiple k of the increment (mod 2^64): RunSeed(b, i) =
+/// RunSeed(b - k 0x9e3779b97f4a7c15, i + k); within [0, 2^53] the smallest such k is 987.
 constexpr std::uint64_t RunSeed(std::uint64_t base_seed, std::uint64_t i) {
   std::uint64_t x = base_seed + i * 0x9e3779b97f4a7c15ULL;
   return SplitMix64(&x) >> 11;

@@ -75,7 +75,9 @@ CheckResult CheckObserverCertificate(const std::string& json_text);
 /// - passed: its own branch and bound over the shell level <= V <= level_outer (the faces of the
 ///   cube projected onto the sphere of z = [e', sqrt(M) nu_tilde], times the box of R^T d_hat cut
 ///   to its disk) proves V_dot < 0 on every box, within `max_boxes` enclosures; past them, or on a
-///   box where V_dot >= 0, the file is rejected.
+///   box where V_dot >= 0, the file is rejected. Its conclusions must hold: |e'| <= sqrt(2c),
+///   |e| <= sqrt(2c) + |delta|, |u~|, |v|, |r~| <= sqrt(2c / M_ii), |nu~| <= sqrt(2c / min M_ii)
+///   and invariant_level = [c, c], on 128-bit enclosures.
 /// - failed: the certified point of the obligation's detail is admissible (y on a face, rho in the
 ///   shell, R^T d_hat in its disk) and the worst V_dot there is >= 0, on the exact level set
 ///   (rho = sqrt(2 level) enclosed) when the shell is one level.

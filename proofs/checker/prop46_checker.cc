@@ -203,6 +203,13 @@ Place InDisk(const Statement& s, const Box& b) {
                                                                        : Place::kPartly;
 }
 
+// Whether the whole box's R^T d_hat lies in the disk |q| <= d_hat (proved: the box's largest
+// |q|^2 below d_hat^2's lower enclosure).
+bool InsideDisk(const Statement& s, const Box& b) {
+  const MI q2 = Sqr(Of(b[6])) + Sqr(Of(b[7]));
+  return q2.hi() <= Sqr(MI(s.d_hat)).lo();
+}
+
 // A passed file: V_dot < 0 on the whole shell for every admissible input, by this checker's own
 // branch and bound (naive MPFI enclosures, the widest dimension relative to its range bisected).
 void CheckPassed(const Statement& s, long max_boxes, CheckResult* out) {
@@ -246,7 +253,7 @@ void CheckPassed(const Statement& s, long max_boxes, CheckResult* out) {
     // is, contradicts the file's claim. Centres are tried on the first levels of the search
     // (the faces' centres are where the certifier's counterexamples usually lie) and where the
     // enclosure is mostly positive.
-    if (rate.lo() >= 0.0) {
+    if (rate.lo() >= 0.0 && InsideDisk(s, b)) {
       out->failures.push_back(
           "lyapunov_decrease_on_shell_bnb: the file says passed, but V_dot >= " + Text(rate.lo()) +
           " on " + Describe(b));
@@ -255,8 +262,7 @@ void CheckPassed(const Statement& s, long max_boxes, CheckResult* out) {
     if (depth <= kCentreDepth || rate.lo() > -rate.hi()) {
       Box centre = b;
       for (Interval& i : centre) i.lo = i.hi = 0.5 * (i.lo + i.hi);
-      const MI q2 = Sqr(Of(centre[6])) + Sqr(Of(centre[7]));
-      if (q2.hi() <= MI(s.d_hat).lo() * MI(s.d_hat).lo()) {
+      if (InsideDisk(s, centre)) {
         ++out->evaluations;
         const MI at = RateOnBox(c, centre, range[5] == 0.0 ? &exact_radius : nullptr);
         if (at.lo() >= 0.0) {
@@ -334,18 +340,18 @@ void CheckFailed(const Statement& s, const std::string& detail, CheckResult* out
                             Describe(b));
     return;
   }
-  const MI shell = ShellRadius(s);
+  // V_dot >= 0 is shown on the whole box, so it is enough that the box meets the true shell
+  // sqrt(2 level) <= rho <= sqrt(2 level_outer) (each side proved on the enclosures).
   const bool one_level = s.level_outer == s.level;
-  if (!one_level && !(b[5].lo >= shell.lo() && b[5].hi <= shell.hi())) {
+  if (!one_level && !(b[5].hi >= Sqrt(MI(2.0) * MI(s.level)).hi() &&
+                      b[5].lo <= Sqrt(MI(2.0) * MI(s.level_outer)).lo())) {
     out->failures.push_back(
-        "the certified point's rho is outside the shell [sqrt(2 level), "
+        "the certified point's rho does not meet the shell [sqrt(2 level), "
         "sqrt(2 level_outer)]: " +
         Describe(b));
     return;
   }
-  const MI q2 = Sqr(Of(b[6])) + Sqr(Of(b[7]));
-  if (!(q2.hi() <= MI(s.d_hat).lo() * MI(s.d_hat).lo()) || b[7].lo < -s.d_hat_lateral ||
-      b[7].hi > s.d_hat_lateral) {
+  if (!InsideDisk(s, b) || b[7].lo < -s.d_hat_lateral || b[7].hi > s.d_hat_lateral) {
     out->failures.push_back(
         "the certified point's R^T d_hat is not admissible (|q| <= bound.d_hat, "
         "|q_y| <= bound.d_hat_lateral): " +
@@ -361,6 +367,50 @@ void CheckFailed(const Statement& s, const std::string& detail, CheckResult* out
         "the file says failed, but at its certified point the worst V_dot is "
         "not >= 0: it lies in [" +
         Text(rate.lo()) + ", " + Text(rate.hi()) + "] on " + Describe(b));
+  }
+}
+
+// A passed file's conclusions (proofs/prop46.md): on {V <= level}, |e'| <= sqrt(2c),
+// |e| <= sqrt(2c) + |delta|, |u~| <= sqrt(2c / m_u), |v| <= sqrt(2c / m_v), |r~| <= sqrt(2c /
+// m_r), |nu~| <= sqrt(2c / min M_ii), and invariant_level = [c, c]. Each stated bound [lo, hi]
+// must have lo <= 0 (the set holds the origin) and hi >= the true value, proved on 128-bit
+// enclosures (a double hi either clears the enclosure or is below the value).
+void CheckConclusions(const Statement& s, const nlohmann::json& root, CheckResult* out) {
+  using MH = detail::Mpfi<128>;
+  std::vector<std::string>& fail = out->failures;
+  detail::Reader read(&fail);
+  const MH two_c = MH(2.0) * MH(s.level);
+  const MH m_u = MH(s.m) - MH(s.X_udot), m_v = MH(s.m) - MH(s.Y_vdot),
+           m_r = MH(s.Iz) - MH(s.N_rdot);
+  const MH e_prime = detail::Sqrt(two_c);
+  const auto require = [&](const char* key, const std::vector<MH>& values) {
+    const std::size_t before = fail.size();
+    const Interval b = read.Bounds(root, "conclusions", key);
+    if (fail.size() != before) return;
+    if (!(b.lo <= 0.0)) {
+      fail.push_back(std::string("conclusions.") + key + ": lower end " + Text(b.lo) +
+                     " > 0, but the set holds the origin");
+    }
+    for (const MH& v : values) {
+      if (!v.Within(-INFINITY, b.hi)) {
+        fail.push_back(std::string("conclusions.") + key + ": " + Text(b.hi) +
+                       " is below the bound's value, in [" + Text(v.lo()) + ", " + Text(v.hi()) +
+                       "]");
+      }
+    }
+  };
+  require("bound.e_prime", {e_prime});
+  require("bound.e", {e_prime + MH(-s.delta)});
+  require("bound.u_tilde", {detail::Sqrt(two_c / m_u)});
+  require("bound.v", {detail::Sqrt(two_c / m_v)});
+  require("bound.r_tilde", {detail::Sqrt(two_c / m_r)});
+  require("bound.nu_tilde",
+          {detail::Sqrt(two_c / m_u), detail::Sqrt(two_c / m_v), detail::Sqrt(two_c / m_r)});
+  const std::size_t before = fail.size();
+  const Interval level = read.Bounds(root, "conclusions", "invariant_level");
+  if (fail.size() == before && !(level.lo == s.level && level.hi == s.level)) {
+    fail.push_back("conclusions.invariant_level: [" + Text(level.lo) + ", " + Text(level.hi) +
+                   "], not the proved level " + Text(s.level));
   }
 }
 
@@ -463,7 +513,8 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes)
     return finish();
   }
   if (verdict == "passed") {
-    CheckPassed(s, max_boxes, &out);
+    CheckConclusions(s, root, &out);
+    if (fail.empty()) CheckPassed(s, max_boxes, &out);
   } else {
     CheckFailed(s, bnb->value("detail", ""), &out);
   }

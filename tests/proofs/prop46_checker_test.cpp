@@ -104,6 +104,24 @@ TEST_CASE(
   const Certificate failed = CertifyProp46(absorbing);
   REQUIRE(failed.verdict() == Verdict::kFailed);
   REQUIRE(CheckProp46Certificate(File(failed)).ok);
+  // Conclusions past what the level gives (the checker's own sqrt(2c / M_ii), 128-bit): a bound
+  // on v just below sqrt(0.1 / 47), a lower end above 0, another invariant level.
+  const auto edit_conclusion = [&](const char* key, double lo, double hi) {
+    json j = json::parse(passed);
+    j["conclusions"][key]["lo"] = Hex(lo);
+    j["conclusions"][key]["hi"] = Hex(hi);
+    return j.dump();
+  };
+  const double v_bound = std::sqrt(0.1 / 47.0);
+  REQUIRE(Mentions(CheckProp46Certificate(
+                       edit_conclusion("bound.v", 0.0, std::nextafter(v_bound, 0.0) * (1 - 1e-15))),
+                   "conclusions.bound.v"));
+  REQUIRE(Mentions(CheckProp46Certificate(edit_conclusion("bound.e_prime", 0.1, 1.0)),
+                   "conclusions.bound.e_prime: lower end"));
+  REQUIRE(Mentions(CheckProp46Certificate(edit_conclusion("bound.nu_tilde", 0.0, v_bound)),
+                   "conclusions.bound.nu_tilde"));  // r~'s sqrt(2c / m_r) is larger
+  REQUIRE(Mentions(CheckProp46Certificate(edit_conclusion("invariant_level", 0.05, 0.06)),
+                   "conclusions.invariant_level"));
   // A gain that is not a point, a negative delta turned positive, another proposition.
   json j = json::parse(passed);
   j["inputs"]["n"]["hi"] = Hex(6.0);

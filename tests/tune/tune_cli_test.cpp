@@ -266,6 +266,9 @@ TEST_CASE(
                                             "--rate = 0: must be finite and > 0"},
         {"tune S2 --vehicle follower1 --rate 10",
          "--rate = 10: needs a vehicle the sampled certificate covers"},
+        {"tune S1 --rate nan", "--rate = nan: must be finite and > 0"},
+        {"tune S1 --set 'vehicles[0].controller.rate=100' --rate 500",
+         "--rate = 500: must be the vehicle's own controller.rate (100 Hz)"},
         {"tune S1 --rate 10 --rate-tries 0", "--rate-tries = 0: must be in [1, 100]"},
         {"tune S1 --rate 10 --rate-max-boxes 0", "--rate-max-boxes = 0: must be in [1, 1e9]"}}) {
     INFO(args);
@@ -294,6 +297,8 @@ TEST_CASE(
   REQUIRE(RunShoal("recheck '" + (dir / "sampled-certificate.json").string() + "' --scenario '" +
                        (dir / "tuned-scenario.yaml").string() + "'",
                    tmp.path() / "b.log") == 0);
+  REQUIRE(shoal::testing::ReadText(dir / "sampled-certificate.json").find("\"rate_hz\"") !=
+          std::string::npos);
   REQUIRE(RunShoal("recheck '" + (dir / "sampled-certificate.json").string() + "' --scenario S1",
                    tmp.path() / "c.log") == 1);
 }
