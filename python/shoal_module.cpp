@@ -395,7 +395,8 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
               const std::optional<std::pair<double, double>>& w1,
               const std::optional<std::pair<double, double>>& w2, int inner_divisions,
               int observer_divisions, double max_tau_u, double max_tau_r, int worst_case_iterations,
-              double worst_case_bound, const std::string& method) {
+              double worst_case_bound, const std::string& method, const std::optional<double>& rate,
+              long rate_max_boxes, int rate_tries) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::tune::ScenarioTuneOptions o;
   o.vehicle = vehicle;
@@ -433,6 +434,12 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   o.worst_case_iterations = worst_case_iterations;
   o.worst_case_bound = worst_case_bound;
   o.method = method;
+  if (rate && !std::isfinite(*rate))
+    throw shoal::ParameterError("--rate = " + shoal::FormatValue(*rate) +
+                                ": must be finite and > 0 (Hz)");
+  o.rate = OrNaN(rate);
+  o.rate_max_boxes = rate_max_boxes;
+  o.rate_tries = rate_tries;
   std::atomic<bool> stop{false};
   bool interrupted = false;
   const shoal::tune::ScenarioTuneResult r = RunInterruptible(
@@ -444,6 +451,9 @@ py::dict Tune(const py::object& scenario, const std::vector<std::string>& overri
   out["tuned_scenario"] = r.tuned_scenario
                               ? py::object(py::str(shoal::io::EmitScenarioYaml(*r.tuned_scenario)))
                               : py::none();
+  out["sampled_certificate"] =
+      r.sampled_certificate ? FromJson(shoal::proofs::FormatCertificateJson(*r.sampled_certificate))
+                            : py::none();
   out["messages"] = r.messages;
   out["code"] = r.code;
   out["interrupted"] = r.interrupted;
@@ -601,11 +611,14 @@ PYBIND11_MODULE(_shoal, m) {
         py::arg("observer_divisions") = 3, py::arg("max_tau_u") = INFINITY,
         py::arg("max_tau_r") = INFINITY, py::arg("worst_case_iterations") = 0,
         py::arg("worst_case_bound") = 0.02, py::arg("method") = "analytic",
+        py::arg("rate") = py::none(), py::arg("rate_max_boxes") = 400000, py::arg("rate_tries") = 3,
         "`shoal tune` as a call: certified outer-loop gains (Prop. 4.2 over boxes) around the "
         "scenario's own, "
-        "ranges as (lo, hi) tuples. Returns {'tune': tune.json's content, 'certificate': "
+        "ranges as (lo, hi) tuples; rate (Hz) also requires the sampled-data certificate of the "
+        "chosen gains (--rate). Returns {'tune': tune.json's content, 'certificate': "
         "certificate.json's or "
-        "None, 'tuned_scenario': the tuned YAML text or None, 'messages': what the CLI prints, "
+        "None, 'tuned_scenario': the tuned YAML text or None, 'sampled_certificate': "
+        "sampled-certificate.json's or None, 'messages': what the CLI prints, "
         "'code': its exit "
         "code, 'interrupted'}. Ctrl-C raises shoal.Interrupted with that dict (partial) as "
         ".partial.");

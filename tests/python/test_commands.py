@@ -64,6 +64,17 @@ def test_tune_equals_the_cli(cli, tmp_path):
     assert ok
 
 
+def test_tune_rate_refuses_what_the_sampled_certificate_does_not_pass():
+    r = shoal.tune("S1", k=(0.6, 0.604), n=(4.98, 5.02), delta=(-0.0201, -0.0199), u_tilde=0.2,
+                   v=0.03, divisions=1, refinements=0, rate=500.0, rate_max_boxes=20, rate_tries=1)
+    assert r["code"] == 1 and r["sampled_certificate"] is None and r["tuned_scenario"] is None
+    assert r["tune"]["rate"]["accepted"] is False and len(r["tune"]["rate"]["tries"]) == 1
+    with pytest.raises(shoal.ParameterError, match="--rate"):
+        shoal.tune("S1", rate=0.0)
+    with pytest.raises(shoal.ParameterError, match="--rate"):
+        shoal.tune("S1", rate=float("nan"))
+
+
 def test_tune_errors_name_the_option():
     with pytest.raises(shoal.ParameterError, match="--weights"):
         shoal.tune("S1", weights=[1, 1, 1])
