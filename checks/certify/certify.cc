@@ -4,7 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <sstream>
 
+#include "checks/closed_loop/falsify.h"
 #include "checks/closed_loop/plan.h"
 #include "checks/sampled/heading_plan.h"
 #include "checks/sampled/period_search.h"
@@ -254,7 +256,7 @@ proofs::Certificate CertifyMaxPeriod(const Scenario& scenario, std::size_t index
 
 proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario,
                             const VehicleConfig& v, const CertifyRequest& o, Measurements* m,
-                            std::vector<std::string>* notes) {
+                            std::vector<std::string>* notes, bool* counterexample) {
   if (prop == proofs::Proposition::kObserver) return CertifyFollowerObserver(v, o, m);
   if (v.controller == ControllerKind::kHeadingSurge && prop == proofs::Proposition::kSampled) {
     // The law flown at sea (issue 16, part 4): (6.2)-(6.5) and the PID sampled and held.
@@ -313,6 +315,21 @@ proofs::Certificate Certify(proofs::Proposition prop, const Scenario& scenario,
           "set "
           "(the run's start is usually outside it: tests/proofs/closed_loop_test.cpp measures when "
           "S1 enters)");
+      if (!(inputs.period > 0.0)) {
+        // The check that can fail: trajectories from the sets' boundaries against the claims.
+        const ClosedLoopFalsification f = FalsifyClosedLoop(inputs);
+        const double bound = cert.conclusions.at("bound.e_prime").hi;
+        std::ostringstream line;
+        line << "falsifier (checks/closed_loop/falsify.h): " << f.trajectories
+             << " trajectories from the boundary of each segment's set (ascent and random "
+                "points), RK4 at 10 ms through the rest of the mission: max |e'| "
+             << f.max_e_prime << " m against the certified " << bound << " m (ratio "
+             << f.max_e_prime / bound << "), max |e| " << f.max_e << " m; "
+             << (f.violated ? "COUNTEREXAMPLE: " + f.violation
+                            : std::string("none left its set or missed its entry"));
+        notes->push_back(line.str());
+        if (f.violated) *counterexample = true;
+      }
     }
     return cert;
   }
@@ -397,7 +414,7 @@ std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario,
     c.index = index;
     c.vehicle = v.name;
     c.prop = prop;
-    c.certificate = Certify(prop, scenario, v, request, &measurements, &c.notes);
+    c.certificate = Certify(prop, scenario, v, request, &measurements, &c.notes, &c.counterexample);
     c.certificate.tool_version = ToolVersion();
     c.certificate.library_versions =
         "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +

@@ -54,6 +54,9 @@ struct CertifiedVehicle {
   proofs::Certificate certificate;
   /// What the command says beside the certificate (e.g. that no sampled level of (4.29) decreases).
   std::vector<std::string> notes;
+  /// A falsifier broke the certificate's claim (a passed closed-loop certificate's trajectories,
+  /// checks/closed_loop/falsify.h): the command exits 1 and the notes say where.
+  bool counterexample{false};
 };
 
 /// The propositions that apply to a vehicle: 4.2 and 4.6 to the law (4.11), 5.27 to a

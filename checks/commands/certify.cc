@@ -127,7 +127,8 @@ int RunCertify(const CertifyCommandRequest& request, const CommandIo& io) {
     } else {
       out << "wrote " << file << "\n";
     }
-    all_passed = all_passed && c.certificate.verdict() == proofs::Verdict::kPassed;
+    all_passed =
+        all_passed && c.certificate.verdict() == proofs::Verdict::kPassed && !c.counterexample;
   }
   if (staged) {
     staged->Commit();  // then say so: the files exist from here on

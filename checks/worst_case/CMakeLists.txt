@@ -18,6 +18,7 @@ add_library(shoal_checks
   ../sampled/heading_plan.cc
   ../closed_loop/linearisation.cc
   ../closed_loop/plan.cc
+  ../closed_loop/falsify.cc
   ../certify/certify.cc
 )
 add_library(shoal::checks ALIAS shoal_checks)
