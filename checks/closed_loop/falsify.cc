@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "checks/closed_loop/plan.h"
 #include "core/comms/random.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
@@ -12,55 +13,18 @@ namespace shoal::checks {
 
 namespace {
 
-using Matrix6 = Eigen::Matrix<double, 6, 6>;
-
-Vector6<double> StateAt(const proofs::ClosedLoopMode& mode, const Vector6<double>& z) {
-  const Matrix6 U = mode.factor.triangularView<Eigen::Upper>();
-  return mode.centre + U.triangularView<Eigen::Upper>().solve(z);
-}
-
-// A point of {V_m = level} where V_m_dot / V_m is largest, by projected gradient ascent on the
-// sphere |z| = sqrt(level) from a random point (the planner's method, checks/closed_loop/plan.cc).
+// A point of {V_m = level} where V_m_dot / V_m is largest, by the planner's ascent from a random
+// direction.
 Vector6<double> AscentPoint(const proofs::ClosedLoopInputs& in, int m, double level, Random* rng) {
-  const proofs::ClosedLoopMode& mode = in.modes[static_cast<std::size_t>(m)];
-  const double radius = std::sqrt(level);
-  const auto rate = [&](const Vector6<double>& z) {
-    return proofs::ClosedLoopLyapunovRate(in, m, StateAt(mode, z)) / level;
-  };
   Vector6<double> z;
   for (int i = 0; i < 6; ++i) z(i) = rng->Normal();
-  z *= radius / z.norm();
-  double value = rate(z);
-  double step = 0.2 * radius;
-  for (int it = 0; it < 80 && step > 1e-6 * radius; ++it) {
-    Vector6<double> g;
-    const double h = 1e-6 * radius;
-    for (int i = 0; i < 6; ++i) {
-      Vector6<double> a = z, b = z;
-      a(i) += h;
-      b(i) -= h;
-      g(i) = (rate(a) - rate(b)) / (2.0 * h);
-    }
-    g -= g.dot(z) / z.squaredNorm() * z;
-    if (!(g.norm() > 0.0)) break;
-    Vector6<double> trial = z + step * g / g.norm();
-    trial *= radius / trial.norm();
-    const double next = rate(trial);
-    if (next > value) {
-      z = trial;
-      value = next;
-      step *= 1.2;
-    } else {
-      step *= 0.5;
-    }
-  }
-  return StateAt(mode, z);
+  return AscendRelativeRate(in, m, level, z).x;
 }
 
 Vector6<double> RandomPoint(const proofs::ClosedLoopMode& mode, double level, Random* rng) {
   Vector6<double> z;
   for (int i = 0; i < 6; ++i) z(i) = rng->Normal();
-  return StateAt(mode, z * (std::sqrt(level) / z.norm()));
+  return ClosedLoopStateAt(mode, z * (std::sqrt(level) / z.norm()));
 }
 
 }  // namespace

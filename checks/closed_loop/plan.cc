@@ -21,53 +21,58 @@ namespace {
 
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
-// x = centre + U^-1 z.
-Vector6<double> StateAt(const proofs::ClosedLoopMode& mode, const Vector6<double>& z) {
+}  // namespace
+
+Vector6<double> ClosedLoopStateAt(const proofs::ClosedLoopMode& mode, const Vector6<double>& z) {
   const Matrix6 U = mode.factor.triangularView<Eigen::Upper>();
   return mode.centre + U.triangularView<Eigen::Upper>().solve(z);
 }
 
-}  // namespace
+LevelSetAscent AscendRelativeRate(const proofs::ClosedLoopInputs& in, int m, double level,
+                                  Vector6<double> z) {
+  const proofs::ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(m));
+  const double radius = std::sqrt(level);
+  const auto rate = [&](const Vector6<double>& y) {
+    return proofs::ClosedLoopLyapunovRate(in, m, ClosedLoopStateAt(mode, y)) / level;
+  };
+  z *= radius / z.norm();
+  double value = rate(z);
+  double step = 0.2 * radius;
+  // Projected gradient ascent on the sphere, the gradient by central differences.
+  for (int it = 0; it < 80 && step > 1e-6 * radius; ++it) {
+    Vector6<double> g;
+    const double h = 1e-6 * radius;
+    for (int i = 0; i < 6; ++i) {
+      Vector6<double> a = z;
+      Vector6<double> b = z;
+      a(i) += h;
+      b(i) -= h;
+      g(i) = (rate(a) - rate(b)) / (2.0 * h);
+    }
+    g -= g.dot(z) / z.squaredNorm() * z;  // tangent to the sphere
+    if (!(g.norm() > 0.0)) break;
+    Vector6<double> trial = z + step * g / g.norm();
+    trial *= radius / trial.norm();
+    const double next = rate(trial);
+    if (next > value) {
+      z = trial;
+      value = next;
+      step *= 1.2;
+    } else {
+      step *= 0.5;
+    }
+  }
+  return {ClosedLoopStateAt(mode, z), value};
+}
 
 double MaxRelativeRate(const proofs::ClosedLoopInputs& in, int m, double level, int starts) {
-  const proofs::ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(m));
   std::mt19937_64 rng(20140101);
   std::normal_distribution<double> normal;
-  const double radius = std::sqrt(level);
-  const auto rate = [&](const Vector6<double>& z) {
-    return proofs::ClosedLoopLyapunovRate(in, m, StateAt(mode, z)) / level;
-  };
   double best = -INFINITY;
   for (int s = 0; s < starts; ++s) {
     Vector6<double> z;
     for (int i = 0; i < 6; ++i) z(i) = normal(rng);
-    z *= radius / z.norm();
-    double value = rate(z);
-    double step = 0.2 * radius;
-    // Projected gradient ascent on the sphere, the gradient by central differences.
-    for (int it = 0; it < 80 && step > 1e-6 * radius; ++it) {
-      Vector6<double> g;
-      const double h = 1e-6 * radius;
-      for (int i = 0; i < 6; ++i) {
-        Vector6<double> a = z;
-        Vector6<double> b = z;
-        a(i) += h;
-        b(i) -= h;
-        g(i) = (rate(a) - rate(b)) / (2.0 * h);
-      }
-      g -= g.dot(z) / z.squaredNorm() * z;  // tangent to the sphere
-      if (!(g.norm() > 0.0)) break;
-      Vector6<double> trial = z + step * g / g.norm();
-      trial *= radius / trial.norm();
-      const double next = rate(trial);
-      if (next > value) {
-        z = trial;
-        value = next;
-        step *= 1.2;
-      } else {
-        step *= 0.5;
-      }
-    }
+    const double value = AscendRelativeRate(in, m, level, z).rate;
     best = std::isnan(value) ? INFINITY : std::max(best, value);
   }
   return best;

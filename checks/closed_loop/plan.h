@@ -39,6 +39,20 @@ struct ClosedLoopPlanOptions {
   double hold_margin{0.05};
 };
 
+/// x = centre_m + U_m^-1 z: the state of mode `mode`'s coordinates z (V_m = |z|^2).
+Vector6<double> ClosedLoopStateAt(const proofs::ClosedLoopMode& mode, const Vector6<double>& z);
+
+/// The local ascent of V_m_dot / V_m on {V_m = level} from the direction z (scaled onto the
+/// sphere |z| = sqrt(level)): projected gradient ascent with central-difference gradients, at most
+/// 80 steps. The point reached and its V_dot / V. The planner's rates and the falsifier's starts
+/// (checks/closed_loop/falsify.h) both use it.
+struct LevelSetAscent {
+  Vector6<double> x;
+  double rate{0.0};
+};
+LevelSetAscent AscendRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double level,
+                                  Vector6<double> z);
+
 /// The largest V_dot / V the seeded local ascent finds on {V_m = level} (double; < 0: decreasing
 /// everywhere it looked). For the planner and the tests.
 double MaxRelativeRate(const proofs::ClosedLoopInputs& inputs, int mode, double level, int starts);
