@@ -131,9 +131,10 @@ inline const std::vector<TrajectoryPoint>& S1Trajectory() {
 // The S1 vehicle's controllers and model in scalar T.
 template <typename T>
 struct S1Controllers {
-  MedusaParameters<T> model{ToScalar<T>(S1Vehicle().model)};
+  MedusaParameters<T> model{ToScalar<T>(*S1Vehicle().model.medusa())};
   OuterLoopController<T> outer{ToScalar<T>(S1Vehicle().outer)};
-  InnerLoopController<T> inner{ToScalar<T>(S1Vehicle().model), ToScalar<T>(S1Vehicle().inner)};
+  InnerLoopController<T> inner{ToScalar<T>(*S1Vehicle().model.medusa()),
+                               ToScalar<T>(S1Vehicle().inner)};
   Vector2<T> current_I{Constant<T>(S1().current_I)};
 };
 

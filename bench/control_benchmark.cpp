@@ -79,7 +79,8 @@ void BM_OuterInnerStep(benchmark::State& state) {
 template <typename T>
 struct HeadingSurgePidTick {
   const HeadingSurgeController<T> heading{ToScalar<T>(S1Vehicle().heading)};
-  const HeadingPidController<T> pid{ToScalar<T>(S1Vehicle().model), ToScalar<T>(S1Vehicle().pid)};
+  const HeadingPidController<T> pid{ToScalar<T>(*S1Vehicle().model.medusa()),
+                                    ToScalar<T>(S1Vehicle().pid)};
   HeadingSurgeState<T> heading_state;
   HeadingPidState<T> pid_state;
   const T dt = Constant<T>(0.1);

@@ -3,6 +3,8 @@ add_library(shoal_core
   common/validate.cc
   common/version.cc
   model/medusa_model.cc
+  model/cybership2_model.cc
+  model/vehicle_model.cc
   model/thrusters.cc
   control/outer_loop.cc
   control/inner_loop.cc

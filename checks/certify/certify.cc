@@ -121,7 +121,8 @@ proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleCon
   in.delta = v.outer.delta;
   in.k_u = v.inner.k_u;
   in.k_r = v.inner.k_r;
-  in.model = v.model;
+  in.model = RequireMedusa(v.model, "model.type",
+                           "Prop. 4.6's certificate is written for the MEDUSA's (3.13)");
   if (o.max_boxes > 0) in.max_boxes = o.max_boxes;
   Provenances provenance;
   const double current = v.in_current ? scenario.current_I.norm() : 0.0;
@@ -362,8 +363,12 @@ std::vector<std::pair<std::size_t, proofs::Proposition>> Jobs(const Scenario& sc
 
 std::vector<proofs::Proposition> ApplicablePropositions(const VehicleConfig& v) {
   std::vector<proofs::Proposition> out;
-  if (v.controller != ControllerKind::kHeadingSurge)
-    out = {proofs::Proposition::kProp42, proofs::Proposition::kProp46};
+  // Prop. 4.6 is written for the MEDUSA's (3.13) (core/model/vehicle_model.h); Prop. 4.2 is about
+  // the outer loop alone, whatever the model.
+  if (v.controller != ControllerKind::kHeadingSurge) {
+    out = {proofs::Proposition::kProp42};
+    if (v.model.medusa() != nullptr) out.push_back(proofs::Proposition::kProp46);
+  }
   if (v.role != VehicleRole::kLeader) out.push_back(proofs::Proposition::kObserver);
   return out;
 }

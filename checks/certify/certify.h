@@ -59,8 +59,8 @@ struct CertifiedVehicle {
   bool counterexample{false};
 };
 
-/// The propositions that apply to a vehicle: 4.2 and 4.6 to the law (4.11), 5.27 to a
-/// follower's observer.
+/// The propositions that apply to a vehicle: 4.2 to the law (4.11), 4.6 too when the vehicle is
+/// a MEDUSA (its certificate is written for (3.13)), 5.27 to a follower's observer.
 std::vector<proofs::Proposition> ApplicablePropositions(const VehicleConfig& v);
 
 /// The policy's options for a request (the run's note names `scenario_name`).

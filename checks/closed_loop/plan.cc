@@ -114,6 +114,8 @@ void ValidateClosedLoopVehicle(const Scenario& scenario, std::size_t index,
   }
   const VehicleConfig& v = scenario.vehicles[index];
   const std::string field = "vehicles[" + std::to_string(index) + "]";
+  RequireMedusa(v.model, field + ".model.type",
+                "the closed-loop certificate is written for the MEDUSA's (3.13)");
   if (scenario.realism.enabled) {
     ThrowParameterError(
         "realism.enabled", "true",
@@ -165,7 +167,8 @@ proofs::ClosedLoopInputs PlanClosedLoop(const Scenario& scenario, std::size_t in
   proofs::ClosedLoopInputs in;
   in.outer = v.outer;
   in.inner = v.inner;
-  in.model = v.model;
+  in.model = RequireMedusa(v.model, field + ".model.type",
+                           "the closed-loop certificate is written for the MEDUSA's (3.13)");
   in.current = current;
   in.d_tilde = v.disturbance == DisturbanceSource::kExact ? 0.0 : current;
   in.thrusters = v.thrusters;  // enabled: the certificate proves them unsaturated on its sets

@@ -113,7 +113,8 @@ proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, s
   proofs::HeadingSampledInputs in;
   in.law = v.heading;
   in.pid = v.pid;
-  in.model = v.model;
+  in.model = RequireMedusa(v.model, field + ".model.type",
+                           "the heading/surge certificate is written for the MEDUSA's (3.13)");
   in.thrusters = v.thrusters;
   in.period = period;
   in.substeps = o.substeps;

@@ -74,7 +74,7 @@ struct FollowerWindowProblem::Impl {
     }
   }
   template <typename S>
-  const MedusaParameters<S>& model() const {
+  const VehicleModel<S>& model() const {
     if constexpr (std::is_same_v<S, double>) {
       return model_d;
     } else {
@@ -152,9 +152,9 @@ struct FollowerWindowProblem::Impl {
   DiscreteObserver observer;
   Strategy3Options options;
   VehicleLoop<double> loop_d;
-  MedusaParameters<double> model_d;
+  VehicleModel<double> model_d;
   VehicleLoop<Ad> loop_a;
-  MedusaParameters<Ad> model_a;
+  VehicleModel<Ad> model_a;
   // At the window's start (from the nominal run before it).
   Z<double> leader_start;
   Vector6<double> follower_start;

@@ -40,7 +40,7 @@ struct Controllers {
         delta(v.outer.delta),
         n(v.outer.n) {}
   VehicleLoop<S> laws;
-  MedusaParameters<S> model;
+  VehicleModel<S> model;
   Matrix2<S> K;
   S delta;
   S n;

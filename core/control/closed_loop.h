@@ -11,7 +11,7 @@
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
 #include "core/math/scalar.h"
-#include "core/model/medusa_model.h"
+#include "core/model/vehicle_model.h"
 
 namespace shoal {
 
@@ -80,7 +80,7 @@ ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer,
                                        const Vector2<T>& d_hat_B, const Vector2<T>& d_tilde_B,
                                        const Vector2<T>& d_hat_dot_B) {
   const OuterLoopGains<T>& gains = outer.gains();
-  const MedusaParameters<T>& model = inner.model();
+  const VehicleModel<T>& model = inner.model();
   ClosedLoopRates<T> out;
   // (4.11) at psi = 0: in {B} the heading drops out (the feedforward is R^T d_hat).
   const Vector2<T> e(T(e_prime(0) + gains.delta), e_prime(1));
@@ -94,11 +94,8 @@ ClosedLoopRates<T> CalcClosedLoopRates(const OuterLoopController<T>& outer,
   out.command_rate = CalcCommandRate(gains, e_prime, out.e_prime_dot, nu(2), d_hat_B, d_hat_dot_B);
   out.nu_tilde_dot =
       Vector3<T>(T(nu_dot(0) - out.command_rate(0)), nu_dot(1), T(nu_dot(2) - out.command_rate(1)));
-  // M nu_tilde, M = diag(m_u, m_v, m_r).
-  const T m_u = model.m_u();
-  const T m_v = model.m_v();
-  const T m_r = model.m_r();
-  const Vector3<T> M_nu_tilde(T(m_u * nu_tilde(0)), T(m_v * nu_tilde(1)), T(m_r * nu_tilde(2)));
+  // M nu_tilde, M = diag(m_u, m_v, m_r) for the MEDUSA (the vehicle model's inertia).
+  const Vector3<T> M_nu_tilde = CalcInertiaTimes(model, nu_tilde);
   const T e_sq = e_prime.squaredNorm();
   const T nu_sq = nu_tilde.dot(M_nu_tilde);
   out.lyapunov = T(e_sq + nu_sq) * T(0.5);

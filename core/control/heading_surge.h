@@ -7,7 +7,7 @@
 #include <string>
 
 #include "core/math/scalar.h"
-#include "core/model/medusa_model.h"
+#include "core/model/vehicle_model.h"
 
 namespace shoal {
 
@@ -144,7 +144,7 @@ template <typename T>
 class HeadingPidController {
  public:
   /// @throws ParameterError if the model or the gains are invalid.
-  HeadingPidController(const MedusaParameters<T>& model, const HeadingPidGains<T>& gains);
+  HeadingPidController(const VehicleModel<T>& model, const HeadingPidGains<T>& gains);
 
   /// One step of period dt (s). Returns [tau_u, tau_r]. Allocation-free; updates `state`.
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& psi, const T& u_d, const T& psi_d,
@@ -158,20 +158,21 @@ class HeadingPidController {
     const T limit = gains_.integral_limit;
     state->integral_psi = math::Saturate<T>(state->integral_psi + e_psi * dt, -limit, limit);
     state->integral_u = math::Saturate<T>(state->integral_u + e_u * dt, -limit, limit);
-    const Vector3<T> d = CalcDrag(model_, nu);
+    // Rows surge and yaw of D(nu) [u_d, 0, r_ff] (the vehicle model's drag).
+    const Vector2<T> ff = CalcSurgeYawDamping(model_, nu, u_d, r_ff);
     // Evaluated temporaries keep AutoDiff derivative sizes coherent (see CalcDrag).
     const T p_u = gains_.kp_u * e_u;
     const T i_u = gains_.ki_u * state->integral_u;
-    const T ff_u = d(0) * u_d;
+    const T& ff_u = ff(0);
     const T p_psi = gains_.kp_psi * e_psi;
     const T i_psi = gains_.ki_psi * state->integral_psi;
     const T d_psi = gains_.kd_psi * T(r_ff - nu(2));
-    const T ff_r = d(2) * r_ff;
+    const T& ff_r = ff(1);
     return Vector2<T>(T(p_u + i_u) + ff_u, T(p_psi + i_psi) + T(d_psi + ff_r));
   }
 
  private:
-  MedusaParameters<T> model_;
+  VehicleModel<T> model_;
   HeadingPidGains<T> gains_;
 };
 
@@ -187,10 +188,10 @@ HeadingSurgeController<T>::HeadingSurgeController(const HeadingSurgeGains<T>& g)
 }
 
 template <typename T>
-HeadingPidController<T>::HeadingPidController(const MedusaParameters<T>& model,
+HeadingPidController<T>::HeadingPidController(const VehicleModel<T>& model,
                                               const HeadingPidGains<T>& g)
     : model_(model), gains_(g) {
-  ValidateMedusaParameters(model.template cast<double>());
+  ValidateModel(model.template cast<double>());
   ValidateHeadingPidGains({math::ToDouble(g.kp_psi), math::ToDouble(g.ki_psi),
                            math::ToDouble(g.kd_psi), math::ToDouble(g.kp_u), math::ToDouble(g.ki_u),
                            math::ToDouble(g.integral_limit)});

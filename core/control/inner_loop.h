@@ -6,7 +6,7 @@
 #include <string>
 
 #include "core/math/scalar.h"
-#include "core/model/medusa_model.h"
+#include "core/model/vehicle_model.h"
 
 namespace shoal {
 
@@ -31,48 +31,47 @@ template <typename T>
 class InnerLoopController {
  public:
   /// @throws ParameterError if the model or the gains are invalid (checked on their values).
-  InnerLoopController(const MedusaParameters<T>& model, const InnerLoopGains<T>& gains)
+  InnerLoopController(const VehicleModel<T>& model, const InnerLoopGains<T>& gains)
       : model_(model), gains_(gains) {
-    ValidateMedusaParameters(model.template cast<double>());
+    ValidateModel(model.template cast<double>());
     ValidateInnerLoopGains({math::ToDouble(gains.k_u), math::ToDouble(gains.k_r)});
   }
 
-  const MedusaParameters<T>& model() const { return model_; }
+  const VehicleModel<T>& model() const { return model_; }
   const InnerLoopGains<T>& gains() const { return gains_; }
 
   /// Implementable law (4.22): tau = -Kd (nu - nu_d) + D(nu) nu_d, nu_d = [u_d, 0, r_d].
-  /// Sway is unactuated, so only [tau_u, tau_r] is returned.
+  /// Sway is unactuated, so only [tau_u, tau_r] is returned. D(nu) is the vehicle model's
+  /// (core/model/vehicle_model.h; diag(d_u, d_v, d_r) of (3.13) for the MEDUSA).
   Vector2<T> CalcControl(const Vector3<T>& nu, const T& u_d, const T& r_d) const {
-    const Vector2<T> d =
-        CalcSurgeYawDrag(model_, nu(0), nu(2));  // D(nu) nu_d has no sway row: nu_d(1) = 0
+    // Rows surge and yaw of D(nu) nu_d, nu_d = [u_d, 0, r_d].
+    const Vector2<T> d_nu_d = CalcSurgeYawDamping(model_, nu, u_d, r_d);
     // Evaluated temporaries keep AutoDiff derivative sizes coherent (see CalcDrag).
     const T u_tilde = nu(0) - u_d;
     const T r_tilde = nu(2) - r_d;
-    const T tau_u = T(d(0) * u_d) - T(gains_.k_u * u_tilde);
-    const T tau_r = T(d(1) * r_d) - T(gains_.k_r * r_tilde);
+    const T tau_u = d_nu_d(0) - T(gains_.k_u * u_tilde);
+    const T tau_r = d_nu_d(1) - T(gains_.k_r * r_tilde);
     return Vector2<T>(tau_u, tau_r);
   }
 
   /// Full law (4.21): tau = -Kd nu_tilde + [C(nu) + D(nu)] nu_d + M nu_d_dot, with
-  /// nu_d = [u_d, 0, r_d] and nu_d_dot = [u_d_dot, 0, r_d_dot]. Rows 1 and 3 (surge, yaw).
+  /// nu_d = [u_d, 0, r_d] and nu_d_dot = [u_d_dot, 0, r_d_dot]. Rows 1 and 3 (surge, yaw). M, C
+  /// and D are the vehicle model's (for the MEDUSA, C = [[0, 0, -m_v v], [0, 0, m_u u],
+  /// [m_v v, -m_u u, 0]] and M = diag(m_u, m_v, m_r)).
   Vector2<T> CalcFullControl(const Vector3<T>& nu, const T& u_d, const T& r_d, const T& u_d_dot,
                              const T& r_d_dot) const {
-    const Vector3<T> d = CalcDrag(model_, nu);
-    const T& u = nu(0);
-    const T& v = nu(1);
-    // C(nu) nu_d with C = [[0, 0, -m_v v], [0, 0, m_u u], [m_v v, -m_u u, 0]], nu_d(1) = 0.
-    const T m_v_v = model_.m_v() * v;
-    const T c_u = T(-m_v_v) * r_d;
-    const T c_r = m_v_v * u_d;
-    const T ff_u = T(d(0) * u_d) + T(model_.m_u() * u_d_dot);
-    const T ff_r = T(d(2) * r_d) + T(model_.m_r() * r_d_dot);
-    const T tau_u = T(ff_u + c_u) - T(gains_.k_u * T(u - u_d));
-    const T tau_r = T(ff_r + c_r) - T(gains_.k_r * T(nu(2) - r_d));
+    const Vector2<T> d_nu_d = CalcSurgeYawDamping(model_, nu, u_d, r_d);
+    const Vector2<T> c_nu_d = CalcSurgeYawCoriolis(model_, nu, u_d, r_d);
+    const Vector3<T> m_nu_d_dot = CalcInertiaTimes(model_, Vector3<T>(u_d_dot, T(0.0), r_d_dot));
+    const T ff_u = d_nu_d(0) + m_nu_d_dot(0);
+    const T ff_r = d_nu_d(1) + m_nu_d_dot(2);
+    const T tau_u = T(ff_u + c_nu_d(0)) - T(gains_.k_u * T(nu(0) - u_d));
+    const T tau_r = T(ff_r + c_nu_d(1)) - T(gains_.k_r * T(nu(2) - r_d));
     return Vector2<T>(tau_u, tau_r);
   }
 
  private:
-  MedusaParameters<T> model_;
+  VehicleModel<T> model_;
   InnerLoopGains<T> gains_;
 };
 

@@ -22,7 +22,7 @@
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
 #include "core/math/scalar.h"
-#include "core/model/medusa_model.h"
+#include "core/model/vehicle_model.h"
 
 namespace shoal {
 
@@ -60,7 +60,7 @@ Vector2<T> CalcDisturbanceEstimate(DisturbanceSource source, const Vector2<T>& p
 template <typename T = double>
 struct VehicleLoopParameters {
   ControllerKind kind{ControllerKind::kOuterInner};
-  MedusaParameters<T> model;
+  VehicleModel<T> model;
   OuterLoopGains<T> outer;       ///< (4.11)/(4.8)
   InnerLoopGains<T> inner;       ///< (4.22)
   HeadingSurgeGains<T> heading;  ///< (6.2)-(6.5)

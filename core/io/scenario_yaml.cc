@@ -263,24 +263,18 @@ MissionSpec ReadMission(const YAML::Node& node, Locations* where) {
   return m;
 }
 
-MedusaParameters<double> ReadModel(const YAML::Node& node, const std::string& path,
-                                   Locations* where) {
-  MedusaParameters<double> p;
-  if (!node.IsDefined()) return p;
+VehicleModel<double> ReadModel(const YAML::Node& node, const std::string& path, Locations* where) {
+  if (!node.IsDefined()) return {};
   MapReader r(node, path, where);
-  p.m = r.Double("m", p.m);
-  p.Iz = r.Double("Iz", p.Iz);
-  p.X_udot = r.Double("X_udot", p.X_udot);
-  p.Y_vdot = r.Double("Y_vdot", p.Y_vdot);
-  p.N_rdot = r.Double("N_rdot", p.N_rdot);
-  p.X_u = r.Double("X_u", p.X_u);
-  p.Y_v = r.Double("Y_v", p.Y_v);
-  p.N_r = r.Double("N_r", p.N_r);
-  p.X_uu = r.Double("X_uu", p.X_uu);
-  p.Y_vv = r.Double("Y_vv", p.Y_vv);
-  p.N_rr = r.Double("N_rr", p.N_rr);
+  // `type` picks a registered model (core/model/vehicle_model.h); its defaults fill what is not
+  // given, and its own keys are the only others allowed.
+  VehicleModel<double> model = MakeVehicleModel(
+      r.String("type", std::string(MedusaParameters<double>::kName)), path + ".type");
+  model.Visit([&r](auto& p) {
+    p.ForEachField(p, [&r](const char* name, double& value) { value = r.Double(name, value); });
+  });
   r.Finish();
-  return p;
+  return model;
 }
 
 void ReadController(const YAML::Node& node, const std::string& path, VehicleConfig* v,
@@ -874,7 +868,6 @@ std::string EmitScenarioYaml(const Scenario& s) {
   }
   o << "vehicles:\n";
   for (const VehicleConfig& v : s.vehicles) {
-    const MedusaParameters<double>& m = v.model;
     o << "  - name: " << Quote(v.name) << "\n"
       << "    role: " << ToString(v.role)
       << "   # leader (tracks the mission), relative-position (Sec. 5.1), ranges (Sec. 5.2)\n"
@@ -916,11 +909,22 @@ std::string EmitScenarioYaml(const Scenario& s) {
       << ", psi_deg: " << Deg(v.initial(2)) << ", u: " << Num(v.initial(3))
       << ", v: " << Num(v.initial(4)) << ", r: " << Num(v.initial(5))
       << "}   # position (m), heading (deg), u v (m/s), r (rad/s)\n"
-      << "    model:               # (3.12)-(3.13); defaults are Table 3.2 (MEDUSA)\n"
-      << "      {m: " << Num(m.m) << ", Iz: " << Num(m.Iz) << ", X_udot: " << Num(m.X_udot)
-      << ", Y_vdot: " << Num(m.Y_vdot) << ", N_rdot: " << Num(m.N_rdot) << ", X_u: " << Num(m.X_u)
-      << ", Y_v: " << Num(m.Y_v) << ", N_r: " << Num(m.N_r) << ", X_uu: " << Num(m.X_uu)
-      << ", Y_vv: " << Num(m.Y_vv) << ", N_rr: " << Num(m.N_rr) << "}\n"
+      << "    model:               # " << v.model.description() << "\n"
+      << "      {";
+    // The MEDUSA, the default, is written without its type (the bytes of every scenario before
+    // the model interface, so the SHA-256 that certificates bind is unchanged).
+    const char* separator = "";
+    if (v.model.medusa() == nullptr) {
+      o << "type: " << v.model.name();
+      separator = ", ";
+    }
+    v.model.Visit([&](const auto& p) {
+      p.ForEachField(p, [&](const char* name, const double& value) {
+        o << separator << name << ": " << Num(value);
+        separator = ", ";
+      });
+    });
+    o << "}\n"
       << "    thrusters: {enabled: " << (v.thrusters.enabled ? "true" : "false")
       << ", arm: " << Num(v.thrusters.arm) << ", max_forward: " << Num(v.thrusters.max_forward)
       << ", max_reverse: " << Num(v.thrusters.max_reverse)

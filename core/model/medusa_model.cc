@@ -1,5 +1,7 @@
 #include "core/model/medusa_model.h"
 
+#include <cmath>
+
 #include "core/common/validate.h"
 
 namespace shoal {
@@ -27,6 +29,17 @@ void ValidateMedusaParameters(const MedusaParameters<double>& p) {
                           "must be <= 0 (drag must dissipate energy)");
     }
   }
+}
+
+double CalcSteadySurge(const MedusaParameters<double>& p, double tau_u) {
+  // (a + b |u|) u = tau, a = -X_u >= 0, b = -X_|u|u >= 0: u = sign(tau) 2|tau| / (a + sqrt(a^2 + 4
+  // b |tau|)), the stable form of the quadratic root (no cancellation for small tau).
+  const double a = -p.X_u;
+  const double b = -p.X_uu;
+  const double t = std::abs(tau_u);
+  const double denominator = a + std::sqrt(a * a + 4.0 * b * t);
+  if (!(denominator > 0.0) || !std::isfinite(tau_u)) return 0.0;
+  return std::copysign(2.0 * t / denominator, tau_u);
 }
 
 }  // namespace shoal

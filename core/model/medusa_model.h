@@ -3,7 +3,10 @@
 /// MEDUSA 3-DOF model: kinematics with a constant current (3.11) and the surge, sway and yaw
 /// dynamics (3.12)-(3.13). Templated on the scalar.
 
+#include <string_view>
+
 #include "core/math/scalar.h"
+#include "core/model/kinematics.h"
 
 namespace shoal {
 
@@ -28,6 +31,27 @@ struct MedusaParameters {
   T m_v() const { return m - Y_vdot; }
   T m_r() const { return Iz - N_rdot; }
   T m_uv() const { return m_u() - m_v(); }
+
+  /// The name a scenario file gives this model (`model: {type: medusa}`, the default).
+  static constexpr std::string_view kName = "medusa";
+  /// What the model is, for a scenario file's comment.
+  static constexpr std::string_view kDescription = "(3.12)-(3.13); defaults are Table 3.2 (MEDUSA)";
+
+  /// Calls f(name, field) for every coefficient, in the order of a scenario file.
+  template <typename Self, typename F>
+  static void ForEachField(Self& p, F&& f) {
+    f("m", p.m);
+    f("Iz", p.Iz);
+    f("X_udot", p.X_udot);
+    f("Y_vdot", p.Y_vdot);
+    f("N_rdot", p.N_rdot);
+    f("X_u", p.X_u);
+    f("Y_v", p.Y_v);
+    f("N_r", p.N_r);
+    f("X_uu", p.X_uu);
+    f("Y_vv", p.Y_vv);
+    f("N_rr", p.N_rr);
+  }
 
   template <typename U>
   MedusaParameters<U> cast() const {
@@ -68,6 +92,39 @@ Vector3<T> CalcDrag(const MedusaParameters<T>& p, const Vector3<T>& nu) {
   return Vector3<T>(surge_yaw(0), CalcDragCoefficient(p.Y_v, p.Y_vv, nu(1)), surge_yaw(1));
 }
 
+/// The vehicle-model interface (core/model/vehicle_model.h) for the MEDUSA: rows surge and yaw of
+/// D(nu) w for w = [w_u, 0, w_r], the drag feedforward of (4.22) and (6.4)-(6.5):
+/// [d_u(u) w_u, d_r(r) w_r].
+template <typename T>
+Vector2<T> CalcSurgeYawDamping(const MedusaParameters<T>& p, const Vector3<T>& nu, const T& w_u,
+                               const T& w_r) {
+  const Vector2<T> d = CalcSurgeYawDrag(p, nu(0), nu(2));
+  return Vector2<T>(T(d(0) * w_u), T(d(1) * w_r));
+}
+
+/// Rows surge and yaw of C(nu) w for w = [w_u, 0, w_r] (4.21), with
+/// C(nu) = [[0, 0, -m_v v], [0, 0, m_u u], [m_v v, -m_u u, 0]]: [-m_v v w_r, m_v v w_u].
+template <typename T>
+Vector2<T> CalcSurgeYawCoriolis(const MedusaParameters<T>& p, const Vector3<T>& nu, const T& w_u,
+                                const T& w_r) {
+  const T m_v_v = p.m_v() * nu(1);
+  return Vector2<T>(T(T(-m_v_v) * w_r), T(m_v_v * w_u));
+}
+
+/// M w with M = diag(m_u, m_v, m_r) (3.13), the inertia of (4.21) and of V in (4.29).
+template <typename T>
+Vector3<T> CalcInertiaTimes(const MedusaParameters<T>& p, const Vector3<T>& w) {
+  return Vector3<T>(T(p.m_u() * w(0)), T(p.m_v() * w(1)), T(p.m_r() * w(2)));
+}
+
+/// The steady surge speed under a constant surge force with v = r = 0: d_u(u) u = tau_u, i.e.
+/// (a + b |u|) u = tau_u with a = -X_u, b = -X_|u|u (the RPM-based surge estimate of Sec. 6.1).
+/// 0 when tau_u is not finite or the drag is zero.
+double CalcSteadySurge(const MedusaParameters<double>& p, double tau_u);
+
+/// Validation under the model interface's name (the same checks and messages).
+inline void ValidateModel(const MedusaParameters<double>& p) { ValidateMedusaParameters(p); }
+
 /// Body-frame accelerations nu_dot from (3.12)-(3.13), nu = [u, v, r], tau = [tau_u, tau_r]
 /// (sway is not actuated):
 ///   m_u u_dot = m_v v r - d_u u + tau_u
@@ -90,33 +147,6 @@ Vector3<T> CalcNuDot(const MedusaParameters<T>& p, const Vector3<T>& nu, const V
   const T sway = T(-m_u * ur) - T(d(1) * v);
   const T yaw = T(m_uv * uv) - T(d(2) * r) + tau(1);
   return Vector3<T>(surge / m_u, sway / m_v, yaw / m_r);
-}
-
-/// Vehicle state x = [x, y, psi, u, v, r]: position in {I} (NED, m), heading (rad, clockwise
-/// from North), and body velocities relative to the water.
-template <typename T>
-using VehicleState = Vector6<T>;
-
-/// Full state derivative: kinematics (3.11) p_dot = R(psi) [u, v] + Vc, psi_dot = r, and the
-/// dynamics (3.12)-(3.13), with R = R(psi) given (for a caller that has it already).
-/// @param current_I constant current Vc in {I} (m/s).
-template <typename T>
-VehicleState<T> CalcStateDerivative(const MedusaParameters<T>& p, const VehicleState<T>& x,
-                                    const Vector2<T>& tau, const Vector2<T>& current_I,
-                                    const Matrix2<T>& R) {
-  const Vector3<T> nu = x.template tail<3>();
-  VehicleState<T> x_dot;
-  x_dot.template head<2>() = R * Vector2<T>(x(3), x(4)) + current_I;
-  x_dot(2) = x(5);
-  x_dot.template tail<3>() = CalcNuDot(p, nu, tau);
-  return x_dot;
-}
-
-/// The full state derivative with R(psi) computed here (the same result, bit for bit).
-template <typename T>
-VehicleState<T> CalcStateDerivative(const MedusaParameters<T>& p, const VehicleState<T>& x,
-                                    const Vector2<T>& tau, const Vector2<T>& current_I) {
-  return CalcStateDerivative(p, x, tau, current_I, Rotation(x(2)));
 }
 
 }  // namespace shoal

@@ -68,18 +68,11 @@ double MeasureYawRate(double r, const SensorConfig& c, Random* rng) {
   return r + rng->Normal(c.gyro_sigma);
 }
 
-double SurgeFromThrust(const MedusaParameters<double>& model, double tau_u) {
-  // (a + b |u|) u = tau, a = -X_u >= 0, b = -X_|u|u >= 0: u = sign(tau) 2|tau| / (a + sqrt(a^2 + 4
-  // b |tau|)), the stable form of the quadratic root (no cancellation for small tau).
-  const double a = -model.X_u;
-  const double b = -model.X_uu;
-  const double t = std::abs(tau_u);
-  const double denominator = a + std::sqrt(a * a + 4.0 * b * t);
-  if (!(denominator > 0.0) || !std::isfinite(tau_u)) return 0.0;
-  return std::copysign(2.0 * t / denominator, tau_u);
+double SurgeFromThrust(const VehicleModel<double>& model, double tau_u) {
+  return CalcSteadySurge(model, tau_u);
 }
 
-double MeasureSurge(double u_true, double tau_u, const MedusaParameters<double>& model,
+double MeasureSurge(double u_true, double tau_u, const VehicleModel<double>& model,
                     const SensorConfig& c, Random* rng) {
   const double base =
       c.surge == SurgeSource::kRpm ? c.rpm_scale * SurgeFromThrust(model, tau_u) : u_true;

@@ -10,7 +10,7 @@
 
 #include "core/comms/random.h"
 #include "core/math/scalar.h"
-#include "core/model/medusa_model.h"
+#include "core/model/vehicle_model.h"
 
 namespace shoal {
 
@@ -63,15 +63,16 @@ double MeasureCompass(double psi, double t, const SensorConfig& config, Random* 
 /// The yaw-rate gyro.
 double MeasureYawRate(double r, const SensorConfig& config, Random* rng);
 
-/// The surge speed the thrust tau_u sustains once the acceleration has died out:
-/// (-X_u - X_|u|u |u|) u = tau_u (3.12) with the sway-yaw coupling ignored. This is how the
+/// The surge speed the thrust tau_u sustains once the acceleration has died out, the model's
+/// CalcSteadySurge: for the MEDUSA (-X_u - X_|u|u |u|) u = tau_u (3.12) with the sway-yaw
+/// coupling ignored. This is how the
 /// MEDUSAs compute u from the thruster RPM (Remark 6); it leads the true u while the vehicle
 /// accelerates, which gives the saw-tooth error of Fig. 7.8b.
-double SurgeFromThrust(const MedusaParameters<double>& model, double tau_u);
+double SurgeFromThrust(const VehicleModel<double>& model, double tau_u);
 
 /// The surge speed the vehicle's filters and loops use: SurgeFromThrust(tau_u) or the true u,
 /// plus noise.
-double MeasureSurge(double u_true, double tau_u, const MedusaParameters<double>& model,
+double MeasureSurge(double u_true, double tau_u, const VehicleModel<double>& model,
                     const SensorConfig& config, Random* rng);
 
 /// A USBL (or relayed) fix of a relative position.

@@ -338,7 +338,7 @@ void ValidateScenario(const Scenario& s) {
       ThrowParameterError(prefix + ".name", "\"" + v.name + "\"", "vehicle names must be unique");
     }
     try {
-      ValidateMedusaParameters(v.model);
+      ValidateModel(v.model);
     } catch (const ParameterError& e) {
       throw ParameterError(prefix + "." + e.what());
     }

@@ -148,7 +148,8 @@ struct VehicleConfig {
   FollowerConfig follower;
   /// Whether the current acts on this vehicle (S2's leader is "unaffected by the current").
   bool in_current{true};
-  MedusaParameters<double> model;
+  VehicleModel<double>
+      model;  ///< the vehicle model (core/model/vehicle_model.h), MEDUSA by default
   /// The two thrusters between the laws' tau and the plant (Sec. 3.5): each saturates at its
   /// limit. Off by default (the unsaturated model of the thesis's analysis and simulations); on
   /// for the sea trials' MEDUSAs (S4-S6).

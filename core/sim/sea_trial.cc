@@ -532,7 +532,7 @@ SimulationResult SeaTrial::Run(const SimulationProgress& progress) {
       const Vector2<double> tau =
           ThrusterTau(v.config->thrusters, v.tau);  // the thrusters' forces (Sec. 3.5)
       const Vector2<double> current = v.current;
-      const MedusaParameters<double>& model = v.config->model;
+      const VehicleModel<double>& model = v.config->model;
       v.state = Rk4Step(
           [&](double, const State& x) { return CalcStateDerivative(model, x, tau, current); }, t,
           v.state, dt);

@@ -203,19 +203,20 @@ std::string Compare(const Scenario& a, const Scenario& b) {
       d.Number(p + ".initial(" + std::to_string(k) + ")", va.initial(k), vb.initial(k),
                k == 2 ? kAngleTolerance : 0.0);
     }
-    const MedusaParameters<double>& ma = va.model;
-    const MedusaParameters<double>& mb = vb.model;
-    d.Number(p + ".model.m", ma.m, mb.m);
-    d.Number(p + ".model.Iz", ma.Iz, mb.Iz);
-    d.Number(p + ".model.X_udot", ma.X_udot, mb.X_udot);
-    d.Number(p + ".model.Y_vdot", ma.Y_vdot, mb.Y_vdot);
-    d.Number(p + ".model.N_rdot", ma.N_rdot, mb.N_rdot);
-    d.Number(p + ".model.X_u", ma.X_u, mb.X_u);
-    d.Number(p + ".model.Y_v", ma.Y_v, mb.Y_v);
-    d.Number(p + ".model.N_r", ma.N_r, mb.N_r);
-    d.Number(p + ".model.X_uu", ma.X_uu, mb.X_uu);
-    d.Number(p + ".model.Y_vv", ma.Y_vv, mb.Y_vv);
-    d.Number(p + ".model.N_rr", ma.N_rr, mb.N_rr);
+    d.Text(p + ".model.type", std::string(va.model.name()), std::string(vb.model.name()));
+    std::vector<std::pair<std::string, double>> fa, fb;
+    auto fields = [](const VehicleModel<double>& m,
+                     std::vector<std::pair<std::string, double>>* out) {
+      m.Visit([out](const auto& q) {
+        q.ForEachField(q, [out](const char* name, const double& x) { out->emplace_back(name, x); });
+      });
+    };
+    fields(va.model, &fa);
+    fields(vb.model, &fb);
+    if (fa.size() == fb.size()) {
+      for (std::size_t k = 0; k < fa.size(); ++k)
+        d.Number(p + ".model." + fa[k].first, fa[k].second, fb[k].second);
+    }
     d.Text(p + ".controller.type", std::string(ToString(va.controller)),
            std::string(ToString(vb.controller)));
     d.Text(p + ".controller.disturbance", std::string(ToString(va.disturbance)),
@@ -268,8 +269,8 @@ Scenario MakeHeadingSurgeVariant() {
   v.heading.max_heading_rate = 0.35;
   v.pid = {7.5, 0.25, 5.5, 18.0, 1.5, 2.5};
   v.initial << 1.25, -3.5, -2.0, 0.1, -0.05, 0.01;
-  v.model.m = 19.5;
-  v.model.N_rr = -5.0;
+  v.model.medusa()->m = 19.5;
+  v.model.medusa()->N_rr = -5.0;
   return s;
 }
 
@@ -465,9 +466,9 @@ TEST_CASE("ScenarioYaml: the good files of the corpus parse, taking defaults for
   REQUIRE(f.outer.K == Matrix2<double>::Identity() * 0.7);
   REQUIRE(f.outer.delta == -0.05);
   REQUIRE(f.inner.k_r == 8.0);
-  REQUIRE(f.model.m == 20.0);
-  REQUIRE(f.model.X_u == -0.3);
-  REQUIRE(f.model.Iz == MedusaParameters<double>().Iz);
+  REQUIRE(f.model.medusa()->m == 20.0);
+  REQUIRE(f.model.medusa()->X_u == -0.3);
+  REQUIRE(f.model.medusa()->Iz == MedusaParameters<double>().Iz);
   REQUIRE(f.initial(2) == Approx(math::kPi / 4.0).margin(1e-15));
 }
 
@@ -582,7 +583,8 @@ TEST_CASE("ScenarioYaml: the emitted S1 parses back to S1 field by field",
   REQUIRE(Compare(back, s1).empty());
   // The comparison can fail: one changed field is found.
   Scenario changed = s1;
-  changed.vehicles[0].model.N_rdot = std::nextafter(changed.vehicles[0].model.N_rdot, 0.0);
+  changed.vehicles[0].model.medusa()->N_rdot =
+      std::nextafter(changed.vehicles[0].model.medusa()->N_rdot, 0.0);
   REQUIRE_THAT(Compare(back, changed), Catch::StartsWith("vehicles[0].model.N_rdot: "));
   // Emitting again gives the same text.
   REQUIRE(EmitScenarioYaml(back) == EmitScenarioYaml(s1));
@@ -649,14 +651,27 @@ Scenario RandomScenario() {
     v.name = "v" + std::to_string(i);
     v.initial << InRange(-100.0, 100.0), InRange(-100.0, 100.0), InRange(-math::kPi, math::kPi),
         InRange(-1.0, 1.0), InRange(-1.0, 1.0), InRange(-1.0, 1.0);
-    MedusaParameters<double>& m = v.model;
-    m.m = InRange(1.0, 100.0);
-    m.Iz = InRange(0.1, 10.0);
-    m.X_udot = InRange(-50.0, 0.0);
-    m.Y_vdot = InRange(-50.0, 0.0);
-    m.N_rdot = InRange(-20.0, 0.0);
-    for (double* drag : {&m.X_u, &m.Y_v, &m.N_r, &m.X_uu, &m.Y_vv, &m.N_rr})
-      *drag = InRange(-60.0, 0.0);
+    if (*rc::gen::arbitrary<bool>()) {
+      MedusaParameters<double> m;
+      m.m = InRange(1.0, 100.0);
+      m.Iz = InRange(0.1, 10.0);
+      m.X_udot = InRange(-50.0, 0.0);
+      m.Y_vdot = InRange(-50.0, 0.0);
+      m.N_rdot = InRange(-20.0, 0.0);
+      for (double* drag : {&m.X_u, &m.Y_v, &m.N_r, &m.X_uu, &m.Y_vv, &m.N_rr})
+        *drag = InRange(-60.0, 0.0);
+      v.model = m;
+    } else {
+      // The second model (core/model/cybership2_model.h): M stays positive definite for these
+      // masses and inertias at the default x_g.
+      CyberShip2Parameters<double> c;
+      c.m = InRange(10.0, 100.0);
+      c.Iz = InRange(0.5, 10.0);
+      c.Y_r = InRange(-10.0, 10.0);
+      for (double* drag : {&c.X_u, &c.X_uu, &c.X_uuu, &c.Y_vv, &c.N_rr})
+        *drag = InRange(-60.0, 0.0);
+      v.model = c;
+    }
     v.controller = *rc::gen::element(ControllerKind::kOuterInner, ControllerKind::kFullInformation,
                                      ControllerKind::kHeadingSurge);
     v.disturbance = *rc::gen::element(DisturbanceSource::kExact, DisturbanceSource::kTargetVelocity,

@@ -210,7 +210,7 @@ TEST_CASE("Formation: heterogeneous vehicles keep their own model parameters", "
   Scenario s = MakeBuiltinScenario("S2");
   s.duration = 60.0;
   const SimulationResult same = Simulate(s);
-  s.vehicles[2].model.m = 25.0;  // a heavier follower2
+  s.vehicles[2].model.medusa()->m = 25.0;  // a heavier follower2
   const SimulationResult heavier = Simulate(s);
   REQUIRE(same.Column("follower1/x") == heavier.Column("follower1/x"));
   REQUIRE(same.Column("follower2/x") != heavier.Column("follower2/x"));

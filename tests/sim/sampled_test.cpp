@@ -217,7 +217,7 @@ TEST_CASE("Sampled: the linearised period map loses stability at h = 2 |delta| /
       REQUIRE(above.spectral_radius > 1.0);
       // The heading mode: yaw-rate lag a = (k_r - N_r) / (Iz - N_rdot) of (4.22) closed through the
       // heading gain |d| / |delta| of R(psi)^T d_hat in (4.11): omega = sqrt(a |d| / |delta|).
-      const MedusaParameters<double>& m = s.vehicles[0].model;
+      const MedusaParameters<double>& m = *s.vehicles[0].model.medusa();
       const double a = (s.vehicles[0].inner.k_r - m.N_r) / (m.Iz - m.N_rdot);
       const double omega = std::sqrt(a * s.mission.speed / std::abs(delta));
       REQUIRE(std::abs(std::abs(above.dominant_rate.imag()) / omega - 1.0) < 0.1);
