@@ -121,7 +121,9 @@ proofs::Certificate CertifyProp46Loop(const Scenario& scenario, const VehicleCon
   in.delta = v.outer.delta;
   in.k_u = v.inner.k_u;
   in.k_r = v.inner.k_r;
-  in.model = RequireMedusa(v.model, "model.type",
+  std::size_t index = 0;
+  while (index + 1 < scenario.vehicles.size() && scenario.vehicles[index].name != v.name) ++index;
+  in.model = RequireMedusa(v.model, "vehicles[" + std::to_string(index) + "].model.type",
                            "Prop. 4.6's certificate is written for the MEDUSA's (3.13)");
   if (o.max_boxes > 0) in.max_boxes = o.max_boxes;
   Provenances provenance;

@@ -57,10 +57,12 @@ double CalcSteadySurge(const CyberShip2Parameters<double>& p, double tau_u) {
   for (int i = 0; i < 200; ++i) {
     const double g = ((a + b * s + c * s * s) * s) - t;
     const double slope = a + 2.0 * b * s + 3.0 * c * s * s;
-    if (!(g > 0.0) || !(slope > 0.0)) break;
+    if (!(g > 0.0) || !std::isfinite(g) || !(slope > 0.0)) break;
     const double next = s - g / slope;
-    if (!(next < s)) break;  // converged to the last bit
-    s = std::fmax(next, 0.0);
+    // From above, Newton's steps stay above the positive root (convexity): a step that is not
+    // smaller, or not positive (an overflow of g), ends the iteration at the last good point.
+    if (!(next < s) || !(next > 0.0)) break;
+    s = next;
   }
   return std::copysign(s, tau_u);
 }

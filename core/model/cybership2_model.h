@@ -187,7 +187,8 @@ Vector3<T> CalcInertiaTimes(const CyberShip2Parameters<T>& p, const Vector3<T>& 
 /// The steady surge speed under a constant surge force with v = r = 0 (C(nu) nu has no surge
 /// term there): d11(u) u = tau_u, a strictly increasing cubic in u when X_u < 0. Newton's method
 /// from above (the cubic is convex on u >= 0, so the iterates decrease monotonically to the root);
-/// 0 when tau_u is not finite. Allocation-free and deterministic.
+/// 0 when tau_u is not finite or the surge drag is zero (X_u = X_|u|u = X_uuu = 0: no steady
+/// surge exists). Allocation-free and deterministic.
 double CalcSteadySurge(const CyberShip2Parameters<double>& p, double tau_u);
 
 }  // namespace shoal

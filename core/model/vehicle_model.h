@@ -63,8 +63,11 @@ using VehicleModelVariant = std::variant<MedusaParameters<T>, CyberShip2Paramete
 /// One vehicle's model: any registered model type, chosen at run time. Copyable, and its
 /// functions dispatch to the model's own (no allocation, no exception). Default: the MEDUSA of
 /// Table 3.2.
+// The implicit moves are noexcept(false) for the AutoDiff scalars only because Eigen's
+// AutoDiffScalar does not declare its moves noexcept; they move a derivative vector and do not
+// throw.
 template <typename T = double>
-class VehicleModel {
+class VehicleModel {  // NOLINT(bugprone-exception-escape)
  public:
   using Variant = VehicleModelVariant<T>;
 

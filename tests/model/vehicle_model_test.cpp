@@ -89,13 +89,20 @@ TEST_CASE("VehicleModel: the MEDUSA through the interface is the MEDUSA, bit for
 
 TEST_CASE("CyberShip2: nu_dot solves M nu_dot + C(nu) nu + D(nu) nu = [tau_u, 0, tau_r]",
           "[core][model]") {
-  const Cs2 p;
-  REQUIRE_NOTHROW(ValidateModel(p));
-  REQUIRE(p.m11() == Approx(25.8));
-  REQUIRE(p.m22() == Approx(33.8));
-  REQUIRE(p.m23() == Approx(23.8 * 0.046));
-  REQUIRE(p.m33() == Approx(2.76));
+  const Cs2 identified;
+  REQUIRE_NOTHROW(ValidateModel(identified));
+  REQUIRE(identified.m11() == Approx(25.8));
+  REQUIRE(identified.m22() == Approx(33.8));
+  REQUIRE(identified.m23() == Approx(23.8 * 0.046));
+  REQUIRE(identified.m33() == Approx(2.76));
   rc::prop("the residual of the matrix form is at rounding level", [&] {
+    // The identified coefficients, and a coupled variant (x_g and a symmetric added mass
+    // Y_rdot = N_vdot, both 0 in the paper's set, so that the terms they enter are exercised).
+    Cs2 p = identified;
+    if (*rc::gen::arbitrary<bool>()) {
+      p.x_g = *rc::gen::inRange(0, 200) * 0.001;
+      p.Y_rdot = p.N_vdot = *rc::gen::inRange(-200, 0) * 0.01;
+    }
     const Vector3<double> nu = RandomNu();
     const Vector2<double> tau(*rc::gen::inRange(-200, 200) * 0.1, *rc::gen::inRange(-30, 30) * 0.1);
     const Vector3<double> nu_dot = CalcNuDot(p, nu, tau);
@@ -112,8 +119,16 @@ TEST_CASE("CyberShip2: nu_dot solves M nu_dot + C(nu) nu + D(nu) nu = [tau_u, 0,
     RC_ASSERT((CalcSurgeYawCoriolis(p, nu, w(0), w(2)) - Vector2<double>(cw(0), cw(2))).norm() <=
               1e-12);
     RC_ASSERT((CalcInertiaTimes(p, nu) - mw).norm() <= 1e-12);
-    // C(nu) is skew: the Coriolis terms do no work.
-    RC_ASSERT(std::abs(nu.dot(k.C * nu)) <= 1e-12);
+    // C(nu) is skew, so without damping or force the model's own nu_dot keeps the kinetic
+    // energy: nu^T M nu_dot = -nu^T C(nu) nu = 0.
+    Cs2 frictionless = p;
+    for (double* d : {&frictionless.X_u, &frictionless.X_uu, &frictionless.X_uuu, &frictionless.Y_v,
+                      &frictionless.Y_vv, &frictionless.Y_rv, &frictionless.Y_r, &frictionless.Y_vr,
+                      &frictionless.Y_rr, &frictionless.N_v, &frictionless.N_vv, &frictionless.N_rv,
+                      &frictionless.N_r, &frictionless.N_vr, &frictionless.N_rr})
+      *d = 0.0;
+    const Vector3<double> free_nu_dot = CalcNuDot(frictionless, nu, Vector2<double>(0.0, 0.0));
+    RC_ASSERT(std::abs(nu.dot(k.M * free_nu_dot)) <= 1e-12);
   });
 }
 
@@ -165,10 +180,14 @@ TEST_CASE("CyberShip2: bad coefficients are refused with the field named", "[cor
 TEST_CASE("CyberShip2: the full law (4.21) gives the error dynamics of its rows", "[core][model]") {
   // With tau of (4.21), M (nu_dot - nu_d_dot) = -Kd nu~ - (C(nu) + D(nu)) nu~ in the actuated rows
   // (surge, yaw), nu~ = nu - nu_d, nu_d = [u_d, 0, r_d]: the law cancels what it knows.
-  const Cs2 p;
   const InnerLoopGains<double> gains{8.0, 3.0};
-  const InnerLoopController<double> inner(p, gains);
   rc::prop("the actuated rows", [&] {
+    Cs2 p;
+    if (*rc::gen::arbitrary<bool>()) {
+      p.x_g = *rc::gen::inRange(0, 200) * 0.001;
+      p.Y_rdot = p.N_vdot = *rc::gen::inRange(-200, 0) * 0.01;
+    }
+    const InnerLoopController<double> inner(p, gains);
     const Vector3<double> nu = RandomNu();
     const double u_d = *rc::gen::inRange(0, 100) * 0.01;
     const double r_d = *rc::gen::inRange(-50, 50) * 0.01;
@@ -257,12 +276,23 @@ TEST_CASE("CyberShip2: a scenario file takes it by type, writes it back and refu
       Catch::Contains("vehicles[0].model.type = otter: must be one of: medusa, cybership2"));
   REQUIRE_THROWS_WITH(io::ParseScenarioYaml(S1WithModel("{type: cybership2, X_uuu: 2}"), "test"),
                       Catch::Contains("vehicles[0].model.X_uuu = 2: must be <= 0"));
+  // Only the type changed on a written MEDUSA: its eleven numbers would silently become CyberShip
+  // II's (CyberShip II has all eleven keys). Refused, with the whole-map form as the advice.
+  const std::string hybrid =
+      "vehicles[0].model.type = cybership2: the map holds the MEDUSA's coefficients and none of "
+      "cybership2's own";
+  REQUIRE_THROWS_WITH(
+      io::LoadScenario("S1", {"vehicles[0].model.type=cybership2"}),
+      Catch::Contains(hybrid) && Catch::Contains("--set 'vehicles[0].model={type: cybership2}'"));
+  // One of its own keys says the map was written for it.
+  REQUIRE(io::LoadScenario("S1", {"vehicles[0].model.type=cybership2", "vehicles[0].model.x_g=0"})
+              .vehicles[0]
+              .model.get_if<Cs2>()
+              ->x_g == 0.0);
 }
 
-TEST_CASE(
-    "CyberShip2: S1's lawnmower with the thesis's laws: the straights converge, the arcs "
-    "keep a sway-driven offset",
-    "[core][model][sim]") {
+TEST_CASE("CyberShip2: S1's lawnmower with the thesis's laws: the turns leave a sway-driven offset",
+          "[core][model][sim]") {
   // The laws (4.11) + (4.22) at S1's gains on the other hull; the inner law takes its drag
   // feedforward D(nu) nu_d from the model.
   const SimulationResult r = Simulate(CyberShip2OnS1());
@@ -271,20 +301,42 @@ TEST_CASE(
   REQUIRE(v.segments.size() == 5);
   // It closes the 10 m start on the first straight.
   REQUIRE(v.segments[0].final_e < 0.05);
-  // On the 10 m arcs it holds an offset of about 1.5 m (the MEDUSA: 0.18 m). CyberShip II's
-  // sway damping is weak at small v (Y_v = -0.89 against the MEDUSA's -50), so the turn's
-  // m u r drives |v| to about 0.18 m/s, and (4.11) sees v as an input (4.12): its ultimate bound
-  // grows with it. Each straight takes the offset back down.
+  // On the 10 m arcs it holds an offset of about 1.5 m (the MEDUSA: 0.18 m). CyberShip II's sway
+  // damping is weak (Y_|v|v |v| about 6 kg/s at 0.16 m/s, against the MEDUSA's Y_v = -50), so the
+  // turn (m11 u r, and d23 r with Y_r = -7.25) drives |v| to about 0.18 m/s, and (4.11) sees v as
+  // an input (4.12): its ultimate bound grows with it. Each straight takes the offset down in a
+  // slowly decaying oscillation.
   const SimulationResult medusa = Simulate(MakeBuiltinScenario("S1"));
   for (const std::size_t k : {1u, 3u}) {
     REQUIRE(v.segments[k].max_e > 1.2);
     REQUIRE(v.segments[k].max_e < 2.0);
     REQUIRE(medusa.vehicles.at(0).segments[k].max_e < 0.3);
   }
-  for (const std::size_t k : {2u, 4u}) REQUIRE(v.segments[k].final_e < 0.3);
+  // The envelope over each straight's last 20 s (0.19 m), not the value at one instant.
+  const std::vector<double>& e = r.Series(0, Signal::kE);
+  for (const std::size_t k : {2u, 4u}) {
+    double tail = 0.0;
+    for (std::size_t i = 0; i < r.time.size(); ++i) {
+      if (r.time[i] >= v.segments[k].t_end - 20.0 && r.time[i] <= v.segments[k].t_end)
+        tail = std::max(tail, e[i]);
+    }
+    REQUIRE(tail > 0.1);
+    REQUIRE(tail < 0.3);
+  }
   double max_v = 0.0;
   for (const double x : r.Series(0, Signal::kV)) max_v = std::max(max_v, std::abs(x));
   REQUIRE(max_v > 0.15);
+}
+
+TEST_CASE("CyberShip2: docs/scenarios/S1-cybership2.yaml is S1 on CyberShip II, run for run",
+          "[core][model][sim]") {
+  const Scenario file =
+      io::LoadScenarioFile(std::string(SHOAL_SOURCE_DIR) + "/docs/scenarios/S1-cybership2.yaml");
+  REQUIRE(file.vehicles.size() == 1);
+  REQUIRE(file.vehicles[0].model.name() == "cybership2");
+  const SimulationResult a = Simulate(file);
+  const SimulationResult b = Simulate(CyberShip2OnS1());
+  REQUIRE(a.columns == b.columns);
 }
 
 TEST_CASE("CyberShip2: the certificates written for the MEDUSA refuse it, naming the field",

@@ -8,16 +8,18 @@
 #include "core/control/inner_loop.h"
 #include "core/control/outer_loop.h"
 #include "core/guidance/mission.h"
-#include "core/model/medusa_model.h"
+#include "core/model/vehicle_model.h"
 #include "core/sim/rk4.h"
 #include "tests/common/allocation_counter.h"
 
 namespace shoal {
 namespace {
 
-// The thesis's loops with their default gains, built once per test (outside any count).
+// The thesis's loops with their default gains on a vehicle model (the MEDUSA by default, or the
+// second model of core/model/vehicle_model.h), built once per test (outside any count).
 struct Loops {
-  MedusaParameters<double> model;
+  explicit Loops(const VehicleModel<double>& m = {}) : model(m) {}
+  VehicleModel<double> model;
   OuterLoopController<double> outer{OuterLoopGains<double>{}};
   InnerLoopController<double> inner{model, InnerLoopGains<double>{}};
   HeadingSurgeController<double> heading{HeadingSurgeGains<double>{}};
@@ -46,7 +48,10 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
     WARN("allocation counting is unavailable in this build (sanitizer); skipped");
     return;
   }
-  const Loops loops;
+  const VehicleModel<double> vehicle =
+      GENERATE(VehicleModel<double>(), VehicleModel<double>(CyberShip2Parameters<double>()));
+  CAPTURE(vehicle.name());
+  const Loops loops(vehicle);
   const auto& [model, outer, inner, heading, pid, mission] = loops;
   HeadingSurgeState<double> heading_state;
   HeadingPidState<double> pid_state;
@@ -81,7 +86,9 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
                                      Vector2<double>(0.0, 0.0));
         },
         t, x, 0.01);
-    checksum += tau.sum() + tau_full.sum() + tau_pid.sum() + x_dot.sum() + x.sum();
+    // The sea-trial vehicles' RPM surge (Sec. 6.1), the model's steady surge.
+    const double u_rpm = CalcSteadySurge(model, tau(0));
+    checksum += tau.sum() + tau_full.sum() + tau_pid.sum() + x_dot.sum() + x.sum() + u_rpm;
   }
   const long allocations = counter.count();
   REQUIRE(std::isfinite(checksum));
@@ -89,7 +96,8 @@ TEST_CASE("NoAllocation: outer, inner, heading/PID, mission, model and RK4 steps
 }
 
 TEST_CASE("NoAllocation: steps do not throw on non-finite inputs", "[core][alloc]") {
-  const Loops loops;
+  const Loops loops(
+      GENERATE(VehicleModel<double>(), VehicleModel<double>(CyberShip2Parameters<double>())));
   const auto& [model, outer, inner, heading, pid, mission] = loops;
   HeadingSurgeState<double> hs;
   HeadingPidState<double> ps;
@@ -99,6 +107,8 @@ TEST_CASE("NoAllocation: steps do not throw on non-finite inputs", "[core][alloc
   REQUIRE_NOTHROW(inner.CalcControl(Vector3<double>(nan, 0.0, INFINITY), nan, nan));
   REQUIRE_NOTHROW(heading.CalcControl(bad, nan, bad, bad, 0.2, &hs));
   REQUIRE_NOTHROW(pid.CalcControl(Vector3<double>(nan, nan, nan), nan, nan, nan, 0.2, &ps));
+  REQUIRE_NOTHROW(CalcNuDot(model, Vector3<double>(nan, INFINITY, nan), bad));
+  REQUIRE(CalcSteadySurge(model, nan) == 0.0);
   REQUIRE_NOTHROW(mission.Evaluate(nan));
   REQUIRE_NOTHROW(
       mission.Evaluate(std::numeric_limits<double>::infinity()));  // a double (INFINITY is a float)
