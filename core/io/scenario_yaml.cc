@@ -276,12 +276,13 @@ VehicleModel<double> ReadModel(const YAML::Node& node, const std::string& path, 
   if (model.medusa() == nullptr) {
     bool all_default = true;
     MedusaParameters<double> medusa;
-    medusa.ForEachField(medusa, [&](const char* name, double&) { all_default &= r.Has(name); });
+    MedusaParameters<double>::ForEachField(
+        medusa, [&](const char* name, double&) { all_default &= r.Has(name); });
     bool any_own = false;
     model.Visit([&](auto& p) {
       p.ForEachField(p, [&](const char* name, double&) {
         bool shared = false;
-        medusa.ForEachField(
+        MedusaParameters<double>::ForEachField(
             medusa, [&](const char* other, double&) { shared |= std::string_view(name) == other; });
         any_own |= !shared && r.Has(name);
       });
