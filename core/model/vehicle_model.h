@@ -101,9 +101,10 @@ class VehicleModel {  // NOLINT(bugprone-exception-escape)
 
   const Variant& variant() const { return model_; }
 
-  /// f(parameters) on the model held. An if-chain on the index rather than std::visit, whose
-  /// table of function pointers keeps the model's functions from being inlined into the laws and
-  /// the integrator (about 25 % of a simulation). Every alternative's f must return one type.
+  /// f(parameters) on the model held. An if-chain on the index rather than std::visit (a table of
+  /// function pointers), so that the model's functions can be inlined into the laws and the
+  /// integrator; measured against the build before the interface, BM_SimulateS1 is unchanged
+  /// within the machine's spread (bench/README.md). Every alternative's f must return one type.
   template <typename F>
   decltype(auto) Visit(F&& f) const {
     return VisitFrom<0>(model_, f);
