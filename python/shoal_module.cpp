@@ -3,6 +3,7 @@
 // and the laws, the strategy-3 target, the observers and the relative-position KF as small
 // callables. Arrays come back as numpy arrays. Long work runs with the GIL released on a worker
 // thread while the calling thread watches for Ctrl-C (RunInterruptible).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -34,6 +35,7 @@
 #include "core/estimation/observer.h"
 #include "core/guidance/formation_path.h"
 #include "core/io/scenario_yaml.h"
+#include "core/model/vehicle_model.h"
 #include "core/sim/simulation.h"
 #include "proofs/certificate.h"
 #include "proofs/prop42.h"
@@ -526,6 +528,66 @@ shoal::ObserverKind ParseObserverKind(const std::string& kind) {
   throw shoal::ParameterError("kind = " + kind + ": must be upper (5.20) or lower (5.43)");
 }
 
+// A vehicle model from Python: a registered name, or a dict as a scenario file's model map
+// (core/io/scenario_yaml.cc's ReadModel): `type` picks the model, its own keys override its
+// defaults; another key, a value that is not a number (bool and str included) and a map that
+// would mix the default's coefficients into another model (MixesDefaultModel) are refused,
+// naming the field.
+shoal::VehicleModel<double> ModelFromPython(const py::object& model) {
+  if (py::isinstance<py::str>(model))
+    return shoal::MakeVehicleModel(model.cast<std::string>(), "model");
+  if (!py::isinstance<py::dict>(model)) {
+    shoal::ThrowParameterError(
+        "model", std::string(py::str(model)),
+        "must be a model name (" + shoal::VehicleModelNames() + ") or a dict of its coefficients");
+  }
+  const py::dict fields = model.cast<py::dict>();
+  const std::string type =
+      fields.contains("type") ? py::str(fields["type"]).cast<std::string>() : "medusa";
+  shoal::VehicleModel<double> out = shoal::MakeVehicleModel(type, "model.type");
+  std::string allowed = "type";
+  out.Visit([&](auto& p) {
+    p.ForEachField(p, [&](const char* name, double&) { allowed += std::string(", ") + name; });
+  });
+  const auto number = [](const std::string& field, const py::handle& value) {
+    if (!py::isinstance<py::bool_>(value) && !py::isinstance<py::str>(value) &&
+        !py::isinstance<py::bytes>(value)) {
+      try {
+        return py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
+      } catch (const py::error_already_set&) {}
+    }
+    shoal::ThrowParameterError(field, std::string(py::str(value)), "must be a number");
+  };
+  for (const auto& item : fields) {
+    const std::string key = py::str(item.first).cast<std::string>();
+    if (key == "type") continue;
+    bool known = false;
+    out.Visit([&](auto& p) {
+      p.ForEachField(p, [&](const char* name, double& value) {
+        if (key != name) return;
+        known = true;
+        value = number("model." + key, item.second);
+      });
+    });
+    if (!known) {
+      shoal::ThrowParameterError("model." + key, std::string(py::str(item.second)),
+                                 "unknown key; allowed here: " + allowed);
+    }
+  }
+  if (shoal::MixesDefaultModel(out, [&fields](std::string_view key) {
+        return fields.contains(py::str(std::string(key)));
+      })) {
+    shoal::ThrowParameterError(
+        "model.type", std::string(out.name()),
+        "the dict holds the MEDUSA's coefficients and none of " + std::string(out.name()) +
+            "'s own, so they would mix the two models: give only the coefficients that differ "
+            "from " +
+            std::string(out.name()) + "'s (shoal.vehicle_models())");
+  }
+  shoal::ValidateModel(out);  // names the field: "model.m = -1: must be finite and > 0"
+  return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_shoal, m) {
@@ -658,12 +720,20 @@ PYBIND11_MODULE(_shoal, m) {
           "d_hat = pd_dot - Vc.");
 
   py::class_<shoal::InnerLoopController<double>>(
-      m, "InnerLoop", "The inner-loop law (4.22) on the MEDUSA model (Table 3.2).")
-      .def(py::init([](double k_u, double k_r) {
-             return shoal::InnerLoopController<double>(shoal::MedusaParameters<double>{},
+      m, "InnerLoop",
+      "The inner-loop law (4.22) on a registered vehicle model (default the MEDUSA, Table 3.2).")
+      .def(py::init([](double k_u, double k_r, const py::object& model) {
+             return shoal::InnerLoopController<double>(ModelFromPython(model),
                                                        shoal::InnerLoopGains<double>{k_u, k_r});
            }),
-           py::arg("k_u") = 10.0, py::arg("k_r") = 10.0)
+           py::arg("k_u") = 10.0, py::arg("k_r") = 10.0, py::arg("model") = "medusa",
+           "model: a registered model's name (shoal.vehicle_models()) with its published "
+           "coefficients, or a dict as a scenario file's model map: {'type': 'cybership2', "
+           "'m': 23.8, ...}, the type's defaults for the keys not given.")
+      .def_property_readonly(
+          "model",
+          [](const shoal::InnerLoopController<double>& c) { return std::string(c.model().name()); },
+          "The model's registered name.")
       .def(
           "control",
           [](const shoal::InnerLoopController<double>& c, std::tuple<double, double, double> nu,
@@ -674,6 +744,30 @@ PYBIND11_MODULE(_shoal, m) {
           },
           py::arg("nu"), py::arg("u_d"), py::arg("r_d"),
           "(tau_u, tau_r) of (4.22) for nu = (u, v, r) and the references.");
+
+  m.def(
+      "vehicle_models",
+      []() {
+        py::dict out;
+        std::string names = shoal::VehicleModelNames();  // "medusa, cybership2"
+        for (std::size_t at = 0; at <= names.size();) {
+          const std::size_t end = std::min(names.find(", ", at), names.size());
+          shoal::VehicleModel<double> model =
+              shoal::MakeVehicleModel(names.substr(at, end - at), "model");
+          py::dict entry;
+          py::dict coefficients;
+          entry["description"] = std::string(model.description());
+          model.Visit([&](auto& p) {
+            p.ForEachField(p, [&](const char* name, double& value) { coefficients[name] = value; });
+          });
+          entry["coefficients"] = coefficients;
+          out[py::str(std::string(model.name()))] = entry;
+          at = end + 2;
+        }
+        return out;
+      },
+      "The registered vehicle models: {name: {'description': ..., 'coefficients': {key: value}}}, "
+      "the keys and defaults of a scenario file's model map and of InnerLoop(model=...).");
 
   m.def(
       "strategy3_target",

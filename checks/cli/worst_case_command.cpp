@@ -48,9 +48,8 @@ Action AddWorstCaseCommand(CLI::App& app) {
   cmd->add_option("scenario", r.scenario, "Built-in id or name, or a YAML file")->required();
   cmd->add_option("--out", r.out, "Output folder (default: out/<scenario name>/worst-case)");
   cmd->add_option("--set", r.overrides, "Override a scenario field (repeatable), as for simulate");
-  cmd->add_option(
-      "--vehicle", config.vehicle,
-      "The vehicle: a leader, or a strategy-3 relative-position follower (default: the first)");
+  cmd->add_option("--vehicle", config.vehicle,
+                  "The vehicle: a leader, or a relative-position follower (default: the first)");
   cmd->add_option("--signal", o->signal,
                   "estimate-error (d_tilde = d - d_hat; leaders), current (a time-varying current) "
                   "or none (with --manoeuvre)");

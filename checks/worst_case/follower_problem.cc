@@ -24,13 +24,14 @@ using W = internal::Vector4<S>;
 template <typename S>
 using Vector4 = Eigen::Matrix<S, 4, 1>;
 
-// The follower's on-board state on one scalar: vehicle, observer, path generator.
+// The follower's on-board state on one scalar: vehicle, observer, its own formation strategy
+// (core/guidance/formation_strategy.h: strategy 1, 2 or 3, with either discontinuity avoidance).
 template <typename S>
 struct FollowerState {
   Vector6<S> x;
   Vector4<S> x_hat;
   bool initialized{false};
-  BasicStrategy3PathGenerator<S> generator;
+  BasicFormationStrategy<S> path;
 };
 
 template <typename S>
@@ -60,9 +61,7 @@ struct FollowerWindowProblem::Impl {
         loop_d(MakeVehicleLoopParameters<double>(f)),
         model_d(f.model),
         loop_a(MakeVehicleLoopParameters<Ad>(f)),
-        model_a(f.model.template cast<Ad>()) {
-    options.avoid_discontinuities = f.follower.avoid_discontinuities;
-  }
+        model_a(f.model.template cast<Ad>()) {}
 
   // The follower's law pair (core/control/vehicle_loop.h), as FollowerController's.
   template <typename S>
@@ -108,8 +107,7 @@ struct FollowerWindowProblem::Impl {
       f->x_hat << e0, S(0.0), S(0.0);
       f->initialized = true;
     }
-    f->generator.AddBroadcast(t, b);
-    const FormationTarget<S> target = f->generator.CalcTarget(usbl_B, psi);  // (5.11), (5.14)
+    const FormationTarget<S> target = f->path.Step(t, b, usbl_B, psi);  // (5.4)-(5.14)
     const Vector2<S> y = -(R * usbl_B);
     const Vector2<S> estimate = f->x_hat.template tail<2>();
     const Vector2<S> d_hat = target.pd_dot_I - estimate - estimate_error;
@@ -150,7 +148,6 @@ struct FollowerWindowProblem::Impl {
   Vector2<double> current;
   double dt;
   DiscreteObserver observer;
-  Strategy3Options options;
   VehicleLoop<double> loop_d;
   VehicleModel<double> model_d;
   VehicleLoop<Ad> loop_a;
@@ -191,9 +188,8 @@ FollowerWindowProblem::FollowerWindowProblem(const Scenario& scenario,
   z.head<6>() = leader_config.initial;
   Vector6<double> x = vehicle().initial;
   FollowerController controller(vehicle(), m.dt);
-  FollowerState<double> mirror{
-      x, Vector4<double>::Zero(), false,
-      Strategy3PathGenerator(vehicle().follower.dx, vehicle().follower.dy, m.options)};
+  FollowerState<double> mirror{x, Vector4<double>::Zero(), false,
+                               FormationStrategy(MakeFormationStrategyConfig(vehicle().follower))};
   const W<double> zero = W<double>::Zero();
   for (long k = 0; k < first_step_; ++k) {
     const double t = static_cast<double>(k) * m.dt;
@@ -301,8 +297,8 @@ void RunDouble(const FollowerWindowProblem& problem, const FollowerWindowProblem
       out.lyapunov_margin.push_back(std::numeric_limits<double>::quiet_NaN());
       out.observer_error.push_back((f.estimate - current).norm());
       pd.push_back(x.head<2>() - Rotation(x(2)) * f.e);
-      // d_hat = pd_dot (5.14) - Vc_hat - the scheduled estimate error; the true d uses the
-      // target's motion (below).
+      // d_hat = the strategy's pd_dot ((5.14) for strategy 3) - Vc_hat - the scheduled estimate
+      // error; the true d uses the target's motion (below).
       out.d_tilde.push_back(-(f.pd_dot_I - f.estimate - in.estimate_error) - current);
     }
     if (k == steps) break;
@@ -311,8 +307,9 @@ void RunDouble(const FollowerWindowProblem& problem, const FollowerWindowProblem
   }
   if (!trajectory) return;
   // d = pd_dot - Vc with pd_dot of the target's actual motion (central differences of the
-  // target at the steps, one-sided at the ends): what (4.7) sees, the generator's (5.14) error
-  // included. Then w (4.12) = Gamma u_tilde + [0, v] - R^T d_tilde.
+  // target at the steps, one-sided at the ends): what (4.7) sees, the strategy's error in its
+  // pd_dot included (a target that jumps gives a spike of jump / (2 dt)). Then w (4.12) = Gamma
+  // u_tilde + [0, v] - R^T d_tilde.
   const double h = m.dt;
   for (std::size_t k = 0; k < pd.size(); ++k) {
     const std::size_t a = k == 0 ? 0 : k - 1;
@@ -369,7 +366,7 @@ Eigen::VectorXd FollowerWindowProblem::WeightedGradient(const Eigen::VectorXd& p
     for (int i = 0; i < 9; ++i) z(i) = Ad(m.leader_start(i));
     FollowerState<Ad> f{m.follower_start.cast<Ad>(), m.mirror_start->x_hat.cast<Ad>(),
                         m.mirror_start->initialized,
-                        BasicStrategy3PathGenerator<Ad>::CastFrom(m.mirror_start->generator)};
+                        BasicFormationStrategy<Ad>::CastFrom(m.mirror_start->path)};
     for (int i = 0; i < 6; ++i) f.x(i) = Ad(m.follower_start(i));
     for (int i = 0; i < 4; ++i) f.x_hat(i) = Ad(m.mirror_start->x_hat(i));
     const W<Ad> zero_w = W<Ad>::Constant(Ad(0.0));

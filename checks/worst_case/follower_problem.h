@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// The worst-case problem for a relative-position follower (Sec. 5.1) with its leader: the
-/// follower's on-board loop (strategy-3 path generator (5.11)/(5.14) with segment-change
-/// handling, upper-segment observer (5.20), outer loop (4.11), inner loop (4.22)), its leader's
+/// follower's on-board loop (its own formation strategy: 1 (5.4)-(5.6), 2 (5.7)-(5.9) or 3
+/// (5.11)/(5.14) with either segment-change handling; upper-segment observer (5.20), outer loop
+/// (4.11), inner loop (4.22)), its leader's
 /// continuous closed loop, and the signals: a time-varying current on the follower (its observer
 /// must track it, so the d_tilde of Prop. 4.2 is the observer's error) and a manoeuvre of the
 /// leader's virtual target (speed and course-rate deviations, broadcast to the follower).
@@ -12,7 +13,7 @@
 /// forward-mode AutoDiff (16 partials per pass, ceil(P / 16) passes) through the same loop on
 /// the AutoDiff scalar: the core templates for the leader, the outer and inner loops and the
 /// model, the observer's exact discretisation, and the core's path generator itself
-/// (BasicStrategy3PathGenerator<T>, core/guidance/formation_path.h). No finite differences. The
+/// (BasicFormationStrategy<T>, core/guidance/formation_strategy.h). No finite differences. The
 /// cost of a gradient grows with the number of parameters: short windows (the CLI's default for
 /// followers is 30 s with 10 intervals).
 

@@ -142,9 +142,9 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   };
   const bool follower = v.role == VehicleRole::kRelativePosition;
   if (follower) {
-    if (v.follower.strategy != PathStrategy::kStrategy3 || !v.follower.relay.empty()) {
+    if (!v.follower.relay.empty()) {
       ThrowParameterError(p + "vehicle", "\"" + v.name + "\"",
-                          "a follower in the search uses strategy 3 and its own USBL (no relay)");
+                          "a follower in the search uses its own USBL (no relay)");
     }
     const int leader =
         FindVehicle(scenario, v.follower.follows.empty() ? "" : v.follower.follows[0]);
@@ -157,8 +157,8 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
     ThrowParameterError(
         p + "vehicle", "\"" + v.name + "\"",
         "the search needs a leader with the continuous outer-inner controller (4.11)+(4.22) "
-        "(controller.rate = 0; its model has no sample-and-hold) or a strategy-3 "
-        "relative-position follower");
+        "(controller.rate = 0; its model has no sample-and-hold) or a relative-position "
+        "follower");
   }
   // The windows integrate the model (3.12)-(3.13) on the laws' tau: no thruster limits.
   for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {

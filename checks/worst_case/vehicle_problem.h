@@ -58,8 +58,8 @@ enum class CertificateInputs {
 std::string_view ToString(CertificateInputs inputs);
 
 struct WorstCaseConfig {
-  /// A leader with the continuous outer-inner controller, or a relative-position follower with
-  /// strategy 3 and its own USBL (no relay); empty = the first vehicle.
+  /// A leader with the continuous outer-inner controller, or a relative-position follower (any
+  /// strategy, Sec. 5.1) with its own USBL (no relay); empty = the first vehicle.
   std::string vehicle;
   /// The signal on the vehicle: kEstimateError (leaders), kCurrent, or kNone with a manoeuvre.
   PerturbationSchedule::Kind signal{PerturbationSchedule::Kind::kEstimateError};
@@ -82,8 +82,8 @@ struct WorstCaseConfig {
 
 /// @throws ParameterError naming the field ("worst_case.horizon", ...), the value and what is
 /// allowed: an empty horizon, non-positive bounds, a vehicle that does not exist or is neither
-/// a leader with the continuous outer-inner controller nor a strategy-3 relative-position
-/// follower, a window past the scenario's end, ...
+/// a leader with the continuous outer-inner controller nor a relative-position follower with
+/// its own USBL, a window past the scenario's end, ...
 void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& config);
 
 /// The window's trajectory for one parameter vector, at every integration step.

@@ -12,6 +12,7 @@
 ///   threshold-and-case algorithm (ThesisDiscontinuityAvoidance).
 
 #include <optional>
+#include <type_traits>
 #include <variant>
 
 #include "core/common/validate.h"
@@ -35,31 +36,56 @@ struct FormationStrategyConfig {
   DiscontinuityMethod discontinuity_method{DiscontinuityMethod::kRecordedPath};
 };
 
-class FormationStrategy {
+/// Scalars: templated on the scalar T of the broadcasts, the fix and the target, so that the
+/// worst-case search (checks/worst_case/follower_problem.cc) steps the follower's own strategy on
+/// the AutoDiff scalar. The discrete choices (which strategy, strategy 3's pieces and cases) are
+/// made on values; not for the interval scalar. FormationStrategy is the double instantiation.
+template <typename T>
+class BasicFormationStrategy {
  public:
   /// @throws ParameterError unless dx is finite and > 0 and dy finite (every strategy; strategy 3
   /// also checks its options, ValidateStrategy3).
-  explicit FormationStrategy(const FormationStrategyConfig& config) {
+  explicit BasicFormationStrategy(const FormationStrategyConfig& config) {
     RequirePositive("formation.dx", config.dx);
     RequireFinite("formation.dy", config.dy);
     switch (config.strategy) {
       case PathStrategy::kStrategy1:
-        impl_.emplace<Strategy1>(Strategy1{config.dx, config.dy});
+        impl_.template emplace<Strategy1>(Strategy1{config.dx, config.dy});
         break;
       case PathStrategy::kStrategy2:
-        impl_.emplace<Strategy2>(Strategy2{config.dx, config.dy});
+        impl_.template emplace<Strategy2>(Strategy2{config.dx, config.dy});
         break;
       case PathStrategy::kStrategy3: {
         Strategy3Options options;
         options.avoid_discontinuities = config.avoid_discontinuities;
-        Strategy3& s = impl_.emplace<Strategy3>(
-            Strategy3{Strategy3PathGenerator(config.dx, config.dy, options), std::nullopt});
+        Strategy3& s = impl_.template emplace<Strategy3>(
+            Strategy3{BasicStrategy3PathGenerator<T>(config.dx, config.dy, options), std::nullopt});
         if (config.avoid_discontinuities &&
             config.discontinuity_method == DiscontinuityMethod::kThesis)
           s.thesis.emplace(config.dx, config.dy, options);
         break;
       }
     }
+  }
+
+  /// The same strategy and state on another scalar, values only (AutoDiff derivatives start at
+  /// zero): what the worst-case search takes over from the double run before its window.
+  template <typename U>
+  static BasicFormationStrategy CastFrom(const BasicFormationStrategy<U>& other) {
+    BasicFormationStrategy out;
+    if (const auto* s = std::get_if<typename BasicFormationStrategy<U>::Strategy3>(&other.impl_)) {
+      Strategy3& mine = out.impl_.template emplace<Strategy3>(
+          Strategy3{BasicStrategy3PathGenerator<T>::CastFrom(s->generator), std::nullopt});
+      if (s->thesis)
+        mine.thesis.emplace(BasicThesisDiscontinuityAvoidance<T>::CastFrom(*s->thesis));
+    } else if (const auto* two =
+                   std::get_if<typename BasicFormationStrategy<U>::Strategy2>(&other.impl_)) {
+      out.impl_.template emplace<Strategy2>(Strategy2{two->dx, two->dy});
+    } else {
+      const auto& one = *std::get_if<typename BasicFormationStrategy<U>::Strategy1>(&other.impl_);
+      out.impl_.template emplace<Strategy1>(Strategy1{one.dx, one.dy});
+    }
+    return out;
   }
 
   PathStrategy strategy() const {
@@ -70,25 +96,30 @@ class FormationStrategy {
 
   /// The target at time t (s) from the leader's broadcast b and the USBL fix R(psi)^T (pL - p)
   /// (m) at the follower's heading psi. Calls come in time order, one per control step (strategy
-  /// 3 records the broadcasts). Allocation-free; never throws.
-  FormationTarget<double> Step(double t, const LeaderBroadcast<double>& b,
-                               const Vector2<double>& usbl_B, double psi) {
+  /// 3 records the broadcasts). Allocation-free; never throws in double.
+  FormationTarget<T> Step(double t, const LeaderBroadcast<T>& b, const Vector2<T>& usbl_B,
+                          const T& psi) noexcept(std::is_same_v<T, double>) {
     if (Strategy3* s = std::get_if<Strategy3>(&impl_)) {
       s->generator.AddBroadcast(t, b);
       return s->thesis ? s->thesis->Step(t, b, usbl_B, psi)     // Sec. 5.1.2
                        : s->generator.CalcTarget(usbl_B, psi);  // (5.11), (5.14)
     }
     if (const Strategy2* s = std::get_if<Strategy2>(&impl_))
-      return CalcStrategy2Target(b, usbl_B, psi, s->dx, s->dy);  // (5.7)-(5.9)
+      return CalcStrategy2Target(b, usbl_B, psi, T(s->dx), T(s->dy));  // (5.7)-(5.9)
     const Strategy1& s = *std::get_if<Strategy1>(&impl_);
     // Strategy 1's pd_dot has a term R(psi) S(r) [-dx, dy] in the follower's own yaw rate. Fed
     // forward through Gamma^-1 it closes an algebraic loop r -> r_d of gain ~dx/|delta| (500 with
     // the thesis's gains) and the formation diverges, so the follower feeds forward the leader's
     // velocity only (r = 0 here); the rotating term acts as a disturbance.
-    return CalcStrategy1Target(b, usbl_B, psi, 0.0, s.dx, s.dy);  // (5.4)-(5.6)
+    return CalcStrategy1Target(b, usbl_B, psi, T(0.0), T(s.dx), T(s.dy));  // (5.4)-(5.6)
   }
 
  private:
+  template <typename U>
+  friend class BasicFormationStrategy;
+
+  BasicFormationStrategy() = default;
+
   struct Strategy1 {
     double dx, dy;
   };
@@ -96,10 +127,13 @@ class FormationStrategy {
     double dx, dy;
   };
   struct Strategy3 {
-    Strategy3PathGenerator generator;
-    std::optional<ThesisDiscontinuityAvoidance> thesis;
+    BasicStrategy3PathGenerator<T> generator;
+    std::optional<BasicThesisDiscontinuityAvoidance<T>> thesis;
   };
   std::variant<Strategy1, Strategy2, Strategy3> impl_{Strategy1{5.0, 0.0}};
 };
+
+/// The follower's path generator in double: what the simulator and the sea trials run.
+using FormationStrategy = BasicFormationStrategy<double>;
 
 }  // namespace shoal

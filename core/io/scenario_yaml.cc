@@ -273,26 +273,11 @@ VehicleModel<double> ReadModel(const YAML::Node& node, const std::string& path, 
   // A map with every key of the default model (the MEDUSA, as shoal writes it) and none of the
   // chosen model's own is the default's numbers under another type (`--set ...model.type=X` on a
   // written scenario): refused, since it would silently mix the two models' coefficients.
-  if (model.medusa() == nullptr) {
-    bool all_default = true;
-    MedusaParameters<double> medusa;
-    MedusaParameters<double>::ForEachField(
-        medusa, [&](const char* name, double&) { all_default &= r.Has(name); });
-    bool any_own = false;
-    model.Visit([&](auto& p) {
-      p.ForEachField(p, [&](const char* name, double&) {
-        bool shared = false;
-        MedusaParameters<double>::ForEachField(
-            medusa, [&](const char* other, double&) { shared |= std::string_view(name) == other; });
-        any_own |= !shared && r.Has(name);
-      });
-    });
-    if (all_default && !any_own) {
-      Fail(*where, path + ".type", std::string(model.name()),
-           "the map holds the MEDUSA's coefficients and none of " + std::string(model.name()) +
-               "'s own, so they would mix the two models: replace the whole map, e.g. --set '" +
-               path + "={type: " + std::string(model.name()) + "}'");
-    }
+  if (MixesDefaultModel(model, [&r](std::string_view key) { return r.Has(std::string(key)); })) {
+    Fail(*where, path + ".type", std::string(model.name()),
+         "the map holds the MEDUSA's coefficients and none of " + std::string(model.name()) +
+             "'s own, so they would mix the two models: replace the whole map, e.g. --set '" +
+             path + "={type: " + std::string(model.name()) + "}'");
   }
   model.Visit([&r](auto& p) {
     p.ForEachField(p, [&r](const char* name, double& value) { value = r.Double(name, value); });

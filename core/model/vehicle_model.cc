@@ -43,6 +43,26 @@ VehicleModel<double> MakeVehicleModel(std::string_view name, std::string_view fi
   return out;
 }
 
+bool MixesDefaultModel(const VehicleModel<double>& model,
+                       const std::function<bool(std::string_view)>& has) {
+  if (model.medusa() != nullptr) return false;
+  MedusaParameters<double> medusa;
+  bool all_default = true;
+  MedusaParameters<double>::ForEachField(
+      medusa, [&](const char* name, double&) { all_default &= has(name); });
+  bool any_own = false;
+  VehicleModel<double> copy = model;
+  copy.Visit([&](auto& p) {
+    p.ForEachField(p, [&](const char* name, double&) {
+      bool shared = false;
+      MedusaParameters<double>::ForEachField(
+          medusa, [&](const char* other, double&) { shared |= std::string_view(name) == other; });
+      any_own |= !shared && has(name);
+    });
+  });
+  return all_default && !any_own;
+}
+
 const MedusaParameters<double>& RequireMedusa(const VehicleModel<double>& m, std::string_view field,
                                               std::string_view what) {
   const MedusaParameters<double>* p = m.medusa();

@@ -22,6 +22,7 @@
 /// the laws and the simulation take it from there. The certificates (proofs/) are written for the
 /// MEDUSA's (3.13) and refuse other models (`RequireMedusa`).
 
+#include <functional>
 #include <concepts>
 #include <string>
 #include <string_view>
@@ -162,6 +163,14 @@ std::string VehicleModelNames();
 /// The default parameters of the registered model `name`.
 /// @throws ParameterError naming `field`, the value and the registered names when there is none.
 VehicleModel<double> MakeVehicleModel(std::string_view name, std::string_view field);
+
+/// True when a model map whose keys are those for which `has(key)` holds would mix two models:
+/// `model` is another model than the default (the MEDUSA) and the map holds every key of the
+/// default and none of `model`'s own: the default's numbers under another type (what `--set
+/// 'vehicles[0].model.type=cybership2'` on a written scenario gives). The scenario reader and the
+/// Python binding refuse such a map.
+bool MixesDefaultModel(const VehicleModel<double>& model,
+                       const std::function<bool(std::string_view)>& has);
 
 /// The MEDUSA's parameters of `m`.
 /// @throws ParameterError naming `field` when `m` is another model: `what` says who needs the

@@ -14,7 +14,8 @@ The commands of the `shoal` tool as calls, each returning what its file holds:
 `scenario` is a built-in id or name ("S1".."S6", "S4-improved", ...), a YAML file, YAML text or a
 dict of the scenario's fields. Bad input raises shoal.ParameterError (a ValueError) with the
 CLI's message; Ctrl-C raises KeyboardInterrupt (shoal.Interrupted, with the partial report, from
-tune). The laws and estimators are small callables: OuterLoop (4.11), InnerLoop (4.22),
+tune). The laws and estimators are small callables: OuterLoop (4.11), InnerLoop (4.22) on any
+registered vehicle model (vehicle_models(): the MEDUSA, CyberShip II),
 strategy3_target (5.4)-(5.14), Observer (5.20)/(5.43), LeaderEkf (6.16)-(6.19),
 PathParameterKf (6.20)-(6.21), RelativeKf (6.22)-(6.26).
 
@@ -39,6 +40,7 @@ from ._shoal import (  # noqa: F401  (the public API)
     simulate,
     strategy3_target,
     tune,
+    vehicle_models,
     worst_case,
 )
 
@@ -46,7 +48,7 @@ __all__ = [
     "InnerLoop", "Interrupted", "LeaderEkf", "Observer", "OuterLoop", "ParameterError", "PathParameterKf",
     "RelativeKf", "certify",
     "certify_prop42", "geometry", "montecarlo", "plot", "recheck", "simulate", "strategy3_target", "tune",
-    "worst_case",
+    "vehicle_models", "worst_case",
 ]
 
 

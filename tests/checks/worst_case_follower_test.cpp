@@ -111,6 +111,77 @@ TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central diff
   }
 }
 
+// follower1 of S2 with another formation strategy (Sec. 5.1): the search steps the follower's
+// own strategy (BasicFormationStrategy<T>) on both scalars.
+struct StrategyVariant {
+  const char* name;
+  PathStrategy strategy;
+  bool avoid;
+  DiscontinuityMethod method;
+};
+const StrategyVariant kStrategies[] = {
+    {"strategy 1", PathStrategy::kStrategy1, false, DiscontinuityMethod::kRecordedPath},
+    {"strategy 2", PathStrategy::kStrategy2, false, DiscontinuityMethod::kRecordedPath},
+    {"strategy 3, raw", PathStrategy::kStrategy3, false, DiscontinuityMethod::kRecordedPath},
+    {"strategy 3, recorded path", PathStrategy::kStrategy3, true,
+     DiscontinuityMethod::kRecordedPath},
+    {"strategy 3, the thesis's avoidance", PathStrategy::kStrategy3, true,
+     DiscontinuityMethod::kThesis},
+};
+
+Scenario S2With(const StrategyVariant& v) {
+  Scenario s = MakeBuiltinScenario("S2");
+  for (VehicleConfig& f : s.vehicles) {
+    if (f.role != VehicleRole::kRelativePosition) continue;
+    f.follower.strategy = v.strategy;
+    f.follower.avoid_discontinuities = v.avoid;
+    f.follower.discontinuity_method = v.method;
+  }
+  ValidateScenario(s);
+  return s;
+}
+
+TEST_CASE(
+    "FollowerWindowProblem: every formation strategy reproduces Simulate, and its gradient "
+    "matches central differences",
+    "[checks][worst_case][follower][strategy]") {
+  for (const StrategyVariant& v : kStrategies) {
+    INFO(v.name);
+    const Scenario s = S2With(v);
+    // Over the leader's first turn (80 s to 110 s): the strategies differ there, and the
+    // thesis's avoidance switches case.
+    WorstCaseConfig c = FollowerWindow(30.0, 6);
+    c.start = 80.0;
+    c.manoeuvre = {0.1, 0.02};
+    const FollowerWindowProblem problem(s, c);
+    const Eigen::VectorXd p = SeededPoint(problem.space(), 31);
+    const WindowTrajectory traj = problem.Trajectory(p);
+    const SimulationResult sim = Simulate(problem.ReplayScenario(p));
+    REQUIRE(MaxStateDifference(sim, "follower1", traj) == 0.0);
+    // The AutoDiff loop the gradients come from is the follower's own strategy. (With the
+    // recorded-path strategy 3 in its place, as before strategies 1 and 2 were taken, the
+    // strategy-1 follower's e is 9.07 m off.)
+    REQUIRE(problem.MirrorDifference(p) < 1e-9);
+    const double tau = 0.55 * c.horizon + 0.37 * s.dt;
+    Eigen::VectorXd grad;
+    double grad_tau = 0.0;
+    EvaluatePeakInterpolant(problem, p, tau, &grad, &grad_tau);
+    const double scale = grad.cwiseAbs().maxCoeff();
+    REQUIRE(scale > 0.0);
+    for (int i = 0; i < p.size(); ++i) {
+      const double h = 1e-6 * (problem.space().upper(i) - problem.space().lower(i));
+      Eigen::VectorXd plus = p, minus = p;
+      plus(i) += h;
+      minus(i) -= h;
+      const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
+                         EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
+                        (2 * h);
+      INFO("parameter " << i);
+      REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + scale)).epsilon(1e-4));
+    }
+  }
+}
+
 TEST_CASE(
     "VehicleWindowProblem: a leader manoeuvre reproduces Simulate and its adjoint gradient is "
     "exact",

@@ -105,6 +105,41 @@ def test_laws():
         shoal.OuterLoop(delta=0.0)
 
 
+def test_inner_loop_on_each_vehicle_model():
+    models = shoal.vehicle_models()
+    assert list(models) == ["medusa", "cybership2"]
+    assert models["medusa"]["coefficients"]["m"] == 17.0 and "Table 3.2" in models["medusa"]["description"]
+    # (4.22) at the reference (u = u_d, r = r_d = 0) is the drag: tau_u = -(X_u u + X_uu |u| u).
+    for name, entry in models.items():
+        law = shoal.InnerLoop(model=name)
+        assert law.model == name
+        tau_u, tau_r = law.control((0.3, 0.0, 0.0), 0.3, 0.0)
+        assert tau_u > 0.0 and abs(tau_r) < 1e-12
+    medusa = shoal.InnerLoop().control((0.3, 0.0, 0.0), 0.3, 0.0)[0]
+    ship = shoal.InnerLoop(model="cybership2").control((0.3, 0.0, 0.0), 0.3, 0.0)[0]
+    assert medusa != ship
+    # A dict is a scenario file's model map: the type's defaults for the keys not given.
+    heavier = shoal.InnerLoop(model={"type": "medusa", "X_u": 2 * models["medusa"]["coefficients"]["X_u"]})
+    c = models["medusa"]["coefficients"]
+    assert heavier.control((0.3, 0.0, 0.0), 0.3, 0.0)[0] == pytest.approx(
+        -(2 * c["X_u"] * 0.3 + c["X_uu"] * 0.3 * 0.3), rel=1e-12)
+    with pytest.raises(shoal.ParameterError, match="model.type = boat: must be one of: medusa, cybership2"):
+        shoal.InnerLoop(model={"type": "boat"})
+    with pytest.raises(shoal.ParameterError, match="model.Iz_typo = 1.0: unknown key; allowed here: type, m, Iz"):
+        shoal.InnerLoop(model={"Iz_typo": 1.0})
+    with pytest.raises(shoal.ParameterError, match="model.m = -1"):
+        shoal.InnerLoop(model={"m": -1.0})
+    for bad in ("heavy", "25", True, None, [1.0], 10 ** 400):
+        with pytest.raises(shoal.ParameterError, match="model.m = .*: must be a number"):
+            shoal.InnerLoop(model={"m": bad})
+    with pytest.raises(shoal.ParameterError, match="model = 3: must be a model name"):
+        shoal.InnerLoop(model=3)
+    assert shoal.InnerLoop(model={"m": np.float32(20.0)}).control((0.3, 0.0, 0.0), 0.3, 0.0)[0] > 0
+    # The MEDUSA's numbers under another type would mix the two models: refused, as in a file.
+    with pytest.raises(shoal.ParameterError, match="model.type = cybership2: the dict holds the MEDUSA's"):
+        shoal.InnerLoop(model={**models["medusa"]["coefficients"], "type": "cybership2"})
+
+
 def test_strategy3_target_on_a_straight():
     # Leader heading North at 0.5 m/s, follower 5 m behind and 3 m to the right (East) of it, on
     # its target, heading North: offset (-5, 3), e = 0, pd_dot = the leader's velocity.
