@@ -4,7 +4,6 @@
 // gradients against central differences, Ipopt against the random search and the certificate, a
 // known-bad certificate that the search must break, and bad configurations.
 #include <cmath>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -18,16 +17,17 @@
 #include "core/common/validate.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "tests/common/worst_case_helpers.h"
 
 namespace shoal::checks {
 namespace {
 
-Eigen::VectorXd SeededPoint(const ParameterSpace& space, unsigned seed, double scale = 0.7) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  Eigen::VectorXd p(space.lower.size());
-  for (int i = 0; i < p.size(); ++i) p(i) = scale * unit(rng) * space.upper(i);
-  return ProjectToSpace(space, p);
+using testing::RequirePeakGradientMatchesDifferences;
+using testing::SeededPoint;
+
+// A central difference's step for parameter i: 1e-6 of its range.
+double RelativeStep(const FollowerWindowProblem& problem, int i) {
+  return 1e-6 * (problem.space().upper(i) - problem.space().lower(i));
 }
 
 // follower1 of S2 from t = 70 s (the leader's first turn starts at 80 s, the follower's at 100 s).
@@ -93,22 +93,9 @@ TEST_CASE("FollowerWindowProblem: the forward-mode gradient matches central diff
   REQUIRE(problem.num_parameters() == 20);
   const Eigen::VectorXd p = SeededPoint(problem.space(), 13);
   const double tau = 0.6 * c.horizon + 0.37 * s2.dt;
-  Eigen::VectorXd grad;
-  double grad_tau = 0.0;
-  EvaluatePeakInterpolant(problem, p, tau, &grad, &grad_tau);
-  const double scale = grad.cwiseAbs().maxCoeff();
-  REQUIRE(scale > 0.0);
-  for (int i = 0; i < p.size(); ++i) {
-    const double h = 1e-6 * (problem.space().upper(i) - problem.space().lower(i));
-    Eigen::VectorXd plus = p, minus = p;
-    plus(i) += h;
-    minus(i) -= h;
-    const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
-                       EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
-                      (2 * h);
-    INFO("parameter " << i);
-    REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + scale)).epsilon(1e-4));
-  }
+  const Eigen::VectorXd grad = RequirePeakGradientMatchesDifferences(
+      problem, p, tau, [&](int i) { return RelativeStep(problem, i); });
+  REQUIRE(grad.cwiseAbs().maxCoeff() > 0.0);
 }
 
 // follower1 of S2 with another formation strategy (Sec. 5.1): the search steps the follower's
@@ -163,22 +150,9 @@ TEST_CASE(
     // strategy-1 follower's e is 9.07 m off.)
     REQUIRE(problem.MirrorDifference(p) < 1e-9);
     const double tau = 0.55 * c.horizon + 0.37 * s.dt;
-    Eigen::VectorXd grad;
-    double grad_tau = 0.0;
-    EvaluatePeakInterpolant(problem, p, tau, &grad, &grad_tau);
-    const double scale = grad.cwiseAbs().maxCoeff();
-    REQUIRE(scale > 0.0);
-    for (int i = 0; i < p.size(); ++i) {
-      const double h = 1e-6 * (problem.space().upper(i) - problem.space().lower(i));
-      Eigen::VectorXd plus = p, minus = p;
-      plus(i) += h;
-      minus(i) -= h;
-      const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
-                         EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
-                        (2 * h);
-      INFO("parameter " << i);
-      REQUIRE(grad(i) == Approx(fd).margin(1e-6 * (1.0 + scale)).epsilon(1e-4));
-    }
+    const Eigen::VectorXd grad = RequirePeakGradientMatchesDifferences(
+        problem, p, tau, [&](int i) { return RelativeStep(problem, i); });
+    REQUIRE(grad.cwiseAbs().maxCoeff() > 0.0);
   }
 }
 

@@ -3,7 +3,6 @@
 // random search and the Prop. 4.2 certificate, the replay, and bad configurations.
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -17,17 +16,12 @@
 #include "core/common/validate.h"
 #include "core/io/scenario_yaml.h"
 #include "core/sim/simulation.h"
+#include "tests/common/worst_case_helpers.h"
 
 namespace shoal::checks {
 namespace {
 
-Eigen::VectorXd SeededPoint(const ParameterSpace& space, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  Eigen::VectorXd p(space.lower.size());
-  for (int i = 0; i < p.size(); ++i) p(i) = 0.7 * unit(rng) * space.upper(i);
-  return ProjectToSpace(space, p);
-}
+using testing::SeededPoint;
 
 WorstCaseConfig ShortWindow() {
   WorstCaseConfig c;
@@ -168,21 +162,10 @@ TEST_CASE("VehicleWindowProblem: the adjoint gradient matches central difference
     problem.Samples(p, &g);
     // A functional touching several samples: the peak interpolant at a time between steps.
     const double tau = 0.4 * c.horizon + 0.37 * s1.dt;
-    Eigen::VectorXd grad;
     double grad_tau = 0.0;
-    EvaluatePeakInterpolant(problem, p, tau, &grad, &grad_tau);
-    const double h = 1e-6;
-    for (int i = 0; i < p.size(); ++i) {
-      Eigen::VectorXd plus = p, minus = p;
-      plus(i) += h;
-      minus(i) -= h;
-      const double fd = (EvaluatePeakInterpolant(problem, plus, tau, nullptr, nullptr) -
-                         EvaluatePeakInterpolant(problem, minus, tau, nullptr, nullptr)) /
-                        (2 * h);
-      INFO("parameter " << i << " objective " << ToString(objective));
-      REQUIRE(grad(i) ==
-              Approx(fd).margin(1e-6 * (1.0 + grad.cwiseAbs().maxCoeff())).epsilon(1e-4));
-    }
+    INFO("objective " << ToString(objective));
+    testing::RequirePeakGradientMatchesDifferences(
+        problem, p, tau, [](int) { return 1e-6; }, &grad_tau);
     const double fd_tau = (EvaluatePeakInterpolant(problem, p, tau + 1e-5, nullptr, nullptr) -
                            EvaluatePeakInterpolant(problem, p, tau - 1e-5, nullptr, nullptr)) /
                           2e-5;
