@@ -873,13 +873,7 @@ ClosedLoopInputs ClosedLoopInputsFromCertificate(const Certificate& c, const std
     in.modes.push_back(mode);
   }
   in.segments = internal::ReadSegments<ClosedLoopSegment>(reader, in.modes.size());
-  // Every input key must be one the certificate reads (no stray mode or segment).
-  if (ToInputMap(in).size() != c.inputs.size()) {
-    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) +
-                           " entries, but its modes and segments "
-                           "account for " +
-                           std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
-  }
+  reader.RequireAllRead(ToInputMap(in).size());
   return in;
 }
 

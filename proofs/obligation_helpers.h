@@ -82,6 +82,15 @@ class InputReader {
     }
     return static_cast<long>(x);
   }
+  /// Every input key must be one the certificate's reader accounts for (no stray mode or
+  /// segment): `accounted` is the size of the input map rebuilt from what was read.
+  void RequireAllRead(std::size_t accounted) const {
+    if (accounted != c_.inputs.size()) {
+      throw CertificateError(source_ + ": inputs: " + std::to_string(c_.inputs.size()) +
+                             " entries, but its modes and segments account for " +
+                             std::to_string(accounted) + " (a stray or missing key)");
+    }
+  }
 
  private:
   const Certificate& c_;

@@ -388,12 +388,7 @@ HeadingSampledInputs HeadingSampledInputsFromCertificate(const Certificate& c,
     in.modes.push_back(mode);
   }
   in.segments = internal::ReadSegments<HeadingSampledSegment>(reader, in.modes.size());
-  if (ToInputMap(in).size() != c.inputs.size()) {
-    throw CertificateError(source + ": inputs: " + std::to_string(c.inputs.size()) +
-                           " entries, but its modes and segments "
-                           "account for " +
-                           std::to_string(ToInputMap(in).size()) + " (a stray or missing key)");
-  }
+  reader.RequireAllRead(ToInputMap(in).size());
   return in;
 }
 

@@ -107,24 +107,14 @@ void ValidateClosedLoopVehicle(const Scenario& scenario, std::size_t index,
   if (o.ascent_starts < 1)
     ThrowParameterError("closed_loop.ascent_starts", std::to_string(o.ascent_starts),
                         "must be >= 1");
-  if (index >= scenario.vehicles.size()) {
-    ThrowParameterError(
-        "--vehicle", std::to_string(index),
-        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
-  }
-  const VehicleConfig& v = scenario.vehicles[index];
-  const std::string field = "vehicles[" + std::to_string(index) + "]";
+  std::string field;
+  const VehicleConfig& v = MissionLeader(scenario, index, &field);
   RequireMedusa(v.model, field + ".model.type",
                 "the closed-loop certificate is written for the MEDUSA's (3.13)");
   if (scenario.realism.enabled) {
     ThrowParameterError(
         "realism.enabled", "true",
         "the closed-loop certificate is for the continuous loop of Ch. 4, not the Ch. 6 realism");
-  }
-  if (v.role != VehicleRole::kLeader) {
-    ThrowParameterError(field + ".role", "follower",
-                        "must be a mission leader: a follower's target is another vehicle, not a "
-                        "mission of lines and arcs");
   }
   if (v.controller != ControllerKind::kOuterInner) {
     ThrowParameterError(
@@ -142,12 +132,7 @@ void ValidateClosedLoopVehicle(const Scenario& scenario, std::size_t index,
         field + ".controller.inner_rate", FormatValue(v.inner_rate),
         "must be 0: the certificates take (4.22) continuous (a sampled inner loop is not covered)");
   }
-  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone ||
-      !v.perturbation.manoeuvre.empty()) {
-    ThrowParameterError(field + ".perturbation", "(scheduled)",
-                        "must be none: a scheduled current, estimate error or manoeuvre is not "
-                        "covered by the certificate");
-  }
+  RequireNoSchedule(v, field);
   if (v.disturbance == DisturbanceSource::kZero) {
     ThrowParameterError(field + ".controller.disturbance", "zero",
                         "must be exact or target-velocity: d_hat = 0 leaves |d - d_hat| = |pd_dot "

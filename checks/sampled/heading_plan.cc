@@ -70,18 +70,8 @@ proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, s
   }
   for (std::size_t i = 0; i < o.scale.size(); ++i)
     RequirePositive("sampled_heading.scale[" + std::to_string(i) + "]", o.scale[i]);
-  if (index >= scenario.vehicles.size()) {
-    ThrowParameterError(
-        "--vehicle", std::to_string(index),
-        "must be < " + std::to_string(scenario.vehicles.size()) + " (the scenario's vehicles)");
-  }
-  const VehicleConfig& v = scenario.vehicles[index];
-  const std::string field = "vehicles[" + std::to_string(index) + "]";
-  if (v.role != VehicleRole::kLeader) {
-    ThrowParameterError(field + ".role", "follower",
-                        "must be a mission leader: a follower's target is another vehicle, not a "
-                        "mission of lines and arcs");
-  }
+  std::string field;
+  const VehicleConfig& v = MissionLeader(scenario, index, &field);
   if (v.controller != ControllerKind::kHeadingSurge) {
     ThrowParameterError(
         field + ".controller.type",
@@ -98,12 +88,7 @@ proofs::HeadingSampledInputs PlanSampledHeadingSurge(const Scenario& scenario, s
                         "must be > 0 (or the realism on, with its control_rate): the heading/surge "
                         "law runs sampled");
   }
-  if (v.perturbation.kind != PerturbationSchedule::Kind::kNone ||
-      !v.perturbation.manoeuvre.empty()) {
-    ThrowParameterError(field + ".perturbation", "(scheduled)",
-                        "must be none: a scheduled current, estimate error or manoeuvre is not "
-                        "covered by the certificate");
-  }
+  RequireNoSchedule(v, field);
   if (v.in_current && scenario.current_I.norm() > 0.0) {
     ThrowParameterError(
         "current",
