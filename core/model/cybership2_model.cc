@@ -10,7 +10,7 @@ namespace shoal {
 
 void ValidateModel(const CyberShip2Parameters<double>& p) {
   CyberShip2Parameters<double>::ForEachField(p, [](const char* name, double value) {
-    RequireFinite(std::string("model.") + name, value);
+    if (!std::isfinite(value)) RequireFinite(std::string("model.") + name, value);
   });
   RequirePositive("model.m", p.m);
   RequirePositive("model.Iz", p.Iz);

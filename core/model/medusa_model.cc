@@ -11,7 +11,11 @@ void ValidateMedusaParameters(const MedusaParameters<double>& p) {
       {"m", p.m},           {"Iz", p.Iz},     {"X_udot", p.X_udot}, {"Y_vdot", p.Y_vdot},
       {"N_rdot", p.N_rdot}, {"X_u", p.X_u},   {"Y_v", p.Y_v},       {"N_r", p.N_r},
       {"X_uu", p.X_uu},     {"Y_vv", p.Y_vv}, {"N_rr", p.N_rr}};
-  for (const auto& [name, value] : all) RequireFinite(std::string("model.") + name, value);
+  // The field's name is built only for a value that fails (the certificates construct the laws,
+  // and so validate the model, once per box).
+  for (const auto& [name, value] : all) {
+    if (!std::isfinite(value)) RequireFinite(std::string("model.") + name, value);
+  }
   RequirePositive("model.m", p.m);
   RequirePositive("model.Iz", p.Iz);
   if (!(p.m_u() > 0))
