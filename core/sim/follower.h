@@ -28,7 +28,8 @@ struct FollowerInputs {
   Vector2<double> usbl_B{0.0, 0.0};
   // Relative-position followers: a scheduled error of the d estimate (PerturbationSchedule::
   // kEstimateError, what a worst-case search varies and `shoal simulate` replays; {I}, m/s):
-  // the outer loop uses d_hat = (5.14) pd_dot - Vc_hat - estimate_error, so d_tilde grows by it
+  // the outer loop uses d_hat = pd_dot - Vc_hat - estimate_error (pd_dot the strategy's, (5.14)
+  // for strategy 3), so d_tilde grows by it
   // (as a leader's d_hat = d - value). The observer is untouched. Zero in normal operation.
   Vector2<double> estimate_error{0.0, 0.0};
   // Ranges followers: own pinger ranges to leader 1 and 2; the baseline between the leaders,
