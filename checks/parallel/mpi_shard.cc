@@ -1,18 +1,31 @@
 #include "checks/parallel/mpi_shard.h"
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
 #ifdef SHOAL_HAVE_MPI
+// The C API only: no MPI C++ bindings (deprecated; OpenMPI's would need libmpi_cxx).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
+#ifdef SHOAL_MPI_LIBRARY
+#include <dlfcn.h>
+#endif
 #endif
 
 // The MPI calls go through the profiling names PMPI_* (the standard gives every MPI_ function a
 // PMPI_ twin): Debian's sequential MUMPS, which Ipopt links, exports stub C symbols MPI_Init,
 // MPI_Comm_rank and MPI_Finalize that would otherwise shadow OpenMPI's, so MPI_Init would do
 // nothing and MPI_Comm_size would fail. It exports no PMPI_ symbol.
+//
+// With SHOAL_MPI_LIBRARY (OpenMPI, checks/parallel/CMakeLists.txt) the tool does not link MPI:
+// the library is opened (dlopen, RTLD_GLOBAL for OpenMPI's own plugins) only in a process a
+// launcher started, or found already loaded (RTLD_NOLOAD: a host such as mpi4py loaded it), and
+// the functions and OpenMPI's predefined handles (MPI_COMM_WORLD is &ompi_mpi_comm_world, ...)
+// are looked up by name. Every other run starts without OpenMPI's eight libraries.
 
 namespace shoal::parallel {
 
@@ -37,6 +50,92 @@ std::size_t OwnedCount(std::size_t count, int rank, int size) {
 }
 
 #ifdef SHOAL_HAVE_MPI
+// The MPI functions and handles the sharding uses.
+struct MpiApi {
+  int (*initialized)(int*) = nullptr;
+  int (*init)(int*, char***) = nullptr;
+  int (*finalized)(int*) = nullptr;
+  int (*finalize)() = nullptr;
+  int (*comm_rank)(MPI_Comm, int*) = nullptr;
+  int (*comm_size)(MPI_Comm, int*) = nullptr;
+  int (*allgatherv)(const void*, int, MPI_Datatype, void*, const int*, const int*, MPI_Datatype,
+                    MPI_Comm) = nullptr;
+  int (*allreduce)(const void*, void*, int, MPI_Datatype, MPI_Op, MPI_Comm) = nullptr;
+  MPI_Comm comm_world{};
+  MPI_Datatype char_type{};
+  MPI_Datatype int_type{};
+  MPI_Datatype uint64_type{};
+  MPI_Op max_op{};
+};
+MpiApi g_mpi;
+bool g_mpi_loaded = false;
+
+#ifdef SHOAL_MPI_LIBRARY
+template <typename F>
+bool Symbol(void* library, const char* name, F* out) {
+  void* p = dlsym(library, name);
+  *out = reinterpret_cast<F>(p);  // dlsym returns a function as void*
+  return p != nullptr;
+}
+template <typename Handle>
+bool Predefined(void* library, const char* name, Handle* out) {
+  void* p = dlsym(library, name);
+  *out = static_cast<Handle>(p);  // OMPI_PREDEFINED_GLOBAL(type, name) is (type) &name
+  return p != nullptr;
+}
+#endif
+
+// Loads the MPI API: `launched` opens the library, otherwise only an already loaded one is
+// used. False when there is none (or a symbol is missing: a warning says which).
+bool LoadMpi(bool launched) {
+  if (g_mpi_loaded) return true;
+#ifdef SHOAL_MPI_LIBRARY
+  void* library = dlopen(SHOAL_MPI_LIBRARY, RTLD_NOW | RTLD_GLOBAL | (launched ? 0 : RTLD_NOLOAD));
+  if (library == nullptr) {
+    if (launched)
+      std::fprintf(stderr, "shoal: warning: MPI: %s; running as one process\n", dlerror());
+    return false;
+  }
+  MpiApi api;
+  const bool all = Symbol(library, "PMPI_Initialized", &api.initialized) &&
+                   Symbol(library, "PMPI_Init", &api.init) &&
+                   Symbol(library, "PMPI_Finalized", &api.finalized) &&
+                   Symbol(library, "PMPI_Finalize", &api.finalize) &&
+                   Symbol(library, "PMPI_Comm_rank", &api.comm_rank) &&
+                   Symbol(library, "PMPI_Comm_size", &api.comm_size) &&
+                   Symbol(library, "PMPI_Allgatherv", &api.allgatherv) &&
+                   Symbol(library, "PMPI_Allreduce", &api.allreduce) &&
+                   Predefined(library, "ompi_mpi_comm_world", &api.comm_world) &&
+                   Predefined(library, "ompi_mpi_char", &api.char_type) &&
+                   Predefined(library, "ompi_mpi_int", &api.int_type) &&
+                   Predefined(library, "ompi_mpi_uint64_t", &api.uint64_type) &&
+                   Predefined(library, "ompi_mpi_op_max", &api.max_op);
+  if (!all) {
+    std::fprintf(stderr, "shoal: warning: MPI: %s lacks a symbol (%s); running as one process\n",
+                 SHOAL_MPI_LIBRARY, dlerror());
+    return false;
+  }
+  g_mpi = api;
+#else
+  static_cast<void>(launched);
+  g_mpi.initialized = &PMPI_Initialized;
+  g_mpi.init = &PMPI_Init;
+  g_mpi.finalized = &PMPI_Finalized;
+  g_mpi.finalize = &PMPI_Finalize;
+  g_mpi.comm_rank = &PMPI_Comm_rank;
+  g_mpi.comm_size = &PMPI_Comm_size;
+  g_mpi.allgatherv = &PMPI_Allgatherv;
+  g_mpi.allreduce = &PMPI_Allreduce;
+  g_mpi.comm_world = MPI_COMM_WORLD;
+  g_mpi.char_type = MPI_CHAR;
+  g_mpi.int_type = MPI_INT;
+  g_mpi.uint64_type = MPI_UINT64_T;
+  g_mpi.max_op = MPI_MAX;
+#endif
+  g_mpi_loaded = true;
+  return true;
+}
+
 void Check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
 }
@@ -53,15 +152,17 @@ int ToInt(std::size_t n, const char* what) {
 
 MpiSession::MpiSession([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv) {
 #ifdef SHOAL_HAVE_MPI
+  const bool launched = StartedByLauncher();
+  if (!LoadMpi(launched)) return;
   int already = 0;
-  PMPI_Initialized(&already);
-  if (!already && StartedByLauncher()) {
-    if (PMPI_Init(argc, argv) != MPI_SUCCESS) return;
+  g_mpi.initialized(&already);
+  if (!already && launched) {
+    if (g_mpi.init(argc, argv) != MPI_SUCCESS) return;
     g_initialised = true;
   }
   if (g_initialised || already) {
-    PMPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
-    PMPI_Comm_size(MPI_COMM_WORLD, &g_size);
+    g_mpi.comm_rank(g_mpi.comm_world, &g_rank);
+    g_mpi.comm_size(g_mpi.comm_world, &g_size);
   }
 #endif
 }
@@ -70,8 +171,8 @@ MpiSession::~MpiSession() {
 #ifdef SHOAL_HAVE_MPI
   if (g_initialised) {
     int finalised = 0;
-    PMPI_Finalized(&finalised);
-    if (!finalised) PMPI_Finalize();
+    g_mpi.finalized(&finalised);
+    if (!finalised) g_mpi.finalize();
     g_initialised = false;
   }
 #endif
@@ -112,9 +213,9 @@ std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<s
     offset += item_counts[static_cast<std::size_t>(r)];
   }
   std::vector<std::uint64_t> lengths(count);
-  Check(PMPI_Allgatherv(my_lengths.data(), ToInt(my_lengths.size(), "item count"), MPI_UINT64_T,
-                        lengths.data(), item_counts.data(), item_offsets.data(), MPI_UINT64_T,
-                        MPI_COMM_WORLD),
+  Check(g_mpi.allgatherv(my_lengths.data(), ToInt(my_lengths.size(), "item count"),
+                         g_mpi.uint64_type, lengths.data(), item_counts.data(), item_offsets.data(),
+                         g_mpi.uint64_type, g_mpi.comm_world),
         "MPI_Allgatherv of the result lengths");
   // 2. The bytes, rank by rank.
   std::vector<int> byte_counts(static_cast<std::size_t>(g_size)),
@@ -124,15 +225,16 @@ std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<s
     std::size_t bytes = 0;
     const auto ur = static_cast<std::size_t>(r);
     for (int k = 0; k < item_counts[ur]; ++k)
-      bytes += lengths[static_cast<std::size_t>(item_offsets[ur] + k)];
+      bytes += lengths[static_cast<std::size_t>(item_offsets[ur]) + static_cast<std::size_t>(k)];
     byte_counts[ur] = ToInt(bytes, "results of one rank");
     byte_offsets[ur] = ToInt(total, "results");
     total += bytes;
   }
   ToInt(total, "results");
   std::string all(total, '\0');
-  Check(PMPI_Allgatherv(my_bytes.data(), ToInt(my_bytes.size(), "results"), MPI_CHAR, all.data(),
-                        byte_counts.data(), byte_offsets.data(), MPI_CHAR, MPI_COMM_WORLD),
+  Check(g_mpi.allgatherv(my_bytes.data(), ToInt(my_bytes.size(), "results"), g_mpi.char_type,
+                         all.data(), byte_counts.data(), byte_offsets.data(), g_mpi.char_type,
+                         g_mpi.comm_world),
         "MPI_Allgatherv of the results");
   // 3. Rank-major order back to index order: rank r's k-th item is index r + k * size.
   std::vector<std::string> out(count);
@@ -140,7 +242,8 @@ std::vector<std::string> AllGatherByIndex(std::size_t count, const std::vector<s
   for (int r = 0; r < g_size; ++r) {
     const auto ur = static_cast<std::size_t>(r);
     for (int k = 0; k < item_counts[ur]; ++k) {
-      const std::size_t length = lengths[static_cast<std::size_t>(item_offsets[ur] + k)];
+      const std::size_t length =
+          lengths[static_cast<std::size_t>(item_offsets[ur]) + static_cast<std::size_t>(k)];
       out[ur + static_cast<std::size_t>(k) * static_cast<std::size_t>(g_size)] =
           all.substr(position, length);
       position += length;
@@ -156,7 +259,8 @@ bool AnyRank(bool value) {
   if (g_size == 1) return value;
 #ifdef SHOAL_HAVE_MPI
   int mine = value ? 1 : 0, any = 0;
-  Check(PMPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
+  Check(g_mpi.allreduce(&mine, &any, 1, g_mpi.int_type, g_mpi.max_op, g_mpi.comm_world),
+        "MPI_Allreduce");
   return any != 0;
 #else
   return value;
