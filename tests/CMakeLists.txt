@@ -19,6 +19,9 @@ target_link_libraries(shoal_tests PRIVATE shoal::core shoal::io shoal::proofs sh
                       ${SHOAL_MPFR_LIBRARY} ${SHOAL_GMP_LIBRARY})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SHOAL_CLI="$<TARGET_FILE:shoal>")
+if(SHOAL_MPI_ON_DEMAND)
+  target_compile_definitions(shoal_tests PRIVATE SHOAL_MPI_ON_DEMAND)
+endif()
 add_dependencies(shoal_tests shoal)
 # -w NoTests: an entry that matches no test case fails, so a name ctest cannot carry
 # (one with ';' or '[') shows up instead of silently passing.

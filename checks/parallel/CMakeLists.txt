@@ -12,13 +12,14 @@ target_include_directories(shoal_parallel PUBLIC $<BUILD_INTERFACE:${PROJECT_SOU
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal>)
 find_package(Threads REQUIRED)
 target_link_libraries(shoal_parallel PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:shoal_warnings>)
+set(SHOAL_MPI_ON_DEMAND OFF CACHE INTERNAL "OpenMPI is opened on demand, not linked")
 if(SHOAL_MPI)
   if(NOT MPI_CXX_FOUND)
     message(FATAL_ERROR "SHOAL_MPI is ON but no MPI was found: install libopenmpi-dev (make deps) or pass -DSHOAL_MPI=OFF.")
   endif()
   target_compile_definitions(shoal_parallel PRIVATE SHOAL_HAVE_MPI)
   # OpenMPI is loaded on demand (dlopen, mpi_shard.cc) in a process an MPI launcher started, so
-  # that every other run of the tool does not load its eight libraries (about 4 ms of each
+  # that every other run of the tool does not load its eight libraries (about 3 ms of each
   # start-up on the 2-core machine). The library by its full path and soname, found here; another
   # MPI is linked as usual.
   set(_shoal_libmpi "")
@@ -33,6 +34,7 @@ if(SHOAL_MPI)
     target_include_directories(shoal_parallel SYSTEM PRIVATE ${MPI_CXX_INCLUDE_DIRS})
     target_compile_definitions(shoal_parallel PRIVATE SHOAL_MPI_LIBRARY="${_shoal_libmpi_soname}")
     target_link_libraries(shoal_parallel PRIVATE ${CMAKE_DL_LIBS})
+    set(SHOAL_MPI_ON_DEMAND ON CACHE INTERNAL "OpenMPI is opened on demand, not linked")
     message(STATUS "shoal: MPI ${MPI_CXX_VERSION} found: SHOAL_MPI=ON, ${_shoal_libmpi_soname} loaded on demand")
   else()
     target_link_libraries(shoal_parallel PRIVATE MPI::MPI_CXX)

@@ -45,6 +45,14 @@ TEST_CASE(
   const std::vector<std::string> needed =
       Matches(dynamic, std::regex(R"(\(NEEDED\)\s+Shared library: \[([^\]]+)\])"));
   REQUIRE(needed.size() > 5);  // Ipopt, yaml-cpp, GMP, MPFR, ...: the section was read
+#ifdef SHOAL_MPI_ON_DEMAND
+  // OpenMPI is opened only under an MPI launcher (checks/parallel/mpi_shard.cc): a plain run does
+  // not load its eight libraries (about 3 ms of every start-up, bench/README.md).
+  for (const std::string& name : needed) {
+    INFO(name);
+    REQUIRE(name.rfind("libmpi", 0) == std::string::npos);
+  }
+#endif
   for (const std::string& paths : Matches(
            dynamic, std::regex(R"(\((?:RUNPATH|RPATH)\)\s+Library r(?:un)?path: \[([^\]]*)\])"))) {
     INFO("run path: [" << paths << "]");
