@@ -1,5 +1,6 @@
 // The `shoal` command-line tool. Exit codes: 0 success, 1 a check or run failed,
 // 2 bad input (a bad scenario, parameter or option), 3 an unexpected internal error.
+#include <optional>
 #include <exception>
 #include <iostream>
 #include <map>
@@ -81,7 +82,13 @@ int RunCommandLine(const std::vector<std::string>& args) {
 
 int main(int argc, char** argv) {
   // MPI is initialised only under an MPI launcher (mpirun, srun); checks/parallel/mpi_shard.h.
-  const shoal::parallel::MpiSession mpi(&argc, &argv);
+  std::optional<shoal::parallel::MpiSession> mpi;
+  try {
+    mpi.emplace(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::cerr << "shoal: error: " << e.what() << "\n";
+    return 3;
+  }
   try {
     return shoal::cli::RunCommandLine(std::vector<std::string>(argv, argv + argc));
   } catch (const std::exception& e) {

@@ -20,22 +20,42 @@ if(SHOAL_MPI)
   target_compile_definitions(shoal_parallel PRIVATE SHOAL_HAVE_MPI)
   # OpenMPI is loaded on demand (dlopen, mpi_shard.cc) in a process an MPI launcher started, so
   # that every other run of the tool does not load its eight libraries (about 3 ms of each
-  # start-up on the 2-core machine). The library by its full path and soname, found here; another
-  # MPI is linked as usual.
+  # start-up on the 2-core machine). OpenMPI is recognised by its header (OPEN_MPI), its C
+  # library by FindMPI; the soname and the full path are compiled in. Another MPI is linked as
+  # usual.
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_INCLUDES ${MPI_CXX_INCLUDE_DIRS})
+  set(CMAKE_REQUIRED_QUIET ON)
+  check_cxx_source_compiles("#define OMPI_SKIP_MPICXX 1
+#include <mpi.h>
+#ifndef OPEN_MPI
+#error not OpenMPI
+#endif
+int main() { return 0; }" SHOAL_MPI_IS_OPENMPI)
+  unset(CMAKE_REQUIRED_INCLUDES)
+  unset(CMAKE_REQUIRED_QUIET)
   set(_shoal_libmpi "")
-  foreach(_lib IN LISTS MPI_CXX_LIBRARIES)
-    if(_lib MATCHES "/openmpi/.*/libmpi\\.so$")
-      set(_shoal_libmpi "${_lib}")
+  if(SHOAL_MPI_IS_OPENMPI)
+    if(MPI_mpi_LIBRARY)
+      set(_shoal_libmpi "${MPI_mpi_LIBRARY}")
+    else()
+      foreach(_lib IN LISTS MPI_CXX_LIBRARIES)
+        if(_lib MATCHES "/libmpi\\.so$")
+          set(_shoal_libmpi "${_lib}")
+        endif()
+      endforeach()
     endif()
-  endforeach()
+  endif()
   if(_shoal_libmpi)
     file(REAL_PATH "${_shoal_libmpi}" _shoal_libmpi_real)
-    string(REGEX REPLACE "(libmpi\\.so\\.[0-9]+).*$" "\\1" _shoal_libmpi_soname "${_shoal_libmpi_real}")
+    string(REGEX REPLACE "(libmpi\\.so\\.[0-9]+).*$" "\\1" _shoal_libmpi_path "${_shoal_libmpi_real}")
+    get_filename_component(_shoal_libmpi_soname "${_shoal_libmpi_path}" NAME)
     target_include_directories(shoal_parallel SYSTEM PRIVATE ${MPI_CXX_INCLUDE_DIRS})
-    target_compile_definitions(shoal_parallel PRIVATE SHOAL_MPI_LIBRARY="${_shoal_libmpi_soname}")
+    target_compile_definitions(shoal_parallel PRIVATE SHOAL_MPI_LIBRARY="${_shoal_libmpi_path}"
+                               SHOAL_MPI_SONAME="${_shoal_libmpi_soname}")
     target_link_libraries(shoal_parallel PRIVATE ${CMAKE_DL_LIBS})
     set(SHOAL_MPI_ON_DEMAND ON CACHE INTERNAL "OpenMPI is opened on demand, not linked")
-    message(STATUS "shoal: MPI ${MPI_CXX_VERSION} found: SHOAL_MPI=ON, ${_shoal_libmpi_soname} loaded on demand")
+    message(STATUS "shoal: MPI ${MPI_CXX_VERSION} found: SHOAL_MPI=ON, OpenMPI ${_shoal_libmpi_soname} (${_shoal_libmpi_path}) opened on demand")
   else()
     target_link_libraries(shoal_parallel PRIVATE MPI::MPI_CXX)
     message(STATUS "shoal: MPI ${MPI_CXX_VERSION} found: SHOAL_MPI=ON")

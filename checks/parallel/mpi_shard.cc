@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <type_traits>
 
 #ifdef SHOAL_HAVE_MPI
 // The C API only: no MPI C++ bindings (deprecated; OpenMPI's would need libmpi_cxx).
@@ -23,9 +25,10 @@
 //
 // With SHOAL_MPI_LIBRARY (OpenMPI, checks/parallel/CMakeLists.txt) the tool does not link MPI:
 // the library is opened (dlopen, RTLD_GLOBAL for OpenMPI's own plugins) only in a process a
-// launcher started, or found already loaded (RTLD_NOLOAD: a host such as mpi4py loaded it), and
-// the functions and OpenMPI's predefined handles (MPI_COMM_WORLD is &ompi_mpi_comm_world, ...)
-// are looked up by name. Every other run starts without OpenMPI's eight libraries.
+// launcher started, or used when the process already holds it (a program that links MPI and
+// constructs an MpiSession), and the functions and OpenMPI's predefined handles
+// (MPI_COMM_WORLD is &ompi_mpi_comm_world, ...) are looked up by name. Every other run starts
+// without OpenMPI's eight libraries.
 
 namespace shoal::parallel {
 
@@ -70,6 +73,17 @@ struct MpiApi {
 MpiApi g_mpi;
 bool g_mpi_loaded = false;
 
+// The API's types are the header's prototypes (a mismatch would be undefined behaviour through
+// the pointers).
+static_assert(std::is_same_v<decltype(MpiApi::initialized), decltype(&PMPI_Initialized)>);
+static_assert(std::is_same_v<decltype(MpiApi::init), decltype(&PMPI_Init)>);
+static_assert(std::is_same_v<decltype(MpiApi::finalized), decltype(&PMPI_Finalized)>);
+static_assert(std::is_same_v<decltype(MpiApi::finalize), decltype(&PMPI_Finalize)>);
+static_assert(std::is_same_v<decltype(MpiApi::comm_rank), decltype(&PMPI_Comm_rank)>);
+static_assert(std::is_same_v<decltype(MpiApi::comm_size), decltype(&PMPI_Comm_size)>);
+static_assert(std::is_same_v<decltype(MpiApi::allgatherv), decltype(&PMPI_Allgatherv)>);
+static_assert(std::is_same_v<decltype(MpiApi::allreduce), decltype(&PMPI_Allreduce)>);
+
 #ifdef SHOAL_MPI_LIBRARY
 template <typename F>
 bool Symbol(void* library, const char* name, F* out) {
@@ -77,25 +91,40 @@ bool Symbol(void* library, const char* name, F* out) {
   *out = reinterpret_cast<F>(p);  // dlsym returns a function as void*
   return p != nullptr;
 }
+// A predefined handle is the address of a global of libmpi (OMPI_PREDEFINED_GLOBAL(type, name)
+// is static_cast<type>(static_cast<void*>(&name))). The global definition first: a program that
+// links MPI itself may hold a copy of the object (a copy relocation) that libmpi then uses too.
 template <typename Handle>
 bool Predefined(void* library, const char* name, Handle* out) {
-  void* p = dlsym(library, name);
-  *out = static_cast<Handle>(p);  // OMPI_PREDEFINED_GLOBAL(type, name) is (type) &name
+  void* p = dlsym(RTLD_DEFAULT, name);
+  if (p == nullptr) p = dlsym(library, name);
+  *out = static_cast<Handle>(p);
   return p != nullptr;
+}
+
+// libmpi already in the process (found by its soname, whatever file it came from), or, in a
+// launched process, opened: by its soname (the loader's search, LD_LIBRARY_PATH included), then
+// by the path found at configure time. RTLD_GLOBAL: OpenMPI's plugins resolve against it.
+void* OpenMpiLibrary(bool launched, std::string* why) {
+  if (void* loaded = dlopen(SHOAL_MPI_SONAME, RTLD_NOW | RTLD_NOLOAD)) return loaded;
+  if (!launched) return nullptr;
+  if (void* opened = dlopen(SHOAL_MPI_SONAME, RTLD_NOW | RTLD_GLOBAL)) return opened;
+  const char* by_name = dlerror();
+  *why = by_name == nullptr ? SHOAL_MPI_SONAME : by_name;
+  if (void* opened = dlopen(SHOAL_MPI_LIBRARY, RTLD_NOW | RTLD_GLOBAL)) return opened;
+  const char* by_path = dlerror();
+  *why += std::string("; ") + (by_path == nullptr ? SHOAL_MPI_LIBRARY : by_path);
+  return nullptr;
 }
 #endif
 
-// Loads the MPI API: `launched` opens the library, otherwise only an already loaded one is
-// used. False when there is none (or a symbol is missing: a warning says which).
-bool LoadMpi(bool launched) {
+// Loads the MPI API: in a launched process the library is opened, otherwise only one already
+// in the process is used. False when there is none; *why says why when one was needed.
+bool LoadMpi(bool launched, std::string* why) {
   if (g_mpi_loaded) return true;
 #ifdef SHOAL_MPI_LIBRARY
-  void* library = dlopen(SHOAL_MPI_LIBRARY, RTLD_NOW | RTLD_GLOBAL | (launched ? 0 : RTLD_NOLOAD));
-  if (library == nullptr) {
-    if (launched)
-      std::fprintf(stderr, "shoal: warning: MPI: %s; running as one process\n", dlerror());
-    return false;
-  }
+  void* library = OpenMpiLibrary(launched, why);
+  if (library == nullptr) return false;
   MpiApi api;
   const bool all = Symbol(library, "PMPI_Initialized", &api.initialized) &&
                    Symbol(library, "PMPI_Init", &api.init) &&
@@ -111,13 +140,15 @@ bool LoadMpi(bool launched) {
                    Predefined(library, "ompi_mpi_uint64_t", &api.uint64_type) &&
                    Predefined(library, "ompi_mpi_op_max", &api.max_op);
   if (!all) {
-    std::fprintf(stderr, "shoal: warning: MPI: %s lacks a symbol (%s); running as one process\n",
-                 SHOAL_MPI_LIBRARY, dlerror());
+    const char* error = dlerror();
+    *why = std::string(SHOAL_MPI_SONAME) + " lacks a symbol" +
+           (error == nullptr ? std::string() : std::string(" (") + error + ")");
     return false;
   }
   g_mpi = api;
 #else
   static_cast<void>(launched);
+  static_cast<void>(why);
   g_mpi.initialized = &PMPI_Initialized;
   g_mpi.init = &PMPI_Init;
   g_mpi.finalized = &PMPI_Finalized;
@@ -153,11 +184,19 @@ int ToInt(std::size_t n, const char* what) {
 MpiSession::MpiSession([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv) {
 #ifdef SHOAL_HAVE_MPI
   const bool launched = StartedByLauncher();
-  if (!LoadMpi(launched)) return;
+  // A rank that cannot join its job must not run alone: it would repeat the whole job and write
+  // the same files as the others.
+  const std::string alone =
+      ": the process was started by an MPI launcher and cannot run as one rank of the job";
+  std::string why;
+  if (!LoadMpi(launched, &why)) {
+    if (launched) throw std::runtime_error("MPI: cannot open " + why + alone);
+    return;
+  }
   int already = 0;
   g_mpi.initialized(&already);
   if (!already && launched) {
-    if (g_mpi.init(argc, argv) != MPI_SUCCESS) return;
+    if (g_mpi.init(argc, argv) != MPI_SUCCESS) throw std::runtime_error("MPI_Init failed" + alone);
     g_initialised = true;
   }
   if (g_initialised || already) {

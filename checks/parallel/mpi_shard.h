@@ -20,6 +20,9 @@ namespace shoal::parallel {
 /// Initialises MPI for the lifetime of the object when the process was started by an MPI
 /// launcher (and shoal was built with SHOAL_MPI); finalises it on destruction. Create one, first
 /// thing in main.
+/// @throws std::runtime_error when a launcher started the process but MPI cannot be opened or
+/// initialised: the rank must not run alone (it would repeat the whole job and write the same
+/// files as the others).
 class MpiSession {
  public:
   MpiSession(int* argc, char*** argv);
