@@ -168,9 +168,11 @@ class BasicThesisDiscontinuityAvoidance {
     using std::cos;
     using std::sin;
     if (case_ == Case::kLeaderInTurn) {
-      // 3.: back along the leader's arc until the course is chi_t, then straight at chi_t.
+      // 3.: back along the leader's arc until the course is chi_t, then straight at chi_t. (The
+      // turning test first: a broadcast's w_L may be exactly 0, and kappa with it.)
+      if (!turning) return false;
       const T s_a = (chi_L_ - chi_t_) / kappa;
-      if (!turning || !(ToDouble(s_a) >= 0.0) || ToDouble(s_a) >= dx_) return false;
+      if (!(ToDouble(s_a) >= 0.0) || ToDouble(s_a) >= dx_) return false;
       const Vector2<T> along(cos(chi_t_), sin(chi_t_));
       const T turn = kappa * s_a;
       const T straight = T(dx_) - s_a;
@@ -181,9 +183,10 @@ class BasicThesisDiscontinuityAvoidance {
     // 4.: back along the straight, then along the turn the leader left; at the leader's exit the
     // whole of dx is still arc (s_a = dx, up to a step's motion). (std::min's choice: dx only
     // when it is smaller.)
+    if (turning) return false;
     const T ratio = (chi_L_ - chi_t_) / kappa_t_;
     const T s_a = dx_ < ToDouble(ratio) ? T(dx_) : ratio;
-    if (turning || !(ToDouble(s_a) > 0.0)) return false;
+    if (!(ToDouble(s_a) > 0.0)) return false;
     const Vector2<T> along(cos(b.chi_L), sin(b.chi_L));
     const T straight = T(dx_) - s_a;
     const T turn = kappa_t_ * s_a;
