@@ -26,6 +26,25 @@ void ThrowNotFinitePoint(double x) {
   throw std::invalid_argument(msg.str());
 }
 
+// The cases MulDown and MulUp take out of line: a zero factor, an infinite or NaN one, an
+// overflow, and a product below kExactResidualMin, where the FMA's residual may underflow.
+double MulDownRare(double a, double b) noexcept {
+  if (a == 0.0 || b == 0.0) return 0.0;
+  const double p = a * b;
+  if (!std::isfinite(p)) return (std::isinf(a) || std::isinf(b)) ? p : OverflowDown(p);
+  if (std::fabs(p) < kExactResidualMin) return NextDown(p);
+  const double err = ProductResidual(a, b, p);  // not reached: the inline path's case
+  return err >= 0.0 ? p : NextDown(p);
+}
+double MulUpRare(double a, double b) noexcept {
+  if (a == 0.0 || b == 0.0) return 0.0;
+  const double p = a * b;
+  if (!std::isfinite(p)) return (std::isinf(a) || std::isinf(b)) ? p : OverflowUp(p);
+  if (std::fabs(p) < kExactResidualMin) return NextUp(p);
+  const double err = ProductResidual(a, b, p);
+  return err <= 0.0 ? p : NextUp(p);
+}
+
 }  // namespace internal
 
 namespace {

@@ -160,23 +160,58 @@ inline double AddUp(double a, double b) noexcept {
   return err <= 0.0 ? s : NextUp(s);
 }
 
-// Lower and upper bounds of a * b, with 0 * inf = 0 (an infinite bound is a limit, and a
-// zero factor makes the product exactly 0).
-inline double MulDown(double a, double b) noexcept {
-  if (a == 0.0 || b == 0.0) return 0.0;
-  const double p = a * b;
-  if (!std::isfinite(p)) return (std::isinf(a) || std::isinf(b)) ? p : OverflowDown(p);
-  if (std::fabs(p) < kExactResidualMin) return NextDown(p);
-  const double err = std::fma(a, b, -p);  // a * b = p + err exactly
-  return err >= 0.0 ? p : NextDown(p);
+// a * b - p exactly (for |a * b| >= kExactResidualMin, where the residual is a double). A build
+// for a CPU with FMA (__FMA__) has std::fma as one instruction. The portable x86-64 build calls
+// libm's fma through the PLT (out of line, and the call keeps MulUp and MulDown from being
+// inlined: a fifth of a closed-loop certificate's time), so there the instruction is issued
+// directly when the CPU has it, chosen once at start-up; the result is the same exact value.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__FMA__)
+inline const bool kCpuHasFma = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("fma") != 0;
+}();
+#endif
+inline double ProductResidual(double a, double b, double p) noexcept {
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__FMA__)
+  if (kCpuHasFma) {
+    double r = -p;
+    asm("vfmadd231sd %2, %1, %0" : "+x"(r) : "x"(a), "x"(b));  // r = a * b + r, rounded once
+    return r;
+  }
+#endif
+  return std::fma(a, b, -p);
 }
-inline double MulUp(double a, double b) noexcept {
-  if (a == 0.0 || b == 0.0) return 0.0;
+
+// Lower and upper bounds of a * b, with 0 * inf = 0 (an infinite bound is a limit, and a
+// zero factor makes the product exactly 0). The common case, a finite product of magnitude at
+// least kExactResidualMin (so neither factor is 0, infinite or NaN), is the inline part; zeros,
+// infinities, overflow and tiny products go out of line, to the same rules as before.
+[[gnu::cold, gnu::noinline]] double MulDownRare(double a, double b) noexcept;
+[[gnu::cold, gnu::noinline]] double MulUpRare(double a, double b) noexcept;
+// The neighbours of a finite nonzero double (NextDown and NextUp without their special cases).
+inline double NextDownFinite(double x) noexcept {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  return std::bit_cast<double>(x > 0.0 ? bits - 1 : bits + 1);
+}
+inline double NextUpFinite(double x) noexcept {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  return std::bit_cast<double>(x > 0.0 ? bits + 1 : bits - 1);
+}
+[[gnu::always_inline]] inline double MulDown(double a, double b) noexcept {
   const double p = a * b;
-  if (!std::isfinite(p)) return (std::isinf(a) || std::isinf(b)) ? p : OverflowUp(p);
-  if (std::fabs(p) < kExactResidualMin) return NextUp(p);
-  const double err = std::fma(a, b, -p);
-  return err <= 0.0 ? p : NextUp(p);
+  const double m = std::fabs(p);
+  if (!(m >= kExactResidualMin && m <= kMax)) [[unlikely]]
+    return MulDownRare(a, b);
+  const double err = ProductResidual(a, b, p);  // a * b = p + err exactly
+  return err >= 0.0 ? p : NextDownFinite(p);
+}
+[[gnu::always_inline]] inline double MulUp(double a, double b) noexcept {
+  const double p = a * b;
+  const double m = std::fabs(p);
+  if (!(m >= kExactResidualMin && m <= kMax)) [[unlikely]]
+    return MulUpRare(a, b);
+  const double err = ProductResidual(a, b, p);
+  return err <= 0.0 ? p : NextUpFinite(p);
 }
 
 // Lower and upper bounds of a / b. @pre b != 0; not both infinite.

@@ -976,5 +976,64 @@ TEST_CASE("Interval: a sum with a zero operand is the sum TwoSum bounds, with th
   });
 }
 
+// MulDown and MulUp as they were before their inline part and the direct FMA instruction
+// (interval.h): libm's fma on every finite product.
+double PreviousMulDown(double a, double b) {
+  if (a == 0.0 || b == 0.0) return 0.0;
+  const double p = a * b;
+  if (!std::isfinite(p)) return (std::isinf(a) || std::isinf(b)) ? p : internal::OverflowDown(p);
+  if (std::fabs(p) < internal::kExactResidualMin) return internal::NextDown(p);
+  const double err = std::fma(a, b, -p);
+  return err >= 0.0 ? p : internal::NextDown(p);
+}
+double PreviousMulUp(double a, double b) {
+  if (a == 0.0 || b == 0.0) return 0.0;
+  const double p = a * b;
+  if (!std::isfinite(p)) return (std::isinf(a) || std::isinf(b)) ? p : internal::OverflowUp(p);
+  if (std::fabs(p) < internal::kExactResidualMin) return internal::NextUp(p);
+  const double err = std::fma(a, b, -p);
+  return err <= 0.0 ? p : internal::NextUp(p);
+}
+
+TEST_CASE("Interval: MulDown and MulUp are the libm-fma formula, bit for bit",
+          "[proofs][interval]") {
+  const auto same = [](double a, double b) {
+    return (std::isnan(a) && std::isnan(b)) ||
+           std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  const double special[] = {0.0,
+                            -0.0,
+                            1.0,
+                            -3.0,
+                            0x1p-960,
+                            0x1.8p-481,
+                            -0x1p-481,
+                            std::numeric_limits<double>::denorm_min(),
+                            std::numeric_limits<double>::min(),
+                            std::numeric_limits<double>::max(),
+                            -std::numeric_limits<double>::max(),
+                            0x1.fffffffffffffp+511,
+                            kInfinity,
+                            -kInfinity,
+                            std::numeric_limits<double>::quiet_NaN()};
+  for (const double a : special) {
+    for (const double b : special) {
+      INFO(a << " * " << b);
+      REQUIRE(same(internal::MulDown(a, b), PreviousMulDown(a, b)));
+      REQUIRE(same(internal::MulUp(a, b), PreviousMulUp(a, b)));
+    }
+  }
+  rc::prop("random bit patterns and simulation-sized factors", [&] {
+    const bool raw = *rc::gen::arbitrary<bool>();
+    const double a =
+        raw ? std::bit_cast<double>(*rc::gen::arbitrary<std::uint64_t>()) : *GenDouble(-40, 40);
+    const double b =
+        raw ? std::bit_cast<double>(*rc::gen::arbitrary<std::uint64_t>()) : *GenDouble(-40, 40);
+    RC_ASSERT(same(internal::MulDown(a, b), PreviousMulDown(a, b)));
+    RC_ASSERT(same(internal::MulUp(a, b), PreviousMulUp(a, b)));
+  });
+}
+
 }  // namespace
 }  // namespace shoal::proofs
