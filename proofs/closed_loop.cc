@@ -20,6 +20,7 @@
 #include "core/control/closed_loop.h"
 #include "proofs/branch_and_bound.h"
 #include "proofs/interval/interval.h"
+#include "proofs/interval/jet.h"
 #include "proofs/interval/jet2.h"
 #include "proofs/interval/matrix_bounds.h"
 #include "proofs/obligation_helpers.h"
@@ -32,6 +33,7 @@ using I = Interval;
 using internal::ToBounds;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 using J = Jet2<6>;
+using JC = Jet<6>;  // a box centre: value and gradient (its Hessian is not used)
 
 constexpr int kDims = 6;
 constexpr long kMaxBudget = 1000000000L;
@@ -492,17 +494,19 @@ struct BandEnclosure {
   double level_hi;
   OuterLoopController<J> outer;
   InnerLoopController<J> inner;
+  OuterLoopController<JC> outer_c;
+  InnerLoopController<JC> inner_c;
   /// Per dimension, r_i (|dg/dy_i(c)| + 1/2 sum_j |H_ij| r_j) of the last box (not a point):
   /// the split rule bisects the largest term of the second-order form.
   mutable std::array<double, kDims> contribution{};
 
   // The box's variables, and those of its centre.
   static void Variables(const IntervalBox<kDims>& box, std::array<J, kDims>* over_box,
-                        std::array<J, kDims>* at_centre, std::array<double, kDims>* r) {
+                        std::array<JC, kDims>* at_centre, std::array<double, kDims>* r) {
     for (std::size_t d = 0; d < kDims; ++d) {
       (*over_box)[d] = J::Variable(box[d], static_cast<int>(d));
       const double c = box[d].mid();
-      (*at_centre)[d] = J::Variable(I(c), static_cast<int>(d));
+      (*at_centre)[d] = JC::Variable(I(c), static_cast<int>(d));
       (*r)[d] = std::fmax((I(box[d].hi()) - I(c)).hi(), (I(c) - I(box[d].lo())).hi());
     }
   }
@@ -511,43 +515,44 @@ struct BandEnclosure {
   // (4.24) on the same variables as the field (no abs site: computed once for every branch).
   struct Offsets {
     Vector2<J> over_box;
-    Vector2<J> at_centre;
+    Vector2<JC> at_centre;
   };
   Offsets HeldOffsets(const IntervalBox<kDims>& box, const HoldModel& hold) const {
     std::array<J, kDims> over_box;
-    std::array<J, kDims> at_centre;
+    std::array<JC, kDims> at_centre;
     std::array<double, kDims> r{};
     Variables(box, &over_box, &at_centre, &r);
-    const J curvature(CurvatureHull(in));
-    const Vector2<J> cb = CommandRateOf<J>(in, mode, outer, over_box, curvature);
-    const Vector2<J> cc = CommandRateOf<J>(in, mode, outer, at_centre, curvature);
-    const J minus_tau(-hold.tau);
+    const I curvature = CurvatureHull(in);
+    const Vector2<J> cb = CommandRateOf<J>(in, mode, outer, over_box, J(curvature));
+    const Vector2<JC> cc = CommandRateOf<JC>(in, mode, outer_c, at_centre, JC(curvature));
     Offsets out;
     for (int i = 0; i < 2; ++i) {
-      out.over_box(i) = minus_tau * cb(i) + J(hold.remainder[static_cast<std::size_t>(i)]);
-      out.at_centre(i) = minus_tau * cc(i) + J(hold.remainder[static_cast<std::size_t>(i)]);
+      const I remainder = hold.remainder[static_cast<std::size_t>(i)];
+      out.over_box(i) = J(-hold.tau) * cb(i) + J(remainder);
+      out.at_centre(i) = JC(-hold.tau) * cc(i) + JC(remainder);
     }
     return out;
   }
 
   I Smooth(const IntervalBox<kDims>& box, const Offsets* offsets) const {
     std::array<J, kDims> over_box;
-    std::array<J, kDims> at_centre;
+    std::array<JC, kDims> at_centre;
     std::array<double, kDims> r{};
     Variables(box, &over_box, &at_centre, &r);
-    // The same abs sites, so the same branches, for the box and its centre (jet2.h).
+    // The same abs sites, so the same branches, for the box and its centre (abs_branches.h). The
+    // centre needs g(c) and grad g(c) only: a first-order jet, a quarter of a Jet2's work.
     CurrentAbsBranches().site = 0;
     const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box,
                                   offsets != nullptr ? &offsets->over_box : nullptr);
     CurrentAbsBranches().site = 0;
-    const J gc = DecreaseOnBox<J>(in, mode, gamma, outer, inner, at_centre,
-                                  offsets != nullptr ? &offsets->at_centre : nullptr);
+    const JC gc = DecreaseOnBox<JC>(in, mode, gamma, outer_c, inner_c, at_centre,
+                                    offsets != nullptr ? &offsets->at_centre : nullptr);
     double upper = gb.v.hi();
     I centred = gc.v;
     I taylor = gc.v;
     for (std::size_t d = 0; d < kDims; ++d) {
       centred += gb.g[d] * I(-r[d], r[d]);
-      taylor += gc.g[d] * I(-r[d], r[d]);
+      taylor += gc.d[d] * I(-r[d], r[d]);
     }
     upper = std::fmin(upper, centred.hi());
     const double quadratic = QuadraticMax(gb.h, r);
@@ -561,7 +566,7 @@ struct BandEnclosure {
           curvature +=
               std::fmax(std::abs(e.lo()), std::abs(e.hi())) * r[static_cast<std::size_t>(j)];
         }
-        const I& gi = gc.g[static_cast<std::size_t>(i)];
+        const I& gi = gc.d[static_cast<std::size_t>(i)];
         const double term = r[static_cast<std::size_t>(i)] *
                             (std::fmax(std::abs(gi.lo()), std::abs(gi.hi())) + 0.5 * curvature);
         contribution[static_cast<std::size_t>(i)] =
@@ -569,10 +574,12 @@ struct BandEnclosure {
                                 : INFINITY;
       }
     }
+    // Q's Hessian is the midpoint of the box's enclosure H(X): any symmetric Q keeps the form
+    // sound (the rest, H(X) - Q, is bounded below), and the midpoint makes the rest smallest.
     Matrix6 H;
     for (int i = 0; i < kDims; ++i) {
       for (int j = i; j < kDims; ++j)
-        H(i, j) = H(j, i) = gc.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))].mid();
+        H(i, j) = H(j, i) = gb.h[static_cast<std::size_t>(HessianIndex(kDims, i, j))].mid();
     }
     if (H.allFinite()) {
       const Eigen::SelfAdjointEigenSolver<Matrix6> eig(H);
@@ -589,7 +596,7 @@ struct BandEnclosure {
             E[k] = gb.h[k] - I(Q(i, j));
           }
         }
-        const double concave = ConcaveMax(gc.v, gc.g, Q, r);
+        const double concave = ConcaveMax(gc.v, gc.d, Q, r);
         const double rest = QuadraticMax(E, r);
         if (std::isfinite(concave) && std::isfinite(rest))
           upper = std::fmin(upper, (I(concave) + I(rest)).hi());
@@ -651,7 +658,8 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
   root[5] = I(mode.centre(5)) + I(-rho, rho) / I(mode.factor(5, 5));
   std::array<double, kDims> range{};
   for (std::size_t d = 0; d < kDims; ++d) range[d] = root[d].width();
-  const BandEnclosure enclosure{in, mode, gamma, hi_level.hi(), Outer<J>(in), Inner<J>(in)};
+  const BandEnclosure enclosure{in,           mode,         gamma,         hi_level.hi(),
+                                Outer<J>(in), Inner<J>(in), Outer<JC>(in), Inner<JC>(in)};
   const auto enclose = [&](const IntervalBox<kDims>& box) { return enclosure.Enclose(box); };
   const auto split = [&](const IntervalBox<kDims>& box, std::size_t widest) {
     std::size_t best = widest;
@@ -926,7 +934,8 @@ double ClosedLoopBandFunction(const ClosedLoopInputs& in, int mode_index, double
 Bounds ClosedLoopBandEnclosure(const ClosedLoopInputs& in, int mode_index, double gamma,
                                double level_hi, const std::array<Bounds, 6>& box) {
   const ClosedLoopMode& mode = in.modes.at(static_cast<std::size_t>(mode_index));
-  const BandEnclosure enclosure{in, mode, gamma, level_hi, Outer<J>(in), Inner<J>(in)};
+  const BandEnclosure enclosure{in,           mode,         gamma,         level_hi,
+                                Outer<J>(in), Inner<J>(in), Outer<JC>(in), Inner<JC>(in)};
   IntervalBox<kDims> b;
   for (std::size_t d = 0; d < kDims; ++d) b[d] = internal::ToInterval(box[d]);
   return ToBounds(enclosure.Enclose(b));

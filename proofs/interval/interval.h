@@ -183,9 +183,9 @@ inline double ProductResidual(double a, double b, double p) noexcept {
 }
 
 // Lower and upper bounds of a * b, with 0 * inf = 0 (an infinite bound is a limit, and a
-// zero factor makes the product exactly 0). The common case, a finite product of magnitude at
-// least kExactResidualMin (so neither factor is 0, infinite or NaN), is the inline part; zeros,
-// infinities, overflow and tiny products go out of line, to the same rules as before.
+// zero factor makes the product exactly 0). The common cases, a zero factor and a finite product
+// of magnitude at least kExactResidualMin (so neither factor is infinite or NaN), are the inline
+// part; infinities, overflow and tiny products go out of line, to the same rules as before.
 [[gnu::cold, gnu::noinline]] double MulDownRare(double a, double b) noexcept;
 [[gnu::cold, gnu::noinline]] double MulUpRare(double a, double b) noexcept;
 // The neighbours of a finite nonzero double (NextDown and NextUp without their special cases).
@@ -198,6 +198,7 @@ inline double NextUpFinite(double x) noexcept {
   return std::bit_cast<double>(x > 0.0 ? bits + 1 : bits - 1);
 }
 [[gnu::always_inline]] inline double MulDown(double a, double b) noexcept {
+  if (a == 0.0 || b == 0.0) return 0.0;  // common in the jets (a bound at a split plane)
   const double p = a * b;
   const double m = std::fabs(p);
   if (!(m >= kExactResidualMin && m <= kMax)) [[unlikely]]
@@ -206,6 +207,7 @@ inline double NextUpFinite(double x) noexcept {
   return err >= 0.0 ? p : NextDownFinite(p);
 }
 [[gnu::always_inline]] inline double MulUp(double a, double b) noexcept {
+  if (a == 0.0 || b == 0.0) return 0.0;  // common in the jets (a bound at a split plane)
   const double p = a * b;
   const double m = std::fabs(p);
   if (!(m >= kExactResidualMin && m <= kMax)) [[unlikely]]

@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 
 #include "core/math/scalar.h"
+#include "proofs/interval/abs_branches.h"
 #include "proofs/interval/interval.h"
 
 namespace shoal::proofs {
@@ -40,22 +41,7 @@ constexpr int HessianIndex(int n, int i, int j) {
   return i <= j ? i * n - i * (i - 1) / 2 + (j - i) : HessianIndex(n, j, i);
 }
 
-/// The branch choice for abs where the sign is not known (see the file comment). Every abs call
-/// of an evaluation is a "site", numbered in the order of evaluation (the same code path gives
-/// the same numbering for a box and for its centre).
-struct AbsBranches {
-  enum class Mode { kNatural, kRecord, kForce };
-  Mode mode{Mode::kNatural};
-  int site{0};                  ///< the next call's site number
-  std::uint32_t straddling{0};  ///< kRecord: the sites whose argument contained 0
-  std::uint32_t negative{0};    ///< kForce: at the straddling sites, 1 = the branch -x
-  bool unexpected{false};  ///< kForce or kNatural met a straddle not recorded (or past site 31)
-};
-/// The thread's current branch choice.
-inline AbsBranches& CurrentAbsBranches() {
-  thread_local AbsBranches branches;
-  return branches;
-}
+// AbsBranches, CurrentAbsBranches: abs_branches.h.
 
 template <int N>
 struct Jet2 {
@@ -229,20 +215,7 @@ Jet2<N> tanh(const Jet2<N>& x) {
 /// forced branch; an unrecorded straddle is flagged (CurrentAbsBranches().unexpected) and gets +x.
 template <int N>
 Jet2<N> abs(const Jet2<N>& x) {
-  AbsBranches& b = CurrentAbsBranches();
-  const int site = b.site++;
-  const bool known = site < 32;
-  if (b.mode == AbsBranches::Mode::kForce && known && ((b.straddling >> site) & 1U) != 0U) {
-    return ((b.negative >> site) & 1U) != 0U ? -x : x;
-  }
-  if (x.v.lo() >= 0.0) return x;
-  if (x.v.hi() <= 0.0) return -x;
-  if (b.mode == AbsBranches::Mode::kRecord && known) {
-    b.straddling |= 1U << site;
-  } else {
-    b.unexpected = true;
-  }
-  return x;
+  return NextAbsSite(x.v.lo(), x.v.hi()) == AbsSite::kMinus ? -x : x;
 }
 template <int N>
 double ToDouble(const Jet2<N>& x) noexcept {
