@@ -20,7 +20,6 @@
 #include "core/control/closed_loop.h"
 #include "proofs/branch_and_bound.h"
 #include "proofs/interval/interval.h"
-#include "proofs/interval/jet.h"
 #include "proofs/interval/jet2.h"
 #include "proofs/interval/matrix_bounds.h"
 #include "proofs/obligation_helpers.h"
@@ -33,7 +32,7 @@ using I = Interval;
 using internal::ToBounds;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 using J = Jet2<6>;
-using JC = Jet<6>;  // a box centre: value and gradient (its Hessian is not used)
+using JC = Jet2<6, 1>;  // a box's centre: value and gradient (the forms use no Hessian there)
 
 constexpr int kDims = 6;
 constexpr long kMaxBudget = 1000000000L;
@@ -540,7 +539,7 @@ struct BandEnclosure {
     std::array<double, kDims> r{};
     Variables(box, &over_box, &at_centre, &r);
     // The same abs sites, so the same branches, for the box and its centre (abs_branches.h). The
-    // centre needs g(c) and grad g(c) only: a first-order jet, a quarter of a Jet2's work.
+    // centre needs g(c) and grad g(c) only: the first-order Jet2, with the same sparsity.
     CurrentAbsBranches().site = 0;
     const J gb = DecreaseOnBox<J>(in, mode, gamma, outer, inner, over_box,
                                   offsets != nullptr ? &offsets->over_box : nullptr);
@@ -552,7 +551,7 @@ struct BandEnclosure {
     I taylor = gc.v;
     for (std::size_t d = 0; d < kDims; ++d) {
       centred += gb.g[d] * I(-r[d], r[d]);
-      taylor += gc.d[d] * I(-r[d], r[d]);
+      taylor += gc.g[d] * I(-r[d], r[d]);
     }
     upper = std::fmin(upper, centred.hi());
     const double quadratic = QuadraticMax(gb.h, r);
@@ -566,7 +565,7 @@ struct BandEnclosure {
           curvature +=
               std::fmax(std::abs(e.lo()), std::abs(e.hi())) * r[static_cast<std::size_t>(j)];
         }
-        const I& gi = gc.d[static_cast<std::size_t>(i)];
+        const I& gi = gc.g[static_cast<std::size_t>(i)];
         const double term = r[static_cast<std::size_t>(i)] *
                             (std::fmax(std::abs(gi.lo()), std::abs(gi.hi())) + 0.5 * curvature);
         contribution[static_cast<std::size_t>(i)] =
@@ -596,7 +595,7 @@ struct BandEnclosure {
             E[k] = gb.h[k] - I(Q(i, j));
           }
         }
-        const double concave = ConcaveMax(gc.v, gc.d, Q, r);
+        const double concave = ConcaveMax(gc.v, gc.g, Q, r);
         const double rest = QuadraticMax(E, r);
         if (std::isfinite(concave) && std::isfinite(rest))
           upper = std::fmin(upper, (I(concave) + I(rest)).hi());

@@ -1,11 +1,11 @@
 #pragma once
 /// @file
-/// The branch choice of |x| at its non-smooth point, shared by the first- and second-order
-/// interval jets (jet.h, jet2.h). Every abs call of an evaluation is a "site", numbered in the
+/// The branch choice of |x| at its non-smooth point, for the interval jets of jet2.h (of order 2
+/// and 1). Every abs call of an evaluation is a "site", numbered in the
 /// order of evaluation, so the same code path numbers the sites of a box and of its centre alike:
 /// EncloseOverAbsBranches (jet2.h) records the sites whose argument straddles 0 on a box and then
 /// forces one branch, +x or -x, at each of them, the same for the box (a Jet2) and for its centre
-/// (a Jet2 or a Jet), so that the Taylor form of each choice is that of one smooth function.
+/// (a Jet2 of order 2 or 1), so that the Taylor form of each choice is that of one smooth function.
 
 #include <cstdint>
 

@@ -19,7 +19,6 @@
 
 #include <Eigen/Core>
 
-#include "proofs/interval/abs_branches.h"
 #include "proofs/interval/interval.h"
 
 namespace shoal::proofs {
@@ -109,19 +108,10 @@ Jet<N> atanh(const Jet<N>& x) {
 }
 template <int N>
 Jet<N> abs(const Jet<N>& x) {
-  // Inside EncloseOverAbsBranches (jet2.h) a recorded site takes its forced branch, as a Jet2's
-  // does: the closed-loop certificate evaluates a box's centre on this jet. Elsewhere (kNatural)
-  // a straddle gets the slope hull [-1, 1] (NextAbsSite also flags it, which only
-  // EncloseOverAbsBranches reads).
-  switch (NextAbsSite(x.v.lo(), x.v.hi())) {
-    case AbsSite::kPlus:
-      return x;
-    case AbsSite::kMinus:
-      return -x;
-    case AbsSite::kStraddle:
-      break;
-  }
-  return x.Chain(abs(x.v), Interval(-1.0, 1.0));
+  const Interval slope = x.v.lo() >= 0.0   ? Interval(1.0)
+                         : x.v.hi() <= 0.0 ? Interval(-1.0)
+                                           : Interval(-1.0, 1.0);
+  return x.Chain(abs(x.v), slope);
 }
 template <int N>
 double ToDouble(const Jet<N>& x) noexcept {

@@ -43,13 +43,18 @@ constexpr int HessianIndex(int n, int i, int j) {
 
 // AbsBranches, CurrentAbsBranches: abs_branches.h.
 
-template <int N>
+/// `Order` 2 (the default) carries the Hessian; `Order` 1 is the same sparse jet without it (value
+/// and gradient only, with the same bits as the Order-2 jet's), for a box's centre, where the forms
+/// use g(c) and grad g(c) only.
+template <int N, int Order = 2>
 struct Jet2 {
+  static_assert(Order == 1 || Order == 2, "a Jet2 is of first or second order");
+  static constexpr bool kSecond = Order == 2;
   static constexpr int kHessian = N * (N + 1) / 2;
   static_assert(N >= 1 && kHessian <= 32, "the sparsity masks hold at most 32 Hessian entries");
   Interval v;
   std::array<Interval, N> g{};
-  std::array<Interval, kHessian> h{};
+  std::array<Interval, kSecond ? kHessian : 0> h{};
   /// Sparsity: bit i of g_mask clear means g[i] is exactly [0, 0], bit k of h_mask the same for
   /// h[k]. Arithmetic leaves out the products with such a factor (Interval's product makes them
   /// exactly [0, 0]) and still forms every sum the general formula forms, with [0, 0] in their
@@ -74,7 +79,7 @@ struct Jet2 {
   Jet2 Dense() const {
     Jet2 out = *this;
     out.g_mask = Bits(N);
-    out.h_mask = Bits(kHessian);
+    if constexpr (kSecond) out.h_mask = Bits(kHessian);
     return out;
   }
   /// phi(this) for a scalar function phi with phi = f0, phi' = f1, phi'' = f2 enclosed over the
@@ -86,19 +91,17 @@ struct Jet2 {
     for (std::size_t i = 0; i < N; ++i) {
       if (Has(g_mask, i)) out.g[i] = f1 * g[i];
     }
-    for (std::size_t i = 0; i < N; ++i) {
-      for (std::size_t j = i; j < N; ++j) {
-        const auto k =
-            static_cast<std::size_t>(HessianIndex(N, static_cast<int>(i), static_cast<int>(j)));
-        const bool curved = Has(h_mask, k);
-        const bool outer = Has(g_mask, i) && Has(g_mask, j);
-        if (!curved && !outer) continue;
-        out.h[k] =
-            (curved ? f1 * h[k] : Interval(0.0)) + (outer ? f2 * (g[i] * g[j]) : Interval(0.0));
-        out.h_mask |= 1U << k;
-      }
-    }
+    if constexpr (kSecond) AddChainHessian(f1, f2, &out);
     return out;
+  }
+  /// Chain with phi'' computed by `second()` only where it is used (Order 2).
+  template <typename Second>
+  Jet2 ChainWith(const Interval& f0, const Interval& f1, const Second& second) const {
+    if constexpr (kSecond) {
+      return Chain(f0, f1, second());
+    } else {
+      return Chain(f0, f1, Interval(0.0));
+    }
   }
 
   Jet2 operator-() const {
@@ -108,8 +111,10 @@ struct Jet2 {
     for (std::size_t i = 0; i < N; ++i) {
       if (Has(g_mask, i)) out.g[i] = -g[i];
     }
-    for (std::size_t k = 0; k < kHessian; ++k) {
-      if (Has(h_mask, k)) out.h[k] = -h[k];
+    if constexpr (kSecond) {
+      for (std::size_t k = 0; k < kHessian; ++k) {
+        if (Has(h_mask, k)) out.h[k] = -h[k];
+      }
     }
     return out;
   }
@@ -126,8 +131,10 @@ struct Jet2 {
     for (std::size_t i = 0; i < N; ++i) {
       if (Has(out.g_mask, i)) out.g[i] = a.g[i] + b.g[i];
     }
-    for (std::size_t k = 0; k < kHessian; ++k) {
-      if (Has(out.h_mask, k)) out.h[k] = a.h[k] + b.h[k];
+    if constexpr (kSecond) {
+      for (std::size_t k = 0; k < kHessian; ++k) {
+        if (Has(out.h_mask, k)) out.h[k] = a.h[k] + b.h[k];
+      }
     }
     return out;
   }
@@ -138,8 +145,10 @@ struct Jet2 {
     for (std::size_t i = 0; i < N; ++i) {
       if (Has(out.g_mask, i)) out.g[i] = a.g[i] - b.g[i];
     }
-    for (std::size_t k = 0; k < kHessian; ++k) {
-      if (Has(out.h_mask, k)) out.h[k] = a.h[k] - b.h[k];
+    if constexpr (kSecond) {
+      for (std::size_t k = 0; k < kHessian; ++k) {
+        if (Has(out.h_mask, k)) out.h[k] = a.h[k] - b.h[k];
+      }
     }
     return out;
   }
@@ -153,18 +162,20 @@ struct Jet2 {
       out.g[i] =
           (Has(a.g_mask, i) ? a.g[i] * b.v : zero) + (Has(b.g_mask, i) ? a.v * b.g[i] : zero);
     }
-    if (a.h_mask == 0 && b.h_mask == 0 && (a.g_mask == 0 || b.g_mask == 0)) return out;
-    for (std::size_t i = 0; i < N; ++i) {
-      for (std::size_t j = i; j < N; ++j) {
-        const auto k =
-            static_cast<std::size_t>(HessianIndex(N, static_cast<int>(i), static_cast<int>(j)));
-        const bool ah = Has(a.h_mask, k), bh = Has(b.h_mask, k);
-        const bool ij = Has(a.g_mask, i) && Has(b.g_mask, j);
-        const bool ji = Has(a.g_mask, j) && Has(b.g_mask, i);
-        if (!ah && !bh && !ij && !ji) continue;
-        const Interval cross = (ij ? a.g[i] * b.g[j] : zero) + (ji ? a.g[j] * b.g[i] : zero);
-        out.h[k] = ((ah ? a.h[k] * b.v : zero) + (bh ? a.v * b.h[k] : zero)) + cross;
-        out.h_mask |= 1U << k;
+    if constexpr (kSecond) {
+      if (a.h_mask == 0 && b.h_mask == 0 && (a.g_mask == 0 || b.g_mask == 0)) return out;
+      for (std::size_t i = 0; i < N; ++i) {
+        for (std::size_t j = i; j < N; ++j) {
+          const auto k =
+              static_cast<std::size_t>(HessianIndex(N, static_cast<int>(i), static_cast<int>(j)));
+          const bool ah = Has(a.h_mask, k), bh = Has(b.h_mask, k);
+          const bool ij = Has(a.g_mask, i) && Has(b.g_mask, j);
+          const bool ji = Has(a.g_mask, j) && Has(b.g_mask, i);
+          if (!ah && !bh && !ij && !ji) continue;
+          const Interval cross = (ij ? a.g[i] * b.g[j] : zero) + (ji ? a.g[j] * b.g[i] : zero);
+          out.h[k] = ((ah ? a.h[k] * b.v : zero) + (bh ? a.v * b.h[k] : zero)) + cross;
+          out.h_mask |= 1U << k;
+        }
       }
     }
     return out;
@@ -173,10 +184,27 @@ struct Jet2 {
   friend Jet2 operator/(const Jet2& a, const Jet2& b) {
     const Interval inv = Interval(1.0) / b.v;
     const Interval inv2 = sqr(inv);
-    return a * b.Chain(inv, -inv2, inv2 * inv * 2.0);
+    return a * b.ChainWith(inv, -inv2, [&] { return inv2 * inv * 2.0; });
   }
 
  private:
+  // h_ij = f1 h_ij + f2 g_i g_j, the second-order part of Chain.
+  void AddChainHessian(const Interval& f1, const Interval& f2, Jet2* out_ptr) const {
+    Jet2& out = *out_ptr;
+    for (std::size_t i = 0; i < N; ++i) {
+      for (std::size_t j = i; j < N; ++j) {
+        const auto k =
+            static_cast<std::size_t>(HessianIndex(N, static_cast<int>(i), static_cast<int>(j)));
+        const bool curved = Has(h_mask, k);
+        const bool outer = Has(g_mask, i) && Has(g_mask, j);
+        if (!curved && !outer) continue;
+        out.h[k] =
+            (curved ? f1 * h[k] : Interval(0.0)) + (outer ? f2 * (g[i] * g[j]) : Interval(0.0));
+        out.h_mask |= 1U << k;
+      }
+    }
+  }
+
   static constexpr bool Has(std::uint32_t mask, std::size_t bit) {
     return ((mask >> bit) & 1U) != 0U;
   }
@@ -185,51 +213,51 @@ struct Jet2 {
   }
 };
 
-template <int N>
-Jet2<N> sqr(const Jet2<N>& x) {
+template <int N, int O>
+Jet2<N, O> sqr(const Jet2<N, O>& x) {
   return x.Chain(sqr(x.v), x.v * 2.0, Interval(2.0));
 }
-template <int N>
-Jet2<N> sqrt(const Jet2<N>& x) {
+template <int N, int O>
+Jet2<N, O> sqrt(const Jet2<N, O>& x) {
   const Interval s = sqrt(x.v);
   const Interval d1 = Interval(1.0) / (s * 2.0);
-  return x.Chain(s, d1, -(d1 / (x.v * 2.0)));  // (sqrt)'' = -1 / (4 x^(3/2))
+  return x.ChainWith(s, d1, [&] { return -(d1 / (x.v * 2.0)); });  // -1 / (4 x^(3/2))
 }
-template <int N>
-Jet2<N> sin(const Jet2<N>& x) {
+template <int N, int O>
+Jet2<N, O> sin(const Jet2<N, O>& x) {
   const Interval s = sin(x.v);
   return x.Chain(s, cos(x.v), -s);
 }
-template <int N>
-Jet2<N> cos(const Jet2<N>& x) {
+template <int N, int O>
+Jet2<N, O> cos(const Jet2<N, O>& x) {
   const Interval c = cos(x.v);
   return x.Chain(c, -sin(x.v), -c);
 }
-template <int N>
-Jet2<N> tanh(const Jet2<N>& x) {
+template <int N, int O>
+Jet2<N, O> tanh(const Jet2<N, O>& x) {
   const Interval t = tanh(x.v);
   const Interval d1 = Interval(1.0) - sqr(t);
-  return x.Chain(t, d1, -(d1 * t * 2.0));
+  return x.ChainWith(t, d1, [&] { return -(d1 * t * 2.0); });
 }
 /// |x|: x or -x where the sign is known on the argument; at a site recorded as straddling, the
 /// forced branch; an unrecorded straddle is flagged (CurrentAbsBranches().unexpected) and gets +x.
-template <int N>
-Jet2<N> abs(const Jet2<N>& x) {
+template <int N, int O>
+Jet2<N, O> abs(const Jet2<N, O>& x) {
   return NextAbsSite(x.v.lo(), x.v.hi()) == AbsSite::kMinus ? -x : x;
 }
-template <int N>
-double ToDouble(const Jet2<N>& x) noexcept {
+template <int N, int O>
+double ToDouble(const Jet2<N, O>& x) noexcept {
   return x.v.mid();
 }
 
 /// tanh(s)/s of (4.9) as a function of u = s^2 (found by argument-dependent lookup from core's
 /// VectorTanh): h = TanhOverNorm, h' = c / 2 with c = VectorTanhJacobianCoefficient, and
 /// h'' = c' / 2 (JacobianCoefficientDerivative), each enclosed over the whole argument.
-template <int N>
-Jet2<N> TanhOverNorm(const Jet2<N>& s2) {
-  return s2.Chain(math::TanhOverNorm<Interval>(s2.v),
-                  math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5,
-                  JacobianCoefficientDerivative(s2.v) * 0.5);
+template <int N, int O>
+Jet2<N, O> TanhOverNorm(const Jet2<N, O>& s2) {
+  return s2.ChainWith(math::TanhOverNorm<Interval>(s2.v),
+                      math::VectorTanhJacobianCoefficient<Interval>(s2.v) * 0.5,
+                      [&] { return JacobianCoefficientDerivative(s2.v) * 0.5; });
 }
 
 /// c''(u) of c = VectorTanhJacobianCoefficient, enclosed over u (u >= 0 a squared norm): with the
@@ -251,10 +279,11 @@ inline Interval JacobianCoefficientSecondDerivative(const Interval& s2) {
 /// argument-dependent lookup from core's VectorTanhJacobian): c, c' = JacobianCoefficientDerivative
 /// and c'' (JacobianCoefficientSecondDerivative), each enclosed over the whole argument, so that
 /// a box with e' near 0 has a bounded jet (the double formula divides by s^2).
-template <int N>
-Jet2<N> VectorTanhJacobianCoefficient(const Jet2<N>& s2) {
-  return s2.Chain(math::VectorTanhJacobianCoefficient<Interval>(s2.v),
-                  JacobianCoefficientDerivative(s2.v), JacobianCoefficientSecondDerivative(s2.v));
+template <int N, int O>
+Jet2<N, O> VectorTanhJacobianCoefficient(const Jet2<N, O>& s2) {
+  return s2.ChainWith(math::VectorTanhJacobianCoefficient<Interval>(s2.v),
+                      JacobianCoefficientDerivative(s2.v),
+                      [&] { return JacobianCoefficientSecondDerivative(s2.v); });
 }
 
 /// The hull over every branch choice of f's enclosure, for f built from Jet2 operations: pointwise
@@ -307,21 +336,21 @@ auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> dec
 namespace shoal::math {
 
 /// The jet as a core scalar (core/math/scalar.h): its value's midpoint chooses discrete modes.
-template <int N>
-struct ScalarTraits<proofs::Jet2<N>> {
-  static double ToDouble(const proofs::Jet2<N>& x) noexcept { return x.v.mid(); }
+template <int N, int O>
+struct ScalarTraits<proofs::Jet2<N, O>> {
+  static double ToDouble(const proofs::Jet2<N, O>& x) noexcept { return x.v.mid(); }
 };
 
 }  // namespace shoal::math
 
 namespace Eigen {
 
-template <int N>
-struct NumTraits<shoal::proofs::Jet2<N>> : NumTraits<shoal::proofs::Interval> {
-  using Real = shoal::proofs::Jet2<N>;
-  using NonInteger = shoal::proofs::Jet2<N>;
-  using Literal = shoal::proofs::Jet2<N>;
-  using Nested = shoal::proofs::Jet2<N>;
+template <int N, int O>
+struct NumTraits<shoal::proofs::Jet2<N, O>> : NumTraits<shoal::proofs::Interval> {
+  using Real = shoal::proofs::Jet2<N, O>;
+  using NonInteger = shoal::proofs::Jet2<N, O>;
+  using Literal = shoal::proofs::Jet2<N, O>;
+  using Nested = shoal::proofs::Jet2<N, O>;
   enum {
     IsComplex = 0,
     IsInteger = 0,
@@ -338,9 +367,9 @@ struct NumTraits<shoal::proofs::Jet2<N>> : NumTraits<shoal::proofs::Interval> {
 };
 
 namespace internal {
-template <int N>
-struct abs2_impl<shoal::proofs::Jet2<N>> {
-  static inline shoal::proofs::Jet2<N> run(const shoal::proofs::Jet2<N>& x) {
+template <int N, int O>
+struct abs2_impl<shoal::proofs::Jet2<N, O>> {
+  static inline shoal::proofs::Jet2<N, O> run(const shoal::proofs::Jet2<N, O>& x) {
     return shoal::proofs::sqr(x);
   }
 };

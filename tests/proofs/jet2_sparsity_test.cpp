@@ -1,9 +1,12 @@
 // Jet2's sparsity masks (proofs/interval/jet2.h): a jet whose masks leave out the products with a
 // known [0, 0] factor gives the same bounds as the general formulas (every entry marked, Dense()),
 // on random expressions through every operation and on the closed-loop field of S1; a cleared mask
-// bit always holds an exact zero.
+// bit always holds an exact zero. The first-order Jet2 has the second-order one's value and
+// gradient bits.
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
@@ -34,13 +37,27 @@ void RequireSameBounds(const Jet2<N>& sparse, const Jet2<N>& dense) {
   }
 }
 
+// The first-order jet's value and gradient are the second-order one's, bit for bit.
+template <int N>
+void RequireSameFirstOrder(const Jet2<N, 1>& first, const Jet2<N>& second) {
+  const auto same = [](const Interval& a, const Interval& b) {
+    return std::bit_cast<std::uint64_t>(a.lo()) == std::bit_cast<std::uint64_t>(b.lo()) &&
+           std::bit_cast<std::uint64_t>(a.hi()) == std::bit_cast<std::uint64_t>(b.hi());
+  };
+  RC_ASSERT(same(first.v, second.v));
+  RC_ASSERT(first.g_mask == second.g_mask);
+  RC_ASSERT(first.h_mask == 0U);
+  for (std::size_t i = 0; i < N; ++i) RC_ASSERT(same(first.g[i], second.g[i]));
+}
+
 // An expression of three of four variables through every operation; `k` makes its constants (a
 // sparse constant or one with every entry marked).
-template <typename K>
-Jet2<4> Expression(const Jet2<4>& x, const Jet2<4>& y, const Jet2<4>& z, int shape, const K& k) {
-  const Jet2<4> a = sin(x) * k(0.7) + cos(y) * z;
-  const Jet2<4> b = tanh(z * k(-1.3)) - sqr(x - y) / (k(2.0) + sqr(z));
-  const Jet2<4> c = sqrt(k(1.5) + x * x) * abs(y - k(10.0)) - (-a);
+template <typename K, int O = 2>
+Jet2<4, O> Expression(const Jet2<4, O>& x, const Jet2<4, O>& y, const Jet2<4, O>& z, int shape,
+                      const K& k) {
+  const Jet2<4, O> a = sin(x) * k(0.7) + cos(y) * z;
+  const Jet2<4, O> b = tanh(z * k(-1.3)) - sqr(x - y) / (k(2.0) + sqr(z));
+  const Jet2<4, O> c = sqrt(k(1.5) + x * x) * abs(y - k(10.0)) - (-a);
   switch (shape % 3) {
     case 0:
       return a * b + c;
@@ -71,6 +88,10 @@ TEST_CASE("Jet2: the sparsity masks give the general formulas' bounds",
                                J::Variable(box[3], 3).Dense(), shape, dense_constant);
     RequireSameBounds(sparse, dense);
     RC_ASSERT(((sparse.g_mask >> 2) & 1U) == 0U);
+    using J1 = Jet2<4, 1>;
+    const J1 first = Expression(J1::Variable(box[0], 0), J1::Variable(box[1], 1),
+                                J1::Variable(box[3], 3), shape, [](double c) { return J1(c); });
+    RequireSameFirstOrder(first, sparse);
   });
 }
 
@@ -99,6 +120,17 @@ TEST_CASE("Jet2: the closed-loop field of S1 with sparse jets has the dense jets
     const Vector6<J> b =
         CalcPathFramePhysicalRates<J>(outer, inner, dense, speed, curvature, current, d_tilde);
     for (int i = 0; i < 6; ++i) RequireSameBounds(a(i), b(i));
+    // The first-order jet (a box's centre in the closed-loop certificate): the same value and
+    // gradient bits.
+    using J1 = Jet2<6, 1>;
+    const OuterLoopController<J1> outer1(v.outer.cast<J1>());
+    const InnerLoopController<J1> inner1(v.model.cast<J1>(), v.inner.cast<J1>());
+    Vector6<J1> first_state;
+    for (int i = 0; i < 6; ++i) first_state(i) = J1::Variable(sparse(i).v, i);
+    const Vector6<J1> c = CalcPathFramePhysicalRates<J1>(outer1, inner1, first_state, J1(0.5),
+                                                         J1(0.1), Vector2<J1>(J1(0.0), J1(0.0)),
+                                                         Vector2<J1>(J1(0.0), J1(0.0)));
+    for (int i = 0; i < 6; ++i) RequireSameFirstOrder(c(i), a(i));
   });
 }
 
