@@ -18,6 +18,7 @@ struct AbsBranches {
   std::uint32_t straddling{0};  ///< kRecord: the sites whose argument contained 0
   std::uint32_t negative{0};    ///< kForce: at the straddling sites, 1 = the branch -x
   bool unexpected{false};  ///< kForce or kNatural met a straddle not recorded (or past site 31)
+  std::uint32_t minus_taken{0};  ///< kRecord: the sites where -x was taken (argument <= 0)
 };
 /// The thread's current branch choice.
 inline AbsBranches& CurrentAbsBranches() {
@@ -41,10 +42,18 @@ inline AbsSite NextAbsSite(double lo, double hi) {
   }
   const int site = b.site++;
   const bool known = site < 32;
-  if (b.mode == AbsBranches::Mode::kForce && known && ((b.straddling >> site) & 1U) != 0U)
+  const bool recorded = known && ((b.straddling >> site) & 1U) != 0U;
+  if (b.mode == AbsBranches::Mode::kForce && recorded)
     return ((b.negative >> site) & 1U) != 0U ? AbsSite::kMinus : AbsSite::kPlus;
+  // kRecord: a site an earlier evaluation of this pass recorded (the box, before its centre) takes
+  // +x, the branch of choice 0, so that the recording pass is choice 0's evaluation where no
+  // evaluation took -x at a site recorded later (minus_taken; EncloseOverAbsBranches checks).
+  if (recorded) return AbsSite::kPlus;
   if (lo >= 0.0) return AbsSite::kPlus;
-  if (hi <= 0.0) return AbsSite::kMinus;
+  if (hi <= 0.0) {
+    if (b.mode == AbsBranches::Mode::kRecord && known) b.minus_taken |= 1U << site;
+    return AbsSite::kMinus;
+  }
   if (b.mode == AbsBranches::Mode::kRecord && known) {
     b.straddling |= 1U << site;
   } else {

@@ -290,7 +290,9 @@ Jet2<N, O> VectorTanhJacobianCoefficient(const Jet2<N, O>& s2) {
 /// every |x| equals one of its branches, so the hull encloses f. `evaluate(branches)` must reset
 /// `branches.site` to 0 before each evaluation of the field whose sites are to match (say, once for
 /// a box and once for its centre): a site's branch is then the same in both. It is run once to
-/// record the straddling sites, then once per choice (2^sites, at most 2^8). @throws
+/// record the straddling sites, then once per choice (2^sites, at most 2^8) but the first, all +x,
+/// which the recording pass is when the box is evaluated before its centre (abs_branches.h).
+/// @throws
 /// std::domain_error for more than 8 straddling sites or a straddle the recording did not see.
 template <typename Evaluate, typename Merge>
 auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> decltype(evaluate()) {
@@ -305,6 +307,9 @@ auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> dec
   auto out = evaluate();
   const std::uint32_t straddling = b.straddling;
   const bool unexpected = b.unexpected;
+  // The recording pass took +x at every straddling site after it was recorded (abs_branches.h):
+  // it is choice 0's evaluation unless an evaluation took -x at a site recorded later.
+  const bool recording_is_choice_0 = (b.minus_taken & straddling) == 0U;
   if (straddling != 0U || unexpected) {
     std::array<int, 32> sites{};
     int count = 0;
@@ -315,7 +320,7 @@ auto EncloseOverAbsBranches(const Evaluate& evaluate, const Merge& merge) -> dec
       throw std::domain_error("EncloseOverAbsBranches: " + std::to_string(count) +
                               " abs sites straddle 0 (at most 8), or one past site 31");
     }
-    for (std::uint32_t choice = 0; choice < (1U << count); ++choice) {
+    for (std::uint32_t choice = recording_is_choice_0 ? 1U : 0U; choice < (1U << count); ++choice) {
       std::uint32_t negative = 0;
       for (int k = 0; k < count; ++k) {
         if (((choice >> k) & 1U) != 0U) negative |= 1U << sites[static_cast<std::size_t>(k)];

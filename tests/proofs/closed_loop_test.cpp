@@ -100,6 +100,35 @@ TEST_CASE(
   CurrentAbsBranches() = AbsBranches{};
 }
 
+TEST_CASE("Jet2: the recording pass counts as the all +x choice only when it took that branch",
+          "[proofs][closed_loop][jet2]") {
+  const Interval box(-0.5, 0.25);  // its centre, -0.125, is on the -x side
+  const auto hull = [](const Interval& a, const Interval& b) { return Interval::Hull(a, b); };
+  for (const bool box_first : {true, false}) {
+    INFO("box evaluated first: " << box_first);
+    int evaluations = 0;
+    const auto evaluate = [&] {
+      ++evaluations;
+      double box_slope = 0.0;
+      double centre_slope = 0.0;
+      for (int k = 0; k < 2; ++k) {
+        const bool is_box = (k == 0) == box_first;
+        CurrentAbsBranches().site = 0;
+        const J a = abs(J::Variable(is_box ? box : Interval(box.mid()), 0));
+        (is_box ? box_slope : centre_slope) = a.g[0].mid();  // +1 on the +x branch, -1 on -x
+      }
+      // 1 marks an evaluation whose box and centre took different branches: never to be kept.
+      return Interval(box_slope == centre_slope ? 0.0 : 1.0);
+    };
+    const Interval out = EncloseOverAbsBranches(evaluate, hull);
+    REQUIRE(out.hi() == 0.0);
+    // Box first: the centre follows the recorded site, so the recording is the +x choice and only
+    // the -x choice is evaluated again. Centre first: it took -x on its own, so both choices are.
+    REQUIRE(evaluations == (box_first ? 2 : 3));
+  }
+  CurrentAbsBranches() = AbsBranches{};
+}
+
 TEST_CASE("CalcPathFramePhysicalRates is CalcPathFrameRates in the vehicle's own velocities",
           "[proofs][closed_loop]") {
   const Scenario s = MakeBuiltinScenario("S1");
