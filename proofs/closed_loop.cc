@@ -605,6 +605,23 @@ struct BandEnclosure {
     return I(std::fmin(lower, upper), upper);
   }
 
+  // g's enclosure at a point: every form of Smooth collapses there (r = 0) to the value part of
+  // the jets, which is computed with the same operations, so the same bits, on constant
+  // first-order jets (their masks empty: no derivative work). A point has no straddling abs.
+  I PointValue(const IntervalBox<kDims>& point, const HoldModel* hold) const {
+    std::array<JC, kDims> y;
+    for (std::size_t d = 0; d < kDims; ++d) y[d] = JC(point[d]);
+    Vector2<JC> offset;
+    if (hold != nullptr) {
+      const Vector2<JC> c = CommandRateOf<JC>(in, mode, outer_c, y, JC(CurvatureHull(in)));
+      for (int i = 0; i < 2; ++i)
+        offset(i) = JC(-hold->tau) * c(i) + JC(hold->remainder[static_cast<std::size_t>(i)]);
+    }
+    return DecreaseOnBox<JC>(in, mode, gamma, outer_c, inner_c, y,
+                             hold != nullptr ? &offset : nullptr)
+        .v;
+  }
+
   I Enclose(const IntervalBox<kDims>& whole) const {
     IntervalBox<kDims> box = whole;
     if (!ShrinkToBall(mode, level_hi, &box))
@@ -617,9 +634,9 @@ struct BandEnclosure {
       hold = &model;
     }
     // A point (the search's centre test) keeps the box's contributions for its split.
-    if (std::any_of(whole.begin(), whole.end(), [](const I& x) { return x.width() > 0.0; })) {
-      for (double& c : contribution) c = 0.0;
-    }
+    if (std::none_of(whole.begin(), whole.end(), [](const I& x) { return x.width() > 0.0; }))
+      return PointValue(box, hold);
+    for (double& c : contribution) c = 0.0;
     const auto once = [&](const IntervalBox<kDims>& b) {
       Offsets offsets;
       if (hold != nullptr) offsets = HeldOffsets(b, *hold);
