@@ -189,6 +189,25 @@ Interval Increasing(ArbFunction f, const Interval& x, double at_minus_inf, doubl
 // for an integer k: with t(x) = (x - phase) / period, whether [t(lo), t(hi)] contains an
 // integer. Bounds of t are rigorous, so a "false" is certain; an undecided case says "true".
 bool MayContainLattice(double lo, double hi, int phase_quarters, int period_pis) {
+  // A certain "no" first, in double, for |lo|, |hi| <= 2^30 (phase_quarters in [-2, 2], period_pis
+  // 1 or 2, so |phase / period| <= 1): with pi's double pi_d = pi (1 + d0), |d0| <= 2^-53, the
+  // phase and period as exact multiples of pi_d, one rounded subtraction and one rounded
+  // division, t_d = (t - q d0 / (2 p)) (1 + d1) (1 + d2) / (1 + d0), so
+  // |t_d - t| <= (|t| + 1) 2^-51 <= (|t_d| + 2) 2^-51. With the margin (|t_d| + 2) 2^-40, an
+  // interval [t_d(lo) - m, t_d(hi) + m] free of integers proves [t(lo), t(hi)] free of them. Arb
+  // below is undecided only within its precision of a lattice point, so where this says "no" it
+  // says "no" too: the same answers, sooner (most sin and cos boxes are far from an extremum).
+  if (std::fabs(lo) <= 0x1p30 && std::fabs(hi) <= 0x1p30 && std::abs(phase_quarters) <= 2 &&
+      (period_pis == 1 || period_pis == 2)) {
+    const double pi_d = Interval::Pi().lo();  // the double nearest pi (below it)
+    const double phase = phase_quarters * (pi_d * 0.5);
+    const double period = period_pis * pi_d;
+    const double t_lo = (lo - phase) / period;
+    const double t_hi = (hi - phase) / period;
+    const double below = t_lo - (std::fabs(t_lo) + 2.0) * 0x1p-40;
+    const double above = t_hi + (std::fabs(t_hi) + 2.0) * 0x1p-40;
+    if (std::floor(above) < below) return false;
+  }
   const slong prec = ReductionPrecision(lo, hi) + 32;
   Ball pi, phase, period;
   arb_const_pi(pi.get(), prec);
