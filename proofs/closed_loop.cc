@@ -172,13 +172,16 @@ T Decrease(const ClosedLoopInputs& in, const ClosedLoopMode& mode, double gamma,
                                                            T(mode.curvature), current, d_tilde)
                            : CalcPathFrameHeldRates<T>(outer, inner, x, T(in.speed),
                                                        T(mode.curvature), current, d_tilde, *hold);
+  // V_dot = 2 z^T U f = 2 w^T f with w = U^T z (w_j = sum_(i <= j) U_ij z_i). On the jets z is
+  // linear in the box's variables, so w has no Hessian and its six products with f cost less
+  // than forming U f (21 products of a constant with a full jet) and then z_i (U f)_i.
   T rate(0.0);
   T norm2(0.0);
-  for (int i = 0; i < kDims; ++i) {
-    T uf(0.0);
-    for (int j = i; j < kDims; ++j) uf += T(mode.factor(i, j)) * f(j);
-    rate += z[static_cast<std::size_t>(i)] * uf;
-    norm2 += z[static_cast<std::size_t>(i)] * z[static_cast<std::size_t>(i)];
+  for (int j = 0; j < kDims; ++j) {
+    T w(0.0);
+    for (int i = 0; i <= j; ++i) w += T(mode.factor(i, j)) * z[static_cast<std::size_t>(i)];
+    rate += w * f(j);
+    norm2 += z[static_cast<std::size_t>(j)] * z[static_cast<std::size_t>(j)];
   }
   return T(rate * T(2.0)) + T(gamma) * norm2;
 }
@@ -484,8 +487,8 @@ double QuadraticMax(const std::array<I, J::kHessian>& E, const std::array<double
 // abs sites that straddle 0 on the box: EncloseOverAbsBranches, jet2.h):
 // - the centred form g(c) + grad g(X).d;
 // - the second-order form g(c) + grad g(c).d + max 1/2 d^T H(X) d;
-// - the concave form: Q = the Hessian at c with its eigenvalues clipped below 0, proved negative
-//   definite, and ConcaveMax(g(c), grad g(c), Q) + max 1/2 d^T (H(X) - Q) d.
+// - the concave form: Q = the midpoint of H(X) with its eigenvalues clipped below 0, proved
+//   negative definite, and ConcaveMax(g(c), grad g(c), Q) + max 1/2 d^T (H(X) - Q) d.
 struct BandEnclosure {
   const ClosedLoopInputs& in;
   const ClosedLoopMode& mode;
