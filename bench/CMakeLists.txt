@@ -9,7 +9,12 @@ foreach(_name IN ITEMS control model sim formation proofs geometry checks tune f
   target_include_directories(${_target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_features(${_target} PRIVATE cxx_std_20)
   target_link_libraries(${_target} PRIVATE shoal::core shoal::io shoal::proofs shoal::checker shoal::geometry shoal::checks shoal::tune benchmark::benchmark shoal_warnings)
-  add_test(NAME bench_${_name} COMMAND ${_target} --benchmark_min_time=0.01)
+  # The whole S1 closed-loop certificate (about a minute) is run on demand, not in the smoke run.
+  set(_filter "")
+  if(_name STREQUAL "proofs")
+    set(_filter "--benchmark_filter=-BM_CertifyClosedLoopS1/")
+  endif()
+  add_test(NAME bench_${_name} COMMAND ${_target} --benchmark_min_time=0.01 ${_filter})
   set_tests_properties(bench_${_name} PROPERTIES
     LABELS bench
     ENVIRONMENT "SHOAL_BENCH_ASSERT=1;SHOAL_BENCH_TARGET_FACTOR=10")

@@ -176,9 +176,8 @@ void BM_CertifyProp46StationKeeping(benchmark::State& state) {
 BENCHMARK(BM_CertifyProp46StationKeeping)->Unit(benchmark::kSecond)->Iterations(1);
 
 // The closed-loop certificate (proofs/closed_loop.h): one band of S1's straight, 0.0003 <= V <=
-// 0.001 (about 3 400 boxes of the second-order form). The whole S1 certificate (12 bands, about
-// 390 000 boxes) takes minutes: `build/bin/shoal_tests "ClosedLoop: S1's whole loop*"` and
-// bench/README.md. Target per band 10 s (the 60 s for the whole certificate is not met).
+// 0.001 (a few thousand boxes of the second-order form), target 10 s. The whole S1 certificate
+// is BM_CertifyClosedLoopS1 below.
 void BM_CertifyClosedLoopBandS1(benchmark::State& state) {
   proofs::ClosedLoopInputs in = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
   in.modes = {in.modes[0]};
@@ -194,6 +193,22 @@ void BM_CertifyClosedLoopBandS1(benchmark::State& state) {
   check.Finish();
 }
 BENCHMARK(BM_CertifyClosedLoopBandS1)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The whole S1 certificate at the thesis's gains on one thread (12 bands, about 430 000 boxes),
+// the target 60 s. Left out of make test's smoke run (bench/CMakeLists.txt):
+// `build/bin/proofs_benchmark --benchmark_filter=BM_CertifyClosedLoopS1/`.
+void BM_CertifyClosedLoopS1(benchmark::State& state) {
+  const proofs::ClosedLoopInputs in = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  TargetCheck check(state, 60.0, benchmark::kSecond);
+  for ([[maybe_unused]] auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+    proofs::Certificate c = proofs::CertifyClosedLoop(in);
+    if (c.verdict() != proofs::Verdict::kPassed)
+      state.SkipWithError("the S1 closed-loop certificate did not pass");
+    benchmark::DoNotOptimize(c);
+  }
+  check.Finish();
+}
+BENCHMARK(BM_CertifyClosedLoopS1)->Unit(benchmark::kSecond)->Iterations(1);
 
 // The same band for (4.11) sampled and held at 500 Hz (proofs/sampled.md): the hold's offset on
 // every box, the command- and state-rate bounds on the set.
