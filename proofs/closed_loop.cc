@@ -610,7 +610,9 @@ struct BandEnclosure {
 
   // g's enclosure at a point: every form of Smooth collapses there (r = 0) to the value part of
   // the jets, which is computed with the same operations, so the same bits, on constant
-  // first-order jets (their masks empty: no derivative work). A point has no straddling abs.
+  // first-order jets (their masks empty: no derivative work). A point's state is a thin interval
+  // (back substitution), so an abs argument near 0 can still straddle it: the branches are
+  // enumerated as for a box.
   I PointValue(const IntervalBox<kDims>& point, const HoldModel* hold) const {
     std::array<JC, kDims> y;
     for (std::size_t d = 0; d < kDims; ++d) y[d] = JC(point[d]);
@@ -620,9 +622,14 @@ struct BandEnclosure {
       for (int i = 0; i < 2; ++i)
         offset(i) = JC(-hold->tau) * c(i) + JC(hold->remainder[static_cast<std::size_t>(i)]);
     }
-    return DecreaseOnBox<JC>(in, mode, gamma, outer_c, inner_c, y,
-                             hold != nullptr ? &offset : nullptr)
-        .v;
+    return EncloseOverAbsBranches(
+        [&] {
+          CurrentAbsBranches().site = 0;
+          return DecreaseOnBox<JC>(in, mode, gamma, outer_c, inner_c, y,
+                                   hold != nullptr ? &offset : nullptr)
+              .v;
+        },
+        [](const I& a, const I& b) { return I::Hull(a, b); });
   }
 
   I Enclose(const IntervalBox<kDims>& whole) const {

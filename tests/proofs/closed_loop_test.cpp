@@ -196,6 +196,49 @@ TEST_CASE("ClosedLoop: the band enclosure contains the function at every sampled
   });
 }
 
+// The search's centre test evaluates g at a point (PointValue): a point's state is a thin interval
+// (back substitution), so where v = 0 the sway drag's |v| sees an argument across 0. Its
+// enclosure must still hold the function, within a box's enclosure around it, and take both
+// branches (a straddle left to the natural +x would flag `unexpected` and could miss |v|).
+TEST_CASE("ClosedLoop: a point's enclosure holds the function, also where v is 0",
+          "[proofs][closed_loop]") {
+  const ClosedLoopInputs plan = checks::PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
+  const ClosedLoopMode& mode = plan.modes[0];
+  const double level_hi = 0.1;
+  const double gamma = 0.03;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Eigen::Matrix<double, 6, 6> U = mode.factor;
+  for (int k = 0; k < 60; ++k) {
+    // A state near the centre with v exactly 0 (every third one left free), in y = [z_0..z_4, r].
+    Eigen::Matrix<double, 6, 1> x = mode.centre;
+    for (int i = 0; i < 6; ++i) x(i) += 0.05 * unit(rng);
+    if (k % 3 != 0) x(3) = 0.0;
+    const Eigen::Matrix<double, 6, 1> z = U * (x - mode.centre);
+    if (z.squaredNorm() > 0.5 * level_hi) continue;  // inside the ball, with room for `around`
+    std::array<double, 6> y{};
+    std::array<Bounds, 6> point{};
+    std::array<Bounds, 6> around{};
+    for (std::size_t d = 0; d < 6; ++d) {
+      y[d] = d < 5 ? z(static_cast<int>(d)) : x(5);
+      point[d] = {y[d], y[d]};
+      around[d] = {y[d] - 1e-6, y[d] + 1e-6};
+    }
+    INFO("k = " << k);
+    CurrentAbsBranches() = AbsBranches{};
+    const Bounds g = ClosedLoopBandEnclosure(plan, 0, gamma, level_hi, point);
+    REQUIRE_FALSE(CurrentAbsBranches().unexpected);
+    const double value = ClosedLoopBandFunction(plan, 0, gamma, y);
+    const double slack = 1e-12 * (1.0 + std::abs(value));
+    REQUIRE(value >= g.lo - slack);
+    REQUIRE(value <= g.hi + slack);
+    const Bounds wide = ClosedLoopBandEnclosure(plan, 0, gamma, level_hi, around);
+    REQUIRE(wide.lo <= g.lo);
+    REQUIRE(g.hi <= wide.hi);
+  }
+  CurrentAbsBranches() = AbsBranches{};
+}
+
 TEST_CASE(
     "ClosedLoop: with a current and an estimate error the band enclosure holds every input value "
     "in their bounds",
