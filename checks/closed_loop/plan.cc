@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -11,6 +10,7 @@
 
 #include "checks/closed_loop/linear_algebra.h"
 #include "checks/closed_loop/mission_modes.h"
+#include "core/comms/random.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/guidance/mission.h"
@@ -66,12 +66,13 @@ LevelSetAscent AscendRelativeRate(const proofs::ClosedLoopInputs& in, int m, dou
 }
 
 double MaxRelativeRate(const proofs::ClosedLoopInputs& in, int m, double level, int starts) {
-  std::mt19937_64 rng(20140101);
-  std::normal_distribution<double> normal;
+  // The project's own generator (core/comms/random.h): std::normal_distribution's algorithm is
+  // the standard library's choice, so the planned rates could differ with another one.
+  Random rng(20140101);
   double best = -INFINITY;
   for (int s = 0; s < starts; ++s) {
     Vector6<double> z;
-    for (int i = 0; i < 6; ++i) z(i) = normal(rng);
+    for (int i = 0; i < 6; ++i) z(i) = rng.Normal();
     const double value = AscendRelativeRate(in, m, level, z).rate;
     best = std::isnan(value) ? INFINITY : std::max(best, value);
   }
