@@ -519,21 +519,24 @@ struct BandEnclosure {
     Vector2<J> over_box;
     Vector2<JC> at_centre;
   };
+  // -tau c(y) + R on the scalar T (the box's jets, or its centre's).
+  template <typename T>
+  static Vector2<T> HeldOffset(const ClosedLoopInputs& in, const ClosedLoopMode& mode,
+                               const OuterLoopController<T>& outer, const std::array<T, kDims>& y,
+                               const HoldModel& hold) {
+    const Vector2<T> c = CommandRateOf<T>(in, mode, outer, y, T(CurvatureHull(in)));
+    Vector2<T> out;
+    for (int i = 0; i < 2; ++i)
+      out(i) = T(-hold.tau) * c(i) + T(hold.remainder[static_cast<std::size_t>(i)]);
+    return out;
+  }
   Offsets HeldOffsets(const IntervalBox<kDims>& box, const HoldModel& hold) const {
     std::array<J, kDims> over_box;
     std::array<JC, kDims> at_centre;
     std::array<double, kDims> r{};
     Variables(box, &over_box, &at_centre, &r);
-    const I curvature = CurvatureHull(in);
-    const Vector2<J> cb = CommandRateOf<J>(in, mode, outer, over_box, J(curvature));
-    const Vector2<JC> cc = CommandRateOf<JC>(in, mode, outer_c, at_centre, JC(curvature));
-    Offsets out;
-    for (int i = 0; i < 2; ++i) {
-      const I remainder = hold.remainder[static_cast<std::size_t>(i)];
-      out.over_box(i) = J(-hold.tau) * cb(i) + J(remainder);
-      out.at_centre(i) = JC(-hold.tau) * cc(i) + JC(remainder);
-    }
-    return out;
+    return {HeldOffset<J>(in, mode, outer, over_box, hold),
+            HeldOffset<JC>(in, mode, outer_c, at_centre, hold)};
   }
 
   I Smooth(const IntervalBox<kDims>& box, const Offsets* offsets) const {
@@ -617,11 +620,7 @@ struct BandEnclosure {
     std::array<JC, kDims> y;
     for (std::size_t d = 0; d < kDims; ++d) y[d] = JC(point[d]);
     Vector2<JC> offset;
-    if (hold != nullptr) {
-      const Vector2<JC> c = CommandRateOf<JC>(in, mode, outer_c, y, JC(CurvatureHull(in)));
-      for (int i = 0; i < 2; ++i)
-        offset(i) = JC(-hold->tau) * c(i) + JC(hold->remainder[static_cast<std::size_t>(i)]);
-    }
+    if (hold != nullptr) offset = HeldOffset<JC>(in, mode, outer_c, y, *hold);
     return EncloseOverAbsBranches(
         [&] {
           CurrentAbsBranches().site = 0;
