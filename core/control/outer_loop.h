@@ -110,7 +110,8 @@ class OuterLoopController {
 };
 
 // Definitions are in the header so that other scalars (proofs/ intervals) can instantiate;
-// double and AutoDiffXd are compiled once, in outer_loop.cc.
+// double and AutoDiffXd are compiled once, in outer_loop.cc. The steps are `inline`, so that a
+// caller (the simulation's RK4 stages) may inline them despite the extern declarations.
 template <typename T>
 OuterLoopController<T>::OuterLoopController(const OuterLoopGains<T>& gains) : gains_(gains) {
   OuterLoopGains<double> values;
@@ -129,7 +130,7 @@ Matrix2<T> OuterLoopController<T>::Gamma() const {
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcFromFeedforward(
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcFromFeedforward(
     const TrackingError<T>& error, const Vector2<T>& feedforward_B) const {
   const Vector2<T> scaled = error.e_prime / gains_.n;
   const Vector2<T> rhs = feedforward_B - gains_.K * VectorTanh(scaled);
@@ -138,7 +139,7 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFromFeedforward(
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e,
                                                              const Matrix2<T>& R,
                                                              const Vector2<T>& feedforward_I,
                                                              const Vector2<T>& extra_B) const {
@@ -150,14 +151,14 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const T& psi,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const T& psi,
                                                         const Vector2<T>& pd_I,
                                                         const Vector2<T>& d_hat_I) const {
   return CalcControl(p_I, Rotation(psi), pd_I, d_hat_I);
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R,
                                                         const Vector2<T>& pd_I,
                                                         const Vector2<T>& d_hat_I) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
@@ -165,20 +166,20 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, c
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e, const T& psi,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e, const T& psi,
                                                                  const Vector2<T>& d_hat_I) const {
   return CalcWithRotation(e, Rotation(psi), d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e,
                                                                  const Matrix2<T>& R,
                                                                  const Vector2<T>& d_hat_I) const {
   return CalcWithRotation(e, R, d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
                                                                        const T& psi,
                                                                        const Vector2<T>& pd_I,
                                                                        const Vector2<T>& d_I,
@@ -187,7 +188,7 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vec
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
                                                                        const Matrix2<T>& R,
                                                                        const Vector2<T>& pd_I,
                                                                        const Vector2<T>& d_I,
@@ -198,7 +199,7 @@ OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vec
 }
 
 template <typename T>
-OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControlFromError(
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControlFromError(
     const Vector2<T>& e, const Matrix2<T>& R, const Vector2<T>& d_I, const T& v) const {
   const T minus_v = -v;
   return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)

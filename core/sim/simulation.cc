@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -92,7 +93,9 @@ class VehicleRunner {
     perturbation_ = config_.perturbation.ValueAt(t);
     manoeuvre_value_ = config_.perturbation.ManoeuvreAt(t);
     if (steps_per_control_ == 0) {
-      last_ = CalcContinuous(t, state_, manoeuvre_);
+      // R(psi) at (t, state_) is kept for the RK4 step's first stage (Advance).
+      rotation_ = Rotation(state_(2));
+      last_ = CalcContinuous(t, state_, manoeuvre_, rotation_);
     } else if (config_.controller == ControllerKind::kHeadingSurge) {
       if (step_index % steps_per_control_ == 0)
         last_ = CalcDiscrete(t, state_, dt * steps_per_control_);
@@ -143,9 +146,10 @@ class VehicleRunner {
       };
       if (steps_per_control_ == 0) {
         // The continuous law's torque at (t, state_) is last_.tau: CalcCommands evaluated it at
-        // this t and state (the same inputs, so the same bits), so k1 needs only the model.
-        const State k1 = CalcStateDerivative(config_.model, state_,
-                                             ThrusterTau(config_.thrusters, last_.tau), current);
+        // this t and state (the same inputs, so the same bits), so k1 needs only the model, with
+        // the rotation CalcCommands computed there.
+        const State k1 = CalcStateDerivative(
+            config_.model, state_, ThrusterTau(config_.thrusters, last_.tau), current, rotation_);
         state_ = Rk4StepFrom(field, t, state_, k1, dt);
       } else {
         state_ = Rk4Step(field, t, state_, dt);
@@ -185,10 +189,15 @@ class VehicleRunner {
     return d_hat;
   }
 
-  // The target at t under the manoeuvre state m (the mission's without a manoeuvre).
+  // The target at t under the manoeuvre state m (the mission's without a manoeuvre). The
+  // mission's target at the last time asked is kept: RK4's second and third stages are at the
+  // same t + dt/2 (a pure function of t, so the same bits).
   PathSample<double> TargetAt(double t, const Vector3<double>& m) const {
-    return has_manoeuvre() ? ApplyLeaderManoeuvre<double>(mission_.Evaluate(t), m, manoeuvre_value_)
-                           : mission_.Evaluate(t);
+    if (t != target_time_) {
+      target_time_ = t;
+      target_ = mission_.Evaluate(t);
+    }
+    return has_manoeuvre() ? ApplyLeaderManoeuvre<double>(target_, m, manoeuvre_value_) : target_;
   }
 
   // What a step of the loop logs against the target; a non-finite command marks the run.
@@ -293,6 +302,10 @@ class VehicleRunner {
   // Set by a step whose command was not finite, RK4 stages included (hence mutable: a stage's
   // law is evaluated in a const method); read by the divergence check after each step.
   mutable bool invalid_command_{false};
+  Matrix2<double> rotation_{Matrix2<double>::Identity()};  // R(psi) of state_ at CalcCommands
+  // The mission's target at target_time_ (TargetAt's cache; NaN: none yet).
+  mutable double target_time_{std::numeric_limits<double>::quiet_NaN()};
+  mutable PathSample<double> target_{};
 };
 
 }  // namespace
