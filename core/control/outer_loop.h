@@ -139,10 +139,9 @@ inline OuterLoopCommand<T> OuterLoopController<T>::CalcFromFeedforward(
 }
 
 template <typename T>
-inline OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector2<T>& e,
-                                                             const Matrix2<T>& R,
-                                                             const Vector2<T>& feedforward_I,
-                                                             const Vector2<T>& extra_B) const {
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(
+    const Vector2<T>& e, const Matrix2<T>& R, const Vector2<T>& feedforward_I,
+    const Vector2<T>& extra_B) const {
   TrackingError<T> error;
   error.e = e;
   error.e_prime = e - Vector2<T>(gains_.delta, T(0.0));  // (4.6)
@@ -152,47 +151,43 @@ inline OuterLoopCommand<T> OuterLoopController<T>::CalcWithRotation(const Vector
 
 template <typename T>
 inline OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const T& psi,
-                                                        const Vector2<T>& pd_I,
-                                                        const Vector2<T>& d_hat_I) const {
+                                                               const Vector2<T>& pd_I,
+                                                               const Vector2<T>& d_hat_I) const {
   return CalcControl(p_I, Rotation(psi), pd_I, d_hat_I);
 }
 
 template <typename T>
-inline OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I, const Matrix2<T>& R,
-                                                        const Vector2<T>& pd_I,
-                                                        const Vector2<T>& d_hat_I) const {
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControl(const Vector2<T>& p_I,
+                                                               const Matrix2<T>& R,
+                                                               const Vector2<T>& pd_I,
+                                                               const Vector2<T>& d_hat_I) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
   return CalcWithRotation(e, R, d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
-inline OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e, const T& psi,
-                                                                 const Vector2<T>& d_hat_I) const {
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(
+    const Vector2<T>& e, const T& psi, const Vector2<T>& d_hat_I) const {
   return CalcWithRotation(e, Rotation(psi), d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
-inline OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(const Vector2<T>& e,
-                                                                 const Matrix2<T>& R,
-                                                                 const Vector2<T>& d_hat_I) const {
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcControlFromError(
+    const Vector2<T>& e, const Matrix2<T>& R, const Vector2<T>& d_hat_I) const {
   return CalcWithRotation(e, R, d_hat_I, Vector2<T>::Zero());
 }
 
 template <typename T>
-inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
-                                                                       const T& psi,
-                                                                       const Vector2<T>& pd_I,
-                                                                       const Vector2<T>& d_I,
-                                                                       const T& v) const {
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
+    const Vector2<T>& p_I, const T& psi, const Vector2<T>& pd_I, const Vector2<T>& d_I,
+    const T& v) const {
   return CalcFullInformationControl(p_I, Rotation(psi), pd_I, d_I, v);
 }
 
 template <typename T>
-inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(const Vector2<T>& p_I,
-                                                                       const Matrix2<T>& R,
-                                                                       const Vector2<T>& pd_I,
-                                                                       const Vector2<T>& d_I,
-                                                                       const T& v) const {
+inline OuterLoopCommand<T> OuterLoopController<T>::CalcFullInformationControl(
+    const Vector2<T>& p_I, const Matrix2<T>& R, const Vector2<T>& pd_I, const Vector2<T>& d_I,
+    const T& v) const {
   const Vector2<T> e = R.transpose() * (p_I - pd_I);  // (4.1)
   const T minus_v = -v;
   return CalcWithRotation(e, R, d_I, Vector2<T>(T(0.0), minus_v));  // -[0, v] of (4.8)
