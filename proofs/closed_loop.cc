@@ -749,14 +749,29 @@ std::array<I, kDims> HalfExtents(const ClosedLoopMode& mode, double level) {
   for (std::size_t i = 0; i < kDims; ++i) out[i] = Norm(inv[i]) * root;
   return out;
 }
-// max |e'| over {V <= level}: |centre_e'| + |rows 0, 1 of U^-1|_F sqrt(level).
-I EPrimeExtent(const ClosedLoopMode& mode, double level) {
+// max |e' + (offset, 0)| over {V <= level}. On the set x = centre + U^-1 w with |w|^2 <= level,
+// so e' + (offset, 0) = centre_e' + (offset, 0) + B w with B the rows 0, 1 of U^-1, and the max
+// is at most |centre_e' + (offset, 0)| + sigma sqrt(level), sigma = |B|_2. sigma^2 is the
+// largest eigenvalue of the 2 x 2 G = B B^T = [a b; b d], (a + d)/2 + sqrt(((a - d)/2)^2 + b^2),
+// enclosed from G's enclosure; the Frobenius norm sqrt(a + d) >= sigma bounds it too, and the
+// smaller upper end is kept. With offset = 0 the bound on |e'|, with offset = delta on |e|
+// (e = e' + (delta, 0), (4.6)).
+I PlanarExtent(const ClosedLoopMode& mode, double level, double offset) {
   const auto inv = InverseFactor(mode.factor);
-  I s(0.0);
-  for (std::size_t i = 0; i < 2; ++i) {
-    for (const I& x : inv[i]) s += sqr(x);
+  I a(0.0);
+  I b(0.0);
+  I d(0.0);
+  for (std::size_t j = 0; j < kDims; ++j) {
+    a += sqr(inv[0][j]);
+    b += inv[0][j] * inv[1][j];
+    d += sqr(inv[1][j]);
   }
-  return sqrt(sqr(I(mode.centre(0))) + sqr(I(mode.centre(1)))) + sqrt(s) * sqrt(I(level));
+  const I half_sum = (a + d) / I(2.0);
+  const I half_difference = (a - d) / I(2.0);
+  const I spectral = sqrt(half_sum + sqrt(sqr(half_difference) + sqr(b)));
+  const I frobenius = sqrt(a + d);
+  const I sigma(0.0, std::fmin(spectral.hi(), frobenius.hi()));
+  return sqrt(sqr(I(mode.centre(0)) + I(offset)) + sqr(I(mode.centre(1)))) + sigma * sqrt(I(level));
 }
 
 // The entry time of mode m: sum_j ln(c_(j+1) / c_j) / gamma_j, enclosed.
@@ -1102,6 +1117,7 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     std::vector<bool> used(in.modes.size(), false);
     for (const ClosedLoopSegment& s : in.segments) used[static_cast<std::size_t>(s.mode)] = true;
     I e_prime(0.0);
+    I e(0.0);
     double u_lo = INFINITY;
     double u_hi = -INFINITY;
     I v(0.0);
@@ -1111,19 +1127,20 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       if (!used[m]) continue;
       const ClosedLoopMode& mode = in.modes[m];
       const std::array<I, kDims> half = HalfExtents(mode, mode.level());
-      e_prime = I::Hull(e_prime, EPrimeExtent(mode, mode.level()));
+      e_prime = I::Hull(e_prime, PlanarExtent(mode, mode.level(), 0.0));
+      e = I::Hull(e, PlanarExtent(mode, mode.level(), in.outer.delta));
       u_lo = std::fmin(u_lo, (I(mode.centre(2)) - half[2]).lo());
       u_hi = std::fmax(u_hi, (I(mode.centre(2)) + half[2]).hi());
       v = I::Hull(v, abs(I(mode.centre(3))) + half[3]);
       phi = I::Hull(phi, abs(I(mode.centre(4))) + half[4]);
       r = I::Hull(r, abs(I(mode.centre(5))) + half[5]);
       cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {
-          0.0, EPrimeExtent(mode, mode.level_inner()).hi()};
+          0.0, PlanarExtent(mode, mode.level_inner(), 0.0).hi()};
       cert.conclusions[ModeKey(m, "entry_time")] = {0.0, EntryTime(mode).hi()};
     }
     auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
     cert.conclusions["bound.e_prime"] = up(e_prime);
-    cert.conclusions["bound.e"] = up(e_prime + I(-in.outer.delta));
+    cert.conclusions["bound.e"] = up(e);
     cert.conclusions["range.u"] = {u_lo, u_hi};
     cert.conclusions["bound.v"] = up(v);
     cert.conclusions["bound.phi"] = up(phi);

@@ -1,6 +1,6 @@
 // The closed-loop certificate's falsifier (checks/closed_loop/falsify.h): on S1's plan, which the
 // certificate proves (proofs/closed-loop.md), no trajectory from the sets' boundaries breaks a
-// claim and they stay well inside the certified |e'| <= 0.901 m; a level past the invariant one
+// claim and they stay inside the certified |e'| <= 0.694 m; a level past the invariant one
 // and a segment shorter than the entry time are caught.
 #include "checks/closed_loop/falsify.h"
 
@@ -15,7 +15,7 @@ namespace {
 
 TEST_CASE(
     "ClosedLoopFalsify: S1's certified plan holds along trajectories from its sets' boundaries, "
-    "well inside its bound",
+    "inside its bound",
     "[closed_loop][checks]") {
   const proofs::ClosedLoopInputs in = PlanClosedLoop(MakeBuiltinScenario("S1"), 0);
   const ClosedLoopFalsification f = FalsifyClosedLoop(in);
@@ -24,7 +24,7 @@ TEST_CASE(
   REQUIRE(f.trajectories == 16 * static_cast<int>(in.segments.size()));
   INFO("max |e'| " << f.max_e_prime << " m, max |e| " << f.max_e << " m");
   REQUIRE(f.max_e_prime > 0.1);    // the boundary is reached (|e'| of the sets' points)
-  REQUIRE(f.max_e_prime < 0.901);  // proofs/closed-loop.md: the certified |e'| <= 0.901 m
+  REQUIRE(f.max_e_prime < 0.694);  // proofs/closed-loop.md: the certified |e'| <= 0.694 m
   // Repeatable for a seed.
   const ClosedLoopFalsification again = FalsifyClosedLoop(in);
   REQUIRE(again.max_e_prime == f.max_e_prime);

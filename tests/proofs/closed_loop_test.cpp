@@ -8,10 +8,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
 
 #include "checks/closed_loop/plan.h"
+#include "core/comms/random.h"
 #include "core/control/closed_loop.h"
 #include "core/guidance/mission.h"
 #include "core/sim/simulation.h"
@@ -315,6 +317,49 @@ TEST_CASE(
   const Certificate plain = CertifyClosedLoop(OneBand(0.0003, 0.001, 0.0388, 100000));
   REQUIRE(plain.inputs.count("thrusters.arm") == 0);
   REQUIRE(plain.assumptions[0].find("without actuator saturation") != std::string::npos);
+}
+
+TEST_CASE(
+    "ClosedLoop: the |e'| bound is the e' rows' spectral norm, attained on the straight's set, and "
+    "|e| holds at every sampled point",
+    "[proofs][closed_loop]") {
+  const ClosedLoopInputs in = OneBand(0.0003, 0.001, 0.0388, 100000);
+  const Certificate c = CertifyClosedLoop(in);
+  REQUIRE(c.verdict() == Verdict::kPassed);
+  const ClosedLoopMode& mode = in.modes[0];
+  const double level = mode.levels.back();
+  const double bound = RequireConclusion(c, "bound.e_prime").hi;
+  const double bound_e = RequireConclusion(c, "bound.e").hi;
+  const Eigen::Matrix<double, 6, 6> inv = mode.factor.inverse();
+  const Eigen::Matrix<double, 2, 6> rows = inv.topRows<2>();
+  double most = 0.0;
+  const auto visit = [&](const Eigen::Matrix<double, 6, 1>& w) {
+    const Vector6<double> x = mode.centre + inv * (std::sqrt(level) * w.normalized());
+    REQUIRE(ClosedLoopLyapunov(in, 0, x) == Approx(level).epsilon(1e-9));
+    const double e_prime = std::hypot(x(0), x(1));
+    INFO("|e'| " << e_prime << " |e| " << std::hypot(x(0) + in.outer.delta, x(1)));
+    REQUIRE(e_prime <= bound);
+    REQUIRE(std::hypot(x(0) + in.outer.delta, x(1)) <= bound_e);
+    most = std::fmax(most, e_prime);
+  };
+  // Where the e' rows of U^-1 stretch most (their first right singular vector), and around.
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 2, 6>> svd(rows, Eigen::ComputeFullV);
+  visit(svd.matrixV().col(0));
+  visit(-svd.matrixV().col(0));
+  Random rng(7);
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::Matrix<double, 6, 1> w;
+    for (int i = 0; i < 6; ++i) w(i) = rng.Normal();
+    visit(w);
+  }
+  // The straight's centre has e' = 0 (to rounding), so the bound |centre_e'| + |rows|_2
+  // sqrt(level) is attained; the Frobenius norm it replaced is not.
+  const double centre = std::hypot(mode.centre(0), mode.centre(1));
+  INFO("bound " << bound << ", attained " << most << ", Frobenius "
+                << rows.norm() * std::sqrt(level));
+  REQUIRE(centre < 1e-12);
+  REQUIRE(most >= bound * (1.0 - 1e-9) - 2.0 * centre);
+  REQUIRE(bound < rows.norm() * std::sqrt(level) * (1.0 - 1e-3));
 }
 
 TEST_CASE(
