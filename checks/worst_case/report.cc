@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +57,7 @@ nlohmann::json SearchTiming(const SearchResult& s) {
     for (const StartResult& r : s.starts) j["starts_seconds"].push_back(r.seconds);
   }
   if (s.screened > 0) j["screening_cpu_seconds"] = s.screening_seconds;
+  if (s.evaluated_beside > 0) j["evaluated_beside_ipopt"] = s.evaluated_beside;
   return j;
 }
 
@@ -79,6 +81,15 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   report.vehicle_index = problem.vehicle_index();
   SearchOptions search = request.search;
   search.form = problem.form();
+  // The random search gets as many simulations as Ipopt ran (below), a count known only after
+  // it, but its signals are drawn in order from their own stream: on two threads or more it
+  // runs beside Ipopt at the lowest priority, on the core time Ipopt's sequential parts leave
+  // idle, and is then cut or completed to the count (the same result as after Ipopt). Under a
+  // time budget it gets Ipopt's wall time instead (at most random_samples), after it.
+  const bool by_count = !(search.budget_s > 0.0);
+  std::optional<RandomSearchBeside> beside;
+  if (request.compare_random && by_count && parallel::ThreadCount(search.threads) >= 2)
+    beside.emplace(problem, search.form, search.seed + 1, search.stop);
   report.ipopt = SearchWithIpopt(problem, search);
   report.nominal_objective = problem.ReportedObjective(
       EvaluateObjective(problem, search.form, Eigen::VectorXd::Zero(problem.num_parameters())));
@@ -92,9 +103,10 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
                              ? 0
                              : std::max(1L, static_cast<long>(report.ipopt.evaluations) +
                                                 passes_per_gradient * report.ipopt.gradients);
-    report.random =
-        RandomSearch(problem, search.form, search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
-                     search.seed + 1, samples, search.stop, search.threads);
+    report.random = beside ? beside->Finish(samples, search.threads)
+                           : RandomSearch(problem, search.form,
+                                          search.budget_s > 0.0 ? report.ipopt.seconds : 0.0,
+                                          search.seed + 1, samples, search.stop, search.threads);
     report.random_objective = problem.ReportedObjective(report.random.objective);
   }
   report.objective = problem.ReportedObjective(report.ipopt.objective);

@@ -10,6 +10,12 @@
 #include <limits>
 #include <utility>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 #include "checks/parallel/thread_pool.h"
 #include "core/comms/random.h"
 #include "core/common/validate.h"
@@ -601,43 +607,125 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
   return result;
 }
 
+namespace {
+
+// The random search's signals from index `i` on, drawn in order from `rng` (alternately inside the
+// space and on its boundary) and evaluated a batch at a time on the threads, taken in order: with
+// a count the result is the same whatever the thread count. Until `max_samples` signals (if > 0)
+// or `budget_s` after `begin` (if > 0); the budget and the stop are checked between batches, and
+// from i = 0 one batch always runs.
+void ContinueRandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s,
+                          Clock::time_point begin, long max_samples, const std::atomic<bool>* stop,
+                          int threads, Random* rng, long i, SearchResult* result) {
+  threads = parallel::ThreadCount(threads);
+  std::vector<Eigen::VectorXd> batch;
+  while (max_samples <= 0 || i < max_samples) {
+    if (budget_s > 0.0 && i > 0 && SecondsSince(begin) >= budget_s) break;
+    if (i > 0 && Stopped(stop)) {
+      result->stopped = true;
+      break;
+    }
+    batch.clear();
+    const long size = static_cast<long>(BatchSize(threads));
+    const long end = max_samples > 0 ? std::min(max_samples, i + size) : i + size;
+    for (; i < end; ++i) batch.push_back(RandomPoint(problem.space(), rng, i % 2 == 1));
+    const std::vector<double> values = EvaluateAll(problem, form, batch, threads);
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      ++result->evaluations;
+      if (values[b] > result->objective) {
+        result->objective = values[b];
+        result->worst = batch[b];
+      }
+    }
+  }
+}
+
+SearchResult EmptyRandomResult() {
+  SearchResult result;
+  result.method = "random";
+  result.objective = -std::numeric_limits<double>::infinity();
+  return result;
+}
+
+void FinishRandomResult(const SampledProblem& problem, Clock::time_point begin,
+                        SearchResult* result) {
+  std::vector<double> g;
+  problem.Samples(result->worst, &g);
+  result->peak_time = ArgMax(g) * problem.sample_period();
+  result->seconds = SecondsSince(begin);
+}
+
+}  // namespace
+
 SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s,
                           std::uint64_t seed, long max_samples, const std::atomic<bool>* stop,
                           int threads) {
   if (max_samples <= 0) RequirePositive("budget_s", budget_s);
   const Clock::time_point begin = Clock::now();
   Random rng(seed);
-  SearchResult result;
-  result.method = "random";
-  result.objective = -std::numeric_limits<double>::infinity();
-  // Drawn in order, evaluated a batch at a time on the threads, taken in order: with a count
-  // the result is the same whatever the thread count; the budget and the stop are checked
-  // between batches.
-  threads = parallel::ThreadCount(threads);
-  std::vector<Eigen::VectorXd> batch;
-  for (long i = 0; max_samples <= 0 || i < max_samples;) {
-    if (budget_s > 0.0 && i > 0 && SecondsSince(begin) >= budget_s) break;
-    if (i > 0 && Stopped(stop)) {
-      result.stopped = true;
-      break;
+  SearchResult result = EmptyRandomResult();
+  ContinueRandomSearch(problem, form, budget_s, begin, max_samples, stop, threads, &rng, 0,
+                       &result);
+  FinishRandomResult(problem, begin, &result);
+  return result;
+}
+
+RandomSearchBeside::RandomSearchBeside(const SampledProblem& problem, ObjectiveForm form,
+                                       std::uint64_t seed, const std::atomic<bool>* stop)
+    : problem_(problem), form_(form), seed_(seed), stop_(stop), begin_(Clock::now()) {
+  thread_ = std::thread([this] { Run(); });
+}
+
+RandomSearchBeside::~RandomSearchBeside() {
+  halt_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void RandomSearchBeside::Run() {
+#ifdef __linux__
+  // This thread only (Linux's nice is per thread); failing that it runs at the normal priority.
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+#endif
+  // At most what Finish could ask for in practice: Ipopt's evaluations are capped by its
+  // iterations (RunWorstCase), far below this.
+  constexpr long kMaxAhead = 1L << 22;
+  try {
+    Random rng(seed_);
+    for (long i = 0; i < kMaxAhead && !halt_.load(std::memory_order_relaxed) && !Stopped(stop_);
+         ++i) {
+      const Eigen::VectorXd p = RandomPoint(problem_.space(), &rng, i % 2 == 1);
+      values_.push_back(EvaluateObjective(problem_, form_, p));
+      evaluated_.store(i + 1, std::memory_order_relaxed);
     }
-    batch.clear();
-    const long size = static_cast<long>(BatchSize(threads));
-    const long end = max_samples > 0 ? std::min(max_samples, i + size) : i + size;
-    for (; i < end; ++i) batch.push_back(RandomPoint(problem.space(), &rng, i % 2 == 1));
-    const std::vector<double> values = EvaluateAll(problem, form, batch, threads);
-    for (std::size_t b = 0; b < batch.size(); ++b) {
-      ++result.evaluations;
-      if (values[b] > result.objective) {
-        result.objective = values[b];
-        result.worst = batch[b];
-      }
+  } catch (...) {
+    error_ = std::current_exception();
+  }
+}
+
+SearchResult RandomSearchBeside::Finish(long samples, int threads) {
+  if (samples < 1) ThrowParameterError("samples", std::to_string(samples), "must be >= 1");
+  if (finished_) ThrowParameterError("RandomSearchBeside", "finished", "Finish may be called once");
+  finished_ = true;
+  halt_ = true;
+  if (thread_.joinable()) thread_.join();
+  const long ahead = std::min(samples, static_cast<long>(values_.size()));
+  // An evaluation that threw within the first `samples` throws here, as RandomSearch's would.
+  if (error_ && ahead < samples) std::rethrow_exception(error_);
+  // The signals evaluated beside, replayed from the stream in order, then the rest.
+  Random rng(seed_);
+  SearchResult result = EmptyRandomResult();
+  long i = 0;
+  for (; i < ahead; ++i) {
+    Eigen::VectorXd p = RandomPoint(problem_.space(), &rng, i % 2 == 1);
+    ++result.evaluations;
+    if (values_[static_cast<std::size_t>(i)] > result.objective) {
+      result.objective = values_[static_cast<std::size_t>(i)];
+      result.worst = std::move(p);
     }
   }
-  std::vector<double> g;
-  problem.Samples(result.worst, &g);
-  result.peak_time = ArgMax(g) * problem.sample_period();
-  result.seconds = SecondsSince(begin);
+  result.evaluated_beside = ahead;
+  ContinueRandomSearch(problem_, form_, 0.0, begin_, samples, stop_, threads, &rng, i, &result);
+  FinishRandomResult(problem_, begin_, &result);
   return result;
 }
 

@@ -14,9 +14,12 @@
 ///   max_k g_k of the final p (what a replay reproduces).
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -145,6 +148,9 @@ struct SearchResult {
   double screened_best{0.0};      ///< the best of them (-inf without screening)
   double screening_seconds{0.0};  ///< its thread CPU time
   bool stopped{false};            ///< ended early by SearchOptions::stop: a partial search
+  /// Random search by RandomSearchBeside: how many of its signals were evaluated beside the
+  /// caller's work (timing only: it depends on the machine, the result does not).
+  long evaluated_beside{0};
 };
 
 /// @throws ParameterError if the options are invalid (starts < 1, budget < 0 or not finite,
@@ -161,5 +167,46 @@ SearchResult SearchWithIpopt(const SampledProblem& problem, const SearchOptions&
 SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, double budget_s,
                           std::uint64_t seed, long max_samples = 0,
                           const std::atomic<bool>* stop = nullptr, int threads = 1);
+
+/// RandomSearch(problem, form, 0, seed, N, stop, threads) for a count N known only later (`shoal
+/// worst-case` gives the random search as many simulations as Ipopt ran, RunWorstCase). From
+/// construction a thread of its own draws the same signals from the same stream and evaluates
+/// them in order, one at a time, at the lowest scheduling priority (Linux's nice 19), so that it
+/// takes the core time that the caller's work leaves idle. Finish(N, threads) stops it, keeps the
+/// first N values and evaluates what is missing of them in batches on `threads`. The result is
+/// RandomSearch's, bit for bit, but `seconds` (the wall time from construction to the end of
+/// Finish). The problem must outlive the object and be safe to evaluate from two threads at once
+/// (every SampledProblem's const methods are). The destructor stops and joins the thread.
+class RandomSearchBeside {
+ public:
+  RandomSearchBeside(const SampledProblem& problem, ObjectiveForm form, std::uint64_t seed,
+                     const std::atomic<bool>* stop = nullptr);
+  ~RandomSearchBeside();
+  RandomSearchBeside(const RandomSearchBeside&) = delete;
+  RandomSearchBeside& operator=(const RandomSearchBeside&) = delete;
+  RandomSearchBeside(RandomSearchBeside&&) = delete;
+  RandomSearchBeside& operator=(RandomSearchBeside&&) = delete;
+
+  /// The search of `samples` signals. Once only. @throws ParameterError for samples < 1 or a
+  /// second call; what an evaluation threw, as RandomSearch would have.
+  SearchResult Finish(long samples, int threads);
+  /// Signals the thread has evaluated so far.
+  long evaluated() const { return evaluated_.load(std::memory_order_relaxed); }
+
+ private:
+  void Run();
+
+  const SampledProblem& problem_;
+  ObjectiveForm form_;
+  std::uint64_t seed_;
+  const std::atomic<bool>* stop_;
+  std::chrono::steady_clock::time_point begin_;
+  std::atomic<bool> halt_{false};
+  std::atomic<long> evaluated_{0};
+  std::vector<double> values_;  // written by the thread; read after it has been joined
+  std::exception_ptr error_;
+  bool finished_{false};
+  std::thread thread_;
+};
 
 }  // namespace shoal::checks

@@ -93,7 +93,8 @@ TEST_CASE(
   const std::string args =
       " --start 80 --horizon 10 --intervals 5 --starts 2 --max-iterations 10 --screen-samples 8";
   const Run first = Shoal("worst-case S1 --out " + (dir / "a") + args + " --threads 1", dir);
-  // On two threads (the screening, the random search and each gradient): the same bytes.
+  // On two threads (the screening, the random search, which runs beside Ipopt, and each
+  // gradient): the same bytes.
   const Run second = Shoal("worst-case S1 --out " + (dir / "b") + args + " --threads 2", dir);
   INFO(first.out << first.err);
   REQUIRE(first.code == 0);

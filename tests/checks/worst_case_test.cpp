@@ -2,8 +2,10 @@
 // central differences, Ipopt on a linear problem with a closed-form worst case, S1 against the
 // random search and the Prop. 4.2 certificate, the replay, and bad configurations.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -490,6 +492,54 @@ TEST_CASE("VehicleWindowProblem: the gradient on two threads is the gradient on 
   }
   problem.set_threads(0);
   REQUIRE(problem.threads() == 1);
+}
+
+TEST_CASE(
+    "RandomSearchBeside finds what RandomSearch finds for a count below, at or above what it "
+    "evaluated beside",
+    "[checks][worst_case]") {
+  const Scenario s1 = MakeBuiltinScenario("S1");
+  const VehicleWindowProblem problem(s1, ShortWindow());
+  const auto same = [&](const SearchResult& a, long samples) {
+    const SearchResult b = RandomSearch(problem, ObjectiveForm::kPeak, 0.0, 9, samples, nullptr, 2);
+    REQUIRE(a.evaluations == samples);
+    REQUIRE(a.objective == b.objective);
+    REQUIRE(a.worst == b.worst);
+    REQUIRE(a.peak_time == b.peak_time);
+    REQUIRE(a.method == "random");
+  };
+  const auto wait_for = [](const RandomSearchBeside& r, long n) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (r.evaluated() < n && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    REQUIRE(r.evaluated() >= n);
+  };
+  {
+    // Below: 12 evaluated beside, 5 asked for (the first 5, not the best of 12).
+    RandomSearchBeside r(problem, ObjectiveForm::kPeak, 9);
+    wait_for(r, 12);
+    const SearchResult a = r.Finish(5, 2);
+    REQUIRE(a.evaluated_beside == 5);
+    same(a, 5);
+    // Once only.
+    REQUIRE_THROWS_AS(r.Finish(5, 2), ParameterError);
+  }
+  {
+    // Above: 37 asked for, the rest evaluated in batches on the threads.
+    RandomSearchBeside r(problem, ObjectiveForm::kPeak, 9);
+    wait_for(r, 3);
+    const SearchResult a = r.Finish(37, 2);
+    REQUIRE(a.evaluated_beside >= 3);
+    REQUIRE(a.evaluated_beside <= 37);
+    same(a, 37);
+  }
+  {
+    // At once: nothing beside yet, or a little; on one thread.
+    RandomSearchBeside r(problem, ObjectiveForm::kPeak, 9);
+    same(r.Finish(20, 1), 20);
+  }
+  RandomSearchBeside bad(problem, ObjectiveForm::kPeak, 9);
+  REQUIRE_THROWS_AS(bad.Finish(0, 2), ParameterError);
 }
 
 TEST_CASE("RandomSearch and the screening on two threads find what they find on one",
