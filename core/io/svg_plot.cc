@@ -341,6 +341,11 @@ std::string StrokeAttributes(const Series& series, std::string_view color) {
   return attributes;
 }
 
+/// |(x, y)| in pixels: sqrt(x^2 + y^2), not std::hypot, whose care against overflow and its last
+/// bit cost several times as much; a figure's pixel distances are far from overflow, and the
+/// two differ by about an ulp (the same SVG bytes for every built-in scenario).
+double Length(double x, double y) { return std::sqrt(x * x + y * y); }
+
 /// Distance from `p` to the segment from `a` to `b`.
 double DistanceToSegment(Point p, Point a, Point b) {
   const double dx = b.x - a.x, dy = b.y - a.y;
@@ -349,7 +354,7 @@ double DistanceToSegment(Point p, Point a, Point b) {
       length_squared > 0
           ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / length_squared, 0.0, 1.0)
           : 0.0;
-  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+  return Length(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
 }
 
 /// Douglas-Peucker: the subset of `points` (ends included) that stays within
@@ -416,7 +421,7 @@ void AppendSeries(std::string& out, const Series& series, const Frame& frame, bo
     } else if (series.markers) {
       AppendCircle(out, p, kMarkerRadius, color);
     } else if (!piece.empty() &&
-               std::hypot(p.x - piece.back().x, p.y - piece.back().y) < kLineTolerance) {
+               Length(p.x - piece.back().x, p.y - piece.back().y) < kLineTolerance) {
       skipped = p;  // cheap pre-thinning; bounds the work Simplify has to do
     } else {
       piece.push_back(p);
@@ -478,7 +483,7 @@ std::array<long, N> CountCovered(const Panel& panel, const Frame& frame,
                         std::min(previous.y, p.y) <= hi_y + kMargin &&
                         std::max(previous.y, p.y) >= lo_y - kMargin;
       if (has_previous && !series.markers && near) {
-        const double length = std::hypot(p.x - previous.x, p.y - previous.y);
+        const double length = Length(p.x - previous.x, p.y - previous.y);
         const int pieces =
             length < 800.0 ? static_cast<int>(length / 4.0) : 200;  // no int cast of a huge length
         for (int k = 1; k < pieces; ++k) {
