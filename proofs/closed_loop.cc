@@ -409,6 +409,23 @@ ClosedLoopHoldRates HoldRates(const ClosedLoopInputs& in) {
   return out;
 }
 
+// max |u - u_d(x)| and |r - r_d(x)| over {V_m <= level}: the inner-loop errors (4.12) against
+// the command (4.11) at the state (CalcPathFrameCommand, the exogenous inputs in their boxes),
+// enclosed on the box cover of the set (naive in each leaf).
+std::array<I, 2> InnerLoopErrors(const ClosedLoopInputs& in, const ClosedLoopMode& mode,
+                                 double level) {
+  const OuterLoopController<I> outer = Outer<I>(in);
+  const Vector2<I> current = InputBox<I>(in.current);
+  const Vector2<I> d_tilde = InputBox<I>(in.d_tilde);
+  std::array<I, 2> out{I(0.0), I(0.0)};
+  CoverSet(mode, level, [&](const Vector6<I>& x) {
+    const Vector2<I> command = CalcPathFrameCommand<I>(outer, x, I(in.speed), current, d_tilde);
+    out[0] = I::Hull(out[0], abs(x(2) - command(0)));
+    out[1] = I::Hull(out[1], abs(x(5) - command(1)));
+  });
+  return out;
+}
+
 // Is -Q positive definite? An interval Cholesky of the exact matrix: success proves it.
 bool NegativeDefinite(const Matrix6& Q) {
   std::array<std::array<I, kDims>, kDims> L{};
@@ -1123,6 +1140,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     I v(0.0);
     I r(0.0);
     I phi(0.0);
+    I u_tilde(0.0);
+    I r_tilde(0.0);
     for (std::size_t m = 0; m < in.modes.size(); ++m) {
       if (!used[m]) continue;
       const ClosedLoopMode& mode = in.modes[m];
@@ -1134,8 +1153,13 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       v = I::Hull(v, abs(I(mode.centre(3))) + half[3]);
       phi = I::Hull(phi, abs(I(mode.centre(4))) + half[4]);
       r = I::Hull(r, abs(I(mode.centre(5))) + half[5]);
+      const std::array<I, 2> inner_errors = InnerLoopErrors(in, mode, mode.level());
+      u_tilde = I::Hull(u_tilde, inner_errors[0]);
+      r_tilde = I::Hull(r_tilde, inner_errors[1]);
       cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {
           0.0, PlanarExtent(mode, mode.level_inner(), 0.0).hi()};
+      cert.conclusions[ModeKey(m, "bound.e_inner")] = {
+          0.0, PlanarExtent(mode, mode.level_inner(), in.outer.delta).hi()};
       cert.conclusions[ModeKey(m, "entry_time")] = {0.0, EntryTime(mode).hi()};
     }
     auto up = [](const I& x) { return Bounds{0.0, x.hi()}; };
@@ -1145,6 +1169,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     cert.conclusions["bound.v"] = up(v);
     cert.conclusions["bound.phi"] = up(phi);
     cert.conclusions["bound.r"] = up(r);
+    cert.conclusions["bound.u_tilde"] = up(u_tilde);
+    cert.conclusions["bound.r_tilde"] = up(r_tilde);
     if (sampled) cert.conclusions["period"] = {in.period, in.period};
     if (in.thrusters.enabled) {
       const Bounds& force = cert.obligations[sampled ? 2 : 0].enclosure;
@@ -1160,11 +1186,12 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
         (sampled ? " (and has lain in the set of its segment's mode since the last sample instant "
                    "before that start)"
                  : "") +
-        ": for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi| "
-        "and |r| stay within bound.* and range.u; within mode[m].entry_time of a segment's start "
+        ": for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi|, "
+        "|r| and the inner-loop errors |u - u_d(x)|, |r - r_d(x)| against the command (4.11) at "
+        "the state stay within bound.* and range.u; within mode[m].entry_time of a segment's start "
         "it is in "
-        "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner, when the segment "
-        "lasts that "
+        "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner and |e| <= "
+        "mode[m].bound.e_inner, when the segment lasts that "
         "long (proved for every segment but the last by its dwell)";
   }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -321,7 +321,7 @@ TEST_CASE(
 
 TEST_CASE(
     "ClosedLoop: the |e'| bound is the e' rows' spectral norm, attained on the straight's set, and "
-    "|e| holds at every sampled point",
+    "|e|, |u~|, |r~| and the inner set's |e| hold at every sampled point",
     "[proofs][closed_loop]") {
   const ClosedLoopInputs in = OneBand(0.0003, 0.001, 0.0388, 100000);
   const Certificate c = CertifyClosedLoop(in);
@@ -332,7 +332,15 @@ TEST_CASE(
   const double bound_e = RequireConclusion(c, "bound.e").hi;
   const Eigen::Matrix<double, 6, 6> inv = mode.factor.inverse();
   const Eigen::Matrix<double, 2, 6> rows = inv.topRows<2>();
+  // The inner-loop errors against the command at the state, and |e| in the inner set.
+  const double bound_u = RequireConclusion(c, "bound.u_tilde").hi;
+  const double bound_r = RequireConclusion(c, "bound.r_tilde").hi;
+  const double bound_e_inner = RequireConclusion(c, "mode[0].bound.e_inner").hi;
+  const OuterLoopController<double> outer(in.outer);
+  const Vector2<double> zero(0.0, 0.0);
   double most = 0.0;
+  double most_u = 0.0;
+  double most_r = 0.0;
   const auto visit = [&](const Eigen::Matrix<double, 6, 1>& w) {
     const Vector6<double> x = mode.centre + inv * (std::sqrt(level) * w.normalized());
     REQUIRE(ClosedLoopLyapunov(in, 0, x) == Approx(level).epsilon(1e-9));
@@ -341,6 +349,14 @@ TEST_CASE(
     REQUIRE(e_prime <= bound);
     REQUIRE(std::hypot(x(0) + in.outer.delta, x(1)) <= bound_e);
     most = std::fmax(most, e_prime);
+    const Vector2<double> command = CalcPathFrameCommand<double>(outer, x, in.speed, zero, zero);
+    most_u = std::fmax(most_u, std::abs(x(2) - command(0)));
+    most_r = std::fmax(most_r, std::abs(x(5) - command(1)));
+    REQUIRE(most_u <= bound_u);
+    REQUIRE(most_r <= bound_r);
+    const Vector6<double> inner =
+        mode.centre + inv * (std::sqrt(mode.levels.front()) * w.normalized());
+    REQUIRE(std::hypot(inner(0) + in.outer.delta, inner(1)) <= bound_e_inner);
   };
   // Where the e' rows of U^-1 stretch most (their first right singular vector), and around.
   const Eigen::JacobiSVD<Eigen::Matrix<double, 2, 6>> svd(rows, Eigen::ComputeFullV);
@@ -360,6 +376,11 @@ TEST_CASE(
   REQUIRE(centre < 1e-12);
   REQUIRE(most >= bound * (1.0 - 1e-9) - 2.0 * centre);
   REQUIRE(bound < rows.norm() * std::sqrt(level) * (1.0 - 1e-3));
+  // The cover's enclosures of the inner-loop errors are sound, and not far above what the set's
+  // boundary reaches (0.87 and 0.56 of the bounds when written).
+  INFO("|u~| " << most_u << " <= " << bound_u << ", |r~| " << most_r << " <= " << bound_r);
+  REQUIRE(most_u > 0.5 * bound_u);
+  REQUIRE(most_r > 0.5 * bound_r);
 }
 
 TEST_CASE(
