@@ -65,8 +65,12 @@ struct VehicleWindowProblem::Impl {
   int num_steps() const { return problem.num_steps(); }
   int Block(int k) const { return problem.Block(k); }
 
+  // flatten: every call inside is inlined (the core's laws and model, RK4 and Eigen's fixed-size
+  // kernels); on AutoDiffScalar<8> the out-of-line copies of its derivative vectors took about a
+  // fifth of a worst-case search before. Inlining keeps every double's value (SSE2, no
+  // contraction): the same bits.
   template <typename S>
-  Z<S> Step(int k, const Z<S>& z, const W<S>& w) const {
+  [[gnu::flatten]] Z<S> Step(int k, const Z<S>& z, const W<S>& w) const {
     return loop.Step<S>(problem.Time(k), dt, z, w);
   }
 
@@ -112,7 +116,7 @@ struct ReducedSystem {
   int num_steps() const { return impl.num_steps(); }
   int Block(int k) const { return impl.Block(k); }
   template <typename S>
-  Vector6<S> Step(int k, const Vector6<S>& x, const Vector2<S>& w) const {
+  [[gnu::flatten]] Vector6<S> Step(int k, const Vector6<S>& x, const Vector2<S>& w) const {
     return impl.Step<S>(k, Full<S>(x), Full<S>(w)).template head<6>();
   }
   template <typename S>
