@@ -99,8 +99,9 @@ struct FollowerWindowProblem::Impl {
   // FollowerController::StepRelativePosition on a scalar (every fix is finite here). flatten, as
   // VehicleWindowProblem's step (vehicle_problem.cc): every call inside is inlined, the same bits.
   template <typename S>
-  [[gnu::flatten]] FollowerStepOutput<S> Step(double t, FollowerState<S>* f, const LeaderBroadcast<S>& b,
-                             const Vector2<S>& usbl_B, const Vector2<S>& estimate_error) const {
+  [[gnu::flatten]] FollowerStepOutput<S> Step(double t, FollowerState<S>* f,
+                                              const LeaderBroadcast<S>& b, const Vector2<S>& usbl_B,
+                                              const Vector2<S>& estimate_error) const {
     const S psi = f->x(2);
     const Matrix2<S> R = Rotation(psi);
     if (!f->initialized) {
@@ -131,7 +132,7 @@ struct FollowerWindowProblem::Impl {
 
   template <typename S>
   [[gnu::flatten]] Vector6<S> Advance(double t, const Vector6<S>& x, const Vector2<S>& tau,
-                     const Vector2<S>& c) const {
+                                      const Vector2<S>& c) const {
     return Rk4Step(
         [&](double, const Vector6<S>& xs) { return CalcStateDerivative(model<S>(), xs, tau, c); },
         t, x, dt);
