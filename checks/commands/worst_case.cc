@@ -74,7 +74,11 @@ void PrintReport(const Scenario& scenario, const WorstCaseCommandRequest& reques
   }
   if (request.search.compare_random) {
     out << "  random search: " << r.random.evaluations << " signals in " << r.random.seconds
-        << " s, worst " << r.random_objective << "\n";
+        << " s";
+    if (r.random.evaluated_beside >= 0) {
+      out << " since Ipopt's start (" << r.random.evaluated_beside << " of them beside Ipopt)";
+    }
+    out << ", worst " << r.random_objective << "\n";
   }
   out << "  replay through simulate: objective " << r.replay_objective << "\n";
   if (r.sandwich.available) {

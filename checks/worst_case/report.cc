@@ -57,7 +57,7 @@ nlohmann::json SearchTiming(const SearchResult& s) {
     for (const StartResult& r : s.starts) j["starts_seconds"].push_back(r.seconds);
   }
   if (s.screened > 0) j["screening_cpu_seconds"] = s.screening_seconds;
-  if (s.evaluated_beside > 0) j["evaluated_beside_ipopt"] = s.evaluated_beside;
+  if (s.evaluated_beside >= 0) j["evaluated_beside_ipopt"] = s.evaluated_beside;
   return j;
 }
 

@@ -149,8 +149,8 @@ struct SearchResult {
   double screening_seconds{0.0};  ///< its thread CPU time
   bool stopped{false};            ///< ended early by SearchOptions::stop: a partial search
   /// Random search by RandomSearchBeside: how many of its signals were evaluated beside the
-  /// caller's work (timing only: it depends on the machine, the result does not).
-  long evaluated_beside{0};
+  /// caller's work (timing only: it depends on the machine, the result does not); -1 otherwise.
+  long evaluated_beside{-1};
 };
 
 /// @throws ParameterError if the options are invalid (starts < 1, budget < 0 or not finite,
@@ -175,8 +175,9 @@ SearchResult RandomSearch(const SampledProblem& problem, ObjectiveForm form, dou
 /// takes the core time that the caller's work leaves idle. Finish(N, threads) stops it, keeps the
 /// first N values and evaluates what is missing of them in batches on `threads`. The result is
 /// RandomSearch's, bit for bit, but `seconds` (the wall time from construction to the end of
-/// Finish). The problem must outlive the object and be safe to evaluate from two threads at once
-/// (every SampledProblem's const methods are). The destructor stops and joins the thread.
+/// Finish) and, after a stop, `stopped` (false when the thread had drawn all N before it). The
+/// problem must outlive the object and be safe to evaluate from two threads at once (every
+/// SampledProblem's const methods are). The destructor stops and joins the thread.
 class RandomSearchBeside {
  public:
   RandomSearchBeside(const SampledProblem& problem, ObjectiveForm form, std::uint64_t seed,

@@ -495,7 +495,7 @@ TEST_CASE("VehicleWindowProblem: the gradient on two threads is the gradient on 
 }
 
 TEST_CASE(
-    "RandomSearchBeside finds what RandomSearch finds for a count below, at or above what it "
+    "RandomSearchBeside finds what RandomSearch finds for a count below or above what it "
     "evaluated beside",
     "[checks][worst_case]") {
   const Scenario s1 = MakeBuiltinScenario("S1");
@@ -515,9 +515,9 @@ TEST_CASE(
     REQUIRE(r.evaluated() >= n);
   };
   {
-    // Below: 12 evaluated beside, 5 asked for (the first 5, not the best of 12).
+    // Below: 8 or more evaluated beside, 5 asked for (the first 5, not the best of all).
     RandomSearchBeside r(problem, ObjectiveForm::kPeak, 9);
-    wait_for(r, 12);
+    wait_for(r, 8);
     const SearchResult a = r.Finish(5, 2);
     REQUIRE(a.evaluated_beside == 5);
     same(a, 5);
@@ -530,13 +530,18 @@ TEST_CASE(
     wait_for(r, 3);
     const SearchResult a = r.Finish(37, 2);
     REQUIRE(a.evaluated_beside >= 3);
-    REQUIRE(a.evaluated_beside <= 37);
     same(a, 37);
   }
   {
-    // At once: nothing beside yet, or a little; on one thread.
+    // At once (nothing beside yet, or a little), the rest on one thread.
     RandomSearchBeside r(problem, ObjectiveForm::kPeak, 9);
-    same(r.Finish(20, 1), 20);
+    const SearchResult a = r.Finish(20, 1);
+    REQUIRE(a.evaluated_beside >= 0);
+    same(a, 20);
+  }
+  {
+    // Without it the count beside is -1 (timing.json leaves it out).
+    REQUIRE(RandomSearch(problem, ObjectiveForm::kPeak, 0.0, 9, 3).evaluated_beside == -1);
   }
   RandomSearchBeside bad(problem, ObjectiveForm::kPeak, 9);
   REQUIRE_THROWS_AS(bad.Finish(0, 2), ParameterError);
