@@ -6,6 +6,7 @@
 
 #include "checks/parallel/thread_pool.h"
 #include "checks/worst_case/leader_loop.h"
+#include "core/common/attributes.h"
 #include "core/common/validate.h"
 #include "core/estimation/observer.h"
 #include "core/sim/follower.h"
@@ -99,9 +100,9 @@ struct FollowerWindowProblem::Impl {
   // FollowerController::StepRelativePosition on a scalar (every fix is finite here). flatten, as
   // VehicleWindowProblem's step (vehicle_problem.cc): every call inside is inlined, the same bits.
   template <typename S>
-  [[gnu::flatten]] FollowerStepOutput<S> Step(double t, FollowerState<S>* f,
-                                              const LeaderBroadcast<S>& b, const Vector2<S>& usbl_B,
-                                              const Vector2<S>& estimate_error) const {
+  SHOAL_FLATTEN FollowerStepOutput<S> Step(double t, FollowerState<S>* f,
+                                           const LeaderBroadcast<S>& b, const Vector2<S>& usbl_B,
+                                           const Vector2<S>& estimate_error) const {
     const S psi = f->x(2);
     const Matrix2<S> R = Rotation(psi);
     if (!f->initialized) {
@@ -131,8 +132,8 @@ struct FollowerWindowProblem::Impl {
   }
 
   template <typename S>
-  [[gnu::flatten]] Vector6<S> Advance(double t, const Vector6<S>& x, const Vector2<S>& tau,
-                                      const Vector2<S>& c) const {
+  SHOAL_FLATTEN Vector6<S> Advance(double t, const Vector6<S>& x, const Vector2<S>& tau,
+                                   const Vector2<S>& c) const {
     return Rk4Step(
         [&](double, const Vector6<S>& xs) { return CalcStateDerivative(model<S>(), xs, tau, c); },
         t, x, dt);

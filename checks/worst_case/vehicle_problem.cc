@@ -7,6 +7,7 @@
 #include "checks/worst_case/adjoint.h"
 #include "checks/worst_case/follower_problem.h"
 #include "checks/worst_case/leader_loop.h"
+#include "core/common/attributes.h"
 #include "core/common/validate.h"
 #include "core/control/closed_loop.h"
 #include "core/sim/rk4.h"
@@ -70,7 +71,7 @@ struct VehicleWindowProblem::Impl {
   // fifth of a worst-case search before. Inlining keeps every double's value (SSE2, no
   // contraction): the same bits.
   template <typename S>
-  [[gnu::flatten]] Z<S> Step(int k, const Z<S>& z, const W<S>& w) const {
+  SHOAL_FLATTEN Z<S> Step(int k, const Z<S>& z, const W<S>& w) const {
     return loop.Step<S>(problem.Time(k), dt, z, w);
   }
 
@@ -116,7 +117,7 @@ struct ReducedSystem {
   int num_steps() const { return impl.num_steps(); }
   int Block(int k) const { return impl.Block(k); }
   template <typename S>
-  [[gnu::flatten]] Vector6<S> Step(int k, const Vector6<S>& x, const Vector2<S>& w) const {
+  SHOAL_FLATTEN Vector6<S> Step(int k, const Vector6<S>& x, const Vector2<S>& w) const {
     return impl.Step<S>(k, Full<S>(x), Full<S>(w)).template head<6>();
   }
   template <typename S>

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <utility>
 
+#include "core/common/attributes.h"
 #include "core/sim/follower.h"
 #include "core/sim/rk4.h"
 #include "core/sim/sea_trial.h"
@@ -91,7 +92,7 @@ class VehicleRunner {
   // ticks; it holds them in between). Allocation-free. flatten (here and in Advance): every call
   // inside is inlined, the laws, the model, RK4 and Eigen's kernels; the same bits (SSE2, no
   // contraction), about 10 % off BM_SimulateS1.
-  [[gnu::flatten]] void CalcCommands(double t, double dt, long step_index) {
+  SHOAL_FLATTEN void CalcCommands(double t, double dt, long step_index) {
     perturbation_ = config_.perturbation.ValueAt(t);
     manoeuvre_value_ = config_.perturbation.ManoeuvreAt(t);
     if (steps_per_control_ == 0) {
@@ -109,7 +110,7 @@ class VehicleRunner {
   // Advances the state from t to t + dt: a continuous law is evaluated at every RK4 stage
   // (for a sampled outer law, StageTorque); a heading-surge law's and a follower's torques are
   // held (zero-order hold). A leader's manoeuvre state is integrated with it either way.
-  [[gnu::flatten]] void Advance(double t, double dt) {
+  SHOAL_FLATTEN void Advance(double t, double dt) {
     if (!follower_ && config_.controller != ControllerKind::kHeadingSurge) {
       // A scheduled perturbation is held over the step (PerturbationSchedule).
       perturbation_ = config_.perturbation.ValueAt(t);
