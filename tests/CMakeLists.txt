@@ -35,7 +35,8 @@ set(SHOAL_SANITIZER_HEAVY
 CertifyCli: --prop 4.6*,CertificateFaults: an input moved far*,CertificateFaults: shoal recheck exits*,\
 Tune: a small box*,Tune: a box that straddles*,Tune: the result does not depend*,TuneCli: tune writes*,\
 SearchWithIpopt: on S1*,Sampled: a band of S1's straight passes at 500 Hz*,ClosedLoop: a current is an input*,\
-ClosedLoop: with thrusters the forces*,Prop46Checker: a passed*,TuneCli: --rate refuses*")
+ClosedLoop: with thrusters the forces*,Prop46Checker: a passed*,TuneCli: --rate refuses*,\
+Worst case: the closed-loop sandwich certifies*")
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_labels.cmake CONTENT
 "set(_shoal_tests_exe [==[$<TARGET_FILE:shoal_tests>]==])
 set(_shoal_heavy_spec [==[${SHOAL_SANITIZER_HEAVY}]==])

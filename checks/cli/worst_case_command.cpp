@@ -58,9 +58,10 @@ Action AddWorstCaseCommand(CLI::App& app) {
                   "course-rate (rad/s) "
                   "deviations (the vehicle's own target, or its leader's for a follower)");
   cmd->add_option("--certificate", o->certificate,
-                  "Inputs of the sandwich's certificate: measured (along the worst trajectory) or "
-                  "nominal (along the "
-                  "zero-signal run, as shoal certify measures them)");
+                  "The sandwich's certificate: Prop. 4.2 on bounds measured (along the worst "
+                  "trajectory) or nominal (along the zero-signal run, as shoal certify measures "
+                  "them), or closed-loop (a leader's whole loop for the signal's bound, nothing "
+                  "measured; a minute or more)");
   cmd->add_option("--objective", o->objective,
                   "peak (max |e'|), final (|e'| at the end) or lyapunov-margin (min margin)");
   cmd->add_option("--bound", config.bound, "Bound on the signal per interval (m/s)");
@@ -115,10 +116,11 @@ Action AddWorstCaseCommand(CLI::App& app) {
            {"current", PerturbationSchedule::Kind::kCurrent},
            {"none", PerturbationSchedule::Kind::kNone}});
     }
-    c.certificate =
-        ParseChoice<checks::CertificateInputs>("--certificate", o->certificate,
-                                               {{"measured", checks::CertificateInputs::kMeasured},
-                                                {"nominal", checks::CertificateInputs::kNominal}});
+    c.certificate = ParseChoice<checks::CertificateInputs>(
+        "--certificate", o->certificate,
+        {{"measured", checks::CertificateInputs::kMeasured},
+         {"nominal", checks::CertificateInputs::kNominal},
+         {"closed-loop", checks::CertificateInputs::kClosedLoop}});
     if (!o->manoeuvre.empty()) {
       const auto [dv, dw] = ParsePair("--manoeuvre", o->manoeuvre, "DV,DW");
       const double bounds[2] = {dv, dw};

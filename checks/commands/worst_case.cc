@@ -88,6 +88,10 @@ void PrintReport(const Scenario& scenario, const WorstCaseCommandRequest& reques
                 ? "  COUNTEREXAMPLE: the signal in worst.json breaks the certificate"
                 : "")
         << "\n";
+    if (r.sandwich.closed_loop) {
+      out << "    " << r.sandwich.reason << "; max V / level along the worst trajectory "
+          << r.sandwich.closed_loop->max_level << "\n";
+    }
   } else if (request.search.sandwich) {
     out << "  sandwich: not available: " << r.sandwich.reason << "\n";
   }
@@ -195,6 +199,10 @@ int RunWorstCase(const WorstCaseCommandRequest& request, const CommandIo& io) {
                   ? ", budget " + FormatValue(search.search.budget_s) + " s"
                   : std::string(", no time limit"))
           << "\n";
+  if (c.certificate == checks::CertificateInputs::kClosedLoop && search.sandwich) {
+    *io.err << "then the sandwich certifies the whole closed loop for the signal's bound "
+               "(proofs/closed-loop.md; about a minute on 2 threads for S1)\n";
+  }
   const std::string dir =
       request.out.empty() ? "out/" + scenario.name + "/worst-case" : request.out;
   io::OutputFolder folder(dir, "worst-case");  // locked and staged before the search

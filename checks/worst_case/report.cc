@@ -116,7 +116,10 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
     report.worst_manoeuvre = problem.ManoeuvreValues(report.ipopt.worst);
   report.replay = problem.ReplayScenario(report.ipopt.worst);
   report.replay_objective = problem.ObjectiveFromSimulation(Simulate(report.replay));
-  if (request.sandwich) report.sandwich = CalcSandwich(problem, report.worst, report.objective);
+  if (request.sandwich) {
+    report.sandwich = CalcSandwich(problem, report.worst, report.objective,
+                                   parallel::ThreadCount(request.search.threads));
+  }
   return report;
 }
 
@@ -177,19 +180,38 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
                      {"worst_found", io::JsonNumber(s.worst)},
                      {"certified_bound", io::JsonNumber(s.certified)},
                      {"ratio", io::JsonNumber(s.available ? s.ratio : NAN)},
-                     {"counterexample", s.counterexample},
-                     {"certificate",
-                      {{"proposition", proofs::ToString(proofs::Proposition::kProp42)},
-                       {"verdict", s.certificate_verdict},
-                       {"theta", s.theta},
-                       {"u_tilde", s.u_tilde_bound},
-                       {"v", s.v_bound},
-                       {"d_tilde", s.d_tilde_bound},
-                       {"w", io::JsonNumber(s.w_bound >= 0.0 ? s.w_bound : NAN)},
-                       {"inputs", s.inputs},
-                       {"observer_error", s.observer_error},
-                       {"ultimate_bound_e_prime", s.ultimate_bound},
-                       {"e_prime_at_start", s.e_prime_start}}}};
+                     {"counterexample", s.counterexample}};
+    if (s.closed_loop) {
+      // The whole loop's certificate: exogenous inputs only; the file beside worst.json.
+      const SandwichResult::ClosedLoop& cl = *s.closed_loop;
+      j["sandwich"]["certificate"] = {
+          {"proposition", proofs::ToString(proofs::Proposition::kClosedLoop)},
+          {"verdict", s.certificate_verdict},
+          {"standing", cl.standing},
+          {"file", cl.certificate_json.empty() ? nlohmann::json(nullptr)
+                                               : nlohmann::json(kClosedLoopCertificateFile)},
+          {"inputs", s.inputs},
+          {"current", cl.current},
+          {"d_tilde", cl.d_tilde},
+          {"bound_e_prime", s.ultimate_bound},
+          {"e_prime_at_start", s.e_prime_start},
+          {"start_segment", cl.start_segment},
+          {"start_level_ratio", cl.start_level},
+          {"max_level_ratio", io::JsonNumber(s.available ? cl.max_level : NAN)}};
+    } else {
+      j["sandwich"]["certificate"] = {
+          {"proposition", proofs::ToString(proofs::Proposition::kProp42)},
+          {"verdict", s.certificate_verdict},
+          {"theta", s.theta},
+          {"u_tilde", s.u_tilde_bound},
+          {"v", s.v_bound},
+          {"d_tilde", s.d_tilde_bound},
+          {"w", io::JsonNumber(s.w_bound >= 0.0 ? s.w_bound : NAN)},
+          {"inputs", s.inputs},
+          {"observer_error", s.observer_error},
+          {"ultimate_bound_e_prime", s.ultimate_bound},
+          {"e_prime_at_start", s.e_prime_start}};
+    }
   }
   nlohmann::json traj;
   for (std::size_t k = 0; k < r.worst.t.size(); k += 10) {
@@ -224,6 +246,8 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   write("worst.json", FormatWorstCaseJson(r) + "\n");
   write("timing.json", FormatWorstCaseTimingJson(r) + "\n");
   write("worst-scenario.yaml", io::EmitScenarioYaml(r.replay));
+  if (r.sandwich.closed_loop && !r.sandwich.closed_loop->certificate_json.empty())
+    write(kClosedLoopCertificateFile, r.sandwich.closed_loop->certificate_json + "\n");
   const WindowTrajectory& w = r.worst;
   io::Series dx{"x (North)", w.t, {}, "", false, false};
   io::Series dy{"y (East)", w.t, {}, "", false, false};
@@ -264,12 +288,13 @@ std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& r, const s
   pe.y_label = "|e'| (m)";
   pe.series = {io::Series{"|e'|", w.t, w.e_prime_norm, "", false, false}};
   if (r.sandwich.available) {
-    pe.series.push_back(io::Series{"certified bound (Prop. 4.2)",
-                                   {w.t.front(), w.t.back()},
-                                   {r.sandwich.certified, r.sandwich.certified},
-                                   "#d55e00",
-                                   true,
-                                   false});
+    pe.series.push_back(io::Series{
+        r.sandwich.closed_loop ? "certified bound (closed loop)" : "certified bound (Prop. 4.2)",
+        {w.t.front(), w.t.back()},
+        {r.sandwich.certified, r.sandwich.certified},
+        "#d55e00",
+        true,
+        false});
   }
   io::Panel pw;
   pw.title = "|w| (4.12) and the Lyapunov margin";

@@ -56,8 +56,13 @@ std::string FormatWorstCaseJson(const WorstCaseReport& report);
 /// search, the sandwich's certificate), kept out of worst.json so that worst.json repeats.
 std::string FormatWorstCaseTimingJson(const WorstCaseReport& report);
 
+/// The closed-loop sandwich's certificate (CertificateInputs::kClosedLoop), beside worst.json:
+/// `shoal recheck` reads it.
+inline constexpr const char* kClosedLoopCertificateFile = "closed-loop-certificate.json";
+
 /// Writes worst.json, timing.json, worst-scenario.yaml, worst-disturbance.svg and
-/// worst-response.svg into `dir` (created if missing). Returns the paths.
+/// worst-response.svg into `dir` (created if missing), and with the closed-loop sandwich
+/// kClosedLoopCertificateFile. Returns the paths.
 std::vector<std::string> WriteWorstCaseOutputs(const WorstCaseReport& report,
                                                const std::string& dir);
 

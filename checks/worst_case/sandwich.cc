@@ -2,9 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <map>
+#include <sstream>
 
 #include "checks/bounds/input_bounds.h"
+#include "checks/parallel/thread_pool.h"
+#include "core/common/validate.h"
+#include "core/guidance/mission.h"
+#include "core/math/scalar.h"
+#include "proofs/closed_loop.h"
 #include "proofs/prop42.h"
 
 namespace shoal::checks {
@@ -20,8 +27,10 @@ SandwichResult CompareWithBound(double worst, double certified) {
 }
 
 SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
-                            double worst_value) {
+                            double worst_value, int threads) {
   const WorstCaseConfig& config = problem.config();
+  if (config.certificate == CertificateInputs::kClosedLoop)
+    return CalcClosedLoopSandwich(problem, worst, worst_value, threads);
   if (config.objective == WorstCaseObjective::kLyapunovMargin) {
     SandwichResult s;
     s.reason = "the Prop. 4.2 certificate bounds |e'|, not the Lyapunov margin";
@@ -92,6 +101,172 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
   s.e_prime_start = e0;
   s.certificate_verdict = proofs::ToString(cert.verdict());
   s.certificate_seconds = cert.seconds;
+  return s;
+}
+
+namespace {
+
+// Three significant digits, for the reason's words.
+std::string Short(double value) {
+  std::ostringstream out;
+  out << std::setprecision(3) << value;
+  return out.str();
+}
+
+// The path-frame state [e'_x, e'_y, u, v, phi, r] of the closed-loop certificate at step k of a
+// window, and the segment of its time.
+struct PathFrameSample {
+  Vector6<double> x;
+  int segment{0};
+};
+PathFrameSample PathFrameAt(const Mission& mission, const WindowTrajectory& w, std::size_t k) {
+  const PathSample<double> target = mission.Evaluate(w.t[k]);
+  const Vector6<double>& s = w.x[k];  // [x, y, psi, u, v, r]
+  PathFrameSample out;
+  out.x << w.e_prime[k](0), w.e_prime[k](1), s(3), s(4), math::WrapToPi(s(2) - target.chi), s(5);
+  out.segment = target.segment;
+  return out;
+}
+
+}  // namespace
+
+proofs::ClosedLoopInputs ClosedLoopSandwichInputs(const WindowProblem& problem,
+                                                  const ClosedLoopPlanOptions& plan) {
+  const WorstCaseConfig& config = problem.config();
+  proofs::ClosedLoopInputs in =
+      PlanClosedLoop(problem.scenario(), static_cast<std::size_t>(problem.vehicle_index()), plan);
+  // The signal's bound joins the exogenous inputs: an estimate error adds to d - d_hat; a current
+  // adds to the current, which the vehicle's d_hat does not know of, so to d - d_hat too.
+  const double signal =
+      config.signal == PerturbationSchedule::Kind::kNone
+          ? 0.0
+          : (config.bound_kind == BoundKind::kNorm ? config.bound : config.bound * std::sqrt(2.0));
+  if (config.signal == PerturbationSchedule::Kind::kCurrent) in.current += signal;
+  in.d_tilde += signal;
+  return in;
+}
+
+SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
+                                      double worst_value, int threads,
+                                      const ClosedLoopPlanOptions& plan) {
+  proofs::ClosedLoopInputs in = ClosedLoopSandwichInputs(problem, plan);
+  in.threads = parallel::ThreadCount(threads);
+  // The screen: the first segment's innermost band alone, on a smaller budget. It is the band
+  // whose decrease (about gamma level[0]) the inputs' effect (about |input| sqrt(level[0])) eats
+  // first; a bound past the plan's room leaves every band undecided to its whole budget, which on
+  // S1 is minutes, and the screen says so in seconds.
+  const proofs::ClosedLoopInputs screen = ClosedLoopScreenInputs(in);
+  const proofs::Certificate screened = proofs::CertifyClosedLoop(screen);
+  if (screened.verdict() != proofs::Verdict::kPassed) {
+    SandwichResult s = CompareWithClosedLoop(problem, worst, worst_value, screen, screened);
+    s.reason += "; the screen (the first segment's band [" +
+                FormatValue(screen.modes[0].levels[0]) + ", " +
+                FormatValue(screen.modes[0].levels[1]) + "] within " +
+                std::to_string(screen.max_boxes) + " boxes) stopped it before the other bands";
+    s.closed_loop->certificate_json.clear();  // not the whole loop's certificate: not written
+    return s;
+  }
+  return CompareWithClosedLoop(problem, worst, worst_value, in, proofs::CertifyClosedLoop(in));
+}
+
+proofs::ClosedLoopInputs ClosedLoopScreenInputs(const proofs::ClosedLoopInputs& inputs) {
+  proofs::ClosedLoopInputs screen = inputs;
+  const proofs::ClosedLoopSegment first = inputs.segments.front();
+  proofs::ClosedLoopMode mode = inputs.modes[static_cast<std::size_t>(first.mode)];
+  mode.levels.resize(2);
+  mode.rates.resize(1);
+  screen.modes = {mode};
+  screen.segments = {{0, first.duration}};
+  screen.max_boxes = std::min(inputs.max_boxes, kClosedLoopScreenBoxes);
+  return screen;
+}
+
+SandwichResult CompareWithClosedLoop(const WindowProblem& problem, const WindowTrajectory& worst,
+                                     double worst_value, const proofs::ClosedLoopInputs& in,
+                                     const proofs::Certificate& cert) {
+  const WorstCaseConfig& config = problem.config();
+  const Scenario& scenario = problem.scenario();
+  SandwichResult s;
+  s.inputs = std::string(ToString(config.certificate));
+  s.worst = worst_value;
+  s.d_tilde_bound = in.d_tilde;
+  s.e_prime_start = worst.e_prime_norm.front();
+  s.certificate_verdict = proofs::ToString(cert.verdict());
+  s.certificate_seconds = cert.seconds;
+  SandwichResult::ClosedLoop cl;
+  cl.current = in.current;
+  cl.d_tilde = in.d_tilde;
+  cl.standing = proofs::ToString(cert.standing());
+  cl.certificate_json = proofs::FormatCertificateJson(cert);
+  const std::string inputs_text = "|Vc| <= " + FormatValue(in.current) +
+                                  " m/s, |d - d_hat| <= " + FormatValue(in.d_tilde) + " m/s";
+  if (cert.verdict() != proofs::Verdict::kPassed) {
+    s.reason = "the closed-loop certificate did not pass for " + inputs_text + ":";
+    int listed = 0;
+    for (const proofs::Obligation& o : cert.obligations) {
+      if (o.verdict == proofs::Verdict::kPassed) continue;
+      if (++listed <= 4) s.reason += " " + o.name + " (" + proofs::ToString(o.verdict) + ")";
+    }
+    if (listed > 4) s.reason += " and " + std::to_string(listed - 4) + " more";
+    s.closed_loop = cl;
+    return s;
+  }
+  const Mission mission(scenario.mission);
+  const auto segment_start = [&](int k) {
+    return mission.segments()[static_cast<std::size_t>(k)].s_start / mission.speed();
+  };
+  const int last = static_cast<int>(in.segments.size()) - 1;
+  const double mission_end = segment_start(last) + in.segments.back().duration;
+  const PathFrameSample start = PathFrameAt(mission, worst, 0);
+  const proofs::ClosedLoopMode& mode =
+      in.modes[static_cast<std::size_t>(in.segments[static_cast<std::size_t>(start.segment)].mode)];
+  const double v0 = proofs::ClosedLoopLyapunov(
+      in, in.segments[static_cast<std::size_t>(start.segment)].mode, start.x);
+  cl.start_segment = start.segment;
+  cl.start_level = v0 / mode.level();
+  // The time to reach {V <= level[0]} from the start's level, by the bands' rates (double: this
+  // decides whether the claim covers the window, it proves nothing).
+  double entry = 0.0;
+  for (std::size_t j = 0; j + 1 < mode.levels.size() && v0 > mode.levels[j]; ++j)
+    entry += std::log(mode.levels[j + 1] / mode.levels[j]) / mode.rates[j];
+  const double left = segment_start(start.segment) +
+                      in.segments[static_cast<std::size_t>(start.segment)].duration -
+                      worst.t.front();
+  std::string uncovered;
+  if (worst.t.back() > mission_end + 1e-9) {
+    uncovered = "the window ends at " + FormatValue(worst.t.back()) + " s, after the mission (" +
+                FormatValue(mission_end) + " s)";
+  } else if (v0 > mode.level()) {
+    uncovered = "the window's start is outside segment " + std::to_string(start.segment) +
+                "'s set (V / level = " + Short(cl.start_level) + ")";
+  } else if (start.segment < last && entry > left) {
+    uncovered = "from the window's start (V / level = " + Short(cl.start_level) +
+                ") the inner set may take " + Short(entry) + " s to reach, and segment " +
+                std::to_string(start.segment) + " has " + Short(left) + " s left";
+  }
+  if (!uncovered.empty()) {
+    s.reason = "the closed-loop certificate passed for " + inputs_text +
+               " but does not cover the window: " + uncovered;
+    s.closed_loop = cl;
+    return s;
+  }
+  for (std::size_t k = 0; k < worst.t.size(); ++k) {
+    const PathFrameSample p = PathFrameAt(mission, worst, k);
+    const int m = in.segments[static_cast<std::size_t>(p.segment)].mode;
+    cl.max_level = std::max(cl.max_level, proofs::ClosedLoopLyapunov(in, m, p.x) /
+                                              in.modes[static_cast<std::size_t>(m)].level());
+  }
+  const double bound = cert.conclusions.at("bound.e_prime").hi;
+  const SandwichResult compared = CompareWithBound(worst_value, bound);
+  s.available = true;
+  s.certified = compared.certified;
+  s.ratio = compared.ratio;
+  s.ultimate_bound = bound;
+  s.counterexample = compared.counterexample || cl.max_level > 1.0 + 1e-6;
+  s.reason = "closed-loop certificate (" + cl.standing + ") for " + inputs_text +
+             ": the window starts in segment " + std::to_string(start.segment) +
+             "'s set (V / level = " + Short(cl.start_level) + ")";
+  s.closed_loop = cl;
   return s;
 }
 

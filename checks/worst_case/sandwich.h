@@ -4,9 +4,13 @@
 /// true worst case) against the Prop. 4.2 certificate for the same input bounds (an upper
 /// bound). A ratio above 1 would be a counterexample to the certificate.
 
+#include <optional>
 #include <string>
 
+#include "checks/closed_loop/plan.h"
 #include "checks/worst_case/vehicle_problem.h"
+#include "proofs/certificate.h"
+#include "proofs/closed_loop.h"
 
 namespace shoal::checks {
 
@@ -37,6 +41,22 @@ struct SandwichResult {
   double e_prime_start{0.0};   ///< |e'| at the window's start (m)
   std::string certificate_verdict;
   double certificate_seconds{0.0};
+  /// With CertificateInputs::kClosedLoop (CalcClosedLoopSandwich); unset otherwise.
+  struct ClosedLoop {
+    double current{0.0};  ///< the certificate's bound.current: |Vc| + the current signal's bound
+    double d_tilde{0.0};  ///< its bound.d_tilde: the d source's error + the signal's bound
+    int start_segment{0};
+    /// V_m(x(T0)) / level[L] of the start segment's mode m: <= 1 for the claim to cover the
+    /// window (and the entry time from the start's level must fit in what is left of the segment)
+    double start_level{0.0};
+    /// max over the window of V_m(x(t)) / level[L], m the mode of t's segment: above 1 the worst
+    /// trajectory left a certified set, a counterexample
+    double max_level{0.0};
+    std::string standing;  ///< the certificate's: "proved" when it passed
+    /// the certificate file (FormatCertificateJson); empty when the screen stopped the search
+    std::string certificate_json;
+  };
+  std::optional<ClosedLoop> closed_loop;
 };
 
 /// Measured bounds are inflated by this factor so that they cover the trajectory between the
@@ -55,7 +75,46 @@ SandwichResult CompareWithBound(double worst, double certified);
 /// the true d_tilde (observer error and path-generator error).
 /// Not available for the Lyapunov-margin objective, or when the certificate does not pass
 /// (for example when the measured input breaks (4.16)); `reason` says why.
+/// With CertificateInputs::kClosedLoop, CalcClosedLoopSandwich instead.
 SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
-                            double worst_value);
+                            double worst_value, int threads = 1);
+
+/// A leader's whole closed loop (proofs/closed_loop.h, issue 15) against the worst signal: the
+/// certificate is planned for the scenario (checks::PlanClosedLoop) with the signal's bound added
+/// to its exogenous inputs (estimate-error: bound.d_tilde; current: bound.current and, as the
+/// vehicle does not know it, bound.d_tilde; a box bound counts sqrt(2) times), so nothing in it
+/// is measured. Its band obligations hold at every value of the inputs in their boxes, so for a
+/// signal that varies in time too. It covers the window when the window lies in the mission and
+/// its start x(T0) is in the start segment's set {V_m <= level[L]} with the time to reach
+/// {V_m <= level[0]} from x(T0)'s level (the bands' rates) within what is left of the segment,
+/// or the segment is the mission's last. Then the state stays in the sets, |e'| <= bound.e_prime
+/// on the whole window, and the sandwich compares worst_value with it; a ratio above 1, or a
+/// state of the worst trajectory outside its segment's set (relative slack 1e-6 for the
+/// integration), is a counterexample. Not available when the certificate does not pass or does
+/// not cover the window; `reason` says why. A screen (kClosedLoopScreenBoxes) stops a bound past
+/// the plan's room in seconds. `threads` for the bands (the file is the same);
+/// `plan` the planner's options (the tests' smaller plans).
+SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
+                                      double worst_value, int threads = 1,
+                                      const ClosedLoopPlanOptions& plan = {});
+
+/// Before the whole certificate, CalcClosedLoopSandwich certifies the first segment's innermost
+/// band alone within this many boxes (ClosedLoopScreenInputs); when that does not pass, the
+/// sandwich is not available and the other bands are not searched. S1's band needs 29 195 boxes
+/// at |d - d_hat| <= 1e-4 m/s (48 715 with a current of 1e-4 m/s too).
+inline constexpr long kClosedLoopScreenBoxes = 200000;
+/// The screen's inputs: mode segments[0].mode with its levels [level[0], level[1]] and first rate,
+/// as the one mode of one segment (so no dwell or entry), the budget at most
+/// kClosedLoopScreenBoxes.
+proofs::ClosedLoopInputs ClosedLoopScreenInputs(const proofs::ClosedLoopInputs& inputs);
+
+/// CalcClosedLoopSandwich's two parts. The certificate's inputs: the plan of the problem's
+/// scenario and vehicle with the signal's bound added (threads = 1).
+proofs::ClosedLoopInputs ClosedLoopSandwichInputs(const WindowProblem& problem,
+                                                  const ClosedLoopPlanOptions& plan = {});
+/// The comparison of `worst` (and `worst_value`) with `certificate`, made from `inputs`.
+SandwichResult CompareWithClosedLoop(const WindowProblem& problem, const WindowTrajectory& worst,
+                                     double worst_value, const proofs::ClosedLoopInputs& inputs,
+                                     const proofs::Certificate& certificate);
 
 }  // namespace shoal::checks

@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "checks/closed_loop/plan.h"
 #include "checks/worst_case/adjoint.h"
 #include "checks/worst_case/follower_problem.h"
 #include "checks/worst_case/leader_loop.h"
@@ -37,7 +38,15 @@ std::string_view ToString(BoundKind kind) {
 }
 
 std::string_view ToString(CertificateInputs inputs) {
-  return inputs == CertificateInputs::kMeasured ? "measured" : "nominal";
+  switch (inputs) {
+    case CertificateInputs::kMeasured:
+      return "measured";
+    case CertificateInputs::kNominal:
+      return "nominal";
+    case CertificateInputs::kClosedLoop:
+      return "closed-loop";
+  }
+  return "?";
 }
 
 namespace {
@@ -236,6 +245,23 @@ void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c)
   if (any_box && follower) {
     ThrowParameterError(p + "initial_box", "nonzero",
                         "leaders only (a follower's observer starts from its first fix)");
+  }
+  if (c.certificate == CertificateInputs::kClosedLoop) {
+    // The closed-loop certificate (proofs/closed_loop.h) covers a mission leader's loop from a
+    // state in its sets, under a current and an estimate error: not a follower, a manoeuvre of the
+    // target, an initial box (its states need not be in the sets) or the Prop. 4.2 margin.
+    const auto refuse = [&](const std::string& field, const std::string& value,
+                            const std::string& why) {
+      ThrowParameterError(field, value,
+                          why + " with certificate = closed-loop (the whole loop's certificate)");
+    };
+    if (follower) refuse(p + "vehicle", "\"" + v.name + "\"", "must be a mission leader");
+    if (manoeuvre) refuse(p + "manoeuvre", "enabled", "is not covered");
+    if (any_box) refuse(p + "initial_box", "nonzero", "is not covered");
+    if (c.objective == WorstCaseObjective::kLyapunovMargin) {
+      refuse(p + "objective", "lyapunov-margin", "must be peak or final (it bounds |e'|)");
+    }
+    ValidateClosedLoopVehicle(scenario, static_cast<std::size_t>(index));
   }
 }
 

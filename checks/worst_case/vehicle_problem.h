@@ -53,6 +53,9 @@ enum class CertificateInputs {
   kMeasured,  ///< along the worst trajectory: a valid certificate for the signal found
   kNominal,   ///< along the zero-signal run, as `shoal certify` measures them: the search may break
               ///< it
+  /// A leader's whole closed loop (proofs/closed_loop.h, issue 15): no measured bound at all, the
+  /// signal's bound as its exogenous input (a proved certificate, not a conditional one)
+  kClosedLoop,
 };
 
 std::string_view ToString(CertificateInputs inputs);

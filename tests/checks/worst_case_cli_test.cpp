@@ -145,7 +145,13 @@ TEST_CASE("shoal worst-case: bad configurations get clear errors", "[checks][wor
        "--manoeuvre = 0.1: must be DV,DW (two finite numbers separated by a comma)"},
       {"--seed -1", "--seed = -1: must be a decimal integer in [0, 2^53]"},
       {"--seed 1e3", "--seed = 1e3: must be a decimal integer in [0, 2^53]"},
-      {"--certificate proof", "--certificate = proof: must be one of measured, nominal"},
+      {"--certificate proof",
+       "--certificate = proof: must be one of closed-loop, measured, nominal"},
+      {"--certificate closed-loop --objective lyapunov-margin",
+       "worst_case.objective = lyapunov-margin: must be peak or final (it bounds |e'|) with "
+       "certificate = closed-loop"},
+      {"--certificate closed-loop --manoeuvre 0.05,0.01",
+       "worst_case.manoeuvre = enabled: is not covered with certificate = closed-loop"},
       {"--signal none", "worst_case.signal = none"},
   };
   for (const auto& [args, message] : cases) {
@@ -157,6 +163,9 @@ TEST_CASE("shoal worst-case: bad configurations get clear errors", "[checks][wor
   // A relayed follower is not in the search; screening and vertex steps out of range.
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"S3 --vehicle v3", "worst_case.vehicle = \"v3\""},
+           {"S2 --vehicle follower1 --certificate closed-loop",
+            "worst_case.vehicle = \"follower1\": must be a mission leader with certificate = "
+            "closed-loop"},
            {"S1 --horizon 10 --intervals 2 --screen-fraction 0.95", "screening_fraction = 0.95"},
            {"S1 --horizon 10 --intervals 2 --screen-samples -3", "screening_samples = -3"},
            {"S1 --horizon 10 --intervals 2 --vertex-steps -1", "vertex_steps = -1"}}) {
