@@ -1036,12 +1036,16 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       "the target moves at `speed` along the segments in order, each of constant curvature "
       "mode[segment.mode].curvature "
       "for segment.duration seconds; its course is continuous at the switches",
-      "a constant current |Vc| <= bound.current (any direction: its path-frame components anywhere "
-      "in the box "
-      "|c|_inf <= bound.current, so they may turn with the path) and an estimate error d - d_hat "
-      "constant in {I} with "
-      "|.| <= bound.d_tilde (its body-frame components anywhere in the box |.|_inf <= "
-      "bound.d_tilde)",
+      std::string(sampled ? "a constant current |Vc| <= bound.current"
+                          : "a current |Vc| <= bound.current, constant or varying in time") +
+          " (any direction: its path-frame components anywhere in the box |c|_inf <= "
+          "bound.current, so they may turn with the path) and an estimate error d - d_hat " +
+          (sampled ? "constant in {I}" : "constant or varying in time") +
+          " with |.| <= bound.d_tilde (its body-frame components anywhere in the box |.|_inf <= "
+          "bound.d_tilde)" +
+          (sampled ? std::string(" (the hold's command rate (4.24) takes both constant)")
+                   : std::string("; the field uses their values only, not their rates, so the "
+                                 "bands hold for any such signal")),
       "state x = [e'_x, e'_y, u, v, phi, r], phi = psi - chi (CalcPathFramePhysicalRates); V_m(x) "
       "= |U_m (x - centre_m)|^2 "
       "with U_m = mode[m].U (upper triangular)"};

@@ -79,6 +79,13 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
   report.request = request;
   report.num_parameters = problem.num_parameters();
   report.vehicle_index = problem.vehicle_index();
+  // The closed-loop sandwich's certificate is planned first: the planner refuses a loop it cannot
+  // cover (no stable equilibrium, no positive definite V) before minutes of search.
+  std::optional<proofs::ClosedLoopInputs> closed_loop;
+  if (request.sandwich && request.config.certificate == CertificateInputs::kClosedLoop) {
+    closed_loop = ClosedLoopSandwichInputs(problem, request.closed_loop_plan);
+    closed_loop->threads = parallel::ThreadCount(request.search.threads);
+  }
   SearchOptions search = request.search;
   search.form = problem.form();
   // The random search gets as many simulations as Ipopt ran (below), a count known only after
@@ -116,9 +123,10 @@ WorstCaseReport RunWorstCase(const Scenario& scenario, const WorstCaseRequest& r
     report.worst_manoeuvre = problem.ManoeuvreValues(report.ipopt.worst);
   report.replay = problem.ReplayScenario(report.ipopt.worst);
   report.replay_objective = problem.ObjectiveFromSimulation(Simulate(report.replay));
-  if (request.sandwich) {
-    report.sandwich = CalcSandwich(problem, report.worst, report.objective,
-                                   parallel::ThreadCount(request.search.threads));
+  if (closed_loop) {
+    report.sandwich = CalcClosedLoopSandwich(problem, report.worst, report.objective, *closed_loop);
+  } else if (request.sandwich) {
+    report.sandwich = CalcSandwich(problem, report.worst, report.objective);
   }
   return report;
 }
@@ -197,7 +205,8 @@ std::string FormatWorstCaseJson(const WorstCaseReport& r) {
           {"e_prime_at_start", s.e_prime_start},
           {"start_segment", cl.start_segment},
           {"start_level_ratio", cl.start_level},
-          {"max_level_ratio", io::JsonNumber(s.available ? cl.max_level : NAN)}};
+          {"max_level_ratio", io::JsonNumber(s.available ? cl.max_level : NAN)},
+          {"screen_only", cl.screen_only}};
     } else {
       j["sandwich"]["certificate"] = {
           {"proposition", proofs::ToString(proofs::Proposition::kProp42)},

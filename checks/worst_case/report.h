@@ -22,6 +22,9 @@ struct WorstCaseRequest {
   /// ran (search.budget_s = 0, repeatable), or for the wall time Ipopt used (a time budget).
   long random_samples{0};
   bool sandwich{true};
+  /// With config.certificate = kClosedLoop: the planner's options of the sandwich's certificate
+  /// (planned before the search, so that a loop the certificate cannot cover is refused first).
+  ClosedLoopPlanOptions closed_loop_plan;
 };
 
 struct WorstCaseReport {

@@ -9,9 +9,12 @@
 #include "checks/bounds/input_bounds.h"
 #include "checks/parallel/thread_pool.h"
 #include "core/common/validate.h"
+#include "core/common/version.h"
+#include "core/io/scenario_yaml.h"
 #include "core/guidance/mission.h"
 #include "core/math/scalar.h"
 #include "proofs/closed_loop.h"
+#include "proofs/sha256.h"
 #include "proofs/prop42.h"
 
 namespace shoal::checks {
@@ -27,10 +30,10 @@ SandwichResult CompareWithBound(double worst, double certified) {
 }
 
 SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
-                            double worst_value, int threads) {
+                            double worst_value) {
   const WorstCaseConfig& config = problem.config();
   if (config.certificate == CertificateInputs::kClosedLoop)
-    return CalcClosedLoopSandwich(problem, worst, worst_value, threads);
+    return CalcClosedLoopSandwich(problem, worst, worst_value);
   if (config.objective == WorstCaseObjective::kLyapunovMargin) {
     SandwichResult s;
     s.reason = "the Prop. 4.2 certificate bounds |e'|, not the Lyapunov margin";
@@ -128,6 +131,30 @@ PathFrameSample PathFrameAt(const Mission& mission, const WindowTrajectory& w, s
   return out;
 }
 
+std::string InputsText(const proofs::ClosedLoopInputs& in) {
+  return "|Vc| <= " + FormatValue(in.current) + " m/s, |d - d_hat| <= " + FormatValue(in.d_tilde) +
+         " m/s";
+}
+
+// What every closed-loop sandwich reports, before the comparison.
+SandwichResult Started(const WindowProblem& problem, const WindowTrajectory& worst,
+                       double worst_value, const proofs::ClosedLoopInputs& in,
+                       const ClosedLoopCoverage& coverage) {
+  SandwichResult s;
+  s.inputs = std::string(ToString(problem.config().certificate));
+  s.worst = worst_value;
+  s.d_tilde_bound = in.d_tilde;
+  s.e_prime_start = worst.e_prime_norm.front();
+  s.certificate_verdict = "not made";
+  SandwichResult::ClosedLoop cl;
+  cl.current = in.current;
+  cl.d_tilde = in.d_tilde;
+  cl.start_segment = coverage.start_segment;
+  cl.start_level = coverage.start_level;
+  s.closed_loop = cl;
+  return s;
+}
+
 }  // namespace
 
 proofs::ClosedLoopInputs ClosedLoopSandwichInputs(const WindowProblem& problem,
@@ -146,11 +173,66 @@ proofs::ClosedLoopInputs ClosedLoopSandwichInputs(const WindowProblem& problem,
   return in;
 }
 
+ClosedLoopCoverage CheckClosedLoopCoverage(const WindowProblem& problem,
+                                           const WindowTrajectory& worst,
+                                           const proofs::ClosedLoopInputs& in) {
+  const Mission mission(problem.scenario().mission);
+  const auto segment_start = [&](int k) {
+    return mission.segments()[static_cast<std::size_t>(k)].s_start / mission.speed();
+  };
+  const int last = static_cast<int>(in.segments.size()) - 1;
+  const double mission_end = segment_start(last) + in.segments.back().duration;
+  const PathFrameSample start = PathFrameAt(mission, worst, 0);
+  const int m = in.segments[static_cast<std::size_t>(start.segment)].mode;
+  const proofs::ClosedLoopMode& mode = in.modes[static_cast<std::size_t>(m)];
+  const double v0 = proofs::ClosedLoopLyapunov(in, m, start.x);
+  ClosedLoopCoverage out;
+  out.start_segment = start.segment;
+  out.start_level = v0 / mode.level();
+  // The time to reach {V <= level[0]} from the start's level, by the bands' rates. Decided in
+  // double with a relative margin of 1e-9 against the window: this says whether the claim covers
+  // the window, it proves nothing.
+  constexpr double kMargin = 1e-9;
+  double entry = 0.0;
+  for (std::size_t j = 0; j + 1 < mode.levels.size() && v0 > mode.levels[j] * (1.0 - kMargin); ++j)
+    entry += std::log(mode.levels[j + 1] / mode.levels[j]) / mode.rates[j];
+  const double segment_end =
+      segment_start(start.segment) + in.segments[static_cast<std::size_t>(start.segment)].duration;
+  const double left = segment_end - worst.t.front();
+  if (worst.t.back() > mission_end + 1e-9) {
+    out.uncovered = "the window ends at " + FormatValue(worst.t.back()) +
+                    " s, after the mission (" + FormatValue(mission_end) + " s)";
+  } else if (v0 > mode.level() * (1.0 - kMargin)) {
+    out.uncovered = "the window's start is outside segment " + std::to_string(start.segment) +
+                    "'s set (V / level = " + Short(out.start_level) + ")";
+  } else if (worst.t.back() > segment_end && entry * (1.0 + kMargin) > left) {
+    out.uncovered = "from the window's start (V / level = " + Short(out.start_level) +
+                    ") the inner set may take " + Short(entry) + " s to reach, and segment " +
+                    std::to_string(start.segment) + " has " + Short(left) +
+                    " s left before the window's switch";
+  }
+  return out;
+}
+
 SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
                                       double worst_value, int threads,
                                       const ClosedLoopPlanOptions& plan) {
   proofs::ClosedLoopInputs in = ClosedLoopSandwichInputs(problem, plan);
   in.threads = parallel::ThreadCount(threads);
+  return CalcClosedLoopSandwich(problem, worst, worst_value, in);
+}
+
+SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
+                                      double worst_value, const proofs::ClosedLoopInputs& in) {
+  // Whether the claim would cover the window depends on the plan and the window's start only:
+  // decided before any search.
+  const ClosedLoopCoverage coverage = CheckClosedLoopCoverage(problem, worst, in);
+  if (!coverage.uncovered.empty()) {
+    SandwichResult s = Started(problem, worst, worst_value, in, coverage);
+    s.reason = "the closed-loop certificate for " + InputsText(in) +
+               " would not cover the window, so it was not made: " + coverage.uncovered;
+    return s;
+  }
   // The screen: the first segment's innermost band alone, on a smaller budget. It is the band
   // whose decrease (about gamma level[0]) the inputs' effect (about |input| sqrt(level[0])) eats
   // first; a bound past the plan's room leaves every band undecided to its whole budget, which on
@@ -158,15 +240,39 @@ SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const Window
   const proofs::ClosedLoopInputs screen = ClosedLoopScreenInputs(in);
   const proofs::Certificate screened = proofs::CertifyClosedLoop(screen);
   if (screened.verdict() != proofs::Verdict::kPassed) {
-    SandwichResult s = CompareWithClosedLoop(problem, worst, worst_value, screen, screened);
+    SandwichResult s = CompareWithClosedLoop(problem, worst, worst_value, in, screened);
     s.reason += "; the screen (the first segment's band [" +
                 FormatValue(screen.modes[0].levels[0]) + ", " +
                 FormatValue(screen.modes[0].levels[1]) + "] within " +
                 std::to_string(screen.max_boxes) + " boxes) stopped it before the other bands";
+    s.closed_loop->screen_only = true;
     s.closed_loop->certificate_json.clear();  // not the whole loop's certificate: not written
     return s;
   }
-  return CompareWithClosedLoop(problem, worst, worst_value, in, proofs::CertifyClosedLoop(in));
+  proofs::Certificate cert = proofs::CertifyClosedLoop(in);
+  // What the file was made from, and where its input bounds come from (recheck does not compare
+  // these: it recomputes the claims from the inputs).
+  const WorstCaseConfig& config = problem.config();
+  const Scenario& scenario = problem.scenario();
+  cert.tool_version = ToolVersion();
+  cert.library_versions =
+      "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+      "." + std::to_string(EIGEN_MINOR_VERSION) + ", " + proofs::IntervalLibraryVersion();
+  cert.evidence = {{"scenario", scenario.name},
+                   {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
+                   {"vehicle", problem.vehicle().name},
+                   {"worst_case.signal", std::string(ToString(config.signal))},
+                   {"worst_case.bound", FormatValue(config.bound)},
+                   {"worst_case.bound_kind", std::string(ToString(config.bound_kind))}};
+  const std::string added = config.signal == PerturbationSchedule::Kind::kNone
+                                ? std::string()
+                                : " + the worst-case signal's bound (worst_case.bound " +
+                                      FormatValue(config.bound) + ", " +
+                                      std::string(ToString(config.bound_kind)) + ")";
+  if (config.signal == PerturbationSchedule::Kind::kCurrent)
+    cert.provenance["bound.current"].detail = "the scenario's current" + added;
+  cert.provenance["bound.d_tilde"].detail = "the vehicle's d source's error" + added;
+  return CompareWithClosedLoop(problem, worst, worst_value, in, cert);
 }
 
 proofs::ClosedLoopInputs ClosedLoopScreenInputs(const proofs::ClosedLoopInputs& inputs) {
@@ -184,72 +290,29 @@ proofs::ClosedLoopInputs ClosedLoopScreenInputs(const proofs::ClosedLoopInputs& 
 SandwichResult CompareWithClosedLoop(const WindowProblem& problem, const WindowTrajectory& worst,
                                      double worst_value, const proofs::ClosedLoopInputs& in,
                                      const proofs::Certificate& cert) {
-  const WorstCaseConfig& config = problem.config();
-  const Scenario& scenario = problem.scenario();
-  SandwichResult s;
-  s.inputs = std::string(ToString(config.certificate));
-  s.worst = worst_value;
-  s.d_tilde_bound = in.d_tilde;
-  s.e_prime_start = worst.e_prime_norm.front();
+  const ClosedLoopCoverage coverage = CheckClosedLoopCoverage(problem, worst, in);
+  SandwichResult s = Started(problem, worst, worst_value, in, coverage);
+  SandwichResult::ClosedLoop& cl = *s.closed_loop;
   s.certificate_verdict = proofs::ToString(cert.verdict());
   s.certificate_seconds = cert.seconds;
-  SandwichResult::ClosedLoop cl;
-  cl.current = in.current;
-  cl.d_tilde = in.d_tilde;
   cl.standing = proofs::ToString(cert.standing());
   cl.certificate_json = proofs::FormatCertificateJson(cert);
-  const std::string inputs_text = "|Vc| <= " + FormatValue(in.current) +
-                                  " m/s, |d - d_hat| <= " + FormatValue(in.d_tilde) + " m/s";
+  if (!coverage.uncovered.empty()) {
+    s.reason = "the closed-loop certificate for " + InputsText(in) +
+               " does not cover the window: " + coverage.uncovered;
+    return s;
+  }
   if (cert.verdict() != proofs::Verdict::kPassed) {
-    s.reason = "the closed-loop certificate did not pass for " + inputs_text + ":";
+    s.reason = "the closed-loop certificate did not pass for " + InputsText(in) + ":";
     int listed = 0;
     for (const proofs::Obligation& o : cert.obligations) {
       if (o.verdict == proofs::Verdict::kPassed) continue;
       if (++listed <= 4) s.reason += " " + o.name + " (" + proofs::ToString(o.verdict) + ")";
     }
     if (listed > 4) s.reason += " and " + std::to_string(listed - 4) + " more";
-    s.closed_loop = cl;
     return s;
   }
-  const Mission mission(scenario.mission);
-  const auto segment_start = [&](int k) {
-    return mission.segments()[static_cast<std::size_t>(k)].s_start / mission.speed();
-  };
-  const int last = static_cast<int>(in.segments.size()) - 1;
-  const double mission_end = segment_start(last) + in.segments.back().duration;
-  const PathFrameSample start = PathFrameAt(mission, worst, 0);
-  const proofs::ClosedLoopMode& mode =
-      in.modes[static_cast<std::size_t>(in.segments[static_cast<std::size_t>(start.segment)].mode)];
-  const double v0 = proofs::ClosedLoopLyapunov(
-      in, in.segments[static_cast<std::size_t>(start.segment)].mode, start.x);
-  cl.start_segment = start.segment;
-  cl.start_level = v0 / mode.level();
-  // The time to reach {V <= level[0]} from the start's level, by the bands' rates (double: this
-  // decides whether the claim covers the window, it proves nothing).
-  double entry = 0.0;
-  for (std::size_t j = 0; j + 1 < mode.levels.size() && v0 > mode.levels[j]; ++j)
-    entry += std::log(mode.levels[j + 1] / mode.levels[j]) / mode.rates[j];
-  const double left = segment_start(start.segment) +
-                      in.segments[static_cast<std::size_t>(start.segment)].duration -
-                      worst.t.front();
-  std::string uncovered;
-  if (worst.t.back() > mission_end + 1e-9) {
-    uncovered = "the window ends at " + FormatValue(worst.t.back()) + " s, after the mission (" +
-                FormatValue(mission_end) + " s)";
-  } else if (v0 > mode.level()) {
-    uncovered = "the window's start is outside segment " + std::to_string(start.segment) +
-                "'s set (V / level = " + Short(cl.start_level) + ")";
-  } else if (start.segment < last && entry > left) {
-    uncovered = "from the window's start (V / level = " + Short(cl.start_level) +
-                ") the inner set may take " + Short(entry) + " s to reach, and segment " +
-                std::to_string(start.segment) + " has " + Short(left) + " s left";
-  }
-  if (!uncovered.empty()) {
-    s.reason = "the closed-loop certificate passed for " + inputs_text +
-               " but does not cover the window: " + uncovered;
-    s.closed_loop = cl;
-    return s;
-  }
+  const Mission mission(problem.scenario().mission);
   for (std::size_t k = 0; k < worst.t.size(); ++k) {
     const PathFrameSample p = PathFrameAt(mission, worst, k);
     const int m = in.segments[static_cast<std::size_t>(p.segment)].mode;
@@ -263,10 +326,9 @@ SandwichResult CompareWithClosedLoop(const WindowProblem& problem, const WindowT
   s.ratio = compared.ratio;
   s.ultimate_bound = bound;
   s.counterexample = compared.counterexample || cl.max_level > 1.0 + 1e-6;
-  s.reason = "closed-loop certificate (" + cl.standing + ") for " + inputs_text +
-             ": the window starts in segment " + std::to_string(start.segment) +
-             "'s set (V / level = " + Short(cl.start_level) + ")";
-  s.closed_loop = cl;
+  s.reason = "closed-loop certificate (" + cl.standing + ") for " + InputsText(in) +
+             ": the window starts in segment " + std::to_string(coverage.start_segment) +
+             "'s set (V / level = " + Short(coverage.start_level) + ")";
   return s;
 }
 

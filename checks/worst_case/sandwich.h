@@ -53,6 +53,9 @@ struct SandwichResult {
     /// trajectory left a certified set, a counterexample
     double max_level{0.0};
     std::string standing;  ///< the certificate's: "proved" when it passed
+    /// the screen's one band did not pass, so the whole certificate was not made (the verdict
+    /// and standing are the screen's)
+    bool screen_only{false};
     /// the certificate file (FormatCertificateJson); empty when the screen stopped the search
     std::string certificate_json;
   };
@@ -75,44 +78,60 @@ SandwichResult CompareWithBound(double worst, double certified);
 /// the true d_tilde (observer error and path-generator error).
 /// Not available for the Lyapunov-margin objective, or when the certificate does not pass
 /// (for example when the measured input breaks (4.16)); `reason` says why.
-/// With CertificateInputs::kClosedLoop, CalcClosedLoopSandwich instead.
+/// With CertificateInputs::kClosedLoop, CalcClosedLoopSandwich (on one thread) instead.
 SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
-                            double worst_value, int threads = 1);
+                            double worst_value);
 
 /// A leader's whole closed loop (proofs/closed_loop.h, issue 15) against the worst signal: the
 /// certificate is planned for the scenario (checks::PlanClosedLoop) with the signal's bound added
-/// to its exogenous inputs (estimate-error: bound.d_tilde; current: bound.current and, as the
-/// vehicle does not know it, bound.d_tilde; a box bound counts sqrt(2) times), so nothing in it
-/// is measured. Its band obligations hold at every value of the inputs in their boxes, so for a
-/// signal that varies in time too. It covers the window when the window lies in the mission and
-/// its start x(T0) is in the start segment's set {V_m <= level[L]} with the time to reach
-/// {V_m <= level[0]} from x(T0)'s level (the bands' rates) within what is left of the segment,
-/// or the segment is the mission's last. Then the state stays in the sets, |e'| <= bound.e_prime
-/// on the whole window, and the sandwich compares worst_value with it; a ratio above 1, or a
-/// state of the worst trajectory outside its segment's set (relative slack 1e-6 for the
-/// integration), is a counterexample. Not available when the certificate does not pass or does
-/// not cover the window; `reason` says why. A screen (kClosedLoopScreenBoxes) stops a bound past
-/// the plan's room in seconds. `threads` for the bands (the file is the same);
-/// `plan` the planner's options (the tests' smaller plans).
+/// to its exogenous inputs (ClosedLoopSandwichInputs: estimate-error: bound.d_tilde; current:
+/// bound.current and, as the vehicle does not know it, bound.d_tilde; a box bound counts sqrt(2)
+/// times), so nothing in it is measured. Its band obligations hold at every value of the inputs in
+/// their boxes, so for a signal that varies in time too. Whether its claim covers the window is
+/// decided first (CheckClosedLoopCoverage), and the certificate is made only when it would. Then a
+/// screen (kClosedLoopScreenBoxes) stops a bound past the plan's room in seconds, and the whole
+/// certificate is made and compared (CompareWithClosedLoop): |e'| <= bound.e_prime on the whole
+/// window, so a ratio above 1, or a state of the worst trajectory outside its segment's set
+/// (relative slack 1e-6 for the integration), is a counterexample. Not available when the claim
+/// does not cover the window or the certificate does not pass; `reason` says why. `threads` for
+/// the bands (the file is the same); `plan` the planner's options (the tests' smaller plans).
 SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
                                       double worst_value, int threads = 1,
                                       const ClosedLoopPlanOptions& plan = {});
+/// The same with the certificate's inputs given (ClosedLoopSandwichInputs, its threads set).
+SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const WindowTrajectory& worst,
+                                      double worst_value, const proofs::ClosedLoopInputs& inputs);
+
+/// Whether the closed-loop certificate made from `inputs` covers the window of `worst`: the window
+/// lies in the mission, its start x(T0) is in the start segment's set {V_m <= level[L]}, and when
+/// the window runs past that segment's end the time to reach {V_m <= level[0]} from x(T0)'s level
+/// (the bands' rates) fits in what is left of the segment. Decided in double, with a relative
+/// margin of 1e-9. `uncovered` is empty when it covers the window, else says why.
+struct ClosedLoopCoverage {
+  std::string uncovered;
+  int start_segment{0};
+  double start_level{0.0};  ///< V_m(x(T0)) / level[L]
+};
+ClosedLoopCoverage CheckClosedLoopCoverage(const WindowProblem& problem,
+                                           const WindowTrajectory& worst,
+                                           const proofs::ClosedLoopInputs& inputs);
 
 /// Before the whole certificate, CalcClosedLoopSandwich certifies the first segment's innermost
 /// band alone within this many boxes (ClosedLoopScreenInputs); when that does not pass, the
-/// sandwich is not available and the other bands are not searched. S1's band needs 29 195 boxes
-/// at |d - d_hat| <= 1e-4 m/s (48 715 with a current of 1e-4 m/s too).
+/// sandwich is not available and the other bands are not searched. At the plan's rate S1's band
+/// needs 29 195 boxes at |d - d_hat| <= 1e-4 m/s (48 715 with a current of 1e-4 m/s too).
 inline constexpr long kClosedLoopScreenBoxes = 200000;
 /// The screen's inputs: mode segments[0].mode with its levels [level[0], level[1]] and first rate,
 /// as the one mode of one segment (so no dwell or entry), the budget at most
 /// kClosedLoopScreenBoxes.
 proofs::ClosedLoopInputs ClosedLoopScreenInputs(const proofs::ClosedLoopInputs& inputs);
 
-/// CalcClosedLoopSandwich's two parts. The certificate's inputs: the plan of the problem's
-/// scenario and vehicle with the signal's bound added (threads = 1).
+/// The certificate's inputs: the plan of the problem's scenario and vehicle with the signal's
+/// bound added (threads = 1).
 proofs::ClosedLoopInputs ClosedLoopSandwichInputs(const WindowProblem& problem,
                                                   const ClosedLoopPlanOptions& plan = {});
-/// The comparison of `worst` (and `worst_value`) with `certificate`, made from `inputs`.
+/// The comparison of `worst` (and `worst_value`) with `certificate`, made from `inputs`: the
+/// coverage first, then the verdict, then the bound and the sets along the trajectory.
 SandwichResult CompareWithClosedLoop(const WindowProblem& problem, const WindowTrajectory& worst,
                                      double worst_value, const proofs::ClosedLoopInputs& inputs,
                                      const proofs::Certificate& certificate);
