@@ -9,6 +9,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -255,9 +256,20 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
                      const std::string& vehicle, double bound, double start, double horizon,
                      int intervals, int starts, int max_iterations, long screen_samples,
                      int vertex_steps, std::uint64_t seed, bool random, long random_samples,
-                     int threads) {
+                     int threads, const std::string& certificate) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::WorstCaseRequest request;
+  using shoal::checks::CertificateInputs;
+  const std::map<std::string, CertificateInputs> certificates = {
+      {"measured", CertificateInputs::kMeasured},
+      {"nominal", CertificateInputs::kNominal},
+      {"closed-loop", CertificateInputs::kClosedLoop}};
+  const auto chosen = certificates.find(certificate);
+  if (chosen == certificates.end()) {
+    throw shoal::ParameterError("certificate = \"" + certificate +
+                                "\": must be measured, nominal or closed-loop");
+  }
+  request.config.certificate = chosen->second;
   request.config.vehicle = vehicle;
   request.config.bound = bound;
   request.config.start = start;
@@ -624,6 +636,7 @@ PYBIND11_MODULE(_shoal, m) {
         py::arg("intervals") = 40, py::arg("starts") = 4, py::arg("max_iterations") = 200,
         py::arg("screen_samples") = 256, py::arg("vertex_steps") = 2, py::arg("seed") = 1,
         py::arg("random") = true, py::arg("random_samples") = 0, py::arg("threads") = 0,
+        py::arg("certificate") = "measured",
         "The worst error of a vehicle's d estimate (|d_tilde| <= bound per interval) over [start, "
         "start + horizon], "
         "searched with Ipopt as `shoal worst-case` does (work counted, so it repeats); returns "
@@ -632,7 +645,9 @@ PYBIND11_MODULE(_shoal, m) {
         "the random "
         "search's signals (0: as many simulations as Ipopt ran); threads (0: the hardware's) do "
         "not change the "
-        "result.");
+        "result. certificate: the sandwich's, measured or nominal (Prop. 4.2 on measured bounds) "
+        "or closed-loop (a leader's whole loop for the bound, nothing measured; tens of seconds "
+        "more, and Ctrl-C waits for it).");
   m.def("geometry", &Geometry, py::arg("scenario") = "S3",
         py::arg("overrides") = std::vector<std::string>{}, py::arg("min_separation") = 0.0,
         py::arg("certify") = true,

@@ -74,6 +74,23 @@ def test_worst_case_and_geometry():
         shoal.worst_case("S1", bound=0.0)
 
 
+def test_worst_case_against_the_closed_loop_certificate():
+    # S1 starts 10 m off its target, outside every certified set: the claim would not cover a
+    # window from t = 0, so no certificate is made and the sandwich says why.
+    w = shoal.worst_case("S1", start=0, horizon=10, intervals=5, starts=1, max_iterations=3,
+                         screen_samples=4, bound=1e-4, certificate="closed-loop")
+    sandwich = w["sandwich"]
+    assert not sandwich["available"] and not sandwich["counterexample"]
+    assert "would not cover the window, so it was not made" in sandwich["reason"]
+    assert sandwich["certificate"]["proposition"] == "closed-loop"
+    assert sandwich["certificate"]["verdict"] == "not made"
+    assert sandwich["certificate"]["start_level_ratio"] > 1.0
+    with pytest.raises(shoal.ParameterError, match='certificate = "proof": must be measured'):
+        shoal.worst_case("S1", certificate="proof")
+    with pytest.raises(shoal.ParameterError, match="must be a mission leader with certificate"):
+        shoal.worst_case("S2", vehicle="follower1", certificate="closed-loop")
+
+
 def test_certificate_and_recheck():
     c = shoal.certify_prop42(u_tilde=0.05, v=0.02)
     assert c["verdict"] == "passed" and c["standing"] == "conditional"
