@@ -1,9 +1,11 @@
 // `shoal simulate` as a call (checks/commands/commands.h).
 #include <chrono>
+#include <exception>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -133,12 +135,35 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
   SimulationResult result = Simulate(scenario, progress);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // timeseries.csv first (streamed), then the columns nothing after it reads are freed: for
-  // 1000 vehicles they are 30 % of the run's memory.
+  // timeseries.csv (streamed). For a large formation it is written first and then the columns
+  // nothing after it reads are freed: for 1000 vehicles they are 30 % of the run's memory. For up
+  // to kPerVehicleFiguresUpTo vehicles, where memory does not matter, it is written on a second
+  // thread while the monitors and the figures are made from the same (unchanged) result: the
+  // same files, sooner.
   std::vector<std::string> files;
   files.push_back(folder.staging() + "/timeseries.csv");
-  io::WriteTimeseriesCsv(result, files.back());
-  DropSignals(&result, kWrittenOnlySignals);
+  const bool beside = result.vehicles.size() <= io::kPerVehicleFiguresUpTo;
+  std::exception_ptr csv_error;
+  std::thread csv;
+  if (beside) {
+    csv = std::thread([&result, &csv_error, path = files.back()] {
+      try {
+        io::WriteTimeseriesCsv(result, path);
+      } catch (...) {
+        csv_error = std::current_exception();
+      }
+    });
+  } else {
+    io::WriteTimeseriesCsv(result, files.back());
+    DropSignals(&result, kWrittenOnlySignals);
+  }
+  // Joined on every path out of here, an exception included.
+  struct Join {
+    std::thread* thread;
+    ~Join() {
+      if (thread->joinable()) thread->join();
+    }
+  } join{&csv};
   io::OutputOptions output;
   checks::MonitorReport monitors;
   if (request.monitors) {
@@ -160,6 +185,8 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
     const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
     if (!figure.empty()) files.push_back(figure);
   }
+  if (csv.joinable()) csv.join();
+  if (csv_error) std::rethrow_exception(csv_error);
   folder.Commit();
   PrintSummary(scenario, result, monitors, seconds, out);
   out << "wrote " << files.size() << " files to " << dir << "/\n";

@@ -1,8 +1,11 @@
 // FormatValue (core/common/validate.h), the number format of every CSV, message and table: the
-// shortest of %.6g .. %.17g that reads back exactly. Since issue 20 it is written with two
-// std::to_chars conversions; these tests hold it to the bytes of the printf loop it replaced, on
-// special values, on every binade and on random bit patterns, and check the round trip.
+// shortest of %.6g .. %.17g that reads back exactly. Since issue 20 it is written from one
+// std::to_chars conversion (printf's loop on to_chars for powers of two and subnormals); these
+// tests hold it to the bytes of the printf loop it replaced, on special values, on every binade,
+// at exact ties, at the layout's boundaries, on subnormals and on random bit patterns, and check
+// the round trip.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -87,6 +90,46 @@ TEST_CASE("FormatValue writes the bytes of the printf loop on every binade", "[c
       INFO(y);
       REQUIRE(FormatValue(y) == PrintfShortest(y));
     }
+  }
+}
+
+TEST_CASE(
+    "FormatValue writes the bytes of the printf loop at exact ties and at the layout's boundaries",
+    "[common][format]") {
+  // Doubles whose exact decimal ends in 5 one digit past their shortest length: k + 1/4 and
+  // k + 3/4 near 1.5e15 have two 17-digit neighbours at the same distance, both in the rounding
+  // interval (printf and to_chars both round half to even), and k + j/8 near 6e14.
+  for (double base : {1.2e15, 1.5e15, 2.0e15, 2.2e15}) {
+    for (int k = 0; k < 200; ++k) {
+      for (double frac : {0.25, 0.75}) {
+        const double x = std::floor(base) + k + frac;
+        INFO(x);
+        REQUIRE(FormatValue(x) == PrintfShortest(x));
+        REQUIRE(FormatValue(-x) == PrintfShortest(-x));
+      }
+    }
+  }
+  for (int k = 0; k < 400; ++k) {
+    const double x = 6e14 + k + 0.125 * (2 * (k % 4) + 1);
+    INFO(x);
+    REQUIRE(FormatValue(x) == PrintfShortest(x));
+  }
+  // Around the switches between fixed and scientific (exponents -5/-4 and P/P - 1) and the
+  // integers %g writes with trailing zeros.
+  for (int e = -7; e <= 18; ++e) {
+    for (double m : {1.0, 1.5, 9.99999, 9.999995, 1.234567890123, 9.9999999999999991}) {
+      const double x = m * std::pow(10.0, e);
+      for (const double y : {x, std::nextafter(x, 0.0), std::nextafter(x, INFINITY)}) {
+        INFO(y);
+        REQUIRE(FormatValue(y) == PrintfShortest(y));
+      }
+    }
+  }
+  // Subnormals, whose few significant bits make %.6g longer than the shortest round trip.
+  for (std::uint64_t bits = 1; bits < 4000; bits += 7) {
+    const double x = FromBits(bits);
+    INFO(x);
+    REQUIRE(FormatValue(x) == PrintfShortest(x));
   }
 }
 
