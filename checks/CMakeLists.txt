@@ -23,7 +23,7 @@ target_compile_features(shoal_commands PUBLIC cxx_std_20)
 set_target_properties(shoal_commands PROPERTIES EXPORT_NAME commands OUTPUT_NAME shoal_commands)
 target_include_directories(shoal_commands PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shoal_commands PUBLIC shoal_core shoal_io shoal_proofs shoal_checks shoal_geometry shoal_tune
-                      PRIVATE shoal_parallel $<BUILD_INTERFACE:shoal_warnings>)
+                      PRIVATE shoal_parallel Threads::Threads $<BUILD_INTERFACE:shoal_warnings>)
 # shoal::report: the main job (checks/report/report.h), stage by stage through shoal::commands.
 add_library(shoal_report report/report.cc)
 add_library(shoal::report ALIAS shoal_report)

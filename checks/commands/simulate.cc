@@ -5,6 +5,7 @@
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -123,6 +124,17 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
   }
   const std::string dir = request.out.empty() ? "out/" + scenario.name : request.out;
   io::OutputFolder folder(dir, "simulate");  // locked and staged before the run
+  // The monitors' options and certificate are checked before the run, not after it.
+  checks::MonitorOptions monitor_options;
+  if (request.monitors) {
+    monitor_options.theta = request.theta;
+    if (!request.certificate.empty()) {
+      monitor_options.has_certificate = true;
+      monitor_options.certificate =
+          checks::LoadCertifiedBounds(request.certificate, request.certificate_from);
+    }
+    checks::ValidateMonitorOptions(monitor_options);
+  }
   const auto start = std::chrono::steady_clock::now();
   // Long runs say where they are, once a second after the first second.
   ProgressLine bar("simulate", 1.0, io.progress ? &err : nullptr);
@@ -142,48 +154,45 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
   // same files, sooner.
   std::vector<std::string> files;
   files.push_back(folder.staging() + "/timeseries.csv");
-  const bool beside = result.vehicles.size() <= io::kPerVehicleFiguresUpTo;
+  checks::MonitorReport monitors;
   std::exception_ptr csv_error;
-  std::thread csv;
-  if (beside) {
-    csv = std::thread([&result, &csv_error, path = files.back()] {
-      try {
-        io::WriteTimeseriesCsv(result, path);
-      } catch (...) {
-        csv_error = std::current_exception();
-      }
-    });
+  std::thread csv;  // joined on every path below before it goes out of scope
+  if (result.vehicles.size() <= io::kPerVehicleFiguresUpTo) {
+    try {
+      csv = std::thread([&result, &csv_error, path = files.back()] {
+        try {
+          io::WriteTimeseriesCsv(result, path);
+        } catch (...) {
+          csv_error = std::current_exception();
+        }
+      });
+    } catch (const std::system_error&) {  // no thread to be had: in order, as below
+      io::WriteTimeseriesCsv(result, files.back());
+    }
   } else {
     io::WriteTimeseriesCsv(result, files.back());
     DropSignals(&result, kWrittenOnlySignals);
   }
-  // Joined on every path out of here, an exception included.
-  struct Join {
-    std::thread* thread;
-    ~Join() {
-      if (thread->joinable()) thread->join();
+  try {
+    io::OutputOptions output;
+    if (request.monitors) {
+      monitors = checks::RunMonitors(scenario, result, monitor_options);
+      output.sections["monitors"] = checks::FormatMonitorsJson(monitors);
     }
-  } join{&csv};
-  io::OutputOptions output;
-  checks::MonitorReport monitors;
-  if (request.monitors) {
-    checks::MonitorOptions m;
-    m.theta = request.theta;
-    if (!request.certificate.empty()) {
-      m.has_certificate = true;
-      m.certificate = checks::LoadCertifiedBounds(request.certificate, request.certificate_from);
+    output.figures = request.figures;
+    output.timeseries = false;
+    for (std::string& file : io::WriteSimulationOutputs(scenario, result, folder.staging(), output))
+      files.push_back(std::move(file));
+    if (request.monitors && request.figures.value_or(io::DefaultFigureSet(
+                                result.vehicles.size())) != io::FigureSet::kNone) {
+      const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
+      if (!figure.empty()) files.push_back(figure);
     }
-    monitors = checks::RunMonitors(scenario, result, m);
-    output.sections["monitors"] = checks::FormatMonitorsJson(monitors);
-  }
-  output.figures = request.figures;
-  output.timeseries = false;
-  for (std::string& file : io::WriteSimulationOutputs(scenario, result, folder.staging(), output))
-    files.push_back(std::move(file));
-  if (request.monitors && request.figures.value_or(io::DefaultFigureSet(result.vehicles.size())) !=
-                              io::FigureSet::kNone) {
-    const std::string figure = checks::WriteMonitorFigure(monitors, folder.staging());
-    if (!figure.empty()) files.push_back(figure);
+  } catch (...) {
+    // The CSV's own error first, as when it was written before the rest.
+    if (csv.joinable()) csv.join();
+    if (csv_error) std::rethrow_exception(csv_error);
+    throw;
   }
   if (csv.joinable()) csv.join();
   if (csv_error) std::rethrow_exception(csv_error);

@@ -18,23 +18,23 @@ char* FormatInto(double value, char (&buffer)[32]) {
   if (std::isnan(value)) return copy("nan");
   if (std::isinf(value)) return copy(value > 0 ? "inf" : "-inf");
   // The shortest of %.6g .. %.17g that reads back exactly. The shortest round trip has P
-  // significant digits D (std::to_chars, scientific: "-d.ddde-XX"). %.pg is the closest p-digit
-  // decimal, so it reads back for every p >= P, and for no p < P except where the rounding
-  // interval is lopsided (x a power of two, whose lower neighbour is nearer) and the closest
-  // P-digit decimal falls on its narrow side: the loop below then moves on to P + 1.
-  // Otherwise the interval is symmetric, so the closest P-digit decimal lies in it and is D
-  // (exact ties round to even in both), and for p > P it is D padded with zeros, which %g strips
-  // again: %.pg, p = max(P, 6), is D in %g's layout (fixed when -4 <= X < p, X the exponent, else
-  // d.ddde+XX), written here from D without a second conversion (issue 20).
+  // significant digits D and exponent X (std::to_chars, scientific: "-d.ddde-XX"); no p < P reads
+  // back. For a normal double that is not a power of two the rounding interval is symmetric, so
+  // the closest P-digit decimal, which is %.Pg, lies in it and is D (exact ties round half to even
+  // in both); and for P < 6, %.6g is D padded with zeros (the gap between doubles is far below
+  // half a 6-digit step), which %g strips again. So %.pg, p = max(P, 6), is D in %g's layout:
+  // fixed when -4 <= X < p, else d.ddde+XX, written here from D without a second conversion
+  // (issue 20). A power of two (a lopsided interval: %.Pg can fall on its narrow side and not
+  // read back), a subnormal (too few bits: 5e-324 is 4.94066e-324 at %.6g) and zero take printf's
+  // loop instead, on to_chars.
   char shortest[32];
   const std::to_chars_result sci =
       std::to_chars(shortest, shortest + sizeof(shortest), value, std::chars_format::scientific);
-  // Only a power of two (a zero significand field) has a lopsided interval. A subnormal (a zero
-  // exponent field) has too few significant bits for D padded to be the closest p-digit decimal
-  // (5e-324 is 4.94066e-324 at %.6g): both take printf's loop, on to_chars.
+  // A zero significand field (a power of two; also 2^-1022, whose neighbours are in fact evenly
+  // spaced) or a zero exponent field (a subnormal, or zero).
   std::uint64_t bits = 0;
   std::memcpy(&bits, &value, sizeof(bits));
-  const bool lopsided =
+  const bool use_loop =
       (bits & ((std::uint64_t{1} << 52) - 1)) == 0 || (bits & (std::uint64_t{0x7ff} << 52)) == 0;
   const char* p = shortest;
   char* out = buffer;
@@ -46,7 +46,7 @@ char* FormatInto(double value, char (&buffer)[32]) {
   }
   int exponent = 0;
   std::from_chars(*(p + 1) == '+' ? p + 2 : p + 1, sci.ptr, exponent);
-  if (lopsided) {  // or subnormal, or zero
+  if (use_loop) {
     for (int precision = count > 6 ? count : 6;; ++precision) {
       const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof(buffer), value,
                                                    std::chars_format::general, precision);

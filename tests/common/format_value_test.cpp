@@ -109,10 +109,24 @@ TEST_CASE(
       }
     }
   }
+  // n + odd / 2^k across the scales where such ties occur (6e14 + 0.25 is a 16-digit tie, 1.5e14 +
+  // odd / 8 a 17-digit one, 8 + 2^-16 = 8.0000152587890625 a 16-digit one, 8.000015258789062).
+  REQUIRE(FormatValue(8.0 + std::ldexp(1.0, -16)) == "8.000015258789062");
+  for (int e = -2; e <= 52; ++e) {
+    for (int k = 1; k <= 60; ++k) {
+      for (int j : {1, 3, 5, 7}) {
+        const double x = std::ldexp(1.0, e) + k + j * std::ldexp(1.0, -(e > 40 ? 3 : 18 - e / 3));
+        INFO(x);
+        REQUIRE(FormatValue(x) == PrintfShortest(x));
+      }
+    }
+  }
   for (int k = 0; k < 400; ++k) {
-    const double x = 6e14 + k + 0.125 * (2 * (k % 4) + 1);
-    INFO(x);
-    REQUIRE(FormatValue(x) == PrintfShortest(x));
+    for (const double x : {6e14 + k + 0.25, 6e14 + k + 0.75, 1.5e14 + k + 0.125 * (2 * (k % 4) + 1),
+                           8.0 + (2 * k + 1) * std::ldexp(1.0, -16)}) {
+      INFO(x);
+      REQUIRE(FormatValue(x) == PrintfShortest(x));
+    }
   }
   // Around the switches between fixed and scientific (exponents -5/-4 and P/P - 1) and the
   // integers %g writes with trailing zeros.
