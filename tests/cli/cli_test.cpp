@@ -198,6 +198,12 @@ TEST_CASE("Cli: bad input is exit code 2 with a message, never an internal error
       {{"simulate", scratch.path().string(), "--out", out}, "cannot read the scenario file"},
       {{"simulate"}, "scenario"},
       {{"simulate", "S1", "--no-such-option"}, "no-such-option"},
+      // The monitors' options and certificate, checked before the run (and so before the CSV is
+      // written on its own thread).
+      {{"simulate", "S1", "--out", out, "--theta", "1.5"},
+       "monitors.theta = 1.5: must be in (0, 1)"},
+      {{"simulate", "S1", "--out", out, "--certificate", (scratch.path() / "none.json").string()},
+       "none.json: cannot read the certificate of --certificate"},
   };
   for (const Case& c : cases) {
     const Run run = Shoal(c.args, scratch);
