@@ -200,8 +200,9 @@ int RunWorstCase(const WorstCaseCommandRequest& request, const CommandIo& io) {
                   : std::string(", no time limit"))
           << "\n";
   if (c.certificate == checks::CertificateInputs::kClosedLoop && search.sandwich) {
-    *io.err << "then the sandwich certifies the whole closed loop for the signal's bound "
-               "(proofs/closed-loop.md; about a minute on 2 threads for S1)\n";
+    *io.err << "then, if its claim covers the window, the sandwich certifies the whole closed "
+               "loop for the signal's bound (proofs/closed-loop.md; about a minute on 2 threads "
+               "for S1)\n";
   }
   const std::string dir =
       request.out.empty() ? "out/" + scenario.name + "/worst-case" : request.out;

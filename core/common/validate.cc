@@ -39,7 +39,7 @@ char* FormatInto(double value, char (&buffer)[32]) {
   const char* p = shortest;
   char* out = buffer;
   if (*p == '-') *out++ = *p++;
-  char digits[20];
+  char digits[20] = {};  // to_chars writes at least one digit; initialised for the analyser
   int count = 0;
   for (; p != sci.ptr && *p != 'e'; ++p) {
     if (*p != '.') digits[count++] = *p;
