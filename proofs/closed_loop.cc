@@ -1160,6 +1160,10 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       const std::array<I, 2> inner_errors = InnerLoopErrors(in, mode, mode.level());
       u_tilde = I::Hull(u_tilde, inner_errors[0]);
       r_tilde = I::Hull(r_tilde, inner_errors[1]);
+      cert.conclusions[ModeKey(m, "bound.e_prime")] = {
+          0.0, PlanarExtent(mode, mode.level(), 0.0).hi()};
+      cert.conclusions[ModeKey(m, "bound.e")] = {
+          0.0, PlanarExtent(mode, mode.level(), in.outer.delta).hi()};
       cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {
           0.0, PlanarExtent(mode, mode.level_inner(), 0.0).hi()};
       cert.conclusions[ModeKey(m, "bound.e_inner")] = {
@@ -1192,7 +1196,9 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
                  : "") +
         ": for the rest of the mission it stays in its segment's set, so |e'|, |e|, u, |v|, |phi|, "
         "|r| and the inner-loop errors |u - u_d(x)|, |r - r_d(x)| against the command (4.11) at "
-        "the state stay within bound.* and range.u; within mode[m].entry_time of a segment's start "
+        "the state stay within bound.* and range.u, and during a segment of mode m |e'| <= "
+        "mode[m].bound.e_prime and |e| <= mode[m].bound.e; within mode[m].entry_time of a "
+        "segment's start "
         "it is in "
         "{V_m <= mode[m].level[0]}, where |e'| <= mode[m].bound.e_prime_inner and |e| <= "
         "mode[m].bound.e_inner, when the segment lasts that "

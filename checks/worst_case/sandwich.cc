@@ -312,14 +312,31 @@ SandwichResult CompareWithClosedLoop(const WindowProblem& problem, const WindowT
     if (listed > 4) s.reason += " and " + std::to_string(listed - 4) + " more";
     return s;
   }
+  // Along the window: the largest V / level, and the bound on |e'| of each mode visited (the
+  // mode's own set bound, mode[m].bound.e_prime, or the union's where the file has none). At a
+  // switch instant itself the state is in both segments' sets (the ending one's is closed and
+  // invariant up to its end), so the smaller of the two bounds holds there.
   const Mission mission(problem.scenario().mission);
+  const auto mode_bound = [&](int m) {
+    const auto it = cert.conclusions.find("mode[" + std::to_string(m) + "].bound.e_prime");
+    return it != cert.conclusions.end() ? it->second.hi : cert.conclusions.at("bound.e_prime").hi;
+  };
+  double bound = 0.0;
   for (std::size_t k = 0; k < worst.t.size(); ++k) {
     const PathFrameSample p = PathFrameAt(mission, worst, k);
     const int m = in.segments[static_cast<std::size_t>(p.segment)].mode;
     cl.max_level = std::max(cl.max_level, proofs::ClosedLoopLyapunov(in, m, p.x) /
                                               in.modes[static_cast<std::size_t>(m)].level());
+    double here = mode_bound(m);
+    const bool at_switch =
+        p.segment > 0 &&
+        worst.t[k] ==
+            mission.segments()[static_cast<std::size_t>(p.segment)].s_start / mission.speed();
+    if (at_switch) {
+      here = std::min(here, mode_bound(in.segments[static_cast<std::size_t>(p.segment - 1)].mode));
+    }
+    bound = std::max(bound, here);
   }
-  const double bound = cert.conclusions.at("bound.e_prime").hi;
   const SandwichResult compared = CompareWithBound(worst_value, bound);
   s.available = true;
   s.certified = compared.certified;

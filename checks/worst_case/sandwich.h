@@ -90,8 +90,10 @@ SandwichResult CalcSandwich(const WindowProblem& problem, const WindowTrajectory
 /// their boxes, so for a signal that varies in time too. Whether its claim covers the window is
 /// decided first (CheckClosedLoopCoverage), and the certificate is made only when it would. Then a
 /// screen (kClosedLoopScreenBoxes) stops a bound past the plan's room in seconds, and the whole
-/// certificate is made and compared (CompareWithClosedLoop): |e'| <= bound.e_prime on the whole
-/// window, so a ratio above 1, or a state of the worst trajectory outside its segment's set
+/// certificate is made and compared (CompareWithClosedLoop): |e'| <= mode[m].bound.e_prime while
+/// a segment of mode m lasts, so on the window the largest of these over the modes it visits (at a
+/// switch instant itself, where the state is in both sets, the smaller of the two); a ratio above
+/// 1 against it, or a state of the worst trajectory outside its segment's set
 /// (relative slack 1e-6 for the integration), is a counterexample. Not available when the claim
 /// does not cover the window or the certificate does not pass; `reason` says why. `threads` for
 /// the bands (the file is the same); `plan` the planner's options (the tests' smaller plans).

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -125,6 +126,35 @@ TEST_CASE("Worst case: the closed-loop sandwich certifies the signal's bound, no
       CompareWithClosedLoop(*problem, report.worst, 2.0 * r.certified, in, cert);
   REQUIRE(above.ratio == 2.0);
   REQUIRE(above.counterexample);
+  // The bound compared is the visited mode's own, mode[0].bound.e_prime, not the union's; the
+  // union's only where the file has no mode bound.
+  proofs::Certificate loose = cert;
+  loose.conclusions.at("bound.e_prime").hi = 10.0;
+  REQUIRE(CompareWithClosedLoop(*problem, report.worst, r.worst, in, loose).certified ==
+          cert.conclusions.at("mode[0].bound.e_prime").hi);
+  loose.conclusions.erase("mode[0].bound.e_prime");
+  REQUIRE(CompareWithClosedLoop(*problem, report.worst, r.worst, in, loose).certified == 10.0);
+  // Across a switch: each mode's own bound while its segment lasts, and at the switch instant the
+  // smaller of the two. Two straights as two modes (the second's bound set to 10 m): a window that
+  // ends at the switch keeps the first's bound, one past it takes the second's.
+  Scenario two = s;
+  two.mission.segments = {SegmentSpec::Line(60.0), SegmentSpec::Line(140.0)};  // switch at 120 s
+  proofs::ClosedLoopInputs in2 = in;
+  in2.modes.push_back(in.modes[0]);
+  in2.segments = {{0, 120.0}, {1, 280.0}};
+  proofs::Certificate cert2 = cert;
+  cert2.conclusions["mode[1].bound.e_prime"] = {0.0, 10.0};
+  const double first = cert.conclusions.at("mode[0].bound.e_prime").hi;
+  for (const auto& [start, horizon, expected] :
+       {std::tuple{100.0, 20.0, first}, std::tuple{100.0, 25.0, 10.0}}) {
+    WorstCaseConfig window = request.config;
+    window.start = start;
+    window.horizon = horizon;
+    const std::unique_ptr<WindowProblem> across = MakeWindowProblem(two, window);
+    const WindowTrajectory w = ZeroSignal(*across);
+    INFO("window ends at " << w.t.back());
+    REQUIRE(CompareWithClosedLoop(*across, w, 0.01, in2, cert2).certified == expected);
+  }
   // The same comparison, for the search's own trajectory, is the report's.
   const SandwichResult same = CompareWithClosedLoop(*problem, report.worst, r.worst, in, cert);
   REQUIRE(same.ratio == r.ratio);

@@ -336,6 +336,9 @@ TEST_CASE(
   const double bound_u = RequireConclusion(c, "bound.u_tilde").hi;
   const double bound_r = RequireConclusion(c, "bound.r_tilde").hi;
   const double bound_e_inner = RequireConclusion(c, "mode[0].bound.e_inner").hi;
+  // One mode: its own set's bounds are the union's.
+  REQUIRE(RequireConclusion(c, "mode[0].bound.e_prime").hi == bound);
+  REQUIRE(RequireConclusion(c, "mode[0].bound.e").hi == bound_e);
   const OuterLoopController<double> outer(in.outer);
   const Vector2<double> zero(0.0, 0.0);
   double most = 0.0;
