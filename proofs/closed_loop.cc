@@ -1160,8 +1160,8 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
       const std::array<I, 2> inner_errors = InnerLoopErrors(in, mode, mode.level());
       u_tilde = I::Hull(u_tilde, inner_errors[0]);
       r_tilde = I::Hull(r_tilde, inner_errors[1]);
-      cert.conclusions[ModeKey(m, "bound.e_prime")] = {
-          0.0, PlanarExtent(mode, mode.level(), 0.0).hi()};
+      cert.conclusions[ModeKey(m, "bound.e_prime")] = {0.0,
+                                                       PlanarExtent(mode, mode.level(), 0.0).hi()};
       cert.conclusions[ModeKey(m, "bound.e")] = {
           0.0, PlanarExtent(mode, mode.level(), in.outer.delta).hi()};
       cert.conclusions[ModeKey(m, "bound.e_prime_inner")] = {
