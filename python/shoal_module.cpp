@@ -9,7 +9,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <exception>
-#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -259,17 +258,7 @@ py::object WorstCase(const py::object& scenario, const std::vector<std::string>&
                      int threads, const std::string& certificate) {
   const shoal::Scenario s = LoadFromPython(scenario, overrides);
   shoal::checks::WorstCaseRequest request;
-  using shoal::checks::CertificateInputs;
-  const std::map<std::string, CertificateInputs> certificates = {
-      {"measured", CertificateInputs::kMeasured},
-      {"nominal", CertificateInputs::kNominal},
-      {"closed-loop", CertificateInputs::kClosedLoop}};
-  const auto chosen = certificates.find(certificate);
-  if (chosen == certificates.end()) {
-    throw shoal::ParameterError("certificate = \"" + certificate +
-                                "\": must be measured, nominal or closed-loop");
-  }
-  request.config.certificate = chosen->second;
+  request.config.certificate = shoal::checks::ParseCertificateInputs(certificate, "certificate");
   request.config.vehicle = vehicle;
   request.config.bound = bound;
   request.config.start = start;

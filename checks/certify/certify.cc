@@ -409,6 +409,13 @@ void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& requ
   (void)Jobs(scenario, request);  // names an unknown vehicle
 }
 
+void StampVersions(proofs::Certificate* certificate) {
+  certificate->tool_version = ToolVersion();
+  certificate->library_versions =
+      "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+      "." + std::to_string(EIGEN_MINOR_VERSION) + ", " + proofs::IntervalLibraryVersion();
+}
+
 std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario,
                                               const CertifyRequest& request) {
   ValidateCertifyRequest(scenario, request);
@@ -422,10 +429,7 @@ std::vector<CertifiedVehicle> CertifyScenario(const Scenario& scenario,
     c.vehicle = v.name;
     c.prop = prop;
     c.certificate = Certify(prop, scenario, v, request, &measurements, &c.notes, &c.counterexample);
-    c.certificate.tool_version = ToolVersion();
-    c.certificate.library_versions =
-        "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
-        "." + std::to_string(EIGEN_MINOR_VERSION) + ", " + proofs::IntervalLibraryVersion();
+    StampVersions(&c.certificate);
     // The scenario it was made from (its measured bounds came from a run of it).
     // (Merged: the period search's sandwich is already there.)
     c.certificate.evidence.insert({{"scenario", scenario.name},

@@ -70,6 +70,10 @@ InputBoundOptions CertifyPolicy(const CertifyRequest& request, const std::string
 /// vehicle, a window past the run's end, a bad factor, theta or budget, a given bound < 0.
 void ValidateCertifyRequest(const Scenario& scenario, const CertifyRequest& request);
 
+/// Sets the certificate's tool_version (ToolVersion) and library_versions ("Eigen x.y.z, " and
+/// the interval libraries'), as every certificate file the tool writes carries them.
+void StampVersions(proofs::Certificate* certificate);
+
 /// Certifies the request (validated first). The run behind the measured bounds is simulated
 /// once, only when a bound is measured. Each certificate carries its provenance, the tool and
 /// interval-library versions and the evidence (scenario name and SHA-256 of its canonical YAML,

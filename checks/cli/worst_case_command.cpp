@@ -116,11 +116,7 @@ Action AddWorstCaseCommand(CLI::App& app) {
            {"current", PerturbationSchedule::Kind::kCurrent},
            {"none", PerturbationSchedule::Kind::kNone}});
     }
-    c.certificate = ParseChoice<checks::CertificateInputs>(
-        "--certificate", o->certificate,
-        {{"measured", checks::CertificateInputs::kMeasured},
-         {"nominal", checks::CertificateInputs::kNominal},
-         {"closed-loop", checks::CertificateInputs::kClosedLoop}});
+    c.certificate = checks::ParseCertificateInputs(o->certificate, "--certificate");
     if (!o->manoeuvre.empty()) {
       const auto [dv, dw] = ParsePair("--manoeuvre", o->manoeuvre, "DV,DW");
       const double bounds[2] = {dv, dw};

@@ -173,6 +173,11 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
     io::WriteTimeseriesCsv(result, files.back());
     DropSignals(&result, kWrittenOnlySignals);
   }
+  // The CSV thread joined, and its own error first, as when it was written before the rest.
+  const auto finish_csv = [&] {
+    if (csv.joinable()) csv.join();
+    if (csv_error) std::rethrow_exception(csv_error);
+  };
   try {
     io::OutputOptions output;
     if (request.monitors) {
@@ -189,13 +194,10 @@ int RunSimulate(const SimulateRequest& request, const CommandIo& io) {
       if (!figure.empty()) files.push_back(figure);
     }
   } catch (...) {
-    // The CSV's own error first, as when it was written before the rest.
-    if (csv.joinable()) csv.join();
-    if (csv_error) std::rethrow_exception(csv_error);
+    finish_csv();
     throw;
   }
-  if (csv.joinable()) csv.join();
-  if (csv_error) std::rethrow_exception(csv_error);
+  finish_csv();
   folder.Commit();
   PrintSummary(scenario, result, monitors, seconds, out);
   out << "wrote " << files.size() << " files to " << dir << "/\n";

@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "checks/bounds/input_bounds.h"
+#include "checks/certify/certify.h"
 #include "checks/parallel/thread_pool.h"
 #include "core/common/validate.h"
-#include "core/common/version.h"
 #include "core/io/scenario_yaml.h"
 #include "core/guidance/mission.h"
 #include "core/math/scalar.h"
@@ -254,10 +254,7 @@ SandwichResult CalcClosedLoopSandwich(const WindowProblem& problem, const Window
   // these: it recomputes the claims from the inputs).
   const WorstCaseConfig& config = problem.config();
   const Scenario& scenario = problem.scenario();
-  cert.tool_version = ToolVersion();
-  cert.library_versions =
-      "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
-      "." + std::to_string(EIGEN_MINOR_VERSION) + ", " + proofs::IntervalLibraryVersion();
+  StampVersions(&cert);
   cert.evidence = {{"scenario", scenario.name},
                    {"scenario_sha256", proofs::Sha256Hex(io::EmitScenarioYaml(scenario))},
                    {"vehicle", problem.vehicle().name},

@@ -139,6 +139,14 @@ struct ReducedSystem {
 
 }  // namespace
 
+CertificateInputs ParseCertificateInputs(const std::string& text, const std::string& field) {
+  for (const CertificateInputs c : {CertificateInputs::kMeasured, CertificateInputs::kNominal,
+                                    CertificateInputs::kClosedLoop}) {
+    if (text == ToString(c)) return c;
+  }
+  ThrowParameterError(field, text, "must be one of closed-loop, measured, nominal");
+}
+
 void ValidateWorstCaseConfig(const Scenario& scenario, const WorstCaseConfig& c) {
   ValidateScenario(scenario);
   const std::string p = "worst_case.";

@@ -59,6 +59,9 @@ enum class CertificateInputs {
 };
 
 std::string_view ToString(CertificateInputs inputs);
+/// The inverse of ToString. @throws ParameterError "<field> = <text>: must be one of closed-loop,
+/// measured, nominal".
+CertificateInputs ParseCertificateInputs(const std::string& text, const std::string& field);
 
 struct WorstCaseConfig {
   /// A leader with the continuous outer-inner controller, or a relative-position follower (any

@@ -85,7 +85,7 @@ def test_worst_case_against_the_closed_loop_certificate():
     assert sandwich["certificate"]["proposition"] == "closed-loop"
     assert sandwich["certificate"]["verdict"] == "not made"
     assert sandwich["certificate"]["start_level_ratio"] > 1.0
-    with pytest.raises(shoal.ParameterError, match='certificate = "proof": must be measured'):
+    with pytest.raises(shoal.ParameterError, match="certificate = proof: must be one of closed-loop, measured, nominal"):
         shoal.worst_case("S1", certificate="proof")
     with pytest.raises(shoal.ParameterError, match="must be a mission leader with certificate"):
         shoal.worst_case("S2", vehicle="follower1", certificate="closed-loop")
