@@ -47,13 +47,13 @@ find_library(SHOAL_CHECKER_GMP_LIBRARY NAMES gmp)
 if(NOT SHOAL_MPFI_INCLUDE_DIR OR NOT SHOAL_MPFI_LIBRARY OR NOT SHOAL_CHECKER_MPFR_LIBRARY OR NOT SHOAL_CHECKER_GMP_LIBRARY)
   message(FATAL_ERROR "MPFI or MPFR not found: install the Debian packages libmpfi-dev and libmpfr-dev (make deps).")
 endif()
-add_library(shoal_checker checker/checker.cc checker/observer_checker.cc checker/prop46_checker.cc checker/cover.cc checker/coq_export.cc)
+add_library(shoal_checker checker/checker.cc checker/observer_checker.cc checker/prop46_checker.cc checker/closed_loop_checker.cc checker/cover.cc checker/coq_export.cc)
 add_library(shoal::checker ALIAS shoal_checker)
 set_target_properties(shoal_checker PROPERTIES EXPORT_NAME checker OUTPUT_NAME shoal_checker)
 target_compile_features(shoal_checker PUBLIC cxx_std_20)
 target_include_directories(shoal_checker PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal> PRIVATE ${SHOAL_MPFI_INCLUDE_DIR})
 target_link_libraries(shoal_checker
-  PRIVATE $<BUILD_INTERFACE:shoal_warnings> nlohmann_json::nlohmann_json ${SHOAL_MPFI_LIBRARY}
+  PRIVATE $<BUILD_INTERFACE:shoal_warnings> nlohmann_json::nlohmann_json Eigen3::Eigen ${SHOAL_MPFI_LIBRARY}
           ${SHOAL_CHECKER_MPFR_LIBRARY} ${SHOAL_CHECKER_GMP_LIBRARY})
 install(TARGETS shoal_checker EXPORT shoalTargets)

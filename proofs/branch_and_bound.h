@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -60,13 +61,18 @@ struct SearchOutcome {
 /// @param split (const IntervalBox<D>&, std::size_t widest) -> std::size_t, the dimension to bisect
 /// an undecided box along; `widest` is the default rule's choice (widest relative to its range).
 /// @param leaves when not null, every decided box is appended with its enclosure.
+/// @param trace when not null, the search's split tree (SplitTree, proofs/certificate.h) is
+/// appended: for every box taken from the stack, in order, '0' + d when it was bisected along
+/// dimension d, 'L' when it was decided (g < 0) and 'O' when it was dropped as inadmissible. With
+/// one root and a pass, it describes the whole search: the lower half of a split is taken first
+/// (rules.lower_half_first), and the tree from the root needs nothing else.
 template <int D, typename Enclose, typename Admissible, typename Split>
 SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots,
                                 const std::array<double, static_cast<std::size_t>(D)>& range,
                                 long max_boxes, const Enclose& enclose,
                                 const Admissible& admissible, const Split& split_rule,
                                 std::vector<std::pair<IntervalBox<D>, Interval>>* leaves = nullptr,
-                                const SearchRules& rules = {}) {
+                                const SearchRules& rules = {}, std::string* trace = nullptr) {
   SearchOutcome<D> out;
   // Depth first: the roots are taken from the back.
   std::vector<IntervalBox<D>> stack = std::move(roots);
@@ -74,12 +80,16 @@ SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots,
     IntervalBox<D> box = stack.back();
     stack.pop_back();
     const Admissibility where = admissible(box);
-    if (where == Admissibility::kOutside) continue;
+    if (where == Admissibility::kOutside) {
+      if (trace != nullptr) trace->push_back('O');
+      continue;
+    }
     ++out.evaluated;
     const Interval g = enclose(box);
     if (g.hi() < 0.0) {
       out.worst = std::fmax(out.worst, g.hi());
       if (leaves != nullptr) leaves->emplace_back(box, g);
+      if (trace != nullptr) trace->push_back('L');
       continue;
     }
     IntervalBox<D> centre = box;
@@ -107,6 +117,7 @@ SearchOutcome<D> SearchNegative(std::vector<IntervalBox<D>> roots,
       }
     }
     split = split_rule(box, split);
+    if (trace != nullptr) trace->push_back(static_cast<char>('0' + split));
     IntervalBox<D> upper = box;
     const double mid = box[split].mid();
     box[split] = Interval(box[split].lo(), mid);

@@ -154,6 +154,43 @@ Cover ParseCover(const nlohmann::json& j, const std::string& source) {
   return c;
 }
 
+std::vector<SplitTree> ParseSplitTrees(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_array() || j.empty()) Bad(source, "split_trees", "must be a non-empty list");
+  std::vector<SplitTree> out;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string field = "split_trees[" + std::to_string(i) + "]";
+    const nlohmann::json& t = j[i];
+    if (!t.is_object()) Bad(source, field, "must be an object");
+    SplitTree tree;
+    tree.obligation = ParseString(t, "obligation", source, field);
+    if (!t.contains("dims") || !t["dims"].is_array() || t["dims"].empty())
+      Bad(source, field + ".dims", "must be a list of names");
+    for (const auto& d : t["dims"]) {
+      if (!d.is_string()) Bad(source, field + ".dims", "must be a list of names");
+      tree.dims.push_back(d.get<std::string>());
+    }
+    const std::size_t n = tree.dims.size();
+    if (n > 10) Bad(source, field + ".dims", "must be at most 10 (one digit a split)");
+    if (!t.contains("root") || !t["root"].is_array() || t["root"].size() != n)
+      Bad(source, field + ".root", "must hold one \"lo hi\" per dim");
+    for (std::size_t k = 0; k < n; ++k) {
+      tree.root.push_back(ParseHexIntervals(t["root"][k], 1, source,
+                                            field + ".root[" + std::to_string(k) + "]")[0]);
+    }
+    tree.codes = ParseString(t, "codes", source, field);
+    for (std::size_t k = 0; k < tree.codes.size(); ++k) {
+      const char c = tree.codes[k];
+      if (!(c == 'L' || c == 'O' || (c >= '0' && c < static_cast<char>('0' + n)))) {
+        Bad(source, field + ".codes",
+            "character " + std::to_string(k) + " is '" + std::string(1, c) +
+                "': allowed: L (decided), O (outside), 0.." + std::to_string(n - 1) + " (split)");
+      }
+    }
+    out.push_back(std::move(tree));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ToString(const Bounds& b) {
@@ -348,6 +385,18 @@ std::string FormatCertificateJson(const Certificate& c) {
     }
     j["cover"] = cover;
   }
+  if (!c.trees.empty()) {
+    j["split_trees"] = nlohmann::ordered_json::array();
+    for (const SplitTree& t : c.trees) {
+      nlohmann::ordered_json tree;
+      tree["obligation"] = t.obligation;
+      tree["dims"] = t.dims;
+      tree["root"] = nlohmann::ordered_json::array();
+      for (const Bounds& b : t.root) tree["root"].push_back(Hex(b.lo) + " " + Hex(b.hi));
+      tree["codes"] = t.codes;
+      j["split_trees"].push_back(tree);
+    }
+  }
   j["assumptions"] = c.assumptions;
   j["tool_version"] = c.tool_version;
   j["library_versions"] = c.library_versions;
@@ -464,6 +513,7 @@ Certificate ParseCertificateJson(const std::string& text, const std::string& sou
     }
   }
   if (j.contains("cover")) c.cover = ParseCover(j["cover"], source);
+  if (j.contains("split_trees")) c.trees = ParseSplitTrees(j["split_trees"], source);
   c.scope = ParseOptionalString(j, "scope", source);
   if (!c.conclusions.empty() && c.scope.empty())
     Bad(source, "scope",

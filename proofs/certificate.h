@@ -99,6 +99,22 @@ struct Cover {
   bool operator==(const Cover&) const = default;
 };
 
+/// The split tree of a passed band search (the closed loop's `mode[m].band[j].decrease_bnb`), for
+/// the independent checker (proofs/checker/checker.h, CheckClosedLoopCertificate): the search
+/// (SearchNegative, proofs/branch_and_bound.h) starts from `root` and takes boxes depth first,
+/// the lower half of a split first; `codes` has one character per box taken, in that order: '0' +
+/// d when it was bisected at its midpoint along dimension d, 'L' when the obligation was decided
+/// on it, 'O' when it lies outside the band. The tree is a hint for the checker, which re-proves
+/// every box itself; what it must cover is the band, which it derives from the mode's U and
+/// levels.
+struct SplitTree {
+  std::string obligation;         ///< the obligation it discharges
+  std::vector<std::string> dims;  ///< "z_0", ..., "z_4", "r"
+  std::vector<Bounds> root;       ///< one interval per dim
+  std::string codes;
+  bool operator==(const SplitTree&) const = default;
+};
+
 struct Certificate {
   Proposition proposition{Proposition::kProp42};
   std::string title;
@@ -117,6 +133,9 @@ struct Certificate {
   /// The passed branch and bound's leaves (Prop. 4.2), for the independent checker; empty
   /// otherwise.
   Cover cover;
+  /// The passed band searches' split trees (the continuous closed loop), for the independent
+  /// checker; empty otherwise.
+  std::vector<SplitTree> trees;
   std::string tool_version;
   std::string library_versions;
   /// Wall time of the search that made it; printed, not written (files are the same bytes run

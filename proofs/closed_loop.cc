@@ -689,7 +689,9 @@ I NormSquared(const ClosedLoopMode& mode, const IntervalBox<kDims>& y) {
   return s + sqr(I(mode.factor(5, 5)) * (y[5] - I(mode.centre(5))));
 }
 
-Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band) {
+// The band's search, and its split tree when the continuous loop's band passed (`tree`, else
+// left empty): the independent checker's hint (SplitTree, proofs/certificate.h).
+Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band, SplitTree* tree) {
   const ClosedLoopMode& mode = in.modes[m];
   const double gamma = mode.rates[band];
   const I lo_level(mode.levels[band]);
@@ -720,8 +722,11 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
     return s.lo() >= lo_level.hi() && s.hi() <= hi_level.lo() ? Admissibility::kInside
                                                               : Admissibility::kPartly;
   };
+  std::string codes;
+  const bool keep = in.period == 0.0;  // the sampled bands' hold is not checked independently
   const SearchOutcome<kDims> result =
-      SearchNegative<kDims>({root}, range, in.max_boxes, enclose, admissible, split);
+      SearchNegative<kDims>({root}, range, in.max_boxes, enclose, admissible, split, nullptr, {},
+                            keep ? &codes : nullptr);
   Obligation o{
       ModeKey(m, "band[" + std::to_string(band) + "].decrease_bnb"),
       "V_dot + rate[" + std::to_string(band) + "] V < 0 on level[" + std::to_string(band) +
@@ -743,6 +748,12 @@ Obligation ProveBand(const ClosedLoopInputs& in, std::size_t m, std::size_t band
       ""};
   internal::RecordSearch(&o, result.counterexample, result.undecided, result.worst,
                          result.evaluated, in.max_boxes);
+  if (keep && o.verdict == Verdict::kPassed) {
+    tree->obligation = o.name;
+    tree->dims = {"z_0", "z_1", "z_2", "z_3", "z_4", "r"};
+    for (const I& x : root) tree->root.push_back(ToBounds(x));
+    tree->codes = std::move(codes);
+  }
   if (result.counterexample) {
     std::string where;
     for (std::size_t d = 0; d < kDims; ++d)
@@ -1112,12 +1123,13 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     for (std::size_t j = 0; j < in.modes[m].rates.size(); ++j) bands.emplace_back(m, j);
   }
   std::vector<Obligation> proved(bands.size());
+  std::vector<SplitTree> trees(bands.size());
   std::vector<std::exception_ptr> errors(bands.size());
   std::atomic<std::size_t> next{0};
   const auto work = [&] {
     for (std::size_t i = next++; i < bands.size(); i = next++) {
       try {
-        proved[i] = ProveBand(in, bands[i].first, bands[i].second);
+        proved[i] = ProveBand(in, bands[i].first, bands[i].second, &trees[i]);
       } catch (...) {
         errors[i] = std::current_exception();
       }
@@ -1132,7 +1144,11 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     if (e) std::rethrow_exception(e);  // the lowest band's, whatever the timing
   }
   for (Obligation& o : proved) cert.obligations.push_back(std::move(o));
+  for (SplitTree& t : trees) {
+    if (!t.codes.empty()) cert.trees.push_back(std::move(t));
+  }
   for (std::size_t k = 0; k + 1 < in.segments.size(); ++k) ProveSwitch(in, k, &cert);
+  if (cert.verdict() != Verdict::kPassed) cert.trees.clear();  // a hint for a passed file only
 
   if (cert.verdict() == Verdict::kPassed) {
     std::vector<bool> used(in.modes.size(), false);

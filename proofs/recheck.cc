@@ -94,6 +94,17 @@ RecheckResult RecheckCertificate(const Certificate& stored, const std::string& s
                 (k < stored.cover.leaves.size() ? " (first at leaves[" + std::to_string(k) + "])"
                                                 : std::string(" (its header)")));
   }
+  // The split trees likewise (the closed loop's bands).
+  if (stored.trees.size() != fresh.trees.size()) {
+    m.push_back("split_trees: stored " + std::to_string(stored.trees.size()) + ", recomputed " +
+                std::to_string(fresh.trees.size()));
+  } else {
+    for (std::size_t k = 0; k < stored.trees.size(); ++k) {
+      if (!(stored.trees[k] == fresh.trees[k]))
+        m.push_back("split_trees[" + std::to_string(k) + "] (" + fresh.trees[k].obligation +
+                    ") differs from the recomputed one");
+    }
+  }
   result.ok = m.empty();
   return result;
 }

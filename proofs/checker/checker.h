@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// Independent checkers of Prop. 4.2 certificates (issue 15, part 4; proofs/prop42.md), of
-/// observer certificates (5.27) (CheckObserverCertificate below; proofs/observer.md) and of
-/// Prop. 4.6 certificates (CheckProp46Certificate below; proofs/prop46.md).
+/// observer certificates (5.27) (CheckObserverCertificate below; proofs/observer.md), of
+/// Prop. 4.6 certificates (CheckProp46Certificate below; proofs/prop46.md) and of the continuous
+/// closed loop's (CheckClosedLoopCertificate below; proofs/closed-loop.md).
 ///
 /// It shares nothing with the certifier (proofs/prop42.cc, proofs/interval/) but the file: it
 /// reads the certificate's JSON with its own code, evaluates with another interval library
@@ -83,6 +84,28 @@ CheckResult CheckObserverCertificate(const std::string& json_text);
 ///   (rho = sqrt(2 level) enclosed) when the shell is one level.
 /// An inconclusive file claims nothing: a failure that says so; so is any malformed field.
 CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes = 20000000);
+
+/// Checks the text of a passed continuous closed-loop certificate (proposition "closed-loop",
+/// proofs/closed-loop.md) independently of the certifier (proofs/closed_loop.cc, which evaluates
+/// the core's CalcPathFramePhysicalRates on second-order interval jets): the path-frame field of
+/// (3.13), (4.7), (4.9), (4.11), (4.22) with phi_dot = r - kappa V is written here from the
+/// thesis on MPFI, and g = V_dot + rate V with V = |U (x - centre)|^2 is enclosed on first-order
+/// jets of its own (naive and mean-value forms, intersected).
+/// - every band: the file's split tree (`split_trees`, SplitTree in proofs/certificate.h) is
+///   replayed from its root, which must hold the band's bounding box; every box the tree ends a
+///   path with is shown outside the band or g < 0 on its points in the band, bisected by the
+///   checker up to 2^10 sub-boxes; a point of the band with g >= 0, a box still undecided, codes
+///   that end early or are left over each reject the file;
+/// - every switch: the dwell (sum_j ln(level[j+1]/level[j]) / rate[j] <= the duration, MPFI's
+///   log) and the entry (|U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - centre_n)| <=
+///   sqrt(level[L]_n), the spectral norm bounded by an interval Cholesky of t^2 I - A^T A);
+/// - the conclusions that follow from the sets' shapes: each used mode's bound.e_prime, bound.e,
+///   their inner-set versions and entry_time, and the union's bound.e_prime, bound.e, range.u,
+///   bound.v, bound.phi and bound.r.
+/// Not checked here (recheck recomputes them with the certifier's code): bound.u_tilde,
+/// bound.r_tilde and the thrusters' obligation. A sampled certificate, or one that is not passed,
+/// is a failure that says so; so is any malformed field. The bands run on `threads` threads.
+CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads = 1);
 
 /// "MPFI x.y.z (MPFR a.b.c)".
 std::string CheckerLibraryVersion();

@@ -103,6 +103,10 @@ Mpfi<B> Cos(const Mpfi<B>& a) {
   return Unary<B, mpfi_cos>(a);
 }
 template <mpfr_prec_t B>
+Mpfi<B> Tan(const Mpfi<B>& a) {
+  return Unary<B, mpfi_tan>(a);
+}
+template <mpfr_prec_t B>
 Mpfi<B> Tanh(const Mpfi<B>& a) {
   return Unary<B, mpfi_tanh>(a);
 }

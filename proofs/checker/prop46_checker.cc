@@ -19,6 +19,7 @@
 #include "proofs/checker/checker.h"
 #include "proofs/checker/cover.h"
 #include "proofs/checker/mpfi_interval.h"
+#include "proofs/checker/saturation.h"
 
 namespace shoal::checker {
 
@@ -74,28 +75,10 @@ struct Constants {
         has_d_hat_dot(s.d_hat_dot > 0.0) {}
 };
 
-// g(s) = tanh(s) / s (g(0) = 1) over s in [a, b], a >= 0: g' = s h(s) <= 0 (below), so g is
-// decreasing and g([a, b]) = [g(b), g(a)], each endpoint enclosed on a point.
-MI G(const MI& s) {
-  const double a = std::fmax(s.lo(), 0.0), b = s.hi();
-  const auto at = [](double t) { return t == 0.0 ? MI(1.0) : Tanh(MI(t)) / MI(t); };
-  return MI(at(b).lo(), at(a).hi());
-}
-
-// h(s) = (sech^2 s - g(s)) / s^2 (h(0) = -2/3) over s: the vector tanh's Jacobian (4.9) is
-// B(x) = g I + h x x^T, s = |x|. For every s >= 0, -2/3 <= h <= 0:
-// - h <= 0 iff s <= sinh(s) cosh(s) = sinh(2s)/2, true as sinh(t) >= t;
-// - h >= -2/3 iff sinh(2s)/(2s) - 1 <= (2/3) s^2 cosh^2 s; both sides are power series in s^2
-//   with the same s^2 coefficient 2/3, and for k >= 2 the left's s^(2k) coefficient
-//   4^k/(2k+1)! is below the right's 4^(k-1)/(3 (2k-2)!) (12 <= (2k+1)(2k)(2k-1)).
-// Away from 0 the formula itself, intersected with [-2/3, 0].
-MI H(const MI& s) {
-  const MI bound(-2.0 / 3.0 - 1e-15, 0.0);  // -2/3 rounded outward
-  if (!(s.lo() > 0.25)) return bound;
-  const MI t = Tanh(s);
-  const MI naive = ((MI(1.0) - Sqr(t)) - t / s) / Sqr(s);
-  return detail::Intersect(naive, bound);
-}
+// g(s) = tanh(s) / s and h(s) = (sech^2 s - g(s)) / s^2 of the vector tanh (4.9), enclosed
+// (saturation.h).
+MI G(const MI& s) { return detail::SaturationRatio(s); }
+MI H(const MI& s) { return detail::SaturationCurvature(s); }
 
 // d = c - linear - quadratic |x|: a drag coefficient of (3.13) (d_u = -X_u - X_|u|u |u|, ...).
 MI Drag(const MI& linear, const MI& quadratic, const MI& x) { return -linear - quadratic * Abs(x); }
