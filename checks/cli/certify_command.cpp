@@ -214,6 +214,20 @@ Action AddRecheckCommand(CLI::App& app) {
                         : std::string("V_dot >= 0 at the file's certified point"))
                 << " (" << c.evaluations << " enclosures, " << c.seconds << " s)\n";
     }
+    // A continuous closed-loop file: every band's split tree re-proved by the independent
+    // checker, with the dwell and entry at each switch and the sets' conclusions.
+    if (stored.proposition == proofs::Proposition::kClosedLoop &&
+        stored.verdict() == proofs::Verdict::kPassed) {
+      const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      const checker::CheckResult c = checker::CheckClosedLoopCertificate(text.str(), threads);
+      if (!c.ok) return rejected(c);
+      std::cout << *file << ": independent check (" << c.method
+                << "): V_dot + rate V < 0 on every band, over the " << c.leaves
+                << " boxes of its split trees (" << c.evaluations << " enclosures, " << c.subdivided
+                << " boxes bisected); the dwell and entry at every switch and the sets' "
+                   "conclusions hold ("
+                << c.seconds << " s on " << threads << " threads)\n";
+    }
     return r.recomputed.verdict() == proofs::Verdict::kPassed ? 0 : 1;
   };
 }

@@ -89,8 +89,11 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes 
 /// proofs/closed-loop.md) independently of the certifier (proofs/closed_loop.cc, which evaluates
 /// the core's CalcPathFramePhysicalRates on second-order interval jets): the path-frame field of
 /// (3.13), (4.7), (4.9), (4.11), (4.22) with phi_dot = r - kappa V is written here from the
-/// thesis on MPFI, and g = V_dot + rate V with V = |U (x - centre)|^2 is enclosed on first-order
-/// jets of its own (naive and mean-value forms, intersected).
+/// thesis on MPFI, and g = V_dot + rate V with V = |U (x - centre)|^2 is enclosed on second-order
+/// jets of its own (value, gradient and Hessian over the box): the least of the naive, centred,
+/// second-order and concave forms (the last with a Q proved negative definite by an interval
+/// Cholesky), on each branch of the drag's |u|, |v| where they straddle 0 and on each side of
+/// r = 0; G'' of the vector tanh (4.9) by a Cauchy bound on its series (closed_loop_checker.cc).
 /// - every band: the file's split tree (`split_trees`, SplitTree in proofs/certificate.h) is
 ///   replayed from its root, which must hold the band's bounding box; every box the tree ends a
 ///   path with is shown outside the band or g < 0 on its points in the band, bisected by the

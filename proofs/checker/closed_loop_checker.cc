@@ -773,8 +773,9 @@ CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads
   const auto start = std::chrono::steady_clock::now();
   CheckResult out;
   out.method = CheckerLibraryVersion() + ", " + std::to_string(kBits) +
-               "-bit endpoints; the path-frame field from (3.13), (4.7), (4.9), (4.11), (4.22), "
-               "naive and mean-value enclosures, up to 2^" +
+               "-bit endpoints; the path-frame field from (3.13), (4.7), (4.9), (4.11), (4.22) on "
+               "second-order jets of its own (naive, centred, second-order and concave forms), "
+               "up to 2^" +
                std::to_string(kMaxDepth) + " sub-boxes per box of the file's split trees";
   std::vector<std::string>& fail = out.failures;
   const auto finish = [&] {

@@ -8,13 +8,22 @@
 #include <mpfr.h>
 
 #include <cmath>
+#include <cstddef>
 
 namespace shoal::checker::detail {
 
 template <mpfr_prec_t kBits>
 class Mpfi {
  public:
-  Mpfi() { mpfi_init2(v_, kBits); }
+  // The endpoints' significands live in the object itself (MPFR's custom interface), so that an
+  // interval costs no allocation: MPFI never changes an output's precision, so it never
+  // reallocates them, and nothing is freed.
+  Mpfi() {
+    mpfr_custom_init(limbs_[0], kBits);
+    mpfr_custom_init(limbs_[1], kBits);
+    mpfr_custom_init_set(&v_->left, MPFR_NAN_KIND, 0, kBits, limbs_[0]);
+    mpfr_custom_init_set(&v_->right, MPFR_NAN_KIND, 0, kBits, limbs_[1]);
+  }
   explicit Mpfi(double x) : Mpfi() { mpfi_set_d(v_, x); }
   Mpfi(double lo, double hi) : Mpfi() { mpfi_interv_d(v_, lo, hi); }
   Mpfi(const Mpfi& o) : Mpfi() { mpfi_set(v_, o.v_); }
@@ -22,40 +31,23 @@ class Mpfi {
     if (this != &o) mpfi_set(v_, o.v_);
     return *this;
   }
-  ~Mpfi() { mpfi_clear(v_); }
+  ~Mpfi() = default;
   /// The endpoints rounded outward to doubles.
-  [[nodiscard]] double lo() const { return End(true); }
-  [[nodiscard]] double hi() const { return End(false); }
+  [[nodiscard]] double lo() const { return mpfr_get_d(&v_->left, MPFR_RNDD); }
+  [[nodiscard]] double hi() const { return mpfr_get_d(&v_->right, MPFR_RNDU); }
   /// Whether [lo, hi] (doubles) contains this interval, on the exact endpoints (an interval with
   /// a NaN endpoint is contained in nothing).
   [[nodiscard]] bool Within(double lo, double hi) const {
-    mpfr_t left, right;
-    mpfr_init2(left, kBits);
-    mpfr_init2(right, kBits);
-    mpfi_get_left(left, v_);
-    mpfi_get_right(right, v_);
-    const bool inside = mpfr_nan_p(left) == 0 && mpfr_nan_p(right) == 0 && !std::isnan(lo) &&
-                        !std::isnan(hi) && mpfr_cmp_d(left, lo) >= 0 && mpfr_cmp_d(right, hi) <= 0;
-    mpfr_clear(left);
-    mpfr_clear(right);
-    return inside;
+    return mpfr_nan_p(&v_->left) == 0 && mpfr_nan_p(&v_->right) == 0 && !std::isnan(lo) &&
+           !std::isnan(hi) && mpfr_cmp_d(&v_->left, lo) >= 0 && mpfr_cmp_d(&v_->right, hi) <= 0;
   }
   mpfi_ptr get() { return v_; }
   [[nodiscard]] mpfi_srcptr get() const { return v_; }
 
  private:
-  [[nodiscard]] double End(bool left) const {
-    mpfr_t x;
-    mpfr_init2(x, kBits);
-    if (left)
-      mpfi_get_left(x, v_);
-    else
-      mpfi_get_right(x, v_);
-    const double d = mpfr_get_d(x, left ? MPFR_RNDD : MPFR_RNDU);
-    mpfr_clear(x);
-    return d;
-  }
+  static constexpr std::size_t kLimbs = (kBits + GMP_NUMB_BITS - 1) / GMP_NUMB_BITS;
   mpfi_t v_;
+  mp_limb_t limbs_[2][kLimbs];
 };
 
 template <mpfr_prec_t B, int (*F)(mpfi_ptr, mpfi_srcptr, mpfi_srcptr)>
