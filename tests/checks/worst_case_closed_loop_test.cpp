@@ -22,6 +22,7 @@
 #include "core/sim/scenario.h"
 #include "proofs/certificate.h"
 #include "proofs/closed_loop.h"
+#include "proofs/checker/checker.h"
 #include "proofs/recheck.h"
 #include "tests/common/files.h"
 
@@ -104,6 +105,11 @@ TEST_CASE("Worst case: the closed-loop sandwich certifies the signal's bound, no
   REQUIRE(cert.inputs.at("bound.d_tilde").hi == 1e-5);
   REQUIRE(cert.conclusions.at("bound.e_prime").hi == r.certified);
   REQUIRE(proofs::RecheckCertificate(cert, "sandwich").ok);
+  // The independent checker accepts it too, with the search's d~ as an input box.
+  const checker::CheckResult independent = checker::CheckClosedLoopCertificate(
+      testing::ReadText(dir / ("out/" + std::string(kClosedLoopCertificateFile))), 2);
+  INFO((independent.failures.empty() ? std::string() : independent.failures.front()));
+  REQUIRE(independent.ok);
   // It says what it was made from, and that its d~ bound is the search's.
   REQUIRE(cert.evidence.at("scenario") == s.name);
   REQUIRE(cert.evidence.at("worst_case.bound") == "1e-05");

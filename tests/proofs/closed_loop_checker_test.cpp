@@ -2,6 +2,7 @@
 // proofs/checker/checker.h): it accepts what CertifyClosedLoop writes, and rejects a split tree
 // that ends early or runs on, a root that misses the band, a rate or a centre the bands do not
 // prove, a dwell or an entry that does not hold, and a conclusion below the sets.
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,8 @@
 #include "proofs/closed_loop.h"
 #include "proofs/recheck.h"
 #include "tests/common/check_findings.h"
+#include "tests/common/files.h"
+#include "tests/common/shoal_cli.h"
 
 namespace shoal::proofs {
 namespace {
@@ -86,6 +89,20 @@ TEST_CASE(
     REQUIRE_THROWS_WITH(ParseCertificateJson(edited.dump(), "e.json"),
                         Catch::Contains("split_trees[0].codes") &&
                             Catch::Contains("allowed: L (decided), O (outside), 0..5"));
+  }
+  SECTION("shoal recheck runs the checker and says so") {
+    const shoal::testing::TempDir dir("shoal_closed_loop_checker_test");
+    const std::string file = (dir.path() / "cl.json").string();
+    {
+      std::ofstream out(file);
+      out << text;
+    }
+    REQUIRE(shoal::testing::RunShoal("recheck '" + file + "'", dir.path() / "r.log") == 0);
+    const std::string log = shoal::testing::ReadText(dir.path() / "r.log");
+    INFO(log);
+    REQUIRE(log.find("independent check (MPFI") != std::string::npos);
+    REQUIRE(log.find("V_dot + rate V < 0 on every band, over the " + std::to_string(ok.leaves) +
+                     " boxes of its split trees") != std::string::npos);
   }
   SECTION("codes that end early or run on") {
     nlohmann::json shorter = j;
