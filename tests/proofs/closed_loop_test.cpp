@@ -17,6 +17,7 @@
 #include "core/control/closed_loop.h"
 #include "core/guidance/mission.h"
 #include "core/sim/simulation.h"
+#include "proofs/checker/checker.h"
 #include "proofs/closed_loop.h"
 #include "proofs/interval/jet2.h"
 #include "proofs/recheck.h"
@@ -575,6 +576,12 @@ TEST_CASE("ClosedLoop: S1's whole loop on its mission is certified (minutes)",
   REQUIRE(c.standing() == Standing::kProved);
   REQUIRE(
       RecheckCertificate(ParseCertificateJson(FormatCertificateJson(c), "s1.json"), "s1.json").ok);
+  // And by the independent checker (proofs/checker, MPFI): every band's split tree.
+  REQUIRE(c.trees.size() == 12);
+  const checker::CheckResult independent =
+      checker::CheckClosedLoopCertificate(FormatCertificateJson(c), 2);
+  INFO((independent.failures.empty() ? std::string() : independent.failures.front()));
+  REQUIRE(independent.ok);
 }
 
 }  // namespace
