@@ -981,6 +981,7 @@ CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads
 
   // Dwell and entry at each switch.
   std::vector<Matrix> inverse;
+  inverse.reserve(modes.size());
   for (const ModeConstants& m : modes) inverse.push_back(InverseUpper(m));
   for (std::size_t k = 0; k + 1 < s.segments.size(); ++k) {
     const Mode& from = s.modes[static_cast<std::size_t>(s.segments[k].first)];

@@ -33,7 +33,6 @@ using detail::Abs;
 using detail::Interval;
 using detail::Sqr;
 using detail::Sqrt;
-using detail::Tanh;
 
 // The numbers of the statement, as the file gives them (points).
 struct Statement {
