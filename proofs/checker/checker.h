@@ -28,6 +28,8 @@
 /// A leaf that the checker's enclosure (naive and mean-value form, intersected) cannot decide is
 /// bisected, up to a budget; past it the leaf fails.
 
+#include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,16 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes 
 /// bound.r_tilde and the thrusters' obligation. A sampled certificate, or one that is not passed,
 /// is a failure that says so; so is any malformed field. The bands run on `threads` threads.
 CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads = 1);
+
+/// For the tests: the checker's own enclosure of a band's function g = V_dot + rate V of mode
+/// `mode` of a closed-loop file at the point y = [z_0 .. z_4, r] (point_lo, point_hi), and its
+/// upper bound over the box y +- half_width (box_upper; NaN when the box straddles r = 0, which
+/// the checker splits first). All NaN when the file's statement cannot be read.
+struct ClosedLoopProbe {
+  double point_lo, point_hi, box_upper;
+};
+ClosedLoopProbe ProbeClosedLoopBand(const std::string& json_text, std::size_t mode, double rate,
+                                    const std::array<double, 6>& y, double half_width);
 
 /// "MPFI x.y.z (MPFR a.b.c)".
 std::string CheckerLibraryVersion();

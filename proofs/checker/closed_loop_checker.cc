@@ -63,12 +63,23 @@ std::string Describe(const Box& b) {
 //   g(y) = g(c) + grad g(c).d + 1/2 d^T H(xi) d,  H(xi) in the box's Hessian enclosure
 // (Taylor's theorem with the Lagrange remainder). `constant` and `linear` record a gradient or a
 // Hessian known to be 0, whose entries are then not read; with second-order off (a centre, where
-// only the value and the gradient are used) no Hessian is formed.
+// only the value and the gradient are used) no Hessian is formed: a nonlinear result is still not
+// `linear`, and its Hessian entries stay NaN (MPFR's initial value), so a jet of that kind read as
+// second-order gives NaN bounds, which UpperBound and Band::Upper take as +inf (undecided).
 constexpr std::size_t kHessian = kDims * (kDims + 1) / 2;
 constexpr std::size_t HessianAt(std::size_t i, std::size_t j) {
   return i <= j ? i * kDims - i * (i - 1) / 2 + (j - i) : HessianAt(j, i);
 }
 thread_local bool second_order = true;
+
+// Second order off for a scope (the centre's jets), on again after it.
+class FirstOrderOnly {
+ public:
+  FirstOrderOnly() { second_order = false; }
+  ~FirstOrderOnly() { second_order = true; }
+  FirstOrderOnly(const FirstOrderOnly&) = delete;
+  FirstOrderOnly& operator=(const FirstOrderOnly&) = delete;
+};
 
 struct Jet {
   MI v;
@@ -117,9 +128,9 @@ Jet operator*(const Jet& a, const Jet& b) {
   Jet o;
   o.v = a.v * b.v;
   o.constant = false;
+  o.linear = false;
   for (std::size_t k = 0; k < kDims; ++k) o.g[k] = a.g[k] * b.v + a.v * b.g[k];
   if (second_order) {
-    o.linear = false;
     for (std::size_t i = 0; i < kDims; ++i) {
       for (std::size_t j = i; j < kDims; ++j) {
         const std::size_t k = HessianAt(i, j);
@@ -149,9 +160,9 @@ Jet Chain(const Jet& a, const MI& f0, const MI& f1, const MI& f2) {
   o.v = f0;
   if (a.constant) return o;
   o.constant = false;
+  o.linear = false;
   for (std::size_t k = 0; k < kDims; ++k) o.g[k] = f1 * a.g[k];
   if (second_order) {
-    o.linear = false;
     for (std::size_t i = 0; i < kDims; ++i) {
       for (std::size_t j = i; j < kDims; ++j) {
         const std::size_t k = HessianAt(i, j);
@@ -381,8 +392,8 @@ double QuadraticMax(const std::array<MI, kHessian>& E, const std::array<double, 
   for (std::size_t i = 0; i < kDims; ++i) {
     for (std::size_t j = i; j < kDims; ++j) {
       const MI& e = E[HessianAt(i, j)];
+      if (!(e.lo() > -INFINITY && e.hi() < INFINITY)) return INFINITY;  // NaN or unbounded
       const double size = i == j ? std::fmax(e.hi(), 0.0) : std::fmax(-e.lo(), e.hi());
-      if (!std::isfinite(size)) return INFINITY;
       s = s + (i == j ? MI(0.5) * MI(size) * MI(r[i]) * MI(r[i]) : MI(size) * MI(r[i]) * MI(r[j]));
     }
   }
@@ -555,12 +566,13 @@ struct Band {
     for (const int su : branches(xb[2])) {
       for (const int sv : branches(xb[3])) {
         const Signs sign{su, sv, r_sign};
-        second_order = true;
         const Jet g = Decrease<Jet>(c, mode, gamma, y, sign);
-        second_order = false;
-        const Jet gc = Decrease<Jet>(c, mode, gamma, yc, sign);
-        second_order = true;
-        worst = std::fmax(worst, UpperBound(g, gc, r, contribution));
+        const Jet gc = [&] {
+          const FirstOrderOnly first;
+          return Decrease<Jet>(c, mode, gamma, yc, sign);
+        }();
+        const double u = UpperBound(g, gc, r, contribution);
+        worst = u < INFINITY ? std::fmax(worst, u) : INFINITY;  // NaN counts as undecided
       }
     }
     return worst;
@@ -769,7 +781,93 @@ bool ObligationPassed(const nlohmann::json& root, const std::string& name) {
 
 }  // namespace
 
-CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads) {
+namespace {
+
+// The statement of a closed-loop file's inputs, checked for what the statement needs; each
+// problem is appended to `fail` with the field named.
+void ReadStatement(const nlohmann::json& root, Statement* statement,
+                   std::vector<std::string>* fail) {
+  detail::Reader read(fail);
+  const auto has = [&](const std::string& key) {
+    return root.contains("inputs") && root["inputs"].is_object() && root["inputs"].contains(key);
+  };
+  const auto point = [&](const std::string& key) {
+    const std::size_t before = fail->size();
+    const Interval b = read.Bounds(root, "inputs", key);
+    if (fail->size() == before && b.lo != b.hi) read.Fail("inputs." + key, "must be a point");
+    return b.lo;
+  };
+  Statement& s = *statement;
+  s.k11 = point("K.k11");
+  s.k12 = point("K.k12");
+  s.k22 = point("K.k22");
+  s.n = point("n");
+  s.delta = point("delta");
+  s.k_u = point("Kd.k_u");
+  s.k_r = point("Kd.k_r");
+  s.speed = point("speed");
+  s.current = point("bound.current");
+  s.d_tilde = point("bound.d_tilde");
+  s.m = point("model.m");
+  s.Iz = point("model.Iz");
+  s.X_udot = point("model.X_udot");
+  s.Y_vdot = point("model.Y_vdot");
+  s.N_rdot = point("model.N_rdot");
+  s.X_u = point("model.X_u");
+  s.Y_v = point("model.Y_v");
+  s.N_r = point("model.N_r");
+  s.X_uu = point("model.X_uu");
+  s.Y_vv = point("model.Y_vv");
+  s.N_rr = point("model.N_rr");
+  for (std::size_t m = 0; has(ModeKey(m, "curvature")); ++m) {
+    Mode mode;
+    mode.curvature = point(ModeKey(m, "curvature"));
+    for (std::size_t i = 0; i < kDims; ++i) {
+      mode.centre[i] = point(ModeKey(m, "centre[" + std::to_string(i) + "]"));
+      for (std::size_t j = i; j < kDims; ++j)
+        mode.U[i][j] = point(ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+      if (!(mode.U[i][i] > 0.0))
+        fail->push_back(ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]") +
+                        ": must be > 0");
+    }
+    for (std::size_t j = 0; has(ModeKey(m, "level[" + std::to_string(j) + "]")); ++j) {
+      mode.levels.push_back(point(ModeKey(m, "level[" + std::to_string(j) + "]")));
+      if (!(mode.levels.back() > 0.0) || (j > 0 && !(mode.levels[j] > mode.levels[j - 1])))
+        fail->push_back(ModeKey(m, "level[" + std::to_string(j) + "]") +
+                        ": the levels must be > 0 and increasing");
+    }
+    for (std::size_t j = 0; has(ModeKey(m, "rate[" + std::to_string(j) + "]")); ++j) {
+      mode.rates.push_back(point(ModeKey(m, "rate[" + std::to_string(j) + "]")));
+      if (!(mode.rates.back() > 0.0))
+        fail->push_back(ModeKey(m, "rate[" + std::to_string(j) + "]") + ": must be > 0");
+    }
+    if (mode.levels.size() < 2 || mode.rates.size() + 1 != mode.levels.size())
+      fail->push_back(ModeKey(m, "levels") + ": must be at least two, with one rate a band");
+    s.modes.push_back(std::move(mode));
+  }
+  for (std::size_t k = 0; has(SegmentKey(k, "mode")); ++k) {
+    const double mode = point(SegmentKey(k, "mode"));
+    const double duration = point(SegmentKey(k, "duration"));
+    if (!(mode >= 0.0 && mode < static_cast<double>(s.modes.size()) && mode == std::floor(mode)))
+      fail->push_back(SegmentKey(k, "mode") + ": must name a mode");
+    if (!(duration > 0.0)) fail->push_back(SegmentKey(k, "duration") + ": must be > 0");
+    s.segments.emplace_back(static_cast<int>(mode), duration);
+  }
+  if (s.modes.empty()) fail->push_back("inputs.mode[0]: no mode");
+  if (s.segments.empty()) fail->push_back("inputs.segment[0]: no segment");
+  if (!(s.k11 > 0.0 && s.k11 * s.k22 > s.k12 * s.k12))
+    fail->push_back("inputs.K: not positive definite");
+  if (!(s.n > 0.0)) fail->push_back("inputs.n: must be > 0");
+  if (!(s.delta < 0.0)) fail->push_back("inputs.delta: must be < 0");
+  if (!(s.speed > 0.0)) fail->push_back("inputs.speed: must be > 0");
+  if (!(s.m - s.X_udot > 0.0 && s.m - s.Y_vdot > 0.0 && s.Iz - s.N_rdot > 0.0))
+    fail->push_back("inputs.model: a mass m_u, m_v or m_r is not positive");
+  if (!(s.current >= 0.0 && s.d_tilde >= 0.0))
+    fail->push_back("inputs.bound: bound.current and bound.d_tilde must be >= 0");
+}
+
+// CheckClosedLoopCertificate's work; a JSON field of the wrong type may throw (caught there).
+CheckResult Check(const std::string& json_text, int threads) {
   const auto start = std::chrono::steady_clock::now();
   CheckResult out;
   out.method = CheckerLibraryVersion() + ", " + std::to_string(kBits) +
@@ -800,86 +898,21 @@ CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads
                    "claims nothing)");
     return finish();
   }
-  detail::Reader read(&fail);
   const auto has = [&](const std::string& key) {
     return root.contains("inputs") && root["inputs"].is_object() && root["inputs"].contains(key);
-  };
-  const auto point = [&](const std::string& key) {
-    const std::size_t before = fail.size();
-    const Interval b = read.Bounds(root, "inputs", key);
-    if (fail.size() == before && b.lo != b.hi) read.Fail("inputs." + key, "must be a point");
-    return b.lo;
   };
   if (has("period")) {
     fail.push_back("inputs.period: a sampled certificate; the checker checks the continuous loop");
     return finish();
   }
   Statement s{};
-  s.k11 = point("K.k11");
-  s.k12 = point("K.k12");
-  s.k22 = point("K.k22");
-  s.n = point("n");
-  s.delta = point("delta");
-  s.k_u = point("Kd.k_u");
-  s.k_r = point("Kd.k_r");
-  s.speed = point("speed");
-  s.current = point("bound.current");
-  s.d_tilde = point("bound.d_tilde");
-  s.m = point("model.m");
-  s.Iz = point("model.Iz");
-  s.X_udot = point("model.X_udot");
-  s.Y_vdot = point("model.Y_vdot");
-  s.N_rdot = point("model.N_rdot");
-  s.X_u = point("model.X_u");
-  s.Y_v = point("model.Y_v");
-  s.N_r = point("model.N_r");
-  s.X_uu = point("model.X_uu");
-  s.Y_vv = point("model.Y_vv");
-  s.N_rr = point("model.N_rr");
-  for (std::size_t m = 0; has(ModeKey(m, "curvature")); ++m) {
-    Mode mode;
-    mode.curvature = point(ModeKey(m, "curvature"));
-    for (std::size_t i = 0; i < kDims; ++i) {
-      mode.centre[i] = point(ModeKey(m, "centre[" + std::to_string(i) + "]"));
-      for (std::size_t j = i; j < kDims; ++j)
-        mode.U[i][j] = point(ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
-      if (!(mode.U[i][i] > 0.0))
-        fail.push_back(ModeKey(m, "U[" + std::to_string(i) + "][" + std::to_string(i) + "]") +
-                       ": must be > 0");
-    }
-    for (std::size_t j = 0; has(ModeKey(m, "level[" + std::to_string(j) + "]")); ++j) {
-      mode.levels.push_back(point(ModeKey(m, "level[" + std::to_string(j) + "]")));
-      if (!(mode.levels.back() > 0.0) || (j > 0 && !(mode.levels[j] > mode.levels[j - 1])))
-        fail.push_back(ModeKey(m, "level[" + std::to_string(j) + "]") +
-                       ": the levels must be > 0 and increasing");
-    }
-    for (std::size_t j = 0; has(ModeKey(m, "rate[" + std::to_string(j) + "]")); ++j) {
-      mode.rates.push_back(point(ModeKey(m, "rate[" + std::to_string(j) + "]")));
-      if (!(mode.rates.back() > 0.0))
-        fail.push_back(ModeKey(m, "rate[" + std::to_string(j) + "]") + ": must be > 0");
-    }
-    if (mode.levels.size() < 2 || mode.rates.size() + 1 != mode.levels.size())
-      fail.push_back(ModeKey(m, "levels") + ": must be at least two, with one rate a band");
-    s.modes.push_back(std::move(mode));
-  }
-  for (std::size_t k = 0; has(SegmentKey(k, "mode")); ++k) {
-    const double mode = point(SegmentKey(k, "mode"));
-    const double duration = point(SegmentKey(k, "duration"));
-    if (!(mode >= 0.0 && mode < static_cast<double>(s.modes.size()) && mode == std::floor(mode)))
-      fail.push_back(SegmentKey(k, "mode") + ": must name a mode");
-    if (!(duration > 0.0)) fail.push_back(SegmentKey(k, "duration") + ": must be > 0");
-    s.segments.emplace_back(static_cast<int>(mode), duration);
-  }
-  if (s.modes.empty()) fail.push_back("inputs.mode[0]: no mode");
-  if (s.segments.empty()) fail.push_back("inputs.segment[0]: no segment");
-  if (!(s.k11 > 0.0 && s.k11 * s.k22 > s.k12 * s.k12))
-    fail.push_back("inputs.K: not positive definite");
-  if (!(s.n > 0.0)) fail.push_back("inputs.n: must be > 0");
-  if (!(s.delta < 0.0)) fail.push_back("inputs.delta: must be < 0");
-  if (!(s.speed > 0.0)) fail.push_back("inputs.speed: must be > 0");
-  if (!(s.current >= 0.0 && s.d_tilde >= 0.0))
-    fail.push_back("inputs.bound: bound.current and bound.d_tilde must be >= 0");
+  ReadStatement(root, &s, &fail);
+  detail::Reader read(&fail);
   if (!fail.empty()) return finish();
+  if (has("thrusters.arm"))
+    out.method +=
+        "; the thrusters' obligation (that the unsaturated field is the plant's) is "
+        "recheck's, not this checker's";
 
   // The bands, each from its split tree, on `threads` threads.
   const Constants c(s);
@@ -1076,6 +1109,47 @@ CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads
     }
   }
   return finish();
+}
+
+}  // namespace
+
+ClosedLoopProbe ProbeClosedLoopBand(const std::string& json_text, std::size_t mode, double rate,
+                                    const std::array<double, 6>& y, double half_width) {
+  ClosedLoopProbe out{NAN, NAN, NAN};
+  std::vector<std::string> fail;
+  Statement s{};
+  try {
+    ReadStatement(nlohmann::json::parse(json_text), &s, &fail);
+  } catch (const nlohmann::json::exception&) {
+    return out;
+  }
+  if (!fail.empty() || mode >= s.modes.size()) return out;
+  const Constants c(s);
+  const ModeConstants m(s.modes[mode]);
+  std::array<MI, kDims> point;
+  Box box{};
+  for (std::size_t k = 0; k < kDims; ++k) {
+    point[k] = MI(y[k]);
+    box[k] = {y[k] - half_width, y[k] + half_width};
+  }
+  const MI g = Decrease<MI>(c, m, MI(rate), point, Signs{0, 0, 0});
+  out.point_lo = g.lo();
+  out.point_hi = g.hi();
+  Band band{c, m, MI(rate), MI(0.0), MI(INFINITY), 0, 0, ""};
+  std::array<double, kDims> contribution{};
+  if (box[5].lo < 0.0 && box[5].hi > 0.0) return out;  // one side of r = 0, as Band::Prove splits
+  out.box_upper = band.Upper(box, &contribution);
+  return out;
+}
+
+CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads) {
+  try {
+    return Check(json_text, threads);
+  } catch (const nlohmann::json::exception& e) {
+    CheckResult out;
+    out.failures.push_back(std::string("a field of the wrong type: ") + e.what());
+    return out;
+  }
 }
 
 }  // namespace shoal::checker

@@ -2,11 +2,15 @@
 // proofs/checker/checker.h): it accepts what CertifyClosedLoop writes, and rejects a split tree
 // that ends early or runs on, a root that misses the band, a rate or a centre the bands do not
 // prove, a dwell or an entry that does not hold, and a conclusion below the sets.
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
 #include <nlohmann/json.hpp>
 
 #include "checks/closed_loop/plan.h"
@@ -72,8 +76,13 @@ TEST_CASE(
   static const CheckResult ok = CheckClosedLoopCertificate(text, 2);
   INFO(Describe(ok));
   REQUIRE(ok.ok);
-  REQUIRE(ok.leaves > 0);
-  REQUIRE(ok.evaluations >= ok.leaves / 2);
+  // Every decided box of the tree was proved again, each on its own: the checker's forms decide
+  // them without a bisection of their own.
+  const auto decided = static_cast<long>(std::count(tree.codes.begin(), tree.codes.end(), 'L'));
+  REQUIRE(ok.leaves ==
+          decided + static_cast<long>(std::count(tree.codes.begin(), tree.codes.end(), 'O')));
+  REQUIRE(ok.evaluations >= decided);
+  REQUIRE(ok.subdivided == 0);
 
   const nlohmann::json j = nlohmann::json::parse(text);
   SECTION("the tree reads back and rechecks (it is recomputed, byte for byte)") {
@@ -135,6 +144,7 @@ TEST_CASE(
     INFO(Describe(r));
     REQUIRE_FALSE(r.ok);
     REQUIRE(Mentions(r, "mode[0].band[0].decrease_bnb"));
+    REQUIRE(Mentions(r, "V_dot + rate V >= "));  // a certified point, not just undecided
   }
   SECTION("a centre moved off the equilibrium") {
     const double v = cert.inputs.at("mode[0].centre[3]").lo;
@@ -169,7 +179,53 @@ TEST_CASE(
     sampled["inputs"]["period"] = {{"lo", Hex(0.002)}, {"hi", Hex(0.002)}};
     REQUIRE(Mentions(CheckClosedLoopCertificate(sampled.dump()), "a sampled certificate"));
     REQUIRE(Mentions(CheckClosedLoopCertificate("{"), "not JSON"));
+    // A field of the wrong type is a finding, not an exception.
+    nlohmann::json typed = j;
+    typed["obligations"][0]["name"] = 3;
+    REQUIRE(Mentions(CheckClosedLoopCertificate(typed.dump()), "a field of the wrong type"));
+    nlohmann::json massless = j;
+    massless["inputs"]["model.X_udot"] = massless["inputs"]["model.m"];
+    REQUIRE(Mentions(CheckClosedLoopCertificate(massless.dump()), "is not positive"));
   }
+}
+
+TEST_CASE(
+    "Checker: its band function is the certifier's at points, with the inputs anywhere in their "
+    "boxes, and its bound over a box holds the function at the box's points",
+    "[proofs][checker][closed_loop]") {
+  // The statement alone is read: an inconclusive file (one box) with a current and d~ will do.
+  ClosedLoopInputs in = OneBand();
+  in.current = 0.002;
+  in.d_tilde = 0.003;
+  in.max_boxes = 1;
+  const std::string text = FormatCertificateJson(CertifyClosedLoop(in));
+  const ClosedLoopMode& mode = in.modes[0];
+  const double gamma = mode.rates[0];
+  rc::prop("point and box", [&] {
+    // A point of the band's ball, |z| up to 1.5 sqrt(level[1]); r from z_5.
+    std::array<double, 6> z{};
+    for (double& x : z) x = *rc::gen::inRange(-1000, 1001) * 1e-3 * 0.04;
+    std::array<double, 6> y = z;
+    y[5] = mode.centre(5) + z[5] / mode.factor(5, 5);
+    const std::array<double, 4> inputs{
+        *rc::gen::inRange(-100, 101) * 2e-5, *rc::gen::inRange(-100, 101) * 2e-5,
+        *rc::gen::inRange(-100, 101) * 3e-5, *rc::gen::inRange(-100, 101) * 3e-5};
+    const double half = *rc::gen::inRange(1, 31) * 1e-4;
+    const checker::ClosedLoopProbe p = checker::ProbeClosedLoopBand(text, 0, gamma, y, half);
+    const double tol = 1e-12;
+    const double nominal = ClosedLoopBandFunction(in, 0, gamma, y);
+    const double moved = ClosedLoopBandFunction(in, 0, gamma, y, {}, inputs);
+    RC_ASSERT(p.point_lo <= nominal + tol);
+    RC_ASSERT(nominal - tol <= p.point_hi);
+    RC_ASSERT(p.point_lo <= moved + tol);
+    RC_ASSERT(moved - tol <= p.point_hi);
+    if (std::isnan(p.box_upper)) return;  // the box straddles r = 0
+    for (int k = 0; k < 16; ++k) {
+      std::array<double, 6> q = y;
+      for (double& x : q) x += *rc::gen::inRange(-100, 101) * 1e-2 * half;
+      RC_ASSERT(ClosedLoopBandFunction(in, 0, gamma, q, {}, inputs) <= p.box_upper + tol);
+    }
+  });
 }
 
 TEST_CASE("Checker: a closed-loop certificate's dwell and entry at a switch check independently",
