@@ -577,6 +577,39 @@ struct Band {
     }
     return worst;
   }
+  // Whether g >= 0 certainly at a point certainly in the band (the failure then says where).
+  bool RefutedAt(const Box& point) {
+    std::array<MI, kDims> y;
+    for (std::size_t k = 0; k < kDims; ++k) y[k] = Of(point[k]);
+    const MI s = NormSquared(point);
+    if (!(s.lo() >= level_lo.hi() && s.hi() <= level_hi.lo())) return false;
+    const MI g = Decrease<MI>(c, mode, gamma, y, Signs{0, 0, 0});
+    if (!(g.lo() >= 0.0)) return false;
+    failure =
+        "V_dot + rate V >= " + Text(g.lo()) + " at the point " + Describe(point) + " of the band";
+    return true;
+  }
+  bool Refuted(const Box& b) {
+    Box point;
+    std::array<double, kDims> z{};
+    for (std::size_t k = 0; k < kDims; ++k) {
+      const double mid = 0.5 * b[k].lo + 0.5 * b[k].hi;
+      point[k] = {mid, mid};
+      z[k] = mid;
+    }
+    if (RefutedAt(point)) return true;
+    z[5] = mode.U[5][5].hi() * (z[5] - 0.5 * (mode.centre[5].lo() + mode.centre[5].hi()));
+    double norm2 = 0.0;
+    for (const double x : z) norm2 += x * x;
+    if (!(norm2 > 0.0)) return false;
+    const double scale =
+        std::sqrt(0.5 * (level_lo.lo() + level_hi.hi()) / norm2);  // any point will do: checked
+    for (std::size_t k = 0; k + 1 < kDims; ++k) point[k] = {z[k] * scale, z[k] * scale};
+    const double r = 0.5 * (mode.centre[5].lo() + mode.centre[5].hi()) +
+                     z[5] * scale / (0.5 * (mode.U[5][5].lo() + mode.U[5][5].hi()));
+    point[5] = {r, r};
+    return RefutedAt(point);
+  }
   // Proves g < 0 on the box's points in the band, bisecting up to kMaxDepth times.
   bool Prove(const Box& whole, int depth) {
     if (Outside(whole)) return true;
@@ -592,20 +625,9 @@ struct Band {
     std::array<double, kDims> contribution{};
     const double upper = Upper(b, &contribution);
     if (upper < 0.0) return true;
-    // A point of the band where g >= 0: the file's claim is false there.
-    Box point;
-    std::array<MI, kDims> centre;
-    for (std::size_t k = 0; k < kDims; ++k) {
-      centre[k] = MI(0.5 * b[k].lo + 0.5 * b[k].hi);
-      point[k] = {centre[k].lo(), centre[k].hi()};
-    }
-    const MI s = NormSquared(point);
-    const MI at_centre = Decrease<MI>(c, mode, gamma, centre, Signs{0, 0, 0});
-    if (at_centre.lo() >= 0.0 && s.lo() >= level_lo.hi() && s.hi() <= level_hi.lo()) {
-      failure = "V_dot + rate V >= " + Text(at_centre.lo()) + " at the point " + Describe(point) +
-                " of the band";
-      return false;
-    }
+    // A point of the band where g >= 0 refutes the file's claim, wherever it lies: the box's
+    // centre, or the centre moved along its z to the band's middle level.
+    if (Refuted(b)) return false;
     if (depth == kMaxDepth) {
       failure = "undecided after " + std::to_string(kMaxDepth) + " bisections: " + Describe(b) +
                 " (enclosure up to " + Text(upper) + ")";
@@ -1001,8 +1023,12 @@ CheckResult Check(const std::string& json_text, int threads) {
     for (std::size_t i = next++; i < jobs.size(); i = next++) run(&jobs[i]);
   };
   std::vector<std::thread> pool;
-  for (int k = 1; k < std::min<int>(std::max(threads, 1), static_cast<int>(jobs.size())); ++k)
-    pool.emplace_back(work);
+  for (int k = 1; k < std::min<int>(std::max(threads, 1), static_cast<int>(jobs.size())); ++k) {
+    pool.emplace_back([&work] {
+      work();
+      mpfr_free_cache2(MPFR_FREE_LOCAL_CACHE);  // the thread's own constants (pi, log 2), freed
+    });
+  }
   work();
   for (std::thread& t : pool) t.join();
   for (const Job& job : jobs) {
