@@ -238,9 +238,8 @@ struct Mode {
   std::array<std::array<double, kDims>, kDims> U{};  // upper triangular
   std::vector<double> levels, rates;
 };
-struct Statement {
+struct Statement : detail::MedusaPoints {
   double k11, k12, k22, n, delta, k_u, k_r, speed, current, d_tilde;
-  double m, Iz, X_udot, Y_vdot, N_rdot, X_u, Y_v, N_r, X_uu, Y_vv, N_rr;
   std::vector<Mode> modes;
   std::vector<std::pair<int, double>> segments;  // mode, duration
 };
@@ -830,17 +829,7 @@ void ReadStatement(const nlohmann::json& root, Statement* statement,
   s.speed = point("speed");
   s.current = point("bound.current");
   s.d_tilde = point("bound.d_tilde");
-  s.m = point("model.m");
-  s.Iz = point("model.Iz");
-  s.X_udot = point("model.X_udot");
-  s.Y_vdot = point("model.Y_vdot");
-  s.N_rdot = point("model.N_rdot");
-  s.X_u = point("model.X_u");
-  s.Y_v = point("model.Y_v");
-  s.N_r = point("model.N_r");
-  s.X_uu = point("model.X_uu");
-  s.Y_vv = point("model.Y_vv");
-  s.N_rr = point("model.N_rr");
+  detail::ReadMedusaPoints(point, &s, fail);
   for (std::size_t m = 0; has(ModeKey(m, "curvature")); ++m) {
     Mode mode;
     mode.curvature = point(ModeKey(m, "curvature"));
@@ -882,8 +871,6 @@ void ReadStatement(const nlohmann::json& root, Statement* statement,
   if (!(s.n > 0.0)) fail->push_back("inputs.n: must be > 0");
   if (!(s.delta < 0.0)) fail->push_back("inputs.delta: must be < 0");
   if (!(s.speed > 0.0)) fail->push_back("inputs.speed: must be > 0");
-  if (!(s.m - s.X_udot > 0.0 && s.m - s.Y_vdot > 0.0 && s.Iz - s.N_rdot > 0.0))
-    fail->push_back("inputs.model: a mass m_u, m_v or m_r is not positive");
   if (!(s.current >= 0.0 && s.d_tilde >= 0.0))
     fail->push_back("inputs.bound: bound.current and bound.d_tilde must be >= 0");
 }
@@ -904,16 +891,9 @@ CheckResult Check(const std::string& json_text, int threads) {
     return out;
   };
   nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::exception& e) {
-    fail.push_back(std::string("the file is not JSON: ") + e.what());
+  if (!detail::ReadRoot(json_text, "closed-loop",
+                        "continuous closed-loop certificate (\"closed-loop\")", &root, &fail))
     return finish();
-  }
-  if (!root.is_object() || root.value("proposition", "") != "closed-loop") {
-    fail.push_back("proposition: not a continuous closed-loop certificate (\"closed-loop\")");
-    return finish();
-  }
   if (root.value("verdict", "") != "passed") {
     fail.push_back("verdict: \"" + root.value("verdict", "") +
                    "\": the checker checks passed certificates (a failed or inconclusive one "

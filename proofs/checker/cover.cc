@@ -11,6 +11,21 @@
 
 namespace shoal::checker::detail {
 
+bool ReadRoot(const std::string& json_text, const std::string& proposition, const std::string& what,
+              nlohmann::json* root, std::vector<std::string>* failures) {
+  try {
+    *root = nlohmann::json::parse(json_text);
+  } catch (const nlohmann::json::exception& e) {
+    failures->push_back(std::string("the file is not JSON: ") + e.what());
+    return false;
+  }
+  if (!root->is_object() || root->value("proposition", "") != proposition) {
+    failures->push_back("proposition: not a " + what);
+    return false;
+  }
+  return true;
+}
+
 double Reader::Number(const nlohmann::json& j, const std::string& field) {
   if (!j.is_string()) return Fail(field, "is not a hex-float string");
   const std::string text = j.get<std::string>();

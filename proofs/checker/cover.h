@@ -81,6 +81,35 @@ bool BuildCover(const std::vector<Interval>& region,
                 const std::vector<std::vector<Interval>>& leaves, CoverTree* tree,
                 std::vector<Interval>* hole);
 
+/// The file's JSON, if it parses and names `proposition` ("4.6", "closed-loop"); else false, with
+/// "the file is not JSON: ..." or "proposition: not a <what>" appended to `failures`.
+bool ReadRoot(const std::string& json_text, const std::string& proposition, const std::string& what,
+              nlohmann::json* root, std::vector<std::string>* failures);
+
+/// The MEDUSA model's coefficients of (3.13) as a file states them (inputs "model.m", ...).
+struct MedusaPoints {
+  double m{0.0}, Iz{0.0}, X_udot{0.0}, Y_vdot{0.0}, N_rdot{0.0}, X_u{0.0}, Y_v{0.0}, N_r{0.0},
+      X_uu{0.0}, Y_vv{0.0}, N_rr{0.0};
+};
+/// Reads them with `point` (key -> double), and appends to `failures` what (3.13) needs of them
+/// and they lack: positive masses m_u = m - X_udot, m_v = m - Y_vdot, m_r = Iz - N_rdot.
+template <typename Point>
+void ReadMedusaPoints(const Point& point, MedusaPoints* p, std::vector<std::string>* failures) {
+  p->m = point("model.m");
+  p->Iz = point("model.Iz");
+  p->X_udot = point("model.X_udot");
+  p->Y_vdot = point("model.Y_vdot");
+  p->N_rdot = point("model.N_rdot");
+  p->X_u = point("model.X_u");
+  p->Y_v = point("model.Y_v");
+  p->N_r = point("model.N_r");
+  p->X_uu = point("model.X_uu");
+  p->Y_vv = point("model.Y_vv");
+  p->N_rr = point("model.N_rr");
+  if (!(p->m - p->X_udot > 0.0 && p->m - p->Y_vdot > 0.0 && p->Iz - p->N_rdot > 0.0))
+    failures->push_back("inputs.model: a mass m_u, m_v or m_r is not positive");
+}
+
 /// "r in [lo, hi], phi in [lo, hi], ..." with 17 digits.
 std::string Describe(const std::vector<std::string>& dims, const std::vector<Interval>& box);
 

@@ -35,9 +35,8 @@ using detail::Sqr;
 using detail::Sqrt;
 
 // The numbers of the statement, as the file gives them (points).
-struct Statement {
+struct Statement : detail::MedusaPoints {
   double k11, k12, k22, n, delta, k_u, k_r;
-  double m, Iz, X_udot, Y_vdot, N_rdot, X_u, Y_v, N_r, X_uu, Y_vv, N_rr;
   double d_hat, d_hat_lateral, d_tilde, d_hat_dot, level, level_outer;
 };
 
@@ -411,16 +410,7 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes)
     return out;
   };
   nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::exception& e) {
-    fail.push_back(std::string("the file is not JSON: ") + e.what());
-    return finish();
-  }
-  if (!root.is_object() || root.value("proposition", "") != "4.6") {
-    fail.push_back("proposition: not a Prop. 4.6 certificate");
-    return finish();
-  }
+  if (!detail::ReadRoot(json_text, "4.6", "Prop. 4.6 certificate", &root, &fail)) return finish();
   const std::string verdict = root.value("verdict", "");
   if (verdict != "passed" && verdict != "failed") {
     fail.push_back("verdict: \"" + verdict +
@@ -444,17 +434,8 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes)
   s.delta = point("delta");
   s.k_u = point("Kd.k_u");
   s.k_r = point("Kd.k_r");
-  s.m = point("model.m");
-  s.Iz = point("model.Iz");
-  s.X_udot = point("model.X_udot");
-  s.Y_vdot = point("model.Y_vdot");
-  s.N_rdot = point("model.N_rdot");
-  s.X_u = point("model.X_u");
-  s.Y_v = point("model.Y_v");
-  s.N_r = point("model.N_r");
-  s.X_uu = point("model.X_uu");
-  s.Y_vv = point("model.Y_vv");
-  s.N_rr = point("model.N_rr");
+  std::vector<std::string> model_findings;
+  detail::ReadMedusaPoints(point, &s, &model_findings);
   s.d_hat = point("bound.d_hat");
   s.d_hat_lateral = point("bound.d_hat_lateral");
   s.d_tilde = point("bound.d_tilde");
@@ -469,8 +450,7 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes)
   if (!(s.n > 0.0)) fail.push_back("inputs.n: must be > 0");
   if (!(s.delta < 0.0)) fail.push_back("inputs.delta: must be < 0");
   if (!(s.k_u >= 0.0 && s.k_r >= 0.0)) fail.push_back("inputs.Kd: must be >= 0");
-  if (!(s.m - s.X_udot > 0.0 && s.m - s.Y_vdot > 0.0 && s.Iz - s.N_rdot > 0.0))
-    fail.push_back("inputs.model: a mass m_u, m_v or m_r is not positive");
+  fail.insert(fail.end(), model_findings.begin(), model_findings.end());
   if (!(s.X_u <= 0.0 && s.Y_v <= 0.0 && s.N_r <= 0.0 && s.X_uu <= 0.0 && s.Y_vv <= 0.0 &&
         s.N_rr <= 0.0))
     fail.push_back("inputs.model: a drag coefficient is not dissipative (<= 0)");
