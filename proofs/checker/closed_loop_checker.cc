@@ -238,8 +238,8 @@ struct Mode {
   std::array<std::array<double, kDims>, kDims> U{};  // upper triangular
   std::vector<double> levels, rates;
 };
-struct Statement : detail::MedusaPoints {
-  double k11, k12, k22, n, delta, k_u, k_r, speed, current, d_tilde;
+struct Statement : detail::MedusaPoints, detail::GainPoints {
+  double speed, current, d_tilde;
   std::vector<Mode> modes;
   std::vector<std::pair<int, double>> segments;  // mode, duration
 };
@@ -813,19 +813,10 @@ void ReadStatement(const nlohmann::json& root, Statement* statement,
     return root.contains("inputs") && root["inputs"].is_object() && root["inputs"].contains(key);
   };
   const auto point = [&](const std::string& key) {
-    const std::size_t before = fail->size();
-    const Interval b = read.Bounds(root, "inputs", key);
-    if (fail->size() == before && b.lo != b.hi) read.Fail("inputs." + key, "must be a point");
-    return b.lo;
+    return detail::InputPoint(&read, root, key, fail);
   };
   Statement& s = *statement;
-  s.k11 = point("K.k11");
-  s.k12 = point("K.k12");
-  s.k22 = point("K.k22");
-  s.n = point("n");
-  s.delta = point("delta");
-  s.k_u = point("Kd.k_u");
-  s.k_r = point("Kd.k_r");
+  detail::ReadGainPoints(point, &s);
   s.speed = point("speed");
   s.current = point("bound.current");
   s.d_tilde = point("bound.d_tilde");

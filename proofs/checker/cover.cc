@@ -26,6 +26,14 @@ bool ReadRoot(const std::string& json_text, const std::string& proposition, cons
   return true;
 }
 
+double InputPoint(Reader* read, const nlohmann::json& root, const std::string& key,
+                  std::vector<std::string>* failures) {
+  const std::size_t before = failures->size();
+  const Interval b = read->Bounds(root, "inputs", key);
+  if (failures->size() == before && b.lo != b.hi) read->Fail("inputs." + key, "must be a point");
+  return b.lo;
+}
+
 double Reader::Number(const nlohmann::json& j, const std::string& field) {
   if (!j.is_string()) return Fail(field, "is not a hex-float string");
   const std::string text = j.get<std::string>();

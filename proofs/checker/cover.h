@@ -86,6 +86,26 @@ bool BuildCover(const std::vector<Interval>& region,
 bool ReadRoot(const std::string& json_text, const std::string& proposition, const std::string& what,
               nlohmann::json* root, std::vector<std::string>* failures);
 
+/// root.inputs[key] as a point (its lo), with a finding in `failures` when it is missing or not a
+/// point.
+double InputPoint(Reader* read, const nlohmann::json& root, const std::string& key,
+                  std::vector<std::string>* failures);
+
+/// The gains of (4.11) and (4.22) as a file states them (inputs "K.k11", ..., "Kd.k_r").
+struct GainPoints {
+  double k11{0.0}, k12{0.0}, k22{0.0}, n{0.0}, delta{0.0}, k_u{0.0}, k_r{0.0};
+};
+template <typename Point>
+void ReadGainPoints(const Point& point, GainPoints* g) {
+  g->k11 = point("K.k11");
+  g->k12 = point("K.k12");
+  g->k22 = point("K.k22");
+  g->n = point("n");
+  g->delta = point("delta");
+  g->k_u = point("Kd.k_u");
+  g->k_r = point("Kd.k_r");
+}
+
 /// The MEDUSA model's coefficients of (3.13) as a file states them (inputs "model.m", ...).
 struct MedusaPoints {
   double m{0.0}, Iz{0.0}, X_udot{0.0}, Y_vdot{0.0}, N_rdot{0.0}, X_u{0.0}, Y_v{0.0}, N_r{0.0},

@@ -35,8 +35,7 @@ using detail::Sqr;
 using detail::Sqrt;
 
 // The numbers of the statement, as the file gives them (points).
-struct Statement : detail::MedusaPoints {
-  double k11, k12, k22, n, delta, k_u, k_r;
+struct Statement : detail::MedusaPoints, detail::GainPoints {
   double d_hat, d_hat_lateral, d_tilde, d_hat_dot, level, level_outer;
 };
 
@@ -419,21 +418,9 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes)
     return finish();
   }
   detail::Reader read(&fail);
-  auto point = [&](const char* key) {
-    const std::size_t before = fail.size();
-    const Interval b = read.Bounds(root, "inputs", key);
-    if (fail.size() == before && b.lo != b.hi)
-      read.Fail(std::string("inputs.") + key, "must be a point");
-    return b.lo;
-  };
+  auto point = [&](const std::string& key) { return detail::InputPoint(&read, root, key, &fail); };
   Statement s{};
-  s.k11 = point("K.k11");
-  s.k12 = point("K.k12");
-  s.k22 = point("K.k22");
-  s.n = point("n");
-  s.delta = point("delta");
-  s.k_u = point("Kd.k_u");
-  s.k_r = point("Kd.k_r");
+  detail::ReadGainPoints(point, &s);
   std::vector<std::string> model_findings;
   detail::ReadMedusaPoints(point, &s, &model_findings);
   s.d_hat = point("bound.d_hat");
