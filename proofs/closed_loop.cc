@@ -39,6 +39,8 @@ constexpr long kMaxBudget = 1000000000L;
 constexpr double kMaxPeriod = 10.0;
 // The hold bounds' box cover of a mode's set: bisections per path (at most 2^depth leaves).
 constexpr int kHoldCoverDepth = 14;
+// The most split-tree codes a certificate keeps (one byte each; S1 has 439 604).
+constexpr std::size_t kMaxTreeCodes = std::size_t{8} << 20;
 
 using internal::ModeKey;
 using internal::SegmentKey;
@@ -1148,7 +1150,11 @@ Certificate CertifyClosedLoop(const ClosedLoopInputs& in) {
     if (!t.codes.empty()) cert.trees.push_back(std::move(t));
   }
   for (std::size_t k = 0; k + 1 < in.segments.size(); ++k) ProveSwitch(in, k, &cert);
-  if (cert.verdict() != Verdict::kPassed) cert.trees.clear();  // a hint for a passed file only
+  // A hint for a passed file only, and only while it keeps the file readable (16 MiB): past
+  // kMaxTreeCodes recheck says the independent checker did not run.
+  std::size_t codes = 0;
+  for (const SplitTree& t : cert.trees) codes += t.codes.size();
+  if (cert.verdict() != Verdict::kPassed || codes > kMaxTreeCodes) cert.trees.clear();
 
   if (cert.verdict() == Verdict::kPassed) {
     std::vector<bool> used(in.modes.size(), false);

@@ -216,8 +216,19 @@ Action AddRecheckCommand(CLI::App& app) {
     }
     // A continuous closed-loop file: every band's split tree re-proved by the independent
     // checker, with the dwell and entry at each switch and the sets' conclusions.
-    if (stored.proposition == proofs::Proposition::kClosedLoop &&
+    if (stored.proposition == proofs::Proposition::kSampled &&
         stored.verdict() == proofs::Verdict::kPassed) {
+      std::cout << *file
+                << ": a sampled file: the independent checker checks the continuous loop only, so "
+                   "it did not run\n";
+    }
+    if (stored.proposition == proofs::Proposition::kClosedLoop &&
+        stored.verdict() == proofs::Verdict::kPassed && stored.trees.empty()) {
+      std::cout << *file
+                << ": no split trees stored (more codes than a file holds): the independent "
+                   "checker did not run\n";
+    } else if (stored.proposition == proofs::Proposition::kClosedLoop &&
+               stored.verdict() == proofs::Verdict::kPassed) {
       const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
       const checker::CheckResult c = checker::CheckClosedLoopCertificate(text.str(), threads);
       if (!c.ok) return rejected(c);

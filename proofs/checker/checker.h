@@ -99,17 +99,18 @@ CheckResult CheckProp46Certificate(const std::string& json_text, long max_boxes 
 /// - every band: the file's split tree (`split_trees`, SplitTree in proofs/certificate.h) is
 ///   replayed from its root, which must hold the band's bounding box; every box the tree ends a
 ///   path with is shown outside the band or g < 0 on its points in the band, bisected by the
-///   checker up to 2^10 sub-boxes; a point of the band with g >= 0, a box still undecided, codes
-///   that end early or are left over each reject the file;
+///   checker to a depth of 10 (the cut at r = 0 aside); a point of the band with g >= 0, a box
+///   still undecided, codes that end early or are left over each reject the file;
 /// - every switch: the dwell (sum_j ln(level[j+1]/level[j]) / rate[j] <= the duration, MPFI's
 ///   log) and the entry (|U_n U_m^-1|_2 sqrt(level[0]_m) + |U_n (centre_m - centre_n)| <=
 ///   sqrt(level[L]_n), the spectral norm bounded by an interval Cholesky of t^2 I - A^T A);
 /// - the conclusions that follow from the sets' shapes: each used mode's bound.e_prime, bound.e,
 ///   their inner-set versions and entry_time, and the union's bound.e_prime, bound.e, range.u,
-///   bound.v, bound.phi and bound.r.
+///   bound.v, bound.phi and bound.r (a bound's lower end must be 0 or below).
 /// Not checked here (recheck recomputes them with the certifier's code): bound.u_tilde,
-/// bound.r_tilde and the thrusters' obligation. A sampled certificate, or one that is not passed,
-/// is a failure that says so; so is any malformed field. The bands run on `threads` threads.
+/// bound.r_tilde, bound.thruster_force and the thrusters' obligation. A sampled certificate, or one
+/// that is not passed, is a failure that says so; so is any malformed field. The bands run on
+/// `threads` threads.
 CheckResult CheckClosedLoopCertificate(const std::string& json_text, int threads = 1);
 
 /// For the tests: the checker's own enclosure of a band's function g = V_dot + rate V of mode

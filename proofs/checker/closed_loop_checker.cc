@@ -30,7 +30,8 @@ namespace {
 
 constexpr mpfr_prec_t kBits = 64;
 constexpr std::size_t kDims = 6;
-// Bisections the checker may make of one terminal box of the file's tree before it fails it.
+// The depth of the bisections the checker may make of one terminal box of the file's tree
+// before it fails it (the cut at r = 0 aside).
 constexpr int kMaxDepth = 10;
 using MI = detail::Mpfi<kBits>;
 using detail::Interval;
@@ -284,16 +285,17 @@ S Drag(const MI& linear, const MI& quadratic, const S& x, int sign) {
 using Signs = std::array<int, 3>;
 
 // The closed loop's path-frame field at x = [e'_x, e'_y, u, v, phi, r], phi = psi - chi, on a
-// target moving at speed V on a path of curvature kappa, written from the thesis:
-//   R(psi)^T d = R(phi)^T ([V, 0] - c), c = R(chi)^T Vc    (d = pd_dot - Vc, R(psi) = R(chi)
-//   R(phi)) R(psi)^T d_hat = R(psi)^T d - d~_B                      (the estimate error, in {B})
-//   [u_d, r_d] = Gamma^-1 (R^T d_hat - K tanh(e'/n)),  Gamma = diag(1, -delta)           (4.11)
-//   tau_u = -k_u (u - u_d) + d_u(u) u_d,  tau_r = -k_r (r - r_d) + d_r(r) r_d            (4.22)
-//   m_u u_dot = m_v v r - d_u(u) u + tau_u                                                (3.13)
+// target moving at speed V on a path of curvature kappa, written from the thesis
+// (d = pd_dot - Vc, R(psi) = R(chi) R(phi), c = R(chi)^T Vc, d~_B the estimate error in {B}):
+//   R(psi)^T d = R(phi)^T ([V, 0] - c),  R(psi)^T d_hat = R(psi)^T d - d~_B
+//   [u_d, r_d] = Gamma^-1 (R^T d_hat - K tanh(e'/n)),  Gamma = diag(1, -delta)         (4.11)
+//   tau_u = -k_u (u - u_d) + d_u(u) u_d,  tau_r = -k_r (r - r_d) + d_r(r) r_d          (4.22)
+//   m_u u_dot = m_v v r - d_u(u) u + tau_u                                              (3.13)
 //   m_v v_dot = -m_u u r - d_v(v) v
 //   m_r r_dot = m_uv u v - d_r(r) r + tau_r
-//   e'_dot = [u, r] Gamma + [0, v] - R^T d - S(r) e' = [u + r e'_y - d_x, -delta r + v - r e'_x -
-//   d_y]  (4.7) phi_dot = r - kappa V.
+//   e'_dot = Gamma [u, r] + [0, v] - R^T d - S(r) e'
+//          = [u + r e'_y - d_x, -delta r + v - r e'_x - d_y]                              (4.7)
+//   phi_dot = r - kappa V.
 template <typename S>
 std::array<S, kDims> Field(const Constants& c, const MI& curvature, const std::array<S, kDims>& x,
                            const Signs& sign) {
@@ -370,17 +372,17 @@ S Decrease(const Constants& c, const ModeConstants& m, const MI& gamma,
   std::array<S, kDims> z;
   const std::array<S, kDims> x = StateOf<S>(m, y, &z);
   const std::array<S, kDims> f = Field<S>(c, m.curvature, x, sign);
-  S rate = z[0] * (m.U[0][0] * f[0]);
+  // (U f)_i = sum_(j >= i) U_ij f_j.
+  const auto uf = [&](std::size_t i) {
+    S t = m.U[i][i] * f[i];
+    for (std::size_t j = i + 1; j < kDims; ++j) t = t + m.U[i][j] * f[j];
+    return t;
+  };
+  S rate = z[0] * uf(0);
   S norm2 = z[0] * z[0];
-  for (std::size_t i = 0; i < kDims; ++i) {
-    S uf = m.U[i][i] * f[i];
-    for (std::size_t j = i + 1; j < kDims; ++j) uf = uf + m.U[i][j] * f[j];
-    if (i == 0) {
-      rate = z[0] * uf;
-    } else {
-      rate = rate + z[i] * uf;
-      norm2 = norm2 + z[i] * z[i];
-    }
+  for (std::size_t i = 1; i < kDims; ++i) {
+    rate = rate + z[i] * uf(i);
+    norm2 = norm2 + z[i] * z[i];
   }
   return MI(2.0) * rate + gamma * norm2;
 }
@@ -850,11 +852,14 @@ void ReadStatement(const nlohmann::json& root, Statement* statement,
   for (std::size_t k = 0; has(SegmentKey(k, "mode")); ++k) {
     const double mode = point(SegmentKey(k, "mode"));
     const double duration = point(SegmentKey(k, "duration"));
-    if (!(mode >= 0.0 && mode < static_cast<double>(s.modes.size()) && mode == std::floor(mode)))
-      fail->push_back(SegmentKey(k, "mode") + ": must name a mode");
     if (!(duration > 0.0)) fail->push_back(SegmentKey(k, "duration") + ": must be > 0");
+    if (!(mode >= 0.0 && mode < static_cast<double>(s.modes.size()) && mode == std::floor(mode))) {
+      fail->push_back(SegmentKey(k, "mode") + ": must name a mode");
+      continue;
+    }
     s.segments.emplace_back(static_cast<int>(mode), duration);
   }
+  if (!fail->empty()) return;  // what follows reads the values just read
   if (s.modes.empty()) fail->push_back("inputs.mode[0]: no mode");
   if (s.segments.empty()) fail->push_back("inputs.segment[0]: no segment");
   if (!(s.k11 > 0.0 && s.k11 * s.k22 > s.k12 * s.k12))
@@ -873,8 +878,8 @@ CheckResult Check(const std::string& json_text, int threads) {
   out.method = CheckerLibraryVersion() + ", " + std::to_string(kBits) +
                "-bit endpoints; the path-frame field from (3.13), (4.7), (4.9), (4.11), (4.22) on "
                "second-order jets of its own (naive, centred, second-order and concave forms), "
-               "up to 2^" +
-               std::to_string(kMaxDepth) + " sub-boxes per box of the file's split trees";
+               "each box of the file's split trees bisected to a depth of " +
+               std::to_string(kMaxDepth) + " at most";
   std::vector<std::string>& fail = out.failures;
   const auto finish = [&] {
     out.ok = fail.empty();
@@ -1048,10 +1053,16 @@ CheckResult Check(const std::string& json_text, int threads) {
   // the union's |e'|, |e|, u, |v|, |phi|, |r|. (bound.u_tilde and bound.r_tilde, enclosed by the
   // certifier on a box cover of the sets, and the thrusters' forces are recomputed by recheck,
   // not here.)
+  // A bound.* conclusion claims its interval: its lower end must be 0 or below (the sets'
+  // bounds are upper bounds).
   const auto conclusion = [&](const std::string& key, Interval* b) {
     const std::size_t before = fail.size();
     *b = read.Bounds(root, "conclusions", key);
-    return fail.size() == before;
+    if (fail.size() != before) return false;  // missing or malformed: nothing to compare
+    if (key.find("range.") == std::string::npos && !(b->lo <= 0.0))
+      fail.push_back("conclusions." + key + ": a lower end above 0 (" + Text(b->lo) +
+                     ") is not proved");
+    return true;
   };
   std::vector<bool> used(s.modes.size(), false);
   for (const auto& [mode, duration] : s.segments) used[static_cast<std::size_t>(mode)] = true;

@@ -139,10 +139,9 @@ TEST_CASE(
     REQUIRE(Mentions(r, "does not hold the band's"));
   }
   SECTION("a rate the band does not decrease at") {
-    // The negative control of closed_loop_test.cpp: at rate 0.3 the band fails.
-    // At 0.3 (the certifier's own negative control) some boxes straddle where g changes sign,
-    // and the checker may stop on one as undecided; far above every decay, at 5, the first box
-    // has a certified point.
+    // At 0.3 (the certifier's own negative control, closed_loop_test.cpp) some boxes straddle where
+    // g changes sign, and the checker may stop on one as undecided; far above every decay, at 5,
+    // the first box has a certified point.
     const CheckResult r = CheckClosedLoopCertificate(WithInput(j, "mode[0].rate[0]", 0.3));
     INFO(Describe(r));
     REQUIRE_FALSE(r.ok);
@@ -171,11 +170,14 @@ TEST_CASE(
       const Bounds b = cert.conclusions.at(key);
       edited["conclusions"][key]["hi"] = Hex(key == "range.u" ? b.hi - 0.01 : b.hi * 0.9);
     }
+    // A bound claims its interval: a lower end above 0 is not what the set proves.
+    edited["conclusions"]["bound.phi"]["lo"] = Hex(0.01);
     const CheckResult r = CheckClosedLoopCertificate(edited.dump(), 2);
     INFO(Describe(r));
     REQUIRE_FALSE(r.ok);
     for (const std::string& key : keys) REQUIRE(Mentions(r, "conclusions." + key));
-    REQUIRE(r.failures.size() == keys.size());  // the bands still hold: only these
+    REQUIRE(Mentions(r, "conclusions.bound.phi: a lower end above 0"));
+    REQUIRE(r.failures.size() == keys.size() + 1);  // the bands still hold: only these
   }
   SECTION("a file that is not a passed continuous closed-loop certificate") {
     nlohmann::json failed = j;
@@ -208,7 +210,7 @@ TEST_CASE(
   const ClosedLoopMode& mode = in.modes[0];
   const double gamma = mode.rates[0];
   rc::prop("point and box", [&] {
-    // A point of the band's ball, |z| up to 1.5 sqrt(level[1]); r from z_5.
+    // A point near the band: each |z_i| up to 0.04 (sqrt(level[1]) = 0.032); r from z_5.
     std::array<double, 6> z{};
     for (double& x : z) x = *rc::gen::inRange(-1000, 1001) * 1e-3 * 0.04;
     std::array<double, 6> y = z;
